@@ -1,0 +1,58 @@
+"""Load-time diagnostics: every input mistake becomes a `path:line:col: message` line.
+
+Loaders collect diagnostics instead of stopping at the first one, so a user sees all the
+problems of a file in one pass. `LoadError` carries the list; the CLI prints it and exits 2.
+"""
+
+from __future__ import annotations
+
+import difflib
+from dataclasses import dataclass, field
+from collections.abc import Iterable
+
+
+@dataclass(frozen=True, order=True)
+class Diagnostic:
+    """One problem in one input file. Lines and columns are 1-based."""
+
+    path: str
+    line: int
+    col: int
+    message: str
+
+    def __str__(self) -> str:
+        return f"{self.path}:{self.line}:{self.col}: {self.message}"
+
+
+class LoadError(Exception):
+    """Raised when an input file (tree, mission, building, ...) cannot be used as written."""
+
+    def __init__(self, diagnostics: Iterable[Diagnostic]):
+        self.diagnostics = sorted(set(diagnostics))
+        super().__init__("\n".join(str(d) for d in self.diagnostics))
+
+
+@dataclass
+class Diagnostics:
+    """A collector that loaders append to while they walk a file."""
+
+    items: list[Diagnostic] = field(default_factory=list)
+
+    def add(self, path: str, line: int, col: int, message: str) -> None:
+        self.items.append(Diagnostic(path, line, col, message))
+
+    def raise_if_any(self) -> None:
+        if self.items:
+            raise LoadError(self.items)
+
+    def __bool__(self) -> bool:
+        return bool(self.items)
+
+
+def nearest(name: str, candidates: Iterable[str], n: int = 3) -> str:
+    """A 'did you mean' suffix naming the closest valid names (empty when none is close)."""
+    names = sorted(set(candidates))
+    close = difflib.get_close_matches(name, names, n=n, cutoff=0.5)
+    if not close:
+        return ""
+    return " (did you mean " + ", ".join(f"'{c}'" for c in close) + "?)"

@@ -1,0 +1,222 @@
+"""Mission files: which building, which robots, which backend, which tree with which parameters.
+
+    mission: square
+    doc: Drive a one-metre square.
+    building: default          # 'default', or a path (multimap, map YAML or compact building)
+    hal: sim                   # backend: sim (default)
+    robots:
+      - name: bwibot
+        start: {x: 0.0, y: 0.0, theta: 0.0, floor: "1"}
+    tree: ../trees/square.yaml
+    params: {side: 1.0}
+    seed: 0
+    rate: 10                   # ticks per second
+    limits: {seconds: 600, ticks: 100000}
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import yaml
+
+from app.errors import Diagnostic, Diagnostics, LoadError, nearest
+from app.tree_loader import TreeLoader
+from app.tree_spec import TreeSpec
+from app.values import Resolver
+from app.yaml_source import YList, YMap, load_yaml
+from hal.backends import BACKENDS
+from hal.interfaces import Pose2D
+
+MISSION_KEYS = ("mission", "doc", "building", "hal", "robots", "tree", "params", "seed", "rate", "limits")
+DEFAULT_BUILDING = "default"
+COMMAND_LINE = "<command line>"
+
+
+@dataclass(frozen=True)
+class RobotSpec:
+    name: str
+    start: Pose2D
+
+
+@dataclass(frozen=True)
+class Limits:
+    """When to give up: simulated seconds and ticks (whichever comes first)."""
+
+    seconds: float = 3600.0
+    ticks: int = 1_000_000
+
+
+@dataclass
+class Mission:
+    name: str
+    file: str
+    tree: TreeSpec
+    params: dict[str, Any]
+    building: str = DEFAULT_BUILDING
+    hal: str = "sim"
+    robots: list[RobotSpec] = field(default_factory=lambda: [RobotSpec("bwibot", Pose2D())])
+    seed: int = 0
+    rate: float = 10.0
+    limits: Limits = field(default_factory=Limits)
+
+    @property
+    def dt(self) -> float:
+        return 1.0 / self.rate
+
+
+def parse_overrides(pairs: list[str]) -> dict[str, Any]:
+    """`--set key=value` pairs; values are read as YAML scalars (2 -> int, 2.5 -> float, x -> str)."""
+    out: dict[str, Any] = {}
+    problems = []
+    for pair in pairs:
+        key, sep, raw = pair.partition("=")
+        if not sep or not key:
+            problems.append(Diagnostic(COMMAND_LINE, 1, 1, f"--set expects key=value, got '{pair}'"))
+            continue
+        try:
+            out[key] = yaml.safe_load(raw) if raw else ""
+        except yaml.YAMLError:
+            out[key] = raw
+    if problems:
+        raise LoadError(problems)
+    return out
+
+
+class _Checker:
+    def __init__(self, file: str, data: YMap, diagnostics: Diagnostics):
+        self.file, self.data, self.d = file, data, diagnostics
+
+    def get(self, key: str, types: tuple[type, ...], default: Any, what: str) -> Any:
+        if key not in self.data:
+            return default
+        value = self.data[key]
+        if isinstance(value, bool) and bool not in types or not isinstance(value, types):
+            self.d.add(self.file, *self.data.where(key), f"'{key}' must be {what}")
+            return default
+        return value
+
+
+def _pose(value: Any, where: tuple[int, int], file: str, d: Diagnostics) -> Pose2D:
+    if value is None:
+        return Pose2D()
+    if not isinstance(value, YMap):
+        d.add(file, *where, "start must be {x, y, theta, floor}")
+        return Pose2D()
+    numbers = {}
+    for key in value:
+        if key not in ("x", "y", "theta", "floor"):
+            d.add(file, *value.key_pos[key], f"start has no '{key}'{nearest(str(key), ('x', 'y', 'theta', 'floor'))}")
+    for key in ("x", "y", "theta"):
+        v = value.get(key, 0.0)
+        if isinstance(v, bool) or not isinstance(v, (int, float)):
+            d.add(file, *value.where(key), f"start.{key} must be a number")
+            v = 0.0
+        numbers[key] = float(v)
+    return Pose2D(numbers["x"], numbers["y"], numbers["theta"], str(value.get("floor", "")))
+
+
+def _robots(data: YMap, file: str, d: Diagnostics) -> list[RobotSpec]:
+    if "robots" not in data:
+        return [RobotSpec("bwibot", Pose2D())]
+    raw = data["robots"]
+    if not isinstance(raw, YList) or not raw:
+        d.add(file, *data.where("robots"), "robots must be a list of {name, start}")
+        return []
+    robots: list[RobotSpec] = []
+    for i, item in enumerate(raw):
+        if not isinstance(item, YMap) or not isinstance(item.get("name"), str):
+            d.add(file, *raw.where(i), "each robot needs a name: and optionally start: {x, y, theta, floor}")
+            continue
+        for key in item:
+            if key not in ("name", "start"):
+                d.add(file, *item.key_pos[key], f"robot has no '{key}'{nearest(str(key), ('name', 'start'))}")
+        if any(r.name == item["name"] for r in robots):
+            d.add(file, *item.where("name"), f"two robots are named '{item['name']}'")
+        robots.append(RobotSpec(item["name"], _pose(item.get("start"), item.where("start"), file, d)))
+    return robots
+
+
+def load_mission(path: str | Path, overrides: dict[str, Any] | None = None, building: str | None = None,
+                 seed: int | None = None) -> Mission:
+    """Load and check a mission file and its tree; raise LoadError listing every problem."""
+    path = Path(path)
+    data = load_yaml(path)
+    file = str(path)
+    d = Diagnostics()
+    if not isinstance(data, YMap):
+        raise LoadError([Diagnostic(file, *getattr(data, "pos", (1, 1)), "a mission file is a mapping with tree:")])
+    for key in data:
+        if key not in MISSION_KEYS:
+            d.add(file, *data.key_pos[key], f"unknown key '{key}' in mission{nearest(str(key), MISSION_KEYS)}")
+    c = _Checker(file, data, d)
+    name = c.get("mission", (str,), path.stem, "a name")
+    hal = c.get("hal", (str,), "sim", "a backend name")
+    if hal not in BACKENDS:
+        d.add(file, *data.where("hal"), f"unknown HAL backend '{hal}'{nearest(hal, BACKENDS)}")
+    chosen_building = building if building is not None else c.get("building", (str,), DEFAULT_BUILDING, "a path")
+    if chosen_building != DEFAULT_BUILDING:
+        base = Path.cwd() if building is not None else path.parent
+        resolved = (base / chosen_building)
+        if not resolved.exists():
+            where = (COMMAND_LINE, (1, 1)) if building is not None else (file, data.where("building"))
+            d.add(where[0], *where[1], f"building not found: {resolved}")
+        chosen_building = str(resolved)
+    rate = c.get("rate", (int, float), 10.0, "a number of ticks per second")
+    if rate <= 0:
+        d.add(file, *data.where("rate"), "rate must be positive")
+        rate = 10.0
+    mission_seed = c.get("seed", (int,), 0, "an integer")
+    limits = _limits(data, file, d)
+    robots = _robots(data, file, d)
+    tree_file = c.get("tree", (str,), None, "a tree file path")
+    if tree_file is None:
+        if "tree" not in data:
+            d.add(file, *data.pos, "mission has no 'tree:' (path of the tree file)")
+        d.raise_if_any()
+        raise LoadError(d.items)
+    raw_params = data.get("params") or YMap()
+    if not isinstance(raw_params, YMap):
+        d.add(file, *data.where("params"), "params must be a mapping of name: value")
+        raw_params = YMap()
+    loader = TreeLoader()
+    loader.diagnostics = d
+    caller = Resolver(file, {}, "/", d)
+    given = {k: caller.resolve(v, raw_params.where(k)) for k, v in raw_params.items()}
+    given_pos = {k: raw_params.where(k) for k in raw_params}
+    for key, value in (overrides or {}).items():
+        given[key] = value
+        given_pos[key] = (COMMAND_LINE, 1, 1)
+    target = (path.parent / tree_file).resolve()
+    loader.stack.append(target)
+    try:
+        tree = loader.load_file(target, given, given_pos, (file, data.where("tree")), "/", "", caller=caller)
+    except RecursionError:
+        d.add(file, 1, 1, "tree nested too deeply")
+        tree = None
+    d.raise_if_any()
+    assert tree is not None
+    return Mission(name=name, file=file, tree=tree, params=given, building=chosen_building, hal=hal,
+                   robots=robots, seed=seed if seed is not None else mission_seed, rate=float(rate), limits=limits)
+
+
+def _limits(data: YMap, file: str, d: Diagnostics) -> Limits:
+    raw = data.get("limits")
+    if raw is None:
+        return Limits()
+    if not isinstance(raw, YMap):
+        d.add(file, *data.where("limits"), "limits must be {seconds, ticks}")
+        return Limits()
+    for key in raw:
+        if key not in ("seconds", "ticks"):
+            d.add(file, *raw.key_pos[key], f"limits has no '{key}'{nearest(str(key), ('seconds', 'ticks'))}")
+    seconds, ticks = raw.get("seconds", Limits.seconds), raw.get("ticks", Limits.ticks)
+    if isinstance(seconds, bool) or not isinstance(seconds, (int, float)) or seconds <= 0:
+        d.add(file, *raw.where("seconds"), "limits.seconds must be a positive number")
+        seconds = Limits.seconds
+    if isinstance(ticks, bool) or not isinstance(ticks, int) or ticks <= 0:
+        d.add(file, *raw.where("ticks"), "limits.ticks must be a positive integer")
+        ticks = Limits.ticks
+    return Limits(float(seconds), ticks)

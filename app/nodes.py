@@ -1,0 +1,86 @@
+"""The control nodes of the YAML tree language: composites and decorators, and their arguments.
+
+This catalog is the single description of the control vocabulary: the loader checks YAML
+against it, the builder turns it into py_trees nodes, and the JSON Schema is generated from it.
+Skills (the leaves) are described by their own ports instead (see `skills.base`).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any
+
+REQUIRED = object()
+"""Marks an argument without a default."""
+
+
+@dataclass(frozen=True)
+class Arg:
+    """One argument of a control node, e.g. `times` of `retry`."""
+
+    name: str
+    type: Any
+    default: Any = REQUIRED
+    doc: str = ""
+    choices: tuple[Any, ...] = ()
+    minimum: float | None = None
+
+
+@dataclass(frozen=True)
+class ControlNode:
+    """A composite (has `children`) or a decorator (has one `child`)."""
+
+    tag: str
+    category: str  # "composite" or "decorator"
+    doc: str
+    args: tuple[Arg, ...] = ()
+
+
+CONTROL_NODES: dict[str, ControlNode] = {
+    node.tag: node
+    for node in (
+        ControlNode(
+            "sequence", "composite",
+            "Tick children in order until one fails. With memory, a RUNNING child is resumed on the next "
+            "tick; without memory (reactive), earlier children are re-ticked every tick.",
+            (Arg("memory", bool, True, "resume from the running child instead of starting over"),),
+        ),
+        ControlNode(
+            "selector", "composite",
+            "Tick children in priority order until one succeeds. Without memory (reactive, the default) a "
+            "higher-priority child that succeeds interrupts a running lower one.",
+            (Arg("memory", bool, False, "resume from the running child instead of starting over"),),
+        ),
+        ControlNode(
+            "parallel", "composite",
+            "Tick all children every tick. Policy all: SUCCESS when all succeed; one: when any succeeds; "
+            "selected: when the named children succeed. Any FAILURE fails the parallel.",
+            (
+                Arg("policy", str, "all", "success policy", choices=("all", "one", "selected")),
+                Arg("synchronise", bool, True, "stop re-ticking children that already succeeded"),
+                Arg("selected", list, [], "names of the children that must succeed (policy: selected)"),
+            ),
+        ),
+        ControlNode("retry", "decorator", "Re-run the child after a FAILURE, up to `times` failures in all.",
+                    (Arg("times", int, REQUIRED, "failures allowed before giving up", minimum=1),)),
+        ControlNode("repeat", "decorator",
+                    "Re-run the child after each SUCCESS until it has succeeded `times` times (-1: forever); "
+                    "a FAILURE fails at once.",
+                    (Arg("times", int, REQUIRED, "successes needed (-1: repeat forever)", minimum=-1),)),
+        ControlNode("timeout", "decorator",
+                    "FAILURE (and stop the child) when the child is still RUNNING after `seconds` of mission "
+                    "time (the injected clock, simulated in simulation).",
+                    (Arg("seconds", float, REQUIRED, "time allowed", minimum=0.0),)),
+        ControlNode("inverter", "decorator", "Swap the child's SUCCESS and FAILURE."),
+        ControlNode("force_success", "decorator", "Report SUCCESS when the child finishes, whatever it returned."),
+        ControlNode("force_failure", "decorator", "Report FAILURE when the child finishes, whatever it returned."),
+        ControlNode("guard", "decorator",
+                    "Check a blackboard condition every tick before the child; when it does not hold, stop "
+                    "the child and FAIL. condition: {input: '{key}', op: '==', value: V}.",
+                    (Arg("condition", dict, REQUIRED, "{input: '{key}', op: == != < <= > >=, value: V}"),)),
+    )
+}
+
+SUBTREE_TAG = "subtree"
+SUBTREE_DOC = "Include another tree file with parameters, in its own blackboard namespace."
+NAME_KEY = "name"

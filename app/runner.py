@@ -1,0 +1,160 @@
+"""The tick loop: advance the clock, step the HAL, tick the tree, record the trace. Repeat.
+
+One run of one mission. The loop stops when the root is no longer RUNNING or a limit is hit.
+Whatever happens inside a tick (an exception, Ctrl-C), the robot is stopped before the
+error goes any further.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import IO
+
+import numpy as np
+import py_trees
+from py_trees.common import Status
+
+from app.builder import Built, build
+from app.lifecycle import Lifecycle
+from app.mission import Mission
+from app.trace import Trace, TraceRecorder
+from hal.backends import BACKENDS
+from hal.clock import Clock, SimClock
+from hal.interfaces import Robot
+from skills.context import Context
+
+
+@dataclass
+class RunResult:
+    """How a run ended: lifecycle state, why, at which tick and time, and its trace if kept."""
+
+    outcome: str
+    reason: str
+    ticks: int
+    time: float
+    trace: Trace | None
+
+    @property
+    def exit_code(self) -> int:
+        return 0 if self.outcome == "succeeded" else 1
+
+
+class MissionAborted(Exception):
+    """An exception inside a tick stopped the mission (the robot was stopped first)."""
+
+    def __init__(self, result: RunResult, cause: BaseException):
+        self.result = result
+        self.cause = cause
+        super().__init__(f"mission aborted at tick {result.ticks}: {type(cause).__name__}: {cause}")
+
+
+class Runner:
+    """Runs one mission. `run()` ticks to the end; `tick()` advances one tick (tests, tools)."""
+
+    def __init__(self, mission: Mission, trace_stream: IO[str] | None = None, keep_trace: bool = True,
+                 trace: bool = True, clock: Clock | None = None):
+        py_trees.blackboard.Blackboard.clear()
+        self.mission = mission
+        self.clock = clock or SimClock()
+        self.context = Context(clock=self.clock, rng=np.random.default_rng(mission.seed), emit=self._emit)
+        self.robots: list[Robot] = [BACKENDS[mission.hal](r.name, r.start, self._emit) for r in mission.robots]
+        self.context.robot = self.robots[0] if self.robots else None
+        self.context.building = mission.building
+        self.built: Built = build(mission.tree.root, self.context)
+        self.root = self.built.root
+        self.recorder = TraceRecorder(self.built.nodes, trace_stream, keep_trace) if trace else None
+        self.lifecycle = Lifecycle(self._emit)
+        self.ticks = 0
+        self.lifecycle.start()
+        if self.recorder is not None:
+            self.recorder.header(
+                [(p, self.built.specs[p].kind) for p, _ in self.built.nodes],
+                mission=mission.name, seed=mission.seed, rate=mission.rate, hal=mission.hal,
+                robots=[r.name for r in mission.robots],
+            )
+
+    def _emit(self, event: dict) -> None:
+        if self.recorder is not None:
+            self.recorder.event(event)
+
+    def stop_robots(self) -> None:
+        for robot in self.robots:
+            robot.stop()
+
+    def tick(self) -> Status:
+        """One tick: clock, HAL, tree, end-of-run check, trace. Stops the robots if anything raises."""
+        if self.lifecycle.finished:
+            raise RuntimeError(f"the mission has already {self.lifecycle.state}")
+        dt = self.mission.dt
+        try:
+            self.ticks += 1
+            self.clock.advance(dt)
+            for robot in self.robots:
+                robot.step(dt)
+            if self.lifecycle.state == "running":
+                self.root.tick_once()
+                self._conclude(self.root.status)
+        except BaseException as exc:
+            self._halt()
+            reason = "interrupted" if isinstance(exc, KeyboardInterrupt) else f"{type(exc).__name__}: {exc}"
+            self.lifecycle.abort(reason=reason)
+            self._record()
+            raise
+        self._record()
+        return self.root.status
+
+    def pause(self) -> None:
+        """Hold the mission: the robots stop, time goes on, the tree is not ticked."""
+        self.stop_robots()
+        self.lifecycle.pause()
+
+    def resume(self) -> None:
+        self.lifecycle.resume()
+
+    def _conclude(self, status: Status) -> None:
+        limits = self.mission.limits
+        if status == Status.SUCCESS:
+            self.stop_robots()
+            self.lifecycle.succeed()
+        elif status == Status.FAILURE:
+            self.stop_robots()
+            self.lifecycle.fail(reason="tree failed")
+        elif self.ticks >= limits.ticks or self.clock.now() >= limits.seconds - 1e-9:
+            self._halt()
+            which = "ticks" if self.ticks >= limits.ticks else "seconds"
+            self.lifecycle.fail(reason=f"limit reached: {which}")
+
+    def _halt(self) -> None:
+        """Stop the robots first, then whatever the tree still has running."""
+        self.stop_robots()
+        try:
+            if self.root.status == Status.RUNNING:
+                self.root.stop(Status.INVALID)
+        finally:
+            self.stop_robots()
+
+    def _record(self) -> None:
+        if self.recorder is not None:
+            self.recorder.record(self.ticks, self.clock.now())
+
+    def run(self) -> RunResult:
+        """Tick until the root finishes or a limit is hit. Raises MissionAborted on an exception."""
+        try:
+            while not self.lifecycle.finished:
+                self.tick()
+        except KeyboardInterrupt:
+            if not self.lifecycle.finished:  # arrived between ticks
+                self._halt()
+                self.lifecycle.abort(reason="interrupted")
+                self._record()
+            raise
+        except Exception as exc:
+            raise MissionAborted(self.result(), exc) from exc
+        finally:
+            for robot in self.robots:
+                robot.close()
+        return self.result()
+
+    def result(self) -> RunResult:
+        trace = Trace(self.recorder.records) if self.recorder is not None and self.recorder.records else None
+        return RunResult(self.lifecycle.state, self.lifecycle.reason, self.ticks, self.clock.now(), trace)

@@ -1,0 +1,333 @@
+"""Load tree files (`trees/*.yaml`) into checked `TreeSpec`s, reporting every problem at once.
+
+A tree file:
+
+    tree: square                 # optional name (default: the file's stem)
+    doc: Drive a square.
+    params: {side: 1.0}          # name: default, or name: {type, default, doc}
+    root:                        # one node: a mapping with one key, its type
+      sequence:
+        children:
+          - drive: {distance: "${side}"}
+          - turn: {degrees: 90}
+
+Ports and arguments take literals, parameters (`${side}`) or blackboard keys (`{key}`,
+relative to the subtree's namespace, or `{/absolute}`).
+"""
+
+from __future__ import annotations
+
+import re
+from pathlib import Path
+from typing import Any
+
+from app.errors import Diagnostics, LoadError, nearest
+from app.nodes import CONTROL_NODES, NAME_KEY, REQUIRED, SUBTREE_TAG, ControlNode
+from app.tree_spec import KeyRef, NodeSpec, Source, TreeSpec
+from app.values import Resolver, Unbound, bind_params, check_value, declare_params
+from app.yaml_source import Pos, YList, YMap, load_yaml, parse_yaml
+from skills.base import Skill, skill_types
+
+TREE_KEYS = ("tree", "doc", "params", "root")
+NAME_PATTERN = re.compile(r"[A-Za-z0-9_][A-Za-z0-9_\-]*")
+
+
+def node_types() -> list[str]:
+    return sorted([*CONTROL_NODES, SUBTREE_TAG, *skill_types()])
+
+
+class TreeLoader:
+    """Walks tree files, following `subtree` includes, and collects diagnostics as it goes."""
+
+    def __init__(self, placeholders: bool = False) -> None:
+        self.placeholders = placeholders  # check a tree on its own: required params need no value
+        self.diagnostics = Diagnostics()
+        self.skills = skill_types()
+        self.stack: list[Path] = []
+
+    # -- files -------------------------------------------------------------------------
+
+    def load_file(self, path: Path, params: dict[str, Any], params_pos: dict[str, Pos],
+                  where: tuple[str, Pos] | None, namespace: str, path_prefix: str,
+                  name: str | None = None, caller: Resolver | None = None) -> TreeSpec | None:
+        try:
+            data = load_yaml(path, referenced_from=where)
+        except LoadError as exc:
+            self.diagnostics.items.extend(exc.diagnostics)
+            return None
+        return self.load_data(data, str(path), params, params_pos, where, namespace, path_prefix, name, caller)
+
+    def load_data(self, data: Any, file: str, params: dict[str, Any], params_pos: dict[str, Pos],
+                  where: tuple[str, Pos] | None, namespace: str, path_prefix: str,
+                  name: str | None = None, caller: Resolver | None = None) -> TreeSpec | None:
+        if not isinstance(data, YMap):
+            self.diagnostics.add(file, *getattr(data, "pos", (1, 1)),
+                                 "a tree file is a mapping with 'root:' (and optional tree, doc, params)")
+            return None
+        for key in data:
+            if key not in TREE_KEYS:
+                self.diagnostics.add(file, *data.key_pos[key],
+                                     f"unknown key '{key}' in tree file{nearest(str(key), TREE_KEYS)}")
+        tree_name = data.get("tree", Path(file).stem)
+        if not isinstance(tree_name, str):
+            self.diagnostics.add(file, *data.where("tree"), "tree: must be a name")
+            tree_name = Path(file).stem
+        declared = declare_params(data.get("params"), file, self.diagnostics)
+        call_site = caller or Resolver(file, {}, namespace, self.diagnostics)
+        call_pos = where[1] if where else data.pos
+        env = bind_params(declared, params, params_pos, call_site, call_pos, tree_name,
+                          placeholders=self.placeholders and caller is None)
+        if "root" not in data:
+            self.diagnostics.add(file, *data.pos, "tree file has no 'root:' node")
+            return None
+        resolver = Resolver(file, env, namespace, self.diagnostics)
+        top_name = name or (tree_name if not path_prefix and NAME_PATTERN.fullmatch(tree_name) else None)
+        root = self.node(data["root"], data.where("root"), resolver, path_prefix, name_hint=top_name)
+        if root is None:
+            return None
+        doc = data.get("doc", "")
+        return TreeSpec(tree_name, doc if isinstance(doc, str) else "", declared, root, file)
+
+    # -- nodes -------------------------------------------------------------------------
+
+    def node(self, value: Any, pos: Pos, r: Resolver, parent_path: str,
+             name_hint: str | None = None, taken: set[str] | None = None) -> NodeSpec | None:
+        if not isinstance(value, YMap) or len(value) != 1:
+            r.problem(getattr(value, "pos", pos), "a node is a mapping with one key, its type "
+                      "(e.g. 'sequence:' or 'wait:'); found "
+                      + (f"{len(value)} keys" if isinstance(value, dict) else type(value).__name__))
+            return None
+        (kind,) = value.keys()
+        body = value[kind]
+        kpos, bpos = value.key_pos[kind], value.where(kind)
+        if not isinstance(kind, str):
+            r.problem(kpos, f"node type must be a name, found {kind!r}")
+            return None
+        if kind in CONTROL_NODES:
+            return self.control(CONTROL_NODES[kind], body, kpos, bpos, r, parent_path, name_hint, taken)
+        if kind == SUBTREE_TAG:
+            return self.subtree(body, kpos, bpos, r, parent_path, taken)
+        if kind in self.skills:
+            return self.skill(self.skills[kind], body, kpos, r, parent_path, name_hint, taken)
+        r.problem(kpos, f"unknown node type '{kind}'{nearest(kind, node_types())}")
+        return None
+
+    def _name(self, body: Any, default: str, r: Resolver, taken: set[str] | None) -> str:
+        name = default
+        if isinstance(body, YMap) and NAME_KEY in body:
+            given = r.resolve(body[NAME_KEY], body.where(NAME_KEY))
+            if isinstance(given, str) and NAME_PATTERN.fullmatch(given):
+                if taken is not None and given in taken:
+                    r.problem(body.where(NAME_KEY), f"two siblings are named '{given}'")
+                name = given
+            else:
+                r.problem(body.where(NAME_KEY), f"name must be letters, digits, _ or - (got {given!r})")
+        elif taken is not None:
+            n = 2
+            while name in taken:
+                name, n = f"{default}_{n}", n + 1
+        if taken is not None:
+            taken.add(name)
+        return name
+
+    def _body_map(self, body: Any, kind: str, pos: Pos, r: Resolver) -> YMap:
+        if body is None:
+            return YMap()
+        if isinstance(body, YMap):
+            return body
+        r.problem(pos, f"'{kind}' takes a mapping of its arguments")
+        return YMap()
+
+    def _args(self, ctrl: ControlNode, body: YMap, bpos: Pos, r: Resolver) -> dict[str, Any]:
+        args: dict[str, Any] = {}
+        for arg in ctrl.args:
+            if arg.name not in body:
+                if arg.default is REQUIRED:
+                    r.problem(bpos, f"'{ctrl.tag}' needs '{arg.name}' ({arg.doc})")
+                else:
+                    args[arg.name] = arg.default
+                continue
+            pos = body.where(arg.name)
+            value = r.resolve(body[arg.name], pos)
+            if isinstance(value, KeyRef):
+                r.problem(pos, f"'{arg.name}' of '{ctrl.tag}' is fixed when the tree loads: use a literal "
+                          "or a parameter, not a blackboard key")
+                continue
+            ok, value = check_value(value, arg.type, f"'{arg.name}' of '{ctrl.tag}'", pos, r)
+            if not ok:
+                continue
+            if isinstance(value, Unbound):
+                args[arg.name] = value
+                continue
+            if arg.choices and value not in arg.choices:
+                r.problem(pos, f"'{arg.name}' must be one of {', '.join(map(str, arg.choices))}")
+            elif arg.minimum is not None and value < arg.minimum:
+                r.problem(pos, f"'{arg.name}' must be at least {arg.minimum}")
+            else:
+                args[arg.name] = value
+        return args
+
+    def control(self, ctrl: ControlNode, body: Any, kpos: Pos, bpos: Pos, r: Resolver,
+                parent_path: str, name_hint: str | None, taken: set[str] | None) -> NodeSpec | None:
+        if ctrl.category == "composite" and isinstance(body, YList):
+            wrapped = YMap(children=body)
+            wrapped.pos, wrapped.value_pos = body.pos, {"children": body.pos}
+            body = wrapped
+        body = self._body_map(body, ctrl.tag, bpos, r)
+        child_key = "children" if ctrl.category == "composite" else "child"
+        allowed = [a.name for a in ctrl.args] + [NAME_KEY, child_key]
+        for key in body:
+            if key not in allowed:
+                r.problem(body.key_pos[key], f"'{ctrl.tag}' has no argument '{key}'{nearest(str(key), allowed)}")
+        name = self._name(body, name_hint or ctrl.tag, r, taken)
+        path = f"{parent_path}/{name}" if parent_path else name
+        spec = NodeSpec(ctrl.tag, name, path, r.namespace, Source(r.file, *kpos), self._args(ctrl, body, bpos, r))
+        if ctrl.category == "composite":
+            children = body.get("children")
+            if not isinstance(children, YList) or not children:
+                r.problem(body.where("children") if "children" in body else kpos,
+                          f"'{ctrl.tag}' needs a non-empty list of children")
+                return None
+            names: set[str] = set()
+            for i, child in enumerate(children):
+                built = self.node(child, children.where(i), r, path, taken=names)
+                if built is not None:
+                    spec.children.append(built)
+            if ctrl.tag == "parallel":
+                self._check_selected(spec, body, bpos, r)
+        else:
+            if "child" not in body:
+                r.problem(kpos, f"'{ctrl.tag}' needs a 'child:' node")
+                return None
+            built = self.node(body["child"], body.where("child"), r, path, taken=set())
+            if built is not None:
+                spec.children.append(built)
+        if ctrl.tag == "guard" and "condition" in spec.args:
+            spec.args["condition"] = self._condition(spec.args["condition"], body.where("condition"), r)
+        return spec
+
+    def _check_selected(self, spec: NodeSpec, body: YMap, bpos: Pos, r: Resolver) -> None:
+        selected = spec.args.get("selected", [])
+        names = [c.name for c in spec.children]
+        for item in selected:
+            if item not in names:
+                r.problem(body.where("selected"), f"selected child '{item}' is not a child of this parallel"
+                          f"{nearest(str(item), names)}")
+        if spec.args.get("policy") == "selected" and not selected:
+            r.problem(bpos, "policy 'selected' needs 'selected: [child names]'")
+
+    def _condition(self, cond: dict[str, Any], pos: Pos, r: Resolver) -> dict[str, Any]:
+        from skills.basic import COMPARISONS
+
+        for key in cond:
+            if key not in ("input", "op", "value"):
+                r.problem(pos, f"condition has no key '{key}' (use input, op, value)")
+        if not isinstance(cond.get("input"), KeyRef):
+            r.problem(pos, "condition needs 'input:' wired to a blackboard key, like '{battery}'")
+        op = cond.get("op", "==")
+        if op not in COMPARISONS:
+            r.problem(pos, f"condition op must be one of {' '.join(COMPARISONS)}")
+        if "value" not in cond:
+            r.problem(pos, "condition needs 'value:'")
+        return {"input": cond.get("input"), "op": op, "value": cond.get("value")}
+
+    def skill(self, cls: type[Skill], body: Any, kpos: Pos, r: Resolver, parent_path: str,
+              name_hint: str | None, taken: set[str] | None) -> NodeSpec:
+        tag = cls.TAG
+        body = self._body_map(body, tag, kpos, r)
+        inputs, outputs = cls.input_ports(), cls.output_ports()
+        allowed = [NAME_KEY, *inputs, *outputs]
+        name = self._name(body, name_hint or tag, r, taken)
+        path = f"{parent_path}/{name}" if parent_path else name
+        ports: dict[str, Any] = {}
+        for key in body:
+            if key == NAME_KEY:
+                continue
+            pos = body.where(key)
+            if key not in inputs and key not in outputs:
+                r.problem(body.key_pos[key], f"skill '{tag}' has no port '{key}'{nearest(str(key), allowed)}")
+                continue
+            value = r.resolve(body[key], pos)
+            if key in outputs:
+                if isinstance(value, KeyRef):
+                    ports[key] = value
+                else:
+                    r.problem(pos, f"output port '{key}' of '{tag}' must be wired to a blackboard key, "
+                              f"like '{{{key}}}'")
+                continue
+            ok, value = check_value(value, inputs[key].data_type, f"port '{key}' of '{tag}'", pos, r)
+            if ok:
+                ports[key] = value
+        for port, info in inputs.items():
+            if port not in body and info.required and not info.has_default:
+                r.problem(kpos, f"skill '{tag}' needs port '{port}' ({info.description or 'no description'})")
+        return NodeSpec(tag, name, path, r.namespace, Source(r.file, *kpos), ports)
+
+    def subtree(self, body: Any, kpos: Pos, bpos: Pos, r: Resolver, parent_path: str,
+                taken: set[str] | None) -> NodeSpec | None:
+        body = self._body_map(body, SUBTREE_TAG, bpos, r)
+        for key in body:
+            if key not in ("file", "params", NAME_KEY):
+                r.problem(body.key_pos[key], f"'subtree' has no argument '{key}'"
+                          f"{nearest(str(key), ('file', 'params', NAME_KEY))}")
+        file = r.resolve(body.get("file"), body.where("file"))
+        if not isinstance(file, str) or not file:
+            r.problem(body.where("file") if "file" in body else kpos, "'subtree' needs 'file:' (a tree file path)")
+            return None
+        target = (Path(r.file).parent / file).resolve()
+        if target in self.stack:
+            chain = " -> ".join(p.name for p in [*self.stack[self.stack.index(target):], target])
+            r.problem(body.where("file"), f"include cycle: {chain}")
+            return None
+        name = self._name(body, Path(file).stem.replace(".", "_"), r, taken)
+        path = f"{parent_path}/{name}" if parent_path else name
+        raw_params = body.get("params") or YMap()
+        if not isinstance(raw_params, YMap):
+            r.problem(body.where("params"), "'params' must be a mapping of name: value")
+            raw_params = YMap()
+        given = {k: r.resolve(v, raw_params.where(k)) for k, v in raw_params.items()}
+        namespace = r.namespace.rstrip("/") + "/" + name
+        self.stack.append(target)
+        try:
+            tree = self.load_file(target, given, {k: raw_params.where(k) for k in raw_params},
+                                  (r.file, body.where("file")), namespace, path, caller=r)
+        finally:
+            self.stack.pop()
+        if tree is None:
+            return None
+        return NodeSpec(SUBTREE_TAG, name, path, namespace, Source(r.file, *kpos),
+                        {"file": str(target), "tree": tree.name}, [tree.root])
+
+
+def _finish(loader: TreeLoader, tree: TreeSpec | None) -> TreeSpec:
+    loader.diagnostics.raise_if_any()
+    assert tree is not None
+    return tree
+
+
+def load_tree(path: str | Path, params: dict[str, Any] | None = None, placeholders: bool = False) -> TreeSpec:
+    """Load a tree file with parameter values; raise LoadError listing every problem.
+
+    With `placeholders`, required parameters left out are accepted (to check a tree on its own).
+    """
+    loader = TreeLoader(placeholders)
+    target = Path(path).resolve()
+    loader.stack.append(target)
+    try:
+        tree = loader.load_file(Path(path), dict(params or {}), {}, None, "/", "")
+    except RecursionError:
+        loader.diagnostics.add(str(path), 1, 1, "tree nested too deeply")
+        tree = None
+    return _finish(loader, tree)
+
+
+def load_tree_text(text: str, path: str = "<tree>", params: dict[str, Any] | None = None) -> TreeSpec:
+    """Load a tree from YAML text (tests, tools). Includes resolve against `path`'s folder."""
+    loader = TreeLoader()
+    data = parse_yaml(text, path)
+    try:
+        tree = loader.load_data(data, path, dict(params or {}), {}, None, "/", "")
+    except RecursionError:
+        loader.diagnostics.add(path, 1, 1, "tree nested too deeply")
+        tree = None
+    return _finish(loader, tree)

@@ -1,0 +1,174 @@
+"""Values written in YAML: parameter references `${name}`, blackboard keys `{key}`, and types.
+
+Shared by the tree loader and the mission loader so both read values the same way.
+"""
+
+from __future__ import annotations
+
+import re
+from typing import Any
+
+from app.errors import Diagnostics, nearest
+from app.nodes import REQUIRED
+from app.tree_spec import KeyRef, Param
+from app.yaml_source import Pos, YList, YMap
+from skills.ports import coerce_literal, type_name
+
+PARAM_REF = re.compile(r"\$\{([A-Za-z_][A-Za-z0-9_]*)\}")
+KEY_REF = re.compile(r"\{(/?[A-Za-z_][A-Za-z0-9_]*(?:/[A-Za-z_][A-Za-z0-9_]*)*)\}")
+
+PARAM_TYPES: dict[str, Any] = {"any": object, "str": str, "int": int, "float": float,
+                               "bool": bool, "list": list, "dict": dict}
+
+
+class Unbound:
+    """Stands for a required parameter nobody gave, when a tree file is checked on its own."""
+
+    def __init__(self, name: str):
+        self.name = name
+
+    def __str__(self) -> str:
+        return "${" + self.name + "}"
+
+
+def absolute_key(namespace: str, key: str) -> str:
+    if key.startswith("/"):
+        return key
+    return namespace.rstrip("/") + "/" + key
+
+
+def infer_type(value: Any) -> Any:
+    for t in (bool, int, float, str, list, dict):
+        if isinstance(value, t):
+            return t
+    return object
+
+
+class Resolver:
+    """Substitutes parameters and reads key references within one tree instance."""
+
+    def __init__(self, file: str, env: dict[str, Any], namespace: str, diagnostics: Diagnostics):
+        self.file = file
+        self.env = env
+        self.namespace = namespace
+        self.diagnostics = diagnostics
+
+    def problem(self, pos: Pos, message: str) -> None:
+        self.diagnostics.add(self.file, pos[0], pos[1], message)
+
+    def resolve(self, value: Any, pos: Pos) -> Any:
+        """Return `value` with `${p}` replaced and `{key}` turned into KeyRef, recursively."""
+        if isinstance(value, str):
+            return self._resolve_str(value, pos)
+        if isinstance(value, YMap):
+            out = YMap({k: self.resolve(v, value.where(k)) for k, v in value.items()})
+            out.pos, out.key_pos, out.value_pos = value.pos, value.key_pos, value.value_pos
+            return out
+        if isinstance(value, YList):
+            out_list = YList(self.resolve(v, value.where(i)) for i, v in enumerate(value))
+            out_list.pos, out_list.item_pos = value.pos, value.item_pos
+            return out_list
+        return value
+
+    def _resolve_str(self, text: str, pos: Pos) -> Any:
+        whole = PARAM_REF.fullmatch(text)
+        if whole:
+            return self._lookup(whole.group(1), pos)
+        key = KEY_REF.fullmatch(text)
+        if key:
+            return KeyRef(absolute_key(self.namespace, key.group(1)))
+
+        def substitute(match: re.Match) -> str:
+            value = self._lookup(match.group(1), pos)
+            if isinstance(value, KeyRef):
+                self.problem(pos, f"parameter '{match.group(1)}' is a blackboard key and cannot be part of a text")
+            return str(value)
+
+        return PARAM_REF.sub(substitute, text) if "${" in text else text
+
+    def _lookup(self, name: str, pos: Pos) -> Any:
+        if name in self.env:
+            return self.env[name]
+        self.problem(pos, f"unresolved parameter '${{{name}}}'{nearest(name, self.env)}")
+        return None
+
+
+def check_value(value: Any, data_type: Any, what: str, pos: Pos, resolver: Resolver) -> tuple[bool, Any]:
+    """Type-check a resolved literal; a KeyRef is accepted for any type (checked when read)."""
+    if isinstance(value, (KeyRef, Unbound)):
+        return True, value
+    if value is None:
+        resolver.problem(pos, f"{what} needs a value")
+        return False, value
+    ok, coerced = coerce_literal(value, data_type)
+    if not ok:
+        resolver.problem(pos, f"{what} expects {type_name(data_type)}, got {type_name(type(value))} {value!r}")
+    return ok, coerced
+
+
+def declare_params(raw: Any, file: str, diagnostics: Diagnostics) -> dict[str, Param]:
+    """Read a tree's `params:` section: `name: default` or `name: {type, default, doc}`."""
+    if raw is None:
+        return {}
+    if not isinstance(raw, YMap):
+        pos = getattr(raw, "pos", (1, 1))
+        diagnostics.add(file, pos[0], pos[1], "params must be a mapping of name to default or {type, default, doc}")
+        return {}
+    params: dict[str, Param] = {}
+    for name, spec in raw.items():
+        pos = raw.where(name)
+        if not isinstance(name, str) or not re.fullmatch(r"[A-Za-z_][A-Za-z0-9_]*", name):
+            diagnostics.add(file, *raw.key_pos.get(name, raw.pos), f"bad parameter name {name!r}")
+            continue
+        formal = isinstance(spec, YMap) and spec and set(spec) <= {"type", "default", "doc"} and (
+            "type" in spec or "default" in spec)
+        if not formal:
+            default = REQUIRED if spec is None else spec
+            params[name] = Param(name, infer_type(spec) if spec is not None else object, default)
+            continue
+        type_word = spec.get("type")
+        default = spec.get("default", REQUIRED)
+        if type_word is None:
+            data_type = infer_type(default) if default is not REQUIRED else object
+        elif type_word in PARAM_TYPES:
+            data_type = PARAM_TYPES[type_word]
+        else:
+            diagnostics.add(file, *spec.where("type"),
+                            f"unknown parameter type {type_word!r}{nearest(str(type_word), PARAM_TYPES)}")
+            continue
+        if default is not REQUIRED and default is not None:
+            ok, default = coerce_literal(default, data_type)
+            if not ok:
+                diagnostics.add(file, *spec.where("default"),
+                                f"default of parameter '{name}' is not a {type_name(data_type)}")
+                continue
+        doc = spec.get("doc", "")
+        params[name] = Param(name, data_type, REQUIRED if default is None else default, str(doc))
+    return params
+
+
+def bind_params(declared: dict[str, Param], given: dict[str, Any], given_pos: dict[str, tuple],
+                resolver: Resolver, where: Pos, tree_name: str, placeholders: bool = False) -> dict[str, Any]:
+    """Match given parameter values (already resolved in the caller) to a tree's declarations."""
+    env: dict[str, Any] = {}
+    for name, value in given.items():
+        pos = given_pos.get(name, where)
+        at = resolver
+        if len(pos) == 3:  # (file, line, col): given somewhere else, e.g. on the command line
+            at = Resolver(pos[0], {}, resolver.namespace, resolver.diagnostics)  # type: ignore[misc]
+            pos = pos[1:]  # type: ignore[assignment]
+        if name not in declared:
+            at.problem(pos, f"tree '{tree_name}' has no parameter '{name}'{nearest(str(name), declared)}")
+            continue
+        ok, value = check_value(value, declared[name].type, f"parameter '{name}'", pos, at)
+        if ok:
+            env[name] = value
+    for name, param in declared.items():
+        if name not in given:
+            if param.required and placeholders:
+                env[name] = Unbound(name)
+            elif param.required:
+                resolver.problem(where, f"tree '{tree_name}' needs parameter '{name}'")
+            else:
+                env[name] = param.default
+    return env

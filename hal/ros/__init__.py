@@ -1,0 +1,1 @@
+"""Real-robot backend over ROS (later issue). For now it holds the real robot's wall clock."""

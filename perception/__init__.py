@@ -1,0 +1,1 @@
+"""Person detection and activity recognition from the robot's sensors."""

@@ -1,0 +1,66 @@
+"""The base class of every skill, and the registry that finds skills by their YAML name.
+
+A skill is a py_trees behaviour with typed ports (py_trees 2.6 `PortsMixin`). It declares
+`INPUT_PORTS` / `OUTPUT_PORTS` and a docstring, and is registered under the tag given at
+class definition: `class Wait(Skill, tag="wait")` makes `wait:` usable in trees.
+
+Literal port values from YAML are held by the node itself rather than written to the
+blackboard, so reading them costs nothing and the blackboard holds only real data flow.
+"""
+
+from __future__ import annotations
+
+import inspect
+from typing import Any
+
+import py_trees
+from py_trees.ports import PortsMixin, get_ports_registry
+
+from skills.context import Context
+
+
+class Skill(PortsMixin, py_trees.behaviour.Behaviour):
+    """A leaf of the tree vocabulary. Subclasses implement `update()` (and usually `initialise`)."""
+
+    def __init_subclass__(cls, *, tag: str | None = None, **kwargs: Any) -> None:
+        concrete = hasattr(cls, "INPUT_PORTS") and hasattr(cls, "OUTPUT_PORTS")
+        if concrete and tag is None:
+            raise TypeError(f"skill {cls.__name__} needs a tag: class {cls.__name__}(Skill, tag='...')")
+        super().__init_subclass__(tag=tag, **kwargs)
+        if concrete:
+            cls.TAG = tag  # type: ignore[attr-defined]
+
+    TAG: str = ""
+
+    def __init__(self, name: str, context: Context):
+        super().__init__(name=name, behaviour_class_name=self.TAG)
+        self.context = context
+        self._literals: dict[str, Any] = {}
+
+    def wire(self, remappings: dict[str, str], literals: dict[str, Any], namespace: str) -> None:
+        """Connect ports: `remappings` to blackboard keys, `literals` to fixed values."""
+        self.setup_ports(port_remappings=remappings, subtree_namespace=namespace)
+        self._literals = dict(literals)
+
+    def get_input(self, port_name: str, default: Any = None) -> Any:
+        if port_name in self._literals:
+            return self._literals[port_name]
+        return super().get_input(port_name, default)
+
+    def emit(self, kind: str, **fields: Any) -> None:
+        """Put an event into the trace, tagged with this skill's tag."""
+        self.context.emit({"kind": kind, "skill": self.TAG, **fields})
+
+    @classmethod
+    def summary(cls) -> str:
+        """The first line of the docstring."""
+        doc = inspect.getdoc(cls) or ""
+        return doc.splitlines()[0] if doc else ""
+
+
+def skill_types() -> dict[str, type[Skill]]:
+    """Every registered skill by tag, importing the skill modules first."""
+    import skills  # noqa: F401  (registers the built-in skills)
+
+    found = {tag: cls for tag, cls in get_ports_registry().items() if isinstance(cls, type) and issubclass(cls, Skill)}
+    return dict(sorted(found.items()))
