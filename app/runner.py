@@ -8,7 +8,7 @@ error goes any further.
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import IO
+from typing import IO, Any
 
 import numpy as np
 import py_trees
@@ -52,7 +52,7 @@ class Runner:
     """Runs one mission. `run()` ticks to the end; `tick()` advances one tick (tests, tools)."""
 
     def __init__(self, mission: Mission, trace_stream: IO[str] | None = None, keep_trace: bool = True,
-                 trace: bool = True, clock: Clock | None = None):
+                 trace: bool = True, clock: Clock | None = None, blackboard: dict[str, Any] | None = None):
         py_trees.blackboard.Blackboard.clear()
         self.mission = mission
         self.clock = clock or SimClock()
@@ -61,6 +61,8 @@ class Runner:
         self.context.robot = self.robots[0] if self.robots else None
         self.context.building = mission.building
         self.built: Built = build(mission.tree.root, self.context)
+        for key, value in (blackboard or {}).items():
+            py_trees.blackboard.Blackboard.set(key if key.startswith("/") else "/" + key, value)
         self.root = self.built.root
         self.recorder = TraceRecorder(self.built.nodes, trace_stream, keep_trace) if trace else None
         self.lifecycle = Lifecycle(self._emit)

@@ -32,6 +32,14 @@ TREE_KEYS = ("tree", "doc", "params", "root")
 NAME_PATTERN = re.compile(r"[A-Za-z0-9_][A-Za-z0-9_\-]*")
 
 
+def display_path(path: Path) -> str:
+    """A path as a user would type it: relative to the working folder when inside it."""
+    try:
+        return str(path.resolve().relative_to(Path.cwd()))
+    except ValueError:
+        return str(path)
+
+
 def node_types() -> list[str]:
     return sorted([*CONTROL_NODES, SUBTREE_TAG, *skill_types()])
 
@@ -55,7 +63,7 @@ class TreeLoader:
         except LoadError as exc:
             self.diagnostics.items.extend(exc.diagnostics)
             return None
-        return self.load_data(data, str(path), params, params_pos, where, namespace, path_prefix, name, caller)
+        return self.load_data(data, display_path(path), params, params_pos, where, namespace, path_prefix, name, caller)
 
     def load_data(self, data: Any, file: str, params: dict[str, Any], params_pos: dict[str, Pos],
                   where: tuple[str, Pos] | None, namespace: str, path_prefix: str,
@@ -274,7 +282,7 @@ class TreeLoader:
         if not isinstance(file, str) or not file:
             r.problem(body.where("file") if "file" in body else kpos, "'subtree' needs 'file:' (a tree file path)")
             return None
-        target = (Path(r.file).parent / file).resolve()
+        target = (Path(r.file).resolve().parent / file).resolve()
         if target in self.stack:
             chain = " -> ".join(p.name for p in [*self.stack[self.stack.index(target):], target])
             r.problem(body.where("file"), f"include cycle: {chain}")

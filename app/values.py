@@ -90,7 +90,7 @@ class Resolver:
         if name in self.env:
             return self.env[name]
         self.problem(pos, f"unresolved parameter '${{{name}}}'{nearest(name, self.env)}")
-        return None
+        return Unbound(name)
 
 
 def check_value(value: Any, data_type: Any, what: str, pos: Pos, resolver: Resolver) -> tuple[bool, Any]:
@@ -161,14 +161,15 @@ def bind_params(declared: dict[str, Param], given: dict[str, Any], given_pos: di
             at.problem(pos, f"tree '{tree_name}' has no parameter '{name}'{nearest(str(name), declared)}")
             continue
         ok, value = check_value(value, declared[name].type, f"parameter '{name}'", pos, at)
-        if ok:
-            env[name] = value
+        # A bad value is reported once, here; uses of it further down stay quiet.
+        env[name] = value if ok else Unbound(name)
     for name, param in declared.items():
         if name not in given:
             if param.required and placeholders:
                 env[name] = Unbound(name)
             elif param.required:
                 resolver.problem(where, f"tree '{tree_name}' needs parameter '{name}'")
+                env[name] = Unbound(name)
             else:
                 env[name] = param.default
     return env

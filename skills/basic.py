@@ -12,6 +12,7 @@ import operator
 from py_trees.common import Status
 
 from skills.base import Skill
+from skills.context import Context
 from skills.ports import PortInformation
 
 _STATUS = {"success": Status.SUCCESS, "failure": Status.FAILURE, "running": Status.RUNNING}
@@ -48,25 +49,29 @@ class Running(Skill, tag="running"):
 
 
 class Scripted(Skill, tag="scripted"):
-    """Return the listed statuses one per tick, then keep the last; restarts when re-entered.
+    """Return the listed statuses, one per tick this node receives, then keep the last.
 
-    For mock-ups of skills not written yet and for tick-by-tick tests of tree logic.
+    The script runs on across re-entries (it never restarts), so a test can see exactly
+    which ticks reached the node. For mock-ups of skills not written yet and for
+    tick-by-tick tests of tree logic.
     """
 
     INPUT_PORTS = {
         "statuses": PortInformation(list[str], description="success / failure / running, one per tick"),
     }
-    OUTPUT_PORTS: dict[str, PortInformation] = {}
+    OUTPUT_PORTS = {"ticks": PortInformation(int, default_value=0, description="ticks received so far")}
 
-    def initialise(self) -> None:
-        self._tick = 0
+    def __init__(self, name: str, context: Context):
+        super().__init__(name, context)
+        self._ticks = 0
 
     def update(self) -> Status:
         statuses = self.get_input("statuses")
+        self._ticks += 1
+        self._set_output("ticks", self._ticks)
         if not statuses:
             return Status.SUCCESS
-        word = statuses[min(self._tick, len(statuses) - 1)].lower()
-        self._tick += 1
+        word = statuses[min(self._ticks, len(statuses)) - 1].lower()
         if word not in _STATUS:
             raise ValueError(f"scripted: unknown status '{word}' (use success, failure or running)")
         return _STATUS[word]
