@@ -9,6 +9,7 @@ from __future__ import annotations
 from typing import Any
 
 from app.mission import MISSION_KEYS
+from hal.backends import BACKENDS
 from app.nodes import CONTROL_NODES, REQUIRED, SUBTREE_DOC, SUBTREE_TAG
 from skills.base import skill_types
 from skills.ports import json_schema_of
@@ -113,7 +114,7 @@ def mission_schema() -> dict[str, Any]:
     props: dict[str, Any] = {
         "mission": {"type": "string"}, "doc": {"type": "string"},
         "building": {"type": "string", "description": "'default' or a path"},
-        "hal": {"enum": ["sim"]},
+        "hal": {"enum": sorted(BACKENDS)},
         "robots": {"type": "array", "minItems": 1, "items": {
             "type": "object", "required": ["name"], "additionalProperties": False,
             "properties": {"name": {"type": "string"}, "start": pose}}},

@@ -124,7 +124,9 @@ class TreeLoader:
         name = default
         if isinstance(body, YMap) and NAME_KEY in body:
             given = r.resolve(body[NAME_KEY], body.where(NAME_KEY))
-            if isinstance(given, str) and NAME_PATTERN.fullmatch(given):
+            if isinstance(given, Unbound):
+                pass  # already reported where the parameter went wrong
+            elif isinstance(given, str) and NAME_PATTERN.fullmatch(given):
                 if taken is not None and given in taken:
                     r.problem(body.where(NAME_KEY), f"two siblings are named '{given}'")
                 name = given
@@ -233,7 +235,7 @@ class TreeLoader:
         if not isinstance(cond.get("input"), KeyRef):
             r.problem(pos, "condition needs 'input:' wired to a blackboard key, like '{battery}'")
         op = cond.get("op", "==")
-        if op not in COMPARISONS:
+        if not isinstance(op, str) or op not in COMPARISONS:
             r.problem(pos, f"condition op must be one of {' '.join(COMPARISONS)}")
         if "value" not in cond:
             r.problem(pos, "condition needs 'value:'")
@@ -266,6 +268,9 @@ class TreeLoader:
             ok, value = check_value(value, inputs[key].data_type, f"port '{key}' of '{tag}'", pos, r)
             if ok:
                 ports[key] = value
+        literals = {k: v for k, v in ports.items() if not isinstance(v, (KeyRef, Unbound))}
+        for port, problem in cls.check_literals(literals).items():
+            r.problem(body.where(port), f"port '{port}' of '{tag}': {problem}")
         for port, info in inputs.items():
             if port not in body and info.required and not info.has_default:
                 r.problem(kpos, f"skill '{tag}' needs port '{port}' ({info.description or 'no description'})")

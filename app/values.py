@@ -30,6 +30,8 @@ class Unbound:
     def __str__(self) -> str:
         return "${" + self.name + "}"
 
+    __repr__ = __str__
+
 
 def absolute_key(namespace: str, key: str) -> str:
     if key.startswith("/"):
@@ -130,7 +132,7 @@ def declare_params(raw: Any, file: str, diagnostics: Diagnostics) -> dict[str, P
         default = spec.get("default", REQUIRED)
         if type_word is None:
             data_type = infer_type(default) if default is not REQUIRED else object
-        elif type_word in PARAM_TYPES:
+        elif isinstance(type_word, str) and type_word in PARAM_TYPES:
             data_type = PARAM_TYPES[type_word]
         else:
             diagnostics.add(file, *spec.where("type"),

@@ -49,6 +49,9 @@ def position_of(value: Any, default: Pos = (1, 1)) -> Pos:
     return getattr(value, "pos", default)
 
 
+_PLAIN_TAGS = {"tag:yaml.org,2002:map", "tag:yaml.org,2002:seq", "tag:yaml.org,2002:omap"}
+
+
 def _mark(node: yaml.Node) -> Pos:
     return (node.start_mark.line + 1, node.start_mark.column + 1)
 
@@ -71,6 +74,8 @@ class _Converter:
             return None
         self.active.add(id(node))
         try:
+            if not isinstance(node, yaml.ScalarNode) and node.tag not in _PLAIN_TAGS:
+                self.problem(_mark(node), f"YAML tag '{node.tag}' is not supported here")
             if isinstance(node, yaml.MappingNode):
                 return self._mapping(node)
             if isinstance(node, yaml.SequenceNode):

@@ -52,6 +52,15 @@ class Skill(PortsMixin, py_trees.behaviour.Behaviour):
         self.context.emit({"kind": kind, "skill": self.TAG, **fields})
 
     @classmethod
+    def check_literals(cls, literals: dict[str, Any]) -> dict[str, str]:
+        """Load-time checks of literal port values beyond their type: {port: problem}.
+
+        Override to reject values the type allows but the skill does not (an unknown word, a
+        negative duration). Ports wired to blackboard keys are checked when read instead.
+        """
+        return {}
+
+    @classmethod
     def summary(cls) -> str:
         """The first line of the docstring."""
         doc = inspect.getdoc(cls) or ""

@@ -7,6 +7,7 @@ tests (succeed, fail, running, scripted).
 from __future__ import annotations
 
 import operator
+from typing import Any
 
 
 from py_trees.common import Status
@@ -65,6 +66,11 @@ class Scripted(Skill, tag="scripted"):
         super().__init__(name, context)
         self._ticks = 0
 
+    @classmethod
+    def check_literals(cls, literals: dict[str, Any]) -> dict[str, str]:
+        bad = [w for w in literals.get("statuses", []) if str(w).lower() not in _STATUS]
+        return {"statuses": f"unknown status '{bad[0]}' (use success, failure or running)"} if bad else {}
+
     def update(self) -> Status:
         statuses = self.get_input("statuses")
         self._ticks += 1
@@ -82,6 +88,10 @@ class Wait(Skill, tag="wait"):
 
     INPUT_PORTS = {"seconds": PortInformation(float, description="how long to wait")}
     OUTPUT_PORTS: dict[str, PortInformation] = {}
+
+    @classmethod
+    def check_literals(cls, literals: dict[str, Any]) -> dict[str, str]:
+        return {"seconds": "seconds must not be negative"} if literals.get("seconds", 0.0) < 0 else {}
 
     def initialise(self) -> None:
         self._until = self.context.clock.now() + self.get_input("seconds")
@@ -116,6 +126,11 @@ class Check(Skill, tag="check"):
         "value": PortInformation(object, description="what to compare with"),
     }
     OUTPUT_PORTS: dict[str, PortInformation] = {}
+
+    @classmethod
+    def check_literals(cls, literals: dict[str, Any]) -> dict[str, str]:
+        op = literals.get("op", "==")
+        return {} if op in COMPARISONS else {"op": f"unknown op '{op}' (use one of {' '.join(COMPARISONS)})"}
 
     def update(self) -> Status:
         op = self.get_input("op")

@@ -19,6 +19,10 @@ _JSON = {str: "string", int: "integer", float: "number", bool: "boolean", dict: 
 def type_name(data_type: Any) -> str:
     if data_type in _SIMPLE:
         return _SIMPLE[data_type]
+    if isinstance(data_type, type):
+        for known in (bool, int, float, str, dict, list):  # YAML's own subclasses read as these
+            if issubclass(data_type, known):
+                return _SIMPLE[known]
     if get_origin(data_type) is list:
         (item,) = get_args(data_type) or (Any,)
         return f"list[{type_name(item)}]"
@@ -33,7 +37,7 @@ def coerce_literal(value: Any, data_type: Any) -> tuple[bool, Any]:
     if data_type is Any or data_type is object:
         return True, value
     if data_type is float:
-        if isinstance(value, bool) or not isinstance(value, (int, float)):
+        if isinstance(value, bool) or not isinstance(value, (int, float)) or value != value:  # NaN
             return False, value
         return True, float(value)
     if data_type is int:
