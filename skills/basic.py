@@ -50,7 +50,7 @@ class Running(Skill, tag="running"):
 
 
 class Scripted(Skill, tag="scripted"):
-    """Return the listed statuses, one per tick this node receives, then keep the last.
+    """Return the listed statuses, one per tick this node receives, then keep the last (or loop).
 
     The script runs on across re-entries (it never restarts), so a test can see exactly
     which ticks reached the node. For mock-ups of skills not written yet and for
@@ -59,6 +59,7 @@ class Scripted(Skill, tag="scripted"):
 
     INPUT_PORTS = {
         "statuses": PortInformation(list[str], description="success / failure / running, one per tick"),
+        "loop": PortInformation(bool, default_value=False, description="start the list again when it runs out"),
     }
     OUTPUT_PORTS = {"ticks": PortInformation(int, default_value=0, description="ticks received so far")}
 
@@ -77,7 +78,10 @@ class Scripted(Skill, tag="scripted"):
         self._set_output("ticks", self._ticks)
         if not statuses:
             return Status.SUCCESS
-        word = statuses[min(self._ticks, len(statuses)) - 1].lower()
+        if self.get_input("loop"):
+            word = statuses[(self._ticks - 1) % len(statuses)].lower()
+        else:
+            word = statuses[min(self._ticks, len(statuses)) - 1].lower()
         if word not in _STATUS:
             raise ValueError(f"scripted: unknown status '{word}' (use success, failure or running)")
         return _STATUS[word]

@@ -1,0 +1,146 @@
+"""What the YAML layer and the trace cost per tick.
+
+Tree: root sequence -> 10 sequences -> 10 leaves (111 nodes).
+- yaml_vs_hand: ticks/s of the tree built from YAML (`succeed` skills) over the same tree built
+  by hand with py_trees composites and the cheapest leaf py_trees allows (a Behaviour whose
+  update returns SUCCESS), measured in the same run. Goal >= 0.95.
+- trace_vs_plain: ticks/s of the runner with the trace written (JSON Lines to a file) over
+  the runner with tracing off. Goal >= 0.80.
+- trace_vs_plain_busy (extra): the same shape with parallels, whose 111 nodes all change status
+  and whose 100 leaves all write a blackboard output on every tick: the worst case for the trace.
+
+    python bench/tick_overhead.py [--ticks N] [--rounds R] [--json FILE]
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+import py_trees
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+
+from app.builder import build  # noqa: E402
+from app.runner import Runner  # noqa: E402
+from app.testing import tree_mission  # noqa: E402
+from app.tree_loader import load_tree_text  # noqa: E402
+from skills.context import Context  # noqa: E402
+
+
+def shape_yaml(leaf: str, forever: bool = False, composite: str = "sequence") -> str:
+    """The 111-node tree; with `forever`, under a repeat that never ends (for whole-runner timing)."""
+    pad = "      " if forever else "  "
+    args = "synchronise: false" if composite == "parallel" else "memory: true"
+    lines = [f"{pad}{composite}:", f"{pad}  name: root", f"{pad}  {args}", f"{pad}  children:"]
+    for i in range(10):
+        lines += [f"{pad}    - {composite}:", f"{pad}        name: branch_{i}", f"{pad}        {args}",
+                  f"{pad}        children:"]
+        lines += [f"{pad}          - {leaf}"] * 10
+    head = ["root:", "  repeat:", "    times: -1", "    child:"] if forever else ["root:"]
+    return "\n".join(head + lines) + "\n"
+
+
+class BareSuccess(py_trees.behaviour.Behaviour):
+    """The cheapest possible py_trees leaf (py_trees.behaviours.Success also logs in update)."""
+
+    def update(self) -> py_trees.common.Status:
+        return py_trees.common.Status.SUCCESS
+
+
+def hand_built(leaf: type = BareSuccess) -> py_trees.behaviour.Behaviour:
+    root = py_trees.composites.Sequence("root", memory=True)
+    for i in range(10):
+        branch = py_trees.composites.Sequence(f"branch_{i}", memory=True)
+        branch.add_children([leaf(f"leaf_{j}") for j in range(10)])
+        root.add_child(branch)
+    return root
+
+
+def ticks_per_second(tick, ticks: int) -> float:
+    start = time.perf_counter()
+    for _ in range(ticks):
+        tick()
+    return ticks / (time.perf_counter() - start)
+
+
+def best_of(rounds: int, ticks: int, makers: dict) -> dict[str, float]:
+    """Interleave the variants round by round so machine noise hits them alike; keep each one's best."""
+    best = {name: 0.0 for name in makers}
+    for _ in range(rounds):
+        for name, make in makers.items():
+            best[name] = max(best[name], ticks_per_second(make(), ticks))
+    return best
+
+
+def runner_tick(leaf: str, trace_file: Path | None, composite: str = "sequence"):
+    # Under repeat-forever so the mission keeps running: the same 112 nodes with and without the trace.
+    mission = tree_mission(shape_yaml(leaf, forever=True, composite=composite), robot=False)
+    stream = open(trace_file, "w") if trace_file else None
+    runner = Runner(mission, trace_stream=stream, keep_trace=False, trace=stream is not None)
+    return runner.tick
+
+
+def main() -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--ticks", type=int, default=2000)
+    parser.add_argument("--rounds", type=int, default=5)
+    parser.add_argument("--json", metavar="FILE")
+    args = parser.parse_args()
+
+    spec = load_tree_text(shape_yaml("succeed:")).root
+    assert sum(1 for _ in spec.walk()) == 111
+    # Every node changes status on every tick and every leaf writes its output port.
+    busy_leaf = "scripted: {statuses: [running, success], loop: true}"
+    with tempfile.TemporaryDirectory() as tmp:
+        trace_file = Path(tmp) / "trace.jsonl"
+        py_trees.blackboard.Blackboard.clear()
+        shape = best_of(args.rounds, args.ticks, {
+            "hand": lambda: hand_built().tick_once,
+            "hand_library_leaf": lambda: hand_built(py_trees.behaviours.Success).tick_once,
+            "yaml": lambda: build(spec, Context()).root.tick_once,
+        })
+        runner = best_of(args.rounds, args.ticks, {
+            "plain": lambda: runner_tick("succeed:", None),
+            "traced": lambda: runner_tick("succeed:", trace_file),
+        })
+        busy = best_of(max(1, args.rounds // 2), args.ticks // 2, {
+            "plain": lambda: runner_tick(busy_leaf, None, "parallel"),
+            "traced": lambda: runner_tick(busy_leaf, trace_file, "parallel"),
+        })
+    figures = {
+        "hand_ticks_per_s": round(shape["hand"], 1),
+        "hand_library_leaf_ticks_per_s": round(shape["hand_library_leaf"], 1),
+        "yaml_ticks_per_s": round(shape["yaml"], 1),
+        "yaml_vs_hand": round(shape["yaml"] / shape["hand"], 3),
+        "plain_ticks_per_s": round(runner["plain"], 1),
+        "traced_ticks_per_s": round(runner["traced"], 1),
+        "trace_vs_plain": round(runner["traced"] / runner["plain"], 3),
+        "busy_plain_ticks_per_s": round(busy["plain"], 1),
+        "busy_traced_ticks_per_s": round(busy["traced"], 1),
+        "trace_vs_plain_busy": round(busy["traced"] / busy["plain"], 3),
+    }
+    rows = [
+        ("by hand, bare py_trees leaves", figures["hand_ticks_per_s"], "", "baseline"),
+        ("by hand, py_trees Success leaves", figures["hand_library_leaf_ticks_per_s"],
+         round(shape["hand_library_leaf"] / shape["hand"], 3), "(info)"),
+        ("same tree from YAML", figures["yaml_ticks_per_s"], figures["yaml_vs_hand"], ">= 0.95"),
+        ("runner, trace off", figures["plain_ticks_per_s"], "", ""),
+        ("runner, trace to file", figures["traced_ticks_per_s"], figures["trace_vs_plain"], ">= 0.80"),
+        ("busy leaves, trace off", figures["busy_plain_ticks_per_s"], "", ""),
+        ("busy leaves, trace to file", figures["busy_traced_ticks_per_s"], figures["trace_vs_plain_busy"], "(info)"),
+    ]
+    print(f"{'111-node tree':32} {'ticks/s':>10} {'ratio':>7} {'goal':>8}")
+    for name, rate, ratio, goal in rows:
+        print(f"{name:32} {rate:>10.1f} {ratio!s:>7} {goal:>8}")
+    if args.json:
+        Path(args.json).write_text(json.dumps(figures, indent=2) + "\n")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
