@@ -63,6 +63,9 @@ def main(argv: list[str] | None = None) -> int:
         for d in exc.diagnostics:
             print(d, file=sys.stderr)
         return EXIT_INVALID
+    except OSError as exc:  # an output path that cannot be written, say
+        print(f"bwi {args.command}: {exc.strerror or exc}: {exc.filename or ''}", file=sys.stderr)
+        return EXIT_INVALID
 
 
 def _run(args: argparse.Namespace) -> int:

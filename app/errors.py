@@ -7,8 +7,8 @@ problems of a file in one pass. `LoadError` carries the list; the CLI prints it 
 from __future__ import annotations
 
 import difflib
-from dataclasses import dataclass, field
 from collections.abc import Iterable
+from dataclasses import dataclass, field
 
 
 @dataclass(frozen=True, order=True)

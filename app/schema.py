@@ -9,8 +9,8 @@ from __future__ import annotations
 from typing import Any
 
 from app.mission import MISSION_KEYS
-from hal.backends import BACKENDS
 from app.nodes import CONTROL_NODES, REQUIRED, SUBTREE_DOC, SUBTREE_TAG
+from hal.backends import BACKENDS
 from skills.base import skill_types
 from skills.ports import json_schema_of
 

@@ -19,7 +19,7 @@ from pathlib import Path
 from typing import Any
 
 from app.mission import Limits, Mission, RobotSpec, load_mission
-from app.runner import RunResult, Runner
+from app.runner import Runner, RunResult
 from app.trace import Trace
 from app.tree_loader import load_tree, load_tree_text
 from hal.interfaces import Pose2D

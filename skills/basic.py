@@ -9,7 +9,6 @@ from __future__ import annotations
 import operator
 from typing import Any
 
-
 from py_trees.common import Status
 
 from skills.base import Skill

@@ -123,3 +123,23 @@ def test_schema_accepts_the_shipped_files_and_rejects_mistakes(repo, tmp_path, f
         assert list(validator.iter_errors({"root": {"wait": {"secnds": 1}}}))
     else:
         assert list(validator.iter_errors({"tree": "x.yaml", "hal": "simulation"}))
+
+
+def test_unwritable_output_is_an_input_error(repo, tmp_path, capsys, monkeypatch):
+    monkeypatch.chdir(repo)
+    assert main(["run", "missions/square.yaml", "--trace", str(tmp_path / "no" / "such" / "t.jsonl")]) == 2
+    err = capsys.readouterr().err
+    assert "No such file or directory" in err and "Traceback" not in err
+
+
+def test_interrupt_exits_130_after_stopping(write, capsys):
+    import tests.test_runner  # noqa: F401  (registers the test_interrupt skill)
+
+    write("t.yaml", "root:\n  test_interrupt: {at: 2}\n")
+    mission = write("m.yaml", "tree: t.yaml\n")
+    trace = mission.parent / "t.jsonl"
+    assert main(["run", str(mission), "--trace", str(trace)]) == 130
+    assert "interrupted; the robot was stopped" in capsys.readouterr().err
+    last = json.loads(trace.read_text().splitlines()[-1])
+    assert {"kind": "hal", "robot": "bwibot", "command": "velocity", "linear": 0.0, "angular": 0.0} in last["events"]
+    assert last["events"][-1]["reason"] == "interrupted"

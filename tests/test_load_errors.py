@@ -124,3 +124,25 @@ def test_duplicate_keys_and_names_are_errors():
     with pytest.raises(LoadError) as err:
         load_tree_text("root:\n  sequence:\n    - succeed: {name: a}\n    - fail: {name: a}\n", "f.yaml")
     assert messages(err.value) == ["f.yaml:4:20: two siblings are named 'a'"]
+
+
+@pytest.mark.parametrize("text, words", [
+    ('root: {guard: {condition: {input: "{x}", op: [1], value: 1}, child: {succeed: }}}', "condition op must be"),
+    ("params: {side: {type: [1]}}\nroot: {succeed: }", "unknown parameter type [1]"),
+    ("root: {timeout: {seconds: .nan, child: {succeed: }}}", "expects float, got float nan"),
+    ('root: {sequence: {name: "${x}", children: [{succeed: }]}}', "unresolved parameter '${x}'"),
+    ("root: {scripted: {statuses: [sucess]}}", "unknown status 'sucess'"),
+    ("root: {wait: {seconds: -1}}", "seconds must not be negative"),
+    ("root: {parallel: {policy: selected, children: [{succeed: }]}}", "policy 'selected' needs"),
+    ("root: {guard: {condition: {input: 3, value: 1}, child: {succeed: }}}", "wired to a blackboard key"),
+    ("root: {retry: {times: '{n}', child: {succeed: }}}", "fixed when the tree loads"),
+    ("root: {sequence: []}", "non-empty list of children"),
+    ("root: {inverter: {}}", "needs a 'child:' node"),
+    ("root: {subtree: {}}", "'subtree' needs 'file:'"),
+    ("roots: {succeed: }", "unknown key 'roots' in tree file (did you mean 'root'?)"),
+])
+def test_odd_inputs_get_one_clear_message(text, words):
+    """Cases found by fuzzing and probing: each is a diagnostic, never a Python error."""
+    with pytest.raises(LoadError) as err:
+        load_tree_text(text, "x.yaml")
+    assert words in str(err.value)
