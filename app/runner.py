@@ -72,6 +72,7 @@ class Runner:
             self.recorder.header(
                 [(p, self.built.specs[p].kind) for p, _ in self.built.nodes],
                 mission=mission.name, seed=mission.seed, rate=mission.rate, hal=mission.hal,
+                building=mission.building,
                 robots=[r.name for r in mission.robots],
             )
 

@@ -6,7 +6,9 @@ the first tick. Every later record:
     {"tick": 12, "time": 1.2, "status": {"square/drive": "RUNNING"},
      "blackboard": {"/_nodes/square/drive/travelled": 0.31}, "events": [{"kind": "hal", ...}]}
 
-`status`, `blackboard`, `blackboard_deleted` and `events` appear only when non-empty.
+`status`, `blackboard`, `blackboard_deleted` and `events` appear only when non-empty;
+`blackboard` holds the keys whose value changed in the tick (a key rewritten with an equal
+value, or a list mutated in place, is not a change).
 `Trace` answers questions about a finished run: status of node P at tick N, the first tick
 where something holds, the events of a kind, the final outcome.
 """

@@ -1,5 +1,5 @@
 """Hardware abstraction layer: the robot interfaces that skills see, and their backends.
 
 `hal.interfaces` declares the interfaces and their message dataclasses; `hal.sim` is the
-simulation backend; `hal.ros` the real robot. `hal.backends` picks one by the mission's name.
+simulation backend; a real-robot backend (`hal.ros`) comes later. `hal.backends` picks one by name.
 """

@@ -1,8 +1,8 @@
 """The one injected clock. In simulation it is simulated time, advanced only by the runner.
 
 Skills and decorators read `clock.now()`; nothing in them calls the wall clock, so a run
-in simulation is the same at any machine speed. The real robot's wall clock lives in
-`hal.ros.clock`.
+in simulation is the same at any machine speed. A real-robot backend brings a wall clock
+with the same two methods, whose `advance` waits for the next tick.
 """
 
 from __future__ import annotations
