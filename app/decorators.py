@@ -9,7 +9,7 @@ from hal.clock import Clock
 
 
 class Timeout(py_trees.decorators.Decorator):
-    """py_trees' Timeout semantics, on the mission clock instead of `time.monotonic()`.
+    """py_trees' Timeout semantics, on the mission clock instead of the wall clock.
 
     FAILURE (and the child stopped) once the child is still RUNNING after `duration`
     seconds since this decorator was entered; otherwise the child's status.
