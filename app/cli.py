@@ -13,7 +13,7 @@ import sys
 from pathlib import Path
 from typing import Any
 
-from app.errors import Diagnostic, LoadError
+from world.diagnostics import Diagnostic, LoadError
 
 EXIT_OK, EXIT_FAILED, EXIT_INVALID, EXIT_INTERRUPTED = 0, 1, 2, 130
 
@@ -110,7 +110,7 @@ def validate_file(path: Path) -> None:
     """Check one file as a tree (it has `root:`) or as a mission; raise LoadError."""
     from app.mission import load_mission
     from app.tree_loader import load_tree
-    from app.yaml_source import YMap, load_yaml
+    from world.yaml_source import YMap, load_yaml
 
     data = load_yaml(path)
     if isinstance(data, YMap) and "root" in data:

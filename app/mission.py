@@ -22,13 +22,13 @@ from typing import Any
 
 import yaml
 
-from app.errors import Diagnostic, Diagnostics, LoadError, nearest
 from app.tree_loader import TreeLoader
 from app.tree_spec import TreeSpec
 from app.values import Resolver
-from app.yaml_source import YList, YMap, load_yaml
 from hal.backends import BACKENDS
 from hal.interfaces import Pose2D
+from world.diagnostics import Diagnostic, Diagnostics, LoadError, nearest
+from world.yaml_source import YList, YMap, load_yaml
 
 MISSION_KEYS = ("mission", "doc", "building", "hal", "robots", "tree", "params", "seed", "rate", "limits")
 DEFAULT_BUILDING = "default"

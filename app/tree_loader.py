@@ -21,12 +21,12 @@ import re
 from pathlib import Path
 from typing import Any
 
-from app.errors import Diagnostics, LoadError, nearest
 from app.nodes import CONTROL_NODES, NAME_KEY, REQUIRED, SUBTREE_TAG, ControlNode
 from app.tree_spec import KeyRef, NodeSpec, Source, TreeSpec
 from app.values import Resolver, Unbound, bind_params, check_value, declare_params
-from app.yaml_source import Pos, YList, YMap, load_yaml, parse_yaml
 from skills.base import Skill, skill_types
+from world.diagnostics import Diagnostics, LoadError, nearest
+from world.yaml_source import Pos, YList, YMap, load_yaml, parse_yaml
 
 TREE_KEYS = ("tree", "doc", "params", "root")
 NAME_PATTERN = re.compile(r"[A-Za-z0-9_][A-Za-z0-9_\-]*")

@@ -8,11 +8,11 @@ from __future__ import annotations
 import re
 from typing import Any
 
-from app.errors import Diagnostics, nearest
 from app.nodes import REQUIRED
 from app.tree_spec import KeyRef, Param
-from app.yaml_source import Pos, YList, YMap
 from skills.ports import coerce_literal, type_name
+from world.diagnostics import Diagnostics, nearest
+from world.yaml_source import Pos, YList, YMap
 
 PARAM_REF = re.compile(r"\$\{([A-Za-z_][A-Za-z0-9_]*)\}")
 KEY_REF = re.compile(r"\{(/?[A-Za-z_][A-Za-z0-9_]*(?:/[A-Za-z_][A-Za-z0-9_]*)*)\}")

@@ -2,9 +2,9 @@
 
 import pytest
 
-from app.errors import LoadError
 from app.mission import load_mission
 from app.tree_loader import load_tree, load_tree_text
+from world.diagnostics import LoadError
 
 
 def messages(exc: LoadError) -> list[str]:

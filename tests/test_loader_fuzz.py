@@ -6,11 +6,11 @@ import yaml
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from app.errors import LoadError
 from app.mission import load_mission
 from app.nodes import CONTROL_NODES
 from app.tree_loader import load_tree_text
 from skills.base import skill_types
+from world.diagnostics import LoadError
 
 REPO = Path(__file__).resolve().parents[1]
 SHIPPED = [p.read_text() for p in sorted((REPO / "trees").glob("*.yaml"))]

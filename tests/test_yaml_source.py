@@ -2,8 +2,8 @@
 
 import pytest
 
-from app.errors import LoadError
-from app.yaml_source import YList, YMap, parse_yaml
+from world.diagnostics import LoadError
+from world.yaml_source import YList, YMap, parse_yaml
 
 
 def test_positions_of_keys_values_and_items():

@@ -12,7 +12,7 @@ from typing import Any
 
 import yaml
 
-from app.errors import Diagnostic, LoadError
+from world.diagnostics import Diagnostic, LoadError
 
 Pos = tuple[int, int]
 

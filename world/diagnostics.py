@@ -1,5 +1,8 @@
 """Load-time diagnostics: every input mistake becomes a `path:line:col: message` line.
 
+It lives in `world`, the bottom layer, so that every reader of user files (buildings here,
+trees and missions in `app`) reports problems the same way.
+
 Loaders collect diagnostics instead of stopping at the first one, so a user sees all the
 problems of a file in one pass. `LoadError` carries the list; the CLI prints it and exits 2.
 """
