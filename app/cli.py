@@ -50,13 +50,22 @@ def _parser() -> argparse.ArgumentParser:
     rd.add_argument("--format", choices=["unicode", "dot", "svg"], default="unicode")
     rd.add_argument("-o", "--output", metavar="FILE", help="write here instead of standard output")
     rd.add_argument("--set", dest="overrides", action="append", default=[], metavar="KEY=VALUE")
+    world = sub.add_parser("world", help="inspect a building")
+    wsub = world.add_subparsers(dest="world_command", required=True, metavar="WHAT")
+    info = wsub.add_parser("info", help="floors, sizes and counts")
+    info.add_argument("building", help="'default', a multimap, a floor's map YAML or a compact building")
+    info.add_argument("--json", action="store_true")
+    draw = wsub.add_parser("render", help="draw a floor with rooms, doors and objects labelled")
+    draw.add_argument("building")
+    draw.add_argument("--floor", help="floor name (default: the first)")
+    draw.add_argument("-o", "--output", required=True, metavar="FILE", help="image file (.png)")
     return p
 
 
 def main(argv: list[str] | None = None) -> int:
     args = _parser().parse_args(argv)
     handler = {"run": _run, "validate": _validate, "skills": _skills, "schema": _schema,
-               "replay": _replay, "render": _render}[args.command]
+               "replay": _replay, "render": _render, "world": _world}[args.command]
     try:
         return handler(args)
     except LoadError as exc:
@@ -209,6 +218,46 @@ def _render(args: argparse.Namespace) -> int:
         Path(args.output).write_text(text if text.endswith("\n") else text + "\n", encoding="utf-8")
     else:
         print(text)
+    return EXIT_OK
+
+
+def building_info(building) -> dict[str, Any]:
+    floors = [{"name": f.name, "cells": [f.grid.cols, f.grid.rows], "metres": [round(v, 2) for v in f.grid.size_m],
+               "resolution": f.grid.resolution} for f in building.floors.values()]
+    # `floors` counts like the other keys; the sizes are under `floor_sizes`
+    return {"name": building.name, **building.counts(), "floor_sizes": floors}
+
+
+def _world(args: argparse.Namespace) -> int:
+    from world.loader import load_building
+
+    building = load_building(args.building)
+    if args.world_command == "info":
+        info = building_info(building)
+        if args.json:
+            print(json.dumps(info, indent=2))
+            return EXIT_OK
+        print(f"{info['name']}: {info['floors']} floor(s), {info['locations']} locations, {info['doors']} doors, "
+              f"{info['objects']} objects, {info['elevators']} elevators, {info['people']} people")
+        for f in info["floor_sizes"]:
+            print(f"  floor {f['name']}: {f['cells'][0]} x {f['cells'][1]} cells, "
+                  f"{f['metres'][0]} x {f['metres'][1]} m at {f['resolution']} m/cell")
+        return EXIT_OK
+    import cv2
+
+    from world.render import render_floor
+
+    floor = args.floor if args.floor is not None else next(iter(building.floors))
+    if floor not in building.floors:
+        from world.diagnostics import nearest
+
+        print(f"bwi world render: no floor '{floor}'{nearest(floor, building.floors)}; "
+              f"floors: {', '.join(building.floors)}", file=sys.stderr)
+        return EXIT_INVALID
+    if not cv2.imwrite(args.output, render_floor(building, floor)):
+        print(f"bwi world render: cannot write {args.output}", file=sys.stderr)
+        return EXIT_INVALID
+    print(f"wrote {args.output}")
     return EXIT_OK
 
 

@@ -1,0 +1,181 @@
+"""The building: floors with occupancy grids and semantic layers, and the questions asked of it.
+
+Everything here is the building as designed and mapped (what a robot can be told). What is
+true right now in a simulation (which doors are open, where people are) lives in the
+simulation, and what the robot believes lives in the knowledge base.
+"""
+
+from __future__ import annotations
+
+from collections import defaultdict
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from world.geometry import Point, Pose
+from world.occupancy import OccupancyGrid
+
+NO_LOCATION = -1
+
+
+@dataclass
+class Location:
+    """A room, corridor or elevator cab on one floor."""
+
+    name: str
+    floor: str
+    kind: str = "room"  # room | corridor | elevator
+    polygon: list[Point] = field(default_factory=list)  # metres, may be empty for label-only maps
+    centre: Point = (0.0, 0.0)  # a free point inside, for symbolic -> metric
+
+
+@dataclass
+class Door:
+    """A door between two locations, with a pose from which to approach it from each side."""
+
+    name: str
+    floor: str
+    corners: tuple[Point, Point]
+    approach: dict[str, Pose]  # location name -> approach pose from that side
+    open_by_default: bool = True
+
+    @property
+    def locations(self) -> tuple[str, ...]:
+        return tuple(self.approach)
+
+    @property
+    def centre(self) -> Point:
+        (x1, y1), (x2, y2) = self.corners
+        return (x1 + x2) / 2, (y1 + y2) / 2
+
+    @property
+    def width(self) -> float:
+        (x1, y1), (x2, y2) = self.corners
+        return float(np.hypot(x2 - x1, y2 - y1))
+
+
+@dataclass
+class Thing:
+    """A named object at a pose (a printer, a couch, a coffee machine)."""
+
+    name: str
+    floor: str
+    pose: Pose
+
+
+@dataclass
+class ElevatorStop:
+    location: str  # the cab's location on this floor
+    door: str
+
+
+@dataclass
+class Elevator:
+    """One shaft: the floors it serves, each with the cab location and its door there."""
+
+    name: str
+    stops: dict[str, ElevatorStop]  # floor name -> stop
+
+    @property
+    def floors(self) -> list[str]:
+        return list(self.stops)
+
+
+@dataclass
+class Person:
+    """Someone who works in the building: their office, and where they usually are."""
+
+    name: str
+    office: str
+    location: str = ""  # where they are at the start (default: their office)
+    route: list[str] = field(default_factory=list)  # locations they walk between, if any
+
+
+@dataclass
+class Floor:
+    name: str
+    grid: OccupancyGrid
+    labels: np.ndarray  # int16 per cell: index into `location_names`, NO_LOCATION elsewhere
+    location_names: list[str]
+    elevation: float = 0.0  # metres, for stacking floors in the simulation
+
+
+@dataclass
+class Building:
+    name: str
+    floors: dict[str, Floor]
+    locations: dict[str, Location]
+    doors: dict[str, Door]
+    objects: dict[str, Thing] = field(default_factory=dict)
+    elevators: dict[str, Elevator] = field(default_factory=dict)
+    people: dict[str, Person] = field(default_factory=dict)
+    charger: Thing | None = None
+    connectivity: dict[str, set[str]] = field(default_factory=dict)  # adjacency without a door
+    source: str = ""
+
+    # -- metric -> symbolic ------------------------------------------------------------
+
+    def location_at(self, x: float, y: float, floor: str) -> str | None:
+        f = self.floors[floor]
+        row, col = f.grid.cell_of(x, y)
+        if not (0 <= row < f.grid.rows and 0 <= col < f.grid.cols):
+            return None
+        index = int(f.labels[row, col])
+        return f.location_names[index] if index != NO_LOCATION else None
+
+    # -- symbolic -> metric ------------------------------------------------------------
+
+    def pose_of(self, name: str) -> tuple[str, Pose]:
+        """(floor, pose) for a location (its centre), a door (its centre) or an object."""
+        if name in self.locations:
+            loc = self.locations[name]
+            return loc.floor, Pose(*loc.centre)
+        if name in self.doors:
+            return self.doors[name].floor, Pose(*self.doors[name].centre)
+        if name in self.objects:
+            return self.objects[name].floor, self.objects[name].pose
+        raise KeyError(f"'{name}' is not a location, door or object of {self.name}")
+
+    def approach_pose(self, door: str, side: str) -> Pose:
+        return self.doors[door].approach[side]
+
+    # -- topology ----------------------------------------------------------------------
+
+    def doors_of(self, location: str) -> list[Door]:
+        return [d for d in self.doors.values() if location in d.approach]
+
+    def door_between(self, a: str, b: str) -> Door | None:
+        for d in self.doors.values():
+            if a in d.approach and b in d.approach and a != b:
+                return d
+        return None
+
+    def location_graph(self) -> dict[str, dict[str, str]]:
+        """location -> {neighbour: how} where how is a door name, 'open' (connectivity) or an elevator."""
+        graph: dict[str, dict[str, str]] = defaultdict(dict)
+        for name in self.locations:
+            graph[name]
+        for door in self.doors.values():
+            sides = door.locations
+            for a in sides:
+                for b in sides:
+                    if a != b:
+                        graph[a][b] = door.name
+        for a, neighbours in self.connectivity.items():
+            for b in neighbours:
+                graph[a].setdefault(b, "open")
+                graph[b].setdefault(a, "open")
+        for elevator in self.elevators.values():
+            cabs = [s.location for s in elevator.stops.values()]
+            for a in cabs:
+                for b in cabs:
+                    if a != b:
+                        graph[a][b] = elevator.name
+        return dict(graph)
+
+    def floor_of(self, location: str) -> str:
+        return self.locations[location].floor
+
+    def counts(self) -> dict[str, int]:
+        return {"floors": len(self.floors), "locations": len(self.locations), "doors": len(self.doors),
+                "objects": len(self.objects), "elevators": len(self.elevators), "people": len(self.people)}
