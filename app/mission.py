@@ -27,18 +27,29 @@ from app.tree_spec import TreeSpec
 from app.values import Resolver
 from hal.backends import BACKENDS
 from hal.interfaces import Pose2D
+from world.building import Building
 from world.diagnostics import Diagnostic, Diagnostics, LoadError, nearest
+from world.loader import load_building
 from world.yaml_source import YList, YMap, load_yaml
 
 MISSION_KEYS = ("mission", "doc", "building", "hal", "robots", "tree", "params", "seed", "rate", "limits")
-DEFAULT_BUILDING = "default"
+DEFAULT_BUILDING = "default"  # the building bwibots ships (world/buildings/default.yaml)
 COMMAND_LINE = "<command line>"
 
 
 @dataclass(frozen=True)
 class RobotSpec:
     name: str
-    start: Pose2D
+    start: Pose2D | None = None  # None: at the building's charger
+
+
+def start_pose(building: Building) -> Pose2D:
+    """Where a robot starts when the mission does not say: at the charger (else the first room)."""
+    if building.charger is not None:
+        p = building.charger.pose
+        return Pose2D(p.x, p.y, p.theta, building.charger.floor)
+    first = next(iter(building.locations.values()))
+    return Pose2D(*first.centre, 0.0, first.floor)
 
 
 @dataclass(frozen=True)
@@ -57,7 +68,7 @@ class Mission:
     params: dict[str, Any]
     building: str = DEFAULT_BUILDING
     hal: str = "sim"
-    robots: list[RobotSpec] = field(default_factory=lambda: [RobotSpec("bwibot", Pose2D())])
+    robots: list[RobotSpec] = field(default_factory=lambda: [RobotSpec("bwibot")])
     seed: int = 0
     rate: float = 10.0
     limits: Limits = field(default_factory=Limits)
@@ -99,9 +110,9 @@ class _Checker:
         return value
 
 
-def _pose(value: Any, where: tuple[int, int], file: str, d: Diagnostics) -> Pose2D:
+def _pose(value: Any, where: tuple[int, int], file: str, d: Diagnostics) -> Pose2D | None:
     if value is None:
-        return Pose2D()
+        return None
     if not isinstance(value, YMap):
         d.add(file, *where, "start must be {x, y, theta, floor}")
         return Pose2D()
@@ -118,9 +129,30 @@ def _pose(value: Any, where: tuple[int, int], file: str, d: Diagnostics) -> Pose
     return Pose2D(numbers["x"], numbers["y"], numbers["theta"], str(value.get("floor", "")))
 
 
+def _place_robots(robots: list[RobotSpec], building: Building, data: YMap, file: str,
+                  d: Diagnostics) -> list[RobotSpec]:
+    """Check each start pose against the building: a known floor (default: the first), a free cell."""
+    placed = []
+    for i, robot in enumerate(robots):
+        where = data["robots"].where(i) if isinstance(data.get("robots"), YList) else data.pos
+        if robot.start is None:
+            placed.append(RobotSpec(robot.name, start_pose(building)))
+            continue
+        floor = robot.start.floor or next(iter(building.floors))
+        if floor not in building.floors:
+            d.add(file, *where, f"robot '{robot.name}': unknown floor '{floor}'{nearest(floor, building.floors)}")
+            continue
+        grid = building.floors[floor].grid
+        if not grid.is_free(robot.start.x, robot.start.y):
+            d.add(file, *where, f"robot '{robot.name}': start ({robot.start.x}, {robot.start.y}) is not free space "
+                  f"on floor {floor} of {building.name}")
+        placed.append(RobotSpec(robot.name, Pose2D(robot.start.x, robot.start.y, robot.start.theta, floor)))
+    return placed
+
+
 def _robots(data: YMap, file: str, d: Diagnostics) -> list[RobotSpec]:
     if "robots" not in data:
-        return [RobotSpec("bwibot", Pose2D())]
+        return [RobotSpec("bwibot")]
     raw = data["robots"]
     if not isinstance(raw, YList) or not raw:
         d.add(file, *data.where("robots"), "robots must be a list of {name, start}")
@@ -160,10 +192,15 @@ def load_mission(path: str | Path, overrides: dict[str, Any] | None = None, buil
     if chosen_building != DEFAULT_BUILDING:
         base = Path.cwd() if building is not None else path.parent
         resolved = (base / chosen_building)
+        where = (COMMAND_LINE, (1, 1)) if building is not None else (file, data.where("building"))
         if not resolved.exists():
-            where = (COMMAND_LINE, (1, 1)) if building is not None else (file, data.where("building"))
             d.add(where[0], *where[1], f"building not found: {resolved}")
         chosen_building = str(resolved)
+    try:
+        the_building = load_building(chosen_building)
+    except LoadError as exc:
+        d.items.extend(exc.diagnostics)
+        the_building = None
     rate = c.get("rate", (int, float), 10.0, "a number of ticks per second")
     if rate <= 0:
         d.add(file, *data.where("rate"), "rate must be positive")
@@ -171,6 +208,8 @@ def load_mission(path: str | Path, overrides: dict[str, Any] | None = None, buil
     mission_seed = c.get("seed", (int,), 0, "an integer")
     limits = _limits(data, file, d)
     robots = _robots(data, file, d)
+    if the_building is not None:
+        robots = _place_robots(robots, the_building, data, file, d)
     tree_file = c.get("tree", (str,), None, "a tree file path")
     if tree_file is None:
         if "tree" not in data:

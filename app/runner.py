@@ -20,8 +20,9 @@ from app.mission import Mission
 from app.trace import Trace, TraceRecorder
 from hal.backends import BACKENDS
 from hal.clock import Clock, SimClock
-from hal.interfaces import Robot
+from hal.interfaces import Backend, Robot
 from skills.context import Context
+from world.loader import load_building
 
 
 @dataclass
@@ -57,9 +58,12 @@ class Runner:
         self.mission = mission
         self.clock = clock or SimClock()
         self.context = Context(clock=self.clock, rng=np.random.default_rng(mission.seed), emit=self._emit)
-        self.robots: list[Robot] = [BACKENDS[mission.hal](r.name, r.start, self._emit) for r in mission.robots]
+        building = load_building(mission.building)
+        self.backend: Backend = BACKENDS[mission.hal](building, [(r.name, r.start) for r in mission.robots],
+                                                      mission.seed, self._emit)
+        self.robots: list[Robot] = list(self.backend.robots)
         self.context.robot = self.robots[0] if self.robots else None
-        self.context.building = mission.building
+        self.context.building = building
         self.built: Built = build(mission.tree.root, self.context)
         for key, value in (blackboard or {}).items():
             py_trees.blackboard.Blackboard.set(key if key.startswith("/") else "/" + key, value)
@@ -92,8 +96,7 @@ class Runner:
         try:
             self.ticks += 1
             self.clock.advance(dt)
-            for robot in self.robots:
-                robot.step(dt)
+            self.backend.step(dt)
             if self.lifecycle.state == "running":
                 self.root.tick_once()
                 self._conclude(self.root.status)
@@ -154,8 +157,7 @@ class Runner:
         except Exception as exc:
             raise MissionAborted(self.result(), exc) from exc
         finally:
-            for robot in self.robots:
-                robot.close()
+            self.backend.close()
         return self.result()
 
     def result(self) -> RunResult:

@@ -18,11 +18,12 @@ from __future__ import annotations
 from pathlib import Path
 from typing import Any
 
-from app.mission import Limits, Mission, RobotSpec, load_mission
+from app.mission import DEFAULT_BUILDING, Limits, Mission, RobotSpec, load_mission, start_pose
 from app.runner import Runner, RunResult
 from app.trace import Trace
 from app.tree_loader import load_tree, load_tree_text
 from hal.interfaces import Pose2D
+from world.loader import load_building
 
 
 def _is_path(source: str | Path) -> bool:
@@ -31,12 +32,13 @@ def _is_path(source: str | Path) -> bool:
 
 def tree_mission(source: str | Path, params: dict[str, Any] | None = None, *, rate: float = 10.0,
                  seed: int = 0, robot: bool = True, start: Pose2D | None = None,
-                 limits: Limits | None = None) -> Mission:
+                 limits: Limits | None = None, building: str = DEFAULT_BUILDING) -> Mission:
     """Wrap a tree (a file path, or YAML text) in a mission on the simulation backend."""
     tree = load_tree(source, params) if _is_path(source) else load_tree_text(str(source), "<test>", params)
-    robots = [RobotSpec("bwibot", start or Pose2D())] if robot else []
+    robots = [RobotSpec("bwibot", start or start_pose(load_building(building)))] if robot else []
     return Mission(name=tree.name, file=str(source) if _is_path(source) else "<test>", tree=tree,
-                   params=dict(params or {}), robots=robots, seed=seed, rate=rate, limits=limits or Limits())
+                   params=dict(params or {}), building=building, robots=robots, seed=seed, rate=rate,
+                   limits=limits or Limits())
 
 
 def _drive(runner: Runner, ticks: int | None) -> RunResult:

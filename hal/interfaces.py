@@ -1,8 +1,9 @@
 """Robot interfaces (Protocols) and the plain dataclasses that cross them.
 
-A backend (simulation or real robot) implements `Robot`. Skills only ever see these
-types, never pybullet or ROS. Ground truth of a simulated world is not reachable from here:
-`Base.odometry()` is what the robot's wheels report.
+A backend (simulation or real robot) implements `Backend` and a `Robot` per robot. Skills only
+ever see these types, never pybullet or ROS. Ground truth of a simulated world is not reachable
+from here: `Base.odometry()` is what the wheels report (it drifts), a lidar scan is what the
+laser sees, a door's state is known only when the robot can see the door.
 """
 
 from __future__ import annotations
@@ -10,6 +11,10 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 from typing import Protocol
+
+import numpy as np
+
+from hal.request import Request
 
 
 @dataclass(frozen=True)
@@ -42,6 +47,71 @@ class Odometry:
     stamp: float
 
 
+@dataclass(frozen=True)
+class LidarScan:
+    """A planar scan: one range per angle (radians, robot frame, 0 = ahead); inf = no return."""
+
+    angles: np.ndarray
+    ranges: np.ndarray
+    range_max: float
+    stamp: float
+
+
+@dataclass(frozen=True)
+class CameraIntrinsics:
+    width: int
+    height: int
+    fx: float
+    fy: float
+    cx: float
+    cy: float
+
+
+@dataclass(frozen=True)
+class CameraImage:
+    """An RGB image (H x W x 3, uint8) and its depth (H x W, metres; inf = nothing seen)."""
+
+    rgb: np.ndarray
+    depth: np.ndarray
+    intrinsics: CameraIntrinsics
+    stamp: float
+
+
+@dataclass(frozen=True)
+class ArmReading:
+    """What the arm sensed during an action: end-effector force/torque and joint positions."""
+
+    success: bool
+    forces: np.ndarray  # (6,) N and N·m at the wrist
+    joints: np.ndarray  # joint positions, radians (fingers last)
+    message: str = ""
+
+
+@dataclass(frozen=True)
+class Hypothesis:
+    """One reading of what a person said, with the recogniser's score (0..1)."""
+
+    text: str
+    score: float
+
+
+@dataclass(frozen=True)
+class Question:
+    """Something the robot asks a person. `kind` tells a person what is wanted:
+    free (any text), choice (one of `choices`), where_is (`about` a person), open_door (`about` a door)."""
+
+    text: str
+    kind: str = "free"
+    about: str = ""
+    choices: tuple[str, ...] = ()
+
+
+@dataclass(frozen=True)
+class NavigationFeedback:
+    distance_left: float
+    stamp: float
+
+
 class Base(Protocol):
     """Velocity-level control of a differential-drive base."""
 
@@ -54,17 +124,106 @@ class Base(Protocol):
         ...
 
 
+class Navigator(Protocol):
+    """Navigation-level control: go to a pose on a floor, avoiding obstacles."""
+
+    def go_to(self, pose: Pose2D) -> Request[NavigationFeedback]: ...
+
+    def cancel(self) -> None: ...
+
+
+class Lidar(Protocol):
+    def scan(self) -> LidarScan:
+        """The latest scan (the backend refreshes it at the sensor's rate)."""
+        ...
+
+
+class Camera(Protocol):
+    def capture(self) -> CameraImage:
+        """Take an RGB-D picture now (costly in simulation: call when needed, not every tick)."""
+        ...
+
+    @property
+    def intrinsics(self) -> CameraIntrinsics: ...
+
+
+class Arm(Protocol):
+    """Manipulation as the I Spy robot explored objects: each action senses forces and joints."""
+
+    def reach(self, target: str) -> Request[ArmReading]: ...
+
+    def grasp(self) -> Request[ArmReading]: ...
+
+    def lift(self) -> Request[ArmReading]: ...
+
+    def drop(self) -> Request[ArmReading]: ...
+
+    def push(self) -> Request[ArmReading]: ...
+
+    def press(self) -> Request[ArmReading]: ...
+
+
+class Voice(Protocol):
+    def say(self, text: str) -> None: ...
+
+    def listen(self, timeout: float) -> Request[list[Hypothesis]]:
+        """What a person says next (n-best hypotheses), or FAILED on silence."""
+        ...
+
+    def ask(self, question: Question, timeout: float) -> Request[list[Hypothesis]]:
+        """Say the question, then listen for the answer."""
+        ...
+
+
+class Screen(Protocol):
+    def show(self, text: str) -> None: ...
+
+    def ask(self, question: Question, timeout: float) -> Request[str]:
+        """Show the question and wait for a typed answer or a chosen option."""
+        ...
+
+
+class DoorSensor(Protocol):
+    def state(self, door: str) -> str:
+        """'open', 'closed', or 'unknown' when the door is out of the robot's sight."""
+        ...
+
+
+class Elevator(Protocol):
+    def call(self, elevator: str, floor: str) -> Request[str]:
+        """Bring the cab to `floor` and open its door there (result: the floor)."""
+        ...
+
+    def ride(self, elevator: str, floor: str) -> Request[str]:
+        """With the robot in the cab: close the door, go to `floor`, open it (result: the floor)."""
+        ...
+
+
 class Robot(Protocol):
-    """One robot as a backend provides it. `step` advances the backend by dt seconds."""
+    """One robot as a backend provides it."""
 
     name: str
     base: Base
-
-    def step(self, dt: float) -> None: ...
+    lidar: Lidar
+    camera: Camera
+    arm: Arm
+    voice: Voice
+    screen: Screen
+    doors: DoorSensor
+    elevator: Elevator
+    navigator: Navigator | None  # hal/nav (next issue) where the robot has none of its own
 
     def stop(self) -> None:
         """Bring the robot to a safe stop: zero velocity and cancel anything in progress."""
         ...
+
+
+class Backend(Protocol):
+    """A world of robots: the simulation, or the real robots. `step` advances it by dt seconds."""
+
+    robots: list[Robot]
+
+    def step(self, dt: float) -> None: ...
 
     def close(self) -> None: ...
 

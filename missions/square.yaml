@@ -6,7 +6,7 @@ building: default
 hal: sim
 robots:
   - name: bwibot
-    start: {x: 0.0, y: 0.0, theta: 0.0, floor: "1"}
+    start: {x: 23.0, y: 10.5, theta: 0.0, floor: "1"}   # in the lab of the default building
 tree: ../trees/square.yaml
 params:
   side: 1.5

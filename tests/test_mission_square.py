@@ -44,7 +44,9 @@ def test_square_mission_tick_by_tick(repo):
     assert final["status"]["square"] == "SUCCESS"
     assert [e["to"] for e in final["events"] if e["kind"] == "lifecycle"] == ["succeeded"]
 
-    # and the robot is back where it started (odometry), standing still
+    # and the robot is back near where it started, standing still. It measures its sides and
+    # corners by odometry, which drifts, so the true square closes only to within a few cm.
+    truth = runner.backend.world.robot_poses["bwibot"]
+    assert math.hypot(truth.x - 23.0, truth.y - 10.5) < 0.3
     odom = runner.robots[0].base.odometry()
-    assert math.hypot(odom.pose.x, odom.pose.y) < 0.1
     assert abs(odom.velocity.linear) < 1e-6 and abs(odom.velocity.angular) < 1e-6

@@ -142,7 +142,8 @@ class FloorReader:
                 raw = YList()
             for j, side in enumerate(raw):
                 where = raw.where(j)
-                if not isinstance(side, YMap) or not isinstance(side.get("from"), str) or not _point(side.get("point"), 3):
+                well_formed = isinstance(side, YMap) and isinstance(side.get("from"), str)
+                if not well_formed or not _point(side.get("point"), 3):
                     self.d.add(file, *where, f"door '{name}': each approach is {{from: location, point: [x, y, yaw]}}")
                     continue
                 if side["from"] not in known:
@@ -167,7 +168,8 @@ class FloorReader:
             return []
         out = []
         for i, entry in enumerate(data):
-            if not isinstance(entry, YMap) or not isinstance(entry.get("name"), str) or not _point(entry.get("point"), 3):
+            named = isinstance(entry, YMap) and isinstance(entry.get("name"), str)
+            if not named or not _point(entry.get("point"), 3):
                 self.d.add(file, *data.where(i), "each object is {name, point: [x, y, yaw]}")
                 continue
             if self._inside(entry["point"], file, entry.where("point"), f"object '{entry['name']}'"):
@@ -274,7 +276,8 @@ def read_multimap(path: Path) -> Building:
     data = load_yaml(path)
     file = str(path)
     if not isinstance(data, YMap) or not isinstance(data.get("maps"), YMap) or not data["maps"]:
-        raise LoadError([Diagnostic(file, 1, 1, "a multimap is {maps: {floor_name: {yaml: ..., data_directory: ...}}}")])
+        raise LoadError([Diagnostic(file, 1, 1,
+                                    "a multimap is {maps: {floor_name: {yaml: ..., data_directory: ...}}}")])
     d = Diagnostics()
     parts = []
     for index, (floor_name, entry) in enumerate(data["maps"].items()):

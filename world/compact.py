@@ -293,7 +293,8 @@ class CompactReader:
                 where = stops.where(floor)
                 if floor not in b.floors:
                     self.problem(where, f"elevator '{name}': unknown floor {floor}{nearest(floor, b.floors)}")
-                elif not isinstance(stop, YMap) or stop.get("room") not in b.locations or stop.get("door") not in b.doors:
+                elif not isinstance(stop, YMap) or stop.get("room") not in b.locations or \
+                        stop.get("door") not in b.doors:
                     self.problem(where, f"elevator '{name}': each stop is {{room: cab, door: its door}} of that floor")
                 elif b.locations[stop["room"]].floor != floor or stop["room"] not in b.doors[stop["door"]].approach:
                     self.problem(where, f"elevator '{name}': {stop['room']} and {stop['door']} must be on floor "

@@ -4,6 +4,7 @@ floor's map YAML (with its semantic files beside it), or a compact-format buildi
 
 from __future__ import annotations
 
+import functools
 from pathlib import Path
 
 from world.building import Building
@@ -31,12 +32,21 @@ def building_kind(path: Path) -> str:
 
 
 def load_building(source: str | Path = DEFAULT) -> Building:
-    """The building at `source` ('default' for the one bwibots ships). Raises LoadError."""
+    """The building at `source` ('default' for the one bwibots ships). Raises LoadError.
+
+    Buildings are read once per file version and shared: treat them as read-only (what changes
+    during a run, like doors opening, belongs to the simulation or the knowledge base).
+    """
     path = DEFAULT_BUILDING if str(source) == DEFAULT else Path(source)
     if not path.exists():
         raise LoadError([Diagnostic(str(path), 1, 1, "building file not found")])
     if path.is_dir():
         raise LoadError([Diagnostic(str(path), 1, 1, "expected a building file, found a folder")])
+    return _load(path.resolve(), path.stat().st_mtime_ns, str(path))
+
+
+@functools.lru_cache(maxsize=8)
+def _load(path: Path, mtime_ns: int, shown: str) -> Building:
     kind = building_kind(path)
     if kind == "multimap":
         return read_multimap(path)

@@ -113,7 +113,8 @@ def read_map_yaml(path: Path) -> tuple[OccupancyGrid, YMap]:
         d.add(file, *data.where("origin"), "origin must be [x, y, yaw]")
     mode = data.get("mode", "trinary")
     if mode not in ("trinary", "scale", "raw"):
-        d.add(file, *data.where("mode"), f"mode must be trinary, scale or raw{nearest(str(mode), ('trinary', 'scale', 'raw'))}")
+        modes = ("trinary", "scale", "raw")
+        d.add(file, *data.where("mode"), f"mode must be trinary, scale or raw{nearest(str(mode), modes)}")
     thresholds = {}
     for key, default in (("occupied_thresh", 0.65), ("free_thresh", 0.196)):
         value = data.get(key, default)

@@ -1,0 +1,104 @@
+"""Talking to simulated people: the robot's voice and screen, answered by the people's responder.
+
+The nearest person within hearing range answers after their response delay. Asked to open a
+door they are near, a person walks to it and opens it; the answer is "yes" (or "no" when
+nobody near can). Nobody in range: the request fails when its timeout runs out.
+"""
+
+from __future__ import annotations
+
+import math
+
+from hal.interfaces import Hypothesis, Question
+from hal.request import Request
+from hal.sim.people import WALK_SPEED
+from hal.sim.world import SimWorld
+
+
+def converse(world: SimWorld, robot: str, question: Question, timeout: float, channel: str) -> Request[str]:
+    """Ask the nearest person; the request finishes with their answer or fails."""
+    request: Request[str] = Request(f"{channel}: {question.text}")
+    pose = world.robot_poses[robot]
+    cfg = world.config.people
+    world.emit({"kind": "hal", "robot": robot, "command": channel, "text": question.text,
+                "question": question.kind, **({"about": question.about} if question.about else {})})
+    person = world.nearest_person(pose.x, pose.y, pose.floor, cfg.hearing_range)
+    if person is None:
+        world.at(timeout, lambda: request.fail("nobody answered"))
+        return request
+    if question.kind == "open_door":
+        answer = _open_door(world, person, question.about)
+    else:
+        truth = {name: world.person_location(name) for name in world.people}
+        answer = world.responder.answer(person, question, truth)
+    if answer is None or cfg.response_delay > timeout:
+        world.at(timeout, lambda: request.fail(f"{person.name} did not answer"))
+        return request
+
+    def reply() -> None:
+        world.emit({"kind": "person", "person": person.name, "robot": robot, "says": answer})
+        request.feedback["person"] = person.name
+        request.finish(answer)
+
+    world.at(cfg.response_delay, reply)
+    return request
+
+
+def _open_door(world: SimWorld, person, door_name: str) -> str:
+    door = world.building.doors.get(door_name)
+    if door is None or door.floor != person.floor:
+        return "no"
+    cx, cy = door.centre
+    distance = math.hypot(cx - person.x, cy - person.y)
+    if distance > world.config.people.door_reach:
+        return "no"
+    if not world.door_open[door_name]:
+        walk = distance / WALK_SPEED
+        person.busy_until = world.now + walk + 5.0
+        world.at(world.config.people.response_delay + walk,
+                 lambda: world.set_door(door_name, True, by=person.name))
+    return "yes"
+
+
+class SimVoice:
+    """Speech as text: what the robot says goes into the trace; answers come back as hypotheses."""
+
+    def __init__(self, world: SimWorld, robot: str):
+        self.world, self.robot = world, robot
+
+    def say(self, text: str) -> None:
+        self.world.emit({"kind": "hal", "robot": self.robot, "command": "say", "text": text})
+
+    def listen(self, timeout: float) -> Request[list[Hypothesis]]:
+        request: Request[list[Hypothesis]] = Request("listen")
+        self.world.at(timeout, lambda: request.fail("silence"))  # simulated people only answer questions
+        return request
+
+    def ask(self, question: Question, timeout: float) -> Request[list[Hypothesis]]:
+        spoken = converse(self.world, self.robot, question, timeout, "ask_voice")
+        heard: Request[list[Hypothesis]] = Request(spoken.what)
+
+        def relay() -> None:
+            if spoken.pending:
+                self.world.at(0.05, relay)
+            elif spoken.status == "done":
+                heard.feedback.update(spoken.feedback)
+                heard.finish([Hypothesis(str(spoken.result), 0.9)])
+            else:
+                heard.fail(spoken.reason)
+
+        self.world.at(0.0, relay)
+        return heard
+
+
+class SimScreen:
+    """The robot's touch screen: shown text goes into the trace; a nearby person types or taps."""
+
+    def __init__(self, world: SimWorld, robot: str):
+        self.world, self.robot = world, robot
+
+    def show(self, text: str) -> None:
+        self.world.emit({"kind": "hal", "robot": self.robot, "command": "show", "text": text})
+
+    def ask(self, question: Question, timeout: float) -> Request[str]:
+        return converse(self.world, self.robot, question, timeout, "ask_screen")

@@ -1,0 +1,108 @@
+"""Simulated people: at their office or walking a scripted route, answering the robot's questions.
+
+A person answers through a scripted responder with a configurable error rate: asked where
+someone is, they say where that person really is (or, with the error rate, some other room);
+asked to open a door near them, they walk over and open it; other questions get their
+scripted answers. Routes go room to room through the doors that join consecutive rooms.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from hal.interfaces import Question
+from world.building import Building, Person
+from world.diagnostics import Diagnostic, LoadError
+
+WALK_SPEED = 0.8  # m/s
+
+
+@dataclass
+class PeopleConfig:
+    """How simulated people behave. `answers[person][key]` scripts answers (key: question text or `about`)."""
+
+    error_rate: float = 0.0
+    response_delay: float = 2.0
+    hearing_range: float = 3.0
+    door_reach: float = 4.0
+    answers: dict[str, dict[str, str]] = field(default_factory=dict)
+
+
+def route_waypoints(building: Building, person: Person) -> list[tuple[float, float]]:
+    """Centre of each room on the route, through the approach points of the doors between them."""
+    stops = person.route or []
+    if len(stops) < 2:
+        return []
+    points = [building.locations[stops[0]].centre]
+    for a, b in zip(stops, [*stops[1:], stops[0]]):
+        door = building.door_between(a, b)
+        if door is None:
+            raise LoadError([Diagnostic(building.source, 1, 1, f"person '{person.name}': no door between {a} and {b} "
+                                                               "on the route")])
+        points += [(door.approach[a].x, door.approach[a].y), (door.approach[b].x, door.approach[b].y),
+                   building.locations[b].centre]
+    return points
+
+
+class SimPerson:
+    """One person's ground truth: where they are, where they walk."""
+
+    def __init__(self, person: Person, building: Building, body: int):
+        self.name = person.name
+        self.body = body
+        start = person.location or person.office
+        self.floor = building.locations[start].floor
+        self.x, self.y = building.locations[start].centre
+        self.heading = 0.0
+        self.waypoints = route_waypoints(building, person)
+        self.next = 1 if self.waypoints else 0
+        self.busy_until = 0.0  # walking to a door stops the route for a while
+
+    def step(self, dt: float, now: float) -> None:
+        if not self.waypoints or now < self.busy_until:
+            return
+        left = WALK_SPEED * dt
+        while left > 1e-9:
+            tx, ty = self.waypoints[self.next]
+            dx, dy = tx - self.x, ty - self.y
+            dist = math.hypot(dx, dy)
+            if dist <= left:
+                self.x, self.y = tx, ty
+                left -= dist
+                self.next = (self.next + 1) % len(self.waypoints)
+            else:
+                self.heading = math.atan2(dy, dx)
+                self.x, self.y = self.x + dx / dist * left, self.y + dy / dist * left
+                left = 0.0
+
+
+class Responder:
+    """The scripted answers of the simulated people."""
+
+    def __init__(self, building: Building, config: PeopleConfig, rng: np.random.Generator):
+        self.building, self.config, self.rng = building, config, rng
+
+    def answer(self, person: SimPerson, question: Question, truth: dict[str, str | None]) -> str | None:
+        """What `person` answers; `truth[name]` is where each person really is. None: no answer."""
+        scripted = self.config.answers.get(person.name, {})
+        for key in (question.text, question.about):
+            if key and key in scripted:
+                return self._maybe_wrong(scripted[key], list(question.choices))
+        if question.kind == "where_is":
+            where = truth.get(question.about)
+            if where is None:
+                return "I don't know"
+            rooms = [n for n, loc in self.building.locations.items() if loc.kind == "room" and n != where]
+            return self._maybe_wrong(where, rooms)
+        if question.kind == "choice" and question.choices:
+            return None  # nobody guesses for the robot: choices need a scripted answer
+        return None
+
+    def _maybe_wrong(self, right: str, others: list[str]) -> str:
+        others = [o for o in others if o != right]
+        if others and self.rng.random() < self.config.error_rate:
+            return str(others[int(self.rng.integers(len(others)))])
+        return right

@@ -1,0 +1,106 @@
+"""Simulated sensors: a planar lidar (pybullet ray casts), an RGB-D camera, and door sensing."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pybullet
+
+from hal.interfaces import CameraImage, CameraIntrinsics, LidarScan
+from hal.sim import bodies
+from hal.sim.world import SimWorld
+
+DOOR_SIGHT = 3.0  # metres: a robot can tell whether a door is open from this close
+
+
+class SimLidar:
+    """360° (by default) scan; refreshed by the backend, which casts every robot's rays in one batch."""
+
+    def __init__(self, world: SimWorld, robot: str):
+        c = world.config
+        self.world, self.robot = world, robot
+        self.angles = np.linspace(-math.pi, math.pi, c.lidar_rays, endpoint=False)
+        self.range_max = c.lidar_range
+        self.period = 1.0 / c.lidar_rate
+        self.next_due = 0.0
+        self.rng = world.spawn_rng()
+        self._scan = LidarScan(self.angles, np.full(c.lidar_rays, np.inf), self.range_max, 0.0)
+
+    def due(self, now: float) -> bool:
+        return now >= self.next_due - 1e-9
+
+    def rays(self) -> tuple[np.ndarray, np.ndarray]:
+        """Start and end points (world frame) of this robot's rays, starting just outside its body."""
+        pose = self.world.robot_poses[self.robot]
+        z = self.world.building.floors[pose.floor].elevation + self.world.config.lidar_height
+        a = self.angles + pose.theta
+        unit = np.stack([np.cos(a), np.sin(a)], axis=1)
+        r0 = bodies.ROBOT_RADIUS + 0.02
+        starts = np.column_stack([pose.x + unit[:, 0] * r0, pose.y + unit[:, 1] * r0, np.full(len(a), z)])
+        ends = np.column_stack([pose.x + unit[:, 0] * self.range_max, pose.y + unit[:, 1] * self.range_max,
+                                np.full(len(a), z)])
+        return starts, ends
+
+    def update(self, fractions: np.ndarray, now: float) -> None:
+        r0 = bodies.ROBOT_RADIUS + 0.02
+        ranges = r0 + fractions * (self.range_max - r0)
+        ranges = ranges + self.rng.normal(0.0, self.world.config.lidar_noise, len(ranges))
+        ranges[fractions >= 1.0] = np.inf
+        self._scan = LidarScan(self.angles, ranges, self.range_max, now)
+        self.next_due = now + self.period
+
+    def scan(self) -> LidarScan:
+        return self._scan
+
+
+class SimCamera:
+    """An RGB-D camera 1.0 m up, looking ahead; pybullet's tiny renderer draws the picture."""
+
+    HEIGHT = 1.0
+    NEAR, FAR = 0.1, 20.0
+
+    def __init__(self, world: SimWorld, robot: str):
+        self.world, self.robot = world, robot
+        w, h = world.config.camera_size
+        fov = world.config.camera_fov
+        fy = h / 2 / math.tan(math.radians(fov) / 2)
+        self._intrinsics = CameraIntrinsics(w, h, fy, fy, w / 2, h / 2)
+        self._projection = pybullet.computeProjectionMatrixFOV(fov, w / h, self.NEAR, self.FAR)
+
+    @property
+    def intrinsics(self) -> CameraIntrinsics:
+        return self._intrinsics
+
+    def capture(self) -> CameraImage:
+        pose = self.world.robot_poses[self.robot]
+        z = self.world.building.floors[pose.floor].elevation + self.HEIGHT
+        eye = [pose.x + 0.31 * math.cos(pose.theta), pose.y + 0.31 * math.sin(pose.theta), z]
+        target = [pose.x + 5 * math.cos(pose.theta), pose.y + 5 * math.sin(pose.theta), z]
+        view = pybullet.computeViewMatrix(eye, target, [0, 0, 1])
+        w, h = self._intrinsics.width, self._intrinsics.height
+        _, _, rgba, depth_buffer, _ = pybullet.getCameraImage(
+            w, h, view, self._projection, renderer=pybullet.ER_TINY_RENDERER, physicsClientId=self.world.client)
+        rgb = np.asarray(rgba, dtype=np.uint8).reshape(h, w, 4)[:, :, :3].copy()
+        d = np.asarray(depth_buffer, dtype=np.float64).reshape(h, w)
+        depth = self.FAR * self.NEAR / (self.FAR - (self.FAR - self.NEAR) * d)
+        depth[d >= 1.0 - 1e-7] = np.inf
+        self.world.emit({"kind": "hal", "robot": self.robot, "command": "camera"})
+        return CameraImage(rgb, depth.astype(np.float32), self._intrinsics, self.world.now)
+
+
+class SimDoorSensor:
+    """Tells open from closed for doors the robot is close to; other doors are 'unknown'."""
+
+    def __init__(self, world: SimWorld, robot: str):
+        self.world, self.robot = world, robot
+
+    def state(self, door: str) -> str:
+        d = self.world.building.doors.get(door)
+        if d is None:
+            raise KeyError(f"no door '{door}' in {self.world.building.name}")
+        pose = self.world.robot_poses[self.robot]
+        cx, cy = d.centre
+        if d.floor != pose.floor or math.hypot(cx - pose.x, cy - pose.y) > DOOR_SIGHT:
+            return "unknown"
+        return "open" if self.world.door_open[door] else "closed"

@@ -1,0 +1,185 @@
+"""The simulated world: one pybullet client (DIRECT; GUI on request) holding a building's walls,
+door leaves, people and robots, stepped at a fixed dt on the injected clock.
+
+This is ground truth. Robots see it only through their HAL devices (`hal.sim.robot`): the
+base's drifting odometry, lidar returns, camera images, doors in sight, people's answers.
+"""
+
+from __future__ import annotations
+
+import heapq
+import itertools
+import math
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+import pybullet
+
+from hal.interfaces import Pose2D
+from hal.sim import bodies
+from hal.sim.people import PeopleConfig, Responder, SimPerson
+from hal.sim.walls import build_walls, wall_boxes
+from world.building import Building
+
+Emit = Callable[[dict[str, Any]], None]
+MAX_RAYS_PER_BATCH = 16383  # pybullet fails on larger batches
+
+
+@dataclass
+class SimConfig:
+    """Everything about the simulation that is not the building."""
+
+    lidar_rays: int = 360
+    lidar_range: float = 20.0
+    lidar_rate: float = 10.0
+    lidar_height: float = 0.3
+    lidar_noise: float = 0.01  # metres, standard deviation
+    camera_size: tuple[int, int] = (160, 120)
+    camera_fov: float = 60.0  # degrees, vertical
+    people: PeopleConfig = field(default_factory=PeopleConfig)
+    gui: bool = False
+
+
+class SimWorld:
+    """The simulation backend's world. `SimBackend` (hal.sim.robot) puts robots in it."""
+
+    def __init__(self, building: Building, seed: int, emit: Emit, config: SimConfig | None = None):
+        self.building = building
+        self.config = config or SimConfig()
+        self.emit = emit
+        self.now = 0.0
+        self._seeds = np.random.SeedSequence(seed)
+        self.rng = self.spawn_rng()
+        self.client = pybullet.connect(pybullet.GUI if self.config.gui else pybullet.DIRECT)
+        self._events: list[tuple[float, int, Callable[[], None]]] = []
+        self._order = itertools.count()
+        self.wall_bodies: dict[str, list[int]] = {}
+        for name, floor in building.floors.items():
+            grid = floor.grid
+            boxes = wall_boxes(grid, (grid.cells >= 50))
+            self.wall_bodies[name] = build_walls(self.client, boxes, floor.elevation)
+            w, h = grid.size_m
+            bodies.floor_plate(self.client, (grid.origin[0] + w / 2, grid.origin[1] + h / 2), (w / 2, h / 2),
+                               floor.elevation)
+        self.door_open: dict[str, bool] = {}
+        self.door_bodies: dict[str, int] = {}
+        for door in building.doors.values():
+            self.door_open[door.name] = door.open_by_default
+            self.door_bodies[door.name] = bodies.door_leaf(self.client, max(door.width - 0.02, 0.1))
+            self._place_door(door.name)
+        self.people = {name: SimPerson(p, building, bodies.person_body(self.client))
+                       for name, p in building.people.items()}
+        self.responder = Responder(building, self.config.people, self.spawn_rng())
+        self.robot_bodies: dict[str, int] = {}
+        self.robot_poses: dict[str, Pose2D] = {}
+        self._place_people()
+
+    def spawn_rng(self) -> np.random.Generator:
+        """An independent generator for one part of the world, in a fixed order: deterministic runs."""
+        return np.random.default_rng(self._seeds.spawn(1)[0])
+
+    # -- time ----------------------------------------------------------------------------
+
+    def at(self, delay: float, action: Callable[[], None]) -> None:
+        """Run `action` `delay` seconds from now (during a later step)."""
+        heapq.heappush(self._events, (self.now + delay, next(self._order), action))
+
+    def step(self, dt: float) -> None:
+        self.now += dt
+        while self._events and self._events[0][0] <= self.now + 1e-9:
+            _, _, action = heapq.heappop(self._events)
+            action()
+        for person in self.people.values():
+            person.step(dt, self.now)
+        self._place_people()
+
+    # -- doors ---------------------------------------------------------------------------
+
+    def set_door(self, name: str, is_open: bool, by: str = "") -> None:
+        if self.door_open[name] != is_open:
+            self.door_open[name] = is_open
+            self._place_door(name)
+            event = {"kind": "world", "door": name, "open": is_open}
+            if by:
+                event["by"] = by
+            self.emit(event)
+
+    def _place_door(self, name: str) -> None:
+        door = self.building.doors[name]
+        body = self.door_bodies[name]
+        if self.door_open[name]:
+            bodies.place(self.client, body, 0, 0, bodies.PARKED)
+            return
+        (x1, y1), (x2, y2) = door.corners
+        elevation = self.building.floors[door.floor].elevation
+        bodies.place(self.client, body, (x1 + x2) / 2, (y1 + y2) / 2, elevation + bodies.DOOR_HEIGHT / 2,
+                     math.atan2(y2 - y1, x2 - x1))
+
+    # -- people --------------------------------------------------------------------------
+
+    def _place_people(self) -> None:
+        for p in self.people.values():
+            z = self.building.floors[p.floor].elevation + bodies.PERSON_HEIGHT / 2
+            bodies.place(self.client, p.body, p.x, p.y, z, p.heading)
+
+    def person_location(self, name: str) -> str | None:
+        p = self.people[name]
+        return self.building.location_at(p.x, p.y, p.floor)
+
+    def nearest_person(self, x: float, y: float, floor: str, within: float) -> SimPerson | None:
+        best, best_d = None, within
+        for p in self.people.values():
+            d = math.hypot(p.x - x, p.y - y)
+            if p.floor == floor and d <= best_d:
+                best, best_d = p, d
+        return best
+
+    # -- robots --------------------------------------------------------------------------
+
+    def add_robot(self, name: str, pose: Pose2D) -> Pose2D:
+        if pose.floor not in self.building.floors:
+            pose = Pose2D(pose.x, pose.y, pose.theta, next(iter(self.building.floors)))
+        self.robot_bodies[name] = bodies.robot_body(self.client)
+        self.robot_poses[name] = pose
+        self._place_robot(name, pose)
+        return pose
+
+    def _place_robot(self, name: str, pose: Pose2D) -> None:
+        z = self.building.floors[pose.floor].elevation + bodies.ROBOT_HEIGHT / 2 + 0.01
+        bodies.place(self.client, self.robot_bodies[name], pose.x, pose.y, z, pose.theta)
+
+    def move_robot(self, name: str, pose: Pose2D) -> bool:
+        """Put robot `name` at `pose` if its cylinder touches nothing there; report whether it moved."""
+        body = self.robot_bodies[name]
+        self._place_robot(name, pose)
+        r = bodies.ROBOT_RADIUS + 0.01
+        z = self.building.floors[pose.floor].elevation
+        near = pybullet.getOverlappingObjects([pose.x - r, pose.y - r, z + 0.02], [pose.x + r, pose.y + r, z + 1.0],
+                                              physicsClientId=self.client) or []
+        for other, _ in near:
+            if other != body and pybullet.getClosestPoints(body, other, 0.0, physicsClientId=self.client):
+                self._place_robot(name, self.robot_poses[name])
+                return False
+        self.robot_poses[name] = pose
+        return True
+
+    def teleport_robot(self, name: str, pose: Pose2D) -> None:
+        self.robot_poses[name] = pose
+        self._place_robot(name, pose)
+
+    # -- sensing -------------------------------------------------------------------------
+
+    def cast_rays(self, starts: np.ndarray, ends: np.ndarray) -> np.ndarray:
+        """Hit fraction of each ray (1.0: no hit), in batches pybullet accepts."""
+        out = np.ones(len(starts))
+        for i in range(0, len(starts), MAX_RAYS_PER_BATCH):
+            hits = pybullet.rayTestBatch(starts[i:i + MAX_RAYS_PER_BATCH], ends[i:i + MAX_RAYS_PER_BATCH],
+                                         numThreads=0, physicsClientId=self.client)
+            out[i:i + len(hits)] = [h[2] if h[0] >= 0 else 1.0 for h in hits]
+        return out
+
+    def close(self) -> None:
+        if pybullet.isConnected(self.client):
+            pybullet.disconnect(self.client)
