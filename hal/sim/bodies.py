@@ -11,18 +11,24 @@ PARKED = -50.0  # z of things taken out of the world (an open door leaf)
 
 
 def robot_body(client: int, colour=(0.9, 0.45, 0.1, 1.0)) -> int:
-    """The paper's low-fidelity robot: a cylinder of radius 0.3 m (origin at its centre)."""
-    shape = pybullet.createCollisionShape(pybullet.GEOM_CYLINDER, radius=ROBOT_RADIUS, height=ROBOT_HEIGHT,
-                                          physicsClientId=client)
+    """The paper's low-fidelity robot: a cylinder of radius 0.3 m (origin at its centre).
+
+    It collides as a capsule whose straight part spans the lidar plane and everything above it
+    up to 0.7 m, so walls, doors and other robots meet it as the cylinder; pybullet ray-tests a
+    capsule about six times faster than a cylinder, and every lidar ray starts beside a robot.
+    """
+    shape = pybullet.createCollisionShape(pybullet.GEOM_CAPSULE, radius=ROBOT_RADIUS,
+                                          height=ROBOT_HEIGHT - 2 * ROBOT_RADIUS, physicsClientId=client)
     look = pybullet.createVisualShape(pybullet.GEOM_CYLINDER, radius=ROBOT_RADIUS, length=ROBOT_HEIGHT,
                                       rgbaColor=list(colour), physicsClientId=client)
     return pybullet.createMultiBody(0, shape, look, basePosition=[0, 0, PARKED], physicsClientId=client)
 
 
 def person_body(client: int, colour=(0.2, 0.4, 0.8, 1.0)) -> int:
-    """A body (cylinder) with a head (sphere on a fixed link), origin at the body's centre."""
-    body = pybullet.createCollisionShape(pybullet.GEOM_CYLINDER, radius=PERSON_RADIUS, height=PERSON_HEIGHT,
-                                         physicsClientId=client)
+    """A body with a head (a sphere on a fixed link), origin at the body's centre. The body
+    collides as a capsule, for the same reason as the robot's."""
+    body = pybullet.createCollisionShape(pybullet.GEOM_CAPSULE, radius=PERSON_RADIUS,
+                                         height=PERSON_HEIGHT - 2 * PERSON_RADIUS, physicsClientId=client)
     body_look = pybullet.createVisualShape(pybullet.GEOM_CYLINDER, radius=PERSON_RADIUS, length=PERSON_HEIGHT,
                                            rgbaColor=list(colour), physicsClientId=client)
     head = pybullet.createCollisionShape(pybullet.GEOM_SPHERE, radius=HEAD_RADIUS, physicsClientId=client)

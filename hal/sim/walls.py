@@ -1,7 +1,7 @@
-"""Walls for the simulation: an occupancy grid merged into few boxes, built as a few pybullet bodies.
+"""Walls for the simulation: the outline of an occupancy grid's occupied cells, merged into long
+segments and built as a few static triangle-mesh bodies (never one body per cell).
 
-One box per cell would make pybullet slow to build and to ray-cast; runs of occupied cells in
-a row are merged, then identical runs in consecutive rows are merged into one rectangle.
+`merge_cells` (rectangles covering cells) serves whoever needs the cells as boxes.
 """
 
 from __future__ import annotations
@@ -41,35 +41,53 @@ def wall_boxes(grid: OccupancyGrid, mask: np.ndarray) -> list[tuple[tuple[float,
 
 
 TILE = 10.0  # metres: walls are grouped by tile so a ray only tests the bodies near it
-BOXES_PER_MESH = 1000  # pybullet refuses meshes of more than about 8,000 vertices
-# The four sides of a box (no top or bottom: a planar lidar and a level camera never see them,
-# and leaving them out makes ray tests about a third faster).
-SIDES = [(0, 4, 5), (0, 5, 1), (1, 5, 6), (1, 6, 2), (2, 6, 7), (2, 7, 3), (3, 7, 4), (3, 4, 0)]
+SEGMENTS_PER_MESH = 2000  # pybullet refuses meshes of more than about 8,000 vertices
 
 
-def build_walls(client: int, boxes: list, elevation: float, colour=(0.55, 0.55, 0.6, 1.0),
+def boundary_segments(grid: OccupancyGrid, mask: np.ndarray) -> list[tuple[tuple[float, float], tuple[float, float]]]:
+    """The outline of the True cells: segments on cell edges between a True and a False cell,
+    merged along rows and columns. Only these faces can be seen or touched from free space."""
+    res, (ox, oy, _) = grid.resolution, grid.origin
+    m = np.pad(mask.astype(np.int8), 1)
+    segments = []
+    # Padded index i is grid index i - 1. horizontal[k] marks the edge between grid rows k - 1
+    # and k, which lies at y = oy + k * res; vertical[:, k] likewise at x = ox + k * res.
+    horizontal = np.diff(m, axis=0) != 0
+    for k in range(horizontal.shape[0]):
+        edges = np.flatnonzero(np.diff(np.concatenate([[0], horizontal[k].astype(np.int8), [0]])))
+        y = oy + k * res
+        for c0, c1 in zip(edges[0::2], edges[1::2]):
+            segments.append(((ox + (c0 - 1) * res, y), (ox + (c1 - 1) * res, y)))
+    vertical = np.diff(m, axis=1) != 0
+    for k in range(vertical.shape[1]):
+        edges = np.flatnonzero(np.diff(np.concatenate([[0], vertical[:, k].astype(np.int8), [0]])))
+        x = ox + k * res
+        for r0, r1 in zip(edges[0::2], edges[1::2]):
+            segments.append(((x, oy + (r0 - 1) * res), (x, oy + (r1 - 1) * res)))
+    return segments
+
+
+def build_walls(client: int, segments: list, elevation: float, colour=(0.55, 0.55, 0.6, 1.0),
                 visual: bool = True) -> list[int]:
-    """Static triangle-mesh bodies holding the boxes, grouped by tile. Returns their body ids.
+    """Static triangle-mesh bodies of vertical wall faces over `segments`, grouped by tile.
 
-    Meshes rather than compound shapes: pybullet's createCollisionShapeArray silently keeps
-    only the first 16 shapes of an array, and one body per box ray-tests twice as slowly.
+    Faces rather than boxes: a box per merged rectangle also has faces between neighbouring
+    boxes and tops, which cost ray tests and show nothing. Meshes rather than compound shapes:
+    pybullet's createCollisionShapeArray silently keeps only the first 16 shapes of an array.
     """
     groups: dict[tuple[int, int], list] = {}
-    for box in boxes:
-        (cx, cy), _ = box
-        groups.setdefault((int(cx // TILE), int(cy // TILE)), []).append(box)
+    for seg in segments:
+        (x0, y0), (x1, y1) = seg
+        groups.setdefault((int((x0 + x1) / 2 // TILE), int((y0 + y1) / 2 // TILE)), []).append(seg)
     bodies = []
     for key in sorted(groups):
         group = groups[key]
-        for start in range(0, len(group), BOXES_PER_MESH):
+        for start in range(0, len(group), SEGMENTS_PER_MESH):
             vertices, indices = [], []
-            for (cx, cy), (hx, hy) in group[start:start + BOXES_PER_MESH]:
+            for (x0, y0), (x1, y1) in group[start:start + SEGMENTS_PER_MESH]:
                 base = len(vertices)
-                for z in (0.0, WALL_HEIGHT):
-                    vertices += [[cx - hx, cy - hy, z], [cx + hx, cy - hy, z], [cx + hx, cy + hy, z],
-                                 [cx - hx, cy + hy, z]]
-                for a, b, c in SIDES:
-                    indices += [base + a, base + b, base + c]
+                vertices += [[x0, y0, 0.0], [x1, y1, 0.0], [x1, y1, WALL_HEIGHT], [x0, y0, WALL_HEIGHT]]
+                indices += [base, base + 1, base + 2, base, base + 2, base + 3]
             shape = pybullet.createCollisionShape(pybullet.GEOM_MESH, vertices=vertices, indices=indices,
                                                   flags=pybullet.GEOM_FORCE_CONCAVE_TRIMESH, physicsClientId=client)
             look = -1

@@ -20,7 +20,7 @@ import pybullet
 from hal.interfaces import Pose2D
 from hal.sim import bodies
 from hal.sim.people import PeopleConfig, Responder, SimPerson
-from hal.sim.walls import build_walls, wall_boxes
+from hal.sim.walls import boundary_segments, build_walls
 from world.building import Building
 
 Emit = Callable[[dict[str, Any]], None]
@@ -58,8 +58,8 @@ class SimWorld:
         self.wall_bodies: dict[str, list[int]] = {}
         for name, floor in building.floors.items():
             grid = floor.grid
-            boxes = wall_boxes(grid, (grid.cells >= 50))
-            self.wall_bodies[name] = build_walls(self.client, boxes, floor.elevation)
+            outline = boundary_segments(grid, grid.cells >= 50)
+            self.wall_bodies[name] = build_walls(self.client, outline, floor.elevation)
             w, h = grid.size_m
             bodies.floor_plate(self.client, (grid.origin[0] + w / 2, grid.origin[1] + h / 2), (w / 2, h / 2),
                                floor.elevation)
