@@ -146,6 +146,11 @@ class Camera(Protocol):
     @property
     def intrinsics(self) -> CameraIntrinsics: ...
 
+    @property
+    def mount(self) -> tuple[float, float]:
+        """Where the camera sits on the robot: metres forward of the centre, and up from the floor."""
+        ...
+
 
 class Arm(Protocol):
     """Manipulation as the I Spy robot explored objects: each action senses forces and joints."""

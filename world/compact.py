@@ -210,7 +210,7 @@ class CompactReader:
         all_points = [p for fr in rooms.values() for poly in fr.values() for p in poly]
         if not all_points:
             self.problem(data.pos, "the building has no rooms")
-        self.d.raise_if_any()
+            self.d.raise_if_any()
         res = float(self.resolution)
         x0 = min(p[0] for p in all_points) - MARGIN
         y0 = min(p[1] for p in all_points) - MARGIN

@@ -16,13 +16,17 @@ def pixel_polygon_to_metres(flat: list[float], grid: OccupancyGrid) -> list[Poin
 
 
 def centre_of_mask(mask: np.ndarray, grid: OccupancyGrid) -> Point:
-    """The point of a region farthest from its edges: inside it even when the region is not convex."""
+    """A point well inside a region (inside it even when the region is not convex)."""
     rows, cols = np.nonzero(mask)
     r0, c0 = rows.min(), cols.min()
     crop = mask[r0:rows.max() + 1, c0:cols.max() + 1]
     padded = np.pad(crop.astype(np.uint8), 1)
     distance = cv2.distanceTransform(padded, cv2.DIST_L2, 3)[1:-1, 1:-1]
-    row, col = np.unravel_index(int(np.argmax(distance)), distance.shape)
+    # Of the cells nearly as deep inside as the deepest, the one closest to the region's centroid:
+    # the middle of a corridor, not its first deepest cell.
+    deep = np.argwhere(distance >= 0.9 * distance.max())
+    centroid = np.argwhere(crop).mean(axis=0)
+    row, col = deep[int(np.argmin(((deep - centroid) ** 2).sum(axis=1)))]
     return grid.centre_of(int(row + r0), int(col + c0))
 
 

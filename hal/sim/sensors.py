@@ -57,7 +57,7 @@ class SimLidar:
 class SimCamera:
     """An RGB-D camera 1.0 m up, looking ahead; pybullet's tiny renderer draws the picture."""
 
-    HEIGHT = 1.0
+    HEIGHT, FORWARD = 1.0, 0.31
     NEAR, FAR = 0.1, 20.0
 
     def __init__(self, world: SimWorld, robot: str):
@@ -72,10 +72,14 @@ class SimCamera:
     def intrinsics(self) -> CameraIntrinsics:
         return self._intrinsics
 
+    @property
+    def mount(self) -> tuple[float, float]:
+        return self.FORWARD, self.HEIGHT
+
     def capture(self) -> CameraImage:
         pose = self.world.robot_poses[self.robot]
         z = self.world.building.floors[pose.floor].elevation + self.HEIGHT
-        eye = [pose.x + 0.31 * math.cos(pose.theta), pose.y + 0.31 * math.sin(pose.theta), z]
+        eye = [pose.x + self.FORWARD * math.cos(pose.theta), pose.y + self.FORWARD * math.sin(pose.theta), z]
         target = [pose.x + 5 * math.cos(pose.theta), pose.y + 5 * math.sin(pose.theta), z]
         view = pybullet.computeViewMatrix(eye, target, [0, 0, 1])
         w, h = self._intrinsics.width, self._intrinsics.height

@@ -92,7 +92,9 @@ def build_walls(client: int, segments: list, elevation: float, colour=(0.55, 0.5
                                                   flags=pybullet.GEOM_FORCE_CONCAVE_TRIMESH, physicsClientId=client)
             look = -1
             if visual:
-                look = pybullet.createVisualShape(pybullet.GEOM_MESH, vertices=vertices, indices=indices,
+                # The renderer culls back faces: draw each face both ways round so it shows from either side.
+                both = indices + [i for k in range(0, len(indices), 3) for i in indices[k:k + 3][::-1]]
+                look = pybullet.createVisualShape(pybullet.GEOM_MESH, vertices=vertices, indices=both,
                                                   rgbaColor=list(colour), physicsClientId=client)
             bodies.append(pybullet.createMultiBody(0, shape, look, basePosition=[0, 0, elevation],
                                                    physicsClientId=client))
