@@ -30,6 +30,7 @@ def _parser() -> argparse.ArgumentParser:
     run.add_argument("--seed", type=int, help="random seed (default: the mission's)")
     run.add_argument("--trace", metavar="FILE", help="write the trace as JSON Lines")
     run.add_argument("--quiet", action="store_true", help="print nothing but errors")
+    run.add_argument("--gui", action="store_true", help="open the simulation's window to watch (needs a display)")
 
     val = sub.add_parser("validate", help="check tree and mission files (folders recursively)")
     val.add_argument("paths", nargs="+", metavar="PATH")
@@ -80,11 +81,16 @@ def main(argv: list[str] | None = None) -> int:
 def _run(args: argparse.Namespace) -> int:
     from app.mission import load_mission, parse_overrides
     from app.runner import MissionAborted, Runner
+    from hal.sim.world import SimulationError
 
     mission = load_mission(args.mission, parse_overrides(args.overrides), args.building, args.seed)
     stream = open(args.trace, "w", encoding="utf-8") if args.trace else None
     try:
-        runner = Runner(mission, trace_stream=stream, keep_trace=False, trace=stream is not None)
+        try:
+            runner = Runner(mission, trace_stream=stream, keep_trace=False, trace=stream is not None, gui=args.gui)
+        except SimulationError as exc:
+            print(f"bwi run: {exc}", file=sys.stderr)
+            return EXIT_INVALID
         result = runner.run()
     except MissionAborted as exc:
         print(f"bwi: {exc} (the robot was stopped)", file=sys.stderr)

@@ -53,14 +53,15 @@ class Runner:
     """Runs one mission. `run()` ticks to the end; `tick()` advances one tick (tests, tools)."""
 
     def __init__(self, mission: Mission, trace_stream: IO[str] | None = None, keep_trace: bool = True,
-                 trace: bool = True, clock: Clock | None = None, blackboard: dict[str, Any] | None = None):
+                 trace: bool = True, clock: Clock | None = None, blackboard: dict[str, Any] | None = None,
+                 gui: bool = False):
         py_trees.blackboard.Blackboard.clear()
         self.mission = mission
         self.clock = clock or SimClock()
         self.context = Context(clock=self.clock, rng=np.random.default_rng(mission.seed), emit=self._emit)
         building = load_building(mission.building)
         self.backend: Backend = BACKENDS[mission.hal](building, [(r.name, r.start) for r in mission.robots],
-                                                      mission.seed, self._emit)
+                                                      mission.seed, self._emit, gui)
         self.robots: list[Robot] = list(self.backend.robots)
         self.context.robot = self.robots[0] if self.robots else None
         self.context.building = building

@@ -1,4 +1,5 @@
-"""The HAL backends a mission can name, and how each one is made."""
+"""The HAL backends a mission can name, and how each one is made: factory(building, robots
+as (name, start pose), seed, emit, gui) -> Backend."""
 
 from __future__ import annotations
 
@@ -6,13 +7,16 @@ from collections.abc import Callable
 from typing import Any
 
 from hal.interfaces import Backend, Pose2D
-from hal.sim import SimBackend
+from hal.sim import SimBackend, SimConfig
 from world.building import Building
 
 Emit = Callable[[dict[str, Any]], None]
-BackendFactory = Callable[[Building, list[tuple[str, Pose2D]], int, Emit], Backend]
+BackendFactory = Callable[[Building, list[tuple[str, Pose2D]], int, Emit, bool], Backend]
 
-BACKENDS: dict[str, BackendFactory] = {
-    "sim": lambda building, robots, seed, emit: SimBackend(building, robots, seed, emit),
-}
+
+def _sim(building: Building, robots: list[tuple[str, Pose2D]], seed: int, emit: Emit, gui: bool) -> Backend:
+    return SimBackend(building, robots, seed, emit, SimConfig(gui=gui))
+
+
+BACKENDS: dict[str, BackendFactory] = {"sim": _sim}
 """Backend name -> factory. `sim` is the default; `ros` joins when the real robot does."""

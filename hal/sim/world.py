@@ -8,6 +8,8 @@ base's drifting odometry, lidar returns, camera images, doors in sight, people's
 from __future__ import annotations
 
 import heapq
+import os
+import sys
 import itertools
 import math
 from collections.abc import Callable
@@ -25,6 +27,10 @@ from world.building import Building
 
 Emit = Callable[[dict[str, Any]], None]
 MAX_RAYS_PER_BATCH = 16383  # pybullet fails on larger batches
+
+
+class SimulationError(RuntimeError):
+    """The simulation cannot start as asked (e.g. a window without a display)."""
 
 
 @dataclass
@@ -52,6 +58,9 @@ class SimWorld:
         self.now = 0.0
         self._seeds = np.random.SeedSequence(seed)
         self.rng = self.spawn_rng()
+        if self.config.gui and sys.platform.startswith("linux") and not os.environ.get("DISPLAY"):
+            # pybullet's GUI ends the whole process when it finds no X server: say so instead.
+            raise SimulationError("--gui needs a display (DISPLAY is not set); run without --gui")
         self.client = pybullet.connect(pybullet.GUI if self.config.gui else pybullet.DIRECT)
         self._events: list[tuple[float, int, Callable[[], None]]] = []
         self._order = itertools.count()
