@@ -8,10 +8,10 @@ base's drifting odometry, lidar returns, camera images, doors in sight, people's
 from __future__ import annotations
 
 import heapq
-import os
-import sys
 import itertools
 import math
+import os
+import sys
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from typing import Any
