@@ -51,6 +51,8 @@ class SimBackend:
         self.world = SimWorld(building, seed, emit, config)
         self.elevators = SimElevators(self.world)
         self.robots = [SimRobot(self.world, self.elevators, name, pose) for name, pose in robots]
+        if self.world.config.gui:
+            self.world.look_at(robots[0][1] if robots else None)
         self._scan_all()
 
     def step(self, dt: float) -> None:

@@ -33,12 +33,12 @@ class SimLidar:
     def rays(self) -> tuple[np.ndarray, np.ndarray]:
         """Start and end points (world frame) of this robot's rays, starting just outside its body."""
         pose = self.world.robot_poses[self.robot]
-        z = self.world.building.floors[pose.floor].elevation + self.world.config.lidar_height
+        x, y, z = self.world.to_sim(pose.floor, pose.x, pose.y, self.world.config.lidar_height)
         a = self.angles + pose.theta
         unit = np.stack([np.cos(a), np.sin(a)], axis=1)
         r0 = bodies.ROBOT_RADIUS + 0.02
-        starts = np.column_stack([pose.x + unit[:, 0] * r0, pose.y + unit[:, 1] * r0, np.full(len(a), z)])
-        ends = np.column_stack([pose.x + unit[:, 0] * self.range_max, pose.y + unit[:, 1] * self.range_max,
+        starts = np.column_stack([x + unit[:, 0] * r0, y + unit[:, 1] * r0, np.full(len(a), z)])
+        ends = np.column_stack([x + unit[:, 0] * self.range_max, y + unit[:, 1] * self.range_max,
                                 np.full(len(a), z)])
         return starts, ends
 
@@ -78,9 +78,9 @@ class SimCamera:
 
     def capture(self) -> CameraImage:
         pose = self.world.robot_poses[self.robot]
-        z = self.world.building.floors[pose.floor].elevation + self.HEIGHT
-        eye = [pose.x + self.FORWARD * math.cos(pose.theta), pose.y + self.FORWARD * math.sin(pose.theta), z]
-        target = [pose.x + 5 * math.cos(pose.theta), pose.y + 5 * math.sin(pose.theta), z]
+        c, s = math.cos(pose.theta), math.sin(pose.theta)
+        eye = self.world.to_sim(pose.floor, pose.x + self.FORWARD * c, pose.y + self.FORWARD * s, self.HEIGHT)
+        target = self.world.to_sim(pose.floor, pose.x + 5 * c, pose.y + 5 * s, self.HEIGHT)
         view = pybullet.computeViewMatrix(eye, target, [0, 0, 1])
         w, h = self._intrinsics.width, self._intrinsics.height
         _, _, rgba, depth_buffer, _ = pybullet.getCameraImage(

@@ -1,7 +1,5 @@
 """Walls for the simulation: the outline of an occupancy grid's occupied cells, merged into long
 segments and built as a few static triangle-mesh bodies (never one body per cell).
-
-`merge_cells` (rectangles covering cells) serves whoever needs the cells as boxes.
 """
 
 from __future__ import annotations
@@ -12,33 +10,6 @@ import pybullet
 from world.occupancy import OccupancyGrid
 
 WALL_HEIGHT = 2.0
-
-
-def merge_cells(mask: np.ndarray) -> list[tuple[int, int, int, int]]:
-    """Cover the True cells with rectangles (row0, col0, row1, col1), ends exclusive."""
-    rects: list[tuple[int, int, int, int]] = []
-    open_rects: dict[tuple[int, int], int] = {}  # (col0, col1) -> row0
-    padded = np.zeros((mask.shape[0] + 1, mask.shape[1] + 2), dtype=np.int8)
-    padded[:-1, 1:-1] = mask
-    for row in range(padded.shape[0]):
-        edges = np.flatnonzero(np.diff(padded[row]))
-        runs = set(zip(edges[0::2].tolist(), edges[1::2].tolist()))
-        for key in list(open_rects):
-            if key not in runs:
-                rects.append((open_rects.pop(key), key[0], row, key[1]))
-        for key in runs:
-            open_rects.setdefault(key, row)
-    return rects
-
-
-def wall_boxes(grid: OccupancyGrid, mask: np.ndarray) -> list[tuple[tuple[float, float], tuple[float, float]]]:
-    """(centre xy, half extents xy) in metres for each merged rectangle of `mask`."""
-    res, (ox, oy, _) = grid.resolution, grid.origin
-    out = []
-    for r0, c0, r1, c1 in merge_cells(mask):
-        out.append(((ox + (c0 + c1) / 2 * res, oy + (r0 + r1) / 2 * res), ((c1 - c0) / 2 * res, (r1 - r0) / 2 * res)))
-    return out
-
 
 TILE = 10.0  # metres: walls are grouped by tile so a ray only tests the bodies near it
 SEGMENTS_PER_MESH = 2000  # pybullet refuses meshes of more than about 8,000 vertices
@@ -67,8 +38,8 @@ def boundary_segments(grid: OccupancyGrid, mask: np.ndarray) -> list[tuple[tuple
     return segments
 
 
-def build_walls(client: int, segments: list, elevation: float, colour=(0.55, 0.55, 0.6, 1.0),
-                visual: bool = True) -> list[int]:
+def build_walls(client: int, segments: list, origin: tuple[float, float, float],
+                colour=(0.55, 0.55, 0.6, 1.0), visual: bool = True) -> list[int]:
     """Static triangle-mesh bodies of vertical wall faces over `segments`, grouped by tile.
 
     Faces rather than boxes: a box per merged rectangle also has faces between neighbouring
@@ -96,6 +67,6 @@ def build_walls(client: int, segments: list, elevation: float, colour=(0.55, 0.5
                 both = indices + [i for k in range(0, len(indices), 3) for i in indices[k:k + 3][::-1]]
                 look = pybullet.createVisualShape(pybullet.GEOM_MESH, vertices=vertices, indices=both,
                                                   rgbaColor=list(colour), physicsClientId=client)
-            bodies.append(pybullet.createMultiBody(0, shape, look, basePosition=[0, 0, elevation],
+            bodies.append(pybullet.createMultiBody(0, shape, look, basePosition=list(origin),
                                                    physicsClientId=client))
     return bodies

@@ -12,6 +12,7 @@ import itertools
 import math
 import os
 import sys
+import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from typing import Any
@@ -63,15 +64,24 @@ class SimWorld:
             raise SimulationError("--gui needs a display (DISPLAY is not set); run without --gui")
         self.client = pybullet.connect(pybullet.GUI if self.config.gui else pybullet.DIRECT)
         self._events: list[tuple[float, int, Callable[[], None]]] = []
+        self._pace_origin: float | None = None
         self._order = itertools.count()
         self.wall_bodies: dict[str, list[int]] = {}
+        # Floors stand side by side in the simulation (and at their elevations), so a window
+        # looking down on one floor is not blocked by the floors above it.
+        self.origins: dict[str, tuple[float, float, float]] = {}
+        shift = 0.0
+        for name, floor in building.floors.items():
+            self.origins[name] = (shift - floor.grid.origin[0], 0.0, floor.elevation)
+            shift += floor.grid.size_m[0] + 10.0
         for name, floor in building.floors.items():
             grid = floor.grid
+            dx, dy, dz = self.origins[name]
             outline = boundary_segments(grid, grid.cells >= 50)
-            self.wall_bodies[name] = build_walls(self.client, outline, floor.elevation)
+            self.wall_bodies[name] = build_walls(self.client, outline, (dx, dy, dz))
             w, h = grid.size_m
-            bodies.floor_plate(self.client, (grid.origin[0] + w / 2, grid.origin[1] + h / 2), (w / 2, h / 2),
-                               floor.elevation)
+            bodies.floor_plate(self.client, (dx + grid.origin[0] + w / 2, dy + grid.origin[1] + h / 2),
+                               (w / 2, h / 2), dz)
         self.door_open: dict[str, bool] = {}
         self.door_bodies: dict[str, int] = {}
         for door in building.doors.values():
@@ -85,6 +95,11 @@ class SimWorld:
         self.robot_poses: dict[str, Pose2D] = {}
         self._place_people()
 
+    def to_sim(self, floor: str, x: float, y: float, z: float = 0.0) -> list[float]:
+        """A point of a floor's map frame (z above that floor) in the simulation's frame."""
+        dx, dy, dz = self.origins[floor]
+        return [x + dx, y + dy, z + dz]
+
     def spawn_rng(self) -> np.random.Generator:
         """An independent generator for one part of the world, in a fixed order: deterministic runs."""
         return np.random.default_rng(self._seeds.spawn(1)[0])
@@ -97,12 +112,33 @@ class SimWorld:
 
     def step(self, dt: float) -> None:
         self.now += dt
+        if self.config.gui:
+            self._keep_pace()
         while self._events and self._events[0][0] <= self.now + 1e-9:
             _, _, action = heapq.heappop(self._events)
             action()
         for person in self.people.values():
             person.step(dt, self.now)
         self._place_people()
+
+    def look_at(self, pose: Pose2D | None) -> None:
+        """Point the window's camera at `pose` (or the first floor's middle) from above."""
+        pybullet.configureDebugVisualizer(pybullet.COV_ENABLE_GUI, 0, physicsClientId=self.client)
+        if pose is None:
+            floor = next(iter(self.building.floors.values()))
+            w, h = floor.grid.size_m
+            pose = Pose2D(floor.grid.origin[0] + w / 2, floor.grid.origin[1] + h / 2, 0.0, floor.name)
+        pybullet.resetDebugVisualizerCamera(14.0, 0.0, -65.0, self.to_sim(pose.floor, pose.x, pose.y),
+                                            physicsClientId=self.client)
+
+    def _keep_pace(self) -> None:
+        """With the window open, a person is watching: hold simulated time to the wall clock.
+        This changes only how fast the run goes, never what happens in it."""
+        if self._pace_origin is None:
+            self._pace_origin = time.perf_counter() - self.now
+        ahead = self.now - (time.perf_counter() - self._pace_origin)
+        if ahead > 0:
+            time.sleep(ahead)
 
     # -- doors ---------------------------------------------------------------------------
 
@@ -122,16 +158,14 @@ class SimWorld:
             bodies.place(self.client, body, 0, 0, bodies.PARKED)
             return
         (x1, y1), (x2, y2) = door.corners
-        elevation = self.building.floors[door.floor].elevation
-        bodies.place(self.client, body, (x1 + x2) / 2, (y1 + y2) / 2, elevation + bodies.DOOR_HEIGHT / 2,
-                     math.atan2(y2 - y1, x2 - x1))
+        at = self.to_sim(door.floor, (x1 + x2) / 2, (y1 + y2) / 2, bodies.DOOR_HEIGHT / 2)
+        bodies.place(self.client, body, *at, math.atan2(y2 - y1, x2 - x1))
 
     # -- people --------------------------------------------------------------------------
 
     def _place_people(self) -> None:
         for p in self.people.values():
-            z = self.building.floors[p.floor].elevation + bodies.PERSON_HEIGHT / 2
-            bodies.place(self.client, p.body, p.x, p.y, z, p.heading)
+            bodies.place(self.client, p.body, *self.to_sim(p.floor, p.x, p.y, bodies.PERSON_HEIGHT / 2), p.heading)
 
     def person_location(self, name: str) -> str | None:
         p = self.people[name]
@@ -156,16 +190,16 @@ class SimWorld:
         return pose
 
     def _place_robot(self, name: str, pose: Pose2D) -> None:
-        z = self.building.floors[pose.floor].elevation + bodies.ROBOT_HEIGHT / 2 + 0.01
-        bodies.place(self.client, self.robot_bodies[name], pose.x, pose.y, z, pose.theta)
+        at = self.to_sim(pose.floor, pose.x, pose.y, bodies.ROBOT_HEIGHT / 2 + 0.01)
+        bodies.place(self.client, self.robot_bodies[name], *at, pose.theta)
 
     def move_robot(self, name: str, pose: Pose2D) -> bool:
         """Put robot `name` at `pose` if its cylinder touches nothing there; report whether it moved."""
         body = self.robot_bodies[name]
         self._place_robot(name, pose)
         r = bodies.ROBOT_RADIUS + 0.01
-        z = self.building.floors[pose.floor].elevation
-        near = pybullet.getOverlappingObjects([pose.x - r, pose.y - r, z + 0.02], [pose.x + r, pose.y + r, z + 1.0],
+        x, y, z = self.to_sim(pose.floor, pose.x, pose.y)
+        near = pybullet.getOverlappingObjects([x - r, y - r, z + 0.02], [x + r, y + r, z + 1.0],
                                               physicsClientId=self.client) or []
         for other, _ in near:
             if other != body and pybullet.getClosestPoints(body, other, 0.0, physicsClientId=self.client):
