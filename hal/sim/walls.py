@@ -67,6 +67,7 @@ def build_walls(client: int, segments: list, origin: tuple[float, float, float],
                 both = indices + [i for k in range(0, len(indices), 3) for i in indices[k:k + 3][::-1]]
                 look = pybullet.createVisualShape(pybullet.GEOM_MESH, vertices=vertices, indices=both,
                                                   rgbaColor=list(colour), physicsClientId=client)
+            # A static rigid body (maximal coordinates) ray-tests a little faster than a multibody.
             bodies.append(pybullet.createMultiBody(0, shape, look, basePosition=list(origin),
-                                                   physicsClientId=client))
+                                                   useMaximalCoordinates=True, physicsClientId=client))
     return bodies

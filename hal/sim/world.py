@@ -28,6 +28,8 @@ from world.building import Building
 
 Emit = Callable[[dict[str, Any]], None]
 MAX_RAYS_PER_BATCH = 16383  # pybullet fails on larger batches
+# pybullet's numThreads=0 ("all") measured slower here than naming the core count.
+RAY_THREADS = max(1, min(os.cpu_count() or 1, 8))
 
 
 class SimulationError(RuntimeError):
@@ -219,7 +221,7 @@ class SimWorld:
         out = np.ones(len(starts))
         for i in range(0, len(starts), MAX_RAYS_PER_BATCH):
             hits = pybullet.rayTestBatch(starts[i:i + MAX_RAYS_PER_BATCH], ends[i:i + MAX_RAYS_PER_BATCH],
-                                         numThreads=0, physicsClientId=self.client)
+                                         numThreads=RAY_THREADS, physicsClientId=self.client)
             out[i:i + len(hits)] = [h[2] if h[0] >= 0 else 1.0 for h in hits]
         return out
 
