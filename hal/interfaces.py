@@ -127,9 +127,15 @@ class Base(Protocol):
 class Navigator(Protocol):
     """Navigation-level control: go to a pose on a floor, avoiding obstacles."""
 
-    def go_to(self, pose: Pose2D) -> Request[NavigationFeedback]: ...
+    def go_to(self, pose: Pose2D) -> Request[NavigationFeedback]:
+        """Drive to `pose` on the robot's current floor; pending until there, failed if it cannot."""
+        ...
 
     def cancel(self) -> None: ...
+
+    def pose(self) -> Pose2D:
+        """Where the robot believes it is (its localization's estimate, on its current floor)."""
+        ...
 
 
 class Lidar(Protocol):

@@ -6,6 +6,8 @@ floor (floors may have different map frames, as the GDC multimap's do).
 
 from __future__ import annotations
 
+from collections.abc import Callable
+
 from hal.interfaces import Pose2D
 from hal.request import Request
 from hal.sim.world import SimWorld
@@ -21,6 +23,7 @@ class SimElevators:
         self.car = {name: next(iter(e.stops)) for name, e in world.building.elevators.items()}
         self.busy_until = {name: 0.0 for name in self.car}
         self._closing: dict[str, int] = {name: 0 for name in self.car}
+        self.on_carried: dict[str, Callable[[str, str, str], None]] = {}  # robot -> (elevator, from, to)
         for e in world.building.elevators.values():
             for stop in e.stops.values():
                 world.set_door(stop.door, False)
@@ -101,6 +104,8 @@ class SimElevators:
                                pose.theta, target)
                 self.world.teleport_robot(robot, moved)
                 self.world.emit({"kind": "world", "robot": robot, "elevator": elevator, "floor": target})
+                if robot in self.on_carried:
+                    self.on_carried[robot](elevator, source, target)
 
 
 class SimElevator:

@@ -8,6 +8,7 @@ from typing import Any
 import numpy as np
 
 from hal.interfaces import Pose2D
+from hal.nav.navigator import Navigator
 from hal.sim.arm import SimArm
 from hal.sim.base import SimBase
 from hal.sim.elevators import SimElevator, SimElevators
@@ -35,7 +36,18 @@ class SimRobot:
         self.screen = SimScreen(world, name)
         self.doors = SimDoorSensor(world, name)
         self.elevator = SimElevator(elevators, name)
-        self.navigator = None
+        # Navigation from the robot's own sensing; it is told the start pose, as an operator would.
+        self.navigator = Navigator(name, self.base, self.lidar, world.building, world.robot_poses[name],
+                                   world.emit, world.spawn_rng())
+        elevators.on_carried[name] = self._rode
+
+    def _rode(self, elevator: str, source: str, target: str) -> None:
+        """After a ride: the same spot in the other floor's cab, by the robot's own estimate."""
+        b = self.world.building
+        stops = b.elevators[elevator].stops
+        a, z = b.locations[stops[source].location].centre, b.locations[stops[target].location].centre
+        here = self.navigator.pose()
+        self.navigator.change_floor(target, Pose2D(z[0] + here.x - a[0], z[1] + here.y - a[1], here.theta, target))
 
     def stop(self) -> None:
         self.base.stop()
@@ -60,6 +72,8 @@ class SimBackend:
         for robot in self.robots:
             robot.base.step(dt)
         self._scan_all()
+        for robot in self.robots:
+            robot.navigator.step(dt)
 
     def _scan_all(self) -> None:
         due = [r.lidar for r in self.robots if r.lidar.due(self.world.now)]

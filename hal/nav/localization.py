@@ -1,0 +1,189 @@
+"""AMCL-style localization: a particle filter over the robot's pose on one floor's map.
+
+Prediction samples the odometry motion model (Thrun et al.) with noise; correction weighs each
+particle by a likelihood field (how far each of ~60 beam endpoints falls from the nearest wall),
+then resamples (low variance) when the weights degenerate. Augmented MCL adds random particles
+when the scan fits much worse than it recently did, so a bad initial pose can recover.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import cv2
+import numpy as np
+
+from hal.interfaces import LidarScan, Pose2D, wrap_angle
+from world.occupancy import OccupancyGrid
+
+LOST_RATIO = 0.6  # short-term over long-term scan fit below which the filter counts as lost
+
+
+@dataclass(frozen=True)
+class LocalizationConfig:
+    particles: int = 2000
+    beams: int = 60
+    sigma_hit: float = 0.15  # metres
+    z_hit: float = 0.9
+    z_rand: float = 0.1
+    alphas: tuple[float, float, float, float] = (0.05, 0.02, 0.05, 0.02)  # rot/rot, rot/trans, trans/trans, trans/rot
+    update_min_d: float = 0.1  # metres moved before the next correction
+    update_min_a: float = 0.15  # radians turned before the next correction
+    # Augmented MCL's averaging rates (Thrun et al.; AMCL's recovery_alpha_*). Off by default, as in
+    # AMCL: with a known start pose, random particles cost accuracy. Set e.g. 0.001 / 0.1 to recover
+    # from a wrong initial pose.
+    alpha_slow: float = 0.0
+    alpha_fast: float = 0.0
+
+
+class ParticleFilter:
+    def __init__(self, grid: OccupancyGrid, config: LocalizationConfig | None = None,
+                 rng: np.random.Generator | None = None, max_range: float = 20.0):
+        self.grid = grid
+        self.config = c = config or LocalizationConfig()
+        self.rng = rng or np.random.default_rng(0)
+        self.max_range = max_range
+        occupied = grid.cells >= 50
+        distance = cv2.distanceTransform((~occupied).astype(np.uint8), cv2.DIST_L2, cv2.DIST_MASK_PRECISE)
+        distance *= grid.resolution
+        p = c.z_hit * np.exp(-(distance ** 2) / (2 * c.sigma_hit ** 2)) + c.z_rand / max_range
+        # One extra cell at the end stands for "outside the map".
+        self.log_field = np.append(np.log(p).astype(np.float32).ravel(), np.float32(math.log(c.z_rand / max_range)))
+        self.free = np.argwhere(grid.cells == 0)
+        self.particles = np.zeros((c.particles, 3))
+        self.weights = np.full(c.particles, 1.0 / c.particles)
+        self.w_slow = self.w_fast = 0.0
+        self._since = (0.0, 0.0)
+
+    # -- initialisation ------------------------------------------------------------------
+
+    def initialise(self, pose: Pose2D, std: tuple[float, float, float] = (0.2, 0.2, 0.1)) -> None:
+        n = self.config.particles
+        self.particles = np.column_stack([
+            self.rng.normal(pose.x, std[0], n), self.rng.normal(pose.y, std[1], n),
+            wrap_angle_array(self.rng.normal(pose.theta, std[2], n))])
+        self.weights = np.full(n, 1.0 / n)
+        self.w_slow = self.w_fast = 0.0
+
+    def _random_poses(self, n: int) -> np.ndarray:
+        cells = self.free[self.rng.integers(len(self.free), size=n)]
+        x, y = self.grid.origin[0] + (cells[:, 1] + 0.5) * self.grid.resolution, \
+            self.grid.origin[1] + (cells[:, 0] + 0.5) * self.grid.resolution
+        return np.column_stack([x, y, self.rng.uniform(-math.pi, math.pi, n)])
+
+    # -- prediction ------------------------------------------------------------------------
+
+    def predict(self, before: Pose2D, after: Pose2D) -> None:
+        """Move every particle by the odometry step before -> after, with the motion model's noise."""
+        dx, dy = after.x - before.x, after.y - before.y
+        trans = math.hypot(dx, dy)
+        rot1 = wrap_angle(math.atan2(dy, dx) - before.theta) if trans > 1e-4 else 0.0
+        rot2 = wrap_angle(after.theta - before.theta - rot1)
+        # Backing up: treat it as a negative translation so the rotations stay small.
+        if abs(rot1) > math.pi / 2:
+            rot1, trans = wrap_angle(rot1 + math.pi), -trans
+            rot2 = wrap_angle(after.theta - before.theta - rot1)
+        a1, a2, a3, a4 = self.config.alphas
+        n = len(self.particles)
+        r = self.rng
+        r1 = rot1 - r.normal(0, math.sqrt(a1 * rot1 ** 2 + a2 * trans ** 2) + 1e-9, n)
+        t = trans - r.normal(0, math.sqrt(a3 * trans ** 2 + a4 * (rot1 ** 2 + rot2 ** 2)) + 1e-9, n)
+        r2 = rot2 - r.normal(0, math.sqrt(a1 * rot2 ** 2 + a2 * trans ** 2) + 1e-9, n)
+        p = self.particles
+        heading = p[:, 2] + r1
+        p[:, 0] += t * np.cos(heading)
+        p[:, 1] += t * np.sin(heading)
+        p[:, 2] = wrap_angle_array(heading + r2)
+        d, a = self._since
+        self._since = (d + abs(trans), a + abs(wrap_angle(after.theta - before.theta)))
+
+    # -- correction --------------------------------------------------------------------------
+
+    def due(self) -> bool:
+        d, a = self._since
+        return d >= self.config.update_min_d or a >= self.config.update_min_a
+
+    def correct(self, scan: LidarScan) -> None:
+        """Weigh the particles by how well `scan` fits the map from each, then maybe resample."""
+        self._since = (0.0, 0.0)
+        usable = np.flatnonzero(np.isfinite(scan.ranges) & (scan.ranges < self.max_range))
+        if len(usable) == 0:
+            return
+        pick = usable[np.linspace(0, len(usable) - 1, min(self.config.beams, len(usable))).astype(int)]
+        log_w = self.log_likelihood(scan.angles[pick], scan.ranges[pick])
+        peak = log_w.max()
+        w = np.exp(log_w - peak) * self.weights
+        total = w.sum()
+        if not np.isfinite(total) or total <= 0:
+            w, total = np.ones(len(w)), float(len(w))
+        self.weights = w / total
+        # Augmented MCL: track how well scans fit on average, to notice being lost.
+        mean_fit = float(np.exp(peak / len(pick)) * (total / len(w)) ** (1.0 / len(pick)))
+        c = self.config
+        if c.alpha_slow > 0:
+            self.w_slow += c.alpha_slow * (mean_fit - self.w_slow) if self.w_slow else mean_fit
+            self.w_fast += c.alpha_fast * (mean_fit - self.w_fast) if self.w_fast else mean_fit
+        if 1.0 / np.sum(self.weights ** 2) < len(self.weights) / 2:
+            self._resample()
+
+    def log_likelihood(self, angles: np.ndarray, ranges: np.ndarray) -> np.ndarray:
+        """Sum over beams of log p(endpoint | map), for every particle at once."""
+        p = self.particles
+        g = self.grid
+        ca, sa = np.cos(angles).astype(np.float32), np.sin(angles).astype(np.float32)
+        ct, st = np.cos(p[:, 2]).astype(np.float32), np.sin(p[:, 2]).astype(np.float32)
+        rx = (ranges * ca).astype(np.float32)
+        ry = (ranges * sa).astype(np.float32)
+        inv = np.float32(1.0 / g.resolution)
+        # endpoint = particle + R(theta) (rx, ry), in cells
+        ex = ((p[:, 0] - g.origin[0]).astype(np.float32) * inv)[:, None] + (ct[:, None] * rx - st[:, None] * ry) * inv
+        ey = ((p[:, 1] - g.origin[1]).astype(np.float32) * inv)[:, None] + (st[:, None] * rx + ct[:, None] * ry) * inv
+        cols = ex.astype(np.int32)
+        rows = ey.astype(np.int32)
+        outside = (ex < 0) | (ey < 0) | (cols >= g.cols) | (rows >= g.rows)
+        flat = rows * np.int32(g.cols) + cols
+        flat[outside] = len(self.log_field) - 1
+        return self.log_field[flat].sum(axis=1, dtype=np.float64)
+
+    def _resample(self) -> None:
+        n = len(self.particles)
+        # Inject random particles only when scans fit clearly worse than they used to (lost),
+        # not on the ordinary ups and downs of the fit.
+        ratio = self.w_fast / self.w_slow if self.w_slow > 0 else 1.0
+        p_random = min(0.2, 1.0 - ratio) if ratio < LOST_RATIO else 0.0
+        positions = (self.rng.random() + np.arange(n)) / n
+        index = np.minimum(np.searchsorted(np.cumsum(self.weights), positions), n - 1)
+        self.particles = self.particles[index]
+        replace = self.rng.random(n) < p_random
+        if replace.any():
+            self.particles[replace] = self._random_poses(int(replace.sum()))
+        self.weights = np.full(n, 1.0 / n)
+
+    # -- estimate ------------------------------------------------------------------------------
+
+    def estimate(self) -> tuple[Pose2D, float]:
+        """The pose of the main cluster, and the spread of all particles (metres).
+
+        The weighted mean of the particles within a metre of the overall mean, so that a few
+        particles scattered to recover from being lost do not drag the estimate off.
+        """
+        w, p = self.weights, self.particles
+        x, y = float(w @ p[:, 0]), float(w @ p[:, 1])
+        spread = math.sqrt(float(w @ ((p[:, 0] - x) ** 2 + (p[:, 1] - y) ** 2)))
+        for _ in range(2):
+            near = np.hypot(p[:, 0] - x, p[:, 1] - y) < max(1.0, spread)
+            wn = w * near
+            if wn.sum() < 0.3:
+                break
+            wn = wn / wn.sum()
+            x, y = float(wn @ p[:, 0]), float(wn @ p[:, 1])
+            w_used = wn
+        else:
+            w = w_used
+        theta = math.atan2(float(w @ np.sin(p[:, 2])), float(w @ np.cos(p[:, 2])))
+        return Pose2D(x, y, theta), spread
+
+
+def wrap_angle_array(a: np.ndarray) -> np.ndarray:
+    return (a + math.pi) % (2 * math.pi) - math.pi

@@ -1,0 +1,193 @@
+"""The navigator: go to a pose on the current floor using the costmap, the planners, the DWA
+controller and AMCL, swapping all of them per floor (the map multiplexer) when the robot rides
+an elevator.
+
+`go_to` returns a Request that stays pending while the robot drives, with feedback of the
+distance left; it finishes within tolerance, and fails when there is no path or when the robot
+has not got closer for `stuck_time` seconds. The backend calls `step(dt)` once per tick.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from hal.interfaces import Base, Lidar, NavigationFeedback, Pose2D, Velocity, wrap_angle
+from hal.nav.controller import ControllerConfig, DWAController
+from hal.nav.costmap import INSCRIBED, Costmap, CostmapConfig
+from hal.nav.localization import LocalizationConfig, ParticleFilter
+from hal.nav.planner import ESCAPE, GridGraph, Plan, plan_astar, plan_dijkstra
+from hal.request import Request
+from world.building import Building
+
+Emit = Callable[[dict[str, Any]], None]
+
+
+@dataclass(frozen=True)
+class NavigationConfig:
+    planner: str = "dijkstra"  # or "astar"
+    replan_period: float = 3.0  # seconds
+    xy_tolerance: float = 0.25
+    yaw_tolerance: float = 0.3
+    stuck_time: float = 20.0  # seconds without getting 0.3 m closer
+    costmap: CostmapConfig = field(default_factory=CostmapConfig)
+    controller: ControllerConfig = field(default_factory=ControllerConfig)
+    localization: LocalizationConfig = field(default_factory=LocalizationConfig)
+
+
+class FloorMaps:
+    """What navigation keeps per floor: costmap, planning graph, particle filter (made when first needed)."""
+
+    def __init__(self, building: Building, config: NavigationConfig, rng: np.random.Generator, max_range: float):
+        self.building, self.config, self.rng, self.max_range = building, config, rng, max_range
+        self._floors: dict[str, tuple[Costmap, GridGraph, ParticleFilter]] = {}
+
+    def get(self, floor: str) -> tuple[Costmap, GridGraph, ParticleFilter]:
+        if floor not in self._floors:
+            grid = self.building.floors[floor].grid
+            costmap = Costmap(grid, self.config.costmap)
+            self._floors[floor] = (costmap, GridGraph(grid, costmap.static_cost),
+                                   ParticleFilter(grid, self.config.localization, self.rng, self.max_range))
+        return self._floors[floor]
+
+
+class Navigator:
+    """Navigation for one robot from its base and lidar only (no ground truth)."""
+
+    def __init__(self, robot: str, base: Base, lidar: Lidar, building: Building, start: Pose2D, emit: Emit,
+                 rng: np.random.Generator, config: NavigationConfig | None = None):
+        self.robot, self.base, self.lidar, self.building, self.emit = robot, base, lidar, building, emit
+        self.config = config or NavigationConfig()
+        self.maps = FloorMaps(building, self.config, rng, lidar.scan().range_max)
+        self.controller = DWAController(self.config.controller)
+        self.floor = start.floor
+        self.costmap, self.graph, self.filter = self.maps.get(self.floor)
+        self.filter.initialise(start)
+        self._odom = base.odometry().pose
+        self._scan_stamp = -1.0
+        self._costmap_version = 0
+        self.goal: Pose2D | None = None
+        self.request: Request[NavigationFeedback] | None = None
+        self.plan: Plan | None = None
+        self._now = 0.0
+        self._replan_at = 0.0
+        self._best = (math.inf, 0.0)
+
+    # -- what the robot believes ----------------------------------------------------------
+
+    def pose(self) -> Pose2D:
+        estimate, _ = self.filter.estimate()
+        return Pose2D(estimate.x, estimate.y, estimate.theta, self.floor)
+
+    def change_floor(self, floor: str, pose: Pose2D) -> None:
+        """The robot is now on `floor` near `pose` (after an elevator ride): swap maps and localization."""
+        self.cancel("changed floor")
+        self.floor = floor
+        self.costmap, self.graph, self.filter = self.maps.get(floor)
+        self.filter.initialise(Pose2D(pose.x, pose.y, pose.theta, floor), std=(0.3, 0.3, 0.15))
+        self._odom = self.base.odometry().pose
+        self.emit({"kind": "nav", "robot": self.robot, "event": "floor", "floor": floor})
+
+    # -- goals ------------------------------------------------------------------------------
+
+    def go_to(self, pose: Pose2D) -> Request[NavigationFeedback]:
+        self.cancel("new goal")
+        request: Request[NavigationFeedback] = Request(f"go to ({pose.x:.2f}, {pose.y:.2f}) on floor {pose.floor}")
+        self.request, self.goal = request, pose
+        if pose.floor and pose.floor != self.floor:
+            self._fail(f"the goal is on floor {pose.floor} and the robot on floor {self.floor}: take an elevator")
+            return request
+        self._best = (math.inf, self._now)
+        self._replan(first=True)
+        return request
+
+    def cancel(self, why: str = "cancelled") -> None:
+        if self.request is not None and self.request.pending:
+            self.request.cancel()
+            self.emit({"kind": "nav", "robot": self.robot, "event": "cancelled", "why": why})
+        self.request, self.goal, self.plan = None, None, None
+        self.base.stop()
+
+    def _fail(self, reason: str) -> None:
+        assert self.request is not None
+        self.base.stop()
+        self.emit({"kind": "nav", "robot": self.robot, "event": "failed", "reason": reason})
+        self.request.fail(reason)
+        self.request, self.goal, self.plan = None, None, None
+
+    def _replan(self, first: bool = False) -> None:
+        assert self.goal is not None
+        here = self.pose()
+        start, goal = (here.x, here.y), (self.goal.x, self.goal.y)
+        if self.config.planner == "astar":
+            plan = plan_astar(self.costmap.grid, self.costmap.cost, start, goal)
+        else:
+            plan = plan_dijkstra(self.graph, self.costmap.cost, start, goal, self._costmap_version)
+        self._replan_at = self._now + self.config.replan_period
+        if not plan.found:
+            self._fail(plan.reason)
+            return
+        self.plan = plan
+        if first:
+            self.emit({"kind": "nav", "robot": self.robot, "event": "plan", "length": round(plan.length, 2),
+                       "goal": [round(self.goal.x, 2), round(self.goal.y, 2)]})
+
+    # -- every tick ----------------------------------------------------------------------------
+
+    def step(self, dt: float) -> None:
+        self._now += dt
+        self._localize()
+        if self.request is None or self.goal is None or self.plan is None:
+            return
+        here = self.pose()
+        distance = math.hypot(self.goal.x - here.x, self.goal.y - here.y)
+        self.request.feedback["distance_left"] = distance
+        if distance <= self.config.xy_tolerance:
+            if abs(wrap_angle(self.goal.theta - here.theta)) <= self.config.yaw_tolerance:
+                self.base.stop()
+                self.emit({"kind": "nav", "robot": self.robot, "event": "arrived"})
+                self.request.finish(NavigationFeedback(distance, self._now))
+                self.request, self.goal, self.plan = None, None, None
+                return
+            self.base.set_velocity(self.controller.turn_to(here, self.goal.theta, self.base.odometry().velocity))
+            return
+        if distance < self._best[0] - 0.3:
+            self._best = (distance, self._now)
+        elif self._now - self._best[1] > self.config.stuck_time:
+            self._fail(f"stuck: no closer to the goal for {self.config.stuck_time:.0f} s")
+            return
+        if self._now >= self._replan_at or self._blocked_ahead(here):
+            self._replan()
+            if self.plan is None:
+                return
+        command = self.controller.command(here, self.base.odometry().velocity, self.plan.points, self.costmap)
+        if command == Velocity() and distance > self.config.xy_tolerance:
+            self._replan_at = min(self._replan_at, self._now + 1.0)  # boxed in: look for another way soon
+        self.base.set_velocity(command)
+
+    def _localize(self) -> None:
+        odom = self.base.odometry().pose
+        if odom != self._odom:
+            self.filter.predict(self._odom, odom)
+            self._odom = odom
+        scan = self.lidar.scan()
+        if scan.stamp <= self._scan_stamp:
+            return
+        self._scan_stamp = scan.stamp
+        if self.filter.due():
+            self.filter.correct(scan)
+        here = self.pose()
+        self.costmap.update(here.x, here.y, here.theta, scan.angles, scan.ranges)
+        self._costmap_version += 1
+
+    def _blocked_ahead(self, here: Pose2D) -> bool:
+        assert self.plan is not None
+        points = self.plan.points
+        near = int(np.argmin(np.hypot(points[:, 0] - here.x, points[:, 1] - here.y)))
+        skip = int(ESCAPE / self.costmap.grid.resolution)  # where the robot is now does not count
+        ahead = points[near + skip:near + int(3.0 / self.costmap.grid.resolution)]
+        return bool(np.any(~(self.costmap.cost_at(ahead[:, 0], ahead[:, 1]) < INSCRIBED)))

@@ -1,0 +1,65 @@
+"""Scenario: a person steps into the corridor ahead of the robot; it goes around (or waits) and arrives.
+
+Run tick by tick in the simulation of the default building: the robot drives the length of the
+first floor's corridor on its own sensing while bob walks out of his office into its way.
+"""
+
+import math
+
+from hal.interfaces import Pose2D
+from hal.sim import SimBackend
+from world.loader import load_building
+
+DT = 0.1
+
+
+def test_person_steps_into_the_corridor():
+    events = []
+    backend = SimBackend(load_building("default"), [("bwibot", Pose2D(2.0, 7.5, 0.0, "1"))], 4, events.append)
+    world, robot = backend.world, backend.robots[0]
+    bob = world.people["bob"]
+    request = robot.navigator.go_to(Pose2D(33.0, 7.5, 0.0, "1"))
+
+    def step_out():  # bob leaves his office and stands in the middle of the corridor, ahead of the robot
+        bob.x, bob.y = 15.0, 7.5
+
+    world.at(3.0, step_out)
+    closest, went_around, ticks = math.inf, False, 0
+    while request.pending and ticks < 900:
+        backend.step(DT)
+        ticks += 1
+        truth = world.robot_poses["bwibot"]
+        gap = math.hypot(truth.x - bob.x, truth.y - bob.y)
+        closest = min(closest, gap)
+        assert not robot.base.bumped, f"the robot touched something at tick {ticks}"
+        if abs(truth.x - bob.x) < 0.5:
+            went_around = went_around or abs(truth.y - bob.y) > 0.5
+        estimate = robot.navigator.pose()
+        assert math.hypot(truth.x - estimate.x, truth.y - estimate.y) < 0.3, f"lost at tick {ticks}"
+    assert request.status == "done", request.reason
+    truth = world.robot_poses["bwibot"]
+    assert math.hypot(truth.x - 33.0, truth.y - 7.5) < 0.35
+    assert closest > 0.25 + 0.3  # bob's radius plus the robot's: never touched
+    assert went_around  # passed beside him, not through him
+    assert ticks < 900 and [e["event"] for e in events if e["kind"] == "nav"][-1] == "arrived"
+    backend.close()
+
+
+def test_no_path_is_a_clear_failure():
+    backend = SimBackend(load_building("default"), [("bwibot", Pose2D(2.0, 7.5, 0.0, "1"))], 0, lambda e: None)
+    robot = backend.robots[0]
+    walled_in = robot.navigator.go_to(Pose2D(22.5, 1.5, 0.0, "1"))  # the unused space below the elevator cab
+    assert walled_in.status == "failed" and "not in free space" in walled_in.reason
+    # Inside the elevator cab, behind its closed door: the map has a doorway there, so the robot
+    # sets off, sees the closed door with its lidar, and then finds no way in.
+    shut = robot.navigator.go_to(Pose2D(22.5, 4.5, 0.0, "1"))
+    for _ in range(600):
+        backend.step(DT)
+        if not shut.pending:
+            break
+    assert shut.status == "failed" and "no path" in shut.reason
+    truth = backend.world.robot_poses["bwibot"]
+    assert truth.y > 6.0 and math.hypot(truth.x - 22.5, truth.y - 6.0) < 6.0  # stopped in the corridor, near it
+    upstairs = robot.navigator.go_to(Pose2D(3.0, 7.5, 0.0, "2"))
+    assert upstairs.status == "failed" and "take an elevator" in upstairs.reason
+    backend.close()
