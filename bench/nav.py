@@ -96,7 +96,7 @@ def run_goals(building, floor: str, goals: int, seed: int = 1, limit: float = 40
     start = Pose2D(spots[0][0], spots[0][1], 0.0, floor)
     backend = SimBackend(building, [("bwibot", start)], seed, lambda event: None)
     robot = backend.robots[0]
-    errors, reached, travelled, driving, in_wall = [], 0, 0.0, 0.0, 0
+    errors, reached, travelled, driving, in_wall, failures = [], 0, 0.0, 0.0, 0, []
     wall = time.perf_counter()
     for x, y in spots[1:]:
         request = robot.navigator.go_to(Pose2D(x, y, float(rng.uniform(-math.pi, math.pi)), floor))
@@ -114,6 +114,8 @@ def run_goals(building, floor: str, goals: int, seed: int = 1, limit: float = 40
             errors.append(math.hypot(truth.x - estimate.x, truth.y - estimate.y))
         driving += waited
         reached += request.status == "done"
+        if request.status != "done":
+            failures.append(f"({x:.1f}, {y:.1f}): {request.reason or 'timed out'}")
         if request.pending:
             robot.navigator.cancel("timed out")
     wall = time.perf_counter() - wall
@@ -121,7 +123,7 @@ def run_goals(building, floor: str, goals: int, seed: int = 1, limit: float = 40
     return {"goals": goals, "goals_reached": reached, "steps_in_wall": in_wall,
             "mean_speed": round(travelled / max(driving, 1e-9), 3), "wall_s": round(wall, 1),
             "rtf": round(driving / wall, 1), "loc_error_m": round(float(np.median(errors)), 3),
-            "loc_error_p95_m": round(float(np.percentile(errors, 95)), 3)}
+            "loc_error_p95_m": round(float(np.percentile(errors, 95)), 3), "failures": failures}
 
 
 def main() -> int:
@@ -150,6 +152,8 @@ def main() -> int:
     print(f"{'measure':38} {'value':>16} {'goal':>11}   notes")
     for name, value, goal, note in rows:
         print(f"{name:38} {value:>16} {goal:>11}   {note}")
+    for failure in figures["failures"] + figures["default_failures"]:
+        print("not reached:", failure)
     if args.json:
         Path(args.json).write_text(json.dumps(figures, indent=2) + "\n")
     return 0

@@ -4,7 +4,7 @@ import math
 
 import numpy as np
 
-from hal.interfaces import ArmReading, Hypothesis, Question, Velocity
+from hal.interfaces import ArmReading, Hypothesis, Pose2D, Question, Velocity
 from hal.request import DONE, FAILED
 
 # -- Base ---------------------------------------------------------------------------------
@@ -136,3 +136,34 @@ def test_elevator_call_and_ride(rig):
     rig.advance(0.2)
     assert rig.robot.lidar.scan().stamp > scan.stamp
     assert rig.wait_for(lift.call(rig.elevator, "9")).status == FAILED
+
+
+# -- Navigator --------------------------------------------------------------------------------
+
+def test_navigator_goes_to_a_pose_and_reports_progress(rig):
+    nav = rig.robot.navigator
+    start = nav.pose()
+    goal = Pose2D(start.x - 3.0, start.y, start.theta, start.floor)
+    request = nav.go_to(goal)
+    rig.advance(1.0)
+    first = request.feedback["distance_left"]
+    rig.wait_for(request, 40.0)
+    assert request.status == DONE
+    here = nav.pose()
+    assert math.hypot(here.x - goal.x, here.y - goal.y) < 0.3 and first > 2.0
+    rig.advance(1.0)  # the base brakes within its deceleration limit
+    assert rig.robot.base.odometry().velocity.linear == 0.0
+
+
+def test_navigator_cancel_and_impossible_goals(rig):
+    nav = rig.robot.navigator
+    start = nav.pose()
+    request = nav.go_to(Pose2D(start.x - 6.0, start.y, start.theta, start.floor))
+    rig.advance(2.0)
+    nav.cancel()
+    assert request.status == "cancelled"
+    rig.advance(2.0)
+    assert rig.robot.base.odometry().velocity.linear == 0.0
+    inside_wall = nav.go_to(Pose2D(start.x, start.y + 50.0, 0.0, start.floor))
+    rig.wait_for(inside_wall, 5.0)
+    assert inside_wall.status == FAILED and inside_wall.reason
