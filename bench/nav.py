@@ -76,6 +76,7 @@ def localization(building) -> float:
 
 
 def reachable_spots(building, floor: str, n: int, rng: np.random.Generator, clearance: float = 0.6):
+    """n cells in the floor's main free region with room around them, away from where people stand."""
     grid = building.floors[floor].grid
     costmap = Costmap(grid)
     graph = GridGraph(grid, costmap.static_cost)
@@ -83,7 +84,13 @@ def reachable_spots(building, floor: str, n: int, rng: np.random.Generator, clea
 
     _, labels = connected_components(graph.graph, directed=False)
     main = np.bincount(labels).argmax()
-    deep = np.flatnonzero((labels == main) & (costmap.static_distance.ravel()[graph.cells] > clearance))
+    ok = (labels == main) & (costmap.static_distance.ravel()[graph.cells] > clearance)
+    rows, cols = np.divmod(graph.cells, grid.cols)
+    for person in building.people.values():
+        px, py = building.locations[person.location or person.office].centre
+        pr, pc = grid.cell_of(px, py)
+        ok &= np.hypot(rows - pr, cols - pc) * grid.resolution > 1.5
+    deep = np.flatnonzero(ok)
     picks = graph.cells[deep[rng.choice(len(deep), size=n, replace=False)]]
     rows, cols = np.divmod(picks, grid.cols)
     return [grid.centre_of(int(r), int(c)) for r, c in zip(rows, cols)], costmap.static_distance

@@ -34,6 +34,7 @@ def test_ride_the_elevator_and_navigate_upstairs():
     assert out.status == "done", out.reason
     truth, estimate = backend.world.robot_poses["bwibot"], robot.navigator.pose()
     assert truth.floor == estimate.floor == "2"
-    assert math.hypot(truth.x - 5.0, truth.y - 5.5) < 0.4 and math.hypot(truth.x - estimate.x, truth.y - estimate.y) < 0.2
+    assert math.hypot(truth.x - 5.0, truth.y - 5.5) < 0.4
+    assert math.hypot(truth.x - estimate.x, truth.y - estimate.y) < 0.2
     assert {"kind": "nav", "robot": "bwibot", "event": "floor", "floor": "2"} in events
     backend.close()

@@ -33,7 +33,7 @@ class NavigationConfig:
     replan_period: float = 3.0  # seconds
     xy_tolerance: float = 0.25
     yaw_tolerance: float = 0.3
-    stuck_time: float = 20.0  # seconds without getting 0.3 m closer
+    stuck_time: float = 20.0  # seconds without getting 0.3 m closer along the plan
     costmap: CostmapConfig = field(default_factory=CostmapConfig)
     controller: ControllerConfig = field(default_factory=ControllerConfig)
     localization: LocalizationConfig = field(default_factory=LocalizationConfig)
@@ -102,6 +102,7 @@ class Navigator:
             self._fail(f"the goal is on floor {pose.floor} and the robot on floor {self.floor}: take an elevator")
             return request
         self._best = (math.inf, self._now)
+        self._update_costmap()
         self._replan(first=True)
         return request
 
@@ -145,7 +146,8 @@ class Navigator:
             return
         here = self.pose()
         distance = math.hypot(self.goal.x - here.x, self.goal.y - here.y)
-        self.request.feedback["distance_left"] = distance
+        left = self._left_along_plan(here)
+        self.request.feedback["distance_left"] = left
         if distance <= self.config.xy_tolerance:
             if abs(wrap_angle(self.goal.theta - here.theta)) <= self.config.yaw_tolerance:
                 self.base.stop()
@@ -155,8 +157,9 @@ class Navigator:
                 return
             self.base.set_velocity(self.controller.turn_to(here, self.goal.theta, self.base.odometry().velocity))
             return
-        if distance < self._best[0] - 0.3:
-            self._best = (distance, self._now)
+        # Progress is measured along the plan: the way to a goal may first lead away from it.
+        if left < self._best[0] - 0.3:
+            self._best = (left, self._now)
         elif self._now - self._best[1] > self.config.stuck_time:
             self._fail(f"stuck: no closer to the goal for {self.config.stuck_time:.0f} s")
             return
@@ -180,9 +183,21 @@ class Navigator:
         self._scan_stamp = scan.stamp
         if self.filter.due():
             self.filter.correct(scan)
-        here = self.pose()
+        if self.request is not None:  # nobody reads the obstacle layer between goals
+            self._update_costmap()
+
+    def _update_costmap(self) -> None:
+        scan, here = self.lidar.scan(), self.pose()
         self.costmap.update(here.x, here.y, here.theta, scan.angles, scan.ranges)
         self._costmap_version += 1
+
+    def _left_along_plan(self, here: Pose2D) -> float:
+        assert self.plan is not None
+        points = self.plan.points
+        gaps = np.hypot(points[:, 0] - here.x, points[:, 1] - here.y)
+        near = int(np.argmin(gaps))
+        rest = np.hypot(*np.diff(points[near:], axis=0).T).sum() if len(points) - near > 1 else 0.0
+        return float(gaps[near] + rest)
 
     def _blocked_ahead(self, here: Pose2D) -> bool:
         assert self.plan is not None
