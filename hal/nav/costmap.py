@@ -15,6 +15,7 @@ import numpy as np
 
 from world.occupancy import OccupancyGrid
 
+HALF_DIAGONAL = 0.7071
 INSCRIBED = 10.0  # at most ten times the cost of open floor: paths keep off walls, not far around them
 
 
@@ -36,11 +37,20 @@ class Costmap:
         self.config = config or CostmapConfig()
         self.static = grid.blocked
         # Distance (m) from each cell to the nearest static obstacle, computed once.
-        self.static_distance = cv2.distanceTransform((~self.static).astype(np.uint8), cv2.DIST_L2,
-                                                     cv2.DIST_MASK_PRECISE) * grid.resolution
+        self.static_distance = self._distance(~self.static)
         self.obstacles = np.zeros(grid.cells.shape, dtype=bool)
         self.cost = self._cost_of(self.static_distance)
         self.static_cost = self.cost.copy()
+
+    def _distance(self, free: np.ndarray) -> np.ndarray:
+        """Metres from each cell's centre to the nearest face of a non-free cell.
+
+        The distance transform measures centre to centre; an obstacle cell's faces are up to half
+        a cell's diagonal nearer, and the robot touches faces, not centres.
+        """
+        res = self.grid.resolution
+        d = cv2.distanceTransform(free.astype(np.uint8), cv2.DIST_L2, cv2.DIST_MASK_PRECISE) * res
+        return np.maximum(d - res * HALF_DIAGONAL, 0.0)
 
     def _cost_of(self, distance: np.ndarray) -> np.ndarray:
         c = self.config
@@ -72,7 +82,11 @@ class Costmap:
         rows = np.floor((hy - g.origin[1]) / res).astype(np.int64)
         cols = np.floor((hx - g.origin[0]) / res).astype(np.int64)
         ok = (rows >= 0) & (rows < g.rows) & (cols >= 0) & (cols < g.cols)
-        self.obstacles[rows[ok], cols[ok]] = ~self.static[rows[ok], cols[ok]]  # walls stay in the static layer
+        rows, cols = rows[ok], cols[ok]
+        # Hits on (or a cell off) the walls of the map are the map: marking them again would only
+        # narrow doorways by the lidar's noise.
+        new = self.static_distance[rows, cols] > 2 * res
+        self.obstacles[rows[new], cols[new]] = True
         self._inflate_around(x, y)
 
     def _inflate_around(self, x: float, y: float) -> None:
@@ -87,8 +101,7 @@ class Costmap:
         if not window.any():
             self.cost[r0:r1, c0:c1] = self.static_cost[r0:r1, c0:c1]
             return
-        d = cv2.distanceTransform((~window).astype(np.uint8), cv2.DIST_L2, cv2.DIST_MASK_PRECISE) * g.resolution
-        d = np.minimum(d, self.static_distance[r0:r1, c0:c1])
+        d = np.minimum(self._distance(~window), self.static_distance[r0:r1, c0:c1])
         self.cost[r0:r1, c0:c1] = self._cost_of(d)
 
     def cost_at(self, x: np.ndarray, y: np.ndarray) -> np.ndarray:

@@ -171,17 +171,14 @@ class ParticleFilter:
         w, p = self.weights, self.particles
         x, y = float(w @ p[:, 0]), float(w @ p[:, 1])
         spread = math.sqrt(float(w @ ((p[:, 0] - x) ** 2 + (p[:, 1] - y) ** 2)))
+        cluster = w
         for _ in range(2):
-            near = np.hypot(p[:, 0] - x, p[:, 1] - y) < max(1.0, spread)
-            wn = w * near
-            if wn.sum() < 0.3:
+            near = w * (np.hypot(p[:, 0] - x, p[:, 1] - y) < max(1.0, spread))
+            if near.sum() < 0.3:
                 break
-            wn = wn / wn.sum()
-            x, y = float(wn @ p[:, 0]), float(wn @ p[:, 1])
-            w_used = wn
-        else:
-            w = w_used
-        theta = math.atan2(float(w @ np.sin(p[:, 2])), float(w @ np.cos(p[:, 2])))
+            cluster = near / near.sum()
+            x, y = float(cluster @ p[:, 0]), float(cluster @ p[:, 1])
+        theta = math.atan2(float(cluster @ np.sin(p[:, 2])), float(cluster @ np.cos(p[:, 2])))
         return Pose2D(x, y, theta), spread
 
 

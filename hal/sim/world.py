@@ -203,12 +203,25 @@ class SimWorld:
         x, y, z = self.to_sim(pose.floor, pose.x, pose.y)
         near = pybullet.getOverlappingObjects([x - r, y - r, z + 0.02], [x + r, y + r, z + 1.0],
                                               physicsClientId=self.client) or []
-        for other, _ in near:
-            if other != body and pybullet.getClosestPoints(body, other, 0.0, physicsClientId=self.client):
-                self._place_robot(name, self.robot_poses[name])
-                return False
+        after = self._penetration(body, near)
+        if after < -1e-3:
+            self._place_robot(name, self.robot_poses[name])
+            before = self._penetration(body, near)
+            if after < before - 1e-6:
+                return False  # it would press into something: it stays where it was
+            self._place_robot(name, pose)  # no deeper than it already was: its way out
         self.robot_poses[name] = pose
         return True
+
+    def _penetration(self, body: int, near: list) -> float:
+        """How deep `body` overlaps anything near it (negative metres; 0 when it touches nothing).
+        pybullet also reports pairs within its collision margin, at positive distances."""
+        deepest = 0.0
+        for other, _ in near:
+            if other != body:
+                for point in pybullet.getClosestPoints(body, other, 0.0, physicsClientId=self.client):
+                    deepest = min(deepest, point[8])
+        return deepest
 
     def teleport_robot(self, name: str, pose: Pose2D) -> None:
         self.robot_poses[name] = pose
