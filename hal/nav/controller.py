@@ -18,6 +18,8 @@ import numpy as np
 from hal.interfaces import Pose2D, Velocity, wrap_angle
 from hal.nav.costmap import INSCRIBED, Costmap
 
+ESCAPE_FROM = 0.95  # share of INSCRIBED cost from which the robot counts as touching
+
 
 @dataclass(frozen=True)
 class ControllerConfig:
@@ -75,8 +77,10 @@ class DWAController:
         # Touching an obstacle (inscribed or worse) anywhere along the rollout rules it out,
         # unless the robot already stands in that band and the rollout leads it out.
         here = float(costmap.cost_at(np.array([pose.x]), np.array([pose.y]))[0])
-        limit = INSCRIBED if here < INSCRIBED else np.inf
-        ok = np.all(cost < limit, axis=1) & np.all(np.isfinite(cost), axis=1)
+        if here < ESCAPE_FROM * INSCRIBED:
+            ok = np.all(cost < INSCRIBED, axis=1)
+        else:  # already at (or in) the band where it touches: any rollout that does not get closer
+            ok = np.all(np.isfinite(cost), axis=1) & (cost.max(axis=1) <= max(here, INSCRIBED))
         if not ok.any():
             return Velocity()
         end_x, end_y = x[:, -1], y[:, -1]

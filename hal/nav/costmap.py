@@ -22,6 +22,7 @@ INSCRIBED = 10.0  # at most ten times the cost of open floor: paths keep off wal
 @dataclass(frozen=True)
 class CostmapConfig:
     robot_radius: float = 0.3
+    safety: float = 0.05  # kept clear beyond the radius, for localization error and the map's cells
     inflation_radius: float = 1.0  # metres beyond the robot's radius where cost decays to 1
     cost_scaling: float = 5.0  # how fast cost decays with distance (per metre)
     obstacle_range: float = 6.0  # lidar hits nearer than this are marked
@@ -54,9 +55,10 @@ class Costmap:
 
     def _cost_of(self, distance: np.ndarray) -> np.ndarray:
         c = self.config
-        cost = 1.0 + (INSCRIBED - 1.0) * np.exp(-c.cost_scaling * (distance - c.robot_radius))
-        cost = np.where(distance <= c.robot_radius, INSCRIBED, cost)
-        cost = np.where(distance > c.robot_radius + c.inflation_radius, 1.0, cost)
+        inscribed = c.robot_radius + c.safety
+        cost = 1.0 + (INSCRIBED - 1.0) * np.exp(-c.cost_scaling * (distance - inscribed))
+        cost = np.where(distance <= inscribed, INSCRIBED, cost)
+        cost = np.where(distance > inscribed + c.inflation_radius, 1.0, cost)
         # A centre closer than half the radius to an obstacle is a collision: never plan there.
         return np.where(distance < c.robot_radius * 0.5, np.inf, cost).astype(np.float32)
 

@@ -207,8 +207,8 @@ class SimWorld:
         if after < -1e-3:
             self._place_robot(name, self.robot_poses[name])
             before = self._penetration(body, near)
-            if after < before - 1e-6:
-                return False  # it would press into something: it stays where it was
+            if after < before - 1e-4:
+                return False  # it would press further into something: it stays where it was
             self._place_robot(name, pose)  # no deeper than it already was: its way out
         self.robot_poses[name] = pose
         return True
