@@ -25,7 +25,6 @@ from hal.request import Request
 from world.building import Building
 
 Emit = Callable[[dict[str, Any]], None]
-RECOVER_AFTER = 3.0  # seconds boxed in (no safe command, or bumped) before backing away
 
 
 @dataclass(frozen=True)
@@ -77,8 +76,6 @@ class Navigator:
         self._now = 0.0
         self._replan_at = 0.0
         self._best = (math.inf, 0.0)
-        self._boxed_since: float | None = None
-        self._backing_until = 0.0
 
     # -- what the robot believes ----------------------------------------------------------
 
@@ -170,30 +167,10 @@ class Navigator:
             self._replan()
             if self.plan is None:
                 return
-        if self._now < self._backing_until:
-            self.base.set_velocity(Velocity(-0.15, 0.0))
-            return
         command = self.controller.command(here, self.base.odometry().velocity, self.plan.points, self.costmap)
-        boxed_in = command == Velocity() or getattr(self.base, "bumped", False)
-        if not boxed_in:
-            self._boxed_since = None
-        elif self._boxed_since is None:
-            self._boxed_since = self._now
-            self._replan_at = min(self._replan_at, self._now + 1.0)  # look for another way soon
-        elif self._now - self._boxed_since > RECOVER_AFTER and self._room_behind(here):
-            # Recovery: back away a little, then plan again from there.
-            self._boxed_since = None
-            self._backing_until = self._now + 2.0
-            self._replan_at = self._backing_until
-            self.emit({"kind": "nav", "robot": self.robot, "event": "recovery", "action": "back up"})
-            command = Velocity(-0.15, 0.0)
+        if command == Velocity() and distance > self.config.xy_tolerance:
+            self._replan_at = min(self._replan_at, self._now + 1.0)  # boxed in: look for another way soon
         self.base.set_velocity(command)
-
-    def _room_behind(self, here: Pose2D) -> bool:
-        d = np.linspace(0.1, 0.45, 8)
-        xs = here.x - np.cos(here.theta) * d
-        ys = here.y - np.sin(here.theta) * d
-        return bool(np.all(np.isfinite(self.costmap.cost_at(xs, ys))))
 
     def _localize(self) -> None:
         odom = self.base.odometry().pose
