@@ -100,9 +100,10 @@ class ParticleFilter:
 
     # -- correction --------------------------------------------------------------------------
 
-    def due(self) -> bool:
+    def due(self, scale: float = 1.0) -> bool:
+        """Moved or turned enough since the last correction (`scale` times the usual amounts)."""
         d, a = self._since
-        return d >= self.config.update_min_d or a >= self.config.update_min_a
+        return d >= scale * self.config.update_min_d or a >= scale * self.config.update_min_a
 
     def correct(self, scan: LidarScan) -> None:
         """Weigh the particles by how well `scan` fits the map from each, then maybe resample."""

@@ -25,6 +25,7 @@ from hal.request import Request
 from world.building import Building
 
 Emit = Callable[[dict[str, Any]], None]
+IDLE_CORRECTION = 10.0  # between goals, correct after ten times the usual motion
 
 
 @dataclass(frozen=True)
@@ -181,7 +182,9 @@ class Navigator:
         if scan.stamp <= self._scan_stamp:
             return
         self._scan_stamp = scan.stamp
-        if self.filter.due():
+        # Between goals the filter still follows the odometry, but corrects ten times less often:
+        # a fleet standing by should not pay for full localization.
+        if self.filter.due(1.0 if self.request is not None else IDLE_CORRECTION):
             self.filter.correct(scan)
         if self.request is not None:  # nobody reads the obstacle layer between goals
             self._update_costmap()
