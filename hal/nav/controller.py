@@ -2,7 +2,8 @@
 off whatever the costmap (walls and what the lidar sees) says is close.
 
 Each control step samples the velocities reachable within the acceleration limits, rolls each
-out for `horizon` seconds, drops those that touch a lethal cell, and scores the rest on
+out for `horizon` seconds, drops those that would come within `clearance` of anything (the
+costmap's distance field: walls and lidar obstacles), and scores the rest on
 progress towards a look-ahead point on the path, staying near the path, clearance and speed.
 DWA rather than elastic bands: it needs no band state to repair when the path is replanned,
 and the whole window is a few hundred numpy rollouts (well under a millisecond).
@@ -18,7 +19,7 @@ import numpy as np
 from hal.interfaces import Pose2D, Velocity, wrap_angle
 from hal.nav.costmap import INSCRIBED, Costmap
 
-ESCAPE_FROM = 0.95  # share of INSCRIBED cost from which the robot counts as touching
+ESCAPE_HEADING = math.radians(60)  # how far from straight away a robot that touches may drive off
 
 
 @dataclass(frozen=True)
@@ -32,6 +33,9 @@ class ControllerConfig:
     linear_samples: int = 9
     angular_samples: int = 21
     lookahead: float = 1.2  # metres along the path
+    clearance: float = 0.02  # metres the robot keeps between its body and anything it sees
+    room: float = 0.08  # metres of clearance beyond `clearance` it makes when boxed in close to something
+    room_distance: float = 0.25  # and at most this far
     rotate_first: float = 0.9  # radians: turn on the spot before driving when the path is this far off
     w_progress: float = 2.0
     w_path: float = 1.0
@@ -42,6 +46,12 @@ class ControllerConfig:
 class DWAController:
     def __init__(self, config: ControllerConfig | None = None):
         self.config = config or ControllerConfig()
+        self._room_from: tuple[float, float] | None = None  # where it began making room, while it does
+        self._gave_up_at: tuple[float, float] | None = None  # where making room gained nothing
+
+    def reset(self) -> None:
+        """Forget what the last path left behind (a new goal)."""
+        self._room_from = self._gave_up_at = None
 
     def target(self, pose: Pose2D, path: np.ndarray) -> tuple[np.ndarray, int]:
         """The look-ahead point on `path`, and the index of the path point nearest the robot."""
@@ -55,10 +65,51 @@ class DWAController:
     def command(self, pose: Pose2D, velocity: Velocity, path: np.ndarray, costmap: Costmap) -> Velocity:
         """The velocity to send now, or zero when every option collides (the caller replans)."""
         c = self.config
+        here = float(costmap.distance_at(np.array([pose.x]), np.array([pose.y]))[0])
+        body = costmap.config.robot_radius + c.clearance
+        if self._room_from is not None and (here >= body + c.room or math.hypot(
+                pose.x - self._room_from[0], pose.y - self._room_from[1]) >= c.room_distance):
+            self._room_from = None
+        if self._gave_up_at is not None and math.hypot(
+                pose.x - self._gave_up_at[0], pose.y - self._gave_up_at[1]) >= c.room_distance:
+            self._gave_up_at = None
+        if self._room_from is None and here <= body:
+            self._room_from = (pose.x, pose.y)
+        if self._room_from is not None:
+            room = self._make_room(pose, velocity, costmap, here)
+            if room is not None:
+                return room
         target, nearest = self.target(pose, path)
         heading_error = wrap_angle(math.atan2(target[1] - pose.y, target[0] - pose.x) - pose.theta)
         if abs(heading_error) > c.rotate_first and math.hypot(target[0] - pose.x, target[1] - pose.y) > 0.05:
             return self._rotate(heading_error, velocity)
+        v, w, x, y, theta = self._rollouts(pose, velocity)
+        clearance = costmap.distance_at(x, y)
+        ok = clearance.min(axis=1) > body  # a rollout that comes closer than that anywhere is ruled out
+        if not np.any(ok & (v > 0.01)) and here < body + c.room and self._gave_up_at is None:
+            # Close to something and facing the path leaves no way forward: make room first,
+            # or turning to the path and back to what blocks it would go on forever.
+            self._room_from = (pose.x, pose.y)
+            room = self._make_room(pose, velocity, costmap, here)
+            if room is not None:
+                return room
+        if not ok.any():
+            return Velocity()
+        end_x, end_y = x[:, -1], y[:, -1]
+        progress = np.hypot(target[0] - end_x, target[1] - end_y)
+        near_path = path[nearest:nearest + 60]
+        off_path = np.min(np.hypot(end_x[:, None] - near_path[None, :, 0], end_y[:, None] - near_path[None, :, 1]),
+                          axis=1)
+        cost = costmap.cost_at(x, y)
+        score = (-c.w_progress * progress - c.w_path * off_path - c.w_cost * (cost.mean(axis=1) - 1.0) / INSCRIBED
+                 + c.w_speed * v / c.max_linear)
+        score[~ok] = -np.inf
+        best = int(np.argmax(score))
+        return Velocity(float(v[best]), float(w[best]))
+
+    def _rollouts(self, pose: Pose2D, velocity: Velocity) -> tuple[np.ndarray, ...]:
+        """Velocities in the dynamic window (v, w) and the poses along each rollout (x, y, theta)."""
+        c = self.config
         dv, dw = c.linear_accel * c.period, c.angular_accel * c.period
         vs = np.linspace(max(0.0, velocity.linear - dv), min(c.max_linear, velocity.linear + dv), c.linear_samples)
         ws = np.linspace(max(-c.max_angular, velocity.angular - dw), min(c.max_angular, velocity.angular + dw),
@@ -73,26 +124,38 @@ class DWAController:
         straight = np.abs(w) < 1e-6
         x[straight] = pose.x + v[straight, None] * t[None, :] * math.cos(pose.theta)
         y[straight] = pose.y + v[straight, None] * t[None, :] * math.sin(pose.theta)
-        cost = costmap.cost_at(x, y)
-        # Touching an obstacle (inscribed or worse) anywhere along the rollout rules it out,
-        # unless the robot already stands in that band and the rollout leads it out.
-        here = float(costmap.cost_at(np.array([pose.x]), np.array([pose.y]))[0])
-        if here < ESCAPE_FROM * INSCRIBED:
-            ok = np.all(cost < INSCRIBED, axis=1)
-        else:  # already at (or in) the band where it touches: any rollout that does not get closer
-            ok = np.all(np.isfinite(cost), axis=1) & (cost.max(axis=1) <= max(here, INSCRIBED))
-        if not ok.any():
-            return Velocity()
-        end_x, end_y = x[:, -1], y[:, -1]
-        progress = np.hypot(target[0] - end_x, target[1] - end_y)
-        near_path = path[nearest:nearest + 60]
-        off_path = np.min(np.hypot(end_x[:, None] - near_path[None, :, 0], end_y[:, None] - near_path[None, :, 1]),
-                          axis=1)
-        score = (-c.w_progress * progress - c.w_path * off_path - c.w_cost * (cost.mean(axis=1) - 1.0) / INSCRIBED
-                 + c.w_speed * v / c.max_linear)
-        score[~ok] = -np.inf
-        best = int(np.argmax(score))
+        return v, w, x, y, theta
+
+    def _make_room(self, pose: Pose2D, velocity: Velocity, costmap: Costmap, here: float) -> Velocity | None:
+        """Move away from what is closest: face up the distance field, then drive off along it.
+
+        Every rollout starts along the robot's heading, and pressing on towards what it touches
+        would not move it, so it turns until it faces away before it drives. None when no move
+        gains room (between two things, as in a narrow passage): it gives up until it has moved.
+        """
+        away = self._away(pose, costmap)
+        v, w, x, y, _ = self._rollouts(pose, velocity)
+        clearance = costmap.distance_at(x, y)
+        ok = (clearance.min(axis=1) >= here - 1e-6) & (clearance[:, -1] > here + 1e-6) & (v > 0.01)
+        if away is not None and abs(away) > ESCAPE_HEADING:
+            return self._rotate(away, velocity)
+        if away is None or not ok.any():
+            self._room_from, self._gave_up_at = None, (pose.x, pose.y)
+            return None
+        gain = np.where(ok, clearance[:, -1], -np.inf)
+        best = int(np.argmax(gain))
         return Velocity(float(v[best]), float(w[best]))
+
+    @staticmethod
+    def _away(pose: Pose2D, costmap: Costmap) -> float | None:
+        """Heading error towards more clearance (up the distance field's gradient); None if flat."""
+        h = 2 * costmap.grid.resolution
+        d = costmap.distance_at(np.array([pose.x + h, pose.x - h, pose.x, pose.x]),
+                                np.array([pose.y, pose.y, pose.y + h, pose.y - h]))
+        gx, gy = float(d[0] - d[1]), float(d[2] - d[3])
+        if gx == 0.0 and gy == 0.0:
+            return None
+        return wrap_angle(math.atan2(gy, gx) - pose.theta)
 
     def _rotate(self, error: float, velocity: Velocity) -> Velocity:
         c = self.config

@@ -40,6 +40,7 @@ class Costmap:
         # Distance (m) from each cell to the nearest static obstacle, computed once.
         self.static_distance = self._distance(~self.static)
         self.obstacles = np.zeros(grid.cells.shape, dtype=bool)
+        self.distance = self.static_distance.copy()  # to walls and what the lidar marked
         self.cost = self._cost_of(self.static_distance)
         self.static_cost = self.cost.copy()
 
@@ -102,16 +103,25 @@ class Costmap:
         window = self.obstacles[r0:r1, c0:c1]
         if not window.any():
             self.cost[r0:r1, c0:c1] = self.static_cost[r0:r1, c0:c1]
+            self.distance[r0:r1, c0:c1] = self.static_distance[r0:r1, c0:c1]
             return
         d = np.minimum(self._distance(~window), self.static_distance[r0:r1, c0:c1])
+        self.distance[r0:r1, c0:c1] = d
         self.cost[r0:r1, c0:c1] = self._cost_of(d)
 
     def cost_at(self, x: np.ndarray, y: np.ndarray) -> np.ndarray:
         """Cost at map points (inf outside the map)."""
+        return self._sample(self.cost, x, y, np.inf)
+
+    def distance_at(self, x: np.ndarray, y: np.ndarray) -> np.ndarray:
+        """Metres from map points to the nearest wall or marked obstacle (0 outside the map)."""
+        return self._sample(self.distance, x, y, 0.0)
+
+    def _sample(self, layer: np.ndarray, x: np.ndarray, y: np.ndarray, outside: float) -> np.ndarray:
         g = self.grid
         rows = np.floor((np.asarray(y) - g.origin[1]) / g.resolution).astype(np.int64)
         cols = np.floor((np.asarray(x) - g.origin[0]) / g.resolution).astype(np.int64)
         inside = (rows >= 0) & (rows < g.rows) & (cols >= 0) & (cols < g.cols)
-        out = np.full(rows.shape, np.inf, dtype=np.float32)
-        out[inside] = self.cost[rows[inside], cols[inside]]
+        out = np.full(rows.shape, outside, dtype=np.float32)
+        out[inside] = layer[rows[inside], cols[inside]]
         return out

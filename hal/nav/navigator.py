@@ -103,6 +103,7 @@ class Navigator:
             self._fail(f"the goal is on floor {pose.floor} and the robot on floor {self.floor}: take an elevator")
             return request
         self._best = (math.inf, self._now)
+        self.controller.reset()
         self._update_costmap()
         self._replan(first=True)
         return request
