@@ -1,0 +1,218 @@
+% The BWIBots' domain in the style of action language BC, compiled by hand to incremental ASP.
+%
+%   holds(F, T)     fluent F is true in state T          nholds(F, T)  F is false in state T
+%   occurs(A, T)    action A takes the robot from state T-1 to state T (exactly one per step;
+%                   noop only at the end of a plan)
+%
+% Programs: base (static laws, the initial state), state(t) (static laws in every state),
+% step(t) (dynamic laws, inertia, nonexecutable laws, costs) and check(t) (the goal at t).
+% Facts (rooms, doors, people, costs, the initial state, the goal) come from world/facts.py,
+% written from the Building and the knowledge base.
+
+#program base.
+
+#defined connected/2. #defined elevator_stop/4. #defined floor_rank/2. #defined object/1.
+#defined object_in/2. #defined person/1. #defined passto/2. #defined notinside/2. #defined item/1.
+#defined item_at/2. #defined locked/1. #defined battery_max/1. #defined level/1. #defined init/1.
+#defined goal/1. #defined goal_not/1. #defined planned/2. #defined move_cost/4. #defined fixed/2.
+#defined learned_fixed/2. #defined obs/2. #defined obs_not/2. #defined person_place/1.
+
+location(R) :- room(R).
+dooracc(R1, D, R2) :- hasdoor(R1, D), hasdoor(R2, D), R1 != R2.
+% acc: reachable without a door (open connectivity), symmetric and recursive.
+acc(R1, R2) :- connected(R1, R2).
+acc(R2, R1) :- acc(R1, R2).
+acc(R1, R3) :- acc(R1, R2), acc(R2, R3), R1 != R3.
+
+elevator_door(D) :- elevator_stop(_, _, _, D).
+same_shaft(R1, R2, E) :- elevator_stop(E, F1, R1, _), elevator_stop(E, F2, R2, _), F1 != F2.
+above(F2, F1) :- floor_rank(F1, N1), floor_rank(F2, N2), N2 > N1.
+goes(E, F, up) :- elevator_stop(E, F, _, _), elevator_stop(E, F2, _, _), above(F2, F).
+goes(E, F, down) :- elevator_stop(E, F, _, _), elevator_stop(E, F2, _, _), above(F, F2).
+
+action(approach(D)) :- door(D).
+action(gothrough(D)) :- door(D).
+action(opendoor(D)) :- door(D), not elevator_door(D).
+action(callelevator(E, Dir)) :- goes(E, _, Dir).
+action(changefloor(R)) :- elevator_stop(_, _, R, _).
+action(goto(O)) :- object(O).
+action(askploc(P, O)) :- person(P), person(O), P != O.
+action(searchroom(P, R)) :- person(P), person_place(R).
+action(collectmail(P)) :- person(P).
+action(pickup(I)) :- item(I).
+action(deliver(P, I)) :- person(P), item(I).
+action(recharge) :- battery_max(_).
+action(noop).
+
+% actions that move the robot: they leave doors and objects behind, and drain the battery
+moves(approach(D)) :- action(approach(D)).
+moves(gothrough(D)) :- action(gothrough(D)).
+moves(changefloor(R)) :- action(changefloor(R)).
+moves(goto(O)) :- action(goto(O)).
+moves(searchroom(P, R)) :- action(searchroom(P, R)).
+
+holds(F, 0) :- init(F).
+
+% actions done where the robot stands, without moving
+here(collectmail(P)) :- action(collectmail(P)).
+here(pickup(I)) :- action(pickup(I)).
+here(deliver(P, I)) :- action(deliver(P, I)).
+here(askploc(P, O)) :- action(askploc(P, O)).
+
+% fixed costs by kind of action, unless one action's own duration has been learned
+kind(gothrough(D), gothrough) :- action(gothrough(D)).
+kind(opendoor(D), opendoor) :- action(opendoor(D)).
+kind(callelevator(E, Dir), callelevator) :- action(callelevator(E, Dir)).
+kind(changefloor(R), changefloor) :- action(changefloor(R)).
+kind(askploc(P, O), askploc) :- action(askploc(P, O)).
+kind(searchroom(P, R), searchroom) :- action(searchroom(P, R)).
+kind(collectmail(P), collectmail) :- action(collectmail(P)).
+kind(pickup(I), pickup) :- action(pickup(I)).
+kind(deliver(P, I), deliver) :- action(deliver(P, I)).
+kind(recharge, recharge) :- action(recharge).
+kind(noop, noop).
+learned(A) :- learned_fixed(A, _).
+fixed_cost(A, C) :- learned_fixed(A, C), action(A).
+fixed_cost(A, C) :- kind(A, K), fixed(K, C), not learned(A).
+
+#show occurs/2. #show holds/2. #show step_cost/2.
+
+#program state(t).
+
+% one place at a time, for the robot and for each person; one battery level
+nholds(loc(R2), t) :- holds(loc(R1), t), location(R2), R1 != R2.
+nholds(inside(P, R2), t) :- holds(inside(P, R1), t), person_place(R2), R1 != R2.
+nholds(battery(L2), t) :- holds(battery(L1), t), level(L2), L1 != L2.
+:- holds(F, t), nholds(F, t).
+:- not 1 { holds(loc(R), t) : location(R) } 1.
+% mail passed on: whoever passed their mail to P has it collected when P's is (recursive)
+holds(mailcollected(P1), t) :- holds(mailcollected(P2), t), passto(P1, P2).
+% facing a door means being beside it
+holds(beside(D), t) :- holds(facing(D), t).
+
+known_place(P, t) :- holds(inside(P, _), t).
+calling(E, F1, F2, t) :- holds(called(E, up), t), elevator_stop(E, F1, _, _), elevator_stop(E, F2, _, _), above(F2, F1).
+calling(E, F1, F2, t) :- holds(called(E, down), t), elevator_stop(E, F1, _, _), elevator_stop(E, F2, _, _), above(F1, F2).
+
+% where the robot stands, for the cost of its next move
+point(door(D), t) :- holds(beside(D), t).
+point(obj(O), t) :- holds(near(O), t).
+placed(t) :- point(door(_), t).
+placed(t) :- point(obj(_), t).
+point(centre(R), t) :- holds(loc(R), t), not placed(t).
+
+#program step(t).
+
+{ occurs(A, t) : action(A) } = 1.
+:- occurs(noop, t - 1), not occurs(noop, t).
+:- planned(A, t), not occurs(A, t).  % monitoring: the rest of a plan, fixed
+
+% Symmetry breaking (the order of actions that commute does not matter): what the robot does
+% where it stands comes before it approaches a door of the same room, and collecting mail,
+% picking up and delivering to several people at one place go in a fixed order.
+:- occurs(approach(D), t - 1), occurs(A, t), here(A).
+:- occurs(collectmail(P1), t - 1), occurs(collectmail(P2), t), P1 > P2.
+:- occurs(pickup(I1), t - 1), occurs(pickup(I2), t), I1 > I2.
+:- occurs(deliver(P1, I1), t - 1), occurs(deliver(P2, I2), t), (P1, I1) > (P2, I2).
+
+% inertia
+holds(F, t) :- holds(F, t - 1), not nholds(F, t).
+
+moved(t) :- occurs(A, t), moves(A).
+nholds(beside(D), t) :- moved(t), holds(beside(D), t - 1), not occurs(approach(D), t), not occurs(gothrough(D), t).
+nholds(facing(D), t) :- moved(t), holds(facing(D), t - 1), not occurs(approach(D), t).
+nholds(near(O), t) :- moved(t), holds(near(O), t - 1), not occurs(goto(O), t).
+
+% the battery drains by default with every move; it must never run flat
+holds(battery(L - 1), t) :- moved(t), holds(battery(L), t - 1), L > 0.
+:- moved(t), holds(battery(0), t - 1).
+
+% approach(D): to D's approach point on this side, facing it
+holds(facing(D), t) :- occurs(approach(D), t).
+holds(visited(D), t) :- occurs(approach(D), t).
+:- occurs(approach(D), t), holds(loc(R), t - 1), not hasdoor(R, D).
+:- occurs(approach(D), t), holds(facing(D), t - 1).
+
+% gothrough(D): to the other side, beside D (elevator doors close behind the robot)
+holds(loc(R2), t) :- occurs(gothrough(D), t), holds(loc(R1), t - 1), dooracc(R1, D, R2).
+nholds(open(D), t) :- occurs(gothrough(D), t), elevator_door(D).
+:- occurs(gothrough(D), t), not holds(facing(D), t - 1).
+:- occurs(gothrough(D), t), not holds(open(D), t - 1).
+
+% opendoor(D): ask someone nearby to open it
+holds(open(D), t) :- occurs(opendoor(D), t).
+:- occurs(opendoor(D), t), not holds(facing(D), t - 1).
+:- occurs(opendoor(D), t), holds(open(D), t - 1).
+:- occurs(opendoor(D), t), locked(D).
+
+% callelevator(E, Dir): from the landing, facing the elevator's door; the door opens
+holds(open(D), t) :- occurs(callelevator(E, Dir), t), holds(facing(D), t - 1), elevator_stop(E, _, _, D).
+holds(called(E, Dir), t) :- occurs(callelevator(E, Dir), t).
+:- occurs(callelevator(E, Dir), t), not 1 { holds(facing(D), t - 1) : elevator_stop(E, _, _, D) }.
+:- occurs(callelevator(E, Dir), t), holds(loc(R), t - 1), elevator_stop(E, _, R, _).
+:- occurs(callelevator(E, Dir), t), holds(facing(D), t - 1), elevator_stop(E, F, _, D), not goes(E, F, Dir).
+:- occurs(callelevator(E, Dir), t), holds(facing(D), t - 1), elevator_stop(E, _, _, D), holds(open(D), t - 1).
+
+% changefloor(R2): ride in the cab to its stop R2 on another floor, which opens there
+holds(loc(R2), t) :- occurs(changefloor(R2), t).
+holds(open(D2), t) :- occurs(changefloor(R2), t), elevator_stop(_, _, R2, D2).
+nholds(called(E, Dir), t) :- occurs(changefloor(R2), t), holds(called(E, Dir), t - 1).
+:- occurs(changefloor(R2), t), holds(loc(R1), t - 1), not same_shaft(R1, R2, _).
+:- occurs(changefloor(R2), t), holds(loc(R1), t - 1), same_shaft(R1, R2, E),
+   elevator_stop(E, F1, R1, _), elevator_stop(E, F2, R2, _), not calling(E, F1, F2, t - 1).
+
+% goto(O): to an object in this location
+holds(near(O), t) :- occurs(goto(O), t).
+:- occurs(goto(O), t), holds(loc(R), t - 1), not object_in(O, R).
+:- occurs(goto(O), t), holds(near(O), t - 1).
+
+% recharge: at the charger
+holds(battery(M), t) :- occurs(recharge, t), battery_max(M).
+:- occurs(recharge, t), not holds(near(charger), t - 1).
+:- occurs(recharge, t), holds(battery(M), t - 1), battery_max(M).
+
+% askploc(P, O): ask P, here, where O is. A sensing action: the plan assumes an answer,
+% execution learns the real one.
+1 { holds(inside(O, R), t) : person_place(R), not notinside(O, R) } 1 :- occurs(askploc(P, O), t).
+:- occurs(askploc(P, O), t), holds(loc(R), t - 1), not holds(inside(P, R), t - 1).
+:- occurs(askploc(P, O), t), not holds(knows(P, ploc(O)), t - 1).
+:- occurs(askploc(P, O), t), known_place(O, t - 1).
+
+% searchroom(P, R): look for P in the room the robot is in; the plan assumes P is found
+holds(inside(P, R), t) :- occurs(searchroom(P, R), t).
+:- occurs(searchroom(P, R), t), not holds(loc(R), t - 1).
+:- occurs(searchroom(P, R), t), known_place(P, t - 1).
+:- occurs(searchroom(P, R), t), notinside(P, R).
+
+% collectmail(P): from P, in the same place
+holds(mailcollected(P), t) :- occurs(collectmail(P), t).
+:- occurs(collectmail(P), t), holds(loc(R), t - 1), not holds(inside(P, R), t - 1).
+:- occurs(collectmail(P), t), holds(mailcollected(P), t - 1).
+
+% pickup(I): where I is to be had
+holds(holding(I), t) :- occurs(pickup(I), t).
+:- occurs(pickup(I), t), holds(loc(R), t - 1), not item_at(I, R).
+:- occurs(pickup(I), t), holds(holding(I), t - 1).
+
+% deliver(P, I): hand I to P, in the same place
+holds(served(P, I), t) :- occurs(deliver(P, I), t).
+nholds(holding(I), t) :- occurs(deliver(P, I), t).
+:- occurs(deliver(P, I), t), not holds(holding(I), t - 1).
+:- occurs(deliver(P, I), t), holds(loc(R), t - 1), not holds(inside(P, R), t - 1).
+
+% costs (deciseconds): moves from where the robot stands, the rest fixed
+step_cost(C, t) :- occurs(A, t), holds(loc(R), t - 1), point(X, t - 1), move_cost(A, R, X, C).
+step_cost(C, t) :- occurs(A, t), fixed_cost(A, C).
+#minimize { C, t : step_cost(C, t) }.
+
+#program observe(t).
+
+% update: what the robot observed in state t overrides what it expected
+holds(F, t) :- obs(F, t).
+nholds(F, t) :- obs_not(F, t).
+
+#program check(t).
+
+#external query(t).
+:- query(t), goal(F), not holds(F, t).
+:- query(t), goal_not(F), holds(F, t).

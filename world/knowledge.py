@@ -1,0 +1,89 @@
+"""The knowledge base: what the robot believes now, as fluents of the planning domain, and what it
+knows about people and items that does not change while it acts.
+
+Fluents are ASP terms as text, in clingo's own spelling (`loc(l1_lab)`, `inside(alice,o1)`,
+`open(d1)`, `battery(8)`); `world.facts.term` spells a building name. The planner reads the
+knowledge base as facts and writes the state back after each accepted update.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from world.building import Building
+from world.facts import atom, term
+from world.storage import load_json, save_json
+
+BATTERY_LEVELS = 100  # battery(L): percent; each move drains one
+
+
+@dataclass
+class KnowledgeBase:
+    state: set[str]
+    passto: set[tuple[str, str]] = field(default_factory=set)  # (giver, receiver) of mail
+    notinside: set[tuple[str, str]] = field(default_factory=set)  # (person, place) found not there
+    item_at: set[tuple[str, str]] = field(default_factory=set)  # (item, location) where to get it
+    locked: set[str] = field(default_factory=set)  # doors nobody can open
+    battery_max: int = BATTERY_LEVELS
+    learned: dict[str, float] = field(default_factory=dict)  # measured seconds by action (world.facts keys)
+
+    @classmethod
+    def from_building(cls, building: Building, robot_location: str, battery: int | None = None,
+                      unknown: tuple[str, ...] = ()) -> KnowledgeBase:
+        """What a robot told about `building` believes: doors as designed, people where they usually are
+        (except those in `unknown`), itself in `robot_location` with a full battery."""
+        elevator_doors = {s.door for e in building.elevators.values() for s in e.stops.values()}
+        state = {atom("loc", term(robot_location)), atom("battery", str(BATTERY_LEVELS if battery is None
+                                                                        else battery))}
+        state |= {atom("open", term(d.name)) for d in building.doors.values()
+                  if d.open_by_default and d.name not in elevator_doors}
+        for person in building.people.values():
+            if person.name not in unknown:
+                state.add(atom("inside", term(person.name), term(person.location or person.office)))
+        return cls(state)
+
+    # -- questions -----------------------------------------------------------------------------
+
+    def holds(self, fluent: str) -> bool:
+        return fluent in self.state
+
+    def location(self) -> str | None:
+        return self._argument("loc")
+
+    def battery(self) -> int | None:
+        level = self._argument("battery")
+        return None if level is None else int(level)
+
+    def where_is(self, person: str) -> str | None:
+        prefix = f"inside({term(person)},"
+        for fluent in self.state:
+            if fluent.startswith(prefix):
+                return fluent[len(prefix):-1].strip('"')
+        return None
+
+    def _argument(self, name: str) -> str | None:
+        for fluent in self.state:
+            if fluent.startswith(name + "("):
+                return fluent[len(name) + 1:-1].strip('"')
+        return None
+
+    # -- as facts ------------------------------------------------------------------------------
+
+    def facts(self) -> list[str]:
+        facts = [atom("init", f) for f in sorted(self.state)]
+        facts += [atom("passto", term(a), term(b)) for a, b in sorted(self.passto)]
+        facts += [atom("notinside", term(p), term(r)) for p, r in sorted(self.notinside)]
+        facts += [atom("item", term(i)) for i in sorted({i for i, _ in self.item_at})]
+        facts += [atom("item_at", term(i), term(r)) for i, r in sorted(self.item_at)]
+        facts += [atom("locked", term(d)) for d in sorted(self.locked)]
+        facts += [atom("battery_max", str(self.battery_max)), f"level(0..{self.battery_max})"]
+        return facts
+
+    # -- learned costs, kept across runs ---------------------------------------------------------
+
+    def save_costs(self, path: str | Path) -> None:
+        save_json(path, self.learned)
+
+    def load_costs(self, path: str | Path) -> None:
+        self.learned.update({str(k): float(v) for k, v in load_json(path, {}).items()})

@@ -1,0 +1,281 @@
+"""ASP planning over the knowledge base with the clingo Python API, multi-shot and incremental.
+
+Each query grounds the domain's `step(t)` once per new step and asks again (the `query(t)`
+external moves the goal to the last step), so a horizon of n grounds n steps, not 1 + 2 + ... + n.
+
+- `state()`: the current state, static laws applied (who else's mail is collected, ...);
+- `update(observations)`: a noop step with the observations; rejected when they are inconsistent
+  (the robot in two places); accepted ones become the knowledge base's state;
+- `plan(goal)`: the shortest plan; `plan(goal, optimal=True)`: the cheapest (action costs in
+  world/facts.py, learned durations first), searched up to until `slack` more steps bring nothing cheaper;
+- `all_plans(goal, bound)`: every plan costing at most `bound` times the cheapest, without plans
+  that merely add actions to another plan;
+- `monitor(rest, goal)`: whether the rest of a plan still reaches the goal from the current state.
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Callable, Iterable, Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import clingo
+
+from world.building import Building
+from world.diagnostics import nearest
+from world.facts import building_facts
+from world.knowledge import KnowledgeBase
+
+DOMAIN = Path(__file__).parent / "asp" / "domain.lp"
+FLUENTS = ("loc", "beside", "facing", "open", "battery", "inside", "knows", "mailcollected", "holding",
+           "served", "visited", "near", "called")
+Emit = Callable[[dict[str, Any]], None]
+
+
+class PlanningError(ValueError):
+    """A goal or an observation that is not a fluent of the domain."""
+
+
+@dataclass
+class Plan:
+    """A sequence of ASP actions (as text, e.g. `approach(d1)`), or why there is none."""
+
+    actions: list[str]
+    cost: float = 0.0  # seconds, by the action costs the planner used
+    horizon: int = 0
+    optimal: bool = False
+    seconds: float = 0.0  # wall time the planner took
+    reason: str = ""
+    found: bool = True
+
+    def __len__(self) -> int:
+        return len(self.actions)
+
+
+@dataclass
+class Update:
+    accepted: bool
+    reason: str = ""
+    state: set[str] = field(default_factory=set)
+
+
+def parse_fluent(text: str) -> tuple[bool, str]:
+    """(positive, fluent) from `served(alice,coffee)` or `-open(d1)` / `not open(d1)`; clingo's spelling."""
+    raw = text.strip()
+    positive = not (raw.startswith("-") or raw.startswith("not "))
+    raw = raw[1:] if raw.startswith("-") else raw[4:] if raw.startswith("not ") else raw
+    try:
+        symbol = clingo.parse_term(raw)
+    except RuntimeError as error:
+        raise PlanningError(f"'{text}' is not a fluent: {error}") from None
+    if symbol.type != clingo.SymbolType.Function or symbol.name not in FLUENTS:
+        name = symbol.name if symbol.type == clingo.SymbolType.Function else raw
+        raise PlanningError(f"'{text}': unknown fluent '{name}'{nearest(name, FLUENTS)}; "
+                            f"fluents are {', '.join(FLUENTS)}")
+    return positive, str(symbol)
+
+
+def goal_facts(goal: str | Sequence[str]) -> list[str]:
+    """Goal facts from one fluent or a conjunction (a list, or text joined by ' and ' / ',' between fluents)."""
+    parts = [goal] if isinstance(goal, str) else list(goal)
+    facts = []
+    for part in parts:
+        for fluent in _split(part):
+            positive, atom = parse_fluent(fluent)
+            facts.append(f"{'goal' if positive else 'goal_not'}({atom})")
+    if not facts:
+        raise PlanningError("an empty goal")
+    return facts
+
+
+def _split(text: str) -> list[str]:
+    """Top-level ' and ' / ',' separated fluents (commas inside parentheses stay)."""
+    out, depth, current = [], 0, ""
+    for ch in text.replace(" and ", ";"):
+        depth += ch == "("
+        depth -= ch == ")"
+        if ch in ",;" and depth == 0:
+            out.append(current)
+            current = ""
+        else:
+            current += ch
+    return [p.strip() for p in [*out, current] if p.strip()]
+
+
+class _Search:
+    """One clingo Control, grounded step by step; `solve_at(h)` asks for the goal at step h."""
+
+    def __init__(self, facts: Iterable[str], options: Sequence[str] = ()):
+        self.control = clingo.Control(["--warn=none", *options])
+        self.control.load(str(DOMAIN))
+        self.control.add("base", [], "\n".join(f + "." for f in facts))
+        self.control.ground([("base", []), ("state", [clingo.Number(0)]), ("check", [clingo.Number(0)])])
+        self.grounded = 0
+        self.query: int | None = None
+
+    def extend(self, horizon: int, observe: bool = False) -> None:
+        while self.grounded < horizon:
+            t = clingo.Number(self.grounded + 1)
+            parts = [("step", [t]), ("state", [t]), ("check", [t])]
+            self.control.ground(parts + ([("observe", [t])] if observe else []))
+            self.grounded += 1
+
+    def solve_at(self, horizon: int, mode: str, deadline: float) -> tuple[list[clingo.Symbol], list[int]] | None:
+        """The last model's atoms and cost with the goal at `horizon`, or None (unsatisfiable / out of time)."""
+        found = self.models(horizon, mode, deadline, 1 if mode == "ignore" else 0)  # opt: improve to the optimum
+        return found[-1] if found else None
+
+    def models(self, horizon: int, mode: str, deadline: float,
+               limit: int) -> list[tuple[list[clingo.Symbol], list[int]]]:
+        """Models (atoms, cost) with the goal at `horizon`: up to `limit` (0: as the mode needs)."""
+        self.extend(horizon)
+        if self.query is not None:
+            self.control.assign_external(clingo.Function("query", [clingo.Number(self.query)]), False)
+        self.control.assign_external(clingo.Function("query", [clingo.Number(horizon)]), True)
+        self.query = horizon
+        self.control.configuration.solve.opt_mode = mode
+        self.control.configuration.solve.models = limit
+        found: list[tuple[list[clingo.Symbol], list[int]]] = []
+        with self.control.solve(on_model=lambda m: found.append((m.symbols(shown=True), list(m.cost))),
+                                async_=True) as handle:
+            if not handle.wait(max(deadline - time.perf_counter(), 0.0)):
+                handle.cancel()
+            handle.get()
+        return found
+
+
+def _actions(symbols: Iterable[clingo.Symbol]) -> list[str]:
+    steps = sorted((s.arguments[1].number, str(s.arguments[0])) for s in symbols if s.name == "occurs")
+    return [a for _, a in steps if a != "noop"]
+
+
+def _fluents(symbols: Iterable[clingo.Symbol], at: int) -> set[str]:
+    return {str(s.arguments[0]) for s in symbols if s.name == "holds" and s.arguments[1].number == at}
+
+
+class Planner:
+    def __init__(self, building: Building, knowledge: KnowledgeBase, max_horizon: int = 30,
+                 time_limit: float = 10.0, slack: int = 2, emit: Emit | None = None):
+        self.building, self.knowledge = building, knowledge
+        self.max_horizon, self.time_limit, self.slack = max_horizon, time_limit, slack
+        self.emit = emit or (lambda event: None)
+
+    def _facts(self, *extra: str) -> list[str]:
+        return [*building_facts(self.building, self.knowledge.learned), *self.knowledge.facts(), *extra]
+
+    def _record(self, call: str, goal: Any, started: float, **details: Any) -> float:
+        seconds = time.perf_counter() - started
+        self.emit({"kind": "planner", "call": call, "goal": goal, "ms": round(seconds * 1000, 1), **details})
+        return seconds
+
+    # -- the current state -----------------------------------------------------------------
+
+    def state(self) -> set[str]:
+        search = _Search(self._facts())
+        model = search.solve_at(0, "ignore", time.perf_counter() + self.time_limit)
+        if model is None:
+            raise PlanningError("the knowledge base is inconsistent: " + ", ".join(sorted(self.knowledge.state)))
+        return _fluents(model[0], 0)
+
+    def update(self, observations: Sequence[str]) -> Update:
+        """Take in what the robot observed; keep it only if it is consistent with the domain."""
+        started = time.perf_counter()
+        facts = ["planned(noop,1)"]
+        for text in observations:
+            positive, fluent = parse_fluent(text)
+            facts.append(f"{'obs' if positive else 'obs_not'}({fluent},1)")
+        search = _Search(self._facts(*facts))
+        search.extend(1, observe=True)
+        model = search.solve_at(1, "ignore", started + self.time_limit)
+        if model is None:
+            update = Update(False, "inconsistent observations: " + ", ".join(observations))
+        else:
+            update = Update(True, state=_fluents(model[0], 1))
+            self.knowledge.state = update.state
+        self._record("update", list(observations), started, accepted=update.accepted)
+        return update
+
+    # -- planning ------------------------------------------------------------------------------
+
+    def plan(self, goal: str | Sequence[str], optimal: bool = False) -> Plan:
+        started = time.perf_counter()
+        deadline = started + self.time_limit
+        search = _Search(self._facts(*goal_facts(goal)))
+        shortest, horizon = None, 0
+        for horizon in range(0, self.max_horizon + 1):
+            shortest = search.solve_at(horizon, "ignore", deadline)
+            if shortest is not None or time.perf_counter() > deadline:
+                break
+        if shortest is None:
+            why = (f"no plan within {horizon} steps" if time.perf_counter() <= deadline
+                   else f"no plan found within the time limit ({self.time_limit:g} s, {horizon} steps)")
+            plan = Plan([], horizon=horizon, reason=why, found=False)
+        elif not optimal:
+            plan = Plan(_actions(shortest[0]), horizon=horizon)
+        else:
+            plan = self._cheapest(search, horizon, deadline, Plan(_actions(shortest[0]), horizon=horizon))
+        plan.seconds = self._record("plan", goal, started, optimal=optimal, horizon=plan.horizon,
+                                    plan=plan.actions, cost=plan.cost, found=plan.found, reason=plan.reason)
+        return plan
+
+    def _cheapest(self, search: _Search, shortest: int, deadline: float, fallback: Plan) -> Plan:
+        """The cheapest plan, from the shortest horizon on, until `slack` horizons bring nothing cheaper
+        (a longer plan is cheaper when it avoids a slow action, such as asking for a door to be opened).
+        Out of time, the cheapest found so far, marked not optimal."""
+        best: Plan | None = None
+        since = 0
+        for horizon in range(shortest, self.max_horizon + 1):
+            model = search.solve_at(horizon, "opt", deadline)
+            if model is not None and (best is None or model[1][0] / 10 < best.cost):
+                best = Plan(_actions(model[0]), cost=model[1][0] / 10, horizon=horizon, optimal=True)
+                since = 0
+            else:
+                since += 1
+            if since >= self.slack or time.perf_counter() > deadline:
+                break
+        if best is None:
+            return fallback
+        best.optimal = time.perf_counter() <= deadline
+        return best
+
+    def all_plans(self, goal: str | Sequence[str], bound: float = 1.5, limit: int = 2000) -> list[Plan]:
+        """Every plan costing at most `bound` x the cheapest, cheapest first, none a padded copy of another."""
+        started = time.perf_counter()
+        best = self.plan(goal, optimal=True)
+        if not best.found:
+            return []
+        search = _Search(self._facts(*goal_facts(goal)))
+        horizon = min(best.horizon + self.slack, self.max_horizon)
+        limit_cost = int(best.cost * 10 * bound + 1e-6)
+        models = search.models(horizon, f"enum,{limit_cost}", started + self.time_limit, limit)
+        plans: dict[tuple[str, ...], Plan] = {}
+        for symbols, _ in models:
+            actions = tuple(_actions(symbols))
+            cost = sum(s.arguments[0].number for s in symbols if s.name == "step_cost") / 10
+            if actions not in plans or cost < plans[actions].cost:
+                plans[actions] = Plan(list(actions), cost=cost, horizon=horizon)
+        kept = [p for p in plans.values() if not any(_contains(p.actions, q.actions) for q in plans.values()
+                                                     if q is not p)]
+        kept.sort(key=lambda p: (p.cost, len(p), p.actions))
+        self._record("all_plans", goal, started, bound=bound, horizon=horizon, plans=len(kept),
+                     enumerated=len(models))
+        return kept
+
+    def monitor(self, rest: Sequence[str], goal: str | Sequence[str]) -> bool:
+        """Whether `rest` is still executable from the current state and reaches the goal."""
+        started = time.perf_counter()
+        facts = [f"planned({a},{t})" for t, a in enumerate(rest, start=1)]
+        search = _Search(self._facts(*goal_facts(goal), *facts))
+        valid = search.solve_at(len(rest), "ignore", started + self.time_limit) is not None
+        self._record("monitor", goal, started, plan=list(rest), valid=valid)
+        return valid
+
+
+def _contains(longer: Sequence[str], shorter: Sequence[str]) -> bool:
+    """Whether `shorter` is `longer` with some actions left out (a proper subsequence)."""
+    if len(shorter) >= len(longer):
+        return False
+    it = iter(longer)
+    return all(any(a == b for b in it) for a in shorter)

@@ -1,0 +1,41 @@
+"""Writing learned data so that nothing is lost: a crash mid-write leaves the old file whole.
+
+Write to a temporary file in the same folder, flush it to disk, then rename it over the old
+one (a rename within a folder is atomic on POSIX and Windows).
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import tempfile
+from pathlib import Path
+from typing import Any
+
+
+def write_atomically(path: str | Path, text: str) -> None:
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    handle, temporary = tempfile.mkstemp(prefix=f".{path.name}.", dir=path.parent)
+    try:
+        with os.fdopen(handle, "w", encoding="utf-8") as out:
+            out.write(text)
+            out.flush()
+            os.fsync(out.fileno())
+        os.replace(temporary, path)
+    except BaseException:
+        Path(temporary).unlink(missing_ok=True)
+        raise
+
+
+def save_json(path: str | Path, data: Any) -> None:
+    write_atomically(path, json.dumps(data, indent=1, sort_keys=True) + "\n")
+
+
+def load_json(path: str | Path, default: Any) -> Any:
+    """The data in `path`, or `default` when there is no file yet."""
+    path = Path(path)
+    if not path.exists():
+        return default
+    with path.open(encoding="utf-8") as f:
+        return json.load(f)
