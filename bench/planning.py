@@ -1,0 +1,94 @@
+"""ASP planning measured on the GDC simulation multimap (2 floors, 2 elevators).
+
+For goals across rooms and floors, from l3_414b: the time to the first (shortest) plan, the time
+to the cost-optimal plan, plan lengths and costs (seconds, from the default action costs).
+
+    python bench/planning.py [--goals N] [--json FILE]
+
+JSON: goals, first_max_s, optimal_max_s, and per goal: goal, first_s, optimal_s, first_steps,
+optimal_steps, optimal_cost_s.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+
+from world.facts import term  # noqa: E402
+from world.knowledge import KnowledgeBase  # noqa: E402
+from world.loader import load_building  # noqa: E402
+from world.planner import Planner  # noqa: E402
+
+MULTIMAP = (Path(__file__).resolve().parents[2] / "shared" / "data" / "utexas_gdc" / "maps" / "simulation"
+            / "multimap" / "combined.yaml")
+START = "l3_414b"
+
+
+def reachable(building, start: str) -> set[str]:
+    """Locations joined to `start` by doors, open connections or elevators (some labels have no door)."""
+    graph, seen, todo = building.location_graph(), {start}, [start]
+    while todo:
+        for neighbour in graph.get(todo.pop(), {}):
+            if neighbour not in seen:
+                seen.add(neighbour)
+                todo.append(neighbour)
+    return seen
+
+
+def goals_across(building, n: int, seed: int = 0) -> list[str]:
+    """n rooms reachable from the start, alternating floors."""
+    rng = np.random.default_rng(seed)
+    joined = reachable(building, START) - {START}
+    by_floor = {f: sorted(name for name, loc in building.locations.items()
+                          if loc.floor == f and loc.kind != "elevator" and name in joined)
+                for f in sorted(building.floors)}
+    floors = list(by_floor)
+    picks = []
+    for i in range(n):
+        rooms = [r for r in by_floor[floors[i % len(floors)]] if r not in picks]
+        picks.append(rooms[int(rng.integers(len(rooms)))])
+    return picks
+
+
+def main() -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--goals", type=int, default=12)
+    parser.add_argument("--json", metavar="FILE")
+    args = parser.parse_args()
+    building = load_building(MULTIMAP)
+    rows = []
+    for room in goals_across(building, args.goals):
+        planner = Planner(building, KnowledgeBase.from_building(building, START), time_limit=30.0)
+        goal = f"loc({term(room)})"
+        t = time.perf_counter()
+        first = planner.plan(goal)
+        first_s = time.perf_counter() - t
+        t = time.perf_counter()
+        best = planner.plan(goal, optimal=True)
+        optimal_s = time.perf_counter() - t
+        assert first.found and best.found and best.optimal, (goal, first.reason, best.reason)
+        rows.append({"goal": goal, "floor": building.locations[room].floor, "first_s": round(first_s, 3),
+                     "optimal_s": round(optimal_s, 3), "first_steps": len(first), "optimal_steps": len(best),
+                     "optimal_cost_s": best.cost})
+    figures = {"goals": len(rows), "first_max_s": max(r["first_s"] for r in rows),
+               "optimal_max_s": max(r["optimal_s"] for r in rows), "per_goal": rows}
+    print(f"{'goal':28} {'floor':>5} {'first s':>8} {'optimal s':>10} {'steps':>6} {'opt steps':>9} {'cost s':>7}")
+    for r in rows:
+        print(f"{r['goal']:28} {r['floor']:>5} {r['first_s']:8.3f} {r['optimal_s']:10.3f} {r['first_steps']:6d} "
+              f"{r['optimal_steps']:9d} {r['optimal_cost_s']:7.1f}")
+    print(f"\n{figures['goals']} goals from {START}: first plan at most {figures['first_max_s']:.3f} s, "
+          f"cost-optimal at most {figures['optimal_max_s']:.3f} s (goal <= 2 s)")
+    if args.json:
+        Path(args.json).write_text(json.dumps(figures, indent=1) + "\n")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
