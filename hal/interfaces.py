@@ -39,6 +39,16 @@ class Velocity:
 
 
 @dataclass(frozen=True)
+class DriveLimits:
+    """Speed and acceleration limits of a base (BWIBot defaults)."""
+
+    max_linear: float = 0.75
+    max_angular: float = 1.0
+    linear_accel: float = 1.0
+    angular_accel: float = 2.0
+
+
+@dataclass(frozen=True)
 class Odometry:
     """What the wheels report: the integrated pose and the current velocity."""
 

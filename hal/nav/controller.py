@@ -12,11 +12,11 @@ and the whole window is a few hundred numpy rollouts (well under a millisecond).
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
-from hal.interfaces import Pose2D, Velocity, wrap_angle
+from hal.interfaces import DriveLimits, Pose2D, Velocity, wrap_angle
 from hal.nav.costmap import INSCRIBED, Costmap
 
 ESCAPE_HEADING = math.radians(60)  # how far from straight away a robot that touches may drive off
@@ -24,10 +24,7 @@ ESCAPE_HEADING = math.radians(60)  # how far from straight away a robot that tou
 
 @dataclass(frozen=True)
 class ControllerConfig:
-    max_linear: float = 0.75
-    max_angular: float = 1.0
-    linear_accel: float = 1.0
-    angular_accel: float = 2.0
+    limits: DriveLimits = field(default_factory=DriveLimits)
     period: float = 0.1  # seconds between commands
     horizon: float = 1.6  # seconds each candidate is rolled out
     linear_samples: int = 9
@@ -102,17 +99,17 @@ class DWAController:
                           axis=1)
         cost = costmap.cost_at(x, y)
         score = (-c.w_progress * progress - c.w_path * off_path - c.w_cost * (cost.mean(axis=1) - 1.0) / INSCRIBED
-                 + c.w_speed * v / c.max_linear)
+                 + c.w_speed * v / c.limits.max_linear)
         score[~ok] = -np.inf
         best = int(np.argmax(score))
         return Velocity(float(v[best]), float(w[best]))
 
     def _rollouts(self, pose: Pose2D, velocity: Velocity) -> tuple[np.ndarray, ...]:
         """Velocities in the dynamic window (v, w) and the poses along each rollout (x, y, theta)."""
-        c = self.config
-        dv, dw = c.linear_accel * c.period, c.angular_accel * c.period
-        vs = np.linspace(max(0.0, velocity.linear - dv), min(c.max_linear, velocity.linear + dv), c.linear_samples)
-        ws = np.linspace(max(-c.max_angular, velocity.angular - dw), min(c.max_angular, velocity.angular + dw),
+        c, lim = self.config, self.config.limits
+        dv, dw = lim.linear_accel * c.period, lim.angular_accel * c.period
+        vs = np.linspace(max(0.0, velocity.linear - dv), min(lim.max_linear, velocity.linear + dv), c.linear_samples)
+        ws = np.linspace(max(-lim.max_angular, velocity.angular - dw), min(lim.max_angular, velocity.angular + dw),
                          c.angular_samples)
         v, w = (a.ravel() for a in np.meshgrid(vs, ws))
         steps = int(round(c.horizon / c.period))
@@ -134,11 +131,11 @@ class DWAController:
         gains room (between two things, as in a narrow passage): it gives up until it has moved.
         """
         away = self._away(pose, costmap)
+        if away is not None and abs(away) > ESCAPE_HEADING:
+            return self._rotate(away, velocity)
         v, w, x, y, _ = self._rollouts(pose, velocity)
         clearance = costmap.distance_at(x, y)
         ok = (clearance.min(axis=1) >= here - 1e-6) & (clearance[:, -1] > here + 1e-6) & (v > 0.01)
-        if away is not None and abs(away) > ESCAPE_HEADING:
-            return self._rotate(away, velocity)
         if away is None or not ok.any():
             self._room_from, self._gave_up_at = None, (pose.x, pose.y)
             return None
@@ -159,15 +156,15 @@ class DWAController:
 
     def _rotate(self, error: float, velocity: Velocity) -> Velocity:
         c = self.config
-        want = math.copysign(min(c.max_angular, max(0.3, abs(error))), error)
-        dw = c.angular_accel * c.period
-        return Velocity(max(0.0, velocity.linear - c.linear_accel * c.period),
+        want = math.copysign(min(c.limits.max_angular, max(0.3, abs(error))), error)
+        dw = c.limits.angular_accel * c.period
+        return Velocity(max(0.0, velocity.linear - c.limits.linear_accel * c.period),
                         max(velocity.angular - dw, min(velocity.angular + dw, want)))
 
     def turn_to(self, pose: Pose2D, theta: float, velocity: Velocity) -> Velocity:
         """Rotate on the spot towards heading `theta` (the goal's), slowing near it."""
         error = wrap_angle(theta - pose.theta)
         c = self.config
-        want = math.copysign(min(c.max_angular, max(0.15, 1.5 * abs(error))), error)
-        dw = c.angular_accel * c.period
+        want = math.copysign(min(c.limits.max_angular, max(0.15, 1.5 * abs(error))), error)
+        dw = c.limits.angular_accel * c.period
         return Velocity(0.0, max(velocity.angular - dw, min(velocity.angular + dw, want)))

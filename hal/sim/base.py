@@ -14,19 +14,9 @@ from typing import Any
 
 import numpy as np
 
-from hal.interfaces import Odometry, Pose2D, Velocity, wrap_angle
+from hal.interfaces import DriveLimits, Odometry, Pose2D, Velocity, wrap_angle
 
 Emit = Callable[[dict[str, Any]], None]
-
-
-@dataclass(frozen=True)
-class DriveLimits:
-    """Speed and acceleration limits of the base (BWIBot defaults)."""
-
-    max_linear: float = 0.75
-    max_angular: float = 1.0
-    linear_accel: float = 1.0
-    angular_accel: float = 2.0
 
 
 @dataclass(frozen=True)
