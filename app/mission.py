@@ -7,6 +7,7 @@
     robots:
       - name: bwibot
         start: {x: 0.0, y: 0.0, theta: 0.0, floor: "1"}
+    knowledge: {unknown: [dan]}  # what the robot is told (app/beliefs.py)
     tree: ../trees/square.yaml
     params: {side: 1.0}
     seed: 0
@@ -22,6 +23,7 @@ from typing import Any
 
 import yaml
 
+from app.beliefs import Beliefs, read_beliefs
 from app.tree_loader import TreeLoader
 from app.tree_spec import TreeSpec
 from app.values import Resolver
@@ -32,7 +34,8 @@ from world.diagnostics import Diagnostic, Diagnostics, LoadError, nearest
 from world.loader import load_building
 from world.yaml_source import YList, YMap, load_yaml
 
-MISSION_KEYS = ("mission", "doc", "building", "hal", "robots", "tree", "params", "seed", "rate", "limits")
+MISSION_KEYS = ("mission", "doc", "building", "hal", "robots", "knowledge", "tree", "params", "seed", "rate",
+                "limits")
 DEFAULT_BUILDING = "default"  # the building bwibots ships (world/buildings/default.yaml)
 COMMAND_LINE = "<command line>"
 
@@ -72,6 +75,7 @@ class Mission:
     seed: int = 0
     rate: float = 10.0
     limits: Limits = field(default_factory=Limits)
+    knowledge: Beliefs = field(default_factory=Beliefs)
 
     @property
     def dt(self) -> float:
@@ -210,6 +214,8 @@ def load_mission(path: str | Path, overrides: dict[str, Any] | None = None, buil
     robots = _robots(data, file, d)
     if the_building is not None:
         robots = _place_robots(robots, the_building, data, file, d)
+    beliefs = read_beliefs(data.get("knowledge"), data.where("knowledge") if "knowledge" in data else data.pos,
+                           file, the_building, d)
     tree_file = c.get("tree", (str,), None, "a tree file path")
     if tree_file is None:
         if "tree" not in data:
@@ -238,7 +244,8 @@ def load_mission(path: str | Path, overrides: dict[str, Any] | None = None, buil
     d.raise_if_any()
     assert tree is not None
     return Mission(name=name, file=file, tree=tree, params=given, building=chosen_building, hal=hal,
-                   robots=robots, seed=seed if seed is not None else mission_seed, rate=float(rate), limits=limits)
+                   robots=robots, seed=seed if seed is not None else mission_seed, rate=float(rate), limits=limits,
+                   knowledge=beliefs)
 
 
 def _limits(data: YMap, file: str, d: Diagnostics) -> Limits:

@@ -22,7 +22,9 @@ from hal.backends import BACKENDS
 from hal.clock import Clock, SimClock
 from hal.interfaces import Backend, Robot
 from skills.context import Context
+from world.building import Building
 from world.loader import load_building
+from world.planner import Planner
 
 
 @dataclass
@@ -65,6 +67,7 @@ class Runner:
         self.robots: list[Robot] = list(self.backend.robots)
         self.context.robot = self.robots[0] if self.robots else None
         self.context.building = building
+        self._know(mission, building)
         self.built: Built = build(mission.tree.root, self.context)
         for key, value in (blackboard or {}).items():
             py_trees.blackboard.Blackboard.set(key if key.startswith("/") else "/" + key, value)
@@ -80,6 +83,16 @@ class Runner:
                 building=mission.building,
                 robots=[r.name for r in mission.robots],
             )
+
+    def _know(self, mission: Mission, building: Building) -> None:
+        """The first robot's knowledge base and planner, from where it starts and what the mission tells it."""
+        if not mission.robots:
+            return
+        start = mission.robots[0].start
+        assert start is not None  # the mission loader places every robot
+        here = building.nearest_location(start)
+        self.context.knowledge = mission.knowledge.knowledge_base(building, here)
+        self.context.planner = Planner(building, self.context.knowledge, emit=self._emit, timings=False)
 
     def _emit(self, event: dict) -> None:
         if self.recorder is not None:

@@ -111,6 +111,7 @@ def mission_schema() -> dict[str, Any]:
     pose = {"type": "object", "additionalProperties": False, "properties": {
         "x": {"type": "number"}, "y": {"type": "number"}, "theta": {"type": "number"},
         "floor": {"type": ["string", "integer"]}}}
+    names = {"type": "array", "items": {"type": "string"}}
     props: dict[str, Any] = {
         "mission": {"type": "string"}, "doc": {"type": "string"},
         "building": {"type": "string", "description": "'default' or a path"},
@@ -118,6 +119,13 @@ def mission_schema() -> dict[str, Any]:
         "robots": {"type": "array", "minItems": 1, "items": {
             "type": "object", "required": ["name"], "additionalProperties": False,
             "properties": {"name": {"type": "string"}, "start": pose}}},
+        "knowledge": {"type": "object", "additionalProperties": False, "description": "what the robot is told",
+                      "properties": {
+                          "unknown": names, "closed": names, "locked": names,
+                          "passto": {"type": "object", "additionalProperties": {"type": "string"}},
+                          "items": {"type": "object", "additionalProperties": {"type": "string"}},
+                          "battery": {"type": "integer", "minimum": 0, "maximum": 100},
+                          "costs": {"type": "string"}}},
         "tree": {"type": "string", "description": "path of the tree file, relative to this file"},
         "params": {"type": "object"},
         "seed": {"type": "integer"},

@@ -108,7 +108,8 @@ class Hypothesis:
 @dataclass(frozen=True)
 class Question:
     """Something the robot asks a person. `kind` tells a person what is wanted:
-    free (any text), choice (one of `choices`), where_is (`about` a person), open_door (`about` a door)."""
+    free (any text), choice (one of `choices`), where_is (`about` a person), open_door (`about` a door),
+    favour (do something simple for the robot, `about` what: hand over mail; answered yes or no)."""
 
     text: str
     kind: str = "free"

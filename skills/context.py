@@ -1,8 +1,9 @@
-"""What a skill may touch while it runs: the clock, the robot (HAL), randomness, and the trace.
+"""What a skill may touch while it runs: the clock, the robot (HAL), randomness, the trace, the
+building, the knowledge base and its planner.
 
-The runner builds one `Context` per mission run and hands it to every node of the tree.
-Later layers (building, knowledge base, dialog) are added here as fields, so a skill never
-reaches for globals.
+The runner builds one `Context` per mission run and hands it to every node of the tree, so a
+skill never reaches for globals. Skills report what they sense as fluents with `observe`; whoever
+runs the plan (skills/planning) takes them into the knowledge base after the action.
 """
 
 from __future__ import annotations
@@ -15,6 +16,9 @@ import numpy as np
 
 from hal.clock import Clock, SimClock
 from hal.interfaces import Robot
+from world.building import Building
+from world.knowledge import KnowledgeBase
+from world.planner import Planner
 
 Emit = Callable[[dict[str, Any]], None]
 
@@ -31,7 +35,24 @@ class Context:
     robot: Robot | None = None
     rng: np.random.Generator = field(default_factory=lambda: np.random.default_rng(0))
     emit: Emit = _discard
-    building: Any = None
+    building: Building | None = None
+    knowledge: KnowledgeBase | None = None
+    planner: Planner | None = None  # over `knowledge`
+    observations: list[str] = field(default_factory=list)  # sensed fluents not yet in the knowledge base
+
+    def observe(self, *fluents: str) -> None:
+        """Note what the robot sensed (`open(d1)`, `-open(d1)`, `loc(o1)`) for the knowledge base."""
+        self.observations.extend(fluents)
+        self.emit({"kind": "observe", "fluents": list(fluents)})
+
+    def take_observations(self) -> list[str]:
+        taken, self.observations = self.observations, []
+        return taken
+
+    def require_planner(self, who: str) -> Planner:
+        if self.planner is None:
+            raise RuntimeError(f"{who} needs a planner, but this run has no building knowledge")
+        return self.planner
 
     def require_robot(self, who: str) -> Robot:
         if self.robot is None:

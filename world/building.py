@@ -7,6 +7,7 @@ simulation, and what the robot believes lives in the knowledge base.
 
 from __future__ import annotations
 
+import math
 from collections import defaultdict
 from dataclasses import dataclass, field
 
@@ -122,6 +123,14 @@ class Building:
             return None
         index = int(f.labels[row, col])
         return f.location_names[index] if index != NO_LOCATION else None
+
+    def nearest_location(self, pose: Pose) -> str:
+        """The location a pose is in, else the one whose centre is nearest on its floor (a doorway, a wall's edge)."""
+        here = self.location_at(pose.x, pose.y, pose.floor)
+        if here is not None:
+            return here
+        on_floor = [loc for loc in self.locations.values() if loc.floor == pose.floor] or list(self.locations.values())
+        return min(on_floor, key=lambda loc: math.hypot(loc.centre[0] - pose.x, loc.centre[1] - pose.y)).name
 
     # -- symbolic -> metric ------------------------------------------------------------
 

@@ -10,7 +10,13 @@ external moves the goal to the last step), so a horizon of n grounds n steps, no
   world/facts.py, learned durations first), searched up to until `slack` more steps bring nothing cheaper;
 - `all_plans(goal, bound)`: every plan costing at most `bound` times the cheapest, without plans
   that merely add actions to another plan;
+- `progress(action, observations)`: the state after an action was done, by the action's effects
+  corrected by what the robot observed (a noop with the observations when the two disagree);
+- `shortest_plans(goal)`: every plan of the shortest length (for picking one at random);
 - `monitor(rest, goal)`: whether the rest of a plan still reaches the goal from the current state.
+
+Every call is reported to `emit` as a `planner` event. Its wall time (`ms`) is in the event only with
+`timings=True`: a trace must be the same on every run and machine.
 """
 
 from __future__ import annotations
@@ -49,6 +55,7 @@ class Plan:
     seconds: float = 0.0  # wall time the planner took
     reason: str = ""
     found: bool = True
+    states: list[frozenset[str]] = field(default_factory=list)  # the state before each action, and after the last
 
     def __len__(self) -> int:
         return len(self.actions)
@@ -59,6 +66,7 @@ class Update:
     accepted: bool
     reason: str = ""
     state: set[str] = field(default_factory=set)
+    by: str = ""  # the action whose effects it applied ("noop": the observations alone)
 
 
 def parse_fluent(text: str) -> tuple[bool, str]:
@@ -155,19 +163,28 @@ def _fluents(symbols: Iterable[clingo.Symbol], at: int) -> set[str]:
     return {str(s.arguments[0]) for s in symbols if s.name == "holds" and s.arguments[1].number == at}
 
 
+def _plan_of(symbols: Sequence[clingo.Symbol], horizon: int, **fields: Any) -> Plan:
+    """A plan and the states it passes through (noop steps at the end left out)."""
+    actions = _actions(symbols)
+    states = [frozenset(_fluents(symbols, t)) for t in range(len(actions) + 1)]
+    return Plan(actions, horizon=horizon, states=states, **fields)
+
+
 class Planner:
     def __init__(self, building: Building, knowledge: KnowledgeBase, max_horizon: int = 30,
-                 time_limit: float = 10.0, slack: int = 2, emit: Emit | None = None):
+                 time_limit: float = 10.0, slack: int = 2, emit: Emit | None = None, timings: bool = True):
         self.building, self.knowledge = building, knowledge
         self.max_horizon, self.time_limit, self.slack = max_horizon, time_limit, slack
         self.emit = emit or (lambda event: None)
+        self.timings = timings
 
     def _facts(self, *extra: str) -> list[str]:
         return [*building_facts(self.building, self.knowledge.learned), *self.knowledge.facts(), *extra]
 
     def _record(self, call: str, goal: Any, started: float, **details: Any) -> float:
         seconds = time.perf_counter() - started
-        self.emit({"kind": "planner", "call": call, "goal": goal, "ms": round(seconds * 1000, 1), **details})
+        timing = {"ms": round(seconds * 1000, 1)} if self.timings else {}
+        self.emit({"kind": "planner", "call": call, "goal": goal, **timing, **details})
         return seconds
 
     # -- the current state -----------------------------------------------------------------
@@ -182,7 +199,27 @@ class Planner:
     def update(self, observations: Sequence[str]) -> Update:
         """Take in what the robot observed; keep it only if it is consistent with the domain."""
         started = time.perf_counter()
-        facts = ["planned(noop,1)"]
+        update = self._step("noop", observations, started)
+        if not update.accepted:
+            update.reason = "inconsistent observations: " + ", ".join(observations)
+        self._record("update", list(observations), started, accepted=update.accepted)
+        return update
+
+    def progress(self, action: str, observations: Sequence[str] = ()) -> Update:
+        """The state after `action` was done: its effects, with what the robot observed on top. When the
+        two disagree (the door did not open, the robot is elsewhere), the observations win alone."""
+        started = time.perf_counter()
+        update = self._step(action, observations, started)
+        if not update.accepted:
+            update = self._step("noop", observations, started)
+            if not update.accepted:
+                update.reason = "inconsistent observations: " + ", ".join(observations)
+        self._record("progress", action, started, observations=list(observations), accepted=update.accepted,
+                     by=update.by)
+        return update
+
+    def _step(self, action: str, observations: Sequence[str], started: float) -> Update:
+        facts = [f"planned({action},1)"]
         for text in observations:
             positive, fluent = parse_fluent(text)
             facts.append(f"{'obs' if positive else 'obs_not'}({fluent},1)")
@@ -190,11 +227,9 @@ class Planner:
         search.extend(1, observe=True)
         model = search.solve_at(1, "ignore", started + self.time_limit)
         if model is None:
-            update = Update(False, "inconsistent observations: " + ", ".join(observations))
-        else:
-            update = Update(True, state=_fluents(model[0], 1))
-            self.knowledge.state = update.state
-        self._record("update", list(observations), started, accepted=update.accepted)
+            return Update(False)
+        update = Update(True, state=_fluents(model[0], 1), by=action)
+        self.knowledge.state = update.state
         return update
 
     # -- planning ------------------------------------------------------------------------------
@@ -213,9 +248,9 @@ class Planner:
                    else f"no plan found within the time limit ({self.time_limit:g} s, {horizon} steps)")
             plan = Plan([], horizon=horizon, reason=why, found=False)
         elif not optimal:
-            plan = Plan(_actions(shortest[0]), horizon=horizon)
+            plan = _plan_of(shortest[0], horizon)
         else:
-            plan = self._cheapest(search, horizon, deadline, Plan(_actions(shortest[0]), horizon=horizon))
+            plan = self._cheapest(search, horizon, deadline, _plan_of(shortest[0], horizon))
         plan.seconds = self._record("plan", goal, started, optimal=optimal, horizon=plan.horizon,
                                     plan=plan.actions, cost=plan.cost, found=plan.found, reason=plan.reason)
         return plan
@@ -229,7 +264,7 @@ class Planner:
         for horizon in range(shortest, self.max_horizon + 1):
             model = search.solve_at(horizon, "opt", deadline)
             if model is not None and (best is None or model[1][0] / 10 < best.cost):
-                best = Plan(_actions(model[0]), cost=model[1][0] / 10, horizon=horizon, optimal=True)
+                best = _plan_of(model[0], horizon, cost=model[1][0] / 10, optimal=True)
                 since = 0
             else:
                 since += 1
@@ -255,13 +290,29 @@ class Planner:
             actions = tuple(_actions(symbols))
             cost = sum(s.arguments[0].number for s in symbols if s.name == "step_cost") / 10
             if actions not in plans or cost < plans[actions].cost:
-                plans[actions] = Plan(list(actions), cost=cost, horizon=horizon)
+                plans[actions] = _plan_of(symbols, horizon, cost=cost)
         kept = [p for p in plans.values() if not any(_contains(p.actions, q.actions) for q in plans.values()
                                                      if q is not p)]
         kept.sort(key=lambda p: (p.cost, len(p), p.actions))
         self._record("all_plans", goal, started, bound=bound, horizon=horizon, plans=len(kept),
                      enumerated=len(models))
         return kept
+
+    def shortest_plans(self, goal: str | Sequence[str], limit: int = 1000) -> list[Plan]:
+        """Every plan of the shortest length (as found; the cost is not minimised), sorted by actions."""
+        started = time.perf_counter()
+        first = self.plan(goal)
+        if not first.found:
+            return []
+        search = _Search(self._facts(*goal_facts(goal)))
+        models = search.models(first.horizon, "ignore", started + self.time_limit, limit)
+        plans: dict[tuple[str, ...], Plan] = {}
+        for symbols, _ in models:
+            cost = sum(s.arguments[0].number for s in symbols if s.name == "step_cost") / 10
+            plans.setdefault(tuple(_actions(symbols)), _plan_of(symbols, first.horizon, cost=cost))
+        shortest = sorted(plans.values(), key=lambda p: p.actions)
+        self._record("shortest_plans", goal, started, horizon=first.horizon, plans=len(shortest))
+        return shortest
 
     def monitor(self, rest: Sequence[str], goal: str | Sequence[str]) -> bool:
         """Whether `rest` is still executable from the current state and reaches the goal."""

@@ -97,6 +97,8 @@ class Responder:
                 return "I don't know"
             rooms = [n for n, loc in self.building.locations.items() if loc.kind == "room" and n != where]
             return self._maybe_wrong(where, rooms)
+        if question.kind == "favour":
+            return "yes"  # the simulated people are obliging
         if question.kind == "choice" and question.choices:
             return None  # nobody guesses for the robot: choices need a scripted answer
         return None

@@ -1,0 +1,116 @@
+"""What the robot is told before a mission starts: the mission file's `knowledge:` section.
+
+    knowledge:
+      unknown: [dan]                 # nobody knows where these people are
+      passto: {carol: alice}         # carol passed her mail to alice
+      battery: 30                    # percent at the start (default: full)
+      closed: [d3]                   # doors believed closed
+      locked: [d5]                   # doors nobody can open
+      items: {coffee: lab1}          # where each item is to be had
+      costs: ../learned/costs.json   # learned action durations, read and written back
+
+Names are checked against the building, so a typo is a load-time error with the nearest name.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+
+from world.building import Building
+from world.diagnostics import Diagnostics, nearest
+from world.facts import atom, term
+from world.knowledge import KnowledgeBase
+from world.yaml_source import YList, YMap
+
+KEYS = ("unknown", "passto", "battery", "closed", "locked", "items", "costs")
+
+
+@dataclass(frozen=True)
+class Beliefs:
+    unknown: tuple[str, ...] = ()
+    passto: tuple[tuple[str, str], ...] = ()
+    battery: int | None = None
+    closed: tuple[str, ...] = ()
+    locked: tuple[str, ...] = ()
+    items: tuple[tuple[str, str], ...] = ()
+    costs: str = ""  # a path, resolved against the mission file
+
+    def knowledge_base(self, building: Building, robot_location: str) -> KnowledgeBase:
+        kb = KnowledgeBase.from_building(building, robot_location, self.battery, self.unknown)
+        kb.passto |= set(self.passto)
+        kb.state -= {atom("open", term(d)) for d in (*self.closed, *self.locked)}
+        kb.locked |= set(self.locked)
+        kb.item_at |= set(self.items)
+        if self.costs and Path(self.costs).exists():
+            kb.load_costs(self.costs)
+        return kb
+
+
+@dataclass
+class _Reader:
+    file: str
+    building: Building | None
+    d: Diagnostics
+
+    def names(self, raw: YMap, key: str, known: dict, what: str) -> tuple[str, ...]:
+        value = raw[key]
+        if not isinstance(value, YList) or not all(isinstance(v, str) for v in value):
+            self.d.add(self.file, *raw.where(key), f"knowledge.{key} must be a list of {what} names")
+            return ()
+        for i, name in enumerate(value):
+            self.check(name, known, what, value.where(i))
+        return tuple(value)
+
+    def pairs(self, raw: YMap, key: str, left: dict | None, right: dict,
+              what: tuple[str, str]) -> tuple[tuple[str, str], ...]:
+        value = raw[key]
+        if not isinstance(value, YMap) or not all(isinstance(v, str) for v in value.values()):
+            self.d.add(self.file, *raw.where(key), f"knowledge.{key} must map {what[0]} names to {what[1]} names")
+            return ()
+        for name, other in value.items():
+            self.check(str(name), left, what[0], value.key_pos[name])
+            self.check(other, right, what[1], value.where(name))
+        return tuple((str(a), b) for a, b in value.items())
+
+    def check(self, name: str, known: dict | None, what: str, where: tuple[int, int]) -> None:
+        if known is not None and self.building is not None and name not in known:
+            self.d.add(self.file, *where, f"unknown {what} '{name}'{nearest(name, known)}")
+
+
+def read_beliefs(raw: object, where: tuple[int, int], file: str, building: Building | None,
+                 d: Diagnostics) -> Beliefs:
+    """Check a `knowledge:` mapping against the building; problems go to `d`."""
+    if raw is None:
+        return Beliefs()
+    if not isinstance(raw, YMap):
+        d.add(file, *where, "knowledge must be a mapping (" + ", ".join(KEYS) + ")")
+        return Beliefs()
+    r = _Reader(file, building, d)
+    people = building.people if building else {}
+    doors = building.doors if building else {}
+    locations = building.locations if building else {}
+    out: dict = {}
+    for key in raw:
+        if key not in KEYS:
+            d.add(file, *raw.key_pos[key], f"knowledge has no '{key}'{nearest(str(key), KEYS)}")
+        elif key in ("unknown",):
+            out[key] = r.names(raw, key, people, "person")
+        elif key in ("closed", "locked"):
+            out[key] = r.names(raw, key, doors, "door")
+        elif key == "passto":
+            out[key] = r.pairs(raw, key, people, people, ("person", "person"))
+        elif key == "items":
+            out[key] = r.pairs(raw, key, None, locations, ("item", "location"))
+        elif key == "battery":
+            level = raw[key]
+            if isinstance(level, bool) or not isinstance(level, int) or not 0 <= level <= 100:
+                d.add(file, *raw.where(key), "knowledge.battery must be a percentage, 0 to 100")
+            else:
+                out[key] = level
+        elif key == "costs":
+            if not isinstance(raw[key], str):
+                d.add(file, *raw.where(key), "knowledge.costs must be a file path")
+            else:
+                out[key] = str((Path(file).parent / raw[key]).resolve())
+    return Beliefs(**out)

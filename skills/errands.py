@@ -1,0 +1,136 @@
+"""Skills that ask a person for something, and recharging: open a door, collect mail, recharge.
+
+A question goes out through the robot's Voice and is RUNNING until it is answered or times out.
+What comes of it goes to `context.observe`: the door open, the mail collected, the person not
+where the knowledge base said.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+from py_trees.common import Status
+
+from hal.interfaces import Question
+from hal.request import DONE, Request
+from skills.base import Skill
+from skills.ports import PortInformation
+from world.facts import atom, term
+
+ANSWER_TIMEOUT = 20.0  # seconds a person has to answer
+
+
+class _Ask(Skill):
+    """Ask the nearest person a question; `answered(text)` decides the status."""
+
+    def question(self) -> Question:
+        raise NotImplementedError
+
+    def answered(self, text: str) -> Status:
+        raise NotImplementedError
+
+    def unanswered(self, reason: str) -> Status:
+        self.feedback_message = reason
+        self.emit("failed", reason=reason)
+        return Status.FAILURE
+
+    @classmethod
+    def check_literals(cls, literals: dict[str, Any]) -> dict[str, str]:
+        return {"timeout": "timeout must be positive"} if literals.get("timeout", 1.0) <= 0 else {}
+
+    def initialise(self) -> None:
+        robot = self.context.require_robot(self.TAG)
+        self._request: Request = robot.voice.ask(self.question(), self.get_input("timeout"))
+
+    def update(self) -> Status:
+        if self._request.pending:
+            return Status.RUNNING
+        if self._request.status != DONE or not self._request.result:
+            return self.unanswered(self._request.reason or "no answer")
+        return self.answered(self._request.result[0].text.strip().lower())
+
+    def here(self) -> str | None:
+        return self.context.knowledge.location() if self.context.knowledge is not None else None
+
+
+class OpenDoor(_Ask, tag="open_door"):
+    """Ask a person nearby to open a door, then wait until the robot sees it open."""
+
+    INPUT_PORTS = {
+        "door": PortInformation(str, description="the door's name"),
+        "timeout": PortInformation(float, default_value=ANSWER_TIMEOUT, description="seconds to wait for it"),
+    }
+    OUTPUT_PORTS: dict[str, PortInformation] = {}
+
+    def initialise(self) -> None:
+        super().initialise()
+        self._agreed_at: float | None = None
+
+    def question(self) -> Question:
+        door = self.get_input("door")
+        return Question(f"Could you please open door {door} for me?", kind="open_door", about=door)
+
+    def update(self) -> Status:
+        if self._agreed_at is None:
+            return super().update()
+        door = self.get_input("door")
+        if self.context.require_robot(self.TAG).doors.state(door) == "open":
+            self.context.observe(atom("open", term(door)))
+            return Status.SUCCESS
+        if self.context.clock.now() - self._agreed_at > self.get_input("timeout"):
+            return self.unanswered(f"{door} was not opened")
+        return Status.RUNNING
+
+    def answered(self, text: str) -> Status:
+        if text != "yes":
+            return self.unanswered(f"nobody could open {self.get_input('door')}")
+        self._agreed_at = self.context.clock.now()
+        return Status.RUNNING
+
+
+class CollectMail(_Ask, tag="collect_mail"):
+    """Ask a person for their mail. Nobody answering means they are not here."""
+
+    INPUT_PORTS = {
+        "person": PortInformation(str, description="whose mail"),
+        "timeout": PortInformation(float, default_value=ANSWER_TIMEOUT, description="seconds to wait for an answer"),
+    }
+    OUTPUT_PORTS: dict[str, PortInformation] = {}
+
+    def question(self) -> Question:
+        person = self.get_input("person")
+        return Question(f"Hello {person}, do you have mail for me to take?", kind="favour", about="mail")
+
+    def answered(self, text: str) -> Status:
+        person = self.get_input("person")
+        if text != "yes":
+            return self.unanswered(f"{person} gave no mail")
+        self.context.observe(atom("mailcollected", term(person)))
+        return Status.SUCCESS
+
+    def unanswered(self, reason: str) -> Status:
+        here, kb = self.here(), self.context.knowledge
+        if here is not None and kb is not None and reason == "nobody answered":
+            person = self.get_input("person")
+            kb.notinside.add((person, here))
+            self.context.observe("-" + atom("inside", term(person), term(here)))
+        return super().unanswered(reason)
+
+
+class Recharge(Skill, tag="recharge"):
+    """Charge at the charger for `seconds`; the battery is then full."""
+
+    INPUT_PORTS = {"seconds": PortInformation(float, default_value=120.0, description="how long charging takes")}
+    OUTPUT_PORTS: dict[str, PortInformation] = {}
+
+    def initialise(self) -> None:
+        self.context.require_robot(self.TAG).base.stop()
+        self._until = self.context.clock.now() + self.get_input("seconds")
+        self.emit("charging", seconds=self.get_input("seconds"))
+
+    def update(self) -> Status:
+        if self.context.clock.now() < self._until - 1e-9:
+            return Status.RUNNING
+        full = self.context.knowledge.battery_max if self.context.knowledge is not None else 100
+        self.context.observe(atom("battery", str(full)))
+        return Status.SUCCESS

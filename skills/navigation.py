@@ -1,0 +1,163 @@
+"""Navigation-level skills in the building's terms: approach a door, go through it, go to an object.
+
+Each sends one goal to the robot's Navigator and is RUNNING until it is reached. The side of a
+door is the location the knowledge base puts the robot in (else where its localization says it
+is). What a skill sees on the way (a door open or closed, the location it arrived in) goes to
+`context.observe` for the knowledge base.
+"""
+
+from __future__ import annotations
+
+from py_trees.common import Status
+
+from hal.interfaces import Navigator, Pose2D
+from hal.request import DONE, Request
+from skills.base import Skill
+from skills.ports import PortInformation
+from world.building import Building, Door
+from world.facts import atom, term
+
+
+class Navigate(Skill):
+    """Drive to `target()` through the robot's Navigator; subclasses say where and what to observe."""
+
+    def target(self) -> Pose2D | str:
+        """Where to go, or why the skill cannot go anywhere (it then fails at once)."""
+        raise NotImplementedError
+
+    def arrived(self) -> Status:
+        """Called on arrival; the default observes nothing and succeeds."""
+        return Status.SUCCESS
+
+    def navigator(self) -> Navigator:
+        navigator = self.context.require_robot(self.TAG).navigator
+        if navigator is None:
+            raise RuntimeError(f"{self.TAG} needs a navigator, and this robot has none")
+        return navigator
+
+    def building(self) -> Building:
+        if self.context.building is None:
+            raise RuntimeError(f"{self.TAG} needs the building")
+        return self.context.building
+
+    def here(self) -> str | None:
+        """The robot's location: by the knowledge base, else by its localization."""
+        if self.context.knowledge is not None and self.context.knowledge.location() is not None:
+            return self.context.knowledge.location()
+        pose = self.navigator().pose()
+        return self.building().location_at(pose.x, pose.y, pose.floor)
+
+    def initialise(self) -> None:
+        self._request: Request | None = None
+        self._why = ""
+        goal = self.target()
+        if isinstance(goal, str):
+            self._why = goal
+            return
+        self._request = self.navigator().go_to(goal)
+        self.emit("navigate", x=round(goal.x, 3), y=round(goal.y, 3), floor=goal.floor)
+
+    def update(self) -> Status:
+        if self._request is None:
+            self.feedback_message = self._why
+            self.emit("failed", reason=self._why)
+            return Status.FAILURE
+        if self._request.pending:
+            return Status.RUNNING
+        if self._request.status != DONE:
+            self.feedback_message = self._request.reason
+            self.emit("failed", reason=self._request.reason)
+            return Status.FAILURE
+        return self.arrived()
+
+    def terminate(self, new_status: Status) -> None:
+        if new_status == Status.INVALID and getattr(self, "_request", None) is not None and self._request.pending:
+            self.navigator().cancel()
+
+    # -- shared by the door skills ------------------------------------------------------------
+
+    def door(self) -> Door | str:
+        name = self.get_input("door")
+        doors = self.building().doors
+        return doors[name] if name in doors else f"no door '{name}' in {self.building().name}"
+
+    def side(self, door: Door) -> str | None:
+        here = self.here()
+        return here if here in door.approach else None
+
+    def look_at(self, door: Door) -> str:
+        """Observe whether the door is open, if the robot can tell from where it is."""
+        seen = self.context.require_robot(self.TAG).doors.state(door.name)
+        if seen in ("open", "closed"):
+            self.context.observe(("" if seen == "open" else "-") + atom("open", term(door.name)))
+        return seen
+
+
+def _pose(building: Building, door: Door, side: str) -> Pose2D:
+    p = door.approach[side]
+    return Pose2D(p.x, p.y, p.theta, building.locations[side].floor)
+
+
+class ApproachDoor(Navigate, tag="approach_door"):
+    """Drive to a door's approach point on this side, facing it, and look whether it is open."""
+
+    INPUT_PORTS = {"door": PortInformation(str, description="the door's name")}
+    OUTPUT_PORTS = {"state": PortInformation(str, default_value="unknown", description="open, closed or unknown")}
+
+    def target(self) -> Pose2D | str:
+        door = self.door()
+        if isinstance(door, str):
+            return door
+        side = self.side(door)
+        if side is None:
+            return f"{door.name} is not a door of {self.here()}"
+        return _pose(self.building(), door, side)
+
+    def arrived(self) -> Status:
+        door = self.door()
+        assert not isinstance(door, str)
+        self._set_output("state", self.look_at(door))
+        return Status.SUCCESS
+
+
+class GoThroughDoor(Navigate, tag="go_through_door"):
+    """Go through a door to its approach point on the far side; fails at once when the door is closed."""
+
+    INPUT_PORTS = {"door": PortInformation(str, description="the door's name")}
+    OUTPUT_PORTS: dict[str, PortInformation] = {}
+
+    def target(self) -> Pose2D | str:
+        door = self.door()
+        if isinstance(door, str):
+            return door
+        side = self.side(door)
+        if side is None:
+            return f"{door.name} is not a door of {self.here()}"
+        if self.look_at(door) == "closed":
+            return f"{door.name} is closed"
+        far = next(s for s in door.approach if s != side)
+        pose = _pose(self.building(), door, far)
+        near = door.approach[side]
+        return Pose2D(pose.x, pose.y, near.theta, pose.floor)  # keep heading the way it went through
+
+    def arrived(self) -> Status:
+        pose = self.navigator().pose()
+        where = self.building().location_at(pose.x, pose.y, pose.floor)
+        if where is not None:
+            self.context.observe(atom("loc", term(where)))
+        return Status.SUCCESS
+
+
+class GoToObject(Navigate, tag="go_to_object"):
+    """Drive to an object (or the charger) in the robot's location."""
+
+    INPUT_PORTS = {"object": PortInformation(str, description="the object's name (or 'charger')")}
+    OUTPUT_PORTS: dict[str, PortInformation] = {}
+
+    def target(self) -> Pose2D | str:
+        name = self.get_input("object")
+        b = self.building()
+        thing = b.charger if b.charger is not None and name == b.charger.name else b.objects.get(name)
+        if thing is None:
+            return f"no object '{name}' in {b.name}"
+        return Pose2D(thing.pose.x, thing.pose.y, thing.pose.theta, thing.floor)

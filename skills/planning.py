@@ -1,0 +1,262 @@
+"""Planning as tree nodes: `plan` and `any_plan` find a plan for a goal; `execute_plan` carries it out.
+
+`execute_plan` dispatches each ASP action to the skill the tree maps it to (`actions:`, e.g.
+`approach: approach_door door` runs `approach_door` with its `door` port set to the action's first
+argument). After each action it takes what the skill observed into the knowledge base (by the
+action's effects, corrected by the observations) and checks that the rest of the plan still
+reaches the goal; when it does not, or an action failed, it replans. After `max_failures` failures
+in a row it fails, with the reason in the trace.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import clingo
+from py_trees.common import Status
+
+from skills.base import Skill, skill_types
+from skills.ports import PortInformation
+from world.diagnostics import nearest
+from world.facts import name_of
+from world.planner import Plan, PlanningError, goal_facts
+
+# The planner's actions and the skills that do them: "skill port-for-argument-1 port-for-argument-2 ..."
+DEFAULT_ACTIONS = {
+    "approach": "approach_door door",
+    "gothrough": "go_through_door door",
+    "opendoor": "open_door door",
+    "goto": "go_to_object object",
+    "collectmail": "collect_mail person",
+    "recharge": "recharge",
+}
+
+
+def split_action(action: str) -> tuple[str, list[str]]:
+    """`approach(d1)` -> ("approach", ["d1"]), names as the building spells them."""
+    symbol = clingo.parse_term(action)
+    return symbol.name, [name_of(a) for a in symbol.arguments]
+
+
+def check_actions(actions: Any) -> str:
+    """What is wrong with an `actions:` map ('' when nothing)."""
+    if not isinstance(actions, dict):
+        return "actions must map planner actions to 'skill port ...'"
+    known = skill_types()
+    for name, spec in actions.items():
+        words = str(spec).split()
+        if not words or words[0] not in known:
+            tag = words[0] if words else ""
+            return f"action '{name}': unknown skill '{tag}'{nearest(tag, known)}"
+        ports = known[words[0]].input_ports()
+        for port in words[1:]:
+            if port not in ports:
+                return f"action '{name}': skill {words[0]} has no input port '{port}' (it has {', '.join(ports)})"
+    return ""
+
+
+class _GoalSkill(Skill):
+    """Shared by the nodes with a goal port: the goal, checked at load time when it is a literal."""
+
+    @classmethod
+    def check_literals(cls, literals: dict[str, Any]) -> dict[str, str]:
+        problems = {}
+        if "goal" in literals:
+            try:
+                goal_facts(literals["goal"])
+            except PlanningError as error:
+                problems["goal"] = str(error)
+        if "actions" in literals and (why := check_actions(literals["actions"])):
+            problems["actions"] = why
+        return problems
+
+    def goal(self) -> str:
+        return str(self.get_input("goal"))
+
+
+class MakePlan(_GoalSkill, tag="plan"):
+    """Plan for a goal over the knowledge base (cost-optimal by default); FAILURE when there is none."""
+
+    INPUT_PORTS = {
+        "goal": PortInformation(str, description="fluents, e.g. served(alice,coffee) or loc(o1) and open(d2)"),
+        "optimal": PortInformation(bool, default_value=True, description="cheapest rather than shortest"),
+    }
+    OUTPUT_PORTS = {
+        "plan": PortInformation(list, default_value=[], description="ASP actions, e.g. approach(d1)"),
+        "cost": PortInformation(float, default_value=0.0, description="estimated seconds"),
+    }
+
+    def find(self) -> Plan:
+        return self.context.require_planner(self.TAG).plan(self.goal(), optimal=self.get_input("optimal"))
+
+    def update(self) -> Status:
+        plan = self.find()
+        if not plan.found:
+            self.feedback_message = plan.reason
+            return Status.FAILURE
+        self._set_output("plan", list(plan.actions))
+        self._set_output("cost", float(plan.cost))
+        return Status.SUCCESS
+
+
+class AnyPlan(MakePlan, tag="any_plan"):
+    """A plan picked at random among all the shortest plans for a goal."""
+
+    INPUT_PORTS = {"goal": MakePlan.INPUT_PORTS["goal"]}
+    OUTPUT_PORTS = MakePlan.OUTPUT_PORTS
+
+    def find(self) -> Plan:
+        plans = self.context.require_planner(self.TAG).shortest_plans(self.goal())
+        if not plans:
+            return Plan([], found=False, reason=f"no plan for {self.goal()}")
+        chosen = plans[int(self.context.rng.integers(len(plans)))]
+        self.emit("chosen", plan=chosen.actions, among=len(plans))
+        return chosen
+
+
+class ExecutePlan(_GoalSkill, tag="execute_plan"):
+    """Carry out a plan action by action, monitoring and replanning, until the goal holds."""
+
+    INPUT_PORTS = {
+        "goal": PortInformation(str, description="what the plan is for"),
+        "plan": PortInformation(list, default_value=[], description="the plan to start with (empty: plan first)"),
+        "actions": PortInformation(dict, default_value={}, description="action: skill port ... (adds to the defaults)"),
+        "max_failures": PortInformation(int, default_value=3, description="failures in a row before giving up"),
+        "optimal": PortInformation(bool, default_value=True, description="replan for the cheapest plan"),
+    }
+    OUTPUT_PORTS = {
+        "done": PortInformation(list, default_value=[], description="the actions carried out"),
+        "replans": PortInformation(int, default_value=0, description="how often it replanned"),
+    }
+
+    def initialise(self) -> None:
+        self.rest: list[str] = list(self.get_input("plan") or [])
+        self.fresh = bool(self.rest)  # a given plan is checked before its first action
+        self.failures = 0
+        self.replans = 0
+        self.done: list[str] = []
+        self.child: Skill | None = None
+        self.action = ""
+        self.started = 0.0
+        self.actions = {**DEFAULT_ACTIONS, **(self.get_input("actions") or {})}
+
+    # -- the loop ------------------------------------------------------------------------------
+
+    def update(self) -> Status:
+        for _ in range(8):  # finishing one action and starting the next happen in the same tick
+            if self.child is None:
+                status = self._start_next()
+                if status is not None:
+                    return status
+            assert self.child is not None
+            self.child.tick_once()
+            if self.child.status == Status.RUNNING:
+                return Status.RUNNING
+            status = self._finish(self.child.status == Status.SUCCESS)
+            if status is not None:
+                return status
+        return Status.RUNNING
+
+    def _start_next(self) -> Status | None:
+        planner = self.context.require_planner(self.TAG)
+        if self.fresh or not self.rest:
+            # A given plan, or the end of the plan: is the goal (still) reached by what is left?
+            self.fresh = False
+            if not planner.monitor(self.rest, self.goal()):
+                status = self._replan("the plan no longer reaches the goal" if self.rest or self.done
+                                      else "the plan does not reach the goal")
+                if status is not None:
+                    return status
+            elif not self.rest:
+                self._publish()
+                self.emit("reached", goal=self.goal(), actions=len(self.done), replans=self.replans)
+                return Status.SUCCESS
+        self.action = self.rest.pop(0)
+        child = self.dispatch(self.action)
+        if isinstance(child, str):
+            return self._give_up(child)
+        self.child = child
+        self.started = self.context.clock.now()
+        self.context.take_observations()  # what was seen before this action is already known
+        self.emit("action", action=self.action, event="start")
+        return None
+
+    def _finish(self, succeeded: bool) -> Status | None:
+        planner = self.context.require_planner(self.TAG)
+        seconds = round(self.context.clock.now() - self.started, 3)
+        observed = self.context.take_observations()
+        reason = "" if succeeded else (self.child.feedback_message if self.child else "")
+        self.child = None
+        self.emit("action", action=self.action, event="done" if succeeded else "failed", seconds=seconds,
+                  **({"reason": reason} if reason else {}))
+        before = frozenset(planner.knowledge.state)
+        update = planner.progress(self.action, observed) if succeeded else planner.update(observed)
+        took = succeeded and update.by == self.action  # not contradicted by what the robot saw
+        self.learn(before, self.action, seconds, took)
+        if took:
+            self.done.append(self.action)
+            self.failures = 0
+        else:
+            self.failures += 1
+            reason = reason or update.reason or f"what the robot saw after {self.action} contradicts it: {observed}"
+            if self.failures >= self.get_input("max_failures"):
+                return self._give_up(f"{self.failures} failures in a row, the last: {reason}")
+            return self._replan(f"{self.action} failed: {reason}")
+        if self.rest and not planner.monitor(self.rest, self.goal()):
+            return self._replan(f"after {self.action} the rest of the plan no longer reaches the goal")
+        return None
+
+    def _replan(self, why: str) -> Status | None:
+        plan = self.next_plan()
+        self.replans += 1
+        self.emit("replan", reason=why, plan=plan.actions, found=plan.found)
+        if not plan.found:
+            return self._give_up(f"{why}; and no new plan: {plan.reason}")
+        self.rest = list(plan.actions)
+        if not self.rest:
+            self._publish()
+            self.emit("reached", goal=self.goal(), actions=len(self.done), replans=self.replans)
+            return Status.SUCCESS
+        return None
+
+    def _give_up(self, reason: str) -> Status:
+        self.feedback_message = reason
+        self._publish()
+        self.emit("gave_up", goal=self.goal(), reason=reason)
+        return Status.FAILURE
+
+    def _publish(self) -> None:
+        self._set_output("done", list(self.done))
+        self._set_output("replans", self.replans)
+
+    # -- what subclasses change -----------------------------------------------------------------
+
+    def next_plan(self) -> Plan:
+        """A plan from the current state (the learning executor picks by learned values instead)."""
+        return self.context.require_planner(self.TAG).plan(self.goal(), optimal=self.get_input("optimal"))
+
+    def learn(self, before: frozenset[str], action: str, seconds: float, succeeded: bool) -> None:
+        """Hook after each action: the state it started in, and how long it took."""
+
+    # -- actions to skills ----------------------------------------------------------------------
+
+    def dispatch(self, action: str) -> Skill | str:
+        """The skill for an ASP action, its ports set from the action's arguments (or why there is none)."""
+        name, args = split_action(action)
+        spec = self.actions.get(name)
+        if spec is None:
+            return f"no skill does '{name}' ({action}); map it under actions: of execute_plan"
+        tag, *ports = str(spec).split()
+        if len(ports) != len(args):
+            return f"{action} has {len(args)} arguments but actions maps {len(ports)} ports ({spec})"
+        cls = skill_types()[tag]
+        child = cls(name=f"{self.name}/{action}", context=self.context)
+        storage = f"/_plan/{tag}"
+        child.wire({p: f"{storage}/{p}" for p in [*cls.input_ports(), *cls.output_ports()]},
+                   dict(zip(ports, args)), "/")
+        return child
+
+    def terminate(self, new_status: Status) -> None:
+        if new_status == Status.INVALID and getattr(self, "child", None) is not None:
+            self.child.stop(Status.INVALID)
+            self.child = None
