@@ -1,13 +1,21 @@
-"""What the robot is told before a mission starts: the mission file's `knowledge:` section.
+"""What the robot is told before a mission starts (the mission's `knowledge:` section), and how the
+simulated world differs from the building's defaults (its `world:` section). The two may disagree:
+that is how a mission tests monitoring and replanning.
 
     knowledge:
       unknown: [dan]                 # nobody knows where these people are
       passto: {carol: alice}         # carol passed her mail to alice
       battery: 30                    # percent at the start (default: full)
       closed: [d3]                   # doors believed closed
+      open: [d4]                     # doors believed open (even if closed by default)
       locked: [d5]                   # doors nobody can open
       items: {coffee: lab1}          # where each item is to be had
       costs: ../learned/costs.json   # learned action durations, read and written back
+
+    world:
+      closed: [d4]                   # doors closed in the simulation
+      opened: [d6]                   # doors open in the simulation
+      people: {alice: o2}            # where people really are at the start
 
 Names are checked against the building, so a typo is a load-time error with the nearest name.
 """
@@ -23,7 +31,8 @@ from world.facts import atom, term
 from world.knowledge import KnowledgeBase
 from world.yaml_source import YList, YMap
 
-KEYS = ("unknown", "passto", "battery", "closed", "locked", "items", "costs")
+KEYS = ("unknown", "passto", "battery", "closed", "open", "locked", "items", "costs")
+WORLD_KEYS = ("closed", "opened", "people")
 
 
 @dataclass(frozen=True)
@@ -32,6 +41,7 @@ class Beliefs:
     passto: tuple[tuple[str, str], ...] = ()
     battery: int | None = None
     closed: tuple[str, ...] = ()
+    open: tuple[str, ...] = ()
     locked: tuple[str, ...] = ()
     items: tuple[tuple[str, str], ...] = ()
     costs: str = ""  # a path, resolved against the mission file
@@ -40,6 +50,7 @@ class Beliefs:
         kb = KnowledgeBase.from_building(building, robot_location, self.battery, self.unknown)
         kb.passto |= set(self.passto)
         kb.state -= {atom("open", term(d)) for d in (*self.closed, *self.locked)}
+        kb.state |= {atom("open", term(d)) for d in self.open}
         kb.locked |= set(self.locked)
         kb.item_at |= set(self.items)
         if self.costs and Path(self.costs).exists():
@@ -56,7 +67,7 @@ class _Reader:
     def names(self, raw: YMap, key: str, known: dict, what: str) -> tuple[str, ...]:
         value = raw[key]
         if not isinstance(value, YList) or not all(isinstance(v, str) for v in value):
-            self.d.add(self.file, *raw.where(key), f"knowledge.{key} must be a list of {what} names")
+            self.d.add(self.file, *raw.where(key), f"{key} must be a list of {what} names")
             return ()
         for i, name in enumerate(value):
             self.check(name, known, what, value.where(i))
@@ -66,7 +77,7 @@ class _Reader:
               what: tuple[str, str]) -> tuple[tuple[str, str], ...]:
         value = raw[key]
         if not isinstance(value, YMap) or not all(isinstance(v, str) for v in value.values()):
-            self.d.add(self.file, *raw.where(key), f"knowledge.{key} must map {what[0]} names to {what[1]} names")
+            self.d.add(self.file, *raw.where(key), f"{key} must map {what[0]} names to {what[1]} names")
             return ()
         for name, other in value.items():
             self.check(str(name), left, what[0], value.key_pos[name])
@@ -96,7 +107,7 @@ def read_beliefs(raw: object, where: tuple[int, int], file: str, building: Build
             d.add(file, *raw.key_pos[key], f"knowledge has no '{key}'{nearest(str(key), KEYS)}")
         elif key in ("unknown",):
             out[key] = r.names(raw, key, people, "person")
-        elif key in ("closed", "locked"):
+        elif key in ("closed", "open", "locked"):
             out[key] = r.names(raw, key, doors, "door")
         elif key == "passto":
             out[key] = r.pairs(raw, key, people, people, ("person", "person"))
@@ -114,3 +125,29 @@ def read_beliefs(raw: object, where: tuple[int, int], file: str, building: Build
             else:
                 out[key] = str((Path(file).parent / raw[key]).resolve())
     return Beliefs(**out)
+
+
+def read_world(raw: object, where: tuple[int, int], file: str, building: Building | None,
+               d: Diagnostics) -> dict:
+    """Check a `world:` mapping; the result is keyword arguments of the simulation's SimConfig."""
+    if raw is None:
+        return {}
+    if not isinstance(raw, YMap):
+        d.add(file, *where, "world must be a mapping (" + ", ".join(WORLD_KEYS) + ")")
+        return {}
+    r = _Reader(file, building, d)
+    doors: dict[str, bool] = {}
+    out: dict = {}
+    for key in raw:
+        if key not in WORLD_KEYS:
+            d.add(file, *raw.key_pos[key], f"world has no '{key}'{nearest(str(key), WORLD_KEYS)}")
+        elif key in ("closed", "opened"):
+            for name in r.names(raw, key, building.doors if building else {}, "door"):
+                doors[name] = key == "opened"
+        else:
+            people = r.pairs(raw, key, building.people if building else {}, building.locations if building else {},
+                             ("person", "location"))
+            out["people_at"] = dict(people)
+    if doors:
+        out["doors"] = doors
+    return out

@@ -8,6 +8,7 @@
       - name: bwibot
         start: {x: 0.0, y: 0.0, theta: 0.0, floor: "1"}
     knowledge: {unknown: [dan]}  # what the robot is told (app/beliefs.py)
+    world: {closed: [d4]}        # how the simulated world differs from the building (app/beliefs.py)
     tree: ../trees/square.yaml
     params: {side: 1.0}
     seed: 0
@@ -23,7 +24,7 @@ from typing import Any
 
 import yaml
 
-from app.beliefs import Beliefs, read_beliefs
+from app.beliefs import Beliefs, read_beliefs, read_world
 from app.tree_loader import TreeLoader
 from app.tree_spec import TreeSpec
 from app.values import Resolver
@@ -34,8 +35,8 @@ from world.diagnostics import Diagnostic, Diagnostics, LoadError, nearest
 from world.loader import load_building
 from world.yaml_source import YList, YMap, load_yaml
 
-MISSION_KEYS = ("mission", "doc", "building", "hal", "robots", "knowledge", "tree", "params", "seed", "rate",
-                "limits")
+MISSION_KEYS = ("mission", "doc", "building", "hal", "robots", "knowledge", "world", "tree", "params", "seed",
+                "rate", "limits")
 DEFAULT_BUILDING = "default"  # the building bwibots ships (world/buildings/default.yaml)
 COMMAND_LINE = "<command line>"
 
@@ -76,6 +77,7 @@ class Mission:
     rate: float = 10.0
     limits: Limits = field(default_factory=Limits)
     knowledge: Beliefs = field(default_factory=Beliefs)
+    world: dict[str, Any] = field(default_factory=dict)  # the simulation's truth where it differs (read_world)
 
     @property
     def dt(self) -> float:
@@ -214,6 +216,8 @@ def load_mission(path: str | Path, overrides: dict[str, Any] | None = None, buil
     robots = _robots(data, file, d)
     if the_building is not None:
         robots = _place_robots(robots, the_building, data, file, d)
+    world = read_world(data.get("world"), data.where("world") if "world" in data else data.pos, file,
+                       the_building, d)
     beliefs = read_beliefs(data.get("knowledge"), data.where("knowledge") if "knowledge" in data else data.pos,
                            file, the_building, d)
     tree_file = c.get("tree", (str,), None, "a tree file path")
@@ -245,7 +249,7 @@ def load_mission(path: str | Path, overrides: dict[str, Any] | None = None, buil
     assert tree is not None
     return Mission(name=name, file=file, tree=tree, params=given, building=chosen_building, hal=hal,
                    robots=robots, seed=seed if seed is not None else mission_seed, rate=float(rate), limits=limits,
-                   knowledge=beliefs)
+                   knowledge=beliefs, world=world)
 
 
 def _limits(data: YMap, file: str, d: Diagnostics) -> Limits:

@@ -63,7 +63,7 @@ class Runner:
         self.context = Context(clock=self.clock, rng=np.random.default_rng(mission.seed), emit=self._emit)
         building = load_building(mission.building)
         self.backend: Backend = BACKENDS[mission.hal](building, [(r.name, r.start) for r in mission.robots],
-                                                      mission.seed, self._emit, gui)
+                                                      mission.seed, self._emit, gui, mission.world)
         self.robots: list[Robot] = list(self.backend.robots)
         self.context.robot = self.robots[0] if self.robots else None
         self.context.building = building

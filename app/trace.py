@@ -195,8 +195,8 @@ class Trace:
         return None
 
     def plans(self) -> list[list[str]]:
-        """The sequence of plans the planner produced, in order."""
-        return [e["plan"] for _, e in self.events("planner") if "plan" in e]
+        """The sequence of plans the planner produced (not the plans it was asked to check), in order."""
+        return [e["plan"] for _, e in self.events("planner") if e.get("call") == "plan"]
 
     @property
     def outcome(self) -> str:

@@ -184,7 +184,8 @@ class Planner:
     def _record(self, call: str, goal: Any, started: float, **details: Any) -> float:
         seconds = time.perf_counter() - started
         timing = {"ms": round(seconds * 1000, 1)} if self.timings else {}
-        self.emit({"kind": "planner", "call": call, "goal": goal, **timing, **details})
+        about = {"goal": goal} if goal is not None else {}
+        self.emit({"kind": "planner", "call": call, **about, **timing, **details})
         return seconds
 
     # -- the current state -----------------------------------------------------------------
@@ -214,8 +215,8 @@ class Planner:
             update = self._step("noop", observations, started)
             if not update.accepted:
                 update.reason = "inconsistent observations: " + ", ".join(observations)
-        self._record("progress", action, started, observations=list(observations), accepted=update.accepted,
-                     by=update.by)
+        self._record("progress", None, started, action=action, observations=list(observations),
+                     accepted=update.accepted, by=update.by)
         return update
 
     def _step(self, action: str, observations: Sequence[str], started: float) -> Update:

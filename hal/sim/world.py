@@ -14,7 +14,7 @@ import os
 import sys
 import time
 from collections.abc import Callable
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import Any
 
 import numpy as np
@@ -49,6 +49,9 @@ class SimConfig:
     camera_fov: float = 60.0  # degrees, vertical
     people: PeopleConfig = field(default_factory=PeopleConfig)
     gui: bool = False
+    # How this run's world differs from the building's defaults (a mission's `world:` section):
+    doors: dict[str, bool] = field(default_factory=dict)  # door -> open
+    people_at: dict[str, str] = field(default_factory=dict)  # person -> the location they start in
 
 
 class SimWorld:
@@ -87,11 +90,11 @@ class SimWorld:
         self.door_open: dict[str, bool] = {}
         self.door_bodies: dict[str, int] = {}
         for door in building.doors.values():
-            self.door_open[door.name] = door.open_by_default
+            self.door_open[door.name] = self.config.doors.get(door.name, door.open_by_default)
             self.door_bodies[door.name] = bodies.door_leaf(self.client, max(door.width - 0.02, 0.1))
             self._place_door(door.name)
-        self.people = {name: SimPerson(p, building, bodies.person_body(self.client))
-                       for name, p in building.people.items()}
+        placed = {n: replace(p, location=self.config.people_at.get(n, p.location)) for n, p in building.people.items()}
+        self.people = {name: SimPerson(p, building, bodies.person_body(self.client)) for name, p in placed.items()}
         self.responder = Responder(building, self.config.people, self.spawn_rng())
         self.robot_bodies: dict[str, int] = {}
         self.robot_poses: dict[str, Pose2D] = {}

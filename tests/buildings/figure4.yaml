@@ -20,4 +20,4 @@ people:
   bob: {office: o2}
   carol: {office: o3}
   dan: {office: lab1}
-charger: {room: lab1, at: [20.0, 6.0, 0.0]}
+charger: {room: lab1, at: [22.5, 7.0, 0.0]}   # clear of dan, who sits in the middle of the lab
