@@ -46,8 +46,8 @@ class Beliefs:
     items: tuple[tuple[str, str], ...] = ()
     costs: str = ""  # a path, resolved against the mission file
 
-    def knowledge_base(self, building: Building, robot_location: str) -> KnowledgeBase:
-        kb = KnowledgeBase.from_building(building, robot_location, self.battery, self.unknown)
+    def knowledge_base(self, building: Building, robot_location: str, near: str | None = None) -> KnowledgeBase:
+        kb = KnowledgeBase.from_building(building, robot_location, self.battery, self.unknown, near)
         kb.passto |= set(self.passto)
         kb.state -= {atom("open", term(d)) for d in (*self.closed, *self.locked)}
         kb.state |= {atom("open", term(d)) for d in self.open}

@@ -7,6 +7,7 @@ error goes any further.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from typing import IO, Any
 
@@ -23,8 +24,11 @@ from hal.clock import Clock, SimClock
 from hal.interfaces import Backend, Robot
 from skills.context import Context
 from world.building import Building
+from world.facts import things
 from world.loader import load_building
 from world.planner import Planner
+
+NEAR = 0.5  # metres: a robot starting this close to an object (the charger) knows it is near it
 
 
 @dataclass
@@ -91,7 +95,9 @@ class Runner:
         start = mission.robots[0].start
         assert start is not None  # the mission loader places every robot
         here = building.nearest_location(start)
-        self.context.knowledge = mission.knowledge.knowledge_base(building, here)
+        near = [t.name for t in things(building) if t.floor == start.floor
+                and math.hypot(t.pose.x - start.x, t.pose.y - start.y) <= NEAR]
+        self.context.knowledge = mission.knowledge.knowledge_base(building, here, near[0] if near else None)
         self.context.planner = Planner(building, self.context.knowledge, emit=self._emit, timings=False)
 
     def _emit(self, event: dict) -> None:

@@ -1,12 +1,16 @@
 """ASP planning measured on the GDC simulation multimap (2 floors, 2 elevators).
 
 For goals across rooms and floors, from l3_414b: the time to the first (shortest) plan, the time
-to the cost-optimal plan, plan lengths and costs (seconds, from the default action costs).
+to the cost-optimal plan, plan lengths and costs (seconds, from the default action costs). In the
+same run, the same problems in the equivalent PDDL domain (bench/pddl/navigation.pddl) solved by
+Fast Downward (optimal, A* + LM-cut) through unified-planning: its time and plan cost side by side.
+Needs the bench extra (pip install -e '.[bench]'); --no-pddl leaves Fast Downward out.
 
-    python bench/planning.py [--goals N] [--json FILE]
+    python bench/planning.py [--goals N] [--no-pddl] [--json FILE]
 
-JSON: goals, first_max_s, optimal_max_s, and per goal: goal, first_s, optimal_s, first_steps,
-optimal_steps, optimal_cost_s.
+JSON: goals, first_max_s, optimal_max_s, fast_downward_max_s, same_costs (goals where both planners'
+optimal costs agree), and per goal: goal, first_s, optimal_s, first_steps, optimal_steps,
+optimal_cost_s, fast_downward_s, fast_downward_parse_s, fast_downward_cost_s, fast_downward_steps.
 """
 
 from __future__ import annotations
@@ -14,12 +18,15 @@ from __future__ import annotations
 import argparse
 import json
 import sys
+import tempfile
 import time
 from pathlib import Path
 
 import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+
+from pddl_twin import Twin  # noqa: E402  (bench/, beside this script)
 
 from world.facts import term  # noqa: E402
 from world.knowledge import KnowledgeBase  # noqa: E402
@@ -60,9 +67,12 @@ def goals_across(building, n: int, seed: int = 0) -> list[str]:
 def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--goals", type=int, default=12)
+    parser.add_argument("--no-pddl", action="store_true", help="leave out Fast Downward")
     parser.add_argument("--json", metavar="FILE")
     args = parser.parse_args()
     building = load_building(MULTIMAP)
+    twin = None if args.no_pddl else Twin(building, KnowledgeBase.from_building(building, START))
+    folder = tempfile.TemporaryDirectory()
     rows = []
     for room in goals_across(building, args.goals):
         planner = Planner(building, KnowledgeBase.from_building(building, START), time_limit=30.0)
@@ -77,14 +87,30 @@ def main() -> int:
         rows.append({"goal": goal, "floor": building.locations[room].floor, "first_s": round(first_s, 3),
                      "optimal_s": round(optimal_s, 3), "first_steps": len(first), "optimal_steps": len(best),
                      "optimal_cost_s": best.cost})
+        if twin is not None:
+            solved = twin.solve(START, room, Path(folder.name))
+            rows[-1].update({"fast_downward_s": round(solved.seconds, 3), "fast_downward_parse_s":
+                             round(solved.parse_seconds, 3), "fast_downward_cost_s": solved.cost,
+                             "fast_downward_steps": len(solved.plan)})
     figures = {"goals": len(rows), "first_max_s": max(r["first_s"] for r in rows),
                "optimal_max_s": max(r["optimal_s"] for r in rows), "per_goal": rows}
-    print(f"{'goal':28} {'floor':>5} {'first s':>8} {'optimal s':>10} {'steps':>6} {'opt steps':>9} {'cost s':>7}")
+    if twin is not None:
+        figures["fast_downward_max_s"] = max(r["fast_downward_s"] for r in rows)
+        figures["same_costs"] = sum(abs(r["fast_downward_cost_s"] - r["optimal_cost_s"]) < 0.05 for r in rows)
+    print(f"{'goal':28} {'floor':>5} {'first s':>8} {'optimal s':>10} {'steps':>6} {'opt steps':>9} {'cost s':>7}"
+          + (f" {'FD s':>7} {'FD cost s':>9} {'FD steps':>8}" if twin else ""))
     for r in rows:
         print(f"{r['goal']:28} {r['floor']:>5} {r['first_s']:8.3f} {r['optimal_s']:10.3f} {r['first_steps']:6d} "
-              f"{r['optimal_steps']:9d} {r['optimal_cost_s']:7.1f}")
+              f"{r['optimal_steps']:9d} {r['optimal_cost_s']:7.1f}"
+              + (f" {r['fast_downward_s']:7.3f} {r['fast_downward_cost_s']:9.1f} {r['fast_downward_steps']:8d}"
+                 if twin else ""))
     print(f"\n{figures['goals']} goals from {START}: first plan at most {figures['first_max_s']:.3f} s, "
           f"cost-optimal at most {figures['optimal_max_s']:.3f} s (goal <= 2 s)")
+    if twin is not None:
+        print(f"Fast Downward (optimal): at most {figures['fast_downward_max_s']:.3f} s "
+              f"({max(r['fast_downward_s'] / r['optimal_s'] for r in rows):.1f}x the ASP planner's time at worst); "
+              f"same optimal cost on {figures['same_costs']} of {len(rows)} goals")
+    folder.cleanup()
     if args.json:
         Path(args.json).write_text(json.dumps(figures, indent=1) + "\n")
     return 0

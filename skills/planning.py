@@ -130,7 +130,7 @@ class ExecutePlan(_GoalSkill, tag="execute_plan"):
     }
 
     def initialise(self) -> None:
-        self.rest: list[str] = list(self.get_input("plan") or [])
+        self.rest: list[str] = self.initial_plan()
         self.fresh = bool(self.rest)  # a given plan is checked before its first action
         self.failures = 0
         self.replans = 0
@@ -230,6 +230,9 @@ class ExecutePlan(_GoalSkill, tag="execute_plan"):
         self._set_output("replans", self.replans)
 
     # -- what subclasses change -----------------------------------------------------------------
+
+    def initial_plan(self) -> list[str]:
+        return list(self.get_input("plan") or [])
 
     def next_plan(self) -> Plan:
         """A plan from the current state (the learning executor picks by learned values instead)."""

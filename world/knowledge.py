@@ -30,12 +30,14 @@ class KnowledgeBase:
 
     @classmethod
     def from_building(cls, building: Building, robot_location: str, battery: int | None = None,
-                      unknown: tuple[str, ...] = ()) -> KnowledgeBase:
+                      unknown: tuple[str, ...] = (), near: str | None = None) -> KnowledgeBase:
         """What a robot told about `building` believes: doors as designed, people where they usually are
-        (except those in `unknown`), itself in `robot_location` with a full battery."""
+        (except those in `unknown`), itself in `robot_location` (`near` an object) with a full battery."""
         elevator_doors = {s.door for e in building.elevators.values() for s in e.stops.values()}
         state = {atom("loc", term(robot_location)), atom("battery", str(BATTERY_LEVELS if battery is None
                                                                         else battery))}
+        if near is not None:
+            state.add(atom("near", term(near)))
         state |= {atom("open", term(d.name)) for d in building.doors.values()
                   if d.open_by_default and d.name not in elevator_doors}
         for person in building.people.values():

@@ -9,7 +9,7 @@ external moves the goal to the last step), so a horizon of n grounds n steps, no
 - `plan(goal)`: the shortest plan; `plan(goal, optimal=True)`: the cheapest (action costs in
   world/facts.py, learned durations first), searched up to until `slack` more steps bring nothing cheaper;
 - `all_plans(goal, bound)`: every plan costing at most `bound` times the cheapest, without plans
-  that merely add actions to another plan;
+  with redundant actions (all of another plan's actions and more, in any order);
 - `progress(action, observations)`: the state after an action was done, by the action's effects
   corrected by what the robot observed (a noop with the observations when the two disagree);
 - `shortest_plans(goal)`: every plan of the shortest length (for picking one at random);
@@ -22,6 +22,7 @@ Every call is reported to `emit` as a `planner` event. Its wall time (`ms`) is i
 from __future__ import annotations
 
 import time
+from collections import Counter
 from collections.abc import Callable, Iterable, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -56,6 +57,7 @@ class Plan:
     reason: str = ""
     found: bool = True
     states: list[frozenset[str]] = field(default_factory=list)  # the state before each action, and after the last
+    step_costs: list[float] = field(default_factory=list)  # seconds, each action's estimated cost
 
     def __len__(self) -> int:
         return len(self.actions)
@@ -167,7 +169,9 @@ def _plan_of(symbols: Sequence[clingo.Symbol], horizon: int, **fields: Any) -> P
     """A plan and the states it passes through (noop steps at the end left out)."""
     actions = _actions(symbols)
     states = [frozenset(_fluents(symbols, t)) for t in range(len(actions) + 1)]
-    return Plan(actions, horizon=horizon, states=states, **fields)
+    costs = {s.arguments[1].number: s.arguments[0].number / 10 for s in symbols if s.name == "step_cost"}
+    steps = [costs.get(t, 0.0) for t in range(1, len(actions) + 1)]
+    return Plan(actions, horizon=horizon, states=states, step_costs=steps, **fields)
 
 
 class Planner:
@@ -292,7 +296,7 @@ class Planner:
             cost = sum(s.arguments[0].number for s in symbols if s.name == "step_cost") / 10
             if actions not in plans or cost < plans[actions].cost:
                 plans[actions] = _plan_of(symbols, horizon, cost=cost)
-        kept = [p for p in plans.values() if not any(_contains(p.actions, q.actions) for q in plans.values()
+        kept = [p for p in plans.values() if not any(_redundant(p.actions, q.actions) for q in plans.values()
                                                      if q is not p)]
         kept.sort(key=lambda p: (p.cost, len(p), p.actions))
         self._record("all_plans", goal, started, bound=bound, horizon=horizon, plans=len(kept),
@@ -325,9 +329,10 @@ class Planner:
         return valid
 
 
-def _contains(longer: Sequence[str], shorter: Sequence[str]) -> bool:
-    """Whether `shorter` is `longer` with some actions left out (a proper subsequence)."""
+def _redundant(longer: Sequence[str], shorter: Sequence[str]) -> bool:
+    """Whether `longer` does all that `shorter` does and more: `shorter`'s actions are some of its
+    actions (counted, in any order). Such a plan has redundant actions: it goes through a door and
+    back to do later what it could have done on the way."""
     if len(shorter) >= len(longer):
         return False
-    it = iter(longer)
-    return all(any(a == b for b in it) for a in shorter)
+    return not Counter(shorter) - Counter(longer)
