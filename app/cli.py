@@ -31,6 +31,8 @@ def _parser() -> argparse.ArgumentParser:
     run.add_argument("--trace", metavar="FILE", help="write the trace as JSON Lines")
     run.add_argument("--quiet", action="store_true", help="print nothing but errors")
     run.add_argument("--gui", action="store_true", help="open the simulation's window to watch (needs a display)")
+    run.add_argument("--timings", action="store_true",
+                     help="put planner wall times (ms) into the trace (it is then no longer the same on every run)")
 
     val = sub.add_parser("validate", help="check tree and mission files (folders recursively)")
     val.add_argument("paths", nargs="+", metavar="PATH")
@@ -87,7 +89,8 @@ def _run(args: argparse.Namespace) -> int:
     stream = open(args.trace, "w", encoding="utf-8") if args.trace else None
     try:
         try:
-            runner = Runner(mission, trace_stream=stream, keep_trace=False, trace=stream is not None, gui=args.gui)
+            runner = Runner(mission, trace_stream=stream, keep_trace=False, trace=stream is not None, gui=args.gui,
+                            timings=args.timings)
         except SimulationError as exc:
             print(f"bwi run: {exc}", file=sys.stderr)
             return EXIT_INVALID

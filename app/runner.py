@@ -60,7 +60,7 @@ class Runner:
 
     def __init__(self, mission: Mission, trace_stream: IO[str] | None = None, keep_trace: bool = True,
                  trace: bool = True, clock: Clock | None = None, blackboard: dict[str, Any] | None = None,
-                 gui: bool = False):
+                 gui: bool = False, timings: bool = False):
         py_trees.blackboard.Blackboard.clear()
         self.mission = mission
         self.clock = clock or SimClock()
@@ -71,7 +71,7 @@ class Runner:
         self.robots: list[Robot] = list(self.backend.robots)
         self.context.robot = self.robots[0] if self.robots else None
         self.context.building = building
-        self._know(mission, building)
+        self._know(mission, building, timings)
         self.built: Built = build(mission.tree.root, self.context)
         for key, value in (blackboard or {}).items():
             py_trees.blackboard.Blackboard.set(key if key.startswith("/") else "/" + key, value)
@@ -88,7 +88,7 @@ class Runner:
                 robots=[r.name for r in mission.robots],
             )
 
-    def _know(self, mission: Mission, building: Building) -> None:
+    def _know(self, mission: Mission, building: Building, timings: bool) -> None:
         """The first robot's knowledge base and planner, from where it starts and what the mission tells it."""
         if not mission.robots:
             return
@@ -98,7 +98,7 @@ class Runner:
         near = [t.name for t in things(building) if t.floor == start.floor
                 and math.hypot(t.pose.x - start.x, t.pose.y - start.y) <= NEAR]
         self.context.knowledge = mission.knowledge.knowledge_base(building, here, near[0] if near else None)
-        self.context.planner = Planner(building, self.context.knowledge, emit=self._emit, timings=False)
+        self.context.planner = Planner(building, self.context.knowledge, emit=self._emit, timings=timings)
 
     def _emit(self, event: dict) -> None:
         if self.recorder is not None:
@@ -144,11 +144,17 @@ class Runner:
             self.lifecycle.succeed()
         elif status == Status.FAILURE:
             self.stop_robots()
-            self.lifecycle.fail(reason="tree failed")
+            self.lifecycle.fail(reason=self._why_failed())
         elif self.ticks >= limits.ticks or self.clock.now() >= limits.seconds - 1e-9:
             self._halt()
             which = "ticks" if self.ticks >= limits.ticks else "seconds"
             self.lifecycle.fail(reason=f"limit reached: {which}")
+
+    def _why_failed(self) -> str:
+        """'tree failed', with the reason the deepest failed node gave, if any."""
+        reasons = [node.feedback_message for _, node in self.built.nodes
+                   if node.status == Status.FAILURE and node.feedback_message]
+        return f"tree failed: {reasons[-1]}" if reasons else "tree failed"
 
     def _halt(self) -> None:
         """Stop the robots first, then whatever the tree still has running."""

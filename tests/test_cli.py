@@ -64,7 +64,7 @@ def test_a_mission_that_fails_exits_1(write, capsys):
     write("t.yaml", "root:\n  timeout: {seconds: 0.5, child: {running: }}\n")
     mission = write("m.yaml", "tree: t.yaml\n")
     assert main(["run", str(mission)]) == 1
-    assert "failed (tree failed) after 6 ticks" in capsys.readouterr().out
+    assert "failed (tree failed: timed out) after 6 ticks" in capsys.readouterr().out
 
 
 def test_replay_shows_statuses_at_a_tick(repo, tmp_path, capsys, monkeypatch):

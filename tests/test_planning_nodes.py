@@ -141,3 +141,17 @@ def test_the_knowledge_base_starts_where_the_robot_does_with_what_it_was_told():
     kb = runner.context.knowledge
     assert kb.location() == "cor" and kb.battery() == 3 and kb.where_is("dan") == "lab1"
     runner.backend.close()
+
+
+def test_a_goal_that_names_nobody_fails_with_the_nearest_name():
+    result = run_mission(MISSIONS / "figure4_mail.yaml", overrides={"goal": "mailcollected(bobb)"})
+    assert result.outcome == "failed" and result.ticks == 1
+    assert result.reason == "tree failed: the goal names 'bobb', which is nothing in figure4 (did you mean 'bob'?)"
+
+
+def test_planner_wall_times_go_into_the_trace_only_when_asked():
+    runner = Runner(load_mission(MISSIONS / "figure4_closed_door.yaml"), timings=True)
+    runner.tick()
+    calls = [e for _, e in runner.result().trace.events("planner")]
+    assert calls and all(e["ms"] >= 0 for e in calls)
+    runner.backend.close()

@@ -239,8 +239,24 @@ class Planner:
 
     # -- planning ------------------------------------------------------------------------------
 
+    def unknown_names(self, goal: str | Sequence[str]) -> str:
+        """What in a goal names nothing the planner knows (a person, room, door, item ...): '' if all is known."""
+        b, kb = self.building, self.knowledge
+        known = {*b.locations, *b.doors, *b.people, *b.objects, *b.elevators, *(i for i, _ in kb.item_at),
+                 *(["charger"] if b.charger else [])}
+        for fact in goal_facts(goal):
+            for arg in clingo.parse_term(fact).arguments[0].arguments:
+                for name in _names(arg):
+                    if name not in known:
+                        return f"the goal names '{name}', which is nothing in {b.name}{nearest(name, known)}"
+        return ""
+
     def plan(self, goal: str | Sequence[str], optimal: bool = False) -> Plan:
         started = time.perf_counter()
+        if why := self.unknown_names(goal):
+            plan = Plan([], reason=why, found=False)
+            plan.seconds = self._record("plan", goal, started, optimal=optimal, found=False, reason=why)
+            return plan
         deadline = started + self.time_limit
         search = _Search(self._facts(*goal_facts(goal)))
         shortest, horizon = None, 0
@@ -327,6 +343,17 @@ class Planner:
         valid = search.solve_at(len(rest), "ignore", started + self.time_limit) is not None
         self._record("monitor", goal, started, plan=list(rest), valid=valid)
         return valid
+
+
+def _names(symbol: clingo.Symbol) -> list[str]:
+    """The building names inside a term: ploc(dan) -> [dan]; numbers are not names."""
+    if symbol.type == clingo.SymbolType.String:
+        return [symbol.string]
+    if symbol.type != clingo.SymbolType.Function:
+        return []
+    if not symbol.arguments:
+        return [symbol.name]
+    return [n for a in symbol.arguments for n in _names(a)]
 
 
 def _redundant(longer: Sequence[str], shorter: Sequence[str]) -> bool:
