@@ -7,53 +7,16 @@ where the knowledge base said.
 
 from __future__ import annotations
 
-from typing import Any
-
 from py_trees.common import Status
 
 from hal.interfaces import Question
-from hal.request import DONE, Request
+from skills.asking import ANSWER_TIMEOUT, Asking
 from skills.base import Skill
 from skills.ports import PortInformation
 from world.facts import atom, term
 
-ANSWER_TIMEOUT = 20.0  # seconds a person has to answer
 
-
-class _Ask(Skill):
-    """Ask the nearest person a question; `answered(text)` decides the status."""
-
-    def question(self) -> Question:
-        raise NotImplementedError
-
-    def answered(self, text: str) -> Status:
-        raise NotImplementedError
-
-    def unanswered(self, reason: str) -> Status:
-        self.feedback_message = reason
-        self.emit("failed", reason=reason)
-        return Status.FAILURE
-
-    @classmethod
-    def check_literals(cls, literals: dict[str, Any]) -> dict[str, str]:
-        return {"timeout": "timeout must be positive"} if literals.get("timeout", 1.0) <= 0 else {}
-
-    def initialise(self) -> None:
-        robot = self.context.require_robot(self.TAG)
-        self._request: Request = robot.voice.ask(self.question(), self.get_input("timeout"))
-
-    def update(self) -> Status:
-        if self._request.pending:
-            return Status.RUNNING
-        if self._request.status != DONE or not self._request.result:
-            return self.unanswered(self._request.reason or "no answer")
-        return self.answered(self._request.result[0].text.strip().lower())
-
-    def here(self) -> str | None:
-        return self.context.knowledge.location() if self.context.knowledge is not None else None
-
-
-class OpenDoor(_Ask, tag="open_door"):
+class OpenDoor(Asking, tag="open_door"):
     """Ask a person nearby to open a door, then wait until the robot sees it open."""
 
     INPUT_PORTS = {
@@ -82,13 +45,13 @@ class OpenDoor(_Ask, tag="open_door"):
         return Status.RUNNING
 
     def answered(self, text: str) -> Status:
-        if text != "yes":
+        if text.lower() != "yes":
             return self.unanswered(f"nobody could open {self.get_input('door')}")
         self._agreed_at = self.context.clock.now()
         return Status.RUNNING
 
 
-class CollectMail(_Ask, tag="collect_mail"):
+class CollectMail(Asking, tag="collect_mail"):
     """Ask a person for their mail. Nobody answering means they are not here."""
 
     INPUT_PORTS = {
@@ -99,11 +62,11 @@ class CollectMail(_Ask, tag="collect_mail"):
 
     def question(self) -> Question:
         person = self.get_input("person")
-        return Question(f"Hello {person}, do you have mail for me to take?", kind="favour", about="mail")
+        return Question(f"Hello {person}, do you have mail for me to take?", kind="favour", about="mail", to=person)
 
     def answered(self, text: str) -> Status:
         person = self.get_input("person")
-        if text != "yes":
+        if text.lower() != "yes":
             return self.unanswered(f"{person} gave no mail")
         self.context.observe(atom("mailcollected", term(person)))
         return Status.SUCCESS

@@ -29,6 +29,12 @@ DEFAULT_ACTIONS = {
     "goto": "go_to_object object",
     "collectmail": "collect_mail person",
     "recharge": "recharge",
+    "callelevator": "call_elevator elevator direction",
+    "changefloor": "change_floor location",
+    "askploc": "ask_person_location person about",
+    "searchroom": "search_room person location",
+    "pickup": "pick_up item",
+    "deliver": "hand_over person item",
 }
 
 

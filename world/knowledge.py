@@ -40,6 +40,9 @@ class KnowledgeBase:
             state.add(atom("near", term(near)))
         state |= {atom("open", term(d.name)) for d in building.doors.values()
                   if d.open_by_default and d.name not in elevator_doors}
+        # Colleagues know where each other are (the robot learns otherwise when it asks).
+        state |= {atom("knows", term(p), atom("ploc", term(o))) for p in building.people for o in building.people
+                  if p != o}
         for person in building.people.values():
             if person.name not in unknown:
                 state.add(atom("inside", term(person.name), term(person.location or person.office)))

@@ -1,6 +1,7 @@
 """Talking to simulated people: the robot's voice and screen, answered by the people's responder.
 
-The nearest person within hearing range answers after their response delay. Asked to open a
+The nearest person within hearing range (or, for a question to someone, that person if they are
+in range) answers after their response delay. Asked to open a
 door they are near, a person walks to it and opens it; the answer is "yes" (or "no" when
 nobody near can). Nobody in range: the request fails when its timeout runs out.
 """
@@ -22,7 +23,7 @@ def converse(world: SimWorld, robot: str, question: Question, timeout: float, ch
     cfg = world.config.people
     world.emit({"kind": "hal", "robot": robot, "command": channel, "text": question.text,
                 "question": question.kind, **({"about": question.about} if question.about else {})})
-    person = world.nearest_person(pose.x, pose.y, pose.floor, cfg.hearing_range)
+    person = world.nearest_person(pose.x, pose.y, pose.floor, cfg.hearing_range, question.to or None)
     if person is None:
         world.at(timeout, lambda: request.fail("nobody answered"))
         return request

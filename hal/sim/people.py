@@ -99,6 +99,8 @@ class Responder:
             return self._maybe_wrong(where, rooms)
         if question.kind == "favour":
             return "yes"  # the simulated people are obliging
+        if question.kind == "identity":
+            return "yes" if question.about == person.name else "no"
         if question.kind == "choice" and question.choices:
             return None  # nobody guesses for the robot: choices need a scripted answer
         return None

@@ -1,0 +1,117 @@
+"""Talking with people: `say`, `ask`, and the base of every skill that asks someone something.
+
+A question goes out through the robot's Voice (spoken; the answer comes back as n-best
+hypotheses, the best taken) or its Screen (typed or tapped), and the skill is RUNNING until it
+is answered or times out. Who answers is up to the backend: in simulation the nearest person,
+or the one the question is addressed to; on a real robot whoever is there.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+from py_trees.common import Status
+
+from hal.interfaces import Question
+from hal.request import DONE, Request
+from skills.base import Skill
+from skills.ports import PortInformation
+
+ANSWER_TIMEOUT = 20.0  # seconds a person has to answer
+CHANNELS = ("voice", "screen")
+
+
+def _text(result: Any) -> str:
+    """A Voice answer is a list of hypotheses, best first; a Screen answer is the text."""
+    if isinstance(result, list):
+        return result[0].text if result else ""
+    return str(result or "")
+
+
+class Asking(Skill):
+    """Ask a question; `answered(text)` decides the status. Subclasses say what `question()` is."""
+
+    def question(self) -> Question:
+        raise NotImplementedError
+
+    def answered(self, text: str) -> Status:
+        raise NotImplementedError
+
+    def unanswered(self, reason: str) -> Status:
+        self.feedback_message = reason
+        self.emit("failed", reason=reason)
+        return Status.FAILURE
+
+    @classmethod
+    def check_literals(cls, literals: dict[str, Any]) -> dict[str, str]:
+        problems = {}
+        if literals.get("timeout", 1.0) <= 0:
+            problems["timeout"] = "timeout must be positive"
+        if literals.get("channel", "voice") not in CHANNELS:
+            problems["channel"] = f"channel is voice or screen, not '{literals['channel']}'"
+        return problems
+
+    def channel(self) -> str:
+        return self.get_input("channel") if "channel" in self.input_ports() else "voice"
+
+    def initialise(self) -> None:
+        robot = self.context.require_robot(self.TAG)
+        question = self.question()
+        device = robot.screen if self.channel() == "screen" else robot.voice
+        self._request: Request = device.ask(question, self.get_input("timeout"))
+        self.emit("asked", text=question.text, question=question.kind, channel=self.channel())
+
+    def update(self) -> Status:
+        if self._request.pending:
+            return Status.RUNNING
+        text = _text(self._request.result).strip()
+        if self._request.status != DONE or not text:
+            return self.unanswered(self._request.reason or "no answer")
+        self.emit("answered", text=text, by=self._request.feedback.get("person", ""))
+        return self.answered(text)
+
+    def terminate(self, new_status: Status) -> None:
+        if new_status == Status.INVALID and getattr(self, "_request", None) is not None:
+            self._request.cancel()
+
+    def here(self) -> str | None:
+        return self.context.knowledge.location() if self.context.knowledge is not None else None
+
+
+class Say(Skill, tag="say"):
+    """Say something (and show it on the screen), then SUCCESS."""
+
+    INPUT_PORTS = {"text": PortInformation(str, description="what to say")}
+    OUTPUT_PORTS: dict[str, PortInformation] = {}
+
+    def update(self) -> Status:
+        robot = self.context.require_robot(self.TAG)
+        robot.voice.say(self.get_input("text"))
+        robot.screen.show(self.get_input("text"))
+        return Status.SUCCESS
+
+
+class Ask(Asking, tag="ask"):
+    """Ask a question, free text or one of `choices`, by voice or on the screen; the answer goes to `answer`."""
+
+    INPUT_PORTS = {
+        "question": PortInformation(str, description="what to ask"),
+        "choices": PortInformation(list, default_value=[], description="possible answers (empty: free text)"),
+        "channel": PortInformation(str, default_value="voice", description="voice or screen"),
+        "timeout": PortInformation(float, default_value=ANSWER_TIMEOUT, description="seconds to wait"),
+    }
+    OUTPUT_PORTS = {"answer": PortInformation(str, default_value="", description="what the person answered")}
+
+    def question(self) -> Question:
+        choices = tuple(str(c) for c in self.get_input("choices") or [])
+        return Question(self.get_input("question"), kind="choice" if choices else "free", choices=choices)
+
+    def answered(self, text: str) -> Status:
+        choices = [str(c) for c in self.get_input("choices") or []]
+        if choices:
+            matching = [c for c in choices if c.lower() == text.lower()]
+            if not matching:
+                return self.unanswered(f"'{text}' is none of {', '.join(choices)}")
+            text = matching[0]
+        self._set_output("answer", text)
+        return Status.SUCCESS

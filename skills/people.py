@@ -1,0 +1,170 @@
+"""Skills about people: ask where someone is, look for someone, take an item, hand it over.
+
+What they learn goes to `context.observe`: where a person is (or is not), an item held or
+handed over. A person who does not answer where the knowledge base puts them is taken to be
+elsewhere (`notinside`), so the planner looks or asks for them next.
+"""
+
+from __future__ import annotations
+
+import math
+
+from py_trees.common import Status
+
+from hal.interfaces import Pose2D, Question
+from hal.request import DONE, Request
+from perception.people import Detection, detect_people
+from skills.asking import ANSWER_TIMEOUT, Asking
+from skills.base import Skill
+from skills.ports import PortInformation
+from world.diagnostics import nearest
+from world.facts import atom, term
+
+TIMEOUT = PortInformation(float, default_value=ANSWER_TIMEOUT, description="seconds to wait for an answer")
+GREETING_DISTANCE = 1.0  # metres from a person the robot stops to talk
+
+
+def not_here(skill: Skill, person: str) -> None:
+    """Note that `person` is not where the robot is (they did not answer there)."""
+    kb = skill.context.knowledge
+    here = kb.location() if kb is not None else None
+    if kb is not None and here is not None:
+        kb.notinside.add((person, here))
+        skill.context.observe("-" + atom("inside", term(person), term(here)))
+
+
+class AskPersonLocation(Asking, tag="ask_person_location"):
+    """Ask `person` (here) where `about` is; the answer, a location, goes to the knowledge base."""
+
+    INPUT_PORTS = {
+        "person": PortInformation(str, description="whom to ask"),
+        "about": PortInformation(str, description="whom to ask about"),
+        "timeout": TIMEOUT,
+    }
+    OUTPUT_PORTS = {"location": PortInformation(str, default_value="", description="where they said")}
+
+    def question(self) -> Question:
+        about = self.get_input("about")
+        return Question(f"Excuse me, do you know where {about} is?", kind="where_is", about=about,
+                        to=self.get_input("person"))
+
+    def answered(self, text: str) -> Status:
+        about, person = self.get_input("about"), self.get_input("person")
+        locations = self.context.building.locations if self.context.building is not None else {}
+        place = text if text in locations else next((n for n in locations if n.lower() == text.lower()), None)
+        if place is None:
+            if "know" in text.lower():  # "I don't know"
+                self.context.observe("-" + atom("knows", term(person), atom("ploc", term(about))))
+                return self.unanswered(f"{person} does not know where {about} is")
+            return self.unanswered(f"'{text}' is not a place here{nearest(text, locations)}")
+        self._set_output("location", place)
+        self.context.observe(atom("inside", term(about), term(place)))
+        return Status.SUCCESS
+
+    def unanswered(self, reason: str) -> Status:
+        if reason == "nobody answered":
+            not_here(self, self.get_input("person"))
+        return super().unanswered(reason)
+
+
+class HandOver(Asking, tag="hand_over"):
+    """Give `item` to `person`, here, and have them confirm they took it."""
+
+    INPUT_PORTS = {
+        "person": PortInformation(str, description="to whom"),
+        "item": PortInformation(str, description="what"),
+        "timeout": TIMEOUT,
+    }
+    OUTPUT_PORTS: dict[str, PortInformation] = {}
+
+    def question(self) -> Question:
+        person, item = self.get_input("person"), self.get_input("item")
+        return Question(f"Hello {person}, I have your {item}. Please take it and say yes.", kind="favour",
+                        about=item, to=person)
+
+    def answered(self, text: str) -> Status:
+        if text.lower() != "yes":
+            return self.unanswered(f"{self.get_input('person')} did not take the {self.get_input('item')}")
+        person, item = term(self.get_input("person")), term(self.get_input("item"))
+        self.context.observe(atom("served", person, item), "-" + atom("holding", item))
+        return Status.SUCCESS
+
+    def unanswered(self, reason: str) -> Status:
+        if reason == "nobody answered":
+            not_here(self, self.get_input("person"))
+        return super().unanswered(reason)
+
+
+class PickUp(Asking, tag="pick_up"):
+    """Have someone here put `item` on the robot, and confirm it."""
+
+    INPUT_PORTS = {"item": PortInformation(str, description="what to take"), "timeout": TIMEOUT}
+    OUTPUT_PORTS: dict[str, PortInformation] = {}
+
+    def question(self) -> Question:
+        item = self.get_input("item")
+        return Question(f"Hello, could you put a {item} in my basket, please? Say yes when it is there.",
+                        kind="favour", about=item)
+
+    def answered(self, text: str) -> Status:
+        if text.lower() != "yes":
+            return self.unanswered(f"nobody gave me the {self.get_input('item')}")
+        self.context.observe(atom("holding", term(self.get_input("item"))))
+        return Status.SUCCESS
+
+
+class SearchRoom(Skill, tag="search_room"):
+    """Look for `person` in the room the robot is in: find people in the lidar scan, drive up to each
+    and ask whether they are the one. Nobody, or nobody who is: the person is not in this room."""
+
+    INPUT_PORTS = {
+        "person": PortInformation(str, description="whom to look for"),
+        "location": PortInformation(str, default_value="", description="the room (default: where the robot is)"),
+        "timeout": TIMEOUT,
+    }
+    OUTPUT_PORTS = {"seen": PortInformation(int, default_value=0, description="people found in the room")}
+
+    def initialise(self) -> None:
+        robot = self.context.require_robot(self.TAG)
+        pose, building = robot.navigator.pose(), self.context.building
+        room = self.get_input("location") or building.location_at(pose.x, pose.y, pose.floor)
+        grid = building.floors[pose.floor].grid
+        self.candidates: list[Detection] = [d for d in detect_people(robot.lidar.scan(), pose, grid)
+                                            if building.location_at(d.x, d.y, pose.floor) == room]
+        self._set_output("seen", len(self.candidates))
+        self.emit("detected", people=[[round(d.x, 2), round(d.y, 2)] for d in self.candidates], room=room)
+        self.step: Request | None = None
+        self.asking = False
+
+    def update(self) -> Status:
+        robot = self.context.require_robot(self.TAG)
+        person = self.get_input("person")
+        if self.step is None:
+            if not self.candidates:
+                not_here(self, person)
+                self.feedback_message = f"{person} is not here"
+                return Status.FAILURE
+            target, here = self.candidates.pop(0), robot.navigator.pose()
+            away = math.atan2(target.y - here.y, target.x - here.x)
+            stand = max(0.0, math.hypot(target.x - here.x, target.y - here.y) - GREETING_DISTANCE)
+            self.step = robot.navigator.go_to(Pose2D(here.x + stand * math.cos(away), here.y + stand * math.sin(away),
+                                                     away, here.floor))
+            self.asking = False
+        if self.step.pending:
+            return Status.RUNNING
+        if not self.asking:
+            self.asking = True
+            self.step = robot.voice.ask(Question(f"Excuse me, are you {person}?", kind="identity", about=person),
+                                        self.get_input("timeout"))
+            return Status.RUNNING
+        heard = self.step
+        self.step = None
+        room = self.context.knowledge.location() if self.context.knowledge is not None else None
+        if heard.status == DONE and heard.result and heard.result[0].text.strip().lower() == "yes" and room:
+            self.context.observe(atom("inside", term(person), term(room)))
+            return Status.SUCCESS
+        return Status.RUNNING  # not them: the next one, if any
+
+    def terminate(self, new_status: Status) -> None:
+        if new_status == Status.INVALID and getattr(self, "step", None) is not None and not self.asking:
+            self.context.require_robot(self.TAG).navigator.cancel()
