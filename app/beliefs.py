@@ -10,6 +10,7 @@ that is how a mission tests monitoring and replanning.
       open: [d4]                     # doors believed open (even if closed by default)
       locked: [d5]                   # doors nobody can open
       items: {coffee: lab1}          # where each item is to be had
+      holding: ["${item}"]           # what the robot carries at the start (parameters may be named)
       costs: ../learned/costs.json   # learned action durations, read and written back
 
     world:
@@ -31,7 +32,7 @@ from world.facts import atom, term
 from world.knowledge import KnowledgeBase
 from world.yaml_source import YList, YMap
 
-KEYS = ("unknown", "passto", "battery", "closed", "open", "locked", "items", "costs")
+KEYS = ("unknown", "passto", "battery", "closed", "open", "locked", "items", "holding", "costs")
 WORLD_KEYS = ("closed", "opened", "people")
 
 
@@ -44,6 +45,7 @@ class Beliefs:
     open: tuple[str, ...] = ()
     locked: tuple[str, ...] = ()
     items: tuple[tuple[str, str], ...] = ()
+    holding: tuple[str, ...] = ()
     costs: str = ""  # a path, resolved against the mission file
 
     def knowledge_base(self, building: Building, robot_location: str, near: str | None = None) -> KnowledgeBase:
@@ -53,6 +55,8 @@ class Beliefs:
         kb.state |= {atom("open", term(d)) for d in self.open}
         kb.locked |= set(self.locked)
         kb.item_at |= set(self.items)
+        kb.state |= {atom("holding", term(i)) for i in self.holding}
+        kb.items |= set(self.holding)
         if self.costs and Path(self.costs).exists():
             kb.load_costs(self.costs)
         return kb
@@ -64,7 +68,7 @@ class _Reader:
     building: Building | None
     d: Diagnostics
 
-    def names(self, raw: YMap, key: str, known: dict, what: str) -> tuple[str, ...]:
+    def names(self, raw: YMap, key: str, known: dict | None, what: str) -> tuple[str, ...]:
         value = raw[key]
         if not isinstance(value, YList) or not all(isinstance(v, str) for v in value):
             self.d.add(self.file, *raw.where(key), f"{key} must be a list of {what} names")
@@ -107,6 +111,8 @@ def read_beliefs(raw: object, where: tuple[int, int], file: str, building: Build
             d.add(file, *raw.key_pos[key], f"knowledge has no '{key}'{nearest(str(key), KEYS)}")
         elif key in ("unknown",):
             out[key] = r.names(raw, key, people, "person")
+        elif key == "holding":
+            out[key] = r.names(raw, key, None, "item")
         elif key in ("closed", "open", "locked"):
             out[key] = r.names(raw, key, doors, "door")
         elif key == "passto":

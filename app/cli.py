@@ -10,6 +10,7 @@ from __future__ import annotations
 import argparse
 import json
 import sys
+import time
 from pathlib import Path
 from typing import Any
 
@@ -28,6 +29,9 @@ def _parser() -> argparse.ArgumentParser:
                      help="override a tree parameter (repeatable)")
     run.add_argument("--building", help="use this building instead of the mission's")
     run.add_argument("--seed", type=int, help="random seed (default: the mission's)")
+    run.add_argument("--person", dest="people", action="append", default=[], metavar="NAME@LOCATION",
+                     help="put a person in a location (repeatable); new people join the building")
+    run.add_argument("--start", metavar="LOCATION", help="start the robot in this location (default: at the charger)")
     run.add_argument("--trace", metavar="FILE", help="write the trace as JSON Lines")
     run.add_argument("--quiet", action="store_true", help="print nothing but errors")
     run.add_argument("--gui", action="store_true", help="open the simulation's window to watch (needs a display)")
@@ -85,7 +89,8 @@ def _run(args: argparse.Namespace) -> int:
     from app.runner import MissionAborted, Runner
     from hal.sim.world import SimulationError
 
-    mission = load_mission(args.mission, parse_overrides(args.overrides), args.building, args.seed)
+    mission = load_mission(args.mission, parse_overrides(args.overrides), args.building, args.seed, args.people,
+                           args.start)
     stream = open(args.trace, "w", encoding="utf-8") if args.trace else None
     try:
         try:
@@ -94,7 +99,9 @@ def _run(args: argparse.Namespace) -> int:
         except SimulationError as exc:
             print(f"bwi run: {exc}", file=sys.stderr)
             return EXIT_INVALID
+        started = time.perf_counter()
         result = runner.run()
+        wall = time.perf_counter() - started
     except MissionAborted as exc:
         print(f"bwi: {exc} (the robot was stopped)", file=sys.stderr)
         return EXIT_FAILED
@@ -108,6 +115,7 @@ def _run(args: argparse.Namespace) -> int:
         why = f" ({result.reason})" if result.reason else ""
         print(f"mission {mission.name} {result.outcome}{why} after {result.ticks} ticks, "
               f"{result.time:.1f} s of mission time")
+        print("\n".join(runner.summary.lines(result.time, wall)))
     return result.exit_code
 
 

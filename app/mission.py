@@ -18,7 +18,7 @@
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any
 
@@ -30,7 +30,7 @@ from app.tree_spec import TreeSpec
 from app.values import Resolver
 from hal.backends import BACKENDS
 from hal.interfaces import Pose2D
-from world.building import Building
+from world.building import Building, Person
 from world.diagnostics import Diagnostic, Diagnostics, LoadError, nearest
 from world.loader import load_building
 from world.yaml_source import YList, YMap, load_yaml
@@ -78,6 +78,7 @@ class Mission:
     limits: Limits = field(default_factory=Limits)
     knowledge: Beliefs = field(default_factory=Beliefs)
     world: dict[str, Any] = field(default_factory=dict)  # the simulation's truth where it differs (read_world)
+    people: dict[str, str] = field(default_factory=dict)  # --person NAME@LOCATION: who is where (with_people)
 
     @property
     def dt(self) -> float:
@@ -178,8 +179,11 @@ def _robots(data: YMap, file: str, d: Diagnostics) -> list[RobotSpec]:
 
 
 def load_mission(path: str | Path, overrides: dict[str, Any] | None = None, building: str | None = None,
-                 seed: int | None = None) -> Mission:
-    """Load and check a mission file and its tree; raise LoadError listing every problem."""
+                 seed: int | None = None, people: list[str] | None = None, start: str | None = None) -> Mission:
+    """Load and check a mission file and its tree; raise LoadError listing every problem.
+
+    `building`, `people` (NAME@LOCATION: who is where, added to the building if new) and `start` (a
+    location to start the robot in) come from the command line and override the file."""
     path = Path(path)
     data = load_yaml(path)
     file = str(path)
@@ -214,12 +218,15 @@ def load_mission(path: str | Path, overrides: dict[str, Any] | None = None, buil
     mission_seed = c.get("seed", (int,), 0, "an integer")
     limits = _limits(data, file, d)
     robots = _robots(data, file, d)
+    placed_people: dict[str, str] = {}
     if the_building is not None:
+        placed_people = _people_at(people or [], the_building, d)
+        the_building = with_people(the_building, placed_people)
+        if start is not None and robots:
+            robots[0] = _start_in(start, robots[0], the_building, d)
         robots = _place_robots(robots, the_building, data, file, d)
     world = read_world(data.get("world"), data.where("world") if "world" in data else data.pos, file,
                        the_building, d)
-    beliefs = read_beliefs(data.get("knowledge"), data.where("knowledge") if "knowledge" in data else data.pos,
-                           file, the_building, d)
     tree_file = c.get("tree", (str,), None, "a tree file path")
     if tree_file is None:
         if "tree" not in data:
@@ -238,6 +245,11 @@ def load_mission(path: str | Path, overrides: dict[str, Any] | None = None, buil
     for key, value in (overrides or {}).items():
         given[key] = value
         given_pos[key] = (COMMAND_LINE, 1, 1)
+    # The knowledge section may name the mission's parameters: holding: ["${item}"].
+    raw_knowledge = Resolver(file, given, "/", d).resolve(data.get("knowledge"), data.where("knowledge")) \
+        if "knowledge" in data else None
+    beliefs = read_beliefs(raw_knowledge, data.where("knowledge") if "knowledge" in data else data.pos,
+                           file, the_building, d)
     target = (path.parent / tree_file).resolve()
     loader.stack.append(target)
     try:
@@ -249,7 +261,41 @@ def load_mission(path: str | Path, overrides: dict[str, Any] | None = None, buil
     assert tree is not None
     return Mission(name=name, file=file, tree=tree, params=given, building=chosen_building, hal=hal,
                    robots=robots, seed=seed if seed is not None else mission_seed, rate=float(rate), limits=limits,
-                   knowledge=beliefs, world=world)
+                   knowledge=beliefs, world=world, people=placed_people)
+
+
+def with_people(building: Building, people: dict[str, str]) -> Building:
+    """A copy of `building` with these people in these locations (their offices, for the knowledge base)."""
+    if not people:
+        return building
+    placed = dict(building.people)
+    for name, location in people.items():
+        placed[name] = Person(name, office=location)
+    return replace(building, people=placed)
+
+
+def _people_at(pairs: list[str], building: Building, d: Diagnostics) -> dict[str, str]:
+    out = {}
+    for pair in pairs:
+        name, sep, location = pair.partition("@")
+        if not sep or not name or not location:
+            d.add(COMMAND_LINE, 1, 1, f"--person expects NAME@LOCATION, got '{pair}'")
+        elif location not in building.locations:
+            d.add(COMMAND_LINE, 1, 1, f"--person {pair}: no location '{location}' in {building.name}"
+                  f"{nearest(location, building.locations)}")
+        else:
+            out[name] = location
+    return out
+
+
+def _start_in(location: str, robot: RobotSpec, building: Building, d: Diagnostics) -> RobotSpec:
+    """The robot at a free spot of `location` (its centre)."""
+    if location not in building.locations:
+        d.add(COMMAND_LINE, 1, 1, f"--start: no location '{location}' in {building.name}"
+              f"{nearest(location, building.locations)}")
+        return robot
+    loc = building.locations[location]
+    return RobotSpec(robot.name, Pose2D(loc.centre[0], loc.centre[1], 0.0, loc.floor))
 
 
 def _limits(data: YMap, file: str, d: Diagnostics) -> Limits:

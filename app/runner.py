@@ -17,7 +17,8 @@ from py_trees.common import Status
 
 from app.builder import Built, build
 from app.lifecycle import Lifecycle
-from app.mission import Mission
+from app.mission import Mission, with_people
+from app.summary import Summary
 from app.trace import Trace, TraceRecorder
 from hal.backends import BACKENDS
 from hal.clock import Clock, SimClock
@@ -63,9 +64,13 @@ class Runner:
                  gui: bool = False, timings: bool = False):
         py_trees.blackboard.Blackboard.clear()
         self.mission = mission
+        self.recorder: TraceRecorder | None = None
+        self._early: list[dict] = []  # events from before the trace exists (the backend starting up)
+        self._tracing = trace
+        self.summary = Summary()
         self.clock = clock or SimClock()
         self.context = Context(clock=self.clock, rng=np.random.default_rng(mission.seed), emit=self._emit)
-        building = load_building(mission.building)
+        building = with_people(load_building(mission.building), mission.people)
         self.backend: Backend = BACKENDS[mission.hal](building, [(r.name, r.start) for r in mission.robots],
                                                       mission.seed, self._emit, gui, mission.world)
         self.robots: list[Robot] = list(self.backend.robots)
@@ -77,6 +82,9 @@ class Runner:
             py_trees.blackboard.Blackboard.set(key if key.startswith("/") else "/" + key, value)
         self.root = self.built.root
         self.recorder = TraceRecorder(self.built.nodes, trace_stream, keep_trace) if trace else None
+        for event in self._early:
+            self._emit(event)
+        self._early.clear()
         self.lifecycle = Lifecycle(self._emit)
         self.ticks = 0
         self.lifecycle.start()
@@ -101,8 +109,11 @@ class Runner:
         self.context.planner = Planner(building, self.context.knowledge, emit=self._emit, timings=timings)
 
     def _emit(self, event: dict) -> None:
+        self.summary.event(event)
         if self.recorder is not None:
             self.recorder.event(event)
+        elif self._tracing:
+            self._early.append(event)
 
     def stop_robots(self) -> None:
         for robot in self.robots:
@@ -117,6 +128,8 @@ class Runner:
             self.ticks += 1
             self.clock.advance(dt)
             self.backend.step(dt)
+            if self.robots:
+                self.summary.moved(self.robots[0].base.odometry().pose)
             if self.lifecycle.state == "running":
                 self.root.tick_once()
                 self._conclude(self.root.status)

@@ -121,7 +121,7 @@ def mission_schema() -> dict[str, Any]:
             "properties": {"name": {"type": "string"}, "start": pose}}},
         "knowledge": {"type": "object", "additionalProperties": False, "description": "what the robot is told",
                       "properties": {
-                          "unknown": names, "closed": names, "open": names, "locked": names,
+                          "unknown": names, "closed": names, "open": names, "locked": names, "holding": names,
                           "passto": {"type": "object", "additionalProperties": {"type": "string"}},
                           "items": {"type": "object", "additionalProperties": {"type": "string"}},
                           "battery": {"type": "integer", "minimum": 0, "maximum": 100},

@@ -85,10 +85,11 @@ class Navigate(Skill):
         here = self.here()
         return here if here in door.approach else None
 
-    def look_at(self, door: Door) -> str:
-        """Observe whether the door is open, if the robot can tell from where it is."""
+    def look_at(self, door: Door, report_open: bool = True) -> str:
+        """Observe whether the door is open, if the robot can tell from where it is. (Observations
+        describe the state after the action: a door seen open before going through it may close.)"""
         seen = self.context.require_robot(self.TAG).doors.state(door.name)
-        if seen in ("open", "closed"):
+        if seen == "closed" or seen == "open" and report_open:
             self.context.observe(("" if seen == "open" else "-") + atom("open", term(door.name)))
         return seen
 
@@ -133,7 +134,7 @@ class GoThroughDoor(Navigate, tag="go_through_door"):
         side = self.side(door)
         if side is None:
             return f"{door.name} is not a door of {self.here()}"
-        if self.look_at(door) == "closed":
+        if self.look_at(door, report_open=False) == "closed":
             return f"{door.name} is closed"
         far = next(s for s in door.approach if s != side)
         pose = _pose(self.building(), door, far)

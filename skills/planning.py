@@ -167,10 +167,10 @@ class ExecutePlan(_GoalSkill, tag="execute_plan"):
         planner = self.context.require_planner(self.TAG)
         if self.fresh or not self.rest:
             # A given plan, or the end of the plan: is the goal (still) reached by what is left?
-            self.fresh = False
+            given, self.fresh = self.fresh, False
             if not planner.monitor(self.rest, self.goal()):
-                status = self._replan("the plan no longer reaches the goal" if self.rest or self.done
-                                      else "the plan does not reach the goal")
+                first = not given and not self.done
+                status = self._replan("the plan no longer reaches the goal" if given or self.done else "", first)
                 if status is not None:
                     return status
             elif not self.rest:
@@ -212,12 +212,18 @@ class ExecutePlan(_GoalSkill, tag="execute_plan"):
             return self._replan(f"after {self.action} the rest of the plan no longer reaches the goal")
         return None
 
-    def _replan(self, why: str) -> Status | None:
+    def _replan(self, why: str, first: bool = False) -> Status | None:
+        """A new plan from the current state (`first`: the first plan, when none was given)."""
         plan = self.next_plan()
-        self.replans += 1
-        self.emit("replan", reason=why, plan=plan.actions, found=plan.found)
-        if not plan.found:
-            return self._give_up(f"{why}; and no new plan: {plan.reason}")
+        if first:
+            self.emit("planned", plan=plan.actions, found=plan.found)
+            if not plan.found:
+                return self._give_up(plan.reason)
+        else:
+            self.replans += 1
+            self.emit("replan", reason=why, plan=plan.actions, found=plan.found)
+            if not plan.found:
+                return self._give_up(f"{why}; and no new plan: {plan.reason}")
         self.rest = list(plan.actions)
         if not self.rest:
             self._publish()

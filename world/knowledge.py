@@ -24,6 +24,7 @@ class KnowledgeBase:
     passto: set[tuple[str, str]] = field(default_factory=set)  # (giver, receiver) of mail
     notinside: set[tuple[str, str]] = field(default_factory=set)  # (person, place) found not there
     item_at: set[tuple[str, str]] = field(default_factory=set)  # (item, location) where to get it
+    items: set[str] = field(default_factory=set)  # items known besides those in item_at (carried ones)
     locked: set[str] = field(default_factory=set)  # doors nobody can open
     battery_max: int = BATTERY_LEVELS
     learned: dict[str, float] = field(default_factory=dict)  # measured seconds by action (world.facts keys)
@@ -79,7 +80,7 @@ class KnowledgeBase:
         facts = [atom("init", f) for f in sorted(self.state)]
         facts += [atom("passto", term(a), term(b)) for a, b in sorted(self.passto)]
         facts += [atom("notinside", term(p), term(r)) for p, r in sorted(self.notinside)]
-        facts += [atom("item", term(i)) for i in sorted({i for i, _ in self.item_at})]
+        facts += [atom("item", term(i)) for i in sorted(self.items | {i for i, _ in self.item_at})]
         facts += [atom("item_at", term(i), term(r)) for i, r in sorted(self.item_at)]
         facts += [atom("locked", term(d)) for d in sorted(self.locked)]
         facts += [atom("battery_max", str(self.battery_max)), f"level(0..{self.battery_max})"]

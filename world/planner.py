@@ -242,7 +242,7 @@ class Planner:
     def unknown_names(self, goal: str | Sequence[str]) -> str:
         """What in a goal names nothing the planner knows (a person, room, door, item ...): '' if all is known."""
         b, kb = self.building, self.knowledge
-        known = {*b.locations, *b.doors, *b.people, *b.objects, *b.elevators, *(i for i, _ in kb.item_at),
+        known = {*b.locations, *b.doors, *b.people, *b.objects, *b.elevators, *(i for i, _ in kb.item_at), *kb.items,
                  *(["charger"] if b.charger else [])}
         for fact in goal_facts(goal):
             for arg in clingo.parse_term(fact).arguments[0].arguments:

@@ -26,7 +26,7 @@ class PeopleConfig:
 
     error_rate: float = 0.0
     response_delay: float = 2.0
-    hearing_range: float = 3.0
+    hearing_range: float = 4.0  # through an office door, too
     door_reach: float = 4.0
     answers: dict[str, dict[str, str]] = field(default_factory=dict)
 

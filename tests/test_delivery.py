@@ -1,0 +1,83 @@
+"""The delivery mission, headless in the simulation on the default building, checked tick by tick:
+to another floor through a door closed by default, through a door found closed, and to a person
+who is not in their office."""
+
+from pathlib import Path
+
+import pytest
+
+from app.testing import run_mission
+
+ROOT = Path(__file__).parents[1]
+MISSIONS = Path(__file__).parent / "missions"
+
+
+def done(trace):
+    return [(t, e["action"]) for t, e in trace.events("action") if e["event"] == "done"]
+
+
+def observed(trace):
+    return [(t, f) for t, e in trace.events("observe") for f in e["fluents"]]
+
+
+def said(trace):
+    return [e["text"] for _, e in trace.events("hal") if e.get("command") == "say"]
+
+
+@pytest.fixture(scope="module")
+def to_carol():
+    return run_mission(ROOT / "missions" / "delivery.yaml", overrides={"person": "carol", "item": "coffee"})
+
+
+def test_delivery_to_another_floor_takes_the_elevator_and_asks_for_the_closed_door(to_carol):
+    trace = to_carol.trace
+    assert to_carol.outcome == "succeeded"
+    (plan,) = trace.plans()
+    actions = [a for _, a in done(trace)]
+    assert actions == plan  # carried out as planned: nothing surprised the robot
+    ride = actions.index("changefloor(l2_elev_east)")
+    assert actions[ride - 3:ride] == ["approach(d1_elev_east)", "callelevator(elev_east,up)", "gothrough(d1_elev_east)"]
+    assert actions[-4:] == ["approach(d2_201)", "opendoor(d2_201)", "gothrough(d2_201)", "deliver(carol,coffee)"]
+    # The world: the elevator came, carried the robot up; carol opened her door; she took the coffee.
+    ticks = dict((a, t) for t, a in done(trace))
+    (rode_at, ride_event), = [(t, e) for t, e in trace.events("world") if e.get("elevator")]
+    assert ride_event["floor"] == "2" and ticks["gothrough(d1_elev_east)"] < rode_at <= ticks["changefloor(l2_elev_east)"]
+    opened = [t for t, e in trace.events("world") if e.get("door") == "d2_201" and e["open"]]
+    assert opened and ticks["approach(d2_201)"] < opened[0] <= ticks["opendoor(d2_201)"]
+    assert (ticks["deliver(carol,coffee)"], "served(carol,coffee)") in observed(trace)
+    assert said(trace) == ["I am taking the coffee to carol.", "I gave the coffee to carol."]
+    # The robot is told to stand still at the end.
+    commands = [e for _, e in trace.events("hal") if e.get("command") == "velocity"]
+    assert commands[-1]["linear"] == commands[-1]["angular"] == 0.0
+
+
+def test_a_door_found_closed_means_replanning_to_ask_for_it_to_be_opened():
+    result = run_mission(MISSIONS / "delivery_door_found_closed.yaml")
+    trace = result.trace
+    assert result.outcome == "succeeded"
+    first, second = trace.plans()
+    assert "opendoor(d1_101)" not in first and second[:2] == ["opendoor(d1_101)", "gothrough(d1_101)"]
+    closed_at = next(t for t, f in observed(trace) if f == "-open(d1_101)")
+    (replan_at, replan), = trace.events("replan")
+    assert replan_at == closed_at and replan["plan"] == second
+    asked = [e for _, e in trace.events("hal") if e.get("question") == "open_door"]
+    assert asked and asked[0]["about"] == "d1_101"
+    opener = [e for _, e in trace.events("world") if e.get("door") == "d1_101"]
+    assert opener[0] == {"kind": "world", "door": "d1_101", "open": True, "by": "alice"}
+    assert [a for _, a in done(trace)][-1] == "deliver(alice,coffee)"
+
+
+def test_a_person_not_in_their_office_is_asked_about_and_found():
+    result = run_mission(MISSIONS / "delivery_not_in_office.yaml")
+    trace = result.trace
+    assert result.outcome == "succeeded"
+    failed = [(t, e) for t, e in trace.events("action") if e["event"] == "failed"]
+    assert [e["action"] for _, e in failed] == ["deliver(alice,coffee)"] and failed[0][1]["reason"] == "nobody answered"
+    assert (failed[0][0], "-inside(alice,l1_101)") in observed(trace)
+    replans = [e for _, e in trace.events("replan")]
+    assert "askploc(bob,alice)" in replans[0]["plan"]
+    told = next(t for t, f in observed(trace) if f == "inside(alice,l1_102)")
+    answers = [e for t, e in trace.events("person") if t <= told]
+    assert answers[-1] == {"kind": "person", "person": "bob", "robot": "bwibot", "says": "l1_102"}
+    assert replans[1]["plan"][-3:] == ["approach(d1_102)", "gothrough(d1_102)", "deliver(alice,coffee)"]
+    assert [a for _, a in done(trace)][-1] == "deliver(alice,coffee)"

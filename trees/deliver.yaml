@@ -1,0 +1,20 @@
+tree: deliver
+doc: >
+  Bring an item to a person: plan over the knowledge base and carry the plan out with monitoring,
+  asking people where the person is when they are not where expected, asking for closed doors
+  to be opened, taking the elevator to other floors; say what it is doing; hand over and confirm.
+params:
+  person: {type: str, doc: whom to bring the item to}
+  item: {type: str, doc: what to bring}
+  max_failures: {type: int, default: 4, doc: failures in a row before giving up}
+  time_allowed: {type: float, default: 3600.0, doc: seconds of mission time}
+root:
+  timeout:
+    seconds: "${time_allowed}"
+    child:
+      sequence:
+        children:
+          - say: {text: "I am taking the ${item} to ${person}."}
+          - execute_plan: {goal: "served(${person},${item})", max_failures: "${max_failures}"}
+          - say: {text: "I gave the ${item} to ${person}."}
+          - stop: {}
