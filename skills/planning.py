@@ -67,7 +67,7 @@ class _GoalSkill(Skill):
     @classmethod
     def check_literals(cls, literals: dict[str, Any]) -> dict[str, str]:
         problems = {}
-        if "goal" in literals:
+        if "goal" in literals and "${" not in str(literals["goal"]):  # a tree checked alone: parameters unbound
             try:
                 goal_facts(literals["goal"])
             except PlanningError as error:

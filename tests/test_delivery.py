@@ -41,7 +41,8 @@ def test_delivery_to_another_floor_takes_the_elevator_and_asks_for_the_closed_do
     # The world: the elevator came, carried the robot up; carol opened her door; she took the coffee.
     ticks = dict((a, t) for t, a in done(trace))
     (rode_at, ride_event), = [(t, e) for t, e in trace.events("world") if e.get("elevator")]
-    assert ride_event["floor"] == "2" and ticks["gothrough(d1_elev_east)"] < rode_at <= ticks["changefloor(l2_elev_east)"]
+    assert ride_event["floor"] == "2"
+    assert ticks["gothrough(d1_elev_east)"] < rode_at <= ticks["changefloor(l2_elev_east)"]
     opened = [t for t, e in trace.events("world") if e.get("door") == "d2_201" and e["open"]]
     assert opened and ticks["approach(d2_201)"] < opened[0] <= ticks["opendoor(d2_201)"]
     assert (ticks["deliver(carol,coffee)"], "served(carol,coffee)") in observed(trace)
