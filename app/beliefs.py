@@ -17,6 +17,7 @@ that is how a mission tests monitoring and replanning.
       closed: [d4]                   # doors closed in the simulation
       opened: [d6]                   # doors open in the simulation
       people: {alice: o2}            # where people really are at the start
+      battery: 60                    # the robot's battery at the start, percent
 
 Names are checked against the building, so a typo is a load-time error with the nearest name.
 """
@@ -33,7 +34,7 @@ from world.knowledge import KnowledgeBase
 from world.yaml_source import YList, YMap
 
 KEYS = ("unknown", "passto", "battery", "closed", "open", "locked", "items", "holding", "costs")
-WORLD_KEYS = ("closed", "opened", "people")
+WORLD_KEYS = ("closed", "opened", "people", "battery")
 
 
 @dataclass(frozen=True)
@@ -150,6 +151,12 @@ def read_world(raw: object, where: tuple[int, int], file: str, building: Buildin
         elif key in ("closed", "opened"):
             for name in r.names(raw, key, building.doors if building else {}, "door"):
                 doors[name] = key == "opened"
+        elif key == "battery":
+            level = raw[key]
+            if isinstance(level, bool) or not isinstance(level, (int, float)) or not 0 <= level <= 100:
+                d.add(file, *raw.where(key), "world.battery must be a percentage, 0 to 100")
+            else:
+                out["battery"] = float(level)
         else:
             people = r.pairs(raw, key, building.people if building else {}, building.locations if building else {},
                              ("person", "location"))

@@ -129,6 +129,7 @@ def mission_schema() -> dict[str, Any]:
         "world": {"type": "object", "additionalProperties": False,
                   "description": "how the simulated world differs from the building",
                   "properties": {"closed": names, "opened": names,
+                                 "battery": {"type": "number", "minimum": 0, "maximum": 100},
                                  "people": {"type": "object", "additionalProperties": {"type": "string"}}}},
         "tree": {"type": "string", "description": "path of the tree file, relative to this file"},
         "params": {"type": "object"},

@@ -223,6 +223,16 @@ class Elevator(Protocol):
         ...
 
 
+class Battery(Protocol):
+    def level(self) -> float:
+        """Charge left, percent."""
+        ...
+
+    def charging(self) -> bool:
+        """Whether it is charging now (docked at a charger)."""
+        ...
+
+
 class Robot(Protocol):
     """One robot as a backend provides it."""
 
@@ -235,6 +245,7 @@ class Robot(Protocol):
     screen: Screen
     doors: DoorSensor
     elevator: Elevator
+    battery: Battery
     navigator: Navigator | None  # hal/nav (next issue) where the robot has none of its own
 
     def stop(self) -> None:

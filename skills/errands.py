@@ -80,20 +80,35 @@ class CollectMail(Asking, tag="collect_mail"):
         return super().unanswered(reason)
 
 
-class Recharge(Skill, tag="recharge"):
-    """Charge at the charger for `seconds`; the battery is then full."""
+DOCKING = 3.0  # seconds to settle on the charger before it must be charging
 
-    INPUT_PORTS = {"seconds": PortInformation(float, default_value=120.0, description="how long charging takes")}
+
+class Recharge(Skill, tag="recharge"):
+    """Stand at the charger until the battery is full (`full` percent), or `seconds` pass."""
+
+    INPUT_PORTS = {
+        "seconds": PortInformation(float, default_value=600.0, description="the longest it charges"),
+        "full": PortInformation(float, default_value=100.0, description="percent that counts as full"),
+    }
     OUTPUT_PORTS: dict[str, PortInformation] = {}
 
     def initialise(self) -> None:
-        self.context.require_robot(self.TAG).base.stop()
-        self._until = self.context.clock.now() + self.get_input("seconds")
-        self.emit("charging", seconds=self.get_input("seconds"))
+        robot = self.context.require_robot(self.TAG)
+        robot.base.stop()
+        now = self.context.clock.now()
+        self._until = now + self.get_input("seconds")
+        self._docked_by = now + DOCKING  # the robot comes to a stop on the charger first
+        self.emit("charging", level=round(robot.battery.level(), 1))
 
     def update(self) -> Status:
-        if self.context.clock.now() < self._until - 1e-9:
-            return Status.RUNNING
-        full = self.context.knowledge.battery_max if self.context.knowledge is not None else 100
-        self.context.observe(atom("battery", str(full)))
-        return Status.SUCCESS
+        battery = self.context.require_robot(self.TAG).battery
+        if battery.level() >= self.get_input("full"):
+            self.emit("charged", level=round(battery.level(), 1))
+            return Status.SUCCESS
+        if self.context.clock.now() >= self._until - 1e-9:
+            self.feedback_message = f"the battery is at {battery.level():.0f}% after {self.get_input('seconds'):g} s"
+            return Status.FAILURE
+        if not battery.charging() and self.context.clock.now() >= self._docked_by:
+            self.feedback_message = "not charging: the robot is not at the charger"
+            return Status.FAILURE
+        return Status.RUNNING

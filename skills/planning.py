@@ -10,6 +10,7 @@ in a row it fails, with the reason in the trace.
 
 from __future__ import annotations
 
+import re
 from typing import Any
 
 import clingo
@@ -18,7 +19,7 @@ from py_trees.common import Status
 from skills.base import Skill, skill_types
 from skills.ports import PortInformation
 from world.diagnostics import nearest
-from world.facts import name_of
+from world.facts import name_of, term
 from world.planner import Plan, PlanningError, goal_facts
 
 # The planner's actions and the skills that do them: "skill port-for-argument-1 port-for-argument-2 ..."
@@ -138,6 +139,7 @@ class ExecutePlan(_GoalSkill, tag="execute_plan"):
     def initialise(self) -> None:
         self.rest: list[str] = self.initial_plan()
         self.fresh = bool(self.rest)  # a given plan is checked before its first action
+        self.planned = self.fresh  # whether a plan for this goal was given or made (else the next is the first)
         self.failures = 0
         self.replans = 0
         self.done: list[str] = []
@@ -167,10 +169,9 @@ class ExecutePlan(_GoalSkill, tag="execute_plan"):
         planner = self.context.require_planner(self.TAG)
         if self.fresh or not self.rest:
             # A given plan, or the end of the plan: is the goal (still) reached by what is left?
-            given, self.fresh = self.fresh, False
+            self.fresh = False
             if not planner.monitor(self.rest, self.goal()):
-                first = not given and not self.done
-                status = self._replan("the plan no longer reaches the goal" if given or self.done else "", first)
+                status = self._replan("the plan no longer reaches the goal", first=not self.planned)
                 if status is not None:
                     return status
             elif not self.rest:
@@ -190,7 +191,7 @@ class ExecutePlan(_GoalSkill, tag="execute_plan"):
     def _finish(self, succeeded: bool) -> Status | None:
         planner = self.context.require_planner(self.TAG)
         seconds = round(self.context.clock.now() - self.started, 3)
-        observed = self.context.take_observations()
+        observed = self.context.take_observations() + self.battery_reading()
         reason = "" if succeeded else (self.child.feedback_message if self.child else "")
         self.child = None
         self.emit("action", action=self.action, event="done" if succeeded else "failed", seconds=seconds,
@@ -215,6 +216,7 @@ class ExecutePlan(_GoalSkill, tag="execute_plan"):
     def _replan(self, why: str, first: bool = False) -> Status | None:
         """A new plan from the current state (`first`: the first plan, when none was given)."""
         plan = self.next_plan()
+        self.planned = True
         if first:
             self.emit("planned", plan=plan.actions, found=plan.found)
             if not plan.found:
@@ -240,6 +242,12 @@ class ExecutePlan(_GoalSkill, tag="execute_plan"):
     def _publish(self) -> None:
         self._set_output("done", list(self.done))
         self._set_output("replans", self.replans)
+
+    def battery_reading(self) -> list[str]:
+        """The robot's battery level as a fluent, if it has a battery to read."""
+        robot = self.context.robot
+        battery = getattr(robot, "battery", None) if robot is not None else None
+        return [f"battery({int(round(battery.level()))})"] if battery is not None else []
 
     # -- what subclasses change -----------------------------------------------------------------
 
@@ -275,3 +283,27 @@ class ExecutePlan(_GoalSkill, tag="execute_plan"):
         if new_status == Status.INVALID and getattr(self, "child", None) is not None:
             self.child.stop(Status.INVALID)
             self.child = None
+
+
+class ForEveryone(Skill, tag="for_everyone"):
+    """Write a goal about every person in the building: `mailcollected(P)` -> one fluent per person, joined by 'and'."""
+
+    INPUT_PORTS = {"fluent": PortInformation(str, description="a fluent with P for the person, e.g. mailcollected(P)")}
+    OUTPUT_PORTS = {"goal": PortInformation(str, default_value="", description="the goal for everyone")}
+
+    @classmethod
+    def check_literals(cls, literals: dict[str, Any]) -> dict[str, str]:
+        fluent = str(literals.get("fluent", "P"))
+        return {} if "P" in fluent else {"fluent": f"'{fluent}' has no P to stand for each person"}
+
+    def update(self) -> Status:
+        building = self.context.building
+        people = sorted(building.people) if building is not None else []
+        if not people:
+            self.feedback_message = "there is nobody in this building"
+            return Status.FAILURE
+        template = self.get_input("fluent")
+        goal = " and ".join(re.sub(r"\bP\b", term(p), template) for p in people)
+        self._set_output("goal", goal)
+        self.emit("goal", goal=goal)
+        return Status.SUCCESS

@@ -72,8 +72,12 @@ def test_a_low_battery_means_recharging_first():
     assert result.outcome == "succeeded"
     assert done.index("goto(charger)") < done.index("recharge") < done.index("collectmail(carol)")
     assert done[-1] == "collectmail(alice)"
-    charged = [f for _, e in result.trace.events("observe") for f in e["fluents"] if f.startswith("battery")]
-    assert charged == ["battery(100)"]
+    (charged_at, charged), = [(t, e) for t, e in result.trace.events("charged")]
+    assert charged["level"] >= 99.0
+    readings = [(t, e["observations"][-1]) for t, e in result.trace.events("planner") if e["call"] == "progress"]
+    assert all(r.startswith("battery(") for _, r in readings)  # the battery is read after every action
+    assert [r for t, r in readings if t < charged_at][0] == "battery(3)"
+    assert [r for t, r in readings if t >= charged_at][0] in ("battery(99)", "battery(100)")
 
 
 def test_any_plan_picks_among_the_shortest_plans_by_the_seed():

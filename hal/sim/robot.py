@@ -11,6 +11,7 @@ from hal.interfaces import Pose2D
 from hal.nav.navigator import Navigator
 from hal.sim.arm import SimArm
 from hal.sim.base import SimBase
+from hal.sim.battery import SimBattery
 from hal.sim.elevators import SimElevator, SimElevators
 from hal.sim.interaction import SimScreen, SimVoice
 from hal.sim.sensors import SimCamera, SimDoorSensor, SimLidar
@@ -36,6 +37,7 @@ class SimRobot:
         self.screen = SimScreen(world, name)
         self.doors = SimDoorSensor(world, name)
         self.elevator = SimElevator(elevators, name)
+        self.battery = SimBattery(world.building, world.config.battery)
         # Navigation from the robot's own sensing; it is told the start pose, as an operator would.
         self.navigator = Navigator(name, self.base, self.lidar, world.building, world.robot_poses[name],
                                    world.emit, world.spawn_rng())
@@ -71,6 +73,7 @@ class SimBackend:
         self.world.step(dt)
         for robot in self.robots:
             robot.base.step(dt)
+            robot.battery.step(self.world.robot_poses[robot.name], dt)
         self._scan_all()
         for robot in self.robots:
             robot.navigator.step(dt)

@@ -52,6 +52,7 @@ class SimConfig:
     # How this run's world differs from the building's defaults (a mission's `world:` section):
     doors: dict[str, bool] = field(default_factory=dict)  # door -> open
     people_at: dict[str, str] = field(default_factory=dict)  # person -> the location they start in
+    battery: float = 100.0  # percent, each robot's at the start
 
 
 class SimWorld:

@@ -8,6 +8,8 @@ robots:
     start: {x: 15.0, y: 1.5, theta: 0.0, floor: "1"}
 knowledge:
   battery: 3
+world:
+  battery: 3
 tree: ../../trees/plan_and_execute.yaml
 params:
   goal: mailcollected(alice) and mailcollected(carol)

@@ -15,7 +15,7 @@
 #defined object_in/2. #defined person/1. #defined passto/2. #defined notinside/2. #defined item/1.
 #defined item_at/2. #defined locked/1. #defined battery_max/1. #defined level/1. #defined init/1.
 #defined goal/1. #defined goal_not/1. #defined planned/2. #defined move_cost/4. #defined fixed/2.
-#defined learned_fixed/2. #defined obs/2. #defined obs_not/2. #defined person_place/1.
+#defined learned_fixed/2. #defined obs/2. #defined obs_not/2. #defined read_battery/1. #defined person_place/1.
 
 location(R) :- room(R).
 dooracc(R1, D, R2) :- hasdoor(R1, D), hasdoor(R2, D), R1 != R2.
@@ -123,8 +123,8 @@ nholds(beside(D), t) :- moved(t), holds(beside(D), t - 1), not occurs(approach(D
 nholds(facing(D), t) :- moved(t), holds(facing(D), t - 1), not occurs(approach(D), t).
 nholds(near(O), t) :- moved(t), holds(near(O), t - 1), not occurs(goto(O), t).
 
-% the battery drains by default with every move; it must never run flat
-holds(battery(L - 1), t) :- moved(t), holds(battery(L), t - 1), L > 0.
+% the battery drains by default with every move (unless the robot read its level); never run flat
+holds(battery(L - 1), t) :- moved(t), holds(battery(L), t - 1), L > 0, not read_battery(t).
 :- moved(t), holds(battery(0), t - 1).
 
 % approach(D): to D's approach point on this side, facing it
@@ -167,7 +167,7 @@ holds(near(O), t) :- occurs(goto(O), t).
 :- occurs(goto(O), t), holds(near(O), t - 1).
 
 % recharge: at the charger
-holds(battery(M), t) :- occurs(recharge, t), battery_max(M).
+holds(battery(M), t) :- occurs(recharge, t), battery_max(M), not read_battery(t).
 :- occurs(recharge, t), not holds(near(charger), t - 1).
 :- occurs(recharge, t), holds(battery(M), t - 1), battery_max(M).
 
@@ -210,6 +210,7 @@ step_cost(C, t) :- occurs(A, t), fixed_cost(A, C).
 % update: what the robot observed in state t overrides what it expected
 holds(F, t) :- obs(F, t).
 nholds(F, t) :- obs_not(F, t).
+read_battery(t) :- obs(battery(_), t).
 
 #program check(t).
 
