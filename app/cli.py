@@ -35,6 +35,7 @@ def _parser() -> argparse.ArgumentParser:
     run.add_argument("--trace", metavar="FILE", help="write the trace as JSON Lines")
     run.add_argument("--quiet", action="store_true", help="print nothing but errors")
     run.add_argument("--gui", action="store_true", help="open the simulation's window to watch (needs a display)")
+    run.add_argument("--plot", metavar="FILE.png", help="draw the robot's route and where it asked on the floor maps")
     run.add_argument("--timings", action="store_true",
                      help="put planner wall times (ms) into the trace (it is then no longer the same on every run)")
 
@@ -86,6 +87,7 @@ def main(argv: list[str] | None = None) -> int:
 
 def _run(args: argparse.Namespace) -> int:
     from app.mission import load_mission, parse_overrides
+    from app.progress import StatusLine
     from app.runner import MissionAborted, Runner
     from hal.sim.world import SimulationError
 
@@ -100,7 +102,11 @@ def _run(args: argparse.Namespace) -> int:
             print(f"bwi run: {exc}", file=sys.stderr)
             return EXIT_INVALID
         started = time.perf_counter()
-        result = runner.run()
+        status = StatusLine(runner, enabled=not args.quiet)
+        try:
+            result = runner.run(after_tick=status.tick)
+        finally:
+            status.close()
         wall = time.perf_counter() - started
     except MissionAborted as exc:
         print(f"bwi: {exc} (the robot was stopped)", file=sys.stderr)
@@ -116,6 +122,12 @@ def _run(args: argparse.Namespace) -> int:
         print(f"mission {mission.name} {result.outcome}{why} after {result.ticks} ticks, "
               f"{result.time:.1f} s of mission time")
         print("\n".join(runner.summary.lines(result.time, wall)))
+    if args.plot:
+        from app.route_plot import plot_route
+
+        plot_route(runner.context.building, runner.summary.route, runner.summary.asked, args.plot)
+        if not args.quiet:
+            print(f"  route: {args.plot}")
     return result.exit_code
 
 

@@ -48,11 +48,12 @@ class RobotSpec:
 
 
 def start_pose(building: Building) -> Pose2D:
-    """Where a robot starts when the mission does not say: at the charger (else the first room)."""
+    """Where a robot starts when the mission does not say: at the charger (else in a corridor of the
+    building's largest group of joined locations)."""
     if building.charger is not None:
         p = building.charger.pose
         return Pose2D(p.x, p.y, p.theta, building.charger.floor)
-    first = next(iter(building.locations.values()))
+    first = building.locations[building.main_location()]
     return Pose2D(*first.centre, 0.0, first.floor)
 
 

@@ -8,6 +8,7 @@ error goes any further.
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import dataclass
 from typing import IO, Any
 
@@ -130,6 +131,8 @@ class Runner:
             self.backend.step(dt)
             if self.robots:
                 self.summary.moved(self.robots[0].base.odometry().pose)
+                if self.robots[0].navigator is not None:
+                    self.summary.at(self.robots[0].navigator.pose())
             if self.lifecycle.state == "running":
                 self.root.tick_once()
                 self._conclude(self.root.status)
@@ -182,11 +185,14 @@ class Runner:
         if self.recorder is not None:
             self.recorder.record(self.ticks, self.clock.now())
 
-    def run(self) -> RunResult:
-        """Tick until the root finishes or a limit is hit. Raises MissionAborted on an exception."""
+    def run(self, after_tick: Callable[[], None] | None = None) -> RunResult:
+        """Tick until the root finishes or a limit is hit (calling `after_tick` after each, e.g. to show
+        progress). Raises MissionAborted on an exception."""
         try:
             while not self.lifecycle.finished:
                 self.tick()
+                if after_tick is not None:
+                    after_tick()
         except KeyboardInterrupt:
             if not self.lifecycle.finished:  # arrived between ticks
                 self._halt()

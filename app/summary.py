@@ -23,6 +23,8 @@ class Summary:
     replans: int = 0
     distance: float = 0.0
     people_seen: int = 0
+    route: list[tuple[str, float, float]] = field(default_factory=list)  # (floor, x, y), map frame
+    asked: list[tuple[str, float, float, str]] = field(default_factory=list)  # where it asked what
     _last: Pose2D | None = None
 
     def event(self, event: dict[str, Any]) -> None:
@@ -33,6 +35,9 @@ class Summary:
             self.failed.append(event["action"])
         elif kind == "hal" and event.get("command") in ASKING:
             self.questions += 1
+            if self.route:
+                floor, x, y = self.route[-1]
+                self.asked.append((floor, x, y, event.get("question", "")))
         elif kind == "replan":
             self.replans += 1
         elif kind == "detected":
@@ -44,6 +49,12 @@ class Summary:
         if last is not None and last.floor == pose.floor:
             self.distance += math.hypot(pose.x - last.x, pose.y - last.y)
         self._last = pose
+
+    def at(self, pose: Pose2D) -> None:
+        """Where the robot believes it is this tick (kept every 10 cm, for the route picture)."""
+        last = self.route[-1] if self.route else None
+        if last is None or last[0] != pose.floor or math.hypot(pose.x - last[1], pose.y - last[2]) >= 0.1:
+            self.route.append((pose.floor, round(pose.x, 3), round(pose.y, 3)))
 
     def lines(self, mission_seconds: float, wall_seconds: float) -> list[str]:
         shown = ", ".join(self.actions[:12]) + (f", ... ({len(self.actions)} in all)" if len(self.actions) > 12 else "")

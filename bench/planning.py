@@ -38,21 +38,10 @@ MULTIMAP = (Path(__file__).resolve().parents[2] / "shared" / "data" / "utexas_gd
 START = "l3_414b"
 
 
-def reachable(building, start: str) -> set[str]:
-    """Locations joined to `start` by doors, open connections or elevators (some labels have no door)."""
-    graph, seen, todo = building.location_graph(), {start}, [start]
-    while todo:
-        for neighbour in graph.get(todo.pop(), {}):
-            if neighbour not in seen:
-                seen.add(neighbour)
-                todo.append(neighbour)
-    return seen
-
-
 def goals_across(building, n: int, seed: int = 0) -> list[str]:
     """n rooms reachable from the start, alternating floors."""
     rng = np.random.default_rng(seed)
-    joined = reachable(building, START) - {START}
+    joined = building.reachable_from(START) - {START}
     by_floor = {f: sorted(name for name, loc in building.locations.items()
                           if loc.floor == f and loc.kind != "elevator" and name in joined)
                 for f in sorted(building.floors)}

@@ -52,7 +52,8 @@ def detect_people(scan: LidarScan, pose: Pose2D, grid: OccupancyGrid, max_range:
     ranges = np.asarray(scan.ranges, dtype=float)
     ok = np.isfinite(ranges) & (ranges < max_range)
     angles = np.asarray(scan.angles) + pose.theta
-    xs, ys = pose.x + ranges * np.cos(angles), pose.y + ranges * np.sin(angles)
+    near = np.where(ok, ranges, 0.0)  # no return: no point (and no inf * 0)
+    xs, ys = pose.x + near * np.cos(angles), pose.y + near * np.sin(angles)
     distance = _wall_distance(grid)
     unexplained = np.zeros(len(ranges), bool)
     for i in np.flatnonzero(ok):

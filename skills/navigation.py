@@ -82,8 +82,9 @@ class Navigate(Skill):
         return doors[name] if name in doors else f"no door '{name}' in {self.building().name}"
 
     def side(self, door: Door) -> str | None:
+        """The side of the door the robot is on, or can drive to without a door."""
         here = self.here()
-        return here if here in door.approach else None
+        return self.building().approach_side(door.name, here) if here is not None else None
 
     def look_at(self, door: Door, report_open: bool = True) -> str:
         """Observe whether the door is open, if the robot can tell from where it is. (Observations
@@ -117,6 +118,10 @@ class ApproachDoor(Navigate, tag="approach_door"):
     def arrived(self) -> Status:
         door = self.door()
         assert not isinstance(door, str)
+        pose = self.navigator().pose()
+        where = self.building().location_at(pose.x, pose.y, pose.floor)
+        if where is not None and where != self.here():  # driven to another location, no door between
+            self.context.observe(atom("loc", term(where)))
         self._set_output("state", self.look_at(door))
         return Status.SUCCESS
 
@@ -131,9 +136,9 @@ class GoThroughDoor(Navigate, tag="go_through_door"):
         door = self.door()
         if isinstance(door, str):
             return door
-        side = self.side(door)
-        if side is None:
-            return f"{door.name} is not a door of {self.here()}"
+        side = self.here()
+        if side not in door.approach:
+            return f"{door.name} is not a door of {side}"
         if self.look_at(door, report_open=False) == "closed":
             return f"{door.name} is closed"
         far = next(s for s in door.approach if s != side)

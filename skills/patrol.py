@@ -4,7 +4,7 @@ runs low and noting the people seen at each stop.
 `patrol` is an `execute_plan` whose goal moves on: facing the next door (or in the next
 location); when the battery is below `low_battery` percent, a full battery first. A stop it
 cannot reach is skipped (and said so in the trace), not the end of the patrol. With no list it
-patrols every door of the building that is not an elevator's, floor by floor.
+patrols every door of the building it can reach that is not an elevator's, floor by floor.
 """
 
 from __future__ import annotations
@@ -19,10 +19,12 @@ from world.facts import atom, term
 from world.planner import Plan
 
 
-def patrol_doors(building: Building) -> list[str]:
-    """Every door but the elevators', floor by floor, along each floor from left to right."""
+def patrol_doors(building: Building, start: str | None = None) -> list[str]:
+    """Every door but the elevators' (that can be reached from `start`), floor by floor, along each
+    floor from left to right."""
     elevator_doors = {s.door for e in building.elevators.values() for s in e.stops.values()}
-    doors = [d for d in building.doors.values() if d.name not in elevator_doors]
+    joined = building.reachable_from(start) if start is not None else set(building.locations)
+    doors = [d for d in building.doors.values() if d.name not in elevator_doors and joined & set(d.locations)]
     return [d.name for d in sorted(doors, key=lambda d: (d.floor, d.centre[0], d.centre[1], d.name))]
 
 
@@ -56,7 +58,8 @@ class Patrol(ExecutePlan, tag="patrol"):
         super().initialise()
         building = self.context.building
         assert building is not None
-        self.targets = list(self.get_input("targets") or patrol_doors(building))
+        here = self.context.knowledge.location() if self.context.knowledge is not None else None
+        self.targets = list(self.get_input("targets") or patrol_doors(building, here))
         self.index, self.round, self.visits, self.seen = 0, 1, 0, 0
         self.recharging = False
         self.watch_until: float | None = None

@@ -168,3 +168,27 @@ class SearchRoom(Skill, tag="search_room"):
     def terminate(self, new_status: Status) -> None:
         if new_status == Status.INVALID and getattr(self, "step", None) is not None and not self.asking:
             self.context.require_robot(self.TAG).navigator.cancel()
+
+
+class DetectPerson(Skill, tag="detect_person"):
+    """Look for people around the robot in its lidar scan (perception/people.py); SUCCESS if any is seen."""
+
+    INPUT_PORTS = {"within": PortInformation(float, default_value=8.0, description="metres from the robot")}
+    OUTPUT_PORTS = {
+        "count": PortInformation(int, default_value=0, description="people seen"),
+        "people": PortInformation(list, default_value=[], description="[x, y] of each, map frame"),
+    }
+
+    def update(self) -> Status:
+        robot = self.context.require_robot(self.TAG)
+        pose = robot.navigator.pose()
+        grid = self.context.building.floors[pose.floor].grid
+        seen = detect_people(robot.lidar.scan(), pose, grid, max_range=self.get_input("within"))
+        where = [[round(d.x, 2), round(d.y, 2)] for d in seen]
+        self._set_output("count", len(seen))
+        self._set_output("people", where)
+        self.emit("detected", people=where)
+        if not seen:
+            self.feedback_message = "nobody in sight"
+            return Status.FAILURE
+        return Status.SUCCESS

@@ -82,3 +82,29 @@ def test_a_person_not_in_their_office_is_asked_about_and_found():
     assert answers[-1] == {"kind": "person", "person": "bob", "robot": "bwibot", "says": "l1_102"}
     assert replans[1]["plan"][-3:] == ["approach(d1_102)", "gothrough(d1_102)", "deliver(alice,coffee)"]
     assert [a for _, a in done(trace)][-1] == "deliver(alice,coffee)"
+
+
+def test_ctrl_c_during_a_delivery_stops_the_robot_writes_the_trace_and_exits_130(tmp_path, monkeypatch, capsys):
+    import json
+
+    from app.cli import main
+    from app.runner import Runner
+
+    real_step = Runner.tick
+
+    def tick(self):
+        if self.ticks == 60:  # mid-drive: Ctrl-C arrives while the tree is running
+            self.backend.step = lambda dt: (_ for _ in ()).throw(KeyboardInterrupt())
+        return real_step(self)
+
+    monkeypatch.setattr(Runner, "tick", tick)
+    trace = tmp_path / "t.jsonl"
+    assert main(["run", str(ROOT / "missions" / "delivery.yaml"), "--trace", str(trace)]) == 130
+    assert "interrupted; the robot was stopped" in capsys.readouterr().err
+    records = [json.loads(line) for line in trace.read_text().splitlines()]
+    assert records[-1]["tick"] == 61
+    moving = [e for r in records[:-1] for e in r.get("events", []) if e.get("command") == "velocity"]
+    assert moving[-1]["linear"] > 0.0  # it was driving
+    stop = {"kind": "hal", "robot": "bwibot", "command": "velocity", "linear": 0.0, "angular": 0.0}
+    assert stop in records[-1]["events"]
+    assert records[-1]["events"][-1]["reason"] == "interrupted"

@@ -182,6 +182,55 @@ class Building:
                         graph[a][b] = elevator.name
         return dict(graph)
 
+    def open_neighbours(self, location: str) -> set[str]:
+        """Locations joined to this one without a door (connectivity between rooms that share no door)."""
+        around = set(self.connectivity.get(location, ())) | {a for a, bs in self.connectivity.items() if location in bs}
+        return {b for b in around if b in self.locations and b != location and self.door_between(location, b) is None}
+
+    def open_group(self, location: str) -> set[str]:
+        """Every location the robot can drive to from `location` without going through a door."""
+        seen, todo = {location}, [location]
+        while todo:
+            for b in self.open_neighbours(todo.pop()):
+                if b not in seen:
+                    seen.add(b)
+                    todo.append(b)
+        return seen
+
+    def approach_side(self, door: str, location: str) -> str | None:
+        """The side of `door` a robot in `location` approaches it from: `location` itself, else the side
+        it can drive to without a door (the nearer, if both); None when neither."""
+        d = self.doors[door]
+        if location in d.approach:
+            return location
+        group = self.open_group(location)
+        sides = [s for s in d.approach if s in group]
+        if not sides:
+            return None
+        cx, cy = self.locations[location].centre
+        return min(sides, key=lambda s: (math.hypot(d.approach[s].x - cx, d.approach[s].y - cy), s))
+
+    def reachable_from(self, start: str) -> set[str]:
+        """Locations joined to `start` by doors, open connections or elevators (some map labels have no door)."""
+        graph, seen, todo = self.location_graph(), {start}, [start]
+        while todo:
+            for neighbour in graph.get(todo.pop(), {}):
+                if neighbour not in seen:
+                    seen.add(neighbour)
+                    todo.append(neighbour)
+        return seen
+
+    def main_location(self) -> str:
+        """Where to put a robot nobody placed: a corridor of the largest group of joined locations."""
+        groups: list[set[str]] = []
+        for name in self.locations:
+            if not any(name in g for g in groups):
+                groups.append(self.reachable_from(name))
+        largest = max(groups, key=len)
+        ordered = [n for n in self.locations if n in largest]
+        corridors = [n for n in ordered if self.locations[n].kind == "corridor"]
+        return (corridors or ordered)[0]
+
     def floor_of(self, location: str) -> str:
         return self.locations[location].floor
 

@@ -92,7 +92,7 @@ def building_facts(building: Building, learned: Mapping[str, float] | None = Non
         facts.extend(atom("hasdoor", term(side), term(door.name)) for side in door.locations)
     for a, neighbours in building.connectivity.items():
         facts.extend(atom("connected", term(a), term(b)) for b in neighbours if a in building.locations
-                     and b in building.locations)
+                     and b in building.locations and building.door_between(a, b) is None)
     for rank, floor in enumerate(floor_order(building)):
         facts.append(atom("floor_rank", term(floor), str(rank)))
     for elevator in building.elevators.values():
@@ -104,6 +104,9 @@ def building_facts(building: Building, learned: Mapping[str, float] | None = Non
         if room is not None:
             facts.extend([atom("object", term(thing.name)), atom("object_in", term(thing.name), term(room))])
     facts.extend(atom("person", term(p)) for p in building.people)
+    for location in building.locations:
+        for door, side in _doors_across(building, location).items():
+            facts.append(atom("approach_side", term(door), term(location), term(side)))
     facts.extend(_move_costs(building, learned))
     for kind, seconds in FIXED_SECONDS.items():
         facts.append(atom("fixed", kind, str(deciseconds(learned.get(kind, seconds)))))
@@ -113,10 +116,22 @@ def building_facts(building: Building, learned: Mapping[str, float] | None = Non
     return facts
 
 
+def _doors_across(building: Building, location: str) -> dict[str, str]:
+    """Doors of the locations joined to `location` without a door, and the side each is approached from."""
+    group = building.open_group(location) - {location}
+    if not group:
+        return {}
+    own = {d.name for d in building.doors_of(location)}
+    doors = {d.name for other in group for d in building.doors_of(other)} - own
+    return {d: side for d in sorted(doors) if (side := building.approach_side(d, location)) is not None}
+
+
 def _move_costs(building: Building, learned: Mapping[str, float]) -> Iterable[str]:
     for location in building.locations:
         points = points_in(building, location)
         targets = {atom("approach", term(d.name)): d.approach[location] for d in building.doors_of(location)}
+        for door, side in _doors_across(building, location).items():
+            targets[atom("approach", term(door))] = building.doors[door].approach[side]
         targets.update({atom("goto", p[4:-1]): None for p in points if p.startswith("obj(")})
         for action, pose in targets.items():
             to = (pose.x, pose.y) if pose is not None else points[atom("obj", action[5:-1])]

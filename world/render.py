@@ -13,20 +13,33 @@ OPEN_DOOR, CLOSED_DOOR = (60, 170, 60), (40, 40, 220)  # BGR
 OBJECT, CHARGER, ELEVATOR, TEXT = (200, 120, 30), (0, 160, 230), (170, 60, 170), (60, 60, 60)
 
 
+def default_scale(building: Building, floor: str) -> float:
+    """Pixels per cell that fit a floor about 1800 px wide."""
+    return max(1.0, min(4.0, 1800 / building.floors[floor].grid.cols))
+
+
+def to_pixels(building: Building, floor: str, scale: float):
+    """(x, y) metres on `floor` -> (column, row) pixels of `render_floor`'s image at `scale`."""
+    grid = building.floors[floor].grid
+    res, (ox, oy, _) = grid.resolution, grid.origin
+
+    def px(x: float, y: float) -> tuple[int, int]:
+        return int(round((x - ox) / res * scale)), int(round((grid.rows - (y - oy) / res) * scale))
+
+    return px
+
+
 def render_floor(building: Building, floor: str, scale: float | None = None) -> np.ndarray:
     """A BGR image of one floor, north up. `scale` pixels per cell (default: fit about 1800 px wide)."""
     f = building.floors[floor]
     grid = f.grid
     if scale is None:
-        scale = max(1.0, min(4.0, 1800 / grid.cols))
+        scale = default_scale(building, floor)
     base = np.full((grid.rows, grid.cols, 3), 255, np.uint8)
     base[grid.cells == UNKNOWN] = (205, 205, 205)
     base[(grid.cells != FREE) & (grid.cells != UNKNOWN)] = (30, 30, 30)
     image = cv2.resize(np.flipud(base), None, fx=scale, fy=scale, interpolation=cv2.INTER_NEAREST)
-    res, (ox, oy, _) = grid.resolution, grid.origin
-
-    def px(x: float, y: float) -> tuple[int, int]:
-        return int(round((x - ox) / res * scale)), int(round((grid.rows - (y - oy) / res) * scale))
+    px = to_pixels(building, floor, scale)
 
     text_scale = 0.35 * max(1.0, scale / 2)
     for loc in building.locations.values():

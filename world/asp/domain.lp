@@ -15,7 +15,7 @@
 #defined object_in/2. #defined person/1. #defined passto/2. #defined notinside/2. #defined item/1.
 #defined item_at/2. #defined locked/1. #defined battery_max/1. #defined level/1. #defined init/1.
 #defined goal/1. #defined goal_not/1. #defined planned/2. #defined move_cost/4. #defined fixed/2.
-#defined learned_fixed/2. #defined obs/2. #defined obs_not/2. #defined read_battery/1. #defined person_place/1.
+#defined learned_fixed/2. #defined obs/2. #defined obs_not/2. #defined read_battery/1. #defined approach_side/3. #defined person_place/1.
 
 location(R) :- room(R).
 dooracc(R1, D, R2) :- hasdoor(R1, D), hasdoor(R2, D), R1 != R2.
@@ -127,10 +127,12 @@ nholds(near(O), t) :- moved(t), holds(near(O), t - 1), not occurs(goto(O), t).
 holds(battery(L - 1), t) :- moved(t), holds(battery(L), t - 1), L > 0, not read_battery(t).
 :- moved(t), holds(battery(0), t - 1).
 
-% approach(D): to D's approach point on this side, facing it
+% approach(D): to D's approach point on this side, facing it; or, for a door of a location joined
+% to this one without a door (acc), on the side approach_side says, which the robot then is in
 holds(facing(D), t) :- occurs(approach(D), t).
 holds(visited(D), t) :- occurs(approach(D), t).
-:- occurs(approach(D), t), holds(loc(R), t - 1), not hasdoor(R, D).
+holds(loc(R2), t) :- occurs(approach(D), t), holds(loc(R1), t - 1), approach_side(D, R1, R2).
+:- occurs(approach(D), t), holds(loc(R), t - 1), not hasdoor(R, D), not approach_side(D, R, _).
 :- occurs(approach(D), t), holds(facing(D), t - 1).
 
 % gothrough(D): to the other side, beside D (elevator doors close behind the robot)

@@ -1,0 +1,80 @@
+"""bwi run's options for missions on any building: --person, --start, --plot, the summary and the
+status line; and the parts they rest on (a battery that drains and charges, open connections)."""
+
+from pathlib import Path
+
+import cv2
+
+from app.cli import main
+from app.mission import load_mission
+from app.progress import StatusLine
+from app.runner import Runner
+from hal.interfaces import Pose2D
+from hal.sim.battery import BatteryModel, SimBattery
+from world.knowledge import KnowledgeBase
+from world.loader import load_building
+from world.planner import Planner
+
+ROOT = Path(__file__).parents[1]
+DELIVERY = ROOT / "missions" / "delivery.yaml"
+FIGURE4 = Path(__file__).parent / "buildings" / "figure4.yaml"
+GDC3 = ROOT.parent / "shared" / "data" / "utexas_gdc" / "maps" / "real" / "3" / "3.yaml"
+
+
+def test_person_and_start_place_people_and_the_robot(capsys, tmp_path):
+    plot = tmp_path / "route.png"
+    code = main(["run", str(DELIVERY), "--building", str(FIGURE4), "--person", "zoe@o3", "--set", "person=zoe",
+                 "--start", "o1", "--plot", str(plot)])
+    out = capsys.readouterr().out
+    assert code == 0, out
+    assert "done: approach(d1), gothrough(d1), approach(d3), gothrough(d3), deliver(zoe,coffee)" in out
+    assert "question(s) asked" in out and "m driven" in out and "x real time" in out
+    image = cv2.imread(str(plot))
+    assert image is not None and image.shape[0] > 100
+    assert (abs(image.astype(int) - (220, 80, 0)).sum(axis=2) < 30).sum() > 200  # the route is drawn
+
+
+def test_person_and_start_name_places_that_exist(capsys):
+    assert main(["run", str(DELIVERY), "--building", str(FIGURE4), "--person", "zoe@o9"]) == 2
+    assert "--person zoe@o9: no location 'o9' in figure4 (did you mean 'o3', 'o2', 'o1'?)" in capsys.readouterr().err
+    assert main(["run", str(DELIVERY), "--building", str(FIGURE4), "--start", "lab"]) == 2
+    assert "--start: no location 'lab' in figure4 (did you mean 'lab1'?)" in capsys.readouterr().err
+    assert main(["run", str(DELIVERY), "--person", "zoe"]) == 2
+    assert "--person expects NAME@LOCATION, got 'zoe'" in capsys.readouterr().err
+
+
+def test_the_status_line_says_time_node_and_place():
+    runner = Runner(load_mission(DELIVERY), trace=False)
+    for _ in range(5):
+        runner.tick()
+    line = StatusLine(runner, enabled=False).text()
+    assert line.strip().startswith("0.5 s simulated") and "deliver/sequence/execute_plan" in line
+    assert line.endswith("at l1_lab")
+    runner.backend.close()
+
+
+def test_the_battery_drains_standing_and_driving_and_charges_at_the_charger():
+    building = load_building("default")
+    battery = SimBattery(building, 50.0, BatteryModel(idle_drain=0.01, drive_drain=0.1, charge_rate=1.0))
+    far = Pose2D(10.0, 7.5, 0.0, "1")
+    for _ in range(10):
+        battery.step(far, 1.0)
+    assert abs(battery.level() - 49.9) < 1e-9 and not battery.charging()
+    battery.step(Pose2D(20.0, 7.5, 0.0, "1"), 1.0)  # 10 m in a second
+    assert abs(battery.level() - (49.9 - 0.01 - 1.0)) < 1e-9
+    dock = building.charger.pose
+    battery.step(Pose2D(dock.x, dock.y, 0.0, "1"), 1.0)  # arriving
+    battery.step(Pose2D(dock.x, dock.y, 0.0, "1"), 1.0)  # standing on it
+    assert battery.charging() and battery.level() > 48.0
+
+
+def test_doors_of_openly_joined_locations_are_approached_across_them():
+    building = load_building(GDC3)
+    start = building.main_location()
+    assert building.approach_side("d3_436", start) is None  # across doors, not openly joined
+    plan = Planner(building, KnowledgeBase.from_building(building, start)).plan("facing(d3_436)")
+    assert plan.found and plan.actions[-1] == "approach(d3_436)"
+    # Through d3_500 into l3_500, whose open connections lead to the corridor l3_400 with d3_436 in it.
+    assert plan.actions[-3:-1] == ["approach(d3_500)", "gothrough(d3_500)"]
+    assert "l3_400" in building.open_group("l3_500")
+    assert building.approach_side("d3_436", "l3_500") == "l3_400"
