@@ -18,6 +18,8 @@ that is how a mission tests monitoring and replanning.
       opened: [d6]                   # doors open in the simulation
       people: {alice: o2}            # where people really are at the start
       battery: 60                    # the robot's battery at the start, percent
+      error_rate: 0.1                # how often people answer wrong (where someone is)
+      misplaced: 0.2                 # the chance each person starts somewhere else than usual
 
 Names are checked against the building, so a typo is a load-time error with the nearest name.
 """
@@ -34,7 +36,7 @@ from world.knowledge import KnowledgeBase
 from world.yaml_source import YList, YMap
 
 KEYS = ("unknown", "passto", "battery", "closed", "open", "locked", "items", "holding", "costs")
-WORLD_KEYS = ("closed", "opened", "people", "battery")
+WORLD_KEYS = ("closed", "opened", "people", "battery", "error_rate", "misplaced")
 
 
 @dataclass(frozen=True)
@@ -120,6 +122,12 @@ def read_beliefs(raw: object, where: tuple[int, int], file: str, building: Build
             out[key] = r.pairs(raw, key, people, people, ("person", "person"))
         elif key == "items":
             out[key] = r.pairs(raw, key, None, locations, ("item", "location"))
+        elif key in ("error_rate", "misplaced"):
+            chance = raw[key]
+            if isinstance(chance, bool) or not isinstance(chance, (int, float)) or not 0 <= chance <= 1:
+                d.add(file, *raw.where(key), f"world.{key} is a probability, 0 to 1")
+            else:
+                out[key] = float(chance)
         elif key == "battery":
             level = raw[key]
             if isinstance(level, bool) or not isinstance(level, int) or not 0 <= level <= 100:
@@ -151,6 +159,12 @@ def read_world(raw: object, where: tuple[int, int], file: str, building: Buildin
         elif key in ("closed", "opened"):
             for name in r.names(raw, key, building.doors if building else {}, "door"):
                 doors[name] = key == "opened"
+        elif key in ("error_rate", "misplaced"):
+            chance = raw[key]
+            if isinstance(chance, bool) or not isinstance(chance, (int, float)) or not 0 <= chance <= 1:
+                d.add(file, *raw.where(key), f"world.{key} is a probability, 0 to 1")
+            else:
+                out[key] = float(chance)
         elif key == "battery":
             level = raw[key]
             if isinstance(level, bool) or not isinstance(level, (int, float)) or not 0 <= level <= 100:

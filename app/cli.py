@@ -35,6 +35,8 @@ def _parser() -> argparse.ArgumentParser:
     run.add_argument("--trace", metavar="FILE", help="write the trace as JSON Lines")
     run.add_argument("--quiet", action="store_true", help="print nothing but errors")
     run.add_argument("--gui", action="store_true", help="open the simulation's window to watch (needs a display)")
+    run.add_argument("--interactive", action="store_true",
+                     help="answer the robot's questions yourself, at the terminal, for whoever it asks")
     run.add_argument("--plot", metavar="FILE.png", help="draw the robot's route and where it asked on the floor maps")
     run.add_argument("--timings", action="store_true",
                      help="put planner wall times (ms) into the trace (it is then no longer the same on every run)")
@@ -93,6 +95,8 @@ def _run(args: argparse.Namespace) -> int:
 
     mission = load_mission(args.mission, parse_overrides(args.overrides), args.building, args.seed, args.people,
                            args.start)
+    if args.interactive:
+        mission.world = {**mission.world, "interactive": True}
     stream = open(args.trace, "w", encoding="utf-8") if args.trace else None
     try:
         try:

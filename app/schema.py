@@ -130,6 +130,8 @@ def mission_schema() -> dict[str, Any]:
                   "description": "how the simulated world differs from the building",
                   "properties": {"closed": names, "opened": names,
                                  "battery": {"type": "number", "minimum": 0, "maximum": 100},
+                                 "error_rate": {"type": "number", "minimum": 0, "maximum": 1},
+                                 "misplaced": {"type": "number", "minimum": 0, "maximum": 1},
                                  "people": {"type": "object", "additionalProperties": {"type": "string"}}}},
         "tree": {"type": "string", "description": "path of the tree file, relative to this file"},
         "params": {"type": "object"},

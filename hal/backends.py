@@ -1,7 +1,7 @@
 """The HAL backends a mission can name, and how each one is made: factory(building, robots
 as (name, start pose), seed, emit, gui, world) -> Backend. `world` is the mission's `world:` section
-(doors: {door: open}, people_at: {person: location}): how a simulated world differs from the
-building's defaults; a real robot's backend ignores it."""
+(doors: {door: open}, people_at: {person: location}, battery, error_rate, misplaced, interactive):
+how a simulated world differs from the building's defaults; a real robot's backend ignores it."""
 
 from __future__ import annotations
 
@@ -10,15 +10,21 @@ from typing import Any
 
 from hal.interfaces import Backend, Pose2D
 from hal.sim import SimBackend, SimConfig
+from hal.sim.people import PeopleConfig
 from world.building import Building
 
 Emit = Callable[[dict[str, Any]], None]
 BackendFactory = Callable[[Building, list[tuple[str, Pose2D]], int, Emit, bool, dict[str, Any]], Backend]
 
 
+PEOPLE_KEYS = ("error_rate", "misplaced", "interactive")  # of world: that are about how people behave
+
+
 def _sim(building: Building, robots: list[tuple[str, Pose2D]], seed: int, emit: Emit, gui: bool,
          world: dict[str, Any]) -> Backend:
-    return SimBackend(building, robots, seed, emit, SimConfig(gui=gui, **world))
+    people = PeopleConfig(**{k: v for k, v in world.items() if k in PEOPLE_KEYS})
+    rest = {k: v for k, v in world.items() if k not in PEOPLE_KEYS}
+    return SimBackend(building, robots, seed, emit, SimConfig(gui=gui, people=people, **rest))
 
 
 BACKENDS: dict[str, BackendFactory] = {"sim": _sim}

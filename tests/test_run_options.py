@@ -78,3 +78,21 @@ def test_doors_of_openly_joined_locations_are_approached_across_them():
     assert plan.actions[-3:-1] == ["approach(d3_500)", "gothrough(d3_500)"]
     assert "l3_400" in building.open_group("l3_500")
     assert building.approach_side("d3_436", "l3_500") == "l3_400"
+
+
+def test_interactive_answers_come_from_the_terminal(monkeypatch, capsys):
+    answers = iter(["yes"])
+    monkeypatch.setattr("builtins.input", lambda prompt: (print(prompt), next(answers))[1])
+    assert main(["run", str(DELIVERY), "--interactive", "--quiet"]) == 0
+    assert "[alice is asked] Hello alice, I have your coffee." in capsys.readouterr().out
+
+
+def test_people_are_sometimes_not_where_the_building_says(write):
+    mission = write("m.yaml", f"tree: {ROOT / 'trees' / 'deliver.yaml'}\nparams: {{person: bob, item: tea}}\n"
+                              "knowledge: {holding: [tea]}\nworld: {misplaced: 1.0, error_rate: 0.0}\nseed: 3\n")
+    runner = Runner(load_mission(mission))
+    (moved,) = [e["people_at"] for _, e in runner.result().trace.events("world")]
+    runner.backend.close()
+    assert set(moved) == {"alice", "bob", "carol", "eve"}  # dan walks his route
+    building = load_building("default")
+    assert all(moved[p] != building.people[p].office for p in moved)

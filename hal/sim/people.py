@@ -29,6 +29,8 @@ class PeopleConfig:
     hearing_range: float = 4.0  # through an office door, too
     door_reach: float = 4.0
     answers: dict[str, dict[str, str]] = field(default_factory=dict)
+    misplaced: float = 0.0  # chance that a person starts in some other room than the building says
+    interactive: bool = False  # a person at the terminal answers for whoever is asked
 
 
 def route_waypoints(building: Building, person: Person) -> list[tuple[float, float]]:
@@ -87,6 +89,8 @@ class Responder:
 
     def answer(self, person: SimPerson, question: Question, truth: dict[str, str | None]) -> str | None:
         """What `person` answers; `truth[name]` is where each person really is. None: no answer."""
+        if self.config.interactive:
+            return from_terminal(person.name, question)
         scripted = self.config.answers.get(person.name, {})
         for key in (question.text, question.about):
             if key and key in scripted:
@@ -110,3 +114,28 @@ class Responder:
         if others and self.rng.random() < self.config.error_rate:
             return str(others[int(self.rng.integers(len(others)))])
         return right
+
+
+def from_terminal(person: str, question: Question) -> str | None:
+    """Ask the human at the terminal to answer as `person` (bwi run --interactive)."""
+    options = f" [{'/'.join(question.choices)}]" if question.choices else ""
+    try:
+        answer = input(f"\n[{person} is asked] {question.text}{options}\n> ").strip()
+    except EOFError:
+        return None
+    return answer or None
+
+
+def misplace(building: Building, chance: float, rng: np.random.Generator) -> dict[str, str]:
+    """Where people are who are not where the building says (each with `chance`): person -> location."""
+    rooms = sorted(n for n, loc in building.locations.items() if loc.kind == "room")
+    moved = {}
+    for name, person in sorted(building.people.items()):
+        if person.route or rng.random() >= chance:
+            continue
+        usual = person.location or person.office
+        home = building.locations[usual].floor
+        elsewhere = [r for r in rooms if r != usual and building.locations[r].floor == home]
+        if elsewhere:
+            moved[name] = elsewhere[int(rng.integers(len(elsewhere)))]
+    return moved

@@ -22,7 +22,7 @@ import pybullet
 
 from hal.interfaces import Pose2D
 from hal.sim import bodies
-from hal.sim.people import PeopleConfig, Responder, SimPerson
+from hal.sim.people import PeopleConfig, Responder, SimPerson, misplace
 from hal.sim.walls import boundary_segments, build_walls
 from world.building import Building
 
@@ -94,7 +94,12 @@ class SimWorld:
             self.door_open[door.name] = self.config.doors.get(door.name, door.open_by_default)
             self.door_bodies[door.name] = bodies.door_leaf(self.client, max(door.width - 0.02, 0.1))
             self._place_door(door.name)
-        placed = {n: replace(p, location=self.config.people_at.get(n, p.location)) for n, p in building.people.items()}
+        chance = self.config.people.misplaced
+        wherever = misplace(building, chance, self.spawn_rng()) if chance > 0 else {}
+        wherever.update(self.config.people_at)
+        placed = {n: replace(p, location=wherever.get(n, p.location)) for n, p in building.people.items()}
+        if wherever:
+            self.emit({"kind": "world", "people_at": dict(sorted(wherever.items()))})
         self.people = {name: SimPerson(p, building, bodies.person_body(self.client)) for name, p in placed.items()}
         self.responder = Responder(building, self.config.people, self.spawn_rng())
         self.robot_bodies: dict[str, int] = {}
