@@ -8,6 +8,7 @@
       - name: bwibot
         start: {x: 0.0, y: 0.0, theta: 0.0, floor: "1"}
     knowledge: {unknown: [dan]}  # what the robot is told (app/beliefs.py)
+    actions: {approach: approach_door door}  # which skill does each planner action (skills/planning.py)
     world: {closed: [d4]}        # how the simulated world differs from the building (app/beliefs.py)
     tree: ../trees/square.yaml
     params: {side: 1.0}
@@ -35,8 +36,8 @@ from world.diagnostics import Diagnostic, Diagnostics, LoadError, nearest
 from world.loader import load_building
 from world.yaml_source import YList, YMap, load_yaml
 
-MISSION_KEYS = ("mission", "doc", "building", "hal", "robots", "knowledge", "world", "tree", "params", "seed",
-                "rate", "limits")
+MISSION_KEYS = ("mission", "doc", "building", "hal", "robots", "knowledge", "world", "actions", "tree", "params",
+                "seed", "rate", "limits")
 DEFAULT_BUILDING = "default"  # the building bwibots ships (world/buildings/default.yaml)
 COMMAND_LINE = "<command line>"
 
@@ -80,6 +81,7 @@ class Mission:
     knowledge: Beliefs = field(default_factory=Beliefs)
     world: dict[str, Any] = field(default_factory=dict)  # the simulation's truth where it differs (read_world)
     people: dict[str, str] = field(default_factory=dict)  # --person NAME@LOCATION: who is where (with_people)
+    actions: dict[str, str] = field(default_factory=dict)  # planner action -> "skill port ..." (skills/planning.py)
 
     @property
     def dt(self) -> float:
@@ -262,7 +264,24 @@ def load_mission(path: str | Path, overrides: dict[str, Any] | None = None, buil
     assert tree is not None
     return Mission(name=name, file=file, tree=tree, params=given, building=chosen_building, hal=hal,
                    robots=robots, seed=seed if seed is not None else mission_seed, rate=float(rate), limits=limits,
-                   knowledge=beliefs, world=world, people=placed_people)
+                   knowledge=beliefs, world=world, people=placed_people, actions=_actions(data, file, d))
+
+
+def _actions(data: YMap, file: str, d: Diagnostics) -> dict[str, str]:
+    """The mission's map of planner actions to skills, each checked (skill and ports exist)."""
+    from skills.planning import check_actions
+
+    raw = data.get("actions")
+    if raw is None:
+        return {}
+    if not isinstance(raw, YMap) or not all(isinstance(v, str) for v in raw.values()):
+        d.add(file, *data.where("actions"),
+              "actions maps planner actions to 'skill port ...' (approach: approach_door door)")
+        return {}
+    for name, spec in raw.items():
+        if why := check_actions({name: spec}):
+            d.add(file, *raw.where(name), why)
+    return {str(k): v for k, v in raw.items()}
 
 
 def with_people(building: Building, people: dict[str, str]) -> Building:

@@ -77,6 +77,7 @@ class Runner:
         self.robots: list[Robot] = list(self.backend.robots)
         self.context.robot = self.robots[0] if self.robots else None
         self.context.building = building
+        self.context.actions = dict(mission.actions)
         self._know(mission, building, timings)
         self.built: Built = build(mission.tree.root, self.context)
         for key, value in (blackboard or {}).items():

@@ -133,6 +133,8 @@ def mission_schema() -> dict[str, Any]:
                                  "error_rate": {"type": "number", "minimum": 0, "maximum": 1},
                                  "misplaced": {"type": "number", "minimum": 0, "maximum": 1},
                                  "people": {"type": "object", "additionalProperties": {"type": "string"}}}},
+        "actions": {"type": "object", "additionalProperties": {"type": "string"},
+                    "description": "planner action -> 'skill port ...'"},
         "tree": {"type": "string", "description": "path of the tree file, relative to this file"},
         "params": {"type": "object"},
         "seed": {"type": "integer"},

@@ -6,6 +6,16 @@ doc: >
 building: default
 knowledge:
   holding: ["${item}"]
+# Which skill carries out each of the planner's actions (these are the defaults, spelled out).
+actions:
+  approach: approach_door door
+  gothrough: go_through_door door
+  opendoor: open_door door
+  callelevator: call_elevator elevator direction
+  changefloor: change_floor location
+  askploc: ask_person_location person about
+  searchroom: search_room person location
+  deliver: hand_over person item
 tree: ../trees/deliver.yaml
 params:
   person: alice

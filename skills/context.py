@@ -39,6 +39,7 @@ class Context:
     knowledge: KnowledgeBase | None = None
     planner: Planner | None = None  # over `knowledge`
     observations: list[str] = field(default_factory=list)  # sensed fluents not yet in the knowledge base
+    actions: dict[str, str] = field(default_factory=dict)  # the mission's planner action -> skill map
 
     def observe(self, *fluents: str) -> None:
         """Note what the robot sensed (`open(d1)`, `-open(d1)`, `loc(o1)`) for the knowledge base."""

@@ -167,3 +167,23 @@ class GoToObject(Navigate, tag="go_to_object"):
         if thing is None:
             return f"no object '{name}' in {b.name}"
         return Pose2D(thing.pose.x, thing.pose.y, thing.pose.theta, thing.floor)
+
+
+class GoToLocation(Navigate, tag="go_to_location"):
+    """Drive to a location on the robot's floor (a free spot in it, its centre), by whatever way is open."""
+
+    INPUT_PORTS = {"location": PortInformation(str, description="the location's name")}
+    OUTPUT_PORTS: dict[str, PortInformation] = {}
+
+    def target(self) -> Pose2D | str:
+        b, name = self.building(), self.get_input("location")
+        if name not in b.locations:
+            return f"no location '{name}' in {b.name}"
+        loc, floor = b.locations[name], self.navigator().pose().floor
+        if loc.floor != floor:
+            return f"{name} is on floor {loc.floor}, the robot on floor {floor} (plan to take the elevator)"
+        return Pose2D(loc.centre[0], loc.centre[1], self.navigator().pose().theta, floor)
+
+    def arrived(self) -> Status:
+        self.context.observe(atom("loc", term(self.get_input("location"))))
+        return Status.SUCCESS

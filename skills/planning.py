@@ -1,11 +1,12 @@
 """Planning as tree nodes: `plan` and `any_plan` find a plan for a goal; `execute_plan` carries it out.
 
-`execute_plan` dispatches each ASP action to the skill the tree maps it to (`actions:`, e.g.
-`approach: approach_door door` runs `approach_door` with its `door` port set to the action's first
-argument). After each action it takes what the skill observed into the knowledge base (by the
-action's effects, corrected by the observations) and checks that the rest of the plan still
-reaches the goal; when it does not, or an action failed, it replans. After `max_failures` failures
-in a row it fails, with the reason in the trace.
+`execute_plan` dispatches each ASP action to the skill mapped to it: `DEFAULT_ACTIONS`, then the
+mission file's `actions:`, then the node's own `actions:` port; `approach: approach_door door` runs
+`approach_door` with its `door` port set to the action's first argument. After each action it
+takes what the skill observed into the knowledge base (by the action's effects, corrected by the
+observations) and checks that the rest of the plan still reaches the goal; when it does not, or an
+action failed, it replans. After `max_failures` failures in a row it fails, with the reason in the
+trace.
 """
 
 from __future__ import annotations
@@ -146,7 +147,7 @@ class ExecutePlan(_GoalSkill, tag="execute_plan"):
         self.child: Skill | None = None
         self.action = ""
         self.started = 0.0
-        self.actions = {**DEFAULT_ACTIONS, **(self.get_input("actions") or {})}
+        self.actions = {**DEFAULT_ACTIONS, **self.context.actions, **(self.get_input("actions") or {})}
 
     # -- the loop ------------------------------------------------------------------------------
 
