@@ -45,6 +45,7 @@ class Twin:
         self.fixed = {str(f.arguments[0]): f.arguments[1].number for f in facts if f.name == "fixed"}
         self.move_costs = [f for f in facts if f.name == "move_cost" and f.arguments[0].name == "approach"]
         self.stops = [f for f in facts if f.name == "elevator_stop"]
+        self.sides = [f for f in facts if f.name == "approach_side"]
         self.ranks = {name_of(f.arguments[0]): f.arguments[1].number for f in facts if f.name == "floor_rank"}
 
     def _id(self, kind: str, symbol: clingo.Symbol | str) -> str:
@@ -85,6 +86,9 @@ class Twin:
             init.append(f"(centre {r} c_{r})")
             if name not in cabs:
                 init.append(f"(landing {r})")
+        for f in self.sides:
+            d, r1, r2 = (self._id(k, a) for k, a in zip(("door", "room", "room"), f.arguments))
+            init.append(f"(approach-side {d} {r1} {r2})")
         for s in self.stops:
             e, fl, cab, d = (self._id(k, a) for k, a in zip(("elevator", "floor", "room", "door"), s.arguments))
             init.append(f"(stop {e} {fl} {cab} {d})")
@@ -134,7 +138,9 @@ class Twin:
         return Solved(plan, cost / 10, seconds, parsed)
 
     def _cost(self, name: str, args: list[str]) -> int:
-        if name != "approach":
+        if name == "approach-across":
+            args = [args[0], args[1], args[3]]
+        elif name != "approach":
             return self.fixed["gothrough" if name.startswith("gothrough") else name]
         door, room, point = self.names[args[0]], self.names[args[1]], args[2]
         where = ("centre", self.names[point[2:]]) if point.startswith("c_") else ("door", self.names[point[2:]])
@@ -145,7 +151,7 @@ class Twin:
         raise KeyError((door, room, point))
 
     def _asp(self, name: str, args: list[str]) -> str:
-        if name == "approach":
+        if name.startswith("approach"):
             return f"approach({self.names[args[0]]})"
         if name.startswith("gothrough"):
             return f"gothrough({self.names[args[0]]})"

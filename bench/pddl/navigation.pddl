@@ -13,7 +13,7 @@
     (open ?d - door) (closed ?d - door) (openable ?d - door) (elevator-door ?d - door) (plain-door ?d - door)
     (landing ?r - room) (stop ?e - elevator ?f - floor ?r - room ?d - door)
     (goes ?e - elevator ?f - floor ?dir - direction) (heading ?f1 - floor ?f2 - floor ?dir - direction)
-    (called ?e - elevator ?dir - direction))
+    (called ?e - elevator ?dir - direction) (approach-side ?d - door ?r1 - room ?r2 - room))
   (:functions (total-cost) - number
               (approach-cost ?d - door ?r - room ?p - point) - number
               (gothrough-cost) (opendoor-cost) (callelevator-cost) (changefloor-cost) - number)
@@ -22,6 +22,13 @@
     :parameters (?d - door ?r - room ?p - point ?f - point)
     :precondition (and (at ?r) (hasdoor ?r ?d) (standing ?p) (facepoint ?d ?f))
     :effect (and (not (standing ?p)) (standing ?f) (increase (total-cost) (approach-cost ?d ?r ?p))))
+
+  ; a door of a location joined to this one without a door: the robot ends up on its side
+  (:action approach-across
+    :parameters (?d - door ?r1 - room ?r2 - room ?p - point ?f - point)
+    :precondition (and (at ?r1) (approach-side ?d ?r1 ?r2) (standing ?p) (facepoint ?d ?f))
+    :effect (and (not (at ?r1)) (at ?r2) (not (standing ?p)) (standing ?f)
+                 (increase (total-cost) (approach-cost ?d ?r1 ?p))))
 
   (:action gothrough
     :parameters (?d - door ?r1 - room ?r2 - room ?f - point ?b - point)
