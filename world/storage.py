@@ -13,13 +13,14 @@ from pathlib import Path
 from typing import Any
 
 
-def write_atomically(path: str | Path, text: str) -> None:
+def write_atomically(path: str | Path, data: str | bytes) -> None:
+    """Write text (UTF-8) or bytes to `path` so that it is either the old file or the new one, whole."""
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     handle, temporary = tempfile.mkstemp(prefix=f".{path.name}.", dir=path.parent)
     try:
-        with os.fdopen(handle, "w", encoding="utf-8") as out:
-            out.write(text)
+        with os.fdopen(handle, "wb") as out:
+            out.write(data.encode("utf-8") if isinstance(data, str) else data)
             out.flush()
             os.fsync(out.fileno())
         os.replace(temporary, path)

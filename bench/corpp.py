@@ -1,0 +1,125 @@
+"""The seed's Figure 8 experiment: how many questions, how accurate, how rewarding, by what the
+POMDP is told before it asks.
+
+Simulated users (the same ones for every arm) each want a request drawn from the commonsense
+distribution at a time of day (the world obeys the logic: only authorized people ask). Arms:
+POMDP only (a uniform prior), LR+PP (uniform over what the logic allows), PR+PP (the P-log prior
+without the logic) and CORPP (P-log given the logic's verdict). For each wrong-delivery penalty,
+one PBVI policy serves all arms (its belief points come from all their priors).
+
+    python bench/corpp.py [--users N] [--penalties 10 60 100] [--plot FILE.png] [--json FILE]
+
+JSON: {"penalties": {"10": {"corpp": {"questions", "accuracy", "reward", ..._ci95}, "pomdp": ...,
+"lr_pp": ..., "pr_pp": ...}, ...}, "solve_s": {...}}.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+import numpy as np
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+
+from dialog.corpp import Dialog, SimulatedUser, belief_of, uniform_over  # noqa: E402
+from dialog.logic import authorized, possible_requests  # noqa: E402
+from dialog.people_db import load_people  # noqa: E402
+from dialog.pomdp import Model, cached_solve  # noqa: E402
+from dialog.prior import prior  # noqa: E402
+
+ARMS = ("pomdp", "lr_pp", "pr_pp", "corpp")
+NAMES = {"pomdp": "POMDP only", "lr_pp": "LR + PP", "pr_pp": "PR + PP", "corpp": "CORPP"}
+
+
+def mean_ci(values: list[float]) -> tuple[float, float]:
+    a = np.asarray(values, dtype=float)
+    return float(a.mean()), float(1.96 * a.std(ddof=1) / np.sqrt(len(a))) if len(a) > 1 else 0.0
+
+
+def main() -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--users", type=int, default=1000)
+    parser.add_argument("--penalties", type=float, nargs="+", default=[10.0, 60.0, 100.0])
+    parser.add_argument("--cache", metavar="DIR", help="where solved policies are kept (default: a temporary folder)")
+    parser.add_argument("--plot", metavar="FILE.png", default="corpp.png")
+    parser.add_argument("--json", metavar="FILE")
+    args = parser.parse_args()
+    db = load_people()
+    allowed = authorized(db)
+    requests = possible_requests(db)
+    base = Model((db.items, db.rooms, db.names))
+    priors = {arm: {} for arm in ARMS}
+    for t in db.times:
+        priors["pomdp"][t] = belief_of(base, None)
+        priors["lr_pp"][t] = uniform_over(base, requests)
+        priors["pr_pp"][t] = belief_of(base, prior(db, t, None))
+        priors["corpp"][t] = belief_of(base, prior(db, t, allowed))
+    rng = np.random.default_rng(0)
+    times = [db.times[int(rng.integers(len(db.times)))] for _ in range(args.users)]
+    truths = [base.states[int(rng.choice(len(base.states), p=priors["corpp"][t]))] for t in times]
+    seeds = rng.integers(0, 2**31, args.users)
+    cache = args.cache or tempfile.mkdtemp(prefix="corpp-")
+    starts = [b for arm in ARMS for b in priors[arm].values()]
+    figures: dict = {"users": args.users, "penalties": {}, "solve_s": {}}
+    for penalty in args.penalties:
+        model = Model(base.values, penalty=penalty)
+        t0 = time.perf_counter()
+        policy = cached_solve(model, starts, cache)
+        figures["solve_s"][f"{penalty:g}"] = round(policy.seconds, 2)
+        row = {}
+        for arm in ARMS:
+            questions, right, rewards = [], [], []
+            for t, truth, seed in zip(times, truths, seeds):
+                outcome = Dialog(policy, priors[arm][t]).run(SimulatedUser(truth, model, np.random.default_rng(seed)),
+                                                             truth)
+                questions.append(len(outcome.questions))
+                right.append(float(outcome.request == truth))
+                rewards.append(outcome.reward)
+            (q, q_ci), (a, a_ci), (r, r_ci) = mean_ci(questions), mean_ci(right), mean_ci(rewards)
+            row[arm] = {"questions": round(q, 3), "accuracy": round(a, 4), "reward": round(r, 2),
+                        "questions_ci95": round(q_ci, 3), "accuracy_ci95": round(a_ci, 4),
+                        "reward_ci95": round(r_ci, 2)}
+        figures["penalties"][f"{penalty:g}"] = row
+        print(f"penalty {penalty:g} (policy: {len(policy.alphas)} alpha vectors, solved in {policy.seconds:.1f} s, "
+              f"{time.perf_counter() - t0:.1f} s with the users)")
+        print(f"  {'arm':12} {'questions':>16} {'accuracy':>16} {'reward':>16}")
+        for arm in ARMS:
+            v = row[arm]
+            print(f"  {NAMES[arm]:12} {v['questions']:8.2f} ± {v['questions_ci95']:5.2f} "
+                  f"{v['accuracy']:8.3f} ± {v['accuracy_ci95']:5.3f} {v['reward']:8.2f} ± {v['reward_ci95']:5.2f}")
+    plot(args.plot, figures)
+    print(f"plot: {args.plot}")
+    if args.json:
+        Path(args.json).write_text(json.dumps(figures, indent=1) + "\n")
+    return 0
+
+
+def plot(path: str, figures: dict) -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, ax = plt.subplots(figsize=(6.5, 4.5))
+    markers = {"pomdp": "o", "lr_pp": "s", "pr_pp": "^", "corpp": "*"}
+    for arm in ARMS:
+        xs = [row[arm]["questions"] for row in figures["penalties"].values()]
+        ys = [row[arm]["accuracy"] for row in figures["penalties"].values()]
+        ax.plot(xs, ys, marker=markers[arm], label=NAMES[arm])
+        for penalty, x, y in zip(figures["penalties"], xs, ys):
+            ax.annotate(penalty, (x, y), textcoords="offset points", xytext=(4, 4), fontsize=7)
+    ax.set_xlabel("questions asked (mean)")
+    ax.set_ylabel("accuracy")
+    ax.set_title("Figure 8: questions against accuracy (labels: wrong-delivery penalty)")
+    ax.legend()
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+
+
+if __name__ == "__main__":
+    sys.exit(main())
