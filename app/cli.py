@@ -37,6 +37,8 @@ def _parser() -> argparse.ArgumentParser:
     run.add_argument("--gui", action="store_true", help="open the simulation's window to watch (needs a display)")
     run.add_argument("--interactive", action="store_true",
                      help="answer the robot's questions yourself, at the terminal, for whoever it asks")
+    run.add_argument("--speech", action="store_true",
+                     help="speak and listen for real: Festival and pocketsphinx (scripts/install-debian.sh)")
     run.add_argument("--plot", metavar="FILE.png", help="draw the robot's route and where it asked on the floor maps")
     run.add_argument("--timings", action="store_true",
                      help="put planner wall times (ms) into the trace (it is then no longer the same on every run)")
@@ -97,6 +99,13 @@ def _run(args: argparse.Namespace) -> int:
                            args.start)
     if args.interactive:
         mission.world = {**mission.world, "interactive": True}
+    if args.speech:
+        from dialog.speech import available
+
+        if missing := available():
+            print(f"bwi run: --speech needs {missing}", file=sys.stderr)
+            return EXIT_INVALID
+        mission.world = {**mission.world, "speech": True}
     stream = open(args.trace, "w", encoding="utf-8") if args.trace else None
     try:
         try:

@@ -1,6 +1,7 @@
 """The HAL backends a mission can name, and how each one is made: factory(building, robots
 as (name, start pose), seed, emit, gui, world) -> Backend. `world` is the mission's `world:` section
-(doors: {door: open}, people_at: {person: location}, battery, error_rate, misplaced, interactive):
+(doors: {door: open}, people_at: {person: location}, battery, error_rate, misplaced, interactive,
+speech):
 how a simulated world differs from the building's defaults; a real robot's backend ignores it."""
 
 from __future__ import annotations
@@ -23,8 +24,17 @@ PEOPLE_KEYS = ("error_rate", "misplaced", "interactive")  # of world: that are a
 def _sim(building: Building, robots: list[tuple[str, Pose2D]], seed: int, emit: Emit, gui: bool,
          world: dict[str, Any]) -> Backend:
     people = PeopleConfig(**{k: v for k, v in world.items() if k in PEOPLE_KEYS})
-    rest = {k: v for k, v in world.items() if k not in PEOPLE_KEYS}
-    return SimBackend(building, robots, seed, emit, SimConfig(gui=gui, people=people, **rest))
+    rest = {k: v for k, v in world.items() if k not in PEOPLE_KEYS and k != "speech"}
+    backend = SimBackend(building, robots, seed, emit, SimConfig(gui=gui, people=people, **rest))
+    if world.get("speech"):
+        # The whole audio loop: Festival speaks, pocketsphinx listens to what people answer.
+        from dialog.people_db import load_people
+        from dialog.voice import speech_voice_for
+
+        items = list(load_people().items)
+        for robot in backend.robots:
+            robot.voice = speech_voice_for(robot.voice, building, items, backend.world.at, emit)
+    return backend
 
 
 BACKENDS: dict[str, BackendFactory] = {"sim": _sim}

@@ -1,0 +1,23 @@
+#!/usr/bin/env bash
+# The Debian packages bwibots uses: Festival (text2wave) with a 16 kHz voice and espeak-ng for
+# speech, sox to convert audio. Installs what is missing; does nothing when all is there.
+# Needs root (or sudo) and Debian's package archive; says so and goes on without them otherwise,
+# so the tests that need speech skip with that reason.
+set -u
+packages=(festival festvox-kallpc16k espeak-ng sox)
+missing=()
+for p in "${packages[@]}"; do
+  dpkg -s "$p" >/dev/null 2>&1 || missing+=("$p")
+done
+[ ${#missing[@]} -eq 0 ] && exit 0
+if ! command -v apt-get >/dev/null 2>&1; then
+  echo "install-debian.sh: no apt-get here; speech needs: ${missing[*]}" >&2
+  exit 0
+fi
+sudo=""
+[ "$(id -u)" -ne 0 ] && command -v sudo >/dev/null 2>&1 && sudo="sudo"
+export DEBIAN_FRONTEND=noninteractive
+if ! { $sudo apt-get update -qq && $sudo apt-get install -y -qq "${missing[@]}"; } >/dev/null 2>&1; then
+  echo "install-debian.sh: could not install ${missing[*]}; speech tests will skip" >&2
+fi
+exit 0
