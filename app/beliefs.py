@@ -20,6 +20,7 @@ that is how a mission tests monitoring and replanning.
       battery: 60                    # the robot's battery at the start, percent
       error_rate: 0.1                # how often people answer wrong (where someone is)
       misplaced: 0.2                 # the chance each person starts somewhere else than usual
+      wants: {bob: {item: coffee, room: l1_101, person: alice}}   # what people ask the robot for
 
 Names are checked against the building, so a typo is a load-time error with the nearest name.
 """
@@ -36,7 +37,7 @@ from world.knowledge import KnowledgeBase
 from world.yaml_source import YList, YMap
 
 KEYS = ("unknown", "passto", "battery", "closed", "open", "locked", "items", "holding", "costs")
-WORLD_KEYS = ("closed", "opened", "people", "battery", "error_rate", "misplaced")
+WORLD_KEYS = ("closed", "opened", "people", "battery", "error_rate", "misplaced", "wants")
 
 
 @dataclass(frozen=True)
@@ -122,6 +123,15 @@ def read_beliefs(raw: object, where: tuple[int, int], file: str, building: Build
             out[key] = r.pairs(raw, key, people, people, ("person", "person"))
         elif key == "items":
             out[key] = r.pairs(raw, key, None, locations, ("item", "location"))
+        elif key == "wants":
+            wants = raw[key]
+            if not isinstance(wants, YMap) or not all(isinstance(w, YMap) and set(w) <= {"item", "room", "person"}
+                                                      for w in wants.values()):
+                d.add(file, *raw.where(key), "world.wants maps people to {item, room, person}")
+            else:
+                for name in wants:
+                    r.check(str(name), building.people if building else None, "person", wants.key_pos[name])
+                out["wants"] = {str(k): {a: str(b) for a, b in v.items()} for k, v in wants.items()}
         elif key in ("error_rate", "misplaced"):
             chance = raw[key]
             if isinstance(chance, bool) or not isinstance(chance, (int, float)) or not 0 <= chance <= 1:
@@ -159,6 +169,15 @@ def read_world(raw: object, where: tuple[int, int], file: str, building: Buildin
         elif key in ("closed", "opened"):
             for name in r.names(raw, key, building.doors if building else {}, "door"):
                 doors[name] = key == "opened"
+        elif key == "wants":
+            wants = raw[key]
+            if not isinstance(wants, YMap) or not all(isinstance(w, YMap) and set(w) <= {"item", "room", "person"}
+                                                      for w in wants.values()):
+                d.add(file, *raw.where(key), "world.wants maps people to {item, room, person}")
+            else:
+                for name in wants:
+                    r.check(str(name), building.people if building else None, "person", wants.key_pos[name])
+                out["wants"] = {str(k): {a: str(b) for a, b in v.items()} for k, v in wants.items()}
         elif key in ("error_rate", "misplaced"):
             chance = raw[key]
             if isinstance(chance, bool) or not isinstance(chance, (int, float)) or not 0 <= chance <= 1:

@@ -132,6 +132,7 @@ def mission_schema() -> dict[str, Any]:
                                  "battery": {"type": "number", "minimum": 0, "maximum": 100},
                                  "error_rate": {"type": "number", "minimum": 0, "maximum": 1},
                                  "misplaced": {"type": "number", "minimum": 0, "maximum": 1},
+                                 "wants": {"type": "object"},
                                  "people": {"type": "object", "additionalProperties": {"type": "string"}}}},
         "actions": {"type": "object", "additionalProperties": {"type": "string"},
                     "description": "planner action -> 'skill port ...'"},

@@ -57,26 +57,37 @@ class Dialog:
         self.O = self.model.observation_matrices()
         self.belief = prior.copy()
 
+    def next(self, asked: int, max_questions: int = MAX_QUESTIONS) -> tuple[str, str] | Request:
+        """The next question (attribute, value: '' for a wh-question), or the request to deliver."""
+        m, n_q = self.model, len(self.model.questions)
+        action = self.policy.action(self.belief)
+        if action >= n_q or asked >= max_questions:
+            return m.states[action - n_q if action >= n_q else int(np.argmax(self.belief))]
+        return m.questions[action]
+
+    def hear(self, attribute: str, value: str, answer: str) -> None:
+        """Take in the answer to a question (an answer outside the domain tells nothing)."""
+        m = self.model
+        key = answer if answer in ("yes", "no") else f"{attribute}:{answer}"
+        if key in m.observations:
+            self.belief = update(self.belief, self.O, m.questions.index((attribute, value)), m.observations.index(key))
+
     def run(self, answer: Callable[[str, str], str], truth: Request | None = None,
             max_questions: int = MAX_QUESTIONS) -> Outcome:
-        m, n_q = self.model, len(self.model.questions)
-        obs = m.observations
+        m = self.model
         out = Outcome(("", "", ""))
         while True:
-            action = self.policy.action(self.belief)
-            if action >= n_q or len(out.questions) >= max_questions:
-                choice = action - n_q if action >= n_q else int(np.argmax(self.belief))
-                out.request = m.states[choice]
+            step = self.next(len(out.questions), max_questions)
+            if len(step) == 3:
+                out.request = step  # type: ignore[assignment]
                 if truth is not None:
                     out.reward += m.reward if out.request == truth else -m.penalty
                 return out
-            attribute, value = m.questions[action]
+            attribute, value = step  # type: ignore[misc]
             heard = answer(attribute, value)
             out.questions.append((attribute, value, heard))
             out.reward -= m.wh_cost if value == "" else m.polar_cost
-            key = heard if heard in ("yes", "no") else f"{attribute}:{heard}"
-            if key in obs:  # an answer outside the domain tells nothing
-                self.belief = update(self.belief, self.O, action, obs.index(key))
+            self.hear(attribute, value, heard)
 
 
 class SimulatedUser:

@@ -18,7 +18,7 @@ Emit = Callable[[dict[str, Any]], None]
 BackendFactory = Callable[[Building, list[tuple[str, Pose2D]], int, Emit, bool, dict[str, Any]], Backend]
 
 
-PEOPLE_KEYS = ("error_rate", "misplaced", "interactive")  # of world: that are about how people behave
+PEOPLE_KEYS = ("error_rate", "misplaced", "interactive", "wants")  # of world: that are about how people behave
 
 
 def _sim(building: Building, robots: list[tuple[str, Pose2D]], seed: int, emit: Emit, gui: bool,

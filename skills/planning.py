@@ -185,7 +185,9 @@ class ExecutePlan(_GoalSkill, tag="execute_plan"):
             return self._give_up(child)
         self.child = child
         self.started = self.context.clock.now()
-        self.context.take_observations()  # what was seen before this action is already known
+        seen = self.context.take_observations()  # what was learnt before this action, by other nodes
+        if seen:
+            planner.update(seen)
         self.emit("action", action=self.action, event="start")
         return None
 

@@ -30,6 +30,7 @@ class PeopleConfig:
     door_reach: float = 4.0
     answers: dict[str, dict[str, str]] = field(default_factory=dict)
     misplaced: float = 0.0  # chance that a person starts in some other room than the building says
+    wants: dict[str, dict[str, str]] = field(default_factory=dict)  # person -> {item, room, person} they ask for
     interactive: bool = False  # a person at the terminal answers for whoever is asked
 
 
@@ -105,6 +106,13 @@ class Responder:
             return "yes"  # the simulated people are obliging
         if question.kind == "identity":
             return "yes" if question.about == person.name else "no"
+        wish = self.config.wants.get(person.name)
+        if question.kind == "request" and wish is not None:  # which item / room / person?
+            return self._maybe_wrong(wish.get(question.about, ""), list(question.choices))
+        if question.kind == "confirm" and wish is not None:  # about "attribute=value"
+            attribute, _, value = question.about.partition("=")
+            right = "yes" if wish.get(attribute) == value else "no"
+            return self._maybe_wrong(right, ["yes", "no"])
         if question.kind == "choice" and question.choices:
             return None  # nobody guesses for the robot: choices need a scripted answer
         return None
