@@ -14,6 +14,7 @@ from __future__ import annotations
 import clingo
 
 from dialog.people_db import PeopleDB
+from world.diagnostics import nearest
 
 LAWS = """
 authorized(P) :- paid(P), prof(P).
@@ -45,8 +46,23 @@ def facts(db: PeopleDB) -> list[str]:
     return out
 
 
+def check_facts(db: PeopleDB) -> None:
+    """The database's extra facts may only be about its people."""
+    for fact in db.facts:
+        try:
+            symbol = clingo.parse_term(fact.rstrip(".").lstrip("-"))
+        except RuntimeError as error:
+            raise ReasoningError(f"{db.source}: fact '{fact}' does not parse: {error}") from None
+        for arg in symbol.arguments:
+            name = str(arg)
+            if symbol.name in ("paid", "registered", "prof", "student", "staff", "authorized") and name not in db.names:
+                raise ReasoningError(f"{db.source}: fact '{fact}' is about '{name}', who is not in the database"
+                                     f"{nearest(name, db.names)}")
+
+
 def possible_requests(db: PeopleDB) -> list[tuple[str, str, str]]:
     """Every <item, room, person> the logic allows (one per answer set), sorted."""
+    check_facts(db)
     control = clingo.Control(["--warn=none", "0"])
     try:
         control.add("base", [], "\n".join(facts(db)) + LAWS + REQUEST)

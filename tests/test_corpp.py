@@ -62,6 +62,13 @@ def test_contradictory_facts_are_reported_with_the_source(write):
         possible_requests(db)
 
 
+def test_a_fact_about_someone_not_in_the_database_is_an_error(write):
+    db = load_people(write("z.yaml", SMALL + 'facts: ["paid(alicia)"]\n'))
+    with pytest.raises(ReasoningError, match="z.yaml: fact 'paid\\(alicia\\)' is about 'alicia', who is not in the "
+                                             "database \\(did you mean 'alice'"):
+        possible_requests(db)
+
+
 def test_the_prior_follows_commonsense_and_the_logic(small):
     p = prior(small, "morning", authorized(small))
     assert sum(p.values()) == pytest.approx(1.0)
