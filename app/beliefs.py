@@ -123,21 +123,6 @@ def read_beliefs(raw: object, where: tuple[int, int], file: str, building: Build
             out[key] = r.pairs(raw, key, people, people, ("person", "person"))
         elif key == "items":
             out[key] = r.pairs(raw, key, None, locations, ("item", "location"))
-        elif key == "wants":
-            wants = raw[key]
-            if not isinstance(wants, YMap) or not all(isinstance(w, YMap) and set(w) <= {"item", "room", "person"}
-                                                      for w in wants.values()):
-                d.add(file, *raw.where(key), "world.wants maps people to {item, room, person}")
-            else:
-                for name in wants:
-                    r.check(str(name), building.people if building else None, "person", wants.key_pos[name])
-                out["wants"] = {str(k): {a: str(b) for a, b in v.items()} for k, v in wants.items()}
-        elif key in ("error_rate", "misplaced"):
-            chance = raw[key]
-            if isinstance(chance, bool) or not isinstance(chance, (int, float)) or not 0 <= chance <= 1:
-                d.add(file, *raw.where(key), f"world.{key} is a probability, 0 to 1")
-            else:
-                out[key] = float(chance)
         elif key == "battery":
             level = raw[key]
             if isinstance(level, bool) or not isinstance(level, int) or not 0 <= level <= 100:

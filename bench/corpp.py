@@ -7,7 +7,11 @@ POMDP only (a uniform prior), LR+PP (uniform over what the logic allows), PR+PP 
 without the logic) and CORPP (P-log given the logic's verdict). For each wrong-delivery penalty,
 one PBVI policy serves all arms (its belief points come from all their priors).
 
-    python bench/corpp.py [--users N] [--penalties 10 60 100] [--plot FILE.png] [--json FILE]
+    python bench/corpp.py [--users N] [--penalties 10 60 100] [--points N] [--plot FILE.png] [--json FILE]
+
+PBVI's belief points (--points) matter: with 600 the policy is coarse enough at penalty 100 that
+PR+PP asks fewer questions than CORPP; with 1500 (the default, about 4 minutes per penalty) the
+ordering is the paper's.
 
 JSON: {"penalties": {"10": {"corpp": {"questions", "accuracy", "reward", ..._ci95}, "pomdp": ...,
 "lr_pp": ..., "pr_pp": ...}, ...}, "solve_s": {...}}.
@@ -45,6 +49,7 @@ def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--users", type=int, default=1000)
     parser.add_argument("--penalties", type=float, nargs="+", default=[10.0, 60.0, 100.0])
+    parser.add_argument("--points", type=int, default=1500, help="PBVI belief points")
     parser.add_argument("--cache", metavar="DIR", help="where solved policies are kept (default: a temporary folder)")
     parser.add_argument("--plot", metavar="FILE.png", default="corpp.png")
     parser.add_argument("--json", metavar="FILE")
@@ -65,11 +70,11 @@ def main() -> int:
     seeds = rng.integers(0, 2**31, args.users)
     cache = args.cache or tempfile.mkdtemp(prefix="corpp-")
     starts = [b for arm in ARMS for b in priors[arm].values()]
-    figures: dict = {"users": args.users, "penalties": {}, "solve_s": {}}
+    figures: dict = {"users": args.users, "points": args.points, "penalties": {}, "solve_s": {}}
     for penalty in args.penalties:
         model = Model(base.values, penalty=penalty)
         t0 = time.perf_counter()
-        policy = cached_solve(model, starts, cache)
+        policy = cached_solve(model, starts, cache, points=args.points)
         figures["solve_s"][f"{penalty:g}"] = round(policy.seconds, 2)
         row = {}
         for arm in ARMS:

@@ -14,8 +14,10 @@ import inspect
 from typing import Any
 
 import py_trees
+from py_trees.common import Status
 from py_trees.ports import PortsMixin, get_ports_registry
 
+from hal.request import DONE, PENDING, Request
 from skills.context import Context
 
 
@@ -46,6 +48,16 @@ class Skill(PortsMixin, py_trees.behaviour.Behaviour):
         if port_name in self._literals:
             return self._literals[port_name]
         return super().get_input(port_name, default)
+
+    def awaiting(self, request: Request | str) -> Status | None:
+        """RUNNING while a HAL request is pending, FAILURE (with the reason in the trace) when it failed
+        or is a reason not to start at all, None when it is done."""
+        if isinstance(request, str) or request.status not in (DONE, PENDING):
+            why = request if isinstance(request, str) else request.reason
+            self.feedback_message = why
+            self.emit("failed", reason=why)
+            return Status.FAILURE
+        return Status.RUNNING if request.pending else None
 
     def emit(self, kind: str, **fields: Any) -> None:
         """Put an event into the trace, tagged with this skill's tag."""

@@ -9,7 +9,7 @@ from __future__ import annotations
 
 from py_trees.common import Status
 
-from hal.request import DONE, Request
+from hal.request import Request
 from skills.base import Skill
 from skills.ports import PortInformation
 from world.building import Building
@@ -36,16 +36,10 @@ class _Elevator(Skill):
         self._request = self.start()
 
     def update(self) -> Status:
-        if isinstance(self._request, str):
-            self.feedback_message = self._request
-            self.emit("failed", reason=self._request)
-            return Status.FAILURE
-        if self._request.pending:
-            return Status.RUNNING
-        if self._request.status != DONE:
-            self.feedback_message = self._request.reason
-            self.emit("failed", reason=self._request.reason)
-            return Status.FAILURE
+        waiting = self.awaiting(self._request)
+        if waiting is not None:
+            return waiting
+        assert not isinstance(self._request, str)
         self.arrived(str(self._request.result))
         return Status.SUCCESS
 

@@ -11,7 +11,7 @@ from __future__ import annotations
 from py_trees.common import Status
 
 from hal.interfaces import Navigator, Pose2D
-from hal.request import DONE, Request
+from hal.request import Request
 from skills.base import Skill
 from skills.ports import PortInformation
 from world.building import Building, Door
@@ -48,30 +48,18 @@ class Navigate(Skill):
         return self.building().location_at(pose.x, pose.y, pose.floor)
 
     def initialise(self) -> None:
-        self._request: Request | None = None
-        self._why = ""
         goal = self.target()
-        if isinstance(goal, str):
-            self._why = goal
-            return
-        self._request = self.navigator().go_to(goal)
-        self.emit("navigate", x=round(goal.x, 3), y=round(goal.y, 3), floor=goal.floor)
+        self._request: Request | str = goal if isinstance(goal, str) else self.navigator().go_to(goal)
+        if not isinstance(goal, str):
+            self.emit("navigate", x=round(goal.x, 3), y=round(goal.y, 3), floor=goal.floor)
 
     def update(self) -> Status:
-        if self._request is None:
-            self.feedback_message = self._why
-            self.emit("failed", reason=self._why)
-            return Status.FAILURE
-        if self._request.pending:
-            return Status.RUNNING
-        if self._request.status != DONE:
-            self.feedback_message = self._request.reason
-            self.emit("failed", reason=self._request.reason)
-            return Status.FAILURE
-        return self.arrived()
+        waiting = self.awaiting(self._request)
+        return waiting if waiting is not None else self.arrived()
 
     def terminate(self, new_status: Status) -> None:
-        if new_status == Status.INVALID and getattr(self, "_request", None) is not None and self._request.pending:
+        request = getattr(self, "_request", None)
+        if new_status == Status.INVALID and isinstance(request, Request) and request.pending:
             self.navigator().cancel()
 
     # -- shared by the door skills ------------------------------------------------------------
