@@ -13,7 +13,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from dialog.pomdp import ATTRIBUTES, Model, Policy, update
+from dialog.pomdp import ATTRIBUTES, Model, Policy
 
 Request = tuple[str, str, str]
 MAX_QUESTIONS = 20
@@ -67,10 +67,21 @@ class Dialog:
 
     def hear(self, attribute: str, value: str, answer: str) -> None:
         """Take in the answer to a question (an answer outside the domain tells nothing)."""
+        self.hear_hypotheses(attribute, value, [(answer, 1.0)])
+
+    def hear_hypotheses(self, attribute: str, value: str, hypotheses: list[tuple[str, float]]) -> None:
+        """Take in a recognizer's n-best answers with their scores: the belief is weighed by
+        sum over hypotheses of score x P(that answer | request), as soft evidence."""
         m = self.model
-        key = answer if answer in ("yes", "no") else f"{attribute}:{answer}"
-        if key in m.observations:
-            self.belief = update(self.belief, self.O, m.questions.index((attribute, value)), m.observations.index(key))
+        q = m.questions.index((attribute, value))
+        likelihood = np.zeros(len(m.states))
+        for text, score in hypotheses:
+            key = text if text in ("yes", "no") else f"{attribute}:{text}"
+            if key in m.observations and score > 0:
+                likelihood += score * self.O[q, :, m.observations.index(key)]
+        if likelihood.any():
+            posterior = self.belief * likelihood
+            self.belief = posterior / posterior.sum()
 
     def run(self, answer: Callable[[str, str], str], truth: Request | None = None,
             max_questions: int = MAX_QUESTIONS) -> Outcome:

@@ -69,10 +69,14 @@ class IdentifyRequest(Skill, tag="identify_request"):
             if self.pending.pending:
                 return Status.RUNNING
             attribute, value = self.asked[-1]
-            answer = _text(self.pending.result).strip().lower() if self.pending.status == DONE else ""
+            result = self.pending.result if self.pending.status == DONE else None
             self.pending = None
-            self.emit("heard", attribute=attribute, value=value, answer=answer)
-            self.dialog.hear(attribute, value, answer)
+            # A Voice gives n-best hypotheses with scores: the POMDP weighs them all (a Screen, one text).
+            heard = [(h.text.strip().lower(), h.score) for h in result] if isinstance(result, list) else \
+                [(_text(result).strip().lower(), 1.0)] if result else []
+            self.emit("heard", attribute=attribute, value=value, answer=heard[0][0] if heard else "",
+                      hypotheses=[[t, round(s, 3)] for t, s in heard])
+            self.dialog.hear_hypotheses(attribute, value, heard)
         step = self.dialog.next(len(self.asked))
         if len(step) == 3:
             item, room, person = step  # type: ignore[misc]

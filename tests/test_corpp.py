@@ -125,3 +125,16 @@ def test_commonsense_means_fewer_questions_for_the_same_accuracy(small):
     questions = {arm: np.mean([q for q, _ in r]) for arm, r in results.items()}
     accuracy = {arm: np.mean([ok for _, ok in r]) for arm, r in results.items()}
     assert questions["corpp"] < questions["uniform"] and accuracy["corpp"] >= 0.85
+
+
+def test_n_best_hypotheses_weigh_in_by_their_scores(small):
+    m = Model((small.items, small.rooms, small.names))
+    policy = solve(m, [belief_of(m, None)], points=50, iterations=2)
+    sure, unsure = Dialog(policy, belief_of(m, None)), Dialog(policy, belief_of(m, None))
+    sure.hear_hypotheses("item", "", [("coffee", 1.0)])
+    unsure.hear_hypotheses("item", "", [("coffee", 0.6), ("soda", 0.4)])
+    coffee = [i for i, s in enumerate(m.states) if s[0] == "coffee"]
+    assert 0.5 < unsure.belief[coffee].sum() < sure.belief[coffee].sum() < 1.0
+    before = unsure.belief.copy()
+    unsure.hear_hypotheses("item", "", [("tea", 1.0)])  # outside the domain: tells nothing
+    assert np.array_equal(before, unsure.belief)
