@@ -9,9 +9,9 @@ one PBVI policy serves all arms (its belief points come from all their priors).
 
     python bench/corpp.py [--users N] [--penalties 10 60 100] [--points N] [--plot FILE.png] [--json FILE]
 
-PBVI's belief points (--points) matter: with 600 the policy is coarse enough at penalty 100 that
-PR+PP asks fewer questions than CORPP; with 1500 (the default, about 4 minutes per penalty) the
-ordering is the paper's.
+PBVI's belief points (--points) matter: the policy is approximate, and with 600 points PR+PP and
+CORPP trade places at the higher penalties within the confidence intervals; 1500 (the default,
+3-7 minutes per penalty here) gives better policies for every arm.
 
 JSON: {"penalties": {"10": {"corpp": {"questions", "accuracy", "reward", ..._ci95}, "pomdp": ...,
 "lr_pp": ..., "pr_pp": ...}, ...}, "solve_s": {...}}.
