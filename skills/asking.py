@@ -16,16 +16,26 @@ from hal.interfaces import Question
 from hal.request import DONE, Request
 from skills.base import Skill
 from skills.ports import PortInformation
+from world.facts import atom, term
 
 ANSWER_TIMEOUT = 20.0  # seconds a person has to answer
 CHANNELS = ("voice", "screen")
 
 
-def _text(result: Any) -> str:
+def answer_text(result: Any) -> str:
     """A Voice answer is a list of hypotheses, best first; a Screen answer is the text."""
     if isinstance(result, list):
         return result[0].text if result else ""
     return str(result or "")
+
+
+def not_here(skill: Skill, person: str) -> None:
+    """Note that `person` is not where the robot is (they did not answer there)."""
+    kb = skill.context.knowledge
+    here = kb.location() if kb is not None else None
+    if kb is not None and here is not None:
+        kb.notinside.add((person, here))
+        skill.context.observe("-" + atom("inside", term(person), term(here)))
 
 
 class Asking(Skill):
@@ -64,7 +74,7 @@ class Asking(Skill):
     def update(self) -> Status:
         if self._request.pending:
             return Status.RUNNING
-        text = _text(self._request.result).strip()
+        text = answer_text(self._request.result).strip()
         if self._request.status != DONE or not text:
             return self.unanswered(self._request.reason or "no answer")
         self.emit("answered", text=text, by=self._request.feedback.get("person", ""))

@@ -10,7 +10,7 @@ from __future__ import annotations
 from py_trees.common import Status
 
 from hal.interfaces import Question
-from skills.asking import ANSWER_TIMEOUT, Asking
+from skills.asking import ANSWER_TIMEOUT, Asking, not_here
 from skills.base import Skill
 from skills.ports import PortInformation
 from world.facts import atom, term
@@ -72,11 +72,8 @@ class CollectMail(Asking, tag="collect_mail"):
         return Status.SUCCESS
 
     def unanswered(self, reason: str) -> Status:
-        here, kb = self.here(), self.context.knowledge
-        if here is not None and kb is not None and reason == "nobody answered":
-            person = self.get_input("person")
-            kb.notinside.add((person, here))
-            self.context.observe("-" + atom("inside", term(person), term(here)))
+        if reason == "nobody answered":
+            not_here(self, self.get_input("person"))
         return super().unanswered(reason)
 
 

@@ -14,7 +14,7 @@ from py_trees.common import Status
 from hal.interfaces import Pose2D, Question
 from hal.request import DONE, Request
 from perception.people import Detection, detect_people
-from skills.asking import ANSWER_TIMEOUT, Asking
+from skills.asking import ANSWER_TIMEOUT, Asking, not_here
 from skills.base import Skill
 from skills.ports import PortInformation
 from world.diagnostics import nearest
@@ -22,15 +22,6 @@ from world.facts import atom, term
 
 TIMEOUT = PortInformation(float, default_value=ANSWER_TIMEOUT, description="seconds to wait for an answer")
 GREETING_DISTANCE = 1.0  # metres from a person the robot stops to talk
-
-
-def not_here(skill: Skill, person: str) -> None:
-    """Note that `person` is not where the robot is (they did not answer there)."""
-    kb = skill.context.knowledge
-    here = kb.location() if kb is not None else None
-    if kb is not None and here is not None:
-        kb.notinside.add((person, here))
-        skill.context.observe("-" + atom("inside", term(person), term(here)))
 
 
 class AskPersonLocation(Asking, tag="ask_person_location"):

@@ -19,7 +19,7 @@ from dialog.pomdp import Model, cached_solve
 from dialog.prior import prior
 from hal.interfaces import Question
 from hal.request import DONE, Request
-from skills.asking import ANSWER_TIMEOUT, _text
+from skills.asking import ANSWER_TIMEOUT, answer_text
 from skills.base import Skill
 from skills.ports import PortInformation
 from world.facts import atom, term
@@ -73,7 +73,7 @@ class IdentifyRequest(Skill, tag="identify_request"):
             self.pending = None
             # A Voice gives n-best hypotheses with scores: the POMDP weighs them all (a Screen, one text).
             heard = [(h.text.strip().lower(), h.score) for h in result] if isinstance(result, list) else \
-                [(_text(result).strip().lower(), 1.0)] if result else []
+                [(answer_text(result).strip().lower(), 1.0)] if result else []
             self.emit("heard", attribute=attribute, value=value, answer=heard[0][0] if heard else "",
                       hypotheses=[[t, round(s, 3)] for t, s in heard])
             self.dialog.hear_hypotheses(attribute, value, heard)
