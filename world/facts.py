@@ -104,10 +104,11 @@ def building_facts(building: Building, learned: Mapping[str, float] | None = Non
         if room is not None:
             facts.extend([atom("object", term(thing.name)), atom("object_in", term(thing.name), term(room))])
     facts.extend(atom("person", term(p)) for p in building.people)
-    for location in building.locations:
-        for door, side in _doors_across(building, location).items():
+    across = {location: _doors_across(building, location) for location in building.locations}
+    for location, doors in across.items():
+        for door, side in doors.items():
             facts.append(atom("approach_side", term(door), term(location), term(side)))
-    facts.extend(_move_costs(building, learned))
+    facts.extend(_move_costs(building, learned, across))
     for kind, seconds in FIXED_SECONDS.items():
         facts.append(atom("fixed", kind, str(deciseconds(learned.get(kind, seconds)))))
     for key, seconds in learned.items():
@@ -126,11 +127,12 @@ def _doors_across(building: Building, location: str) -> dict[str, str]:
     return {d: side for d in sorted(doors) if (side := building.approach_side(d, location)) is not None}
 
 
-def _move_costs(building: Building, learned: Mapping[str, float]) -> Iterable[str]:
+def _move_costs(building: Building, learned: Mapping[str, float],
+                across: Mapping[str, dict[str, str]]) -> Iterable[str]:
     for location in building.locations:
         points = points_in(building, location)
         targets = {atom("approach", term(d.name)): d.approach[location] for d in building.doors_of(location)}
-        for door, side in _doors_across(building, location).items():
+        for door, side in across[location].items():
             targets[atom("approach", term(door))] = building.doors[door].approach[side]
         targets.update({atom("goto", p[4:-1]): None for p in points if p.startswith("obj(")})
         for action, pose in targets.items():

@@ -168,7 +168,11 @@ def _fluents(symbols: Iterable[clingo.Symbol], at: int) -> set[str]:
 def _plan_of(symbols: Sequence[clingo.Symbol], horizon: int, **fields: Any) -> Plan:
     """A plan and the states it passes through (noop steps at the end left out)."""
     actions = _actions(symbols)
-    states = [frozenset(_fluents(symbols, t)) for t in range(len(actions) + 1)]
+    by_step: dict[int, set[str]] = {}
+    for s in symbols:
+        if s.name == "holds":
+            by_step.setdefault(s.arguments[1].number, set()).add(str(s.arguments[0]))
+    states = [frozenset(by_step.get(t, ())) for t in range(len(actions) + 1)]
     costs = {s.arguments[1].number: s.arguments[0].number / 10 for s in symbols if s.name == "step_cost"}
     steps = [costs.get(t, 0.0) for t in range(1, len(actions) + 1)]
     return Plan(actions, horizon=horizon, states=states, step_costs=steps, **fields)
