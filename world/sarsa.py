@@ -83,11 +83,12 @@ class Sarsa:
     def value(self, state: str, action: str, policy: PartialPolicy) -> float:
         return self.q.get((state, action), -policy.estimate.get((state, action), 0.0))
 
-    def choose(self, state: str, policy: PartialPolicy, rng: np.random.Generator, explore: bool = True) -> str | None:
+    def choose(self, state: str, policy: PartialPolicy, rng: np.random.Generator | None = None) -> str | None:
+        """Epsilon-greedy with `rng`; greedy without it."""
         options = policy.choices.get(state, [])
         if not options:
             return None
-        if explore and rng.random() < self.epsilon:
+        if rng is not None and rng.random() < self.epsilon:
             return options[int(rng.integers(len(options)))]
         values = [self.value(state, a, policy) for a in options]
         return options[int(np.argmax(values))]  # ties: the first, i.e. the planner's order
@@ -95,11 +96,11 @@ class Sarsa:
     def greedy_path(self, state: str, policy: PartialPolicy, first: str | None = None) -> list[str]:
         """The actions the learner would take from `state` without exploring (starting with `first`)."""
         path: list[str] = []
-        action = first or self.choose(state, policy, np.random.default_rng(0), explore=False)
+        action = first or self.choose(state, policy)
         while action is not None and len(path) < 100:
             path.append(action)
             state = policy.leads_to[(state, action)]
-            action = self.choose(state, policy, np.random.default_rng(0), explore=False)
+            action = self.choose(state, policy)
         return path
 
     def begin_episode(self) -> None:
