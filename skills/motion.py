@@ -10,19 +10,24 @@ from hal.interfaces import Pose2D, Velocity, wrap_angle
 from skills.base import Skill
 from skills.ports import PortInformation
 
+PROGRESS = 0.01  # metres: less than this in `stalled` seconds is no progress
+
 
 class Drive(Skill, tag="drive"):
-    """Drive straight for `distance` metres (negative: backwards), measured by odometry."""
+    """Drive straight for `distance` metres (negative: backwards), measured by odometry; FAILURE when
+    it makes no progress for `stalled` seconds (something in the way)."""
 
     INPUT_PORTS = {
         "distance": PortInformation(float, description="metres to travel"),
         "speed": PortInformation(float, default_value=0.5, description="cruise speed, m/s"),
         "tolerance": PortInformation(float, default_value=0.01, description="metres"),
+        "stalled": PortInformation(float, default_value=3.0, description="seconds without progress before failing"),
     }
     OUTPUT_PORTS = {"travelled": PortInformation(float, default_value=0.0, description="metres so far")}
 
     def initialise(self) -> None:
         self._start: Pose2D = self.context.require_robot("drive").base.odometry().pose
+        self._progress = (0.0, self.context.clock.now())  # (furthest so far, when it got there)
 
     def update(self) -> Status:
         base = self.context.require_robot("drive").base
@@ -33,6 +38,15 @@ class Drive(Skill, tag="drive"):
         if remaining <= self.get_input("tolerance"):
             base.stop()
             return Status.SUCCESS
+        now = self.context.clock.now()
+        if travelled >= self._progress[0] + PROGRESS:
+            self._progress = (travelled, now)
+        elif now - self._progress[1] >= self.get_input("stalled"):
+            base.stop()
+            self.feedback_message = (f"no progress for {self.get_input('stalled'):g} s after {travelled:.2f} of "
+                                     f"{abs(distance):g} m: something is in the way")
+            self.emit("failed", reason=self.feedback_message)
+            return Status.FAILURE
         # Slow down near the goal so the base's deceleration limit can stop it in time.
         speed = min(self.get_input("speed"), max(0.05, math.sqrt(2 * 0.8 * remaining)))
         base.set_velocity(Velocity(math.copysign(speed, distance), 0.0))

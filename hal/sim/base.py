@@ -104,6 +104,9 @@ class SimBase:
         trans = math.hypot(dx, dy)
         rot1 = wrap_angle(math.atan2(dy, dx) - before.theta) if trans > 1e-6 else 0.0
         rot2 = wrap_angle(after.theta - before.theta - rot1)
+        if abs(rot1) > math.pi / 2:  # driving backwards: a half turn is no rotation to be noisy about
+            rot1, trans = wrap_angle(rot1 + math.pi), -trans
+            rot2 = wrap_angle(after.theta - before.theta - rot1)
         n, r = self._noise, self._rng
         rot1 -= r.normal(0, math.sqrt(n.rot_rot * rot1 ** 2 + n.rot_trans * trans ** 2) + 1e-12)
         trans -= r.normal(0, math.sqrt(n.trans_trans * trans ** 2 + n.trans_rot * (rot1 ** 2 + rot2 ** 2)) + 1e-12)
