@@ -31,7 +31,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from world.building import Building
-from world.diagnostics import Diagnostics, nearest
+from world.diagnostics import Diagnostics, choices, nearest
 from world.facts import atom, term
 from world.knowledge import KnowledgeBase
 from world.yaml_source import YList, YMap
@@ -94,7 +94,10 @@ class _Reader:
 
     def check(self, name: str, known: dict | None, what: str, where: tuple[int, int]) -> None:
         if known is not None and self.building is not None and name not in known:
-            self.d.add(self.file, *where, f"unknown {what} '{name}'{nearest(name, known)}")
+            plural = {"person": "people"}.get(what, what + "s")
+            hint = " (put someone there with --person NAME@LOCATION)" if what == "person" else ""
+            self.d.add(self.file, *where, f"{self.building.name} has no {what} '{name}'"
+                                          f"{choices(name, known, plural)}{hint}")
 
 
 def read_beliefs(raw: object, where: tuple[int, int], file: str, building: Building | None,

@@ -28,11 +28,11 @@ import yaml
 from app.beliefs import Beliefs, read_beliefs, read_world
 from app.tree_loader import TreeLoader
 from app.tree_spec import TreeSpec
-from app.values import Resolver
+from app.values import Names, Resolver
 from hal.backends import BACKENDS
 from hal.interfaces import Pose2D
 from world.building import Building, Person
-from world.diagnostics import Diagnostic, Diagnostics, LoadError, nearest
+from world.diagnostics import Diagnostic, Diagnostics, LoadError, choices, nearest
 from world.loader import load_building
 from world.yaml_source import YList, YMap, load_yaml
 
@@ -242,6 +242,8 @@ def load_mission(path: str | Path, overrides: dict[str, Any] | None = None, buil
         raw_params = YMap()
     loader = TreeLoader()
     loader.diagnostics = d
+    if the_building is not None:
+        loader.names = building_names(the_building)
     caller = Resolver(file, {}, "/", d)
     given = {k: caller.resolve(v, raw_params.where(k)) for k, v in raw_params.items()}
     given_pos = {k: raw_params.where(k) for k in raw_params}
@@ -265,6 +267,13 @@ def load_mission(path: str | Path, overrides: dict[str, Any] | None = None, buil
     return Mission(name=name, file=file, tree=tree, params=given, building=chosen_building, hal=hal,
                    robots=robots, seed=seed if seed is not None else mission_seed, rate=float(rate), limits=limits,
                    knowledge=beliefs, world=world, people=placed_people, actions=_actions(data, file, d))
+
+
+def building_names(building: Building) -> Names:
+    """What name parameters of a mission's tree are checked against (with the people placed by --person)."""
+    return Names(building.name, {"person": set(building.people), "location": set(building.locations),
+                                 "door": set(building.doors)},
+                 {"person": "put someone there with --person NAME@LOCATION"})
 
 
 def _actions(data: YMap, file: str, d: Diagnostics) -> dict[str, str]:
@@ -302,17 +311,20 @@ def _people_at(pairs: list[str], building: Building, d: Diagnostics) -> dict[str
             d.add(COMMAND_LINE, 1, 1, f"--person expects NAME@LOCATION, got '{pair}'")
         elif location not in building.locations:
             d.add(COMMAND_LINE, 1, 1, f"--person {pair}: no location '{location}' in {building.name}"
-                  f"{nearest(location, building.locations)}")
+                  f"{choices(location, building.locations, 'locations')}")
         else:
             out[name] = location
     return out
 
 
 def _start_in(location: str, robot: RobotSpec, building: Building, d: Diagnostics) -> RobotSpec:
-    """The robot at a free spot of `location` (its centre)."""
+    """The robot at a free spot of `location` (its centre), or at the charger."""
+    if location == "charger" and building.charger is not None:
+        return RobotSpec(robot.name, start_pose(building))
     if location not in building.locations:
+        places = [*building.locations, *(["charger"] if building.charger is not None else [])]
         d.add(COMMAND_LINE, 1, 1, f"--start: no location '{location}' in {building.name}"
-              f"{nearest(location, building.locations)}")
+              f"{choices(location, places, 'places to start')}")
         return robot
     loc = building.locations[location]
     return RobotSpec(robot.name, Pose2D(loc.centre[0], loc.centre[1], 0.0, loc.floor))

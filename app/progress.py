@@ -1,6 +1,11 @@
-"""The live status line of `bwi run`: simulated time, real-time factor, the active node and where
-the robot is. Drawn with rich on a terminal, a few times a second of wall time (the wall clock
-is read here only for drawing; it never reaches the mission)."""
+"""What `bwi run` shows while a mission runs: a status line (simulated time, real-time factor, the
+active node, the location the robot believes it is in) and, with --interactive, what the robot says,
+why an action failed, and a clean line for every question a person at the terminal answers.
+
+Drawn with rich on a terminal, a few times a second of wall time (the wall clock is read here only
+for drawing; it never reaches the mission). The status line stands aside while a question waits for
+an answer, so the typed answer gets its own line.
+"""
 
 from __future__ import annotations
 
@@ -8,45 +13,92 @@ import time
 from typing import Any
 
 from py_trees.common import Status
+from rich.markup import escape
 
 REFRESH = 0.25  # seconds of wall time between redraws
+ASKING = ("ask_voice", "ask_screen")
 
 
 class StatusLine:
-    def __init__(self, runner: Any, enabled: bool = True):
+    """Shown from before the mission is built ("starting") to its end; `watch(runner)` once it exists."""
+
+    def __init__(self, runner: Any = None, enabled: bool = True, interactive: bool = False):
+        from rich.console import Console
+
         self.runner = runner
-        self.enabled = enabled
+        self.interactive = interactive
         self.started = time.perf_counter()
         self._drawn = 0.0
         self._status = None
-        if enabled:
-            from rich.console import Console
-
-            self.console = Console(stderr=True)
-            self.enabled = self.console.is_terminal
+        self.console = Console(stderr=True, highlight=False)
+        self.enabled = enabled and self.console.is_terminal
         if self.enabled:
             self._status = self.console.status("starting", spinner="dots")
             self._status.start()
 
+    def watch(self, runner: Any) -> None:
+        self.runner = runner
+        runner.watch(self.event)
+
     def text(self) -> str:
         r = self.runner
+        if r is None:
+            return "starting"
         wall = time.perf_counter() - self.started
         factor = r.clock.now() / wall if wall > 0 else 0.0
         active = [path for path, node in r.built.nodes if node.status == Status.RUNNING]
-        kb = r.context.knowledge
-        where = kb.location() if kb is not None else None
+        where = self.location()
         return (f"{r.clock.now():8.1f} s simulated  {factor:5.1f}x  {active[-1] if active else '-'}"
                 + (f"  at {where}" if where else ""))
 
-    def tick(self) -> None:
-        if not self.enabled or self._status is None:
-            return
-        now = time.perf_counter()
-        if now - self._drawn >= REFRESH:
-            self._drawn = now
-            self._status.update(self.text())
+    def location(self) -> str | None:
+        """Where the robot believes it is now (its localized pose), not where the last action left it."""
+        robot = self.runner.context.robot
+        building = self.runner.context.building
+        if robot is None or building is None or robot.navigator is None:
+            return None
+        return building.nearest_location(robot.navigator.pose())
 
-    def close(self) -> None:
+    def event(self, event: dict[str, Any]) -> None:
+        """Every event of the run: with --interactive, show the robot's words and failures as they happen."""
+        if not self.interactive:
+            return
+        kind = event.get("kind")
+        robot = event.get("robot", "the robot")
+        if kind == "hal" and event.get("command") in ASKING:
+            self._stand_aside()  # the question and its prompt come next, on lines of their own
+        elif kind == "hal" and event.get("command") == "say":
+            self.console.print(f"[bold]{escape(robot)} says:[/bold] {escape(event.get('text', ''))}")
+        elif kind == "action" and event.get("event") == "failed":
+            why = event.get("reason") or "no reason given"
+            self.console.print(f"[red]{escape(event['action'])} failed:[/red] {escape(why)}")
+        elif kind == "replan":
+            self.console.print(f"replanning: {escape(event.get('reason', ''))}")
+
+    def progress(self, task: str, done: int, total: int) -> None:
+        """Long work inside a tick: show what it is and how far it got, as a bar on the status line."""
+        if self._status is None:
+            return
+        width = 24
+        filled = int(width * done / total) if total else width
+        self._status.update(escape(f"{task}  [{'#' * filled}{'.' * (width - filled)}] {done}/{total}"))
+
+    def _stand_aside(self) -> None:
         if self._status is not None:
             self._status.stop()
             self._status = None
+
+    def tick(self) -> None:
+        if not self.enabled or self.runner is None:
+            return
+        if self._status is None:  # back after a question
+            self._status = self.console.status(self.text(), spinner="dots")
+            self._status.start()
+        now = time.perf_counter()
+        if now - self._drawn >= REFRESH:
+            self._drawn = now
+            self._status.update(escape(self.text()))
+
+    def close(self) -> None:
+        self._stand_aside()
+        self.enabled = False

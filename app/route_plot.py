@@ -1,43 +1,62 @@
-"""`bwi run --plot route.png`: the robot's route drawn on the floor maps it drove on, with the
-places it stopped to ask someone something (floors stacked top to bottom, in the order visited)."""
+"""`bwi run --plot route.png`: the robot's route drawn on the floor maps it drove on (floors stacked
+top to bottom, in the order visited), with where it started and ended, arrows for the direction
+it drove, and numbered marks where it asked someone something (the questions listed below)."""
 
 from __future__ import annotations
 
+import math
+import textwrap
 from pathlib import Path
 
-import cv2
 import numpy as np
+from matplotlib.lines import Line2D
 
 from world.building import Building
-from world.render import FONT, default_scale, render_floor, to_pixels
+from world.labels import Label
+from world.render import finish, floor_figure, map_legend
 
-ROUTE, ASKED, START = (220, 80, 0), (0, 0, 230), (0, 150, 0)  # BGR
+ROUTE, START, END, ASKED = "#1565c0", "#2e7d32", "#c62828", "#ef6c00"
+ARROW_EVERY = 6.0  # metres of route between direction arrows
 
 
 def plot_route(building: Building, route: list[tuple[str, float, float]], asked: list[tuple[str, float, float, str]],
                path: str | Path) -> None:
     """Write the picture. `route`: (floor, x, y) in the map frame; `asked`: (floor, x, y, what)."""
     floors = list(dict.fromkeys(f for f, _, _ in route)) or [next(iter(building.floors))]
-    images = []
-    for floor in floors:
-        scale = default_scale(building, floor)
-        image = render_floor(building, floor, scale)
-        px = to_pixels(building, floor, scale)
-        points = np.array([px(x, y) for f, x, y in route if f == floor], np.int32)
+    fig, drawn = floor_figure(building, floors)
+    for floor in drawn:
+        points = np.array([(x, y) for f, x, y in route if f == floor.floor], float).reshape(-1, 2)
+        ax = floor.ax
         if len(points) > 1:
-            cv2.polylines(image, [points.reshape(-1, 1, 2)], False, ROUTE, max(2, int(scale)), cv2.LINE_AA)
-        if len(points) and route[0][0] == floor:
-            cv2.circle(image, tuple(int(v) for v in points[0]), int(6 * scale), START, -1)
-        for f, x, y, what in asked:
-            if f == floor:
-                at = px(x, y)
-                cv2.drawMarker(image, at, ASKED, cv2.MARKER_TILTED_CROSS, int(10 * scale), 2)
-                cv2.putText(image, what, (at[0] + 8, at[1] - 8), FONT, 0.45, ASKED, 1, cv2.LINE_AA)
-        images.append(image)
-    width = max(i.shape[1] for i in images)
-    padded = [cv2.copyMakeBorder(i, 0, 10, 0, width - i.shape[1], cv2.BORDER_CONSTANT, value=(255, 255, 255))
-              for i in images]
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    if not cv2.imwrite(str(path), np.vstack(padded)):
-        raise OSError(f"could not write {path} (is it a .png?)")
+            ax.plot(points[:, 0], points[:, 1], color=ROUTE, lw=1.6, zorder=7, solid_capstyle="round")
+            _arrows(ax, points)
+        if len(points) and route[0][0] == floor.floor:
+            ax.plot(*points[0], "o", ms=8, color=START, mec="white", mew=1.0, zorder=8)
+        if len(points) and route[-1][0] == floor.floor:
+            ax.plot(*points[-1], "s", ms=7, color=END, mec="white", mew=1.0, zorder=8)
+        for number, (f, x, y, _) in enumerate(asked, 1):
+            if f == floor.floor:
+                ax.plot(x, y, "o", ms=4, color=ASKED, mec="white", mew=0.6, zorder=9)
+                floor.labels.append(Label(f"?{number}", (x, y), ASKED, 7, priority=-1, bold=True))
+        floor.keep_clear = points  # labels keep off the route
+    legend = [Line2D([], [], color=ROUTE, lw=1.6, marker=">", ms=4, label="route (arrows: direction)"),
+              Line2D([], [], ls="none", marker="o", ms=7, color=START, mec="white", label="start"),
+              Line2D([], [], ls="none", marker="s", ms=6, color=END, mec="white", label="end"),
+              Line2D([], [], ls="none", marker="o", ms=4, color=ASKED, mec="white", label="?N: asked (below)")]
+    questions = [Line2D([], [], ls="none", marker=f"$?{n}$", ms=9, color=ASKED,
+                        label=textwrap.shorten(what, 100)) for n, (_, _, _, what) in enumerate(asked, 1)]
+    finish(fig, drawn, legend + map_legend(), path, questions)
+
+
+def _arrows(ax, points: np.ndarray) -> None:
+    """An arrowhead every ARROW_EVERY metres along the route, pointing the way the robot drove."""
+    steps = np.hypot(*np.diff(points, axis=0).T)
+    along = np.concatenate([[0.0], np.cumsum(steps)])
+    for mark in np.arange(ARROW_EVERY / 2, along[-1], ARROW_EVERY):
+        i = int(np.searchsorted(along, mark))
+        i = min(max(i, 1), len(points) - 1)
+        (x0, y0), (x1, y1) = points[i - 1], points[i]
+        if math.hypot(x1 - x0, y1 - y0) < 1e-6:
+            continue
+        ax.annotate("", xy=(x1, y1), xytext=(x0, y0), zorder=8,
+                    arrowprops={"arrowstyle": "-|>", "color": ROUTE, "lw": 0, "mutation_scale": 9})

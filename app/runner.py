@@ -10,6 +10,7 @@ from __future__ import annotations
 import math
 from collections.abc import Callable
 from dataclasses import dataclass
+from pathlib import Path
 from typing import IO, Any
 
 import numpy as np
@@ -24,11 +25,13 @@ from app.trace import Trace, TraceRecorder
 from hal.backends import BACKENDS
 from hal.clock import Clock, SimClock
 from hal.interfaces import Backend, Robot
-from skills.context import Context
+from skills.context import Context, Progress
 from world.building import Building
+from world.diagnostics import Diagnostic
 from world.facts import things
 from world.loader import load_building
 from world.planner import Planner
+from world.storage import data_dir
 
 NEAR = 0.5  # metres: a robot starting this close to an object (the charger) knows it is near it
 
@@ -62,15 +65,18 @@ class Runner:
 
     def __init__(self, mission: Mission, trace_stream: IO[str] | None = None, keep_trace: bool = True,
                  trace: bool = True, clock: Clock | None = None, blackboard: dict[str, Any] | None = None,
-                 gui: bool = False, timings: bool = False):
+                 gui: bool = False, timings: bool = False, data: Path | None = None,
+                 progress: Progress | None = None):
         py_trees.blackboard.Blackboard.clear()
         self.mission = mission
         self.recorder: TraceRecorder | None = None
         self._early: list[dict] = []  # events from before the trace exists (the backend starting up)
         self._tracing = trace
         self.summary = Summary()
+        self._watchers: list[Callable[[dict], None]] = [self.summary.event]
         self.clock = clock or SimClock()
-        self.context = Context(clock=self.clock, rng=np.random.default_rng(mission.seed), emit=self._emit)
+        self.context = Context(clock=self.clock, rng=np.random.default_rng(mission.seed), emit=self._emit,
+                               data=data_dir(data), progress=progress or (lambda task, done, total: None))
         building = with_people(load_building(mission.building), mission.people)
         self.backend: Backend = BACKENDS[mission.hal](building, [(r.name, r.start) for r in mission.robots],
                                                       mission.seed, self._emit, gui, mission.world)
@@ -110,8 +116,27 @@ class Runner:
         self.context.knowledge = mission.knowledge.knowledge_base(building, here, near[0] if near else None)
         self.context.planner = Planner(building, self.context.knowledge, emit=self._emit, timings=timings)
 
+    def unknown_names(self) -> list[Diagnostic]:
+        """Goals written in the tree that name nothing in the building or the knowledge base, found
+        before the first tick (so that a misspelt name is bad input, not a failed mission)."""
+        planner = self.context.planner
+        if planner is None:
+            return []
+        problems = []
+        for spec in self.mission.tree.root.walk():
+            goal = spec.args.get("goal")
+            if isinstance(goal, str) and goal and (why := planner.unknown_names(goal)):
+                problems.append(Diagnostic(spec.source.file, spec.source.line, spec.source.col,
+                                           f"'{spec.kind}' {spec.path}: {why}"))
+        return problems
+
+    def watch(self, callback: Callable[[dict], None]) -> None:
+        """Have `callback` see every event of the run as it happens (a display, a log)."""
+        self._watchers.append(callback)
+
     def _emit(self, event: dict) -> None:
-        self.summary.event(event)
+        for watcher in self._watchers:
+            watcher(event)
         if self.recorder is not None:
             self.recorder.event(event)
         elif self._tracing:

@@ -10,6 +10,7 @@ from typing import Any
 
 from app.mission import MISSION_KEYS
 from app.nodes import CONTROL_NODES, REQUIRED, SUBTREE_DOC, SUBTREE_TAG
+from app.values import KINDS, PARAM_TYPES
 from hal.backends import BACKENDS
 from skills.base import skill_types
 from skills.ports import json_schema_of
@@ -99,7 +100,7 @@ def tree_schema() -> dict[str, Any]:
             "tree": {"type": "string"}, "doc": {"type": "string"},
             "params": {"type": "object", "additionalProperties": {
                 "anyOf": [{"type": "object", "properties": {
-                    "type": {"enum": ["any", "str", "int", "float", "bool", "list", "dict"]},
+                    "type": {"enum": [*PARAM_TYPES, *KINDS]},
                     "default": {}, "doc": {"type": "string"}}}, {}]}},
             "root": NODE,
         },

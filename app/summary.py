@@ -1,25 +1,40 @@
-"""What a run did, in a few lines for the person who ran it: the actions carried out, how far the
-robot drove, the questions it asked, how often it replanned, and how long it all took.
+"""What a run did, for the person who ran it: every action carried out, what failed and why, each
+question asked with its answer, what the robot said (and, with --speech, what it recognized), how
+far it drove, how often it replanned, and how long it all took.
 
 The runner feeds it every event and the robot's odometry each tick, whether or not a trace is kept.
+`lines()` is the text `bwi run` prints; `as_dict()` is `bwi run --summary json`.
 """
 
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+import textwrap
+from dataclasses import asdict, dataclass, field
 from typing import Any
 
 from hal.interfaces import Pose2D
 
 ASKING = ("ask_voice", "ask_screen")
+STILL = 0.002  # metres: odometry steps shorter than this are a standing robot's jitter, not driving
+
+
+@dataclass
+class Exchange:
+    """One question the robot asked, and the answer it got (None: none came)."""
+
+    question: str
+    answer: str | None = None
+    by: str = ""  # who answered
+    heard: str = ""  # with --speech: what the recognizer made of it
 
 
 @dataclass
 class Summary:
     actions: list[str] = field(default_factory=list)
-    failed: list[str] = field(default_factory=list)
-    questions: int = 0
+    failed: list[tuple[str, str]] = field(default_factory=list)  # (what, why)
+    asked_what: list[Exchange] = field(default_factory=list)
+    said: list[str] = field(default_factory=list)
     replans: int = 0
     distance: float = 0.0
     people_seen: int = 0
@@ -27,17 +42,38 @@ class Summary:
     asked: list[tuple[str, float, float, str]] = field(default_factory=list)  # where it asked what
     _last: Pose2D | None = None
 
+    @property
+    def questions(self) -> int:
+        return len(self.asked_what)
+
     def event(self, event: dict[str, Any]) -> None:
         kind = event.get("kind")
         if kind == "action" and event.get("event") == "done":
             self.actions.append(event["action"])
         elif kind == "action" and event.get("event") == "failed":
-            self.failed.append(event["action"])
+            why = event.get("reason", "")
+            if self.failed and self.failed[-1][1] == why and why:
+                self.failed.pop()  # the skill that did the action already said why: name the action instead
+            self.failed.append((event["action"], why))
+        elif kind == "failed":
+            self.failed.append((str(event.get("skill", "")), event.get("reason", "")))
         elif kind == "hal" and event.get("command") in ASKING:
-            self.questions += 1
+            self.asked_what.append(Exchange(event.get("text", "")))
             if self.route:
                 floor, x, y = self.route[-1]
-                self.asked.append((floor, x, y, event.get("question", "")))
+                self.asked.append((floor, x, y, event.get("text", "")))
+        elif kind == "hal" and event.get("command") in ("say", "show"):
+            if not self.said or self.said[-1] != event.get("text", ""):  # said and shown: once
+                self.said.append(event.get("text", ""))
+        elif kind == "person" and self.asked_what and self.asked_what[-1].answer is None:
+            self.asked_what[-1].answer, self.asked_what[-1].by = event.get("says", ""), event.get("person", "")
+        elif kind == "speech" and "heard" in event and self.asked_what:
+            best = event.get("recognized") or [[""]]
+            self.asked_what[-1].heard = str(best[0][0])
+        elif kind == "gave_up":
+            self.failed.append((f"goal {event.get('goal', '')}", event.get("reason", "")))
+        elif kind == "skipped":
+            self.failed.append((f"skipped {event.get('target', '')}", event.get("reason", "")))
         elif kind == "replan":
             self.replans += 1
         elif kind == "detected":
@@ -47,7 +83,10 @@ class Summary:
         """The robot's odometry this tick (a floor change is a ride, not a drive)."""
         last = self._last
         if last is not None and last.floor == pose.floor:
-            self.distance += math.hypot(pose.x - last.x, pose.y - last.y)
+            step = math.hypot(pose.x - last.x, pose.y - last.y)
+            if step < STILL:
+                return  # keep `last`: slow creeping still adds up, jitter about one spot does not
+            self.distance += step
         self._last = pose
 
     def at(self, pose: Pose2D) -> None:
@@ -56,12 +95,33 @@ class Summary:
         if last is None or last[0] != pose.floor or math.hypot(pose.x - last[1], pose.y - last[2]) >= 0.1:
             self.route.append((pose.floor, round(pose.x, 3), round(pose.y, 3)))
 
-    def lines(self, mission_seconds: float, wall_seconds: float) -> list[str]:
-        shown = ", ".join(self.actions[:12]) + (f", ... ({len(self.actions)} in all)" if len(self.actions) > 12 else "")
+    def lines(self, mission_seconds: float, wall_seconds: float, width: int = 100) -> list[str]:
+        """The summary as indented, wrapped lines."""
+        def item(head: str, text: str) -> list[str]:
+            return textwrap.wrap(text, width, initial_indent=f"  {head}: ", subsequent_indent=" " * (len(head) + 4),
+                                 break_on_hyphens=False) or [f"  {head}:"]
+
+        out = item(f"done ({len(self.actions)})", ", ".join(self.actions) or "no planned actions")
+        for what, why in self.failed:
+            out += item("failed", f"{what}: {why}" if why else what)
+        for n, ex in enumerate(self.asked_what, 1):
+            answer = "no answer" if ex.answer is None else f"{ex.by or 'someone'}: \"{ex.answer}\""
+            heard = f" (recognized \"{ex.heard}\")" if ex.heard and ex.heard != ex.answer else ""
+            out += item(f"asked {n}", f"\"{ex.question}\" -> {answer}{heard}")
+        for text in self.said:
+            out += item("said", f"\"{text}\"")
         factor = mission_seconds / wall_seconds if wall_seconds > 0 else math.inf
-        out = [f"  done: {shown or 'no planned actions'}"]
-        if self.failed:
-            out.append(f"  failed: {', '.join(self.failed)}")
-        out.append(f"  {mission_seconds:.1f} s simulated, {self.distance:.1f} m driven, {self.questions} question(s) "
-                   f"asked, {self.replans} replan(s); wall {wall_seconds:.1f} s ({factor:.1f}x real time)")
+        out += item("took", f"{mission_seconds:.1f} s simulated, {self.distance:.1f} m driven, "
+                            f"{_count(self.questions, 'question')} asked, {_count(self.replans, 'replan')}; "
+                            f"wall {wall_seconds:.1f} s ({factor:.1f}x real time)")
         return out
+
+    def as_dict(self, mission_seconds: float, wall_seconds: float) -> dict[str, Any]:
+        return {"actions": list(self.actions), "failed": [{"what": w, "why": y} for w, y in self.failed],
+                "questions": [asdict(ex) for ex in self.asked_what], "said": list(self.said),
+                "replans": self.replans, "distance_m": round(self.distance, 2), "people_seen": self.people_seen,
+                "mission_seconds": round(mission_seconds, 3), "wall_seconds": round(wall_seconds, 3)}
+
+
+def _count(n: int, word: str) -> str:
+    return f"{n} {word}" + ("" if n == 1 else "s")

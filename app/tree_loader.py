@@ -23,7 +23,7 @@ from typing import Any
 
 from app.nodes import CONTROL_NODES, NAME_KEY, REQUIRED, SUBTREE_TAG, ControlNode
 from app.tree_spec import KeyRef, NodeSpec, Source, TreeSpec
-from app.values import Resolver, Unbound, bind_params, check_value, declare_params
+from app.values import Names, Resolver, Unbound, bind_params, check_value, declare_params
 from skills.base import Skill, skill_types
 from world.diagnostics import Diagnostics, LoadError, nearest
 from world.yaml_source import Pos, YList, YMap, load_yaml, parse_yaml
@@ -49,6 +49,7 @@ class TreeLoader:
 
     def __init__(self, placeholders: bool = False) -> None:
         self.placeholders = placeholders  # check a tree on its own: required params need no value
+        self.names: Names | None = None  # the building's names, when loading for a mission
         self.diagnostics = Diagnostics()
         self.skills = skill_types()
         self.stack: list[Path] = []
@@ -84,7 +85,7 @@ class TreeLoader:
         call_site = caller or Resolver(file, {}, namespace, self.diagnostics)
         call_pos = where[1] if where else data.pos
         env = bind_params(declared, params, params_pos, call_site, call_pos, tree_name,
-                          placeholders=self.placeholders and caller is None)
+                          placeholders=self.placeholders and caller is None, names=self.names)
         if "root" not in data:
             self.diagnostics.add(file, *data.pos, "tree file has no 'root:' node")
             return None

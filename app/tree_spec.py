@@ -28,6 +28,7 @@ class Param:
     type: Any
     default: Any
     doc: str = ""
+    kind: str = ""  # for a name: what it names (person, location, door, or any name), checked against the building
 
     @property
     def required(self) -> bool:

@@ -6,12 +6,14 @@ Shared by the tree loader and the mission loader so both read values the same wa
 from __future__ import annotations
 
 import re
+from collections.abc import Collection
+from dataclasses import dataclass, field
 from typing import Any
 
 from app.nodes import REQUIRED
 from app.tree_spec import KeyRef, Param
 from skills.ports import coerce_literal, type_name
-from world.diagnostics import Diagnostics, nearest
+from world.diagnostics import Diagnostics, choices, nearest
 from world.yaml_source import Pos, YList, YMap
 
 PARAM_REF = re.compile(r"\$\{([A-Za-z_][A-Za-z0-9_]*)\}")
@@ -19,6 +21,20 @@ KEY_REF = re.compile(r"\{(/?[A-Za-z_][A-Za-z0-9_]*(?:/[A-Za-z_][A-Za-z0-9_]*)*)\
 
 PARAM_TYPES: dict[str, Any] = {"any": object, "str": str, "int": int, "float": float,
                                "bool": bool, "list": list, "dict": dict}
+# Parameters that name something: text the planner reads as an ASP constant. A person, location or
+# door must also be one of the building's; a `name` (an item, say) need only be spelt as a name.
+NAME_KINDS = ("person", "location", "door", "name")
+KINDS = (*NAME_KINDS, "goal")  # a goal: fluents for the planner, e.g. served(alice,coffee) and loc(l1_101)
+ASP_NAME = re.compile(r"[a-z][A-Za-z0-9_]*")
+
+
+@dataclass(frozen=True)
+class Names:
+    """The names a building has, by kind (person, location, door), to check name parameters against."""
+
+    building: str
+    known: dict[str, Collection[str]]
+    hints: dict[str, str] = field(default_factory=dict)  # kind -> how to add one (--person NAME@LOCATION)
 
 
 class Unbound:
@@ -134,24 +150,71 @@ def declare_params(raw: Any, file: str, diagnostics: Diagnostics) -> dict[str, P
             data_type = infer_type(default) if default is not REQUIRED else object
         elif isinstance(type_word, str) and type_word in PARAM_TYPES:
             data_type = PARAM_TYPES[type_word]
+        elif isinstance(type_word, str) and type_word in KINDS:
+            data_type = str
         else:
-            diagnostics.add(file, *spec.where("type"),
-                            f"unknown parameter type {type_word!r}{nearest(str(type_word), PARAM_TYPES)}")
+            diagnostics.add(file, *spec.where("type"), f"unknown parameter type {type_word!r}"
+                            f"{nearest(str(type_word), [*PARAM_TYPES, *KINDS])}")
             continue
+        kind = type_word if type_word in KINDS else ""
         if default is not REQUIRED and default is not None:
             ok, default = coerce_literal(default, data_type)
             if not ok:
                 diagnostics.add(file, *spec.where("default"),
                                 f"default of parameter '{name}' is not a {type_name(data_type)}")
                 continue
+        if kind and default is not REQUIRED and default is not None and (why := name_problem(default, kind)):
+            diagnostics.add(file, *spec.where("default"), f"default of parameter '{name}': {why}")
+            continue
         doc = spec.get("doc", "")
-        params[name] = Param(name, data_type, REQUIRED if default is None else default, str(doc))
+        params[name] = Param(name, data_type, REQUIRED if default is None else default, str(doc), kind)
     return params
 
 
+def name_problem(value: Any, kind: str) -> str:
+    """Why `value` cannot be a name of this kind as the planner spells names, or a goal it reads
+    ('' when it can)."""
+    text = str(value)
+    if kind == "goal":
+        from world.planner import PlanningError, goal_facts
+
+        try:
+            goal_facts(text)
+        except PlanningError as error:
+            return str(error)
+        return ""
+    if ASP_NAME.fullmatch(text):
+        return ""
+    if not text:
+        return "an empty name" if kind == "name" else f"an empty {kind} name"
+    hint = f" (did you mean '{text.lower()}'?)" if ASP_NAME.fullmatch(text.lower()) else ""
+    return (f"'{text}' is not a {kind} name: names are lower-case letters, digits and _, "
+            f"starting with a letter{hint}")
+
+
+def check_name(value: Any, param: Param, names: Names | None) -> str:
+    """Why a name parameter's value will not do here ('' when it will): its spelling, and with a
+    building, whether the building has it."""
+    if isinstance(value, (KeyRef, Unbound)):
+        return ""
+    if why := name_problem(value, param.kind):
+        return why
+    if names is None or param.kind not in names.known:  # goals' names are checked with the knowledge base
+        return ""
+    known = names.known[param.kind]
+    if value in known:
+        return ""
+    plural = {"person": "people", "location": "locations", "door": "doors"}.get(param.kind, param.kind + "s")
+    hint = names.hints.get(param.kind, "")
+    return (f"{names.building} has no {param.kind} '{value}'{choices(str(value), known, plural)}; "
+            f"choose with --set {param.name}=NAME" + (f", or {hint}" if hint else ""))
+
+
 def bind_params(declared: dict[str, Param], given: dict[str, Any], given_pos: dict[str, tuple],
-                resolver: Resolver, where: Pos, tree_name: str, placeholders: bool = False) -> dict[str, Any]:
-    """Match given parameter values (already resolved in the caller) to a tree's declarations."""
+                resolver: Resolver, where: Pos, tree_name: str, placeholders: bool = False,
+                names: Names | None = None) -> dict[str, Any]:
+    """Match given parameter values (already resolved in the caller) to a tree's declarations; with
+    `names`, values that name people, locations or doors are checked against the building."""
     env: dict[str, Any] = {}
     for name, value in given.items():
         pos = given_pos.get(name, where)
@@ -163,6 +226,9 @@ def bind_params(declared: dict[str, Param], given: dict[str, Any], given_pos: di
             at.problem(pos, f"tree '{tree_name}' has no parameter '{name}'{nearest(str(name), declared)}")
             continue
         ok, value = check_value(value, declared[name].type, f"parameter '{name}'", pos, at)
+        if ok and declared[name].kind and (why := check_name(value, declared[name], names)):
+            at.problem(pos, f"parameter '{name}': {why}")
+            ok = False
         # A bad value is reported once, here; uses of it further down stay quiet.
         env[name] = value if ok else Unbound(name)
     for name, param in declared.items():
@@ -174,4 +240,8 @@ def bind_params(declared: dict[str, Param], given: dict[str, Any], given_pos: di
                 env[name] = Unbound(name)
             else:
                 env[name] = param.default
+                if param.kind and (why := check_name(param.default, param, names)):
+                    resolver.problem(where, f"tree '{tree_name}': the default of parameter '{name}' will not do: "
+                                            f"{why}; set another (--set {name}=...)")
+                    env[name] = Unbound(name)
     return env

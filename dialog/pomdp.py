@@ -17,6 +17,7 @@ import hashlib
 import io
 import json
 import time
+from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -130,8 +131,9 @@ def belief_points(model: Model, starts: list[np.ndarray], n: int, rng: np.random
 
 
 def solve(model: Model, starts: list[np.ndarray], points: int = 600, iterations: int = 60, seed: int = 0,
-          tolerance: float = 1e-4) -> Policy:
-    """PBVI: point-based backups over beliefs reached from `starts` until the values settle."""
+          tolerance: float = 1e-4, progress: Callable[[int, int], None] | None = None) -> Policy:
+    """PBVI: point-based backups over beliefs reached from `starts` until the values settle.
+    `progress(done, total)` hears after each backup (total: the most there may be)."""
     started = time.perf_counter()
     rng = np.random.default_rng(seed)
     B = belief_points(model, starts, points, rng)
@@ -142,7 +144,9 @@ def solve(model: Model, starts: list[np.ndarray], points: int = 600, iterations:
     alphas = deliver.copy()
     actions = n_q + np.arange(len(deliver))
     previous = None
-    for _ in range(iterations):
+    for iteration in range(iterations):
+        if progress is not None:
+            progress(iteration, iterations)
         best_value = B @ alphas.T  # (B, K)
         candidates, cand_actions = [deliver], [n_q + np.arange(len(deliver))]
         for q in range(n_q):
@@ -161,10 +165,13 @@ def solve(model: Model, starts: list[np.ndarray], points: int = 600, iterations:
             break
         previous = value
         del best_value
+    if progress is not None:
+        progress(iterations, iterations)  # settled: done, however many backups it took
     return Policy(alphas, actions, model, time.perf_counter() - started)
 
 
-def cached_solve(model: Model, starts: list[np.ndarray], folder: str | Path, **options) -> Policy:
+def cached_solve(model: Model, starts: list[np.ndarray], folder: str | Path,
+                 progress: Callable[[int, int], None] | None = None, **options) -> Policy:
     """`solve`, or the policy solved before for the same model, start beliefs and options."""
     digest = hashlib.sha1(model.key().encode() + b"".join(np.round(b, 6).tobytes() for b in starts)
                           + json.dumps(options, sort_keys=True).encode()).hexdigest()[:20]
@@ -172,7 +179,7 @@ def cached_solve(model: Model, starts: list[np.ndarray], folder: str | Path, **o
     if path.exists():
         with np.load(path) as data:
             return Policy(data["alphas"], data["actions"], model, float(data["seconds"]))
-    policy = solve(model, starts, **options)
+    policy = solve(model, starts, progress=progress, **options)
     buffer = io.BytesIO()
     np.savez(buffer, alphas=policy.alphas, actions=policy.actions, seconds=policy.seconds)
     write_atomically(path, buffer.getvalue())

@@ -1,5 +1,5 @@
 """What a skill may touch while it runs: the clock, the robot (HAL), randomness, the trace, the
-building, the knowledge base and its planner.
+building, the knowledge base and its planner, the data folder, and a way to show long work.
 
 The runner builds one `Context` per mission run and hands it to every node of the tree, so a
 skill never reaches for globals. Skills report what they sense as fluents with `observe`; whoever
@@ -10,6 +10,7 @@ from __future__ import annotations
 
 from collections.abc import Callable
 from dataclasses import dataclass, field
+from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -19,12 +20,20 @@ from hal.interfaces import Robot
 from world.building import Building
 from world.knowledge import KnowledgeBase
 from world.planner import Planner
+from world.storage import data_dir
 
 Emit = Callable[[dict[str, Any]], None]
 
 
 def _discard(event: dict[str, Any]) -> None:
     return None
+
+
+def _unshown(task: str, done: int, total: int) -> None:
+    return None
+
+
+Progress = Callable[[str, int, int], None]  # (what it is doing, steps done, steps in all)
 
 
 @dataclass
@@ -40,6 +49,9 @@ class Context:
     planner: Planner | None = None  # over `knowledge`
     observations: list[str] = field(default_factory=list)  # sensed fluents not yet in the knowledge base
     actions: dict[str, str] = field(default_factory=dict)  # the mission's planner action -> skill map
+    data: Path = field(default_factory=data_dir)  # learned data and caches (world.storage)
+    # Long work inside a tick (solving a dialog policy) says how far it is; shown, never traced.
+    progress: Progress = _unshown
 
     def observe(self, *fluents: str) -> None:
         """Note what the robot sensed (`open(d1)`, `-open(d1)`, `loc(o1)`) for the knowledge base."""

@@ -25,7 +25,9 @@ class LearningExecutor(ExecutePlan, tag="execute_learning"):
         "actions": ExecutePlan.INPUT_PORTS["actions"],
         "max_failures": ExecutePlan.INPUT_PORTS["max_failures"],
         "bound": PortInformation(float, default_value=1.5, description="plans up to this times the cheapest"),
-        "values": PortInformation(str, default_value="", description="folder for the learned values ('': none)"),
+        "values": PortInformation(str, default_value="",
+                                  description="folder for the learned values ('': the data folder's values/, "
+                                              "'none': kept for this run only)"),
         "epsilon": PortInformation(float, default_value=0.2, description="how often to explore"),
     }
     OUTPUT_PORTS = {
@@ -45,8 +47,8 @@ class LearningExecutor(ExecutePlan, tag="execute_learning"):
     def initialise(self) -> None:
         super().initialise()
         self.policy: PartialPolicy | None = None
-        folder = self.get_input("values")
-        self.file = values_file(folder, self.goal()) if folder else None
+        folder = self.get_input("values") or self.context.data / "values"
+        self.file = values_file(folder, self.goal()) if folder != "none" else None
         self.sarsa = Sarsa.load(self.file, epsilon=self.get_input("epsilon")) if self.file else \
             Sarsa(epsilon=self.get_input("epsilon"))
         self.sarsa.begin_episode()

@@ -32,8 +32,8 @@ class IdentifyRequest(Skill, tag="identify_request"):
         "time": PortInformation(str, default_value="morning", description="the time of day, for the prior"),
         "penalty": PortInformation(float, default_value=60.0, description="the cost of a wrong delivery"),
         "people": PortInformation(str, default_value="", description="the people database (default: shipped)"),
-        "policies": PortInformation(str, default_value="learned/policies",
-                                    description="where solved policies are kept"),
+        "policies": PortInformation(str, default_value="",
+                                    description="where solved policies are kept ('': the data folder's policies/)"),
         "timeout": PortInformation(float, default_value=ANSWER_TIMEOUT, description="seconds per answer"),
     }
     OUTPUT_PORTS = {
@@ -57,7 +57,12 @@ class IdentifyRequest(Skill, tag="identify_request"):
             raise ValueError(f"{db.source}: no time of day '{time}' (times are {', '.join(db.times)})")
         model = Model((db.items, db.rooms, db.names), penalty=self.get_input("penalty"))
         start = belief_of(model, prior(db, time, authorized(db)))
-        policy = cached_solve(model, [start, belief_of(model, None)], self.get_input("policies"))
+        folder = self.get_input("policies") or self.context.data / "policies"
+
+        def solving(done: int, total: int) -> None:
+            self.context.progress("solving the dialog policy (CORPP, once per model; kept for next time)", done, total)
+
+        policy = cached_solve(model, [start, belief_of(model, None)], folder, progress=solving)
         self.dialog = Dialog(policy, start)
         self.asked: list[tuple[str, str]] = []
         self.pending: Request | None = None

@@ -8,6 +8,15 @@ REPO = Path(__file__).resolve().parents[1]
 SHARED_DATA = REPO.parent / "shared" / "data"
 
 
+@pytest.fixture(autouse=True, scope="session")
+def data_folder(tmp_path_factory):
+    """Learned data and caches of the tests go to a folder of their own, never the user's."""
+    with pytest.MonkeyPatch.context() as mp:
+        folder = tmp_path_factory.mktemp("bwi_data")
+        mp.setenv("BWI_DATA", str(folder))
+        yield folder
+
+
 @pytest.fixture
 def repo() -> Path:
     return REPO

@@ -53,7 +53,7 @@ def test_run_with_overrides_and_bad_input(repo, capsys, monkeypatch, tmp_path):
     assert main(["run", "missions/square.yaml", "--set", "laps=1", "--set", "side=0.5", "--quiet"]) == 0
     assert capsys.readouterr().out == ""
     assert main(["run", "missions/square.yaml", "--set", "side=wide"]) == 2
-    assert "<command line>:1:1: parameter 'side' expects float, got str 'wide'" in capsys.readouterr().err
+    assert "command line: parameter 'side' expects float, got str 'wide'" in capsys.readouterr().err
     assert main(["run", "missions/square.yaml", "--building", str(tmp_path / "nowhere.yaml")]) == 2
     assert "building not found" in capsys.readouterr().err
     assert main(["run", "missions/nope.yaml"]) == 2
@@ -127,9 +127,18 @@ def test_schema_accepts_the_shipped_files_and_rejects_mistakes(repo, tmp_path, f
 
 def test_unwritable_output_is_an_input_error(repo, tmp_path, capsys, monkeypatch):
     monkeypatch.chdir(repo)
-    assert main(["run", "missions/square.yaml", "--trace", str(tmp_path / "no" / "such" / "t.jsonl")]) == 2
+    (tmp_path / "a_file").write_text("")
+    assert main(["run", "missions/square.yaml", "--trace", str(tmp_path / "a_file" / "t.jsonl")]) == 2
     err = capsys.readouterr().err
-    assert "No such file or directory" in err and "Traceback" not in err
+    assert "bwi run: " in err and "Traceback" not in err
+
+
+def test_outputs_go_into_folders_made_for_them(repo, tmp_path, capsys, monkeypatch):
+    monkeypatch.chdir(repo)
+    assert main(["run", "missions/square.yaml", "--quiet", "--trace", str(tmp_path / "t" / "t.jsonl")]) == 0
+    assert main(["render", "trees/square.yaml", "-o", str(tmp_path / "r" / "square.txt")]) == 0
+    assert main(["world", "render", "default", "-o", str(tmp_path / "w" / "map.png")]) == 0
+    assert all((tmp_path / p).is_file() for p in ("t/t.jsonl", "r/square.txt", "w/map.png"))
 
 
 def test_interrupt_exits_130_after_stopping(write, capsys):

@@ -113,7 +113,7 @@ def test_mission_errors(write):
 def test_mission_overrides_are_reported_as_command_line(repo):
     with pytest.raises(LoadError) as err:
         load_mission(repo / "missions/square.yaml", {"sid": 2})
-    assert messages(err.value) == ["<command line>:1:1: tree 'square' has no parameter 'sid' (did you mean 'side'?)"]
+    assert messages(err.value) == ["command line: tree 'square' has no parameter 'sid' (did you mean 'side'?)"]
 
 
 def test_duplicate_keys_and_names_are_errors():

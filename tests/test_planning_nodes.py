@@ -135,9 +135,9 @@ def test_knowledge_and_world_sections_are_checked_against_the_building(tmp_path)
     with pytest.raises(LoadError) as error:
         load_mission(tmp_path / "m.yaml")
     text = str(error.value)
-    assert "m.yaml:5" in text and "unknown person 'dna' (did you mean 'dan'?)" in text
+    assert "m.yaml:5" in text and "figure4 has no person 'dna' (did you mean 'dan'?)" in text
     assert "m.yaml:6" in text and "battery must be a percentage" in text
-    assert "m.yaml:8" in text and "unknown door 'd9'" in text
+    assert "m.yaml:8" in text and "figure4 has no door 'd9'" in text and "doors: d1, d2, d3, d4, d5" in text
 
 
 def test_the_knowledge_base_starts_where_the_robot_does_with_what_it_was_told():

@@ -27,11 +27,11 @@ def test_person_and_start_place_people_and_the_robot(capsys, tmp_path):
                  "--start", "o1", "--plot", str(plot)])
     out = capsys.readouterr().out
     assert code == 0, out
-    assert "done: approach(d1), gothrough(d1), approach(d3), gothrough(d3), deliver(zoe,coffee)" in out
-    assert "question(s) asked" in out and "m driven" in out and "x real time" in out
+    assert "done (5): approach(d1), gothrough(d1), approach(d3), gothrough(d3), deliver(zoe,coffee)" in out
+    assert "1 question asked" in out and "m driven" in out and "x real time" in out
     image = cv2.imread(str(plot))
     assert image is not None and image.shape[0] > 100
-    assert (abs(image.astype(int) - (220, 80, 0)).sum(axis=2) < 30).sum() > 200  # the route is drawn
+    assert (abs(image.astype(int) - (192, 101, 21)).sum(axis=2) < 30).sum() > 200  # the route is drawn (BGR)
 
 
 def test_person_and_start_name_places_that_exist(capsys):
@@ -50,6 +50,14 @@ def test_the_status_line_says_time_node_and_place():
     line = StatusLine(runner, enabled=False).text()
     assert line.strip().startswith("0.5 s simulated") and "deliver/sequence/execute_plan" in line
     assert line.endswith("at l1_lab")
+    building, robot = runner.context.building, runner.context.robot
+    for _ in range(400):  # the line follows the robot, not the last action the knowledge base took in
+        runner.tick()
+        here = building.nearest_location(robot.navigator.pose())
+        if here != runner.context.knowledge.location():
+            break
+    assert here != runner.context.knowledge.location()
+    assert StatusLine(runner, enabled=False).text().endswith(f"at {here}")
     runner.backend.close()
 
 

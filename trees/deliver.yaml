@@ -4,8 +4,8 @@ doc: >
   asking people where the person is when they are not where expected, asking for closed doors
   to be opened, taking the elevator to other floors; say what it is doing; hand over and confirm.
 params:
-  person: {type: str, doc: whom to bring the item to}
-  item: {type: str, doc: what to bring}
+  person: {type: person, doc: whom to bring the item to}
+  item: {type: name, doc: what to bring (anything the robot holds)}
   max_failures: {type: int, default: 4, doc: failures in a row before giving up}
   time_allowed: {type: float, default: 3600.0, doc: seconds of mission time}
 root:

@@ -4,8 +4,8 @@ doc: >
   each action by values learned (SARSA(lambda)) from how long actions really took; one run is
   one learning episode, and the values carry over to the next run through the values folder.
 params:
-  goal: {type: str, doc: "fluents, e.g. mailcollected(alice) and mailcollected(bob)"}
-  values: {type: str, default: "learned/values", doc: folder for the learned values (relative to where bwi runs)}
+  goal: {type: goal, doc: "fluents, e.g. mailcollected(alice) and mailcollected(bob)"}
+  values: {type: str, default: "", doc: "folder for the learned values ('' - the data folder's values/, see bwi data)"}
   bound: {type: float, default: 1.5, doc: plans up to this many times the cheapest estimate}
   epsilon: {type: float, default: 0.2, doc: how often to explore another action}
   time_allowed: {type: float, default: 1800.0, doc: seconds of mission time}

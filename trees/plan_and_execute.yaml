@@ -3,7 +3,7 @@ doc: >
   Plan for a goal over the knowledge base, then carry the plan out action by action, taking in
   what the robot observes, replanning when the rest of the plan no longer reaches the goal.
 params:
-  goal: {type: str, doc: "fluents, e.g. mailcollected(alice) and mailcollected(bob)"}
+  goal: {type: goal, doc: "fluents, e.g. mailcollected(alice) and mailcollected(bob)"}
   max_failures: {type: int, default: 3, doc: failures in a row before giving up}
   time_allowed: {type: float, default: 1800.0, doc: seconds of mission time}
 root:

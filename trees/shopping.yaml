@@ -6,7 +6,7 @@ doc: >
 params:
   time: {type: str, default: morning, doc: the time of day (the prior depends on it)}
   penalty: {type: float, default: 60.0, doc: the cost of a wrong delivery to the dialog policy}
-  policies: {type: str, default: learned/policies, doc: where solved dialog policies are kept (from where bwi runs)}
+  policies: {type: str, default: "", doc: "where solved dialog policies are kept ('' - the data folder's policies/)"}
   time_allowed: {type: float, default: 3600.0, doc: seconds of mission time}
 root:
   timeout:

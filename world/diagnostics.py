@@ -24,6 +24,8 @@ class Diagnostic:
     message: str
 
     def __str__(self) -> str:
+        if self.path.startswith("<"):  # not a file: the command line, say
+            return f"{self.path.strip('<>')}: {self.message}"
         return f"{self.path}:{self.line}:{self.col}: {self.message}"
 
 
@@ -59,3 +61,12 @@ def nearest(name: str, candidates: Iterable[str], n: int = 3) -> str:
     if not close:
         return ""
     return " (did you mean " + ", ".join(f"'{c}'" for c in close) + "?)"
+
+
+def choices(name: str, candidates: Iterable[str], what: str, limit: int = 12) -> str:
+    """A 'did you mean' suffix, then the valid names themselves (the first `limit`, and how many in all)."""
+    names = sorted(set(candidates))
+    if not names:
+        return f"{nearest(name, names)}; there are no {what}"
+    listing = ", ".join(names[:limit]) + (f", ... ({len(names)} in all)" if len(names) > limit else "")
+    return f"{nearest(name, names)}; {what}: {listing}"

@@ -21,6 +21,7 @@ Every call is reported to `emit` as a `planner` event. Its wall time (`ms`) is i
 
 from __future__ import annotations
 
+import re
 import time
 from collections import Counter
 from collections.abc import Callable, Iterable, Sequence
@@ -77,14 +78,26 @@ def parse_fluent(text: str) -> tuple[bool, str]:
     positive = not (raw.startswith("-") or raw.startswith("not "))
     raw = raw[1:] if raw.startswith("-") else raw[4:] if raw.startswith("not ") else raw
     try:
-        symbol = clingo.parse_term(raw)
-    except RuntimeError as error:
-        raise PlanningError(f"'{text}' is not a fluent: {error}") from None
+        symbol = clingo.parse_term(raw, logger=lambda code, message: None)
+    except RuntimeError:
+        raise PlanningError(f"'{text}' is not a fluent: {_misspelt(raw)}") from None
     if symbol.type != clingo.SymbolType.Function or symbol.name not in FLUENTS:
         name = symbol.name if symbol.type == clingo.SymbolType.Function else raw
         raise PlanningError(f"'{text}': unknown fluent '{name}'{nearest(name, FLUENTS)}; "
                             f"fluents are {', '.join(FLUENTS)}")
     return positive, str(symbol)
+
+
+def _misspelt(raw: str) -> str:
+    """What is wrong with a fluent clingo could not read, in our words rather than the parser's."""
+    if capital := re.search(r"(?<![\w\"])[A-Z_]\w*", raw):
+        return (f"'{capital.group()}' starts with a capital letter or _, which ASP reads as a variable; "
+                "names are lower case (e.g. served(alice,coffee))")
+    if re.search(r"\(\s*,|,\s*[,)]|\(\s*\)", raw):
+        return "an argument is missing (e.g. served(alice,coffee))"
+    if raw.count("(") != raw.count(")"):
+        return "the brackets do not match"
+    return "write it as name(argument, ...), e.g. served(alice,coffee) or loc(l1_101)"
 
 
 def goal_facts(goal: str | Sequence[str]) -> list[str]:

@@ -1,72 +1,191 @@
-"""Draw a floor of a building as an image: walls, rooms with their names, doors, objects, charger."""
+"""Pictures of a building: each floor's map with its rooms, doors, objects, people and charger,
+a legend and a scale bar, written as PNG, SVG or PDF (matplotlib, without pyplot's global state).
+
+`floor_figure` draws floors stacked top to bottom and hands back the axes of each, so that other
+pictures (the route of a run, app/route_plot.py) draw on the same maps. Labels are placed by
+`world.labels` so that they do not cover each other.
+"""
 
 from __future__ import annotations
 
-import cv2
+from dataclasses import dataclass, field
+from pathlib import Path
+
 import numpy as np
+from matplotlib import rc_context
+from matplotlib.axes import Axes
+from matplotlib.backends.backend_agg import FigureCanvasAgg
+from matplotlib.figure import Figure
+from matplotlib.lines import Line2D
+from mpl_toolkits.axes_grid1.anchored_artists import AnchoredSizeBar
 
 from world.building import Building
+from world.labels import Label, place_labels
 from world.occupancy import FREE, UNKNOWN
 
-FONT = cv2.FONT_HERSHEY_SIMPLEX
-OPEN_DOOR, CLOSED_DOOR = (60, 170, 60), (40, 40, 220)  # BGR
-OBJECT, CHARGER, ELEVATOR, TEXT = (200, 120, 30), (0, 160, 230), (170, 60, 170), (60, 60, 60)
+FORMATS = ("png", "svg", "pdf")
+DPI = 150
+INCH_PER_METRE = 0.2  # 38 m -> 7.6 in; the GDC's 90 m -> 18 in (then capped)
+MIN_WIDTH, MAX_WIDTH = 8.0, 18.0  # inches
+FONT = 6.5  # points: room and people labels; doors and objects a little smaller
+
+WALL, UNKNOWN_GREY = "#1e1e1e", "#d2d2d2"
+OPEN_DOOR, CLOSED_DOOR = "#2e9e3e", "#d62828"
+OBJECT, CHARGER, ELEVATOR, PERSON, ROOM_TEXT = "#1f6fb4", "#e69500", "#9b3fa8", "#c2185b", "#3c3c3c"
 
 
-def default_scale(building: Building, floor: str) -> float:
-    """Pixels per cell that fit a floor about 1800 px wide."""
-    return max(1.0, min(4.0, 1800 / building.floors[floor].grid.cols))
+def output_problem(path: str | Path) -> str | None:
+    """Why a picture cannot be written to `path` (an unsupported suffix), or None when it can."""
+    suffix = Path(path).suffix.lower().lstrip(".")
+    if suffix in FORMATS:
+        return None
+    have = ", ".join(f".{f}" for f in FORMATS)
+    if not suffix:
+        return f"'{path}' has no file extension; pictures are written as {have}"
+    return f"cannot write .{suffix} pictures ('{path}'); supported: {have}"
 
 
-def to_pixels(building: Building, floor: str, scale: float):
-    """(x, y) metres on `floor` -> (column, row) pixels of `render_floor`'s image at `scale`."""
+@dataclass
+class FloorAxes:
+    """One floor's drawing: its axes (in metres) and the labels waiting to be placed."""
+
+    floor: str
+    ax: Axes
+    labels: list[Label]
+    keep_clear: np.ndarray | None = None  # (N, 2) points that labels should not cover (a route)
+    placed: list = field(default_factory=list)  # the labels' boxes once placed (pixels)
+
+
+def floor_figure(building: Building, floors: list[str], people: bool = True,
+                 title: str | None = None) -> tuple[Figure, list[FloorAxes]]:
+    """A figure with each floor's map (north up, metres), stacked, with labels still to place."""
+    sizes = [building.floors[f].grid.size_m for f in floors]
+    widest = max(w for w, _ in sizes)
+    width = min(MAX_WIDTH, max(MIN_WIDTH, widest * INCH_PER_METRE))
+    per_metre = width / widest
+    heights = [max(1.5, h * per_metre) + 0.3 for _, h in sizes]
+    fig = Figure(figsize=(width + 0.4, sum(heights) + 0.7), dpi=DPI, layout="constrained")
+    FigureCanvasAgg(fig)  # measures the labels; savefig picks the SVG or PDF canvas by the suffix
+    axes = fig.subplots(len(floors), 1, squeeze=False, height_ratios=heights)[:, 0]
+    drawn = [draw_floor(building, f, ax, people) for f, ax in zip(floors, axes)]
+    if title:
+        fig.suptitle(title, fontsize=9)
+    return fig, drawn
+
+
+def draw_floor(building: Building, floor: str, ax: Axes, people: bool = True) -> FloorAxes:
+    """Draw one floor's map and its features on `ax`; return the labels to place."""
     grid = building.floors[floor].grid
-    res, (ox, oy, _) = grid.resolution, grid.origin
-
-    def px(x: float, y: float) -> tuple[int, int]:
-        return int(round((x - ox) / res * scale)), int(round((grid.rows - (y - oy) / res) * scale))
-
-    return px
-
-
-def render_floor(building: Building, floor: str, scale: float | None = None) -> np.ndarray:
-    """A BGR image of one floor, north up. `scale` pixels per cell (default: fit about 1800 px wide)."""
-    f = building.floors[floor]
-    grid = f.grid
-    if scale is None:
-        scale = default_scale(building, floor)
-    base = np.full((grid.rows, grid.cols, 3), 255, np.uint8)
-    base[grid.cells == UNKNOWN] = (205, 205, 205)
-    base[(grid.cells != FREE) & (grid.cells != UNKNOWN)] = (30, 30, 30)
-    image = cv2.resize(np.flipud(base), None, fx=scale, fy=scale, interpolation=cv2.INTER_NEAREST)
-    px = to_pixels(building, floor, scale)
-
-    text_scale = 0.35 * max(1.0, scale / 2)
+    ox, oy, _ = grid.origin
+    w, h = grid.size_m
+    image = np.full((grid.rows, grid.cols, 3), 255, np.uint8)
+    image[grid.cells == UNKNOWN] = (210, 210, 210)
+    image[(grid.cells != FREE) & (grid.cells != UNKNOWN)] = (30, 30, 30)
+    ax.imshow(image, origin="lower", extent=(ox, ox + w, oy, oy + h), interpolation="nearest", zorder=0)
+    ax.set_xlim(ox, ox + w)
+    ax.set_ylim(oy, oy + h)
+    ax.set_aspect("equal")
+    ax.set_xticks([])
+    ax.set_yticks([])
+    ax.set_title(f"{building.name}: floor {floor}", fontsize=8, loc="left")
+    labels: list[Label] = []
     for loc in building.locations.values():
-        if loc.floor != floor:
-            continue
-        colour = ELEVATOR if loc.kind == "elevator" else TEXT
-        _label(image, loc.name, px(*loc.centre), text_scale, colour)
+        if loc.floor == floor:
+            colour = ELEVATOR if loc.kind == "elevator" else ROOM_TEXT
+            labels.append(Label(loc.name, loc.centre, colour, FONT, priority=0, beside=False))
     for door in building.doors.values():
         if door.floor != floor:
             continue
         colour = OPEN_DOOR if door.open_by_default else CLOSED_DOOR
-        cv2.line(image, px(*door.corners[0]), px(*door.corners[1]), colour, max(2, int(scale * 1.5)))
-        for pose in door.approach.values():
-            cv2.circle(image, px(pose.x, pose.y), max(2, int(scale)), colour, -1)
-        _label(image, door.name, px(*door.centre), text_scale * 0.8, colour, dy=-int(6 * scale))
+        (x1, y1), (x2, y2) = door.corners
+        ax.plot([x1, x2], [y1, y2], color=colour, lw=2.2, solid_capstyle="butt", zorder=3)
+        labels.append(Label(door.name, door.centre, colour, FONT - 1.5, priority=2))
     for thing in building.objects.values():
         if thing.floor == floor:
-            cv2.drawMarker(image, px(thing.pose.x, thing.pose.y), OBJECT, cv2.MARKER_DIAMOND, int(8 * scale), 2)
-            _label(image, thing.name, px(thing.pose.x, thing.pose.y), text_scale * 0.8, OBJECT, dy=int(10 * scale))
+            ax.plot(thing.pose.x, thing.pose.y, "D", ms=4, mfc="none", mec=OBJECT, mew=1.2, zorder=4)
+            labels.append(Label(thing.name, (thing.pose.x, thing.pose.y), OBJECT, FONT - 1.5, priority=3))
     if building.charger is not None and building.charger.floor == floor:
-        p = px(building.charger.pose.x, building.charger.pose.y)
-        cv2.drawMarker(image, p, CHARGER, cv2.MARKER_STAR, int(10 * scale), 2)
-        _label(image, "charger", p, text_scale * 0.8, CHARGER, dy=int(10 * scale))
-    cv2.putText(image, f"{building.name} - floor {floor}", (10, 24), FONT, 0.7, TEXT, 2, cv2.LINE_AA)
-    return image
+        at = (building.charger.pose.x, building.charger.pose.y)
+        ax.plot(*at, "*", ms=9, color=CHARGER, mec="black", mew=0.4, zorder=4)
+        labels.append(Label("charger", at, CHARGER, FONT - 1.5, priority=3))
+    if people:
+        for person, at in people_positions(building, floor).items():
+            ax.plot(*at, "o", ms=5, color=PERSON, mec="white", mew=0.6, zorder=5)
+            labels.append(Label(person, at, PERSON, FONT, priority=1, bold=True))
+    ax.add_artist(AnchoredSizeBar(ax.transData, scale_length(w), f"{scale_length(w):g} m", "lower right",
+                                  pad=0.3, sep=2, frameon=True, size_vertical=h * 0.006, fontproperties={"size": 6}))
+    return FloorAxes(floor, ax, labels)
 
 
-def _label(image: np.ndarray, text: str, at: tuple[int, int], size: float, colour, dy: int = 0) -> None:
-    (w, h), _ = cv2.getTextSize(text, FONT, size, 1)
-    cv2.putText(image, text, (at[0] - w // 2, at[1] + h // 2 + dy), FONT, size, colour, 1, cv2.LINE_AA)
+def people_positions(building: Building, floor: str) -> dict[str, tuple[float, float]]:
+    """Where to draw each person on `floor`: in their location (their office when none is given),
+    side by side when several share a room."""
+    out: dict[str, tuple[float, float]] = {}
+    shared: dict[str, int] = {}
+    for person in building.people.values():
+        place = person.location or person.office
+        loc = building.locations.get(place)
+        if loc is None or loc.floor != floor:
+            continue
+        k = shared.get(place, 0)
+        shared[place] = k + 1
+        out[person.name] = (loc.centre[0] + 0.9 * k, loc.centre[1] - 1.2)
+    return out
+
+
+def scale_length(width_m: float) -> float:
+    """A round length for a scale bar about a tenth of the floor's width."""
+    for length in (1, 2, 5, 10, 20, 50, 100):
+        if length >= width_m / 10:
+            return float(length)
+    return 200.0
+
+
+def map_legend(extra: list[Line2D] | None = None) -> list[Line2D]:
+    """Legend entries for what `draw_floor` draws (and `extra` ones in front)."""
+    def mark(marker: str, colour: str, label: str, **kw) -> Line2D:
+        return Line2D([], [], ls="none", marker=marker, color=colour, label=label, **kw)
+
+    return [*(extra or []),
+            Line2D([], [], color=OPEN_DOOR, lw=2.2, label="door (open)"),
+            Line2D([], [], color=CLOSED_DOOR, lw=2.2, label="door (closed)"),
+            mark("o", PERSON, "person", ms=5, mec="white"),
+            mark("D", OBJECT, "object", ms=4, mfc="none", mew=1.2),
+            mark("*", CHARGER, "charger", ms=9, mec="black", mew=0.4),
+            Line2D([], [], ls="none", marker="s", ms=6, color=WALL, label="wall")]
+
+
+def finish(fig: Figure, drawn: list[FloorAxes], legend: list[Line2D], path: str | Path,
+           notes: list[Line2D] | None = None) -> None:
+    """Place every floor's labels, add the legend (and `notes`, one a line, under it) and write the
+    picture (its folder made if missing)."""
+    problem = output_problem(path)
+    if problem:
+        raise ValueError(problem)
+    renderer = fig.canvas.get_renderer()
+    fig.draw_without_rendering()  # the constrained layout settles the axes before labels are measured
+    for floor in drawn:
+        floor.placed = place_labels(floor.ax, floor.labels, renderer, floor.keep_clear)
+    if notes:
+        fig.legend(handles=notes, loc="outside lower left", ncols=1, fontsize=6.5, frameon=False)
+    fig.legend(handles=legend, loc="outside lower center", ncols=min(6, len(legend)), fontsize=6.5, frameon=False)
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    with rc_context({"svg.fonttype": "none", "svg.hashsalt": "bwibots"}):  # SVG text stays text, ids stable
+        fig.savefig(path, dpi=DPI, metadata=_metadata(path))
+
+
+def _metadata(path: Path) -> dict[str, str | None]:
+    """No dates in the files, so the same building and run give the same bytes."""
+    suffix = path.suffix.lower()
+    if suffix == ".pdf":
+        return {"CreationDate": None, "Producer": "bwibots"}
+    if suffix == ".svg":
+        return {"Date": None}
+    return {"Software": "bwibots"}
+
+
+def render_floors(building: Building, floors: list[str], path: str | Path) -> None:
+    """Write the picture of these floors of `building` (`bwi world render`)."""
+    fig, drawn = floor_figure(building, floors)
+    finish(fig, drawn, map_legend(), path)

@@ -1,7 +1,9 @@
-"""Writing learned data so that nothing is lost: a crash mid-write leaves the old file whole.
+"""Where learned data and caches live, and writing them so that nothing is lost.
 
-Write to a temporary file in the same folder, flush it to disk, then rename it over the old
-one (a rename within a folder is atomic on POSIX and Windows).
+They live in the user's data folder (platformdirs: ~/.local/share/bwibots on Linux), or in the
+folder named by `BWI_DATA` or `bwi run --data DIR`; never inside a checkout. A crash mid-write
+leaves the old file whole: write to a temporary file in the same folder, flush it to disk, then
+rename it over the old one (a rename within a folder is atomic on POSIX and Windows).
 """
 
 from __future__ import annotations
@@ -11,6 +13,19 @@ import os
 import tempfile
 from pathlib import Path
 from typing import Any
+
+import platformdirs
+
+DATA_ENV = "BWI_DATA"
+
+
+def data_dir(given: str | Path | None = None) -> Path:
+    """The folder for learned data and caches: `given`, else $BWI_DATA, else the user's data folder."""
+    if given:
+        return Path(given).expanduser()
+    if os.environ.get(DATA_ENV):
+        return Path(os.environ[DATA_ENV]).expanduser()
+    return Path(platformdirs.user_data_dir("bwibots", appauthor=False))
 
 
 def write_atomically(path: str | Path, data: str | bytes) -> None:

@@ -1,0 +1,135 @@
+"""`bwi validate`, `bwi skills`, `bwi schema`, `bwi replay`, `bwi render`: tools for tree and mission files."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from pathlib import Path
+from typing import Any
+
+from world.diagnostics import Diagnostic, LoadError
+
+EXIT_OK, EXIT_INVALID = 0, 2
+
+
+def yaml_files(paths: list[str]) -> tuple[list[Path], list[Diagnostic]]:
+    files, missing = [], []
+    for raw in paths:
+        p = Path(raw)
+        if p.is_dir():
+            files.extend(sorted(q for q in p.rglob("*") if q.suffix in (".yaml", ".yml") and q.is_file()))
+        elif p.is_file():
+            files.append(p)
+        else:
+            missing.append(Diagnostic(raw, 1, 1, "no such file or folder"))
+    return files, missing
+
+
+def validate_file(path: Path) -> None:
+    """Check one file as a tree (it has `root:`) or as a mission; raise LoadError."""
+    from app.mission import load_mission
+    from app.tree_loader import load_tree
+    from world.yaml_source import YMap, load_yaml
+
+    data = load_yaml(path)
+    if isinstance(data, YMap) and "root" in data:
+        load_tree(path, placeholders=True)
+    else:
+        load_mission(path)
+
+
+def validate(args: argparse.Namespace) -> int:
+    files, problems = yaml_files(args.paths)
+    for f in files:
+        try:
+            validate_file(f)
+        except LoadError as exc:
+            problems.extend(exc.diagnostics)
+    # A tree used by several missions is checked with each of them: say each problem once.
+    problems = sorted(set(problems))
+    for d in problems:
+        print(d, file=sys.stderr)
+    if not problems:
+        print(f"{len(files)} file(s) OK")
+    return EXIT_INVALID if problems else EXIT_OK
+
+
+def skill_listing() -> list[dict[str, Any]]:
+    from skills.base import skill_types
+    from skills.ports import type_name
+
+    out = []
+    for tag, cls in skill_types().items():
+        def ports(table: dict, direction: str) -> list[dict[str, Any]]:
+            return [{"name": n, "direction": direction, "type": type_name(i.data_type),
+                     "required": bool(i.required and not i.has_default),
+                     "default": i.default_value, "doc": i.description} for n, i in table.items()]
+        out.append({"name": tag, "doc": cls.summary(),
+                    "ports": ports(cls.input_ports(), "in") + ports(cls.output_ports(), "out")})
+    return out
+
+
+def skills(args: argparse.Namespace) -> int:
+    listing = skill_listing()
+    if args.json:
+        print(json.dumps(listing, indent=2))
+        return EXIT_OK
+    for s in listing:
+        print(f"{s['name']}: {s['doc']}")
+        for p in s["ports"]:
+            default = "" if p["default"] is None else f" = {p['default']!r}"
+            need = " (required)" if p["required"] else ""
+            print(f"    {p['direction']:3} {p['name']}: {p['type']}{default}{need}  {p['doc']}")
+    return EXIT_OK
+
+
+def schema(args: argparse.Namespace) -> int:
+    from app.schema import mission_schema, tree_schema
+
+    if args.out:
+        out = Path(args.out)
+        out.mkdir(parents=True, exist_ok=True)
+        (out / "tree.schema.json").write_text(json.dumps(tree_schema(), indent=2) + "\n")
+        (out / "mission.schema.json").write_text(json.dumps(mission_schema(), indent=2) + "\n")
+        print(f"wrote {out / 'tree.schema.json'} and {out / 'mission.schema.json'}")
+    else:
+        print(json.dumps({"tree": tree_schema(), "mission": mission_schema()}, indent=2))
+    return EXIT_OK
+
+
+def replay(args: argparse.Namespace) -> int:
+    from app.render import DrawnNode, unicode
+    from app.trace import Trace
+
+    try:
+        trace = Trace.load(args.trace)
+    except FileNotFoundError:
+        raise LoadError([Diagnostic(args.trace, 1, 1, "file not found")]) from None
+    except (ValueError, KeyError, TypeError) as exc:
+        raise LoadError([Diagnostic(args.trace, 1, 1, f"not a bwi trace: {exc}")]) from None
+    tick = trace.last_tick if args.tick is None else args.tick
+    if not 0 <= tick <= trace.last_tick:
+        raise LoadError([Diagnostic(args.trace, 1, 1, f"--tick {tick} is outside the trace (0..{trace.last_tick})")])
+    record = trace.at(tick)
+    statuses = trace.statuses(tick)
+    print(f"tick {tick}  time {record['time']:.3f} s  mission {trace.header.get('mission', '?')}")
+    print(unicode([DrawnNode(n["path"], n["kind"], statuses[n["path"]]) for n in trace.header["tree"]]))
+    for event in record.get("events", []):
+        print("  event:", json.dumps(event))
+    return EXIT_OK
+
+
+def render(args: argparse.Namespace) -> int:
+    from app.mission import parse_overrides
+    from app.render import FORMATS, from_spec
+    from app.tree_loader import load_tree
+
+    tree = load_tree(args.tree, parse_overrides(args.overrides), placeholders=True)
+    text = FORMATS[args.format](from_spec(tree.root))
+    if args.output:
+        Path(args.output).parent.mkdir(parents=True, exist_ok=True)
+        Path(args.output).write_text(text if text.endswith("\n") else text + "\n", encoding="utf-8")
+    else:
+        print(text)
+    return EXIT_OK

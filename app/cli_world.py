@@ -1,0 +1,115 @@
+"""`bwi world info|render` (what a building holds, and its picture) and `bwi data` (where learned
+data and caches are kept)."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import shutil
+import sys
+import textwrap
+from typing import Any
+
+EXIT_OK, EXIT_INVALID = 0, 2
+
+
+def building_info(building) -> dict[str, Any]:
+    """Everything a mission can name in a building, for `bwi world info` (and --json)."""
+    floors = [{"name": f.name, "cells": [f.grid.cols, f.grid.rows], "metres": [round(v, 2) for v in f.grid.size_m],
+               "resolution": f.grid.resolution} for f in building.floors.values()]
+    charger = building.charger
+    # `floors` counts like the other keys; the sizes are under `floor_sizes`
+    return {"name": building.name, **building.counts(), "floor_sizes": floors,
+            "location_list": [{"name": n, "kind": loc.kind, "floor": loc.floor}
+                              for n, loc in building.locations.items()],
+            "door_list": [{"name": n, "floor": d.floor, "between": list(d.locations), "open": d.open_by_default}
+                          for n, d in building.doors.items()],
+            "elevator_list": [{"name": n, "floors": e.floors} for n, e in building.elevators.items()],
+            "object_list": [{"name": n, "floor": t.floor, "at": [round(t.pose.x, 2), round(t.pose.y, 2)]}
+                            for n, t in building.objects.items()],
+            "person_list": [{"name": n, "office": p.office, "location": p.location or p.office}
+                            for n, p in building.people.items()],
+            "charger": None if charger is None else {"floor": charger.floor,
+                                                     "at": [round(charger.pose.x, 2), round(charger.pose.y, 2)]}}
+
+
+def _info_lines(info: dict[str, Any], width: int) -> list[str]:
+    def listing(head: str, names: list[str]) -> list[str]:
+        return textwrap.wrap(", ".join(sorted(names)), width, initial_indent=f"    {head}: ",
+                             subsequent_indent=" " * (len(head) + 6)) if names else []
+
+    out = [f"{info['name']}: {info['floors']} floor(s), {info['locations']} locations, {info['doors']} doors, "
+           f"{info['objects']} objects, {info['elevators']} elevators, {info['people']} people"]
+    for f in info["floor_sizes"]:
+        out.append(f"  floor {f['name']}: {f['cells'][0]} x {f['cells'][1]} cells, "
+                   f"{f['metres'][0]} x {f['metres'][1]} m at {f['resolution']} m/cell")
+        for kind, head in (("room", "rooms"), ("corridor", "corridors"), ("elevator", "elevator cabs")):
+            out += listing(head, [loc["name"] for loc in info["location_list"]
+                                  if loc["floor"] == f["name"] and loc["kind"] == kind])
+        out += listing("other places", [loc["name"] for loc in info["location_list"] if loc["floor"] == f["name"]
+                                        and loc["kind"] not in ("room", "corridor", "elevator")])
+        out += listing("doors", [d["name"] + ("" if d["open"] else " (closed)") for d in info["door_list"]
+                                 if d["floor"] == f["name"]])
+        out += listing("objects", [t["name"] for t in info["object_list"] if t["floor"] == f["name"]])
+        out += listing("people", [f"{p['name']} ({p['location']})" for p in info["person_list"]
+                                  if any(loc["name"] == p["location"] and loc["floor"] == f["name"]
+                                         for loc in info["location_list"])])
+        if info["charger"] and info["charger"]["floor"] == f["name"]:
+            out.append(f"    charger: at {tuple(info['charger']['at'])}")
+    for e in info["elevator_list"]:
+        out.append(f"  elevator {e['name']}: floors {', '.join(e['floors'])}")
+    if not info["person_list"]:
+        out.append("  nobody works here: put people in places with bwi run --person NAME@LOCATION")
+    return out
+
+
+def world(args: argparse.Namespace) -> int:
+    from world.loader import load_building
+
+    building = load_building(args.building)
+    if args.world_command == "info":
+        info = building_info(building)
+        if args.json:
+            print(json.dumps(info, indent=2))
+            return EXIT_OK
+        print("\n".join(_info_lines(info, shutil.get_terminal_size((100, 24)).columns)))
+        return EXIT_OK
+    from world.diagnostics import nearest
+    from world.render import output_problem, render_floors
+
+    if problem := output_problem(args.output):
+        print(f"bwi world render: {problem}", file=sys.stderr)
+        return EXIT_INVALID
+    if args.floor == "all":
+        floors = list(building.floors)
+    elif args.floor is None:
+        floors = [next(iter(building.floors))]
+    elif args.floor in building.floors:
+        floors = [args.floor]
+    else:
+        print(f"bwi world render: no floor '{args.floor}'{nearest(args.floor, building.floors)}; "
+              f"floors: {', '.join(building.floors)}, or all", file=sys.stderr)
+        return EXIT_INVALID
+    render_floors(building, floors, args.output)
+    print(f"wrote {args.output}")
+    return EXIT_OK
+
+
+def data(args: argparse.Namespace) -> int:
+    """Say where learned data and caches are and what is there; with --clear, delete them."""
+    from world.storage import data_dir
+
+    folder = data_dir(args.data)
+    print(f"data folder: {folder}")
+    kept = sorted(p for p in folder.iterdir()) if folder.is_dir() else []
+    for entry in kept:
+        files = [f for f in entry.rglob("*") if f.is_file()] if entry.is_dir() else [entry]
+        size = sum(f.stat().st_size for f in files)
+        print(f"  {entry.name}: {len(files)} file(s), {size / 1024:.0f} KiB")
+    if not kept:
+        print("  (nothing kept yet)")
+    if args.clear and kept:
+        for entry in kept:
+            shutil.rmtree(entry) if entry.is_dir() else entry.unlink()
+        print(f"cleared {folder}")
+    return EXIT_OK
