@@ -9,24 +9,36 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
 import shutil
 import sys
 import time
 from pathlib import Path
 
+from skills.base import PluginError
 from world.diagnostics import LoadError
 
 EXIT_OK, EXIT_FAILED, EXIT_INVALID, EXIT_INTERRUPTED = 0, 1, 2, 130
 
 
+def _version() -> str:
+    from importlib.metadata import PackageNotFoundError, version
+
+    try:
+        return version("bwibots")
+    except PackageNotFoundError:  # run from a checkout that was never installed
+        return "unknown (not installed)"
+
+
 def _parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(prog="bwi", description="bwibots: building-wide service robots.")
+    p.add_argument("--version", action="version", version=f"bwi {_version()}")
     sub = p.add_subparsers(dest="command", required=True, metavar="COMMAND")
 
     run = sub.add_parser("run", help="run a mission (in simulation by default)")
-    run.add_argument("mission", help="mission file (missions/*.yaml)")
+    run.add_argument("mission", help="mission file, or the name of an example (bwi examples lists them)")
     run.add_argument("--set", dest="overrides", action="append", default=[], metavar="KEY=VALUE",
-                     help="override a tree parameter (repeatable)")
+                     help="set one of the mission's params: (repeatable), e.g. --set person=carol")
     run.add_argument("--building", help="use this building instead of the mission's")
     run.add_argument("--seed", type=int, help="random seed (default: the mission's)")
     run.add_argument("--person", dest="people", action="append", default=[], metavar="NAME@LOCATION",
@@ -77,6 +89,9 @@ def _parser() -> argparse.ArgumentParser:
     draw.add_argument("building")
     draw.add_argument("--floor", help="floor name, or 'all' for every floor (default: the first)")
     draw.add_argument("-o", "--output", required=True, metavar="FILE", help="picture file: .png, .svg or .pdf")
+    sub.add_parser("examples", help="list the example missions that ship with bwibots (bwi run NAME runs one)")
+    new = sub.add_parser("new", help="start a package of your own: skills, trees, missions and a trace test")
+    new.add_argument("folder", metavar="DIR", help="folder to create; its name is the package's (e.g. mylab)")
     data = sub.add_parser("data", help="where learned data and caches are kept; --clear removes them")
     data.add_argument("--data", metavar="DIR", help="this folder instead of $BWI_DATA or the user's data folder")
     data.add_argument("--clear", action="store_true", help="delete what is kept there (dialog policies, values)")
@@ -89,19 +104,26 @@ def main(argv: list[str] | None = None) -> int:
 
     handler = {"run": _run, "validate": cli_trees.validate, "skills": cli_trees.skills, "schema": cli_trees.schema,
                "replay": cli_trees.replay, "render": cli_trees.render, "world": cli_world.world,
-               "data": cli_world.data}[args.command]
+               "data": cli_world.data, "examples": _examples, "new": _new}[args.command]
     try:
         return handler(args)
     except LoadError as exc:
         for d in exc.diagnostics:
             print(d, file=sys.stderr)
         return EXIT_INVALID
+    except PluginError as exc:
+        print(f"bwi: {exc}", file=sys.stderr)
+        return EXIT_INVALID
+    except BrokenPipeError:  # `bwi examples | head`: the reader has gone
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+        return EXIT_OK
     except OSError as exc:  # an output path that cannot be written, say
         print(f"bwi {args.command}: {exc.strerror or exc}: {exc.filename or ''}", file=sys.stderr)
         return EXIT_INVALID
 
 
 def _run(args: argparse.Namespace) -> int:
+    from app.examples import mission_path
     from app.mission import load_mission, parse_overrides
     from app.progress import StatusLine
     from app.runner import MissionAborted, Runner
@@ -111,8 +133,8 @@ def _run(args: argparse.Namespace) -> int:
     if args.plot and (problem := output_problem(args.plot)):
         print(f"bwi run: --plot: {problem}", file=sys.stderr)
         return EXIT_INVALID
-    mission = load_mission(args.mission, parse_overrides(args.overrides), args.building, args.seed, args.people,
-                           args.start)
+    mission = load_mission(mission_path(args.mission), parse_overrides(args.overrides), args.building, args.seed,
+                           args.people, args.start)
     if args.interactive:
         mission.world = {**mission.world, "interactive": True}
     if args.speech:
@@ -168,6 +190,30 @@ def _run(args: argparse.Namespace) -> int:
         if not args.quiet and args.summary != "json":
             print(f"  route: {args.plot}")
     return result.exit_code
+
+
+def _examples(args: argparse.Namespace) -> int:
+    import textwrap
+
+    from app.examples import describe, example_missions, missions_folder, trees_folder
+
+    width = shutil.get_terminal_size((100, 24)).columns
+    print(f"example missions ({missions_folder()}):")
+    for name, path in example_missions().items():
+        print("\n".join(textwrap.wrap(describe(path), width, initial_indent=f"  {name:16} ",
+                                      subsequent_indent=" " * 19)))
+    print(f"their trees: {trees_folder()}")
+    print("run one by name (bwi run delivery --set person=carol); start your own with bwi new DIR")
+    return EXIT_OK
+
+
+def _new(args: argparse.Namespace) -> int:
+    from app.scaffold import scaffold
+
+    made = scaffold(Path(args.folder))
+    for line in made:
+        print(line)
+    return EXIT_OK
 
 
 def entry() -> None:

@@ -7,6 +7,7 @@
     robots:
       - name: bwibot
         start: {x: 0.0, y: 0.0, theta: 0.0, floor: "1"}
+    modules: [mylab.skills]    # Python modules (or .py files beside the mission) to import for their skills
     knowledge: {unknown: [dan]}  # what the robot is told (app/beliefs.py)
     actions: {approach: approach_door door}  # which skill does each planner action (skills/planning.py)
     world: {closed: [d4]}        # how the simulated world differs from the building (app/beliefs.py)
@@ -19,6 +20,9 @@
 
 from __future__ import annotations
 
+import importlib
+import importlib.util
+import sys
 from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any
@@ -36,8 +40,8 @@ from world.diagnostics import Diagnostic, Diagnostics, LoadError, choices, neare
 from world.loader import load_building
 from world.yaml_source import YList, YMap, load_yaml
 
-MISSION_KEYS = ("mission", "doc", "building", "hal", "robots", "knowledge", "world", "actions", "tree", "params",
-                "seed", "rate", "limits")
+MISSION_KEYS = ("mission", "doc", "modules", "building", "hal", "robots", "knowledge", "world", "actions", "tree",
+                "params", "seed", "rate", "limits")
 DEFAULT_BUILDING = "default"  # the building bwibots ships (world/buildings/default.yaml)
 COMMAND_LINE = "<command line>"
 
@@ -240,6 +244,7 @@ def load_mission(path: str | Path, overrides: dict[str, Any] | None = None, buil
     if not isinstance(raw_params, YMap):
         d.add(file, *data.where("params"), "params must be a mapping of name: value")
         raw_params = YMap()
+    _import_modules(data, file, path.parent, d)  # before the loader looks up skills
     loader = TreeLoader()
     loader.diagnostics = d
     if the_building is not None:
@@ -267,6 +272,33 @@ def load_mission(path: str | Path, overrides: dict[str, Any] | None = None, buil
     return Mission(name=name, file=file, tree=tree, params=given, building=chosen_building, hal=hal,
                    robots=robots, seed=seed if seed is not None else mission_seed, rate=float(rate), limits=limits,
                    knowledge=beliefs, world=world, people=placed_people, actions=_actions(data, file, d))
+
+
+def _import_modules(data: YMap, file: str, folder: Path, d: Diagnostics) -> None:
+    """Import the mission's `modules:` (dotted names, or .py files relative to the mission) so that
+    the skills they define are registered."""
+    raw = data.get("modules")
+    if raw is None:
+        return
+    if not isinstance(raw, YList) or not all(isinstance(m, str) for m in raw):
+        d.add(file, *data.where("modules"), "modules must be a list of Python module names or .py files")
+        return
+    for i, name in enumerate(raw):
+        try:
+            if name.endswith(".py"):
+                source = (folder / name).resolve()
+                if not source.is_file():
+                    d.add(file, *raw.where(i), f"module file not found: {source}")
+                    continue
+                spec = importlib.util.spec_from_file_location(f"bwi_mission_{source.stem}", source)
+                assert spec is not None and spec.loader is not None
+                module = importlib.util.module_from_spec(spec)
+                sys.modules[spec.name] = module
+                spec.loader.exec_module(module)
+            else:
+                importlib.import_module(name)
+        except Exception as error:  # the user's module: say which and why, then go on checking
+            d.add(file, *raw.where(i), f"cannot import '{name}': {type(error).__name__}: {error}")
 
 
 def building_names(building: Building) -> Names:

@@ -115,6 +115,7 @@ def mission_schema() -> dict[str, Any]:
     names = {"type": "array", "items": {"type": "string"}}
     props: dict[str, Any] = {
         "mission": {"type": "string"}, "doc": {"type": "string"},
+        "modules": {**names, "description": "Python modules or .py files to import for their skills"},
         "building": {"type": "string", "description": "'default' or a path"},
         "hal": {"enum": sorted(BACKENDS)},
         "robots": {"type": "array", "minItems": 1, "items": {

@@ -1,6 +1,6 @@
 mission: delivery
 doc: >
-  Bring ITEM to PERSON (bwi run missions/delivery.yaml --set item=coffee --set person=alice). The
+  Bring ITEM to PERSON (bwi run delivery --set item=coffee --set person=alice). The
   robot starts at the charger with the item in its basket; it finds its way to the person, on
   whatever floor, asking others where they are if they are not where it thought.
 building: default

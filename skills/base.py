@@ -11,6 +11,7 @@ blackboard, so reading them costs nothing and the blackboard holds only real dat
 from __future__ import annotations
 
 import inspect
+from importlib.metadata import entry_points
 from typing import Any
 
 import py_trees
@@ -79,9 +80,32 @@ class Skill(PortsMixin, py_trees.behaviour.Behaviour):
         return doc.splitlines()[0] if doc else ""
 
 
+PLUGINS = "bwibots.skills"  # entry-point group: each entry names a module whose import registers skills
+_plugins_loaded = False
+
+
+class PluginError(ImportError):
+    """A package's skills (entry point or a mission's modules:) could not be imported."""
+
+
+def load_plugins() -> None:
+    """Import the skill modules that installed packages declare in the `bwibots.skills` group, once."""
+    global _plugins_loaded
+    if _plugins_loaded:
+        return
+    _plugins_loaded = True
+    for point in entry_points(group=PLUGINS):
+        try:
+            point.load()
+        except Exception as error:  # a broken plugin is named, not a traceback from deep inside
+            raise PluginError(f"the skills of '{point.name}' ({point.value}, entry point {PLUGINS}) failed to "
+                              f"import: {type(error).__name__}: {error}") from error
+
+
 def skill_types() -> dict[str, type[Skill]]:
-    """Every registered skill by tag, importing the skill modules first."""
+    """Every registered skill by tag: the built-in ones, then those of installed packages."""
     import skills  # noqa: F401  (registers the built-in skills)
 
+    load_plugins()
     found = {tag: cls for tag, cls in get_ports_registry().items() if isinstance(cls, type) and issubclass(cls, Skill)}
     return dict(sorted(found.items()))
