@@ -147,7 +147,8 @@ def _run(args: argparse.Namespace) -> int:
     if args.trace:
         Path(args.trace).parent.mkdir(parents=True, exist_ok=True)
     stream = open(args.trace, "w", encoding="utf-8") if args.trace else None
-    status = StatusLine(None, enabled=not args.quiet and args.summary != "json", interactive=args.interactive)
+    status = StatusLine(None, enabled=not args.quiet and args.summary != "json",
+                        narrate=(args.interactive or args.speech) and not args.quiet and args.summary != "json")
     try:
         try:
             runner = Runner(mission, trace_stream=stream, keep_trace=False, trace=stream is not None, gui=args.gui,

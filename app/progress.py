@@ -4,7 +4,8 @@ why an action failed, and a clean line for every question a person at the termin
 
 Drawn with rich on a terminal, a few times a second of wall time (the wall clock is read here only
 for drawing; it never reaches the mission). The status line stands aside while a question waits for
-an answer, so the typed answer gets its own line.
+an answer, so the typed answer gets its own line. With --speech, it also shows what was heard and
+what the recognizer made of it.
 """
 
 from __future__ import annotations
@@ -22,11 +23,11 @@ ASKING = ("ask_voice", "ask_screen")
 class StatusLine:
     """Shown from before the mission is built ("starting") to its end; `watch(runner)` once it exists."""
 
-    def __init__(self, runner: Any = None, enabled: bool = True, interactive: bool = False):
+    def __init__(self, runner: Any = None, enabled: bool = True, narrate: bool = False):
         from rich.console import Console
 
         self.runner = runner
-        self.interactive = interactive
+        self.narrate = narrate  # show the robot's words, answers heard and failures as they happen
         self.started = time.perf_counter()
         self._drawn = 0.0
         self._status = None
@@ -60,8 +61,8 @@ class StatusLine:
         return building.nearest_location(robot.navigator.pose())
 
     def event(self, event: dict[str, Any]) -> None:
-        """Every event of the run: with --interactive, show the robot's words and failures as they happen."""
-        if not self.interactive:
+        """Every event of the run: when narrating (--interactive, --speech), show what is said and what failed."""
+        if not self.narrate:
             return
         kind = event.get("kind")
         robot = event.get("robot", "the robot")
@@ -72,6 +73,10 @@ class StatusLine:
         elif kind == "action" and event.get("event") == "failed":
             why = event.get("reason") or "no reason given"
             self.console.print(f"[red]{escape(event['action'])} failed:[/red] {escape(why)}")
+        elif kind == "speech" and "heard" in event:
+            best = (event.get("recognized") or [["nothing", 0.0]])[0]
+            self.console.print(f"  heard \"{escape(event['heard'])}\", recognized \"{escape(str(best[0]))}\" "
+                               f"({float(best[1]):.2f})")
         elif kind == "replan":
             self.console.print(f"replanning: {escape(event.get('reason', ''))}")
 

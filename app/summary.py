@@ -27,6 +27,7 @@ class Exchange:
     answer: str | None = None
     by: str = ""  # who answered
     heard: str = ""  # with --speech: what the recognizer made of it
+    score: float | None = None  # ... and how sure it was (0 to 1)
 
 
 @dataclass
@@ -68,8 +69,8 @@ class Summary:
         elif kind == "person" and self.asked_what and self.asked_what[-1].answer is None:
             self.asked_what[-1].answer, self.asked_what[-1].by = event.get("says", ""), event.get("person", "")
         elif kind == "speech" and "heard" in event and self.asked_what:
-            best = event.get("recognized") or [[""]]
-            self.asked_what[-1].heard = str(best[0][0])
+            best = (event.get("recognized") or [["", 0.0]])[0]
+            self.asked_what[-1].heard, self.asked_what[-1].score = str(best[0]), float(best[1])
         elif kind == "gave_up":
             self.failed.append((f"goal {event.get('goal', '')}", event.get("reason", "")))
         elif kind == "skipped":
@@ -106,7 +107,7 @@ class Summary:
             out += item("failed", f"{what}: {why}" if why else what)
         for n, ex in enumerate(self.asked_what, 1):
             answer = "no answer" if ex.answer is None else f"{ex.by or 'someone'}: \"{ex.answer}\""
-            heard = f" (recognized \"{ex.heard}\")" if ex.heard and ex.heard != ex.answer else ""
+            heard = f" (spoken; recognized \"{ex.heard}\", {ex.score:.2f})" if ex.score is not None else ""
             out += item(f"asked {n}", f"\"{ex.question}\" -> {answer}{heard}")
         for text in self.said:
             out += item("said", f"\"{text}\"")

@@ -43,3 +43,13 @@ def test_a_delivery_with_the_whole_audio_loop(tmp_path):
     trace = tmp_path / "speech.jsonl"
     assert main(["run", str(ROOT / "missions" / "delivery.yaml"), "--speech", "--quiet", "--trace", str(trace)]) == 0
     assert '"heard":"yes","recognized":[["yes",1.0]]' in trace.read_text()
+
+
+def test_a_speech_run_shows_what_was_said_and_heard(capsys):
+    from app.cli import main
+
+    assert main(["run", str(ROOT / "missions" / "delivery.yaml"), "--speech"]) == 0
+    out = capsys.readouterr()
+    assert "bwibot says: I am taking the coffee to alice." in out.err
+    assert 'heard "yes", recognized "yes" (1.00)' in out.err
+    assert '-> alice: "yes" (spoken; recognized "yes", 1.00)' in " ".join(out.out.split())

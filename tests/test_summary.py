@@ -32,7 +32,8 @@ def test_the_summary_lists_everything_wrapped():
     assert text.count("On my way.") == 1
     assert "2 questions asked" in text
     data = s.as_dict(10.0, 1.0)
-    assert data["questions"][0] == {"question": "Where is alice?", "answer": "l1_101", "by": "bob", "heard": ""}
+    assert data["questions"][0] == {"question": "Where is alice?", "answer": "l1_101", "by": "bob", "heard": "",
+                                    "score": None}
     assert data["failed"] == [{"what": "opendoor(d3)", "why": "nobody could open d3"}]
 
 
@@ -68,3 +69,12 @@ def test_odometry_does_not_spin_when_driving_backwards(repo):
     pose = runner.robots[0].base.odometry().pose
     runner.backend.close()
     assert pose.x < -0.9 and abs(pose.y) < 0.05 and abs(pose.theta) < 0.05
+
+
+def test_with_speech_the_summary_says_what_was_recognized():
+    s = Summary()
+    s.event({"kind": "hal", "command": "ask_voice", "text": "Please take it and say yes."})
+    s.event({"kind": "person", "person": "alice", "says": "yes"})
+    s.event({"kind": "speech", "heard": "yes", "recognized": [["yes", 0.93], ["no", 0.07]]})
+    text = "\n".join(s.lines(1.0, 1.0))
+    assert '-> alice: "yes" (spoken; recognized "yes", 0.93)' in text
