@@ -23,7 +23,7 @@ ASKING = ("ask_voice", "ask_screen")
 class StatusLine:
     """Shown from before the mission is built ("starting") to its end; `watch(runner)` once it exists."""
 
-    def __init__(self, runner: Any = None, enabled: bool = True, narrate: bool = False):
+    def __init__(self, runner: Any = None, enabled: bool = True, narrate: bool = False, console: Any = None):
         from rich.console import Console
 
         self.runner = runner
@@ -31,7 +31,7 @@ class StatusLine:
         self.started = time.perf_counter()
         self._drawn = 0.0
         self._status = None
-        self.console = Console(stderr=True, highlight=False)
+        self.console = console or Console(stderr=True, highlight=False)
         self.enabled = enabled and self.console.is_terminal
         if self.enabled:
             self._status = self.console.status("starting", spinner="dots")

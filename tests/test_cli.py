@@ -152,3 +152,24 @@ def test_interrupt_exits_130_after_stopping(write, capsys):
     last = json.loads(trace.read_text().splitlines()[-1])
     assert {"kind": "hal", "robot": "bwibot", "command": "velocity", "linear": 0.0, "angular": 0.0} in last["events"]
     assert last["events"][-1]["reason"] == "interrupted"
+
+
+def test_version_and_what_set_does(capsys):
+    with pytest.raises(SystemExit) as done:
+        main(["--version"])
+    assert done.value.code == 0 and capsys.readouterr().out.startswith("bwi ")
+    with pytest.raises(SystemExit):
+        main(["run", "--help"])
+    help_text = " ".join(capsys.readouterr().out.split())
+    assert "set one of the mission's params:" in help_text and "or 'charger'" in help_text
+    assert "(.png, .svg or .pdf)" in help_text
+
+
+def test_the_readme_shows_the_square_mission_as_it_is(repo):
+    import yaml
+
+    readme = (repo / "README.md").read_text()
+    block = readme.split("# missions/square.yaml\n", 1)[1].split("```", 1)[0]
+    shown = yaml.safe_load(block)
+    actual = yaml.safe_load((repo / "missions" / "square.yaml").read_text())
+    assert {k: v for k, v in actual.items() if k != "doc"} == shown

@@ -43,3 +43,16 @@ def test_policy_solving_reports_its_progress_and_the_status_line_shows_it():
     line = StatusLine(None, enabled=False)
     line.progress("solving", 3, 8)  # shown only on a terminal; never raises elsewhere
     assert line.text() == "starting"
+
+
+def test_on_a_terminal_long_work_shows_what_it_is_doing_with_a_bar():
+    import io
+
+    from rich.console import Console
+
+    screen = io.StringIO()
+    line = StatusLine(None, console=Console(file=screen, force_terminal=True, width=120))
+    line.progress("solving the dialog policy (CORPP)", 15, 60)
+    line.close()
+    shown = screen.getvalue()
+    assert "solving the dialog policy (CORPP)" in shown and "[######" in shown and "15/60" in shown
