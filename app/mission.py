@@ -304,7 +304,7 @@ def _import_modules(data: YMap, file: str, folder: Path, d: Diagnostics) -> None
 def building_names(building: Building) -> Names:
     """What name parameters of a mission's tree are checked against (with the people placed by --person)."""
     return Names(building.name, {"person": set(building.people), "location": set(building.locations),
-                                 "door": set(building.doors)},
+                                 "door": set(building.doors), "place": {*building.doors, *building.locations}},
                  {"person": "put someone there with --person NAME@LOCATION"})
 
 

@@ -24,7 +24,8 @@ PARAM_TYPES: dict[str, Any] = {"any": object, "str": str, "int": int, "float": f
 # Parameters that name something: text the planner reads as an ASP constant. A person, location or
 # door must also be one of the building's; a `name` (an item, say) need only be spelt as a name.
 NAME_KINDS = ("person", "location", "door", "name")
-KINDS = (*NAME_KINDS, "goal")  # a goal: fluents for the planner, e.g. served(alice,coffee) and loc(l1_101)
+# goal: fluents for the planner, e.g. served(alice,coffee) and loc(l1_101); places: a list of doors or locations
+KINDS = (*NAME_KINDS, "goal", "places")
 ASP_NAME = re.compile(r"[a-z][A-Za-z0-9_]*")
 
 
@@ -151,7 +152,7 @@ def declare_params(raw: Any, file: str, diagnostics: Diagnostics) -> dict[str, P
         elif isinstance(type_word, str) and type_word in PARAM_TYPES:
             data_type = PARAM_TYPES[type_word]
         elif isinstance(type_word, str) and type_word in KINDS:
-            data_type = str
+            data_type = list if type_word == "places" else str
         else:
             diagnostics.add(file, *spec.where("type"), f"unknown parameter type {type_word!r}"
                             f"{nearest(str(type_word), [*PARAM_TYPES, *KINDS])}")
@@ -174,6 +175,9 @@ def declare_params(raw: Any, file: str, diagnostics: Diagnostics) -> dict[str, P
 def name_problem(value: Any, kind: str) -> str:
     """Why `value` cannot be a name of this kind as the planner spells names, or a goal it reads
     ('' when it can)."""
+    if kind == "places":
+        return next((why for v in value if (why := name_problem(v, "place"))), "") if isinstance(value, list) \
+            else f"{value!r} is not a list of doors or locations"
     text = str(value)
     if kind == "goal":
         from world.planner import PlanningError, goal_facts
@@ -199,15 +203,19 @@ def check_name(value: Any, param: Param, names: Names | None) -> str:
         return ""
     if why := name_problem(value, param.kind):
         return why
-    if names is None or param.kind not in names.known:  # goals' names are checked with the knowledge base
+    kind = "place" if param.kind == "places" else param.kind
+    if names is None or kind not in names.known:  # goals' names are checked with the knowledge base
         return ""
-    known = names.known[param.kind]
-    if value in known:
+    known = names.known[kind]
+    missing = [v for v in (value if param.kind == "places" else [value]) if v not in known]
+    if not missing:
         return ""
-    plural = {"person": "people", "location": "locations", "door": "doors"}.get(param.kind, param.kind + "s")
-    hint = names.hints.get(param.kind, "")
-    return (f"{names.building} has no {param.kind} '{value}'{choices(str(value), known, plural)}; "
-            f"choose with --set {param.name}=NAME" + (f", or {hint}" if hint else ""))
+    plural = {"person": "people", "location": "locations", "door": "doors", "place": "doors and locations"}[kind]
+    hint = names.hints.get(kind, "")
+    what = "door or location" if kind == "place" else kind
+    return (f"{names.building} has no {what} '{missing[0]}'{choices(str(missing[0]), known, plural)}; "
+            f"choose with --set {param.name}=" + ("[NAME, ...]" if param.kind == "places" else "NAME")
+            + (f", or {hint}" if hint else ""))
 
 
 def bind_params(declared: dict[str, Param], given: dict[str, Any], given_pos: dict[str, tuple],

@@ -106,3 +106,13 @@ def test_no_traceback_for_a_bad_set_value(repo):
     result = subprocess.run([sys.executable, "-m", "app", "run", "missions/delivery.yaml", "--set", "person=Al ice"],
                             capture_output=True, text=True, cwd=repo)
     assert result.returncode == 2 and "Traceback" not in result.stderr
+
+
+def test_patrol_targets_are_doors_or_locations_of_the_building(repo, capsys):
+    code, out, err = run(repo, capsys, "patrol.yaml", "--set", "targets=[d1_101, d1_10]")
+    assert code == 2 and "mission patrol" not in out
+    assert "bwi_default has no door or location 'd1_10' (did you mean 'd1_110'" in err
+    code, _, err = run(repo, capsys, "patrol.yaml", "--set", "targets=[D1]")
+    assert code == 2 and "'D1' is not a place name" in err
+    code, _, err = run(repo, capsys, "patrol.yaml", "--set", "targets=d1_101")
+    assert code == 2 and "parameter 'targets' expects list" in err

@@ -3,7 +3,7 @@ doc: >
   Visit a list of doors or locations round after round (with no list: every door of the building),
   recharging when the battery runs low, and note the people seen at each stop.
 params:
-  targets: {type: list, default: [], doc: doors or locations to visit (empty - every door)}
+  targets: {type: places, default: [], doc: doors or locations to visit (empty - every door)}
   rounds: {type: int, default: 1, doc: times round the list (0 - until for_seconds)}
   for_seconds: {type: float, default: 0.0, doc: patrol this long (0 - no limit)}
   dwell: {type: float, default: 0.0, doc: seconds to stand and watch at each stop}
