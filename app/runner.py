@@ -34,6 +34,7 @@ from world.planner import Planner
 from world.storage import data_dir
 
 NEAR = 0.5  # metres: a robot starting this close to an object (the charger) knows it is near it
+PLANNER_CONFLICTS = 200_000  # per planner call; the shipped missions need at most ~6000 (mail collection)
 
 
 @dataclass
@@ -114,7 +115,11 @@ class Runner:
         near = [t.name for t in things(building) if t.floor == start.floor
                 and math.hypot(t.pose.x - start.x, t.pose.y - start.y) <= NEAR]
         self.context.knowledge = mission.knowledge.knowledge_base(building, here, near[0] if near else None)
-        self.context.planner = Planner(building, self.context.knowledge, emit=self._emit, timings=timings)
+        # On simulated time the planner's budget is solver conflicts, not wall time, so that a slow machine
+        # gives the same plans (and the same trace); on a real robot a plan must come in time.
+        conflicts = PLANNER_CONFLICTS if isinstance(self.clock, SimClock) else None
+        self.context.planner = Planner(building, self.context.knowledge, emit=self._emit, timings=timings,
+                                       conflicts=conflicts)
 
     def unknown_names(self) -> list[Diagnostic]:
         """Goals written in the tree that name nothing in the building or the knowledge base, found

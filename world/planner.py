@@ -26,7 +26,6 @@ import time
 from collections import Counter
 from collections.abc import Callable, Iterable, Sequence
 from dataclasses import dataclass, field
-from pathlib import Path
 from typing import Any
 
 import clingo
@@ -35,8 +34,8 @@ from world.building import Building
 from world.diagnostics import nearest
 from world.facts import building_facts
 from world.knowledge import KnowledgeBase
+from world.search import Budget, Search
 
-DOMAIN = Path(__file__).parent / "asp" / "domain.lp"
 FLUENTS = ("loc", "beside", "facing", "open", "battery", "inside", "knows", "mailcollected", "holding",
            "served", "visited", "near", "called")
 Emit = Callable[[dict[str, Any]], None]
@@ -127,48 +126,6 @@ def _split(text: str) -> list[str]:
     return [p.strip() for p in [*out, current] if p.strip()]
 
 
-class _Search:
-    """One clingo Control, grounded step by step; `solve_at(h)` asks for the goal at step h."""
-
-    def __init__(self, facts: Iterable[str], options: Sequence[str] = ()):
-        self.control = clingo.Control(["--warn=none", *options])
-        self.control.load(str(DOMAIN))
-        self.control.add("base", [], "\n".join(f + "." for f in facts))
-        self.control.ground([("base", []), ("state", [clingo.Number(0)]), ("check", [clingo.Number(0)])])
-        self.grounded = 0
-        self.query: int | None = None
-
-    def extend(self, horizon: int, observe: bool = False) -> None:
-        while self.grounded < horizon:
-            t = clingo.Number(self.grounded + 1)
-            parts = [("step", [t]), ("state", [t]), ("check", [t])]
-            self.control.ground(parts + ([("observe", [t])] if observe else []))
-            self.grounded += 1
-
-    def solve_at(self, horizon: int, mode: str, deadline: float) -> tuple[list[clingo.Symbol], list[int]] | None:
-        """The last model's atoms and cost with the goal at `horizon`, or None (unsatisfiable / out of time)."""
-        found = self.models(horizon, mode, deadline, 1 if mode == "ignore" else 0)  # opt: improve to the optimum
-        return found[-1] if found else None
-
-    def models(self, horizon: int, mode: str, deadline: float,
-               limit: int) -> list[tuple[list[clingo.Symbol], list[int]]]:
-        """Models (atoms, cost) with the goal at `horizon`: up to `limit` (0: as the mode needs)."""
-        self.extend(horizon)
-        if self.query is not None:
-            self.control.assign_external(clingo.Function("query", [clingo.Number(self.query)]), False)
-        self.control.assign_external(clingo.Function("query", [clingo.Number(horizon)]), True)
-        self.query = horizon
-        self.control.configuration.solve.opt_mode = mode
-        self.control.configuration.solve.models = limit
-        found: list[tuple[list[clingo.Symbol], list[int]]] = []
-        with self.control.solve(on_model=lambda m: found.append((m.symbols(shown=True), list(m.cost))),
-                                async_=True) as handle:
-            if not handle.wait(max(deadline - time.perf_counter(), 0.0)):
-                handle.cancel()
-            handle.get()
-        return found
-
-
 def _actions(symbols: Iterable[clingo.Symbol]) -> list[str]:
     steps = sorted((s.arguments[1].number, str(s.arguments[0])) for s in symbols if s.name == "occurs")
     return [a for _, a in steps if a != "noop"]
@@ -193,11 +150,19 @@ def _plan_of(symbols: Sequence[clingo.Symbol], horizon: int, **fields: Any) -> P
 
 class Planner:
     def __init__(self, building: Building, knowledge: KnowledgeBase, max_horizon: int = 30,
-                 time_limit: float = 10.0, slack: int = 2, emit: Emit | None = None, timings: bool = True):
+                 time_limit: float = 10.0, slack: int = 2, emit: Emit | None = None, timings: bool = True,
+                 conflicts: int | None = None):
+        """`time_limit`: wall seconds per call (a real robot); `conflicts`, when given, replaces it with a
+        deterministic budget of solver conflicts per call (the simulation: same trace on any machine)."""
         self.building, self.knowledge = building, knowledge
         self.max_horizon, self.time_limit, self.slack = max_horizon, time_limit, slack
+        self.conflicts = conflicts
         self.emit = emit or (lambda event: None)
         self.timings = timings
+
+    def budget(self) -> Budget:
+        """What one call may spend."""
+        return Budget.deterministic(self.conflicts) if self.conflicts is not None else Budget(self.time_limit)
 
     def _facts(self, *extra: str) -> list[str]:
         return [*building_facts(self.building, self.knowledge.learned), *self.knowledge.facts(), *extra]
@@ -212,8 +177,8 @@ class Planner:
     # -- the current state -----------------------------------------------------------------
 
     def state(self) -> set[str]:
-        search = _Search(self._facts())
-        model = search.solve_at(0, "ignore", time.perf_counter() + self.time_limit)
+        search = Search(self._facts(), self.budget())
+        model = search.solve_at(0, "ignore")
         if model is None:
             raise PlanningError("the knowledge base is inconsistent: " + ", ".join(sorted(self.knowledge.state)))
         return _fluents(model[0], 0)
@@ -245,9 +210,9 @@ class Planner:
         for text in observations:
             positive, fluent = parse_fluent(text)
             facts.append(f"{'obs' if positive else 'obs_not'}({fluent},1)")
-        search = _Search(self._facts(*facts))
+        search = Search(self._facts(*facts), self.budget())
         search.extend(1, observe=True)
-        model = search.solve_at(1, "ignore", started + self.time_limit)
+        model = search.solve_at(1, "ignore")
         if model is None:
             return Update(False)
         update = Update(True, state=_fluents(model[0], 1), by=action)
@@ -274,43 +239,43 @@ class Planner:
             plan = Plan([], reason=why, found=False)
             plan.seconds = self._record("plan", goal, started, optimal=optimal, found=False, reason=why)
             return plan
-        deadline = started + self.time_limit
-        search = _Search(self._facts(*goal_facts(goal)))
+        budget = self.budget()
+        search = Search(self._facts(*goal_facts(goal)), budget)
         shortest, horizon = None, 0
         for horizon in range(0, self.max_horizon + 1):
-            shortest = search.solve_at(horizon, "ignore", deadline)
-            if shortest is not None or time.perf_counter() > deadline:
+            shortest = search.solve_at(horizon, "ignore")
+            if shortest is not None or not budget.left():
                 break
         if shortest is None:
-            why = (f"no plan within {horizon} steps" if time.perf_counter() <= deadline
-                   else f"no plan found within the time limit ({self.time_limit:g} s, {horizon} steps)")
+            why = (f"no plan within {horizon} steps" if budget.left()
+                   else f"no plan found within the planner's budget ({budget.describe()}, {horizon} steps)")
             plan = Plan([], horizon=horizon, reason=why, found=False)
         elif not optimal:
             plan = _plan_of(shortest[0], horizon)
         else:
-            plan = self._cheapest(search, horizon, deadline, _plan_of(shortest[0], horizon))
+            plan = self._cheapest(search, horizon, _plan_of(shortest[0], horizon))
         plan.seconds = self._record("plan", goal, started, optimal=optimal, horizon=plan.horizon,
                                     plan=plan.actions, cost=plan.cost, found=plan.found, reason=plan.reason)
         return plan
 
-    def _cheapest(self, search: _Search, shortest: int, deadline: float, fallback: Plan) -> Plan:
+    def _cheapest(self, search: Search, shortest: int, fallback: Plan) -> Plan:
         """The cheapest plan, from the shortest horizon on, until `slack` horizons bring nothing cheaper
         (a longer plan is cheaper when it avoids a slow action, such as asking for a door to be opened).
-        Out of time, the cheapest found so far, marked not optimal."""
+        Out of budget, the cheapest found so far, marked not optimal."""
         best: Plan | None = None
         since = 0
         for horizon in range(shortest, self.max_horizon + 1):
-            model = search.solve_at(horizon, "opt", deadline)
+            model = search.solve_at(horizon, "opt")
             if model is not None and (best is None or model[1][0] / 10 < best.cost):
                 best = _plan_of(model[0], horizon, cost=model[1][0] / 10, optimal=True)
                 since = 0
             else:
                 since += 1
-            if since >= self.slack or time.perf_counter() > deadline:
+            if since >= self.slack or not search.budget.left():
                 break
         if best is None:
             return fallback
-        best.optimal = time.perf_counter() <= deadline
+        best.optimal = search.budget.left()
         return best
 
     def all_plans(self, goal: str | Sequence[str], bound: float = 1.5, limit: int = 2000) -> list[Plan]:
@@ -319,10 +284,10 @@ class Planner:
         best = self.plan(goal, optimal=True)
         if not best.found:
             return []
-        search = _Search(self._facts(*goal_facts(goal)))
+        search = Search(self._facts(*goal_facts(goal)), self.budget())
         horizon = min(best.horizon + self.slack, self.max_horizon)
         limit_cost = int(best.cost * 10 * bound + 1e-6)
-        models = search.models(horizon, f"enum,{limit_cost}", started + self.time_limit, limit)
+        models = search.models(horizon, f"enum,{limit_cost}", limit)
         plans: dict[tuple[str, ...], Plan] = {}
         for symbols, _ in models:
             actions = tuple(_actions(symbols))
@@ -342,8 +307,8 @@ class Planner:
         first = self.plan(goal)
         if not first.found:
             return []
-        search = _Search(self._facts(*goal_facts(goal)))
-        models = search.models(first.horizon, "ignore", started + self.time_limit, limit)
+        search = Search(self._facts(*goal_facts(goal)), self.budget())
+        models = search.models(first.horizon, "ignore", limit)
         plans: dict[tuple[str, ...], Plan] = {}
         for symbols, _ in models:
             cost = sum(s.arguments[0].number for s in symbols if s.name == "step_cost") / 10
@@ -356,8 +321,8 @@ class Planner:
         """Whether `rest` is still executable from the current state and reaches the goal."""
         started = time.perf_counter()
         facts = [f"planned({a},{t})" for t, a in enumerate(rest, start=1)]
-        search = _Search(self._facts(*goal_facts(goal), *facts))
-        valid = search.solve_at(len(rest), "ignore", started + self.time_limit) is not None
+        search = Search(self._facts(*goal_facts(goal), *facts), self.budget())
+        valid = search.solve_at(len(rest), "ignore") is not None
         self._record("monitor", goal, started, plan=list(rest), valid=valid)
         return valid
 
