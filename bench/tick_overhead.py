@@ -9,6 +9,9 @@ Tree: root sequence -> 10 sequences -> 10 leaves (111 nodes).
 - trace_vs_plain_busy (extra): the same shape with parallels, whose 111 nodes all change status
   and whose 100 leaves all write a blackboard output on every tick: the worst case for the trace.
 
+Each figure is the median of R interleaved rounds (the best round and the spread are printed and
+kept beside it, as <key>_best and <key>_spread_pct).
+
     python bench/tick_overhead.py [--ticks N] [--rounds R] [--json FILE]
 """
 
@@ -16,6 +19,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import statistics
 import sys
 import tempfile
 import time
@@ -68,13 +72,13 @@ def ticks_per_second(tick, ticks: int) -> float:
     return ticks / (time.perf_counter() - start)
 
 
-def best_of(rounds: int, ticks: int, makers: dict) -> dict[str, float]:
-    """Interleave the variants round by round so machine noise hits them alike; keep each one's best."""
-    best = {name: 0.0 for name in makers}
+def rounds_of(rounds: int, ticks: int, makers: dict) -> dict[str, list[float]]:
+    """Interleave the variants round by round so machine noise hits them alike; keep every round's rate."""
+    rates: dict[str, list[float]] = {name: [] for name in makers}
     for _ in range(rounds):
         for name, make in makers.items():
-            best[name] = max(best[name], ticks_per_second(make(), ticks))
-    return best
+            rates[name].append(ticks_per_second(make(), ticks))
+    return rates
 
 
 def runner_tick(leaf: str, trace_file: Path | None, composite: str = "sequence"):
@@ -99,44 +103,52 @@ def main() -> int:
     with tempfile.TemporaryDirectory() as tmp:
         trace_file = Path(tmp) / "trace.jsonl"
         py_trees.blackboard.Blackboard.clear()
-        shape = best_of(args.rounds, args.ticks, {
+        shape = rounds_of(args.rounds, args.ticks, {
             "hand": lambda: hand_built().tick_once,
             "hand_library_leaf": lambda: hand_built(py_trees.behaviours.Success).tick_once,
             "yaml": lambda: build(spec, Context()).root.tick_once,
         })
-        runner = best_of(args.rounds, args.ticks, {
+        runner = rounds_of(args.rounds, args.ticks, {
             "plain": lambda: runner_tick("succeed:", None),
             "traced": lambda: runner_tick("succeed:", trace_file),
         })
-        busy = best_of(max(1, args.rounds // 2), args.ticks // 2, {
+        busy = rounds_of(max(1, args.rounds // 2), args.ticks // 2, {
             "plain": lambda: runner_tick(busy_leaf, None, "parallel"),
             "traced": lambda: runner_tick(busy_leaf, trace_file, "parallel"),
         })
-    figures = {
-        "hand_ticks_per_s": round(shape["hand"], 1),
-        "hand_library_leaf_ticks_per_s": round(shape["hand_library_leaf"], 1),
-        "yaml_ticks_per_s": round(shape["yaml"], 1),
-        "yaml_vs_hand": round(shape["yaml"] / shape["hand"], 3),
-        "plain_ticks_per_s": round(runner["plain"], 1),
-        "traced_ticks_per_s": round(runner["traced"], 1),
-        "trace_vs_plain": round(runner["traced"] / runner["plain"], 3),
-        "busy_plain_ticks_per_s": round(busy["plain"], 1),
-        "busy_traced_ticks_per_s": round(busy["traced"], 1),
-        "trace_vs_plain_busy": round(busy["traced"] / busy["plain"], 3),
-    }
+    samples = {"hand": shape["hand"], "hand_library_leaf": shape["hand_library_leaf"], "yaml": shape["yaml"],
+               "plain": runner["plain"], "traced": runner["traced"],
+               "busy_plain": busy["plain"], "busy_traced": busy["traced"]}
+    median = {k: statistics.median(v) for k, v in samples.items()}
+    # The reported figure is the median of the rounds; the best and the spread (max - min, as a share of
+    # the median) are kept beside it.
+    figures = {}
+    for key, name in (("hand", "hand"), ("hand_library_leaf", "hand_library_leaf"), ("yaml", "yaml"),
+                      ("plain", "plain"), ("traced", "traced"), ("busy_plain", "busy_plain"),
+                      ("busy_traced", "busy_traced")):
+        figures[f"{name}_ticks_per_s"] = round(median[key], 1)
+        figures[f"{name}_ticks_per_s_best"] = round(max(samples[key]), 1)
+        figures[f"{name}_spread_pct"] = round(100 * (max(samples[key]) - min(samples[key])) / median[key], 1)
+    figures["yaml_vs_hand"] = round(median["yaml"] / median["hand"], 3)
+    figures["trace_vs_plain"] = round(median["traced"] / median["plain"], 3)
+    figures["trace_vs_plain_busy"] = round(median["busy_traced"] / median["busy_plain"], 3)
+    figures["rounds"] = args.rounds
     rows = [
-        ("by hand, bare py_trees leaves", figures["hand_ticks_per_s"], "", "baseline"),
-        ("by hand, py_trees Success leaves", figures["hand_library_leaf_ticks_per_s"],
-         round(shape["hand_library_leaf"] / shape["hand"], 3), "(info)"),
-        ("same tree from YAML", figures["yaml_ticks_per_s"], figures["yaml_vs_hand"], ">= 0.95"),
-        ("runner, trace off", figures["plain_ticks_per_s"], "", ""),
-        ("runner, trace to file", figures["traced_ticks_per_s"], figures["trace_vs_plain"], ">= 0.80"),
-        ("busy leaves, trace off", figures["busy_plain_ticks_per_s"], "", ""),
-        ("busy leaves, trace to file", figures["busy_traced_ticks_per_s"], figures["trace_vs_plain_busy"], "(info)"),
+        ("by hand, bare py_trees leaves", "hand", "", "baseline"),
+        ("by hand, py_trees Success leaves", "hand_library_leaf",
+         round(median["hand_library_leaf"] / median["hand"], 3), "(info)"),
+        ("same tree from YAML", "yaml", figures["yaml_vs_hand"], ">= 0.95"),
+        ("runner, trace off", "plain", "", ""),
+        ("runner, trace to file", "traced", figures["trace_vs_plain"], ">= 0.80"),
+        ("busy leaves, trace off", "busy_plain", "", ""),
+        ("busy leaves, trace to file", "busy_traced", figures["trace_vs_plain_busy"], "(info)"),
     ]
-    print(f"{'111-node tree':32} {'ticks/s':>10} {'ratio':>7} {'goal':>8}")
-    for name, rate, ratio, goal in rows:
-        print(f"{name:32} {rate:>10.1f} {ratio!s:>7} {goal:>8}")
+    print(f"ticks per second of a 111-node tree: the median of {args.rounds} interleaved rounds of {args.ticks} "
+          "ticks (busy: half as many), the best round, and the spread (max - min) / median; ratios of medians")
+    print(f"{'111-node tree':32} {'median':>10} {'best':>10} {'spread':>7} {'ratio':>7} {'goal':>8}")
+    for label, key, ratio, goal in rows:
+        print(f"{label:32} {median[key]:>10.1f} {max(samples[key]):>10.1f} "
+              f"{figures[key + '_spread_pct']:>6.1f}% {ratio!s:>7} {goal:>8}")
     if args.json:
         Path(args.json).write_text(json.dumps(figures, indent=2) + "\n")
     return 0
