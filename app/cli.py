@@ -2,6 +2,7 @@
 
 Input mistakes print `file:line:col: message` lines and exit 2; a wrong argument prints
 usage and exits 2. Exit codes of `bwi run`: 0 succeeded, 1 failed, 2 invalid input,
+3 partly done (the tree succeeded but part of the job was skipped: the summary says what),
 130 interrupted (the robot is stopped first).
 """
 

@@ -1,6 +1,7 @@
 """The mission lifecycle as a `transitions` state machine; every transition goes into the trace.
 
     loaded --start--> running --succeed--> succeeded
+                      running --succeed_partly--> partial  (the tree succeeded, but a skill fell short)
                       running --fail-----> failed
                       running <-pause/resume-> paused
     loaded | running | paused --abort--> aborted
@@ -13,16 +14,17 @@ from typing import Any
 
 from transitions import EventData, Machine
 
-STATES = ["loaded", "running", "paused", "succeeded", "failed", "aborted"]
+STATES = ["loaded", "running", "paused", "succeeded", "partial", "failed", "aborted"]
 TRANSITIONS = [
     {"trigger": "start", "source": "loaded", "dest": "running"},
     {"trigger": "pause", "source": "running", "dest": "paused"},
     {"trigger": "resume", "source": "paused", "dest": "running"},
     {"trigger": "succeed", "source": "running", "dest": "succeeded"},
+    {"trigger": "succeed_partly", "source": "running", "dest": "partial"},
     {"trigger": "fail", "source": "running", "dest": "failed"},
     {"trigger": "abort", "source": ["loaded", "running", "paused"], "dest": "aborted"},
 ]
-FINAL = {"succeeded", "failed", "aborted"}
+FINAL = {"succeeded", "partial", "failed", "aborted"}
 
 
 class Lifecycle:

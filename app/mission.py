@@ -50,6 +50,7 @@ COMMAND_LINE = "<command line>"
 class RobotSpec:
     name: str
     start: Pose2D | None = None  # None: at the building's charger
+    placed: str = ""  # why it starts where it does, when nobody said (no charger)
 
 
 def start_pose(building: Building) -> Pose2D:
@@ -150,7 +151,11 @@ def _place_robots(robots: list[RobotSpec], building: Building, data: YMap, file:
     for i, robot in enumerate(robots):
         where = data["robots"].where(i) if isinstance(data.get("robots"), YList) else data.pos
         if robot.start is None:
-            placed.append(RobotSpec(robot.name, start_pose(building)))
+            main = building.main_location()
+            kind = "corridor" if building.locations[main].kind == "corridor" else "location"
+            why = "" if building.charger is not None else (
+                f"{building.name} has no charger: starting in {main}, its best-connected {kind}")
+            placed.append(RobotSpec(robot.name, start_pose(building), why))
             continue
         floor = robot.start.floor or next(iter(building.floors))
         if floor not in building.floors:

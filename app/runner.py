@@ -49,7 +49,7 @@ class RunResult:
 
     @property
     def exit_code(self) -> int:
-        return 0 if self.outcome == "succeeded" else 1
+        return {"succeeded": 0, "partial": 3}.get(self.outcome, 1)
 
 
 class MissionAborted(Exception):
@@ -91,6 +91,9 @@ class Runner:
             py_trees.blackboard.Blackboard.set(key if key.startswith("/") else "/" + key, value)
         self.root = self.built.root
         self.recorder = TraceRecorder(self.built.nodes, trace_stream, keep_trace) if trace else None
+        for robot in mission.robots:
+            if robot.placed:
+                self._early.append({"kind": "start", "robot": robot.name, "why": robot.placed})
         for event in self._early:
             self._emit(event)
         self._early.clear()
@@ -188,7 +191,10 @@ class Runner:
         limits = self.mission.limits
         if status == Status.SUCCESS:
             self.stop_robots()
-            self.lifecycle.succeed()
+            if self.context.shortfalls:
+                self.lifecycle.succeed_partly(reason="; ".join(self.context.shortfalls))
+            else:
+                self.lifecycle.succeed()
         elif status == Status.FAILURE:
             self.stop_robots()
             self.lifecycle.fail(reason=self._why_failed())

@@ -37,6 +37,8 @@ class Summary:
     asked_what: list[Exchange] = field(default_factory=list)
     said: list[str] = field(default_factory=list)
     replans: int = 0
+    patrolled: str = ""  # "visited N of M stops"
+    started: str = ""  # where the robot started, when nobody said
     distance: float = 0.0
     people_seen: int = 0
     route: list[tuple[str, float, float]] = field(default_factory=list)  # (floor, x, y), map frame
@@ -77,6 +79,12 @@ class Summary:
             self.failed.append((f"skipped {event.get('target', '')}", event.get("reason", "")))
         elif kind == "replan":
             self.replans += 1
+        elif kind == "start":
+            self.started = event.get("why", "")
+        elif kind == "patrol_done":
+            self.patrolled = f"visited {event.get('visits', 0)} of {event.get('stops', 0)} stops"
+            if event.get("skipped"):
+                self.patrolled += f" (skipped {', '.join(event['skipped'])})"
         elif kind == "detected":
             self.people_seen += len(event.get("people", []))
 
@@ -103,6 +111,10 @@ class Summary:
                                  break_on_hyphens=False) or [f"  {head}:"]
 
         out = item(f"done ({len(self.actions)})", ", ".join(self.actions) or "no planned actions")
+        if self.started:
+            out += item("start", self.started)
+        if self.patrolled:
+            out += item("patrol", self.patrolled)
         for what, why in self.failed:
             out += item("failed", f"{what}: {why}" if why else what)
         for n, ex in enumerate(self.asked_what, 1):
@@ -120,7 +132,8 @@ class Summary:
     def as_dict(self, mission_seconds: float, wall_seconds: float) -> dict[str, Any]:
         return {"actions": list(self.actions), "failed": [{"what": w, "why": y} for w, y in self.failed],
                 "questions": [asdict(ex) for ex in self.asked_what], "said": list(self.said),
-                "replans": self.replans, "distance_m": round(self.distance, 2), "people_seen": self.people_seen,
+                "replans": self.replans, **({"patrol": self.patrolled} if self.patrolled else {}),
+                "distance_m": round(self.distance, 2), "people_seen": self.people_seen,
                 "mission_seconds": round(mission_seconds, 3), "wall_seconds": round(wall_seconds, 3)}
 
 

@@ -52,11 +52,18 @@ class Context:
     data: Path = field(default_factory=data_dir)  # learned data and caches (world.storage)
     # Long work inside a tick (solving a dialog policy) says how far it is; shown, never traced.
     progress: Progress = _unshown
+    shortfalls: list[str] = field(default_factory=list)  # what was asked and not done (fell_short)
 
     def observe(self, *fluents: str) -> None:
         """Note what the robot sensed (`open(d1)`, `-open(d1)`, `loc(o1)`) for the knowledge base."""
         self.observations.extend(fluents)
         self.emit({"kind": "observe", "fluents": list(fluents)})
+
+    def fell_short(self, what: str) -> None:
+        """Note part of the job left undone (a patrol stop skipped, and why): the mission then ends
+        `partial`, not `succeeded`, even when its tree succeeds."""
+        self.shortfalls.append(what)
+        self.emit({"kind": "shortfall", "what": what})
 
     def take_observations(self) -> list[str]:
         taken, self.observations = self.observations, []

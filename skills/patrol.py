@@ -61,6 +61,7 @@ class Patrol(ExecutePlan, tag="patrol"):
         here = self.context.knowledge.location() if self.context.knowledge is not None else None
         self.targets = list(self.get_input("targets") or patrol_doors(building, here))
         self.index, self.round, self.visits, self.seen = 0, 1, 0, 0
+        self.skipped: list[tuple[str, str]] = []  # (stop, why)
         self.recharging = False
         self.watch_until: float | None = None
         self.started_at = self.context.clock.now()
@@ -109,6 +110,7 @@ class Patrol(ExecutePlan, tag="patrol"):
                 self.watch_until = self.context.clock.now() + self.get_input("dwell")
                 return Status.RUNNING
         else:
+            self.skipped.append((self.targets[self.index], self.feedback_message))
             self.emit("skipped", target=self.targets[self.index], reason=self.feedback_message)
         return self._finished() if self._advance() else Status.RUNNING
 
@@ -139,5 +141,10 @@ class Patrol(ExecutePlan, tag="patrol"):
         self._set_output("visits", self.visits)
         self._set_output("people_seen", self.seen)
         self._publish()
-        self.emit("patrol_done", visits=self.visits, rounds=self.round - (self.index == 0), people_seen=self.seen)
+        stops = self.visits + len(self.skipped)
+        self.emit("patrol_done", visits=self.visits, stops=stops, rounds=self.round - (self.index == 0),
+                  people_seen=self.seen, skipped=[s for s, _ in self.skipped])
+        if self.skipped:
+            self.context.fell_short(f"visited {self.visits} of {stops} stops; skipped "
+                                    + ", ".join(f"{s} ({why})" for s, why in self.skipped))
         return Status.SUCCESS

@@ -4,6 +4,7 @@ status line; and the parts they rest on (a battery that drains and charges, open
 from pathlib import Path
 
 import cv2
+import pytest
 
 from app.cli import main
 from app.mission import load_mission
@@ -76,9 +77,10 @@ def test_the_battery_drains_standing_and_driving_and_charges_at_the_charger():
     assert battery.charging() and battery.level() > 48.0
 
 
+@pytest.mark.skipif(not GDC3.exists(), reason="needs ../shared/data")
 def test_doors_of_openly_joined_locations_are_approached_across_them():
     building = load_building(GDC3)
-    start = building.main_location()
+    start = "l3_100"
     assert building.approach_side("d3_436", start) is None  # across doors, not openly joined
     plan = Planner(building, KnowledgeBase.from_building(building, start)).plan("facing(d3_436)")
     assert plan.found and plan.actions[-1] == "approach(d3_436)"

@@ -221,15 +221,18 @@ class Building:
         return seen
 
     def main_location(self) -> str:
-        """Where to put a robot nobody placed: a corridor of the largest group of joined locations."""
+        """Where to put a robot nobody placed: the best-connected corridor (most doors and open
+        connections) of the largest group of joined locations; the best-connected location if it
+        has no corridor."""
         groups: list[set[str]] = []
         for name in self.locations:
             if not any(name in g for g in groups):
                 groups.append(self.reachable_from(name))
         largest = max(groups, key=len)
+        graph = self.location_graph()
         ordered = [n for n in self.locations if n in largest]
         corridors = [n for n in ordered if self.locations[n].kind == "corridor"]
-        return (corridors or ordered)[0]
+        return max(corridors or ordered, key=lambda n: (len(graph.get(n, {})), -ordered.index(n)))
 
     def floor_of(self, location: str) -> str:
         return self.locations[location].floor
