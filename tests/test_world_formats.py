@@ -13,7 +13,6 @@ from world.loader import load_building
 from world.occupancy import FREE, OCCUPIED, UNKNOWN, read_map_yaml
 
 SIM_3NE = SHARED_DATA / "utexas_gdc" / "maps" / "simulation" / "3ne"
-needs_data = pytest.mark.skipif(not SIM_3NE.is_dir(), reason="../shared/data is not beside the project")
 
 
 def tiny_map(tmp_path, extra: str = "", pixels=None):
