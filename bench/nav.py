@@ -1,10 +1,14 @@
 """Navigation measured: planning time, localization update time, and a run of random goals.
 
-- plan_ms: Dijkstra from the west to the east end of GDC floor 3 (maps/real/3), after the
-  one-off setup (costmap and graph); astar_ms the same with A*.
+- plan_ms: a replan as a mission pays it: the lidar scan of the simulated robot at the west end of
+  GDC floor 3 (maps/real/3) goes into the costmap (a new costmap version, as the navigator makes on
+  every scan), then Dijkstra to the east end, edge weights refreshed where the scan changed them.
+  plan_cached_ms: the same plan again on the same costmap version (no refresh: what plan_ms used to
+  measure); astar_ms the same plan with A*. The one-off setup (costmap and graph) is setup_s.
 - amcl_ms: one particle-filter correction with 2000 particles x 60 beams.
 - goals / goals_reached: random reachable goals across GDC floor 3 driven to one after the
-  other in the simulation, never inside a wall (checked against the map at every step);
+  other in the simulation, half of them in open space (clearance > 0.6 m) and half inside rooms
+  close to walls and furniture (clearance > 0.45 m), never inside a wall (checked against the map at every step);
   mean_speed (m/s), wall_s, rtf, and loc_error_m (median localization error over the run).
   The same run on the default building's first floor is reported under default_*.
 
@@ -45,18 +49,28 @@ def planning(building) -> dict[str, float]:
     rows, cols = np.divmod(graph.cells, grid.cols)
     west = grid.centre_of(int(rows[np.argmin(cols)]), int(cols[np.argmin(cols)]))
     east = grid.centre_of(int(rows[np.argmax(cols)]), int(cols[np.argmax(cols)]))
-    plan_dijkstra(graph, costmap.cost, west, east, 1)  # weights from the costmap: part of setup
+    backend = SimBackend(building, [("bwibot", Pose2D(west[0], west[1], 0.0, "3"))], 0, lambda event: None)
+    backend.step(DT)
+    scan = backend.robots[0].lidar.scan()
+    backend.close()
+    plan_dijkstra(graph, costmap.cost, west, east, 0)  # weights from the costmap: part of setup
     plan_astar(grid, costmap.cost, west, east)  # compiles A* once
-    dijkstra_ms, astar_ms = [], []
-    for _ in range(5):
+    fresh_ms, cached_ms, astar_ms = [], [], []
+    for version in range(1, 8):
         t = time.perf_counter()
-        plan = plan_dijkstra(graph, costmap.cost, west, east, 1)
-        dijkstra_ms.append((time.perf_counter() - t) * 1000)
+        costmap.update(west[0], west[1], 0.0, scan.angles, scan.ranges)
+        plan = plan_dijkstra(graph, costmap.cost, west, east, version)
+        fresh_ms.append((time.perf_counter() - t) * 1000)
+        t = time.perf_counter()
+        plan_dijkstra(graph, costmap.cost, west, east, version)
+        cached_ms.append((time.perf_counter() - t) * 1000)
         t = time.perf_counter()
         other = plan_astar(grid, costmap.cost, west, east)
         astar_ms.append((time.perf_counter() - t) * 1000)
     assert plan.found and other.found and abs(plan.cost - other.cost) < 1e-3 * plan.cost
-    return {"plan_ms": round(float(np.median(dijkstra_ms)), 1), "astar_ms": round(float(np.median(astar_ms)), 1),
+    return {"plan_ms": round(float(np.median(fresh_ms)), 1),
+            "plan_spread_ms": round(float(np.max(fresh_ms) - np.min(fresh_ms)), 1),
+            "plan_cached_ms": round(float(np.median(cached_ms)), 1), "astar_ms": round(float(np.median(astar_ms)), 1),
             "plan_length_m": round(plan.length, 1), "setup_s": round(setup, 2)}
 
 
@@ -75,8 +89,10 @@ def localization(building) -> float:
     return round(float(np.median(times)), 3)
 
 
-def reachable_spots(building, floor: str, n: int, rng: np.random.Generator, clearance: float = 0.6):
-    """n cells in the floor's main free region with room around them, away from where people stand."""
+def reachable_spots(building, floor: str, n: int, rng: np.random.Generator, clearance: float = 0.6,
+                    rooms_only: bool = False):
+    """n cells in the floor's main free region with `clearance` around them (inside rooms only, if
+    asked), away from where people stand."""
     grid = building.floors[floor].grid
     costmap = Costmap(grid)
     graph = GridGraph(grid, costmap.static_cost)
@@ -86,6 +102,10 @@ def reachable_spots(building, floor: str, n: int, rng: np.random.Generator, clea
     main = np.bincount(labels).argmax()
     ok = (labels == main) & (costmap.static_distance.ravel()[graph.cells] > clearance)
     rows, cols = np.divmod(graph.cells, grid.cols)
+    if rooms_only:
+        names = building.floors[floor].location_names
+        label = building.floors[floor].labels[rows, cols]
+        ok &= np.array([lab >= 0 and building.locations[names[lab]].kind == "room" for lab in label])
     for person in building.people.values():
         px, py = building.locations[person.location or person.office].centre
         pr, pc = grid.cell_of(px, py)
@@ -98,7 +118,9 @@ def reachable_spots(building, floor: str, n: int, rng: np.random.Generator, clea
 
 def run_goals(building, floor: str, goals: int, seed: int = 1, limit: float = 400.0) -> dict[str, float]:
     rng = np.random.default_rng(seed)
-    spots, distance = reachable_spots(building, floor, goals + 1, rng)
+    open_spots, distance = reachable_spots(building, floor, goals // 2 + 1, rng)
+    tight, _ = reachable_spots(building, floor, goals - goals // 2, rng, clearance=0.45, rooms_only=True)
+    spots = [open_spots[0], *[p for pair in zip(open_spots[1:], tight) for p in pair], *tight[len(open_spots) - 1:]]
     grid = building.floors[floor].grid
     start = Pose2D(spots[0][0], spots[0][1], 0.0, floor)
     backend = SimBackend(building, [("bwibot", start)], seed, lambda event: None)
@@ -144,8 +166,9 @@ def main() -> int:
     default = run_goals(load_building("default"), "1", args.goals)
     figures.update({f"default_{k}": v for k, v in default.items()})
     rows = [
-        ("plan, Dijkstra, GDC 3 west -> east", f"{figures['plan_ms']} ms", "<= 100 ms",
-         f"{figures['plan_length_m']} m path"),
+        ("replan after a scan, Dijkstra, GDC 3", f"{figures['plan_ms']} ms", "<= 100 ms",
+         f"{figures['plan_length_m']} m path, west -> east; spread {figures['plan_spread_ms']} ms"),
+        ("same plan, costmap unchanged", f"{figures['plan_cached_ms']} ms", "", "no refresh (the old figure)"),
         ("plan, A*, same", f"{figures['astar_ms']} ms", "", ""),
         ("AMCL update, 2000 x 60", f"{figures['amcl_ms']} ms", "<= 2 ms", ""),
     ]

@@ -113,3 +113,23 @@ def test_particle_filter_finds_the_robot_from_a_wrong_guess():
     estimate, _ = pf.estimate()
     assert math.hypot(estimate.x - truth.x, estimate.y - truth.y) < 0.1
     assert abs(estimate.theta - truth.theta) < 0.05
+
+
+def test_a_refresh_after_a_scan_reweighs_only_what_changed_and_matches_a_full_one():
+    grid = room()
+    costmap = Costmap(grid)
+    graph = GridGraph(grid, costmap.static_cost)
+    start, goal = (1.5, 2.5), (7.0, 2.5)
+    before = plan_dijkstra(graph, costmap.cost, start, goal, 0)
+    angles = np.linspace(-math.pi, math.pi, 360, endpoint=False)
+    ranges = np.full(360, math.inf)
+    ranges[175:186] = 1.5  # a person ahead of the robot
+    costmap.update(*start, 0.0, angles, ranges)
+    incremental = plan_dijkstra(graph, costmap.cost, start, goal, 1)
+    full = GridGraph(grid, costmap.static_cost)
+    fresh = plan_dijkstra(full, costmap.cost, start, goal, 1)
+    assert np.array_equal(graph.graph.data, full.graph.data)  # the same weights as computed from scratch
+    assert incremental.cost == fresh.cost > before.cost  # around the person now
+    moved = (1.6, 2.4)  # a new start: the escape region around it moves too
+    assert plan_dijkstra(graph, costmap.cost, moved, goal, 1).cost == plan_dijkstra(
+        GridGraph(grid, costmap.static_cost), costmap.cost, moved, goal, 1).cost

@@ -74,8 +74,16 @@ class GridGraph:
         # Build once with each edge's id as its weight, to learn where scipy put each edge.
         graph = csr_matrix((np.arange(1, len(self.length) + 1, dtype=np.float64), self.ends), shape=(n, n))
         self.order = graph.data.astype(np.int64) - 1
+        self.slot = np.empty_like(self.order)  # edge id -> its place in graph.data
+        self.slot[self.order] = np.arange(len(self.order))
+        # The edges at each node (both directions), to reweigh only around nodes whose cost changed.
+        incident = csr_matrix((np.ones(2 * len(self.length), np.int8),
+                               (np.concatenate(self.ends), np.tile(np.arange(len(self.length)), 2))),
+                              shape=(n, len(self.length)))
+        self.incident_ptr, self.incident_edges = incident.indptr, incident.indices
         self.graph = graph
         self.version: tuple = ()
+        self.node_cost: np.ndarray | None = None  # the per-node cost the weights were last taken from
 
     def _nodes_near(self, row: int, col: int, radius: float) -> np.ndarray:
         reach = int(radius / self.grid.resolution)
@@ -115,8 +123,21 @@ class GridGraph:
             near = self._nodes_near(*start, ESCAPE)
             blocked[near] &= ~np.isfinite(c[near])
         c = np.where(blocked, LETHAL, c)
-        weight = self.length * 0.5 * (c[self.ends[0]] + c[self.ends[1]])
-        self.graph.data = weight[self.order]
+        previous, self.node_cost = self.node_cost, c
+        changed = np.flatnonzero(c != previous) if previous is not None else None
+        if changed is None or len(changed) > len(c) // 8:
+            weight = self.length * 0.5 * (c[self.ends[0]] + c[self.ends[1]])
+            self.graph.data = weight[self.order]
+            return
+        # A new scan changes the obstacle layer around the robot only: reweigh the edges there.
+        starts, stops = self.incident_ptr[changed], self.incident_ptr[changed + 1]
+        counts = stops - starts
+        if not counts.sum():
+            return
+        positions = np.repeat(stops - counts.cumsum(), counts) + np.arange(counts.sum())
+        edges = np.unique(self.incident_edges[positions])
+        a, b = self.ends[0][edges], self.ends[1][edges]
+        self.graph.data[self.slot[edges]] = self.length[edges] * 0.5 * (c[a] + c[b])
 
 
 def _ends(graph: GridGraph, start: tuple[float, float], goal: tuple[float, float]) -> tuple[int, int, str]:
