@@ -1,13 +1,16 @@
 """How fast the simulation runs: real-time factor with 1, 10 and 25 robots, each with a
 360-ray lidar at 10 Hz, on the default building and on GDC floor 3 (maps/real/3).
 
-Each robot starts at a random free spot and wanders: it drives forward and turns away when
-its lidar sees something close ahead, so bodies move, collide and ray-cast as in a mission.
-The real-time factor is simulated seconds over wall seconds for the whole backend step.
+As in a mission, each robot navigates with the full stack (hal/nav: costmap updates from its
+scans, Dijkstra replans, DWA, AMCL corrections as it moves) to a random goal, and on to another
+when it arrives or gives up. The wandering figures of before are kept beside them: robots that
+drive forward and turn away from what their lidar sees, without navigation (ray casting and
+bodies only). The real-time factor is simulated seconds over wall seconds for the whole loop.
 
     python bench/sim_speed.py [--seconds S] [--json FILE]
 
-JSON keys: rtf_1, rtf_10, rtf_25 (GDC floor 3) and default_rtf_1, default_rtf_10, default_rtf_25.
+JSON keys: rtf_1, rtf_10, rtf_25 (navigating, GDC floor 3), default_rtf_* (default building), and
+wander_rtf_* / default_wander_rtf_* for the wandering robots.
 """
 
 from __future__ import annotations
@@ -59,22 +62,42 @@ def wander(robot) -> None:
         robot.base.set_velocity(Velocity(0.6, 0.0))
 
 
-def rtf(building, robots: int, seconds: float, seed: int = 0) -> tuple[float, float]:
-    """(real-time factor, setup seconds) of `robots` wandering robots for `seconds` of sim time."""
+class Errands:
+    """Sends each robot to a random goal, and to another once it has arrived or given up."""
+
+    def __init__(self, building, rng: np.random.Generator):
+        self.goals = free_spots(building, 200, rng)
+        self.rng = rng
+        self.requests: dict[str, object] = {}
+        self.arrived = 0
+
+    def __call__(self, robot) -> None:
+        request = self.requests.get(robot.name)
+        if request is not None and request.pending:
+            return
+        self.arrived += request is not None and request.status == "done"
+        goal = self.goals[int(self.rng.integers(len(self.goals)))]
+        self.requests[robot.name] = robot.navigator.go_to(goal)
+
+
+def rtf(building, robots: int, seconds: float, seed: int = 0, navigate: bool = True) -> tuple[float, float, int]:
+    """(real-time factor, setup seconds, goals reached) of `robots` robots for `seconds` of sim time,
+    navigating to random goals (or wandering)."""
     rng = np.random.default_rng(seed)
     start = time.perf_counter()
     backend = SimBackend(building, [(f"r{i}", p) for i, p in enumerate(free_spots(building, robots, rng))],
                          seed, lambda event: None)
     setup = time.perf_counter() - start
     steps = int(round(seconds / DT))
+    drive = Errands(building, rng) if navigate else wander
     start = time.perf_counter()
     for _ in range(steps):
         for robot in backend.robots:
-            wander(robot)
+            drive(robot)
         backend.step(DT)
     wall = time.perf_counter() - start
     backend.close()
-    return steps * DT / wall, setup
+    return steps * DT / wall, setup, drive.arrived if navigate else 0
 
 
 def main() -> int:
@@ -87,12 +110,18 @@ def main() -> int:
     for label, prefix, source in (("default building", "default_", "default"), ("GDC floor 3", "", str(GDC3))):
         building = load_building(source)
         for n in (1, 10, 25):
-            factor, setup = rtf(building, n, args.seconds)
+            factor, setup, arrived = rtf(building, n, args.seconds)
+            wandering, _, _ = rtf(building, n, args.seconds, navigate=False)
             figures[f"{prefix}rtf_{n}"] = round(factor, 2)
-            rows.append((label, n, factor, setup))
-    print(f"{'world':18} {'robots':>6} {'real-time factor':>17} {'setup s':>8}   goals: >= 30x (1), >= 5x (10)")
-    for label, n, factor, setup in rows:
-        print(f"{label:18} {n:>6} {factor:>16.1f}x {setup:>8.2f}")
+            figures[f"{prefix}wander_rtf_{n}"] = round(wandering, 2)
+            figures[f"{prefix}goals_reached_{n}"] = arrived
+            rows.append((label, n, factor, wandering, arrived, setup))
+    print(f"real-time factor over {args.seconds:g} simulated seconds; navigating: the full navigation stack to "
+          "random goals (as in a mission); wandering: bodies and lidars only")
+    print(f"{'world':18} {'robots':>6} {'navigating':>11} {'wandering':>10} {'goals reached':>14} {'setup s':>8}"
+          "   goals: >= 30x (1), >= 5x (10)")
+    for label, n, factor, wandering, arrived, setup in rows:
+        print(f"{label:18} {n:>6} {factor:>10.1f}x {wandering:>9.1f}x {arrived:>14} {setup:>8.2f}")
     if args.json:
         Path(args.json).write_text(json.dumps(figures, indent=2) + "\n")
     return 0
