@@ -16,6 +16,7 @@ import numpy as np
 
 from world.building import NO_LOCATION, Building, Door, Elevator, ElevatorStop, Floor, Location, Thing
 from world.diagnostics import Diagnostic, Diagnostics, LoadError, nearest
+from world.doorways import open_drawn_doors
 from world.geometry import Pose
 from world.occupancy import OccupancyGrid, read_image, read_map_yaml
 from world.rooms import centre_of_mask, pixel_polygon_to_metres
@@ -228,6 +229,7 @@ def read_floor(map_yaml: Path, name: str, d: Diagnostics, data_directory: Path |
     locations, labels, names = reader.locations()
     known = {loc.name for loc in locations}
     doors = reader.doors(known)
+    grid, doors = open_drawn_doors(grid, doors)  # doors mapped shut are doors, closed, not walls
     objects = reader.objects()
     connectivity = reader.connectivity(known)
     return Floor(name, grid, labels, names, elevation), locations, doors, objects, connectivity
