@@ -31,6 +31,17 @@ def _version() -> str:
         return "unknown (not installed)"
 
 
+def _seed(text: str) -> int:
+    """A random seed as numpy takes it: a whole number, 0 or more."""
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"invalid seed {text!r}: a whole number, 0 or more") from None
+    if value < 0:
+        raise argparse.ArgumentTypeError(f"invalid seed {value}: a whole number, 0 or more")
+    return value
+
+
 def _parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(prog="bwi", description="bwibots: building-wide service robots.")
     p.add_argument("--version", action="version", version=f"bwi {_version()}")
@@ -41,7 +52,7 @@ def _parser() -> argparse.ArgumentParser:
     run.add_argument("--set", dest="overrides", action="append", default=[], metavar="KEY=VALUE",
                      help="set one of the mission's params: (repeatable), e.g. --set person=carol")
     run.add_argument("--building", help="use this building instead of the mission's")
-    run.add_argument("--seed", type=int, help="random seed (default: the mission's)")
+    run.add_argument("--seed", type=_seed, help="random seed, 0 or more (default: the mission's)")
     run.add_argument("--person", dest="people", action="append", default=[], metavar="NAME@LOCATION",
                      help="put a person in a location (repeatable); new people join the building")
     run.add_argument("--start", metavar="LOCATION",

@@ -228,6 +228,9 @@ def load_mission(path: str | Path, overrides: dict[str, Any] | None = None, buil
         d.add(file, *data.where("rate"), "rate must be positive")
         rate = 10.0
     mission_seed = c.get("seed", (int,), 0, "an integer")
+    if mission_seed < 0:
+        d.add(file, *data.where("seed"), "seed must be 0 or more")
+        mission_seed = 0
     limits = _limits(data, file, d)
     robots = _robots(data, file, d)
     placed_people: dict[str, str] = {}

@@ -29,7 +29,7 @@ options = st.lists(st.one_of(
 ), max_size=4).map(lambda groups: [part for group in groups for part in group])
 
 
-@settings(max_examples=60, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
+@settings(max_examples=60, deadline=None, derandomize=True, suppress_health_check=[HealthCheck.function_scoped_fixture])
 @given(mission=missions, rest=options)
 def test_bwi_run_never_shows_a_traceback(repo, monkeypatch, tmp_path, mission, rest):
     monkeypatch.chdir(tmp_path)  # whatever it writes (a --plot picture) lands here, not in the checkout
@@ -53,3 +53,13 @@ def test_wrong_arguments_print_usage(argv, capsys):
     with pytest.raises(SystemExit) as exit_:
         main(argv)
     assert exit_.value.code == 2 and "usage: bwi run" in capsys.readouterr().err
+
+
+def test_a_negative_seed_is_a_usage_error_not_a_traceback(write, capsys):
+    with pytest.raises(SystemExit) as exit_:
+        main(["run", "square", "--seed", "-1"])
+    assert exit_.value.code == 2 and "invalid seed -1: a whole number, 0 or more" in capsys.readouterr().err
+    mission = write("m.yaml", "tree: t.yaml\nseed: -3\n")
+    write("t.yaml", "root:\n  wait: {seconds: 1}\n")
+    assert main(["run", str(mission)]) == 2
+    assert "m.yaml:2:7: seed must be 0 or more" in capsys.readouterr().err

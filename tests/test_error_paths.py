@@ -73,3 +73,23 @@ def test_the_summary_figures_by_value(repo, capsys):
     assert data["ticks"] == 490 and data["mission_seconds"] == pytest.approx(49.0)
     assert data["distance_m"] == pytest.approx(27.0, abs=0.5)  # lab to alice's office along the corridor
     assert len(data["actions"]) == 5 and data["replans"] == 0 and len(data["questions"]) == 1
+
+
+NOBODY_AT_THE_DOOR = """mission: door_nobody_opens
+knowledge: {{holding: [coffee]}}
+world: {{closed: [d1_101], people: {{alice: l2_201}}}}   # her door is shut, and she is upstairs
+tree: {tree}
+params: {{person: alice, item: coffee, max_failures: 2}}
+limits: {{seconds: 600}}
+"""
+
+
+def test_a_closed_door_nobody_opens_fails_the_delivery_with_the_reason(repo, write, capsys):
+    mission = write("m.yaml", NOBODY_AT_THE_DOOR.format(tree=repo / "trees" / "deliver.yaml"))
+    assert main(["run", str(mission), "--summary", "json"]) == 1
+    data = json.loads(capsys.readouterr().out)
+    assert data["outcome"] == "failed"
+    assert data["reason"] == "tree failed: 2 failures in a row, the last: nobody answered"
+    assert data["actions"] == ["approach(d1_lab)", "gothrough(d1_lab)", "approach(d1_101)"]
+    assert [f["what"] for f in data["failed"]] == ["opendoor(d1_101)", "opendoor(d1_101)", "goal served(alice,coffee)"]
+    assert data["questions"] and all(q["answer"] is None for q in data["questions"])
