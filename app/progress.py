@@ -16,8 +16,9 @@ from typing import Any
 from py_trees.common import Status
 from rich.markup import escape
 
+from app.summary import ASKING
+
 REFRESH = 0.25  # seconds of wall time between redraws
-ASKING = ("ask_voice", "ask_screen")
 
 
 class StatusLine:
