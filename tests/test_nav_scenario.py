@@ -63,3 +63,62 @@ def test_no_path_is_a_clear_failure():
     upstairs = robot.navigator.go_to(Pose2D(3.0, 7.5, 0.0, "2"))
     assert upstairs.status == "failed" and "take an elevator" in upstairs.reason
     backend.close()
+
+
+def drive(backend, request, seconds):
+    ticks = 0
+    while request.pending and ticks < int(seconds / DT):
+        backend.step(DT)
+        ticks += 1
+    return ticks
+
+
+def test_someone_in_the_doorway_is_waited_for_then_passed():
+    events = []
+    backend = SimBackend(load_building("default"), [("bwibot", Pose2D(3.5, 7.0, 1.5708, "1"))], 0, events.append)
+    world, robot = backend.world, backend.robots[0]
+    bob = world.people["bob"]
+    bob.x, bob.y, bob.floor = 3.5, 9.0, "1"  # in d1_101's doorway, the only way into alice's office
+    world.at(6.0, lambda: setattr(bob, "y", 3.0))  # after 6 s he steps back into his own office
+    request = robot.navigator.go_to(Pose2D(5.5, 13.0, 1.5708, "1"))  # beside alice, at her desk
+    ticks = drive(backend, request, 60.0)
+    assert request.status == "done", request.reason
+    nav = [(e["event"], e.get("reason", "")) for e in events if e["kind"] == "nav"]
+    assert ("blocked", "no path: the goal cannot be reached from the start") in nav
+    assert nav[-1][0] == "arrived" and "failed" not in [n for n, _ in nav]
+    assert ticks * DT > 6.0  # it waited for him
+    backend.close()
+
+
+def test_someone_who_stays_in_the_doorway_makes_it_fail_after_its_patience():
+    events = []
+    backend = SimBackend(load_building("default"), [("bwibot", Pose2D(3.5, 7.0, 1.5708, "1"))], 0, events.append)
+    world, robot = backend.world, backend.robots[0]
+    bob = world.people["bob"]
+    bob.x, bob.y, bob.floor = 3.5, 9.0, "1"
+    request = robot.navigator.go_to(Pose2D(5.5, 13.0, 1.5708, "1"))  # beside alice, at her desk
+    ticks = drive(backend, request, 60.0)
+    assert request.status == "failed" and request.reason.startswith("blocked: no path")
+    assert "10 s" in request.reason and 0 <= ticks * DT - robot.navigator.config.patience < 1.5  # retried every second
+    assert [e["event"] for e in events if e["kind"] == "nav"][-3:] == ["blocked", "cleared", "failed"]
+    backend.close()
+
+
+def test_an_obstacle_below_the_lidar_leaves_the_robot_stuck():
+    import pybullet
+
+    from hal.sim import bodies
+
+    backend = SimBackend(load_building("default"), [("bwibot", Pose2D(2.0, 7.5, 0.0, "1"))], 0, lambda e: None)
+    world, robot = backend.world, backend.robots[0]
+    # A low box across the corridor (a fallen sign): 0.15 m high, under the lidar at 0.3 m.
+    shape = pybullet.createCollisionShape(pybullet.GEOM_BOX, halfExtents=[0.1, 1.5, 0.075],
+                                          physicsClientId=world.client)
+    box = pybullet.createMultiBody(0, shape, physicsClientId=world.client)
+    bodies.place(world.client, box, *world.to_sim("1", 5.0, 7.5, 0.075))
+    request = robot.navigator.go_to(Pose2D(12.0, 7.5, 0.0, "1"))
+    ticks = drive(backend, request, 90.0)
+    assert request.status == "failed" and request.reason == "stuck: no closer to the goal for 20 s"
+    assert robot.base.bumped or world.robot_poses["bwibot"].x < 5.0
+    assert 20.0 < ticks * DT < 40.0
+    backend.close()

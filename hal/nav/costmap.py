@@ -43,6 +43,7 @@ class Costmap:
         self.distance = self.static_distance.copy()  # to walls and what the lidar marked
         self.cost = self._cost_of(self.static_distance)
         self.static_cost = self.cost.copy()
+        self._regions: np.ndarray | None = None  # connected free space of the static map, when first asked
 
     def _distance(self, free: np.ndarray) -> np.ndarray:
         """Metres from each cell's centre to the nearest face of a non-free cell.
@@ -108,6 +109,26 @@ class Costmap:
         d = np.minimum(self._distance(~window), self.static_distance[r0:r1, c0:c1])
         self.distance[r0:r1, c0:c1] = d
         self.cost[r0:r1, c0:c1] = self._cost_of(d)
+
+    def clear_obstacles(self) -> None:
+        """Forget every obstacle the lidar marked (move_base's clearing recovery): marks of people
+        who left where the beams no longer reach stay otherwise; the next scan marks what is there."""
+        self.obstacles[:] = False
+        self.cost[:] = self.static_cost
+        self.distance[:] = self.static_distance
+
+    def joined_by_map(self, start: tuple[float, float], goal: tuple[float, float]) -> bool:
+        """Whether the static map alone has a way from start to goal: if so, and the costmap has
+        none, it is what the lidar sees (a person in a doorway) that blocks it."""
+        if self._regions is None:
+            free = np.isfinite(self.static_cost).astype(np.uint8)
+            self._regions = cv2.connectedComponents(free, connectivity=8)[1]
+        (r0, c0), (r1, c1) = self.grid.cell_of(*start), self.grid.cell_of(*goal)
+        rows, cols = self.grid.rows, self.grid.cols
+        if not (0 <= r0 < rows and 0 <= c0 < cols and 0 <= r1 < rows and 0 <= c1 < cols):
+            return False
+        a, b = self._regions[r0, c0], self._regions[r1, c1]
+        return bool(a != 0 and a == b)
 
     def cost_at(self, x: np.ndarray, y: np.ndarray) -> np.ndarray:
         """Cost at map points (inf outside the map)."""

@@ -4,7 +4,9 @@ an elevator.
 
 `go_to` returns a Request that stays pending while the robot drives, with feedback of the
 distance left; it finishes within tolerance, and fails when there is no path or when the robot
-has not got closer for `stuck_time` seconds. The backend calls `step(dt)` once per tick.
+has not got closer for `stuck_time` seconds. When the map has a way but what the lidar sees
+blocks it (someone in a doorway), the robot stops and tries again every second for `patience`
+seconds before it fails (move_base's planner patience). The backend calls `step(dt)` once per tick.
 """
 
 from __future__ import annotations
@@ -35,6 +37,7 @@ class NavigationConfig:
     xy_tolerance: float = 0.25
     yaw_tolerance: float = 0.3
     stuck_time: float = 20.0  # seconds without getting 0.3 m closer along the plan
+    patience: float = 10.0  # seconds to wait for a way the lidar sees blocked (the map has one)
     costmap: CostmapConfig = field(default_factory=CostmapConfig)
     controller: ControllerConfig = field(default_factory=ControllerConfig)
     localization: LocalizationConfig = field(default_factory=LocalizationConfig)
@@ -77,6 +80,8 @@ class Navigator:
         self._now = 0.0
         self._replan_at = 0.0
         self._best = (math.inf, 0.0)
+        self._blocked_since: float | None = None  # when the way became blocked by what the lidar sees
+        self._cleared = False  # whether the obstacle layer was cleared while blocked
 
     # -- what the robot believes ----------------------------------------------------------
 
@@ -103,6 +108,7 @@ class Navigator:
             self._fail(f"the goal is on floor {pose.floor} and the robot on floor {self.floor}: take an elevator")
             return request
         self._best = (math.inf, self._now)
+        self._blocked_since, self._cleared = None, False
         self.controller.reset()
         self._update_costmap()
         self._replan(first=True)
@@ -132,8 +138,29 @@ class Navigator:
             plan = plan_dijkstra(self.graph, self.costmap.cost, start, goal, self._costmap_version)
         self._replan_at = self._now + self.config.replan_period
         if not plan.found:
-            self._fail(plan.reason)
+            self.plan = None
+            if not self.costmap.joined_by_map(start, goal):
+                self._fail(plan.reason)
+                return
+            if self._blocked_since is None:
+                self._blocked_since = self._now
+                self.emit({"kind": "nav", "robot": self.robot, "event": "blocked", "reason": plan.reason})
+            elif not self._cleared and self._now - self._blocked_since >= self.config.patience / 2:
+                self._cleared = True  # halfway: forget old marks and look again
+                self.costmap.clear_obstacles()
+                self._update_costmap()
+                self.emit({"kind": "nav", "robot": self.robot, "event": "cleared"})
+                self._replan()
+                return
+            if self._now - self._blocked_since >= self.config.patience:
+                self._fail(f"blocked: {plan.reason} (something in the way for {self.config.patience:.0f} s)")
+                return
+            self.base.stop()
+            self._replan_at = self._now + 1.0
             return
+        if self._blocked_since is not None:  # the way is clear again: waiting was not being stuck
+            self._blocked_since, self._cleared = None, False
+            self._best = (self._best[0], self._now)
         self.plan = plan
         if first:
             self.emit({"kind": "nav", "robot": self.robot, "event": "plan", "length": round(plan.length, 2),
@@ -144,6 +171,8 @@ class Navigator:
     def step(self, dt: float) -> None:
         self._now += dt
         self._localize()
+        if self.request is not None and self.goal is not None and self.plan is None and self._now >= self._replan_at:
+            self._replan()  # waiting for a blocked way
         if self.request is None or self.goal is None or self.plan is None:
             return
         here = self.pose()
