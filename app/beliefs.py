@@ -18,8 +18,10 @@ that is how a mission tests monitoring and replanning.
       opened: [d6]                   # doors open in the simulation
       people: {alice: o2}            # where people really are at the start
       battery: 60                    # the robot's battery at the start, percent
-      error_rate: 0.1                # how often people answer wrong (where someone is)
+      error_rate: 0.1                # how often people answer wrong (default 0.03)
+      misheard: 0.1                  # how often the robot mishears a spoken answer (default 0.05)
       misplaced: 0.2                 # the chance each person starts somewhere else than usual
+      colleagues: {alice: [eve]}     # who knows where whom usually is, besides office neighbours
       wants: {bob: {item: coffee, room: l1_101, person: alice}}   # what people ask the robot for
 
 Names are checked against the building, so a typo is a load-time error with the nearest name.
@@ -37,7 +39,7 @@ from world.knowledge import KnowledgeBase
 from world.yaml_source import YList, YMap
 
 KEYS = ("unknown", "passto", "battery", "closed", "open", "locked", "items", "holding", "costs")
-WORLD_KEYS = ("closed", "opened", "people", "battery", "error_rate", "misplaced", "wants")
+WORLD_KEYS = ("closed", "opened", "people", "battery", "error_rate", "misheard", "misplaced", "wants", "colleagues")
 
 
 @dataclass(frozen=True)
@@ -91,6 +93,18 @@ class _Reader:
             self.check(str(name), left, what[0], value.key_pos[name])
             self.check(other, right, what[1], value.where(name))
         return tuple((str(a), b) for a, b in value.items())
+
+    def groups(self, raw: YMap, key: str, people: dict) -> tuple[tuple[str, tuple[str, ...]], ...]:
+        value = raw[key]
+        if not isinstance(value, YMap) or not all(isinstance(v, YList) and all(isinstance(n, str) for n in v)
+                                                  for v in value.values()):
+            self.d.add(self.file, *raw.where(key), f"{key} must map person names to lists of person names")
+            return ()
+        for name, others in value.items():
+            self.check(str(name), people, "person", value.key_pos[name])
+            for i, other in enumerate(others):
+                self.check(other, people, "person", others.where(i))
+        return tuple((str(a), tuple(bs)) for a, bs in value.items())
 
     def check(self, name: str, known: dict | None, what: str, where: tuple[int, int]) -> None:
         if known is not None and self.building is not None and name not in known:
@@ -166,7 +180,10 @@ def read_world(raw: object, where: tuple[int, int], file: str, building: Buildin
                 for name in wants:
                     r.check(str(name), building.people if building else None, "person", wants.key_pos[name])
                 out["wants"] = {str(k): {a: str(b) for a, b in v.items()} for k, v in wants.items()}
-        elif key in ("error_rate", "misplaced"):
+        elif key == "colleagues":
+            known = r.groups(raw, key, building.people if building else {})
+            out["colleagues"] = {a: list(bs) for a, bs in known}
+        elif key in ("error_rate", "misheard", "misplaced"):
             chance = raw[key]
             if isinstance(chance, bool) or not isinstance(chance, (int, float)) or not 0 <= chance <= 1:
                 d.add(file, *raw.where(key), f"world.{key} is a probability, 0 to 1")

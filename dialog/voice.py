@@ -64,4 +64,6 @@ class SpeechVoice:
 def speech_voice_for(inner: Voice, building: Any, items: list[str], schedule: Schedule,
                      emit: Callable[[dict[str, Any]], None]) -> SpeechVoice:
     """A SpeechVoice whose grammar knows the building's people and places and these items."""
+    if hasattr(inner, "recognizing"):
+        inner.recognizing = False  # the person's own words go to the audio loop, not a simulated misreading
     return SpeechVoice(inner, Recognizer(items, list(building.people), list(building.locations)), schedule, emit)

@@ -1,6 +1,6 @@
 """The HAL backends a mission can name, and how each one is made: factory(building, robots
 as (name, start pose), seed, emit, gui, world) -> Backend. `world` is the mission's `world:` section
-(doors: {door: open}, people_at: {person: location}, battery, error_rate, misplaced, interactive,
+(doors: {door: open}, people_at: {person: location}, battery, error_rate, misheard, misplaced, colleagues, interactive,
 speech):
 how a simulated world differs from the building's defaults; a real robot's backend ignores it."""
 
@@ -18,7 +18,8 @@ Emit = Callable[[dict[str, Any]], None]
 BackendFactory = Callable[[Building, list[tuple[str, Pose2D]], int, Emit, bool, dict[str, Any]], Backend]
 
 
-PEOPLE_KEYS = ("error_rate", "misplaced", "interactive", "wants")  # of world: that are about how people behave
+# The keys of world: that are about how people behave.
+PEOPLE_KEYS = ("error_rate", "misheard", "misplaced", "interactive", "wants", "colleagues")
 
 
 def _sim(building: Building, robots: list[tuple[str, Pose2D]], seed: int, emit: Emit, gui: bool,

@@ -111,8 +111,8 @@ class Question:
     free (any text), choice (one of `choices`), where_is (`about` a person), open_door (`about` a door),
     favour (do something simple for the robot, `about` what: hand over mail; answered yes or no),
     identity (are you `about`? yes or no), request (which `about` = item / room / person of what they
-    want, one of `choices`), confirm (`about` = "item=coffee": yes or no). A question `to` someone is
-    answered only by them."""
+    want, one of `choices`), confirm (`about` = "item=coffee": yes or no), heard_right (did you say
+    `about`? yes or no). A question `to` someone is answered only by them."""
 
     text: str
     kind: str = "free"

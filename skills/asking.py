@@ -1,8 +1,9 @@
 """Talking with people: `say`, `ask`, and the base of every skill that asks someone something.
 
 A question goes out through the robot's Voice (spoken; the answer comes back as n-best
-hypotheses, the best taken) or its Screen (typed or tapped), and the skill is RUNNING until it
-is answered or times out. Who answers is up to the backend: in simulation the nearest person,
+hypotheses, the best taken, and checked with "did you say ...?" when the recognizer was unsure;
+a "no" takes its second reading) or its Screen (typed or tapped), and the skill is RUNNING until
+it is answered or times out. Who answers is up to the backend: in simulation the nearest person,
 or the one the question is addressed to; on a real robot whoever is there.
 """
 
@@ -19,6 +20,7 @@ from skills.ports import PortInformation
 from world.facts import atom, term
 
 ANSWER_TIMEOUT = 20.0  # seconds a person has to answer
+CONFIRM_BELOW = 0.6  # a spoken answer recognized less surely than this is checked: "did you say ...?"
 CHANNELS = ("voice", "screen")
 
 
@@ -68,17 +70,40 @@ class Asking(Skill):
         robot = self.context.require_robot(self.TAG)
         question = self.question()
         device = robot.screen if self.channel() == "screen" else robot.voice
+        self._heard: list[str] | None = None  # the hypotheses of an answer being checked
         self._request: Request = device.ask(question, self.get_input("timeout"))
         self.emit("asked", text=question.text, question=question.kind, channel=self.channel())
 
     def update(self) -> Status:
         if self._request.pending:
             return Status.RUNNING
+        if self._heard is not None:  # the answer to "did you say ...?"
+            return self._checked()
         text = answer_text(self._request.result).strip()
         if self._request.status != DONE or not text:
             return self.unanswered(self._request.reason or "no answer")
-        self.emit("answered", text=text, by=self._request.feedback.get("person", ""))
+        by = self._request.feedback.get("person", "")
+        self.emit("answered", text=text, by=by)
+        result = self._request.result
+        if isinstance(result, list) and result[0].score < CONFIRM_BELOW:
+            # Not sure what it heard: ask back before acting on it.
+            self._heard = [h.text.strip() for h in result]
+            check = Question(f"Sorry, did you say {text}?", kind="heard_right", about=text, to=by)
+            self._request = self.context.require_robot(self.TAG).voice.ask(check, self.get_input("timeout"))
+            self.emit("asked", text=check.text, question=check.kind, channel="voice")
+            return Status.RUNNING
         return self.answered(text)
+
+    def _checked(self) -> Status:
+        heard, self._heard = self._heard or [], None
+        reply = answer_text(self._request.result).strip().lower()
+        if self._request.status == DONE and reply == "yes":
+            self.emit("confirmed", text=heard[0])
+            return self.answered(heard[0])
+        if self._request.status == DONE and reply == "no" and len(heard) > 1:
+            self.emit("corrected", text=heard[1], instead_of=heard[0])
+            return self.answered(heard[1])  # the recognizer's second reading
+        return self.unanswered(f"not sure what was said (heard '{heard[0]}')")
 
     def terminate(self, new_status: Status) -> None:
         if new_status == Status.INVALID and getattr(self, "_request", None) is not None:

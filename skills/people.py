@@ -48,6 +48,11 @@ class AskPersonLocation(Asking, tag="ask_person_location"):
                 self.context.observe("-" + atom("knows", term(person), atom("ploc", term(about))))
                 return self.unanswered(f"{person} does not know where {about} is")
             return self.unanswered(f"'{text}' is not a place here{nearest(text, locations)}")
+        kb = self.context.knowledge
+        if kb is not None and (about, place) in kb.notinside:
+            # Where they usually are, but the robot looked there: this person's knowledge is stale.
+            self.context.observe("-" + atom("knows", term(person), atom("ploc", term(about))))
+            return self.unanswered(f"{person} says {place}, but {about} was not there")
         self._set_output("location", place)
         self.context.observe(atom("inside", term(about), term(place)))
         return Status.SUCCESS

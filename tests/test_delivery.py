@@ -68,20 +68,32 @@ def test_a_door_found_closed_means_replanning_to_ask_for_it_to_be_opened():
     assert [a for _, a in done(trace)][-1] == "deliver(alice,coffee)"
 
 
-def test_a_person_not_in_their_office_is_asked_about_and_found():
+def test_a_person_not_in_their_office_is_asked_about_then_searched_for():
+    """bob knows where alice usually is, not where she is today; the robot checks an answer it was
+    unsure of, finds bob's knowledge stale, and searches the rooms until it finds her."""
     result = run_mission(MISSIONS / "delivery_not_in_office.yaml")
     trace = result.trace
     assert result.outcome == "succeeded"
-    failed = [(t, e) for t, e in trace.events("action") if e["event"] == "failed"]
-    assert [e["action"] for _, e in failed] == ["deliver(alice,coffee)"] and failed[0][1]["reason"] == "nobody answered"
+    failed = [(t, e["action"], e["reason"]) for t, e in trace.events("action") if e["event"] == "failed"]
+    assert failed[0][1:] == ("deliver(alice,coffee)", "nobody answered")
     assert (failed[0][0], "-inside(alice,l1_101)") in observed(trace)
     replans = [e for _, e in trace.events("replan")]
     assert "askploc(bob,alice)" in replans[0]["plan"]
-    told = next(t for t, f in observed(trace) if f == "inside(alice,l1_102)")
-    answers = [e for t, e in trace.events("person") if t <= told]
-    assert answers[-1] == {"kind": "person", "person": "bob", "robot": "bwibot", "says": "l1_102"}
-    assert replans[1]["plan"][-3:] == ["approach(d1_102)", "gothrough(d1_102)", "deliver(alice,coffee)"]
+    # bob says l1_101; the recognizer makes it l1_104, unsure, so the robot asks back and takes its second reading.
+    (heard_at, heard), = [(t, e) for t, e in trace.events("speech") if e["heard"] == "l1_101"][:1]
+    assert heard["recognized"][0][0] == "l1_104" and heard["recognized"][0][1] < 0.6
+    assert [e["text"] for t, e in trace.events("asked") if t >= heard_at][0] == "Sorry, did you say l1_104?"
+    (fixed_at, fixed), = trace.events("corrected")
+    assert fixed["text"] == "l1_101" and fixed["instead_of"] == "l1_104"
+    # ... but alice was not there: bob's knowledge is stale, and the robot stops asking him.
+    assert (fixed_at, "askploc(bob,alice)", "bob says l1_101, but alice was not there") in failed
+    assert (fixed_at, "-knows(bob,ploc(alice))") in observed(trace)
+    searched = [a for _, a, _ in failed if a.startswith("searchroom")]
+    assert searched and all(a.startswith("searchroom(alice,") for a in searched)
+    found = next(t for t, f in observed(trace) if f == "inside(alice,l1_102)")
+    assert (found, "searchroom(alice,l1_102)") in done(trace)
     assert [a for _, a in done(trace)][-1] == "deliver(alice,coffee)"
+    assert "inside(alice,l1_104)" not in [f for _, f in observed(trace)]  # the misreading never reached the plan
 
 
 def test_ctrl_c_during_a_delivery_stops_the_robot_writes_the_trace_and_exits_130(tmp_path, monkeypatch, capsys):

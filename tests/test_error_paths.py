@@ -70,7 +70,7 @@ def test_a_planner_out_of_time_says_so():
 def test_the_summary_figures_by_value(repo, capsys):
     assert main(["run", str(repo / "missions" / "delivery.yaml"), "--summary", "json"]) == 0
     data = json.loads(capsys.readouterr().out)
-    assert data["ticks"] == 490 and data["mission_seconds"] == pytest.approx(49.0)
+    assert data["ticks"] == 488 and data["mission_seconds"] == pytest.approx(48.8)
     assert data["distance_m"] == pytest.approx(27.0, abs=0.5)  # lab to alice's office along the corridor
     assert len(data["actions"]) == 5 and data["replans"] == 0 and len(data["questions"]) == 1
 
@@ -89,7 +89,8 @@ def test_a_closed_door_nobody_opens_fails_the_delivery_with_the_reason(repo, wri
     assert main(["run", str(mission), "--summary", "json"]) == 1
     data = json.loads(capsys.readouterr().out)
     assert data["outcome"] == "failed"
-    assert data["reason"] == "tree failed: 2 failures in a row, the last: nobody answered"
+    # bob, across the corridor, hears the robot ask but his door is too far from d1_101 to go over.
+    assert data["reason"] == "tree failed: 2 failures in a row, the last: nobody could open d1_101"
     assert data["actions"] == ["approach(d1_lab)", "gothrough(d1_lab)", "approach(d1_101)"]
     assert [f["what"] for f in data["failed"]] == ["opendoor(d1_101)", "opendoor(d1_101)", "goal served(alice,coffee)"]
-    assert data["questions"] and all(q["answer"] is None for q in data["questions"])
+    assert data["questions"] and all(q["answer"] == "no" and q["by"] == "bob" for q in data["questions"])

@@ -33,7 +33,11 @@ def test_everyone_is_asked_for_except_those_who_passed_their_mail(collected):
 def test_mail_passed_on_is_collected_with_the_receivers(collected):
     trace = collected.trace
     asked = [e for _, e in trace.events("hal") if e.get("command") == "ask_voice"]
-    assert [e["text"].split(",")[0] for e in asked] == ["Hello alice", "Hello bob", "Hello eve"]
+    hello = [e["text"].split(",")[0] for e in asked if e["question"] != "heard_right"]
+    assert hello == ["Hello alice", "Hello bob", "Hello eve"]
+    # An answer the recognizer was unsure of is checked with the same person, and nothing else is asked.
+    checks = [e["text"] for e in asked if e["question"] == "heard_right"]
+    assert all(c.startswith("Sorry, did you say ") for c in checks)
     eve_at = next(t for t, e in trace.events("action") if e["action"] == "collectmail(eve)" and e["event"] == "done")
     progress = [e for t, e in trace.events("planner") if e["call"] == "progress" and t == eve_at]
     assert progress[0]["by"] == "collectmail(eve)"

@@ -5,7 +5,8 @@ import math
 import numpy as np
 
 from hal.interfaces import Pose2D, Question, Velocity
-from hal.sim import SimBackend
+from hal.sim import SimBackend, SimConfig
+from hal.sim.people import PeopleConfig
 from world.loader import load_building
 
 
@@ -54,9 +55,10 @@ def test_people_walk_their_routes_through_doors():
     b.close()
 
 
-def test_people_answer_where_someone_is_with_the_truth():
+def test_people_answer_where_their_office_neighbour_usually_is():
     events = []
-    b = backend([("r", Pose2D(3.0, 11.0, 0.0, "1"))], events=events)  # in alice's office, next to her
+    config = SimConfig(people=PeopleConfig(error_rate=0.0))
+    b = SimBackend(load_building("default"), [("r", Pose2D(3.0, 11.0, 0.0, "1"))], 0, events.append, config)
     request = b.robots[0].screen.ask(Question("Where is bob?", "where_is", "bob"), 10.0)
     step(b, 3.0)
     assert request.result == "l1_110"

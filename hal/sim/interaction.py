@@ -1,18 +1,21 @@
 """Talking to simulated people: the robot's voice and screen, answered by the people's responder.
 
-The nearest person within hearing range (or, for a question to someone, that person if they are
-in range) answers after their response delay. Asked to open a
-door they are near, a person walks to it and opens it; the answer is "yes" (or "no" when
-nobody near can). Nobody in range: the request fails when its timeout runs out.
+The nearest person who hears the robot (hal/sim/hearing.py: in range, in the same room or behind
+an open door; or, for a question to someone, that person if they hear it) answers after their
+response delay. Asked to open a door they are near, a person walks to it and opens it; the
+answer is "yes" (or "no" when nobody near can). Nobody hears: the request fails when its
+timeout runs out. Spoken answers reach the robot through its recognizer, which sometimes
+mishears; typed ones on the screen arrive as typed.
 """
 
 from __future__ import annotations
 
 import math
 
-from hal.interfaces import Hypothesis, Question
+from hal.interfaces import Hypothesis, Pose2D, Question
 from hal.request import Request
-from hal.sim.people import WALK_SPEED
+from hal.sim.hearing import hears, hears_knock, recognize, vocabulary
+from hal.sim.people import WALK_SPEED, SimPerson
 from hal.sim.world import SimWorld
 
 
@@ -23,7 +26,7 @@ def converse(world: SimWorld, robot: str, question: Question, timeout: float, ch
     cfg = world.config.people
     world.emit({"kind": "hal", "robot": robot, "command": channel, "text": question.text,
                 "question": question.kind, **({"about": question.about} if question.about else {})})
-    person = world.nearest_person(pose.x, pose.y, pose.floor, cfg.hearing_range, question.to or None)
+    person = listener(world, pose, question)
     if person is None:
         world.at(timeout, lambda: request.fail("nobody answered"))
         return request
@@ -37,6 +40,7 @@ def converse(world: SimWorld, robot: str, question: Question, timeout: float, ch
         return request
 
     def reply() -> None:
+        person.last_said = answer
         world.emit({"kind": "person", "person": person.name, "robot": robot, "says": answer})
         request.feedback["person"] = person.name
         request.finish(answer)
@@ -45,7 +49,20 @@ def converse(world: SimWorld, robot: str, question: Question, timeout: float, ch
     return request
 
 
-def _open_door(world: SimWorld, person, door_name: str) -> str:
+def listener(world: SimWorld, pose: Pose2D, question: Question) -> SimPerson | None:
+    """Who answers: the nearest person (by name, on ties) who hears the question, or the one it is to."""
+    cfg, building = world.config.people, world.building
+
+    def heard_by(p: SimPerson) -> bool:
+        if question.kind == "open_door" and hears_knock(building, question.about, p.floor, p.x, p.y, cfg.door_reach):
+            return True
+        return hears(building, world.door_open, pose, p.floor, p.x, p.y, cfg.hearing_range)
+
+    near = [p for p in world.people.values() if (not question.to or p.name == question.to) and heard_by(p)]
+    return min(near, key=lambda p: (math.hypot(p.x - pose.x, p.y - pose.y), p.name), default=None)
+
+
+def _open_door(world: SimWorld, person: SimPerson, door_name: str) -> str:
     door = world.building.doors.get(door_name)
     if door is None or door.floor != person.floor:
         return "no"
@@ -66,6 +83,8 @@ class SimVoice:
 
     def __init__(self, world: SimWorld, robot: str):
         self.world, self.robot = world, robot
+        self.rng = world.spawn_rng()
+        self.recognizing = True  # False when a real recognizer hears the answers' audio instead
 
     def say(self, text: str) -> None:
         self.world.emit({"kind": "hal", "robot": self.robot, "command": "say", "text": text})
@@ -83,8 +102,16 @@ class SimVoice:
             if spoken.pending:
                 self.world.at(0.05, relay)
             elif spoken.status == "done":
+                said = str(spoken.result)
                 heard.feedback.update(spoken.feedback)
-                heard.finish([Hypothesis(str(spoken.result), 0.9)])
+                if not self.recognizing:  # another recognizer listens to the audio (dialog/voice.py)
+                    heard.finish([Hypothesis(said, 1.0)])
+                    return
+                words = vocabulary(self.world.building, question, said)
+                hypotheses = recognize(said, words, self.world.config.people.misheard, self.rng)
+                self.world.emit({"kind": "speech", "robot": self.robot, "heard": said,
+                                 "recognized": [[h.text, h.score] for h in hypotheses]})
+                heard.finish(hypotheses)
             else:
                 heard.fail(spoken.reason)
 

@@ -1,9 +1,12 @@
 """Simulated people: at their office or walking a scripted route, answering the robot's questions.
 
-A person answers through a scripted responder with a configurable error rate: asked where
-someone is, they say where that person really is (or, with the error rate, some other room);
-asked to open a door near them, they walk over and open it; other questions get their
-scripted answers. Routes go room to room through the doors that join consecutive rooms.
+A person answers through a scripted responder with a configurable error rate. What they know is
+partial and can be stale: asked where someone is, they say where that person is now if they can
+see them (same room), else where their acquaintances (office neighbours, colleagues) usually
+are, which need not be where they are today; about anyone else they say they do not know. With
+the error rate they name some other room of that floor. Asked to open a door near them, they
+walk over and open it; other questions get their scripted answers. Routes go room to room
+through the doors that join consecutive rooms.
 """
 
 from __future__ import annotations
@@ -24,10 +27,13 @@ WALK_SPEED = 0.8  # m/s
 class PeopleConfig:
     """How simulated people behave. `answers[person][key]` scripts answers (key: question text or `about`)."""
 
-    error_rate: float = 0.0
+    error_rate: float = 0.03  # a few percent of answers are wrong (a room, yes for no, another choice)
+    misheard: float = 0.05  # chance the robot's recognizer mishears a spoken answer (hal/sim/hearing.py)
     response_delay: float = 2.0
-    hearing_range: float = 4.0  # through an office door, too
+    hearing_range: float = 6.0  # across a room, or through an open door; not through walls (hal/sim/hearing.py)
     door_reach: float = 4.0
+    neighbour_range: float = 12.0  # metres between office centres on a floor: they know each other
+    colleagues: dict[str, list[str]] = field(default_factory=dict)  # who else knows whom (both ways)
     answers: dict[str, dict[str, str]] = field(default_factory=dict)
     misplaced: float = 0.0  # chance that a person starts in some other room than the building says
     wants: dict[str, dict[str, str]] = field(default_factory=dict)  # person -> {item, room, person} they ask for
@@ -63,6 +69,7 @@ class SimPerson:
         self.waypoints = route_waypoints(building, person)
         self.next = 1 if self.waypoints else 0
         self.busy_until = 0.0  # walking to a door stops the route for a while
+        self.last_said = ""  # their last answer to a robot, for "did you say ...?"
 
     def step(self, dt: float, now: float) -> None:
         if not self.waypoints or now < self.busy_until:
@@ -87,6 +94,7 @@ class Responder:
 
     def __init__(self, building: Building, config: PeopleConfig, rng: np.random.Generator):
         self.building, self.config, self.rng = building, config, rng
+        self.acquainted = acquaintances(building, config)
 
     def answer(self, person: SimPerson, question: Question, truth: dict[str, str | None]) -> str | None:
         """What `person` answers; `truth[name]` is where each person really is. None: no answer."""
@@ -97,11 +105,14 @@ class Responder:
             if key and key in scripted:
                 return self._maybe_wrong(scripted[key], list(question.choices))
         if question.kind == "where_is":
-            where = truth.get(question.about)
+            where = self.believed_place(person.name, question.about, truth)
             if where is None:
                 return "I don't know"
-            rooms = [n for n, loc in self.building.locations.items() if loc.kind == "room" and n != where]
+            floor = self.building.locations[where].floor
+            rooms = [n for n, loc in self.building.locations.items() if loc.kind == "room" and loc.floor == floor]
             return self._maybe_wrong(where, rooms)
+        if question.kind == "heard_right":  # "did you say X?"
+            return "yes" if question.about.strip().lower() == person.last_said.strip().lower() else "no"
         if question.kind == "favour":
             return "yes"  # the simulated people are obliging
         if question.kind == "identity":
@@ -117,11 +128,43 @@ class Responder:
             return None  # nobody guesses for the robot: choices need a scripted answer
         return None
 
+    def believed_place(self, person: str, about: str, truth: dict[str, str | None]) -> str | None:
+        """Where `person` thinks `about` is: where they see them now (in the same location), else where
+        an acquaintance usually is (stale when they are elsewhere today), else None."""
+        here, there = truth.get(person), truth.get(about)
+        if there is not None and (there == here or about == person):
+            return there
+        if about in self.acquainted.get(person, set()):
+            usual = self.building.people[about]
+            return usual.location or usual.office
+        return None
+
     def _maybe_wrong(self, right: str, others: list[str]) -> str:
         others = [o for o in others if o != right]
         if others and self.rng.random() < self.config.error_rate:
             return str(others[int(self.rng.integers(len(others)))])
         return right
+
+
+def acquaintances(building: Building, config: PeopleConfig) -> dict[str, set[str]]:
+    """Who knows where whom usually is: office neighbours (offices on one floor within
+    `neighbour_range` of each other, or the same office) and the configured colleagues."""
+    known: dict[str, set[str]] = {name: set() for name in building.people}
+    people = sorted(building.people.values(), key=lambda p: p.name)
+    for a in people:
+        for b in people:
+            if a.name == b.name:
+                continue
+            oa, ob = building.locations[a.office], building.locations[b.office]
+            near = math.hypot(oa.centre[0] - ob.centre[0], oa.centre[1] - ob.centre[1]) <= config.neighbour_range
+            if a.office == b.office or (oa.floor == ob.floor and near):
+                known[a.name].add(b.name)
+    for name, others in config.colleagues.items():
+        for other in others:
+            if name in known and other in known and other != name:
+                known[name].add(other)
+                known[other].add(name)
+    return known
 
 
 def from_terminal(person: str, question: Question) -> str | None:

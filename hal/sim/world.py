@@ -182,17 +182,6 @@ class SimWorld:
         p = self.people[name]
         return self.building.location_at(p.x, p.y, p.floor)
 
-    def nearest_person(self, x: float, y: float, floor: str, within: float,
-                       name: str | None = None) -> SimPerson | None:
-        best, best_d = None, within
-        for p in self.people.values():
-            if name is not None and p.name != name:
-                continue
-            d = math.hypot(p.x - x, p.y - y)
-            if p.floor == floor and d <= best_d:
-                best, best_d = p, d
-        return best
-
     # -- robots --------------------------------------------------------------------------
 
     def add_robot(self, name: str, pose: Pose2D) -> Pose2D:
