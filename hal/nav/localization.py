@@ -18,6 +18,7 @@ from hal.interfaces import LidarScan, Pose2D, wrap_angle
 from world.occupancy import OccupancyGrid
 
 LOST_RATIO = 0.6  # short-term over long-term scan fit below which the filter counts as lost
+OUTLIERS = 0.1  # share of beams the lost test leaves out: those on what the map does not have
 
 
 @dataclass(frozen=True)
@@ -53,7 +54,12 @@ class ParticleFilter:
         self.free = np.argwhere(grid.cells == 0)
         self.particles = np.zeros((c.particles, 3))
         self.weights = np.full(c.particles, 1.0 / c.particles)
-        self.w_slow = self.w_fast = 0.0
+        # What a scan that matches the map scores per beam: each endpoint half a sigma_hit off the
+        # wall. The averages start there, so a filter that starts in the wrong place sees at once
+        # that its scans fit worse than they should (with averages started from the first scan, a
+        # wrong start would be the norm it compares against, and it would never count as lost).
+        self.good_fit = c.z_hit * math.exp(-1 / 8) + c.z_rand / max_range
+        self.w_slow = self.w_fast = self.good_fit
         self._since = (0.0, 0.0)
 
     # -- initialisation ------------------------------------------------------------------
@@ -64,7 +70,7 @@ class ParticleFilter:
             self.rng.normal(pose.x, std[0], n), self.rng.normal(pose.y, std[1], n),
             wrap_angle_array(self.rng.normal(pose.theta, std[2], n))])
         self.weights = np.full(n, 1.0 / n)
-        self.w_slow = self.w_fast = 0.0
+        self.w_slow = self.w_fast = self.good_fit
 
     def _random_poses(self, n: int) -> np.ndarray:
         cells = self.free[self.rng.integers(len(self.free), size=n)]
@@ -112,24 +118,39 @@ class ParticleFilter:
         if len(usable) == 0:
             return
         pick = usable[np.linspace(0, len(usable) - 1, min(self.config.beams, len(usable))).astype(int)]
-        log_w = self.log_likelihood(scan.angles[pick], scan.ranges[pick])
+        per_beam = self.beam_log_likelihood(scan.angles[pick], scan.ranges[pick])
+        log_w = per_beam.sum(axis=1, dtype=np.float64)
         peak = log_w.max()
         w = np.exp(log_w - peak) * self.weights
         total = w.sum()
         if not np.isfinite(total) or total <= 0:
             w, total = np.ones(len(w)), float(len(w))
         self.weights = w / total
-        # Augmented MCL: track how well scans fit on average, to notice being lost.
-        mean_fit = float(np.exp(peak / len(pick)) * (total / len(w)) ** (1.0 / len(pick)))
+        # Augmented MCL: track how well scans fit on average, to notice being lost. The fit is the
+        # geometric mean likelihood of each particle's best-fitting beams, leaving out the worst
+        # tenth: beams that hit people or furniture the map lacks must not make a robot that knows
+        # where it is look lost, while a wrong pose misfits far more than a tenth of its beams.
         c = self.config
         if c.alpha_slow > 0:
-            self.w_slow += c.alpha_slow * (mean_fit - self.w_slow) if self.w_slow else mean_fit
-            self.w_fast += c.alpha_fast * (mean_fit - self.w_fast) if self.w_fast else mean_fit
+            kept = max(1, int(per_beam.shape[1] * (1.0 - OUTLIERS)))
+            best = np.sort(per_beam, axis=1)[:, -kept:]
+            mean_fit = float(self.weights @ np.exp(best.mean(axis=1, dtype=np.float64)))
+            self.w_slow += c.alpha_slow * (mean_fit - self.w_slow)
+            self.w_fast += c.alpha_fast * (mean_fit - self.w_fast)
         if 1.0 / np.sum(self.weights ** 2) < len(self.weights) / 2:
             self._resample()
 
+    @property
+    def lost(self) -> bool:
+        """Whether scans have lately fitted clearly worse than a matching scan does (recovery on)."""
+        return self.w_fast < LOST_RATIO * self.w_slow
+
     def log_likelihood(self, angles: np.ndarray, ranges: np.ndarray) -> np.ndarray:
         """Sum over beams of log p(endpoint | map), for every particle at once."""
+        return self.beam_log_likelihood(angles, ranges).sum(axis=1, dtype=np.float64)
+
+    def beam_log_likelihood(self, angles: np.ndarray, ranges: np.ndarray) -> np.ndarray:
+        """log p(endpoint | map) of each beam (columns) from each particle (rows)."""
         p = self.particles
         g = self.grid
         ca, sa = np.cos(angles).astype(np.float32), np.sin(angles).astype(np.float32)
@@ -145,14 +166,14 @@ class ParticleFilter:
         outside = (ex < 0) | (ey < 0) | (cols >= g.cols) | (rows >= g.rows)
         flat = rows * np.int32(g.cols) + cols
         flat[outside] = len(self.log_field) - 1
-        return self.log_field[flat].sum(axis=1, dtype=np.float64)
+        return self.log_field[flat]
 
     def _resample(self) -> None:
         n = len(self.particles)
         # Inject random particles only when scans fit clearly worse than they used to (lost),
         # not on the ordinary ups and downs of the fit.
         ratio = self.w_fast / self.w_slow if self.w_slow > 0 else 1.0
-        p_random = min(0.2, 1.0 - ratio) if ratio < LOST_RATIO else 0.0
+        p_random = min(0.2, 1.0 - ratio) if self.lost else 0.0
         positions = (self.rng.random() + np.arange(n)) / n
         index = np.minimum(np.searchsorted(np.cumsum(self.weights), positions), n - 1)
         self.particles = self.particles[index]
