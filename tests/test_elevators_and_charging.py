@@ -1,0 +1,75 @@
+"""Error paths of the simulated building's machinery, tick by tick: elevator doors that close on
+their hold timer, two robots riding one cab, and a recharge that cannot happen."""
+
+import math
+
+from app.testing import run_mission
+from hal.interfaces import Pose2D
+from hal.sim import SimBackend
+from hal.sim.elevators import DOOR_TIME, HOLD_OPEN
+from world.loader import load_building
+
+DT = 0.1
+CAB = Pose2D(22.5, 4.5, 0.0, "1")  # inside l1_elev_east
+
+
+def step(backend, seconds):
+    for _ in range(int(round(seconds / DT))):
+        backend.step(DT)
+
+
+def test_elevator_doors_close_on_their_hold_timer_and_a_new_call_opens_them_again():
+    events = []
+    b = SimBackend(load_building("default"), [("r", Pose2D(22.5, 7.5, -math.pi / 2, "1"))], 0, events.append)
+    world, robot = b.world, b.robots[0]
+    called = robot.elevator.call("elev_east", "1")  # the cab waits on floor 1: only its door opens
+    step(b, DOOR_TIME + DT)
+    assert called.status == "done" and world.door_open["d1_elev_east"]
+    opened_at = world.now
+    step(b, HOLD_OPEN - 2 * DT - DOOR_TIME)
+    assert world.door_open["d1_elev_east"]  # still held open ...
+    step(b, 3 * DT + DOOR_TIME)
+    assert not world.door_open["d1_elev_east"]  # ... and closed when the timer ran out
+    doors = [(e["open"], e.get("by")) for e in events if e.get("door") == "d1_elev_east"]
+    assert doors == [(True, "elev_east"), (False, "elev_east")]
+    assert world.now - opened_at >= HOLD_OPEN - DT
+    again = robot.elevator.call("elev_east", "1")
+    step(b, DOOR_TIME + DT)
+    assert again.status == "done" and world.door_open["d1_elev_east"]
+    # A ride asked for from outside the cab fails and says why; the door stays as it was.
+    outside = robot.elevator.ride("elev_east", "2")
+    assert outside.status == "failed" and outside.reason == "r is not in the cab of elev_east (at floor 1)"
+    b.close()
+
+
+def test_two_robots_in_the_cab_ride_together_and_keep_their_places():
+    events = []
+    robots = [("a", Pose2D(22.0, 4.5, 0.0, "1")), ("b", Pose2D(23.0, 4.5, math.pi, "1")),
+              ("c", Pose2D(22.5, 7.5, 0.0, "1"))]  # c waits in the corridor
+    b = SimBackend(load_building("default"), robots, 0, events.append)
+    world = b.world
+    a = b.robots[0]
+    ride = a.elevator.ride("elev_east", "2")
+    step(b, 2 * DOOR_TIME + 4.0 + DT)
+    assert ride.status == "done"
+    poses = world.robot_poses
+    assert poses["a"].floor == poses["b"].floor == "2" and poses["c"].floor == "1"
+    assert math.hypot(poses["a"].x - 22.0, poses["a"].y - 4.5) < 1e-9  # the same spot in the upper cab
+    assert math.hypot(poses["b"].x - 23.0, poses["b"].y - 4.5) < 1e-9
+    carried = sorted(e["robot"] for e in events if e["kind"] == "world" and e.get("elevator") == "elev_east")
+    assert carried == ["a", "b"]
+    assert [r.navigator.floor for r in b.robots] == ["2", "2", "1"]  # both navigators swapped maps
+    assert world.door_open["d2_elev_east"] and not world.door_open["d1_elev_east"]
+    b.close()
+
+
+def test_a_recharge_away_from_the_charger_fails_and_says_why(write):
+    tree = write("t.yaml", "tree: charge_here\nroot:\n  recharge: {seconds: 60}\n")
+    start = "robots: [{name: r, start: {x: 3.0, y: 7.5, theta: 0.0, floor: '1'}}]\n"  # in the corridor
+    mission = write("m.yaml", f"tree: {tree}\n{start}world: {{battery: 40}}\nlimits: {{seconds: 120}}\n")
+    result = run_mission(mission)
+    assert result.outcome == "failed"
+    assert "not charging: the robot is not at the charger" in result.reason
+    (started, charging), = result.trace.events("charging")
+    assert charging["level"] == 40.0
+    assert not list(result.trace.events("charged"))
