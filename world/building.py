@@ -234,6 +234,10 @@ class Building:
         corridors = [n for n in ordered if self.locations[n].kind == "corridor"]
         return max(corridors or ordered, key=lambda n: (len(graph.get(n, {})), -ordered.index(n)))
 
+    def rooms_on(self, floor: str) -> list[str]:
+        """The rooms (not corridors, elevators) of one floor, in the building's order."""
+        return [n for n, loc in self.locations.items() if loc.kind == "room" and loc.floor == floor]
+
     def floor_of(self, location: str) -> str:
         return self.locations[location].floor
 

@@ -145,10 +145,6 @@ class ParticleFilter:
         """Whether scans have lately fitted clearly worse than a matching scan does (recovery on)."""
         return self.w_fast < LOST_RATIO * self.w_slow
 
-    def log_likelihood(self, angles: np.ndarray, ranges: np.ndarray) -> np.ndarray:
-        """Sum over beams of log p(endpoint | map), for every particle at once."""
-        return self.beam_log_likelihood(angles, ranges).sum(axis=1, dtype=np.float64)
-
     def beam_log_likelihood(self, angles: np.ndarray, ranges: np.ndarray) -> np.ndarray:
         """log p(endpoint | map) of each beam (columns) from each particle (rows)."""
         p = self.particles

@@ -66,8 +66,7 @@ def vocabulary(building: Building, question: Question, said: str) -> list[str]:
     if question.kind in YES_NO_KINDS or said.lower() in YES_NO:
         return list(YES_NO)
     if question.kind == "where_is" and said in building.locations:
-        floor = building.locations[said].floor
-        return sorted(n for n, loc in building.locations.items() if loc.floor == floor and loc.kind == "room")
+        return sorted(building.rooms_on(building.floor_of(said)))
     return []
 
 

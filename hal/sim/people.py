@@ -108,9 +108,7 @@ class Responder:
             where = self.believed_place(person.name, question.about, truth)
             if where is None:
                 return "I don't know"
-            floor = self.building.locations[where].floor
-            rooms = [n for n, loc in self.building.locations.items() if loc.kind == "room" and loc.floor == floor]
-            return self._maybe_wrong(where, rooms)
+            return self._maybe_wrong(where, self.building.rooms_on(self.building.floor_of(where)))
         if question.kind == "heard_right":  # "did you say X?"
             return "yes" if question.about.strip().lower() == person.last_said.strip().lower() else "no"
         if question.kind == "favour":
