@@ -1,20 +1,29 @@
 """Localization in the simulation as a robot meets it: tracking while it drives with a noisy lidar
 in a world that is not its map (furniture the map lacks, people), with the recovery (augmented
-MCL) off and on, and noticing a wrong start several metres away.
+MCL) off and on, and recovering from a wrong start several metres away on the default building
+and on the real map of GDC floor 3.
 
-Recovering from that wrong start is not tested: on the default building's identical offices and
-evenly spaced doors, the random particles settle on another room that fits the scans as well
-(measured for issue 13; global relocalization belongs to the recovery behaviours of issue 21)."""
+A wrong start is recovered by relocalizing when the filter notices it is lost, then driving on:
+the robot is steered by hand along a path (as someone with a joystick would), since what a mission
+does while its robot is lost is the recovery behaviours' job. A start off by exactly the default
+building's seven-metre office pitch along its corridor is not noticed until a corridor end is in
+view: every beam but a few fits there as well."""
 
 import math
 from dataclasses import replace
 
 import numpy as np
 import pybullet
+import pytest
 
-from hal.interfaces import Pose2D
+from hal.interfaces import Pose2D, Velocity, wrap_angle
+from hal.nav.planner import plan_astar
+from hal.nav.relocalization import GlobalSearch
 from hal.sim import SimBackend, SimConfig, bodies
+from tests.conftest import SHARED_DATA
 from world.loader import load_building
+
+GDC_3 = SHARED_DATA / "utexas_gdc" / "maps" / "real" / "3" / "3.yaml"
 
 DT = 0.1
 NOISY = SimConfig(lidar_noise=0.03)  # a Hokuyo UST-10LX's accuracy is +-40 mm
@@ -69,17 +78,89 @@ def test_tracking_while_driving_with_a_noisy_lidar_past_furniture_and_people_the
         b.close()
 
 
-def test_a_filter_that_starts_wrong_knows_it_is_lost_and_one_that_starts_right_does_not():
-    b = SimBackend(load_building("default"), [("r", Pose2D(10.0, 7.5, 0.0, "1"))], 1, lambda e: None, NOISY)
+def steer_along(backend, waypoints, seconds):
+    """Steer the robot by hand (from where it truly is) along a path planned on the map through
+    `waypoints`; the localization error at each tick."""
+    robot, truth = backend.robots[0], backend.world.robot_poses
+    costmap, start, points = robot.navigator.costmap, truth["r"], []
+    for goal in waypoints:
+        plan = plan_astar(costmap.grid, costmap.static_cost, (start.x, start.y), goal)
+        assert plan.found, plan.reason
+        points += [tuple(p) for p in plan.points[10::10]] + [goal]
+        start = Pose2D(*goal, 0.0)
+    errors = []
+    for _ in range(int(seconds / DT)):
+        here = truth["r"]
+        while points and math.hypot(points[0][0] - here.x, points[0][1] - here.y) < 0.3:
+            points.pop(0)
+        if not points:
+            break
+        turn = wrap_angle(math.atan2(points[0][1] - here.y, points[0][0] - here.x) - here.theta)
+        robot.base.set_velocity(Velocity(0.5 if abs(turn) < 0.3 else 0.0, max(-1.0, min(1.0, 2 * turn))))
+        backend.step(DT)
+        errors.append(error(backend))
+    assert not points, "the path was not driven to its end"
+    return np.array(errors)
+
+
+def test_a_filter_that_starts_right_stays_put_and_one_that_starts_wrong_relocalizes_in_place():
+    events = []
+    b = SimBackend(load_building("default"), [("r", Pose2D(10.0, 7.5, 0.0, "1"))], 1, events.append, NOISY)
     furnish(b.world)
     nav = b.robots[0].navigator
     recovering(nav)
     pf, scan = nav.filter, b.robots[0].lidar.scan()
     for _ in range(20):
         pf.correct(scan)
-    assert not pf.lost  # furniture in view is not being lost
+    assert not pf.lost and pf.relocalizations == 0  # furniture in view is not being lost
     pf.initialise(Pose2D(10.0, 12.0, 0.0, "1"), std=(0.3, 0.3, 0.1))  # 4.5 m off, in the next room
-    for _ in range(20):
+    for _ in range(10):
         pf.correct(scan)
-    assert pf.lost
+    assert pf.relocalizations == 1
+    for _ in range(10):
+        pf.correct(scan)
+    assert error(b) < 0.2 and not pf.lost and pf.relocalizations == 1
     b.close()
+
+
+def test_a_wrong_start_along_the_corridor_is_noticed_and_recovered_while_driving():
+    events = []
+    b = SimBackend(load_building("default"), [("r", Pose2D(4.0, 7.5, 0.0, "1"))], 1, events.append, NOISY)
+    furnish(b.world)
+    nav = b.robots[0].navigator
+    recovering(nav)
+    nav.filter.initialise(Pose2D(8.5, 7.5, 0.0, "1"), std=(0.3, 0.3, 0.1))
+    errors = steer_along(b, [(30.0, 7.5)], 80.0)
+    assert errors[0] > 4.0
+    assert errors[-100:].max() < 0.2  # the last ten seconds
+    relocalized = [e for e in events if e.get("event") == "relocalized"]
+    assert relocalized and relocalized[0]["robot"] == "r"
+    b.close()
+
+
+@pytest.mark.skipif(not GDC_3.is_file(), reason="../shared/data is not beside the project")
+def test_a_wrong_start_on_the_real_gdc_map_recovers_out_of_the_room_and_along_the_corridor():
+    for truth, wrong, way in [(Pose2D(9.0, 9.3, 1.5, "3"), Pose2D(4.0, 12.0, 1.5, "3"), [(9.0, 3.0), (3.0, -2.0)]),
+                              (Pose2D(-44.0, -4.5, 0.0, "3"), Pose2D(-38.0, -4.5, 0.0, "3"),
+                               [(-15.0, -4.5), (-30.0, -4.5)])]:
+        b = SimBackend(load_building(GDC_3), [("r", truth)], 1, lambda e: None, NOISY)
+        nav = b.robots[0].navigator
+        recovering(nav)
+        nav.filter.initialise(wrong, std=(0.3, 0.3, 0.1))
+        errors = steer_along(b, way, 120.0)
+        assert errors[0] > 5.0 and errors[-100:].max() < 0.2, (truth, errors[-100:].max())
+        assert nav.filter.relocalizations >= 1
+        b.close()
+
+
+def test_the_global_search_finds_the_true_pose_among_its_hypotheses():
+    building = load_building("default")
+    for x, y, theta in [(27.7, 7.3, 2.7), (14.1, 7.8, -2.1), (34.0, 12.4, -1.1), (21.3, 4.3, -0.5), (17.5, 0.6, 0.2)]:
+        b = SimBackend(building, [("r", Pose2D(x, y, theta, "1"))], 1, lambda e: None, NOISY)
+        b.step(DT)
+        search = GlobalSearch(building.floors["1"].grid, 20.0)
+        hypotheses = search.best(b.robots[0].lidar.scan())
+        assert len(hypotheses) == search.config.hypotheses
+        assert any(math.hypot(p.x - x, p.y - y) < 0.5 and abs(wrap_angle(p.theta - theta)) < 0.2
+                   for p, _ in hypotheses), (x, y, theta)
+        b.close()

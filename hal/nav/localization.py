@@ -2,8 +2,10 @@
 
 Prediction samples the odometry motion model (Thrun et al.) with noise; correction weighs each
 particle by a likelihood field (how far each of ~60 beam endpoints falls from the nearest wall),
-then resamples (low variance) when the weights degenerate. Augmented MCL adds random particles
-when the scan fits much worse than it recently did, so a bad initial pose can recover.
+then resamples (low variance) when the weights degenerate. With recovery on, augmented MCL's
+averages notice when scans fit much worse than they should (lost); the filter then restarts most
+of its particles from the poses a global scan match finds (`hal.nav.relocalization`), so a wrong
+initial pose, or a robot carried elsewhere, recovers.
 """
 
 from __future__ import annotations
@@ -15,10 +17,14 @@ import cv2
 import numpy as np
 
 from hal.interfaces import LidarScan, Pose2D, wrap_angle
+from hal.nav.relocalization import GlobalSearch
 from world.occupancy import OccupancyGrid
 
 LOST_RATIO = 0.6  # short-term over long-term scan fit below which the filter counts as lost
 OUTLIERS = 0.1  # share of beams the lost test leaves out: those on what the map does not have
+KEEP = 0.1  # share of the particles a relocalization keeps where they were (in case it was not lost)
+CLUSTER = 1.0  # metres: particles this close belong to one hypothesis of the estimate
+SPREAD = (0.15, 0.15, 0.05)  # metres, metres, radians: particles around each relocalization hypothesis
 
 
 @dataclass(frozen=True)
@@ -32,8 +38,8 @@ class LocalizationConfig:
     update_min_d: float = 0.1  # metres moved before the next correction
     update_min_a: float = 0.15  # radians turned before the next correction
     # Augmented MCL's averaging rates (Thrun et al.; AMCL's recovery_alpha_*). Off by default, as in
-    # AMCL: with a known start pose, random particles cost accuracy. Set e.g. 0.001 / 0.1 to recover
-    # from a wrong initial pose.
+    # AMCL: a robot told where it starts needs no global search. Set e.g. 0.001 / 0.1 to notice being
+    # lost and relocalize.
     alpha_slow: float = 0.0
     alpha_fast: float = 0.0
 
@@ -51,7 +57,8 @@ class ParticleFilter:
         p = c.z_hit * np.exp(-(distance ** 2) / (2 * c.sigma_hit ** 2)) + c.z_rand / max_range
         # One extra cell at the end stands for "outside the map".
         self.log_field = np.append(np.log(p).astype(np.float32).ravel(), np.float32(math.log(c.z_rand / max_range)))
-        self.free = np.argwhere(grid.cells == 0)
+        self._search: GlobalSearch | None = None  # built at the first relocalization
+        self.relocalizations = 0
         self.particles = np.zeros((c.particles, 3))
         self.weights = np.full(c.particles, 1.0 / c.particles)
         # What a scan that matches the map scores per beam: each endpoint half a sigma_hit off the
@@ -72,11 +79,25 @@ class ParticleFilter:
         self.weights = np.full(n, 1.0 / n)
         self.w_slow = self.w_fast = self.good_fit
 
-    def _random_poses(self, n: int) -> np.ndarray:
-        cells = self.free[self.rng.integers(len(self.free), size=n)]
-        x, y = self.grid.origin[0] + (cells[:, 1] + 0.5) * self.grid.resolution, \
-            self.grid.origin[1] + (cells[:, 0] + 0.5) * self.grid.resolution
-        return np.column_stack([x, y, self.rng.uniform(-math.pi, math.pi, n)])
+    def relocalize(self, scan: LidarScan) -> None:
+        """Restart most particles from the poses where `scan` fits the map best (sensor resetting).
+
+        Each hypothesis gets an equal share: from inside one of several identical rooms the scan
+        cannot tell them apart, and the weights of the scans to come will."""
+        if self._search is None:
+            self._search = GlobalSearch(self.grid, self.max_range)
+        hypotheses = self._search.best(scan)
+        self.w_slow = self.w_fast = self.good_fit
+        self.relocalizations += 1
+        if not hypotheses:
+            return
+        n = len(self.particles)
+        self._resample()
+        fresh = self.rng.permutation(n)[:n - int(n * KEEP)]
+        centres = np.array([(p.x, p.y, p.theta) for p, _ in hypotheses])[np.arange(len(fresh)) % len(hypotheses)]
+        noise = self.rng.normal(0.0, 1.0, (len(fresh), 3)) * np.array(SPREAD)
+        self.particles[fresh] = centres + noise
+        self.particles[fresh, 2] = wrap_angle_array(self.particles[fresh, 2])
 
     # -- prediction ------------------------------------------------------------------------
 
@@ -137,6 +158,9 @@ class ParticleFilter:
             mean_fit = float(self.weights @ np.exp(best.mean(axis=1, dtype=np.float64)))
             self.w_slow += c.alpha_slow * (mean_fit - self.w_slow)
             self.w_fast += c.alpha_fast * (mean_fit - self.w_fast)
+            if self.lost:
+                self.relocalize(scan)
+                return
         if 1.0 / np.sum(self.weights ** 2) < len(self.weights) / 2:
             self._resample()
 
@@ -166,36 +190,35 @@ class ParticleFilter:
 
     def _resample(self) -> None:
         n = len(self.particles)
-        # Inject random particles only when scans fit clearly worse than they used to (lost),
-        # not on the ordinary ups and downs of the fit.
-        ratio = self.w_fast / self.w_slow if self.w_slow > 0 else 1.0
-        p_random = min(0.2, 1.0 - ratio) if self.lost else 0.0
         positions = (self.rng.random() + np.arange(n)) / n
         index = np.minimum(np.searchsorted(np.cumsum(self.weights), positions), n - 1)
         self.particles = self.particles[index]
-        replace = self.rng.random(n) < p_random
-        if replace.any():
-            self.particles[replace] = self._random_poses(int(replace.sum()))
         self.weights = np.full(n, 1.0 / n)
 
     # -- estimate ------------------------------------------------------------------------------
 
     def estimate(self) -> tuple[Pose2D, float]:
-        """The pose of the main cluster, and the spread of all particles (metres).
+        """The pose of the heaviest cluster of particles, and the spread of all of them (metres).
 
-        The weighted mean of the particles within a metre of the overall mean, so that a few
-        particles scattered to recover from being lost do not drag the estimate off.
+        As AMCL's published pose: the weighted mean of the cluster with the most weight, so that
+        while several hypotheses live (after a relocalization) the estimate is one of them, not a
+        point between them, and a few stray particles do not drag it off. Clusters are found on a
+        one-metre lattice, then the heaviest cell's particles are widened to all within a metre.
         """
         w, p = self.weights, self.particles
         x, y = float(w @ p[:, 0]), float(w @ p[:, 1])
         spread = math.sqrt(float(w @ ((p[:, 0] - x) ** 2 + (p[:, 1] - y) ** 2)))
-        cluster = w
-        for _ in range(2):
-            near = w * (np.hypot(p[:, 0] - x, p[:, 1] - y) < max(1.0, spread))
-            if near.sum() < 0.3:
-                break
-            cluster = near / near.sum()
-            x, y = float(cluster @ p[:, 0]), float(cluster @ p[:, 1])
+        if spread < CLUSTER / 2:  # one hypothesis (tracking): its mean is the estimate
+            cluster = w
+        else:
+            cells = np.floor(p[:, :2] / CLUSTER).astype(np.int64)
+            _, cell_of = np.unique(cells[:, 0] * (1 << 32) + cells[:, 1], return_inverse=True)
+            cluster = w * (cell_of == np.bincount(cell_of, weights=w).argmax())
+            for _ in range(2):
+                cx, cy = float(cluster @ p[:, 0]) / cluster.sum(), float(cluster @ p[:, 1]) / cluster.sum()
+                cluster = w * (np.hypot(p[:, 0] - cx, p[:, 1] - cy) < CLUSTER)
+            cluster = cluster / cluster.sum()
+        x, y = float(cluster @ p[:, 0]), float(cluster @ p[:, 1])
         theta = math.atan2(float(cluster @ np.sin(p[:, 2])), float(cluster @ np.cos(p[:, 2])))
         return Pose2D(x, y, theta), spread
 

@@ -215,7 +215,11 @@ class Navigator:
         # Between goals the filter still follows the odometry, but corrects ten times less often:
         # a fleet standing by should not pay for full localization.
         if self.filter.due(1.0 if self.request is not None else IDLE_CORRECTION):
+            before = self.filter.relocalizations
             self.filter.correct(scan)
+            if self.filter.relocalizations > before:  # the plan was made from where it thought it was
+                self.emit({"kind": "nav", "robot": self.robot, "event": "relocalized", "floor": self.floor})
+                self._replan_at = self._now
         if self.request is not None:  # nobody reads the obstacle layer between goals
             self._update_costmap()
 

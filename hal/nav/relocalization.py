@@ -1,0 +1,95 @@
+"""Global relocalization: where on this floor's map could a scan have been taken?
+
+A correlative scan match (as in Olson 2009, and the global search of Karto and Cartographer):
+every free pose on a coarse lattice (a quarter metre, 5 degrees) is scored by how close the scan's
+endpoints fall to the map's walls on a blurred likelihood field, leaving out the worst fifth of the
+beams (people, furniture the map lacks). The best distinct poses are the hypotheses a lost particle
+filter restarts from ("sensor resetting", Lenser & Veloso 2000); driving on lets the filter tell
+them apart where the building repeats itself (identical offices score alike from the inside).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import cv2
+import numpy as np
+
+from hal.interfaces import LidarScan, Pose2D, wrap_angle
+from world.occupancy import OccupancyGrid
+
+Z_RAND = 0.1  # weight of the "random return" part of the likelihood field
+
+
+@dataclass(frozen=True)
+class SearchConfig:
+    step: float = 0.25  # metres between candidate positions
+    headings: int = 72  # candidate headings per position (5 degrees apart)
+    beams: int = 60
+    sigma: float = 0.4  # metres: blurrier than the filter's field, so a lattice pose near the truth still scores
+    clearance: float = 0.25  # metres from the nearest wall for a candidate position
+    trim: float = 0.2  # share of the worst-fitting beams left out of each score
+    hypotheses: int = 24
+    separation: float = 1.0  # metres between two hypotheses kept
+
+
+class GlobalSearch:
+    """The candidate lattice and blurred field of one map, built once; `best(scan)` per relocalization."""
+
+    def __init__(self, grid: OccupancyGrid, max_range: float, config: SearchConfig | None = None):
+        self.grid, self.max_range = grid, max_range
+        self.config = c = config or SearchConfig()
+        occupied = grid.cells >= 50
+        distance = cv2.distanceTransform((~occupied).astype(np.uint8), cv2.DIST_L2, cv2.DIST_MASK_PRECISE)
+        distance *= grid.resolution
+        p = (1 - Z_RAND) * np.exp(-(distance ** 2) / (2 * c.sigma ** 2)) + Z_RAND / max_range
+        self.log_field = np.log(p).astype(np.float32)
+        self.outside = np.float32(math.log(Z_RAND / max_range))
+        every = max(1, int(round(c.step / grid.resolution)))
+        open_space = (grid.cells == 0) & (distance > c.clearance)
+        lattice = np.zeros_like(open_space)
+        lattice[::every, ::every] = True
+        self.rows, self.cols = np.nonzero(open_space & lattice)
+
+    def best(self, scan: LidarScan) -> list[tuple[Pose2D, float]]:
+        """The best-scoring distinct poses for `scan`, best first, with their scores (mean log-likelihood per beam)."""
+        c, g = self.config, self.grid
+        usable = np.flatnonzero(np.isfinite(scan.ranges) & (scan.ranges < self.max_range))
+        if len(usable) == 0 or len(self.rows) == 0:
+            return []
+        pick = usable[np.linspace(0, len(usable) - 1, min(c.beams, len(usable))).astype(int)]
+        angles, ranges = scan.angles[pick], scan.ranges[pick]
+        kept = max(1, int(round(len(pick) * (1 - c.trim))))
+        scores = np.empty((c.headings, len(self.rows)), np.float32)
+        for h in range(c.headings):
+            theta = self._heading(h)
+            d_col = np.rint(ranges * np.cos(angles + theta) / g.resolution).astype(np.int32)
+            d_row = np.rint(ranges * np.sin(angles + theta) / g.resolution).astype(np.int32)
+            rows = self.rows[:, None] + d_row[None, :]
+            cols = self.cols[:, None] + d_col[None, :]
+            inside = (rows >= 0) & (cols >= 0) & (rows < g.rows) & (cols < g.cols)
+            per_beam = np.where(inside, self.log_field[np.clip(rows, 0, g.rows - 1), np.clip(cols, 0, g.cols - 1)],
+                                self.outside)
+            scores[h] = np.partition(per_beam, len(pick) - kept, axis=1)[:, len(pick) - kept:].sum(axis=1)
+        return self._distinct(scores, kept)
+
+    def _heading(self, h: int) -> float:
+        return -math.pi + 2 * math.pi * h / self.config.headings
+
+    def _distinct(self, scores: np.ndarray, kept: int) -> list[tuple[Pose2D, float]]:
+        """Best first, each at least `separation` from those before it or turned 45 degrees from them."""
+        c, g = self.config, self.grid
+        flat = scores.ravel()
+        top = np.argpartition(flat, -min(len(flat), 50 * c.hypotheses))[-50 * c.hypotheses:]
+        found: list[tuple[Pose2D, float]] = []
+        for k in top[np.argsort(flat[top], kind="stable")[::-1]]:
+            h, i = divmod(int(k), len(self.rows))
+            pose = Pose2D(float(g.origin[0] + (self.cols[i] + 0.5) * g.resolution),
+                          float(g.origin[1] + (self.rows[i] + 0.5) * g.resolution), self._heading(h))
+            if all(math.hypot(pose.x - p.x, pose.y - p.y) >= c.separation
+                   or abs(wrap_angle(pose.theta - p.theta)) > math.pi / 4 for p, _ in found):
+                found.append((pose, float(flat[k]) / kept))
+                if len(found) == c.hypotheses:
+                    break
+        return found
