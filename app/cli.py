@@ -57,6 +57,9 @@ def _parser() -> argparse.ArgumentParser:
                      help="put a person in a location (repeatable); new people join the building")
     run.add_argument("--start", metavar="LOCATION",
                      help="start the robot in this location, or 'charger' (the default, where there is one)")
+    run.add_argument("--hal", choices=["sim", "ros"], help="the backend: the simulation (default) or a robot over "
+                     "ROS 1 (move_base and amcl running, or bwi sim serve)")
+    run.add_argument("--ns", metavar="NAMESPACE", help="with --hal ros: the robot's ROS namespace, e.g. /r1")
     run.add_argument("--trace", metavar="FILE", help="write the trace as JSON Lines")
     run.add_argument("--data", metavar="DIR", help="keep learned data and caches here (default: $BWI_DATA, else "
                      "the user's data folder; bwi data says where)")
@@ -107,16 +110,19 @@ def _parser() -> argparse.ArgumentParser:
     data = sub.add_parser("data", help="where learned data and caches are kept; --clear removes them")
     data.add_argument("--data", metavar="DIR", help="this folder instead of $BWI_DATA or the user's data folder")
     data.add_argument("--clear", action="store_true", help="delete what is kept there (dialog policies, values)")
+    from app import cli_sim
+
+    cli_sim.add_parser(sub)
     return p
 
 
 def main(argv: list[str] | None = None) -> int:
     args = _parser().parse_args(argv)
-    from app import cli_trees, cli_world
+    from app import cli_sim, cli_trees, cli_world
 
     handler = {"run": _run, "validate": cli_trees.validate, "skills": cli_trees.skills, "schema": cli_trees.schema,
                "replay": cli_trees.replay, "render": cli_trees.render, "world": cli_world.world,
-               "data": cli_world.data, "examples": _examples, "new": _new}[args.command]
+               "data": cli_world.data, "examples": _examples, "new": _new, "sim": cli_sim.sim}[args.command]
     try:
         return handler(args)
     except LoadError as exc:
@@ -139,6 +145,7 @@ def _run(args: argparse.Namespace) -> int:
     from app.mission import load_mission, parse_overrides
     from app.progress import StatusLine
     from app.runner import MissionAborted, Runner
+    from hal.interfaces import BackendError
     from hal.sim.world import SimulationError
     from world.render import output_problem
 
@@ -146,7 +153,13 @@ def _run(args: argparse.Namespace) -> int:
         print(f"bwi run: --plot: {problem}", file=sys.stderr)
         return EXIT_INVALID
     mission = load_mission(mission_path(args.mission), parse_overrides(args.overrides), args.building, args.seed,
-                           args.people, args.start)
+                           args.people, args.start, args.hal)
+    if args.ns is not None:
+        if mission.hal != "ros":
+            print("bwi run: --ns is for a robot over ROS (--hal ros)", file=sys.stderr)
+            return EXIT_INVALID
+        options = mission.hal_options.get("ros", {})
+        mission.hal_options = {**mission.hal_options, "ros": {**options, "namespace": args.ns}}
     if args.interactive:
         mission.world = {**mission.world, "interactive": True}
     if args.speech:
@@ -165,7 +178,7 @@ def _run(args: argparse.Namespace) -> int:
         try:
             runner = Runner(mission, trace_stream=stream, keep_trace=False, trace=stream is not None, gui=args.gui,
                             timings=args.timings, data=args.data, progress=status.progress)
-        except SimulationError as exc:
+        except (SimulationError, BackendError) as exc:
             print(f"bwi run: {exc}", file=sys.stderr)
             return EXIT_INVALID
         if problems := runner.unknown_names():

@@ -3,7 +3,7 @@
     mission: square
     doc: Drive a one-metre square.
     building: default          # 'default', or a path (multimap, map YAML or compact building)
-    hal: sim                   # backend: sim (default)
+    hal: sim                   # backend: sim (default), or {backend: ros, ros: {namespace: /r1, topics: {...}}}
     robots:
       - name: bwibot
         start: {x: 0.0, y: 0.0, theta: 0.0, floor: "1"}
@@ -79,6 +79,7 @@ class Mission:
     params: dict[str, Any]
     building: str = DEFAULT_BUILDING
     hal: str = "sim"
+    hal_options: dict[str, Any] = field(default_factory=dict)  # the rest of a `hal:` mapping (ros: {...})
     robots: list[RobotSpec] = field(default_factory=lambda: [RobotSpec("bwibot")])
     seed: int = 0
     rate: float = 10.0
@@ -123,6 +124,42 @@ class _Checker:
             self.d.add(self.file, *self.data.where(key), f"'{key}' must be {what}")
             return default
         return value
+
+
+def _hal(data: YMap, file: str, d: Diagnostics, chosen: str | None) -> tuple[str, dict[str, Any]]:
+    """`hal: NAME` or `hal: {backend: NAME, ros: {...}}`; `chosen` (--hal) replaces the backend's name."""
+    raw = data.get("hal", "sim")
+    where = data.where("hal") if "hal" in data else data.pos
+    options: dict[str, Any] = {}
+    if isinstance(raw, YMap):
+        options = {str(k): v for k, v in raw.items() if k != "backend"}
+        raw = raw.get("backend", "sim")
+    if not isinstance(raw, str):
+        d.add(file, *where, "'hal' must be a backend name, or a mapping with backend: and its options")
+        raw = "sim"
+    name = chosen or raw
+    if name not in BACKENDS:
+        d.add(COMMAND_LINE if chosen else file, *((1, 1) if chosen else where),
+              f"unknown HAL backend '{name}'{nearest(name, BACKENDS)}")
+    for key in options:
+        if key != "ros":
+            d.add(file, *where, f"hal: has no '{key}' (a backend's options go under its name: ros:)")
+    if "ros" in options:
+        from hal.ros.config import problems
+
+        for _, message in problems(_plain(options["ros"])):
+            d.add(file, *where, message)
+        options["ros"] = _plain(options["ros"])
+    return name, options
+
+
+def _plain(value: Any) -> Any:
+    """YAML-sourced mappings and lists as plain dicts and lists."""
+    if isinstance(value, dict):
+        return {str(k): _plain(v) for k, v in value.items()}
+    if isinstance(value, list):
+        return [_plain(v) for v in value]
+    return value
 
 
 def _pose(value: Any, where: tuple[int, int], file: str, d: Diagnostics) -> Pose2D | None:
@@ -191,11 +228,14 @@ def _robots(data: YMap, file: str, d: Diagnostics) -> list[RobotSpec]:
 
 
 def load_mission(path: str | Path, overrides: dict[str, Any] | None = None, building: str | None = None,
-                 seed: int | None = None, people: list[str] | None = None, start: str | None = None) -> Mission:
+                 seed: int | None = None, people: list[str] | None = None, start: str | None = None,
+                 hal: str | None = None) -> Mission:
     """Load and check a mission file and its tree; raise LoadError listing every problem.
 
-    `building`, `people` (NAME@LOCATION: who is where, added to the building if new) and `start` (a
-    location to start the robot in) come from the command line and override the file."""
+    `building`, `people` (NAME@LOCATION: who is where, added to the building if new), `start` (a
+    location to start the robot in) and `hal` (the backend) come from the command line and override
+    the file."""
+    chosen_hal = hal
     path = Path(path)
     data = load_yaml(path)
     file = str(path)
@@ -207,9 +247,7 @@ def load_mission(path: str | Path, overrides: dict[str, Any] | None = None, buil
             d.add(file, *data.key_pos[key], f"unknown key '{key}' in mission{nearest(str(key), MISSION_KEYS)}")
     c = _Checker(file, data, d)
     name = c.get("mission", (str,), path.stem, "a name")
-    hal = c.get("hal", (str,), "sim", "a backend name")
-    if hal not in BACKENDS:
-        d.add(file, *data.where("hal"), f"unknown HAL backend '{hal}'{nearest(hal, BACKENDS)}")
+    hal, hal_options = _hal(data, file, d, chosen_hal)
     chosen_building = building if building is not None else c.get("building", (str,), DEFAULT_BUILDING, "a path")
     if chosen_building != DEFAULT_BUILDING:
         base = Path.cwd() if building is not None else path.parent
@@ -278,6 +316,7 @@ def load_mission(path: str | Path, overrides: dict[str, Any] | None = None, buil
     d.raise_if_any()
     assert tree is not None
     return Mission(name=name, file=file, tree=tree, params=given, building=chosen_building, hal=hal,
+                   hal_options=hal_options,
                    robots=robots, seed=seed if seed is not None else mission_seed, rate=float(rate), limits=limits,
                    knowledge=beliefs, world=world, people=placed_people, actions=_actions(data, file, d))
 

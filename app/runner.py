@@ -7,6 +7,8 @@ error goes any further.
 
 from __future__ import annotations
 
+import heapq
+import itertools
 import math
 from collections.abc import Callable
 from dataclasses import dataclass
@@ -25,6 +27,7 @@ from app.trace import Trace, TraceRecorder
 from hal.backends import BACKENDS
 from hal.clock import Clock, SimClock
 from hal.interfaces import Backend, Robot
+from perception.doors import see_doors
 from skills.context import Context, Progress
 from world.building import Building
 from world.diagnostics import Diagnostic
@@ -80,8 +83,17 @@ class Runner:
                                data=data_dir(data), progress=progress or (lambda task, done, total: None))
         building = with_people(load_building(mission.building), mission.people)
         self.backend: Backend = BACKENDS[mission.hal](building, [(r.name, r.start) for r in mission.robots],
-                                                      mission.seed, self._emit, gui, mission.world)
+                                                      mission.seed, self._emit, gui, mission.world,
+                                                      mission.hal_options)
+        if clock is None and hasattr(self.backend, "clock"):  # a real robot's time: wall or /clock
+            self.clock = self.context.clock = self.backend.clock
         self.robots: list[Robot] = list(self.backend.robots)
+        self._due: list[tuple[float, int, Callable[[], None]]] = []  # (when, order, action): schedule()
+        self._order = itertools.count()
+        for robot in self.robots:
+            see_doors(robot, building)
+        if mission.world.get("speech"):
+            self._speak_and_listen(building)
         self.context.robot = self.robots[0] if self.robots else None
         self.context.building = building
         self.context.actions = dict(mission.actions)
@@ -142,6 +154,24 @@ class Runner:
         """Have `callback` see every event of the run as it happens (a display, a log)."""
         self._watchers.append(callback)
 
+    def _speak_and_listen(self, building: Building) -> None:
+        """The whole audio loop (--speech): Festival speaks, pocketsphinx listens to what people answer."""
+        from dialog.people_db import load_people
+        from dialog.voice import speech_voice_for
+
+        items = list(load_people().items)
+        for robot in self.robots:
+            robot.voice = speech_voice_for(robot.voice, building, items, self.schedule, self._emit)
+
+    def schedule(self, delay: float, action: Callable[[], None]) -> None:
+        """Run `action` on the first tick at least `delay` seconds of mission time from now."""
+        heapq.heappush(self._due, (self.clock.now() + delay, next(self._order), action))
+
+    def _run_due(self) -> None:
+        now = self.clock.now()
+        while self._due and self._due[0][0] <= now + 1e-9:
+            heapq.heappop(self._due)[2]()
+
     def _emit(self, event: dict) -> None:
         for watcher in self._watchers:
             watcher(event)
@@ -163,6 +193,7 @@ class Runner:
             self.ticks += 1
             self.clock.advance(dt)
             self.backend.step(dt)
+            self._run_due()
             if self.robots:
                 self.summary.moved(self.robots[0].base.odometry().pose)
                 if self.robots[0].navigator is not None:

@@ -108,6 +108,22 @@ def tree_schema() -> dict[str, Any]:
     }
 
 
+def _ros_options() -> dict[str, Any]:
+    """The `ros:` options of `hal: {backend: ros, ros: {...}}` (hal/ros/config.py says what each is;
+    not imported here, since importing hal.ros reaches for Debian's packages; a test keeps the two alike)."""
+    topics, frames = ("cmd_vel", "odom", "scan", "amcl_pose", "initialpose", "move_base", "map", "battery", "rgb",
+                      "depth", "camera_info", "dialog_say", "dialog_ask", "dialog_answer"), ("map",)
+    seconds = {"type": "number", "exclusiveMinimum": 0}
+    return {"type": "object", "additionalProperties": False, "properties": {
+        "namespace": {"type": "string"},
+        "topics": {"type": "object", "additionalProperties": False,
+                   "properties": {t: {"type": "string", "minLength": 1} for t in topics}},
+        "frames": {"type": "object", "additionalProperties": False,
+                   "properties": {f: {"type": "string", "minLength": 1} for f in frames}},
+        "silence": seconds, "master_timeout": seconds, "start_timeout": seconds,
+        "camera_mount": {"type": "array", "items": {"type": "number"}, "minItems": 2, "maxItems": 2}}}
+
+
 def mission_schema() -> dict[str, Any]:
     pose = {"type": "object", "additionalProperties": False, "properties": {
         "x": {"type": "number"}, "y": {"type": "number"}, "theta": {"type": "number"},
@@ -117,7 +133,9 @@ def mission_schema() -> dict[str, Any]:
         "mission": {"type": "string"}, "doc": {"type": "string"},
         "modules": {**names, "description": "Python modules or .py files to import for their skills"},
         "building": {"type": "string", "description": "'default' or a path"},
-        "hal": {"enum": sorted(BACKENDS)},
+        "hal": {"oneOf": [{"enum": sorted(BACKENDS)}, {
+            "type": "object", "additionalProperties": False, "required": ["backend"],
+            "properties": {"backend": {"enum": sorted(BACKENDS)}, "ros": _ros_options()}}]},
         "robots": {"type": "array", "minItems": 1, "items": {
             "type": "object", "required": ["name"], "additionalProperties": False,
             "properties": {"name": {"type": "string"}, "start": pose}}},

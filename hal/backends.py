@@ -1,8 +1,9 @@
 """The HAL backends a mission can name, and how each one is made: factory(building, robots
 as (name, start pose), seed, emit, gui, world) -> Backend. `world` is the mission's `world:` section
-(doors: {door: open}, people_at: {person: location}, battery, error_rate, misheard, misplaced, colleagues, interactive,
-speech):
-how a simulated world differs from the building's defaults; a real robot's backend ignores it."""
+(doors: {door: open}, people_at: {person: location}, battery, error_rate, misheard, misplaced, colleagues, interactive):
+how a simulated world differs from the building's defaults; a real robot's backend ignores it. (`speech`
+is the app's: it wraps any backend's voice, app/runner.py.) No backend here imports dialog or
+perception: they sit above the HAL."""
 
 from __future__ import annotations
 
@@ -15,28 +16,36 @@ from hal.sim.people import PeopleConfig
 from world.building import Building
 
 Emit = Callable[[dict[str, Any]], None]
-BackendFactory = Callable[[Building, list[tuple[str, Pose2D]], int, Emit, bool, dict[str, Any]], Backend]
+# (building, robots, seed, emit, gui, world, options): options is the mission's `hal:` mapping less
+# `backend` (for ros: {ros: {namespace, topics, frames, ...}}).
+BackendFactory = Callable[[Building, list[tuple[str, Pose2D]], int, Emit, bool, dict[str, Any], dict[str, Any]],
+                          Backend]
 
 
 # The keys of world: that are about how people behave.
 PEOPLE_KEYS = ("error_rate", "misheard", "misplaced", "interactive", "wants", "colleagues")
 
 
-def _sim(building: Building, robots: list[tuple[str, Pose2D]], seed: int, emit: Emit, gui: bool,
-         world: dict[str, Any]) -> Backend:
+def sim_config(world: dict[str, Any], gui: bool = False) -> SimConfig:
+    """The simulation's settings from a mission's `world:` section."""
     people = PeopleConfig(**{k: v for k, v in world.items() if k in PEOPLE_KEYS})
     rest = {k: v for k, v in world.items() if k not in PEOPLE_KEYS and k != "speech"}
-    backend = SimBackend(building, robots, seed, emit, SimConfig(gui=gui, people=people, **rest))
-    if world.get("speech"):
-        # The whole audio loop: Festival speaks, pocketsphinx listens to what people answer.
-        from dialog.people_db import load_people
-        from dialog.voice import speech_voice_for
-
-        items = list(load_people().items)
-        for robot in backend.robots:
-            robot.voice = speech_voice_for(robot.voice, building, items, backend.world.at, emit)
-    return backend
+    return SimConfig(gui=gui, people=people, **rest)
 
 
-BACKENDS: dict[str, BackendFactory] = {"sim": _sim}
-"""Backend name -> factory. `sim` is the default; `ros` joins when the real robot does."""
+def _sim(building: Building, robots: list[tuple[str, Pose2D]], seed: int, emit: Emit, gui: bool,
+         world: dict[str, Any], options: dict[str, Any]) -> Backend:
+    return SimBackend(building, robots, seed, emit, sim_config(world, gui))
+
+
+def _ros(building: Building, robots: list[tuple[str, Pose2D]], seed: int, emit: Emit, gui: bool,
+         world: dict[str, Any], options: dict[str, Any]) -> Backend:
+    """Robots over ROS 1 (hal/ros); the simulated world's settings do not apply to them."""
+    from hal.ros.backend import RosBackend
+    from hal.ros.config import RosConfig
+
+    return RosBackend(building, robots, RosConfig.read(options.get("ros", {})), emit)
+
+
+BACKENDS: dict[str, BackendFactory] = {"sim": _sim, "ros": _ros}
+"""Backend name -> factory. `sim` is the default."""

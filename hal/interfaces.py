@@ -47,6 +47,18 @@ class DriveLimits:
     linear_accel: float = 1.0
     angular_accel: float = 2.0
 
+    def clip(self, command: Velocity) -> Velocity:
+        """The command within the speed limits."""
+        return Velocity(max(-self.max_linear, min(self.max_linear, command.linear)),
+                        max(-self.max_angular, min(self.max_angular, command.angular)))
+
+    def ramp(self, current: Velocity, target: Velocity, dt: float) -> Velocity:
+        """Where the velocity gets from `current` towards `target` in dt within the acceleration limits."""
+        def toward(now: float, want: float, step: float) -> float:
+            return now + max(-step, min(step, want - now))
+        return Velocity(toward(current.linear, target.linear, self.linear_accel * dt),
+                        toward(current.angular, target.angular, self.angular_accel * dt))
+
 
 @dataclass(frozen=True)
 class Odometry:
@@ -245,7 +257,7 @@ class Robot(Protocol):
     arm: Arm
     voice: Voice
     screen: Screen
-    doors: DoorSensor
+    doors: DoorSensor | None  # given by the app from the robot's lidar (perception.doors), not by the backend
     elevator: Elevator
     battery: Battery
     navigator: Navigator | None  # hal/nav (next issue) where the robot has none of its own
@@ -263,6 +275,10 @@ class Backend(Protocol):
     def step(self, dt: float) -> None: ...
 
     def close(self) -> None: ...
+
+
+class BackendError(RuntimeError):
+    """A backend cannot reach its robots: no ROS master, a robot whose topics are silent."""
 
 
 def wrap_angle(angle: float) -> float:

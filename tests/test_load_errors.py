@@ -146,3 +146,23 @@ def test_odd_inputs_get_one_clear_message(text, words):
     with pytest.raises(LoadError) as err:
         load_tree_text(text, "x.yaml")
     assert words in str(err.value)
+
+
+def test_a_ros_backend_mistake_names_the_mission_file_and_the_option(write, repo):
+    tree = repo / "trees" / "deliver.yaml"
+    path = write("m.yaml", f"""mission: m
+hal: {{backend: ros, ros: {{topics: {{sacn: base_scan}}, silence: -1, nmespace: /r1}}}}
+tree: {tree}
+params: {{person: alice, item: coffee}}
+""")
+    with pytest.raises(LoadError) as err:
+        load_mission(path)
+    found = messages(err.value)
+    assert all(m.startswith(f"{path}:2:") for m in found), found
+    assert any("unknown topic 'sacn'" in m for m in found) and any("silence must be" in m for m in found)
+    assert any("unknown ros: key 'nmespace'" in m for m in found)
+    path = write("n.yaml", f"mission: n\nhal: {{backend: rso}}\ntree: {tree}\n"
+                           "params: {person: alice, item: coffee}\n")
+    with pytest.raises(LoadError) as err:
+        load_mission(path)
+    assert any("unknown HAL backend 'rso' (did you mean 'ros'?)" in m for m in messages(err.value))

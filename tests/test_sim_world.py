@@ -7,6 +7,7 @@ import numpy as np
 from hal.interfaces import Pose2D, Question, Velocity
 from hal.sim import SimBackend, SimConfig
 from hal.sim.people import PeopleConfig
+from perception.doors import see_doors
 from world.loader import load_building
 
 
@@ -36,6 +37,8 @@ def test_robots_see_and_block_each_other():
 def test_each_robot_has_its_own_devices():
     b = backend([("a", Pose2D(3.0, 7.5, 0.0, "1")), ("b", Pose2D(30.0, 7.5, 0.0, "1"))])
     a, other = b.robots
+    for robot in b.robots:
+        see_doors(robot, b.world.building)
     assert a.doors.state("d1_101") == "open" and other.doors.state("d1_101") == "unknown"
     assert other.doors.state("d1_104") == "open"
     a.base.set_velocity(Velocity(0.3, 0.0))

@@ -31,10 +31,6 @@ class OdometryNoise:
     trans_rot: float = 0.002
 
 
-def _approach(current: float, target: float, max_step: float) -> float:
-    return current + max(-max_step, min(max_step, target - current))
-
-
 def unicycle(p: Pose2D, v: float, w: float, dt: float) -> Pose2D:
     if abs(w) < 1e-9:
         return Pose2D(p.x + v * dt * math.cos(p.theta), p.y + v * dt * math.sin(p.theta), p.theta, p.floor)
@@ -66,9 +62,7 @@ class SimBase:
         self.bumped = False
 
     def set_velocity(self, command: Velocity) -> None:
-        lim = self._limits
-        clipped = Velocity(max(-lim.max_linear, min(lim.max_linear, command.linear)),
-                           max(-lim.max_angular, min(lim.max_angular, command.angular)))
+        clipped = self._limits.clip(command)
         if clipped != self._command:
             self._emit({"kind": "hal", "robot": self._robot, "command": "velocity",
                         "linear": round(clipped.linear, 6), "angular": round(clipped.angular, 6)})
@@ -81,9 +75,8 @@ class SimBase:
         return Odometry(self._odom, self._velocity, self._stamp)
 
     def step(self, dt: float) -> None:
-        lim = self._limits
-        v = _approach(self._velocity.linear, self._command.linear, lim.linear_accel * dt)
-        w = _approach(self._velocity.angular, self._command.angular, lim.angular_accel * dt)
+        ramped = self._limits.ramp(self._velocity, self._command, dt)
+        v, w = ramped.linear, ramped.angular
         self._stamp += dt
         if v == 0.0 and w == 0.0:
             self._velocity = Velocity()

@@ -7,14 +7,14 @@ from typing import Any
 
 import numpy as np
 
-from hal.interfaces import Pose2D
+from hal.interfaces import DoorSensor, Pose2D
 from hal.nav.navigator import Navigator
 from hal.sim.arm import SimArm
 from hal.sim.base import SimBase
 from hal.sim.battery import SimBattery
 from hal.sim.elevators import SimElevator, SimElevators
 from hal.sim.interaction import SimScreen, SimVoice
-from hal.sim.sensors import SimCamera, SimDoorSensor, SimLidar
+from hal.sim.sensors import SimCamera, SimLidar
 from hal.sim.world import SimConfig, SimWorld
 from world.building import Building
 
@@ -22,7 +22,8 @@ Emit = Callable[[dict[str, Any]], None]
 
 
 class SimRobot:
-    """One simulated robot's HAL: base, lidar, camera, arm, voice, screen, door sensor, elevator."""
+    """One simulated robot's HAL: base, lidar, camera, arm, voice, screen, elevator. Its door sensor is
+    perception's (perception.doors), from the lidar, as on a real robot: the app attaches it."""
 
     def __init__(self, world: SimWorld, elevators: SimElevators, name: str, start: Pose2D):
         self.name = name
@@ -35,7 +36,7 @@ class SimRobot:
         self.arm = SimArm(world, name)
         self.voice = SimVoice(world, name)
         self.screen = SimScreen(world, name)
-        self.doors = SimDoorSensor(world, name)
+        self.doors: DoorSensor | None = None
         self.elevator = SimElevator(elevators, name)
         self.battery = SimBattery(world.building, world.config.battery)
         # Navigation from the robot's own sensing; it is told the start pose, as an operator would.

@@ -1,4 +1,4 @@
-"""Simulated sensors: a planar lidar (pybullet ray casts), an RGB-D camera, and door sensing."""
+"""Simulated sensors: a planar lidar (pybullet ray casts) and an RGB-D camera."""
 
 from __future__ import annotations
 
@@ -10,8 +10,6 @@ import pybullet
 from hal.interfaces import CameraImage, CameraIntrinsics, LidarScan
 from hal.sim import bodies
 from hal.sim.world import SimWorld
-
-DOOR_SIGHT = 3.0  # metres: a robot can tell whether a door is open from this close
 
 
 class SimLidar:
@@ -91,20 +89,3 @@ class SimCamera:
         depth[d >= 1.0 - 1e-7] = np.inf
         self.world.emit({"kind": "hal", "robot": self.robot, "command": "camera"})
         return CameraImage(rgb, depth.astype(np.float32), self._intrinsics, self.world.now)
-
-
-class SimDoorSensor:
-    """Tells open from closed for doors the robot is close to; other doors are 'unknown'."""
-
-    def __init__(self, world: SimWorld, robot: str):
-        self.world, self.robot = world, robot
-
-    def state(self, door: str) -> str:
-        d = self.world.building.doors.get(door)
-        if d is None:
-            raise KeyError(f"no door '{door}' in {self.world.building.name}")
-        pose = self.world.robot_poses[self.robot]
-        cx, cy = d.centre
-        if d.floor != pose.floor or math.hypot(cx - pose.x, cy - pose.y) > DOOR_SIGHT:
-            return "unknown"
-        return "open" if self.world.door_open[door] else "closed"

@@ -1,8 +1,8 @@
 """The rig the HAL contract tests run on: a robot in a known setting and a way to let time pass.
 
 Every backend provides the same rig (same names, same layout as lab.yaml), so the contract
-tests are written once. The simulation builds it from lab.yaml; a real-robot backend will
-provide it for a lab set up the same way.
+tests are written once. The simulation builds it from lab.yaml; the ROS backend drives the same
+lab served by `bwi sim serve` through a real rosmaster (one per test session, on a free port).
 """
 
 from __future__ import annotations
@@ -17,6 +17,7 @@ import pytest
 from hal.interfaces import Pose2D, Robot
 from hal.request import Request
 from hal.sim import SimBackend
+from perception.doors import see_doors
 from world.loader import load_building
 
 LAB = Path(__file__).with_name("lab.yaml")
@@ -59,11 +60,77 @@ def sim_rig() -> tuple[Rig, SimBackend]:
         cab = building.locations[building.elevators["elev"].stops[floor].location]
         backend.world.teleport_robot("bwibot", Pose2D(cab.centre[0], cab.centre[1], 1.5708, floor))
 
+    see_doors(backend.robots[0], building)
     return Rig(backend.robots[0], advance, place_in_elevator), backend
 
 
-@pytest.fixture(params=["sim"])
+# The devices the ROS backend has: all but the arm (a BWIBot's arm over ROS comes with issue 18).
+ROS_DEVICES = ("base", "lidar", "camera", "navigator", "doors", "asking", "voice", "screen", "elevator",
+               "battery")
+START = (9.0, 5.5, math.pi)
+
+
+def ros_rig(name: str):
+    from hal.ros.backend import RosBackend
+    from hal.ros.config import RosConfig
+
+    building = load_building(LAB)
+    backend = RosBackend(building, [(name, Pose2D(*START, "1"))], RosConfig(), lambda event: None)
+
+    def advance(seconds: float) -> None:
+        for _ in range(int(round(seconds / DT))):
+            backend.clock.advance(DT)
+            backend.step(DT)
+
+    def place_in_elevator() -> None:  # no teleporting a robot over ROS: it drives in, as a real one would
+        cab = building.locations[building.elevators["elev"].stops["1"].location].centre
+        request = backend.robots[0].navigator.go_to(Pose2D(cab[0], cab[1], math.pi / 2, "1"))
+        waited = 0.0
+        while request.pending and waited < 60.0:
+            advance(DT)
+            waited += DT
+        assert request.status == "done", request.reason
+
+    see_doors(backend.robots[0], building)
+    return Rig(backend.robots[0], advance, place_in_elevator), backend
+
+
+@pytest.fixture(scope="session")
+def ros_master(tmp_path_factory):
+    from tests.ros_support import ros_or_skip, start_master
+
+    ros_or_skip()
+    master = start_master(tmp_path_factory.mktemp("ros"))
+    with pytest.MonkeyPatch.context() as mp:
+        for key in ("ROS_MASTER_URI", "ROS_HOSTNAME", "ROS_HOME"):
+            mp.setenv(key, master.env[key])
+        mp.delenv("ROS_IP", raising=False)
+        yield master
+    master.stop()
+
+
+_served = iter(range(1, 10_000))
+
+
+@pytest.fixture(params=["sim", "ros"])
 def rig(request):
-    made, backend = sim_rig()
-    yield made
-    backend.close()
+    if request.param == "sim":
+        made, backend = sim_rig()
+        yield made
+        backend.close()
+        return
+    device = request.node.originalname.removeprefix("test_").split("_")[0]
+    if device not in ROS_DEVICES:
+        pytest.skip(f"the ROS backend has no {device} (the arm over ROS is issue 18's)")
+    from tests.ros_support import serve, stop
+
+    master = request.getfixturevalue("ros_master")
+    name = f"lab{next(_served)}"
+    server = serve(master, "--building", str(LAB), "--robot", f"{name}@{START[0]},{START[1]},{START[2]},1",
+                   "--seed", "3", "--rate", "4")
+    try:
+        made, backend = ros_rig(name)
+        yield made
+        backend.close()
+    finally:
+        stop(server)

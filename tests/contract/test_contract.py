@@ -138,6 +138,20 @@ def test_elevator_call_and_ride(rig):
     assert rig.wait_for(lift.call(rig.elevator, "9")).status == FAILED
 
 
+# -- Battery --------------------------------------------------------------------------------
+
+def test_battery_drains_while_the_robot_drives_away_from_a_charger(rig):
+    battery = rig.robot.battery
+    rig.advance(1.0)
+    start = battery.level()
+    assert 0.0 < start <= 100.0 and not battery.charging()
+    rig.robot.base.set_velocity(Velocity(0.5, 0.0))
+    rig.advance(3.0)
+    rig.robot.base.stop()
+    rig.advance(2.0)
+    assert battery.level() < start and not battery.charging()
+
+
 # -- Navigator --------------------------------------------------------------------------------
 
 def test_navigator_goes_to_a_pose_and_reports_progress(rig):

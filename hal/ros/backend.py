@@ -1,0 +1,158 @@
+"""The `ros` backend: robots driven over a ROS 1 master, and the clock they live on.
+
+Each robot's topics sit under its namespace (`ros: {namespace: /robot1}`; with several robots
+and no namespace, each under `/<name>`). At start the backend checks the master (a clear error
+naming ROS_MASTER_URI within `master_timeout`), waits for the first odometry and scan, and sends
+`initialpose`. Each tick it checks that `odom` and `scan` still arrive: a required topic silent
+for `silence` seconds stops the robot and fails the mission with the topic's name.
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Callable
+from typing import Any
+
+import rospy
+from rosgraph_msgs.msg import Clock
+
+from hal.channels import ChannelScreen, ChannelVoice
+from hal.interfaces import DoorSensor, Pose2D, Screen, Voice
+from hal.ros.config import RosConfig, namespace_of
+from hal.ros.dialog import RosDialog, dialog_offered
+from hal.ros.elevator import RosElevator
+from hal.ros.node import Latest, MasterWatch, TopicSilent, node, wait_connected
+from hal.ros.robot import RosBase, RosBattery, RosCamera, RosLidar, RosNavigator
+from hal.terminal import Terminal
+from world.building import Building
+
+Emit = Callable[[dict[str, Any]], None]
+
+
+class RosClock:
+    """ROS time since the run started: the wall clock, or `/clock` when the robot publishes it
+    (use_sim_time).
+
+    It follows /clock with a subscription of its own rather than rospy's process-wide sim time,
+    which a node keeps from its first run (a second run in the same process, against a restarted
+    simulation, must see the new clock). `advance(dt)` waits until dt has passed; if time stands
+    still for `silence` wall seconds (the simulation or the master gone), it raises TopicSilent."""
+
+    def __init__(self, silence: float = 2.0):
+        self.silence = silence
+        self.simulated = bool(rospy.get_param("/use_sim_time", False))
+        self.ticks: Latest[Clock] | None = Latest("/clock", Clock) if self.simulated else None
+        self.epoch = 0.0
+        self.epoch = self._ros_now() if self.ticks is None else self.ticks.wait(silence).clock.to_sec()
+
+    def _ros_now(self) -> float:
+        if self.ticks is None:
+            return time.time()
+        message = self.ticks.message
+        return message.clock.to_sec() if message is not None else self.epoch
+
+    def now(self) -> float:
+        return self._ros_now() - self.epoch
+
+    def stamp(self) -> rospy.Time:
+        """Now as a ROS time, for message headers."""
+        return rospy.Time.from_sec(self._ros_now())
+
+    def advance(self, dt: float) -> None:
+        target = self.now() + dt
+        last, since = self.now(), time.monotonic()
+        while self.now() < target - 1e-9:
+            time.sleep(0.002)
+            now = self.now()
+            if now > last:
+                last, since = now, time.monotonic()
+            elif time.monotonic() - since > self.silence:
+                raise TopicSilent(f"ROS time stood still for {self.silence:g} s (nothing on /clock?)")
+
+    def close(self) -> None:
+        if self.ticks is not None:
+            self.ticks.close()
+
+
+class RosRobot:
+    """One robot's HAL over ROS: base, lidar, camera, battery, navigator (move_base), voice and screen
+    through the robot side's dialog, the elevator by asking a person. The door sensor is the app's."""
+
+    def __init__(self, name: str, start: Pose2D, config: RosConfig, clock: RosClock, building: Building,
+                 emit: Emit):
+        self.name, self.config = name, config
+        self.base = RosBase(config, clock, start.floor)
+        self.lidar = RosLidar(config, clock.epoch)
+        self.camera = RosCamera(config, clock)
+        self.battery = RosBattery(config)
+        self.required: list[Latest] = [self.base.odom, self.lidar.topic]
+        for topic in self.required:
+            topic.wait(config.start_timeout)
+        self.navigator = RosNavigator(config, clock, start, self.base, building)
+        # People through the robot side's dialog where it offers one, else at this computer's terminal.
+        self.dialog: RosDialog | Terminal
+        self.voice: Voice
+        self.screen: Screen
+        if dialog_offered(config):
+            self.dialog = RosDialog(config, clock, name, emit)
+        else:
+            self.dialog = Terminal(clock.now, name, emit)
+        self.voice, self.screen = ChannelVoice(self.dialog), ChannelScreen(self.dialog)
+        self.elevator = RosElevator(self.voice, self.navigator, building)
+        # what is sent before the robot side has connected is lost: wait for it (it is there: odom came)
+        wait_connected(self.base.publisher, config.start_timeout)
+        if isinstance(self.dialog, RosDialog):
+            for publisher in (self.dialog.ask_topic, self.dialog.say_topic):
+                wait_connected(publisher, config.start_timeout)
+        self.arm: Any = None  # issue 18
+        self.doors: DoorSensor | None = None  # the app's perception.doors
+
+    def check(self) -> None:
+        for topic in self.required:
+            if topic.silent_for() > self.config.silence:
+                self.stop()
+                raise TopicSilent(f"{topic.topic} has been silent for {self.config.silence:g} s")
+
+    def stop(self) -> None:
+        self.navigator.cancel()
+        self.base.stop()
+
+    def close(self) -> None:
+        for topic in (self.base.odom, self.lidar.topic, self.camera.rgb, self.camera.depth, self.camera.info,
+                      self.battery.topic, self.navigator.amcl):
+            topic.close()
+        self.base.publisher.unregister()
+        self.navigator.initial.unregister()
+        self.navigator.map.unregister()
+        self.dialog.close()
+
+
+class RosBackend:
+    """Robots over ROS; `step` checks their topics and follows their navigation goals."""
+
+    def __init__(self, building: Building, robots: list[tuple[str, Pose2D]], config: RosConfig, emit: Emit):
+        self.building, self.emit = building, emit
+        node(config)
+        self.master = MasterWatch(config.master_timeout)
+        self.clock = RosClock(config.silence)
+        self.robots: list[RosRobot] = []
+        for name, start in robots:
+            namespace = config.namespace or namespace_of(name, len(robots))
+            self.robots.append(RosRobot(name, start, config.under(namespace), self.clock, building, emit))
+            emit({"kind": "hal", "robot": name, "backend": "ros", "namespace": namespace or "/"})
+
+    def step(self, dt: float) -> None:
+        self.master.check()
+        for robot in self.robots:
+            robot.check()
+            robot.base.step()
+            robot.navigator.step()
+            robot.dialog.step()
+            robot.elevator.step()
+
+    def close(self) -> None:
+        for robot in self.robots:
+            robot.stop()
+            robot.close()
+        self.clock.close()
+        self.master.stop()

@@ -1,0 +1,113 @@
+"""Talking to people through the robot side: Voice and Screen over ROS topics.
+
+Where the robot side offers dialog (`bwi sim serve` does: its simulated people hear and answer;
+a touchscreen or speech node on a real robot can), questions and answers travel as JSON in
+std_msgs/String, version 1:
+
+- `dialog/say`    {"v": 1, "channel": "voice" | "screen", "text": ...}
+- `dialog/ask`    {"v": 1, "id": N, "channel": "voice" | "screen" | "listen", "timeout": s,
+                   "question": {"text", "kind", "about", "choices", "to"}}
+- `dialog/answer` {"v": 1, "id": N, "status": "done" | "failed", "result": [[text, score], ...] for
+                   voice and listen, "text" for the screen, "reason": ..., "feedback": {...}}
+
+Answers are taken in on the tick (`step`), not on rospy's threads, so a Request changes only
+between ticks as everywhere else. A question the robot side never answers fails `GRACE` seconds
+after its timeout.
+"""
+
+from __future__ import annotations
+
+import itertools
+import json
+import queue
+from collections.abc import Callable
+from dataclasses import asdict
+from typing import Any
+
+import rospy
+from std_msgs.msg import String
+
+from hal.interfaces import Hypothesis, Question
+from hal.request import Request
+from hal.ros.config import RosConfig
+
+VERSION = 1
+GRACE = 5.0
+
+
+def dialog_offered(config: RosConfig) -> bool:
+    """Whether something on the robot side answers on `dialog/answer`."""
+    topic = config.topic("dialog_answer")
+    try:
+        return any(name == rospy.resolve_name(topic) for name, _ in rospy.get_published_topics())
+    except Exception:  # noqa: BLE001 - the master not answering means no dialog to use
+        return False
+
+
+class RosDialog:
+    """One robot's questions in flight."""
+
+    def __init__(self, config: RosConfig, clock: Any, robot: str, emit: Callable[[dict[str, Any]], None]):
+        self.clock, self.robot, self.emit = clock, robot, emit
+        self.say_topic = rospy.Publisher(config.topic("dialog_say"), String, queue_size=10)
+        self.ask_topic = rospy.Publisher(config.topic("dialog_ask"), String, queue_size=10)
+        self._answers: queue.Queue[dict] = queue.Queue()
+        self.subscriber = rospy.Subscriber(config.topic("dialog_answer"), String, self._on_answer, queue_size=20)
+        self._ids = itertools.count(1)
+        self._pending: dict[int, tuple[Request, str, float]] = {}
+
+    def _on_answer(self, message: String) -> None:
+        try:
+            answer = json.loads(message.data)
+        except json.JSONDecodeError:
+            return
+        if isinstance(answer, dict) and answer.get("v") == VERSION:
+            self._answers.put(answer)
+
+    def say(self, channel: str, text: str) -> None:
+        command = "say" if channel == "voice" else "show"
+        self.emit({"kind": "hal", "robot": self.robot, "command": command, "text": text})
+        self.say_topic.publish(String(json.dumps({"v": VERSION, "channel": channel, "text": text})))
+
+    def ask(self, channel: str, question: Question | None, timeout: float) -> Request:
+        number = next(self._ids)
+        request: Request = Request(f"{channel}: {question.text if question else 'listen'}")
+        self._pending[number] = (request, channel, self.clock.now() + timeout + GRACE)
+        if question is not None:
+            self.emit({"kind": "hal", "robot": self.robot, "command": f"ask_{channel}", "text": question.text,
+                       "question": question.kind, **({"about": question.about} if question.about else {})})
+        self.ask_topic.publish(String(json.dumps({
+            "v": VERSION, "id": number, "channel": channel, "timeout": timeout,
+            "question": asdict(question) if question is not None else None})))
+        return request
+
+    def step(self) -> None:
+        while not self._answers.empty():
+            answer = self._answers.get()
+            entry = self._pending.pop(int(answer.get("id", -1)), None)
+            if entry is None:
+                continue
+            request, channel, _ = entry
+            request.feedback.update(answer.get("feedback") or {})
+            if answer.get("status") != "done":
+                request.fail(str(answer.get("reason") or "no answer"))
+                continue
+            if channel == "screen":
+                request.finish(str(answer.get("result", "")))
+            else:
+                request.finish([Hypothesis(str(t), float(s)) for t, s in answer.get("result", [])])
+            says = request.result if channel == "screen" else (request.result[0].text if request.result else "")
+            self.emit({"kind": "person", "person": str(request.feedback.get("person", "")), "robot": self.robot,
+                       "says": says})
+        now = self.clock.now()
+        for number, (request, _, deadline) in list(self._pending.items()):
+            if not request.pending:
+                del self._pending[number]
+            elif now > deadline:
+                request.fail("the robot side never answered")
+                del self._pending[number]
+
+    def close(self) -> None:
+        self.subscriber.unregister()
+        self.say_topic.unregister()
+        self.ask_topic.unregister()

@@ -1,0 +1,221 @@
+"""A robot over ROS 1: the HAL devices as topics and a move_base action client.
+
+Base: `cmd_vel` out (our DriveLimits enforced here: speeds and accelerations are clamped before
+they are sent), `odom` in. Lidar: `scan`. Camera: `camera/rgb/image_raw`, `camera/depth/image_raw`
+and `camera/rgb/camera_info`. Battery: `battery`. Navigator: `move_base` goals in the map frame,
+`amcl_pose` for where the robot believes it is, `initialpose` at start and after a floor change.
+All names come from `RosConfig` (hal.ros.config). Times come from the backend's clock (an object
+with `now()`, seconds since the run started, and `epoch`, the ROS time it started at).
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Protocol
+
+import actionlib
+import rospy
+from actionlib_msgs.msg import GoalStatus
+from geometry_msgs.msg import PoseStamped, PoseWithCovarianceStamped, Twist
+from move_base_msgs.msg import MoveBaseAction, MoveBaseGoal
+from nav_msgs.msg import OccupancyGrid as GridMsg
+from nav_msgs.msg import Odometry as OdometryMsg
+from sensor_msgs.msg import BatteryState, CameraInfo, Image, LaserScan
+
+from hal.interfaces import (
+    CameraImage,
+    CameraIntrinsics,
+    DriveLimits,
+    LidarScan,
+    NavigationFeedback,
+    Odometry,
+    Pose2D,
+    Velocity,
+)
+from hal.request import Request
+from hal.ros import messages as m
+from hal.ros.config import RosConfig
+from hal.ros.node import Latest, TopicSilent
+from world.building import Building
+
+
+class Clock(Protocol):
+    epoch: float
+
+    def now(self) -> float: ...
+
+
+FAILED_STATES = {GoalStatus.ABORTED: "aborted", GoalStatus.REJECTED: "rejected", GoalStatus.LOST: "lost",
+                 GoalStatus.PREEMPTED: "preempted", GoalStatus.RECALLED: "recalled"}
+
+
+class RosBase:
+    """Velocity control over `cmd_vel`, clamped to the base's limits; odometry from `odom`."""
+
+    def __init__(self, config: RosConfig, clock: Clock, floor: str, limits: DriveLimits | None = None):
+        self.limits = limits or DriveLimits()
+        self.clock, self.epoch, self.floor = clock, clock.epoch, floor
+        self.publisher = rospy.Publisher(config.topic("cmd_vel"), Twist, queue_size=1)
+        self.odom: Latest[OdometryMsg] = Latest(config.topic("odom"), OdometryMsg, required=True)
+        self._sent = self._target = Velocity()
+        self._sent_at: float | None = None
+
+    def set_velocity(self, command: Velocity) -> None:
+        self._target = self.limits.clip(command)
+        self.step()
+
+    def step(self) -> None:
+        """Ramp towards the command and send it; once per tick, since bases stop when cmd_vel stops."""
+        if self._target == self._sent == Velocity():
+            return  # standing: leave cmd_vel to whoever else drives (move_base)
+        now = self.clock.now()
+        dt = 0.1 if self._sent_at is None else max(0.0, now - self._sent_at)
+        self._sent, self._sent_at = self.limits.ramp(self._sent, self._target, dt), now
+        self.publisher.publish(m.twist_of(self._sent))
+
+    def stop(self) -> None:
+        """Zero velocity at once (a stop is not ramped)."""
+        self._target = self._sent = Velocity()
+        self._sent_at = self.clock.now()
+        self.publisher.publish(Twist())
+
+    def odometry(self) -> Odometry:
+        message = self.odom.message
+        if message is None:
+            raise TopicSilent(f"no odometry on {self.odom.topic} yet")
+        return m.odometry_of(message, self.floor, self.epoch)
+
+
+class RosLidar:
+    def __init__(self, config: RosConfig, epoch: float):
+        self.epoch = epoch
+        self.topic: Latest[LaserScan] = Latest(config.topic("scan"), LaserScan, required=True)
+        self._converted: tuple[int, LidarScan] | None = None
+
+    def scan(self) -> LidarScan:
+        message = self.topic.message
+        if message is None:
+            raise TopicSilent(f"no scan on {self.topic.topic} yet")
+        if self._converted is None or self._converted[0] != self.topic.count:  # convert each scan once
+            self._converted = (self.topic.count, m.scan_of(message, self.epoch))
+        return self._converted[1]
+
+
+class RosCamera:
+    """The latest colour and depth images (published by the robot's camera driver)."""
+
+    def __init__(self, config: RosConfig, clock: Clock):
+        self.clock, self.epoch, self._mount = clock, clock.epoch, config.camera_mount
+        self.rgb: Latest[Image] = Latest(config.topic("rgb"), Image)
+        self.depth: Latest[Image] = Latest(config.topic("depth"), Image)
+        self.info: Latest[CameraInfo] = Latest(config.topic("camera_info"), CameraInfo)
+        self.timeout = config.start_timeout
+
+    @property
+    def intrinsics(self) -> CameraIntrinsics:
+        return m.intrinsics_of(self.info.wait(self.timeout))
+
+    @property
+    def mount(self) -> tuple[float, float]:
+        return self._mount
+
+    def capture(self) -> CameraImage:
+        """The first pair of images taken from now on (a camera streams; a picture is asked for now)."""
+        asked = self.clock.now() + self.epoch - 1e-6
+
+        def taken(image: Image) -> bool:
+            return image.header.stamp.to_sec() >= asked
+
+        rgb, depth = self.rgb.wait(self.timeout, taken), self.depth.wait(self.timeout, taken)
+        return CameraImage(m.image_of(rgb), m.image_of(depth), self.intrinsics, m.seconds(rgb.header.stamp, self.epoch))
+
+
+class RosBattery:
+    def __init__(self, config: RosConfig):
+        self.topic: Latest[BatteryState] = Latest(config.topic("battery"), BatteryState)
+
+    def level(self) -> float:
+        return m.battery_of(self.topic.message)[0] if self.topic.message is not None else 100.0
+
+    def charging(self) -> bool:
+        return m.battery_of(self.topic.message)[1] if self.topic.message is not None else False
+
+
+class RosNavigator:
+    """move_base as the Navigator: one goal at a time, feedback as the distance left. Like BWI's
+    MapMux, it publishes the current floor's map (latched) and re-publishes it, with a new initial
+    pose, when the robot changes floor."""
+
+    def __init__(self, config: RosConfig, clock: Clock, start: Pose2D, base: RosBase, building: Building):
+        self.config, self.clock, self.epoch, self.floor, self.base = config, clock, clock.epoch, start.floor, base
+        self.building = building
+        self.map = rospy.Publisher(config.topic("map"), GridMsg, queue_size=1, latch=True)
+        self.client = actionlib.SimpleActionClient(config.topic("move_base"), MoveBaseAction)
+        self.amcl: Latest[PoseWithCovarianceStamped] = Latest(config.topic("amcl_pose"), PoseWithCovarianceStamped)
+        self.initial = rospy.Publisher(config.topic("initialpose"), PoseWithCovarianceStamped, queue_size=1, latch=True)
+        self.request: Request[NavigationFeedback] | None = None
+        self.goal: Pose2D | None = None
+        self._believed, self._told_at = start, 0.0
+        self.set_pose(start)
+
+    def set_pose(self, pose: Pose2D) -> None:
+        """Tell localization where the robot is (`initialpose`, after the floor's map), as an operator
+        does in rviz."""
+        if pose.floor in self.building.floors:
+            self.map.publish(m.grid_msg(self.building.floors[pose.floor].grid, self.config.frames["map"],
+                                        self.clock.now(), self.epoch))
+        self.floor, self._believed, self._told_at = pose.floor, pose, self.clock.now()
+        self.initial.publish(m.pose_msg(pose, self.config.frames["map"], self.clock.now(), self.epoch))
+
+    def pose(self) -> Pose2D:
+        message = self.amcl.message
+        # an estimate from before the robot was told where it is (on another floor, say) is stale
+        if message is not None and m.seconds(message.header.stamp, self.epoch) >= self._told_at - 1e-6:
+            self._believed = m.pose_of(message, self.floor)
+        return self._believed
+
+    def change_floor(self, floor: str, pose: Pose2D) -> None:
+        """The robot is now on `floor` at `pose` (after an elevator ride)."""
+        self.cancel()
+        self.set_pose(Pose2D(pose.x, pose.y, pose.theta, floor))
+
+    def go_to(self, pose: Pose2D) -> Request[NavigationFeedback]:
+        self.cancel()
+        request: Request[NavigationFeedback] = Request(f"go to ({pose.x:.2f}, {pose.y:.2f}) on floor {pose.floor}")
+        if pose.floor and pose.floor != self.floor:
+            request.fail(f"the goal is on floor {pose.floor} and the robot on floor {self.floor}: take an elevator")
+            return request
+        if not self.client.wait_for_server(rospy.Duration(self.config.start_timeout)):
+            request.fail(f"no move_base action server at {self.config.topic('move_base')}")
+            return request
+        target = PoseStamped()
+        target.header.frame_id = self.config.frames["map"]
+        target.header.stamp = m.ros_time(self.clock.now(), self.epoch)
+        target.pose = m.pose_msg(pose, "", 0.0, self.epoch).pose.pose
+        self.request, self.goal = request, pose
+        self.base.stop()  # move_base drives the base from now on
+        self.client.send_goal(MoveBaseGoal(target_pose=target))
+        return request
+
+    def cancel(self) -> None:
+        if self.request is not None and self.request.pending:
+            self.client.cancel_goal()
+            self.request.cancel()
+        self.request, self.goal = None, None
+
+    def step(self) -> None:
+        """Follow the goal's state (called by the backend each tick)."""
+        request, goal = self.request, self.goal
+        if request is None or goal is None or not request.pending:
+            return
+        here = self.pose()
+        request.feedback["distance_left"] = math.hypot(goal.x - here.x, goal.y - here.y)
+        state = self.client.get_state()
+        if state == GoalStatus.SUCCEEDED:
+            request.finish(NavigationFeedback(here.distance_to(goal), self.clock.now()))
+        elif state in FAILED_STATES:
+            text = self.client.get_goal_status_text() or "no reason given"
+            request.fail(f"move_base {FAILED_STATES[state]} the goal: {text}")
+        else:
+            return
+        self.request, self.goal = None, None

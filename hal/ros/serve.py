@@ -1,0 +1,239 @@
+"""`bwi sim serve`: the pybullet simulation dressed as ROS robots (our stand-in for Gazebo).
+
+For each robot, under its namespace (the root for a single robot, `/<robot>/...` for several), it
+publishes what a BWIBot's drivers and
+navigation stack publish: `odom` (nav_msgs/Odometry, each step), `scan` (sensor_msgs/LaserScan,
+10 Hz), `amcl_pose` (our AMCL's estimate), `battery` (sensor_msgs/BatteryState, 1 Hz), the camera
+(`camera/rgb/image_raw`, `camera/depth/image_raw`, `camera/rgb/camera_info`, 5 Hz and only while
+someone listens), and `tf` (map -> odom -> base_link); it takes `cmd_vel` (with a base's watchdog:
+no command for half a second stops it) and serves a `move_base` action backed by `hal/nav`, and
+the robot side of dialog (hal.ros.serve_dialog: the simulated people answer).
+`/clock` carries the simulated time, and `/use_sim_time` is set, so nodes follow it.
+
+It paces itself to `rate` times real time (the served world has no reason to wait for anyone:
+clients keep up or see late data, as with a real robot).
+"""
+
+from __future__ import annotations
+
+import math
+import queue
+import threading
+import time
+from dataclasses import dataclass
+from typing import Any
+
+import actionlib
+import rospy
+from geometry_msgs.msg import PoseWithCovarianceStamped, TransformStamped, Twist
+from move_base_msgs.msg import MoveBaseAction, MoveBaseFeedback, MoveBaseResult
+from nav_msgs.msg import Odometry as OdometryMsg
+from rosgraph_msgs.msg import Clock
+from sensor_msgs.msg import BatteryState, CameraInfo, Image, LaserScan
+from tf2_msgs.msg import TFMessage
+
+from hal.interfaces import Pose2D, Velocity, wrap_angle
+from hal.request import Request
+from hal.ros import messages as m
+from hal.ros.config import namespace_of
+from hal.ros.serve_dialog import DialogServer
+from hal.sim import SimBackend, SimConfig
+from hal.sim.robot import SimRobot
+from world.building import Building
+
+STEP = 0.05  # seconds of simulated time per step
+CMD_TIMEOUT = 0.5  # seconds without cmd_vel before the base stops (as a base driver's watchdog)
+BATTERY_PERIOD, CAMERA_PERIOD = 1.0, 0.2
+EPOCH = 0.0  # the served ROS time is the simulated time
+
+
+@dataclass
+class _Goal:
+    handle: Any
+    request: Request | None = None
+
+
+class ServedRobot:
+    """One simulated robot's topics and move_base server."""
+
+    def __init__(self, robot: SimRobot, namespace: str):
+        self.robot, self.ns = robot, namespace.rstrip("/")
+        ns = self.ns
+        self.odom = rospy.Publisher(f"{ns}/odom", OdometryMsg, queue_size=5)
+        self.scan = rospy.Publisher(f"{ns}/scan", LaserScan, queue_size=2)
+        self.amcl = rospy.Publisher(f"{ns}/amcl_pose", PoseWithCovarianceStamped, queue_size=2, latch=True)
+        self.battery = rospy.Publisher(f"{ns}/battery", BatteryState, queue_size=1, latch=True)
+        self.rgb = rospy.Publisher(f"{ns}/camera/rgb/image_raw", Image, queue_size=1)
+        self.depth = rospy.Publisher(f"{ns}/camera/depth/image_raw", Image, queue_size=1)
+        self.info = rospy.Publisher(f"{ns}/camera/rgb/camera_info", CameraInfo, queue_size=1, latch=True)
+        self._command: tuple[Velocity, float] | None = None  # the latest cmd_vel and when it came (sim time)
+        self._lock = threading.Lock()
+        rospy.Subscriber(f"{ns}/cmd_vel", Twist, self._on_cmd_vel, queue_size=1)
+        rospy.Subscriber(f"{ns}/initialpose", PoseWithCovarianceStamped, self._on_initial_pose, queue_size=1)
+        self._initial: queue.Queue[Pose2D] = queue.Queue()
+        self._goals: queue.Queue[tuple[str, Any]] = queue.Queue()
+        self._goal: _Goal | None = None
+        self.server = actionlib.ActionServer(f"{ns}/move_base", MoveBaseAction, lambda h: self._goals.put(("goal", h)),
+                                             lambda h: self._goals.put(("cancel", h)), auto_start=False)
+        self.server.start()
+        self.dialog = DialogServer(robot, ns)
+        self._scan_stamp = -1.0
+        self._next_battery = self._next_camera = 0.0
+        self._now = 0.0
+
+    def frame(self, name: str) -> str:
+        return f"{self.ns.lstrip('/')}/{name}" if self.ns else name
+
+    # -- incoming (rospy's threads) ---------------------------------------------------------
+
+    def _on_cmd_vel(self, msg: Twist) -> None:
+        with self._lock:
+            self._command = (m.velocity_of(msg), self._now)
+
+    def _on_initial_pose(self, msg: PoseWithCovarianceStamped) -> None:
+        self._initial.put(m.pose_of(msg, ""))
+
+    # -- each step (the serving thread) -------------------------------------------------------
+
+    def before_step(self, now: float) -> None:
+        self._now = now
+        self.dialog.before_step()
+        navigator = self.robot.navigator
+        while not self._initial.empty():
+            pose = self._initial.get()
+            navigator.filter.initialise(Pose2D(pose.x, pose.y, pose.theta, navigator.floor), std=(0.2, 0.2, 0.1))
+        while not self._goals.empty():
+            kind, handle = self._goals.get()
+            if kind == "goal":
+                self._start_goal(handle)
+            elif self._goal is not None and self._goal.handle == handle:
+                navigator.cancel()
+                handle.set_canceled(text="cancelled by the client")
+                self._goal = None
+        if self._goal is None:  # cmd_vel drives the base only while move_base is idle, as on a robot
+            with self._lock:
+                command = self._command
+            if command is not None:
+                velocity, since = command
+                self.robot.base.set_velocity(velocity if now - since <= CMD_TIMEOUT else Velocity())
+
+    def _start_goal(self, handle: Any) -> None:
+        if self._goal is not None:  # a new goal preempts the old one, as move_base does
+            self._goal.handle.set_canceled(text="preempted by a new goal")
+        target = handle.get_goal().target_pose
+        frame = target.header.frame_id.lstrip("/")
+        if frame not in ("map", ""):
+            handle.set_rejected(text=f"goals must be in the 'map' frame, not '{frame}'")
+            self._goal = None
+            return
+        handle.set_accepted()
+        p = target.pose
+        pose = Pose2D(p.position.x, p.position.y, m.yaw_of(p.orientation), self.robot.navigator.floor)
+        self._goal = _Goal(handle, self.robot.navigator.go_to(pose))
+
+    def after_step(self, now: float) -> list[TransformStamped]:
+        robot, navigator = self.robot, self.robot.navigator
+        odometry = robot.base.odometry()
+        self.odom.publish(m.odometry_msg(odometry, self.frame("odom"), self.frame("base_link"), EPOCH))
+        scan = robot.lidar.scan()
+        if scan.stamp > self._scan_stamp:
+            self._scan_stamp = scan.stamp
+            self.scan.publish(m.scan_msg(scan, self.frame("base_laser"), EPOCH))
+            estimate, spread = navigator.filter.estimate()
+            self.amcl.publish(m.pose_msg(estimate, "map", now, EPOCH, (spread, spread, 0.1)))
+        if now >= self._next_battery:
+            self._next_battery = now + BATTERY_PERIOD
+            self.battery.publish(m.battery_msg(robot.battery.level(), robot.battery.charging(), now, EPOCH))
+        if now >= self._next_camera and (self.rgb.get_num_connections() or self.depth.get_num_connections()):
+            self._next_camera = now + CAMERA_PERIOD
+            image = robot.camera.capture()
+            frame = self.frame("camera")
+            self.info.publish(m.camera_info_msg(image.intrinsics, frame, now, EPOCH))
+            self.rgb.publish(m.image_msg(image.rgb, "rgb8", frame, now, EPOCH))
+            self.depth.publish(m.image_msg(image.depth.astype("float32"), "32FC1", frame, now, EPOCH))
+        self._goal_feedback()
+        self.dialog.after_step()
+        return self._transforms(odometry.pose, navigator.pose(), now)
+
+    def _goal_feedback(self) -> None:
+        goal = self._goal
+        if goal is None or goal.request is None:
+            return
+        request = goal.request
+        if request.pending:
+            believed = m.pose_msg(self.robot.navigator.pose(), "map", self._now, EPOCH)
+            feedback = MoveBaseFeedback()
+            feedback.base_position.header = believed.header
+            feedback.base_position.pose = believed.pose.pose
+            goal.handle.publish_feedback(feedback)
+        elif request.status == "done":
+            goal.handle.set_succeeded(MoveBaseResult(), "Goal reached.")
+            self._goal = None
+        else:
+            goal.handle.set_aborted(MoveBaseResult(), request.reason or request.status)
+            self._goal = None
+
+    def _transforms(self, odom: Pose2D, believed: Pose2D, now: float) -> list[TransformStamped]:
+        # map -> odom is what makes odom's pose land where AMCL believes the robot is
+        yaw = wrap_angle(believed.theta - odom.theta)
+        c, s = math.cos(yaw), math.sin(yaw)
+        offset = (believed.x - (c * odom.x - s * odom.y), believed.y - (s * odom.x + c * odom.y), yaw)
+        return [_transform("map", self.frame("odom"), offset, now),
+                _transform(self.frame("odom"), self.frame("base_link"), (odom.x, odom.y, odom.theta), now)]
+
+    def close(self) -> None:
+        if self._goal is not None:
+            self._goal.handle.set_aborted(MoveBaseResult(), "the simulation stopped")
+
+
+def _transform(parent: str, child: str, xyt: tuple[float, float, float], now: float) -> TransformStamped:
+    t = TransformStamped()
+    t.header.stamp, t.header.frame_id, t.child_frame_id = m.ros_time(now, EPOCH), parent, child
+    t.transform.translation.x, t.transform.translation.y = xyt[0], xyt[1]
+    t.transform.rotation = m.quaternion_of(xyt[2])
+    return t
+
+
+class SimServer:
+    """Steps a SimBackend and serves its robots over ROS until stopped."""
+
+    def __init__(self, building: Building, robots: list[tuple[str, Pose2D]], seed: int = 0, rate: float = 1.0,
+                 config: SimConfig | None = None):
+        self.backend = SimBackend(building, robots, seed, lambda event: None, config)
+        self.rate = rate
+        rospy.set_param("/use_sim_time", True)
+        self.clock = rospy.Publisher("/clock", Clock, queue_size=10)
+        self.tf = rospy.Publisher("/tf", TFMessage, queue_size=10)
+        self.served = [ServedRobot(robot, namespace_of(name, len(robots)))
+                       for robot, (name, _) in zip(self.backend.robots, robots)]
+        self.stopped = threading.Event()
+        self.steps = 0
+
+    @property
+    def now(self) -> float:
+        return self.backend.world.now
+
+    def step(self) -> None:
+        for served in self.served:
+            served.before_step(self.now)
+        self.backend.step(STEP)
+        self.steps += 1
+        now = self.now
+        self.clock.publish(Clock(clock=m.ros_time(now, EPOCH)))
+        transforms = [t for served in self.served for t in served.after_step(now)]
+        self.tf.publish(TFMessage(transforms=transforms))
+
+    def serve(self, seconds: float = math.inf) -> None:
+        """Step paced to `rate` x real time (0: as fast as it can) for `seconds` of simulated time."""
+        start_wall, start_sim = time.monotonic(), self.now
+        while not self.stopped.is_set() and not rospy.is_shutdown() and self.now - start_sim < seconds:
+            self.step()
+            if self.rate > 0:
+                ahead = (self.now - start_sim) / self.rate - (time.monotonic() - start_wall)
+                if ahead > 0:
+                    time.sleep(ahead)
+
+    def close(self) -> None:
+        for served in self.served:
+            served.close()
+        self.backend.close()
