@@ -61,6 +61,8 @@ def _parser() -> argparse.ArgumentParser:
                      "ROS 1 (move_base and amcl running, or bwi sim serve)")
     run.add_argument("--ns", metavar="NAMESPACE", help="with --hal ros: the robot's ROS namespace, e.g. /r1")
     run.add_argument("--trace", metavar="FILE", help="write the trace as JSON Lines")
+    run.add_argument("--mcap", metavar="FILE", help="record the run as MCAP for Foxglove (maps, poses, scans, "
+                     "events, node statuses)")
     run.add_argument("--data", metavar="DIR", help="keep learned data and caches here (default: $BWI_DATA, else "
                      "the user's data folder; bwi data says where)")
     run.add_argument("--quiet", action="store_true", help="print nothing but errors")
@@ -185,8 +187,19 @@ def _run(args: argparse.Namespace) -> int:
             runner.backend.close()
             raise LoadError(problems)
         status.watch(runner)
+        recording = None
+        if args.mcap:
+            from app.mcap_log import McapLog
+
+            Path(args.mcap).parent.mkdir(parents=True, exist_ok=True)
+            recording = McapLog(args.mcap, runner)
         started = time.perf_counter()
-        result = runner.run(after_tick=status.tick)
+        try:
+            result = runner.run(after_tick=status.tick if recording is None else lambda: (status.tick(),
+                                                                                           recording.tick()))
+        finally:
+            if recording is not None:
+                recording.close()
         wall = time.perf_counter() - started
     except MissionAborted as exc:
         status.close()
