@@ -251,7 +251,8 @@ class Runner:
 
     def _record(self) -> None:
         if self.recorder is not None:
-            self.recorder.record(self.ticks, self.clock.now())
+            poses = {robot.name: robot.navigator.pose() for robot in self.robots if robot.navigator is not None}
+            self.recorder.record(self.ticks, self.clock.now(), poses)
 
     def run(self, after_tick: Callable[[], None] | None = None) -> RunResult:
         """Tick until the root finishes or a limit is hit (calling `after_tick` after each, e.g. to show

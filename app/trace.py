@@ -4,9 +4,12 @@ Record 0 describes the run (mission, seed, the tree's nodes) and holds what happ
 the first tick. Every later record:
 
     {"tick": 12, "time": 1.2, "status": {"square/drive": "RUNNING"},
-     "blackboard": {"/_nodes/square/drive/travelled": 0.31}, "events": [{"kind": "hal", ...}]}
+     "blackboard": {"/_nodes/square/drive/travelled": 0.31}, "events": [{"kind": "hal", ...}],
+     "poses": {"bwibot": [0.31, 0.0, 0.0, "1"]}}
 
-`status`, `blackboard`, `blackboard_deleted` and `events` appear only when non-empty;
+`status`, `blackboard`, `blackboard_deleted`, `events` and `poses` (where each robot believes it
+is: x, y, theta to the millimetre and milliradian, and its floor; robots that did not move are
+left out) appear only when non-empty;
 `blackboard` holds the keys whose value changed in the tick (a key rewritten with an equal
 value, or a list mutated in place, is not a change).
 `Trace` answers questions about a finished run: status of node P at tick N, the first tick
@@ -23,6 +26,8 @@ from pathlib import Path
 from typing import IO, Any
 
 import py_trees
+
+from hal.interfaces import Pose2D
 
 _MISSING = object()
 
@@ -70,6 +75,7 @@ class TraceRecorder:
         self._keep = keep
         self._events: list[dict[str, Any]] = []
         self._blackboard: dict[str, Any] = {}
+        self._poses: dict[str, list[Any]] = {}
         self.records: list[dict[str, Any]] = []
 
     def event(self, event: dict[str, Any]) -> None:
@@ -80,8 +86,17 @@ class TraceRecorder:
         record = {"tick": 0, "time": 0.0, **fields, "tree": [{"path": p, "kind": k} for p, k in tree]}
         self._finish(record)
 
-    def record(self, tick: int, time: float) -> None:
+    def record(self, tick: int, time: float, poses: dict[str, Pose2D] | None = None) -> None:
+        """One tick; `poses`: where each robot believes it is (recorded when it moved a millimetre or a
+        milliradian, or changed floor), so a replay can draw the robots from the trace alone."""
         record: dict[str, Any] = {"tick": tick, "time": time}
+        moved = {}
+        for robot, pose in (poses or {}).items():
+            now = [round(pose.x, 3), round(pose.y, 3), round(pose.theta, 3), pose.floor]
+            if self._poses.get(robot) != now:
+                self._poses[robot] = moved[robot] = now
+        if moved:
+            record["poses"] = moved
         changed = {}
         last = self._last
         for path, node in self._nodes:

@@ -50,3 +50,14 @@ def test_square_mission_tick_by_tick(repo):
     assert math.hypot(truth.x - 23.0, truth.y - 10.5) < 0.3
     odom = runner.robots[0].base.odometry()
     assert abs(odom.velocity.linear) < 1e-6 and abs(odom.velocity.angular) < 1e-6
+
+    # the trace alone tells where the robot believed it was: it left the start 1.5 m east, then
+    # north, west and south, and came back near where it set off
+    poses = [(t, record["poses"]["bwibot"]) for t in range(1, trace.last_tick + 1)
+             if "bwibot" in (record := trace.at(t)).get("poses", {})]
+    assert poses[0][0] == 1 and all(p[3] == "1" for _, p in poses)
+    xs, ys = [p[0] for _, p in poses], [p[1] for _, p in poses]
+    assert 24.3 < max(xs) < 24.7 and 11.8 < max(ys) < 12.2 and min(xs) > 22.7 and min(ys) > 10.2
+    assert math.hypot(xs[-1] - 23.0, ys[-1] - 10.5) < 0.3
+    believed = runner.robots[0].navigator.pose()
+    assert poses[-1][1][:2] == [round(believed.x, 3), round(believed.y, 3)]
