@@ -78,6 +78,16 @@ def test_tracking_while_driving_with_a_noisy_lidar_past_furniture_and_people_the
         b.close()
 
 
+def lost_robot(building, truth, believed, events=None, furnished=True):
+    """A robot with the recovery on, told it starts at `believed` while it stands at `truth`."""
+    b = SimBackend(building, [("r", truth)], 1, (events if events is not None else []).append, NOISY)
+    if furnished:
+        furnish(b.world)
+    recovering(b.robots[0].navigator)
+    b.robots[0].navigator.filter.initialise(believed, std=(0.3, 0.3, 0.1))
+    return b
+
+
 def steer_along(backend, waypoints, seconds):
     """Steer the robot by hand (from where it truly is) along a path planned on the map through
     `waypoints`; the localization error at each tick."""
@@ -104,12 +114,9 @@ def steer_along(backend, waypoints, seconds):
 
 
 def test_a_filter_that_starts_right_stays_put_and_one_that_starts_wrong_relocalizes_in_place():
-    events = []
-    b = SimBackend(load_building("default"), [("r", Pose2D(10.0, 7.5, 0.0, "1"))], 1, events.append, NOISY)
-    furnish(b.world)
-    nav = b.robots[0].navigator
-    recovering(nav)
-    pf, scan = nav.filter, b.robots[0].lidar.scan()
+    here = Pose2D(10.0, 7.5, 0.0, "1")
+    b = lost_robot(load_building("default"), here, here)
+    pf, scan = b.robots[0].navigator.filter, b.robots[0].lidar.scan()
     for _ in range(20):
         pf.correct(scan)
     assert not pf.lost and pf.relocalizations == 0  # furniture in view is not being lost
@@ -125,11 +132,7 @@ def test_a_filter_that_starts_right_stays_put_and_one_that_starts_wrong_relocali
 
 def test_a_wrong_start_along_the_corridor_is_noticed_and_recovered_while_driving():
     events = []
-    b = SimBackend(load_building("default"), [("r", Pose2D(4.0, 7.5, 0.0, "1"))], 1, events.append, NOISY)
-    furnish(b.world)
-    nav = b.robots[0].navigator
-    recovering(nav)
-    nav.filter.initialise(Pose2D(8.5, 7.5, 0.0, "1"), std=(0.3, 0.3, 0.1))
+    b = lost_robot(load_building("default"), Pose2D(4.0, 7.5, 0.0, "1"), Pose2D(8.5, 7.5, 0.0, "1"), events)
     errors = steer_along(b, [(30.0, 7.5)], 80.0)
     assert errors[0] > 4.0
     assert errors[-100:].max() < 0.2  # the last ten seconds
@@ -143,13 +146,10 @@ def test_a_wrong_start_on_the_real_gdc_map_recovers_out_of_the_room_and_along_th
     for truth, wrong, way in [(Pose2D(9.0, 9.3, 1.5, "3"), Pose2D(4.0, 12.0, 1.5, "3"), [(9.0, 3.0), (3.0, -2.0)]),
                               (Pose2D(-44.0, -4.5, 0.0, "3"), Pose2D(-38.0, -4.5, 0.0, "3"),
                                [(-15.0, -4.5), (-30.0, -4.5)])]:
-        b = SimBackend(load_building(GDC_3), [("r", truth)], 1, lambda e: None, NOISY)
-        nav = b.robots[0].navigator
-        recovering(nav)
-        nav.filter.initialise(wrong, std=(0.3, 0.3, 0.1))
+        b = lost_robot(load_building(GDC_3), truth, wrong, furnished=False)
         errors = steer_along(b, way, 120.0)
         assert errors[0] > 5.0 and errors[-100:].max() < 0.2, (truth, errors[-100:].max())
-        assert nav.filter.relocalizations >= 1
+        assert b.robots[0].navigator.filter.relocalizations >= 1
         b.close()
 
 
