@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from typing import Protocol
+from typing import Protocol, TypeVar
 
 import numpy as np
 
@@ -281,6 +281,9 @@ class BackendError(RuntimeError):
     """A backend cannot reach its robots: no ROS master, a robot whose topics are silent."""
 
 
-def wrap_angle(angle: float) -> float:
-    """Map an angle to [-pi, pi)."""
+Angle = TypeVar("Angle", float, np.ndarray)
+
+
+def wrap_angle(angle: Angle) -> Angle:
+    """Map an angle (or each of an array of them) to [-pi, pi)."""
     return (angle + math.pi) % (2 * math.pi) - math.pi

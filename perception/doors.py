@@ -62,7 +62,7 @@ class DoorPerception:
             if min(across, math.pi - across) > GRAZING or distance < 0.05:
                 continue
             bearing = wrap_angle(heading - here.theta)
-            beam = int(np.argmin(np.abs(np.vectorize(wrap_angle)(scan.angles - bearing))))
+            beam = int(np.argmin(np.abs(wrap_angle(scan.angles - bearing))))
             if abs(wrap_angle(float(scan.angles[beam]) - bearing)) > 1.5 * step:
                 continue  # outside the scanner's field of view
             reach = float(scan.ranges[beam])

@@ -75,7 +75,7 @@ class ParticleFilter:
         n = self.config.particles
         self.particles = np.column_stack([
             self.rng.normal(pose.x, std[0], n), self.rng.normal(pose.y, std[1], n),
-            wrap_angle_array(self.rng.normal(pose.theta, std[2], n))])
+            wrap_angle(self.rng.normal(pose.theta, std[2], n))])
         self.weights = np.full(n, 1.0 / n)
         self.w_slow = self.w_fast = self.good_fit
 
@@ -97,7 +97,7 @@ class ParticleFilter:
         centres = np.array([(p.x, p.y, p.theta) for p, _ in hypotheses])[np.arange(len(fresh)) % len(hypotheses)]
         noise = self.rng.normal(0.0, 1.0, (len(fresh), 3)) * np.array(SPREAD)
         self.particles[fresh] = centres + noise
-        self.particles[fresh, 2] = wrap_angle_array(self.particles[fresh, 2])
+        self.particles[fresh, 2] = wrap_angle(self.particles[fresh, 2])
 
     # -- prediction ------------------------------------------------------------------------
 
@@ -121,7 +121,7 @@ class ParticleFilter:
         heading = p[:, 2] + r1
         p[:, 0] += t * np.cos(heading)
         p[:, 1] += t * np.sin(heading)
-        p[:, 2] = wrap_angle_array(heading + r2)
+        p[:, 2] = wrap_angle(heading + r2)
         d, a = self._since
         self._since = (d + abs(trans), a + abs(wrap_angle(after.theta - before.theta)))
 
@@ -218,10 +218,6 @@ class ParticleFilter:
                 cx, cy = float(cluster @ p[:, 0]) / cluster.sum(), float(cluster @ p[:, 1]) / cluster.sum()
                 cluster = w * (np.hypot(p[:, 0] - cx, p[:, 1] - cy) < CLUSTER)
             cluster = cluster / cluster.sum()
-        x, y = float(cluster @ p[:, 0]), float(cluster @ p[:, 1])
+            x, y = float(cluster @ p[:, 0]), float(cluster @ p[:, 1])
         theta = math.atan2(float(cluster @ np.sin(p[:, 2])), float(cluster @ np.cos(p[:, 2])))
         return Pose2D(x, y, theta), spread
-
-
-def wrap_angle_array(a: np.ndarray) -> np.ndarray:
-    return (a + math.pi) % (2 * math.pi) - math.pi

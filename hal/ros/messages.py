@@ -16,7 +16,7 @@ from nav_msgs.msg import OccupancyGrid as GridMsg
 from nav_msgs.msg import Odometry as OdometryMsg
 from sensor_msgs.msg import BatteryState, CameraInfo, Image, LaserScan
 
-from hal.interfaces import CameraIntrinsics, LidarScan, Odometry, Pose2D, Velocity
+from hal.interfaces import CameraIntrinsics, LidarScan, Odometry, Pose2D, Velocity, wrap_angle
 from world.occupancy import OccupancyGrid
 
 # Encodings we read (sensor_msgs/image_encodings): bytes per pixel, channels, numpy type.
@@ -98,7 +98,7 @@ def scan_of(msg: LaserScan, epoch: float) -> LidarScan:
     """Angles wrapped to [-pi, pi) and sorted; returns outside [range_min, range_max] are inf."""
     ranges = np.asarray(msg.ranges, dtype=np.float64)
     raw = msg.angle_min + np.arange(len(ranges)) * msg.angle_increment
-    angles = (raw + math.pi) % (2 * math.pi) - math.pi
+    angles = wrap_angle(raw)
     # -pi sent as float32 is a hair below -pi, and wraps to +pi: it is -pi
     angles = np.maximum(np.where(angles >= math.pi - 1e-5, angles - 2 * math.pi, angles), -math.pi)
     order = np.argsort(angles, kind="stable")
