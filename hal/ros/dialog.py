@@ -29,6 +29,7 @@ from std_msgs.msg import String
 
 from hal.interfaces import Hypothesis, Question
 from hal.request import Request
+from hal.ros.clock import RosClock
 from hal.ros.config import RosConfig
 
 VERSION = 1
@@ -47,7 +48,7 @@ def dialog_offered(config: RosConfig) -> bool:
 class RosDialog:
     """One robot's questions in flight."""
 
-    def __init__(self, config: RosConfig, clock: Any, robot: str, emit: Callable[[dict[str, Any]], None]):
+    def __init__(self, config: RosConfig, clock: RosClock, robot: str, emit: Callable[[dict[str, Any]], None]):
         self.clock, self.robot, self.emit = clock, robot, emit
         self.say_topic = rospy.Publisher(config.topic("dialog_say"), String, queue_size=10)
         self.ask_topic = rospy.Publisher(config.topic("dialog_ask"), String, queue_size=10)

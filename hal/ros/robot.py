@@ -4,14 +4,13 @@ Base: `cmd_vel` out (our DriveLimits enforced here: speeds and accelerations are
 they are sent), `odom` in. Lidar: `scan`. Camera: `camera/rgb/image_raw`, `camera/depth/image_raw`
 and `camera/rgb/camera_info`. Battery: `battery`. Navigator: `move_base` goals in the map frame,
 `amcl_pose` for where the robot believes it is, `initialpose` at start and after a floor change.
-All names come from `RosConfig` (hal.ros.config). Times come from the backend's clock (an object
-with `now()`, seconds since the run started, and `epoch`, the ROS time it started at).
+All names come from `RosConfig` (hal.ros.config); times from the run's RosClock (`now()`: seconds
+since the run started; `epoch`: the ROS time it started at).
 """
 
 from __future__ import annotations
 
 import math
-from typing import Protocol
 
 import actionlib
 import rospy
@@ -34,16 +33,10 @@ from hal.interfaces import (
 )
 from hal.request import Request
 from hal.ros import messages as m
+from hal.ros.clock import RosClock
 from hal.ros.config import RosConfig
 from hal.ros.node import Latest, TopicSilent
 from world.building import Building
-
-
-class Clock(Protocol):
-    epoch: float
-
-    def now(self) -> float: ...
-
 
 FAILED_STATES = {GoalStatus.ABORTED: "aborted", GoalStatus.REJECTED: "rejected", GoalStatus.LOST: "lost",
                  GoalStatus.PREEMPTED: "preempted", GoalStatus.RECALLED: "recalled"}
@@ -52,7 +45,7 @@ FAILED_STATES = {GoalStatus.ABORTED: "aborted", GoalStatus.REJECTED: "rejected",
 class RosBase:
     """Velocity control over `cmd_vel`, clamped to the base's limits; odometry from `odom`."""
 
-    def __init__(self, config: RosConfig, clock: Clock, floor: str, limits: DriveLimits | None = None):
+    def __init__(self, config: RosConfig, clock: RosClock, floor: str, limits: DriveLimits | None = None):
         self.limits = limits or DriveLimits()
         self.clock, self.epoch, self.floor = clock, clock.epoch, floor
         self.publisher = rospy.Publisher(config.topic("cmd_vel"), Twist, queue_size=1)
@@ -104,7 +97,7 @@ class RosLidar:
 class RosCamera:
     """The latest colour and depth images (published by the robot's camera driver)."""
 
-    def __init__(self, config: RosConfig, clock: Clock):
+    def __init__(self, config: RosConfig, clock: RosClock):
         self.clock, self.epoch, self._mount = clock, clock.epoch, config.camera_mount
         self.rgb: Latest[Image] = Latest(config.topic("rgb"), Image)
         self.depth: Latest[Image] = Latest(config.topic("depth"), Image)
@@ -146,7 +139,7 @@ class RosNavigator:
     MapMux, it publishes the current floor's map (latched) and re-publishes it, with a new initial
     pose, when the robot changes floor."""
 
-    def __init__(self, config: RosConfig, clock: Clock, start: Pose2D, base: RosBase, building: Building):
+    def __init__(self, config: RosConfig, clock: RosClock, start: Pose2D, base: RosBase, building: Building):
         self.config, self.clock, self.epoch, self.floor, self.base = config, clock, clock.epoch, start.floor, base
         self.building = building
         self.map = rospy.Publisher(config.topic("map"), GridMsg, queue_size=1, latch=True)

@@ -1,0 +1,55 @@
+"""ROS time as the run's clock: the wall clock, or `/clock` when the robot publishes it."""
+
+from __future__ import annotations
+
+import time
+
+import rospy
+from rosgraph_msgs.msg import Clock
+
+from hal.ros.node import Latest, TopicSilent
+
+
+class RosClock:
+    """ROS time since the run started: the wall clock, or `/clock` when the robot publishes it
+    (use_sim_time).
+
+    It follows /clock with a subscription of its own rather than rospy's process-wide sim time,
+    which a node keeps from its first run (a second run in the same process, against a restarted
+    simulation, must see the new clock). `advance(dt)` waits until dt has passed; if time stands
+    still for `silence` wall seconds (the simulation or the master gone), it raises TopicSilent."""
+
+    def __init__(self, silence: float = 2.0):
+        self.silence = silence
+        self.simulated = bool(rospy.get_param("/use_sim_time", False))
+        self.ticks: Latest[Clock] | None = Latest("/clock", Clock) if self.simulated else None
+        self.epoch = 0.0
+        self.epoch = self._ros_now() if self.ticks is None else self.ticks.wait(silence).clock.to_sec()
+
+    def _ros_now(self) -> float:
+        if self.ticks is None:
+            return time.time()
+        message = self.ticks.message
+        return message.clock.to_sec() if message is not None else self.epoch
+
+    def now(self) -> float:
+        return self._ros_now() - self.epoch
+
+    def stamp(self) -> rospy.Time:
+        """Now as a ROS time, for message headers."""
+        return rospy.Time.from_sec(self._ros_now())
+
+    def advance(self, dt: float) -> None:
+        target = self.now() + dt
+        last, since = self.now(), time.monotonic()
+        while self.now() < target - 1e-9:
+            time.sleep(0.002)
+            now = self.now()
+            if now > last:
+                last, since = now, time.monotonic()
+            elif time.monotonic() - since > self.silence:
+                raise TopicSilent(f"ROS time stood still for {self.silence:g} s (nothing on /clock?)")
+
+    def close(self) -> None:
+        if self.ticks is not None:
+            self.ticks.close()
