@@ -111,7 +111,7 @@ class McapLog:
         if transforms:
             self.tf.log(fm.FrameTransforms(transforms=transforms), log_time=_ns(now))
         for path, node in self.runner.built.nodes:
-            status = node.status.value if hasattr(node.status, "value") else str(node.status)
+            status = node.status.name  # as the trace writes it
             if self._statuses.get(path) != status:
                 self._statuses[path] = status
                 self.tree.log(fm.Log(timestamp=_time(now), level=fm.LogLevel.Info, name="tree",
