@@ -1,6 +1,7 @@
 """bwi run's options for missions on any building: --person, --start, --plot, the summary and the
 status line; and the parts they rest on (a battery that drains and charges, open connections)."""
 
+import io
 from pathlib import Path
 
 import cv2
@@ -91,8 +92,7 @@ def test_doors_of_openly_joined_locations_are_approached_across_them():
 
 
 def test_interactive_answers_come_from_the_terminal(monkeypatch, capsys):
-    answers = iter(["yes"])
-    monkeypatch.setattr("builtins.input", lambda prompt: (print(prompt), next(answers))[1])
+    monkeypatch.setattr("sys.stdin", io.StringIO("yes\n"))
     assert main(["run", str(DELIVERY), "--interactive", "--quiet"]) == 0
     assert "[alice is asked] Hello alice, I have your coffee." in capsys.readouterr().out
 

@@ -14,7 +14,7 @@ def test_typed_lines_answer_the_questions_in_order_and_the_rest_time_out():
     now = [0.0]
     events, shown = [], io.StringIO()
     terminal = Terminal(lambda: now[0], "bwibot", events.append, out=shown, lines=io.StringIO("yes\nl1_101\n"))
-    terminal.reader.join()  # both lines typed before the first tick
+    terminal.keyboard.reader.join()  # both lines typed before the first tick
     voice, screen = ChannelVoice(terminal), ChannelScreen(terminal)
     voice.say("Hello")
     first = voice.ask(Question("Are you alice?", "identity", "alice"), 10.0)

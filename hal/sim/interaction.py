@@ -15,7 +15,7 @@ import math
 from hal.interfaces import Hypothesis, Pose2D, Question
 from hal.request import Request
 from hal.sim.hearing import hears, hears_knock, recognize, vocabulary
-from hal.sim.people import WALK_SPEED, SimPerson
+from hal.sim.people import WALK_SPEED, SimPerson, from_keyboard
 from hal.sim.world import SimWorld
 
 
@@ -32,6 +32,8 @@ def converse(world: SimWorld, robot: str, question: Question, timeout: float, ch
         return request
     if question.kind == "open_door":
         answer = _open_door(world, person, question.about)
+    elif world.keyboard is not None:
+        answer = from_keyboard(world.keyboard, robot, person.name, question, channel)
     else:
         truth = {name: world.person_location(name) for name in world.people}
         answer = world.responder.answer(person, question, truth)

@@ -17,6 +17,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from hal.interfaces import Question
+from hal.keyboard import Keyboard
 from world.building import Building, Person
 from world.diagnostics import Diagnostic, LoadError
 
@@ -37,7 +38,7 @@ class PeopleConfig:
     answers: dict[str, dict[str, str]] = field(default_factory=dict)
     misplaced: float = 0.0  # chance that a person starts in some other room than the building says
     wants: dict[str, dict[str, str]] = field(default_factory=dict)  # person -> {item, room, person} they ask for
-    interactive: bool = False  # a person at the terminal answers for whoever is asked
+    interactive: bool = False  # the person at this computer answers for whoever is asked (hal.keyboard)
 
 
 def route_waypoints(building: Building, person: Person) -> list[tuple[float, float]]:
@@ -98,8 +99,6 @@ class Responder:
 
     def answer(self, person: SimPerson, question: Question, truth: dict[str, str | None]) -> str | None:
         """What `person` answers; `truth[name]` is where each person really is. None: no answer."""
-        if self.config.interactive:
-            return from_terminal(person.name, question)
         scripted = self.config.answers.get(person.name, {})
         for key in (question.text, question.about):
             if key and key in scripted:
@@ -165,13 +164,16 @@ def acquaintances(building: Building, config: PeopleConfig) -> dict[str, set[str
     return known
 
 
-def from_terminal(person: str, question: Question) -> str | None:
-    """Ask the human at the terminal to answer as `person` (bwi run --interactive)."""
+def from_keyboard(keyboard: Keyboard, robot: str, person: str, question: Question, channel: str) -> str | None:
+    """Ask the human here (terminal or touchscreen page) to answer as `person` (bwi run --interactive);
+    the simulated world waits for them. None: nobody is there to answer."""
     options = f" [{'/'.join(question.choices)}]" if question.choices else ""
+    print(f"\n[{person} is asked] {question.text}{options}\n> ", end="", flush=True)
+    keyboard.ask(robot, person, question, channel)
     try:
-        answer = input(f"\n[{person} is asked] {question.text}{options}\n> ").strip()
-    except EOFError:
-        return None
+        answer = keyboard.wait()
+    finally:
+        keyboard.settle()
     return answer or None
 
 

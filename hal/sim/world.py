@@ -21,6 +21,7 @@ import numpy as np
 import pybullet
 
 from hal.interfaces import Pose2D
+from hal.keyboard import Keyboard
 from hal.sim import bodies
 from hal.sim.people import PeopleConfig, Responder, SimPerson, misplace
 from hal.sim.walls import boundary_segments, build_walls
@@ -102,6 +103,10 @@ class SimWorld:
             self.emit({"kind": "world", "people_at": dict(sorted(wherever.items()))})
         self.people = {name: SimPerson(p, building, bodies.person_body(self.client)) for name, p in placed.items()}
         self.responder = Responder(building, self.config.people, self.spawn_rng())
+        self.keyboard: Keyboard | None = None  # --interactive: the person here answers for everyone asked
+        if self.config.people.interactive:
+            self.keyboard = Keyboard()
+            self.keyboard.read_terminal()
         self.robot_bodies: dict[str, int] = {}
         self.robot_poses: dict[str, Pose2D] = {}
         self._place_people()
