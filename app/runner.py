@@ -31,7 +31,7 @@ from perception.doors import see_doors
 from skills.context import Context, Progress
 from world.building import Building
 from world.diagnostics import Diagnostic
-from world.facts import things
+from world.facts import atom, term, things
 from world.loader import load_building
 from world.planner import Planner
 from world.storage import data_dir
@@ -96,6 +96,7 @@ class Runner:
             self._speak_and_listen(building)
         self.context.robot = self.robots[0] if self.robots else None
         self.context.building = building
+        self._door_fluents = [(name, atom("open", term(name))) for name in sorted(building.doors)]
         self.context.actions = dict(mission.actions)
         self._know(mission, building, timings)
         self.built: Built = build(mission.tree.root, self.context)
@@ -114,7 +115,7 @@ class Runner:
         self.lifecycle.start()
         if self.recorder is not None:
             self.recorder.header(
-                [(p, self.built.specs[p].kind) for p, _ in self.built.nodes],
+                [(p, self.built.specs[p].kind, self.built.specs[p].args) for p, _ in self.built.nodes],
                 mission=mission.name, seed=mission.seed, rate=mission.rate, hal=mission.hal,
                 building=mission.building,
                 robots=[r.name for r in mission.robots],
@@ -251,8 +252,17 @@ class Runner:
 
     def _record(self) -> None:
         if self.recorder is not None:
-            poses = {robot.name: robot.navigator.pose() for robot in self.robots if robot.navigator is not None}
-            self.recorder.record(self.ticks, self.clock.now(), poses)
+            moving = [robot for robot in self.robots if robot.navigator is not None]
+            self.recorder.record(self.ticks, self.clock.now(), {r.name: r.navigator.pose() for r in moving},
+                                 {r.name: r.navigator.path() for r in moving}, self._believed_doors(),
+                                 self.backend.people())
+
+    def _believed_doors(self) -> dict[str, str]:
+        """Each door open or closed as the first robot's knowledge base has it."""
+        knowledge = self.context.knowledge
+        if knowledge is None:
+            return {}
+        return {door: "open" if fluent in knowledge.state else "closed" for door, fluent in self._door_fluents}
 
     def run(self, after_tick: Callable[[], None] | None = None) -> RunResult:
         """Tick until the root finishes or a limit is hit (calling `after_tick` after each, e.g. to show

@@ -5,11 +5,13 @@ the first tick. Every later record:
 
     {"tick": 12, "time": 1.2, "status": {"square/drive": "RUNNING"},
      "blackboard": {"/_nodes/square/drive/travelled": 0.31}, "events": [{"kind": "hal", ...}],
-     "poses": {"bwibot": [0.31, 0.0, 0.0, "1"]}}
+     "poses": {"bwibot": [0.31, 0.0, 0.0, "1"]}, "paths": {"bwibot": [[0.31, 0.0], [0.81, 0.0]]},
+     "doors": {"d1": "open"}, "people": {"alice": [3.5, 2.0, "1"]}}
 
-`status`, `blackboard`, `blackboard_deleted`, `events` and `poses` (where each robot believes it
-is: x, y, theta to the millimetre and milliradian, and its floor; robots that did not move are
-left out) appear only when non-empty;
+`status`, `blackboard`, `blackboard_deleted`, `events`, `poses` (where each robot believes it
+is: x, y, theta to the millimetre and milliradian, and its floor), `paths` (the way each robot
+means to go, a point every half metre), `doors` (open or closed as the robot believes) and
+`people` (x, y, floor) appear only when non-empty, the last four with the entries that changed;
 `blackboard` holds the keys whose value changed in the tick (a key rewritten with an equal
 value, or a list mutated in place, is not a change).
 `Trace` answers questions about a finished run: status of node P at tick N, the first tick
@@ -30,6 +32,7 @@ import py_trees
 from hal.interfaces import Pose2D
 
 _MISSING = object()
+FORMAT = "bwi-trace/1"  # record 0's `format`: what a reader of traces checks it can read
 
 
 def to_json(value: Any) -> Any:
@@ -75,28 +78,34 @@ class TraceRecorder:
         self._keep = keep
         self._events: list[dict[str, Any]] = []
         self._blackboard: dict[str, Any] = {}
-        self._poses: dict[str, list[Any]] = {}
+        self._seen: dict[str, dict[str, Any]] = {}  # poses, paths, doors, people as last recorded
         self.records: list[dict[str, Any]] = []
+        self.first = ""  # record 0 as written
+        self.listeners: list[Callable[[dict[str, Any], str], None]] = []  # (record, its line) as each is done
 
     def event(self, event: dict[str, Any]) -> None:
         self._events.append(event)
 
-    def header(self, tree: list[tuple[str, str]], **fields: Any) -> None:
-        """Record 0: the run's description and the tree's nodes as (path, kind) in tick order."""
-        record = {"tick": 0, "time": 0.0, **fields, "tree": [{"path": p, "kind": k} for p, k in tree]}
-        self._finish(record)
+    def header(self, tree: list[tuple[str, str, dict[str, Any]]], **fields: Any) -> None:
+        """Record 0: the trace's format, the run's description and the tree's nodes as (path, kind, the
+        arguments written in the tree) in tick order."""
+        nodes = [{"path": p, "kind": k, **({"args": to_json(a)} if a else {})} for p, k, a in tree]
+        self._finish({"tick": 0, "time": 0.0, "format": FORMAT, **fields, "tree": nodes})
 
-    def record(self, tick: int, time: float, poses: dict[str, Pose2D] | None = None) -> None:
-        """One tick; `poses`: where each robot believes it is (recorded when it moved a millimetre or a
-        milliradian, or changed floor), so a replay can draw the robots from the trace alone."""
+    def record(self, tick: int, time: float, poses: dict[str, Pose2D] | None = None,
+               paths: dict[str, list[tuple[float, float]]] | None = None, doors: dict[str, str] | None = None,
+               people: dict[str, tuple[float, float, str]] | None = None) -> None:
+        """One tick. So that a replay can draw the run from the trace alone, it also records, each when
+        it changed: `poses`, where each robot believes it is (to the millimetre and milliradian, and
+        its floor); `paths`, the way each means to go; `doors`, each door open or closed as the robot
+        believes; `people`, where the people are (the simulation's truth, to the centimetre)."""
         record: dict[str, Any] = {"tick": tick, "time": time}
-        moved = {}
-        for robot, pose in (poses or {}).items():
-            now = [round(pose.x, 3), round(pose.y, 3), round(pose.theta, 3), pose.floor]
-            if self._poses.get(robot) != now:
-                self._poses[robot] = moved[robot] = now
-        if moved:
-            record["poses"] = moved
+        rounded = {robot: [round(pose.x, 3), round(pose.y, 3), round(pose.theta, 3), pose.floor]
+                   for robot, pose in (poses or {}).items()}
+        placed = {name: [round(x, 2), round(y, 2), floor] for name, (x, y, floor) in (people or {}).items()}
+        for name, now in (("poses", rounded), ("paths", paths), ("doors", doors), ("people", placed)):
+            if now and (changed := self._changes(name, now)):
+                record[name] = changed
         changed = {}
         last = self._last
         for path, node in self._nodes:
@@ -107,6 +116,15 @@ class TraceRecorder:
         if changed:
             record["status"] = changed
         self._finish(record)
+
+    def _changes(self, name: str, now: dict[str, Any]) -> dict[str, Any]:
+        last = self._seen.setdefault(name, {})
+        changed = {}
+        for key, value in now.items():
+            before = last.get(key, _MISSING)
+            if before is not value and before != value:
+                last[key] = changed[key] = value
+        return changed
 
     def _finish(self, record: dict[str, Any]) -> None:
         storage = py_trees.blackboard.Blackboard.storage
@@ -125,10 +143,17 @@ class TraceRecorder:
         if self._events:
             record["events"] = self._events
             self._events = []
+        if self._stream is None and not self._keep and not self.listeners and record["tick"] != 0:
+            return
+        line = dumps(record)
+        if record["tick"] == 0:
+            self.first = line
         if self._stream is not None:
-            self._stream.write(dumps(record) + "\n")
+            self._stream.write(line + "\n")
         if self._keep:
-            self.records.append(json.loads(dumps(record)))
+            self.records.append(json.loads(line))
+        for listener in self.listeners:
+            listener(record, line)
 
 
 class Trace:

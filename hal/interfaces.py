@@ -10,11 +10,14 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from typing import Protocol, TypeVar
+from typing import TYPE_CHECKING, Protocol, TypeVar
 
 import numpy as np
 
 from hal.request import Request
+
+if TYPE_CHECKING:
+    from hal.keyboard import Keyboard
 
 
 @dataclass(frozen=True)
@@ -164,6 +167,10 @@ class Navigator(Protocol):
         """Where the robot believes it is (its localization's estimate, on its current floor)."""
         ...
 
+    def path(self) -> list[tuple[float, float]]:
+        """The way it means to go to its goal, on its current floor (empty when it has none)."""
+        ...
+
 
 class Lidar(Protocol):
     def scan(self) -> LidarScan:
@@ -271,8 +278,13 @@ class Backend(Protocol):
     """A world of robots: the simulation, or the real robots. `step` advances it by dt seconds."""
 
     robots: list[Robot]
+    keyboard: Keyboard | None  # the person at this computer, when they answer the robot (hal.keyboard)
 
     def step(self, dt: float) -> None: ...
+
+    def people(self) -> dict[str, tuple[float, float, str]]:
+        """Where the people around are (x, y, floor) as far as the backend knows: the simulation's truth."""
+        ...
 
     def close(self) -> None: ...
 

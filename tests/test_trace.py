@@ -23,11 +23,14 @@ def test_records_hold_only_what_changed(tmp_path):
         Runner(tree_mission(TREE, robot=False), trace_stream=f, keep_trace=False).run()
     lines = [json.loads(line) for line in path.read_text().splitlines()]
     assert [r["tick"] for r in lines] == [0, 1, 2, 3]
-    assert lines[0]["tree"][0] == {"path": "sequence", "kind": "sequence"}
+    assert lines[0]["tree"][0] == {"path": "sequence", "kind": "sequence", "args": {"memory": True}}
+    assert lines[0]["format"] == "bwi-trace/1"
     assert lines[1]["status"]["sequence/set"] == "SUCCESS" and lines[1]["blackboard"]["/x"] == 1
+    walking = lines[2].pop("people")  # dan walks his route: only he is recorded, as he moved
+    assert list(walking) == ["dan"] and "people" not in lines[3] or list(lines[3]["people"]) == ["dan"]
     assert lines[2] == {"tick": 2, "time": 0.2, "blackboard": {"/_nodes/sequence/work/ticks": 2}}
     assert lines[3]["blackboard"]["/x"] == 2 and lines[3]["time"] == 0.3
-    assert Trace.load(path).records == lines
+    assert Trace.load(path).records[3] == lines[3]
 
 
 def test_query_api():

@@ -22,11 +22,12 @@ from hal.interfaces import Base, Lidar, NavigationFeedback, Pose2D, Velocity, wr
 from hal.nav.controller import ControllerConfig, DWAController
 from hal.nav.costmap import INSCRIBED, Costmap, CostmapConfig
 from hal.nav.localization import LocalizationConfig, ParticleFilter
-from hal.nav.planner import ESCAPE, GridGraph, Plan, plan_astar, plan_dijkstra
+from hal.nav.planner import ESCAPE, GridGraph, Plan, plan_astar, plan_dijkstra, thinned
 from hal.request import Request
 from world.building import Building
 
 Emit = Callable[[dict[str, Any]], None]
+PATH_SPACING = 0.5  # metres between the points of path()
 IDLE_CORRECTION = 10.0  # between goals, correct after ten times the usual motion
 
 
@@ -77,6 +78,7 @@ class Navigator:
         self.goal: Pose2D | None = None
         self.request: Request[NavigationFeedback] | None = None
         self.plan: Plan | None = None
+        self._path: tuple[Plan | None, list[tuple[float, float]]] = (None, [])  # the plan, thinned
         self._now = 0.0
         self._replan_at = 0.0
         self._best = (math.inf, 0.0)
@@ -88,6 +90,14 @@ class Navigator:
     def pose(self) -> Pose2D:
         estimate, _ = self.filter.estimate()
         return Pose2D(estimate.x, estimate.y, estimate.theta, self.floor)
+
+    def path(self) -> list[tuple[float, float]]:
+        """The way the robot means to go: its plan, a point every half metre (empty without one)."""
+        if self.plan is None:
+            return []
+        if self._path[0] is not self.plan:
+            self._path = (self.plan, thinned(self.plan.points, PATH_SPACING))
+        return self._path[1]
 
     def change_floor(self, floor: str, pose: Pose2D) -> None:
         """The robot is now on `floor` near `pose` (after an elevator ride): swap maps and localization."""

@@ -277,3 +277,15 @@ def plan_astar(grid: OccupancyGrid, cost: np.ndarray, start: tuple[float, float]
     steps = np.hypot(*np.diff(points, axis=0).T) if len(points) > 1 else np.zeros(0)
     c = cost[rows, cols]
     return Plan(points, float((steps * 0.5 * (c[1:] + c[:-1])).sum()))
+
+
+def thinned(points: np.ndarray, spacing: float) -> list[tuple[float, float]]:
+    """A path's points about `spacing` metres apart along it, first and last kept, to the centimetre
+    (to draw it, or to record it in a trace)."""
+    if len(points) == 0:
+        return []
+    along = np.concatenate([[0.0], np.cumsum(np.hypot(*np.diff(points, axis=0).T))])
+    keep = np.flatnonzero(np.diff(np.floor(along / spacing), prepend=-1.0) > 0)
+    if keep[-1] != len(points) - 1:
+        keep = np.append(keep, len(points) - 1)
+    return [(round(float(x), 2), round(float(y), 2)) for x, y in points[keep]]

@@ -14,6 +14,7 @@ from typing import Any
 
 from hal.channels import ChannelScreen, ChannelVoice
 from hal.interfaces import DoorSensor, Pose2D, Screen, Voice
+from hal.keyboard import Keyboard
 from hal.ros.clock import RosClock
 from hal.ros.config import RosConfig, namespace_of
 from hal.ros.dialog import RosDialog, dialog_offered
@@ -92,6 +93,13 @@ class RosBackend:
             namespace = config.namespace or namespace_of(name, len(robots))
             self.robots.append(RosRobot(name, start, config.under(namespace), self.clock, building, emit))
             emit({"kind": "hal", "robot": name, "backend": "ros", "namespace": namespace or "/"})
+        # the person at this computer, when a robot talks through this terminal (and its touchscreen page)
+        typed = [r.dialog.keyboard for r in self.robots if isinstance(r.dialog, Terminal)]
+        self.keyboard: Keyboard | None = typed[0] if typed else None
+
+    def people(self) -> dict[str, tuple[float, float, str]]:
+        """Nobody: a real robot has no people tracker yet (issue 19)."""
+        return {}
 
     def step(self, dt: float) -> None:
         self.master.check()

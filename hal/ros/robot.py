@@ -167,6 +167,10 @@ class RosNavigator:
             self._believed = m.pose_of(message, self.floor)
         return self._believed
 
+    def path(self) -> list[tuple[float, float]]:
+        """Empty: move_base's global plan is not read yet (a real robot's view shows no planned path)."""
+        return []
+
     def change_floor(self, floor: str, pose: Pose2D) -> None:
         """The robot is now on `floor` at `pose` (after an elevator ride)."""
         self.cancel()

@@ -69,6 +69,11 @@ class SimBackend:
         if self.world.config.gui:
             self.world.look_at(robots[0][1] if robots else None)
         self._scan_all()
+        self.keyboard = self.world.keyboard
+
+    def people(self) -> dict[str, tuple[float, float, str]]:
+        """Where each simulated person really is: x, y, floor."""
+        return {name: (p.x, p.y, p.floor) for name, p in self.world.people.items()}
 
     def step(self, dt: float) -> None:
         self.world.step(dt)
