@@ -7,6 +7,7 @@ with the same two methods, whose `advance` waits for the next tick.
 
 from __future__ import annotations
 
+import time
 from typing import Protocol
 
 
@@ -37,3 +38,19 @@ class SimClock:
         if dt < 0:
             raise ValueError("time does not go backwards")
         self._us += round(dt * 1_000_000)
+
+
+class Pacer:
+    """Holds a simulation to `rate` times real time (0: as fast as it can): `wait(sim_elapsed)` after
+    each step sleeps while the simulation is ahead of the wall clock. For people watching (a view,
+    a served robot), never for tests: their simulated time does not wait."""
+
+    def __init__(self, rate: float):
+        self.rate = rate
+        self.start = time.monotonic()
+
+    def wait(self, sim_elapsed: float) -> None:
+        if self.rate > 0:
+            ahead = sim_elapsed / self.rate - (time.monotonic() - self.start)
+            if ahead > 0:
+                time.sleep(ahead)

@@ -19,7 +19,6 @@ from __future__ import annotations
 import math
 import queue
 import threading
-import time
 from dataclasses import dataclass
 from typing import Any
 
@@ -32,6 +31,7 @@ from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import BatteryState, CameraInfo, Image, LaserScan
 from tf2_msgs.msg import TFMessage
 
+from hal.clock import Pacer
 from hal.interfaces import Pose2D, Velocity, wrap_angle
 from hal.request import Request
 from hal.ros import messages as m
@@ -225,13 +225,10 @@ class SimServer:
 
     def serve(self, seconds: float = math.inf) -> None:
         """Step paced to `rate` x real time (0: as fast as it can) for `seconds` of simulated time."""
-        start_wall, start_sim = time.monotonic(), self.now
+        pacer, start_sim = Pacer(self.rate), self.now
         while not self.stopped.is_set() and not rospy.is_shutdown() and self.now - start_sim < seconds:
             self.step()
-            if self.rate > 0:
-                ahead = (self.now - start_sim) / self.rate - (time.monotonic() - start_wall)
-                if ahead > 0:
-                    time.sleep(ahead)
+            pacer.wait(self.now - start_sim)
 
     def close(self) -> None:
         for served in self.served:
