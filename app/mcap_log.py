@@ -10,6 +10,8 @@ Channels (log times are the mission's time, in nanoseconds from its start):
 - `/<robot>/scan`           foxglove.LaserScan, each new scan, in frame `<robot>`
 - `/events`                 foxglove.Log, every trace event as JSON (planner calls, questions, answers)
 - `/tree`                   foxglove.Log, a line per node whose status changed: `path: STATUS`
+- `/trace`                  the trace's records as they are written (JSON, schema `bwi.TraceRecord`), so
+                            that `bwi view --replay run.mcap` shows what the trace would
 """
 
 from __future__ import annotations
@@ -28,6 +30,8 @@ from hal.interfaces import Pose2D
 from world.building import Building
 
 UNKNOWN = 255
+TRACE_SCHEMA = "bwi.TraceRecord"
+CHUNK = 256 * 1024  # bytes of messages per chunk
 
 
 def _time(seconds: float) -> fm.Timestamp:
@@ -58,7 +62,9 @@ class McapLog:
     def __init__(self, path: str | Path, runner: Any):
         self.runner = runner
         self.context = foxglove.Context()
-        self.writer = foxglove.open_mcap(str(path), allow_overwrite=True, context=self.context)
+        # Small chunks: a run that is killed loses only its last seconds (bwi view --replay reads the rest).
+        self.writer = foxglove.open_mcap(str(path), allow_overwrite=True, context=self.context,
+                                         writer_options=foxglove.mcap.MCAPWriteOptions(chunk_size=CHUNK))
         self.tf = ch.FrameTransformsChannel("/tf", context=self.context)
         self.events = ch.LogChannel("/events", context=self.context)
         self.tree = ch.LogChannel("/tree", context=self.context)
@@ -68,6 +74,12 @@ class McapLog:
         self._statuses: dict[str, str] = {}
         self._maps(runner.context.building)
         runner.watch(self.event)
+        if runner.recorder is not None:
+            self.trace = foxglove.Channel("/trace", message_encoding="json", context=self.context,
+                                          schema=foxglove.Schema(name=TRACE_SCHEMA, encoding="jsonschema",
+                                                                 data=b'{"type": "object"}'))
+            self.trace.log(runner.recorder.first.encode(), log_time=0)
+            runner.recorder.listeners.append(self.record)
 
     def _maps(self, building: Building | None) -> None:
         if building is None:
@@ -82,6 +94,9 @@ class McapLog:
                                 cell_stride=1, fields=[fm.PackedElementField(name="occupancy", offset=0,
                                                                              type=fm.PackedElementFieldNumericType.Uint8)],
                                 data=cells.tobytes()), log_time=0)
+
+    def record(self, record: dict[str, Any], line: str) -> None:
+        self.trace.log(line.encode(), log_time=_ns(record["time"]))
 
     def event(self, event: dict[str, Any]) -> None:
         now = self.runner.clock.now()
