@@ -43,6 +43,8 @@ def _seed(text: str) -> int:
 
 
 def _parser() -> argparse.ArgumentParser:
+    from app.cli_view import add_server_arguments
+
     p = argparse.ArgumentParser(prog="bwi", description="bwibots: building-wide service robots.")
     p.add_argument("--version", action="version", version=f"bwi {_version()}")
     sub = p.add_subparsers(dest="command", required=True, metavar="COMMAND")
@@ -75,6 +77,12 @@ def _parser() -> argparse.ArgumentParser:
                      help="speak and listen for real: Festival and pocketsphinx (scripts/install-debian.sh)")
     run.add_argument("--plot", metavar="FILE", help="draw the robot's route and where it asked on the floor maps "
                      "(.png, .svg or .pdf)")
+    run.add_argument("--view", action="store_true",
+                     help="watch it in the browser: serve a live page (and each robot's touchscreen) beside the run; "
+                          "at a terminal, kept open after it until Ctrl-C")
+    run.add_argument("--pace", type=float, metavar="RATE", default=0.0,
+                     help="hold the simulation to RATE times real time, to watch it (default: as fast as it can)")
+    add_server_arguments(run)
     run.add_argument("--timings", action="store_true",
                      help="put planner wall times (ms) into the trace (it is then no longer the same on every run)")
 
@@ -112,19 +120,21 @@ def _parser() -> argparse.ArgumentParser:
     data = sub.add_parser("data", help="where learned data and caches are kept; --clear removes them")
     data.add_argument("--data", metavar="DIR", help="this folder instead of $BWI_DATA or the user's data folder")
     data.add_argument("--clear", action="store_true", help="delete what is kept there (dialog policies, values)")
-    from app import cli_sim
+    from app import cli_sim, cli_view
 
     cli_sim.add_parser(sub)
+    cli_view.add_view_command(sub)
     return p
 
 
 def main(argv: list[str] | None = None) -> int:
     args = _parser().parse_args(argv)
-    from app import cli_sim, cli_trees, cli_world
+    from app import cli_sim, cli_trees, cli_view, cli_world
 
     handler = {"run": _run, "validate": cli_trees.validate, "skills": cli_trees.skills, "schema": cli_trees.schema,
                "replay": cli_trees.replay, "render": cli_trees.render, "world": cli_world.world,
-               "data": cli_world.data, "examples": _examples, "new": _new, "sim": cli_sim.sim}[args.command]
+               "data": cli_world.data, "examples": _examples, "new": _new, "sim": cli_sim.sim,
+               "view": cli_view.view}[args.command]
     try:
         return handler(args)
     except LoadError as exc:
@@ -173,12 +183,17 @@ def _run(args: argparse.Namespace) -> int:
         mission.world = {**mission.world, "speech": True}
     if args.trace:
         Path(args.trace).parent.mkdir(parents=True, exist_ok=True)
+    if args.pace < 0:
+        print("bwi run: --pace: a rate of 0 or more (0: as fast as it can)", file=sys.stderr)
+        return EXIT_INVALID
     stream = open(args.trace, "w", encoding="utf-8") if args.trace else None
     status = StatusLine(None, enabled=not args.quiet and args.summary != "json",
                         narrate=(args.interactive or args.speech) and not args.quiet and args.summary != "json")
+    view = None
     try:
         try:
-            runner = Runner(mission, trace_stream=stream, keep_trace=False, trace=stream is not None, gui=args.gui,
+            runner = Runner(mission, trace_stream=stream, keep_trace=False,
+                            trace=stream is not None or bool(args.mcap) or args.view, gui=args.gui,
                             timings=args.timings, data=args.data, progress=status.progress)
         except (SimulationError, BackendError) as exc:
             print(f"bwi run: {exc}", file=sys.stderr)
@@ -187,28 +202,49 @@ def _run(args: argparse.Namespace) -> int:
             runner.backend.close()
             raise LoadError(problems)
         status.watch(runner)
+        after = [status.tick]
         recording = None
         if args.mcap:
             from app.mcap_log import McapLog
 
             Path(args.mcap).parent.mkdir(parents=True, exist_ok=True)
             recording = McapLog(args.mcap, runner)
+            after.append(recording.tick)
+        if args.view:
+            from app.cli_view import LiveView
+            from app.view.server import ViewError
+
+            try:
+                view = LiveView(runner, args.host, args.port)
+                view.start(args.quiet)
+            except ViewError as exc:
+                runner.backend.close()
+                print(f"bwi run: --view: {exc}", file=sys.stderr)
+                return EXIT_INVALID
+            after.append(view.tick)
+        if args.pace > 0:
+            from hal.clock import Pacer
+
+            pacer = Pacer(args.pace)
+            after.append(lambda: pacer.wait(runner.clock.now()))
         started = time.perf_counter()
         try:
-            result = runner.run(after_tick=status.tick if recording is None else lambda: (status.tick(),
-                                                                                           recording.tick()))
+            result = runner.run(after_tick=lambda: [step() for step in after])
         finally:
             if recording is not None:
                 recording.close()
+            if view is not None:
+                view.end()
         wall = time.perf_counter() - started
-    except MissionAborted as exc:
+    except (MissionAborted, KeyboardInterrupt) as exc:
         status.close()
+        if view is not None:
+            view.stop()
+        if isinstance(exc, KeyboardInterrupt):
+            print("bwi: interrupted; the robot was stopped", file=sys.stderr)
+            return EXIT_INTERRUPTED
         print(f"bwi: {exc} (the robot was stopped)", file=sys.stderr)
         return EXIT_FAILED
-    except KeyboardInterrupt:
-        status.close()
-        print("bwi: interrupted; the robot was stopped", file=sys.stderr)
-        return EXIT_INTERRUPTED
     finally:
         status.close()
         if stream is not None:
@@ -228,6 +264,10 @@ def _run(args: argparse.Namespace) -> int:
         plot_route(runner.context.building, runner.summary.route, runner.summary.asked, args.plot)
         if not args.quiet and args.summary != "json":
             print(f"  route: {args.plot}")
+    if view is not None:
+        if sys.stdin.isatty():  # a person at a terminal may still want to look; a script goes on
+            view.linger()
+        view.stop()
     return result.exit_code
 
 

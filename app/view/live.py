@@ -1,0 +1,136 @@
+"""A running mission as the page sees it: every trace record as it is written, each robot's latest
+scan as points on the map, and the question the person here is asked (hal.keyboard).
+
+Everything here is called on the tick loop's thread and only appends under a lock, so the view
+never makes a tick wait: the server's thread takes what is new when it can (`since`), and a slow
+or absent browser only means it takes more at once. Scans are turned into points at most ten
+times a second of wall time, since no page draws more often.
+"""
+
+from __future__ import annotations
+
+import json
+import threading
+import time
+from collections.abc import Callable
+from typing import Any
+
+import numpy as np
+
+from app.runner import Runner
+from app.view.scene import Scene, scene_of
+from hal.keyboard import Asking
+
+FRAME = 0.1  # seconds of wall time between the frames a page is sent (10 Hz at most)
+
+
+class LiveFeed:
+    """Attached to a runner before its first tick; the server reads it with `since(cursor)`."""
+
+    def __init__(self, runner: Runner):
+        if runner.recorder is None:
+            raise ValueError("the view reads the trace: make the runner with trace=True")
+        self.runner = runner
+        self.scene: Scene = scene_of(json.loads(runner.recorder.first), runner.context.building)
+        self._lock = threading.Lock()
+        self._lines: list[str] = []  # every record after 0, as written
+        self._scans: dict[str, str] = {}  # robot -> its latest scan message
+        self._scanned = -1.0
+        self.recorded: dict[int, float] = {}  # tick -> wall time it was recorded (perf_counter)
+        self.drawn: list[tuple[int, float, float]] = []  # (tick, recorded -> drawn seconds, frame's oldest)
+        self.asking: Asking | None = None
+        self.ended = False
+        self.wake: Callable[[], None] = lambda: None  # the server's: something new to send
+        runner.recorder.listeners.append(self._record)
+        self.keyboard = runner.backend.keyboard
+        if self.keyboard is not None:
+            self.keyboard.open_page()
+            self.keyboard.observers.append(self._asked)
+
+    # -- the tick loop's side ------------------------------------------------------------------
+
+    def _record(self, record: dict[str, Any], line: str) -> None:
+        if record["tick"] == 0:
+            return
+        with self._lock:
+            self._lines.append(line)
+            self.recorded[record["tick"]] = time.perf_counter()
+        self.wake()
+
+    def tick(self) -> None:
+        """After each tick: the robots' scans, when a frame's time has passed since the last ones."""
+        now = time.perf_counter()
+        if now - self._scanned < FRAME:
+            return
+        self._scanned = now
+        scans = {}
+        for robot in self.runner.robots:
+            if robot.navigator is None:
+                continue
+            pose, scan = robot.navigator.pose(), robot.lidar.scan()
+            hit = np.isfinite(scan.ranges)
+            angles = scan.angles[hit] + pose.theta
+            xs = np.round(pose.x + scan.ranges[hit] * np.cos(angles), 2)
+            ys = np.round(pose.y + scan.ranges[hit] * np.sin(angles), 2)
+            points = np.stack([xs, ys], axis=1).tolist()
+            scans[robot.name] = json.dumps({"type": "scan", "robot": robot.name, "tick": self.runner.ticks,
+                                            "floor": pose.floor, "points": points})
+        with self._lock:
+            self._scans.update(scans)
+
+    def _asked(self, asking: Asking | None) -> None:
+        with self._lock:
+            self.asking = asking
+        self.wake()
+
+    def end(self) -> None:
+        with self._lock:
+            self.ended = True
+        self.wake()
+
+    # -- the server's side ---------------------------------------------------------------------
+
+    def hello(self) -> dict[str, Any]:
+        return {"type": "hello", "mode": "live", "scene": self.scene.as_dict(), "problems": [],
+                "answerable": self.keyboard is not None}
+
+    def since(self, seen: dict[str, Any]) -> list[str]:
+        """The messages a page needs that it has not `seen` (updated: records sent, scans' ticks,
+        the question shown, the end)."""
+        with self._lock:
+            lines = self._lines[seen.get("records", 0):]
+            scans = dict(self._scans)
+            asking, ended = self.asking, self.ended
+        messages = []
+        if lines:
+            seen["records"] = seen.get("records", 0) + len(lines)
+            messages.append('{"type":"records","records":[' + ",".join(lines) + "]}")
+        for robot, scan in scans.items():
+            if seen.setdefault("scans", {}).get(robot) is not scan:
+                seen["scans"][robot] = scan
+                messages.append(scan)
+        shown = asking.number if asking else 0
+        if seen.get("asking", 0) != shown:
+            seen["asking"] = shown
+            messages.append(json.dumps({"type": "asking", "asking": asking.as_dict() if asking else None}))
+        if ended and not seen.get("ended"):
+            seen["ended"] = True
+            messages.append(json.dumps({"type": "end", "outcome": self.runner.lifecycle.state,
+                                        "reason": self.runner.lifecycle.reason}))
+        return messages
+
+    def answer(self, number: int, text: str) -> bool:
+        """A person answered question `number` on the touchscreen: type it for the asker."""
+        asking = self.asking
+        if self.keyboard is None or asking is None or asking.number != number:
+            return False
+        self.keyboard.type(text)
+        return True
+
+    def was_drawn(self, tick: int, oldest: int) -> None:
+        """A page drew the records up to `tick` (the frame began at `oldest`)."""
+        now = time.perf_counter()
+        with self._lock:
+            at, first = self.recorded.get(tick), self.recorded.get(oldest)
+        if at is not None:
+            self.drawn.append((tick, now - at, now - (first if first is not None else at)))

@@ -1,0 +1,213 @@
+"""A recorded run read back for the page: a trace (`bwi run --trace run.jsonl`) or an MCAP file
+(`bwi run --mcap run.mcap`, whose `/trace` channel holds the same records, with the scans).
+
+Whatever the page shows at tick N comes from these records (and the floor maps). A file that
+stops short or goes wrong part of the way is read as far as it is good, and each problem is
+located (`file:line` in a trace, the message's number and time in an MCAP file); a file that is
+not ours, or from another version of the trace format, is refused.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from collections.abc import Iterator
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from app.trace import FORMAT
+from app.view.scene import Scene, grid_scene, scene_of
+from world.building import Building
+from world.diagnostics import Diagnostic, LoadError
+
+
+@dataclass
+class Recording:
+    """A run's records (record 0 first), the scans it holds (tick -> robot -> points) and what was wrong."""
+
+    source: str
+    records: list[dict[str, Any]]
+    scene: Scene
+    scans: dict[int, dict[str, dict[str, Any]]] = field(default_factory=dict)
+    problems: list[Diagnostic] = field(default_factory=list)
+    answerable = False
+
+    def hello(self) -> dict[str, Any]:
+        return {"type": "hello", "mode": "replay", "scene": self.scene.as_dict(), "answerable": False,
+                "problems": [str(p) for p in self.problems], "source": self.source}
+
+    def since(self, seen: dict[str, Any]) -> list[str]:
+        """Everything at once: the page scrubs through it."""
+        if seen.get("sent"):
+            return []
+        seen["sent"] = True
+        return [json.dumps({"type": "records", "records": self.records[1:]}, separators=(",", ":")),
+                json.dumps({"type": "scans", "scans": self.scans}, separators=(",", ":")),
+                json.dumps({"type": "end", "outcome": outcome(self.records), "reason": ""})]
+
+    def answer(self, number: int, text: str) -> bool:
+        return False  # a recording cannot be changed
+
+    def was_drawn(self, tick: int, oldest: int) -> None:
+        pass
+
+    wake = None
+
+
+def outcome(records: list[dict[str, Any]]) -> str:
+    state = "loaded"
+    for record in records:
+        for event in record.get("events", ()):
+            if event.get("kind") == "lifecycle":
+                state = event.get("to", state)
+    return state
+
+
+def check_header(first: Any, where: Diagnostic) -> str:
+    """What is wrong with a first record ('' when it is ours and of this format)."""
+    if not isinstance(first, dict) or first.get("tick") != 0 or not isinstance(first.get("tree"), list):
+        return "not a bwibots trace: its first record is not a tick-0 record with the tree"
+    written = first.get("format", "")
+    if written and written != FORMAT:
+        return f"written in trace format '{written}'; this bwi reads '{FORMAT}'"
+    return ""
+
+
+def read_jsonl(path: Path) -> tuple[list[dict[str, Any]], list[Diagnostic]]:
+    records: list[dict[str, Any]] = []
+    problems: list[Diagnostic] = []
+    with open(path, encoding="utf-8", errors="replace") as f:
+        for number, line in enumerate(f, 1):
+            if not line.strip():
+                continue
+            try:
+                record = json.loads(line)
+            except json.JSONDecodeError as exc:
+                why = "cut short (the file ends inside it)" if not line.endswith("\n") else f"not JSON: {exc.msg}"
+                problems.append(Diagnostic(str(path), number, exc.colno, f"record {why}; read up to tick "
+                                                                         f"{records[-1]['tick'] if records else 0}"))
+                break
+            if not records:
+                if why := check_header(record, Diagnostic(str(path), number, 1, "")):
+                    raise LoadError([Diagnostic(str(path), number, 1, why)])
+                if "format" not in record:
+                    problems.append(Diagnostic(str(path), number, 1, "written by an older bwi (no format): "
+                                                                     "what it does not hold is not drawn"))
+            elif not isinstance(record, dict) or record.get("tick") != records[-1]["tick"] + 1:
+                got = record.get("tick") if isinstance(record, dict) else type(record).__name__
+                problems.append(Diagnostic(str(path), number, 1, f"expected tick {records[-1]['tick'] + 1}, "
+                                                                 f"found {got}; read up to there"))
+                break
+            records.append(record)
+    if not records:
+        raise LoadError([Diagnostic(str(path), 1, 1, "empty: no trace records")])
+    return records, problems
+
+
+def building_of(header: dict[str, Any], problems: list[Diagnostic], source: str) -> Building | None:
+    from world.loader import load_building
+
+    try:
+        return load_building(header.get("building") or "default")
+    except (LoadError, OSError) as exc:
+        problems.append(Diagnostic(source, 1, 1, f"the run's building '{header.get('building')}' cannot be "
+                                                 f"read ({exc}): drawn from what the file holds"))
+        return None
+
+
+def _messages(f: Any) -> Iterator[tuple[Any, Any, Any]]:
+    """(schema, channel, message) in time order; from a file without its summary (a run that was
+    killed, a copy cut short) in the order written, as far as it goes."""
+    from mcap.exceptions import McapError
+    from mcap.reader import NonSeekingReader, make_reader
+
+    try:
+        messages = make_reader(f).iter_messages(log_time_order=True)
+        first = next(messages, None)
+    except McapError:
+        f.seek(0)
+        yield from NonSeekingReader(f).iter_messages(log_time_order=False)
+        return
+    if first is not None:
+        yield first
+        yield from messages
+
+
+def read_mcap(path: Path) -> Recording:
+    from mcap.exceptions import McapError
+    from mcap_protobuf.decoder import DecoderFactory
+
+    source = str(path)
+    records: list[dict[str, Any]] = []
+    problems: list[Diagnostic] = []
+    grids: dict[str, tuple[np.ndarray, tuple[float, float], float]] = {}
+    poses: dict[str, tuple[float, float, float, str]] = {}
+    scans: dict[int, dict[str, dict[str, Any]]] = {}
+    tick_at: dict[int, int] = {}  # log time -> tick
+    count = 0
+    with open(path, "rb") as f:
+        try:
+            factory, decoders = DecoderFactory(), {}
+            for schema, channel, message in _messages(f):
+                count += 1
+                topic, decoded = channel.topic, None
+                if channel.message_encoding == "protobuf" and schema is not None:
+                    if channel.id not in decoders:
+                        decoders[channel.id] = factory.decoder_for(channel.message_encoding, schema)
+                    decoded = decoders[channel.id](message.data)
+                if topic == "/trace":
+                    record = json.loads(message.data)
+                    if not records and (why := check_header(record, Diagnostic(source, count, 1, ""))):
+                        raise LoadError([Diagnostic(source, count, 1, f"/trace: {why}")])
+                    records.append(record)
+                    tick_at[message.log_time] = record["tick"]
+                elif topic.startswith("/map/"):
+                    cells = np.frombuffer(decoded.data, dtype=np.uint8).reshape(-1, decoded.column_count)
+                    grids[topic[5:]] = (np.where(cells == 255, -1, cells).astype(np.int8),
+                                        (decoded.pose.position.x, decoded.pose.position.y), decoded.cell_size.x)
+                elif topic.endswith("/pose"):
+                    q = decoded.pose.orientation
+                    poses[topic[1:-5]] = (decoded.pose.position.x, decoded.pose.position.y,
+                                          2 * math.atan2(q.z, q.w), decoded.frame_id.removeprefix("floor_"))
+                elif topic.endswith("/scan") and (robot := topic[1:-5]) in poses:
+                    x, y, theta, floor = poses[robot]
+                    angles = np.linspace(decoded.start_angle, decoded.end_angle, len(decoded.ranges)) + theta
+                    ranges = np.asarray(decoded.ranges)
+                    hit = ranges > 0
+                    points = np.round(np.stack([x + ranges[hit] * np.cos(angles[hit]),
+                                                y + ranges[hit] * np.sin(angles[hit])], axis=1), 2).tolist()
+                    tick = tick_at.get(message.log_time, records[-1]["tick"] if records else 0)
+                    scans.setdefault(tick, {})[robot] = {"floor": floor, "points": points}
+        except LoadError:
+            raise
+        except (McapError, ValueError, KeyError, EOFError, OSError, AttributeError) as exc:
+            if count == 0:
+                raise LoadError([Diagnostic(source, 1, 1, f"not an MCAP file we can read: {exc}")]) from exc
+            why = "the file ends inside it (cut short)" if type(exc).__name__ == "EndOfFile" else \
+                f"{type(exc).__name__}: {exc}"
+            upto = records[-1]["tick"] if records else 0
+            problems.append(Diagnostic(source, count, 1, f"message {count} cannot be read ({why}); read up to "
+                                                         f"tick {upto}"))
+    if not records:
+        raise LoadError([Diagnostic(source, 1, 1, "no /trace channel: not recorded by bwi run --mcap")])
+    building = building_of(records[0], problems, source)
+    scene = scene_of(records[0], building) if building is not None else grid_scene(records[0], grids)
+    return Recording(source, records, scene, scans, problems)
+
+
+def read_recording(path: str | Path) -> Recording:
+    """A trace (.jsonl) or MCAP file (.mcap) for the page. Raises LoadError when nothing can be shown."""
+    path = Path(path)
+    if not path.is_file():
+        raise LoadError([Diagnostic(str(path), 1, 1, "no such file")])
+    if path.suffix == ".mcap":
+        return read_mcap(path)
+    with open(path, "rb") as f:
+        if f.read(8).startswith(b"\x89MCAP"):
+            return read_mcap(path)
+    records, problems = read_jsonl(path)
+    building = building_of(records[0], problems, str(path))
+    return Recording(str(path), records, scene_of(records[0], building), {}, problems)

@@ -1,0 +1,171 @@
+"""What watching a mission in the browser costs it, and how fresh the page is.
+
+The mission is the delivery to carol (missions/delivery.yaml --set person=carol, the default
+building, seed 0: some 770 ticks of planning, navigation with localization and lidar, the elevator to
+the second floor, a question to carol) run as `bwi run` runs it,
+as fast as it can, with the trace recorded in memory both ways (the view reads it). Each round
+runs it four ways, interleaved, in this process:
+
+- plain:   no view;
+- browser: `--view` with Chromium (Debian's, headless, through Playwright) showing the live page
+           from before the first tick to the end (loaded and settled before the first tick:
+           the page's own loading is not counted): it draws the tree, the map with the lidar points and the
+           event log for every frame it is sent;
+- stalled: a page that stopped reading: a websocket client that opens the connection and then
+           never reads what it is sent, so that the server's sends to it back up. (Chromium's
+           own CPU throttling, Emulation.setCPUThrottlingRate, was tried first: it busy-waits a
+           whole core, which measures a loaded machine, not a slow page);
+- absent:  the server running, no page.
+
+Figures (medians of R rounds; spread = (max - min) / median):
+- view_vs_plain: ticks/s with the browser over ticks/s plain, same round. Goal >= 0.90.
+- view_stalled_vs_plain, view_absent_vs_plain: the same for the stalled page and for no page.
+- update_ms: the median time from a tick being recorded to the page having drawn it, for the
+  newest tick of each frame (the page reports each drawing over the websocket, so this includes
+  the way back). Goal <= 100 ms. update_ms_p90 beside it; update_oldest_ms: the same for the
+  oldest tick of each frame (which waited for the frame: frames go at most 10 a second).
+
+Chromium runs on the same two cores as the mission, as it does on a laptop.
+
+    python bench/view.py [--rounds R] [--json FILE]
+"""
+
+from __future__ import annotations
+
+import argparse
+import base64
+import io
+import json
+import os
+import socket
+import statistics
+import sys
+import threading
+import time
+from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+
+from playwright.sync_api import sync_playwright  # noqa: E402
+
+from app.mission import load_mission  # noqa: E402
+from app.runner import Runner  # noqa: E402
+from app.view.live import LiveFeed  # noqa: E402
+from app.view.server import ViewServer  # noqa: E402
+
+MISSION = Path(__file__).resolve().parents[1] / "missions" / "delivery.yaml"
+CHROMIUM = "/usr/bin/chromium"
+# A page keeps working for about a second after it has loaded (compiling its code, fonts, the first
+# paints): the mission starts after that, so that what is measured is a page watching, not loading.
+SETTLE = 1.5
+
+
+def run_mission(browser, how: str) -> tuple[float, int, list[tuple[int, float, float]]]:
+    """Ticks/s and ticks of one delivery, and (tick, newest latency, oldest latency) of each frame drawn."""
+    runner = Runner(load_mission(MISSION, {"person": "carol"}), trace_stream=io.StringIO(), keep_trace=False)
+    feed = server = page = None
+    stalled = None
+    if how != "plain":
+        feed = LiveFeed(runner)
+        server = ViewServer(feed, "127.0.0.1", 0)
+        url = server.start()
+        if how == "stalled":
+            stalled = stalled_page(server.port)
+        if how == "browser":
+            page = browser.new_page(viewport={"width": 1400, "height": 900})
+            page.goto(url)
+            # connected and loaded (the floor maps decoded, the first drawing done) before the first tick
+            page.wait_for_function("window.bwiView.tree !== null && Object.values(window.bwiView.map.images)"
+                                   ".every(image => image.complete)", timeout=60_000)
+            page.evaluate("new Promise(done => requestAnimationFrame(() => requestAnimationFrame(done)))")
+            time.sleep(SETTLE)
+    result: dict[str, float] = {}
+
+    def go() -> None:  # the mission on a thread of its own, as the page runs in its own process
+        started = time.perf_counter()
+        runner.run(after_tick=feed.tick if feed is not None else None)
+        result["rate"] = runner.ticks / (time.perf_counter() - started)
+        result["ticks"] = runner.ticks
+        if feed is not None:
+            feed.end()
+
+    worker = threading.Thread(target=go)
+    worker.start()
+    worker.join()
+    drawn = []
+    if page is not None:
+        page.wait_for_function("window.bwiView.state.outcome !== 'running'", timeout=60_000)
+        page.close()
+    if server is not None:
+        server.stop()
+        drawn = list(feed.drawn)
+    if stalled is not None:
+        stalled.close()
+    return result["rate"], int(result["ticks"]), drawn
+
+
+def stalled_page(port: int) -> socket.socket:
+    """A websocket that is opened (the handshake read) and then never read from again."""
+    page = socket.create_connection(("127.0.0.1", port))
+    page.setsockopt(socket.SOL_SOCKET, socket.SO_RCVBUF, 4096)  # the kernel keeps little for it
+    key = base64.b64encode(os.urandom(16)).decode()
+    page.sendall((f"GET /ws HTTP/1.1\r\nHost: 127.0.0.1:{port}\r\nUpgrade: websocket\r\nConnection: Upgrade\r\n"
+                  f"Sec-WebSocket-Key: {key}\r\nSec-WebSocket-Version: 13\r\n\r\n").encode())
+    answer = b""
+    while b"\r\n\r\n" not in answer:
+        answer += page.recv(1)
+    assert answer.startswith(b"HTTP/1.1 101"), answer
+    return page
+
+
+def spread(values: list[float]) -> float:
+    return (max(values) - min(values)) / statistics.median(values) * 100
+
+
+def main() -> int:
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    parser.add_argument("--rounds", type=int, default=7)
+    parser.add_argument("--json", metavar="FILE")
+    args = parser.parse_args()
+    ways = ("plain", "browser", "stalled", "absent")
+    rates: dict[str, list[float]] = {w: [] for w in ways}
+    newest: list[float] = []
+    oldest: list[float] = []
+    with sync_playwright() as playwright:
+        browser = playwright.chromium.launch(executable_path=CHROMIUM, headless=True,
+                                             args=["--no-sandbox"] if os.geteuid() == 0 else [])
+        run_mission(browser, "browser")  # warm: imports, caches of the building, the browser's first page
+        for _ in range(args.rounds):
+            for way in ways:
+                rate, ticks, drawn = run_mission(browser, way)
+                rates[way].append(rate)
+                if way == "browser":
+                    newest += [n * 1000 for _, n, _ in drawn]
+                    oldest += [o * 1000 for _, _, o in drawn]
+        browser.close()
+    median = {w: statistics.median(v) for w, v in rates.items()}
+    ratios = {w: statistics.median([b / p for b, p in zip(rates[w], rates["plain"])]) for w in ways[1:]}
+    deciles = statistics.quantiles(newest, n=10)
+    figures = {"view_vs_plain": round(ratios["browser"], 3), "view_stalled_vs_plain": round(ratios["stalled"], 3),
+               "view_absent_vs_plain": round(ratios["absent"], 3),
+               "update_ms": round(statistics.median(newest), 1), "update_ms_p10": round(deciles[0], 1),
+               "update_ms_p90": round(deciles[-1], 1), "update_oldest_ms": round(statistics.median(oldest), 1),
+               "frames": len(newest), "rounds": args.rounds,
+               **{f"ticks_per_s_{w}": round(median[w], 1) for w in ways},
+               **{f"ticks_per_s_{w}_spread_pct": round(spread(rates[w]), 1) for w in ways}}
+    print(f"delivery to carol ({ticks} ticks), median of {args.rounds} interleaved rounds")
+    print(f"{'run':24} {'ticks/s':>9} {'spread':>8} {'vs plain':>9} {'goal':>7}")
+    goals = {"browser": ">= 0.90"}
+    for way in ways:
+        ratio = "" if way == "plain" else f"{ratios[way]:.3f}"
+        print(f"{way:24} {median[way]:>9.1f} {spread(rates[way]):>7.1f}% {ratio:>9} {goals.get(way, ''):>7}")
+    print(f"tick -> drawn (newest tick of a frame): median {figures['update_ms']} ms "
+          f"(p10 {figures['update_ms_p10']}, p90 {figures['update_ms_p90']}; goal <= 100 ms) over "
+          f"{len(newest)} frames; oldest tick of a frame: median {figures['update_oldest_ms']} ms")
+    if args.json:
+        Path(args.json).write_text(json.dumps(figures, indent=2) + "\n")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
