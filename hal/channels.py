@@ -11,7 +11,7 @@ from hal.request import Request
 
 
 class Conversation(Protocol):
-    def say(self, channel: str, text: str) -> None: ...
+    def say(self, channel: str, text: str, image: str = "") -> None: ...
 
     def ask(self, channel: str, question: Question | None, timeout: float) -> Request[Any]: ...
 
@@ -34,8 +34,8 @@ class ChannelScreen:
     def __init__(self, conversation: Conversation):
         self.conversation = conversation
 
-    def show(self, text: str) -> None:
-        self.conversation.say("screen", text)
+    def show(self, text: str, image: str = "") -> None:
+        self.conversation.say("screen", text, image)
 
     def ask(self, question: Question, timeout: float) -> Request[str]:
         return self.conversation.ask("screen", question, timeout)

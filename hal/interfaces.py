@@ -220,8 +220,13 @@ class Voice(Protocol):
         ...
 
 
+PICTURES = {".png": "image/png", ".jpg": "image/jpeg", ".jpeg": "image/jpeg"}  # what a screen shows, by suffix
+
+
 class Screen(Protocol):
-    def show(self, text: str) -> None: ...
+    def show(self, text: str, image: str = "") -> None:
+        """Show `text`, and with it the picture in the file `image` (PNG or JPEG) when one is named."""
+        ...
 
     def ask(self, question: Question, timeout: float) -> Request[str]:
         """Show the question and wait for a typed answer or a chosen option."""

@@ -28,10 +28,11 @@ class Terminal:
         self.keyboard.read_terminal(lines)
         self._asking: list[tuple[Request, str, float, Question | None]] = []  # (request, channel, deadline, q)
 
-    def say(self, channel: str, text: str) -> None:
+    def say(self, channel: str, text: str, image: str = "") -> None:
         command = "say" if channel == "voice" else "show"
-        self.emit({"kind": "hal", "robot": self.robot, "command": command, "text": text})
-        print(f"[robot] {text}", file=self.out, flush=True)
+        self.emit({"kind": "hal", "robot": self.robot, "command": command, "text": text,
+                   **({"image": image} if image else {})})
+        print(f"[robot] {text}" + (f" (picture: {image})" if image else ""), file=self.out, flush=True)
 
     def ask(self, channel: str, question: Question | None, timeout: float) -> Request[Any]:
         request: Request[Any] = Request(f"{channel}: {question.text if question else 'listen'}")

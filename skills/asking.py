@@ -9,11 +9,12 @@ or the one the question is addressed to; on a real robot whoever is there.
 
 from __future__ import annotations
 
+from pathlib import Path
 from typing import Any
 
 from py_trees.common import Status
 
-from hal.interfaces import Question
+from hal.interfaces import PICTURES, Question
 from hal.request import DONE, Request
 from skills.base import Skill
 from skills.ports import PortInformation
@@ -123,6 +124,32 @@ class Say(Skill, tag="say"):
         robot = self.context.require_robot(self.TAG)
         robot.voice.say(self.get_input("text"))
         robot.screen.show(self.get_input("text"))
+        return Status.SUCCESS
+
+
+class Show(Skill, tag="show"):
+    """Show text, and a picture with it, on the robot's screen (it is not said), then SUCCESS."""
+
+    INPUT_PORTS = {
+        "text": PortInformation(str, description="what to show"),
+        "image": PortInformation(str, default_value="", description="a picture file (PNG or JPEG) to show with it, "
+                                                                    "relative to where bwi runs; empty: none"),
+    }
+    OUTPUT_PORTS: dict[str, PortInformation] = {}
+
+    @classmethod
+    def check_literals(cls, literals: dict[str, Any]) -> dict[str, str]:
+        image = literals.get("image", "")
+        if image and Path(image).suffix.lower() not in PICTURES:
+            return {"image": f"a picture is a {' or '.join(sorted(PICTURES))} file, not '{image}'"}
+        if image and not Path(image).is_file():
+            return {"image": f"no picture file '{image}'"}
+        return {}
+
+    def update(self) -> Status:
+        robot = self.context.require_robot(self.TAG)
+        image = self.get_input("image")
+        robot.screen.show(self.get_input("text"), str(Path(image).resolve()) if image else "")
         return Status.SUCCESS
 
 

@@ -14,6 +14,7 @@ import pytest
 from app.cli import main
 from app.mission import load_mission
 from app.runner import Runner
+from app.testing import tree_mission
 from app.trace import Trace
 from app.view.live import LiveFeed
 from app.view.replay import read_recording
@@ -234,3 +235,33 @@ def test_a_page_answers_only_the_question_being_asked(repo, monkeypatch):
     finally:
         runner.backend.close()
 
+
+
+def test_a_picture_shown_on_the_screen_is_served_and_no_other_file(tmp_path, write):
+    import cv2
+    import numpy as np
+
+    picture = tmp_path / "lab.png"
+    cv2.imwrite(str(picture), np.full((8, 8, 3), 200, np.uint8))
+    tree = f"root:\n  show: {{text: This is the lab, image: '{picture}'}}\n"
+    runner = Runner(tree_mission(tree), keep_trace=True)
+    feed = LiveFeed(runner)
+    server = ViewServer(feed, "127.0.0.1", 0)
+    server.start()
+    try:
+        runner.run()
+        (shown,) = [e for _, e in runner.result().trace.events("hal") if e.get("command") == "show"]
+        assert shown == {"kind": "hal", "robot": "bwibot", "command": "show", "text": "This is the lab",
+                         "image": str(picture)}
+
+        async def get(path: str) -> tuple[int, bytes]:
+            async with aiohttp.ClientSession() as session:
+                async with session.get(f"http://127.0.0.1:{server.port}/picture", params={"path": path}) as answer:
+                    return answer.status, await answer.read()
+
+        assert asyncio.run(get(str(picture))) == (200, picture.read_bytes())
+        assert asyncio.run(get("/etc/passwd"))[0] == 404  # only what the run showed
+    finally:
+        server.stop()
+    with pytest.raises(LoadError, match="no picture file 'nowhere.png'"):
+        tree_mission("root:\n  show: {text: Hi, image: nowhere.png}\n")

@@ -213,3 +213,25 @@ def test_the_touchscreen_is_the_screen_of_a_robot_over_ros(browser, repo, tmp_pa
     trace = Trace.load(trace_file)
     assert [(e["person"], e["says"]) for _, e in trace.events("person")] == [("terminal", "yes")]
     assert trace.outcome == "succeeded" and trace.header["hal"] == "ros"
+
+
+def test_the_touchscreen_shows_the_picture_the_robot_shows(browser, repo, tmp_path):
+    import cv2
+    import numpy as np
+
+    from app.runner import Runner
+    from app.testing import tree_mission
+
+    picture, trace_file = tmp_path / "map.png", tmp_path / "shown.jsonl"
+    cv2.imwrite(str(picture), np.full((30, 40, 3), (40, 160, 40), np.uint8))
+    tree = f"root:\n  show: {{text: Here is the way to the lab, image: '{picture}'}}\n"
+    with open(trace_file, "w") as stream:
+        Runner(tree_mission(tree), trace_stream=stream).run()
+    bwi = Bwi(repo, "view", "--replay", str(trace_file), "--port", "0")
+    try:
+        screen, errors = watched(browser, bwi.url().rstrip("/") + "/screen/bwibot")
+        screen.wait_for_function("document.getElementById('picture').naturalWidth === 40", timeout=WAIT_MS)
+        assert screen.inner_text("#said") == "Here is the way to the lab" and not errors
+    finally:
+        assert bwi.finish(interrupt=True) == 0
+        bwi.stop()

@@ -18,7 +18,7 @@ from typing import Any
 import numpy as np
 
 from app.runner import Runner
-from app.view.scene import Scene, scene_of
+from app.view.scene import Scene, scene_of, shown_pictures
 from hal.keyboard import Asking
 
 FRAME = 0.1  # seconds of wall time between the frames a page is sent (10 Hz at most)
@@ -39,6 +39,7 @@ class LiveFeed:
         self.recorded: dict[int, float] = {}  # tick -> wall time it was recorded (perf_counter)
         self.drawn: list[tuple[int, float, float]] = []  # (tick, recorded -> drawn seconds, frame's oldest)
         self.asking: Asking | None = None
+        self.pictures: set[str] = set()  # the picture files the run has shown: the only files served
         self.ended = False
         self.wake: Callable[[], None] = lambda: None  # the server's: something new to send
         runner.recorder.listeners.append(self._record)
@@ -55,6 +56,7 @@ class LiveFeed:
         with self._lock:
             self._lines.append(line)
             self.recorded[record["tick"]] = time.perf_counter()
+        self.pictures.update(shown_pictures(record))
         self.wake()
 
     def tick(self) -> None:

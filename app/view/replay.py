@@ -19,7 +19,7 @@ from typing import Any
 import numpy as np
 
 from app.trace import FORMAT
-from app.view.scene import Scene, grid_scene, scene_of
+from app.view.scene import Scene, grid_scene, scene_of, shown_pictures
 from world.building import Building
 from world.diagnostics import Diagnostic, LoadError
 
@@ -34,6 +34,10 @@ class Recording:
     scans: dict[int, dict[str, dict[str, Any]]] = field(default_factory=dict)
     problems: list[Diagnostic] = field(default_factory=list)
     answerable = False
+
+    @property
+    def pictures(self) -> set[str]:
+        return {picture for record in self.records for picture in shown_pictures(record)}
 
     def hello(self) -> dict[str, Any]:
         return {"type": "hello", "mode": "replay", "scene": self.scene.as_dict(), "answerable": False,

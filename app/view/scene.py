@@ -34,6 +34,11 @@ class Scene:
         return {"run": self.run, "tree": self.tree, "floors": self.floors, "doors": self.doors, "rooms": self.rooms}
 
 
+def shown_pictures(record: dict[str, Any]) -> set[str]:
+    """The picture files a trace record's events showed on a robot's screen."""
+    return {e["image"] for e in record.get("events", ()) if e.get("kind") == "hal" and e.get("image")}
+
+
 def map_png(cells: np.ndarray) -> bytes:
     """An occupancy grid (row 0 at the map's lowest y; -1 unknown, 0..100 occupied) as a PNG with
     north up."""

@@ -1,7 +1,8 @@
 """The view's web server (aiohttp), on a thread and event loop of its own beside the tick loop.
 
 Routes: `/` the mission page, `/screen/<robot>` the robot's touchscreen, `/map/<floor>.png`,
-`/static/...`, and `/ws`, the websocket every page talks over:
+`/picture?path=` (a picture the run showed on a screen, and no other file), `/static/...`, and
+`/ws`, the websocket every page talks over:
 
     server -> page  {"type": "hello", "mode": "live"|"replay", "scene": {...}, "problems": [...]}
                     {"type": "records", "records": [trace records...]}    (in order, each once)
@@ -29,18 +30,21 @@ import json
 import secrets
 import threading
 from importlib import resources
+from pathlib import Path
 from typing import Any, Protocol
 from urllib.parse import urlsplit
 
 from aiohttp import WSMsgType, web
 
 from app.view.live import FRAME
+from hal.interfaces import PICTURES
 
 
 class Source(Protocol):
     """What a page shows: a live run (app.view.live) or a recording (app.view.replay)."""
 
     scene: Any
+    pictures: set[str]  # the picture files the run showed on a screen
 
     def hello(self) -> dict[str, Any]: ...
 
@@ -120,6 +124,7 @@ class ViewServer:
         app = web.Application(middlewares=[self._guard])
         app.add_routes([web.get("/", self._page("view.html")), web.get("/screen/{robot}", self._page("screen.html")),
                         web.get("/map/{floor}.png", self._map), web.get("/ws", self._websocket),
+                        web.get("/picture", self._picture),
                         web.get("/static/{name}", self._static),
                         web.get("/favicon.ico", lambda request: web.Response(status=204))])
         self._runner = web.AppRunner(app, access_log=None, handle_signals=False)
@@ -197,6 +202,14 @@ class ViewServer:
         if png is None:
             raise web.HTTPNotFound(text="no such floor\n")
         return web.Response(body=png, content_type="image/png")
+
+    async def _picture(self, request: web.Request) -> web.StreamResponse:
+        """A picture the run showed on a screen (`?path=`): no other file of this computer is served."""
+        path = request.query.get("path", "")
+        kind = PICTURES.get(Path(path).suffix.lower())
+        if path not in self.source.pictures or kind is None or not Path(path).is_file():
+            raise web.HTTPNotFound(text="no such picture in this run\n")
+        return web.Response(body=Path(path).read_bytes(), content_type=kind)
 
     async def _websocket(self, request: web.Request) -> web.StreamResponse:
         origin = request.headers.get("Origin")

@@ -4,7 +4,7 @@ Where the robot side offers dialog (`bwi sim serve` does: its simulated people h
 a touchscreen or speech node on a real robot can), questions and answers travel as JSON in
 std_msgs/String, version 1:
 
-- `dialog/say`    {"v": 1, "channel": "voice" | "screen", "text": ...}
+- `dialog/say`    {"v": 1, "channel": "voice" | "screen", "text": ...[, "image": a picture file's path]}
 - `dialog/ask`    {"v": 1, "id": N, "channel": "voice" | "screen" | "listen", "timeout": s,
                    "question": {"text", "kind", "about", "choices", "to"}}
 - `dialog/answer` {"v": 1, "id": N, "status": "done" | "failed", "result": [[text, score], ...] for
@@ -65,10 +65,11 @@ class RosDialog:
         if isinstance(answer, dict) and answer.get("v") == VERSION:
             self._answers.put(answer)
 
-    def say(self, channel: str, text: str) -> None:
+    def say(self, channel: str, text: str, image: str = "") -> None:
         command = "say" if channel == "voice" else "show"
-        self.emit({"kind": "hal", "robot": self.robot, "command": command, "text": text})
-        self.say_topic.publish(String(json.dumps({"v": VERSION, "channel": channel, "text": text})))
+        pictured = {"image": image} if image else {}
+        self.emit({"kind": "hal", "robot": self.robot, "command": command, "text": text, **pictured})
+        self.say_topic.publish(String(json.dumps({"v": VERSION, "channel": channel, "text": text, **pictured})))
 
     def ask(self, channel: str, question: Question | None, timeout: float) -> Request:
         number = next(self._ids)

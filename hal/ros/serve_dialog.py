@@ -43,8 +43,10 @@ class DialogServer:
         while not self._incoming.empty():
             kind, body = self._incoming.get()
             if kind == "say":
-                device = self.robot.screen.show if body.get("channel") == "screen" else self.robot.voice.say
-                device(str(body.get("text", "")))
+                if body.get("channel") == "screen":
+                    self.robot.screen.show(str(body.get("text", "")), str(body.get("image", "")))
+                else:
+                    self.robot.voice.say(str(body.get("text", "")))
                 continue
             number, channel, timeout = int(body.get("id", 0)), str(body.get("channel")), float(body.get("timeout", 10))
             try:

@@ -127,8 +127,9 @@ class SimScreen:
     def __init__(self, world: SimWorld, robot: str):
         self.world, self.robot = world, robot
 
-    def show(self, text: str) -> None:
-        self.world.emit({"kind": "hal", "robot": self.robot, "command": "show", "text": text})
+    def show(self, text: str, image: str = "") -> None:
+        self.world.emit({"kind": "hal", "robot": self.robot, "command": "show", "text": text,
+                         **({"image": image} if image else {})})
 
     def ask(self, question: Question, timeout: float) -> Request[str]:
         return converse(self.world, self.robot, question, timeout, "ask_screen")

@@ -63,6 +63,18 @@ function describeEvent(event) {
       break;
     case "person":
       return `${e.person} answers ${e.robot}: "${e.says}"`;
+    case "planned":
+      return `${e.skill} carries out: ${(e.plan || []).join(", ")}`;
+    case "replan":
+      return `${e.skill} replans (${e.reason}): ${(e.plan || []).join(", ") || "no plan"}`;
+    case "reached":
+      return `${e.skill} reached ${e.goal} (${e.actions} actions, ${e.replans} replans)`;
+    case "asked":
+      return `${e.skill} asks (${e.channel}): ${e.text}`;
+    case "answered":
+      return `${e.skill}: ${e.by} answered "${e.text}"`;
+    case "speech":
+      return `heard "${e.heard}", recognized ${(e.recognized || []).map(([t, p]) => `${t} (${p})`).join(", ")}`;
     case "observe":
       return `observed ${(e.fluents || []).join(", ")}`;
     case "navigate":

@@ -32,6 +32,7 @@ function heard(event) {
   if (event.kind === "hal" && (event.command === "say" || event.command === "show")) {
     screen.said = event.text;
     $("said").textContent = event.text;
+    if (event.command === "show") showPicture(event.image);
     remember(`robot: ${event.text}`);
   } else if (event.kind === "hal" && (event.command || "").startsWith("ask")) {
     remember(`robot asks: ${event.text}`);
@@ -39,6 +40,16 @@ function heard(event) {
   } else if (event.kind === "person") {
     remember(`${event.person}: ${event.says}`);
   }
+}
+
+function showPicture(path) {
+  // what the screen shows with its text: that picture, or none
+  const picture = $("picture");
+  picture.hidden = !path;
+  if (!path) return picture.removeAttribute("src");
+  const token = new URLSearchParams(location.search).get("token");
+  picture.src = "/picture?path=" + encodeURIComponent(path) + (token ? "&token=" + encodeURIComponent(token) : "");
+  picture.alt = path.split("/").pop();
 }
 
 function remember(line) {
