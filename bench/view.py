@@ -4,7 +4,7 @@ The mission is the delivery to carol (missions/delivery.yaml --set person=carol,
 building, seed 0: some 770 ticks of planning, navigation with localization and lidar, the elevator to
 the second floor, a question to carol) run as `bwi run` runs it,
 as fast as it can, with the trace recorded in memory both ways (the view reads it). Each round
-runs it four ways, interleaved, in this process:
+runs it four ways, interleaved (each way first in turn), in this process:
 
 - plain:   no view;
 - browser: `--view` with Chromium (Debian's, headless, through Playwright) showing the live page
@@ -20,6 +20,8 @@ runs it four ways, interleaved, in this process:
 Figures (medians of R rounds; spread = (max - min) / median):
 - view_vs_plain: ticks/s with the browser over ticks/s plain, same round. Goal >= 0.90.
 - view_stalled_vs_plain, view_absent_vs_plain: the same for the stalled page and for no page.
+- tick_loop_in_view_pct: the share of the tick loop's wall time spent in the view's code (the
+  feed timing itself): what the view costs the mission whatever the machine's noise.
 - update_ms: the median time from a tick being recorded to the page having drawn it, for the
   newest tick of each frame (the page reports each drawing over the websocket, so this includes
   the way back). Goal <= 100 ms. update_ms_p90 beside it; update_oldest_ms: the same for the
@@ -60,8 +62,9 @@ CHROMIUM = "/usr/bin/chromium"
 SETTLE = 1.5
 
 
-def run_mission(browser, how: str) -> tuple[float, int, list[tuple[int, float, float]]]:
-    """Ticks/s and ticks of one delivery, and (tick, newest latency, oldest latency) of each frame drawn."""
+def run_mission(browser, how: str) -> tuple[float, int, list[tuple[int, float, float]], float]:
+    """Ticks/s and ticks of one delivery, (tick, newest latency, oldest latency) of each frame drawn, and
+    the share of the tick loop's time spent in the view."""
     runner = Runner(load_mission(MISSION, {"person": "carol"}), trace_stream=io.StringIO(), keep_trace=False)
     feed = server = page = None
     stalled = None
@@ -84,7 +87,8 @@ def run_mission(browser, how: str) -> tuple[float, int, list[tuple[int, float, f
     def go() -> None:  # the mission on a thread of its own, as the page runs in its own process
         started = time.perf_counter()
         runner.run(after_tick=feed.tick if feed is not None else None)
-        result["rate"] = runner.ticks / (time.perf_counter() - started)
+        result["wall"] = time.perf_counter() - started
+        result["rate"] = runner.ticks / result["wall"]
         result["ticks"] = runner.ticks
         if feed is not None:
             feed.end()
@@ -101,7 +105,7 @@ def run_mission(browser, how: str) -> tuple[float, int, list[tuple[int, float, f
         drawn = list(feed.drawn)
     if stalled is not None:
         stalled.close()
-    return result["rate"], int(result["ticks"]), drawn
+    return result["rate"], int(result["ticks"]), drawn, (feed.spent / result["wall"] if feed else 0.0)
 
 
 def stalled_page(port: int) -> socket.socket:
@@ -129,16 +133,18 @@ def main() -> int:
     args = parser.parse_args()
     ways = ("plain", "browser", "stalled", "absent")
     rates: dict[str, list[float]] = {w: [] for w in ways}
+    shares: dict[str, list[float]] = {w: [] for w in ways}
     newest: list[float] = []
     oldest: list[float] = []
     with sync_playwright() as playwright:
         browser = playwright.chromium.launch(executable_path=CHROMIUM, headless=True,
                                              args=["--no-sandbox"] if os.geteuid() == 0 else [])
         run_mission(browser, "browser")  # warm: imports, caches of the building, the browser's first page
-        for _ in range(args.rounds):
-            for way in ways:
-                rate, ticks, drawn = run_mission(browser, way)
+        for round_ in range(args.rounds):
+            for way in ways[round_ % len(ways):] + ways[:round_ % len(ways)]:  # each way first in turn
+                rate, ticks, drawn, share = run_mission(browser, way)
                 rates[way].append(rate)
+                shares[way].append(share * 100)
                 if way == "browser":
                     newest += [n * 1000 for _, n, _ in drawn]
                     oldest += [o * 1000 for _, _, o in drawn]
@@ -151,6 +157,7 @@ def main() -> int:
                "update_ms": round(statistics.median(newest), 1), "update_ms_p10": round(deciles[0], 1),
                "update_ms_p90": round(deciles[-1], 1), "update_oldest_ms": round(statistics.median(oldest), 1),
                "frames": len(newest), "rounds": args.rounds,
+               "tick_loop_in_view_pct": round(statistics.median(shares["browser"]), 2),
                **{f"ticks_per_s_{w}": round(median[w], 1) for w in ways},
                **{f"ticks_per_s_{w}_spread_pct": round(spread(rates[w]), 1) for w in ways}}
     print(f"delivery to carol ({ticks} ticks), median of {args.rounds} interleaved rounds")
@@ -162,6 +169,9 @@ def main() -> int:
     print(f"tick -> drawn (newest tick of a frame): median {figures['update_ms']} ms "
           f"(p10 {figures['update_ms_p10']}, p90 {figures['update_ms_p90']}; goal <= 100 ms) over "
           f"{len(newest)} frames; oldest tick of a frame: median {figures['update_oldest_ms']} ms")
+    print(f"the tick loop's own time in the view (handing records and scans over): "
+          f"{figures['tick_loop_in_view_pct']} % with the browser (median); the rest of any difference is "
+          "the browser's and the server's use of the cores, and the machine's noise (see the spread)")
     if args.json:
         Path(args.json).write_text(json.dumps(figures, indent=2) + "\n")
     return 0

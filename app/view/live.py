@@ -41,6 +41,7 @@ class LiveFeed:
         self.asking: Asking | None = None
         self.pictures: set[str] = set()  # the picture files the run has shown: the only files served
         self.ended = False
+        self.spent = 0.0  # seconds of the tick loop's time spent here (bench/view.py reports it)
         self.wake: Callable[[], None] = lambda: None  # the server's: something new to send
         runner.recorder.listeners.append(self._record)
         self.keyboard = runner.backend.keyboard
@@ -53,16 +54,19 @@ class LiveFeed:
     def _record(self, record: dict[str, Any], line: str) -> None:
         if record["tick"] == 0:
             return
+        started = time.perf_counter()
         with self._lock:
             self._lines.append(line)
-            self.recorded[record["tick"]] = time.perf_counter()
+            self.recorded[record["tick"]] = started
         self.pictures.update(shown_pictures(record))
         self.wake()
+        self.spent += time.perf_counter() - started
 
     def tick(self) -> None:
         """After each tick: the robots' scans, when a frame's time has passed since the last ones."""
         now = time.perf_counter()
         if now - self._scanned < FRAME:
+            self.spent += time.perf_counter() - now
             return
         self._scanned = now
         scans = {}
@@ -79,6 +83,7 @@ class LiveFeed:
                                             "floor": pose.floor, "points": points})
         with self._lock:
             self._scans.update(scans)
+        self.spent += time.perf_counter() - now
 
     def _asked(self, asking: Asking | None) -> None:
         with self._lock:
