@@ -126,7 +126,7 @@ class ViewServer:
                         web.get("/map/{floor}.png", self._map), web.get("/ws", self._websocket),
                         web.get("/picture", self._picture),
                         web.get("/static/{name}", self._static),
-                        web.get("/favicon.ico", lambda request: web.Response(status=204))])
+                        web.get("/favicon.ico", self._no_icon)])
         self._runner = web.AppRunner(app, access_log=None, handle_signals=False)
         await self._runner.setup()
         site = web.TCPSite(self._runner, self.host, self.port)
@@ -188,6 +188,9 @@ class ViewServer:
             return web.Response(text=(STATIC / name).read_text(encoding="utf-8"), content_type="text/html",
                                 headers={"Cache-Control": "no-store"})
         return page
+
+    async def _no_icon(self, request: web.Request) -> web.StreamResponse:
+        return web.Response(status=204)
 
     async def _static(self, request: web.Request) -> web.StreamResponse:
         name = request.match_info["name"]
