@@ -16,7 +16,7 @@ EXIT_OK, EXIT_INVALID = 0, 2
 DEFAULT_PORT = 8765
 
 
-def _port(text: str) -> int:
+def port_number(text: str) -> int:
     try:
         port = int(text)
     except ValueError:
@@ -30,7 +30,8 @@ def add_server_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--host", default="127.0.0.1",
                         help="address to serve the view on (default 127.0.0.1, this machine only; any other "
                              "needs the token bwi prints)")
-    parser.add_argument("--port", type=_port, default=DEFAULT_PORT, help=f"the view's port (default {DEFAULT_PORT})")
+    parser.add_argument("--port", type=port_number, default=DEFAULT_PORT,
+                        help=f"the view's port (default {DEFAULT_PORT})")
 
 
 def add_view_command(commands: argparse._SubParsersAction) -> None:

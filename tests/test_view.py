@@ -21,7 +21,7 @@ from app.view.replay import read_recording
 from app.view.server import ViewError, ViewServer, is_loopback, new_token
 from hal.interfaces import Question
 from hal.keyboard import Keyboard
-from hal.ros.launch import free_port  # a free loopback port (nothing of ROS is started)
+from hal.net import free_port
 from world.diagnostics import LoadError
 
 

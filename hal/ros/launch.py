@@ -5,7 +5,6 @@ benchmarks and the tests use it; a user starts the same two by hand (README)."""
 from __future__ import annotations
 
 import os
-import socket
 import subprocess
 import sys
 import time
@@ -13,15 +12,11 @@ import xmlrpc.client
 from dataclasses import dataclass
 from pathlib import Path
 
+from hal.net import free_port
+
 ROSMASTER = "/usr/bin/rosmaster"
 START_LIMIT = 30.0  # seconds a process may take to answer on a slow machine
 PROJECT = Path(__file__).resolve().parents[2]
-
-
-def free_port() -> int:
-    with socket.socket() as s:
-        s.bind(("127.0.0.1", 0))
-        return int(s.getsockname()[1])
 
 
 @dataclass

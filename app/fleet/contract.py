@@ -1,0 +1,130 @@
+"""The fleet's topics and payloads over MQTT 5, version 1, in the spirit of VDA 5050: every payload is
+a JSON object with `"v": 1`, checked against its JSON Schema when it is received.
+
+    bwi/v1/<robot>/state        robot -> all, retained: where it is, its battery, busy or idle, its
+                                task and the tree node running
+    bwi/v1/<robot>/connection   robot -> all, retained: online, or offline (its MQTT last will)
+    bwi/v1/<robot>/task         coordinator -> robot: call for a bid, assign, abort
+    bwi/v1/<robot>/bid          robot -> coordinator: its cost for a task called for
+    bwi/v1/<robot>/report       robot -> coordinator: a task running, done or failed, and why
+    bwi/v1/fleet/submit         anyone allowed -> coordinator: a task to do (a mission and its params)
+    bwi/v1/fleet/tasks          coordinator -> all, retained: the task board
+
+A payload that is not JSON, too large, of another version, against its schema, or from a robot
+name that is not the topic's, is refused with the reason (`Refused`), never half taken.
+"""
+
+from __future__ import annotations
+
+import json
+import re
+from dataclasses import dataclass
+from typing import Any
+
+import jsonschema
+
+VERSION = 1
+PREFIX = f"bwi/v{VERSION}"
+MAX_PAYLOAD = 64 * 1024  # bytes: a task board of a few hundred tasks; anything bigger is refused
+ROBOT_NAME = r"^[a-z][a-z0-9_]{0,31}$"  # a robot's name is one topic level, and its broker user name
+TASK_ID = r"^[A-Za-z0-9_.:-]{1,64}$"
+STATUSES = ("queued", "assigned", "running", "done", "failed")
+
+_name = {"type": "string", "pattern": ROBOT_NAME}
+_task = {"type": "string", "pattern": TASK_ID}
+_v = {"const": VERSION}
+_pose = {"type": "object", "required": ["x", "y", "theta", "floor"], "additionalProperties": False,
+         "properties": {"x": {"type": "number"}, "y": {"type": "number"}, "theta": {"type": "number"},
+                        "floor": {"type": "string", "maxLength": 64}}}
+_params = {"type": "object", "maxProperties": 32,
+           "additionalProperties": {"type": ["string", "number", "boolean"]}}
+_mission = {"type": "string", "minLength": 1, "maxLength": 512}
+
+
+def _object(required: list[str], **properties: Any) -> dict[str, Any]:
+    return {"type": "object", "required": ["v", *required], "additionalProperties": False,
+            "properties": {"v": _v, **properties}}
+
+
+SCHEMAS: dict[str, dict[str, Any]] = {
+    "state": _object(["robot", "time", "pose", "busy"], robot=_name, time={"type": "number", "minimum": 0},
+                     pose=_pose, battery={"type": "number", "minimum": 0, "maximum": 1}, busy={"type": "boolean"},
+                     task={"type": ["string", "null"], "pattern": TASK_ID},
+                     node={"type": ["string", "null"], "maxLength": 512}),
+    "connection": _object(["robot", "state"], robot=_name, state={"enum": ["online", "offline"]}),
+    "task": _object(["order", "task"], order={"enum": ["call", "assign", "abort"]}, task=_task, mission=_mission,
+                    params=_params, reason={"type": "string", "maxLength": 512}),
+    "bid": _object(["robot", "task", "cost"], robot=_name, task=_task,
+                   cost={"type": ["number", "null"], "minimum": 0}, reason={"type": "string", "maxLength": 512}),
+    "report": _object(["robot", "task", "status"], robot=_name, task=_task,
+                      status={"enum": ["running", "done", "failed"]}, reason={"type": "string", "maxLength": 1024},
+                      summary={"type": "object"}),
+    "submit": _object(["mission"], mission=_mission, params=_params, task=_task),
+    "tasks": _object(["tasks"], tasks={"type": "array", "maxItems": 1000, "items": {
+        "type": "object", "required": ["task", "mission", "status"], "additionalProperties": False,
+        "properties": {"task": _task, "mission": _mission, "params": _params, "status": {"enum": list(STATUSES)},
+                       "robot": {"type": ["string", "null"]}, "reason": {"type": "string"},
+                       "submitted": {"type": "number"}, "finished": {"type": ["number", "null"]}}}}),
+}
+ROBOT_KINDS = ("state", "connection", "task", "bid", "report")  # bwi/v1/<robot>/<kind>
+FLEET_KINDS = ("submit", "tasks")  # bwi/v1/fleet/<kind>
+_VALIDATORS = {kind: jsonschema.Draft202012Validator(schema) for kind, schema in SCHEMAS.items()}
+
+
+class Refused(ValueError):
+    """A message the fleet does not take, and why."""
+
+
+@dataclass(frozen=True)
+class Message:
+    """A checked message: its kind (state, bid, ...), the robot its topic names (None for fleet topics)
+    and its payload."""
+
+    kind: str
+    robot: str | None
+    body: dict[str, Any]
+
+
+def topic(kind: str, robot: str | None = None) -> str:
+    if kind in FLEET_KINDS:
+        return f"{PREFIX}/fleet/{kind}"
+    if kind not in ROBOT_KINDS or robot is None or not re.match(ROBOT_NAME, robot):
+        raise ValueError(f"no topic for {kind!r} of robot {robot!r}")
+    return f"{PREFIX}/{robot}/{kind}"
+
+
+def read(topic_name: str, payload: bytes) -> Message:
+    """The message on `topic_name`, checked; raises Refused."""
+    parts = topic_name.split("/")
+    if len(parts) != 4 or "/".join(parts[:2]) != PREFIX:
+        raise Refused(f"not a {PREFIX} topic: {topic_name}")
+    owner, kind = parts[2], parts[3]
+    robot = None if owner == "fleet" else owner
+    if (robot is None and kind not in FLEET_KINDS) or (robot is not None and kind not in ROBOT_KINDS):
+        raise Refused(f"no such topic: {topic_name}")
+    if robot is not None and not re.match(ROBOT_NAME, robot):
+        raise Refused(f"'{robot}' is not a robot's name (lower case letters, digits, _; up to 32)")
+    if len(payload) > MAX_PAYLOAD:
+        raise Refused(f"{topic_name}: {len(payload)} bytes, more than {MAX_PAYLOAD}")
+    try:
+        body = json.loads(payload.decode("utf-8"))
+    except (UnicodeDecodeError, json.JSONDecodeError) as exc:
+        raise Refused(f"{topic_name}: not JSON ({exc})") from None
+    if isinstance(body, dict) and body.get("v") != VERSION and "v" in body:
+        raise Refused(f"{topic_name}: version {body.get('v')!r}; this fleet speaks {VERSION}")
+    error = jsonschema.exceptions.best_match(_VALIDATORS[kind].iter_errors(body))
+    if error is not None:
+        where = "/".join(str(p) for p in error.absolute_path) or "payload"
+        raise Refused(f"{topic_name}: {where}: {error.message}")
+    if robot is not None and "robot" in body and body["robot"] != robot:
+        raise Refused(f"{topic_name}: says it is from '{body['robot']}'")
+    return Message(kind, robot, body)
+
+
+def write(kind: str, **fields: Any) -> bytes:
+    """A payload of `kind`, checked before it is sent (our own mistakes are caught here, not by others)."""
+    body = {"v": VERSION, **{k: v for k, v in fields.items() if v is not None or k in ("task", "node", "cost")}}
+    error = jsonschema.exceptions.best_match(_VALIDATORS[kind].iter_errors(body))
+    if error is not None:
+        raise ValueError(f"a {kind} payload that would be refused: {error.message}")
+    return json.dumps(body, separators=(",", ":"), sort_keys=True).encode()
