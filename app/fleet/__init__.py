@@ -3,4 +3,6 @@
 - contract.py: the topics and their JSON payloads (versioned, checked on receipt)
 - broker.py:   a local Mosquitto with passwords and an ACL (`bwi fleet up`)
 - link.py:     one member's connection: last will, subscriptions, checked messages
+- board.py:    the coordinator's task board, journalled in SQLite
+- auction.py:  who gets a task: the lowest bid of a robot online
 """
