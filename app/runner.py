@@ -19,6 +19,7 @@ import numpy as np
 import py_trees
 from py_trees.common import Status
 
+from app.blackboard_space import BlackboardSpace
 from app.builder import Built, build
 from app.lifecycle import Lifecycle
 from app.mission import Mission, with_people
@@ -71,7 +72,8 @@ class Runner:
                  trace: bool = True, clock: Clock | None = None, blackboard: dict[str, Any] | None = None,
                  gui: bool = False, timings: bool = False, data: Path | None = None,
                  progress: Progress | None = None):
-        py_trees.blackboard.Blackboard.clear()
+        self.blackboard_space = BlackboardSpace()  # this run's keys only, whatever else runs in the process
+        self.blackboard_space.install()
         self.mission = mission
         self.recorder: TraceRecorder | None = None
         self._early: list[dict] = []  # events from before the trace exists (the backend starting up)
@@ -103,7 +105,8 @@ class Runner:
         for key, value in (blackboard or {}).items():
             py_trees.blackboard.Blackboard.set(key if key.startswith("/") else "/" + key, value)
         self.root = self.built.root
-        self.recorder = TraceRecorder(self.built.nodes, trace_stream, keep_trace) if trace else None
+        self.recorder = (TraceRecorder(self.built.nodes, trace_stream, keep_trace, self.blackboard_space.storage)
+                         if trace else None)
         for robot in mission.robots:
             if robot.placed:
                 self._early.append({"kind": "start", "robot": robot.name, "why": robot.placed})
@@ -190,6 +193,7 @@ class Runner:
         if self.lifecycle.finished:
             raise RuntimeError(f"the mission has already {self.lifecycle.state}")
         dt = self.mission.dt
+        self.blackboard_space.install()
         try:
             self.ticks += 1
             self.clock.advance(dt)
@@ -244,6 +248,7 @@ class Runner:
     def _halt(self) -> None:
         """Stop the robots first, then whatever the tree still has running."""
         self.stop_robots()
+        self.blackboard_space.install()  # the nodes stopping may write their ports: to this run's keys
         try:
             if self.root.status == Status.RUNNING:
                 self.root.stop(Status.INVALID)

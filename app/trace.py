@@ -71,8 +71,9 @@ class TraceRecorder:
     """Collects what changed in each tick and writes it (to a stream and/or memory)."""
 
     def __init__(self, nodes: list[tuple[str, py_trees.behaviour.Behaviour]],
-                 stream: IO[str] | None = None, keep: bool = True):
+                 stream: IO[str] | None = None, keep: bool = True, storage: dict[str, Any] | None = None):
         self._nodes = nodes
+        self._storage = storage  # the run's blackboard (app.blackboard_space); None: py_trees' current one
         self._last = {path: py_trees.common.Status.INVALID for path, _ in nodes}
         self._stream = stream
         self._keep = keep
@@ -127,7 +128,7 @@ class TraceRecorder:
         return changed
 
     def _finish(self, record: dict[str, Any]) -> None:
-        storage = py_trees.blackboard.Blackboard.storage
+        storage = self._storage if self._storage is not None else py_trees.blackboard.Blackboard.storage
         written = {}
         previous = self._blackboard
         for key, value in storage.items():

@@ -123,3 +123,35 @@ def run_mission_like(tree: str):
 def test_run_mission_helper_ticks_a_given_number(repo):
     result = run_mission(repo / "missions/square.yaml", ticks=10)
     assert result.outcome == "running" and result.ticks == 10
+
+
+def test_two_runs_ticked_in_turn_in_one_process_each_give_the_trace_they_give_alone(repo):
+    """py_trees' blackboard is one per process: each runner keeps its own keys (a fleet's robots)."""
+    import io
+
+    from app.mission import load_mission
+
+    def run(*runners):
+        while not all(r.lifecycle.finished for r in runners):
+            for r in runners:
+                if not r.lifecycle.finished:
+                    r.tick()
+
+    def make(mission: str, **overrides):
+        stream = io.StringIO()
+        runner = Runner(load_mission(repo / "missions" / mission, overrides), trace_stream=stream, keep_trace=False)
+        return runner, stream
+
+    alone = []
+    for mission, overrides in (("square.yaml", {}), ("square.yaml", {"side": 1.0, "laps": 1})):
+        runner, stream = make(mission, **overrides)
+        run(runner)
+        runner.backend.close()
+        alone.append(stream.getvalue())
+    assert all('"/side_a/travelled":' in trace for trace in alone)  # both write the same keys
+    big, big_trace = make("square.yaml")
+    small, small_trace = make("square.yaml", side=1.0, laps=1)  # the same keys, other values
+    run(big, small)  # one tick of each in turn, on one thread
+    for r in (big, small):
+        r.backend.close()
+    assert big_trace.getvalue() == alone[0] and small_trace.getvalue() == alone[1]
