@@ -5,4 +5,5 @@
 - link.py:     one member's connection: last will, subscriptions, checked messages
 - board.py:    the coordinator's task board, journalled in SQLite
 - auction.py:  who gets a task: the lowest bid of a robot online
+- coordinator.py: what the coordinator decides, message by message (the MQTT loop around it is thin)
 """

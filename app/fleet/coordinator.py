@@ -1,0 +1,160 @@
+"""What the coordinator decides, apart from how messages travel: it is given each message that passed
+the contract (`heard`) and the time (`tick`), and answers with the messages to send. The loop
+that moves them over MQTT (`bwi fleet serve`) stays thin, and this can be tested message by message.
+
+- A task submitted goes on the board (queued) and is called for: every robot online is asked to bid.
+- The auction closes when every robot asked has bid, or BID_WINDOW seconds after the call; the
+  lowest bid of a robot still online wins (app.fleet.auction) and is assigned the task. When no
+  robot can do it, it stays queued and is called for again when a robot comes online, or after
+  RECALL seconds.
+- A robot reports its task running, done or failed; only the robot that has the task is heard.
+- A robot that goes offline (its last will) puts its unfinished tasks back on the queue, to be
+  called for again: another robot does them. A task done is never done again.
+The board is journalled (app.fleet.board), so a coordinator started again goes on from it.
+"""
+
+from __future__ import annotations
+
+import logging
+from collections.abc import Callable
+from dataclasses import dataclass, field
+
+from app.fleet import contract
+from app.fleet.auction import Bid, winner
+from app.fleet.board import Board, BoardError
+from app.fleet.contract import Message
+
+log = logging.getLogger("bwi.fleet")
+BID_WINDOW = 2.0  # seconds a call for bids stays open for robots that have not answered
+RECALL = 10.0  # seconds before a task nobody could take is called for again
+
+
+@dataclass(frozen=True)
+class Out:
+    """A message to send."""
+
+    topic: str
+    payload: bytes
+    retain: bool = False
+
+
+@dataclass
+class Call:
+    """An auction under way: when it was called, whom it asked, what they bid."""
+
+    task: str
+    at: float
+    asked: set[str]
+    bids: dict[str, Bid] = field(default_factory=dict)
+
+
+class Coordinator:
+    def __init__(self, board: Board, now: Callable[[], float]):
+        self.board, self.now = board, now
+        self.online: set[str] = set()
+        self.states: dict[str, dict] = {}  # robot -> its last state
+        self.calls: dict[str, Call] = {}
+        self._called_at: dict[str, float] = {}  # queued task -> when it was last called for
+
+    # -- messages in -----------------------------------------------------------------------------
+
+    def heard(self, message: Message) -> list[Out]:
+        handler = {"submit": self._submitted, "connection": self._connection, "state": self._state,
+                   "bid": self._bid, "report": self._report}.get(message.kind)
+        if handler is None:
+            return []
+        try:
+            return handler(message)
+        except BoardError as exc:
+            log.error("not taken from %s: %s", message.robot or "a submitter", exc)
+            return []
+
+    def _submitted(self, message: Message) -> list[Out]:
+        body = message.body
+        task = self.board.submit(body["mission"], body.get("params", {}), self.now(), body.get("task"))
+        return [self.board_message(), *self._call(task.task)]
+
+    def _connection(self, message: Message) -> list[Out]:
+        robot = message.robot
+        assert robot is not None
+        if message.body["state"] == "online":
+            self.online.add(robot)
+            return [out for task in self.board.tasks("queued") for out in self._call(task.task)]
+        self.online.discard(robot)
+        back = self.board.orphaned(robot, self.now(), f"{robot} went offline")
+        for call in self.calls.values():
+            call.asked.discard(robot)
+        outs = [self.board_message()] if back else []
+        return outs + [out for task in back for out in self._call(task.task)] + self._close_auctions()
+
+    def _state(self, message: Message) -> list[Out]:
+        assert message.robot is not None
+        self.states[message.robot] = message.body
+        if message.robot not in self.online:  # a state is as good as a hello (after a restart of ours)
+            self.online.add(message.robot)
+            return [out for task in self.board.tasks("queued") for out in self._call(task.task)]
+        return []
+
+    def _bid(self, message: Message) -> list[Out]:
+        body = message.body
+        call = self.calls.get(body["task"])
+        if call is None or message.robot not in call.asked:
+            return []  # late, or unasked for: the auction is over
+        call.bids[message.robot] = Bid(message.robot, body["cost"], body.get("reason", ""))
+        return self._close_auctions()
+
+    def _report(self, message: Message) -> list[Out]:
+        body, robot = message.body, message.robot
+        task = self.board.get(body["task"])
+        if task.robot != robot:
+            log.error("%s reported task %s, which is %s's", robot, task.task, task.robot)
+            return []
+        if task.status == body["status"]:
+            return []  # said again
+        self.board.move(task.task, body["status"], self.now(), robot=robot, reason=body.get("reason", ""))
+        return [self.board_message()]
+
+    # -- time ------------------------------------------------------------------------------------
+
+    def tick(self) -> list[Out]:
+        """Close the auctions whose window has passed; call again for tasks nobody could take."""
+        outs = self._close_auctions()
+        now = self.now()
+        for task in self.board.tasks("queued"):
+            if task.task not in self.calls and now - self._called_at.get(task.task, -RECALL) >= RECALL:
+                outs += self._call(task.task)
+        return outs
+
+    # -- auctions --------------------------------------------------------------------------------
+
+    def _call(self, task: str) -> list[Out]:
+        if task in self.calls or not self.online:
+            return []
+        queued = self.board.get(task)
+        call = Call(task, self.now(), set(self.online))
+        self.calls[task] = call
+        self._called_at[task] = call.at
+        order = contract.write("task", order="call", task=task, mission=queued.mission, params=queued.params)
+        return [Out(contract.topic("task", robot), order) for robot in sorted(call.asked)]
+
+    def _close_auctions(self) -> list[Out]:
+        outs: list[Out] = []
+        now = self.now()
+        for task, call in list(self.calls.items()):
+            if call.asked - set(call.bids) and now - call.at < BID_WINDOW:
+                continue  # still waiting for someone
+            del self.calls[task]
+            best = winner(list(call.bids.values()), self.online)
+            if best is None:
+                log.warning("no robot online can do task %s now: it stays queued", task)
+                continue
+            assigned = self.board.move(task, "assigned", now, robot=best.robot, reason=f"bid {best.cost:g}")
+            outs.append(Out(contract.topic("task", best.robot),
+                            contract.write("task", order="assign", task=task, mission=assigned.mission,
+                                           params=assigned.params)))
+            outs.append(self.board_message())
+        return outs
+
+    def board_message(self) -> Out:
+        return Out(contract.topic("tasks"), contract.write("tasks", tasks=[t.as_dict() for t in self.board.tasks()]),
+                   retain=True)
