@@ -41,9 +41,112 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
                     help=f"where the broker's configuration, log and credentials.json go (default ./{DEFAULT_FOLDER})")
     up.add_argument("--host", default="127.0.0.1", help="address to listen on (default 127.0.0.1: this machine only)")
     up.add_argument("--port", type=port_number, default=1883, help="port to listen on (default 1883; 0: any free one)")
+    serve = fsub.add_parser("serve", help="the coordinator: take tasks, auction them to the robots, keep the board")
+    _connection(serve)
+    serve.add_argument("--journal", metavar="FILE", help="the task board's SQLite journal (default: beside the "
+                       "credentials, board.sqlite); started again on it, the coordinator goes on from it")
+    submit = fsub.add_parser("submit", help="give the fleet a task: a mission and its parameters")
+    submit.add_argument("mission", help="mission file or example name, as the robots will load it")
+    submit.add_argument("--set", dest="overrides", action="append", default=[], metavar="KEY=VALUE")
+    submit.add_argument("--task", metavar="ID", help="the task's name (default: one made up and printed)")
+    _connection(submit)
+    status = fsub.add_parser("status", help="print the task board")
+    _connection(status)
+
+
+def _connection(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("--credentials", default=f"{DEFAULT_FOLDER}/credentials.json", metavar="FILE",
+                        help="the broker's credentials.json (bwi fleet up writes it; default "
+                             f"./{DEFAULT_FOLDER}/credentials.json)")
+    parser.add_argument("--broker", metavar="HOST:PORT", help="the broker (default: the one the credentials name)")
+
+
+def _credentials(args: argparse.Namespace, user: str) -> tuple[str, str]:
+    """(broker, password of `user`) from --credentials and --broker; raises ValueError."""
+    import json
+
+    path = Path(args.credentials)
+    try:
+        written = json.loads(path.read_text())
+        password = written["users"][user]
+    except FileNotFoundError:
+        raise ValueError(f"{path}: no such file (bwi fleet up writes it; or give --credentials)") from None
+    except (json.JSONDecodeError, KeyError, TypeError) as exc:
+        raise ValueError(f"{path}: not a fleet's credentials (no password for '{user}': {exc})") from None
+    return args.broker or written.get("broker", ""), password
 
 
 def fleet(args: argparse.Namespace) -> int:
+    command = {"up": _up, "serve": _serve, "submit": _submit, "status": _status}[args.fleet_command]
+    from app.fleet.link import LinkError
+
+    try:
+        return command(args)
+    except (ValueError, LinkError) as exc:
+        print(f"bwi fleet {args.fleet_command}: {exc}", file=sys.stderr)
+        return EXIT_INVALID
+
+
+def _serve(args: argparse.Namespace) -> int:
+    import threading
+
+    from app.fleet.serve import serve
+
+    broker, password = _credentials(args, "coordinator")
+    journal = Path(args.journal) if args.journal else Path(args.credentials).parent / "board.sqlite"
+    stop = threading.Event()
+    signal.signal(signal.SIGTERM, lambda *_: stop.set())
+    print(f"coordinating through {broker}; the board is journalled in {journal}; Ctrl-C stops", flush=True)
+    try:
+        serve(broker, password, journal, stop)
+    except KeyboardInterrupt:
+        pass
+    return EXIT_OK
+
+
+def _submit(args: argparse.Namespace) -> int:
+    import secrets
+
+    from app.examples import mission_path
+    from app.fleet import contract
+    from app.fleet.link import Link
+    from app.mission import load_mission, parse_overrides
+
+    load_mission(mission_path(args.mission), parse_overrides(args.overrides))  # a mistake is found here, not by a robot
+    broker, password = _credentials(args, "submit")
+    params = {k: v if isinstance(v, (str, int, float, bool)) else str(v)
+              for k, v in parse_overrides(args.overrides).items()}
+    task = args.task or f"s{secrets.token_hex(4)}"
+    payload = contract.write("submit", mission=args.mission, params=params, task=task)
+    link = Link(broker, "submit", password, client_id=f"submit-{task}").connect()
+    link.publish(contract.topic("submit"), payload)
+    link.close()
+    if link.denied:
+        raise ValueError(f"the broker refused the task: {link.denied[0][1]}")
+    print(task)
+    return EXIT_OK
+
+
+def _status(args: argparse.Namespace) -> int:
+    from app.fleet import contract
+    from app.fleet.link import Link
+
+    broker, password = _credentials(args, "submit")
+    link = Link(broker, "submit", password, [contract.topic("tasks")], client_id=f"status-{id(args)}").connect()
+    board = link.take(5.0)  # the board is retained: it comes at once if a coordinator ever ran
+    link.close()
+    if board is None:
+        print("no task board yet (is bwi fleet serve running?)")
+        return EXIT_OK
+    print(f"{'task':12} {'status':9} {'robot':8} mission")
+    for task in board.body["tasks"]:
+        params = " ".join(f"{k}={v}" for k, v in sorted(task.get("params", {}).items()))
+        why = f"  ({task['reason']})" if task.get("reason") else ""
+        print(f"{task['task']:12} {task['status']:9} {task.get('robot') or '-':8} {task['mission']} {params}{why}")
+    return EXIT_OK
+
+
+def _up(args: argparse.Namespace) -> int:
     from app.cli_view import forever
     from app.fleet.broker import BrokerError, start_broker
 

@@ -5,5 +5,6 @@
 - link.py:     one member's connection: last will, subscriptions, checked messages
 - board.py:    the coordinator's task board, journalled in SQLite
 - auction.py:  who gets a task: the lowest bid of a robot online
-- coordinator.py: what the coordinator decides, message by message (the MQTT loop around it is thin)
+- coordinator.py: what the coordinator decides, message by message
+- serve.py:    its loop over MQTT (`bwi fleet serve`; `bwi fleet submit`, `bwi fleet status` beside it)
 """

@@ -1,0 +1,42 @@
+"""The coordinator's loop (`bwi fleet serve`): messages from the broker into the Coordinator, what
+it answers back out, its clock ticking between them. Its time is the wall clock: it coordinates
+robots in the world as it is, whatever time each robot's mission runs on."""
+
+from __future__ import annotations
+
+import logging
+import threading
+import time
+from pathlib import Path
+
+from app.fleet import contract
+from app.fleet.board import Board
+from app.fleet.broker import COORDINATOR
+from app.fleet.coordinator import Coordinator
+from app.fleet.link import Link
+
+log = logging.getLogger("bwi.fleet")
+POLL = 0.1  # seconds between looks at the clock when no message comes
+LISTENS = [f"{contract.PREFIX}/+/{kind}" for kind in ("state", "connection", "bid", "report")] + \
+          [contract.topic("submit")]
+
+
+def serve(broker: str, password: str, journal: Path, stop: threading.Event) -> None:
+    """Coordinate until `stop` is set. Raises LinkError when the broker cannot be reached."""
+    board = Board(journal)
+    coordinator = Coordinator(board, time.time)
+    link = Link(broker, COORDINATOR, password, LISTENS).connect()
+    try:
+        send(link, [coordinator.board_message()])  # what a newcomer reads first: the board as it is
+        while not stop.is_set():
+            message = link.take(POLL)
+            outs = coordinator.heard(message) if message is not None else []
+            send(link, outs + coordinator.tick())
+    finally:
+        link.close()
+        board.close()
+
+
+def send(link: Link, outs: list) -> None:
+    for out in outs:
+        link.publish(out.topic, out.payload, retain=out.retain)

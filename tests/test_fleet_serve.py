@@ -1,0 +1,92 @@
+"""`bwi fleet serve` as a process on a real Mosquitto, with `bwi fleet submit` and `bwi fleet status`
+as a user runs them. The robots' side of the contract is played here by the test, message by
+message (the robot agents are not built yet): a task submitted is called for, the lower bid is
+assigned it, its reports move the board, and a coordinator killed and started again on its
+journal shows the same board."""
+
+import signal
+import subprocess
+import sys
+
+import pytest
+
+from app.fleet import contract as c
+from app.fleet.broker import MOSQUITTO, start_broker
+from app.fleet.link import Link
+from tests.conftest import REPO
+
+pytestmark = pytest.mark.skipif(not __import__("pathlib").Path(MOSQUITTO).exists(),
+                                reason="Mosquitto is not installed (scripts/install-debian.sh installs it)")
+WAIT = 30.0
+
+
+@pytest.fixture
+def broker(tmp_path):
+    started = start_broker(tmp_path / "fleet", ["r1", "r2"])
+    yield started
+    started.stop()
+
+
+def bwi(*args: str) -> subprocess.CompletedProcess:
+    return subprocess.run([sys.executable, "-m", "app", "fleet", *args], cwd=REPO, capture_output=True, text=True,
+                          timeout=120)
+
+
+def coordinator(broker) -> subprocess.Popen:
+    process = subprocess.Popen([sys.executable, "-m", "app", "fleet", "serve", "--credentials",
+                                str(broker.folder / "credentials.json")], cwd=REPO, stdout=subprocess.PIPE,
+                               stderr=subprocess.PIPE, text=True)
+    assert process.stdout.readline().startswith(f"coordinating through {broker.address}")
+    return process
+
+
+def stop(process: subprocess.Popen, how=signal.SIGTERM) -> int:
+    process.send_signal(how)
+    code = process.wait(WAIT)
+    process.stdout.close()
+    process.stderr.close()
+    return code
+
+
+def robot(broker, name: str) -> Link:
+    link = Link(broker.address, name, broker.credentials()["users"][name], [c.topic("task", name)]).connect()
+    link.publish(c.topic("connection", name), c.write("connection", robot=name, state="online"), retain=True)
+    return link
+
+
+def test_a_task_submitted_is_auctioned_reported_and_kept_across_a_restart(broker):
+    credentials = str(broker.folder / "credentials.json")
+    serving = coordinator(broker)
+    r1, r2 = robot(broker, "r1"), robot(broker, "r2")
+    try:
+        submitted = bwi("submit", "delivery", "--set", "person=carol", "--task", "carol1", "--credentials",
+                        credentials)
+        assert submitted.returncode == 0 and submitted.stdout.strip() == "carol1", submitted.stderr
+        for link, cost in ((r1, 80.0), (r2, 35.5)):
+            call = link.take(WAIT)
+            assert (call.body["order"], call.body["task"], call.body["params"]) == ("call", "carol1",
+                                                                                   {"person": "carol"})
+            link.publish(c.topic("bid", link.user), c.write("bid", robot=link.user, task="carol1", cost=cost))
+        assign = r2.take(WAIT)
+        assert (assign.body["order"], assign.body["mission"]) == ("assign", "delivery")
+        assert r1.take(1.0) is None  # the higher bid gets nothing
+        for status in ("running", "done"):
+            r2.publish(c.topic("report", "r2"), c.write("report", robot="r2", task="carol1", status=status))
+        r2.close()
+        assert stop(serving, signal.SIGKILL) == -signal.SIGKILL  # killed, whatever it was doing
+        serving = coordinator(broker)  # on the same journal
+        board = bwi("status", "--credentials", credentials)
+        assert board.returncode == 0
+        (line,) = [row for row in board.stdout.splitlines() if row.startswith("carol1")]
+        assert line.split()[:4] == ["carol1", "done", "r2", "delivery"] and "person=carol" in line
+    finally:
+        r1.close()
+        assert stop(serving) == 0
+
+
+def test_a_task_that_would_not_load_is_refused_before_it_is_sent(broker, capsys):
+    credentials = str(broker.folder / "credentials.json")
+    refused = bwi("submit", "delivery", "--set", "persn=carol", "--credentials", credentials)
+    assert refused.returncode == 2 and "persn" in refused.stderr
+    nothing = bwi("status", "--credentials", str(broker.folder / "nowhere.json"))
+    assert nothing.returncode == 2 and "nowhere.json: no such file" in nothing.stderr
