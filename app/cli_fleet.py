@@ -52,6 +52,14 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     _connection(submit)
     status = fsub.add_parser("status", help="print the task board")
     _connection(status)
+    robot = fsub.add_parser("robot", help="be one robot of the fleet: bid for tasks, run the missions given")
+    robot.add_argument("--name", required=True, help="the robot's name (its broker user)")
+    robot.add_argument("--start", metavar="WHERE", help="where it starts: a location or x,y,theta[,floor] "
+                       "(default: at the charger)")
+    robot.add_argument("--building", default="default", help="the building it is in (default: the default one)")
+    robot.add_argument("--pace", type=float, default=0.0, metavar="RATE",
+                       help="hold its missions to RATE times real time (default: as fast as they can run)")
+    _connection(robot)
 
 
 def _connection(parser: argparse.ArgumentParser) -> None:
@@ -77,7 +85,8 @@ def _credentials(args: argparse.Namespace, user: str) -> tuple[str, str]:
 
 
 def fleet(args: argparse.Namespace) -> int:
-    command = {"up": _up, "serve": _serve, "submit": _submit, "status": _status}[args.fleet_command]
+    command = {"up": _up, "serve": _serve, "submit": _submit, "status": _status,
+               "robot": _robot}[args.fleet_command]
     from app.fleet.link import LinkError
 
     try:
@@ -143,6 +152,27 @@ def _status(args: argparse.Namespace) -> int:
         params = " ".join(f"{k}={v}" for k, v in sorted(task.get("params", {}).items()))
         why = f"  ({task['reason']})" if task.get("reason") else ""
         print(f"{task['task']:12} {task['status']:9} {task.get('robot') or '-':8} {task['mission']} {params}{why}")
+    return EXIT_OK
+
+
+def _robot(args: argparse.Namespace) -> int:
+    import threading
+
+    from app.cli_sim import robot_at
+    from app.fleet.agent import serve_robot
+    from world.loader import load_building
+
+    building = load_building(args.building)
+    name, start = robot_at(f"{args.name}@{args.start}" if args.start else args.name, building, 1)
+    broker, password = _credentials(args, name)
+    stop = threading.Event()
+    signal.signal(signal.SIGTERM, lambda *_: stop.set())
+    print(f"{name} in {building.name} at ({start.x:.2f}, {start.y:.2f}) on floor {start.floor}, taking tasks "
+          f"through {broker}; Ctrl-C stops", flush=True)
+    try:
+        serve_robot(name, broker, password, start, stop, args.pace)
+    except KeyboardInterrupt:
+        pass
     return EXIT_OK
 
 

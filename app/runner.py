@@ -27,12 +27,13 @@ from app.summary import Summary
 from app.trace import Trace, TraceRecorder
 from hal.backends import BACKENDS
 from hal.clock import Clock, SimClock
-from hal.interfaces import Backend, Robot
+from hal.interfaces import Backend, Pose2D, Robot
 from perception.doors import see_doors
 from skills.context import Context, Progress
 from world.building import Building
 from world.diagnostics import Diagnostic
 from world.facts import atom, term, things
+from world.knowledge import KnowledgeBase
 from world.loader import load_building
 from world.planner import Planner
 from world.storage import data_dir
@@ -54,6 +55,15 @@ class RunResult:
     @property
     def exit_code(self) -> int:
         return {"succeeded": 0, "partial": 3}.get(self.outcome, 1)
+
+
+def knowledge_at(mission: Mission, building: Building, pose: Pose2D) -> KnowledgeBase:
+    """What a robot at `pose` believes when the mission starts: the building, what the mission tells
+    it, where it is, and the object it is near (the charger), if any."""
+    here = building.nearest_location(pose)
+    near = [t.name for t in things(building) if t.floor == pose.floor
+            and math.hypot(t.pose.x - pose.x, t.pose.y - pose.y) <= NEAR]
+    return mission.knowledge.knowledge_base(building, here, near[0] if near else None)
 
 
 class MissionAborted(Exception):
@@ -130,10 +140,7 @@ class Runner:
             return
         start = mission.robots[0].start
         assert start is not None  # the mission loader places every robot
-        here = building.nearest_location(start)
-        near = [t.name for t in things(building) if t.floor == start.floor
-                and math.hypot(t.pose.x - start.x, t.pose.y - start.y) <= NEAR]
-        self.context.knowledge = mission.knowledge.knowledge_base(building, here, near[0] if near else None)
+        self.context.knowledge = knowledge_at(mission, building, start)
         # On simulated time the planner's budget is solver conflicts, not wall time, so that a slow machine
         # gives the same plans (and the same trace); on a real robot a plan must come in time.
         conflicts = PLANNER_CONFLICTS if isinstance(self.clock, SimClock) else None

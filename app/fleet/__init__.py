@@ -7,4 +7,6 @@
 - auction.py:  who gets a task: the lowest bid of a robot online
 - coordinator.py: what the coordinator decides, message by message
 - serve.py:    its loop over MQTT (`bwi fleet serve`; `bwi fleet submit`, `bwi fleet status` beside it)
+- bidding.py:  a robot's bid: the cost of the cost-optimal plans for a task's goals from where it is
+- agent.py:    one robot (`bwi fleet robot`): bids, runs the missions it is given, reports, publishes its state
 """

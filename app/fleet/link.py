@@ -13,6 +13,7 @@ from __future__ import annotations
 import logging
 import queue
 import threading
+import time
 from collections.abc import Iterable
 from dataclasses import dataclass
 
@@ -58,9 +59,10 @@ class Link:
         self.denied: list[tuple[int, str]] = []  # (message id, reason) of our publishes the broker refused
         self._connected = threading.Event()
         self._failure = ""
-        self._unacknowledged: set[int] = set()
+        self._sent: list[mqtt.MQTTMessageInfo] = []  # what we published, to wait for its acknowledgement
         self.connections = 0  # how often the broker accepted us (1 + reconnects)
-        self._acknowledged = threading.Condition()
+        # Never held while calling paho: paho calls our callbacks holding its own locks.
+        self._connecting = threading.Condition()
         self.client = mqtt.Client(mqtt.CallbackAPIVersion.VERSION2, client_id=client_id or user,
                                   protocol=mqtt.MQTTv5)
         self.client.username_pw_set(user, password)
@@ -94,20 +96,27 @@ class Link:
             return
         for subscription in self.subscriptions:  # again after every reconnect
             client.subscribe(subscription, qos=1)
-        with self._acknowledged:
+        with self._connecting:
             self.connections += 1
-            self._acknowledged.notify_all()
+            self._connecting.notify_all()
         self._connected.set()
 
     def wait_connections(self, count: int, timeout: float = CONNECT_LIMIT) -> bool:
         """Whether the broker has accepted us `count` times (reconnects included) within `timeout` s."""
-        with self._acknowledged:
-            return self._acknowledged.wait_for(lambda: self.connections >= count, timeout=timeout)
+        with self._connecting:
+            return self._connecting.wait_for(lambda: self.connections >= count, timeout=timeout)
 
     def close(self, linger: float = 5.0) -> None:
         """Disconnect once what we sent is acknowledged (up to `linger` seconds): nothing is lost."""
-        with self._acknowledged:
-            self._acknowledged.wait_for(lambda: not self._unacknowledged, timeout=linger)
+        deadline = time.monotonic() + linger
+        for info in self._sent:
+            left = deadline - time.monotonic()
+            if left <= 0:
+                break
+            try:
+                info.wait_for_publish(left)
+            except (RuntimeError, ValueError):  # never sent (not connected): nothing to wait for
+                continue
         self.client.disconnect()
         self.client.loop_stop()
 
@@ -123,15 +132,11 @@ class Link:
     def _on_publish(self, client, userdata, mid, reason_code, properties) -> None:
         if reason_code.is_failure:
             self.denied.append((mid, str(reason_code)))
-        with self._acknowledged:
-            self._unacknowledged.discard(mid)
-            self._acknowledged.notify_all()
 
     def publish(self, topic: str, payload: bytes, retain: bool = False) -> int:
         """Send (QoS 1); the message id, whose refusal by the broker (the ACL) lands in `denied`."""
-        with self._acknowledged:  # paho may acknowledge it before publish() returns: count it first
-            info = self.client.publish(topic, payload, qos=1, retain=retain)
-            self._unacknowledged.add(info.mid)
+        info = self.client.publish(topic, payload, qos=1, retain=retain)
+        self._sent = [i for i in self._sent if not i.is_published()] + [info]
         return info.mid
 
     def take(self, timeout: float | None = None) -> Message | None:

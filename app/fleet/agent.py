@@ -1,0 +1,201 @@
+"""One robot of the fleet (`bwi fleet robot --name r1`): it bids for the tasks it is called for, runs
+the missions it is given through the normal runner, one after another, from where the last one
+left it, reports each task running, done or failed, and publishes its state.
+
+A task's mission runs in the agent's own simulated world (each mission a fresh world of its
+building with the robot where it stopped), ticked as fast as it can or at `pace` times real time.
+Orders are read between ticks, so an abort takes effect at once (the robot is stopped, the task
+reported failed). An agent killed mid-task says nothing more: its last will marks it offline and
+the coordinator gives its task to another robot.
+"""
+
+from __future__ import annotations
+
+import logging
+import threading
+from collections import deque
+from dataclasses import dataclass, replace
+from typing import Any
+
+from app.examples import mission_path
+from app.fleet import contract
+from app.fleet.bidding import Estimate, building_of, goals_of, plan_cost, pose_of, task_cost
+from app.fleet.contract import Message
+from app.fleet.link import Link, Will
+from app.mission import RobotSpec, load_mission
+from app.runner import MissionAborted, Runner
+from hal.clock import Pacer
+from hal.interfaces import Pose2D
+from world.diagnostics import LoadError
+
+log = logging.getLogger("bwi.fleet")
+STATE_EVERY = 1.0  # seconds of mission time between the states a busy robot publishes
+
+
+@dataclass
+class Job:
+    task: str
+    mission: str
+    params: dict[str, Any]
+
+
+class Agent:
+    def __init__(self, name: str, link: Link, start: Pose2D, pace: float = 0.0):
+        self.name, self.link, self.pose, self.pace = name, link, start, pace
+        self.jobs: deque[Job] = deque()  # assigned, not started
+        self.job: Job | None = None
+        self.runner: Runner | None = None
+        self.elapsed = 0.0  # mission time of the tasks finished, so that the state's time keeps going
+        self._stated = -STATE_EVERY
+        self._pacer: Pacer | None = None
+
+    @staticmethod
+    def will(name: str) -> Will:
+        return Will(contract.topic("connection", name), contract.write("connection", robot=name, state="offline"))
+
+    # -- the loop --------------------------------------------------------------------------------
+
+    def run(self, stop: threading.Event) -> None:
+        self.link.publish(contract.topic("connection", self.name),
+                          contract.write("connection", robot=self.name, state="online"), retain=True)
+        self.publish_state()
+        while not stop.is_set():
+            self.step(wait=0.1 if self.runner is None else None)
+        if self.runner is not None:
+            self._end("failed", "the robot's agent was stopped")
+
+    def step(self, wait: float | None = None) -> None:
+        """Take in the orders that came, then one tick of the mission under way (or start the next)."""
+        while (message := self.link.take(wait)) is not None:
+            self.heard(message)
+            wait = None
+        if self.runner is None and self.jobs:
+            self._start(self.jobs.popleft())
+        if self.runner is not None:
+            self._tick()
+
+    def heard(self, message: Message) -> None:
+        if message.kind != "task":
+            return
+        body = message.body
+        order, task = body["order"], body["task"]
+        if order == "call":
+            estimate = self.estimate(body.get("mission", ""), body.get("params", {}))
+            self.link.publish(contract.topic("bid", self.name),
+                              contract.write("bid", robot=self.name, task=task, cost=estimate.cost,
+                                             reason=estimate.reason or None))
+        elif order == "assign":
+            if task not in [j.task for j in self.jobs] and (self.job is None or self.job.task != task):
+                self.jobs.append(Job(task, body.get("mission", ""), body.get("params", {})))
+        elif order == "abort":
+            self.jobs = deque(j for j in self.jobs if j.task != task)
+            if self.job is not None and self.job.task == task:
+                self._end("failed", body.get("reason") or "aborted by the coordinator")
+
+    # -- bids ------------------------------------------------------------------------------------
+
+    def estimate(self, mission: str, params: dict[str, Any]) -> Estimate:
+        """The bid: from here when idle; else the cost to finish (and of what is queued) first."""
+        pose, before = self.pose, 0.0
+        pending = ([self.job] if self.job is not None else []) + list(self.jobs)
+        for job in pending:
+            ahead = self._cost_to_finish(job) if job is self.job else task_cost(job.mission, job.params, pose)
+            if ahead.cost is None:
+                break
+            before += ahead.cost
+            if ahead.ends is not None:
+                pose = pose_of(building_of(load_mission(mission_path(job.mission), job.params)), ahead.ends)
+        new = task_cost(mission, params, pose)
+        if new.cost is None:
+            return new
+        return Estimate(round(before + new.cost, 2), f"{before:.1f} s of work first" if before else "", new.ends)
+
+    def _cost_to_finish(self, job: Job) -> Estimate:
+        runner = self.runner
+        if runner is None or runner.context.knowledge is None or runner.context.building is None:
+            return task_cost(job.mission, job.params, self.pose)
+        return plan_cost(runner.context.building, runner.context.knowledge, goals_of(runner.mission))
+
+    # -- missions --------------------------------------------------------------------------------
+
+    def _start(self, job: Job) -> None:
+        try:
+            mission = load_mission(mission_path(job.mission), job.params)
+        except LoadError as exc:
+            self._report(job.task, "failed", f"the mission does not load here: {exc}")
+            return
+        mission.robots = [replace(mission.robots[0], name=self.name, start=self.pose) if mission.robots
+                          else RobotSpec(self.name, self.pose)]
+        self.job, self.runner = job, Runner(mission, trace=False)
+        self._pacer = Pacer(self.pace) if self.pace > 0 else None
+        self._report(job.task, "running")
+        self.publish_state()
+
+    def _tick(self) -> None:
+        runner = self.runner
+        assert runner is not None
+        try:
+            runner.tick()
+        except Exception as exc:  # the runner stopped the robot first
+            self._end("failed", f"{type(exc).__name__}: {exc}")
+            return
+        if self._pacer is not None:
+            self._pacer.wait(runner.clock.now())
+        if runner.lifecycle.finished:
+            result = runner.result()
+            outcome = "done" if result.outcome == "succeeded" else "failed"
+            self._end(outcome, "" if outcome == "done" else f"{result.outcome}: {result.reason}")
+        elif runner.clock.now() - self._stated >= STATE_EVERY:
+            self.publish_state()
+
+    def _end(self, status: str, reason: str) -> None:
+        runner, job = self.runner, self.job
+        assert runner is not None and job is not None
+        if not runner.lifecycle.finished:
+            runner.stop_robots()
+            runner.lifecycle.abort(reason=reason)
+        if runner.robots and runner.robots[0].navigator is not None:
+            self.pose = runner.robots[0].navigator.pose()
+        self.elapsed += runner.clock.now()
+        summary = {"ticks": runner.ticks, "time": round(runner.clock.now(), 1), "outcome": runner.lifecycle.state}
+        runner.backend.close()
+        self.runner, self.job, self._stated = None, None, -STATE_EVERY
+        self._report(job.task, status, reason, summary)
+        self.publish_state()
+
+    def _report(self, task: str, status: str, reason: str = "", summary: dict | None = None) -> None:
+        self.link.publish(contract.topic("report", self.name),
+                          contract.write("report", robot=self.name, task=task, status=status, reason=reason or None,
+                                         summary=summary))
+
+    def publish_state(self) -> None:
+        runner = self.runner
+        pose, node, now = self.pose, None, self.elapsed
+        if runner is not None:
+            if runner.robots and runner.robots[0].navigator is not None:
+                pose = runner.robots[0].navigator.pose()
+            running = [path for path, n in runner.built.nodes if n.status.name == "RUNNING"]
+            node = running[-1] if running else None
+            now += runner.clock.now()
+            self._stated = runner.clock.now()
+        battery = runner.robots[0].battery.level() if runner is not None and runner.robots else None
+        self.link.publish(contract.topic("state", self.name), contract.write(
+            "state", robot=self.name, time=round(now, 2),
+            pose={"x": round(pose.x, 3), "y": round(pose.y, 3), "theta": round(pose.theta, 3), "floor": pose.floor},
+            battery=None if battery is None else max(0.0, min(1.0, float(battery) / 100)), busy=self.job is not None,
+            task=self.job.task if self.job else None, node=node), retain=True)
+
+
+def serve_robot(name: str, broker: str, password: str, start: Pose2D, stop: threading.Event,
+                pace: float = 0.0) -> None:
+    """Be robot `name` of the fleet until `stop` is set. Raises LinkError when the broker refuses."""
+    link = Link(broker, name, password, [contract.topic("task", name)], Agent.will(name)).connect()
+    agent = Agent(name, link, start, pace)
+    try:
+        agent.run(stop)
+    except MissionAborted as exc:
+        log.error("%s", exc)
+    finally:
+        link.publish(contract.topic("connection", name), contract.write("connection", robot=name, state="offline"),
+                     retain=True)
+        link.close()  # once what it sent is acknowledged

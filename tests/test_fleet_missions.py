@@ -1,0 +1,116 @@
+"""A fleet as a user runs it, each part its own process: a real Mosquitto on a free loopback port,
+`bwi fleet serve`, three `bwi fleet robot`s on the default building, tasks given with `bwi fleet
+submit`. Nine deliveries are all done, each once; a robot killed (SIGKILL) in the middle of a task
+is marked offline by its last will and another robot does the task, once."""
+
+import signal
+import subprocess
+import sys
+import threading
+
+import pytest
+
+from app.fleet import contract as c
+from app.fleet.board import Board
+from app.fleet.broker import MOSQUITTO, start_broker
+from app.fleet.link import Link
+from tests.conftest import REPO
+
+pytestmark = pytest.mark.skipif(not __import__("pathlib").Path(MOSQUITTO).exists(),
+                                reason="Mosquitto is not installed (scripts/install-debian.sh installs it)")
+ROBOTS = ("r1", "r2", "r3")
+PEOPLE = ("alice", "bob", "carol", "eve")
+WAIT = 300.0  # seconds for the whole fleet to be done on a slow machine: a deadline, not a sleep
+
+
+OUTPUT: dict[int, list[str]] = {}  # pid -> what the process wrote (read on a thread: no pipe ever fills)
+
+
+def process(*args: str) -> subprocess.Popen:
+    """`bwi fleet ...`, returned once it says it is under way."""
+    started = subprocess.Popen([sys.executable, "-m", "app", "fleet", *args], cwd=REPO, stdout=subprocess.PIPE,
+                               stderr=subprocess.STDOUT, text=True)
+    line = started.stdout.readline()
+    assert "Ctrl-C stops" in line, line + started.stdout.read()
+    lines = OUTPUT.setdefault(started.pid, [line])
+    threading.Thread(target=lambda: lines.extend(started.stdout), daemon=True).start()
+    return started
+
+
+def output() -> str:
+    return "\n".join(f"--- {pid}\n" + "".join(lines[-20:]) for pid, lines in OUTPUT.items())
+
+
+def stop(started: subprocess.Popen) -> None:
+    if started.poll() is None:
+        started.send_signal(signal.SIGTERM)
+        try:
+            started.wait(30)
+        except subprocess.TimeoutExpired:
+            started.kill()
+            started.wait()
+
+
+@pytest.fixture(scope="module")
+def fleet(tmp_path_factory):
+    folder = tmp_path_factory.mktemp("fleet")
+    broker = start_broker(folder / "broker", list(ROBOTS))
+    credentials = str(broker.folder / "credentials.json")
+    coordinator = process("serve", "--credentials", credentials)
+    robots = {name: process("robot", "--name", name, "--credentials", credentials) for name in ROBOTS}
+    watcher = Link(broker.address, "coordinator", broker.credentials()["users"]["coordinator"],
+                   [c.topic("tasks"), f"{c.PREFIX}/+/connection"], client_id="test-watcher").connect()
+    yield broker, credentials, robots, watcher
+    watcher.close()
+    for started in [*robots.values(), coordinator]:
+        stop(started)
+    broker.stop()
+
+
+def submit(credentials: str, task: str, person: str, item: str = "coffee") -> None:
+    done = subprocess.run([sys.executable, "-m", "app", "fleet", "submit", "delivery", "--set", f"person={person}",
+                           "--set", f"item={item}", "--task", task, "--credentials", credentials], cwd=REPO,
+                          capture_output=True, text=True, timeout=120)
+    assert done.returncode == 0 and done.stdout.strip() == task, done.stderr
+
+
+def board_until(watcher: Link, holds) -> dict[str, dict]:
+    """The board's tasks by name, once `holds(tasks)`: each board message is taken as it comes."""
+    while True:
+        message = watcher.take(WAIT)
+        assert message is not None, f"the fleet stopped moving:\n{output()}"
+        if message.kind == "tasks":
+            tasks = {t["task"]: t for t in message.body["tasks"]}
+            if holds(tasks):
+                return tasks
+
+
+def test_three_robots_deliver_nine_tasks_each_once(fleet):
+    broker, credentials, robots, watcher = fleet
+    names = [f"d{i}" for i in range(1, 10)]
+    for i, task in enumerate(names):
+        submit(credentials, task, PEOPLE[i % len(PEOPLE)], ("coffee", "tea", "mail")[i % 3])
+    board = board_until(watcher, lambda tasks: all(tasks.get(t, {}).get("status") in ("done", "failed")
+                                                   for t in names))
+    assert {t: board[t]["status"] for t in names} == {t: "done" for t in names}, board
+    assert {board[t]["robot"] for t in names} == set(ROBOTS)  # the auction spread them over the fleet
+    journal = Board(broker.folder / "board.sqlite")
+    for task in names:
+        assert [s for s, _, _ in journal.history(task)].count("done") == 1
+    journal.close()
+
+
+def test_a_robot_killed_mid_task_loses_it_to_another_which_delivers_it_once(fleet):
+    broker, credentials, robots, watcher = fleet
+    submit(credentials, "k1", "carol")  # upstairs: the longest delivery
+    running = board_until(watcher, lambda tasks: tasks.get("k1", {}).get("status") == "running")
+    victim = running["k1"]["robot"]
+    robots[victim].send_signal(signal.SIGKILL)
+    robots[victim].wait()
+    board = board_until(watcher, lambda tasks: tasks["k1"]["status"] in ("done", "failed"))
+    assert board["k1"]["status"] == "done" and board["k1"]["robot"] not in (victim, None)
+    journal = Board(broker.folder / "board.sqlite")
+    history = journal.history("k1")
+    journal.close()
+    assert ("queued", None, f"{victim} went offline") in history
+    assert [s for s, _, _ in history].count("done") == 1 and [s for s, _, _ in history].count("running") == 2
