@@ -1,8 +1,9 @@
 """`bwi fleet serve` as a process on a real Mosquitto, with `bwi fleet submit` and `bwi fleet status`
 as a user runs them. The robots' side of the contract is played here by the test, message by
-message (the robot agents are not built yet): a task submitted is called for, the lower bid is
-assigned it, its reports move the board, and a coordinator killed and started again on its
-journal shows the same board."""
+message (tests/test_fleet_missions.py runs the real agents): payloads off the contract are dropped
+and the coordinator goes on; a task submitted is called for, the lower bid is assigned it, its
+reports move the board, and a coordinator killed and started again on its journal shows the same
+board."""
 
 import signal
 import subprocess
@@ -59,6 +60,10 @@ def test_a_task_submitted_is_auctioned_reported_and_kept_across_a_restart(broker
     serving = coordinator(broker)
     r1, r2 = robot(broker, "r1"), robot(broker, "r2")
     try:
+        # what a broken or hostile robot might send: the coordinator logs it and goes on
+        for junk in (b"{not json", b"[" * 70_000, c.write("connection", robot="r1", state="online")[:-1],
+                     b'{"v": 1, "robot": "r2", "state": "offline"}'):
+            r1.publish(c.topic("connection", "r1"), junk)
         submitted = bwi("submit", "delivery", "--set", "person=carol", "--task", "carol1", "--credentials",
                         credentials)
         assert submitted.returncode == 0 and submitted.stdout.strip() == "carol1", submitted.stderr
