@@ -68,6 +68,11 @@ def test_an_auction_closes_after_its_window_for_those_who_bid(fleet):
     assigned = [out for out in coordinator.tick() if b'"assign"' in out.payload]
     assert [out.topic for out in assigned] == ["bwi/v1/r3/task"]
     assert heard(coordinator, "bid", "r1", robot="r1", task="t1", cost=1.0) == []  # too late
+    heard(coordinator, "submit", mission="delivery", params={"person": "eve"})
+    clock.t += BID_WINDOW * 2
+    assert coordinator.tick() == [] and coordinator.board.get("t2").status == "queued"  # no bid yet: it waits
+    outs = heard(coordinator, "bid", "r2", robot="r2", task="t2", cost=3.0)  # the first, past the window
+    assert orders(outs, "assign") == [("r2", "t2")]
 
 
 def test_a_robot_gone_offline_loses_its_task_to_another_which_does_it_once(fleet):

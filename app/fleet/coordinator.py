@@ -3,7 +3,8 @@ the contract (`heard`) and the time (`tick`), and answers with the messages to s
 that moves them over MQTT (`bwi fleet serve`) stays thin, and this can be tested message by message.
 
 - A task submitted goes on the board (queued) and is called for: every robot online is asked to bid.
-- The auction closes when every robot asked has bid, or BID_WINDOW seconds after the call; the
+- The auction closes when every robot asked has bid, or BID_WINDOW seconds after the call once
+  someone has (RECALL seconds when nobody has: a busy machine's robots are slow, not unable); the
   lowest bid of a robot still online wins (app.fleet.auction) and is assigned the task. When no
   robot can do it, it stays queued and is called for again when a robot comes online, or after
   RECALL seconds.
@@ -141,8 +142,9 @@ class Coordinator:
         outs: list[Out] = []
         now = self.now()
         for task, call in list(self.calls.items()):
-            if call.asked - set(call.bids) and now - call.at < BID_WINDOW:
-                continue  # still waiting for someone
+            waited = now - call.at
+            if call.asked - set(call.bids) and (waited < BID_WINDOW or not call.bids and waited < RECALL):
+                continue  # still waiting for someone (for the first bid, longer: slow is not unable)
             del self.calls[task]
             best = winner(list(call.bids.values()), self.online)
             if best is None:
