@@ -50,7 +50,7 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     submit.add_argument("--set", dest="overrides", action="append", default=[], metavar="KEY=VALUE")
     submit.add_argument("--task", metavar="ID", help="the task's name (default: one made up and printed)")
     _connection(submit)
-    status = fsub.add_parser("status", help="print the task board")
+    status = fsub.add_parser("status", help="print the robots and the task board")
     _connection(status)
     robot = fsub.add_parser("robot", help="be one robot of the fleet: bid for tasks, run the missions given")
     robot.add_argument("--name", required=True, help="the robot's name (its broker user)")
@@ -141,14 +141,33 @@ def _status(args: argparse.Namespace) -> int:
     from app.fleet.link import Link
 
     broker, password = _credentials(args, "submit")
-    link = Link(broker, "submit", password, [contract.topic("tasks")], client_id=f"status-{id(args)}").connect()
-    board = link.take(5.0)  # the board is retained: it comes at once if a coordinator ever ran
+    listens = [contract.topic("tasks"), f"{contract.PREFIX}/+/state", f"{contract.PREFIX}/+/connection"]
+    link = Link(broker, "submit", password, listens, client_id=f"status-{id(args)}").connect()
+    board, states, connections = None, {}, {}
+    # all of it is retained: it comes at once after subscribing; a quiet half second means that was all
+    while (message := link.take(5.0 if board is None else 0.5)) is not None:
+        if message.kind == "tasks":
+            board = message.body
+        elif message.kind == "state":
+            states[message.robot] = message.body
+        elif message.kind == "connection":
+            connections[message.robot] = message.body["state"]
     link.close()
+    robots = sorted(set(states) | set(connections))
+    if robots:
+        print(f"{'robot':8} {'link':8} {'doing':6} {'task':12} where")
+        for name in robots:
+            state = states.get(name, {})
+            pose = state.get("pose")
+            where = f"floor {pose['floor']} ({pose['x']:.1f}, {pose['y']:.1f})" if pose else "-"
+            doing = "-" if not state else "busy" if state.get("busy") else "idle"
+            print(f"{name:8} {connections.get(name, '?'):8} {doing:6} {state.get('task') or '-':12} {where}")
+        print()
     if board is None:
         print("no task board yet (is bwi fleet serve running?)")
         return EXIT_OK
     print(f"{'task':12} {'status':9} {'robot':8} mission")
-    for task in board.body["tasks"]:
+    for task in board["tasks"]:
         params = " ".join(f"{k}={v}" for k, v in sorted(task.get("params", {}).items()))
         why = f"  ({task['reason']})" if task.get("reason") else ""
         print(f"{task['task']:12} {task['status']:9} {task.get('robot') or '-':8} {task['mission']} {params}{why}")

@@ -83,6 +83,8 @@ def test_a_task_submitted_is_auctioned_reported_and_kept_across_a_restart(broker
         board = bwi("status", "--credentials", credentials)
         assert board.returncode == 0
         (line,) = [row for row in board.stdout.splitlines() if row.startswith("carol1")]
+        robots = {row.split()[0]: row.split()[1] for row in board.stdout.splitlines() if row[:3] in ("r1 ", "r2 ")}
+        assert robots == {"r1": "online", "r2": "online"}  # their retained connections
         assert line.split()[:4] == ["carol1", "done", "r2", "delivery"] and "person=carol" in line
     finally:
         r1.close()

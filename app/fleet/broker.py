@@ -7,7 +7,8 @@ the ACL gives each user only its part of the contract (app.fleet.contract):
 - a robot (user = its name) writes its own state, connection, bids and reports, and reads its own
   orders and the task board;
 - `coordinator` reads and writes everything under bwi/v1;
-- `submit` (bwi fleet submit, or any client given its password) writes tasks and reads the board.
+- `submit` (bwi fleet submit / status, or any client given its password) writes tasks and reads the
+  board and the robots' states.
 
 The users' passwords go to `credentials.json` in the folder (readable by its owner only), which
 `bwi fleet ...` commands are pointed at with `--credentials`.
@@ -41,7 +42,8 @@ class BrokerError(RuntimeError):
 
 def acl(robots: list[str]) -> str:
     lines = [f"user {COORDINATOR}", f"topic readwrite {PREFIX}/#", "",
-             f"user {SUBMIT}", f"topic write {PREFIX}/fleet/submit", f"topic read {PREFIX}/fleet/tasks", ""]
+             f"user {SUBMIT}", f"topic write {PREFIX}/fleet/submit", f"topic read {PREFIX}/fleet/tasks",
+             f"topic read {PREFIX}/+/state", f"topic read {PREFIX}/+/connection", ""]
     for robot in robots:
         lines += [f"user {robot}"]
         lines += [f"topic write {PREFIX}/{robot}/{kind}" for kind in ("state", "connection", "bid", "report")]
