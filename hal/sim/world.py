@@ -12,7 +12,6 @@ import itertools
 import math
 import os
 import sys
-import time
 from collections.abc import Callable
 from dataclasses import dataclass, field, replace
 from typing import Any
@@ -20,6 +19,7 @@ from typing import Any
 import numpy as np
 import pybullet
 
+from hal.clock import Pacer
 from hal.interfaces import Pose2D
 from hal.keyboard import Keyboard
 from hal.sim import bodies
@@ -71,7 +71,8 @@ class SimWorld:
             raise SimulationError("--gui needs a display (DISPLAY is not set); run without --gui")
         self.client = pybullet.connect(pybullet.GUI if self.config.gui else pybullet.DIRECT)
         self._events: list[tuple[float, int, Callable[[], None]]] = []
-        self._pace_origin: float | None = None
+        self._pacer: Pacer | None = None  # --gui: held to real time from when the window was first shown
+        self._paced_from = 0.0
         self._order = itertools.count()
         self.wall_bodies: dict[str, list[int]] = {}
         # Floors stand side by side in the simulation (and at their elevations), so a window
@@ -150,11 +151,9 @@ class SimWorld:
     def _keep_pace(self) -> None:
         """With the window open, a person is watching: hold simulated time to the wall clock.
         This changes only how fast the run goes, never what happens in it."""
-        if self._pace_origin is None:
-            self._pace_origin = time.perf_counter() - self.now
-        ahead = self.now - (time.perf_counter() - self._pace_origin)
-        if ahead > 0:
-            time.sleep(ahead)
+        if self._pacer is None:
+            self._pacer, self._paced_from = Pacer(1.0), self.now
+        self._pacer.wait(self.now - self._paced_from)
 
     # -- doors ---------------------------------------------------------------------------
 
