@@ -15,10 +15,8 @@ import time
 from collections.abc import Callable
 from typing import Any
 
-import numpy as np
-
 from app.runner import Runner
-from app.view.scene import Scene, scene_of, shown_pictures
+from app.view.scene import Scene, scan_points, scene_of, shown_pictures
 from hal.keyboard import Asking
 
 FRAME = 0.1  # seconds of wall time between the frames a page is sent (10 Hz at most)
@@ -74,11 +72,7 @@ class LiveFeed:
             if robot.navigator is None:
                 continue
             pose, scan = robot.navigator.pose(), robot.lidar.scan()
-            hit = np.isfinite(scan.ranges)
-            angles = scan.angles[hit] + pose.theta
-            xs = np.round(pose.x + scan.ranges[hit] * np.cos(angles), 2)
-            ys = np.round(pose.y + scan.ranges[hit] * np.sin(angles), 2)
-            points = np.stack([xs, ys], axis=1).tolist()
+            points = scan_points(pose.x, pose.y, pose.theta, scan.angles, scan.ranges)
             scans[robot.name] = json.dumps({"type": "scan", "robot": robot.name, "tick": self.runner.ticks,
                                             "floor": pose.floor, "points": points})
         with self._lock:

@@ -18,8 +18,8 @@ from typing import Any
 
 import numpy as np
 
-from app.trace import FORMAT
-from app.view.scene import Scene, grid_scene, scene_of, shown_pictures
+from app.trace import FORMAT, Trace
+from app.view.scene import Scene, grid_scene, scan_points, scene_of, shown_pictures
 from world.building import Building
 from world.diagnostics import Diagnostic, LoadError
 
@@ -33,7 +33,6 @@ class Recording:
     scene: Scene
     scans: dict[int, dict[str, dict[str, Any]]] = field(default_factory=dict)
     problems: list[Diagnostic] = field(default_factory=list)
-    answerable = False
 
     @property
     def pictures(self) -> set[str]:
@@ -50,7 +49,7 @@ class Recording:
         seen["sent"] = True
         return [json.dumps({"type": "records", "records": self.records[1:]}, separators=(",", ":")),
                 json.dumps({"type": "scans", "scans": self.scans}, separators=(",", ":")),
-                json.dumps({"type": "end", "outcome": outcome(self.records), "reason": ""})]
+                json.dumps({"type": "end", "outcome": Trace(self.records).outcome, "reason": ""})]
 
     def answer(self, number: int, text: str) -> bool:
         return False  # a recording cannot be changed
@@ -58,19 +57,8 @@ class Recording:
     def was_drawn(self, tick: int, oldest: int) -> None:
         pass
 
-    wake = None
 
-
-def outcome(records: list[dict[str, Any]]) -> str:
-    state = "loaded"
-    for record in records:
-        for event in record.get("events", ()):
-            if event.get("kind") == "lifecycle":
-                state = event.get("to", state)
-    return state
-
-
-def check_header(first: Any, where: Diagnostic) -> str:
+def check_header(first: Any) -> str:
     """What is wrong with a first record ('' when it is ours and of this format)."""
     if not isinstance(first, dict) or first.get("tick") != 0 or not isinstance(first.get("tree"), list):
         return "not a bwibots trace: its first record is not a tick-0 record with the tree"
@@ -95,7 +83,7 @@ def read_jsonl(path: Path) -> tuple[list[dict[str, Any]], list[Diagnostic]]:
                                                                          f"{records[-1]['tick'] if records else 0}"))
                 break
             if not records:
-                if why := check_header(record, Diagnostic(str(path), number, 1, "")):
+                if why := check_header(record):
                     raise LoadError([Diagnostic(str(path), number, 1, why)])
                 if "format" not in record:
                     problems.append(Diagnostic(str(path), number, 1, "written by an older bwi (no format): "
@@ -164,7 +152,7 @@ def read_mcap(path: Path) -> Recording:
                     decoded = decoders[channel.id](message.data)
                 if topic == "/trace":
                     record = json.loads(message.data)
-                    if not records and (why := check_header(record, Diagnostic(source, count, 1, ""))):
+                    if not records and (why := check_header(record)):
                         raise LoadError([Diagnostic(source, count, 1, f"/trace: {why}")])
                     records.append(record)
                     tick_at[message.log_time] = record["tick"]
@@ -178,11 +166,8 @@ def read_mcap(path: Path) -> Recording:
                                           2 * math.atan2(q.z, q.w), decoded.frame_id.removeprefix("floor_"))
                 elif topic.endswith("/scan") and (robot := topic[1:-5]) in poses:
                     x, y, theta, floor = poses[robot]
-                    angles = np.linspace(decoded.start_angle, decoded.end_angle, len(decoded.ranges)) + theta
-                    ranges = np.asarray(decoded.ranges)
-                    hit = ranges > 0
-                    points = np.round(np.stack([x + ranges[hit] * np.cos(angles[hit]),
-                                                y + ranges[hit] * np.sin(angles[hit])], axis=1), 2).tolist()
+                    angles = np.linspace(decoded.start_angle, decoded.end_angle, len(decoded.ranges))
+                    points = scan_points(x, y, theta, angles, decoded.ranges)  # 0: no return, as written
                     tick = tick_at.get(message.log_time, records[-1]["tick"] if records else 0)
                     scans.setdefault(tick, {})[robot] = {"floor": floor, "points": points}
         except LoadError:

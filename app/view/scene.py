@@ -34,6 +34,14 @@ class Scene:
         return {"run": self.run, "tree": self.tree, "floors": self.floors, "doors": self.doors, "rooms": self.rooms}
 
 
+def scan_points(x: float, y: float, theta: float, angles: np.ndarray, ranges: np.ndarray) -> list[list[float]]:
+    """A scan's returns (finite, positive ranges) as map points to the centimetre, seen from pose (x, y, theta)."""
+    ranges = np.asarray(ranges, dtype=float)
+    hit = np.isfinite(ranges) & (ranges > 0)
+    toward = np.asarray(angles, dtype=float)[hit] + theta
+    return np.round(np.stack([x + ranges[hit] * np.cos(toward), y + ranges[hit] * np.sin(toward)], axis=1), 2).tolist()
+
+
 def shown_pictures(record: dict[str, Any]) -> set[str]:
     """The picture files a trace record's events showed on a robot's screen."""
     return {e["image"] for e in record.get("events", ()) if e.get("kind") == "hal" and e.get("image")}
