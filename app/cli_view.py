@@ -44,8 +44,8 @@ def add_view_command(commands: argparse._SubParsersAction) -> None:
 def shown_url(server: ViewServer, page: str = "/") -> str:
     url = server.url(page)
     if server.host in ("0.0.0.0", "::"):  # every address: name this machine
-        url = url.replace(f"//{server.host}:", f"//{socket.gethostname()}:", 1).replace("//[::]:", "//"
-                                                                                          f"{socket.gethostname()}:")
+        bound = f"[{server.host}]" if ":" in server.host else server.host
+        url = url.replace(f"//{bound}:", f"//{socket.gethostname()}:", 1)
     return url
 
 

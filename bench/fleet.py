@@ -17,12 +17,9 @@ from __future__ import annotations
 
 import argparse
 import json
-import signal
 import statistics
-import subprocess
 import sys
 import tempfile
-import threading
 import time
 from pathlib import Path
 
@@ -30,30 +27,10 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 from app.fleet import contract  # noqa: E402
 from app.fleet.broker import start_broker  # noqa: E402
+from app.fleet.launch import start  # noqa: E402
 from app.fleet.link import Link  # noqa: E402
 
-ROOT = Path(__file__).resolve().parents[1]
 PEOPLE = ("alice", "bob", "carol", "eve")
-
-
-def started(*args: str) -> subprocess.Popen:
-    """`bwi fleet ...`, once it says it is under way; its output drained on a thread (no pipe fills)."""
-    process = subprocess.Popen([sys.executable, "-m", "app", "fleet", *args], cwd=ROOT, stdout=subprocess.PIPE,
-                               stderr=subprocess.STDOUT, text=True)
-    line = process.stdout.readline()
-    if "Ctrl-C stops" not in line:
-        raise RuntimeError(line + process.stdout.read())
-    threading.Thread(target=lambda: [None for _ in process.stdout], daemon=True).start()
-    return process
-
-
-def stop(process: subprocess.Popen) -> None:
-    process.send_signal(signal.SIGTERM)
-    try:
-        process.wait(30)
-    except subprocess.TimeoutExpired:
-        process.kill()
-        process.wait()
 
 
 def main() -> int:
@@ -67,8 +44,8 @@ def main() -> int:
         broker = start_broker(Path(folder) / "fleet", names)
         credentials = str(broker.folder / "credentials.json")
         users = broker.credentials()["users"]
-        coordinator = started("serve", "--credentials", credentials)
-        robots = [started("robot", "--name", name, "--credentials", credentials) for name in names]
+        coordinator = start("serve", "--credentials", credentials)
+        robots = [start("robot", "--name", name, "--credentials", credentials) for name in names]
         board = Link(broker.address, "submit", users["submit"], [contract.topic("tasks")], client_id="bench").connect()
         online = Link(broker.address, "coordinator", users["coordinator"], [f"{contract.PREFIX}/+/connection"],
                       client_id="bench-online").connect()
@@ -98,8 +75,8 @@ def main() -> int:
                         break
         finally:
             board.close()
-            for process in [*robots, coordinator]:
-                stop(process)
+            for started in [*robots, coordinator]:
+                started.stop()
             broker.stop()
     deciles = statistics.quantiles(latencies, n=10)
     figures = {"assign_ms": round(statistics.median(latencies), 1), "assign_ms_p10": round(deciles[0], 1),

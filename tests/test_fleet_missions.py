@@ -6,13 +6,13 @@ is marked offline by its last will and another robot does the task, once."""
 import signal
 import subprocess
 import sys
-import threading
 
 import pytest
 
 from app.fleet import contract as c
 from app.fleet.board import Board
 from app.fleet.broker import MOSQUITTO, start_broker
+from app.fleet.launch import start
 from app.fleet.link import Link
 from tests.conftest import REPO
 
@@ -23,32 +23,8 @@ PEOPLE = ("alice", "bob", "carol", "eve")
 WAIT = 300.0  # seconds for the whole fleet to be done on a slow machine: a deadline, not a sleep
 
 
-OUTPUT: dict[int, list[str]] = {}  # pid -> what the process wrote (read on a thread: no pipe ever fills)
-
-
-def process(*args: str) -> subprocess.Popen:
-    """`bwi fleet ...`, returned once it says it is under way."""
-    started = subprocess.Popen([sys.executable, "-m", "app", "fleet", *args], cwd=REPO, stdout=subprocess.PIPE,
-                               stderr=subprocess.STDOUT, text=True)
-    line = started.stdout.readline()
-    assert "Ctrl-C stops" in line, line + started.stdout.read()
-    lines = OUTPUT.setdefault(started.pid, [line])
-    threading.Thread(target=lambda: lines.extend(started.stdout), daemon=True).start()
-    return started
-
-
-def output() -> str:
-    return "\n".join(f"--- {pid}\n" + "".join(lines[-20:]) for pid, lines in OUTPUT.items())
-
-
-def stop(started: subprocess.Popen) -> None:
-    if started.poll() is None:
-        started.send_signal(signal.SIGTERM)
-        try:
-            started.wait(30)
-        except subprocess.TimeoutExpired:
-            started.kill()
-            started.wait()
+def output(fleet_processes) -> str:
+    return "\n".join(f"--- {' '.join(p.process.args[3:5])}\n" + "".join(p.output[-20:]) for p in fleet_processes)
 
 
 @pytest.fixture(scope="module")
@@ -56,14 +32,14 @@ def fleet(tmp_path_factory):
     folder = tmp_path_factory.mktemp("fleet")
     broker = start_broker(folder / "broker", list(ROBOTS))
     credentials = str(broker.folder / "credentials.json")
-    coordinator = process("serve", "--credentials", credentials)
-    robots = {name: process("robot", "--name", name, "--credentials", credentials) for name in ROBOTS}
+    coordinator = start("serve", "--credentials", credentials)
+    robots = {name: start("robot", "--name", name, "--credentials", credentials) for name in ROBOTS}
     watcher = Link(broker.address, "coordinator", broker.credentials()["users"]["coordinator"],
                    [c.topic("tasks"), f"{c.PREFIX}/+/connection"], client_id="test-watcher").connect()
     yield broker, credentials, robots, watcher
     watcher.close()
     for started in [*robots.values(), coordinator]:
-        stop(started)
+        started.stop()
     broker.stop()
 
 
@@ -74,11 +50,12 @@ def submit(credentials: str, task: str, person: str, item: str = "coffee") -> No
     assert done.returncode == 0 and done.stdout.strip() == task, done.stderr
 
 
-def board_until(watcher: Link, holds) -> dict[str, dict]:
+def board_until(fleet, holds) -> dict[str, dict]:
     """The board's tasks by name, once `holds(tasks)`: each board message is taken as it comes."""
+    broker, credentials, robots, watcher = fleet
     while True:
         message = watcher.take(WAIT)
-        assert message is not None, f"the fleet stopped moving:\n{output()}"
+        assert message is not None, f"the fleet stopped moving:\n{output(robots.values())}"
         if message.kind == "tasks":
             tasks = {t["task"]: t for t in message.body["tasks"]}
             if holds(tasks):
@@ -90,7 +67,7 @@ def test_three_robots_deliver_nine_tasks_each_once(fleet):
     names = [f"d{i}" for i in range(1, 10)]
     for i, task in enumerate(names):
         submit(credentials, task, PEOPLE[i % len(PEOPLE)], ("coffee", "tea", "mail")[i % 3])
-    board = board_until(watcher, lambda tasks: all(tasks.get(t, {}).get("status") in ("done", "failed")
+    board = board_until(fleet, lambda tasks: all(tasks.get(t, {}).get("status") in ("done", "failed")
                                                    for t in names))
     assert {t: board[t]["status"] for t in names} == {t: "done" for t in names}, board
     assert {board[t]["robot"] for t in names} == set(ROBOTS)  # the auction spread them over the fleet
@@ -103,11 +80,11 @@ def test_three_robots_deliver_nine_tasks_each_once(fleet):
 def test_a_robot_killed_mid_task_loses_it_to_another_which_delivers_it_once(fleet):
     broker, credentials, robots, watcher = fleet
     submit(credentials, "k1", "carol")  # upstairs: the longest delivery
-    running = board_until(watcher, lambda tasks: tasks.get("k1", {}).get("status") == "running")
+    running = board_until(fleet, lambda tasks: tasks.get("k1", {}).get("status") == "running")
     victim = running["k1"]["robot"]
-    robots[victim].send_signal(signal.SIGKILL)
-    robots[victim].wait()
-    board = board_until(watcher, lambda tasks: tasks["k1"]["status"] in ("done", "failed"))
+    robots[victim].process.send_signal(signal.SIGKILL)
+    robots[victim].process.wait()
+    board = board_until(fleet, lambda tasks: tasks["k1"]["status"] in ("done", "failed"))
     assert board["k1"]["status"] == "done" and board["k1"]["robot"] not in (victim, None)
     journal = Board(broker.folder / "board.sqlite")
     history = journal.history("k1")

@@ -13,6 +13,7 @@ import pytest
 
 from app.fleet import contract as c
 from app.fleet.broker import MOSQUITTO, start_broker
+from app.fleet.launch import Started, start
 from app.fleet.link import Link
 from tests.conftest import REPO
 
@@ -33,20 +34,10 @@ def bwi(*args: str) -> subprocess.CompletedProcess:
                           timeout=120)
 
 
-def coordinator(broker) -> subprocess.Popen:
-    process = subprocess.Popen([sys.executable, "-m", "app", "fleet", "serve", "--credentials",
-                                str(broker.folder / "credentials.json")], cwd=REPO, stdout=subprocess.PIPE,
-                               stderr=subprocess.PIPE, text=True)
-    assert process.stdout.readline().startswith(f"coordinating through {broker.address}")
-    return process
-
-
-def stop(process: subprocess.Popen, how=signal.SIGTERM) -> int:
-    process.send_signal(how)
-    code = process.wait(WAIT)
-    process.stdout.close()
-    process.stderr.close()
-    return code
+def coordinator(broker) -> Started:
+    started = start("serve", "--credentials", str(broker.folder / "credentials.json"))
+    assert started.output[0].startswith(f"coordinating through {broker.address}")
+    return started
 
 
 def robot(broker, name: str) -> Link:
@@ -78,7 +69,8 @@ def test_a_task_submitted_is_auctioned_reported_and_kept_across_a_restart(broker
         for status in ("running", "done"):
             r2.publish(c.topic("report", "r2"), c.write("report", robot="r2", task="carol1", status=status))
         r2.close()
-        assert stop(serving, signal.SIGKILL) == -signal.SIGKILL  # killed, whatever it was doing
+        serving.process.send_signal(signal.SIGKILL)  # killed, whatever it was doing
+        assert serving.process.wait(WAIT) == -signal.SIGKILL
         serving = coordinator(broker)  # on the same journal
         board = bwi("status", "--credentials", credentials)
         assert board.returncode == 0
@@ -88,7 +80,7 @@ def test_a_task_submitted_is_auctioned_reported_and_kept_across_a_restart(broker
         assert line.split()[:4] == ["carol1", "done", "r2", "delivery"] and "person=carol" in line
     finally:
         r1.close()
-        assert stop(serving) == 0
+        assert serving.stop() == 0
 
 
 def test_a_task_that_would_not_load_is_refused_before_it_is_sent(broker, capsys):

@@ -11,7 +11,6 @@ the coordinator gives its task to another robot.
 
 from __future__ import annotations
 
-import logging
 import threading
 from collections import deque
 from dataclasses import dataclass, replace
@@ -23,12 +22,11 @@ from app.fleet.bidding import Estimate, building_of, goals_of, plan_cost, pose_o
 from app.fleet.contract import Message
 from app.fleet.link import Link, Will
 from app.mission import RobotSpec, load_mission
-from app.runner import MissionAborted, Runner
+from app.runner import Runner
 from hal.clock import Pacer
 from hal.interfaces import Pose2D
 from world.diagnostics import LoadError
 
-log = logging.getLogger("bwi.fleet")
 STATE_EVERY = 1.0  # seconds of mission time between the states a busy robot publishes
 
 
@@ -193,8 +191,6 @@ def serve_robot(name: str, broker: str, password: str, start: Pose2D, stop: thre
     agent = Agent(name, link, start, pace)
     try:
         agent.run(stop)
-    except MissionAborted as exc:
-        log.error("%s", exc)
     finally:
         link.publish(contract.topic("connection", name), contract.write("connection", robot=name, state="offline"),
                      retain=True)

@@ -79,8 +79,7 @@ class Coordinator:
         robot = message.robot
         assert robot is not None
         if message.body["state"] == "online":
-            self.online.add(robot)
-            return [out for task in self.board.tasks("queued") for out in self._call(task.task)]
+            return self._came_online(robot)
         self.online.discard(robot)
         back = self.board.orphaned(robot, self.now(), f"{robot} went offline")
         for call in self.calls.values():
@@ -92,9 +91,13 @@ class Coordinator:
         assert message.robot is not None
         self.states[message.robot] = message.body
         if message.robot not in self.online:  # a state is as good as a hello (after a restart of ours)
-            self.online.add(message.robot)
-            return [out for task in self.board.tasks("queued") for out in self._call(task.task)]
+            return self._came_online(message.robot)
         return []
+
+    def _came_online(self, robot: str) -> list[Out]:
+        """Count `robot` in, and call for the queued tasks it might take."""
+        self.online.add(robot)
+        return [out for task in self.board.tasks("queued") for out in self._call(task.task)]
 
     def _bid(self, message: Message) -> list[Out]:
         body = message.body
