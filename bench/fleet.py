@@ -78,7 +78,7 @@ def main() -> int:
             for started in [*robots, coordinator]:
                 started.stop()
             broker.stop()
-    deciles = statistics.quantiles(latencies, n=10)
+    deciles = statistics.quantiles(latencies, n=10, method="inclusive")
     figures = {"assign_ms": round(statistics.median(latencies), 1), "assign_ms_p10": round(deciles[0], 1),
                "assign_ms_p90": round(deciles[-1], 1), "robots": args.robots, "tasks": args.tasks}
     print(f"submit -> assigned with {args.robots} robots bidding, {args.tasks} deliveries one after another")

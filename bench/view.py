@@ -151,7 +151,7 @@ def main() -> int:
         browser.close()
     median = {w: statistics.median(v) for w, v in rates.items()}
     ratios = {w: statistics.median([b / p for b, p in zip(rates[w], rates["plain"])]) for w in ways[1:]}
-    deciles = statistics.quantiles(newest, n=10)
+    deciles = statistics.quantiles(newest, n=10, method="inclusive")
     figures = {"view_vs_plain": round(ratios["browser"], 3), "view_stalled_vs_plain": round(ratios["stalled"], 3),
                "view_absent_vs_plain": round(ratios["absent"], 3),
                "update_ms": round(statistics.median(newest), 1), "update_ms_p10": round(deciles[0], 1),
