@@ -29,9 +29,10 @@ import numpy as np
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 from hal.interfaces import LidarScan, Pose2D  # noqa: E402
+from hal.nav.astar import plan_astar  # noqa: E402
 from hal.nav.costmap import Costmap  # noqa: E402
 from hal.nav.localization import ParticleFilter  # noqa: E402
-from hal.nav.planner import GridGraph, plan_astar, plan_dijkstra  # noqa: E402
+from hal.nav.planner import GridGraph, plan_dijkstra  # noqa: E402
 from hal.sim import SimBackend  # noqa: E402
 from hal.sim.bodies import ROBOT_RADIUS  # noqa: E402
 from world.loader import load_building  # noqa: E402
@@ -53,19 +54,19 @@ def planning(building) -> dict[str, float]:
     backend.step(DT)
     scan = backend.robots[0].lidar.scan()
     backend.close()
-    plan_dijkstra(graph, costmap.cost, west, east, 0)  # weights from the costmap: part of setup
-    plan_astar(grid, costmap.cost, west, east)  # compiles A* once
+    plan_dijkstra(graph, costmap, west, east, 0)  # weights from the costmap: part of setup
+    plan_astar(costmap, west, east)  # compiles A* once
     fresh_ms, cached_ms, astar_ms = [], [], []
     for version in range(1, 8):
         t = time.perf_counter()
         costmap.update(west[0], west[1], 0.0, scan.angles, scan.ranges)
-        plan = plan_dijkstra(graph, costmap.cost, west, east, version)
+        plan = plan_dijkstra(graph, costmap, west, east, version)
         fresh_ms.append((time.perf_counter() - t) * 1000)
         t = time.perf_counter()
-        plan_dijkstra(graph, costmap.cost, west, east, version)
+        plan_dijkstra(graph, costmap, west, east, version)
         cached_ms.append((time.perf_counter() - t) * 1000)
         t = time.perf_counter()
-        other = plan_astar(grid, costmap.cost, west, east)
+        other = plan_astar(costmap, west, east)
         astar_ms.append((time.perf_counter() - t) * 1000)
     assert plan.found and other.found and abs(plan.cost - other.cost) < 1e-3 * plan.cost
     return {"plan_ms": round(float(np.median(fresh_ms)), 1),

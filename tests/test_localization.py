@@ -17,7 +17,8 @@ import pybullet
 import pytest
 
 from hal.interfaces import Pose2D, Velocity, wrap_angle
-from hal.nav.planner import plan_astar
+from hal.nav.astar import plan_astar
+from hal.nav.costmap import Costmap
 from hal.nav.relocalization import GlobalSearch
 from hal.sim import SimBackend, SimConfig, bodies
 from tests.conftest import SHARED_DATA
@@ -92,9 +93,9 @@ def steer_along(backend, waypoints, seconds):
     """Steer the robot by hand (from where it truly is) along a path planned on the map through
     `waypoints`; the localization error at each tick."""
     robot, truth = backend.robots[0], backend.world.robot_poses
-    costmap, start, points = robot.navigator.costmap, truth["r"], []
+    costmap, start, points = Costmap(robot.navigator.costmap.grid), truth["r"], []  # the map's costs alone
     for goal in waypoints:
-        plan = plan_astar(costmap.grid, costmap.static_cost, (start.x, start.y), goal)
+        plan = plan_astar(costmap, (start.x, start.y), goal)
         assert plan.found, plan.reason
         points += [tuple(p) for p in plan.points[10::10]] + [goal]
         start = Pose2D(*goal, 0.0)

@@ -7,10 +7,11 @@ import numpy as np
 import pytest
 
 from hal.interfaces import LidarScan, Pose2D, Velocity
+from hal.nav.astar import plan_astar
 from hal.nav.controller import DWAController
 from hal.nav.costmap import INSCRIBED, Costmap
 from hal.nav.localization import ParticleFilter
-from hal.nav.planner import GridGraph, plan_astar, plan_dijkstra
+from hal.nav.planner import GridGraph, plan_dijkstra
 from hal.sim.base import unicycle
 from world.occupancy import OccupancyGrid
 
@@ -64,20 +65,20 @@ def test_dijkstra_and_astar_agree_and_say_when_there_is_no_path():
     costmap = Costmap(grid)
     graph = GridGraph(grid, costmap.static_cost)
     start, goal = (1.0, 2.5), (7.0, 2.5)
-    dijkstra, astar = plan_dijkstra(graph, costmap.cost, start, goal), plan_astar(grid, costmap.cost, start, goal)
+    dijkstra, astar = plan_dijkstra(graph, costmap, start, goal), plan_astar(costmap, start, goal)
     assert dijkstra.found and astar.found
     assert dijkstra.cost == pytest.approx(astar.cost, rel=1e-6)
     # around the pillar, never through it, and never touching anything
     assert dijkstra.length > 6.0
     assert np.all(costmap.cost_at(dijkstra.points[:, 0], dijkstra.points[:, 1]) < INSCRIBED)
     closed_off = (1.0, 0.5)  # under the wall across the west half: reachable only from the east
-    assert plan_dijkstra(graph, costmap.cost, start, closed_off).found
+    assert plan_dijkstra(graph, costmap, start, closed_off).found
     grid.cells[:int(1.0 / RES), int(3.0 / RES)] = 100  # close the gap
     shut = Costmap(grid)
-    for plan in (plan_dijkstra(GridGraph(grid, shut.static_cost), shut.cost, start, closed_off),
-                 plan_astar(grid, shut.cost, start, closed_off)):
+    for plan in (plan_dijkstra(GridGraph(grid, shut.static_cost), shut, start, closed_off),
+                 plan_astar(shut, start, closed_off)):
         assert not plan.found and plan.reason.startswith("no path")
-    inside = plan_dijkstra(graph, costmap.cost, start, (4.0, 2.5))
+    inside = plan_dijkstra(graph, costmap, start, (4.0, 2.5))
     assert not inside.found and "not in free space" in inside.reason
 
 
@@ -120,16 +121,16 @@ def test_a_refresh_after_a_scan_reweighs_only_what_changed_and_matches_a_full_on
     costmap = Costmap(grid)
     graph = GridGraph(grid, costmap.static_cost)
     start, goal = (1.5, 2.5), (7.0, 2.5)
-    before = plan_dijkstra(graph, costmap.cost, start, goal, 0)
+    before = plan_dijkstra(graph, costmap, start, goal, 0)
     angles = np.linspace(-math.pi, math.pi, 360, endpoint=False)
     ranges = np.full(360, math.inf)
     ranges[175:186] = 1.5  # a person ahead of the robot
     costmap.update(*start, 0.0, angles, ranges)
-    incremental = plan_dijkstra(graph, costmap.cost, start, goal, 1)
+    incremental = plan_dijkstra(graph, costmap, start, goal, 1)
     full = GridGraph(grid, costmap.static_cost)
-    fresh = plan_dijkstra(full, costmap.cost, start, goal, 1)
+    fresh = plan_dijkstra(full, costmap, start, goal, 1)
     assert np.array_equal(graph.graph.data, full.graph.data)  # the same weights as computed from scratch
     assert incremental.cost == fresh.cost > before.cost  # around the person now
     moved = (1.6, 2.4)  # a new start: the escape region around it moves too
-    assert plan_dijkstra(graph, costmap.cost, moved, goal, 1).cost == plan_dijkstra(
-        GridGraph(grid, costmap.static_cost), costmap.cost, moved, goal, 1).cost
+    assert plan_dijkstra(graph, costmap, moved, goal, 1).cost == plan_dijkstra(
+        GridGraph(grid, costmap.static_cost), costmap, moved, goal, 1).cost

@@ -18,6 +18,7 @@ import numpy as np
 
 from hal.interfaces import LidarScan, Pose2D, wrap_angle
 from hal.nav.relocalization import GlobalSearch
+from hal.nav.shared import per_map
 from world.occupancy import OccupancyGrid
 
 LOST_RATIO = 0.6  # short-term over long-term scan fit below which the filter counts as lost
@@ -44,6 +45,17 @@ class LocalizationConfig:
     alpha_fast: float = 0.0
 
 
+def likelihood_field(grid: OccupancyGrid, c: LocalizationConfig, max_range: float) -> np.ndarray:
+    """log p(a beam ends in each cell), flat, with one extra cell at the end for "outside the map"."""
+    occupied = grid.cells >= 50
+    distance = cv2.distanceTransform((~occupied).astype(np.uint8), cv2.DIST_L2, cv2.DIST_MASK_PRECISE)
+    distance *= grid.resolution
+    p = c.z_hit * np.exp(-(distance ** 2) / (2 * c.sigma_hit ** 2)) + c.z_rand / max_range
+    field = np.append(np.log(p).astype(np.float32).ravel(), np.float32(math.log(c.z_rand / max_range)))
+    field.flags.writeable = False
+    return field
+
+
 class ParticleFilter:
     def __init__(self, grid: OccupancyGrid, config: LocalizationConfig | None = None,
                  rng: np.random.Generator | None = None, max_range: float = 20.0):
@@ -51,12 +63,8 @@ class ParticleFilter:
         self.config = c = config or LocalizationConfig()
         self.rng = rng or np.random.default_rng(0)
         self.max_range = max_range
-        occupied = grid.cells >= 50
-        distance = cv2.distanceTransform((~occupied).astype(np.uint8), cv2.DIST_L2, cv2.DIST_MASK_PRECISE)
-        distance *= grid.resolution
-        p = c.z_hit * np.exp(-(distance ** 2) / (2 * c.sigma_hit ** 2)) + c.z_rand / max_range
-        # One extra cell at the end stands for "outside the map".
-        self.log_field = np.append(np.log(p).astype(np.float32).ravel(), np.float32(math.log(c.z_rand / max_range)))
+        # Every robot on this floor weighs its particles by the same field: one copy per map.
+        self.log_field = per_map(grid, ("likelihood", c, max_range), lambda: likelihood_field(grid, c, max_range))
         self._search: GlobalSearch | None = None  # built at the first relocalization
         self.relocalizations = 0
         self.particles = np.zeros((c.particles, 3))
@@ -85,7 +93,8 @@ class ParticleFilter:
         Each hypothesis gets an equal share: from inside one of several identical rooms the scan
         cannot tell them apart, and the weights of the scans to come will."""
         if self._search is None:
-            self._search = GlobalSearch(self.grid, self.max_range)
+            self._search = per_map(self.grid, ("search", self.max_range),
+                                   lambda: GlobalSearch(self.grid, self.max_range))
         hypotheses = self._search.best(scan)
         self.w_slow = self.w_fast = self.good_fit
         self.relocalizations += 1

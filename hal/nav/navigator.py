@@ -19,10 +19,12 @@ from typing import Any
 import numpy as np
 
 from hal.interfaces import Base, Lidar, NavigationFeedback, Pose2D, Velocity, wrap_angle
+from hal.nav.astar import plan_astar
 from hal.nav.controller import ControllerConfig, DWAController
 from hal.nav.costmap import INSCRIBED, Costmap, CostmapConfig
 from hal.nav.localization import LocalizationConfig, ParticleFilter
-from hal.nav.planner import ESCAPE, GridGraph, Plan, plan_astar, plan_dijkstra, thinned
+from hal.nav.planner import ESCAPE, GridGraph, Plan, plan_dijkstra, thinned
+from hal.nav.shared import per_map
 from hal.request import Request
 from world.building import Building
 
@@ -35,6 +37,11 @@ IDLE_CORRECTION = 10.0  # between goals, correct after ten times the usual motio
 class NavigationConfig:
     planner: str = "dijkstra"  # or "astar"
     replan_period: float = 3.0  # seconds
+    # 0: every replan searches all the way to the goal (NavFn). Above 0: a replan re-routes only the
+    # next `replan_ahead` metres of the plan and keeps the rest, which nothing the robot has seen since
+    # can have changed when it lies beyond its costmap window; it searches to the goal if that fails.
+    # A fleet sharing one process cannot afford full searches across a large floor every few seconds.
+    replan_ahead: float = 0.0
     xy_tolerance: float = 0.25
     yaw_tolerance: float = 0.3
     stuck_time: float = 20.0  # seconds without getting 0.3 m closer along the plan
@@ -44,18 +51,29 @@ class NavigationConfig:
     localization: LocalizationConfig = field(default_factory=LocalizationConfig)
 
 
+# Many robots in one process: A* reads each robot's costmap (Dijkstra would need its own copy of the
+# floor's edge weights, 48 MB on GDC floor 3), and replans re-route only the next 12 m.
+FLEET_NAVIGATION = NavigationConfig(planner="astar", replan_ahead=12.0)
+
+
 class FloorMaps:
     """What navigation keeps per floor: costmap, planning graph, particle filter (made when first needed)."""
 
     def __init__(self, building: Building, config: NavigationConfig, rng: np.random.Generator, max_range: float):
         self.building, self.config, self.rng, self.max_range = building, config, rng, max_range
-        self._floors: dict[str, tuple[Costmap, GridGraph, ParticleFilter]] = {}
+        self._floors: dict[str, tuple[Costmap, GridGraph | None, ParticleFilter]] = {}
 
-    def get(self, floor: str) -> tuple[Costmap, GridGraph, ParticleFilter]:
+    def get(self, floor: str) -> tuple[Costmap, GridGraph | None, ParticleFilter]:
         if floor not in self._floors:
             grid = self.building.floors[floor].grid
             costmap = Costmap(grid, self.config.costmap)
-            self._floors[floor] = (costmap, GridGraph(grid, costmap.static_cost),
+            # The graph's structure is the floor's, shared by every robot on it; its weights are this
+            # robot's (A* needs no graph: it reads the costmap).
+            graph = None
+            if self.config.planner == "dijkstra":
+                graph = per_map(grid, ("graph", self.config.costmap),
+                                lambda: GridGraph(grid, costmap.static_cost)).alike()
+            self._floors[floor] = (costmap, graph,
                                    ParticleFilter(grid, self.config.localization, self.rng, self.max_range))
         return self._floors[floor]
 
@@ -84,12 +102,45 @@ class Navigator:
         self._best = (math.inf, 0.0)
         self._blocked_since: float | None = None  # when the way became blocked by what the lidar sees
         self._cleared = False  # whether the obstacle layer was cleared while blocked
+        self._way: tuple[Pose2D, float] | None = None  # giving way: the real goal, and how long to stay aside
+        self._hold_until: float | None = None  # giving way: aside, until then
 
     # -- what the robot believes ----------------------------------------------------------
 
     def pose(self) -> Pose2D:
         estimate, _ = self.filter.estimate()
         return Pose2D(estimate.x, estimate.y, estimate.theta, self.floor)
+
+    @property
+    def blocked(self) -> bool:
+        """Whether it is waiting for a way that what the lidar sees blocks (the map has one)."""
+        return self.request is not None and self._blocked_since is not None and self._way is None
+
+    def give_way(self, spot: Pose2D, wait: float) -> bool:
+        """Step aside to `spot`, stay there `wait` seconds, then go on to the goal: the request stays
+        pending (who asked sees only that it takes longer). For a fleet, when another robot and this one
+        block each other. Whether it went (not without a goal, nor when `spot` cannot be reached)."""
+        if self.request is None or self.goal is None or self._way is not None:
+            return False
+        here = self.pose()
+        plan = self._search((here.x, here.y), (spot.x, spot.y))
+        if not plan.found:
+            return False
+        self._way, self.goal, self.plan = (self.goal, wait), spot, plan
+        self._blocked_since, self._cleared, self._best = None, False, (math.inf, self._now)
+        self._replan_at = self._now + self.config.replan_period
+        self.controller.reset()
+        self.emit({"kind": "nav", "robot": self.robot, "event": "giving way",
+                   "to": [round(spot.x, 2), round(spot.y, 2)]})
+        return True
+
+    def _go_on(self) -> None:
+        """Back from giving way: on to the real goal."""
+        assert self._way is not None
+        self.goal, self._way, self._hold_until = self._way[0], None, None
+        self._blocked_since, self._cleared, self._best = None, False, (math.inf, self._now)
+        self.controller.reset()
+        self._replan(first=True)
 
     def path(self) -> list[tuple[float, float]]:
         """The way the robot means to go: its plan, a point every half metre (empty without one)."""
@@ -129,6 +180,7 @@ class Navigator:
             self.request.cancel()
             self.emit({"kind": "nav", "robot": self.robot, "event": "cancelled", "why": why})
         self.request, self.goal, self.plan = None, None, None
+        self._way, self._hold_until = None, None
         self.base.stop()
 
     def _fail(self, reason: str) -> None:
@@ -137,16 +189,42 @@ class Navigator:
         self.emit({"kind": "nav", "robot": self.robot, "event": "failed", "reason": reason})
         self.request.fail(reason)
         self.request, self.goal, self.plan = None, None, None
+        self._way, self._hold_until = None, None
+
+    def _search(self, start: tuple[float, float], goal: tuple[float, float]) -> Plan:
+        if self.config.planner == "astar":
+            return plan_astar(self.costmap, start, goal)
+        assert self.graph is not None
+        return plan_dijkstra(self.graph, self.costmap, start, goal, self._costmap_version)
+
+    def _reroute_ahead(self, start: tuple[float, float]) -> Plan | None:
+        """The plan with only its next `replan_ahead` metres searched again (None: search it all)."""
+        if self.config.replan_ahead <= 0 or self.plan is None:
+            return None
+        points = self.plan.points
+        near = int(np.argmin(np.hypot(points[:, 0] - start[0], points[:, 1] - start[1])))
+        along = np.cumsum(np.hypot(*np.diff(points[near:], axis=0).T)) if len(points) - near > 1 else np.zeros(0)
+        beyond = np.flatnonzero(along > self.config.replan_ahead)
+        if len(beyond) == 0:
+            return None  # the goal is near: search all the way
+        join = near + 1 + int(beyond[0])
+        head = self._search(start, (float(points[join, 0]), float(points[join, 1])))
+        if not head.found:
+            return None
+        rest = points[join:]
+        c = self.costmap.cost_at(rest[:, 0], rest[:, 1])
+        tail = float((np.hypot(*np.diff(rest, axis=0).T) * 0.5 * (c[1:] + c[:-1])).sum()) if len(rest) > 1 else 0.0
+        return Plan(np.concatenate([head.points, rest[1:]]), head.cost + tail)
 
     def _replan(self, first: bool = False) -> None:
         assert self.goal is not None
         here = self.pose()
         start, goal = (here.x, here.y), (self.goal.x, self.goal.y)
-        if self.config.planner == "astar":
-            plan = plan_astar(self.costmap.grid, self.costmap.cost, start, goal)
-        else:
-            plan = plan_dijkstra(self.graph, self.costmap.cost, start, goal, self._costmap_version)
+        plan = (None if first else self._reroute_ahead(start)) or self._search(start, goal)
         self._replan_at = self._now + self.config.replan_period
+        if self._way is not None and not plan.found:
+            self._go_on()  # the way aside is blocked too: back to the goal
+            return
         if not plan.found:
             self.plan = None
             if not self.costmap.joined_by_map(start, goal):
@@ -189,6 +267,14 @@ class Navigator:
         distance = math.hypot(self.goal.x - here.x, self.goal.y - here.y)
         left = self._left_along_plan(here)
         self.request.feedback["distance_left"] = left
+        if self._way is not None:
+            if self._hold_until is None and distance <= max(self.config.xy_tolerance, 0.3):
+                self._hold_until = self._now + self._way[1]
+            if self._hold_until is not None:
+                self.base.stop()
+                if self._now >= self._hold_until:
+                    self._go_on()
+                return
         if distance <= self.config.xy_tolerance:
             if abs(wrap_angle(self.goal.theta - here.theta)) <= self.config.yaw_tolerance:
                 self.base.stop()

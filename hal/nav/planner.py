@@ -1,9 +1,10 @@
-"""Global planners on the costmap's 8-connected grid: Dijkstra (as the BWIBots' NavFn) on scipy's
-sparse graphs, and A* compiled with numba. Both minimise the same path cost: length times the
+"""The global planner of the BWIBots' NavFn: Dijkstra on the costmap's 8-connected grid, on scipy's
+sparse graphs (`hal.nav.astar` is the other). Both minimise the same path cost: length times the
 mean cost of the two cells of each step, so paths keep to the middle of corridors.
 
-The graph of a floor is built once (`GridGraph`); each plan only refreshes its edge weights
-from the current costs, so a plan after an obstacle appears costs no setup.
+The graph of a floor is built once (`GridGraph`) and its structure shared by the robots on that
+floor (`GridGraph.alike`); each plan only refreshes the robot's own edge weights from its current
+costs, so a plan after an obstacle appears costs no setup.
 """
 
 from __future__ import annotations
@@ -11,12 +12,11 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-import numba
 import numpy as np
 from scipy.sparse import csr_matrix
 from scipy.sparse.csgraph import dijkstra
 
-from hal.nav.costmap import INSCRIBED
+from hal.nav.costmap import INSCRIBED, Costmap
 from world.occupancy import OccupancyGrid
 
 STEPS = ((0, 1), (1, 0), (1, 1), (1, -1))  # each undirected 8-neighbour step once
@@ -85,6 +85,16 @@ class GridGraph:
         self.version: tuple = ()
         self.node_cost: np.ndarray | None = None  # the per-node cost the weights were last taken from
 
+    def alike(self) -> GridGraph:
+        """A graph of the same floor sharing this one's structure, with weights of its own."""
+        twin = object.__new__(GridGraph)
+        twin.__dict__.update(self.__dict__)
+        twin.graph = csr_matrix((self.graph.data.copy(), self.graph.indices, self.graph.indptr),
+                                shape=self.graph.shape, copy=False)
+        twin.version, twin.node_cost = (), None
+        twin._prototype = self  # kept alive while a robot plans on its structure
+        return twin
+
     def _nodes_near(self, row: int, col: int, radius: float) -> np.ndarray:
         reach = int(radius / self.grid.resolution)
         window = self.index.reshape(self.grid.rows, self.grid.cols)[
@@ -107,8 +117,8 @@ class GridGraph:
         best = near[np.argmin(((near - [row - r0, col - c0]) ** 2).sum(axis=1))]
         return int(window[best[0], best[1]])
 
-    def refresh(self, cost: np.ndarray, version: int, start: tuple[int, int] | None = None) -> None:
-        """Take edge weights from `cost`, unless they are already from this `version` of it.
+    def refresh(self, costmap: Costmap, version: int, start: tuple[int, int] | None = None) -> None:
+        """Take edge weights from `costmap`, unless they are already from this `version` of it.
 
         Cells where the robot would touch something (cost INSCRIBED or more) stay nodes at a
         prohibitive weight, except around `start`: a robot standing there may drive out.
@@ -117,7 +127,7 @@ class GridGraph:
         if key == self.version:
             return
         self.version = key
-        c = cost.ravel()[self.cells].astype(np.float64)
+        c = costmap.near.cells_cost(costmap.static_cost, self.cells).astype(np.float64)
         blocked = ~(c < INSCRIBED)
         if start is not None:
             near = self._nodes_near(*start, ESCAPE)
@@ -157,13 +167,13 @@ def _points(graph: GridGraph, nodes: list[int]) -> np.ndarray:
     return np.column_stack([ox + (cols + 0.5) * res, oy + (rows + 0.5) * res])
 
 
-def plan_dijkstra(graph: GridGraph, cost: np.ndarray, start: tuple[float, float], goal: tuple[float, float],
+def plan_dijkstra(graph: GridGraph, costmap: Costmap, start: tuple[float, float], goal: tuple[float, float],
                   version: int = 0) -> Plan:
-    """Dijkstra from start over the graph; `version` names the state of `cost` (same version: same costs)."""
+    """Dijkstra from start over the graph; `version` names the state of `costmap` (same version: same costs)."""
     s, g, why = _ends(graph, start, goal)
     if why:
         return Plan(np.empty((0, 2)), math.inf, why)
-    graph.refresh(cost, version, graph.grid.cell_of(*start))
+    graph.refresh(costmap, version, graph.grid.cell_of(*start))
     # Explore only as far as a path of this cost first (most plans end there, and it halves the
     # time on GDC floor 3); search everything only if the goal lies beyond it.
     straight = math.hypot(goal[0] - start[0], goal[1] - start[1])
@@ -177,106 +187,6 @@ def plan_dijkstra(graph: GridGraph, cost: np.ndarray, start: tuple[float, float]
     while nodes[-1] != s:
         nodes.append(int(previous[nodes[-1]]))
     return Plan(_points(graph, nodes[::-1]), float(distance[g]))
-
-
-@numba.njit(cache=True)
-def _astar(cost: np.ndarray, start: int, goal: int, res: float, limit: float,
-           escape: int) -> np.ndarray:  # pragma: no cover (compiled)
-    rows, cols = cost.shape
-    flat = cost.ravel()
-    n = rows * cols
-    g = np.full(n, np.inf)
-    parent = np.full(n, -1, dtype=np.int64)
-    closed = np.zeros(n, dtype=np.bool_)
-    heap_key = np.empty(n + 1, dtype=np.float64)
-    heap_node = np.empty(n + 1, dtype=np.int64)
-    size = 0
-    gr, gc = goal // cols, goal % cols
-    sr, sc = start // cols, start % cols
-    dr = np.array([-1, -1, -1, 0, 0, 1, 1, 1])
-    dc = np.array([-1, 0, 1, -1, 1, -1, 0, 1])
-    step = np.array([1.4142135623730951, 1.0, 1.4142135623730951, 1.0, 1.0, 1.4142135623730951, 1.0,
-                     1.4142135623730951]) * res
-    g[start] = 0.0
-    heap_key[0], heap_node[0], size = 0.0, start, 1
-    while size > 0:
-        node = heap_node[0]
-        size -= 1
-        key, item = heap_key[size], heap_node[size]
-        i = 0
-        while True:  # sift down
-            child = 2 * i + 1
-            if child >= size:
-                break
-            if child + 1 < size and heap_key[child + 1] < heap_key[child]:
-                child += 1
-            if heap_key[child] >= key:
-                break
-            heap_key[i], heap_node[i] = heap_key[child], heap_node[child]
-            i = child
-        heap_key[i], heap_node[i] = key, item
-        if closed[node]:
-            continue
-        closed[node] = True
-        if node == goal:
-            break
-        r, c = node // cols, node % cols
-        for k in range(8):
-            r2, c2 = r + dr[k], c + dc[k]
-            if r2 < 0 or r2 >= rows or c2 < 0 or c2 >= cols:
-                continue
-            nxt = r2 * cols + c2
-            if closed[nxt] or not np.isfinite(flat[nxt]):
-                continue
-            if flat[nxt] >= limit and (abs(r2 - sr) > escape or abs(c2 - sc) > escape):
-                continue  # the robot would touch something there
-            tentative = g[node] + step[k] * 0.5 * (flat[node] + flat[nxt])
-            if tentative < g[nxt]:
-                g[nxt] = tentative
-                parent[nxt] = node
-                ar, ac = abs(r2 - gr), abs(c2 - gc)
-                h = (max(ar, ac) + 0.41421356237309515 * min(ar, ac)) * res  # octile: exact for cost 1
-                j = size  # sift up
-                size += 1
-                f = tentative + h
-                while j > 0:
-                    up = (j - 1) // 2
-                    if heap_key[up] <= f:
-                        break
-                    heap_key[j], heap_node[j] = heap_key[up], heap_node[up]
-                    j = up
-                heap_key[j], heap_node[j] = f, nxt
-    if not closed[goal]:
-        return np.empty(0, dtype=np.int64)
-    length = 1
-    node = goal
-    while node != start:
-        node = parent[node]
-        length += 1
-    path = np.empty(length, dtype=np.int64)
-    node = goal
-    for k in range(length - 1, -1, -1):
-        path[k] = node
-        node = parent[node]
-    return path
-
-
-def plan_astar(grid: OccupancyGrid, cost: np.ndarray, start: tuple[float, float], goal: tuple[float, float]) -> Plan:
-    sr, sc = grid.cell_of(*start)
-    gr, gc = grid.cell_of(*goal)
-    for (r, c), what, p in (((sr, sc), "start", start), ((gr, gc), "goal", goal)):
-        if not (0 <= r < grid.rows and 0 <= c < grid.cols) or not np.isfinite(cost[r, c]):
-            return Plan(np.empty((0, 2)), math.inf, f"the {what} ({p[0]:.2f}, {p[1]:.2f}) is not in free space")
-    path = _astar(cost, sr * grid.cols + sc, gr * grid.cols + gc, grid.resolution, INSCRIBED,
-                  int(ESCAPE / grid.resolution))
-    if len(path) == 0:
-        return Plan(np.empty((0, 2)), math.inf, "no path: the goal cannot be reached from the start")
-    rows, cols = np.divmod(path, grid.cols)
-    res, (ox, oy, _) = grid.resolution, grid.origin
-    points = np.column_stack([ox + (cols + 0.5) * res, oy + (rows + 0.5) * res])
-    steps = np.hypot(*np.diff(points, axis=0).T) if len(points) > 1 else np.zeros(0)
-    c = cost[rows, cols]
-    return Plan(points, float((steps * 0.5 * (c[1:] + c[:-1])).sum()))
 
 
 def thinned(points: np.ndarray, spacing: float) -> list[tuple[float, float]]:

@@ -1,0 +1,168 @@
+"""A* on the costmap's 8-connected grid, compiled with numba: the same path cost as Dijkstra
+(`hal.nav.planner`), found by expanding only what the octile distance to the goal leaves open.
+
+It reads a robot's costs where they are (the shared static layer and the robot's overlay) and
+keeps its search state in one scratch set per floor, shared by every robot planning in the
+process: a plan allocates nothing, and resets only the cells it touched.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numba
+import numpy as np
+
+from hal.nav.costmap import INSCRIBED, Costmap
+from hal.nav.overlay import SHIFT, TILE
+from hal.nav.planner import ESCAPE, Plan
+
+SCRATCH_KEPT = 4  # floor sizes whose scratch is kept (a building's floors often share one size)
+_scratch: dict[int, "Scratch"] = {}
+
+
+class Scratch:
+    """Search state for one floor's number of cells, all at "not reached" between searches."""
+
+    def __init__(self, cells: int):
+        self.g = np.full(cells, np.inf)
+        self.parent = np.full(cells, -1, dtype=np.int64)
+        self.closed = np.zeros(cells, dtype=np.bool_)
+        self.heap_key = np.empty(cells + 1, dtype=np.float64)
+        self.heap_node = np.empty(cells + 1, dtype=np.int64)
+        self.touched = np.empty(cells, dtype=np.int64)
+
+    @staticmethod
+    def of(cells: int) -> Scratch:
+        """The process's scratch for floors of this many cells."""
+        if cells not in _scratch:
+            while len(_scratch) >= SCRATCH_KEPT:
+                _scratch.pop(next(iter(_scratch)))
+            _scratch[cells] = Scratch(cells)
+        return _scratch[cells]
+
+
+@numba.njit(cache=True)
+def _cell_cost(flat, marked, near, count, cols, cell):  # pragma: no cover (compiled)
+    r, c = cell // cols, cell % cols
+    tr, tc = r >> SHIFT, c >> SHIFT
+    if count[tr, tc] > 0 and marked[tr, tc, r & (TILE - 1), c & (TILE - 1)]:
+        return near[tr, tc, r & (TILE - 1), c & (TILE - 1)]
+    return flat[cell]
+
+
+@numba.njit(cache=True)
+def _astar(static_cost: np.ndarray, marked: np.ndarray, near: np.ndarray, count: np.ndarray, start: int, goal: int,
+           res: float, limit: float, escape: int, g: np.ndarray, parent: np.ndarray, closed: np.ndarray,
+           heap_key: np.ndarray, heap_node: np.ndarray, touched: np.ndarray) -> np.ndarray:  # pragma: no cover
+    rows, cols = static_cost.shape
+    flat = static_cost.ravel()
+    capacity = len(heap_key)
+    size = 0
+    gr, gc = goal // cols, goal % cols
+    sr, sc = start // cols, start % cols
+    dr = np.array([-1, -1, -1, 0, 0, 1, 1, 1])
+    dc = np.array([-1, 0, 1, -1, 1, -1, 0, 1])
+    step = np.array([1.4142135623730951, 1.0, 1.4142135623730951, 1.0, 1.0, 1.4142135623730951, 1.0,
+                     1.4142135623730951]) * res
+    g[start] = 0.0
+    touched[0], reached = start, 1
+    heap_key[0], heap_node[0], size = 0.0, start, 1
+    while size > 0:
+        node = heap_node[0]
+        size -= 1
+        key, item = heap_key[size], heap_node[size]
+        i = 0
+        while True:  # sift down
+            child = 2 * i + 1
+            if child >= size:
+                break
+            if child + 1 < size and heap_key[child + 1] < heap_key[child]:
+                child += 1
+            if heap_key[child] >= key:
+                break
+            heap_key[i], heap_node[i] = heap_key[child], heap_node[child]
+            i = child
+        heap_key[i], heap_node[i] = key, item
+        if closed[node]:
+            continue
+        closed[node] = True
+        if node == goal:
+            break
+        r, c = node // cols, node % cols
+        here = _cell_cost(flat, marked, near, count, cols, node)
+        for k in range(8):
+            r2, c2 = r + dr[k], c + dc[k]
+            if r2 < 0 or r2 >= rows or c2 < 0 or c2 >= cols:
+                continue
+            nxt = r2 * cols + c2
+            if closed[nxt]:
+                continue
+            there = _cell_cost(flat, marked, near, count, cols, nxt)
+            if not np.isfinite(there):
+                continue
+            if there >= limit and (abs(r2 - sr) > escape or abs(c2 - sc) > escape):
+                continue  # the robot would touch something there
+            tentative = g[node] + step[k] * 0.5 * (here + there)
+            if tentative < g[nxt] and size < capacity:
+                if g[nxt] == np.inf:
+                    touched[reached] = nxt
+                    reached += 1
+                g[nxt] = tentative
+                parent[nxt] = node
+                ar, ac = abs(r2 - gr), abs(c2 - gc)
+                h = (max(ar, ac) + 0.41421356237309515 * min(ar, ac)) * res  # octile: exact for cost 1
+                j = size  # sift up
+                size += 1
+                f = tentative + h
+                while j > 0:
+                    up = (j - 1) // 2
+                    if heap_key[up] <= f:
+                        break
+                    heap_key[j], heap_node[j] = heap_key[up], heap_node[up]
+                    j = up
+                heap_key[j], heap_node[j] = f, nxt
+    path = np.empty(0, dtype=np.int64)
+    if closed[goal]:
+        path = _walk_back(parent, start, goal)
+    for k in range(reached):  # leave the scratch as found: nothing reached
+        node = touched[k]
+        g[node], parent[node], closed[node] = np.inf, -1, False
+    return path
+
+
+@numba.njit(cache=True)
+def _walk_back(parent: np.ndarray, start: int, goal: int) -> np.ndarray:  # pragma: no cover (compiled)
+    length = 1
+    node = goal
+    while node != start:
+        node = parent[node]
+        length += 1
+    path = np.empty(length, dtype=np.int64)
+    node = goal
+    for k in range(length - 1, -1, -1):
+        path[k] = node
+        node = parent[node]
+    return path
+
+
+def plan_astar(costmap: Costmap, start: tuple[float, float], goal: tuple[float, float]) -> Plan:
+    grid, near = costmap.grid, costmap.near
+    sr, sc = grid.cell_of(*start)
+    gr, gc = grid.cell_of(*goal)
+    for (r, c), what, p in (((sr, sc), "start", start), ((gr, gc), "goal", goal)):
+        inside = 0 <= r < grid.rows and 0 <= c < grid.cols
+        if not inside or not np.isfinite(costmap.cost_at(np.array([p[0]]), np.array([p[1]]))[0]):
+            return Plan(np.empty((0, 2)), math.inf, f"the {what} ({p[0]:.2f}, {p[1]:.2f}) is not in free space")
+    s = Scratch.of(grid.rows * grid.cols)
+    path = _astar(costmap.static_cost, near.marked, near.cost, near.count, sr * grid.cols + sc,
+                  gr * grid.cols + gc, grid.resolution, INSCRIBED, int(ESCAPE / grid.resolution),
+                  s.g, s.parent, s.closed, s.heap_key, s.heap_node, s.touched)
+    if len(path) == 0:
+        return Plan(np.empty((0, 2)), math.inf, "no path: the goal cannot be reached from the start")
+    rows, cols = np.divmod(path, grid.cols)
+    res, (ox, oy, _) = grid.resolution, grid.origin
+    points = np.column_stack([ox + (cols + 0.5) * res, oy + (rows + 0.5) * res])
+    steps = np.hypot(*np.diff(points, axis=0).T) if len(points) > 1 else np.zeros(0)
+    c = costmap.cost_at(points[:, 0], points[:, 1])
+    return Plan(points, float((steps * 0.5 * (c[1:] + c[:-1])).sum()))
