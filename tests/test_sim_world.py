@@ -5,9 +5,10 @@ import math
 import numpy as np
 
 from hal.interfaces import Pose2D, Question, Velocity
-from hal.sim import SimBackend, SimConfig
+from hal.sim import SimBackend, SimConfig, bodies
 from hal.sim.people import PeopleConfig
 from perception.doors import see_doors
+from tests.conftest import SHARED_DATA
 from world.loader import load_building
 
 
@@ -85,3 +86,39 @@ def test_same_seed_same_world():
     s3, o3 = run(2)
     assert np.array_equal(s1, s2) and o1 == o2
     assert not np.array_equal(s1, s3) and o1 != o3
+
+
+def test_lidar_scans_match_pybullet_ray_tests_of_the_whole_scene():
+    """The lidar walks the map's grid for the walls and asks pybullet only about what moves: the same
+    ranges as pybullet's own ray tests against every body, walls included (GDC floor 3, real map),
+    but for rays that graze a wall's corner."""
+    building = load_building(str(SHARED_DATA / "utexas_gdc" / "maps" / "real" / "3" / "3.yaml"))
+    grid = building.floors["3"].grid
+    rng = np.random.default_rng(4)
+    free = np.argwhere(~grid.blocked)
+    robots = []
+    while len(robots) < 12:  # scattered, and a pair close enough to see each other
+        row, col = free[rng.integers(len(free))]
+        x, y = grid.centre_of(int(row), int(col))
+        if grid.blocked[row - 8:row + 9, col - 8:col + 9].any():
+            continue
+        robots.append((f"r{len(robots)}", Pose2D(x, y, float(rng.uniform(-3, 3)), "3")))
+        if len(robots) == 1:
+            robots.append(("twin", Pose2D(x + 1.5, y, 0.0, "3")))
+    backend = SimBackend(building, robots, 0, lambda event: None, SimConfig(lidar_noise=0.0))
+    met, rays, differ = 0, 0, 0
+    for robot in backend.robots:
+        floor, origins, directions, length = robot.lidar.beams()
+        _, starts, _ = backend.world.cast_beams(floor, origins, directions, length, backend.world.config.lidar_height)
+        ends = starts.copy()
+        ends[:, :2] += directions * length
+        whole = backend.world.cast_rays(starts, ends)  # pybullet alone, every body
+        expected = np.where(whole >= 1.0, np.inf, bodies.ROBOT_RADIUS + 0.02 + whole * length)
+        ranges = robot.lidar.scan().ranges
+        # pybullet counts a ray that grazes a wall's corner (within 0.1 mm of it) as a hit; the grid does not
+        same = np.isclose(ranges, expected, rtol=0.0, atol=1e-9)
+        rays, differ = rays + len(ranges), differ + int((~same).sum())
+        met += int(np.sum(np.abs(ranges - (1.5 - bodies.ROBOT_RADIUS)) < 0.02)) if robot.name == "r0" else 0
+    assert differ <= rays // 500, (differ, rays)
+    assert met > 0  # r0 sees its twin, a body pybullet found
+    backend.close()

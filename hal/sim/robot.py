@@ -14,6 +14,7 @@ from hal.sim.base import SimBase
 from hal.sim.battery import SimBattery
 from hal.sim.elevators import SimElevator, SimElevators
 from hal.sim.interaction import SimScreen, SimVoice
+from hal.sim.raycast import BODY_MASK, may_meet
 from hal.sim.sensors import SimCamera, SimLidar
 from hal.sim.world import SimConfig, SimWorld
 from world.building import Building
@@ -41,7 +42,7 @@ class SimRobot:
         self.battery = SimBattery(world.building, world.config.battery)
         # Navigation from the robot's own sensing; it is told the start pose, as an operator would.
         self.navigator = Navigator(name, self.base, self.lidar, world.building, world.robot_poses[name],
-                                   world.emit, world.spawn_rng())
+                                   world.emit, world.spawn_rng(), world.config.navigation)
         elevators.on_carried[name] = self._rode
 
     def _rode(self, elevator: str, source: str, target: str) -> None:
@@ -88,13 +89,26 @@ class SimBackend:
         due = [r.lidar for r in self.robots if r.lidar.due(self.world.now)]
         if not due:
             return
-        rays = [lidar.rays() for lidar in due]
-        fractions = self.world.cast_rays(np.concatenate([s for s, _ in rays]), np.concatenate([e for _, e in rays]))
-        offset = 0
+        circles, ids = self.world.bodies_at(self.world.config.lidar_height)
+        fractions, starts, ends, picks = [], [], [], []
         for lidar in due:
-            n = len(lidar.angles)
-            lidar.update(fractions[offset:offset + n], self.world.now)
-            offset += n
+            floor, origins, directions, length = lidar.beams()
+            walls, s, e = self.world.cast_beams(floor, origins, directions, length, self.world.config.lidar_height)
+            others = circles[ids != self.world.robot_bodies[lidar.robot]]
+            pick = np.flatnonzero(may_meet(s[:, :2], directions, length * walls, others))
+            fractions.append(walls)
+            starts.append(s[pick])
+            ends.append(e[pick])
+            picks.append(pick)
+        # What moves is met before the wall, along each ray cut at its wall: fractions of fractions.
+        # Only rays that pass near a moving body go to pybullet.
+        bodies = self.world.cast_rays(np.concatenate(starts), np.concatenate(ends), BODY_MASK)
+        offset = 0
+        for lidar, walls, pick in zip(due, fractions, picks):
+            walls[pick] *= bodies[offset:offset + len(pick)]
+            offset += len(pick)
+            lidar.update(walls, self.world.now)
 
     def close(self) -> None:
         self.world.close()
+

@@ -1,4 +1,4 @@
-"""Simulated sensors: a planar lidar (pybullet ray casts) and an RGB-D camera."""
+"""Simulated sensors: a planar lidar (`hal.sim.raycast`) and an RGB-D camera."""
 
 from __future__ import annotations
 
@@ -28,17 +28,14 @@ class SimLidar:
     def due(self, now: float) -> bool:
         return now >= self.next_due - 1e-9
 
-    def rays(self) -> tuple[np.ndarray, np.ndarray]:
-        """Start and end points (world frame) of this robot's rays, starting just outside its body."""
+    def beams(self) -> tuple[str, np.ndarray, np.ndarray, float]:
+        """This robot's rays in its floor's map frame: floor, starts (just outside its body), unit
+        directions, and their length."""
         pose = self.world.robot_poses[self.robot]
-        x, y, z = self.world.to_sim(pose.floor, pose.x, pose.y, self.world.config.lidar_height)
         a = self.angles + pose.theta
         unit = np.stack([np.cos(a), np.sin(a)], axis=1)
         r0 = bodies.ROBOT_RADIUS + 0.02
-        starts = np.column_stack([x + unit[:, 0] * r0, y + unit[:, 1] * r0, np.full(len(a), z)])
-        ends = np.column_stack([x + unit[:, 0] * self.range_max, y + unit[:, 1] * self.range_max,
-                                np.full(len(a), z)])
-        return starts, ends
+        return pose.floor, np.array([pose.x, pose.y]) + unit * r0, unit, self.range_max - r0
 
     def update(self, fractions: np.ndarray, now: float) -> None:
         r0 = bodies.ROBOT_RADIUS + 0.02

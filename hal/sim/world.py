@@ -22,8 +22,10 @@ import pybullet
 from hal.clock import Pacer
 from hal.interfaces import Pose2D
 from hal.keyboard import Keyboard
+from hal.nav.navigator import NavigationConfig
 from hal.sim import bodies
 from hal.sim.people import PeopleConfig, Responder, SimPerson, misplace
+from hal.sim.raycast import WALL_GROUP, wall_fractions
 from hal.sim.walls import boundary_segments, build_walls
 from world.building import Building
 
@@ -54,6 +56,7 @@ class SimConfig:
     doors: dict[str, bool] = field(default_factory=dict)  # door -> open
     people_at: dict[str, str] = field(default_factory=dict)  # person -> the location they start in
     battery: float = 100.0  # percent, each robot's at the start
+    navigation: NavigationConfig = field(default_factory=NavigationConfig)  # each robot's navigation stack
 
 
 class SimWorld:
@@ -75,6 +78,8 @@ class SimWorld:
         self._paced_from = 0.0
         self._order = itertools.count()
         self.wall_bodies: dict[str, list[int]] = {}
+        self.solid: dict[str, np.ndarray] = {}
+        self._walls: set[int] | None = None
         # Floors stand side by side in the simulation (and at their elevations), so a window
         # looking down on one floor is not blocked by the floors above it.
         self.origins: dict[str, tuple[float, float, float]] = {}
@@ -87,6 +92,9 @@ class SimWorld:
             dx, dy, dz = self.origins[name]
             outline = boundary_segments(grid, grid.cells >= 50)
             self.wall_bodies[name] = build_walls(self.client, outline, (dx, dy, dz))
+            for body in self.wall_bodies[name]:
+                pybullet.setCollisionFilterGroupMask(body, -1, WALL_GROUP, 0xFFFF, physicsClientId=self.client)
+            self.solid[name] = grid.cells >= 50  # the cells the wall faces enclose
             w, h = grid.size_m
             bodies.floor_plate(self.client, (dx + grid.origin[0] + w / 2, dy + grid.origin[1] + h / 2),
                                (w / 2, h / 2), dz)
@@ -234,14 +242,48 @@ class SimWorld:
 
     # -- sensing -------------------------------------------------------------------------
 
-    def cast_rays(self, starts: np.ndarray, ends: np.ndarray) -> np.ndarray:
-        """Hit fraction of each ray (1.0: no hit), in batches pybullet accepts."""
+    def cast_rays(self, starts: np.ndarray, ends: np.ndarray, mask: int = -1) -> np.ndarray:
+        """Hit fraction of each ray (1.0: no hit) among the bodies whose group is in `mask` (-1: all,
+        walls too), in batches pybullet accepts."""
         out = np.ones(len(starts))
         for i in range(0, len(starts), MAX_RAYS_PER_BATCH):
             hits = pybullet.rayTestBatch(starts[i:i + MAX_RAYS_PER_BATCH], ends[i:i + MAX_RAYS_PER_BATCH],
-                                         numThreads=RAY_THREADS, physicsClientId=self.client)
+                                         numThreads=RAY_THREADS, collisionFilterMask=mask,
+                                         physicsClientId=self.client)
             out[i:i + len(hits)] = [h[2] if h[0] >= 0 else 1.0 for h in hits]
         return out
+
+    def bodies_at(self, height: float) -> tuple[np.ndarray, np.ndarray]:
+        """A bounding circle (x, y, radius, in the simulation's frame) of every body but the walls
+        whose extent spans `height` above some floor (robots, people, closed doors, whatever else was
+        put in the world), and the body ids."""
+        if self._walls is None:
+            self._walls = {body for ids in self.wall_bodies.values() for body in ids}
+        levels = sorted({floor.elevation + height for floor in self.building.floors.values()})
+        circles, ids = [], []
+        for i in range(pybullet.getNumBodies(physicsClientId=self.client)):
+            body = pybullet.getBodyUniqueId(i, physicsClientId=self.client)
+            if body in self._walls:
+                continue
+            (x0, y0, z0), (x1, y1, z1) = pybullet.getAABB(body, physicsClientId=self.client)
+            if any(z0 <= z <= z1 for z in levels):
+                circles.append(((x0 + x1) / 2, (y0 + y1) / 2, math.hypot(x1 - x0, y1 - y0) / 2))
+                ids.append(body)
+        return np.array(circles, dtype=np.float64).reshape(-1, 3), np.array(ids, dtype=np.int64)
+
+    def cast_beams(self, floor: str, starts: np.ndarray, directions: np.ndarray, length: float,
+                   height: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Rays from map points `starts` of `floor` along unit `directions`, `height` above it: each
+        one's fraction of `length` to the first wall (on the map's grid), and its start and end in the
+        simulation's frame, cut at that wall, for the bodies that move (`cast_rays(..., BODY_MASK)`)."""
+        res, (ox, oy, _) = self.building.floors[floor].grid.resolution, self.building.floors[floor].grid.origin
+        walls = wall_fractions(self.solid[floor], ox, oy, res, starts[:, 0], starts[:, 1],
+                               directions[:, 0], directions[:, 1], length)
+        dx, dy, dz = self.origins[floor]
+        begin = np.column_stack([starts[:, 0] + dx, starts[:, 1] + dy, np.full(len(starts), dz + height)])
+        end = begin.copy()
+        end[:, :2] += directions * (length * walls)[:, None]
+        return walls, begin, end
 
     def close(self) -> None:
         if pybullet.isConnected(self.client):
