@@ -1,4 +1,4 @@
-"""How fast the simulation runs: real-time factor with 1, 10 and 25 robots, each with a
+"""How fast the simulation runs: real-time factor with 1 to 100 robots, each with a
 360-ray lidar at 10 Hz, on the default building and on GDC floor 3 (maps/real/3).
 
 As in a mission, each robot navigates with the full stack (hal/nav: costmap updates from its
@@ -9,8 +9,10 @@ bodies only). The real-time factor is simulated seconds over wall seconds for th
 
     python bench/sim_speed.py [--seconds S] [--json FILE]
 
-JSON keys: rtf_1, rtf_10, rtf_25 (navigating, GDC floor 3), default_rtf_* (default building), and
-wander_rtf_* / default_wander_rtf_* for the wandering robots.
+Each run has a fresh process, so that its peak resident memory is its own. JSON keys: rtf_1, rtf_10,
+rtf_25, rtf_50, rtf_100 (navigating, GDC floor 3), rss_mb_* (peak resident MB of that run; rss_mb_100
+is the issue's), default_rtf_* (default building), wander_rtf_* / default_wander_rtf_* for the
+wandering robots.
 """
 
 from __future__ import annotations
@@ -18,8 +20,10 @@ from __future__ import annotations
 import argparse
 import json
 import math
+import multiprocessing
 import sys
 import time
+from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
 
 import numpy as np
@@ -27,7 +31,8 @@ import numpy as np
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 from hal.interfaces import Pose2D, Velocity  # noqa: E402
-from hal.sim import SimBackend  # noqa: E402
+from hal.nav.navigator import FLEET_NAVIGATION  # noqa: E402
+from hal.sim import SimBackend, SimConfig  # noqa: E402
 from hal.sim.bodies import ROBOT_RADIUS  # noqa: E402
 from world.loader import load_building  # noqa: E402
 
@@ -80,24 +85,46 @@ class Errands:
         self.requests[robot.name] = robot.navigator.go_to(goal)
 
 
-def rtf(building, robots: int, seconds: float, seed: int = 0, navigate: bool = True) -> tuple[float, float, int]:
-    """(real-time factor, setup seconds, goals reached) of `robots` robots for `seconds` of sim time,
-    navigating to random goals (or wandering)."""
+def rtf(source: str, robots: int, seconds: float, seed: int = 0, navigate: bool = True) -> dict:
+    """Run `robots` robots for `seconds` of sim time, navigating to random goals (or wandering), in
+    this process: the real-time factor overall and per 5 simulated seconds, setup seconds, goals
+    reached, and the process's peak resident memory (MB)."""
+    building = load_building(source)
     rng = np.random.default_rng(seed)
     start = time.perf_counter()
     backend = SimBackend(building, [(f"r{i}", p) for i, p in enumerate(free_spots(building, robots, rng))],
-                         seed, lambda event: None)
+                         seed, lambda event: None, SimConfig(navigation=FLEET_NAVIGATION))
     setup = time.perf_counter() - start
-    steps = int(round(seconds / DT))
+    steps, chunk = int(round(seconds / DT)), int(round(5.0 / DT))
     drive = Errands(building, rng) if navigate else wander
-    start = time.perf_counter()
-    for _ in range(steps):
+    chunks = []
+    start = last = time.perf_counter()
+    for step in range(1, steps + 1):
         for robot in backend.robots:
             drive(robot)
         backend.step(DT)
+        if step % chunk == 0:
+            now = time.perf_counter()
+            chunks.append(chunk * DT / (now - last))
+            last = now
     wall = time.perf_counter() - start
     backend.close()
-    return steps * DT / wall, setup, drive.arrived if navigate else 0
+    return {"rtf": steps * DT / wall, "chunks": chunks, "setup": setup,
+            "arrived": drive.arrived if navigate else 0, "rss_mb": peak_rss_mb()}
+
+
+def peak_rss_mb() -> float:
+    """The process's peak resident memory (VmHWM), in MB."""
+    for line in Path("/proc/self/status").read_text().splitlines():
+        if line.startswith("VmHWM:"):
+            return int(line.split()[1]) / 1024
+    return float("nan")
+
+
+def in_fresh_process(*args, **kwargs) -> dict:
+    """`rtf` in a process of its own: its memory is its own run's, and nothing is warm from the last."""
+    with ProcessPoolExecutor(1, mp_context=multiprocessing.get_context("spawn")) as pool:
+        return pool.submit(rtf, *args, **kwargs).result()
 
 
 def main() -> int:
@@ -107,21 +134,28 @@ def main() -> int:
     args = parser.parse_args()
     figures: dict[str, float] = {}
     rows = []
-    for label, prefix, source in (("default building", "default_", "default"), ("GDC floor 3", "", str(GDC3))):
-        building = load_building(source)
-        for n in (1, 10, 25):
-            factor, setup, arrived = rtf(building, n, args.seconds)
-            wandering, _, _ = rtf(building, n, args.seconds, navigate=False)
-            figures[f"{prefix}rtf_{n}"] = round(factor, 2)
-            figures[f"{prefix}wander_rtf_{n}"] = round(wandering, 2)
-            figures[f"{prefix}goals_reached_{n}"] = arrived
-            rows.append((label, n, factor, wandering, arrived, setup))
-    print(f"real-time factor over {args.seconds:g} simulated seconds; navigating: the full navigation stack to "
-          "random goals (as in a mission); wandering: bodies and lidars only")
-    print(f"{'world':18} {'robots':>6} {'navigating':>11} {'wandering':>10} {'goals reached':>14} {'setup s':>8}"
-          "   goals: >= 30x (1), >= 5x (10)")
-    for label, n, factor, wandering, arrived, setup in rows:
-        print(f"{label:18} {n:>6} {factor:>10.1f}x {wandering:>9.1f}x {arrived:>14} {setup:>8.2f}")
+    plan = [("default building", "default_", "default", (1, 10, 25)),
+            ("GDC floor 3", "", str(GDC3), (1, 10, 25, 50, 100))]
+    for label, prefix, source, counts in plan:
+        for n in counts:
+            run = in_fresh_process(source, n, args.seconds)
+            wandering = in_fresh_process(source, n, args.seconds, navigate=False)["rtf"] if n <= 25 else math.nan
+            figures[f"{prefix}rtf_{n}"] = round(run["rtf"], 2)
+            if n <= 25:
+                figures[f"{prefix}wander_rtf_{n}"] = round(wandering, 2)
+            figures[f"{prefix}goals_reached_{n}"] = run["arrived"]
+            figures[f"{prefix}rss_mb_{n}"] = round(run["rss_mb"], 1)
+            rows.append((label, n, run, wandering))
+    print(f"real-time factor over {args.seconds:g} simulated seconds, each run in a fresh process; navigating: "
+          "the full navigation stack (as fleets configure it: A*, replans re-route the next 12 m) to random goals, "
+          "lidar at 10 Hz; wandering: bodies and lidars only. Spread: the real-time factor of each 5 simulated s.")
+    print(f"{'world':18} {'robots':>6} {'navigating':>11} {'median 5 s':>11} {'p10-p90':>13} {'wandering':>10} "
+          f"{'goals':>6} {'setup s':>8} {'peak RSS MB':>12}")
+    for label, n, run, wandering in rows:
+        p10, p50, p90 = np.percentile(run["chunks"], [10, 50, 90]) if run["chunks"] else (math.nan,) * 3
+        print(f"{label:18} {n:>6} {run['rtf']:>10.2f}x {p50:>10.2f}x {p10:>6.2f}-{p90:<6.2f} {wandering:>9.1f}x "
+              f"{run['arrived']:>6} {run['setup']:>8.2f} {run['rss_mb']:>12.0f}")
+    print("goals: rtf_10 >= 10, rtf_25 >= 5, rtf_100 >= 1.5 (GDC floor 3), rss_mb_100 <= 2000")
     if args.json:
         Path(args.json).write_text(json.dumps(figures, indent=2) + "\n")
     return 0
