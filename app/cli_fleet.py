@@ -1,5 +1,6 @@
-"""`bwi fleet ...`: several robots and one coordinator over MQTT (app/fleet). So far: `bwi fleet up`,
-a local Mosquitto broker with a password for every member and an ACL of the contract."""
+"""`bwi fleet ...`: several robots and one coordinator over MQTT (app/fleet): `up` (a local Mosquitto
+broker with a password for every member and an ACL of the contract), `serve` (the coordinator),
+`submit`, `status` and `robot` (one robot in a world of its own)."""
 
 from __future__ import annotations
 
@@ -45,6 +46,9 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     _connection(serve)
     serve.add_argument("--journal", metavar="FILE", help="the task board's SQLite journal (default: beside the "
                        "credentials, board.sqlite); started again on it, the coordinator goes on from it")
+    serve.add_argument("--allocation", choices=("auction", "random"), default="auction",
+                       help="who gets a task: the lowest bid (default), or any robot that can do it (a baseline)")
+    serve.add_argument("--seed", type=int, default=0, help="with --allocation random: its seed")
     submit = fsub.add_parser("submit", help="give the fleet a task: a mission and its parameters")
     submit.add_argument("mission", help="mission file or example name, as the robots will load it")
     submit.add_argument("--set", dest="overrides", action="append", default=[], metavar="KEY=VALUE")
@@ -107,7 +111,7 @@ def _serve(args: argparse.Namespace) -> int:
     signal.signal(signal.SIGTERM, lambda *_: stop.set())
     print(f"coordinating through {broker}; the board is journalled in {journal}; Ctrl-C stops", flush=True)
     try:
-        serve(broker, password, journal, stop)
+        serve(broker, password, journal, stop, args.allocation, args.seed)
     except KeyboardInterrupt:
         pass
     return EXIT_OK

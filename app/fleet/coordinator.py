@@ -2,7 +2,9 @@
 the contract (`heard`) and the time (`tick`), and answers with the messages to send. The loop
 that moves them over MQTT (`bwi fleet serve`) stays thin, and this can be tested message by message.
 
-- A task submitted goes on the board (queued) and is called for: every robot online is asked to bid.
+- A task submitted goes on the board (queued). Tasks are auctioned one at a time, oldest first
+  (sequential single-item auctions): every robot online is asked to bid, so that a robot's bid
+  counts the tasks it has just won (several auctions at once would let one robot win them all).
 - The auction closes when every robot asked has bid, or BID_WINDOW seconds after the call once
   someone has (RECALL seconds when nobody has: a busy machine's robots are slow, not unable); the
   lowest bid of a robot still online wins (app.fleet.auction) and is assigned the task. When no
@@ -49,9 +51,13 @@ class Call:
     bids: dict[str, Bid] = field(default_factory=dict)
 
 
+Choose = Callable[[list[Bid], set[str]], "Bid | None"]
+
+
 class Coordinator:
-    def __init__(self, board: Board, now: Callable[[], float]):
-        self.board, self.now = board, now
+    def __init__(self, board: Board, now: Callable[[], float], choose: Choose = winner):
+        """`choose` picks the robot from the bids: the auction's `winner`, or a baseline to compare it with."""
+        self.board, self.now, self.choose = board, now, choose
         self.online: set[str] = set()
         self.states: dict[str, dict] = {}  # robot -> its last state
         self.calls: dict[str, Call] = {}
@@ -72,8 +78,8 @@ class Coordinator:
 
     def _submitted(self, message: Message) -> list[Out]:
         body = message.body
-        task = self.board.submit(body["mission"], body.get("params", {}), self.now(), body.get("task"))
-        return [self.board_message(), *self._call(task.task)]
+        self.board.submit(body["mission"], body.get("params", {}), self.now(), body.get("task"))
+        return [self.board_message(), *self._call_next()]
 
     def _connection(self, message: Message) -> list[Out]:
         robot = message.robot
@@ -85,7 +91,7 @@ class Coordinator:
         for call in self.calls.values():
             call.asked.discard(robot)
         outs = [self.board_message()] if back else []
-        return outs + [out for task in back for out in self._call(task.task)] + self._close_auctions()
+        return outs + self._close_auctions() + self._call_next()
 
     def _state(self, message: Message) -> list[Out]:
         assert message.robot is not None
@@ -95,9 +101,9 @@ class Coordinator:
         return []
 
     def _came_online(self, robot: str) -> list[Out]:
-        """Count `robot` in, and call for the queued tasks it might take."""
+        """Count `robot` in, and call for a queued task it might take."""
         self.online.add(robot)
-        return [out for task in self.board.tasks("queued") for out in self._call(task.task)]
+        return self._call_next()
 
     def _bid(self, message: Message) -> list[Out]:
         body = message.body
@@ -122,17 +128,21 @@ class Coordinator:
 
     def tick(self) -> list[Out]:
         """Close the auctions whose window has passed; call again for tasks nobody could take."""
-        outs = self._close_auctions()
-        now = self.now()
-        for task in self.board.tasks("queued"):
-            if task.task not in self.calls and now - self._called_at.get(task.task, -RECALL) >= RECALL:
-                outs += self._call(task.task)
-        return outs
+        return self._close_auctions() + self._call_next()
 
     # -- auctions --------------------------------------------------------------------------------
 
+    def _call_next(self) -> list[Out]:
+        """Call for the oldest queued task (unless nobody could take it less than RECALL ago)."""
+        now = self.now()
+        for task in self.board.tasks("queued"):
+            if now - self._called_at.get(task.task, -RECALL) >= RECALL:
+                return self._call(task.task)
+        return []
+
     def _call(self, task: str) -> list[Out]:
-        if task in self.calls or not self.online:
+        # One auction at a time: a robot's bid for this task counts the tasks it has just won.
+        if self.calls or not self.online:
             return []
         queued = self.board.get(task)
         call = Call(task, self.now(), set(self.online))
@@ -149,7 +159,7 @@ class Coordinator:
             if call.asked - set(call.bids) and (waited < BID_WINDOW or not call.bids and waited < RECALL):
                 continue  # still waiting for someone (for the first bid, longer: slow is not unable)
             del self.calls[task]
-            best = winner(list(call.bids.values()), self.online)
+            best = self.choose(list(call.bids.values()), self.online)
             if best is None:
                 log.warning("no robot online can do task %s now: it stays queued", task)
                 continue
@@ -158,7 +168,7 @@ class Coordinator:
                             contract.write("task", order="assign", task=task, mission=assigned.mission,
                                            params=assigned.params)))
             outs.append(self.board_message())
-        return outs
+        return outs + (self._call_next() if outs else [])
 
     def board_message(self) -> Out:
         return Out(contract.topic("tasks"), contract.write("tasks", tasks=[t.as_dict() for t in self.board.tasks()]),

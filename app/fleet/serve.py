@@ -9,7 +9,10 @@ import threading
 import time
 from pathlib import Path
 
+import numpy as np
+
 from app.fleet import contract
+from app.fleet.auction import random_pick, winner
 from app.fleet.board import Board
 from app.fleet.broker import COORDINATOR
 from app.fleet.coordinator import Coordinator
@@ -21,10 +24,15 @@ LISTENS = [f"{contract.PREFIX}/+/{kind}" for kind in ("state", "connection", "bi
           [contract.topic("submit")]
 
 
-def serve(broker: str, password: str, journal: Path, stop: threading.Event) -> None:
-    """Coordinate until `stop` is set. Raises LinkError when the broker cannot be reached."""
+def serve(broker: str, password: str, journal: Path, stop: threading.Event, allocation: str = "auction",
+          seed: int = 0) -> None:
+    """Coordinate until `stop` is set, giving each task to the lowest bidder ("auction") or to any
+    robot that can do it ("random", seeded: the benchmark's baseline). Raises LinkError when the
+    broker cannot be reached."""
     board = Board(journal)
-    coordinator = Coordinator(board, time.time)
+    rng = np.random.default_rng(seed)
+    choose = winner if allocation == "auction" else lambda bids, online: random_pick(bids, online, rng)
+    coordinator = Coordinator(board, time.time, choose)
     link = Link(broker, COORDINATOR, password, LISTENS).connect()
     try:
         send(link, [coordinator.board_message()])  # what a newcomer reads first: the board as it is
