@@ -1,6 +1,6 @@
 """`bwi fleet ...`: several robots and one coordinator over MQTT (app/fleet): `up` (a local Mosquitto
 broker with a password for every member and an ACL of the contract), `serve` (the coordinator),
-`submit`, `status` and `robot` (one robot in a world of its own)."""
+`submit`, `status`, `robot` (one robot in a world of its own) and `sim` (several in one world)."""
 
 from __future__ import annotations
 
@@ -64,6 +64,23 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     robot.add_argument("--pace", type=float, default=0.0, metavar="RATE",
                        help="hold its missions to RATE times real time (default: as fast as they can run)")
     _connection(robot)
+    sim = fsub.add_parser("sim", help="several robots of the fleet in one simulated world, on one clock "
+                          "(they see each other and pass each other in corridors)")
+    sim.add_argument("--robots", type=_sim_robots, required=True, metavar="N|NAME,...",
+                     help="how many (named r1 ... rN) or their names; each needs its user on the broker")
+    sim.add_argument("--building", default="default", help="the building they are in (default: the default one)")
+    sim.add_argument("--seed", type=int, default=0, help="the world's seed (default 0)")
+    sim.add_argument("--pace", type=float, default=0.0, metavar="RATE",
+                     help="hold the world to RATE times real time (default: as fast as it can run)")
+    _connection(sim)
+
+
+def _sim_robots(text: str) -> list[str]:
+    if text.isdigit():
+        if not 1 <= int(text) <= 500:
+            raise argparse.ArgumentTypeError(f"between 1 and 500 robots, not {text}")
+        return [f"r{i}" for i in range(1, int(text) + 1)]
+    return _robots(text)
 
 
 def _connection(parser: argparse.ArgumentParser) -> None:
@@ -90,7 +107,7 @@ def _credentials(args: argparse.Namespace, user: str) -> tuple[str, str]:
 
 def fleet(args: argparse.Namespace) -> int:
     command = {"up": _up, "serve": _serve, "submit": _submit, "status": _status,
-               "robot": _robot}[args.fleet_command]
+               "robot": _robot, "sim": _sim}[args.fleet_command]
     from app.fleet.link import LinkError
 
     try:
@@ -221,3 +238,24 @@ def _up(args: argparse.Namespace) -> int:
 
 def _interrupt(signum: int, frame: object) -> None:
     raise KeyboardInterrupt
+
+
+def _sim(args: argparse.Namespace) -> int:
+    import threading
+
+    from app.fleet.sim import FleetSim
+    from world.loader import load_building
+
+    building = load_building(args.building)
+    broker = _credentials(args, args.robots[0])[0]
+    passwords = {name: _credentials(args, name)[1] for name in args.robots}
+    stop = threading.Event()
+    signal.signal(signal.SIGTERM, lambda *_: stop.set())
+    world = FleetSim(building, args.robots, broker, passwords, args.seed, args.pace)
+    print(f"{len(args.robots)} robots ({', '.join(args.robots)}) in one world of {building.name}, taking tasks "
+          f"through {broker}; Ctrl-C stops", flush=True)
+    try:
+        world.run(stop)
+    except KeyboardInterrupt:
+        pass
+    return EXIT_OK

@@ -81,7 +81,7 @@ class Runner:
     def __init__(self, mission: Mission, trace_stream: IO[str] | None = None, keep_trace: bool = True,
                  trace: bool = True, clock: Clock | None = None, blackboard: dict[str, Any] | None = None,
                  gui: bool = False, timings: bool = False, data: Path | None = None,
-                 progress: Progress | None = None):
+                 progress: Progress | None = None, backend: Backend | None = None):
         self.blackboard_space = BlackboardSpace()  # this run's keys only, whatever else runs in the process
         self.blackboard_space.install()
         self.mission = mission
@@ -91,12 +91,13 @@ class Runner:
         self.summary = Summary()
         self._watchers: list[Callable[[dict], None]] = [self.summary.event]
         self.clock = clock or SimClock()
-        self.context = Context(clock=self.clock, rng=np.random.default_rng(mission.seed), emit=self._emit,
+        self.context = Context(clock=self.clock, rng=np.random.default_rng(mission.seed), emit=self.emit,
                                data=data_dir(data), progress=progress or (lambda task, done, total: None))
         building = with_people(load_building(mission.building), mission.people)
-        self.backend: Backend = BACKENDS[mission.hal](building, [(r.name, r.start) for r in mission.robots],
-                                                      mission.seed, self._emit, gui, mission.world,
-                                                      mission.hal_options)
+        # `backend`: robots already running (a fleet's shared world); else the mission's hal: makes them.
+        self.backend: Backend = backend or BACKENDS[mission.hal](
+            building, [(r.name, r.start) for r in mission.robots], mission.seed, self.emit, gui, mission.world,
+            mission.hal_options)
         if clock is None and hasattr(self.backend, "clock"):  # a real robot's time: wall or /clock
             self.clock = self.context.clock = self.backend.clock
         self.robots: list[Robot] = list(self.backend.robots)
@@ -121,9 +122,9 @@ class Runner:
             if robot.placed:
                 self._early.append({"kind": "start", "robot": robot.name, "why": robot.placed})
         for event in self._early:
-            self._emit(event)
+            self.emit(event)
         self._early.clear()
-        self.lifecycle = Lifecycle(self._emit)
+        self.lifecycle = Lifecycle(self.emit)
         self.ticks = 0
         self.lifecycle.start()
         if self.recorder is not None:
@@ -144,7 +145,7 @@ class Runner:
         # On simulated time the planner's budget is solver conflicts, not wall time, so that a slow machine
         # gives the same plans (and the same trace); on a real robot a plan must come in time.
         conflicts = PLANNER_CONFLICTS if isinstance(self.clock, SimClock) else None
-        self.context.planner = Planner(building, self.context.knowledge, emit=self._emit, timings=timings,
+        self.context.planner = Planner(building, self.context.knowledge, emit=self.emit, timings=timings,
                                        conflicts=conflicts)
 
     def unknown_names(self) -> list[Diagnostic]:
@@ -172,7 +173,7 @@ class Runner:
 
         items = list(load_people().items)
         for robot in self.robots:
-            robot.voice = speech_voice_for(robot.voice, building, items, self.schedule, self._emit)
+            robot.voice = speech_voice_for(robot.voice, building, items, self.schedule, self.emit)
 
     def schedule(self, delay: float, action: Callable[[], None]) -> None:
         """Run `action` on the first tick at least `delay` seconds of mission time from now."""
@@ -183,7 +184,8 @@ class Runner:
         while self._due and self._due[0][0] <= now + 1e-9:
             heapq.heappop(self._due)[2]()
 
-    def _emit(self, event: dict) -> None:
+    def emit(self, event: dict) -> None:
+        """Record an event of this run (from the HAL, the skills, the knowledge base): summary, trace."""
         for watcher in self._watchers:
             watcher(event)
         if self.recorder is not None:

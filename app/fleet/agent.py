@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import threading
 from collections import deque
+from collections.abc import Callable
 from dataclasses import dataclass, replace
 from typing import Any
 
@@ -24,7 +25,7 @@ from app.fleet.link import Link, Will
 from app.mission import RobotSpec, load_mission
 from app.runner import Runner
 from hal.clock import Pacer
-from hal.interfaces import Pose2D
+from hal.interfaces import Backend, Pose2D
 from world.diagnostics import LoadError
 
 STATE_EVERY = 1.0  # seconds of mission time between the states a busy robot publishes
@@ -38,8 +39,12 @@ class Job:
 
 
 class Agent:
-    def __init__(self, name: str, link: Link, start: Pose2D, pace: float = 0.0):
+    def __init__(self, name: str, link: Link, start: Pose2D, pace: float = 0.0,
+                 robot: Callable[[], Backend] | None = None, dt: float | None = None):
+        """`robot`: the robot's backend for each mission when it lives in a world shared with others
+        (`bwi fleet sim`), whose tick is `dt`; without it each mission makes its own world."""
         self.name, self.link, self.pose, self.pace = name, link, start, pace
+        self.robot, self.dt = robot, dt
         self.jobs: deque[Job] = deque()  # assigned, not started
         self.job: Job | None = None
         self.runner: Runner | None = None
@@ -54,23 +59,44 @@ class Agent:
     # -- the loop --------------------------------------------------------------------------------
 
     def run(self, stop: threading.Event) -> None:
+        self.come_online()
+        while not stop.is_set():
+            self.step(wait=0.1 if self.runner is None else None)
+
+    def come_online(self) -> None:
         self.link.publish(contract.topic("connection", self.name),
                           contract.write("connection", robot=self.name, state="online"), retain=True)
         self.publish_state()
-        while not stop.is_set():
-            self.step(wait=0.1 if self.runner is None else None)
+
+    def leave(self, why: str) -> None:
+        """Fail the task under way (`why`), say the robot is offline, and close the link."""
         if self.runner is not None:
-            self._end("failed", "the robot's agent was stopped")
+            self._end("failed", why)
+        self.link.publish(contract.topic("connection", self.name),
+                          contract.write("connection", robot=self.name, state="offline"), retain=True)
+        self.link.close()  # once what it sent is acknowledged
 
     def step(self, wait: float | None = None) -> None:
         """Take in the orders that came, then one tick of the mission under way (or start the next)."""
+        self.take_orders(wait)
+        self.advance()
+
+    def take_orders(self, wait: float | None = None) -> None:
+        """Answer the messages that came (waiting up to `wait` seconds for the first)."""
         while (message := self.link.take(wait)) is not None:
             self.heard(message)
             wait = None
+
+    def advance(self) -> None:
+        """One tick of the mission under way, or start the next one."""
         if self.runner is None and self.jobs:
             self._start(self.jobs.popleft())
         if self.runner is not None:
             self._tick()
+
+    @property
+    def busy(self) -> bool:
+        return self.runner is not None or bool(self.jobs)
 
     def heard(self, message: Message) -> None:
         if message.kind != "task":
@@ -122,9 +148,13 @@ class Agent:
         except LoadError as exc:
             self._report(job.task, "failed", f"the mission does not load here: {exc}")
             return
+        if self.dt is not None and abs(mission.dt - self.dt) > 1e-9:
+            self._report(job.task, "failed", f"the mission ticks at {mission.rate:g} Hz and this robot's shared "
+                                             f"world at {1 / self.dt:g} Hz")
+            return
         mission.robots = [replace(mission.robots[0], name=self.name, start=self.pose) if mission.robots
                           else RobotSpec(self.name, self.pose)]
-        self.job, self.runner = job, Runner(mission, trace=False)
+        self.job, self.runner = job, Runner(mission, trace=False, backend=self.robot() if self.robot else None)
         self._pacer = Pacer(self.pace) if self.pace > 0 else None
         self._report(job.task, "running")
         self.publish_state()
@@ -192,6 +222,4 @@ def serve_robot(name: str, broker: str, password: str, start: Pose2D, stop: thre
     try:
         agent.run(stop)
     finally:
-        link.publish(contract.topic("connection", name), contract.write("connection", robot=name, state="offline"),
-                     retain=True)
-        link.close()  # once what it sent is acknowledged
+        agent.leave("the robot's agent was stopped")

@@ -112,3 +112,24 @@ class SimBackend:
     def close(self) -> None:
         self.world.close()
 
+
+class OneRobot:
+    """One robot of a shared `SimBackend`, as a backend of its own: a fleet member's mission sees its
+    robot only, and never steps or closes the world, which the fleet steps once for all robots and
+    which outlives each mission (`bwi fleet sim`)."""
+
+    def __init__(self, shared: SimBackend, name: str):
+        self.shared = shared
+        self.robots = [r for r in shared.robots if r.name == name]
+        if not self.robots:
+            raise KeyError(f"no robot {name} in the shared world")
+        self.keyboard = None
+
+    def step(self, dt: float) -> None:
+        """Nothing: the fleet has stepped the world for this tick."""
+
+    def people(self) -> dict[str, tuple[float, float, str]]:
+        return self.shared.people()
+
+    def close(self) -> None:
+        """Nothing: the world goes on after this robot's mission."""

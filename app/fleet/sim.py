@@ -1,0 +1,208 @@
+"""`bwi fleet sim`: several fleet robots in one simulated world, on one simulated clock.
+
+Each robot is an `Agent` with its own MQTT link and credentials, exactly as `bwi fleet robot` (it
+bids, runs the missions it wins through the normal runner on its own blackboard, reports, publishes
+its state); what differs is that all of them live in one pybullet world, so they see each other in
+their lidars and pass each other in corridors. Every tick the world is stepped once for all the
+robots (physics, lidars, navigation), then each busy robot's tree is ticked. Orders are taken in
+turn, one message per robot, so that every robot answers a call for bids before any answers the
+next. A robot left with nothing to do drives back to where it started (its parking spot), so that
+it does not stand in a doorway or on the spot the next robot's task leads to; and it gives way:
+an idle robot near a busy one whose way is blocked moves a few metres away from it (inside a
+room, deeper in), waits, then parks again; of two busy robots that block each other, the one
+whose name sorts later steps aside for a while (`Navigator.give_way`), its task going on. The
+clock runs while any robot has work or is parking: when all are parked and idle the world waits
+for orders, and simulated time stands still. The robots navigate as fleets do
+(`hal.nav.navigator.FLEET_NAVIGATION`).
+"""
+
+from __future__ import annotations
+
+import logging
+import math
+import threading
+import time
+
+import numpy as np
+
+from app.fleet import contract
+from app.fleet.agent import Agent
+from app.fleet.link import Link
+from app.mission import start_pose
+from hal.clock import Pacer
+from hal.interfaces import Pose2D
+from hal.nav.costmap import Costmap, CostmapConfig
+from hal.nav.navigator import FLEET_NAVIGATION
+from hal.request import Request
+from hal.sim import SimBackend, SimConfig
+from hal.sim.robot import OneRobot
+from world.building import Building
+
+log = logging.getLogger("bwi.fleet")
+DT = 0.1  # seconds per tick of the shared world: the missions' own rate (10 Hz) must match it
+IDLE_WAIT = 0.05  # wall seconds between looks for orders while every robot is idle
+APART = 1.0  # metres between the robots' starting spots
+PARKED = 0.5  # metres from its starting spot where an idle robot counts as parked
+NEAR = 2.5  # metres: an idle robot this close to a busy one that is blocked gives way
+GIVE_WAY = (1.5, 2.0, 2.5, 3.0)  # metres it tries to move away, in 16 directions
+WAIT_AWAY = 15.0  # seconds it then waits before it parks again
+
+
+def spread_out(building: Building, count: int, near: Pose2D | None = None) -> list[Pose2D]:
+    """`count` starting poses in free space near `near` (default: where a robot starts, the charger),
+    nearest first, at least APART metres from each other and with room around each robot."""
+    near = near or start_pose(building)
+    grid = building.floors[near.floor].grid
+    static = Costmap(grid, CostmapConfig()).shared
+    room = FLEET_NAVIGATION.costmap.robot_radius + 0.15
+    row, col = grid.cell_of(near.x, near.y)
+    region = static.regions[row, col] if 0 <= row < grid.rows and 0 <= col < grid.cols else 0
+    rows, cols = np.nonzero((static.distance >= room) & ((static.regions == region) if region else True))
+    xs, ys = grid.origin[0] + (cols + 0.5) * grid.resolution, grid.origin[1] + (rows + 0.5) * grid.resolution
+    order = np.argsort(np.hypot(xs - near.x, ys - near.y), kind="stable")
+    spots: list[Pose2D] = []
+    for i in order:
+        x, y = float(xs[i]), float(ys[i])
+        if all(math.hypot(x - s.x, y - s.y) >= APART for s in spots):
+            spots.append(Pose2D(x, y, near.theta, near.floor))
+            if len(spots) == count:
+                return spots
+    raise ValueError(f"no room for {count} robots near ({near.x:.1f}, {near.y:.1f}) on floor {near.floor}")
+
+
+class FleetSim:
+    """The robots `names` in one world of `building`, each connected to the broker as itself."""
+
+    def __init__(self, building: Building, names: list[str], broker: str, passwords: dict[str, str],
+                 seed: int = 0, pace: float = 0.0):
+        missing = [n for n in names if n not in passwords]
+        if missing:
+            raise ValueError(f"no credentials for {', '.join(missing)} (bwi fleet up --robots ... names them)")
+        starts = spread_out(building, len(names))
+        self.backend = SimBackend(building, list(zip(names, starts)), seed, self._event,
+                                  SimConfig(navigation=FLEET_NAVIGATION))
+        self.pacer = Pacer(pace) if pace > 0 else None
+        self.now = 0.0
+        self.agents: dict[str, Agent] = {}
+        self.homes = dict(zip(names, starts))
+        self.parking: dict[str, Request] = {}
+        self.away_until: dict[str, float] = {}  # robot giving way -> when it may park again
+        for name, start in zip(names, starts):
+            link = Link(broker, name, passwords[name], [contract.topic("task", name)], Agent.will(name)).connect()
+            self.agents[name] = Agent(name, link, start, robot=lambda n=name: OneRobot(self.backend, n), dt=DT)
+
+    def _event(self, event: dict) -> None:
+        """The world's events to the runs they concern: a robot's to its mission, the rest to all."""
+        robot = event.get("robot")
+        for name, agent in self.agents.items():
+            if agent.runner is not None and robot in (None, name):
+                agent.runner.emit(event)
+
+    def step(self) -> bool:
+        """Take in orders; if any robot has work or is parking, one tick of the world and of every busy
+        robot's tree. Whether the world ticked."""
+        heard = True
+        while heard:
+            heard = False
+            for agent in self.agents.values():
+                message = agent.link.take()
+                if message is not None:
+                    agent.heard(message)
+                    heard = True
+        self._give_way()
+        self._park()
+        if not self.parking and not any(agent.busy for agent in self.agents.values()):
+            return False
+        self.backend.step(DT)
+        self.now += DT
+        for agent in self.agents.values():
+            agent.advance()
+        if self.pacer is not None:
+            self.pacer.wait(self.now)
+        return True
+
+    def _park(self) -> None:
+        """Send robots that have just become idle home; note where parking ones are, for their bids."""
+        for name, agent in self.agents.items():
+            navigator = self.backend.robots[list(self.agents).index(name)].navigator
+            request = self.parking.get(name)
+            if agent.busy:
+                self.parking.pop(name, None)  # its mission's navigation has taken over
+                continue
+            if request is not None:
+                agent.pose = navigator.pose()
+                if not request.pending:
+                    del self.parking[name]
+                    agent.publish_state()
+                continue
+            if self.away_until.get(name, 0.0) > self.now:
+                continue  # it gave way: it waits where it went
+            home, here = self.homes[name], navigator.pose()
+            if agent.runner is None and here.floor == home.floor and math.hypot(here.x - home.x,
+                                                                                  here.y - home.y) > PARKED:
+                self.parking[name] = navigator.go_to(home)
+
+    def _robot(self, name: str):
+        return self.backend.robots[list(self.agents).index(name)]
+
+    def _give_way(self) -> None:
+        truth = self.backend.world.robot_poses
+        for name, agent in self.agents.items():
+            if not agent.busy or not self._robot(name).navigator.blocked:
+                continue
+            waiting = truth[name]
+            for other, agent in self.agents.items():
+                there, navigator = truth[other], self._robot(other).navigator
+                if (other == name or self.away_until.get(other, 0.0) > self.now or there.floor != waiting.floor
+                        or math.hypot(there.x - waiting.x, there.y - waiting.y) > NEAR):
+                    continue
+                if agent.busy and not (navigator.blocked and other > name):
+                    continue  # busy and not in a standoff with `name`, or it has the way
+                spot = self._away_from(other, waiting)
+                if spot is None:
+                    continue
+                if agent.busy:
+                    moved = navigator.give_way(spot, WAIT_AWAY / 2)
+                else:
+                    self.parking[other] = navigator.go_to(spot)
+                    moved = True
+                if moved:
+                    self.away_until[other] = self.now + WAIT_AWAY
+                    self.backend.world.emit({"kind": "fleet", "robot": other, "event": "gives way", "to": name})
+
+    def _away_from(self, name: str, waiting: Pose2D) -> Pose2D | None:
+        """A free spot a few metres from robot `name`, in sight of it, as far as can be from `waiting`."""
+        here = self._robot(name).navigator.pose()
+        grid = self.backend.world.building.floors[here.floor].grid
+        static = Costmap(grid, FLEET_NAVIGATION.costmap).shared
+        room = FLEET_NAVIGATION.costmap.robot_radius + 0.15
+        best, far = None, -1.0
+        for reach in GIVE_WAY:
+            for a in np.linspace(-math.pi, math.pi, 16, endpoint=False):
+                x, y = here.x + reach * math.cos(a), here.y + reach * math.sin(a)
+                row, col = grid.cell_of(x, y)
+                if not (0 <= row < grid.rows and 0 <= col < grid.cols) or static.distance[row, col] < room:
+                    continue
+                steps = np.linspace(0.0, 1.0, int(reach / grid.resolution) + 1)
+                rows, cols = zip(*(grid.cell_of(here.x + t * (x - here.x), here.y + t * (y - here.y)) for t in steps))
+                if (static.distance[list(rows), list(cols)] < room * 0.5).any():
+                    continue  # not in sight: a wall between
+                gap = math.hypot(x - waiting.x, y - waiting.y)
+                if gap > far:
+                    best, far = Pose2D(x, y, here.theta, here.floor), gap
+        return best
+
+    def run(self, stop: threading.Event) -> None:
+        for agent in self.agents.values():
+            agent.come_online()
+        try:
+            while not stop.is_set():
+                if not self.step():
+                    time.sleep(IDLE_WAIT)  # waiting for orders from the network, not for simulated time
+        finally:
+            self.close()
+
+    def close(self) -> None:
+        for agent in self.agents.values():
+            agent.leave("the fleet's simulation was stopped")
+        self.backend.close()
