@@ -45,11 +45,12 @@ def free_spots(building, n: int, rng: np.random.Generator) -> list[Pose2D]:
     spots: list[Pose2D] = []
     floor = next(iter(building.floors))
     grid = building.floors[floor].grid
-    free = np.argwhere(~grid.blocked)
+    blocked = grid.blocked
+    free = np.argwhere(~blocked)
     clearance = int(math.ceil((ROBOT_RADIUS + 0.1) / grid.resolution))
     while len(spots) < n:
         row, col = free[rng.integers(len(free))]
-        window = grid.blocked[max(row - clearance, 0):row + clearance + 1, max(col - clearance, 0):col + clearance + 1]
+        window = blocked[max(row - clearance, 0):row + clearance + 1, max(col - clearance, 0):col + clearance + 1]
         x, y = grid.centre_of(int(row), int(col))
         if window.any() or any(math.hypot(x - s.x, y - s.y) < 1.0 for s in spots):
             continue

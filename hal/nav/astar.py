@@ -1,5 +1,6 @@
 """A* on the costmap's 8-connected grid, compiled with numba: the same path cost as Dijkstra
-(`hal.nav.planner`), found by expanding only what the octile distance to the goal leaves open.
+(`hal.nav.planner`), found by expanding only what the heuristic leaves open: the larger of the
+octile distance and the landmarks' bound (`hal.nav.landmarks`).
 
 It reads a robot's costs where they are (the shared static layer and the robot's overlay) and
 keeps its search state in one scratch set per floor, shared by every robot planning in the
@@ -14,6 +15,7 @@ import numba
 import numpy as np
 
 from hal.nav.costmap import INSCRIBED, Costmap
+from hal.nav.landmarks import Landmarks
 from hal.nav.overlay import SHIFT, TILE
 from hal.nav.planner import ESCAPE, Plan
 
@@ -53,9 +55,14 @@ def _cell_cost(flat, marked, near, count, cols, cell):  # pragma: no cover (comp
 
 @numba.njit(cache=True)
 def _astar(static_cost: np.ndarray, marked: np.ndarray, near: np.ndarray, count: np.ndarray, start: int, goal: int,
-           res: float, limit: float, escape: int, g: np.ndarray, parent: np.ndarray, closed: np.ndarray,
-           heap_key: np.ndarray, heap_node: np.ndarray, touched: np.ndarray) -> np.ndarray:  # pragma: no cover
+           res: float, limit: float, escape: int, bound: float, g: np.ndarray, parent: np.ndarray, closed: np.ndarray,
+           heap_key: np.ndarray, heap_node: np.ndarray, touched: np.ndarray, index: np.ndarray,
+           landmarks: np.ndarray) -> np.ndarray:  # pragma: no cover (compiled)
     rows, cols = static_cost.shape
+    lm = landmarks.shape[0] if index[goal] >= 0 else 0
+    to_goal = np.empty(lm)
+    for k in range(lm):
+        to_goal[k] = landmarks[k, index[goal]]
     flat = static_cost.ravel()
     capacity = len(heap_key)
     size = 0
@@ -70,6 +77,8 @@ def _astar(static_cost: np.ndarray, marked: np.ndarray, near: np.ndarray, count:
     heap_key[0], heap_node[0], size = 0.0, start, 1
     while size > 0:
         node = heap_node[0]
+        if heap_key[0] > bound:
+            break  # every path left costs more than asked for
         size -= 1
         key, item = heap_key[size], heap_node[size]
         i = 0
@@ -112,6 +121,12 @@ def _astar(static_cost: np.ndarray, marked: np.ndarray, near: np.ndarray, count:
                 parent[nxt] = node
                 ar, ac = abs(r2 - gr), abs(c2 - gc)
                 h = (max(ar, ac) + 0.41421356237309515 * min(ar, ac)) * res  # octile: exact for cost 1
+                at = index[nxt]
+                if at >= 0:
+                    for m in range(lm):
+                        bound_m = abs(to_goal[m] - landmarks[m, at])
+                        if bound_m > h and np.isfinite(bound_m):
+                            h = bound_m
                 j = size  # sift up
                 size += 1
                 f = tentative + h
@@ -146,7 +161,9 @@ def _walk_back(parent: np.ndarray, start: int, goal: int) -> np.ndarray:  # prag
     return path
 
 
-def plan_astar(costmap: Costmap, start: tuple[float, float], goal: tuple[float, float]) -> Plan:
+def plan_astar(costmap: Costmap, start: tuple[float, float], goal: tuple[float, float],
+               bound: float = math.inf) -> Plan:
+    """The cheapest path, or none when it would cost more than `bound` (a search that gives up early)."""
     grid, near = costmap.grid, costmap.near
     sr, sc = grid.cell_of(*start)
     gr, gc = grid.cell_of(*goal)
@@ -155,10 +172,15 @@ def plan_astar(costmap: Costmap, start: tuple[float, float], goal: tuple[float, 
         if not inside or not np.isfinite(costmap.cost_at(np.array([p[0]]), np.array([p[1]]))[0]):
             return Plan(np.empty((0, 2)), math.inf, f"the {what} ({p[0]:.2f}, {p[1]:.2f}) is not in free space")
     s = Scratch.of(grid.rows * grid.cols)
+    marks = costmap.shared.derived.get("landmarks")
+    if marks is None:  # once per floor, for every robot on it
+        marks = costmap.shared.derived["landmarks"] = Landmarks(grid, costmap.static_cost)
     path = _astar(costmap.static_cost, near.marked, near.cost, near.count, sr * grid.cols + sc,
-                  gr * grid.cols + gc, grid.resolution, INSCRIBED, int(ESCAPE / grid.resolution),
-                  s.g, s.parent, s.closed, s.heap_key, s.heap_node, s.touched)
+                  gr * grid.cols + gc, grid.resolution, INSCRIBED, int(ESCAPE / grid.resolution), bound,
+                  s.g, s.parent, s.closed, s.heap_key, s.heap_node, s.touched, marks.index, marks.distance)
     if len(path) == 0:
+        if math.isfinite(bound):
+            return Plan(np.empty((0, 2)), math.inf, f"no path costing at most {bound:g}")
         return Plan(np.empty((0, 2)), math.inf, "no path: the goal cannot be reached from the start")
     rows, cols = np.divmod(path, grid.cols)
     res, (ox, oy, _) = grid.resolution, grid.origin

@@ -25,7 +25,7 @@ from world.occupancy import OccupancyGrid
 
 HALF_DIAGONAL = 0.7071
 INSCRIBED = 10.0  # at most ten times the cost of open floor: paths keep off walls, not far around them
-FAR = 3.0  # metres: beyond this from anything it marked, a robot's distance field is the static map's
+FAR = 1.5  # metres: beyond this from anything it marked, a robot's distance field is the static map's
 
 
 @dataclass(frozen=True)
@@ -37,6 +37,7 @@ class CostmapConfig:
     obstacle_range: float = 6.0  # lidar hits nearer than this are marked
     raytrace_range: float = 8.0  # and beams clear free space up to this
     window: float = 8.0  # half-size of the area around the robot refreshed from each scan
+    update_period: float = 0.0  # seconds between the scans it takes in (0: every scan)
 
 
 def face_distance(free: np.ndarray, resolution: float) -> np.ndarray:
@@ -68,6 +69,7 @@ class StaticCosts:
         for layer in (self.blocked, self.distance, self.cost):
             layer.flags.writeable = False
         self._regions: np.ndarray | None = None
+        self.derived: dict[str, object] = {}  # what planners compute once from these costs (A*'s landmarks)
 
     @property
     def regions(self) -> np.ndarray:
@@ -90,9 +92,10 @@ class Costmap:
         self._clear_layers()
 
     def _clear_layers(self) -> None:
-        # np.zeros leaves untouched pages unmapped: a robot pays only for the tiles it wrote.
-        self.obstacles = np.zeros(self.grid.cells.shape, dtype=bool)
+        # Untouched pages stay unmapped: a robot pays only for the tiles it wrote.
+        self.obstacles = overlay.sparse_zeros(self.grid.cells.shape, np.bool_)
         self.near = overlay.Overlay(self.grid.rows, self.grid.cols)
+        self.marks = np.zeros_like(self.near.count)  # marked obstacle cells per tile
 
     @property
     def cost(self) -> np.ndarray:
@@ -113,8 +116,8 @@ class Costmap:
         reach = np.minimum(np.where(np.isfinite(ranges), ranges, c.raytrace_range), c.raytrace_range)
         keep = np.isfinite(ranges) & (ranges > c.robot_radius + 0.05)  # not the robot's own body
         hit = keep & (ranges < c.obstacle_range)
-        overlay.clear_and_mark(self.obstacles, self.static_distance, x, y, g.origin[0], g.origin[1], g.resolution,
-                               cos_a, sin_a, reach, hit, np.where(hit, ranges, 0.0),
+        overlay.clear_and_mark(self.obstacles, self.marks, self.static_distance, x, y, g.origin[0], g.origin[1],
+                               g.resolution, cos_a, sin_a, reach, hit, np.where(hit, ranges, 0.0),
                                np.arange(0.0, c.raytrace_range, g.resolution / 2))
         self._inflate_around(x, y)
 
@@ -126,7 +129,7 @@ class Costmap:
         c0, c1 = max(col - half, 0), min(col + half + 1, g.cols)
         if r0 >= r1 or c0 >= c1:
             return
-        found, b0, b1, d0, d1 = overlay.bounds(self.obstacles, r0, r1, c0, c1)
+        found, b0, b1, d0, d1 = overlay.bounds(self.obstacles, self.marks, r0, r1, c0, c1)
         if not found:
             self.near.forget(r0, r1, c0, c1)
             return
@@ -155,18 +158,10 @@ class Costmap:
 
     def cost_at(self, x: np.ndarray, y: np.ndarray) -> np.ndarray:
         """Cost at map points (inf outside the map)."""
-        return self._sample(self.static_cost, self.near.cost, x, y, np.inf)
+        g = self.grid
+        return self.near.at_points(self.static_cost, self.near.cost, x, y, g.origin[:2], g.resolution, np.inf)
 
     def distance_at(self, x: np.ndarray, y: np.ndarray) -> np.ndarray:
         """Metres from map points to the nearest wall or marked obstacle (0 outside the map)."""
-        return self._sample(self.static_distance, self.near.distance, x, y, 0.0)
-
-    def _sample(self, static: np.ndarray, near: np.ndarray, x: np.ndarray, y: np.ndarray,
-                outside: float) -> np.ndarray:
         g = self.grid
-        rows = np.floor((np.asarray(y) - g.origin[1]) / g.resolution).astype(np.int64)
-        cols = np.floor((np.asarray(x) - g.origin[0]) / g.resolution).astype(np.int64)
-        inside = (rows >= 0) & (rows < g.rows) & (cols >= 0) & (cols < g.cols)
-        out = np.full(rows.shape, outside, dtype=np.float32)
-        out[inside] = self.near.sample(static, near, rows[inside], cols[inside])
-        return out
+        return self.near.at_points(self.static_distance, self.near.distance, x, y, g.origin[:2], g.resolution, 0.0)

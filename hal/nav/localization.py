@@ -67,6 +67,7 @@ class ParticleFilter:
         self.log_field = per_map(grid, ("likelihood", c, max_range), lambda: likelihood_field(grid, c, max_range))
         self._search: GlobalSearch | None = None  # built at the first relocalization
         self.relocalizations = 0
+        self._estimate: tuple[Pose2D, float] | None = None
         self.particles = np.zeros((c.particles, 3))
         self.weights = np.full(c.particles, 1.0 / c.particles)
         # What a scan that matches the map scores per beam: each endpoint half a sigma_hit off the
@@ -107,6 +108,7 @@ class ParticleFilter:
         noise = self.rng.normal(0.0, 1.0, (len(fresh), 3)) * np.array(SPREAD)
         self.particles[fresh] = centres + noise
         self.particles[fresh, 2] = wrap_angle(self.particles[fresh, 2])
+        self._estimate = None  # moved in place
 
     # -- prediction ------------------------------------------------------------------------
 
@@ -127,6 +129,7 @@ class ParticleFilter:
         t = trans - r.normal(0, math.sqrt(a3 * trans ** 2 + a4 * (rot1 ** 2 + rot2 ** 2)) + 1e-9, n)
         r2 = rot2 - r.normal(0, math.sqrt(a1 * rot2 ** 2 + a2 * trans ** 2) + 1e-9, n)
         p = self.particles
+        self._estimate = None  # moved in place
         heading = p[:, 2] + r1
         p[:, 0] += t * np.cos(heading)
         p[:, 1] += t * np.sin(heading)
@@ -206,10 +209,31 @@ class ParticleFilter:
 
     # -- estimate ------------------------------------------------------------------------------
 
-    def estimate(self) -> tuple[Pose2D, float]:
-        """The pose of the heaviest cluster of particles, and the spread of all of them (metres).
+    @property
+    def particles(self) -> np.ndarray:
+        return self._particles
 
-        As AMCL's published pose: the weighted mean of the cluster with the most weight, so that
+    @particles.setter
+    def particles(self, value: np.ndarray) -> None:
+        self._particles, self._estimate = value, None
+
+    @property
+    def weights(self) -> np.ndarray:
+        return self._weights
+
+    @weights.setter
+    def weights(self, value: np.ndarray) -> None:
+        self._weights, self._estimate = value, None
+
+    def estimate(self) -> tuple[Pose2D, float]:
+        """The pose of the heaviest cluster of particles, and the spread of all of them (metres),
+        computed once per state of the particles (a tick asks for it several times)."""
+        if self._estimate is None:
+            self._estimate = self._cluster_estimate()
+        return self._estimate
+
+    def _cluster_estimate(self) -> tuple[Pose2D, float]:
+        """As AMCL's published pose: the weighted mean of the cluster with the most weight, so that
         while several hypotheses live (after a relocalization) the estimate is one of them, not a
         point between them, and a few stray particles do not drag it off. Clusters are found on a
         one-metre lattice, then the heaviest cell's particles are widened to all within a metre.

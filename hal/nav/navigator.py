@@ -31,6 +31,8 @@ from world.building import Building
 Emit = Callable[[dict[str, Any]], None]
 PATH_SPACING = 0.5  # metres between the points of path()
 IDLE_CORRECTION = 10.0  # between goals, correct after ten times the usual motion
+AHEAD_BOUND = 4.0  # a re-route of the way ahead costing more than this per metre of it is given up
+DETOUR = 2.0  # re-routing ahead, a replan to the goal costing more than this times the route is given up
 
 
 @dataclass(frozen=True)
@@ -52,8 +54,12 @@ class NavigationConfig:
 
 
 # Many robots in one process: A* reads each robot's costmap (Dijkstra would need its own copy of the
-# floor's edge weights, 48 MB on GDC floor 3), and replans re-route only the next 12 m.
-FLEET_NAVIGATION = NavigationConfig(planner="astar", replan_ahead=12.0)
+# floor's edge weights, 48 MB on GDC floor 3), replans re-route only the next 8 m, the costmap takes
+# in a scan every 0.2 s (move_base's usual 5 Hz) and localization keeps 500 particles (AMCL's least
+# while it tracks well).
+FLEET_NAVIGATION = NavigationConfig(planner="astar", replan_ahead=8.0,
+                                    costmap=CostmapConfig(update_period=0.2),
+                                    localization=LocalizationConfig(particles=500))
 
 
 class FloorMaps:
@@ -93,6 +99,7 @@ class Navigator:
         self._odom = base.odometry().pose
         self._scan_stamp = -1.0
         self._costmap_version = 0
+        self._costmap_at = -math.inf  # the stamp of the scan the costmap was last updated from
         self.goal: Pose2D | None = None
         self.request: Request[NavigationFeedback] | None = None
         self.plan: Plan | None = None
@@ -102,6 +109,8 @@ class Navigator:
         self._best = (math.inf, 0.0)
         self._blocked_since: float | None = None  # when the way became blocked by what the lidar sees
         self._cleared = False  # whether the obstacle layer was cleared while blocked
+        self._route: Plan | None = None  # the last plan found for this goal (kept while the way is blocked)
+        self._searched_at = -math.inf  # when it last searched all the way to the goal
         self._way: tuple[Pose2D, float] | None = None  # giving way: the real goal, and how long to stay aside
         self._hold_until: float | None = None  # giving way: aside, until then
 
@@ -126,7 +135,7 @@ class Navigator:
         plan = self._search((here.x, here.y), (spot.x, spot.y))
         if not plan.found:
             return False
-        self._way, self.goal, self.plan = (self.goal, wait), spot, plan
+        self._way, self.goal, self.plan, self._route = (self.goal, wait), spot, plan, plan
         self._blocked_since, self._cleared, self._best = None, False, (math.inf, self._now)
         self._replan_at = self._now + self.config.replan_period
         self.controller.reset()
@@ -137,7 +146,7 @@ class Navigator:
     def _go_on(self) -> None:
         """Back from giving way: on to the real goal."""
         assert self._way is not None
-        self.goal, self._way, self._hold_until = self._way[0], None, None
+        self.goal, self._way, self._hold_until, self._route = self._way[0], None, None, None
         self._blocked_since, self._cleared, self._best = None, False, (math.inf, self._now)
         self.controller.reset()
         self._replan(first=True)
@@ -179,7 +188,7 @@ class Navigator:
         if self.request is not None and self.request.pending:
             self.request.cancel()
             self.emit({"kind": "nav", "robot": self.robot, "event": "cancelled", "why": why})
-        self.request, self.goal, self.plan = None, None, None
+        self.request, self.goal, self.plan, self._route = None, None, None, None
         self._way, self._hold_until = None, None
         self.base.stop()
 
@@ -188,27 +197,30 @@ class Navigator:
         self.base.stop()
         self.emit({"kind": "nav", "robot": self.robot, "event": "failed", "reason": reason})
         self.request.fail(reason)
-        self.request, self.goal, self.plan = None, None, None
+        self.request, self.goal, self.plan, self._route = None, None, None, None
         self._way, self._hold_until = None, None
 
-    def _search(self, start: tuple[float, float], goal: tuple[float, float]) -> Plan:
+    def _search(self, start: tuple[float, float], goal: tuple[float, float], bound: float = math.inf) -> Plan:
+        """A plan from start to goal; with A*, none when it would cost more than `bound`."""
         if self.config.planner == "astar":
-            return plan_astar(self.costmap, start, goal)
+            return plan_astar(self.costmap, start, goal, bound)
         assert self.graph is not None
         return plan_dijkstra(self.graph, self.costmap, start, goal, self._costmap_version)
 
     def _reroute_ahead(self, start: tuple[float, float]) -> Plan | None:
         """The plan with only its next `replan_ahead` metres searched again (None: search it all)."""
-        if self.config.replan_ahead <= 0 or self.plan is None:
+        if self.config.replan_ahead <= 0 or self._route is None:
             return None
-        points = self.plan.points
+        points = self._route.points
         near = int(np.argmin(np.hypot(points[:, 0] - start[0], points[:, 1] - start[1])))
         along = np.cumsum(np.hypot(*np.diff(points[near:], axis=0).T)) if len(points) - near > 1 else np.zeros(0)
         beyond = np.flatnonzero(along > self.config.replan_ahead)
         if len(beyond) == 0:
             return None  # the goal is near: search all the way
         join = near + 1 + int(beyond[0])
-        head = self._search(start, (float(points[join, 0]), float(points[join, 1])))
+        # A way round costing more than this is no way round: search it all (and pay for that only then).
+        bound = AHEAD_BOUND * self.config.replan_ahead + 10.0
+        head = self._search(start, (float(points[join, 0]), float(points[join, 1])), bound)
         if not head.found:
             return None
         rest = points[join:]
@@ -220,7 +232,19 @@ class Navigator:
         assert self.goal is not None
         here = self.pose()
         start, goal = (here.x, here.y), (self.goal.x, self.goal.y)
-        plan = (None if first else self._reroute_ahead(start)) or self._search(start, goal)
+        plan = None if first else self._reroute_ahead(start)
+        # Waiting for a blocked way, a robot re-routing ahead looks all the way to the goal again only
+        # every half patience (else it re-routes ahead, if it has a route): a failed search of a whole
+        # floor is the dearest there is.
+        if plan is None and (self._blocked_since is None or self.config.replan_ahead <= 0
+                             or self._now - self._searched_at >= self.config.patience / 2):
+            # With a route already, a way round costing more than DETOUR times it counts as none: a search
+            # that fails explores the whole floor, and robots in each other's way make many fail.
+            bound = DETOUR * self._route.cost + 20.0 if self.config.replan_ahead > 0 and self._route else math.inf
+            plan = self._search(start, goal, bound)
+            self._searched_at = self._now
+        if plan is None:
+            plan = Plan(np.empty((0, 2)), math.inf, "no path: the way ahead is blocked")
         self._replan_at = self._now + self.config.replan_period
         if self._way is not None and not plan.found:
             self._go_on()  # the way aside is blocked too: back to the goal
@@ -249,7 +273,7 @@ class Navigator:
         if self._blocked_since is not None:  # the way is clear again: waiting was not being stuck
             self._blocked_since, self._cleared = None, False
             self._best = (self._best[0], self._now)
-        self.plan = plan
+        self.plan = self._route = plan
         if first:
             self.emit({"kind": "nav", "robot": self.robot, "event": "plan", "length": round(plan.length, 2),
                        "goal": [round(self.goal.x, 2), round(self.goal.y, 2)]})
@@ -280,7 +304,7 @@ class Navigator:
                 self.base.stop()
                 self.emit({"kind": "nav", "robot": self.robot, "event": "arrived"})
                 self.request.finish(NavigationFeedback(distance, self._now))
-                self.request, self.goal, self.plan = None, None, None
+                self.request, self.goal, self.plan, self._route = None, None, None, None
                 return
             self.base.set_velocity(self.controller.turn_to(here, self.goal.theta, self.base.odometry().velocity))
             return
@@ -316,11 +340,13 @@ class Navigator:
             if self.filter.relocalizations > before:  # the plan was made from where it thought it was
                 self.emit({"kind": "nav", "robot": self.robot, "event": "relocalized", "floor": self.floor})
                 self._replan_at = self._now
-        if self.request is not None:  # nobody reads the obstacle layer between goals
+        # Nobody reads the obstacle layer between goals; a fleet updates it at move_base's usual rate.
+        if self.request is not None and scan.stamp - self._costmap_at >= self.config.costmap.update_period - 1e-9:
             self._update_costmap()
 
     def _update_costmap(self) -> None:
         scan, here = self.lidar.scan(), self.pose()
+        self._costmap_at = scan.stamp
         self.costmap.update(here.x, here.y, here.theta, scan.angles, scan.ranges)
         self._costmap_version += 1
 

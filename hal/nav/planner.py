@@ -42,6 +42,30 @@ class Plan:
         return float(np.hypot(*np.diff(self.points, axis=0).T).sum()) if len(self.points) > 1 else 0.0
 
 
+def grid_edges(grid: OccupancyGrid, static_cost: np.ndarray) -> tuple[np.ndarray, np.ndarray,
+                                                                     tuple[np.ndarray, np.ndarray], np.ndarray]:
+    """The cells where the robot fits (cost below INSCRIBED), each cell's node (-1: none), and the
+    8-neighbour edges between them in both directions (their ends as nodes, their lengths in metres)."""
+    rows, cols = static_cost.shape
+    cells = np.flatnonzero((static_cost < INSCRIBED).ravel())
+    index = np.full(rows * cols, -1, dtype=np.int64)
+    index[cells] = np.arange(len(cells))
+    rr, cc = np.divmod(cells, cols)
+    heads, tails, lengths = [], [], []
+    for dr, dc in STEPS:
+        r2, c2 = rr + dr, cc + dc
+        inside = (r2 >= 0) & (r2 < rows) & (c2 >= 0) & (c2 < cols)
+        a = np.flatnonzero(inside)
+        b = index[r2[inside] * cols + c2[inside]]
+        linked = b >= 0
+        heads.append(a[linked])
+        tails.append(b[linked])
+        lengths.append(np.full(int(linked.sum()), math.hypot(dr, dc)))
+    head, tail, length = np.concatenate(heads), np.concatenate(tails), np.concatenate(lengths)
+    return cells, index, (np.concatenate([head, tail]), np.concatenate([tail, head])), \
+        np.concatenate([length, length]) * grid.resolution
+
+
 class GridGraph:
     """The cells where the robot fits in the static map (cost below INSCRIBED) as a sparse graph.
 
@@ -52,24 +76,7 @@ class GridGraph:
 
     def __init__(self, grid: OccupancyGrid, static_cost: np.ndarray):
         self.grid = grid
-        rows, cols = static_cost.shape
-        self.cells = np.flatnonzero((static_cost < INSCRIBED).ravel())
-        self.index = np.full(rows * cols, -1, dtype=np.int64)
-        self.index[self.cells] = np.arange(len(self.cells))
-        rr, cc = np.divmod(self.cells, cols)
-        heads, tails, lengths = [], [], []
-        for dr, dc in STEPS:
-            r2, c2 = rr + dr, cc + dc
-            inside = (r2 >= 0) & (r2 < rows) & (c2 >= 0) & (c2 < cols)
-            a = np.flatnonzero(inside)
-            b = self.index[r2[inside] * cols + c2[inside]]
-            linked = b >= 0
-            heads.append(a[linked])
-            tails.append(b[linked])
-            lengths.append(np.full(int(linked.sum()), math.hypot(dr, dc)))
-        head, tail, length = np.concatenate(heads), np.concatenate(tails), np.concatenate(lengths)
-        self.ends = np.concatenate([head, tail]), np.concatenate([tail, head])
-        self.length = np.concatenate([length, length]) * grid.resolution
+        self.cells, self.index, self.ends, self.length = grid_edges(grid, static_cost)
         n = len(self.cells)
         # Build once with each edge's id as its weight, to learn where scipy put each edge.
         graph = csr_matrix((np.arange(1, len(self.length) + 1, dtype=np.float64), self.ends), shape=(n, n))
