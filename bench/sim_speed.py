@@ -148,13 +148,14 @@ def main() -> int:
             figures[f"{prefix}rss_mb_{n}"] = round(run["rss_mb"], 1)
             rows.append((label, n, run, wandering))
     print(f"real-time factor over {args.seconds:g} simulated seconds, each run in a fresh process; navigating: "
-          "the full navigation stack (as fleets configure it: A*, replans re-route the next 12 m) to random goals, "
-          "lidar at 10 Hz; wandering: bodies and lidars only. Spread: the real-time factor of each 5 simulated s.")
+          "the full navigation stack as fleets configure it (FLEET_NAVIGATION) to random goals, lidar at 10 Hz; "
+          "wandering: bodies and lidars only. Spread: the real-time factor of each 5 simulated s.")
     print(f"{'world':18} {'robots':>6} {'navigating':>11} {'median 5 s':>11} {'p10-p90':>13} {'wandering':>10} "
           f"{'goals':>6} {'setup s':>8} {'peak RSS MB':>12}")
     for label, n, run, wandering in rows:
         p10, p50, p90 = np.percentile(run["chunks"], [10, 50, 90]) if run["chunks"] else (math.nan,) * 3
-        print(f"{label:18} {n:>6} {run['rtf']:>10.2f}x {p50:>10.2f}x {p10:>6.2f}-{p90:<6.2f} {wandering:>9.1f}x "
+        wander = f"{wandering:>9.1f}x" if math.isfinite(wandering) else f"{'-':>10}"
+        print(f"{label:18} {n:>6} {run['rtf']:>10.2f}x {p50:>10.2f}x {p10:>6.2f}-{p90:<6.2f} {wander} "
               f"{run['arrived']:>6} {run['setup']:>8.2f} {run['rss_mb']:>12.0f}")
     print("goals: rtf_10 >= 10, rtf_25 >= 5, rtf_100 >= 1.5 (GDC floor 3), rss_mb_100 <= 2000")
     if args.json:
