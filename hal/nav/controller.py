@@ -6,7 +6,8 @@ out for `horizon` seconds, drops those that would come within `clearance` of any
 costmap's distance field: walls and lidar obstacles), and scores the rest on
 progress towards a look-ahead point on the path, staying near the path, clearance and speed.
 DWA rather than elastic bands: it needs no band state to repair when the path is replanned,
-and the whole window is a few hundred numpy rollouts (well under a millisecond).
+and the whole window is a few hundred rollouts, computed and scored compiled (numba) in the same
+arithmetic numpy did, so runs are the same as they were.
 """
 
 from __future__ import annotations
@@ -14,6 +15,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, field
 
+import numba
 import numpy as np
 
 from hal.interfaces import DriveLimits, Pose2D, Velocity, wrap_angle
@@ -82,7 +84,10 @@ class DWAController:
             return self._rotate(heading_error, velocity)
         v, w, x, y, theta = self._rollouts(pose, velocity)
         clearance = costmap.distance_at(x, y)
-        ok = clearance.min(axis=1) > body  # a rollout that comes closer than that anywhere is ruled out
+        cost = costmap.cost_at(x, y)
+        near_path = np.ascontiguousarray(path[nearest:nearest + 60], dtype=np.float64)
+        score, ok = _scores(x, y, v, clearance, cost, float(target[0]), float(target[1]), near_path, body,
+                            c.w_progress, c.w_path, c.w_cost, c.w_speed, c.limits.max_linear)
         if not np.any(ok & (v > 0.01)) and here < body + c.room and self._gave_up_at is None:
             # Close to something and facing the path leaves no way forward: make room first,
             # or turning to the path and back to what blocks it would go on forever.
@@ -92,15 +97,6 @@ class DWAController:
                 return room
         if not ok.any():
             return Velocity()
-        end_x, end_y = x[:, -1], y[:, -1]
-        progress = np.hypot(target[0] - end_x, target[1] - end_y)
-        near_path = path[nearest:nearest + 60]
-        off_path = np.min(np.hypot(end_x[:, None] - near_path[None, :, 0], end_y[:, None] - near_path[None, :, 1]),
-                          axis=1)
-        cost = costmap.cost_at(x, y)
-        score = (-c.w_progress * progress - c.w_path * off_path - c.w_cost * (cost.mean(axis=1) - 1.0) / INSCRIBED
-                 + c.w_speed * v / c.limits.max_linear)
-        score[~ok] = -np.inf
         best = int(np.argmax(score))
         return Velocity(float(v[best]), float(w[best]))
 
@@ -112,15 +108,7 @@ class DWAController:
         ws = np.linspace(max(-lim.max_angular, velocity.angular - dw), min(lim.max_angular, velocity.angular + dw),
                          c.angular_samples)
         v, w = (a.ravel() for a in np.meshgrid(vs, ws))
-        steps = int(round(c.horizon / c.period))
-        t = np.arange(1, steps + 1) * c.period
-        theta = pose.theta + w[:, None] * t[None, :]
-        safe_w = np.where(np.abs(w) < 1e-6, 1e-6, w)[:, None]
-        x = pose.x + v[:, None] / safe_w * (np.sin(theta) - math.sin(pose.theta))
-        y = pose.y - v[:, None] / safe_w * (np.cos(theta) - math.cos(pose.theta))
-        straight = np.abs(w) < 1e-6
-        x[straight] = pose.x + v[straight, None] * t[None, :] * math.cos(pose.theta)
-        y[straight] = pose.y + v[straight, None] * t[None, :] * math.sin(pose.theta)
+        x, y, theta = _rollouts(pose.x, pose.y, pose.theta, v, w, c.period, int(round(c.horizon / c.period)))
         return v, w, x, y, theta
 
     def _make_room(self, pose: Pose2D, velocity: Velocity, costmap: Costmap, here: float) -> Velocity | None:
@@ -168,3 +156,72 @@ class DWAController:
         want = math.copysign(min(c.limits.max_angular, max(0.15, 1.5 * abs(error))), error)
         dw = c.limits.angular_accel * c.period
         return Velocity(0.0, max(velocity.angular - dw, min(velocity.angular + dw, want)))
+
+
+@numba.njit(cache=True)
+def _rollouts(x0: float, y0: float, th0: float, v: np.ndarray, w: np.ndarray, period: float,
+              steps: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:  # pragma: no cover (compiled)
+    """Poses along each (v, w) held for `steps` periods (circular arcs; straight when w is ~0)."""
+    n = len(v)
+    x, y, theta = np.empty((n, steps)), np.empty((n, steps)), np.empty((n, steps))
+    s0, c0 = math.sin(th0), math.cos(th0)
+    for i in range(n):
+        straight = abs(w[i]) < 1e-6
+        turn = 1e-6 if straight else w[i]
+        for k in range(steps):
+            t = (k + 1) * period
+            theta[i, k] = th0 + w[i] * t
+            if straight:
+                x[i, k] = x0 + v[i] * t * c0
+                y[i, k] = y0 + v[i] * t * s0
+            else:
+                x[i, k] = x0 + v[i] / turn * (math.sin(theta[i, k]) - s0)
+                y[i, k] = y0 - v[i] / turn * (math.cos(theta[i, k]) - c0)
+    return x, y, theta
+
+
+@numba.njit(cache=True)
+def _mean32(row: np.ndarray) -> np.float32:  # pragma: no cover (compiled)
+    """numpy's float32 mean of a short row, summed in numpy's (pairwise) order, for equal results."""
+    n = len(row)
+    if n < 8:
+        total = np.float32(0.0)
+        for i in range(n):
+            total = np.float32(total + row[i])
+    else:
+        r = np.empty(8, dtype=np.float32)
+        for j in range(8):
+            r[j] = row[j]
+        i = 8
+        while i < n - n % 8:
+            for j in range(8):
+                r[j] = np.float32(r[j] + row[i + j])
+            i += 8
+        total = np.float32(np.float32(np.float32(r[0] + r[1]) + np.float32(r[2] + r[3]))
+                           + np.float32(np.float32(r[4] + r[5]) + np.float32(r[6] + r[7])))
+        while i < n:
+            total = np.float32(total + row[i])
+            i += 1
+    return np.float32(total / np.float32(n))
+
+
+@numba.njit(cache=True)
+def _scores(x: np.ndarray, y: np.ndarray, v: np.ndarray, clearance: np.ndarray, cost: np.ndarray, tx: float,
+            ty: float, near_path: np.ndarray, body: float, w_progress: float, w_path: float, w_cost: float,
+            w_speed: float, max_linear: float) -> tuple[np.ndarray, np.ndarray]:  # pragma: no cover (compiled)
+    """Each rollout's score (-inf if it comes closer than `body` to anything) and whether it is allowed:
+    progress to the target, staying near the path, low cost, speed."""
+    n, steps = x.shape
+    score, ok = np.empty(n), np.empty(n, dtype=np.bool_)
+    for i in range(n):
+        ok[i] = clearance[i].min() > body
+        ex, ey = x[i, steps - 1], y[i, steps - 1]
+        progress = np.hypot(tx - ex, ty - ey)
+        off_path = np.inf
+        for k in range(len(near_path)):
+            off_path = min(off_path, np.hypot(ex - near_path[k, 0], ey - near_path[k, 1]))
+        dear = np.float32(np.float32(np.float32(w_cost) * np.float32(_mean32(cost[i]) - np.float32(1.0)))
+                          / np.float32(INSCRIBED))
+        value = -w_progress * progress - w_path * off_path - np.float64(dear) + w_speed * v[i] / max_linear
+        score[i] = value if ok[i] else -np.inf
+    return score, ok
