@@ -213,10 +213,11 @@ def _run(args: argparse.Namespace) -> int:
             after.append(recording.tick)
         if args.view:
             from app.cli_view import LiveView
+            from app.view.live import Watched
             from app.view.server import ViewError
 
             try:
-                view = LiveView(runner, args.host, args.port)
+                view = LiveView(Watched.of(runner), args.host, args.port)
                 view.start(args.quiet)
             except ViewError as exc:
                 runner.backend.close()

@@ -9,7 +9,7 @@ import threading
 from typing import TYPE_CHECKING
 
 if TYPE_CHECKING:  # the parser stays light: the server's stack is imported when a view is opened
-    from app.runner import Runner
+    from app.view.live import Watched
     from app.view.server import ViewServer
 
 EXIT_OK, EXIT_INVALID = 0, 2
@@ -52,16 +52,16 @@ def shown_url(server: ViewServer, page: str = "/") -> str:
 class LiveView:
     """The view of one run: started before its first tick, told after each, kept open after the end."""
 
-    def __init__(self, runner: Runner, host: str, port: int):
+    def __init__(self, run: Watched, host: str, port: int):
         from app.view.live import LiveFeed
         from app.view.server import ViewServer, new_token
 
-        self.feed = LiveFeed(runner)
+        self.feed = LiveFeed(run)
         self.server = ViewServer(self.feed, host, port, new_token(host))
 
     def start(self, quiet: bool) -> None:
         self.server.start()
-        robots = [r.name for r in self.feed.runner.robots]
+        robots = [r.name for r in self.feed.run.robots]
         print(f"view: {shown_url(self.server)}", file=sys.stderr, flush=True)
         for robot in robots:
             print(f"  {robot}'s touchscreen: {shown_url(self.server, f'/screen/{robot}')}", file=sys.stderr,

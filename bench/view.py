@@ -52,7 +52,7 @@ from playwright.sync_api import sync_playwright  # noqa: E402
 
 from app.mission import load_mission  # noqa: E402
 from app.runner import Runner  # noqa: E402
-from app.view.live import LiveFeed  # noqa: E402
+from app.view.live import LiveFeed, Watched  # noqa: E402
 from app.view.server import ViewServer  # noqa: E402
 
 MISSION = Path(__file__).resolve().parents[1] / "missions" / "delivery.yaml"
@@ -69,7 +69,7 @@ def run_mission(browser, how: str) -> tuple[float, int, list[tuple[int, float, f
     feed = server = page = None
     stalled = None
     if how != "plain":
-        feed = LiveFeed(runner)
+        feed = LiveFeed(Watched.of(runner))
         server = ViewServer(feed, "127.0.0.1", 0)
         url = server.start()
         if how == "stalled":

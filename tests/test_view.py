@@ -16,7 +16,7 @@ from app.mission import load_mission
 from app.runner import Runner
 from app.testing import tree_mission
 from app.trace import Trace
-from app.view.live import LiveFeed
+from app.view.live import LiveFeed, Watched
 from app.view.replay import read_recording
 from app.view.server import ViewError, ViewServer, is_loopback, new_token
 from hal.interfaces import Question
@@ -90,7 +90,7 @@ def test_the_trace_is_the_same_byte_for_byte_with_pages_watching_and_leaving(tmp
 
 def run_with_view(mission: str = "missions/delivery.yaml", token: str | None = None):
     runner = Runner(load_mission(mission), keep_trace=True)
-    feed = LiveFeed(runner)
+    feed = LiveFeed(Watched.of(runner))
     server = ViewServer(feed, "127.0.0.1", 0, token)
     server.start()
     return runner, feed, server
@@ -222,7 +222,7 @@ def test_a_page_answers_only_the_question_being_asked(repo, monkeypatch):
     mission.world = {**mission.world, "interactive": True}
     runner = Runner(mission, keep_trace=True)
     try:
-        feed = LiveFeed(runner)
+        feed = LiveFeed(Watched.of(runner))
         keyboard = runner.backend.keyboard
         assert feed.hello()["answerable"] and keyboard.present
         asked = keyboard.ask("bwibot", "alice", Question("Take it?", "favour"), "ask_voice")
@@ -245,7 +245,7 @@ def test_a_picture_shown_on_the_screen_is_served_and_no_other_file(tmp_path, wri
     cv2.imwrite(str(picture), np.full((8, 8, 3), 200, np.uint8))
     tree = f"root:\n  show: {{text: This is the lab, image: '{picture}'}}\n"
     runner = Runner(tree_mission(tree), keep_trace=True)
-    feed = LiveFeed(runner)
+    feed = LiveFeed(Watched.of(runner))
     server = ViewServer(feed, "127.0.0.1", 0)
     server.start()
     try:

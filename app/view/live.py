@@ -13,23 +13,46 @@ import json
 import threading
 import time
 from collections.abc import Callable
+from dataclasses import dataclass
 from typing import Any
 
 from app.runner import Runner
+from app.trace import TraceRecorder
 from app.view.scene import Scene, scan_points, scene_of, shown_pictures
-from hal.keyboard import Asking
+from hal.interfaces import Robot
+from hal.keyboard import Asking, Keyboard
+from world.building import Building
 
 FRAME = 0.1  # seconds of wall time between the frames a page is sent (10 Hz at most)
 
 
-class LiveFeed:
-    """Attached to a runner before its first tick; the server reads it with `since(cursor)`."""
+@dataclass
+class Watched:
+    """What the page is fed from: a trace being written (its record 0 already), the building, the
+    robots whose scans it draws, the person's keyboard (if they answer), the tick, and the outcome."""
 
-    def __init__(self, runner: Runner):
+    recorder: TraceRecorder
+    building: Building | None
+    robots: list[Robot]
+    keyboard: Keyboard | None
+    ticks: Callable[[], int]
+    outcome: Callable[[], tuple[str, str]]  # (state, reason) once it has ended
+
+    @staticmethod
+    def of(runner: Runner) -> Watched:
+        """A mission's run."""
         if runner.recorder is None:
             raise ValueError("the view reads the trace: make the runner with trace=True")
-        self.runner = runner
-        self.scene: Scene = scene_of(json.loads(runner.recorder.first), runner.context.building)
+        return Watched(runner.recorder, runner.context.building, runner.robots, runner.backend.keyboard,
+                       lambda: runner.ticks, lambda: (runner.lifecycle.state, runner.lifecycle.reason))
+
+
+class LiveFeed:
+    """Attached to a run before its first tick; the server reads it with `since(cursor)`."""
+
+    def __init__(self, run: Watched):
+        self.run = run
+        self.scene: Scene = scene_of(json.loads(run.recorder.first), run.building)
         self._lock = threading.Lock()
         self._lines: list[str] = []  # every record after 0, as written
         self._scans: dict[str, str] = {}  # robot -> its latest scan message
@@ -41,8 +64,8 @@ class LiveFeed:
         self.ended = False
         self.spent = 0.0  # seconds of the tick loop's time spent here (bench/view.py reports it)
         self.wake: Callable[[], None] = lambda: None  # the server's: something new to send
-        runner.recorder.listeners.append(self._record)
-        self.keyboard = runner.backend.keyboard
+        run.recorder.listeners.append(self._record)
+        self.keyboard = run.keyboard
         if self.keyboard is not None:
             self.keyboard.open_page()
             self.keyboard.observers.append(self._asked)
@@ -68,12 +91,12 @@ class LiveFeed:
             return
         self._scanned = now
         scans = {}
-        for robot in self.runner.robots:
+        for robot in self.run.robots:
             if robot.navigator is None:
                 continue
             pose, scan = robot.navigator.pose(), robot.lidar.scan()
             points = scan_points(pose.x, pose.y, pose.theta, scan.angles, scan.ranges)
-            scans[robot.name] = json.dumps({"type": "scan", "robot": robot.name, "tick": self.runner.ticks,
+            scans[robot.name] = json.dumps({"type": "scan", "robot": robot.name, "tick": self.run.ticks(),
                                             "floor": pose.floor, "points": points})
         with self._lock:
             self._scans.update(scans)
@@ -116,8 +139,8 @@ class LiveFeed:
             messages.append(json.dumps({"type": "asking", "asking": asking.as_dict() if asking else None}))
         if ended and not seen.get("ended"):
             seen["ended"] = True
-            messages.append(json.dumps({"type": "end", "outcome": self.runner.lifecycle.state,
-                                        "reason": self.runner.lifecycle.reason}))
+            state, reason = self.run.outcome()
+            messages.append(json.dumps({"type": "end", "outcome": state, "reason": reason}))
         return messages
 
     def answer(self, number: int, text: str) -> bool:

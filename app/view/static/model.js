@@ -84,6 +84,8 @@ function describeEvent(event) {
       return `${e.robot} ${e.event}${e.reason ? ": " + e.reason : ""}${e.why ? ": " + e.why : ""}`;
     case "lifecycle":
       return `mission ${e.to}${e.reason ? ": " + e.reason : ""}`;
+    case "fleet":
+      return `${e.robot} ${e.event}${e.task ? " " + e.task : ""}${e.to ? " to " + e.to : ""}${e.why ? ": " + e.why : ""}`;
     case "action":
       return `${e.event || ""} action ${e.action || ""}${e.reason ? ": " + e.reason : ""}`.replace(/^ /, "");
   }
