@@ -31,7 +31,7 @@ def _robots(text: str) -> list[str]:
 
 
 def add_parser(sub: argparse._SubParsersAction) -> None:
-    from app.cli_view import port_number
+    from app.cli_view import add_server_arguments, port_number
 
     fleet = sub.add_parser("fleet", help="several robots and a coordinator over MQTT (Mosquitto)")
     fsub = fleet.add_subparsers(dest="fleet_command", required=True, metavar="WHAT")
@@ -72,6 +72,8 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     sim.add_argument("--seed", type=int, default=0, help="the world's seed (default 0)")
     sim.add_argument("--pace", type=float, default=0.0, metavar="RATE",
                      help="hold the world to RATE times real time (default: as fast as it can run)")
+    sim.add_argument("--view", action="store_true", help="watch all the robots in the browser (a live page)")
+    add_server_arguments(sim)
     _connection(sim)
 
 
@@ -252,10 +254,24 @@ def _sim(args: argparse.Namespace) -> int:
     stop = threading.Event()
     signal.signal(signal.SIGTERM, lambda *_: stop.set())
     world = FleetSim(building, args.robots, broker, passwords, args.seed, args.pace)
+    view = None
+    if args.view:
+        from app.cli_view import LiveView
+        from app.view.server import ViewError
+
+        try:
+            view = LiveView(world.watched(), args.host, args.port)
+            view.start(quiet=False)
+        except ViewError as exc:  # the port is taken, the address is not this machine's
+            world.close()
+            raise ValueError(str(exc)) from None
     print(f"{len(args.robots)} robots ({', '.join(args.robots)}) in one world of {building.name}, taking tasks "
           f"through {broker}; Ctrl-C stops", flush=True)
     try:
-        world.run(stop)
+        world.run(stop, view.tick if view else lambda: None)
     except KeyboardInterrupt:
         pass
+    finally:
+        if view is not None:
+            view.stop()
     return EXIT_OK

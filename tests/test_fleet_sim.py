@@ -1,7 +1,8 @@
 """`bwi fleet sim`: three fleet robots in one simulated world, with a real Mosquitto on a free
 loopback port and `bwi fleet serve` in its own process. The world is stepped here, tick by tick
 (as `bwi fleet sim` does), so the test can look at it: the robots see each other in their lidars,
-never overlap, and deliver six tasks given with `bwi fleet submit`, each once."""
+never overlap, and deliver six tasks given with `bwi fleet submit`, each once; the web view's page
+(a websocket client) is shown all three."""
 
 import math
 import subprocess
@@ -16,8 +17,11 @@ from app.fleet.broker import MOSQUITTO, start_broker
 from app.fleet.launch import start
 from app.fleet.link import Link
 from app.fleet.sim import FleetSim, spread_out
+from app.view.live import LiveFeed
+from app.view.server import ViewServer
 from hal.sim import bodies
 from tests.conftest import REPO
+from tests.test_view import Page
 from world.loader import load_building
 
 pytestmark = pytest.mark.skipif(not __import__("pathlib").Path(MOSQUITTO).exists(),
@@ -48,6 +52,11 @@ def test_three_robots_in_one_world_see_each_other_and_deliver_six_tasks(tmp_path
     users = broker.credentials()["users"]
     coordinator = start("serve", "--credentials", credentials)
     world = FleetSim(building, ROBOTS, broker.address, users)
+    feed = LiveFeed(world.watched())
+    server = ViewServer(feed, "127.0.0.1", 0, None)
+    server.start()
+    page = Page(server.url().replace("http://", "ws://").rstrip("/") + "/ws")
+    page.start()
     watcher = Link(broker.address, "coordinator", users["coordinator"], [c.topic("tasks")],
                    client_id="test-watcher").connect()
     try:
@@ -65,7 +74,8 @@ def test_three_robots_in_one_world_see_each_other_and_deliver_six_tasks(tmp_path
         board, closest, deadline = {}, math.inf, time.monotonic() + WAIT
         while not all(board.get(t, {}).get("status") in ("done", "failed") for t in tasks):
             assert time.monotonic() < deadline, board
-            world.step()
+            if world.step():
+                feed.tick()
             poses = list(truth.values())
             closest = min([closest] + [math.hypot(a.x - b.x, a.y - b.y) for i, a in enumerate(poses)
                                        for b in poses[i + 1:] if a.floor == b.floor])
@@ -76,7 +86,17 @@ def test_three_robots_in_one_world_see_each_other_and_deliver_six_tasks(tmp_path
         assert len({board[t]["robot"] for t in tasks}) >= 2  # the auction used more than one of them
         assert closest >= 2 * bodies.ROBOT_RADIUS - 1e-6  # bodies never overlapped
         assert world.now > 0
+        feed.end()
+        server.stop()  # the page gets what it has not seen, then is closed
+        page.join(60)
+        hello = page.messages[0]
+        assert hello["scene"]["run"]["robots"] == ROBOTS and hello["scene"]["tree"] == []
+        poses = {robot for m in page.messages if m["type"] == "records" for r in m["records"]
+                 for robot in r.get("poses", {})}
+        scanned = {m["robot"] for m in page.messages if m["type"] == "scan"}
+        assert poses == scanned == set(ROBOTS)  # the page is shown every robot, where it is and what it sees
     finally:
+        server.stop()
         watcher.close()
         world.close()
         coordinator.stop()

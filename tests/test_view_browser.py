@@ -235,3 +235,35 @@ def test_the_touchscreen_shows_the_picture_the_robot_shows(browser, repo, tmp_pa
     finally:
         assert bwi.finish(interrupt=True) == 0
         bwi.stop()
+
+
+def test_the_fleet_page_shows_every_robot_of_a_shared_world(browser, repo, tmp_path):
+    """`bwi fleet sim --view` with a real broker and coordinator: three robots in one world, two of
+    them delivering, all drawn on the one page as they move."""
+    from app.fleet.broker import start_broker
+    from app.fleet.launch import start as start_fleet
+
+    robots = ["r1", "r2", "r3"]
+    broker = start_broker(tmp_path / "fleet", robots)
+    credentials = str(broker.folder / "credentials.json")
+    coordinator = start_fleet("serve", "--credentials", credentials)
+    bwi = Bwi(repo, "fleet", "sim", "--robots", "3", "--view", "--port", "0", "--pace", "10",
+              "--credentials", credentials)
+    try:
+        page, errors = watched(browser, bwi.url())
+        for task, person in (("v1", "alice"), ("v2", "carol")):
+            done = subprocess.run([sys.executable, "-m", "app", "fleet", "submit", "delivery", "--set",
+                                   f"person={person}", "--task", task, "--credentials", credentials], cwd=repo,
+                                  capture_output=True, text=True, timeout=120)
+            assert done.returncode == 0, done.stderr
+        page.wait_for_function("window.bwiView.state && window.bwiView.state.tick > 150", timeout=WAIT_MS)
+        frames = page.evaluate("window.bwiView.frames")
+        assert set(robots) <= set(frames[-1]["robots"])  # every robot is drawn
+        moved = {name for name in robots if len({tuple(f["robots"][name]) for f in frames if name in f["robots"]}) > 1}
+        assert len(moved) >= 2  # the two delivering ones move on the page
+        assert page.evaluate("window.bwiView.scene.tree") == [] and not errors
+        screenshot(page, tmp_path, "view-fleet.png")
+    finally:
+        bwi.stop()
+        coordinator.stop()
+        broker.stop()

@@ -22,6 +22,7 @@ import logging
 import math
 import threading
 import time
+from collections.abc import Callable
 
 import numpy as np
 
@@ -29,6 +30,8 @@ from app.fleet import contract
 from app.fleet.agent import Agent
 from app.fleet.link import Link
 from app.mission import start_pose
+from app.trace import TraceRecorder
+from app.view.live import Watched
 from hal.clock import Pacer
 from hal.interfaces import Pose2D
 from hal.nav.costmap import Costmap, CostmapConfig
@@ -82,17 +85,38 @@ class FleetSim:
         self.backend = SimBackend(building, list(zip(names, starts)), seed, self._event,
                                   SimConfig(navigation=FLEET_NAVIGATION))
         self.pacer = Pacer(pace) if pace > 0 else None
-        self.now = 0.0
+        self.now, self.ticks = 0.0, 0
+        self.seed = seed
+        self.recorder: TraceRecorder | None = None  # what a page is fed from, once `watched()`
         self.agents: dict[str, Agent] = {}
         self.homes = dict(zip(names, starts))
         self.parking: dict[str, Request] = {}
         self.away_until: dict[str, float] = {}  # robot giving way -> when it may park again
+        self._doing: dict[str, str | None] = {}  # robot -> the task it was doing at the last tick
         for name, start in zip(names, starts):
             link = Link(broker, name, passwords[name], [contract.topic("task", name)], Agent.will(name)).connect()
             self.agents[name] = Agent(name, link, start, robot=lambda n=name: OneRobot(self.backend, n), dt=DT)
 
+    def watched(self) -> Watched:
+        """The whole world for the web view: a trace of it (every robot's pose, path and scan, the doors,
+        the people, the world's events; no tree) written tick by tick, in memory only."""
+        self.recorder = TraceRecorder([], keep=False, storage={})
+        self.recorder.header([], mission="fleet", seed=self.seed, rate=1 / DT, hal="sim",
+                             building=self.backend.world.building.name, robots=list(self.agents))
+        return Watched(self.recorder, self.backend.world.building, list(self.backend.robots), None,
+                       lambda: self.ticks, lambda: ("stopped", "the fleet's simulation was stopped"))
+
+    def _record(self) -> None:
+        robots = self.backend.robots
+        doors = {name: "open" if is_open else "closed" for name, is_open in self.backend.world.door_open.items()}
+        assert self.recorder is not None
+        self.recorder.record(self.ticks, round(self.now, 6), {r.name: r.navigator.pose() for r in robots},
+                             {r.name: r.navigator.path() for r in robots}, doors, self.backend.people())
+
     def _event(self, event: dict) -> None:
         """The world's events to the runs they concern: a robot's to its mission, the rest to all."""
+        if self.recorder is not None:
+            self.recorder.event(event)
         robot = event.get("robot")
         for name, agent in self.agents.items():
             if agent.runner is not None and robot in (None, name):
@@ -115,11 +139,26 @@ class FleetSim:
             return False
         self.backend.step(DT)
         self.now += DT
-        for agent in self.agents.values():
+        self.ticks += 1
+        for name, agent in self.agents.items():
             agent.advance()
+            self._say_task(name, agent)
+        if self.recorder is not None:
+            self._record()
         if self.pacer is not None:
             self.pacer.wait(self.now)
         return True
+
+    def _say_task(self, name: str, agent: Agent) -> None:
+        """An event when a robot starts a task or ends one (for the page's log; the board has the rest)."""
+        doing = agent.job.task if agent.job is not None else None
+        before = self._doing.get(name)
+        if doing != before:
+            if before is not None:
+                self.backend.world.emit({"kind": "fleet", "robot": name, "event": "ended task", "task": before})
+            if doing is not None:
+                self.backend.world.emit({"kind": "fleet", "robot": name, "event": "started task", "task": doing})
+            self._doing[name] = doing
 
     def _park(self) -> None:
         """Send robots that have just become idle home; note where parking ones are, for their bids."""
@@ -192,12 +231,15 @@ class FleetSim:
                     best, far = Pose2D(x, y, here.theta, here.floor), gap
         return best
 
-    def run(self, stop: threading.Event) -> None:
+    def run(self, stop: threading.Event, after_tick: Callable[[], None] = lambda: None) -> None:
+        """Until `stop` is set; `after_tick` after each tick of the world (the view's)."""
         for agent in self.agents.values():
             agent.come_online()
         try:
             while not stop.is_set():
-                if not self.step():
+                if self.step():
+                    after_tick()
+                else:
                     time.sleep(IDLE_WAIT)  # waiting for orders from the network, not for simulated time
         finally:
             self.close()

@@ -180,7 +180,7 @@ def plan_astar(costmap: Costmap, start: tuple[float, float], goal: tuple[float, 
                   s.g, s.parent, s.closed, s.heap_key, s.heap_node, s.touched, marks.index, marks.distance)
     if len(path) == 0:
         if math.isfinite(bound):
-            return Plan(np.empty((0, 2)), math.inf, f"no path costing at most {bound:g}")
+            return Plan(np.empty((0, 2)), math.inf, f"no path costing at most {bound:.0f}")
         return Plan(np.empty((0, 2)), math.inf, "no path: the goal cannot be reached from the start")
     rows, cols = np.divmod(path, grid.cols)
     res, (ox, oy, _) = grid.resolution, grid.origin
