@@ -14,6 +14,7 @@ import math
 from dataclasses import dataclass
 
 import cv2
+import numba
 import numpy as np
 
 from hal.interfaces import LidarScan, Pose2D, wrap_angle
@@ -183,22 +184,11 @@ class ParticleFilter:
 
     def beam_log_likelihood(self, angles: np.ndarray, ranges: np.ndarray) -> np.ndarray:
         """log p(endpoint | map) of each beam (columns) from each particle (rows)."""
-        p = self.particles
-        g = self.grid
+        p, g = self.particles, self.grid
         ca, sa = np.cos(angles).astype(np.float32), np.sin(angles).astype(np.float32)
-        ct, st = np.cos(p[:, 2]).astype(np.float32), np.sin(p[:, 2]).astype(np.float32)
-        rx = (ranges * ca).astype(np.float32)
-        ry = (ranges * sa).astype(np.float32)
-        inv = np.float32(1.0 / g.resolution)
-        # endpoint = particle + R(theta) (rx, ry), in cells
-        ex = ((p[:, 0] - g.origin[0]).astype(np.float32) * inv)[:, None] + (ct[:, None] * rx - st[:, None] * ry) * inv
-        ey = ((p[:, 1] - g.origin[1]).astype(np.float32) * inv)[:, None] + (st[:, None] * rx + ct[:, None] * ry) * inv
-        cols = ex.astype(np.int32)
-        rows = ey.astype(np.int32)
-        outside = (ex < 0) | (ey < 0) | (cols >= g.cols) | (rows >= g.rows)
-        flat = rows * np.int32(g.cols) + cols
-        flat[outside] = len(self.log_field) - 1
-        return self.log_field[flat]
+        rx, ry = (ranges * ca).astype(np.float32), (ranges * sa).astype(np.float32)
+        return _endpoint_fit(np.ascontiguousarray(p), rx, ry, g.origin[0], g.origin[1], np.float32(1.0 / g.resolution),
+                             g.cols, g.rows, self.log_field)
 
     def _resample(self) -> None:
         n = len(self.particles)
@@ -254,3 +244,24 @@ class ParticleFilter:
             x, y = float(cluster @ p[:, 0]), float(cluster @ p[:, 1])
         theta = math.atan2(float(cluster @ np.sin(p[:, 2])), float(cluster @ np.cos(p[:, 2])))
         return Pose2D(x, y, theta), spread
+
+
+@numba.njit(cache=True)
+def _endpoint_fit(p: np.ndarray, rx: np.ndarray, ry: np.ndarray, ox: float, oy: float, inv: np.float32, cols: int,
+                  rows: int, field: np.ndarray) -> np.ndarray:  # pragma: no cover (compiled)
+    """The field's value at each beam's endpoint (particle + R(theta) (rx, ry), in cells) from each
+    particle, in float32 as numpy computed it (so that runs stay as they were)."""
+    n, m = p.shape[0], len(rx)
+    out = np.empty((n, m), dtype=np.float32)
+    outside = field[len(field) - 1]
+    for i in range(n):
+        ct, st = np.float32(math.cos(p[i, 2])), np.float32(math.sin(p[i, 2]))
+        bx, by = np.float32(np.float32(p[i, 0] - ox) * inv), np.float32(np.float32(p[i, 1] - oy) * inv)
+        for j in range(m):
+            ex = np.float32(bx + np.float32(np.float32(np.float32(ct * rx[j]) - np.float32(st * ry[j])) * inv))
+            ey = np.float32(by + np.float32(np.float32(np.float32(st * rx[j]) + np.float32(ct * ry[j])) * inv))
+            if ex < 0 or ey < 0 or ex >= cols or ey >= rows:
+                out[i, j] = outside
+            else:
+                out[i, j] = field[np.int32(ey) * cols + np.int32(ex)]
+    return out
