@@ -161,6 +161,16 @@ def _walk_back(parent: np.ndarray, start: int, goal: int) -> np.ndarray:  # prag
     return path
 
 
+def landmarks_of(costmap: Costmap) -> Landmarks:
+    """The floor's landmark distances, made the first time any robot on it asks (about a second on
+    GDC floor 3): a navigator asks when it makes its maps of a floor, as Dijkstra's graph is made."""
+    marks = costmap.shared.derived.get("landmarks")
+    if marks is None:
+        marks = costmap.shared.derived["landmarks"] = Landmarks(costmap.grid, costmap.static_cost)
+    assert isinstance(marks, Landmarks)
+    return marks
+
+
 def plan_astar(costmap: Costmap, start: tuple[float, float], goal: tuple[float, float],
                bound: float = math.inf) -> Plan:
     """The cheapest path, or none when it would cost more than `bound` (a search that gives up early)."""
@@ -172,9 +182,7 @@ def plan_astar(costmap: Costmap, start: tuple[float, float], goal: tuple[float, 
         if not inside or not np.isfinite(costmap.cost_at(np.array([p[0]]), np.array([p[1]]))[0]):
             return Plan(np.empty((0, 2)), math.inf, f"the {what} ({p[0]:.2f}, {p[1]:.2f}) is not in free space")
     s = Scratch.of(grid.rows * grid.cols)
-    marks = costmap.shared.derived.get("landmarks")
-    if marks is None:  # once per floor, for every robot on it
-        marks = costmap.shared.derived["landmarks"] = Landmarks(grid, costmap.static_cost)
+    marks = landmarks_of(costmap)
     path = _astar(costmap.static_cost, near.marked, near.cost, near.count, sr * grid.cols + sc,
                   gr * grid.cols + gc, grid.resolution, INSCRIBED, int(ESCAPE / grid.resolution), bound,
                   s.g, s.parent, s.closed, s.heap_key, s.heap_node, s.touched, marks.index, marks.distance)

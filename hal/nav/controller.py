@@ -104,10 +104,9 @@ class DWAController:
         """Velocities in the dynamic window (v, w) and the poses along each rollout (x, y, theta)."""
         c, lim = self.config, self.config.limits
         dv, dw = lim.linear_accel * c.period, lim.angular_accel * c.period
-        vs = np.linspace(max(0.0, velocity.linear - dv), min(lim.max_linear, velocity.linear + dv), c.linear_samples)
-        ws = np.linspace(max(-lim.max_angular, velocity.angular - dw), min(lim.max_angular, velocity.angular + dw),
-                         c.angular_samples)
-        v, w = (a.ravel() for a in np.meshgrid(vs, ws))
+        v, w = _window(max(0.0, velocity.linear - dv), min(lim.max_linear, velocity.linear + dv), c.linear_samples,
+                       max(-lim.max_angular, velocity.angular - dw), min(lim.max_angular, velocity.angular + dw),
+                       c.angular_samples)
         x, y, theta = _rollouts(pose.x, pose.y, pose.theta, v, w, c.period, int(round(c.horizon / c.period)))
         return v, w, x, y, theta
 
@@ -156,6 +155,30 @@ class DWAController:
         want = math.copysign(min(c.limits.max_angular, max(0.15, 1.5 * abs(error))), error)
         dw = c.limits.angular_accel * c.period
         return Velocity(0.0, max(velocity.angular - dw, min(velocity.angular + dw, want)))
+
+
+@numba.njit(cache=True)
+def _spaced(start: float, stop: float, num: int) -> np.ndarray:  # pragma: no cover (compiled)
+    """np.linspace(start, stop, num), value for value."""
+    out = np.empty(num)
+    step = (stop - start) / (num - 1) if num > 1 else 0.0
+    for i in range(num):
+        out[i] = i * step + start
+    if num > 1:
+        out[num - 1] = stop
+    return out
+
+
+@numba.njit(cache=True)
+def _window(v0: float, v1: float, nv: int, w0: float, w1: float,
+            nw: int) -> tuple[np.ndarray, np.ndarray]:  # pragma: no cover (compiled)
+    """Every (v, w) of the dynamic window, as np.meshgrid(linspace(v), linspace(w)) ravelled."""
+    vs, ws = _spaced(v0, v1, nv), _spaced(w0, w1, nw)
+    v, w = np.empty(nv * nw), np.empty(nv * nw)
+    for j in range(nw):
+        for i in range(nv):
+            v[j * nv + i], w[j * nv + i] = vs[i], ws[j]
+    return v, w
 
 
 @numba.njit(cache=True)

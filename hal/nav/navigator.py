@@ -19,7 +19,7 @@ from typing import Any
 import numpy as np
 
 from hal.interfaces import Base, Lidar, NavigationFeedback, Pose2D, Velocity, wrap_angle
-from hal.nav.astar import plan_astar
+from hal.nav.astar import landmarks_of, plan_astar
 from hal.nav.controller import ControllerConfig, DWAController
 from hal.nav.costmap import INSCRIBED, Costmap, CostmapConfig
 from hal.nav.localization import LocalizationConfig, ParticleFilter
@@ -79,6 +79,8 @@ class FloorMaps:
             if self.config.planner == "dijkstra":
                 graph = per_map(grid, ("graph", self.config.costmap),
                                 lambda: GridGraph(grid, costmap.static_cost)).alike()
+            else:
+                landmarks_of(costmap)
             self._floors[floor] = (costmap, graph,
                                    ParticleFilter(grid, self.config.localization, self.rng, self.max_range))
         return self._floors[floor]
