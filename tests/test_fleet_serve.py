@@ -66,9 +66,17 @@ def test_a_task_submitted_is_auctioned_reported_and_kept_across_a_restart(broker
         assign = r2.take(WAIT)
         assert (assign.body["order"], assign.body["mission"]) == ("assign", "delivery")
         assert r1.take(1.0) is None  # the higher bid gets nothing
+        watcher = Link(broker.address, "submit", broker.credentials()["users"]["submit"], [c.topic("tasks")],
+                       client_id="test-board").connect()
         for status in ("running", "done"):
             r2.publish(c.topic("report", "r2"), c.write("report", robot="r2", task="carol1", status=status))
         r2.close()
+        while True:  # the coordinator has taken the reports in (on a busy machine it may take a while)
+            message = watcher.take(WAIT)
+            assert message is not None, "the board never showed carol1 done"
+            if any(t["task"] == "carol1" and t["status"] == "done" for t in message.body["tasks"]):
+                break
+        watcher.close()
         serving.process.send_signal(signal.SIGKILL)  # killed, whatever it was doing
         assert serving.process.wait(WAIT) == -signal.SIGKILL
         serving = coordinator(broker)  # on the same journal
