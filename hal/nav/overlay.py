@@ -16,6 +16,7 @@ import numpy as np
 
 TILE = 32
 SHIFT = 5  # log2(TILE)
+_NOTHING = np.zeros((0, 0), np.float32)  # a new field over no cells (forget: every marked cell goes)
 
 
 def sparse_zeros(shape: tuple[int, ...], dtype: type) -> np.ndarray:
@@ -45,8 +46,8 @@ class Overlay:
 
     def forget(self, r0: int, r1: int, c0: int, c1: int) -> None:
         """Back to the static layer in rows r0:r1, columns c0:c1."""
-        _store(self.marked, self.distance, self.cost, self.count, r0, r1, c0, c1, 0, 0,
-               np.zeros((0, 0), np.float32), np.zeros((0, 0), np.float32), np.zeros((1, 1), np.float32), 0.0)
+        _store(self.marked, self.distance, self.cost, self.count, r0, r1, c0, c1, 0, 0, _NOTHING, _NOTHING,
+               _NOTHING, 0.0)
 
     def store(self, r0: int, r1: int, c0: int, c1: int, s0: int, t0: int, distance: np.ndarray, cost: np.ndarray,
               static_distance: np.ndarray, far: float) -> None:
