@@ -34,7 +34,7 @@ from app.trace import TraceRecorder
 from app.view.live import Watched
 from hal.clock import Pacer
 from hal.interfaces import Pose2D
-from hal.nav.costmap import Costmap, CostmapConfig
+from hal.nav.costmap import static_costs
 from hal.nav.navigator import FLEET_NAVIGATION
 from hal.request import Request
 from hal.sim import SimBackend, SimConfig
@@ -56,7 +56,7 @@ def spread_out(building: Building, count: int, near: Pose2D | None = None) -> li
     nearest first, at least APART metres from each other and with room around each robot."""
     near = near or start_pose(building)
     grid = building.floors[near.floor].grid
-    static = Costmap(grid, CostmapConfig()).shared
+    static = static_costs(grid, FLEET_NAVIGATION.costmap)
     room = FLEET_NAVIGATION.costmap.robot_radius + 0.15
     row, col = grid.cell_of(near.x, near.y)
     region = static.regions[row, col] if 0 <= row < grid.rows and 0 <= col < grid.cols else 0
@@ -89,6 +89,7 @@ class FleetSim:
         self.seed = seed
         self.recorder: TraceRecorder | None = None  # what a page is fed from, once `watched()`
         self.agents: dict[str, Agent] = {}
+        self.robots = {robot.name: robot for robot in self.backend.robots}
         self.homes = dict(zip(names, starts))
         self.parking: dict[str, Request] = {}
         self.away_until: dict[str, float] = {}  # robot giving way -> when it may park again
@@ -163,7 +164,7 @@ class FleetSim:
     def _park(self) -> None:
         """Send robots that have just become idle home; note where parking ones are, for their bids."""
         for name, agent in self.agents.items():
-            navigator = self.backend.robots[list(self.agents).index(name)].navigator
+            navigator = self.robots[name].navigator
             request = self.parking.get(name)
             if agent.busy:
                 self.parking.pop(name, None)  # its mission's navigation has taken over
@@ -181,26 +182,23 @@ class FleetSim:
                                                                                   here.y - home.y) > PARKED:
                 self.parking[name] = navigator.go_to(home)
 
-    def _robot(self, name: str):
-        return self.backend.robots[list(self.agents).index(name)]
-
     def _give_way(self) -> None:
         truth = self.backend.world.robot_poses
         for name, agent in self.agents.items():
-            if not agent.busy or not self._robot(name).navigator.blocked:
+            if not agent.busy or not self.robots[name].navigator.blocked:
                 continue
             waiting = truth[name]
-            for other, agent in self.agents.items():
-                there, navigator = truth[other], self._robot(other).navigator
+            for other, near in self.agents.items():
+                there, navigator = truth[other], self.robots[other].navigator
                 if (other == name or self.away_until.get(other, 0.0) > self.now or there.floor != waiting.floor
                         or math.hypot(there.x - waiting.x, there.y - waiting.y) > NEAR):
                     continue
-                if agent.busy and not (navigator.blocked and other > name):
+                if near.busy and not (navigator.blocked and other > name):
                     continue  # busy and not in a standoff with `name`, or it has the way
                 spot = self._away_from(other, waiting)
                 if spot is None:
                     continue
-                if agent.busy:
+                if near.busy:
                     moved = navigator.give_way(spot, WAIT_AWAY / 2)
                 else:
                     self.parking[other] = navigator.go_to(spot)
@@ -211,9 +209,9 @@ class FleetSim:
 
     def _away_from(self, name: str, waiting: Pose2D) -> Pose2D | None:
         """A free spot a few metres from robot `name`, in sight of it, as far as can be from `waiting`."""
-        here = self._robot(name).navigator.pose()
+        here = self.robots[name].navigator.pose()
         grid = self.backend.world.building.floors[here.floor].grid
-        static = Costmap(grid, FLEET_NAVIGATION.costmap).shared
+        static = static_costs(grid, FLEET_NAVIGATION.costmap)
         room = FLEET_NAVIGATION.costmap.robot_radius + 0.15
         best, far = None, -1.0
         for reach in GIVE_WAY:

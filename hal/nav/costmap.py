@@ -39,6 +39,11 @@ class CostmapConfig:
     window: float = 8.0  # half-size of the area around the robot refreshed from each scan
     update_period: float = 0.0  # seconds between the scans it takes in (0: every scan)
 
+    @property
+    def shape_of_costs(self) -> tuple[float, float, float, float]:
+        """What the static costs depend on: robots whose configs differ otherwise share them."""
+        return self.robot_radius, self.safety, self.inflation_radius, self.cost_scaling
+
 
 def face_distance(free: np.ndarray, resolution: float) -> np.ndarray:
     """Metres from each cell's centre to the nearest face of a non-free cell.
@@ -80,13 +85,18 @@ class StaticCosts:
         return self._regions
 
 
+def static_costs(grid: OccupancyGrid, config: CostmapConfig) -> StaticCosts:
+    """The floor's static costs, one copy for every robot whose costs are shaped alike."""
+    return per_map(grid, ("costs", config.shape_of_costs), lambda: StaticCosts(grid, config))
+
+
 class Costmap:
     """One robot's costs over one floor's grid: the shared static costs plus its lidar's overlay."""
 
     def __init__(self, grid: OccupancyGrid, config: CostmapConfig | None = None):
         self.grid = grid
         self.config = config or CostmapConfig()
-        self.shared = per_map(grid, ("costs", self.config), lambda: StaticCosts(grid, self.config))
+        self.shared = static_costs(grid, self.config)
         self.static, self.static_distance, self.static_cost = (
             self.shared.blocked, self.shared.distance, self.shared.cost)
         self._clear_layers()

@@ -77,7 +77,7 @@ class FloorMaps:
             # robot's (A* needs no graph: it reads the costmap).
             graph = None
             if self.config.planner == "dijkstra":
-                graph = per_map(grid, ("graph", self.config.costmap),
+                graph = per_map(grid, ("graph", self.config.costmap.shape_of_costs),
                                 lambda: GridGraph(grid, costmap.static_cost)).alike()
             else:
                 landmarks_of(costmap)
