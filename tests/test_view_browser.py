@@ -256,7 +256,14 @@ def test_the_fleet_page_shows_every_robot_of_a_shared_world(browser, repo, tmp_p
                                    f"person={person}", "--task", task, "--credentials", credentials], cwd=repo,
                                   capture_output=True, text=True, timeout=120)
             assert done.returncode == 0, done.stderr
-        page.wait_for_function("window.bwiView.state && window.bwiView.state.tick > 150", timeout=WAIT_MS)
+        # until two robots have moved on the page (the second task is auctioned after the first, in wall time)
+        page.wait_for_function("""() => {
+            const frames = (window.bwiView && window.bwiView.frames) || [], seen = {};
+            for (const frame of frames)
+                for (const [name, at] of Object.entries(frame.robots || {}))
+                    (seen[name] = seen[name] || new Set()).add(at.join(","));
+            return Object.values(seen).filter(places => places.size > 1).length >= 2;
+        }""", timeout=WAIT_MS)
         frames = page.evaluate("window.bwiView.frames")
         assert set(robots) <= set(frames[-1]["robots"])  # every robot is drawn
         moved = {name for name in robots if len({tuple(f["robots"][name]) for f in frames if name in f["robots"]}) > 1}
