@@ -7,6 +7,7 @@ import numpy as np
 from hal.interfaces import Pose2D, Question, Velocity
 from hal.sim import SimBackend, SimConfig, bodies
 from hal.sim.people import PeopleConfig
+from hal.sim.raycast import BODY_MASK, capsule_fractions
 from perception.doors import see_doors
 from tests.conftest import SHARED_DATA
 from world.loader import load_building
@@ -88,6 +89,22 @@ def test_same_seed_same_world():
     assert not np.array_equal(s1, s3) and o1 != o3
 
 
+def test_level_rays_meet_an_upright_capsule_where_the_plane_cuts_it():
+    """Straight at a capsule, in its straight part and through its cap; past it, away from it, from inside."""
+    centres = np.array([[2.0, 0.0]])
+    capsule = np.array([[0.5, 0.2, 0.3]])  # centre z, half straight part, radius
+    starts = np.array([[0.0, 0.0], [2.0, -3.0], [0.0, 0.5], [3.0, 0.0], [2.1, 0.0]])
+    directions = np.array([[1.0, 0.0], [0.0, 1.0], [1.0, 0.0], [1.0, 0.0], [1.0, 0.0]])
+    reach = np.full(5, 4.0)
+    straight = capsule_fractions(starts, directions, reach, 0.6, centres, capsule)
+    assert math.isclose(straight[0], 1.7 / 4.0, rel_tol=1e-12) and math.isclose(straight[1], 2.7 / 4.0, rel_tol=1e-12)
+    assert list(straight[2:]) == [1.0, 1.0, 1.0]  # passes beside, points away, starts inside
+    cap = capsule_fractions(starts[:1], directions[:1], reach[:1], 0.2, centres, capsule)  # 0.1 into the cap
+    assert math.isclose(cap[0], (2.0 - math.sqrt(0.3 ** 2 - 0.1 ** 2)) / 4.0, rel_tol=1e-12)
+    assert capsule_fractions(starts[:1], directions[:1], reach[:1], 1.2, centres, capsule)[0] == 1.0  # above it
+    assert capsule_fractions(starts[:1], directions[:1], np.array([1.0]), 0.6, centres, capsule)[0] == 1.0  # short
+
+
 def test_lidar_scans_match_pybullet_ray_tests_of_the_whole_scene():
     """The lidar walks the map's grid for the walls and asks pybullet only about what moves: the same
     ranges as pybullet's own ray tests against every body, walls included (GDC floor 3, real map),
@@ -115,8 +132,11 @@ def test_lidar_scans_match_pybullet_ray_tests_of_the_whole_scene():
         whole = backend.world.cast_rays(starts, ends)  # pybullet alone, every body
         expected = np.where(whole >= 1.0, np.inf, bodies.ROBOT_RADIUS + 0.02 + whole * length)
         ranges = robot.lidar.scan().ranges
-        # pybullet counts a ray that grazes a wall's corner (within 0.1 mm of it) as a hit; the grid does not
-        same = np.isclose(ranges, expected, rtol=0.0, atol=1e-9)
+        # pybullet counts a ray that grazes a wall's corner (within 0.1 mm of it) as a hit; the grid does
+        # not. Robots and people are met exactly (capsules cut by the plane); pybullet's convex ray cast
+        # finds them within its GJK tolerance, a few millimetres.
+        on_body = backend.world.cast_rays(starts, ends, BODY_MASK) < 1.0
+        same = np.isclose(ranges, expected, rtol=0.0, atol=1e-9) | (on_body & np.isclose(ranges, expected, atol=5e-3))
         rays, differ = rays + len(ranges), differ + int((~same).sum())
         met += int(np.sum(np.abs(ranges - (1.5 - bodies.ROBOT_RADIUS)) < 0.02)) if robot.name == "r0" else 0
     assert differ <= rays // 500, (differ, rays)

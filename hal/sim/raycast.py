@@ -89,3 +89,39 @@ def may_meet(starts: np.ndarray, directions: np.ndarray, reach: np.ndarray, circ
             if across <= r and -r <= along <= reach[n] + r:
                 out[n] = True
     return out
+
+
+@numba.njit(cache=True, nogil=True)
+def capsule_fractions(starts: np.ndarray, directions: np.ndarray, reach: np.ndarray, z: float,
+                      centres: np.ndarray, capsules: np.ndarray) -> np.ndarray:  # pragma: no cover (compiled)
+    """For level rays at height `z` (from `starts` along unit `directions`, `reach` metres long):
+    the fraction of its reach at which each first enters an upright capsule (centre x, y in
+    `centres`, and centre z, half straight part, radius in `capsules`), 1.0 for none. The plane
+    cuts a capsule in a circle, so this is exact; a ray that starts inside one does not see it,
+    as a sensor does not see the body it is in."""
+    out = np.ones(len(starts))
+    if len(starts) == 0:
+        return out
+    longest = reach.max()
+    for k in range(len(capsules)):
+        if math.hypot(centres[k, 0] - starts[0, 0], centres[k, 1] - starts[0, 1]) > longest + capsules[k, 2] + 1.0:
+            continue  # as in may_meet: beyond the longest ray
+        beyond = max(abs(z - capsules[k, 0]) - capsules[k, 1], 0.0)
+        if not beyond < capsules[k, 2]:
+            continue  # the plane passes above or below it (or it is no capsule: NaN)
+        r = math.sqrt(capsules[k, 2] ** 2 - beyond ** 2)
+        for n in range(len(starts)):
+            fx, fy = starts[n, 0] - centres[k, 0], starts[n, 1] - centres[k, 1]
+            inside = fx * fx + fy * fy - r * r
+            if inside <= 0.0:
+                continue
+            b = fx * directions[n, 0] + fy * directions[n, 1]
+            if b >= 0.0:
+                continue  # it points away
+            disc = b * b - inside
+            if disc < 0.0:
+                continue
+            t = -b - math.sqrt(disc)
+            if t <= reach[n] and reach[n] > 0.0 and t / reach[n] < out[n]:
+                out[n] = t / reach[n]
+    return out

@@ -14,7 +14,7 @@ from hal.sim.base import SimBase
 from hal.sim.battery import SimBattery
 from hal.sim.elevators import SimElevator, SimElevators
 from hal.sim.interaction import SimScreen, SimVoice
-from hal.sim.raycast import BODY_MASK, may_meet
+from hal.sim.raycast import BODY_MASK, capsule_fractions, may_meet
 from hal.sim.sensors import SimCamera, SimLidar
 from hal.sim.world import SimConfig, SimWorld
 from world.building import Building
@@ -89,19 +89,26 @@ class SimBackend:
         due = [r.lidar for r in self.robots if r.lidar.due(self.world.now)]
         if not due:
             return
-        circles, ids = self.world.bodies_at(self.world.config.lidar_height)
+        height = self.world.config.lidar_height
+        circles, ids, capsules = self.world.bodies_at(height)
+        round_ = ~np.isnan(capsules[:, 0])
         fractions, starts, ends, picks = [], [], [], []
         for lidar in due:
             floor, origins, directions, length = lidar.beams()
-            walls, s, e = self.world.cast_beams(floor, origins, directions, length, self.world.config.lidar_height)
-            others = circles[ids != self.world.robot_bodies[lidar.robot]]
-            pick = np.flatnonzero(may_meet(s[:, :2], directions, length * walls, others))
+            walls, s, e = self.world.cast_beams(floor, origins, directions, length, height)
+            others = ids != self.world.robot_bodies[lidar.robot]
+            # Robots and people are upright capsules: met exactly here. Anything else (door leaves) is
+            # pybullet's, along the rays that pass near it.
+            mine = others & round_
+            walls *= capsule_fractions(s[:, :2], directions, length * walls, float(s[0, 2]), circles[mine],
+                                       capsules[mine])
+            pick = np.flatnonzero(may_meet(s[:, :2], directions, length * walls, circles[others & ~round_]))
             fractions.append(walls)
             starts.append(s[pick])
-            ends.append(e[pick])
+            ends.append(s[pick] + np.column_stack([directions[pick] * (length * walls[pick])[:, None],
+                                                   np.zeros(len(pick))]))
             picks.append(pick)
         # What moves is met before the wall, along each ray cut at its wall: fractions of fractions.
-        # Only rays that pass near a moving body go to pybullet.
         bodies = self.world.cast_rays(np.concatenate(starts), np.concatenate(ends), BODY_MASK)
         offset = 0
         for lidar, walls, pick in zip(due, fractions, picks):

@@ -80,6 +80,7 @@ class SimWorld:
         self.wall_bodies: dict[str, list[int]] = {}
         self.solid: dict[str, np.ndarray] = {}
         self._walls: set[int] | None = None
+        self._shapes: dict[int, tuple[float, float] | None] = {}  # capsules' (half straight part, radius)
         # Floors stand side by side in the simulation (and at their elevations), so a window
         # looking down on one floor is not blocked by the floors above it.
         self.origins: dict[str, tuple[float, float, float]] = {}
@@ -253,14 +254,15 @@ class SimWorld:
             out[i:i + len(hits)] = [h[2] if h[0] >= 0 else 1.0 for h in hits]
         return out
 
-    def bodies_at(self, height: float) -> tuple[np.ndarray, np.ndarray]:
-        """A bounding circle (x, y, radius, in the simulation's frame) of every body but the walls
-        whose extent spans `height` above some floor (robots, people, closed doors, whatever else was
-        put in the world), and the body ids."""
+    def bodies_at(self, height: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Every body but the walls whose extent spans `height` above some floor (robots, people,
+        closed doors, whatever else was put in the world): a bounding circle of each (x, y, radius, in
+        the simulation's frame), their ids, and for each one that meets those planes as an upright
+        capsule alone (robots, people) its (centre z, half its straight part, radius), else NaNs."""
         if self._walls is None:
             self._walls = {body for ids in self.wall_bodies.values() for body in ids}
         levels = sorted({floor.elevation + height for floor in self.building.floors.values()})
-        circles, ids = [], []
+        circles, ids, capsules = [], [], []
         for i in range(pybullet.getNumBodies(physicsClientId=self.client)):
             body = pybullet.getBodyUniqueId(i, physicsClientId=self.client)
             if body in self._walls:
@@ -269,7 +271,28 @@ class SimWorld:
             if any(z0 <= z <= z1 for z in levels):
                 circles.append(((x0 + x1) / 2, (y0 + y1) / 2, math.hypot(x1 - x0, y1 - y0) / 2))
                 ids.append(body)
-        return np.array(circles, dtype=np.float64).reshape(-1, 3), np.array(ids, dtype=np.int64)
+                capsules.append(self._capsule(body, levels))
+        return (np.array(circles, dtype=np.float64).reshape(-1, 3), np.array(ids, dtype=np.int64),
+                np.array(capsules, dtype=np.float64).reshape(-1, 3))
+
+    def _capsule(self, body: int, levels: list[float]) -> tuple[float, float, float]:
+        """(centre z, half straight part, radius) of a body that is one upright capsule where the
+        lidar planes cut it (its links, like a person's head, miss them), else NaNs."""
+        if body not in self._shapes:
+            shape = pybullet.getCollisionShapeData(body, -1, physicsClientId=self.client)
+            alone = len(shape) == 1 and shape[0][2] == pybullet.GEOM_CAPSULE and shape[0][5] == (0.0, 0.0, 0.0)
+            self._shapes[body] = (shape[0][3][0] / 2, shape[0][3][1]) if alone else None
+        shape = self._shapes[body]
+        if shape is None:
+            return (math.nan,) * 3
+        (_, _, z), (qx, qy, _, _) = pybullet.getBasePositionAndOrientation(body, physicsClientId=self.client)
+        if abs(qx) > 1e-9 or abs(qy) > 1e-9:
+            return (math.nan,) * 3  # tipped over: pybullet knows its shape better
+        for link in range(pybullet.getNumJoints(body, physicsClientId=self.client)):
+            (_, _, z0), (_, _, z1) = pybullet.getAABB(body, link, physicsClientId=self.client)
+            if any(z0 <= level <= z1 for level in levels):
+                return (math.nan,) * 3
+        return z, shape[0], shape[1]
 
     def cast_beams(self, floor: str, starts: np.ndarray, directions: np.ndarray, length: float,
                    height: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
