@@ -10,6 +10,7 @@ process: a plan allocates nothing, and resets only the cells it touched.
 from __future__ import annotations
 
 import math
+import threading
 
 import numba
 import numpy as np
@@ -18,9 +19,10 @@ from hal.nav.costmap import INSCRIBED, Costmap
 from hal.nav.landmarks import Landmarks
 from hal.nav.overlay import SHIFT, TILE
 from hal.nav.planner import ESCAPE, Plan
+from hal.nav.shared import made_once
 
 SCRATCH_KEPT = 4  # floor sizes whose scratch is kept (a building's floors often share one size)
-_scratch: dict[int, "Scratch"] = {}
+_scratch = threading.local()  # each thread's scratch by floor size: robots' navigation may step in threads
 
 
 class Scratch:
@@ -36,15 +38,16 @@ class Scratch:
 
     @staticmethod
     def of(cells: int) -> Scratch:
-        """The process's scratch for floors of this many cells."""
-        if cells not in _scratch:
-            while len(_scratch) >= SCRATCH_KEPT:
-                _scratch.pop(next(iter(_scratch)))
-            _scratch[cells] = Scratch(cells)
-        return _scratch[cells]
+        """This thread's scratch for floors of this many cells."""
+        kept: dict[int, Scratch] = _scratch.__dict__.setdefault("by_cells", {})
+        if cells not in kept:
+            while len(kept) >= SCRATCH_KEPT:
+                kept.pop(next(iter(kept)))
+            kept[cells] = Scratch(cells)
+        return kept[cells]
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, nogil=True)
 def _cell_cost(flat, marked, near, count, cols, cell):  # pragma: no cover (compiled)
     r, c = cell // cols, cell % cols
     tr, tc = r >> SHIFT, c >> SHIFT
@@ -53,7 +56,7 @@ def _cell_cost(flat, marked, near, count, cols, cell):  # pragma: no cover (comp
     return flat[cell]
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, nogil=True)
 def _astar(static_cost: np.ndarray, marked: np.ndarray, near: np.ndarray, count: np.ndarray, start: int, goal: int,
            res: float, limit: float, escape: int, bound: float, g: np.ndarray, parent: np.ndarray, closed: np.ndarray,
            heap_key: np.ndarray, heap_node: np.ndarray, touched: np.ndarray, index: np.ndarray,
@@ -146,7 +149,7 @@ def _astar(static_cost: np.ndarray, marked: np.ndarray, near: np.ndarray, count:
     return path
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, nogil=True)
 def _walk_back(parent: np.ndarray, start: int, goal: int) -> np.ndarray:  # pragma: no cover (compiled)
     length = 1
     node = goal
@@ -164,9 +167,10 @@ def _walk_back(parent: np.ndarray, start: int, goal: int) -> np.ndarray:  # prag
 def landmarks_of(costmap: Costmap) -> Landmarks:
     """The floor's landmark distances, made the first time any robot on it asks (about a second on
     GDC floor 3): a navigator asks when it makes its maps of a floor, as Dijkstra's graph is made."""
-    marks = costmap.shared.derived.get("landmarks")
-    if marks is None:
-        marks = costmap.shared.derived["landmarks"] = Landmarks(costmap.grid, costmap.static_cost)
+    with made_once:
+        marks = costmap.shared.derived.get("landmarks")
+        if marks is None:
+            marks = costmap.shared.derived["landmarks"] = Landmarks(costmap.grid, costmap.static_cost)
     assert isinstance(marks, Landmarks)
     return marks
 
@@ -181,6 +185,8 @@ def plan_astar(costmap: Costmap, start: tuple[float, float], goal: tuple[float, 
         inside = 0 <= r < grid.rows and 0 <= c < grid.cols
         if not inside or not np.isfinite(costmap.cost_at(np.array([p[0]]), np.array([p[1]]))[0]):
             return Plan(np.empty((0, 2)), math.inf, f"the {what} ({p[0]:.2f}, {p[1]:.2f}) is not in free space")
+    if not costmap.joined_by_map(start, goal):  # a search would fail after all the start's side of the floor
+        return Plan(np.empty((0, 2)), math.inf, "no path: the goal cannot be reached from the start")
     s = Scratch.of(grid.rows * grid.cols)
     marks = landmarks_of(costmap)
     path = _astar(costmap.static_cost, near.marked, near.cost, near.count, sr * grid.cols + sc,

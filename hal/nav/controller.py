@@ -157,7 +157,7 @@ class DWAController:
         return Velocity(0.0, max(velocity.angular - dw, min(velocity.angular + dw, want)))
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, nogil=True)
 def _spaced(start: float, stop: float, num: int) -> np.ndarray:  # pragma: no cover (compiled)
     """np.linspace(start, stop, num), value for value."""
     out = np.empty(num)
@@ -169,7 +169,7 @@ def _spaced(start: float, stop: float, num: int) -> np.ndarray:  # pragma: no co
     return out
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, nogil=True)
 def _window(v0: float, v1: float, nv: int, w0: float, w1: float,
             nw: int) -> tuple[np.ndarray, np.ndarray]:  # pragma: no cover (compiled)
     """Every (v, w) of the dynamic window, as np.meshgrid(linspace(v), linspace(w)) ravelled."""
@@ -181,7 +181,7 @@ def _window(v0: float, v1: float, nv: int, w0: float, w1: float,
     return v, w
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, nogil=True)
 def _rollouts(x0: float, y0: float, th0: float, v: np.ndarray, w: np.ndarray, period: float,
               steps: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:  # pragma: no cover (compiled)
     """Poses along each (v, w) held for `steps` periods (circular arcs; straight when w is ~0)."""
@@ -203,7 +203,7 @@ def _rollouts(x0: float, y0: float, th0: float, v: np.ndarray, w: np.ndarray, pe
     return x, y, theta
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, nogil=True)
 def _mean32(row: np.ndarray) -> np.float32:  # pragma: no cover (compiled)
     """numpy's float32 mean of a short row, summed in numpy's (pairwise) order, for equal results."""
     n = len(row)
@@ -228,7 +228,7 @@ def _mean32(row: np.ndarray) -> np.float32:  # pragma: no cover (compiled)
     return np.float32(total / np.float32(n))
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, nogil=True)
 def _scores(x: np.ndarray, y: np.ndarray, v: np.ndarray, clearance: np.ndarray, cost: np.ndarray, tx: float,
             ty: float, near_path: np.ndarray, body: float, w_progress: float, w_path: float, w_cost: float,
             w_speed: float, max_linear: float) -> tuple[np.ndarray, np.ndarray]:  # pragma: no cover (compiled)

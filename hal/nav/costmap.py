@@ -20,11 +20,12 @@ import cv2
 import numpy as np
 
 from hal.nav import overlay
-from hal.nav.shared import per_map
+from hal.nav.shared import made_once, per_map
 from world.occupancy import OccupancyGrid
 
 HALF_DIAGONAL = 0.7071
 INSCRIBED = 10.0  # at most ten times the cost of open floor: paths keep off walls, not far around them
+ESCAPE = 0.4  # metres around the start where a planner lets the robot touch cells, to drive out of them
 FAR = 1.5  # metres: beyond this from anything it marked, a robot's distance field is the static map's
 
 
@@ -45,14 +46,18 @@ class CostmapConfig:
         return self.robot_radius, self.safety, self.inflation_radius, self.cost_scaling
 
 
+def centre_cells(free: np.ndarray) -> np.ndarray:
+    """Cells from each cell's centre to the nearest non-free cell's centre (float32)."""
+    return cv2.distanceTransform(free.view(np.uint8), cv2.DIST_L2, cv2.DIST_MASK_PRECISE)
+
+
 def face_distance(free: np.ndarray, resolution: float) -> np.ndarray:
     """Metres from each cell's centre to the nearest face of a non-free cell.
 
     The distance transform measures centre to centre; an obstacle cell's faces are up to half
     a cell's diagonal nearer, and the robot touches faces, not centres.
     """
-    d = cv2.distanceTransform(free.astype(np.uint8), cv2.DIST_L2, cv2.DIST_MASK_PRECISE) * resolution
-    return np.maximum(d - resolution * HALF_DIAGONAL, 0.0)
+    return np.maximum(centre_cells(free) * resolution - resolution * HALF_DIAGONAL, 0.0)
 
 
 def cost_of(distance: np.ndarray, c: CostmapConfig) -> np.ndarray:
@@ -78,10 +83,12 @@ class StaticCosts:
 
     @property
     def regions(self) -> np.ndarray:
-        """Connected free space of the static map (labels), when first asked."""
-        if self._regions is None:
-            free = np.isfinite(self.cost).astype(np.uint8)
-            self._regions = cv2.connectedComponents(free, connectivity=8)[1]
+        """Connected parts of the static map where a robot's centre may be planned through (cost
+        below INSCRIBED: it touches nothing there), labelled from 1; 0 elsewhere. Made when first asked."""
+        with made_once:
+            if self._regions is None:
+                free = (self.cost < INSCRIBED).astype(np.uint8)
+                self._regions = cv2.connectedComponents(free, connectivity=8)[1]
         return self._regions
 
 
@@ -119,16 +126,17 @@ class Costmap:
     def update(self, x: float, y: float, theta: float, angles: np.ndarray, ranges: np.ndarray) -> None:
         """Mark and clear from one scan taken at (x, y, theta) in the map frame."""
         c, g = self.config, self.grid
-        a = angles + theta
-        cos_a, sin_a = np.cos(a), np.sin(a)
-        # Beams clear every half cell up to just before their hit; hits on (or a cell off) the walls of
+        if len(angles) > 1 and not angles[0] < angles[-1]:
+            angles, ranges = angles[::-1], ranges[::-1]  # a lidar that turns the other way
+        # Beams clear what was marked up to just before their hit; hits on (or a cell off) the walls of
         # the map are the map: marking them again would only narrow doorways by the lidar's noise.
         reach = np.minimum(np.where(np.isfinite(ranges), ranges, c.raytrace_range), c.raytrace_range)
         keep = np.isfinite(ranges) & (ranges > c.robot_radius + 0.05)  # not the robot's own body
         hit = keep & (ranges < c.obstacle_range)
+        spacing = (angles[-1] - angles[0]) / (len(angles) - 1) if len(angles) > 1 else 2 * math.pi
         overlay.clear_and_mark(self.obstacles, self.marks, self.static_distance, x, y, g.origin[0], g.origin[1],
-                               g.resolution, cos_a, sin_a, reach, hit, np.where(hit, ranges, 0.0),
-                               np.arange(0.0, c.raytrace_range, g.resolution / 2))
+                               g.resolution, theta, np.ascontiguousarray(angles, np.float64), spacing, reach, hit,
+                               np.where(hit, ranges, 0.0))
         self._inflate_around(x, y)
 
     def _inflate_around(self, x: float, y: float) -> None:
@@ -146,25 +154,35 @@ class Costmap:
         # Every obstacle in the window lies in the box: the distance field around it is exact out to FAR.
         margin = int(math.ceil(FAR / g.resolution)) + 1
         s0, s1, t0, t1 = max(b0 - margin, r0), min(b1 + margin, r1), max(d0 - margin, c0), min(d1 + margin, c1)
-        d = np.minimum(face_distance(~self.obstacles[s0:s1, t0:t1], g.resolution),
-                       self.static_distance[s0:s1, t0:t1])
-        self.near.store(r0, r1, c0, c1, s0, t0, d, cost_of(d, c), self.static_distance, FAR)
+        cells = centre_cells(~self.obstacles[s0:s1, t0:t1])
+        self.near.store(r0, r1, c0, c1, s0, t0, cells, g.resolution, self.static_distance, FAR, c.shape_of_costs,
+                        INSCRIBED, HALF_DIAGONAL)
 
     def clear_obstacles(self) -> None:
         """Forget every obstacle the lidar marked (move_base's clearing recovery): marks of people
         who left where the beams no longer reach stay otherwise; the next scan marks what is there."""
         self._clear_layers()
 
-    def joined_by_map(self, start: tuple[float, float], goal: tuple[float, float]) -> bool:
-        """Whether the static map alone has a way from start to goal: if so, and the costmap has
-        none, it is what the lidar sees (a person in a doorway) that blocks it."""
+    def joined_by_map(self, start: tuple[float, float], goal: tuple[float, float], escape: float = ESCAPE) -> bool:
+        """Whether the static map alone has a way from start to goal, as a planner takes one (cells
+        where the robot touches something only within `escape` of the start): if so, and the costmap
+        has none, it is what the lidar sees (a person in a doorway) that blocks it."""
         regions = self.shared.regions
         (r0, c0), (r1, c1) = self.grid.cell_of(*start), self.grid.cell_of(*goal)
         rows, cols = self.grid.rows, self.grid.cols
         if not (0 <= r0 < rows and 0 <= c0 < cols and 0 <= r1 < rows and 0 <= c1 < cols):
             return False
-        a, b = regions[r0, c0], regions[r1, c1]
-        return bool(a != 0 and a == b)
+        near = int(escape / self.grid.resolution)
+        if abs(r1 - r0) <= near and abs(c1 - c0) <= near:
+            return bool(np.isfinite(self.static_cost[r1, c1]))  # within reach of the start's escape
+        there = regions[r1, c1]
+        if there == 0:
+            return False
+        if regions[r0, c0] == there:
+            return True
+        # A start where the robot touches something: it may drive out of it into the goal's part.
+        box = regions[max(r0 - near, 0):r0 + near + 1, max(c0 - near, 0):c0 + near + 1]
+        return bool(np.any(box == there))
 
     def cost_at(self, x: np.ndarray, y: np.ndarray) -> np.ndarray:
         """Cost at map points (inf outside the map)."""

@@ -246,7 +246,7 @@ class ParticleFilter:
         return Pose2D(x, y, theta), spread
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, nogil=True)
 def _endpoint_fit(p: np.ndarray, rx: np.ndarray, ry: np.ndarray, ox: float, oy: float, inv: np.float32, cols: int,
                   rows: int, field: np.ndarray) -> np.ndarray:  # pragma: no cover (compiled)
     """The field's value at each beam's endpoint (particle + R(theta) (rx, ry), in cells) from each

@@ -46,16 +46,20 @@ class Overlay:
 
     def forget(self, r0: int, r1: int, c0: int, c1: int) -> None:
         """Back to the static layer in rows r0:r1, columns c0:c1."""
-        _store(self.marked, self.distance, self.cost, self.count, r0, r1, c0, c1, 0, 0, _NOTHING, _NOTHING,
-               _NOTHING, 0.0)
+        _store(self.marked, self.distance, self.cost, self.count, r0, r1, c0, c1, 0, 0, _NOTHING, 1.0, _NOTHING,
+               0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
 
-    def store(self, r0: int, r1: int, c0: int, c1: int, s0: int, t0: int, distance: np.ndarray, cost: np.ndarray,
-              static_distance: np.ndarray, far: float) -> None:
-        """Window r0:r1, c0:c1 from a new distance field over its part from (s0, t0): cells nearer
-        than `far` to a mark (and nearer to it than to the walls) take its values, the rest the static ones."""
+    def store(self, r0: int, r1: int, c0: int, c1: int, s0: int, t0: int, cells: np.ndarray, res: float,
+              static_distance: np.ndarray, far: float, shape: tuple[float, float, float, float], top: float,
+              half_diagonal: float) -> None:
+        """Window r0:r1, c0:c1 from a new distance field over its part from (s0, t0), in cells from
+        centre to centre (cv2's distance transform): cells nearer than `far` to a mark (and nearer to
+        it than to the walls) take its distance and cost (`hal.nav.costmap.cost_of` with the costs'
+        `shape` and `top`; a face is `half_diagonal` cells nearer than a centre), the rest the static ones."""
+        radius, safety, inflation, scaling = shape
         _store(self.marked, self.distance, self.cost, self.count, r0, r1, c0, c1, s0, t0,
-               np.ascontiguousarray(distance, np.float32), np.ascontiguousarray(cost, np.float32),
-               static_distance, far)
+               np.ascontiguousarray(cells, np.float32), res, static_distance, far, radius, safety, inflation, scaling,
+               top, half_diagonal)
 
     def at_points(self, static: np.ndarray, layer: np.ndarray, x: np.ndarray, y: np.ndarray,
                   origin: tuple[float, float], resolution: float, outside: float) -> np.ndarray:
@@ -70,7 +74,7 @@ class Overlay:
         return _gather(static_cost.ravel(), self.marked, self.cost, self.count, cells, self.cols)
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, nogil=True)
 def _paint(out, marked, layer, count):  # pragma: no cover (compiled)
     rows, cols = out.shape
     for tr in range(count.shape[0]):
@@ -89,10 +93,23 @@ def _paint(out, marked, layer, count):  # pragma: no cover (compiled)
                         out[r, c] = layer[tr, tc, i, j]
 
 
-@numba.njit(cache=True)
-def _store(marked, distance, cost, count, r0, r1, c0, c1, s0, t0, d, k, static_distance,
-           far):  # pragma: no cover (compiled)
-    s1, t1 = s0 + d.shape[0], t0 + d.shape[1]
+@numba.njit(cache=True, nogil=True)
+def _cost(v, radius, safety, inflation, scaling, top):  # pragma: no cover (compiled)
+    """`hal.nav.costmap.cost_of` of one distance."""
+    inscribed = radius + safety
+    if v < radius * 0.5:
+        return np.inf
+    if v <= inscribed:
+        return top
+    if v > inscribed + inflation:
+        return 1.0
+    return 1.0 + (top - 1.0) * math.exp(-scaling * (v - inscribed))
+
+
+@numba.njit(cache=True, nogil=True)
+def _store(marked, distance, cost, count, r0, r1, c0, c1, s0, t0, cells, res, static_distance, far, radius, safety,
+           inflation, scaling, top, half_diagonal):  # pragma: no cover (compiled)
+    s1, t1 = s0 + cells.shape[0], t0 + cells.shape[1]
     for tr in range(r0 >> SHIFT, ((r1 - 1) >> SHIFT) + 1):
         for tc in range(c0 >> SHIFT, ((c1 - 1) >> SHIFT) + 1):
             a0, a1 = max(tr * TILE, r0), min(tr * TILE + TILE, r1)
@@ -106,20 +123,20 @@ def _store(marked, distance, cost, count, r0, r1, c0, c1, s0, t0, d, k, static_d
                     j = c - tc * TILE
                     near = False
                     if s0 <= r < s1 and t0 <= c < t1:
-                        v = d[r - s0, c - t0]
+                        v = max((cells[r - s0, c - t0] - half_diagonal) * res, 0.0)
                         if v < far and v < static_distance[r, c]:
                             near = True
                             if not marked[tr, tc, i, j]:
                                 marked[tr, tc, i, j] = True
                                 count[tr, tc] += 1
                             distance[tr, tc, i, j] = v
-                            cost[tr, tc, i, j] = k[r - s0, c - t0]
+                            cost[tr, tc, i, j] = _cost(v, radius, safety, inflation, scaling, top)
                     if not near and count[tr, tc] > 0 and marked[tr, tc, i, j]:
                         marked[tr, tc, i, j] = False
                         count[tr, tc] -= 1
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, nogil=True)
 def _at_points(static, marked, layer, count, x, y, ox, oy, res, outside):  # pragma: no cover (compiled)
     rows, cols = static.shape
     out = np.empty(len(x), dtype=np.float32)
@@ -136,7 +153,7 @@ def _at_points(static, marked, layer, count, x, y, ox, oy, res, outside):  # pra
     return out
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, nogil=True)
 def _gather(static_flat, marked, layer, count, cells, cols):  # pragma: no cover (compiled)
     out = np.empty(len(cells), dtype=np.float32)
     for n in range(len(cells)):
@@ -150,44 +167,65 @@ def _gather(static_flat, marked, layer, count, cells, cols):  # pragma: no cover
     return out
 
 
-@numba.njit(cache=True)
-def clear_and_mark(obstacles, marks, static_distance, x, y, ox, oy, res, cos_a, sin_a, reach, hit, ranges,
-                   steps):  # pragma: no cover (compiled)
-    """Clear the cells each beam passes (every half cell, up to a cell before its reach); mark the
-    cells of its hit where `hit`, unless they are (next to) the map's own walls. `marks` counts the
-    marked cells of each tile: where no tile within reach has any, there is nothing to clear."""
+@numba.njit(cache=True, nogil=True)
+def clear_and_mark(obstacles, marks, static_distance, x, y, ox, oy, res, theta, angles, spacing, reach, hit,
+                   ranges):  # pragma: no cover (compiled)
+    """Clear each marked cell a beam passes (its centre nearer than a cell before the reach of the
+    beam nearest its bearing); mark the cells of the beams' hits where `hit`, unless they are (next
+    to) the map's own walls. `angles` (ascending, `spacing` apart) are the beams' in the robot's
+    frame. The walk is over the marked cells in reach, not along the beams: `marks` counts the
+    marked cells of each tile, and a tile without any has nothing to clear."""
     rows, cols = obstacles.shape
-    reach_max = steps[-1] + res if len(steps) else 0.0
+    n = len(angles)
+    reach_max = 0.0
+    for k in range(n):
+        reach_max = max(reach_max, reach[k])
     r0 = max(math.floor((y - reach_max - oy) / res), 0) >> SHIFT
     r1 = min(math.floor((y + reach_max - oy) / res), rows - 1) >> SHIFT
     c0 = max(math.floor((x - reach_max - ox) / res), 0) >> SHIFT
     c1 = min(math.floor((x + reach_max - ox) / res), cols - 1) >> SHIFT
-    near = False
     for tr in range(r0, r1 + 1):
         for tc in range(c0, c1 + 1):
-            if marks[tr, tc] > 0:
-                near = True
-    for n in range(len(cos_a) if near else 0):
-        limit = reach[n] - res
-        for s in steps:
-            if not s < limit:
-                break
-            r = math.floor((y + sin_a[n] * s - oy) / res)
-            c = math.floor((x + cos_a[n] * s - ox) / res)
-            if 0 <= r < rows and 0 <= c < cols and obstacles[r, c]:
-                obstacles[r, c] = False
-                marks[r >> SHIFT, c >> SHIFT] -= 1
-    for n in range(len(cos_a)):
-        if not hit[n]:
+            if marks[tr, tc] == 0:
+                continue
+            for r in range(tr * TILE, min(tr * TILE + TILE, rows)):
+                for c in range(tc * TILE, min(tc * TILE + TILE, cols)):
+                    if not obstacles[r, c]:
+                        continue
+                    dx, dy = ox + (c + 0.5) * res - x, oy + (r + 0.5) * res - y
+                    d = math.hypot(dx, dy)
+                    if not d < reach_max - res:
+                        continue
+                    bearing = math.atan2(dy, dx) - theta
+                    bearing = (bearing + math.pi) % (2.0 * math.pi) - math.pi
+                    lo, hi = 0, n  # the first beam at or after the bearing
+                    while lo < hi:
+                        mid = (lo + hi) // 2
+                        if angles[mid] < bearing:
+                            lo = mid + 1
+                        else:
+                            hi = mid
+                    best, gap = -1, np.inf
+                    for k in (lo - 1, lo, 0, n - 1):  # either side, and across the wrap of a full turn
+                        if 0 <= k < n:
+                            off = abs((bearing - angles[k] + math.pi) % (2.0 * math.pi) - math.pi)
+                            if off < gap:
+                                best, gap = k, off
+                    if best >= 0 and gap <= 0.5 * spacing + 1e-9 and d < reach[best] - res:
+                        obstacles[r, c] = False
+                        marks[tr, tc] -= 1
+    for k in range(n):
+        if not hit[k]:
             continue
-        r = math.floor((y + sin_a[n] * ranges[n] - oy) / res)
-        c = math.floor((x + cos_a[n] * ranges[n] - ox) / res)
+        a = theta + angles[k]
+        r = math.floor((y + math.sin(a) * ranges[k] - oy) / res)
+        c = math.floor((x + math.cos(a) * ranges[k] - ox) / res)
         if 0 <= r < rows and 0 <= c < cols and static_distance[r, c] > 2 * res and not obstacles[r, c]:
             obstacles[r, c] = True
             marks[r >> SHIFT, c >> SHIFT] += 1
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, nogil=True)
 def bounds(obstacles, marks, r0, r1, c0, c1):  # pragma: no cover (compiled)
     """(any, first row, last row + 1, first col, last col + 1) of the marks in the window."""
     lo_r, hi_r, lo_c, hi_c = r1, r0, c1, c0

@@ -16,13 +16,12 @@ import numpy as np
 from scipy.sparse import csr_matrix
 from scipy.sparse.csgraph import dijkstra
 
-from hal.nav.costmap import INSCRIBED, Costmap
+from hal.nav.costmap import ESCAPE, INSCRIBED, Costmap
 from world.occupancy import OccupancyGrid
 
 STEPS = ((0, 1), (1, 0), (1, 1), (1, -1))  # each undirected 8-neighbour step once
 BOUND = 3.0  # first search radius of Dijkstra, in path cost per metre of straight line
 LETHAL = 1e9  # weight of a cell the robot cannot be in
-ESCAPE = 0.4  # metres around the start where touching cells are allowed, to drive out of them
 
 
 @dataclass

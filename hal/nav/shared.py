@@ -8,6 +8,7 @@ as some robot holds them.
 
 from __future__ import annotations
 
+import threading
 import weakref
 import zlib
 from collections.abc import Callable
@@ -16,6 +17,7 @@ from typing import Hashable, TypeVar
 from world.occupancy import OccupancyGrid
 
 T = TypeVar("T")
+made_once = threading.RLock()  # held while a shared thing is made: robots may step in threads
 _made: weakref.WeakValueDictionary = weakref.WeakValueDictionary()
 
 
@@ -28,8 +30,9 @@ def per_map(grid: OccupancyGrid, what: Hashable, make: Callable[[], T]) -> T:
     """The one `what` of this map, made by `make()` the first time it is asked for.
     `make` must return an object that can be weakly referenced (a class instance)."""
     key = (fingerprint(grid), what)
-    found = _made.get(key)
-    if found is None:
-        found = make()
-        _made[key] = found
+    with made_once:
+        found = _made.get(key)
+        if found is None:
+            found = make()
+            _made[key] = found
     return found

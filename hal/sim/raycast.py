@@ -20,7 +20,7 @@ WALL_GROUP = 8  # collision group of the wall meshes; the lidar's pybullet rays 
 BODY_MASK = 0xFFFF & ~WALL_GROUP
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, nogil=True)
 def wall_fractions(solid: np.ndarray, ox: float, oy: float, res: float, x: np.ndarray, y: np.ndarray,
                    dx: np.ndarray, dy: np.ndarray, length: float) -> np.ndarray:  # pragma: no cover (compiled)
     """For rays from (x, y) along unit (dx, dy) over `length` metres (map frame): the fraction of
@@ -68,7 +68,7 @@ def wall_fractions(solid: np.ndarray, ox: float, oy: float, res: float, x: np.nd
     return out
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, nogil=True)
 def may_meet(starts: np.ndarray, directions: np.ndarray, reach: np.ndarray, circles: np.ndarray,
              margin: float = 0.05) -> np.ndarray:  # pragma: no cover (compiled)
     """Whether each ray (from `starts` along unit `directions`, `reach` metres long) comes within

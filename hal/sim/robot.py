@@ -2,7 +2,9 @@
 
 from __future__ import annotations
 
+import os
 from collections.abc import Callable
+from concurrent.futures import ThreadPoolExecutor
 from typing import Any
 
 import numpy as np
@@ -22,6 +24,26 @@ from world.building import Building
 Emit = Callable[[dict[str, Any]], None]
 
 
+class HeldEvents:
+    """A robot's events, held while the robots' navigation steps in threads and let out afterwards
+    in the robots' order: the trace is the same whichever thread finished first."""
+
+    def __init__(self, emit: Emit):
+        self._emit, self.held, self._kept = emit, False, []
+
+    def emit(self, event: dict[str, Any]) -> None:
+        if self.held:
+            self._kept.append(event)
+        else:
+            self._emit(event)
+
+    def release(self) -> None:
+        self.held = False
+        kept, self._kept = self._kept, []
+        for event in kept:
+            self._emit(event)
+
+
 class SimRobot:
     """One simulated robot's HAL: base, lidar, camera, arm, voice, screen, elevator. Its door sensor is
     perception's (perception.doors), from the lidar, as on a real robot: the app attaches it."""
@@ -30,8 +52,9 @@ class SimRobot:
         self.name = name
         self.world = world
         world.add_robot(name, start)
+        self.events = HeldEvents(world.emit)  # what its base and navigation emit
         self.base = SimBase(name, lambda: world.robot_poses[name], lambda pose: world.move_robot(name, pose),
-                            world.emit, world.spawn_rng())
+                            self.events.emit, world.spawn_rng())
         self.lidar = SimLidar(world, name)
         self.camera = SimCamera(world, name)
         self.arm = SimArm(world, name)
@@ -42,7 +65,7 @@ class SimRobot:
         self.battery = SimBattery(world.building, world.config.battery)
         # Navigation from the robot's own sensing; it is told the start pose, as an operator would.
         self.navigator = Navigator(name, self.base, self.lidar, world.building, world.robot_poses[name],
-                                   world.emit, world.spawn_rng(), world.config.navigation)
+                                   self.events.emit, world.spawn_rng(), world.config.navigation)
         elevators.on_carried[name] = self._rode
 
     def _rode(self, elevator: str, source: str, target: str) -> None:
@@ -71,6 +94,11 @@ class SimBackend:
             self.world.look_at(robots[0][1] if robots else None)
         self._scan_all()
         self.keyboard = self.world.keyboard
+        threads = min(self.world.config.navigation_threads or len(os.sched_getaffinity(0)), len(self.robots))
+        # Each robot's navigation reads only its own sensing and the floors' shared, read-only maps, and
+        # its compiled parts let go of the GIL: with several robots, it steps in threads.
+        self._groups = [self.robots[i::threads] for i in range(threads)] if threads > 1 else [self.robots]
+        self._pool = ThreadPoolExecutor(threads, thread_name_prefix="navigation") if threads > 1 else None
 
     def people(self) -> dict[str, tuple[float, float, str]]:
         """Where each simulated person really is: x, y, floor."""
@@ -82,8 +110,21 @@ class SimBackend:
             robot.base.step(dt)
             robot.battery.step(self.world.robot_poses[robot.name], dt)
         self._scan_all()
+        self._navigate(dt)
+
+    def _navigate(self, dt: float) -> None:
+        if self._pool is None:
+            for robot in self.robots:
+                robot.navigator.step(dt)
+            return
         for robot in self.robots:
-            robot.navigator.step(dt)
+            robot.events.held = True
+        try:
+            for _ in self._pool.map(lambda group: [robot.navigator.step(dt) for robot in group], self._groups):
+                pass
+        finally:
+            for robot in self.robots:
+                robot.events.release()
 
     def _scan_all(self) -> None:
         due = [r.lidar for r in self.robots if r.lidar.due(self.world.now)]
@@ -117,6 +158,8 @@ class SimBackend:
             lidar.update(walls, self.world.now)
 
     def close(self) -> None:
+        if self._pool is not None:
+            self._pool.shutdown()
         self.world.close()
 
 

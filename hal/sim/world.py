@@ -57,6 +57,7 @@ class SimConfig:
     people_at: dict[str, str] = field(default_factory=dict)  # person -> the location they start in
     battery: float = 100.0  # percent, each robot's at the start
     navigation: NavigationConfig = field(default_factory=NavigationConfig)  # each robot's navigation stack
+    navigation_threads: int = 0  # threads the robots' navigation steps in (0: one per core this process may use)
 
 
 class SimWorld:
