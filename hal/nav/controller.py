@@ -20,6 +20,7 @@ import numpy as np
 
 from hal.interfaces import DriveLimits, Pose2D, Velocity, wrap_angle
 from hal.nav.costmap import INSCRIBED, Costmap
+from hal.nav.planner import ahead, nearest
 
 ESCAPE_HEADING = math.radians(60)  # how far from straight away a robot that touches may drive off
 
@@ -54,12 +55,8 @@ class DWAController:
 
     def target(self, pose: Pose2D, path: np.ndarray) -> tuple[np.ndarray, int]:
         """The look-ahead point on `path`, and the index of the path point nearest the robot."""
-        d = np.hypot(path[:, 0] - pose.x, path[:, 1] - pose.y)
-        nearest = int(np.argmin(d))
-        steps = np.hypot(*np.diff(path[nearest:], axis=0).T) if len(path) - nearest > 1 else np.zeros(0)
-        along = np.concatenate([[0.0], np.cumsum(steps)])
-        ahead = int(np.searchsorted(along, self.config.lookahead))
-        return path[min(nearest + ahead, len(path) - 1)], nearest
+        near, _ = nearest(path, pose.x, pose.y)
+        return path[ahead(path, near, self.config.lookahead)], near
 
     def command(self, pose: Pose2D, velocity: Velocity, path: np.ndarray, costmap: Costmap) -> Velocity:
         """The velocity to send now, or zero when every option collides (the caller replans)."""

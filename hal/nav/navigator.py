@@ -23,7 +23,7 @@ from hal.nav.astar import landmarks_of, plan_astar
 from hal.nav.controller import ControllerConfig, DWAController
 from hal.nav.costmap import INSCRIBED, Costmap, CostmapConfig
 from hal.nav.localization import LocalizationConfig, ParticleFilter
-from hal.nav.planner import ESCAPE, GridGraph, Plan, plan_dijkstra, thinned
+from hal.nav.planner import ESCAPE, GridGraph, Plan, nearest, plan_dijkstra, thinned
 from hal.nav.shared import per_map
 from hal.request import Request
 from world.building import Building
@@ -291,7 +291,7 @@ class Navigator:
             return
         here = self.pose()
         distance = math.hypot(self.goal.x - here.x, self.goal.y - here.y)
-        left = self._left_along_plan(here)
+        near, left = nearest(self.plan.points, here.x, here.y)
         self.request.feedback["distance_left"] = left
         if self._way is not None:
             if self._hold_until is None and distance <= max(self.config.xy_tolerance, 0.3):
@@ -316,7 +316,7 @@ class Navigator:
         elif self._now - self._best[1] > self.config.stuck_time:
             self._fail(f"stuck: no closer to the goal for {self.config.stuck_time:.0f} s")
             return
-        if self._now >= self._replan_at or self._blocked_ahead(here):
+        if self._now >= self._replan_at or self._blocked_ahead(near):
             self._replan()
             if self.plan is None:
                 return
@@ -352,18 +352,10 @@ class Navigator:
         self.costmap.update(here.x, here.y, here.theta, scan.angles, scan.ranges)
         self._costmap_version += 1
 
-    def _left_along_plan(self, here: Pose2D) -> float:
+    def _blocked_ahead(self, near: int) -> bool:
+        """Whether the plan touches something in its next 3 m, from plan point `near` (the robot's)."""
         assert self.plan is not None
         points = self.plan.points
-        gaps = np.hypot(points[:, 0] - here.x, points[:, 1] - here.y)
-        near = int(np.argmin(gaps))
-        rest = np.hypot(*np.diff(points[near:], axis=0).T).sum() if len(points) - near > 1 else 0.0
-        return float(gaps[near] + rest)
-
-    def _blocked_ahead(self, here: Pose2D) -> bool:
-        assert self.plan is not None
-        points = self.plan.points
-        near = int(np.argmin(np.hypot(points[:, 0] - here.x, points[:, 1] - here.y)))
         skip = int(ESCAPE / self.costmap.grid.resolution)  # where the robot is now does not count
         ahead = points[near + skip:near + int(3.0 / self.costmap.grid.resolution)]
         return bool(np.any(~(self.costmap.cost_at(ahead[:, 0], ahead[:, 1]) < INSCRIBED)))

@@ -12,6 +12,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
+import numba
 import numpy as np
 from scipy.sparse import csr_matrix
 from scipy.sparse.csgraph import dijkstra
@@ -39,6 +40,42 @@ class Plan:
     @property
     def length(self) -> float:
         return float(np.hypot(*np.diff(self.points, axis=0).T).sum()) if len(self.points) > 1 else 0.0
+
+
+
+def nearest(points: np.ndarray, x: float, y: float) -> tuple[int, float]:
+    """The index of the path point nearest (x, y), and the metres from there to the path's end: to
+    that point, then along the path (a robot's progress is measured along its plan)."""
+    index, left = _nearest(points, x, y)
+    return int(index), float(left)
+
+
+def ahead(points: np.ndarray, index: int, metres: float) -> int:
+    """The index of the first path point at least `metres` along it from point `index` (else the last)."""
+    return int(_ahead(points, index, metres))
+
+
+@numba.njit(cache=True, nogil=True)
+def _nearest(points: np.ndarray, x: float, y: float) -> tuple[int, float]:  # pragma: no cover (compiled)
+    best, gap = 0, np.inf
+    for i in range(len(points)):
+        d = math.hypot(points[i, 0] - x, points[i, 1] - y)
+        if d < gap:
+            best, gap = i, d
+    left = gap
+    for i in range(best, len(points) - 1):
+        left += math.hypot(points[i + 1, 0] - points[i, 0], points[i + 1, 1] - points[i, 1])
+    return best, left
+
+
+@numba.njit(cache=True, nogil=True)
+def _ahead(points: np.ndarray, index: int, metres: float) -> int:  # pragma: no cover (compiled)
+    along = 0.0
+    for i in range(index, len(points) - 1):
+        if along >= metres:
+            return i
+        along += math.hypot(points[i + 1, 0] - points[i, 0], points[i + 1, 1] - points[i, 1])
+    return len(points) - 1
 
 
 def grid_edges(grid: OccupancyGrid, static_cost: np.ndarray) -> tuple[np.ndarray, np.ndarray,

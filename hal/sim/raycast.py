@@ -13,59 +13,82 @@ from __future__ import annotations
 
 import math
 
+import cv2
 import numba
 import numpy as np
 
 WALL_GROUP = 8  # collision group of the wall meshes; the lidar's pybullet rays skip it
 BODY_MASK = 0xFFFF & ~WALL_GROUP
+LEAP = 6.0  # cells of clearance from which a ray leaps instead of walking
 
 
 @numba.njit(cache=True, nogil=True)
-def wall_fractions(solid: np.ndarray, ox: float, oy: float, res: float, x: np.ndarray, y: np.ndarray,
-                   dx: np.ndarray, dy: np.ndarray, length: float) -> np.ndarray:  # pragma: no cover (compiled)
+def wall_fractions(solid: np.ndarray, clear: np.ndarray, ox: float, oy: float, res: float, x: np.ndarray,
+                   y: np.ndarray, dx: np.ndarray, dy: np.ndarray, length: float) -> np.ndarray:  # pragma: no cover
     """For rays from (x, y) along unit (dx, dy) over `length` metres (map frame): the fraction of
     the length at which each first crosses a face between a solid and an open cell (1.0: none).
-    Outside the grid counts as open."""
+    Outside the grid counts as open. `clear` is each cell's distance (in cells, centre to centre)
+    to the nearest solid cell (`clearances`): in open space a ray leaps over the cells it cannot
+    meet a wall in, then walks cell by cell again."""
     rows, cols = solid.shape
     out = np.ones(len(x))
     for n in range(len(x)):
-        gx, gy = (x[n] - ox) / res, (y[n] - oy) / res  # in cells
-        c, r = math.floor(gx), math.floor(gy)
-        inside = 0 <= r < rows and 0 <= c < cols
-        was = inside and solid[r, c]
+        t = 0.0  # metres along the ray of the point the walk (re)starts from
         step_c = 1 if dx[n] > 0 else -1
         step_r = 1 if dy[n] > 0 else -1
-        # metres along the ray to the next vertical (column) and horizontal (row) cell edge, and between edges
-        if dx[n] != 0.0:
-            edge = (c + (1 if dx[n] > 0 else 0) - gx) * res
-            t_c, d_c = edge / dx[n], res / abs(dx[n])
-        else:
-            t_c, d_c = np.inf, np.inf
-        if dy[n] != 0.0:
-            edge = (r + (1 if dy[n] > 0 else 0) - gy) * res
-            t_r, d_r = edge / dy[n], res / abs(dy[n])
-        else:
-            t_r, d_r = np.inf, np.inf
+        first = True
         while True:
-            if t_c < t_r:
-                t = t_c
-                c += step_c
-                t_c += d_c
-            else:
-                t = t_r
-                r += step_r
-                t_r += d_r
-            if t > length:
-                break
+            # Set out from the point at t: its cell, and the metres to the next column and row edge.
+            gx, gy = (x[n] + dx[n] * t - ox) / res, (y[n] + dy[n] * t - oy) / res  # in cells
+            c, r = math.floor(gx), math.floor(gy)
             inside = 0 <= r < rows and 0 <= c < cols
-            now = inside and solid[r, c]
-            if now != was:
-                out[n] = t / length
+            if first:
+                was = inside and solid[r, c]
+                first = False
+            if dx[n] != 0.0:
+                t_c, d_c = t + (c + (1 if dx[n] > 0 else 0) - gx) * res / dx[n], res / abs(dx[n])
+            else:
+                t_c, d_c = np.inf, np.inf
+            if dy[n] != 0.0:
+                t_r, d_r = t + (r + (1 if dy[n] > 0 else 0) - gy) * res / dy[n], res / abs(dy[n])
+            else:
+                t_r, d_r = np.inf, np.inf
+            leapt, done = False, False
+            while True:
+                if inside and not was and clear[r, c] > LEAP:
+                    # Every point within clear - sqrt(2) cells of this cell's points is open: leap.
+                    t = max(t_c - d_c, t_r - d_r, t) + (clear[r, c] - 1.5) * res
+                    leapt = True
+                    break
+                if t_c < t_r:
+                    at = t_c
+                    c += step_c
+                    t_c += d_c
+                else:
+                    at = t_r
+                    r += step_r
+                    t_r += d_r
+                if at > length:
+                    done = True
+                    break
+                inside = 0 <= r < rows and 0 <= c < cols
+                now = inside and solid[r, c]
+                if now != was:
+                    out[n] = at / length
+                    done = True
+                    break
+                if not inside and ((r < 0 and step_r < 0) or (r >= rows and step_r > 0)
+                                   or (c < 0 and step_c < 0) or (c >= cols and step_c > 0)):
+                    done = True
+                    break  # off the grid and moving away from it: nothing more to meet
+            if done or not leapt or t > length:
                 break
-            if not inside and ((r < 0 and step_r < 0) or (r >= rows and step_r > 0)
-                               or (c < 0 and step_c < 0) or (c >= cols and step_c > 0)):
-                break  # off the grid and moving away from it: nothing more to meet
     return out
+
+
+def clearances(solid: np.ndarray) -> np.ndarray:
+    """Each cell's distance in cells to the nearest solid cell, centre to centre (`wall_fractions`' `clear`)."""
+    return cv2.distanceTransform((~solid).view(np.uint8), cv2.DIST_L2, cv2.DIST_MASK_PRECISE)
 
 
 @numba.njit(cache=True, nogil=True)

@@ -25,7 +25,7 @@ from hal.keyboard import Keyboard
 from hal.nav.navigator import NavigationConfig
 from hal.sim import bodies
 from hal.sim.people import PeopleConfig, Responder, SimPerson, misplace
-from hal.sim.raycast import WALL_GROUP, wall_fractions
+from hal.sim.raycast import WALL_GROUP, clearances, wall_fractions
 from hal.sim.walls import boundary_segments, build_walls
 from world.building import Building
 
@@ -80,6 +80,7 @@ class SimWorld:
         self._order = itertools.count()
         self.wall_bodies: dict[str, list[int]] = {}
         self.solid: dict[str, np.ndarray] = {}
+        self.clear: dict[str, np.ndarray] = {}  # cells from each cell to the nearest solid one
         self._walls: set[int] | None = None
         self._shapes: dict[int, tuple[float, float] | None] = {}  # capsules' (half straight part, radius)
         # Floors stand side by side in the simulation (and at their elevations), so a window
@@ -97,6 +98,7 @@ class SimWorld:
             for body in self.wall_bodies[name]:
                 pybullet.setCollisionFilterGroupMask(body, -1, WALL_GROUP, 0xFFFF, physicsClientId=self.client)
             self.solid[name] = grid.cells >= 50  # the cells the wall faces enclose
+            self.clear[name] = clearances(self.solid[name])
             w, h = grid.size_m
             bodies.floor_plate(self.client, (dx + grid.origin[0] + w / 2, dy + grid.origin[1] + h / 2),
                                (w / 2, h / 2), dz)
@@ -301,7 +303,7 @@ class SimWorld:
         one's fraction of `length` to the first wall (on the map's grid), and its start and end in the
         simulation's frame, cut at that wall, for the bodies that move (`cast_rays(..., BODY_MASK)`)."""
         res, (ox, oy, _) = self.building.floors[floor].grid.resolution, self.building.floors[floor].grid.origin
-        walls = wall_fractions(self.solid[floor], ox, oy, res, starts[:, 0], starts[:, 1],
+        walls = wall_fractions(self.solid[floor], self.clear[floor], ox, oy, res, starts[:, 0], starts[:, 1],
                                directions[:, 0], directions[:, 1], length)
         dx, dy, dz = self.origins[floor]
         begin = np.column_stack([starts[:, 0] + dx, starts[:, 1] + dy, np.full(len(starts), dz + height)])
