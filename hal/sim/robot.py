@@ -7,7 +7,6 @@ from collections.abc import Callable
 from concurrent.futures import ThreadPoolExecutor
 from typing import Any
 
-import numpy as np
 
 from hal.interfaces import DoorSensor, Pose2D
 from hal.nav.navigator import Navigator
@@ -16,7 +15,7 @@ from hal.sim.base import SimBase
 from hal.sim.battery import SimBattery
 from hal.sim.elevators import SimElevator, SimElevators
 from hal.sim.interaction import SimScreen, SimVoice
-from hal.sim.raycast import BODY_MASK, capsule_fractions, may_meet
+from hal.sim.scans import scan_all
 from hal.sim.sensors import SimCamera, SimLidar
 from hal.sim.world import SimConfig, SimWorld
 from world.building import Building
@@ -90,15 +89,15 @@ class SimBackend:
         self.world = SimWorld(building, seed, emit, config)
         self.elevators = SimElevators(self.world)
         self.robots = [SimRobot(self.world, self.elevators, name, pose) for name, pose in robots]
-        if self.world.config.gui:
-            self.world.look_at(robots[0][1] if robots else None)
-        self._scan_all()
-        self.keyboard = self.world.keyboard
         threads = min(self.world.config.navigation_threads or len(os.sched_getaffinity(0)), len(self.robots))
         # Each robot's navigation reads only its own sensing and the floors' shared, read-only maps, and
         # its compiled parts let go of the GIL: with several robots, it steps in threads.
         self._groups = [self.robots[i::threads] for i in range(threads)] if threads > 1 else [self.robots]
         self._pool = ThreadPoolExecutor(threads, thread_name_prefix="navigation") if threads > 1 else None
+        if self.world.config.gui:
+            self.world.look_at(robots[0][1] if robots else None)
+        self._scan_all()
+        self.keyboard = self.world.keyboard
 
     def people(self) -> dict[str, tuple[float, float, str]]:
         """Where each simulated person really is: x, y, floor."""
@@ -127,35 +126,7 @@ class SimBackend:
                 robot.events.release()
 
     def _scan_all(self) -> None:
-        due = [r.lidar for r in self.robots if r.lidar.due(self.world.now)]
-        if not due:
-            return
-        height = self.world.config.lidar_height
-        circles, ids, capsules = self.world.bodies_at(height)
-        round_ = ~np.isnan(capsules[:, 0])
-        fractions, starts, ends, picks = [], [], [], []
-        for lidar in due:
-            floor, origins, directions, length = lidar.beams()
-            walls, s, e = self.world.cast_beams(floor, origins, directions, length, height)
-            others = ids != self.world.robot_bodies[lidar.robot]
-            # Robots and people are upright capsules: met exactly here. Anything else (door leaves) is
-            # pybullet's, along the rays that pass near it.
-            mine = others & round_
-            walls *= capsule_fractions(s[:, :2], directions, length * walls, float(s[0, 2]), circles[mine],
-                                       capsules[mine])
-            pick = np.flatnonzero(may_meet(s[:, :2], directions, length * walls, circles[others & ~round_]))
-            fractions.append(walls)
-            starts.append(s[pick])
-            ends.append(s[pick] + np.column_stack([directions[pick] * (length * walls[pick])[:, None],
-                                                   np.zeros(len(pick))]))
-            picks.append(pick)
-        # What moves is met before the wall, along each ray cut at its wall: fractions of fractions.
-        bodies = self.world.cast_rays(np.concatenate(starts), np.concatenate(ends), BODY_MASK)
-        offset = 0
-        for lidar, walls, pick in zip(due, fractions, picks):
-            walls[pick] *= bodies[offset:offset + len(pick)]
-            offset += len(pick)
-            lidar.update(walls, self.world.now)
+        scan_all(self.world, [robot.lidar for robot in self.robots], self._pool, len(self._groups))
 
     def close(self) -> None:
         if self._pool is not None:
