@@ -23,14 +23,14 @@ LEAP = 6.0  # cells of clearance from which a ray leaps instead of walking
 
 
 @numba.njit(cache=True, nogil=True)
-def wall_fractions(solid: np.ndarray, clear: np.ndarray, ox: float, oy: float, res: float, x: np.ndarray,
-                   y: np.ndarray, dx: np.ndarray, dy: np.ndarray, length: float) -> np.ndarray:  # pragma: no cover
+def wall_fractions(clear: np.ndarray, ox: float, oy: float, res: float, x: np.ndarray, y: np.ndarray,
+                   dx: np.ndarray, dy: np.ndarray, length: float) -> np.ndarray:  # pragma: no cover (compiled)
     """For rays from (x, y) along unit (dx, dy) over `length` metres (map frame): the fraction of
     the length at which each first crosses a face between a solid and an open cell (1.0: none).
-    Outside the grid counts as open. `clear` is each cell's distance (in cells, centre to centre)
-    to the nearest solid cell (`clearances`): in open space a ray leaps over the cells it cannot
-    meet a wall in, then walks cell by cell again."""
-    rows, cols = solid.shape
+    Outside the grid counts as open. `clear` is each cell's whole cells to the nearest solid cell,
+    0 for a solid one (`clearances`): in open space a ray leaps over the cells it cannot meet a wall
+    in, then walks cell by cell again. One byte a cell: the walk reads one small array."""
+    rows, cols = clear.shape
     out = np.ones(len(x))
     for n in range(len(x)):
         t = 0.0  # metres along the ray of the point the walk (re)starts from
@@ -43,7 +43,7 @@ def wall_fractions(solid: np.ndarray, clear: np.ndarray, ox: float, oy: float, r
             c, r = math.floor(gx), math.floor(gy)
             inside = 0 <= r < rows and 0 <= c < cols
             if first:
-                was = inside and solid[r, c]
+                was = inside and clear[r, c] == 0
                 first = False
             if dx[n] != 0.0:
                 t_c, d_c = t + (c + (1 if dx[n] > 0 else 0) - gx) * res / dx[n], res / abs(dx[n])
@@ -72,7 +72,7 @@ def wall_fractions(solid: np.ndarray, clear: np.ndarray, ox: float, oy: float, r
                     done = True
                     break
                 inside = 0 <= r < rows and 0 <= c < cols
-                now = inside and solid[r, c]
+                now = inside and clear[r, c] == 0
                 if now != was:
                     out[n] = at / length
                     done = True
@@ -87,8 +87,10 @@ def wall_fractions(solid: np.ndarray, clear: np.ndarray, ox: float, oy: float, r
 
 
 def clearances(solid: np.ndarray) -> np.ndarray:
-    """Each cell's distance in cells to the nearest solid cell, centre to centre (`wall_fractions`' `clear`)."""
-    return cv2.distanceTransform((~solid).view(np.uint8), cv2.DIST_L2, cv2.DIST_MASK_PRECISE)
+    """Each cell's whole cells to the nearest solid cell, centre to centre, at most 255; 0 for the solid
+    cells themselves (`wall_fractions`' `clear`)."""
+    d = cv2.distanceTransform((~solid).view(np.uint8), cv2.DIST_L2, cv2.DIST_MASK_PRECISE)
+    return np.minimum(np.floor(d), 255).astype(np.uint8)
 
 
 @numba.njit(cache=True, nogil=True)

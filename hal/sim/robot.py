@@ -7,7 +7,6 @@ from collections.abc import Callable
 from concurrent.futures import ThreadPoolExecutor
 from typing import Any
 
-
 from hal.interfaces import DoorSensor, Pose2D
 from hal.nav.navigator import Navigator
 from hal.sim.arm import SimArm

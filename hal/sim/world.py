@@ -79,8 +79,7 @@ class SimWorld:
         self._paced_from = 0.0
         self._order = itertools.count()
         self.wall_bodies: dict[str, list[int]] = {}
-        self.solid: dict[str, np.ndarray] = {}
-        self.clear: dict[str, np.ndarray] = {}  # cells from each cell to the nearest solid one
+        self.clear: dict[str, np.ndarray] = {}  # whole cells from each cell to the nearest solid one (0: solid)
         self._walls: set[int] | None = None
         self._shapes: dict[int, tuple[float, float] | None] = {}  # capsules' (half straight part, radius)
         # Floors stand side by side in the simulation (and at their elevations), so a window
@@ -97,8 +96,7 @@ class SimWorld:
             self.wall_bodies[name] = build_walls(self.client, outline, (dx, dy, dz))
             for body in self.wall_bodies[name]:
                 pybullet.setCollisionFilterGroupMask(body, -1, WALL_GROUP, 0xFFFF, physicsClientId=self.client)
-            self.solid[name] = grid.cells >= 50  # the cells the wall faces enclose
-            self.clear[name] = clearances(self.solid[name])
+            self.clear[name] = clearances(grid.cells >= 50)  # solid: the cells the wall faces enclose
             w, h = grid.size_m
             bodies.floor_plate(self.client, (dx + grid.origin[0] + w / 2, dy + grid.origin[1] + h / 2),
                                (w / 2, h / 2), dz)
@@ -303,7 +301,7 @@ class SimWorld:
         one's fraction of `length` to the first wall (on the map's grid), and its start and end in the
         simulation's frame, cut at that wall, for the bodies that move (`cast_rays(..., BODY_MASK)`)."""
         res, (ox, oy, _) = self.building.floors[floor].grid.resolution, self.building.floors[floor].grid.origin
-        walls = wall_fractions(self.solid[floor], self.clear[floor], ox, oy, res, starts[:, 0], starts[:, 1],
+        walls = wall_fractions(self.clear[floor], ox, oy, res, starts[:, 0], starts[:, 1],
                                directions[:, 0], directions[:, 1], length)
         dx, dy, dz = self.origins[floor]
         begin = np.column_stack([starts[:, 0] + dx, starts[:, 1] + dy, np.full(len(starts), dz + height)])
