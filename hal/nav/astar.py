@@ -29,12 +29,13 @@ class Scratch:
     """Search state for one floor's number of cells, all at "not reached" between searches."""
 
     def __init__(self, cells: int):
+        # Cell numbers in 32 bits: a search is a walk over memory, half as much of it is faster.
         self.g = np.full(cells, np.inf)
-        self.parent = np.full(cells, -1, dtype=np.int64)
+        self.parent = np.full(cells, -1, dtype=np.int32)
         self.closed = np.zeros(cells, dtype=np.bool_)
         self.heap_key = np.empty(cells + 1, dtype=np.float64)
-        self.heap_node = np.empty(cells + 1, dtype=np.int64)
-        self.touched = np.empty(cells, dtype=np.int64)
+        self.heap_node = np.empty(cells + 1, dtype=np.int32)
+        self.touched = np.empty(cells, dtype=np.int32)
 
     @staticmethod
     def of(cells: int) -> Scratch:
@@ -62,10 +63,10 @@ def _astar(static_cost: np.ndarray, marked: np.ndarray, near: np.ndarray, count:
            heap_key: np.ndarray, heap_node: np.ndarray, touched: np.ndarray, index: np.ndarray,
            landmarks: np.ndarray) -> np.ndarray:  # pragma: no cover (compiled)
     rows, cols = static_cost.shape
-    lm = landmarks.shape[0] if index[goal] >= 0 else 0
+    lm = landmarks.shape[1] if index[goal] >= 0 else 0
     to_goal = np.empty(lm)
     for k in range(lm):
-        to_goal[k] = landmarks[k, index[goal]]
+        to_goal[k] = landmarks[index[goal], k]
     flat = static_cost.ravel()
     capacity = len(heap_key)
     size = 0
@@ -127,7 +128,7 @@ def _astar(static_cost: np.ndarray, marked: np.ndarray, near: np.ndarray, count:
                 at = index[nxt]
                 if at >= 0:
                     for m in range(lm):
-                        bound_m = abs(to_goal[m] - landmarks[m, at])
+                        bound_m = abs(to_goal[m] - landmarks[at, m])
                         if bound_m > h and np.isfinite(bound_m):
                             h = bound_m
                 j = size  # sift up

@@ -22,8 +22,9 @@ COUNT = 8
 
 
 class Landmarks:
-    """`distance[k, node]`: the static path cost from landmark k to each node of the floor's graph
-    (inf where it cannot be reached); `index[cell]`: a cell's node (-1: not in the graph)."""
+    """`distance[node, k]`: the static path cost from landmark k to each node of the floor's graph
+    (inf where it cannot be reached), a node's costs side by side (A* reads them together: one cache
+    line, not one per landmark); `index[cell]`: a cell's node (-1: not in the graph)."""
 
     def __init__(self, grid: OccupancyGrid, static_cost: np.ndarray, count: int = COUNT):
         cells, index, ends, length = grid_edges(grid, static_cost)
@@ -33,7 +34,7 @@ class Landmarks:
         del ends, length
         self.index = index.astype(np.int32)
         if n == 0:
-            self.distance = np.zeros((0, 0))
+            self.distance = np.zeros((0, 0), dtype=np.float32)
             return
         # Far apart: each next landmark is the node farthest (by path) from those chosen, starting from
         # the farthest from the widest open spot.
@@ -45,6 +46,6 @@ class Landmarks:
             pick = int(np.argmax(np.where(reachable, nearest, -1.0)))
             found.append(dijkstra(graph, indices=pick).astype(np.float32))
             nearest = np.minimum(nearest, found[-1]) if len(found) > 1 else found[-1].astype(np.float64)
-        self.distance = np.array(found)
+        self.distance = np.ascontiguousarray(np.array(found).T)
         self.distance.flags.writeable = False
         self.index.flags.writeable = False
