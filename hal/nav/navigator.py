@@ -57,7 +57,7 @@ class NavigationConfig:
 # floor's edge weights, 48 MB on GDC floor 3), replans re-route only the next 8 m, the costmap takes
 # in a scan every 0.2 s (move_base's usual 5 Hz), and localization keeps 500 particles (AMCL's least
 # while it tracks well) and corrects after 0.2 m or 30 degrees (ROS AMCL's update_min_d / _a defaults).
-FLEET_NAVIGATION = NavigationConfig(planner="astar", replan_ahead=8.0,
+FLEET_NAVIGATION = NavigationConfig(planner="astar", replan_ahead=8.0, replan_period=math.inf,
                                     costmap=CostmapConfig(update_period=0.2),
                                     localization=LocalizationConfig(particles=500, update_min_d=0.2,
                                                                     update_min_a=math.pi / 6))
