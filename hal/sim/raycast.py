@@ -30,60 +30,61 @@ def wall_fractions(clear: np.ndarray, ox: float, oy: float, res: float, x: np.nd
     Outside the grid counts as open. `clear` is each cell's whole cells to the nearest solid cell,
     0 for a solid one (`clearances`): in open space a ray leaps over the cells it cannot meet a wall
     in, then walks cell by cell again. One byte a cell: the walk reads one small array."""
-    rows, cols = clear.shape
     out = np.ones(len(x))
     for n in range(len(x)):
-        t = 0.0  # metres along the ray of the point the walk (re)starts from
-        step_c = 1 if dx[n] > 0 else -1
-        step_r = 1 if dy[n] > 0 else -1
-        first = True
-        while True:
-            # Set out from the point at t: its cell, and the metres to the next column and row edge.
-            gx, gy = (x[n] + dx[n] * t - ox) / res, (y[n] + dy[n] * t - oy) / res  # in cells
-            c, r = math.floor(gx), math.floor(gy)
-            inside = 0 <= r < rows and 0 <= c < cols
-            if first:
-                was = inside and clear[r, c] == 0
-                first = False
-            if dx[n] != 0.0:
-                t_c, d_c = t + (c + (1 if dx[n] > 0 else 0) - gx) * res / dx[n], res / abs(dx[n])
-            else:
-                t_c, d_c = np.inf, np.inf
-            if dy[n] != 0.0:
-                t_r, d_r = t + (r + (1 if dy[n] > 0 else 0) - gy) * res / dy[n], res / abs(dy[n])
-            else:
-                t_r, d_r = np.inf, np.inf
-            leapt, done = False, False
-            while True:
-                if inside and not was and clear[r, c] > LEAP:
-                    # Every point within clear - sqrt(2) cells of this cell's points is open: leap.
-                    t = max(t_c - d_c, t_r - d_r, t) + (clear[r, c] - 1.5) * res
-                    leapt = True
-                    break
-                if t_c < t_r:
-                    at = t_c
-                    c += step_c
-                    t_c += d_c
-                else:
-                    at = t_r
-                    r += step_r
-                    t_r += d_r
-                if at > length:
-                    done = True
-                    break
-                inside = 0 <= r < rows and 0 <= c < cols
-                now = inside and clear[r, c] == 0
-                if now != was:
-                    out[n] = at / length
-                    done = True
-                    break
-                if not inside and ((r < 0 and step_r < 0) or (r >= rows and step_r > 0)
-                                   or (c < 0 and step_c < 0) or (c >= cols and step_c > 0)):
-                    done = True
-                    break  # off the grid and moving away from it: nothing more to meet
-            if done or not leapt or t > length:
-                break
+        out[n] = _wall(clear, ox, oy, res, x[n], y[n], dx[n], dy[n], length)
     return out
+
+
+@numba.njit(cache=True, nogil=True)
+def _wall(clear, ox, oy, res, x, y, dx, dy, length):  # pragma: no cover (compiled)
+    """`wall_fractions` of one ray."""
+    rows, cols = clear.shape
+    t = 0.0  # metres along the ray of the point the walk (re)starts from
+    step_c = 1 if dx > 0 else -1
+    step_r = 1 if dy > 0 else -1
+    first = True
+    was = False
+    while True:
+        # Set out from the point at t: its cell, and the metres to the next column and row edge.
+        gx, gy = (x + dx * t - ox) / res, (y + dy * t - oy) / res  # in cells
+        c, r = math.floor(gx), math.floor(gy)
+        inside = 0 <= r < rows and 0 <= c < cols
+        if first:
+            was = inside and clear[r, c] == 0
+            first = False
+        if dx != 0.0:
+            t_c, d_c = t + (c + (1 if dx > 0 else 0) - gx) * res / dx, res / abs(dx)
+        else:
+            t_c, d_c = np.inf, np.inf
+        if dy != 0.0:
+            t_r, d_r = t + (r + (1 if dy > 0 else 0) - gy) * res / dy, res / abs(dy)
+        else:
+            t_r, d_r = np.inf, np.inf
+        while True:
+            if inside and not was and clear[r, c] > LEAP:
+                # Every point within clear - sqrt(2) cells of this cell's points is open: leap.
+                t = max(t_c - d_c, t_r - d_r, t) + (clear[r, c] - 1.5) * res
+                break
+            if t_c < t_r:
+                at = t_c
+                c += step_c
+                t_c += d_c
+            else:
+                at = t_r
+                r += step_r
+                t_r += d_r
+            if at > length:
+                return 1.0
+            inside = 0 <= r < rows and 0 <= c < cols
+            now = inside and clear[r, c] == 0
+            if now != was:
+                return at / length
+            if not inside and ((r < 0 and step_r < 0) or (r >= rows and step_r > 0)
+                               or (c < 0 and step_c < 0) or (c >= cols and step_c > 0)):
+                return 1.0  # off the grid and moving away from it: nothing more to meet
+        if t > length:
+            return 1.0
 
 
 def clearances(solid: np.ndarray) -> np.ndarray:
@@ -108,12 +109,17 @@ def may_meet(starts: np.ndarray, directions: np.ndarray, reach: np.ndarray, circ
         if math.hypot(circles[k, 0] - starts[0, 0], circles[k, 1] - starts[0, 1]) > longest + r + 1.0:
             continue
         for n in range(len(starts)):
-            cx, cy = circles[k, 0] - starts[n, 0], circles[k, 1] - starts[n, 1]
-            along = cx * directions[n, 0] + cy * directions[n, 1]
-            across = abs(cx * directions[n, 1] - cy * directions[n, 0])
-            if across <= r and -r <= along <= reach[n] + r:
+            if _passes(circles[k, 0] - starts[n, 0], circles[k, 1] - starts[n, 1], directions[n, 0],
+                       directions[n, 1], reach[n], r):
                 out[n] = True
     return out
+
+
+@numba.njit(cache=True, nogil=True)
+def _passes(cx, cy, dx, dy, reach, r):  # pragma: no cover (compiled)
+    """Whether a ray along (dx, dy) for `reach` comes within r of a point (cx, cy) from its start."""
+    along = cx * dx + cy * dy
+    return abs(cx * dy - cy * dx) <= r and -r <= along <= reach + r
 
 
 @numba.njit(cache=True, nogil=True)
@@ -131,22 +137,88 @@ def capsule_fractions(starts: np.ndarray, directions: np.ndarray, reach: np.ndar
     for k in range(len(capsules)):
         if math.hypot(centres[k, 0] - starts[0, 0], centres[k, 1] - starts[0, 1]) > longest + capsules[k, 2] + 1.0:
             continue  # as in may_meet: beyond the longest ray
-        beyond = max(abs(z - capsules[k, 0]) - capsules[k, 1], 0.0)
-        if not beyond < capsules[k, 2]:
-            continue  # the plane passes above or below it (or it is no capsule: NaN)
-        r = math.sqrt(capsules[k, 2] ** 2 - beyond ** 2)
+        r = _cut(capsules[k, 0], capsules[k, 1], capsules[k, 2], z)
+        if r < 0.0:
+            continue
         for n in range(len(starts)):
-            fx, fy = starts[n, 0] - centres[k, 0], starts[n, 1] - centres[k, 1]
-            inside = fx * fx + fy * fy - r * r
-            if inside <= 0.0:
-                continue
-            b = fx * directions[n, 0] + fy * directions[n, 1]
-            if b >= 0.0:
-                continue  # it points away
-            disc = b * b - inside
-            if disc < 0.0:
-                continue
-            t = -b - math.sqrt(disc)
+            t = _enters(starts[n, 0] - centres[k, 0], starts[n, 1] - centres[k, 1], directions[n, 0],
+                        directions[n, 1], r)
             if t <= reach[n] and reach[n] > 0.0 and t / reach[n] < out[n]:
                 out[n] = t / reach[n]
     return out
+
+
+@numba.njit(cache=True, nogil=True)
+def _cut(centre_z, half, radius, z):  # pragma: no cover (compiled)
+    """The radius of the circle the plane at height z cuts from an upright capsule (-1: none; NaN: none)."""
+    beyond = max(abs(z - centre_z) - half, 0.0)
+    if not beyond < radius:
+        return -1.0  # the plane passes above or below it (or it is no capsule: NaN)
+    return math.sqrt(radius ** 2 - beyond ** 2)
+
+
+@numba.njit(cache=True, nogil=True)
+def _enters(fx, fy, dx, dy, r):  # pragma: no cover (compiled)
+    """Metres along a ray from (fx, fy) (relative to a circle's centre) along (dx, dy) to where it
+    enters the circle of radius r (inf: never, or it starts inside)."""
+    inside = fx * fx + fy * fy - r * r
+    if inside <= 0.0:
+        return np.inf
+    b = fx * dx + fy * dy
+    if b >= 0.0:
+        return np.inf  # it points away
+    disc = b * b - inside
+    if disc < 0.0:
+        return np.inf
+    return -b - math.sqrt(disc)
+
+
+@numba.njit(cache=True, nogil=True)
+def cast_lidars(clear: np.ndarray, ox: float, oy: float, res: float, shift: np.ndarray, z: float,
+                poses: np.ndarray, rows: np.ndarray, angles: np.ndarray, r0: float, length: float,
+                centres: np.ndarray, capsules: np.ndarray, own: np.ndarray, circles: np.ndarray,
+                fractions: np.ndarray, near: np.ndarray) -> None:  # pragma: no cover (compiled)
+    """The lidars at `poses[rows]` (x, y, heading in the map frame of one floor, whose origin is at
+    `shift` in the simulation's) fill their rows of `fractions`: each ray, from `r0` off the centre
+    along heading + angle for `length`, to its first wall (on `clear`, as `wall_fractions`) or
+    upright capsule but its own (`own[row]`, as `capsule_fractions`); and of `near`: whether it then
+    passes within 5 cm of a body bounded by `circles` (as `may_meet`), for pybullet to test."""
+    for row in rows:
+        x, y, heading = poses[row, 0], poses[row, 1], poses[row, 2]
+        sx, sy = x + shift[0], y + shift[1]
+        seen = np.empty(len(capsules), dtype=np.int64)  # capsules it may meet, and their cut radius
+        cut = np.empty(len(capsules))
+        m = 0
+        for k in range(len(capsules)):
+            r = _cut(capsules[k, 0], capsules[k, 1], capsules[k, 2], z)
+            far = math.hypot(centres[k, 0] - sx, centres[k, 1] - sy) > length + r0 + r + 1.0
+            if k != own[row] and r >= 0.0 and not far:
+                seen[m], cut[m] = k, r
+                m += 1
+        bounded = np.empty(len(circles), dtype=np.int64)
+        b = 0
+        for k in range(len(circles)):
+            if math.hypot(circles[k, 0] - sx, circles[k, 1] - sy) <= length + r0 + circles[k, 2] + 1.05:
+                bounded[b] = k
+                b += 1
+        for n in range(len(angles)):
+            a = heading + angles[n]
+            dx, dy = math.cos(a), math.sin(a)
+            f = _wall(clear, ox, oy, res, x + dx * r0, y + dy * r0, dx, dy, length)
+            reach = length * f
+            px, py = sx + dx * r0, sy + dy * r0
+            best = 1.0
+            for i in range(m):
+                k = seen[i]
+                t = _enters(px - centres[k, 0], py - centres[k, 1], dx, dy, cut[i])
+                if t <= reach and reach > 0.0 and t / reach < best:
+                    best = t / reach
+            f *= best
+            fractions[row, n] = f
+            hit = False
+            for i in range(b):
+                k = bounded[i]
+                if _passes(circles[k, 0] - px, circles[k, 1] - py, dx, dy, length * f, circles[k, 2] + 0.05):
+                    hit = True
+                    break
+            near[row, n] = hit

@@ -1,61 +1,23 @@
 """Every due lidar of a world cast at once: walls on the floors' grids, robots and people as the
-upright capsules they are, and what else moves (door leaves) through pybullet.
+upright capsules they are (`hal.sim.raycast.cast_lidars`), and what else moves (door leaves)
+through pybullet.
 
-The compiled parts let go of the GIL, so groups of lidars are cast in the threads the robots'
-navigation steps in; pybullet and each lidar's noise stay in the calling thread, in the robots'
-order, so scans are the same however many threads cast them.
+The lidars of a floor are cast in one compiled call per group of robots, which lets go of the GIL:
+the groups run in the threads the robots' navigation steps in. pybullet and each lidar's noise
+stay in the calling thread, in the robots' order, so scans are the same however many threads cast.
 """
 
 from __future__ import annotations
 
 from collections.abc import Sequence
 from concurrent.futures import ThreadPoolExecutor
-from dataclasses import dataclass
 
 import numpy as np
 
-from hal.sim.raycast import BODY_MASK, capsule_fractions, may_meet
+from hal.sim import bodies as shapes
+from hal.sim.raycast import BODY_MASK, cast_lidars
 from hal.sim.sensors import SimLidar
 from hal.sim.world import SimWorld
-
-
-@dataclass
-class Bodies:
-    """What moves in the lidars' planes: bounding circles (x, y, radius), ids, and for the upright
-    capsules among them (robots, people) their (centre z, half straight part, radius), NaN for others."""
-
-    circles: np.ndarray
-    ids: np.ndarray
-    capsules: np.ndarray
-
-    @property
-    def round(self) -> np.ndarray:
-        return ~np.isnan(self.capsules[:, 0])
-
-
-@dataclass
-class Cast:
-    """One lidar's rays: fractions of their length to the first wall or capsule, and the rays (in
-    the simulation's frame, cut there) that pass near another body, for pybullet."""
-
-    fractions: np.ndarray
-    pick: np.ndarray
-    starts: np.ndarray
-    ends: np.ndarray
-
-
-def cast(world: SimWorld, lidar: SimLidar, bodies: Bodies) -> Cast:
-    floor, origins, directions, length = lidar.beams()
-    height = world.config.lidar_height
-    walls, s, _ = world.cast_beams(floor, origins, directions, length, height)
-    others = bodies.ids != world.robot_bodies[lidar.robot]
-    mine = others & bodies.round
-    walls *= capsule_fractions(s[:, :2], directions, length * walls, float(s[0, 2]), bodies.circles[mine],
-                               bodies.capsules[mine])
-    pick = np.flatnonzero(may_meet(s[:, :2], directions, length * walls, bodies.circles[others & ~bodies.round]))
-    ends = s[pick].copy()
-    ends[:, :2] += directions[pick] * (length * walls[pick])[:, None]
-    return Cast(walls, pick, s[pick], ends)
 
 
 def scan_all(world: SimWorld, lidars: Sequence[SimLidar], pool: ThreadPoolExecutor | None, groups: int) -> None:
@@ -63,20 +25,48 @@ def scan_all(world: SimWorld, lidars: Sequence[SimLidar], pool: ThreadPoolExecut
     due = [lidar for lidar in lidars if lidar.due(world.now)]
     if not due:
         return
-    bodies = Bodies(*world.bodies_at(world.config.lidar_height))
-    if pool is None or groups < 2 or len(due) < 2:
-        casts = [cast(world, lidar, bodies) for lidar in due]
-    else:
-        parts = list(pool.map(lambda part: [cast(world, lidar, bodies) for lidar in part],
-                              [due[i::groups] for i in range(groups)]))
-        casts = [None] * len(due)
-        for i, part in enumerate(parts):
-            casts[i::groups] = part
+    height = world.config.lidar_height
+    circles, ids, capsules = world.bodies_at(height)
+    round_ = ~np.isnan(capsules[:, 0])
+    others = np.ascontiguousarray(circles[~round_])  # bodies pybullet tests (door leaves)
+    at = {int(body): k for k, body in enumerate(ids)}
+    angles, length, r0 = due[0].angles, due[0].range_max - (shapes.ROBOT_RADIUS + 0.02), shapes.ROBOT_RADIUS + 0.02
+    fractions = np.ones((len(due), len(angles)))
+    near = np.zeros((len(due), len(angles)), dtype=np.bool_)
+    poses = [world.robot_poses[lidar.robot] for lidar in due]
+    pose_rows = np.array([[p.x, p.y, p.theta] for p in poses], dtype=np.float64)
+    own = np.array([at.get(world.robot_bodies[lidar.robot], -1) for lidar in due], dtype=np.int64)
+    for floor in sorted({p.floor for p in poses}):
+        grid = world.building.floors[floor].grid
+        dx, dy, dz = world.origins[floor]
+        rows = np.array([i for i, p in enumerate(poses) if p.floor == floor], dtype=np.int64)
+        parts = [rows[i::groups] for i in range(groups)] if pool is not None and len(rows) > 1 else [rows]
+
+        def cast(part: np.ndarray) -> None:
+            cast_lidars(world.clear[floor], grid.origin[0], grid.origin[1], grid.resolution, np.array([dx, dy]),
+                        dz + height, pose_rows, part, angles, r0, length, circles, capsules, own, others,
+                        fractions, near)
+
+        if len(parts) > 1:
+            list(pool.map(cast, parts))
+        else:
+            cast(parts[0])
     # What else moves is met before the wall or capsule, along each ray cut there: fractions of fractions.
-    met = world.cast_rays(np.concatenate([c.starts for c in casts]), np.concatenate([c.ends for c in casts]),
-                          BODY_MASK)
+    picks = [np.flatnonzero(row) for row in near]
+    starts, ends = [], []
+    for lidar, pose, pick, f in zip(due, poses, picks, fractions):
+        dx, dy, dz = world.origins[pose.floor]
+        a = pose.theta + angles[pick]
+        unit = np.column_stack([np.cos(a), np.sin(a)])
+        begin = np.column_stack([pose.x + dx + unit[:, 0] * r0, pose.y + dy + unit[:, 1] * r0,
+                                 np.full(len(pick), dz + height)])
+        end = begin.copy()
+        end[:, :2] += unit * (length * f[pick])[:, None]
+        starts.append(begin)
+        ends.append(end)
+    met = world.cast_rays(np.concatenate(starts), np.concatenate(ends), BODY_MASK)
     offset = 0
-    for lidar, c in zip(due, casts):
-        c.fractions[c.pick] *= met[offset:offset + len(c.pick)]
-        offset += len(c.pick)
-        lidar.update(c.fractions, world.now)
+    for lidar, pick, f in zip(due, picks, fractions):
+        f[pick] *= met[offset:offset + len(pick)]
+        offset += len(pick)
+        lidar.update(f, world.now)
