@@ -9,7 +9,7 @@ import pytest
 from hal.interfaces import LidarScan, Pose2D, Velocity
 from hal.nav.astar import plan_astar
 from hal.nav.controller import DWAController
-from hal.nav.costmap import INSCRIBED, Costmap
+from hal.nav.costmap import FAR, INSCRIBED, Costmap, face_distance
 from hal.nav.localization import ParticleFilter
 from hal.nav.planner import GridGraph, plan_dijkstra
 from hal.sim.base import unicycle
@@ -58,6 +58,27 @@ def test_inflation_keeps_paths_off_walls_and_lidar_marks_then_clears():
     costmap.update(1.5, 2.5, 0.0, angles, ranges)
     assert not costmap.obstacles.any()
     assert np.array_equal(costmap.cost, costmap.static_cost)
+
+
+def test_the_obstacle_layer_is_a_distance_transform_of_everything_seen_out_to_far():
+    """Computed box by box around the marks (and forgotten where the beams show nothing), the
+    distance field equals one transform of the whole floor's walls and marks wherever it is nearer
+    than FAR: several things seen apart, then some of them gone."""
+    grid = room(16.0, 12.0)
+    costmap = Costmap(grid)
+    angles = np.linspace(-math.pi, math.pi, 360, endpoint=False)
+    rng = np.random.default_rng(3)
+    for step in range(6):
+        ranges = np.full(360, math.inf)
+        seen = rng.choice(360, size=12, replace=False)
+        ranges[seen] = rng.uniform(0.8, 5.5, size=12) if step < 5 else np.inf
+        costmap.update(8.0, 6.0, 0.3 * step, angles, ranges)
+        every = face_distance(~(grid.blocked | costmap.obstacles), RES)
+        layer = costmap.distance
+        near = every < FAR
+        assert np.allclose(layer[near], every[near], atol=1e-5)
+        assert np.all(layer[~near] >= FAR - 1e-5)
+    assert not costmap.obstacles.any() and np.array_equal(costmap.cost, costmap.static_cost)
 
 
 def test_dijkstra_and_astar_agree_and_say_when_there_is_no_path():
