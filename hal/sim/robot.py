@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import os
+import threading
 from collections.abc import Callable
 from concurrent.futures import ThreadPoolExecutor
 from typing import Any
@@ -117,8 +118,20 @@ class SimBackend:
             return
         for robot in self.robots:
             robot.events.held = True
+        # Each thread takes the next robot as it comes free: a robot that searches a whole floor does
+        # not leave the other threads idle behind a fixed share.
+        queue, lock = iter(self.robots), threading.Lock()
+
+        def work() -> None:
+            while True:
+                with lock:
+                    robot = next(queue, None)
+                if robot is None:
+                    return
+                robot.navigator.step(dt)
+
         try:
-            for _ in self._pool.map(lambda group: [robot.navigator.step(dt) for robot in group], self._groups):
+            for _ in self._pool.map(lambda _: work(), range(len(self._groups))):
                 pass
         finally:
             for robot in self.robots:

@@ -52,21 +52,25 @@ def scan_all(world: SimWorld, lidars: Sequence[SimLidar], pool: ThreadPoolExecut
         else:
             cast(parts[0])
     # What else moves is met before the wall or capsule, along each ray cut there: fractions of fractions.
-    picks = [np.flatnonzero(row) for row in near]
-    starts, ends = [], []
-    for lidar, pose, pick, f in zip(due, poses, picks, fractions):
-        dx, dy, dz = world.origins[pose.floor]
-        a = pose.theta + angles[pick]
-        unit = np.column_stack([np.cos(a), np.sin(a)])
-        begin = np.column_stack([pose.x + dx + unit[:, 0] * r0, pose.y + dy + unit[:, 1] * r0,
-                                 np.full(len(pick), dz + height)])
-        end = begin.copy()
-        end[:, :2] += unit * (length * f[pick])[:, None]
-        starts.append(begin)
-        ends.append(end)
-    met = world.cast_rays(np.concatenate(starts), np.concatenate(ends), BODY_MASK)
-    offset = 0
-    for lidar, pick, f in zip(due, picks, fractions):
-        f[pick] *= met[offset:offset + len(pick)]
-        offset += len(pick)
+    tested = [i for i in np.flatnonzero(near.any(axis=1))]
+    if tested:
+        picks = [np.flatnonzero(near[i]) for i in tested]
+        starts, ends = [], []
+        for i, pick in zip(tested, picks):
+            pose = poses[i]
+            dx, dy, dz = world.origins[pose.floor]
+            a = pose.theta + angles[pick]
+            unit = np.column_stack([np.cos(a), np.sin(a)])
+            begin = np.column_stack([pose.x + dx + unit[:, 0] * r0, pose.y + dy + unit[:, 1] * r0,
+                                     np.full(len(pick), dz + height)])
+            end = begin.copy()
+            end[:, :2] += unit * (length * fractions[i, pick])[:, None]
+            starts.append(begin)
+            ends.append(end)
+        met = world.cast_rays(np.concatenate(starts), np.concatenate(ends), BODY_MASK)
+        offset = 0
+        for i, pick in zip(tested, picks):
+            fractions[i, pick] *= met[offset:offset + len(pick)]
+            offset += len(pick)
+    for lidar, f in zip(due, fractions):
         lidar.update(f, world.now)
