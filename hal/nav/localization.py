@@ -140,9 +140,13 @@ class ParticleFilter:
 
     # -- correction --------------------------------------------------------------------------
 
-    def due(self, scale: float = 1.0) -> bool:
-        """Moved or turned enough since the last correction (`scale` times the usual amounts)."""
+    def due(self, scale: float = 1.0, before: Pose2D | None = None, after: Pose2D | None = None) -> bool:
+        """Moved or turned enough since the last correction (`scale` times the usual amounts), with
+        the odometry step before -> after not yet predicted."""
         d, a = self._since
+        if before is not None and after is not None:
+            d += math.hypot(after.x - before.x, after.y - before.y)
+            a += abs(wrap_angle(after.theta - before.theta))
         return d >= scale * self.config.update_min_d or a >= scale * self.config.update_min_a
 
     def correct(self, scan: LidarScan) -> None:

@@ -99,7 +99,7 @@ class Navigator:
         self.floor = start.floor
         self.costmap, self.graph, self.filter = self.maps.get(self.floor)
         self.filter.initialise(start)
-        self._odom = base.odometry().pose
+        self._odom = self._odom_now = base.odometry().pose  # when the particles last moved, and now
         self._scan_stamp = -1.0
         self._costmap_version = 0
         self._costmap_at = -math.inf  # the stamp of the scan the costmap was last updated from
@@ -120,8 +120,22 @@ class Navigator:
     # -- what the robot believes ----------------------------------------------------------
 
     def pose(self) -> Pose2D:
+        """The filter's estimate, carried on by the odometry since the particles last moved (AMCL's
+        map -> odom transform held between updates)."""
         estimate, _ = self.filter.estimate()
-        return Pose2D(estimate.x, estimate.y, estimate.theta, self.floor)
+        before, now = self._odom, self._odom_now
+        if now == before:
+            return Pose2D(estimate.x, estimate.y, estimate.theta, self.floor)
+        turn = estimate.theta - before.theta
+        dx, dy = now.x - before.x, now.y - before.y
+        c, s = math.cos(turn), math.sin(turn)
+        return Pose2D(estimate.x + c * dx - s * dy, estimate.y + s * dx + c * dy,
+                      wrap_angle(estimate.theta + now.theta - before.theta), self.floor)
+
+    def localize_at(self, pose: Pose2D, std: tuple[float, float, float]) -> None:
+        """Start the filter again around `pose`, where the robot is now (an operator's initial pose)."""
+        self.filter.initialise(Pose2D(pose.x, pose.y, pose.theta, self.floor), std=std)
+        self._odom = self._odom_now = self.base.odometry().pose
 
     @property
     def blocked(self) -> bool:
@@ -167,8 +181,7 @@ class Navigator:
         self.cancel("changed floor")
         self.floor = floor
         self.costmap, self.graph, self.filter = self.maps.get(floor)
-        self.filter.initialise(Pose2D(pose.x, pose.y, pose.theta, floor), std=(0.3, 0.3, 0.15))
-        self._odom = self.base.odometry().pose
+        self.localize_at(pose, (0.3, 0.3, 0.15))
         self.emit({"kind": "nav", "robot": self.robot, "event": "floor", "floor": floor})
 
     # -- goals ------------------------------------------------------------------------------
@@ -327,17 +340,18 @@ class Navigator:
         self.base.set_velocity(command)
 
     def _localize(self) -> None:
-        odom = self.base.odometry().pose
-        if odom != self._odom:
-            self.filter.predict(self._odom, odom)
-            self._odom = odom
+        self._odom_now = self.base.odometry().pose
         scan = self.lidar.scan()
         if scan.stamp <= self._scan_stamp:
             return
         self._scan_stamp = scan.stamp
-        # Between goals the filter still follows the odometry, but corrects ten times less often:
-        # a fleet standing by should not pay for full localization.
-        if self.filter.due(1.0 if self.request is not None else IDLE_CORRECTION):
+        # As AMCL: the particles move by the odometry since they last moved only when the filter
+        # updates (after 0.1 m or so); in between, the pose is the last estimate carried on by the
+        # odometry (`pose`). Between goals it corrects ten times less often: a fleet standing by
+        # should not pay for full localization.
+        if self.filter.due(1.0 if self.request is not None else IDLE_CORRECTION, self._odom, self._odom_now):
+            self.filter.predict(self._odom, self._odom_now)
+            self._odom = self._odom_now
             before = self.filter.relocalizations
             self.filter.correct(scan)
             if self.filter.relocalizations > before:  # the plan was made from where it thought it was

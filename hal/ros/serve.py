@@ -101,7 +101,7 @@ class ServedRobot:
         navigator = self.robot.navigator
         while not self._initial.empty():
             pose = self._initial.get()
-            navigator.filter.initialise(Pose2D(pose.x, pose.y, pose.theta, navigator.floor), std=(0.2, 0.2, 0.1))
+            navigator.localize_at(pose, (0.2, 0.2, 0.1))
         while not self._goals.empty():
             kind, handle = self._goals.get()
             if kind == "goal":
@@ -139,8 +139,8 @@ class ServedRobot:
         if scan.stamp > self._scan_stamp:
             self._scan_stamp = scan.stamp
             self.scan.publish(m.scan_msg(scan, self.frame("base_laser"), EPOCH))
-            estimate, spread = navigator.filter.estimate()
-            self.amcl.publish(m.pose_msg(estimate, "map", now, EPOCH, (spread, spread, 0.1)))
+            _, spread = navigator.filter.estimate()
+            self.amcl.publish(m.pose_msg(navigator.pose(), "map", now, EPOCH, (spread, spread, 0.1)))
         if now >= self._next_battery:
             self._next_battery = now + BATTERY_PERIOD
             self.battery.publish(m.battery_msg(robot.battery.level(), robot.battery.charging(), now, EPOCH))
