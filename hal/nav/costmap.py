@@ -134,10 +134,11 @@ class Costmap:
         keep = np.isfinite(ranges) & (ranges > c.robot_radius + 0.05)  # not the robot's own body
         hit = keep & (ranges < c.obstacle_range)
         spacing = (angles[-1] - angles[0]) / (len(angles) - 1) if len(angles) > 1 else 2 * math.pi
-        overlay.clear_and_mark(self.obstacles, self.marks, self.static_distance, x, y, g.origin[0], g.origin[1],
-                               g.resolution, theta, np.ascontiguousarray(angles, np.float64), spacing, reach, hit,
-                               np.where(hit, ranges, 0.0))
-        self._inflate_around(x, y)
+        changed = overlay.clear_and_mark(self.obstacles, self.marks, self.static_distance, x, y, g.origin[0],
+                                         g.origin[1], g.resolution, theta, np.ascontiguousarray(angles, np.float64),
+                                         spacing, reach, hit, np.where(hit, ranges, 0.0))
+        if changed:  # else the distance field around the marks is the one already stored
+            self._inflate_around(x, y)
 
     def _inflate_around(self, x: float, y: float) -> None:
         c, g = self.config, self.grid

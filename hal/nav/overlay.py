@@ -174,8 +174,10 @@ def clear_and_mark(obstacles, marks, static_distance, x, y, ox, oy, res, theta, 
     beam nearest its bearing); mark the cells of the beams' hits where `hit`, unless they are (next
     to) the map's own walls. `angles` (ascending, `spacing` apart) are the beams' in the robot's
     frame. The walk is over the marked cells in reach, not along the beams: `marks` counts the
-    marked cells of each tile, and a tile without any has nothing to clear."""
+    marked cells of each tile, and a tile without any has nothing to clear. Returns how many cells
+    it cleared or marked."""
     rows, cols = obstacles.shape
+    changed = 0
     n = len(angles)
     reach_max = 0.0
     for k in range(n):
@@ -214,6 +216,7 @@ def clear_and_mark(obstacles, marks, static_distance, x, y, ox, oy, res, theta, 
                     if best >= 0 and gap <= 0.5 * spacing + 1e-9 and d < reach[best] - res:
                         obstacles[r, c] = False
                         marks[tr, tc] -= 1
+                        changed += 1
     for k in range(n):
         if not hit[k]:
             continue
@@ -223,6 +226,8 @@ def clear_and_mark(obstacles, marks, static_distance, x, y, ox, oy, res, theta, 
         if 0 <= r < rows and 0 <= c < cols and static_distance[r, c] > 2 * res and not obstacles[r, c]:
             obstacles[r, c] = True
             marks[r >> SHIFT, c >> SHIFT] += 1
+            changed += 1
+    return changed
 
 
 @numba.njit(cache=True, nogil=True)
