@@ -70,7 +70,7 @@ def test_a_planner_out_of_time_says_so():
 def test_the_summary_figures_by_value(repo, capsys):
     assert main(["run", str(repo / "missions" / "delivery.yaml"), "--summary", "json"]) == 0
     data = json.loads(capsys.readouterr().out)
-    assert data["ticks"] == 489 and data["mission_seconds"] == pytest.approx(48.9)
+    assert data["ticks"] == 488 and data["mission_seconds"] == pytest.approx(48.8)
     assert data["distance_m"] == pytest.approx(27.0, abs=0.5)  # lab to alice's office along the corridor
     assert len(data["actions"]) == 5 and data["replans"] == 0 and len(data["questions"]) == 1
 

@@ -176,18 +176,32 @@ def landmarks_of(costmap: Costmap) -> Landmarks:
     return marks
 
 
+def refusal(costmap: Costmap, start: tuple[float, float], goal: tuple[float, float], by_map: bool = False) -> str:
+    """Why A* would not search from start to goal at all ("" if it would): an end outside free space
+    (by the map alone if `by_map`, else with what the lidar marked), or a goal the static map does not
+    join to the start (a search would fail after all the start's side of the floor)."""
+    grid = costmap.grid
+    for p, what in ((start, "start"), (goal, "goal")):
+        r, c = grid.cell_of(*p)
+        inside = 0 <= r < grid.rows and 0 <= c < grid.cols
+        cost = costmap.static_cost[r, c] if inside and by_map else (
+            costmap.cost_at(np.array([p[0]]), np.array([p[1]]))[0] if inside else np.inf)
+        if not np.isfinite(cost):
+            return f"the {what} ({p[0]:.2f}, {p[1]:.2f}) is not in free space"
+    if not costmap.joined_by_map(start, goal):
+        return "no path: the goal cannot be reached from the start"
+    return ""
+
+
 def plan_astar(costmap: Costmap, start: tuple[float, float], goal: tuple[float, float],
                bound: float = math.inf) -> Plan:
     """The cheapest path, or none when it would cost more than `bound` (a search that gives up early)."""
+    reason = refusal(costmap, start, goal)
+    if reason:
+        return Plan(np.empty((0, 2)), math.inf, reason)
     grid, near = costmap.grid, costmap.near
     sr, sc = grid.cell_of(*start)
     gr, gc = grid.cell_of(*goal)
-    for (r, c), what, p in (((sr, sc), "start", start), ((gr, gc), "goal", goal)):
-        inside = 0 <= r < grid.rows and 0 <= c < grid.cols
-        if not inside or not np.isfinite(costmap.cost_at(np.array([p[0]]), np.array([p[1]]))[0]):
-            return Plan(np.empty((0, 2)), math.inf, f"the {what} ({p[0]:.2f}, {p[1]:.2f}) is not in free space")
-    if not costmap.joined_by_map(start, goal):  # a search would fail after all the start's side of the floor
-        return Plan(np.empty((0, 2)), math.inf, "no path: the goal cannot be reached from the start")
     s = Scratch.of(grid.rows * grid.cols)
     marks = landmarks_of(costmap)
     path = _astar(costmap.static_cost, near.marked, near.cost, near.count, sr * grid.cols + sc,

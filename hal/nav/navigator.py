@@ -20,10 +20,12 @@ import numpy as np
 
 from hal.interfaces import Base, Lidar, NavigationFeedback, Pose2D, Velocity, wrap_angle
 from hal.nav.astar import landmarks_of, plan_astar
+from hal.nav.astar import refusal as astar_refusal
 from hal.nav.controller import ControllerConfig, DWAController
 from hal.nav.costmap import INSCRIBED, Costmap, CostmapConfig
 from hal.nav.localization import LocalizationConfig, ParticleFilter
 from hal.nav.planner import ESCAPE, GridGraph, Plan, nearest, plan_dijkstra, thinned
+from hal.nav.planner import refusal as dijkstra_refusal
 from hal.nav.shared import per_map
 from hal.request import Request
 from world.building import Building
@@ -116,6 +118,7 @@ class Navigator:
         self._searched_at = -math.inf  # when it last searched all the way to the goal
         self._way: tuple[Pose2D, float] | None = None  # giving way: the real goal, and how long to stay aside
         self._hold_until: float | None = None  # giving way: aside, until then
+        self._plan_due = False  # a new goal's first search, at the next step
 
     # -- what the robot believes ----------------------------------------------------------
 
@@ -196,16 +199,30 @@ class Navigator:
         self._best = (math.inf, self._now)
         self._blocked_since, self._cleared = None, False
         self.controller.reset()
-        self._update_costmap()
-        self._replan(first=True)
+        # The search runs at the robot's next step, with its navigation (in a fleet, in a thread of
+        # its own): what the map alone rules out is refused now.
+        reason = self._ruled_out(pose)
+        if reason:
+            self._fail(reason)
+        else:
+            self._plan_due = True
         return request
+
+    def _ruled_out(self, goal: Pose2D) -> str:
+        """Why the planner would refuse, by the map alone, to search from here to `goal` ("" if it
+        would search): what the lidar marks there (someone standing on the goal) may yet go."""
+        here = self.pose()
+        if self.config.planner == "astar":
+            return astar_refusal(self.costmap, (here.x, here.y), (goal.x, goal.y), by_map=True)
+        assert self.graph is not None
+        return dijkstra_refusal(self.graph, (here.x, here.y), (goal.x, goal.y))
 
     def cancel(self, why: str = "cancelled") -> None:
         if self.request is not None and self.request.pending:
             self.request.cancel()
             self.emit({"kind": "nav", "robot": self.robot, "event": "cancelled", "why": why})
         self.request, self.goal, self.plan, self._route = None, None, None, None
-        self._way, self._hold_until = None, None
+        self._way, self._hold_until, self._plan_due = None, None, False
         self.base.stop()
 
     def _fail(self, reason: str) -> None:
@@ -299,6 +316,11 @@ class Navigator:
     def step(self, dt: float) -> None:
         self._now += dt
         self._localize()
+        if self._plan_due:
+            self._plan_due = False
+            if self.request is not None and self.goal is not None:
+                self._update_costmap()
+                self._replan(first=True)
         if self.request is not None and self.goal is not None and self.plan is None and self._now >= self._replan_at:
             self._replan()  # waiting for a blocked way
         if self.request is None or self.goal is None or self.plan is None:

@@ -193,6 +193,11 @@ class GridGraph:
         self.graph.data[self.slot[edges]] = self.length[edges] * 0.5 * (c[a] + c[b])
 
 
+def refusal(graph: GridGraph, start: tuple[float, float], goal: tuple[float, float]) -> str:
+    """Why Dijkstra would not search from start to goal at all ("" if it would): an end with no node near it."""
+    return _ends(graph, start, goal)[2]
+
+
 def _ends(graph: GridGraph, start: tuple[float, float], goal: tuple[float, float]) -> tuple[int, int, str]:
     s = graph.node(*graph.grid.cell_of(*start))
     g = graph.node(*graph.grid.cell_of(*goal))
