@@ -269,6 +269,7 @@ def test_the_fleet_page_shows_every_robot_of_a_shared_world(browser, repo, tmp_p
         moved = {name for name in robots if len({tuple(f["robots"][name]) for f in frames if name in f["robots"]}) > 1}
         assert len(moved) >= 2  # the two delivering ones move on the page
         assert page.evaluate("window.bwiView.scene.tree") == [] and not errors
+        assert page.text_content("#doors-source") == "as they are"  # the world's doors, not a robot's beliefs
         screenshot(page, tmp_path, "view-fleet.png")
     finally:
         bwi.stop()

@@ -103,7 +103,7 @@ class FleetSim:
         the people, the world's events; no tree) written tick by tick, in memory only."""
         self.recorder = TraceRecorder([], keep=False, storage={})
         self.recorder.header([], mission="fleet", seed=self.seed, rate=1 / DT, hal="sim",
-                             building=self.backend.world.building.name, robots=list(self.agents))
+                             building=self.backend.world.building.name, robots=list(self.agents), doors_from="world")
         return Watched(self.recorder, self.backend.world.building, list(self.backend.robots), None,
                        lambda: self.ticks, lambda: ("stopped", "the fleet's simulation was stopped"))
 

@@ -1,4 +1,5 @@
-// One floor's map with what is on it: the doors (open / closed as the robot believes), the rooms'
+// One floor's map with what is on it: the doors (open / closed as the robot believes, or as they are
+// on a fleet's page), the rooms'
 // names, the people, each robot's planned path, its lidar points and the robot itself.
 "use strict";
 

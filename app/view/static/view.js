@@ -30,6 +30,8 @@ function hello(message) {
   page.mode = message.mode;
   page.state = emptyState(page.scene);
   $("mission").textContent = page.scene.run.mission || "mission";
+  // A fleet's page draws the world as it is; a mission's, as its robot believes it.
+  if (page.scene.run.doors_from === "world") $("doors-source").textContent = "as they are";
   $("mode").textContent = message.mode === "live" ? "live" : `replay of ${message.source}`;
   if (message.problems.length) {
     $("problems").hidden = false;
