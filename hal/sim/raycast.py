@@ -180,45 +180,69 @@ def cast_lidars(clear: np.ndarray, ox: float, oy: float, res: float, shift: np.n
                 fractions: np.ndarray, near: np.ndarray) -> None:  # pragma: no cover (compiled)
     """The lidars at `poses[rows]` (x, y, heading in the map frame of one floor, whose origin is at
     `shift` in the simulation's) fill their rows of `fractions`: each ray, from `r0` off the centre
-    along heading + angle for `length`, to its first wall (on `clear`, as `wall_fractions`) or
-    upright capsule but its own (`own[row]`, as `capsule_fractions`); and of `near`: whether it then
-    passes within 5 cm of a body bounded by `circles` (as `may_meet`), for pybullet to test."""
+    along heading + angle (`angles` ascending, within a turn) for `length`, to its first wall (on
+    `clear`, as `wall_fractions`) or upright capsule but its own (`own[row]`, as `capsule_fractions`);
+    and of `near`: whether it then passes within 5 cm of a body bounded by `circles` (as `may_meet`),
+    for pybullet to test. Every ray lies on a line through the lidar's centre, so a body is tested
+    only against the rays within the angle it subtends from there."""
+    count = len(angles)
     for row in rows:
         x, y, heading = poses[row, 0], poses[row, 1], poses[row, 2]
         sx, sy = x + shift[0], y + shift[1]
-        seen = np.empty(len(capsules), dtype=np.int64)  # capsules it may meet, and their cut radius
-        cut = np.empty(len(capsules))
-        m = 0
+        dx, dy = np.empty(count), np.empty(count)
+        for n in range(count):
+            a = heading + angles[n]
+            dx[n], dy[n] = math.cos(a), math.sin(a)
+            fractions[row, n] = _wall(clear, ox, oy, res, x + dx[n] * r0, y + dy[n] * r0, dx[n], dy[n], length)
+        best = np.ones(count)
         for k in range(len(capsules)):
             r = _cut(capsules[k, 0], capsules[k, 1], capsules[k, 2], z)
-            far = math.hypot(centres[k, 0] - sx, centres[k, 1] - sy) > length + r0 + r + 1.0
-            if k != own[row] and r >= 0.0 and not far:
-                seen[m], cut[m] = k, r
-                m += 1
-        bounded = np.empty(len(circles), dtype=np.int64)
-        b = 0
+            if k == own[row] or r < 0.0:
+                continue
+            lo, hi, span = _subtended(angles, centres[k, 0] - sx, centres[k, 1] - sy, heading, r, length + r0)
+            for i in range(lo, hi):
+                n = i % span
+                if n >= count:
+                    continue  # no ray there (a lidar that sees less than a turn)
+                reach = length * fractions[row, n]
+                t = _enters(sx + dx[n] * r0 - centres[k, 0], sy + dy[n] * r0 - centres[k, 1], dx[n], dy[n], r)
+                if t <= reach and reach > 0.0 and t / reach < best[n]:
+                    best[n] = t / reach
+        for n in range(count):
+            fractions[row, n] *= best[n]
+            near[row, n] = False
         for k in range(len(circles)):
-            if math.hypot(circles[k, 0] - sx, circles[k, 1] - sy) <= length + r0 + circles[k, 2] + 1.05:
-                bounded[b] = k
-                b += 1
-        for n in range(len(angles)):
-            a = heading + angles[n]
-            dx, dy = math.cos(a), math.sin(a)
-            f = _wall(clear, ox, oy, res, x + dx * r0, y + dy * r0, dx, dy, length)
-            reach = length * f
-            px, py = sx + dx * r0, sy + dy * r0
-            best = 1.0
-            for i in range(m):
-                k = seen[i]
-                t = _enters(px - centres[k, 0], py - centres[k, 1], dx, dy, cut[i])
-                if t <= reach and reach > 0.0 and t / reach < best:
-                    best = t / reach
-            f *= best
-            fractions[row, n] = f
-            hit = False
-            for i in range(b):
-                k = bounded[i]
-                if _passes(circles[k, 0] - px, circles[k, 1] - py, dx, dy, length * f, circles[k, 2] + 0.05):
-                    hit = True
-                    break
-            near[row, n] = hit
+            r = circles[k, 2] + 0.05
+            lo, hi, span = _subtended(angles, circles[k, 0] - sx, circles[k, 1] - sy, heading, r, length + r0)
+            for i in range(lo, hi):
+                n = i % span
+                if n >= count:
+                    continue
+                if not near[row, n] and _passes(circles[k, 0] - sx - dx[n] * r0, circles[k, 1] - sy - dy[n] * r0,
+                                                dx[n], dy[n], length * fractions[row, n], r):
+                    near[row, n] = True
+
+
+@numba.njit(cache=True, nogil=True)
+def _subtended(angles, cx, cy, heading, r, reach):  # pragma: no cover (compiled)
+    """The rays (indices lo:hi, modulo `span`, the rays a whole turn would have) whose lines from the
+    centre come within r of the point (cx, cy) relative to it: all of them when it is within r, none
+    when it is beyond reach."""
+    count = len(angles)
+    d = math.hypot(cx, cy)
+    if d > reach + r + 1.0:
+        return 0, 0, max(count, 1)
+    if d <= r * 1.0001 or count < 2:
+        return 0, count, count
+    half = math.asin(min(r / d, 1.0)) + 1e-6
+    bearing = math.atan2(cy, cx) - heading - angles[0]
+    bearing = bearing % (2.0 * math.pi)  # from the first ray, within a turn
+    spacing = (angles[-1] - angles[0]) / (count - 1)
+    lo = int(math.floor((bearing - half) / spacing)) - 1
+    hi = int(math.ceil((bearing + half) / spacing)) + 2
+    span = max(int(round(2.0 * math.pi / spacing)), count)
+    if hi - lo >= span:
+        return 0, count, span
+    if lo < 0:
+        lo, hi = lo + span, hi + span  # the modulo in the caller wraps them
+    return lo, hi, span
