@@ -56,9 +56,10 @@ class NavigationConfig:
 
 
 # Many robots in one process: A* reads each robot's costmap (Dijkstra would need its own copy of the
-# floor's edge weights, 48 MB on GDC floor 3), replans re-route only the next 8 m, the costmap takes
-# in a scan every 0.2 s (move_base's usual 5 Hz), and localization keeps 500 particles (AMCL's least
-# while it tracks well) and corrects after 0.2 m or 30 degrees (ROS AMCL's update_min_d / _a defaults).
+# floor's edge weights, 48 MB on GDC floor 3); it replans only when the way ahead is blocked (move_base's
+# default planner_frequency 0), re-routing the next 8 m first; the costmap takes in a scan every 0.2 s
+# (move_base's usual 5 Hz); localization keeps 500 particles (AMCL's least while it tracks well) and
+# updates after 0.2 m or 30 degrees (ROS AMCL's update_min_d / _a defaults).
 FLEET_NAVIGATION = NavigationConfig(planner="astar", replan_ahead=8.0, replan_period=math.inf,
                                     costmap=CostmapConfig(update_period=0.2),
                                     localization=LocalizationConfig(particles=500, update_min_d=0.2,
