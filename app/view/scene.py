@@ -69,7 +69,7 @@ def scene_of(header: dict[str, Any], building: Building | None) -> Scene:
     """The scene of a run from its trace's record 0 and its building (None: no map to draw)."""
     ports = ports_of_kinds()
     tree = [{**node, "ports": ports.get(node["kind"], [])} for node in header.get("tree", [])]
-    run = {k: header.get(k) for k in ("mission", "seed", "rate", "hal", "building", "robots", "format")}
+    run = {k: header.get(k) for k in ("mission", "seed", "rate", "hal", "building", "robots", "format", "doors_from")}
     scene = Scene(run, tree)
     if building is None:
         return scene
