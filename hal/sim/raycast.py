@@ -1,12 +1,14 @@
-"""Lidar rays in the simulation: the static walls on the floor's occupancy grid, what moves in pybullet.
+"""Lidar rays in the simulation: the static walls on the floor's occupancy grid, robots and people
+as the capsules they are, and what else moves through pybullet.
 
 The walls of a floor are the faces between occupied and free cells of its map (`hal.sim.walls`
 builds exactly these as pybullet meshes). A ray's first such face is found by walking the cells
-it crosses (Amanatides & Woo's traversal, compiled with numba), which costs a few microseconds
-instead of pybullet's tree of wall triangles. Robots, people and door leaves are still pybullet's:
-rays that pass near one (`may_meet`) are tested against them alone (the walls sit in a collision
-group the rays leave out), cut short at the wall each one hits. The result is pybullet's hit
-fraction per ray, as before.
+it crosses (Amanatides & Woo's traversal, compiled with numba), leaping through open space by the
+clearance of the cell it is in: a few microseconds instead of pybullet's tree of wall triangles.
+Robots and people are upright capsules, which the lidar's level plane cuts in circles: met
+exactly here. Door leaves and anything else are pybullet's: rays that pass near one (`may_meet`)
+are tested against it alone (the walls sit in a collision group the rays leave out), cut short at
+what they met first. `cast_lidars` does all of it for a group of lidars in one call.
 """
 
 from __future__ import annotations
