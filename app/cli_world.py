@@ -10,6 +10,8 @@ import sys
 import textwrap
 from typing import Any
 
+from world.building import KINDS, ROOM_KINDS
+
 EXIT_OK, EXIT_INVALID = 0, 2
 
 
@@ -43,11 +45,11 @@ def _info_lines(info: dict[str, Any], width: int) -> list[str]:
     for f in info["floor_sizes"]:
         out.append(f"  floor {f['name']}: {f['cells'][0]} x {f['cells'][1]} cells, "
                    f"{f['metres'][0]} x {f['metres'][1]} m at {f['resolution']} m/cell")
-        for kind, head in (("room", "rooms"), ("corridor", "corridors"), ("elevator", "elevator cabs")):
+        for kinds, head in ((ROOM_KINDS, "rooms"), (("corridor",), "corridors"), (("elevator",), "elevator cabs")):
             out += listing(head, [loc["name"] for loc in info["location_list"]
-                                  if loc["floor"] == f["name"] and loc["kind"] == kind])
+                                  if loc["floor"] == f["name"] and loc["kind"] in kinds])
         out += listing("other places", [loc["name"] for loc in info["location_list"] if loc["floor"] == f["name"]
-                                        and loc["kind"] not in ("room", "corridor", "elevator")])
+                                        and loc["kind"] not in KINDS])
         out += listing("doors", [d["name"] + ("" if d["open"] else " (closed)") for d in info["door_list"]
                                  if d["floor"] == f["name"]])
         out += listing("objects", [t["name"] for t in info["object_list"] if t["floor"] == f["name"]])

@@ -106,7 +106,7 @@ def reachable_spots(building, floor: str, n: int, rng: np.random.Generator, clea
     if rooms_only:
         names = building.floors[floor].location_names
         label = building.floors[floor].labels[rows, cols]
-        ok &= np.array([lab >= 0 and building.locations[names[lab]].kind == "room" for lab in label])
+        ok &= np.array([lab >= 0 and building.locations[names[lab]].is_room for lab in label])
     for person in building.people.values():
         px, py = building.locations[person.location or person.office].centre
         pr, pc = grid.cell_of(px, py)

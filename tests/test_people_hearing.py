@@ -71,7 +71,7 @@ def test_wrong_answers_name_another_room_of_the_same_floor(building):
     alice = SimPerson(building.people["alice"], building, 0)
     said = Counter(responder.answer(alice, Question("?", "where_is", "bob"), {"alice": "l1_101"}) for _ in range(400))
     assert 150 < said["l1_110"] < 250  # half right
-    assert all(building.locations[room].floor == "1" and building.locations[room].kind == "room" for room in said)
+    assert all(building.locations[room].floor == "1" and building.locations[room].is_room for room in said)
 
 
 def test_the_recognizer_mishears_at_its_rate_with_lower_scores(building):

@@ -52,7 +52,7 @@ def test_other_gdc_floors_load():
 
 def test_the_default_building_is_big_enough():
     b = load_building("default")
-    rooms = [loc for loc in b.locations.values() if loc.kind == "room"]
+    rooms = [loc for loc in b.locations.values() if loc.is_room]
     assert len(b.floors) >= 2 and len(rooms) >= 12 and len(b.doors) >= 14
     assert len(b.elevators) >= 1 and len(b.people) >= 4 and b.charger is not None and b.objects
     for person in b.people.values():

@@ -17,6 +17,9 @@ from world.geometry import Point, Pose
 from world.occupancy import OccupancyGrid
 
 NO_LOCATION = -1
+# What a room is for, as a building says it (and people name rooms by): every kind but the last two is a room.
+ROOM_KINDS = ("room", "office", "lab", "lounge", "conference room", "kitchen", "printer room", "pod")
+KINDS = ROOM_KINDS + ("corridor", "elevator")
 
 
 @dataclass
@@ -25,9 +28,15 @@ class Location:
 
     name: str
     floor: str
-    kind: str = "room"  # room | corridor | elevator
+    kind: str = "room"  # one of KINDS: a room's use (office, lab, ...), corridor or elevator
     polygon: list[Point] = field(default_factory=list)  # metres, may be empty for label-only maps
     centre: Point = (0.0, 0.0)  # a free point inside, for symbolic -> metric
+    names: list[str] = field(default_factory=list)  # what people call it besides ("the robotics lab", "3414")
+
+    @property
+    def is_room(self) -> bool:
+        """A room of any kind, not a corridor or an elevator cab."""
+        return self.kind in ROOM_KINDS
 
 
 @dataclass
@@ -90,6 +99,17 @@ class Person:
     office: str
     location: str = ""  # where they are at the start (default: their office)
     route: list[str] = field(default_factory=list)  # locations they walk between, if any
+    full_name: str = ""  # "Robert Brown"
+    nicknames: list[str] = field(default_factory=list)  # ["Bob"]
+    title: str = ""  # "the secretary"
+
+
+@dataclass
+class Item:
+    """Something the robot can bring, and the other words people use for it."""
+
+    name: str
+    aliases: list[str] = field(default_factory=list)  # coffee: ["java"]
 
 
 @dataclass
@@ -110,6 +130,7 @@ class Building:
     objects: dict[str, Thing] = field(default_factory=dict)
     elevators: dict[str, Elevator] = field(default_factory=dict)
     people: dict[str, Person] = field(default_factory=dict)
+    items: dict[str, Item] = field(default_factory=dict)  # what the robot can bring (the building says)
     charger: Thing | None = None
     connectivity: dict[str, set[str]] = field(default_factory=dict)  # adjacency without a door
     source: str = ""
@@ -236,7 +257,7 @@ class Building:
 
     def rooms_on(self, floor: str) -> list[str]:
         """The rooms (not corridors, elevators) of one floor, in the building's order."""
-        return [n for n, loc in self.locations.items() if loc.kind == "room" and loc.floor == floor]
+        return [n for n, loc in self.locations.items() if loc.is_room and loc.floor == floor]
 
     def floor_of(self, location: str) -> str:
         return self.locations[location].floor

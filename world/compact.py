@@ -8,7 +8,7 @@ rasterised into the same `Building` model the BWI map readers produce.
       "1":
         rooms:
           l1_cor: {rect: [0, 5, 32, 8], kind: corridor}   # x0, y0, x1, y1
-          l1_101: {rect: [0, 8, 8, 14]}
+          l1_101: {rect: [0, 8, 8, 14], kind: office, names: ["101"]}   # kind: one of building.KINDS
           l1_odd: {polygon: [[0, 0], [4, 0], [4, 3]]}
         doors:
           d1_101: {between: [l1_101, l1_cor], at: [4, 8], width: 0.9, open: true}
@@ -18,8 +18,11 @@ rasterised into the same `Building` model the BWI map readers produce.
     elevators:
       elev_east: {"1": {room: l1_elev_east, door: d1_elev_east}, "2": {room: l2_elev_east, door: d2_elev_east}}
     people:
-      alice: {office: l1_101}
-      dan: {office: l2_210, at: l2_cor, route: [l2_cor, l2_lab]}
+      alice: {office: l1_101, full_name: Alice Adams, title: the secretary}
+      dan: {office: l2_210, at: l2_cor, route: [l2_cor, l2_lab], nicknames: [Danny]}
+    items:                     # what the robot can bring, and other words for it
+      coffee: {aliases: [java]}
+      tea:
     charger: {room: l1_lab, at: [30, 12, 0.0]}
 
 A door must sit on a wall that its two rooms share. Approach poses are put 0.7 m from the
@@ -35,15 +38,28 @@ from typing import Any
 import cv2
 import numpy as np
 
-from world.building import NO_LOCATION, Building, Door, Elevator, ElevatorStop, Floor, Location, Person, Thing
+from world.building import (
+    KINDS,
+    NO_LOCATION,
+    Building,
+    Door,
+    Elevator,
+    ElevatorStop,
+    Floor,
+    Item,
+    Location,
+    Person,
+    Thing,
+)
 from world.diagnostics import Diagnostic, Diagnostics, LoadError, nearest
 from world.geometry import Point, Pose, polygon_area, segment_distance
 from world.occupancy import FREE, OCCUPIED, UNKNOWN, OccupancyGrid
 from world.rooms import centre_of_mask, fill_polygon
 from world.yaml_source import YMap, load_yaml
 
-TOP_KEYS = ("building", "resolution", "wall", "floor_height", "floors", "elevators", "people", "charger")
-ROOM_KEYS, DOOR_KEYS = ("rect", "polygon", "kind"), ("between", "at", "width", "open", "leaf")
+TOP_KEYS = ("building", "resolution", "wall", "floor_height", "floors", "elevators", "people", "items", "charger")
+ROOM_KEYS, DOOR_KEYS = ("rect", "polygon", "kind", "names"), ("between", "at", "width", "open", "leaf")
+PERSON_KEYS = ("office", "at", "route", "full_name", "nicknames", "title")
 APPROACH_DISTANCE = 0.7
 MARGIN = 1.0
 
@@ -189,6 +205,7 @@ class CompactReader:
         floors_raw = self.mapping(data, "floors", required=True)
         rooms: dict[str, dict[str, list[Point]]] = {}
         kinds: dict[str, str] = {}
+        names: dict[str, list[str]] = {}
         for floor, entry in floors_raw.items():
             floor = str(floor)
             if not isinstance(entry, YMap):
@@ -204,9 +221,11 @@ class CompactReader:
                 if poly is not None:
                     rooms[floor][str(name)] = poly
                     kind = room.get("kind", "room")
-                    if kind not in ("room", "corridor", "elevator"):
-                        self.problem(room.where("kind"), f"room '{name}': kind is room, corridor or elevator")
+                    if kind not in KINDS:
+                        self.problem(room.where("kind"), f"room '{name}': kind is one of {', '.join(KINDS)}"
+                                     f"{nearest(str(kind), KINDS)}")
                     kinds[str(name)] = str(kind)
+                    names[str(name)] = self.words(room, "names", f"room '{name}'")
         all_points = [p for fr in rooms.values() for poly in fr.values() for p in poly]
         if not all_points:
             self.problem(data.pos, "the building has no rooms")
@@ -225,7 +244,7 @@ class CompactReader:
             for i, (name, poly) in enumerate(rooms[floor].items()):
                 mask = floors[floor].labels == i
                 centre = centre_of_mask(mask, grid) if mask.any() else poly[0]
-                locations[name] = Location(name, floor, kinds[name], poly, centre)
+                locations[name] = Location(name, floor, kinds[name], poly, centre, names[name])
             doors.update({door.name: door for door, _, _ in floor_doors})
             for name, obj in self.mapping(entry, "objects").items():
                 at = obj.get("at") if isinstance(obj, YMap) else None
@@ -239,6 +258,7 @@ class CompactReader:
                             source=self.file)
         building.elevators = self.elevators(data, building)
         building.people = self.people(data, building)
+        building.items = self.items(data)
         building.charger = self.charger(data, building)
         self.d.raise_if_any()
         return building
@@ -314,7 +334,7 @@ class CompactReader:
                 self.problem(raw.where(name), f"person '{name}': office must be a room"
                              f"{nearest(str(office), b.locations) if office else ''}")
                 continue
-            self.check_keys(entry, ("office", "at", "route"), f"person '{name}'")
+            self.check_keys(entry, PERSON_KEYS, f"person '{name}'")
             at = entry.get("at", entry["office"])
             route = entry.get("route", [])
             bad = [r for r in [at, *(route if isinstance(route, list) else [None])] if r not in b.locations]
@@ -322,8 +342,47 @@ class CompactReader:
                 self.problem(raw.where(name), f"person '{name}': unknown location {bad[0]!r}"
                              f"{nearest(str(bad[0]), b.locations)}")
                 continue
-            out[str(name)] = Person(str(name), entry["office"], at, list(route))
+            full_name, title = (self.word(entry, key, f"person '{name}'") for key in ("full_name", "title"))
+            out[str(name)] = Person(str(name), entry["office"], at, list(route), full_name,
+                                    self.words(entry, "nicknames", f"person '{name}'"), title)
         return out
+
+    def items(self, data: YMap) -> dict[str, Item]:
+        """`items: {coffee: {aliases: [java]}, tea: }`: what the robot can bring, and its other words."""
+        out = {}
+        raw = self.mapping(data, "items")
+        for name, entry in raw.items():
+            if entry is None:
+                out[str(name)] = Item(str(name))
+                continue
+            if not isinstance(entry, YMap):
+                self.problem(raw.where(name), f"item '{name}' must be {{aliases: [WORD, ...]}} or nothing")
+                continue
+            self.check_keys(entry, ("aliases",), f"item '{name}'")
+            out[str(name)] = Item(str(name), self.words(entry, "aliases", f"item '{name}'"))
+        return out
+
+    # -- words -------------------------------------------------------------------------
+
+    def word(self, entry: YMap, key: str, what: str) -> str:
+        """A non-empty text under `key` ("" when there is none)."""
+        value = entry.get(key)
+        if value is None:
+            return ""
+        if not isinstance(value, str) or not value.strip():
+            self.problem(entry.where(key), f"{what}: {key} must be a non-empty text")
+            return ""
+        return value.strip()
+
+    def words(self, entry: YMap, key: str, what: str) -> list[str]:
+        """A list of non-empty texts under `key` (empty when there is none)."""
+        value = entry.get(key)
+        if value is None:
+            return []
+        if not isinstance(value, list) or not all(isinstance(v, str) and v.strip() for v in value):
+            self.problem(entry.where(key), f"{what}: {key} must be a list of non-empty texts, as [\"one\", \"two\"]")
+            return []
+        return [v.strip() for v in value]
 
     def charger(self, data: YMap, b: Building) -> Thing | None:
         entry = data.get("charger")

@@ -179,7 +179,7 @@ def from_keyboard(keyboard: Keyboard, robot: str, person: str, question: Questio
 
 def misplace(building: Building, chance: float, rng: np.random.Generator) -> dict[str, str]:
     """Where people are who are not where the building says (each with `chance`): person -> location."""
-    rooms = sorted(n for n, loc in building.locations.items() if loc.kind == "room")
+    rooms = sorted(n for n, loc in building.locations.items() if loc.is_room)
     moved = {}
     for name, person in sorted(building.people.items()):
         if person.route or rng.random() >= chance:
