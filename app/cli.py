@@ -110,6 +110,7 @@ def _parser() -> argparse.ArgumentParser:
     info = wsub.add_parser("info", help="floors, sizes and counts")
     info.add_argument("building", help="'default', a multimap, a floor's map YAML or a compact building")
     info.add_argument("--json", action="store_true")
+    info.add_argument("--people", metavar="FILE", help="a people and items file for it (world/people_file.py)")
     draw = wsub.add_parser("render", help="draw a floor with rooms, doors and objects labelled")
     draw.add_argument("building")
     draw.add_argument("--floor", help="floor name, or 'all' for every floor (default: the first)")

@@ -69,6 +69,10 @@ def world(args: argparse.Namespace) -> int:
     from world.loader import load_building
 
     building = load_building(args.building)
+    if getattr(args, "people", None):
+        from world.people_file import with_people
+
+        building = with_people(building, args.people)
     if args.world_command == "info":
         info = building_info(building)
         if args.json:

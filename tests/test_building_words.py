@@ -51,3 +51,29 @@ items:
     assert "item 'coffee': aliases must be a list of non-empty texts" in text
     assert "item 'tea' must be {aliases: [WORD, ...]} or nothing" in text
     assert "item 'soda': unknown key 'alias' (did you mean 'aliases'?)" in text
+
+
+def test_a_bwi_map_folder_takes_its_people_and_items_from_a_people_file(tmp_path, capsys):
+    from app.cli import main
+    from tests.conftest import SHARED_DATA
+    from world.people_file import with_people
+
+    gdc = load_building(str(SHARED_DATA / "utexas_gdc" / "maps" / "real" / "3" / "3.yaml"))
+    people = tmp_path / "people.yaml"
+    people.write_text("people:\n  peter: {office: l3_508, full_name: Peter Stone, title: the professor}\n"
+                      "items:\n  coffee: {aliases: [java]}\n")
+    b = with_people(gdc, people)
+    assert b.people["peter"].office == "l3_508" and b.people["peter"].title == "the professor"
+    assert b.items["coffee"].aliases == ["java"] and not gdc.people and not gdc.items  # the shared one untouched
+    wrong = tmp_path / "wrong.yaml"
+    wrong.write_text("people:\n  peter: {office: l3_5088}\nitem:\n  tea:\n")
+    with pytest.raises(LoadError) as err:
+        with_people(gdc, wrong)
+    text = str(err.value)
+    assert "wrong.yaml:2:10: person 'peter': office must be a room (did you mean 'l3_508'" in text
+    assert "wrong.yaml:3:1: people file: unknown key 'item' (did you mean 'items'?)" in text
+    gdc_map = str(SHARED_DATA / "utexas_gdc" / "maps" / "real" / "3" / "3.yaml")
+    assert main(["world", "info", gdc_map, "--people", str(people)]) == 0
+    assert "peter (l3_508)" in capsys.readouterr().out
+    assert main(["world", "info", gdc_map, "--people", str(wrong)]) == 2
+    assert "wrong.yaml:2:10" in capsys.readouterr().err
