@@ -8,6 +8,7 @@ from hal.interfaces import Pose2D, Question, Velocity
 from hal.sim import SimBackend, SimConfig, bodies
 from hal.sim.people import PeopleConfig
 from hal.sim.raycast import BODY_MASK, capsule_fractions
+from hal.sim.sensors import SimLidar
 from perception.doors import see_doors
 from tests.conftest import SHARED_DATA
 from world.loader import load_building
@@ -126,11 +127,11 @@ def test_lidar_scans_match_pybullet_ray_tests_of_the_whole_scene():
     met, rays, differ = 0, 0, 0
     for robot in backend.robots:
         floor, origins, directions, length = robot.lidar.beams()
-        _, starts, _ = backend.world.cast_beams(floor, origins, directions, length, backend.world.config.lidar_height)
+        starts, _ = backend.world.level_rays(floor, origins, directions, length, backend.world.config.lidar_height)
         ends = starts.copy()
         ends[:, :2] += directions * length
         whole = backend.world.cast_rays(starts, ends)  # pybullet alone, every body
-        expected = np.where(whole >= 1.0, np.inf, bodies.ROBOT_RADIUS + 0.02 + whole * length)
+        expected = np.where(whole >= 1.0, np.inf, SimLidar.OFFSET + whole * length)
         ranges = robot.lidar.scan().ranges
         # pybullet counts a ray that grazes a wall's corner (within 0.1 mm of it) as a hit; the grid does
         # not. Robots and people are met exactly (capsules cut by the plane); pybullet's convex ray cast

@@ -6,7 +6,7 @@ builds exactly these as pybullet meshes). A ray's first such face is found by wa
 it crosses (Amanatides & Woo's traversal, compiled with numba), leaping through open space by the
 clearance of the cell it is in: a few microseconds instead of pybullet's tree of wall triangles.
 Robots and people are upright capsules, which the lidar's level plane cuts in circles: met
-exactly here. Door leaves and anything else are pybullet's: rays that pass near one (`may_meet`)
+exactly here. Door leaves and anything else are pybullet's: rays that pass near one
 are tested against it alone (the walls sit in a collision group the rays leave out), cut short at
 what they met first. `cast_lidars` does all of it for a group of lidars in one call.
 """
@@ -25,22 +25,12 @@ LEAP = 6.0  # cells of clearance from which a ray leaps instead of walking
 
 
 @numba.njit(cache=True, nogil=True)
-def wall_fractions(clear: np.ndarray, ox: float, oy: float, res: float, x: np.ndarray, y: np.ndarray,
-                   dx: np.ndarray, dy: np.ndarray, length: float) -> np.ndarray:  # pragma: no cover (compiled)
-    """For rays from (x, y) along unit (dx, dy) over `length` metres (map frame): the fraction of
-    the length at which each first crosses a face between a solid and an open cell (1.0: none).
-    Outside the grid counts as open. `clear` is each cell's whole cells to the nearest solid cell,
-    0 for a solid one (`clearances`): in open space a ray leaps over the cells it cannot meet a wall
-    in, then walks cell by cell again. One byte a cell: the walk reads one small array."""
-    out = np.ones(len(x))
-    for n in range(len(x)):
-        out[n] = _wall(clear, ox, oy, res, x[n], y[n], dx[n], dy[n], length)
-    return out
-
-
-@numba.njit(cache=True, nogil=True)
 def _wall(clear, ox, oy, res, x, y, dx, dy, length):  # pragma: no cover (compiled)
-    """`wall_fractions` of one ray."""
+    """For a ray from (x, y) along unit (dx, dy) over `length` metres (map frame): the fraction of
+    the length at which it first crosses a face between a solid and an open cell (1.0: none).
+    Outside the grid counts as open. `clear` is each cell's whole cells to the nearest solid cell,
+    0 for a solid one (`clearances`): in open space the ray leaps over the cells it cannot meet a
+    wall in, then walks cell by cell again. One byte a cell: the walk reads one small array."""
     rows, cols = clear.shape
     t = 0.0  # metres along the ray of the point the walk (re)starts from
     step_c = 1 if dx > 0 else -1
@@ -91,30 +81,9 @@ def _wall(clear, ox, oy, res, x, y, dx, dy, length):  # pragma: no cover (compil
 
 def clearances(solid: np.ndarray) -> np.ndarray:
     """Each cell's whole cells to the nearest solid cell, centre to centre, at most 255; 0 for the solid
-    cells themselves (`wall_fractions`' `clear`)."""
+    cells themselves (`_wall`'s `clear`)."""
     d = cv2.distanceTransform((~solid).view(np.uint8), cv2.DIST_L2, cv2.DIST_MASK_PRECISE)
     return np.minimum(np.floor(d), 255).astype(np.uint8)
-
-
-@numba.njit(cache=True, nogil=True)
-def may_meet(starts: np.ndarray, directions: np.ndarray, reach: np.ndarray, circles: np.ndarray,
-             margin: float = 0.05) -> np.ndarray:  # pragma: no cover (compiled)
-    """Whether each ray (from `starts` along unit `directions`, `reach` metres long) comes within
-    `margin` of any circle (x, y, radius): the rays worth testing against the bodies they bound."""
-    out = np.zeros(len(starts), dtype=np.bool_)
-    if len(starts) == 0:
-        return out
-    longest = reach.max()
-    for k in range(len(circles)):
-        r = circles[k, 2] + margin
-        # All rays start within a robot's radius of one point: a body beyond the longest ray is missed.
-        if math.hypot(circles[k, 0] - starts[0, 0], circles[k, 1] - starts[0, 1]) > longest + r + 1.0:
-            continue
-        for n in range(len(starts)):
-            if _passes(circles[k, 0] - starts[n, 0], circles[k, 1] - starts[n, 1], directions[n, 0],
-                       directions[n, 1], reach[n], r):
-                out[n] = True
-    return out
 
 
 @numba.njit(cache=True, nogil=True)
@@ -138,7 +107,7 @@ def capsule_fractions(starts: np.ndarray, directions: np.ndarray, reach: np.ndar
     longest = reach.max()
     for k in range(len(capsules)):
         if math.hypot(centres[k, 0] - starts[0, 0], centres[k, 1] - starts[0, 1]) > longest + capsules[k, 2] + 1.0:
-            continue  # as in may_meet: beyond the longest ray
+            continue  # beyond the longest ray: it cannot be met
         r = _cut(capsules[k, 0], capsules[k, 1], capsules[k, 2], z)
         if r < 0.0:
             continue
@@ -183,8 +152,8 @@ def cast_lidars(clear: np.ndarray, ox: float, oy: float, res: float, shift: np.n
     """The lidars at `poses[rows]` (x, y, heading in the map frame of one floor, whose origin is at
     `shift` in the simulation's) fill their rows of `fractions`: each ray, from `r0` off the centre
     along heading + angle (`angles` ascending, within a turn) for `length`, to its first wall (on
-    `clear`, as `wall_fractions`) or upright capsule but its own (`own[row]`, as `capsule_fractions`);
-    and of `near`: whether it then passes within 5 cm of a body bounded by `circles` (as `may_meet`),
+    `clear`, as `_wall`) or upright capsule but its own (`own[row]`, as `capsule_fractions`);
+    and of `near`: whether it then passes within 5 cm of a body bounded by `circles` (`_passes`),
     for pybullet to test. Every ray lies on a line through the lidar's centre, so a body is tested
     only against the rays within the angle it subtends from there."""
     count = len(angles)

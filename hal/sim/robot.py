@@ -89,11 +89,11 @@ class SimBackend:
         self.world = SimWorld(building, seed, emit, config)
         self.elevators = SimElevators(self.world)
         self.robots = [SimRobot(self.world, self.elevators, name, pose) for name, pose in robots]
-        threads = min(self.world.config.navigation_threads or len(os.sched_getaffinity(0)), len(self.robots))
         # Each robot's navigation reads only its own sensing and the floors' shared, read-only maps, and
         # its compiled parts let go of the GIL: with several robots, it steps in threads.
-        self._groups = [self.robots[i::threads] for i in range(threads)] if threads > 1 else [self.robots]
-        self._pool = ThreadPoolExecutor(threads, thread_name_prefix="navigation") if threads > 1 else None
+        self._threads = max(min(self.world.config.navigation_threads or len(os.sched_getaffinity(0)),
+                                len(self.robots)), 1)
+        self._pool = ThreadPoolExecutor(self._threads, thread_name_prefix="navigation") if self._threads > 1 else None
         if self.world.config.gui:
             self.world.look_at(robots[0][1] if robots else None)
         self._scan_all()
@@ -131,14 +131,14 @@ class SimBackend:
                 robot.navigator.step(dt)
 
         try:
-            for _ in self._pool.map(lambda _: work(), range(len(self._groups))):
+            for _ in self._pool.map(lambda _: work(), range(self._threads)):
                 pass
         finally:
             for robot in self.robots:
                 robot.events.release()
 
     def _scan_all(self) -> None:
-        scan_all(self.world, [robot.lidar for robot in self.robots], self._pool, len(self._groups))
+        scan_all(self.world, [robot.lidar for robot in self.robots], self._pool, self._threads)
 
     def close(self) -> None:
         if self._pool is not None:

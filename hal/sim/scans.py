@@ -14,7 +14,6 @@ from concurrent.futures import ThreadPoolExecutor
 
 import numpy as np
 
-from hal.sim import bodies as shapes
 from hal.sim.raycast import BODY_MASK, cast_lidars
 from hal.sim.sensors import SimLidar
 from hal.sim.world import SimWorld
@@ -30,7 +29,8 @@ def scan_all(world: SimWorld, lidars: Sequence[SimLidar], pool: ThreadPoolExecut
     round_ = ~np.isnan(capsules[:, 0])
     others = np.ascontiguousarray(circles[~round_])  # bodies pybullet tests (door leaves)
     at = {int(body): k for k, body in enumerate(ids)}
-    angles, length, r0 = due[0].angles, due[0].range_max - (shapes.ROBOT_RADIUS + 0.02), shapes.ROBOT_RADIUS + 0.02
+    angles, r0 = due[0].angles, SimLidar.OFFSET
+    length = due[0].range_max - r0
     fractions = np.ones((len(due), len(angles)))
     near = np.zeros((len(due), len(angles)), dtype=np.bool_)
     poses = [world.robot_poses[lidar.robot] for lidar in due]
@@ -52,19 +52,16 @@ def scan_all(world: SimWorld, lidars: Sequence[SimLidar], pool: ThreadPoolExecut
         else:
             cast(parts[0])
     # What else moves is met before the wall or capsule, along each ray cut there: fractions of fractions.
-    tested = [i for i in np.flatnonzero(near.any(axis=1))]
+    tested = list(np.flatnonzero(near.any(axis=1)))
     if tested:
         picks = [np.flatnonzero(near[i]) for i in tested]
         starts, ends = [], []
         for i, pick in zip(tested, picks):
             pose = poses[i]
-            dx, dy, dz = world.origins[pose.floor]
             a = pose.theta + angles[pick]
             unit = np.column_stack([np.cos(a), np.sin(a)])
-            begin = np.column_stack([pose.x + dx + unit[:, 0] * r0, pose.y + dy + unit[:, 1] * r0,
-                                     np.full(len(pick), dz + height)])
-            end = begin.copy()
-            end[:, :2] += unit * (length * fractions[i, pick])[:, None]
+            begin, end = world.level_rays(pose.floor, np.array([pose.x, pose.y]) + unit * r0, unit,
+                                          length * fractions[i, pick], height)
             starts.append(begin)
             ends.append(end)
         met = world.cast_rays(np.concatenate(starts), np.concatenate(ends), BODY_MASK)

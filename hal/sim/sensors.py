@@ -15,6 +15,8 @@ from hal.sim.world import SimWorld
 class SimLidar:
     """360° (by default) scan; refreshed by the backend, which casts every robot's rays in one batch."""
 
+    OFFSET = bodies.ROBOT_RADIUS + 0.02  # metres from the robot's centre where its rays start, outside its body
+
     def __init__(self, world: SimWorld, robot: str):
         c = world.config
         self.world, self.robot = world, robot
@@ -34,12 +36,10 @@ class SimLidar:
         pose = self.world.robot_poses[self.robot]
         a = self.angles + pose.theta
         unit = np.stack([np.cos(a), np.sin(a)], axis=1)
-        r0 = bodies.ROBOT_RADIUS + 0.02
-        return pose.floor, np.array([pose.x, pose.y]) + unit * r0, unit, self.range_max - r0
+        return pose.floor, np.array([pose.x, pose.y]) + unit * self.OFFSET, unit, self.range_max - self.OFFSET
 
     def update(self, fractions: np.ndarray, now: float) -> None:
-        r0 = bodies.ROBOT_RADIUS + 0.02
-        ranges = r0 + fractions * (self.range_max - r0)
+        ranges = self.OFFSET + fractions * (self.range_max - self.OFFSET)
         ranges = ranges + self.rng.normal(0.0, self.world.config.lidar_noise, len(ranges))
         ranges[fractions >= 1.0] = np.inf
         self._scan = LidarScan(self.angles, ranges, self.range_max, now)

@@ -25,7 +25,7 @@ from hal.keyboard import Keyboard
 from hal.nav.navigator import NavigationConfig
 from hal.sim import bodies
 from hal.sim.people import PeopleConfig, Responder, SimPerson, misplace
-from hal.sim.raycast import WALL_GROUP, clearances, wall_fractions
+from hal.sim.raycast import WALL_GROUP, clearances
 from hal.sim.walls import boundary_segments, build_walls
 from world.building import Building
 
@@ -295,19 +295,16 @@ class SimWorld:
                 return (math.nan,) * 3
         return z, shape[0], shape[1]
 
-    def cast_beams(self, floor: str, starts: np.ndarray, directions: np.ndarray, length: float,
-                   height: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """Rays from map points `starts` of `floor` along unit `directions`, `height` above it: each
-        one's fraction of `length` to the first wall (on the map's grid), and its start and end in the
-        simulation's frame, cut at that wall, for the bodies that move (`cast_rays(..., BODY_MASK)`)."""
-        res, (ox, oy, _) = self.building.floors[floor].grid.resolution, self.building.floors[floor].grid.origin
-        walls = wall_fractions(self.clear[floor], ox, oy, res, starts[:, 0], starts[:, 1],
-                               directions[:, 0], directions[:, 1], length)
+    def level_rays(self, floor: str, starts: np.ndarray, directions: np.ndarray, reach: float | np.ndarray,
+                   height: float) -> tuple[np.ndarray, np.ndarray]:
+        """Rays from map points `starts` of `floor` along unit `directions`, `reach` metres long (one
+        length, or one per ray), `height` above the floor: their starts and ends in the simulation's
+        frame, for `cast_rays`."""
         dx, dy, dz = self.origins[floor]
         begin = np.column_stack([starts[:, 0] + dx, starts[:, 1] + dy, np.full(len(starts), dz + height)])
         end = begin.copy()
-        end[:, :2] += directions * (length * walls)[:, None]
-        return walls, begin, end
+        end[:, :2] += directions * np.broadcast_to(reach, len(starts))[:, None]
+        return begin, end
 
     def close(self) -> None:
         if pybullet.isConnected(self.client):
