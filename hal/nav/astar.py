@@ -183,10 +183,11 @@ def refusal(costmap: Costmap, start: tuple[float, float], goal: tuple[float, flo
     grid = costmap.grid
     for p, what in ((start, "start"), (goal, "goal")):
         r, c = grid.cell_of(*p)
-        inside = 0 <= r < grid.rows and 0 <= c < grid.cols
-        cost = costmap.static_cost[r, c] if inside and by_map else (
-            costmap.cost_at(np.array([p[0]]), np.array([p[1]]))[0] if inside else np.inf)
-        if not np.isfinite(cost):
+        if by_map:
+            free = 0 <= r < grid.rows and 0 <= c < grid.cols and np.isfinite(costmap.static_cost[r, c])
+        else:  # cost_at is inf outside the grid
+            free = np.isfinite(costmap.cost_at(np.array([p[0]]), np.array([p[1]]))[0])
+        if not free:
             return f"the {what} ({p[0]:.2f}, {p[1]:.2f}) is not in free space"
     if not costmap.joined_by_map(start, goal):
         return "no path: the goal cannot be reached from the start"

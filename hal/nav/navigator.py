@@ -246,7 +246,7 @@ class Navigator:
         if self.config.replan_ahead <= 0 or self._route is None:
             return None
         points = self._route.points
-        near = int(np.argmin(np.hypot(points[:, 0] - start[0], points[:, 1] - start[1])))
+        near, _ = nearest(points, *start)
         along = np.cumsum(np.hypot(*np.diff(points[near:], axis=0).T)) if len(points) - near > 1 else np.zeros(0)
         beyond = np.flatnonzero(along > self.config.replan_ahead)
         if len(beyond) == 0:
@@ -369,7 +369,7 @@ class Navigator:
             return
         self._scan_stamp = scan.stamp
         # As AMCL: the particles move by the odometry since they last moved only when the filter
-        # updates (after 0.1 m or so); in between, the pose is the last estimate carried on by the
+        # updates (after update_min_d or update_min_a); in between, the pose is the last estimate carried on by the
         # odometry (`pose`). Between goals it corrects ten times less often: a fleet standing by
         # should not pay for full localization.
         if self.filter.due(1.0 if self.request is not None else IDLE_CORRECTION, self._odom, self._odom_now):

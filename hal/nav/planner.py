@@ -42,7 +42,6 @@ class Plan:
         return float(np.hypot(*np.diff(self.points, axis=0).T).sum()) if len(self.points) > 1 else 0.0
 
 
-
 def nearest(points: np.ndarray, x: float, y: float) -> tuple[int, float]:
     """The index of the path point nearest (x, y), and the metres from there to the path's end: to
     that point, then along the path (a robot's progress is measured along its plan)."""
