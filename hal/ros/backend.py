@@ -4,7 +4,8 @@ Each robot's topics sit under its namespace (`ros: {namespace: /robot1}`; with s
 and no namespace, each under `/<name>`). At start the backend checks the master (a clear error
 naming ROS_MASTER_URI within `master_timeout`), waits for the first odometry and scan, and sends
 `initialpose`. Each tick it checks that `odom` and `scan` still arrive: a required topic silent
-for `silence` seconds stops the robot and fails the mission with the topic's name.
+for `silence` seconds of ROS time stops the robot and fails the mission with the topic's name (a
+simulation that stops altogether is caught by the clock, which then stands still).
 """
 
 from __future__ import annotations
@@ -35,7 +36,7 @@ class RosRobot:
                  emit: Emit):
         self.name, self.config = name, config
         self.base = RosBase(config, clock, start.floor)
-        self.lidar = RosLidar(config, clock.epoch)
+        self.lidar = RosLidar(config, clock)
         self.camera = RosCamera(config, clock)
         self.battery = RosBattery(config)
         self.required: list[Latest] = [self.base.odom, self.lidar.topic]

@@ -107,10 +107,12 @@ def wait_connected(publisher: rospy.Publisher, timeout: float) -> bool:
 
 
 class Latest(Generic[M]):
-    """A subscription that keeps the newest message and when (wall clock) it came."""
+    """A subscription that keeps the newest message and when it came, by `now` (the wall clock unless
+    told: a robot's topics go by the run's ROS time, so a simulation that runs slow is not silent)."""
 
-    def __init__(self, topic: str, kind: type, required: bool = False):
+    def __init__(self, topic: str, kind: type, required: bool = False, now: Callable[[], float] | None = None):
         self.topic, self.required = topic, required
+        self._now = now or _wall
         self.message: M | None = None
         self.count = 0
         self._at = 0.0
@@ -119,7 +121,7 @@ class Latest(Generic[M]):
 
     def _on(self, message: Any) -> None:
         with self._arrived:
-            self.message, self._at = message, _wall()
+            self.message, self._at = message, self._now()
             self.count += 1
             self._arrived.notify_all()
 
@@ -132,7 +134,7 @@ class Latest(Generic[M]):
             return self.message
 
     def silent_for(self) -> float:
-        return _wall() - self._at if self.count else float("inf")
+        return self._now() - self._at if self.count else float("inf")
 
     def close(self) -> None:
         self.subscriber.unregister()

@@ -49,7 +49,7 @@ class RosBase:
         self.limits = limits or DriveLimits()
         self.clock, self.epoch, self.floor = clock, clock.epoch, floor
         self.publisher = rospy.Publisher(config.topic("cmd_vel"), Twist, queue_size=1)
-        self.odom: Latest[OdometryMsg] = Latest(config.topic("odom"), OdometryMsg, required=True)
+        self.odom: Latest[OdometryMsg] = Latest(config.topic("odom"), OdometryMsg, required=True, now=clock.now)
         self._sent = self._target = Velocity()
         self._sent_at: float | None = None
 
@@ -80,9 +80,9 @@ class RosBase:
 
 
 class RosLidar:
-    def __init__(self, config: RosConfig, epoch: float):
-        self.epoch = epoch
-        self.topic: Latest[LaserScan] = Latest(config.topic("scan"), LaserScan, required=True)
+    def __init__(self, config: RosConfig, clock: RosClock):
+        self.epoch = clock.epoch
+        self.topic: Latest[LaserScan] = Latest(config.topic("scan"), LaserScan, required=True, now=clock.now)
         self._converted: tuple[int, LidarScan] | None = None
 
     def scan(self) -> LidarScan:

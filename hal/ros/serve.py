@@ -39,6 +39,7 @@ from hal.ros.config import namespace_of
 from hal.ros.serve_dialog import DialogServer
 from hal.sim import SimBackend, SimConfig
 from hal.sim.robot import SimRobot
+from hal.sim.warm import warm_up
 from world.building import Building
 
 STEP = 0.05  # seconds of simulated time per step
@@ -199,6 +200,8 @@ class SimServer:
 
     def __init__(self, building: Building, robots: list[tuple[str, Pose2D]], seed: int = 0, rate: float = 1.0,
                  config: SimConfig | None = None):
+        if robots:  # compile now, not with the clock running (hal.sim.warm)
+            warm_up(building, robots[0][1])
         self.backend = SimBackend(building, robots, seed, lambda event: None, config)
         self.rate = rate
         rospy.set_param("/use_sim_time", True)
