@@ -1,0 +1,84 @@
+"""A lexicon: the grammar's words, the building's words and the learned ones, as one nltk.ccg lexicon.
+
+The grammar (grammar.ccg) says how commands are put together; `building_words` adds the names of
+the building's rooms, people, items and things; learning adds what conversations taught. Learned
+entries that name something the building does not have are left out (a lexicon learned in one
+building may be used in another).
+"""
+
+from __future__ import annotations
+
+import re
+from functools import cached_property
+from pathlib import Path
+
+from nltk.ccg import lexicon as ccg_lexicon
+
+from dialog.language.words import Entry, Symbols, building_words
+from world.building import Building
+
+GRAMMAR = Path(__file__).with_name("grammar.ccg")
+_LINE = re.compile(r"^(\S+)\s*=>\s*(.+?)\s*\{(.*)\}\s*$")
+
+
+def grammar_entries(path: Path = GRAMMAR) -> tuple[str, list[Entry]]:
+    """The grammar file's primitives line and its entries."""
+    primitives, entries = "", []
+    for line in path.read_text(encoding="utf-8").splitlines():
+        line = line.split("#", 1)[0].strip()
+        if not line:
+            continue
+        if line.startswith(":-"):
+            primitives = line
+            continue
+        match = _LINE.match(line)
+        if match is None:
+            raise ValueError(f"{path}: not an entry: {line}")
+        entries.append(Entry(match[1], match[2].strip(), match[3].strip()))
+    return primitives, entries
+
+
+class Lexicon:
+    """Every entry the parser may use in one building."""
+
+    def __init__(self, building: Building, learned: list[Entry] | None = None):
+        self.primitives, grammar = grammar_entries()
+        words, self.symbols = building_words(building)
+        kept = [e for e in (learned or []) if _names_only(e.meaning, self.symbols)]
+        self.entries: list[Entry] = list(dict.fromkeys(grammar + words + kept))
+
+    @cached_property
+    def ccg(self) -> ccg_lexicon.CCGLexicon:
+        text = "\n".join([self.primitives] + [f"{e.word} => {e.category} {{{e.meaning}}}" for e in self.entries])
+        return ccg_lexicon.fromstring(text, include_semantics=True)
+
+    @cached_property
+    def words(self) -> set[str]:
+        return {e.word for e in self.entries}
+
+    @cached_property
+    def multiword(self) -> set[str]:
+        return {w for w in self.words if "_" in w}
+
+    def knows(self, word: str) -> bool:
+        return word in self.words
+
+    def entries_of(self, word: str) -> list[Entry]:
+        return [e for e in self.entries if e.word == word]
+
+
+def _names_only(meaning: str, symbols: Symbols) -> bool:
+    """Whether every building constant (p_, l_, i_, t_, f_ ...) in a meaning is this building's."""
+    return all(c in symbols.to_name for c in re.findall(r"\b[plitf]_[a-z0-9_]+", meaning))
+
+
+def verb_entries(action: str) -> list[Entry]:
+    """The grammar's entries for the verbs of `action` (bring: its two frames), for a learned synonym."""
+    _, entries = grammar_entries()
+    seen, verbs = set(), []
+    for e in entries:
+        verb = e.category.lstrip("(").startswith("S/") and f".{action}(" in e.meaning
+        if verb and (e.category, e.meaning) not in seen:
+            seen.add((e.category, e.meaning))
+            verbs.append(e)
+    return verbs
