@@ -1,0 +1,274 @@
+"""The dialog agent: a belief over what the person wants (the action and its arguments), updated from
+the parser's n-best readings and the answers to its questions; it asks for the missing or uncertain
+part, asks which one when a description fits several, confirms, and gives up politely after a limit.
+
+    agent = DialogAgent(parser, grounder)
+    agent.start()                        -> "How can I help?"
+    agent.hear("bring java to bob")      -> Reply("You want me to bring coffee to bob?")
+    agent.hear("yes")                    -> Reply(..., done=True, goal=Goal("bring", item="coffee", person="bob"))
+
+`conversation` keeps what was said, with the part of the goal each answer was asked for: after the
+person confirms the robot did the right thing, dialog.language.learning learns from it.
+"""
+
+from __future__ import annotations
+
+import math
+from collections import Counter
+from dataclasses import dataclass, field
+
+from nltk.sem.logic import ApplicationExpression, ConstantExpression, Expression, LambdaExpression
+
+from dialog.language.grounding import Goal, Grounder, NotGrounded
+from dialog.language.parser import Parser, Reading
+from dialog.language.words import ITEM, PERSON, PLACE, normalize
+
+MAX_TURNS = 8  # the person's turns before the agent gives up
+YES = {"yes", "yeah", "yep", "sure", "correct", "right", "ok", "okay", "y", "affirmative", "please do"}
+NO = {"no", "nope", "wrong", "n", "incorrect", "not really"}
+FRAGMENT = 0.6  # belief a fragment adds, against a whole parse's 1
+SLOTS = {"walk": ("location",), "bring": ("item", "recipient"), "search": ("person",)}
+QUESTIONS = {"location": "Where should I go?", "item": "What should I bring?", "person": "Who should I look for?"}
+
+
+@dataclass
+class Reply:
+    text: str
+    done: bool = False
+    goal: Goal | None = None
+    understood: bool = True  # False: the turn told the agent nothing it could use
+
+
+@dataclass
+class Said:
+    """One turn of the person's: the words, and the part of the goal they were asked for."""
+
+    text: str
+    asked: str  # "command", a slot (item, recipient, location, person), "which:<slot>" or "confirm"
+
+
+@dataclass
+class Belief:
+    action: Counter = field(default_factory=Counter)
+    slots: dict[str, Counter] = field(default_factory=lambda: {s: Counter() for s in
+                                                               ("location", "item", "recipient", "person")})
+
+    def best(self, slot: str) -> list[tuple[str, float]]:
+        return self.slots[slot].most_common()
+
+
+class DialogAgent:
+    """Holds one conversation toward one goal."""
+
+    def __init__(self, parser: Parser, grounder: Grounder, max_turns: int = MAX_TURNS):
+        self.parser, self.grounder, self.max_turns = parser, grounder, max_turns
+        self.belief = Belief()
+        self.asked = "command"
+        self.options: list[str] = []  # of a "which" question
+        self.conversation: list[Said] = []
+        self.questions = 0
+        self.not_understood = 0
+        self.readings: list[Reading] = []
+
+    def start(self) -> str:
+        return "How can I help?"
+
+    def proposal(self) -> Goal | None:
+        """The goal the agent is asking the person to confirm, if it is."""
+        return self._goal() if self.asked == "confirm" else None
+
+    def hear(self, text: str) -> Reply:
+        """The person's next turn, and what the agent says back."""
+        self.conversation.append(Said(text, self.asked))
+        words = normalize(text)
+        first = words.split()[0] if words else ""
+        if self.asked == "confirm":
+            if words in YES or first in YES:
+                return Reply("Okay.", done=True, goal=self._goal())
+            if words in NO or first in NO:
+                self.belief = Belief()
+                self.asked = "command"
+                return self._ask("Sorry. What should I do?")
+        learned = self._update(text)
+        if len(self.conversation) >= self.max_turns:
+            return Reply("Sorry, I could not understand you. I will not do anything.", done=True,
+                         understood=learned)
+        reply = self._next()
+        if not learned:
+            self.not_understood += 1
+            reply.text, reply.understood = "Sorry, I didn't understand. " + reply.text, False
+        return reply
+
+    # -- the belief ------------------------------------------------------------------------------
+
+    def _update(self, text: str) -> bool:
+        """Add what one turn says to the belief; whether it said anything usable."""
+        if self.asked.startswith("which:"):
+            return self._which(text, self.asked.removeprefix("which:"))
+        roots = ("S",) if self.asked == "command" else ("NP", "S", "PP")
+        reading = self.parser.read(text, roots)
+        self.readings.append(reading)
+        before = self._mass()
+        scores = [p.score for p in reading.parses]
+        top = max(scores, default=0.0)
+        weights = [math.exp(s - top) for s in scores]
+        total = sum(weights) or 1.0
+        for parse, weight in zip(reading.parses, weights):
+            self._add_meaning(parse.meaning, weight / total)
+        if self._mass() <= before + 1e-9:  # no parse means anything here: what its parts say
+            for fragment in reading.fragments:
+                self._add_meaning(fragment.meaning, FRAGMENT)
+        return self._mass() > before + 1e-9
+
+    def _add_meaning(self, meaning: Expression, weight: float) -> None:
+        if isinstance(meaning, LambdaExpression):  # a verb still seeking some of its words
+            while isinstance(meaning, LambdaExpression):
+                meaning = meaning.term
+            action = _head(meaning)
+            if action in SLOTS:
+                self.belief.action[action] += weight
+                known = self.grounder.symbols.kind
+                for argument in meaning.uncurry()[1]:  # the words it has: "fetch tea" says tea
+                    if isinstance(argument, ConstantExpression) and argument.variable.name in known:
+                        self._add_meaning(argument, weight)
+            return
+        action = _head(meaning)
+        if action in SLOTS:
+            try:
+                goals, _ = self.grounder.goals(meaning)
+            except NotGrounded:
+                return
+            if goals:
+                self.belief.action[action] += weight
+            for goal in goals:
+                for slot, value in _slots(goal).items():
+                    self.belief.slots[slot][value] += weight / len(goals)
+            return
+        try:  # a noun phrase: an answer, or a part of a command
+            referent = self.grounder.refer(meaning)
+        except NotGrounded:
+            return
+        for name, kind in zip(referent.names, referent.kinds):
+            for slot in _slots_for(kind, self.asked):
+                self.belief.slots[slot][name] += weight / len(referent.names)
+
+    def _which(self, text: str, slot: str) -> bool:
+        reading = self.parser.read(text, ("NP", "S", "PP"))
+        self.readings.append(reading)
+        chosen: set[str] = set()
+        for meaning in [p.meaning for p in reading.parses] + [f.meaning for f in reading.fragments]:
+            try:
+                chosen |= set(self.grounder.refer(meaning).names) & set(self.options)
+            except NotGrounded:
+                pass
+        for word in normalize(text).split():  # "the second one", "113"
+            index = {"first": 0, "second": 1, "third": 2, "fourth": 3, "1": 0, "2": 1, "3": 2}.get(word)
+            if index is not None and index < len(self.options) and not chosen:
+                chosen = {self.options[index]}
+        if len(chosen) != 1:
+            return False
+        (name,) = chosen
+        self.belief.slots[slot] = Counter({name: 1.0})
+        return True
+
+    def _mass(self) -> float:
+        return sum(self.belief.action.values()) + sum(sum(c.values()) for c in self.belief.slots.values())
+
+    # -- what to say -----------------------------------------------------------------------------
+
+    def _next(self) -> Reply:
+        action = self._action()
+        if action is None:
+            self.asked = "command"
+            return self._ask("I can go somewhere, or bring something to someone. How can I help?")
+        for slot in SLOTS[action]:
+            ranked = self.belief.best(slot)
+            if slot == "recipient" and not ranked:
+                self.asked = slot
+                item = self._value("item")
+                return self._ask(f"Who should I bring {'the ' + item if item else 'it'} to?")
+            if not ranked:
+                self.asked = slot
+                return self._ask(QUESTIONS[slot])
+            top = ranked[0][1]
+            close = [name for name, mass in ranked if mass >= 0.6 * top]
+            if len(close) > 1:
+                self.asked, self.options = f"which:{slot}", close
+                return self._ask(f"Which do you mean: {self._list(close)}?")
+        self.asked = "confirm"
+        return self._ask(f"You want me to {self._say(self._goal())}?")
+
+    def _ask(self, text: str) -> Reply:
+        self.questions += 1
+        return Reply(text)
+
+    def _action(self) -> str | None:
+        ranked = self.belief.action.most_common(1)
+        if not ranked and self.belief.slots["item"]:
+            return "bring"  # only bringing takes an item
+        return ranked[0][0] if ranked else None
+
+    def _value(self, slot: str) -> str | None:
+        ranked = self.belief.best(slot)
+        return ranked[0][0] if ranked else None
+
+    def _goal(self) -> Goal | None:
+        action = self._action()
+        if action is None:
+            return None
+        if action == "walk":
+            return Goal("walk", location=self._value("location"))
+        if action == "search":
+            return Goal("search", person=self._value("person"), location=self._value("location"))
+        recipient = self._value("recipient")
+        if recipient is not None and self.grounder.kind_of(recipient) == PLACE:
+            return Goal("bring", item=self._value("item"), location=recipient)
+        return Goal("bring", item=self._value("item"), person=recipient)
+
+    def _say(self, goal: Goal | None) -> str:
+        if goal is None:
+            return "do nothing"
+        if goal.action == "walk":
+            return f"go to {self._place(goal.location)}"
+        if goal.action == "search":
+            return f"look for {goal.person}"
+        return f"bring {goal.item} to {goal.person or self._place(goal.location)}"
+
+    def _place(self, name: str | None) -> str:
+        if name is None:
+            return "somewhere"
+        location = self.grounder.building.locations.get(name)
+        if location is None:
+            return name
+        own = location.names[0] if location.names else ""
+        if own.isdigit():
+            return f"{location.kind} {own} on floor {location.floor}"
+        return f"the {own or location.kind} on floor {location.floor}"
+
+    def _list(self, names: list[str]) -> str:
+        said = [self._place(n) if n in self.grounder.building.locations else n for n in names]
+        return ", ".join(said[:-1]) + " or " + said[-1]
+
+
+def _head(meaning: Expression) -> str:
+    function = meaning.uncurry()[0] if isinstance(meaning, ApplicationExpression) else meaning
+    return function.variable.name if isinstance(function, ConstantExpression) else ""
+
+
+def _slots(goal: Goal) -> dict[str, str]:
+    if goal.action == "walk":
+        return {"location": goal.location} if goal.location else {}
+    if goal.action == "search":
+        return {k: v for k, v in (("person", goal.person), ("location", goal.location)) if v}
+    out = {"item": goal.item} if goal.item else {}
+    if goal.person or goal.location:
+        out["recipient"] = goal.person or goal.location
+    return out
+
+
+def _slots_for(kind: str, asked: str) -> tuple[str, ...]:
+    """The slots an entity of this kind may fill (the one asked for first)."""
+    fits = {PERSON: ("recipient", "person"), ITEM: ("item",), PLACE: ("location", "recipient")}.get(kind, ())
+    if asked in fits:
+        return (asked,)
+    return fits[:1]

@@ -1,0 +1,290 @@
+"""Learning from conversations (Thomason et al. 2015): once the person confirms the robot did the
+right thing, the conversation's utterances are paired with the confirmed goal (the whole command
+with the whole goal; each answer with the part it was asked for: "a calander" -> calendar), new
+lexicon entries are induced for the words the parser did not know, and the weights are retrained
+(a structured perceptron over all the pairs so far). The result is kept atomically as one JSON
+file, versioned: `bwi lexicon show / reset`.
+"""
+
+from __future__ import annotations
+
+import difflib
+import json
+from collections import Counter
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from dialog.language.agent import Said
+from dialog.language.grounding import Goal, Grounder, NotGrounded
+from dialog.language.lexicon import Lexicon, verb_entries
+from dialog.language.parser import Parser
+from dialog.language.words import Entry, tokens
+from world.building import Building
+from world.storage import save_json
+
+FORMAT = 1
+EPOCHS = 6
+SIMILAR = 0.6  # a misspelling: this close to a name of the value (difflib's ratio)
+GLUE = {"the", "a", "an", "some", "to", "please", "my", "me", "'s"}  # never learned as a name
+
+
+class CorruptLexicon(Exception):
+    """A learned lexicon file that cannot be read; the message names the file."""
+
+
+@dataclass
+class Pair:
+    """An utterance and what it meant: a whole goal (a command) or one part of it (an answer)."""
+
+    text: str
+    goal: dict | None = None  # Goal.as_dict() for a command
+    slot: str = ""  # for an answer: item, recipient, location, person
+    value: str = ""
+
+
+@dataclass
+class Learned:
+    """What conversations taught: entries, weights and the pairs they were trained on."""
+
+    entries: list[Entry] = field(default_factory=list)
+    weights: dict[str, float] = field(default_factory=dict)
+    pairs: list[Pair] = field(default_factory=list)
+    version: int = 0
+
+    def to_json(self) -> dict:
+        return {"format": FORMAT, "version": self.version,
+                "entries": [[e.word, e.category, e.meaning] for e in self.entries],
+                "weights": dict(sorted(self.weights.items())),
+                "pairs": [{k: v for k, v in vars(p).items() if v} for p in self.pairs]}
+
+    @staticmethod
+    def from_json(data: dict, source: str) -> Learned:
+        if not isinstance(data, dict) or data.get("format") != FORMAT:
+            raise CorruptLexicon(f"{source}: not a bwibots lexicon (format {FORMAT})")
+        try:
+            return Learned([Entry(w, c, m, "learned") for w, c, m in data["entries"]],
+                           {str(k): float(v) for k, v in data["weights"].items()},
+                           [Pair(**p) for p in data["pairs"]], int(data["version"]))
+        except (KeyError, TypeError, ValueError) as exc:
+            raise CorruptLexicon(f"{source}: {type(exc).__name__}: {exc}") from None
+
+
+BOOTSTRAP = Path(__file__).with_name("bootstrap.yaml")
+
+
+def bootstrap_pairs(building: Building, path: Path = BOOTSTRAP) -> list[Pair]:
+    """The bootstrap pairs whose goals name only what `building` has."""
+    import yaml
+
+    pairs = []
+    for row in yaml.safe_load(path.read_text(encoding="utf-8")):
+        goal = row["goal"]
+        names = [goal.get("item"), goal.get("person"), goal.get("location")]
+        known = {**building.items, **building.people, **building.locations}
+        if all(n is None or n in known for n in names):
+            pairs.append(Pair(row["text"], goal=Goal(**goal).as_dict()))
+    return pairs
+
+
+def load(path: Path) -> Learned:
+    """The lexicon learned so far (empty if there is none yet); CorruptLexicon naming the file."""
+    if not path.exists():
+        return Learned()
+    try:
+        data = json.loads(path.read_text(encoding="utf-8"))
+    except (OSError, UnicodeDecodeError, json.JSONDecodeError) as exc:
+        raise CorruptLexicon(f"{path}: {exc}") from None
+    return Learned.from_json(data, str(path))
+
+
+def save(path: Path, learned: Learned) -> None:
+    save_json(path, learned.to_json())
+
+
+class Learner:
+    """Turns confirmed conversations into entries and weights, for one building."""
+
+    def __init__(self, building: Building, learned: Learned | None = None):
+        self.building = building
+        self.learned = learned or Learned()
+        self.grounder = Grounder(building)
+        self.parser = self._parser()
+
+    def _parser(self) -> Parser:
+        return Parser(Lexicon(self.building, self.learned.entries), self.learned.weights)
+
+    def learn(self, conversation: list[Said], goal: Goal) -> list[Entry]:
+        """Learn from one conversation that ended in `goal`, confirmed; the entries it added."""
+        values = _values(goal)
+        pairs = []
+        for said in conversation:
+            if said.asked == "command":
+                pairs.append(Pair(said.text, goal=goal.as_dict()))
+            elif said.asked in values:
+                pairs.append(Pair(said.text, slot=said.asked, value=values[said.asked]))
+        return self.train(pairs)
+
+    def train(self, pairs: list[Pair]) -> list[Entry]:
+        """Induce entries from new pairs, then retrain the weights over every pair so far."""
+        added = []
+        for pair in pairs:
+            for entry in self._induce(pair):
+                if entry not in self.learned.entries and entry not in self.parser.lexicon.entries:
+                    self.learned.entries.append(entry)
+                    added.append(entry)
+            self.parser = self._parser()
+        self.learned.pairs.extend(pairs)
+        self._retrain()
+        self.learned.version += 1
+        return added
+
+    # -- induction -------------------------------------------------------------------------------
+
+    def _induce(self, pair: Pair) -> list[Entry]:
+        words = tokens(pair.text, self.parser.lexicon.multiword)
+        runs = _unknown_runs(words, self.parser.lexicon)
+        if not runs:
+            return []
+        if pair.goal is None:  # an answer: its unknown words name the value
+            if self._means(pair.text, pair.value):
+                return []
+            run = max(runs, key=len)
+            return [self._name(run, pair.value)]
+        goal = Goal(**pair.goal)
+        if goal in self._goals(pair.text):
+            return []
+        covered = self._covered(pair.text)
+        entries = []
+        missing = {slot: value for slot, value in _values(goal).items() if value not in covered}
+        if goal.action not in covered:
+            missing["action"] = goal.action
+        for slot, value in missing.items():
+            if not runs:
+                break
+            if slot == "action":  # the word just before the first word it knows ("i would like you to deliver")
+                first = next((i for i, w in enumerate(words) if self.parser.lexicon.knows(w) and w not in GLUE),
+                             len(words))
+                before = [r for r in runs if words.index(r[-1]) < first]
+                if not before:
+                    continue
+                run = before[-1]
+                entries += [Entry(run[-1], e.category, e.meaning, "learned") for e in verb_entries(value)]
+            else:
+                run = max(runs, key=lambda r: self._similarity(r, value))
+                if self._similarity(run, value) < SIMILAR and len(runs) > 1:
+                    continue
+                entries.append(self._name(run, value))
+            runs.remove(run)
+        return entries
+
+    def _name(self, run: list[str], value: str) -> Entry:
+        return Entry("_".join(run), "NP", self.grounder.symbols.to_constant[value], "learned")
+
+    def _similarity(self, run: list[str], value: str) -> float:
+        said = " ".join(run)
+        return max(difflib.SequenceMatcher(None, said, name).ratio() for name in self._names_of(value))
+
+    def _names_of(self, value: str) -> list[str]:
+        b = self.building
+        names = [value.replace("_", " ")]
+        if value in b.items:
+            names += b.items[value].aliases
+        if value in b.people:
+            p = b.people[value]
+            names += [p.full_name, *p.nicknames]
+        if value in b.locations:
+            names += b.locations[value].names + [b.locations[value].kind]
+        return [n.lower() for n in names if n]
+
+    def _means(self, text: str, value: str) -> bool:
+        reading = self.parser.read(text, ("NP", "S", "PP"))
+        for meaning in [p.meaning for p in reading.parses] + [f.meaning for f in reading.fragments]:
+            try:
+                if value in self.grounder.refer(meaning).names:
+                    return True
+            except NotGrounded:
+                pass
+        return False
+
+    def _goals(self, text: str) -> list[Goal]:
+        reading = self.parser.read(text)
+        return [goal for parse in reading.parses for goal in _grounded(self.grounder, parse.meaning)]
+
+    def _covered(self, text: str) -> set[str]:
+        """Actions and names the known words of `text` already say."""
+        reading = self.parser.read(text)
+        covered: set[str] = set()
+        for meaning in [p.meaning for p in reading.parses] + [f.meaning for f in reading.fragments]:
+            body = meaning
+            while hasattr(body, "term") and not hasattr(body, "first"):
+                body = body.term
+            text_of = str(body)
+            covered |= {a for a in ("walk", "bring", "search") if text_of.startswith(a + "(")}
+            try:
+                covered |= set(self.grounder.refer(meaning).names)
+            except NotGrounded:
+                for goal in _grounded(self.grounder, meaning):
+                    covered |= {v for v in _values(goal).values()}
+        return covered
+
+    # -- the weights ---------------------------------------------------------------------------
+
+    def _retrain(self) -> None:
+        """A structured perceptron: for each command, move the weights toward the best-scoring parse
+        whose grounding is the confirmed goal and away from the one that won."""
+        weights = dict(self.learned.weights)
+        commands = [p for p in self.learned.pairs if p.goal is not None]
+        for _ in range(EPOCHS):
+            mistakes = 0
+            parser = Parser(self.parser.lexicon, weights)
+            for pair in commands:
+                target = Goal(**pair.goal)
+                parses = parser.read(pair.text).parses
+                right = [p for p in parses if target in _grounded(self.grounder, p.meaning)]
+                if not right or target in _grounded(self.grounder, parses[0].meaning):
+                    continue
+                mistakes += 1
+                change = Counter(right[0].features)
+                change.subtract(parses[0].features)
+                for feature, count in change.items():
+                    weights[feature] = weights.get(feature, 0.0) + count
+                parser = Parser(self.parser.lexicon, weights)
+            if not mistakes:
+                break
+        self.learned.weights = {k: v for k, v in weights.items() if v}
+        self.parser = self._parser()
+
+
+def _grounded(grounder: Grounder, meaning) -> list[Goal]:
+    try:
+        return grounder.goals(meaning)[0]
+    except NotGrounded:
+        return []
+
+
+def _values(goal: Goal) -> dict[str, str]:
+    out = {}
+    if goal.item:
+        out["item"] = goal.item
+    if goal.action == "bring" and (goal.person or goal.location):
+        out["recipient"] = goal.person or goal.location
+    elif goal.action == "walk" and goal.location:
+        out["location"] = goal.location
+    elif goal.action == "search" and goal.person:
+        out["person"] = goal.person
+    return out
+
+
+def _unknown_runs(words: list[str], lexicon: Lexicon) -> list[list[str]]:
+    """Maximal runs of words the lexicon does not know (glue words end a run)."""
+    runs, run = [], []
+    for word in words:
+        if lexicon.knows(word) or word in GLUE:
+            if run:
+                runs.append(run)
+            run = []
+        else:
+            run.append(word)
+    if run:
+        runs.append(run)
+    return runs
