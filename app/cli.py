@@ -121,8 +121,9 @@ def _parser() -> argparse.ArgumentParser:
     data = sub.add_parser("data", help="where learned data and caches are kept; --clear removes them")
     data.add_argument("--data", metavar="DIR", help="this folder instead of $BWI_DATA or the user's data folder")
     data.add_argument("--clear", action="store_true", help="delete what is kept there (dialog policies, values)")
-    from app import cli_fleet, cli_sim, cli_view
+    from app import cli_fleet, cli_language, cli_sim, cli_view
 
+    cli_language.add_parser(sub)
     cli_sim.add_parser(sub)
     cli_view.add_view_command(sub)
     cli_fleet.add_parser(sub)
@@ -131,12 +132,13 @@ def _parser() -> argparse.ArgumentParser:
 
 def main(argv: list[str] | None = None) -> int:
     args = _parser().parse_args(argv)
-    from app import cli_fleet, cli_sim, cli_trees, cli_view, cli_world
+    from app import cli_fleet, cli_language, cli_sim, cli_trees, cli_view, cli_world
 
     handler = {"run": _run, "validate": cli_trees.validate, "skills": cli_trees.skills, "schema": cli_trees.schema,
                "replay": cli_trees.replay, "render": cli_trees.render, "world": cli_world.world,
                "data": cli_world.data, "examples": _examples, "new": _new, "sim": cli_sim.sim,
-               "view": cli_view.view, "fleet": cli_fleet.fleet}[args.command]
+               "view": cli_view.view, "fleet": cli_fleet.fleet, "understand": cli_language.understand,
+               "chat": cli_language.chat, "lexicon": cli_language.lexicon}[args.command]
     try:
         return handler(args)
     except LoadError as exc:

@@ -1,0 +1,132 @@
+"""`bwi understand`, `bwi chat` and `bwi lexicon`: commands in natural language, from the terminal.
+
+    bwi understand --building default "bring some java to bob"      # one JSON object
+    bwi chat --building default                                     # the dialog, learning from it
+    bwi lexicon show | reset                                        # what conversations taught
+
+The learned lexicon is `<data>/learned/lexicon.json` (bwi data says where), or in `--lexicon DIR`.
+A corrupt one is reported with its file name and the bootstrap lexicon is used.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from pathlib import Path
+
+EXIT_OK, EXIT_INVALID = 0, 2
+MAX_TEXT = 500  # characters of one utterance read; the rest is left out, and said so
+
+
+def add_parser(sub: argparse._SubParsersAction) -> None:
+    for name, help_text in (("understand", "parse and ground one command; print the goal or the question"),
+                            ("chat", "talk with the robot in the terminal; it learns from what it got right")):
+        command = sub.add_parser(name, help=help_text)
+        command.add_argument("--building", default="default", help="building (default: the built-in one)")
+        command.add_argument("--people", metavar="FILE", help="a people and items file for it")
+        command.add_argument("--lexicon", metavar="DIR", help="learned lexicon folder (default: <data>/learned)")
+        if name == "understand":
+            command.add_argument("text", help="what the person said or typed")
+            command.add_argument("--json", action="store_true", help="(the output is always JSON)")
+    lexicon = sub.add_parser("lexicon", help="the lexicon learned from conversations: show or reset it")
+    lexicon.add_argument("action", choices=["show", "reset"])
+    lexicon.add_argument("--lexicon", metavar="DIR", help="learned lexicon folder (default: <data>/learned)")
+
+
+def lexicon_file(folder: str | None) -> Path:
+    from world.storage import data_dir
+
+    return (Path(folder) if folder else data_dir() / "learned") / "lexicon.json"
+
+
+def _learned(folder: str | None):
+    from dialog.language.learning import CorruptLexicon, Learned, load
+
+    path = lexicon_file(folder)
+    try:
+        return load(path), path
+    except CorruptLexicon as exc:
+        print(f"bwi: {exc}; using the bootstrap lexicon", file=sys.stderr)
+        return Learned(), path
+
+
+def _building(args: argparse.Namespace):
+    from world.loader import load_building
+
+    building = load_building(args.building)
+    if args.people:
+        from world.people_file import with_people
+
+        building = with_people(building, args.people)
+    return building
+
+
+def understand(args: argparse.Namespace) -> int:
+    from dialog.language.agent import DialogAgent
+    from dialog.language.learning import Learner
+
+    building = _building(args)
+    learned, _ = _learned(args.lexicon)
+    learner = Learner(building, learned)
+    agent = DialogAgent(learner.parser, learner.grounder)
+    text = args.text[:MAX_TEXT]
+    reply = agent.hear(text)
+    reading = agent.readings[-1] if agent.readings else None
+    goal = agent.proposal()
+    out = {"goal": goal.as_dict() if goal else None,
+           "question": None if goal else reply.text,
+           "parses": [[str(p.meaning), round(p.score, 3)] for p in (reading.parses if reading else [])],
+           "unknown": reading.unknown if reading else []}
+    if len(args.text) > MAX_TEXT:
+        out["note"] = f"only the first {MAX_TEXT} characters were read"
+    print(json.dumps(out))
+    return EXIT_OK
+
+
+def chat(args: argparse.Namespace) -> int:
+    from dialog.language.agent import DialogAgent
+    from dialog.language.learning import Learner, save
+
+    building = _building(args)
+    learned, path = _learned(args.lexicon)
+    learner = Learner(building, learned)
+    print(f"Talking with the robot in {building.name} (Ctrl-D ends).")
+    while True:
+        agent = DialogAgent(learner.parser, learner.grounder)
+        print(f"robot: {agent.start()}")
+        reply = None
+        while reply is None or not reply.done:
+            try:
+                text = input("you: ")
+            except EOFError:
+                print()
+                return EXIT_OK
+            reply = agent.hear(text[:MAX_TEXT])
+            print(f"robot: {reply.text}")
+        if reply.goal is None:
+            continue
+        try:
+            answer = input("robot: Was that what you wanted? (yes/no) you: ")
+        except EOFError:
+            return EXIT_OK
+        if answer.strip().lower() in ("yes", "y", "yeah", "yep", "sure"):
+            added = learner.learn(agent.conversation, reply.goal)
+            save(path, learner.learned)
+            if added:
+                print(f"robot: I learned {', '.join(e.word.replace('_', ' ') for e in added)}.")
+
+
+def lexicon(args: argparse.Namespace) -> int:
+    path = lexicon_file(args.lexicon)
+    if args.action == "reset":
+        existed = path.exists()
+        path.unlink(missing_ok=True)
+        print(f"removed {path}" if existed else f"nothing learned yet ({path})")
+        return EXIT_OK
+    learned, _ = _learned(args.lexicon)
+    print(f"{path}: version {learned.version}, {len(learned.entries)} learned entries, "
+          f"{len(learned.pairs)} training pairs, {len(learned.weights)} weights")
+    for entry in learned.entries:
+        print(f"  {entry.word.replace('_', ' ')} => {entry.category} {{{entry.meaning}}}")
+    return EXIT_OK
