@@ -9,6 +9,7 @@ file, versioned: `bwi lexicon show / reset`.
 from __future__ import annotations
 
 import difflib
+import itertools
 import json
 from collections import Counter
 from dataclasses import dataclass, field
@@ -24,8 +25,16 @@ from world.storage import save_json
 
 FORMAT = 1
 EPOCHS = 6
+MAX_WORDS = 2  # words at most in a learned name ("day planner")
 SIMILAR = 0.6  # a misspelling: this close to a name of the value (difflib's ratio)
+MAX_TRIES = 200  # candidate sets of entries tried per command
 GLUE = {"the", "a", "an", "some", "to", "please", "my", "me", "'s"}  # never learned as a name
+# English's closed classes (pronouns, modals, auxiliaries, interjections): never a name or a verb of
+# the building's; a learner that took "i would like you to" for a verb would misread every command.
+CLOSED = {"i", "you", "he", "she", "we", "they", "it", "me", "us", "him", "her", "them", "would", "could", "can",
+          "will", "shall", "should", "may", "might", "must", "do", "does", "did", "like", "want", "need", "um",
+          "uh", "hey", "hi", "hello", "robot", "ok", "okay", "so", "just", "now", "then", "and", "or", "of", "cup",
+          "be", "is", "are", "am", "thanks", "thank", "kindly"}
 
 
 class CorruptLexicon(Exception):
@@ -141,41 +150,47 @@ class Learner:
     # -- induction -------------------------------------------------------------------------------
 
     def _induce(self, pair: Pair) -> list[Entry]:
+        """Entries for unknown words of the pair, kept only if with them the parser gets the pair
+        right (candidates: each run of up to MAX_WORDS unknown words, for each part of the goal the
+        known words do not say; the fewest words, the most like the value's names, first)."""
         words = tokens(pair.text, self.parser.lexicon.multiword)
-        runs = _unknown_runs(words, self.parser.lexicon)
+        runs = [sub for run in _unknown_runs(words, self.parser.lexicon) for sub in _sub_runs(run)
+                if not set(sub) & CLOSED]
         if not runs:
             return []
-        if pair.goal is None:  # an answer: its unknown words name the value
+        if pair.goal is None:  # an answer: unknown words that name the value
             if self._means(pair.text, pair.value):
                 return []
-            run = max(runs, key=len)
-            return [self._name(run, pair.value)]
+            for run in sorted(runs, key=lambda r: (-len(r), -self._similarity(r, pair.value), -words.index(r[-1]))):
+                entry = self._name(run, pair.value)
+                if self._means(pair.text, pair.value, [entry]):
+                    return [entry]
+            return []
         goal = Goal(**pair.goal)
         if goal in self._goals(pair.text):
             return []
         covered = self._covered(pair.text)
-        entries = []
-        missing = {slot: value for slot, value in _values(goal).items() if value not in covered}
+        missing = [(slot, value) for slot, value in _values(goal).items() if value not in covered]
         if goal.action not in covered:
-            missing["action"] = goal.action
-        for slot, value in missing.items():
-            if not runs:
-                break
-            if slot == "action":  # the word just before the first word it knows ("i would like you to deliver")
-                first = next((i for i, w in enumerate(words) if self.parser.lexicon.knows(w) and w not in GLUE),
-                             len(words))
-                before = [r for r in runs if words.index(r[-1]) < first]
-                if not before:
-                    continue
-                run = before[-1]
-                entries += [Entry(run[-1], e.category, e.meaning, "learned") for e in verb_entries(value)]
+            missing.append(("action", goal.action))
+        options = []
+        for slot, value in missing:
+            if slot == "action":
+                options.append([[Entry(r[0], e.category, e.meaning, "learned") for e in verb_entries(value)]
+                                for r in runs if len(r) == 1])
             else:
-                run = max(runs, key=lambda r: self._similarity(r, value))
-                if self._similarity(run, value) < SIMILAR and len(runs) > 1:
-                    continue
-                entries.append(self._name(run, value))
-            runs.remove(run)
-        return entries
+                # a misspelling of one of its names first; else where a name goes, as many words as there are
+                ranked = sorted(runs, key=lambda r: (self._similarity(r, value) < SIMILAR, not _before_to(words, r),
+                                                     -len(r), -self._similarity(r, value)))
+                options.append([[self._name(r, value)] for r in ranked])
+        for choice in itertools.islice(itertools.product(*options), MAX_TRIES):
+            words_used = [e.word for group in choice for e in group[:1]]
+            if len(set(words_used)) < len(words_used):
+                continue  # one word, one meaning
+            entries = [e for group in choice for e in group]
+            if goal in self._goals(pair.text, entries):
+                return entries
+        return []
 
     def _name(self, run: list[str], value: str) -> Entry:
         return Entry("_".join(run), "NP", self.grounder.symbols.to_constant[value], "learned")
@@ -196,8 +211,13 @@ class Learner:
             names += b.locations[value].names + [b.locations[value].kind]
         return [n.lower() for n in names if n]
 
-    def _means(self, text: str, value: str) -> bool:
-        reading = self.parser.read(text, ("NP", "S", "PP"))
+    def _with(self, entries: list[Entry] | None) -> Parser:
+        if not entries:
+            return self.parser
+        return Parser(Lexicon(self.building, self.learned.entries + entries), self.learned.weights)
+
+    def _means(self, text: str, value: str, entries: list[Entry] | None = None) -> bool:
+        reading = self._with(entries).read(text, ("NP", "S", "PP"), drop=entries is None)
         for meaning in [p.meaning for p in reading.parses] + [f.meaning for f in reading.fragments]:
             try:
                 if value in self.grounder.refer(meaning).names:
@@ -206,8 +226,9 @@ class Learner:
                 pass
         return False
 
-    def _goals(self, text: str) -> list[Goal]:
-        reading = self.parser.read(text)
+    def _goals(self, text: str, entries: list[Entry] | None = None) -> list[Goal]:
+        """The goals `text` parses to (with `entries` added: strictly, no known word dropped)."""
+        reading = self._with(entries).read(text, drop=entries is None)
         return [goal for parse in reading.parses for goal in _grounded(self.grounder, parse.meaning)]
 
     def _covered(self, text: str) -> set[str]:
@@ -273,6 +294,16 @@ def _values(goal: Goal) -> dict[str, str]:
     elif goal.action == "search" and goal.person:
         out["person"] = goal.person
     return out
+
+
+def _before_to(words: list[str], run: list[str]) -> bool:
+    """Whether the run ends the utterance or comes right before "to" / "for" (where an item's name is)."""
+    end = words.index(run[-1]) + 1
+    return end == len(words) or words[end] in ("to", "for")
+
+
+def _sub_runs(run: list[str]) -> list[list[str]]:
+    return [run[i:j] for i in range(len(run)) for j in range(i + 1, min(i + MAX_WORDS, len(run)) + 1)]
 
 
 def _unknown_runs(words: list[str], lexicon: Lexicon) -> list[list[str]]:

@@ -67,14 +67,15 @@ class Parser:
         self.lexicon = lexicon
         self.weights = {**DEFAULT_WEIGHTS, **(weights or {})}
 
-    def read(self, text: str, roots: tuple[str, ...] = ("S",)) -> Reading:
+    def read(self, text: str, roots: tuple[str, ...] = ("S",), drop: bool = True) -> Reading:
+        """Parse `text` as one of `roots`; with `drop`, try without each known word if nothing parses."""
         start = time.perf_counter()
         words = split_tokens(text, self.lexicon.multiword)
         known = [w for w in words if self.lexicon.knows(w)][:MAX_TOKENS]
         unknown = [w for w in words if not self.lexicon.knows(w)]
         base = Counter({SKIP: len(unknown)}) if unknown else Counter()
         parses, chart = self._parse(known, roots, base)
-        if not parses and 1 < len(known) <= 12:
+        if drop and not parses and 1 < len(known) <= 12:
             for i in range(len(known)):
                 fewer, _ = self._parse(known[:i] + known[i + 1:], roots, base + Counter({DROP: 1}))
                 parses += fewer
