@@ -82,7 +82,7 @@ def _new_goal(building, rng: random.Random, taken):
 
 def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--repeats", type=int, default=5, help="independent repetitions (seeds 1..N)")
+    parser.add_argument("--repeats", type=int, default=10, help="independent repetitions (seeds 1..N)")
     parser.add_argument("--show", type=int, default=5, help="conversations to print before and after")
     parser.add_argument("--json", metavar="FILE")
     args = parser.parse_args()

@@ -111,7 +111,7 @@ def test_the_figure_10_conversation_teaches_calander_and_day_planner(default):
     agent = DialogAgent(learner.parser, learner.grounder)
     replies, reply = talk(agent, "please bring the calander to alice", "a calander", "a day planner", "calendar",
                           "yes")
-    assert replies[1] == "What should I bring?"
+    assert replies[1] == "What should I bring to alice?"
     assert replies[2].startswith("Sorry, I didn't understand") and replies[3].startswith("Sorry")
     added = learner.learn(agent.conversation, reply.goal)
     assert {(e.word, e.meaning) for e in added} == {("calander", "i_calendar"), ("day_planner", "i_calendar")}

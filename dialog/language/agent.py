@@ -153,6 +153,10 @@ class DialogAgent:
                 self.belief.slots[slot][name] += weight / len(referent.names)
 
     def _which(self, text: str, slot: str) -> bool:
+        words = normalize(text)
+        if words in NO or words in ("neither", "none", "none of them", "neither of them"):
+            self.belief.slots[slot] = Counter()  # then it asks for that part again
+            return True
         reading = self.parser.read(text, ("NP", "S", "PP"))
         self.readings.append(reading)
         chosen: set[str] = set()
@@ -189,6 +193,9 @@ class DialogAgent:
                 return self._ask(f"Who should I bring {'the ' + item if item else 'it'} to?")
             if not ranked:
                 self.asked = slot
+                recipient = self._value("recipient")
+                if slot == "item" and recipient:
+                    return self._ask(f"What should I bring to {self._name(recipient)}?")
                 return self._ask(QUESTIONS[slot])
             top = ranked[0][1]
             close = [name for name, mass in ranked if mass >= 0.6 * top]
@@ -206,6 +213,10 @@ class DialogAgent:
         ranked = self.belief.action.most_common(1)
         if not ranked and self.belief.slots["item"]:
             return "bring"  # only bringing takes an item
+        if not ranked and self.belief.slots["location"]:
+            return "walk"  # a place alone: going there
+        if not ranked and any(self.grounder.kind_of(n) == PERSON for n in self.belief.slots["recipient"]):
+            return "bring"  # "... to alice" with a verb it does not know: something to bring her
         return ranked[0][0] if ranked else None
 
     def _value(self, slot: str) -> str | None:
@@ -234,6 +245,9 @@ class DialogAgent:
             return f"look for {goal.person}"
         return f"bring {goal.item} to {goal.person or self._place(goal.location)}"
 
+    def _name(self, name: str) -> str:
+        return self._place(name) if name in self.grounder.building.locations else name
+
     def _place(self, name: str | None) -> str:
         if name is None:
             return "somewhere"
@@ -246,7 +260,7 @@ class DialogAgent:
         return f"the {own or location.kind} on floor {location.floor}"
 
     def _list(self, names: list[str]) -> str:
-        said = [self._place(n) if n in self.grounder.building.locations else n for n in names]
+        said = [self._name(n) for n in names]
         return ", ".join(said[:-1]) + " or " + said[-1]
 
 

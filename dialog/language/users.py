@@ -5,7 +5,9 @@ filler words, how they name people (first name, full name, nickname, title) and 
 office, room number, names, kind), the words they use for items (name, alias, a few words around
 it), and how often they misspell. Misspellings recur across users (each word has the same few
 likely slips), as real ones do. A user may leave a part out ("bring coffee"), and answers the
-agent's questions about their goal; they confirm only the goal they meant.
+agent's questions about their goal, in the words they are used to unless the robot did not
+understand (then, sometimes, in others); they confirm only the goal they meant, and walk away
+after a few "I didn't understand"s in a row.
 """
 
 from __future__ import annotations
@@ -55,6 +57,9 @@ class SimulatedUser:
         self.slips = r.choice([0.0, 0.1, 0.25])  # chance a word is misspelled
         self.leaves_out = r.random() < 0.3
         self.folk = r.choice([0.3, 0.6, 0.9])  # chance an item is called by a word of its own
+        self.patience = r.choice([2, 3, 4])  # "I didn't understand"s in a row before they walk away
+        self.habit: dict[str, str] = {}  # the word they use for each item, once they have chosen
+        self.rephrase = False  # the robot did not understand: say it another way
 
     # -- how they say things --------------------------------------------------------------------
 
@@ -64,10 +69,14 @@ class SimulatedUser:
         return self.rng.choice(_slips(word))
 
     def _item(self, item: str) -> str:
-        words = [item, *self.building.items[item].aliases]
-        if self.rng.random() < self.folk:
-            words = FOLK_WORDS.get(item, words)
-        return self.rng.choice(ITEM_WRAPS).format(self._spell(self.rng.choice(words)))
+        listed = [item, *self.building.items[item].aliases]
+        if item not in self.habit:
+            folk = FOLK_WORDS.get(item, []) if self.rng.random() < self.folk else []
+            self.habit[item] = self._spell(self.rng.choice(folk or listed))
+        word = self.habit[item]
+        if self.rephrase:  # another of the words they know for it
+            word = self.rng.choice(listed + FOLK_WORDS.get(item, []))
+        return self.rng.choice(ITEM_WRAPS).format(word)
 
     def _person(self, name: str) -> str:
         p = self.building.people[name]
@@ -106,7 +115,7 @@ class SimulatedUser:
             return "neither"
         if "bring" in question and "Who" in question:
             return self._person(goal.person) if goal.person else self._place(goal.location)
-        if "What should I bring" in question:
+        if question.startswith("What should I bring") or "What should I bring" in question:
             return self._item(goal.item) if goal.item else "nothing"
         if "Where should I go" in question:
             return self._place(goal.location) if goal.location else "nowhere"
@@ -115,16 +124,24 @@ class SimulatedUser:
     def converse(self, agent: DialogAgent, goal: Goal) -> Outcome:
         """Hold one conversation to convey `goal`."""
         transcript = [("robot", agent.start())]
+        self.rephrase = False
         text = self.command(goal)
-        reply = None
+        missed = 0
         while True:
             transcript.append(("user", text))
             reply = agent.hear(text)
             transcript.append(("robot", reply.text))
             if reply.done:
+                understood = reply.goal
                 break
+            missed = 0 if reply.understood else missed + 1
+            if missed >= self.patience:
+                transcript.append(("user", "(walks away)"))
+                understood = None
+                break
+            self.rephrase = not reply.understood and self.rng.random() < 0.5
             text = self.answer(reply.text, goal, agent)
-        return Outcome(goal, reply.goal, agent.questions, agent.not_understood, len(agent.conversation), transcript)
+        return Outcome(goal, understood, agent.questions, agent.not_understood, len(agent.conversation), transcript)
 
 
 def _slips(word: str) -> list[str]:
