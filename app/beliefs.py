@@ -23,6 +23,8 @@ that is how a mission tests monitoring and replanning.
       misplaced: 0.2                 # the chance each person starts somewhere else than usual
       colleagues: {alice: [eve]}     # who knows where whom usually is, besides office neighbours
       wants: {bob: {item: coffee, room: l1_101, person: alice}}   # what people ask the robot for
+      # ... and, to a dialog in words (understand_command), what they say, in turn:
+      #   wants: {bob: {item: calendar, person: alice, says: ["bring the calander to alice", "calendar"]}}
 
 Names are checked against the building, so a typo is a load-time error with the nearest name.
 """
@@ -173,13 +175,16 @@ def read_world(raw: object, where: tuple[int, int], file: str, building: Buildin
                 doors[name] = key == "opened"
         elif key == "wants":
             wants = raw[key]
-            if not isinstance(wants, YMap) or not all(isinstance(w, YMap) and set(w) <= {"item", "room", "person"}
-                                                      for w in wants.values()):
-                d.add(file, *raw.where(key), "world.wants maps people to {item, room, person}")
+            if not isinstance(wants, YMap) or not all(
+                    isinstance(w, YMap) and set(w) <= {"item", "room", "person", "says"}
+                    and (not isinstance(w.get("says"), YList) or all(isinstance(x, str) for x in w["says"]))
+                    for w in wants.values()):
+                d.add(file, *raw.where(key), "world.wants maps people to {item, room, person, says: [what they say]}")
             else:
                 for name in wants:
                     r.check(str(name), building.people if building else None, "person", wants.key_pos[name])
-                out["wants"] = {str(k): {a: str(b) for a, b in v.items()} for k, v in wants.items()}
+                out["wants"] = {str(k): {a: list(map(str, b)) if isinstance(b, list) else str(b)
+                                         for a, b in v.items()} for k, v in wants.items()}
         elif key == "colleagues":
             known = r.groups(raw, key, building.people if building else {})
             out["colleagues"] = {a: list(bs) for a, bs in known}

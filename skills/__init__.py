@@ -1,6 +1,19 @@
 """Skills: the py_trees behaviours that trees are made of. Importing this registers them all."""
 
-from skills import asking, basic, elevators, errands, learning, motion, navigation, patrol, people, planning, shopping  # noqa: F401
+from skills import (  # noqa: F401
+    asking,
+    basic,
+    elevators,
+    errands,
+    language,
+    learning,
+    motion,
+    navigation,
+    patrol,
+    people,
+    planning,
+    shopping,
+)
 from skills.base import Skill, skill_types
 from skills.context import Context
 

@@ -53,6 +53,7 @@ class Context:
     # Long work inside a tick (solving a dialog policy) says how far it is; shown, never traced.
     progress: Progress = _unshown
     shortfalls: list[str] = field(default_factory=list)  # what was asked and not done (fell_short)
+    lexicon: Any = None  # what dialogs learned this run, when it is kept nowhere else (skills/language.py)
 
     def observe(self, *fluents: str) -> None:
         """Note what the robot sensed (`open(d1)`, `-open(d1)`, `loc(o1)`) for the knowledge base."""

@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 
@@ -37,7 +38,8 @@ class PeopleConfig:
     colleagues: dict[str, list[str]] = field(default_factory=dict)  # who else knows whom (both ways)
     answers: dict[str, dict[str, str]] = field(default_factory=dict)
     misplaced: float = 0.0  # chance that a person starts in some other room than the building says
-    wants: dict[str, dict[str, str]] = field(default_factory=dict)  # person -> {item, room, person} they ask for
+    # person -> {item, room, person} they ask for, and `says`: what they say to a dialog, in order
+    wants: dict[str, dict[str, Any]] = field(default_factory=dict)
     interactive: bool = False  # the person at this computer answers for whoever is asked (hal.keyboard)
 
 
@@ -96,6 +98,7 @@ class Responder:
     def __init__(self, building: Building, config: PeopleConfig, rng: np.random.Generator):
         self.building, self.config, self.rng = building, config, rng
         self.acquainted = acquaintances(building, config)
+        self.turns: dict[str, int] = {}  # lines of `says` each person has said
 
     def answer(self, person: SimPerson, question: Question, truth: dict[str, str | None]) -> str | None:
         """What `person` answers; `truth[name]` is where each person really is. None: no answer."""
@@ -117,6 +120,8 @@ class Responder:
         wish = self.config.wants.get(person.name)
         if question.kind == "request" and wish is not None:  # which item / room / person?
             return self._maybe_wrong(wish.get(question.about, ""), list(question.choices))
+        if question.kind == "command" and wish is not None:  # a dialog in natural language (skills/language.py)
+            return self._in_words(person, question, wish)
         if question.kind == "confirm" and wish is not None:  # about "attribute=value"
             attribute, _, value = question.about.partition("=")
             right = "yes" if wish.get(attribute) == value else "no"
@@ -124,6 +129,31 @@ class Responder:
         if question.kind == "choice" and question.choices:
             return None  # nobody guesses for the robot: choices need a scripted answer
         return None
+
+    def _in_words(self, person: SimPerson, question: Question, wish: dict[str, Any]) -> str:
+        """What someone who wants `wish` says to a dialog: its `says` lines in turn, then plain words
+        for what was asked; yes to the goal they want and no to any other."""
+        kind, _, goal = question.about.partition(":")
+        if kind in ("confirm", "done"):
+            asked = dict(pair.split("=", 1) for pair in goal.split(",") if "=" in pair)
+            wanted = {"item": wish.get("item"), "person": wish.get("person")} if wish.get("item") else \
+                {"location": wish.get("room")}
+            return "yes" if all(asked.get(k) == v for k, v in wanted.items()) else "no"
+        says = list(wish.get("says", []))
+        turn = self.turns.get(person.name, 0)
+        self.turns[person.name] = turn + 1
+        if turn < len(says):
+            return str(says[turn])
+        plain = {"item": wish.get("item"), "recipient": wish.get("person"), "location": wish.get("room"),
+                 "person": wish.get("person")}
+        if kind == "which":
+            meant = wish.get("room") or wish.get("person")
+            return str(meant) if meant in question.choices else "neither"
+        if kind in plain and plain[kind]:
+            return str(plain[kind])
+        if wish.get("item"):
+            return f"bring the {wish['item']} to {wish.get('person', '')}".strip()
+        return f"go to {wish.get('room', '')}".strip()
 
     def believed_place(self, person: str, about: str, truth: dict[str, str | None]) -> str | None:
         """Where `person` thinks `about` is: where they see them now (in the same location), else where
