@@ -25,7 +25,7 @@ from pathlib import Path
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 from dialog.language.agent import DialogAgent  # noqa: E402
-from dialog.language.learning import Learner, bootstrap_pairs  # noqa: E402
+from dialog.language.learning import Learner  # noqa: E402
 from dialog.language.users import SimulatedUser, goals_of  # noqa: E402
 from world.loader import load_building  # noqa: E402
 
@@ -55,8 +55,7 @@ def figures(outcomes) -> dict:
 
 def experiment(building, seed: int, times: list[float]):
     rng = random.Random(seed)
-    learner = Learner(building)
-    learner.train(bootstrap_pairs(building))
+    learner = Learner(building)  # bootstrapped with the 20 pairs of dialog/language/bootstrap.yaml
     goals = goals_of(building, rng, TEST_USERS, TEST_USERS)  # navigation first, then delivery
     before = test(learner, building, goals, 10_000 * seed + 1000, times)
     learned = 0

@@ -68,9 +68,12 @@ class _Talking(Skill):
             self.emit("failed", reason=self.feedback_message)
             return Status.FAILURE
         self.emit("answered", text=text, by=self._request.feedback.get("person", ""))
-        return self.heard(text)
+        result = self._request.result
+        hypotheses = [(h.text, h.score) for h in result] if isinstance(result, list) else None
+        return self.heard(text, hypotheses)
 
-    def heard(self, text: str) -> Status:
+    def heard(self, text: str, hypotheses: list[tuple[str, float]] | None) -> Status:
+        """What to do with an answer (spoken: with the recognizer's n-best)."""
         raise NotImplementedError
 
     def terminate(self, new_status: Status) -> None:
@@ -125,8 +128,8 @@ class UnderstandCommand(_Talking, tag="understand_command"):
         self.agent = DialogAgent(self.learner.parser, self.learner.grounder)
         self.ask(Question(self.agent.start(), kind="command", about="command"))
 
-    def heard(self, text: str) -> Status:
-        reply = self.agent.hear(text)
+    def heard(self, text: str, hypotheses: list[tuple[str, float]] | None) -> Status:
+        reply = self.agent.hear(text, hypotheses)
         if not reply.done:
             proposal = self.agent.proposal()
             about = f"confirm:{goal_text(proposal)}" if proposal else self.agent.asked.split(":")[0]
@@ -165,7 +168,7 @@ class LearnFromConversation(_Talking, tag="learn_from_conversation"):
         self.ask(Question("Did I do the right thing?", kind="command", about=f"done:{goal_text(self.goal)}",
                           choices=("yes", "no")))
 
-    def heard(self, text: str) -> Status:
+    def heard(self, text: str, hypotheses: list[tuple[str, float]] | None) -> Status:
         if text.lower() not in ("yes", "y", "yeah", "yep", "correct"):
             self.emit("not_learned", reason=f"the person said '{text}'")
             return Status.SUCCESS

@@ -105,9 +105,21 @@ def test_the_agent_asks_for_what_is_missing_and_which_one_then_confirms(default)
     assert reply.done and reply.goal is None and "could not understand" in replies[-1]
 
 
-def test_the_figure_10_conversation_teaches_calander_and_day_planner(default):
+def test_a_spoken_turn_weighs_the_recognizers_n_best(default):
     learner = Learner(default)
-    learner.train(bootstrap_pairs(default))
+    agent = DialogAgent(learner.parser, learner.grounder)
+    agent.start()
+    reply = agent.hear("ring tea to bob", [("ring tea to bob", 0.55), ("bring tea to bob", 0.4)])
+    assert reply.text == "You want me to bring tea to bob?"  # the second reading says what the first could not
+    agent = DialogAgent(learner.parser, learner.grounder)
+    agent.hear("go to the lounge", [("go to the lounge", 0.6), ("go to 213", 0.3)])
+    assert agent.proposal() == Goal("walk", location="l2_213")  # the second settles which lounge
+
+
+def test_the_figure_10_conversation_teaches_calander_and_day_planner(default):
+    assert len(bootstrap_pairs(default)) == 20  # the bootstrap: at most 20 command/goal pairs
+    learner = Learner(default)  # bootstrapped from them
+    assert learner.learned.version == 0 and len(learner.learned.pairs) == 20
     agent = DialogAgent(learner.parser, learner.grounder)
     replies, reply = talk(agent, "please bring the calander to alice", "a calander", "a day planner", "calendar",
                           "yes")

@@ -77,8 +77,9 @@ class DialogAgent:
         """The goal the agent is asking the person to confirm, if it is."""
         return self._goal() if self.asked == "confirm" else None
 
-    def hear(self, text: str) -> Reply:
-        """The person's next turn, and what the agent says back."""
+    def hear(self, text: str, heard: list[tuple[str, float]] | None = None) -> Reply:
+        """The person's next turn, and what the agent says back. A spoken turn may come with the
+        recognizer's n-best (`heard`: text and score, best first), each weighed as evidence."""
         self.conversation.append(Said(text, self.asked))
         words = normalize(text)
         first = words.split()[0] if words else ""
@@ -89,7 +90,9 @@ class DialogAgent:
                 self.belief = Belief()
                 self.asked = "command"
                 return self._ask("Sorry. What should I do?")
-        learned = self._update(text)
+        learned = False
+        for hypothesis, score in (heard or [(text, 1.0)]):
+            learned = self._update(hypothesis, score) or learned
         if len(self.conversation) >= self.max_turns:
             return Reply("Sorry, I could not understand you. I will not do anything.", done=True,
                          understood=learned)
@@ -101,8 +104,8 @@ class DialogAgent:
 
     # -- the belief ------------------------------------------------------------------------------
 
-    def _update(self, text: str) -> bool:
-        """Add what one turn says to the belief; whether it said anything usable."""
+    def _update(self, text: str, confidence: float = 1.0) -> bool:
+        """Add what one turn says (believed with `confidence`) to the belief; whether it said anything usable."""
         if self.asked.startswith("which:"):
             return self._which(text, self.asked.removeprefix("which:"))
         roots = ("S",) if self.asked == "command" else ("NP", "S", "PP")
@@ -114,10 +117,10 @@ class DialogAgent:
         weights = [math.exp(s - top) for s in scores]
         total = sum(weights) or 1.0
         for parse, weight in zip(reading.parses, weights):
-            self._add_meaning(parse.meaning, weight / total)
+            self._add_meaning(parse.meaning, confidence * weight / total)
         if self._mass() <= before + 1e-9:  # no parse means anything here: what its parts say
             for fragment in reading.fragments:
-                self._add_meaning(fragment.meaning, FRAGMENT)
+                self._add_meaning(fragment.meaning, confidence * FRAGMENT)
         return self._mass() > before + 1e-9
 
     def _add_meaning(self, meaning: Expression, weight: float) -> None:

@@ -113,11 +113,14 @@ def save(path: Path, learned: Learned) -> None:
 class Learner:
     """Turns confirmed conversations into entries and weights, for one building."""
 
-    def __init__(self, building: Building, learned: Learned | None = None):
+    def __init__(self, building: Building, learned: Learned | None = None, bootstrap: bool = True):
         self.building = building
         self.learned = learned or Learned()
         self.grounder = Grounder(building)
         self.parser = self._parser()
+        if bootstrap and not self.learned.pairs:  # nothing learned yet: start from the bootstrap pairs
+            self.train(bootstrap_pairs(building))
+            self.learned.version = 0
 
     def _parser(self) -> Parser:
         return Parser(Lexicon(self.building, self.learned.entries), self.learned.weights)
