@@ -57,6 +57,8 @@ def _parser() -> argparse.ArgumentParser:
     run.add_argument("--seed", type=_seed, help="random seed, 0 or more (default: the mission's)")
     run.add_argument("--person", dest="people", action="append", default=[], metavar="NAME@LOCATION",
                      help="put a person in a location (repeatable); new people join the building")
+    run.add_argument("--people", dest="people_file", metavar="FILE",
+                     help="a people and items file for the building (world/people_file.py; for BWI map folders)")
     run.add_argument("--start", metavar="LOCATION",
                      help="start the robot in this location, or 'charger' (the default, where there is one)")
     run.add_argument("--hal", choices=["sim", "ros"], help="the backend: the simulation (default) or a robot over "
@@ -169,7 +171,7 @@ def _run(args: argparse.Namespace) -> int:
         print(f"bwi run: --plot: {problem}", file=sys.stderr)
         return EXIT_INVALID
     mission = load_mission(mission_path(args.mission), parse_overrides(args.overrides), args.building, args.seed,
-                           args.people, args.start, args.hal)
+                           args.people, args.start, args.hal, args.people_file)
     if args.ns is not None:
         if mission.hal != "ros":
             print("bwi run: --ns is for a robot over ROS (--hal ros)", file=sys.stderr)

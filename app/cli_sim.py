@@ -30,7 +30,7 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
 
 def sim(args: argparse.Namespace) -> int:
     from app.examples import mission_path
-    from app.mission import load_mission, start_pose, with_people
+    from app.mission import building_of, load_mission, start_pose
     from hal.ros import RosUnavailable, reach_ros
     from world.loader import load_building
 
@@ -46,7 +46,7 @@ def sim(args: argparse.Namespace) -> int:
 
     if args.mission is not None:
         mission = load_mission(mission_path(args.mission), {}, args.building, args.seed)
-        building = with_people(load_building(mission.building), mission.people)
+        building = building_of(mission)
         robots, seed, world = [(r.name, r.start) for r in mission.robots], mission.seed, mission.world
     else:
         building = load_building(args.building or "default")

@@ -38,6 +38,7 @@ from hal.interfaces import Pose2D
 from world.building import Building, Person
 from world.diagnostics import Diagnostic, Diagnostics, LoadError, choices, nearest
 from world.loader import load_building
+from world.people_file import with_people as building_with_people_file
 from world.yaml_source import YList, YMap, load_yaml
 
 MISSION_KEYS = ("mission", "doc", "modules", "building", "hal", "robots", "knowledge", "world", "actions", "tree",
@@ -87,6 +88,7 @@ class Mission:
     knowledge: Beliefs = field(default_factory=Beliefs)
     world: dict[str, Any] = field(default_factory=dict)  # the simulation's truth where it differs (read_world)
     people: dict[str, str] = field(default_factory=dict)  # --person NAME@LOCATION: who is where (with_people)
+    people_file: str | None = None  # --people FILE: the building's people and items (world/people_file.py)
     actions: dict[str, str] = field(default_factory=dict)  # planner action -> "skill port ..." (skills/planning.py)
 
     @property
@@ -229,12 +231,12 @@ def _robots(data: YMap, file: str, d: Diagnostics) -> list[RobotSpec]:
 
 def load_mission(path: str | Path, overrides: dict[str, Any] | None = None, building: str | None = None,
                  seed: int | None = None, people: list[str] | None = None, start: str | None = None,
-                 hal: str | None = None) -> Mission:
+                 hal: str | None = None, people_file: str | None = None) -> Mission:
     """Load and check a mission file and its tree; raise LoadError listing every problem.
 
-    `building`, `people` (NAME@LOCATION: who is where, added to the building if new), `start` (a
-    location to start the robot in) and `hal` (the backend) come from the command line and override
-    the file."""
+    `building`, `people_file` (its people and items: world/people_file.py), `people` (NAME@LOCATION:
+    who is where, added to the building if new), `start` (a location to start the robot in) and
+    `hal` (the backend) come from the command line and override the file."""
     chosen_hal = hal
     path = Path(path)
     data = load_yaml(path)
@@ -258,6 +260,8 @@ def load_mission(path: str | Path, overrides: dict[str, Any] | None = None, buil
         chosen_building = str(resolved)
     try:
         the_building = load_building(chosen_building)
+        if people_file is not None:
+            the_building = building_with_people_file(the_building, people_file)
     except LoadError as exc:
         d.items.extend(exc.diagnostics)
         the_building = None
@@ -318,7 +322,16 @@ def load_mission(path: str | Path, overrides: dict[str, Any] | None = None, buil
     return Mission(name=name, file=file, tree=tree, params=given, building=chosen_building, hal=hal,
                    hal_options=hal_options,
                    robots=robots, seed=seed if seed is not None else mission_seed, rate=float(rate), limits=limits,
-                   knowledge=beliefs, world=world, people=placed_people, actions=_actions(data, file, d))
+                   knowledge=beliefs, world=world, people=placed_people, actions=_actions(data, file, d),
+                   people_file=people_file)
+
+
+def building_of(mission: Mission) -> Building:
+    """The mission's building as it runs: loaded, with its people file, with people where they were put."""
+    building = load_building(mission.building)
+    if mission.people_file is not None:
+        building = building_with_people_file(building, mission.people_file)
+    return with_people(building, mission.people)
 
 
 def _import_modules(data: YMap, file: str, folder: Path, d: Diagnostics) -> None:

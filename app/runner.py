@@ -22,7 +22,7 @@ from py_trees.common import Status
 from app.blackboard_space import BlackboardSpace
 from app.builder import Built, build
 from app.lifecycle import Lifecycle
-from app.mission import Mission, with_people
+from app.mission import Mission, building_of
 from app.summary import Summary
 from app.trace import Trace, TraceRecorder
 from hal.backends import BACKENDS
@@ -34,7 +34,6 @@ from world.building import Building
 from world.diagnostics import Diagnostic
 from world.facts import atom, term, things
 from world.knowledge import KnowledgeBase
-from world.loader import load_building
 from world.planner import Planner
 from world.storage import data_dir
 
@@ -93,7 +92,7 @@ class Runner:
         self.clock = clock or SimClock()
         self.context = Context(clock=self.clock, rng=np.random.default_rng(mission.seed), emit=self.emit,
                                data=data_dir(data), progress=progress or (lambda task, done, total: None))
-        building = with_people(load_building(mission.building), mission.people)
+        building = building_of(mission)
         # `backend`: robots already running (a fleet's shared world); else the mission's hal: makes them.
         self.backend: Backend = backend or BACKENDS[mission.hal](
             building, [(r.name, r.start) for r in mission.robots], mission.seed, self.emit, gui, mission.world,

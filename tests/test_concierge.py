@@ -1,4 +1,4 @@
-"""The concierge mission, headless in the simulation: bob, in the lab, asks in his own words (the
+"""The concierge mission, headless in the simulation: bob, in his office, asks in his own words (the
 Figure 10 conversation); the robot asks what it could not make out, confirms, brings the calendar
 to alice, comes back, asks whether that was right, and learns "calander" and "day planner". The
 next run, from the lexicon it kept, understands bob's first sentence without a question."""
@@ -47,7 +47,7 @@ def test_the_dialog_asks_until_it_knows_then_plans_for_what_was_confirmed(runs):
     first_plan = min(t for t, e in trace.events("planner") if e["call"] == "plan")
     assert first_plan >= understood_at
     plan, back = trace.plans()[:2]
-    assert plan[-1] == "deliver(alice,calendar)" and back[-1] == "gothrough(d1_lab)"
+    assert plan[-1] == "deliver(alice,calendar)" and back[-1] == "gothrough(d1_110)"  # back to bob
     answers = [(t, e) for t, e in trace.events("person")]
     assert {e["person"] for t, e in answers if t <= understood_at} == {"bob"}
     (done_at, _), = [(t, e) for t, e in trace.events("asked") if e["text"] == "Did I do the right thing?"]
@@ -67,3 +67,19 @@ def test_what_the_conversation_taught_is_kept_and_used_the_next_time(runs):
     assert questions == ["How can I help?", "You want me to bring calendar to alice?", "Did I do the right thing?"]
     (_, understood), = second.trace.events("understood")
     assert understood["questions"] == 1 and understood["not_understood"] == 0
+
+
+def test_the_concierge_works_on_gdc_with_a_people_file(tmp_path, monkeypatch, capsys):
+    from app.cli import main
+    from tests.conftest import SHARED_DATA
+
+    people = tmp_path / "people.yaml"
+    people.write_text("people:\n  bob: {office: l3_414b}\n  alice: {office: l3_508, title: the professor}\n"
+                      "items:\n  calendar: {aliases: [planner]}\n")
+    monkeypatch.setenv("BWI_DATA", str(tmp_path / "data"))
+    gdc = str(SHARED_DATA / "utexas_gdc" / "maps" / "real" / "3" / "3.yaml")
+    assert main(["run", "concierge", "--building", gdc, "--people", str(people), "--start", "l3_414b",
+                 "--summary", "json", "--quiet"]) == 0
+    summary = json.loads(capsys.readouterr().out)
+    assert summary["outcome"] == "succeeded" and "deliver(alice,calendar)" in json.dumps(summary)
+    assert (tmp_path / "data" / "learned" / "lexicon.json").exists()

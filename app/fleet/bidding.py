@@ -15,13 +15,12 @@ from dataclasses import dataclass
 from typing import Any
 
 from app.examples import mission_path
-from app.mission import Mission, load_mission, with_people
+from app.mission import Mission, building_of, load_mission
 from app.runner import PLANNER_CONFLICTS, knowledge_at
 from hal.interfaces import Pose2D
 from world.building import Building
 from world.diagnostics import LoadError
 from world.knowledge import KnowledgeBase
-from world.loader import load_building
 from world.planner import Planner, PlanningError
 
 
@@ -38,10 +37,6 @@ class Estimate:
 def goals_of(mission: Mission) -> list[str]:
     return [spec.args["goal"] for spec in mission.tree.root.walk()
             if isinstance(spec.args.get("goal"), str) and spec.args["goal"]]
-
-
-def building_of(mission: Mission) -> Building:
-    return with_people(load_building(mission.building), mission.people)
 
 
 def plan_cost(building: Building, knowledge: KnowledgeBase, goals: list[str]) -> Estimate:
