@@ -2,15 +2,18 @@
 simulated users (dialog/language/users.py) on the default building.
 
 Each repetition: the parser is bootstrapped with the 20 pairs of dialog/language/bootstrap.yaml;
-10 test users each convey 1 navigation and 1 delivery goal (INIT); 35 conversations with other
-users, on other goals, train it (learning only from those the user confirms); 10 new users convey
-the same test goals (TRAINED). Nothing learned is written to disk.
+10 test users each convey 1 navigation and 1 delivery goal (INIT); other users hold conversations
+on other goals until 35 have succeeded (as in the paper: "thirty-five such successful
+conversations were used to retrain"), and it learns from those; 10 new users convey the same test
+goals (TRAINED). Nothing learned is written to disk.
 
     python bench/language.py [--repeats N] [--json FILE] [--show K]
 
 JSON keys: init / trained: {navigation, delivery (goals completed), turns (questions per dialog),
 not_understood (share of the users' turns answered "I didn't understand")}, each the median over
-the repetitions with its min and max under `spread`; parse_ms: median milliseconds per utterance.
+the repetitions with its min and max under `spread`; init_on_trained_users: the trained group's
+users with the bootstrap parser (paired: what of the difference is the users'); parse_ms: median
+milliseconds per utterance.
 """
 
 from __future__ import annotations
@@ -30,6 +33,7 @@ from dialog.language.users import SimulatedUser, goals_of  # noqa: E402
 from world.loader import load_building  # noqa: E402
 
 TEST_USERS, TRAINING = 10, 35
+MAX_TRAINING = 200  # conversations held at most to get TRAINING that succeeded
 
 
 def test(learner: Learner, building, goals, first_seed: int, times: list[float]):
@@ -58,8 +62,9 @@ def experiment(building, seed: int, times: list[float]):
     learner = Learner(building)  # bootstrapped with the 20 pairs of dialog/language/bootstrap.yaml
     goals = goals_of(building, rng, TEST_USERS, TEST_USERS)  # navigation first, then delivery
     before = test(learner, building, goals, 10_000 * seed + 1000, times)
-    learned = 0
-    for k in range(TRAINING):
+    learned, k = 0, 0
+    while learned < TRAINING and k < MAX_TRAINING:  # as the paper: 35 successful conversations
+        k += 1
         user = SimulatedUser(building, 10_000 * seed + 2000 + k)
         goal = _new_goal(building, rng, goals)
         agent = DialogAgent(learner.parser, learner.grounder)
@@ -68,7 +73,10 @@ def experiment(building, seed: int, times: list[float]):
             learner.learn(agent.conversation, goal)
             learned += 1
     after = test(learner, building, goals, 10_000 * seed + 3000, times)
-    return before, after, learned, learner
+    # The paper's groups are different people; the same new users with the bootstrap parser say how
+    # much of the difference is theirs.
+    paired = test(Learner(building), building, goals, 10_000 * seed + 3000, [])
+    return before, after, paired, k, learner
 
 
 def _new_goal(building, rng: random.Random, taken):
@@ -89,12 +97,12 @@ def main() -> int:
     times: list[float] = []
     runs = []
     for seed in range(1, args.repeats + 1):
-        before, after, learned, learner = experiment(building, seed, times)
-        runs.append((figures(before), figures(after), learned, len(learner.learned.entries)))
+        before, after, paired, held, learner = experiment(building, seed, times)
+        runs.append((figures(before), figures(after), held, len(learner.learned.entries), figures(paired)))
         if seed == 1:
             shown = (before, after)
     out: dict = {}
-    for phase, index in (("init", 0), ("trained", 1)):
+    for phase, index in (("init", 0), ("trained", 1), ("init_on_trained_users", 4)):
         out[phase] = {}
         spread = {}
         for key in ("navigation", "delivery", "turns", "not_understood"):
@@ -104,17 +112,18 @@ def main() -> int:
         out[phase]["spread"] = spread
     out["parse_ms"] = round(statistics.median(times), 2)
     out["parse_ms_p90"] = round(sorted(times)[int(0.9 * len(times))], 2)
-    out["learned_conversations"] = statistics.median(run[2] for run in runs)
+    out["training_conversations"] = statistics.median(run[2] for run in runs)
     out["learned_entries"] = statistics.median(run[3] for run in runs)
     print(f"language understanding, default building: {args.repeats} repetitions of {TEST_USERS} test users x "
-          f"(1 navigation + 1 delivery), before and after {TRAINING} training conversations; median [min-max]")
-    print(f"{'':10} {'navigation':>18} {'delivery':>18} {'questions':>18} {'not understood':>18}")
-    for phase in ("init", "trained"):
+          f"(1 navigation + 1 delivery), before and after learning from {TRAINING} successful conversations; "
+          "median [min-max]")
+    print(f"{'':21} {'navigation':>18} {'delivery':>18} {'questions':>18} {'not understood':>18}")
+    for phase in ("init", "trained", "init_on_trained_users"):
         f, s = out[phase], out[phase]["spread"]
-        print(f"{phase:10} " + " ".join(f"{f[k]:>7.2f} [{s[k][0]:.2f}-{s[k][1]:.2f}]"
+        print(f"{phase:21} " + " ".join(f"{f[k]:>7.2f} [{s[k][0]:.2f}-{s[k][1]:.2f}]"
                                         for k in ("navigation", "delivery", "turns", "not_understood")))
     print(f"parse: median {out['parse_ms']:.2f} ms, p90 {out['parse_ms_p90']:.2f} ms per utterance "
-          f"({len(times)} utterances); learned from {out['learned_conversations']} conversations, "
+          f"({len(times)} utterances); {out['training_conversations']} conversations held to learn from 35, "
           f"{out['learned_entries']} entries")
     print("goals: trained delivery >= 2x init delivery, trained questions < init, navigation not worse; "
           "parse_ms <= 50")
