@@ -56,7 +56,9 @@ class SimulatedUser:
         self.filler = r.choice(FILLERS)
         self.slips = r.choice([0.0, 0.1, 0.25])  # chance a word is misspelled
         self.leaves_out = r.random() < 0.3
-        self.folk = r.choice([0.3, 0.6, 0.9])  # chance an item is called by a word of its own
+        # Told what to ask for by a picture, as the paper's users were ("the item in slot 5"), most people
+        # call an item by a word of their own.
+        self.folk = r.choice([0.6, 0.8, 1.0])
         self.patience = r.choice([2, 3, 4])  # "I didn't understand"s in a row before they walk away
         self.habit: dict[str, str] = {}  # the word they use for each item, once they have chosen
         self.rephrase = False  # the robot did not understand: say it another way
