@@ -90,7 +90,8 @@ def _new_goal(building, rng: random.Random, taken):
 def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--repeats", type=int, default=10, help="independent repetitions (seeds 1..N)")
-    parser.add_argument("--show", type=int, default=5, help="conversations to print before and after")
+    parser.add_argument("--show", type=int, default=5, help="delivery conversations to print before and after "
+                        "(the first repetition's first ones)")
     parser.add_argument("--json", metavar="FILE")
     args = parser.parse_args()
     building = load_building("default")
@@ -128,7 +129,7 @@ def main() -> int:
     print("goals: trained delivery >= 2x init delivery, trained questions < init, navigation not worse; "
           "parse_ms <= 50")
     for label, outcomes in zip(("BEFORE", "AFTER"), shown):
-        for outcome in outcomes[TEST_USERS:TEST_USERS + args.show]:
+        for outcome in [o for o in outcomes if o.goal.action == "bring"][:args.show]:  # the first K deliveries
             print(f"\n[{label}] goal {outcome.goal.as_dict()} -> {'done' if outcome.completed else 'not done'}")
             for who, text in outcome.transcript:
                 print(f"  {who:>5}: {text}")
