@@ -3,8 +3,11 @@ clingo on the default building and on GDC, the dialog agent's questions, learnin
 Figure 10 conversation, the learned lexicon on disk, and bad input."""
 
 import json
+from pathlib import Path
 
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from dialog.language.agent import DialogAgent
 from dialog.language.grounding import Goal, Grounder
@@ -174,3 +177,31 @@ def test_bwi_understand_prints_the_goal_or_the_question(tmp_path, capsys):
     assert "lexicon.json" in captured.err and "bootstrap lexicon" in captured.err
     assert json.loads(captured.out)["goal"]["item"] == "tea"
     assert main(["lexicon", "reset", *lexicon]) == 0 and not (tmp_path / "lexicon.json").exists()
+
+
+def test_bwi_chat_learns_from_a_conversation_typed_at_the_terminal(tmp_path):
+    import subprocess
+    import sys
+
+    turns = "bring the calander to bob\ncalendar\nyes\nyes\nbring the calander to alice\nyes\nyes\n"
+    run = subprocess.run([sys.executable, "-m", "app", "chat", "--lexicon", str(tmp_path)], input=turns,
+                         capture_output=True, text=True, timeout=120, cwd=Path(__file__).parents[1])
+    assert run.returncode == 0 and "Traceback" not in run.stderr
+    assert "I learned calander." in run.stdout
+    second = run.stdout.split("I learned calander.")[1]
+    assert "What should I bring" not in second and "You want me to bring calendar to alice?" in second
+    assert load(tmp_path / "lexicon.json").version == 2  # one version per conversation confirmed
+
+
+@pytest.fixture(scope="module")
+def bootstrapped(default):
+    return Learner(default)
+
+
+@settings(max_examples=60, deadline=None)
+@given(text=st.text(max_size=120))
+def test_no_text_makes_the_agent_fail(bootstrapped, text):
+    learner = bootstrapped
+    agent = DialogAgent(learner.parser, learner.grounder)
+    reply = agent.hear(text)
+    assert reply.text and (reply.done or reply.text.endswith("?"))
