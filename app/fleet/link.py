@@ -60,7 +60,8 @@ class Link:
         self._connected = threading.Event()
         self._failure = ""
         self._sent: list[mqtt.MQTTMessageInfo] = []  # what we published, to wait for its acknowledgement
-        self.connections = 0  # how often the broker accepted us (1 + reconnects)
+        self.connections = 0  # how often the broker accepted us (1 + reconnects), subscriptions and all
+        self._awaited: set[int] = set()  # this connection's subscriptions not yet acknowledged
         # Never held while calling paho: paho calls our callbacks holding its own locks.
         self._connecting = threading.Condition()
         self.client = mqtt.Client(mqtt.CallbackAPIVersion.VERSION2, client_id=client_id or user,
@@ -70,6 +71,7 @@ class Link:
             self.client.will_set(will.topic, will.payload, qos=1, retain=True)
         self.client.reconnect_delay_set(min_delay=0.1, max_delay=2)
         self.client.on_connect = self._on_connect
+        self.client.on_subscribe = self._on_subscribe
         self.client.on_message = self._on_message
         self.client.on_publish = self._on_publish
 
@@ -94,8 +96,25 @@ class Link:
             self._failure = f"the broker at {self.host}:{self.port} refused '{self.user}': {reason_code}"
             self._connected.set()
             return
-        for subscription in self.subscriptions:  # again after every reconnect
-            client.subscribe(subscription, qos=1)
+        # Again after every reconnect; the connection counts once the broker has acknowledged them all
+        # (a message published before that would not reach us). Acknowledgements come on this same
+        # network thread, after this returns.
+        mids = {client.subscribe(subscription, qos=1)[1] for subscription in self.subscriptions}
+        with self._connecting:
+            self._awaited = mids
+        if not mids:
+            self._accepted()
+
+    def _on_subscribe(self, client, userdata, mid, reason_codes, properties) -> None:
+        with self._connecting:
+            if mid not in self._awaited:
+                return
+            self._awaited.discard(mid)
+            if self._awaited:
+                return
+        self._accepted()
+
+    def _accepted(self) -> None:
         with self._connecting:
             self.connections += 1
             self._connecting.notify_all()
