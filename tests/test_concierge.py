@@ -83,3 +83,11 @@ def test_the_concierge_works_on_gdc_with_a_people_file(tmp_path, monkeypatch, ca
     summary = json.loads(capsys.readouterr().out)
     assert summary["outcome"] == "succeeded" and "deliver(alice,calendar)" in json.dumps(summary)
     assert (tmp_path / "data" / "learned" / "lexicon.json").exists()
+
+
+def test_requests_repeat_and_the_second_is_taken_with_what_the_first_taught(tmp_path):
+    run = run_mission(MISSION, overrides={"lexicon": str(tmp_path), "requests": 2})
+    assert run.outcome == "succeeded"
+    questions = [text for _, text in asked(run.trace)]
+    assert questions.count("How can I help?") == 2 and questions.count("Did I do the right thing?") == 2
+    assert [e["version"] for _, e in run.trace.events("learned")] == [1, 2]
