@@ -5,6 +5,8 @@ or on the screen until it has a goal the person confirmed; it writes the planner
 (`loc(l1_101)`, `served(bob,coffee)`) and the conversation. After the robot has acted,
 `learn_from_conversation` asks whether that was right and, if it was, learns from the conversation
 (dialog.language.learning) and keeps the lexicon, atomically, in the data folder's `learned/`.
+The parser, and nltk with it, is imported when a dialog starts: importing nltk takes a second, and
+every run imports the skills.
 
 Questions are of kind `command`, `about` the part asked for (command, item, recipient, location,
 which, confirm:GOAL, done:GOAL with GOAL as `action=walk,location=l1_101`), so simulated people
@@ -18,9 +20,7 @@ from typing import Any
 
 from py_trees.common import Status
 
-from dialog.language.agent import DialogAgent, Said
-from dialog.language.grounding import Goal
-from dialog.language.learning import CorruptLexicon, Learned, Learner, load, save
+from dialog.language.goal import Goal
 from hal.interfaces import Question
 from hal.request import DONE
 from skills.asking import ANSWER_TIMEOUT, CHANNELS, answer_text
@@ -86,7 +86,10 @@ class _Talking(Skill):
             return None
         return (Path(folder) if folder else self.context.data / "learned") / "lexicon.json"
 
-    def learned(self) -> Learned:
+    def learned(self) -> Any:
+        """The lexicon learned so far (dialog.language.learning.Learned)."""
+        from dialog.language.learning import CorruptLexicon, Learned, load
+
         path = self.lexicon_path()
         if path is None:
             return self.context.lexicon or Learned()
@@ -120,6 +123,9 @@ class UnderstandCommand(_Talking, tag="understand_command"):
     }
 
     def initialise(self) -> None:
+        from dialog.language.agent import DialogAgent
+        from dialog.language.learning import Learner
+
         here = self.context.knowledge.location() if self.context.knowledge is not None else None
         self._set_output("back", f"loc({term(here)})" if here else "")
         if self.context.building is None:
@@ -172,6 +178,9 @@ class LearnFromConversation(_Talking, tag="learn_from_conversation"):
         if text.lower() not in ("yes", "y", "yeah", "yep", "correct"):
             self.emit("not_learned", reason=f"the person said '{text}'")
             return Status.SUCCESS
+        from dialog.language.agent import Said
+        from dialog.language.learning import Learner, save
+
         learner = Learner(self.context.building, self.learned())
         said = [Said(t, asked) for t, asked in self.get_input("conversation")]
         added = learner.learn(said, self.goal)

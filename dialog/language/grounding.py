@@ -28,6 +28,7 @@ from nltk.sem.logic import (
     LambdaExpression,
 )
 
+from dialog.language.goal import Goal
 from dialog.language.places import place_facts
 from dialog.language.words import ITEM, PERSON, PLACE
 from world.building import Building
@@ -39,19 +40,6 @@ SUPERLATIVES = {"most_east": ("east", "#max"), "most_west": ("east", "#min"),
 
 class NotGrounded(Exception):
     """A meaning the building has nothing for (or that is not a goal)."""
-
-
-@dataclass(frozen=True)
-class Goal:
-    """What someone asked for, in the building's names."""
-
-    action: str  # walk | bring | search
-    location: str | None = None
-    item: str | None = None
-    person: str | None = None
-
-    def as_dict(self) -> dict:
-        return {"action": self.action, "location": self.location, "item": self.item, "person": self.person}
 
 
 @dataclass
