@@ -29,7 +29,7 @@ def understand(default):
     parser, grounder = Parser(Lexicon(default)), Grounder(default)
 
     def goals(text):
-        return [g for p in parser.read(text).parses for g in grounder.goals(p.meaning)[0]]
+        return [g for p in parser.read(text).parses for g in grounder.goals(p.meaning)]
 
     return parser, grounder, goals
 
@@ -77,7 +77,7 @@ def test_grounding_on_gdc_with_a_people_file(tmp_path):
     parser, grounder = Parser(Lexicon(gdc)), Grounder(gdc)
 
     def goals(text):
-        return [g for p in parser.read(text).parses for g in grounder.goals(p.meaning)[0]]
+        return [g for p in parser.read(text).parses for g in grounder.goals(p.meaning)]
 
     assert goals("go to peter's office") == [Goal("walk", location="l3_508")]
     assert goals("bring java to the professor") == [Goal("bring", item="coffee", person="peter")]

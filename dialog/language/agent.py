@@ -17,9 +17,9 @@ import math
 from collections import Counter
 from dataclasses import dataclass, field
 
-from nltk.sem.logic import ApplicationExpression, ConstantExpression, Expression, LambdaExpression
+from nltk.sem.logic import ConstantExpression, Expression, LambdaExpression
 
-from dialog.language.grounding import Goal, Grounder, NotGrounded
+from dialog.language.grounding import Goal, Grounder, NotGrounded, body_of, head_of
 from dialog.language.parser import Parser, Reading
 from dialog.language.words import ITEM, PERSON, PLACE, normalize
 
@@ -125,9 +125,8 @@ class DialogAgent:
 
     def _add_meaning(self, meaning: Expression, weight: float) -> None:
         if isinstance(meaning, LambdaExpression):  # a verb still seeking some of its words
-            while isinstance(meaning, LambdaExpression):
-                meaning = meaning.term
-            action = _head(meaning)
+            meaning = body_of(meaning)
+            action = head_of(meaning)
             if action in SLOTS:
                 self.belief.action[action] += weight
                 known = self.grounder.symbols.kind
@@ -135,16 +134,13 @@ class DialogAgent:
                     if isinstance(argument, ConstantExpression) and argument.variable.name in known:
                         self._add_meaning(argument, weight)
             return
-        action = _head(meaning)
+        action = head_of(meaning)
         if action in SLOTS:
-            try:
-                goals, _ = self.grounder.goals(meaning)
-            except NotGrounded:
-                return
+            goals = self.grounder.goals(meaning)
             if goals:
                 self.belief.action[action] += weight
             for goal in goals:
-                for slot, value in _slots(goal).items():
+                for slot, value in goal.slots().items():
                     self.belief.slots[slot][value] += weight / len(goals)
             return
         try:  # a noun phrase: an answer, or a part of a command
@@ -265,22 +261,6 @@ class DialogAgent:
     def _list(self, names: list[str]) -> str:
         said = [self._name(n) for n in names]
         return ", ".join(said[:-1]) + " or " + said[-1]
-
-
-def _head(meaning: Expression) -> str:
-    function = meaning.uncurry()[0] if isinstance(meaning, ApplicationExpression) else meaning
-    return function.variable.name if isinstance(function, ConstantExpression) else ""
-
-
-def _slots(goal: Goal) -> dict[str, str]:
-    if goal.action == "walk":
-        return {"location": goal.location} if goal.location else {}
-    if goal.action == "search":
-        return {k: v for k, v in (("person", goal.person), ("location", goal.location)) if v}
-    out = {"item": goal.item} if goal.item else {}
-    if goal.person or goal.location:
-        out["recipient"] = goal.person or goal.location
-    return out
 
 
 def _slots_for(kind: str, asked: str) -> tuple[str, ...]:

@@ -17,3 +17,15 @@ class Goal:
 
     def as_dict(self) -> dict:
         return {"action": self.action, "location": self.location, "item": self.item, "person": self.person}
+
+    def slots(self) -> dict[str, str]:
+        """The parts a dialog asks for, filled: location, item, person, and a delivery's recipient
+        (its person, else its place)."""
+        if self.action == "walk":
+            return {"location": self.location} if self.location else {}
+        if self.action == "search":
+            return {k: v for k, v in (("person", self.person), ("location", self.location)) if v}
+        out = {"item": self.item} if self.item else {}
+        if self.person or self.location:
+            out["recipient"] = self.person or self.location
+        return out

@@ -79,22 +79,19 @@ class Grounder:
 
     # -- actions ---------------------------------------------------------------------------------
 
-    def goals(self, meaning: Expression) -> tuple[list[Goal], Referent | None]:
-        """The goals a command's meaning may be, and the ambiguous referent if there is one."""
-        function, args = meaning.uncurry() if isinstance(meaning, ApplicationExpression) else (meaning, [])
-        if not isinstance(function, ConstantExpression) or function.variable.name not in ACTIONS:
-            raise NotGrounded(f"{meaning} is not something to do")
-        action = function.variable.name
-        if len(args) != len(ACTIONS[action]):
-            raise NotGrounded(f"{action} takes {len(ACTIONS[action])} arguments")
-        referents = [self.refer(a) if not _is(a, "anywhere") else Referent([""], kinds=[PLACE]) for a in args]
-        ambiguous = next((r for r in referents if len(r.names) > 1), None)
-        goals = []
-        for names in itertools.product(*(r.names for r in referents)):
-            goal = self._goal(action, list(names))
-            if goal is not None:
-                goals.append(goal)
-        return goals, ambiguous
+    def goals(self, meaning: Expression) -> list[Goal]:
+        """The goals a command's meaning may be (several when a description fits several places; none
+        when it is not an action, or names or describes nothing in the building)."""
+        action = head_of(meaning)
+        args = meaning.uncurry()[1] if isinstance(meaning, ApplicationExpression) else []
+        if action not in ACTIONS or len(args) != len(ACTIONS[action]):
+            return []
+        try:
+            referents = [self.refer(a) if not _is(a, "anywhere") else Referent([""], kinds=[PLACE]) for a in args]
+        except NotGrounded:
+            return []
+        goals = [self._goal(action, list(names)) for names in itertools.product(*(r.names for r in referents))]
+        return [goal for goal in goals if goal is not None]
 
     def _goal(self, action: str, names: list[str]) -> Goal | None:
         """A goal when the arguments are of the kinds the action takes (None if not)."""
@@ -151,14 +148,13 @@ class Grounder:
 class _Translator:
     """Turns descriptions into ASP rules, one predicate `the_N/1` per description."""
 
-    _counter = itertools.count()
-
     def __init__(self, grounder: Grounder, rules: list[str]):
         self.grounder, self.rules = grounder, rules
-        self.fresh = itertools.count()
+        self.fresh = itertools.count()  # variables
+        self.named = itertools.count()  # the predicates of this one program
 
     def description(self, expression: LambdaExpression) -> str:
-        name = f"the_{next(self._counter)}"
+        name = f"the_{next(self.named)}"
         x = self._var()
         literals, special = self.body(expression.term, {expression.variable.name: x})
         candidates = f"cand_{name}"
@@ -224,7 +220,7 @@ class _Translator:
         spots = [s for s in (self.grounder.position(n) for n in referent.names) if s is not None]
         if not spots:
             raise NotGrounded(f"nothing is {reference}")
-        name = f"dist_{next(self._counter)}"
+        name = f"dist_{next(self.named)}"
         c, b = self.grounder.symbols.to_constant, self.grounder.building
         for place in list(b.locations) + list(b.objects):
             here = self.grounder.position(place)
@@ -232,6 +228,19 @@ class _Translator:
             if near and place not in referent.names:
                 self.rules.append(f"{name}({c[place]},{round(min(near) * 10)}).")
         return name
+
+
+def body_of(meaning: Expression) -> Expression:
+    """A meaning without its leading lambdas: `\\i p.bring(i,p)` -> `bring(i,p)`."""
+    while isinstance(meaning, LambdaExpression):
+        meaning = meaning.term
+    return meaning
+
+
+def head_of(meaning: Expression) -> str:
+    """The name of what a meaning applies (`bring` of `bring(i_coffee,p_bob)`), or ""."""
+    function = meaning.uncurry()[0] if isinstance(meaning, ApplicationExpression) else meaning
+    return function.variable.name if isinstance(function, ConstantExpression) else ""
 
 
 def _is(expression: Expression, constant: str) -> bool:

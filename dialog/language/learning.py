@@ -16,7 +16,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from dialog.language.agent import Said
-from dialog.language.grounding import Goal, Grounder, NotGrounded
+from dialog.language.grounding import ACTIONS, Goal, Grounder, NotGrounded, body_of, head_of
 from dialog.language.lexicon import Lexicon, verb_entries
 from dialog.language.parser import Parser
 from dialog.language.words import Entry, tokens
@@ -127,7 +127,7 @@ class Learner:
 
     def learn(self, conversation: list[Said], goal: Goal) -> list[Entry]:
         """Learn from one conversation that ended in `goal`, confirmed; the entries it added."""
-        values = _values(goal)
+        values = goal.slots()
         pairs = []
         for said in conversation:
             if said.asked == "command":
@@ -173,7 +173,7 @@ class Learner:
         if goal in self._goals(pair.text):
             return []
         covered = self._covered(pair.text)
-        missing = [(slot, value) for slot, value in _values(goal).items() if value not in covered]
+        missing = [(slot, value) for slot, value in goal.slots().items() if value not in covered]
         if goal.action not in covered:
             missing.append(("action", goal.action))
         options = []
@@ -232,23 +232,20 @@ class Learner:
     def _goals(self, text: str, entries: list[Entry] | None = None) -> list[Goal]:
         """The goals `text` parses to (with `entries` added: strictly, no known word dropped)."""
         reading = self._with(entries).read(text, drop=entries is None)
-        return [goal for parse in reading.parses for goal in _grounded(self.grounder, parse.meaning)]
+        return [goal for parse in reading.parses for goal in self.grounder.goals(parse.meaning)]
 
     def _covered(self, text: str) -> set[str]:
         """Actions and names the known words of `text` already say."""
         reading = self.parser.read(text)
         covered: set[str] = set()
         for meaning in [p.meaning for p in reading.parses] + [f.meaning for f in reading.fragments]:
-            body = meaning
-            while hasattr(body, "term") and not hasattr(body, "first"):
-                body = body.term
-            text_of = str(body)
-            covered |= {a for a in ("walk", "bring", "search") if text_of.startswith(a + "(")}
+            if head_of(body_of(meaning)) in ACTIONS:
+                covered.add(head_of(body_of(meaning)))
             try:
                 covered |= set(self.grounder.refer(meaning).names)
             except NotGrounded:
-                for goal in _grounded(self.grounder, meaning):
-                    covered |= {v for v in _values(goal).values()}
+                for goal in self.grounder.goals(meaning):
+                    covered |= set(goal.slots().values())
         return covered
 
     # -- the weights ---------------------------------------------------------------------------
@@ -264,8 +261,8 @@ class Learner:
             for pair in commands:
                 target = Goal(**pair.goal)
                 parses = parser.read(pair.text).parses
-                right = [p for p in parses if target in _grounded(self.grounder, p.meaning)]
-                if not right or target in _grounded(self.grounder, parses[0].meaning):
+                right = [p for p in parses if target in self.grounder.goals(p.meaning)]
+                if not right or target in self.grounder.goals(parses[0].meaning):
                     continue
                 mistakes += 1
                 change = Counter(right[0].features)
@@ -277,26 +274,6 @@ class Learner:
                 break
         self.learned.weights = {k: v for k, v in weights.items() if v}
         self.parser = self._parser()
-
-
-def _grounded(grounder: Grounder, meaning) -> list[Goal]:
-    try:
-        return grounder.goals(meaning)[0]
-    except NotGrounded:
-        return []
-
-
-def _values(goal: Goal) -> dict[str, str]:
-    out = {}
-    if goal.item:
-        out["item"] = goal.item
-    if goal.action == "bring" and (goal.person or goal.location):
-        out["recipient"] = goal.person or goal.location
-    elif goal.action == "walk" and goal.location:
-        out["location"] = goal.location
-    elif goal.action == "search" and goal.person:
-        out["person"] = goal.person
-    return out
 
 
 def _before_to(words: list[str], run: list[str]) -> bool:

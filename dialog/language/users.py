@@ -106,7 +106,7 @@ class SimulatedUser:
         return f"{self.filler} {said}".strip()
 
     def answer(self, question: str, goal: Goal, agent: DialogAgent) -> str:
-        if question.endswith("?") and question.split(" ")[-1:] and "You want me to" in question:
+        if "You want me to" in question:
             return "yes" if agent.proposal() == goal else "no"
         if "Which do you mean" in question:
             options = agent.options
@@ -117,7 +117,7 @@ class SimulatedUser:
             return "neither"
         if "bring" in question and "Who" in question:
             return self._person(goal.person) if goal.person else self._place(goal.location)
-        if question.startswith("What should I bring") or "What should I bring" in question:
+        if "What should I bring" in question:
             return self._item(goal.item) if goal.item else "nothing"
         if "Where should I go" in question:
             return self._place(goal.location) if goal.location else "nowhere"

@@ -114,10 +114,8 @@ def building_words(building: Building) -> tuple[list[Entry], Symbols]:
         entries.append(Entry(predicate + "s", "N", rf"\x.{predicate}(x)", "building"))  # "one of the labs"
         entries.append(Entry(predicate, "NP/NP", r"\x.x", "building"))  # "office 103"
     for thing in building.objects.values():
-        c = symbols.add(thing.name, THING, "t")
-        word = phrase(re.sub(r"^o\d+_", "", thing.name))
-        entries.append(Entry(word, "N", rf"\x.is_thing(x,{_kind_of(word)})", "building"))
-        symbols.kind[c] = THING
+        symbols.add(thing.name, THING, "t")
+        entries.append(Entry(thing_word(thing.name), "N", rf"\x.is_thing(x,{thing_kind(thing.name)})", "building"))
     for floor in building.floors:
         c = symbols.add(floor, FLOOR, "f")
         for word in (f"floor {floor}", f"{floor} floor", f"level {floor}"):
@@ -125,10 +123,11 @@ def building_words(building: Building) -> tuple[list[Entry], Symbols]:
     return entries, symbols
 
 
+def thing_word(thing_name: str) -> str:
+    """What a thing is called: its name without the floor's prefix (o1_coffee_machine -> coffee_machine)."""
+    return phrase(re.sub(r"^o\d+_", "", thing_name))
+
+
 def thing_kind(thing_name: str) -> str:
-    """The word a thing is called by, as the `is_thing` facts say it (o1_printer -> printer)."""
-    return _kind_of(phrase(re.sub(r"^o\d+_", "", thing_name)))
-
-
-def _kind_of(word: str) -> str:
-    return "k_" + word
+    """The constant for what a thing is, as the `is_thing` facts say it (o1_printer -> k_printer)."""
+    return "k_" + thing_word(thing_name)
