@@ -203,16 +203,10 @@ class Learner:
         return max(difflib.SequenceMatcher(None, said, name).ratio() for name in self._names_of(value))
 
     def _names_of(self, value: str) -> list[str]:
-        b = self.building
-        names = [value.replace("_", " ")]
-        if value in b.items:
-            names += b.items[value].aliases
-        if value in b.people:
-            p = b.people[value]
-            names += [p.full_name, *p.nicknames]
-        if value in b.locations:
-            names += b.locations[value].names + [b.locations[value].kind]
-        return [n.lower() for n in names if n]
+        """What the value is called: the lexicon's names for it (learned ones too), and its own name."""
+        constant = self.grounder.symbols.to_constant[value]
+        names = [e.word.replace("_", " ") for e in self.parser.lexicon.entries if e.meaning == constant]
+        return [value.replace("_", " ").lower(), *names]
 
     def _with(self, entries: list[Entry] | None) -> Parser:
         if not entries:
