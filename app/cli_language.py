@@ -34,21 +34,21 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     lexicon.add_argument("--lexicon", metavar="DIR", help="learned lexicon folder (default: <data>/learned)")
 
 
-def lexicon_file(folder: str | None) -> Path:
+def lexicon_path(folder: str | None) -> Path:
+    from dialog.language.learning import lexicon_file
     from world.storage import data_dir
 
-    return (Path(folder) if folder else data_dir() / "learned") / "lexicon.json"
+    return lexicon_file(folder, data_dir())
 
 
 def _learned(folder: str | None):
-    from dialog.language.learning import CorruptLexicon, Learned, load
+    from dialog.language.learning import load_kept
 
-    path = lexicon_file(folder)
-    try:
-        return load(path), path
-    except CorruptLexicon as exc:
-        print(f"bwi: {exc}; using the bootstrap lexicon", file=sys.stderr)
-        return Learned(), path
+    path = lexicon_path(folder)
+    learned, problem = load_kept(path)
+    if problem:
+        print(f"bwi: {problem}", file=sys.stderr)
+    return learned, path
 
 
 def _building(args: argparse.Namespace):
@@ -118,7 +118,7 @@ def chat(args: argparse.Namespace) -> int:
 
 
 def lexicon(args: argparse.Namespace) -> int:
-    path = lexicon_file(args.lexicon)
+    path = lexicon_path(args.lexicon)
     if args.action == "reset":
         existed = path.exists()
         path.unlink(missing_ok=True)

@@ -81,23 +81,22 @@ class _Talking(Skill):
             self._request.cancel()
 
     def lexicon_path(self) -> Path | None:
+        from dialog.language.learning import lexicon_file
+
         folder = str(self.get_input("lexicon"))
-        if folder == "none":
-            return None
-        return (Path(folder) if folder else self.context.data / "learned") / "lexicon.json"
+        return None if folder == "none" else lexicon_file(folder, self.context.data)
 
     def learned(self) -> Any:
         """The lexicon learned so far (dialog.language.learning.Learned)."""
-        from dialog.language.learning import CorruptLexicon, Learned, load
+        from dialog.language.learning import Learned, load_kept
 
         path = self.lexicon_path()
         if path is None:
             return self.context.lexicon or Learned()
-        try:
-            return load(path)
-        except CorruptLexicon as exc:
-            self.emit("lexicon_unreadable", reason=str(exc))
-            return Learned()
+        learned, problem = load_kept(path)
+        if problem:
+            self.emit("lexicon_unreadable", reason=problem)
+        return learned
 
     @classmethod
     def check_literals(cls, literals: dict[str, Any]) -> dict[str, str]:

@@ -106,6 +106,19 @@ def load(path: Path) -> Learned:
     return Learned.from_json(data, str(path))
 
 
+def lexicon_file(folder: str | Path | None, data: Path) -> Path:
+    """Where a learned lexicon is kept: in `folder`, else in the data folder's learned/."""
+    return (Path(folder) if folder else data / "learned") / "lexicon.json"
+
+
+def load_kept(path: Path) -> tuple[Learned, str]:
+    """The lexicon kept at `path`, or, if it cannot be read, a new one and why (the file named)."""
+    try:
+        return load(path), ""
+    except CorruptLexicon as exc:
+        return Learned(), f"{exc}; using the bootstrap lexicon"
+
+
 def save(path: Path, learned: Learned) -> None:
     save_json(path, learned.to_json())
 
