@@ -9,7 +9,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from dialog.language.agent import DialogAgent
+from dialog.language.agent import DialogAgent, Said
 from dialog.language.grounding import Goal, Grounder
 from dialog.language.learning import CorruptLexicon, Learner, bootstrap_pairs, load, save
 from dialog.language.lexicon import Lexicon
@@ -142,6 +142,16 @@ def test_a_new_verb_is_learned_from_a_command_that_needed_questions(default):
     assert reply.goal == Goal("bring", item="tea", person="dan")
     assert {e.word for e in learner.learn(agent.conversation, reply.goal)} == {"fetch"}
     assert str(learner.parser.read("fetch tea for dan").parses[0]) == "bring(i_tea,p_dan)"
+
+
+def test_a_command_that_leaves_a_part_out_teaches_only_what_it_says(default):
+    learner = Learner(default)
+    goal = Goal("bring", item="tea", person="bob")  # bob came from a later answer
+    added = learner.learn([Said("i would like you to get earl grey", "command"), Said("bob", "recipient")], goal)
+    # not "get bob tea" with earl = bob and grey = tea: a run of unknown words names one thing
+    assert {(e.word, e.meaning) for e in added if e.category == "NP"} == {("earl_grey", "i_tea")}
+    added = learner.learn([Said("um bring hoagie to robert bron", "command")], Goal("bring", item="sandwich", person="bob"))
+    assert {(e.word, e.meaning) for e in added} == {("hoagie", "i_sandwich"), ("robert_bron", "p_bob")}
 
 
 def test_the_learned_lexicon_is_saved_versioned_and_a_corrupt_one_is_named(default, tmp_path):

@@ -15,6 +15,8 @@ from collections import Counter
 from dataclasses import dataclass, field
 from pathlib import Path
 
+from nltk.sem.logic import ConstantExpression
+
 from dialog.language.agent import Said
 from dialog.language.grounding import ACTIONS, Goal, Grounder, NotGrounded, body_of, head_of
 from dialog.language.lexicon import Lexicon, verb_entries
@@ -170,15 +172,15 @@ class Learner:
         right (candidates: each run of up to MAX_WORDS unknown words, for each part of the goal the
         known words do not say; the fewest words, the most like the value's names, first)."""
         words = tokens(pair.text, self.parser.lexicon.multiword)
-        runs = [sub for run in _unknown_runs(words, self.parser.lexicon) for sub in _sub_runs(run)
-                if not set(sub) & CLOSED]
-        if not runs:
+        spans = [span for start, run in _unknown_runs(words, self.parser.lexicon) for span in _spans(start, run)
+                 if not set(span.words) & CLOSED]
+        if not spans:
             return []
         if pair.goal is None:  # an answer: unknown words that name the value
             if self._means(pair.text, pair.value):
                 return []
-            for run in sorted(runs, key=lambda r: (-len(r), -self._similarity(r, pair.value), -words.index(r[-1]))):
-                entry = self._name(run, pair.value)
+            for span in sorted(spans, key=lambda s: (-len(s.words), -self._similarity(s.words, pair.value), -s.end)):
+                entry = self._name(span.words, pair.value)
                 if self._means(pair.text, pair.value, [entry]):
                     return [entry]
             return []
@@ -187,26 +189,56 @@ class Learner:
             return []
         covered = self._covered(pair.text)
         missing = [(slot, value) for slot, value in goal.slots().items() if value not in covered]
+        options = {}
         if goal.action not in covered:
-            missing.append(("action", goal.action))
-        options = []
+            options["action"] = [(span, [Entry(span.words[0], e.category, e.meaning, "learned")
+                                         for e in verb_entries(goal.action)]) for span in spans if len(span.words) == 1]
         for slot, value in missing:
-            if slot == "action":
-                options.append([[Entry(r[0], e.category, e.meaning, "learned") for e in verb_entries(value)]
-                                for r in runs if len(r) == 1])
-            else:
-                # a misspelling of one of its names first; else where a name goes, as many words as there are
-                ranked = sorted(runs, key=lambda r: (self._similarity(r, value) < SIMILAR, not _before_to(words, r),
-                                                     -len(r), -self._similarity(r, value)))
-                options.append([[self._name(r, value)] for r in ranked])
-        for choice in itertools.islice(itertools.product(*options), MAX_TRIES):
-            words_used = [e.word for group in choice for e in group[:1]]
-            if len(set(words_used)) < len(words_used):
-                continue  # one word, one meaning
-            entries = [e for group in choice for e in group]
-            if goal in self._goals(pair.text, entries):
-                return entries
+            # a misspelling of one of its names first; else where a name goes, as many words as there are
+            ranked = sorted(spans, key=lambda s: (self._similarity(s.words, value) < SIMILAR, not _before_to(words, s),
+                                                  -len(s.words), -self._similarity(s.words, value)))
+            options[value] = [(span, [self._name(span.words, value)]) for span in ranked]
+        # The whole goal first; a command may leave a part out ("get earl grey" for bob's tea), so then
+        # fewer of the parts, as long as what the words say agrees with the goal.
+        names = [key for key in options if key != "action"]
+        for size in range(len(names), -1, -1):
+            for said in itertools.combinations(names, size):
+                keys = [k for k in options if k == "action" or k in said]
+                if not keys:
+                    continue
+                found = self._explain(pair.text, goal, [options[k] for k in keys], whole=size == len(names))
+                if found is not None:
+                    return found
         return []
+
+    def _explain(self, text: str, goal: Goal, options: list, whole: bool) -> list[Entry] | None:
+        """The first choice of one candidate per part with which the text means the goal (`whole`) or
+        a part of it; unknown words name one thing each, and a run of them at most one name."""
+        for choice in itertools.islice(itertools.product(*options), MAX_TRIES):
+            spans = [span for span, _ in choice]
+            if any(a.overlaps(b) for a, b in itertools.combinations(spans, 2)):
+                continue
+            named = [s.run for s, entries in choice if entries[0].category == "NP"]
+            if len(set(named)) < len(named):
+                continue  # "get earl grey": one tea, not bob and tea
+            entries = [e for _, group in choice for e in group]
+            if goal in self._goals(text, entries) if whole else self._agrees(text, goal, entries):
+                return entries
+        return None
+
+    def _agrees(self, text: str, goal: Goal, entries: list[Entry]) -> bool:
+        """Whether, with `entries`, the text says the goal's action with some of its parts, and nothing else."""
+        reading = self._with(entries).read(text, drop=False)
+        values = set(goal.slots().values())
+        for meaning in [p.meaning for p in reading.parses] + [f.meaning for f in reading.fragments]:
+            body = body_of(meaning)
+            if head_of(body) != goal.action:
+                continue
+            said = {self.grounder.symbols.to_name.get(a.variable.name) for a in body.uncurry()[1]
+                    if isinstance(a, ConstantExpression)}
+            if said and said <= values:
+                return True
+        return False
 
     def _name(self, run: list[str], value: str) -> Entry:
         return Entry("_".join(run), "NP", self.grounder.symbols.to_constant[value], "learned")
@@ -283,26 +315,40 @@ class Learner:
         self.parser = self._parser()
 
 
-def _before_to(words: list[str], run: list[str]) -> bool:
-    """Whether the run ends the utterance or comes right before "to" / "for" (where an item's name is)."""
-    end = words.index(run[-1]) + 1
-    return end == len(words) or words[end] in ("to", "for")
+@dataclass(frozen=True)
+class Span:
+    """Unknown words next to each other: which run of unknown words they are from, and where."""
+
+    run: int
+    start: int
+    words: tuple[str, ...]
+
+    @property
+    def end(self) -> int:
+        return self.start + len(self.words)
+
+    def overlaps(self, other: Span) -> bool:
+        return self.start < other.end and other.start < self.end
 
 
-def _sub_runs(run: list[str]) -> list[list[str]]:
-    return [run[i:j] for i in range(len(run)) for j in range(i + 1, min(i + MAX_WORDS, len(run)) + 1)]
+def _before_to(words: list[str], span: Span) -> bool:
+    """Whether the span ends the utterance or comes right before "to" / "for" (where an item's name is)."""
+    return span.end == len(words) or words[span.end] in ("to", "for")
 
 
-def _unknown_runs(words: list[str], lexicon: Lexicon) -> list[list[str]]:
-    """Maximal runs of words the lexicon does not know (glue words end a run)."""
+def _spans(start: int, run: list[str]) -> list[Span]:
+    return [Span(start, start + i, tuple(run[i:j]))
+            for i in range(len(run)) for j in range(i + 1, min(i + MAX_WORDS, len(run)) + 1)]
+
+
+def _unknown_runs(words: list[str], lexicon: Lexicon) -> list[tuple[int, list[str]]]:
+    """Maximal runs of words the lexicon does not know (glue words end a run), with where each starts."""
     runs, run = [], []
-    for word in words:
-        if lexicon.knows(word) or word in GLUE:
+    for i, word in enumerate(words + [""]):
+        if not word or lexicon.knows(word) or word in GLUE:
             if run:
-                runs.append(run)
+                runs.append((i - len(run), run))
             run = []
         else:
             run.append(word)
-    if run:
-        runs.append(run)
     return runs
