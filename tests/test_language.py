@@ -150,7 +150,8 @@ def test_a_command_that_leaves_a_part_out_teaches_only_what_it_says(default):
     added = learner.learn([Said("i would like you to get earl grey", "command"), Said("bob", "recipient")], goal)
     # not "get bob tea" with earl = bob and grey = tea: a run of unknown words names one thing
     assert {(e.word, e.meaning) for e in added if e.category == "NP"} == {("earl_grey", "i_tea")}
-    added = learner.learn([Said("um bring hoagie to robert bron", "command")], Goal("bring", item="sandwich", person="bob"))
+    sandwich = Goal("bring", item="sandwich", person="bob")
+    added = learner.learn([Said("um bring hoagie to robert bron", "command")], sandwich)
     assert {(e.word, e.meaning) for e in added} == {("hoagie", "i_sandwich"), ("robert_bron", "p_bob")}
 
 
