@@ -1,112 +1,152 @@
-"""A simulated arm for exploring objects the way the I Spy robot did: reach, grasp, lift, drop,
-push, press, each sensing wrist forces and joint positions.
+"""The simulated arm: a Franka Panda at a table (hal/sim/tabletop), exploring a building's object
+the way the I Spy robot did: reach, then look, grasp, lift, hold, lower, drop, push, press, each run
+as physics and each sensing the wrist's force and the joints.
 
-Objects are the building's named objects. Each has a fixed, made-up physical make-up (width,
-weight, stiffness) derived from its name, so the same object always feels the same; readings
-carry sensor noise from the world's seed.
+An object is a thing the arm can handle when the things table (hal/sim/tabletop/things.yaml) has
+its make: by the object's name without its floor prefix (`o1_mug` is a `mug`), or, for an object
+a building names otherwise, by the longest make its name ends with (`o3_red_water_bottle`). Each
+reach puts the object on the table before the arm; a behaviour's request finishes when the
+behaviour's simulated time has passed, and fails with the reason when it did not work (nothing
+reached, out of reach, too wide to grasp, slipped).
 """
 
 from __future__ import annotations
 
 import math
-import zlib
 
 import numpy as np
+import pybullet
 
 from hal.interfaces import ArmReading
 from hal.request import Request
+from hal.sim.tabletop.features import features
+from hal.sim.tabletop.scene import ARM, FINGERS, HZ, Recording, Tabletop
+from hal.sim.tabletop.things import Make, load_things
 from hal.sim.world import SimWorld
 
-REACH = 1.0  # metres from the robot's centre
-DURATION = {"reach": 2.0, "grasp": 1.5, "lift": 2.0, "drop": 1.0, "push": 1.5, "press": 1.0}
-ARM_JOINTS = 6
-
-
-def make_up(name: str) -> tuple[float, float, float]:
-    """(width m, mass kg, stiffness 0..1) of an object, fixed by its name."""
-    rng = np.random.default_rng(zlib.crc32(name.encode()))
-    return float(rng.uniform(0.03, 0.12)), float(rng.uniform(0.05, 1.5)), float(rng.uniform(0.0, 1.0))
+REACH = 1.0  # metres from the robot's centre to an object it can put on its table
+FELT = HZ // 4  # a reading reports the wrist's strongest quarter second of the behaviour
 
 
 class SimArm:
     def __init__(self, world: SimWorld, robot: str):
         self.world, self.robot = world, robot
         self.rng = world.spawn_rng()
+        self.things: dict[str, Make] | None = None  # read at the first reach
+        self.table: Tabletop | None = None
         self.target: str | None = None
-        self.holding = False
-        self.lifted = False
+        self.recordings: list[Recording] = []
 
-    def _reading(self, success: bool, force: np.ndarray, fingers: float, message: str = "") -> ArmReading:
-        joints = np.concatenate([np.linspace(0.2, -0.4, ARM_JOINTS), [fingers, fingers]])
-        noise = self.rng.normal(0, 0.01, joints.shape)
-        return ArmReading(success, force + self.rng.normal(0, 0.05, 6), joints + noise, message)
-
-    def _act(self, action: str, outcome) -> Request[ArmReading]:
-        request: Request[ArmReading] = Request(action)
-        self.world.emit({"kind": "hal", "robot": self.robot, "command": f"arm_{action}",
-                         **({"object": self.target} if self.target else {})})
-        reading = outcome()
-        self.world.at(DURATION[action], lambda: request.finish(reading) if reading.success
-                      else request.fail(reading.message))
-        return request
+    # -- the behaviours ---------------------------------------------------------------------------
 
     def reach(self, target: str) -> Request[ArmReading]:
-        def outcome() -> ArmReading:
-            thing = self.world.building.objects.get(target)
-            pose = self.world.robot_poses[self.robot]
-            if thing is None or thing.floor != pose.floor or \
-                    math.hypot(thing.pose.x - pose.x, thing.pose.y - pose.y) > REACH:
-                return self._reading(False, np.zeros(6), 0.1, f"{target} is out of reach")
-            self.target = target
-            return self._reading(True, np.zeros(6), 0.1)
+        """Put `target` on the table before the arm and look at it."""
+        make, reason = self._make_of(target)
+        if make is None:
+            return self._failed("reach", reason, target)
+        if self.table is not None:
+            self.table.close()
+        self.table, self.target, self.recordings = Tabletop(make, self.rng), target, []
+        return self._behave("look")
 
-        return self._act("reach", outcome)
+    def look(self) -> Request[ArmReading]:
+        return self._behave("look")
 
     def grasp(self) -> Request[ArmReading]:
-        def outcome() -> ArmReading:
-            if self.target is None:
-                return self._reading(False, np.zeros(6), 0.0, "nothing reached")
-            width, _, stiffness = make_up(self.target)
-            self.holding = True
-            squeeze = 2.0 + 8.0 * stiffness
-            return self._reading(True, np.array([0, 0, 0, 0, 0, squeeze * 0.01]) + [squeeze, -squeeze, 0, 0, 0, 0],
-                                 width / 2 * (0.9 + 0.1 * (1 - stiffness)))
-
-        return self._act("grasp", outcome)
+        return self._behave("grasp", lambda t: None if self._touching(t) else
+                            f"could not close the fingers on {self.target}")
 
     def lift(self) -> Request[ArmReading]:
-        def outcome() -> ArmReading:
-            if not self.holding or self.target is None:
-                return self._reading(False, np.zeros(6), 0.0, "not holding anything")
-            width, mass, _ = make_up(self.target)
-            self.lifted = True
-            return self._reading(True, np.array([0, 0, -9.81 * mass, 0.1 * mass, 0, 0]), width / 2)
+        return self._behave("lift", self._held, needs_hold=True)
 
-        return self._act("lift", outcome)
+    def hold(self) -> Request[ArmReading]:
+        return self._behave("hold", self._held, needs_hold=True)
+
+    def lower(self) -> Request[ArmReading]:
+        return self._behave("lower", needs_hold=True)
 
     def drop(self) -> Request[ArmReading]:
-        def outcome() -> ArmReading:
-            if not self.holding:
-                return self._reading(False, np.zeros(6), 0.1, "not holding anything")
-            self.holding = self.lifted = False
-            return self._reading(True, np.zeros(6), 0.1)
-
-        return self._act("drop", outcome)
+        return self._behave("drop", needs_hold=True)
 
     def push(self) -> Request[ArmReading]:
-        def outcome() -> ArmReading:
-            if self.target is None:
-                return self._reading(False, np.zeros(6), 0.0, "nothing reached")
-            _, mass, _ = make_up(self.target)
-            return self._reading(True, np.array([3.0 * mass + 0.5, 0, 0, 0, 0, 0]), 0.0)
-
-        return self._act("push", outcome)
+        return self._behave("push")
 
     def press(self) -> Request[ArmReading]:
-        def outcome() -> ArmReading:
-            if self.target is None:
-                return self._reading(False, np.zeros(6), 0.0, "nothing reached")
-            _, _, stiffness = make_up(self.target)
-            return self._reading(True, np.array([0, 0, 2.0 + 18.0 * stiffness, 0, 0, 0]), 0.0)
+        return self._behave("press")
 
-        return self._act("press", outcome)
+    def close(self) -> None:
+        if self.table is not None:
+            self.table.close()
+            self.table = None
+
+    @property
+    def holding(self) -> bool:
+        return self.table is not None and self.table.holding
+
+    def features(self) -> dict[tuple[str, str], np.ndarray]:
+        """What the behaviours since the last reach sensed, in the I Spy dataset's layout."""
+        return features(self.recordings)
+
+    # -- running them -----------------------------------------------------------------------------
+
+    def _behave(self, behaviour: str, check=None, needs_hold: bool = False) -> Request[ArmReading]:
+        table = self.table
+        if table is None:
+            return self._failed(behaviour, "nothing reached")
+        if needs_hold and not self._touching(table):
+            return self._failed(behaviour, f"not holding {self.target}")
+        record = getattr(table, behaviour)()
+        self.recordings.append(record)
+        reason = check(table) if check else None
+        reading = self._reading(record, reason)
+        request: Request[ArmReading] = Request(behaviour)
+        self._emit(behaviour, self.target)
+        self.world.at(len(record.contact) / HZ, lambda: request.fail(reason) if reason else request.finish(reading))
+        return request
+
+    def _held(self, table: Tabletop) -> str | None:
+        return None if table.holding else f"{self.target} slipped from the fingers"
+
+    def _touching(self, table: Tabletop) -> bool:
+        return all(pybullet.getContactPoints(table.arm, table.thing, f, -1, physicsClientId=table.client)
+                   for f in FINGERS)
+
+    def _reading(self, record: Recording, reason: str | None) -> ArmReading:
+        table = self.table
+        states = pybullet.getJointStates(table.arm, ARM + FINGERS, physicsClientId=table.client)
+        joints = np.array([s[0] for s in states])
+        return ArmReading(reason is None, _strongest(record.wrist), joints, reason or "")
+
+    def _failed(self, action: str, reason: str, target: str | None = None) -> Request[ArmReading]:
+        request: Request[ArmReading] = Request(action)
+        self._emit(action, target or self.target)
+        self.world.at(0.5, lambda: request.fail(reason))
+        return request
+
+    def _emit(self, action: str, target: str | None) -> None:
+        self.world.emit({"kind": "hal", "robot": self.robot, "command": f"arm_{action}",
+                         **({"object": target} if target else {})})
+
+    def _make_of(self, target: str) -> tuple[Make | None, str]:
+        thing = self.world.building.objects.get(target)
+        pose = self.world.robot_poses[self.robot]
+        if thing is None or thing.floor != pose.floor or \
+                math.hypot(thing.pose.x - pose.x, thing.pose.y - pose.y) > REACH:
+            return None, f"{target} is out of reach"
+        if self.things is None:
+            self.things = load_things()
+        bare = target.split("_", 1)[1] if "_" in target else target
+        if bare in self.things:
+            return self.things[bare], ""
+        ends = [name for name in self.things if target.endswith(name)]
+        if ends:
+            return self.things[max(ends, key=len)], ""
+        return None, f"{target} is not something the arm can handle (hal/sim/tabletop/things.yaml has no make for it)"
+
+
+def _strongest(wrist: np.ndarray) -> np.ndarray:
+    """The wrist's force and torque, averaged over a quarter second, where the force was strongest."""
+    window = min(FELT, len(wrist))
+    kernel = np.ones(window) / window
+    smooth = np.stack([np.convolve(wrist[:, i], kernel, mode="valid") for i in range(6)], axis=1)
+    return smooth[int(np.argmax(np.linalg.norm(smooth[:, :3], axis=1)))]

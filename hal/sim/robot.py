@@ -143,6 +143,8 @@ class SimBackend:
     def close(self) -> None:
         if self._pool is not None:
             self._pool.shutdown()
+        for robot in self.robots:
+            robot.arm.close()
         self.world.close()
 
 
