@@ -25,6 +25,7 @@ that is how a mission tests monitoring and replanning.
       wants: {bob: {item: coffee, room: l1_101, person: alice}}   # what people ask the robot for
       # ... and, to a dialog in words (understand_command), what they say, in turn:
       #   wants: {bob: {item: calendar, person: alice, says: ["bring the calander to alice", "calendar"]}}
+      ispy: ../../shared/data/ispy   # I Spy players' words, for the things made like its objects
 
 Names are checked against the building, so a typo is a load-time error with the nearest name.
 """
@@ -41,7 +42,8 @@ from world.knowledge import KnowledgeBase
 from world.yaml_source import YList, YMap
 
 KEYS = ("unknown", "passto", "battery", "closed", "open", "locked", "items", "holding", "costs")
-WORLD_KEYS = ("closed", "opened", "people", "battery", "error_rate", "misheard", "misplaced", "wants", "colleagues")
+WORLD_KEYS = ("closed", "opened", "people", "battery", "error_rate", "misheard", "misplaced", "wants", "colleagues",
+              "ispy")
 
 
 @dataclass(frozen=True)
@@ -185,6 +187,8 @@ def read_world(raw: object, where: tuple[int, int], file: str, building: Buildin
                     r.check(str(name), building.people if building else None, "person", wants.key_pos[name])
                 out["wants"] = {str(k): {a: list(map(str, b)) if isinstance(b, list) else str(b)
                                          for a, b in v.items()} for k, v in wants.items()}
+        elif key == "ispy":
+            out["ispy"] = _players(raw[key], raw.where(key), file, d)
         elif key == "colleagues":
             known = r.groups(raw, key, building.people if building else {})
             out["colleagues"] = {a: list(bs) for a, bs in known}
@@ -207,3 +211,20 @@ def read_world(raw: object, where: tuple[int, int], file: str, building: Buildin
     if doors:
         out["doors"] = doors
     return out
+
+
+def _players(folder: object, where: tuple[int, int], file: str, d: Diagnostics) -> dict:
+    """world.ispy: the I Spy dataset's folder (relative to the mission file), whose players' words the
+    simulated people use for the things made like its objects."""
+    from dialog.grounding.dataset import DatasetError
+    from dialog.grounding.games import what_players_said
+
+    if not isinstance(folder, str):
+        d.add(file, *where, "world.ispy is the I Spy dataset's folder (e.g. ../../shared/data/ispy)")
+        return {}
+    path = Path(file).parent / folder
+    try:
+        return what_players_said(path)
+    except DatasetError as error:
+        d.add(file, *where, f"world.ispy: {error}")
+        return {}

@@ -155,6 +155,7 @@ def mission_schema() -> dict[str, Any]:
                                  "misplaced": {"type": "number", "minimum": 0, "maximum": 1},
                                  "colleagues": {"type": "object", "additionalProperties": names},
                                  "wants": {"type": "object"},
+                                 "ispy": {"type": "string", "description": "the I Spy dataset's folder"},
                                  "people": {"type": "object", "additionalProperties": {"type": "string"}}}},
         "actions": {"type": "object", "additionalProperties": {"type": "string"},
                     "description": "planner action -> 'skill port ...'"},

@@ -11,6 +11,7 @@ blackboard, so reading them costs nothing and the blackboard holds only real dat
 from __future__ import annotations
 
 import inspect
+from collections.abc import Generator
 from importlib.metadata import entry_points
 from typing import Any
 
@@ -109,3 +110,37 @@ def skill_types() -> dict[str, type[Skill]]:
     load_plugins()
     found = {tag: cls for tag, cls in get_ports_registry().items() if isinstance(cls, type) and issubclass(cls, Skill)}
     return dict(sorted(found.items()))
+
+
+class Coroutine(Skill):
+    """A skill written as a coroutine of HAL requests: `steps()` yields each request and is sent it
+    back when it is done (or failed); what it returns is the status. RUNNING in between."""
+
+    def steps(self) -> Generator[Request, Request, Status]:
+        raise NotImplementedError
+
+    def initialise(self) -> None:
+        self._steps = self.steps()
+        self._request: Request | None = None
+        self._status = Status.RUNNING
+        self._advance(None)
+
+    def _advance(self, done: Request | None) -> None:
+        try:
+            self._request = self._steps.send(done) if done is not None else next(self._steps)
+        except StopIteration as end:
+            self._request, self._status = None, end.value
+
+    def update(self) -> Status:
+        while self._request is not None and not self._request.pending:
+            self._advance(self._request)
+        return self._status
+
+    def terminate(self, new_status: Status) -> None:
+        if new_status == Status.INVALID and getattr(self, "_request", None) is not None:
+            self._request.cancel()
+
+    def fail(self, reason: str) -> Status:
+        self.feedback_message = reason
+        self.emit("failed", reason=reason)
+        return Status.FAILURE

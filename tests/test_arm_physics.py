@@ -6,6 +6,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from dialog.grounding.classifiers import WordClassifiers
+from dialog.grounding.dataset import Context, dataset_of
 from hal.sim.tabletop.features import features
 from hal.sim.tabletop.scene import Tabletop
 from hal.sim.tabletop.things import load_things
@@ -74,3 +76,22 @@ def test_a_things_table_with_a_mistake_is_located(tmp_path):
                    "can: {shape: cone, size: [0.03], mass: 0.1, friction: 0.5, color: [1, 1, 1]}\n")
     with pytest.raises(LoadError, match=r"things.yaml:2:\d+: can: shape 'cone' is not one of cylinder, box, sphere"):
         load_things(bad)
+
+
+def test_the_word_classifiers_run_on_simulated_explorations(things):
+    """The same classifier code on the simulated arm's numbers: `heavy` learned from full and empty
+    things tells a full can it never felt from an empty one."""
+    names = ["water_bottle_full", "water_bottle_empty", "red_water_bottle", "paper_roll_tube", "tomato_can_full",
+             "styrofoam_block", "soda_can_full", "soda_can_empty"]
+    objects = dict(enumerate(names, 1))
+    trials = {i: [features(explore(things[name], seed)) for seed in (1, 2)] for i, name in objects.items()}
+    dataset = dataset_of(objects, trials)
+    assert len(dataset.contexts) == 17 and dataset.contexts[Context("lift", "haptics")].features.shape == (16, 60)
+    heavy = {i: [things[name].total_mass > 0.3] for i, name in objects.items() if not name.startswith("soda")}
+    classifiers = WordClassifiers(dataset)
+    classifiers.train({"heavy": heavy})
+    assert classifiers.decide("heavy", names.index("soda_can_full") + 1)
+    assert not classifiers.decide("heavy", names.index("soda_can_empty") + 1)
+    vision = WordClassifiers(dataset.subset([c for c in dataset.contexts if c.vision]))
+    vision.train({"heavy": heavy})
+    assert vision.score("heavy", 7) == vision.score("heavy", 8)  # it cannot see what a can holds

@@ -25,7 +25,7 @@ def test_validate_reports_file_line_and_exits_2(write, capsys):
     assert main(["validate", str(bad), str(unknown), str(bad.parent / "missing.yaml")]) == 2
     err = capsys.readouterr().err
     assert f"{bad}:3:1: YAML syntax error" in err
-    assert f"{unknown}:3:7: unknown node type 'wiat' (did you mean 'wait'?)" in err
+    assert f"{unknown}:3:7: unknown node type 'wiat' (did you mean 'wait'" in err  # the nearest first
     assert "missing.yaml:1:1: no such file or folder" in err
     assert "Traceback" not in err
 

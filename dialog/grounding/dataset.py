@@ -82,6 +82,19 @@ class Dataset:
         return Dataset(self.objects, {c: self.contexts[c] for c in contexts})
 
 
+def dataset_of(objects: dict[int, str], trials: dict[int, list[dict[tuple[str, str], np.ndarray]]]) -> Dataset:
+    """A dataset from explorations (the simulated arm's `features()`: (behaviour, modality) -> numbers),
+    several trials per object; the contexts are those every trial has."""
+    every = [set(t) for ts in trials.values() for t in ts]
+    shared = set.intersection(*every) if every else set()
+    contexts = {}
+    for context in sorted(Context(*key) for key in shared):
+        rows = [(obj, trial[(context.behaviour, context.modality)]) for obj, ts in trials.items() for trial in ts]
+        contexts[context] = ContextData(np.asarray([r for _, r in rows], dtype=np.float64),
+                                        np.asarray([obj for obj, _ in rows]))
+    return Dataset(dict(objects), contexts)
+
+
 def load_dataset(folder: Path) -> Dataset:
     """The features under `folder`/data (the I Spy folder); DatasetError names a missing or bad file."""
     data = Path(folder) / "data"

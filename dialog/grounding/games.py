@@ -142,3 +142,21 @@ def _read(path: Path, game: Game) -> None:
             raise DatasetError(f"{path}:{number}: cannot read {line[:80]!r}: {error}") from None
     if robot is not None and robot.answers:
         game.robot.append(robot)
+
+
+def what_players_said(folder: Path) -> dict:
+    """What the I Spy players said of each object, for simulated players (plain data, JSON-ready):
+    {"descriptions": {id: [their descriptions]}, "words": {id: {word: fits}}}, a word's fit by the
+    majority of its labels (ties left out)."""
+    games = load_games(folder)
+    descriptions: dict[int, list[str]] = defaultdict(list)
+    for game in games:
+        for turn in game.human:
+            descriptions[turn.target].append(turn.description)
+    words: dict[int, dict[str, bool]] = defaultdict(dict)
+    for word, by_object in labels_of(games).items():
+        for obj, labels in by_object.items():
+            balance = sum(1 if label else -1 for label in labels)
+            if balance:
+                words[obj][word] = balance > 0
+    return {"descriptions": dict(descriptions), "words": dict(words)}

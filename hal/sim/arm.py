@@ -3,8 +3,7 @@ the way the I Spy robot did: reach, then look, grasp, lift, hold, lower, drop, p
 as physics and each sensing the wrist's force and the joints.
 
 An object is a thing the arm can handle when the things table (hal/sim/tabletop/things.yaml) has
-its make: by the object's name without its floor prefix (`o1_mug` is a `mug`), or, for an object
-a building names otherwise, by the longest make its name ends with (`o3_red_water_bottle`). Each
+its make (things.make_for: `o1_mug` is a mug). Each
 reach puts the object on the table before the arm; a behaviour's request finishes when the
 behaviour's simulated time has passed, and fails with the reason when it did not work (nothing
 reached, out of reach, too wide to grasp, slipped).
@@ -21,7 +20,7 @@ from hal.interfaces import ArmReading
 from hal.request import Request
 from hal.sim.tabletop.features import features
 from hal.sim.tabletop.scene import ARM, FINGERS, HZ, Recording, Tabletop
-from hal.sim.tabletop.things import Make, load_things
+from hal.sim.tabletop.things import Make, load_things, make_for
 from hal.sim.world import SimWorld
 
 REACH = 1.0  # metres from the robot's centre to an object it can put on its table
@@ -47,7 +46,18 @@ class SimArm:
         if self.table is not None:
             self.table.close()
         self.table, self.target, self.recordings = Tabletop(make, self.rng), target, []
-        return self._behave("look")
+        return self._behave("look", command="reach")
+
+    def point(self, target: str) -> Request[ArmReading]:
+        """Point at an object within reach (a gesture: the hand held toward it for a second)."""
+        make, reason = self._make_of(target)
+        if make is None:
+            return self._failed("point", reason, target)
+        request: Request[ArmReading] = Request("point")
+        self._emit("point", target)
+        reading = ArmReading(True, np.zeros(6), np.zeros(len(ARM) + len(FINGERS)))
+        self.world.at(1.0, lambda: request.finish(reading))
+        return request
 
     def look(self) -> Request[ArmReading]:
         return self._behave("look")
@@ -67,6 +77,9 @@ class SimArm:
 
     def drop(self) -> Request[ArmReading]:
         return self._behave("drop", needs_hold=True)
+
+    def release(self) -> Request[ArmReading]:
+        return self._behave("release", needs_hold=True)
 
     def push(self) -> Request[ArmReading]:
         return self._behave("push")
@@ -89,7 +102,7 @@ class SimArm:
 
     # -- running them -----------------------------------------------------------------------------
 
-    def _behave(self, behaviour: str, check=None, needs_hold: bool = False) -> Request[ArmReading]:
+    def _behave(self, behaviour: str, check=None, needs_hold: bool = False, command: str = "") -> Request[ArmReading]:
         table = self.table
         if table is None:
             return self._failed(behaviour, "nothing reached")
@@ -99,8 +112,8 @@ class SimArm:
         self.recordings.append(record)
         reason = check(table) if check else None
         reading = self._reading(record, reason)
-        request: Request[ArmReading] = Request(behaviour)
-        self._emit(behaviour, self.target)
+        request: Request[ArmReading] = Request(command or behaviour)
+        self._emit(command or behaviour, self.target)
         self.world.at(len(record.contact) / HZ, lambda: request.fail(reason) if reason else request.finish(reading))
         return request
 
@@ -135,12 +148,9 @@ class SimArm:
             return None, f"{target} is out of reach"
         if self.things is None:
             self.things = load_things()
-        bare = target.split("_", 1)[1] if "_" in target else target
-        if bare in self.things:
-            return self.things[bare], ""
-        ends = [name for name in self.things if target.endswith(name)]
-        if ends:
-            return self.things[max(ends, key=len)], ""
+        make = make_for(target, self.things)
+        if make is not None:
+            return make, ""
         return None, f"{target} is not something the arm can handle (hal/sim/tabletop/things.yaml has no make for it)"
 
 

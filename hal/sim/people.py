@@ -19,6 +19,7 @@ import numpy as np
 
 from hal.interfaces import Question
 from hal.keyboard import Keyboard
+from hal.sim.tabletop.things import load_things, make_for
 from world.building import Building, Person
 from world.diagnostics import Diagnostic, LoadError
 
@@ -41,6 +42,8 @@ class PeopleConfig:
     # person -> {item, room, person} they ask for, and `says`: what they say to a dialog, in order
     wants: dict[str, dict[str, Any]] = field(default_factory=dict)
     interactive: bool = False  # the person at this computer answers for whoever is asked (hal.keyboard)
+    # what the I Spy players said of each of its objects (world.ispy; dialog.grounding.games.what_players_said)
+    ispy: dict[str, Any] = field(default_factory=dict)
 
 
 def route_waypoints(building: Building, person: Person) -> list[tuple[float, float]]:
@@ -99,6 +102,7 @@ class Responder:
         self.building, self.config, self.rng = building, config, rng
         self.acquainted = acquaintances(building, config)
         self.turns: dict[str, int] = {}  # lines of `says` each person has said
+        self.player = IspyPlayer(config.ispy, rng)
 
     def answer(self, person: SimPerson, question: Question, truth: dict[str, str | None]) -> str | None:
         """What `person` answers; `truth[name]` is where each person really is. None: no answer."""
@@ -117,6 +121,8 @@ class Responder:
             return "yes"  # the simulated people are obliging
         if question.kind == "identity":
             return "yes" if question.about == person.name else "no"
+        if question.kind.startswith("ispy_") and self.config.ispy:
+            return self.player.answer(person.name, question)
         wish = self.config.wants.get(person.name)
         if question.kind == "request" and wish is not None:  # which item / room / person?
             return self._maybe_wrong(wish.get(question.about, ""), list(question.choices))
@@ -220,3 +226,49 @@ def misplace(building: Building, chance: float, rng: np.random.Generator) -> dic
         if elsewhere:
             moved[name] = elsewhere[int(rng.integers(len(elsewhere)))]
     return moved
+
+
+class IspyPlayer:
+    """A person playing I Spy with the robot, in the words the real players used for each thing's
+    I Spy twin (hal/sim/tabletop/things.yaml `ispy`): they describe the objects on the table one
+    after another as real players described the twin, say yes when the robot points at the one
+    they meant, guess the object the robot's words fit best, and say whether a word fits."""
+
+    def __init__(self, said: dict[str, Any], rng: np.random.Generator):
+        self.descriptions = {int(k): v for k, v in said.get("descriptions", {}).items()}
+        self.words = {int(k): v for k, v in said.get("words", {}).items()}
+        self.rng = rng
+        self.meant: dict[str, str] = {}  # person -> the object they described
+        self.described: dict[str, list[str]] = {}
+        self.things: dict | None = None
+
+    def twin(self, obj: str) -> int | None:
+        if self.things is None:
+            self.things = load_things()
+        make = make_for(obj, self.things)
+        return make.ispy if make is not None else None
+
+    def fits(self, word: str, obj: str) -> bool:
+        return bool(self.words.get(self.twin(obj) or 0, {}).get(word))
+
+    def answer(self, person: str, question: Question) -> str | None:
+        if question.kind == "ispy_describe":
+            done = self.described.setdefault(person, [])
+            left = [o for o in question.choices if o not in done] or list(question.choices)
+            meant = left[int(self.rng.integers(len(left)))]
+            done.append(meant)
+            self.meant[person] = meant
+            said = self.descriptions.get(self.twin(meant) or 0) or ["an object"]
+            return str(said[int(self.rng.integers(len(said)))])
+        if question.kind == "ispy_is_it":
+            return "yes" if self.meant.get(person) == question.about else "no"
+        if question.kind == "ispy_guess":
+            words = question.about.split(",")
+            fit = {o: sum(1 if self.fits(w, o) else 0 for w in words) for o in question.choices}
+            best = max(fit.values(), default=0)
+            tied = [o for o in question.choices if fit[o] == best]
+            return tied[int(self.rng.integers(len(tied)))] if tied else None
+        if question.kind == "ispy_word":
+            word, _, obj = question.about.partition("=")
+            return "yes" if self.fits(word, obj) else "no"
+        return None

@@ -135,6 +135,10 @@ class Tabletop:
     def drop(self) -> Recording:
         return self._run("drop", [(self._above(0.15), 0.0, 0.6), (self._above(0.15), OPEN, 0.9)])
 
+    def release(self) -> Recording:
+        """Open the fingers where the hand is (after `lower`: the thing is set down)."""
+        return self._run("release", [(self._above(0.005), OPEN, 0.6), (self._above(0.12), OPEN, 0.5)])
+
     def push(self) -> Recording:
         self._place()
         x, y = self.spot

@@ -15,7 +15,8 @@ from world.yaml_source import load_yaml, position_of
 
 THINGS = Path(__file__).with_name("things.yaml")
 SIZES = {"cylinder": 2, "box": 3, "sphere": 1}  # numbers in `size`: radius, height / w, d, h / radius
-FIELDS = {"shape", "size", "mass", "contents", "friction", "restitution", "color"}
+FIELDS = {"shape", "size", "mass", "contents", "friction", "restitution", "color", "ispy"}
+OPTIONAL = {"contents", "restitution", "ispy"}
 
 
 @dataclass(frozen=True)
@@ -28,6 +29,7 @@ class Make:
     friction: float
     restitution: float
     color: tuple[float, float, float]
+    ispy: int | None = None  # the I Spy object it is made like
 
     @property
     def total_mass(self) -> float:
@@ -40,6 +42,16 @@ class Make:
     @property
     def width(self) -> float:
         return {"cylinder": 2 * self.size[0], "box": min(self.size[:2]), "sphere": 2 * self.size[0]}[self.shape]
+
+
+def make_for(name: str, things: dict[str, Make]) -> Make | None:
+    """The make of a building's object: by its name without the floor prefix (`o1_mug`: mug), else
+    the longest make its name ends with (`o3_red_water_bottle`); None for anything else (a printer)."""
+    bare = name.split("_", 1)[1] if "_" in name else name
+    if bare in things:
+        return things[bare]
+    ends = [make for make in things if name.endswith(make)]
+    return things[max(ends, key=len)] if ends else None
 
 
 def load_things(path: Path = THINGS) -> dict[str, Make]:
@@ -57,7 +69,7 @@ def load_things(path: Path = THINGS) -> dict[str, Make]:
             problems.add(where, line, col, f"{name}: expected a mapping with {', '.join(sorted(FIELDS))}")
             continue
         unknown = set(spec) - FIELDS
-        missing = FIELDS - set(spec) - {"contents", "restitution"}
+        missing = FIELDS - set(spec) - OPTIONAL
         if unknown or missing:
             problems.add(where, line, col, f"{name}: " + "; ".join(
                 ([f"unknown field(s) {', '.join(sorted(unknown))}"] if unknown else [])
@@ -82,7 +94,7 @@ def _make(name: str, spec: dict) -> Make:
     if len(color) != 3 or not all(0 <= c <= 1 for c in color):
         raise ValueError(f"color is 3 numbers from 0 to 1, got {list(color)}")
     make = Make(name, shape, size, float(spec["mass"]), float(spec.get("contents", 0.0)), float(spec["friction"]),
-                float(spec.get("restitution", 0.2)), color)  # type: ignore[arg-type]
+                float(spec.get("restitution", 0.2)), color, int(spec["ispy"]) if "ispy" in spec else None)  # type: ignore[arg-type]
     if make.mass <= 0 or make.contents < 0 or make.friction < 0 or not 0 <= make.restitution <= 1:
         raise ValueError("mass is positive; contents, friction not negative; restitution from 0 to 1")
     return make
