@@ -27,7 +27,7 @@ from hal.interfaces import Question
 from hal.request import DONE, Request
 from skills.asking import ANSWER_TIMEOUT, CHANNELS, answer_text
 from skills.base import Coroutine
-from skills.manipulation import explore
+from skills.manipulation import NO_ARM, explore
 from skills.ports import PortInformation
 
 YES = {"yes", "sure", "yeah", "yep"}
@@ -94,6 +94,8 @@ class PlayIspy(Playing, tag="play_ispy"):
         table = [str(o) for o in self.get_input("objects")]
         words = self.kept()
         arm = self.context.require_robot(self.TAG).arm
+        if arm is None:
+            return self.fail(NO_ARM)
         for obj in table:  # the trials not yet kept from earlier games
             for _ in range(max(0, self.get_input("trials") - len(words.explorations.get(obj, [])))):
                 skipped: list[str] = []
@@ -113,6 +115,8 @@ class PlayIspy(Playing, tag="play_ispy"):
             said = words_of(description)
             unknown = [w for w in said if not grounder.knows(w)]
             if unknown:
+                self.context.require_robot(self.TAG).voice.say(
+                    f"I don't know the word{'s' if len(unknown) > 1 else ''} {', '.join(unknown)} yet.")
                 self.emit("new_words", words=unknown)
             target, tries = None, 0
             for obj in grounder.ranked(said, table, rng):
@@ -171,18 +175,22 @@ class FetchObject(Playing, tag="fetch_object"):
     OUTPUT_PORTS = {"object": PortInformation(str, default_value="", description="the object it took")}
 
     def steps(self) -> Game:
-        from dialog.grounding.game import Grounder, request_words
+        from dialog.grounding.game import Grounder, request_words, save_words
 
         table = [str(o) for o in self.get_input("objects")]
         words = self.kept()
         missing = [o for o in table if o not in words.explorations]
         robot = self.context.require_robot(self.TAG)
+        if robot.arm is None:
+            return self.fail(NO_ARM)
         for obj in missing:  # never explored: explore it now, so its words can be judged
             skipped: list[str] = []
             sensed = yield from explore(robot.arm, obj, skipped)
             if sensed is None:
                 return self.fail(f"could not explore {obj}: {'; '.join(skipped)}")
             words.explored(obj, sensed)
+        if missing:  # kept, so a retry or the next request need not explore again
+            save_words(self.context.data / WORDS_FILE, words)
         grounder = Grounder(words)
         said = request_words(self.get_input("request"))
         known = [w for w in said if grounder.knows(w)]

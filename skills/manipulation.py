@@ -42,6 +42,9 @@ def explore(arm: Any, obj: str, skipped: list[str]) -> Generator[Request, Reques
     return arm.features()
 
 
+NO_ARM = "this robot has no arm (its backend offers none)"
+
+
 class ArmSteps(Coroutine):
     """Arm requests one after another; FAILURE with the first failure's reason."""
 
@@ -50,6 +53,8 @@ class ArmSteps(Coroutine):
 
     def steps(self) -> Generator[Request, Request, Status]:
         arm = self.context.require_robot(self.TAG).arm
+        if arm is None:
+            return self.fail(NO_ARM)
         for action in self.actions():
             done = yield getattr(arm, action)(self.get_input("object")) if action in ("reach", "point") \
                 else getattr(arm, action)()
@@ -119,8 +124,10 @@ class ExploreObject(Coroutine, tag="explore_object"):
                                                 description="(behaviour, modality) -> numbers, the dataset's layout")}
 
     def steps(self) -> Generator[Request, Request, Status]:
-        target, skipped = self.get_input("object"), []
-        sensed = yield from explore(self.context.require_robot(self.TAG).arm, target, skipped)
+        target, skipped, arm = self.get_input("object"), [], self.context.require_robot(self.TAG).arm
+        if arm is None:
+            return self.fail(NO_ARM)
+        sensed = yield from explore(arm, target, skipped)
         if sensed is None:
             return self.fail(skipped[0].removeprefix("reach: "))
         self._set_output("features", sensed)

@@ -8,11 +8,14 @@ import shutil
 import numpy as np
 import pytest
 
+from app.mission import load_mission
 from dialog.grounding.classifiers import WordClassifiers, _kappa
 from dialog.grounding.dataset import CONTEXTS, VISION, Context, DatasetError, load_dataset
 from dialog.grounding.evaluation import expected_guesses, guesses_by_fold, leave_one_object_out
+from dialog.grounding.game import CorruptWords, Words, load_words, request_words, save_words, words_of
 from dialog.grounding.games import HumanTurn, games_for, labels_of, load_games
-from tests.conftest import SHARED_DATA
+from tests.conftest import REPO, SHARED_DATA
+from world.diagnostics import LoadError
 
 ISPY = SHARED_DATA / "ispy"
 
@@ -104,3 +107,28 @@ def test_leave_one_object_out_scores_each_held_out_label(dataset, games):
     assert max(a.f1 for a in agreements.values()) > 0.5
     assert all(0 <= a.precision <= 1 and 0 <= a.recall <= 1 for a in agreements.values())
     assert Context("look", "vgg") in dataset.contexts
+
+
+def test_kept_words_round_trip_and_a_corrupt_file_is_named(tmp_path):
+    words = Words()
+    words.explored("o1_mug", {("lift", "haptics"): np.arange(60.0)})
+    words.label("heavy", "o1_mug", True)
+    path = tmp_path / "learned" / "ispy.json"
+    save_words(path, words)
+    again = load_words(path)
+    assert again.labels == {"heavy": {"o1_mug": [True]}} and len(again.explorations["o1_mug"][0]["lift/haptics"]) == 60
+    path.write_text('{"format": 1, "explorations": ')
+    with pytest.raises(CorruptWords, match=r"ispy.json: cannot be read as kept I Spy words"):
+        load_words(path)
+    assert request_words("Bring me the full red bottle, please") == ["full", "red", "bottle"]
+    assert words_of("a tall empty blue can") == ["tall", "empty", "blue", "can"]
+
+
+def test_a_mission_whose_ispy_folder_is_missing_is_refused_with_the_place(tmp_path):
+    mission = tmp_path / "m.yaml"
+    mission.write_text(f"mission: m\nbuilding: {REPO / 'world/buildings/ispy_lab.yaml'}\n"
+                       "robots: [{name: r, start: {x: 4.0, y: 2.5, theta: 0.0, floor: '1'}}]\n"
+                       f"world:\n  ispy: nowhere\ntree: {REPO / 'trees/ispy.yaml'}\n"
+                       "params: {objects: [o1_soda_can_full]}\n")
+    with pytest.raises(LoadError, match=r"m.yaml:5:\d+: world.ispy: .*nowhere/subjects_testing/logs: missing"):
+        load_mission(mission)

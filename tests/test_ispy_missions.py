@@ -21,8 +21,9 @@ BEHAVIOURS = ["arm_reach", "arm_grasp", "arm_lift", "arm_hold", "arm_lower", "ar
 def runs(tmp_path_factory):
     data = tmp_path_factory.mktemp("data")
     with pytest.MonkeyPatch.context() as patch:
+        patch.setenv("BWI_DATA", str(tmp_path_factory.mktemp("nothing_taught")))
+        unlearned = run_mission(MISSIONS / "fetch.yaml")
         patch.setenv("BWI_DATA", str(data))
-        unlearned = run_mission(MISSIONS / "fetch.yaml")  # nothing taught yet
         game = run_mission(MISSIONS / "ispy.yaml")
         kept = json.loads((data / "learned" / "ispy.json").read_text())
         fetch = run_mission(MISSIONS / "fetch.yaml")
@@ -88,4 +89,6 @@ def test_fetch_with_nothing_taught_says_which_words_it_does_not_know(runs):
         [e.get("text", "") for _, e in unlearned.trace.events("hal") if e.get("command") == "say"]
     assert any("I don't know the words full, red, bottle yet." in s for s in said)
     failed = [e["reason"] for _, e in unlearned.trace.events("failed")]
-    assert "I don't know any of the words of 'bring me the full red bottle' yet" in failed
+    assert failed.count("I don't know any of the words of 'bring me the full red bottle' yet") == 2  # tried twice
+    explored = [e for _, e in unlearned.trace.events("hal") if e.get("command") == "arm_press"]
+    assert len(explored) == 4  # the first try's explorations were kept for the second

@@ -11,7 +11,10 @@ params:
 root:
   sequence:
     children:
-      - fetch_object: {objects: "${objects}", request: "${request}", object: "{object}"}
+      - retry:  # a grasp that slipped: try once more
+          times: 2
+          child:
+            fetch_object: {objects: "${objects}", request: "${request}", object: "{object}"}
       - execute_plan: {goal: "loc(${place})", max_failures: 3}
       - hand_over: {person: "${person}", item: "{object}"}
       - release: {}

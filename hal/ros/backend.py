@@ -16,6 +16,7 @@ from typing import Any
 from hal.channels import ChannelScreen, ChannelVoice
 from hal.interfaces import DoorSensor, Pose2D, Screen, Voice
 from hal.keyboard import Keyboard
+from hal.ros.arm import RosArm, arm_offered
 from hal.ros.clock import RosClock
 from hal.ros.config import RosConfig, namespace_of
 from hal.ros.dialog import RosDialog, dialog_offered
@@ -30,7 +31,8 @@ Emit = Callable[[dict[str, Any]], None]
 
 class RosRobot:
     """One robot's HAL over ROS: base, lidar, camera, battery, navigator (move_base), voice and screen
-    through the robot side's dialog, the elevator by asking a person. The door sensor is the app's."""
+    through the robot side's dialog, the elevator by asking a person, the arm where the robot side
+    has one. The door sensor is the app's."""
 
     def __init__(self, name: str, start: Pose2D, config: RosConfig, clock: RosClock, building: Building,
                  emit: Emit):
@@ -58,7 +60,10 @@ class RosRobot:
         if isinstance(self.dialog, RosDialog):
             for publisher in (self.dialog.ask_topic, self.dialog.say_topic):
                 wait_connected(publisher, config.start_timeout)
-        self.arm: Any = None  # issue 18
+        # the arm where the robot side offers one (hal.ros.arm), else none
+        self.arm: RosArm | None = RosArm(config, clock, name, emit) if arm_offered(config) else None
+        if self.arm is not None:
+            wait_connected(self.arm.command_topic, config.start_timeout)
         self.doors: DoorSensor | None = None  # the app's perception.doors
 
     def check(self) -> None:
@@ -79,6 +84,8 @@ class RosRobot:
         self.navigator.initial.unregister()
         self.navigator.map.unregister()
         self.dialog.close()
+        if self.arm is not None:
+            self.arm.close()
 
 
 class RosBackend:
@@ -110,6 +117,8 @@ class RosBackend:
             robot.navigator.step()
             robot.dialog.step()
             robot.elevator.step()
+            if robot.arm is not None:
+                robot.arm.step()
 
     def close(self) -> None:
         for robot in self.robots:

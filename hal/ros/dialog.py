@@ -31,6 +31,7 @@ from hal.interfaces import Hypothesis, Question
 from hal.request import Request
 from hal.ros.clock import RosClock
 from hal.ros.config import RosConfig
+from hal.ros.node import json_of, published
 
 VERSION = 1
 GRACE = 5.0
@@ -38,11 +39,7 @@ GRACE = 5.0
 
 def dialog_offered(config: RosConfig) -> bool:
     """Whether something on the robot side answers on `dialog/answer`."""
-    topic = config.topic("dialog_answer")
-    try:
-        return any(name == rospy.resolve_name(topic) for name, _ in rospy.get_published_topics())
-    except Exception:  # noqa: BLE001 - the master not answering means no dialog to use
-        return False
+    return published(config.topic("dialog_answer"))
 
 
 class RosDialog:
@@ -58,11 +55,8 @@ class RosDialog:
         self._pending: dict[int, tuple[Request, str, float]] = {}
 
     def _on_answer(self, message: String) -> None:
-        try:
-            answer = json.loads(message.data)
-        except json.JSONDecodeError:
-            return
-        if isinstance(answer, dict) and answer.get("v") == VERSION:
+        answer = json_of(message, VERSION)
+        if answer is not None:
             self._answers.put(answer)
 
     def say(self, channel: str, text: str, image: str = "") -> None:

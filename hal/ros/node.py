@@ -7,6 +7,7 @@ later backends in the same process reuse it.
 
 from __future__ import annotations
 
+import json
 import logging
 import os
 import socket
@@ -93,6 +94,23 @@ def node(config: RosConfig) -> None:
                 # root logger too: a mission's output (and a test's log capture) need none of it.
                 for name in ("rospy", "rosout"):
                     logging.getLogger(name).setLevel(logging.WARNING)
+
+
+def published(topic: str) -> bool:
+    """Whether something publishes on `topic` (a service the robot side offers, say)."""
+    try:
+        return any(name == rospy.resolve_name(topic) for name, _ in rospy.get_published_topics())
+    except Exception:  # noqa: BLE001 - the master not answering means nothing offered
+        return False
+
+
+def json_of(message: Any, version: int) -> dict | None:
+    """A std_msgs/String's JSON object of protocol `version`, or None for anything else."""
+    try:
+        body = json.loads(message.data)
+    except (json.JSONDecodeError, AttributeError, TypeError):
+        return None
+    return body if isinstance(body, dict) and body.get("v") == version else None
 
 
 def wait_connected(publisher: rospy.Publisher, timeout: float) -> bool:

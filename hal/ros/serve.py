@@ -7,7 +7,8 @@ navigation stack publish: `odom` (nav_msgs/Odometry, each step), `scan` (sensor_
 (`camera/rgb/image_raw`, `camera/depth/image_raw`, `camera/rgb/camera_info`, 5 Hz and only while
 someone listens), and `tf` (map -> odom -> base_link); it takes `cmd_vel` (with a base's watchdog:
 no command for half a second stops it) and serves a `move_base` action backed by `hal/nav`, and
-the robot side of dialog (hal.ros.serve_dialog: the simulated people answer).
+the robot side of dialog (hal.ros.serve_dialog: the simulated people answer) and the arm
+(hal.ros.serve_arm: the simulated Panda at its table).
 `/clock` carries the simulated time, and `/use_sim_time` is set, so nodes follow it.
 
 It paces itself to `rate` times real time (the served world has no reason to wait for anyone:
@@ -36,6 +37,7 @@ from hal.interfaces import Pose2D, Velocity, wrap_angle
 from hal.request import Request
 from hal.ros import messages as m
 from hal.ros.config import namespace_of
+from hal.ros.serve_arm import ArmServer
 from hal.ros.serve_dialog import DialogServer
 from hal.sim import SimBackend, SimConfig
 from hal.sim.robot import SimRobot
@@ -78,6 +80,7 @@ class ServedRobot:
                                              lambda h: self._goals.put(("cancel", h)), auto_start=False)
         self.server.start()
         self.dialog = DialogServer(robot, ns)
+        self.arm = ArmServer(robot, ns)
         self._scan_stamp = -1.0
         self._next_battery = self._next_camera = 0.0
         self._now = 0.0
@@ -99,6 +102,7 @@ class ServedRobot:
     def before_step(self, now: float) -> None:
         self._now = now
         self.dialog.before_step()
+        self.arm.before_step()
         navigator = self.robot.navigator
         while not self._initial.empty():
             pose = self._initial.get()
@@ -154,6 +158,7 @@ class ServedRobot:
             self.depth.publish(m.image_msg(image.depth.astype("float32"), "32FC1", frame, now, EPOCH))
         self._goal_feedback()
         self.dialog.after_step()
+        self.arm.after_step()
         return self._transforms(odometry.pose, navigator.pose(), now)
 
     def _goal_feedback(self) -> None:

@@ -19,6 +19,7 @@ from std_msgs.msg import String
 from hal.interfaces import Hypothesis, Question
 from hal.request import DONE, Request
 from hal.ros.dialog import VERSION
+from hal.ros.node import json_of
 from hal.sim.robot import SimRobot
 
 
@@ -32,11 +33,8 @@ class DialogServer:
         self._pending: list[tuple[int, str, Request]] = []  # (id, channel or "elevator", request)
 
     def _take(self, kind: str, message: String) -> None:
-        try:
-            body = json.loads(message.data)
-        except json.JSONDecodeError:
-            return
-        if isinstance(body, dict) and body.get("v") == VERSION:
+        body = json_of(message, VERSION)
+        if body is not None:
             self._incoming.put((kind, body))
 
     def before_step(self) -> None:

@@ -64,9 +64,9 @@ def sim_rig() -> tuple[Rig, SimBackend]:
     return Rig(backend.robots[0], advance, place_in_elevator), backend
 
 
-# The devices the ROS backend has: all but the arm (a BWIBot's arm over ROS comes with issue 18).
+# The devices the ROS backend has (the arm through the served robot's, hal.ros.arm).
 ROS_DEVICES = ("base", "lidar", "camera", "navigator", "doors", "asking", "voice", "screen", "elevator",
-               "battery")
+               "battery", "arm")
 START = (9.0, 5.5, math.pi)
 
 
@@ -121,7 +121,7 @@ def rig(request):
         return
     device = request.node.originalname.removeprefix("test_").split("_")[0]
     if device not in ROS_DEVICES:
-        pytest.skip(f"the ROS backend has no {device} (the arm over ROS is issue 18's)")
+        pytest.skip(f"the ROS backend has no {device}")
     from tests.ros_support import serve, stop
 
     master = request.getfixturevalue("ros_master")
