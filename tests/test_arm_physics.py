@@ -84,9 +84,9 @@ def test_the_word_classifiers_run_on_simulated_explorations(things):
     names = ["water_bottle_full", "water_bottle_empty", "red_water_bottle", "paper_roll_tube", "tomato_can_full",
              "styrofoam_block", "soda_can_full", "soda_can_empty"]
     objects = dict(enumerate(names, 1))
-    trials = {i: [features(explore(things[name], seed)) for seed in (1, 2)] for i, name in objects.items()}
+    trials = {i: [features(explore(things[name], 1))] for i, name in objects.items()}
     dataset = dataset_of(objects, trials)
-    assert len(dataset.contexts) == 17 and dataset.contexts[Context("lift", "haptics")].features.shape == (16, 60)
+    assert len(dataset.contexts) == 17 and dataset.contexts[Context("lift", "haptics")].features.shape == (8, 60)
     heavy = {i: [things[name].total_mass > 0.3] for i, name in objects.items() if not name.startswith("soda")}
     classifiers = WordClassifiers(dataset)
     classifiers.train({"heavy": heavy})

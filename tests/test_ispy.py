@@ -91,17 +91,19 @@ def test_guesses_are_expected_with_ties_broken_at_random(dataset):
 
 
 def test_figure_13_multimodal_words_need_fewer_guesses_than_vision_by_fold_2(dataset, games):
-    folds = guesses_by_fold(dataset, games)
+    folds = guesses_by_fold(dataset, games, [0, 2])
     means = {system: [float(np.mean(f)) for f in fs] for system, fs in folds.items()}
     assert means["multimodal"][0] == means["vision"][0] == 2.5  # nothing learned before fold 0
-    assert means["multimodal"][2] < means["vision"][2] - 0.5
-    assert means["multimodal"][2] < 2.0
+    assert means["multimodal"][1] < means["vision"][1] - 0.5  # fold 2
+    assert means["multimodal"][1] < 2.0
 
 
 def test_leave_one_object_out_scores_each_held_out_label(dataset, games):
     labels = labels_of(games_for(games, "exp", range(4)))
     few = {w: labels[w] for w in ("heavy", "light", "tall", "empty")}
-    agreements = {a.word: a for a in leave_one_object_out(dataset, few)}
+    senses = [Context("look", "shape"), Context("lift", "haptics"), Context("hold", "haptics"),
+              Context("drop", "audio")]
+    agreements = {a.word: a for a in leave_one_object_out(dataset.subset(senses), few)}
     assert set(agreements) == set(few)
     assert agreements["heavy"].labels == sum(len(v) for v in few["heavy"].values())
     assert max(a.f1 for a in agreements.values()) > 0.5

@@ -103,13 +103,14 @@ def expected_guesses(classifiers: WordClassifiers, turn: HumanTurn, table: list[
     return higher + (tied + 1) / 2
 
 
-def guesses_by_fold(dataset: Dataset, games: list[Game]) -> dict[str, list[list[float]]]:
-    """Each system's expected guesses for every human turn of folds 0..3, trained on the folds before."""
+def guesses_by_fold(dataset: Dataset, games: list[Game], folds: range | list[int] = range(4)
+                    ) -> dict[str, list[list[float]]]:
+    """Each system's expected guesses for every human turn of each fold (0..3), trained on the folds before."""
     out = {}
     for system, (condition, contexts) in SYSTEMS.items():
         seen = dataset.subset(contexts)
         out[system] = []
-        for fold in range(4):
+        for fold in folds:
             classifiers = WordClassifiers(seen)
             classifiers.train(labels_of(games_for(games, condition, range(fold))))
             turns = [(turn, game.objects) for game in games_for(games, condition, [fold]) for turn in game.human]
