@@ -10,6 +10,7 @@ import pytest
 
 from hal.sim.humans.body import KINECT, Body
 from hal.sim.humans.clips import GESTURES, load_clip
+from hal.sim.humans.kinect import Kinect
 
 
 @pytest.fixture
@@ -66,3 +67,22 @@ def test_bodies_differ_by_seed_and_the_same_seed_gives_the_same_body():
     finally:
         for b in bodies:
             b.close()
+
+
+def test_the_kinect_reports_people_in_its_view_and_range_with_jitter_and_states(body):
+    walk = load_clip("walk")
+    near = body.pose(walk.at(0.3), 2.0, 0.0, math.pi)  # 2 m ahead, coming towards the robot
+    far = {j: p + [4.0, 0.0, 0.0] for j, p in near.items()}  # 6 m ahead: out of range
+    side = {j: p + [0.0, 3.0, 0.0] for j, p in near.items()}  # 2 m ahead, 3 m to the left: out of view
+    kinect = Kinect(np.random.default_rng(5))
+    camera = (0.0, 0.0, 1.0, 0.0)  # at 1 m, looking along +x
+    frames = [kinect.sense({"ann": near, "bob": far, "cat": side}, camera) for _ in range(200)]
+    assert all(set(f) <= {"ann"} for f in frames) and 0.9 < sum("ann" in f for f in frames) / 200 < 1.0
+    seen = [f["ann"] for f in frames if "ann" in f]
+    head = np.array([s["Head"].position for s in seen if s["Head"].state == "tracked"])
+    # the camera's frame: forward 2 m, up by the head's height over the camera, the jitter a few mm
+    assert head[:, 2].mean() == pytest.approx(near["Head"][0], abs=0.01)
+    assert head[:, 1].mean() == pytest.approx(near["Head"][2] - 1.0, abs=0.01)
+    assert 0.002 < head[:, 2].std() < 0.02
+    states = [j.state for s in seen for j in s.values()]
+    assert 0.0 < states.count("inferred") / len(states) < 0.1

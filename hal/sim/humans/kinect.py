@@ -1,0 +1,70 @@
+"""A Kinect v2's skeleton stream, simulated: what the robot's depth camera would report of the people
+in front of it, from their bodies' true joints (hal/sim/humans/body.py).
+
+As the Kinect v2 does, it reports a body only within its field of view (70.6 x 60 degrees) and range
+(0.5 to 4.5 m), each joint in the camera's frame (x right, y up, z forward, metres) with a tracking
+state: tracked, inferred (out of view, or guessed: its position is worse) or not tracked (left out).
+Its joints jitter by a few millimetres, more the further away they are, and a body is now and then
+lost for a frame. At most 6 bodies.
+
+    kinect = Kinect(np.random.default_rng(3))
+    frame = kinect.sense({"ann": joints}, camera=(x, y, z, heading))   # {"ann": {"Head": Joint, ...}}
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+FOV_H, FOV_V = math.radians(70.6), math.radians(60.0)
+NEAR, FAR = 0.5, 4.5  # metres
+BODIES = 6
+JITTER = 0.004  # metres of noise per metre of depth (a few millimetres at 1-2 m)
+INFERRED_JITTER = 0.03
+LOST = 0.02  # chance a body is missing from a frame
+GUESSED = 0.03  # chance a joint in view is only inferred in a frame
+
+
+@dataclass(frozen=True)
+class Joint:
+    position: tuple[float, float, float]  # camera frame: x right, y up, z forward (metres)
+    state: str  # "tracked" | "inferred"
+
+
+class Kinect:
+    def __init__(self, rng: np.random.Generator):
+        self.rng = rng
+
+    def sense(self, bodies: dict[str, dict[str, np.ndarray]], camera: tuple[float, float, float, float]
+              ) -> dict[str, dict[str, Joint]]:
+        """The skeletons seen from a camera at (x, y, height) looking along `heading` (the building's
+        frame), nearest first, at most 6; joints not tracked are left out."""
+        x, y, z, heading = camera
+        forward, left = np.array([math.cos(heading), math.sin(heading), 0.0]), \
+            np.array([-math.sin(heading), math.cos(heading), 0.0])
+        seen = []
+        for name, joints in sorted(bodies.items()):
+            local = {j: _in_camera(p - [x, y, z], forward, left) for j, p in joints.items()}
+            centre = local.get("SpineMid", next(iter(local.values())))
+            if not (NEAR <= centre[2] <= FAR and _in_view(centre)) or self.rng.random() < LOST:
+                continue
+            frame = {}
+            for joint, point in local.items():
+                inferred = not (_in_view(point) and NEAR <= point[2] <= FAR) or self.rng.random() < GUESSED
+                spread = INFERRED_JITTER if inferred else JITTER * point[2]
+                noisy = point + self.rng.normal(0.0, spread, 3)
+                frame[joint] = Joint((float(noisy[0]), float(noisy[1]), float(noisy[2])),
+                                     "inferred" if inferred else "tracked")
+            seen.append((float(centre[2]), name, frame))
+        return {name: frame for _, name, frame in sorted(seen)[:BODIES]}
+
+
+def _in_camera(offset: np.ndarray, forward: np.ndarray, left: np.ndarray) -> np.ndarray:
+    return np.array([-offset @ left, offset[2], offset @ forward])
+
+
+def _in_view(point: np.ndarray) -> bool:
+    return point[2] > 0 and abs(math.atan2(point[0], point[2])) <= FOV_H / 2 and \
+        abs(math.atan2(point[1], point[2])) <= FOV_V / 2
