@@ -46,16 +46,15 @@ NO_ARM = "this robot has no arm (its backend offers none)"
 
 
 class ArmSteps(Coroutine):
-    """Arm requests one after another; FAILURE with the first failure's reason."""
+    """Arm requests one after another (`ACTIONS`); FAILURE with the first failure's reason."""
 
-    def actions(self) -> list[str]:
-        raise NotImplementedError
+    ACTIONS: tuple[str, ...] = ()
 
     def steps(self) -> Generator[Request, Request, Status]:
         arm = self.context.require_robot(self.TAG).arm
         if arm is None:
             return self.fail(NO_ARM)
-        for action in self.actions():
+        for action in self.ACTIONS:
             done = yield getattr(arm, action)(self.get_input("object")) if action in ("reach", "point") \
                 else getattr(arm, action)()
             if done.status != DONE:
@@ -69,8 +68,7 @@ class Grasp(ArmSteps, tag="grasp"):
     INPUT_PORTS = {"object": OBJECT}
     OUTPUT_PORTS: dict[str, PortInformation] = {}
 
-    def actions(self) -> list[str]:
-        return ["reach", "grasp"]
+    ACTIONS = ("reach", "grasp")
 
 
 class Lift(ArmSteps, tag="lift"):
@@ -79,8 +77,7 @@ class Lift(ArmSteps, tag="lift"):
     INPUT_PORTS: dict[str, PortInformation] = {}
     OUTPUT_PORTS: dict[str, PortInformation] = {}
 
-    def actions(self) -> list[str]:
-        return ["lift"]
+    ACTIONS = ("lift",)
 
 
 class Place(ArmSteps, tag="place"):
@@ -89,8 +86,7 @@ class Place(ArmSteps, tag="place"):
     INPUT_PORTS: dict[str, PortInformation] = {}
     OUTPUT_PORTS: dict[str, PortInformation] = {}
 
-    def actions(self) -> list[str]:
-        return ["lower", "release"]
+    ACTIONS = ("lower", "release")
 
 
 class Release(ArmSteps, tag="release"):
@@ -99,8 +95,7 @@ class Release(ArmSteps, tag="release"):
     INPUT_PORTS: dict[str, PortInformation] = {}
     OUTPUT_PORTS: dict[str, PortInformation] = {}
 
-    def actions(self) -> list[str]:
-        return ["release"]
+    ACTIONS = ("release",)
 
 
 class PointAt(ArmSteps, tag="point_at"):
@@ -109,8 +104,7 @@ class PointAt(ArmSteps, tag="point_at"):
     INPUT_PORTS = {"object": OBJECT}
     OUTPUT_PORTS: dict[str, PortInformation] = {}
 
-    def actions(self) -> list[str]:
-        return ["point"]
+    ACTIONS = ("point",)
 
 
 class ExploreObject(Coroutine, tag="explore_object"):

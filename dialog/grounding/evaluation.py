@@ -117,8 +117,3 @@ def guesses_by_fold(dataset: Dataset, games: list[Game], folds: range | list[int
             out[system].append([expected_guesses(classifiers, turn, table) for turn, table in turns])
     return out
 
-
-def figure13(dataset: Dataset, games: list[Game]) -> dict[str, list[float]]:
-    """Figure 13: each system's mean expected guesses, fold by fold."""
-    return {system: [round(statistics.mean(fold), 3) for fold in folds]
-            for system, folds in guesses_by_fold(dataset, games).items()}

@@ -63,8 +63,7 @@ class SimArm:
         return self._behave("look")
 
     def grasp(self) -> Request[ArmReading]:
-        return self._behave("grasp", lambda t: None if self._touching(t) else
-                            f"could not close the fingers on {self.target}")
+        return self._behave("grasp", lambda t: None if t.touching else f"could not close the fingers on {self.target}")
 
     def lift(self) -> Request[ArmReading]:
         return self._behave("lift", self._held, needs_hold=True)
@@ -106,7 +105,7 @@ class SimArm:
         table = self.table
         if table is None:
             return self._failed(behaviour, "nothing reached")
-        if needs_hold and not self._touching(table):
+        if needs_hold and not table.touching:
             return self._failed(behaviour, f"not holding {self.target}")
         record = getattr(table, behaviour)()
         self.recordings.append(record)
@@ -119,10 +118,6 @@ class SimArm:
 
     def _held(self, table: Tabletop) -> str | None:
         return None if table.holding else f"{self.target} slipped from the fingers"
-
-    def _touching(self, table: Tabletop) -> bool:
-        return all(pybullet.getContactPoints(table.arm, table.thing, f, -1, physicsClientId=table.client)
-                   for f in FINGERS)
 
     def _reading(self, record: Recording, reason: str | None) -> ArmReading:
         table = self.table

@@ -85,12 +85,16 @@ class Tabletop:
         return pybullet.getBasePositionAndOrientation(self.thing, physicsClientId=self.client)[0][2] - self.top
 
     @property
+    def touching(self) -> bool:
+        """Both fingers on the thing (grasped, whether or not it is lifted)."""
+        return all(pybullet.getContactPoints(self.arm, self.thing, f, -1, physicsClientId=self.client)
+                   for f in FINGERS)
+
+    @property
     def holding(self) -> bool:
         """Off the table and touched by both fingers."""
-        touching = [bool(pybullet.getContactPoints(self.arm, self.thing, f, -1, physicsClientId=self.client))
-                    for f in FINGERS]
         on_table = bool(pybullet.getContactPoints(self.thing, self.table, physicsClientId=self.client))
-        return all(touching) and not on_table
+        return self.touching and not on_table
 
     @property
     def grip_height(self) -> float:
