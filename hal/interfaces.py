@@ -171,6 +171,11 @@ class Navigator(Protocol):
         """The way it means to go to its goal, on its current floor (empty when it has none)."""
         ...
 
+    def pause(self, seconds: float) -> None:
+        """Stand still for `seconds` (0: go on now), keeping the goal: its request stays pending, and
+        the time paused does not count as being stuck."""
+        ...
+
 
 class Lidar(Protocol):
     def scan(self) -> LidarScan:
@@ -249,6 +254,32 @@ class Screen(Protocol):
         ...
 
 
+@dataclass(frozen=True)
+class TrackedBody:
+    """One person a body tracker (a Kinect v2) reports in a frame: its tracking id, its joints in the
+    camera's frame (x right, y up, z forward, metres; joints not tracked are left out), the joints it
+    only inferred, and the person's depth pixels (a crop around them, metres, 0 = not them) if any."""
+
+    id: str
+    joints: dict[str, tuple[float, float, float]]
+    inferred: frozenset[str]
+    depth: np.ndarray | None
+
+
+@dataclass(frozen=True)
+class BodyFrame:
+    bodies: tuple[TrackedBody, ...]
+    stamp: float
+
+
+class BodyTracker(Protocol):
+    """The skeletons of the people in front of the robot (the BWIBots' Kinect v2 and its SDK)."""
+
+    def frame(self) -> BodyFrame:
+        """The latest frame (the backend refreshes it at the sensor's rate)."""
+        ...
+
+
 class DoorSensor(Protocol):
     def state(self, door: str) -> str:
         """'open', 'closed', or 'unknown' when the door is out of the robot's sight."""
@@ -289,6 +320,7 @@ class Robot(Protocol):
     elevator: Elevator
     battery: Battery
     navigator: Navigator | None  # hal/nav (next issue) where the robot has none of its own
+    skeletons: BodyTracker | None  # a depth camera's body tracking, where the robot has one
 
     def stop(self) -> None:
         """Bring the robot to a safe stop: zero velocity and cancel anything in progress."""

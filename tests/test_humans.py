@@ -86,3 +86,18 @@ def test_the_kinect_reports_people_in_its_view_and_range_with_jitter_and_states(
     assert 0.002 < head[:, 2].std() < 0.02
     states = [j.state for s in seen for j in s.values()]
     assert 0.0 < states.count("inferred") / len(states) < 0.1
+
+
+def test_someone_seen_from_behind_gets_a_mirrored_skeleton_as_from_the_kinect_sdk(body):
+    walk = load_clip("walk")
+    away = body.pose(walk.at(0.3), 2.5, 0.0, 0.0)  # 2.5 m ahead, walking away from the camera
+    toward = body.pose(walk.at(0.3), 2.5, 0.0, math.pi)
+    kinect = Kinect(np.random.default_rng(2))
+    camera = (0.0, 0.0, 1.0, 0.0)
+    seen_away, seen_toward = kinect.sense({"a": away}, camera)["a"], kinect.sense({"a": toward}, camera)["a"]
+    # facing the camera, the person's right hand is on the camera's left (x < 0); from behind, the
+    # SDK still calls the hand on the camera's left the right one
+    assert seen_toward["WristRight"].position[0] < 0 < seen_toward["WristLeft"].position[0]
+    assert seen_away["WristRight"].position[0] < 0 < seen_away["WristLeft"].position[0]
+    assert np.allclose(seen_away["WristRight"].position, [-away["WristLeft"][1], away["WristLeft"][2] - 1.0,
+                                                          away["WristLeft"][0]], atol=0.1)

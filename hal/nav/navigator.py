@@ -123,6 +123,7 @@ class Navigator:
         self._way: tuple[Pose2D, float] | None = None  # giving way: the real goal, and how long to stay aside
         self._hold_until: float | None = None  # giving way: aside, until then
         self._plan_due = False  # a new goal's first search, at the next step
+        self._paused_until = -math.inf  # pause(): standing still until then, the goal kept
 
     # -- what the robot believes ----------------------------------------------------------
 
@@ -166,6 +167,13 @@ class Navigator:
         self.emit({"kind": "nav", "robot": self.robot, "event": "giving way",
                    "to": [round(spot.x, 2), round(spot.y, 2)]})
         return True
+
+    def pause(self, seconds: float) -> None:
+        """Stand still for `seconds` from now, keeping the goal (0: go on at the next step)."""
+        self._paused_until = self._now + max(seconds, 0.0)
+        if seconds > 0:
+            self.base.stop()
+            self.emit({"kind": "nav", "robot": self.robot, "event": "paused", "seconds": round(seconds, 2)})
 
     def _go_on(self) -> None:
         """Back from giving way: on to the real goal."""
@@ -327,6 +335,14 @@ class Navigator:
                 self._replan(first=True)
         if self.request is not None and self.goal is not None and self.plan is None and self._now >= self._replan_at:
             self._replan()  # waiting for a blocked way
+        if self._paused_until > -math.inf:
+            if self._now < self._paused_until - 1e-9:
+                if self.request is not None:
+                    self.base.stop()
+                    self._best = (self._best[0], self._now)  # standing still on purpose is not being stuck
+                return
+            self._paused_until = -math.inf
+            self.emit({"kind": "nav", "robot": self.robot, "event": "resumed"})
         if self.request is None or self.goal is None or self.plan is None:
             return
         here = self.pose()

@@ -65,6 +65,7 @@ class RosRobot:
         if self.arm is not None:
             wait_connected(self.arm.command_topic, config.start_timeout)
         self.doors: DoorSensor | None = None  # the app's perception.doors
+        self.skeletons = None  # no body tracking over ROS yet
 
     def check(self) -> None:
         for topic in self.required:

@@ -149,6 +149,7 @@ class RosNavigator:
         self.request: Request[NavigationFeedback] | None = None
         self.goal: Pose2D | None = None
         self._believed, self._told_at = start, 0.0
+        self._paused_until: float | None = None  # pause(): when the goal is sent again
         self.set_pose(start)
 
     def set_pose(self, pose: Pose2D) -> None:
@@ -185,20 +186,37 @@ class RosNavigator:
         if not self.client.wait_for_server(rospy.Duration(self.config.start_timeout)):
             request.fail(f"no move_base action server at {self.config.topic('move_base')}")
             return request
+        self.request, self.goal = request, pose
+        self._send(pose)
+        return request
+
+    def _send(self, pose: Pose2D) -> None:
         target = PoseStamped()
         target.header.frame_id = self.config.frames["map"]
         target.header.stamp = m.ros_time(self.clock.now(), self.epoch)
         target.pose = m.pose_msg(pose, "", 0.0, self.epoch).pose.pose
-        self.request, self.goal = request, pose
         self.base.stop()  # move_base drives the base from now on
         self.client.send_goal(MoveBaseGoal(target_pose=target))
-        return request
 
     def cancel(self) -> None:
         if self.request is not None and self.request.pending:
             self.client.cancel_goal()
             self.request.cancel()
-        self.request, self.goal = None, None
+        self.request, self.goal, self._paused_until = None, None, None
+
+    def pause(self, seconds: float) -> None:
+        """move_base has no pause: its goal is cancelled and sent again when the pause is over, the
+        request staying pending meanwhile."""
+        if self.request is None or self.goal is None or not self.request.pending:
+            return
+        if seconds > 0:
+            if self._paused_until is None:
+                self.client.cancel_goal()
+                self.base.stop()
+            self._paused_until = self.clock.now() + seconds
+        elif self._paused_until is not None:
+            self._paused_until = None
+            self._send(self.goal)
 
     def step(self) -> None:
         """Follow the goal's state (called by the backend each tick)."""
@@ -207,6 +225,10 @@ class RosNavigator:
             return
         here = self.pose()
         request.feedback["distance_left"] = math.hypot(goal.x - here.x, goal.y - here.y)
+        if self._paused_until is not None:
+            if self.clock.now() < self._paused_until:
+                return
+            self.pause(0.0)
         state = self.client.get_state()
         if state == GoalStatus.SUCCEEDED:
             request.finish(NavigationFeedback(here.distance_to(goal), self.clock.now()))

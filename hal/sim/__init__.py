@@ -1,25 +1,16 @@
 """Simulation backend: a pybullet world of the building, stepped by the runner on simulated time."""
 
-import ctypes
-import os
 import sys
+
+from hal.sim.quiet import silenced
 
 
 def _import_pybullet_quietly() -> None:
     """pybullet prints its build date on stderr when first imported; keep `bwi`'s output clean."""
     if "pybullet" in sys.modules:
         return
-    sys.stderr.flush()
-    saved = os.dup(2)
-    try:
-        with open(os.devnull, "w") as devnull:
-            os.dup2(devnull.fileno(), 2)
-            import pybullet  # noqa: F401
-
-            ctypes.CDLL(None).fflush(None)
-    finally:
-        os.dup2(saved, 2)
-        os.close(saved)
+    with silenced(2):
+        import pybullet  # noqa: F401
 
 
 _import_pybullet_quietly()

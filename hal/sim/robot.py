@@ -17,6 +17,7 @@ from hal.sim.elevators import SimElevator, SimElevators
 from hal.sim.interaction import SimScreen, SimVoice
 from hal.sim.scans import scan_all
 from hal.sim.sensors import SimCamera, SimLidar
+from hal.sim.skeletons import SimSkeletons
 from hal.sim.world import SimConfig, SimWorld
 from world.building import Building
 
@@ -56,6 +57,7 @@ class SimRobot:
                             self.events.emit, world.spawn_rng())
         self.lidar = SimLidar(world, name)
         self.camera = SimCamera(world, name)
+        self.skeletons = SimSkeletons(world, name)
         self.arm = SimArm(world, name)
         self.voice = SimVoice(world, name)
         self.screen = SimScreen(world, name)

@@ -12,6 +12,7 @@ import itertools
 import math
 import os
 import sys
+import zlib
 from collections.abc import Callable
 from dataclasses import dataclass, field, replace
 from typing import Any
@@ -24,6 +25,7 @@ from hal.interfaces import Pose2D
 from hal.keyboard import Keyboard
 from hal.nav.navigator import NavigationConfig
 from hal.sim import bodies
+from hal.sim.humans.director import ActivityConfig, Director
 from hal.sim.people import PeopleConfig, Responder, SimPerson, misplace
 from hal.sim.raycast import WALL_GROUP, clearances
 from hal.sim.walls import boundary_segments, build_walls
@@ -58,6 +60,7 @@ class SimConfig:
     battery: float = 100.0  # percent, each robot's at the start
     navigation: NavigationConfig = field(default_factory=NavigationConfig)  # each robot's navigation stack
     navigation_threads: int = 0  # threads the robots' navigation steps in (0: one per core this process may use)
+    activities: ActivityConfig = field(default_factory=ActivityConfig)  # people doing things near the robot
 
 
 class SimWorld:
@@ -121,6 +124,8 @@ class SimWorld:
         self.robot_bodies: dict[str, int] = {}
         self.robot_poses: dict[str, Pose2D] = {}
         self._place_people()
+        activities = self.config.activities
+        self.director = Director(self, activities, self.named_rng("activities")) if activities.active else None
 
     def to_sim(self, floor: str, x: float, y: float, z: float = 0.0) -> list[float]:
         """A point of a floor's map frame (z above that floor) in the simulation's frame."""
@@ -130,6 +135,12 @@ class SimWorld:
     def spawn_rng(self) -> np.random.Generator:
         """An independent generator for one part of the world, in a fixed order: deterministic runs."""
         return np.random.default_rng(self._seeds.spawn(1)[0])
+
+    def named_rng(self, name: str) -> np.random.Generator:
+        """An independent generator for a part named `name`, outside the fixed order: a part added
+        later does not change what the others draw."""
+        key = (2**31 + zlib.crc32(name.encode()),)
+        return np.random.default_rng(np.random.SeedSequence(self._seeds.entropy, spawn_key=key))
 
     # -- time ----------------------------------------------------------------------------
 
@@ -147,6 +158,8 @@ class SimWorld:
         for person in self.people.values():
             person.step(dt, self.now)
         self._place_people()
+        if self.director is not None:
+            self.director.step(dt)
 
     def look_at(self, pose: Pose2D | None) -> None:
         """Point the window's camera at `pose` (or the first floor's middle) from above."""
@@ -307,5 +320,7 @@ class SimWorld:
         return begin, end
 
     def close(self) -> None:
+        if self.director is not None:
+            self.director.close()
         if pybullet.isConnected(self.client):
             pybullet.disconnect(self.client)

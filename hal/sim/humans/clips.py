@@ -3,8 +3,9 @@ DeepMimic clips pybullet_data ships, `data/motions/humanoid3d_walk.txt`, `_run`)
 gestures (wave, take a picture, sit down, stand up) for the same skeleton.
 
 A pose is the skeleton's root position and orientation and each joint's rotation: the humanoid's
-spherical joints (chest, neck, hips, ankles, shoulders) as quaternions, its knees and elbows as
-angles. A clip gives the pose at any time, interpolating between frames (slerp for rotations).
+spherical joints (chest, neck, hips, ankles, shoulders) as quaternions (x, y, z, w), its knees and
+elbows as angles. A clip gives the pose at any time, interpolating between frames (slerp for
+rotations, all joints at once: scipy's Slerp per joint costs milliseconds a pose).
 
     walk = load_clip("walk")
     pose = walk.at(0.4)        # Pose(root, orientation, joints)
@@ -18,7 +19,7 @@ from pathlib import Path
 
 import numpy as np
 import pybullet_data
-from scipy.spatial.transform import Rotation, Slerp
+from scipy.spatial.transform import Rotation
 
 MOTIONS = Path(pybullet_data.getDataPath()) / "data" / "motions"
 SPHERICAL = ("chest", "neck", "right_hip", "right_ankle", "right_shoulder", "left_hip", "left_ankle", "left_shoulder")
@@ -32,8 +33,8 @@ LAYOUT = [("chest", 4), ("neck", 4), ("right_hip", 4), ("right_knee", 1), ("righ
 @dataclass
 class Pose:
     root: np.ndarray  # (3,) metres, the clip's frame (y up)
-    orientation: Rotation  # the root's
-    joints: dict[str, Rotation | float]  # spherical joints' rotations, knees' and elbows' angles (radians)
+    orientation: np.ndarray  # the root's, quaternion (x, y, z, w)
+    joints: dict[str, np.ndarray | float]  # spherical joints' quaternions, knees' and elbows' angles (radians)
 
 
 class Clip:
@@ -43,20 +44,41 @@ class Clip:
                  loop: bool):
         self.times, self.roots, self.loop = times, roots, loop
         self.duration = float(times[-1])
-        self._orientation = Slerp(times, orientations)
-        self._joints = {name: Slerp(times, value) if isinstance(value, Rotation) else value
-                        for name, value in joints.items()}
+        # (frames, 1 + spherical joints, 4): the root's orientation, then each spherical joint's
+        quats = [orientations.as_quat()] + [joints[name].as_quat() for name in SPHERICAL]  # type: ignore[union-attr]
+        self._quats = np.stack(quats, axis=1)
+        # each frame's quaternions on the same side as the frame before's: slerp takes the short way
+        for i in range(1, len(times)):
+            flip = np.einsum("ij,ij->i", self._quats[i - 1], self._quats[i]) < 0
+            self._quats[i, flip] *= -1
+        self._angles = np.stack([np.asarray(joints[name], dtype=float) for name in REVOLUTE], axis=1)
         # a looping clip moves on each loop by what it moved in one
         self.stride = roots[-1] - roots[0] if loop else np.zeros(3)
         self.stride[1] = 0.0
 
     def at(self, t: float) -> Pose:
         loops, local = (divmod(t, self.duration) if self.loop else (0, min(max(t, 0.0), self.duration)))
-        root = np.array([np.interp(local, self.times, self.roots[:, i]) for i in range(3)]) + loops * self.stride
-        joints: dict[str, Rotation | float] = {}
-        for name, value in self._joints.items():
-            joints[name] = value([local])[0] if isinstance(value, Slerp) else float(np.interp(local, self.times, value))
-        return Pose(root, self._orientation([local])[0], joints)
+        i = int(min(max(np.searchsorted(self.times, local, side="right") - 1, 0), len(self.times) - 2))
+        span = self.times[i + 1] - self.times[i]
+        f = float(min(max((local - self.times[i]) / span, 0.0), 1.0)) if span > 0 else 0.0
+        root = self.roots[i] + f * (self.roots[i + 1] - self.roots[i]) + loops * self.stride
+        quats = _slerp(self._quats[i], self._quats[i + 1], f)
+        angles = self._angles[i] + f * (self._angles[i + 1] - self._angles[i])
+        joints: dict[str, np.ndarray | float] = {name: quats[k + 1] for k, name in enumerate(SPHERICAL)}
+        joints.update({name: float(angles[k]) for k, name in enumerate(REVOLUTE)})
+        return Pose(root, quats[0], joints)
+
+
+def _slerp(a: np.ndarray, b: np.ndarray, f: float) -> np.ndarray:
+    """Spherical interpolation between rows of unit quaternions `a` and `b` (same hemisphere)."""
+    dot = np.clip(np.einsum("ij,ij->i", a, b), -1.0, 1.0)
+    angle = np.arccos(dot)
+    small = angle < 1e-6
+    sin = np.where(small, 1.0, np.sin(angle))
+    wa = np.where(small, 1.0 - f, np.sin((1.0 - f) * angle) / sin)
+    wb = np.where(small, f, np.sin(f * angle) / sin)
+    out = wa[:, None] * a + wb[:, None] * b
+    return out / np.linalg.norm(out, axis=1, keepdims=True)
 
 
 def load_clip(name: str) -> Clip:
