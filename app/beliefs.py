@@ -42,8 +42,8 @@ from world.knowledge import KnowledgeBase
 from world.yaml_source import YList, YMap
 
 KEYS = ("unknown", "passto", "battery", "closed", "open", "locked", "items", "holding", "costs")
-WORLD_KEYS = ("closed", "opened", "people", "battery", "error_rate", "misheard", "misplaced", "wants", "colleagues",
-              "ispy")
+WORLD_KEYS = ("closed", "opened", "people", "activities", "battery", "error_rate", "misheard", "misplaced", "wants",
+              "colleagues", "ispy")
 
 
 @dataclass(frozen=True)
@@ -189,6 +189,8 @@ def read_world(raw: object, where: tuple[int, int], file: str, building: Buildin
                                          for a, b in v.items()} for k, v in wants.items()}
         elif key == "ispy":
             out["ispy"] = _players(raw[key], raw.where(key), file, d)
+        elif key == "activities":
+            out["activities"] = _activities(raw[key], raw.where(key), file, d)
         elif key == "colleagues":
             known = r.groups(raw, key, building.people if building else {})
             out["colleagues"] = {a: list(bs) for a, bs in known}
@@ -210,6 +212,52 @@ def read_world(raw: object, where: tuple[int, int], file: str, building: Buildin
             out["people_at"] = dict(people)
     if doors:
         out["doors"] = doors
+    return out
+
+
+def _activities(raw: object, where: tuple[int, int], file: str, d: Diagnostics) -> dict:
+    """world.activities: people doing things near the robot (hal/sim/humans/director.py):
+    {every: seconds, kinds: {kind: weight}, scenes: [{at: seconds, kind: kind}]}."""
+    from hal.sim.humans.scenes import KINDS
+
+    shape = "world.activities is {every: seconds, kinds: {kind: weight}, scenes: [{at: seconds, kind: kind}]}"
+    if not isinstance(raw, YMap):
+        d.add(file, *where, shape)
+        return {}
+    out: dict = {}
+    for key in raw:
+        value, at = raw[key], raw.where(key)
+        if key == "every":
+            if isinstance(value, bool) or not isinstance(value, (int, float)) or value < 0:
+                d.add(file, *at, "world.activities.every is seconds between scenes, 0 or more")
+            else:
+                out["every"] = float(value)
+        elif key == "kinds":
+            if not isinstance(value, YMap) or not value:
+                d.add(file, *at, "world.activities.kinds maps activities to weights, e.g. {wave: 2, sit: 1}")
+                continue
+            for kind in value:
+                weight = value[kind]
+                if kind not in KINDS:
+                    d.add(file, *value.key_pos[kind], f"no activity '{kind}'{nearest(str(kind), KINDS)}")
+                elif isinstance(weight, bool) or not isinstance(weight, (int, float)) or weight <= 0:
+                    d.add(file, *value.where(kind), f"the weight of '{kind}' must be a number above 0")
+            out["kinds"] = {str(k): float(v) for k, v in value.items() if k in KINDS and isinstance(v, (int, float))}
+        elif key == "scenes":
+            scenes = []
+            for i, scene in enumerate(value if isinstance(value, YList) else [None]):
+                if not (isinstance(scene, YMap) and set(scene) == {"at", "kind"} and scene["kind"] in KINDS
+                        and isinstance(scene["at"], (int, float)) and not isinstance(scene["at"], bool)
+                        and scene["at"] >= 0):
+                    place = value.where(i) if isinstance(value, YList) else at
+                    d.add(file, *place, "each of world.activities.scenes is {at: seconds, kind: one of "
+                                        + ", ".join(KINDS) + "}")
+                else:
+                    scenes.append([float(scene["at"]), str(scene["kind"])])
+            out["scenes"] = scenes
+        else:
+            known = ("every", "kinds", "scenes")
+            d.add(file, *raw.key_pos[key], f"world.activities has no '{key}'{nearest(str(key), known)}")
     return out
 
 

@@ -84,6 +84,10 @@ def _parser() -> argparse.ArgumentParser:
                           "at a terminal, kept open after it until Ctrl-C")
     run.add_argument("--pace", type=float, metavar="RATE", default=0.0,
                      help="hold the simulation to RATE times real time, to watch it (default: as fast as it can)")
+    run.add_argument("--record-people", metavar="DIR",
+                     help="save each person the robot's body tracker followed, with what they were doing, here "
+                          "(for bench/activity.py); in the simulation, people then do things near the robot "
+                          "(the mission's world: activities, else a scene about every 20 s)")
     add_server_arguments(run)
     run.add_argument("--timings", action="store_true",
                      help="put planner wall times (ms) into the trace (it is then no longer the same on every run)")
@@ -187,6 +191,8 @@ def _run(args: argparse.Namespace) -> int:
             print(f"bwi run: --speech needs {missing}", file=sys.stderr)
             return EXIT_INVALID
         mission.world = {**mission.world, "speech": True}
+    if args.record_people and "activities" not in mission.world:
+        mission.world = {**mission.world, "activities": {"every": 20.0}}
     if args.trace:
         Path(args.trace).parent.mkdir(parents=True, exist_ok=True)
     if args.pace < 0:
@@ -216,6 +222,12 @@ def _run(args: argparse.Namespace) -> int:
             Path(args.mcap).parent.mkdir(parents=True, exist_ok=True)
             recording = McapLog(args.mcap, runner)
             after.append(recording.tick)
+        people_log = None
+        if args.record_people:
+            from app.people_log import PeopleLog
+
+            people_log = PeopleLog(args.record_people, runner)
+            after.append(people_log.tick)
         if args.view:
             from app.cli_view import LiveView
             from app.view.live import Watched
@@ -240,6 +252,10 @@ def _run(args: argparse.Namespace) -> int:
         finally:
             if recording is not None:
                 recording.close()
+            if people_log is not None:
+                saved = people_log.close()
+                if not args.quiet and args.summary != "json":
+                    print(f"bwi run: {saved} detections of people saved in {args.record_people}", file=sys.stderr)
             if view is not None:
                 view.end()
         wall = time.perf_counter() - started

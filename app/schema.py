@@ -157,6 +157,18 @@ def mission_schema() -> dict[str, Any]:
                                  "colleagues": {"type": "object", "additionalProperties": names},
                                  "wants": {"type": "object"},
                                  "ispy": {"type": "string", "description": "the I Spy dataset's folder"},
+                                 "activities": {
+                                     "type": "object", "additionalProperties": False,
+                                     "description": "people doing things near the robot",
+                                     "properties": {
+                                         "every": {"type": "number", "minimum": 0},
+                                         "kinds": {"type": "object", "additionalProperties": {
+                                             "type": "number", "exclusiveMinimum": 0}},
+                                         "scenes": {"type": "array", "items": {
+                                             "type": "object", "required": ["at", "kind"],
+                                             "additionalProperties": False,
+                                             "properties": {"at": {"type": "number", "minimum": 0},
+                                                            "kind": {"type": "string"}}}}}},
                                  "people": {"type": "object", "additionalProperties": {"type": "string"}}}},
         "actions": {"type": "object", "additionalProperties": {"type": "string"},
                     "description": "planner action -> 'skill port ...'"},

@@ -1,6 +1,7 @@
 """Skills: the py_trees behaviours that trees are made of. Importing this registers them all."""
 
 from skills import (  # noqa: F401
+    activity,
     asking,
     basic,
     elevators,

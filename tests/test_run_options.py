@@ -50,7 +50,7 @@ def test_the_status_line_says_time_node_and_place():
     for _ in range(5):
         runner.tick()
     line = StatusLine(runner, enabled=False).text()
-    assert line.strip().startswith("0.5 s simulated") and "deliver/sequence/execute_plan" in line
+    assert line.strip().startswith("0.5 s simulated") and "deliver/parallel/sequence/execute_plan" in line
     assert line.endswith("at l1_lab")
     building, robot = runner.context.building, runner.context.robot
     for _ in range(400):  # the line follows the robot, not the last action the knowledge base took in

@@ -106,13 +106,14 @@ def test_live_page_and_touchscreen_of_a_delivery_answered_in_the_browser(browser
         assert sorted(nodes.nth(i).get_attribute("data-path") for i in range(nodes.count())) == sorted(header)
         positions = {tuple(f["robots"]["bwibot"]) for f in live.evaluate("window.bwiView.frames")}
         assert len(positions) >= 3, "the robot did not move on the map"
-        assert live.get_attribute('#tree g.node[data-path="deliver/sequence/execute_plan"]', "class") == \
+        assert live.get_attribute('#tree g.node[data-path="deliver/parallel/sequence/execute_plan"]', "class") == \
             "node st-RUNNING active"
-        live.click('#tree g.node[data-path="deliver/sequence/execute_plan"] rect')
+        live.click('#tree g.node[data-path="deliver/parallel/sequence/execute_plan"] rect')
         assert "served(alice,coffee)" in live.inner_text("#details")  # its goal port, on click
-        live.click('#tree g.node[data-path="deliver/sequence"] circle.toggle')  # fold the sequence ...
-        assert live.locator("#tree g.node").count() == 2
-        live.click('#tree g.node[data-path="deliver/sequence"] circle.toggle')  # ... and open it again
+        live.click('#tree g.node[data-path="deliver/parallel/sequence"] circle.toggle')  # fold the sequence ...
+        # left: the root, its parallel, the folded sequence, and mind_people's four nodes beside it
+        assert live.locator("#tree g.node").count() == 7
+        live.click('#tree g.node[data-path="deliver/parallel/sequence"] circle.toggle')  # ... and open it again
         assert live.locator("#tree g.node").count() == len(header)
         assert "approach(d1_lab)" in live.inner_text("#plan")
         screenshot(live, tmp_path, "view-live.png")
@@ -122,7 +123,7 @@ def test_live_page_and_touchscreen_of_a_delivery_answered_in_the_browser(browser
         live.wait_for_function("window.bwiView.state.status.deliver === 'SUCCESS'", timeout=WAIT_MS)
         drawn = [(f["tick"], f["status"]) for f in live.evaluate("window.bwiView.frames")]
         assert [tick for tick, _ in drawn] == sorted(tick for tick, _ in drawn)
-        colours = [status["deliver/sequence/say_2"] for _, status in drawn]
+        colours = [status["deliver/parallel/sequence/say_2"] for _, status in drawn]
         assert colours[0] == "INVALID" and colours[-1] == "SUCCESS", "node colours did not change as ticks went"
         assert live.get_attribute('#tree g.node[data-path="deliver"]', "class") == "node st-SUCCESS"
         assert not live_errors and not screen_errors

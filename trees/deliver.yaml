@@ -8,13 +8,18 @@ params:
   item: {type: name, doc: what to bring (anything the robot holds)}
   max_failures: {type: int, default: 4, doc: failures in a row before giving up}
   time_allowed: {type: float, default: 3600.0, doc: seconds of mission time}
+  activity_model: {type: str, default: "", doc: "activity model file ('' - the one shipped, none - label nobody)"}
 root:
   timeout:
     seconds: "${time_allowed}"
     child:
-      sequence:
+      parallel:
+        policy: one
         children:
-          - say: {text: "I am taking the ${item} to ${person}."}
-          - execute_plan: {goal: "served(${person},${item})", max_failures: "${max_failures}"}
-          - say: {text: "I gave the ${item} to ${person}."}
-          - stop: {}
+          - subtree: {file: mind_people.yaml, params: {model: "${activity_model}"}}
+          - sequence:
+              children:
+                - say: {text: "I am taking the ${item} to ${person}."}
+                - execute_plan: {goal: "served(${person},${item})", max_failures: "${max_failures}"}
+                - say: {text: "I gave the ${item} to ${person}."}
+                - stop: {}

@@ -8,11 +8,16 @@ params:
   for_seconds: {type: float, default: 0.0, doc: patrol this long (0 - no limit)}
   dwell: {type: float, default: 0.0, doc: seconds to stand and watch at each stop}
   low_battery: {type: float, default: 25.0, doc: recharge below this percent}
+  activity_model: {type: str, default: "", doc: "activity model file ('' - the one shipped, none - label nobody)"}
 root:
-  sequence:
+  parallel:
+    policy: one
     children:
-      - say: {text: "Starting my patrol."}
-      - patrol: {targets: "${targets}", rounds: "${rounds}", for_seconds: "${for_seconds}", dwell: "${dwell}",
-                 low_battery: "${low_battery}", visits: "{visits}", people_seen: "{people_seen}"}
-      - say: {text: "Patrol done."}
-      - stop: {}
+      - subtree: {file: mind_people.yaml, params: {model: "${activity_model}"}}
+      - sequence:
+          children:
+            - say: {text: "Starting my patrol."}
+            - patrol: {targets: "${targets}", rounds: "${rounds}", for_seconds: "${for_seconds}", dwell: "${dwell}",
+                       low_battery: "${low_battery}", visits: "{visits}", people_seen: "{people_seen}"}
+            - say: {text: "Patrol done."}
+            - stop: {}
