@@ -34,9 +34,14 @@ from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
-from perception.activity.detection import RecordingError, load_recording  # noqa: E402
+from perception.activity.descriptors import DESCRIPTORS  # noqa: E402
+from perception.activity.detection import (  # noqa: E402
+    MIN_FRAMES,  # noqa: E402
+    RecordingError,
+    load_recording,
+)
 from perception.activity.evaluation import cross_validate  # noqa: E402
-from perception.activity.model import DESCRIPTORS, MIN_FRAMES, ActivityModel, FeatureSet, describe  # noqa: E402
+from perception.activity.model import ActivityModel, FeatureSet, describe  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[1]
 

@@ -12,15 +12,19 @@ trees/mind_people.yaml runs the two side by side with a task (patrol, delivery).
 from __future__ import annotations
 
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
 from py_trees.common import Status
 
-from perception.activity.detection import UNKNOWN, J
-from perception.activity.model import DESCRIPTORS, MIN_FRAMES, ActivityModel, ModelError
+from perception.activity.descriptors import DESCRIPTORS
+from perception.activity.detection import MIN_FRAMES, UNKNOWN, J
 from perception.activity.tracker import Tracks
 from skills.base import Skill
 from skills.ports import PortInformation
+
+if TYPE_CHECKING:  # scikit-learn takes seconds to import: only when someone is to be labelled
+    from perception.activity.model import ActivityModel
 
 DEFAULT_MODEL = Path(__file__).resolve().parent.parent / "perception" / "activity" / "model.npz"
 WINDOW = 30  # frames (3 s) each label is given from
@@ -56,6 +60,7 @@ class WatchPeople(Skill, tag="watch_people"):
         self.labelled: dict[str, tuple[str, float, int]] = {}  # track -> (label, when, times in a row)
         self.model: ActivityModel | None = None
         self.warned = False
+        self.watched = (NOBODY, "")
         self._set_output("activity", NOBODY)
         self._set_output("person", "")
 
@@ -68,6 +73,8 @@ class WatchPeople(Skill, tag="watch_people"):
                 self.emit("no_body_tracker", reason=f"robot {robot.name} has no body tracker: nobody is watched")
             return Status.RUNNING
         frame = tracker.frame()
+        if not frame.bodies and not self.tracks.open:
+            return Status.RUNNING  # nobody in view: nothing to do (most ticks of most missions)
         for track in self.tracks.add(frame, robot.navigator.pose()):
             label = self.labelled.pop(track.name, (UNKNOWN, 0.0, 0))[0]
             self.emit("person_gone", person=track.name, activity=label, frames=len(track.stamps))
@@ -95,11 +102,16 @@ class WatchPeople(Skill, tag="watch_people"):
             distance = float(np.linalg.norm(track.joints[-1][J["SpineMid"]]))
             if label != UNKNOWN and np.isfinite(distance) and (nearest is None or distance < nearest[0]):
                 nearest = (distance, name, label)
-        self._set_output("activity", nearest[2] if nearest else NOBODY)
-        self._set_output("person", nearest[1] if nearest else "")
+        watched = (nearest[2], nearest[1]) if nearest else (NOBODY, "")
+        if watched != self.watched:
+            self.watched = watched
+            self._set_output("activity", watched[0])
+            self._set_output("person", watched[1])
         return Status.RUNNING
 
     def _model(self) -> ActivityModel | None:
+        from perception.activity.model import ActivityModel, ModelError
+
         if self.model is None:
             path = self.get_input("model") or str(DEFAULT_MODEL)
             descriptor = self.get_input("descriptor")
@@ -131,9 +143,10 @@ class ReactToPeople(Skill, tag="react_to_people"):
         self.count = 0
 
     def update(self) -> Status:
-        activity, person = self.get_input("activity"), self.get_input("person")
+        activity = self.get_input("activity")
         if activity in (NOBODY, UNKNOWN):
-            return Status.RUNNING
+            return Status.RUNNING  # most ticks: one blackboard read
+        person = self.get_input("person")
         robot = self.context.require_robot(self.TAG)
         react = {"take_picture": ("pause_for_picture", self.get_input("picture_pause"), "Say cheese!"),
                  "block": ("yield", self.get_input("yield_for"), "Excuse me. I will wait for you."),

@@ -147,3 +147,4 @@ def hodv(joints: np.ndarray) -> np.ndarray:
 
 
 JOINT_DESCRIPTORS = {"COV": cov, "HOJ3D": hoj3d, "PRM": prm, "HODV": hodv}
+DESCRIPTORS = ("COV", "HOJ3D", "PRM", "HODV", "HON4D")  # HON4D, from the depth, is hon4d.py's

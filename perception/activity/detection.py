@@ -26,6 +26,7 @@ J = {name: i for i, name in enumerate(JOINTS)}
 # The paper's ten classes (Section 9.2), and what a detection too short to describe is called.
 LABELS = ("approach", "block", "pass_by", "take_picture", "side_pass", "sit", "stand", "walk_away", "wave", "false")
 UNKNOWN = "unknown"
+MIN_FRAMES = 5  # fewer frames than this cannot be described: the detection is `unknown`
 DEPTH_SHAPE = (48, 32)  # rows, columns: each frame's depth crop of the person, resized
 FORMAT = 1
 

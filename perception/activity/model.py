@@ -23,15 +23,13 @@ from sklearn.cluster import MiniBatchKMeans
 from sklearn.metrics.pairwise import additive_chi2_kernel
 from sklearn.svm import SVC
 
-from perception.activity.descriptors import JOINT_DESCRIPTORS, fill
-from perception.activity.detection import JOINTS, UNKNOWN, Detection
+from perception.activity.descriptors import DESCRIPTORS, JOINT_DESCRIPTORS, fill
+from perception.activity.detection import JOINTS, MIN_FRAMES, UNKNOWN, Detection
 from perception.activity.hon4d import hon4d
 from perception.activity.nonvisual import GROUPS, nonvisual
 from world.storage import write_atomically
 
-DESCRIPTORS = ("COV", "HOJ3D", "PRM", "HODV", "HON4D")
 VERSION = 1  # of the descriptors' definitions: a model of features computed otherwise is refused
-MIN_FRAMES = 5  # fewer frames than this cannot be described: the detection is `unknown`
 SAMPLE = 6000  # training frames a codebook is fitted on
 
 

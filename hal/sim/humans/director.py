@@ -23,9 +23,9 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from hal.sim import bodies
-from hal.sim.humans.scenes import KINDS, Actor
 
 if TYPE_CHECKING:
+    from hal.sim.humans.scenes import Actor
     from hal.sim.world import SimWorld  # which owns the director
 
 # Assumed mix of what people did in front of the patrolling robot: the paper's 1,204 detections were
@@ -51,6 +51,9 @@ class Director:
     """Starts, steps and ends the scenes of one world (SimWorld owns it)."""
 
     def __init__(self, world: SimWorld, config: ActivityConfig, rng: np.random.Generator):
+        from hal.sim.humans import scenes  # bodies and clips (scipy, pybullet_data): only in worlds with actors
+
+        self.scenes = scenes
         self.world, self.config, self.rng = world, config, rng
         self.actor: Actor | None = None
         self.capsule = bodies.person_body(world.client, colour=(0.3, 0.7, 0.3, 1.0))
@@ -95,7 +98,7 @@ class Director:
     def _kinds_here(self, floor: str, robot: tuple[float, float, float]) -> list[str]:
         where = self.world.building.location_at(robot[0], robot[1], floor)
         in_room = where is not None and self.world.building.locations[where].is_room
-        return [k for k in self.config.kinds if k in KINDS and (in_room or k not in IN_ROOMS)]
+        return [k for k in self.config.kinds if k in self.scenes.KINDS and (in_room or k not in IN_ROOMS)]
 
     def _weights(self, kinds: list[str]) -> np.ndarray:
         w = np.array([self.config.kinds[k] for k in kinds], dtype=float)
@@ -103,7 +106,8 @@ class Director:
 
     def _start(self, kind: str, floor: str, robot: tuple[float, float, float]) -> bool:
         self.count += 1
-        actor = Actor(kind, robot, np.random.default_rng(self.rng.integers(2**63)), name=f"actor{self.count}")
+        rng = np.random.default_rng(self.rng.integers(2**63))
+        actor = self.scenes.Actor(kind, robot, rng, name=f"actor{self.count}")
         ahead = 2.5 if kind in ("pass_by", "side_pass", "walk_away") else 0.0
         way = [(actor.x + math.cos(actor.heading) * d, actor.y + math.sin(actor.heading) * d)
                for d in np.arange(0.0, ahead + 0.01, 0.5)]
