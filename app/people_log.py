@@ -18,7 +18,7 @@ from perception.activity.tracker import Track, Tracks
 
 class PeopleLog:
     def __init__(self, folder: str | Path, runner: Any):
-        self.folder, self.runner = Path(folder), runner
+        self.folder = Path(folder)
         self.robot = runner.robots[0]
         self.tracks = Tracks()
         self.truth: dict[str, Counter] = {}

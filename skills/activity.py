@@ -17,6 +17,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 from py_trees.common import Status
 
+from perception import activity
 from perception.activity.descriptors import DESCRIPTORS
 from perception.activity.detection import MIN_FRAMES, UNKNOWN, J
 from perception.activity.tracker import Tracks
@@ -26,7 +27,7 @@ from skills.ports import PortInformation
 if TYPE_CHECKING:  # scikit-learn takes seconds to import: only when someone is to be labelled
     from perception.activity.model import ActivityModel
 
-DEFAULT_MODEL = Path(__file__).resolve().parent.parent / "perception" / "activity" / "model.npz"
+DEFAULT_MODEL = Path(activity.__file__).with_name("model.npz")  # shipped with the package
 WINDOW = 30  # frames (3 s) each label is given from
 CONFIRMED = 2  # labels in a row that must agree before the robot acts on one
 NOBODY = "none"
@@ -89,10 +90,7 @@ class WatchPeople(Skill, tag="watch_people"):
                 model = self._model()
                 if model is None:
                     return Status.FAILURE
-                recent = track.detection()
-                recent.joints, recent.depth = recent.joints[-WINDOW:], recent.depth[-WINDOW:]
-                recent.robot, recent.stamps = recent.robot[-WINDOW:], recent.stamps[-WINDOW:]
-                new = model.label(recent)
+                new = model.label(track.detection(last=WINDOW))
                 if new != label:
                     self.emit("activity", person=name, activity=new, frames=len(track.stamps))
                 label, streak = new, (streak + 1 if new == label else 1)

@@ -30,12 +30,14 @@ class Track:
         self.depth: list[np.ndarray] = []
         self.robot: list[tuple[float, float, float]] = []
         self.stamps: list[float] = []
-        self.label: str | None = None  # the last label given online
 
-    def detection(self, label: str = "unknown") -> Detection:
-        return Detection(np.array(self.joints).reshape(-1, len(JOINTS), 3),
-                         np.array(self.depth, dtype=np.float32).reshape(-1, *DEPTH_SHAPE),
-                         np.array(self.robot, dtype=float).reshape(-1, 3), np.array(self.stamps), label, self.name)
+    def detection(self, label: str = "unknown", last: int | None = None) -> Detection:
+        """The track as a detection (with `last`: of its last frames only)."""
+        start = -last if last else 0
+        return Detection(np.array(self.joints[start:]).reshape(-1, len(JOINTS), 3),
+                         np.array(self.depth[start:], dtype=np.float32).reshape(-1, *DEPTH_SHAPE),
+                         np.array(self.robot[start:], dtype=float).reshape(-1, 3), np.array(self.stamps[start:]),
+                         label, self.name)
 
 
 def depth_crop(depth: np.ndarray | None) -> np.ndarray:
