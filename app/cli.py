@@ -127,9 +127,10 @@ def _parser() -> argparse.ArgumentParser:
     data = sub.add_parser("data", help="where learned data and caches are kept; --clear removes them")
     data.add_argument("--data", metavar="DIR", help="this folder instead of $BWI_DATA or the user's data folder")
     data.add_argument("--clear", action="store_true", help="delete what is kept there (dialog policies, values)")
-    from app import cli_fleet, cli_language, cli_sim, cli_view
+    from app import cli_fleet, cli_language, cli_sim, cli_sweep, cli_view
 
     cli_language.add_parser(sub)
+    cli_sweep.add_parsers(sub)
     cli_sim.add_parser(sub)
     cli_view.add_view_command(sub)
     cli_fleet.add_parser(sub)
@@ -137,14 +138,18 @@ def _parser() -> argparse.ArgumentParser:
 
 
 def main(argv: list[str] | None = None) -> int:
+    argv = list(sys.argv[1:] if argv is None else argv)
+    if argv[:2] == ["sweep", "report"]:  # a command of its own, under the name people look for
+        argv[:2] = ["sweep-report"]
     args = _parser().parse_args(argv)
-    from app import cli_fleet, cli_language, cli_sim, cli_trees, cli_view, cli_world
+    from app import cli_fleet, cli_language, cli_sim, cli_sweep, cli_trees, cli_view, cli_world
 
     handler = {"run": _run, "validate": cli_trees.validate, "skills": cli_trees.skills, "schema": cli_trees.schema,
                "replay": cli_trees.replay, "render": cli_trees.render, "world": cli_world.world,
                "data": cli_world.data, "examples": _examples, "new": _new, "sim": cli_sim.sim,
                "view": cli_view.view, "fleet": cli_fleet.fleet, "understand": cli_language.understand,
-               "chat": cli_language.chat, "lexicon": cli_language.lexicon}[args.command]
+               "chat": cli_language.chat, "lexicon": cli_language.lexicon, "sweep": cli_sweep.sweep,
+               "sweep-report": cli_sweep.report}[args.command]
     try:
         return handler(args)
     except LoadError as exc:
@@ -273,9 +278,8 @@ def _run(args: argparse.Namespace) -> int:
         if stream is not None:
             stream.close()
     if args.summary == "json":
-        print(json.dumps({"mission": mission.name, "outcome": result.outcome, "reason": result.reason,
-                          "ticks": result.ticks, **runner.summary.as_dict(result.time, wall),
-                          **({"route_picture": args.plot} if args.plot else {})}, indent=1))
+        print(json.dumps({**runner.report(result, wall), **({"route_picture": args.plot} if args.plot else {})},
+                         indent=1))
     elif not args.quiet:
         why = f" ({result.reason})" if result.reason else ""
         print(f"mission {mission.name} {result.outcome}{why} after {result.ticks} ticks, "

@@ -297,6 +297,11 @@ class Runner:
             self.backend.close()
         return self.result()
 
+    def report(self, result: RunResult, wall_seconds: float) -> dict[str, Any]:
+        """What the run did as one JSON document: `bwi run --summary json`, and a sweep's row."""
+        return {"mission": self.mission.name, "outcome": result.outcome, "reason": result.reason,
+                "ticks": result.ticks, **self.summary.as_dict(result.time, wall_seconds)}
+
     def result(self) -> RunResult:
         trace = Trace(self.recorder.records) if self.recorder is not None and self.recorder.records else None
         return RunResult(self.lifecycle.state, self.lifecycle.reason, self.ticks, self.clock.now(), trace)

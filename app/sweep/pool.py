@@ -1,0 +1,199 @@
+"""Where a sweep's independent jobs run: here, one after another, or on Ray's workers.
+
+A job is a function and its arguments; the function must be importable on the workers (a module of
+bwibots, or a benchmark's). A job that raises, or whose worker dies under it (killed, out of
+memory, its node lost), is run once more; if that fails too, its outcome carries the error and the
+other jobs go on. Outcomes come back as jobs finish, not in the order given.
+
+A local Ray is started for the pool unless `address` names a running cluster: `HOST:PORT` of its
+head (on one of the cluster's nodes), `ray://HOST:PORT` (Ray Client, from anywhere) or `auto`. On
+Linux the local Ray listens on 127.0.0.2, a loopback address: Ray will not take 127.0.0.1 as a
+node's address (it swaps in the machine's network address), and a sweep on one machine has no
+business on the network.
+"""
+
+from __future__ import annotations
+
+import os
+import socket
+import sys
+import time
+from collections import deque
+from collections.abc import Callable, Iterable, Iterator
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+ATTEMPTS = 2  # a job that crashes is tried once more
+LOCAL_NODE_IP = "127.0.0.2" if sys.platform.startswith("linux") else None
+CONNECT_TIMEOUT = 10.0  # seconds for a cluster's head to answer
+
+
+class PoolError(Exception):
+    """Ray could not be started, or the cluster does not answer."""
+
+
+@dataclass(frozen=True)
+class Job:
+    key: str
+    args: tuple
+
+
+@dataclass
+class Outcome:
+    """How one job ended: its value, or the error of its last attempt."""
+
+    key: str
+    value: Any = None
+    error: str = ""
+    attempts: int = 1
+    seconds: float = 0.0  # the job's own time, measured where it ran
+    worker: str = ""  # host:pid of the process that ran it
+
+    @property
+    def ok(self) -> bool:
+        return not self.error
+
+
+def timed_call(fn: Callable[..., Any], args: tuple) -> tuple[Any, float, str]:
+    """Call fn(*args) where the job runs; return its value, its seconds and who ran it."""
+    started = time.perf_counter()
+    value = fn(*args)
+    return value, time.perf_counter() - started, f"{socket.gethostname()}:{os.getpid()}"
+
+
+def describe(exc: BaseException) -> str:
+    return f"{type(exc).__name__}: {exc}"
+
+
+class SerialPool:
+    """Every job in this process, one after another: the baseline, and a sweep with no Ray."""
+
+    slots = 1
+
+    def run(self, fn: Callable[..., Any], jobs: Iterable[Job]) -> Iterator[Outcome]:
+        for job in jobs:
+            error = ""
+            for attempt in range(1, ATTEMPTS + 1):
+                try:
+                    value, seconds, worker = timed_call(fn, job.args)
+                except Exception as exc:  # the job's own failure: recorded, and the others go on
+                    error = describe(exc)
+                    continue
+                yield Outcome(job.key, value, "", attempt, seconds, worker)
+                break
+            else:
+                yield Outcome(job.key, None, error, ATTEMPTS)
+
+    def close(self) -> None:
+        pass
+
+
+class RayPool:
+    """Jobs on Ray workers, at most `slots` at a time (the local Ray's CPUs, or the cluster's)."""
+
+    def __init__(self, workers: int | None = None, address: str | None = None,
+                 runtime_env: dict[str, Any] | None = None):
+        os.environ.setdefault("RAY_USAGE_STATS_ENABLED", "0")  # no reports home from a lab's machines
+        import ray
+
+        self.ray = ray
+        self.address = address
+        started = time.perf_counter()
+        try:
+            if address:
+                _answers(address)
+                ray.init(address=address, runtime_env=runtime_env, log_to_driver=False, logging_level="WARNING")
+            else:
+                ray.init(num_cpus=workers or os.cpu_count() or 1, include_dashboard=False, log_to_driver=False,
+                         logging_level="WARNING", _node_ip_address=LOCAL_NODE_IP, runtime_env=runtime_env)
+        except (ConnectionError, RuntimeError, ValueError) as exc:
+            raise PoolError(f"Ray could not start{f' at {address}' if address else ''}: {exc}") from exc
+        self.start_seconds = time.perf_counter() - started
+        cpus = int(ray.cluster_resources().get("CPU", 1))
+        self.slots = max(1, min(workers, cpus) if workers else cpus)
+        self._task = ray.remote(num_cpus=1, max_retries=0)(timed_call)
+        self._pending: dict[Any, tuple[Job, int]] = {}
+
+    def run(self, fn: Callable[..., Any], jobs: Iterable[Job]) -> Iterator[Outcome]:
+        queue = deque(jobs)
+        fn_ref = self.ray.put(fn)  # shipped once, not with every job
+
+        def submit(job: Job, attempt: int) -> None:
+            self._pending[self._task.remote(fn_ref, job.args)] = (job, attempt)
+
+        while queue or self._pending:
+            while queue and len(self._pending) < self.slots:
+                submit(queue.popleft(), 1)
+            ready, _ = self.ray.wait(list(self._pending), num_returns=1)
+            for ref in ready:
+                job, attempt = self._pending.pop(ref)
+                try:
+                    value, seconds, worker = self.ray.get(ref)
+                except self.ray.exceptions.RayError as exc:
+                    if attempt < ATTEMPTS:
+                        submit(job, attempt + 1)
+                    else:
+                        yield Outcome(job.key, None, _ray_error(exc), attempt)
+                    continue
+                yield Outcome(job.key, value, "", attempt, seconds, worker)
+
+    def close(self) -> None:
+        """Cancel what is still running (an interrupted sweep) and let go of Ray."""
+        for ref in self._pending:
+            try:
+                self.ray.cancel(ref, force=True)
+            except Exception:  # already finished, or its worker already gone: nothing left to stop
+                pass
+        self._pending.clear()
+        self.ray.shutdown()
+
+
+def open_pool(workers: int | None = None, address: str | None = None,
+              runtime_env: dict[str, Any] | None = None) -> RayPool:
+    if workers is not None and workers < 1:
+        raise PoolError("--workers: 1 or more")
+    return RayPool(workers, address, runtime_env)
+
+
+def map_jobs(fn: Callable[..., Any], arguments: list[tuple], workers: int | None = None,
+             address: str | None = None) -> list[Any]:
+    """fn(*a) for each a, in order: in this process when neither `workers` nor `address` is given,
+    else on Ray. For the benchmarks' independent parts; any job that fails twice raises PoolError."""
+    pool: SerialPool | RayPool = SerialPool() if workers is None and address is None \
+        else open_pool(workers, address)
+    try:
+        jobs = [Job(str(i), a) for i, a in enumerate(arguments)]
+        done = {o.key: o for o in pool.run(fn, jobs)}
+    finally:
+        pool.close()
+    failed = [o for o in done.values() if not o.ok]
+    if failed:
+        raise PoolError(f"{len(failed)} of {len(jobs)} jobs failed; the first: {failed[0].error}")
+    return [done[j.key].value for j in jobs]
+
+
+def shipped(base: Path, leave_out: list[str]) -> dict[str, Any]:
+    """The runtime_env that copies the folder a sweep was started from to a cluster's workers."""
+    return {"working_dir": str(base), "excludes": [".git", "__pycache__", "*.mcap", *leave_out]}
+
+
+def _answers(address: str) -> None:
+    """Raise PoolError unless something listens at a cluster's address (ray.init would wait a minute)."""
+    if address == "auto":
+        return
+    host, _, port = address.removeprefix("ray://").rpartition(":")
+    try:
+        socket.create_connection((host.strip("[]"), int(port)), timeout=CONNECT_TIMEOUT).close()
+    except ValueError:
+        raise PoolError(f"--address: '{address}' is not HOST:PORT, ray://HOST:PORT or auto") from None
+    except OSError as exc:
+        raise PoolError(f"no Ray cluster answers at {address}: {exc.strerror or exc}") from None
+
+
+def _ray_error(exc: BaseException) -> str:
+    cause = getattr(exc, "cause", None)  # RayTaskError: the job's own exception
+    if isinstance(cause, BaseException):
+        return describe(cause)
+    first = str(exc).strip().splitlines()
+    return f"{type(exc).__name__}: {first[0] if first else ''}"
