@@ -5,7 +5,8 @@ with people doing things near it.
 The dataset: `missions/patrol.yaml` patrolling for `--seconds` of simulated time per seed, with a
 scene every `--every` seconds (hal/sim/humans/director.py: the ten activities, mixed as there
 assumed, passers-by common and gestures rare), each detection recorded by the robot's own body
-tracker with its true label (bwi run --record-people). Seeds run in `--workers` processes. A
+tracker with its true label (bwi run --record-people). Seeds run on a local Ray with `--workers`
+workers, or on a cluster (`--address`; its workers must share the `--data` folder). A
 recording folder (`--data`) is reused when it holds every seed asked for (`--fresh`: record again).
 
 The evaluation: stratified 6-fold cross-validation repeated 10 times (perception/activity/
@@ -13,7 +14,7 @@ evaluation.py), codebooks and SVM learned inside each fold; kappa per repetition
 standard error. Per-frame features are computed once per detection for all folds; recording time,
 feature time and evaluation time are reported apart.
 
-    python bench/activity.py [--seeds 8] [--seconds 1500] [--every 6] [--workers 2] [--data DIR]
+    python bench/activity.py [--seeds 8] [--seconds 1500] [--every 6] [--workers 2 | --address A] [--data DIR]
                              [--json FILE] [--save-model FILE --model-descriptor HOJ3D]
 
 JSON keys: kappa: {COV: {visual, visual+nonvisual, se, se_nonvisual}, HOJ3D, PRM, HODV, HON4D},
@@ -29,11 +30,11 @@ import json
 import sys
 import time
 from collections import Counter
-from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
+from app.sweep.pool import map_jobs  # noqa: E402
 from perception.activity.descriptors import DESCRIPTORS  # noqa: E402
 from perception.activity.detection import (  # noqa: E402
     MIN_FRAMES,  # noqa: E402
@@ -70,7 +71,8 @@ def main() -> int:
     parser.add_argument("--seeds", type=int, default=8)
     parser.add_argument("--seconds", type=float, default=1500.0, help="simulated seconds of patrol per seed")
     parser.add_argument("--every", type=float, default=6.0, help="mean seconds between scenes")
-    parser.add_argument("--workers", type=int, default=2)
+    parser.add_argument("--workers", type=int, default=2, help="record the seeds on a local Ray with N workers")
+    parser.add_argument("--address", help="... or on this Ray cluster, whose workers share --data's folder")
     parser.add_argument("--data", type=Path, default=Path("/tmp/bwi-activity"), help="recording folder")
     parser.add_argument("--fresh", action="store_true", help="record again even if --data holds the seeds")
     parser.add_argument("--repetitions", type=int, default=10)
@@ -84,10 +86,9 @@ def main() -> int:
     started = time.perf_counter()
     folders = [args.data / f"seed_{seed}" for seed in range(args.seeds)]
     missing = [i for i, f in enumerate(folders) if args.fresh or not (f / "index.json").exists()]
-    with ProcessPoolExecutor(args.workers) as pool:
-        for seed, n in zip(missing, pool.map(record, missing, [args.seconds] * len(missing),
-                                             [args.every] * len(missing), [folders[i] for i in missing])):
-            print(f"seed {seed}: {n} detections", file=sys.stderr)
+    counts = map_jobs(record, [(i, args.seconds, args.every, folders[i]) for i in missing], args.workers, args.address)
+    for seed, n in zip(missing, counts):
+        print(f"seed {seed}: {n} detections", file=sys.stderr)
     recorded = time.perf_counter()
     try:
         detections = [d for f in folders for d in load_recording(f)]

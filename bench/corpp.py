@@ -8,6 +8,10 @@ without the logic) and CORPP (P-log given the logic's verdict). For each wrong-d
 one PBVI policy serves all arms (its belief points come from all their priors).
 
     python bench/corpp.py [--users N] [--penalties 10 60 100] [--points N] [--plot FILE.png] [--json FILE]
+                          [--workers N | --address ADDRESS]
+
+Each penalty (its policy solved, then every population of users) is independent: with --workers or
+--address they run on Ray through the sweep's pool (app/sweep/pool.py), with the same figures.
 
 PBVI's belief points (--points) matter: the policy is approximate, and with 600 points PR+PP and
 CORPP trade places at the higher penalties within the confidence intervals; 1500 (the default,
@@ -39,6 +43,7 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
+from app.sweep.pool import map_jobs  # noqa: E402
 from dialog.corpp import Dialog, SimulatedUser, belief_of, uniform_over  # noqa: E402
 from dialog.logic import authorized, possible_requests  # noqa: E402
 from dialog.people_db import load_people  # noqa: E402
@@ -99,6 +104,19 @@ def print_arms(title: str, row: dict) -> None:
               f"{v['accuracy']:8.3f} ± {v['accuracy_ci95']:5.3f} {v['reward']:8.2f} ± {v['reward_ci95']:5.2f}")
 
 
+def evaluate(values, penalty: float, starts, cache: str, points: int, priors, times, truths, seeds,
+             populations) -> tuple[dict, float, int, float]:
+    """One penalty: its policy, then every arm with every population; (row, solve s, alphas, s)."""
+    t0 = time.perf_counter()
+    model = Model(values, penalty=penalty)
+    policy = cached_solve(model, starts, cache, points=points)
+    row = run_arms(policy, model, priors, times, truths, seeds, SimulatedUser)
+    for name, population in populations.items():
+        row[name] = run_arms(policy, model, priors, times, population, seeds, SimulatedUser)
+    row["misheard"] = run_arms(policy, model, priors, times, truths, seeds, MishearingUser)
+    return row, round(policy.seconds, 2), len(policy.alphas), time.perf_counter() - t0
+
+
 def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--users", type=int, default=1000)
@@ -107,6 +125,8 @@ def main() -> int:
     parser.add_argument("--cache", metavar="DIR", help="where solved policies are kept (default: a temporary folder)")
     parser.add_argument("--plot", metavar="FILE.png", default="corpp.png")
     parser.add_argument("--json", metavar="FILE")
+    parser.add_argument("--workers", type=int, help="solve and evaluate the penalties on a local Ray with N workers")
+    parser.add_argument("--address", help="... or on this Ray cluster (bwi sweep --help)")
     args = parser.parse_args()
     db = load_people()
     allowed = authorized(db)
@@ -131,18 +151,14 @@ def main() -> int:
     cache = args.cache or tempfile.mkdtemp(prefix="corpp-")
     starts = [b for arm in ARMS for b in priors[arm].values()]
     figures: dict = {"users": args.users, "points": args.points, "penalties": {}, "solve_s": {}}
-    for penalty in args.penalties:
-        model = Model(base.values, penalty=penalty)
-        t0 = time.perf_counter()
-        policy = cached_solve(model, starts, cache, points=args.points)
-        figures["solve_s"][f"{penalty:g}"] = round(policy.seconds, 2)
-        row = run_arms(policy, model, priors, times, truths, seeds, SimulatedUser)
-        for name, population in populations.items():
-            row[name] = run_arms(policy, model, priors, times, population, seeds, SimulatedUser)
-        row["misheard"] = run_arms(policy, model, priors, times, truths, seeds, MishearingUser)
+    jobs = [(base.values, penalty, starts, cache, args.points, priors, times, truths, seeds, populations)
+            for penalty in args.penalties]
+    for penalty, (row, solve_s, alphas, seconds) in zip(args.penalties,
+                                                       map_jobs(evaluate, jobs, args.workers, args.address)):
+        figures["solve_s"][f"{penalty:g}"] = solve_s
         figures["penalties"][f"{penalty:g}"] = row
-        print(f"penalty {penalty:g} (policy: {len(policy.alphas)} alpha vectors, solved in {policy.seconds:.1f} s, "
-              f"{time.perf_counter() - t0:.1f} s with the users)")
+        print(f"penalty {penalty:g} (policy: {alphas} alpha vectors, solved in {solve_s:.1f} s, "
+              f"{seconds:.1f} s with the users)")
         print_arms("users off the prior: 10% want something drawn uniformly from what the logic allows",
                    row["off_prior_10"])
         print_arms("users off the prior: 30% of them", row["off_prior_30"])

@@ -7,6 +7,11 @@ truth, every plan of the partial policy is carried out as it stands (execute_pla
 times each: the fastest on average is `optimal_plan`.
 
     python bench/learning.py [--episodes N] [--trials N] [--plot FILE.png] [--json FILE]
+                             [--workers N | --address ADDRESS]
+
+The episodes run one after another (each learns from the one before); the truth runs (each plan,
+`--trials` times) are independent, and with --workers or --address they run on Ray through the
+sweep's pool (app/sweep/pool.py), with the same figures as in this process, seed for seed.
 
 JSON: chosen_plan, optimal_plan (the truly fastest, from the simulation), settled_episode (the
 episode from which the chosen plan never changes again), candidate_plans, and per episode the
@@ -27,6 +32,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 from app.mission import load_mission  # noqa: E402
 from app.runner import Runner  # noqa: E402
+from app.sweep.pool import map_jobs  # noqa: E402
 from app.tree_loader import load_tree_text  # noqa: E402
 
 MISSION = Path(__file__).resolve().parents[1] / "missions" / "learn_mail.yaml"
@@ -91,6 +97,8 @@ def main() -> int:
     parser.add_argument("--trials", type=int, default=2, help="runs of each plan to find the truly fastest")
     parser.add_argument("--plot", metavar="FILE.png", default="learning.png")
     parser.add_argument("--json", metavar="FILE")
+    parser.add_argument("--workers", type=int, help="run the truth runs on a local Ray with N workers")
+    parser.add_argument("--address", help="... or on this Ray cluster (bwi sweep --help)")
     args = parser.parse_args()
     started = time.perf_counter()
     goal = load_mission(MISSION).params["goal"]
@@ -100,7 +108,9 @@ def main() -> int:
             episodes.append(episode(values, seed=n))
     plans = episodes[0]["plans"]
     names = [short(p) for p in plans]
-    truth = [sum(run_plan(p, goal, seed=100 + k) for k in range(args.trials)) / args.trials for p in plans]
+    seconds = map_jobs(run_plan, [(p, goal, 100 + k) for p in plans for k in range(args.trials)],
+                       args.workers, args.address)
+    truth = [sum(seconds[i * args.trials:(i + 1) * args.trials]) / args.trials for i in range(len(plans))]
     optimal = min(range(len(plans)), key=lambda i: truth[i])
     chosen = [tuple(e["chosen"]) for e in episodes]
     figures = {

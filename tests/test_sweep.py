@@ -16,10 +16,10 @@ from pathlib import Path
 import pytest
 
 from app.cli import main
+from app.sweep.head import start_ray_head
 from app.sweep.pool import Job, PoolError, RayPool, map_jobs
 from hal.net import free_port
 from tests.conftest import REPO
-from tests.ray_support import start_ray_head
 
 SQUARE = REPO / "missions" / "square.yaml"
 SEEDS = range(1, 7)
@@ -71,6 +71,11 @@ def test_a_sweep_on_ray_gives_the_summaries_of_serial_runs_and_a_report(ray_head
     assert main(["sweep", "report", str(tmp_path / "two")]) == 0
     report = capsys.readouterr().out
     assert "laps" in report and "simulated s" in report and (tmp_path / "two" / "report.png").stat().st_size > 0
+
+
+def test_by_default_a_sweep_starts_a_local_ray_of_its_own(ray_head, serial, tmp_path):
+    assert main(["sweep", "square", "--seeds", "1-2", "--workers", "2", "--out", str(tmp_path / "out")]) == 0
+    assert summaries(tmp_path / "out") == {s: serial[s] for s in (1, 2)}  # the example, by its name
 
 
 DIE_ONCE = '''

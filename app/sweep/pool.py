@@ -105,8 +105,9 @@ class RayPool:
                 _answers(address)
                 ray.init(address=address, runtime_env=runtime_env, log_to_driver=False, logging_level="WARNING")
             else:
-                ray.init(num_cpus=workers or os.cpu_count() or 1, include_dashboard=False, log_to_driver=False,
-                         logging_level="WARNING", _node_ip_address=LOCAL_NODE_IP, runtime_env=runtime_env)
+                ray.init(address="local", num_cpus=workers or os.cpu_count() or 1, include_dashboard=False,  # our own
+                         log_to_driver=False, logging_level="WARNING", _node_ip_address=LOCAL_NODE_IP,
+                         runtime_env=runtime_env)
         except (ConnectionError, RuntimeError, ValueError) as exc:
             raise PoolError(f"Ray could not start{f' at {address}' if address else ''}: {exc}") from exc
         self.start_seconds = time.perf_counter() - started

@@ -1,5 +1,6 @@
-"""A real Ray cluster for tests: one head node with 2 CPUs on free loopback ports, started by
-`ray start --block` and stopped by that process's pid (it takes its GCS, raylet and workers with it).
+"""A Ray cluster of one head node on free loopback ports, started by `ray start --block` and
+stopped by that process's pid (it takes its GCS, raylet and workers with it): for the tests, and for
+bench/sweep.py's sweep on a cluster that is already running.
 
 It listens on 127.0.0.2, as a sweep's own local Ray does (app/sweep/pool.py says why not 127.0.0.1).
 """
@@ -19,7 +20,7 @@ from pathlib import Path
 from app.sweep.pool import LOCAL_NODE_IP
 from hal.net import free_port
 
-READY = 120.0  # seconds for the head to come up on a slow machine; it is a wait for its word, not a sleep
+READY = 120.0  # seconds for the head to come up on a slow machine (a wait for its word, not a sleep)
 STOP = 60.0
 
 
