@@ -6,17 +6,16 @@ memory, its node lost), is run once more; if that fails too, its outcome carries
 other jobs go on. Outcomes come back as jobs finish, not in the order given.
 
 A local Ray is started for the pool unless `address` names a running cluster: `HOST:PORT` of its
-head (on one of the cluster's nodes), `ray://HOST:PORT` (Ray Client, from anywhere) or `auto`. On
-Linux the local Ray listens on 127.0.0.2, a loopback address: Ray will not take 127.0.0.1 as a
-node's address (it swaps in the machine's network address), and a sweep on one machine has no
-business on the network.
+head (on one of the cluster's nodes), `ray://HOST:PORT` (Ray Client, from anywhere) or `auto`. The
+local Ray listens on 127.0.0.2, as app/sweep/head.py's does (it says why). It takes 7-9 s to come
+up on a 2-core machine; running jobs in this process meanwhile was tried and slowed its start
+twofold (bench/sweep.py: Ray up after 16 s instead of 8, no gain).
 """
 
 from __future__ import annotations
 
 import os
 import socket
-import sys
 import time
 from collections import deque
 from collections.abc import Callable, Iterable, Iterator
@@ -24,8 +23,9 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+from app.sweep.head import LOCAL_NODE_IP
+
 ATTEMPTS = 2  # a job that crashes is tried once more
-LOCAL_NODE_IP = "127.0.0.2" if sys.platform.startswith("linux") else None
 CONNECT_TIMEOUT = 10.0  # seconds for a cluster's head to answer
 
 
