@@ -41,6 +41,7 @@ class Summary:
     started: str = ""  # where the robot started, when nobody said
     distance: float = 0.0
     people_seen: int = 0
+    notes: list[str] = field(default_factory=list)  # what the run found and worked round (unreadable learned data)
     route: list[tuple[str, float, float]] = field(default_factory=list)  # (floor, x, y), map frame
     asked: list[tuple[str, float, float, str]] = field(default_factory=list)  # where it asked what
     _last: Pose2D | None = None
@@ -85,6 +86,9 @@ class Summary:
             self.patrolled = f"visited {event.get('visits', 0)} of {event.get('stops', 0)} stops"
             if event.get("skipped"):
                 self.patrolled += f" (skipped {', '.join(event['skipped'])})"
+        elif kind == "learned_data_unreadable":
+            self.notes.append(f"{event.get('file', '')} could not be read ({event.get('reason', '')}); kept as "
+                              f"{event.get('kept_as', '')}, and learning started again")
         elif kind == "detected":
             self.people_seen += len(event.get("people", []))
 
@@ -115,6 +119,8 @@ class Summary:
             out += item("start", self.started)
         if self.patrolled:
             out += item("patrol", self.patrolled)
+        for note in self.notes:
+            out += item("note", note)
         for what, why in self.failed:
             out += item("failed", f"{what}: {why}" if why else what)
         for n, ex in enumerate(self.asked_what, 1):
@@ -133,6 +139,7 @@ class Summary:
         return {"actions": list(self.actions), "failed": [{"what": w, "why": y} for w, y in self.failed],
                 "questions": [asdict(ex) for ex in self.asked_what], "said": list(self.said),
                 "replans": self.replans, **({"patrol": self.patrolled} if self.patrolled else {}),
+                **({"notes": list(self.notes)} if self.notes else {}),
                 "distance_m": round(self.distance, 2), "people_seen": self.people_seen,
                 "mission_seconds": round(mission_seconds, 3), "wall_seconds": round(wall_seconds, 3)}
 

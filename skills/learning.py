@@ -13,6 +13,7 @@ from py_trees.common import Status
 
 from skills.planning import ExecutePlan
 from skills.ports import PortInformation
+from world.diagnostics import LoadError
 from world.planner import Plan
 from world.sarsa import PartialPolicy, Sarsa, situation, values_file
 
@@ -49,11 +50,23 @@ class LearningExecutor(ExecutePlan, tag="execute_learning"):
         self.policy: PartialPolicy | None = None
         folder = self.get_input("values") or self.context.data / "values"
         self.file = values_file(folder, self.goal()) if folder != "none" else None
-        self.sarsa = Sarsa.load(self.file, epsilon=self.get_input("epsilon")) if self.file else \
-            Sarsa(epsilon=self.get_input("epsilon"))
+        self.sarsa = self._kept_values() if self.file else Sarsa(epsilon=self.get_input("epsilon"))
         self.sarsa.begin_episode()
         self.taken: list[str] = []
         self.seconds = 0.0
+
+    def _kept_values(self) -> Sarsa:
+        """The values learned so far; if their file cannot be read, it is put aside (not overwritten:
+        nothing is lost) and learning starts again, with an event that names it."""
+        assert self.file is not None
+        try:
+            return Sarsa.load(self.file, epsilon=self.get_input("epsilon"))
+        except LoadError as exc:
+            aside = self.file.with_name(f"{self.file.name}.unreadable")
+            self.file.replace(aside)
+            self.emit("learned_data_unreadable", file=str(self.file), kept_as=str(aside),
+                      reason="; ".join(d.message for d in exc.diagnostics))
+            return Sarsa(epsilon=self.get_input("epsilon"))
 
     # -- choosing actions: the partial policy instead of one plan ---------------------------------
 

@@ -13,7 +13,7 @@ from pathlib import Path
 
 from world.building import Building
 from world.facts import atom, term
-from world.storage import load_json, save_json
+from world.storage import load_learned, save_json
 
 BATTERY_LEVELS = 100  # battery(L): percent; each move drains one
 
@@ -92,4 +92,4 @@ class KnowledgeBase:
         save_json(path, self.learned)
 
     def load_costs(self, path: str | Path) -> None:
-        self.learned.update({str(k): float(v) for k, v in load_json(path, {}).items()})
+        self.learned.update({str(k): float(v) for k, v in load_learned(path, "learned costs", ("",)).items()})

@@ -20,8 +20,9 @@ from pathlib import Path
 
 import numpy as np
 
+from world.diagnostics import Diagnostic, LoadError
 from world.planner import Plan
-from world.storage import load_json, save_json
+from world.storage import load_learned, save_json
 
 COUNTING = ("battery(", "visited(")
 
@@ -143,7 +144,11 @@ class Sarsa:
 
     @classmethod
     def load(cls, path: str | Path, **parameters: float) -> Sarsa:
-        data = load_json(path, {})
+        data = load_learned(path, "learned values", ("q", "durations", "visits"))
+        if not isinstance(data.get("episodes", 0), int) or any(
+                " " not in k for t in ("q", "durations", "visits") for k in data.get(t, {})):
+            raise LoadError([Diagnostic(str(path), 1, 1, "learned values: not what bwibots writes "
+                                                         "(episodes a whole number, keys 'STATE ACTION')")])
 
         def unpack(table: dict[str, float]) -> dict[tuple[str, str], float]:
             return {tuple(k.split(" ", 1)): v for k, v in table.items()}  # type: ignore[misc]

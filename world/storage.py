@@ -55,3 +55,27 @@ def load_json(path: str | Path, default: Any) -> Any:
         return default
     with path.open(encoding="utf-8") as f:
         return json.load(f)
+
+
+def load_learned(path: str | Path, what: str, numbers: tuple[str, ...] = ()) -> dict[str, Any]:
+    """A learned-data file that must be a JSON object (empty when there is none yet), with the
+    mappings named in `numbers` (or, with ("",), the object itself) holding only numbers. Anything
+    else raises LoadError naming the file, and the line and column where the JSON breaks."""
+    from world.diagnostics import Diagnostic, LoadError
+
+    path = Path(path)
+    if not path.exists():
+        return {}
+    try:
+        data = json.loads(path.read_text(encoding="utf-8"))
+    except json.JSONDecodeError as exc:
+        raise LoadError([Diagnostic(str(path), exc.lineno, exc.colno, f"{what}: not JSON ({exc.msg})")]) from None
+    except (OSError, UnicodeDecodeError) as exc:
+        raise LoadError([Diagnostic(str(path), 1, 1, f"{what}: cannot be read: {exc}")]) from None
+    tables = [data] if numbers == ("",) else [data.get(k, {}) for k in numbers] if isinstance(data, dict) else []
+    if not isinstance(data, dict) or not all(
+            isinstance(t, dict) and all(isinstance(v, int | float) and not isinstance(v, bool) for v in t.values())
+            for t in tables):
+        raise LoadError([Diagnostic(str(path), 1, 1, f"{what}: not what bwibots writes "
+                                                     f"(a JSON object{' of numbers' if numbers else ''})")])
+    return data
