@@ -54,18 +54,22 @@ def located(error: LoadError, path: Path) -> None:
     assert any(str(path) in d.path or d.path.startswith("<") for d in error.diagnostics), error
 
 
+def read_or_located(path: Path, text: str, read) -> None:
+    """Write `text` to `path` and read it: a result, or a LoadError that says where."""
+    path.write_text(text, encoding="utf-8")
+    try:
+        read(path)
+    except LoadError as error:
+        located(error, path)
+
+
 COMPACT = (REPO / "world" / "buildings" / "figure5.yaml").read_text()
 
 
 @FUZZ
 @given(text=mutated(COMPACT))
 def test_a_damaged_compact_building(text, tmp_path):
-    path = tmp_path / "b.yaml"
-    path.write_text(text, encoding="utf-8")
-    try:
-        load_building(str(path))
-    except LoadError as error:
-        located(error, path)
+    read_or_located(tmp_path / "b.yaml", text, lambda p: load_building(str(p)))
 
 
 MAP = SHARED_DATA / "utexas_gdc" / "maps" / "real" / "3ne"
@@ -94,12 +98,7 @@ PEOPLE = (REPO / "dialog" / "data" / "people.yaml").read_text()
 @FUZZ
 @given(text=mutated(PEOPLE))
 def test_a_damaged_people_database(text, tmp_path):
-    path = tmp_path / "people.yaml"
-    path.write_text(text, encoding="utf-8")
-    try:
-        load_people(path)
-    except LoadError as error:
-        located(error, path)
+    read_or_located(tmp_path / "people.yaml", text, load_people)
 
 
 PEOPLE_FILE = "people:\n  alice: {office: l3_508, full_name: Alice Ames, nicknames: [al], title: the secretary}\n" \
@@ -109,12 +108,7 @@ PEOPLE_FILE = "people:\n  alice: {office: l3_508, full_name: Alice Ames, nicknam
 @FUZZ
 @given(text=mutated(PEOPLE_FILE))
 def test_a_damaged_people_file(text, tmp_path):
-    path = tmp_path / "people.yaml"
-    path.write_text(text, encoding="utf-8")
-    try:
-        with_people(load_building(), path)
-    except LoadError as error:
-        located(error, path)
+    read_or_located(tmp_path / "people.yaml", text, lambda p: with_people(load_building(), p))
 
 
 VALUES = json.dumps({"goal": "g", "episodes": 3, "q": {"s0 approach(d1)": -4.5, "s1 gothrough(d1)": -2.0},
@@ -126,14 +120,9 @@ COSTS = json.dumps({"approach(d1)": 4.5, "gothrough(d1)": 2.0}, indent=1)
 @FUZZ
 @given(values=mutated(VALUES), costs=mutated(COSTS))
 def test_damaged_learned_values_and_costs(values, costs, tmp_path):
-    for text, read in ((values, Sarsa.load), (costs, lambda p: KnowledgeBase.from_building(
-            load_building(), "l1_101").load_costs(p))):
-        path = tmp_path / "learned.json"
-        path.write_text(text, encoding="utf-8")
-        try:
-            read(path)
-        except LoadError as error:
-            located(error, path)
+    read_or_located(tmp_path / "values.json", values, Sarsa.load)
+    read_or_located(tmp_path / "costs.json", costs,
+                    lambda p: KnowledgeBase.from_building(load_building(), "l1_101").load_costs(p))
 
 
 LEXICON = json.dumps({"version": 1, "entries": [{"word": "java", "category": "N", "meaning": "coffee"}],
