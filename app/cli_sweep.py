@@ -57,7 +57,7 @@ def sweep(args: argparse.Namespace) -> int:
     from app.mission import parse_overrides
     from app.sweep.mission_run import RunTask, run_mission
     from app.sweep.plan import Sweep, check, parse_grid, parse_seeds, runs
-    from app.sweep.pool import Job, PoolError, open_pool, shipped
+    from app.sweep.pool import Job, PoolError, RayPool, shipped
     from app.sweep.store import SweepFolder
 
     plan = Sweep(mission=args.mission, seeds=parse_seeds(args.seeds), grid=parse_grid(args.grid),
@@ -79,7 +79,7 @@ def sweep(args: argparse.Namespace) -> int:
         out = Path(args.out).resolve()
         leave_out = [str(out.relative_to(base))] if out.is_relative_to(base) else []
         try:
-            pool = open_pool(args.workers, args.address, shipped(base, leave_out) if ship else None)
+            pool = RayPool(args.workers, args.address, shipped(base, leave_out) if ship else None)
         except PoolError as exc:
             print(f"bwi sweep: {exc}", file=sys.stderr)
             return EXIT_INVALID
@@ -91,18 +91,17 @@ def sweep(args: argparse.Namespace) -> int:
             for outcome in pool.run(run_mission, jobs):
                 record = folder.save(by_key[outcome.key], outcome)
                 crashed += not outcome.ok
-                progress.finished(record, len(every))
+                progress.finished(record)
         except KeyboardInterrupt:
             interrupted = True
         finally:
             progress.close()
             pool.close()
-    folder.begin(plan)
     rows = folder.write_table(every)
-    finished = len(folder.done())
+    finished = sum(r["status"] == "done" for r in rows)
     wall = time.perf_counter() - started
     say(f"sweep: {finished} of {len(every)} runs done, {crashed} crashed twice; wall {wall:.1f} s; "
-        f"table: {Path(args.out) / 'results.csv'} ({rows} rows)")
+        f"table: {Path(args.out) / 'results.csv'} ({len(rows)} rows)")
     if interrupted:
         print(f"bwi sweep: interrupted with {len(every) - finished} runs to go; the same command with --resume "
               f"runs them", file=sys.stderr)
@@ -147,7 +146,7 @@ class _Progress:
         return {"done": self.done, "failed": self.failed,
                 "running": min(self.slots, self.total - self.done - self.failed)}
 
-    def finished(self, record: dict, total: int) -> None:
+    def finished(self, record: dict) -> None:
         if record["status"] == "done":
             self.done += 1
         else:
@@ -158,7 +157,7 @@ class _Progress:
             params = "".join(f" {k}={v}" for k, v in record["params"].items())
             what = (f"{record['summary']['outcome']} in {record['seconds']:.1f} s" if record["status"] == "done"
                     else f"crashed {record['attempts']} times: {record['error']}")
-            print(f"run {self.done + self.failed}/{total} seed={record['seed']}{params}: {what}", file=sys.stderr,
+            print(f"run {self.done + self.failed}/{self.total} seed={record['seed']}{params}: {what}", file=sys.stderr,
                   flush=True)
 
     def close(self) -> None:

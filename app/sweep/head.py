@@ -64,8 +64,8 @@ def _stop_with_parent() -> None:
         ctypes.CDLL(None, use_errno=True).prctl(PR_SET_PDEATHSIG, signal.SIGTERM)
 
 
-def start_ray_head(cpus: int = 2, wait: bool = True) -> RayHead:
-    """Start the head; with `wait`, return once it is up (else ask `ready()` when it suits)."""
+def start_ray_head(cpus: int = 2) -> RayHead:
+    """Start the head and return once it is up."""
     host = LOCAL_NODE_IP or "127.0.0.1"
     port = free_port(host)
     folder = Path(tempfile.mkdtemp(prefix="ray-", dir="/tmp"))  # short: Ray's socket paths have a length limit
@@ -76,11 +76,10 @@ def start_ray_head(cpus: int = 2, wait: bool = True) -> RayHead:
     command = [ray, "start", "--head", "--block", "--node-ip-address", host, "--port", str(port),
                "--num-cpus", str(cpus), "--include-dashboard", "false", "--disable-usage-stats",
                "--ray-client-server-port", str(free_port(host)), "--temp-dir", str(folder)]
-    log = open(folder / "head.log", "w+", encoding="utf-8")
-    process = subprocess.Popen(command, stdout=log, stderr=subprocess.STDOUT, start_new_session=True,
-                               env={**os.environ, "RAY_USAGE_STATS_ENABLED": "0"}, preexec_fn=_stop_with_parent)
+    with open(folder / "head.log", "w", encoding="utf-8") as log:  # the child keeps its own copy
+        process = subprocess.Popen(command, stdout=log, stderr=subprocess.STDOUT, start_new_session=True,
+                                   env={**os.environ, "RAY_USAGE_STATS_ENABLED": "0"}, preexec_fn=_stop_with_parent)
     head = RayHead(process, f"{host}:{port}", folder, time.monotonic() + READY)
-    if wait:
-        while not head.ready():
-            time.sleep(0.1)  # polling its log for its word that it is up
+    while not head.ready():
+        time.sleep(0.1)  # polling its log for its word that it is up
     return head

@@ -139,6 +139,7 @@ def check(sweep: Sweep, base: Path) -> None:
     """Load the mission once for each combination of the grid; raise LoadError with every problem."""
     problems: list[Diagnostic] = []
     seen: set[str] = set()
+    said: set[str] = set()
     for run in runs(sweep):
         text = json.dumps(run.params, sort_keys=True, default=str)
         if text in seen:
@@ -149,7 +150,8 @@ def check(sweep: Sweep, base: Path) -> None:
         except LoadError as exc:
             where = f" (with {', '.join(f'{k}={v}' for k, v in run.params.items())})" if run.params else ""
             for d in exc.diagnostics:
-                if str(d) not in {str(p) for p in problems}:
+                if str(d) not in said:  # the same mistake in every combination: once
+                    said.add(str(d))
                     problems.append(Diagnostic(d.path, d.line, d.col, d.message + where))
     if problems:
         raise LoadError(problems)

@@ -95,10 +95,11 @@ class RayPool:
     def __init__(self, workers: int | None = None, address: str | None = None,
                  runtime_env: dict[str, Any] | None = None):
         os.environ.setdefault("RAY_USAGE_STATS_ENABLED", "0")  # no reports home from a lab's machines
+        if workers is not None and workers < 1:
+            raise PoolError("--workers: 1 or more")
         import ray
 
         self.ray = ray
-        self.address = address
         started = time.perf_counter()
         try:
             if address:
@@ -150,19 +151,12 @@ class RayPool:
         self.ray.shutdown()
 
 
-def open_pool(workers: int | None = None, address: str | None = None,
-              runtime_env: dict[str, Any] | None = None) -> RayPool:
-    if workers is not None and workers < 1:
-        raise PoolError("--workers: 1 or more")
-    return RayPool(workers, address, runtime_env)
-
-
 def map_jobs(fn: Callable[..., Any], arguments: list[tuple], workers: int | None = None,
              address: str | None = None) -> list[Any]:
     """fn(*a) for each a, in order: in this process when neither `workers` nor `address` is given,
     else on Ray. For the benchmarks' independent parts; any job that fails twice raises PoolError."""
     pool: SerialPool | RayPool = SerialPool() if workers is None and address is None \
-        else open_pool(workers, address)
+        else RayPool(workers, address)
     try:
         jobs = [Job(str(i), a) for i, a in enumerate(arguments)]
         done = {o.key: o for o in pool.run(fn, jobs)}

@@ -89,8 +89,8 @@ class SweepFolder:
         save_json(self.runs / f"{run.key}.json", record)
         return record
 
-    def write_table(self, runs: list[Run]) -> int:
-        """results.jsonl and results.csv from every run on record, in the sweep's order; their count."""
+    def write_table(self, runs: list[Run]) -> list[dict[str, Any]]:
+        """results.jsonl and results.csv from every run on record, in the sweep's order; those rows."""
         records = self.records()
         rows = [records[r.key] for r in runs if r.key in records]
         write_atomically(self.path / "results.jsonl", "".join(json.dumps(r, sort_keys=True) + "\n" for r in rows))
@@ -103,7 +103,7 @@ class SweepFolder:
             writer.writerow([r["index"], r["seed"], *(r["params"].get(p) for p in params), r["status"],
                              *(flat.get(c, "") for c in SUMMARY_COLUMNS), r["attempts"], r["error"]])
         write_atomically(self.path / "results.csv", out.getvalue())
-        return len(rows)
+        return rows
 
 def flatten(summary: dict[str, Any]) -> dict[str, Any]:
     """A run's summary as one row: numbers as they are, lists by their length."""
