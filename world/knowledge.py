@@ -92,4 +92,4 @@ class KnowledgeBase:
         save_json(path, self.learned)
 
     def load_costs(self, path: str | Path) -> None:
-        self.learned.update({str(k): float(v) for k, v in load_learned(path, "learned costs", ("",)).items()})
+        self.learned.update({str(k): float(v) for k, v in load_learned(path, "learned costs").items()})

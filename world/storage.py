@@ -16,6 +16,8 @@ from typing import Any
 
 import platformdirs
 
+from world.diagnostics import Diagnostic, LoadError
+
 DATA_ENV = "BWI_DATA"
 
 
@@ -57,12 +59,10 @@ def load_json(path: str | Path, default: Any) -> Any:
         return json.load(f)
 
 
-def load_learned(path: str | Path, what: str, numbers: tuple[str, ...] = ()) -> dict[str, Any]:
-    """A learned-data file that must be a JSON object (empty when there is none yet), with the
-    mappings named in `numbers` (or, with ("",), the object itself) holding only numbers. Anything
-    else raises LoadError naming the file, and the line and column where the JSON breaks."""
-    from world.diagnostics import Diagnostic, LoadError
-
+def load_learned(path: str | Path, what: str, tables: tuple[str, ...] | None = None) -> dict[str, Any]:
+    """A learned-data file: a JSON object (empty when there is none yet) whose mappings named in
+    `tables` (None: the object itself) hold only numbers. Anything else raises LoadError naming the
+    file, and the line and column where the JSON breaks."""
     path = Path(path)
     if not path.exists():
         return {}
@@ -72,10 +72,12 @@ def load_learned(path: str | Path, what: str, numbers: tuple[str, ...] = ()) -> 
         raise LoadError([Diagnostic(str(path), exc.lineno, exc.colno, f"{what}: not JSON ({exc.msg})")]) from None
     except (OSError, UnicodeDecodeError) as exc:
         raise LoadError([Diagnostic(str(path), 1, 1, f"{what}: cannot be read: {exc}")]) from None
-    tables = [data] if numbers == ("",) else [data.get(k, {}) for k in numbers] if isinstance(data, dict) else []
-    if not isinstance(data, dict) or not all(
-            isinstance(t, dict) and all(isinstance(v, int | float) and not isinstance(v, bool) for v in t.values())
-            for t in tables):
-        raise LoadError([Diagnostic(str(path), 1, 1, f"{what}: not what bwibots writes "
-                                                     f"(a JSON object{' of numbers' if numbers else ''})")])
+    if not isinstance(data, dict) or not all(_numbers(t) for t in (
+            [data] if tables is None else [data.get(k, {}) for k in tables])):
+        raise LoadError([Diagnostic(str(path), 1, 1, f"{what}: not what bwibots writes (a JSON object of numbers)")])
     return data
+
+
+def _numbers(table: Any) -> bool:
+    return isinstance(table, dict) and all(isinstance(v, int | float) and not isinstance(v, bool)
+                                           for v in table.values())
