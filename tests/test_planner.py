@@ -127,3 +127,12 @@ def test_all_plans_within_a_bound_leave_out_padded_copies(figure4):
     assert ["approach(d5)", "approach(d4)", "gothrough(d4)"] not in routes
     assert all(p.cost <= 2.0 * plans[0].cost + 1e-9 for p in plans)
     assert any(e.get("call") == "all_plans" for e in events)
+
+
+def test_an_elevator_door_found_open_is_still_called_before_the_ride():
+    # Another robot just left the cab: its door is held open when this one arrives facing it.
+    building = load_building("default")
+    knowledge = KnowledgeBase.from_building(building, "l2_cor")
+    knowledge.state |= {"facing(d2_elev_east)", "open(d2_elev_east)"}
+    plan = Planner(building, knowledge).plan("loc(l1_cor)")
+    assert plan.actions[:3] == ["callelevator(elev_east,down)", "gothrough(d2_elev_east)", "changefloor(l1_elev_east)"]
