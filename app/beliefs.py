@@ -26,6 +26,7 @@ that is how a mission tests monitoring and replanning.
       # ... and, to a dialog in words (understand_command), what they say, in turn:
       #   wants: {bob: {item: calendar, person: alice, says: ["bring the calander to alice", "calendar"]}}
       ispy: ../../shared/data/ispy   # I Spy players' words, for the things made like its objects
+      faults: [lidar_dropout@30:5, {kind: door_jam, at: 0, door: d3}]   # what goes wrong (hal/sim/faults.py)
 
 Names are checked against the building, so a typo is a load-time error with the nearest name.
 """
@@ -34,6 +35,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from world.building import Building
 from world.diagnostics import Diagnostics, choices, nearest
@@ -41,9 +43,12 @@ from world.facts import atom, term
 from world.knowledge import KnowledgeBase
 from world.yaml_source import YList, YMap
 
+if TYPE_CHECKING:
+    from hal.sim.faults import Fault
+
 KEYS = ("unknown", "passto", "battery", "closed", "open", "locked", "items", "holding", "costs")
 WORLD_KEYS = ("closed", "opened", "people", "activities", "battery", "error_rate", "misheard", "misplaced", "wants",
-              "colleagues", "ispy")
+              "colleagues", "ispy", "faults")
 
 
 @dataclass(frozen=True)
@@ -191,6 +196,8 @@ def read_world(raw: object, where: tuple[int, int], file: str, building: Buildin
             out["ispy"] = _players(raw[key], raw.where(key), file, d)
         elif key == "activities":
             out["activities"] = _activities(raw[key], raw.where(key), file, d)
+        elif key == "faults":
+            out["faults"] = _faults(raw[key], raw.where(key), file, building, d)
         elif key == "colleagues":
             known = r.groups(raw, key, building.people if building else {})
             out["colleagues"] = {a: list(bs) for a, bs in known}
@@ -259,6 +266,50 @@ def _activities(raw: object, where: tuple[int, int], file: str, d: Diagnostics) 
             known = ("every", "kinds", "scenes")
             d.add(file, *raw.key_pos[key], f"world.activities has no '{key}'{nearest(str(key), known)}")
     return out
+
+
+def _faults(raw: object, where: tuple[int, int], file: str, building: Building | None, d: Diagnostics) -> list:
+    """world.faults (hal/sim/faults.py): each `KIND@TIME[:ARGS]`, or {kind, at, robot, ARG: value}; as
+    plain mappings {kind, at, robot, args} for the simulation."""
+    from hal.sim.faults import FaultError, make_fault, parse_fault
+
+    if not isinstance(raw, YList):
+        d.add(file, *where, "world.faults is a list of faults, each KIND@TIME[:ARGS] (e.g. lidar_dropout@30:5) "
+                            "or {kind: KIND, at: seconds, ...}")
+        return []
+    out = []
+    for i, item in enumerate(raw):
+        at = raw.where(i)
+        try:
+            if isinstance(item, str):
+                fault = parse_fault(item)
+            elif isinstance(item, YMap) and "kind" in item and "at" in item:
+                args = {str(k): v for k, v in item.items() if k not in ("kind", "at", "robot")}
+                fault = make_fault(str(item["kind"]), item["at"], args, str(item.get("robot", "")))
+            else:
+                raise FaultError("a fault is KIND@TIME[:ARGS] or {kind: KIND, at: seconds, ...}")
+        except FaultError as error:
+            d.add(file, *at, f"world.faults: {error}")
+            continue
+        if building is not None and (problem := fault_names(fault, building)):
+            d.add(file, *at, f"world.faults: {problem}")
+            continue
+        out.append(fault_data(fault))
+    return out
+
+
+def fault_names(fault: Fault, building: Building) -> str:
+    """What in a fault names nothing of `building` ('' when all is known)."""
+    from hal.sim.faults import check_names
+
+    elevator_doors = {s.door for e in building.elevators.values() for s in e.stops.values()}
+    return check_names(fault, set(building.doors), set(building.elevators), set(building.people),
+                       set(building.locations), elevator_doors)
+
+
+def fault_data(fault: Fault) -> dict:
+    """A fault as plain data (JSON, a mission's world), which `hal.backends.sim_config` reads back."""
+    return {"kind": fault.kind, "at": fault.at, "robot": fault.robot, "args": dict(fault.args)}
 
 
 def _players(folder: object, where: tuple[int, int], file: str, d: Diagnostics) -> dict:

@@ -42,6 +42,15 @@ def _seed(text: str) -> int:
     return value
 
 
+def _fault(text: str) -> object:
+    from hal.sim.faults import FaultError, parse_fault
+
+    try:
+        return parse_fault(text)
+    except FaultError as error:
+        raise argparse.ArgumentTypeError(str(error)) from None
+
+
 def _parser() -> argparse.ArgumentParser:
     from app.cli_view import add_server_arguments
 
@@ -59,6 +68,9 @@ def _parser() -> argparse.ArgumentParser:
                      help="put a person in a location (repeatable); new people join the building")
     run.add_argument("--people", dest="people_file", metavar="FILE",
                      help="a people and items file for the building (world/people_file.py; for BWI map folders)")
+    run.add_argument("--fault", dest="faults", action="append", default=[], type=_fault, metavar="KIND@TIME[:ARGS]",
+                     help="make something go wrong in the simulation (repeatable), e.g. lidar_dropout@30:5, "
+                          "door_jam@0:d1_101, kidnap@40, elevator_out@0:elev_east, kill@60 (README: Faults)")
     run.add_argument("--start", metavar="LOCATION",
                      help="start the robot in this location, or 'charger' (the default, where there is one)")
     run.add_argument("--hal", choices=["sim", "ros"], help="the backend: the simulation (default) or a robot over "
@@ -180,7 +192,7 @@ def _run(args: argparse.Namespace) -> int:
         print(f"bwi run: --plot: {problem}", file=sys.stderr)
         return EXIT_INVALID
     mission = load_mission(mission_path(args.mission), parse_overrides(args.overrides), args.building, args.seed,
-                           args.people, args.start, args.hal, args.people_file)
+                           args.people, args.start, args.hal, args.people_file, args.faults)
     if args.ns is not None:
         if mission.hal != "ros":
             print("bwi run: --ns is for a robot over ROS (--hal ros)", file=sys.stderr)

@@ -29,12 +29,13 @@ from typing import Any
 
 import yaml
 
-from app.beliefs import Beliefs, read_beliefs, read_world
+from app.beliefs import Beliefs, fault_data, fault_names, read_beliefs, read_world
 from app.tree_loader import TreeLoader
 from app.tree_spec import TreeSpec
 from app.values import Names, Resolver
 from hal.backends import BACKENDS
 from hal.interfaces import Pose2D
+from hal.sim.faults import Fault
 from world.building import Building, Person
 from world.diagnostics import Diagnostic, Diagnostics, LoadError, choices, nearest
 from world.loader import load_building
@@ -231,12 +232,12 @@ def _robots(data: YMap, file: str, d: Diagnostics) -> list[RobotSpec]:
 
 def load_mission(path: str | Path, overrides: dict[str, Any] | None = None, building: str | None = None,
                  seed: int | None = None, people: list[str] | None = None, start: str | None = None,
-                 hal: str | None = None, people_file: str | None = None) -> Mission:
+                 hal: str | None = None, people_file: str | None = None, faults: list[Fault] | None = None) -> Mission:
     """Load and check a mission file and its tree; raise LoadError listing every problem.
 
     `building`, `people_file` (its people and items: world/people_file.py), `people` (NAME@LOCATION:
-    who is where, added to the building if new), `start` (a location to start the robot in) and
-    `hal` (the backend) come from the command line and override the file."""
+    who is where, added to the building if new), `start` (a location to start the robot in),
+    `hal` (the backend) and `faults` (added to the world's) come from the command line and override the file."""
     chosen_hal = hal
     path = Path(path)
     data = load_yaml(path)
@@ -284,6 +285,7 @@ def load_mission(path: str | Path, overrides: dict[str, Any] | None = None, buil
         robots = _place_robots(robots, the_building, data, file, d)
     world = read_world(data.get("world"), data.where("world") if "world" in data else data.pos, file,
                        the_building, d)
+    world = _with_faults(world, faults or [], the_building, robots, data, file, d)
     tree_file = c.get("tree", (str,), None, "a tree file path")
     if tree_file is None:
         if "tree" not in data:
@@ -324,6 +326,24 @@ def load_mission(path: str | Path, overrides: dict[str, Any] | None = None, buil
                    robots=robots, seed=seed if seed is not None else mission_seed, rate=float(rate), limits=limits,
                    knowledge=beliefs, world=world, people=placed_people, actions=_actions(data, file, d),
                    people_file=people_file)
+
+
+def _with_faults(world: dict, faults: list[Fault], building: Building | None, robots: list[RobotSpec],
+                 data: YMap, file: str, d: Diagnostics) -> dict:
+    """The world with the command line's faults added, every fault's robot checked."""
+    given = []
+    for fault in faults:
+        if building is not None and (problem := fault_names(fault, building)):
+            d.add(COMMAND_LINE, 1, 1, f"--fault {fault.spelled()}: {problem}")
+        else:
+            given.append(fault_data(fault))
+    names = [r.name for r in robots]
+    for fault in [*world.get("faults", []), *given]:
+        if fault["robot"] and fault["robot"] not in names:
+            where = data.where("world") if "world" in data else data.pos
+            d.add(file, *where, f"a {fault['kind']} fault is for robot '{fault['robot']}', which the mission does "
+                                f"not have{nearest(fault['robot'], names)}")
+    return {**world, "faults": [*world.get("faults", []), *given]} if given else world
 
 
 def building_of(mission: Mission) -> Building:

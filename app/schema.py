@@ -12,6 +12,7 @@ from app.mission import MISSION_KEYS
 from app.nodes import CONTROL_NODES, REQUIRED, SUBTREE_DOC, SUBTREE_TAG
 from app.values import KINDS, PARAM_TYPES
 from hal.backends import BACKENDS
+from hal.sim.faults import KINDS as FAULT_KINDS
 from skills.base import skill_types
 from skills.ports import json_schema_of
 
@@ -169,6 +170,13 @@ def mission_schema() -> dict[str, Any]:
                                              "additionalProperties": False,
                                              "properties": {"at": {"type": "number", "minimum": 0},
                                                             "kind": {"type": "string"}}}}}},
+                                 "faults": {"type": "array", "description": "what goes wrong (hal/sim/faults.py)",
+                                            "items": {"oneOf": [
+                                                {"type": "string", "pattern": "^[a-z_]+@[0-9.]+(:.*)?$"},
+                                                {"type": "object", "required": ["kind", "at"], "properties": {
+                                                    "kind": {"enum": list(FAULT_KINDS)},
+                                                    "at": {"type": "number", "minimum": 0},
+                                                    "robot": {"type": "string"}}}]}},
                                  "people": {"type": "object", "additionalProperties": {"type": "string"}}}},
         "actions": {"type": "object", "additionalProperties": {"type": "string"},
                     "description": "planner action -> 'skill port ...'"},

@@ -1,7 +1,7 @@
 """The HAL backends a mission can name, and how each one is made: factory(building, robots
 as (name, start pose), seed, emit, gui, world) -> Backend. `world` is the mission's `world:` section
 (doors: {door: open}, people_at: {person: location}, battery, error_rate, misheard, misplaced, colleagues, interactive,
-activities: {every, kinds, scenes: [[at, kind]]}):
+activities: {every, kinds, scenes: [[at, kind]]}, faults: [{kind, at, robot, args}]):
 how a simulated world differs from the building's defaults; a real robot's backend ignores it. (`speech`
 is the app's: it wraps any backend's voice, app/runner.py.) No backend here imports dialog or
 perception: they sit above the HAL."""
@@ -13,6 +13,7 @@ from typing import Any
 
 from hal.interfaces import Backend, Pose2D
 from hal.sim import SimBackend, SimConfig
+from hal.sim.faults import make_fault
 from hal.sim.humans.director import MIX, ActivityConfig
 from hal.sim.people import PeopleConfig
 from world.building import Building
@@ -31,7 +32,8 @@ PEOPLE_KEYS = ("error_rate", "misheard", "misplaced", "interactive", "wants", "c
 def sim_config(world: dict[str, Any], gui: bool = False) -> SimConfig:
     """The simulation's settings from a mission's `world:` section."""
     people = PeopleConfig(**{k: v for k, v in world.items() if k in PEOPLE_KEYS})
-    rest = {k: v for k, v in world.items() if k not in PEOPLE_KEYS and k not in ("speech", "activities")}
+    rest = {k: v for k, v in world.items() if k not in PEOPLE_KEYS and k not in ("speech", "activities", "faults")}
+    rest["faults"] = [make_fault(f["kind"], f["at"], f["args"], f.get("robot", "")) for f in world.get("faults", [])]
     if "activities" in world:
         scenes = world["activities"]
         rest["activities"] = ActivityConfig(every=float(scenes.get("every", 0.0)),

@@ -286,9 +286,13 @@ class DoorSensor(Protocol):
         ...
 
 
+OUT_OF_SERVICE = "is out of service"  # how a call to an elevator that will not come fails: "ELEVATOR is out of service"
+
+
 class Elevator(Protocol):
     def call(self, elevator: str, floor: str) -> Request[str]:
-        """Bring the cab to `floor` and open its door there (result: the floor)."""
+        """Bring the cab to `floor` and open its door there (result: the floor). An elevator out of
+        service fails the call with the reason `f"{elevator} {OUT_OF_SERVICE}"`."""
         ...
 
     def ride(self, elevator: str, floor: str) -> Request[str]:

@@ -60,6 +60,7 @@ class SimBase:
         self._rng = rng
         self._stamp = 0.0
         self.bumped = False
+        self.slip = 0.0  # a fault (hal/sim/faults.py): this share of the motion the odometry counts does not happen
 
     def set_velocity(self, command: Velocity) -> None:
         clipped = self._limits.clip(command)
@@ -82,14 +83,15 @@ class SimBase:
             self._velocity = Velocity()
             return
         before = self.true_pose()
-        moved = unicycle(before, v, w, dt)
+        counted = unicycle(before, v, w, dt)
+        moved = unicycle(before, v * (1 - self.slip), w * (1 - self.slip), dt) if self.slip else counted
         if not self._move(moved):
             # Bumped: the robot stays where it was and stops, as a base does on its bumper.
             self.bumped = True
             self._velocity = Velocity()
             return
         self.bumped = False
-        self._odometry_step(before, moved)
+        self._odometry_step(before, counted)
         self._velocity = Velocity(v, w)
 
     def _odometry_step(self, before: Pose2D, after: Pose2D) -> None:

@@ -33,6 +33,7 @@ class SimBattery:
         self.charger = building.charger
         self._last: Pose2D | None = None
         self._charging = False
+        self.glitch: float | None = None  # a fault (hal/sim/faults.py): what level() reads meanwhile
 
     def step(self, pose: Pose2D, dt: float) -> None:
         m = self.model
@@ -47,7 +48,7 @@ class SimBattery:
         self._level = max(0.0, min(100.0, self._level + change))
 
     def level(self) -> float:
-        return self._level
+        return self._level if self.glitch is None else self.glitch
 
     def charging(self) -> bool:
         return self._charging

@@ -8,7 +8,7 @@ from __future__ import annotations
 
 from collections.abc import Callable
 
-from hal.interfaces import Pose2D
+from hal.interfaces import OUT_OF_SERVICE, Pose2D
 from hal.request import Request
 from hal.sim.world import SimWorld
 
@@ -23,6 +23,7 @@ class SimElevators:
         self.car = {name: next(iter(e.stops)) for name, e in world.building.elevators.items()}
         self.busy_until = {name: 0.0 for name in self.car}
         self._closing: dict[str, int] = {name: 0 for name in self.car}
+        self.out_of_service: set[str] = set()  # a fault (hal/sim/faults.py): calls fail
         self.on_carried: dict[str, Callable[[str, str, str], None]] = {}  # robot -> (elevator, from, to)
         for e in world.building.elevators.values():
             for stop in e.stops.values():
@@ -53,6 +54,9 @@ class SimElevators:
         stops = self.world.building.elevators.get(elevator)
         if stops is None or floor not in stops.stops:
             request.fail(f"{elevator} does not stop at floor {floor}")
+            return request
+        if elevator in self.out_of_service:
+            self.world.at(DOOR_TIME, lambda: request.fail(f"{elevator} {OUT_OF_SERVICE}"))
             return request
         start = max(self.world.now, self.busy_until[elevator]) - self.world.now
         travel = self._travel(elevator, floor)

@@ -30,6 +30,11 @@ def converse(world: SimWorld, robot: str, question: Question, timeout: float, ch
     if person is None:
         world.at(timeout, lambda: request.fail("nobody answered"))
         return request
+    if person.name in world.leaving or "" in world.leaving:  # a fault: they walk away mid-question
+        world.leaving.remove(person.name if person.name in world.leaving else "")
+        walk_away(world, person, pose)
+        world.at(timeout, lambda: request.fail(f"{person.name} walked away"))
+        return request
     if question.kind == "open_door":
         answer = _open_door(world, person, question.about)
     elif world.keyboard is not None:
@@ -64,6 +69,20 @@ def listener(world: SimWorld, pose: Pose2D, question: Question) -> SimPerson | N
     return min(near, key=lambda p: (math.hypot(p.x - pose.x, p.y - pose.y), p.name), default=None)
 
 
+def walk_away(world: SimWorld, person: SimPerson, robot: Pose2D, reach: float = 8.0) -> None:
+    """`person` walks straight away from the robot, as far as `reach` metres of free floor go."""
+    grid = world.building.floors[person.floor].grid
+    heading = math.atan2(person.y - robot.y, person.x - robot.x) if (person.x, person.y) != (robot.x, robot.y) else 0.0
+    x, y = person.x, person.y
+    for step in range(1, int(reach / 0.1) + 1):
+        nx, ny = person.x + 0.1 * step * math.cos(heading), person.y + 0.1 * step * math.sin(heading)
+        if not grid.is_free(nx + 0.3 * math.cos(heading), ny + 0.3 * math.sin(heading)):  # a body's width short
+            break
+        x, y = nx, ny
+    person.walk_to(x, y)
+    world.emit({"kind": "person", "person": person.name, "walks_to": [round(x, 2), round(y, 2)]})
+
+
 def _open_door(world: SimWorld, person: SimPerson, door_name: str) -> str:
     door = world.building.doors.get(door_name)
     if door is None or door.floor != person.floor:
@@ -72,6 +91,8 @@ def _open_door(world: SimWorld, person: SimPerson, door_name: str) -> str:
     distance = math.hypot(cx - person.x, cy - person.y)
     if distance > world.config.people.door_reach:
         return "no"
+    if door_name in world.jammed:  # a fault: they try, and it does not give
+        return "jammed"
     if not world.door_open[door_name]:
         walk = distance / WALK_SPEED
         person.busy_until = world.now + walk + 5.0

@@ -76,6 +76,11 @@ class SimPerson:
         self.next = 1 if self.waypoints else 0
         self.busy_until = 0.0  # walking to a door stops the route for a while
         self.last_said = ""  # their last answer to a robot, for "did you say ...?"
+        self.one_way = False  # walking off (walk_to): stop at the end instead of going round again
+
+    def walk_to(self, x: float, y: float) -> None:
+        """Leave their route: walk straight to (x, y) and stay there."""
+        self.waypoints, self.next, self.one_way, self.busy_until = [(self.x, self.y), (x, y)], 1, True, 0.0
 
     def step(self, dt: float, now: float) -> None:
         if not self.waypoints or now < self.busy_until:
@@ -89,6 +94,9 @@ class SimPerson:
                 self.x, self.y = tx, ty
                 left -= dist
                 self.next = (self.next + 1) % len(self.waypoints)
+                if self.one_way and self.next == 0:
+                    self.waypoints = []
+                    return
             else:
                 self.heading = math.atan2(dy, dx)
                 self.x, self.y = self.x + dx / dist * left, self.y + dy / dist * left
@@ -103,18 +111,19 @@ class Responder:
         self.acquainted = acquaintances(building, config)
         self.turns: dict[str, int] = {}  # lines of `says` each person has said
         self.player = IspyPlayer(config.ispy, rng)
+        self.liars: set[str] = set()  # who answers wrongly whenever they can (a fault, hal/sim/faults.py)
 
     def answer(self, person: SimPerson, question: Question, truth: dict[str, str | None]) -> str | None:
         """What `person` answers; `truth[name]` is where each person really is. None: no answer."""
         scripted = self.config.answers.get(person.name, {})
         for key in (question.text, question.about):
             if key and key in scripted:
-                return self._maybe_wrong(scripted[key], list(question.choices))
+                return self._maybe_wrong(scripted[key], list(question.choices), person.name)
         if question.kind == "where_is":
             where = self.believed_place(person.name, question.about, truth)
             if where is None:
                 return "I don't know"
-            return self._maybe_wrong(where, self.building.rooms_on(self.building.floor_of(where)))
+            return self._maybe_wrong(where, self.building.rooms_on(self.building.floor_of(where)), person.name)
         if question.kind == "heard_right":  # "did you say X?"
             return "yes" if question.about.strip().lower() == person.last_said.strip().lower() else "no"
         if question.kind == "favour":
@@ -125,13 +134,13 @@ class Responder:
             return self.player.answer(person.name, question)
         wish = self.config.wants.get(person.name)
         if question.kind == "request" and wish is not None:  # which item / room / person?
-            return self._maybe_wrong(wish.get(question.about, ""), list(question.choices))
+            return self._maybe_wrong(wish.get(question.about, ""), list(question.choices), person.name)
         if question.kind == "command" and wish is not None:  # a dialog in natural language (skills/language.py)
             return self._in_words(person, question, wish)
         if question.kind == "confirm" and wish is not None:  # about "attribute=value"
             attribute, _, value = question.about.partition("=")
             right = "yes" if wish.get(attribute) == value else "no"
-            return self._maybe_wrong(right, ["yes", "no"])
+            return self._maybe_wrong(right, ["yes", "no"], person.name)
         if question.kind == "choice" and question.choices:
             return None  # nobody guesses for the robot: choices need a scripted answer
         return None
@@ -172,9 +181,9 @@ class Responder:
             return usual.location or usual.office
         return None
 
-    def _maybe_wrong(self, right: str, others: list[str]) -> str:
+    def _maybe_wrong(self, right: str, others: list[str], who: str) -> str:
         others = [o for o in others if o != right]
-        if others and self.rng.random() < self.config.error_rate:
+        if others and (who in self.liars or self.rng.random() < self.config.error_rate):
             return str(others[int(self.rng.integers(len(others)))])
         return right
 

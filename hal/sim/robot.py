@@ -14,6 +14,7 @@ from hal.sim.arm import SimArm
 from hal.sim.base import SimBase
 from hal.sim.battery import SimBattery
 from hal.sim.elevators import SimElevator, SimElevators
+from hal.sim.faults import FaultInjector
 from hal.sim.interaction import SimScreen, SimVoice
 from hal.sim.scans import scan_all
 from hal.sim.sensors import SimCamera, SimLidar
@@ -100,6 +101,7 @@ class SimBackend:
             self.world.look_at(robots[0][1] if robots else None)
         self._scan_all()
         self.keyboard = self.world.keyboard
+        self.faults = FaultInjector(self, list(self.world.config.faults))
 
     def people(self) -> dict[str, tuple[float, float, str]]:
         """Where each simulated person really is: x, y, floor."""

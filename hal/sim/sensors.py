@@ -26,6 +26,9 @@ class SimLidar:
         self.next_due = 0.0
         self.rng = world.spawn_rng()
         self._scan = LidarScan(self.angles, np.full(c.lidar_rays, np.inf), self.range_max, 0.0)
+        # Faults (hal/sim/faults.py): no scans until then; phantom returns (until, how many, drawn from)
+        self.silent_until = -math.inf
+        self.phantoms: tuple[float, int, np.random.Generator] | None = None
 
     def due(self, now: float) -> bool:
         return now >= self.next_due - 1e-9
@@ -39,9 +42,19 @@ class SimLidar:
         return pose.floor, np.array([pose.x, pose.y]) + unit * self.OFFSET, unit, self.range_max - self.OFFSET
 
     def update(self, fractions: np.ndarray, now: float) -> None:
+        if now < self.silent_until - 1e-9:
+            self.next_due = now + self.period
+            return
         ranges = self.OFFSET + fractions * (self.range_max - self.OFFSET)
         ranges = ranges + self.rng.normal(0.0, self.world.config.lidar_noise, len(ranges))
         ranges[fractions >= 1.0] = np.inf
+        if self.phantoms is not None:
+            until, count, rng = self.phantoms
+            if now < until - 1e-9:
+                beams = rng.choice(len(ranges), size=min(count, len(ranges)), replace=False)
+                ranges[beams] = rng.uniform(self.OFFSET + 0.2, 3.0, len(beams))
+            else:
+                self.phantoms = None
         self._scan = LidarScan(self.angles, ranges, self.range_max, now)
         self.next_due = now + self.period
 

@@ -58,6 +58,7 @@ class SimConfig:
     doors: dict[str, bool] = field(default_factory=dict)  # door -> open
     people_at: dict[str, str] = field(default_factory=dict)  # person -> the location they start in
     battery: float = 100.0  # percent, each robot's at the start
+    faults: list = field(default_factory=list)  # hal.sim.faults.Fault: what goes wrong, and when
     navigation: NavigationConfig = field(default_factory=NavigationConfig)  # each robot's navigation stack
     navigation_threads: int = 0  # threads the robots' navigation steps in (0: one per core this process may use)
     activities: ActivityConfig = field(default_factory=ActivityConfig)  # people doing things near the robot
@@ -104,6 +105,8 @@ class SimWorld:
             bodies.floor_plate(self.client, (dx + grid.origin[0] + w / 2, dy + grid.origin[1] + h / 2),
                                (w / 2, h / 2), dz)
         self.door_open: dict[str, bool] = {}
+        self.jammed: set[str] = set()  # doors no one can open (a fault, hal/sim/faults.py)
+        self.leaving: list[str] = []  # who walks away when next asked ('': whoever is; a fault)
         self.door_bodies: dict[str, int] = {}
         for door in building.doors.values():
             self.door_open[door.name] = self.config.doors.get(door.name, door.open_by_default)
