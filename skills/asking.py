@@ -33,12 +33,17 @@ def answer_text(result: Any) -> str:
 
 
 def not_here(skill: Skill, person: str) -> None:
-    """Note that `person` is not where the robot is (they did not answer there)."""
+    """Note that `person` is not where the robot is (they did not answer there); whoever said they
+    were here was wrong, and is not asked about them again."""
     kb = skill.context.knowledge
     here = kb.location() if kb is not None else None
     if kb is not None and here is not None:
         kb.notinside.add((person, here))
         skill.context.observe("-" + atom("inside", term(person), term(here)))
+        teller = kb.told.pop((person, here), None)
+        if teller is not None:
+            skill.emit("told_wrong", person=teller, about=person, place=here)
+            skill.context.observe("-" + atom("knows", term(teller), atom("ploc", term(person))))
 
 
 class Asking(Skill):

@@ -17,6 +17,7 @@ import numpy as np
 
 from hal.clock import Clock, SimClock
 from hal.interfaces import Robot
+from perception.battery import BatteryGauge
 from world.building import Building
 from world.knowledge import KnowledgeBase
 from world.planner import Planner
@@ -54,6 +55,7 @@ class Context:
     progress: Progress = _unshown
     shortfalls: list[str] = field(default_factory=list)  # what was asked and not done (fell_short)
     lexicon: Any = None  # what dialogs learned this run, when it is kept nowhere else (skills/language.py)
+    gauge: BatteryGauge = field(default_factory=BatteryGauge)  # battery readings checked (perception/battery.py)
 
     def observe(self, *fluents: str) -> None:
         """Note what the robot sensed (`open(d1)`, `-open(d1)`, `loc(o1)`) for the knowledge base."""

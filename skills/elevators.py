@@ -9,6 +9,7 @@ from __future__ import annotations
 
 from py_trees.common import Status
 
+from hal.interfaces import OUT_OF_SERVICE
 from hal.request import Request
 from skills.base import Skill
 from skills.ports import PortInformation
@@ -37,6 +38,11 @@ class _Elevator(Skill):
 
     def update(self) -> Status:
         waiting = self.awaiting(self._request)
+        if waiting == Status.FAILURE and self.feedback_message.endswith(OUT_OF_SERVICE):
+            # Not worth calling again: the planner takes another elevator, or says there is none.
+            name = self.feedback_message[:-len(OUT_OF_SERVICE)].strip()
+            self.context.observe(atom("out_of_service", term(name)))
+            self.emit("elevator_out_of_service", elevator=name)
         if waiting is not None:
             return waiting
         assert not isinstance(self._request, str)

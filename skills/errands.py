@@ -15,6 +15,8 @@ from skills.base import Skill
 from skills.ports import PortInformation
 from world.facts import atom, term
 
+JAMMED = "jammed"  # the answer of someone who tried the door and it would not give
+
 
 class OpenDoor(Asking, tag="open_door"):
     """Ask a person nearby to open a door, then wait until the robot sees it open."""
@@ -45,8 +47,13 @@ class OpenDoor(Asking, tag="open_door"):
         return Status.RUNNING
 
     def answered(self, text: str) -> Status:
+        door = self.get_input("door")
+        if text.lower() == JAMMED:  # it will not open for anyone: the planner must find another way
+            self.context.observe(atom("jammed", term(door)))
+            self.emit("door_jammed", door=door)
+            return self.unanswered(f"{door} is jammed")
         if text.lower() != "yes":
-            return self.unanswered(f"nobody could open {self.get_input('door')}")
+            return self.unanswered(f"nobody could open {door}")
         self._agreed_at = self.context.clock.now()
         return Status.RUNNING
 

@@ -54,6 +54,8 @@ class AskPersonLocation(Asking, tag="ask_person_location"):
             self.context.observe("-" + atom("knows", term(person), atom("ploc", term(about))))
             return self.unanswered(f"{person} says {place}, but {about} was not there")
         self._set_output("location", place)
+        if kb is not None:
+            kb.told[(about, place)] = person
         self.context.observe(atom("inside", term(about), term(place)))
         return Status.SUCCESS
 

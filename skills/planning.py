@@ -148,6 +148,9 @@ class ExecutePlan(_GoalSkill, tag="execute_plan"):
         self.action = ""
         self.started = 0.0
         self.actions = {**DEFAULT_ACTIONS, **self.context.actions, **(self.get_input("actions") or {})}
+        battery = getattr(self.context.robot, "battery", None)
+        if battery is not None and self.context.gauge.last is None:  # what later readings are checked against
+            self.context.gauge.read(battery.level(), self.context.clock.now(), battery.charging())
 
     # -- the loop ------------------------------------------------------------------------------
 
@@ -250,7 +253,14 @@ class ExecutePlan(_GoalSkill, tag="execute_plan"):
         """The robot's battery level as a fluent, if it has a battery to read."""
         robot = self.context.robot
         battery = getattr(robot, "battery", None) if robot is not None else None
-        return [f"battery({int(round(battery.level()))})"] if battery is not None else []
+        if battery is None:
+            return []
+        reading = self.context.gauge.read(battery.level(), self.context.clock.now(), battery.charging())
+        if not reading.accepted:  # a glitch: believed, it would make the robot flat or full
+            self.emit("battery_reading_refused", reading=round(reading.level, 1),
+                      believed=None if reading.kept is None else round(reading.kept, 1))
+            return []
+        return [f"battery({int(round(reading.level))})"]
 
     # -- what subclasses change -----------------------------------------------------------------
 

@@ -104,12 +104,13 @@ def test_someone_who_stays_in_the_doorway_makes_it_fail_after_its_patience():
     backend.close()
 
 
-def test_an_obstacle_below_the_lidar_leaves_the_robot_stuck():
+def test_an_obstacle_below_the_lidar_leaves_the_robot_stuck_after_one_escape():
     import pybullet
 
     from hal.sim import bodies
 
-    backend = SimBackend(load_building("default"), [("bwibot", Pose2D(2.0, 7.5, 0.0, "1"))], 0, lambda e: None)
+    events: list[dict] = []
+    backend = SimBackend(load_building("default"), [("bwibot", Pose2D(2.0, 7.5, 0.0, "1"))], 0, events.append)
     world, robot = backend.world, backend.robots[0]
     # A low box across the corridor (a fallen sign): 0.15 m high, under the lidar at 0.3 m.
     shape = pybullet.createCollisionShape(pybullet.GEOM_BOX, halfExtents=[0.1, 1.5, 0.075],
@@ -120,5 +121,9 @@ def test_an_obstacle_below_the_lidar_leaves_the_robot_stuck():
     ticks = drive(backend, request, 90.0)
     assert request.status == "failed" and request.reason == "stuck: no closer to the goal for 20 s"
     assert robot.base.bumped or world.robot_poses["bwibot"].x < 5.0
-    assert 20.0 < ticks * DT < 40.0
+    # Stuck once, it backs off (it knows where it is: no relocalization) and tries again; stuck again, it gives up.
+    nav = [e for e in events if e["kind"] == "nav" and e["event"] in ("recovery", "recovered", "failed")]
+    assert [(e["event"], e.get("recovery")) for e in nav] == [("recovery", "escape"), ("recovered", "escape"),
+                                                               ("failed", None)]
+    assert nav[0]["fit"] > 0.5 and 40.0 < ticks * DT < 65.0
     backend.close()

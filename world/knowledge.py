@@ -23,6 +23,7 @@ class KnowledgeBase:
     state: set[str]
     passto: set[tuple[str, str]] = field(default_factory=set)  # (giver, receiver) of mail
     notinside: set[tuple[str, str]] = field(default_factory=set)  # (person, place) found not there
+    told: dict[tuple[str, str], str] = field(default_factory=dict)  # (person, place) -> who said they were there
     item_at: set[tuple[str, str]] = field(default_factory=set)  # (item, location) where to get it
     items: set[str] = field(default_factory=set)  # items known besides those in item_at (carried ones)
     locked: set[str] = field(default_factory=set)  # doors nobody can open

@@ -181,14 +181,28 @@ class ParticleFilter:
         if 1.0 / np.sum(self.weights ** 2) < len(self.weights) / 2:
             self._resample()
 
+    def fit(self, scan: LidarScan) -> float:
+        """How well `scan` fits the map from the estimate, as a share of how a matching scan fits (about
+        1 when the robot is where the filter thinks; the same worst tenth of beams left out as for `lost`)."""
+        usable = np.flatnonzero(np.isfinite(scan.ranges) & (scan.ranges < self.max_range))
+        if len(usable) == 0:
+            return 1.0  # nothing to go by: no reason to think it is lost
+        pick = usable[np.linspace(0, len(usable) - 1, min(self.config.beams, len(usable))).astype(int)]
+        pose, _ = self.estimate()
+        per_beam = self.beam_log_likelihood(scan.angles[pick], scan.ranges[pick],
+                                            np.array([[pose.x, pose.y, pose.theta]]))[0]
+        kept = max(1, int(len(per_beam) * (1.0 - OUTLIERS)))
+        return float(np.exp(np.sort(per_beam)[-kept:].mean(dtype=np.float64))) / self.good_fit
+
     @property
     def lost(self) -> bool:
         """Whether scans have lately fitted clearly worse than a matching scan does (recovery on)."""
         return self.w_fast < LOST_RATIO * self.w_slow
 
-    def beam_log_likelihood(self, angles: np.ndarray, ranges: np.ndarray) -> np.ndarray:
-        """log p(endpoint | map) of each beam (columns) from each particle (rows)."""
-        p, g = self.particles, self.grid
+    def beam_log_likelihood(self, angles: np.ndarray, ranges: np.ndarray,
+                            poses: np.ndarray | None = None) -> np.ndarray:
+        """log p(endpoint | map) of each beam (columns) from each particle, or each of `poses` (rows)."""
+        p, g = self.particles if poses is None else poses, self.grid
         ca, sa = np.cos(angles).astype(np.float32), np.sin(angles).astype(np.float32)
         rx, ry = (ranges * ca).astype(np.float32), (ranges * sa).astype(np.float32)
         return _endpoint_fit(np.ascontiguousarray(p), rx, ry, g.origin[0], g.origin[1], np.float32(1.0 / g.resolution),

@@ -13,7 +13,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import Any
 
 import numpy as np
@@ -26,6 +26,7 @@ from hal.nav.costmap import INSCRIBED, Costmap, CostmapConfig
 from hal.nav.localization import LocalizationConfig, ParticleFilter
 from hal.nav.planner import ESCAPE, GridGraph, Plan, nearest, plan_dijkstra, thinned
 from hal.nav.planner import refusal as dijkstra_refusal
+from hal.nav.recovery import LOST_FIT, Recovery, escape, relocalize
 from hal.nav.shared import per_map
 from hal.request import Request
 from world.building import Building
@@ -34,6 +35,8 @@ Emit = Callable[[dict[str, Any]], None]
 PATH_SPACING = 0.5  # metres between the points of path()
 IDLE_CORRECTION = 10.0  # between goals, correct after ten times the usual motion
 AHEAD_BOUND = 4.0  # a re-route of the way ahead costing more than this per metre of it is given up
+SILENT_AFTER = 1.0  # seconds without a scan before the robot stops rather than drive blind
+SILENT_LIMIT = 30.0  # seconds of a silent lidar before the goal is given up (the robot stays stopped)
 DETOUR = 2.0  # re-routing ahead, a replan to the goal costing more than this times the route is given up
 
 
@@ -124,6 +127,9 @@ class Navigator:
         self._hold_until: float | None = None  # giving way: aside, until then
         self._plan_due = False  # a new goal's first search, at the next step
         self._paused_until = -math.inf  # pause(): standing still until then, the goal kept
+        self._silent_since: float | None = None  # when the lidar fell silent under a goal (a safe stop)
+        self._recovery: Recovery | None = None  # the manoeuvre under way (hal/nav/recovery.py)
+        self._recovered = False  # whether this goal has had its recovery
 
     # -- what the robot believes ----------------------------------------------------------
 
@@ -210,6 +216,7 @@ class Navigator:
             return request
         self._best = (math.inf, self._now)
         self._blocked_since, self._cleared = None, False
+        self._recovered = False
         self.controller.reset()
         # The search runs at the robot's next step, with its navigation (in a fleet, in a thread of
         # its own): what the map alone rules out is refused now.
@@ -235,7 +242,48 @@ class Navigator:
             self.emit({"kind": "nav", "robot": self.robot, "event": "cancelled", "why": why})
         self.request, self.goal, self.plan, self._route = None, None, None, None
         self._way, self._hold_until, self._plan_due = None, None, False
+        self._recovery = None
         self.base.stop()
+
+    def _give_up(self, reason: str, lost_only: bool = False) -> None:
+        """Fail the goal for `reason`, unless its one recovery is still to be tried: relocalizing when
+        the scan says the robot is lost, else (unless `lost_only`) backing off."""
+        if self._recovered:
+            self._fail(reason)
+            return
+        scan = self.lidar.scan()
+        fit = self.filter.fit(scan)
+        if fit < LOST_FIT:
+            self.filter.relocalize(scan)
+            recovery = relocalize(self._now)
+        elif not lost_only:
+            here = self.pose()
+            behind = np.array([[here.x - d * math.cos(here.theta), here.y - d * math.sin(here.theta)]
+                               for d in (0.2, 0.4, 0.6)])
+            recovery = escape(self._now, bool(np.all(self.costmap.cost_at(behind[:, 0], behind[:, 1]) < INSCRIBED)))
+        else:
+            self._fail(reason)
+            return
+        self._recovered, self._recovery, self.plan = True, replace(recovery, reason=reason), None
+        self.emit({"kind": "nav", "robot": self.robot, "event": "recovery", "recovery": recovery.kind,
+                   "reason": reason, "fit": round(fit, 2)})
+
+    def _recovering(self) -> None:
+        """The recovery's manoeuvre; at its end, a fresh look and a fresh plan."""
+        recovery = self._recovery
+        assert recovery is not None
+        if self._now < recovery.until - 1e-9:
+            self.base.set_velocity(recovery.velocity)
+            return
+        self.base.stop()
+        self._recovery = None
+        self.costmap.clear_obstacles()
+        self._update_costmap()
+        self._blocked_since, self._cleared, self._best = None, False, (math.inf, self._now)
+        self.emit({"kind": "nav", "robot": self.robot, "event": "recovered", "recovery": recovery.kind,
+                   "fit": round(self.filter.fit(self.lidar.scan()), 2)})
+        if self.request is not None and self.goal is not None:
+            self._replan(first=True)
 
     def _fail(self, reason: str) -> None:
         assert self.request is not None
@@ -297,7 +345,7 @@ class Navigator:
         if not plan.found:
             self.plan = None
             if not self.costmap.joined_by_map(start, goal):
-                self._fail(plan.reason)
+                self._give_up(plan.reason, lost_only=True)
                 return
             if self._blocked_since is None:
                 self._blocked_since = self._now
@@ -310,7 +358,8 @@ class Navigator:
                 self._replan()
                 return
             if self._now - self._blocked_since >= self.config.patience:
-                self._fail(f"blocked: {plan.reason} (something in the way for {self.config.patience:.0f} s)")
+                self._give_up(f"blocked: {plan.reason} (something in the way for {self.config.patience:.0f} s)",
+                              lost_only=True)
                 return
             self.base.stop()
             self._replan_at = self._now + self.config.retry
@@ -328,6 +377,11 @@ class Navigator:
     def step(self, dt: float) -> None:
         self._now += dt
         self._localize()
+        if self.request is not None and self._silent():
+            return
+        if self._recovery is not None:
+            self._recovering()
+            return
         if self._plan_due:
             self._plan_due = False
             if self.request is not None and self.goal is not None:
@@ -370,7 +424,7 @@ class Navigator:
         if left < self._best[0] - 0.3:
             self._best = (left, self._now)
         elif self._now - self._best[1] > self.config.stuck_time:
-            self._fail(f"stuck: no closer to the goal for {self.config.stuck_time:.0f} s")
+            self._give_up(f"stuck: no closer to the goal for {self.config.stuck_time:.0f} s")
             return
         if self._now >= self._replan_at or self._blocked_ahead(near):
             self._replan()
@@ -380,6 +434,30 @@ class Navigator:
         if command == Velocity() and distance > self.config.xy_tolerance:
             self._replan_at = min(self._replan_at, self._now + 1.0)  # boxed in: look for another way soon
         self.base.set_velocity(command)
+
+    def _silent(self) -> bool:
+        """Whether the robot is stopped because its lidar has fallen silent: it does not drive blind.
+        After `SILENT_LIMIT` seconds the goal fails; when scans come back it plans afresh and goes on."""
+        quiet = self._now - self.lidar.scan().stamp
+        if quiet <= SILENT_AFTER + 1e-9:
+            if self._silent_since is not None:
+                self.emit({"kind": "nav", "robot": self.robot, "event": "sensor back", "sensor": "lidar",
+                           "seconds": round(self._now - self._silent_since, 2)})
+                self._silent_since = None
+                self._best = (self._best[0], self._now)  # standing still for it was not being stuck
+                self._replan_at = self._now
+            return False
+        self.base.stop()
+        if self._silent_since is None:
+            self._silent_since = self._now
+            self.emit({"kind": "nav", "robot": self.robot, "event": "sensor silent", "sensor": "lidar",
+                       "seconds": round(quiet, 2)})
+        if quiet > SILENT_LIMIT:
+            self._silent_since = None
+            self._fail(f"the lidar has been silent for {SILENT_LIMIT:.0f} s: stopped")
+        else:
+            self._best = (self._best[0], self._now)
+        return True
 
     def _localize(self) -> None:
         self._odom_now = self.base.odometry().pose

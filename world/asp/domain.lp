@@ -146,6 +146,7 @@ holds(open(D), t) :- occurs(opendoor(D), t).
 :- occurs(opendoor(D), t), not holds(facing(D), t - 1).
 :- occurs(opendoor(D), t), holds(open(D), t - 1).
 :- occurs(opendoor(D), t), locked(D).
+:- occurs(opendoor(D), t), holds(jammed(D), t - 1).  % someone tried it and it would not give
 
 % callelevator(E, Dir): from the landing, facing the elevator's door; the door opens. A door
 % already open (held for a robot that just left the cab) may be called too: the call says which
@@ -155,6 +156,7 @@ holds(called(E, Dir), t) :- occurs(callelevator(E, Dir), t).
 :- occurs(callelevator(E, Dir), t), not 1 { holds(facing(D), t - 1) : elevator_stop(E, _, _, D) }.
 :- occurs(callelevator(E, Dir), t), holds(loc(R), t - 1), elevator_stop(E, _, R, _).
 :- occurs(callelevator(E, Dir), t), holds(facing(D), t - 1), elevator_stop(E, F, _, D), not goes(E, F, Dir).
+:- occurs(callelevator(E, Dir), t), holds(out_of_service(E), t - 1).  % a call failed: it will not come
 
 % changefloor(R2): ride in the cab to its stop R2 on another floor, which opens there
 holds(loc(R2), t) :- occurs(changefloor(R2), t).
