@@ -1,0 +1,166 @@
+"""Faults injected on purpose (hal/sim/faults.py), one scenario each, headless from the mission files:
+the delivery completes, or ends safely with the reason when it cannot; the robot never touches a
+wall or a person (ground truth, tick by tick: hal/sim/safety.py); and the trace shows the fault and
+the recovery."""
+
+from pathlib import Path
+
+import pytest
+
+from app.mission import load_mission
+from app.runner import Runner
+from app.trace import Trace
+from hal.sim.faults import FaultError, parse_fault
+from hal.sim.safety import Safety, SafetyWatch
+
+ROOT = Path(__file__).parents[1]
+DELIVERY = ROOT / "missions" / "delivery.yaml"
+MISSIONS = Path(__file__).parent / "missions"
+
+
+def run(mission: Path, *faults: str, **options) -> tuple[str, str, Trace, Safety]:
+    runner = Runner(load_mission(mission, options.get("overrides"), faults=[parse_fault(f) for f in faults]))
+    watch = SafetyWatch(runner.backend)
+    result = runner.run(after_tick=watch.step)
+    assert result.trace is not None
+    assert watch.safety.collisions == 0, watch.safety.where
+    return result.outcome, result.reason, result.trace, watch.safety
+
+
+def events(trace: Trace, kind: str, **match) -> list[tuple[int, dict]]:
+    return [(t, e) for t, e in trace.events(kind) if all(e.get(k) == v for k, v in match.items())]
+
+
+def stopped_at_the_end(trace: Trace) -> bool:
+    velocities = [e for _, e in trace.events("hal") if e.get("command") == "velocity"]
+    return velocities[-1]["linear"] == 0.0 and velocities[-1]["angular"] == 0.0
+
+
+def test_faults_are_spelled_kind_at_time_with_arguments_and_mistakes_say_what_is_wrong():
+    fault = parse_fault("person_wrong@12.5:alice,seconds=60")
+    assert (fault.kind, fault.at, fault.args) == ("person_wrong", 12.5, {"person": "alice", "seconds": 60.0})
+    assert parse_fault(fault.spelled()) == fault
+    assert parse_fault("kidnap@40").arg("location") == ""
+    for text, problem in [("lidar_dropout", "not KIND@TIME"), ("lidar_drop@3", "did you mean 'lidar_dropout'"),
+                          ("door_jam@3", "door_jam needs door"), ("kill@-1", "0 or more"),
+                          ("lidar_dropout@3:x", "seconds is a number"), ("kill@3:1", "takes 0 argument"),
+                          ("lidar_spurious@1:returns=2.5", "whole number"),
+                          ("kidnap@1:place=x", "no argument .place.")]:
+        with pytest.raises(FaultError, match=problem):
+            parse_fault(text)
+
+
+def test_a_silent_lidar_stops_the_robot_until_scans_come_back():
+    outcome, _, trace, _ = run(DELIVERY, "lidar_dropout@20:5")
+    assert outcome == "succeeded"
+    (began, _), (ended, _) = events(trace, "fault", fault="lidar_dropout")
+    (silent, _), = events(trace, "nav", event="sensor silent")
+    (back, e), = events(trace, "nav", event="sensor back")
+    assert began < silent <= began + 11 and ended <= back <= ended + 1  # within a second, at 10 ticks a second
+    stops = [t for t, e in trace.events("hal") if e.get("command") == "velocity" and e["linear"] == 0.0]
+    assert silent in stops  # it stopped the moment it noticed ...
+    assert not [t for t, e in trace.events("hal") if e.get("command") == "velocity" and e["linear"] != 0.0
+                and silent < t < back]  # ... and did not move until it could see again
+
+
+def test_a_lidar_silent_for_good_ends_the_mission_safely_with_the_reason():
+    outcome, reason, trace, _ = run(DELIVERY, "lidar_dropout@20:500")
+    assert outcome == "failed" and "the lidar has been silent for 30 s" in reason
+    assert stopped_at_the_end(trace)
+
+
+def test_phantom_returns_and_slipping_wheels_do_not_stop_a_delivery():
+    outcome, _, trace, _ = run(DELIVERY, "lidar_spurious@15:10", "odometry_slip@30:10,slip=0.4")
+    assert outcome == "succeeded"
+    assert [e["event"] for _, e in trace.events("fault")] == ["start", "end", "start", "end"]
+    assert events(trace, "action", action="deliver(alice,coffee)", event="done")
+
+
+def test_a_kidnapped_robot_finds_it_is_lost_relocalizes_in_place_and_delivers():
+    outcome, _, trace, _ = run(DELIVERY, "kidnap@20:l1_110")
+    assert outcome == "succeeded"
+    (carried, fault), = events(trace, "fault", fault="kidnap")
+    assert fault["to"][2] == "1"
+    (lost, recovery), = events(trace, "nav", event="recovery")
+    (found, recovered), = events(trace, "nav", event="recovered")
+    assert carried < lost < found and recovery["recovery"] == recovered["recovery"] == "relocalize"
+    assert recovery["fit"] < 0.5 < recovered["fit"]  # its scans fitted the map again
+    assert events(trace, "action", action="deliver(alice,coffee)", event="done")
+
+
+def test_a_jammed_door_is_given_up_on_and_the_robot_goes_round_by_another():
+    outcome, _, trace, _ = run(MISSIONS / "delivery_door_jammed.yaml")
+    assert outcome == "succeeded"
+    (tried, _), = events(trace, "door_jammed", door="d1_lab")
+    replan = [e for t, e in trace.events("replan") if t >= tried][0]
+    assert replan["reason"] == "opendoor(d1_lab) failed: d1_lab is jammed" and "gothrough(d1_103_lab)" in replan["plan"]
+    assert not [e for t, e in trace.events("action") if t > tried and e["action"] == "opendoor(d1_lab)"]
+
+
+def test_an_elevator_out_of_service_is_reported_when_there_is_no_other():
+    outcome, reason, trace, _ = run(DELIVERY, "elevator_out@0:elev_east", overrides={"person": "carol"})
+    assert outcome == "failed"
+    assert "elev_east is out of service" in reason and "no new plan" in reason
+    assert len(events(trace, "elevator_out_of_service", elevator="elev_east")) == 1  # called once, not again
+    assert stopped_at_the_end(trace)
+
+
+def test_a_person_who_answers_wrongly_is_not_believed_twice():
+    outcome, _, trace, _ = run(MISSIONS / "delivery_wrong_answer.yaml")
+    assert outcome == "succeeded"
+    said = [e["says"] for _, e in trace.events("person") if e.get("person") == "bob"]
+    assert said and said[0] not in ("l1_101", "l1_102")  # neither what he believes nor the truth
+    assert any(f == "-knows(bob,ploc(alice))" for _, e in trace.events("observe") for f in e["fluents"])
+    assert events(trace, "action", action="deliver(alice,coffee)", event="done")
+
+
+def test_a_person_who_walks_away_mid_question_is_asked_again():
+    outcome, _, trace, _ = run(DELIVERY, "person_leaves@0:alice")
+    assert outcome == "succeeded"
+    (left, walked), = [(t, e) for t, e in trace.events("person") if "walks_to" in e]
+    assert walked["person"] == "alice"
+    failed = [e for t, e in trace.events("action") if t >= left and e["event"] == "failed"]
+    assert failed and failed[0]["action"] == "deliver(alice,coffee)" and failed[0]["reason"] == "alice walked away"
+    assert events(trace, "action", action="deliver(alice,coffee)", event="done")
+
+
+def test_a_glitching_battery_reading_is_not_believed():
+    outcome, _, trace, _ = run(DELIVERY, "battery_glitch@5:40,reading=0")
+    assert outcome == "succeeded"
+    refused = [e for _, e in trace.events("battery_reading_refused")]
+    assert refused and all(e["reading"] == 0.0 and e["believed"] > 90 for e in refused)
+    assert not any(f.startswith("battery(0)") for _, e in trace.events("observe") for f in e["fluents"])
+
+
+def test_faults_in_a_mission_file_and_on_the_command_line_are_checked_with_located_errors(tmp_path):
+    import subprocess
+    import sys
+
+    from world.diagnostics import LoadError
+
+    mission = tmp_path / "m.yaml"
+    mission.write_text(f"mission: m\nbuilding: default\ntree: {ROOT / 'trees' / 'square.yaml'}\nworld:\n"
+                       "  faults:\n    - door_jam@0:d1_10\n    - {kind: lidar_dropout, at: soon}\n"
+                       "    - {kind: kidnap, at: 1, robot: r9}\n")
+    with pytest.raises(LoadError) as error:
+        load_mission(mission)
+    text = str(error.value)
+    assert f"{mission}:6:7: world.faults: door_jam: no door 'd1_10' (did you mean 'd1_110'" in text
+    assert f"{mission}:7:7: world.faults: lidar_dropout: the time is a number, not 'soon'" in text
+    assert "a kidnap fault is for robot 'r9', which the mission does not have" in text
+    bad = subprocess.run([sys.executable, "-m", "app", "run", "square", "--fault", "lidar_dropout@x"], cwd=ROOT,
+                         capture_output=True, text=True, timeout=120)
+    assert bad.returncode == 2 and bad.stderr.startswith("usage: bwi run")
+    assert "argument --fault: lidar_dropout: the time is a number, not 'x'" in bad.stderr
+
+
+def test_a_run_with_faults_drawn_at_random_is_the_same_every_time():
+    def trace_of() -> list:
+        runner = Runner(load_mission(ROOT / "missions" / "square.yaml", faults=[parse_fault("kidnap@3"),
+                                                                                 parse_fault("lidar_spurious@1:4")]))
+        return runner.run().trace.records
+
+    first = trace_of()
+    assert [e["fault"] for r in first for e in r.get("events", []) if e["kind"] == "fault"] == \
+        ["lidar_spurious", "kidnap", "lidar_spurious"]
+    assert first == trace_of()
