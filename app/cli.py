@@ -76,6 +76,10 @@ def _parser() -> argparse.ArgumentParser:
     run.add_argument("--hal", choices=["sim", "ros"], help="the backend: the simulation (default) or a robot over "
                      "ROS 1 (move_base and amcl running, or bwi sim serve)")
     run.add_argument("--ns", metavar="NAMESPACE", help="with --hal ros: the robot's ROS namespace, e.g. /r1")
+    run.add_argument("--journal", metavar="FILE", help="keep a journal of what the mission must not lose "
+                     "(written atomically after every action), to --resume from after a crash")
+    run.add_argument("--resume", metavar="JOURNAL", help="continue the mission a crashed run journalled in JOURNAL "
+                     "(same mission, seed and --set), and go on journalling there")
     run.add_argument("--trace", metavar="FILE", help="write the trace as JSON Lines")
     run.add_argument("--mcap", metavar="FILE", help="record the run as MCAP for Foxglove (maps, poses, scans, "
                      "events, node statuses)")
@@ -210,6 +214,17 @@ def _run(args: argparse.Namespace) -> int:
         mission.world = {**mission.world, "speech": True}
     if args.record_people and "activities" not in mission.world:
         mission.world = {**mission.world, "activities": {"every": 20.0}}
+    resume = None
+    if args.resume:
+        from app.journal import Journal
+
+        resume = Journal.load(args.resume)
+        why = resume.differs(str(Path(mission.file).resolve()), mission.seed, dict(mission.params), mission.building)
+        if why or resume.outcome:
+            why = why or f"that mission already ended ({resume.outcome}): nothing to resume"
+            print(f"bwi run: --resume {args.resume}: {why}", file=sys.stderr)
+            return EXIT_INVALID
+    journal = Path(args.journal) if args.journal else Path(args.resume) if args.resume else None
     if args.trace:
         Path(args.trace).parent.mkdir(parents=True, exist_ok=True)
     if args.pace < 0:
@@ -223,7 +238,8 @@ def _run(args: argparse.Namespace) -> int:
         try:
             runner = Runner(mission, trace_stream=stream, keep_trace=False,
                             trace=stream is not None or bool(args.mcap) or args.view, gui=args.gui,
-                            timings=args.timings, data=args.data, progress=status.progress)
+                            timings=args.timings, data=args.data, progress=status.progress, journal=journal,
+                            resume=resume)
         except (SimulationError, BackendError) as exc:
             print(f"bwi run: {exc}", file=sys.stderr)
             return EXIT_INVALID

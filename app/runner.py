@@ -11,7 +11,7 @@ import heapq
 import itertools
 import math
 from collections.abc import Callable
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import IO, Any
 
@@ -21,6 +21,7 @@ from py_trees.common import Status
 
 from app.blackboard_space import BlackboardSpace
 from app.builder import Built, build
+from app.journal import Journal
 from app.lifecycle import Lifecycle
 from app.mission import Mission, building_of
 from app.summary import Summary
@@ -80,9 +81,15 @@ class Runner:
     def __init__(self, mission: Mission, trace_stream: IO[str] | None = None, keep_trace: bool = True,
                  trace: bool = True, clock: Clock | None = None, blackboard: dict[str, Any] | None = None,
                  gui: bool = False, timings: bool = False, data: Path | None = None,
-                 progress: Progress | None = None, backend: Backend | None = None):
+                 progress: Progress | None = None, backend: Backend | None = None,
+                 journal: Path | None = None, resume: Journal | None = None):
         self.blackboard_space = BlackboardSpace()  # this run's keys only, whatever else runs in the process
         self.blackboard_space.install()
+        if resume is not None:  # where the robots were, and the faults still to come (app/journal.py)
+            mission = replace(mission, robots=[replace(r, start=resume.pose(r.name) or r.start, placed="")
+                                               for r in mission.robots],
+                              world={**mission.world, "faults": resume.faults_still_to_come(
+                                  mission.world.get("faults", []))})
         self.mission = mission
         self.recorder: TraceRecorder | None = None
         self._early: list[dict] = []  # events from before the trace exists (the backend starting up)
@@ -111,6 +118,15 @@ class Runner:
         self._door_fluents = [(name, atom("open", term(name))) for name in sorted(building.doors)]
         self.context.actions = dict(mission.actions)
         self._know(mission, building, timings)
+        self._journal_path = journal
+        self.journal: Journal | None = None
+        if journal is not None or resume is not None:
+            self.journal = resume or Journal(str(Path(mission.file).resolve()), mission.seed, dict(mission.params),
+                                             mission.building)
+            if resume is not None:
+                resume.resumed += 1
+                resume.restore(self.context.knowledge, self.summary)
+            self.context.checkpoint = self.checkpoint
         self.built: Built = build(mission.tree.root, self.context)
         for key, value in (blackboard or {}).items():
             py_trees.blackboard.Blackboard.set(key if key.startswith("/") else "/" + key, value)
@@ -214,6 +230,8 @@ class Runner:
             if self.lifecycle.state == "running":
                 self.root.tick_once()
                 self._conclude(self.root.status)
+                if self.lifecycle.finished:
+                    self.checkpoint()
         except BaseException as exc:
             self._halt()
             reason = "interrupted" if isinstance(exc, KeyboardInterrupt) else f"{type(exc).__name__}: {exc}"
@@ -246,6 +264,18 @@ class Runner:
             self._halt()
             which = "ticks" if self.ticks >= limits.ticks else "seconds"
             self.lifecycle.fail(reason=f"limit reached: {which}")
+
+    def checkpoint(self) -> None:
+        """Write the journal, if this run keeps one: what it knows now, atomically (app/journal.py)."""
+        if self.journal is None or self._journal_path is None:
+            return
+        world = getattr(self.backend, "world", None)
+        poses = dict(world.robot_poses) if world is not None else {
+            r.name: r.navigator.pose() for r in self.robots if r.navigator is not None}
+        self.journal.record(self.clock.now(), self.context.knowledge, poses, self.summary)
+        if self.lifecycle.finished:
+            self.journal.outcome = self.lifecycle.state
+        self.journal.save(self._journal_path)
 
     def _why_failed(self) -> str:
         """'tree failed', with the reason the deepest failed node gave, if any."""

@@ -151,6 +151,7 @@ class TraceRecorder:
             self.first = line
         if self._stream is not None:
             self._stream.write(line + "\n")
+            self._stream.flush()  # a run killed mid-mission leaves its trace up to the last whole tick
         if self._keep:
             self.records.append(json.loads(line))
         for listener in self.listeners:

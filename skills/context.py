@@ -34,6 +34,10 @@ def _unshown(task: str, done: int, total: int) -> None:
     return None
 
 
+def _unkept() -> None:
+    return None
+
+
 Progress = Callable[[str, int, int], None]  # (what it is doing, steps done, steps in all)
 
 
@@ -56,6 +60,7 @@ class Context:
     shortfalls: list[str] = field(default_factory=list)  # what was asked and not done (fell_short)
     lexicon: Any = None  # what dialogs learned this run, when it is kept nowhere else (skills/language.py)
     gauge: BatteryGauge = field(default_factory=BatteryGauge)  # battery readings checked (perception/battery.py)
+    checkpoint: Callable[[], None] = _unkept  # write what the run knows to its journal, if any (app/journal.py)
 
     def observe(self, *fluents: str) -> None:
         """Note what the robot sensed (`open(d1)`, `-open(d1)`, `loc(o1)`) for the knowledge base."""

@@ -206,6 +206,7 @@ class ExecutePlan(_GoalSkill, tag="execute_plan"):
         update = planner.progress(self.action, observed) if succeeded else planner.update(observed)
         took = succeeded and update.by == self.action  # not contradicted by what the robot saw
         self.learn(before, self.action, seconds, took)
+        self.context.checkpoint()  # before the next tick: a crash now loses nothing this action did
         if took:
             self.done.append(self.action)
             self.failures = 0
