@@ -12,6 +12,7 @@ through the doors that join consecutive rooms.
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -82,9 +83,21 @@ class SimPerson:
         """Leave their route: walk straight to (x, y) and stay there."""
         self.waypoints, self.next, self.one_way, self.busy_until = [(self.x, self.y), (x, y)], 1, True, 0.0
 
-    def step(self, dt: float, now: float) -> None:
+    def step(self, dt: float, now: float, room: Callable[[float, float, str], float] = lambda x, y, floor: math.inf
+             ) -> None:
+        """Walk on along the route, but not into a robot: `room(x, y, floor)` is the space between a
+        person standing there and the nearest robot. A step that leaves none, and less than there was,
+        is not taken: people wait for a robot to pass."""
         if not self.waypoints or now < self.busy_until:
             return
+        before = (self.x, self.y, self.heading, self.next, self.waypoints)
+        had = room(self.x, self.y, self.floor)
+        self._walk(dt)
+        left = room(self.x, self.y, self.floor)
+        if left < 0 and left < had:
+            self.x, self.y, self.heading, self.next, self.waypoints = before
+
+    def _walk(self, dt: float) -> None:
         left = WALK_SPEED * dt
         while left > 1e-9:
             tx, ty = self.waypoints[self.next]

@@ -159,7 +159,7 @@ class SimWorld:
             _, _, action = heapq.heappop(self._events)
             action()
         for person in self.people.values():
-            person.step(dt, self.now)
+            person.step(dt, self.now, self._room_from_robots)
         self._place_people()
         if self.director is not None:
             self.director.step(dt)
@@ -207,6 +207,13 @@ class SimWorld:
     def _place_people(self) -> None:
         for p in self.people.values():
             bodies.place(self.client, p.body, *self.to_sim(p.floor, p.x, p.y, bodies.PERSON_HEIGHT / 2), p.heading)
+
+    def _room_from_robots(self, x: float, y: float, floor: str) -> float:
+        """Metres between a person standing at (x, y) and the nearest robot on `floor`, less a hand's
+        breadth (negative: they would touch)."""
+        reach = bodies.ROBOT_RADIUS + bodies.PERSON_RADIUS + 0.05
+        return min((math.hypot(p.x - x, p.y - y) - reach for p in self.robot_poses.values() if p.floor == floor),
+                   default=math.inf)
 
     def person_location(self, name: str) -> str | None:
         p = self.people[name]
