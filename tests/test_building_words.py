@@ -61,17 +61,19 @@ def test_a_bwi_map_folder_takes_its_people_and_items_from_a_people_file(tmp_path
     gdc = load_building(str(SHARED_DATA / "utexas_gdc" / "maps" / "real" / "3" / "3.yaml"))
     people = tmp_path / "people.yaml"
     people.write_text("people:\n  peter: {office: l3_508, full_name: Peter Stone, title: the professor}\n"
-                      "items:\n  coffee: {aliases: [java]}\n")
+                      "items:\n  coffee: {aliases: [java]}\ncharger: {room: l3_414b, at: [-35.9, -8.0, 0.0]}\n")
     b = with_people(gdc, people)
+    assert b.charger is not None and b.charger.floor == "3" and gdc.charger is None
     assert b.people["peter"].office == "l3_508" and b.people["peter"].title == "the professor"
     assert b.items["coffee"].aliases == ["java"] and not gdc.people and not gdc.items  # the shared one untouched
     wrong = tmp_path / "wrong.yaml"
-    wrong.write_text("people:\n  peter: {office: l3_5088}\nitem:\n  tea:\n")
+    wrong.write_text("people:\n  peter: {office: l3_5088}\nitem:\n  tea:\ncharger: {room: l3_414b, at: [0, 0, 0]}\n")
     with pytest.raises(LoadError) as err:
         with_people(gdc, wrong)
     text = str(err.value)
     assert "wrong.yaml:2:10: person 'peter': office must be a room (did you mean 'l3_508'" in text
     assert "wrong.yaml:3:1: people file: unknown key 'item' (did you mean 'items'?)" in text
+    assert "wrong.yaml:5:30: charger: (0, 0) is not inside l3_414b" in text
     gdc_map = str(SHARED_DATA / "utexas_gdc" / "maps" / "real" / "3" / "3.yaml")
     assert main(["world", "info", gdc_map, "--people", str(people)]) == 0
     assert "peter (l3_508)" in capsys.readouterr().out

@@ -6,9 +6,10 @@ of the compact format (`world/compact.py`):
       peter: {office: l3_508, full_name: Peter Stone, title: the professor}
     items:
       coffee: {aliases: [java]}
+    charger: {room: l3_414b, at: [-35.9, -8.0, 0.0]}   # where the robot docks, if the map has none
 
-Its people and items are added to the building's (a name in both: the file's wins). Mistakes are
-located in the file, offices checked against the building's rooms.
+Its people and items are added to the building's (a name in both: the file's wins); a charger given
+replaces the building's. Mistakes are located in the file, offices checked against the building's rooms.
 """
 
 from __future__ import annotations
@@ -29,7 +30,8 @@ def with_people(building: Building, path: str | Path) -> Building:
     if not isinstance(data, YMap):
         raise LoadError([Diagnostic(str(path), 1, 1, "a people file is a mapping with people: and items:")])
     reader = CompactReader(path)
-    reader.check_keys(data, ("people", "items"), "people file")
-    people, items = reader.people(data, building), reader.items(data)
+    reader.check_keys(data, ("people", "items", "charger"), "people file")
+    people, items, charger = reader.people(data, building), reader.items(data), reader.charger(data, building)
     reader.d.raise_if_any()
-    return replace(building, people={**building.people, **people}, items={**building.items, **items})
+    return replace(building, people={**building.people, **people}, items={**building.items, **items},
+                   charger=charger or building.charger)
