@@ -83,10 +83,9 @@ class Journal:
         if not isinstance(data, dict) or data.get("format") != FORMAT:
             raise LoadError([Diagnostic(file, 1, 1, f"not a bwi journal (format {FORMAT})")])
         data.pop("format")
-        try:
-            return cls(**data)
-        except TypeError as error:
-            raise LoadError([Diagnostic(file, 1, 1, f"journal: {error}")]) from None
+        if problem := _problem(data):
+            raise LoadError([Diagnostic(file, 1, 1, f"journal: {problem} (not what bwi run writes)")])
+        return cls(**data)
 
     def differs(self, mission: str, seed: int, params: dict[str, Any], building: str) -> str:
         """Why this journal is not one of this mission's ('' when it is)."""
@@ -123,3 +122,40 @@ class Journal:
         """The mission's faults for the resumed run: no kill, the rest after the entry, counted from it."""
         return [{**f, "at": round(f["at"] - self.time, 6)} for f in faults
                 if f["kind"] != "kill" and f["at"] > self.time + 1e-9]
+
+
+def _texts(value: Any, n: int | None = None) -> bool:
+    return isinstance(value, list) and all(isinstance(v, str) for v in value) and (n is None or len(value) == n)
+
+
+def _number(value: Any) -> bool:
+    return isinstance(value, int | float) and not isinstance(value, bool)
+
+
+SHAPES: dict[str, Any] = {
+    "mission": lambda v: isinstance(v, str), "seed": lambda v: isinstance(v, int) and not isinstance(v, bool),
+    "params": lambda v: isinstance(v, dict), "building": lambda v: isinstance(v, str), "time": _number,
+    "entries": lambda v: isinstance(v, int), "state": _texts,
+    "notinside": lambda v: isinstance(v, list) and all(_texts(p, 2) for p in v),
+    "told": lambda v: isinstance(v, list) and all(_texts(p, 3) for p in v),
+    "learned": lambda v: isinstance(v, dict) and all(_number(x) for x in v.values()),
+    "poses": lambda v: isinstance(v, dict) and all(isinstance(p, list) and len(p) == 4 and all(map(_number, p[:3]))
+                                                   and isinstance(p[3], str) for p in v.values()),
+    "summary": lambda v: isinstance(v, dict) and _texts(v.get("actions", [])) and _texts(v.get("said", []))
+    and isinstance(v.get("failed", []), list) and all(_texts(f, 2) for f in v.get("failed", []))
+    and isinstance(v.get("questions", []), list)
+    and all(isinstance(q, dict) and set(q) <= set(Exchange.__dataclass_fields__) and isinstance(q.get("question"), str)
+            for q in v.get("questions", []))
+    and isinstance(v.get("replans", 0), int) and _number(v.get("distance", 0.0)),
+    "outcome": lambda v: isinstance(v, str), "resumed": lambda v: isinstance(v, int) and not isinstance(v, bool),
+}
+
+
+def _problem(data: dict[str, Any]) -> str:
+    """What in a journal's fields is not as `Journal` writes it ('' when all is)."""
+    required = ("mission", "seed", "params", "building")
+    if missing := [k for k in required if k not in data]:
+        return "no " + ", ".join(missing)
+    if unknown := [k for k in data if k not in SHAPES]:
+        return "unknown field " + ", ".join(map(repr, unknown))
+    return next((f"{k} is malformed" for k, v in data.items() if not SHAPES[k](v)), "")

@@ -14,7 +14,9 @@ from world.diagnostics import LoadError
 
 REPO = Path(__file__).resolve().parents[1]
 SHIPPED = [p.read_text() for p in sorted((REPO / "trees").glob("*.yaml"))]
-MISSION_TEXT = (REPO / "missions" / "square.yaml").read_text()
+MISSION_TEXT = (REPO / "missions" / "square.yaml").read_text() + (  # with faults, for their reader too
+    "world:\n  faults:\n    - lidar_dropout@3:2\n    - {kind: door_jam, at: 0, door: d1_lab}\n"
+    "    - {kind: kidnap, at: 5, location: l1_101, robot: bwibot}\n")
 TREE_PATH = str(REPO / "trees" / "fuzzed.yaml")
 
 WORDS = sorted({*CONTROL_NODES, *skill_types(), "subtree", "children", "child", "name", "memory", "times",

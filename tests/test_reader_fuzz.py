@@ -173,3 +173,35 @@ def test_a_mission_whose_learned_costs_are_damaged_is_refused_with_where(write, 
     path = write("lab/m.yaml", mission.replace("knowledge:\n", "knowledge:\n  costs: costs.json\n", 1))
     assert main(["run", str(path), "--quiet"]) == 2
     assert "costs.json:1:26: learned costs: not JSON" in capsys.readouterr().err
+
+
+def _journal_text() -> str:
+    from app.journal import Journal
+    from app.summary import Exchange, Summary
+    from hal.interfaces import Pose2D
+
+    kb = KnowledgeBase({"loc(l1_cor)", "served(alice,coffee)"}, notinside={("bob", "l1_110")},
+                       told={("bob", "l1_110"): "carol"}, learned={"approach(d1_lab)": 7.5})
+    summary = Summary(actions=["approach(d1_lab)"], failed=[("x", "y")], asked_what=[Exchange("Hello?", "yes", "bob")],
+                      said=["Hi."], replans=1, distance=3.5)
+    journal = Journal("/m.yaml", 3, {"person": "alice"}, "default")
+    journal.record(12.5, kb, {"bwibot": Pose2D(1.0, 2.0, 0.5, "1")}, summary)
+    return json.dumps({"format": "bwi-journal/1", **__import__("dataclasses").asdict(journal)}, indent=1)
+
+
+JOURNAL = _journal_text()
+
+
+@FUZZ
+@given(text=mutated(JOURNAL))
+def test_a_damaged_journal(text, tmp_path):
+    from app.journal import Journal
+    from app.summary import Summary
+
+    def resume(path: Path) -> None:
+        journal = Journal.load(path)
+        journal.restore(KnowledgeBase(set()), Summary())  # what it read is usable
+        journal.pose("bwibot")
+        journal.faults_still_to_come([{"kind": "kidnap", "at": 20.0, "robot": "", "args": {}}])
+
+    read_or_located(tmp_path / "journal.json", text, resume)
