@@ -176,6 +176,15 @@ class Navigator(Protocol):
         the time paused does not count as being stuck."""
         ...
 
+    def change_floor(self, floor: str, pose: Pose2D) -> None:
+        """The robot is now on `floor` at `pose` (after an elevator ride): that floor's map, localized there."""
+        ...
+
+    def localize_at(self, pose: Pose2D, std: tuple[float, float, float]) -> None:
+        """Start localization again around `pose` on this floor, within `std` (x, y metres, theta radians),
+        as an operator's initial pose."""
+        ...
+
 
 class Lidar(Protocol):
     def scan(self) -> LidarScan:

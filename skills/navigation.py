@@ -10,12 +10,16 @@ from __future__ import annotations
 
 from py_trees.common import Status
 
-from hal.interfaces import Navigator, Pose2D
-from hal.request import Request
+from hal.interfaces import Navigator, Pose2D, Question
+from hal.nav.recovery import LOST
+from hal.request import DONE, Request
+from skills.asking import ANSWER_TIMEOUT, answer_text
 from skills.base import Skill
 from skills.ports import PortInformation
 from world.building import Building, Door
 from world.facts import atom, term
+
+WHERE_AM_I = "Excuse me, I am lost. Which room is this?"
 
 
 class Navigate(Skill):
@@ -48,14 +52,55 @@ class Navigate(Skill):
         return self.building().location_at(pose.x, pose.y, pose.floor)
 
     def initialise(self) -> None:
+        self._asked: Request | None = None  # "which room is this?", while it waits for the answer
+        self._was_lost = False
+        self._go()
+
+    def _go(self) -> None:
         goal = self.target()
         self._request: Request | str = goal if isinstance(goal, str) else self.navigator().go_to(goal)
         if not isinstance(goal, str):
             self.emit("navigate", x=round(goal.x, 3), y=round(goal.y, 3), floor=goal.floor)
 
     def update(self) -> Status:
+        if self._asked is not None:
+            return self._told()
         waiting = self.awaiting(self._request)
+        if waiting == Status.FAILURE and self.feedback_message.startswith(LOST) and not self._was_lost:
+            # Relocalizing found nowhere its scans fit: a person here knows which room this is.
+            self._was_lost = True
+            self._asked = self.context.require_robot(self.TAG).voice.ask(Question(WHERE_AM_I, kind="where_am_i"),
+                                                                          ANSWER_TIMEOUT)
+            self.emit("asked", text=WHERE_AM_I, question="where_am_i", channel="voice")
+            return Status.RUNNING
         return waiting if waiting is not None else self.arrived()
+
+    def _told(self) -> Status:
+        """The answer to "which room is this?": start the filter over that room, and go on."""
+        assert self._asked is not None
+        if self._asked.pending:
+            return Status.RUNNING
+        text = answer_text(self._asked.result).strip() if self._asked.status == DONE else ""
+        self._asked = None
+        rooms = self.building().locations
+        place = next((n for n in rooms if n.lower() == text.lower() or text.lower() in
+                      [m.lower() for m in rooms[n].names]), None)
+        if place is None:
+            said = f": '{text}'" if text else ""
+            self.feedback_message = f"lost, and nobody here could say which room this is{said}"
+            self.emit("failed", reason=self.feedback_message)
+            return Status.FAILURE
+        room = rooms[place]
+        xs, ys = [x for x, _ in room.polygon], [y for _, y in room.polygon]
+        navigator = self.navigator()
+        pose = Pose2D(room.centre[0], room.centre[1], navigator.pose().theta, room.floor)
+        if room.floor != navigator.pose().floor:
+            navigator.change_floor(room.floor, pose)
+        navigator.localize_at(pose, ((max(xs) - min(xs)) / 4, (max(ys) - min(ys)) / 4, 3.2))
+        self.context.observe(atom("loc", term(place)))
+        self.emit("told_where", place=place)
+        self._go()
+        return Status.RUNNING
 
     def terminate(self, new_status: Status) -> None:
         request = getattr(self, "_request", None)

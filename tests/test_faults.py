@@ -164,3 +164,21 @@ def test_a_run_with_faults_drawn_at_random_is_the_same_every_time():
     assert [e["fault"] for r in first for e in r.get("events", []) if e["kind"] == "fault"] == \
         ["lidar_spurious", "kidnap", "lidar_spurious"]
     assert first == trace_of()
+
+
+def test_a_robot_whose_scans_fit_nowhere_after_relocalizing_asks_which_room_it_is_in():
+    # Carried into bob's office while its lidar sees mostly phantoms: the global search finds no place
+    # the scans fit, so it asks; bob says where they are, and it starts its filter over that room.
+    outcome, _, trace, _ = run(DELIVERY, "kidnap@20:l1_110", "lidar_spurious@20:45,returns=300")
+    assert outcome == "succeeded"
+    (recovered, e), = events(trace, "nav", event="recovered")[:1]
+    assert e["fit"] < 0.5
+    (lost, failed), = [(t, e) for t, e in events(trace, "nav", event="failed") if t == recovered]
+    assert failed["reason"].startswith("lost: its scans fit nowhere on the map of floor 1")
+    (asked, question), = events(trace, "asked", question="where_am_i")
+    assert asked == lost and question["text"] == "Excuse me, I am lost. Which room is this?"
+    (said, answer), = [(t, e) for t, e in trace.events("person") if t > asked][:1]
+    assert (answer["person"], answer["says"]) == ("bob", "l1_110")
+    (told, where), = events(trace, "told_where")
+    assert where["place"] == "l1_110" and told <= said + 1
+    assert events(trace, "action", action="deliver(alice,coffee)", event="done")

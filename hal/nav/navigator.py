@@ -26,7 +26,7 @@ from hal.nav.costmap import INSCRIBED, Costmap, CostmapConfig
 from hal.nav.localization import LocalizationConfig, ParticleFilter
 from hal.nav.planner import ESCAPE, GridGraph, Plan, nearest, plan_dijkstra, thinned
 from hal.nav.planner import refusal as dijkstra_refusal
-from hal.nav.recovery import LOST_FIT, Recovery, escape, relocalize
+from hal.nav.recovery import LOST, LOST_FIT, Recovery, escape, relocalize
 from hal.nav.shared import per_map
 from hal.request import Request
 from world.building import Building
@@ -280,9 +280,12 @@ class Navigator:
         self.costmap.clear_obstacles()
         self._update_costmap()
         self._blocked_since, self._cleared, self._best = None, False, (math.inf, self._now)
+        fit = self.filter.fit(self.lidar.scan())
         self.emit({"kind": "nav", "robot": self.robot, "event": "recovered", "recovery": recovery.kind,
-                   "fit": round(self.filter.fit(self.lidar.scan()), 2)})
-        if self.request is not None and self.goal is not None:
+                   "fit": round(fit, 2)})
+        if recovery.kind == "relocalize" and fit < LOST_FIT:
+            self._fail(f"{LOST}: its scans fit nowhere on the map of floor {self.floor} (after {recovery.reason})")
+        elif self.request is not None and self.goal is not None:
             self._replan(first=True)
 
     def _fail(self, reason: str) -> None:

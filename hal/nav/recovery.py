@@ -5,7 +5,9 @@ odometry lied: it relocalizes globally (the particle filter restarts from where 
 `hal.nav.relocalization`) and turns a full circle in place, so that the scans of the turn tell the
 hypotheses apart. A robot that is where it thinks but makes no progress backs off a little with its
 obstacle marks forgotten (stuck escape). Either way it then plans afresh; when that fails too, the
-goal fails and the skill above decides (ask someone, replan, give up).
+goal fails and the skill above decides (replan, give up). A robot whose scans still fit nowhere after
+the turn fails the goal with a reason that starts with `LOST`: the navigation skills then ask a
+person nearby which room this is (skills/navigation.py).
 """
 
 from __future__ import annotations
@@ -15,6 +17,7 @@ from dataclasses import dataclass
 
 from hal.interfaces import Velocity
 
+LOST = "lost"  # how the reason of a goal failed because the robot does not know where it is begins
 LOST_FIT = 0.5  # a scan fitting the map less than this share of how a matching scan does: lost
 SPIN_SPEED = 0.6  # rad/s, turning in place to relocalize
 BACK_SPEED = 0.15  # m/s, backing off when stuck

@@ -172,6 +172,10 @@ class RosNavigator:
         """Empty: move_base's global plan is not read yet (a real robot's view shows no planned path)."""
         return []
 
+    def localize_at(self, pose: Pose2D, std: tuple[float, float, float]) -> None:
+        """Start localization again around `pose` (`initialpose`, with the covariance it always sends)."""
+        self.set_pose(Pose2D(pose.x, pose.y, pose.theta, self.floor))
+
     def change_floor(self, floor: str, pose: Pose2D) -> None:
         """The robot is now on `floor` at `pose` (after an elevator ride)."""
         self.cancel()

@@ -137,6 +137,8 @@ class Responder:
             if where is None:
                 return "I don't know"
             return self._maybe_wrong(where, self.building.rooms_on(self.building.floor_of(where)), person.name)
+        if question.kind == "where_am_i":  # a lost robot, in the room they are in
+            return truth.get(person.name) or "I don't know"
         if question.kind == "heard_right":  # "did you say X?"
             return "yes" if question.about.strip().lower() == person.last_said.strip().lower() else "no"
         if question.kind == "favour":
