@@ -136,3 +136,17 @@ def test_an_elevator_door_found_open_is_still_called_before_the_ride():
     knowledge.state |= {"facing(d2_elev_east)", "open(d2_elev_east)"}
     plan = Planner(building, knowledge).plan("loc(l1_cor)")
     assert plan.actions[:3] == ["callelevator(elev_east,down)", "gothrough(d2_elev_east)", "changefloor(l1_elev_east)"]
+
+
+def test_an_elevator_out_of_service_means_the_other_elevator_or_no_plan():
+    from tests.conftest import SHARED_DATA
+
+    building = load_building(str(SHARED_DATA / "utexas_gdc" / "maps" / "simulation" / "multimap" / "combined.yaml"))
+    knowledge = KnowledgeBase.from_building(building, "l3_414b")
+    planner = Planner(building, knowledge)
+    assert "callelevator(elev_west,down)" in planner.plan("loc(l2_302)").actions  # the nearer one
+    knowledge.state.add("out_of_service(elev_west)")
+    around = planner.plan("loc(l2_302)").actions
+    assert "callelevator(elev_east,down)" in around and not any("elev_west" in a for a in around)
+    knowledge.state.add("out_of_service(elev_east)")
+    assert planner.plan("loc(l2_302)").reason == "no plan within 30 steps"
