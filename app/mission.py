@@ -286,6 +286,9 @@ def load_mission(path: str | Path, overrides: dict[str, Any] | None = None, buil
     world = read_world(data.get("world"), data.where("world") if "world" in data else data.pos, file,
                        the_building, d)
     world = _with_faults(world, faults or [], the_building, robots, data, file, d)
+    if world.get("faults") and hal != "sim":
+        where = (COMMAND_LINE, 1, 1) if faults else (file, *data.where("world"))
+        d.add(*where, f"faults are made in the simulation; a robot over {hal} meets its own (drop them, or --hal sim)")
     tree_file = c.get("tree", (str,), None, "a tree file path")
     if tree_file is None:
         if "tree" not in data:

@@ -152,6 +152,10 @@ def test_faults_in_a_mission_file_and_on_the_command_line_are_checked_with_locat
                          capture_output=True, text=True, timeout=120)
     assert bad.returncode == 2 and bad.stderr.startswith("usage: bwi run")
     assert "argument --fault: lidar_dropout: the time is a number, not 'x'" in bad.stderr
+    over_ros = subprocess.run([sys.executable, "-m", "app", "run", "square", "--hal", "ros", "--fault", "kill@3"],
+                              cwd=ROOT, capture_output=True, text=True, timeout=120)
+    assert over_ros.returncode == 2 and "faults are made in the simulation; a robot over ros meets its own" in \
+        over_ros.stderr
 
 
 def test_a_run_with_faults_drawn_at_random_is_the_same_every_time():
