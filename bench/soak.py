@@ -140,6 +140,11 @@ def soak(hours: float, every: float, seed: int) -> dict:
             safety.step()
             if runner.clock.now() - memory[-1][0] >= SAMPLE_EVERY - 1e-9:
                 memory.append((runner.clock.now(), rss_mb()))
+                if len(memory) % 6 == 1:  # every simulated hour, how it is going (on stderr)
+                    print(f"{runner.clock.now() / 3600:.0f} h: {sum(k == 'fault' for _, k, _ in seen)} faults, "
+                          f"{sum(k == 'arrived' for _, k, _ in seen)} goals reached, "
+                          f"{safety.safety.collisions} collisions, {memory[-1][1]:.0f} MB, "
+                          f"{time.perf_counter() - started:.0f} s wall", file=sys.stderr, flush=True)
 
         result = runner.run(after_tick=after_tick)
         wall = time.perf_counter() - started
