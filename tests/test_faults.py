@@ -3,6 +3,7 @@ the delivery completes, or ends safely with the reason when it cannot; the robot
 wall or a person (ground truth, tick by tick: hal/sim/safety.py); and the trace shows the fault and
 the recovery."""
 
+import math
 from pathlib import Path
 
 import pytest
@@ -69,11 +70,33 @@ def test_a_lidar_silent_for_good_ends_the_mission_safely_with_the_reason():
     assert stopped_at_the_end(trace)
 
 
-def test_phantom_returns_and_slipping_wheels_do_not_stop_a_delivery():
-    outcome, _, trace, _ = run(DELIVERY, "lidar_spurious@15:10", "odometry_slip@30:10,slip=0.4")
+def test_phantom_returns_are_cleared_and_do_not_stop_a_delivery():
+    outcome, _, trace, _ = run(DELIVERY, "lidar_spurious@15:10")
     assert outcome == "succeeded"
-    assert [e["event"] for _, e in trace.events("fault")] == ["start", "end", "start", "end"]
+    (began, _), (ended, _) = events(trace, "fault", fault="lidar_spurious")
+    assert ended - began == 100
     assert events(trace, "action", action="deliver(alice,coffee)", event="done")
+
+
+def test_slipping_wheels_are_corrected_by_localization():
+    runner = Runner(load_mission(DELIVERY, faults=[parse_fault("odometry_slip@15:10,slip=0.4")]))
+    world, robot = runner.backend.world, runner.backend.robots[0]
+    errors: list[tuple[float, float, float]] = []  # (time, odometry's error, localization's error)
+    start = world.robot_poses["bwibot"]
+
+    def watch() -> None:
+        truth, odom, belief = world.robot_poses["bwibot"], robot.base.odometry().pose, robot.navigator.pose()
+        # the odometry frame starts at the origin, turned as the robot started
+        c, s = math.cos(start.theta), math.sin(start.theta)
+        ox, oy = start.x + c * odom.x - s * odom.y, start.y + s * odom.x + c * odom.y
+        errors.append((world.now, math.hypot(ox - truth.x, oy - truth.y), math.hypot(belief.x - truth.x,
+                                                                                       belief.y - truth.y)))
+
+    result = runner.run(after_tick=watch)
+    assert result.outcome == "succeeded"
+    odometry = max(e for t, e, _ in errors if 25 <= t <= 30)
+    assert odometry > 2.5  # the wheels counted metres the robot did not go (1.7 m of drift without the slip) ...
+    assert max(e for t, _, e in errors if t >= 30) < 0.3  # ... and the scans put it right
 
 
 def test_a_kidnapped_robot_finds_it_is_lost_relocalizes_in_place_and_delivers():
