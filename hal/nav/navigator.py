@@ -13,7 +13,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
@@ -26,7 +26,7 @@ from hal.nav.costmap import INSCRIBED, Costmap, CostmapConfig
 from hal.nav.localization import LocalizationConfig, ParticleFilter
 from hal.nav.planner import ESCAPE, GridGraph, Plan, nearest, plan_dijkstra, thinned
 from hal.nav.planner import refusal as dijkstra_refusal
-from hal.nav.recovery import LOST, LOST_FIT, Recovery, escape, relocalize
+from hal.nav.recovery import Recovering, Recovery
 from hal.nav.shared import per_map
 from hal.request import Request
 from world.building import Building
@@ -35,8 +35,6 @@ Emit = Callable[[dict[str, Any]], None]
 PATH_SPACING = 0.5  # metres between the points of path()
 IDLE_CORRECTION = 10.0  # between goals, correct after ten times the usual motion
 AHEAD_BOUND = 4.0  # a re-route of the way ahead costing more than this per metre of it is given up
-SILENT_AFTER = 1.0  # seconds without a scan before the robot stops rather than drive blind
-SILENT_LIMIT = 30.0  # seconds of a silent lidar before the goal is given up (the robot stays stopped)
 DETOUR = 2.0  # re-routing ahead, a replan to the goal costing more than this times the route is given up
 
 
@@ -96,7 +94,7 @@ class FloorMaps:
         return self._floors[floor]
 
 
-class Navigator:
+class Navigator(Recovering):
     """Navigation for one robot from its base and lidar only (no ground truth)."""
 
     def __init__(self, robot: str, base: Base, lidar: Lidar, building: Building, start: Pose2D, emit: Emit,
@@ -244,49 +242,6 @@ class Navigator:
         self._way, self._hold_until, self._plan_due = None, None, False
         self._recovery = None
         self.base.stop()
-
-    def _give_up(self, reason: str, lost_only: bool = False) -> None:
-        """Fail the goal for `reason`, unless its one recovery is still to be tried: relocalizing when
-        the scan says the robot is lost, else (unless `lost_only`) backing off."""
-        if self._recovered:
-            self._fail(reason)
-            return
-        scan = self.lidar.scan()
-        fit = self.filter.fit(scan)
-        if fit < LOST_FIT:
-            self.filter.relocalize(scan)
-            recovery = relocalize(self._now)
-        elif not lost_only:
-            here = self.pose()
-            behind = np.array([[here.x - d * math.cos(here.theta), here.y - d * math.sin(here.theta)]
-                               for d in (0.2, 0.4, 0.6)])
-            recovery = escape(self._now, bool(np.all(self.costmap.cost_at(behind[:, 0], behind[:, 1]) < INSCRIBED)))
-        else:
-            self._fail(reason)
-            return
-        self._recovered, self._recovery, self.plan = True, replace(recovery, reason=reason), None
-        self.emit({"kind": "nav", "robot": self.robot, "event": "recovery", "recovery": recovery.kind,
-                   "reason": reason, "fit": round(fit, 2)})
-
-    def _recovering(self) -> None:
-        """The recovery's manoeuvre; at its end, a fresh look and a fresh plan."""
-        recovery = self._recovery
-        assert recovery is not None
-        if self._now < recovery.until - 1e-9:
-            self.base.set_velocity(recovery.velocity)
-            return
-        self.base.stop()
-        self._recovery = None
-        self.costmap.clear_obstacles()
-        self._update_costmap()
-        self._blocked_since, self._cleared, self._best = None, False, (math.inf, self._now)
-        fit = self.filter.fit(self.lidar.scan())
-        self.emit({"kind": "nav", "robot": self.robot, "event": "recovered", "recovery": recovery.kind,
-                   "fit": round(fit, 2)})
-        if recovery.kind == "relocalize" and fit < LOST_FIT:
-            self._fail(f"{LOST}: its scans fit nowhere on the map of floor {self.floor} (after {recovery.reason})")
-        elif self.request is not None and self.goal is not None:
-            self._replan(first=True)
 
     def _fail(self, reason: str) -> None:
         assert self.request is not None
@@ -437,30 +392,6 @@ class Navigator:
         if command == Velocity() and distance > self.config.xy_tolerance:
             self._replan_at = min(self._replan_at, self._now + 1.0)  # boxed in: look for another way soon
         self.base.set_velocity(command)
-
-    def _silent(self) -> bool:
-        """Whether the robot is stopped because its lidar has fallen silent: it does not drive blind.
-        After `SILENT_LIMIT` seconds the goal fails; when scans come back it plans afresh and goes on."""
-        quiet = self._now - self.lidar.scan().stamp
-        if quiet <= SILENT_AFTER + 1e-9:
-            if self._silent_since is not None:
-                self.emit({"kind": "nav", "robot": self.robot, "event": "sensor back", "sensor": "lidar",
-                           "seconds": round(self._now - self._silent_since, 2)})
-                self._silent_since = None
-                self._best = (self._best[0], self._now)  # standing still for it was not being stuck
-                self._replan_at = self._now
-            return False
-        self.base.stop()
-        if self._silent_since is None:
-            self._silent_since = self._now
-            self.emit({"kind": "nav", "robot": self.robot, "event": "sensor silent", "sensor": "lidar",
-                       "seconds": round(quiet, 2)})
-        if quiet > SILENT_LIMIT:
-            self._silent_since = None
-            self._fail(f"the lidar has been silent for {SILENT_LIMIT:.0f} s: stopped")
-        else:
-            self._best = (self._best[0], self._now)
-        return True
 
     def _localize(self) -> None:
         self._odom_now = self.base.odometry().pose

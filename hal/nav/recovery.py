@@ -13,11 +13,16 @@ person nearby which room this is (skills/navigation.py).
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
+
+import numpy as np
 
 from hal.interfaces import Velocity
+from hal.nav.costmap import INSCRIBED
 
 LOST = "lost"  # how the reason of a goal failed because the robot does not know where it is begins
+SILENT_AFTER = 1.0  # seconds without a scan before the robot stops rather than drive blind
+SILENT_LIMIT = 30.0  # seconds of a silent lidar before the goal is given up (the robot stays stopped)
 LOST_FIT = 0.5  # a scan fitting the map less than this share of how a matching scan does: lost
 SPIN_SPEED = 0.6  # rad/s, turning in place to relocalize
 BACK_SPEED = 0.15  # m/s, backing off when stuck
@@ -41,3 +46,78 @@ def escape(now: float, clear_behind: bool) -> Recovery:
     if clear_behind:
         return Recovery("escape", now + BACK_TIME, Velocity(-BACK_SPEED, 0.0), "")
     return Recovery("escape", now + math.pi / SPIN_SPEED, Velocity(0.0, SPIN_SPEED), "")
+
+
+class Recovering:
+    """The navigator's safe stop and recoveries (hal/nav/navigator.py's Navigator is one): what it
+    does while its lidar is silent, and instead of failing a goal the first time. It works on the
+    navigator's own state: its clock (`_now`), lidar, base, filter, costmap, goal and request, and
+    the marks of progress (`_best`, `_blocked_since`, `_replan_at`) that it resets."""
+
+    def _silent(self) -> bool:
+        """Whether the robot is stopped because its lidar has fallen silent: it does not drive blind.
+        After `SILENT_LIMIT` seconds the goal fails; when scans come back it plans afresh and goes on."""
+        quiet = self._now - self.lidar.scan().stamp
+        if quiet <= SILENT_AFTER + 1e-9:
+            if self._silent_since is not None:
+                self.emit({"kind": "nav", "robot": self.robot, "event": "sensor back", "sensor": "lidar",
+                           "seconds": round(self._now - self._silent_since, 2)})
+                self._silent_since = None
+                self._best = (self._best[0], self._now)  # standing still for it was not being stuck
+                self._replan_at = self._now
+            return False
+        self.base.stop()
+        if self._silent_since is None:
+            self._silent_since = self._now
+            self.emit({"kind": "nav", "robot": self.robot, "event": "sensor silent", "sensor": "lidar",
+                       "seconds": round(quiet, 2)})
+        if quiet > SILENT_LIMIT:
+            self._silent_since = None
+            self._fail(f"the lidar has been silent for {SILENT_LIMIT:.0f} s: stopped")
+        else:
+            self._best = (self._best[0], self._now)
+        return True
+
+    def _give_up(self, reason: str, lost_only: bool = False) -> None:
+        """Fail the goal for `reason`, unless its one recovery is still to be tried: relocalizing when
+        the scan says the robot is lost, else (unless `lost_only`) backing off."""
+        if self._recovered:
+            self._fail(reason)
+            return
+        scan = self.lidar.scan()
+        fit = self.filter.fit(scan)
+        if fit < LOST_FIT:
+            self.filter.relocalize(scan)
+            recovery = relocalize(self._now)
+        elif not lost_only:
+            here = self.pose()
+            behind = np.array([[here.x - d * math.cos(here.theta), here.y - d * math.sin(here.theta)]
+                               for d in (0.2, 0.4, 0.6)])
+            recovery = escape(self._now, bool(np.all(self.costmap.cost_at(behind[:, 0], behind[:, 1]) < INSCRIBED)))
+        else:
+            self._fail(reason)
+            return
+        self._recovered, self._recovery, self.plan = True, replace(recovery, reason=reason), None
+        self.emit({"kind": "nav", "robot": self.robot, "event": "recovery", "recovery": recovery.kind,
+                   "reason": reason, "fit": round(fit, 2)})
+
+    def _recovering(self) -> None:
+        """The recovery's manoeuvre; at its end, a fresh look and a fresh plan."""
+        recovery = self._recovery
+        assert recovery is not None
+        if self._now < recovery.until - 1e-9:
+            self.base.set_velocity(recovery.velocity)
+            return
+        self.base.stop()
+        self._recovery = None
+        self.costmap.clear_obstacles()
+        self._update_costmap()
+        self._blocked_since, self._cleared, self._best = None, False, (math.inf, self._now)
+        fit = self.filter.fit(self.lidar.scan())
+        self.emit({"kind": "nav", "robot": self.robot, "event": "recovered", "recovery": recovery.kind,
+                   "fit": round(fit, 2)})
+        if recovery.kind == "relocalize" and fit < LOST_FIT:
+            self._fail(f"{LOST}: its scans fit nowhere on the map of floor {self.floor} (after {recovery.reason})")
+        elif self.request is not None and self.goal is not None:
+            self._replan(first=True)
+
