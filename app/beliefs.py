@@ -298,6 +298,23 @@ def _faults(raw: object, where: tuple[int, int], file: str, building: Building |
     return out
 
 
+def with_faults(world: dict, faults: list[Fault], building: Building | None, names: list[str],
+                where: tuple[int, int], file: str, command_line: str, d: Diagnostics) -> dict:
+    """The world with the command line's faults added, every fault's robot checked against `names`
+    (a mistake in the file is reported at `where`, its world: section)."""
+    given = []
+    for fault in faults:
+        if building is not None and (problem := fault_names(fault, building)):
+            d.add(command_line, 1, 1, f"--fault {fault.spelled()}: {problem}")
+        else:
+            given.append(fault_data(fault))
+    for fault in [*world.get("faults", []), *given]:
+        if fault["robot"] and fault["robot"] not in names:
+            d.add(file, *where, f"a {fault['kind']} fault is for robot '{fault['robot']}', which the mission does "
+                                f"not have{nearest(fault['robot'], names)}")
+    return {**world, "faults": [*world.get("faults", []), *given]} if given else world
+
+
 def fault_names(fault: Fault, building: Building) -> str:
     """What in a fault names nothing of `building` ('' when all is known)."""
     from hal.sim.faults import check_names

@@ -29,7 +29,7 @@ from typing import Any
 
 import yaml
 
-from app.beliefs import Beliefs, fault_data, fault_names, read_beliefs, read_world
+from app.beliefs import Beliefs, read_beliefs, read_world, with_faults
 from app.tree_loader import TreeLoader
 from app.tree_spec import TreeSpec
 from app.values import Names, Resolver
@@ -285,7 +285,8 @@ def load_mission(path: str | Path, overrides: dict[str, Any] | None = None, buil
         robots = _place_robots(robots, the_building, data, file, d)
     world = read_world(data.get("world"), data.where("world") if "world" in data else data.pos, file,
                        the_building, d)
-    world = _with_faults(world, faults or [], the_building, robots, data, file, d)
+    world = with_faults(world, faults or [], the_building, [r.name for r in robots],
+                        data.where("world") if "world" in data else data.pos, file, COMMAND_LINE, d)
     if world.get("faults") and hal != "sim":
         where = (COMMAND_LINE, 1, 1) if faults else (file, *data.where("world"))
         d.add(*where, f"faults are made in the simulation; a robot over {hal} meets its own (drop them, or --hal sim)")
@@ -329,24 +330,6 @@ def load_mission(path: str | Path, overrides: dict[str, Any] | None = None, buil
                    robots=robots, seed=seed if seed is not None else mission_seed, rate=float(rate), limits=limits,
                    knowledge=beliefs, world=world, people=placed_people, actions=_actions(data, file, d),
                    people_file=people_file)
-
-
-def _with_faults(world: dict, faults: list[Fault], building: Building | None, robots: list[RobotSpec],
-                 data: YMap, file: str, d: Diagnostics) -> dict:
-    """The world with the command line's faults added, every fault's robot checked."""
-    given = []
-    for fault in faults:
-        if building is not None and (problem := fault_names(fault, building)):
-            d.add(COMMAND_LINE, 1, 1, f"--fault {fault.spelled()}: {problem}")
-        else:
-            given.append(fault_data(fault))
-    names = [r.name for r in robots]
-    for fault in [*world.get("faults", []), *given]:
-        if fault["robot"] and fault["robot"] not in names:
-            where = data.where("world") if "world" in data else data.pos
-            d.add(file, *where, f"a {fault['kind']} fault is for robot '{fault['robot']}', which the mission does "
-                                f"not have{nearest(fault['robot'], names)}")
-    return {**world, "faults": [*world.get("faults", []), *given]} if given else world
 
 
 def building_of(mission: Mission) -> Building:
