@@ -8,9 +8,18 @@ from __future__ import annotations
 
 from typing import Any, get_args, get_origin
 
+import yaml
 from py_trees.ports import PortInformation
 
-__all__ = ["PortInformation", "type_name", "coerce_literal", "json_schema_of"]
+__all__ = ["PortInformation", "TextLiteral", "type_name", "coerce_literal", "json_schema_of"]
+
+
+class TextLiteral(str):
+    """A literal written as text whose type only its port knows: an attribute of a BT.CPP XML tree.
+
+    `coerce_literal` reads it as the port's type: "2.5" for a float, "true" for a bool, "a;b;c"
+    (BT.CPP's way) or "[a, b]" for a list; for a port of any type, as a YAML scalar would read.
+    """
 
 _SIMPLE = {object: "any", str: "str", int: "int", float: "float", bool: "bool", dict: "dict", list: "list"}
 _JSON = {str: "string", int: "integer", float: "number", bool: "boolean", dict: "object", list: "array"}
@@ -34,6 +43,8 @@ def coerce_literal(value: Any, data_type: Any) -> tuple[bool, Any]:
 
     YAML's int is accepted where a float is declared; YAML's bool is never taken for a number.
     """
+    if isinstance(value, TextLiteral):
+        return _coerce_text(str(value), data_type)
     if data_type is Any or data_type is object:
         return True, value
     if data_type is float:
@@ -60,6 +71,59 @@ def coerce_literal(value: Any, data_type: Any) -> tuple[bool, Any]:
     if isinstance(data_type, type):
         return isinstance(value, data_type), value
     return False, value
+
+
+def text_value(text: str) -> Any:
+    """Text for a port of any type, read as a value: true / false, a number, a [list] or {mapping}
+    in YAML's flow style, a quoted string; anything else is the text itself (so "yes" stays a word)."""
+    stripped = text.strip()
+    if stripped.lower() in ("true", "false"):
+        return stripped.lower() == "true"
+    for number in (int, float):
+        try:
+            value = number(stripped)
+        except ValueError:
+            continue
+        return value if value == value else text  # not NaN
+    if stripped[:1] in "[{\"'" and stripped:
+        try:
+            value = yaml.safe_load(stripped)
+        except yaml.YAMLError:
+            return text
+        if isinstance(value, (list, dict, str)):
+            return value
+    return text
+
+
+def _coerce_text(text: str, data_type: Any) -> tuple[bool, Any]:
+    stripped = text.strip()
+    if data_type is Any or data_type is object:
+        return True, text_value(text)
+    if data_type is bool:
+        word = stripped.lower()
+        if word in ("true", "1"):
+            return True, True
+        return (True, False) if word in ("false", "0") else (False, text)
+    if data_type in (int, float):
+        try:
+            return coerce_literal(data_type(stripped), data_type)
+        except ValueError:
+            return False, text
+    if data_type is list or get_origin(data_type) is list:
+        if not stripped:
+            return coerce_literal([], data_type)
+        if stripped.startswith("["):
+            items = text_value(stripped)
+            return coerce_literal(items, data_type) if isinstance(items, list) else (False, text)
+        (item_type,) = get_args(data_type) or (object,)
+        read = [_coerce_text(part.strip(), item_type) for part in text.split(";")]
+        return (True, [value for _, value in read]) if all(ok for ok, _ in read) else (False, text)
+    if data_type is dict:
+        value = text_value(stripped)
+        return isinstance(value, dict), value
+    if data_type is str:
+        return True, text
+    return coerce_literal(text, data_type)
 
 
 def json_schema_of(data_type: Any) -> dict[str, Any]:
