@@ -14,7 +14,7 @@ import py_trees
 from py_trees.common import ParallelPolicy
 from py_trees.ports_utils import sanitize_name_for_blackboard_use
 
-from app.decorators import Timeout
+from app.decorators import Delay, SequenceKeepingPlace, Timeout
 from app.nodes import SUBTREE_TAG
 from app.tree_spec import KeyRef, NodeSpec
 from skills.base import skill_types
@@ -65,8 +65,10 @@ def build(spec: NodeSpec, context: Context) -> Built:
     def make(s: NodeSpec) -> Behaviour:
         kids = [make(c) for c in s.children]
         a = s.args
-        if s.kind == "sequence":
-            node: Behaviour = py_trees.composites.Sequence(s.name, memory=a["memory"], children=kids)
+        if s.kind == "sequence" and not a["restart_on_failure"]:
+            node: Behaviour = SequenceKeepingPlace(s.name, children=kids)
+        elif s.kind == "sequence":
+            node = py_trees.composites.Sequence(s.name, memory=a["memory"], children=kids)
         elif s.kind == "selector":
             node = py_trees.composites.Selector(s.name, memory=a["memory"], children=kids)
         elif s.kind == "parallel":
@@ -85,6 +87,8 @@ def build(spec: NodeSpec, context: Context) -> Built:
             node = py_trees.decorators.Repeat(s.name, kids[0], num_success=a["times"])
         elif s.kind == "timeout":
             node = Timeout(s.name, kids[0], duration=a["seconds"], clock=context.clock)
+        elif s.kind == "delay":
+            node = Delay(s.name, kids[0], duration=a["seconds"], clock=context.clock)
         elif s.kind == "inverter":
             node = py_trees.decorators.Inverter(s.name, kids[0])
         elif s.kind == "force_success":

@@ -1,6 +1,10 @@
-"""Decorators that py_trees lacks or implements on the wall clock: timeout on the injected clock."""
+"""Control nodes that py_trees lacks or implements on the wall clock: timeout and delay on the injected
+clock, and a sequence that keeps its place after a failure."""
 
 from __future__ import annotations
+
+import itertools
+from collections.abc import Iterator
 
 import py_trees
 from py_trees.common import Status
@@ -34,3 +38,65 @@ class Timeout(py_trees.decorators.Decorator):
         if self.decorated.status == Status.RUNNING:
             self.feedback_message = f"{self.finish_time - now:.3f}s left"
         return self.decorated.status
+
+
+class Delay(py_trees.decorators.Decorator):
+    """RUNNING for `duration` seconds of mission time without ticking the child, then the child's status
+    (BT.CPP's Delay); once the child has finished, the next tick waits again."""
+
+    def __init__(self, name: str, child: py_trees.behaviour.Behaviour, duration: float, clock: Clock):
+        super().__init__(name=name, child=child)
+        self.duration = duration
+        self.clock = clock
+        self.start_time = 0.0
+
+    def initialise(self) -> None:
+        self.start_time = self.clock.now()
+
+    def tick(self) -> Iterator[py_trees.behaviour.Behaviour]:
+        if self.status != Status.RUNNING:
+            self.initialise()
+        if self.clock.now() < self.start_time + self.duration - 1e-9:
+            self.feedback_message = f"{self.start_time + self.duration - self.clock.now():.3f}s to wait"
+            self.status = Status.RUNNING
+            yield self
+            return
+        self.feedback_message = ""
+        yield from super().tick()
+
+    def update(self) -> Status:
+        return self.decorated.status
+
+
+class SequenceKeepingPlace(py_trees.composites.Sequence):
+    """A sequence with memory that, after a child FAILED, resumes at that child on the next tick instead of
+    the first (BT.CPP's SequenceWithMemory): the children before it, done once, are not done again. Being
+    stopped by its parent keeps the place too, as in BT.CPP; only finishing every child resets it."""
+
+    def __init__(self, name: str, children: list[py_trees.behaviour.Behaviour]):
+        super().__init__(name, memory=True, children=children)
+        self.resume_at = 0
+
+    def tick(self) -> Iterator[py_trees.behaviour.Behaviour]:
+        if self.status != Status.RUNNING:
+            for child in self.children:
+                if child.status != Status.INVALID:
+                    child.stop(Status.INVALID)
+            self.initialise()
+        index = self.resume_at
+        for child in itertools.islice(self.children, index, None):
+            self.current_child = child
+            for node in child.tick():
+                yield node
+                if node is child and node.status != Status.SUCCESS:
+                    self.resume_at = index
+                    if node.status == Status.RUNNING:
+                        self.status = Status.RUNNING
+                    else:
+                        self.stop(node.status)
+                    yield self
+                    return
+            index += 1
+        self.resume_at = 0
+        self.stop(Status.SUCCESS)
+        yield self

@@ -43,7 +43,9 @@ CONTROL_NODES: dict[str, ControlNode] = {
             "sequence", "composite",
             "Tick children in order until one fails. With memory, a RUNNING child is resumed on the next "
             "tick; without memory (reactive), earlier children are re-ticked every tick.",
-            (Arg("memory", bool, True, "resume from the running child instead of starting over"),),
+            (Arg("memory", bool, True, "resume from the running child instead of starting over"),
+             Arg("restart_on_failure", bool, True, "after a FAILURE start again at the first child (false: at the "
+                 "child that failed, like BT.CPP's SequenceWithMemory; needs memory)")),
         ),
         ControlNode(
             "selector", "composite",
@@ -71,6 +73,10 @@ CONTROL_NODES: dict[str, ControlNode] = {
                     "FAILURE (and stop the child) when the child is still RUNNING after `seconds` of mission "
                     "time (the injected clock, simulated in simulation).",
                     (Arg("seconds", float, REQUIRED, "time allowed", minimum=0.0),)),
+        ControlNode("delay", "decorator",
+                    "Wait `seconds` of mission time (RUNNING), then tick the child and return its status; "
+                    "start waiting again when the child has finished.",
+                    (Arg("seconds", float, REQUIRED, "time to wait before the child", minimum=0.0),)),
         ControlNode("inverter", "decorator", "Swap the child's SUCCESS and FAILURE."),
         ControlNode("force_success", "decorator", "Report SUCCESS when the child finishes, whatever it returned."),
         ControlNode("force_failure", "decorator", "Report FAILURE when the child finishes, whatever it returned."),

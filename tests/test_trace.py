@@ -23,7 +23,8 @@ def test_records_hold_only_what_changed(tmp_path):
         Runner(tree_mission(TREE, robot=False), trace_stream=f, keep_trace=False).run()
     lines = [json.loads(line) for line in path.read_text().splitlines()]
     assert [r["tick"] for r in lines] == [0, 1, 2, 3]
-    assert lines[0]["tree"][0] == {"path": "sequence", "kind": "sequence", "args": {"memory": True}}
+    assert lines[0]["tree"][0] == {"path": "sequence", "kind": "sequence",
+                                   "args": {"memory": True, "restart_on_failure": True}}
     assert lines[0]["format"] == "bwi-trace/1"
     assert lines[1]["status"]["sequence/set"] == "SUCCESS" and lines[1]["blackboard"]["/x"] == 1
     walking = lines[2].pop("people")  # dan walks his route: only he is recorded, as he moved
