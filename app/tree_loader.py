@@ -23,7 +23,7 @@ from typing import Any
 
 from app.nodes import CONTROL_NODES, NAME_KEY, REQUIRED, SUBTREE_TAG, ControlNode
 from app.tree_spec import KeyRef, NodeSpec, Source, TreeSpec
-from app.values import Names, Resolver, Unbound, bind_params, check_value, declare_params
+from app.values import KEY_REF, Names, Resolver, Unbound, absolute_key, bind_params, check_value, declare_params
 from skills.base import Skill, skill_types
 from world.diagnostics import Diagnostics, LoadError, nearest
 from world.yaml_source import Pos, YList, YMap, load_yaml, parse_yaml
@@ -38,6 +38,11 @@ def display_path(path: Path) -> str:
         return str(path.resolve().relative_to(Path.cwd()))
     except ValueError:
         return str(path)
+
+
+def is_xml(path: str | Path) -> bool:
+    """A BT.CPP XML tree file (or one tree of it, `file.xml#ID`), rather than a YAML one."""
+    return Path(str(path).partition("#")[0]).suffix.lower() == ".xml"
 
 
 def node_types() -> list[str]:
@@ -59,12 +64,18 @@ class TreeLoader:
     def load_file(self, path: Path, params: dict[str, Any], params_pos: dict[str, Pos],
                   where: tuple[str, Pos] | None, namespace: str, path_prefix: str,
                   name: str | None = None, caller: Resolver | None = None) -> TreeSpec | None:
+        file, _, tree_id = str(path).partition("#")  # file.xml#ID: one tree of a BT.CPP file
         try:
-            data = load_yaml(path, referenced_from=where)
+            if is_xml(file):
+                from app.btcpp.reader import XmlTrees
+
+                data, shown = XmlTrees(Path(file), where).tree_data(tree_id or None, where)
+            else:
+                data, shown = load_yaml(path, referenced_from=where), display_path(path)
         except LoadError as exc:
             self.diagnostics.items.extend(exc.diagnostics)
             return None
-        return self.load_data(data, display_path(path), params, params_pos, where, namespace, path_prefix, name, caller)
+        return self.load_data(data, shown, params, params_pos, where, namespace, path_prefix, name, caller)
 
     def load_data(self, data: Any, file: str, params: dict[str, Any], params_pos: dict[str, Pos],
                   where: tuple[str, Pos] | None, namespace: str, path_prefix: str,
@@ -86,6 +97,9 @@ class TreeLoader:
         call_pos = where[1] if where else data.pos
         env = bind_params(declared, params, params_pos, call_site, call_pos, tree_name,
                           placeholders=self.placeholders and caller is None, names=self.names)
+        for param in declared.values():  # a default written as a key, '{visits}', is a key of this tree's own
+            if param.name not in params and isinstance(param.default, str) and KEY_REF.fullmatch(param.default):
+                env[param.name] = KeyRef(absolute_key(namespace, param.default[1:-1]))
         if "root" not in data:
             self.diagnostics.add(file, *data.pos, "tree file has no 'root:' node")
             return None
@@ -206,6 +220,9 @@ class TreeLoader:
                     spec.children.append(built)
             if ctrl.tag == "parallel":
                 self._check_selected(spec, body, bpos, r)
+            if ctrl.tag == "sequence" and spec.args.get("restart_on_failure") is False and not spec.args.get("memory"):
+                r.problem(body.where("restart_on_failure"), "restart_on_failure: false needs memory: true (a sequence "
+                          "without memory starts at the first child every tick)")
         else:
             if "child" not in body:
                 r.problem(kpos, f"'{ctrl.tag}' needs a 'child:' node")
@@ -293,7 +310,7 @@ class TreeLoader:
             chain = " -> ".join(p.name for p in [*self.stack[self.stack.index(target):], target])
             r.problem(body.where("file"), f"include cycle: {chain}")
             return None
-        name = self._name(body, Path(file).stem.replace(".", "_"), r, taken)
+        name = self._name(body, file.partition("#")[2] or Path(file).stem.replace(".", "_"), r, taken)
         path = f"{parent_path}/{name}" if parent_path else name
         raw_params = body.get("params") or YMap()
         if not isinstance(raw_params, YMap):
@@ -309,8 +326,8 @@ class TreeLoader:
             self.stack.pop()
         if tree is None:
             return None
-        return NodeSpec(SUBTREE_TAG, name, path, namespace, Source(r.file, *kpos),
-                        {"file": str(target), "tree": tree.name}, [tree.root])
+        # Only the tree's name: the trace (which records it) reads the same wherever the files are.
+        return NodeSpec(SUBTREE_TAG, name, path, namespace, Source(r.file, *kpos), {"tree": tree.name}, [tree.root])
 
 
 def _finish(loader: TreeLoader, tree: TreeSpec | None) -> TreeSpec:
