@@ -113,6 +113,14 @@ def _parser() -> argparse.ArgumentParser:
 
     sk = sub.add_parser("skills", help="list the skills with their ports")
     sk.add_argument("--json", action="store_true", help="machine-readable output")
+    sk.add_argument("--groot", metavar="FILE.xml", help="write every skill's BT.CPP node model here, for Groot2's "
+                    "palette")
+
+    cv = sub.add_parser("convert", help="convert a tree between YAML and BehaviorTree.CPP v4 XML (Groot2)")
+    cv.add_argument("tree", help="tree file (.yaml or .xml)")
+    cv.add_argument("--to", choices=["yaml", "xml"], required=True, help="the format to write")
+    cv.add_argument("-o", "--output", metavar="FILE", help="write here (to YAML: the main tree; each subtree it uses "
+                    "goes beside it as ID.yaml) instead of standard output")
 
     sc = sub.add_parser("schema", help="write JSON Schemas for tree and mission files")
     sc.add_argument("--out", metavar="DIR", help="write tree.schema.json and mission.schema.json here "
@@ -123,7 +131,7 @@ def _parser() -> argparse.ArgumentParser:
     rp.add_argument("--tick", type=int, help="tick to show (default: the last)")
 
     rd = sub.add_parser("render", help="draw a tree file")
-    rd.add_argument("tree", help="tree file (trees/*.yaml)")
+    rd.add_argument("tree", help="tree file (trees/*.yaml, or BT.CPP .xml)")
     rd.add_argument("--format", choices=["unicode", "dot", "svg"], default="unicode")
     rd.add_argument("-o", "--output", metavar="FILE", help="write here instead of standard output")
     rd.add_argument("--set", dest="overrides", action="append", default=[], metavar="KEY=VALUE")
@@ -161,8 +169,8 @@ def main(argv: list[str] | None = None) -> int:
     from app import cli_fleet, cli_language, cli_sim, cli_sweep, cli_trees, cli_view, cli_world
 
     handler = {"run": _run, "validate": cli_trees.validate, "skills": cli_trees.skills, "schema": cli_trees.schema,
-               "replay": cli_trees.replay, "render": cli_trees.render, "world": cli_world.world,
-               "data": cli_world.data, "examples": _examples, "new": _new, "sim": cli_sim.sim,
+               "replay": cli_trees.replay, "render": cli_trees.render, "convert": cli_trees.convert,
+               "world": cli_world.world, "data": cli_world.data, "examples": _examples, "new": _new, "sim": cli_sim.sim,
                "view": cli_view.view, "fleet": cli_fleet.fleet, "understand": cli_language.understand,
                "chat": cli_language.chat, "lexicon": cli_language.lexicon, "sweep": cli_sweep.sweep,
                "sweep-report": cli_sweep.report}[args.command]

@@ -18,7 +18,7 @@ def yaml_files(paths: list[str]) -> tuple[list[Path], list[Diagnostic]]:
     for raw in paths:
         p = Path(raw)
         if p.is_dir():
-            files.extend(sorted(q for q in p.rglob("*") if q.suffix in (".yaml", ".yml") and q.is_file()))
+            files.extend(sorted(q for q in p.rglob("*") if q.suffix in (".yaml", ".yml", ".xml") and q.is_file()))
         elif p.is_file():
             files.append(p)
         else:
@@ -29,9 +29,12 @@ def yaml_files(paths: list[str]) -> tuple[list[Path], list[Diagnostic]]:
 def validate_file(path: Path) -> None:
     """Check one file as a tree (it has `root:`) or as a mission; raise LoadError."""
     from app.mission import load_mission
-    from app.tree_loader import load_tree
+    from app.tree_loader import is_xml, load_tree
     from world.yaml_source import YMap, load_yaml
 
+    if is_xml(path):
+        load_tree(path, placeholders=True)
+        return
     data = load_yaml(path)
     if isinstance(data, YMap) and "root" in data:
         load_tree(path, placeholders=True)
@@ -71,6 +74,12 @@ def skill_listing() -> list[dict[str, Any]]:
 
 
 def skills(args: argparse.Namespace) -> int:
+    if args.groot:
+        from app.btcpp.writer import skills_model
+
+        _write(Path(args.groot), skills_model())
+        print(f"wrote {args.groot}: the node models of {len(skill_listing())} skills, for Groot2's palette")
+        return EXIT_OK
     listing = skill_listing()
     if args.json:
         print(json.dumps(listing, indent=2))
@@ -132,4 +141,46 @@ def render(args: argparse.Namespace) -> int:
         Path(args.output).write_text(text if text.endswith("\n") else text + "\n", encoding="utf-8")
     else:
         print(text)
+    return EXIT_OK
+
+
+def _write(path: Path, text: str) -> None:
+    path.parent.mkdir(parents=True, exist_ok=True)
+    path.write_text(text, encoding="utf-8")
+
+
+def convert(args: argparse.Namespace) -> int:
+    """`bwi convert FILE --to yaml|xml [-o OUT]`: the same tree in the other format."""
+    from app.tree_loader import is_xml
+
+    source = Path(args.tree)
+    if not source.is_file():
+        raise LoadError([Diagnostic(args.tree, 1, 1, "no such file")])
+    if args.to == "xml":
+        if is_xml(source):
+            raise LoadError([Diagnostic(args.tree, 1, 1, "this tree is XML already (--to yaml converts it)")])
+        from app.btcpp.writer import tree_to_xml
+
+        text = tree_to_xml(source)
+        if args.output:
+            _write(Path(args.output), text)
+        else:
+            sys.stdout.write(text)
+        return EXIT_OK
+    if not is_xml(source):
+        raise LoadError([Diagnostic(args.tree, 1, 1, "this tree is YAML already (--to xml converts it)")])
+    from app.btcpp.to_yaml import xml_to_yaml
+
+    files = xml_to_yaml(source)
+    if not args.output:
+        if len(files) > 1:
+            raise LoadError([Diagnostic(args.tree, 1, 1, f"the tree uses {len(files) - 1} subtree(s), each its own "
+                                        "YAML file: give -o FILE.yaml (they go beside it)")])
+        sys.stdout.write(next(iter(files.values())))
+        return EXIT_OK
+    out = Path(args.output)
+    names = list(files)
+    for name, text in files.items():
+        _write(out if name == names[0] else out.parent / name, text)
+    print(f"wrote {out}" + (f" and {', '.join(names[1:])} beside it" if names[1:] else ""))
     return EXIT_OK

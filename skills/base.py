@@ -35,6 +35,7 @@ class Skill(PortsMixin, py_trees.behaviour.Behaviour):
             cls.TAG = tag  # type: ignore[attr-defined]
 
     TAG: str = ""
+    CONDITION = False  # a test that answers at once and changes nothing (a BT.CPP Condition, not an Action)
 
     def __init__(self, name: str, context: Context):
         super().__init__(name=name, behaviour_class_name=self.TAG)

@@ -123,6 +123,8 @@ COMPARISONS = {
 class Check(Skill, tag="check"):
     """SUCCESS when `input <op> value` holds (op one of == != < <= > >=), else FAILURE."""
 
+    CONDITION = True
+
     INPUT_PORTS = {
         "input": PortInformation(object, description="the value to test, usually a blackboard key"),
         "op": PortInformation(str, default_value="==", description="comparison: == != < <= > >="),

@@ -1,0 +1,99 @@
+"""Read an XML file into elements that remember where they and each attribute were written.
+
+The standard library's ElementTree forgets positions, so the file is parsed with expat directly;
+an attribute's position is found by scanning the element's start tag. Document type declarations
+are refused: a tree file has no use for entities, and refusing them shuts out entity expansion
+attacks. Malformed XML is a `LoadError` at the parser's line and column.
+"""
+
+from __future__ import annotations
+
+import bisect
+import re
+from dataclasses import dataclass, field
+from pathlib import Path
+from xml.parsers import expat
+
+from world.diagnostics import Diagnostic, LoadError
+
+Pos = tuple[int, int]
+_ATTRIBUTE = re.compile(r"([^\s=/>]+)\s*=\s*(\"[^\"]*\"|'[^']*')")
+
+
+@dataclass
+class Element:
+    """One XML element: its tag, attributes (in the order written), children and positions."""
+
+    tag: str
+    attrs: dict[str, str]
+    pos: Pos
+    attr_pos: dict[str, Pos] = field(default_factory=dict)
+    children: list["Element"] = field(default_factory=list)
+    text: str = ""
+
+    def where(self, attr: str) -> Pos:
+        return self.attr_pos.get(attr, self.pos)
+
+
+def _refuse_doctype(*_args: object) -> None:
+    raise ValueError("a document type declaration (<!DOCTYPE ...>) is not allowed in a tree file")
+
+
+def parse_xml(text: str, path: str) -> Element:
+    """Parse XML text; raise LoadError naming `path`, line and column on any problem."""
+    data = text.encode("utf-8")
+    line_starts = [0] + [m.end() for m in re.finditer(rb"\n", data)]
+    parser = expat.ParserCreate()
+    parser.StartDoctypeDeclHandler = _refuse_doctype
+    parser.EntityDeclHandler = _refuse_doctype
+    root: list[Element] = []
+    stack: list[Element] = []
+
+    def position(offset: int) -> Pos:
+        line = bisect.bisect_right(line_starts, offset) - 1
+        return line + 1, len(data[line_starts[line]:offset].decode("utf-8", "replace")) + 1
+
+    def start(tag: str, attrs: dict[str, str]) -> None:
+        offset = parser.CurrentByteIndex
+        element = Element(tag, dict(attrs), (parser.CurrentLineNumber, parser.CurrentColumnNumber + 1))
+        end = data.find(b">", offset)
+        tag_text = data[offset:end if end >= 0 else len(data)].decode("utf-8", "replace")
+        for match in _ATTRIBUTE.finditer(tag_text):
+            byte_offset = offset + len(tag_text[:match.start()].encode("utf-8"))
+            element.attr_pos.setdefault(match.group(1), position(byte_offset))
+        (stack[-1].children if stack else root).append(element)
+        stack.append(element)
+
+    parser.StartElementHandler = start
+    parser.EndElementHandler = lambda _tag: stack.pop()
+
+    def characters(text: str) -> None:
+        if stack:
+            stack[-1].text += text
+
+    parser.CharacterDataHandler = characters
+    try:
+        parser.Parse(data, True)
+    except expat.ExpatError as error:
+        message = expat.ErrorString(error.code)
+        raise LoadError([Diagnostic(path, error.lineno, error.offset + 1, f"XML syntax error: {message}")]) from None
+    except LookupError as error:  # <?xml encoding="..."?> naming no encoding Python knows
+        raise LoadError([Diagnostic(path, 1, 1, f"XML declaration: {error}")]) from None
+    except ValueError as error:
+        raise LoadError([Diagnostic(path, parser.CurrentLineNumber, parser.CurrentColumnNumber + 1,
+                                    str(error))]) from None
+    except RecursionError:
+        raise LoadError([Diagnostic(path, 1, 1, "XML nested too deeply")]) from None
+    return root[0]
+
+
+def load_xml(path: Path, referenced_from: tuple[str, Pos] | None = None) -> Element:
+    """Read and parse an XML file. A missing file is reported where it was referenced."""
+    try:
+        text = path.read_text(encoding="utf-8")
+    except (FileNotFoundError, IsADirectoryError):
+        where, pos = referenced_from or (str(path), (1, 1))
+        raise LoadError([Diagnostic(where, pos[0], pos[1], f"file not found: {path}")]) from None
+    except (UnicodeDecodeError, OSError) as exc:
+        raise LoadError([Diagnostic(str(path), 1, 1, f"cannot read file: {exc}")]) from None
+    return parse_xml(text, str(path))

@@ -1,0 +1,206 @@
+"""BehaviorTree.CPP v4 XML: our trees written as it and read back, missions run from it with the
+traces of their YAML twins, and trees written the way BT.CPP users write them, ticked one by one."""
+
+import io
+import re
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+from app.btcpp.to_yaml import xml_to_yaml
+from app.btcpp.writer import skills_model, tree_to_xml
+from app.mission import load_mission
+from app.runner import Runner
+from app.testing import run_tree
+from app.tree_loader import load_tree
+from skills.base import skill_types
+from tests.btcpp_check import problems
+
+TREES = sorted((Path(__file__).parents[1] / "trees").glob("*.yaml"))
+
+
+def shape(tree):
+    """What the builder reads: every node's path, type, namespace and arguments, and the parameters."""
+    nodes = [(n.path, n.kind, n.namespace, {k: repr(v) for k, v in n.args.items()}) for n in tree.root.walk()]
+    return nodes, tree.params
+
+
+@pytest.mark.parametrize("source", TREES, ids=[t.stem for t in TREES])
+def test_every_tree_goes_to_xml_and_back_to_yaml_unchanged(source, tmp_path):
+    xml = tmp_path / f"{source.stem}.xml"
+    xml.write_text(tree_to_xml(source))
+    assert problems(xml.read_text()) == []  # what BT.CPP's parser and Groot2 expect
+    original = shape(load_tree(source, placeholders=True))
+    assert shape(load_tree(xml, placeholders=True)) == original
+    files = xml_to_yaml(xml)
+    for name, text in files.items():
+        (tmp_path / name).write_text(text)
+    assert shape(load_tree(tmp_path / next(iter(files)), placeholders=True)) == original
+
+
+def test_the_xml_declares_every_skill_with_its_ports(repo):
+    text = tree_to_xml(repo / "trees/deliver.yaml")
+    model = re.search(r'<Action ID="ExecutePlan">(.*?)</Action>', text, re.S).group(1)
+    assert '<input_port name="goal" type="std::string">what the plan is for</input_port>' in model
+    assert '<input_port name="max_failures" type="int" default="3">' in model
+    assert '<output_port name="done" type="std::vector&lt;std::string&gt;">' in model
+    assert '<SubTree ID="mind_people" model="{activity_model}" />' in text  # a parameter remapped to the caller's
+    assert '<MissionTimeout seconds="{time_allowed}">' in text  # seconds from a parameter: ours, declared
+    assert '<input_port name="person" type="person">whom to bring the item to</input_port>' in text
+    palette = skills_model()
+    assert palette.count("<Action ID=") + palette.count("<Condition ID=") == len(skill_types()) - 2  # Always*
+    assert '<Condition ID="Check">' in palette and '<Decorator ID="Guard">' in palette
+
+
+def test_the_checker_finds_what_bt_cpp_would_refuse():
+    bad = ('<root BTCPP_format="4" main_tree_to_execute="m"><BehaviorTree ID="m"><Sequence>'
+           '<Timeout seconds="3"><AlwaysSuccess/></Timeout><Mystery/><Inverter/></Sequence></BehaviorTree></root>')
+    assert problems(bad) == ["Timeout has no port seconds",
+                             "node Mystery is neither built into BT.CPP nor declared in <TreeNodesModel>",
+                             "Inverter has 0 children"]
+
+
+def _trace_text(mission_path):
+    stream = io.StringIO()
+    result = Runner(load_mission(mission_path), trace_stream=stream).run()
+    return stream.getvalue(), result.outcome
+
+
+@pytest.mark.parametrize("name", ["square", "delivery"])
+def test_a_mission_runs_from_its_xml_tree_with_the_trace_of_its_yaml_twin(repo, tmp_path, name):
+    mission = repo / "missions" / f"{name}.yaml"
+    text = mission.read_text()
+    tree = re.search(r"^tree: (.*)$", text, re.M).group(1)
+    xml = tmp_path / f"{Path(tree).stem}.xml"
+    xml.write_text(tree_to_xml(mission.parent / tree))
+    twin = tmp_path / "missions" / mission.name
+    twin.parent.mkdir()
+    twin.write_text(text.replace(f"tree: {tree}", f"tree: {xml}"))
+    ours, outcome = _trace_text(mission)
+    theirs, twin_outcome = _trace_text(twin)
+    assert outcome == twin_outcome == "succeeded"
+    assert theirs == ours  # byte for byte
+
+
+def test_bwi_validate_and_convert_take_xml(repo, tmp_path):
+    out = tmp_path / "square.xml"
+    bwi = [sys.executable, "-m", "app"]
+    done = subprocess.run([*bwi, "convert", "trees/square.yaml", "--to", "xml", "-o", str(out)], cwd=repo,
+                          capture_output=True, text=True)
+    assert done.returncode == 0, done.stderr
+    back = tmp_path / "yaml" / "square.yaml"
+    done = subprocess.run([*bwi, "convert", str(out), "--to", "yaml", "-o", str(back)], capture_output=True,
+                          text=True, cwd=repo)
+    assert done.returncode == 0 and "drive_side.yaml beside it" in done.stdout
+    done = subprocess.run([*bwi, "validate", str(out), str(back.parent)], capture_output=True, text=True, cwd=repo)
+    assert done.returncode == 0 and "3 file(s) OK" in done.stdout, done.stderr
+
+
+MAIN = """<?xml version="1.0"?>
+<root BTCPP_format="4" main_tree_to_execute="Main">
+  <include path="errand.xml"/>
+  <BehaviorTree ID="Main">
+    <ReactiveFallback name="unless stopped">
+      <Check input="{@stop_now}" op="==" value="true"/>
+      <Sequence>
+        <SetBlackboard value="ready" output_key="word"/>
+        <SubTree ID="Errand" name="errand" attempts="3" result="{=}"/>
+        <Check name="errand done" input="{result}" value="done"/>
+      </Sequence>
+    </ReactiveFallback>
+  </BehaviorTree>
+</root>
+"""
+ERRAND = """<root BTCPP_format="4">
+  <BehaviorTree ID="Errand">
+    <RetryUntilSuccessful num_attempts="{attempts}">
+      <Sequence>
+        <Scripted name="flaky" statuses="failure;success"/>
+        <SubTree ID="Step" _autoremap="true"/>
+      </Sequence>
+    </RetryUntilSuccessful>
+  </BehaviorTree>
+  <BehaviorTree ID="Step">
+    <Timeout msec="1000">
+      <Sequence>
+        <Sleep msec="300"/>
+        <SetBlackboard value="done" output_key="{result}"/>
+        <SetBlackboard value="yes" output_key="{note}"/>
+      </Sequence>
+    </Timeout>
+  </BehaviorTree>
+  <TreeNodesModel>
+    <SubTree ID="Errand">
+      <input_port name="attempts" type="int">tries allowed</input_port>
+      <output_port name="result" type="std::string"/>
+    </SubTree>
+  </TreeNodesModel>
+</root>
+"""
+
+
+def test_a_bt_cpp_tree_with_included_subtrees_remapping_retries_and_a_timeout_ticks_as_written(tmp_path):
+    (tmp_path / "errand.xml").write_text(ERRAND)
+    (tmp_path / "main.xml").write_text(MAIN)
+    tree = load_tree(tmp_path / "main.xml")
+    paths = {n.path: n for n in tree.root.walk()}
+    root = "unless_stopped"
+    errand = f"{root}/sequence/errand"
+    step = f"{errand}/retry/sequence/Step"
+    assert paths[root].kind == "selector" and paths[root].args == {"memory": False}
+    assert paths[f"{errand}/retry"].args == {"times": 3}  # the literal remapped into the subtree's port
+    assert paths[f"{step}/timeout"].args == {"seconds": 1.0}
+    assert paths[f"{step}/timeout/sequence/wait"].args == {"seconds": 0.3}
+    assert paths[f"{errand}/retry/sequence/Step"].namespace == "/errand/Step"
+
+    trace = run_tree(tmp_path / "main.xml", rate=10.0, blackboard={"/stop_now": False})
+    # tick 1: the reactive fallback's check fails (no stop_now), the word is set, the first try fails and is retried
+    assert trace.status(f"{root}/check", 1) == "FAILURE"
+    assert trace.blackboard("/word", 1) == "ready"
+    assert trace.history(f"{errand}/retry/sequence/flaky")[:2] == ["FAILURE", "SUCCESS"]
+    # tick 2: the second try reaches the step, which sleeps 0.3 s under its 1 s timeout
+    assert trace.status(f"{step}/timeout/sequence/wait", 2) == "RUNNING"
+    done = trace.first_tick(path=f"{step}/timeout", status="SUCCESS")
+    assert done == 5 and trace.status(f"{root}/check", done) == "FAILURE"  # re-checked every tick
+    # the step wrote `result` through Errand's remapped port into the main tree's own `result` ...
+    assert trace.blackboard("/result", done) == "done"
+    # ... and `note`, autoremapped one level only, into Errand's own blackboard: Main does not remap it
+    assert trace.blackboard("/errand/note", done) == "yes" and trace.blackboard("/note", done) is None
+    assert trace.status(f"{root}/sequence/errand_done", done) == "SUCCESS"
+    assert trace.status(root, done) == "SUCCESS" and trace.last_tick == done
+
+
+def _ticks(xml_body, tmp_path, ticks):
+    (tmp_path / "t.xml").write_text(f'<root BTCPP_format="4"><BehaviorTree ID="t">{xml_body}</BehaviorTree></root>')
+    return run_tree(tmp_path / "t.xml", ticks)
+
+
+def test_sequence_with_memory_resumes_at_the_child_that_failed(tmp_path):
+    body = ('<KeepRunningUntilFailure><ForceSuccess><SequenceWithMemory>'
+            '<Scripted name="a" statuses="success"/><Scripted name="b" statuses="failure;success"/>'
+            '</SequenceWithMemory></ForceSuccess></KeepRunningUntilFailure>')
+    trace = _ticks(body, tmp_path, 3)
+    seq = "t/force_success/sequence"
+    assert trace.blackboard("/_nodes/t/force_success/sequence/a/ticks", 3) == 2  # not again after b failed
+    assert [trace.status(f"{seq}/b", t) for t in (1, 2)] == ["FAILURE", "SUCCESS"]
+    plain = _ticks(body.replace("SequenceWithMemory", "Sequence"), tmp_path, 3)
+    assert plain.blackboard("/_nodes/t/force_success/sequence/a/ticks", 3) == 3  # a plain Sequence starts over
+
+
+def test_delay_waits_on_the_mission_clock_before_its_child(tmp_path):
+    trace = _ticks('<Delay delay_msec="250"><AlwaysSuccess/></Delay>', tmp_path, 5)
+    # 0.1 s a tick: 0.25 s after the first tick, the fourth ticks the child
+    assert trace.history("t")[:4] == ["RUNNING", "RUNNING", "RUNNING", "SUCCESS"]
+    assert trace.history("t/succeed")[:4] == ["INVALID", "INVALID", "INVALID", "SUCCESS"]
+
+
+def test_while_becomes_a_guard_checked_every_tick(tmp_path):
+    tree = '<Wait seconds="5" _while="!lost"/>'
+    (tmp_path / "t.xml").write_text(f'<root BTCPP_format="4"><BehaviorTree ID="t">{tree}</BehaviorTree></root>')
+    spec = load_tree(tmp_path / "t.xml")
+    assert spec.root.kind == "guard" and spec.root.args["condition"]["op"] == "=="
+    assert spec.root.args["condition"]["value"] is False and spec.root.children[0].kind == "wait"
+    trace = run_tree(tmp_path / "t.xml", 3, blackboard={"/lost": False})
+    assert trace.history("t")[:3] == ["RUNNING"] * 3
