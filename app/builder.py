@@ -14,7 +14,7 @@ import py_trees
 from py_trees.common import ParallelPolicy
 from py_trees.ports_utils import sanitize_name_for_blackboard_use
 
-from app.decorators import Delay, SequenceKeepingPlace, Timeout
+from app.decorators import CountingParallel, Delay, SequenceKeepingPlace, Timeout
 from app.nodes import SUBTREE_TAG
 from app.tree_spec import KeyRef, NodeSpec
 from skills.base import skill_types
@@ -71,6 +71,8 @@ def build(spec: NodeSpec, context: Context) -> Built:
             node = py_trees.composites.Sequence(s.name, memory=a["memory"], children=kids)
         elif s.kind == "selector":
             node = py_trees.composites.Selector(s.name, memory=a["memory"], children=kids)
+        elif s.kind == "parallel" and a["policy"] == "count":
+            node = CountingParallel(s.name, kids, success_count=a["success_count"], failure_count=a["failure_count"])
         elif s.kind == "parallel":
             policy: ParallelPolicy.Base
             if a["policy"] == "all":

@@ -1,5 +1,5 @@
 """Control nodes that py_trees lacks or implements on the wall clock: timeout and delay on the injected
-clock, and a sequence that keeps its place after a failure."""
+clock, a sequence that keeps its place after a failure, and a parallel that counts (BT.CPP's)."""
 
 from __future__ import annotations
 
@@ -99,4 +99,49 @@ class SequenceKeepingPlace(py_trees.composites.Sequence):
             index += 1
         self.resume_at = 0
         self.stop(Status.SUCCESS)
+        yield self
+
+
+def threshold(count: int, children: int) -> int:
+    """A BT.CPP count: n, or with -1 all the children, -2 all but one, ..."""
+    return count if count >= 0 else children + count + 1
+
+
+class CountingParallel(py_trees.composites.Parallel):
+    """BT.CPP's Parallel: tick, one after another, every child that has not finished in this run; SUCCESS as
+    soon as `success_count` have succeeded, FAILURE as soon as `failure_count` have failed or too few are left to
+    succeed; the children still running are then stopped."""
+
+    def __init__(self, name: str, children: list[py_trees.behaviour.Behaviour], success_count: int,
+                 failure_count: int):
+        super().__init__(name, policy=py_trees.common.ParallelPolicy.SuccessOnAll(), children=children)
+        self.success_count = success_count
+        self.failure_count = failure_count
+
+    def tick(self) -> Iterator[py_trees.behaviour.Behaviour]:
+        if self.status != Status.RUNNING:
+            for child in self.children:
+                if child.status != Status.INVALID:
+                    child.stop(Status.INVALID)
+            self.initialise()
+        n = len(self.children)
+        need, fatal = threshold(self.success_count, n), threshold(self.failure_count, n)
+        for child in self.children:
+            if child.status in (Status.SUCCESS, Status.FAILURE):
+                continue  # finished in this run
+            yield from child.tick()
+            succeeded = sum(c.status == Status.SUCCESS for c in self.children)
+            failed = sum(c.status == Status.FAILURE for c in self.children)
+            if succeeded >= need:
+                outcome = Status.SUCCESS
+            elif failed >= fatal or n - failed < need:
+                outcome = Status.FAILURE
+            else:
+                continue
+            self.current_child = child
+            self.stop(outcome)
+            self.status = outcome
+            yield self
+            return
+        self.status = Status.RUNNING
         yield self

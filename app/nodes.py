@@ -56,11 +56,15 @@ CONTROL_NODES: dict[str, ControlNode] = {
         ControlNode(
             "parallel", "composite",
             "Tick all children every tick. Policy all: SUCCESS when all succeed; one: when any succeeds; "
-            "selected: when the named children succeed. Any FAILURE fails the parallel.",
+            "selected: when the named children succeed; with these any FAILURE fails the parallel. Policy count "
+            "(BT.CPP's Parallel): tick the children not finished yet, one after another; SUCCESS once "
+            "success_count have succeeded, FAILURE once failure_count have failed or too few are left to succeed.",
             (
-                Arg("policy", str, "all", "success policy", choices=("all", "one", "selected")),
+                Arg("policy", str, "all", "success policy", choices=("all", "one", "selected", "count")),
                 Arg("synchronise", bool, True, "stop re-ticking children that already succeeded"),
                 Arg("selected", list, [], "names of the children that must succeed (policy: selected)"),
+                Arg("success_count", int, -1, "successes needed (policy: count; -1: all, -2: all but one, ...)"),
+                Arg("failure_count", int, 1, "failures that fail it (policy: count; -1: all, ...)"),
             ),
         ),
         ControlNode("retry", "decorator", "Re-run the child after a FAILURE, up to `times` failures in all.",

@@ -220,6 +220,8 @@ class TreeLoader:
                     spec.children.append(built)
             if ctrl.tag == "parallel":
                 self._check_selected(spec, body, bpos, r)
+                if spec.args.get("policy") == "count":
+                    self._check_counts(spec, body, bpos, r)
             if ctrl.tag == "sequence" and spec.args.get("restart_on_failure") is False and not spec.args.get("memory"):
                 r.problem(body.where("restart_on_failure"), "restart_on_failure: false needs memory: true (a sequence "
                           "without memory starts at the first child every tick)")
@@ -233,6 +235,16 @@ class TreeLoader:
         if ctrl.tag == "guard" and "condition" in spec.args:
             spec.args["condition"] = self._condition(spec.args["condition"], body.where("condition"), r)
         return spec
+
+    def _check_counts(self, spec: NodeSpec, body: YMap, bpos: Pos, r: Resolver) -> None:
+        from app.decorators import threshold
+
+        n = len(spec.children)
+        for arg in ("success_count", "failure_count"):
+            count = spec.args.get(arg)
+            if isinstance(count, int) and not 1 <= threshold(count, n) <= n:
+                r.problem(body.where(arg) if arg in body else bpos, f"{arg} {count} does not fit a parallel of {n} "
+                          f"children (1 to {n}, or -1 for all, -2 for all but one, ...)")
 
     def _check_selected(self, spec: NodeSpec, body: YMap, bpos: Pos, r: Resolver) -> None:
         selected = spec.args.get("selected", [])

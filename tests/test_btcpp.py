@@ -204,3 +204,18 @@ def test_while_becomes_a_guard_checked_every_tick(tmp_path):
     assert spec.root.args["condition"]["value"] is False and spec.root.children[0].kind == "wait"
     trace = run_tree(tmp_path / "t.xml", 3, blackboard={"/lost": False})
     assert trace.history("t")[:3] == ["RUNNING"] * 3
+
+
+def test_a_parallel_that_counts_succeeds_at_its_count_and_stops_the_rest(tmp_path):
+    kids = ('<Scripted name="a" statuses="success"/><Scripted name="b" statuses="running"/>'
+            '<Scripted name="c" statuses="running;success"/>')
+    spec = _ticks(f'<Parallel success_count="2" failure_count="2">{kids}</Parallel>', tmp_path, 0)
+    assert spec.header["tree"][0]["args"]["policy"] == "count"
+    trace = _ticks(f'<Parallel success_count="2" failure_count="2">{kids}</Parallel>', tmp_path, 3)
+    assert trace.history("t")[:2] == ["RUNNING", "SUCCESS"]  # a at tick 1, c at tick 2
+    assert trace.status("t/b", 2) == "INVALID"  # still running when the count was reached: stopped
+    # the first failure is enough with failure_count 1, and the children after it are not ticked that tick
+    failing = _ticks('<Parallel success_count="-1"><Scripted name="a" statuses="failure"/>'
+                     '<Scripted name="b" statuses="running"/><Scripted name="c" statuses="running"/></Parallel>',
+                     tmp_path, 1)
+    assert failing.status("t", 1) == "FAILURE" and failing.history("t/b") == ["INVALID"]

@@ -65,9 +65,9 @@ def test_what_has_no_meaning_here_is_refused_with_the_reason(tmp_path):
                      "which bwibots does not run"
     (skip,) = errors(tmp_path, tree('<AlwaysSuccess _skipIf="x == 1"/>'))
     assert skip.startswith("t.xml:3:20: _skipIf is not read here: it is checked only before the first tick")
-    (parallel,) = errors(tmp_path, tree('<Parallel success_count="2"><AlwaysSuccess/><AlwaysSuccess/>'
-                                        '<AlwaysSuccess/></Parallel>'))
-    assert "Parallel with success_count 2 and failure_count 1 of 3 children is not read here" in parallel
+    (parallel,) = errors(tmp_path, tree('<Parallel success_count="3"><AlwaysSuccess/><AlwaysSuccess/></Parallel>'))
+    assert parallel == "t.xml:3:5: success_count 3 does not fit a parallel of 2 children (1 to 2, or -1 for all, " \
+                       "-2 for all but one, ...)"
     (forever,) = errors(tmp_path, tree('<RetryUntilSuccessful num_attempts="-1"><AlwaysSuccess/>'
                                        '</RetryUntilSuccessful>'))
     assert "retry forever" in forever

@@ -5,7 +5,7 @@ Sequence                                 sequence (memory: true)
 ReactiveSequence                         sequence (memory: false)
 SequenceWithMemory                       sequence (memory: true, restart_on_failure: false)
 Fallback / ReactiveFallback              selector (memory: true / false)
-Parallel (success_count, failure_count)  parallel: policy all (-1, 1) or one (1, 1)
+Parallel (success_count, failure_count)  parallel: policy all (-1, 1), one (1, 1), else count
 Inverter, ForceSuccess, ForceFailure     inverter, force_success, force_failure
 RetryUntilSuccessful (num_attempts)      retry (times)
 Repeat (num_cycles)                      repeat (times)

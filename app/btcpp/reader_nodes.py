@@ -143,6 +143,9 @@ def _scaled(doc: "XmlTrees", node_id: str, port: str, text: str, scale: float, p
 
 
 def _parallel(doc: "XmlTrees", el: Element, attrs: dict[str, str], children: int, file: str) -> dict | None:
+    """Our policies all and one where the counts say that, else policy count with BT.CPP's counts."""
+    from app.decorators import threshold
+
     _no_ports(doc, el, "Parallel", attrs, ("success_count", "failure_count"), file)
     counts = {}
     for port, default in (("success_count", -1), ("failure_count", 1)):
@@ -150,14 +153,11 @@ def _parallel(doc: "XmlTrees", el: Element, attrs: dict[str, str], children: int
         if not ok:
             doc.problem(file, el.where(port), f"{port} of Parallel must be a whole number (a literal)")
             return None
-        counts[port] = children + value + 1 if value < 0 else value
-    success, failure = counts["success_count"], counts["failure_count"]
+        counts[port] = value
+    success, failure = (threshold(counts[p], children) for p in ("success_count", "failure_count"))
     if failure == 1 and success in (1, children):
         return {"policy": "all" if success == children else "one"}
-    doc.problem(file, el.pos, f"Parallel with success_count {success} and failure_count {failure} of {children} "
-                "children is not read here: our parallel fails at the first failure and succeeds when all "
-                "(success_count=\"-1\") or one (success_count=\"1\") child succeeds")
-    return None
+    return {"policy": "count", **counts}
 
 
 def _guard_value(doc: "XmlTrees", port: str, text: str, params: dict[str, Any]) -> Any:

@@ -143,12 +143,13 @@ class TreeWriter:
         elif kind == "selector":
             bt_id = "Fallback" if args["memory"] else "ReactiveFallback"
         elif kind == "parallel":
-            if args["policy"] == "selected" or not args["synchronise"]:
+            if args["policy"] == "selected" or (not args["synchronise"] and args["policy"] == "all"):
                 self.problem(file, pos, "a parallel with policy 'selected' or synchronise: false has no BT.CPP "
                              "counterpart (BT.CPP's Parallel counts successes and does not re-tick finished children)")
                 return None
             bt_id = catalog.PARALLEL_ID
-            attrs |= {"success_count": "-1" if args["policy"] == "all" else "1", "failure_count": "1"}
+            counts = {"all": (-1, 1), "one": (1, 1)}.get(args["policy"], (args["success_count"], args["failure_count"]))
+            attrs |= {"success_count": text(counts[0]), "failure_count": text(counts[1])}
         elif kind == "guard":
             bt_id = catalog.GUARD_ID
             cond = args["condition"] if isinstance(args["condition"], dict) else {}
