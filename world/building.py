@@ -134,6 +134,11 @@ class Building:
     charger: Thing | None = None
     connectivity: dict[str, set[str]] = field(default_factory=dict)  # adjacency without a door
     source: str = ""
+    # What the planner's facts ask of the map again and again, worked out once: a building's rooms, doors and
+    # connectivity do not change once it is loaded (doors open and jam in the world, not in the map).
+    _groups: dict[str, frozenset[str]] = field(default_factory=dict, init=False, repr=False, compare=False)
+    _between: dict[frozenset[str], Door] | None = field(default=None, init=False, repr=False, compare=False)
+    _doors_of: dict[str, list[Door]] | None = field(default=None, init=False, repr=False, compare=False)
 
     # -- metric -> symbolic ------------------------------------------------------------
 
@@ -172,13 +177,24 @@ class Building:
     # -- topology ----------------------------------------------------------------------
 
     def doors_of(self, location: str) -> list[Door]:
-        return [d for d in self.doors.values() if location in d.approach]
+        if self._doors_of is None:
+            self._doors_of = {}
+            for d in self.doors.values():
+                for side in d.approach:
+                    self._doors_of.setdefault(side, []).append(d)
+        return list(self._doors_of.get(location, ()))
 
     def door_between(self, a: str, b: str) -> Door | None:
-        for d in self.doors.values():
-            if a in d.approach and b in d.approach and a != b:
-                return d
-        return None
+        if self._between is None:
+            self._between = {}
+            for d in self.doors.values():
+                for x in d.approach:
+                    for y in d.approach:
+                        if x != y:
+                            self._between.setdefault(frozenset((x, y)), d)
+        if a == b:
+            return None
+        return self._between.get(frozenset((a, b)))
 
     def location_graph(self) -> dict[str, dict[str, str]]:
         """location -> {neighbour: how} where how is a door name, 'open' (connectivity) or an elevator."""
@@ -210,13 +226,15 @@ class Building:
 
     def open_group(self, location: str) -> set[str]:
         """Every location the robot can drive to from `location` without going through a door."""
-        seen, todo = {location}, [location]
-        while todo:
-            for b in self.open_neighbours(todo.pop()):
-                if b not in seen:
-                    seen.add(b)
-                    todo.append(b)
-        return seen
+        if location not in self._groups:
+            seen, todo = {location}, [location]
+            while todo:
+                for b in self.open_neighbours(todo.pop()):
+                    if b not in seen:
+                        seen.add(b)
+                        todo.append(b)
+            self._groups[location] = frozenset(seen)
+        return set(self._groups[location])
 
     def approach_side(self, door: str, location: str) -> str | None:
         """The side of `door` a robot in `location` approaches it from: `location` itself, else the side
