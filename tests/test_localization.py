@@ -165,3 +165,18 @@ def test_the_global_search_finds_the_true_pose_among_its_hypotheses():
         assert any(math.hypot(p.x - x, p.y - y) < 0.5 and abs(wrap_angle(p.theta - theta)) < 0.2
                    for p, _ in hypotheses), (x, y, theta)
         b.close()
+
+
+def test_a_relocalization_keeps_only_places_where_the_robot_can_be():
+    """A place the scan fits but the robot cannot stand in (a gap too narrow, a pocket the map leaves free)
+    is no hypothesis: sent there, the robot could not plan a step (the soak run met it on GDC floor 3)."""
+    here = Pose2D(10.0, 7.5, 0.0, "1")
+    b = lost_robot(load_building("default"), here, here)
+    pf, scan = b.robots[0].navigator.filter, b.robots[0].lidar.scan()
+    wall = next((x, y) for x in np.arange(0.0, 40.0, 0.05) for y in (10.0,)
+                if not pf.can_be(x, y))  # the navigator told the filter where its planner can start
+    assert pf.can_be(here.x, here.y) and not pf.can_be(*wall)
+    pf.can_be = lambda x, y: x > 20.0  # as if the west half were nowhere the robot could be
+    pf.relocalize(scan)
+    assert (pf.particles[:, 0] > 19.0).mean() >= 1 - 0.1 - 1e-9  # all but the share kept where they were
+    b.close()

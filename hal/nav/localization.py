@@ -11,6 +11,7 @@ initial pose, or a robot carried elsewhere, recovers.
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import cv2
@@ -67,6 +68,10 @@ class ParticleFilter:
         # Every robot on this floor weighs its particles by the same field: one copy per map.
         self.log_field = per_map(grid, ("likelihood", c, max_range), lambda: likelihood_field(grid, c, max_range))
         self._search: GlobalSearch | None = None  # built at the first relocalization
+        # Where the robot can be (set by the navigator: where its planner can start from). A place the scan
+        # fits but the robot cannot be, a gap too narrow for it or a pocket the map leaves free, is no
+        # hypothesis: a filter sent there would leave the robot unable to plan a single step.
+        self.can_be: Callable[[float, float], bool] | None = None
         self.relocalizations = 0
         self._estimate: tuple[Pose2D, float] | None = None
         self.particles = np.zeros((c.particles, 3))
@@ -97,7 +102,7 @@ class ParticleFilter:
         if self._search is None:
             self._search = per_map(self.grid, ("search", self.max_range),
                                    lambda: GlobalSearch(self.grid, self.max_range))
-        hypotheses = self._search.best(scan)
+        hypotheses = [h for h in self._search.best(scan) if self.can_be is None or self.can_be(h[0].x, h[0].y)]
         self.w_slow = self.w_fast = self.good_fit
         self.relocalizations += 1
         if not hypotheses:

@@ -89,9 +89,23 @@ class FloorMaps:
                                 lambda: GridGraph(grid, costmap.static_cost)).alike()
             else:
                 landmarks_of(costmap)
-            self._floors[floor] = (costmap, graph,
-                                   ParticleFilter(grid, self.config.localization, self.rng, self.max_range))
+            particles = ParticleFilter(grid, self.config.localization, self.rng, self.max_range)
+            particles.can_be = where_it_fits(costmap, graph)
+            self._floors[floor] = (costmap, graph, particles)
         return self._floors[floor]
+
+
+def where_it_fits(costmap: Costmap, graph: GridGraph | None) -> Callable[[float, float], bool]:
+    """Whether the robot can stand at (x, y) by the static map: where the planner can start from."""
+    grid = costmap.grid
+
+    def fits(x: float, y: float) -> bool:
+        row, col = grid.cell_of(x, y)
+        if graph is not None:
+            return graph.node(row, col) >= 0
+        return 0 <= row < grid.rows and 0 <= col < grid.cols and bool(np.isfinite(costmap.static_cost[row, col]))
+
+    return fits
 
 
 class Navigator(Recovering):
