@@ -62,6 +62,7 @@ class Patrol(ExecutePlan, tag="patrol"):
         self.targets = list(self.get_input("targets") or patrol_doors(building, here))
         self.index, self.round, self.visits, self.seen = 0, 1, 0, 0
         self.skipped: list[tuple[str, str]] = []  # (stop, why)
+        self.skips_in_a_row = 0
         self.recharging = False
         self.watch_until: float | None = None
         self.started_at = self.context.clock.now()
@@ -111,11 +112,21 @@ class Patrol(ExecutePlan, tag="patrol"):
                 return Status.RUNNING
         else:
             self.skipped.append((self.targets[self.index], self.feedback_message))
+            self.skips_in_a_row += 1
             self.emit("skipped", target=self.targets[self.index], reason=self.feedback_message)
+            if self.skips_in_a_row >= len(self.targets):
+                # A whole round without reaching a stop: what stops it is the robot's own state, not the
+                # stops (it cannot plan a step, say), and going round again would only do the same.
+                self.feedback_message = (f"stopped: none of the {len(self.targets)} stops could be reached, one "
+                                         f"after another (the last: {self.feedback_message})")
+                self.emit("patrol_stopped", reason=self.feedback_message)
+                self._finished()
+                return Status.FAILURE
         return self._finished() if self._advance() else Status.RUNNING
 
     def _arrived(self) -> None:
         self.visits += 1
+        self.skips_in_a_row = 0
         robot = self.context.require_robot(self.TAG)
         pose, building = robot.navigator.pose(), self.context.building
         people = detect_people(robot.lidar.scan(), pose, building.floors[pose.floor].grid)
