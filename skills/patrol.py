@@ -62,7 +62,7 @@ class Patrol(ExecutePlan, tag="patrol"):
         self.targets = list(self.get_input("targets") or patrol_doors(building, here))
         self.index, self.round, self.visits, self.seen = 0, 1, 0, 0
         self.skipped: list[tuple[str, str]] = []  # (stop, why)
-        self.skips_in_a_row = 0
+        self.skips_in_a_row, self.done_before = 0, 0
         self.recharging = False
         self.watch_until: float | None = None
         self.started_at = self.context.clock.now()
@@ -115,7 +115,7 @@ class Patrol(ExecutePlan, tag="patrol"):
             self.skips_in_a_row += 1
             self.emit("skipped", target=self.targets[self.index], reason=self.feedback_message)
             if self.skips_in_a_row >= len(self.targets):
-                # A whole round without reaching a stop: what stops it is the robot's own state, not the
+                # A whole round without driving to a stop: what stops it is the robot's own state, not the
                 # stops (it cannot plan a step, say), and going round again would only do the same.
                 self.feedback_message = (f"stopped: none of the {len(self.targets)} stops could be reached, one "
                                          f"after another (the last: {self.feedback_message})")
@@ -126,7 +126,8 @@ class Patrol(ExecutePlan, tag="patrol"):
 
     def _arrived(self) -> None:
         self.visits += 1
-        self.skips_in_a_row = 0
+        if len(self.done) > self.done_before:  # a stop it drove to: one it was already at proves nothing
+            self.skips_in_a_row = 0
         robot = self.context.require_robot(self.TAG)
         pose, building = robot.navigator.pose(), self.context.building
         people = detect_people(robot.lidar.scan(), pose, building.floors[pose.floor].grid)
@@ -147,6 +148,7 @@ class Patrol(ExecutePlan, tag="patrol"):
     def _again(self) -> None:
         """Plan afresh for the next goal."""
         self.rest, self.fresh, self.failures, self.child, self.planned = [], False, 0, None, False
+        self.done_before = len(self.done)
 
     def _finished(self) -> Status:
         self._set_output("visits", self.visits)

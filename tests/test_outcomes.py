@@ -33,13 +33,13 @@ def test_a_patrol_that_skips_a_stop_ends_partial_naming_it(repo, write, capsys):
 
 def test_a_patrol_that_reaches_no_stop_in_a_whole_round_stops_and_fails_saying_why(repo, write):
     mission = write("patrol.yaml", PATROL_LOCKED.format(tree=repo / "trees" / "patrol.yaml").replace(
-        "[d1_102, l1_101, d1_103]", "[l1_101, d1_101]").replace("900", "7200").replace(
+        "[d1_102, l1_101, d1_103]", "[l1_101]").replace("900", "7200").replace(
         "params: {", "params: {rounds: 0, for_seconds: 3600, "))
     result = Runner(load_mission(mission)).run()
-    assert result.outcome == "failed" and result.trace.last_tick < 100  # not round after round all day
-    assert [e["target"] for _, e in result.trace.events("skipped")] == ["l1_101", "d1_101"]
+    assert result.outcome == "failed" and result.time < 900  # not round after round for the hour asked
+    assert [e["target"] for _, e in result.trace.events("skipped")] == ["l1_101"]
     (_, stopped), = result.trace.events("patrol_stopped")
-    assert stopped["reason"].startswith("stopped: none of the 2 stops could be reached, one after another (the last:")
+    assert stopped["reason"].startswith("stopped: none of the 1 stops could be reached, one after another (the last:")
 
 
 def test_a_patrol_that_visits_everything_succeeds(repo, capsys):
