@@ -24,7 +24,7 @@ from hal.nav.astar import refusal as astar_refusal
 from hal.nav.controller import ControllerConfig, DWAController
 from hal.nav.costmap import INSCRIBED, Costmap, CostmapConfig
 from hal.nav.localization import LocalizationConfig, ParticleFilter
-from hal.nav.planner import ESCAPE, GridGraph, Plan, nearest, plan_dijkstra, thinned
+from hal.nav.planner import ESCAPE, GridGraph, Plan, nearest, plan_dijkstra, thinned, where_it_fits
 from hal.nav.planner import refusal as dijkstra_refusal
 from hal.nav.recovery import Recovering, Recovery
 from hal.nav.shared import per_map
@@ -93,30 +93,6 @@ class FloorMaps:
             particles.can_be = where_it_fits(costmap, graph)
             self._floors[floor] = (costmap, graph, particles)
         return self._floors[floor]
-
-
-def where_it_fits(costmap: Costmap, graph: GridGraph | None) -> Callable[[float, float], bool]:
-    """Whether the robot can be at (x, y) by the static map: where the planner can start from, in the
-    floor's driveable part (the largest the map joins up): not a pocket it could never have driven into."""
-    grid = costmap.grid
-    main: list[int] = []  # its label, found when first asked
-    near = int(ESCAPE / grid.resolution)
-
-    def fits(x: float, y: float) -> bool:
-        row, col = grid.cell_of(x, y)
-        if not (0 <= row < grid.rows and 0 <= col < grid.cols):
-            return False
-        if graph is not None and graph.node(row, col) < 0:
-            return False
-        if graph is None and not np.isfinite(costmap.static_cost[row, col]):
-            return False
-        regions = costmap.shared.regions
-        if not main:
-            main.append(int(np.argmax(np.bincount(regions.ravel())[1:])) + 1)
-        box = regions[max(row - near, 0):row + near + 1, max(col - near, 0):col + near + 1]
-        return bool(np.any(box == main[0]))
-
-    return fits
 
 
 class Navigator(Recovering):

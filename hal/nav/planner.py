@@ -10,6 +10,7 @@ costs, so a plan after an obstacle appears costs no setup.
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import numba
@@ -246,3 +247,27 @@ def thinned(points: np.ndarray, spacing: float) -> list[tuple[float, float]]:
     if keep[-1] != len(points) - 1:
         keep = np.append(keep, len(points) - 1)
     return [(round(float(x), 2), round(float(y), 2)) for x, y in points[keep]]
+
+
+def where_it_fits(costmap: Costmap, graph: GridGraph | None) -> Callable[[float, float], bool]:
+    """Whether the robot can be at (x, y) by the static map: where the planner can start from, in the
+    floor's driveable part (the largest the map joins up): not a pocket it could never have driven into."""
+    grid = costmap.grid
+    main: list[int] = []  # its label, found when first asked
+    near = int(ESCAPE / grid.resolution)
+
+    def fits(x: float, y: float) -> bool:
+        row, col = grid.cell_of(x, y)
+        if not (0 <= row < grid.rows and 0 <= col < grid.cols):
+            return False
+        if graph is not None and graph.node(row, col) < 0:
+            return False
+        if graph is None and not np.isfinite(costmap.static_cost[row, col]):
+            return False
+        regions = costmap.shared.regions
+        if not main:
+            main.append(int(np.argmax(np.bincount(regions.ravel())[1:])) + 1)
+        box = regions[max(row - near, 0):row + near + 1, max(col - near, 0):col + near + 1]
+        return bool(np.any(box == main[0]))
+
+    return fits
