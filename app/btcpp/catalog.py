@@ -41,12 +41,10 @@ COMPOSITES: dict[str, tuple[str, dict[str, object]]] = {
 
 @dataclass(frozen=True)
 class Port:
-    """A port of a BT.CPP node that becomes one of our arguments, maybe scaled (msec -> seconds)."""
+    """A port of a BT.CPP node that becomes one of our arguments: ours = theirs / `per` (msec -> seconds)."""
 
     ours: str
-    scale: float = 1.0
-    required: bool = True
-    default: object = None
+    per: int = 1
 
 
 @dataclass(frozen=True)
@@ -63,17 +61,17 @@ DECORATORS: dict[str, Decorator] = {
     "RetryUntilSuccessful": Decorator("retry", {"num_attempts": Port("times")}),
     "Repeat": Decorator("repeat", {"num_cycles": Port("times")}),
     "KeepRunningUntilFailure": Decorator("repeat", fixed={"times": -1}),
-    "Timeout": Decorator("timeout", {"msec": Port("seconds", 0.001)}),
-    "Delay": Decorator("delay", {"delay_msec": Port("seconds", 0.001)}),
+    "Timeout": Decorator("timeout", {"msec": Port("seconds", 1000)}),
+    "Delay": Decorator("delay", {"delay_msec": Port("seconds", 1000)}),
     "MissionTimeout": Decorator("timeout", {"seconds": Port("seconds")}),
     "MissionDelay": Decorator("delay", {"seconds": Port("seconds")}),
 }
 
-# BT.CPP actions that are skills of ours under another name: ID -> (tag, {their port: our port}, {port: scale})
-ACTIONS: dict[str, tuple[str, dict[str, str], dict[str, float]]] = {
+# BT.CPP actions that are skills of ours under another name: ID -> (tag, {their port: our port}, {port: per})
+ACTIONS: dict[str, tuple[str, dict[str, str], dict[str, int]]] = {
     "AlwaysSuccess": ("succeed", {}, {}),
     "AlwaysFailure": ("fail", {}, {}),
-    "Sleep": ("wait", {"msec": "seconds"}, {"msec": 0.001}),
+    "Sleep": ("wait", {"msec": "seconds"}, {"msec": 1000}),
     "SetBlackboard": ("set", {"value": "value", "output_key": "output"}, {}),
 }
 

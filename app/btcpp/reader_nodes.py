@@ -86,7 +86,7 @@ def _convert(doc: "XmlTrees", el: Element, node_id: str, attrs: dict[str, str], 
                 if port not in attrs:
                     doc.problem(file, el.pos, f"{node_id} needs {port}=\"...\"")
                     return None
-                value = _scaled(doc, node_id, port, attrs[port], spec.scale, el.where(port), file, params)
+                value = _scaled(doc, node_id, port, attrs[port], spec.per, el.where(port), file, params)
                 if node_id == "RetryUntilSuccessful" and _literal(attrs[port], int) == (True, -1):
                     doc.problem(file, el.where(port), "num_attempts=\"-1\" (retry forever) is not read here: give "
                                 "the number of attempts")
@@ -101,11 +101,11 @@ def _convert(doc: "XmlTrees", el: Element, node_id: str, attrs: dict[str, str], 
     if node_id == catalog.SUBTREE_ID:
         return _subtree(doc, el, attrs, head, file, params)
     if node_id in catalog.ACTIONS:
-        tag, renamed, scales = catalog.ACTIONS[node_id]
+        tag, renamed, pers = catalog.ACTIONS[node_id]
         _no_ports(doc, el, node_id, attrs, tuple(renamed), file)
         if node_id == "SetBlackboard" and "{" not in attrs.get("output_key", "{"):
             attrs["output_key"] = "{" + attrs["output_key"].strip() + "}"  # BT.CPP takes the entry's bare name too
-        body = head + [(renamed[p], _scaled(doc, node_id, p, t, scales.get(p, 1.0), el.where(p), file, params),
+        body = head + [(renamed[p], _scaled(doc, node_id, p, t, pers.get(p, 1), el.where(p), file, params),
                         el.where(p)) for p, t in attrs.items() if p in renamed]
         return ymap(el.pos, [(tag, ymap(el.pos, body), el.pos)])
     if node_id in doc.by_id:
@@ -128,10 +128,10 @@ def _literal(text: str, data_type: type) -> tuple[bool, Any]:
     return coerce_literal(TextLiteral(text), data_type)
 
 
-def _scaled(doc: "XmlTrees", node_id: str, port: str, text: str, scale: float, pos: Pos, file: str,
+def _scaled(doc: "XmlTrees", node_id: str, port: str, text: str, per: int, pos: Pos, file: str,
             params: dict[str, Any]) -> Any:
     value = doc.value(text, params)
-    if scale == 1.0:
+    if per == 1:
         return value
     ok, number = _literal(text, float)
     if not ok:
@@ -139,7 +139,7 @@ def _scaled(doc: "XmlTrees", node_id: str, port: str, text: str, scale: float, p
                     "would carry milliseconds where our trees count seconds: use MissionTimeout / MissionDelay / "
                     "Wait with seconds=\"{key}\")")
         return value
-    return number / round(1 / scale)
+    return number / per
 
 
 def _parallel(doc: "XmlTrees", el: Element, attrs: dict[str, str], children: int, file: str) -> dict | None:
