@@ -19,7 +19,7 @@ from __future__ import annotations
 
 import re
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from app.nodes import CONTROL_NODES, NAME_KEY, REQUIRED, SUBTREE_TAG, ControlNode
 from app.tree_spec import KeyRef, NodeSpec, Source, TreeSpec
@@ -29,6 +29,9 @@ from world.diagnostics import Diagnostics, LoadError, nearest
 from world.yaml_source import Pos, YList, YMap, load_yaml, parse_yaml
 
 TREE_KEYS = ("tree", "doc", "params", "root")
+if TYPE_CHECKING:
+    from app.btcpp.reader import XmlTrees
+
 NAME_PATTERN = re.compile(r"[A-Za-z0-9_][A-Za-z0-9_\-]*")
 
 
@@ -58,6 +61,7 @@ class TreeLoader:
         self.diagnostics = Diagnostics()
         self.skills = skill_types()
         self.stack: list[Path] = []
+        self.xml: dict[Path, XmlTrees] = {}
 
     # -- files -------------------------------------------------------------------------
 
@@ -67,15 +71,25 @@ class TreeLoader:
         file, _, tree_id = str(path).partition("#")  # file.xml#ID: one tree of a BT.CPP file
         try:
             if is_xml(file):
-                from app.btcpp.reader import XmlTrees
-
-                data, shown = XmlTrees(Path(file), where).tree_data(tree_id or None, where)
+                data, shown = self._xml(Path(file), where).tree_data(tree_id or None, where)
             else:
                 data, shown = load_yaml(path, referenced_from=where), display_path(path)
         except LoadError as exc:
             self.diagnostics.items.extend(exc.diagnostics)
             return None
         return self.load_data(data, shown, params, params_pos, where, namespace, path_prefix, name, caller)
+
+    def _xml(self, path: Path, where: tuple[str, Pos] | None) -> XmlTrees:
+        """The BT.CPP file's trees, read once however many of its subtrees the tree calls."""
+        from app.btcpp.reader import XmlTrees
+
+        key = path.resolve()
+        if key not in self.xml:
+            trees = XmlTrees(path, where)
+            if trees.diagnostics:  # reported where this call named it; another call may name it elsewhere
+                return trees
+            self.xml[key] = trees
+        return self.xml[key]
 
     def load_data(self, data: Any, file: str, params: dict[str, Any], params_pos: dict[str, Pos],
                   where: tuple[str, Pos] | None, namespace: str, path_prefix: str,

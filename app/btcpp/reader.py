@@ -184,7 +184,8 @@ class XmlTrees:
     def tree_data(self, tree_id: str | None, where: tuple[str, Pos] | None = None) -> tuple[YMap, str]:
         """What the YAML loader reads for tree `tree_id` (the main tree when None), and its file.
         Raise LoadError with every problem found."""
-        self.diagnostics.raise_if_any()
+        self.diagnostics.raise_if_any()  # the file's own: nothing in it can be read
+        self.diagnostics = Diagnostics()  # this tree's, apart from those of the trees asked for before
         tree_id = tree_id or self.main
         if tree_id not in self.trees:
             at_file, at = where or (str(self.path), (1, 1))

@@ -43,9 +43,15 @@ class _Exporter:
         self.doc = doc
         self.skills = skill_types()
         self.wanted: list[str] = []
+        self.data: dict[str, dict[str, Any]] = {}  # each tree's data, read once
+
+    def tree_data(self, tree_id: str) -> dict[str, Any]:
+        if tree_id not in self.data:
+            self.data[tree_id] = self.doc.tree_data(tree_id)[0]
+        return self.data[tree_id]
 
     def tree(self, tree_id: str) -> dict[str, Any]:
-        data, _ = self.doc.tree_data(tree_id)
+        data = self.tree_data(tree_id)
         out: dict[str, Any] = {"tree": tree_id}
         if data.get("doc"):
             out["doc"] = data["doc"]
@@ -69,7 +75,7 @@ class _Exporter:
             called = str(body["file"]).partition("#")[2]
             if called not in self.wanted:
                 self.wanted.append(called)
-            types = {n: _param_type(s["type"]) for n, s in self.doc.tree_data(called)[0]["params"].items()}
+            types = {n: _param_type(s["type"]) for n, s in self.tree_data(called)["params"].items()}
             out: dict[str, Any] = {k: str(v) for k, v in body.items() if k == "name"}
             out["file"] = f"{called}.yaml"
             if body.get("params"):

@@ -19,6 +19,7 @@ from typing import Any
 
 from app.btcpp import catalog
 from app.nodes import CONTROL_NODES, NAME_KEY, SUBTREE_TAG
+from app.tree_spec import Param
 from app.values import KEY_REF, PARAM_REF, declare_params
 from skills.base import Skill, skill_types
 from skills.ports import text_value, type_name
@@ -66,6 +67,7 @@ class TreeWriter:
         self.diagnostics = Diagnostics()
         self.trees: list[ET.Element] = []
         self.ids: dict[Path, str] = {}
+        self.params: dict[Path, dict[str, Param]] = {}  # each file's declared parameters
         self.models: dict[str, ET.Element] = {}
 
     def problem(self, file: str, pos: Pos, message: str) -> None:
@@ -86,7 +88,7 @@ class TreeWriter:
         self.ids[path] = tree_id
         element = ET.Element("BehaviorTree", {"ID": tree_id})
         self.trees.append(element)
-        params = declare_params(data.get("params"), file, self.diagnostics)
+        params = self.params[path] = declare_params(data.get("params"), file, self.diagnostics)
         model = ET.Element("SubTree", {"ID": tree_id})
         for param in params.values():
             port = ET.SubElement(model, "input_port", {"name": param.name})
@@ -186,7 +188,7 @@ class TreeWriter:
     def _subtree(self, body: YMap, attrs: dict[str, str], path: Path) -> ET.Element:
         target = (path.parent / str(body["file"])).resolve()
         tree_id = self.add_file(target)
-        inner = declare_params(load_yaml(target).get("params"), str(target), Diagnostics())
+        inner = self.params[target]
         for name, value in (body.get("params") or {}).items():
             attrs[name] = text(value, inner[name].type if name in inner else object)
         return ET.Element(catalog.SUBTREE_ID, {"ID": tree_id, **attrs})
