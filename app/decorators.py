@@ -68,6 +68,14 @@ class Delay(py_trees.decorators.Decorator):
         return self.decorated.status
 
 
+def _start_afresh(composite: py_trees.composites.Composite) -> None:
+    """What py_trees' composites do on a tick that starts them: every child back to INVALID, then initialise."""
+    for child in composite.children:
+        if child.status != Status.INVALID:
+            child.stop(Status.INVALID)
+    composite.initialise()
+
+
 class SequenceKeepingPlace(py_trees.composites.Sequence):
     """A sequence with memory that, after a child FAILED, resumes at that child on the next tick instead of
     the first (BT.CPP's SequenceWithMemory): the children before it, done once, are not done again. Being
@@ -79,10 +87,7 @@ class SequenceKeepingPlace(py_trees.composites.Sequence):
 
     def tick(self) -> Iterator[py_trees.behaviour.Behaviour]:
         if self.status != Status.RUNNING:
-            for child in self.children:
-                if child.status != Status.INVALID:
-                    child.stop(Status.INVALID)
-            self.initialise()
+            _start_afresh(self)
         index = self.resume_at
         for child in itertools.islice(self.children, index, None):
             self.current_child = child
@@ -120,10 +125,7 @@ class CountingParallel(py_trees.composites.Parallel):
 
     def tick(self) -> Iterator[py_trees.behaviour.Behaviour]:
         if self.status != Status.RUNNING:
-            for child in self.children:
-                if child.status != Status.INVALID:
-                    child.stop(Status.INVALID)
-            self.initialise()
+            _start_afresh(self)
         n = len(self.children)
         need, fatal = threshold(self.success_count, n), threshold(self.failure_count, n)
         for child in self.children:
