@@ -180,3 +180,29 @@ def test_a_relocalization_keeps_only_places_where_the_robot_can_be():
     pf.relocalize(scan)
     assert (pf.particles[:, 0] > 19.0).mean() >= 1 - 0.1 - 1e-9  # all but the share kept where they were
     b.close()
+
+
+def test_people_crowding_round_a_blocked_robot_do_not_make_it_look_lost():
+    """Beams that end in open space short of the map's walls met what the map lacks: the soak run's robot,
+    boxed in by walkers on GDC floor 3, scored 0.38 and relocalized to the far end of the floor."""
+    from hal.nav.recovery import LOST_FIT
+    here = Pose2D(10.0, 7.5, 0.0, "1")
+    b = lost_robot(load_building("default"), here, here)
+    pf, scan = b.robots[0].navigator.filter, b.robots[0].lidar.scan()
+    for _ in range(10):
+        pf.correct(scan)
+    rng = np.random.default_rng(1)
+
+    def crowded(share: float):
+        ranges = scan.ranges.copy()
+        k = int(len(ranges) * share)
+        start = (len(ranges) - k) // 2
+        ranges[start:start + k] = rng.uniform(0.4, 0.9, k)  # people half a metre to a metre ahead
+        return replace(scan, ranges=ranges)
+
+    for share in (0.3, 0.5, 0.7, 0.9):
+        assert pf.fit(crowded(share)) > LOST_FIT, share
+    for wrong in [Pose2D(10.0, 12.0, 0.0, "1"), Pose2D(10.0, 7.5, 1.0, "1"), Pose2D(30.0, 3.0, 0.0, "1")]:
+        pf.initialise(wrong, std=(0.05, 0.05, 0.02))
+        assert pf.fit(scan) < LOST_FIT and pf.fit(crowded(0.3)) < LOST_FIT, wrong
+    b.close()

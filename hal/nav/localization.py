@@ -25,6 +25,8 @@ from world.occupancy import OccupancyGrid
 
 LOST_RATIO = 0.6  # short-term over long-term scan fit below which the filter counts as lost
 OUTLIERS = 0.1  # share of beams the lost test leaves out: those on what the map does not have
+SHORT_MARGIN = 0.3  # metres: a beam ending this far off a wall, and before any, met what the map lacks
+MIN_JUDGED = 0.25  # share of a scan's beams that must meet the map for its fit to say anything
 KEEP = 0.1  # share of the particles a relocalization keeps where they were (in case it was not lost)
 CLUSTER = 1.0  # metres: particles this close belong to one hypothesis of the estimate
 SPREAD = (0.15, 0.15, 0.05)  # metres, metres, radians: particles around each relocalization hypothesis
@@ -188,16 +190,40 @@ class ParticleFilter:
 
     def fit(self, scan: LidarScan) -> float:
         """How well `scan` fits the map from the estimate, as a share of how a matching scan fits (about
-        1 when the robot is where the filter thinks; the same worst tenth of beams left out as for `lost`)."""
+        1 when the robot is where the filter thinks; the same worst tenth of beams left out as for `lost`).
+
+        Beams that end in open space short of the map's first wall along them met something the map
+        lacks, people crowding round a blocked robot most often: they are left out, for they say
+        nothing of where it is (from a wrong pose, beams cross walls instead). When they are most of
+        the scan, there is nothing to go by and the fit is 1."""
         usable = np.flatnonzero(np.isfinite(scan.ranges) & (scan.ranges < self.max_range))
         if len(usable) == 0:
             return 1.0  # nothing to go by: no reason to think it is lost
         pick = usable[np.linspace(0, len(usable) - 1, min(self.config.beams, len(usable))).astype(int)]
         pose, _ = self.estimate()
-        per_beam = self.beam_log_likelihood(scan.angles[pick], scan.ranges[pick],
-                                            np.array([[pose.x, pose.y, pose.theta]]))[0]
-        kept = max(1, int(len(per_beam) * (1.0 - OUTLIERS)))
-        return float(np.exp(np.sort(per_beam)[-kept:].mean(dtype=np.float64))) / self.good_fit
+        angles, ranges = scan.angles[pick], scan.ranges[pick]
+        per_beam = self.beam_log_likelihood(angles, ranges, np.array([[pose.x, pose.y, pose.theta]]))[0]
+        judged = per_beam[~self._ends_short(pose, angles, ranges, per_beam)]
+        if len(judged) < MIN_JUDGED * len(per_beam):
+            return 1.0
+        kept = max(1, int(len(judged) * (1.0 - OUTLIERS)))
+        return float(np.exp(np.sort(judged)[-kept:].mean(dtype=np.float64))) / self.good_fit
+
+    def _ends_short(self, pose: Pose2D, angles: np.ndarray, ranges: np.ndarray, per_beam: np.ndarray) -> np.ndarray:
+        """Which beams end off any wall with no wall of the map before their end (walking each beam
+        cell by cell from `pose`; unknown cells and the map's outside count as wall)."""
+        g, c = self.grid, self.config
+        off = c.z_hit * math.exp(-SHORT_MARGIN ** 2 / (2 * c.sigma_hit ** 2)) + c.z_rand / self.max_range
+        near_wall = math.log(off)
+        steps = np.arange(0.0, float(ranges.max()), g.resolution)
+        heading = angles + pose.theta
+        cols = np.floor((pose.x + np.cos(heading)[:, None] * steps - g.origin[0]) / g.resolution).astype(np.int64)
+        rows = np.floor((pose.y + np.sin(heading)[:, None] * steps - g.origin[1]) / g.resolution).astype(np.int64)
+        inside = (rows >= 0) & (cols >= 0) & (rows < g.rows) & (cols < g.cols)
+        wall = np.ones(rows.shape, dtype=bool)
+        wall[inside] = g.cells[rows[inside], cols[inside]] != 0
+        crosses = (wall & (steps[None, :] < (ranges - SHORT_MARGIN)[:, None])).any(axis=1)
+        return (per_beam < near_wall) & ~crosses
 
     @property
     def lost(self) -> bool:
