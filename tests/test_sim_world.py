@@ -61,6 +61,25 @@ def test_people_walk_their_routes_through_doors():
     b.close()
 
 
+def test_a_walker_a_robot_blocks_waits_then_turns_back():
+    """People wait for a robot in their way, but not for ever: the soak run's robot on GDC floor 3 stood
+    in a corridor between four walkers, each waiting for the others, for 17 minutes."""
+    from hal.sim.people import GIVE_WAY_AFTER
+    b = backend([("r", Pose2D(21.5, 7.9, 0.0, "2"))])  # on dan's way along the corridor to the lab
+    dan, robot = b.world.people["dan"], b.world.robot_poses["r"]
+    gap = []
+    for _ in range(900):
+        b.step(0.1)
+        gap.append(math.hypot(dan.x - robot.x, dan.y - robot.y))
+    gap = np.array(gap)
+    waited = np.flatnonzero(np.abs(np.diff(gap)) < 1e-9)  # steps he stood still
+    assert len(waited) and gap[waited[0]] < 1.0  # he came up to the robot and stopped
+    stood = np.split(waited, np.flatnonzero(np.diff(waited) > 1) + 1)[0]
+    assert GIVE_WAY_AFTER - 0.2 <= len(stood) * 0.1 <= GIVE_WAY_AFTER + 0.2  # then gave up waiting
+    assert gap[stood[-1] + 30] > gap[stood[-1]] + 2.0  # and walked back the way he came
+    b.close()
+
+
 def test_people_answer_where_their_office_neighbour_usually_is():
     events = []
     config = SimConfig(people=PeopleConfig(error_rate=0.0))

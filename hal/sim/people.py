@@ -25,6 +25,7 @@ from world.building import Building, Person
 from world.diagnostics import Diagnostic, LoadError
 
 WALK_SPEED = 0.8  # m/s
+GIVE_WAY_AFTER = 5.0  # seconds a walker waits for a robot in their way before turning back
 
 
 @dataclass
@@ -78,6 +79,7 @@ class SimPerson:
         self.busy_until = 0.0  # walking to a door stops the route for a while
         self.last_said = ""  # their last answer to a robot, for "did you say ...?"
         self.one_way = False  # walking off (walk_to): stop at the end instead of going round again
+        self.waiting_since: float | None = None  # when a robot in their way stopped them
 
     def walk_to(self, x: float, y: float) -> None:
         """Leave their route: walk straight to (x, y) and stay there."""
@@ -87,15 +89,29 @@ class SimPerson:
              ) -> None:
         """Walk on along the route, but not into a robot: `room(x, y, floor)` is the space between a
         person standing there and the nearest robot. A step that leaves none, and less than there was,
-        is not taken: people wait for a robot to pass."""
+        is not taken: people wait for a robot to pass. One that has not passed after GIVE_WAY_AFTER
+        seconds (it waits for them, or is stuck) they give up on: they walk their route the other way.
+        Otherwise a robot waiting in a corridor for the people waiting for it would wait for ever."""
         if not self.waypoints or now < self.busy_until:
             return
         before = (self.x, self.y, self.heading, self.next, self.waypoints)
         had = room(self.x, self.y, self.floor)
         self._walk(dt)
         left = room(self.x, self.y, self.floor)
-        if left < 0 and left < had:
-            self.x, self.y, self.heading, self.next, self.waypoints = before
+        if not (left < 0 and left < had):
+            self.waiting_since = None
+            return
+        self.x, self.y, self.heading, self.next, self.waypoints = before
+        if self.waiting_since is None:
+            self.waiting_since = now
+        elif now - self.waiting_since >= GIVE_WAY_AFTER - 1e-9 and not self.one_way:
+            self.waiting_since = None
+            self._turn_back()
+
+    def _turn_back(self) -> None:
+        """Walk the route the other way, first back to the waypoint they came from."""
+        n = len(self.waypoints)
+        self.waypoints, self.next = self.waypoints[::-1], (n - self.next) % n
 
     def _walk(self, dt: float) -> None:
         left = WALK_SPEED * dt
