@@ -200,8 +200,11 @@ def test_people_crowding_round_a_blocked_robot_do_not_make_it_look_lost():
         ranges[start:start + k] = rng.uniform(0.4, 0.9, k)  # people half a metre to a metre ahead
         return replace(scan, ranges=ranges)
 
-    for share in (0.3, 0.5, 0.7, 0.9):
+    for share in (0.3, 0.5, 0.7):
         assert pf.fit(crowded(share)) > LOST_FIT, share
+    # short nearly all round is more like a smaller place than it believes (the soak run again: a wrong
+    # relocalization into an open hall, while it stood in a corridor): every beam counts, and it is lost
+    assert pf.fit(crowded(0.9)) < LOST_FIT
     for wrong in [Pose2D(10.0, 12.0, 0.0, "1"), Pose2D(10.0, 7.5, 1.0, "1"), Pose2D(30.0, 3.0, 0.0, "1")]:
         pf.initialise(wrong, std=(0.05, 0.05, 0.02))
         assert pf.fit(scan) < LOST_FIT and pf.fit(crowded(0.3)) < LOST_FIT, wrong

@@ -26,7 +26,7 @@ from world.occupancy import OccupancyGrid
 LOST_RATIO = 0.6  # short-term over long-term scan fit below which the filter counts as lost
 OUTLIERS = 0.1  # share of beams the lost test leaves out: those on what the map does not have
 SHORT_MARGIN = 0.3  # metres: a beam ending this far off a wall, and before any, met what the map lacks
-MIN_JUDGED = 0.25  # share of a scan's beams that must meet the map for its fit to say anything
+MIN_JUDGED = 0.25  # share of a scan's beams that must meet the map for the short ones to be left out
 KEEP = 0.1  # share of the particles a relocalization keeps where they were (in case it was not lost)
 CLUSTER = 1.0  # metres: particles this close belong to one hypothesis of the estimate
 SPREAD = (0.15, 0.15, 0.05)  # metres, metres, radians: particles around each relocalization hypothesis
@@ -194,8 +194,8 @@ class ParticleFilter:
 
         Beams that end in open space short of the map's first wall along them met something the map
         lacks, people crowding round a blocked robot most often: they are left out, for they say
-        nothing of where it is (from a wrong pose, beams cross walls instead). When they are most of
-        the scan, there is nothing to go by and the fit is 1."""
+        nothing of where it is (from a wrong pose, beams cross walls instead), unless nearly every beam
+        is short: then it is more likely in a smaller place than it believes, and all of them count."""
         usable = np.flatnonzero(np.isfinite(scan.ranges) & (scan.ranges < self.max_range))
         if len(usable) == 0:
             return 1.0  # nothing to go by: no reason to think it is lost
@@ -205,7 +205,7 @@ class ParticleFilter:
         per_beam = self.beam_log_likelihood(angles, ranges, np.array([[pose.x, pose.y, pose.theta]]))[0]
         judged = per_beam[~self._ends_short(pose, angles, ranges, per_beam)]
         if len(judged) < MIN_JUDGED * len(per_beam):
-            return 1.0
+            judged = per_beam  # short nearly all round: more like a room smaller than it believes than a crowd
         kept = max(1, int(len(judged) * (1.0 - OUTLIERS)))
         return float(np.exp(np.sort(judged)[-kept:].mean(dtype=np.float64))) / self.good_fit
 
