@@ -122,6 +122,26 @@ def test_the_controller_makes_room_before_it_drives_when_touching_a_wall():
     assert clearances[-1] > 0.4 and pose.y > 2.8  # out of the tight spot and on its way north
 
 
+def test_the_controller_slows_down_near_what_the_lidar_sees_and_the_map_lacks():
+    """A person beside the way (who may step into it: the soak run's robot at 0.75 m/s touched a walker
+    crossing its path) slows it to `slow_speed`; walls as near do not."""
+    grid = room()
+    controller = DWAController()
+    path = np.column_stack([np.linspace(0.5, 7.5, 140), np.full(140, 4.0)])  # east along y = 4
+    pose, fast = Pose2D(1.0, 4.0, 0.0), Velocity(0.75, 0.0)
+    angles = np.linspace(-math.pi, math.pi, 360, endpoint=False)
+    ranges = np.full(360, math.inf)
+    clear_way = Costmap(grid)
+    clear_way.update(pose.x, pose.y, pose.theta, angles, ranges)
+    assert controller.command(pose, fast, path, clear_way).linear > 0.6  # 0.6 m from the north wall: full speed
+    beside = Costmap(grid)
+    ranges[int(np.argmin(np.abs(angles + 1.0)))] = 1.2  # something 1.2 m off, ahead to the right
+    beside.update(pose.x, pose.y, pose.theta, angles, ranges)
+    assert math.isinf(beside.seen_distance_at(5.0, 4.0, 1.3)) and beside.seen_distance_at(pose.x, pose.y, 1.3) < 1.25
+    slow = controller.command(pose, fast, path, beside)
+    assert 0.0 < slow.linear <= controller.config.slow_speed + 1e-9
+
+
 def test_particle_filter_finds_the_robot_from_a_wrong_guess():
     grid = room()
     truth = Pose2D(6.0, 3.5, 0.3)

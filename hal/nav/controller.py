@@ -34,6 +34,11 @@ class ControllerConfig:
     angular_samples: int = 21
     lookahead: float = 1.2  # metres along the path
     clearance: float = 0.02  # metres the robot keeps between its body and anything it sees
+    # Near what the lidar sees and the map lacks (people most of all, who move), it drives slowly: the
+    # window's rollouts take the world as standing still, and a person walks 0.8 m/s into them (Nav2's
+    # collision monitor has such a slowdown zone).
+    slow_within: float = 1.0  # metres between its body and something it sees
+    slow_speed: float = 0.3  # m/s
     room: float = 0.08  # metres of clearance beyond `clearance` it makes when boxed in close to something
     room_distance: float = 0.25  # and at most this far
     rotate_first: float = 0.9  # radians: turn on the spot before driving when the path is this far off
@@ -79,7 +84,9 @@ class DWAController:
         heading_error = wrap_angle(math.atan2(target[1] - pose.y, target[0] - pose.x) - pose.theta)
         if abs(heading_error) > c.rotate_first and math.hypot(target[0] - pose.x, target[1] - pose.y) > 0.05:
             return self._rotate(heading_error, velocity)
-        v, w, x, y, theta = self._rollouts(pose, velocity)
+        radius = costmap.config.robot_radius
+        seen = costmap.seen_distance_at(pose.x, pose.y, radius + c.slow_within) - radius
+        v, w, x, y, theta = self._rollouts(pose, velocity, c.slow_speed if seen < c.slow_within else None)
         clearance = costmap.distance_at(x, y)
         cost = costmap.cost_at(x, y)
         near_path = np.ascontiguousarray(path[nearest:nearest + 60], dtype=np.float64)
@@ -97,11 +104,13 @@ class DWAController:
         best = int(np.argmax(score))
         return Velocity(float(v[best]), float(w[best]))
 
-    def _rollouts(self, pose: Pose2D, velocity: Velocity) -> tuple[np.ndarray, ...]:
-        """Velocities in the dynamic window (v, w) and the poses along each rollout (x, y, theta)."""
+    def _rollouts(self, pose: Pose2D, velocity: Velocity, top: float | None = None) -> tuple[np.ndarray, ...]:
+        """Velocities in the dynamic window (v, w), at most `top` m/s forward if given, and the poses
+        along each rollout (x, y, theta)."""
         c, lim = self.config, self.config.limits
         dv, dw = lim.linear_accel * c.period, lim.angular_accel * c.period
-        v, w = _window(max(0.0, velocity.linear - dv), min(lim.max_linear, velocity.linear + dv), c.linear_samples,
+        fastest = min(lim.max_linear, velocity.linear + dv, lim.max_linear if top is None else top)
+        v, w = _window(min(max(0.0, velocity.linear - dv), fastest), fastest, c.linear_samples,
                        max(-lim.max_angular, velocity.angular - dw), min(lim.max_angular, velocity.angular + dw),
                        c.angular_samples)
         x, y, theta = _rollouts(pose.x, pose.y, pose.theta, v, w, c.period, int(round(c.horizon / c.period)))

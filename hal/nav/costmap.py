@@ -194,3 +194,17 @@ class Costmap:
         """Metres from map points to the nearest wall or marked obstacle (0 outside the map)."""
         g = self.grid
         return self.near.at_points(self.static_distance, self.near.distance, x, y, g.origin[:2], g.resolution, 0.0)
+
+    def seen_distance_at(self, x: float, y: float, within: float) -> float:
+        """Metres from a map point to the nearest cell the lidar marked (a person, a robot: what the map
+        lacks) if one is within `within` metres; inf otherwise."""
+        g = self.grid
+        row, col = g.cell_of(x, y)
+        k = int(math.ceil(within / g.resolution))
+        r0, c0 = max(row - k, 0), max(col - k, 0)
+        rows, cols = np.nonzero(self.obstacles[r0:max(row + k + 1, 0), c0:max(col + k + 1, 0)])
+        if len(rows) == 0:
+            return math.inf
+        nearest = float(np.hypot(g.origin[0] + (c0 + cols + 0.5) * g.resolution - x,
+                                 g.origin[1] + (r0 + rows + 0.5) * g.resolution - y).min())
+        return nearest if nearest <= within else math.inf
