@@ -166,6 +166,7 @@ def soak(hours: float, every: float, seed: int) -> dict:
         "faults_injected": len(starts), "faults_by_kind": dict(Counter(w for _, w in starts)),
         "recovered": recovered, "recovery_events": dict(how),
         "collisions": safety.safety.collisions, "touches": safety.safety.touches,
+        "collisions_at": [[t, what] for t, _, what in safety.safety.where],
         "closest_wall_m": round(safety.safety.wall_m, 3), "closest_person_m": round(safety.safety.person_m, 3),
         "mission_failures": int(result.outcome != "succeeded"),
         "stops_skipped": sum(1 for _, k, _ in seen if k == "skipped"),
