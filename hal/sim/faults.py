@@ -203,7 +203,7 @@ class FaultInjector:
 
     def _somewhere(self, robot: SimRobot, location: str) -> Pose2D:
         """A free spot in `location` (or in a random room on the robot's floor other than its own),
-        nearest its centre, clear of walls and people, turned a random way."""
+        nearest its centre, clear of walls and people by the room to stop, turned a random way."""
         b = self.world.building
         here = self.world.robot_poses[robot.name]
         if not location:
@@ -213,7 +213,9 @@ class FaultInjector:
         floor = b.locations[location].floor
         cx, cy = b.locations[location].centre
         grid, clear = b.floors[floor].grid, self.world.clear[floor]
-        room = bodies.ROBOT_RADIUS + 0.15
+        # Set down with room to stop: it drives on as it was when carried off, and from 0.75 m/s at
+        # 1 m/s^2 a base needs 0.28 m to stop (nearer a wall, the fault's own bump would count).
+        room = bodies.ROBOT_RADIUS + 0.45
         for ring in range(0, 40):
             for k in range(max(1, 6 * ring)):
                 a = 2 * math.pi * k / max(1, 6 * ring)
