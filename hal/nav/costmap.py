@@ -79,6 +79,7 @@ class StaticCosts:
         for layer in (self.blocked, self.distance, self.cost):
             layer.flags.writeable = False
         self._regions: np.ndarray | None = None
+        self._main_region: int | None = None
         self.derived: dict[str, object] = {}  # what planners compute once from these costs (A*'s landmarks)
 
     @property
@@ -90,6 +91,15 @@ class StaticCosts:
                 free = (self.cost < INSCRIBED).astype(np.uint8)
                 self._regions = cv2.connectedComponents(free, connectivity=8)[1]
         return self._regions
+
+    @property
+    def main_region(self) -> int:
+        """The label of the largest region: the floor's driveable part (others are pockets the map
+        leaves free that a robot could never have driven into)."""
+        with made_once:
+            if self._main_region is None:
+                self._main_region = int(np.argmax(np.bincount(self.regions.ravel())[1:])) + 1
+        return self._main_region
 
 
 def static_costs(grid: OccupancyGrid, config: CostmapConfig) -> StaticCosts:

@@ -253,7 +253,6 @@ def where_it_fits(costmap: Costmap, graph: GridGraph | None) -> Callable[[float,
     """Whether the robot can be at (x, y) by the static map: where the planner can start from, in the
     floor's driveable part (the largest the map joins up): not a pocket it could never have driven into."""
     grid = costmap.grid
-    main: list[int] = []  # its label, found when first asked
     near = int(ESCAPE / grid.resolution)
 
     def fits(x: float, y: float) -> bool:
@@ -265,9 +264,7 @@ def where_it_fits(costmap: Costmap, graph: GridGraph | None) -> Callable[[float,
         if graph is None and not np.isfinite(costmap.static_cost[row, col]):
             return False
         regions = costmap.shared.regions
-        if not main:
-            main.append(int(np.argmax(np.bincount(regions.ravel())[1:])) + 1)
         box = regions[max(row - near, 0):row + near + 1, max(col - near, 0):col + near + 1]
-        return bool(np.any(box == main[0]))
+        return bool(np.any(box == costmap.shared.main_region))
 
     return fits
