@@ -109,7 +109,7 @@ class DWAController:
         along each rollout (x, y, theta)."""
         c, lim = self.config, self.config.limits
         dv, dw = lim.linear_accel * c.period, lim.angular_accel * c.period
-        fastest = min(lim.max_linear, velocity.linear + dv, lim.max_linear if top is None else top)
+        fastest = min(lim.max_linear, velocity.linear + dv, math.inf if top is None else top)
         v, w = _window(min(max(0.0, velocity.linear - dv), fastest), fastest, c.linear_samples,
                        max(-lim.max_angular, velocity.angular - dw), min(lim.max_angular, velocity.angular + dw),
                        c.angular_samples)
