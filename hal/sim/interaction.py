@@ -57,7 +57,8 @@ def converse(world: SimWorld, robot: str, question: Question, timeout: float, ch
 
 
 def listener(world: SimWorld, pose: Pose2D, question: Question) -> SimPerson | None:
-    """Who answers: the nearest person (by name, on ties) who hears the question, or the one it is to."""
+    """Who answers: the nearest person (by name, on ties) who hears the question, or the one it is to;
+    asked to open a door, the one of them nearest the door (who can reach it, if anyone can)."""
     cfg, building = world.config.people, world.building
 
     def heard_by(p: SimPerson) -> bool:
@@ -66,7 +67,10 @@ def listener(world: SimWorld, pose: Pose2D, question: Question) -> SimPerson | N
         return hears(building, world.door_open, pose, p.floor, p.x, p.y, cfg.hearing_range)
 
     near = [p for p in world.people.values() if (not question.to or p.name == question.to) and heard_by(p)]
-    return min(near, key=lambda p: (math.hypot(p.x - pose.x, p.y - pose.y), p.name), default=None)
+    x, y = pose.x, pose.y
+    if question.kind == "open_door" and question.about in building.doors:
+        x, y = building.doors[question.about].centre
+    return min(near, key=lambda p: (math.hypot(p.x - x, p.y - y), p.name), default=None)
 
 
 def walk_away(world: SimWorld, person: SimPerson, robot: Pose2D, reach: float = 8.0) -> None:
