@@ -73,7 +73,18 @@ class Navigate(Skill):
                                                                           ANSWER_TIMEOUT)
             self.emit("asked", text=WHERE_AM_I, question="where_am_i", channel="voice")
             return Status.RUNNING
+        if waiting == Status.FAILURE:
+            self._observe_where()
         return waiting if waiting is not None else self.arrived()
+
+    def _observe_where(self) -> None:
+        """A goal failed: say where the localization puts the robot, when that is not where the knowledge
+        base has it. A robot carried off (and relocalized) or one that drove a way of its own is elsewhere
+        than the plan assumed, and a plan made again from the old place would send it the same failing way."""
+        pose = self.navigator().pose()
+        where = self.building().location_at(pose.x, pose.y, pose.floor)
+        if where is not None and where != self.here():
+            self.context.observe(atom("loc", term(where)))
 
     def _told(self) -> Status:
         """The answer to "which room is this?": start the filter over that room, and go on."""

@@ -111,6 +111,26 @@ def test_a_kidnapped_robot_finds_it_is_lost_relocalizes_in_place_and_delivers():
     assert events(trace, "action", action="deliver(alice,coffee)", event="done")
 
 
+def test_a_robot_carried_off_plans_again_from_where_it_relocalized_not_from_where_it_was():
+    """The soak run's robot, carried from one part of GDC floor 3 to another, relocalized right but kept
+    replanning from the room it had been taken from, and failed the same way until the patrol ended."""
+    outcome, _, trace, _ = run(MISSIONS / "delivery_kidnapped_behind_a_door.yaml")
+    assert outcome == "succeeded"
+    (carried, _), = events(trace, "fault", fault="kidnap")
+    (jammed, _), = events(trace, "fault", fault="door_jam")
+    (found, recovered), = events(trace, "nav", event="recovered")
+    assert carried < found and recovered["fit"] > 0.9 and jammed < found + 20  # shut just after it found itself
+    (failed, action), = events(trace, "action", action="approach(d1_101)", event="failed")
+    assert "no path" in action["reason"]
+    assert events(trace, "observe", fluents=["loc(l1_lab)"])[0][0] == failed  # where its localization put it
+    replan = [e for t, e in trace.events("replan") if t >= failed][0]
+    assert replan["plan"][0] == "approach(d1_lab)"  # from the lab, not from the corridor it was carried from
+    assert events(trace, "door_jammed", door="d1_lab")
+    assert events(trace, "action", action="gothrough(d1_103_lab)", event="done")
+    assert events(trace, "action", action="deliver(alice,coffee)", event="done")
+    assert stopped_at_the_end(trace)
+
+
 def test_a_jammed_door_is_given_up_on_and_the_robot_goes_round_by_another():
     outcome, _, trace, _ = run(MISSIONS / "delivery_door_jammed.yaml")
     assert outcome == "succeeded"
