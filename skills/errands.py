@@ -57,6 +57,11 @@ class OpenDoor(Asking, tag="open_door"):
         self._agreed_at = self.context.clock.now()
         return Status.RUNNING
 
+    def unanswered(self, reason: str) -> Status:
+        if reason == "nobody answered":  # nobody near it to open it: for this errand, the planner goes another way
+            self.context.observe(atom("unattended", term(self.get_input("door"))))
+        return super().unanswered(reason)
+
 
 class CollectMail(Asking, tag="collect_mail"):
     """Ask a person for their mail. Nobody answering means they are not here."""

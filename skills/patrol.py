@@ -149,6 +149,7 @@ class Patrol(ExecutePlan, tag="patrol"):
         """Plan afresh for the next goal."""
         self.rest, self.fresh, self.failures, self.child, self.planned = [], False, 0, None, False
         self.done_before = len(self.done)
+        self.context.require_planner(self.TAG).knowledge.forget("unattended")  # someone may be near them now
 
     def _finished(self) -> Status:
         self._set_output("visits", self.visits)

@@ -148,6 +148,7 @@ class ExecutePlan(_GoalSkill, tag="execute_plan"):
         self.action = ""
         self.started = 0.0
         self.actions = {**DEFAULT_ACTIONS, **self.context.actions, **(self.get_input("actions") or {})}
+        self.context.require_planner(self.TAG).knowledge.forget("unattended")  # doors nobody opened: another errand
         battery = getattr(self.context.robot, "battery", None)
         if battery is not None and self.context.gauge.last is None:  # what later readings are checked against
             self.context.gauge.read(battery.level(), self.context.clock.now(), battery.charging())

@@ -140,6 +140,17 @@ def test_a_jammed_door_is_given_up_on_and_the_robot_goes_round_by_another():
     assert not [e for t, e in trace.events("action") if t > tried and e["action"] == "opendoor(d1_lab)"]
 
 
+def test_a_door_nobody_answers_for_is_asked_about_once_then_the_robot_goes_another_way():
+    outcome, _, trace, _ = run(MISSIONS / "delivery_nobody_at_the_door.yaml")
+    assert outcome == "succeeded"
+    asked = [e for _, e in trace.events("action") if e["action"] == "opendoor(d1_lab)" and e["event"] == "failed"]
+    assert [e["reason"] for e in asked] == ["nobody answered"]  # once, not until max_failures
+    (failed, _), = events(trace, "observe", fluents=["unattended(d1_lab)"])
+    replan = [e for t, e in trace.events("replan") if t >= failed][0]
+    assert "opendoor(d1_lab)" not in replan["plan"] and "gothrough(d1_103_lab)" in replan["plan"]
+    assert events(trace, "action", action="deliver(alice,coffee)", event="done")
+
+
 def test_an_elevator_out_of_service_is_reported_when_there_is_no_other():
     outcome, reason, trace, _ = run(DELIVERY, "elevator_out@0:elev_east", overrides={"person": "carol"})
     assert outcome == "failed"

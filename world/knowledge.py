@@ -58,6 +58,10 @@ class KnowledgeBase:
     def location(self) -> str | None:
         return self._argument("loc")
 
+    def forget(self, name: str) -> None:
+        """Drop every fluent `name(...)`: what holds only for the errand at hand (`unattended`)."""
+        self.state = {f for f in self.state if not f.startswith(name + "(")}
+
     def battery(self) -> int | None:
         level = self._argument("battery")
         return None if level is None else int(level)

@@ -147,6 +147,7 @@ holds(open(D), t) :- occurs(opendoor(D), t).
 :- occurs(opendoor(D), t), holds(open(D), t - 1).
 :- occurs(opendoor(D), t), locked(D).
 :- occurs(opendoor(D), t), holds(jammed(D), t - 1).  % someone tried it and it would not give
+:- occurs(opendoor(D), t), holds(unattended(D), t - 1).  % asked, and nobody near answered (this errand)
 
 % callelevator(E, Dir): from the landing, facing the elevator's door; the door opens. A door
 % already open (held for a robot that just left the cab) may be called too: the call says which
