@@ -23,7 +23,8 @@ FIGURE4 = Path(__file__).parent / "buildings" / "figure4.yaml"
 GDC3 = ROOT.parent / "shared" / "data" / "utexas_gdc" / "maps" / "real" / "3" / "3.yaml"
 
 
-def test_person_and_start_place_people_and_the_robot(capsys, tmp_path):
+def test_person_and_start_place_people_and_the_robot(capsys, tmp_path, monkeypatch):
+    monkeypatch.setenv("COLUMNS", "120")  # the summary wraps at the terminal's width (pytest-xdist's workers: 80)
     plot = tmp_path / "route.png"
     code = main(["run", str(DELIVERY), "--building", str(FIGURE4), "--person", "zoe@o3", "--set", "person=zoe",
                  "--start", "o1", "--plot", str(plot)])
