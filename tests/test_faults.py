@@ -178,6 +178,22 @@ def test_a_person_who_walks_away_mid_question_is_asked_again():
     assert events(trace, "action", action="deliver(alice,coffee)", event="done")
 
 
+def test_a_jammed_door_given_a_time_is_freed_as_it_was():
+    faults = [parse_fault("door_jam@1:d1_lab,seconds=2"), parse_fault("door_jam@1:d1_103_lab")]
+    runner = Runner(load_mission(ROOT / "missions" / "square.yaml", faults=faults))
+    world = runner.backend.world
+    for _ in range(25):
+        runner.tick()
+    assert not world.door_open["d1_lab"] and world.jammed == {"d1_lab", "d1_103_lab"}
+    for _ in range(15):
+        runner.tick()
+    assert world.door_open["d1_lab"] and world.jammed == {"d1_103_lab"}  # open again, as before; the other for good
+    assert not world.door_open["d1_103_lab"]
+    result = runner.run()
+    ends = [e for _, e in result.trace.events("fault") if e["event"] == "end"]
+    assert [e["fault"] for e in ends] == ["door_jam"]
+
+
 def test_a_glitching_battery_reading_is_not_believed():
     outcome, _, trace, _ = run(DELIVERY, "battery_glitch@5:40,reading=0")
     assert outcome == "succeeded"

@@ -42,7 +42,8 @@ KINDS: dict[str, tuple[Param, ...]] = {
     "odometry_slip": (Param("seconds", float, 5.0, "how long the wheels slip"),
                       Param("slip", float, 0.3, "share of the motion the odometry counts that does not happen")),
     "kidnap": (Param("location", str, "", "where the robot is carried (default: a random room on its floor)"),),
-    "door_jam": (Param("door", str, None, "the door that jams shut"),),
+    "door_jam": (Param("door", str, None, "the door that jams shut"),
+                 Param("seconds", float, FOREVER, "until it is freed, as it was (default: to the end)")),
     "elevator_out": (Param("elevator", str, None, "the elevator taken out of service"),
                      Param("seconds", float, FOREVER, "for how long (default: to the end)")),
     "person_wrong": (Param("person", str, None, "who answers wrongly"),
@@ -185,8 +186,15 @@ class FaultInjector:
             more = {"to": [round(pose.x, 2), round(pose.y, 2), pose.floor]}
             world.teleport_robot(robot.name, pose)
         elif fault.kind == "door_jam":
-            world.jammed.add(fault.arg("door"))
-            world.set_door(fault.arg("door"), False, by="fault")
+            door, was_open = fault.arg("door"), world.door_open[fault.arg("door")]
+            world.jammed.add(door)
+            world.set_door(door, False, by="fault")
+
+            def freed() -> None:
+                world.jammed.discard(door)
+                world.set_door(door, was_open, by="fault")
+
+            self._lasting(fault, freed)
         elif fault.kind == "elevator_out":
             name = fault.arg("elevator")
             self.backend.elevators.out_of_service.add(name)
