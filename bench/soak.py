@@ -6,9 +6,11 @@ the battery runs low) on maps/real/3 with a people file this script writes (a ch
 the BWI lab, and six people walking between rooms through doors), people doing things near the
 robot every minute (world: activities, with the activity-recognition tree the patrol runs), and a
 fault every `--every` seconds on average, drawn with the seed from the kinds a patrol meets: lidar
-dropout and phantom returns, odometry slip, kidnapping, a door that jams, a battery reading that
-glitches. (The kinds about people answering, elevators and SIGKILL have their scenarios in
-tests/test_faults.py and tests/test_resume.py: a patrol of one floor asks nobody anything.)
+dropout and phantom returns, odometry slip, kidnapping, a door that jams (until someone frees it,
+10 to 60 minutes later: a door of GDC floor 3 jammed for good can cut the floor in two, the
+charger on one side and a kidnapped robot on the other), a battery reading that glitches. (The
+kinds about people answering, elevators and SIGKILL have their scenarios in tests/test_faults.py
+and tests/test_resume.py: a patrol of one floor asks nobody anything.)
 
 What it records:
 - faults_injected, and recovered: a fault is recovered when the robot reaches a goal again before
@@ -93,7 +95,7 @@ def draw_faults(rng: np.random.Generator, seconds: float, every: float, doors: l
         elif kind == "odometry_slip":
             args = {"seconds": round(float(rng.uniform(5, 20)), 1), "slip": round(float(rng.uniform(0.2, 0.5)), 2)}
         elif kind == "door_jam":
-            args = {"door": doors[int(rng.integers(len(doors)))]}
+            args = {"door": doors[int(rng.integers(len(doors)))], "seconds": round(float(rng.uniform(600, 3600)), 1)}
         elif kind == "battery_glitch":
             args = {"seconds": round(float(rng.uniform(5, 30)), 1), "reading": float(rng.choice([0.0, 5.0, 99.0]))}
         faults.append(make_fault(kind, round(t, 1), args))
