@@ -67,17 +67,19 @@ def main() -> int:
     serial = sweep_with(SerialPool(), jobs)
     serial_wall = time.perf_counter() - started
 
-    started = time.perf_counter()
-    pool = RayPool(workers=args.workers)
-    try:
-        ray_start = pool.start_seconds
-        distributed = sweep_with(pool, jobs)
-    finally:
-        pool.close()
-    ray_wall = time.perf_counter() - started
-
+    # The running cluster's head is started first (idle until its turn, not timed): Ray keeps the first
+    # authentication token a process uses, so the local Ray must take the head's token too.
     head = start_ray_head(cpus=args.workers)
     try:
+        started = time.perf_counter()
+        pool = RayPool(workers=args.workers)
+        try:
+            ray_start = pool.start_seconds
+            distributed = sweep_with(pool, jobs)
+        finally:
+            pool.close()
+        ray_wall = time.perf_counter() - started
+
         started = time.perf_counter()
         pool = RayPool(address=head.address)
         try:
