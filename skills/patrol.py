@@ -147,9 +147,8 @@ class Patrol(ExecutePlan, tag="patrol"):
 
     def _again(self) -> None:
         """Plan afresh for the next goal."""
-        self.rest, self.fresh, self.failures, self.child, self.planned = [], False, 0, None, False
+        self._begin_goal()
         self.done_before = len(self.done)
-        self.context.require_planner(self.TAG).knowledge.forget("unattended")  # someone may be near them now
 
     def _finished(self) -> Status:
         self._set_output("visits", self.visits)

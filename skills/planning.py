@@ -138,20 +138,25 @@ class ExecutePlan(_GoalSkill, tag="execute_plan"):
     }
 
     def initialise(self) -> None:
+        self._begin_goal()
+        self.replans = 0
+        self.done: list[str] = []
+        self.action = ""
+        self.started = 0.0
+        self.actions = {**DEFAULT_ACTIONS, **self.context.actions, **(self.get_input("actions") or {})}
+        battery = getattr(self.context.robot, "battery", None)
+        if battery is not None and self.context.gauge.last is None:  # what later readings are checked against
+            self.context.gauge.read(battery.level(), self.context.clock.now(), battery.charging())
+
+    def _begin_goal(self) -> None:
+        """Start on a goal: its given plan (if any), no failures yet, and doors nobody opened for the
+        last errand worth asking about again."""
         self.rest: list[str] = self.initial_plan()
         self.fresh = bool(self.rest)  # a given plan is checked before its first action
         self.planned = self.fresh  # whether a plan for this goal was given or made (else the next is the first)
         self.failures = 0
-        self.replans = 0
-        self.done: list[str] = []
         self.child: Skill | None = None
-        self.action = ""
-        self.started = 0.0
-        self.actions = {**DEFAULT_ACTIONS, **self.context.actions, **(self.get_input("actions") or {})}
-        self.context.require_planner(self.TAG).knowledge.forget("unattended")  # doors nobody opened: another errand
-        battery = getattr(self.context.robot, "battery", None)
-        if battery is not None and self.context.gauge.last is None:  # what later readings are checked against
-            self.context.gauge.read(battery.level(), self.context.clock.now(), battery.charging())
+        self.context.require_planner(self.TAG).knowledge.forget("unattended")
 
     # -- the loop ------------------------------------------------------------------------------
 

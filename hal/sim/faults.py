@@ -186,7 +186,8 @@ class FaultInjector:
             more = {"to": [round(pose.x, 2), round(pose.y, 2), pose.floor]}
             world.teleport_robot(robot.name, pose)
         elif fault.kind == "door_jam":
-            door, was_open = fault.arg("door"), world.door_open[fault.arg("door")]
+            door = fault.arg("door")
+            was_open = world.door_open[door]
             world.jammed.add(door)
             world.set_door(door, False, by="fault")
 
