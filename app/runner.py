@@ -28,7 +28,7 @@ from app.summary import Summary
 from app.trace import Trace, TraceRecorder
 from hal.backends import BACKENDS
 from hal.clock import Clock, SimClock
-from hal.interfaces import Backend, Pose2D, Robot
+from hal.interfaces import Backend, Navigator, Pose2D, Robot
 from perception.doors import see_doors
 from skills.context import Context, Progress
 from world.building import Building
@@ -64,6 +64,14 @@ def knowledge_at(mission: Mission, building: Building, pose: Pose2D) -> Knowledg
     near = [t.name for t in things(building) if t.floor == pose.floor
             and math.hypot(t.pose.x - pose.x, t.pose.y - pose.y) <= NEAR]
     return mission.knowledge.knowledge_base(building, here, near[0] if near else None)
+
+
+def out_of_reach(building: Building, navigator: Navigator) -> list[tuple[str, str]]:
+    """(door, side) of every door but an elevator's whose approach point on that side the robot's
+    navigation cannot drive to: told to the planner, so that it plans no way its navigation refuses."""
+    elevator_doors = {s.door for e in building.elevators.values() for s in e.stops.values()}
+    return [(door.name, side) for door in building.doors.values() if door.name not in elevator_doors
+            for side, at in sorted(door.approach.items()) if not navigator.can_reach(door.floor, at.x, at.y)]
 
 
 class MissionAborted(Exception):
@@ -161,7 +169,8 @@ class Runner:
         # gives the same plans (and the same trace); on a real robot a plan must come in time.
         conflicts = PLANNER_CONFLICTS if isinstance(self.clock, SimClock) else None
         self.context.planner = Planner(building, self.context.knowledge, emit=self.emit, timings=timings,
-                                       conflicts=conflicts)
+                                       conflicts=conflicts,
+                                       out_of_reach=out_of_reach(building, self.robots[0].navigator))
 
     def unknown_names(self) -> list[Diagnostic]:
         """Goals written in the tree that name nothing in the building or the knowledge base, found

@@ -86,6 +86,8 @@ class Summary:
             self.patrolled = f"visited {event.get('visits', 0)} of {event.get('stops', 0)} stops"
             if event.get("skipped"):
                 self.patrolled += f" (skipped {', '.join(event['skipped'])})"
+            if event.get("out_of_reach"):
+                self.patrolled += f"; left out (the robot cannot drive to them): {', '.join(event['out_of_reach'])}"
         elif kind == "learned_data_unreadable":
             self.notes.append(f"{event.get('file', '')} could not be read ({event.get('reason', '')}); kept as "
                               f"{event.get('kept_as', '')}, and learning started again")

@@ -185,6 +185,11 @@ class Navigator(Protocol):
         as an operator's initial pose."""
         ...
 
+    def can_reach(self, floor: str, x: float, y: float) -> bool:
+        """Whether its map lets it be driven to (x, y) on `floor` (False: a place its planner can never
+        reach, such as a room whose doorways the map leaves narrower than the robot)."""
+        ...
+
 
 class Lidar(Protocol):
     def scan(self) -> LidarScan:

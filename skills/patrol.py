@@ -9,6 +9,8 @@ patrols every door of the building it can reach that is not an elevator's, floor
 
 from __future__ import annotations
 
+from collections.abc import Collection
+
 from py_trees.common import Status
 
 from perception.people import detect_people
@@ -19,12 +21,14 @@ from world.facts import atom, term
 from world.planner import Plan
 
 
-def patrol_doors(building: Building, start: str | None = None) -> list[str]:
-    """Every door but the elevators' (that can be reached from `start`), floor by floor, along each
-    floor from left to right."""
+def patrol_doors(building: Building, start: str | None = None,
+                 out_of_reach: Collection[tuple[str, str]] = ()) -> list[str]:
+    """Every door but the elevators' (that can be reached from `start`, on a side the robot can drive
+    to), floor by floor, along each floor from left to right."""
     elevator_doors = {s.door for e in building.elevators.values() for s in e.stops.values()}
     joined = building.reachable_from(start) if start is not None else set(building.locations)
-    doors = [d for d in building.doors.values() if d.name not in elevator_doors and joined & set(d.locations)]
+    doors = [d for d in building.doors.values() if d.name not in elevator_doors
+             and any(side in joined and (d.name, side) not in out_of_reach for side in d.locations)]
     return [d.name for d in sorted(doors, key=lambda d: (d.floor, d.centre[0], d.centre[1], d.name))]
 
 
@@ -59,14 +63,20 @@ class Patrol(ExecutePlan, tag="patrol"):
         building = self.context.building
         assert building is not None
         here = self.context.knowledge.location() if self.context.knowledge is not None else None
-        self.targets = list(self.get_input("targets") or patrol_doors(building, here))
+        planner = self.context.planner
+        out_of_reach = set(planner.out_of_reach) if planner is not None else set()
+        self.targets = list(self.get_input("targets") or patrol_doors(building, here, out_of_reach))
+        # doors it cannot drive to on any side: said once, not skipped round after round
+        self.out_of_reach = [] if self.get_input("targets") else \
+            [d for d in patrol_doors(building, here) if d not in self.targets]
         self.index, self.round, self.visits, self.seen = 0, 1, 0, 0
         self.skipped: list[tuple[str, str]] = []  # (stop, why)
         self.skips_in_a_row, self.done_before = 0, 0
         self.recharging = False
         self.watch_until: float | None = None
         self.started_at = self.context.clock.now()
-        self.emit("patrol", targets=self.targets, rounds=self.get_input("rounds"))
+        self.emit("patrol", targets=self.targets, rounds=self.get_input("rounds"),
+                  **({"out_of_reach": self.out_of_reach} if self.out_of_reach else {}))
 
     def initial_plan(self) -> list[str]:
         return []
@@ -156,7 +166,8 @@ class Patrol(ExecutePlan, tag="patrol"):
         self._publish()
         stops = self.visits + len(self.skipped)
         self.emit("patrol_done", visits=self.visits, stops=stops, rounds=self.round - (self.index == 0),
-                  people_seen=self.seen, skipped=[s for s, _ in self.skipped])
+                  people_seen=self.seen, skipped=[s for s, _ in self.skipped],
+                  **({"out_of_reach": self.out_of_reach} if self.out_of_reach else {}))
         if self.skipped:
             self.context.fell_short(f"visited {self.visits} of {stops} stops; skipped "
                                     + ", ".join(f"{s} ({why})" for s, why in self.skipped))

@@ -32,7 +32,7 @@ import clingo
 
 from world.building import Building
 from world.diagnostics import nearest
-from world.facts import building_facts
+from world.facts import atom, building_facts, term
 from world.knowledge import KnowledgeBase
 from world.search import Budget, Search
 
@@ -151,10 +151,12 @@ def _plan_of(symbols: Sequence[clingo.Symbol], horizon: int, **fields: Any) -> P
 class Planner:
     def __init__(self, building: Building, knowledge: KnowledgeBase, max_horizon: int = 30,
                  time_limit: float = 10.0, slack: int = 2, emit: Emit | None = None, timings: bool = True,
-                 conflicts: int | None = None):
+                 conflicts: int | None = None, out_of_reach: Iterable[tuple[str, str]] = ()):
         """`time_limit`: wall seconds per call (a real robot); `conflicts`, when given, replaces it with a
-        deterministic budget of solver conflicts per call (the simulation: same trace on any machine)."""
+        deterministic budget of solver conflicts per call (the simulation: same trace on any machine).
+        `out_of_reach`: (door, side) whose approach point the robot's navigation cannot drive to."""
         self.building, self.knowledge = building, knowledge
+        self.out_of_reach = sorted(out_of_reach)
         self.max_horizon, self.time_limit, self.slack = max_horizon, time_limit, slack
         self.conflicts = conflicts
         self.emit = emit or (lambda event: None)
@@ -165,7 +167,8 @@ class Planner:
         return Budget.deterministic(self.conflicts) if self.conflicts is not None else Budget(self.time_limit)
 
     def _facts(self, *extra: str) -> list[str]:
-        return [*building_facts(self.building, self.knowledge.learned), *self.knowledge.facts(), *extra]
+        return [*building_facts(self.building, self.knowledge.learned), *self.knowledge.facts(),
+                *(atom("out_of_reach", term(door), term(side)) for door, side in self.out_of_reach), *extra]
 
     def _record(self, call: str, goal: Any, started: float, **details: Any) -> float:
         seconds = time.perf_counter() - started

@@ -22,9 +22,9 @@ from hal.interfaces import Base, Lidar, NavigationFeedback, Pose2D, Velocity, wr
 from hal.nav.astar import landmarks_of, plan_astar
 from hal.nav.astar import refusal as astar_refusal
 from hal.nav.controller import ControllerConfig, DWAController
-from hal.nav.costmap import INSCRIBED, Costmap, CostmapConfig
+from hal.nav.costmap import INSCRIBED, Costmap, CostmapConfig, static_costs
 from hal.nav.localization import LocalizationConfig, ParticleFilter
-from hal.nav.planner import ESCAPE, GridGraph, Plan, nearest, plan_dijkstra, thinned, where_it_fits
+from hal.nav.planner import ESCAPE, GridGraph, Plan, in_driveable_part, nearest, plan_dijkstra, thinned, where_it_fits
 from hal.nav.planner import refusal as dijkstra_refusal
 from hal.nav.recovery import Recovering, Recovery
 from hal.nav.shared import per_map
@@ -149,6 +149,11 @@ class Navigator(Recovering):
         """Start the filter again around `pose`, where the robot is now (an operator's initial pose)."""
         self.filter.initialise(Pose2D(pose.x, pose.y, pose.theta, self.floor), std=std)
         self._odom = self._odom_now = self.base.odometry().pose
+
+    def can_reach(self, floor: str, x: float, y: float) -> bool:
+        """Whether its map lets it drive to (x, y) on `floor` from the floor's driveable part."""
+        grid = self.building.floors[floor].grid
+        return in_driveable_part(grid, static_costs(grid, self.config.costmap), x, y)
 
     @property
     def blocked(self) -> bool:

@@ -18,7 +18,7 @@ import numpy as np
 from scipy.sparse import csr_matrix
 from scipy.sparse.csgraph import dijkstra
 
-from hal.nav.costmap import ESCAPE, INSCRIBED, Costmap
+from hal.nav.costmap import ESCAPE, INSCRIBED, Costmap, StaticCosts
 from world.occupancy import OccupancyGrid
 
 STEPS = ((0, 1), (1, 0), (1, 1), (1, -1))  # each undirected 8-neighbour step once
@@ -249,22 +249,27 @@ def thinned(points: np.ndarray, spacing: float) -> list[tuple[float, float]]:
     return [(round(float(x), 2), round(float(y), 2)) for x, y in points[keep]]
 
 
+def in_driveable_part(grid: OccupancyGrid, shared: StaticCosts, x: float, y: float) -> bool:
+    """Whether the static map lets the robot's centre be at (x, y) (a finite cost) in the floor's
+    driveable part (within ESCAPE of the largest region it joins up): not a pocket, nor a room whose
+    doorways the map leaves too narrow to plan through."""
+    row, col = grid.cell_of(x, y)
+    if not (0 <= row < grid.rows and 0 <= col < grid.cols) or not np.isfinite(shared.cost[row, col]):
+        return False
+    near = int(ESCAPE / grid.resolution)
+    box = shared.regions[max(row - near, 0):row + near + 1, max(col - near, 0):col + near + 1]
+    return bool(np.any(box == shared.main_region))
+
+
 def where_it_fits(costmap: Costmap, graph: GridGraph | None) -> Callable[[float, float], bool]:
     """Whether the robot can be at (x, y) by the static map: where the planner can start from, in the
     floor's driveable part (the largest the map joins up): not a pocket it could never have driven into."""
     grid = costmap.grid
-    near = int(ESCAPE / grid.resolution)
 
     def fits(x: float, y: float) -> bool:
         row, col = grid.cell_of(x, y)
-        if not (0 <= row < grid.rows and 0 <= col < grid.cols):
+        if graph is not None and 0 <= row < grid.rows and 0 <= col < grid.cols and graph.node(row, col) < 0:
             return False
-        if graph is not None and graph.node(row, col) < 0:
-            return False
-        if graph is None and not np.isfinite(costmap.static_cost[row, col]):
-            return False
-        regions = costmap.shared.regions
-        box = regions[max(row - near, 0):row + near + 1, max(col - near, 0):col + near + 1]
-        return bool(np.any(box == costmap.shared.main_region))
+        return in_driveable_part(grid, costmap.shared, x, y)
 
     return fits

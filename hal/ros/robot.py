@@ -176,6 +176,11 @@ class RosNavigator:
         """Start localization again around `pose` (`initialpose`, with the covariance it always sends)."""
         self.set_pose(Pose2D(pose.x, pose.y, pose.theta, self.floor))
 
+    def can_reach(self, floor: str, x: float, y: float) -> bool:
+        """True: move_base's map and footprint are its own, and it is not asked here (a goal it cannot
+        reach fails, and the plan is made again)."""
+        return True
+
     def change_floor(self, floor: str, pose: Pose2D) -> None:
         """The robot is now on `floor` at `pose` (after an elevator ride)."""
         self.cancel()

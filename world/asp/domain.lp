@@ -16,6 +16,7 @@
 #defined item_at/2. #defined locked/1. #defined battery_max/1. #defined level/1. #defined init/1.
 #defined goal/1. #defined goal_not/1. #defined planned/2. #defined move_cost/4. #defined fixed/2.
 #defined learned_fixed/2. #defined obs/2. #defined obs_not/2. #defined read_battery/1. #defined approach_side/3. #defined person_place/1.
+#defined out_of_reach/2.
 
 location(R) :- room(R).
 dooracc(R1, D, R2) :- hasdoor(R1, D), hasdoor(R2, D), R1 != R2.
@@ -134,12 +135,17 @@ holds(visited(D), t) :- occurs(approach(D), t).
 holds(loc(R2), t) :- occurs(approach(D), t), holds(loc(R1), t - 1), approach_side(D, R1, R2).
 :- occurs(approach(D), t), holds(loc(R), t - 1), not hasdoor(R, D), not approach_side(D, R, _).
 :- occurs(approach(D), t), holds(facing(D), t - 1).
+% nor to a side whose approach point the robot's navigation cannot drive to (out_of_reach(D, Side):
+% its map leaves the way there narrower than the robot)
+:- occurs(approach(D), t), holds(loc(R), t - 1), hasdoor(R, D), out_of_reach(D, R).
+:- occurs(approach(D), t), holds(loc(R), t - 1), approach_side(D, R, S), out_of_reach(D, S).
 
 % gothrough(D): to the other side, beside D (elevator doors close behind the robot)
 holds(loc(R2), t) :- occurs(gothrough(D), t), holds(loc(R1), t - 1), dooracc(R1, D, R2).
 nholds(open(D), t) :- occurs(gothrough(D), t), elevator_door(D).
 :- occurs(gothrough(D), t), not holds(facing(D), t - 1).
 :- occurs(gothrough(D), t), not holds(open(D), t - 1).
+:- occurs(gothrough(D), t), holds(loc(R1), t - 1), dooracc(R1, D, R2), out_of_reach(D, R2).
 
 % opendoor(D): ask someone nearby to open it
 holds(open(D), t) :- occurs(opendoor(D), t).
