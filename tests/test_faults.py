@@ -17,6 +17,7 @@ from hal.sim.safety import Safety, SafetyWatch
 ROOT = Path(__file__).parents[1]
 DELIVERY = ROOT / "missions" / "delivery.yaml"
 MISSIONS = Path(__file__).parent / "missions"
+GDC3 = ROOT.parent / "shared" / "data" / "utexas_gdc" / "maps" / "real" / "3" / "3.yaml"
 
 
 def run(mission: Path, *faults: str, **options) -> tuple[str, str, Trace, Safety]:
@@ -129,6 +130,28 @@ def test_a_robot_carried_off_plans_again_from_where_it_relocalized_not_from_wher
     assert events(trace, "action", action="gothrough(d1_103_lab)", event="done")
     assert events(trace, "action", action="deliver(alice,coffee)", event="done")
     assert stopped_at_the_end(trace)
+
+
+@pytest.mark.skipif(not GDC3.exists(), reason="needs ../shared/data")
+def test_a_robot_carried_into_a_room_that_looks_like_another_notices_at_once_and_relocalizes():
+    """The soak run's robot, carried from l3_800 to l3_414 on GDC floor 3 on its way to d3_600: its
+    filter settled on a room alike 40 m off (the fit came back to 0.8), the lidar's walls drawn at the
+    wrong pose boxed it in on the costmap, and every stop failed "no path" until the patrol ended."""
+    runner = Runner(load_mission(ROOT / "missions" / "patrol.yaml", {"targets": ["d3_600"]}, str(GDC3), 0,
+                                 start="l3_800", faults=[parse_fault("kidnap@20:l3_414")]))
+    watch = SafetyWatch(runner.backend)
+    result = runner.run(after_tick=watch.step)
+    trace = result.trace
+    assert result.outcome == "succeeded" and watch.safety.collisions == 0
+    (carried, _), = events(trace, "fault", fault="kidnap")
+    (lost, recovery), = events(trace, "nav", event="recovery")
+    (found, recovered), = events(trace, "nav", event="recovered")
+    assert carried < lost <= carried + 10  # within a second: three corrections in a row that misfit
+    assert recovery["recovery"] == "relocalize" and "stopped fitting" in recovery["reason"]
+    assert recovery["fit"] < 0.5 < 0.9 < recovered["fit"]
+    assert not events(trace, "nav", event="failed") and not list(trace.events("skipped"))
+    (_, done), = trace.events("patrol_done")
+    assert done["visits"] == 1
 
 
 def test_a_jammed_door_is_given_up_on_and_the_robot_goes_round_by_another():

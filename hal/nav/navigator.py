@@ -129,6 +129,7 @@ class Navigator(Recovering):
         self._silent_since: float | None = None  # when the lidar fell silent under a goal (a safe stop)
         self._recovery: Recovery | None = None  # the manoeuvre under way (hal/nav/recovery.py)
         self._recovered = False  # whether this goal has had its recovery
+        self._misfits = 0  # filter corrections in a row whose scan fitted the map badly (hal/nav/recovery.py)
 
     # -- what the robot believes ----------------------------------------------------------
 
@@ -220,7 +221,7 @@ class Navigator(Recovering):
             return request
         self._best = (math.inf, self._now)
         self._blocked_since, self._cleared = None, False
-        self._recovered = False
+        self._recovered, self._misfits = False, 0
         self.controller.reset()
         # The search runs at the robot's next step, with its navigation (in a fleet, in a thread of
         # its own): what the map alone rules out is refused now.
@@ -417,6 +418,8 @@ class Navigator(Recovering):
             if self.filter.relocalizations > before:  # the plan was made from where it thought it was
                 self.emit({"kind": "nav", "robot": self.robot, "event": "relocalized", "floor": self.floor})
                 self._replan_at = self._now
+            elif self.request is not None:
+                self._watch_fit(scan)
         # Nobody reads the obstacle layer between goals; a fleet updates it at move_base's usual rate.
         if self.request is not None and scan.stamp - self._costmap_at >= self.config.costmap.update_period - 1e-9:
             self._update_costmap()

@@ -1,7 +1,8 @@
 """What the navigator tries once per goal before it gives up on it (Nav2's recovery behaviours).
 
 A robot whose scan no longer fits the map where it believes it is has been carried off, or its
-odometry lied: it relocalizes globally (the particle filter restarts from where the scan fits,
+odometry lied: noticed at once (three filter corrections in a row that misfit, under a goal) or when
+a goal would fail, it relocalizes globally (the particle filter restarts from where the scan fits,
 `hal.nav.relocalization`) and turns a full circle in place, so that the scans of the turn tell the
 hypotheses apart. A robot that is where it thinks but makes no progress backs off a little with its
 obstacle marks forgotten (stuck escape). Either way it then plans afresh; when that fails too, the
@@ -17,13 +18,14 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
-from hal.interfaces import Velocity
+from hal.interfaces import LidarScan, Velocity
 from hal.nav.costmap import INSCRIBED
 
 LOST = "lost"  # how the reason of a goal failed because the robot does not know where it is begins
 SILENT_AFTER = 1.0  # seconds without a scan before the robot stops rather than drive blind
 SILENT_LIMIT = 30.0  # seconds of a silent lidar before the goal is given up (the robot stays stopped)
 LOST_FIT = 0.5  # a scan fitting the map less than this share of how a matching scan does: lost
+MISFITS = 3  # corrections in a row with a scan fitting worse than LOST_FIT: carried off, relocalize now
 SPIN_SPEED = 0.6  # rad/s, turning in place to relocalize
 BACK_SPEED = 0.15  # m/s, backing off when stuck
 BACK_TIME = 2.0  # seconds
@@ -97,6 +99,23 @@ class Recovering:
         else:
             self._fail(reason)
             return
+        self._begin_recovery(recovery, reason, fit)
+
+    def _watch_fit(self, scan: LidarScan) -> None:
+        """After each correction of the filter under a goal: when MISFITS scans in a row fit the map badly
+        from where it believes it is, the robot was carried off (or its odometry lied) and relocalizes
+        now, instead of driving on by a wrong pose until the goal fails (a pose that is wrong by a room
+        also draws the lidar's walls into the costmap where there are none, so every plan fails)."""
+        if self._recovery is not None or self._recovered:
+            return
+        fit = self.filter.fit(scan)
+        self._misfits = self._misfits + 1 if fit < LOST_FIT else 0
+        if self._misfits >= MISFITS:
+            self._misfits = 0
+            self.filter.relocalize(scan)
+            self._begin_recovery(relocalize(self._now), f"its scans stopped fitting the map ({MISFITS} in a row)", fit)
+
+    def _begin_recovery(self, recovery: Recovery, reason: str, fit: float) -> None:
         self._recovered, self._recovery, self.plan = True, replace(recovery, reason=reason), None
         self.emit({"kind": "nav", "robot": self.robot, "event": "recovery", "recovery": recovery.kind,
                    "reason": reason, "fit": round(fit, 2)})
