@@ -54,3 +54,18 @@ def test_the_default_patrol_leaves_out_doors_it_cannot_drive_to(patrol_to_d3_710
     kept = patrol_doors(building, "l3_700", out)
     assert set(every) - set(kept) == {"d3_710a3"}  # both its sides are in l3_710 / l3_710a
     assert "d3_710a2" in kept and "d3_710a1" in kept  # each has a side in reach
+
+
+def test_a_scan_that_fits_clearly_better_elsewhere_is_a_second_opinion_on_where_the_robot_is(patrol_to_d3_710a2):
+    """When a goal fails and the fit passes (beams that end short count for nothing in it: people, or
+    a smaller room than believed), the global search is asked whether the scan fits better elsewhere."""
+    from hal.interfaces import Pose2D
+
+    runner, _ = patrol_to_d3_710a2
+    robot = runner.backend.robots[0]
+    scan, navigator = robot.lidar.scan(), robot.navigator
+    assert navigator.filter.elsewhere(scan) is None  # where it is: the best place is here
+    truth = runner.backend.world.robot_poses[robot.name]
+    navigator.filter.initialise(Pose2D(-29.4, -8.6, truth.theta, truth.floor), std=(0.05, 0.05, 0.02))
+    away = navigator.filter.elsewhere(scan)
+    assert away is not None and away > 30  # the right place, 40-odd metres off

@@ -30,6 +30,8 @@ MIN_JUDGED = 0.25  # share of a scan's beams that must meet the map for the shor
 KEEP = 0.1  # share of the particles a relocalization keeps where they were (in case it was not lost)
 CLUSTER = 1.0  # metres: particles this close belong to one hypothesis of the estimate
 SPREAD = (0.15, 0.15, 0.05)  # metres, metres, radians: particles around each relocalization hypothesis
+ELSEWHERE = 2.0  # metres from the estimate: a place that fits better there is another place
+BETTER = 0.25  # mean log-likelihood per beam by which another place must fit better (a right pose: ~0.003 ahead)
 
 
 @dataclass(frozen=True)
@@ -101,10 +103,7 @@ class ParticleFilter:
 
         Each hypothesis gets an equal share: from inside one of several identical rooms the scan
         cannot tell them apart, and the weights of the scans to come will."""
-        if self._search is None:
-            self._search = per_map(self.grid, ("search", self.max_range),
-                                   lambda: GlobalSearch(self.grid, self.max_range))
-        hypotheses = [h for h in self._search.best(scan) if self.can_be is None or self.can_be(h[0].x, h[0].y)]
+        hypotheses = self._hypotheses(scan)
         self.w_slow = self.w_fast = self.good_fit
         self.relocalizations += 1
         if not hypotheses:
@@ -117,6 +116,27 @@ class ParticleFilter:
         self.particles[fresh] = centres + noise
         self.particles[fresh, 2] = wrap_angle(self.particles[fresh, 2])
         self._estimate = None  # moved in place
+
+    def _hypotheses(self, scan: LidarScan) -> list[tuple[Pose2D, float]]:
+        """Where on the map `scan` fits best (the global search), where the robot can be."""
+        if self._search is None:
+            self._search = per_map(self.grid, ("search", self.max_range),
+                                   lambda: GlobalSearch(self.grid, self.max_range))
+        return [h for h in self._search.best(scan) if self.can_be is None or self.can_be(h[0].x, h[0].y)]
+
+    def elsewhere(self, scan: LidarScan) -> float | None:
+        """How far from the estimate the place is where `scan` fits the map clearly better than from the
+        estimate (None: nowhere, or the best place is here). A second opinion for when the fit passes
+        but nothing works: beams that end short of the map's walls count for nothing in `fit` (they are
+        most often people), and a robot carried into a smaller room sees nearly all of them end short."""
+        pose, _ = self.estimate()
+        found = self._hypotheses(scan)
+        if not found:
+            return None
+        assert self._search is not None
+        best, score = found[0]
+        away = math.hypot(best.x - pose.x, best.y - pose.y)
+        return away if away >= ELSEWHERE and score - self._search.score(scan, pose) >= BETTER else None
 
     # -- prediction ------------------------------------------------------------------------
 

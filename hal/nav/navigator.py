@@ -129,6 +129,7 @@ class Navigator(Recovering):
         self._silent_since: float | None = None  # when the lidar fell silent under a goal (a safe stop)
         self._recovery: Recovery | None = None  # the manoeuvre under way (hal/nav/recovery.py)
         self._recovered = False  # whether this goal has had its recovery
+        self._relocalized = False  # whether this goal has had a relocalization (its one, lost or not)
         self._misfits = 0  # filter corrections in a row whose scan fitted the map badly (hal/nav/recovery.py)
 
     # -- what the robot believes ----------------------------------------------------------
@@ -221,7 +222,7 @@ class Navigator(Recovering):
             return request
         self._best = (math.inf, self._now)
         self._blocked_since, self._cleared = None, False
-        self._recovered, self._misfits = False, 0
+        self._recovered, self._relocalized, self._misfits = False, False, 0
         self.controller.reset()
         # The search runs at the robot's next step, with its navigation (in a fleet, in a thread of
         # its own): what the map alone rules out is refused now.

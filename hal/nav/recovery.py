@@ -81,32 +81,34 @@ class Recovering:
         return True
 
     def _give_up(self, reason: str, lost_only: bool = False) -> None:
-        """Fail the goal for `reason`, unless its one recovery is still to be tried: relocalizing when
-        the scan says the robot is lost, else (unless `lost_only`) backing off."""
-        if self._recovered:
-            self._fail(reason)
-            return
+        """Fail the goal for `reason`, unless a recovery is still to be tried: relocalizing (once a goal)
+        when the scan says the robot is lost or fits the map clearly better elsewhere, else (unless
+        `lost_only`, or it has backed off already) backing off."""
         scan = self.lidar.scan()
-        fit = self.filter.fit(scan)
-        if fit < LOST_FIT:
-            self.filter.relocalize(scan)
-            recovery = relocalize(self._now)
-        elif not lost_only:
-            here = self.pose()
-            behind = np.array([[here.x - d * math.cos(here.theta), here.y - d * math.sin(here.theta)]
-                               for d in (0.2, 0.4, 0.6)])
-            recovery = escape(self._now, bool(np.all(self.costmap.cost_at(behind[:, 0], behind[:, 1]) < INSCRIBED)))
-        else:
+        if not self._relocalized:
+            fit = self.filter.fit(scan)
+            lost = reason if fit < LOST_FIT else ""
+            if not lost and (away := self.filter.elsewhere(scan)) is not None:
+                lost = f"{reason}; its scan fits the map clearly better {away:.0f} m from where it believes it is"
+            if lost:
+                self.filter.relocalize(scan)
+                self._begin_recovery(relocalize(self._now), lost, fit)
+                return
+        if self._recovered or lost_only:
             self._fail(reason)
             return
-        self._begin_recovery(recovery, reason, fit)
+        here = self.pose()
+        behind = np.array([[here.x - d * math.cos(here.theta), here.y - d * math.sin(here.theta)]
+                           for d in (0.2, 0.4, 0.6)])
+        recovery = escape(self._now, bool(np.all(self.costmap.cost_at(behind[:, 0], behind[:, 1]) < INSCRIBED)))
+        self._begin_recovery(recovery, reason, self.filter.fit(scan))
 
     def _watch_fit(self, scan: LidarScan) -> None:
         """After each correction of the filter under a goal: when MISFITS scans in a row fit the map badly
         from where it believes it is, the robot was carried off (or its odometry lied) and relocalizes
         now, instead of driving on by a wrong pose until the goal fails (a pose that is wrong by a room
         also draws the lidar's walls into the costmap where there are none, so every plan fails)."""
-        if self._recovery is not None or self._recovered:
+        if self._recovery is not None or self._relocalized:
             return
         fit = self.filter.fit(scan)
         self._misfits = self._misfits + 1 if fit < LOST_FIT else 0
@@ -117,6 +119,7 @@ class Recovering:
 
     def _begin_recovery(self, recovery: Recovery, reason: str, fit: float) -> None:
         self._recovered, self._recovery, self.plan = True, replace(recovery, reason=reason), None
+        self._relocalized = self._relocalized or recovery.kind == "relocalize"
         self.emit({"kind": "nav", "robot": self.robot, "event": "recovery", "recovery": recovery.kind,
                    "reason": reason, "fit": round(fit, 2)})
 

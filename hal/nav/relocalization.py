@@ -52,15 +52,37 @@ class GlobalSearch:
         lattice[::every, ::every] = True
         self.rows, self.cols = np.nonzero(open_space & lattice)
 
+    def _beams(self, scan: LidarScan) -> tuple[np.ndarray, np.ndarray, int] | None:
+        """The beams scored (angles, ranges) and how many of the best-fitting of them count."""
+        usable = np.flatnonzero(np.isfinite(scan.ranges) & (scan.ranges < self.max_range))
+        if len(usable) == 0:
+            return None
+        pick = usable[np.linspace(0, len(usable) - 1, min(self.config.beams, len(usable))).astype(int)]
+        return scan.angles[pick], scan.ranges[pick], max(1, int(round(len(pick) * (1 - self.config.trim))))
+
+    def score(self, scan: LidarScan, pose: Pose2D) -> float:
+        """The score `best` gives a candidate at `pose` (mean log-likelihood of the kept beams)."""
+        beams = self._beams(scan)
+        if beams is None:
+            return 0.0
+        angles, ranges, kept = beams
+        g = self.grid
+        row, col = g.cell_of(pose.x, pose.y)
+        rows = row + np.rint(ranges * np.sin(angles + pose.theta) / g.resolution).astype(np.int32)
+        cols = col + np.rint(ranges * np.cos(angles + pose.theta) / g.resolution).astype(np.int32)
+        inside = (rows >= 0) & (cols >= 0) & (rows < g.rows) & (cols < g.cols)
+        per_beam = np.where(inside, self.log_field[np.clip(rows, 0, g.rows - 1), np.clip(cols, 0, g.cols - 1)],
+                            self.outside)
+        return float(np.sort(per_beam)[len(per_beam) - kept:].sum() / kept)
+
     def best(self, scan: LidarScan) -> list[tuple[Pose2D, float]]:
         """The best-scoring distinct poses for `scan`, best first, with their scores (mean log-likelihood per beam)."""
         c, g = self.config, self.grid
-        usable = np.flatnonzero(np.isfinite(scan.ranges) & (scan.ranges < self.max_range))
-        if len(usable) == 0 or len(self.rows) == 0:
+        beams = self._beams(scan)
+        if beams is None or len(self.rows) == 0:
             return []
-        pick = usable[np.linspace(0, len(usable) - 1, min(c.beams, len(usable))).astype(int)]
-        angles, ranges = scan.angles[pick], scan.ranges[pick]
-        kept = max(1, int(round(len(pick) * (1 - c.trim))))
+        angles, ranges, kept = beams
+        n = len(angles)
         scores = np.empty((c.headings, len(self.rows)), np.float32)
         for h in range(c.headings):
             theta = self._heading(h)
@@ -71,7 +93,7 @@ class GlobalSearch:
             inside = (rows >= 0) & (cols >= 0) & (rows < g.rows) & (cols < g.cols)
             per_beam = np.where(inside, self.log_field[np.clip(rows, 0, g.rows - 1), np.clip(cols, 0, g.cols - 1)],
                                 self.outside)
-            scores[h] = np.partition(per_beam, len(pick) - kept, axis=1)[:, len(pick) - kept:].sum(axis=1)
+            scores[h] = np.partition(per_beam, n - kept, axis=1)[:, n - kept:].sum(axis=1)
         return self._distinct(scores, kept)
 
     def _heading(self, h: int) -> float:
