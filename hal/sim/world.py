@@ -33,8 +33,10 @@ from world.building import Building
 
 Emit = Callable[[dict[str, Any]], None]
 MAX_RAYS_PER_BATCH = 16383  # pybullet fails on larger batches
-# pybullet's numThreads=0 ("all") measured slower here than naming the core count.
-RAY_THREADS = max(1, min(os.cpu_count() or 1, 8))
+# pybullet casts only the rays that meet a body the compiled caster leaves to it (door leaves), a few
+# hundred a tick: one thread. More only got in the way of whatever else the cores run (a sweep's other
+# workers, the suite): 6 delivery runs beside a busy core took a median 3.6-3.9 s with one, 4.1-4.2 s with two.
+RAY_THREADS = 1
 
 
 class SimulationError(RuntimeError):
