@@ -63,14 +63,16 @@ def main() -> int:
     plan = Sweep(mission=str(MISSION), seeds=list(range(1, args.runs + 1)))
     jobs = [Job(r.key, (RunTask(plan, r.seed, r.params, "/"),)) for r in runs(plan)]
 
-    started = time.perf_counter()
-    serial = sweep_with(SerialPool(), jobs)
-    serial_wall = time.perf_counter() - started
-
-    # The running cluster's head is started first (idle until its turn, not timed): Ray keeps the first
-    # authentication token a process uses, so the local Ray must take the head's token too.
+    # The running cluster's head is started first, before anything is timed, and stands idle until its
+    # turn: Ray keeps the first authentication token a process uses (the local Ray must take the head's
+    # too), and a head still coming up while the local Ray is timed would take CPU from that alone; idle,
+    # it is in the background of all three the same.
     head = start_ray_head(cpus=args.workers)
     try:
+        started = time.perf_counter()
+        serial = sweep_with(SerialPool(), jobs)
+        serial_wall = time.perf_counter() - started
+
         started = time.perf_counter()
         pool = RayPool(workers=args.workers)
         try:
