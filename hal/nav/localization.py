@@ -31,7 +31,10 @@ KEEP = 0.1  # share of the particles a relocalization keeps where they were (in 
 CLUSTER = 1.0  # metres: particles this close belong to one hypothesis of the estimate
 SPREAD = (0.15, 0.15, 0.05)  # metres, metres, radians: particles around each relocalization hypothesis
 ELSEWHERE = 2.0  # metres from the estimate: a place that fits better there is another place
-BETTER = 0.25  # mean log-likelihood per beam by which another place must fit better (a right pose: ~0.003 ahead)
+# Mean log-likelihood per beam by which another place must fit better. Seed-0 soak: a right pose scored
+# -0.102 to -0.106 and the best place elsewhere as much or worse; carried to l3_802, -0.22 to -0.30 against
+# -0.105 to -0.109 elsewhere (and to l3_414, -0.755 against -0.108).
+BETTER = 0.1
 
 
 @dataclass(frozen=True)
