@@ -26,6 +26,10 @@ SILENT_AFTER = 1.0  # seconds without a scan before the robot stops rather than 
 SILENT_LIMIT = 30.0  # seconds of a silent lidar before the goal is given up (the robot stays stopped)
 LOST_FIT = 0.5  # a scan fitting the map less than this share of how a matching scan does: lost
 MISFITS = 3  # corrections in a row with a scan fitting worse than LOST_FIT: carried off, relocalize now
+# A fit that passes but is below this is doubted when a goal fails: the global search is asked whether
+# the scan fits the map clearly better elsewhere. Above it, no: stuck in front of a wall with a fit of
+# 1.12, the search found a place 42 m off that scored 0.1 better and put the robot there (seed-0 soak).
+DOUBTFUL_FIT = 0.8
 SPIN_SPEED = 0.6  # rad/s, turning in place to relocalize
 BACK_SPEED = 0.15  # m/s, backing off when stuck
 BACK_TIME = 2.0  # seconds
@@ -88,7 +92,7 @@ class Recovering:
         if not self._relocalized:
             fit = self.filter.fit(scan)
             lost = reason if fit < LOST_FIT else ""
-            if not lost and (away := self.filter.elsewhere(scan)) is not None:
+            if not lost and fit < DOUBTFUL_FIT and (away := self.filter.elsewhere(scan)) is not None:
                 lost = f"{reason}; its scan fits the map clearly better {away:.0f} m from where it believes it is"
             if lost:
                 self.filter.relocalize(scan)
