@@ -319,7 +319,7 @@ def fault_names(fault: Fault, building: Building) -> str:
     """What in a fault names nothing of `building` ('' when all is known)."""
     from hal.sim.faults import check_names
 
-    elevator_doors = {s.door for e in building.elevators.values() for s in e.stops.values()}
+    elevator_doors = building.elevator_doors()
     return check_names(fault, set(building.doors), set(building.elevators), set(building.people),
                        set(building.locations), elevator_doors)
 

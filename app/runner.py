@@ -69,7 +69,7 @@ def knowledge_at(mission: Mission, building: Building, pose: Pose2D) -> Knowledg
 def out_of_reach(building: Building, navigator: Navigator) -> list[tuple[str, str]]:
     """(door, side) of every door but an elevator's whose approach point on that side the robot's
     navigation cannot drive to: told to the planner, so that it plans no way its navigation refuses."""
-    elevator_doors = {s.door for e in building.elevators.values() for s in e.stops.values()}
+    elevator_doors = building.elevator_doors()
     return [(door.name, side) for door in building.doors.values() if door.name not in elevator_doors
             for side, at in sorted(door.approach.items()) if not navigator.can_reach(door.floor, at.x, at.y)]
 

@@ -25,7 +25,7 @@ def patrol_doors(building: Building, start: str | None = None,
                  out_of_reach: Collection[tuple[str, str]] = ()) -> list[str]:
     """Every door but the elevators' (that can be reached from `start`, on a side the robot can drive
     to), floor by floor, along each floor from left to right."""
-    elevator_doors = {s.door for e in building.elevators.values() for s in e.stops.values()}
+    elevator_doors = building.elevator_doors()
     joined = building.reachable_from(start) if start is not None else set(building.locations)
     doors = [d for d in building.doors.values() if d.name not in elevator_doors
              and any(side in joined and (d.name, side) not in out_of_reach for side in d.locations)]

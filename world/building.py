@@ -249,6 +249,10 @@ class Building:
         cx, cy = self.locations[location].centre
         return min(sides, key=lambda s: (math.hypot(d.approach[s].x - cx, d.approach[s].y - cy), s))
 
+    def elevator_doors(self) -> set[str]:
+        """The doors of every elevator's stops."""
+        return {s.door for e in self.elevators.values() for s in e.stops.values()}
+
     def reachable_from(self, start: str) -> set[str]:
         """Locations joined to `start` by doors, open connections or elevators (some map labels have no door)."""
         graph, seen, todo = self.location_graph(), {start}, [start]

@@ -35,7 +35,7 @@ class KnowledgeBase:
                       unknown: tuple[str, ...] = (), near: str | None = None) -> KnowledgeBase:
         """What a robot told about `building` believes: doors as designed, people where they usually are
         (except those in `unknown`), itself in `robot_location` (`near` an object) with a full battery."""
-        elevator_doors = {s.door for e in building.elevators.values() for s in e.stops.values()}
+        elevator_doors = building.elevator_doors()
         state = {atom("loc", term(robot_location)), atom("battery", str(BATTERY_LEVELS if battery is None
                                                                         else battery))}
         if near is not None:
