@@ -89,8 +89,8 @@ class Recovering:
         when the scan says the robot is lost or fits the map clearly better elsewhere, else (unless
         `lost_only`, or it has backed off already) backing off."""
         scan = self.lidar.scan()
+        fit = self.filter.fit(scan)
         if not self._relocalized:
-            fit = self.filter.fit(scan)
             lost = reason if fit < LOST_FIT else ""
             if not lost and fit < DOUBTFUL_FIT and (away := self.filter.elsewhere(scan)) is not None:
                 lost = f"{reason}; its scan fits the map clearly better {away:.0f} m from where it believes it is"
@@ -105,7 +105,7 @@ class Recovering:
         behind = np.array([[here.x - d * math.cos(here.theta), here.y - d * math.sin(here.theta)]
                            for d in (0.2, 0.4, 0.6)])
         recovery = escape(self._now, bool(np.all(self.costmap.cost_at(behind[:, 0], behind[:, 1]) < INSCRIBED)))
-        self._begin_recovery(recovery, reason, self.filter.fit(scan))
+        self._begin_recovery(recovery, reason, fit)
 
     def _watch_fit(self, scan: LidarScan) -> None:
         """After each correction of the filter under a goal: when MISFITS scans in a row fit the map badly
