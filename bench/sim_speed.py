@@ -31,7 +31,7 @@ import numpy as np
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 from hal.interfaces import Pose2D, Velocity  # noqa: E402
-from hal.nav.navigator import FLEET_NAVIGATION  # noqa: E402
+from hal.nav.floor_maps import FLEET_NAVIGATION  # noqa: E402
 from hal.sim import SimBackend, SimConfig  # noqa: E402
 from hal.sim.bodies import ROBOT_RADIUS  # noqa: E402
 from world.loader import load_building  # noqa: E402

@@ -13,7 +13,7 @@ room, deeper in), waits, then parks again; of two busy robots that block each ot
 whose name sorts later steps aside for a while (`Navigator.give_way`), its task going on. The
 clock runs while any robot has work or is parking: when all are parked and idle the world waits
 for orders, and simulated time stands still. The robots navigate as fleets do
-(`hal.nav.navigator.FLEET_NAVIGATION`).
+(`hal.nav.floor_maps.FLEET_NAVIGATION`).
 """
 
 from __future__ import annotations
@@ -35,7 +35,7 @@ from app.view.live import Watched
 from hal.clock import Pacer
 from hal.interfaces import Pose2D
 from hal.nav.costmap import static_costs
-from hal.nav.navigator import FLEET_NAVIGATION
+from hal.nav.floor_maps import FLEET_NAVIGATION
 from hal.request import Request
 from hal.sim import SimBackend, SimConfig
 from hal.sim.robot import OneRobot

@@ -23,7 +23,7 @@ import pybullet
 from hal.clock import Pacer
 from hal.interfaces import Pose2D
 from hal.keyboard import Keyboard
-from hal.nav.navigator import NavigationConfig
+from hal.nav.floor_maps import NavigationConfig
 from hal.sim import bodies
 from hal.sim.humans.director import ActivityConfig, Director
 from hal.sim.people import PeopleConfig, Responder, SimPerson, misplace
