@@ -162,3 +162,27 @@ def test_lidar_scans_match_pybullet_ray_tests_of_the_whole_scene():
     assert differ <= rays // 500, (differ, rays)
     assert met > 0  # r0 sees its twin, a body pybullet found
     backend.close()
+
+
+def test_an_actor_walking_at_a_standing_robot_stops_short_and_the_watch_sees_how_close():
+    from hal.sim.humans.director import ActivityConfig
+    from hal.sim.safety import SafetyWatch
+
+    robot = Pose2D(3.5, 8.0, 0.0, "1")
+    config = SimConfig(activities=ActivityConfig(scenes=[(0.0, "side_pass")]))
+    b = SimBackend(load_building("default"), [("r", robot)], 0, [].append, config)
+    watch = SafetyWatch(b)
+    b.step(0.1)
+    actor = b.world.director.actor
+    actor.y, actor.heading = robot.y, math.pi  # straight at the robot instead of past it
+    gaps = []
+    for _ in range(60):
+        b.step(0.1)
+        watch.step()
+        gaps.append(math.hypot(actor.x - robot.x, actor.y - robot.y) - bodies.ROBOT_RADIUS - bodies.PERSON_RADIUS)
+    assert actor.x > robot.x and 0.0 <= min(gaps) < 0.1  # within a hand's breadth, never touching
+    assert watch.safety.collisions == 0 and watch.safety.person_m <= min(gaps) + 1e-9  # the watch counts actors
+    for _ in range(20):  # held back, the scene still ends by its clock
+        b.step(0.1)
+    assert b.world.director.actor is None
+    b.close()

@@ -128,6 +128,7 @@ class SimWorld:
             self.keyboard.read_terminal()
         self.robot_bodies: dict[str, int] = {}
         self.robot_poses: dict[str, Pose2D] = {}
+        self.touched: dict[str, str] = {}  # what each robot last pressed into and was held back by
         self._place_people()
         activities = self.config.activities
         self.director = Director(self, activities, self.named_rng("activities")) if activities.active else None
@@ -161,7 +162,7 @@ class SimWorld:
             _, _, action = heapq.heappop(self._events)
             action()
         for person in self.people.values():
-            person.step(dt, self.now, self._room_from_robots)
+            person.step(dt, self.now, self.room_from_robots)
         self._place_people()
         if self.director is not None:
             self.director.step(dt)
@@ -210,7 +211,7 @@ class SimWorld:
         for p in self.people.values():
             bodies.place(self.client, p.body, *self.to_sim(p.floor, p.x, p.y, bodies.PERSON_HEIGHT / 2), p.heading)
 
-    def _room_from_robots(self, x: float, y: float, floor: str) -> float:
+    def room_from_robots(self, x: float, y: float, floor: str) -> float:
         """Metres between a person standing at (x, y) and the nearest robot on `floor`, less a hand's
         breadth (negative: they would touch)."""
         reach = bodies.ROBOT_RADIUS + bodies.PERSON_RADIUS + 0.05
@@ -243,25 +244,37 @@ class SimWorld:
         x, y, z = self.to_sim(pose.floor, pose.x, pose.y)
         near = pybullet.getOverlappingObjects([x - r, y - r, z + 0.02], [x + r, y + r, z + 1.0],
                                               physicsClientId=self.client) or []
-        after = self._penetration(body, near)
+        after, other = self._penetration(body, near)
         if after < -1e-3:
             self._place_robot(name, self.robot_poses[name])
-            before = self._penetration(body, near)
+            before, _ = self._penetration(body, near)
             if after < before - 1e-4:
+                self.touched[name] = self._what(other)
                 return False  # it would press further into something: it stays where it was
             self._place_robot(name, pose)  # no deeper than it already was: its way out
         self.robot_poses[name] = pose
         return True
 
-    def _penetration(self, body: int, near: list) -> float:
-        """How deep `body` overlaps anything near it (negative metres; 0 when it touches nothing).
-        pybullet also reports pairs within its collision margin, at positive distances."""
-        deepest = 0.0
+    def _penetration(self, body: int, near: list) -> tuple[float, int]:
+        """How deep `body` overlaps anything near it (negative metres; 0 when it touches nothing), and
+        the body it overlaps most (-1: none). pybullet also reports pairs within its collision margin,
+        at positive distances."""
+        deepest, deepest_body = 0.0, -1
         for other, _ in near:
             if other != body:
                 for point in pybullet.getClosestPoints(body, other, 0.0, physicsClientId=self.client):
-                    deepest = min(deepest, point[8])
-        return deepest
+                    if point[8] < deepest:
+                        deepest, deepest_body = point[8], other
+        return deepest, deepest_body
+
+    def _what(self, body: int) -> str:
+        """A body's name in the building: 'wall', 'door d3_414b1', 'person alice', 'robot r2', 'actor'."""
+        names = {**{b: f"door {d}" for d, b in self.door_bodies.items()},
+                 **{p.body: f"person {n}" for n, p in self.people.items()},
+                 **{b: f"robot {r}" for r, b in self.robot_bodies.items()}}
+        if self.director is not None and body == self.director.capsule:
+            return f"actor ({self.director.actor.kind})" if self.director.actor is not None else "actor"
+        return names.get(body, "wall" if any(body in w for w in self.wall_bodies.values()) else "something")
 
     def teleport_robot(self, name: str, pose: Pose2D) -> None:
         self.robot_poses[name] = pose

@@ -77,7 +77,7 @@ class Director:
             return
         floor, robot = seen
         if self.actor is not None:
-            self.actor.step(dt, now, robot)
+            self._act(dt, now, robot)
             if self.actor.done or not self._free(self.floor, self.actor.x, self.actor.y, CLEARANCE * 0.6):
                 self._end("done" if self.actor.done else "met a wall")
             else:
@@ -94,6 +94,21 @@ class Director:
                 if self._start(kind, floor, robot):
                     break
             self.next_at = now + (self._gap() if self.actor is not None else 2.0)
+
+    def _act(self, dt: float, now: float, robot: tuple[float, float, float]) -> None:
+        """The actor plays on, but as a walker does (hal/sim/people.py) never into a robot: a step that
+        leaves no room and less than there was is not taken. The script goes on in time (passing and
+        blocking end by the clock; an approach stops short of the robot anyway), so an actor held back
+        ends their scene rather than waiting for ever."""
+        a = self.actor
+        assert a is not None
+        before = (a.x, a.y, a.walked)
+        had = self.world.room_from_robots(a.x, a.y, self.floor)
+        a.step(dt, now, robot)
+        left = self.world.room_from_robots(a.x, a.y, self.floor)
+        if left < 0 and left < had:
+            a.x, a.y, a.walked = before
+            a.moving = False
 
     def _kinds_here(self, floor: str, robot: tuple[float, float, float]) -> list[str]:
         where = self.world.building.location_at(robot[0], robot[1], floor)
