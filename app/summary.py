@@ -41,7 +41,7 @@ class Summary:
     started: str = ""  # where the robot started, when nobody said
     distance: float = 0.0
     people_seen: int = 0
-    notes: list[str] = field(default_factory=list)  # what the run found and worked round (unreadable learned data)
+    notes: list[str] = field(default_factory=list)  # what the run found and worked round (unreadable data, guesses)
     route: list[tuple[str, float, float]] = field(default_factory=list)  # (floor, x, y), map frame
     asked: list[tuple[str, float, float, str]] = field(default_factory=list)  # where it asked what
     _last: Pose2D | None = None
@@ -91,6 +91,9 @@ class Summary:
         elif kind == "learned_data_unreadable":
             self.notes.append(f"{event.get('file', '')} could not be read ({event.get('reason', '')}); kept as "
                               f"{event.get('kept_as', '')}, and learning started again")
+        elif kind == "went_on":
+            self.notes.append(f"{event.get('reason', '')}: it went on believing it was in {event.get('guess')}, "
+                              "and may have been in a room alike")
         elif kind == "detected":
             self.people_seen += len(event.get("people", []))
 

@@ -11,7 +11,7 @@ from __future__ import annotations
 from py_trees.common import Status
 
 from hal.interfaces import Navigator, Pose2D, Question
-from hal.nav.recovery import LOST
+from hal.nav.recovery import LOST, UNSURE
 from hal.request import DONE, Request
 from skills.asking import ANSWER_TIMEOUT, answer_text
 from skills.base import Skill
@@ -20,6 +20,7 @@ from world.building import Building, Door
 from world.facts import atom, term
 
 WHERE_AM_I = "Excuse me, I am lost. Which room is this?"
+WHICH_OF_THESE = "Excuse me, I am not sure where I am. Which room is this?"
 
 
 class Navigate(Skill):
@@ -54,6 +55,7 @@ class Navigate(Skill):
     def initialise(self) -> None:
         self._asked: Request | None = None  # "which room is this?", while it waits for the answer
         self._was_lost = False
+        self._unsure = False  # asked because rooms alike fit its scans, not because none did
         self._go()
 
     def _go(self) -> None:
@@ -66,25 +68,28 @@ class Navigate(Skill):
         if self._asked is not None:
             return self._told()
         waiting = self.awaiting(self._request)
-        if waiting == Status.FAILURE and self.feedback_message.startswith(LOST) and not self._was_lost:
-            # Relocalizing found nowhere its scans fit: a person here knows which room this is.
-            self._was_lost = True
-            self._asked = self.context.require_robot(self.TAG).voice.ask(Question(WHERE_AM_I, kind="where_am_i"),
+        if waiting == Status.FAILURE and self.feedback_message.startswith((LOST, UNSURE)) and not self._was_lost:
+            # Relocalizing found nowhere its scans fit, or several rooms alike: a person here knows which.
+            self._was_lost, self._unsure = True, self.feedback_message.startswith(UNSURE)
+            text = WHICH_OF_THESE if self._unsure else WHERE_AM_I
+            self._asked = self.context.require_robot(self.TAG).voice.ask(Question(text, kind="where_am_i"),
                                                                           ANSWER_TIMEOUT)
-            self.emit("asked", text=WHERE_AM_I, question="where_am_i", channel="voice")
+            self.emit("asked", text=text, question="where_am_i", channel="voice")
             return Status.RUNNING
         if waiting == Status.FAILURE:
             self._observe_where()
         return waiting if waiting is not None else self.arrived()
 
-    def _observe_where(self) -> None:
+    def _observe_where(self) -> str | None:
         """A goal failed: say where the localization puts the robot, when that is not where the knowledge
-        base has it. A robot carried off (and relocalized) or one that drove a way of its own is elsewhere
-        than the plan assumed, and a plan made again from the old place would send it the same failing way."""
+        base has it, and return it. A robot carried off (and relocalized) or one that drove a way of its own
+        is elsewhere than the plan assumed, and a plan made again from the old place would send it the
+        same failing way."""
         pose = self.navigator().pose()
         where = self.building().location_at(pose.x, pose.y, pose.floor)
         if where is not None and where != self.here():
             self.context.observe(atom("loc", term(where)))
+        return where
 
     def _told(self) -> Status:
         """The answer to "which room is this?": start the filter over that room, and go on."""
@@ -96,6 +101,12 @@ class Navigate(Skill):
         rooms = self.building().locations
         place = next((n for n in rooms if n.lower() == text.lower() or text.lower() in
                       [m.lower() for m in rooms[n].names]), None)
+        if place is None and self._unsure:
+            # Its scans fit here as well as there: it goes on by its own best guess, and says so.
+            guess = self._observe_where()
+            self.emit("went_on", reason="nobody here could say which room this is", guess=guess)
+            self._go()
+            return Status.RUNNING
         if place is None:
             said = f": '{text}'" if text else ""
             self.feedback_message = f"lost, and nobody here could say which room this is{said}"

@@ -112,6 +112,23 @@ def test_a_kidnapped_robot_finds_it_is_lost_relocalizes_in_place_and_delivers():
     assert events(trace, "action", action="deliver(alice,coffee)", event="done")
 
 
+def test_a_robot_carried_into_one_of_several_rooms_alike_asks_which_and_delivers():
+    """Bob's office is one of six alike (three of them turned half round): from inside, the scans fit
+    them all as well, so the robot asks, and bob's answer starts its filter in the right one."""
+    outcome, _, trace, _ = run(DELIVERY, "kidnap@20:l1_110")
+    assert outcome == "succeeded"
+    (carried, _), = events(trace, "fault", fault="kidnap")
+    (found, _), = events(trace, "nav", event="recovered")
+    (unsure, failed), = [(t, e) for t, e in events(trace, "nav", event="failed") if t == found]
+    assert failed["reason"].startswith("unsure: its scans fit as well in l1_")
+    (asked, question), = events(trace, "asked", question="where_am_i")
+    assert asked == unsure and "not sure where I am" in question["text"]
+    (told, _), = events(trace, "told_where", place="l1_110")  # bob, in his office
+    assert carried < found <= told < asked + 40
+    assert len(events(trace, "nav", event="recovery")) == 1  # no second relocalization: it knew
+    assert events(trace, "action", action="deliver(alice,coffee)", event="done")
+
+
 def test_a_robot_carried_off_plans_again_from_where_it_relocalized_not_from_where_it_was():
     """The soak run's robot, carried from one part of GDC floor 3 to another, relocalized right but kept
     replanning from the room it had been taken from, and failed the same way until the patrol ended."""
@@ -123,7 +140,9 @@ def test_a_robot_carried_off_plans_again_from_where_it_relocalized_not_from_wher
     assert carried < found and recovered["fit"] > 0.9 and jammed < found + 20  # shut just after it found itself
     (failed, action), = events(trace, "action", action="approach(d1_101)", event="failed")
     assert "no path" in action["reason"]
-    assert events(trace, "observe", fluents=["loc(l1_lab)"])[0][0] == failed  # where its localization put it
+    # where its localization put it, unsure between the lab and l1_112 until the person there said
+    (told, _), = events(trace, "told_where", place="l1_lab")
+    assert events(trace, "observe", fluents=["loc(l1_lab)"])[0][0] == told < failed
     replan = [e for t, e in trace.events("replan") if t >= failed][0]
     assert replan["plan"][0] == "approach(d1_lab)"  # from the lab, not from the corridor it was carried from
     assert events(trace, "door_jammed", door="d1_lab")
@@ -149,7 +168,15 @@ def test_a_robot_carried_into_a_room_that_looks_like_another_notices_at_once_and
     assert carried < lost <= carried + 10  # within a second: three corrections in a row that misfit
     assert recovery["recovery"] == "relocalize" and "stopped fitting" in recovery["reason"]
     assert recovery["fit"] < 0.5 < 0.9 < recovered["fit"]
-    assert not events(trace, "nav", event="failed") and not list(trace.events("skipped"))
+    # l3_414 and l3_802 look alike from inside; nobody is there to say which, so it goes on by its best
+    # guess, the right one
+    (unsure, failed), = events(trace, "nav", event="failed")
+    assert unsure == found and failed["reason"].startswith("unsure: its scans fit as well in l3_802")
+    (went, on), = trace.events("went_on")
+    assert went == unsure + 201 and on["guess"] == "l3_414"  # after the question's 20 s
+    assert runner.summary.notes == ["nobody here could say which room this is: it went on believing it was in "
+                                    "l3_414, and may have been in a room alike"]
+    assert not list(trace.events("skipped"))
     (_, done), = trace.events("patrol_done")
     assert done["visits"] == 1
 
@@ -272,10 +299,10 @@ def test_a_robot_whose_scans_fit_nowhere_after_relocalizing_asks_which_room_it_i
     assert e["fit"] < 0.5
     (lost, failed), = [(t, e) for t, e in events(trace, "nav", event="failed") if t == recovered]
     assert failed["reason"].startswith("lost: its scans fit nowhere on the map of floor 1")
-    (asked, question), = events(trace, "asked", question="where_am_i")
+    (asked, question), = events(trace, "asked", question="where_am_i")[:1]
     assert asked == lost and question["text"] == "Excuse me, I am lost. Which room is this?"
     (said, answer), = [(t, e) for t, e in trace.events("person") if t > asked][:1]
     assert (answer["person"], answer["says"]) == ("bob", "l1_110")
-    (told, where), = events(trace, "told_where")
+    (told, where), = events(trace, "told_where")[:1]
     assert where["place"] == "l1_110" and told <= said + 1
     assert events(trace, "action", action="deliver(alice,coffee)", event="done")

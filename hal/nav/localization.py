@@ -35,6 +35,9 @@ ELSEWHERE = 2.0  # metres from the estimate: a place that fits better there is a
 # -0.102 to -0.106 and the best place elsewhere as much or worse; carried to l3_802, -0.22 to -0.30 against
 # -0.105 to -0.109 elsewhere (and to l3_414, -0.755 against -0.108).
 BETTER = 0.1
+# ... and within which another place fits as well: from inside the default building's offices, six rooms
+# alike (three of them turned half round) scored -0.104 to -0.109, the right one among them.
+ALIKE = 0.01
 
 
 @dataclass(frozen=True)
@@ -101,12 +104,13 @@ class ParticleFilter:
         self.weights = np.full(n, 1.0 / n)
         self.w_slow = self.w_fast = self.good_fit
 
-    def relocalize(self, scan: LidarScan) -> None:
-        """Restart most particles from the poses where `scan` fits the map best (sensor resetting).
+    def relocalize(self, scan: LidarScan, within: Callable[[float, float], bool] | None = None) -> None:
+        """Restart most particles from the poses where `scan` fits the map best (sensor resetting),
+        or best `within` a part of the map (a room a person named).
 
         Each hypothesis gets an equal share: from inside one of several identical rooms the scan
         cannot tell them apart, and the weights of the scans to come will."""
-        hypotheses = self._hypotheses(scan)
+        hypotheses = [h for h in self._hypotheses(scan) if within is None or within(h[0].x, h[0].y)]
         self.w_slow = self.w_fast = self.good_fit
         self.relocalizations += 1
         if not hypotheses:
@@ -140,6 +144,19 @@ class ParticleFilter:
         best, score = found[0]
         away = math.hypot(best.x - pose.x, best.y - pose.y)
         return away if away >= ELSEWHERE and score - self._search.score(scan, pose) >= BETTER else None
+
+    def alike(self, scan: LidarScan) -> list[Pose2D]:
+        """The places at least ELSEWHERE from the estimate where `scan` fits the map as well as it does
+        here, best first (none: the scan tells this place apart). After a relocalization, a robot in one
+        of several rooms alike cannot know which from its scans; a person can say."""
+        pose, _ = self.estimate()
+        found = self._hypotheses(scan)
+        if not found:
+            return []
+        assert self._search is not None
+        near = [s for p, s in found if math.hypot(p.x - pose.x, p.y - pose.y) < ELSEWHERE]
+        here = max([self._search.score(scan, pose), *near])
+        return [p for p, s in found if math.hypot(p.x - pose.x, p.y - pose.y) >= ELSEWHERE and s >= here - ALIKE]
 
     # -- prediction ------------------------------------------------------------------------
 

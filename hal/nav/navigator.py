@@ -25,7 +25,7 @@ from hal.nav.costmap import INSCRIBED, static_costs
 from hal.nav.floor_maps import FloorMaps, NavigationConfig
 from hal.nav.planner import ESCAPE, Plan, in_driveable_part, nearest, plan_dijkstra, thinned
 from hal.nav.planner import refusal as dijkstra_refusal
-from hal.nav.recovery import Recovering, Recovery
+from hal.nav.recovery import STUCK, Recovering, Recovery
 from hal.request import Request
 from world.building import Building
 
@@ -90,8 +90,14 @@ class Navigator(Recovering):
                       wrap_angle(estimate.theta + now.theta - before.theta), self.floor)
 
     def localize_at(self, pose: Pose2D, std: tuple[float, float, float]) -> None:
-        """Start the filter again around `pose`, where the robot is now (an operator's initial pose)."""
+        """Start the filter again around `pose`, where the robot is now (an operator's initial pose).
+        A wide spread (a room someone named, not a pose) is searched for where the scan fits best in it,
+        as a relocalization is: particles strewn over a room by its size alone leave the estimate a metre
+        or more off, and the lidar's walls drawn from there close the way out on the costmap."""
         self.filter.initialise(Pose2D(pose.x, pose.y, pose.theta, self.floor), std=std)
+        if min(std[0], std[1]) > REGION_STD:
+            self.filter.relocalize(self.lidar.scan(), within=lambda x, y: abs(x - pose.x) <= 2 * std[0]
+                                   and abs(y - pose.y) <= 2 * std[1])
         self._odom = self._odom_now = self.base.odometry().pose
 
     def can_reach(self, floor: str, x: float, y: float) -> bool:
@@ -332,7 +338,7 @@ class Navigator(Recovering):
         if left < self._best[0] - 0.3:
             self._best = (left, self._now)
         elif self._now - self._best[1] > self.config.stuck_time:
-            self._give_up(f"stuck: no closer to the goal for {self.config.stuck_time:.0f} s")
+            self._give_up(f"{STUCK}: no closer to the goal for {self.config.stuck_time:.0f} s")
             return
         if self._now >= self._replan_at or self._blocked_ahead(near):
             self._replan()

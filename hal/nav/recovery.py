@@ -7,7 +7,8 @@ a goal would fail, it relocalizes globally (the particle filter restarts from wh
 hypotheses apart. A robot that is where it thinks but makes no progress backs off a little with its
 obstacle marks forgotten (stuck escape). Either way it then plans afresh; when that fails too, the
 goal fails and the skill above decides (replan, give up). A robot whose scans still fit nowhere after
-the turn fails the goal with a reason that starts with `LOST`: the navigation skills then ask a
+the turn fails the goal with a reason that starts with `LOST`, and one whose scans fit another
+place as well (rooms alike) with one that starts with `UNSURE`: the navigation skills then ask a
 person nearby which room this is (skills/navigation.py).
 """
 
@@ -18,10 +19,12 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
-from hal.interfaces import LidarScan, Velocity
+from hal.interfaces import LidarScan, Pose2D, Velocity
 from hal.nav.costmap import INSCRIBED
 
 LOST = "lost"  # how the reason of a goal failed because the robot does not know where it is begins
+UNSURE = "unsure"  # ... because its scans fit as well in another place (rooms alike): it may be there
+STUCK = "stuck"  # ... because it got no closer for a while, backing off and all
 SILENT_AFTER = 1.0  # seconds without a scan before the robot stops rather than drive blind
 SILENT_LIMIT = 30.0  # seconds of a silent lidar before the goal is given up (the robot stays stopped)
 LOST_FIT = 0.5  # a scan fitting the map less than this share of how a matching scan does: lost
@@ -144,6 +147,18 @@ class Recovering:
                    "fit": round(fit, 2)})
         if recovery.kind == "relocalize" and fit < LOST_FIT:
             self._fail(f"{LOST}: its scans fit nowhere on the map of floor {self.floor} (after {recovery.reason})")
+        elif recovery.kind == "relocalize" and (twin := self._twin()) is not None:
+            here, there = self.pose(), self.building.location_at(twin.x, twin.y, self.floor)
+            away = math.hypot(twin.x - here.x, twin.y - here.y)
+            self._fail(f"{UNSURE}: its scans fit as well in {there}, {away:.0f} m from where it believes it is "
+                       f"(after {recovery.reason})")
         elif self.request is not None and self.goal is not None:
             self._replan(first=True)
 
+    def _twin(self) -> Pose2D | None:
+        """The best place in another room (or corridor) where the scan fits as well as here: only a place
+        with another name is one a person can tell from this one."""
+        here = self.pose()
+        room = self.building.location_at(here.x, here.y, self.floor)
+        return next((p for p in self.filter.alike(self.lidar.scan())
+                     if self.building.location_at(p.x, p.y, self.floor) not in (None, room)), None)
