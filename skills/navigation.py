@@ -11,7 +11,7 @@ from __future__ import annotations
 from py_trees.common import Status
 
 from hal.interfaces import Navigator, Pose2D, Question
-from hal.nav.recovery import LOST, UNSURE
+from hal.nav.recovery import LOST, STUCK, UNSURE
 from hal.request import DONE, Request
 from skills.asking import ANSWER_TIMEOUT, answer_text
 from skills.base import Skill
@@ -200,6 +200,14 @@ class GoThroughDoor(Navigate, tag="go_through_door"):
         pose = _pose(self.building(), door, far)
         near = door.approach[side]
         return Pose2D(pose.x, pose.y, near.theta, pose.floor)  # keep heading the way it went through
+
+    def update(self) -> Status:
+        status = super().update()
+        if status == Status.FAILURE and self.feedback_message.startswith(STUCK):
+            # It drove at the doorway and got no closer, backing off and all: too tight for it as things
+            # are. For this errand the planner goes another way (the next errand may try it again).
+            self.context.observe(atom("impassable", term(self.get_input("door"))))
+        return status
 
     def arrived(self) -> Status:
         pose = self.navigator().pose()

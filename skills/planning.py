@@ -149,14 +149,14 @@ class ExecutePlan(_GoalSkill, tag="execute_plan"):
             self.context.gauge.read(battery.level(), self.context.clock.now(), battery.charging())
 
     def _begin_goal(self) -> None:
-        """Start on a goal: its given plan (if any), no failures yet, and doors nobody opened for the
-        last errand worth asking about again."""
+        """Start on a goal: its given plan (if any), no failures yet, and the doors nobody opened or the
+        robot could not get through on the last errand worth trying again."""
         self.rest: list[str] = self.initial_plan()
         self.fresh = bool(self.rest)  # a given plan is checked before its first action
         self.planned = self.fresh  # whether a plan for this goal was given or made (else the next is the first)
         self.failures = 0
         self.child: Skill | None = None
-        self.context.require_planner(self.TAG).knowledge.forget("unattended")
+        self.context.require_planner(self.TAG).knowledge.forget("unattended", "impassable")
 
     # -- the loop ------------------------------------------------------------------------------
 

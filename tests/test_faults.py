@@ -181,6 +181,27 @@ def test_a_robot_carried_into_a_room_that_looks_like_another_notices_at_once_and
     assert done["visits"] == 1
 
 
+@pytest.mark.skipif(not GDC3.exists(), reason="needs ../shared/data")
+def test_a_doorway_too_tight_to_pass_is_left_for_the_errand_and_the_robot_goes_round():
+    """The soak run's end at 5.3 h: with d3_414b1 jammed, the way into l3_414b was d3_414b2, whose doorway
+    on the real map leaves the robot a few centimetres; it got stuck there, backed off into l3_500 and,
+    still believed facing the door, was planned through it from a room the door is not in, three times."""
+    runner = Runner(load_mission(ROOT / "missions" / "patrol.yaml", {"targets": ["d3_414b3"]}, str(GDC3), 0,
+                                 start="l3_500", faults=[parse_fault("door_jam@0:d3_414b1")]))
+    result = runner.run()
+    trace = result.trace
+    assert result.outcome == "succeeded"
+    (stuck, failed), = events(trace, "action", action="gothrough(d3_414b2)", event="failed")
+    assert failed["reason"].startswith("stuck: no closer to the goal")
+    assert events(trace, "observe", fluents=["impassable(d3_414b2)"])[0][0] == stuck
+    replan = [e for t, e in trace.events("replan") if t == stuck][0]
+    assert not [a for a in replan["plan"] if "d3_414b2" in a]  # another way in, by l3_414a and l3_414
+    assert replan["plan"][-1] == "approach(d3_414b3)"
+    assert len(events(trace, "action", event="failed")) == 1
+    (_, done), = trace.events("patrol_done")
+    assert done["visits"] == 1
+
+
 def test_a_jammed_door_is_given_up_on_and_the_robot_goes_round_by_another():
     outcome, _, trace, _ = run(MISSIONS / "delivery_door_jammed.yaml")
     assert outcome == "succeeded"

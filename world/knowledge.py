@@ -58,9 +58,10 @@ class KnowledgeBase:
     def location(self) -> str | None:
         return self._argument("loc")
 
-    def forget(self, name: str) -> None:
-        """Drop every fluent `name(...)`: what holds only for the errand at hand (`unattended`)."""
-        self.state = {f for f in self.state if not f.startswith(name + "(")}
+    def forget(self, *names: str) -> None:
+        """Drop every fluent `name(...)` of these names: what holds only for the errand at hand
+        (`unattended`, `impassable`)."""
+        self.state = {f for f in self.state if not f.startswith(tuple(name + "(" for name in names))}
 
     def battery(self) -> int | None:
         level = self._argument("battery")

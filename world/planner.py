@@ -37,7 +37,7 @@ from world.knowledge import KnowledgeBase
 from world.search import Budget, Search
 
 FLUENTS = ("loc", "beside", "facing", "open", "battery", "inside", "knows", "mailcollected", "holding",
-           "served", "visited", "near", "called", "jammed", "out_of_service", "unattended")
+           "served", "visited", "near", "called", "jammed", "out_of_service", "unattended", "impassable")
 Emit = Callable[[dict[str, Any]], None]
 
 

@@ -123,6 +123,10 @@ moved(t) :- occurs(A, t), moves(A).
 nholds(beside(D), t) :- moved(t), holds(beside(D), t - 1), not occurs(approach(D), t), not occurs(gothrough(D), t).
 nholds(facing(D), t) :- moved(t), holds(facing(D), t - 1), not occurs(approach(D), t).
 nholds(near(O), t) :- moved(t), holds(near(O), t - 1), not occurs(goto(O), t).
+% facing or beside a door holds only in one of its rooms: a location observed elsewhere (the robot
+% backed out of a doorway it could not pass, or was carried off) ends both
+nholds(facing(D), t) :- holds(facing(D), t - 1), holds(loc(R), t), not hasdoor(R, D).
+nholds(beside(D), t) :- holds(beside(D), t - 1), holds(loc(R), t), not hasdoor(R, D).
 
 % the battery drains by default with every move (unless the robot read its level); never run flat
 holds(battery(L - 1), t) :- moved(t), holds(battery(L), t - 1), L > 0, not read_battery(t).
@@ -144,6 +148,8 @@ holds(loc(R2), t) :- occurs(approach(D), t), holds(loc(R1), t - 1), approach_sid
 holds(loc(R2), t) :- occurs(gothrough(D), t), holds(loc(R1), t - 1), dooracc(R1, D, R2).
 nholds(open(D), t) :- occurs(gothrough(D), t), elevator_door(D).
 :- occurs(gothrough(D), t), not holds(facing(D), t - 1).
+:- occurs(gothrough(D), t), holds(loc(R), t - 1), not hasdoor(R, D).
+:- occurs(gothrough(D), t), holds(impassable(D), t - 1).  % it drove at the doorway and got no closer (this errand)
 :- occurs(gothrough(D), t), not holds(open(D), t - 1).
 :- occurs(gothrough(D), t), holds(loc(R1), t - 1), dooracc(R1, D, R2), out_of_reach(D, R2).
 
