@@ -10,6 +10,7 @@ simulator's ground truth.
 from __future__ import annotations
 
 import math
+import weakref
 from dataclasses import dataclass
 
 import cv2
@@ -35,16 +36,18 @@ class Detection:
     points: int
 
 
-_DISTANCES: dict[int, tuple[OccupancyGrid, np.ndarray]] = {}
+_DISTANCES: dict[int, np.ndarray] = {}  # by id(grid), dropped when the grid goes (weakref.finalize)
 
 
 def _wall_distance(grid: OccupancyGrid) -> np.ndarray:
-    """Metres from each cell to the nearest wall of the map (computed once per grid)."""
+    """Metres from each cell to the nearest wall of the map (computed once per grid, kept while it lives:
+    a process that loads building after building, as a sweep's worker does, would otherwise keep them all)."""
     known = _DISTANCES.get(id(grid))
-    if known is None or known[0] is not grid:
+    if known is None:
         free = (~grid.blocked).astype(np.uint8)
-        known = _DISTANCES[id(grid)] = (grid, cv2.distanceTransform(free, cv2.DIST_L2, 5) * grid.resolution)
-    return known[1]
+        known = _DISTANCES[id(grid)] = cv2.distanceTransform(free, cv2.DIST_L2, 5) * grid.resolution
+        weakref.finalize(grid, _DISTANCES.pop, id(grid), None)
+    return known
 
 
 def detect_people(scan: LidarScan, pose: Pose2D, grid: OccupancyGrid, max_range: float = 8.0) -> list[Detection]:

@@ -32,6 +32,25 @@ def test_a_person_is_a_person_wide_cluster_the_map_does_not_explain():
     assert detect_people(LidarScan(angles, wall, 20.0, 0.0), robot, grid) == []
 
 
+def test_the_distance_map_of_a_building_no_longer_loaded_is_let_go():
+    import gc
+
+    import numpy as np
+
+    from perception import people
+
+    angles = np.linspace(-np.pi, np.pi, 36, endpoint=False)
+    scan = LidarScan(angles, np.full(36, np.inf), 20.0, 0.0)
+    before = len(people._DISTANCES)
+    for _ in range(3):  # a sweep's worker loading building after building
+        grid = load_building(FIGURE4).floors["1"].grid
+        detect_people(scan, Pose2D(2.5, 4.5, 0.0, "1"), grid)
+        assert id(grid) in people._DISTANCES
+        del grid
+        gc.collect()
+    assert len(people._DISTANCES) == before
+
+
 def test_detect_person_sees_alice_in_her_office():
     trace = run_tree("root:\n  detect_person: {count: \"{count}\", people: \"{people}\"}\n", building=FIGURE4,
                      start=Pose2D(2.5, 4.2, 0.0, "1"), ticks=2)
