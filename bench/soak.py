@@ -22,7 +22,10 @@ What it records:
 - rss_growth_mb: this process's resident memory, the mean of the last simulated hour less the mean
   of the first (sampled every 10 simulated minutes);
 - tick_ms_p99 (and the median): the wall time of every tick, the whole tick (tree, world, sensors,
-  navigation, perception), sampled in full.
+  navigation, perception), sampled in full;
+- events_digest: a checksum of the events above (faults, goals reached, recoveries, skipped stops)
+  with their times. The same seed must give the same digest in every process; the JSON also lists
+  the events, to find where two runs parted.
 
     python bench/soak.py [--hours 8] [--every 900] [--seed 0] [--json FILE]
 """
@@ -30,6 +33,7 @@ What it records:
 from __future__ import annotations
 
 import argparse
+import hashlib
 import json
 import math
 import statistics
@@ -179,6 +183,9 @@ def soak(hours: float, every: float, seed: int) -> dict:
         "tick_ms_p99": round(float(np.percentile(ticks_ms, 99)), 2),
         "tick_ms_median": round(float(np.median(ticks_ms)), 2),
         "tick_ms_max": round(float(np.max(ticks_ms)), 1),
+        # the same seed must give the same run: compare two soaks' digests (and their events, to see where)
+        "events_digest": hashlib.sha256(json.dumps(seen).encode()).hexdigest()[:16],
+        "events": [[round(t, 2), kind, what] for t, kind, what in seen],
     }
 
 
@@ -200,7 +207,8 @@ def main() -> int:
             ("stops skipped", figures["stops_skipped"], ""),
             ("RSS growth, last hour over first (MB)", figures["rss_growth_mb"], "< 50"),
             ("tick wall time p99 / median (ms)", f"{figures['tick_ms_p99']} / {figures['tick_ms_median']}", ""),
-            ("real-time factor", figures["real_time_factor"], "")]
+            ("real-time factor", figures["real_time_factor"], ""),
+            ("events digest", figures["events_digest"], "the same for the same seed")]
     width = max(len(r[0]) for r in rows)
     print(f"{'':{width}}  {'measured':>14}  goal")
     for name, value, goal in rows:
