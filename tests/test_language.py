@@ -216,3 +216,15 @@ def test_no_text_makes_the_agent_fail(bootstrapped, text):
     agent = DialogAgent(learner.parser, learner.grounder)
     reply = agent.hear(text)
     assert reply.text and (reply.done or reply.text.endswith("?"))
+
+
+def test_a_simulated_user_not_understood_says_the_item_another_way_when_they_rephrase(default):
+    from dialog.language.users import SimulatedUser
+
+    for seed in range(30):
+        user = SimulatedUser(default, seed)
+        user._item("soda")
+        first = user.said["soda"]
+        user.rephrase = True
+        user._item("soda")
+        assert user.said["soda"] != first  # not the word the robot just did not understand

@@ -62,6 +62,7 @@ class SimulatedUser:
         self.patience = r.choice([2, 3, 4])  # "I didn't understand"s in a row before they walk away
         self.habit: dict[str, str] = {}  # the word they use for each item, once they have chosen
         self.rephrase = False  # the robot did not understand: say it another way
+        self.said: dict[str, str] = {}  # the word they last used for each item
 
     # -- how they say things --------------------------------------------------------------------
 
@@ -76,8 +77,9 @@ class SimulatedUser:
             folk = FOLK_WORDS.get(item, []) if self.rng.random() < self.folk else []
             self.habit[item] = self._spell(self.rng.choice(folk or listed))
         word = self.habit[item]
-        if self.rephrase:  # another of the words they know for it
-            word = self.rng.choice(listed + FOLK_WORDS.get(item, []))
+        if self.rephrase:  # another of the words they know for it than the one just not understood
+            word = self.rng.choice([w for w in listed + FOLK_WORDS.get(item, []) if w != self.said.get(item)])
+        self.said[item] = word
         return self.rng.choice(ITEM_WRAPS).format(word)
 
     def _person(self, name: str) -> str:
