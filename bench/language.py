@@ -7,7 +7,10 @@ on other goals until 35 have succeeded (as in the paper: "thirty-five such succe
 conversations were used to retrain"), and it learns from those; 10 new users convey the same test
 goals (TRAINED). Nothing learned is written to disk.
 
-    python bench/language.py [--repeats N] [--json FILE] [--show K]
+    python bench/language.py [--repeats N] [--training N] [--json FILE] [--show K]
+
+`--training N` learns from N successful conversations instead of the paper's 35: the learning curve
+(what more conversations teach of the users' own words).
 
 JSON keys: init / trained: {navigation, delivery (goals completed), turns (questions per dialog),
 not_understood (share of the users' turns answered "I didn't understand")}, each the median over
@@ -33,7 +36,7 @@ from dialog.language.users import SimulatedUser, goals_of  # noqa: E402
 from world.loader import load_building  # noqa: E402
 
 TEST_USERS, TRAINING = 10, 35
-MAX_TRAINING = 200  # conversations held at most to get TRAINING that succeeded
+HELD = 6  # conversations held at most per one to learn from (to get TRAINING that succeeded)
 
 
 def test(learner: Learner, building, goals, first_seed: int, times: list[float]):
@@ -57,13 +60,13 @@ def figures(outcomes) -> dict:
             "not_understood": sum(o.not_understood for o in outcomes) / max(turns, 1)}
 
 
-def experiment(building, seed: int, times: list[float]):
+def experiment(building, seed: int, times: list[float], training: int = TRAINING):
     rng = random.Random(seed)
     learner = Learner(building)  # bootstrapped with the 20 pairs of dialog/language/bootstrap.yaml
     goals = goals_of(building, rng, TEST_USERS, TEST_USERS)  # navigation first, then delivery
     before = test(learner, building, goals, 10_000 * seed + 1000, times)
     learned, k = 0, 0
-    while learned < TRAINING and k < MAX_TRAINING:  # as the paper: 35 successful conversations
+    while learned < training and k < HELD * training:  # as the paper: 35 successful conversations
         k += 1
         user = SimulatedUser(building, 10_000 * seed + 2000 + k)
         goal = _new_goal(building, rng, goals)
@@ -92,13 +95,15 @@ def main() -> int:
     parser.add_argument("--repeats", type=int, default=10, help="independent repetitions (seeds 1..N)")
     parser.add_argument("--show", type=int, default=5, help="delivery conversations to print before and after "
                         "(the first repetition's first ones)")
+    parser.add_argument("--training", type=int, default=TRAINING, help="successful conversations to learn "
+                        "from (the paper: 35)")
     parser.add_argument("--json", metavar="FILE")
     args = parser.parse_args()
     building = load_building("default")
     times: list[float] = []
     runs = []
     for seed in range(1, args.repeats + 1):
-        before, after, paired, held, learner = experiment(building, seed, times)
+        before, after, paired, held, learner = experiment(building, seed, times, args.training)
         runs.append((figures(before), figures(after), held, len(learner.learned.entries), figures(paired)))
         if seed == 1:
             shown = (before, after)
@@ -116,7 +121,7 @@ def main() -> int:
     out["training_conversations"] = statistics.median(run[2] for run in runs)
     out["learned_entries"] = statistics.median(run[3] for run in runs)
     print(f"language understanding, default building: {args.repeats} repetitions of {TEST_USERS} test users x "
-          f"(1 navigation + 1 delivery), before and after learning from {TRAINING} successful conversations; "
+          f"(1 navigation + 1 delivery), before and after learning from {args.training} successful conversations; "
           "median [min-max]")
     print(f"{'':21} {'navigation':>18} {'delivery':>18} {'questions':>18} {'not understood':>18}")
     for phase in ("init", "trained", "init_on_trained_users"):
@@ -124,7 +129,8 @@ def main() -> int:
         print(f"{phase:21} " + " ".join(f"{f[k]:>7.2f} [{s[k][0]:.2f}-{s[k][1]:.2f}]"
                                         for k in ("navigation", "delivery", "turns", "not_understood")))
     print(f"parse: median {out['parse_ms']:.2f} ms, p90 {out['parse_ms_p90']:.2f} ms per utterance "
-          f"({len(times)} utterances); {out['training_conversations']} conversations held to learn from 35, "
+          f"({len(times)} utterances); {out['training_conversations']} conversations held to learn from "
+          f"{args.training}, "
           f"{out['learned_entries']} entries")
     print("goals: trained delivery >= 2x init delivery, trained questions < init, navigation not worse; "
           "parse_ms <= 50")
