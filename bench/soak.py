@@ -20,7 +20,8 @@ What it records:
   body inside a wall's margin or a person;
 - mission_failures: the patrol's outcome other than succeeded (1 or 0), and the stops it skipped;
 - rss_growth_mb: this process's resident memory, the mean of the last simulated hour less the mean
-  of the first (sampled every 10 simulated minutes);
+  of the first (sampled every 10 simulated minutes; the sample taken before the first tick, before
+  the run has made its maps and filters, is in rss_mb_over_time but not in the first hour's mean);
 - tick_ms_p99 (and the median): the wall time of every tick, the whole tick (tree, world, sensors,
   navigation, perception), sampled in full;
 - events_digest: a checksum of the events above (faults, goals reached, recoveries, skipped stops)
@@ -164,7 +165,7 @@ def soak(hours: float, every: float, seed: int) -> dict:
             recovered += 1
         how.update(w for k, w in after if k == "recovery")
     sim_hours = result.time / 3600
-    first = [m for t, m in memory if t <= 3600]
+    first = [m for t, m in memory[1:] if t <= 3600]  # memory[0]: before the run made anything
     last_hour = [m for t, m in memory if t >= result.time - 3600]
     return {
         "sim_hours": round(sim_hours, 3), "wall_s": round(wall, 1), "real_time_factor": round(result.time / wall, 2),
