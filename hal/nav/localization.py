@@ -131,32 +131,32 @@ class ParticleFilter:
                                    lambda: GlobalSearch(self.grid, self.max_range))
         return [h for h in self._search.best(scan) if self.can_be is None or self.can_be(h[0].x, h[0].y)]
 
+    def _rivals(self, scan: LidarScan) -> tuple[float, list[tuple[Pose2D, float, float]]]:
+        """How well `scan` fits the map from the estimate, and the global search's places where it fits
+        best, each with its score and its distance from the estimate (best first)."""
+        pose, _ = self.estimate()
+        found = self._hypotheses(scan)
+        assert self._search is not None
+        return self._search.score(scan, pose), [(p, s, math.hypot(p.x - pose.x, p.y - pose.y)) for p, s in found]
+
     def elsewhere(self, scan: LidarScan) -> float | None:
         """How far from the estimate the place is where `scan` fits the map clearly better than from the
         estimate (None: nowhere, or the best place is here). A second opinion for when the fit passes
         but nothing works: beams that end short of the map's walls count for nothing in `fit` (they are
         most often people), and a robot carried into a smaller room sees nearly all of them end short."""
-        pose, _ = self.estimate()
-        found = self._hypotheses(scan)
+        here, found = self._rivals(scan)
         if not found:
             return None
-        assert self._search is not None
-        best, score = found[0]
-        away = math.hypot(best.x - pose.x, best.y - pose.y)
-        return away if away >= ELSEWHERE and score - self._search.score(scan, pose) >= BETTER else None
+        _, score, away = found[0]
+        return away if away >= ELSEWHERE and score - here >= BETTER else None
 
     def alike(self, scan: LidarScan) -> list[Pose2D]:
         """The places at least ELSEWHERE from the estimate where `scan` fits the map as well as it does
         here, best first (none: the scan tells this place apart). After a relocalization, a robot in one
         of several rooms alike cannot know which from its scans; a person can say."""
-        pose, _ = self.estimate()
-        found = self._hypotheses(scan)
-        if not found:
-            return []
-        assert self._search is not None
-        near = [s for p, s in found if math.hypot(p.x - pose.x, p.y - pose.y) < ELSEWHERE]
-        here = max([self._search.score(scan, pose), *near])
-        return [p for p, s in found if math.hypot(p.x - pose.x, p.y - pose.y) >= ELSEWHERE and s >= here - ALIKE]
+        here, found = self._rivals(scan)
+        here = max([here, *(s for _, s, away in found if away < ELSEWHERE)])
+        return [p for p, s, away in found if away >= ELSEWHERE and s >= here - ALIKE]
 
     # -- prediction ------------------------------------------------------------------------
 
