@@ -17,6 +17,7 @@ from py_trees.common import Status
 from rich.markup import escape
 
 from app.summary import ASKING
+from world.spoken import spoken_name
 
 REFRESH = 0.25  # seconds of wall time between redraws
 
@@ -54,12 +55,14 @@ class StatusLine:
                 + (f"  at {where}" if where else ""))
 
     def location(self) -> str | None:
-        """Where the robot believes it is now (its localized pose), not where the last action left it."""
+        """Where the robot believes it is now (its localized pose), not where the last action left it, as
+        people name it ("the robotics lab")."""
         robot = self.runner.context.robot
         building = self.runner.context.building
         if robot is None or building is None or robot.navigator is None:
             return None
-        return building.nearest_location(robot.navigator.pose())
+        where = building.nearest_location(robot.navigator.pose())
+        return spoken_name(building, where) if where is not None else None
 
     def event(self, event: dict[str, Any]) -> None:
         """Every event of the run: when narrating (--interactive, --speech), show what is said and what failed."""

@@ -19,6 +19,7 @@ from hal.request import DONE, Request
 from skills.base import Skill
 from skills.ports import PortInformation
 from world.facts import atom, term
+from world.spoken import in_words
 
 ANSWER_TIMEOUT = 20.0  # seconds a person has to answer
 CONFIRM_BELOW = 0.6  # a spoken answer recognized less surely than this is checked: "did you say ...?"
@@ -127,8 +128,9 @@ class Say(Skill, tag="say"):
 
     def update(self) -> Status:
         robot = self.context.require_robot(self.TAG)
-        robot.voice.say(self.get_input("text"))
-        robot.screen.show(self.get_input("text"))
+        text = in_words(self.context.building, self.get_input("text"))  # a tree's text may hold a parameter's id
+        robot.voice.say(text)
+        robot.screen.show(text)
         return Status.SUCCESS
 
 
@@ -154,7 +156,8 @@ class Show(Skill, tag="show"):
     def update(self) -> Status:
         robot = self.context.require_robot(self.TAG)
         image = self.get_input("image")
-        robot.screen.show(self.get_input("text"), str(Path(image).resolve()) if image else "")
+        robot.screen.show(in_words(self.context.building, self.get_input("text")),
+                          str(Path(image).resolve()) if image else "")
         return Status.SUCCESS
 
 

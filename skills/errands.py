@@ -14,6 +14,7 @@ from skills.asking import ANSWER_TIMEOUT, Asking, not_here
 from skills.base import Skill
 from skills.ports import PortInformation
 from world.facts import atom, term
+from world.spoken import spoken_name
 
 JAMMED = "jammed"  # the answer of someone who tried the door and it would not give
 
@@ -33,7 +34,8 @@ class OpenDoor(Asking, tag="open_door"):
 
     def question(self) -> Question:
         door = self.get_input("door")
-        return Question(f"Could you please open door {door} for me?", kind="open_door", about=door)
+        return Question(f"Could you please open {spoken_name(self.context.building, door)} for me?", kind="open_door",
+                        about=door)
 
     def update(self) -> Status:
         if self._agreed_at is None:

@@ -19,6 +19,7 @@ from skills.base import Skill
 from skills.ports import PortInformation
 from world.diagnostics import nearest
 from world.facts import atom, term
+from world.spoken import spoken_name
 
 TIMEOUT = PortInformation(float, default_value=ANSWER_TIMEOUT, description="seconds to wait for an answer")
 GREETING_DISTANCE = 1.0  # metres from a person the robot stops to talk
@@ -77,12 +78,14 @@ class HandOver(Asking, tag="hand_over"):
 
     def question(self) -> Question:
         person, item = self.get_input("person"), self.get_input("item")
-        return Question(f"Hello {person}, I have your {item}. Please take it and say yes.", kind="favour",
+        said = spoken_name(self.context.building, item, article=False)
+        return Question(f"Hello {person}, I have your {said}. Please take it and say yes.", kind="favour",
                         about=item, to=person)
 
     def answered(self, text: str) -> Status:
         if text.lower() != "yes":
-            return self.unanswered(f"{self.get_input('person')} did not take the {self.get_input('item')}")
+            said = spoken_name(self.context.building, self.get_input("item"), article=False)
+            return self.unanswered(f"{self.get_input('person')} did not take the {said}")
         person, item = term(self.get_input("person")), term(self.get_input("item"))
         self.context.observe(atom("served", person, item), "-" + atom("holding", item))
         return Status.SUCCESS
@@ -101,12 +104,14 @@ class PickUp(Asking, tag="pick_up"):
 
     def question(self) -> Question:
         item = self.get_input("item")
-        return Question(f"Hello, could you put a {item} in my basket, please? Say yes when it is there.",
+        said = spoken_name(self.context.building, item, article=False)
+        return Question(f"Hello, could you put a {said} in my basket, please? Say yes when it is there.",
                         kind="favour", about=item)
 
     def answered(self, text: str) -> Status:
         if text.lower() != "yes":
-            return self.unanswered(f"nobody gave me the {self.get_input('item')}")
+            said = spoken_name(self.context.building, self.get_input("item"), article=False)
+            return self.unanswered(f"nobody gave me the {said}")
         self.context.observe(atom("holding", term(self.get_input("item"))))
         return Status.SUCCESS
 

@@ -23,6 +23,7 @@ from skills.asking import ANSWER_TIMEOUT, answer_text
 from skills.base import Skill
 from skills.ports import PortInformation
 from world.facts import atom, term
+from world.spoken import spoken_name
 
 
 class IdentifyRequest(Skill, tag="identify_request"):
@@ -95,7 +96,8 @@ class IdentifyRequest(Skill, tag="identify_request"):
         attribute, value = step  # type: ignore[misc]
         choices = self.dialog.model.values[("item", "room", "person").index(attribute)]
         question = (Question(question_text(attribute, ""), kind="request", about=attribute, choices=tuple(choices))
-                    if not value else Question(question_text(attribute, value), kind="confirm",
+                    if not value else Question(question_text(attribute, spoken_name(self.context.building, value)),
+                                               kind="confirm",
                                                about=f"{attribute}={value}"))
         self.asked.append((attribute, value))
         self.pending = robot.voice.ask(question, self.get_input("timeout"))

@@ -77,6 +77,10 @@ def test_fetch_takes_the_object_the_words_fit_and_hands_it_over(runs):
     assert drove and min(drove) > lifted  # it drives off holding the bottle
     handed = next(t for t, e in trace.events("asked") if e["skill"] == "hand_over")
     assert handed > max(drove) - 50 and arm[3][0] > handed
+    # what ann is told names the bottle as people do, never by the building's id
+    to_ann = [e["text"] for _, e in trace.events("hal") if e.get("command") in ("ask_voice", "say")]
+    assert "Hello ann, I have your red water bottle. Please take it and say yes." in to_ann
+    assert not any("o1_" in text for text in to_ann)
     poses = [record["poses"]["bwibot"] for t in range(1, trace.last_tick + 1)
              if "bwibot" in (record := trace.at(t)).get("poses", {})]
     assert poses[-1][1] > 6 and poses[-1][0] < 8  # in ann's office

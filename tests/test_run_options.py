@@ -16,6 +16,7 @@ from hal.sim.battery import BatteryModel, SimBattery
 from world.knowledge import KnowledgeBase
 from world.loader import load_building
 from world.planner import Planner
+from world.spoken import spoken_name
 
 ROOT = Path(__file__).parents[1]
 DELIVERY = ROOT / "missions" / "delivery.yaml"
@@ -52,7 +53,7 @@ def test_the_status_line_says_time_node_and_place():
         runner.tick()
     line = StatusLine(runner, enabled=False).text()
     assert line.strip().startswith("0.5 s simulated") and "deliver/parallel/sequence/execute_plan" in line
-    assert line.endswith("at l1_lab")
+    assert line.endswith("at the robotics lab")  # l1_lab, as people call it
     building, robot = runner.context.building, runner.context.robot
     for _ in range(400):  # the line follows the robot, not the last action the knowledge base took in
         runner.tick()
@@ -60,7 +61,7 @@ def test_the_status_line_says_time_node_and_place():
         if here != runner.context.knowledge.location():
             break
     assert here != runner.context.knowledge.location()
-    assert StatusLine(runner, enabled=False).text().endswith(f"at {here}")
+    assert StatusLine(runner, enabled=False).text().endswith(f"at {spoken_name(building, here)}")
     runner.backend.close()
 
 

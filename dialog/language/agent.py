@@ -22,6 +22,7 @@ from nltk.sem.logic import ConstantExpression, Expression, LambdaExpression
 from dialog.language.grounding import Goal, Grounder, NotGrounded, body_of, head_of
 from dialog.language.parser import Parser, Reading
 from dialog.language.words import ITEM, PERSON, PLACE, normalize
+from world.spoken import place_name
 
 MAX_TURNS = 8  # the person's turns before the agent gives up
 YES = {"yes", "yeah", "yep", "sure", "correct", "right", "ok", "okay", "y", "affirmative", "please do"}
@@ -253,10 +254,7 @@ class DialogAgent:
         location = self.grounder.building.locations.get(name)
         if location is None:
             return name
-        own = location.names[0] if location.names else ""
-        if own.isdigit():
-            return f"{location.kind} {own} on floor {location.floor}"
-        return f"the {own or location.kind} on floor {location.floor}"
+        return f"{place_name(location)} on floor {location.floor}"
 
     def _list(self, names: list[str]) -> str:
         said = [self._name(n) for n in names]

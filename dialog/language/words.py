@@ -15,6 +15,7 @@ import unicodedata
 from dataclasses import dataclass
 
 from world.building import KINDS, Building
+from world.spoken import thing_words
 
 PERSON, PLACE, ITEM, THING, FLOOR = "person", "place", "item", "thing", "floor"
 
@@ -125,7 +126,7 @@ def building_words(building: Building) -> tuple[list[Entry], Symbols]:
 
 def thing_word(thing_name: str) -> str:
     """What a thing is called: its name without the floor's prefix (o1_coffee_machine -> coffee_machine)."""
-    return phrase(re.sub(r"^o\d+_", "", thing_name))
+    return phrase(thing_words(thing_name))
 
 
 def thing_kind(thing_name: str) -> str:
