@@ -20,6 +20,17 @@ from app.summary import ASKING
 from world.spoken import spoken_name
 
 REFRESH = 0.25  # seconds of wall time between redraws
+# Events after which no question is pending: an answer, a skill's outcome, an action's end.
+SETTLED = ("answered", "failed", "confirmed", "corrected", "action")
+
+
+def asked_whom(event: dict[str, Any]) -> str:
+    """Whom a question event is put to: the one it names, with who is near when that is known."""
+    near = event.get("near")
+    whom = event.get("to") or "whoever is near"
+    if near is None:
+        return whom
+    return f"{whom} (near: {', '.join(near) or 'nobody'})"
 
 
 class StatusLine:
@@ -33,6 +44,7 @@ class StatusLine:
         self.started = time.perf_counter()
         self._drawn = 0.0
         self._status = None
+        self._asked: str | None = None  # whom the robot's pending question is put to
         self.console = console or Console(stderr=True, highlight=False)
         self.enabled = enabled and self.console.is_terminal
         if self.enabled:
@@ -52,7 +64,7 @@ class StatusLine:
         active = [path for path, node in r.built.nodes if node.status == Status.RUNNING]
         where = self.location()
         return (f"{r.clock.now():8.1f} s simulated  {factor:5.1f}x  {active[-1] if active else '-'}"
-                + (f"  at {where}" if where else ""))
+                + (f"  at {where}" if where else "") + (f"  asking {self._asked}" if self._asked else ""))
 
     def location(self) -> str | None:
         """Where the robot believes it is now (its localized pose), not where the last action left it, as
@@ -65,12 +77,19 @@ class StatusLine:
         return spoken_name(building, where) if where is not None else None
 
     def event(self, event: dict[str, Any]) -> None:
-        """Every event of the run: when narrating (--interactive, --speech), show what is said and what failed."""
+        """Every event of the run: note whom a question is put to (the status line says so while the
+        node asking runs); when narrating (--interactive, --speech), show what is said and what failed."""
+        kind = event.get("kind")
+        if kind == "hal" and event.get("command") in ASKING:
+            self._asked = asked_whom(event)
+        elif kind in SETTLED or (kind == "person" and "says" in event):
+            self._asked = None
         if not self.narrate:
             return
-        kind = event.get("kind")
         robot = event.get("robot", "the robot")
         if kind == "hal" and event.get("command") in ASKING:
+            if self.enabled:  # the status line's last word stays: whom the question below is put to
+                self.console.print(escape(self.text()), style="dim")
             self._stand_aside()  # the question and its prompt come next, on lines of their own
         elif kind == "hal" and event.get("command") == "say":
             self.console.print(f"[bold]{escape(robot)} says:[/bold] {escape(event.get('text', ''))}")

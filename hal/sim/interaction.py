@@ -5,7 +5,8 @@ an open door; or, for a question to someone, that person if they hear it) answer
 response delay. Asked to open a door they are near, a person walks to it and opens it; the
 answer is "yes" (or "no" when nobody near can). Nobody hears: the request fails when its
 timeout runs out. Spoken answers reach the robot through its recognizer, which sometimes
-mishears; typed ones on the screen arrive as typed.
+mishears; typed ones on the screen arrive as typed. With --interactive the person at this computer
+answers instead, as one of those who hear (hal/sim/playing.py), and what they type is taken as typed.
 """
 
 from __future__ import annotations
@@ -15,7 +16,8 @@ import math
 from hal.interfaces import Hypothesis, Pose2D, Question
 from hal.request import Request
 from hal.sim.hearing import hears, hears_knock, recognize, vocabulary
-from hal.sim.people import WALK_SPEED, SimPerson, from_keyboard
+from hal.sim.people import WALK_SPEED, SimPerson
+from hal.sim.playing import play
 from hal.sim.world import SimWorld
 
 
@@ -23,10 +25,14 @@ def converse(world: SimWorld, robot: str, question: Question, timeout: float, ch
     """Ask the nearest person; the request finishes with their answer or fails."""
     request: Request[str] = Request(f"{channel}: {question.text}")
     pose = world.robot_poses[robot]
-    cfg = world.config.people
+    near = hearers(world, pose, question)
     world.emit({"kind": "hal", "robot": robot, "command": channel, "text": question.text,
-                "question": question.kind, **({"about": question.about} if question.about else {})})
-    person = listener(world, pose, question)
+                "question": question.kind, **({"about": question.about} if question.about else {}),
+                **({"to": question.to} if question.to else {}),
+                **({"near": [p.name for p in near]} if world.keyboard is not None else {})})
+    if world.keyboard is not None:
+        return _played(world, robot, question, timeout, channel, near, request)
+    person = next((p for p in near if not question.to or p.name == question.to), None)
     if person is None:
         world.at(timeout, lambda: request.fail("nobody answered"))
         return request
@@ -36,29 +42,54 @@ def converse(world: SimWorld, robot: str, question: Question, timeout: float, ch
         world.at(timeout, lambda: request.fail(f"{person.name} walked away"))
         return request
     if question.kind == "open_door":
-        answer = _open_door(world, person, question.about)
-    elif world.keyboard is not None:
-        answer = from_keyboard(world.keyboard, robot, person.name, question, channel)
+        answer: str | None = _open_door(world, person, question.about)
     else:
         truth = {name: world.person_location(name) for name in world.people}
         answer = world.responder.answer(person, question, truth)
-    if answer is None or cfg.response_delay > timeout:
+    if answer is None or world.config.people.response_delay > timeout:
         world.at(timeout, lambda: request.fail(f"{person.name} did not answer"))
         return request
+    _reply(world, robot, person, answer, request)
+    return request
 
+
+def _played(world: SimWorld, robot: str, question: Question, timeout: float, channel: str, near: list[SimPerson],
+            request: Request[str]) -> Request[str]:
+    """--interactive: the person at this computer answers as one of those near (hal/sim/playing.py).
+    A door they agree to open, the person they play walks to and opens."""
+    if not near:
+        print(f"\n[nobody near {robot} hears] {question.text}", flush=True)
+        world.at(timeout, lambda: request.fail("nobody answered"))
+        return request
+    played = play(world.keyboard, robot, question, channel, [p.name for p in near], sorted(world.people))
+    if played is None:
+        world.at(timeout, lambda: request.fail("nobody answered"))
+        return request
+    person = world.people[played.person]
+    if not played.text:
+        world.at(timeout, lambda: request.fail(f"{person.name} did not answer"))
+        return request
+    if question.kind == "open_door" and played.text.lower() == "yes":
+        _go_open(world, person, question.about)
+    request.feedback["typed"] = True  # taken as typed: no simulated recognizer hears it
+    _reply(world, robot, person, played.text, request)
+    return request
+
+
+def _reply(world: SimWorld, robot: str, person: SimPerson, answer: str, request: Request[str]) -> None:
+    """`person` says `answer` after their response delay, and the request finishes with it."""
     def reply() -> None:
         person.last_said = answer
         world.emit({"kind": "person", "person": person.name, "robot": robot, "says": answer})
         request.feedback["person"] = person.name
         request.finish(answer)
 
-    world.at(cfg.response_delay, reply)
-    return request
+    world.at(world.config.people.response_delay, reply)
 
 
-def listener(world: SimWorld, pose: Pose2D, question: Question) -> SimPerson | None:
-    """Who answers: the nearest person (by name, on ties) who hears the question, or the one it is to;
-    asked to open a door, the one of them nearest the door (who can reach it, if anyone can)."""
+def hearers(world: SimWorld, pose: Pose2D, question: Question) -> list[SimPerson]:
+    """Who hears the question, nearest first (by name, on ties): within hearing of the robot, or,
+    asked to open a door, within reach of a knock on it (then nearest the door)."""
     cfg, building = world.config.people, world.building
 
     def heard_by(p: SimPerson) -> bool:
@@ -66,11 +97,10 @@ def listener(world: SimWorld, pose: Pose2D, question: Question) -> SimPerson | N
             return True
         return hears(building, world.door_open, pose, p.floor, p.x, p.y, cfg.hearing_range)
 
-    near = [p for p in world.people.values() if (not question.to or p.name == question.to) and heard_by(p)]
     x, y = pose.x, pose.y
     if question.kind == "open_door" and question.about in building.doors:
         x, y = building.doors[question.about].centre
-    return min(near, key=lambda p: (math.hypot(p.x - x, p.y - y), p.name), default=None)
+    return sorted((p for p in world.people.values() if heard_by(p)), key=lambda p: (math.hypot(p.x - x, p.y - y), p.name))
 
 
 def walk_away(world: SimWorld, person: SimPerson, robot: Pose2D, reach: float = 8.0) -> None:
@@ -97,12 +127,20 @@ def _open_door(world: SimWorld, person: SimPerson, door_name: str) -> str:
         return "no"
     if door_name in world.jammed:  # a fault: they try, and it does not give
         return "jammed"
-    if not world.door_open[door_name]:
-        walk = distance / WALK_SPEED
-        person.busy_until = world.now + walk + 5.0
-        world.at(world.config.people.response_delay + walk,
-                 lambda: world.set_door(door_name, True, by=person.name))
+    _go_open(world, person, door_name)
     return "yes"
+
+
+def _go_open(world: SimWorld, person: SimPerson, door_name: str) -> None:
+    """`person` walks to the door and opens it (a jammed one does not give; one on another floor they
+    cannot reach)."""
+    door = world.building.doors.get(door_name)
+    if door is None or door.floor != person.floor or door_name in world.jammed or world.door_open[door_name]:
+        return
+    cx, cy = door.centre
+    walk = math.hypot(cx - person.x, cy - person.y) / WALK_SPEED
+    person.busy_until = world.now + walk + 5.0
+    world.at(world.config.people.response_delay + walk, lambda: world.set_door(door_name, True, by=person.name))
 
 
 class SimVoice:
@@ -131,7 +169,8 @@ class SimVoice:
             elif spoken.status == "done":
                 said = str(spoken.result)
                 heard.feedback.update(spoken.feedback)
-                if not self.recognizing:  # another recognizer listens to the audio (dialog/voice.py)
+                if not self.recognizing or spoken.feedback.get("typed"):
+                    # another recognizer listens to the audio (dialog/voice.py), or it was typed: taken as typed
                     heard.finish([Hypothesis(said, 1.0)])
                     return
                 words = vocabulary(self.world.building, question, said)

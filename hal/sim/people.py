@@ -19,7 +19,6 @@ from typing import Any
 import numpy as np
 
 from hal.interfaces import Question
-from hal.keyboard import Keyboard
 from hal.sim.tabletop.things import load_things, make_for
 from world.building import Building, Person
 from world.diagnostics import Diagnostic, LoadError
@@ -43,7 +42,7 @@ class PeopleConfig:
     misplaced: float = 0.0  # chance that a person starts in some other room than the building says
     # person -> {item, room, person} they ask for, and `says`: what they say to a dialog, in order
     wants: dict[str, dict[str, Any]] = field(default_factory=dict)
-    interactive: bool = False  # the person at this computer answers for whoever is asked (hal.keyboard)
+    interactive: bool = False  # the person at this computer plays whoever is asked (hal/sim/playing.py)
     # what the I Spy players said of each of its objects (world.ispy; dialog.grounding.games.what_players_said)
     ispy: dict[str, Any] = field(default_factory=dict)
 
@@ -238,19 +237,6 @@ def acquaintances(building: Building, config: PeopleConfig) -> dict[str, set[str
                 known[name].add(other)
                 known[other].add(name)
     return known
-
-
-def from_keyboard(keyboard: Keyboard, robot: str, person: str, question: Question, channel: str) -> str | None:
-    """Ask the human here (terminal or touchscreen page) to answer as `person` (bwi run --interactive);
-    the simulated world waits for them. None: nobody is there to answer."""
-    options = f" [{'/'.join(question.choices)}]" if question.choices else ""
-    print(f"\n[{person} is asked] {question.text}{options}\n> ", end="", flush=True)
-    keyboard.ask(robot, person, question, channel)
-    try:
-        answer = keyboard.wait()
-    finally:
-        keyboard.settle()
-    return answer or None
 
 
 def misplace(building: Building, chance: float, rng: np.random.Generator) -> dict[str, str]:
