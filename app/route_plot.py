@@ -9,6 +9,7 @@ import textwrap
 from pathlib import Path
 
 import numpy as np
+from matplotlib.figure import Figure
 from matplotlib.lines import Line2D
 
 from world.building import Building
@@ -20,8 +21,8 @@ ARROW_EVERY = 6.0  # metres of route between direction arrows
 
 
 def plot_route(building: Building, route: list[tuple[str, float, float]], asked: list[tuple[str, float, float, str]],
-               path: str | Path) -> None:
-    """Write the picture. `route`: (floor, x, y) in the map frame; `asked`: (floor, x, y, what)."""
+               path: str | Path) -> Figure:
+    """Write the picture and return it. `route`: (floor, x, y) in the map frame; `asked`: (floor, x, y, what)."""
     floors = list(dict.fromkeys(f for f, _, _ in route)) or [next(iter(building.floors))]
     fig, drawn = floor_figure(building, floors)
     for floor in drawn:
@@ -46,6 +47,7 @@ def plot_route(building: Building, route: list[tuple[str, float, float]], asked:
     questions = [Line2D([], [], ls="none", marker=f"$?{n}$", ms=9, color=ASKED,
                         label=textwrap.shorten(what, 100)) for n, (_, _, _, what) in enumerate(asked, 1)]
     finish(fig, drawn, legend + map_legend(), path, questions)
+    return fig
 
 
 def _arrows(ax, points: np.ndarray) -> None:

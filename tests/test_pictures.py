@@ -114,3 +114,24 @@ def test_labels_of_the_gdc_mostly_keep_clear_and_the_picture_is_large_enough(tmp
     assert _overlapping(boxes) <= len(boxes) * 0.05
     assert min(b.height for b in boxes) >= 9  # pixels: small labels are still readable at 150 dpi
     assert cv2.imread(str(tmp_path / "gdc.png")).shape[1] >= 2400
+
+
+@pytest.mark.parametrize("questions", [1, 7])
+def test_the_questions_under_a_route_keep_clear_of_the_legend_and_the_maps(tmp_path, questions):
+    from app.route_plot import plot_route
+
+    building = load_building("default")
+    route = [("1", 23.0 + 0.5 * i, 10.5) for i in range(12)] + [("2", 23.0, 10.5 + 0.5 * i) for i in range(6)]
+    asked = [(f, x, y, f"Could you please open door d1_10{k}? I would like to go through it, thank you")
+             for k, (f, x, y) in enumerate(route[::2][:questions])]
+    assert len(asked) == questions
+    fig = plot_route(building, route, asked, tmp_path / "route.png")
+    renderer = fig.canvas.get_renderer()
+    key, notes = sorted((legend.get_window_extent(renderer) for legend in fig.legends), key=lambda b: -b.y0)
+    assert not key.overlaps(notes) and notes.y1 <= key.y0  # the questions under the legend
+    assert notes.y0 >= 0 and notes.height > 8 * questions  # all of them in the picture, one a line
+    for ax in fig.axes:
+        assert not ax.get_tightbbox(renderer).overlaps(key)  # the maps (titles, scale bars) above the legend
+        assert not ax.get_tightbbox(renderer).overlaps(notes)
+    shown = cv2.imread(str(tmp_path / "route.png"))
+    assert shown.shape[0] == round(fig.get_figheight() * fig.dpi)  # the file is the figure measured

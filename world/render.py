@@ -16,6 +16,7 @@ from matplotlib import rc_context
 from matplotlib.axes import Axes
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
+from matplotlib.legend import Legend
 from matplotlib.lines import Line2D
 from mpl_toolkits.axes_grid1.anchored_artists import AnchoredSizeBar
 
@@ -163,16 +164,38 @@ def finish(fig: Figure, drawn: list[FloorAxes], legend: list[Line2D], path: str 
     if problem:
         raise ValueError(problem)
     renderer = fig.canvas.get_renderer()
+    add_key(fig, legend, notes or [])
     fig.draw_without_rendering()  # the constrained layout settles the axes before labels are measured
     for floor in drawn:
         floor.placed = place_labels(floor.ax, floor.labels, renderer, floor.keep_clear)
-    if notes:
-        fig.legend(handles=notes, loc="outside lower left", ncols=1, fontsize=6.5, frameon=False)
-    fig.legend(handles=legend, loc="outside lower center", ncols=min(6, len(legend)), fontsize=6.5, frameon=False)
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     with rc_context({"svg.fonttype": "none", "svg.hashsalt": "bwibots"}):  # SVG text stays text, ids stable
         fig.savefig(path, dpi=DPI, metadata=_metadata(path))
+
+
+def add_key(fig: Figure, legend: list[Line2D], notes: list[Line2D]) -> None:
+    """The legend under the maps and, under it, the notes one a line: the figure grows by the notes'
+    height and the maps are laid out above both. (Two legends both "outside lower" would share one
+    margin, each drawn at the figure's foot over the other.)"""
+    columns = min(6, len(legend))
+    if not notes:
+        fig.legend(handles=legend, loc="outside lower center", ncols=columns, fontsize=6.5, frameon=False)
+        return
+    renderer = fig.canvas.get_renderer()
+    below = fig.legend(handles=notes, loc="lower left", ncols=1, fontsize=6.5, frameon=False)
+    key = fig.legend(handles=legend, loc="lower center", ncols=columns, fontsize=6.5, frameon=False)
+    pad = 0.05  # inches between the notes and the legend, and above the legend
+
+    def inches(artist: Legend) -> float:
+        return artist.get_window_extent(renderer).height / fig.dpi
+
+    noted = inches(below) + pad
+    height = fig.get_figheight() + noted
+    fig.set_figheight(height)
+    key.set_bbox_to_anchor((0.0, noted / height, 1.0, 1.0 - noted / height), transform=fig.transFigure)
+    bottom = (noted + inches(key) + pad) / height
+    fig.get_layout_engine().set(rect=(0.0, bottom, 1.0, 1.0 - bottom))
 
 
 def _metadata(path: Path) -> dict[str, str | None]:
