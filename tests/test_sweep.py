@@ -199,3 +199,27 @@ def test_an_other_sweeps_folder_is_refused_and_a_silent_cluster_is_named(tmp_pat
     assert main(["sweep", str(SQUARE), "--out", str(tmp_path / "new"), "--address", nobody]) == 2
     assert f"no Ray cluster answers at {nobody}" in capsys.readouterr().err
     assert not (tmp_path / "new").exists()
+
+
+@pytest.mark.parametrize("parameters", [0, 1, 2, 3, 5])
+def test_the_reports_plot_is_a_grid_of_a_picture_not_a_strip(tmp_path, parameters):
+    import itertools
+
+    import cv2
+
+    from app.sweep.report import METRICS, groups, plot
+
+    grid = {"laps": [1, 2, 3], "side": [1.0, 1.5], "speed": [0.3, 0.5], "start": ["l1_lab"], "rate": [10, 20]}
+    names = list(grid)[:parameters]
+    rows = [{"params": dict(zip(names, values)), "status": "done",
+             "summary": {"outcome": "succeeded", "mission_seconds": 10.0 + seed, "distance_m": 3.0 * seed,
+                         "replans": seed % 2, "questions": [], "ticks": 100 + seed}}
+            for values in itertools.product(*(grid[n] for n in names)) for seed in range(2)]
+    plot(groups(rows), str(tmp_path / "report.png"))
+    height, width, _ = cv2.imread(str(tmp_path / "report.png")).shape
+    assert 0.75 <= width / height <= 2.0, (width, height)
+    svg = tmp_path / "report.svg"
+    plot(groups(rows), str(svg))
+    text = svg.read_text()
+    assert all(text.count(label) == max(1, parameters) for label in ("driven m", "replans"))  # a panel each
+    assert text.count("succeeded (share)") == max(1, parameters) and len(METRICS) == 6

@@ -77,28 +77,47 @@ def lines(table: list[Group]) -> list[str]:
     return out
 
 
+PANEL = (3.2, 2.6)  # inches of one panel
+BLOCK = (2, 3)  # rows, columns of one parameter's panels (a figure each)
+ASPECT = 1.4  # the width / height the blocks' arrangement comes nearest to
+
+
+def arrangement(blocks: int) -> tuple[int, int]:
+    """Rows and columns of parameter blocks whose figure's width / height is nearest ASPECT."""
+    block_aspect = (BLOCK[1] * PANEL[0]) / (BLOCK[0] * PANEL[1])
+
+    def off(columns: int) -> float:
+        return abs(math.log(block_aspect * columns / math.ceil(blocks / columns) / ASPECT))
+
+    columns = min(range(1, blocks + 1), key=off)
+    return math.ceil(blocks / columns), columns
+
+
 def plot(table: list[Group], path: str) -> None:
-    """One panel per figure; within it, each parameter's values with their confidence intervals."""
+    """A block of panels per parameter (one panel per figure, each of the parameter's values with its
+    confidence interval), the blocks in a grid near ASPECT wide to high."""
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
     parameters = [p for p in dict.fromkeys(g.parameter for g in table) if p != "all"] or ["all"]
-    fig, axes = plt.subplots(len(parameters), len(METRICS), figsize=(3.2 * len(METRICS), 2.8 * len(parameters)),
-                             squeeze=False)
-    for row, p in enumerate(parameters):
+    rows, columns = arrangement(len(parameters))
+    fig = plt.figure(figsize=(PANEL[0] * BLOCK[1] * columns, PANEL[1] * BLOCK[0] * rows + 0.4), layout="constrained")
+    blocks = fig.subfigures(rows, columns, squeeze=False).flat
+    for p, block in zip(parameters, blocks):
         members = [g for g in table if g.parameter == p]
-        for col, (metric, label) in enumerate(METRICS.items()):
-            ax = axes[row][col]
-            xs = list(range(len(members)))
+        xs = list(range(len(members)))
+        block.suptitle(f"by {p}" if p != "all" else "the whole sweep", fontsize=10, fontweight="bold")
+        for ax, (metric, label) in zip(block.subplots(*BLOCK).flat, METRICS.items()):
             ax.errorbar(xs, [g.figures[metric].mean for g in members], yerr=[g.figures[metric].ci95 for g in members],
                         fmt="o", capsize=4)
             ax.set_xticks(xs, [str(g.value) or "all" for g in members], rotation=20, fontsize=7)
+            ax.set_xlabel(p, fontsize=7)
+            ax.margins(x=0.25)  # the first and last values clear of the frame
             ax.set_title(label, fontsize=9)
-            if col == 0:
-                ax.set_ylabel(p)
+    for unused in blocks:
+        unused.set_visible(False)
     fig.suptitle("sweep: means with 95% confidence intervals")
-    fig.tight_layout()
     fig.savefig(path, dpi=110)
     plt.close(fig)
