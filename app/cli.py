@@ -318,8 +318,9 @@ def _run(args: argparse.Namespace) -> int:
                          indent=1))
     elif not args.quiet:
         why = f" ({result.reason})" if result.reason else ""
+        resumed_at = runner.summary.earlier_seconds
         print(f"mission {mission.name} {result.outcome}{why} after {result.ticks} ticks, "
-              f"{result.time:.1f} s of mission time")
+              f"{result.time:.1f} s of mission time" + (f" in this part, resumed at {resumed_at:.1f} s" if resumed_at else ""))
         print("\n".join(runner.summary.lines(result.time, wall, width=shutil.get_terminal_size((100, 24)).columns)))
     if args.plot:
         from app.route_plot import plot_route

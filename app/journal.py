@@ -13,6 +13,8 @@ the next one starts, so that window is one tick of the tree.
 
 Faults on resume: a `kill` is what the journal recovers from, so it is not injected again; other
 faults still to come keep their times, counted from the entry (the simulation restarts at 0).
+The journal's time, like the summary of a resumed run, counts from when the mission first started,
+however often it was resumed.
 """
 
 from __future__ import annotations
@@ -37,7 +39,7 @@ class Journal:
     seed: int
     params: dict[str, Any]
     building: str
-    time: float = 0.0  # mission seconds when it was written
+    time: float = 0.0  # simulated seconds since the mission first started (all parts) when it was written
     entries: int = 0
     state: list[str] = field(default_factory=list)  # the first robot's fluents
     notinside: list[list[str]] = field(default_factory=list)  # [person, place] found not there
@@ -52,7 +54,8 @@ class Journal:
 
     def record(self, time: float, knowledge: KnowledgeBase | None, poses: dict[str, Pose2D],
                summary: Summary) -> None:
-        self.time, self.entries = round(time, 3), self.entries + 1
+        """`time`: this part's clock (a resumed run's starts at 0 again)."""
+        self.time, self.entries = round(summary.earlier_seconds + time, 3), self.entries + 1
         if knowledge is not None:
             self.state = sorted(knowledge.state)
             self.notinside = sorted([p, r] for p, r in knowledge.notinside)
@@ -111,6 +114,7 @@ class Journal:
         summary.said[:0] = s.get("said", [])
         summary.replans += int(s.get("replans", 0))
         summary.distance += float(s.get("distance", 0.0))
+        summary.earlier_seconds = self.time
         summary.notes.append(f"resumed from a journal written at {self.time:.1f} s, after {len(s.get('actions', []))} "
                              f"actions (resumed {self.resumed} time{'s' if self.resumed != 1 else ''})")
 

@@ -3,7 +3,9 @@ question asked with its answer, what the robot said (and, with --speech, what it
 far it drove, how often it replanned, and how long it all took.
 
 The runner feeds it every event and the robot's odometry each tick, whether or not a trace is kept.
-`lines()` is the text `bwi run` prints; `as_dict()` is `bwi run --summary json`.
+`lines()` is the text `bwi run` prints; `as_dict()` is `bwi run --summary json`. A resumed run's
+summary is the whole mission's, since it first started: what the parts before it did (carried by
+its journal) and this part, time and distance alike; this part's own time is said beside it.
 """
 
 from __future__ import annotations
@@ -44,6 +46,7 @@ class Summary:
     notes: list[str] = field(default_factory=list)  # what the run found and worked round (unreadable data, guesses)
     route: list[tuple[str, float, float]] = field(default_factory=list)  # (floor, x, y), map frame
     asked: list[tuple[str, float, float, str]] = field(default_factory=list)  # where it asked what
+    earlier_seconds: float = 0.0  # a resumed run: the simulated seconds of the mission before this part
     _last: Pose2D | None = None
 
     @property
@@ -135,8 +138,10 @@ class Summary:
         for text in self.said:
             out += item("said", f"\"{text}\"")
         factor = mission_seconds / wall_seconds if wall_seconds > 0 else math.inf
-        out += item("took", f"{mission_seconds:.1f} s simulated, {self.distance:.1f} m driven, "
-                            f"{_count(self.questions, 'question')} asked, {_count(self.replans, 'replan')}; "
+        whole = f" (the whole mission since it first started; this part {mission_seconds:.1f} s)" \
+            if self.earlier_seconds else ""
+        out += item("took", f"{self.earlier_seconds + mission_seconds:.1f} s simulated, {self.distance:.1f} m driven, "
+                            f"{_count(self.questions, 'question')} asked, {_count(self.replans, 'replan')}{whole}; "
                             f"wall {wall_seconds:.1f} s ({factor:.1f}x real time)")
         return out
 
@@ -146,7 +151,9 @@ class Summary:
                 "replans": self.replans, **({"patrol": self.patrolled} if self.patrolled else {}),
                 **({"notes": list(self.notes)} if self.notes else {}),
                 "distance_m": round(self.distance, 2), "people_seen": self.people_seen,
-                "mission_seconds": round(mission_seconds, 3), "wall_seconds": round(wall_seconds, 3)}
+                "mission_seconds": round(self.earlier_seconds + mission_seconds, 3),
+                **({"part_seconds": round(mission_seconds, 3)} if self.earlier_seconds else {}),
+                "wall_seconds": round(wall_seconds, 3)}
 
 
 def _count(n: int, word: str) -> str:

@@ -49,6 +49,9 @@ def test_killed_mid_mission_then_resumed_each_item_is_handed_over_once(tmp_path,
     assert summary["outcome"] == "succeeded"
     assert [a for a in summary["actions"] if a in HANDED] == list(HANDED)  # the whole mission's, each once
     assert any(note.startswith(f"resumed from a journal written at {kept['time']:.1f} s") for note in summary["notes"])
+    # the whole mission's figures, time and distance alike: the parts before (to the entry) and this one
+    assert summary["mission_seconds"] == pytest.approx(kept["time"] + summary["part_seconds"], abs=1e-3)
+    assert summary["distance_m"] >= kept["summary"]["distance"] > 0
     both = done(first) + done(second)
     assert sorted(a for a in both if a in HANDED) == sorted(HANDED)  # never handed over twice
     assert [a for a in done(second) if a in HANDED] == [a for a in HANDED if a not in before]
@@ -60,6 +63,32 @@ def test_killed_mid_mission_then_resumed_each_item_is_handed_over_once(tmp_path,
     assert abs(start[0] - x) < 0.05 and abs(start[1] - y) < 0.05 and start[3] == floor
     again = bwi(str(TWO), "--resume", str(journal))
     assert again.returncode == 2 and "already ended (succeeded): nothing to resume" in again.stderr
+
+
+def took(output: str) -> tuple[float, float]:
+    """The simulated seconds and metres driven a text summary says."""
+    words = output.split(" took: ")[1].split()
+    return float(words[0]), float(words[3])
+
+
+def test_a_resumed_runs_summary_is_the_whole_missions_time_and_distance(tmp_path):
+    journal = tmp_path / "journal.json"
+    whole = bwi(str(TWO), "--quiet", "--summary", "json")
+    assert whole.returncode == 0, whole.stderr
+    seconds, metres = json.loads(whole.stdout)["mission_seconds"], json.loads(whole.stdout)["distance_m"]
+    killed = bwi(str(TWO), "--fault", "kill@50", "--journal", str(journal), "--quiet")
+    assert killed.returncode == -signal.SIGKILL
+    entry = json.loads(journal.read_text())["time"]
+    resumed = bwi(str(TWO), "--resume", str(journal))
+    assert resumed.returncode == 0, resumed.stderr
+    text = " ".join(resumed.stdout.split())  # unwrapped
+    total, driven = took(text)
+    assert f"of mission time in this part, resumed at {entry:.1f} s" in text
+    assert "(the whole mission since it first started; this part " in text
+    part = float(text.split("started; this part ")[1].split()[0])
+    assert total == pytest.approx(entry + part, abs=0.11) and part < total
+    # as long and as far as the mission run in one go, give or take what the robot did again after the entry
+    assert abs(total - seconds) < 0.15 * seconds and abs(driven - metres) < 0.15 * metres
 
 
 def test_a_journal_of_another_run_or_a_broken_one_is_refused(tmp_path):
