@@ -1,7 +1,8 @@
 """Where learned data and caches live, and writing them so that nothing is lost.
 
 They live in the user's data folder (platformdirs: ~/.local/share/bwibots on Linux), or in the
-folder named by `BWI_DATA` or `bwi run --data DIR`; never inside a checkout. A crash mid-write
+folder named by `BWI_DATA` or `bwi run --data DIR`; never inside a checkout. What can be made again
+from the sources (numba's compiled kernels) lives in the user's cache folder (~/.cache/bwibots). A crash mid-write
 leaves the old file whole: write to a temporary file in the same folder, flush it to disk, then
 rename it over the old one (a rename within a folder is atomic on POSIX and Windows).
 """
@@ -10,6 +11,7 @@ from __future__ import annotations
 
 import json
 import os
+import sys
 import tempfile
 from pathlib import Path
 from typing import Any
@@ -19,6 +21,7 @@ import platformdirs
 from world.diagnostics import Diagnostic, LoadError
 
 DATA_ENV = "BWI_DATA"
+NUMBA_CACHE_ENV = "NUMBA_CACHE_DIR"
 
 
 def data_dir(given: str | Path | None = None) -> Path:
@@ -28,6 +31,24 @@ def data_dir(given: str | Path | None = None) -> Path:
     if os.environ.get(DATA_ENV):
         return Path(os.environ[DATA_ENV]).expanduser()
     return Path(platformdirs.user_data_dir("bwibots", appauthor=False))
+
+
+def cache_dir() -> Path:
+    """The user's cache folder for what can be made again (platformdirs: ~/.cache/bwibots on Linux)."""
+    return Path(platformdirs.user_cache_dir("bwibots", appauthor=False))
+
+
+def use_numba_cache() -> None:
+    """Have numba keep its compiled kernels in cache_dir()/numba, not in the `__pycache__` beside the
+    installed sources (read-only for a system install, shared by every user of it), unless the user
+    set NUMBA_CACHE_DIR. Numba reads the variable when first imported: call this before (the
+    processes it starts, Ray's workers among them, inherit it)."""
+    if os.environ.get(NUMBA_CACHE_ENV):
+        return
+    os.environ[NUMBA_CACHE_ENV] = str(cache_dir() / "numba")
+    config = sys.modules.get("numba.core.config")
+    if config is not None and not config.CACHE_DIR:  # another library imported numba first: tell it too
+        config.CACHE_DIR = os.environ[NUMBA_CACHE_ENV]
 
 
 def write_atomically(path: str | Path, data: str | bytes) -> None:

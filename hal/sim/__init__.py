@@ -3,6 +3,9 @@
 import sys
 
 from hal.sim.quiet import silenced
+from world.storage import use_numba_cache
+
+use_numba_cache()  # before the ray caster imports numba (world/storage.py says why)
 
 
 def _import_pybullet_quietly() -> None:
