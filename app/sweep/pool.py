@@ -7,7 +7,9 @@ other jobs go on. Outcomes come back as jobs finish, not in the order given.
 
 A local Ray is started for the pool unless `address` names a running cluster: `HOST:PORT` of its
 head (on one of the cluster's nodes), `ray://HOST:PORT` (Ray Client, from anywhere) or `auto`. The
-local Ray listens on 127.0.0.2, as app/sweep/head.py's does (it says why). It takes 7-9 s to come
+local Ray listens on 127.0.0.2, as app/sweep/head.py's does (it says why), and keeps its files in a
+folder of its own, removed when the pool closes: its session (not the /tmp/ray every user shares)
+and its authentication token (Ray 2.61 and later would make one and keep it in ~/.ray/auth_token). It takes 7-9 s to come
 up on a 2-core machine; running jobs in this process meanwhile was tried and slowed its start
 twofold (bench/sweep.py: Ray up after 16 s instead of 8, no gain).
 """
@@ -15,7 +17,10 @@ twofold (bench/sweep.py: Ray up after 16 s instead of 8, no gain).
 from __future__ import annotations
 
 import os
+import secrets
+import shutil
 import socket
+import tempfile
 import time
 from collections import deque
 from collections.abc import Callable, Iterable, Iterator
@@ -23,10 +28,14 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from app.sweep.head import LOCAL_NODE_IP
+from app.sweep.head import LOCAL_NODE_IP, MODE, TOKEN
+from world.storage import write_atomically
 
 ATTEMPTS = 2  # a job that crashes is tried once more
 CONNECT_TIMEOUT = 10.0  # seconds for a cluster's head to answer
+TOKEN_PATH = "RAY_AUTH_TOKEN_PATH"  # the file Ray reads its token from, when RAY_AUTH_TOKEN is not set
+# One token for every local Ray of this process: Ray's driver keeps the first token it read for good.
+PROCESS_TOKEN = secrets.token_hex(32)
 
 
 class PoolError(Exception):
@@ -100,16 +109,20 @@ class RayPool:
         import ray
 
         self.ray = ray
+        self.folder: Path | None = None  # a local Ray's own
+        self._token_path_before: str | None = None
         started = time.perf_counter()
         try:
             if address:
                 _answers(address)
                 ray.init(address=address, runtime_env=runtime_env, log_to_driver=False, logging_level="WARNING")
             else:
+                self._own_folder()
                 ray.init(address="local", num_cpus=workers or os.cpu_count() or 1, include_dashboard=False,  # our own
                          log_to_driver=False, logging_level="WARNING", _node_ip_address=LOCAL_NODE_IP,
-                         runtime_env=runtime_env)
+                         runtime_env=runtime_env, _temp_dir=str(self.folder))
         except (ConnectionError, RuntimeError, ValueError) as exc:
+            self._let_go_of_folder()
             raise PoolError(f"Ray could not start{f' at {address}' if address else ''}: {exc}") from exc
         self.start_seconds = time.perf_counter() - started
         cpus = int(ray.cluster_resources().get("CPU", 1))
@@ -149,6 +162,30 @@ class RayPool:
                 pass
         self._pending.clear()
         self.ray.shutdown()
+        self._let_go_of_folder()
+
+    def _own_folder(self) -> None:
+        """The local Ray's folder, and its token there (unless RAY_AUTH_TOKEN gives one, or the user
+        turned token authentication off), named by RAY_AUTH_TOKEN_PATH for it and its workers."""
+        self.folder = Path(tempfile.mkdtemp(prefix="ray-", dir="/tmp"))  # short: Ray's socket paths have a limit
+        if os.environ.get(TOKEN) or os.environ.get(MODE) == "disabled":
+            return
+        token = self.folder / "auth_token"
+        write_atomically(token, PROCESS_TOKEN)  # readable by this user only (mkstemp)
+        self._token_path_before = os.environ.get(TOKEN_PATH, "")
+        os.environ[TOKEN_PATH] = str(token)
+
+    def _let_go_of_folder(self) -> None:
+        if self.folder is None:
+            return
+        if self._token_path_before is not None:
+            if self._token_path_before:
+                os.environ[TOKEN_PATH] = self._token_path_before
+            else:
+                os.environ.pop(TOKEN_PATH, None)
+            self._token_path_before = None
+        shutil.rmtree(self.folder, ignore_errors=True)
+        self.folder = None
 
 
 def map_jobs(fn: Callable[..., Any], arguments: list[tuple], workers: int | None = None,
