@@ -152,7 +152,7 @@ class Runner:
         self.lifecycle.start()
         if self.recorder is not None:
             self.recorder.header(
-                [(p, self.built.specs[p].kind, self.built.specs[p].args) for p, _ in self.built.nodes],
+                self.tree_description(),
                 mission=mission.name, seed=mission.seed, rate=mission.rate, hal=mission.hal,
                 building=mission.building,
                 robots=[r.name for r in mission.robots],
@@ -185,6 +185,10 @@ class Runner:
                 problems.append(Diagnostic(spec.source.file, spec.source.line, spec.source.col,
                                            f"'{spec.kind}' {spec.path}: {why}"))
         return problems
+
+    def tree_description(self) -> list[tuple[str, str, dict[str, Any]]]:
+        """The tree's nodes as a trace describes them: (path, kind, the arguments written in the tree)."""
+        return [(p, self.built.specs[p].kind, self.built.specs[p].args) for p, _ in self.built.nodes]
 
     def watch(self, callback: Callable[[dict], None]) -> None:
         """Have `callback` see every event of the run as it happens (a display, a log)."""

@@ -13,7 +13,10 @@ is: x, y, theta to the millimetre and milliradian, and its floor), `paths` (the 
 means to go, a point every half metre), `doors` (open or closed as the robot believes) and
 `people` (x, y, floor) appear only when non-empty, the last four with the entries that changed;
 `blackboard` holds the keys whose value changed in the tick (a key rewritten with an equal
-value, or a list mutated in place, is not a change).
+value, or a list mutated in place, is not a change). A fleet's trace (one world, each robot running
+mission after mission) has no tree of its own: `trees` says, in the tick a robot's mission starts,
+that mission's tree as record 0 would (`{"r1": [{"path": "deliver", "kind": "sequence"}, ...]}`),
+and its nodes' statuses come under the robot's name (`r1/deliver`).
 `Trace` answers questions about a finished run: status of node P at tick N, the first tick
 where something holds, the events of a kind, the final outcome.
 """
@@ -22,6 +25,7 @@ from __future__ import annotations
 
 import dataclasses
 import enum
+import itertools
 import json
 from collections.abc import Callable, Iterator
 from pathlib import Path
@@ -83,6 +87,8 @@ class TraceRecorder:
         self.records: list[dict[str, Any]] = []
         self.first = ""  # record 0 as written
         self.listeners: list[Callable[[dict[str, Any], str], None]] = []  # (record, its line) as each is done
+        self._tracked: dict[str, list[tuple[str, py_trees.behaviour.Behaviour]]] = {}  # robot -> its mission's
+        self._trees: dict[str, list[dict[str, Any]]] = {}  # trees to describe in the next record
 
     def event(self, event: dict[str, Any]) -> None:
         self._events.append(event)
@@ -90,8 +96,17 @@ class TraceRecorder:
     def header(self, tree: list[tuple[str, str, dict[str, Any]]], **fields: Any) -> None:
         """Record 0: the trace's format, the run's description and the tree's nodes as (path, kind, the
         arguments written in the tree) in tick order."""
-        nodes = [{"path": p, "kind": k, **({"args": to_json(a)} if a else {})} for p, k, a in tree]
-        self._finish({"tick": 0, "time": 0.0, "format": FORMAT, **fields, "tree": nodes})
+        self._finish({"tick": 0, "time": 0.0, "format": FORMAT, **fields, "tree": _described(tree)})
+
+    def track(self, robot: str, tree: list[tuple[str, str, dict[str, Any]]],
+              nodes: list[tuple[str, py_trees.behaviour.Behaviour]]) -> None:
+        """From the next record on, record the statuses of `robot`'s mission's nodes (under `robot/`),
+        in place of its last mission's; the next record's `trees` describes it."""
+        for path, _ in self._tracked.pop(robot, []):
+            del self._last[path]
+        self._tracked[robot] = [(f"{robot}/{path}", node) for path, node in nodes]
+        self._last.update({path: py_trees.common.Status.INVALID for path, _ in self._tracked[robot]})
+        self._trees[robot] = _described(tree)
 
     def record(self, tick: int, time: float, poses: dict[str, Pose2D] | None = None,
                paths: dict[str, list[tuple[float, float]]] | None = None, doors: dict[str, str] | None = None,
@@ -107,9 +122,11 @@ class TraceRecorder:
         for name, now in (("poses", rounded), ("paths", paths), ("doors", doors), ("people", placed)):
             if now and (changed := self._changes(name, now)):
                 record[name] = changed
+        if self._trees:
+            record["trees"], self._trees = self._trees, {}
         changed = {}
         last = self._last
-        for path, node in self._nodes:
+        for path, node in itertools.chain(self._nodes, *self._tracked.values()):
             status = node.status
             if status is not last[path]:
                 last[path] = status
@@ -156,6 +173,11 @@ class TraceRecorder:
             self.records.append(json.loads(line))
         for listener in self.listeners:
             listener(record, line)
+
+
+def _described(tree: list[tuple[str, str, dict[str, Any]]]) -> list[dict[str, Any]]:
+    """A tree's nodes as record 0 lists them: path, kind and the arguments written in the tree."""
+    return [{"path": p, "kind": k, **({"args": to_json(a)} if a else {})} for p, k, a in tree]
 
 
 class Trace:

@@ -269,8 +269,27 @@ def test_the_fleet_page_shows_every_robot_of_a_shared_world(browser, repo, tmp_p
         assert set(robots) <= set(frames[-1]["robots"])  # every robot is drawn
         moved = {name for name in robots if len({tuple(f["robots"][name]) for f in frames if name in f["robots"]}) > 1}
         assert len(moved) >= 2  # the two delivering ones move on the page
-        assert page.evaluate("window.bwiView.scene.tree") == [] and not errors
+        assert page.evaluate("window.bwiView.scene.tree") == [] and not errors  # the world's trace has no tree
         assert page.text_content("#doors-source") == "as they are"  # the world's doors, not a robot's beliefs
+        # each delivering robot's tree under its name, coloured as its mission runs; its plan; events in words
+        page.wait_for_function("""() => {
+            const ran = new Set(window.bwiView.frames.flatMap(f => ['r1', 'r2', 'r3'].filter(r => f.status[r] === 'RUNNING')));
+            return ran.size >= 2 && document.querySelectorAll('#plan li.robot').length >= 2;
+        }""", timeout=WAIT_MS)
+        trees = page.evaluate("window.bwiView.state.trees")
+        assert len(trees) >= 2
+        for robot, nodes in trees.items():
+            drawn = page.eval_on_selector_all(f'#tree g.node[data-path^="{robot}/"]', "gs => gs.map(g => g.dataset.path)")
+            assert sorted(drawn) == sorted(f"{robot}/{n['path']}" for n in nodes)
+            assert page.get_attribute(f'#tree g.node[data-path="{robot}"]', "data-status") in ("RUNNING", "SUCCESS")
+        page.click(f'#tree g.node[data-path="{robot}/deliver/parallel/sequence/execute_plan"] rect')
+        assert "goal" in page.inner_text("#details")  # its ports, as a mission's page shows them
+        plan = page.inner_text("#plan")
+        assert all(f"{robot}: goal served(" in plan for robot in trees) and "approach(" in plan
+        assert page.inner_text("#goal") == ""  # "no plan yet" no more
+        events = page.eval_on_selector_all("#events li", "items => items.map(li => li.textContent)")
+        assert any(": plan for served(" in line for line in events), events[-20:]
+        assert not [line for line in events if "{" in line or '":' in line], "raw JSON in the events"
         screenshot(page, tmp_path, "view-fleet.png")
     finally:
         bwi.stop()

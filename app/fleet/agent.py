@@ -40,11 +40,13 @@ class Job:
 
 class Agent:
     def __init__(self, name: str, link: Link, start: Pose2D, pace: float = 0.0,
-                 robot: Callable[[], Backend] | None = None, dt: float | None = None):
+                 robot: Callable[[], Backend] | None = None, dt: float | None = None,
+                 started: Callable[[Runner], None] = lambda runner: None):
         """`robot`: the robot's backend for each mission when it lives in a world shared with others
-        (`bwi fleet sim`), whose tick is `dt`; without it each mission makes its own world."""
+        (`bwi fleet sim`), whose tick is `dt`; without it each mission makes its own world. `started`
+        sees each mission's runner before its first tick (the shared world's view)."""
         self.name, self.link, self.pose, self.pace = name, link, start, pace
-        self.robot, self.dt = robot, dt
+        self.robot, self.dt, self.started = robot, dt, started
         self.jobs: deque[Job] = deque()  # assigned, not started
         self.job: Job | None = None
         self.runner: Runner | None = None
@@ -155,6 +157,7 @@ class Agent:
         mission.robots = [replace(mission.robots[0], name=self.name, start=self.pose) if mission.robots
                           else RobotSpec(self.name, self.pose)]
         self.job, self.runner = job, Runner(mission, trace=False, backend=self.robot() if self.robot else None)
+        self.started(self.runner)
         self._pacer = Pacer(self.pace) if self.pace > 0 else None
         self._report(job.task, "running")
         self.publish_state()

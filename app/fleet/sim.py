@@ -30,6 +30,7 @@ from app.fleet import contract
 from app.fleet.agent import Agent
 from app.fleet.link import Link
 from app.mission import start_pose
+from app.runner import Runner
 from app.trace import TraceRecorder
 from app.view.live import Watched
 from hal.clock import Pacer
@@ -82,6 +83,7 @@ class FleetSim:
         if missing:
             raise ValueError(f"no credentials for {', '.join(missing)} (bwi fleet up --robots ... names them)")
         starts = spread_out(building, len(names))
+        self._passing: dict | None = None  # the world's event being handed to the missions
         self.backend = SimBackend(building, list(zip(names, starts)), seed, self._event,
                                   SimConfig(navigation=FLEET_NAVIGATION))
         self.pacer = Pacer(pace) if pace > 0 else None
@@ -96,14 +98,17 @@ class FleetSim:
         self._doing: dict[str, str | None] = {}  # robot -> the task it was doing at the last tick
         for name, start in zip(names, starts):
             link = Link(broker, name, passwords[name], [contract.topic("task", name)], Agent.will(name)).connect()
-            self.agents[name] = Agent(name, link, start, robot=lambda n=name: OneRobot(self.backend, n), dt=DT)
+            self.agents[name] = Agent(name, link, start, robot=lambda n=name: OneRobot(self.backend, n), dt=DT,
+                                      started=lambda runner, n=name: self._started(n, runner))
 
     def watched(self) -> Watched:
         """The whole world for the web view: a trace of it (every robot's pose, path and scan, the doors,
-        the people, the world's events; no tree) written tick by tick, in memory only."""
+        the people, the world's events, and each robot's mission: its tree, its nodes' statuses and its
+        events) written tick by tick, in memory only."""
         self.recorder = TraceRecorder([], keep=False, storage={})
         self.recorder.header([], mission="fleet", seed=self.seed, rate=1 / DT, hal="sim",
-                             building=self.backend.world.building.name, robots=list(self.agents), doors_from="world")
+                             building=self.backend.world.building.name, robots=list(self.agents), doors_from="world",
+                             robot_trees=True)
         return Watched(self.recorder, self.backend.world.building, list(self.backend.robots), None,
                        lambda: self.ticks, lambda: ("stopped", "the fleet's simulation was stopped"))
 
@@ -119,9 +124,24 @@ class FleetSim:
         if self.recorder is not None:
             self.recorder.event(event)
         robot = event.get("robot")
-        for name, agent in self.agents.items():
-            if agent.runner is not None and robot in (None, name):
-                agent.runner.emit(event)
+        self._passing = event
+        try:
+            for name, agent in self.agents.items():
+                if agent.runner is not None and robot in (None, name):
+                    agent.runner.emit(event)
+        finally:
+            self._passing = None
+
+    def _started(self, robot: str, runner: Runner) -> None:
+        """A robot's mission begins: the view records its tree and its events (the robot's name on each)."""
+        if self.recorder is None:
+            return
+        self.recorder.track(robot, runner.tree_description(), runner.built.nodes)
+        runner.watch(lambda event: self._mission_event(robot, event))
+
+    def _mission_event(self, robot: str, event: dict) -> None:
+        if self.recorder is not None and event is not self._passing:  # the world's own are recorded already
+            self.recorder.event(event if event.get("robot") else {**event, "robot": robot})
 
     def step(self) -> bool:
         """Take in orders; if any robot has work or is parking, one tick of the world and of every busy

@@ -29,9 +29,11 @@ class Scene:
     maps: dict[str, bytes] = field(default_factory=dict)
     doors: dict[str, dict[str, Any]] = field(default_factory=dict)
     rooms: list[dict[str, Any]] = field(default_factory=list)
+    ports: dict[str, list[dict[str, Any]]] = field(default_factory=dict)  # a fleet's: each kind's, for its trees
 
     def as_dict(self) -> dict[str, Any]:
-        return {"run": self.run, "tree": self.tree, "floors": self.floors, "doors": self.doors, "rooms": self.rooms}
+        return {"run": self.run, "tree": self.tree, "floors": self.floors, "doors": self.doors, "rooms": self.rooms,
+                **({"ports": self.ports} if self.ports else {})}
 
 
 def scan_points(x: float, y: float, theta: float, angles: np.ndarray, ranges: np.ndarray) -> list[list[float]]:
@@ -69,8 +71,9 @@ def scene_of(header: dict[str, Any], building: Building | None) -> Scene:
     """The scene of a run from its trace's record 0 and its building (None: no map to draw)."""
     ports = ports_of_kinds()
     tree = [{**node, "ports": ports.get(node["kind"], [])} for node in header.get("tree", [])]
-    run = {k: header.get(k) for k in ("mission", "seed", "rate", "hal", "building", "robots", "format", "doors_from")}
-    scene = Scene(run, tree)
+    run = {k: header.get(k) for k in ("mission", "seed", "rate", "hal", "building", "robots", "format", "doors_from",
+                                      "robot_trees")}
+    scene = Scene(run, tree, ports=ports if header.get("robot_trees") else {})  # a fleet's trees come later
     if building is None:
         return scene
     for name, floor in building.floors.items():

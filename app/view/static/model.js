@@ -7,12 +7,17 @@ function emptyState(scene) {
   const status = {};
   for (const node of scene.tree) status[node.path] = "INVALID";
   return {tick: 0, time: 0, status, blackboard: {}, poses: {}, paths: {}, doors: {}, people: {},
-          events: [], plan: null, done: [], outcome: "running", failedAt: null};
+          events: [], plan: null, done: [], plans: {}, trees: {}, outcome: "running", failedAt: null};
 }
 
 function applyRecord(state, record) {
   state.tick = record.tick;
   state.time = record.time;
+  for (const [robot, nodes] of Object.entries(record.trees || {})) {  // a fleet robot's next mission
+    for (const path of Object.keys(state.status)) if (path.startsWith(robot + "/")) delete state.status[path];
+    for (const node of nodes) state.status[`${robot}/${node.path}`] = "INVALID";
+    state.trees[robot] = nodes;
+  }
   Object.assign(state.status, record.status || {});
   Object.assign(state.blackboard, record.blackboard || {});
   for (const key of record.blackboard_deleted || []) delete state.blackboard[key];
@@ -22,8 +27,11 @@ function applyRecord(state, record) {
     if (event.kind === "planner" && event.call === "plan" && event.found !== false && event.plan) {
       state.plan = event;
       state.done = [];
+      state.plans[event.robot || ""] = {plan: event, done: []};  // a fleet's: each robot's own
     } else if (event.kind === "planner" && event.call === "progress" && event.action) {
       state.done.push(event.action);
+      const own = state.plans[event.robot || ""];
+      if (own) own.done.push(event.action);
     } else if (event.kind === "lifecycle" && event.to) {
       state.outcome = event.to;
     }
@@ -51,12 +59,12 @@ function describeEvent(event) {
   const e = event;
   switch (e.kind) {
     case "planner":
-      if (e.call === "plan") return e.found === false ? `no plan for ${JSON.stringify(e.goal)}: ${e.reason || ""}`
-                                                      : `plan for ${JSON.stringify(e.goal)}: ${(e.plan || []).join(", ")}`;
+      if (e.call === "plan") return e.found === false ? `no plan for ${goalText(e.goal)}: ${e.reason || ""}`
+                                                      : `plan for ${goalText(e.goal)}: ${(e.plan || []).join(", ")}`;
       if (e.call === "progress") return `done: ${e.action}`;
       if (e.call === "update") return `observed ${(e.goal || []).join(", ")}${e.accepted === false ? " (rejected)" : ""}`;
       if (e.call === "monitor") return `monitor: plan ${e.valid ? "still valid" : "no longer valid"}`;
-      return `${e.call} ${JSON.stringify(e.goal ?? "")}`;
+      return `${e.call} ${goalText(e.goal ?? "")}`;
     case "hal":
       if (e.command && e.command.startsWith("ask")) return `${e.robot} asks: ${e.text}`;
       if (e.command === "say" || e.command === "show") return `${e.robot} ${e.command}s: ${e.text}`;
@@ -88,10 +96,41 @@ function describeEvent(event) {
       return `${e.robot} ${e.event}${e.task ? " " + e.task : ""}${e.to ? " to " + e.to : ""}${e.why ? ": " + e.why : ""}`;
     case "action":
       return `${e.event || ""} action ${e.action || ""}${e.reason ? ": " + e.reason : ""}`.replace(/^ /, "");
+    case "world":
+      if ("door" in e) return `door ${e.door} ${e.open ? "opened" : "closed"}`;
+      if (e.people_at) return "people: " + Object.entries(e.people_at).map(([who, at]) => `${who} in ${readable(at)}`)
+                                               .join(", ");
+      if (e.elevator) return `${e.robot} rides ${e.elevator} to floor ${e.floor}`;
+      if (e.activity) return `${e.actor} ${e.event === "end" ? "ends" : "starts"} ${words(e.activity)}` +
+                             (e.why ? ` (${e.why})` : "");
+      break;
+    case "fault":
+      return `fault ${words(e.fault)} ${e.event || ""} on ${e.robot}`;
   }
-  const rest = Object.assign({}, e);
-  delete rest.kind;
-  return JSON.stringify(rest);
+  return fields(e);
+}
+
+// Any other event as words: who, what, then its fields ("go_to: failed: reason door closed").
+function fields(e) {
+  const rest = Object.entries(e).filter(([key]) => !["kind", "skill", "robot"].includes(key));
+  const head = [e.robot, e.skill].filter(Boolean).map(name => name + ": ").join("") + words(e.kind || "event");
+  return rest.length ? `${head}: ${rest.map(([key, value]) => `${words(key)} ${readable(value)}`).join(", ")}` : head;
+}
+
+function words(name) {
+  return String(name).replace(/_/g, " ");
+}
+
+function readable(value) {
+  if (value === null || value === undefined) return "none";
+  if (typeof value === "number") return String(Math.round(value * 100) / 100);
+  if (Array.isArray(value)) return value.map(readable).join(" ");
+  if (typeof value === "object") return Object.entries(value).map(([k, v]) => `${words(k)} ${readable(v)}`).join(", ");
+  return String(value);
+}
+
+function goalText(goal) {
+  return Array.isArray(goal) ? goal.join(", ") : readable(goal);
 }
 
 function viewSocket(onMessage) {

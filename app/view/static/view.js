@@ -154,6 +154,7 @@ function draw() {
   $("time").textContent = state.time.toFixed(1);
   page.map.fit();
   if (page.mode === "replay") $("outcome").textContent = state.outcome;
+  if (page.scene.run.robot_trees) robotTrees(state);
   page.tree.update(state);
   const scans = page.mode === "live" ? page.liveScans : (page.scans[String(state.tick)] || lastScans(state.tick));
   page.map.draw(state, scans, $("floor").value);
@@ -168,24 +169,49 @@ function lastScans(tick) {
   return best === null ? {} : page.scans[String(best)];
 }
 
+function robotTrees(state) {
+  // A fleet's tree panel: each robot's mission's tree under the robot's name (a new one with each mission).
+  const robots = (page.scene.run.robots || []).filter(robot => state.trees[robot]);
+  for (const robot of robots) state.status[robot] = state.status[`${robot}/${state.trees[robot][0].path}`];
+  const shown = JSON.stringify(robots.map(robot => [robot, state.trees[robot]]));
+  if (page.treesShown === shown) return;
+  page.treesShown = shown;
+  const ports = page.scene.ports || {};
+  const tree = robots.flatMap(robot => [{path: robot, kind: "robot", ports: []},
+    ...state.trees[robot].map(node => ({...node, path: `${robot}/${node.path}`, ports: ports[node.kind] || []}))]);
+  page.tree = new TreeView($("tree"), $("details"), {tree});
+}
+
 function drawPlan(state) {
-  const plan = state.plan;
+  // a mission's plan; a fleet's, each robot's under its name
+  const plans = page.scene.run.robot_trees ? Object.entries(state.plans).sort()
+                                           : (state.plan ? [["", {plan: state.plan, done: state.done}]] : []);
   const list = $("plan");
-  const drawn = `${plan ? plan.plan.join() : ""}|${state.done.join()}`;
+  const drawn = JSON.stringify(plans.map(([robot, own]) => [robot, own.plan.plan, own.done]));
   if (list.dataset.drawn === drawn) return;  // the same as on the page: leave it
   list.dataset.drawn = drawn;
   list.replaceChildren();
-  $("goal").textContent = plan ? `goal: ${JSON.stringify(plan.goal)}` : "no plan yet";
-  if (!plan) return;
-  let done = 0;
-  for (const action of plan.plan) {
-    const item = document.createElement("li");
-    item.textContent = action;
-    if (done < state.done.length && state.done[done] === action) { item.className = "done"; done++; }
-    list.appendChild(item);
+  $("goal").textContent = plans.length === 1 && !plans[0][0] ? `goal: ${goalText(plans[0][1].plan.goal)}`
+                          : plans.length ? "" : "no plan yet";
+  for (const [robot, own] of plans) {
+    let steps = list;
+    if (robot) {  // a heading, and the robot's plan numbered under it
+      const head = document.createElement("li");
+      head.className = "robot";
+      head.textContent = `${robot}: goal ${goalText(own.plan.goal)}`;
+      steps = document.createElement("ol");
+      head.appendChild(steps);
+      list.appendChild(head);
+    }
+    let done = 0, next = null;
+    for (const action of own.plan.plan) {
+      const item = document.createElement("li");
+      item.textContent = action;
+      if (done < own.done.length && own.done[done] === action) { item.className = "done"; done++; }
+      else if (next === null) { item.className = "next"; next = item; }
+      steps.appendChild(item);
+    }
   }
-  const next = list.children[done];
-  if (next) next.className = "next";
 }
 
 function drawEvents(state) {
@@ -203,7 +229,9 @@ function drawEvents(state) {
     if (event.kind === "hal" && LOW_LEVEL.has(event.command)) continue;
     added++;
     const item = document.createElement("li");
-    item.textContent = `${time.toFixed(1)}  ${describeEvent(event)}`;
+    const said = describeEvent(event);
+    const who = page.scene.run.robot_trees && event.robot && !said.startsWith(event.robot) ? `${event.robot}: ` : "";
+    item.textContent = `${time.toFixed(1)}  ${who}${said}`;
     if (event.kind === "hal" && (event.command || "").startsWith("ask")) item.className = "question";
     if ((["nav", "action"].includes(event.kind) && event.event === "failed") ||
         (event.kind === "lifecycle" && event.to === "failed")) {
