@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import io
 import json
+import os
 import shutil
 import signal
 import subprocess
@@ -76,6 +77,25 @@ def test_a_sweep_on_ray_gives_the_summaries_of_serial_runs_and_a_report(ray_head
 def test_by_default_a_sweep_starts_a_local_ray_of_its_own(ray_head, serial, tmp_path):
     assert main(["sweep", "square", "--seeds", "1-2", "--workers", "2", "--out", str(tmp_path / "out")]) == 0
     assert summaries(tmp_path / "out") == {s: serial[s] for s in (1, 2)}  # the example, by its name
+
+
+def test_a_local_ray_keeps_its_token_in_its_own_folder_not_in_the_users_home(tmp_path):
+    """Ray 2.61 makes a token for a cluster it starts and keeps it in ~/.ray/auth_token unless told
+    where it is: a sweep's own Ray keeps it in its own folder, gone with it."""
+    from world.storage import cache_dir
+
+    home = tmp_path / "home"
+    home.mkdir()
+    env = {k: v for k, v in os.environ.items() if not k.startswith("RAY_AUTH")}
+    env.update(HOME=str(home), NUMBA_CACHE_DIR=str(cache_dir() / "numba"))  # the kernels compiled already
+    done = subprocess.run([sys.executable, "-m", "app", "sweep", "square", "--seeds", "1", "--set", "laps=1",
+                           "--workers", "1", "--out", str(tmp_path / "out"), "--quiet"], cwd=REPO, env=env,
+                          capture_output=True, text=True, timeout=WAIT)
+    assert done.returncode == 0, done.stderr
+    assert summaries(tmp_path / "out")[1]["outcome"] == "succeeded"
+    assert not (home / ".ray").exists(), sorted(p.name for p in (home / ".ray").iterdir())
+    assert sorted(p.name for p in (tmp_path / "out").iterdir()) == ["results.csv", "results.jsonl", "runs",
+                                                                     "sweep.json"]
 
 
 DIE_ONCE = '''
@@ -199,3 +219,27 @@ def test_an_other_sweeps_folder_is_refused_and_a_silent_cluster_is_named(tmp_pat
     assert main(["sweep", str(SQUARE), "--out", str(tmp_path / "new"), "--address", nobody]) == 2
     assert f"no Ray cluster answers at {nobody}" in capsys.readouterr().err
     assert not (tmp_path / "new").exists()
+
+
+@pytest.mark.parametrize("parameters", [0, 1, 2, 3, 5])
+def test_the_reports_plot_is_a_grid_of_a_picture_not_a_strip(tmp_path, parameters):
+    import itertools
+
+    import cv2
+
+    from app.sweep.report import METRICS, groups, plot
+
+    grid = {"laps": [1, 2, 3], "side": [1.0, 1.5], "speed": [0.3, 0.5], "start": ["l1_lab"], "rate": [10, 20]}
+    names = list(grid)[:parameters]
+    rows = [{"params": dict(zip(names, values)), "status": "done",
+             "summary": {"outcome": "succeeded", "mission_seconds": 10.0 + seed, "distance_m": 3.0 * seed,
+                         "replans": seed % 2, "questions": [], "ticks": 100 + seed}}
+            for values in itertools.product(*(grid[n] for n in names)) for seed in range(2)]
+    plot(groups(rows), str(tmp_path / "report.png"))
+    height, width, _ = cv2.imread(str(tmp_path / "report.png")).shape
+    assert 0.75 <= width / height <= 2.0, (width, height)
+    svg = tmp_path / "report.svg"
+    plot(groups(rows), str(svg))
+    text = svg.read_text()
+    assert all(text.count(label) == max(1, parameters) for label in ("driven m", "replans"))  # a panel each
+    assert text.count("succeeded (share)") == max(1, parameters) and len(METRICS) == 6
