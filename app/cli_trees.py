@@ -109,17 +109,16 @@ def schema(args: argparse.Namespace) -> int:
 
 def replay(args: argparse.Namespace) -> int:
     from app.render import DrawnNode, unicode
-    from app.trace import Trace
+    from app.trace import Trace, read_records
 
-    try:
-        trace = Trace.load(args.trace)
-    except FileNotFoundError:
-        raise LoadError([Diagnostic(args.trace, 1, 1, "file not found")]) from None
-    except (ValueError, KeyError, TypeError) as exc:
-        raise LoadError([Diagnostic(args.trace, 1, 1, f"not a bwi trace: {exc}")]) from None
+    records, problems = read_records(args.trace)  # as far as it is good, as bwi view --replay reads it
+    for problem in problems:
+        print(problem, file=sys.stderr)
+    trace = Trace(records)
     tick = trace.last_tick if args.tick is None else args.tick
     if not 0 <= tick <= trace.last_tick:
-        raise LoadError([Diagnostic(args.trace, 1, 1, f"--tick {tick} is outside the trace (0..{trace.last_tick})")])
+        raise LoadError([Diagnostic(args.trace, 1, 1, f"--tick {tick} is outside the trace (0..{trace.last_tick}"
+                                                      f"{' read' if problems else ''})")])
     record = trace.at(tick)
     statuses = trace.statuses(tick)
     print(f"tick {tick}  time {record['time']:.3f} s  mission {trace.header.get('mission', '?')}")

@@ -15,7 +15,9 @@ means to go, a point every half metre), `doors` (open or closed as the robot bel
 `blackboard` holds the keys whose value changed in the tick (a key rewritten with an equal
 value, or a list mutated in place, is not a change).
 `Trace` answers questions about a finished run: status of node P at tick N, the first tick
-where something holds, the events of a kind, the final outcome.
+where something holds, the events of a kind, the final outcome. `read_records` is the one reader
+of trace files (`bwi replay`, `bwi view --replay`, `Trace.load`): a file cut short or going wrong
+part of the way is read as far as it is good, and each problem is located (`file:line:col`).
 """
 
 from __future__ import annotations
@@ -30,6 +32,7 @@ from typing import IO, Any
 import py_trees
 
 from hal.interfaces import Pose2D
+from world.diagnostics import Diagnostic, LoadError
 
 _MISSING = object()
 FORMAT = "bwi-trace/1"  # record 0's `format`: what a reader of traces checks it can read
@@ -158,6 +161,57 @@ class TraceRecorder:
             listener(record, line)
 
 
+def check_header(first: Any) -> str:
+    """What is wrong with a first record ('' when it is ours and of this format)."""
+    if not isinstance(first, dict) or first.get("tick") != 0 or not isinstance(first.get("tree"), list):
+        return "not a bwibots trace: its first record is not a tick-0 record with the tree"
+    written = first.get("format", "")
+    if written and written != FORMAT:
+        return f"written in trace format '{written}'; this bwi reads '{FORMAT}'"
+    return ""
+
+
+def read_records(path: str | Path, strict: bool = False) -> tuple[list[dict[str, Any]], list[Diagnostic]]:
+    """A trace file's records as far as they are good, and what was wrong (`file:line:col`). Raises
+    LoadError when nothing can be read (no file, not a trace, no record), and with `strict` when
+    any record is bad."""
+    shown = str(path)
+    records: list[dict[str, Any]] = []
+    problems: list[Diagnostic] = []
+    try:
+        f = open(path, encoding="utf-8", errors="replace")
+    except (FileNotFoundError, IsADirectoryError):
+        raise LoadError([Diagnostic(shown, 1, 1, "file not found")]) from None
+    with f:
+        for number, line in enumerate(f, 1):
+            if not line.strip():
+                continue
+            try:
+                record = json.loads(line)
+            except json.JSONDecodeError as exc:
+                why = "cut short (the file ends inside it)" if not line.endswith("\n") else f"not JSON: {exc.msg}"
+                problems.append(Diagnostic(shown, number, exc.colno, f"record {why}; read up to tick "
+                                                                     f"{records[-1]['tick'] if records else 0}"))
+                break
+            if not records:
+                if why := check_header(record):
+                    raise LoadError([Diagnostic(shown, number, 1, why)])
+                if "format" not in record:
+                    problems.append(Diagnostic(shown, number, 1, "written by an older bwi (no format): "
+                                                                 "what it does not hold is left out"))
+            elif not isinstance(record, dict) or record.get("tick") != records[-1]["tick"] + 1:
+                got = record.get("tick") if isinstance(record, dict) else type(record).__name__
+                problems.append(Diagnostic(shown, number, 1, f"expected tick {records[-1]['tick'] + 1}, "
+                                                             f"found {got}; read up to there"))
+                break
+            records.append(record)
+    if not records:
+        raise LoadError(problems or [Diagnostic(shown, 1, 1, "empty: no trace records")])
+    if strict and problems:
+        raise LoadError(problems)
+    return records, problems
+
+
 class Trace:
     """A finished run's records, with the questions tests ask of them."""
 
@@ -169,8 +223,8 @@ class Trace:
 
     @classmethod
     def load(cls, path: str | Path) -> "Trace":
-        with open(path, encoding="utf-8") as f:
-            return cls([json.loads(line) for line in f if line.strip()])
+        """The whole trace in a file; LoadError if any of it cannot be read (read_records)."""
+        return cls(read_records(path, strict=True)[0])
 
     @property
     def last_tick(self) -> int:

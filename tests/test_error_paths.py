@@ -57,7 +57,7 @@ def test_replay_of_a_missing_or_corrupt_trace(tmp_path, capsys):
     (tmp_path / "bad.jsonl").write_text('{"tick": 0}\nnot json at all\n')
     assert main(["replay", str(tmp_path / "bad.jsonl")]) == 2
     err = capsys.readouterr().err
-    assert "bad.jsonl:1:1: not a bwi trace" in err and "Traceback" not in err
+    assert "bad.jsonl:1:1: not a bwibots trace" in err and "Traceback" not in err
 
 
 def test_a_planner_out_of_time_says_so():

@@ -18,7 +18,7 @@ from typing import Any
 
 import numpy as np
 
-from app.trace import FORMAT, Trace
+from app.trace import Trace, check_header, read_records
 from app.view.scene import Scene, grid_scene, scan_points, scene_of, shown_pictures
 from world.building import Building
 from world.diagnostics import Diagnostic, LoadError
@@ -56,47 +56,6 @@ class Recording:
 
     def was_drawn(self, tick: int, oldest: int) -> None:
         pass
-
-
-def check_header(first: Any) -> str:
-    """What is wrong with a first record ('' when it is ours and of this format)."""
-    if not isinstance(first, dict) or first.get("tick") != 0 or not isinstance(first.get("tree"), list):
-        return "not a bwibots trace: its first record is not a tick-0 record with the tree"
-    written = first.get("format", "")
-    if written and written != FORMAT:
-        return f"written in trace format '{written}'; this bwi reads '{FORMAT}'"
-    return ""
-
-
-def read_jsonl(path: Path) -> tuple[list[dict[str, Any]], list[Diagnostic]]:
-    records: list[dict[str, Any]] = []
-    problems: list[Diagnostic] = []
-    with open(path, encoding="utf-8", errors="replace") as f:
-        for number, line in enumerate(f, 1):
-            if not line.strip():
-                continue
-            try:
-                record = json.loads(line)
-            except json.JSONDecodeError as exc:
-                why = "cut short (the file ends inside it)" if not line.endswith("\n") else f"not JSON: {exc.msg}"
-                problems.append(Diagnostic(str(path), number, exc.colno, f"record {why}; read up to tick "
-                                                                         f"{records[-1]['tick'] if records else 0}"))
-                break
-            if not records:
-                if why := check_header(record):
-                    raise LoadError([Diagnostic(str(path), number, 1, why)])
-                if "format" not in record:
-                    problems.append(Diagnostic(str(path), number, 1, "written by an older bwi (no format): "
-                                                                     "what it does not hold is not drawn"))
-            elif not isinstance(record, dict) or record.get("tick") != records[-1]["tick"] + 1:
-                got = record.get("tick") if isinstance(record, dict) else type(record).__name__
-                problems.append(Diagnostic(str(path), number, 1, f"expected tick {records[-1]['tick'] + 1}, "
-                                                                 f"found {got}; read up to there"))
-                break
-            records.append(record)
-    if not records:
-        raise LoadError([Diagnostic(str(path), 1, 1, "empty: no trace records")])
-    return records, problems
 
 
 def building_of(header: dict[str, Any], problems: list[Diagnostic], source: str) -> Building | None:
@@ -197,6 +156,6 @@ def read_recording(path: str | Path) -> Recording:
     with open(path, "rb") as f:
         if f.read(8).startswith(b"\x89MCAP"):
             return read_mcap(path)
-    records, problems = read_jsonl(path)
+    records, problems = read_records(path)
     building = building_of(records[0], problems, str(path))
     return Recording(str(path), records, scene_of(records[0], building), {}, problems)
