@@ -57,9 +57,15 @@ def sweep(args: argparse.Namespace) -> int:
     from app.mission import parse_overrides
     from app.sweep.mission_run import RunTask, run_mission
     from app.sweep.plan import Sweep, check, parse_grid, parse_seeds, runs
-    from app.sweep.pool import Job, PoolError, RayPool, shipped
+    from app.sweep.pool import Job, PoolError, RayPool, reachable, shipped
     from app.sweep.store import SweepFolder
 
+    if args.address:  # a cluster that does not answer is found out in seconds, before the missions are checked
+        try:
+            reachable(args.address)
+        except PoolError as exc:
+            print(f"bwi sweep: {exc}", file=sys.stderr)
+            return EXIT_INVALID
     plan = Sweep(mission=args.mission, seeds=parse_seeds(args.seeds), grid=parse_grid(args.grid),
                  set=parse_overrides(args.overrides), building=args.building, trace=args.trace)
     every = runs(plan)

@@ -24,9 +24,9 @@ from pathlib import Path
 from typing import Any
 
 from app.sweep.head import LOCAL_NODE_IP
+from app.sweep.probe import CONNECT_TIMEOUT, Unanswered, check_address
 
 ATTEMPTS = 2  # a job that crashes is tried once more
-CONNECT_TIMEOUT = 10.0  # seconds for a cluster's head to answer
 
 
 class PoolError(Exception):
@@ -97,13 +97,14 @@ class RayPool:
         os.environ.setdefault("RAY_USAGE_STATS_ENABLED", "0")  # no reports home from a lab's machines
         if workers is not None and workers < 1:
             raise PoolError("--workers: 1 or more")
+        started = time.perf_counter()
+        if address:
+            reachable(address)  # before importing Ray: that alone takes seconds
         import ray
 
         self.ray = ray
-        started = time.perf_counter()
         try:
             if address:
-                _answers(address)
                 ray.init(address=address, runtime_env=runtime_env, log_to_driver=False, logging_level="WARNING")
             else:
                 ray.init(address="local", num_cpus=workers or os.cpu_count() or 1, include_dashboard=False,  # our own
@@ -173,17 +174,13 @@ def shipped(base: Path, leave_out: list[str]) -> dict[str, Any]:
     return {"working_dir": str(base), "excludes": [".git", "__pycache__", "*.mcap", *leave_out]}
 
 
-def _answers(address: str) -> None:
-    """Raise PoolError unless something listens at a cluster's address (ray.init would wait a minute)."""
-    if address == "auto":
-        return
-    host, _, port = address.removeprefix("ray://").rpartition(":")
+def reachable(address: str) -> None:
+    """Raise PoolError unless a Ray head answers at `address` within CONNECT_TIMEOUT seconds in all
+    (app/sweep/probe.py; ray.init would wait minutes)."""
     try:
-        socket.create_connection((host.strip("[]"), int(port)), timeout=CONNECT_TIMEOUT).close()
-    except ValueError:
-        raise PoolError(f"--address: '{address}' is not HOST:PORT, ray://HOST:PORT or auto") from None
-    except OSError as exc:
-        raise PoolError(f"no Ray cluster answers at {address}: {exc.strerror or exc}") from None
+        check_address(address, CONNECT_TIMEOUT)
+    except Unanswered as exc:
+        raise PoolError(str(exc)) from None
 
 
 def _ray_error(exc: BaseException) -> str:
