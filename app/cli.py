@@ -51,6 +51,15 @@ def _fault(text: str) -> object:
         raise argparse.ArgumentTypeError(str(error)) from None
 
 
+def _package_folder(text: str) -> Path:
+    from app.scaffold import package_folder
+
+    try:
+        return package_folder(text)
+    except ValueError as error:
+        raise argparse.ArgumentTypeError(str(error)) from None
+
+
 def _parser() -> argparse.ArgumentParser:
     from app.cli_view import add_server_arguments
 
@@ -85,7 +94,8 @@ def _parser() -> argparse.ArgumentParser:
                      "events, node statuses)")
     run.add_argument("--data", metavar="DIR", help="keep learned data and caches here (default: $BWI_DATA, else "
                      "the user's data folder; bwi data says where)")
-    run.add_argument("--quiet", action="store_true", help="print nothing but errors")
+    run.add_argument("--quiet", action="store_true", help="no status line or progress bar while it runs (the "
+                     "summary is still printed: --summary json for one document, or send it to /dev/null)")
     run.add_argument("--summary", choices=["text", "json"], default="text",
                      help="how to print what the run did (json: one document on standard output)")
     run.add_argument("--gui", action="store_true", help="open the simulation's window to watch (needs a display)")
@@ -147,7 +157,8 @@ def _parser() -> argparse.ArgumentParser:
     draw.add_argument("-o", "--output", required=True, metavar="FILE", help="picture file: .png, .svg or .pdf")
     sub.add_parser("examples", help="list the example missions that ship with bwibots (bwi run NAME runs one)")
     new = sub.add_parser("new", help="start a package of your own: skills, trees, missions and a trace test")
-    new.add_argument("folder", metavar="DIR", help="folder to create; its name is the package's (e.g. mylab)")
+    new.add_argument("folder", metavar="DIR", type=_package_folder,
+                     help="folder to create; its name is the package's (e.g. mylab)")
     data = sub.add_parser("data", help="where learned data and caches are kept; --clear removes them")
     data.add_argument("--data", metavar="DIR", help="this folder instead of $BWI_DATA or the user's data folder")
     data.add_argument("--clear", action="store_true", help="delete what is kept there (dialog policies, values)")
@@ -295,7 +306,7 @@ def _run(args: argparse.Namespace) -> int:
                 recording.close()
             if people_log is not None:
                 saved = people_log.close()
-                if not args.quiet and args.summary != "json":
+                if args.summary != "json":
                     print(f"bwi run: {saved} detections of people saved in {args.record_people}", file=sys.stderr)
             if view is not None:
                 view.end()
@@ -316,7 +327,7 @@ def _run(args: argparse.Namespace) -> int:
     if args.summary == "json":
         print(json.dumps({**runner.report(result, wall), **({"route_picture": args.plot} if args.plot else {})},
                          indent=1))
-    elif not args.quiet:
+    else:  # --quiet hides what goes by while it runs, not what it did
         why = f" ({result.reason})" if result.reason else ""
         print(f"mission {mission.name} {result.outcome}{why} after {result.ticks} ticks, "
               f"{result.time:.1f} s of mission time")
@@ -325,7 +336,7 @@ def _run(args: argparse.Namespace) -> int:
         from app.route_plot import plot_route
 
         plot_route(runner.context.building, runner.summary.route, runner.summary.asked, args.plot)
-        if not args.quiet and args.summary != "json":
+        if args.summary != "json":
             print(f"  route: {args.plot}")
     if view is not None:
         if sys.stdin.isatty():  # a person at a terminal may still want to look; a script goes on
@@ -352,7 +363,7 @@ def _examples(args: argparse.Namespace) -> int:
 def _new(args: argparse.Namespace) -> int:
     from app.scaffold import scaffold
 
-    made = scaffold(Path(args.folder))
+    made = scaffold(args.folder)
     for line in made:
         print(line)
     return EXIT_OK

@@ -138,10 +138,22 @@ def package_name(folder: Path) -> str:
     name = re.sub(r"[^0-9A-Za-z_]", "_", folder.resolve().name).lower()
     if not name or not name.isidentifier() or keyword.iskeyword(name) or name in ("skills", "app", "world", "hal",
                                                                                     "dialog", "trees", "missions"):
-        raise LoadError([Diagnostic("<command line>", 1, 1, f"bwi new: '{folder.name}' cannot name a Python "
+        raise LoadError([Diagnostic("<command line>", 1, 1, f"bwi new: '{folder.resolve().name or folder}' cannot name a Python "
                                     "package (letters, digits and _, not starting with a digit, not one of "
                                     "bwibots' own); choose another folder name")])
     return name
+
+
+def package_folder(text: str) -> Path:
+    """`bwi new DIR`'s argument, checked before anything is written: a folder whose name gives a package.
+    Raises ValueError saying what is wrong (argparse prints it with the usage, exit 2)."""
+    if not text.strip():
+        raise ValueError("the folder's name is empty: give the folder to create, e.g. bwi new mylab")
+    try:
+        package_name(Path(text))
+    except LoadError as exc:
+        raise ValueError(exc.diagnostics[0].message.removeprefix("bwi new: ")) from None
+    return Path(text)
 
 
 def scaffold(folder: Path) -> list[str]:
