@@ -82,6 +82,7 @@ class _Reader:
     file: str
     building: Building | None
     d: Diagnostics
+    person_hint: str = ""  # how the command at hand puts someone in the building ('' when it cannot)
 
     def names(self, raw: YMap, key: str, known: dict | None, what: str) -> tuple[str, ...]:
         value = raw[key]
@@ -118,20 +119,21 @@ class _Reader:
     def check(self, name: str, known: dict | None, what: str, where: tuple[int, int]) -> None:
         if known is not None and self.building is not None and name not in known:
             plural = {"person": "people"}.get(what, what + "s")
-            hint = " (put someone there with --person NAME@LOCATION)" if what == "person" else ""
+            hint = f" ({self.person_hint})" if what == "person" and self.person_hint else ""
             self.d.add(self.file, *where, f"{self.building.name} has no {what} '{name}'"
                                           f"{choices(name, known, plural)}{hint}")
 
 
 def read_beliefs(raw: object, where: tuple[int, int], file: str, building: Building | None,
-                 d: Diagnostics) -> Beliefs:
-    """Check a `knowledge:` mapping against the building; problems go to `d`."""
+                 d: Diagnostics, person_hint: str = "") -> Beliefs:
+    """Check a `knowledge:` mapping against the building; problems go to `d` (an unknown person's
+    with `person_hint`, how the command puts someone in the building)."""
     if raw is None:
         return Beliefs()
     if not isinstance(raw, YMap):
         d.add(file, *where, "knowledge must be a mapping (" + ", ".join(KEYS) + ")")
         return Beliefs()
-    r = _Reader(file, building, d)
+    r = _Reader(file, building, d, person_hint)
     people = building.people if building else {}
     doors = building.doors if building else {}
     locations = building.locations if building else {}
@@ -164,14 +166,14 @@ def read_beliefs(raw: object, where: tuple[int, int], file: str, building: Build
 
 
 def read_world(raw: object, where: tuple[int, int], file: str, building: Building | None,
-               d: Diagnostics) -> dict:
+               d: Diagnostics, person_hint: str = "") -> dict:
     """Check a `world:` mapping; the result is keyword arguments of the simulation's SimConfig."""
     if raw is None:
         return {}
     if not isinstance(raw, YMap):
         d.add(file, *where, "world must be a mapping (" + ", ".join(WORLD_KEYS) + ")")
         return {}
-    r = _Reader(file, building, d)
+    r = _Reader(file, building, d, person_hint)
     doors: dict[str, bool] = {}
     out: dict = {}
     for key in raw:

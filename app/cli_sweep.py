@@ -37,6 +37,8 @@ def add_parsers(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--set", dest="overrides", action="append", default=[], metavar="KEY=VALUE",
                    help="set one of the mission's params in every run (repeatable)")
     p.add_argument("--building", help="use this building in every run instead of the mission's")
+    p.add_argument("--person", dest="people", action="append", default=[], metavar="NAME@LOCATION",
+                   help="put a person in a location in every run (repeatable), as bwi run --person does")
     p.add_argument("--out", required=True, metavar="DIR", help="the sweep's folder: one file per run, and the table")
     p.add_argument("--resume", action="store_true", help="go on with the sweep in --out: run only what is missing")
     p.add_argument("--trace", action="store_true", help="keep each run's trace (runs/KEY.trace.jsonl)")
@@ -67,7 +69,7 @@ def sweep(args: argparse.Namespace) -> int:
             print(f"bwi sweep: {exc}", file=sys.stderr)
             return EXIT_INVALID
     plan = Sweep(mission=args.mission, seeds=parse_seeds(args.seeds), grid=parse_grid(args.grid),
-                 set=parse_overrides(args.overrides), building=args.building, trace=args.trace)
+                 set=parse_overrides(args.overrides), building=args.building, trace=args.trace, people=args.people)
     every = runs(plan)
     base = Path.cwd()
     check(plan, base)

@@ -35,8 +35,8 @@ class Timeout(py_trees.decorators.Decorator):
             self.feedback_message = "timed out"
             self.decorated.stop(Status.INVALID)
             return Status.FAILURE
-        if self.decorated.status == Status.RUNNING:
-            self.feedback_message = f"{self.finish_time - now:.3f}s left"
+        if self.decorated.status == Status.RUNNING:  # an infinite duration is no limit: nothing is left to count
+            self.feedback_message = f"{self.finish_time - now:.3f}s left" if self.finish_time < float("inf") else ""
         return self.decorated.status
 
 

@@ -27,8 +27,6 @@ from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any
 
-import yaml
-
 from app.beliefs import Beliefs, read_beliefs, read_world, with_faults
 from app.tree_loader import TreeLoader
 from app.tree_spec import TreeSpec
@@ -38,13 +36,14 @@ from hal.interfaces import Pose2D
 from hal.sim.faults import Fault
 from world.building import Building, Person
 from world.diagnostics import Diagnostic, Diagnostics, LoadError, choices, nearest
-from world.loader import load_building
+from world.loader import load_building, not_found, shipped_buildings
 from world.people_file import with_people as building_with_people_file
-from world.yaml_source import YList, YMap, load_yaml
+from world.yaml_source import YList, YMap, load_yaml, read_scalar
 
 MISSION_KEYS = ("mission", "doc", "modules", "building", "hal", "robots", "knowledge", "world", "actions", "tree",
                 "params", "seed", "rate", "limits")
 DEFAULT_BUILDING = "default"  # the building bwibots ships (world/buildings/default.yaml)
+PERSON_HINT = "put someone there with --person NAME@LOCATION"  # for the commands that take --person
 COMMAND_LINE = "<command line>"
 
 
@@ -98,7 +97,7 @@ class Mission:
 
 
 def parse_overrides(pairs: list[str]) -> dict[str, Any]:
-    """`--set key=value` pairs; values are read as YAML scalars (2 -> int, 2.5 -> float, x -> str)."""
+    """`--set key=value` pairs; values are read as YAML scalars (2 -> int, 2.5 and 1e3 -> float, x -> str)."""
     out: dict[str, Any] = {}
     problems = []
     for pair in pairs:
@@ -106,10 +105,7 @@ def parse_overrides(pairs: list[str]) -> dict[str, Any]:
         if not sep or not key:
             problems.append(Diagnostic(COMMAND_LINE, 1, 1, f"--set expects key=value, got '{pair}'"))
             continue
-        try:
-            out[key] = yaml.safe_load(raw) if raw else ""
-        except yaml.YAMLError:
-            out[key] = raw
+        out[key] = read_scalar(raw)
     if problems:
         raise LoadError(problems)
     return out
@@ -236,7 +232,8 @@ def load_mission(path: str | Path, overrides: dict[str, Any] | None = None, buil
     """Load and check a mission file and its tree; raise LoadError listing every problem.
 
     `building`, `people_file` (its people and items: world/people_file.py), `people` (NAME@LOCATION:
-    who is where, added to the building if new), `start` (a location to start the robot in),
+    who is where, added to the building if new; None when the command has no --person, so that no
+    message suggests it), `start` (a location to start the robot in),
     `hal` (the backend) and `faults` (added to the world's) come from the command line and override the file."""
     chosen_hal = hal
     path = Path(path)
@@ -252,17 +249,21 @@ def load_mission(path: str | Path, overrides: dict[str, Any] | None = None, buil
     name = c.get("mission", (str,), path.stem, "a name")
     hal, hal_options = _hal(data, file, d, chosen_hal)
     chosen_building = building if building is not None else c.get("building", (str,), DEFAULT_BUILDING, "a path")
-    if chosen_building != DEFAULT_BUILDING:
+    the_building = None
+    found = chosen_building in shipped_buildings()
+    if not found:  # a path, relative to where it was given
         base = Path.cwd() if building is not None else path.parent
         resolved = (base / chosen_building)
-        where = (COMMAND_LINE, (1, 1)) if building is not None else (file, data.where("building"))
-        if not resolved.exists():
-            d.add(where[0], *where[1], f"building not found: {resolved}")
+        found = resolved.exists()
+        if not found:
+            where = (COMMAND_LINE, 1, 1) if building is not None else (file, *data.where("building"))
+            d.add(*where, not_found(chosen_building, resolved.resolve()))
         chosen_building = str(resolved)
     try:
-        the_building = load_building(chosen_building)
-        if people_file is not None:
-            the_building = building_with_people_file(the_building, people_file)
+        if found:
+            the_building = load_building(chosen_building)
+            if people_file is not None:
+                the_building = building_with_people_file(the_building, people_file)
     except LoadError as exc:
         d.items.extend(exc.diagnostics)
         the_building = None
@@ -283,8 +284,9 @@ def load_mission(path: str | Path, overrides: dict[str, Any] | None = None, buil
         if start is not None and robots:
             robots[0] = _start_in(start, robots[0], the_building, d)
         robots = _place_robots(robots, the_building, data, file, d)
+    person_hint = PERSON_HINT if people is not None else ""
     world = read_world(data.get("world"), data.where("world") if "world" in data else data.pos, file,
-                       the_building, d)
+                       the_building, d, person_hint)
     world = with_faults(world, faults or [], the_building, [r.name for r in robots],
                         data.where("world") if "world" in data else data.pos, file, COMMAND_LINE, d)
     if world.get("faults") and hal != "sim":
@@ -303,8 +305,6 @@ def load_mission(path: str | Path, overrides: dict[str, Any] | None = None, buil
     _import_modules(data, file, path.parent, d)  # before the loader looks up skills
     loader = TreeLoader()
     loader.diagnostics = d
-    if the_building is not None:
-        loader.names = building_names(the_building)
     caller = Resolver(file, {}, "/", d)
     given = {k: caller.resolve(v, raw_params.where(k)) for k, v in raw_params.items()}
     given_pos = {k: raw_params.where(k) for k in raw_params}
@@ -315,7 +315,9 @@ def load_mission(path: str | Path, overrides: dict[str, Any] | None = None, buil
     raw_knowledge = Resolver(file, given, "/", d).resolve(data.get("knowledge"), data.where("knowledge")) \
         if "knowledge" in data else None
     beliefs = read_beliefs(raw_knowledge, data.where("knowledge") if "knowledge" in data else data.pos,
-                           file, the_building, d)
+                           file, the_building, d, person_hint)
+    if the_building is not None:
+        loader.names = building_names(the_building, person_hint, beliefs)
     target = (path.parent / tree_file).resolve()
     loader.stack.append(target)
     try:
@@ -367,11 +369,17 @@ def _import_modules(data: YMap, file: str, folder: Path, d: Diagnostics) -> None
             d.add(file, *raw.where(i), f"cannot import '{name}': {type(error).__name__}: {error}")
 
 
-def building_names(building: Building) -> Names:
-    """What name parameters of a mission's tree are checked against (with the people placed by --person)."""
-    return Names(building.name, {"person": set(building.people), "location": set(building.locations),
-                                 "door": set(building.doors), "place": {*building.doors, *building.locations}},
-                 {"person": "put someone there with --person NAME@LOCATION"})
+def building_names(building: Building, person_hint: str = PERSON_HINT, beliefs: Beliefs | None = None) -> Names:
+    """What name parameters of a mission's tree are checked against (with the people placed by --person);
+    `person_hint` says how to add a person ('' where the command cannot). Items are the building's and
+    those the knowledge base says where to get; a building that lists none (a BWI map folder without a
+    people file) leaves items unchecked, as it says nothing of what there is to bring."""
+    known = {"person": set(building.people), "location": set(building.locations), "door": set(building.doors),
+             "place": {*building.doors, *building.locations}}
+    if building.items:
+        known["item"] = {*building.items, *(item for item, _ in (beliefs.items if beliefs else ()))}
+    hints = {"item": "add it to the building's items (for a BWI map folder, to its people file's: --people FILE)"}
+    return Names(building.name, known, {**hints, **({"person": person_hint} if person_hint else {})})
 
 
 def _actions(data: YMap, file: str, d: Diagnostics) -> dict[str, str]:

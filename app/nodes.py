@@ -24,6 +24,7 @@ class Arg:
     doc: str = ""
     choices: tuple[Any, ...] = ()
     minimum: float | None = None
+    infinite: bool = False  # a float that may be infinite (inf: no limit)
 
 
 @dataclass(frozen=True)
@@ -76,7 +77,7 @@ CONTROL_NODES: dict[str, ControlNode] = {
         ControlNode("timeout", "decorator",
                     "FAILURE (and stop the child) when the child is still RUNNING after `seconds` of mission "
                     "time (the injected clock, simulated in simulation).",
-                    (Arg("seconds", float, REQUIRED, "time allowed", minimum=0.0),)),
+                    (Arg("seconds", float, REQUIRED, "time allowed (inf: no limit)", minimum=0.0, infinite=True),)),
         ControlNode("delay", "decorator",
                     "Wait `seconds` of mission time (RUNNING), then tick the child and return its status; "
                     "start waiting again when the child has finished.",

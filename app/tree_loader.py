@@ -17,6 +17,7 @@ relative to the subtree's namespace, or `{/absolute}`).
 
 from __future__ import annotations
 
+import difflib
 import re
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
@@ -147,6 +148,28 @@ class TreeLoader:
         if kind in self.skills:
             return self.skill(self.skills[kind], body, kpos, r, parent_path, name_hint, taken)
         r.problem(kpos, f"unknown node type '{kind}'{nearest(kind, node_types())}")
+        return self.misspelt(kind, body, kpos, bpos, r, parent_path, name_hint, taken)
+
+    def misspelt(self, kind: str, body: Any, kpos: Pos, bpos: Pos, r: Resolver, parent_path: str,
+                 name_hint: str | None, taken: set[str] | None) -> NodeSpec | None:
+        """Check what is beneath a node of unknown type, so that one misspelt word does not hide every
+        other problem of the file: as the nearest type's body when that is a control node, or a skill
+        and the body has no children; else its children, if it has any. The tree is refused anyway."""
+        guess = next(iter(difflib.get_close_matches(kind, node_types(), n=1, cutoff=0.5)), None)
+        if guess in CONTROL_NODES:
+            return self.control(CONTROL_NODES[guess], body, kpos, bpos, r, parent_path, name_hint, taken)
+        children = body if isinstance(body, YList) else body.get("children") if isinstance(body, YMap) else None
+        child = body.get("child") if isinstance(body, YMap) else None
+        if children is None and child is None:
+            if guess in self.skills:
+                return self.skill(self.skills[guess], body, kpos, r, parent_path, name_hint, taken)
+            return None
+        path = f"{parent_path}/{kind}" if parent_path else kind
+        names: set[str] = set()
+        for i, each in enumerate(children if isinstance(children, YList) else []):
+            self.node(each, children.where(i), r, path, taken=names)
+        if child is not None:
+            self.node(child, body.where("child"), r, path, taken=names)
         return None
 
     def _name(self, body: Any, default: str, r: Resolver, taken: set[str] | None) -> str:
@@ -192,7 +215,7 @@ class TreeLoader:
                 r.problem(pos, f"'{arg.name}' of '{ctrl.tag}' is fixed when the tree loads: use a literal "
                           "or a parameter, not a blackboard key")
                 continue
-            ok, value = check_value(value, arg.type, f"'{arg.name}' of '{ctrl.tag}'", pos, r)
+            ok, value = check_value(value, arg.type, f"'{arg.name}' of '{ctrl.tag}'", pos, r, arg.infinite)
             if not ok:
                 continue
             if isinstance(value, Unbound):

@@ -5,6 +5,7 @@ Shared by the tree loader and the mission loader so both read values the same wa
 
 from __future__ import annotations
 
+import math
 import re
 from collections.abc import Collection
 from dataclasses import dataclass, field
@@ -22,8 +23,10 @@ KEY_REF = re.compile(r"\{(/?[A-Za-z_][A-Za-z0-9_]*(?:/[A-Za-z_][A-Za-z0-9_]*)*)\
 PARAM_TYPES: dict[str, Any] = {"any": object, "str": str, "int": int, "float": float,
                                "bool": bool, "list": list, "dict": dict}
 # Parameters that name something: text the planner reads as an ASP constant. A person, location or
-# door must also be one of the building's; a `name` (an item, say) need only be spelt as a name.
-NAME_KINDS = ("person", "location", "door", "name")
+# door must also be one of the building's, an item one the building lists (when it lists any: a BWI map
+# folder without a people file lists none) or the knowledge base says where to get; a `name` need
+# only be spelt as a name.
+NAME_KINDS = ("person", "location", "door", "item", "name")
 # goal: fluents for the planner, e.g. served(alice,coffee) and loc(l1_101); places: a list of doors or locations
 KINDS = (*NAME_KINDS, "goal", "places")
 ASP_NAME = re.compile(r"[a-z][A-Za-z0-9_]*")
@@ -112,8 +115,10 @@ class Resolver:
         return Unbound(name)
 
 
-def check_value(value: Any, data_type: Any, what: str, pos: Pos, resolver: Resolver) -> tuple[bool, Any]:
-    """Type-check a resolved literal; a KeyRef is accepted for any type (checked when read)."""
+def check_value(value: Any, data_type: Any, what: str, pos: Pos, resolver: Resolver,
+                infinite: bool = False) -> tuple[bool, Any]:
+    """Type-check a resolved literal; a KeyRef is accepted for any type (checked when read). A float
+    may be infinite only where `infinite` says so (a parameter, a timeout's seconds: no limit)."""
     if isinstance(value, (KeyRef, Unbound)):
         return True, value
     if value is None:
@@ -122,6 +127,10 @@ def check_value(value: Any, data_type: Any, what: str, pos: Pos, resolver: Resol
     ok, coerced = coerce_literal(value, data_type)
     if not ok:
         resolver.problem(pos, f"{what} expects {type_name(data_type)}, got {type_name(type(value))} {value!r}")
+    elif not infinite and isinstance(coerced, float) and math.isinf(coerced):
+        resolver.problem(pos, f"{what} cannot be infinite (got {coerced}): inf means no limit only in a timeout's "
+                              "seconds")
+        return False, value
     return ok, coerced
 
 
@@ -192,8 +201,8 @@ def name_problem(value: Any, kind: str) -> str:
     if not text:
         return "an empty name" if kind == "name" else f"an empty {kind} name"
     hint = f" (did you mean '{text.lower()}'?)" if ASP_NAME.fullmatch(text.lower()) else ""
-    return (f"'{text}' is not a {kind} name: names are lower-case letters, digits and _, "
-            f"starting with a letter{hint}")
+    return (f"'{text}' is not {'an' if kind[0] in 'aeiou' else 'a'} {kind} name: names are lower-case letters, "
+            f"digits and _, starting with a letter{hint}")
 
 
 def check_name(value: Any, param: Param, names: Names | None) -> str:
@@ -210,7 +219,8 @@ def check_name(value: Any, param: Param, names: Names | None) -> str:
     missing = [v for v in (value if param.kind == "places" else [value]) if v not in known]
     if not missing:
         return ""
-    plural = {"person": "people", "location": "locations", "door": "doors", "place": "doors and locations"}[kind]
+    plural = {"person": "people", "location": "locations", "door": "doors", "place": "doors and locations",
+              "item": "items the robot can bring"}[kind]
     hint = names.hints.get(kind, "")
     what = "door or location" if kind == "place" else kind
     return (f"{names.building} has no {what} '{missing[0]}'{choices(str(missing[0]), known, plural)}; "
@@ -233,7 +243,8 @@ def bind_params(declared: dict[str, Param], given: dict[str, Any], given_pos: di
         if name not in declared:
             at.problem(pos, f"tree '{tree_name}' has no parameter '{name}'{nearest(str(name), declared)}")
             continue
-        ok, value = check_value(value, declared[name].type, f"parameter '{name}'", pos, at)
+        # A parameter may be infinite: where it is used says whether that will do.
+        ok, value = check_value(value, declared[name].type, f"parameter '{name}'", pos, at, infinite=True)
         if ok and declared[name].kind and (why := check_name(value, declared[name], names)):
             at.problem(pos, f"parameter '{name}': {why}")
             ok = False

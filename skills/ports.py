@@ -41,16 +41,23 @@ def type_name(data_type: Any) -> str:
 def coerce_literal(value: Any, data_type: Any) -> tuple[bool, Any]:
     """Check a YAML literal against a port type. Returns (ok, value as the port wants it).
 
-    YAML's int is accepted where a float is declared; YAML's bool is never taken for a number.
+    YAML's int is accepted where a float is declared, and so is text that is a float in Python's
+    notation (inf, -infinity, 1e3); YAML's bool is never taken for a number, nor NaN.
     """
     if isinstance(value, TextLiteral):
         return _coerce_text(str(value), data_type)
     if data_type is Any or data_type is object:
         return True, value
     if data_type is float:
-        if isinstance(value, bool) or not isinstance(value, (int, float)) or value != value:  # NaN
+        number = value
+        if isinstance(value, str):  # a float YAML reads as text: inf, or a quoted "1e3"
+            try:
+                number = float(value)
+            except ValueError:
+                return False, value
+        if isinstance(number, bool) or not isinstance(number, (int, float)) or number != number:  # NaN
             return False, value
-        return True, float(value)
+        return True, float(number)
     if data_type is int:
         return (isinstance(value, int) and not isinstance(value, bool)), value
     if get_origin(data_type) is list:

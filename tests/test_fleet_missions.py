@@ -66,7 +66,7 @@ def test_three_robots_deliver_nine_tasks_each_once(fleet):
     broker, credentials, robots, watcher = fleet
     names = [f"d{i}" for i in range(1, 10)]
     for i, task in enumerate(names):
-        submit(credentials, task, PEOPLE[i % len(PEOPLE)], ("coffee", "tea", "mail")[i % 3])
+        submit(credentials, task, PEOPLE[i % len(PEOPLE)], ("coffee", "tea", "soda")[i % 3])
     board = board_until(fleet, lambda tasks: all(tasks.get(t, {}).get("status") in ("done", "failed")
                                                    for t in names))
     assert {t: board[t]["status"] for t in names} == {t: "done" for t in names}, board

@@ -36,7 +36,7 @@ def test_set_values_are_checked_on_the_command_line_not_in_the_tree(repo, capsys
     assert code == 2 and err.startswith("command line: parameter 'person': 'Alice' is not a person name")
     assert "(did you mean 'alice'?)" in err and "trees/deliver.yaml" not in err and "<string>" not in err
     code, _, err = run(repo, capsys, "delivery.yaml", "--set", "item=")
-    assert code == 2 and err.strip() == "command line: parameter 'item': an empty name"
+    assert code == 2 and err.strip() == "command line: parameter 'item': an empty item name"
     code, _, err = run(repo, capsys, "learn_mail.yaml", "--set", "goal=mailcollected(Zed)")
     assert code == 2 and "'Zed' starts with a capital letter" in err and "<string>" not in err
     assert err.startswith("command line: parameter 'goal'")

@@ -5,7 +5,7 @@ doc: >
   to be opened, taking the elevator to other floors; say what it is doing; hand over and confirm.
 params:
   person: {type: person, doc: whom to bring the item to}
-  item: {type: name, doc: what to bring (anything the robot holds)}
+  item: {type: item, doc: what to bring (one of the building's items; the robot holds it at the start)}
   max_failures: {type: int, default: 4, doc: failures in a row before giving up}
   time_allowed: {type: float, default: 3600.0, doc: seconds of mission time}
   activity_model: {type: str, default: "", doc: "activity model file ('' - the one shipped, none - label nobody)"}

@@ -1,5 +1,6 @@
-"""Load a building from whatever a user points at: the default building, a BWI multimap, one
-floor's map YAML (with its semantic files beside it), or a compact-format building file.
+"""Load a building from whatever a user points at: a building bwibots ships, by name (`default`,
+and each file of world/buildings/ by its stem), a BWI multimap, one floor's map YAML (with its
+semantic files beside it), or a compact-format building file.
 """
 
 from __future__ import annotations
@@ -10,11 +11,27 @@ from pathlib import Path
 from world.building import Building
 from world.bwi_format import read_multimap, read_single_floor
 from world.compact import read_compact
-from world.diagnostics import Diagnostic, LoadError
+from world.diagnostics import Diagnostic, LoadError, nearest
 from world.yaml_source import YMap, load_yaml
 
 DEFAULT = "default"
-DEFAULT_BUILDING = Path(__file__).resolve().parent / "buildings" / "default.yaml"
+SHIPPED = Path(__file__).resolve().parent / "buildings"
+DEFAULT_BUILDING = SHIPPED / "default.yaml"
+
+
+def shipped_buildings() -> dict[str, Path]:
+    """The buildings bwibots ships, by the name that loads each (default, figure5, ...)."""
+    return {path.stem: path for path in sorted(SHIPPED.glob("*.yaml"))}
+
+
+def not_found(given: str, path: Path | str) -> str:
+    """Why no building is at `given` (looked for at `path`), with the nearest shipped names and what a
+    building may be."""
+    names = shipped_buildings()
+    near = nearest(Path(given).stem, names)
+    return (f"building not found: '{given}' is neither a shipped building{near} nor a file ({path}); a building "
+            f"is one of {', '.join(names)}, or the path of a BWI multimap, a floor's map YAML or a compact building "
+            "file")
 
 
 def building_kind(path: Path) -> str:
@@ -32,14 +49,14 @@ def building_kind(path: Path) -> str:
 
 
 def load_building(source: str | Path = DEFAULT) -> Building:
-    """The building at `source` ('default' for the one bwibots ships). Raises LoadError.
+    """The building at `source` (a shipped building's name, such as 'default', or a path). Raises LoadError.
 
     Buildings are read once per file version and shared: treat them as read-only (what changes
     during a run, like doors opening, belongs to the simulation or the knowledge base).
     """
-    path = DEFAULT_BUILDING if str(source) == DEFAULT else Path(source)
+    path = shipped_buildings().get(str(source), Path(source))
     if not path.exists():
-        raise LoadError([Diagnostic(str(path), 1, 1, "building file not found")])
+        raise LoadError([Diagnostic("<command line>", 1, 1, not_found(str(source), path.resolve()))])
     if path.is_dir():
         raise LoadError([Diagnostic(str(path), 1, 1, "expected a building file, found a folder")])
     return _load(path.resolve(), path.stat().st_mtime_ns, str(path))

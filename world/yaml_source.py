@@ -2,11 +2,13 @@
 
 `load_yaml` returns plain Python data in which mappings are `YMap` and lists are `YList`:
 dict and list subclasses that also remember the 1-based (line, col) of themselves, of each
-key and of each value. Scalars stay plain (str, int, float, bool, None).
+key and of each value. Scalars stay plain (str, int, float, bool, None). Numbers are read in every
+notation YAML 1.2 (and JSON) has, 1e3 as well as 1.0e+3 (PyYAML, after YAML 1.1, took 1e3 for text).
 """
 
 from __future__ import annotations
 
+import re
 from pathlib import Path
 from typing import Any
 
@@ -15,6 +17,24 @@ import yaml
 from world.diagnostics import Diagnostic, LoadError
 
 Pos = tuple[int, int]
+
+
+class _Loader(yaml.SafeLoader):
+    """PyYAML's safe loader, with YAML 1.2's floats: an exponent needs no dot (1e3, 2E-4)."""
+
+
+_Loader.add_implicit_resolver("tag:yaml.org,2002:float", re.compile(r"^[-+]?[0-9][0-9_]*(?:\.[0-9_]*)?[eE][-+]?[0-9]+$"),
+                              list("-+0123456789"))
+
+
+def read_scalar(text: str) -> Any:
+    """One value as a YAML file would read it (--set key=VALUE): 2 an int, 1e3 a float, x a text."""
+    if not text:
+        return ""
+    try:
+        return yaml.load(text, Loader=_Loader)
+    except yaml.YAMLError:
+        return text
 
 
 class YMap(dict):
@@ -117,7 +137,7 @@ class _Converter:
 def parse_yaml(text: str, path: str) -> Any:
     """Parse one YAML document from `text`; raise LoadError naming `path` on any problem."""
     try:
-        documents = list(yaml.compose_all(text, Loader=yaml.SafeLoader))
+        documents = list(yaml.compose_all(text, Loader=_Loader))
     except yaml.MarkedYAMLError as exc:
         mark = exc.problem_mark or exc.context_mark
         line, col = (mark.line + 1, mark.column + 1) if mark else (1, 1)

@@ -1,7 +1,7 @@
 """What a sweep is, and the runs it expands to.
 
 A sweep is one mission run for every seed in `--seeds` and every combination of the values in
-`--grid`, with the same `--set` parameters in all. A grid key is a parameter of the mission's tree
+`--grid`, with the same `--set` parameters (and `--person` placements) in all. A grid key is a parameter of the mission's tree
 (`rounds`), or `building`, `people` (a people file) or `start` (where the robot starts), as on
 `bwi run`. Everything is checked before anything is launched: the seeds, the grid, and the mission
 loaded once for each combination, so that a typo costs a second, not a cluster's hour.
@@ -16,10 +16,10 @@ from dataclasses import asdict, dataclass, field
 from pathlib import Path
 from typing import Any
 
-import yaml
-
 from app.mission import COMMAND_LINE, load_mission
 from world.diagnostics import Diagnostic, LoadError
+from world.loader import shipped_buildings
+from world.yaml_source import read_scalar
 
 #: Grid keys that are not tree parameters but `bwi run` options, and load_mission's name for each.
 OPTION_KEYS = {"building": "building", "people": "people_file", "start": "start"}
@@ -36,6 +36,7 @@ class Sweep:
     set: dict[str, Any] = field(default_factory=dict)  # the same parameters for every run
     building: str | None = None
     trace: bool = False  # keep each run's trace
+    people: list[str] = field(default_factory=list)  # --person NAME@LOCATION, in every run
 
     def as_dict(self) -> dict[str, Any]:
         return asdict(self)
@@ -43,7 +44,8 @@ class Sweep:
     @staticmethod
     def from_dict(data: dict[str, Any]) -> Sweep:
         return Sweep(mission=data["mission"], seeds=list(data["seeds"]), grid=dict(data.get("grid", {})),
-                     set=dict(data.get("set", {})), building=data.get("building"), trace=bool(data.get("trace")))
+                     set=dict(data.get("set", {})), building=data.get("building"), trace=bool(data.get("trace")),
+                     people=list(data.get("people", [])))
 
 
 @dataclass(frozen=True)
@@ -95,7 +97,7 @@ def parse_grid(pairs: list[str]) -> dict[str, list[Any]]:
             raise _problem("--grid: seeds are given with --seeds, e.g. --seeds 1-20")
         if key in grid:
             raise _problem(f"--grid: '{key}' is given twice")
-        values = [_scalar(v.strip()) for v in raw.split(",")]
+        values = [read_scalar(v.strip()) for v in raw.split(",")]
         if any(v == "" for v in values):
             raise _problem(f"--grid: '{key}' has an empty value in '{raw}'")
         if len(set(map(str, values))) != len(values):
@@ -129,10 +131,12 @@ def load_arguments(sweep: Sweep, params: dict[str, Any], seed: int | None, base:
     named = not (given.exists() or given.suffix in (".yaml", ".yml") or len(Path(sweep.mission).parts) > 1)
     options = {OPTION_KEYS[k]: str(v) for k, v in params.items() if k in OPTION_KEYS}
     overrides = {**sweep.set, **{k: v for k, v in params.items() if k not in OPTION_KEYS}}
+    building = options.get("building", sweep.building)  # a shipped building's name stays a name
     return {"path": str(mission_path(sweep.mission)) if named else str(given),
             "overrides": overrides, "seed": seed,
-            "building": absolute(options.get("building", sweep.building)),
-            "people_file": absolute(options.get("people_file")), "start": options.get("start")}
+            "building": building if building in shipped_buildings() else absolute(building),
+            "people_file": absolute(options.get("people_file")), "start": options.get("start"),
+            "people": list(sweep.people)}
 
 
 def check(sweep: Sweep, base: Path) -> None:
@@ -155,13 +159,6 @@ def check(sweep: Sweep, base: Path) -> None:
                     problems.append(Diagnostic(d.path, d.line, d.col, d.message + where))
     if problems:
         raise LoadError(problems)
-
-
-def _scalar(text: str) -> Any:
-    try:
-        return yaml.safe_load(text) if text else ""
-    except yaml.YAMLError:
-        return text
 
 
 def _problem(message: str) -> LoadError:
