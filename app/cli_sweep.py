@@ -37,6 +37,8 @@ def add_parsers(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--set", dest="overrides", action="append", default=[], metavar="KEY=VALUE",
                    help="set one of the mission's params in every run (repeatable)")
     p.add_argument("--building", help="use this building in every run instead of the mission's")
+    p.add_argument("--person", dest="people", action="append", default=[], metavar="NAME@LOCATION",
+                   help="put a person in a location in every run (repeatable), as bwi run --person does")
     p.add_argument("--out", required=True, metavar="DIR", help="the sweep's folder: one file per run, and the table")
     p.add_argument("--resume", action="store_true", help="go on with the sweep in --out: run only what is missing")
     p.add_argument("--trace", action="store_true", help="keep each run's trace (runs/KEY.trace.jsonl)")
@@ -57,11 +59,17 @@ def sweep(args: argparse.Namespace) -> int:
     from app.mission import parse_overrides
     from app.sweep.mission_run import RunTask, run_mission
     from app.sweep.plan import Sweep, check, parse_grid, parse_seeds, runs
-    from app.sweep.pool import Job, PoolError, RayPool, shipped
+    from app.sweep.pool import Job, PoolError, RayPool, reachable, shipped
     from app.sweep.store import SweepFolder
 
+    if args.address:  # a cluster that does not answer is found out in seconds, before the missions are checked
+        try:
+            reachable(args.address)
+        except PoolError as exc:
+            print(f"bwi sweep: {exc}", file=sys.stderr)
+            return EXIT_INVALID
     plan = Sweep(mission=args.mission, seeds=parse_seeds(args.seeds), grid=parse_grid(args.grid),
-                 set=parse_overrides(args.overrides), building=args.building, trace=args.trace)
+                 set=parse_overrides(args.overrides), building=args.building, trace=args.trace, people=args.people)
     every = runs(plan)
     base = Path.cwd()
     check(plan, base)
