@@ -14,10 +14,15 @@ import os
 import shutil
 import sys
 import time
+from collections.abc import Callable
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from skills.base import PluginError
 from world.diagnostics import LoadError
+
+if TYPE_CHECKING:
+    from world.stop import StopRequest
 
 EXIT_OK, EXIT_FAILED, EXIT_INVALID, EXIT_INTERRUPTED = 0, 1, 2, 130
 
@@ -189,9 +194,24 @@ def main(argv: list[str] | None = None) -> int:
     except OSError as exc:  # an output path that cannot be written, say
         print(f"bwi {args.command}: {exc.strerror or exc}: {exc.filename or ''}", file=sys.stderr)
         return EXIT_INVALID
+    except KeyboardInterrupt:  # Ctrl-C in a command that has nothing to stop first (bwi chat, understand ...)
+        print(f"\nbwi {args.command}: interrupted", file=sys.stderr)
+        return EXIT_INTERRUPTED
 
 
 def _run(args: argparse.Namespace) -> int:
+    from app.interrupt import ctrl_c_requests
+    from world.stop import StopRequest
+
+    stop = StopRequest()  # Ctrl-C from here to the end of the run: the runner stops at the end of its tick
+    restore = ctrl_c_requests(stop)
+    try:
+        return _run_mission(args, stop, restore)
+    finally:
+        restore()
+
+
+def _run_mission(args: argparse.Namespace, stop: StopRequest, restore: Callable[[], None]) -> int:
     from app.examples import mission_path
     from app.mission import load_mission, parse_overrides
     from app.progress import StatusLine
@@ -247,7 +267,7 @@ def _run(args: argparse.Namespace) -> int:
             runner = Runner(mission, trace_stream=stream, keep_trace=False,
                             trace=stream is not None or bool(args.mcap) or args.view, gui=args.gui,
                             timings=args.timings, data=args.data, progress=status.progress, journal=journal,
-                            resume=resume)
+                            resume=resume, stop=stop)
         except (SimulationError, BackendError) as exc:
             print(f"bwi run: {exc}", file=sys.stderr)
             return EXIT_INVALID
@@ -310,9 +330,13 @@ def _run(args: argparse.Namespace) -> int:
         print(f"bwi: {exc} (the robot was stopped)", file=sys.stderr)
         return EXIT_FAILED
     finally:
+        restore()  # the run is over: Ctrl-C is Ctrl-C again (it ends the view kept open after it)
         status.close()
         if stream is not None:
             stream.close()
+    if stop.requested:  # after the run's last tick: it ended, and the robot with it
+        print("bwi: interrupted; the robot was stopped", file=sys.stderr)
+        return EXIT_INTERRUPTED
     if args.summary == "json":
         print(json.dumps({**runner.report(result, wall), **({"route_picture": args.plot} if args.plot else {})},
                          indent=1))

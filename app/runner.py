@@ -3,6 +3,11 @@
 One run of one mission. The loop stops when the root is no longer RUNNING or a limit is hit.
 Whatever happens inside a tick (an exception, Ctrl-C), the robot is stopped before the
 error goes any further.
+
+Ctrl-C is a stop request (world/stop.py, set by the CLI's signal handler: app/interrupt.py), not an
+exception: work inside the tick notices it where it can stop (a clingo solve is cancelled, a dialog
+policy solve gives up), and at the end of that tick the robot is stopped, the mission aborts
+"interrupted", the tick is recorded and `run()` raises `Interrupted`.
 """
 
 from __future__ import annotations
@@ -36,6 +41,7 @@ from world.diagnostics import Diagnostic
 from world.facts import atom, term, things
 from world.knowledge import KnowledgeBase
 from world.planner import Planner
+from world.stop import StopRequest
 from world.storage import data_dir
 
 NEAR = 0.5  # metres: a robot starting this close to an object (the charger) knows it is near it
@@ -83,6 +89,26 @@ class MissionAborted(Exception):
         super().__init__(f"mission aborted at tick {result.ticks}: {type(cause).__name__}: {cause}")
 
 
+class Interrupted(KeyboardInterrupt):
+    """The run was stopped on request (Ctrl-C): the robot stopped, the mission aborted, the trace complete."""
+
+    def __init__(self, result: RunResult):
+        self.result = result
+        super().__init__(f"interrupted at tick {result.ticks}")
+
+
+def caused_by_interrupt(exc: BaseException) -> bool:
+    """Whether `exc` is, or was raised because of, a KeyboardInterrupt (one that surfaced inside compiled
+    code comes back as another error, e.g. numba's SystemError, with the interrupt as its cause)."""
+    seen: set[int] = set()
+    while exc is not None and id(exc) not in seen:
+        if isinstance(exc, KeyboardInterrupt):
+            return True
+        seen.add(id(exc))
+        exc = exc.__cause__ or exc.__context__  # type: ignore[assignment]
+    return False
+
+
 class Runner:
     """Runs one mission. `run()` ticks to the end; `tick()` advances one tick (tests, tools)."""
 
@@ -90,7 +116,9 @@ class Runner:
                  trace: bool = True, clock: Clock | None = None, blackboard: dict[str, Any] | None = None,
                  gui: bool = False, timings: bool = False, data: Path | None = None,
                  progress: Progress | None = None, backend: Backend | None = None,
-                 journal: Path | None = None, resume: Journal | None = None):
+                 journal: Path | None = None, resume: Journal | None = None, stop: StopRequest | None = None):
+        """`stop`: a request that ends the run at the end of the tick it comes in (the CLI's Ctrl-C)."""
+        self.stop = stop or StopRequest()
         self.blackboard_space = BlackboardSpace()  # this run's keys only, whatever else runs in the process
         self.blackboard_space.install()
         if resume is not None:  # where the robots were, and the faults still to come (app/journal.py)
@@ -106,7 +134,8 @@ class Runner:
         self._watchers: list[Callable[[dict], None]] = [self.summary.event]
         self.clock = clock or SimClock()
         self.context = Context(clock=self.clock, rng=np.random.default_rng(mission.seed), emit=self.emit,
-                               data=data_dir(data), progress=progress or (lambda task, done, total: None))
+                               data=data_dir(data), progress=progress or (lambda task, done, total: None),
+                               stop=self.stop)
         building = building_of(mission)
         # `backend`: robots already running (a fleet's shared world); else the mission's hal: makes them.
         self.backend: Backend = backend or BACKENDS[mission.hal](
@@ -170,7 +199,8 @@ class Runner:
         conflicts = PLANNER_CONFLICTS if isinstance(self.clock, SimClock) else None
         self.context.planner = Planner(building, self.context.knowledge, emit=self.emit, timings=timings,
                                        conflicts=conflicts,
-                                       out_of_reach=out_of_reach(building, self.robots[0].navigator))
+                                       out_of_reach=out_of_reach(building, self.robots[0].navigator),
+                                       stop=self.stop)
 
     def unknown_names(self) -> list[Diagnostic]:
         """Goals written in the tree that name nothing in the building or the knowledge base, found
@@ -236,16 +266,23 @@ class Runner:
                 self.summary.moved(self.robots[0].base.odometry().pose)
                 if self.robots[0].navigator is not None:
                     self.summary.at(self.robots[0].navigator.pose())
-            if self.lifecycle.state == "running":
+            if self.lifecycle.state == "running" and not self.stop.requested:
                 self.root.tick_once()
-                self._conclude(self.root.status)
+                if not self.stop.requested:  # a stop that came during the tree's tick outranks its status
+                    self._conclude(self.root.status)
                 if self.lifecycle.finished:
                     self.checkpoint()
+            if self.stop.requested and not self.lifecycle.finished:
+                self._halt()
+                self.lifecycle.abort(reason=self.stop.why)
         except BaseException as exc:
             self._halt()
-            reason = "interrupted" if isinstance(exc, KeyboardInterrupt) else f"{type(exc).__name__}: {exc}"
-            self.lifecycle.abort(reason=reason)
+            interrupted = self.stop.requested or caused_by_interrupt(exc)
+            self.lifecycle.abort(reason=(self.stop.why or "interrupted") if interrupted
+                                 else f"{type(exc).__name__}: {exc}")
             self._record()
+            if interrupted:
+                raise Interrupted(self.result()) from exc
             raise
         self._record()
         return self.root.status
@@ -318,18 +355,21 @@ class Runner:
 
     def run(self, after_tick: Callable[[], None] | None = None) -> RunResult:
         """Tick until the root finishes or a limit is hit (calling `after_tick` after each, e.g. to show
-        progress). Raises MissionAborted on an exception."""
+        progress). Raises MissionAborted on an exception, Interrupted on a stop request (or Ctrl-C)."""
         try:
             while not self.lifecycle.finished:
                 self.tick()
                 if after_tick is not None:
                     after_tick()
-        except KeyboardInterrupt:
-            if not self.lifecycle.finished:  # arrived between ticks
-                self._halt()
-                self.lifecycle.abort(reason="interrupted")
-                self._record()
+            if self.stop.requested and self.lifecycle.state == "aborted":
+                raise Interrupted(self.result())
+        except Interrupted:
             raise
+        except KeyboardInterrupt:  # raised between ticks (a second Ctrl-C): one more tick records the abort
+            self.stop.request()
+            if not self.lifecycle.finished:
+                self.tick()
+            raise Interrupted(self.result()) from None
         except Exception as exc:
             raise MissionAborted(self.result(), exc) from exc
         finally:

@@ -23,6 +23,7 @@ from pathlib import Path
 
 import numpy as np
 
+from world.stop import StopRequest
 from world.storage import write_atomically
 
 ATTRIBUTES = ("item", "room", "person")
@@ -131,9 +132,12 @@ def belief_points(model: Model, starts: list[np.ndarray], n: int, rng: np.random
 
 
 def solve(model: Model, starts: list[np.ndarray], points: int = 600, iterations: int = 60, seed: int = 0,
-          tolerance: float = 1e-4, progress: Callable[[int, int], None] | None = None) -> Policy:
+          tolerance: float = 1e-4, progress: Callable[[int, int], None] | None = None,
+          stop: StopRequest | None = None) -> Policy:
     """PBVI: point-based backups over beliefs reached from `starts` until the values settle.
-    `progress(done, total)` hears after each backup (total: the most there may be)."""
+    `progress(done, total)` hears after each backup (total: the most there may be). A `stop` request
+    (Ctrl-C) is looked at before each question's backup (a few milliseconds each; a whole solve takes
+    up to a minute) and raises `Stopped`."""
     started = time.perf_counter()
     rng = np.random.default_rng(seed)
     B = belief_points(model, starts, points, rng)
@@ -150,6 +154,8 @@ def solve(model: Model, starts: list[np.ndarray], points: int = 600, iterations:
         best_value = B @ alphas.T  # (B, K)
         candidates, cand_actions = [deliver], [n_q + np.arange(len(deliver))]
         for q in range(n_q):
+            if stop is not None:
+                stop.check()
             weighted = B[:, None, :] * O[q].T[None, :, :]  # (B, Obs, S)
             pick = np.argmax(weighted @ alphas.T, axis=2)  # (B, Obs): best alpha for each answer
             future = (alphas[pick] * O[q].T[None, :, :]).sum(axis=1)  # (B, S)
@@ -171,15 +177,17 @@ def solve(model: Model, starts: list[np.ndarray], points: int = 600, iterations:
 
 
 def cached_solve(model: Model, starts: list[np.ndarray], folder: str | Path,
-                 progress: Callable[[int, int], None] | None = None, **options) -> Policy:
-    """`solve`, or the policy solved before for the same model, start beliefs and options."""
+                 progress: Callable[[int, int], None] | None = None, stop: StopRequest | None = None,
+                 **options) -> Policy:
+    """`solve`, or the policy solved before for the same model, start beliefs and options (a solve
+    given up on a `stop` request keeps nothing)."""
     digest = hashlib.sha1(model.key().encode() + b"".join(np.round(b, 6).tobytes() for b in starts)
                           + json.dumps(options, sort_keys=True).encode()).hexdigest()[:20]
     path = Path(folder) / f"corpp-{digest}.npz"
     if path.exists():
         with np.load(path) as data:
             return Policy(data["alphas"], data["actions"], model, float(data["seconds"]))
-    policy = solve(model, starts, progress=progress, **options)
+    policy = solve(model, starts, progress=progress, stop=stop, **options)
     buffer = io.BytesIO()
     np.savez(buffer, alphas=policy.alphas, actions=policy.actions, seconds=policy.seconds)
     write_atomically(path, buffer.getvalue())

@@ -21,6 +21,7 @@ from perception.battery import BatteryGauge
 from world.building import Building
 from world.knowledge import KnowledgeBase
 from world.planner import Planner
+from world.stop import StopRequest
 from world.storage import data_dir
 
 Emit = Callable[[dict[str, Any]], None]
@@ -61,6 +62,8 @@ class Context:
     lexicon: Any = None  # what dialogs learned this run, when it is kept nowhere else (skills/language.py)
     gauge: BatteryGauge = field(default_factory=BatteryGauge)  # battery readings checked (perception/battery.py)
     checkpoint: Callable[[], None] = _unkept  # write what the run knows to its journal, if any (app/journal.py)
+    # Ctrl-C, as a request: long work inside a tick looks at it between its steps (world/stop.py).
+    stop: StopRequest = field(default_factory=StopRequest)
 
     def observe(self, *fluents: str) -> None:
         """Note what the robot sensed (`open(d1)`, `-open(d1)`, `loc(o1)`) for the knowledge base."""

@@ -62,7 +62,7 @@ class IdentifyRequest(Skill, tag="identify_request"):
         def solving(done: int, total: int) -> None:
             self.context.progress("solving the dialog policy (CORPP, once per model; kept for next time)", done, total)
 
-        policy = cached_solve(model, [start, belief_of(model, None)], folder, progress=solving)
+        policy = cached_solve(model, [start, belief_of(model, None)], folder, progress=solving, stop=self.context.stop)
         self.dialog = Dialog(policy, start)
         self.asked: list[tuple[str, str]] = []
         self.pending: Request | None = None

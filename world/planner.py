@@ -15,6 +15,9 @@ external moves the goal to the last step), so a horizon of n grounds n steps, no
 - `shortest_plans(goal)`: every plan of the shortest length (for picking one at random);
 - `monitor(rest, goal)`: whether the rest of a plan still reaches the goal from the current state.
 
+A stop request (Ctrl-C, world/stop.py) cancels the solve under way: the call then reports it was
+stopped (`stopped: true` in its event; a plan not found, an update not accepted, the reason saying so).
+
 Every call is reported to `emit` as a `planner` event. Its wall time (`ms`) is in the event only with
 `timings=True`: a trace must be the same on every run and machine.
 """
@@ -35,6 +38,7 @@ from world.diagnostics import nearest
 from world.facts import atom, building_facts, term
 from world.knowledge import KnowledgeBase
 from world.search import Budget, Search
+from world.stop import StopRequest, Stopped
 
 FLUENTS = ("loc", "beside", "facing", "open", "battery", "inside", "knows", "mailcollected", "holding",
            "served", "visited", "near", "called", "jammed", "out_of_service", "unattended", "impassable")
@@ -151,20 +155,29 @@ def _plan_of(symbols: Sequence[clingo.Symbol], horizon: int, **fields: Any) -> P
 class Planner:
     def __init__(self, building: Building, knowledge: KnowledgeBase, max_horizon: int = 30,
                  time_limit: float = 10.0, slack: int = 2, emit: Emit | None = None, timings: bool = True,
-                 conflicts: int | None = None, out_of_reach: Iterable[tuple[str, str]] = ()):
+                 conflicts: int | None = None, out_of_reach: Iterable[tuple[str, str]] = (),
+                 stop: StopRequest | None = None):
         """`time_limit`: wall seconds per call (a real robot); `conflicts`, when given, replaces it with a
         deterministic budget of solver conflicts per call (the simulation: same trace on any machine).
-        `out_of_reach`: (door, side) whose approach point the robot's navigation cannot drive to."""
+        `out_of_reach`: (door, side) whose approach point the robot's navigation cannot drive to.
+        `stop`: the run's stop request; a call under way when it is set is cancelled."""
         self.building, self.knowledge = building, knowledge
         self.out_of_reach = sorted(out_of_reach)
         self.max_horizon, self.time_limit, self.slack = max_horizon, time_limit, slack
         self.conflicts = conflicts
         self.emit = emit or (lambda event: None)
         self.timings = timings
+        self.stop = stop
 
     def budget(self) -> Budget:
-        """What one call may spend."""
-        return Budget.deterministic(self.conflicts) if self.conflicts is not None else Budget(self.time_limit)
+        """What one call may spend (none at all once a stop is requested)."""
+        budget = Budget.deterministic(self.conflicts) if self.conflicts is not None else Budget(self.time_limit)
+        budget.stop = self.stop
+        return budget
+
+    @property
+    def stopped(self) -> bool:
+        return self.stop is not None and self.stop.requested
 
     def _facts(self, *extra: str) -> list[str]:
         return [*building_facts(self.building, self.knowledge.learned), *self.knowledge.facts(),
@@ -174,7 +187,8 @@ class Planner:
         seconds = time.perf_counter() - started
         timing = {"ms": round(seconds * 1000, 1)} if self.timings else {}
         about = {"goal": goal} if goal is not None else {}
-        self.emit({"kind": "planner", "call": call, **about, **timing, **details})
+        stopped = {"stopped": True} if self.stopped else {}
+        self.emit({"kind": "planner", "call": call, **about, **timing, **details, **stopped})
         return seconds
 
     # -- the current state -----------------------------------------------------------------
@@ -182,6 +196,8 @@ class Planner:
     def state(self) -> set[str]:
         search = Search(self._facts(), self.budget())
         model = search.solve_at(0, "ignore")
+        if model is None and search.budget.stopped:
+            raise Stopped(self.stop.why)  # type: ignore[union-attr]
         if model is None:
             raise PlanningError("the knowledge base is inconsistent: " + ", ".join(sorted(self.knowledge.state)))
         return _fluents(model[0], 0)
@@ -191,7 +207,7 @@ class Planner:
         started = time.perf_counter()
         update = self._step("noop", observations, started)
         if not update.accepted:
-            update.reason = "inconsistent observations: " + ", ".join(observations)
+            update.reason = self._refused(observations)
         self._record("update", list(observations), started, accepted=update.accepted)
         return update
 
@@ -200,13 +216,19 @@ class Planner:
         two disagree (the door did not open, the robot is elsewhere), the observations win alone."""
         started = time.perf_counter()
         update = self._step(action, observations, started)
-        if not update.accepted:
+        if not update.accepted and not self.stopped:
             update = self._step("noop", observations, started)
-            if not update.accepted:
-                update.reason = "inconsistent observations: " + ", ".join(observations)
+        if not update.accepted:
+            update.reason = self._refused(observations)
         self._record("progress", None, started, action=action, observations=list(observations),
                      accepted=update.accepted, by=update.by)
         return update
+
+    def _refused(self, observations: Sequence[str]) -> str:
+        """Why an update was not taken in: the observations contradict the domain, or a stop came first."""
+        if self.stopped:
+            return f"the planner was stopped ({self.stop.why})"  # type: ignore[union-attr]
+        return "inconsistent observations: " + ", ".join(observations)
 
     def _step(self, action: str, observations: Sequence[str], started: float) -> Update:
         facts = [f"planned({action},1)"]
@@ -250,7 +272,8 @@ class Planner:
             if shortest is not None or not budget.left():
                 break
         if shortest is None:
-            why = (f"no plan within {horizon} steps" if budget.left()
+            why = (self._refused(()) if budget.stopped
+                   else f"no plan within {horizon} steps" if budget.left()
                    else f"no plan found within the planner's budget ({budget.describe()}, {horizon} steps)")
             plan = Plan([], horizon=horizon, reason=why, found=False)
         elif not optimal:
