@@ -167,6 +167,14 @@ def _parser() -> argparse.ArgumentParser:
 
 
 def main(argv: list[str] | None = None) -> int:
+    try:
+        return _main(argv)
+    except KeyboardInterrupt:  # Ctrl-C where there is nothing to stop first (bwi chat, understand, the parser ...)
+        print("\nbwi: interrupted", file=sys.stderr)
+        return EXIT_INTERRUPTED
+
+
+def _main(argv: list[str] | None) -> int:
     argv = list(sys.argv[1:] if argv is None else argv)
     if argv[:2] == ["sweep", "report"]:  # a command of its own, under the name people look for
         argv[:2] = ["sweep-report"]
@@ -194,9 +202,6 @@ def main(argv: list[str] | None = None) -> int:
     except OSError as exc:  # an output path that cannot be written, say
         print(f"bwi {args.command}: {exc.strerror or exc}: {exc.filename or ''}", file=sys.stderr)
         return EXIT_INVALID
-    except KeyboardInterrupt:  # Ctrl-C in a command that has nothing to stop first (bwi chat, understand ...)
-        print(f"\nbwi {args.command}: interrupted", file=sys.stderr)
-        return EXIT_INTERRUPTED
 
 
 def _run(args: argparse.Namespace) -> int:

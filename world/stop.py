@@ -6,6 +6,8 @@ callback as often as anywhere, and neither can pass it on (a `SystemError`, a cl
 or a KeyboardInterrupt swallowed in a destructor). So Ctrl-C only sets this flag; the tick loop
 looks at it between ticks, a clingo solve cancels itself through its own handle, and long Python
 loops (solving a dialog policy) look at it between their steps and give up with `Stopped`.
+The numba kernels (the lidar's rays, A*, the DWA's rollouts and scores, localization) are left to
+finish: each call is a few milliseconds of one tick, and a compiled loop has nowhere to look.
 """
 
 from __future__ import annotations

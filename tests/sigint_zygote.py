@@ -1,0 +1,125 @@
+"""A zygote for the Ctrl-C test (tests/test_ctrl_c.py): one process that imports bwibots once, then
+for each trial forks a child that runs the real CLI (`app.cli.main`) and is sent SIGINT at the
+trial's moment, so that 200 interrupted runs cost 200 forks rather than 200 interpreter starts.
+
+The moment is the child's own: at the start of tick `tick` (-1: before the CLI starts), it arms a
+timer of `cpu` seconds of its CPU time (ITIMER_PROF), whose handler sends the process SIGINT, as a
+terminal's Ctrl-C would; the Python frame the signal found is noted, to show where the trials
+landed. Nothing in the zygote starts a thread or creates a pybullet world or a clingo Control
+before it forks (it checks that it has one thread each time).
+
+Usage: python tests/sigint_zygote.py TRIALS.json -> one JSON line per trial on standard output:
+{"index", "exit", "landed": [file:function of the frames, innermost first], "cpu", "wall": the
+child's seconds}.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import signal
+import sys
+import time
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parent.parent
+
+
+def _warm() -> None:
+    """Import what a run imports (lazily, in the CLI), and make the default building's floor maps
+    once: the children share them, as a fleet's robots do (hal/nav/shared.py)."""
+    import numba
+    import numpy as np
+
+    import app.cli
+    import app.progress  # noqa: F401
+    import app.runner  # noqa: F401
+    import hal.sim.robot  # noqa: F401
+    import skills.shopping  # noqa: F401
+    import world.render  # noqa: F401
+    from hal.nav.floor_maps import FloorMaps
+    from hal.sim.world import SimConfig
+    from world.loader import load_building
+
+    app.cli._parser()
+    numba.njit(lambda x: x + 1)(1)  # numba's compiler, once
+    building = load_building("default")
+    config = SimConfig()
+    maps = FloorMaps(building, config.navigation, np.random.default_rng(0), config.lidar_range)
+    _kept.extend(maps.get(floor) for floor in building.floors)
+
+
+_kept: list = []
+
+
+def _threads() -> int:
+    return len(os.listdir("/proc/self/task"))
+
+
+def _child(trial: dict) -> None:
+    from app.cli import main
+    from app.runner import Runner
+
+    log = os.open(trial["log"], os.O_WRONLY | os.O_CREAT | os.O_TRUNC, 0o644)
+    os.dup2(log, 1)
+    os.dup2(log, 2)
+    landed: list[str] = []
+
+    def fire(signum: int, frame) -> None:
+        while frame is not None:
+            landed.append(f"{os.path.relpath(frame.f_code.co_filename, ROOT)}:{frame.f_code.co_name}")
+            frame = frame.f_back
+        os.kill(os.getpid(), signal.SIGINT)
+
+    def arm() -> None:
+        signal.signal(signal.SIGPROF, fire)
+        signal.setitimer(signal.ITIMER_PROF, max(trial["cpu"], 1e-4))
+
+    if trial["tick"] < 0:
+        arm()
+    else:
+        real = Runner.tick
+
+        def tick(self):
+            if self.ticks == trial["tick"]:
+                arm()
+            return real(self)
+
+        Runner.tick = tick
+    try:
+        code = main(trial["argv"])
+    except SystemExit as exc:
+        code = exc.code if isinstance(exc.code, int) else 1
+    except BaseException:  # noqa: BLE001 - reported as it is: the test fails on it
+        import traceback
+
+        traceback.print_exc()
+        code = 99
+    signal.setitimer(signal.ITIMER_PROF, 0)
+    Path(trial["log"] + ".landed").write_text(json.dumps(landed))
+    sys.stdout.flush()
+    sys.stderr.flush()
+    os._exit(code)
+
+
+def main() -> None:
+    trials = json.loads(Path(sys.argv[1]).read_text())
+    _warm()
+    for trial in trials:
+        if _threads() != 1:
+            raise SystemExit(f"the zygote has {_threads()} threads: forking it would not be safe")
+        pid = os.fork()
+        if pid == 0:
+            _child(trial)
+        started = time.perf_counter()
+        _, status, usage = os.wait4(pid, 0)
+        wall = time.perf_counter() - started
+        landed_file = Path(trial["log"] + ".landed")
+        landed = json.loads(landed_file.read_text()) if landed_file.exists() else []
+        print(json.dumps({"index": trial["index"], "exit": os.waitstatus_to_exitcode(status), "landed": landed,
+                          "cpu": round(usage.ru_utime + usage.ru_stime, 3), "wall": round(wall, 3)}), flush=True)
+
+
+if __name__ == "__main__":
+    sys.path.insert(0, str(ROOT))
+    main()
