@@ -14,10 +14,15 @@ import os
 import shutil
 import sys
 import time
+from collections.abc import Callable
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from skills.base import PluginError
 from world.diagnostics import LoadError
+
+if TYPE_CHECKING:
+    from world.stop import StopRequest
 
 EXIT_OK, EXIT_FAILED, EXIT_INVALID, EXIT_INTERRUPTED = 0, 1, 2, 130
 
@@ -173,6 +178,14 @@ def _parser() -> argparse.ArgumentParser:
 
 
 def main(argv: list[str] | None = None) -> int:
+    try:
+        return _main(argv)
+    except KeyboardInterrupt:  # Ctrl-C where there is nothing to stop first (bwi chat, understand, the parser ...)
+        print("\nbwi: interrupted", file=sys.stderr)
+        return EXIT_INTERRUPTED
+
+
+def _main(argv: list[str] | None) -> int:
     argv = list(sys.argv[1:] if argv is None else argv)
     if argv[:2] == ["sweep", "report"]:  # a command of its own, under the name people look for
         argv[:2] = ["sweep-report"]
@@ -203,6 +216,18 @@ def main(argv: list[str] | None = None) -> int:
 
 
 def _run(args: argparse.Namespace) -> int:
+    from app.interrupt import ctrl_c_requests
+    from world.stop import StopRequest
+
+    stop = StopRequest()  # Ctrl-C from here to the end of the run: the runner stops at the end of its tick
+    restore = ctrl_c_requests(stop)
+    try:
+        return _run_mission(args, stop, restore)
+    finally:
+        restore()
+
+
+def _run_mission(args: argparse.Namespace, stop: StopRequest, restore: Callable[[], None]) -> int:
     from app.examples import mission_path
     from app.mission import load_mission, parse_overrides
     from app.progress import StatusLine
@@ -258,7 +283,7 @@ def _run(args: argparse.Namespace) -> int:
             runner = Runner(mission, trace_stream=stream, keep_trace=False,
                             trace=stream is not None or bool(args.mcap) or args.view, gui=args.gui,
                             timings=args.timings, data=args.data, progress=status.progress, journal=journal,
-                            resume=resume)
+                            resume=resume, stop=stop)
         except (SimulationError, BackendError) as exc:
             print(f"bwi run: {exc}", file=sys.stderr)
             return EXIT_INVALID
@@ -321,9 +346,13 @@ def _run(args: argparse.Namespace) -> int:
         print(f"bwi: {exc} (the robot was stopped)", file=sys.stderr)
         return EXIT_FAILED
     finally:
+        restore()  # the run is over: Ctrl-C is Ctrl-C again (it ends the view kept open after it)
         status.close()
         if stream is not None:
             stream.close()
+    if stop.requested:  # after the run's last tick: it ended, and the robot with it
+        print("bwi: interrupted; the robot was stopped", file=sys.stderr)
+        return EXIT_INTERRUPTED
     if args.summary == "json":
         print(json.dumps({**runner.report(result, wall), **({"route_picture": args.plot} if args.plot else {})},
                          indent=1))
