@@ -1,20 +1,59 @@
-"""Shared test fixtures: the repository root and the shared BWI data folder."""
+"""Shared test fixtures: the repository root, the reference data sets and the tests' data folder.
 
+A test that needs a reference data set (world/datasets.py) is marked `@pytest.mark.data("utexas_gdc")`
+and finds its files under `data_set("utexas_gdc")`: where the data set is absent it is skipped, with the
+reason and how to get it, except under CI=true (where the data must be there), where it fails.
+"""
+
+import os
 from pathlib import Path
 
 import pytest
 
+from world.datasets import DATASETS, find, places
+
 REPO = Path(__file__).resolve().parents[1]
-SHARED_DATA = REPO.parent / "shared" / "data"
+_FOUND = {name: find(name) for name in DATASETS}  # before the tests' own $BWI_DATA (data_folder) is set
+
+
+def data_set(name: str) -> Path:
+    """The folder of data set `name` (where it would be, when it is absent: its tests are skipped)."""
+    return _FOUND[name] or places(name)[0]
+
+
+def pytest_configure(config):
+    config.addinivalue_line("markers", "data(*names): needs these reference data sets (bwi data get NAME); "
+                                       "skipped where absent, failed under CI=true")
+
+
+@pytest.hookimpl(tryfirst=True)  # before the test's fixtures, which would read the data
+def pytest_runtest_setup(item):
+    for marker in item.iter_markers("data"):
+        for name in marker.args:
+            assert name in DATASETS, f"{item.nodeid}: no data set {name!r}"
+            if _FOUND[name] is None:
+                why = f"data set {name} not found (bwi data get {name})"
+                if os.environ.get("CI") == "true":
+                    pytest.fail(f"{why}: under CI=true the data must be there", pytrace=False)
+                pytest.skip(why)
 
 
 @pytest.fixture(autouse=True, scope="session")
 def data_folder(tmp_path_factory):
-    """Learned data and caches of the tests go to a folder of their own, never the user's."""
+    """Learned data and caches of the tests go to a folder of their own, never the user's; the data
+    sets found are linked there, so that code under test still finds one kept in the user's $BWI_DATA."""
+    folder = link_data_sets(tmp_path_factory.mktemp("bwi_data"))
     with pytest.MonkeyPatch.context() as mp:
-        folder = tmp_path_factory.mktemp("bwi_data")
         mp.setenv("BWI_DATA", str(folder))
         yield folder
+
+
+def link_data_sets(folder: Path) -> Path:
+    """`folder`, with a link to each data set found (for a test that makes a data folder of its own)."""
+    for name in DATASETS:
+        if (there := _FOUND[name]) is not None and not (folder / name).exists():
+            (folder / name).symlink_to(there, target_is_directory=True)
+    return folder
 
 
 @pytest.fixture

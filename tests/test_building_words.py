@@ -53,12 +53,13 @@ items:
     assert "item 'soda': unknown key 'alias' (did you mean 'aliases'?)" in text
 
 
+@pytest.mark.data("utexas_gdc")
 def test_a_bwi_map_folder_takes_its_people_and_items_from_a_people_file(tmp_path, capsys):
     from app.cli import main
-    from tests.conftest import SHARED_DATA
+    from tests.conftest import data_set
     from world.people_file import with_people
 
-    gdc = load_building(str(SHARED_DATA / "utexas_gdc" / "maps" / "real" / "3" / "3.yaml"))
+    gdc = load_building(str(data_set("utexas_gdc") / "maps" / "real" / "3" / "3.yaml"))
     people = tmp_path / "people.yaml"
     people.write_text("people:\n  peter: {office: l3_508, full_name: Peter Stone, title: the professor}\n"
                       "items:\n  coffee: {aliases: [java]}\ncharger: {room: l3_414b, at: [-35.9, -8.0, 0.0]}\n")
@@ -74,7 +75,7 @@ def test_a_bwi_map_folder_takes_its_people_and_items_from_a_people_file(tmp_path
     assert "wrong.yaml:2:10: person 'peter': office must be a room (did you mean 'l3_508'" in text
     assert "wrong.yaml:3:1: people file: unknown key 'item' (did you mean 'items'?)" in text
     assert "wrong.yaml:5:30: charger: (0, 0) is not inside l3_414b" in text
-    gdc_map = str(SHARED_DATA / "utexas_gdc" / "maps" / "real" / "3" / "3.yaml")
+    gdc_map = str(data_set("utexas_gdc") / "maps" / "real" / "3" / "3.yaml")
     assert main(["world", "info", gdc_map, "--people", str(people)]) == 0
     assert "peter (l3_508)" in capsys.readouterr().out
     assert main(["world", "info", gdc_map, "--people", str(wrong)]) == 2

@@ -69,15 +69,16 @@ def test_what_the_conversation_taught_is_kept_and_used_the_next_time(runs):
     assert understood["questions"] == 1 and understood["not_understood"] == 0
 
 
+@pytest.mark.data("utexas_gdc")
 def test_the_concierge_works_on_gdc_with_a_people_file(tmp_path, monkeypatch, capsys):
     from app.cli import main
-    from tests.conftest import SHARED_DATA
+    from tests.conftest import data_set
 
     people = tmp_path / "people.yaml"
     people.write_text("people:\n  bob: {office: l3_414b}\n  alice: {office: l3_508, title: the professor}\n"
                       "items:\n  calendar: {aliases: [planner]}\n")
     monkeypatch.setenv("BWI_DATA", str(tmp_path / "data"))
-    gdc = str(SHARED_DATA / "utexas_gdc" / "maps" / "real" / "3" / "3.yaml")
+    gdc = str(data_set("utexas_gdc") / "maps" / "real" / "3" / "3.yaml")
     assert main(["run", "concierge", "--building", gdc, "--people", str(people), "--start", "l3_414b",
                  "--summary", "json", "--quiet"]) == 0
     summary = json.loads(capsys.readouterr().out)

@@ -9,9 +9,9 @@ from world.geometry import Pose
 from world.loader import load_building
 from world.occupancy import OccupancyGrid
 
-from .conftest import SHARED_DATA
+from .conftest import data_set
 
-REAL3 = SHARED_DATA / "utexas_gdc" / "maps" / "real" / "3" / "3.yaml"
+REAL3 = data_set("utexas_gdc") / "maps" / "real" / "3" / "3.yaml"
 RES = 0.05
 
 
@@ -37,7 +37,7 @@ def test_a_door_drawn_shut_gets_its_doorway_back_and_starts_closed():
     assert np.array_equal(cleared.blocked[:, :58], grid.blocked[:, :58])  # the open door's side untouched
 
 
-@pytest.mark.skipif(not REAL3.exists(), reason="needs ../shared/data")
+@pytest.mark.data("utexas_gdc")
 def test_on_gdc_floor_3_the_doors_mapped_shut_are_closed_doors_the_robot_can_have_opened():
     building = load_building(REAL3)
     shut = sorted(n for n, d in building.doors.items() if not d.open_by_default)

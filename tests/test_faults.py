@@ -13,11 +13,12 @@ from app.runner import Runner
 from app.trace import Trace
 from hal.sim.faults import FaultError, parse_fault
 from hal.sim.safety import Safety, SafetyWatch
+from tests.conftest import data_set
 
 ROOT = Path(__file__).parents[1]
 DELIVERY = ROOT / "missions" / "delivery.yaml"
 MISSIONS = Path(__file__).parent / "missions"
-GDC3 = ROOT.parent / "shared" / "data" / "utexas_gdc" / "maps" / "real" / "3" / "3.yaml"
+GDC3 = data_set("utexas_gdc") / "maps" / "real" / "3" / "3.yaml"
 
 
 def run(mission: Path, *faults: str, **options) -> tuple[str, str, Trace, Safety]:
@@ -151,7 +152,7 @@ def test_a_robot_carried_off_plans_again_from_where_it_relocalized_not_from_wher
     assert stopped_at_the_end(trace)
 
 
-@pytest.mark.skipif(not GDC3.exists(), reason="needs ../shared/data")
+@pytest.mark.data("utexas_gdc")
 def test_a_robot_carried_into_a_room_that_looks_like_another_notices_at_once_and_relocalizes():
     """The soak run's robot, carried from l3_800 to l3_414 on GDC floor 3 on its way to d3_600: its
     filter settled on a room alike 40 m off (the fit came back to 0.8), the lidar's walls drawn at the
@@ -181,7 +182,7 @@ def test_a_robot_carried_into_a_room_that_looks_like_another_notices_at_once_and
     assert done["visits"] == 1
 
 
-@pytest.mark.skipif(not GDC3.exists(), reason="needs ../shared/data")
+@pytest.mark.data("utexas_gdc")
 def test_a_doorway_too_tight_to_pass_is_left_for_the_errand_and_the_robot_goes_round():
     """The soak run's end at 5.3 h: with d3_414b1 jammed, the way into l3_414b was d3_414b2, whose doorway
     on the real map leaves the robot a few centimetres; it got stuck there, backed off into l3_500 and,

@@ -14,10 +14,10 @@ from dialog.grounding.dataset import CONTEXTS, VISION, Context, DatasetError, lo
 from dialog.grounding.evaluation import expected_guesses, guesses_by_fold, leave_one_object_out
 from dialog.grounding.game import CorruptWords, Words, load_words, request_words, save_words, words_of
 from dialog.grounding.games import HumanTurn, games_for, labels_of, load_games
-from tests.conftest import REPO, SHARED_DATA
+from tests.conftest import REPO, data_set
 from world.diagnostics import LoadError
 
-ISPY = SHARED_DATA / "ispy"
+ISPY = data_set("ispy")
 
 
 @pytest.fixture(scope="module")
@@ -30,6 +30,7 @@ def games():
     return load_games(ISPY)
 
 
+@pytest.mark.data("ispy")
 def test_the_dataset_has_32_objects_explored_5_times_in_18_contexts(dataset):
     assert len(dataset.objects) == 32 and dataset.objects[1] == "diced_tomatoes_can_full"
     assert len(CONTEXTS) == 18 and len(VISION) == 3
@@ -40,6 +41,7 @@ def test_the_dataset_has_32_objects_explored_5_times_in_18_contexts(dataset):
         assert sorted(np.unique(data.objects, return_counts=True)[1]) == [5] * 32
 
 
+@pytest.mark.data("ispy")
 def test_a_truncated_or_missing_file_is_named_with_its_row(tmp_path):
     copy = tmp_path / "ispy"
     shutil.copytree(ISPY / "data", copy / "data")
@@ -54,6 +56,7 @@ def test_a_truncated_or_missing_file_is_named_with_its_row(tmp_path):
         load_dataset(copy)
 
 
+@pytest.mark.data("ispy")
 def test_the_games_are_read_as_they_are_into_folds_and_labels(games):
     assert len(games) == 148  # player -1's trial games are outside the folds
     assert {(g.condition, g.fold) for g in games} == {("", 0), ("con", 1), ("con", 2), ("con", 3),
@@ -68,6 +71,7 @@ def test_the_games_are_read_as_they_are_into_folds_and_labels(games):
         assert len(both) == words
 
 
+@pytest.mark.data("ispy")
 def test_kappa_weights_the_contexts_and_a_word_with_one_kind_of_label_cannot_judge(dataset):
     assert _kappa([1, 1, -1, -1], [1, 1, -1, -1]) == 1.0 and _kappa([1, -1, 1, -1], [-1, 1, -1, 1]) == 0.0
     # by the weights in subjects_testing/measurements.csv: the six heaviest (over 420 g), the six lightest (under 35 g)
@@ -84,12 +88,14 @@ def test_kappa_weights_the_contexts_and_a_word_with_one_kind_of_label_cannot_jud
         assert not classifiers.decide("heavy", obj)
 
 
+@pytest.mark.data("ispy")
 def test_guesses_are_expected_with_ties_broken_at_random(dataset):
     untrained = WordClassifiers(dataset)
     turn = HumanTurn("a red can", [["red"], ["can"]], target=9)
     assert expected_guesses(untrained, turn, [1, 9, 12, 24]) == 2.5  # four tied: (4 + 1) / 2
 
 
+@pytest.mark.data("ispy")
 def test_figure_13_multimodal_words_need_fewer_guesses_than_vision_by_fold_2(dataset, games):
     folds = guesses_by_fold(dataset, games, [0, 2])
     means = {system: [float(np.mean(f)) for f in fs] for system, fs in folds.items()}
@@ -98,6 +104,7 @@ def test_figure_13_multimodal_words_need_fewer_guesses_than_vision_by_fold_2(dat
     assert means["multimodal"][1] < 2.0
 
 
+@pytest.mark.data("ispy")
 def test_leave_one_object_out_scores_each_held_out_label(dataset, games):
     labels = labels_of(games_for(games, "exp", range(4)))
     few = {w: labels[w] for w in ("heavy", "light", "tall", "empty")}

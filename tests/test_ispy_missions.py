@@ -11,15 +11,17 @@ from pathlib import Path
 import pytest
 
 from app.testing import run_mission
+from tests.conftest import link_data_sets
 
 MISSIONS = Path(__file__).parents[1] / "missions"
+pytestmark = pytest.mark.data("ispy")
 TABLE = ["o1_water_bottle_full", "o1_water_bottle_empty", "o1_red_water_bottle", "o1_soda_can_full"]
 BEHAVIOURS = ["arm_reach", "arm_grasp", "arm_lift", "arm_hold", "arm_lower", "arm_drop", "arm_push", "arm_press"]
 
 
 @pytest.fixture(scope="module")
 def runs(tmp_path_factory):
-    data = tmp_path_factory.mktemp("data")
+    data = link_data_sets(tmp_path_factory.mktemp("data"))  # ispy.yaml's data://ispy is found there too
     with pytest.MonkeyPatch.context() as patch:
         patch.setenv("BWI_DATA", str(tmp_path_factory.mktemp("nothing_taught")))
         unlearned = run_mission(MISSIONS / "fetch.yaml")

@@ -14,7 +14,7 @@ from dialog.language.grounding import Goal, Grounder
 from dialog.language.learning import CorruptLexicon, Learner, bootstrap_pairs, load, save
 from dialog.language.lexicon import Lexicon
 from dialog.language.parser import Parser
-from tests.conftest import SHARED_DATA
+from tests.conftest import data_set
 from world.loader import load_building
 from world.people_file import with_people
 
@@ -69,11 +69,12 @@ def test_people_items_and_ambiguous_descriptions(understand):
     assert goals("go to the lounge") == [Goal("walk", location="l1_113"), Goal("walk", location="l2_213")]
 
 
+@pytest.mark.data("utexas_gdc")
 def test_grounding_on_gdc_with_a_people_file(tmp_path):
     people = tmp_path / "people.yaml"
     people.write_text("people:\n  peter: {office: l3_508, full_name: Peter Stone, title: the professor}\n"
                       "items:\n  coffee: {aliases: [java]}\n")
-    gdc = with_people(load_building(str(SHARED_DATA / "utexas_gdc" / "maps" / "real" / "3" / "3.yaml")), people)
+    gdc = with_people(load_building(str(data_set("utexas_gdc") / "maps" / "real" / "3" / "3.yaml")), people)
     parser, grounder = Parser(Lexicon(gdc)), Grounder(gdc)
 
     def goals(text):

@@ -21,10 +21,10 @@ from hal.nav.astar import plan_astar
 from hal.nav.costmap import Costmap
 from hal.nav.relocalization import GlobalSearch
 from hal.sim import SimBackend, SimConfig, bodies
-from tests.conftest import SHARED_DATA
+from tests.conftest import data_set
 from world.loader import load_building
 
-GDC_3 = SHARED_DATA / "utexas_gdc" / "maps" / "real" / "3" / "3.yaml"
+GDC_3 = data_set("utexas_gdc") / "maps" / "real" / "3" / "3.yaml"
 
 DT = 0.1
 NOISY = SimConfig(lidar_noise=0.03)  # a Hokuyo UST-10LX's accuracy is +-40 mm
@@ -142,7 +142,7 @@ def test_a_wrong_start_along_the_corridor_is_noticed_and_recovered_while_driving
     b.close()
 
 
-@pytest.mark.skipif(not GDC_3.is_file(), reason="../shared/data is not beside the project")
+@pytest.mark.data("utexas_gdc")
 def test_a_wrong_start_on_the_real_gdc_map_recovers_out_of_the_room_and_along_the_corridor():
     for truth, wrong, way in [(Pose2D(9.0, 9.3, 1.5, "3"), Pose2D(4.0, 12.0, 1.5, "3"), [(9.0, 3.0), (3.0, -2.0)]),
                               (Pose2D(-44.0, -4.5, 0.0, "3"), Pose2D(-38.0, -4.5, 0.0, "3"),

@@ -10,10 +10,10 @@ import pytest
 from app.cli import main
 from app.values import name_problem
 
-from .conftest import SHARED_DATA
+from .conftest import data_set
 
-GDC = SHARED_DATA / "utexas_gdc" / "maps" / "simulation" / "multimap" / "combined.yaml"
-needs_gdc = pytest.mark.skipif(not GDC.exists(), reason="needs ../shared/data")
+GDC = data_set("utexas_gdc") / "maps" / "simulation" / "multimap" / "combined.yaml"
+needs_gdc = pytest.mark.data("utexas_gdc")
 
 
 def run(repo, capsys, *args):

@@ -9,10 +9,11 @@ import pytest
 from app.mission import load_mission
 from app.runner import Runner
 from skills.patrol import patrol_doors
+from tests.conftest import data_set
 
 ROOT = Path(__file__).parents[1]
-GDC3 = ROOT.parent / "shared" / "data" / "utexas_gdc" / "maps" / "real" / "3" / "3.yaml"
-pytestmark = pytest.mark.skipif(not GDC3.exists(), reason="needs ../shared/data")
+GDC3 = data_set("utexas_gdc") / "maps" / "real" / "3" / "3.yaml"
+pytestmark = pytest.mark.data("utexas_gdc")
 
 
 @pytest.fixture(scope="module")

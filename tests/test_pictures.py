@@ -12,9 +12,9 @@ from app.cli import main
 from world.loader import load_building
 from world.render import finish, floor_figure, map_legend, output_problem
 
-from .conftest import SHARED_DATA
+from .conftest import data_set
 
-GDC = SHARED_DATA / "utexas_gdc" / "maps" / "simulation" / "multimap" / "combined.yaml"
+GDC = data_set("utexas_gdc") / "maps" / "simulation" / "multimap" / "combined.yaml"
 
 
 def bwi(*args: str, cwd=None) -> subprocess.CompletedProcess:
@@ -105,7 +105,7 @@ def test_labels_of_the_default_building_do_not_overlap(tmp_path):
         assert _overlapping(floor.placed) == 0
 
 
-@pytest.mark.skipif(not GDC.exists(), reason="needs ../shared/data")
+@pytest.mark.data("utexas_gdc")
 def test_labels_of_the_gdc_mostly_keep_clear_and_the_picture_is_large_enough(tmp_path):
     building = load_building(GDC)
     fig, drawn = floor_figure(building, list(building.floors))

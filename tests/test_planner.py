@@ -138,10 +138,11 @@ def test_an_elevator_door_found_open_is_still_called_before_the_ride():
     assert plan.actions[:3] == ["callelevator(elev_east,down)", "gothrough(d2_elev_east)", "changefloor(l1_elev_east)"]
 
 
+@pytest.mark.data("utexas_gdc")
 def test_an_elevator_out_of_service_means_the_other_elevator_or_no_plan():
-    from tests.conftest import SHARED_DATA
+    from tests.conftest import data_set
 
-    building = load_building(str(SHARED_DATA / "utexas_gdc" / "maps" / "simulation" / "multimap" / "combined.yaml"))
+    building = load_building(str(data_set("utexas_gdc") / "maps" / "simulation" / "multimap" / "combined.yaml"))
     knowledge = KnowledgeBase.from_building(building, "l3_414b")
     planner = Planner(building, knowledge)
     assert "callelevator(elev_west,down)" in planner.plan("loc(l2_302)").actions  # the nearer one

@@ -21,7 +21,7 @@ from world.loader import load_building
 from world.people_file import with_people
 from world.sarsa import Sarsa
 
-from .conftest import REPO, SHARED_DATA
+from .conftest import REPO, data_set
 
 SPECIALS = list(":-[]{}\"',#\t \n0a.&*!|>%@`\\") + ["\u00e9", "\x00", "null", "- ", ": "]
 FUZZ = settings(max_examples=60, deadline=None, derandomize=True,
@@ -72,10 +72,11 @@ def test_a_damaged_compact_building(text, tmp_path):
     read_or_located(tmp_path / "b.yaml", text, lambda p: load_building(str(p)))
 
 
-MAP = SHARED_DATA / "utexas_gdc" / "maps" / "real" / "3ne"
+MAP = data_set("utexas_gdc") / "maps" / "real" / "3ne"
 MAP_FILES = ("3ne.yaml", "doors.yaml", "locations.yaml", "objects.yaml")
 
 
+@pytest.mark.data("utexas_gdc")
 @settings(FUZZ, max_examples=30)
 @given(name=st.sampled_from(MAP_FILES), data=st.data())
 def test_a_damaged_bwi_map_folder(name, data, tmp_path):

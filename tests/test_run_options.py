@@ -13,6 +13,7 @@ from app.progress import StatusLine
 from app.runner import Runner
 from hal.interfaces import Pose2D
 from hal.sim.battery import BatteryModel, SimBattery
+from tests.conftest import data_set
 from world.knowledge import KnowledgeBase
 from world.loader import load_building
 from world.planner import Planner
@@ -20,7 +21,7 @@ from world.planner import Planner
 ROOT = Path(__file__).parents[1]
 DELIVERY = ROOT / "missions" / "delivery.yaml"
 FIGURE4 = Path(__file__).parent / "buildings" / "figure4.yaml"
-GDC3 = ROOT.parent / "shared" / "data" / "utexas_gdc" / "maps" / "real" / "3" / "3.yaml"
+GDC3 = data_set("utexas_gdc") / "maps" / "real" / "3" / "3.yaml"
 
 
 def test_person_and_start_place_people_and_the_robot(capsys, tmp_path, monkeypatch):
@@ -79,7 +80,7 @@ def test_the_battery_drains_standing_and_driving_and_charges_at_the_charger():
     assert battery.charging() and battery.level() > 48.0
 
 
-@pytest.mark.skipif(not GDC3.exists(), reason="needs ../shared/data")
+@pytest.mark.data("utexas_gdc")
 def test_doors_of_openly_joined_locations_are_approached_across_them():
     building = load_building(GDC3)
     start = "l3_100"

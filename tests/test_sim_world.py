@@ -10,7 +10,7 @@ from hal.sim.people import PeopleConfig
 from hal.sim.raycast import BODY_MASK, capsule_fractions
 from hal.sim.sensors import SimLidar
 from perception.doors import see_doors
-from tests.conftest import SHARED_DATA
+from tests.conftest import data_set
 from world.loader import load_building
 
 
@@ -125,11 +125,12 @@ def test_level_rays_meet_an_upright_capsule_where_the_plane_cuts_it():
     assert capsule_fractions(starts[:1], directions[:1], np.array([1.0]), 0.6, centres, capsule)[0] == 1.0  # short
 
 
+@pytest.mark.data("utexas_gdc")
 def test_lidar_scans_match_pybullet_ray_tests_of_the_whole_scene():
     """The lidar walks the map's grid for the walls and asks pybullet only about what moves: the same
     ranges as pybullet's own ray tests against every body, walls included (GDC floor 3, real map),
     but for rays that graze a wall's corner."""
-    building = load_building(str(SHARED_DATA / "utexas_gdc" / "maps" / "real" / "3" / "3.yaml"))
+    building = load_building(str(data_set("utexas_gdc") / "maps" / "real" / "3" / "3.yaml"))
     grid = building.floors["3"].grid
     rng = np.random.default_rng(4)
     free = np.argwhere(~grid.blocked)

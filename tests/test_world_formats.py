@@ -7,12 +7,12 @@ import numpy as np
 import pytest
 
 from app.cli import main
-from tests.conftest import SHARED_DATA
+from tests.conftest import data_set
 from world.diagnostics import LoadError
 from world.loader import load_building
 from world.occupancy import FREE, OCCUPIED, UNKNOWN, read_map_yaml
 
-SIM_3NE = SHARED_DATA / "utexas_gdc" / "maps" / "simulation" / "3ne"
+SIM_3NE = data_set("utexas_gdc") / "maps" / "simulation" / "3ne"
 
 
 def tiny_map(tmp_path, extra: str = "", pixels=None):
@@ -44,8 +44,6 @@ def test_rows_count_from_the_bottom_like_ros(tmp_path):
 
 @pytest.fixture
 def floor_copy(tmp_path):
-    if not SIM_3NE.is_dir():
-        pytest.skip("../shared/data is not beside the project")
     target = tmp_path / "3ne"
     shutil.copytree(SIM_3NE, target)
     return target
@@ -58,12 +56,14 @@ def errors_of(path, capsys) -> str:
     return err
 
 
+@pytest.mark.data("utexas_gdc")
 def test_missing_map_image(floor_copy, capsys):
     (floor_copy / "3ne.pgm").unlink()
     err = errors_of(floor_copy / "3ne.yaml", capsys)
     assert "3ne.yaml:1:8: map image not found" in err
 
 
+@pytest.mark.data("utexas_gdc")
 def test_wrong_keys_in_the_map_yaml(floor_copy, capsys):
     text = (floor_copy / "3ne.yaml").read_text().replace("resolution:", "resolutoin:")
     (floor_copy / "3ne.yaml").write_text(text)
@@ -71,6 +71,7 @@ def test_wrong_keys_in_the_map_yaml(floor_copy, capsys):
     assert "unknown map key 'resolutoin' (did you mean 'resolution'?)" in err and "needs 'resolution'" in err
 
 
+@pytest.mark.data("utexas_gdc")
 def test_door_outside_the_map(floor_copy, capsys):
     text = (floor_copy / "doors.yaml").read_text()
     first = text.index("door_corner_pt_1: [")
@@ -81,6 +82,7 @@ def test_door_outside_the_map(floor_copy, capsys):
     assert "door 'd3_" in err
 
 
+@pytest.mark.data("utexas_gdc")
 def test_unknown_location_in_connectivity(floor_copy, capsys):
     with open(floor_copy / "connectivity.yaml", "a") as f:
         f.write("l3_nowhere: [l3_500]\n")

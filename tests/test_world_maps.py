@@ -4,11 +4,11 @@ import math
 
 import pytest
 
-from tests.conftest import SHARED_DATA
+from tests.conftest import data_set
 from world.loader import load_building
 
-MAPS = SHARED_DATA / "utexas_gdc" / "maps"
-needs_data = pytest.mark.skipif(not MAPS.is_dir(), reason="../shared/data is not beside the project")
+MAPS = data_set("utexas_gdc") / "maps"
+needs_data = pytest.mark.data("utexas_gdc")
 
 
 @needs_data
