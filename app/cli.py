@@ -148,9 +148,18 @@ def _parser() -> argparse.ArgumentParser:
     sub.add_parser("examples", help="list the example missions that ship with bwibots (bwi run NAME runs one)")
     new = sub.add_parser("new", help="start a package of your own: skills, trees, missions and a trace test")
     new.add_argument("folder", metavar="DIR", help="folder to create; its name is the package's (e.g. mylab)")
-    data = sub.add_parser("data", help="where learned data and caches are kept; --clear removes them")
+    data = sub.add_parser("data", help="the reference data sets (where they come from, where they are; get fetches "
+                          "them) and where learned data and caches are kept (--clear removes those)")
+    data.add_argument("action", nargs="?", choices=["list", "get"], default="list",
+                      help="list (the default): each data set's origin and where it is found, and the learned data; "
+                           "get: download data sets (all, or those named) into the data folder")
+    data.add_argument("names", nargs="*", metavar="NAME", help="data sets (utexas_gdc, ispy; default: all)")
     data.add_argument("--data", metavar="DIR", help="this folder instead of $BWI_DATA or the user's data folder")
-    data.add_argument("--clear", action="store_true", help="delete what is kept there (dialog policies, values)")
+    data.add_argument("--clear", action="store_true", help="delete the learned data kept there (dialog policies, "
+                      "values); data sets stay")
+    data.add_argument("--force", action="store_true", help="with get: download even where the data set is found")
+    data.add_argument("--archives", metavar="URL", help="with get: fetch repository archives from this server, laid "
+                      "out as GitHub's (default: $BWI_DATA_ARCHIVES, else https://github.com)")
     from app import cli_fleet, cli_language, cli_sim, cli_sweep, cli_view
 
     cli_language.add_parser(sub)
@@ -166,11 +175,11 @@ def main(argv: list[str] | None = None) -> int:
     if argv[:2] == ["sweep", "report"]:  # a command of its own, under the name people look for
         argv[:2] = ["sweep-report"]
     args = _parser().parse_args(argv)
-    from app import cli_fleet, cli_language, cli_sim, cli_sweep, cli_trees, cli_view, cli_world
+    from app import cli_data, cli_fleet, cli_language, cli_sim, cli_sweep, cli_trees, cli_view, cli_world
 
     handler = {"run": _run, "validate": cli_trees.validate, "skills": cli_trees.skills, "schema": cli_trees.schema,
                "replay": cli_trees.replay, "render": cli_trees.render, "convert": cli_trees.convert,
-               "world": cli_world.world, "data": cli_world.data, "examples": _examples, "new": _new, "sim": cli_sim.sim,
+               "world": cli_world.world, "data": cli_data.data, "examples": _examples, "new": _new, "sim": cli_sim.sim,
                "view": cli_view.view, "fleet": cli_fleet.fleet, "understand": cli_language.understand,
                "chat": cli_language.chat, "lexicon": cli_language.lexicon, "sweep": cli_sweep.sweep,
                "sweep-report": cli_sweep.report}[args.command]

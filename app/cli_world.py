@@ -1,5 +1,4 @@
-"""`bwi world info|render` (what a building holds, and its picture) and `bwi data` (where learned
-data and caches are kept)."""
+"""`bwi world info|render`: what a building holds, and its picture."""
 
 from __future__ import annotations
 
@@ -100,22 +99,3 @@ def world(args: argparse.Namespace) -> int:
     print(f"wrote {args.output}")
     return EXIT_OK
 
-
-def data(args: argparse.Namespace) -> int:
-    """Say where learned data and caches are and what is there; with --clear, delete them."""
-    from world.storage import data_dir
-
-    folder = data_dir(args.data)
-    print(f"data folder: {folder}")
-    kept = sorted(p for p in folder.iterdir()) if folder.is_dir() else []
-    for entry in kept:
-        files = [f for f in entry.rglob("*") if f.is_file()] if entry.is_dir() else [entry]
-        size = sum(f.stat().st_size for f in files)
-        print(f"  {entry.name}: {len(files)} file(s), {size / 1024:.0f} KiB")
-    if not kept:
-        print("  (nothing kept yet)")
-    if args.clear and kept:
-        for entry in kept:
-            shutil.rmtree(entry) if entry.is_dir() else entry.unlink()
-        print(f"cleared {folder}")
-    return EXIT_OK

@@ -49,6 +49,108 @@ def test_a_data_set_is_found_beside_the_checkout_then_in_bwi_data_then_in_the_us
     assert find("utexas_gdc") is None
 
 
+def test_bwi_data_says_where_each_data_set_comes_from_and_clear_keeps_them(nowhere, capsys):
+    (nowhere / "env" / "ispy").mkdir(parents=True)
+    (nowhere / "env" / "values").mkdir()
+    (nowhere / "env" / "values" / "v.json").write_text("{}")
+    assert main(["data"]) == 0
+    out = capsys.readouterr().out
+    assert f"https://github.com/{ISPY.repository}, commit {ISPY.commit} (BSD licence)" in out
+    assert "utexas_gdc" in out and "not found" in out and "bwi data get utexas_gdc" in out
+    assert f"found in {nowhere / 'env' / 'ispy'}, but 219 of its 219 files are missing" in out
+    assert "values: 1 file(s)" in out
+    assert main(["data", "--clear"]) == 0
+    assert (nowhere / "env" / "ispy").is_dir() and not (nowhere / "env" / "values").exists()
+    assert main(["data", "get", "ispyy"]) == 2
+    assert "no data set 'ispyy' (did you mean 'ispy'?)" in capsys.readouterr().err
+
+
+def _archive(tamper: str | None = None, cut: bool = False) -> bytes:
+    """The I Spy repository's archive as GitHub serves it (one folder, <repo>-<commit>/), made from the
+    data set's copy, with a file the data set leaves out; `tamper`: a file with one byte changed."""
+    folder, buffer = data_set("ispy"), io.BytesIO()
+    top = f"{ISPY.repository.split('/')[1]}-{ISPY.commit}"
+    with tarfile.open(fileobj=buffer, mode="w:gz") as tar:
+        for path, entry in manifest()["ispy"].items():
+            data = (folder / path).read_bytes()
+            if path == tamper:
+                data = bytes([data[0] ^ 1]) + data[1:]
+            info = tarfile.TarInfo(f"{top}/{entry['source']}")
+            info.size = len(data)
+            tar.addfile(info, io.BytesIO(data))
+        extra = b"not part of the data set"
+        info = tarfile.TarInfo(f"{top}/src/ispy.py")
+        info.size = len(extra)
+        tar.addfile(info, io.BytesIO(extra))
+    data = buffer.getvalue()
+    return data[:len(data) // 2] if cut else data
+
+
+@pytest.fixture
+def server(tmp_path):
+    """A real HTTP server on a free 127.0.0.1 port serving tmp_path/site; serve(archive) -> its base URL."""
+    site = tmp_path / "site"
+    handler = functools.partial(type("Quiet", (SimpleHTTPRequestHandler,), {"log_message": lambda *a: None}),
+                                directory=str(site))
+    httpd = ThreadingHTTPServer(("127.0.0.1", 0), handler)
+    thread = threading.Thread(target=httpd.serve_forever, daemon=True)
+    thread.start()
+
+    def serve(archive: bytes) -> str:
+        path = site / ISPY.repository / "archive" / f"{ISPY.commit}.tar.gz"
+        path.parent.mkdir(parents=True, exist_ok=True)
+        path.write_bytes(archive)
+        return f"http://127.0.0.1:{httpd.server_address[1]}"
+
+    yield serve
+    httpd.shutdown()
+    httpd.server_close()
+    thread.join()
+
+
+@pytest.mark.data("ispy")
+def test_get_downloads_the_archive_checks_every_file_and_installs_the_data_set(nowhere, server, capsys, monkeypatch):
+    monkeypatch.setenv("BWI_DATA_ARCHIVES", server(_archive()))
+    assert main(["data", "get", "ispy"]) == 0
+    installed = nowhere / "env" / "ispy"
+    out = capsys.readouterr().out
+    assert f"/{ISPY.repository}/archive/{ISPY.commit}.tar.gz" in out and f"checked and installed in {installed}" in out
+    files = sorted(p.relative_to(installed).as_posix() for p in installed.rglob("*") if p.is_file())
+    assert files == sorted(manifest()["ispy"])  # every file of the data set, and nothing else
+    for path, entry in manifest()["ispy"].items():
+        assert hashlib.sha256((installed / path).read_bytes()).hexdigest() == entry["sha256"]
+    assert sorted(p.name for p in (nowhere / "env").iterdir()) == ["ispy"]  # no staging folder left behind
+    assert main(["data", "get", "ispy"]) == 0 and "already in" in capsys.readouterr().out
+    assert main(["data"]) == 0 and f"found in {installed}\n" in capsys.readouterr().out
+
+
+@pytest.mark.data("ispy")
+def test_a_tampered_file_is_named_and_nothing_is_installed(nowhere, server, capsys):
+    old = nowhere / "env" / "ispy"
+    (old / "data").mkdir(parents=True)
+    (old / "data" / "mine.csv").write_text("an earlier copy")
+    url = server(_archive(tamper="subjects_testing/object_utterances.csv"))
+    assert main(["data", "get", "ispy", "--force", "--archives", url]) == 1
+    err = capsys.readouterr().err
+    assert "subjects_testing/object_utterances.csv: checksum mismatch" in err and "nothing was installed" in err
+    assert [p.name for p in (nowhere / "env").iterdir()] == ["ispy"]  # the old copy, untouched; no staging
+    assert [p.name for p in old.rglob("*")] == ["data", "mine.csv"]
+    assert main(["data", "get", "ispy", "--archives", server(_archive(cut=True))]) == 1
+    assert "not a whole tar.gz archive" in capsys.readouterr().err
+    assert [p.name for p in old.rglob("*")] == ["data", "mine.csv"]
+
+
+def test_an_unreachable_server_names_the_url_and_says_to_copy_the_folder_by_hand(nowhere, capsys):
+    with socket.socket() as s:  # a loopback port nobody listens on
+        s.bind(("127.0.0.1", 0))
+        port = s.getsockname()[1]
+    assert main(["data", "get", "ispy", "--archives", f"http://127.0.0.1:{port}"]) == 1
+    err = capsys.readouterr().err
+    assert f"cannot download http://127.0.0.1:{port}/{ISPY.repository}/archive/{ISPY.commit}.tar.gz" in err
+    assert f"copy the folder ispy by hand to {nowhere / 'env' / 'ispy'}" in err and "Traceback" not in err
+    assert not (nowhere / "env").exists() or not any((nowhere / "env").iterdir())
+
+
 @pytest.mark.data("utexas_gdc", "ispy")
 def test_the_shipped_manifest_is_the_copy_beside_the_project():
     done = subprocess.run([sys.executable, str(REPO / "scripts" / "data_manifest.py"), "--check",
