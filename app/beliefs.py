@@ -25,7 +25,7 @@ that is how a mission tests monitoring and replanning.
       wants: {bob: {item: coffee, room: l1_101, person: alice}}   # what people ask the robot for
       # ... and, to a dialog in words (understand_command), what they say, in turn:
       #   wants: {bob: {item: calendar, person: alice, says: ["bring the calander to alice", "calendar"]}}
-      ispy: ../../shared/data/ispy   # I Spy players' words, for the things made like its objects
+      ispy: data://ispy              # I Spy players' words, for the things made like its objects
       faults: [lidar_dropout@30:5, {kind: door_jam, at: 0, door: d3}]   # what goes wrong (hal/sim/faults.py)
 
 Names are checked against the building, so a typo is a load-time error with the nearest name.
@@ -38,6 +38,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING
 
 from world.building import Building
+from world.datasets import DataSetError, resolve
 from world.diagnostics import Diagnostics, choices, nearest
 from world.facts import atom, term
 from world.knowledge import KnowledgeBase
@@ -330,15 +331,19 @@ def fault_data(fault: Fault) -> dict:
 
 
 def _players(folder: object, where: tuple[int, int], file: str, d: Diagnostics) -> dict:
-    """world.ispy: the I Spy dataset's folder (relative to the mission file), whose players' words the
+    """world.ispy: the I Spy dataset's folder (data://ispy, or relative to the mission file), whose players' words the
     simulated people use for the things made like its objects."""
     from dialog.grounding.dataset import DatasetError
     from dialog.grounding.games import what_players_said
 
     if not isinstance(folder, str):
-        d.add(file, *where, "world.ispy is the I Spy dataset's folder (e.g. ../../shared/data/ispy)")
+        d.add(file, *where, "world.ispy is the I Spy dataset's folder (data://ispy, or a path)")
         return {}
-    path = Path(file).parent / folder
+    try:
+        path = resolve(folder, Path(file).parent)
+    except DataSetError as error:
+        (d.add_missing if error.absent else d.add)(file, *where, f"world.ispy: {error}")
+        return {}
     try:
         return what_players_said(path)
     except DatasetError as error:

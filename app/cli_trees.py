@@ -8,7 +8,7 @@ import sys
 from pathlib import Path
 from typing import Any
 
-from world.diagnostics import Diagnostic, LoadError
+from world.diagnostics import Diagnostic, LoadError, MissingDataError
 
 EXIT_OK, EXIT_INVALID = 0, 2
 
@@ -47,6 +47,9 @@ def validate(args: argparse.Namespace) -> int:
     for f in files:
         try:
             validate_file(f)
+        except MissingDataError as exc:  # the file is right; it names data this machine has not got
+            for d in exc.diagnostics:
+                print(f"note: {d} (checked without it)", file=sys.stderr)
         except LoadError as exc:
             problems.extend(exc.diagnostics)
     # A tree used by several missions is checked with each of them: say each problem once.

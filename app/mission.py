@@ -37,7 +37,8 @@ from hal.backends import BACKENDS
 from hal.interfaces import Pose2D
 from hal.sim.faults import Fault
 from world.building import Building, Person
-from world.diagnostics import Diagnostic, Diagnostics, LoadError, choices, nearest
+from world.datasets import is_data_path
+from world.diagnostics import Diagnostic, Diagnostics, LoadError, MissingDataError, choices, nearest
 from world.loader import load_building
 from world.people_file import with_people as building_with_people_file
 from world.yaml_source import YList, YMap, load_yaml
@@ -252,10 +253,10 @@ def load_mission(path: str | Path, overrides: dict[str, Any] | None = None, buil
     name = c.get("mission", (str,), path.stem, "a name")
     hal, hal_options = _hal(data, file, d, chosen_hal)
     chosen_building = building if building is not None else c.get("building", (str,), DEFAULT_BUILDING, "a path")
-    if chosen_building != DEFAULT_BUILDING:
+    where = (COMMAND_LINE, (1, 1)) if building is not None else (file, data.where("building"))
+    if chosen_building != DEFAULT_BUILDING and not is_data_path(chosen_building):
         base = Path.cwd() if building is not None else path.parent
         resolved = (base / chosen_building)
-        where = (COMMAND_LINE, (1, 1)) if building is not None else (file, data.where("building"))
         if not resolved.exists():
             d.add(where[0], *where[1], f"building not found: {resolved}")
         chosen_building = str(resolved)
@@ -263,6 +264,10 @@ def load_mission(path: str | Path, overrides: dict[str, Any] | None = None, buil
         the_building = load_building(chosen_building)
         if people_file is not None:
             the_building = building_with_people_file(the_building, people_file)
+    except MissingDataError as exc:  # said where the building is named (data:// stays: it is found where it runs)
+        d.missing.extend(Diagnostic(where[0], *where[1], f"building {chosen_building}: {m.message}")
+                         for m in exc.diagnostics)
+        the_building = None
     except LoadError as exc:
         d.items.extend(exc.diagnostics)
         the_building = None

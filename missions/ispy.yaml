@@ -8,7 +8,7 @@ building: ../world/buildings/ispy_lab.yaml
 robots:
   - {name: bwibot, start: {x: 4.0, y: 2.5, theta: 0.0, floor: "1"}}  # at the table
 world:
-  ispy: ../../shared/data/ispy
+  ispy: data://ispy
   error_rate: 0.0
 tree: ../trees/ispy.yaml
 params:

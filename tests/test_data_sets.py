@@ -49,6 +49,21 @@ def test_a_data_set_is_found_beside_the_checkout_then_in_bwi_data_then_in_the_us
     assert find("utexas_gdc") is None
 
 
+def test_a_mission_whose_data_set_is_absent_says_how_to_get_it_and_validate_still_passes(nowhere, capsys):
+    assert main(["run", "ispy", "--quiet"]) == 2
+    err = capsys.readouterr().err
+    assert "ispy.yaml:11:9: world.ispy: data set ispy not found" in err and "bwi data get ispy" in err
+    assert "Traceback" not in err
+    gdc = "data://utexas_gdc/maps/real/3/3.yaml"
+    assert main(["run", "delivery", "--building", gdc, "--quiet"]) == 2
+    assert f"command line: building {gdc}: data set utexas_gdc not found" in capsys.readouterr().err
+    assert main(["world", "info", "data://utexas_gdcc/maps/real/3/3.yaml"]) == 2
+    assert "no data set 'utexas_gdcc' (did you mean 'utexas_gdc'?)" in capsys.readouterr().err
+    assert main(["validate", str(REPO / "trees"), str(REPO / "missions")]) == 0
+    out, err = capsys.readouterr()
+    assert "file(s) OK" in out and "note: " in err and "data set ispy not found" in err
+
+
 def test_bwi_data_says_where_each_data_set_comes_from_and_clear_keeps_them(nowhere, capsys):
     (nowhere / "env" / "ispy").mkdir(parents=True)
     (nowhere / "env" / "values").mkdir()
@@ -122,6 +137,8 @@ def test_get_downloads_the_archive_checks_every_file_and_installs_the_data_set(n
     assert sorted(p.name for p in (nowhere / "env").iterdir()) == ["ispy"]  # no staging folder left behind
     assert main(["data", "get", "ispy"]) == 0 and "already in" in capsys.readouterr().out
     assert main(["data"]) == 0 and f"found in {installed}\n" in capsys.readouterr().out
+    assert main(["validate", str(REPO / "missions" / "ispy.yaml")]) == 0  # its data://ispy is found there
+    assert "note" not in capsys.readouterr().err
 
 
 @pytest.mark.data("ispy")

@@ -37,18 +37,34 @@ class LoadError(Exception):
         super().__init__("\n".join(str(d) for d in self.diagnostics))
 
 
+class MissingDataError(LoadError):
+    """The files are as they should be, but data they name (a reference data set) is not on this
+    machine: running stops (exit 2) while checking files (`bwi validate`) passes them."""
+
+
 @dataclass
 class Diagnostics:
-    """A collector that loaders append to while they walk a file."""
+    """A collector that loaders append to while they walk a file. `missing` holds data that is absent
+    (not a mistake in the file): alone, they raise MissingDataError; with other problems, a LoadError."""
 
     items: list[Diagnostic] = field(default_factory=list)
+    missing: list[Diagnostic] = field(default_factory=list)
 
     def add(self, path: str, line: int, col: int, message: str) -> None:
         self.items.append(Diagnostic(path, line, col, message))
 
+    def add_missing(self, path: str, line: int, col: int, message: str) -> None:
+        self.missing.append(Diagnostic(path, line, col, message))
+
+    def take(self, error: LoadError) -> None:
+        """The problems of a LoadError raised by a reader this loader called."""
+        (self.missing if isinstance(error, MissingDataError) else self.items).extend(error.diagnostics)
+
     def raise_if_any(self) -> None:
         if self.items:
-            raise LoadError(self.items)
+            raise LoadError(self.items + self.missing)
+        if self.missing:
+            raise MissingDataError(self.missing)
 
     def __bool__(self) -> bool:
         return bool(self.items)

@@ -10,7 +10,8 @@ from pathlib import Path
 from world.building import Building
 from world.bwi_format import read_multimap, read_single_floor
 from world.compact import read_compact
-from world.diagnostics import Diagnostic, LoadError
+from world.datasets import DataSetError, data_path, is_data_path
+from world.diagnostics import Diagnostic, LoadError, MissingDataError
 from world.yaml_source import YMap, load_yaml
 
 DEFAULT = "default"
@@ -32,12 +33,20 @@ def building_kind(path: Path) -> str:
 
 
 def load_building(source: str | Path = DEFAULT) -> Building:
-    """The building at `source` ('default' for the one bwibots ships). Raises LoadError.
+    """The building at `source` ('default' for the one bwibots ships, `data://NAME/...` for one in a
+    reference data set: world/datasets.py). Raises LoadError (MissingDataError: the data set is absent).
 
     Buildings are read once per file version and shared: treat them as read-only (what changes
     during a run, like doors opening, belongs to the simulation or the knowledge base).
     """
-    path = DEFAULT_BUILDING if str(source) == DEFAULT else Path(source)
+    if is_data_path(source):
+        try:
+            path = data_path(str(source))
+        except DataSetError as error:
+            problem = [Diagnostic(str(source), 1, 1, str(error))]
+            raise (MissingDataError(problem) if error.absent else LoadError(problem)) from None
+    else:
+        path = DEFAULT_BUILDING if str(source) == DEFAULT else Path(source)
     if not path.exists():
         raise LoadError([Diagnostic(str(path), 1, 1, "building file not found")])
     if path.is_dir():

@@ -8,7 +8,7 @@ named `<object>_<trial>` (look rows `<object>_` or `pics/<object>_<trial>.JPG`),
 `data/etc/object_list.csv` (name, id). The same layout comes out of the simulated arm
 (hal/sim/explore.py), so the classifiers run on either.
 
-    dataset = load_dataset(Path("../shared/data/ispy"))
+    dataset = load_dataset(locate("ispy"))   # world.datasets: ../shared/data/ispy, $BWI_DATA/ispy, ...
     dataset.contexts[Context("lift", "haptics")].features   # (160, 60)
 """
 
