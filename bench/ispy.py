@@ -26,11 +26,11 @@ from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
+from bench_data import data_file  # noqa: E402  (bench/, beside this script)
 from dialog.grounding.dataset import DatasetError, load_dataset  # noqa: E402
 from dialog.grounding.evaluation import guesses_by_fold, table3  # noqa: E402
 from dialog.grounding.games import load_games  # noqa: E402
 
-ISPY = Path(__file__).resolve().parents[2] / "shared" / "data" / "ispy"
 PAPER = {"table3": {"multimodal": {"precision": 0.378, "recall": 0.348, "f1": 0.354},
                     "vision": {"precision": 0.250, "recall": 0.179, "f1": 0.196}},
          "figure13": {"multimodal": [2.5, 1.93, 1.73, 2.1], "vision": [2.5, 2.48, 2.48, 2.4]}}
@@ -38,13 +38,14 @@ PAPER = {"table3": {"multimodal": {"precision": 0.378, "recall": 0.348, "f1": 0.
 
 def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--data", type=Path, default=ISPY, help="the I Spy folder (default: ../shared/data/ispy)")
+    parser.add_argument("--data", type=Path, help="the I Spy folder (default: data set ispy, found as bwi data says)")
     parser.add_argument("--plot", metavar="FILE.png", help="draw Figure 13")
     parser.add_argument("--json", metavar="FILE")
     args = parser.parse_args()
     start = time.perf_counter()
     try:
-        dataset, games = load_dataset(args.data), load_games(args.data)
+        folder = args.data or data_file("data://ispy")
+        dataset, games = load_dataset(folder), load_games(folder)
     except DatasetError as error:
         print(f"error: {error}", file=sys.stderr)
         return 2

@@ -28,6 +28,7 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
+from bench_data import data_file  # noqa: E402  (bench/, beside this script)
 from hal.interfaces import LidarScan, Pose2D  # noqa: E402
 from hal.nav.astar import plan_astar  # noqa: E402
 from hal.nav.costmap import Costmap  # noqa: E402
@@ -37,7 +38,7 @@ from hal.sim import SimBackend  # noqa: E402
 from hal.sim.bodies import ROBOT_RADIUS  # noqa: E402
 from world.loader import load_building  # noqa: E402
 
-GDC3 = Path(__file__).resolve().parents[2] / "shared" / "data" / "utexas_gdc" / "maps" / "real" / "3" / "3.yaml"
+GDC3 = "data://utexas_gdc/maps/real/3/3.yaml"
 DT = 0.1
 
 
@@ -161,7 +162,7 @@ def main() -> int:
     parser.add_argument("--goals", type=int, default=20)
     parser.add_argument("--json", metavar="FILE")
     args = parser.parse_args()
-    gdc = load_building(GDC3)
+    gdc = load_building(data_file(GDC3))
     figures: dict[str, float] = {**planning(gdc), "amcl_ms": localization(gdc)}
     figures.update(run_goals(gdc, "3", args.goals))
     default = run_goals(load_building("default"), "1", args.goals)

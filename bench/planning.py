@@ -26,15 +26,15 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
-from pddl_twin import Twin  # noqa: E402  (bench/, beside this script)
+from bench_data import data_file  # noqa: E402  (bench/, beside this script)
+from pddl_twin import Twin  # noqa: E402
 
 from world.facts import term  # noqa: E402
 from world.knowledge import KnowledgeBase  # noqa: E402
 from world.loader import load_building  # noqa: E402
 from world.planner import Planner  # noqa: E402
 
-MULTIMAP = (Path(__file__).resolve().parents[2] / "shared" / "data" / "utexas_gdc" / "maps" / "simulation"
-            / "multimap" / "combined.yaml")
+MULTIMAP = "data://utexas_gdc/maps/simulation/multimap/combined.yaml"
 START = "l3_414b"
 
 
@@ -59,7 +59,7 @@ def main() -> int:
     parser.add_argument("--no-pddl", action="store_true", help="leave out Fast Downward")
     parser.add_argument("--json", metavar="FILE")
     args = parser.parse_args()
-    building = load_building(MULTIMAP)
+    building = load_building(data_file(MULTIMAP))
     twin = None if args.no_pddl else Twin(building, KnowledgeBase.from_building(building, START))
     folder = tempfile.TemporaryDirectory()
     rows = []

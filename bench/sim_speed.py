@@ -30,13 +30,14 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
+from bench_data import data_file  # noqa: E402  (bench/, beside this script)
 from hal.interfaces import Pose2D, Velocity  # noqa: E402
 from hal.nav.floor_maps import FLEET_NAVIGATION  # noqa: E402
 from hal.sim import SimBackend, SimConfig  # noqa: E402
 from hal.sim.bodies import ROBOT_RADIUS  # noqa: E402
 from world.loader import load_building  # noqa: E402
 
-GDC3 = Path(__file__).resolve().parents[2] / "shared" / "data" / "utexas_gdc" / "maps" / "real" / "3" / "3.yaml"
+GDC3 = "data://utexas_gdc/maps/real/3/3.yaml"
 DT = 0.1
 
 
@@ -136,7 +137,7 @@ def main() -> int:
     figures: dict[str, float] = {}
     rows = []
     plan = [("default building", "default_", "default", (1, 10, 25)),
-            ("GDC floor 3", "", str(GDC3), (1, 10, 25, 50, 100))]
+            ("GDC floor 3", "", str(data_file(GDC3)), (1, 10, 25, 50, 100))]
     for label, prefix, source, counts in plan:
         for n in counts:
             run = in_fresh_process(source, n, args.seconds)

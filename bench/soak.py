@@ -48,6 +48,7 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
+from bench_data import data_file  # noqa: E402  (bench/, beside this script)
 from app.beliefs import fault_data  # noqa: E402
 from app.mission import load_mission  # noqa: E402
 from app.runner import Runner  # noqa: E402
@@ -56,7 +57,7 @@ from hal.sim.safety import SafetyWatch  # noqa: E402
 from world.loader import load_building  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[1]
-GDC3 = ROOT.parent / "shared" / "data" / "utexas_gdc" / "maps" / "real" / "3" / "3.yaml"
+GDC3 = "data://utexas_gdc/maps/real/3/3.yaml"
 PATROL = ROOT / "missions" / "patrol.yaml"
 CHARGER = {"room": "l3_414b", "at": [-35.9, -8.0, 0.0]}
 KINDS = ("lidar_dropout", "lidar_spurious", "odometry_slip", "kidnap", "door_jam", "battery_glitch")
@@ -72,7 +73,7 @@ def rss_mb() -> float:
 
 def people_file(folder: Path, rng: np.random.Generator) -> Path:
     """Six people who walk between a room and the corridor beside it (through its door), and the charger."""
-    building = load_building(str(GDC3))
+    building = load_building(data_file(GDC3))
     doors = sorted(d.name for d in building.doors.values() if len(d.approach) == 2 and "elev" not in d.name
                    and d.open_by_default)
     lines = ["people:"]
@@ -111,10 +112,11 @@ def soak(hours: float, every: float, seed: int) -> dict:
     seconds = hours * 3600
     with tempfile.TemporaryDirectory() as folder:
         people = people_file(Path(folder), rng)
-        building = load_building(str(GDC3))
+        building = load_building(data_file(GDC3))
         doors = sorted(d for d in building.doors if "elev" not in d)
         faults = draw_faults(rng, seconds, every, doors)
-        mission = load_mission(PATROL, {"rounds": 0, "for_seconds": seconds}, str(GDC3), seed, people_file=str(people))
+        mission = load_mission(PATROL, {"rounds": 0, "for_seconds": seconds}, str(data_file(GDC3)), seed,
+                               people_file=str(people))
         mission.limits = type(mission.limits)(seconds=seconds + 3600, ticks=10**9)
         mission.world = {**mission.world, "activities": {"every": 60.0}, "faults": [fault_data(f) for f in faults]}
         runner = Runner(mission, trace=False, data=Path(folder) / "data")
