@@ -2,10 +2,12 @@
 example missions run by name from any folder, and `bwi new` makes a package whose own skill,
 mission and trace test work once it is installed.
 
-The venv sees the site-packages of the Python running the tests (--system-site-packages), so the
-heavy dependencies (pybullet, clingo, ...) are not downloaded again; bwibots itself and the new
-package are installed into the venv from the wheel and the scaffold, and the test checks that the
-venv's copy, not the checkout, is what runs.
+The venv sees the packages of the Python running the tests, so the heavy dependencies (pybullet,
+clingo, ...) are not downloaded again: a .pth file in it names the folders that interpreter imports
+them from. (`--system-site-packages` would not do: run from a user's venv, it sees the base
+interpreter's packages, not the venv's.) bwibots itself and the new package are installed into the
+venv from the wheel and the scaffold, and the test checks that the venv's copy, not the checkout, is
+what runs.
 """
 
 import os
@@ -26,6 +28,18 @@ def sh(*args, cwd: Path, env: dict | None = None) -> subprocess.CompletedProcess
     return result
 
 
+def package_folders() -> list[str]:
+    """Where the Python running the tests imports its packages from: its sys.path, less the standard
+    library (what it has with no site at all), this checkout and $PYTHONPATH. Folders that .pth files
+    of its site-packages added are in it (a .pth line naming a folder does not read the .pth files
+    there), while editable installs' import hooks are not: bwibots must come from the venv's wheel."""
+    bare = subprocess.run([sys.executable, "-I", "-S", "-c", "import sys; print('\\n'.join(sys.path))"],
+                          capture_output=True, text=True, check=True).stdout.splitlines()
+    left_out = {*bare, *os.environ.get("PYTHONPATH", "").split(os.pathsep)}
+    return [p for p in dict.fromkeys(sys.path) if p and p not in left_out and Path(p).is_dir()
+            and not Path(p).resolve().is_relative_to(REPO)]
+
+
 @pytest.fixture(scope="module")
 def installed(tmp_path_factory):
     """A fresh venv with the wheel of this checkout installed, and a folder outside the checkout."""
@@ -34,8 +48,10 @@ def installed(tmp_path_factory):
     sh(sys.executable, "-m", "pip", "wheel", "--no-deps", "--no-build-isolation", "-q", "-w", dist, REPO, cwd=root)
     (wheel,) = dist.glob("bwibots-*.whl")
     env_dir = root / "venv"
-    venv.create(env_dir, system_site_packages=True, with_pip=True)
+    venv.create(env_dir, with_pip=True)
     python = env_dir / "bin" / "python"
+    purelib = sh(python, "-c", "import sysconfig; print(sysconfig.get_path('purelib'))", cwd=root).stdout.strip()
+    (Path(purelib) / "_running_interpreter.pth").write_text("\n".join(package_folders()) + "\n")
     # ensurepip puts an old setuptools into the venv; the one beside the tests builds pyproject packages
     sh(python, "-m", "pip", "uninstall", "-q", "-y", "setuptools", cwd=root)
     sh(python, "-m", "pip", "install", "-q", "--no-deps", "--force-reinstall", wheel, cwd=root)
@@ -54,6 +70,8 @@ def test_the_wheel_runs_the_example_mission_by_name_from_anywhere(installed):
     assert '"outcome": "succeeded"' in run.stdout
     examples = sh(python.parent / "bwi", "examples", cwd=work, env=env).stdout
     assert "delivery" in examples and "shopping" in examples and "square" in examples
+    data = sh(python.parent / "bwi", "data", "list", "ispy", cwd=work, env=env).stdout  # its manifest ships too
+    assert "219 files" in data and "thomason-jesse/perception_classifiers, commit 15321f73b571" in data
     assert list(work.iterdir()) == []  # nothing written where it ran
 
 
