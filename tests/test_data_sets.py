@@ -154,6 +154,9 @@ def test_a_tampered_file_is_named_and_nothing_is_installed(nowhere, server, caps
     assert [p.name for p in old.rglob("*")] == ["data", "mine.csv"]
     assert main(["data", "get", "ispy", "--archives", server(_archive(cut=True))]) == 1
     assert "not a whole tar.gz archive" in capsys.readouterr().err
+    assert main(["data", "get", "ispy", "--archives", f"{url}/elsewhere"]) == 1
+    assert f"cannot download {url}/elsewhere/{ISPY.repository}/archive/{ISPY.commit}.tar.gz: HTTP 404" \
+        in capsys.readouterr().err
     assert [p.name for p in old.rglob("*")] == ["data", "mine.csv"]
 
 

@@ -77,6 +77,8 @@ def _extract(url: str, files: dict[str, dict], folder: Path, target: Path) -> No
                 assert source is not None
                 _write_checked(source, folder / path, files[path], url, path)
                 written.add(path)
+    except urllib.error.HTTPError as error:
+        raise FetchError(f"cannot download {url}: HTTP {error.code} {error.reason}; nothing was installed") from None
     except urllib.error.URLError as error:
         raise FetchError(f"cannot download {url}: {error.reason}. Without the network, copy the folder "
                          f"{target.name} by hand to {target} (or to ../shared/data)") from None
@@ -90,16 +92,27 @@ def _extract(url: str, files: dict[str, dict], folder: Path, target: Path) -> No
 
 
 def _write_checked(source, path: Path, entry: dict, url: str, name: str) -> None:
-    path.parent.mkdir(parents=True, exist_ok=True)
     digest, size = hashlib.sha256(), 0
-    with path.open("wb") as out:
-        for block in iter(lambda: source.read(1 << 20), b""):
+    try:
+        path.parent.mkdir(parents=True, exist_ok=True)
+        out = path.open("wb")
+    except OSError as error:
+        raise _unwritable(path, error) from None
+    with out:
+        for block in iter(lambda: source.read(1 << 20), b""):  # a read that fails is the download's fault
             digest.update(block)
             size += len(block)
-            out.write(block)
+            try:
+                out.write(block)
+            except OSError as error:  # a full disk, say: the data folder's
+                raise _unwritable(path, error) from None
     if size != entry["size"] or digest.hexdigest() != entry["sha256"]:
         raise FetchError(f"{url}: {name}: checksum mismatch (sha256 {digest.hexdigest()}, {size} bytes; the "
                          f"manifest says {entry['sha256']}, {entry['size']} bytes); nothing was installed")
+
+
+def _unwritable(path: Path, error: OSError) -> FetchError:
+    return FetchError(f"cannot write {path}: {error.strerror or error}; nothing was installed")
 
 
 def _install(folder: Path, target: Path, staging: Path) -> None:
