@@ -157,7 +157,8 @@ def mission_schema() -> dict[str, Any]:
                                  "misplaced": {"type": "number", "minimum": 0, "maximum": 1},
                                  "colleagues": {"type": "object", "additionalProperties": names},
                                  "wants": {"type": "object"},
-                                 "ispy": {"type": "string", "description": "the I Spy dataset's folder: data://ispy, or a path"},
+                                 "ispy": {"type": "string",
+                                          "description": "the I Spy dataset's folder: data://ispy, or a path"},
                                  "activities": {
                                      "type": "object", "additionalProperties": False,
                                      "description": "people doing things near the robot",

@@ -27,6 +27,7 @@ from pathlib import Path
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 from bench_data import data_file  # noqa: E402  (bench/, beside this script)
+
 from dialog.grounding.dataset import DatasetError, load_dataset  # noqa: E402
 from dialog.grounding.evaluation import guesses_by_fold, table3  # noqa: E402
 from dialog.grounding.games import load_games  # noqa: E402

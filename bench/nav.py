@@ -29,6 +29,7 @@ import numpy as np
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 from bench_data import data_file  # noqa: E402  (bench/, beside this script)
+
 from hal.interfaces import LidarScan, Pose2D  # noqa: E402
 from hal.nav.astar import plan_astar  # noqa: E402
 from hal.nav.costmap import Costmap  # noqa: E402

@@ -31,6 +31,7 @@ import numpy as np
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 from bench_data import data_file  # noqa: E402  (bench/, beside this script)
+
 from hal.interfaces import Pose2D, Velocity  # noqa: E402
 from hal.nav.floor_maps import FLEET_NAVIGATION  # noqa: E402
 from hal.sim import SimBackend, SimConfig  # noqa: E402

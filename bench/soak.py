@@ -49,6 +49,7 @@ import numpy as np
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 from bench_data import data_file  # noqa: E402  (bench/, beside this script)
+
 from app.beliefs import fault_data  # noqa: E402
 from app.mission import load_mission  # noqa: E402
 from app.runner import Runner  # noqa: E402

@@ -37,7 +37,8 @@ def files_of(folder: Path, name: str) -> dict[str, dict]:
 
 def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--from", dest="source", type=Path, default=SHARED, help="the data folder (default: %(default)s)")
+    parser.add_argument("--from", dest="source", type=Path, default=SHARED,
+                        help="the data folder (default: %(default)s)")
     parser.add_argument("--check", action="store_true", help="compare with the shipped manifest instead of writing")
     args = parser.parse_args()
     missing = [n for n in DATASETS if not (args.source / n).is_dir()]

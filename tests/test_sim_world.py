@@ -3,6 +3,7 @@
 import math
 
 import numpy as np
+import pytest
 
 from hal.interfaces import Pose2D, Question, Velocity
 from hal.sim import SimBackend, SimConfig, bodies
