@@ -15,4 +15,5 @@ def data_file(text: str) -> Path:
     try:
         return data_path(text)
     except DataSetError as error:
-        raise SystemExit(f"{Path(sys.argv[0]).name}: {error}") from None
+        print(f"{Path(sys.argv[0]).name}: {error}", file=sys.stderr)
+        raise SystemExit(2) from None
