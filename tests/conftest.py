@@ -26,16 +26,28 @@ def pytest_configure(config):
                                        "skipped where absent, failed under CI=true")
 
 
+def _absent(item) -> list[str]:
+    names = [name for marker in item.iter_markers("data") for name in marker.args]
+    assert all(name in DATASETS for name in names), f"{item.nodeid}: no data set among {names}"
+    return [name for name in names if _FOUND[name] is None]
+
+
+def _why(name: str) -> str:
+    return f"data set {name} not found (bwi data get {name})"
+
+
+def pytest_collection_modifyitems(items):
+    """A skip mark on each test whose data set is absent: reported at the test, with the reason."""
+    if os.environ.get("CI") != "true":
+        for item in items:
+            if absent := _absent(item):
+                item.add_marker(pytest.mark.skip(reason=_why(absent[0])))
+
+
 @pytest.hookimpl(tryfirst=True)  # before the test's fixtures, which would read the data
 def pytest_runtest_setup(item):
-    for marker in item.iter_markers("data"):
-        for name in marker.args:
-            assert name in DATASETS, f"{item.nodeid}: no data set {name!r}"
-            if _FOUND[name] is None:
-                why = f"data set {name} not found (bwi data get {name})"
-                if os.environ.get("CI") == "true":
-                    pytest.fail(f"{why}: under CI=true the data must be there", pytrace=False)
-                pytest.skip(why)
+    if os.environ.get("CI") == "true" and (absent := _absent(item)):
+        pytest.fail(f"{_why(absent[0])}: under CI=true the data must be there", pytrace=False)
 
 
 @pytest.fixture(autouse=True, scope="session")

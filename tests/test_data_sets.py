@@ -182,7 +182,7 @@ def test_a_test_whose_data_set_is_absent_is_skipped_with_the_reason_or_fails_und
     (tmp_path / "conftest.py").write_text(
         "from pathlib import Path\nimport world.datasets\n"
         f"world.datasets.SHARED = Path({str(tmp_path / 'shared')!r})\n"
-        "from tests.conftest import pytest_configure, pytest_runtest_setup  # noqa: F401\n")
+        "from tests.conftest import pytest_collection_modifyitems, pytest_configure, pytest_runtest_setup  # noqa\n")
     (tmp_path / "test_needs.py").write_text(
         "import pytest\n\n@pytest.mark.data('ispy')\ndef test_needs_ispy():\n    pass\n")
     env = {**os.environ, "PYTHONPATH": str(REPO), "BWI_DATA": str(tmp_path / "env"),
@@ -194,4 +194,4 @@ def test_a_test_whose_data_set_is_absent_is_skipped_with_the_reason_or_fails_und
         assert "data set ispy not found (bwi data get ispy): under CI=true the data must be there" in done.stdout
     else:
         assert done.returncode == 0 and "1 skipped" in done.stdout
-        assert "data set ispy not found (bwi data get ispy)" in done.stdout
+        assert "SKIPPED [1] test_needs.py:3: data set ispy not found (bwi data get ispy)" in done.stdout
