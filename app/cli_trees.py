@@ -29,7 +29,8 @@ def yaml_files(paths: list[str]) -> tuple[list[Path], list[Diagnostic]]:
 def validate_file(path: Path) -> None:
     """Check one file as a tree (it has `root:`) or as a mission; raise LoadError."""
     from app.mission import load_mission
-    from app.tree_loader import is_xml, load_tree
+    from app.trees.loader import load_tree
+    from app.trees.source import is_xml
     from world.yaml_source import YMap, load_yaml
 
     if is_xml(path):
@@ -78,7 +79,7 @@ def skill_listing() -> list[dict[str, Any]]:
 
 def skills(args: argparse.Namespace) -> int:
     if args.groot:
-        from app.btcpp.writer import skills_model
+        from app.trees.btcpp.writer import skills_model
 
         _write(Path(args.groot), skills_model())
         print(f"wrote {args.groot}: the node models of {len(skill_listing())} skills, for Groot2's palette")
@@ -97,7 +98,7 @@ def skills(args: argparse.Namespace) -> int:
 
 
 def schema(args: argparse.Namespace) -> int:
-    from app.schema import mission_schema, tree_schema
+    from app.trees.schema import mission_schema, tree_schema
 
     if args.out:
         out = Path(args.out)
@@ -111,7 +112,7 @@ def schema(args: argparse.Namespace) -> int:
 
 
 def replay(args: argparse.Namespace) -> int:
-    from app.render import DrawnNode, unicode
+    from app.trees.render import DrawnNode, unicode
     from app.trace import Trace, read_records
 
     records, problems = read_records(args.trace)  # as far as it is good, as bwi view --replay reads it
@@ -133,8 +134,8 @@ def replay(args: argparse.Namespace) -> int:
 
 def render(args: argparse.Namespace) -> int:
     from app.mission import parse_overrides
-    from app.render import FORMATS, from_spec
-    from app.tree_loader import load_tree
+    from app.trees.render import FORMATS, from_spec
+    from app.trees.loader import load_tree
 
     tree = load_tree(args.tree, parse_overrides(args.overrides), placeholders=True)
     text = FORMATS[args.format](from_spec(tree.root))
@@ -153,7 +154,7 @@ def _write(path: Path, text: str) -> None:
 
 def convert(args: argparse.Namespace) -> int:
     """`bwi convert FILE --to yaml|xml [-o OUT]`: the same tree in the other format."""
-    from app.tree_loader import is_xml
+    from app.trees.source import is_xml
 
     source = Path(args.tree)
     if not source.is_file():
@@ -161,7 +162,7 @@ def convert(args: argparse.Namespace) -> int:
     if args.to == "xml":
         if is_xml(source):
             raise LoadError([Diagnostic(args.tree, 1, 1, "this tree is XML already (--to yaml converts it)")])
-        from app.btcpp.writer import tree_to_xml
+        from app.trees.btcpp.writer import tree_to_xml
 
         text = tree_to_xml(source)
         if args.output:
@@ -171,7 +172,7 @@ def convert(args: argparse.Namespace) -> int:
         return EXIT_OK
     if not is_xml(source):
         raise LoadError([Diagnostic(args.tree, 1, 1, "this tree is YAML already (--to xml converts it)")])
-    from app.btcpp.to_yaml import xml_to_yaml
+    from app.trees.btcpp.to_yaml import xml_to_yaml
 
     files = xml_to_yaml(source)
     if not args.output:

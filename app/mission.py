@@ -28,9 +28,9 @@ from pathlib import Path
 from typing import Any
 
 from app.beliefs import Beliefs, read_beliefs, read_world, with_faults
-from app.tree_loader import TreeLoader
-from app.tree_spec import TreeSpec
-from app.values import Names, Resolver
+from app.trees.loader import TreeLoader
+from app.trees.spec import TreeSpec
+from app.trees.values import Names, Resolver
 from hal.backends import BACKENDS
 from hal.interfaces import Pose2D
 from hal.sim.faults import Fault

@@ -25,7 +25,7 @@ import py_trees
 from py_trees.common import Status
 
 from app.blackboard_space import BlackboardSpace
-from app.builder import Built, build
+from app.trees.builder import Built, build
 from app.journal import Journal
 from app.lifecycle import Lifecycle
 from app.mission import Mission, building_of

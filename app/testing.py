@@ -21,7 +21,7 @@ from typing import Any
 from app.mission import DEFAULT_BUILDING, Limits, Mission, RobotSpec, load_mission, start_pose
 from app.runner import Runner, RunResult
 from app.trace import Trace
-from app.tree_loader import load_tree, load_tree_text
+from app.trees.loader import load_tree, load_tree_text
 from hal.interfaces import Pose2D
 from world.loader import load_building
 

@@ -33,7 +33,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 from app.mission import load_mission  # noqa: E402
 from app.runner import Runner  # noqa: E402
 from app.sweep.pool import map_jobs  # noqa: E402
-from app.tree_loader import load_tree_text  # noqa: E402
+from app.trees.loader import load_tree_text  # noqa: E402
 
 MISSION = Path(__file__).resolve().parents[1] / "missions" / "learn_mail.yaml"
 

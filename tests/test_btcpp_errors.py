@@ -10,8 +10,8 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from app.btcpp.writer import tree_to_xml
-from app.tree_loader import load_tree
+from app.trees.btcpp.writer import tree_to_xml
+from app.trees.loader import load_tree
 from skills.base import skill_types
 from world.diagnostics import LoadError
 

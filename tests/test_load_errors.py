@@ -3,7 +3,7 @@
 import pytest
 
 from app.mission import load_mission
-from app.tree_loader import load_tree, load_tree_text
+from app.trees.loader import load_tree, load_tree_text
 from world.diagnostics import LoadError
 
 

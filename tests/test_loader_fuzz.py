@@ -7,8 +7,8 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from app.mission import load_mission
-from app.nodes import CONTROL_NODES
-from app.tree_loader import load_tree_text
+from app.trees.nodes import CONTROL_NODES
+from app.trees.loader import load_tree_text
 from skills.base import skill_types
 from world.diagnostics import LoadError
 

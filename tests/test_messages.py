@@ -11,7 +11,7 @@ import pytest
 
 from app.cli import main
 from app.sweep.plan import Sweep, check
-from app.tree_loader import load_tree_text
+from app.trees.loader import load_tree_text
 from app.view.replay import read_recording
 from tests.conftest import REPO
 from world.diagnostics import LoadError

@@ -8,7 +8,7 @@ import sys
 import pytest
 
 from app.cli import main
-from app.values import name_problem
+from app.trees.values import name_problem
 
 from .conftest import data_set
 

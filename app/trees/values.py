@@ -11,8 +11,8 @@ from collections.abc import Collection
 from dataclasses import dataclass, field
 from typing import Any
 
-from app.nodes import REQUIRED
-from app.tree_spec import KeyRef, Param
+from app.trees.nodes import REQUIRED
+from app.trees.spec import KeyRef, Param
 from skills.ports import coerce_literal, type_name
 from world.diagnostics import Diagnostics, choices, nearest
 from world.yaml_source import Pos, YList, YMap

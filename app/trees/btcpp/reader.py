@@ -18,34 +18,19 @@ import re
 from pathlib import Path
 from typing import Any
 
-from app.btcpp import catalog
-from app.btcpp.xml_source import Element, Pos, load_xml
-from app.values import KINDS, PARAM_TYPES
+from app.trees.btcpp import catalog
+from app.trees.btcpp.reader_nodes import convert_node
+from app.trees.btcpp.xml_source import Element, Pos, load_xml
+from app.trees.source import display_path, ymap
+from app.trees.values import KINDS, PARAM_TYPES
 from skills.base import skill_types
 from skills.ports import TextLiteral, coerce_literal
 from world.diagnostics import Diagnostics, LoadError, nearest
-from world.yaml_source import YList, YMap
+from world.yaml_source import YMap
 
 WHOLE_KEY = re.compile(r"\{(@?)([A-Za-z_][A-Za-z0-9_]*)\}")
 ANY_KEY = re.compile(r"\{@?([A-Za-z_][A-Za-z0-9_]*)\}")
-CONDITION = re.compile(r"\s*(!?)\s*\{?(@?[A-Za-z_][A-Za-z0-9_]*)\}?\s*(?:(==|!=|<=|>=|<|>)\s*(.+?))?\s*")
 SUBTREE_RESERVED = ("ID", "name", "_autoremap")
-
-
-def ymap(pos: Pos, entries: list[tuple[str, Any, Pos]]) -> YMap:
-    """A mapping as the YAML reader makes it: each value with the position it was written at."""
-    out = YMap()
-    out.pos = pos
-    for key, value, where in entries:
-        out[key] = value
-        out.key_pos[key] = out.value_pos[key] = where
-    return out
-
-
-def ylist(pos: Pos, items: list[tuple[Any, Pos]]) -> YList:
-    out = YList(value for value, _ in items)
-    out.pos, out.item_pos = pos, [where for _, where in items]
-    return out
 
 
 class XmlTrees:
@@ -68,8 +53,6 @@ class XmlTrees:
     # -- files -------------------------------------------------------------------------
 
     def _read(self, path: Path, where: tuple[str, Pos] | None, seen: set[Path]) -> Element | None:
-        from app.tree_loader import display_path
-
         seen.add(path)
         file = display_path(path)
         try:
@@ -118,8 +101,6 @@ class XmlTrees:
             self._read(resolved, (file, element.where("path")), seen)
 
     def _main(self, root: Element) -> str | None:
-        from app.tree_loader import display_path
-
         file = display_path(self.path)
         main = root.attrs.get("main_tree_to_execute")
         if main is not None:
@@ -219,8 +200,6 @@ class XmlTrees:
         return TextLiteral(text)
 
     def node(self, el: Element, file: str, params: dict[str, Any]) -> YMap | None:
-        from app.btcpp.reader_nodes import convert_node
-
         return convert_node(self, el, file, params)
 
 

@@ -32,7 +32,7 @@ class Param:
 
     @property
     def required(self) -> bool:
-        from app.nodes import REQUIRED
+        from app.trees.nodes import REQUIRED
 
         return self.default is REQUIRED
 

@@ -9,8 +9,8 @@ from __future__ import annotations
 from dataclasses import dataclass
 from html import escape
 
-from app.nodes import CONTROL_NODES, SUBTREE_TAG
-from app.tree_spec import NodeSpec
+from app.trees.nodes import CONTROL_NODES, SUBTREE_TAG
+from app.trees.spec import NodeSpec
 
 STATUS_MARK = {"SUCCESS": "✓", "FAILURE": "✕", "RUNNING": "*", "INVALID": "-"}
 STATUS_COLOUR = {"SUCCESS": "#7fc97f", "FAILURE": "#f0027f", "RUNNING": "#fdc086", "INVALID": "#dddddd"}

@@ -22,31 +22,20 @@ import re
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
-from app.nodes import CONTROL_NODES, NAME_KEY, REQUIRED, SUBTREE_TAG, ControlNode
-from app.tree_spec import KeyRef, NodeSpec, Source, TreeSpec
-from app.values import KEY_REF, Names, Resolver, Unbound, absolute_key, bind_params, check_value, declare_params
+from app.trees.control_args import check_parallel, control_args, guard_condition
+from app.trees.nodes import CONTROL_NODES, NAME_KEY, SUBTREE_TAG, ControlNode
+from app.trees.source import display_path, is_xml
+from app.trees.spec import KeyRef, NodeSpec, Source, TreeSpec
+from app.trees.values import KEY_REF, Names, Resolver, Unbound, absolute_key, bind_params, check_value, declare_params
 from skills.base import Skill, skill_types
 from world.diagnostics import Diagnostics, LoadError, nearest
 from world.yaml_source import Pos, YList, YMap, load_yaml, parse_yaml
 
 TREE_KEYS = ("tree", "doc", "params", "root")
 if TYPE_CHECKING:
-    from app.btcpp.reader import XmlTrees
+    from app.trees.btcpp.reader import XmlTrees
 
 NAME_PATTERN = re.compile(r"[A-Za-z0-9_][A-Za-z0-9_\-]*")
-
-
-def display_path(path: Path) -> str:
-    """A path as a user would type it: relative to the working folder when inside it."""
-    try:
-        return str(path.resolve().relative_to(Path.cwd()))
-    except ValueError:
-        return str(path)
-
-
-def is_xml(path: str | Path) -> bool:
-    """A BT.CPP XML tree file (or one tree of it, `file.xml#ID`), rather than a YAML one."""
-    return Path(str(path).partition("#")[0]).suffix.lower() == ".xml"
 
 
 def node_types() -> list[str]:
@@ -82,7 +71,7 @@ class TreeLoader:
 
     def _xml(self, path: Path, where: tuple[str, Pos] | None) -> XmlTrees:
         """The BT.CPP file's trees, read once however many of its subtrees the tree calls."""
-        from app.btcpp.reader import XmlTrees
+        from app.trees.btcpp.reader import XmlTrees
 
         key = path.resolve()
         if key not in self.xml:
@@ -200,35 +189,6 @@ class TreeLoader:
         r.problem(pos, f"'{kind}' takes a mapping of its arguments")
         return YMap()
 
-    def _args(self, ctrl: ControlNode, body: YMap, bpos: Pos, r: Resolver) -> dict[str, Any]:
-        args: dict[str, Any] = {}
-        for arg in ctrl.args:
-            if arg.name not in body:
-                if arg.default is REQUIRED:
-                    r.problem(bpos, f"'{ctrl.tag}' needs '{arg.name}' ({arg.doc})")
-                else:
-                    args[arg.name] = arg.default
-                continue
-            pos = body.where(arg.name)
-            value = r.resolve(body[arg.name], pos)
-            if isinstance(value, KeyRef):
-                r.problem(pos, f"'{arg.name}' of '{ctrl.tag}' is fixed when the tree loads: use a literal "
-                          "or a parameter, not a blackboard key")
-                continue
-            ok, value = check_value(value, arg.type, f"'{arg.name}' of '{ctrl.tag}'", pos, r, arg.infinite)
-            if not ok:
-                continue
-            if isinstance(value, Unbound):
-                args[arg.name] = value
-                continue
-            if arg.choices and value not in arg.choices:
-                r.problem(pos, f"'{arg.name}' must be one of {', '.join(map(str, arg.choices))}")
-            elif arg.minimum is not None and value < arg.minimum:
-                r.problem(pos, f"'{arg.name}' must be at least {arg.minimum}")
-            else:
-                args[arg.name] = value
-        return args
-
     def control(self, ctrl: ControlNode, body: Any, kpos: Pos, bpos: Pos, r: Resolver,
                 parent_path: str, name_hint: str | None, taken: set[str] | None) -> NodeSpec | None:
         if ctrl.category == "composite" and isinstance(body, YList):
@@ -243,7 +203,7 @@ class TreeLoader:
                 r.problem(body.key_pos[key], f"'{ctrl.tag}' has no argument '{key}'{nearest(str(key), allowed)}")
         name = self._name(body, name_hint or ctrl.tag, r, taken)
         path = f"{parent_path}/{name}" if parent_path else name
-        spec = NodeSpec(ctrl.tag, name, path, r.namespace, Source(r.file, *kpos), self._args(ctrl, body, bpos, r))
+        spec = NodeSpec(ctrl.tag, name, path, r.namespace, Source(r.file, *kpos), control_args(ctrl, body, bpos, r))
         if ctrl.category == "composite":
             children = body.get("children")
             if not isinstance(children, YList) or not children:
@@ -256,9 +216,7 @@ class TreeLoader:
                 if built is not None:
                     spec.children.append(built)
             if ctrl.tag == "parallel":
-                self._check_selected(spec, body, bpos, r)
-                if spec.args.get("policy") == "count":
-                    self._check_counts(spec, body, bpos, r)
+                check_parallel(spec, body, bpos, r)
             if ctrl.tag == "sequence" and spec.args.get("restart_on_failure") is False and not spec.args.get("memory"):
                 r.problem(body.where("restart_on_failure"), "restart_on_failure: false needs memory: true (a sequence "
                           "without memory starts at the first child every tick)")
@@ -270,43 +228,8 @@ class TreeLoader:
             if built is not None:
                 spec.children.append(built)
         if ctrl.tag == "guard" and "condition" in spec.args:
-            spec.args["condition"] = self._condition(spec.args["condition"], body.where("condition"), r)
+            spec.args["condition"] = guard_condition(spec.args["condition"], body.where("condition"), r)
         return spec
-
-    def _check_counts(self, spec: NodeSpec, body: YMap, bpos: Pos, r: Resolver) -> None:
-        from app.decorators import threshold
-
-        n = len(spec.children)
-        for arg in ("success_count", "failure_count"):
-            count = spec.args.get(arg)
-            if isinstance(count, int) and not 1 <= threshold(count, n) <= n:
-                r.problem(body.where(arg) if arg in body else bpos, f"{arg} {count} does not fit a parallel of {n} "
-                          f"children (1 to {n}, or -1 for all, -2 for all but one, ...)")
-
-    def _check_selected(self, spec: NodeSpec, body: YMap, bpos: Pos, r: Resolver) -> None:
-        selected = spec.args.get("selected", [])
-        names = [c.name for c in spec.children]
-        for item in selected:
-            if item not in names:
-                r.problem(body.where("selected"), f"selected child '{item}' is not a child of this parallel"
-                          f"{nearest(str(item), names)}")
-        if spec.args.get("policy") == "selected" and not selected:
-            r.problem(bpos, "policy 'selected' needs 'selected: [child names]'")
-
-    def _condition(self, cond: dict[str, Any], pos: Pos, r: Resolver) -> dict[str, Any]:
-        from skills.basic import COMPARISONS
-
-        for key in cond:
-            if key not in ("input", "op", "value"):
-                r.problem(pos, f"condition has no key '{key}' (use input, op, value)")
-        if not isinstance(cond.get("input"), KeyRef):
-            r.problem(pos, "condition needs 'input:' wired to a blackboard key, like '{battery}'")
-        op = cond.get("op", "==")
-        if not isinstance(op, str) or op not in COMPARISONS:
-            r.problem(pos, f"condition op must be one of {' '.join(COMPARISONS)}")
-        if "value" not in cond:
-            r.problem(pos, "condition needs 'value:'")
-        return {"input": cond.get("input"), "op": op, "value": cond.get("value")}
 
     def skill(self, cls: type[Skill], body: Any, kpos: Pos, r: Resolver, parent_path: str,
               name_hint: str | None, taken: set[str] | None) -> NodeSpec:

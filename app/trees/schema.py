@@ -9,8 +9,8 @@ from __future__ import annotations
 from typing import Any
 
 from app.mission import MISSION_KEYS
-from app.nodes import CONTROL_NODES, REQUIRED, SUBTREE_DOC, SUBTREE_TAG
-from app.values import KINDS, PARAM_TYPES
+from app.trees.nodes import CONTROL_NODES, REQUIRED, SUBTREE_DOC, SUBTREE_TAG
+from app.trees.values import KINDS, PARAM_TYPES
 from hal.backends import BACKENDS
 from hal.sim.faults import KINDS as FAULT_KINDS
 from skills.base import skill_types

@@ -14,9 +14,9 @@ import py_trees
 from py_trees.common import ParallelPolicy
 from py_trees.ports_utils import sanitize_name_for_blackboard_use
 
-from app.decorators import CountingParallel, Delay, SequenceKeepingPlace, Timeout
-from app.nodes import SUBTREE_TAG
-from app.tree_spec import KeyRef, NodeSpec
+from app.trees.decorators import CountingParallel, Delay, SequenceKeepingPlace, Timeout
+from app.trees.nodes import SUBTREE_TAG
+from app.trees.spec import KeyRef, NodeSpec
 from skills.base import skill_types
 from skills.basic import COMPARISONS
 from skills.context import Context

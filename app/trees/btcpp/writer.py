@@ -17,10 +17,10 @@ import xml.etree.ElementTree as ET
 from pathlib import Path
 from typing import Any
 
-from app.btcpp import catalog
-from app.nodes import CONTROL_NODES, NAME_KEY, SUBTREE_TAG
-from app.tree_spec import Param
-from app.values import KEY_REF, PARAM_REF, declare_params
+from app.trees.btcpp import catalog
+from app.trees.nodes import CONTROL_NODES, NAME_KEY, SUBTREE_TAG
+from app.trees.spec import Param
+from app.trees.values import KEY_REF, PARAM_REF, declare_params
 from skills.base import Skill, skill_types
 from skills.ports import text_value, type_name
 from world.diagnostics import Diagnostics
@@ -239,7 +239,7 @@ def skill_ports(cls: type[Skill]) -> list[Model]:
 
 def tree_to_xml(path: str | Path) -> str:
     """The tree file `path` (checked first: raise LoadError) as a BT.CPP v4 XML document."""
-    from app.tree_loader import load_tree
+    from app.trees.loader import load_tree
 
     load_tree(path, placeholders=True)
     writer = TreeWriter()

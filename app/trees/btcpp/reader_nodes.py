@@ -2,26 +2,27 @@
 
 from __future__ import annotations
 
+import re
 from typing import TYPE_CHECKING, Any
 
-from app.btcpp import catalog
-from app.btcpp.xml_source import Element, Pos
-from app.nodes import NAME_KEY
+from app.trees.btcpp import catalog
+from app.trees.btcpp.xml_source import Element, Pos
+from app.trees.nodes import NAME_KEY
+from app.trees.source import ylist, ymap
 from skills.ports import TextLiteral, coerce_literal
 from world.diagnostics import nearest
 from world.yaml_source import YMap
 
 if TYPE_CHECKING:
-    from app.btcpp.reader import XmlTrees
+    from app.trees.btcpp.reader import XmlTrees
 
+CONDITION = re.compile(r"\s*(!?)\s*\{?(@?[A-Za-z_][A-Za-z0-9_]*)\}?\s*(?:(==|!=|<=|>=|<|>)\s*(.+?))?\s*")
 EXPLICIT = ("Action", "Condition", "Control", "Decorator", "SubTree")  # <Action ID="Say"/>, the v3 spelling
 
 
 def convert_node(doc: "XmlTrees", el: Element, file: str, params: dict[str, Any]) -> YMap | None:
     """The node `el` as tree data, wrapped in a guard when it has `_while`; None (reported) when it
     cannot be read."""
-    from app.btcpp.reader import ymap
-
     attrs = dict(el.attrs)
     node_id = attrs.pop("ID", "") if el.tag in EXPLICIT else el.tag
     if el.tag in EXPLICIT and not node_id:
@@ -49,8 +50,6 @@ def convert_node(doc: "XmlTrees", el: Element, file: str, params: dict[str, Any]
 
 def _convert(doc: "XmlTrees", el: Element, node_id: str, attrs: dict[str, str], file: str,
              params: dict[str, Any]) -> YMap | None:
-    from app.btcpp.reader import ylist, ymap
-
     name = attrs.pop(NAME_KEY, "").strip()
     head = [(NAME_KEY, "_".join(name.split()), el.where(NAME_KEY))] if name else []
     if node_id in catalog.REFUSED:
@@ -144,7 +143,7 @@ def _scaled(doc: "XmlTrees", node_id: str, port: str, text: str, per: int, pos: 
 
 def _parallel(doc: "XmlTrees", el: Element, attrs: dict[str, str], children: int, file: str) -> dict | None:
     """Our policies all and one where the counts say that, else policy count with BT.CPP's counts."""
-    from app.decorators import threshold
+    from app.trees.decorators import threshold
 
     _no_ports(doc, el, "Parallel", attrs, ("success_count", "failure_count"), file)
     counts = {}
@@ -167,8 +166,6 @@ def _guard_value(doc: "XmlTrees", port: str, text: str, params: dict[str, Any]) 
 
 
 def _condition(doc: "XmlTrees", text: str, pos: Pos, file: str, params: dict[str, Any]) -> YMap | None:
-    from app.btcpp.reader import CONDITION, ymap
-
     match = CONDITION.fullmatch(text)
     if match is None or (match.group(1) and match.group(3)):
         doc.problem(file, pos, f"_while=\"{text}\" is not read here: only one blackboard entry, alone, negated "
@@ -184,8 +181,6 @@ def _condition(doc: "XmlTrees", text: str, pos: Pos, file: str, params: dict[str
 
 def _subtree(doc: "XmlTrees", el: Element, attrs: dict[str, str], head: list, file: str,
              params: dict[str, Any]) -> YMap | None:
-    from app.btcpp.reader import ymap
-
     called = attrs.pop("ID", "") or el.attrs.get("ID", "")
     if called not in doc.trees:
         doc.problem(file, el.where("ID"), f"SubTree ID '{called}' names no tree{nearest(called, doc.trees)}")

@@ -12,9 +12,9 @@ from typing import Any
 
 import yaml
 
-from app.btcpp.reader import XmlTrees
-from app.nodes import CONTROL_NODES, SUBTREE_TAG
-from app.values import KEY_REF, KINDS, PARAM_REF, PARAM_TYPES
+from app.trees.btcpp.reader import XmlTrees
+from app.trees.nodes import CONTROL_NODES, SUBTREE_TAG
+from app.trees.values import KEY_REF, KINDS, PARAM_REF, PARAM_TYPES
 from skills.base import skill_types
 from skills.ports import TextLiteral, coerce_literal
 
@@ -100,7 +100,7 @@ class _Exporter:
 def xml_to_yaml(path: str | Path) -> dict[str, str]:
     """The main tree of the XML file and every tree it uses, as YAML text by file name
     (`ID.yaml`, the main tree first). The file is checked first: raise LoadError."""
-    from app.tree_loader import load_tree
+    from app.trees.loader import load_tree
 
     load_tree(path, placeholders=True)
     doc = XmlTrees(Path(path))
