@@ -237,10 +237,10 @@ def _run(args: argparse.Namespace) -> int:
 
 
 def _run_mission(args: argparse.Namespace, stop: StopRequest, restore: Callable[[], None]) -> int:
-    from app.examples import mission_path
-    from app.mission import load_mission, parse_overrides
-    from app.progress import StatusLine
-    from app.runner import MissionAborted, Runner
+    from app.run.examples import mission_path
+    from app.run.mission import load_mission, parse_overrides
+    from app.run.progress import StatusLine
+    from app.run.runner import MissionAborted, Runner
     from hal.interfaces import BackendError
     from hal.sim.world import SimulationError
     from world.render import output_problem
@@ -269,7 +269,7 @@ def _run_mission(args: argparse.Namespace, stop: StopRequest, restore: Callable[
         mission.world = {**mission.world, "activities": {"every": 20.0}}
     resume = None
     if args.resume:
-        from app.journal import Journal
+        from app.run.journal import Journal
 
         resume = Journal.load(args.resume)
         why = resume.differs(str(Path(mission.file).resolve()), mission.seed, dict(mission.params), mission.building)
@@ -303,14 +303,14 @@ def _run_mission(args: argparse.Namespace, stop: StopRequest, restore: Callable[
         after = [status.tick]
         recording = None
         if args.mcap:
-            from app.mcap_log import McapLog
+            from app.run.mcap_log import McapLog
 
             Path(args.mcap).parent.mkdir(parents=True, exist_ok=True)
             recording = McapLog(args.mcap, runner)
             after.append(recording.tick)
         people_log = None
         if args.record_people:
-            from app.people_log import PeopleLog
+            from app.run.people_log import PeopleLog
 
             people_log = PeopleLog(args.record_people, runner)
             after.append(people_log.tick)
@@ -372,7 +372,7 @@ def _run_mission(args: argparse.Namespace, stop: StopRequest, restore: Callable[
               f"{result.time:.1f} s of mission time" + (f" in this part, resumed at {resumed_at:.1f} s" if resumed_at else ""))
         print("\n".join(runner.summary.lines(result.time, wall, width=shutil.get_terminal_size((100, 24)).columns)))
     if args.plot:
-        from app.route_plot import plot_route
+        from app.run.route_plot import plot_route
 
         plot_route(runner.context.building, runner.summary.route, runner.summary.asked, args.plot)
         if args.summary != "json":
@@ -387,7 +387,7 @@ def _run_mission(args: argparse.Namespace, stop: StopRequest, restore: Callable[
 def _examples(args: argparse.Namespace) -> int:
     import textwrap
 
-    from app.examples import describe, example_missions, missions_folder, trees_folder
+    from app.run.examples import describe, example_missions, missions_folder, trees_folder
 
     width = shutil.get_terminal_size((100, 24)).columns
     print(f"example missions ({missions_folder()}):")

@@ -139,10 +139,10 @@ def _serve(args: argparse.Namespace) -> int:
 def _submit(args: argparse.Namespace) -> int:
     import secrets
 
-    from app.examples import mission_path
     from app.fleet import contract
     from app.fleet.link import Link
-    from app.mission import load_mission, parse_overrides
+    from app.run.examples import mission_path
+    from app.run.mission import load_mission, parse_overrides
 
     load_mission(mission_path(args.mission), parse_overrides(args.overrides))  # a mistake is found here, not by a robot
     broker, password = _credentials(args, "submit")

@@ -29,8 +29,8 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
 
 
 def sim(args: argparse.Namespace) -> int:
-    from app.examples import mission_path
-    from app.mission import building_of, load_mission, start_pose
+    from app.run.examples import mission_path
+    from app.run.mission import building_of, load_mission, start_pose
     from hal.ros import RosUnavailable, reach_ros
     from world.loader import load_building
 
@@ -84,7 +84,7 @@ def sim(args: argparse.Namespace) -> int:
 def robot_at(text: str, building: Building, robots: int) -> tuple[str, Pose2D]:
     """NAME@LOCATION -> (name, pose at the location's centre); NAME@X,Y,THETA[,FLOOR] -> that pose;
     NAME alone: at the charger (one robot only)."""
-    from app.mission import start_pose
+    from app.run.mission import start_pose
     from world.diagnostics import choices
 
     name, _, location = text.partition("@")

@@ -56,7 +56,7 @@ def add_parsers(sub: argparse._SubParsersAction) -> None:
 
 
 def sweep(args: argparse.Namespace) -> int:
-    from app.mission import parse_overrides
+    from app.run.mission import parse_overrides
     from app.sweep.mission_run import RunTask, run_mission
     from app.sweep.plan import Sweep, check, parse_grid, parse_seeds, runs
     from app.sweep.pool import Job, PoolError, RayPool, reachable, shipped

@@ -28,7 +28,7 @@ def yaml_files(paths: list[str]) -> tuple[list[Path], list[Diagnostic]]:
 
 def validate_file(path: Path) -> None:
     """Check one file as a tree (it has `root:`) or as a mission; raise LoadError."""
-    from app.mission import load_mission
+    from app.run.mission import load_mission
     from app.trees.loader import load_tree
     from app.trees.source import is_xml
     from world.yaml_source import YMap, load_yaml
@@ -98,7 +98,8 @@ def skills(args: argparse.Namespace) -> int:
 
 
 def schema(args: argparse.Namespace) -> int:
-    from app.trees.schema import mission_schema, tree_schema
+    from app.run.mission_schema import mission_schema
+    from app.trees.schema import tree_schema
 
     if args.out:
         out = Path(args.out)
@@ -112,8 +113,8 @@ def schema(args: argparse.Namespace) -> int:
 
 
 def replay(args: argparse.Namespace) -> int:
+    from app.run.trace import Trace, read_records
     from app.trees.render import DrawnNode, unicode
-    from app.trace import Trace, read_records
 
     records, problems = read_records(args.trace)  # as far as it is good, as bwi view --replay reads it
     for problem in problems:
@@ -133,9 +134,9 @@ def replay(args: argparse.Namespace) -> int:
 
 
 def render(args: argparse.Namespace) -> int:
-    from app.mission import parse_overrides
-    from app.trees.render import FORMATS, from_spec
+    from app.run.mission import parse_overrides
     from app.trees.loader import load_tree
+    from app.trees.render import FORMATS, from_spec
 
     tree = load_tree(args.tree, parse_overrides(args.overrides), placeholders=True)
     text = FORMATS[args.format](from_spec(tree.root))

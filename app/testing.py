@@ -18,9 +18,9 @@ from __future__ import annotations
 from pathlib import Path
 from typing import Any
 
-from app.mission import DEFAULT_BUILDING, Limits, Mission, RobotSpec, load_mission, start_pose
-from app.runner import Runner, RunResult
-from app.trace import Trace
+from app.run.mission import DEFAULT_BUILDING, Limits, Mission, RobotSpec, load_mission, start_pose
+from app.run.runner import Runner, RunResult
+from app.run.trace import Trace
 from app.trees.loader import load_tree, load_tree_text
 from hal.interfaces import Pose2D
 from world.loader import load_building

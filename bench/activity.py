@@ -49,9 +49,9 @@ ROOT = Path(__file__).resolve().parents[1]
 
 def record(seed: int, seconds: float, every: float, folder: Path) -> int:
     """One seed's patrol with people doing things, its detections saved in `folder`."""
-    from app.mission import load_mission
-    from app.people_log import PeopleLog
-    from app.runner import Runner
+    from app.run.mission import load_mission
+    from app.run.people_log import PeopleLog
+    from app.run.runner import Runner
 
     mission = load_mission(ROOT / "missions" / "patrol.yaml", {"rounds": 0, "for_seconds": seconds,
                                                                "activity_model": "none"}, seed=seed)

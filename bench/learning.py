@@ -30,8 +30,8 @@ from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
-from app.mission import load_mission  # noqa: E402
-from app.runner import Runner  # noqa: E402
+from app.run.mission import load_mission  # noqa: E402
+from app.run.runner import Runner  # noqa: E402
 from app.sweep.pool import map_jobs  # noqa: E402
 from app.trees.loader import load_tree_text  # noqa: E402
 

@@ -52,7 +52,7 @@ def spread(values: list[float]) -> str:
 def connect(master, building):
     for key in ("ROS_MASTER_URI", "ROS_HOSTNAME", "ROS_HOME"):
         os.environ[key] = master.env[key]
-    from app.mission import start_pose
+    from app.run.mission import start_pose
     from hal.ros.backend import RosBackend
     from hal.ros.config import RosConfig
 

@@ -50,9 +50,9 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 from bench_data import data_file  # noqa: E402  (bench/, beside this script)
 
-from app.beliefs import fault_data  # noqa: E402
-from app.mission import load_mission  # noqa: E402
-from app.runner import Runner  # noqa: E402
+from app.run.beliefs import fault_data  # noqa: E402
+from app.run.mission import load_mission  # noqa: E402
+from app.run.runner import Runner  # noqa: E402
 from hal.sim.faults import Fault, make_fault  # noqa: E402
 from hal.sim.safety import SafetyWatch  # noqa: E402
 from world.loader import load_building  # noqa: E402

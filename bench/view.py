@@ -50,8 +50,8 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 from playwright.sync_api import sync_playwright  # noqa: E402
 
-from app.mission import load_mission  # noqa: E402
-from app.runner import Runner  # noqa: E402
+from app.run.mission import load_mission  # noqa: E402
+from app.run.runner import Runner  # noqa: E402
 from app.view.live import LiveFeed, Watched  # noqa: E402
 from app.view.server import ViewServer  # noqa: E402
 

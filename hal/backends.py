@@ -3,7 +3,7 @@ as (name, start pose), seed, emit, gui, world) -> Backend. `world` is the missio
 (doors: {door: open}, people_at: {person: location}, battery, error_rate, misheard, misplaced, colleagues, interactive,
 activities: {every, kinds, scenes: [[at, kind]]}, faults: [{kind, at, robot, args}]):
 how a simulated world differs from the building's defaults; a real robot's backend ignores it. (`speech`
-is the app's: it wraps any backend's voice, app/runner.py.) No backend here imports dialog or
+is the app's: it wraps any backend's voice, app/run/runner.py.) No backend here imports dialog or
 perception: they sit above the HAL."""
 
 from __future__ import annotations

@@ -61,7 +61,7 @@ class Context:
     shortfalls: list[str] = field(default_factory=list)  # what was asked and not done (fell_short)
     lexicon: Any = None  # what dialogs learned this run, when it is kept nowhere else (skills/language.py)
     gauge: BatteryGauge = field(default_factory=BatteryGauge)  # battery readings checked (perception/battery.py)
-    checkpoint: Callable[[], None] = _unkept  # write what the run knows to its journal, if any (app/journal.py)
+    checkpoint: Callable[[], None] = _unkept  # write what the run knows to its journal, if any (app/run/journal.py)
     # Ctrl-C, as a request: long work inside a tick looks at it between its steps (world/stop.py).
     stop: StopRequest = field(default_factory=StopRequest)
 

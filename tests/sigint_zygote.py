@@ -32,8 +32,8 @@ def _warm() -> None:
     import numpy as np
 
     import app.cli
-    import app.progress  # noqa: F401
-    import app.runner  # noqa: F401
+    import app.run.progress  # noqa: F401
+    import app.run.runner  # noqa: F401
     import hal.sim.robot  # noqa: F401
     import skills.shopping  # noqa: F401
     import world.render  # noqa: F401
@@ -58,7 +58,7 @@ def _threads() -> int:
 
 def _child(trial: dict) -> None:
     from app.cli import main
-    from app.runner import Runner
+    from app.run.runner import Runner
 
     log = os.open(trial["log"], os.O_WRONLY | os.O_CREAT | os.O_TRUNC, 0o644)
     os.dup2(log, 1)

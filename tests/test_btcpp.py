@@ -9,11 +9,11 @@ from pathlib import Path
 
 import pytest
 
+from app.run.mission import load_mission
+from app.run.runner import Runner
+from app.testing import run_tree
 from app.trees.btcpp.to_yaml import xml_to_yaml
 from app.trees.btcpp.writer import skills_model, tree_to_xml
-from app.mission import load_mission
-from app.runner import Runner
-from app.testing import run_tree
 from app.trees.loader import load_tree
 from skills.base import skill_types
 from tests.btcpp_check import problems

@@ -17,10 +17,9 @@ from pathlib import Path
 
 import pytest
 
-from app.cli import main
 from app.interrupt import ctrl_c_requesting
 from world.search import Budget, Search
-from world.stop import StopRequest, Stopped
+from world.stop import Stopped, StopRequest
 
 ROOT = Path(__file__).resolve().parents[1]
 TRIALS = 200
@@ -173,8 +172,8 @@ def test_ctrl_c_cancels_a_clingo_solve_under_way_through_its_handle():
 
 
 def test_a_planner_call_after_the_stop_reports_it_was_stopped():
-    from app.mission import load_mission
-    from app.runner import Runner
+    from app.run.mission import load_mission
+    from app.run.runner import Runner
 
     stop = StopRequest()
     runner = Runner(load_mission(ROOT / "missions" / "delivery.yaml"), stop=stop)

@@ -3,7 +3,7 @@ checkout; `bwi data` says where and clears it."""
 
 
 from app.cli import main
-from app.progress import StatusLine
+from app.run.progress import StatusLine
 from dialog.pomdp import Model, solve
 from world.storage import data_dir
 

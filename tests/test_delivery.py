@@ -100,7 +100,7 @@ def test_ctrl_c_during_a_delivery_stops_the_robot_writes_the_trace_and_exits_130
     import json
 
     from app.cli import main
-    from app.runner import Runner
+    from app.run.runner import Runner
 
     real_step = Runner.tick
 

@@ -8,9 +8,9 @@ from pathlib import Path
 
 import pytest
 
-from app.mission import load_mission
-from app.runner import Runner
-from app.trace import Trace
+from app.run.mission import load_mission
+from app.run.runner import Runner
+from app.run.trace import Trace
 from hal.sim.faults import FaultError, parse_fault
 from hal.sim.safety import Safety, SafetyWatch
 from tests.conftest import data_set

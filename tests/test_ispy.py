@@ -8,7 +8,7 @@ import shutil
 import numpy as np
 import pytest
 
-from app.mission import load_mission
+from app.run.mission import load_mission
 from dialog.grounding.classifiers import WordClassifiers, _kappa
 from dialog.grounding.dataset import CONTEXTS, VISION, Context, DatasetError, load_dataset
 from dialog.grounding.evaluation import expected_guesses, guesses_by_fold, leave_one_object_out

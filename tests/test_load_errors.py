@@ -2,7 +2,7 @@
 
 import pytest
 
-from app.mission import load_mission
+from app.run.mission import load_mission
 from app.trees.loader import load_tree, load_tree_text
 from world.diagnostics import LoadError
 

@@ -6,9 +6,9 @@ import yaml
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from app.mission import load_mission
-from app.trees.nodes import CONTROL_NODES
+from app.run.mission import load_mission
 from app.trees.loader import load_tree_text
+from app.trees.nodes import CONTROL_NODES
 from skills.base import skill_types
 from world.diagnostics import LoadError
 

@@ -5,8 +5,8 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from app.mission import load_mission
-from app.runner import Runner
+from app.run.mission import load_mission
+from app.run.runner import Runner
 
 LAB = Path(__file__).parent / "contract" / "lab.yaml"
 TREE = """tree: handle

@@ -8,7 +8,7 @@ from mcap.reader import make_reader
 from mcap_protobuf.decoder import DecoderFactory
 
 from app.cli import main
-from app.trace import Trace
+from app.run.trace import Trace
 from app.view.replay import read_recording
 from world.loader import load_building
 

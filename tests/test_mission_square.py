@@ -2,8 +2,8 @@
 
 import math
 
-from app.mission import load_mission
-from app.runner import Runner
+from app.run.mission import load_mission
+from app.run.runner import Runner
 
 ROOT = "square/sequence"
 LAP = f"{ROOT}/laps/lap"

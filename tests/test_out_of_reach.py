@@ -6,8 +6,8 @@ from pathlib import Path
 
 import pytest
 
-from app.mission import load_mission
-from app.runner import Runner
+from app.run.mission import load_mission
+from app.run.runner import Runner
 from skills.patrol import patrol_doors
 from tests.conftest import data_set
 

@@ -4,8 +4,8 @@ with what it left undone and why; a robot nobody placed starts somewhere sensibl
 import json
 
 from app.cli import main
-from app.mission import load_mission
-from app.runner import Runner
+from app.run.mission import load_mission
+from app.run.runner import Runner
 from world.loader import load_building
 
 PATROL_LOCKED = """mission: patrol_locked

@@ -121,7 +121,7 @@ def test_nobody_behind_a_closed_door_answers():
 
 
 def test_colleagues_and_the_recognizer_are_set_in_the_mission_and_checked(write):
-    from app.mission import load_mission
+    from app.run.mission import load_mission
     from world.diagnostics import LoadError
 
     head = f"tree: {Path(__file__).parents[1] / 'trees' / 'deliver.yaml'}\nparams: {{person: alice, item: tea}}\n"

@@ -83,7 +83,7 @@ def test_ask_takes_one_of_the_choices_from_a_scripted_answer():
 root:
   ask: {question: "Coffee or tea?", choices: [coffee, tea], answer: "{answer}"}
 """
-    from app.runner import Runner
+    from app.run.runner import Runner
     from app.testing import tree_mission
 
     runner = Runner(tree_mission(tree, building=FIGURE4, start=Pose2D(2.5, 4.5, 0.0, "1")))

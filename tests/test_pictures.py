@@ -118,7 +118,7 @@ def test_labels_of_the_gdc_mostly_keep_clear_and_the_picture_is_large_enough(tmp
 
 @pytest.mark.parametrize("questions", [1, 7])
 def test_the_questions_under_a_route_keep_clear_of_the_legend_and_the_maps(tmp_path, questions):
-    from app.route_plot import plot_route
+    from app.run.route_plot import plot_route
 
     building = load_building("default")
     route = [("1", 23.0 + 0.5 * i, 10.5) for i in range(12)] + [("2", 23.0, 10.5 + 0.5 * i) for i in range(6)]

@@ -5,8 +5,8 @@ from pathlib import Path
 
 import pytest
 
-from app.mission import load_mission
-from app.runner import Runner
+from app.run.mission import load_mission
+from app.run.runner import Runner
 from app.testing import run_mission, run_tree
 from world.diagnostics import LoadError
 

@@ -8,7 +8,7 @@ import io
 
 import pytest
 
-from app.progress import StatusLine, asked_whom
+from app.run.progress import StatusLine, asked_whom
 from hal.interfaces import Hypothesis, Pose2D, Question
 from hal.keyboard import Keyboard
 from hal.sim import SimBackend, SimConfig

@@ -2,8 +2,8 @@
 entry point (tests/test_install.py), are used in trees like the built-in ones."""
 
 from app.cli import main
-from app.mission import load_mission
-from app.runner import Runner
+from app.run.mission import load_mission
+from app.run.runner import Runner
 from world.diagnostics import LoadError
 
 SKILL = '''

@@ -152,8 +152,8 @@ def test_a_damaged_lexicon_and_i_spy_words(lexicon, words, tmp_path):
 
 
 def test_a_learning_mission_puts_unreadable_values_aside_and_says_so(tmp_path):
-    from app.mission import load_mission
-    from app.runner import Runner
+    from app.run.mission import load_mission
+    from app.run.runner import Runner
     from world.sarsa import values_file
 
     mission = load_mission(REPO / "missions" / "learn_mail.yaml", overrides={"values": str(tmp_path)})
@@ -178,8 +178,8 @@ def test_a_mission_whose_learned_costs_are_damaged_is_refused_with_where(write, 
 
 
 def _journal_text() -> str:
-    from app.journal import Journal
-    from app.summary import Exchange, Summary
+    from app.run.journal import Journal
+    from app.run.summary import Exchange, Summary
     from hal.interfaces import Pose2D
 
     kb = KnowledgeBase({"loc(l1_cor)", "served(alice,coffee)"}, notinside={("bob", "l1_110")},
@@ -197,8 +197,8 @@ JOURNAL = _journal_text()
 @FUZZ
 @given(text=mutated(JOURNAL))
 def test_a_damaged_journal(text, tmp_path):
-    from app.journal import Journal
-    from app.summary import Summary
+    from app.run.journal import Journal
+    from app.run.summary import Summary
 
     def resume(path: Path) -> None:
         journal = Journal.load(path)

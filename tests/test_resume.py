@@ -11,7 +11,7 @@ from pathlib import Path
 
 import pytest
 
-from app.trace import Trace
+from app.run.trace import Trace
 from world.knowledge import KnowledgeBase
 
 ROOT = Path(__file__).parents[1]

@@ -110,7 +110,7 @@ def test_a_floor_map_is_laid_out_as_map_server_lays_it():
 def test_the_mission_schema_knows_every_ros_option():
     from dataclasses import fields
 
-    from app.trees.schema import _ros_options
+    from app.run.mission_schema import _ros_options
     from hal.ros.config import FRAMES, TOPICS, RosConfig
 
     options = _ros_options()["properties"]

@@ -12,7 +12,7 @@ import sys
 
 import pytest
 
-from app.trace import Trace
+from app.run.trace import Trace
 from tests.conftest import REPO
 from tests.ros_support import ros_or_skip, serve, start_master, stop, wait_until
 

@@ -8,9 +8,9 @@ import cv2
 import pytest
 
 from app.cli import main
-from app.mission import load_mission
-from app.progress import StatusLine
-from app.runner import Runner
+from app.run.mission import load_mission
+from app.run.progress import StatusLine
+from app.run.runner import Runner
 from hal.interfaces import Pose2D
 from hal.sim.battery import BatteryModel, SimBattery
 from tests.conftest import data_set

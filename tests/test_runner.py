@@ -3,8 +3,8 @@
 import pytest
 from py_trees.common import Status
 
-from app.mission import Limits
-from app.runner import MissionAborted, Runner
+from app.run.mission import Limits
+from app.run.runner import MissionAborted, Runner
 from app.testing import run_mission, tree_mission
 from skills.base import Skill
 from skills.ports import PortInformation
@@ -103,7 +103,7 @@ def test_same_mission_and_seed_give_the_same_trace(repo, tmp_path):
     for i in range(2):
         path = tmp_path / f"{i}.jsonl"
         with open(path, "w") as f:
-            from app.mission import load_mission
+            from app.run.mission import load_mission
 
             Runner(load_mission(repo / "missions/square.yaml", seed=7), trace_stream=f).run()
         traces.append(path.read_bytes())
@@ -129,7 +129,7 @@ def test_two_runs_ticked_in_turn_in_one_process_each_give_the_trace_they_give_al
     """py_trees' blackboard is one per process: each runner keeps its own keys (a fleet's robots)."""
     import io
 
-    from app.mission import load_mission
+    from app.run.mission import load_mission
 
     def run(*runners):
         while not all(r.lifecycle.finished for r in runners):

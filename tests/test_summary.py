@@ -5,9 +5,9 @@ import json
 import math
 
 from app.cli import main
-from app.mission import load_mission
-from app.runner import Runner
-from app.summary import Summary
+from app.run.mission import load_mission
+from app.run.runner import Runner
+from app.run.summary import Summary
 
 
 def test_the_summary_lists_everything_wrapped():

@@ -4,9 +4,9 @@ import json
 
 import pytest
 
-from app.runner import Runner
+from app.run.runner import Runner
+from app.run.trace import Trace
 from app.testing import run_tree, tree_mission
-from app.trace import Trace
 
 TREE = """
 root:

@@ -12,10 +12,10 @@ import aiohttp
 import pytest
 
 from app.cli import main
-from app.mission import load_mission
-from app.runner import Runner
+from app.run.mission import load_mission
+from app.run.runner import Runner
+from app.run.trace import Trace
 from app.testing import tree_mission
-from app.trace import Trace
 from app.view.live import LiveFeed, Watched
 from app.view.replay import read_recording
 from app.view.server import ViewError, ViewServer, is_loopback, new_token

@@ -21,7 +21,7 @@ from pathlib import Path
 import pytest
 
 from app.cli import main
-from app.trace import Trace
+from app.run.trace import Trace
 
 sync_api = pytest.importorskip("playwright.sync_api")
 CHROMIUM = shutil.which("chromium") or "/usr/bin/chromium"
@@ -220,7 +220,7 @@ def test_the_touchscreen_shows_the_picture_the_robot_shows(browser, repo, tmp_pa
     import cv2
     import numpy as np
 
-    from app.runner import Runner
+    from app.run.runner import Runner
     from app.testing import tree_mission
 
     picture, trace_file = tmp_path / "map.png", tmp_path / "shown.jsonl"

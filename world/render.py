@@ -2,7 +2,7 @@
 a legend and a scale bar, written as PNG, SVG or PDF (matplotlib, without pyplot's global state).
 
 `floor_figure` draws floors stacked top to bottom and hands back the axes of each, so that other
-pictures (the route of a run, app/route_plot.py) draw on the same maps. Labels are placed by
+pictures (the route of a run, app/run/route_plot.py) draw on the same maps. Labels are placed by
 `world.labels` so that they do not cover each other.
 """
 

@@ -17,13 +17,13 @@ from collections.abc import Callable
 from dataclasses import dataclass, replace
 from typing import Any
 
-from app.examples import mission_path
 from app.fleet import contract
 from app.fleet.bidding import Estimate, goals_of, plan_cost, pose_of, task_cost
 from app.fleet.contract import Message
 from app.fleet.link import Link, Will
-from app.mission import RobotSpec, building_of, load_mission
-from app.runner import Runner
+from app.run.examples import mission_path
+from app.run.mission import RobotSpec, building_of, load_mission
+from app.run.runner import Runner
 from hal.clock import Pacer
 from hal.interfaces import Backend, Pose2D
 from world.diagnostics import LoadError

@@ -14,9 +14,9 @@ import copy
 from dataclasses import dataclass
 from typing import Any
 
-from app.examples import mission_path
-from app.mission import Mission, building_of, load_mission
-from app.runner import PLANNER_CONFLICTS, knowledge_at
+from app.run.examples import mission_path
+from app.run.mission import Mission, building_of, load_mission
+from app.run.runner import PLANNER_CONFLICTS, knowledge_at
 from hal.interfaces import Pose2D
 from world.building import Building
 from world.diagnostics import LoadError

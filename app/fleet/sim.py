@@ -29,9 +29,9 @@ import numpy as np
 from app.fleet import contract
 from app.fleet.agent import Agent
 from app.fleet.link import Link
-from app.mission import start_pose
-from app.runner import Runner
-from app.trace import TraceRecorder
+from app.run.mission import start_pose
+from app.run.runner import Runner
+from app.run.trace import TraceRecorder
 from app.view.live import Watched
 from hal.clock import Pacer
 from hal.interfaces import Pose2D

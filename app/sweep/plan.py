@@ -16,7 +16,7 @@ from dataclasses import asdict, dataclass, field
 from pathlib import Path
 from typing import Any
 
-from app.mission import COMMAND_LINE, load_mission
+from app.run.mission import COMMAND_LINE, load_mission
 from world.diagnostics import Diagnostic, LoadError
 from world.loader import shipped_buildings
 from world.yaml_source import read_scalar
@@ -122,7 +122,7 @@ def runs(sweep: Sweep) -> list[Run]:
 def load_arguments(sweep: Sweep, params: dict[str, Any], seed: int | None, base: Path) -> dict[str, Any]:
     """The keyword arguments of `load_mission` for one run, paths made absolute against `base` (the
     folder the sweep was started from, or the worker's copy of it)."""
-    from app.examples import mission_path
+    from app.run.examples import mission_path
 
     def absolute(path: str | None) -> str | None:
         return None if path is None else str(base / path)

@@ -19,7 +19,7 @@ import json
 from pathlib import Path
 from typing import Any
 
-from app.mission import COMMAND_LINE
+from app.run.mission import COMMAND_LINE
 from app.sweep.plan import Run, Sweep
 from app.sweep.pool import Outcome
 from world.diagnostics import Diagnostic, LoadError

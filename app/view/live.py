@@ -16,8 +16,8 @@ from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Any
 
-from app.runner import Runner
-from app.trace import TraceRecorder
+from app.run.runner import Runner
+from app.run.trace import TraceRecorder
 from app.view.scene import Scene, scan_points, scene_of, shown_pictures
 from hal.interfaces import Robot
 from hal.keyboard import Asking, Keyboard

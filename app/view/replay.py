@@ -18,7 +18,7 @@ from typing import Any
 
 import numpy as np
 
-from app.trace import Trace, check_header, read_records
+from app.run.trace import Trace, check_header, read_records
 from app.view.scene import Scene, grid_scene, scan_points, scene_of, shown_pictures
 from world.building import Building
 from world.diagnostics import Diagnostic, LoadError

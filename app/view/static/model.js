@@ -1,5 +1,5 @@
 // The run as the page knows it: the state after some tick, built by applying trace records in
-// order (app/trace.py says what a record holds). The live page and the replay share it, so what
+// order (app/run/trace.py says what a record holds). The live page and the replay share it, so what
 // they show at tick N is what the trace says about tick N.
 "use strict";
 

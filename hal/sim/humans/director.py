@@ -1,7 +1,7 @@
 """Who does what around the robot, when: scenes of the ten activities played by actors near the
 first robot, at random (every so many seconds, by weights) or as a mission scripts them.
 
-A mission's `world: activities:` says it (app/beliefs.py reads it):
+A mission's `world: activities:` says it (app/run/beliefs.py reads it):
 
     activities: {every: 20}                              # a scene about every 20 s, the default mix
     activities: {every: 15, kinds: {wave: 2, sit: 1}}    # only these, by these weights

@@ -24,7 +24,7 @@ from dataclasses import asdict, dataclass, field
 from pathlib import Path
 from typing import Any
 
-from app.summary import Exchange, Summary
+from app.run.summary import Exchange, Summary
 from hal.interfaces import Pose2D
 from world.diagnostics import Diagnostic, LoadError
 from world.knowledge import KnowledgeBase

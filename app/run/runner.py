@@ -24,13 +24,13 @@ import numpy as np
 import py_trees
 from py_trees.common import Status
 
-from app.blackboard_space import BlackboardSpace
+from app.run.blackboard_space import BlackboardSpace
+from app.run.journal import Journal
+from app.run.lifecycle import Lifecycle
+from app.run.mission import Mission, building_of
+from app.run.summary import Summary
+from app.run.trace import Trace, TraceRecorder
 from app.trees.builder import Built, build
-from app.journal import Journal
-from app.lifecycle import Lifecycle
-from app.mission import Mission, building_of
-from app.summary import Summary
-from app.trace import Trace, TraceRecorder
 from hal.backends import BACKENDS
 from hal.clock import Clock, SimClock
 from hal.interfaces import Backend, Navigator, Pose2D, Robot
@@ -121,7 +121,7 @@ class Runner:
         self.stop = stop or StopRequest()
         self.blackboard_space = BlackboardSpace()  # this run's keys only, whatever else runs in the process
         self.blackboard_space.install()
-        if resume is not None:  # where the robots were, and the faults still to come (app/journal.py)
+        if resume is not None:  # where the robots were, and the faults still to come (app/run/journal.py)
             mission = replace(mission, robots=[replace(r, start=resume.pose(r.name) or r.start, placed="")
                                                for r in mission.robots],
                               world={**mission.world, "faults": resume.faults_still_to_come(
@@ -316,7 +316,7 @@ class Runner:
             self.lifecycle.fail(reason=f"limit reached: {which}")
 
     def checkpoint(self) -> None:
-        """Write the journal, if this run keeps one: what it knows now, atomically (app/journal.py)."""
+        """Write the journal, if this run keeps one: what it knows now, atomically (app/run/journal.py)."""
         if self.journal is None or self._journal_path is None:
             return
         world = getattr(self.backend, "world", None)

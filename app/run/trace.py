@@ -80,7 +80,7 @@ class TraceRecorder:
     def __init__(self, nodes: list[tuple[str, py_trees.behaviour.Behaviour]],
                  stream: IO[str] | None = None, keep: bool = True, storage: dict[str, Any] | None = None):
         self._nodes = nodes
-        self._storage = storage  # the run's blackboard (app.blackboard_space); None: py_trees' current one
+        self._storage = storage  # the run's blackboard (app.run.blackboard_space); None: py_trees' current one
         self._last = {path: py_trees.common.Status.INVALID for path, _ in nodes}
         self._stream = stream
         self._keep = keep

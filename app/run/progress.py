@@ -16,7 +16,7 @@ from typing import Any
 from py_trees.common import Status
 from rich.markup import escape
 
-from app.summary import ASKING
+from app.run.summary import ASKING
 from world.spoken import spoken_name
 
 REFRESH = 0.25  # seconds of wall time between redraws

@@ -8,9 +8,9 @@
       - name: bwibot
         start: {x: 0.0, y: 0.0, theta: 0.0, floor: "1"}
     modules: [mylab.skills]    # Python modules (or .py files beside the mission) to import for their skills
-    knowledge: {unknown: [dan]}  # what the robot is told (app/beliefs.py)
+    knowledge: {unknown: [dan]}  # what the robot is told (app/run/beliefs.py)
     actions: {approach: approach_door door}  # which skill does each planner action (skills/planning.py)
-    world: {closed: [d4]}        # how the simulated world differs from the building (app/beliefs.py)
+    world: {closed: [d4]}        # how the simulated world differs from the building (app/run/beliefs.py)
     tree: ../trees/square.yaml
     params: {side: 1.0}
     seed: 0
@@ -23,20 +23,29 @@ from __future__ import annotations
 import importlib
 import importlib.util
 import sys
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from app.beliefs import Beliefs, read_beliefs, read_world, with_faults
+from app.run.beliefs import Beliefs, read_beliefs, read_world, with_faults
+from app.run.robots import (  # noqa: F401
+    COMMAND_LINE,
+    RobotSpec,
+    people_at,
+    place_robots,
+    read_robots,
+    start_in,
+    start_pose,
+    with_people,
+)
 from app.trees.loader import TreeLoader
 from app.trees.spec import TreeSpec
 from app.trees.values import Names, Resolver
 from hal.backends import BACKENDS
-from hal.interfaces import Pose2D
 from hal.sim.faults import Fault
-from world.building import Building, Person
+from world.building import Building
 from world.datasets import is_data_path
-from world.diagnostics import Diagnostic, Diagnostics, LoadError, MissingDataError, choices, nearest
+from world.diagnostics import Diagnostic, Diagnostics, LoadError, MissingDataError, nearest
 from world.loader import load_building, not_found, shipped_buildings
 from world.people_file import with_people as building_with_people_file
 from world.yaml_source import YList, YMap, load_yaml, read_scalar
@@ -45,24 +54,6 @@ MISSION_KEYS = ("mission", "doc", "modules", "building", "hal", "robots", "knowl
                 "params", "seed", "rate", "limits")
 DEFAULT_BUILDING = "default"  # the building bwibots ships (world/buildings/default.yaml)
 PERSON_HINT = "put someone there with --person NAME@LOCATION"  # for the commands that take --person
-COMMAND_LINE = "<command line>"
-
-
-@dataclass(frozen=True)
-class RobotSpec:
-    name: str
-    start: Pose2D | None = None  # None: at the building's charger
-    placed: str = ""  # why it starts where it does, when nobody said (no charger)
-
-
-def start_pose(building: Building) -> Pose2D:
-    """Where a robot starts when the mission does not say: at the charger (else in a corridor of the
-    building's largest group of joined locations)."""
-    if building.charger is not None:
-        p = building.charger.pose
-        return Pose2D(p.x, p.y, p.theta, building.charger.floor)
-    first = building.locations[building.main_location()]
-    return Pose2D(*first.centre, 0.0, first.floor)
 
 
 @dataclass(frozen=True)
@@ -162,71 +153,6 @@ def _plain(value: Any) -> Any:
     return value
 
 
-def _pose(value: Any, where: tuple[int, int], file: str, d: Diagnostics) -> Pose2D | None:
-    if value is None:
-        return None
-    if not isinstance(value, YMap):
-        d.add(file, *where, "start must be {x, y, theta, floor}")
-        return Pose2D()
-    numbers = {}
-    for key in value:
-        if key not in ("x", "y", "theta", "floor"):
-            d.add(file, *value.key_pos[key], f"start has no '{key}'{nearest(str(key), ('x', 'y', 'theta', 'floor'))}")
-    for key in ("x", "y", "theta"):
-        v = value.get(key, 0.0)
-        if isinstance(v, bool) or not isinstance(v, (int, float)):
-            d.add(file, *value.where(key), f"start.{key} must be a number")
-            v = 0.0
-        numbers[key] = float(v)
-    return Pose2D(numbers["x"], numbers["y"], numbers["theta"], str(value.get("floor", "")))
-
-
-def _place_robots(robots: list[RobotSpec], building: Building, data: YMap, file: str,
-                  d: Diagnostics) -> list[RobotSpec]:
-    """Check each start pose against the building: a known floor (default: the first), a free cell."""
-    placed = []
-    for i, robot in enumerate(robots):
-        where = data["robots"].where(i) if isinstance(data.get("robots"), YList) else data.pos
-        if robot.start is None:
-            main = building.main_location()
-            kind = "corridor" if building.locations[main].kind == "corridor" else "location"
-            why = "" if building.charger is not None else (
-                f"{building.name} has no charger: starting in {main}, its best-connected {kind}")
-            placed.append(RobotSpec(robot.name, start_pose(building), why))
-            continue
-        floor = robot.start.floor or next(iter(building.floors))
-        if floor not in building.floors:
-            d.add(file, *where, f"robot '{robot.name}': unknown floor '{floor}'{nearest(floor, building.floors)}")
-            continue
-        grid = building.floors[floor].grid
-        if not grid.is_free(robot.start.x, robot.start.y):
-            d.add(file, *where, f"robot '{robot.name}': start ({robot.start.x}, {robot.start.y}) is not free space "
-                  f"on floor {floor} of {building.name}")
-        placed.append(RobotSpec(robot.name, Pose2D(robot.start.x, robot.start.y, robot.start.theta, floor)))
-    return placed
-
-
-def _robots(data: YMap, file: str, d: Diagnostics) -> list[RobotSpec]:
-    if "robots" not in data:
-        return [RobotSpec("bwibot")]
-    raw = data["robots"]
-    if not isinstance(raw, YList) or not raw:
-        d.add(file, *data.where("robots"), "robots must be a list of {name, start}")
-        return []
-    robots: list[RobotSpec] = []
-    for i, item in enumerate(raw):
-        if not isinstance(item, YMap) or not isinstance(item.get("name"), str):
-            d.add(file, *raw.where(i), "each robot needs a name: and optionally start: {x, y, theta, floor}")
-            continue
-        for key in item:
-            if key not in ("name", "start"):
-                d.add(file, *item.key_pos[key], f"robot has no '{key}'{nearest(str(key), ('name', 'start'))}")
-        if any(r.name == item["name"] for r in robots):
-            d.add(file, *item.where("name"), f"two robots are named '{item['name']}'")
-        robots.append(RobotSpec(item["name"], _pose(item.get("start"), item.where("start"), file, d)))
-    return robots
-
-
 def load_mission(path: str | Path, overrides: dict[str, Any] | None = None, building: str | None = None,
                  seed: int | None = None, people: list[str] | None = None, start: str | None = None,
                  hal: str | None = None, people_file: str | None = None, faults: list[Fault] | None = None) -> Mission:
@@ -281,14 +207,14 @@ def load_mission(path: str | Path, overrides: dict[str, Any] | None = None, buil
         d.add(file, *data.where("seed"), "seed must be 0 or more")
         mission_seed = 0
     limits = _limits(data, file, d)
-    robots = _robots(data, file, d)
+    robots = read_robots(data, file, d)
     placed_people: dict[str, str] = {}
     if the_building is not None:
-        placed_people = _people_at(people or [], the_building, d)
+        placed_people = people_at(people or [], the_building, d)
         the_building = with_people(the_building, placed_people)
         if start is not None and robots:
-            robots[0] = _start_in(start, robots[0], the_building, d)
-        robots = _place_robots(robots, the_building, data, file, d)
+            robots[0] = start_in(start, robots[0], the_building, d)
+        robots = place_robots(robots, the_building, data, file, d)
     person_hint = PERSON_HINT if people is not None else ""
     world = read_world(data.get("world"), data.where("world") if "world" in data else data.pos, file,
                        the_building, d, person_hint)
@@ -402,43 +328,6 @@ def _actions(data: YMap, file: str, d: Diagnostics) -> dict[str, str]:
         if why := check_actions({name: spec}):
             d.add(file, *raw.where(name), why)
     return {str(k): v for k, v in raw.items()}
-
-
-def with_people(building: Building, people: dict[str, str]) -> Building:
-    """A copy of `building` with these people in these locations (their offices, for the knowledge base)."""
-    if not people:
-        return building
-    placed = dict(building.people)
-    for name, location in people.items():
-        placed[name] = Person(name, office=location)
-    return replace(building, people=placed)
-
-
-def _people_at(pairs: list[str], building: Building, d: Diagnostics) -> dict[str, str]:
-    out = {}
-    for pair in pairs:
-        name, sep, location = pair.partition("@")
-        if not sep or not name or not location:
-            d.add(COMMAND_LINE, 1, 1, f"--person expects NAME@LOCATION, got '{pair}'")
-        elif location not in building.locations:
-            d.add(COMMAND_LINE, 1, 1, f"--person {pair}: no location '{location}' in {building.name}"
-                  f"{choices(location, building.locations, 'locations')}")
-        else:
-            out[name] = location
-    return out
-
-
-def _start_in(location: str, robot: RobotSpec, building: Building, d: Diagnostics) -> RobotSpec:
-    """The robot at a free spot of `location` (its centre), or at the charger."""
-    if location == "charger" and building.charger is not None:
-        return RobotSpec(robot.name, start_pose(building))
-    if location not in building.locations:
-        places = [*building.locations, *(["charger"] if building.charger is not None else [])]
-        d.add(COMMAND_LINE, 1, 1, f"--start: no location '{location}' in {building.name}"
-              f"{choices(location, places, 'places to start')}")
-        return robot
-    loc = building.locations[location]
-    return RobotSpec(robot.name, Pose2D(loc.centre[0], loc.centre[1], 0.0, loc.floor))
 
 
 def _limits(data: YMap, file: str, d: Diagnostics) -> Limits:
