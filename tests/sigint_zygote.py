@@ -31,7 +31,7 @@ def _warm() -> None:
     import numba
     import numpy as np
 
-    import app.cli
+    import app.cli.commands
     import app.run.progress  # noqa: F401
     import app.run.runner  # noqa: F401
     import hal.sim.robot  # noqa: F401
@@ -41,7 +41,7 @@ def _warm() -> None:
     from hal.sim.world import SimConfig
     from world.loader import load_building
 
-    app.cli._parser()
+    app.cli.commands.parser()
     numba.njit(lambda x: x + 1)(1)  # numba's compiler, once
     building = load_building("default")
     config = SimConfig()

@@ -17,7 +17,7 @@ from pathlib import Path
 
 import pytest
 
-from app.interrupt import ctrl_c_requesting
+from app.cli.interrupt import ctrl_c_requesting
 from world.search import Budget, Search
 from world.stop import Stopped, StopRequest
 

@@ -9,4 +9,7 @@
 - serve.py:    its loop over MQTT (`bwi fleet serve`; `bwi fleet submit`, `bwi fleet status` beside it)
 - bidding.py:  a robot's bid: the cost of the cost-optimal plans for a task's goals from where it is
 - agent.py:    one robot (`bwi fleet robot`): bids, runs the missions it is given, reports, publishes its state
+
+Imports of app: `app.view` (the fleet's page), `app.run` (the missions its robots run) and `app.trees`;
+only cli builds on it.
 """

@@ -4,7 +4,7 @@ One run of one mission. The loop stops when the root is no longer RUNNING or a l
 Whatever happens inside a tick (an exception, Ctrl-C), the robot is stopped before the
 error goes any further.
 
-Ctrl-C is a stop request (world/stop.py, set by the CLI's signal handler: app/interrupt.py), not an
+Ctrl-C is a stop request (world/stop.py, set by the CLI's signal handler: app/cli/interrupt.py), not an
 exception: work inside the tick notices it where it can stop (a clingo solve is cancelled, a dialog
 policy solve gives up), and at the end of that tick the robot is stopped, the mission aborts
 "interrupted", the tick is recorded and `run()` raises `Interrupted`.

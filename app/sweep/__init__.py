@@ -7,4 +7,7 @@
 - `mission_run`: one run, as a worker carries it out: the same mission `bwi run` would run.
 - `store`: the sweep's folder: one file per run, written as each run ends, and the table of all.
 - `report`: means and 95% confidence intervals by parameter, and their plots.
+
+Imports of app: `app.run` (each run is the mission `bwi run` would run) and `app.trees`; only cli builds
+on it.
 """

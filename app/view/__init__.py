@@ -6,4 +6,7 @@
 - replay.py: a recorded run (trace JSONL or our MCAP) read back as the same records
 - server.py: the aiohttp server: the pages, the websocket, the touchscreen's answers, the token
 - static/:   the pages themselves (plain JavaScript, no build step)
+
+Imports of app: `app.run` (a running mission, its trace) and `app.trees` (the tree and its ports); the
+fleet and cli build on it.
 """

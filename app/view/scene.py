@@ -62,7 +62,7 @@ def map_png(cells: np.ndarray) -> bytes:
 
 def ports_of_kinds() -> dict[str, list[dict[str, Any]]]:
     """Each skill's ports as `bwi skills` lists them (control nodes have none)."""
-    from app.cli_trees import skill_listing
+    from app.trees.palette import skill_listing
 
     return {s["name"]: s["ports"] for s in skill_listing()}
 

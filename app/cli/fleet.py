@@ -31,7 +31,7 @@ def _robots(text: str) -> list[str]:
 
 
 def add_parser(sub: argparse._SubParsersAction) -> None:
-    from app.cli_view import add_server_arguments, port_number
+    from app.cli.view import add_server_arguments, port_number
 
     fleet = sub.add_parser("fleet", help="several robots and a coordinator over MQTT (Mosquitto)")
     fsub = fleet.add_subparsers(dest="fleet_command", required=True, metavar="WHAT")
@@ -200,7 +200,7 @@ def _status(args: argparse.Namespace) -> int:
 def _robot(args: argparse.Namespace) -> int:
     import threading
 
-    from app.cli_sim import robot_at
+    from app.cli.sim import robot_at
     from app.fleet.agent import serve_robot
     from world.loader import load_building
 
@@ -219,7 +219,7 @@ def _robot(args: argparse.Namespace) -> int:
 
 
 def _up(args: argparse.Namespace) -> int:
-    from app.cli_view import forever
+    from app.cli.view import forever
     from app.fleet.broker import BrokerError, start_broker
 
     folder = Path(args.folder)
@@ -256,7 +256,7 @@ def _sim(args: argparse.Namespace) -> int:
     world = FleetSim(building, args.robots, broker, passwords, args.seed, args.pace)
     view = None
     if args.view:
-        from app.cli_view import LiveView
+        from app.cli.view import LiveView
         from app.view.server import ViewError
 
         try:

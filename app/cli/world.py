@@ -14,6 +14,19 @@ from world.building import KINDS, ROOM_KINDS
 EXIT_OK, EXIT_INVALID = 0, 2
 
 
+def add_parser(sub: argparse._SubParsersAction) -> None:
+    world = sub.add_parser("world", help="inspect a building")
+    wsub = world.add_subparsers(dest="world_command", required=True, metavar="WHAT")
+    info = wsub.add_parser("info", help="floors, sizes and counts")
+    info.add_argument("building", help="'default', a multimap, a floor's map YAML or a compact building")
+    info.add_argument("--json", action="store_true")
+    info.add_argument("--people", metavar="FILE", help="a people and items file for it (world/people_file.py)")
+    draw = wsub.add_parser("render", help="draw a floor with rooms, doors and objects labelled")
+    draw.add_argument("building")
+    draw.add_argument("--floor", help="floor name, or 'all' for every floor (default: the first)")
+    draw.add_argument("-o", "--output", required=True, metavar="FILE", help="picture file: .png, .svg or .pdf")
+
+
 def building_info(building) -> dict[str, Any]:
     """Everything a mission can name in a building, for `bwi world info` (and --json)."""
     floors = [{"name": f.name, "cells": [f.grid.cols, f.grid.rows], "metres": [round(v, 2) for v in f.grid.size_m],

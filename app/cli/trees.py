@@ -6,11 +6,41 @@ import argparse
 import json
 import sys
 from pathlib import Path
-from typing import Any
 
 from world.diagnostics import Diagnostic, LoadError, MissingDataError
 
 EXIT_OK, EXIT_INVALID = 0, 2
+
+
+def add_parsers(sub: argparse._SubParsersAction) -> None:
+    """validate, skills, convert, schema, replay, render."""
+    val = sub.add_parser("validate", help="check tree and mission files (folders recursively)")
+    val.add_argument("paths", nargs="+", metavar="PATH")
+
+    sk = sub.add_parser("skills", help="list the skills with their ports")
+    sk.add_argument("--json", action="store_true", help="machine-readable output")
+    sk.add_argument("--groot", metavar="FILE.xml", help="write every skill's BT.CPP node model here, for Groot2's "
+                    "palette")
+
+    cv = sub.add_parser("convert", help="convert a tree between YAML and BehaviorTree.CPP v4 XML (Groot2)")
+    cv.add_argument("tree", help="tree file (.yaml or .xml)")
+    cv.add_argument("--to", choices=["yaml", "xml"], required=True, help="the format to write")
+    cv.add_argument("-o", "--output", metavar="FILE", help="write here (to YAML: the main tree; each subtree it uses "
+                    "goes beside it as ID.yaml) instead of standard output")
+
+    sc = sub.add_parser("schema", help="write JSON Schemas for tree and mission files")
+    sc.add_argument("--out", metavar="DIR", help="write tree.schema.json and mission.schema.json here "
+                    "(default: print both as one JSON document)")
+
+    rp = sub.add_parser("replay", help="show the tree with each node's status at a tick of a trace")
+    rp.add_argument("trace", help="trace file (.jsonl) from bwi run --trace")
+    rp.add_argument("--tick", type=int, help="tick to show (default: the last)")
+
+    rd = sub.add_parser("render", help="draw a tree file")
+    rd.add_argument("tree", help="tree file (trees/*.yaml, or BT.CPP .xml)")
+    rd.add_argument("--format", choices=["unicode", "dot", "svg"], default="unicode")
+    rd.add_argument("-o", "--output", metavar="FILE", help="write here instead of standard output")
+    rd.add_argument("--set", dest="overrides", action="append", default=[], metavar="KEY=VALUE")
 
 
 def yaml_files(paths: list[str]) -> tuple[list[Path], list[Diagnostic]]:
@@ -62,22 +92,9 @@ def validate(args: argparse.Namespace) -> int:
     return EXIT_INVALID if problems else EXIT_OK
 
 
-def skill_listing() -> list[dict[str, Any]]:
-    from skills.base import skill_types
-    from skills.ports import type_name
-
-    out = []
-    for tag, cls in skill_types().items():
-        def ports(table: dict, direction: str) -> list[dict[str, Any]]:
-            return [{"name": n, "direction": direction, "type": type_name(i.data_type),
-                     "required": bool(i.required and not i.has_default),
-                     "default": i.default_value, "doc": i.description} for n, i in table.items()]
-        out.append({"name": tag, "doc": cls.summary(),
-                    "ports": ports(cls.input_ports(), "in") + ports(cls.output_ports(), "out")})
-    return out
-
-
 def skills(args: argparse.Namespace) -> int:
+    from app.trees.palette import skill_listing
+
     if args.groot:
         from app.trees.btcpp.writer import skills_model
 

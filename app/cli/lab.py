@@ -1,4 +1,5 @@
-"""`bwi new DIR`: a lab's own package on top of bwibots, ready to install and test.
+"""`bwi examples` (the missions bwibots ships) and `bwi new DIR`: a lab's own package on top of bwibots,
+ready to install and test.
 
     mylab/
       pyproject.toml        the package; its skills module is an entry point in `bwibots.skills`
@@ -14,8 +15,10 @@ Once `pip install -e mylab` has run, `greet` is a skill like any other (bwi skil
 
 from __future__ import annotations
 
+import argparse
 import keyword
 import re
+import shutil
 from pathlib import Path
 
 from world.diagnostics import Diagnostic, LoadError
@@ -138,7 +141,8 @@ def package_name(folder: Path) -> str:
     name = re.sub(r"[^0-9A-Za-z_]", "_", folder.resolve().name).lower()
     if not name or not name.isidentifier() or keyword.iskeyword(name) or name in ("skills", "app", "world", "hal",
                                                                                     "dialog", "trees", "missions"):
-        raise LoadError([Diagnostic("<command line>", 1, 1, f"bwi new: '{folder.resolve().name or folder}' cannot name a Python "
+        shown = folder.resolve().name or folder
+        raise LoadError([Diagnostic("<command line>", 1, 1, f"bwi new: '{shown}' cannot name a Python "
                                     "package (letters, digits and _, not starting with a digit, not one of "
                                     "bwibots' own); choose another folder name")])
     return name
@@ -179,3 +183,40 @@ def scaffold(folder: Path) -> list[str]:
     return [f"created {folder}/ with package '{name}':", *(f"  {r}" for r in files),
             "next:", f"  pip install -e '{folder}[test]'", f"  cd {folder} && bwi run missions/hello.yaml",
             "  python -m pytest"]
+
+
+def add_parsers(sub: argparse._SubParsersAction) -> None:
+    """examples, new."""
+    sub.add_parser("examples", help="list the example missions that ship with bwibots (bwi run NAME runs one)")
+    new = sub.add_parser("new", help="start a package of your own: skills, trees, missions and a trace test")
+    new.add_argument("folder", metavar="DIR", type=new_folder,
+                     help="folder to create; its name is the package's (e.g. mylab)")
+
+
+def new_folder(text: str) -> Path:
+    """`bwi new DIR`'s argument type: a usage error (exit 2) where the folder cannot name a package."""
+    try:
+        return package_folder(text)
+    except ValueError as error:
+        raise argparse.ArgumentTypeError(str(error)) from None
+
+
+def examples(args: argparse.Namespace) -> int:
+    import textwrap
+
+    from app.run.examples import describe, example_missions, missions_folder, trees_folder
+
+    width = shutil.get_terminal_size((100, 24)).columns
+    print(f"example missions ({missions_folder()}):")
+    for name, path in example_missions().items():
+        print("\n".join(textwrap.wrap(describe(path), width, initial_indent=f"  {name:16} ",
+                                      subsequent_indent=" " * 19)))
+    print(f"their trees: {trees_folder()}")
+    print("run one by name (bwi run delivery --set person=carol); start your own with bwi new DIR")
+    return 0
+
+
+def new(args: argparse.Namespace) -> int:
+    for line in scaffold(args.folder):
+        print(line)
+    return 0

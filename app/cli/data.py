@@ -14,6 +14,21 @@ from world.diagnostics import nearest
 EXIT_OK, EXIT_FAILED, EXIT_INVALID = 0, 1, 2
 
 
+def add_parser(sub: argparse._SubParsersAction) -> None:
+    data = sub.add_parser("data", help="the reference data sets (where they come from, where they are; get fetches "
+                          "them) and where learned data and caches are kept (--clear removes those)")
+    data.add_argument("action", nargs="?", choices=["list", "get"], default="list",
+                      help="list (the default): each data set's origin and where it is found, and the learned data; "
+                           "get: download data sets (all, or those named) into the data folder")
+    data.add_argument("names", nargs="*", metavar="NAME", help="data sets (utexas_gdc, ispy; default: all)")
+    data.add_argument("--data", metavar="DIR", help="this folder instead of $BWI_DATA or the user's data folder")
+    data.add_argument("--clear", action="store_true", help="delete the learned data kept there (dialog policies, "
+                      "values); data sets stay")
+    data.add_argument("--force", action="store_true", help="with get: download even where the data set is found")
+    data.add_argument("--archives", metavar="URL", help="with get: fetch repository archives from this server, laid "
+                      "out as GitHub's (default: $BWI_DATA_ARCHIVES, else https://github.com)")
+
+
 def data(args: argparse.Namespace) -> int:
     for name in args.names:
         if name not in DATASETS:

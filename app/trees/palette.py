@@ -1,0 +1,22 @@
+"""The skills a tree can use, with their ports, as plain data: what `bwi skills --json` prints and what the
+view shows when a node is clicked (Groot2 calls such a list its palette)."""
+
+from __future__ import annotations
+
+from typing import Any
+
+from skills.base import skill_types
+from skills.ports import type_name
+
+
+def skill_listing() -> list[dict[str, Any]]:
+    """Every skill registered, with its one-line doc and its ports (name, direction, type, required, default, doc)."""
+    out = []
+    for tag, cls in skill_types().items():
+        def ports(table: dict, direction: str) -> list[dict[str, Any]]:
+            return [{"name": n, "direction": direction, "type": type_name(i.data_type),
+                     "required": bool(i.required and not i.has_default),
+                     "default": i.default_value, "doc": i.description} for n, i in table.items()]
+        out.append({"name": tag, "doc": cls.summary(),
+                    "ports": ports(cls.input_ports(), "in") + ports(cls.output_ports(), "out")})
+    return out
