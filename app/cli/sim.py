@@ -42,7 +42,7 @@ def sim(args: argparse.Namespace) -> int:
     from hal.backends import sim_config
     from hal.ros.config import RosConfig, namespace_of
     from hal.ros.node import MasterUnreachable, check_master
-    from hal.ros.serve import SimServer
+    from hal.serve.server import SimServer
 
     if args.mission is not None:
         mission = load_mission(mission_path(args.mission), {}, args.building, args.seed)

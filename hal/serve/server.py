@@ -7,8 +7,8 @@ navigation stack publish: `odom` (nav_msgs/Odometry, each step), `scan` (sensor_
 (`camera/rgb/image_raw`, `camera/depth/image_raw`, `camera/rgb/camera_info`, 5 Hz and only while
 someone listens), and `tf` (map -> odom -> base_link); it takes `cmd_vel` (with a base's watchdog:
 no command for half a second stops it) and serves a `move_base` action backed by `hal/nav`, and
-the robot side of dialog (hal.ros.serve_dialog: the simulated people answer) and the arm
-(hal.ros.serve_arm: the simulated Panda at its table).
+the robot side of dialog (hal.serve.dialog: the simulated people answer) and the arm
+(hal.serve.arm: the simulated Panda at its table).
 `/clock` carries the simulated time, and `/use_sim_time` is set, so nodes follow it.
 
 It paces itself to `rate` times real time (the served world has no reason to wait for anyone:
@@ -37,8 +37,8 @@ from hal.interfaces import Pose2D, Velocity, wrap_angle
 from hal.request import Request
 from hal.ros import messages as m
 from hal.ros.config import namespace_of
-from hal.ros.serve_arm import ArmServer
-from hal.ros.serve_dialog import DialogServer
+from hal.serve.arm import ArmServer
+from hal.serve.dialog import DialogServer
 from hal.sim import SimBackend, SimConfig
 from hal.sim.robot import SimRobot
 from hal.sim.warm import warm_up
