@@ -36,12 +36,23 @@ def _why(name: str) -> str:
     return f"data set {name} not found (bwi data get {name})"
 
 
+# The files that take longest (pytest --durations), run first: xdist hands whole files to its workers in
+# the order they are collected (--dist loadfile), and one of these started last kept a worker busy for two
+# minutes after the other had finished.
+LONGEST_FIRST = ("test_patrol.py", "test_ctrl_c.py", "test_shopping.py", "test_fleet_sim.py", "test_ros_missions.py",
+                 "test_fleet_missions.py", "test_sweep.py", "test_faults.py", "test_btcpp_errors.py",
+                 "test_install.py", "test_view_browser.py", "test_mail_collection.py", "test_resume.py")
+
+
 def pytest_collection_modifyitems(items):
-    """A skip mark on each test whose data set is absent: reported at the test, with the reason."""
+    """A skip mark on each test whose data set is absent: reported at the test, with the reason; and the
+    longest files first."""
     if os.environ.get("CI") != "true":
         for item in items:
             if absent := _absent(item):
                 item.add_marker(pytest.mark.skip(reason=_why(absent[0])))
+    rank = {name: i for i, name in enumerate(LONGEST_FIRST)}
+    items.sort(key=lambda item: rank.get(item.path.name, len(rank)))  # stable: each file keeps its own order
 
 
 @pytest.hookimpl(tryfirst=True)  # before the test's fixtures, which would read the data

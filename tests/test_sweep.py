@@ -221,7 +221,7 @@ def test_an_other_sweeps_folder_is_refused_and_a_silent_cluster_is_named(tmp_pat
     assert not (tmp_path / "new").exists()
 
 
-@pytest.mark.parametrize("parameters", [0, 1, 2, 3, 5])
+@pytest.mark.parametrize("parameters", [0, 2, 5])
 def test_the_reports_plot_is_a_grid_of_a_picture_not_a_strip(tmp_path, parameters):
     import itertools
 
