@@ -121,10 +121,13 @@ def real_time_factor(backend, building, seconds: float, seed: int = 1) -> tuple[
 
 def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    parser.add_argument("--seconds", type=float, default=120.0, help="simulated seconds for rtf_ros")
+    parser.add_argument("--seconds", type=float, default=120.0, help="simulated seconds for rtf_ros (10 or more: "
+                        "it is the median of ten-second windows)")
     parser.add_argument("--commands", type=int, default=30, help="cmd_vel latency trials")
     parser.add_argument("--json", metavar="FILE")
     args = parser.parse_args()
+    if args.seconds < 10:
+        parser.error(f"--seconds {args.seconds:g}: 10 or more (rtf_ros is the median of ten-second windows)")
     building = load_building("default")
     figures: dict[str, float] = {}
     with tempfile.TemporaryDirectory() as home:
