@@ -45,6 +45,7 @@ from perception.activity.evaluation import cross_validate  # noqa: E402
 from perception.activity.model import ActivityModel, FeatureSet, describe  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[1]
+FOLDS = 6  # stratified k-fold, as the paper's Figure 15
 
 
 def record(seed: int, seconds: float, every: float, folder: Path) -> int:
@@ -100,7 +101,12 @@ def main() -> int:
     labels = [d.label for d in usable]
     featured = time.perf_counter()
 
-    results = {name: cross_validate(described, labels, name, args.repetitions) for name in DESCRIPTORS}
+    if few := {label: n for label, n in Counter(labels).items() if n < FOLDS}:
+        print(f"error: {FOLDS}-fold cross-validation needs {FOLDS} detections of each activity; these have fewer: "
+              f"{', '.join(f'{label} {n}' for label, n in sorted(few.items()))} (record more: --seeds, --seconds)",
+              file=sys.stderr)
+        return 2
+    results = {name: cross_validate(described, labels, name, args.repetitions, folds=FOLDS) for name in DESCRIPTORS}
     evaluated = time.perf_counter()
     counts = Counter(labels)
     print(f"{len(usable)} detections ({len(detections) - len(usable)} too short or unlabelled) from "

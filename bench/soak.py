@@ -200,6 +200,9 @@ def main() -> int:
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--json", metavar="FILE", help="write the figures here")
     args = parser.parse_args()
+    if args.hours * 3600 < 2 * SAMPLE_EVERY:
+        parser.error(f"--hours {args.hours:g}: at least {2 * SAMPLE_EVERY / 3600:.2f} (memory is sampled every "
+                     f"{SAMPLE_EVERY:g} simulated seconds, and its growth compares the first hour with the last)")
     if args.hours <= 0 or args.every <= 0:
         parser.error("--hours and --every must be above 0")
     figures = soak(args.hours, args.every, args.seed)
