@@ -9,8 +9,8 @@ A local Ray is started for the pool unless `address` names a running cluster: `H
 head (on one of the cluster's nodes), `ray://HOST:PORT` (Ray Client, from anywhere) or `auto`. The
 local Ray listens on 127.0.0.2, as app/sweep/head.py's does (it says why), and keeps its files in a
 folder of its own, removed when the pool closes: its session (not the /tmp/ray every user shares)
-and its authentication token (Ray 2.61 and later would make one and keep it in ~/.ray/auth_token). It takes 7-9 s to come
-up on a 2-core machine; running jobs in this process meanwhile was tried and slowed its start
+and its authentication token (Ray 2.61 and later would make one and keep it in ~/.ray/auth_token).
+It takes 7-9 s to come up on a 2-core machine; running jobs in this process meanwhile was tried and slowed its start
 twofold (bench/sweep.py: Ray up after 16 s instead of 8, no gain).
 """
 
@@ -106,7 +106,6 @@ class RayPool:
         os.environ.setdefault("RAY_USAGE_STATS_ENABLED", "0")  # no reports home from a lab's machines
         if workers is not None and workers < 1:
             raise PoolError("--workers: 1 or more")
-        started = time.perf_counter()
         if address:
             reachable(address)  # before importing Ray: that alone takes seconds
         import ray
@@ -114,6 +113,7 @@ class RayPool:
         self.ray = ray
         self.folder: Path | None = None  # a local Ray's own
         self._token_path_before: str | None = None
+        started = time.perf_counter()  # Ray's start, as bench/sweep.py reports it: not its import
         try:
             if address:
                 ray.init(address=address, runtime_env=runtime_env, log_to_driver=False, logging_level="WARNING")
