@@ -17,10 +17,8 @@ import os
 from dataclasses import dataclass
 from pathlib import Path
 
-import platformdirs
-
 from world.diagnostics import nearest
-from world.storage import DATA_ENV, data_dir
+from world.storage import DATA_ENV, data_dir, user_data_folder
 
 SCHEME = "data://"
 PROJECT = Path(__file__).resolve().parents[1]  # the checkout (or site-packages, once installed)
@@ -90,7 +88,7 @@ def places(name: str, given: str | Path | None = None) -> list[Path]:
     found = [SHARED / name]
     if given or os.environ.get(DATA_ENV):
         found.append(data_dir(given) / name)
-    found.append(Path(platformdirs.user_data_dir("bwibots", appauthor=False)) / name)
+    found.append(user_data_folder() / name)
     return list(dict.fromkeys(found))
 
 

@@ -70,10 +70,14 @@ class Diagnostics:
         return bool(self.items)
 
 
+def closest(name: str, candidates: Iterable[str], n: int = 3) -> list[str]:
+    """The valid names closest to `name`, closest first (none when none is close)."""
+    return difflib.get_close_matches(name, sorted(set(candidates)), n=n, cutoff=0.5)
+
+
 def nearest(name: str, candidates: Iterable[str], n: int = 3) -> str:
     """A 'did you mean' suffix naming the closest valid names (empty when none is close)."""
-    names = sorted(set(candidates))
-    close = difflib.get_close_matches(name, names, n=n, cutoff=0.5)
+    close = closest(name, candidates, n)
     if not close:
         return ""
     return " (did you mean " + ", ".join(f"'{c}'" for c in close) + "?)"

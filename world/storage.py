@@ -30,6 +30,11 @@ def data_dir(given: str | Path | None = None) -> Path:
         return Path(given).expanduser()
     if os.environ.get(DATA_ENV):
         return Path(os.environ[DATA_ENV]).expanduser()
+    return user_data_folder()
+
+
+def user_data_folder() -> Path:
+    """The user's own data folder (platformdirs: ~/.local/share/bwibots on Linux), whatever $BWI_DATA says."""
     return Path(platformdirs.user_data_dir("bwibots", appauthor=False))
 
 

@@ -17,7 +17,6 @@ relative to the subtree's namespace, or `{/absolute}`).
 
 from __future__ import annotations
 
-import difflib
 import re
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
@@ -28,7 +27,7 @@ from app.trees.source import display_path, is_xml
 from app.trees.spec import KeyRef, NodeSpec, Source, TreeSpec
 from app.trees.values import KEY_REF, Names, Resolver, Unbound, absolute_key, bind_params, check_value, declare_params
 from skills.base import Skill, skill_types
-from world.diagnostics import Diagnostics, LoadError, nearest
+from world.diagnostics import Diagnostics, LoadError, closest, nearest
 from world.yaml_source import Pos, YList, YMap, load_yaml, parse_yaml
 
 TREE_KEYS = ("tree", "doc", "params", "root")
@@ -144,7 +143,7 @@ class TreeLoader:
         """Check what is beneath a node of unknown type, so that one misspelt word does not hide every
         other problem of the file: as the nearest type's body when that is a control node, or a skill
         and the body has no children; else its children, if it has any. The tree is refused anyway."""
-        guess = next(iter(difflib.get_close_matches(kind, node_types(), n=1, cutoff=0.5)), None)
+        guess = next(iter(closest(kind, node_types(), 1)), None)
         if guess in CONTROL_NODES:
             return self.control(CONTROL_NODES[guess], body, kpos, bpos, r, parent_path, name_hint, taken)
         children = body if isinstance(body, YList) else body.get("children") if isinstance(body, YMap) else None
