@@ -29,9 +29,9 @@ import py_trees
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
-from app.trees.builder import build  # noqa: E402
 from app.run.runner import Runner  # noqa: E402
 from app.testing import tree_mission  # noqa: E402
+from app.trees.builder import build  # noqa: E402
 from app.trees.loader import load_tree_text  # noqa: E402
 from skills.context import Context  # noqa: E402
 

@@ -73,7 +73,8 @@ def test_the_door_question_comes_to_the_terminal_and_the_status_line_says_who_is
 def test_a_typed_answer_never_goes_through_the_simulated_recognizer(repo, write):
     """With the simulated recognizer mishearing every answer among three words, the typed one is
     still taken as it is: no "Sorry, did you say ...?"."""
-    tree = write("colour.yaml", "tree: colour\nroot:\n  ask: {question: \"Which colour?\", choices: [red, green, blue]}\n")
+    tree = write("colour.yaml",
+                 "tree: colour\nroot:\n  ask: {question: \"Which colour?\", choices: [red, green, blue]}\n")
     mission = write("colour_mission.yaml", f"""mission: colour
 building: default
 robots:

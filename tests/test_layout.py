@@ -44,8 +44,8 @@ ROOMS_MAY_IMPORT = {
     "testing": {"run", "trees"},
     "__main__": {"cli"},
 }
-APP_TOP_LEVEL = {"__init__.py", "__main__.py", "testing.py", "__pycache__", *[r for r in ROOMS_MAY_IMPORT if "_" not in r
-                                                                               and r != "testing"]}
+ROOMS = ("cli", "run", "trees", "view", "fleet", "sweep")
+APP_TOP_LEVEL = {"__init__.py", "__main__.py", "testing.py", "__pycache__", *ROOMS}
 NO_BACKEND_LIBRARIES = {"pybullet", "pybullet_data", "rospy", "rosgraph", "actionlib", "tf2_ros", "rosbag"}
 
 
@@ -190,7 +190,7 @@ def test_no_file_in_app_is_over_400_lines():
 
 
 def test_every_room_says_what_it_is_for_and_what_it_may_import():
-    for room in ("cli", "run", "trees", "view", "fleet", "sweep"):
+    for room in ROOMS:
         doc = ast.get_docstring(ast.parse((ROOT / "app" / room / "__init__.py").read_text(encoding="utf-8")))
         assert doc and "import" in doc.lower(), f"app/{room}/__init__.py"
 

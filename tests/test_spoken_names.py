@@ -41,6 +41,7 @@ def test_a_thing_is_its_name_without_the_floor_and_a_possessive_place_takes_no_a
 
 def test_a_text_with_ids_in_it_is_said_in_words(default, ispy_lab):
     assert in_words(default, "I am taking the coffee to l1_101.") == "I am taking the coffee to office 101."
-    assert in_words(default, "Meet me in the l1_lab by d1_lab.") == "Meet me in the robotics lab by the door to the robotics lab."
+    assert in_words(default, "Meet me in the l1_lab by d1_lab.") == \
+        "Meet me in the robotics lab by the door to the robotics lab."
     assert in_words(ispy_lab, "I gave the o1_red_water_bottle to ann.") == "I gave the red water bottle to ann."
     assert in_words(default, "not_a_name stays") == "not_a_name stays"

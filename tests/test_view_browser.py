@@ -273,13 +273,15 @@ def test_the_fleet_page_shows_every_robot_of_a_shared_world(browser, repo, tmp_p
         assert page.text_content("#doors-source") == "as they are"  # the world's doors, not a robot's beliefs
         # each delivering robot's tree under its name, coloured as its mission runs; its plan; events in words
         page.wait_for_function("""() => {
-            const ran = new Set(window.bwiView.frames.flatMap(f => ['r1', 'r2', 'r3'].filter(r => f.status[r] === 'RUNNING')));
+            const ran = new Set(window.bwiView.frames.flatMap(
+                f => ['r1', 'r2', 'r3'].filter(r => f.status[r] === 'RUNNING')));
             return ran.size >= 2 && document.querySelectorAll('#plan li.robot').length >= 2;
         }""", timeout=WAIT_MS)
         trees = page.evaluate("window.bwiView.state.trees")
         assert len(trees) >= 2
         for robot, nodes in trees.items():
-            drawn = page.eval_on_selector_all(f'#tree g.node[data-path^="{robot}/"]', "gs => gs.map(g => g.dataset.path)")
+            drawn = page.eval_on_selector_all(f'#tree g.node[data-path^="{robot}/"]',
+                                              "gs => gs.map(g => g.dataset.path)")
             assert sorted(drawn) == sorted(f"{robot}/{n['path']}" for n in nodes)
             assert page.get_attribute(f'#tree g.node[data-path="{robot}"]', "data-status") in ("RUNNING", "SUCCESS")
         page.click(f'#tree g.node[data-path="{robot}/deliver/parallel/sequence/execute_plan"] rect')

@@ -38,7 +38,7 @@ from world.diagnostics import nearest
 from world.facts import atom, building_facts, term
 from world.knowledge import KnowledgeBase
 from world.search import Budget, Search
-from world.stop import StopRequest, Stopped
+from world.stop import Stopped, StopRequest
 
 FLUENTS = ("loc", "beside", "facing", "open", "battery", "inside", "knows", "mailcollected", "holding",
            "served", "visited", "near", "called", "jammed", "out_of_service", "unattended", "impassable")

@@ -1,8 +1,8 @@
 """What a sweep is, and the runs it expands to.
 
 A sweep is one mission run for every seed in `--seeds` and every combination of the values in
-`--grid`, with the same `--set` parameters (and `--person` placements) in all. A grid key is a parameter of the mission's tree
-(`rounds`), or `building`, `people` (a people file) or `start` (where the robot starts), as on
+`--grid`, with the same `--set` parameters (and `--person` placements) in all. A grid key is a parameter
+of the mission's tree (`rounds`), or `building`, `people` (a people file) or `start` (where the robot starts), as on
 `bwi run`. Everything is checked before anything is launched: the seeds, the grid, and the mission
 loaded once for each combination, so that a typo costs a second, not a cluster's hour.
 """

@@ -100,7 +100,8 @@ def hearers(world: SimWorld, pose: Pose2D, question: Question) -> list[SimPerson
     x, y = pose.x, pose.y
     if question.kind == "open_door" and question.about in building.doors:
         x, y = building.doors[question.about].centre
-    return sorted((p for p in world.people.values() if heard_by(p)), key=lambda p: (math.hypot(p.x - x, p.y - y), p.name))
+    return sorted((p for p in world.people.values() if heard_by(p)),
+                  key=lambda p: (math.hypot(p.x - x, p.y - y), p.name))
 
 
 def walk_away(world: SimWorld, person: SimPerson, robot: Pose2D, reach: float = 8.0) -> None:
