@@ -13,6 +13,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from world.diagnostics import Diagnostic
 from world.geometry import Point, Pose
 from world.occupancy import OccupancyGrid
 
@@ -134,6 +135,7 @@ class Building:
     charger: Thing | None = None
     connectivity: dict[str, set[str]] = field(default_factory=dict)  # adjacency without a door
     source: str = ""
+    warnings: list[Diagnostic] = field(default_factory=list)  # odd but usable in its files, found while reading
     # What the planner's facts ask of the map again and again, worked out once: a building's rooms, doors and
     # connectivity do not change once it is loaded (doors open and jam in the world, not in the map).
     _groups: dict[str, frozenset[str]] = field(default_factory=dict, init=False, repr=False, compare=False)

@@ -9,11 +9,12 @@ from __future__ import annotations
 
 import re
 from pathlib import Path
-from typing import Any
+from typing import Any, NamedTuple
 
 import cv2
 import numpy as np
 
+from world import connectivity as derive
 from world.building import NO_LOCATION, Building, Door, Elevator, ElevatorStop, Floor, Location, Thing
 from world.diagnostics import Diagnostic, Diagnostics, LoadError, nearest
 from world.doorways import open_drawn_doors
@@ -23,6 +24,17 @@ from world.rooms import centre_of_mask, pixel_polygon_to_metres
 from world.yaml_source import YList, YMap, load_yaml
 
 ELEVATOR_CAB = re.compile(r"l(\d+)_elev_(\w+)$")
+
+
+class FloorParts(NamedTuple):
+    """One floor as its files give it, before the floors are put together into a building."""
+
+    floor: Floor
+    locations: list[Location]
+    doors: list[Door]
+    objects: list[Thing]
+    connectivity: dict[str, set[str]]
+    warnings: list[Diagnostic]
 
 
 def _number(value: Any) -> bool:
@@ -38,6 +50,8 @@ class FloorReader:
 
     def __init__(self, name: str, grid: OccupancyGrid, folder: Path, d: Diagnostics):
         self.name, self.grid, self.folder, self.d = name, grid, folder, d
+        self.polygons: dict[str, list[float]] = {}  # pixel polygons of the locations that have one
+        self.warnings: list[Diagnostic] = []  # what is odd but usable (connectivity.yaml against the polygons)
 
     def _load(self, file: str) -> tuple[Any, str] | None:
         path = self.folder / file
@@ -94,6 +108,7 @@ class FloorReader:
                 raw = polygons[i]
                 if isinstance(raw, list) and len(raw) >= 6 and len(raw) % 2 == 0 and all(_number(v) for v in raw):
                     poly = pixel_polygon_to_metres(raw, self.grid)
+                    self.polygons[name] = [float(v) for v in raw]
                 else:
                     self.d.add(file, *polygons.where(i), f"location '{name}': polygon must be [x0, y0, x1, y1, ...]")
             mask = labels == i
@@ -177,15 +192,19 @@ class FloorReader:
                 out.append(Thing(entry["name"], self.name, Pose(*map(float, entry["point"]))))
         return out
 
-    def connectivity(self, known: set[str]) -> dict[str, set[str]]:
+    def connectivity(self, known: set[str], labels: np.ndarray, names: list[str]) -> dict[str, set[str]]:
+        """connectivity.yaml where the floor has one (with a warning wherever it disagrees with the
+        polygons), else derived as BWI derives it (world/connectivity.py)."""
+        derived = self._derived(known, labels, names)
         loaded = self._load("connectivity.yaml")
         if loaded is None:
-            return {}
+            return derived
         data, file = loaded
         if not isinstance(data, YMap):
             self.d.add(file, *getattr(data, "pos", (1, 1)), "connectivity.yaml maps a location to its neighbours")
             return {}
         out: dict[str, set[str]] = {}
+        where: dict[frozenset[str], tuple[int, int]] = {}
         for loc, neighbours in data.items():
             if loc not in known:
                 self.d.add(file, *data.key_pos[loc], f"unknown location '{loc}'{nearest(str(loc), known)}")
@@ -199,7 +218,39 @@ class FloorReader:
                                f"'{loc}': unknown location '{other}'{nearest(str(other), known)}")
                 else:
                     out.setdefault(loc, set()).add(other)
+                    where.setdefault(frozenset((loc, other)), neighbours.where(j))
+        self._compare(file, data, out, derived, where)
         return out
+
+    def _derived(self, known: set[str], labels: np.ndarray, names: list[str]) -> dict[str, set[str]]:
+        with_polygon = {n: p for n, p in self.polygons.items() if n in known}
+        links = derive.from_polygons(with_polygon)
+        if len(with_polygon) < len(known):  # the label image stands in for the polygons a floor lacks
+            for a, bs in derive.from_labels(labels, names, NO_LOCATION).items():
+                if a in known and a not in with_polygon:
+                    for b in bs & known:
+                        links.setdefault(a, set()).add(b)
+                        links.setdefault(b, set()).add(a)
+        return links
+
+    def _compare(self, file: str, data: YMap, listed: dict[str, set[str]], derived: dict[str, set[str]],
+                 where: dict[frozenset[str], tuple[int, int]]) -> None:
+        """A warning for each pair the file and the polygons disagree on (the file is what is used)."""
+        have, touch = derive.pairs(listed), derive.pairs(derived)
+        for pair in sorted(have - touch, key=sorted):
+            a, b = sorted(pair)
+            self.warnings.append(Diagnostic(file, *where[pair], f"warning: {a} and {b} are listed as joined, "
+                                            "but their polygons in locations.yaml do not touch"))
+        for pair in sorted(touch - have, key=sorted):
+            a, b = sorted(pair)
+            pos = data.key_pos.get(a) or data.key_pos.get(b) or (1, 1)
+            self.warnings.append(Diagnostic(file, *pos, f"warning: {a} and {b} touch in locations.yaml, "
+                                            "but are not listed as joined (they are taken as not joined)"))
+        for a, bs in sorted(listed.items()):
+            for b in sorted(bs):
+                if a not in listed.get(b, set()) and b in data:
+                    self.warnings.append(Diagnostic(file, *where[frozenset((a, b))],
+                                                    f"warning: {a} lists {b}, but {b} does not list {a}"))
 
 
 def label_order(image: np.ndarray, polygons: list) -> list[int | None]:
@@ -223,7 +274,7 @@ def label_order(image: np.ndarray, polygons: list) -> list[int | None]:
 
 
 def read_floor(map_yaml: Path, name: str, d: Diagnostics, data_directory: Path | None = None,
-               elevation: float = 0.0) -> tuple[Floor, list[Location], list[Door], list[Thing], dict]:
+               elevation: float = 0.0) -> FloorParts:
     grid, _ = read_map_yaml(map_yaml)
     reader = FloorReader(name, grid, data_directory or map_yaml.parent, d)
     locations, labels, names = reader.locations()
@@ -231,8 +282,9 @@ def read_floor(map_yaml: Path, name: str, d: Diagnostics, data_directory: Path |
     doors = reader.doors(known)
     grid, doors = open_drawn_doors(grid, doors)  # doors mapped shut are doors, closed, not walls
     objects = reader.objects()
-    connectivity = reader.connectivity(known)
-    return Floor(name, grid, labels, names, elevation), locations, doors, objects, connectivity
+    connectivity = reader.connectivity(known, labels, names)
+    return FloorParts(Floor(name, grid, labels, names, elevation), locations, doors, objects, connectivity,
+                      reader.warnings)
 
 
 def elevators_by_convention(locations: dict[str, Location], doors: dict[str, Door]) -> dict[str, Elevator]:
@@ -248,10 +300,11 @@ def elevators_by_convention(locations: dict[str, Location], doors: dict[str, Doo
     return {name: Elevator(name, stops) for name, stops in sorted(shafts.items())}
 
 
-def assemble(name: str, parts: list[tuple[Floor, list[Location], list[Door], list[Thing], dict]],
-             source: str) -> Building:
+def assemble(name: str, parts: list[FloorParts], source: str) -> Building:
     floors, locations, doors, objects, connectivity = {}, {}, {}, {}, {}
-    for floor, locs, floor_doors, things, links in parts:
+    warnings: list[Diagnostic] = []
+    for floor, locs, floor_doors, things, links, odd in parts:
+        warnings += odd
         floors[floor.name] = floor
         locations.update({loc.name: loc for loc in locs})
         doors.update({door.name: door for door in floor_doors})
@@ -259,7 +312,7 @@ def assemble(name: str, parts: list[tuple[Floor, list[Location], list[Door], lis
         for k, v in links.items():
             connectivity.setdefault(k, set()).update(v)
     return Building(name, floors, locations, doors, objects, elevators_by_convention(locations, doors),
-                    connectivity=connectivity, source=source)
+                    connectivity=connectivity, source=source, warnings=warnings)
 
 
 def resolve_package(url: str, near: Path) -> Path:
