@@ -7,6 +7,7 @@ the cab at floor F, its door `d<F>_elev_<side>`, and the same side on different 
 
 from __future__ import annotations
 
+import math
 import re
 from pathlib import Path
 from typing import Any, NamedTuple
@@ -38,7 +39,7 @@ class FloorParts(NamedTuple):
 
 
 def _number(value: Any) -> bool:
-    return isinstance(value, (int, float)) and not isinstance(value, bool)
+    return isinstance(value, (int, float)) and not isinstance(value, bool) and math.isfinite(value)
 
 
 def _point(value: Any, n: int) -> bool:

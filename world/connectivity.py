@@ -14,6 +14,8 @@ from collections.abc import Mapping, Sequence
 
 import numpy as np
 from shapely import make_valid
+from shapely.errors import GEOSException
+from shapely.geometry.base import BaseGeometry
 from shapely.affinity import translate
 from shapely.geometry import Polygon
 from shapely.ops import unary_union
@@ -23,7 +25,7 @@ Links = dict[str, set[str]]
 
 def from_polygons(polygons: Mapping[str, Sequence[float]]) -> Links:
     """Neighbours by BWI's rule from pixel polygons `[x0, y0, x1, y1, ...]` (each pair listed both ways)."""
-    shapes = {name: make_valid(Polygon(list(zip(raw[::2], raw[1::2])))) for name, raw in polygons.items()}
+    shapes = {name: _shape(raw) for name, raw in polygons.items()}
     links: Links = {}
     names = list(shapes)
     for i, a in enumerate(names):
@@ -33,6 +35,14 @@ def from_polygons(polygons: Mapping[str, Sequence[float]]) -> Links:
                 links.setdefault(a, set()).add(b)
                 links.setdefault(b, set()).add(a)
     return links
+
+
+def _shape(raw: Sequence[float]) -> BaseGeometry:
+    """The region a polygon covers (a self-crossing one made valid; one with no area touches nothing)."""
+    try:
+        return make_valid(Polygon(list(zip(raw[::2], raw[1::2]))))
+    except (GEOSException, ValueError):
+        return Polygon()
 
 
 def from_labels(labels: np.ndarray, names: Sequence[str], no_location: int) -> Links:
