@@ -14,10 +14,10 @@ from collections.abc import Mapping, Sequence
 
 import numpy as np
 from shapely import make_valid
-from shapely.errors import GEOSException
-from shapely.geometry.base import BaseGeometry
 from shapely.affinity import translate
+from shapely.errors import GEOSException
 from shapely.geometry import Polygon
+from shapely.geometry.base import BaseGeometry
 from shapely.ops import unary_union
 
 Links = dict[str, set[str]]
