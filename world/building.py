@@ -265,19 +265,42 @@ class Building:
                     todo.append(neighbour)
         return seen
 
+    def joining_links(self) -> dict[str, set[str]]:
+        """location -> the locations a robot drives to from it without anyone opening a door: open
+        connections, doors open by default, and elevators (their doors open when the cab comes)."""
+        links: dict[str, set[str]] = {name: set() for name in self.locations}
+        elevator_doors = self.elevator_doors()
+        # A pair the connectivity joins that also has a door is joined through the door (open_neighbours).
+        joined = [(a, b) for a, bs in self.connectivity.items() for b in bs if self.door_between(a, b) is None]
+        for door in self.doors.values():
+            if door.open_by_default or door.name in elevator_doors:
+                joined += [(a, b) for a in door.locations for b in door.locations]
+        for elevator in self.elevators.values():
+            cabs = [s.location for s in elevator.stops.values()]
+            joined += [(a, b) for a in cabs for b in cabs]
+        for a, b in joined:
+            if a != b and a in links and b in links:
+                links[a].add(b)
+                links[b].add(a)
+        return links
+
+    def joined_groups(self) -> list[list[str]]:
+        """The locations split into groups that `joining_links` joins (a closed door splits them), largest
+        first, each in the building's order."""
+        from world.connectivity import groups
+
+        return groups(list(self.locations), self.joining_links())
+
     def main_location(self) -> str:
-        """Where to put a robot nobody placed: the best-connected corridor (most doors and open
-        connections) of the largest group of joined locations; the best-connected location if it
-        has no corridor."""
-        groups: list[set[str]] = []
-        for name in self.locations:
-            if not any(name in g for g in groups):
-                groups.append(self.reachable_from(name))
-        largest = max(groups, key=len)
-        graph = self.location_graph()
+        """Where to put a robot nobody placed: in the largest group of locations joined without closed
+        doors, its best-connected corridor (most open connections and doors that join); the best-connected
+        location that is not an elevator cab if the group has no corridor."""
+        links = self.joining_links()
+        largest = set(self.joined_groups()[0])
         ordered = [n for n in self.locations if n in largest]
         corridors = [n for n in ordered if self.locations[n].kind == "corridor"]
-        return max(corridors or ordered, key=lambda n: (len(graph.get(n, {})), -ordered.index(n)))
+        candidates = corridors or [n for n in ordered if self.locations[n].kind != "elevator"] or ordered
+        return max(candidates, key=lambda n: (len(links[n]), -ordered.index(n)))
 
     def rooms_on(self, floor: str) -> list[str]:
         """The rooms (not corridors, elevators) of one floor, in the building's order."""
