@@ -1,4 +1,5 @@
-"""`bwi world info|render`: what a building holds, and its picture."""
+"""`bwi world info|check|render`: what a building holds, what a robot cannot do on it (app/cli/world_check.py),
+and its picture."""
 
 from __future__ import annotations
 
@@ -10,6 +11,7 @@ import textwrap
 from typing import Any
 
 from world.building import KINDS, ROOM_KINDS
+from world.map_check import joined_groups
 
 EXIT_OK, EXIT_INVALID = 0, 2
 
@@ -21,6 +23,10 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     info.add_argument("building", help="'default', a multimap, a floor's map YAML or a compact building")
     info.add_argument("--json", action="store_true")
     info.add_argument("--people", metavar="FILE", help="a people and items file for it (world/people_file.py)")
+    check = wsub.add_parser("check", help="what a robot cannot do on this map, and why (exit 2 on errors)")
+    check.add_argument("building", help="'default', a multimap, a floor's map YAML or a compact building")
+    check.add_argument("--json", action="store_true", help="print the problems as a JSON list")
+    check.add_argument("--people", metavar="FILE", help="a people and items file for it (world/people_file.py)")
     draw = wsub.add_parser("render", help="draw a floor with rooms, doors and objects labelled")
     draw.add_argument("building")
     draw.add_argument("--floor", help="floor name, or 'all' for every floor (default: the first)")
@@ -44,7 +50,10 @@ def building_info(building) -> dict[str, Any]:
             "person_list": [{"name": n, "office": p.office, "location": p.location or p.office}
                             for n, p in building.people.items()],
             "charger": None if charger is None else {"floor": charger.floor,
-                                                     "at": [round(charger.pose.x, 2), round(charger.pose.y, 2)]}}
+                                                     "at": [round(charger.pose.x, 2), round(charger.pose.y, 2)]},
+            # joined without anyone opening a door (open connections, doors open by default, elevators)
+            "groups": [{"locations": g.locations, "through": g.through} for g in joined_groups(building)],
+            "warnings": [str(w) for w in building.warnings]}
 
 
 def _info_lines(info: dict[str, Any], width: int) -> list[str]:
@@ -74,10 +83,24 @@ def _info_lines(info: dict[str, Any], width: int) -> list[str]:
         out.append(f"  elevator {e['name']}: floors {', '.join(e['floors'])}")
     if not info["person_list"]:
         out.append("  nobody works here: put people in places with bwi run --person NAME@LOCATION")
+    if len(info["groups"]) > 1:
+        out.append(f"  {len(info['groups'])} groups of locations, joined by open connections, doors open by default "
+                   "and elevators (bwi world check says why):")
+        for i, group in enumerate(info["groups"], 1):
+            joins = (f", closed doors to another: {', '.join(group['through'])}" if group["through"] else
+                     "" if i == 1 else ", nothing joins it to another")
+            out.append(f"    group {i}: {len(group['locations'])} location(s){joins}")
+            out += textwrap.wrap(", ".join(group["locations"]), width, initial_indent=" " * 6,
+                                 subsequent_indent=" " * 6)
+    out += [f"  {w}" for w in info["warnings"]]
     return out
 
 
 def world(args: argparse.Namespace) -> int:
+    if args.world_command == "check":  # it reads the files itself: a file it cannot use is a problem it reports
+        from app.cli.world_check import check_command
+
+        return check_command(args)
     from world.loader import load_building
 
     building = load_building(args.building)
