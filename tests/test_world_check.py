@@ -113,8 +113,9 @@ def _write(folder, name: str, text: str):
 
 
 def _broken_3ne(tmp_path):
-    """GDC 3ne with a door moved into open space, an approach point put in a wall and a location shrunk
-    away from the others it touched (3ne has no connectivity.yaml: its joins come from the polygons)."""
+    """GDC 3ne with a door moved into open space, an approach point put in a wall, a location shrunk
+    away from the others it touched (3ne has no connectivity.yaml: its joins come from the polygons) and
+    one drawn as wall."""
     folder = tmp_path / "3ne"
     shutil.copytree(MAPS / "real/3ne", folder)
     grid = load_building(MAPS / "real/3ne/3ne.yaml").floors["3ne"].grid
@@ -139,6 +140,11 @@ def _broken_3ne(tmp_path):
     middle = points.mean(axis=0)
     locations["polygons"][i] = ((points - middle) * 0.7 + middle).ravel().tolist()
     (folder / "locations.yaml").write_text(yaml.safe_dump(locations, default_flow_style=None))
+    # l3_504 drawn as wall all over (the image's row 0 is the map's top)
+    floor = load_building(MAPS / "real/3ne/3ne.yaml").floors["3ne"]
+    image = cv2.imread(str(folder / "3ne.pgm"), cv2.IMREAD_UNCHANGED)
+    image[np.flipud(floor.labels == floor.location_names.index("l3_504"))] = 0
+    cv2.imwrite(str(folder / "3ne.pgm"), image)
     return folder, wall_cell
 
 
@@ -157,9 +163,12 @@ def test_a_broken_floor_lists_each_problem_with_its_file_and_exits_2(tmp_path, c
     assert "is wall or unknown on the map" in in_wall
     island = next(x for x in lines if x.split(": ", 2)[-1].startswith("l3_520: no door, corridor or elevator"))
     assert island.startswith(f"{locations}:") and ": warning: " in island
-    assert lines[0] == off_wall  # errors first
+    no_floor = next(x for x in lines if "l3_504 has no free cell" in x)
+    assert no_floor.startswith(f"{locations}:") and ": error: " in no_floor
+    assert lines[0] == off_wall and lines[1] == no_floor  # errors first
     problems = json.loads(_check(capsys, str(folder / "3ne.yaml"), "--json")[1])
-    assert {"door_off_wall", "door_side", "island", "door_closed", "closed_off"} <= {p["kind"] for p in problems}
+    assert {"door_off_wall", "no_free_cell", "door_side", "island", "door_closed", "closed_off"} <= \
+        {p["kind"] for p in problems}
     assert all(p["file"] in (str(doors), str(locations)) and p["line"] > 0 for p in problems)
 
 
