@@ -1,4 +1,5 @@
-"""Navigation-level skills in the building's terms: approach a door, go through it, go to an object.
+"""Navigation-level skills in the building's terms: approach a door, go through it, go to an object or
+into a location.
 
 Each sends one goal to the robot's Navigator and is RUNNING until it is reached. The side of a
 door is the location the knowledge base puts the robot in (else where its localization says it
@@ -16,6 +17,7 @@ from hal.request import DONE, Request
 from skills.asking import ANSWER_TIMEOUT, answer_text
 from skills.base import Skill
 from skills.ports import PortInformation
+from world.arrival import arrival
 from world.building import Building, Door
 from world.facts import atom, term
 
@@ -233,7 +235,9 @@ class GoToObject(Navigate, tag="go_to_object"):
 
 
 class GoToLocation(Navigate, tag="go_to_location"):
-    """Drive to a location on the robot's floor (a free spot in it, its centre), by whatever way is open."""
+    """Drive to a location on the robot's floor, by whatever way is open: to its centre (its most
+    central free cell), else to its most central cell the robot's navigation can reach (world/arrival.py).
+    The planner's `enter` is this skill."""
 
     INPUT_PORTS = {"location": PortInformation(str, description="the location's name")}
     OUTPUT_PORTS: dict[str, PortInformation] = {}
@@ -245,7 +249,11 @@ class GoToLocation(Navigate, tag="go_to_location"):
         loc, floor = b.locations[name], self.navigator().pose().floor
         if loc.floor != floor:
             return f"{name} is on floor {loc.floor}, the robot on floor {floor} (plan to take the elevator)"
-        return Pose2D(loc.centre[0], loc.centre[1], self.navigator().pose().theta, floor)
+        navigator = self.navigator()
+        point = arrival(b, name, navigator.can_reach)
+        if point is None:
+            return f"the robot's navigation can reach no part of {name} (its map leaves it no way in)"
+        return Pose2D(point[0], point[1], navigator.pose().theta, floor)
 
     def arrived(self) -> Status:
         self.context.observe(atom("loc", term(self.get_input("location"))))

@@ -29,6 +29,7 @@ DEFAULT_ACTIONS = {
     "gothrough": "go_through_door door",
     "opendoor": "open_door door",
     "goto": "go_to_object object",
+    "enter": "go_to_location location",
     "collectmail": "collect_mail person",
     "recharge": "recharge",
     "callelevator": "call_elevator elevator direction",

@@ -4,7 +4,9 @@ Nothing here is written by hand per building: rooms, doors, elevators, objects a
 from the Building; what the robot believes right now comes from the knowledge base. Costs are
 deciseconds. A move's default cost is the straight-line distance between where the robot stands
 (a door's approach point on this side, an object, or the location's centre) and where it goes,
-at a nominal speed, plus a fixed overhead for turning and settling.
+at a nominal speed, plus a fixed overhead for turning and settling. A location's centre, as a place
+to stand and to go (`enter`), is where the robot arrives in it: `arrivals` (world/arrival.py) gives
+it where the robot's navigation cannot reach the centre itself.
 """
 
 from __future__ import annotations
@@ -17,6 +19,8 @@ import clingo
 
 from world.building import Building
 from world.geometry import Point
+
+Arrivals = Mapping[str, Point | None]  # location -> where the robot arrives in it, if not its centre
 
 NOMINAL_SPEED = 0.6  # m/s, door to door on average (the BWIBots drove at up to 0.75 m/s)
 MOVE_OVERHEAD = 2.0  # seconds per move: turning, accelerating, settling at the goal
@@ -58,9 +62,10 @@ def _natural(name: str) -> tuple:
     return tuple(int(p) if p.isdigit() else p for p in re.split(r"(\d+)", name))
 
 
-def points_in(building: Building, location: str) -> dict[str, Point]:
-    """Where the robot can stand in a location, as cost points: door(D), obj(O) and centre(R)."""
-    points = {atom("centre", term(location)): building.locations[location].centre}
+def points_in(building: Building, location: str, arrivals: Arrivals | None = None) -> dict[str, Point]:
+    """Where the robot can stand in a location, as cost points: door(D), obj(O) and centre(R) (where
+    it arrives in the location)."""
+    points = {atom("centre", term(location)): arrival_in(building, location, arrivals)}
     for door in building.doors_of(location):
         pose = door.approach[location]
         points[atom("door", term(door.name))] = (pose.x, pose.y)
@@ -68,6 +73,22 @@ def points_in(building: Building, location: str) -> dict[str, Point]:
         if building.location_at(thing.pose.x, thing.pose.y, thing.floor) == location:
             points[atom("obj", term(thing.name))] = (thing.pose.x, thing.pose.y)
     return points
+
+
+def arrival_in(building: Building, location: str, arrivals: Arrivals | None) -> Point:
+    """Where the robot stands after entering `location`: its arrival point, else its centre."""
+    return (arrivals or {}).get(location) or building.locations[location].centre
+
+
+def unreachable(location: str, arrivals: Arrivals) -> bool:
+    """Whether the robot's navigation can reach no cell of `location` (it is not entered)."""
+    return location in arrivals and arrivals[location] is None
+
+
+def enter_targets(building: Building, location: str) -> list[str]:
+    """The locations `enter` drives to from `location`: the others of its open group, not elevator cabs."""
+    return sorted(other for other in building.open_group(location) - {location}
+                  if building.locations[other].kind != "elevator")
 
 
 def things(building: Building) -> list:
@@ -79,8 +100,10 @@ def move_key(action: str, location: str, point: str) -> str:
     return f"{action}@{location}@{point}"
 
 
-def building_facts(building: Building, learned: Mapping[str, float] | None = None) -> list[str]:
-    """Static facts of `building`, with move costs (learned seconds override the defaults)."""
+def building_facts(building: Building, learned: Mapping[str, float] | None = None,
+                   arrivals: Arrivals | None = None) -> list[str]:
+    """Static facts of `building`, with move costs (learned seconds override the defaults); `arrivals`:
+    where the robot arrives in the locations whose centre its navigation cannot reach (None: nowhere)."""
     learned = learned or {}
     facts: list[str] = []
     for name, loc in building.locations.items():
@@ -108,7 +131,7 @@ def building_facts(building: Building, learned: Mapping[str, float] | None = Non
     for location, doors in across.items():
         for door, side in doors.items():
             facts.append(atom("approach_side", term(door), term(location), term(side)))
-    facts.extend(_move_costs(building, learned, across))
+    facts.extend(_move_costs(building, learned, across, arrivals or {}))
     for kind, seconds in FIXED_SECONDS.items():
         facts.append(atom("fixed", kind, str(deciseconds(learned.get(kind, seconds)))))
     for key, seconds in learned.items():
@@ -128,15 +151,18 @@ def _doors_across(building: Building, location: str) -> dict[str, str]:
 
 
 def _move_costs(building: Building, learned: Mapping[str, float],
-                across: Mapping[str, dict[str, str]]) -> Iterable[str]:
+                across: Mapping[str, dict[str, str]], arrivals: Arrivals) -> Iterable[str]:
     for location in building.locations:
-        points = points_in(building, location)
-        targets = {atom("approach", term(d.name)): d.approach[location] for d in building.doors_of(location)}
-        for door, side in across[location].items():
-            targets[atom("approach", term(door))] = building.doors[door].approach[side]
-        targets.update({atom("goto", p[4:-1]): None for p in points if p.startswith("obj(")})
-        for action, pose in targets.items():
-            to = (pose.x, pose.y) if pose is not None else points[atom("obj", action[5:-1])]
+        points = points_in(building, location, arrivals)
+        sides = {d.name: location for d in building.doors_of(location)} | across[location]
+        targets: dict[str, Point] = {}
+        for door, side in sides.items():
+            pose = building.doors[door].approach[side]
+            targets[atom("approach", term(door))] = (pose.x, pose.y)
+        targets.update({atom("goto", p[4:-1]): at for p, at in points.items() if p.startswith("obj(")})
+        targets.update({atom("enter", term(other)): arrival_in(building, other, arrivals)
+                        for other in enter_targets(building, location) if not unreachable(other, arrivals)})
+        for action, to in targets.items():
             for point, at in points.items():
                 key = move_key(action, location, point)
                 seconds = learned.get(key, math.dist(at, to) / NOMINAL_SPEED + MOVE_OVERHEAD)

@@ -35,7 +35,7 @@ import clingo
 
 from world.building import Building
 from world.diagnostics import nearest
-from world.facts import atom, building_facts, term
+from world.facts import Arrivals, atom, building_facts, term, unreachable
 from world.knowledge import KnowledgeBase
 from world.search import Budget, Search
 from world.stop import Stopped, StopRequest
@@ -156,13 +156,17 @@ class Planner:
     def __init__(self, building: Building, knowledge: KnowledgeBase, max_horizon: int = 30,
                  time_limit: float = 10.0, slack: int = 2, emit: Emit | None = None, timings: bool = True,
                  conflicts: int | None = None, out_of_reach: Iterable[tuple[str, str]] = (),
-                 stop: StopRequest | None = None):
+                 arrivals: Arrivals | None = None, stop: StopRequest | None = None):
         """`time_limit`: wall seconds per call (a real robot); `conflicts`, when given, replaces it with a
         deterministic budget of solver conflicts per call (the simulation: same trace on any machine).
         `out_of_reach`: (door, side) whose approach point the robot's navigation cannot drive to.
+        `arrivals`: where the robot arrives in the locations whose centre its navigation cannot drive to
+        (world/arrival.py), None for those it can reach no cell of (never entered).
         `stop`: the run's stop request; a call under way when it is set is cancelled."""
         self.building, self.knowledge = building, knowledge
         self.out_of_reach = sorted(out_of_reach)
+        self.arrivals = dict(arrivals or {})
+        self.unreachable = sorted(name for name in self.arrivals if unreachable(name, self.arrivals))
         self.max_horizon, self.time_limit, self.slack = max_horizon, time_limit, slack
         self.conflicts = conflicts
         self.emit = emit or (lambda event: None)
@@ -180,8 +184,9 @@ class Planner:
         return self.stop is not None and self.stop.requested
 
     def _facts(self, *extra: str) -> list[str]:
-        return [*building_facts(self.building, self.knowledge.learned), *self.knowledge.facts(),
-                *(atom("out_of_reach", term(door), term(side)) for door, side in self.out_of_reach), *extra]
+        return [*building_facts(self.building, self.knowledge.learned, self.arrivals), *self.knowledge.facts(),
+                *(atom("out_of_reach", term(door), term(side)) for door, side in self.out_of_reach),
+                *(atom("out_of_reach", term(location)) for location in self.unreachable), *extra]
 
     def _record(self, call: str, goal: Any, started: float, **details: Any) -> float:
         seconds = time.perf_counter() - started

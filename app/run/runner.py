@@ -36,6 +36,7 @@ from hal.clock import Clock, SimClock
 from hal.interfaces import Backend, Navigator, Pose2D, Robot
 from perception.doors import see_doors
 from skills.context import Context, Progress
+from world.arrival import arrivals
 from world.building import Building
 from world.diagnostics import Diagnostic
 from world.facts import atom, term, things
@@ -197,10 +198,10 @@ class Runner:
         # On simulated time the planner's budget is solver conflicts, not wall time, so that a slow machine
         # gives the same plans (and the same trace); on a real robot a plan must come in time.
         conflicts = PLANNER_CONFLICTS if isinstance(self.clock, SimClock) else None
+        navigator = self.robots[0].navigator
         self.context.planner = Planner(building, self.context.knowledge, emit=self.emit, timings=timings,
-                                       conflicts=conflicts,
-                                       out_of_reach=out_of_reach(building, self.robots[0].navigator),
-                                       stop=self.stop)
+                                       conflicts=conflicts, out_of_reach=out_of_reach(building, navigator),
+                                       arrivals=arrivals(building, navigator.can_reach), stop=self.stop)
 
     def unknown_names(self) -> list[Diagnostic]:
         """Goals written in the tree that name nothing in the building or the knowledge base, found

@@ -16,7 +16,7 @@
 #defined item_at/2. #defined locked/1. #defined battery_max/1. #defined level/1. #defined init/1.
 #defined goal/1. #defined goal_not/1. #defined planned/2. #defined move_cost/4. #defined fixed/2.
 #defined learned_fixed/2. #defined obs/2. #defined obs_not/2. #defined read_battery/1. #defined approach_side/3. #defined person_place/1.
-#defined out_of_reach/2.
+#defined out_of_reach/2. #defined out_of_reach/1.
 
 location(R) :- room(R).
 dooracc(R1, D, R2) :- hasdoor(R1, D), hasdoor(R2, D), R1 != R2.
@@ -37,6 +37,9 @@ action(opendoor(D)) :- door(D), not elevator_door(D).
 action(callelevator(E, Dir)) :- goes(E, _, Dir).
 action(changefloor(R)) :- elevator_stop(_, _, R, _).
 action(goto(O)) :- object(O).
+% enter(R): into a location joined to another without a door (acc), never an elevator's cab, nor a
+% location no cell of which the robot's navigation can drive to (out_of_reach(R))
+action(enter(R)) :- acc(_, R), location(R), not elevator_stop(_, _, R, _), not out_of_reach(R).
 action(askploc(P, O)) :- person(P), person(O), P != O.
 action(searchroom(P, R)) :- person(P), person_place(R).
 action(collectmail(P)) :- person(P).
@@ -50,6 +53,7 @@ moves(approach(D)) :- action(approach(D)).
 moves(gothrough(D)) :- action(gothrough(D)).
 moves(changefloor(R)) :- action(changefloor(R)).
 moves(goto(O)) :- action(goto(O)).
+moves(enter(R)) :- action(enter(R)).
 moves(searchroom(P, R)) :- action(searchroom(P, R)).
 
 holds(F, 0) :- init(F).
@@ -110,8 +114,11 @@ point(centre(R), t) :- holds(loc(R), t), not placed(t).
 
 % Symmetry breaking (the order of actions that commute does not matter): what the robot does
 % where it stands comes before it approaches a door of the same room, and collecting mail,
-% picking up and delivering to several people at one place go in a fixed order.
+% picking up and delivering to several people at one place go in a fixed order. Entering one
+% location and then another of the same open group is the second alone (acc is transitive, and the
+% straight way is never the longer).
 :- occurs(approach(D), t - 1), occurs(A, t), here(A).
+:- occurs(enter(R1), t - 1), occurs(enter(R2), t).
 :- occurs(collectmail(P1), t - 1), occurs(collectmail(P2), t), P1 > P2.
 :- occurs(pickup(I1), t - 1), occurs(pickup(I2), t), I1 > I2.
 :- occurs(deliver(P1, I1), t - 1), occurs(deliver(P2, I2), t), (P1, I1) > (P2, I2).
@@ -183,6 +190,12 @@ nholds(called(E, Dir), t) :- occurs(changefloor(R2), t), holds(called(E, Dir), t
 holds(near(O), t) :- occurs(goto(O), t).
 :- occurs(goto(O), t), holds(loc(R), t - 1), not object_in(O, R).
 :- occurs(goto(O), t), holds(near(O), t - 1).
+
+% enter(R2): to where the robot arrives in R2 (its most central cell navigation can reach), from a
+% location joined to it without a door
+holds(loc(R2), t) :- occurs(enter(R2), t).
+enterable(R2, t) :- holds(loc(R1), t - 1), acc(R1, R2), action(enter(R2)).
+:- occurs(enter(R2), t), not enterable(R2, t).
 
 % recharge: at the charger
 holds(battery(M), t) :- occurs(recharge, t), battery_max(M), not read_battery(t).
