@@ -30,6 +30,9 @@ same_shaft(R1, R2, E) :- elevator_stop(E, F1, R1, _), elevator_stop(E, F2, R2, _
 above(F2, F1) :- floor_rank(F1, N1), floor_rank(F2, N2), N2 > N1.
 goes(E, F, up) :- elevator_stop(E, F, _, _), elevator_stop(E, F2, _, _), above(F2, F).
 goes(E, F, down) :- elevator_stop(E, F, _, _), elevator_stop(E, F2, _, _), above(F, F2).
+% an elevator that stops at one floor of this building (a map of one floor): its other floors are not
+% in it, so it goes nowhere the plan knows of; called, it comes all the same and opens its door there
+goes(E, F, up) :- elevator_stop(E, F, _, _), not 2 { elevator_stop(E, F2, _, _) : floor_rank(F2, _) }.
 
 action(approach(D)) :- door(D).
 action(gothrough(D)) :- door(D).
