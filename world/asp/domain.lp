@@ -41,8 +41,10 @@ action(callelevator(E, Dir)) :- goes(E, _, Dir).
 action(changefloor(R)) :- elevator_stop(_, _, R, _).
 action(goto(O)) :- object(O).
 % enter(R): into a location joined to another without a door (acc), never an elevator's cab, nor a
-% location no cell of which the robot's navigation can drive to (out_of_reach(R))
-action(enter(R)) :- acc(_, R), location(R), not elevator_stop(_, _, R, _), not out_of_reach(R).
+% location no cell of which the robot's navigation can drive to (out_of_reach(R)); and only into one
+% the robot may have a reason to be in (destination(R), below): else every location of every open
+% group would be a place it might be at every step, and the search for the cheapest plan twice as long
+action(enter(R)) :- acc(_, R), destination(R), not elevator_stop(_, _, R, _), not out_of_reach(R).
 action(askploc(P, O)) :- person(P), person(O), P != O.
 action(searchroom(P, R)) :- person(P), person_place(R).
 action(collectmail(P)) :- person(P).
@@ -60,6 +62,35 @@ moves(enter(R)) :- action(enter(R)).
 moves(searchroom(P, R)) :- action(searchroom(P, R)).
 
 holds(F, 0) :- init(F).
+
+% Where the robot may have a reason to be, by what the goal is about. A location in the goal; for a goal
+% about people, where each is known to be, and where anyone whose place is not known may be; where items
+% are to be had; the charger's; an object's the goal is about. A goal about anything else (that something
+% not hold, a battery level, holding an item ...) may need the robot anywhere. Reaching a door or a
+% location never needs the robot to stop in a third location of an open group on the way: acc is
+% transitive and approach(D) reaches a door of the group from anywhere in it.
+about_doors(loc(R)) :- goal(loc(R)).
+about_doors(visited(D)) :- goal(visited(D)).
+about_doors(facing(D)) :- goal(facing(D)).
+about_doors(beside(D)) :- goal(beside(D)).
+about_doors(open(D)) :- goal(open(D)).
+about_doors(near(O)) :- goal(near(O)).
+about_people(served(P, I)) :- goal(served(P, I)).
+about_people(mailcollected(P)) :- goal(mailcollected(P)).
+about_people(inside(P, R)) :- goal(inside(P, R)).
+people_errand :- about_people(_).
+anywhere :- goal(F), not about_doors(F), not about_people(F).
+anywhere :- goal_not(_).
+placed_at_start(P) :- init(inside(P, _)).
+destination(R) :- planned(enter(R), _).  % a plan being carried out or checked
+destination(R) :- goal(loc(R)).
+destination(R) :- goal(inside(_, R)).
+destination(R) :- people_errand, init(inside(_, R)).
+destination(R) :- people_errand, person(P), not placed_at_start(P), person_place(R), not notinside(P, R).
+destination(R) :- item_at(_, R).
+destination(R) :- object_in(charger, R).
+destination(R) :- object_in(O, R), goal(near(O)).
+destination(R) :- anywhere, location(R).
 
 % actions done where the robot stands, without moving
 here(collectmail(P)) :- action(collectmail(P)).
