@@ -297,8 +297,9 @@ class Planner:
         since = 0
         for horizon in range(shortest, self.max_horizon + 1):
             model = search.solve_at(horizon, "opt")
-            if model is not None and (best is None or model[1][0] / 10 < best.cost):
-                best = _plan_of(model[0], horizon, cost=model[1][0] / 10, optimal=True)
+            cost = model[1][0] / 10 if model is not None and model[1] else 0.0  # nothing to minimise at horizon 0
+            if model is not None and (best is None or cost < best.cost):
+                best = _plan_of(model[0], horizon, cost=cost, optimal=True)
                 since = 0
             else:
                 since += 1
