@@ -145,9 +145,11 @@ def test_an_elevator_out_of_service_means_the_other_elevator_or_no_plan():
     building = load_building(str(data_set("utexas_gdc") / "maps" / "simulation" / "multimap" / "combined.yaml"))
     knowledge = KnowledgeBase.from_building(building, "l3_414b")
     planner = Planner(building, knowledge)
-    assert "callelevator(elev_west,down)" in planner.plan("loc(l2_302)").actions  # the nearer one
-    knowledge.state.add("out_of_service(elev_west)")
+    first = planner.plan("loc(l2_302)").actions  # a shortest plan: by either elevator (10 steps both ways)
+    used, other = ("elev_east", "elev_west") if "callelevator(elev_east,down)" in first else ("elev_west", "elev_east")
+    assert f"callelevator({used},down)" in first
+    knowledge.state.add(f"out_of_service({used})")
     around = planner.plan("loc(l2_302)").actions
-    assert "callelevator(elev_east,down)" in around and not any("elev_west" in a for a in around)
-    knowledge.state.add("out_of_service(elev_east)")
+    assert f"callelevator({other},down)" in around and not any(used in a for a in around)
+    knowledge.state.add(f"out_of_service({other})")
     assert planner.plan("loc(l2_302)").reason == "no plan within 30 steps"
