@@ -44,6 +44,7 @@ class Twin:
                 self.names[f"{kind[0]}{i}"] = name
         self.fixed = {str(f.arguments[0]): f.arguments[1].number for f in facts if f.name == "fixed"}
         self.move_costs = [f for f in facts if f.name == "move_cost" and f.arguments[0].name == "approach"]
+        self.enter_costs = [f for f in facts if f.name == "move_cost" and f.arguments[0].name == "enter"]
         self.stops = [f for f in facts if f.name == "elevator_stop"]
         self.sides = [f for f in facts if f.name == "approach_side"]
         self.ranks = {name_of(f.arguments[0]): f.arguments[1].number for f in facts if f.name == "floor_rank"}
@@ -103,6 +104,14 @@ class Twin:
             door, room, point, cost = f.arguments[0].arguments[0], f.arguments[1], f.arguments[2], f.arguments[3]
             for p in self._point(name_of(room), point):
                 init.append(f"(= (approach-cost {self._id('door', door)} {self._id('room', room)} {p}) {cost.number})")
+        pairs: set[str] = set()
+        for f in self.enter_costs:  # every location of an open group from every other (world.facts.enter_targets)
+            target, room, point, cost = f.arguments[0].arguments[0], f.arguments[1], f.arguments[2], f.arguments[3]
+            if (pair := f"(enterable {self._id('room', room)} {self._id('room', target)})") not in pairs:
+                pairs.add(pair)
+                init.append(pair)
+            for p in self._point(name_of(room), point):
+                init.append(f"(= (enter-cost {self._id('room', target)} {self._id('room', room)} {p}) {cost.number})")
         for kind in ("gothrough", "opendoor", "callelevator", "changefloor"):
             init.append(f"(= ({kind}-cost) {self.fixed[kind]})")
         groups = {"room": rooms, "door": doors, "point": points,
@@ -138,6 +147,8 @@ class Twin:
         return Solved(plan, cost / 10, seconds, parsed)
 
     def _cost(self, name: str, args: list[str]) -> int:
+        if name == "enter":
+            return self._enter_cost(*args[:3])
         if name == "approach-across":
             args = [args[0], args[1], args[3]]
         elif name != "approach":
@@ -150,7 +161,18 @@ class Twin:
                 return f.arguments[3].number
         raise KeyError((door, room, point))
 
+    def _enter_cost(self, room: str, target: str, point: str) -> int:
+        where = ("centre", self.names[point[2:]]) if point.startswith("c_") else ("door", self.names[point[2:]])
+        for f in self.enter_costs:
+            move = (name_of(f.arguments[0].arguments[0]), name_of(f.arguments[1]))
+            if move == (self.names[target], self.names[room]) and \
+                    (f.arguments[2].name, name_of(f.arguments[2].arguments[0])) == where:
+                return f.arguments[3].number
+        raise KeyError((room, target, point))
+
     def _asp(self, name: str, args: list[str]) -> str:
+        if name == "enter":
+            return f"enter({self.names[args[1]]})"
         if name.startswith("approach"):
             return f"approach({self.names[args[0]]})"
         if name.startswith("gothrough"):

@@ -13,9 +13,11 @@
     (open ?d - door) (closed ?d - door) (openable ?d - door) (elevator-door ?d - door) (plain-door ?d - door)
     (landing ?r - room) (stop ?e - elevator ?f - floor ?r - room ?d - door)
     (goes ?e - elevator ?f - floor ?dir - direction) (heading ?f1 - floor ?f2 - floor ?dir - direction)
-    (called ?e - elevator ?dir - direction) (approach-side ?d - door ?r1 - room ?r2 - room))
+    (called ?e - elevator ?dir - direction) (approach-side ?d - door ?r1 - room ?r2 - room)
+    (enterable ?r1 - room ?r2 - room))
   (:functions (total-cost) - number
               (approach-cost ?d - door ?r - room ?p - point) - number
+              (enter-cost ?r2 - room ?r1 - room ?p - point) - number
               (gothrough-cost) (opendoor-cost) (callelevator-cost) (changefloor-cost) - number)
 
   (:action approach
@@ -29,6 +31,13 @@
     :precondition (and (at ?r1) (approach-side ?d ?r1 ?r2) (standing ?p) (facepoint ?d ?f))
     :effect (and (not (at ?r1)) (at ?r2) (not (standing ?p)) (standing ?f)
                  (increase (total-cost) (approach-cost ?d ?r1 ?p))))
+
+  ; into a location joined to this one without a door, to its centre
+  (:action enter
+    :parameters (?r1 - room ?r2 - room ?p - point ?c - point)
+    :precondition (and (at ?r1) (enterable ?r1 ?r2) (standing ?p) (centre ?r2 ?c))
+    :effect (and (not (at ?r1)) (at ?r2) (not (standing ?p)) (standing ?c)
+                 (increase (total-cost) (enter-cost ?r2 ?r1 ?p))))
 
   (:action gothrough
     :parameters (?d - door ?r1 - room ?r2 - room ?f - point ?b - point)
