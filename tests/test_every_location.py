@@ -98,6 +98,10 @@ def test_the_planner_is_told_which_locations_the_navigation_reaches_no_part_of(t
     # GDC 3's real map leaves these rooms no way in at the robot's width (l3_426 and l3_428 are walled off)
     assert {"l3_412", "l3_426", "l3_428", "l3_710"} <= set(planner.unreachable)
     assert not planner.monitor(["enter(l3_426)"], "loc(l3_426)") and planner.monitor(["enter(l3_520)"], "loc(l3_520)")
+    horizon, planner.max_horizon = planner.max_horizon, 4
+    assert planner.plan("loc(l3_426)").reason == \
+        "no plan within 4 steps (l3_426: the robot's navigation can reach no part of it)"
+    planner.max_horizon = horizon
     for name, point in planner.arrivals.items():
         assert building.locations[name].kind != "elevator"
         if point is not None:  # the most central cell it can reach, inside the location

@@ -35,7 +35,7 @@ import clingo
 
 from world.building import Building
 from world.diagnostics import nearest
-from world.facts import Arrivals, atom, building_facts, term, unreachable
+from world.facts import Arrivals, atom, building_facts, name_of, term, unreachable
 from world.knowledge import KnowledgeBase
 from world.search import Budget, Search
 from world.stop import Stopped, StopRequest
@@ -278,7 +278,7 @@ class Planner:
                 break
         if shortest is None:
             why = (self._refused(()) if budget.stopped
-                   else f"no plan within {horizon} steps" if budget.left()
+                   else f"no plan within {horizon} steps{self._beyond_reach(goal)}" if budget.left()
                    else f"no plan found within the planner's budget ({budget.describe()}, {horizon} steps)")
             plan = Plan([], horizon=horizon, reason=why, found=False)
         elif not optimal:
@@ -288,6 +288,13 @@ class Planner:
         plan.seconds = self._record("plan", goal, started, optimal=optimal, horizon=plan.horizon,
                                     plan=plan.actions, cost=plan.cost, found=plan.found, reason=plan.reason)
         return plan
+
+    def _beyond_reach(self, goal: str | Sequence[str]) -> str:
+        """Why a goal may have no plan: it names a location the robot's navigation can reach no part of."""
+        places = [name_of(f.arguments[0].arguments[0]) for f in map(clingo.parse_term, goal_facts(goal))
+                  if f.name == "goal" and f.arguments[0].name == "loc"]
+        out = [place for place in places if place in self.unreachable]
+        return f" ({', '.join(out)}: the robot's navigation can reach no part of it)" if out else ""
 
     def _cheapest(self, search: Search, shortest: int, fallback: Plan) -> Plan:
         """The cheapest plan, from the shortest horizon on, until `slack` horizons bring nothing cheaper
