@@ -235,9 +235,10 @@ class GoToObject(Navigate, tag="go_to_object"):
 
 
 class GoToLocation(Navigate, tag="go_to_location"):
-    """Drive to a location on the robot's floor, by whatever way is open: to its centre (its most
-    central free cell), else to its most central cell the robot's navigation can reach (world/arrival.py).
-    The planner's `enter` is this skill."""
+    """Drive into a location on the robot's floor, by whatever way is open (the planner's `enter`).
+
+    It goes to the location's centre (its most central free cell), else to its most central cell the
+    robot's navigation can reach (world/arrival.py)."""
 
     INPUT_PORTS = {"location": PortInformation(str, description="the location's name")}
     OUTPUT_PORTS: dict[str, PortInformation] = {}
