@@ -13,7 +13,7 @@ from py_trees.common import Status
 
 from hal.interfaces import Navigator, Pose2D, Question
 from hal.nav.recovery import LOST, STUCK, UNSURE
-from hal.request import DONE, Request
+from hal.request import DONE, FAILED, Request
 from skills.asking import ANSWER_TIMEOUT, answer_text
 from skills.base import Skill
 from skills.ports import PortInformation
@@ -23,6 +23,8 @@ from world.facts import atom, term
 
 WHERE_AM_I = "Excuse me, I am lost. Which room is this?"
 WHICH_OF_THESE = "Excuse me, I am not sure where I am. Which room is this?"
+NO_PATH = "no path"  # how the reason of a goal the navigation has no way to begins (hal/nav: a goal taken)
+OTHER_SPOTS = 2  # go_to_location: other spots of a location tried when the one it drove to is taken
 
 
 class Navigate(Skill):
@@ -243,6 +245,12 @@ class GoToLocation(Navigate, tag="go_to_location"):
     INPUT_PORTS = {"location": PortInformation(str, description="the location's name")}
     OUTPUT_PORTS: dict[str, PortInformation] = {}
 
+    def initialise(self) -> None:
+        # Spots the navigation found taken (someone standing at the centre, as people in a room often do):
+        # the robot goes to another spot of the location, AWAY from each, up to OTHER_SPOTS times.
+        self._blocked: list[tuple[float, float]] = []
+        super().initialise()
+
     def target(self) -> Pose2D | str:
         b, name = self.building(), self.get_input("location")
         if name not in b.locations:
@@ -251,10 +259,23 @@ class GoToLocation(Navigate, tag="go_to_location"):
         if loc.floor != floor:
             return f"{name} is on floor {loc.floor}, the robot on floor {floor} (plan to take the elevator)"
         navigator = self.navigator()
-        point = arrival(b, name, navigator.can_reach)
+        point = arrival(b, name, navigator.can_reach, self._blocked)
+        if point is None and self._blocked:
+            return f"no spot of {name} the robot can reach is free"
         if point is None:
             return f"the robot's navigation can reach no part of {name} (its map leaves it no way in)"
+        self._spot = point
         return Pose2D(point[0], point[1], navigator.pose().theta, floor)
+
+    def update(self) -> Status:
+        request = self._request
+        if isinstance(request, Request) and request.status == FAILED and request.reason.startswith(NO_PATH) \
+                and self._asked is None and len(self._blocked) < OTHER_SPOTS:
+            self._blocked.append(self._spot)
+            self.emit("spot_taken", at=[round(v, 3) for v in self._spot], reason=request.reason)
+            self._go()
+            return Status.RUNNING
+        return super().update()
 
     def arrived(self) -> Status:
         self.context.observe(atom("loc", term(self.get_input("location"))))

@@ -15,6 +15,7 @@ from world.knowledge import KnowledgeBase
 from world.loader import load_building
 from world.planner import Planner
 
+ROOT = Path(__file__).parents[1]
 MISSIONS = Path(__file__).parent / "missions"
 GDC3 = data_set("utexas_gdc") / "maps" / "real" / "3" / "3.yaml"
 needs_data = pytest.mark.data("utexas_gdc")
@@ -58,6 +59,24 @@ def test_a_delivery_to_the_kitchen_fetches_from_a_pod_and_walks_in():
     knowledge.item_at.add(("coffee", "l3_506"))
     plan = Planner(building, knowledge).plan("served(alice,coffee)", optimal=True)
     assert plan.actions == ["enter(l3_506)", "pickup(coffee)", "enter(l3_520)", "deliver(alice,coffee)"]
+
+
+@needs_data
+def test_a_delivery_to_someone_in_the_kitchen_walks_in_beside_her_and_hands_it_over():
+    """alice stands at the kitchen's centre, where enter drives to: the navigation finds that spot taken,
+    and the robot goes to another spot of the kitchen, a metre or more from it."""
+    mission = load_mission(ROOT / "missions" / "delivery.yaml", {"person": "alice", "item": "coffee"}, str(GDC3), 0,
+                           people=["alice@l3_520"], start="l3_414b")
+    runner = Runner(mission)
+    result = runner.run()
+    assert result.outcome == "succeeded", result.reason
+    done = [e["action"] for _, e in result.trace.events("action") if e["event"] == "done"]
+    assert done[-2:] == ["enter(l3_520)", "deliver(alice,coffee)"]
+    (_, taken), = result.trace.events("spot_taken")
+    building, kitchen = runner.context.building, runner.context.building.locations["l3_520"]
+    assert taken["at"] == [round(v, 3) for v in kitchen.centre]
+    truth = runner.backend.world.robot_poses["bwibot"]
+    assert building.location_at(truth.x, truth.y, truth.floor) == "l3_520"
 
 
 @pytest.fixture(scope="module")

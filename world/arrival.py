@@ -10,7 +10,7 @@ the navigation's to say (`Navigator.can_reach`), passed in: the world knows no r
 from __future__ import annotations
 
 import math
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 
 from world.building import Building
 from world.geometry import Point
@@ -23,11 +23,19 @@ SPACING = 0.25  # metres
 TRIES = 64
 
 
-def arrival(building: Building, location: str, can_reach: CanReach) -> Point | None:
+AWAY = 1.0  # metres from a spot found blocked (someone standing there) to the next one tried
+
+
+def arrival(building: Building, location: str, can_reach: CanReach, blocked: Sequence[Point] = ()) -> Point | None:
     """The point the robot drives to in `location`: its centre if it can reach it, else its most
-    central cell it can reach (of a lattice of cells: see SPACING); None when it can reach none."""
+    central cell it can reach (of a lattice of cells: see SPACING); None when it can reach none.
+    Spots within AWAY of a `blocked` one (a goal the navigation found taken) are passed over."""
     loc = building.locations[location]
-    if can_reach(loc.floor, *loc.centre):
+
+    def fits(point: Point) -> bool:
+        return all(math.dist(point, b) >= AWAY for b in blocked) and can_reach(loc.floor, *point)
+
+    if fits(loc.centre):
         return loc.centre
     floor = building.floors[loc.floor]
     mask = floor.labels == floor.location_names.index(location)
@@ -37,7 +45,7 @@ def arrival(building: Building, location: str, can_reach: CanReach) -> Point | N
         if row % step or col % step:
             continue
         point = floor.grid.centre_of(int(row), int(col))
-        if can_reach(loc.floor, *point):
+        if fits(point):
             return point
     return None
 
