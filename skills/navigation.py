@@ -1,4 +1,5 @@
-"""Navigation-level skills in the building's terms: approach a door, go through it, go to an object.
+"""Navigation-level skills in the building's terms: approach a door, go through it, go to an object or
+into a location.
 
 Each sends one goal to the robot's Navigator and is RUNNING until it is reached. The side of a
 door is the location the knowledge base puts the robot in (else where its localization says it
@@ -12,15 +13,18 @@ from py_trees.common import Status
 
 from hal.interfaces import Navigator, Pose2D, Question
 from hal.nav.recovery import LOST, STUCK, UNSURE
-from hal.request import DONE, Request
+from hal.request import DONE, FAILED, Request
 from skills.asking import ANSWER_TIMEOUT, answer_text
 from skills.base import Skill
 from skills.ports import PortInformation
+from world.arrival import arrival
 from world.building import Building, Door
 from world.facts import atom, term
 
 WHERE_AM_I = "Excuse me, I am lost. Which room is this?"
 WHICH_OF_THESE = "Excuse me, I am not sure where I am. Which room is this?"
+NO_PATH = "no path"  # how the reason of a goal the navigation has no way to begins (hal/nav: a goal taken)
+OTHER_SPOTS = 2  # go_to_location: other spots of a location tried when the one it drove to is taken
 
 
 class Navigate(Skill):
@@ -233,10 +237,19 @@ class GoToObject(Navigate, tag="go_to_object"):
 
 
 class GoToLocation(Navigate, tag="go_to_location"):
-    """Drive to a location on the robot's floor (a free spot in it, its centre), by whatever way is open."""
+    """Drive into a location on the robot's floor, by whatever way is open (the planner's `enter`).
+
+    It goes to the location's centre (its most central free cell), else to its most central cell the
+    robot's navigation can reach (world/arrival.py)."""
 
     INPUT_PORTS = {"location": PortInformation(str, description="the location's name")}
     OUTPUT_PORTS: dict[str, PortInformation] = {}
+
+    def initialise(self) -> None:
+        # Spots the navigation found taken (someone standing at the centre, as people in a room often do):
+        # the robot goes to another spot of the location, AWAY from each, up to OTHER_SPOTS times.
+        self._blocked: list[tuple[float, float]] = []
+        super().initialise()
 
     def target(self) -> Pose2D | str:
         b, name = self.building(), self.get_input("location")
@@ -245,7 +258,24 @@ class GoToLocation(Navigate, tag="go_to_location"):
         loc, floor = b.locations[name], self.navigator().pose().floor
         if loc.floor != floor:
             return f"{name} is on floor {loc.floor}, the robot on floor {floor} (plan to take the elevator)"
-        return Pose2D(loc.centre[0], loc.centre[1], self.navigator().pose().theta, floor)
+        navigator = self.navigator()
+        point = arrival(b, name, navigator.can_reach, self._blocked)
+        if point is None and self._blocked:
+            return f"no spot of {name} the robot can reach is free"
+        if point is None:
+            return f"the robot's navigation can reach no part of {name} (its map leaves it no way in)"
+        self._spot = point
+        return Pose2D(point[0], point[1], navigator.pose().theta, floor)
+
+    def update(self) -> Status:
+        request = self._request
+        if isinstance(request, Request) and request.status == FAILED and request.reason.startswith(NO_PATH) \
+                and self._asked is None and len(self._blocked) < OTHER_SPOTS:
+            self._blocked.append(self._spot)
+            self.emit("spot_taken", at=[round(v, 3) for v in self._spot], reason=request.reason)
+            self._go()
+            return Status.RUNNING
+        return super().update()
 
     def arrived(self) -> Status:
         self.context.observe(atom("loc", term(self.get_input("location"))))

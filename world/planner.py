@@ -35,7 +35,7 @@ import clingo
 
 from world.building import Building
 from world.diagnostics import nearest
-from world.facts import atom, building_facts, term
+from world.facts import Arrivals, atom, building_facts, name_of, term, unreachable
 from world.knowledge import KnowledgeBase
 from world.search import Budget, Search
 from world.stop import Stopped, StopRequest
@@ -156,13 +156,17 @@ class Planner:
     def __init__(self, building: Building, knowledge: KnowledgeBase, max_horizon: int = 30,
                  time_limit: float = 10.0, slack: int = 2, emit: Emit | None = None, timings: bool = True,
                  conflicts: int | None = None, out_of_reach: Iterable[tuple[str, str]] = (),
-                 stop: StopRequest | None = None):
+                 arrivals: Arrivals | None = None, stop: StopRequest | None = None):
         """`time_limit`: wall seconds per call (a real robot); `conflicts`, when given, replaces it with a
         deterministic budget of solver conflicts per call (the simulation: same trace on any machine).
         `out_of_reach`: (door, side) whose approach point the robot's navigation cannot drive to.
+        `arrivals`: where the robot arrives in the locations whose centre its navigation cannot drive to
+        (world/arrival.py), None for those it can reach no cell of (never entered).
         `stop`: the run's stop request; a call under way when it is set is cancelled."""
         self.building, self.knowledge = building, knowledge
         self.out_of_reach = sorted(out_of_reach)
+        self.arrivals = dict(arrivals or {})
+        self.unreachable = sorted(name for name in self.arrivals if unreachable(name, self.arrivals))
         self.max_horizon, self.time_limit, self.slack = max_horizon, time_limit, slack
         self.conflicts = conflicts
         self.emit = emit or (lambda event: None)
@@ -180,8 +184,9 @@ class Planner:
         return self.stop is not None and self.stop.requested
 
     def _facts(self, *extra: str) -> list[str]:
-        return [*building_facts(self.building, self.knowledge.learned), *self.knowledge.facts(),
-                *(atom("out_of_reach", term(door), term(side)) for door, side in self.out_of_reach), *extra]
+        return [*building_facts(self.building, self.knowledge.learned, self.arrivals), *self.knowledge.facts(),
+                *(atom("out_of_reach", term(door), term(side)) for door, side in self.out_of_reach),
+                *(atom("out_of_reach", term(location)) for location in self.unreachable), *extra]
 
     def _record(self, call: str, goal: Any, started: float, **details: Any) -> float:
         seconds = time.perf_counter() - started
@@ -273,7 +278,7 @@ class Planner:
                 break
         if shortest is None:
             why = (self._refused(()) if budget.stopped
-                   else f"no plan within {horizon} steps" if budget.left()
+                   else f"no plan within {horizon} steps{self._beyond_reach(goal)}" if budget.left()
                    else f"no plan found within the planner's budget ({budget.describe()}, {horizon} steps)")
             plan = Plan([], horizon=horizon, reason=why, found=False)
         elif not optimal:
@@ -284,6 +289,13 @@ class Planner:
                                     plan=plan.actions, cost=plan.cost, found=plan.found, reason=plan.reason)
         return plan
 
+    def _beyond_reach(self, goal: str | Sequence[str]) -> str:
+        """Why a goal may have no plan: it names a location the robot's navigation can reach no part of."""
+        places = [name_of(f.arguments[0].arguments[0]) for f in map(clingo.parse_term, goal_facts(goal))
+                  if f.name == "goal" and f.arguments[0].name == "loc"]
+        out = [place for place in places if place in self.unreachable]
+        return f" ({', '.join(out)}: the robot's navigation can reach no part of it)" if out else ""
+
     def _cheapest(self, search: Search, shortest: int, fallback: Plan) -> Plan:
         """The cheapest plan, from the shortest horizon on, until `slack` horizons bring nothing cheaper
         (a longer plan is cheaper when it avoids a slow action, such as asking for a door to be opened).
@@ -292,8 +304,9 @@ class Planner:
         since = 0
         for horizon in range(shortest, self.max_horizon + 1):
             model = search.solve_at(horizon, "opt")
-            if model is not None and (best is None or model[1][0] / 10 < best.cost):
-                best = _plan_of(model[0], horizon, cost=model[1][0] / 10, optimal=True)
+            cost = model[1][0] / 10 if model is not None and model[1] else 0.0  # nothing to minimise at horizon 0
+            if model is not None and (best is None or cost < best.cost):
+                best = _plan_of(model[0], horizon, cost=cost, optimal=True)
                 since = 0
             else:
                 since += 1

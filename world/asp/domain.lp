@@ -16,7 +16,7 @@
 #defined item_at/2. #defined locked/1. #defined battery_max/1. #defined level/1. #defined init/1.
 #defined goal/1. #defined goal_not/1. #defined planned/2. #defined move_cost/4. #defined fixed/2.
 #defined learned_fixed/2. #defined obs/2. #defined obs_not/2. #defined read_battery/1. #defined approach_side/3. #defined person_place/1.
-#defined out_of_reach/2.
+#defined out_of_reach/2. #defined out_of_reach/1.
 
 location(R) :- room(R).
 dooracc(R1, D, R2) :- hasdoor(R1, D), hasdoor(R2, D), R1 != R2.
@@ -30,6 +30,9 @@ same_shaft(R1, R2, E) :- elevator_stop(E, F1, R1, _), elevator_stop(E, F2, R2, _
 above(F2, F1) :- floor_rank(F1, N1), floor_rank(F2, N2), N2 > N1.
 goes(E, F, up) :- elevator_stop(E, F, _, _), elevator_stop(E, F2, _, _), above(F2, F).
 goes(E, F, down) :- elevator_stop(E, F, _, _), elevator_stop(E, F2, _, _), above(F, F2).
+% an elevator that stops at one floor of this building (a map of one floor): its other floors are not
+% in it, so it goes nowhere the plan knows of; called, it comes all the same and opens its door there
+goes(E, F, up) :- elevator_stop(E, F, _, _), not 2 { elevator_stop(E, F2, _, _) : floor_rank(F2, _) }.
 
 action(approach(D)) :- door(D).
 action(gothrough(D)) :- door(D).
@@ -37,6 +40,11 @@ action(opendoor(D)) :- door(D), not elevator_door(D).
 action(callelevator(E, Dir)) :- goes(E, _, Dir).
 action(changefloor(R)) :- elevator_stop(_, _, R, _).
 action(goto(O)) :- object(O).
+% enter(R): into a location joined to another without a door (acc), never an elevator's cab, nor a
+% location no cell of which the robot's navigation can drive to (out_of_reach(R)); and only into one
+% the robot may have a reason to be in (destination(R), below): else every location of every open
+% group would be a place it might be at every step, and the search for the cheapest plan twice as long
+action(enter(R)) :- acc(_, R), destination(R), not elevator_stop(_, _, R, _), not out_of_reach(R).
 action(askploc(P, O)) :- person(P), person(O), P != O.
 action(searchroom(P, R)) :- person(P), person_place(R).
 action(collectmail(P)) :- person(P).
@@ -50,9 +58,39 @@ moves(approach(D)) :- action(approach(D)).
 moves(gothrough(D)) :- action(gothrough(D)).
 moves(changefloor(R)) :- action(changefloor(R)).
 moves(goto(O)) :- action(goto(O)).
+moves(enter(R)) :- action(enter(R)).
 moves(searchroom(P, R)) :- action(searchroom(P, R)).
 
 holds(F, 0) :- init(F).
+
+% Where the robot may have a reason to be, by what the goal is about. A location in the goal; for a goal
+% about people, where each is known to be, and where anyone whose place is not known may be; where items
+% are to be had; the charger's; an object's the goal is about. A goal about anything else (that something
+% not hold, a battery level, holding an item ...) may need the robot anywhere. Reaching a door or a
+% location never needs the robot to stop in a third location of an open group on the way: acc is
+% transitive and approach(D) reaches a door of the group from anywhere in it.
+about_doors(loc(R)) :- goal(loc(R)).
+about_doors(visited(D)) :- goal(visited(D)).
+about_doors(facing(D)) :- goal(facing(D)).
+about_doors(beside(D)) :- goal(beside(D)).
+about_doors(open(D)) :- goal(open(D)).
+about_doors(near(O)) :- goal(near(O)).
+about_people(served(P, I)) :- goal(served(P, I)).
+about_people(mailcollected(P)) :- goal(mailcollected(P)).
+about_people(inside(P, R)) :- goal(inside(P, R)).
+people_errand :- about_people(_).
+anywhere :- goal(F), not about_doors(F), not about_people(F).
+anywhere :- goal_not(_).
+placed_at_start(P) :- init(inside(P, _)).
+destination(R) :- planned(enter(R), _).  % a plan being carried out or checked
+destination(R) :- goal(loc(R)).
+destination(R) :- goal(inside(_, R)).
+destination(R) :- people_errand, init(inside(_, R)).
+destination(R) :- people_errand, person(P), not placed_at_start(P), person_place(R), not notinside(P, R).
+destination(R) :- item_at(_, R).
+destination(R) :- object_in(charger, R).
+destination(R) :- object_in(O, R), goal(near(O)).
+destination(R) :- anywhere, location(R).
 
 % actions done where the robot stands, without moving
 here(collectmail(P)) :- action(collectmail(P)).
@@ -110,8 +148,11 @@ point(centre(R), t) :- holds(loc(R), t), not placed(t).
 
 % Symmetry breaking (the order of actions that commute does not matter): what the robot does
 % where it stands comes before it approaches a door of the same room, and collecting mail,
-% picking up and delivering to several people at one place go in a fixed order.
+% picking up and delivering to several people at one place go in a fixed order. Entering one
+% location and then another of the same open group is the second alone (acc is transitive, and the
+% straight way is never the longer).
 :- occurs(approach(D), t - 1), occurs(A, t), here(A).
+:- occurs(enter(R1), t - 1), occurs(enter(R2), t).
 :- occurs(collectmail(P1), t - 1), occurs(collectmail(P2), t), P1 > P2.
 :- occurs(pickup(I1), t - 1), occurs(pickup(I2), t), I1 > I2.
 :- occurs(deliver(P1, I1), t - 1), occurs(deliver(P2, I2), t), (P1, I1) > (P2, I2).
@@ -183,6 +224,12 @@ nholds(called(E, Dir), t) :- occurs(changefloor(R2), t), holds(called(E, Dir), t
 holds(near(O), t) :- occurs(goto(O), t).
 :- occurs(goto(O), t), holds(loc(R), t - 1), not object_in(O, R).
 :- occurs(goto(O), t), holds(near(O), t - 1).
+
+% enter(R2): to where the robot arrives in R2 (its most central cell navigation can reach), from a
+% location joined to it without a door
+holds(loc(R2), t) :- occurs(enter(R2), t).
+enterable(R2, t) :- holds(loc(R1), t - 1), acc(R1, R2), action(enter(R2)).
+:- occurs(enter(R2), t), not enterable(R2, t).
 
 % recharge: at the charger
 holds(battery(M), t) :- occurs(recharge, t), battery_max(M), not read_battery(t).
