@@ -1,35 +1,57 @@
 """Patrolling: visit a list of doors or locations round after round, recharging when the battery
 runs low and noting the people seen at each stop.
 
-`patrol` is an `execute_plan` whose goal moves on: facing the next door (or in the next
-location); when the battery is below `low_battery` percent, a full battery first. A stop it
-cannot reach is skipped (and said so in the trace), not the end of the patrol. With no list it
-patrols every door of the building it can reach that is not an elevator's, floor by floor.
+`patrol` is an `execute_plan` whose goal moves on: facing the next door (from either side) or in the
+next location; when the battery is below `low_battery` percent, a full battery first. With no list
+it patrols every door of the building that is not an elevator's. Before it sets off, the round is
+planned (world/rounds.py): the places the map has no way to are left out, each named with its reason
+in the trace and the summary, and the patrol then ends partial unless `reachable_only` says that is
+what was asked; the rest are ordered into the shortest round by the planner's costs (`order: route`;
+`listed` keeps the order given, or the map's). A round driven more than once ends where it began;
+`return_to` (the charger, say) is driven to when the patrol is over, and the round planned to end
+there. A stop it cannot reach is skipped (and said so in the trace), not the end of the patrol. The
+round's planned length and the length driven (odometry) are in `patrol_done`.
 """
 
 from __future__ import annotations
 
+import math
 from collections.abc import Collection
 
 from py_trees.common import Status
 
+from hal.interfaces import Pose2D
 from perception.people import detect_people
 from skills.planning import ExecutePlan
 from skills.ports import PortInformation
 from world.building import Building
-from world.facts import atom, term
+from world.facts import atom, term, things
 from world.planner import Plan
+from world.rounds import ORDERS, LeftOut, every_door, plan_round, split
+
+STILL = 0.002  # metres: odometry steps shorter than this are a standing robot's jitter (as the run's summary counts)
 
 
 def patrol_doors(building: Building, start: str | None = None,
                  out_of_reach: Collection[tuple[str, str]] = ()) -> list[str]:
-    """Every door but the elevators' (that can be reached from `start`, on a side the robot can drive
-    to), floor by floor, along each floor from left to right."""
-    elevator_doors = building.elevator_doors()
-    joined = building.reachable_from(start) if start is not None else set(building.locations)
-    doors = [d for d in building.doors.values() if d.name not in elevator_doors
-             and any(side in joined and (d.name, side) not in out_of_reach for side in d.locations)]
-    return [d.name for d in sorted(doors, key=lambda d: (d.floor, d.centre[0], d.centre[1], d.name))]
+    """Every door but the elevators' that a patrol from `start` can stop at (the map has a way to a side
+    of it the robot can drive to; with no start, any such side), floor by floor, left to right."""
+    doors = every_door(building)
+    if start is None:
+        return [d for d in doors if any((d, side) not in out_of_reach for side in building.doors[d].locations)]
+    return split(building, doors, ("at", start, atom("centre", term(start))), out_of_reach)[0]
+
+
+def place_goal(building: Building, place: str) -> str | None:
+    """The fluent that holds when the robot has got to `place`: facing a door, in a location, near an
+    object (the charger); None when the building has no such place."""
+    if place in building.doors:
+        return atom("facing", term(place))
+    if place in building.locations:
+        return atom("loc", term(place))
+    if any(t.name == place for t in things(building)):
+        return atom("near", term(place))
+    return None
 
 
 class Patrol(ExecutePlan, tag="patrol"):
@@ -41,6 +63,12 @@ class Patrol(ExecutePlan, tag="patrol"):
         "for_seconds": PortInformation(float, default_value=0.0, description="stop after this long (0: no limit)"),
         "dwell": PortInformation(float, default_value=0.0, description="seconds to stand and watch at each stop"),
         "low_battery": PortInformation(float, default_value=25.0, description="recharge below this percent"),
+        "order": PortInformation(str, default_value="route",
+                                 description="route: the shortest round; listed: as listed (every door: map order)"),
+        "reachable_only": PortInformation(bool, default_value=False,
+                                          description="places the map has no way to are left out, not a shortfall"),
+        "return_to": PortInformation(str, default_value="",
+                                     description="where to go when the patrol is over (charger, a location, a door)"),
         "actions": ExecutePlan.INPUT_PORTS["actions"],
         "max_failures": ExecutePlan.INPUT_PORTS["max_failures"],
     }
@@ -56,27 +84,42 @@ class Patrol(ExecutePlan, tag="patrol"):
         for port in ("rounds", "for_seconds", "dwell"):
             if literals.get(port, 0) < 0:
                 problems[port] = f"{port} must not be negative"
+        if literals.get("order", "route") not in ORDERS:
+            problems["order"] = f"order is {' or '.join(ORDERS)}, not '{literals['order']}'"
         return problems
 
     def initialise(self) -> None:
         super().initialise()
         building = self.context.building
         assert building is not None
-        here = self.context.knowledge.location() if self.context.knowledge is not None else None
-        planner = self.context.planner
-        out_of_reach = set(planner.out_of_reach) if planner is not None else set()
-        self.targets = list(self.get_input("targets") or patrol_doors(building, here, out_of_reach))
-        # doors it cannot drive to on any side: said once, not skipped round after round
-        self.out_of_reach = [] if self.get_input("targets") else \
-            [d for d in patrol_doors(building, here) if d not in self.targets]
+        planner = self.context.require_planner(self.TAG)
+        self.asked = list(self.get_input("targets") or every_door(building))
+        self.what = "places" if self.get_input("targets") else "doors"
+        self.return_to = self.get_input("return_to")
+        self.end_goal = place_goal(building, self.return_to) if self.return_to else None
+        self.plan_of_round = plan_round(building, planner.knowledge, self.asked, planner.out_of_reach,
+                                        self.get_input("order"), self.return_to if self.end_goal else "",
+                                        closed=self.get_input("rounds") != 1)
+        self.targets = self.plan_of_round.stops
+        self.left_out: list[LeftOut] = self.plan_of_round.left_out
         self.index, self.round, self.visits, self.seen = 0, 1, 0, 0
+        self.reached: set[str] = set()
         self.skipped: list[tuple[str, str]] = []  # (stop, why)
         self.skips_in_a_row, self.done_before = 0, 0
-        self.recharging = False
+        self.recharging = self.returning = False
+        self.not_back = ""  # why it did not get to `return_to`, if it did not
         self.watch_until: float | None = None
         self.started_at = self.context.clock.now()
-        self.emit("patrol", targets=self.targets, rounds=self.get_input("rounds"),
-                  **({"out_of_reach": self.out_of_reach} if self.out_of_reach else {}))
+        self.driven, self.last_pose = 0.0, None
+        self._drive()
+        plan = self.plan_of_round
+        self.emit("patrol", targets=self.targets, rounds=self.get_input("rounds"), order=self.get_input("order"),
+                  solver=plan.solver, planned_m=plan.planned_metres, planned_s=plan.planned_seconds,
+                  **self._left_out(), **({"unrouted": plan.unrouted} if plan.unrouted else {}),
+                  **({"return_to": self.return_to} if self.return_to else {}))
+
+    def _left_out(self) -> dict:
+        return {"left_out": [[x.place, x.reason] for x in self.left_out]} if self.left_out else {}
 
     def initial_plan(self) -> list[str]:
         return []
@@ -87,20 +130,33 @@ class Patrol(ExecutePlan, tag="patrol"):
     def goal(self) -> str:
         if self.recharging:
             return atom("battery", str(self.context.require_planner(self.TAG).knowledge.battery_max))
-        target = self.targets[self.index]
+        if self.returning:
+            assert self.end_goal is not None
+            return self.end_goal
         building = self.context.building
-        return atom("facing" if building is not None and target in building.doors else "loc", term(target))
+        assert building is not None
+        goal = place_goal(building, self.targets[self.index])
+        assert goal is not None  # a stop is a door or location of the building: the tree's names were checked
+        return goal
 
     def update(self) -> Status:
+        self._drive()
+        if self.return_to and self.end_goal is None:
+            self.feedback_message = (f"return_to: '{self.return_to}' is no door, location or object of "
+                                     f"{self.context.building.name}")  # type: ignore[union-attr]
+            return Status.FAILURE
         if not self.targets:
-            self.feedback_message = "nothing to patrol: the building has no doors"
+            self.feedback_message = ("nothing to patrol: the building has no doors" if not self.asked else
+                                     f"nothing to patrol: every one of the {self.what} asked for is left out: "
+                                     + ", ".join(f"{x.place} ({x.reason})" for x in self.left_out))
+            self._finished()
             return Status.FAILURE
         if self.watch_until is not None:
             if self.context.clock.now() < self.watch_until - 1e-9:
                 return Status.RUNNING
             self.watch_until = None
             if self._advance():
-                return self._finished()
+                return self._over()
         if self.child is None and not self.rest and not self.recharging:
             battery = self.context.require_planner(self.TAG).knowledge.battery()
             if battery is not None and battery < self.get_input("low_battery"):
@@ -115,6 +171,10 @@ class Patrol(ExecutePlan, tag="patrol"):
             self.recharging = False
             self._again()
             return Status.RUNNING
+        if self.returning:
+            if status == Status.FAILURE:
+                self.not_back = self.feedback_message
+            return self._finished()
         if status == Status.SUCCESS:
             self._arrived()
             if self.get_input("dwell") > 0:
@@ -132,10 +192,30 @@ class Patrol(ExecutePlan, tag="patrol"):
                 self.emit("patrol_stopped", reason=self.feedback_message)
                 self._finished()
                 return Status.FAILURE
-        return self._finished() if self._advance() else Status.RUNNING
+        return self._over() if self._advance() else Status.RUNNING
+
+    def _over(self) -> Status:
+        """The rounds are done: back to `return_to`, if the mission says so, then the end."""
+        if self.end_goal is None:
+            return self._finished()
+        self.returning = True
+        self._again()
+        return Status.RUNNING
+
+    def _drive(self) -> None:
+        """Count the odometry's steps, as the run's summary does (a floor change is a ride, not a drive)."""
+        pose: Pose2D = self.context.require_robot(self.TAG).base.odometry().pose
+        last = self.last_pose
+        if last is not None and last.floor == pose.floor:
+            step = math.hypot(pose.x - last.x, pose.y - last.y)
+            if step < STILL:
+                return
+            self.driven += step
+        self.last_pose = pose
 
     def _arrived(self) -> None:
         self.visits += 1
+        self.reached.add(self.targets[self.index])
         if len(self.done) > self.done_before:  # a stop it drove to: one it was already at proves nothing
             self.skips_in_a_row = 0
         robot = self.context.require_robot(self.TAG)
@@ -165,10 +245,18 @@ class Patrol(ExecutePlan, tag="patrol"):
         self._set_output("people_seen", self.seen)
         self._publish()
         stops = self.visits + len(self.skipped)
+        plan = self.plan_of_round
+        back = {"returned_to": self.return_to} if self.returning and not self.not_back else {}
         self.emit("patrol_done", visits=self.visits, stops=stops, rounds=self.round - (self.index == 0),
-                  people_seen=self.seen, skipped=[s for s, _ in self.skipped],
-                  **({"out_of_reach": self.out_of_reach} if self.out_of_reach else {}))
+                  people_seen=self.seen, skipped=[s for s, _ in self.skipped], asked=len(self.asked),
+                  reached=len(self.reached), **self._left_out(), planned_m=plan.planned_metres,
+                  planned_s=plan.planned_seconds, driven_m=round(self.driven, 2), **back)
         if self.skipped:
             self.context.fell_short(f"visited {self.visits} of {stops} stops; skipped "
                                     + ", ".join(f"{s} ({why})" for s, why in self.skipped))
+        if self.left_out and not self.get_input("reachable_only"):
+            self.context.fell_short(f"left out {len(self.left_out)} of the {len(self.asked)} {self.what} asked for: "
+                                    + ", ".join(f"{x.place} ({x.reason})" for x in self.left_out))
+        if self.not_back:
+            self.context.fell_short(f"did not get back to {self.return_to}: {self.not_back}")
         return Status.SUCCESS

@@ -28,7 +28,8 @@ def test_a_patrol_that_skips_a_stop_ends_partial_naming_it(repo, write, capsys):
     assert [e["to"] for _, e in result.trace.events("lifecycle")][-1] == "partial"
     assert main(["run", str(mission), "--summary", "json"]) == 3
     summary = json.loads(capsys.readouterr().out)
-    assert summary["outcome"] == "partial" and summary["patrol"] == "visited 2 of 3 stops (skipped l1_101)"
+    assert summary["outcome"] == "partial" and summary["patrol"].startswith(
+        "visited 2 of 3 stops (skipped l1_101); round planned ")
 
 
 def test_a_patrol_that_reaches_no_stop_in_a_whole_round_stops_and_fails_saying_why(repo, write):

@@ -21,7 +21,9 @@ def test_two_hours_of_patrol_with_a_recharge(two_hours):
     trace = two_hours.trace
     assert two_hours.outcome == "succeeded" and two_hours.time >= 7200.0
     stops = [(t, e) for t, e in trace.events("patrolled")]
-    targets = ["d1_110", "d1_101", "d1_111", "d1_102"]
+    (_, started), = trace.events("patrol")
+    targets = started["targets"]  # the mission's four, in the shortest round back to where it started
+    assert sorted(targets) == sorted(["d1_110", "d1_101", "d1_111", "d1_102"])
     assert [e["target"] for _, e in stops] == (targets * 10)[:len(stops)] and len(stops) >= 12
     # Five minutes of watching at each stop: consecutive stops at least 300 s apart.
     times = [t / 10 for t, _ in stops]

@@ -39,7 +39,7 @@ class Summary:
     asked_what: list[Exchange] = field(default_factory=list)
     said: list[str] = field(default_factory=list)
     replans: int = 0
-    patrolled: str = ""  # "visited N of M stops"
+    patrolled: str = ""  # "visited N of M stops; left out ...; round planned ... driven ..."
     started: str = ""  # where the robot started, when nobody said
     distance: float = 0.0
     people_seen: int = 0
@@ -86,11 +86,7 @@ class Summary:
         elif kind == "start":
             self.started = event.get("why", "")
         elif kind == "patrol_done":
-            self.patrolled = f"visited {event.get('visits', 0)} of {event.get('stops', 0)} stops"
-            if event.get("skipped"):
-                self.patrolled += f" (skipped {', '.join(event['skipped'])})"
-            if event.get("out_of_reach"):
-                self.patrolled += f"; left out (the robot cannot drive to them): {', '.join(event['out_of_reach'])}"
+            self.patrolled = patrol_line(event)
         elif kind == "learned_data_unreadable":
             self.notes.append(f"{event.get('file', '')} could not be read ({event.get('reason', '')}); kept as "
                               f"{event.get('kept_as', '')}, and learning started again")
@@ -154,6 +150,25 @@ class Summary:
                 "mission_seconds": round(self.earlier_seconds + mission_seconds, 3),
                 **({"part_seconds": round(mission_seconds, 3)} if self.earlier_seconds else {}),
                 "wall_seconds": round(wall_seconds, 3)}
+
+
+def patrol_line(done: dict[str, Any]) -> str:
+    """What a patrol did, from its `patrol_done` event: the stops visited and skipped, the places it
+    left out (and why), and its round's planned length beside the length driven."""
+    line = f"visited {done.get('visits', 0)} of {done.get('stops', 0)} stops"
+    if done.get("skipped"):
+        line += f" (skipped {', '.join(done['skipped'])})"
+    if done.get("left_out"):
+        line += (f"; left out {len(done['left_out'])} of the {done.get('asked', '?')} asked for: "
+                 + ", ".join(f"{place} ({why})" for place, why in done["left_out"]))
+    if "planned_m" in done:
+        rounds = done.get("rounds", 1)
+        line += (f"; {'a round' if rounds != 1 else 'round'} planned {done['planned_m']:.0f} m "
+                 f"({done.get('planned_s', 0):.0f} s), driven {done.get('driven_m', 0):.0f} m"
+                 + (f" in {rounds} rounds" if rounds != 1 else ""))
+    if done.get("returned_to"):
+        line += f", then back to {done['returned_to']}"
+    return line
 
 
 def _count(n: int, word: str) -> str:
