@@ -4,7 +4,10 @@ round by the planner's own costs, the same round every time; a floor whose corri
 patrolled along them, without asking anyone to open a door."""
 
 import math
+import os
 import random
+import subprocess
+import sys
 from pathlib import Path
 
 import cv2
@@ -89,6 +92,23 @@ def test_the_same_problem_gives_the_same_round():
     problem = random_problem(random.Random(8), 15, "closed")
     first, again = or_tools(problem, solutions=200), or_tools(problem, solutions=200)
     assert (first.stops, first.nodes, first.cost) == (again.stops, again.nodes, again.cost)
+
+
+ROUND_OF_THE_DEFAULT_BUILDING = """
+from world.knowledge import KnowledgeBase
+from world.loader import load_building
+from world.rounds import every_door, plan_round
+building = load_building("default")
+made = plan_round(building, KnowledgeBase.from_building(building, "l1_cor"), every_door(building), closed=True)
+print(made.solver, made.planned_seconds, made.stops)
+"""
+
+
+def test_the_round_of_every_door_is_the_same_in_two_processes():
+    runs = [subprocess.Popen([sys.executable, "-c", ROUND_OF_THE_DEFAULT_BUILDING], stdout=subprocess.PIPE,
+                             text=True, cwd=ROOT, env={**os.environ, "PYTHONHASHSEED": seed}) for seed in ("1", "2")]
+    outputs = [run.communicate(timeout=300)[0] for run in runs]
+    assert outputs[0] == outputs[1] and outputs[0].startswith("OR-Tools ")
 
 
 def test_two_opt_and_the_sides_of_each_door():

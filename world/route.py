@@ -13,10 +13,21 @@ salesman problem, solved here two ways:
   limit would make the result depend on the machine's speed; a solution limit does not (same
   problem, same round, on any machine).
 
-`brute_force` tries every order and side, for problems of a few stops (the tests' yardstick).
+`brute_force` tries every order and side: for a round of up to `EXACT_UP_TO` stops it is what
+`shortest_round` drives, and it is the tests' yardstick.
 
-Measured by bench/patrol.py (planned seconds of one round of every door, from the robot's start;
-the numbers under `route solvers` in its output): see `shortest_round`, which keeps what is better.
+Measured by bench/patrol.py (planned seconds of one round of every door from where the mission starts
+the robot; solve time on 2 loaded cores):
+
+    floor                 map order   nearest neighbour   + 2-opt        OR-Tools (from + 2-opt)
+    GDC real/3              1270.6        491.1           426.7 (2 ms)   402.3 (-5.7 %, 1.5 s)
+    GDC real/3ne             285.1        235.0           204.4 (1 ms)   188.9 (-7.6 %, 0.7 s)
+    GDC simulation/3ne       311.5        245.0           207.3 (1 ms)   207.3 (same,   1.3 s)
+    GDC multimap (2 floors)  784.8        505.1           443.3 (3 ms)   439.1 (-0.9 %, 1.9 s)
+    default building         358.9        337.1           315.4 (2 ms)   315.4 (same,   1.2 s)
+
+OR-Tools is never worse (it starts from the baseline's round) and up to 8 % shorter, for a second or
+two once per patrol: `shortest_round` keeps it, and the baseline where OR-Tools is not installed.
 """
 
 from __future__ import annotations
