@@ -20,22 +20,22 @@ def boundary_segments(grid: OccupancyGrid, mask: np.ndarray) -> list[tuple[tuple
     merged along rows and columns. Only these faces can be seen or touched from free space."""
     res, (ox, oy, _) = grid.resolution, grid.origin
     m = np.pad(mask.astype(np.int8), 1)
-    segments = []
     # Padded index i is grid index i - 1. horizontal[k] marks the edge between grid rows k - 1
     # and k, which lies at y = oy + k * res; vertical[:, k] likewise at x = ox + k * res.
-    horizontal = np.diff(m, axis=0) != 0
-    for k in range(horizontal.shape[0]):
-        edges = np.flatnonzero(np.diff(np.concatenate([[0], horizontal[k].astype(np.int8), [0]])))
-        y = oy + k * res
-        for c0, c1 in zip(edges[0::2], edges[1::2]):
-            segments.append(((ox + (c0 - 1) * res, y), (ox + (c1 - 1) * res, y)))
-    vertical = np.diff(m, axis=1) != 0
-    for k in range(vertical.shape[1]):
-        edges = np.flatnonzero(np.diff(np.concatenate([[0], vertical[:, k].astype(np.int8), [0]])))
-        x = ox + k * res
-        for r0, r1 in zip(edges[0::2], edges[1::2]):
-            segments.append(((x, oy + (r0 - 1) * res), (x, oy + (r1 - 1) * res)))
-    return segments
+    k, c0, c1 = _runs(np.diff(m, axis=0) != 0)
+    y = (oy + k * res).tolist()
+    horizontal = zip(zip((ox + (c0 - 1) * res).tolist(), y), zip((ox + (c1 - 1) * res).tolist(), y))
+    k, r0, r1 = _runs((np.diff(m, axis=1) != 0).T)
+    x = (ox + k * res).tolist()
+    vertical = zip(zip(x, (oy + (r0 - 1) * res).tolist()), zip(x, (oy + (r1 - 1) * res).tolist()))
+    return [*horizontal, *vertical]
+
+
+def _runs(edges: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Each run of True in each row of `edges`, row by row and left to right: (row, first, one past
+    the last). A whole grid at once: a loop over the rows took a third of a second on a GDC floor."""
+    rows, at = np.nonzero(np.diff(np.pad(edges.astype(np.int8), ((0, 0), (1, 1))), axis=1))
+    return rows[0::2], at[0::2], at[1::2]  # a row's switches pair up: on, off, on, off ...
 
 
 def build_walls(client: int, segments: list, origin: tuple[float, float, float],
