@@ -5,7 +5,7 @@ trial's moment, so that 200 interrupted runs cost 200 forks rather than 200 inte
 The moment is the child's own: at the start of tick `tick` (-1: before the CLI starts), it arms a
 timer of `cpu` seconds of its CPU time (ITIMER_PROF), whose handler sends the process SIGINT, as a
 terminal's Ctrl-C would; the Python frame the signal found is noted, to show where the trials
-landed. Nothing in the zygote starts a thread or creates a pybullet world or a clingo Control
+landed. Nothing in the zygote starts a thread or keeps a pybullet world or creates a clingo Control
 before it forks (it checks that it has one thread each time).
 
 Usage: python tests/sigint_zygote.py TRIALS.json -> one JSON line per trial on standard output:
@@ -26,27 +26,41 @@ ROOT = Path(__file__).resolve().parent.parent
 
 
 def _warm() -> None:
-    """Import what a run imports (lazily, in the CLI), and make the default building's floor maps
-    once: the children share them, as a fleet's robots do (hal/nav/shared.py)."""
+    """Import what a run imports (lazily, in the CLI), make the default building's floor maps once (the
+    children share them, as a fleet's robots do: hal/nav/shared.py) and have numba load the kernels a
+    robot drives with (hal/sim/warm.py), so that a trial spends its time on its own run, not on
+    what every run repeats before its first tick."""
     import numba
     import numpy as np
+    import plingo.plingo_app  # noqa: F401  (dialog/prior.py's P-log, shopping's first tick)
+    import rich.console  # noqa: F401  (the progress line)
 
     import app.cli.commands
+    import app.cli.interrupt  # noqa: F401
+    import app.run.examples  # noqa: F401
     import app.run.progress  # noqa: F401
     import app.run.runner  # noqa: F401
     import hal.sim.robot  # noqa: F401
+    import missions  # noqa: F401
     import skills.shopping  # noqa: F401
     import world.render  # noqa: F401
+    from app.run.robots import start_pose
     from hal.nav.floor_maps import FloorMaps
+    from hal.sim.warm import warm_up
     from hal.sim.world import SimConfig
+    from skills.base import load_plugins
     from world.loader import load_building
 
     app.cli.commands.parser()
+    load_plugins()  # the installed packages' skills, found by their entry points
     numba.njit(lambda x: x + 1)(1)  # numba's compiler, once
     building = load_building("default")
     config = SimConfig()
     maps = FloorMaps(building, config.navigation, np.random.default_rng(0), config.lidar_range)
     _kept.extend(maps.get(floor) for floor in building.floors)
+    # A throwaway robot in a world of its own, closed before the first fork: its pybullet client goes
+    # with it, and what numba loaded stays.
+    warm_up(building, start_pose(building))
 
 
 _kept: list = []
