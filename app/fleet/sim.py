@@ -65,10 +65,16 @@ def spread_out(building: Building, count: int, near: Pose2D | None = None) -> li
     xs, ys = grid.origin[0] + (cols + 0.5) * grid.resolution, grid.origin[1] + (rows + 0.5) * grid.resolution
     order = np.argsort(np.hypot(xs - near.x, ys - near.y), kind="stable")
     spots: list[Pose2D] = []
+    # The spots by square of side APART: one nearer than APART to a place is in its square or a next one,
+    # so a place is checked against a few spots, not all (asked for too many, it tried each free cell).
+    squares: dict[tuple[int, int], list[Pose2D]] = {}
     for i in order:
         x, y = float(xs[i]), float(ys[i])
-        if all(math.hypot(x - s.x, y - s.y) >= APART for s in spots):
+        sx, sy = math.floor(x / APART), math.floor(y / APART)
+        if all(math.hypot(x - s.x, y - s.y) >= APART for dx in (-1, 0, 1) for dy in (-1, 0, 1)
+               for s in squares.get((sx + dx, sy + dy), ())):
             spots.append(Pose2D(x, y, near.theta, near.floor))
+            squares.setdefault((sx, sy), []).append(spots[-1])
             if len(spots) == count:
                 return spots
     raise ValueError(f"no room for {count} robots near ({near.x:.1f}, {near.y:.1f}) on floor {near.floor}")
