@@ -10,7 +10,6 @@ import os
 import sys
 from collections.abc import Callable
 
-from skills.base import PluginError
 from world.diagnostics import LoadError
 
 EXIT_OK, EXIT_FAILED, EXIT_INVALID, EXIT_INTERRUPTED = 0, 1, 2, 130
@@ -73,7 +72,9 @@ def _main(argv: list[str] | None) -> int:
         for d in exc.diagnostics:
             print(d, file=sys.stderr)
         return EXIT_INVALID
-    except PluginError as exc:
+    except ImportError as exc:
+        if not _skills_failed(exc):
+            raise
         print(f"bwi: {exc}", file=sys.stderr)
         return EXIT_INVALID
     except BrokenPipeError:  # `bwi examples | head`: the reader has gone
@@ -82,6 +83,14 @@ def _main(argv: list[str] | None) -> int:
     except OSError as exc:  # an output path that cannot be written, say
         print(f"bwi {args.command}: {exc.strerror or exc}: {exc.filename or ''}", file=sys.stderr)
         return EXIT_INVALID
+
+
+def _skills_failed(exc: ImportError) -> bool:
+    """Whether `exc` is a package's skills failing to import (skills.base.PluginError). Looked up, not
+    imported: importing skills imports every skill (numba, scipy, ...), a second of each `bwi` command's
+    start, and a PluginError can only come from skills that were imported."""
+    base = sys.modules.get("skills.base")
+    return base is not None and isinstance(exc, base.PluginError)
 
 
 def entry() -> None:
