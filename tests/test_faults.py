@@ -101,8 +101,14 @@ def test_slipping_wheels_are_corrected_by_localization():
     assert max(e for t, _, e in errors if t >= 30) < 0.3  # ... and the scans put it right
 
 
-def test_a_kidnapped_robot_finds_it_is_lost_relocalizes_in_place_and_delivers():
-    outcome, _, trace, _ = run(DELIVERY, "kidnap@20:l1_110")
+@pytest.fixture(scope="module")
+def kidnapped() -> tuple[str, str, Trace, Safety]:
+    """The delivery whose robot is carried into bob's office at 20 s: one run, read by two tests."""
+    return run(DELIVERY, "kidnap@20:l1_110")
+
+
+def test_a_kidnapped_robot_finds_it_is_lost_relocalizes_in_place_and_delivers(kidnapped):
+    outcome, _, trace, _ = kidnapped
     assert outcome == "succeeded"
     (carried, fault), = events(trace, "fault", fault="kidnap")
     assert fault["to"][2] == "1"
@@ -113,10 +119,10 @@ def test_a_kidnapped_robot_finds_it_is_lost_relocalizes_in_place_and_delivers():
     assert events(trace, "action", action="deliver(alice,coffee)", event="done")
 
 
-def test_a_robot_carried_into_one_of_several_rooms_alike_asks_which_and_delivers():
+def test_a_robot_carried_into_one_of_several_rooms_alike_asks_which_and_delivers(kidnapped):
     """Bob's office is one of six alike (three of them turned half round): from inside, the scans fit
     them all as well, so the robot asks, and bob's answer starts its filter in the right one."""
-    outcome, _, trace, _ = run(DELIVERY, "kidnap@20:l1_110")
+    outcome, _, trace, _ = kidnapped
     assert outcome == "succeeded"
     (carried, _), = events(trace, "fault", fault="kidnap")
     (found, _), = events(trace, "nav", event="recovered")
