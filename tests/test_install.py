@@ -48,12 +48,12 @@ def installed(tmp_path_factory):
     sh(sys.executable, "-m", "pip", "wheel", "--no-deps", "--no-build-isolation", "-q", "-w", dist, REPO, cwd=root)
     (wheel,) = dist.glob("bwibots-*.whl")
     env_dir = root / "venv"
-    venv.create(env_dir, with_pip=True)
+    # No pip of its own (ensurepip took 7 s, and put an old setuptools there): pip and setuptools come
+    # from the running interpreter's folders, as the heavy dependencies do, and pip installs into the venv.
+    venv.create(env_dir, with_pip=False)
     python = env_dir / "bin" / "python"
     purelib = sh(python, "-c", "import sysconfig; print(sysconfig.get_path('purelib'))", cwd=root).stdout.strip()
     (Path(purelib) / "_running_interpreter.pth").write_text("\n".join(package_folders()) + "\n")
-    # ensurepip puts an old setuptools into the venv; the one beside the tests builds pyproject packages
-    sh(python, "-m", "pip", "uninstall", "-q", "-y", "setuptools", cwd=root)
     sh(python, "-m", "pip", "install", "-q", "--no-deps", "--force-reinstall", wheel, cwd=root)
     env = {k: v for k, v in os.environ.items() if k not in ("PYTHONPATH", "VIRTUAL_ENV")}
     env["PATH"] = f"{env_dir / 'bin'}{os.pathsep}{env['PATH']}"
