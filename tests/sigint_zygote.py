@@ -15,6 +15,7 @@ child's seconds}.
 
 from __future__ import annotations
 
+import gc
 import json
 import os
 import signal
@@ -119,6 +120,7 @@ def _child(trial: dict) -> None:
 def main() -> None:
     trials = json.loads(Path(sys.argv[1]).read_text())
     _warm()
+    gc.freeze()  # what the zygote holds is never collected in a child: its collections leave those pages unshared
     for trial in trials:
         if _threads() != 1:
             raise SystemExit(f"the zygote has {_threads()} threads: forking it would not be safe")
