@@ -15,12 +15,11 @@ round's planned length and the length driven (odometry) are in `patrol_done`.
 
 from __future__ import annotations
 
-import math
 from collections.abc import Collection
 
 from py_trees.common import Status
 
-from hal.interfaces import Pose2D
+from hal.odometry import driven_step
 from perception.people import detect_people
 from skills.planning import ExecutePlan
 from skills.ports import PortInformation
@@ -28,8 +27,6 @@ from world.building import Building
 from world.facts import atom, term, things
 from world.planner import Plan
 from world.rounds import ORDERS, LeftOut, every_door, plan_round, split
-
-STILL = 0.002  # metres: odometry steps shorter than this are a standing robot's jitter (as the run's summary counts)
 
 
 def patrol_doors(building: Building, start: str | None = None,
@@ -203,15 +200,9 @@ class Patrol(ExecutePlan, tag="patrol"):
         return Status.RUNNING
 
     def _drive(self) -> None:
-        """Count the odometry's steps, as the run's summary does (a floor change is a ride, not a drive)."""
-        pose: Pose2D = self.context.require_robot(self.TAG).base.odometry().pose
-        last = self.last_pose
-        if last is not None and last.floor == pose.floor:
-            step = math.hypot(pose.x - last.x, pose.y - last.y)
-            if step < STILL:
-                return
-            self.driven += step
-        self.last_pose = pose
+        """Count the metres driven, as the run's summary does (hal/odometry.py)."""
+        step, self.last_pose = driven_step(self.last_pose, self.context.require_robot(self.TAG).base.odometry().pose)
+        self.driven += step
 
     def _arrived(self) -> None:
         self.visits += 1

@@ -13,6 +13,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from world.connectivity import groups
 from world.diagnostics import Diagnostic
 from world.geometry import Point, Pose
 from world.occupancy import OccupancyGrid
@@ -287,8 +288,6 @@ class Building:
     def joined_groups(self) -> list[list[str]]:
         """The locations split into groups that `joining_links` joins (a closed door splits them), largest
         first, each in the building's order."""
-        from world.connectivity import groups
-
         return groups(list(self.locations), self.joining_links())
 
     def main_location(self) -> str:

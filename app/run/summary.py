@@ -16,9 +16,9 @@ from dataclasses import asdict, dataclass, field
 from typing import Any
 
 from hal.interfaces import Pose2D
+from hal.odometry import driven_step
 
 ASKING = ("ask_voice", "ask_screen")
-STILL = 0.002  # metres: odometry steps shorter than this are a standing robot's jitter, not driving
 
 
 @dataclass
@@ -97,14 +97,9 @@ class Summary:
             self.people_seen += len(event.get("people", []))
 
     def moved(self, pose: Pose2D) -> None:
-        """The robot's odometry this tick (a floor change is a ride, not a drive)."""
-        last = self._last
-        if last is not None and last.floor == pose.floor:
-            step = math.hypot(pose.x - last.x, pose.y - last.y)
-            if step < STILL:
-                return  # keep `last`: slow creeping still adds up, jitter about one spot does not
-            self.distance += step
-        self._last = pose
+        """The robot's odometry this tick (hal/odometry.py counts what is driven)."""
+        step, self._last = driven_step(self._last, pose)
+        self.distance += step
 
     def at(self, pose: Pose2D) -> None:
         """Where the robot believes it is this tick (kept every 10 cm, for the route picture)."""
