@@ -21,8 +21,6 @@ CanReach = Callable[[str, float, float], bool]  # (floor, x, y) -> whether navig
 # SPACING apart (a robot is wider), and farther apart in a large location, about TRIES of them at most.
 SPACING = 0.25  # metres
 TRIES = 64
-
-
 AWAY = 1.0  # metres from a spot found blocked (someone standing there) to the next one tried
 
 
