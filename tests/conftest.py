@@ -2,7 +2,9 @@
 
 A test that needs a reference data set (world/datasets.py) is marked `@pytest.mark.data("utexas_gdc")`
 and finds its files under `data_set("utexas_gdc")`: where the data set is absent it is skipped, with the
-reason and how to get it, except under CI=true (where the data must be there), where it fails.
+reason and how to get it, except under CI=true (where the data must be there), where it fails. A test
+that needs an outside program (Mosquitto, ROS, Chromium, speech: tests/services.py) is marked
+`@pytest.mark.needs("ros")`, skipped or failed in the same way.
 """
 
 import os
@@ -10,6 +12,7 @@ from pathlib import Path
 
 import pytest
 
+from tests.services import missing
 from world.datasets import DATASETS, find, places
 
 REPO = Path(__file__).resolve().parents[1]
@@ -24,6 +27,8 @@ def data_set(name: str) -> Path:
 def pytest_configure(config):
     config.addinivalue_line("markers", "data(*names): needs these reference data sets (bwi data get NAME); "
                                        "skipped where absent, failed under CI=true")
+    config.addinivalue_line("markers", "needs(*services): needs these outside programs (tests/services.py: "
+                                       "mosquitto, ros, chromium, speech); skipped where missing, failed under CI=true")
 
 
 def _absent(item) -> list[str]:
@@ -34,6 +39,17 @@ def _absent(item) -> list[str]:
 
 def _why(name: str) -> str:
     return f"data set {name} not found (bwi data get {name})"
+
+
+def _unmet(item) -> str:
+    """Why `item` cannot run here: a data set absent or a service missing ('' when it can)."""
+    if absent := _absent(item):
+        return _why(absent[0])
+    for marker in item.iter_markers("needs"):
+        for service in marker.args:
+            if why := missing(service):
+                return why
+    return ""
 
 
 # The files that take longest (pytest --durations), run first: xdist hands whole files to its workers in
@@ -52,16 +68,16 @@ def pytest_collection_modifyitems(items):
     longest files first."""
     if os.environ.get("CI") != "true":
         for item in items:
-            if absent := _absent(item):
-                item.add_marker(pytest.mark.skip(reason=_why(absent[0])))
+            if why := _unmet(item):
+                item.add_marker(pytest.mark.skip(reason=why))
     rank = {name: i for i, name in enumerate(LONGEST_FIRST)}
     items.sort(key=lambda item: rank.get(item.path.name, len(rank)))  # stable: each file keeps its own order
 
 
 @pytest.hookimpl(tryfirst=True)  # before the test's fixtures, which would read the data
 def pytest_runtest_setup(item):
-    if os.environ.get("CI") == "true" and (absent := _absent(item)):
-        pytest.fail(f"{_why(absent[0])}: under CI=true the data must be there", pytrace=False)
+    if os.environ.get("CI") == "true" and (why := _unmet(item)):
+        pytest.fail(f"{why}: under CI=true it must be there", pytrace=False)
 
 
 @pytest.fixture(autouse=True, scope="session")

@@ -191,7 +191,26 @@ def test_a_test_whose_data_set_is_absent_is_skipped_with_the_reason_or_fails_und
                           cwd=tmp_path, env=env, capture_output=True, text=True, timeout=120)
     if ci:
         assert done.returncode == 1 and "1 error" in done.stdout  # set-up fails: the test never runs
-        assert "data set ispy not found (bwi data get ispy): under CI=true the data must be there" in done.stdout
+        assert "data set ispy not found (bwi data get ispy): under CI=true it must be there" in done.stdout
     else:
         assert done.returncode == 0 and "1 skipped" in done.stdout
         assert "SKIPPED [1] test_needs.py:3: data set ispy not found (bwi data get ispy)" in done.stdout
+
+
+@pytest.mark.parametrize("ci", [False, True])
+def test_a_test_whose_service_is_missing_is_skipped_with_the_reason_or_fails_under_ci(tmp_path, ci):
+    (tmp_path / "conftest.py").write_text(
+        "import tests.services\n"
+        "tests.services.SERVICES['mosquitto'] = lambda: 'Mosquitto is not installed here'\n"
+        "from tests.conftest import pytest_collection_modifyitems, pytest_configure, pytest_runtest_setup  # noqa\n")
+    (tmp_path / "test_needs.py").write_text(
+        "import pytest\n\n@pytest.mark.needs('mosquitto')\ndef test_needs_a_broker():\n    pass\n")
+    env = {**os.environ, "PYTHONPATH": str(REPO), "CI": "true" if ci else "false"}
+    done = subprocess.run([sys.executable, "-m", "pytest", "-p", "no:cacheprovider", "-rs", "test_needs.py"],
+                          cwd=tmp_path, env=env, capture_output=True, text=True, timeout=120)
+    if ci:
+        assert done.returncode == 1 and "1 error" in done.stdout
+        assert "Mosquitto is not installed here: under CI=true it must be there" in done.stdout
+    else:
+        assert done.returncode == 0 and "1 skipped" in done.stdout
+        assert "SKIPPED [1] test_needs.py:3: Mosquitto is not installed here" in done.stdout

@@ -11,13 +11,12 @@ import pytest
 
 from app.fleet import contract as c
 from app.fleet.board import Board
-from app.fleet.broker import MOSQUITTO, start_broker
+from app.fleet.broker import start_broker
 from app.fleet.launch import start
 from app.fleet.link import Link
 from tests.conftest import REPO
 
-pytestmark = pytest.mark.skipif(not __import__("pathlib").Path(MOSQUITTO).exists(),
-                                reason="Mosquitto is not installed (scripts/install-debian.sh installs it)")
+pytestmark = pytest.mark.needs("mosquitto")
 ROBOTS = ("r1", "r2", "r3")
 PEOPLE = ("alice", "bob", "carol", "eve")
 WAIT = 300.0  # seconds for the whole fleet to be done on a slow machine: a deadline, not a sleep

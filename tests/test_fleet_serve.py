@@ -12,13 +12,12 @@ import sys
 import pytest
 
 from app.fleet import contract as c
-from app.fleet.broker import MOSQUITTO, start_broker
+from app.fleet.broker import start_broker
 from app.fleet.launch import Started, start
 from app.fleet.link import Link
 from tests.conftest import REPO
 
-pytestmark = pytest.mark.skipif(not __import__("pathlib").Path(MOSQUITTO).exists(),
-                                reason="Mosquitto is not installed (scripts/install-debian.sh installs it)")
+pytestmark = pytest.mark.needs("mosquitto")
 WAIT = 30.0
 
 

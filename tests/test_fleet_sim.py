@@ -13,7 +13,7 @@ import numpy as np
 import pytest
 
 from app.fleet import contract as c
-from app.fleet.broker import MOSQUITTO, start_broker
+from app.fleet.broker import start_broker
 from app.fleet.launch import start
 from app.fleet.link import Link
 from app.fleet.sim import FleetSim, spread_out
@@ -24,8 +24,7 @@ from tests.conftest import REPO
 from tests.test_view import Page
 from world.loader import load_building
 
-pytestmark = pytest.mark.skipif(not __import__("pathlib").Path(MOSQUITTO).exists(),
-                                reason="Mosquitto is not installed (scripts/install-debian.sh installs it)")
+pytestmark = pytest.mark.needs("mosquitto")
 ROBOTS = ["r1", "r2", "r3"]
 PEOPLE = ("alice", "bob", "carol", "eve")
 WAIT = 300.0  # wall seconds for the fleet to be done on a slow machine: a deadline, not a sleep

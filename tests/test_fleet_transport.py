@@ -13,12 +13,11 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from app.fleet import contract as c
-from app.fleet.broker import MOSQUITTO, run_broker, start_broker
+from app.fleet.broker import run_broker, start_broker
 from app.fleet.link import Link, LinkError, Will
 from tests.conftest import REPO
 
-pytestmark = pytest.mark.skipif(not __import__("pathlib").Path(MOSQUITTO).exists(),
-                                reason="Mosquitto is not installed (scripts/install-debian.sh installs it)")
+pytestmark = pytest.mark.needs("mosquitto")
 WAIT = 20.0  # seconds for a message to arrive (a slow machine); a queue wait, never a sleep
 
 

@@ -6,9 +6,9 @@ from pathlib import Path
 import pytest
 
 from dialog.people_db import load_people
-from dialog.speech import Recognizer, available, spoken, synthesize
+from dialog.speech import Recognizer, spoken, synthesize
 
-pytestmark = pytest.mark.skipif(bool(available()), reason=f"speech is not available here: {available()}")
+pytestmark = pytest.mark.needs("speech")
 ROOT = Path(__file__).parents[1]
 
 

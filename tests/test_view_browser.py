@@ -22,16 +22,16 @@ import pytest
 
 from app.cli import main
 from app.run.trace import Trace
+from tests.services import chromium_path, need
 
 sync_api = pytest.importorskip("playwright.sync_api")
-CHROMIUM = shutil.which("chromium") or "/usr/bin/chromium"
+CHROMIUM = chromium_path()
 WAIT_MS = 90_000  # for a server or a page to answer (a slow machine); never a sleep
 
 
 @pytest.fixture(scope="module")
 def browser():
-    if not Path(CHROMIUM).exists():
-        pytest.skip("no chromium: scripts/install-debian.sh installs Debian's")
+    need("chromium")
     with sync_api.sync_playwright() as playwright:
         browser = playwright.chromium.launch(executable_path=CHROMIUM, headless=True,
                                              args=["--no-sandbox"] if os.geteuid() == 0 else [])
