@@ -109,6 +109,7 @@ async def status_of(url: str, **headers: str) -> int:
 def test_with_a_token_nothing_is_served_without_it_and_other_sites_are_refused(repo):
     token = new_token("192.0.2.7")  # an address other than loopback gets one ...
     assert token and new_token("127.0.0.1") is None and is_loopback("::1") and not is_loopback("0.0.0.0")
+    assert new_token("localhost", "0.0.0.0")  # a loopback name listening on every address needs one too
     with pytest.raises(ViewError, match="needs a token"):
         ViewServer(None, "0.0.0.0", 0, None)  # ... and cannot do without
     runner, feed, server = run_with_view(token=token)
@@ -116,12 +117,16 @@ def test_with_a_token_nothing_is_served_without_it_and_other_sites_are_refused(r
         base = f"127.0.0.1:{server.port}"
 
         async def check() -> None:
-            async with aiohttp.ClientSession() as session:
-                for path in ("/", "/screen/bwibot", "/map/1.png", "/static/view.js"):
+            async with aiohttp.ClientSession(cookie_jar=aiohttp.CookieJar(unsafe=True)) as session:  # on an address
+                paths = ("/", "/screen/bwibot", "/map/1.png")
+                for path in paths:
                     async with session.get(f"http://{base}{path}") as response:
                         assert response.status == 403, path
+                async with session.get(f"http://{base}/static/view.js") as response:
+                    assert response.status == 200  # static files hold nothing secret
+                for path in paths:
                     async with session.get(f"http://{base}{path}?token={token}") as response:
-                        assert response.status == 200, path
+                        assert response.status == 200, path  # pages by way of the cookie the token set
                 async with session.get(f"http://{base}/screen/nobody?token={token}") as response:
                     assert response.status == 404 and "robots: bwibot" in await response.text()
             assert await status_of(f"ws://{base}/ws") == 403

@@ -260,7 +260,7 @@ def _sim(args: argparse.Namespace) -> int:
         from app.view.server import ViewError
 
         try:
-            view = LiveView(world.watched(), args.host, args.port)
+            view = LiveView(world.watched(), args.host, args.port, args.bind, args.tls)
             view.start(quiet=False)
         except ViewError as exc:  # the port is taken, the address is not this machine's
             world.close()

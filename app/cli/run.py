@@ -68,6 +68,8 @@ class RunOptions:
     record_people: str | None = None
     host: str = "127.0.0.1"
     port: int = 0
+    bind: str | None = None
+    tls: list[str] | None = None
     timings: bool = False
 
     @classmethod
@@ -329,7 +331,7 @@ def attach_outputs(options: RunOptions, runner: Runner, status: StatusLine) -> O
         from app.view.server import ViewError
 
         try:
-            outputs.view = LiveView(Watched.of(runner), options.host, options.port)
+            outputs.view = LiveView(Watched.of(runner), options.host, options.port, options.bind, options.tls)
             outputs.view.start(options.quiet)
         except ViewError as exc:
             runner.backend.close()

@@ -3,14 +3,13 @@
 from __future__ import annotations
 
 import argparse
-import socket
 import sys
 import threading
 from typing import TYPE_CHECKING
 
 if TYPE_CHECKING:  # the parser stays light: the server's stack is imported when a view is opened
     from app.view.live import Watched
-    from app.view.server import ViewServer
+    from app.view.server import Source, ViewServer
 
 EXIT_OK, EXIT_INVALID = 0, 2
 DEFAULT_PORT = 8765
@@ -27,11 +26,16 @@ def port_number(text: str) -> int:
 
 
 def add_server_arguments(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument("--host", default="127.0.0.1",
-                        help="address to serve the view on (default 127.0.0.1, this machine only; any other "
-                             "needs the token bwi prints)")
+    parser.add_argument("--host", default="127.0.0.1", metavar="NAME",
+                        help="the name or address browsers open the view by (default 127.0.0.1, this machine "
+                             "only); it answers to no other, and any but loopback needs the token bwi prints")
+    parser.add_argument("--bind", metavar="ADDRESS",
+                        help="the address to listen on (default: --host when it is an address, 127.0.0.1 for "
+                             "localhost, every address for any other name)")
     parser.add_argument("--port", type=port_number, default=DEFAULT_PORT,
                         help=f"the view's port (default {DEFAULT_PORT})")
+    parser.add_argument("--tls", nargs=2, metavar=("CERT", "KEY"),
+                        help="serve HTTPS and WSS with this certificate and its key (PEM files)")
 
 
 def add_view_command(commands: argparse._SubParsersAction) -> None:
@@ -42,25 +46,34 @@ def add_view_command(commands: argparse._SubParsersAction) -> None:
 
 
 def shown_url(server: ViewServer, page: str = "/") -> str:
-    url = server.url(page)
-    if server.host in ("0.0.0.0", "::"):  # every address: name this machine
-        bound = f"[{server.host}]" if ":" in server.host else server.host
-        url = url.replace(f"//{bound}:", f"//{socket.gethostname()}:", 1)
-    return url
+    return server.url(page)  # 0.0.0.0 or ::, every address: the server names this machine
+
+
+def open_server(source: Source, host: str, port: int, bind: str | None, tls: list[str] | None) -> ViewServer:
+    """A view of `source` started (ViewError when it cannot be), with a warning when it is plain HTTP off
+    loopback: then its token and everything on the page cross the network unencrypted."""
+    from app.view.server import ViewServer, new_token
+
+    server = ViewServer(source, host, port, new_token(host, bind), bind, tuple(tls) if tls else None)
+    server.start()
+    if server.token is not None and server.ssl is None:
+        print(f"bwi: warning: the view for {host} is plain HTTP: its token and the page cross the network "
+              "unencrypted (--tls CERT KEY serves HTTPS)", file=sys.stderr, flush=True)
+    return server
 
 
 class LiveView:
     """The view of one run: started before its first tick, told after each, kept open after the end."""
 
-    def __init__(self, run: Watched, host: str, port: int):
+    def __init__(self, run: Watched, host: str, port: int, bind: str | None = None, tls: list[str] | None = None):
         from app.view.live import LiveFeed
-        from app.view.server import ViewServer, new_token
 
         self.feed = LiveFeed(run)
-        self.server = ViewServer(self.feed, host, port, new_token(host))
+        self.place = (host, port, bind, tls)
+        self.server: ViewServer | None = None
 
     def start(self, quiet: bool) -> None:
-        self.server.start()
+        self.server = open_server(self.feed, *self.place)
         robots = [r.name for r in self.feed.run.robots]
         print(f"view: {shown_url(self.server)}", file=sys.stderr, flush=True)
         for robot in robots:
@@ -79,27 +92,26 @@ class LiveView:
         forever()
 
     def stop(self) -> None:
-        self.server.stop()
+        if self.server is not None:
+            self.server.stop()
 
 
 def view(args: argparse.Namespace) -> int:
     from app.view.replay import read_recording
-    from app.view.server import ViewError, ViewServer, is_loopback, new_token
+    from app.view.server import ViewError
 
     recording = read_recording(args.replay)  # LoadError: nothing to show (cli prints it, exit 2)
     for problem in recording.problems:
         print(f"{problem} (the page shows what could be read)", file=sys.stderr)
-    token = new_token(args.host)
     try:
-        server = ViewServer(recording, args.host, args.port, token)
-        server.start()
+        server = open_server(recording, args.host, args.port, args.bind, args.tls)
     except ViewError as exc:
         print(f"bwi view: {exc}", file=sys.stderr)
         return EXIT_INVALID
     last = recording.records[-1]["tick"]
     print(f"replay of {args.replay} (ticks 0-{last}): {shown_url(server)}", flush=True)
-    if not is_loopback(args.host):
-        print("  the token in the URL is needed to open it", flush=True)
+    if server.token is not None:
+        print("  the token in the URL is needed to open it (once: the browser keeps it)", flush=True)
     print("Ctrl-C stops", flush=True)
     try:
         forever()

@@ -9,11 +9,10 @@ class MapView {
     this.scene = scene;
     this.images = {};
     this.drawn = {floor: null, robots: {}};  // what the last drawing showed (for tests and tools)
-    const query = new URLSearchParams(location.search).get("token");
     for (const floor of Object.keys(scene.floors)) {
       const image = new Image();
       image.onload = () => this.redraw();
-      image.src = `/map/${encodeURIComponent(floor)}.png` + (query ? "?token=" + encodeURIComponent(query) : "");
+      image.src = `/map/${encodeURIComponent(floor)}.png`;  // the view's cookie carries its token
       this.images[floor] = image;
     }
     this.last = null;

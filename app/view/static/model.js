@@ -134,10 +134,9 @@ function goalText(goal) {
 }
 
 function viewSocket(onMessage) {
-  const token = new URLSearchParams(location.search).get("token");
-  const query = token ? "?token=" + encodeURIComponent(token) : "";
+  // a view off loopback needs its token: the first load put it in an HttpOnly cookie the browser sends
   const scheme = location.protocol === "https:" ? "wss" : "ws";
-  const ws = new WebSocket(`${scheme}://${location.host}/ws${query}`);
+  const ws = new WebSocket(`${scheme}://${location.host}/ws`);
   ws.onmessage = message => onMessage(JSON.parse(message.data));
-  return {ws, query};
+  return {ws};
 }

@@ -47,8 +47,7 @@ function showPicture(path) {
   const picture = $("picture");
   picture.hidden = !path;
   if (!path) return picture.removeAttribute("src");
-  const token = new URLSearchParams(location.search).get("token");
-  picture.src = "/picture?path=" + encodeURIComponent(path) + (token ? "&token=" + encodeURIComponent(token) : "");
+  picture.src = "/picture?path=" + encodeURIComponent(path);
   picture.alt = path.split("/").pop();
 }
 
