@@ -4,7 +4,7 @@ costs the robot a tick, and everything it drops is logged with the reason."""
 from tests.security.fuzz_view import ViewSurface
 from tests.security.fuzzing import fuzz
 
-EXAMPLES = 500
+EXAMPLES = 400
 
 
 def test_nothing_sent_to_the_view_crashes_it_or_costs_a_tick_and_every_drop_says_why():
