@@ -161,10 +161,18 @@ def test_a_taken_port_is_named_with_the_option_that_changes_it(delivery_trace, w
     assert err.count(f"port {port} is in use on 127.0.0.1: choose another with --port") == 2
 
 
+def test_a_certificate_that_cannot_be_read_is_named_and_exits_2(delivery_trace, write, capsys):
+    trace = write("t.jsonl", delivery_trace)
+    argv = ["view", "--replay", str(trace), "--port", "0", "--tls", str(trace), str(trace)]
+    assert main(argv) == 2  # a trace is no certificate
+    assert f"--tls: cannot use the certificate {trace} with the key {trace}" in capsys.readouterr().err
+
+
 @pytest.mark.parametrize("argv, message", [
     (["view"], "the following arguments are required: --replay"),
     (["view", "--replay", "t.jsonl", "--port", "70000"], "70000 is not a port"),
     (["run", "delivery", "--view", "--port", "http"], "'http' is not a port number"),
+    (["view", "--replay", "t.jsonl", "--tls", "cert.pem"], "--tls: expected 2 arguments"),
 ])
 def test_wrong_arguments_print_usage_and_exit_2(argv, message, capsys):
     with pytest.raises(SystemExit) as exit_:

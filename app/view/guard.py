@@ -13,8 +13,9 @@
 - Token. A view that is not on loopback, by name or by address, needs the token it was made
   with. The URL bwi prints carries it once (`?token=`): that first load sets it as a cookie
   (HttpOnly, SameSite=Strict, Secure over TLS) and is sent on to the same URL without it, so
-  the token stays out of the history and of any Referer. The static files (scripts, styles) hold
-  nothing secret and need no token; every request still has its Host checked.
+  the token stays out of the history and of any Referer. A client that is not a browser may send
+  `?token=` with any request instead. The static files (scripts, styles) hold nothing secret and
+  need no token; every request still has its Host checked.
 - Requests another site's page makes (Sec-Fetch-Site not same-origin) other than navigating to a
   page are refused, and no page may be framed: another site cannot read a map, a picture or the
   touchscreen, nor put the touchscreen under a decoy to be clicked.

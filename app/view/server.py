@@ -21,6 +21,11 @@ listen on 127.0.0.1), needs its token off loopback (once in the URL, then an Htt
 SameSite=Strict cookie), serves HTTPS and WSS with `tls=(cert, key)`, and takes from a page
 nothing but an answer to the question being asked, a few a second at most. Every request or
 message refused is logged with its reason (logger `bwi.view`).
+
+Remote mode: `host` is the name browsers use and the only one answered to (a test serves
+`robot.test` from 127.0.0.1 and maps the name in Chromium). A websocket without Origin is not a
+browser's (browsers always send it on websockets): it is let in, as it could forge any Origin it
+liked, and meets the same Host and token checks.
 """
 
 from __future__ import annotations

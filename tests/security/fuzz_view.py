@@ -38,7 +38,7 @@ from yarl import URL
 from app.view.server import MESSAGE_BYTES
 from hal.interfaces import Question
 from tests.security.fuzzing import Tally
-from tests.security.view_support import LiveView, endless_square
+from tests.security.view_support import ViewedRun, endless_square
 
 CONNECTION = 40  # websocket messages sent on one connection before the next is opened
 WAIT = 60.0  # seconds the tally waits for the server or the robot on a slow machine; never a sleep
@@ -77,7 +77,7 @@ class Robot(threading.Thread):
     """Ticks its run once for each tick it is given, and is the person's asker: an answer typed is
     taken and a new question asked (as hal/terminal.py does on a robot)."""
 
-    def __init__(self, live: LiveView):
+    def __init__(self, live: ViewedRun):
         super().__init__(daemon=True, name="fuzzed-robot")
         self.live, self.given, self.done, self.taken = live, 0, 0, 0
         self.failed: BaseException | None = None
@@ -170,7 +170,7 @@ class ViewSurface:
     name = "view"
 
     def __init__(self) -> None:
-        self.live: LiveView | None = None
+        self.live: ViewedRun | None = None
         self.unlogged = 0
         self.wrongly_taken = 0
 
@@ -184,7 +184,7 @@ class ViewSurface:
             self._levels[name] = logger.level
             logger.addHandler(self.log)
         logging.getLogger("bwi.view").setLevel(logging.DEBUG)
-        self.live = LiveView()
+        self.live = ViewedRun()
         self.robot = Robot(self.live)
         self.robot.start()
         self.reference = endless_square()  # the same run, with no view: what each tick must record

@@ -23,15 +23,16 @@ from aiohttp import web
 
 from app.view.server import new_token
 from hal.net import free_port
-from tests.security.view_support import NAMES, LiveView, self_signed
+from tests.security.view_support import NAMES, ViewedRun, self_signed
 from tests.services import chromium_path
 
-sync_api = pytest.importorskip("playwright.sync_api")
 WAIT_MS = 60_000  # for a page to answer on a slow machine; never a sleep
 
 
 @pytest.fixture(scope="module")
 def browser():
+    from playwright import sync_api  # where it is missing, needs("chromium") skipped the test (or failed it on CI)
+
     with sync_api.sync_playwright() as playwright:
         args = [f"--host-resolver-rules={NAMES}", "--ignore-certificate-errors"]
         browser = playwright.chromium.launch(executable_path=chromium_path(), headless=True,
@@ -42,7 +43,7 @@ def browser():
 
 @pytest.fixture
 def view(request):
-    live = LiveView(*getattr(request, "param", ()))
+    live = ViewedRun(*getattr(request, "param", ()))
     yield live
     live.stop()
 
@@ -97,7 +98,7 @@ def test_over_tls_the_page_and_websocket_are_https_and_wss_and_the_cookie_secure
     from app.cli.view import open_server
 
     cert, key = self_signed(tmp_path)
-    live = LiveView("robot.test", new_token("robot.test"), (cert, key))
+    live = ViewedRun("robot.test", new_token("robot.test"), (cert, key))
     try:
         assert live.server.url().startswith(f"https://robot.test:{live.port}/?token=")
 

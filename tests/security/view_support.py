@@ -31,7 +31,7 @@ def endless_square() -> Runner:
     return Runner(replace(mission, limits=Limits(seconds=1e9, ticks=10**9)), keep_trace=True)
 
 
-class LiveView:
+class ViewedRun:
     """The run, its feed, its server (started) and the question asked (`asked`); `stop()` ends them."""
 
     def __init__(self, host: str = "127.0.0.1", token: str | None = None, tls: tuple[str, str] | None = None):
