@@ -161,6 +161,14 @@ def test_a_taken_port_is_named_with_the_option_that_changes_it(delivery_trace, w
     assert err.count(f"port {port} is in use on 127.0.0.1: choose another with --port") == 2
 
 
+def test_a_view_for_a_name_prints_its_url_with_the_token_and_warns_without_tls(capsys):
+    argv = ["run", "square", "--quiet", "--view", "--host", "robot.test", "--bind", "127.0.0.1", "--port", "0"]
+    assert main(argv) == 0
+    err = capsys.readouterr().err
+    assert "view: http://robot.test:" in err and "/?token=" in err and "/screen/bwibot?token=" in err
+    assert "warning: the view for robot.test is plain HTTP" in err
+
+
 def test_a_certificate_that_cannot_be_read_is_named_and_exits_2(delivery_trace, write, capsys):
     trace = write("t.jsonl", delivery_trace)
     argv = ["view", "--replay", str(trace), "--port", "0", "--tls", str(trace), str(trace)]
