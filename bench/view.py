@@ -102,7 +102,7 @@ def run_mission(browser, how: str) -> tuple[float, int, list[tuple[int, float, f
         page.close()
     if server is not None:
         server.stop()
-        drawn = list(feed.drawn)
+        drawn = list(feed.drawn.values())
     if stalled is not None:
         stalled.close()
     return result["rate"], int(result["ticks"]), drawn, (feed.spent / result["wall"] if feed else 0.0)

@@ -58,7 +58,9 @@ class LiveFeed:
         self._scans: dict[str, str] = {}  # robot -> its latest scan message
         self._scanned = -1.0
         self.recorded: dict[int, float] = {}  # tick -> wall time it was recorded (perf_counter)
-        self.drawn: list[tuple[int, float, float]] = []  # (tick, recorded -> drawn seconds, frame's oldest)
+        # tick -> (tick, recorded -> drawn seconds, frame's oldest): the first page to draw each tick counts,
+        # so pages repeating a tick (or a hostile one) cannot grow it past the run's ticks
+        self.drawn: dict[int, tuple[int, float, float]] = {}
         self.asking: Asking | None = None
         self.pictures: set[str] = set()  # the picture files the run has shown: the only files served
         self.ended = False
@@ -156,5 +158,5 @@ class LiveFeed:
         now = time.perf_counter()
         with self._lock:
             at, first = self.recorded.get(tick), self.recorded.get(oldest)
-        if at is not None:
-            self.drawn.append((tick, now - at, now - (first if first is not None else at)))
+        if at is not None and tick not in self.drawn:
+            self.drawn[tick] = (tick, now - at, now - (first if first is not None else at))
