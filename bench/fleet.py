@@ -46,11 +46,9 @@ class Fleet:
         users = self.broker.credentials()["users"]
         self.processes = [start("serve", "--credentials", credentials, "--allocation", allocation, "--seed", str(seed))]
         self.processes += [start("robot", "--name", name, "--credentials", credentials) for name in self.names]
-        self.board = Link(self.broker.address, "submit", users["submit"], [contract.topic("tasks")],
-                          client_id="bench").connect()
-        self.watch = Link(self.broker.address, "coordinator", users["coordinator"],
-                          [f"{contract.PREFIX}/+/connection", f"{contract.PREFIX}/+/report"],
-                          client_id="bench-watch").connect()
+        self.board = Link(self.broker.address, "submit", users["submit"], [contract.topic("tasks")]).connect()
+        self.watch = Link(self.broker.address, "watch", users["watch"],  # one connection a user: not the coordinator
+                          [f"{contract.PREFIX}/+/connection", f"{contract.PREFIX}/+/report"]).connect()
         self.reports: list[dict] = []
         seen: set[str] = set()
         while len(seen) < len(self.names):  # every robot has said it is online (retained)

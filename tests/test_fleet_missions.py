@@ -33,8 +33,8 @@ def fleet(tmp_path_factory):
     credentials = str(broker.folder / "credentials.json")
     coordinator = start("serve", "--credentials", credentials)
     robots = {name: start("robot", "--name", name, "--credentials", credentials) for name in ROBOTS}
-    watcher = Link(broker.address, "coordinator", broker.credentials()["users"]["coordinator"],
-                   [c.topic("tasks"), f"{c.PREFIX}/+/connection"], client_id="test-watcher").connect()
+    watcher = Link(broker.address, "watch", broker.credentials()["users"]["watch"],
+                   [c.topic("tasks"), f"{c.PREFIX}/+/connection"]).connect()
     yield broker, credentials, robots, watcher
     watcher.close()
     for started in [*robots.values(), coordinator]:

@@ -56,8 +56,7 @@ def test_three_robots_in_one_world_see_each_other_and_deliver_six_tasks(tmp_path
     server.start()
     page = Page(server.url().replace("http://", "ws://").rstrip("/") + "/ws")
     page.start()
-    watcher = Link(broker.address, "coordinator", users["coordinator"], [c.topic("tasks")],
-                   client_id="test-watcher").connect()
+    watcher = Link(broker.address, "watch", users["watch"], [c.topic("tasks")]).connect()
     try:
         truth = world.backend.world.robot_poses
         r1, r2 = truth["r1"], truth["r2"]

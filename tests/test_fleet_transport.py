@@ -92,7 +92,7 @@ def test_a_robot_killed_is_marked_offline_by_its_last_will(broker):
         agent.wait()
         offline = coordinator.take(WAIT)
         assert offline is not None and (offline.robot, offline.body["state"]) == ("r1", "offline")
-        late = member(broker, "coordinator", f"{c.PREFIX}/+/connection")  # retained: a newcomer learns it
+        late = member(broker, "watch", f"{c.PREFIX}/+/connection")  # retained: a newcomer learns it
         assert late.take(WAIT).body["state"] == "offline"
         late.close()
     finally:
@@ -172,7 +172,7 @@ def test_bwi_fleet_up_serves_a_broker_until_stopped_by_its_pid(tmp_path):
         credentials = folder / "credentials.json"
         assert credentials.stat().st_mode & 0o077 == 0  # its owner's only
         users = json.loads(credentials.read_text())["users"]
-        assert set(users) == {"coordinator", "submit", "r1", "r2", "r3"}
+        assert set(users) == {"coordinator", "submit", "watch", "r1", "r2", "r3"}
         Link(f"127.0.0.1:{port}", "r3", users["r3"]).connect().close()
         up.send_signal(signal.SIGTERM)
         assert up.wait(WAIT) == 0

@@ -1,23 +1,36 @@
 """A local Mosquitto broker for the fleet (`bwi fleet up`): its configuration, users and ACL written
-into a folder of its own, started on a loopback port, waited for until it answers, stopped by pid.
+into a folder of its own (its owner's only), started on a loopback port, waited for until it
+answers, stopped by pid.
 
-Nobody connects without a password (the password file holds them hashed by `mosquitto_passwd`), and
-the ACL gives each user only its part of the contract (app.fleet.contract):
+Nobody connects without a password (the password file holds them hashed, as `mosquitto_passwd`
+does), and a client's id is its user name (`use_username_as_clientid`): holding one member's
+password, nobody can take another member's session (and fire its last will). Each user gets its
+part of the contract (app.fleet.contract) and nothing else, least privilege (P = bwi/v1):
 
-- a robot (user = its name) writes its own state, connection, bids and reports, and reads its own
-  orders and the task board;
-- `coordinator` reads and writes everything under bwi/v1;
-- `submit` (bwi fleet submit / status, or any client given its password) writes tasks and reads the
-  board and the robots' states.
+    user          writes                                reads
+    coordinator   P/<robot>/task, P/fleet/tasks         P/<robot>/{state,connection,bid,report},
+                                                        P/fleet/submit
+    submit        P/fleet/submit                        P/fleet/tasks (what became of its tasks)
+    watch         -                                     P/fleet/tasks, P/<robot>/{state,connection,report}
+    <robot>       P/<robot>/{state,connection,bid,      P/<robot>/task (its own orders only)
+                  report} (its will is its connection)
 
-The users' passwords go to `credentials.json` in the folder (readable by its owner only), which
-`bwi fleet ...` commands are pointed at with `--credentials`.
+<robot> is each robot named when the broker is set up, spelled out (no wildcards): a robot reads no
+other robot's orders and writes as no other robot; nobody reads or writes outside bwi/v1 ($SYS
+included). `watch` is for `bwi fleet status` and dashboards: it can see, not act. One connection
+per user at a time: a second login with the same user takes the first one's place.
+
+The users' passwords go to `credentials.json` in the folder, which `bwi fleet ...` commands are
+pointed at with `--credentials`. Secrets are written 0600 from their first byte (`secret_file`).
 """
 
 from __future__ import annotations
 
+import base64
 import getpass
+import hashlib
 import json
+import os
 import re
 import secrets
 import shutil
@@ -33,7 +46,9 @@ from hal.net import free_port
 MOSQUITTO = shutil.which("mosquitto") or "/usr/sbin/mosquitto"
 MOSQUITTO_PASSWD = shutil.which("mosquitto_passwd") or "/usr/bin/mosquitto_passwd"
 START_LIMIT = 15.0  # seconds for the broker to answer
-COORDINATOR, SUBMIT = "coordinator", "submit"
+COORDINATOR, SUBMIT, WATCH = "coordinator", "submit", "watch"
+ROLES = (COORDINATOR, SUBMIT, WATCH)  # the users that are not robots
+HASH_ITERATIONS = 101  # as mosquitto_passwd: the passwords are random tokens, not words to guess
 
 
 class BrokerError(RuntimeError):
@@ -41,14 +56,47 @@ class BrokerError(RuntimeError):
 
 
 def acl(robots: list[str]) -> str:
-    lines = [f"user {COORDINATOR}", f"topic readwrite {PREFIX}/#", "",
-             f"user {SUBMIT}", f"topic write {PREFIX}/fleet/submit", f"topic read {PREFIX}/fleet/tasks",
-             f"topic read {PREFIX}/+/state", f"topic read {PREFIX}/+/connection", ""]
+    """The ACL file: each user's topics, spelled out (see the table above)."""
+    def on(robot: str, *kinds: str) -> list[str]:
+        return [f"{PREFIX}/{robot}/{kind}" for kind in kinds]
+
+    reads = {COORDINATOR: [t for r in robots for t in on(r, "state", "connection", "bid", "report")]
+             + [f"{PREFIX}/fleet/submit"],
+             SUBMIT: [f"{PREFIX}/fleet/tasks"],
+             WATCH: [f"{PREFIX}/fleet/tasks"] + [t for r in robots for t in on(r, "state", "connection", "report")]}
+    writes = {COORDINATOR: [t for r in robots for t in on(r, "task")] + [f"{PREFIX}/fleet/tasks"],
+              SUBMIT: [f"{PREFIX}/fleet/submit"], WATCH: []}
     for robot in robots:
-        lines += [f"user {robot}"]
-        lines += [f"topic write {PREFIX}/{robot}/{kind}" for kind in ("state", "connection", "bid", "report")]
-        lines += [f"topic read {PREFIX}/{robot}/task", f"topic read {PREFIX}/fleet/tasks", ""]
-    return "\n".join(lines) + "\n"
+        reads[robot], writes[robot] = on(robot, "task"), on(robot, "state", "connection", "bid", "report")
+    lines: list[str] = []
+    for user in [*ROLES, *robots]:
+        lines += [f"user {user}", *(f"topic read {t}" for t in reads[user]),
+                  *(f"topic write {t}" for t in writes[user]), ""]
+    return "\n".join(lines)
+
+
+def password_line(user: str, password: str) -> str:
+    """`user:hash` as mosquitto_passwd writes it (PBKDF2-SHA512, `$7$`): the password never on disk."""
+    salt = secrets.token_bytes(12)
+    digest = hashlib.pbkdf2_hmac("sha512", password.encode(), salt, HASH_ITERATIONS, 64)
+    return f"{user}:$7${HASH_ITERATIONS}${base64.b64encode(salt).decode()}${base64.b64encode(digest).decode()}\n"
+
+
+def secret_file(path: Path, text: str) -> None:
+    """Write `text` to `path`, readable by its owner only from the first byte: created 0600 whatever
+    the umask, an existing file's mode fixed before anything is written, a symlink refused."""
+    fd = os.open(path, os.O_WRONLY | os.O_CREAT | os.O_TRUNC | os.O_NOFOLLOW, 0o600)
+    try:
+        os.fchmod(fd, 0o600)
+        os.write(fd, text.encode())
+    finally:
+        os.close(fd)
+
+
+def private_folder(folder: Path) -> None:
+    """`folder`, made if missing, its owner's only (0700): what is in it cannot be listed or opened by others."""
+    folder.mkdir(parents=True, exist_ok=True, mode=0o700)
+    folder.chmod(0o700)
 
 
 @dataclass
@@ -79,27 +127,25 @@ class Broker:
 
 def write_config(folder: Path, robots: list[str], port: int, host: str = "127.0.0.1") -> dict[str, str]:
     """The broker's files in `folder`: mosquitto.conf, passwd (hashed), acl, credentials.json."""
-    bad = [r for r in robots if not re.match(ROBOT_NAME, r) or r in (COORDINATOR, SUBMIT)]
+    bad = [r for r in robots if not re.match(ROBOT_NAME, r) or r in ROLES]
     if bad:
         raise BrokerError(f"not a robot's name: {', '.join(bad)} (lower case letters, digits and _, up to 32; "
-                          f"not {COORDINATOR} or {SUBMIT})")
-    folder.mkdir(parents=True, exist_ok=True)
-    users = {user: secrets.token_urlsafe(18) for user in [COORDINATOR, SUBMIT, *robots]}
+                          f"not {', '.join(ROLES)})")
+    private_folder(folder)
+    users = {user: secrets.token_urlsafe(18) for user in [*ROLES, *robots]}
     passwd = folder / "passwd"
-    passwd.write_text("".join(f"{user}:{password}\n" for user, password in users.items()))
-    passwd.chmod(0o600)
-    subprocess.run([MOSQUITTO_PASSWD, "-U", str(passwd)], check=True, capture_output=True)
+    secret_file(passwd, "".join(password_line(user, password) for user, password in users.items()))
     (folder / "acl").write_text(acl(robots))
     (folder / "mosquitto.conf").write_text("\n".join([
         # started as root, mosquitto would become the user `mosquitto`, who cannot read this folder
         f"user {getpass.getuser()}",
-        "per_listener_settings false", "allow_anonymous false", f"password_file {passwd}",
+        # a client's id is its user name: nobody takes another member's session (and fires its will)
+        "per_listener_settings false", "allow_anonymous false", "use_username_as_clientid true",
+        f"password_file {passwd}",
         f"acl_file {folder / 'acl'}", "persistence false", f"log_dest file {folder / 'mosquitto.log'}",
         "log_type error", "log_type warning", "log_type notice", f"listener {port} {host}",
         "max_packet_size 1048576", ""]))
-    credentials = folder / "credentials.json"
-    credentials.touch(mode=0o600)
-    credentials.write_text(json.dumps({"broker": f"{host}:{port}", "users": users}, indent=1) + "\n")
+    secret_file(folder / "credentials.json", json.dumps({"broker": f"{host}:{port}", "users": users}, indent=1) + "\n")
     return users
 
 
