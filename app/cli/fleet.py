@@ -16,14 +16,14 @@ DEFAULT_FOLDER = "fleet"
 def _robots(text: str) -> list[str]:
     import re
 
-    from app.fleet.broker import COORDINATOR, SUBMIT
+    from app.fleet.broker import ROLES
     from app.fleet.contract import ROBOT_NAME
 
     names = [n for n in text.split(",") if n]
-    bad = [n for n in names if not re.match(ROBOT_NAME, n) or n in (COORDINATOR, SUBMIT)]
+    bad = [n for n in names if not re.match(ROBOT_NAME, n) or n in ROLES]
     if not names or bad:
         raise argparse.ArgumentTypeError(f"robot names are lower case letters, digits and _ (up to 32, not "
-                                         f"{COORDINATOR} or {SUBMIT}), separated by commas: not "
+                                         f"{', '.join(ROLES)}), separated by commas: not "
                                          f"{', '.join(bad) or repr(text)}")
     if len(set(names)) != len(names):
         raise argparse.ArgumentTypeError(f"a robot named twice in '{text}'")
@@ -50,7 +50,8 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
                        help="who gets a task: the lowest bid (default), or any robot that can do it (a baseline)")
     serve.add_argument("--seed", type=int, default=0, help="with --allocation random: its seed")
     submit = fsub.add_parser("submit", help="give the fleet a task: a mission and its parameters")
-    submit.add_argument("mission", help="mission file or example name, as the robots will load it")
+    submit.add_argument("mission", type=_mission_name, help="a mission of the robots' catalogues, by name "
+                        "(bwi examples, or one of a robot's --missions folder); never a file")
     submit.add_argument("--set", dest="overrides", action="append", default=[], metavar="KEY=VALUE")
     submit.add_argument("--task", metavar="ID", help="the task's name (default: one made up and printed)")
     _connection(submit)
@@ -63,6 +64,8 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     robot.add_argument("--building", default="default", help="the building it is in (default: the default one)")
     robot.add_argument("--pace", type=float, default=0.0, metavar="RATE",
                        help="hold its missions to RATE times real time (default: as fast as they can run)")
+    robot.add_argument("--missions", metavar="DIR", help="its own missions (DIR/NAME.yaml, by NAME) besides "
+                       "the shipped ones: the catalogue tasks name, read (and their modules imported) at its start")
     _connection(robot)
     sim = fsub.add_parser("sim", help="several robots of the fleet in one simulated world, on one clock "
                           "(they see each other and pass each other in corridors)")
@@ -75,6 +78,18 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     sim.add_argument("--view", action="store_true", help="watch all the robots in the browser (a live page)")
     add_server_arguments(sim)
     _connection(sim)
+
+
+def _mission_name(text: str) -> str:
+    import re
+
+    from app.fleet.contract import MISSION_NAME
+
+    if not re.match(MISSION_NAME, text):
+        raise argparse.ArgumentTypeError(f"'{text}' is not a mission's name: a task names a mission of the "
+                                         "robots' catalogues (letters, digits, _ and -; bwi examples lists the "
+                                         "shipped ones), never a file (give it to a robot: bwi fleet robot --missions)")
+    return text
 
 
 def _sim_robots(text: str) -> list[str]:
@@ -141,16 +156,17 @@ def _submit(args: argparse.Namespace) -> int:
 
     from app.fleet import contract
     from app.fleet.link import Link
-    from app.run.examples import mission_path
+    from app.run.examples import example_missions
     from app.run.mission import load_mission, parse_overrides
 
-    load_mission(mission_path(args.mission), parse_overrides(args.overrides))  # a mistake is found here, not by a robot
+    if args.mission in example_missions():  # a mistake is found here, not by a robot (others are the robots' own)
+        load_mission(example_missions()[args.mission], parse_overrides(args.overrides))
     broker, password = _credentials(args, "submit")
     params = {k: v if isinstance(v, (str, int, float, bool)) else str(v)
               for k, v in parse_overrides(args.overrides).items()}
     task = args.task or f"s{secrets.token_hex(4)}"
     payload = contract.write("submit", mission=args.mission, params=params, task=task)
-    link = Link(broker, "submit", password, client_id=f"submit-{task}").connect()
+    link = Link(broker, "submit", password).connect()
     link.publish(contract.topic("submit"), payload)
     link.close()
     if link.denied:
@@ -161,11 +177,12 @@ def _submit(args: argparse.Namespace) -> int:
 
 def _status(args: argparse.Namespace) -> int:
     from app.fleet import contract
+    from app.fleet.broker import WATCH
     from app.fleet.link import Link
 
-    broker, password = _credentials(args, "submit")
+    broker, password = _credentials(args, WATCH)
     listens = [contract.topic("tasks"), f"{contract.PREFIX}/+/state", f"{contract.PREFIX}/+/connection"]
-    link = Link(broker, "submit", password, listens, client_id=f"status-{id(args)}").connect()
+    link = Link(broker, WATCH, password, listens).connect()
     board, states, connections = None, {}, {}
     # all of it is retained: it comes at once after subscribing; a quiet half second means that was all
     while (message := link.take(5.0 if board is None else 0.5)) is not None:
@@ -202,17 +219,21 @@ def _robot(args: argparse.Namespace) -> int:
 
     from app.cli.sim import robot_at
     from app.fleet.agent import serve_robot
+    from app.fleet.catalogue import Catalogue
     from world.loader import load_building
 
     building = load_building(args.building)
     name, start = robot_at(f"{args.name}@{args.start}" if args.start else args.name, building, 1)
     broker, password = _credentials(args, name)
+    catalogue = Catalogue.read(name, Path(args.missions) if args.missions else None)
     stop = threading.Event()
     signal.signal(signal.SIGTERM, lambda *_: stop.set())
-    print(f"{name} in {building.name} at ({start.x:.2f}, {start.y:.2f}) on floor {start.floor}, taking tasks "
-          f"through {broker}; Ctrl-C stops", flush=True)
+    print(f"{name} in {building.name} at ({start.x:.2f}, {start.y:.2f}) on floor {start.floor}, doing "
+          f"{', '.join(catalogue.names())}; taking tasks through {broker}; Ctrl-C stops", flush=True)
+    for left_out, why in sorted(catalogue.skipped.items()):
+        print(f"{name}: mission {left_out} left out of its catalogue: {why}", file=sys.stderr, flush=True)
     try:
-        serve_robot(name, broker, password, start, stop, args.pace)
+        serve_robot(name, broker, password, start, stop, args.pace, catalogue)
     except KeyboardInterrupt:
         pass
     return EXIT_OK

@@ -19,14 +19,13 @@ from typing import Any
 
 from app.fleet import contract
 from app.fleet.bidding import Estimate, goals_of, plan_cost, pose_of, task_cost
+from app.fleet.catalogue import Catalogue, TaskError, tell
 from app.fleet.contract import Message
 from app.fleet.link import Link, Will
-from app.run.examples import mission_path
-from app.run.mission import RobotSpec, building_of, load_mission
+from app.run.mission import RobotSpec, building_of
 from app.run.runner import Runner
 from hal.clock import Pacer
 from hal.interfaces import Backend, Pose2D
-from world.diagnostics import LoadError
 
 STATE_EVERY = 1.0  # seconds of mission time between the states a busy robot publishes
 
@@ -41,11 +40,13 @@ class Job:
 class Agent:
     def __init__(self, name: str, link: Link, start: Pose2D, pace: float = 0.0,
                  robot: Callable[[], Backend] | None = None, dt: float | None = None,
-                 started: Callable[[Runner], None] = lambda runner: None):
+                 started: Callable[[Runner], None] = lambda runner: None, catalogue: Catalogue | None = None):
         """`robot`: the robot's backend for each mission when it lives in a world shared with others
         (`bwi fleet sim`), whose tick is `dt`; without it each mission makes its own world. `started`
-        sees each mission's runner before its first tick (the shared world's view)."""
+        sees each mission's runner before its first tick (the shared world's view). `catalogue`: the
+        missions it does (default: the shipped ones), read before it takes a task."""
         self.name, self.link, self.pose, self.pace = name, link, start, pace
+        self.catalogue = catalogue if catalogue is not None else Catalogue.read(name)
         self.robot, self.dt, self.started = robot, dt, started
         self.jobs: deque[Job] = deque()  # assigned, not started
         self.job: Job | None = None
@@ -125,13 +126,14 @@ class Agent:
         pose, before = self.pose, 0.0
         pending = ([self.job] if self.job is not None else []) + list(self.jobs)
         for job in pending:
-            ahead = self._cost_to_finish(job) if job is self.job else task_cost(job.mission, job.params, pose)
+            ahead = self._cost_to_finish(job) if job is self.job else task_cost(self.catalogue, job.mission,
+                                                                                   job.params, pose)
             if ahead.cost is None:
                 break
             before += ahead.cost
             if ahead.ends is not None:
-                pose = pose_of(building_of(load_mission(mission_path(job.mission), job.params)), ahead.ends)
-        new = task_cost(mission, params, pose)
+                pose = pose_of(building_of(self.catalogue.mission(job.mission, job.params)), ahead.ends)
+        new = task_cost(self.catalogue, mission, params, pose)
         if new.cost is None:
             return new
         return Estimate(round(before + new.cost, 2), f"{before:.1f} s of work first" if before else "", new.ends)
@@ -139,16 +141,16 @@ class Agent:
     def _cost_to_finish(self, job: Job) -> Estimate:
         runner = self.runner
         if runner is None or runner.context.knowledge is None or runner.context.building is None:
-            return task_cost(job.mission, job.params, self.pose)
+            return task_cost(self.catalogue, job.mission, job.params, self.pose)
         return plan_cost(runner.context.building, runner.context.knowledge, goals_of(runner.mission))
 
     # -- missions --------------------------------------------------------------------------------
 
     def _start(self, job: Job) -> None:
         try:
-            mission = load_mission(mission_path(job.mission), job.params)
-        except LoadError as exc:
-            self._report(job.task, "failed", f"the mission does not load here: {exc}")
+            mission = self.catalogue.load(job.mission, job.params)  # only the robot given the task loads it
+        except TaskError as exc:
+            self._report(job.task, "failed", str(exc))
             return
         if self.dt is not None and abs(mission.dt - self.dt) > 1e-9:
             self._report(job.task, "failed", f"the mission ticks at {mission.rate:g} Hz and this robot's shared "
@@ -168,7 +170,7 @@ class Agent:
         try:
             runner.tick()
         except Exception as exc:  # the runner stopped the robot first
-            self._end("failed", f"{type(exc).__name__}: {exc}")
+            self._end("failed", tell(f"{type(exc).__name__}: {exc}"))
             return
         if self._pacer is not None:
             self._pacer.wait(runner.clock.now())
@@ -218,10 +220,12 @@ class Agent:
 
 
 def serve_robot(name: str, broker: str, password: str, start: Pose2D, stop: threading.Event,
-                pace: float = 0.0) -> None:
-    """Be robot `name` of the fleet until `stop` is set. Raises LinkError when the broker refuses."""
+                pace: float = 0.0, catalogue: Catalogue | None = None) -> None:
+    """Be robot `name` of the fleet until `stop` is set, doing the missions of `catalogue` (default:
+    the shipped ones). Raises LinkError when the broker refuses."""
+    catalogue = catalogue if catalogue is not None else Catalogue.read(name)  # before it hears of any task
     link = Link(broker, name, password, [contract.topic("task", name)], Agent.will(name)).connect()
-    agent = Agent(name, link, start, pace)
+    agent = Agent(name, link, start, pace, catalogue=catalogue)
     try:
         agent.run(stop)
     finally:

@@ -3,8 +3,10 @@ plans for the task's goals from where the robot is, or why it cannot do the task
 adds the cost to finish what it is doing, from where it is now, and plans the new task from where
 that one ends.
 
-A task is a mission and its params; its goals are the `goal` ports written in its tree (the
-planner's goals, `served(alice,coffee)`). A mission with no goal to plan for costs nothing to bid.
+A task is a mission of the robot's catalogue and its params (app.fleet.catalogue: bound to the
+entry read when the robot started, no file loaded); its goals are the `goal` ports written in its
+tree (the planner's goals, `served(alice,coffee)`). A mission with no goal to plan for costs nothing
+to bid.
 The planning is done on a copy of the knowledge: a bid never changes a running mission.
 """
 
@@ -14,12 +16,11 @@ import copy
 from dataclasses import dataclass
 from typing import Any
 
-from app.run.examples import mission_path
-from app.run.mission import Mission, building_of, load_mission
+from app.fleet.catalogue import Catalogue, TaskError
+from app.run.mission import Mission, building_of
 from app.run.runner import PLANNER_CONFLICTS, knowledge_at
 from hal.interfaces import Pose2D
 from world.building import Building
-from world.diagnostics import LoadError
 from world.knowledge import KnowledgeBase
 from world.planner import Planner, PlanningError
 
@@ -57,12 +58,12 @@ def plan_cost(building: Building, knowledge: KnowledgeBase, goals: list[str]) ->
     return Estimate(round(total, 2), ends=knowledge.location())
 
 
-def task_cost(mission_name: str, params: dict[str, Any], pose: Pose2D) -> Estimate:
+def task_cost(catalogue: Catalogue, mission_name: str, params: dict[str, Any], pose: Pose2D) -> Estimate:
     """What the task would cost a robot at `pose`, idle."""
     try:
-        mission = load_mission(mission_path(mission_name), params)
-    except LoadError as exc:
-        return Estimate(None, f"the task does not load here: {exc}")
+        mission = catalogue.mission(mission_name, params)
+    except TaskError as exc:
+        return Estimate(None, str(exc))
     building = building_of(mission)
     goals = goals_of(mission)
     if not goals:

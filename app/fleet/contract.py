@@ -7,11 +7,13 @@ a JSON object with `"v": 1`, checked against its JSON Schema when it is received
     bwi/v1/<robot>/task         coordinator -> robot: call for a bid, assign, abort
     bwi/v1/<robot>/bid          robot -> coordinator: its cost for a task called for
     bwi/v1/<robot>/report       robot -> coordinator: a task running, done or failed, and why
-    bwi/v1/fleet/submit         anyone allowed -> coordinator: a task to do (a mission and its params)
+    bwi/v1/fleet/submit         submitter -> coordinator: a task to do (a mission of the robots'
+                                catalogues, by name, never a path; and its params)
     bwi/v1/fleet/tasks          coordinator -> all, retained: the task board
 
-A payload that is not JSON, too large, of another version, against its schema, or from a robot
-name that is not the topic's, is refused with the reason (`Refused`), never half taken.
+A payload that is not JSON (NaN and Infinity are not JSON either), too large, nested too deeply, of
+another version, against its schema, or from a robot name that is not the topic's, is refused with
+the reason (`Refused`), never half taken.
 """
 
 from __future__ import annotations
@@ -28,6 +30,7 @@ PREFIX = f"bwi/v{VERSION}"
 MAX_PAYLOAD = 64 * 1024  # bytes: a task board of a few hundred tasks; anything bigger is refused
 ROBOT_NAME = r"^[a-z][a-z0-9_]{0,31}$"  # a robot's name is one topic level, and its broker user name
 TASK_ID = r"^[A-Za-z0-9_.:-]{1,64}$"
+MISSION_NAME = r"^[A-Za-z0-9_-]{1,64}$"  # a name in the robots' catalogues (app.fleet.catalogue): no path
 STATUSES = ("queued", "assigned", "running", "done", "failed")
 
 _name = {"type": "string", "pattern": ROBOT_NAME}
@@ -38,7 +41,7 @@ _pose = {"type": "object", "required": ["x", "y", "theta", "floor"], "additional
                         "floor": {"type": "string", "maxLength": 64}}}
 _params = {"type": "object", "maxProperties": 32,
            "additionalProperties": {"type": ["string", "number", "boolean"]}}
-_mission = {"type": "string", "minLength": 1, "maxLength": 512}
+_mission = {"type": "string", "pattern": MISSION_NAME}
 
 
 def _object(required: list[str], **properties: Any) -> dict[str, Any]:
@@ -107,9 +110,11 @@ def read(topic_name: str, payload: bytes) -> Message:
     if len(payload) > MAX_PAYLOAD:
         raise Refused(f"{topic_name}: {len(payload)} bytes, more than {MAX_PAYLOAD}")
     try:
-        body = json.loads(payload.decode("utf-8"))
+        body = json.loads(payload.decode("utf-8"), parse_constant=_not_a_number)
     except (UnicodeDecodeError, json.JSONDecodeError) as exc:
         raise Refused(f"{topic_name}: not JSON ({exc})") from None
+    except RecursionError:  # the decoder's own limit: a payload of [[[[... would stop the reader
+        raise Refused(f"{topic_name}: nested too deeply") from None
     if isinstance(body, dict) and body.get("v") != VERSION and "v" in body:
         raise Refused(f"{topic_name}: version {body.get('v')!r}; this fleet speaks {VERSION}")
     error = jsonschema.exceptions.best_match(_VALIDATORS[kind].iter_errors(body))
@@ -119,6 +124,10 @@ def read(topic_name: str, payload: bytes) -> Message:
     if robot is not None and "robot" in body and body["robot"] != robot:
         raise Refused(f"{topic_name}: says it is from '{body['robot']}'")
     return Message(kind, robot, body)
+
+
+def _not_a_number(word: str) -> float:
+    raise json.JSONDecodeError(f"{word} is not a number JSON has", word, 0)
 
 
 def write(kind: str, **fields: Any) -> bytes:

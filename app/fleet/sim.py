@@ -23,11 +23,13 @@ import math
 import threading
 import time
 from collections.abc import Callable
+from dataclasses import replace
 
 import numpy as np
 
 from app.fleet import contract
 from app.fleet.agent import Agent
+from app.fleet.catalogue import Catalogue
 from app.fleet.link import Link
 from app.run.mission import start_pose
 from app.run.runner import Runner
@@ -102,10 +104,12 @@ class FleetSim:
         self.parking: dict[str, Request] = {}
         self.away_until: dict[str, float] = {}  # robot giving way -> when it may park again
         self._doing: dict[str, str | None] = {}  # robot -> the task it was doing at the last tick
+        catalogue = Catalogue.read(names[0])  # the shipped missions, read once for all the robots
         for name, start in zip(names, starts):
             link = Link(broker, name, passwords[name], [contract.topic("task", name)], Agent.will(name)).connect()
             self.agents[name] = Agent(name, link, start, robot=lambda n=name: OneRobot(self.backend, n), dt=DT,
-                                      started=lambda runner, n=name: self._started(n, runner))
+                                      started=lambda runner, n=name: self._started(n, runner),
+                                      catalogue=replace(catalogue, robot=name))
 
     def watched(self) -> Watched:
         """The whole world for the web view: a trace of it (every robot's pose, path and scan, the doors,

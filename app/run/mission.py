@@ -162,6 +162,41 @@ def load_mission(path: str | Path, overrides: dict[str, Any] | None = None, buil
     who is where, added to the building if new; None when the command has no --person, so that no
     message suggests it), `start` (a location to start the robot in),
     `hal` (the backend) and `faults` (added to the world's) come from the command line and override the file."""
+    source, d = read_mission(path, building, seed, people, start, hal, people_file, faults)
+    return bind_params(source, overrides, d)
+
+
+@dataclass
+class MissionSource:
+    """A mission file read and checked up to its params (its modules imported): `bind_params` makes
+    a Mission of it for any params without reading the mission file again or importing anything (a
+    fleet's robot bids on its catalogue's missions so: app/fleet/catalogue.py)."""
+
+    path: Path
+    data: YMap
+    name: str
+    hal: str
+    hal_options: dict[str, Any]
+    building_name: str
+    building: Building | None
+    robots: list[RobotSpec]
+    seed: int
+    rate: float
+    limits: Limits
+    world: dict[str, Any]
+    people: dict[str, str]
+    people_file: str | None
+    person_hint: str
+    tree_file: str
+    raw_params: YMap
+
+
+def read_mission(path: str | Path, building: str | None = None, seed: int | None = None,
+                 people: list[str] | None = None, start: str | None = None, hal: str | None = None,
+                 people_file: str | None = None, faults: list[Fault] | None = None,
+                 ) -> tuple[MissionSource, Diagnostics]:
+    """The mission file at `path` up to its params, and the problems found so far (not raised yet:
+    `bind_params` adds its own and raises them all); raises LoadError when there is no tree to bind."""
     chosen_hal = hal
     path = Path(path)
     data = load_yaml(path)
@@ -234,6 +269,19 @@ def load_mission(path: str | Path, overrides: dict[str, Any] | None = None, buil
         d.add(file, *data.where("params"), "params must be a mapping of name: value")
         raw_params = YMap()
     _import_modules(data, file, path.parent, d)  # before the loader looks up skills
+    return MissionSource(path, data, name, hal, hal_options, chosen_building, the_building, robots,
+                         seed if seed is not None else mission_seed, float(rate), limits, world, placed_people,
+                         people_file, person_hint, tree_file, raw_params), d
+
+
+def bind_params(source: MissionSource, overrides: dict[str, Any] | None = None,
+                d: Diagnostics | None = None) -> Mission:
+    """The Mission of `source` with its params (`overrides` over the file's), its knowledge and tree
+    resolved with them; raises LoadError listing every problem (those of `d` first)."""
+    d = d if d is not None else Diagnostics()
+    data, file, path, the_building, raw_params = source.data, str(source.path), source.path, source.building, \
+        source.raw_params
+    person_hint, tree_file = source.person_hint, source.tree_file
     loader = TreeLoader()
     loader.diagnostics = d
     caller = Resolver(file, {}, "/", d)
@@ -258,11 +306,10 @@ def load_mission(path: str | Path, overrides: dict[str, Any] | None = None, buil
         tree = None
     d.raise_if_any()
     assert tree is not None
-    return Mission(name=name, file=file, tree=tree, params=given, building=chosen_building, hal=hal,
-                   hal_options=hal_options,
-                   robots=robots, seed=seed if seed is not None else mission_seed, rate=float(rate), limits=limits,
-                   knowledge=beliefs, world=world, people=placed_people, actions=_actions(data, file, d),
-                   people_file=people_file)
+    return Mission(name=source.name, file=file, tree=tree, params=given, building=source.building_name,
+                   hal=source.hal, hal_options=dict(source.hal_options), robots=list(source.robots), seed=source.seed,
+                   rate=source.rate, limits=source.limits, knowledge=beliefs, world=source.world,
+                   people=dict(source.people), actions=_actions(data, file, d), people_file=source.people_file)
 
 
 def building_of(mission: Mission) -> Building:
