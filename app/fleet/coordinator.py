@@ -108,8 +108,10 @@ class Coordinator:
     def _bid(self, message: Message) -> list[Out]:
         body = message.body
         call = self.calls.get(body["task"])
-        if call is None or message.robot not in call.asked:
-            return []  # late, or unasked for: the auction is over
+        if call is None or message.robot not in call.asked:  # late, or unasked for: the auction is over
+            log.info("bid of %s for task %s not taken: %s", message.robot, body["task"],
+                     "no auction for it is open" if call is None else "it was not asked")
+            return []
         call.bids[message.robot] = Bid(message.robot, body["cost"], body.get("reason", ""))
         return self._close_auctions()
 

@@ -14,6 +14,7 @@ import logging
 import queue
 import threading
 import time
+from collections import Counter
 from collections.abc import Iterable
 from dataclasses import dataclass
 
@@ -56,6 +57,7 @@ class Link:
         self.subscriptions = list(subscriptions)
         self.inbox: queue.Queue[Message] = queue.Queue()
         self.refused: list[tuple[str, str]] = []  # (topic, why) of what was dropped
+        self.received: Counter[str] = Counter()  # messages that came, refused or not, by topic
         self.denied: list[tuple[int, str]] = []  # (message id, reason) of our publishes the broker refused
         self._connected = threading.Event()
         self._failure = ""
@@ -142,6 +144,7 @@ class Link:
     # -- messages --------------------------------------------------------------------------------
 
     def _on_message(self, client, userdata, message) -> None:
+        self.received[message.topic] += 1
         try:
             self.inbox.put(read(message.topic, message.payload))
         except Refused as exc:

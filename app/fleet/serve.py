@@ -35,14 +35,19 @@ def serve(broker: str, password: str, journal: Path, stop: threading.Event, allo
     coordinator = Coordinator(board, time.time, choose)
     link = Link(broker, COORDINATOR, password, LISTENS).connect()
     try:
-        send(link, [coordinator.board_message()])  # what a newcomer reads first: the board as it is
-        while not stop.is_set():
-            message = link.take(POLL)
-            outs = coordinator.heard(message) if message is not None else []
-            send(link, outs + coordinator.tick())
+        coordinate(link, coordinator, stop)
     finally:
         link.close()
         board.close()
+
+
+def coordinate(link: Link, coordinator: Coordinator, stop: threading.Event) -> None:
+    """Move messages between `link` (connected, subscribed to LISTENS) and `coordinator` until `stop`."""
+    send(link, [coordinator.board_message()])  # what a newcomer reads first: the board as it is
+    while not stop.is_set():
+        message = link.take(POLL)
+        outs = coordinator.heard(message) if message is not None else []
+        send(link, outs + coordinator.tick())
 
 
 def send(link: Link, outs: list) -> None:
