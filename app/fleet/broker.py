@@ -83,14 +83,18 @@ def password_line(user: str, password: str) -> str:
 
 
 def secret_file(path: Path, text: str) -> None:
-    """Write `text` to `path`, readable by its owner only from the first byte: created 0600 whatever
-    the umask, an existing file's mode fixed before anything is written, a symlink refused."""
-    fd = os.open(path, os.O_WRONLY | os.O_CREAT | os.O_TRUNC | os.O_NOFOLLOW, 0o600)
+    """Write `text` to `path`, readable by its owner only from the first byte: a new file created 0600
+    whatever the umask (its mode fixed again before anything is written), then put in the place of
+    the old one, so that whoever held the old file open (when it was world-readable) reads none of it."""
+    fresh = path.with_name(f".{path.name}.{secrets.token_hex(4)}")
+    fd = os.open(fresh, os.O_WRONLY | os.O_CREAT | os.O_EXCL | os.O_NOFOLLOW, 0o600)
     try:
         os.fchmod(fd, 0o600)
         os.write(fd, text.encode())
+        os.fsync(fd)
     finally:
         os.close(fd)
+    os.replace(fresh, path)
 
 
 def private_folder(folder: Path) -> None:
@@ -139,12 +143,12 @@ def write_config(folder: Path, robots: list[str], port: int, host: str = "127.0.
     (folder / "mosquitto.conf").write_text("\n".join([
         # started as root, mosquitto would become the user `mosquitto`, who cannot read this folder
         f"user {getpass.getuser()}",
-        # a client's id is its user name: nobody takes another member's session (and fires its will)
-        "per_listener_settings false", "allow_anonymous false", "use_username_as_clientid true",
-        f"password_file {passwd}",
+        "per_listener_settings false", "allow_anonymous false", f"password_file {passwd}",
         f"acl_file {folder / 'acl'}", "persistence false", f"log_dest file {folder / 'mosquitto.log'}",
         "log_type error", "log_type warning", "log_type notice", f"listener {port} {host}",
-        "max_packet_size 1048576", ""]))
+        # a client's id is its user name: nobody takes another member's session (and fires its will).
+        # A listener's setting: after its `listener` line, or it is silently not applied.
+        "use_username_as_clientid true", "max_packet_size 1048576", ""]))
     secret_file(folder / "credentials.json", json.dumps({"broker": f"{host}:{port}", "users": users}, indent=1) + "\n")
     return users
 

@@ -6,6 +6,8 @@ everything the broker had already queued for it (one connection's messages arriv
 
 from __future__ import annotations
 
+import base64
+import hashlib
 import secrets
 import threading
 from dataclasses import dataclass, field
@@ -15,7 +17,7 @@ import paho.mqtt.client as mqtt
 from paho.mqtt.packettypes import PacketTypes
 from paho.mqtt.properties import Properties
 
-from app.fleet.broker import Broker, password_line, run_broker, write_config
+from app.fleet.broker import Broker, run_broker, write_config
 from hal.net import free_port
 
 WAIT = 20.0  # seconds for what must come (a slow machine): a deadline on a queue, never a sleep
@@ -30,10 +32,18 @@ def spied_broker(folder: Path, robots: list[str]) -> tuple[Broker, dict[str, str
     users = write_config(folder, robots, port)
     users[SPY] = secrets.token_urlsafe(18)
     with open(folder / "passwd", "a") as passwd:
-        passwd.write(password_line(SPY, users[SPY]))
+        passwd.write(_hashed(SPY, users[SPY]))
     with open(folder / "acl", "a") as acl:
         acl.write(f"user {SPY}\ntopic readwrite #\ntopic readwrite $SYS/#\n")
     return run_broker(folder, "127.0.0.1", port), users
+
+
+def _hashed(user: str, password: str) -> str:
+    # as mosquitto_passwd writes it; not broker.password_line, so that the attack tests also run
+    # against the broker as it was before it was hardened (each of them must fail there)
+    salt = secrets.token_bytes(12)
+    digest = hashlib.pbkdf2_hmac("sha512", password.encode(), salt, 101, 64)
+    return f"{user}:$7$101${base64.b64encode(salt).decode()}${base64.b64encode(digest).decode()}\n"
 
 
 @dataclass
