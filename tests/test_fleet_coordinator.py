@@ -123,3 +123,15 @@ def test_a_task_nobody_can_take_waits_and_is_called_for_again(fleet):
     clock.t = RECALL
     called = [(o.topic, contract.read(o.topic, o.payload).body, o.retain) for o in coordinator.tick()]
     assert orders(called, "call") == [("r1", "t1"), ("r2", "t1"), ("r3", "t1")]
+
+
+def test_a_flood_of_tasks_never_makes_a_board_the_contract_refuses(fleet):
+    coordinator, clock = fleet
+    wide = {f"p{i}": "x" * 250 for i in range(12)}  # nearly as wide as the contract lets a task be
+    for i in range(40):
+        heard(coordinator, "submit", mission="delivery", task=f"w{i}", params=wide)
+    coordinator.board.move("w0", "failed", clock.t, reason="given up")
+    out = coordinator.board_message()
+    shown = [t["task"] for t in contract.read(out.topic, out.payload).body["tasks"]]
+    assert len(out.payload) <= contract.MAX_PAYLOAD and 10 < len(shown) < 40
+    assert shown == sorted(shown, key=lambda t: int(t[1:])) and "w0" not in shown  # the open ones first

@@ -39,8 +39,8 @@ _v = {"const": VERSION}
 _pose = {"type": "object", "required": ["x", "y", "theta", "floor"], "additionalProperties": False,
          "properties": {"x": {"type": "number"}, "y": {"type": "number"}, "theta": {"type": "number"},
                         "floor": {"type": "string", "maxLength": 64}}}
-_params = {"type": "object", "maxProperties": 32,
-           "additionalProperties": {"type": ["string", "number", "boolean"]}}
+_params = {"type": "object", "maxProperties": 32, "propertyNames": {"maxLength": 64},
+           "additionalProperties": {"type": ["string", "number", "boolean"], "maxLength": 256}}
 _mission = {"type": "string", "pattern": MISSION_NAME}
 
 

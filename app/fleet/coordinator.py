@@ -13,11 +13,13 @@ that moves them over MQTT (`bwi fleet serve`) stays thin, and this can be tested
 - A robot reports its task running, done or failed; only the robot that has the task is heard.
 - A robot that goes offline (its last will) puts its unfinished tasks back on the queue, to be
   called for again: another robot does them. A task done is never done again.
-The board is journalled (app.fleet.board), so a coordinator started again goes on from it.
+The board is journalled (app.fleet.board), so a coordinator started again goes on from it; the
+retained board message shows what fits of it, the open tasks first.
 """
 
 from __future__ import annotations
 
+import json
 import logging
 from collections.abc import Callable
 from dataclasses import dataclass, field
@@ -30,6 +32,8 @@ from app.fleet.contract import Message
 log = logging.getLogger("bwi.fleet")
 BID_WINDOW = 2.0  # seconds a call for bids stays open for robots that have not answered
 RECALL = 10.0  # seconds before a task nobody could take is called for again
+BOARD_SHOWN = 500  # tasks on the board message at most (the contract takes 1000)
+FINAL = ("done", "failed")
 
 
 @dataclass(frozen=True)
@@ -173,5 +177,18 @@ class Coordinator:
         return outs + (self._call_next() if outs else [])
 
     def board_message(self) -> Out:
-        return Out(contract.topic("tasks"), contract.write("tasks", tasks=[t.as_dict() for t in self.board.tasks()]),
-                   retain=True)
+        """The retained board: the open tasks, then the latest finished, as many as the contract takes
+        (BOARD_SHOWN, MAX_PAYLOAD): a flood of tasks never makes a board nobody would read (the journal
+        keeps them all)."""
+        tasks = self.board.tasks()
+        order = {t.task: i for i, t in enumerate(tasks)}
+        first = [t for t in tasks if t.status not in FINAL] + [t for t in reversed(tasks) if t.status in FINAL]
+        shown, size = [], 0
+        for task in first[:BOARD_SHOWN]:
+            entry = task.as_dict()
+            size += len(json.dumps(entry, separators=(",", ":"))) + 1
+            if size > contract.MAX_PAYLOAD - 1024:
+                break
+            shown.append(entry)
+        shown.sort(key=lambda entry: order[entry["task"]])
+        return Out(contract.topic("tasks"), contract.write("tasks", tasks=shown), retain=True)
