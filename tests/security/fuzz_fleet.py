@@ -178,23 +178,31 @@ class FleetSurface:
 
     def messages(self) -> st.SearchStrategy[tuple[str, bytes]]:
         task_ids = st.one_of(st.sampled_from(["f1", "f2", "f3", "t1"]), st.text(max_size=70))
-        params = st.dictionaries(st.sampled_from(["seconds", "person", "item", "x", "__class__", "a" * 100]),
-                                 st.one_of(_numbers(), st.text(max_size=30), st.booleans(), st.none(),
-                                           st.lists(st.integers(), max_size=3)), max_size=4)
+        params = st.dictionaries(st.sampled_from(["seconds", "seconds", "person", "item", "x", "__class__", "a" * 100]),
+                                 st.one_of(st.floats(allow_nan=False), st.integers(-10**40, 10**40), _numbers(),
+                                           st.text(max_size=30), st.booleans(), st.none(),
+                                           st.lists(st.integers(), max_size=3)), max_size=3)
         submits = st.fixed_dictionaries({"v": st.just(1), "mission": st.sampled_from(MISSIONS)},
                                         optional={"task": task_ids, "params": params}).map(_json)
-        names = st.sampled_from(["r2", "r1", "R2", "coordinator", "", "r2" * 20])
-        robot_says = st.one_of(
-            st.fixed_dictionaries({"v": st.just(1), "robot": names,
-                                   "state": st.sampled_from(["online", "offline", "x"])}),
-            st.fixed_dictionaries({"v": st.just(1), "robot": names, "task": task_ids, "cost": st.one_of(_numbers(),
-                                                                                                         st.none())}),
-            st.fixed_dictionaries({"v": st.just(1), "robot": names, "task": task_ids,
-                                   "status": st.sampled_from(["running", "done", "failed", "won"])}),
-            st.fixed_dictionaries({"v": st.just(1), "robot": names, "time": _numbers(), "busy": st.booleans(),
-                                   "pose": st.fixed_dictionaries({"x": _numbers(), "y": _numbers(),
-                                                                  "theta": _numbers(), "floor": st.text(max_size=3)})}),
-        ).map(_json)
+        names = st.sampled_from(["r2", "r2", "r2", "r1", "R2", "coordinator", "", "r2" * 20])
+        n = st.one_of(st.floats(allow_nan=False, allow_infinity=False), st.integers(-10**40, 10**40))  # JSON's
+        robot_says = {  # kind -> its payloads, well-formed or nearly
+            "connection": st.fixed_dictionaries({"v": st.just(1), "robot": names,
+                                                 "state": st.sampled_from(["online", "offline", "x"])}),
+            "bid": st.fixed_dictionaries({"v": st.just(1), "robot": names, "task": task_ids,
+                                          "cost": st.one_of(n, st.none())}, optional={"reason": st.text(max_size=20)}),
+            "report": st.fixed_dictionaries({"v": st.just(1), "robot": names, "task": task_ids,
+                                             "status": st.sampled_from(["running", "done", "failed", "won"])}),
+            "state": st.fixed_dictionaries({"v": st.just(1), "robot": names, "time": n, "busy": st.booleans(),
+                                            "pose": st.fixed_dictionaries({"x": n, "y": n, "theta": n,
+                                                                           "floor": st.text(max_size=3)})},
+                                           optional={"battery": n, "task": task_ids, "node": st.text(max_size=9)}),
+            "task": st.fixed_dictionaries({"v": st.just(1), "order": st.sampled_from(["call", "assign", "abort"]),
+                                           "task": task_ids, "mission": st.sampled_from(MISSIONS)}),
+        }
+        well_formed = st.one_of(st.tuples(st.just(c.topic("submit")), submits),
+                                *(st.tuples(st.just(c.topic(kind, "r2")), says.map(_json))
+                                  for kind, says in robot_says.items()))
         json_values = st.recursive(st.none() | st.booleans() | _numbers() | st.text(max_size=10),
                                    lambda inner: st.lists(inner, max_size=3) | st.dictionaries(st.text(max_size=5),
                                                                                                inner, max_size=3),
@@ -208,7 +216,8 @@ class FleetSurface:
                            st.sampled_from([f"{c.PREFIX}/r1/state", f"{c.PREFIX}/r1/task", f"{c.PREFIX}/fleet/tasks",
                                             f"{c.PREFIX}/R2/state", f"{c.PREFIX}/fleet/other", "other/x", "$SYS/x",
                                             f"{c.PREFIX}/r2/state/x"]))
-        return st.tuples(topics, st.one_of(submits, robot_says, json_values, hostile))
+        anything = st.one_of(submits, *(says.map(_json) for says in robot_says.values()), json_values, hostile)
+        return st.one_of(well_formed, st.tuples(topics, anything))
 
     def send(self, message: tuple[str, bytes]) -> None:
         topic, payload = message

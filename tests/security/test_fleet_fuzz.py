@@ -8,7 +8,7 @@ from tests.security.fuzz_fleet import FleetSurface
 from tests.security.fuzzing import fuzz
 
 pytestmark = pytest.mark.needs("mosquitto")
-EXAMPLES = 60  # a few seconds here; bench/fuzz.py runs the same surface for longer
+EXAMPLES = 150  # some 8 s here; bench/fuzz.py runs the same surface for longer
 
 
 def test_the_fleet_survives_what_an_attacker_with_the_submit_or_a_robot_s_password_sends():
