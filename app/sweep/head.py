@@ -13,6 +13,7 @@ Elsewhere than Linux (where 127.0.0.2 may not be configured) it is 127.0.0.1.
 
 from __future__ import annotations
 
+import hmac
 import os
 import secrets
 import shutil
@@ -59,7 +60,7 @@ class RayHead:
                 os.killpg(self.process.pid, signal.SIGKILL)  # its own session: only what it started
                 self.process.wait(STOP)
         shutil.rmtree(self.folder, ignore_errors=True)
-        if os.environ.get(TOKEN) == self.token:
+        if hmac.compare_digest(os.environ.get(TOKEN, "").encode(), self.token.encode()):  # a secret: constant time
             del os.environ[TOKEN]
             os.environ.pop(MODE, None)
 
