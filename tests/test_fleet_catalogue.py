@@ -53,3 +53,11 @@ def test_submit_takes_a_mission_s_name_never_a_path(mission, capsys):
         main(["fleet", "submit", mission, "--credentials", str(Path("nowhere.json"))])
     err = capsys.readouterr().err
     assert exit_.value.code == 2 and "is not a mission's name" in err and "never a file" in err
+
+
+def test_a_robot_given_no_folder_of_missions_says_so(tmp_path, capsys):
+    credentials = tmp_path / "credentials.json"
+    credentials.write_text('{"broker": "127.0.0.1:1", "users": {"r1": "x"}}')
+    assert main(["fleet", "robot", "--name", "r1", "--missions", str(tmp_path / "nowhere"),
+                 "--credentials", str(credentials)]) == 2
+    assert "nowhere: no such folder of missions" in capsys.readouterr().err

@@ -135,3 +135,13 @@ def test_a_flood_of_tasks_never_makes_a_board_the_contract_refuses(fleet):
     shown = [t["task"] for t in contract.read(out.topic, out.payload).body["tasks"]]
     assert len(out.payload) <= contract.MAX_PAYLOAD and 10 < len(shown) < 40
     assert shown == sorted(shown, key=lambda t: int(t[1:])) and "w0" not in shown  # the open ones first
+
+
+def test_a_journal_of_tasks_that_named_files_is_taken_without_sending_a_file_on(tmp_path):
+    board = Board(tmp_path / "board.sqlite")
+    board.submit("/home/me/missions/x.yaml", {}, 0.0, "old")  # as the fleet took them before issue 40
+    board.submit("delivery", {"person": "bob"}, 0.0, "new")
+    coordinator = Coordinator(board, Clock())
+    assert board.get("old").status == "failed" and "names a file" in board.get("old").reason
+    out = coordinator.board_message()
+    assert [t["task"] for t in contract.read(out.topic, out.payload).body["tasks"]] == ["new"]

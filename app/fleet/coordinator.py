@@ -21,6 +21,7 @@ from __future__ import annotations
 
 import json
 import logging
+import re
 from collections.abc import Callable
 from dataclasses import dataclass, field
 
@@ -66,6 +67,9 @@ class Coordinator:
         self.states: dict[str, dict] = {}  # robot -> its last state
         self.calls: dict[str, Call] = {}
         self._called_at: dict[str, float] = {}  # queued task -> when it was last called for
+        for task in board.tasks():  # a journal from before tasks named catalogue missions: no file is sent on
+            if not re.match(contract.MISSION_NAME, task.mission) and task.status not in FINAL:
+                board.move(task.task, "failed", now(), reason="it names a file, not a mission of the catalogue")
 
     # -- messages in -----------------------------------------------------------------------------
 
@@ -182,6 +186,7 @@ class Coordinator:
         keeps them all)."""
         tasks = self.board.tasks()
         order = {t.task: i for i, t in enumerate(tasks)}
+        tasks = [t for t in tasks if re.match(contract.MISSION_NAME, t.mission)]  # not an old journal's files
         first = [t for t in tasks if t.status not in FINAL] + [t for t in reversed(tasks) if t.status in FINAL]
         shown, size = [], 0
         for task in first[:BOARD_SHOWN]:
