@@ -1,6 +1,7 @@
-"""One robot of the fleet (`bwi fleet robot --name r1`): it bids for the tasks it is called for, runs
-the missions it is given through the normal runner, one after another, from where the last one
-left it, reports each task running, done or failed, and publishes its state.
+"""One robot of the fleet (`bwi fleet robot --name r1`): it bids for the tasks it is called for (each
+a mission of its catalogue, by name: app.fleet.catalogue), runs the missions it is given through the
+normal runner, one after another, from where the last one left it, reports each task running, done
+or failed (the reasons without paths), and publishes its state.
 
 A task's mission runs in the agent's own simulated world (each mission a fresh world of its
 building with the robot where it stopped), ticked as fast as it can or at `pace` times real time.
