@@ -13,12 +13,15 @@ that moves them over MQTT (`bwi fleet serve`) stays thin, and this can be tested
 - A robot reports its task running, done or failed; only the robot that has the task is heard.
 - A robot that goes offline (its last will) puts its unfinished tasks back on the queue, to be
   called for again: another robot does them. A task done is never done again.
-The board is journalled (app.fleet.board), so a coordinator started again goes on from it.
+The board is journalled (app.fleet.board), so a coordinator started again goes on from it; the
+retained board message shows what fits of it, the open tasks first.
 """
 
 from __future__ import annotations
 
+import json
 import logging
+import re
 from collections.abc import Callable
 from dataclasses import dataclass, field
 
@@ -30,6 +33,8 @@ from app.fleet.contract import Message
 log = logging.getLogger("bwi.fleet")
 BID_WINDOW = 2.0  # seconds a call for bids stays open for robots that have not answered
 RECALL = 10.0  # seconds before a task nobody could take is called for again
+BOARD_SHOWN = 500  # tasks on the board message at most (the contract takes 1000)
+FINAL = ("done", "failed")
 
 
 @dataclass(frozen=True)
@@ -62,6 +67,9 @@ class Coordinator:
         self.states: dict[str, dict] = {}  # robot -> its last state
         self.calls: dict[str, Call] = {}
         self._called_at: dict[str, float] = {}  # queued task -> when it was last called for
+        for task in board.tasks():  # a journal from before tasks named catalogue missions: no file is sent on
+            if not re.match(contract.MISSION_NAME, task.mission) and task.status not in FINAL:
+                board.move(task.task, "failed", now(), reason="it names a file, not a mission of the catalogue")
 
     # -- messages in -----------------------------------------------------------------------------
 
@@ -108,8 +116,10 @@ class Coordinator:
     def _bid(self, message: Message) -> list[Out]:
         body = message.body
         call = self.calls.get(body["task"])
-        if call is None or message.robot not in call.asked:
-            return []  # late, or unasked for: the auction is over
+        if call is None or message.robot not in call.asked:  # late, or unasked for: the auction is over
+            log.info("bid of %s for task %s not taken: %s", message.robot, body["task"],
+                     "no auction for it is open" if call is None else "it was not asked")
+            return []
         call.bids[message.robot] = Bid(message.robot, body["cost"], body.get("reason", ""))
         return self._close_auctions()
 
@@ -171,5 +181,19 @@ class Coordinator:
         return outs + (self._call_next() if outs else [])
 
     def board_message(self) -> Out:
-        return Out(contract.topic("tasks"), contract.write("tasks", tasks=[t.as_dict() for t in self.board.tasks()]),
-                   retain=True)
+        """The retained board: the open tasks, then the latest finished, as many as the contract takes
+        (BOARD_SHOWN, MAX_PAYLOAD): a flood of tasks never makes a board nobody would read (the journal
+        keeps them all)."""
+        tasks = self.board.tasks()
+        order = {t.task: i for i, t in enumerate(tasks)}
+        tasks = [t for t in tasks if re.match(contract.MISSION_NAME, t.mission)]  # not an old journal's files
+        first = [t for t in tasks if t.status not in FINAL] + [t for t in reversed(tasks) if t.status in FINAL]
+        shown, size = [], 0
+        for task in first[:BOARD_SHOWN]:
+            entry = task.as_dict()
+            size += len(json.dumps(entry, separators=(",", ":"))) + 1
+            if size > contract.MAX_PAYLOAD - 1024:
+                break
+            shown.append(entry)
+        shown.sort(key=lambda entry: order[entry["task"]])
+        return Out(contract.topic("tasks"), contract.write("tasks", tasks=shown), retain=True)
