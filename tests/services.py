@@ -14,10 +14,9 @@ INSTALL = "scripts/install-debian.sh installs it from Debian"
 
 
 def _mosquitto() -> str:
-    from app.fleet.broker import MOSQUITTO, MOSQUITTO_PASSWD
+    from app.fleet.broker import MOSQUITTO
 
-    missing = [p for p in (MOSQUITTO, MOSQUITTO_PASSWD) if not Path(p).exists()]
-    return f"Mosquitto is not installed here ({', '.join(missing)} missing; {INSTALL})" if missing else ""
+    return "" if Path(MOSQUITTO).exists() else f"Mosquitto is not installed here ({INSTALL})"
 
 
 def _ros() -> str:

@@ -44,7 +44,6 @@ from app.fleet.contract import PREFIX, ROBOT_NAME
 from hal.net import free_port
 
 MOSQUITTO = shutil.which("mosquitto") or "/usr/sbin/mosquitto"
-MOSQUITTO_PASSWD = shutil.which("mosquitto_passwd") or "/usr/bin/mosquitto_passwd"
 START_LIMIT = 15.0  # seconds for the broker to answer
 COORDINATOR, SUBMIT, WATCH = "coordinator", "submit", "watch"
 ROLES = (COORDINATOR, SUBMIT, WATCH)  # the users that are not robots
