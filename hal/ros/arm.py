@@ -10,7 +10,8 @@ arm node on a real robot can), commands and results travel as JSON in std_msgs/S
                  {"behaviour/modality": [numbers in the I Spy dataset's layout], ...} since the last reach}
 
 Results are taken in on the tick (`step`); a command the robot side never answers fails `WAIT`
-seconds of ROS time after it was sent.
+seconds of ROS time after it was sent. A result that is not of this protocol (hal.ros.checks'
+schema) or answers no command in flight is dropped and logged.
 """
 
 from __future__ import annotations
@@ -27,9 +28,10 @@ from std_msgs.msg import String
 
 from hal.interfaces import ArmReading
 from hal.request import Request
+from hal.ros.checks import DROPS, guarded, payload
 from hal.ros.clock import RosClock
 from hal.ros.config import RosConfig
-from hal.ros.node import json_of, published
+from hal.ros.node import published
 
 VERSION = 1
 WAIT = 30.0  # seconds of ROS time a behaviour may take before it counts as unanswered
@@ -48,15 +50,13 @@ class RosArm:
         self.clock, self.robot, self.emit = clock, robot, emit
         self.command_topic = rospy.Publisher(config.topic("arm_command"), String, queue_size=10)
         self._results: queue.Queue[dict] = queue.Queue()
-        self.subscriber = rospy.Subscriber(config.topic("arm_result"), String, self._on_result, queue_size=20)
+        self.result_topic = rospy.resolve_name(config.topic("arm_result"))
+        self.subscriber = rospy.Subscriber(self.result_topic, String,
+                                           guarded(self.result_topic, lambda m: payload("arm/result", m),
+                                                   self._results.put), queue_size=20)
         self._ids = itertools.count(1)
         self._pending: dict[int, tuple[Request[ArmReading], float]] = {}
         self._features: dict[tuple[str, str], np.ndarray] = {}
-
-    def _on_result(self, message: String) -> None:
-        result = json_of(message, VERSION)
-        if result is not None:
-            self._results.put(result)
 
     def _send(self, action: str, target: str = "") -> Request[ArmReading]:
         number = next(self._ids)
@@ -107,8 +107,9 @@ class RosArm:
     def step(self) -> None:
         while not self._results.empty():
             result = self._results.get()
-            entry = self._pending.pop(int(result.get("id", -1)), None)
+            entry = self._pending.pop(result["id"], None)
             if entry is None:
+                DROPS.drop(self.result_topic, f"id {result['id']}: no command in flight")
                 continue
             request, _ = entry
             try:

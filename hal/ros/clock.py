@@ -7,6 +7,7 @@ import time
 import rospy
 from rosgraph_msgs.msg import Clock
 
+from hal.ros import checks
 from hal.ros.node import Latest, TopicSilent
 
 
@@ -22,9 +23,18 @@ class RosClock:
     def __init__(self, silence: float = 2.0):
         self.silence = silence
         self.simulated = bool(rospy.get_param("/use_sim_time", False))
-        self.ticks: Latest[Clock] | None = Latest("/clock", Clock) if self.simulated else None
+        self.ticks: Latest[Clock] | None = Latest("/clock", Clock, self._forward) if self.simulated else None
         self.epoch = 0.0
         self.epoch = self._ros_now() if self.ticks is None else self.ticks.wait(silence).clock.to_sec()
+
+    def _forward(self, message: Clock) -> Clock:
+        """A /clock that is not time or goes back in time is dropped (hal.ros.checks)."""
+        checks.clock(message)
+        ticks = getattr(self, "ticks", None)  # None until the subscription is made
+        last = ticks.message if ticks is not None else None
+        if last is not None and message.clock < last.clock:
+            raise checks.Bad(f"ROS time went back from {last.clock.to_sec():.3f} to {message.clock.to_sec():.3f}")
+        return message
 
     def _ros_now(self) -> float:
         if self.ticks is None:

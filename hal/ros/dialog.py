@@ -12,7 +12,9 @@ std_msgs/String, version 1:
 
 Answers are taken in on the tick (`step`), not on rospy's threads, so a Request changes only
 between ticks as everywhere else. A question the robot side never answers fails `GRACE` seconds
-after its timeout.
+after its timeout. An answer that is not of this protocol (hal.ros.checks' schema), answers no
+question in flight, or has a result of the wrong shape for its channel (text for the screen, a
+list of [text, score] for voice and listen) is dropped and logged, and its question stays in flight.
 """
 
 from __future__ import annotations
@@ -29,9 +31,10 @@ from std_msgs.msg import String
 
 from hal.interfaces import Hypothesis, Question
 from hal.request import Request
+from hal.ros.checks import DROPS, guarded, payload
 from hal.ros.clock import RosClock
 from hal.ros.config import RosConfig
-from hal.ros.node import json_of, published
+from hal.ros.node import published
 
 VERSION = 1
 GRACE = 5.0
@@ -50,14 +53,12 @@ class RosDialog:
         self.say_topic = rospy.Publisher(config.topic("dialog_say"), String, queue_size=10)
         self.ask_topic = rospy.Publisher(config.topic("dialog_ask"), String, queue_size=10)
         self._answers: queue.Queue[dict] = queue.Queue()
-        self.subscriber = rospy.Subscriber(config.topic("dialog_answer"), String, self._on_answer, queue_size=20)
+        self.answer_topic = rospy.resolve_name(config.topic("dialog_answer"))
+        self.subscriber = rospy.Subscriber(self.answer_topic, String,
+                                           guarded(self.answer_topic, lambda m: payload("dialog/answer", m),
+                                                   self._answers.put), queue_size=20)
         self._ids = itertools.count(1)
         self._pending: dict[int, tuple[Request, str, float]] = {}
-
-    def _on_answer(self, message: String) -> None:
-        answer = json_of(message, VERSION)
-        if answer is not None:
-            self._answers.put(answer)
 
     def say(self, channel: str, text: str, image: str = "") -> None:
         command = "say" if channel == "voice" else "show"
@@ -80,10 +81,17 @@ class RosDialog:
     def step(self) -> None:
         while not self._answers.empty():
             answer = self._answers.get()
-            entry = self._pending.pop(int(answer.get("id", -1)), None)
+            entry = self._pending.get(answer["id"])
             if entry is None:
+                DROPS.drop(self.answer_topic, f"id {answer['id']}: no question in flight (answered already, or "
+                           "never asked)")
                 continue
             request, channel, _ = entry
+            wrong = _wrong_shape(channel, answer)
+            if wrong:
+                DROPS.drop(self.answer_topic, f"id {answer['id']}: {wrong}")
+                continue
+            del self._pending[answer["id"]]
             request.feedback.update(answer.get("feedback") or {})
             if answer.get("status") != "done":
                 request.fail(str(answer.get("reason") or "no answer"))
@@ -91,7 +99,7 @@ class RosDialog:
             if channel == "screen":
                 request.finish(str(answer.get("result", "")))
             else:
-                request.finish([Hypothesis(str(t), float(s)) for t, s in answer.get("result", [])])
+                request.finish([Hypothesis(str(t), float(s)) for t, s in answer.get("result") or []])
             says = request.result if channel == "screen" else (request.result[0].text if request.result else "")
             self.emit({"kind": "person", "person": str(request.feedback.get("person", "")), "robot": self.robot,
                        "says": says})
@@ -107,3 +115,13 @@ class RosDialog:
         self.subscriber.unregister()
         self.say_topic.unregister()
         self.ask_topic.unregister()
+
+
+def _wrong_shape(channel: str, answer: dict[str, Any]) -> str:
+    """What is wrong with a checked answer's result for a question on `channel`, or ''."""
+    if answer["status"] != "done":
+        return ""
+    result = answer.get("result")
+    if channel == "screen":
+        return "" if isinstance(result, str) else "a screen's answer is a text"
+    return "" if isinstance(result, list) else f"a {channel} answer is a list of [text, score]"

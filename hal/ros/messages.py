@@ -17,6 +17,7 @@ from nav_msgs.msg import Odometry as OdometryMsg
 from sensor_msgs.msg import BatteryState, CameraInfo, Image, LaserScan
 
 from hal.interfaces import CameraIntrinsics, LidarScan, Odometry, Pose2D, Velocity, wrap_angle
+from hal.ros import checks
 from world.occupancy import OccupancyGrid
 
 # Encodings we read (sensor_msgs/image_encodings): bytes per pixel, channels, numpy type.
@@ -38,7 +39,8 @@ def ros_time(t: float, epoch: float) -> rospy.Time:
 
 
 def yaw_of(q: Quaternion) -> float:
-    return math.atan2(2.0 * (q.w * q.z + q.x * q.y), 1.0 - 2.0 * (q.y * q.y + q.z * q.z))
+    """The heading of `q`, normalised or not (drivers' quaternions are not always of length 1)."""
+    return math.atan2(2.0 * (q.w * q.z + q.x * q.y), q.w * q.w + q.x * q.x - q.y * q.y - q.z * q.z)
 
 
 def quaternion_of(yaw: float) -> Quaternion:
@@ -206,6 +208,11 @@ def grid_msg(grid: OccupancyGrid, frame: str, t: float, epoch: float) -> GridMsg
 
 
 def grid_of(msg: GridMsg) -> OccupancyGrid:
+    """A map as map_server sends it; BadMessage for one whose sizes do not add up (hal.ros.checks.grid)."""
+    try:
+        checks.grid(msg)
+    except checks.Bad as exc:
+        raise BadMessage(str(exc)) from None
     cells = np.asarray(msg.data, dtype=np.int8).reshape(msg.info.height, msg.info.width)
     o = msg.info.origin
     return OccupancyGrid(cells, float(msg.info.resolution), (o.position.x, o.position.y, yaw_of(o.orientation)))

@@ -7,7 +7,6 @@ later backends in the same process reuse it.
 
 from __future__ import annotations
 
-import json
 import logging
 import os
 import socket
@@ -20,6 +19,7 @@ import rosgraph
 import rospy
 
 from hal.interfaces import BackendError
+from hal.ros.checks import guarded
 from hal.ros.config import RosConfig
 
 M = TypeVar("M")
@@ -104,15 +104,6 @@ def published(topic: str) -> bool:
         return False
 
 
-def json_of(message: Any, version: int) -> dict | None:
-    """A std_msgs/String's JSON object of protocol `version`, or None for anything else."""
-    try:
-        body = json.loads(message.data)
-    except (json.JSONDecodeError, AttributeError, TypeError):
-        return None
-    return body if isinstance(body, dict) and body.get("v") == version else None
-
-
 def wait_connected(publisher: rospy.Publisher, timeout: float) -> bool:
     """Wait until someone subscribes to `publisher`: rospy drops what is published before (each
     subscriber connects on its own time after registering)."""
@@ -125,17 +116,21 @@ def wait_connected(publisher: rospy.Publisher, timeout: float) -> bool:
 
 
 class Latest(Generic[M]):
-    """A subscription that keeps the newest message and when it came, by `now` (the wall clock unless
-    told: a robot's topics go by the run's ROS time, so a simulation that runs slow is not silent)."""
+    """A subscription that keeps the newest message that passes `check` (hal.ros.checks: one that
+    does not is dropped, logged and counted, and the one before stays newest) and when it came, by
+    `now` (the wall clock unless told: a robot's topics go by the run's ROS time, so a simulation
+    that runs slow is not silent; a dropped message does not keep a topic from being silent)."""
 
-    def __init__(self, topic: str, kind: type, required: bool = False, now: Callable[[], float] | None = None):
+    def __init__(self, topic: str, kind: type, check: Callable[[M], M], required: bool = False,
+                 now: Callable[[], float] | None = None):
         self.topic, self.required = topic, required
         self._now = now or _wall
         self.message: M | None = None
         self.count = 0
         self._at = 0.0
         self._arrived = threading.Condition()
-        self.subscriber = rospy.Subscriber(topic, kind, self._on, queue_size=1)
+        self.subscriber = rospy.Subscriber(topic, kind, guarded(rospy.resolve_name(topic), check, self._on),
+                                           queue_size=1)
 
     def _on(self, message: Any) -> None:
         with self._arrived:

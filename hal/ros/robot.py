@@ -32,6 +32,7 @@ from hal.interfaces import (
     Velocity,
 )
 from hal.request import Request
+from hal.ros import checks
 from hal.ros import messages as m
 from hal.ros.clock import RosClock
 from hal.ros.config import RosConfig
@@ -49,7 +50,8 @@ class RosBase:
         self.limits = limits or DriveLimits()
         self.clock, self.epoch, self.floor = clock, clock.epoch, floor
         self.publisher = rospy.Publisher(config.topic("cmd_vel"), Twist, queue_size=1)
-        self.odom: Latest[OdometryMsg] = Latest(config.topic("odom"), OdometryMsg, required=True, now=clock.now)
+        self.odom: Latest[OdometryMsg] = Latest(config.topic("odom"), OdometryMsg, checks.odometry, required=True,
+                                                   now=clock.now)
         self._sent = self._target = Velocity()
         self._sent_at: float | None = None
 
@@ -82,7 +84,8 @@ class RosBase:
 class RosLidar:
     def __init__(self, config: RosConfig, clock: RosClock):
         self.epoch = clock.epoch
-        self.topic: Latest[LaserScan] = Latest(config.topic("scan"), LaserScan, required=True, now=clock.now)
+        self.topic: Latest[LaserScan] = Latest(config.topic("scan"), LaserScan, checks.scan, required=True,
+                                                  now=clock.now)
         self._converted: tuple[int, LidarScan] | None = None
 
     def scan(self) -> LidarScan:
@@ -99,9 +102,9 @@ class RosCamera:
 
     def __init__(self, config: RosConfig, clock: RosClock):
         self.clock, self.epoch, self._mount = clock, clock.epoch, config.camera_mount
-        self.rgb: Latest[Image] = Latest(config.topic("rgb"), Image)
-        self.depth: Latest[Image] = Latest(config.topic("depth"), Image)
-        self.info: Latest[CameraInfo] = Latest(config.topic("camera_info"), CameraInfo)
+        self.rgb: Latest[Image] = Latest(config.topic("rgb"), Image, checks.image)
+        self.depth: Latest[Image] = Latest(config.topic("depth"), Image, checks.image)
+        self.info: Latest[CameraInfo] = Latest(config.topic("camera_info"), CameraInfo, checks.camera_info)
         self.timeout = config.start_timeout
 
     @property
@@ -125,7 +128,7 @@ class RosCamera:
 
 class RosBattery:
     def __init__(self, config: RosConfig):
-        self.topic: Latest[BatteryState] = Latest(config.topic("battery"), BatteryState)
+        self.topic: Latest[BatteryState] = Latest(config.topic("battery"), BatteryState, checks.battery)
 
     def level(self) -> float:
         return m.battery_of(self.topic.message)[0] if self.topic.message is not None else 100.0
@@ -144,7 +147,8 @@ class RosNavigator:
         self.building = building
         self.map = rospy.Publisher(config.topic("map"), GridMsg, queue_size=1, latch=True)
         self.client = actionlib.SimpleActionClient(config.topic("move_base"), MoveBaseAction)
-        self.amcl: Latest[PoseWithCovarianceStamped] = Latest(config.topic("amcl_pose"), PoseWithCovarianceStamped)
+        self.amcl: Latest[PoseWithCovarianceStamped] = Latest(config.topic("amcl_pose"), PoseWithCovarianceStamped,
+                                                                  checks.pose_with_covariance)
         self.initial = rospy.Publisher(config.topic("initialpose"), PoseWithCovarianceStamped, queue_size=1, latch=True)
         self.request: Request[NavigationFeedback] | None = None
         self.goal: Pose2D | None = None
@@ -242,7 +246,7 @@ class RosNavigator:
         if state == GoalStatus.SUCCEEDED:
             request.finish(NavigationFeedback(here.distance_to(goal), self.clock.now()))
         elif state in FAILED_STATES:
-            text = self.client.get_goal_status_text() or "no reason given"
+            text = checks.status_text(self.client.get_goal_status_text() or "no reason given")
             request.fail(f"move_base {FAILED_STATES[state]} the goal: {text}")
         else:
             return

@@ -1,6 +1,6 @@
 """The robot side of the arm over ROS, in `bwi sim serve`: commands on `arm/command` run on the served
 robot's simulated arm (hal/sim/arm.py) and their results go back on `arm/result` (the protocol is in
-hal.ros.arm)."""
+hal.ros.arm; a command that is not of it is dropped and logged, hal.ros.checks)."""
 
 from __future__ import annotations
 
@@ -12,7 +12,7 @@ from std_msgs.msg import String
 
 from hal.request import DONE, Request
 from hal.ros.arm import ACTIONS, VERSION
-from hal.ros.node import json_of
+from hal.ros.checks import guarded, payload
 from hal.sim.robot import SimRobot
 
 
@@ -21,19 +21,16 @@ class ArmServer:
         self.robot = robot
         self.results = rospy.Publisher(f"{namespace}/arm/result", String, queue_size=20)
         self._incoming: queue.Queue[dict] = queue.Queue()
-        rospy.Subscriber(f"{namespace}/arm/command", String, self._take, queue_size=20)
+        topic = f"{namespace}/arm/command"
+        rospy.Subscriber(topic, String, guarded(topic, lambda m: payload("arm/command", m), self._incoming.put),
+                         queue_size=20)
         self._pending: list[tuple[int, Request]] = []
-
-    def _take(self, message: String) -> None:
-        body = json_of(message, VERSION)
-        if body is not None:
-            self._incoming.put(body)
 
     def before_step(self) -> None:
         arm = self.robot.arm
         while not self._incoming.empty():
             body = self._incoming.get()
-            number, action, target = int(body.get("id", 0)), str(body.get("action", "")), str(body.get("target", ""))
+            number, action, target = body["id"], body["action"], body.get("target", "")
             if action not in ACTIONS:
                 self._send(number, "failed", f"the arm has no action {action!r} ({', '.join(ACTIONS)})")
                 continue

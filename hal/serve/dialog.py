@@ -1,6 +1,6 @@
 """The robot side of dialog over ROS, in `bwi sim serve`: the simulated people hear the robot's
 questions (hearing, knowledge and mistakes as in any simulation) and their answers go back on
-`dialog/answer` (the protocol is in hal.ros.dialog).
+`dialog/answer` (the protocol is in hal.ros.dialog; what is not of it is dropped and logged, hal.ros.checks).
 
 An `elevator` question ("call ELEVATOR FLOOR" or "ride ELEVATOR FLOOR") is someone pressing the
 button for the robot: the served world's elevator does it, and the answer is "yes" once its door
@@ -10,6 +10,7 @@ is open on that floor.
 from __future__ import annotations
 
 import json
+import math
 import queue
 from typing import Any
 
@@ -18,8 +19,8 @@ from std_msgs.msg import String
 
 from hal.interfaces import Hypothesis, Question
 from hal.request import DONE, Request
+from hal.ros.checks import guarded, payload
 from hal.ros.dialog import VERSION
-from hal.ros.node import json_of
 from hal.sim.robot import SimRobot
 
 
@@ -28,14 +29,11 @@ class DialogServer:
         self.robot = robot
         self.answers = rospy.Publisher(f"{namespace}/dialog/answer", String, queue_size=20)
         self._incoming: queue.Queue[tuple[str, dict]] = queue.Queue()
-        rospy.Subscriber(f"{namespace}/dialog/ask", String, lambda m: self._take("ask", m), queue_size=20)
-        rospy.Subscriber(f"{namespace}/dialog/say", String, lambda m: self._take("say", m), queue_size=20)
+        for kind in ("ask", "say"):
+            topic = f"{namespace}/dialog/{kind}"
+            rospy.Subscriber(topic, String, guarded(topic, lambda m, k=kind: (k, payload(f"dialog/{k}", m)),
+                                                    self._incoming.put), queue_size=20)
         self._pending: list[tuple[int, str, Request]] = []  # (id, channel or "elevator", request)
-
-    def _take(self, kind: str, message: String) -> None:
-        body = json_of(message, VERSION)
-        if body is not None:
-            self._incoming.put((kind, body))
 
     def before_step(self) -> None:
         while not self._incoming.empty():
@@ -46,7 +44,7 @@ class DialogServer:
                 else:
                     self.robot.voice.say(str(body.get("text", "")))
                 continue
-            number, channel, timeout = int(body.get("id", 0)), str(body.get("channel")), float(body.get("timeout", 10))
+            number, channel, timeout = body["id"], body["channel"], float(body.get("timeout", 10))
             try:
                 request = self._start(channel, body.get("question"), timeout)
             except (TypeError, ValueError) as exc:
@@ -86,7 +84,8 @@ class DialogServer:
         self._pending = still
 
     def _answer(self, number: int, status: str, result: Any, reason: str, feedback: dict) -> None:
-        safe = {k: v for k, v in feedback.items() if isinstance(v, (str, int, float, bool))}
+        safe = {k: v for k, v in feedback.items()  # what the mission's check of an answer takes
+                if isinstance(v, (str, int, float, bool)) and not (isinstance(v, float) and not math.isfinite(v))}
         self.answers.publish(String(json.dumps({"v": VERSION, "id": number, "status": status, "result": result,
                                                 "reason": reason, "feedback": safe})))
 

@@ -9,7 +9,9 @@ someone listens), and `tf` (map -> odom -> base_link); it takes `cmd_vel` (with 
 no command for half a second stops it) and serves a `move_base` action backed by `hal/nav`, and
 the robot side of dialog (hal.serve.dialog: the simulated people answer) and the arm
 (hal.serve.arm: the simulated Panda at its table).
-`/clock` carries the simulated time, and `/use_sim_time` is set, so nodes follow it.
+`/clock` carries the simulated time, and `/use_sim_time` is set, so nodes follow it. What it takes
+in (cmd_vel, initialpose, move_base goals, dialog, arm) is checked first (hal.ros.checks): a bad
+message is dropped and logged, a bad goal rejected with the reason, and the world steps on.
 
 It paces itself to `rate` times real time (the served world has no reason to wait for anyone:
 clients keep up or see late data, as with a real robot).
@@ -35,7 +37,9 @@ from tf2_msgs.msg import TFMessage
 from hal.clock import Pacer
 from hal.interfaces import Pose2D, Velocity, wrap_angle
 from hal.request import Request
+from hal.ros import checks
 from hal.ros import messages as m
+from hal.ros.checks import guarded
 from hal.ros.config import namespace_of
 from hal.serve.arm import ArmServer
 from hal.serve.dialog import DialogServer
@@ -71,12 +75,14 @@ class ServedRobot:
         self.info = rospy.Publisher(f"{ns}/camera/rgb/camera_info", CameraInfo, queue_size=1, latch=True)
         self._command: tuple[Velocity, float] | None = None  # the latest cmd_vel and when it came (sim time)
         self._lock = threading.Lock()
-        rospy.Subscriber(f"{ns}/cmd_vel", Twist, self._on_cmd_vel, queue_size=1)
-        rospy.Subscriber(f"{ns}/initialpose", PoseWithCovarianceStamped, self._on_initial_pose, queue_size=1)
+        rospy.Subscriber(f"{ns}/cmd_vel", Twist, guarded(f"{ns}/cmd_vel", checks.velocity, self._on_cmd_vel),
+                         queue_size=1)
+        rospy.Subscriber(f"{ns}/initialpose", PoseWithCovarianceStamped,
+                         guarded(f"{ns}/initialpose", checks.pose_with_covariance, self._on_initial_pose), queue_size=1)
         self._initial: queue.Queue[Pose2D] = queue.Queue()
         self._goals: queue.Queue[tuple[str, Any]] = queue.Queue()
         self._goal: _Goal | None = None
-        self.server = actionlib.ActionServer(f"{ns}/move_base", MoveBaseAction, lambda h: self._goals.put(("goal", h)),
+        self.server = actionlib.ActionServer(f"{ns}/move_base", MoveBaseAction, self._on_goal,
                                              lambda h: self._goals.put(("cancel", h)), auto_start=False)
         self.server.start()
         self.dialog = DialogServer(robot, ns)
@@ -96,6 +102,16 @@ class ServedRobot:
 
     def _on_initial_pose(self, msg: PoseWithCovarianceStamped) -> None:
         self._initial.put(m.pose_of(msg, ""))
+
+    def _on_goal(self, handle: Any) -> None:
+        """A goal whose target is not a pose (hal.ros.checks) is rejected at once, saying why."""
+        try:
+            checks.pose_stamped(handle.get_goal().target_pose, "target_pose.")
+        except checks.Bad as exc:
+            checks.DROPS.drop(f"{self.ns}/move_base/goal", str(exc))
+            handle.set_rejected(text=f"not a goal: {exc}")
+            return
+        self._goals.put(("goal", handle))
 
     # -- each step (the serving thread) -------------------------------------------------------
 
