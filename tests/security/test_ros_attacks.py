@@ -69,13 +69,15 @@ class TestMissionSide:
         topic, latest = f"{robot.ns}/odom", robot.robot.base.odom
         for field in ("x", "y", "heading"):
             bad = Odometry()
-            bad.header.frame_id = "odom"
+            bad.header.frame_id = f"odom_{field}"  # which message the robot has (a driver's may come late)
             bad.pose.pose.orientation.w = 0.0 if field == "heading" else 1.0  # a quaternion of length 0: no heading
             if field != "heading":
                 setattr(bad.pose.pose.position, field, math.nan)
-            dropped, count = len(drops(caplog, topic)), latest.count
+            dropped = len(drops(caplog, topic))
             robot.odom.publish(bad)  # one at a time: a subscriber of the newest message keeps one of a burst
-            wait_until(lambda: len(drops(caplog, topic)) > dropped or latest.count > count, why="the odometry")
+            marker = bad.header.frame_id
+            wait_until(lambda: len(drops(caplog, topic)) > dropped or latest.message.header.frame_id == marker,
+                       why="the odometry")
             robot.tick()
             pose = robot.robot.base.odometry().pose
             assert (pose.x, pose.y, pose.theta) == (9.0, 5.5, pytest.approx(math.pi))
@@ -88,12 +90,12 @@ class TestMissionSide:
         caplog.set_level(logging.WARNING, CHECKS)
         topic = f"{robot.ns}/scan"
         bad = LaserScan()
-        bad.header.frame_id = "base_laser"
+        bad.header.frame_id = "short_laser"
         bad.angle_min, bad.angle_max, bad.angle_increment = -math.pi, math.pi, math.pi / 180
         bad.range_min, bad.range_max, bad.ranges = 0.05, 10.0, [1.0] * 10  # 361 angles, 10 ranges
-        count = robot.robot.lidar.topic.count
         robot.scan.publish(bad)
-        wait_until(lambda: drops(caplog, topic) or robot.robot.lidar.topic.count > count, why="the scan to come in")
+        wait_until(lambda: drops(caplog, topic) or robot.robot.lidar.topic.message.header.frame_id == "short_laser",
+                   why="the scan to come in")
         robot.tick()
         assert len(robot.robot.lidar.scan().ranges) == BEAMS
         (reason,) = drops(caplog, topic)
