@@ -2,7 +2,8 @@
 
 Every backend provides the same rig (same names, same layout as lab.yaml), so the contract
 tests are written once. The simulation builds it from lab.yaml; the ROS backend drives the same
-lab served by `bwi sim serve` through a real rosmaster (one per test session, on a free port).
+lab served by `bwi sim serve` through a real rosmaster (the test process's, on a free port:
+tests.ros_support.process_master).
 """
 
 from __future__ import annotations
@@ -96,17 +97,11 @@ def ros_rig(name: str):
 
 
 @pytest.fixture(scope="session")
-def ros_master(tmp_path_factory):
-    from tests.ros_support import ros_or_skip, start_master
+def ros_master():
+    from tests.ros_support import process_master, ros_or_skip
 
     ros_or_skip()
-    master = start_master(tmp_path_factory.mktemp("ros"))
-    with pytest.MonkeyPatch.context() as mp:
-        for key in ("ROS_MASTER_URI", "ROS_HOSTNAME", "ROS_HOME"):
-            mp.setenv(key, master.env[key])
-        mp.delenv("ROS_IP", raising=False)
-        yield master
-    master.stop()
+    return process_master()  # the process's: its rospy node, once started, stays bound to it
 
 
 _served = iter(range(1, 10_000))

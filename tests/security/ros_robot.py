@@ -5,19 +5,16 @@ so the backend finds them when it starts; answers and arm results when told). Ti
 with the drivers' /clock: `tick()` publishes one step of ROS time and steps the backend, so nothing
 here waits on the wall clock but for messages to cross the graph.
 
-rospy binds a process to one master for its life, so `process_master` starts one per process (or
-uses the one rospy is bound to already, when another test module started it first).
+rospy binds a process to one master for its life: every robot here is on the process's master
+(tests.ros_support.process_master), each under a namespace of its own.
 """
 
 from __future__ import annotations
 
-import atexit
 import itertools
 import json
 import math
 import os
-import tempfile
-from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
@@ -25,42 +22,14 @@ import numpy as np
 
 from hal.interfaces import LidarScan, Odometry, Pose2D, Question, Velocity
 from hal.request import Request
-from tests.ros_support import Master, start_master, wait_until
+from tests.ros_support import process_master, wait_until
 
 DT = 0.1
 BEAMS = 360
 LAB = Path(__file__).resolve().parents[1] / "contract" / "lab.yaml"
 START = Pose2D(9.0, 5.5, math.pi, "1")
 NOBODY = "nobody_at_all"  # a question to nobody is answered only by what this test publishes
-_master: Master | None = None
 _names = itertools.count(1)
-
-
-@dataclass
-class Graph:
-    """This process's master, as `tests.ros_support.serve` needs it: the environment of its nodes."""
-
-    env: dict[str, str]
-
-    def under(self, home: Path) -> "Graph":
-        """The same master, for a node that logs under `home` (ROS_HOME)."""
-        return Graph({**self.env, "ROS_HOME": str(home)})
-
-
-def process_master() -> Graph:
-    """This process's ROS master: started here once (stopped at exit), or the one rospy is bound to
-    already, which is the one in the environment (tests/contract's session master, say)."""
-    global _master
-    import rospy
-
-    if rospy.core.is_initialized():
-        return Graph(dict(os.environ))
-    if _master is None:
-        _master = start_master(Path(tempfile.mkdtemp(prefix="bwi-ros-")))
-        atexit.register(_master.stop)
-        os.environ.pop("ROS_IP", None)
-        os.environ.update({k: _master.env[k] for k in ("ROS_MASTER_URI", "ROS_HOSTNAME", "ROS_HOME")})
-    return Graph(dict(_master.env))
 
 
 class Robot:

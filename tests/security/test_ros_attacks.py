@@ -3,17 +3,18 @@ hostile messages on what a robot subscribes to. The mission side (the ROS backen
 question in flight) and the served robot (`bwi sim serve`) each keep going: every bad message is
 logged with its topic and the reason and dropped, and a good one afterwards is still taken."""
 
+import dataclasses
 import json
 import logging
 import math
 
 import pytest
 
-from tests.ros_support import ros_or_skip, serve, stop, wait_until
+from tests.ros_support import process_master, ros_or_skip, serve, stop, wait_until
 
 ros_or_skip()
 
-from tests.security.ros_robot import BEAMS, LAB, Robot, process_master  # noqa: E402
+from tests.security.ros_robot import BEAMS, LAB, Robot  # noqa: E402
 
 CHECKS = "hal.ros.checks"  # the logger bad messages are reported on
 
@@ -145,9 +146,10 @@ class TestServedSide:
         from hal.ros.node import node, wait_connected
 
         home = tmp_path  # the served robot's own ROS_HOME: its log is read below
-        graph = process_master()
+        master = process_master()
         node(RosConfig())
-        server = serve(graph.under(home), "--building", str(LAB), "--robot", "srv@9.0,5.5,3.14159,1", "--seed", "3",
+        logging_home = dataclasses.replace(master, env={**master.env, "ROS_HOME": str(home)})
+        server = serve(logging_home, "--building", str(LAB), "--robot", "srv@9.0,5.5,3.14159,1", "--seed", "3",
                        "--rate", "4")
         answers: list[dict] = []
         heard = rospy.Subscriber("/dialog/answer", String, lambda m: answers.append(json.loads(m.data)))
