@@ -79,9 +79,9 @@ class TestMissionSide:
             marker = bad.header.frame_id
             wait_until(lambda: len(drops(caplog, topic)) > dropped or latest.message.header.frame_id == marker,
                        why="the odometry")
-            robot.tick()
-            pose = robot.robot.base.odometry().pose
+            pose = robot.robot.base.odometry().pose  # before the drivers' next message
             assert (pose.x, pose.y, pose.theta) == (9.0, 5.5, pytest.approx(math.pi))
+            robot.tick()
         assert [r.split()[0] for r in drops(caplog, topic)] == ["pose.pose.position.x", "pose.pose.position.y",
                                                                 "pose.pose.orientation"]
 
@@ -97,8 +97,8 @@ class TestMissionSide:
         robot.scan.publish(bad)
         wait_until(lambda: drops(caplog, topic) or robot.robot.lidar.topic.message.header.frame_id == "short_laser",
                    why="the scan to come in")
+        assert len(robot.robot.lidar.scan().ranges) == BEAMS  # before the drivers' next scan
         robot.tick()
-        assert len(robot.robot.lidar.scan().ranges) == BEAMS
         (reason,) = drops(caplog, topic)
         assert "10 ranges for about 361 angles" in reason
 
