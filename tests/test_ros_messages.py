@@ -1,6 +1,7 @@
 """ROS messages <-> HAL types (hal/ros/messages.py) on real genpy messages: every conversion there
 and back, each image encoding a camera driver sends, and maps laid out as map_server lays them."""
 
+import json
 import math
 
 import numpy as np
@@ -117,3 +118,57 @@ def test_the_mission_schema_knows_every_ros_option():
     assert set(options["topics"]["properties"]) == set(TOPICS)
     assert set(options["frames"]["properties"]) == set(FRAMES)
     assert set(options) == {f.name for f in fields(RosConfig)}
+
+
+def test_what_each_side_sends_passes_the_other_sides_checks():
+    """hal.ros.checks drops nothing a well-behaved robot or mission sends (what messages.py builds)."""
+    from hal.ros import checks
+
+    odometry = Odometry(Pose2D(1.5, -2.0, 3.0, "2"), Velocity(0.4, -0.3), 12.25)
+    checks.odometry(serialised(m.odometry_msg(odometry, "r1/odom", "r1/base_link", EPOCH)))
+    checks.pose_with_covariance(serialised(m.pose_msg(Pose2D(4.0, 5.0, -1.0), "map", 3.0, EPOCH)))
+    for beams in (1, 2, 360, 1081):
+        angles = np.linspace(-math.pi, math.pi, beams, endpoint=False)
+        checks.scan(serialised(m.scan_msg(LidarScan(angles, np.full(beams, np.inf), 20.0, 1.0), "laser", EPOCH)))
+    checks.image(serialised(m.image_msg(np.zeros((120, 160, 3), np.uint8), "rgb8", "camera", 1.0, EPOCH)))
+    checks.image(serialised(m.image_msg(np.full((120, 160), np.inf, np.float32), "32FC1", "camera", 1.0, EPOCH)))
+    checks.camera_info(serialised(m.camera_info_msg(CameraIntrinsics(160, 120, 100.0, 101.0, 80.0, 60.0), "camera",
+                                                    1.0, EPOCH)))
+    checks.battery(serialised(m.battery_msg(100.0, True, 1.0, EPOCH)))
+    for floor in load_building("default").floors.values():
+        checks.grid(serialised(m.grid_msg(floor.grid, "map", 0.0, EPOCH)))
+    from std_msgs.msg import String
+
+    for kind, body in (("dialog/answer", {"v": 1, "id": 3, "status": "done", "result": [["yes", 0.93], ["no", 0.0]],
+                                          "reason": "", "feedback": {"person": "carol", "typed": True}}),
+                       ("dialog/answer", {"v": 1, "id": 4, "status": "failed", "result": None, "reason": "nobody"}),
+                       ("dialog/ask", {"v": 1, "id": 1, "channel": "voice", "timeout": 180.0, "question": {
+                           "text": "Open?", "kind": "open_door", "about": "d1", "choices": [], "to": ""}}),
+                       ("dialog/ask", {"v": 1, "id": 2, "channel": "listen", "timeout": 5, "question": None}),
+                       ("dialog/say", {"v": 1, "channel": "screen", "text": "hi", "image": "/tmp/a.png"}),
+                       ("arm/command", {"v": 1, "id": 1, "action": "reach", "target": "o1_mug"}),
+                       ("arm/result", {"v": 1, "id": 1, "status": "done", "reason": "", "forces": [0.0] * 6,
+                                       "joints": [0.1] * 9, "features": {"grasp/haptics": [0.5] * 60}})):
+        assert checks.payload(kind, String(json.dumps(body))) == body
+
+
+def test_a_bad_message_names_what_is_wrong():
+    from hal.ros import checks
+
+    scan = m.scan_msg(LidarScan(np.linspace(-math.pi, math.pi, 360, endpoint=False), np.ones(360), 20.0, 1.0), "l",
+                      EPOCH)
+    scan.ranges = scan.ranges[:10]
+    with pytest.raises(checks.Bad, match="10 ranges for about 360 angles"):
+        checks.scan(scan)
+    odometry = m.odometry_msg(Odometry(Pose2D(0, 0, 0), Velocity(), 0.0), "odom", "base", EPOCH)
+    odometry.pose.pose.orientation.w = 0.0
+    with pytest.raises(checks.Bad, match="pose.pose.orientation has length 0"):
+        checks.odometry(odometry)
+    from std_msgs.msg import String
+
+    for text, why in (('{"v": 1, "id": 1e999, "status": "done"}', "overflows to inf"),
+                      ('{"v": 1, "id": 1, "status": "done", "result": [["a", NaN]]}', "NaN is not a number"),
+                      ('{"v": 2, "id": 1, "status": "done"}', "version 2"), ("x" * 70_000, "more than 65536"),
+                      ('{"v": 1, "id": "1", "status": "done"}', "id: '1' is not of type 'integer'")):
+        with pytest.raises(checks.Bad, match=why):
+            checks.payload("dialog/answer", String(text))

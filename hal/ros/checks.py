@@ -163,7 +163,7 @@ def payload(kind: str, message: Any) -> dict[str, Any]:
     except ValueError as exc:  # JSONDecodeError, and an integer of more digits than Python reads
         raise Bad(str(exc) if isinstance(exc, Bad) else f"not JSON ({exc})") from None
     if isinstance(body, dict) and "v" in body and body["v"] != VERSION:
-        raise Bad(f"version {str(body['v'])[:32]!r}; this side speaks {VERSION}")
+        raise Bad(f"version {_short(repr(body['v']), 32)}; this side speaks {VERSION}")
     error = jsonschema.exceptions.best_match(_VALIDATORS[kind].iter_errors(body))
     if error is not None:
         where = "/".join(str(p) for p in error.absolute_path) or "payload"
