@@ -10,14 +10,15 @@ share of `--minutes`, in `--slices` equal slices (a slice's rate is one sample o
 Generation only: nothing is shrunk or replayed.
 
 - tried: messages sent; crashes: the server stopped answering or the robot's tick raised (goal 0);
-  dropped: messages refused with a logged reason; ticks_lost: ticks the robot should have done
+  dropped: messages refused with a logged reason; unexplained: dropped with no reason logged, or
+  taken when they should have been refused (goal 0); ticks_lost: ticks the robot should have done
   under fuzz and did not (goal 0); per_second: messages per second, median and spread (min, max)
   over the slices. What each surface counts as a tick and a crash is in its module's docstring.
 
     python bench/fuzz.py [--minutes 3] [--surfaces fleet view ros] [--slices 5] [--seed 0] [--json FILE]
 
-JSON: surfaces {name: {tried, crashes, dropped, ticks_lost, seconds, per_second_median,
-per_second_spread}}, and tried, crashes, dropped, ticks_lost for all surfaces together.
+JSON: surfaces {name: {tried, crashes, dropped, unexplained, ticks_lost, seconds, per_second_median,
+per_second_spread}}, and tried, crashes, dropped, unexplained, ticks_lost for all surfaces together.
 """
 
 from __future__ import annotations
@@ -34,7 +35,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 from tests.security.fuzzing import Tally, fuzz  # noqa: E402
 
 SURFACES = {"fleet": "FleetSurface", "view": "ViewSurface", "ros": "RosSurface"}
-TOTALS = ("tried", "crashes", "dropped", "ticks_lost")
+TOTALS = ("tried", "crashes", "dropped", "unexplained", "ticks_lost")
 
 
 def surface_of(name: str):
@@ -50,18 +51,18 @@ def run_surface(name: str, seconds: float, slices: int, seed: int) -> dict:
             rates.append((tally.tried - tried) / max(tally.seconds, 1e-9))
             tried = tally.tried
     return {"tried": tally.tried, "crashes": tally.crashes, "dropped": tally.dropped,
-            "ticks_lost": tally.ticks_lost, "seconds": round(seconds, 1),
+            "unexplained": tally.unexplained, "ticks_lost": tally.ticks_lost, "seconds": round(seconds, 1),
             "per_second_median": round(statistics.median(rates), 1),
             "per_second_spread": [round(min(rates), 1), round(max(rates), 1)]}
 
 
 def table(results: dict[str, dict]) -> str:
-    rows = [f"{'surface':8} {'tried':>8} {'crashes':>8} {'dropped':>8} {'ticks lost':>10} {'msg/s median':>13} "
-            f"{'spread':>14}"]
+    rows = [f"{'surface':8} {'tried':>8} {'crashes':>8} {'dropped':>8} {'unexplained':>11} {'ticks lost':>10} "
+            f"{'msg/s median':>13} {'spread':>14}"]
     for name, r in results.items():
         spread = f"{r['per_second_spread'][0]:g}-{r['per_second_spread'][1]:g}"
-        rows.append(f"{name:8} {r['tried']:8d} {r['crashes']:8d} {r['dropped']:8d} {r['ticks_lost']:10d} "
-                    f"{r['per_second_median']:13g} {spread:>14}")
+        rows.append(f"{name:8} {r['tried']:8d} {r['crashes']:8d} {r['dropped']:8d} {r['unexplained']:11d} "
+                    f"{r['ticks_lost']:10d} {r['per_second_median']:13g} {spread:>14}")
     return "\n".join(rows)
 
 
@@ -84,10 +85,11 @@ def main(argv: list[str] | None = None) -> int:
     figures = {"surfaces": results, **{key: sum(r[key] for r in results.values()) for key in TOTALS}}
     print(table(results))
     print(f"\nall: tried {figures['tried']}, crashes {figures['crashes']} (goal 0), dropped with a reason "
-          f"{figures['dropped']}, ticks lost {figures['ticks_lost']} (goal 0)")
+          f"{figures['dropped']}, unexplained {figures['unexplained']} (goal 0), ticks lost {figures['ticks_lost']} "
+          "(goal 0)")
     if args.json:
         args.json.write_text(json.dumps(figures, indent=1) + "\n")
-    return 1 if figures["crashes"] or figures["ticks_lost"] else 0
+    return 1 if figures["crashes"] or figures["ticks_lost"] or figures["unexplained"] else 0
 
 
 if __name__ == "__main__":

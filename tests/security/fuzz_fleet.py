@@ -261,4 +261,5 @@ class FleetSurface:
         if not done:
             tally.crashes += 1
         tally.ticks_lost += max(0, self.reference - (ticks[-1] if ticks else 0))
+        tally.unexplained = self.unexplained
         return tally

@@ -186,7 +186,8 @@ class RosSurface:
         now = DROPS.by_topic()
         dropped = sum(now[t] - self._before.get(t, 0) for t in now if t.startswith(f"{robot.ns}/"))
         return Tally(self.name, tried=self.tried, crashes=self.crashes, dropped=dropped,
-                     ticks_lost=self.owed - self.ticked)
+                     ticks_lost=self.owed - self.ticked,
+                     unexplained=abs(dropped - sum(1 for _, reason in self.logged if reason)))
 
 
 class _Logged(logging.Handler):

@@ -278,7 +278,7 @@ class ViewSurface:
         self.unlogged = max(0, self.refused_seen - len(refused)) + abs(self.socket_sent - taken - len(dropped))
         self.wrongly_taken = max(0, self.robot.taken - self.right_sent)
         return Tally(self.name, tried=self.tried, crashes=crashes, dropped=len(refused) + len(dropped),
-                     ticks_lost=self._ticks_lost())
+                     ticks_lost=self._ticks_lost(), unexplained=self.unlogged + self.wrongly_taken)
 
     async def _answers(self) -> bool:
         """The server still answers, on its own thread."""

@@ -3,11 +3,12 @@
 A `Surface` starts the real server(s) and a robot behind them (`with surface:`), offers a hypothesis
 strategy of the messages an attacker could send, sends one (`send`), and says what became of them
 (`tally`): how many were tried, how many crashed something (the server stopped answering, the
-robot's tick raised), how many were dropped with a logged reason, and how many ticks the robot
+robot's tick raised), how many were dropped with a logged reason, how many went unexplained (dropped
+with no reason logged, or taken when they should not have been), and how many ticks the robot
 lost. `fuzz` drives a surface for a number of examples (tests) or of seconds (bench/fuzz.py), in
 rounds of fresh hypothesis runs, generating only: a fuzz run finds and counts, it does not shrink.
 
-Goals: crashes 0, ticks lost 0; every message dropped says why in the log.
+Goals: crashes 0, ticks lost 0, unexplained 0: every message dropped says why in the log.
 """
 
 from __future__ import annotations
@@ -31,6 +32,7 @@ class Tally:
     crashes: int = 0  # the server stopped answering, or the robot's tick raised
     dropped: int = 0  # refused, with the reason logged
     ticks_lost: int = 0  # ticks the robot should have done and did not
+    unexplained: int = 0  # dropped with no reason logged, or taken where it should have been refused
     seconds: float = 0.0
 
     def as_dict(self) -> dict[str, Any]:
