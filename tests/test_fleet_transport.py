@@ -106,12 +106,18 @@ def test_members_reconnect_to_a_broker_that_comes_back(broker):
     coordinator = member(broker, "coordinator", f"{c.PREFIX}/+/state")
     r1 = member(broker, "r1")
     broker.stop()
+    # while the broker is away, publishing goes on (paho keeps the messages; the second publish once
+    # raised "Message publish failed: The client is not currently connected" and ended the coordinator)
+    for x in (1.5, 2.5):
+        r1.publish(c.topic("state", "r1"), state("r1", x=x))
     again = run_broker(broker.folder, broker.host, broker.port)  # the same users and port
     try:
         assert r1.wait_connections(2, WAIT) and coordinator.wait_connections(2, WAIT)  # each on its own
         r1.publish(c.topic("state", "r1"), state("r1", x=3.0))
-        got = coordinator.take(WAIT)  # its subscription made again
-        assert got is not None and got.body["pose"]["x"] == 3.0
+        seen = []
+        while (got := coordinator.take(WAIT)) is not None and got.body["pose"]["x"] != 3.0:
+            seen.append(got.body["pose"]["x"])  # its subscription made again: what was kept may come first
+        assert got is not None and set(seen) <= {1.5, 2.5}
     finally:
         r1.close()
         coordinator.close()

@@ -13,7 +13,6 @@ from __future__ import annotations
 import logging
 import queue
 import threading
-import time
 from collections import Counter
 from collections.abc import Iterable
 from dataclasses import dataclass
@@ -61,7 +60,12 @@ class Link:
         self.denied: list[tuple[int, str]] = []  # (message id, reason) of our publishes the broker refused
         self._connected = threading.Event()
         self._failure = ""
-        self._sent: list[mqtt.MQTTMessageInfo] = []  # what we published, to wait for its acknowledgement
+        # Message ids published and not yet acknowledged (QoS 1), to wait for on close; and those whose
+        # acknowledgement came before publish() returned. paho keeps what is published while the broker is
+        # away and sends it on reconnect, so a message counts as sent when its acknowledgement comes.
+        self._unacked: set[int] = set()
+        self._acked_early: set[int] = set()
+        self._acks = threading.Condition()
         self.connections = 0  # how often the broker accepted us (1 + reconnects), subscriptions and all
         self._awaited: set[int] = set()  # this connection's subscriptions not yet acknowledged
         # Never held while calling paho: paho calls our callbacks holding its own locks.
@@ -129,15 +133,9 @@ class Link:
 
     def close(self, linger: float = 5.0) -> None:
         """Disconnect once what we sent is acknowledged (up to `linger` seconds): nothing is lost."""
-        deadline = time.monotonic() + linger
-        for info in self._sent:
-            left = deadline - time.monotonic()
-            if left <= 0:
-                break
-            try:
-                info.wait_for_publish(left)
-            except (RuntimeError, ValueError):  # never sent (not connected): nothing to wait for
-                continue
+        if self._connected.is_set():
+            with self._acks:
+                self._acks.wait_for(lambda: not self._unacked, timeout=linger)
         self.client.disconnect()
         self.client.loop_stop()
 
@@ -154,11 +152,21 @@ class Link:
     def _on_publish(self, client, userdata, mid, reason_code, properties) -> None:
         if reason_code.is_failure:
             self.denied.append((mid, str(reason_code)))
+        with self._acks:
+            if mid in self._unacked:
+                self._unacked.discard(mid)
+                self._acks.notify_all()
+            else:
+                self._acked_early.add(mid)
 
     def publish(self, topic: str, payload: bytes, retain: bool = False) -> int:
         """Send (QoS 1); the message id, whose refusal by the broker (the ACL) lands in `denied`."""
-        info = self.client.publish(topic, payload, qos=1, retain=retain)
-        self._sent = [i for i in self._sent if not i.is_published()] + [info]
+        info = self.client.publish(topic, payload, qos=1, retain=retain)  # queued by paho while disconnected
+        with self._acks:
+            if info.mid in self._acked_early:
+                self._acked_early.discard(info.mid)
+            else:
+                self._unacked.add(info.mid)
         return info.mid
 
     def take(self, timeout: float | None = None) -> Message | None:
