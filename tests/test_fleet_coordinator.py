@@ -114,15 +114,23 @@ def test_a_coordinator_started_again_goes_on_from_its_journal(fleet, tmp_path):
 def test_a_task_nobody_can_take_waits_and_is_called_for_again(fleet):
     coordinator, clock = fleet
     heard(coordinator, "submit", mission="delivery", params={"person": "dan"})
-    for robot in ("r1", "r2", "r3"):
+    for robot in ("r1", "r2"):
         heard(coordinator, "bid", robot, robot=robot, task="t1", cost=None, reason="battery low")
+    outs = heard(coordinator, "bid", "r3", robot="r3", task="t1", cost=None, reason="no mission 'x' in r3's catalogue")
     assert coordinator.board.get("t1").status == "queued"
+    why = "r1: battery low; r2: battery low; r3: no mission 'x' in r3's catalogue"  # on the board, for all to see
+    assert [body["tasks"][0]["reason"] for topic, body, _ in outs if topic.endswith("fleet/tasks")] == [why]
+    assert coordinator.board.history("t1")[-1] == ("queued", None, why)
     clock.t = RECALL - 0.1
     assert orders([(o.topic, contract.read(o.topic, o.payload).body, o.retain) for o in coordinator.tick()],
                   "call") == []
     clock.t = RECALL
     called = [(o.topic, contract.read(o.topic, o.payload).body, o.retain) for o in coordinator.tick()]
     assert orders(called, "call") == [("r1", "t1"), ("r2", "t1"), ("r3", "t1")]
+    for robot in ("r1", "r2"):
+        heard(coordinator, "bid", robot, robot=robot, task="t1", cost=None, reason="battery low")
+    outs = heard(coordinator, "bid", "r3", robot="r3", task="t1", cost=None, reason="no mission 'x' in r3's catalogue")
+    assert not [body for topic, body, _ in outs if topic.endswith("fleet/tasks")]  # the same reason: no news
 
 
 def test_a_flood_of_tasks_never_makes_a_board_the_contract_refuses(fleet):

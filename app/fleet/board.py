@@ -131,6 +131,16 @@ class Board:
             self._moved(task, status, keep, reason, at)
         return self.get(task)
 
+    def explain(self, task: str, why: str, at: float) -> bool:
+        """Say why queued `task` stays queued (nobody could take it, and why); whether that is news."""
+        current = self.get(task)
+        if current.status != "queued" or current.reason == why:
+            return False
+        with self._transaction():
+            self.db.execute("UPDATE tasks SET reason = ? WHERE task = ?", (why, task))
+            self._moved(task, "queued", None, why, at)
+        return True
+
     def orphaned(self, robot: str, at: float, why: str) -> list[Task]:
         """The tasks `robot` had but did not finish, queued again (it went offline, say)."""
         return [self.move(t.task, "queued", at, reason=why) for t in self.tasks()

@@ -33,6 +33,7 @@ from app.fleet.contract import Message
 log = logging.getLogger("bwi.fleet")
 BID_WINDOW = 2.0  # seconds a call for bids stays open for robots that have not answered
 RECALL = 10.0  # seconds before a task nobody could take is called for again
+REASON_LIMIT = 1024  # characters of the reasons a task stays queued, on the board
 BOARD_SHOWN = 500  # tasks on the board message at most (the contract takes 1000)
 FINAL = ("done", "failed")
 
@@ -171,7 +172,10 @@ class Coordinator:
             del self.calls[task]
             best = self.choose(list(call.bids.values()), self.online)
             if best is None:
-                log.warning("no robot online can do task %s now: it stays queued", task)
+                why = _nobody(call)
+                log.warning("no robot online can do task %s now (%s): it stays queued", task, why)
+                if self.board.explain(task, why, now):
+                    outs.append(self.board_message())
                 continue
             assigned = self.board.move(task, "assigned", now, robot=best.robot, reason=f"bid {best.cost:g}")
             outs.append(Out(contract.topic("task", best.robot),
@@ -197,3 +201,11 @@ class Coordinator:
             shown.append(entry)
         shown.sort(key=lambda entry: order[entry["task"]])
         return Out(contract.topic("tasks"), contract.write("tasks", tasks=shown), retain=True)
+
+
+def _nobody(call: Call) -> str:
+    """Why no robot took the task called for: each refusal's reason (the board's reason, cut short)."""
+    refusals = [f"{bid.robot}: {bid.reason or 'cannot do it'}" for _, bid in sorted(call.bids.items())
+                if bid.cost is None]
+    why = "; ".join(refusals) if refusals else "no robot online bid for it"
+    return why if len(why) <= REASON_LIMIT else why[:REASON_LIMIT - 3] + "..."
