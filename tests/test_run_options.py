@@ -109,3 +109,10 @@ def test_people_are_sometimes_not_where_the_building_says(write):
     assert set(moved) == {"alice", "bob", "carol", "eve"}  # dan walks his route
     building = load_building("default")
     assert all(moved[p] != building.people[p].office for p in moved)
+
+
+@pytest.mark.parametrize("given, named", [(["--tls", "c.pem", "k.pem"], "--tls"), (["--host", "robot.test"], "--host"),
+                                          (["--bind", "127.0.0.1", "--port", "9999"], "--bind, --port")])
+def test_the_view_s_options_without_a_view_are_refused_not_ignored(capsys, given, named):
+    assert main(["run", "hello", *given]) == 2
+    assert capsys.readouterr().err == f"bwi run: {named}: the view's options, and there is no view (add --view)\n"

@@ -226,6 +226,17 @@ def check_inputs(options: RunOptions) -> None:
         raise RunInputError(f"--plot: {problem}")
     if options.pace < 0:
         raise RunInputError("--pace: a rate of 0 or more (0: as fast as it can)")
+    if not options.view and (given := view_options_given(options)):
+        raise RunInputError(f"{', '.join(given)}: the view's options, and there is no view (add --view)")
+
+
+def view_options_given(options: RunOptions) -> list[str]:
+    """The view's options given other than as their defaults."""
+    from app.cli.view import DEFAULT_PORT
+
+    given = {"--host": options.host != "127.0.0.1", "--bind": options.bind is not None,
+             "--port": options.port not in (0, DEFAULT_PORT), "--tls": options.tls is not None}
+    return [option for option, differs in given.items() if differs]
 
 
 def build_mission(options: RunOptions) -> tuple[Mission, Journal | None]:
