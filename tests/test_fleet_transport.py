@@ -206,3 +206,18 @@ def test_a_taken_port_and_bad_robot_names_are_refused_before_anything_starts(tmp
         with pytest.raises(SystemExit) as exit_:
             main(["fleet", "up", "--robots", names])
         assert exit_.value.code == 2 and capsys.readouterr().err.startswith("usage: bwi fleet up")
+
+
+def test_a_fleet_brought_up_again_keeps_its_members_passwords_and_its_port(tmp_path):
+    first = start_broker(tmp_path / "fleet", ["r1", "r2"])
+    users = first.credentials()["users"]
+    r1 = Link(first.address, "r1", users["r1"]).connect()
+    first.stop()
+    again = start_broker(tmp_path / "fleet", ["r1", "r2", "r3"], first.port)  # the port just left (TIME_WAIT)
+    try:
+        kept = again.credentials()["users"]
+        assert {user: kept[user] for user in users} == users and kept["r3"] not in users.values()
+        assert r1.wait_connections(2, WAIT)  # r1 comes back by itself, with the password it had
+    finally:
+        r1.close()
+        again.stop()

@@ -135,7 +135,8 @@ def write_config(folder: Path, robots: list[str], port: int, host: str = "127.0.
         raise BrokerError(f"not a robot's name: {', '.join(bad)} (lower case letters, digits and _, up to 32; "
                           f"not {', '.join(ROLES)})")
     private_folder(folder)
-    users = {user: secrets.token_urlsafe(18) for user in [*ROLES, *robots]}
+    kept = kept_passwords(folder)  # a fleet brought up again: its members' passwords still work
+    users = {user: kept.get(user) or secrets.token_urlsafe(18) for user in [*ROLES, *robots]}
     passwd = folder / "passwd"
     secret_file(passwd, "".join(password_line(user, password) for user, password in users.items()))
     (folder / "acl").write_text(acl(robots))
@@ -152,6 +153,18 @@ def write_config(folder: Path, robots: list[str], port: int, host: str = "127.0.
     return users
 
 
+def kept_passwords(folder: Path) -> dict[str, str]:
+    """The passwords of the users in `folder`'s credentials.json, if it has a readable one."""
+    try:
+        users = json.loads((folder / "credentials.json").read_text()).get("users")
+    except (OSError, ValueError, AttributeError):
+        return {}
+    if not isinstance(users, dict):
+        return {}
+    return {user: password for user, password in users.items()
+            if isinstance(password, str) and len(password) >= 16}
+
+
 def start_broker(folder: Path, robots: list[str], port: int = 0, host: str = "127.0.0.1") -> Broker:
     """Mosquitto on `host:port` (0: a free port) for `robots`, answering before this returns."""
     if not Path(MOSQUITTO).exists():
@@ -166,6 +179,8 @@ def start_broker(folder: Path, robots: list[str], port: int = 0, host: str = "12
 
 def _free(host: str, port: int) -> bool:
     with socket.socket() as s:
+        # as Mosquitto binds: a port left in TIME_WAIT by a broker just stopped is free for it
+        s.setsockopt(socket.SOL_SOCKET, socket.SO_REUSEADDR, 1)
         try:
             s.bind((host, port))
         except OSError:
