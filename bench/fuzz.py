@@ -6,10 +6,12 @@ each is doing its job.
 
 Each surface is tests/security/fuzz_<surface>.py (the Surface protocol of tests/security/fuzzing.py):
 its real server and robot are started once, then hypothesis generates messages for the surface's
-share of `--minutes`, in `--slices` equal slices (a slice's rate is one sample of the spread).
-Generation only: nothing is shrunk or replayed.
+share of `--minutes`, in `--slices` equal slices (a slice's rate is one sample of the spread; a
+slice ends at the first round of 100 messages past its time, and `seconds` is the time it took,
+the server's start and stop not counted). Generation only: nothing is shrunk or replayed.
 
-- tried: messages sent; crashes: the server stopped answering or the robot's tick raised (goal 0);
+- tried: messages sent; taken: those not dropped (well-formed and allowed); crashes: the server
+  stopped answering or the robot's tick raised (goal 0);
   dropped: messages refused with a logged reason; unexplained: dropped with no reason logged, or
   taken when they should have been refused (goal 0); ticks_lost: ticks the robot should have done
   under fuzz and did not (goal 0); per_second: messages per second, median and spread (min, max)
@@ -17,7 +19,7 @@ Generation only: nothing is shrunk or replayed.
 
     python bench/fuzz.py [--minutes 3] [--surfaces fleet view ros] [--slices 5] [--seed 0] [--json FILE]
 
-JSON: surfaces {name: {tried, crashes, dropped, unexplained, ticks_lost, seconds, per_second_median,
+JSON: surfaces {name: {tried, taken, crashes, dropped, unexplained, ticks_lost, seconds, per_second_median,
 per_second_spread}}, and tried, crashes, dropped, unexplained, ticks_lost for all surfaces together.
 """
 
@@ -45,24 +47,25 @@ def surface_of(name: str):
 def run_surface(name: str, seconds: float, slices: int, seed: int) -> dict:
     rates: list[float] = []
     with surface_of(name) as surface:
-        tried = 0
+        tried, spent = 0, 0.0
         for number in range(slices):
             tally: Tally = fuzz(surface, seconds=seconds / slices, seed=seed + 1000 * number)
             rates.append((tally.tried - tried) / max(tally.seconds, 1e-9))
-            tried = tally.tried
-    return {"tried": tally.tried, "crashes": tally.crashes, "dropped": tally.dropped,
-            "unexplained": tally.unexplained, "ticks_lost": tally.ticks_lost, "seconds": round(seconds, 1),
+            tried, spent = tally.tried, spent + tally.seconds
+    return {"tried": tally.tried, "taken": tally.tried - tally.dropped, "crashes": tally.crashes,
+            "dropped": tally.dropped, "unexplained": tally.unexplained, "ticks_lost": tally.ticks_lost,
+            "seconds": round(spent, 1),
             "per_second_median": round(statistics.median(rates), 1),
             "per_second_spread": [round(min(rates), 1), round(max(rates), 1)]}
 
 
 def table(results: dict[str, dict]) -> str:
-    rows = [f"{'surface':8} {'tried':>8} {'crashes':>8} {'dropped':>8} {'unexplained':>11} {'ticks lost':>10} "
-            f"{'msg/s median':>13} {'spread':>14}"]
+    rows = [f"{'surface':8} {'tried':>8} {'taken':>8} {'crashes':>8} {'dropped':>8} {'unexplained':>11} "
+            f"{'ticks lost':>10} {'msg/s median':>13} {'spread':>14}"]
     for name, r in results.items():
         spread = f"{r['per_second_spread'][0]:g}-{r['per_second_spread'][1]:g}"
-        rows.append(f"{name:8} {r['tried']:8d} {r['crashes']:8d} {r['dropped']:8d} {r['unexplained']:11d} "
-                    f"{r['ticks_lost']:10d} {r['per_second_median']:13g} {spread:>14}")
+        rows.append(f"{name:8} {r['tried']:8d} {r['taken']:8d} {r['crashes']:8d} {r['dropped']:8d} "
+                    f"{r['unexplained']:11d} {r['ticks_lost']:10d} {r['per_second_median']:13g} {spread:>14}")
     return "\n".join(rows)
 
 
@@ -81,7 +84,8 @@ def main(argv: list[str] | None = None) -> int:
     results = {}
     for name in args.surfaces:
         results[name] = run_surface(name, share, args.slices, args.seed)
-        print(f"{name}: {results[name]['tried']} messages in {share:.0f} s", file=sys.stderr, flush=True)
+        print(f"{name}: {results[name]['tried']} messages in {results[name]['seconds']:g} s", file=sys.stderr,
+              flush=True)
     figures = {"surfaces": results, **{key: sum(r[key] for r in results.values()) for key in TOTALS}}
     print(table(results))
     print(f"\nall: tried {figures['tried']}, crashes {figures['crashes']} (goal 0), dropped with a reason "
