@@ -230,7 +230,7 @@ def _robot(args: argparse.Namespace) -> int:
     signal.signal(signal.SIGTERM, lambda *_: stop.set())
     print(f"{name} in {building.name} at ({start.x:.2f}, {start.y:.2f}) on floor {start.floor}, doing "
           f"{', '.join(catalogue.names())}; taking tasks through {broker}; Ctrl-C stops", flush=True)
-    for left_out, why in sorted(catalogue.skipped.items()):
+    for left_out, why in sorted(catalogue.local.items()):
         print(f"{name}: mission {left_out} left out of its catalogue: {why}", file=sys.stderr, flush=True)
     try:
         serve_robot(name, broker, password, start, stop, args.pace, catalogue)

@@ -15,7 +15,6 @@ wrong with a param, never a file's path or a stack: `tell` is that text.
 
 from __future__ import annotations
 
-import logging
 import re
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -25,7 +24,6 @@ from app.run.examples import example_missions
 from app.run.mission import Mission, MissionSource, bind_params, load_mission, read_mission
 from world.diagnostics import LoadError
 
-log = logging.getLogger("bwi.fleet")
 # a token with a / in it (a path, absolute or not), or a file name: neither is the fleet's business
 _PATHLIKE = re.compile(r"[^\s'\"(),;]*/[^\s'\"(),;]*|[^\s'\"(),;/]+\.(?:ya?ml|py|xml|json|sqlite)\b")
 
@@ -53,6 +51,7 @@ class Catalogue:
     entries: dict[str, MissionSource] = field(default_factory=dict)
     paths: dict[str, Path] = field(default_factory=dict)
     skipped: dict[str, str] = field(default_factory=dict)  # name -> why it is not in the catalogue
+    local: dict[str, str] = field(default_factory=dict)  # name -> the same, with the file, line and column
 
     @classmethod
     def read(cls, robot: str, folder: Path | None = None) -> "Catalogue":
@@ -68,8 +67,8 @@ class Catalogue:
                 source, found = read_mission(path)
                 bind_params(source, None, found)  # the file as it stands, with its own params, loads
             except LoadError as exc:
-                catalogue.skipped[name] = problems(exc)
-                log.warning("%s: mission %s left out of the catalogue: %s", robot, name, exc)
+                catalogue.skipped[name] = problems(exc)  # what may go on the network: no paths
+                catalogue.local[name] = str(exc)  # for the robot's own operator: where, with the file
                 continue
             catalogue.entries[name], catalogue.paths[name] = source, path
         return catalogue
