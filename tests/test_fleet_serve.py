@@ -85,6 +85,9 @@ def test_a_task_submitted_is_auctioned_reported_and_kept_across_a_restart(broker
         robots = {row.split()[0]: row.split()[1] for row in board.stdout.splitlines() if row[:3] in ("r1 ", "r2 ")}
         assert robots == {"r1": "online", "r2": "online"}  # their retained connections
         assert line.split()[:4] == ["carol1", "done", "r2", "delivery"] and "person=carol" in line
+        again = bwi("submit", "delivery", "--task", "carol1", "--credentials", credentials)  # a name taken
+        assert again.returncode == 2 and again.stdout == ""
+        assert again.stderr == "bwi fleet submit: task 'carol1' is already on the board (done): give another --task\n"
     finally:
         r1.close()
         assert serving.stop() == 0

@@ -151,6 +151,9 @@ def _serve(args: argparse.Namespace) -> int:
     return EXIT_OK
 
 
+BOARD_WAIT = 2.0  # seconds for the board, retained, to come after subscribing (none: no coordinator yet)
+
+
 def _submit(args: argparse.Namespace) -> int:
     import secrets
 
@@ -166,7 +169,12 @@ def _submit(args: argparse.Namespace) -> int:
               for k, v in parse_overrides(args.overrides).items()}
     task = args.task or f"s{secrets.token_hex(4)}"
     payload = contract.write("submit", mission=args.mission, params=params, task=task)
-    link = Link(broker, "submit", password).connect()
+    # A name given: the board (retained) says whether it is taken, as the coordinator would refuse it
+    link = Link(broker, "submit", password, [contract.topic("tasks")] if args.task else []).connect()
+    if args.task and (board := link.take(BOARD_WAIT)) is not None:
+        if taken := [t for t in board.body["tasks"] if t["task"] == task]:
+            link.close()
+            raise ValueError(f"task '{task}' is already on the board ({taken[0]['status']}): give another --task")
     link.publish(contract.topic("submit"), payload)
     link.close()
     if link.denied:
