@@ -114,12 +114,17 @@ def _credentials(args: argparse.Namespace, user: str) -> tuple[str, str]:
     path = Path(args.credentials)
     try:
         written = json.loads(path.read_text())
-        password = written["users"][user]
+        users = written["users"]
     except FileNotFoundError:
         raise ValueError(f"{path}: no such file (bwi fleet up writes it; or give --credentials)") from None
     except (json.JSONDecodeError, KeyError, TypeError) as exc:
-        raise ValueError(f"{path}: not a fleet's credentials (no password for '{user}': {exc})") from None
-    return args.broker or written.get("broker", ""), password
+        raise ValueError(f"{path}: not a fleet's credentials ({exc})") from None
+    if not isinstance(users, dict):
+        raise ValueError(f"{path}: not a fleet's credentials (its users are not a mapping)")
+    if not isinstance(users.get(user), str):
+        raise ValueError(f"{path}: the fleet has no user '{user}' (its users: {', '.join(sorted(users))}; "
+                         "bwi fleet up --robots names the robots)")
+    return args.broker or written.get("broker", ""), users[user]
 
 
 def fleet(args: argparse.Namespace) -> int:
