@@ -69,6 +69,11 @@ class SimRobot:
         self.navigator = Navigator(name, self.base, self.lidar, world.building, world.robot_poses[name],
                                    self.events.emit, world.spawn_rng(), world.config.navigation)
         elevators.on_carried[name] = self._rode
+        elevators.on_its_way[name] = self._on_its_way
+
+    def _on_its_way(self) -> bool:
+        """Whether its navigation has a goal (a car it is inside waits for it: hal/sim/elevators.py)."""
+        return self.navigator.request is not None and self.navigator.request.pending
 
     def _rode(self, elevator: str, source: str, target: str) -> None:
         """After a ride: the same spot in the other floor's cab, by the robot's own estimate."""
