@@ -7,6 +7,7 @@ base's drifting odometry, lidar returns, camera images, doors in sight, people's
 
 from __future__ import annotations
 
+import bisect
 import heapq
 import itertools
 import math
@@ -66,6 +67,12 @@ class SimConfig:
     activities: ActivityConfig = field(default_factory=ActivityConfig)  # people doing things near the robot
 
 
+def _spans(levels: list[float], z0: float, z1: float) -> bool:
+    """Whether some level of `levels` (ascending) is within [z0, z1]: the first not below z0 is not above z1."""
+    i = bisect.bisect_left(levels, z0)
+    return i < len(levels) and levels[i] <= z1
+
+
 class SimWorld:
     """The simulation backend's world. `SimBackend` (hal.sim.robot) puts robots in it."""
 
@@ -87,7 +94,12 @@ class SimWorld:
         self.wall_bodies: dict[str, list[int]] = {}
         self.clear: dict[str, np.ndarray] = {}  # whole cells from each cell to the nearest solid one (0: solid)
         self._walls: set[int] | None = None
+        # The bodies that are not walls, for the count of bodies they were listed at: bodies are added
+        # (a robot, an object), never removed, so the same count is the same list.
+        self._others: tuple[int, list[int]] = (-1, [])
         self._shapes: dict[int, tuple[float, float] | None] = {}  # capsules' (half straight part, radius)
+        self._joints: dict[int, int] = {}  # each capsule's number of links (a person's head: one)
+        self._leaf_boxes: dict[tuple[int, bool], Any] = {}  # a door leaf's bounding box, open and closed
         # Floors stand side by side in the simulation (and at their elevations), so a window
         # looking down on one floor is not blocked by the floors above it.
         self.origins: dict[str, tuple[float, float, float]] = {}
@@ -114,6 +126,7 @@ class SimWorld:
             self.door_open[door.name] = self.config.doors.get(door.name, door.open_by_default)
             self.door_bodies[door.name] = bodies.door_leaf(self.client, max(door.width - 0.02, 0.1))
             self._place_door(door.name)
+        self._leaves = {body: name for name, body in self.door_bodies.items()}  # a leaf's door
         chance = self.config.people.misplaced
         wherever = misplace(building, chance, self.spawn_rng()) if chance > 0 else {}
         wherever.update(self.config.people_at)
@@ -298,21 +311,34 @@ class SimWorld:
         closed doors, whatever else was put in the world): a bounding circle of each (x, y, radius, in
         the simulation's frame), their ids, and for each one that meets those planes as an upright
         capsule alone (robots, people) its (centre z, half its straight part, radius), else NaNs."""
-        if self._walls is None:
-            self._walls = {body for ids in self.wall_bodies.values() for body in ids}
         levels = sorted({floor.elevation + height for floor in self.building.floors.values()})
         circles, ids, capsules = [], [], []
-        for i in range(pybullet.getNumBodies(physicsClientId=self.client)):
-            body = pybullet.getBodyUniqueId(i, physicsClientId=self.client)
-            if body in self._walls:
-                continue
-            (x0, y0, z0), (x1, y1, z1) = pybullet.getAABB(body, physicsClientId=self.client)
-            if any(z0 <= z <= z1 for z in levels):
+        for body in self._not_walls():
+            door = self._leaves.get(body)
+            if door is None:
+                box = pybullet.getAABB(body, physicsClientId=self.client)
+            else:  # a door leaf is where `_place_door` put it: parked when open, in its doorway when closed
+                key = (body, self.door_open[door])
+                box = self._leaf_boxes.get(key)
+                if box is None:
+                    box = self._leaf_boxes[key] = pybullet.getAABB(body, physicsClientId=self.client)
+            (x0, y0, z0), (x1, y1, z1) = box
+            if _spans(levels, z0, z1):
                 circles.append(((x0 + x1) / 2, (y0 + y1) / 2, math.hypot(x1 - x0, y1 - y0) / 2))
                 ids.append(body)
                 capsules.append(self._capsule(body, levels))
         return (np.array(circles, dtype=np.float64).reshape(-1, 3), np.array(ids, dtype=np.int64),
                 np.array(capsules, dtype=np.float64).reshape(-1, 3))
+
+    def _not_walls(self) -> list[int]:
+        """Every body of the world but the walls, in pybullet's order."""
+        count = pybullet.getNumBodies(physicsClientId=self.client)
+        if self._others[0] != count:
+            if self._walls is None:
+                self._walls = {body for ids in self.wall_bodies.values() for body in ids}
+            bodies = (pybullet.getBodyUniqueId(i, physicsClientId=self.client) for i in range(count))
+            self._others = (count, [body for body in bodies if body not in self._walls])
+        return self._others[1]
 
     def _capsule(self, body: int, levels: list[float]) -> tuple[float, float, float]:
         """(centre z, half straight part, radius) of a body that is one upright capsule where the
@@ -327,9 +353,11 @@ class SimWorld:
         (_, _, z), (qx, qy, _, _) = pybullet.getBasePositionAndOrientation(body, physicsClientId=self.client)
         if abs(qx) > 1e-9 or abs(qy) > 1e-9:
             return (math.nan,) * 3  # tipped over: pybullet knows its shape better
-        for link in range(pybullet.getNumJoints(body, physicsClientId=self.client)):
+        if body not in self._joints:
+            self._joints[body] = pybullet.getNumJoints(body, physicsClientId=self.client)
+        for link in range(self._joints[body]):
             (_, _, z0), (_, _, z1) = pybullet.getAABB(body, link, physicsClientId=self.client)
-            if any(z0 <= level <= z1 for level in levels):
+            if _spans(levels, z0, z1):
                 return (math.nan,) * 3
         return z, shape[0], shape[1]
 
