@@ -8,6 +8,7 @@ notation YAML 1.2 (and JSON) has, 1e3 as well as 1.0e+3 (PyYAML, after YAML 1.1,
 
 from __future__ import annotations
 
+import pickle
 import re
 from pathlib import Path
 from typing import Any
@@ -134,8 +135,30 @@ class _Converter:
         return out
 
 
+KEPT = 512  # parses kept (the files of a few dozen missions: trees, buildings, people)
+_parsed: dict[tuple[str, str], bytes] = {}  # (path, text) -> what it parsed to, pickled
+
+
 def parse_yaml(text: str, path: str) -> Any:
-    """Parse one YAML document from `text`; raise LoadError naming `path` on any problem."""
+    """Parse one YAML document from `text`; raise LoadError naming `path` on any problem.
+
+    A process reads the same files again and again (every mission its trees and building, a fleet
+    robot every task it bids on, a test run hundreds of missions), and PyYAML's reader, in Python, is
+    slow: what the same text at the same path parsed to is kept, and each caller gets its own copy
+    (unpickled: YMap's and YList's positions with it), which it may change. What fails to parse is
+    parsed again next time, to the same diagnostics."""
+    key = (path, text)
+    kept = _parsed.get(key)
+    if kept is not None:
+        return pickle.loads(kept)
+    value = _parse(text, path)
+    if len(_parsed) >= KEPT:
+        del _parsed[next(iter(_parsed))]  # the oldest
+    _parsed[key] = pickle.dumps(value, protocol=pickle.HIGHEST_PROTOCOL)
+    return value
+
+
+def _parse(text: str, path: str) -> Any:
     try:
         documents = list(yaml.compose_all(text, Loader=_Loader))
     except yaml.MarkedYAMLError as exc:
