@@ -367,9 +367,11 @@ class SimWorld:
         length, or one per ray), `height` above the floor: their starts and ends in the simulation's
         frame, for `cast_rays`."""
         dx, dy, dz = self.origins[floor]
-        begin = np.column_stack([starts[:, 0] + dx, starts[:, 1] + dy, np.full(len(starts), dz + height)])
+        begin = np.empty((len(starts), 3))
+        begin[:, 0], begin[:, 1], begin[:, 2] = starts[:, 0] + dx, starts[:, 1] + dy, dz + height
         end = begin.copy()
-        end[:, :2] += directions * np.broadcast_to(reach, len(starts))[:, None]
+        reach = np.asarray(reach, dtype=np.float64)
+        end[:, :2] += directions * (reach[:, None] if reach.ndim else reach)
         return begin, end
 
     def close(self) -> None:
