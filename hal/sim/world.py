@@ -100,6 +100,7 @@ class SimWorld:
         self._shapes: dict[int, tuple[float, float] | None] = {}  # capsules' (half straight part, radius)
         self._joints: dict[int, int] = {}  # each capsule's number of links (a person's head: one)
         self._leaf_boxes: dict[tuple[int, bool], Any] = {}  # a door leaf's bounding box, open and closed
+        self._people_at: dict[int, tuple[str, float, float, float]] = {}  # each person's body: where it was put
         # Floors stand side by side in the simulation (and at their elevations), so a window
         # looking down on one floor is not blocked by the floors above it.
         self.origins: dict[str, tuple[float, float, float]] = {}
@@ -222,7 +223,10 @@ class SimWorld:
 
     def _place_people(self) -> None:
         for p in self.people.values():
-            bodies.place(self.client, p.body, *self.to_sim(p.floor, p.x, p.y, bodies.PERSON_HEIGHT / 2), p.heading)
+            at = (p.floor, p.x, p.y, p.heading)
+            if self._people_at.get(p.body) != at:  # someone standing still stays where pybullet has them
+                self._people_at[p.body] = at
+                bodies.place(self.client, p.body, *self.to_sim(p.floor, p.x, p.y, bodies.PERSON_HEIGHT / 2), p.heading)
 
     def room_from_robots(self, x: float, y: float, floor: str) -> float:
         """Metres between a person standing at (x, y) and the nearest robot on `floor`, less a hand's
