@@ -99,7 +99,9 @@ class SimWorld:
         self._others: tuple[int, list[int]] = (-1, [])
         self._shapes: dict[int, tuple[float, float] | None] = {}  # capsules' (half straight part, radius)
         self._joints: dict[int, int] = {}  # each capsule's number of links (a person's head: one)
-        self._leaf_boxes: dict[tuple[int, bool], Any] = {}  # a door leaf's bounding box, open and closed
+        # A door leaf's bounding circle and capsule, open and closed, at each lidar height (None: it spans none)
+        self._leaf_met: dict[tuple[int, bool, float], Any] = {}
+        self._levels: dict[float, list[float]] = {}  # a height above each floor -> the planes it is at
         self._people_at: dict[int, tuple[str, float, float, float]] = {}  # each person's body: where it was put
         # Floors stand side by side in the simulation (and at their elevations), so a window
         # looking down on one floor is not blocked by the floors above it.
@@ -315,24 +317,34 @@ class SimWorld:
         closed doors, whatever else was put in the world): a bounding circle of each (x, y, radius, in
         the simulation's frame), their ids, and for each one that meets those planes as an upright
         capsule alone (robots, people) its (centre z, half its straight part, radius), else NaNs."""
-        levels = sorted({floor.elevation + height for floor in self.building.floors.values()})
+        levels = self._levels.get(height)
+        if levels is None:
+            levels = sorted({floor.elevation + height for floor in self.building.floors.values()})
+            self._levels[height] = levels
         circles, ids, capsules = [], [], []
         for body in self._not_walls():
             door = self._leaves.get(body)
             if door is None:
-                box = pybullet.getAABB(body, physicsClientId=self.client)
+                found = self._met(body, pybullet.getAABB(body, physicsClientId=self.client), levels)
             else:  # a door leaf is where `_place_door` put it: parked when open, in its doorway when closed
-                key = (body, self.door_open[door])
-                box = self._leaf_boxes.get(key)
-                if box is None:
-                    box = self._leaf_boxes[key] = pybullet.getAABB(body, physicsClientId=self.client)
-            (x0, y0, z0), (x1, y1, z1) = box
-            if _spans(levels, z0, z1):
-                circles.append(((x0 + x1) / 2, (y0 + y1) / 2, math.hypot(x1 - x0, y1 - y0) / 2))
+                key = (body, self.door_open[door], height)
+                if key not in self._leaf_met:
+                    self._leaf_met[key] = self._met(body, pybullet.getAABB(body, physicsClientId=self.client), levels)
+                found = self._leaf_met[key]
+            if found is not None:
+                circles.append(found[0])
                 ids.append(body)
-                capsules.append(self._capsule(body, levels))
+                capsules.append(found[1])
         return (np.array(circles, dtype=np.float64).reshape(-1, 3), np.array(ids, dtype=np.int64),
                 np.array(capsules, dtype=np.float64).reshape(-1, 3))
+
+    def _met(self, body: int, box: Any, levels: list[float]) -> tuple[tuple[float, float, float],
+                                                                      tuple[float, float, float]] | None:
+        """A body's bounding circle and capsule (as `bodies_at` gives them) if its box `box` spans a level."""
+        (x0, y0, z0), (x1, y1, z1) = box
+        if not _spans(levels, z0, z1):
+            return None
+        return ((x0 + x1) / 2, (y0 + y1) / 2, math.hypot(x1 - x0, y1 - y0) / 2), self._capsule(body, levels)
 
     def _not_walls(self) -> list[int]:
         """Every body of the world but the walls, in pybullet's order."""
