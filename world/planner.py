@@ -28,11 +28,12 @@ import re
 import time
 from collections import Counter
 from collections.abc import Callable, Iterable, Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import Any
 
 import clingo
 
+from world import answers
 from world.building import Building
 from world.diagnostics import nearest
 from world.facts import Arrivals, atom, building_facts, name_of, term, unreachable
@@ -240,14 +241,27 @@ class Planner:
         for text in observations:
             positive, fluent = parse_fluent(text)
             facts.append(f"{'obs' if positive else 'obs_not'}({fluent},1)")
-        search = Search(self._facts(*facts), self.budget())
-        search.extend(1, observe=True)
-        model = search.solve_at(1, "ignore")
-        if model is None:
+        all_facts = self._facts(*facts)
+        key = ("step", tuple(all_facts), self.conflicts)
+        state = self._remembered(key, lambda: self._stepped(all_facts))
+        if state is None:
             return Update(False)
-        update = Update(True, state=_fluents(model[0], 1), by=action)
+        update = Update(True, state=set(state), by=action)
         self.knowledge.state = update.state
         return update
+
+    def _stepped(self, facts: list[str]) -> frozenset[str] | None:
+        search = Search(facts, self.budget())
+        search.extend(1, observe=True)
+        model = search.solve_at(1, "ignore")
+        return None if model is None else frozenset(_fluents(model[0], 1))
+
+    def _remembered(self, key: tuple, work: Callable[[], Any]) -> Any:
+        """`work()`, or what it answered for `key` before (world/answers.py): only with a budget of solver
+        conflicts, where the answer is a function of the facts alone, and never after a stop request."""
+        if self.conflicts is None or self.stopped:
+            return work()
+        return answers.remembered(key, work, keep=lambda: not self.stopped)
 
     # -- planning ------------------------------------------------------------------------------
 
@@ -269,8 +283,17 @@ class Planner:
             plan = Plan([], reason=why, found=False)
             plan.seconds = self._record("plan", goal, started, optimal=optimal, found=False, reason=why)
             return plan
+        facts = self._facts(*goal_facts(goal))
+        key = ("plan", tuple(facts), optimal, self.max_horizon, self.slack, self.conflicts)
+        kept = self._remembered(key, lambda: self._search(goal, facts, optimal))
+        plan = replace(kept, actions=list(kept.actions), states=list(kept.states), step_costs=list(kept.step_costs))
+        plan.seconds = self._record("plan", goal, started, optimal=optimal, horizon=plan.horizon,
+                                    plan=plan.actions, cost=plan.cost, found=plan.found, reason=plan.reason)
+        return plan
+
+    def _search(self, goal: str | Sequence[str], facts: list[str], optimal: bool) -> Plan:
         budget = self.budget()
-        search = Search(self._facts(*goal_facts(goal)), budget)
+        search = Search(facts, budget)
         shortest, horizon = None, 0
         for horizon in range(0, self.max_horizon + 1):
             shortest = search.solve_at(horizon, "ignore")
@@ -285,8 +308,6 @@ class Planner:
             plan = _plan_of(shortest[0], horizon)
         else:
             plan = self._cheapest(search, horizon, _plan_of(shortest[0], horizon))
-        plan.seconds = self._record("plan", goal, started, optimal=optimal, horizon=plan.horizon,
-                                    plan=plan.actions, cost=plan.cost, found=plan.found, reason=plan.reason)
         return plan
 
     def _beyond_reach(self, goal: str | Sequence[str]) -> str:
@@ -359,9 +380,9 @@ class Planner:
     def monitor(self, rest: Sequence[str], goal: str | Sequence[str]) -> bool:
         """Whether `rest` is still executable from the current state and reaches the goal."""
         started = time.perf_counter()
-        facts = [f"planned({a},{t})" for t, a in enumerate(rest, start=1)]
-        search = Search(self._facts(*goal_facts(goal), *facts), self.budget())
-        valid = search.solve_at(len(rest), "ignore") is not None
+        facts = self._facts(*goal_facts(goal), *[f"planned({a},{t})" for t, a in enumerate(rest, start=1)])
+        valid = self._remembered(("monitor", tuple(facts), len(rest), self.conflicts),
+                                 lambda: Search(facts, self.budget()).solve_at(len(rest), "ignore") is not None)
         self._record("monitor", goal, started, plan=list(rest), valid=valid)
         return valid
 
