@@ -9,14 +9,22 @@ a state seen before. The answers are kept, the oldest let go past KEPT.
 
 from __future__ import annotations
 
-from collections.abc import Callable
+import hashlib
+from collections.abc import Callable, Sequence
 from typing import Any
 
 KEPT = 1024
-_answers: dict[tuple, Any] = {}
+_answers: dict[str, Any] = {}
 
 
-def remembered(key: tuple, work: Callable[[], Any], keep: Callable[[], bool] = lambda: True) -> Any:
+def question(kind: str, facts: Sequence[str], *more: Any) -> str:
+    """A question's key: a digest of what is asked and of every fact (a big floor has thousands of them,
+    too many to keep a copy of for each answer)."""
+    text = "\n".join([kind, repr(more), *facts])
+    return hashlib.blake2b(text.encode(), digest_size=20).hexdigest()
+
+
+def remembered(key: str, work: Callable[[], Any], keep: Callable[[], bool] = lambda: True) -> Any:
     """What `work()` answered for `key` before, else its answer now (kept if `keep()` says so after it:
     not an answer cut short by a stop request). Callers must not change what they are given."""
     if key in _answers:

@@ -242,7 +242,7 @@ class Planner:
             positive, fluent = parse_fluent(text)
             facts.append(f"{'obs' if positive else 'obs_not'}({fluent},1)")
         all_facts = self._facts(*facts)
-        key = ("step", tuple(all_facts), self.conflicts)
+        key = answers.question("step", all_facts, self.conflicts)
         state = self._remembered(key, lambda: self._stepped(all_facts))
         if state is None:
             return Update(False)
@@ -256,7 +256,7 @@ class Planner:
         model = search.solve_at(1, "ignore")
         return None if model is None else frozenset(_fluents(model[0], 1))
 
-    def _remembered(self, key: tuple, work: Callable[[], Any]) -> Any:
+    def _remembered(self, key: str, work: Callable[[], Any]) -> Any:
         """`work()`, or what it answered for `key` before (world/answers.py): only with a budget of solver
         conflicts, where the answer is a function of the facts alone, and never after a stop request."""
         if self.conflicts is None or self.stopped:
@@ -284,7 +284,7 @@ class Planner:
             plan.seconds = self._record("plan", goal, started, optimal=optimal, found=False, reason=why)
             return plan
         facts = self._facts(*goal_facts(goal))
-        key = ("plan", tuple(facts), optimal, self.max_horizon, self.slack, self.conflicts)
+        key = answers.question("plan", facts, optimal, self.max_horizon, self.slack, self.conflicts)
         kept = self._remembered(key, lambda: self._search(goal, facts, optimal))
         plan = replace(kept, actions=list(kept.actions), states=list(kept.states), step_costs=list(kept.step_costs))
         plan.seconds = self._record("plan", goal, started, optimal=optimal, horizon=plan.horizon,
@@ -381,7 +381,7 @@ class Planner:
         """Whether `rest` is still executable from the current state and reaches the goal."""
         started = time.perf_counter()
         facts = self._facts(*goal_facts(goal), *[f"planned({a},{t})" for t, a in enumerate(rest, start=1)])
-        valid = self._remembered(("monitor", tuple(facts), len(rest), self.conflicts),
+        valid = self._remembered(answers.question("monitor", facts, len(rest), self.conflicts),
                                  lambda: Search(facts, self.budget()).solve_at(len(rest), "ignore") is not None)
         self._record("monitor", goal, started, plan=list(rest), valid=valid)
         return valid
