@@ -13,7 +13,7 @@ import hashlib
 from collections.abc import Callable, Sequence
 from typing import Any
 
-KEPT = 1024
+KEPT = 512  # a plan with its states is some tens of kB: a long-lived robot keeps a few MB at most
 _answers: dict[str, Any] = {}
 
 
