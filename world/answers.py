@@ -10,11 +10,13 @@ a state seen before. The answers are kept, the oldest let go past KEPT.
 from __future__ import annotations
 
 import hashlib
+import threading
 from collections.abc import Callable, Sequence
 from typing import Any
 
 KEPT = 512  # a plan with its states is some tens of kB: a long-lived robot keeps a few MB at most
 _answers: dict[str, Any] = {}
+_lock = threading.Lock()  # the robots of a fleet plan on threads of their own
 
 
 def question(kind: str, facts: Sequence[str], *more: Any) -> str:
@@ -27,11 +29,13 @@ def question(kind: str, facts: Sequence[str], *more: Any) -> str:
 def remembered(key: str, work: Callable[[], Any], keep: Callable[[], bool] = lambda: True) -> Any:
     """What `work()` answered for `key` before, else its answer now (kept if `keep()` says so after it:
     not an answer cut short by a stop request). Callers must not change what they are given."""
-    if key in _answers:
-        return _answers[key]
-    answer = work()
+    with _lock:
+        if key in _answers:
+            return _answers[key]
+    answer = work()  # not under the lock: another robot's question need not wait for this one
     if keep():
-        if len(_answers) >= KEPT:
-            del _answers[next(iter(_answers))]  # the oldest
-        _answers[key] = answer
+        with _lock:
+            while len(_answers) >= KEPT:
+                del _answers[next(iter(_answers))]  # the oldest
+            _answers[key] = answer
     return answer
