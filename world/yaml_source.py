@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import pickle
 import re
+import threading
 from pathlib import Path
 from typing import Any
 
@@ -137,6 +138,7 @@ class _Converter:
 
 KEPT = 512  # parses kept (the files of a few dozen missions: trees, buildings, people)
 _parsed: dict[tuple[str, str], bytes] = {}  # (path, text) -> what it parsed to, pickled
+_lock = threading.Lock()  # a fleet's robots read missions on threads of their own
 
 
 def parse_yaml(text: str, path: str) -> Any:
@@ -148,13 +150,16 @@ def parse_yaml(text: str, path: str) -> Any:
     (unpickled: YMap's and YList's positions with it), which it may change. What fails to parse is
     parsed again next time, to the same diagnostics."""
     key = (path, text)
-    kept = _parsed.get(key)
+    with _lock:
+        kept = _parsed.get(key)
     if kept is not None:
         return pickle.loads(kept)
     value = _parse(text, path)
-    if len(_parsed) >= KEPT:
-        del _parsed[next(iter(_parsed))]  # the oldest
-    _parsed[key] = pickle.dumps(value, protocol=pickle.HIGHEST_PROTOCOL)
+    pickled = pickle.dumps(value, protocol=pickle.HIGHEST_PROTOCOL)
+    with _lock:
+        while len(_parsed) >= KEPT:
+            del _parsed[next(iter(_parsed))]  # the oldest
+        _parsed[key] = pickled
     return value
 
 
