@@ -123,6 +123,11 @@ class DieOnce(Skill, tag="die_once"):
 
 
 def test_a_worker_killed_mid_sweep_costs_one_retry_and_every_run_is_done(ray_head, serial, tmp_path, monkeypatch):
+    import py_trees.ports
+
+    # the run below, in this process, imports die_once.py and registers its skill: gone again after the
+    # test (py_trees keeps its registry in a module global), or later tests would see it among the skills
+    monkeypatch.setattr(py_trees.ports, "_REGISTRY", dict(py_trees.ports._REGISTRY))
     lab = tmp_path / "lab"  # the folder shipped to the workers: mission, trees and the skill module
     lab.mkdir()
     for name in ("square.yaml", "drive_side.yaml"):
