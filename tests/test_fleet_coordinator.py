@@ -133,6 +133,21 @@ def test_a_task_nobody_can_take_waits_and_is_called_for_again(fleet):
     assert not [body for topic, body, _ in outs if topic.endswith("fleet/tasks")]  # the same reason: no news
 
 
+def test_tasks_nobody_can_take_never_keep_a_new_one_waiting(fleet):
+    coordinator, clock = fleet
+    for number in range(1, 4):  # a flood of tasks nobody can take, each called for once
+        heard(coordinator, "submit", mission="nosuch", task=f"x{number}")
+        for robot in ("r1", "r2", "r3"):
+            heard(coordinator, "bid", robot, robot=robot, task=f"x{number}", cost=None, reason="no mission")
+    clock.t = RECALL  # all three are due to be called for again, and then a new task comes
+    outs = [(o.topic, contract.read(o.topic, o.payload).body, o.retain) for o in coordinator.tick()]
+    assert orders(outs, "call") == [("r1", "x1"), ("r2", "x1"), ("r3", "x1")]  # the longest unasked
+    outs = heard(coordinator, "submit", mission="delivery", task="new")  # waits for x1's auction
+    for robot in ("r1", "r2", "r3"):
+        outs = heard(coordinator, "bid", robot, robot=robot, task="x1", cost=None, reason="no mission")
+    assert orders(outs, "call") == [("r1", "new"), ("r2", "new"), ("r3", "new")]  # before x2 and x3
+
+
 def test_a_flood_of_tasks_never_makes_a_board_the_contract_refuses(fleet):
     coordinator, clock = fleet
     wide = {f"p{i}": "x" * 250 for i in range(12)}  # nearly as wide as the contract lets a task be

@@ -9,7 +9,8 @@ that moves them over MQTT (`bwi fleet serve`) stays thin, and this can be tested
   someone has (RECALL seconds when nobody has: a busy machine's robots are slow, not unable); the
   lowest bid of a robot still online wins (app.fleet.auction) and is assigned the task. When no
   robot can do it, it stays queued and is called for again when a robot comes online, or after
-  RECALL seconds.
+  RECALL seconds, after any task not yet called for: a pile of tasks nobody can take (a flood from a
+  submitter) never keeps a new one waiting.
 - A robot reports its task running, done or failed; only the robot that has the task is heard.
 - A robot that goes offline (its last will) puts its unfinished tasks back on the queue, to be
   called for again: another robot does them. A task done is never done again.
@@ -21,6 +22,7 @@ from __future__ import annotations
 
 import json
 import logging
+import math
 import re
 from collections.abc import Callable
 from dataclasses import dataclass, field
@@ -144,12 +146,14 @@ class Coordinator:
     # -- auctions --------------------------------------------------------------------------------
 
     def _call_next(self) -> list[Out]:
-        """Call for the oldest queued task (unless nobody could take it less than RECALL ago)."""
+        """Call for a queued task (none that nobody could take less than RECALL ago): one never called
+        for first, oldest first; else the one whose last call is longest ago. Tasks nobody can take are
+        called for again in turn, after every new task: however many pile up, a new one is not starved."""
         now = self.now()
-        for task in self.board.tasks("queued"):
-            if now - self._called_at.get(task.task, -RECALL) >= RECALL:
-                return self._call(task.task)
-        return []
+        due = [task for task in self.board.tasks("queued") if now - self._called_at.get(task.task, -RECALL) >= RECALL]
+        if not due:
+            return []
+        return self._call(min(due, key=lambda task: self._called_at.get(task.task, -math.inf)).task)
 
     def _call(self, task: str) -> list[Out]:
         # One auction at a time: a robot's bid for this task counts the tasks it has just won.
@@ -164,12 +168,13 @@ class Coordinator:
 
     def _close_auctions(self) -> list[Out]:
         outs: list[Out] = []
-        now = self.now()
+        now, closed = self.now(), False
         for task, call in list(self.calls.items()):
             waited = now - call.at
             if call.asked - set(call.bids) and (waited < BID_WINDOW or not call.bids and waited < RECALL):
                 continue  # still waiting for someone (for the first bid, longer: slow is not unable)
             del self.calls[task]
+            closed = True
             best = self.choose(list(call.bids.values()), self.online)
             if best is None:
                 why = _nobody(call)
@@ -182,7 +187,7 @@ class Coordinator:
                             contract.write("task", order="assign", task=task, mission=assigned.mission,
                                            params=assigned.params)))
             outs.append(self.board_message())
-        return outs + (self._call_next() if outs else [])
+        return outs + (self._call_next() if closed else [])  # the next auction, as soon as one is over
 
     def board_message(self) -> Out:
         """The retained board: the open tasks, then the latest finished, as many as the contract takes

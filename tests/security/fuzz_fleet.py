@@ -132,6 +132,22 @@ class FleetSurface:
         self._marks = (0, len(self.coordinator_link.refused), len(self.records.records))
         return self
 
+    def _sentinel_done(self, sentinel: str) -> bool:
+        """Whether r1 reports the sentinel done. Tasks the attacker submitted that r1 can do (a delivery
+        with its default params, say) come before it and are work, not harm: it is waited for as long as
+        r1 keeps reporting (a task running, done or failed) within each WAIT * 2."""
+        def reports() -> list[bytes]:
+            return [m.payload for m in self.spy.messages if m.topic == c.topic("report", "r1")]
+
+        while True:
+            seen = len(reports())
+            if self.spy.wait(lambda: any(f'"{sentinel}"'.encode() in p and b'"done"' in p for p in reports())
+                             or len(reports()) > seen, WAIT * 2):
+                if any(f'"{sentinel}"'.encode() in p and b'"done"' in p for p in reports()):
+                    return True
+                continue  # r1 is at work on what came first
+            return False
+
     def _coordinate(self) -> None:
         board = Board(self.folder / "board.sqlite")  # SQLite: on the thread that uses it
         try:
@@ -239,8 +255,7 @@ class FleetSurface:
         sentinel = f"sentinel-{next(self._sentinels)}"
         self.submit.acked([self.submit.publish(c.topic("submit"), c.write("submit", mission="hold", task=sentinel,
                                                                           params={"seconds": HOLD}))])
-        done = self.spy.wait(lambda: any(m.topic == c.topic("report", "r1") and f'"{sentinel}"'.encode() in m.payload
-                                         and b'"done"' in m.payload for m in self.spy.messages), WAIT * 2)
+        done = self._sentinel_done(sentinel)
         # less the r2 offline and the sentinel
         reached = sum(self.coordinator_link.received[t] for t in ATTACKER_TOPICS) - before - 2
         refused = self.coordinator_link.refused[refused_before:]
