@@ -57,7 +57,9 @@ def use_numba_cache() -> None:
 
 
 def write_atomically(path: str | Path, data: str | bytes) -> None:
-    """Write text (UTF-8) or bytes to `path` so that it is either the old file or the new one, whole."""
+    """Write text (UTF-8) or bytes to `path` so that it is either the old file or the new one, whole: a
+    new file, readable by its owner only from its first byte (mkstemp's mode, whatever the umask), put
+    in the place of the old one (so whoever held the old one open reads none of the new)."""
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     handle, temporary = tempfile.mkstemp(prefix=f".{path.name}.", dir=path.parent)

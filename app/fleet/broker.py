@@ -21,7 +21,9 @@ included). `watch` is for `bwi fleet status` and dashboards: it can see, not act
 per user at a time: a second login with the same user takes the first one's place.
 
 The users' passwords go to `credentials.json` in the folder, which `bwi fleet ...` commands are
-pointed at with `--credentials`. Secrets are written 0600 from their first byte (`secret_file`).
+pointed at with `--credentials`. Secrets are written 0600 from their first byte
+(world.storage.write_atomically: mkstemp's mode, whatever the umask), each a new file put in the place
+of the old one.
 """
 
 from __future__ import annotations
@@ -30,7 +32,6 @@ import base64
 import getpass
 import hashlib
 import json
-import os
 import re
 import secrets
 import shutil
@@ -42,6 +43,7 @@ from pathlib import Path
 
 from app.fleet.contract import PREFIX, ROBOT_NAME
 from hal.net import free_port
+from world.storage import write_atomically
 
 MOSQUITTO = shutil.which("mosquitto") or "/usr/sbin/mosquitto"
 START_LIMIT = 15.0  # seconds for the broker to answer
@@ -79,21 +81,6 @@ def password_line(user: str, password: str) -> str:
     salt = secrets.token_bytes(12)
     digest = hashlib.pbkdf2_hmac("sha512", password.encode(), salt, HASH_ITERATIONS, 64)
     return f"{user}:$7${HASH_ITERATIONS}${base64.b64encode(salt).decode()}${base64.b64encode(digest).decode()}\n"
-
-
-def secret_file(path: Path, text: str) -> None:
-    """Write `text` to `path`, readable by its owner only from the first byte: a new file created 0600
-    whatever the umask (its mode fixed again before anything is written), then put in the place of
-    the old one, so that whoever held the old file open (when it was world-readable) reads none of it."""
-    fresh = path.with_name(f".{path.name}.{secrets.token_hex(4)}")
-    fd = os.open(fresh, os.O_WRONLY | os.O_CREAT | os.O_EXCL | os.O_NOFOLLOW, 0o600)
-    try:
-        os.fchmod(fd, 0o600)
-        os.write(fd, text.encode())
-        os.fsync(fd)
-    finally:
-        os.close(fd)
-    os.replace(fresh, path)
 
 
 def private_folder(folder: Path) -> None:
@@ -138,7 +125,7 @@ def write_config(folder: Path, robots: list[str], port: int, host: str = "127.0.
     kept = kept_passwords(folder)  # a fleet brought up again: its members' passwords still work
     users = {user: kept.get(user) or secrets.token_urlsafe(18) for user in [*ROLES, *robots]}
     passwd = folder / "passwd"
-    secret_file(passwd, "".join(password_line(user, password) for user, password in users.items()))
+    write_atomically(passwd, "".join(password_line(user, password) for user, password in users.items()))
     (folder / "acl").write_text(acl(robots))
     (folder / "mosquitto.conf").write_text("\n".join([
         # started as root, mosquitto would become the user `mosquitto`, who cannot read this folder
@@ -149,7 +136,8 @@ def write_config(folder: Path, robots: list[str], port: int, host: str = "127.0.
         # a client's id is its user name: nobody takes another member's session (and fires its will).
         # A listener's setting: after its `listener` line, or it is silently not applied.
         "use_username_as_clientid true", "max_packet_size 1048576", ""]))
-    secret_file(folder / "credentials.json", json.dumps({"broker": f"{host}:{port}", "users": users}, indent=1) + "\n")
+    credentials = {"broker": f"{host}:{port}", "users": users}
+    write_atomically(folder / "credentials.json", json.dumps(credentials, indent=1) + "\n")
     return users
 
 
