@@ -126,6 +126,8 @@ def test_members_reconnect_to_a_broker_that_comes_back(broker):
 
 @pytest.mark.parametrize("topic_name, payload, why", [
     ("bwi/v1/r1/state", b"{not json", "not JSON"),
+    ("bwi/v1/r1/state", state("r1").replace(b'"time":1.0', b'"time":1e999'), "1e999 overflows to inf"),
+    ("bwi/v1/r1/state", state("r1").replace(b'"time":1.0', b'"time":NaN'), "NaN is not a number JSON has"),
     ("bwi/v1/r1/state", b"x" * (c.MAX_PAYLOAD + 1), "more than 65536"),
     ("bwi/v1/r1/state", json.dumps({"v": 2}).encode(), "version 2; this fleet speaks 1"),
     ("bwi/v1/r1/state", state("r2"), "says it is from 'r2'"),

@@ -25,6 +25,8 @@ from typing import Any
 
 import jsonschema
 
+from hal.payloads import PayloadError, read_payload
+
 VERSION = 1
 PREFIX = f"bwi/v{VERSION}"
 MAX_PAYLOAD = 64 * 1024  # bytes: a task board of a few hundred tasks; anything bigger is refused
@@ -110,24 +112,12 @@ def read(topic_name: str, payload: bytes) -> Message:
     if len(payload) > MAX_PAYLOAD:
         raise Refused(f"{topic_name}: {len(payload)} bytes, more than {MAX_PAYLOAD}")
     try:
-        body = json.loads(payload.decode("utf-8"), parse_constant=_not_a_number)
-    except (UnicodeDecodeError, json.JSONDecodeError) as exc:
-        raise Refused(f"{topic_name}: not JSON ({exc})") from None
-    except RecursionError:  # the decoder's own limit: a payload of [[[[... would stop the reader
-        raise Refused(f"{topic_name}: nested too deeply") from None
-    if isinstance(body, dict) and body.get("v") != VERSION and "v" in body:
-        raise Refused(f"{topic_name}: version {body.get('v')!r}; this fleet speaks {VERSION}")
-    error = jsonschema.exceptions.best_match(_VALIDATORS[kind].iter_errors(body))
-    if error is not None:
-        where = "/".join(str(p) for p in error.absolute_path) or "payload"
-        raise Refused(f"{topic_name}: {where}: {error.message}")
+        body = read_payload(payload, _VALIDATORS[kind], VERSION, "this fleet")
+    except PayloadError as exc:
+        raise Refused(f"{topic_name}: {exc}") from None
     if robot is not None and "robot" in body and body["robot"] != robot:
         raise Refused(f"{topic_name}: says it is from '{body['robot']}'")
     return Message(kind, robot, body)
-
-
-def _not_a_number(word: str) -> float:
-    raise json.JSONDecodeError(f"{word} is not a number JSON has", word, 0)
 
 
 def write(kind: str, **fields: Any) -> bytes:

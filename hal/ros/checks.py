@@ -17,7 +17,6 @@ is dropped where it arrives, on rospy's thread, logged as a warning with its top
 from __future__ import annotations
 
 import collections
-import json
 import logging
 import math
 import re
@@ -26,6 +25,8 @@ from collections.abc import Callable, Iterable
 from typing import Any, TypeVar
 
 import jsonschema
+
+from hal.payloads import PayloadError, read_payload, short
 
 log = logging.getLogger(__name__)
 M = TypeVar("M")
@@ -139,17 +140,6 @@ SCHEMAS: dict[str, dict[str, Any]] = {
 _VALIDATORS = {kind: jsonschema.Draft202012Validator(schema) for kind, schema in SCHEMAS.items()}
 
 
-def _no_constant(name: str) -> float:
-    raise Bad(f"not JSON: {name} is not a number JSON has")
-
-
-def _finite_float(text: str) -> float:
-    value = float(text)
-    if not math.isfinite(value):
-        raise Bad(f"not JSON: {text[:32]} overflows to {value}")
-    return value
-
-
 def payload(kind: str, message: Any) -> dict[str, Any]:
     """The JSON object of a std_msgs/String on a topic of `kind` (a key of SCHEMAS), checked."""
     data = getattr(message, "data", None)
@@ -159,20 +149,9 @@ def payload(kind: str, message: Any) -> dict[str, Any]:
     if len(data) > limit:
         raise Bad(f"{len(data)} characters, more than {limit}")
     try:
-        body = json.loads(data, parse_constant=_no_constant, parse_float=_finite_float)
-    except ValueError as exc:  # JSONDecodeError, and an integer of more digits than Python reads
-        raise Bad(str(exc) if isinstance(exc, Bad) else f"not JSON ({exc})") from None
-    if isinstance(body, dict) and "v" in body and body["v"] != VERSION:
-        raise Bad(f"version {_short(repr(body['v']), 32)}; this side speaks {VERSION}")
-    error = jsonschema.exceptions.best_match(_VALIDATORS[kind].iter_errors(body))
-    if error is not None:
-        where = "/".join(str(p) for p in error.absolute_path) or "payload"
-        raise Bad(f"{where}: {_short(error.message)}")
-    return body
-
-
-def _short(text: str, limit: int = 200) -> str:
-    return text if len(text) <= limit else text[:limit] + "..."
+        return read_payload(data, _VALIDATORS[kind], VERSION, "this side")
+    except PayloadError as exc:
+        raise Bad(str(exc)) from None
 
 
 # -- numbers, frames, stamps ------------------------------------------------------------------
@@ -187,7 +166,7 @@ def finite(values: Iterable[tuple[str, float]], limit: float = math.inf) -> None
 
 def frame(name: str, what: str = "header.frame_id", empty: bool = True) -> None:
     if not isinstance(name, str) or (name or not empty) and not FRAME_ID.match(name):
-        raise Bad(f"{what} {_short(repr(name), 80)} is not a frame id")
+        raise Bad(f"{what} {short(repr(name), 80)} is not a frame id")
 
 
 def header(h: Any) -> None:
@@ -280,7 +259,7 @@ def image(msg: Any) -> Any:
     """sensor_msgs/Image in an encoding hal.ros.messages reads, its bytes what its sizes say."""
     header(msg.header)
     if msg.encoding not in ENCODINGS:
-        raise Bad(f"image encoding {_short(repr(msg.encoding), 40)} is not one of {', '.join(ENCODINGS)}")
+        raise Bad(f"image encoding {short(repr(msg.encoding), 40)} is not one of {', '.join(ENCODINGS)}")
     if not (0 < msg.width <= MAX_PIXELS and 0 < msg.height <= MAX_PIXELS):
         raise Bad(f"an image of {msg.width} x {msg.height} pixels (1 to {MAX_PIXELS} each way)")
     if msg.is_bigendian not in (0, 1):
