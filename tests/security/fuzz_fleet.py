@@ -48,7 +48,7 @@ from app.fleet.serve import LISTENS, coordinate
 from app.run.mission import load_mission
 from app.run.runner import Runner
 from tests.security.fleet_net import WAIT, raw, spied_broker, spy
-from tests.security.fuzzing import Tally
+from tests.security.fuzzing import Records, Tally
 from world.loader import load_building
 
 HOLD = 1.0  # seconds of mission time the sentinel waits
@@ -69,15 +69,6 @@ root:
 ATTACKER_TOPICS = (f"{c.PREFIX}/fleet/submit", *(f"{c.PREFIX}/r2/{kind}" for kind in c.ROBOT_KINDS))
 MISSIONS = ["hold", "nosuch", "delivery", "../../etc/passwd", "/etc/passwd", "missions/hold.yaml", "hold.yaml", "",
             "a" * 65, "hold\u0000", "évil", "HOLD", "hold-", "-"]
-
-
-class _Records(logging.Handler):
-    def __init__(self) -> None:
-        super().__init__(logging.INFO)
-        self.records: list[logging.LogRecord] = []
-
-    def emit(self, record: logging.LogRecord) -> None:
-        self.records.append(record)
 
 
 def _numbers() -> st.SearchStrategy[Any]:
@@ -108,7 +99,7 @@ class FleetSurface:
         (missions / "hold.yaml").write_text(HOLD_MISSION)
         (missions / "trees" / "hold.yaml").write_text(HOLD_TREE)
         self.reference = self._ticks_alone(missions / "hold.yaml")
-        self.records = _Records()
+        self.records = Records(logging.INFO)
         fleet_log = logging.getLogger("bwi.fleet")
         self._level = fleet_log.level
         fleet_log.addHandler(self.records)

@@ -37,7 +37,7 @@ from yarl import URL
 
 from app.view.server import MESSAGE_BYTES
 from hal.interfaces import Question
-from tests.security.fuzzing import Tally
+from tests.security.fuzzing import Records, Tally
 from tests.security.view_support import ViewedRun, endless_square
 
 CONNECTION = 40  # websocket messages sent on one connection before the next is opened
@@ -59,18 +59,6 @@ class Request:
     path: str
     query: tuple[tuple[str, str], ...]
     headers: tuple[tuple[str, str], ...]
-
-
-class Log(logging.Handler):
-    def __init__(self) -> None:
-        super().__init__(logging.DEBUG)
-        self.records: list[logging.LogRecord] = []
-
-    def emit(self, record: logging.LogRecord) -> None:
-        self.records.append(record)
-
-    def saying(self, start: str) -> list[str]:
-        return [r.getMessage() for r in list(self.records) if r.name == "bwi.view" and r.getMessage().startswith(start)]
 
 
 class Robot(threading.Thread):
@@ -177,7 +165,7 @@ class ViewSurface:
     # -- starting and stopping ---------------------------------------------------------------------
 
     def __enter__(self) -> ViewSurface:
-        self.log = Log()
+        self.log = Records(logger="bwi.view")
         self._levels = {}
         for name in ("bwi.view", "aiohttp", "asyncio"):
             logger = logging.getLogger(name)

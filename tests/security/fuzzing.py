@@ -13,6 +13,7 @@ Goals: crashes 0, ticks lost 0, unexplained 0: every message dropped says why in
 
 from __future__ import annotations
 
+import logging
 import time
 from dataclasses import asdict, dataclass
 from typing import Any, Protocol
@@ -59,6 +60,23 @@ class Surface(Protocol):
     def tally(self) -> Tally:
         """Everything sent so far, once the server has taken it all in (it waits for that)."""
         ...
+
+
+class Records(logging.Handler):
+    """Every log record from `level` up, kept: what a surface's servers said of what they dropped."""
+
+    def __init__(self, level: int = logging.DEBUG, logger: str | None = None) -> None:
+        super().__init__(level)
+        self.logger = logger  # whose messages `saying` looks at (None: everyone's)
+        self.records: list[logging.LogRecord] = []
+
+    def emit(self, record: logging.LogRecord) -> None:
+        self.records.append(record)
+
+    def saying(self, start: str) -> list[str]:
+        """The messages (of `logger`) that begin with `start`."""
+        return [r.getMessage() for r in list(self.records)
+                if self.logger in (None, r.name) and r.getMessage().startswith(start)]
 
 
 def fuzz(surface: Surface, examples: int | None = None, seconds: float | None = None, seed: int = 0) -> Tally:
