@@ -167,7 +167,7 @@ def test_resume_after_an_interrupted_sweep_runs_only_the_missing_runs(ray_head, 
             sweep.send_signal(signal.SIGINT)
             break
     rest = sweep.communicate(timeout=WAIT)[1]
-    assert sweep.returncode == 130 and "--resume" in rest
+    assert sweep.returncode == 130 and "--resume" in rest, rest
     kept = {f.name: f.stat().st_mtime_ns for f in (out / "runs").glob("*.json")}
     assert 2 <= len(kept) < 6
     refused = subprocess.run(command, capture_output=True, text=True, cwd=REPO, timeout=WAIT)

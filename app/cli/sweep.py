@@ -56,11 +56,13 @@ def add_parsers(sub: argparse._SubParsersAction) -> None:
 
 
 def sweep(args: argparse.Namespace) -> int:
+    from app.cli.interrupt import ctrl_c_requesting
     from app.run.mission import parse_overrides
     from app.sweep.mission_run import RunTask, run_mission
     from app.sweep.plan import Sweep, check, parse_grid, parse_seeds, runs
     from app.sweep.pool import Job, PoolError, RayPool, reachable, shipped
     from app.sweep.store import SweepFolder
+    from world.stop import StopRequest
 
     if args.address:  # a cluster that does not answer is found out in seconds, before the missions are checked
         try:
@@ -95,14 +97,17 @@ def sweep(args: argparse.Namespace) -> int:
         by_key = {r.key: r for r in todo}
         jobs = [Job(r.key, (RunTask(plan, r.seed, r.params, None if ship else str(base)),)) for r in todo]
         progress = _Progress(len(every), len(done), pool.slots, enabled=not args.quiet)
+        stop = StopRequest()
         try:
-            for outcome in pool.run(run_mission, jobs):
-                record = folder.save(by_key[outcome.key], outcome)
-                crashed += not outcome.ok
-                progress.finished(record)
-        except KeyboardInterrupt:
-            interrupted = True
+            with ctrl_c_requesting(stop):  # a first Ctrl-C asks the loop to stop; a second one raises at once
+                for outcome in pool.run(run_mission, jobs, stop):
+                    record = folder.save(by_key[outcome.key], outcome)
+                    crashed += not outcome.ok
+                    progress.finished(record)
+        except KeyboardInterrupt:  # the second Ctrl-C, inside Ray
+            stop.request()
         finally:
+            interrupted = stop.requested
             progress.close()
             pool.close()
     rows = folder.write_table(every)

@@ -30,6 +30,7 @@ from typing import Any
 
 from app.sweep.head import LOCAL_NODE_IP, MODE, TOKEN
 from app.sweep.probe import CONNECT_TIMEOUT, Unanswered, check_address
+from world.stop import StopRequest
 from world.storage import write_atomically
 
 ATTEMPTS = 2  # a job that crashes is tried once more
@@ -80,8 +81,10 @@ class SerialPool:
 
     slots = 1
 
-    def run(self, fn: Callable[..., Any], jobs: Iterable[Job]) -> Iterator[Outcome]:
+    def run(self, fn: Callable[..., Any], jobs: Iterable[Job], stop: StopRequest | None = None) -> Iterator[Outcome]:
         for job in jobs:
+            if stop is not None and stop.requested:
+                return
             error = ""
             for attempt in range(1, ATTEMPTS + 1):
                 try:
@@ -131,7 +134,10 @@ class RayPool:
         self._task = ray.remote(num_cpus=1, max_retries=0)(timed_call)
         self._pending: dict[Any, tuple[Job, int]] = {}
 
-    def run(self, fn: Callable[..., Any], jobs: Iterable[Job]) -> Iterator[Outcome]:
+    def run(self, fn: Callable[..., Any], jobs: Iterable[Job], stop: StopRequest | None = None) -> Iterator[Outcome]:
+        """Each job's outcome as it finishes. With `stop`, return (leaving the rest pending, for `close`)
+        within a fraction of a second of its request: a flag polled between waits, because a
+        KeyboardInterrupt raised inside Ray's compiled wait does not always come out as one."""
         queue = deque(jobs)
         fn_ref = self.ray.put(fn)  # shipped once, not with every job
 
@@ -141,7 +147,9 @@ class RayPool:
         while queue or self._pending:
             while queue and len(self._pending) < self.slots:
                 submit(queue.popleft(), 1)
-            ready, _ = self.ray.wait(list(self._pending), num_returns=1)
+            if stop is not None and stop.requested:
+                return
+            ready, _ = self.ray.wait(list(self._pending), num_returns=1, timeout=None if stop is None else 0.2)
             for ref in ready:
                 job, attempt = self._pending.pop(ref)
                 try:
