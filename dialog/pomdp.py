@@ -145,20 +145,23 @@ def solve(model: Model, starts: list[np.ndarray], points: int = 600, iterations:
     costs = model.question_costs()
     deliver = model.delivery_rewards()  # (D, S)
     n_q = len(model.questions)
+    # Only the answers a question can get: a polar question's yes and no, a wh-question's values. The
+    # others have probability 0 in every state and add nothing to a backup, and there are 15 of them.
+    answers = [np.flatnonzero(O[q].any(axis=0)) for q in range(n_q)]
+    likely = [np.ascontiguousarray(O[q][:, answers[q]].T) for q in range(n_q)]  # (answers, S)
     alphas = deliver.copy()
     actions = n_q + np.arange(len(deliver))
     previous = None
     for iteration in range(iterations):
         if progress is not None:
             progress(iteration, iterations)
-        best_value = B @ alphas.T  # (B, K)
         candidates, cand_actions = [deliver], [n_q + np.arange(len(deliver))]
         for q in range(n_q):
             if stop is not None:
                 stop.check()
-            weighted = B[:, None, :] * O[q].T[None, :, :]  # (B, Obs, S)
-            pick = np.argmax(weighted @ alphas.T, axis=2)  # (B, Obs): best alpha for each answer
-            future = (alphas[pick] * O[q].T[None, :, :]).sum(axis=1)  # (B, S)
+            weighted = B[:, None, :] * likely[q][None, :, :]  # (B, answers, S)
+            pick = np.argmax(weighted @ alphas.T, axis=2)  # (B, answers): best alpha for each answer
+            future = (alphas[pick] * likely[q][None, :, :]).sum(axis=1)  # (B, S)
             candidates.append(costs[q] + model.discount * future)
             cand_actions.append(np.full(len(B), q))
         stacked = np.concatenate(candidates)  # (D + Q*B, S)
@@ -170,7 +173,6 @@ def solve(model: Model, starts: list[np.ndarray], points: int = 600, iterations:
         if previous is not None and np.max(np.abs(value - previous)) < tolerance:
             break
         previous = value
-        del best_value
     if progress is not None:
         progress(iterations, iterations)  # settled: done, however many backups it took
     return Policy(alphas, actions, model, time.perf_counter() - started)
