@@ -177,7 +177,8 @@ def test_bwi_understand_prints_the_goal_or_the_question(tmp_path, capsys):
     lexicon = ["--lexicon", str(tmp_path)]
     assert main(["understand", "bring some java to Robert Brown", *lexicon]) == 0
     out = json.loads(capsys.readouterr().out)
-    assert out["goal"] == {"action": "bring", "location": None, "item": "coffee", "person": "bob"}
+    assert out["goal"] == {"action": "bring", "location": None, "item": "coffee", "person": "bob",
+                           "source": None}
     assert out["question"] is None and out["parses"][0][0] == "bring(i_coffee,p_bob)"
     for text in ("", "qwzx vbnm", "éàü ∂ƒ 北京", "go " * 300, "go to the lounge"):
         assert main(["understand", text, *lexicon]) == 0

@@ -17,7 +17,7 @@ import math
 from collections import Counter
 from dataclasses import dataclass, field
 
-from nltk.sem.logic import ConstantExpression, Expression, LambdaExpression
+from nltk.sem.logic import Expression, LambdaExpression
 
 from dialog.language.grounding import Goal, Grounder, NotGrounded, body_of, head_of
 from dialog.language.parser import Parser, Reading
@@ -28,7 +28,11 @@ MAX_TURNS = 8  # the person's turns before the agent gives up
 YES = {"yes", "yeah", "yep", "sure", "correct", "right", "ok", "okay", "y", "affirmative", "please do"}
 NO = {"no", "nope", "wrong", "n", "incorrect", "not really"}
 FRAGMENT = 0.6  # belief a fragment adds, against a whole parse's 1
-SLOTS = {"walk": ("location",), "bring": ("item", "recipient"), "search": ("person",)}
+SLOTS = {"walk": ("location",), "bring": ("item", "recipient"), "search": ("person",),
+         "move": ("item", "source", "destination")}
+# what each argument of an action's meaning says: move(i,s,d) -> item, source, destination
+ARGUMENTS = {"walk": ("location",), "bring": ("item", "recipient"), "search": ("person", "location"),
+             "move": ("item", "source", "destination")}
 QUESTIONS = {"location": "Where should I go?", "item": "What should I bring?", "person": "Who should I look for?"}
 
 
@@ -45,14 +49,15 @@ class Said:
     """One turn of the person's: the words, and the part of the goal they were asked for."""
 
     text: str
-    asked: str  # "command", a slot (item, recipient, location, person), "which:<slot>" or "confirm"
+    asked: str  # "command", a slot (item, recipient, location, person, source, destination), "which:<slot>"
+    # or "confirm"
 
 
 @dataclass
 class Belief:
     action: Counter = field(default_factory=Counter)
-    slots: dict[str, Counter] = field(default_factory=lambda: {s: Counter() for s in
-                                                               ("location", "item", "recipient", "person")})
+    slots: dict[str, Counter] = field(default_factory=lambda: {s: Counter() for s in (
+        "location", "item", "recipient", "person", "source", "destination")})
 
     def best(self, slot: str) -> list[tuple[str, float]]:
         return self.slots[slot].most_common()
@@ -130,10 +135,8 @@ class DialogAgent:
             action = head_of(meaning)
             if action in SLOTS:
                 self.belief.action[action] += weight
-                known = self.grounder.symbols.kind
-                for argument in meaning.uncurry()[1]:  # the words it has: "fetch tea" says tea
-                    if isinstance(argument, ConstantExpression) and argument.variable.name in known:
-                        self._add_meaning(argument, weight)
+                for slot, argument in zip(ARGUMENTS[action], meaning.uncurry()[1]):
+                    self._add_argument(slot, argument, weight)  # the words it has: "fetch tea" says tea
             return
         action = head_of(meaning)
         if action in SLOTS:
@@ -151,6 +154,19 @@ class DialogAgent:
         for name, kind in zip(referent.names, referent.kinds):
             for slot in _slots_for(kind, self.asked):
                 self.belief.slots[slot][name] += weight / len(referent.names)
+
+    def _add_argument(self, slot: str, argument: Expression, weight: float) -> None:
+        """What one argument of a verb still seeking others says, in the slot its place gives it
+        ("take the mug from the kitchen": the kitchen is where from), when it is of a kind that fits."""
+        if argument.free():  # a word still missing
+            return
+        try:
+            referent = self.grounder.refer(argument)
+        except NotGrounded:
+            return
+        fitting = [(n, k) for n, k in zip(referent.names, referent.kinds) if slot in _slots_for(k, slot)]
+        for name, _ in fitting:
+            self.belief.slots[slot][name] += weight / len(fitting)
 
     def _which(self, text: str, slot: str) -> bool:
         words = normalize(text)
@@ -187,6 +203,12 @@ class DialogAgent:
             return self._ask("I can go somewhere, or bring something to someone. How can I help?")
         for slot in SLOTS[action]:
             ranked = self.belief.best(slot)
+            if action == "move" and not ranked:
+                self.asked = slot
+                item = self._value("item")
+                it = "the " + item if item else "it"
+                return self._ask({"item": "What should I take?", "source": f"Where should I take {it} from?",
+                                  "destination": f"Where should I take {it} to?"}[slot])
             if slot == "recipient" and not ranked:
                 self.asked = slot
                 item = self._value("item")
@@ -209,8 +231,14 @@ class DialogAgent:
         self.questions += 1
         return Reply(text)
 
+    def action(self) -> str | None:
+        """The action the agent believes is wanted (inferred from the parts when no verb said it)."""
+        return self._action()
+
     def _action(self) -> str | None:
         ranked = self.belief.action.most_common(1)
+        if not ranked and self.belief.slots["source"]:
+            return "move"  # only a move takes a thing from somewhere
         if not ranked and self.belief.slots["item"]:
             return "bring"  # only bringing takes an item
         if not ranked and self.belief.slots["location"]:
@@ -231,10 +259,20 @@ class DialogAgent:
             return Goal("walk", location=self._value("location"))
         if action == "search":
             return Goal("search", person=self._value("person"), location=self._value("location"))
+        if action == "move":
+            return self._move()
         recipient = self._value("recipient")
         if recipient is not None and self.grounder.kind_of(recipient) == PLACE:
             return Goal("bring", item=self._value("item"), location=recipient)
         return Goal("bring", item=self._value("item"), person=recipient)
+
+    def _move(self) -> Goal:
+        """A move's goal: the destination said as a person is their office."""
+        destination, person = self._value("destination"), None
+        if destination is not None and self.grounder.kind_of(destination) == PERSON:
+            destination, person = self.grounder.building.people[destination].office, destination
+        return Goal("move", item=self._value("item"), source=self._value("source"), location=destination,
+                    person=person)
 
     def _say(self, goal: Goal | None) -> str:
         if goal is None:
@@ -243,6 +281,8 @@ class DialogAgent:
             return f"go to {self._place(goal.location)}"
         if goal.action == "search":
             return f"look for {goal.person}"
+        if goal.action == "move":
+            return f"take {goal.item} from {self._place(goal.source)} to {goal.person or self._place(goal.location)}"
         return f"bring {goal.item} to {goal.person or self._place(goal.location)}"
 
     def _name(self, name: str) -> str:
@@ -263,7 +303,8 @@ class DialogAgent:
 
 def _slots_for(kind: str, asked: str) -> tuple[str, ...]:
     """The slots an entity of this kind may fill (the one asked for first)."""
-    fits = {PERSON: ("recipient", "person"), ITEM: ("item",), PLACE: ("location", "recipient")}.get(kind, ())
+    fits = {PERSON: ("recipient", "person", "destination"), ITEM: ("item",),
+            PLACE: ("location", "recipient", "source", "destination")}.get(kind, ())
     if asked in fits:
         return (asked,)
     return fits[:1]

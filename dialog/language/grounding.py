@@ -33,7 +33,8 @@ from dialog.language.places import place_facts
 from dialog.language.words import ITEM, PERSON, PLACE
 from world.building import Building
 
-ACTIONS = {"walk": ("location",), "bring": ("item", "recipient"), "search": ("person", "location")}
+ACTIONS = {"walk": ("location",), "bring": ("item", "recipient"), "search": ("person", "location"),
+           "move": ("item", "source", "destination")}
 SUPERLATIVES = {"most_east": ("east", "#max"), "most_west": ("east", "#min"),
                 "most_north": ("north", "#max"), "most_south": ("north", "#min")}
 
@@ -112,9 +113,20 @@ class Grounder:
                 return Goal("bring", item=names[0], person=owners[0] if len(owners) == 1 else None,
                             location=names[1])
             return None
+        if action == "move":
+            return self._move(names, kinds)
         if kinds[0] == PERSON and kinds[1] == PLACE:
             return Goal("search", person=names[0], location=names[1] or None)
         return None
+
+    def _move(self, names: list[str], kinds: list[str]) -> Goal | None:
+        """An item from one room to another; a person's room is their office ("to alice")."""
+        rooms = [n if k == PLACE else self.building.people[n].office if k == PERSON else None
+                 for n, k in zip(names[1:], kinds[1:])]
+        if kinds[0] != ITEM or not all(rooms) or rooms[0] == rooms[1]:
+            return None
+        return Goal("move", item=names[0], source=rooms[0], location=rooms[1],
+                    person=names[2] if kinds[2] == PERSON else None)
 
     # -- ASP ---------------------------------------------------------------------------------
 
