@@ -1,11 +1,18 @@
 """`bwi understand`, `bwi chat` and `bwi lexicon`: commands in natural language, from the terminal.
 
     bwi understand --building default "bring some java to bob"      # one JSON object
+    bwi understand --building default --json - < commands.txt        # one JSON object per line
     bwi chat --building default                                     # the dialog, learning from it
     bwi lexicon show | reset                                        # what conversations taught
 
 The learned lexicon is `<data>/learned/lexicon.json` (bwi data says where), or in `--lexicon DIR`.
 A corrupt one is reported with its file name and the bootstrap lexicon is used.
+
+`bwi understand -` reads one command per line on stdin and writes one JSON object per line, flushed,
+in one process: the lexicon, parser and grounder are built once, and each line is understood by a
+fresh dialog (dialog.language.understanding). An empty (or blank) line gets `{"line": N, "error":
+"an empty line: no command"}`, so the Nth object out is always the Nth line's; a line longer than
+MAX_TEXT characters is read in part, and its object says so in "note".
 """
 
 from __future__ import annotations
@@ -16,7 +23,8 @@ import sys
 from pathlib import Path
 
 EXIT_OK, EXIT_INVALID = 0, 2
-MAX_TEXT = 500  # characters of one utterance read; the rest is left out, and said so
+MAX_TEXT = 500  # characters of one utterance read (dialog.language.understanding.MAX_TEXT)
+EMPTY_LINE = "an empty line: no command"
 
 
 def add_parser(sub: argparse._SubParsersAction) -> None:
@@ -27,7 +35,8 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
         command.add_argument("--people", metavar="FILE", help="a people and items file for it")
         command.add_argument("--lexicon", metavar="DIR", help="learned lexicon folder (default: <data>/learned)")
         if name == "understand":
-            command.add_argument("text", help="what the person said or typed")
+            command.add_argument("text", help="what the person said or typed ('-': one command per line "
+                                              "on stdin, one JSON object per line out)")
             command.add_argument("--json", action="store_true", help="(the output is always JSON)")
     lexicon = sub.add_parser("lexicon", help="the lexicon learned from conversations: show or reset it")
     lexicon.add_argument("action", choices=["show", "reset"])
@@ -63,24 +72,21 @@ def _building(args: argparse.Namespace):
 
 
 def understand(args: argparse.Namespace) -> int:
-    from dialog.language.agent import DialogAgent
     from dialog.language.learning import Learner
+    from dialog.language.understanding import understand as understood
 
     building = _building(args)
     learned, _ = _learned(args.lexicon)
     learner = Learner(building, learned)
-    agent = DialogAgent(learner.parser, learner.grounder)
-    text = args.text[:MAX_TEXT]
-    reply = agent.hear(text)
-    reading = agent.readings[-1] if agent.readings else None
-    goal = agent.proposal()
-    out = {"goal": goal.as_dict() if goal else None,
-           "question": None if goal else reply.text,
-           "parses": [[str(p.meaning), round(p.score, 3)] for p in (reading.parses if reading else [])],
-           "unknown": reading.unknown if reading else []}
-    if len(args.text) > MAX_TEXT:
-        out["note"] = f"only the first {MAX_TEXT} characters were read"
-    print(json.dumps(out))
+    if args.text != "-":
+        print(json.dumps(understood(learner, args.text).as_json()))
+        return EXIT_OK
+    if hasattr(sys.stdin, "reconfigure"):  # bytes that are not UTF-8 are words nobody knows, not a crash
+        sys.stdin.reconfigure(errors="replace")
+    for number, line in enumerate(sys.stdin, start=1):
+        text = line.rstrip("\r\n")
+        out = {"line": number, "error": EMPTY_LINE} if not text.strip() else understood(learner, text).as_json()
+        print(json.dumps(out), flush=True)
     return EXIT_OK
 
 
