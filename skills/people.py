@@ -1,4 +1,5 @@
-"""Skills about people: ask where someone is, look for someone, take an item, hand it over.
+"""Skills about people: ask where someone is, look for someone, take an item, hand it over, have it
+put down here (what moving it from room to room ends with).
 
 What they learn goes to `context.observe`: where a person is (or is not), an item held or
 handed over. A person who does not answer where the knowledge base puts them is taken to be
@@ -113,6 +114,25 @@ class PickUp(Asking, tag="pick_up"):
             said = spoken_name(self.context.building, self.get_input("item"), article=False)
             return self.unanswered(f"nobody gave me the {said}")
         self.context.observe(atom("holding", term(self.get_input("item"))))
+        return Status.SUCCESS
+
+
+class PutDown(Asking, tag="put_down"):
+    """Have someone here take `item` off the robot and leave it here, and confirm it."""
+
+    INPUT_PORTS = {"item": PortInformation(str, description="what to leave here"), "timeout": TIMEOUT}
+    OUTPUT_PORTS: dict[str, PortInformation] = {}
+
+    def question(self) -> Question:
+        said = spoken_name(self.context.building, self.get_input("item"), article=False)
+        return Question(f"Hello, could you take the {said} out of my basket and leave it here, please? "
+                        "Say yes when it is there.", kind="favour", about=self.get_input("item"))
+
+    def answered(self, text: str) -> Status:
+        if text.lower() != "yes":
+            said = spoken_name(self.context.building, self.get_input("item"), article=False)
+            return self.unanswered(f"nobody took the {said} out of my basket")
+        self.context.observe("-" + atom("holding", term(self.get_input("item"))))
         return Status.SUCCESS
 
 

@@ -38,6 +38,7 @@ DEFAULT_ACTIONS = {
     "searchroom": "search_room person location",
     "pickup": "pick_up item",
     "deliver": "hand_over person item",
+    "putdown": "put_down item",
 }
 
 

@@ -26,7 +26,8 @@ NOMINAL_SPEED = 0.6  # m/s, door to door on average (the BWIBots drove at up to 
 MOVE_OVERHEAD = 2.0  # seconds per move: turning, accelerating, settling at the goal
 FIXED_SECONDS = {  # actions whose duration does not depend on where the robot stands
     "gothrough": 4.0, "opendoor": 20.0, "callelevator": 30.0, "changefloor": 20.0, "askploc": 15.0,
-    "searchroom": 60.0, "collectmail": 10.0, "pickup": 10.0, "deliver": 10.0, "recharge": 120.0, "noop": 0.0,
+    "searchroom": 60.0, "collectmail": 10.0, "pickup": 10.0, "deliver": 10.0, "putdown": 10.0, "recharge": 120.0,
+    "noop": 0.0,
 }
 _CONSTANT = re.compile(r"^[a-z][A-Za-z0-9_]*$")
 

@@ -42,7 +42,8 @@ from world.search import Budget, Search
 from world.stop import Stopped, StopRequest
 
 FLUENTS = ("loc", "beside", "facing", "open", "battery", "inside", "knows", "mailcollected", "holding",
-           "served", "visited", "near", "called", "jammed", "out_of_service", "unattended", "impassable")
+           "served", "visited", "near", "called", "jammed", "out_of_service", "unattended", "impassable",
+           "carried_from", "carried_to")
 Emit = Callable[[dict[str, Any]], None]
 
 

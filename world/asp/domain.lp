@@ -50,6 +50,7 @@ action(searchroom(P, R)) :- person(P), person_place(R).
 action(collectmail(P)) :- person(P).
 action(pickup(I)) :- item(I).
 action(deliver(P, I)) :- person(P), item(I).
+action(putdown(I)) :- item(I).
 action(recharge) :- battery_max(_).
 action(noop).
 
@@ -75,6 +76,7 @@ about_doors(facing(D)) :- goal(facing(D)).
 about_doors(beside(D)) :- goal(beside(D)).
 about_doors(open(D)) :- goal(open(D)).
 about_doors(near(O)) :- goal(near(O)).
+about_doors(carried_to(I, S, R)) :- goal(carried_to(I, S, R)).  % its rooms: where the item is had (item_at), and R
 about_people(served(P, I)) :- goal(served(P, I)).
 about_people(mailcollected(P)) :- goal(mailcollected(P)).
 about_people(inside(P, R)) :- goal(inside(P, R)).
@@ -85,6 +87,7 @@ placed_at_start(P) :- init(inside(P, _)).
 destination(R) :- planned(enter(R), _).  % a plan being carried out or checked
 destination(R) :- goal(loc(R)).
 destination(R) :- goal(inside(_, R)).
+destination(R) :- goal(carried_to(_, _, R)).
 destination(R) :- people_errand, init(inside(_, R)).
 destination(R) :- people_errand, person(P), not placed_at_start(P), person_place(R), not notinside(P, R).
 destination(R) :- item_at(_, R).
@@ -96,6 +99,7 @@ destination(R) :- anywhere, location(R).
 here(collectmail(P)) :- action(collectmail(P)).
 here(pickup(I)) :- action(pickup(I)).
 here(deliver(P, I)) :- action(deliver(P, I)).
+here(putdown(I)) :- action(putdown(I)).
 here(askploc(P, O)) :- action(askploc(P, O)).
 
 % fixed costs by kind of action, unless one action's own duration has been learned
@@ -108,6 +112,7 @@ kind(searchroom(P, R), searchroom) :- action(searchroom(P, R)).
 kind(collectmail(P), collectmail) :- action(collectmail(P)).
 kind(pickup(I), pickup) :- action(pickup(I)).
 kind(deliver(P, I), deliver) :- action(deliver(P, I)).
+kind(putdown(I), putdown) :- action(putdown(I)).
 kind(recharge, recharge) :- action(recharge).
 kind(noop, noop).
 learned(A) :- learned_fixed(A, _).
@@ -156,6 +161,7 @@ point(centre(R), t) :- holds(loc(R), t), not placed(t).
 :- occurs(collectmail(P1), t - 1), occurs(collectmail(P2), t), P1 > P2.
 :- occurs(pickup(I1), t - 1), occurs(pickup(I2), t), I1 > I2.
 :- occurs(deliver(P1, I1), t - 1), occurs(deliver(P2, I2), t), (P1, I1) > (P2, I2).
+:- occurs(putdown(I1), t - 1), occurs(putdown(I2), t), I1 > I2.
 
 % inertia
 holds(F, t) :- holds(F, t - 1), not nholds(F, t).
@@ -254,16 +260,24 @@ holds(mailcollected(P), t) :- occurs(collectmail(P), t).
 :- occurs(collectmail(P), t), holds(loc(R), t - 1), not holds(inside(P, R), t - 1).
 :- occurs(collectmail(P), t), holds(mailcollected(P), t - 1).
 
-% pickup(I): where I is to be had
+% pickup(I): where I is to be had; carried from there (what moving it is about)
 holds(holding(I), t) :- occurs(pickup(I), t).
+holds(carried_from(I, S), t) :- occurs(pickup(I), t), holds(loc(S), t - 1).
 :- occurs(pickup(I), t), holds(loc(R), t - 1), not item_at(I, R).
 :- occurs(pickup(I), t), holds(holding(I), t - 1).
 
 % deliver(P, I): hand I to P, in the same place
 holds(served(P, I), t) :- occurs(deliver(P, I), t).
 nholds(holding(I), t) :- occurs(deliver(P, I), t).
+nholds(carried_from(I, S), t) :- occurs(deliver(P, I), t), holds(carried_from(I, S), t - 1).
 :- occurs(deliver(P, I), t), not holds(holding(I), t - 1).
 :- occurs(deliver(P, I), t), holds(loc(R), t - 1), not holds(inside(P, R), t - 1).
+
+% putdown(I): leave I where the robot is; carried from S, it has been carried from S to here (R)
+holds(carried_to(I, S, R), t) :- occurs(putdown(I), t), holds(carried_from(I, S), t - 1), holds(loc(R), t - 1).
+nholds(holding(I), t) :- occurs(putdown(I), t).
+nholds(carried_from(I, S), t) :- occurs(putdown(I), t), holds(carried_from(I, S), t - 1).
+:- occurs(putdown(I), t), not holds(holding(I), t - 1).
 
 % costs (deciseconds): moves from where the robot stands, the rest fixed
 step_cost(C, t) :- occurs(A, t), holds(loc(R), t - 1), point(X, t - 1), move_cost(A, R, X, C).
