@@ -126,7 +126,10 @@ class DialogAgent:
             self._add_meaning(parse.meaning, confidence * weight / total)
         if self._mass() <= before + 1e-9:  # no parse means anything here: what its parts say
             for fragment in reading.fragments:
-                self._add_meaning(fragment.meaning, confidence * FRAGMENT)
+                if fragment.category == "FROM":  # "from the kitchen": where a move takes it from
+                    self._add_argument("source", fragment.meaning, confidence * FRAGMENT)
+                else:
+                    self._add_meaning(fragment.meaning, confidence * FRAGMENT)
         return self._mass() > before + 1e-9
 
     def _add_meaning(self, meaning: Expression, weight: float) -> None:
@@ -202,7 +205,7 @@ class DialogAgent:
             self.asked = "command"
             return self._ask("I can go somewhere, or bring something to someone. How can I help?")
         for slot in SLOTS[action]:
-            ranked = self.belief.best(slot)
+            ranked = self.ranked(action, slot)
             if action == "move" and not ranked:
                 self.asked = slot
                 item = self._value("item")
@@ -247,6 +250,14 @@ class DialogAgent:
             return "bring"  # "... to alice" with a verb it does not know: something to bring her
         return ranked[0][0] if ranked else None
 
+    def ranked(self, action: str, slot: str) -> list[tuple[str, float]]:
+        """The slot's values for the action, best first. A move's destination may have come as a place
+        alone, which the belief keeps as a location ("take it from 101 to 102": no parse spans it)."""
+        ranked = self.belief.best(slot)
+        if not ranked and action == "move" and slot == "destination":
+            return [(n, m) for n, m in self.belief.best("location") if n not in self.belief.slots["source"]]
+        return ranked
+
     def _value(self, slot: str) -> str | None:
         ranked = self.belief.best(slot)
         return ranked[0][0] if ranked else None
@@ -268,7 +279,8 @@ class DialogAgent:
 
     def _move(self) -> Goal:
         """A move's goal: the destination said as a person is their office."""
-        destination, person = self._value("destination"), None
+        ranked = self.ranked("move", "destination")
+        destination, person = ranked[0][0] if ranked else None, None
         if destination is not None and self.grounder.kind_of(destination) == PERSON:
             destination, person = self.grounder.building.people[destination].office, destination
         return Goal("move", item=self._value("item"), source=self._value("source"), location=destination,

@@ -142,13 +142,14 @@ def _best(parses: list[Parse]) -> list[Parse]:
 
 
 def _fragments(chart: CCGChart | None, words: list[str]) -> list[Fragment]:
-    """The largest NP, PP and S-seeking constituents, left to right, none inside another."""
+    """The largest NP, PP, FROM ("from the kitchen") and S-seeking constituents, left to right, none
+    inside another."""
     if chart is None:
         return []
     found = []
     for edge in chart.edges():
         category = str(edge.categ())
-        if category in ("NP", "PP") or category.lstrip("(").startswith("S/"):  # a verb still seeking its words
+        if category in ("NP", "PP", "FROM") or category.lstrip("(").startswith("S/"):  # a verb still seeking its words
             start, end = edge.span()
             found.append((start, end, category, edge))
     found.sort(key=lambda f: (-(f[1] - f[0]), f[0]))

@@ -78,8 +78,9 @@ def belief_of(agent: DialogAgent) -> dict[str, dict[str, Any]]:
     recipients = belief.slots["recipient"]
     places = belief.slots["location"] + Counter({n: m for n, m in recipients.items() if kind_of(n) == PLACE})
     people = belief.slots["person"] + Counter({n: m for n, m in recipients.items() if kind_of(n) == PERSON})
+    destinations = Counter(dict(agent.ranked(agent.action() or "", "destination")))
     counters = {"location": places, "person": people, "item": belief.slots["item"],
-                "source": belief.slots["source"], "goal": _rooms(agent, belief.slots["destination"])}
+                "source": belief.slots["source"], "goal": _rooms(agent, destinations)}
     out = {"action": _best(belief.action)}
     if out["action"]["value"] is None and (inferred := agent.action()) is not None:
         # no verb said it; what the parts imply ("... to alice": bringing), as surely as the parts are
