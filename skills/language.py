@@ -2,7 +2,8 @@
 
 `understand_command` asks "How can I help?" and holds the dialog (dialog.language.agent) by voice
 or on the screen until it has a goal the person confirmed; it writes the planner's goal
-(`loc(l1_101)`, `served(bob,coffee)`) and the conversation. After the robot has acted,
+(`loc(l1_101)`, `served(bob,coffee)`, `carried_to(tea,l1_kitchen,l1_101)`) and the conversation; a move
+also tells the knowledge base where the item is to be had (its source). After the robot has acted,
 `learn_from_conversation` asks whether that was right and, if it was, learns from the conversation
 (dialog.language.learning) and keeps the lexicon, atomically, in the data folder's `learned/`.
 The parser, and nltk with it, is imported when a dialog starts: importing nltk takes a second, and
@@ -44,6 +45,8 @@ def planner_goal(goal: Goal) -> str | None:
         return f"loc({term(goal.location)})"
     if goal.action == "bring" and goal.item and goal.person:
         return f"served({term(goal.person)},{term(goal.item)})"
+    if goal.action == "move" and goal.item and goal.source and goal.location:
+        return f"carried_to({term(goal.item)},{term(goal.source)},{term(goal.location)})"
     return None
 
 
@@ -149,6 +152,8 @@ class UnderstandCommand(_Talking, tag="understand_command"):
                 f"cannot plan for {goal_text(goal)}"
             self.emit("failed", reason=self.feedback_message, questions=self.agent.questions)
             return Status.FAILURE
+        if goal.action == "move" and self.context.knowledge is not None:  # the person said where it is
+            self.context.knowledge.item_at.add((str(goal.item), str(goal.source)))
         self._set_output("request", goal.as_dict())
         self._set_output("goal", fluent)
         self.emit("understood", goal=fluent, request=goal.as_dict(), questions=self.agent.questions,

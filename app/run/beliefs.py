@@ -25,6 +25,7 @@ that is how a mission tests monitoring and replanning.
       wants: {bob: {item: coffee, room: l1_101, person: alice}}   # what people ask the robot for
       # ... and, to a dialog in words (understand_command), what they say, in turn:
       #   wants: {bob: {item: calendar, person: alice, says: ["bring the calander to alice", "calendar"]}}
+      #   and to move an item from one room to another: {item: tea, from: l1_kitchen, room: l1_101}
       ispy: data://ispy              # I Spy players' words, for the things made like its objects
       faults: [lidar_dropout@30:5, {kind: door_jam, at: 0, door: d3}]   # what goes wrong (hal/sim/faults.py)
 
@@ -186,10 +187,11 @@ def read_world(raw: object, where: tuple[int, int], file: str, building: Buildin
         elif key == "wants":
             wants = raw[key]
             if not isinstance(wants, YMap) or not all(
-                    isinstance(w, YMap) and set(w) <= {"item", "room", "person", "says"}
+                    isinstance(w, YMap) and set(w) <= {"item", "room", "person", "from", "says"}
                     and (not isinstance(w.get("says"), YList) or all(isinstance(x, str) for x in w["says"]))
                     for w in wants.values()):
-                d.add(file, *raw.where(key), "world.wants maps people to {item, room, person, says: [what they say]}")
+                d.add(file, *raw.where(key),
+                      "world.wants maps people to {item, room, person, from, says: [what they say]}")
             else:
                 for name in wants:
                     r.check(str(name), building.people if building else None, "person", wants.key_pos[name])

@@ -40,7 +40,8 @@ class PeopleConfig:
     colleagues: dict[str, list[str]] = field(default_factory=dict)  # who else knows whom (both ways)
     answers: dict[str, dict[str, str]] = field(default_factory=dict)
     misplaced: float = 0.0  # chance that a person starts in some other room than the building says
-    # person -> {item, room, person} they ask for, and `says`: what they say to a dialog, in order
+    # person -> {item, room, person} they ask for (with `from`: the item moved from there to the room),
+    # and `says`: what they say to a dialog, in order
     wants: dict[str, dict[str, Any]] = field(default_factory=dict)
     interactive: bool = False  # the person at this computer plays whoever is asked (hal/sim/playing.py)
     # what the I Spy players said of each of its objects (world.ispy; dialog.grounding.games.what_players_said)
@@ -183,6 +184,9 @@ class Responder:
             asked = dict(pair.split("=", 1) for pair in goal.split(",") if "=" in pair)
             wanted = {"item": wish.get("item"), "person": wish.get("person")} if wish.get("item") else \
                 {"location": wish.get("room")}
+            if wish.get("from"):
+                wanted = {"action": "move", "item": wish.get("item"), "source": wish["from"],
+                          "location": wish.get("room")}
             return "yes" if all(asked.get(k) == v for k, v in wanted.items()) else "no"
         says = list(wish.get("says", []))
         turn = self.turns.get(person.name, 0)
@@ -190,12 +194,14 @@ class Responder:
         if turn < len(says):
             return str(says[turn])
         plain = {"item": wish.get("item"), "recipient": wish.get("person"), "location": wish.get("room"),
-                 "person": wish.get("person")}
+                 "person": wish.get("person"), "source": wish.get("from"), "destination": wish.get("room")}
         if kind == "which":
-            meant = wish.get("room") or wish.get("person")
-            return str(meant) if meant in question.choices else "neither"
+            meant = next((wish[k] for k in ("from", "room", "person") if wish.get(k) in question.choices), None)
+            return str(meant) if meant is not None else "neither"
         if kind in plain and plain[kind]:
             return str(plain[kind])
+        if wish.get("from"):
+            return f"take the {wish['item']} from {wish['from']} to {wish.get('room', '')}".strip()
         if wish.get("item"):
             return f"bring the {wish['item']} to {wish.get('person', '')}".strip()
         return f"go to {wish.get('room', '')}".strip()
