@@ -1,0 +1,84 @@
+"""What `bwi understand` says of one command (dialog/language/understanding.py): the goal or the
+question, and in both cases the belief over the study's slots; and the batch mode, one command per
+line on stdin and one JSON object per line back, in one process."""
+
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+from dialog.language.learning import Learner
+from dialog.language.understanding import BELIEF_SLOTS, MAX_TEXT, understand
+from world.loader import load_building
+
+ROOT = Path(__file__).parents[1]
+
+
+@pytest.fixture(scope="module")
+def learner():
+    return Learner(load_building("default"))
+
+
+def test_the_belief_is_there_while_the_agent_asks(learner):
+    understood = understand(learner, "bring it to alice")
+    assert understood.goal is None and understood.question == "What should I bring to alice?"
+    belief = understood.belief
+    assert set(belief) == set(BELIEF_SLOTS) and understood.unknown == ["it"]
+    assert belief["person"] == {"value": "alice", "confidence": 0.6}  # from a fragment: "to alice"
+    assert belief["action"] == {"value": "bring", "confidence": 0.6}
+    assert belief["item"] == {"value": None, "confidence": 0.0}
+    out = understood.as_json()
+    assert out["goal"] is None and out["belief"]["person"]["value"] == "alice"
+
+
+def test_the_belief_of_a_move_and_of_a_place_that_fits_two(learner):
+    understood = understand(learner, "take the coffee from the kitchen to alice's office")
+    assert understood.question == "Which do you mean: the kitchen on floor 1 or the kitchen on floor 2?"
+    belief = understood.belief
+    assert belief["action"] == {"value": "move", "confidence": 1.0}
+    assert belief["item"] == {"value": "coffee", "confidence": 1.0}
+    assert belief["goal"] == {"value": "l1_101", "confidence": 1.0}
+    assert belief["source"]["value"] in ("l1_kitchen", "l2_kitchen") and belief["source"]["confidence"] == 0.5
+    assert belief["location"]["value"] is None and belief["person"]["value"] is None
+
+
+def test_the_belief_agrees_with_a_goal_it_would_confirm(learner):
+    understood = understand(learner, "bring some java to Robert Brown")
+    assert understood.goal is not None and understood.question is None
+    assert {k: v["value"] for k, v in understood.belief.items()} == {
+        "action": "bring", "location": None, "person": "bob", "item": "coffee", "source": None, "goal": None}
+    assert all(v["confidence"] == 1.0 for v in understood.belief.values() if v["value"])
+    walk = understand(learner, "go to the robotics lab").belief
+    assert walk["location"] == {"value": "l1_lab", "confidence": 1.0} and walk["goal"]["value"] is None
+
+
+def test_nothing_understood_is_a_belief_of_nothing(learner):
+    understood = understand(learner, "qwzx vbnm")
+    assert understood.question.endswith("?")
+    assert all(v == {"value": None, "confidence": 0.0} for v in understood.belief.values())
+    assert "note" in understand(learner, "go " * 300).as_json()
+
+
+def test_batch_mode_reads_a_command_a_line_and_writes_a_json_object_a_line(tmp_path):
+    lines = ["bring it to alice", "", "move the tea from the robotics lab to 101", "go " * 300]
+    run = subprocess.run([sys.executable, "-m", "app", "understand", "--building", "default", "--lexicon",
+                          str(tmp_path), "--json", "-"], input="\n".join(lines) + "\n", capture_output=True,
+                         text=True, timeout=120, cwd=ROOT)
+    assert run.returncode == 0 and "Traceback" not in run.stderr
+    out = [json.loads(line) for line in run.stdout.splitlines()]
+    assert len(out) == len(lines)
+    assert out[0]["question"] == "What should I bring to alice?" and out[0]["belief"]["person"]["value"] == "alice"
+    assert out[1] == {"line": 2, "error": "an empty line: no command"}
+    assert out[2]["goal"] == {"action": "move", "location": "l1_101", "item": "tea", "person": None,
+                              "source": "l1_lab"}
+    assert out[3]["note"] == f"only the first {MAX_TEXT} characters were read"
+
+
+def test_a_wrong_argument_prints_usage_and_exits_2(capsys):
+    from app.cli import main
+
+    with pytest.raises(SystemExit) as exited:
+        main(["understand", "--json", "-", "--no-such-option"])
+    assert exited.value.code == 2 and "usage:" in capsys.readouterr().err
