@@ -129,3 +129,12 @@ def test_the_concierge_moves_the_tea_from_the_kitchen_to_alices_office(move_run,
     assert done_at > finished["putdown(tea)"]
     x, y, _, floor = _pose_at(trace, done_at)
     assert default.location_at(x, y, floor) == "l1_110"  # back with bob
+
+
+def test_a_new_verb_for_moving_is_learned_from_a_confirmed_move(default):
+    learner = Learner(default)
+    agent, replies = talk(learner, "haul the tea from the robotics lab to 101", "yes")
+    assert replies[-1].goal == Goal("move", item="tea", source="l1_lab", location="l1_101")
+    assert {e.word for e in learner.learn(agent.conversation, replies[-1].goal)} == {"haul"}
+    _, replies = talk(learner, "haul the coffee from 102 to 104")
+    assert replies[0].text == "You want me to take coffee from office 102 on floor 1 to office 104 on floor 1?"

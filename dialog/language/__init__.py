@@ -6,6 +6,7 @@
     places.py    the building as ASP facts: kinds, owners, floors, and relations from its geometry
     grounding.py descriptions -> clingo queries -> the building's names; actions -> goals
     agent.py     the dialog: a belief over the goal, questions, confirmation
+    understanding.py  one command understood: the goal or the question, and the belief over its slots
     learning.py  confirmed conversations -> new entries and weights, kept in learned/lexicon.json
     users.py     simulated users for bench/language.py (Table 2)
 """
