@@ -37,6 +37,11 @@ def learner(default):
     ("carry the tea to 104 from bob's office", Goal("move", item="tea", source="l1_110", location="l1_104")),
     ("get the tea in the learning lab and put it in carol's office",
      Goal("move", item="tea", source="l2_lab", location="l2_201")),
+    ("bring the soda from the kitchen on floor 1 to the lab on floor 2",
+     Goal("move", item="soda", source="l1_kitchen", location="l2_lab")),
+    ("get the tea from 101 and take to 102", Goal("move", item="tea", source="l1_101", location="l1_102")),
+    ("pick up the sandwich in 101 and bring it to the robotics lab",
+     Goal("move", item="sandwich", source="l1_101", location="l1_lab")),
     ("take the calendar from 101 to dan", Goal("move", item="calendar", source="l1_101", location="l2_210",
                                                person="dan")),
 ])
