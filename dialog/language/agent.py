@@ -203,7 +203,8 @@ class DialogAgent:
         action = self._action()
         if action is None:
             self.asked = "command"
-            return self._ask("I can go somewhere, or bring something to someone. How can I help?")
+            return self._ask("I can go somewhere, bring something to someone, or take something from one room to "
+                             "another. How can I help?")
         for slot in SLOTS[action]:
             ranked = self.ranked(action, slot)
             if action == "move" and not ranked:
