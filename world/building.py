@@ -137,6 +137,7 @@ class Building:
     connectivity: dict[str, set[str]] = field(default_factory=dict)  # adjacency without a door
     source: str = ""
     warnings: list[Diagnostic] = field(default_factory=list)  # odd but usable in its files, found while reading
+    north: float = 90.0  # the map heading the building calls north, degrees counterclockwise from +x (90: +y)
     # What the planner's facts ask of the map again and again, worked out once: a building's rooms, doors and
     # connectivity do not change once it is loaded (doors open and jam in the world, not in the map).
     _groups: dict[str, frozenset[str]] = field(default_factory=dict, init=False, repr=False, compare=False)

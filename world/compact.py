@@ -2,6 +2,7 @@
 rasterised into the same `Building` model the BWI map readers produce.
 
     building: my_lab
+    north: 90                  # the map heading called north, degrees counterclockwise from +x (default 90: +y)
     resolution: 0.05           # metres per cell (default 0.05)
     wall: 0.2                  # wall thickness, metres
     floors:
@@ -57,7 +58,8 @@ from world.occupancy import FREE, OCCUPIED, UNKNOWN, OccupancyGrid
 from world.rooms import centre_of_mask, fill_polygon
 from world.yaml_source import YMap, load_yaml
 
-TOP_KEYS = ("building", "resolution", "wall", "floor_height", "floors", "elevators", "people", "items", "charger")
+TOP_KEYS = ("building", "north", "resolution", "wall", "floor_height", "floors", "elevators", "people", "items",
+            "charger")
 ROOM_KEYS, DOOR_KEYS = ("rect", "polygon", "kind", "names"), ("between", "at", "width", "open", "leaf")
 PERSON_KEYS = ("office", "at", "route", "full_name", "nicknames", "title")
 APPROACH_DISTANCE = 0.7
@@ -196,9 +198,9 @@ class CompactReader:
         self.check_keys(data, TOP_KEYS, "building")
         self.resolution = data.get("resolution", 0.05)
         self.wall = data.get("wall", 0.2)
-        floor_height = data.get("floor_height", 5.0)
+        floor_height, north = data.get("floor_height", 5.0), data.get("north", 90)
         for key, value, lo, hi in (("resolution", self.resolution, 0.01, 0.5), ("wall", self.wall, 0.05, 1.0),
-                                   ("floor_height", floor_height, 2.0, 20.0)):
+                                   ("floor_height", floor_height, 2.0, 20.0), ("north", north, 0, 360)):
             if not _num(value) or not lo <= value <= hi:
                 self.problem(data.where(key), f"{key} must be a number from {lo} to {hi}")
         self.d.raise_if_any()
@@ -255,7 +257,7 @@ class CompactReader:
                 else:
                     objects[str(name)] = Thing(str(name), floor, Pose(*map(float, at)))
         building = Building(str(data.get("building", self.path.stem)), floors, locations, doors, objects,
-                            source=self.file)
+                            source=self.file, north=float(north))
         building.elevators = self.elevators(data, building)
         building.people = self.people(data, building)
         building.items = self.items(data)
