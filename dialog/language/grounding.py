@@ -5,15 +5,25 @@
 
     the_0(X) :- office(X), owns(p_alice,X).
 
-Superlatives (the easternmost, the middle one, the one closest to X) choose among the answers of
-the rest of the description with clingo's aggregates. A description several places fit is an
-ambiguity the dialog agent asks about; one nothing fits is no goal.
+A description and the descriptions nested in it are one program, so a relation picks among its
+noun's candidates and the nested nouns' at once ("the pod next to the lounge": of two lounges, the
+one with a pod beside it). A relation with a loose reading (next to, beside, between: see
+dialog.language.relations) is read loosely only when nothing fits it strictly.
+
+The words that choose among what the rest of the description fits, with clingo's aggregates, in
+this order: the corner one (in a corner of the floor, else at an extreme both east-west and
+north-south among three or more), the middle one (between two of its kind, on the line between
+them: the one between the most such pairs), the north / south / east / west / upper / lower / left /
+right one (the farthest that way, within TIE of it: "upper left" is the farthest north-west), and
+the one closest to X. A description several places fit is an ambiguity the dialog agent asks
+about; one nothing fits is no goal.
 """
 
 from __future__ import annotations
 
 import itertools
 import math
+import re
 from dataclasses import dataclass, field
 
 import clingo
@@ -34,8 +44,11 @@ from dialog.language.words import ITEM, PERSON, PLACE
 from world.building import Building
 
 ACTIONS = {"walk": ("location",), "bring": ("item", "recipient"), "search": ("person", "location")}
-SUPERLATIVES = {"most_east": ("east", "#max"), "most_west": ("east", "#min"),
-                "most_north": ("north", "#max"), "most_south": ("north", "#min")}
+DIRECTIONS = {"most_east": (1, 0), "most_west": (-1, 0), "most_north": (0, 1), "most_south": (0, -1)}
+CHOOSERS = ("corner", "middle", *DIRECTIONS, "closest")  # in the order they choose
+LOOSE = ("next_to", "beside", "between")  # relations with a loose reading (dialog.language.relations)
+TIE = 15  # decimetres within the farthest one that way that are as far
+TIE_SPREAD = 25  # thousandths of the candidates' spread, the same for two ways at once
 
 
 class NotGrounded(Exception):
@@ -158,22 +171,86 @@ class _Translator:
         x = self._var()
         literals, special = self.body(expression.term, {expression.variable.name: x})
         candidates = f"cand_{name}"
-        self.rules.append(f"{candidates}({x}) :- {', '.join(literals or ['place(' + x + ')'])}.")
-        body = f"{candidates}({x})"
-        for predicate, args in special:
-            if predicate in SUPERLATIVES:
-                axis, aggregate = SUPERLATIVES[predicate]
-                body += f", {axis}({x},V), V = {aggregate}{{W,Y : {candidates}(Y), {axis}(Y,W)}}"
-            elif predicate == "middle":  # as many candidates on either side, east-west and north-south
-                for axis in ("east", "north"):
-                    m, below, above = f"M{axis}", f"B{axis}", f"A{axis}"
-                    body += (f", {axis}({x},{m}), {below} = #count{{Y : {candidates}(Y), {axis}(Y,W), W < {m}}}, "
-                             f"{above} = #count{{Y : {candidates}(Y), {axis}(Y,W), W > {m}}}, {below} = {above}")
-            elif predicate == "closest":
-                distance = self._distances(args[1])
-                body += f", {distance}({x},D), D = #min{{E,Y : {candidates}(Y), {distance}(Y,E)}}"
-        self.rules.append(f"{name}({x}) :- {body}.")
+        body = ", ".join(literals or [f"place({x})"])
+        loose = _loosened(body)
+        if loose == body:
+            self.rules.append(f"{candidates}({x}) :- {body}.")
+        else:  # the loose reading only when nothing fits the strict one
+            self.rules += [f"strict_{name}({x}) :- {body}.", f"any_{name} :- strict_{name}(_).",
+                           f"{candidates}({x}) :- strict_{name}({x}).",
+                           f"{candidates}({x}) :- {loose}, not any_{name}."]
+        chosen, present = candidates, [p for p, _ in special]
+        stages = [c for c in ("corner", "middle") if c in present]
+        stages += ["farthest"] * any(p in DIRECTIONS for p in present) + ["closest"] * ("closest" in present)
+        for stage, chooser in enumerate(stages):
+            tag = f"{name}_{stage}"
+            if chooser == "farthest":
+                chosen = self._farthest(chosen, [p for p in present if p in DIRECTIONS], tag)
+            elif chooser == "closest":
+                chosen = self._closest(chosen, next(a for p, a in special if p == "closest")[1], tag)
+            else:
+                chosen = getattr(self, f"_{chooser}")(chosen, tag)
+        self.rules.append(f"{name}(X) :- {chosen}(X).")
         return name
+
+    def _farthest(self, among: str, directions: list[str], tag: str) -> str:
+        """The ones farthest that way, within TIE. Two ways at once ("upper left") are summed as a plan is
+        read: each over the candidates' spread that way, so a wide floor does not make one way count more."""
+        east = sum(DIRECTIONS[d][0] for d in directions)
+        north = sum(DIRECTIONS[d][1] for d in directions)
+        score, rules = f"score_{tag}", []
+        if east and north:
+            for axis in ("east", "north"):
+                rules += [f"lo_{axis}_{tag}(M) :- M = #min{{V,Y : {among}(Y), {axis}(Y,V)}}, {among}(_).",
+                          f"hi_{axis}_{tag}(M) :- M = #max{{V,Y : {among}(Y), {axis}(Y,V)}}, {among}(_)."]
+            rules.append(f"{score}(Y,({east})*(E-LE)*1000/(HE-LE+1)+({north})*(N-LN)*1000/(HN-LN+1)) :- "
+                         f"{among}(Y), east(Y,E), north(Y,N), lo_east_{tag}(LE), hi_east_{tag}(HE), "
+                         f"lo_north_{tag}(LN), hi_north_{tag}(HN).")
+            tie = TIE_SPREAD
+        else:
+            rules.append(f"{score}(Y,({east})*E+({north})*N) :- {among}(Y), east(Y,E), north(Y,N).")
+            tie = TIE
+        rules.append(f"far_{tag}(X) :- {score}(X,S), M = #max{{T,Y : {score}(Y,T)}}, S >= M - {tie}.")
+        self.rules += rules
+        return f"far_{tag}"
+
+    def _closest(self, among: str, reference: Expression, tag: str) -> str:
+        distance = self._distances(reference)
+        self.rules.append(f"close_{tag}(X) :- {among}(X), {distance}(X,D), "
+                          f"D = #min{{E,Y : {among}(Y), {distance}(Y,E)}}.")
+        return f"close_{tag}"
+
+    def _corner(self, among: str, tag: str) -> str:
+        """In a corner of the floor; if none is, at an extreme both ways among three or more."""
+        rules = [f"geo_{tag}(X) :- {among}(X), corner(X).", f"any_{tag} :- geo_{tag}(_).",
+                 f"corner_{tag}(X) :- geo_{tag}(X).",
+                 f"corner_{tag}(X) :- {among}(X), ext_east_{tag}(X), ext_north_{tag}(X), not any_{tag}, "
+                 f"#count{{Y : {among}(Y)}} >= 3."]
+        for axis in ("east", "north"):
+            for aggregate, sign in (("#max", "-"), ("#min", "+")):
+                compare = ">=" if aggregate == "#max" else "<="
+                rules.append(f"ext_{axis}_{tag}(X) :- {among}(X), {axis}(X,V), "
+                             f"M = {aggregate}{{W,Y : {among}(Y), {axis}(Y,W)}}, V {compare} M {sign} {TIE}.")
+        self.rules += rules
+        return f"corner_{tag}"
+
+    def _middle(self, among: str, tag: str) -> str:
+        """Between two of its kind on its floor, within a quarter of their distance of the line joining
+        them, and next to both if any is: of those, the one between the most such pairs (the middle of
+        a row)."""
+        self.rules += [
+            f"mid_{tag}(X,A,B) :- {among}(X), {among}(A), {among}(B), A < B, X != A, X != B, "
+            "on(X,F), on(A,F), on(B,F), floor(F), "
+            "east(X,XE), north(X,XN), east(A,AE), north(A,AN), east(B,BE), north(B,BN), "
+            "D = (XE-AE)*(BE-AE) + (XN-AN)*(BN-AN), L = (BE-AE)*(BE-AE) + (BN-AN)*(BN-AN), D > 0, D < L, "
+            "C = (XE-AE)*(BN-AN) - (XN-AN)*(BE-AE), 4*|C| <= L.",
+            f"flanked_{tag}(X,A,B) :- mid_{tag}(X,A,B), next_to(X,A), next_to(X,B).",
+            f"any_{tag} :- flanked_{tag}(_,_,_).",
+            f"pool_{tag}(X,A,B) :- flanked_{tag}(X,A,B).",
+            f"pool_{tag}(X,A,B) :- mid_{tag}(X,A,B), not any_{tag}.",
+            f"pairs_{tag}(X,N) :- {among}(X), N = #count{{A,B : pool_{tag}(X,A,B)}}, N > 0.",
+            f"middle_{tag}(X) :- pairs_{tag}(X,N), N = #max{{K,Y : pairs_{tag}(Y,K)}}."]
+        return f"middle_{tag}"
 
     def body(self, expression: Expression, names: dict[str, str]) -> tuple[list[str], list[tuple[str, list]]]:
         if isinstance(expression, AndExpression):
@@ -190,9 +267,12 @@ class _Translator:
             if not isinstance(function, ConstantExpression):
                 raise NotGrounded(f"cannot ask the building about {expression}")
             predicate = function.variable.name
-            if predicate in SUPERLATIVES or predicate in ("middle", "closest"):
+            if predicate in CHOOSERS:
                 return [], [(predicate, args)]
             terms = [self.term(a, names) for a in args]
+            for a, (t, _) in zip(args, terms):  # what the rules computing a relation consider
+                if isinstance(a, ConstantExpression):
+                    self.rules.append(f"ref({t}).")
             return [f"{predicate}({','.join(t for t, _ in terms)})"] + [lit for _, more in terms for lit in more], []
         raise NotGrounded(f"cannot ask the building about {expression}")
 
@@ -207,6 +287,7 @@ class _Translator:
             if isinstance(function, ConstantExpression) and function.variable.name == "the" \
                     and len(args) == 1 and isinstance(args[0], LambdaExpression):
                 inner, v = self.description(args[0]), self._var()
+                self.rules.append(f"ref(Y) :- {inner}(Y).")
                 return v, [f"{inner}({v})"]
         raise NotGrounded(f"cannot ask the building about {expression}")
 
@@ -228,6 +309,13 @@ class _Translator:
             if near and place not in referent.names:
                 self.rules.append(f"{name}({c[place]},{round(min(near) * 10)}).")
         return name
+
+
+def _loosened(body: str) -> str:
+    """A candidates' rule body with each relation that has a loose reading read loosely."""
+    for relation in LOOSE:
+        body = re.sub(rf"\b{relation}\(", f"{relation}_loose(", body)
+    return body
 
 
 def body_of(meaning: Expression) -> Expression:
