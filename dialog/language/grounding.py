@@ -14,9 +14,11 @@ The words that choose among what the rest of the description fits, with clingo's
 this order: the corner one (in a corner of the floor, else at an extreme both east-west and
 north-south among three or more), the middle one (between two of its kind, on the line between
 them: the one between the most such pairs), the north / south / east / west / upper / lower / left /
-right one (the farthest that way, within TIE of it: "upper left" is the farthest north-west), and
-the one closest to X. A description several places fit is an ambiguity the dialog agent asks
-about; one nothing fits is no goal.
+right one (the farthest that way, within TIE of it: "upper left" is the farthest north-west), the
+smallest / largest (by floor area), and the one closest to X. When no corner or middle one is among
+them, those words choose nothing ("the middle lab next to the kitchen": the lab next to it). A
+description several places fit is an ambiguity the dialog agent asks about; one nothing fits is no
+goal.
 """
 
 from __future__ import annotations
@@ -45,7 +47,7 @@ from world.building import Building
 
 ACTIONS = {"walk": ("location",), "bring": ("item", "recipient"), "search": ("person", "location")}
 DIRECTIONS = {"most_east": (1, 0), "most_west": (-1, 0), "most_north": (0, 1), "most_south": (0, -1)}
-CHOOSERS = ("corner", "middle", *DIRECTIONS, "closest")  # in the order they choose
+CHOOSERS = ("corner", "middle", *DIRECTIONS, "smallest", "largest", "closest")
 LOOSE = ("next_to", "beside", "between")  # relations with a loose reading (dialog.language.relations)
 TIE = 15  # decimetres within the farthest one that way that are as far
 TIE_SPREAD = 25  # thousandths of the candidates' spread, the same for two ways at once
@@ -181,15 +183,24 @@ class _Translator:
                            f"{candidates}({x}) :- {loose}, not any_{name}."]
         chosen, present = candidates, [p for p, _ in special]
         stages = [c for c in ("corner", "middle") if c in present]
-        stages += ["farthest"] * any(p in DIRECTIONS for p in present) + ["closest"] * ("closest" in present)
+        stages += ["farthest"] * any(p in DIRECTIONS for p in present)
+        stages += [c for c in ("smallest", "largest", "closest") if c in present]
         for stage, chooser in enumerate(stages):
             tag = f"{name}_{stage}"
             if chooser == "farthest":
                 chosen = self._farthest(chosen, [p for p in present if p in DIRECTIONS], tag)
+            elif chooser in ("smallest", "largest"):
+                aggregate = "#min" if chooser == "smallest" else "#max"
+                self.rules.append(f"size_{tag}(X) :- {chosen}(X), area(X,A), "
+                                  f"A = {aggregate}{{B,Y : {chosen}(Y), area(Y,B)}}.")
+                chosen = f"size_{tag}"
             elif chooser == "closest":
                 chosen = self._closest(chosen, next(a for p, a in special if p == "closest")[1], tag)
-            else:
-                chosen = getattr(self, f"_{chooser}")(chosen, tag)
+            else:  # the corner or middle one, if one is: a name more than a constraint ("the middle lab next to ...")
+                picked = getattr(self, f"_{chooser}")(chosen, tag)
+                self.rules += [f"got_{tag} :- {picked}(_).", f"out_{tag}(X) :- {picked}(X).",
+                               f"out_{tag}(X) :- {chosen}(X), not got_{tag}."]
+                chosen = f"out_{tag}"
         self.rules.append(f"{name}(X) :- {chosen}(X).")
         return name
 

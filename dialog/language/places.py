@@ -14,6 +14,7 @@ from dialog.language.relations import RULES
 from dialog.language.words import Symbols, building_words, phrase, thing_kind
 from world.building import ROOM_KINDS, Building
 from world.facts import floor_order
+from world.geometry import polygon_area
 
 NEAR = 6.0  # metres between centres of places called near each other
 BESIDE = 2.0  # metres from a room's outline to a thing beside it
@@ -48,6 +49,8 @@ def _facts(building: Building) -> tuple[str, Symbols]:
         if location.kind != "room":  # a plain room someone owns is their office (BWI maps say no kinds)
             facts.append(f"kind_given({k}).")
         facts += _position(k, *location.centre, frame)
+        if len(location.polygon) >= 3:
+            facts.append(f"area({k},{round(polygon_area(location.polygon) * 100)}).")
         boxes[name] = Box.of(location.polygon, location.centre)
     for person in building.people.values():
         p = c[person.name]

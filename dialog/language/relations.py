@@ -27,8 +27,17 @@ behind(A,B) :- wall(A,B), not joined(A,B).
 % at the end of a corridor (any corridor, when none is named)
 at_end(R) :- end_of(R,C).
 
-% between A and B: next to both
-between(X,A,B) :- ref(A), ref(B), A != B, next_to(X,A), next_to(X,B), X != A, X != B.
+% someone, in a relation: their office ("the pod beside Dr. Nagel")
+next_to(X,P) :- person(P), owns(P,L), next_to(X,L).
+beside(X,P) :- person(P), owns(P,L), beside(X,L).
+across_from(X,P) :- person(P), owns(P,L), across_from(X,L).
+behind(X,P) :- person(P), owns(P,L), behind(X,L).
+near(X,P) :- person(P), owns(P,L), near(X,L).
+east(P,E) :- person(P), owns(P,L), east(L,E).
+north(P,N) :- person(P), owns(P,L), north(L,N).
+
+% between A and B: beside both (next to a room, by a thing)
+between(X,A,B) :- ref(A), ref(B), A != B, beside(X,A), beside(X,B), X != A, X != B, place(X).
 
 % The loose readings, used only when nothing fits the strict one (the grounding's second tier):
 % next to = also across the corridor or near; between = on the way from A to B, at most a quarter
