@@ -86,6 +86,13 @@ def gdc(gdc_map, tmp_path_factory):
     ("go to the middle office on the first floor", {"l1_102"}),  # between 101 and 103, next to both
     ("go to the office north of the conference room", {"l1_102", "l1_103"}),
     ("go to the office to the left of the robotics lab", {"l1_101", "l1_102", "l1_103", "l1_110", "l1_111"}),
+    ("go to the room that is behind lounge on the first floor", {"l1_kitchen"}),  # no determiner, after "is"
+    ("go across the hall from alice's office", {"l1_110"}),
+    ("go to the office beside bob", {"l1_111"}),  # someone stands for their office
+    ("go to the largest room on the first floor", {"l1_lab"}),
+    ("go to the smallest office next to 112", {"l1_111"}),
+    ("go to the room in the bottom right corner of the first floor", {"l1_113"}),
+    ("go to the room that is in the middle between 101 and 103", {"l1_102"}),
 ])
 def test_each_relation_on_the_default_building(default, text, expected):
     assert default[0](text) == expected
@@ -108,6 +115,10 @@ def test_each_relation_on_the_default_building(default, text, expected):
     ("go to the middle lab", {"l3_414"}),  # between 414a and 414b, joined to both
     ("go to the middle pod", {"l3_410"}),  # between 408 and 504, across both corridors
     ("go to the lounge west of the printer room", {"l3_514"}),
+    ("go to the pod in the center of the building between the printer room and the lounge", {"l3_410"}),
+    ("go to the middle lab next to the kitchen", {"l3_414"}),  # the only one next to it: no middle one needed
+    ("go to the conference room that is between a pod and a lounge and across from a lab", {"l3_516"}),
+    ("go to lab near kitchen", {"l3_414"}),
 ])
 def test_each_relation_on_gdc_3(gdc, text, expected):
     assert gdc[0](text) == expected

@@ -49,7 +49,7 @@ ACTIONS = {"walk": ("location",), "bring": ("item", "recipient"), "search": ("pe
 DIRECTIONS = {"most_east": (1, 0), "most_west": (-1, 0), "most_north": (0, 1), "most_south": (0, -1)}
 CHOOSERS = ("corner", "middle", *DIRECTIONS, "smallest", "largest", "closest")
 LOOSE = ("next_to", "beside", "between")  # relations with a loose reading (dialog.language.relations)
-TIE = 15  # decimetres within the farthest one that way that are as far
+TIE = 8  # decimetres within the farthest one that way that are as far
 TIE_SPREAD = 25  # thousandths of the candidates' spread, the same for two ways at once
 
 

@@ -1,7 +1,8 @@
 """A lexicon: the grammar's words, the building's words and the learned ones, as one nltk.ccg lexicon.
 
-The grammar (grammar.ccg) says how commands are put together; `building_words` adds the names of
-the building's rooms, people, items and things; learning adds what conversations taught. Learned
+The grammar (grammar.ccg, and floorplan.py's words for where places are) says how commands are put
+together; `building_words` adds the names of the building's rooms, people, items and things;
+learning adds what conversations taught. Learned
 entries that name something the building does not have are left out (a lexicon learned in one
 building may be used in another).
 """
@@ -14,6 +15,7 @@ from pathlib import Path
 
 from nltk.ccg import lexicon as ccg_lexicon
 
+from dialog.language.floorplan import floorplan_entries
 from dialog.language.words import Entry, Symbols, building_words
 from world.building import Building
 
@@ -43,6 +45,7 @@ class Lexicon:
 
     def __init__(self, building: Building, learned: list[Entry] | None = None):
         self.primitives, grammar = grammar_entries()
+        grammar += floorplan_entries()
         words, self.symbols = building_words(building)
         kept = [e for e in (learned or []) if _names_only(e.meaning, self.symbols)]
         self.entries: list[Entry] = list(dict.fromkeys(grammar + words + kept))
