@@ -29,7 +29,7 @@ GDC_KINDS = {
     "l3_520": "kitchen", "l3_506": "printer room",
 }
 GDC_PEOPLE = ("people:\n  nagel: {office: l3_404, full_name: Ned Nagel}\n"
-              "  peter: {office: l3_508, full_name: Peter Stone}\n")
+              "  peter: {office: l3_508, full_name: Peter Stone}\n  smalt: {office: l3_430, full_name: Sybil Smalt}\n")
 
 
 def with_kinds(building: Building, kinds: dict[str, str], north: float = 90.0) -> Building:
@@ -119,6 +119,9 @@ def test_each_relation_on_the_default_building(default, text, expected):
     ("go to the middle lab next to the kitchen", {"l3_414"}),  # the only one next to it: no middle one needed
     ("go to the conference room that is between a pod and a lounge and across from a lab", {"l3_516"}),
     ("go to lab near kitchen", {"l3_414"}),
+    ("go to the lab across from smalt's office", {"l3_414b"}),  # no lab faces 430: the one a little askew
+    ("go to the pod near nagel's office", {"l3_408"}),  # next to it: near, though 7 m from centre to centre
+    ("go to the pod next to the office of nagel", {"l3_408"}),
 ])
 def test_each_relation_on_gdc_3(gdc, text, expected):
     assert gdc[0](text) == expected

@@ -9,7 +9,8 @@ ASP facts. What each relation means:
     facing(a, b)       two doors onto one corridor, in parallel walls, opposite each other: at least
                        a metre and at most CORRIDOR apart across, at most FACING apart along
     across(a, b)       two rooms on either side of a corridor, overlapping along it by OVERLAP or
-                       more, with the middle of the gap between them inside a corridor
+                       more, with the middle of the gap between them inside a corridor; across_near:
+                       at most ASKEW apart along it instead
     Corridor.at_end    a point (a room's door, else its centre) within END (or the corridor's width
                        and a half metre more) of either end of the corridor's long axis
     corners(floor)     the corners of the floor's outline (its convex hull, simplified): a room
@@ -33,6 +34,7 @@ WALL = 0.8  # metres between two outlines that share a wall (the wall, and the m
 OVERLAP = 1.0  # metres two neighbours' outlines run side by side
 CORRIDOR = 6.0  # metres, at most, across a corridor
 FACING = 2.5  # metres two facing doors may be apart along the corridor
+ASKEW = 4.0  # metres apart along a corridor that two rooms across it may be, read loosely
 END = 3.0  # metres from a corridor's end that are still "at the end"
 CORNER = 1.5  # metres from a corner of the floor's outline to a corner room
 PARALLEL = math.sin(math.radians(15))
@@ -122,16 +124,17 @@ def facing(a: Door, b: Door) -> bool:
     return 1.0 <= across_ <= CORRIDOR and along <= FACING
 
 
-def across(building: Building, a: Box, b: Box, floor: str) -> bool:
-    """Whether two rooms' outlines face each other across a corridor (see the module's docstring)."""
+def across(building: Building, a: Box, b: Box, floor: str, overlap: float = OVERLAP) -> bool:
+    """Whether two rooms' outlines face each other across a corridor (see the module's docstring); with
+    a negative `overlap`, whether they are at most that far apart along it (across_near)."""
     along_x = min(a.x1, b.x1) - max(a.x0, b.x0)
     along_y = min(a.y1, b.y1) - max(a.y0, b.y0)
     gap_y = max(b.y0 - a.y1, a.y0 - b.y1)
     gap_x = max(b.x0 - a.x1, a.x0 - b.x1)
     middles = []
-    if along_x >= OVERLAP and WALL < gap_y <= CORRIDOR:
+    if along_x >= overlap and WALL < gap_y <= CORRIDOR:
         middles.append(((max(a.x0, b.x0) + min(a.x1, b.x1)) / 2, (min(a.y1, b.y1) + max(a.y0, b.y0)) / 2))
-    if along_y >= OVERLAP and WALL < gap_x <= CORRIDOR:
+    if along_y >= overlap and WALL < gap_x <= CORRIDOR:
         middles.append(((min(a.x1, b.x1) + max(a.x0, b.x0)) / 2, (max(a.y0, b.y0) + min(a.y1, b.y1)) / 2))
     for x, y in middles:
         there = building.location_at(x, y, floor)

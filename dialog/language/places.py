@@ -85,7 +85,7 @@ def _position(constant: str, x: float, y: float, frame: Frame) -> list[str]:
 
 
 def _pairs(building: Building, boxes: dict[str, Box], c: dict[str, str]) -> list[str]:
-    """wall, joined, across_from and near, both ways, for each two rooms of a floor."""
+    """wall, joined, across_from, across_near and near, both ways, for each two rooms of a floor."""
     facts: list[str] = []
     names = [n for n, loc in building.locations.items() if loc.is_room]
     corridor_doors = {n: {(side, d.name) for d in building.doors_of(n) for side in d.locations
@@ -103,6 +103,8 @@ def _pairs(building: Building, boxes: dict[str, Box], c: dict[str, str]) -> list
                 found.append("joined")
             if _across(building, a, b, boxes, corridor_doors):
                 found.append("across_from")
+            elif layout.across(building, boxes[a], boxes[b], la.floor, -layout.ASKEW):
+                found.append("across_near")
             if math.dist(la.centre, lb.centre) <= NEAR:
                 found.append("near")
             facts += [f"{r}({c[x]},{c[y]})." for r in found for x, y in ((a, b), (b, a))]

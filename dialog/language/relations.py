@@ -3,7 +3,8 @@ geometry (dialog/language/layout.py says how each fact is measured). Coordinates
 in the building's own frame: east(X,E), north(X,N) (the building says where north is).
 
 Facts: wall(A,B) two rooms share a wall; joined(A,B) a door or an open connection between two
-rooms; across_from(A,B) they face each other across a corridor; end_of(R,C) room R is at an end
+rooms; across_from(A,B) they face each other across a corridor (across_near: not quite, a few
+metres apart along it); end_of(R,C) room R is at an end
 of corridor C; corner(R) R is in a corner of its floor; near(A,B) centres within 6 m;
 beside(R,T) thing T is by room R. ref(Y): what a nested description ("the kitchen" of "next to
 the kitchen") may mean, written by the grounding for each query: the rules that compute a
@@ -13,6 +14,7 @@ relation from positions only consider those.
 RULES = r"""
 office(L) :- owns(P,L), person(P), room(L), not kind_given(L).
 of(X,F) :- on(X,F), floor(F).
+of(L,P) :- owns(P,L), person(P).
 on(P,F) :- owns(P,L), on(L,F), person(P).
 
 % next to, beside, by, adjacent to: a shared wall or a door between
@@ -27,6 +29,10 @@ behind(A,B) :- wall(A,B), not joined(A,B).
 % at the end of a corridor (any corridor, when none is named)
 at_end(R) :- end_of(R,C).
 
+% near: within 6 m, or next to or across from each other
+near(A,B) :- next_to(A,B).
+near(A,B) :- across_from(A,B).
+
 % someone, in a relation: their office ("the pod beside Dr. Nagel")
 next_to(X,P) :- person(P), owns(P,L), next_to(X,L).
 beside(X,P) :- person(P), owns(P,L), beside(X,L).
@@ -40,13 +46,16 @@ north(P,N) :- person(P), owns(P,L), north(L,N).
 between(X,A,B) :- ref(A), ref(B), A != B, beside(X,A), beside(X,B), X != A, X != B, place(X).
 
 % The loose readings, used only when nothing fits the strict one (the grounding's second tier):
-% next to = also across the corridor or near; between = on the way from A to B, at most a quarter
-% of the way from the line between them.
+% next to = also across the corridor or near; across from = also a few metres askew; between = on
+% the way from A to B, at most a quarter of the way from the line between them.
 next_to_loose(A,B) :- next_to(A,B).
 next_to_loose(A,B) :- across_from(A,B).
 next_to_loose(A,B) :- near(A,B).
 beside_loose(A,B) :- beside(A,B).
 beside_loose(A,B) :- next_to_loose(A,B).
+across_from_loose(A,B) :- across_from(A,B).
+across_from_loose(A,B) :- across_near(A,B).
+across_from_loose(X,P) :- person(P), owns(P,L), across_near(X,L).
 between_loose(X,A,B) :- between(X,A,B).
 between_loose(X,A,B) :- ref(A), ref(B), A != B, room(X), X != A, X != B, on(X,F), on(A,F), on(B,F), floor(F),
     east(X,XE), north(X,XN), east(A,AE), north(A,AN), east(B,BE), north(B,BN),
