@@ -9,11 +9,15 @@ building may be used in another).
 
 from __future__ import annotations
 
+import functools
 import re
+from collections import defaultdict
 from functools import cached_property
 from pathlib import Path
 
 from nltk.ccg import lexicon as ccg_lexicon
+from nltk.ccg.lexicon import Token
+from nltk.sem.logic import Expression
 
 from dialog.language.floorplan import floorplan_entries
 from dialog.language.words import Entry, Symbols, building_words
@@ -52,8 +56,12 @@ class Lexicon:
 
     @cached_property
     def ccg(self) -> ccg_lexicon.CCGLexicon:
-        text = "\n".join([self.primitives] + [f"{e.word} => {e.category} {{{e.meaning}}}" for e in self.entries])
-        return ccg_lexicon.fromstring(text, include_semantics=True)
+        primitives = tuple(p.strip() for p in self.primitives.removeprefix(":-").split(","))
+        entries: dict[str, list[Token]] = defaultdict(list)
+        for e in self.entries:
+            category, meaning = _parsed(e.category, e.meaning, primitives)
+            entries[e.word].append(Token(e.word, category, meaning))
+        return ccg_lexicon.CCGLexicon(primitives[0], list(primitives), {}, entries)
 
     @cached_property
     def words(self) -> set[str]:
@@ -68,6 +76,14 @@ class Lexicon:
 
     def entries_of(self, word: str) -> list[Entry]:
         return [e for e in self.entries if e.word == word]
+
+
+@functools.lru_cache(maxsize=8192)
+def _parsed(category: str, meaning: str, primitives: tuple[str, ...]) -> tuple[object, Expression]:
+    """An entry's category and meaning as nltk's objects, parsed once per process: every lexicon shares
+    the grammar's and the floor plan's hundreds of entries (nltk.ccg.lexicon.fromstring's parsing)."""
+    parsed, _ = ccg_lexicon.augParseCategory(category, set(primitives), {})
+    return parsed, Expression.fromstring(meaning)
 
 
 def _names_only(meaning: str, symbols: Symbols) -> bool:
