@@ -56,8 +56,8 @@ BEFORE = {
                   "left_side", "furthest_west", "farthest_west", "most_western"),
     "middle": ("middle", "center", "centre", "central", "centermost", "centremost", "innermost"),
     "corner": ("corner",),
-    "smallest": ("smallest", "small", "tiniest", "littlest"),
-    "largest": ("largest", "large", "biggest", "big"),
+    "smallest": ("smallest", "tiniest", "littlest"),  # of places: "small", "big" are for objects' looks
+    "largest": ("largest", "biggest"),
 }
 AFTER = {
     **{c: (f"furthest_to_the_{d}", f"farthest_to_the_{d}", f"closest_to_the_{d}", f"furthest_{d}", f"farthest_{d}",

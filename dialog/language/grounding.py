@@ -15,8 +15,8 @@ this order: the corner one (in a corner of the floor, else at an extreme both ea
 north-south among three or more), the middle one (between two of its kind, on the line between
 them: the one between the most such pairs), the north / south / east / west / upper / lower / left /
 right one (the farthest that way, within TIE of it: "upper left" is the farthest north-west), the
-smallest / largest (by floor area), and the one closest to X. When no corner or middle one is among
-them, those words choose nothing ("the middle lab next to the kitchen": the lab next to it). A
+smallest / largest (by floor area), and the one closest to X. A word that picks none of them
+chooses nothing ("the middle lab next to the kitchen": the one lab next to it; items have no place). A
 description several places fit is an ambiguity the dialog agent asks about; one nothing fits is no
 goal.
 """
@@ -188,19 +188,18 @@ class _Translator:
         for stage, chooser in enumerate(stages):
             tag = f"{name}_{stage}"
             if chooser == "farthest":
-                chosen = self._farthest(chosen, [p for p in present if p in DIRECTIONS], tag)
+                picked = self._farthest(chosen, [p for p in present if p in DIRECTIONS], tag)
             elif chooser in ("smallest", "largest"):
-                aggregate = "#min" if chooser == "smallest" else "#max"
-                self.rules.append(f"size_{tag}(X) :- {chosen}(X), area(X,A), "
-                                  f"A = {aggregate}{{B,Y : {chosen}(Y), area(Y,B)}}.")
-                chosen = f"size_{tag}"
+                picked = self._size(chosen, "#min" if chooser == "smallest" else "#max", tag)
             elif chooser == "closest":
-                chosen = self._closest(chosen, next(a for p, a in special if p == "closest")[1], tag)
-            else:  # the corner or middle one, if one is: a name more than a constraint ("the middle lab next to ...")
+                picked = self._closest(chosen, next(a for p, a in special if p == "closest")[1], tag)
+            else:
                 picked = getattr(self, f"_{chooser}")(chosen, tag)
-                self.rules += [f"got_{tag} :- {picked}(_).", f"out_{tag}(X) :- {picked}(X).",
-                               f"out_{tag}(X) :- {chosen}(X), not got_{tag}."]
-                chosen = f"out_{tag}"
+            # A word that picks none keeps them all: the middle lab next to the kitchen is the one next to it,
+            # the right mug one with no place (items have no position or floor area).
+            self.rules += [f"got_{tag} :- {picked}(_).", f"out_{tag}(X) :- {picked}(X).",
+                           f"out_{tag}(X) :- {chosen}(X), not got_{tag}."]
+            chosen = f"out_{tag}"
         self.rules.append(f"{name}(X) :- {chosen}(X).")
         return name
 
@@ -224,6 +223,10 @@ class _Translator:
         rules.append(f"far_{tag}(X) :- {score}(X,S), M = #max{{T,Y : {score}(Y,T)}}, S >= M - {tie}.")
         self.rules += rules
         return f"far_{tag}"
+
+    def _size(self, among: str, aggregate: str, tag: str) -> str:
+        self.rules.append(f"size_{tag}(X) :- {among}(X), area(X,A), A = {aggregate}{{B,Y : {among}(Y), area(Y,B)}}.")
+        return f"size_{tag}"
 
     def _closest(self, among: str, reference: Expression, tag: str) -> str:
         distance = self._distances(reference)
