@@ -1,19 +1,25 @@
 """A lexicon: the grammar's words, the building's words and the learned ones, as one nltk.ccg lexicon.
 
-The grammar (grammar.ccg) says how commands are put together; `building_words` adds the names of
-the building's rooms, people, items and things; learning adds what conversations taught. Learned
+The grammar (grammar.ccg, and floorplan.py's words for where places are) says how commands are put
+together; `building_words` adds the names of the building's rooms, people, items and things;
+learning adds what conversations taught. Learned
 entries that name something the building does not have are left out (a lexicon learned in one
 building may be used in another).
 """
 
 from __future__ import annotations
 
+import functools
 import re
+from collections import defaultdict
 from functools import cached_property
 from pathlib import Path
 
 from nltk.ccg import lexicon as ccg_lexicon
+from nltk.ccg.lexicon import Token
+from nltk.sem.logic import Expression
 
+from dialog.language.floorplan import floorplan_entries
 from dialog.language.words import Entry, Symbols, building_words
 from world.building import Building
 
@@ -43,14 +49,19 @@ class Lexicon:
 
     def __init__(self, building: Building, learned: list[Entry] | None = None):
         self.primitives, grammar = grammar_entries()
+        grammar += floorplan_entries()
         words, self.symbols = building_words(building)
         kept = [e for e in (learned or []) if _names_only(e.meaning, self.symbols)]
         self.entries: list[Entry] = list(dict.fromkeys(grammar + words + kept))
 
     @cached_property
     def ccg(self) -> ccg_lexicon.CCGLexicon:
-        text = "\n".join([self.primitives] + [f"{e.word} => {e.category} {{{e.meaning}}}" for e in self.entries])
-        return ccg_lexicon.fromstring(text, include_semantics=True)
+        primitives = tuple(p.strip() for p in self.primitives.removeprefix(":-").split(","))
+        entries: dict[str, list[Token]] = defaultdict(list)
+        for e in self.entries:
+            category, meaning = _parsed(e.category, e.meaning, primitives)
+            entries[e.word].append(Token(e.word, category, meaning))
+        return ccg_lexicon.CCGLexicon(primitives[0], list(primitives), {}, entries)
 
     @cached_property
     def words(self) -> set[str]:
@@ -65,6 +76,14 @@ class Lexicon:
 
     def entries_of(self, word: str) -> list[Entry]:
         return [e for e in self.entries if e.word == word]
+
+
+@functools.lru_cache(maxsize=8192)
+def _parsed(category: str, meaning: str, primitives: tuple[str, ...]) -> tuple[object, Expression]:
+    """An entry's category and meaning as nltk's objects, parsed once per process: every lexicon shares
+    the grammar's and the floor plan's hundreds of entries (nltk.ccg.lexicon.fromstring's parsing)."""
+    parsed, _ = ccg_lexicon.augParseCategory(category, set(primitives), {})
+    return parsed, Expression.fromstring(meaning)
 
 
 def _names_only(meaning: str, symbols: Symbols) -> bool:
