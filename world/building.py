@@ -134,6 +134,7 @@ class Building:
     people: dict[str, Person] = field(default_factory=dict)
     items: dict[str, Item] = field(default_factory=dict)  # what the robot can bring (the building says)
     charger: Thing | None = None
+    north: float = 90.0  # the map heading (degrees counterclockwise from +x) the building calls north
     connectivity: dict[str, set[str]] = field(default_factory=dict)  # adjacency without a door
     source: str = ""
     warnings: list[Diagnostic] = field(default_factory=list)  # odd but usable in its files, found while reading

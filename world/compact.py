@@ -24,6 +24,7 @@ rasterised into the same `Building` model the BWI map readers produce.
       coffee: {aliases: [java]}
       tea:
     charger: {room: l1_lab, at: [30, 12, 0.0]}
+    north: 90                  # the map heading people call north, degrees counterclockwise from +x (default 90: +y)
 
 A door must sit on a wall that its two rooms share. Approach poses are put 0.7 m from the
 door on each side, facing it.
@@ -57,7 +58,8 @@ from world.occupancy import FREE, OCCUPIED, UNKNOWN, OccupancyGrid
 from world.rooms import centre_of_mask, fill_polygon
 from world.yaml_source import YMap, load_yaml
 
-TOP_KEYS = ("building", "resolution", "wall", "floor_height", "floors", "elevators", "people", "items", "charger")
+TOP_KEYS = ("building", "resolution", "wall", "floor_height", "north", "floors", "elevators", "people", "items",
+            "charger")
 ROOM_KEYS, DOOR_KEYS = ("rect", "polygon", "kind", "names"), ("between", "at", "width", "open", "leaf")
 PERSON_KEYS = ("office", "at", "route", "full_name", "nicknames", "title")
 APPROACH_DISTANCE = 0.7
@@ -197,8 +199,9 @@ class CompactReader:
         self.resolution = data.get("resolution", 0.05)
         self.wall = data.get("wall", 0.2)
         floor_height = data.get("floor_height", 5.0)
+        north = data.get("north", 90.0)
         for key, value, lo, hi in (("resolution", self.resolution, 0.01, 0.5), ("wall", self.wall, 0.05, 1.0),
-                                   ("floor_height", floor_height, 2.0, 20.0)):
+                                   ("floor_height", floor_height, 2.0, 20.0), ("north", north, -360.0, 360.0)):
             if not _num(value) or not lo <= value <= hi:
                 self.problem(data.where(key), f"{key} must be a number from {lo} to {hi}")
         self.d.raise_if_any()
@@ -260,6 +263,7 @@ class CompactReader:
         building.people = self.people(data, building)
         building.items = self.items(data)
         building.charger = self.charger(data, building)
+        building.north = float(north)
         self.d.raise_if_any()
         return building
 
