@@ -132,8 +132,8 @@ def people(root: Path, facts: StudyFacts, building: Building) -> dict[str, dict]
             raise CorpusError(f"{root}/ispy_setting/static_facts.txt: {person.full_name} ({letter}) has no office "
                               "on the map")
         entry: dict = {"office": office, "full_name": person.full_name}
-        if person.nicknames:
-            entry["nicknames"] = list(person.nicknames)
+        # The workers' plan shows each office's owner by letter ("bring it to W"): a name of theirs too.
+        entry["nicknames"] = [*person.nicknames, letter.upper()]
         if person.title:
             entry["title"] = person.title
         out[person.id] = entry

@@ -78,7 +78,7 @@ def test_the_study_building_has_the_studys_words_on_gdc3(script, tmp_path):
     assert rooms["l3_436"].kind == "room" and rooms["l3_436"].names == []  # no fact about it in this corpus
     walter, bob, sybil = (building.people[n] for n in ("walter", "robert", "sybil"))
     assert (walter.office, walter.full_name, walter.title) == ("l3_422", "Walter Ward", "Supervisor")
-    assert (bob.office, bob.nicknames, sybil.title) == ("l3_510", ["Bob"], "Dr.")
+    assert (bob.office, bob.nicknames, sybil.title) == ("l3_510", ["Bob", "B"], "Dr.")
     # A noun true of half the objects or more ("thing") names none of them; one true of fewer does.
     assert {n: i.aliases for n, i in building.items.items()} == {
         "object_0": ["can"], "object_1": ["mug"], "object_2": [], "object_3": []}
