@@ -8,11 +8,18 @@ conversations were used to retrain"), and it learns from those; 10 new users con
 goals (TRAINED). Nothing learned is written to disk.
 
     python bench/language.py [--repeats N] [--training N] [--json FILE] [--show K]
+    python bench/language.py --corpus DIR [--test-fold 3] [--train-folds 0,1,2] [--json FILE]
 
 `--training N` learns from N successful conversations instead of the paper's 35: the learning curve
 (what more conversations teach of the users' own words).
 
-JSON keys: init / trained: {navigation, delivery (goals completed), turns (questions per dialog),
+`--corpus DIR` runs on the dialog study's real commands instead (bench/language_corpus.py): the first
+command of each test-fold dialog on the study's building, per figure (walk_room, bring_recipient,
+bring_item, move_item, move_source, move_goal) {before, after, keyword, n}, the same under
+`reached_goal`, `learned` (entries by kind) and parse_ms {median, spread}. Fold 3 is the test set: develop
+with `--test-fold 2 --train-folds 0,1`.
+
+JSON keys (simulated users): init / trained: {navigation, delivery (goals completed), turns (questions per dialog),
 not_understood (share of the users' turns answered "I didn't understand")}, each the median over
 the repetitions with its min and max under `spread`; init_on_trained_users: the trained group's
 users with the bootstrap parser (paired: what of the difference is the users'); parse_ms: median
@@ -90,6 +97,25 @@ def _new_goal(building, rng: random.Random, taken):
             return goal
 
 
+def corpus_mode(args) -> int:
+    from bench.language_corpus import run, show
+    from dialog.language.corpus import CorpusError
+
+    folds = tuple(int(f) for f in args.train_folds.split(",") if f.strip())
+    if args.test_fold in folds:
+        print(f"error: fold {args.test_fold} is both trained and tested on", file=sys.stderr)
+        return 2
+    try:
+        out = run(args.corpus, args.test_fold, folds, args.pair_with, args.train_limit)
+    except CorpusError as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        return 2
+    show(out)
+    if args.json:
+        Path(args.json).write_text(json.dumps(out, indent=2) + "\n")
+    return 0
+
+
 def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--repeats", type=int, default=10, help="independent repetitions (seeds 1..N)")
@@ -98,7 +124,15 @@ def main() -> int:
     parser.add_argument("--training", type=int, default=TRAINING, help="successful conversations to learn "
                         "from (the paper: 35)")
     parser.add_argument("--json", metavar="FILE")
+    parser.add_argument("--corpus", type=Path, metavar="DIR", help="the dialog study's folder: its real commands")
+    parser.add_argument("--test-fold", type=int, default=3, help="the study's fold to test on (default 3)")
+    parser.add_argument("--train-folds", default="0,1,2", help="the study's folds to learn from (default 0,1,2)")
+    parser.add_argument("--pair-with", choices=("confirmed", "task"), default="confirmed",
+                        help="pair each training dialog with the goal the worker confirmed, or the task given")
+    parser.add_argument("--train-limit", type=int, help="learn from this many training dialogs at most")
     args = parser.parse_args()
+    if args.corpus is not None:
+        return corpus_mode(args)
     building = load_building("default")
     times: list[float] = []
     runs = []

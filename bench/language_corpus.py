@@ -1,0 +1,206 @@
+"""The dialog study's real commands (Thomason et al., ICRA 2019), first command only, understood on the
+study's building: walk room, bring recipient and item, move item, source and goal, each beside the
+keyword matcher (bench/keywords.py), before and after the learner trains on the training folds'
+dialogs (each command and answer paired with the goal the worker confirmed), and on the test dialogs
+that reached their goal. bench/language.py runs it when given --corpus.
+
+The system's answer for a command is what the dialog agent believes after hearing it
+(`understand`): its best value for each slot, whether or not it asks a question.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import statistics
+import sys
+import tempfile
+import time
+from collections import Counter
+from pathlib import Path
+
+from bench.keywords import KeywordMatcher
+from dialog.language.agent import DialogAgent, Said
+from dialog.language.corpus import Dialog, Task, read_corpus
+from dialog.language.goal import Goal
+from dialog.language.learning import Learner
+from world.building import Building
+
+FIGURES = {  # figure -> (the task's action, the task's slot)
+    "walk_room": ("walk", "location"), "bring_recipient": ("bring", "person"), "bring_item": ("bring", "item"),
+    "move_item": ("move", "item"), "move_source": ("move", "source"), "move_goal": ("move", "location")}
+# The agent's belief slots that hold each part of a task, first found first (a move's goal: "goal" once the
+# agent has the move task, else "location").
+BELIEF = {("walk", "location"): ("location",), ("bring", "person"): ("person", "recipient"),
+          ("bring", "item"): ("item",), ("move", "item"): ("item",), ("move", "source"): ("source",),
+          ("move", "location"): ("goal", "location")}
+ANSWERS = ("command", "location", "item", "recipient", "source")  # the turns a learner can pair with a goal
+
+
+def understand(learner: Learner, text: str) -> tuple[dict[str, str | None], float]:
+    """What the system takes `text` (a first command) to say: the agent's best value for each belief
+    slot after hearing it, and the milliseconds it took. The one call to the agent: switch it here."""
+    agent = DialogAgent(learner.parser, learner.grounder)
+    start = time.perf_counter()
+    agent.hear(text)
+    ms = (time.perf_counter() - start) * 1000
+    best = {}
+    for slot, counts in agent.belief.slots.items():
+        ranked = counts.most_common(1)
+        best[slot] = ranked[0][0] if ranked else None
+    return best, ms
+
+
+def answer(best: dict[str, str | None], action: str, slot: str) -> str | None:
+    for name in BELIEF[(action, slot)]:
+        if best.get(name) is not None:
+            return best[name]
+    return None
+
+
+def goal_of(task: Task) -> Goal | None:
+    """A task as the planner's goal; None for a move while Goal cannot say where from."""
+    if task.action == "move":
+        if "source" not in {f.name for f in dataclasses.fields(Goal)}:
+            return None
+        return Goal("move", location=task.location, item=task.item, source=task.source)  # type: ignore[call-arg]
+    return Goal(task.action, location=task.location, item=task.item, person=task.person)
+
+
+def conversation(dialog: Dialog) -> list[Said]:
+    """The worker's typed commands and answers, with what each was asked for."""
+    return [Said(t.text, t.asked) for t in dialog.answers() if t.asked in ANSWERS and t.text.strip()]
+
+
+def train(learner: Learner, dialogs: list[Dialog], pair_with: str, limit: int | None) -> dict:
+    """Learn from each training dialog paired with its confirmed goal (or its task); what was learned."""
+    added: Counter = Counter()
+    used, skipped = 0, Counter()
+    for dialog in dialogs:
+        task = dialog.task if pair_with == "task" else dialog.done
+        if task is None:
+            skipped["nothing confirmed"] += 1
+            continue
+        goal = goal_of(task)
+        if goal is None:
+            skipped["a move (the goal has no source yet)"] += 1
+            continue
+        said = conversation(dialog)
+        if not said:
+            skipped["no typed command"] += 1
+            continue
+        if limit is not None and used >= limit:
+            skipped["over --train-limit"] += 1
+            continue
+        for entry in learner.learn(said, goal):
+            added[f"{entry.category}: {_kind(learner, entry.meaning)}"] += 1
+        used += 1
+    return {"dialogs": used, "skipped": dict(skipped), "entries": dict(sorted(added.items())),
+            "weights": len(learner.learned.weights)}
+
+
+def _kind(learner: Learner, meaning: str) -> str:
+    """What an entry means: a person, place, item (its constant's kind) or a verb's action."""
+    kind = learner.grounder.symbols.kind.get(meaning.strip())
+    if kind:
+        return kind
+    for action in ("walk", "bring", "move", "search"):
+        if action + "(" in meaning:
+            return action
+    return "other"
+
+
+def score(learner: Learner, matcher: KeywordMatcher, dialogs: list[Dialog], times: list[float] | None) -> dict:
+    """Per figure: the system's and the keyword matcher's share right, and how many commands."""
+    right: Counter = Counter()
+    keyword: Counter = Counter()
+    n: Counter = Counter()
+    for dialog in dialogs:
+        text = dialog.first_command
+        if text is None:
+            continue
+        best, ms = understand(learner, text)
+        if times is not None:
+            times.append(ms)
+        guess = matcher.match(text, dialog.task.action)
+        for figure, (action, slot) in FIGURES.items():
+            if dialog.task.action != action:
+                continue
+            truth = getattr(dialog.task, slot)
+            n[figure] += 1
+            right[figure] += answer(best, action, slot) == truth
+            keyword[figure] += getattr(guess, slot) == truth
+    return {f: {"system": right[f] / n[f] if n[f] else None, "keyword": keyword[f] / n[f] if n[f] else None,
+                "n": n[f]} for f in FIGURES}
+
+
+def study_building(corpus: Path, folder: Path) -> Building:
+    sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "scripts"))
+    import study_building as script  # scripts/study_building.py
+
+    building, fraction, _ = script.write(corpus, folder / "study.yaml")
+    print(f"the study's building: {len(building.locations)} locations, {len(building.people)} people, "
+          f"{len(building.items)} items; north {building.north:g} ({fraction:.2f} of the study's directions agree)")
+    return building
+
+
+def run(corpus: Path, test_fold: int, train_folds: tuple[int, ...], pair_with: str = "confirmed",
+        train_limit: int | None = None) -> dict:
+    with tempfile.TemporaryDirectory() as folder:
+        building = study_building(corpus, Path(folder))
+    training = read_corpus(corpus, folds=train_folds)
+    testing = read_corpus(corpus, folds=(test_fold,))
+    tests = [d for d in testing.dialogs if d.first_command is not None]
+    reached = [d for d in tests if d.reached_goal]
+    matcher = KeywordMatcher(building)
+    learner = Learner(building)
+    times: list[float] = []
+    before, before_reached = score(learner, matcher, tests, times), score(learner, matcher, reached, None)
+    started = time.perf_counter()
+    learned = train(learner, training.dialogs, pair_with, train_limit)
+    learned["seconds"] = round(time.perf_counter() - started, 1)
+    after, after_reached = score(learner, matcher, tests, times), score(learner, matcher, reached, None)
+    out: dict = {"test_fold": test_fold, "train_folds": list(train_folds), "pair_with": pair_with}
+    for figure in FIGURES:
+        out[figure] = _figure(before[figure], after[figure])
+    out["reached_goal"] = {figure: _figure(before_reached[figure], after_reached[figure]) for figure in FIGURES}
+    out["learned"] = learned
+    ordered = sorted(times)
+    out["parse_ms"] = {"median": round(statistics.median(ordered), 2),
+                       "spread": [round(ordered[len(ordered) // 10], 2), round(ordered[9 * len(ordered) // 10], 2)]}
+    out["commands"] = {"test": len(tests), "reached_goal": len(reached),
+                       "test_without_a_command": len(testing.dialogs) - len(tests),
+                       "skipped_records": dict(training.reasons() + testing.reasons())}
+    return out
+
+
+def _rounded(v: float | None) -> float | None:
+    return None if v is None else round(v, 3)
+
+
+def _cell(v: float | None) -> str:
+    return f"{v:7.2f}" if v is not None else f"{'-':>7}"
+
+
+def _figure(before: dict, after: dict) -> dict:
+    rounded = _rounded
+    return {"before": rounded(before["system"]), "after": rounded(after["system"]),
+            "keyword": rounded(before["keyword"]), "n": before["n"]}
+
+
+def show(out: dict) -> None:
+    print(f"\nthe study's first commands, fold {out['test_fold']} (trained on folds "
+          f"{','.join(map(str, out['train_folds']))}, paired with the {out['pair_with']} goal)")
+    print(f"{'':17} {'before':>7} {'after':>7} {'keyword':>8} {'n':>5}   | reached goal: "
+          f"{'before':>7} {'after':>7} {'keyword':>8} {'n':>5}")
+    cell = _cell
+    for figure in FIGURES:
+        a, r = out[figure], out["reached_goal"][figure]
+        print(f"{figure:17} {cell(a['before'])} {cell(a['after'])} {cell(a['keyword']):>8} {a['n']:5}   | "
+              f"{'':14}{cell(r['before'])} {cell(r['after'])} {cell(r['keyword']):>8} {r['n']:5}")
+    learned = out["learned"]
+    kinds = ", ".join(f"{k} {v}" for k, v in learned["entries"].items())
+    print(f"learned from {learned['dialogs']} dialogs in {learned['seconds']} s: "
+          f"{sum(learned['entries'].values())} entries ({kinds}), "
+          f"{learned['weights']} weights; not used: {learned['skipped']}")
+    print(f"parse: median {out['parse_ms']['median']} ms per command (p10-p90 {out['parse_ms']['spread']}); "
+          f"commands {out['commands']}")
