@@ -127,8 +127,9 @@ def main() -> int:
     parser.add_argument("--corpus", type=Path, metavar="DIR", help="the dialog study's folder: its real commands")
     parser.add_argument("--test-fold", type=int, default=3, help="the study's fold to test on (default 3)")
     parser.add_argument("--train-folds", default="0,1,2", help="the study's folds to learn from (default 0,1,2)")
-    parser.add_argument("--pair-with", choices=("confirmed", "task"), default="confirmed",
-                        help="pair each training dialog with the goal the worker confirmed, or the task given")
+    parser.add_argument("--pair-with", choices=("confirmed", "reached", "task"), default="confirmed",
+                        help="pair each training dialog with the goal the worker confirmed (reached: only when it "
+                        "was their task), or with the task they were given")
     parser.add_argument("--train-limit", type=int, help="learn from this many training dialogs at most")
     args = parser.parse_args()
     if args.corpus is not None:

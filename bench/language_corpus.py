@@ -72,13 +72,19 @@ def conversation(dialog: Dialog) -> list[Said]:
 
 
 def train(learner: Learner, dialogs: list[Dialog], pair_with: str, limit: int | None) -> dict:
-    """Learn from each training dialog paired with its confirmed goal (or its task); what was learned."""
+    """Learn from each training dialog paired with the goal the worker confirmed (`confirmed`), only
+    those where that was their task (`reached`), or with the task they were given (`task`); what was
+    learned. (The workers confirmed a goal other than their task in most of the dialogs that ended
+    in one.)"""
     added: Counter = Counter()
     used, skipped = 0, Counter()
     for dialog in dialogs:
         task = dialog.task if pair_with == "task" else dialog.done
         if task is None:
             skipped["nothing confirmed"] += 1
+            continue
+        if pair_with == "reached" and not dialog.reached_goal:
+            skipped["confirmed another goal than the task"] += 1
             continue
         goal = goal_of(task)
         if goal is None:
