@@ -30,7 +30,7 @@ FIGURES = {  # figure -> (the task's action, the task's slot)
     "move_item": ("move", "item"), "move_source": ("move", "source"), "move_goal": ("move", "location")}
 # The agent's belief slots that hold each part of a task, first found first (a move's goal: "goal" once the
 # agent has the move task, else "location").
-BELIEF = {("walk", "location"): ("location",), ("bring", "person"): ("person", "recipient"),
+BELIEF = {("walk", "location"): ("location",), ("bring", "person"): ("recipient", "person"),
           ("bring", "item"): ("item",), ("move", "item"): ("item",), ("move", "source"): ("source",),
           ("move", "location"): ("goal", "location")}
 ANSWERS = ("command", "location", "item", "recipient", "source")  # the turns a learner can pair with a goal
