@@ -106,7 +106,7 @@ def corpus_mode(args) -> int:
         print(f"error: fold {args.test_fold} is both trained and tested on", file=sys.stderr)
         return 2
     try:
-        out = run(args.corpus, args.test_fold, folds, args.pair_with, args.train_limit)
+        out = run(args.corpus, args.test_fold, folds, args.pair_with, args.train_limit, args.show)
     except CorpusError as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 2

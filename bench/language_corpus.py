@@ -115,8 +115,10 @@ def _kind(learner: Learner, meaning: str) -> str:
     return "other"
 
 
-def score(learner: Learner, matcher: KeywordMatcher, dialogs: list[Dialog], times: list[float] | None) -> dict:
-    """Per figure: the system's and the keyword matcher's share right, and how many commands."""
+def score(learner: Learner, matcher: KeywordMatcher, dialogs: list[Dialog], times: list[float] | None,
+          wrong: dict[str, list] | None = None) -> dict:
+    """Per figure: the system's and the keyword matcher's share right, and how many commands (and into
+    `wrong`, per figure, the commands the system got wrong: text, truth, its answer, the keyword's)."""
     right: Counter = Counter()
     keyword: Counter = Counter()
     n: Counter = Counter()
@@ -133,8 +135,11 @@ def score(learner: Learner, matcher: KeywordMatcher, dialogs: list[Dialog], time
                 continue
             truth = getattr(dialog.task, slot)
             n[figure] += 1
-            right[figure] += answer(best, action, slot) == truth
+            said = answer(best, action, slot)
+            right[figure] += said == truth
             keyword[figure] += getattr(guess, slot) == truth
+            if wrong is not None and said != truth:
+                wrong.setdefault(figure, []).append([text, truth, said, getattr(guess, slot)])
     return {f: {"system": right[f] / n[f] if n[f] else None, "keyword": keyword[f] / n[f] if n[f] else None,
                 "n": n[f]} for f in FIGURES}
 
@@ -150,7 +155,7 @@ def study_building(corpus: Path, folder: Path) -> Building:
 
 
 def run(corpus: Path, test_fold: int, train_folds: tuple[int, ...], pair_with: str = "confirmed",
-        train_limit: int | None = None) -> dict:
+        train_limit: int | None = None, show: int = 5) -> dict:
     with tempfile.TemporaryDirectory() as folder:
         building = study_building(corpus, Path(folder))
     training = read_corpus(corpus, folds=train_folds)
@@ -164,7 +169,8 @@ def run(corpus: Path, test_fold: int, train_folds: tuple[int, ...], pair_with: s
     started = time.perf_counter()
     learned = train(learner, training.dialogs, pair_with, train_limit)
     learned["seconds"] = round(time.perf_counter() - started, 1)
-    after, after_reached = score(learner, matcher, tests, times), score(learner, matcher, reached, None)
+    wrong: dict[str, list] = {}
+    after, after_reached = score(learner, matcher, tests, times, wrong), score(learner, matcher, reached, None)
     out: dict = {"test_fold": test_fold, "train_folds": list(train_folds), "pair_with": pair_with}
     for figure in FIGURES:
         out[figure] = _figure(before[figure], after[figure])
@@ -173,6 +179,7 @@ def run(corpus: Path, test_fold: int, train_folds: tuple[int, ...], pair_with: s
     ordered = sorted(times)
     out["parse_ms"] = {"median": round(statistics.median(ordered), 2),
                        "spread": [round(ordered[len(ordered) // 10], 2), round(ordered[9 * len(ordered) // 10], 2)]}
+    out["wrong_after"] = {figure: rows[:show] for figure, rows in wrong.items()}  # [text, truth, system, keyword]
     out["commands"] = {"test": len(tests), "reached_goal": len(reached),
                        "test_without_a_command": len(testing.dialogs) - len(tests),
                        "skipped_records": dict(training.reasons() + testing.reasons())}
@@ -208,5 +215,8 @@ def show(out: dict) -> None:
     print(f"learned from {learned['dialogs']} dialogs in {learned['seconds']} s: "
           f"{sum(learned['entries'].values())} entries ({kinds}), "
           f"{learned['weights']} weights; not used: {learned['skipped']}")
+    for figure, rows in out["wrong_after"].items():
+        for text, truth, said, keyword in rows:
+            print(f"  wrong {figure}: {text[:70]!r}: {truth}, system {said}, keyword {keyword}")
     print(f"parse: median {out['parse_ms']['median']} ms per command (p10-p90 {out['parse_ms']['spread']}); "
           f"commands {out['commands']}")
