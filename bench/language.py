@@ -101,13 +101,18 @@ def corpus_mode(args) -> int:
     from bench.language_corpus import run, show
     from dialog.language.corpus import CorpusError
 
-    folds = tuple(int(f) for f in args.train_folds.split(",") if f.strip())
+    try:
+        folds = tuple(int(f) for f in args.train_folds.split(",") if f.strip())
+    except ValueError:
+        print(f"error: --train-folds: folds are numbers, as 0,1,2 (got {args.train_folds!r})", file=sys.stderr)
+        return 2
     if args.test_fold in folds:
         print(f"error: fold {args.test_fold} is both trained and tested on", file=sys.stderr)
         return 2
     try:
-        out = run(args.corpus, args.test_fold, folds, args.pair_with, args.train_limit, args.show)
-    except CorpusError as exc:
+        phases = tuple(p.strip() for p in args.phases.split(",")) if args.phases else None
+        out = run(args.corpus, args.test_fold, folds, args.pair_with, args.train_limit, args.show, phases)
+    except (CorpusError, OSError) as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 2
     show(out)
@@ -131,6 +136,8 @@ def main() -> int:
                         help="pair each training dialog with the goal the worker confirmed (reached: only when it "
                         "was their task), or with the task they were given")
     parser.add_argument("--train-limit", type=int, help="learn from this many training dialogs at most")
+    parser.add_argument("--phases", help="the test fold's folders to test on, e.g. test (default: all of them: the "
+                        "study's agent differed between them, the workers' first commands did not)")
     args = parser.parse_args()
     if args.corpus is not None:
         return corpus_mode(args)

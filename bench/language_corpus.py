@@ -155,11 +155,11 @@ def study_building(corpus: Path, folder: Path) -> Building:
 
 
 def run(corpus: Path, test_fold: int, train_folds: tuple[int, ...], pair_with: str = "confirmed",
-        train_limit: int | None = None, show: int = 5) -> dict:
+        train_limit: int | None = None, show: int = 5, phases: tuple[str, ...] | None = None) -> dict:
     with tempfile.TemporaryDirectory() as folder:
         building = study_building(corpus, Path(folder))
     training = read_corpus(corpus, folds=train_folds)
-    testing = read_corpus(corpus, folds=(test_fold,))
+    testing = read_corpus(corpus, folds=(test_fold,), phases=phases)  # fold 3: test, test_np, test_init
     tests = [d for d in testing.dialogs if d.first_command is not None]
     reached = [d for d in tests if d.reached_goal]
     matcher = KeywordMatcher(building)
@@ -171,7 +171,8 @@ def run(corpus: Path, test_fold: int, train_folds: tuple[int, ...], pair_with: s
     learned["seconds"] = round(time.perf_counter() - started, 1)
     wrong: dict[str, list] = {}
     after, after_reached = score(learner, matcher, tests, times, wrong), score(learner, matcher, reached, None)
-    out: dict = {"test_fold": test_fold, "train_folds": list(train_folds), "pair_with": pair_with}
+    out: dict = {"test_fold": test_fold, "train_folds": list(train_folds), "pair_with": pair_with,
+                 "phases": sorted({d.phase for d in tests})}
     for figure in FIGURES:
         out[figure] = _figure(before[figure], after[figure])
     out["reached_goal"] = {figure: _figure(before_reached[figure], after_reached[figure]) for figure in FIGURES}
