@@ -125,6 +125,20 @@ def save(path: Path, learned: Learned) -> None:
     save_json(path, learned.to_json())
 
 
+def pairs_of(conversation: list[Said], goal: Goal) -> list[Pair]:
+    """A conversation that ended in `goal` as pairs: each command with the goal, each answer with the
+    part of the goal it was asked for. (Many conversations' pairs go to one `Learner.train`, which
+    retrains the weights once: `learn` retrains after each.)"""
+    values = goal.slots()
+    pairs = []
+    for said in conversation:
+        if said.asked == "command":
+            pairs.append(Pair(said.text, goal=goal.as_dict()))
+        elif said.asked in values:
+            pairs.append(Pair(said.text, slot=said.asked, value=values[said.asked]))
+    return pairs
+
+
 class Learner:
     """Turns confirmed conversations into entries and weights, for one building."""
 
@@ -142,14 +156,7 @@ class Learner:
 
     def learn(self, conversation: list[Said], goal: Goal) -> list[Entry]:
         """Learn from one conversation that ended in `goal`, confirmed; the entries it added."""
-        values = goal.slots()
-        pairs = []
-        for said in conversation:
-            if said.asked == "command":
-                pairs.append(Pair(said.text, goal=goal.as_dict()))
-            elif said.asked in values:
-                pairs.append(Pair(said.text, slot=said.asked, value=values[said.asked]))
-        return self.train(pairs)
+        return self.train(pairs_of(conversation, goal))
 
     def train(self, pairs: list[Pair]) -> list[Entry]:
         """Induce entries from new pairs, then retrain the weights over every pair so far."""
