@@ -22,7 +22,7 @@ from bench.keywords import KeywordMatcher
 from dialog.language.agent import DialogAgent, Said
 from dialog.language.corpus import Dialog, Task, read_corpus
 from dialog.language.goal import Goal
-from dialog.language.learning import Learner
+from dialog.language.learning import Learner, Pair, pairs_of
 from world.building import Building
 
 FIGURES = {  # figure -> (the task's action, the task's slot)
@@ -78,6 +78,7 @@ def train(learner: Learner, dialogs: list[Dialog], pair_with: str, limit: int | 
     in one.)"""
     added: Counter = Counter()
     used, skipped = 0, Counter()
+    pairs: list[Pair] = []
     for dialog in dialogs:
         task = dialog.task if pair_with == "task" else dialog.done
         if task is None:
@@ -97,10 +98,11 @@ def train(learner: Learner, dialogs: list[Dialog], pair_with: str, limit: int | 
         if limit is not None and used >= limit:
             skipped["over --train-limit"] += 1
             continue
-        for entry in learner.learn(said, goal):
-            added[f"{entry.category}: {_kind(learner, entry.meaning)}"] += 1
+        pairs += pairs_of(said, goal)
         used += 1
-    return {"dialogs": used, "skipped": dict(skipped), "entries": dict(sorted(added.items())),
+    for entry in learner.train(pairs):  # one retraining over all of them, as learn() would after each
+        added[f"{entry.category}: {_kind(learner, entry.meaning)}"] += 1
+    return {"dialogs": used, "pairs": len(pairs), "skipped": dict(skipped), "entries": dict(sorted(added.items())),
             "weights": len(learner.learned.weights)}
 
 
