@@ -20,6 +20,7 @@ from dataclasses import dataclass, field
 from nltk.sem.logic import ConstantExpression, Expression, LambdaExpression
 
 from dialog.language.grounding import Goal, Grounder, NotGrounded, body_of, head_of
+from dialog.language.looks import Looks, ground_item
 from dialog.language.parser import Parser, Reading
 from dialog.language.words import ITEM, PERSON, PLACE, normalize
 from world.spoken import place_name
@@ -61,8 +62,9 @@ class Belief:
 class DialogAgent:
     """Holds one conversation toward one goal."""
 
-    def __init__(self, parser: Parser, grounder: Grounder, max_turns: int = MAX_TURNS):
+    def __init__(self, parser: Parser, grounder: Grounder, max_turns: int = MAX_TURNS, looks: Looks | None = None):
         self.parser, self.grounder, self.max_turns = parser, grounder, max_turns
+        self.looks = looks  # the items' looks, when the robot has sensed them (dialog.language.looks)
         self.belief = Belief()
         self.asked = "command"
         self.options: list[str] = []  # of a "which" question
@@ -122,7 +124,22 @@ class DialogAgent:
         if self._mass() <= before + 1e-9:  # no parse means anything here: what its parts say
             for fragment in reading.fragments:
                 self._add_meaning(fragment.meaning, confidence * FRAGMENT)
+        if self.asked in ("command", "item"):
+            self._add_looks(text, confidence)
         return self._mass() > before + 1e-9
+
+    def _add_looks(self, text: str, confidence: float) -> None:
+        """The item a description of its looks fits ("the yellow can"), when no item is named and the
+        building's items have looks: the best, or the close ones (then the agent asks which)."""
+        items = list(self.grounder.building.items)
+        if self.looks is None or self.belief.slots["item"] or not self.looks.applies(items):
+            return
+        answer = ground_item(self.looks, text, items)
+        if answer.item:
+            self.belief.slots["item"][answer.item] += confidence * answer.confidence
+        elif answer.words:
+            for name in answer.ask:
+                self.belief.slots["item"][name] += confidence / len(answer.ask)
 
     def _add_meaning(self, meaning: Expression, weight: float) -> None:
         if isinstance(meaning, LambdaExpression):  # a verb still seeking some of its words
@@ -165,6 +182,8 @@ class DialogAgent:
                 chosen |= set(self.grounder.refer(meaning).names) & set(self.options)
             except NotGrounded:
                 pass
+        if not chosen and slot == "item" and self.looks is not None and self.looks.applies(self.options):
+            chosen = {i for i in [ground_item(self.looks, text, self.options).item] if i}  # "the yellow one"
         for word in normalize(text).split():  # "the second one", "113"
             index = {"first": 0, "second": 1, "third": 2, "fourth": 3, "1": 0, "2": 1, "3": 2}.get(word)
             if index is not None and index < len(self.options) and not chosen:
