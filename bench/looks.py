@@ -8,9 +8,10 @@
 - `ispy`: the I Spy players' descriptions, fold by fold, with classifiers trained on the labels of
   the other folds' games, among the game's 4 objects and among all 32.
 
-Each row: how often the best match is the object meant (ties broken by the candidates' order), how
-often the grounder answers (does not ask) and is right / wrong, and the share of descriptions with
-no word a classifier knows. Chance is 1/32 and 1/4.
+Each row: the share of descriptions with no word a classifier knows (the grounder asks); how often
+the best match is the object meant (ties broken at random, the expected value; chance is 1/32 and
+1/4), over all and over those with a known word; of those, how often it answers right / wrong or
+asks, and when it asks, how often the object meant is among those it asks about, and how many.
 
     python bench/looks.py [--corpus DIR] [--labels annotations|dialogs|both] [--data DIR]
                           [--contexts vision|all] [--no-ispy] [--json FILE]
@@ -67,22 +68,34 @@ def study_commands(corpus: Path) -> list[tuple[str, str]]:
 
 
 class Tally:
+    """How one set of descriptions grounded."""
+
     def __init__(self):
-        self.n = self.best = self.right = self.wrong = self.blind = 0
+        self.n = self.blind = self.right = self.wrong = self.asked_with_it = self.asked = 0
+        self.best = self.ask_size = 0.0
 
     def add(self, looks: Looks, text: str, meant: str, candidates: list[str]) -> None:
         answer = ground_item(looks, text, candidates)
         self.n += 1
-        self.best += answer.ranked[0][0] == meant and bool(answer.words)
+        if not answer.words:
+            self.blind += 1
+            return
+        top = answer.ranked[0][1]
+        tied = [item for item, match in answer.ranked if match >= top - 1e-9]
+        self.best += (meant in tied) / len(tied)  # the best, ties broken at random: expected
         self.right += answer.item == meant
         self.wrong += answer.item not in (None, meant)
-        self.blind += not answer.words
+        if answer.item is None:
+            self.asked += 1
+            self.asked_with_it += meant in answer.ask
+            self.ask_size += len(answer.ask)
 
     def row(self) -> dict:
-        n = max(self.n, 1)
-        return {"n": self.n, "top1": self.best / n, "answered_right": self.right / n,
-                "answered_wrong": self.wrong / n, "no_known_word": self.blind / n,
-                "top1_with_known_words": self.best / max(self.n - self.blind, 1)}
+        n, known = max(self.n, 1), max(self.n - self.blind, 1)
+        return {"n": self.n, "no_known_word": self.blind / n, "top1": self.best / n, "top1_with_known_words":
+                self.best / known, "answered_right": self.right / known, "answered_wrong": self.wrong / known,
+                "asked": self.asked / known, "asked_with_it": self.asked_with_it / max(self.asked, 1),
+                "ask_size": self.ask_size / max(self.asked, 1)}
 
 
 def at_hand(meant: str, others: list[str], rng: random.Random) -> list[str]:
@@ -149,9 +162,10 @@ def main() -> int:
         for among in ("among32", "among4"):
             if name in out:
                 r = out[name][among]
-                print(f"{name:6} {among:8} n={r['n']:5}  top1 {r['top1']:.3f} (with known words "
-                      f"{r['top1_with_known_words']:.3f})  answered right {r['answered_right']:.3f} "
-                      f"wrong {r['answered_wrong']:.3f}  no known word {r['no_known_word']:.3f}")
+                print(f"{name:5} {among:7} n={r['n']:4} no known word {r['no_known_word']:.2f}  top1 {r['top1']:.3f}"
+                      f" (known words {r['top1_with_known_words']:.3f}): right {r['answered_right']:.2f} wrong "
+                      f"{r['answered_wrong']:.2f} asked {r['asked']:.2f} (it among them {r['asked_with_it']:.2f},"
+                      f" {r['ask_size']:.1f} asked about)")
     if "study" in out:
         s = out["study"]
         right = sum(1 for o, i in s["pairing"].items() if i == int(o.split("_")[1]) + 1)

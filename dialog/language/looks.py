@@ -27,7 +27,10 @@ from dialog.grounding.game import request_words
 from dialog.grounding.games import Labels
 from dialog.grounding.study import ANNOTATIONS, merged, pair_objects, study_annotations, study_labels
 
-CLOSE = 0.25  # matches within this of the best are too close to choose between: ask
+# matches within this of the best are too close to choose between: ask. On the study's fold 0-2
+# commands among 4 at hand (bench/looks.py) 0.05 answers 30% right and 4% wrong, asking the rest;
+# 0.25 answers 14% right, 2.5% wrong
+CLOSE = 0.05
 SHARPNESS = 2.0  # of the confidences: softmax of the matches times this
 
 
