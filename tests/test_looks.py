@@ -70,6 +70,15 @@ def test_the_best_match_stands_clear_with_a_confidence_and_ignored_words_reporte
 
 
 @pytest.mark.data("ispy")
+def test_what_the_object_has_counts_as_its_looks(dataset, games):
+    # 23 a plastic jar of beans with a red lid, 10 a red coffee jar with a black lid, 6 and 9 as above
+    jars = train_looks(dataset, labels_of(games), {"beans": 23, "coffee": 10, "spray": 6, "jar": 9},
+                       words=["red", "lid"])
+    answer = ground_item(jars, "the jar with a red lid")
+    assert answer.item == "beans" and answer.words == ["red", "lid"] and answer.ignored == ["jar"]
+
+
+@pytest.mark.data("ispy")
 def test_a_description_of_unknown_words_only_asks_among_all(looks):
     answer = ground_item(looks, "bring walter the thingamajig", ["spray", "jar", "block"])
     assert answer.item is None and answer.words == []
