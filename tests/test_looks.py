@@ -19,7 +19,7 @@ from dialog.grounding.games import labels_of, load_games
 from dialog.grounding.study import ISPY_FRAME, pair_objects, study_annotations, study_labels
 from dialog.language.agent import DialogAgent
 from dialog.language.learning import Learner
-from dialog.language.looks import ground_item, train_looks
+from dialog.language.looks import Looks, ground_item, train_looks
 from tests.conftest import data_set
 from world.building import Item
 from world.loader import load_building
@@ -111,6 +111,12 @@ def test_the_agent_fills_the_item_from_its_looks_only_in_a_building_whose_items_
     agent.start()
     assert agent.hear("bring the short thing to bob").text == "Which do you mean: jar or block?"
     assert agent.hear("the tall one").text == "You want me to bring block to bob?"
+    five = copy.deepcopy(default)  # five jars alike: too many to ask which, it asks again
+    five.items = {name: Item(name) for name in "abcde"}
+    learner = Learner(five)
+    agent = DialogAgent(learner.parser, learner.grounder, looks=Looks(looks.classifiers, dict.fromkeys("abcde", 9)))
+    agent.start()
+    assert agent.hear("bring the short thing to bob").text == "What should I bring to bob?"
     plain = Learner(default)  # coffee and tea have no looks: the names alone, as before
     agent = DialogAgent(plain.parser, plain.grounder, looks=looks)
     agent.start()

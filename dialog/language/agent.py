@@ -30,6 +30,7 @@ YES = {"yes", "yeah", "yep", "sure", "correct", "right", "ok", "okay", "y", "aff
 NO = {"no", "nope", "wrong", "n", "incorrect", "not really"}
 FRAGMENT = 0.6  # belief a fragment adds, against a whole parse's 1
 SLOTS = {"walk": ("location",), "bring": ("item", "recipient"), "search": ("person",)}
+WHICH_AT_MOST = 4  # items a description of looks may leave open for "which do you mean" (more: ask again)
 QUESTIONS = {"location": "Where should I go?", "item": "What should I bring?", "person": "Who should I look for?"}
 
 
@@ -130,14 +131,14 @@ class DialogAgent:
 
     def _add_looks(self, text: str, confidence: float) -> None:
         """The item a description of its looks fits ("the yellow can"), when no item is named and the
-        building's items have looks: the best, or the close ones (then the agent asks which)."""
+        building's items have looks: the best, or the few close ones (then the agent asks which)."""
         items = list(self.grounder.building.items)
         if self.looks is None or self.belief.slots["item"] or not self.looks.applies(items):
             return
         answer = ground_item(self.looks, text, items)
         if answer.item:
             self.belief.slots["item"][answer.item] += confidence * answer.confidence
-        elif answer.words:
+        elif answer.words and len(answer.ask) <= WHICH_AT_MOST:
             for name in answer.ask:
                 self.belief.slots["item"][name] += confidence / len(answer.ask)
 
