@@ -3,8 +3,9 @@
 - `study`: the dialog study's first commands that ask to bring or move an object (folds 0-2 of
   both experiments; fold 3, the test set, is never read), each grounded among all 32 study
   objects and among 4 at hand (the object meant and 3 others drawn with a fixed seed). The
-  classifiers learn from the study's annotations of the objects (not from these commands), over
-  the I Spy features of the object each one is (the pairing is computed and printed first).
+  classifiers learn from the study's labels (`--labels`: its annotation of 81 words for every
+  object, the labels its agent had from dialogs before fold 0, or both; never these commands),
+  over the I Spy features of the object each one is (the pairing is computed and printed first).
 - `ispy`: the I Spy players' descriptions, fold by fold, with classifiers trained on the labels of
   the other folds' games, among the game's 4 objects and among all 32.
 
@@ -31,18 +32,14 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 from dialog.grounding.dataset import CONTEXTS, VISION, DatasetError, load_dataset  # noqa: E402
 from dialog.grounding.games import labels_of, load_games  # noqa: E402
-from dialog.grounding.study import ANNOTATIONS, merged, pair_objects, study_annotations, study_labels  # noqa: E402
+from dialog.grounding.study import ANNOTATIONS, DIALOG_LABELS, merged, pair_objects, study_annotations, study_labels  # noqa: E402
 from dialog.language.looks import Looks, ground_item, train_looks  # noqa: E402
 from world.datasets import DataSetError, locate  # noqa: E402
 
 EXPERIMENTS = ("mturk_experiment", "mturk_v2_experiments")
 FOLDS = (0, 1, 2)  # fold 3 is the test set
 RAW = re.compile(r"get_from_user \(raw\): '(.*)'")
-# what the study's agent had gathered from dialogs before fold 0 (nearby objects only, never the 8
-# objects its tasks asked for)
-DIALOGS = tuple(Path(e) / "fold0" / part / "perception_source"
-                for e, part in (("mturk_experiment", ""), ("mturk_v2_experiments", "train")))
-SOURCES = {"annotations": (ANNOTATIONS,), "dialogs": DIALOGS, "both": (ANNOTATIONS, *DIALOGS)}
+SOURCES = {"annotations": (ANNOTATIONS,), "dialogs": DIALOG_LABELS, "both": (ANNOTATIONS, *DIALOG_LABELS)}
 
 
 def study_commands(corpus: Path) -> list[tuple[str, str]]:
@@ -141,7 +138,7 @@ def main() -> int:
     parser.add_argument("--corpus", type=Path, help="the dialog study's corpus (grounded_dialog_agent)")
     parser.add_argument("--data", help="the I Spy data set's folder")
     parser.add_argument("--contexts", choices=("vision", "all"), default="vision")
-    parser.add_argument("--labels", choices=sorted(SOURCES), default="annotations",
+    parser.add_argument("--labels", choices=sorted(SOURCES), default="both",
                         help="the study's labels to learn from: its annotation of all 32 objects, or "
                              "those its agent gathered in dialogs before fold 0, or both")
     parser.add_argument("--no-ispy", action="store_true", help="only the study's commands")

@@ -16,10 +16,10 @@ import pytest
 
 from dialog.grounding.dataset import DatasetError, load_dataset
 from dialog.grounding.games import labels_of, load_games
-from dialog.grounding.study import ISPY_FRAME, pair_objects, study_annotations, study_labels
+from dialog.grounding.study import ANNOTATIONS, ISPY_FRAME, pair_objects, study_annotations, study_labels
 from dialog.language.agent import DialogAgent
 from dialog.language.learning import Learner
-from dialog.language.looks import Looks, ground_item, train_looks
+from dialog.language.looks import Looks, ground_item, study_looks, train_looks
 from tests.conftest import data_set
 from world.building import Item
 from world.loader import load_building
@@ -155,7 +155,8 @@ def _write_corpus(root, shuffled: list[int], annotations: dict[str, dict[int, bo
 def test_the_study_objects_are_paired_with_the_ispy_objects_from_their_photos(tmp_path, games):
     shuffled = list(range(1, 33))
     random.Random(7).shuffle(shuffled)
-    _write_corpus(tmp_path, shuffled, {"yellow": {6: True, 20: True}})  # one word: the photos decide
+    yellow = {i: True for i in (5, 6, 12, 20, 24)}  # pineapple cup, cooking spray, can, wipes, ketchup
+    _write_corpus(tmp_path, shuffled, {"yellow": yellow})  # one word: the photos decide
     pairing = pair_objects(tmp_path, ISPY)
     assert pairing.objects == {f"oidx_{n}": ispy_id for n, ispy_id in enumerate(shuffled)}
     assert min(pairing.margin.values()) > 0
@@ -163,6 +164,9 @@ def test_the_study_objects_are_paired_with_the_ispy_objects_from_their_photos(tm
     assert annotations["yellow"][f"oidx_{shuffled.index(6)}"] == [True]
     labels = study_labels(annotations, pairing)
     assert labels["yellow"][6] == [True] and labels["yellow"][9] == [False] and len(labels["yellow"]) == 32
+    looks = study_looks(tmp_path, ISPY, sources=(ANNOTATIONS,))
+    spray, jar = f"oidx_{shuffled.index(6)}", f"oidx_{shuffled.index(9)}"
+    assert looks.objects[spray] == 6 and ground_item(looks, "the yellow one", [jar, spray]).item == spray
 
 
 def test_a_pickle_that_would_run_code_is_refused_and_named(tmp_path):

@@ -33,6 +33,10 @@ from dialog.grounding.games import Labels, labels_of, load_games
 
 PHOTOS = Path("www/images/objects")
 ANNOTATIONS = Path("ispy_setting/perception_resources/aaai18_preds_labels")
+# what the study's agent had gathered from its dialogs before fold 0, in each experiment (20-odd
+# words of the objects people were shown nearby, never of the 8 objects its tasks asked for)
+DIALOG_LABELS = (Path("mturk_experiment/fold0/perception_source"),
+                 Path("mturk_v2_experiments/fold0/train/perception_source"))
 OBJECTS = 32
 TABLE = 235.0  # the table's colour once white balanced
 FAR_FROM_TABLE = 60.0  # colour distance of an object's pixels

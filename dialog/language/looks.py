@@ -25,7 +25,7 @@ from dialog.grounding.classifiers import WordClassifiers
 from dialog.grounding.dataset import VISION, Context, Dataset, load_dataset
 from dialog.grounding.game import request_words
 from dialog.grounding.games import Labels
-from dialog.grounding.study import ANNOTATIONS, merged, pair_objects, study_annotations, study_labels
+from dialog.grounding.study import ANNOTATIONS, DIALOG_LABELS, merged, pair_objects, study_annotations, study_labels
 
 # matches within this of the best are too close to choose between: ask. On the study's fold 0-2
 # commands among 4 at hand (bench/looks.py) 0.05 answers 30% right and 4% wrong, asking the rest;
@@ -100,11 +100,12 @@ def train_looks(dataset: Dataset, labels: Labels, objects: dict[str, int],
     return Looks(classifiers, dict(objects))
 
 
-def study_looks(corpus: Path, ispy: Path, sources: tuple[Path, ...] = (ANNOTATIONS,),
+def study_looks(corpus: Path, ispy: Path, sources: tuple[Path, ...] = (ANNOTATIONS, *DIALOG_LABELS),
                 contexts: list[Context] | None = None) -> Looks:
     """Looks of the dialog study's objects (items `oidx_N`): the I Spy features of the object each
     one is (dialog.grounding.study), and classifiers trained on the study's labels in `sources`
-    (folders under the corpus: by default its annotation of 81 words for all 32 objects)."""
+    (folders under the corpus: by default its annotation of 81 words for all 32 objects and the
+    labels its agent had from dialogs before fold 0)."""
     pairing = pair_objects(corpus, ispy)
     annotations = merged(*(study_annotations(corpus, source) for source in sources))
     return train_looks(load_dataset(ispy), study_labels(annotations, pairing), pairing.objects, contexts)
