@@ -31,7 +31,9 @@ from dialog.grounding.study import ANNOTATIONS, DIALOG_LABELS, merged, pair_obje
 # commands among 4 at hand (bench/looks.py) 0.05 answers 30% right and 4% wrong, asking the rest;
 # 0.25 answers 14% right, 2.5% wrong
 CLOSE = 0.05
-SHARPNESS = 2.0  # of the confidences: softmax of the matches times this
+# of the confidences: softmax of the matches times this; 4 makes the study's fold 0-2 commands most
+# likely (among 4 at hand; log-likelihood per command -1.13, against -1.17 at 2 and -1.25 at 12)
+SHARPNESS = 4.0
 
 
 @dataclass
