@@ -10,7 +10,6 @@ The system's answer for a command is what the dialog agent believes after hearin
 
 from __future__ import annotations
 
-import dataclasses
 import statistics
 import sys
 import tempfile
@@ -19,10 +18,11 @@ from collections import Counter
 from pathlib import Path
 
 from bench.keywords import KeywordMatcher
-from dialog.language.agent import DialogAgent, Said
+from dialog.language.agent import Said
 from dialog.language.corpus import Dialog, Task, read_corpus
 from dialog.language.goal import Goal
 from dialog.language.learning import Learner, Pair, pairs_of
+from dialog.language.understanding import understand as understood_as
 from world.building import Building
 
 FIGURES = {  # figure -> (the task's action, the task's slot)
@@ -30,24 +30,18 @@ FIGURES = {  # figure -> (the task's action, the task's slot)
     "move_item": ("move", "item"), "move_source": ("move", "source"), "move_goal": ("move", "location")}
 # The agent's belief slots that hold each part of a task, first found first (a move's goal: "goal" once the
 # agent has the move task, else "location").
-BELIEF = {("walk", "location"): ("location",), ("bring", "person"): ("recipient", "person"),
-          ("bring", "item"): ("item",), ("move", "item"): ("item",), ("move", "source"): ("source",),
-          ("move", "location"): ("goal", "location")}
+BELIEF = {("walk", "location"): ("location",), ("bring", "person"): ("person",), ("bring", "item"): ("item",),
+          ("move", "item"): ("item",), ("move", "source"): ("source",), ("move", "location"): ("goal",)}
 ANSWERS = ("command", "location", "item", "recipient", "source")  # the turns a learner can pair with a goal
 
 
 def understand(learner: Learner, text: str) -> tuple[dict[str, str | None], float]:
-    """What the system takes `text` (a first command) to say: the agent's best value for each belief
-    slot after hearing it, and the milliseconds it took. The one call to the agent: switch it here."""
-    agent = DialogAgent(learner.parser, learner.grounder)
+    """What the system takes `text` (a first command) to say: the best value of each belief slot, as
+    `bwi understand --json -` gives it (dialog.language.understanding), and the milliseconds it took."""
     start = time.perf_counter()
-    agent.hear(text)
+    understood = understood_as(learner, text)
     ms = (time.perf_counter() - start) * 1000
-    best = {}
-    for slot, counts in agent.belief.slots.items():
-        ranked = counts.most_common(1)
-        best[slot] = ranked[0][0] if ranked else None
-    return best, ms
+    return {slot: entry["value"] for slot, entry in understood.belief.items()}, ms
 
 
 def answer(best: dict[str, str | None], action: str, slot: str) -> str | None:
@@ -57,12 +51,10 @@ def answer(best: dict[str, str | None], action: str, slot: str) -> str | None:
     return None
 
 
-def goal_of(task: Task) -> Goal | None:
-    """A task as the planner's goal; None for a move while Goal cannot say where from."""
+def goal_of(task: Task) -> Goal:
+    """A task as the planner's goal."""
     if task.action == "move":
-        if "source" not in {f.name for f in dataclasses.fields(Goal)}:
-            return None
-        return Goal("move", location=task.location, item=task.item, source=task.source)  # type: ignore[call-arg]
+        return Goal("move", location=task.location, item=task.item, source=task.source)
     return Goal(task.action, location=task.location, item=task.item, person=task.person)
 
 
