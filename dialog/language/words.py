@@ -2,10 +2,10 @@
 and the table from the parser's constants back to the building's names.
 
 A room is named by its own names ("robotics lab", "3414") and by its kind ("the lab"); a person by
-name, full name, nicknames and title; an item by its name and aliases; a thing (the printer) by its
-name without the floor's `oN_` prefix. Possessives ("alice's office") come from the grammar, over
-the `owns` facts of world.building's offices. Multi-word names are one token, joined by `_`
-(`tokens` joins them in what people type).
+every way people write their name and by their title (dialog/language/names.py); an item by its
+name and aliases; a thing (the printer) by its name without the floor's `oN_` prefix. Possessives
+("alice's office") come from the grammar, over the `owns` facts of world.building's offices.
+Multi-word names are one token, joined by `_` (`tokens` joins them in what people type).
 """
 
 from __future__ import annotations
@@ -14,6 +14,7 @@ import re
 import unicodedata
 from dataclasses import dataclass
 
+from dialog.language.names import name_phrases, titles_of
 from world.building import KINDS, Building
 from world.spoken import thing_words
 
@@ -66,7 +67,11 @@ def phrase(words: str) -> str:
 
 def tokens(text: str, multiword: set[str], longest: int = 4) -> list[str]:
     """The text's tokens, joining the lexicon's multi-word phrases (longest match first)."""
-    words = normalize(text).split()
+    return join(normalize(text).split(), multiword, longest)
+
+
+def join(words: list[str], multiword: set[str], longest: int = 4) -> list[str]:
+    """The words with the lexicon's multi-word phrases among them joined (longest match first)."""
     out: list[str] = []
     i = 0
     while i < len(words):
@@ -93,11 +98,9 @@ def building_words(building: Building) -> tuple[list[Entry], Symbols]:
 
     for person in building.people.values():
         c = symbols.add(person.name, PERSON, "p")
-        for word in [person.name, person.full_name, *person.nicknames]:
-            if word:
-                name(word, c)
-        if person.title:
-            title = re.sub(r"^(the|a|an)\s+", "", person.title.strip(), flags=re.I)
+        for word in name_phrases(person):
+            name(word, c)
+        for title in titles_of(person):
             entries.append(Entry(phrase(title), "N", rf"\x.titled(x,{c})", "building"))
     for item in building.items.values():
         c = symbols.add(item.name, ITEM, "i")
