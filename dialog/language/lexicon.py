@@ -3,7 +3,8 @@
 The grammar (grammar.ccg) says how commands are put together; `building_words` adds the names of
 the building's rooms, people, items and things; learning adds what conversations taught. Learned
 entries that name something the building does not have are left out (a lexicon learned in one
-building may be used in another).
+building may be used in another). Its speller (dialog/language/spelling.py) mends typed words into
+these words and no others.
 """
 
 from __future__ import annotations
@@ -14,7 +15,8 @@ from pathlib import Path
 
 from nltk.ccg import lexicon as ccg_lexicon
 
-from dialog.language.words import Entry, Symbols, building_words
+from dialog.language.spelling import Speller
+from dialog.language.words import PERSON, Entry, Symbols, building_words
 from world.building import Building
 
 GRAMMAR = Path(__file__).with_name("grammar.ccg")
@@ -59,6 +61,13 @@ class Lexicon:
     @cached_property
     def multiword(self) -> set[str]:
         return {w for w in self.words if "_" in w}
+
+    @cached_property
+    def speller(self) -> Speller:
+        """Mends typed words into this lexicon's words: each word of its phrases ("conference" of
+        conference_room) is a word people may misspell; people's names take a possessive "s"."""
+        people = {e.word for e in self.entries if e.category == "NP" and self.symbols.kind.get(e.meaning) == PERSON}
+        return Speller({part for w in self.words for part in w.split("_")}, {w for w in people if "_" not in w})
 
     def knows(self, word: str) -> bool:
         return word in self.words

@@ -2,14 +2,16 @@
 meanings (nltk.sem.logic), ranked by a weighted model over the lexical entries and rules each
 derivation uses.
 
-Words the lexicon does not know are skipped, at a cost. When no derivation spans every known word,
-the parser tries again without one of them (a stray "a"), and in any case it keeps the fragments
-(the largest constituents it did find: "to alice", "the kitchen") for the dialog agent to use when
-no parse means anything in the building.
+Mistyped words are mended into the lexicon's words first (dialog/language/spelling.py), each way
+a reading scored with its confidence. Words the lexicon still does not know are skipped, at a cost.
+When no derivation spans every known word, the parser tries again without one of them (a stray
+"a"), and in any case it keeps the fragments (the largest constituents it did find: "to alice",
+"the kitchen") for the dialog agent to use when no parse means anything in the building.
 """
 
 from __future__ import annotations
 
+import math
 import time
 from collections import Counter
 from dataclasses import dataclass, field
@@ -19,12 +21,15 @@ from nltk.sem.logic import Expression
 from nltk.tree import Tree
 
 from dialog.language.lexicon import Lexicon
-from dialog.language.words import tokens as split_tokens
+from dialog.language.spelling import Correction
+from dialog.language.words import join, normalize
 
 MAX_TOKENS = 24  # known words parsed at most (longer text: the first ones)
 N_BEST = 10
-SKIP, DROP = "skipped word", "dropped word"
-DEFAULT_WEIGHTS = {SKIP: -1.0, DROP: -2.0}
+SPELLINGS = 4  # ways to mend a text's mistyped words, parsed at most
+SKIP, DROP, MENDED = "skipped word", "dropped word", "mended words"
+# MENDED counts -log(confidence) of the mended words: at weight -1 the score adds log(confidence)
+DEFAULT_WEIGHTS = {SKIP: -1.0, DROP: -2.0, MENDED: -1.0}
 
 
 @dataclass
@@ -35,6 +40,12 @@ class Parse:
     category: str
     score: float
     features: Counter = field(default_factory=Counter)
+    mended: tuple[Correction, ...] = ()  # the typed words read otherwise for this parse
+
+    @property
+    def confidence(self) -> float:
+        """How sure the mended words are (1: none mended)."""
+        return _confidence(self.mended)
 
     def __str__(self) -> str:
         return str(self.meaning)
@@ -58,6 +69,26 @@ class Reading:
     parses: list[Parse]
     fragments: list[Fragment]
     milliseconds: float
+    mended: list[Correction] = field(default_factory=list)  # of the best parse (else of the likeliest spelling)
+
+    @property
+    def confidence(self) -> float:
+        """How sure the mended words of the best parse are (1: none mended): for the belief, as a
+        recognizer's score is."""
+        return _confidence(tuple(self.mended))
+
+
+@dataclass
+class _Try:
+    """One spelling of the text, parsed."""
+
+    words: list[str]
+    known: list[str]
+    unknown: list[str]
+    mended: tuple[Correction, ...]
+    base: Counter
+    parses: list[Parse]
+    chart: CCGChart | None
 
 
 class Parser:
@@ -68,25 +99,51 @@ class Parser:
         self.weights = {**DEFAULT_WEIGHTS, **(weights or {})}
 
     def read(self, text: str, roots: tuple[str, ...] = ("S",), drop: bool = True) -> Reading:
-        """Parse `text` as one of `roots`; with `drop`, try without each known word if nothing parses."""
+        """Parse `text` as one of `roots`; with `drop`, try without each known word if nothing parses.
+        Mistyped words are mended first (each way to mend them a reading, its confidence in the score)."""
         start = time.perf_counter()
-        words = split_tokens(text, self.lexicon.multiword)
+        tried = [self._try(words, mended, roots) for words, mended in self.spellings(text)]
+        parses = [p for t in tried for p in t.parses]
+        if drop and not parses and 1 < len(tried[0].known) <= 12:
+            first = tried[0]
+            for i in range(len(first.known)):
+                fewer = first.known[:i] + first.known[i + 1:]
+                parses += self._parse(fewer, roots, first.base + Counter({DROP: 1}), first.mended)[0]
+        parses = _best(parses)
+        used = next((t for t in tried if parses and t.mended == parses[0].mended), tried[0])
+        fragments = _fragments(used.chart, used.known)  # for when no parse means anything here
+        return Reading(used.words, used.unknown, parses, fragments, (time.perf_counter() - start) * 1e3,
+                       list(used.mended))
+
+    def spellings(self, text: str) -> list[tuple[list[str], tuple[Correction, ...]]]:
+        """The text's tokens, each mistyped word mended: the SPELLINGS likeliest ways, likeliest first
+        (the text as typed when it has no word to mend)."""
+        speller = self.lexicon.speller
+        beam: list[tuple[list[str], tuple[Correction, ...]]] = [([], ())]
+        for word in normalize(text).split():
+            ways = speller.mend(word)
+            if not ways:
+                beam = [(words + [word], mended) for words, mended in beam]
+                continue
+            beam = [(words + list(way.words), mended + (way,)) for words, mended in beam for way in ways]
+            beam.sort(key=lambda b: -_confidence(b[1]))
+            del beam[SPELLINGS:]
+        return [(join(words, self.lexicon.multiword), mended) for words, mended in beam]
+
+    def _try(self, words: list[str], mended: tuple[Correction, ...], roots: tuple[str, ...]) -> _Try:
         known = [w for w in words if self.lexicon.knows(w)][:MAX_TOKENS]
         unknown = [w for w in words if not self.lexicon.knows(w)]
         base = Counter({SKIP: len(unknown)}) if unknown else Counter()
-        parses, chart = self._parse(known, roots, base)
-        if drop and not parses and 1 < len(known) <= 12:
-            for i in range(len(known)):
-                fewer, _ = self._parse(known[:i] + known[i + 1:], roots, base + Counter({DROP: 1}))
-                parses += fewer
-        parses = _best(parses)
-        fragments = _fragments(chart, known)  # for when no parse means anything here
-        return Reading(words, unknown, parses, fragments, (time.perf_counter() - start) * 1e3)
+        if mended:
+            base[MENDED] = -math.log(_confidence(mended))
+        parses, chart = self._parse(known, roots, base, mended)
+        return _Try(words, known, unknown, mended, base, parses, chart)
 
     def score(self, features: Counter) -> float:
         return sum(self.weights.get(name, 0.0) * count for name, count in features.items())
 
-    def _parse(self, words: list[str], roots: tuple[str, ...], base: Counter) -> tuple[list[Parse], CCGChart | None]:
+    def _parse(self, words: list[str], roots: tuple[str, ...], base: Counter,
+               mended: tuple[Correction, ...] = ()) -> tuple[list[Parse], CCGChart | None]:
         if not words:
             return [], None
         chart = _chart(self.lexicon, words)
@@ -98,7 +155,7 @@ class Parser:
             for tree in chart.trees(edge, complete=True):
                 features = base + _features(tree)
                 meaning = tree.label()[0].semantics()
-                parses.append(Parse(meaning.simplify(), category, self.score(features), features))
+                parses.append(Parse(meaning.simplify(), category, self.score(features), features, mended))
         return parses, chart
 
 
@@ -139,6 +196,10 @@ def _best(parses: list[Parse]) -> list[Parse]:
     for parse in sorted(parses, key=lambda p: -p.score):
         seen.setdefault(str(parse.meaning), parse)
     return list(seen.values())[:N_BEST]
+
+
+def _confidence(mended: tuple[Correction, ...]) -> float:
+    return math.prod(c.confidence for c in mended)
 
 
 def _fragments(chart: CCGChart | None, words: list[str]) -> list[Fragment]:
