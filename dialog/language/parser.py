@@ -159,13 +159,22 @@ class Parser:
         return parses, chart
 
 
+class _Leaf(CCGLeafEdge):
+    """A word's edge for one of its entries: nltk's keeps one entry of each category, so a name
+    two people share ("doctor", "bob") would name one of them only."""
+
+    def __init__(self, pos: int, token, leaf: str):
+        super().__init__(pos, token, leaf)
+        self._comparison_key = (pos, token.categ(), leaf, str(token.semantics()))
+
+
 def _chart(lexicon: Lexicon, words: list[str]) -> CCGChart:
     """CKY over the words with forward and backward application (nltk.ccg's rules)."""
     chart = CCGChart(list(words))
     lex = lexicon.ccg
     for index in range(chart.num_leaves()):
         for token in lex.categories(chart.leaf(index)):
-            chart.insert(CCGLeafEdge(index, token, chart.leaf(index)), ())
+            chart.insert(_Leaf(index, token, chart.leaf(index)), ())
     for span in range(2, chart.num_leaves() + 1):
         for start in range(chart.num_leaves() - span + 1):
             for mid in range(start + 1, start + span):

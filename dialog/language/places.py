@@ -15,6 +15,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
+from dialog.language.names import titles_of
 from dialog.language.words import Symbols, building_words, phrase, thing_kind
 from world.building import ROOM_KINDS, Building
 from world.facts import floor_order
@@ -69,7 +70,7 @@ def _facts(building: Building) -> tuple[str, Symbols]:
         facts.append(f"person({p}).")
         if person.office in c:
             facts.append(f"owns({p},{c[person.office]}).")
-        if person.title:
+        if titles_of(person):  # "Walter Ward, Supervisor" has one, as "Dr. Smalt" has
             facts.append(f"titled({p},{p}).")
     for item in building.items.values():
         facts.append(f"item({c[item.name]}).")
