@@ -155,7 +155,7 @@ def test_a_command_that_leaves_a_part_out_teaches_only_what_it_says(default):
     added = learner.learn([Said("um bring hoagie to rbt brn", "command")], sandwich)  # too short to mend
     assert {(e.word, e.meaning) for e in added} == {("hoagie", "i_sandwich"), ("rbt_brn", "p_bob")}
     added = learner.learn([Said("bring hoagie to robert bron", "command")], sandwich)
-    assert added == []  # "bron" is mended into brown: nothing to learn
+    assert added == []  # "robert" alone names him (dialog/language/names.py): nothing to learn
 
 
 def test_the_learned_lexicon_is_saved_versioned_and_a_corrupt_one_is_named(default, tmp_path):

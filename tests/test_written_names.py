@@ -4,6 +4,8 @@ Brown, Dr. Sybil Smalt, Walter Ward, Supervisor), every order and form of a name
 titles after a name, misspellings mended with a confidence, words run together, and words that
 must not be mended (far from every word of the building, or too short)."""
 
+import math
+
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
@@ -14,7 +16,7 @@ from dialog.language.grounding import Goal, Grounder
 from dialog.language.lexicon import Lexicon
 from dialog.language.names import read_name
 from dialog.language.parser import Parser
-from dialog.language.spelling import MISSPELT, max_edits
+from dialog.language.spelling import ENGLISH_DOUBT, MISSPELT, max_edits
 from world.building import Person
 from world.loader import load_building
 
@@ -139,14 +141,32 @@ def test_misspelt_and_reordered_names_and_words_are_mended(goals, said, goal):
 
 
 def test_a_mended_word_has_a_confidence_and_costs_the_parse_its_logarithm(parser):
-    right, slip = parser.read("bring coffee to nagel"), parser.read("bring coffee to nagle")
+    right, slip = parser.read("bring coffee to dr sybil smalt"), parser.read("bring coffee to dr sybil smlat")
     assert right.confidence == 1.0 and right.mended == []
     (mended,) = slip.mended
-    assert (mended.typed, mended.words, mended.how) == ("nagle", ("nagel",), MISSPELT)
+    assert (mended.typed, mended.words, mended.how, mended.english) == ("smlat", ("smalt",), MISSPELT, False)
     assert mended.confidence == pytest.approx(0.8)  # one swap in five letters
     assert slip.confidence == pytest.approx(0.8) and slip.parses[0].confidence == pytest.approx(0.8)
-    assert slip.parses[0].score == pytest.approx(right.parses[0].score + __import__("math").log(0.8))
-    assert slip.unknown == [] and slip.tokens == ["bring", "coffee", "to", "nagel"]
+    assert slip.parses[0].score == pytest.approx(right.parses[0].score + math.log(0.8))
+    assert slip.unknown == [] and slip.tokens == ["bring", "coffee", "to", "dr_sybil_smalt"]
+
+
+def test_a_word_of_english_is_mended_only_where_as_typed_it_says_nothing(parser, goals):
+    (nagle,) = parser.read("bring coffee to nagle").mended  # Nagle is an English surname too
+    assert nagle.english and nagle.words == ("nagel",) and nagle.confidence == pytest.approx(0.8 * ENGLISH_DOUBT)
+    small = parser.read("go to the small office")
+    assert small.unknown == ["small"] and small.mended == []  # not Dr. Smalt's office
+    assert {g.location for g in goals("go to the small office")} == {"o1", "o2", "o3", "o4", "o5", "o6", "o7", "o8"}
+    assert all("p_s" not in str(p.meaning) for p in small.parses)  # Dr. Smalt's office is not even a reading
+    assert all("p_s" not in str(f.meaning) for f in parser.read("pick up the small bottle for bob").fragments)
+    assert goals("go forward to the kitchen") == [Goal("walk", location="kitchen")]  # not "for ward"
+
+
+def test_a_family_name_after_its_given_name_is_mended_further(goals, parser):
+    for said in ("go to Dr. Nancy Negal's office", "go to dr nancy nag office", "go to Dr Nancy Bagels office"):
+        assert goals(said) == [Goal("walk", location="o2")], said
+    assert goals("go to dr nancy office") == [Goal("walk", location="o2")]
+    assert parser.read("bring coffee to sybil nag").unknown == ["nag"]  # Nagel is no family name of Sybil's
 
 
 def test_a_slip_as_near_two_names_is_two_readings_and_the_agent_asks_which(building, parser, goals):
@@ -178,14 +198,13 @@ def test_words_outside_the_building_stay_unknown(parser, goals):
 
 
 @pytest.mark.parametrize("said, unknown", [
-    ("to", []), ("bring coffee to tim", ["tim"]), ("bring coffee to tomm", []), ("bring coffee to bbo", ["bbo"]),
-    ("talk to bob", ["talk"]), ("go to teh kitchen", ["teh"]),
+    ("to", []), ("bring coffee to tim", ["tim"]), ("bring coffee to tomm", ["tomm"]), ("bring coffee to bbo", ["bbo"]),
+    ("talk to bob", ["talk"]), ("go to teh kitchen", ["teh"]), ("go then to bob", ["then"]),
 ])
 def test_short_words_are_not_over_mended(parser, said, unknown):
     reading = parser.read(said)
     assert reading.unknown == unknown
-    assert all(c.words != ("tom",) for c in reading.mended) or said.endswith("tomm")  # "to" is never tom
-    assert all(len(c.typed) > 3 for c in reading.mended)
+    assert reading.mended == []  # "to" is never tom, "then" never the
 
 
 @settings(max_examples=150, deadline=None)
@@ -197,5 +216,5 @@ def test_a_word_is_mended_only_into_a_word_of_the_building_within_the_edits_its_
         assert all(speller.knows(w) for w in way.words)
         if way.how == MISSPELT:
             (into,) = way.words
-            assert 0 < OSA.distance(word, into) <= max_edits(len(word)) and len(word) >= 4
+            assert 0 < OSA.distance(word, into) <= max_edits(len(word)) and len(word) >= 5
             assert 0 < way.confidence < 1

@@ -15,6 +15,7 @@ from pathlib import Path
 
 from nltk.ccg import lexicon as ccg_lexicon
 
+from dialog.language.names import family_after
 from dialog.language.spelling import Speller
 from dialog.language.words import PERSON, Entry, Symbols, building_words
 from world.building import Building
@@ -44,6 +45,7 @@ class Lexicon:
     """Every entry the parser may use in one building."""
 
     def __init__(self, building: Building, learned: list[Entry] | None = None):
+        self.building = building
         self.primitives, grammar = grammar_entries()
         words, self.symbols = building_words(building)
         kept = [e for e in (learned or []) if _names_only(e.meaning, self.symbols)]
@@ -67,7 +69,13 @@ class Lexicon:
         """Mends typed words into this lexicon's words: each word of its phrases ("conference" of
         conference_room) is a word people may misspell; people's names take a possessive "s"."""
         people = {e.word for e in self.entries if e.category == "NP" and self.symbols.kind.get(e.meaning) == PERSON}
-        return Speller({part for w in self.words for part in w.split("_")}, {w for w in people if "_" not in w})
+        families: dict[str, set[str]] = {}
+        for person in self.building.people.values():
+            before, family = family_after(person)
+            for word in before:
+                families.setdefault(word, set()).add(family)
+        return Speller({part for w in self.words for part in w.split("_")}, {w for w in people if "_" not in w},
+                       families)
 
     def knows(self, word: str) -> bool:
         return word in self.words

@@ -83,9 +83,19 @@ def name_phrases(person: Person) -> list[str]:
             phrases += [f"{said} {name.family}", f"{said} {name.given} {name.family}"]
         phrases += [f"{t} {rest}" for t in titles for rest in [name.family, *full]]  # "Supervisor Ward"
         phrases += [f"{rest} {t}" for t in titles for rest in full]  # "Walter Ward, Supervisor"
-    elif name.honorific and name.given:
+    if name.honorific and name.given:  # "Dr. Nancy"
         phrases += [f"{h} {name.given}" for h in HONORIFICS[name.honorific]]
     return list(dict.fromkeys(p for p in phrases if p))
+
+
+def family_after(person: Person) -> tuple[set[str], str]:
+    """The words a family name follows (given name, nicknames, honorific) and the family name:
+    after "Dr. Nancy", "Negal" is likelier Nagel than a word of its own."""
+    name = read_name(person)
+    if not name.family:
+        return set(), ""
+    before = {name.given, *(_join(n) for n in name.nicknames), *HONORIFICS.get(name.honorific, ())}
+    return {w for w in before if w and " " not in w}, name.family
 
 
 def titles_of(person: Person) -> list[str]:

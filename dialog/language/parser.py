@@ -100,35 +100,56 @@ class Parser:
 
     def read(self, text: str, roots: tuple[str, ...] = ("S",), drop: bool = True) -> Reading:
         """Parse `text` as one of `roots`; with `drop`, try without each known word if nothing parses.
-        Mistyped words are mended first (each way to mend them a reading, its confidence in the score)."""
+        Mistyped words are mended first, each way to mend them a reading with its confidence in the
+        score; a word of English is mended only if no reading without that parses."""
         start = time.perf_counter()
-        tried = [self._try(words, mended, roots) for words, mended in self.spellings(text)]
-        parses = [p for t in tried for p in t.parses]
-        if drop and not parses and 1 < len(tried[0].known) <= 12:
-            first = tried[0]
+        spellings = self.spellings(text)
+        sure = [self._try(w, m, roots) for w, m in spellings if not any(c.english for c in m)]
+        parses = [p for t in sure for p in t.parses]
+        doubtful = [] if parses else [self._try(w, m, roots) for w, m in spellings if any(c.english for c in m)]
+        parses += [p for t in doubtful for p in t.parses]
+        first = sure[0]
+        if drop and not parses and 1 < len(first.known) <= 12:
             for i in range(len(first.known)):
                 fewer = first.known[:i] + first.known[i + 1:]
                 parses += self._parse(fewer, roots, first.base + Counter({DROP: 1}), first.mended)[0]
         parses = _best(parses)
-        used = next((t for t in tried if parses and t.mended == parses[0].mended), tried[0])
-        fragments = _fragments(used.chart, used.known)  # for when no parse means anything here
-        return Reading(used.words, used.unknown, parses, fragments, (time.perf_counter() - start) * 1e3,
-                       list(used.mended))
+        used = next((t for t in sure + doubtful if parses and t.mended == parses[0].mended), first)
+        # for when no parse means anything here: the fragments of a reading with no English word mended
+        # ("take the small bottle" says nothing of Dr. Smalt)
+        found = used if used in sure else first
+        return Reading(used.words, used.unknown, parses, _fragments(found.chart, found.known),
+                       (time.perf_counter() - start) * 1e3, list(used.mended))
 
     def spellings(self, text: str) -> list[tuple[list[str], tuple[Correction, ...]]]:
-        """The text's tokens, each mistyped word mended: the SPELLINGS likeliest ways, likeliest first
-        (the text as typed when it has no word to mend)."""
+        """The text's tokens, each mistyped word mended: the SPELLINGS likeliest ways, likeliest first,
+        and the text with only its words not English mended, if it is none of them."""
         speller = self.lexicon.speller
         beam: list[tuple[list[str], tuple[Correction, ...]]] = [([], ())]
         for word in normalize(text).split():
-            ways = speller.mend(word)
-            if not ways:
-                beam = [(words + [word], mended) for words, mended in beam]
-                continue
-            beam = [(words + list(way.words), mended + (way,)) for words, mended in beam for way in ways]
-            beam.sort(key=lambda b: -_confidence(b[1]))
+            grown = []
+            for words, mended in beam:
+                ways = speller.mend(word, words[-1] if words else "")
+                grown += [(words + [word], mended)] if not ways else \
+                    [(_once(words, way.words), mended + (way,)) for way in ways]
+            beam = sorted(grown, key=lambda b: -_confidence(b[1]))
             del beam[SPELLINGS:]
+        plain = self._plain(text)
+        if plain not in beam:
+            beam.append(plain)
         return [(join(words, self.lexicon.multiword), mended) for words, mended in beam]
+
+    def _plain(self, text: str) -> tuple[list[str], tuple[Correction, ...]]:
+        """The text with only its words that are not English mended (the likeliest way)."""
+        words: list[str] = []
+        mended: tuple[Correction, ...] = ()
+        for word in normalize(text).split():
+            way = next(iter(self.lexicon.speller.mend(word, words[-1] if words else "")), None)
+            if way is None or way.english:
+                words.append(word)
+            else:
+                words, mended = _once(words, way.words), mended + (way,)
+        return words, mended
 
     def _try(self, words: list[str], mended: tuple[Correction, ...], roots: tuple[str, ...]) -> _Try:
         known = [w for w in words if self.lexicon.knows(w)][:MAX_TOKENS]
@@ -205,6 +226,11 @@ def _best(parses: list[Parse]) -> list[Parse]:
     for parse in sorted(parses, key=lambda p: -p.score):
         seen.setdefault(str(parse.meaning), parse)
     return list(seen.values())[:N_BEST]
+
+
+def _once(words: list[str], more: tuple[str, ...]) -> list[str]:
+    """`words` then `more`, one possessive where "heidies" is followed by its own "'s"."""
+    return words + [w for i, w in enumerate(more) if not (w == "'s" and i == 0 and words[-1:] == ["'s"])]
 
 
 def _confidence(mended: tuple[Correction, ...]) -> float:

@@ -9,21 +9,33 @@ as its logarithm, as a recognizer's score would be.
 
 The rules, for a misspelling (distances are optimal string alignment: a swap of two letters is one
 edit, as "smlat" for "smalt" is one slip of the fingers):
-- up to 3 letters: never mended. Almost every short word is one edit from some name ("to" from
-  "tom", "a" from "an"), and a short word is rarely misspelt;
-- 4 to 8 letters: one edit, and a word of fewer than 6 letters keeps its first letter (people
-  seldom mistype the first; "talk" is not "walk");
+- up to 4 letters: never mended. Almost every short word is one edit from some word of the
+  building ("to" from "tom", "a" from "an"); of the 4-letter words one edit from the study's
+  words in the first commands of folds 0-2, most were English meant as typed ("then", "than",
+  "went", "wall", "mail", "walt": 20 of 21, "nage" the one slip);
+- 5 to 8 letters: one edit, and a word of 5 letters keeps its first letter (people seldom
+  mistype the first; "sword" is not "word");
 - 9 letters or more: two edits.
 The confidence is 1 - edits / the longer word's length ("nagle" -> nagel 0.8, "kitchin" ->
-kitchen 0.86). Several words as near: each is a reading of its own (at most ALTERNATIVES).
-Numbers are never mended: another number is another room.
+kitchen 0.86). Several words as near: each is a reading of its own (at most ALTERNATIVES). The
+parser also reads the text as typed, the mended word skipped: "the small lab" means no "smalt".
+A typed word that is a word of English ("small", "forward", "water", also "nagle": pocketsphinx's
+pronouncing dictionary) is as often meant as typed: the parser mends it only when no reading of the
+text without that mending parses ("bring coffee to nagle", but not "go to the small office"), never
+into the fragments of a command that does not parse ("take the small bottle" says no Dr. Smalt), and
+its confidence is ENGLISH_DOUBT times less.
+
+Right after a person's given name, nickname or honorific, a word is matched against the family
+names that follow it with two edits at any length from 3 letters ("Dr. Nancy Negal", "Nancy Nag"):
+the given name says whose name it is. Numbers are never mended: another number is another room.
 """
 
 from __future__ import annotations
 
-from collections.abc import Iterable
-from dataclasses import dataclass
+from collections.abc import Collection, Iterable
+from dataclasses import dataclass, replace
 from functools import lru_cache
+from pathlib import Path
 
 from rapidfuzz import process
 from rapidfuzz.distance import OSA, JaroWinkler
@@ -32,7 +44,9 @@ MISSPELT, RUN_TOGETHER, POSSESSIVE = "misspelt", "run together", "possessive"
 ALTERNATIVES = 3  # readings of one misspelt word at most
 RUN_TOGETHER_CONFIDENCE = 0.9  # every part is a known word, but the reader guessed the spaces
 POSSESSIVE_CONFIDENCE = 0.95  # a name and an "s": "nagels office"
-SHORTEST_SPLIT, SHORTEST_PART, MOST_PARTS = 5, 2, 3
+ENGLISH_DOUBT = 0.3  # a word of English is mended with this times the confidence (a guess: 1 in 3 is a slip)
+SHORTEST_SPLIT, SHORTEST_PART, MOST_PARTS = 4, 2, 3  # "goto"; "a" is never a part
+FAMILY_EDITS, SHORTEST_FAMILY = 2, 3  # a family name after its given name
 
 
 @dataclass(frozen=True)
@@ -43,35 +57,65 @@ class Correction:
     words: tuple[str, ...]
     confidence: float
     how: str  # MISSPELT | RUN_TOGETHER | POSSESSIVE
+    english: bool = False  # the typed word is a word of English: mended only where a whole parse says so
 
     def __str__(self) -> str:
         return f"{self.typed} -> {' '.join(self.words)} ({self.how}, {self.confidence:.2f})"
 
 
+@lru_cache(maxsize=1)
+def english_words() -> frozenset[str]:
+    """The words of English: the pronouncing dictionary pocketsphinx ships with its model (none
+    without pocketsphinx)."""
+    try:
+        import pocketsphinx
+    except ImportError:
+        return frozenset()
+    path = Path(pocketsphinx.get_model_path()) / "en-us" / "cmudict-en-us.dict"
+    if not path.is_file():
+        return frozenset()
+    with path.open(encoding="utf-8", errors="replace") as lines:
+        return frozenset(line.split(" ", 1)[0].split("(", 1)[0] for line in lines if line.strip())
+
+
 def max_edits(length: int) -> int:
     """The edits allowed in a typed word of `length` letters (the rules above)."""
-    return 0 if length <= 3 else 1 if length <= 8 else 2
+    return 0 if length <= 4 else 1 if length <= 8 else 2
 
 
 class Speller:
     """Mends unknown words into `vocabulary` (single words); `possessors` are the names of people."""
 
-    def __init__(self, vocabulary: Iterable[str], possessors: Iterable[str] = ()):
+    def __init__(self, vocabulary: Iterable[str], possessors: Iterable[str] = (),
+                 families: dict[str, set[str]] | None = None, english: Collection[str] | None = None):
+        self.english = english_words() if english is None else english
         self.known = set(vocabulary)
         self.targets = sorted(w for w in self.known if w.isalpha())  # not numbers, not "'s"
         self.parts = {w for w in self.targets if len(w) >= SHORTEST_PART}
         self.possessors = set(possessors)
+        self.families = families or {}  # a given name (or honorific) -> the family names that follow it
         self.mend = lru_cache(maxsize=4096)(self._mend)
 
     def knows(self, word: str) -> bool:
         return word in self.known
 
-    def _mend(self, word: str) -> tuple[Correction, ...]:
-        """The ways to read `word` as known words, best first; none if it is known or far from all."""
+    def _mend(self, word: str, before: str = "") -> tuple[Correction, ...]:
+        """The ways to read `word` (typed after `before`) as known words, best first; none if it is
+        known or far from all."""
         if word in self.known or not word.isalpha():
             return ()
-        if word.endswith("s") and word[:-1] in self.possessors:
-            return (Correction(word, (word[:-1], "'s"), POSSESSIVE_CONFIDENCE, POSSESSIVE),)
+        ways = self._ways(word, before)
+        if word in self.english:
+            ways = tuple(replace(way, english=True, confidence=way.confidence * ENGLISH_DOUBT) for way in ways)
+        return ways
+
+    def _ways(self, word: str, before: str) -> tuple[Correction, ...]:
+        for ending in ("s", "es"):  # "nagels office", "Heidies' office"
+            if word.endswith(ending) and word[:-len(ending)] in self.possessors:
+                return (Correction(word, (word[:-len(ending)], "'s"), POSSESSIVE_CONFIDENCE, POSSESSIVE),)
+        family = self._family(word, before)
+        if family:
+            return family
         split = self._split(word)
         if split:
             return (Correction(word, split, RUN_TOGETHER_CONFIDENCE, RUN_TOGETHER),)
@@ -90,6 +134,14 @@ class Speller:
         near.sort(key=lambda w: (-JaroWinkler.similarity(word, w), w))  # the likelier slip first
         return tuple(Correction(word, (w,), 1.0 - best / max(len(word), len(w)), MISSPELT)
                      for w in near[:ALTERNATIVES])
+
+    def _family(self, word: str, before: str) -> tuple[Correction, ...]:
+        """After a given name, a family name misspelt further than alone ("Dr. Nancy Negal", "Nancy
+        Nag"): up to FAMILY_EDITS edits from a family name that follows that given name."""
+        near = [(OSA.distance(word, family), family) for family in self.families.get(before, ())]
+        near = sorted((d, f) for d, f in near if d <= FAMILY_EDITS and len(word) >= SHORTEST_FAMILY)
+        return tuple(Correction(word, (f,), 1.0 - d / max(len(word), len(f)), MISSPELT)
+                     for d, f in near if d == near[0][0])[:ALTERNATIVES]
 
     def _split(self, word: str) -> tuple[str, ...] | None:
         """`word` as the fewest known words run together (each of 2 letters or more), or None."""
