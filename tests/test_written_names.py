@@ -180,6 +180,7 @@ def test_a_slip_as_near_two_names_is_two_readings_and_the_agent_asks_which(build
 @pytest.mark.parametrize("said, words", [
     ("go to the officeof bob", ["office", "of", "bob"]),
     ("go to drsmalt's office", ["dr_smalt", "'s", "office"]),
+    ("go to robertbrowns office", ["robert_brown", "'s", "office"]),
     ("go to the conferenceroom", ["conference_room"]),
     ("bring coffee tobob", ["to", "bob"]),
 ])

@@ -32,6 +32,8 @@ the given name says whose name it is. Numbers are never mended: another number i
 
 from __future__ import annotations
 
+import importlib.util
+import re
 from collections.abc import Collection, Iterable
 from dataclasses import dataclass, replace
 from functools import lru_cache
@@ -67,15 +69,12 @@ class Correction:
 def english_words() -> frozenset[str]:
     """The words of English: the pronouncing dictionary pocketsphinx ships with its model (none
     without pocketsphinx)."""
-    try:
-        import pocketsphinx
-    except ImportError:
+    spec = importlib.util.find_spec("pocketsphinx")  # its files, without loading its decoder
+    folders = list(spec.submodule_search_locations or []) if spec else []
+    path = next((p for f in folders if (p := Path(f) / "model" / "en-us" / "cmudict-en-us.dict").is_file()), None)
+    if path is None:
         return frozenset()
-    path = Path(pocketsphinx.get_model_path()) / "en-us" / "cmudict-en-us.dict"
-    if not path.is_file():
-        return frozenset()
-    with path.open(encoding="utf-8", errors="replace") as lines:
-        return frozenset(line.split(" ", 1)[0].split("(", 1)[0] for line in lines if line.strip())
+    return frozenset(re.findall(r"^([^ (\n]+)", path.read_text(encoding="utf-8", errors="replace"), re.M))
 
 
 def max_edits(length: int) -> int:
@@ -88,7 +87,7 @@ class Speller:
 
     def __init__(self, vocabulary: Iterable[str], possessors: Iterable[str] = (),
                  families: dict[str, set[str]] | None = None, english: Collection[str] | None = None):
-        self.english = english_words() if english is None else english
+        self._english = english  # None: pocketsphinx's, read when a word is first mended
         self.known = set(vocabulary)
         self.targets = sorted(w for w in self.known if w.isalpha())  # not numbers, not "'s"
         self.parts = {w for w in self.targets if len(w) >= SHORTEST_PART}
@@ -99,13 +98,19 @@ class Speller:
     def knows(self, word: str) -> bool:
         return word in self.known
 
+    @property
+    def english(self) -> Collection[str]:
+        if self._english is None:
+            self._english = english_words()
+        return self._english
+
     def _mend(self, word: str, before: str = "") -> tuple[Correction, ...]:
         """The ways to read `word` (typed after `before`) as known words, best first; none if it is
         known or far from all."""
         if word in self.known or not word.isalpha():
             return ()
         ways = self._ways(word, before)
-        if word in self.english:
+        if ways and word in self.english:
             ways = tuple(replace(way, english=True, confidence=way.confidence * ENGLISH_DOUBT) for way in ways)
         return ways
 
@@ -144,7 +149,8 @@ class Speller:
                      for d, f in near if d == near[0][0])[:ALTERNATIVES]
 
     def _split(self, word: str) -> tuple[str, ...] | None:
-        """`word` as the fewest known words run together (each of 2 letters or more), or None."""
+        """`word` as the fewest known words run together (each of 2 letters or more, the last may be a
+        name's possessive), or None."""
         if len(word) < SHORTEST_SPLIT:
             return None
         # best[i]: the fewest known parts that make word[:i]
@@ -157,4 +163,6 @@ class Speller:
                 if best[end] is None or len(before) + 1 < len(best[end]):
                     best[end] = (*before, word[start:end])
         parts = best[len(word)]
+        if parts is None and word.endswith("s") and (owner := best[len(word) - 1]) and owner[-1] in self.possessors:
+            parts = (*owner, "'s")  # "drsmalts office"
         return parts if parts and len(parts) > 1 else None
