@@ -1,6 +1,8 @@
 """Commands in people's own words, understood and learned from conversations (Section 7 of the paper).
 
     words.py     the building's words (names, kinds, items, things) as lexicon entries
+    names.py     a person's name as people write it: its parts, every order, titles before and after
+    spelling.py  mistyped words mended into the building's words (edit distance, run together)
     lexicon.py   grammar.ccg + the building's words + learned entries, as one nltk.ccg lexicon
     parser.py    CCG chart parsing into typed lambda meanings, ranked by learned weights
     places.py    the building as ASP facts: kinds, owners, floors, and relations from its geometry

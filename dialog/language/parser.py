@@ -117,7 +117,7 @@ class Parser:
         used = next((t for t in sure + doubtful if parses and t.mended == parses[0].mended), first)
         # for when no parse means anything here: the fragments of a reading with no English word mended
         # ("take the small bottle" says nothing of Dr. Smalt)
-        found = used if used in sure else first
+        found = used if any(used is t for t in sure) else first
         return Reading(used.words, used.unknown, parses, _fragments(found.chart, found.known),
                        (time.perf_counter() - start) * 1e3, list(used.mended))
 

@@ -14,16 +14,19 @@ edit, as "smlat" for "smalt" is one slip of the fingers):
   words in the first commands of folds 0-2, most were English meant as typed ("then", "than",
   "went", "wall", "mail", "walt": 20 of 21, "nage" the one slip);
 - 5 to 8 letters: one edit, and a word of 5 letters keeps its first letter (people seldom
-  mistype the first; "sword" is not "word");
+  mistype the first; "wring" is not "bring");
 - 9 letters or more: two edits.
-The confidence is 1 - edits / the longer word's length ("nagle" -> nagel 0.8, "kitchin" ->
-kitchen 0.86). Several words as near: each is a reading of its own (at most ALTERNATIVES). The
-parser also reads the text as typed, the mended word skipped: "the small lab" means no "smalt".
+The confidence is 1 - edits / the longer word's length ("smlat" -> smalt 0.8, "kitchin" ->
+kitchen 0.86). Several words as near: each is a reading of its own (at most ALTERNATIVES).
+
 A typed word that is a word of English ("small", "forward", "water", also "nagle": pocketsphinx's
 pronouncing dictionary) is as often meant as typed: the parser mends it only when no reading of the
 text without that mending parses ("bring coffee to nagle", but not "go to the small office"), never
 into the fragments of a command that does not parse ("take the small bottle" says no Dr. Smalt), and
 its confidence is ENGLISH_DOUBT times less.
+
+Words run together are split into the fewest known words of 2 letters or more (confidence 0.9); a
+name with an "s" is its possessive (0.95).
 
 Right after a person's given name, nickname or honorific, a word is matched against the family
 names that follow it with two edits at any length from 3 letters ("Dr. Nancy Negal", "Nancy Nag"):
