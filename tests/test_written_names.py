@@ -120,7 +120,7 @@ def test_the_recipient_before_the_item_and_the_doctor_who_is_two(goals):
 @pytest.mark.parametrize("said, office", [
     ("go to Nagel's office", "o2"), ("go to Dr. Smalt's", "o3"), ("go to Dr. Smalt's office", "o3"),
     ("walk to bob brown's office", "o1"), ("go to nagels office", "o2"), ("go to the intern's office", "o4"),
-    ("go to Walter Ward, Supervisor's office", "o6"),
+    ("go to Walter Ward, Supervisor's office", "o6"), ("go to Dr. Nancy Nagel office", "o2"), ("go to bob room", "o1"),
 ])
 def test_possessives_of_every_form_of_a_name(goals, said, office):
     assert goals(said) == [Goal("walk", location=office)]
@@ -154,11 +154,11 @@ def test_a_mended_word_has_a_confidence_and_costs_the_parse_its_logarithm(parser
 def test_a_word_of_english_is_mended_only_where_as_typed_it_says_nothing(parser, goals):
     (nagle,) = parser.read("bring coffee to nagle").mended  # Nagle is an English surname too
     assert nagle.english and nagle.words == ("nagel",) and nagle.confidence == pytest.approx(0.8 * ENGLISH_DOUBT)
-    small = parser.read("go to the small office")
-    assert small.unknown == ["small"] and small.mended == []  # not Dr. Smalt's office
-    assert {g.location for g in goals("go to the small office")} == {"o1", "o2", "o3", "o4", "o5", "o6", "o7", "o8"}
-    assert all("p_s" not in str(p.meaning) for p in small.parses)  # Dr. Smalt's office is not even a reading
-    assert all("p_s" not in str(f.meaning) for f in parser.read("pick up the small bottle for bob").fragments)
+    for said in ("go to the kitchen for water", "go to the kitchen by the water"):
+        reading = parser.read(said)
+        assert "water" in reading.unknown and reading.mended == [], said  # not Walter Ward
+        assert goals(said) == [Goal("walk", location="kitchen")], said
+    assert all("p_w" not in str(f.meaning) for f in parser.read("pick up the water bottle for bob").fragments)
     assert goals("go forward to the kitchen") == [Goal("walk", location="kitchen")]  # not "for ward"
 
 

@@ -17,8 +17,8 @@ from nltk.ccg import lexicon as ccg_lexicon
 
 from dialog.language.names import family_after
 from dialog.language.spelling import Speller
-from dialog.language.words import PERSON, Entry, Symbols, building_words
-from world.building import Building
+from dialog.language.words import PERSON, Entry, Symbols, building_words, phrase
+from world.building import ROOM_KINDS, Building
 
 GRAMMAR = Path(__file__).with_name("grammar.ccg")
 _LINE = re.compile(r"^(\S+)\s*=>\s*(.+?)\s*\{(.*)\}\s*$")
@@ -65,16 +65,25 @@ class Lexicon:
         return {w for w in self.words if "_" in w}
 
     @cached_property
+    def people(self) -> set[str]:
+        """The words (multi-word ones too) that name a person."""
+        return {e.word for e in self.entries if e.category == "NP" and self.symbols.kind.get(e.meaning) == PERSON}
+
+    @cached_property
+    def rooms(self) -> set[str]:
+        """The words for a kind of room ("office", "conference_room"), that a person may own."""
+        return {phrase(kind) for kind in ROOM_KINDS} | {"room"}
+
+    @cached_property
     def speller(self) -> Speller:
         """Mends typed words into this lexicon's words: each word of its phrases ("conference" of
         conference_room) is a word people may misspell; people's names take a possessive "s"."""
-        people = {e.word for e in self.entries if e.category == "NP" and self.symbols.kind.get(e.meaning) == PERSON}
         families: dict[str, set[str]] = {}
         for person in self.building.people.values():
             before, family = family_after(person)
             for word in before:
                 families.setdefault(word, set()).add(family)
-        return Speller({part for w in self.words for part in w.split("_")}, {w for w in people if "_" not in w},
+        return Speller({part for w in self.words for part in w.split("_")}, {w for w in self.people if "_" not in w},
                        families)
 
     def knows(self, word: str) -> bool:

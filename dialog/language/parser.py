@@ -21,7 +21,7 @@ from nltk.sem.logic import Expression
 from nltk.tree import Tree
 
 from dialog.language.lexicon import Lexicon
-from dialog.language.spelling import Correction
+from dialog.language.spelling import POSSESSIVE, POSSESSIVE_CONFIDENCE, Correction
 from dialog.language.words import join, normalize
 
 MAX_TOKENS = 24  # known words parsed at most (longer text: the first ones)
@@ -101,19 +101,19 @@ class Parser:
     def read(self, text: str, roots: tuple[str, ...] = ("S",), drop: bool = True) -> Reading:
         """Parse `text` as one of `roots`; with `drop`, try without each known word if nothing parses.
         Mistyped words are mended first, each way to mend them a reading with its confidence in the
-        score; a word of English is mended only if no reading without that parses."""
+        score; a word of English is mended only if no reading without that parses, not even with a
+        word dropped."""
         start = time.perf_counter()
         spellings = self.spellings(text)
         sure = [self._try(w, m, roots) for w, m in spellings if not any(c.english for c in m)]
         parses = [p for t in sure for p in t.parses]
-        doubtful = [] if parses else [self._try(w, m, roots) for w, m in spellings if any(c.english for c in m)]
-        parses += [p for t in doubtful for p in t.parses]
         first = sure[0]
         if drop and not parses and 1 < len(first.known) <= 12:
             for i in range(len(first.known)):
                 fewer = first.known[:i] + first.known[i + 1:]
                 parses += self._parse(fewer, roots, first.base + Counter({DROP: 1}), first.mended)[0]
-        parses = _best(parses)
+        doubtful = [] if parses else [self._try(w, m, roots) for w, m in spellings if any(c.english for c in m)]
+        parses = _best(parses + [p for t in doubtful for p in t.parses])
         used = next((t for t in sure + doubtful if parses and t.mended == parses[0].mended), first)
         # for when no parse means anything here: the fragments of a reading with no English word mended
         # ("take the small bottle" says nothing of Dr. Smalt)
@@ -139,6 +139,17 @@ class Parser:
             beam.append(plain)
         return [(join(words, self.lexicon.multiword), mended) for words, mended in beam]
 
+    def _owners(self, known: list[str]) -> tuple[list[str], tuple[Correction, ...]]:
+        """The possessive people leave out: "Dr. Nancy Nagel office" is her office."""
+        out: list[str] = []
+        owned: tuple[Correction, ...] = ()
+        for word in known:
+            if out and out[-1] in self.lexicon.people and word in self.lexicon.rooms:
+                owned += (Correction(f"{out[-1]} {word}", (out[-1], "'s", word), POSSESSIVE_CONFIDENCE, POSSESSIVE),)
+                out.append("'s")
+            out.append(word)
+        return out, owned
+
     def _plain(self, text: str) -> tuple[list[str], tuple[Correction, ...]]:
         """The text with only its words that are not English mended (the likeliest way)."""
         words: list[str] = []
@@ -153,6 +164,8 @@ class Parser:
 
     def _try(self, words: list[str], mended: tuple[Correction, ...], roots: tuple[str, ...]) -> _Try:
         known = [w for w in words if self.lexicon.knows(w)][:MAX_TOKENS]
+        known, owned = self._owners(known)
+        mended += owned
         unknown = [w for w in words if not self.lexicon.knows(w)]
         base = Counter({SKIP: len(unknown)}) if unknown else Counter()
         if mended:

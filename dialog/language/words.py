@@ -15,7 +15,7 @@ import unicodedata
 from dataclasses import dataclass
 
 from dialog.language.names import name_phrases, titles_of
-from world.building import KINDS, ROOM_KINDS, Building
+from world.building import KINDS, Building
 from world.spoken import thing_words
 
 PERSON, PLACE, ITEM, THING, FLOOR = "person", "place", "item", "thing", "floor"
@@ -117,8 +117,6 @@ def building_words(building: Building) -> tuple[list[Entry], Symbols]:
         entries.append(Entry(predicate, "N", rf"\x.{predicate}(x)", "building"))
         entries.append(Entry(predicate + "s", "N", rf"\x.{predicate}(x)", "building"))  # "one of the labs"
         entries.append(Entry(predicate, "NP/NP", r"\x.x", "building"))  # "office 103"
-        if kind in ROOM_KINDS:  # "Dr. Nancy Nagel office": the possessive people leave out
-            entries.append(Entry(predicate, "NP\\NP", rf"\x.the(\y.({predicate}(y) & owns(x,y)))", "building"))
     for thing in building.objects.values():
         symbols.add(thing.name, THING, "t")
         entries.append(Entry(thing_word(thing.name), "N", rf"\x.is_thing(x,{thing_kind(thing.name)})", "building"))
