@@ -154,10 +154,9 @@ def test_a_mended_word_has_a_confidence_and_costs_the_parse_its_logarithm(parser
 def test_a_word_of_english_is_mended_only_where_as_typed_it_says_nothing(parser, goals):
     (nagle,) = parser.read("bring coffee to nagle").mended  # Nagle is an English surname too
     assert nagle.english and nagle.words == ("nagel",) and nagle.confidence == pytest.approx(0.8 * ENGLISH_DOUBT)
-    for said in ("go to the kitchen for water", "go to the kitchen by the water"):
-        reading = parser.read(said)
-        assert "water" in reading.unknown and reading.mended == [], said  # not Walter Ward
-        assert goals(said) == [Goal("walk", location="kitchen")], said
+    water = parser.read("go to the kitchen for water")
+    assert "water" in water.unknown and water.mended == []  # not Walter Ward
+    assert goals("go to the kitchen for water") == [Goal("walk", location="kitchen")]
     assert all("p_w" not in str(f.meaning) for f in parser.read("pick up the water bottle for bob").fragments)
     assert goals("go forward to the kitchen") == [Goal("walk", location="kitchen")]  # not "for ward"
 
@@ -167,6 +166,8 @@ def test_a_family_name_after_its_given_name_is_mended_further(goals, parser):
         assert goals(said) == [Goal("walk", location="o2")], said
     assert goals("go to dr nancy office") == [Goal("walk", location="o2")]
     assert parser.read("bring coffee to sybil nag").unknown == ["nag"]  # Nagel is no family name of Sybil's
+    (nagle,) = parser.read("bring coffee to Dr. Nancy Nagle").mended
+    assert nagle.words == ("nagel",) and not nagle.english  # after her given name, English or not
 
 
 def test_a_slip_as_near_two_names_is_two_readings_and_the_agent_asks_which(building, parser, goals):

@@ -23,7 +23,7 @@ A typed word that is a word of English ("small", "forward", "water", also "nagle
 pronouncing dictionary) is as often meant as typed: the parser mends it only when no reading of the
 text without that mending parses ("bring coffee to nagle", but not "go to the small office"), never
 into the fragments of a command that does not parse ("take the small bottle" says no Dr. Smalt), and
-its confidence is ENGLISH_DOUBT times less.
+its confidence is ENGLISH_DOUBT times less. After a given name (below) it is mended all the same.
 
 Words run together are split into the fewest known words of 2 letters or more (confidence 0.9); a
 name with an "s" is its possessive (0.95).
@@ -112,18 +112,24 @@ class Speller:
         known or far from all."""
         if word in self.known or not word.isalpha():
             return ()
-        ways = self._ways(word, before)
+        family = () if self._possessive(word) else self._family(word, before)
+        if family:  # the given name says whose family name it is, a word of English or not ("Dr. Nagle")
+            return family
+        ways = self._ways(word)
         if ways and word in self.english:
             ways = tuple(replace(way, english=True, confidence=way.confidence * ENGLISH_DOUBT) for way in ways)
         return ways
 
-    def _ways(self, word: str, before: str) -> tuple[Correction, ...]:
+    def _possessive(self, word: str) -> tuple[Correction, ...]:
         for ending in ("s", "es"):  # "nagels office", "Heidies' office"
             if word.endswith(ending) and word[:-len(ending)] in self.possessors:
                 return (Correction(word, (word[:-len(ending)], "'s"), POSSESSIVE_CONFIDENCE, POSSESSIVE),)
-        family = self._family(word, before)
-        if family:
-            return family
+        return ()
+
+    def _ways(self, word: str) -> tuple[Correction, ...]:
+        possessive = self._possessive(word)
+        if possessive:
+            return possessive
         split = self._split(word)
         if split:
             return (Correction(word, split, RUN_TOGETHER_CONFIDENCE, RUN_TOGETHER),)
