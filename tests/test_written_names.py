@@ -14,7 +14,7 @@ from rapidfuzz.distance import OSA
 from dialog.language.agent import DialogAgent
 from dialog.language.grounding import Goal, Grounder
 from dialog.language.lexicon import Lexicon
-from dialog.language.names import read_name
+from dialog.language.names import name_phrases, read_name, titles_of
 from dialog.language.parser import Parser
 from dialog.language.spelling import ENGLISH_DOUBT, MISSPELT, max_edits
 from world.building import Person
@@ -94,6 +94,9 @@ def test_a_full_name_is_read_apart_into_honorific_names_nickname_and_title():
     assert (ward.given, ward.family, ward.titles) == ("walter", "ward", ["the boss", "Supervisor"])
     family_first = read_name(Person("b", "o1", full_name="Brown, Robert", nicknames=["Rob"]))
     assert (family_first.given, family_first.family, family_first.nicknames) == ("robert", "brown", ["Rob"])
+    titled = Person("sybil", "o3", full_name="Sybil Smalt", title="Dr.")  # the honorific given as a title
+    assert set(name_phrases(titled)) == set(name_phrases(Person("s", "o3", full_name="Dr. Sybil Smalt"))) - {"s"}
+    assert titles_of(titled) == ["doctor"] and read_name(titled).honorific == "dr"
     obrien = read_name(Person("o", "o1", full_name="Mary O'Brien"))
     assert (obrien.given, obrien.family, obrien.nicknames) == ("mary", "o'brien", [])
 

@@ -60,6 +60,10 @@ def read_name(person: Person) -> WrittenName:
     words = _words(text)
     if words and words[0] in HONORIFICS:
         name.honorific, words = words[0], words[1:]
+    for title in list(name.titles):  # title: Dr. is the honorific of "Dr. Sybil Smalt"
+        if not name.honorific and len(_words(title)) == 1 and _words(title)[0] in HONORIFICS:
+            name.honorific = _words(title)[0]
+            name.titles.remove(title)
     if words:
         name.given, name.family, name.middle = words[0], (words[-1] if len(words) > 1 else ""), words[1:-1]
     name.titles = [t for t in name.titles if _words(t)]
