@@ -120,6 +120,7 @@ class DialogAgent:
         roots = ("S",) if self.asked == "command" else ("NP", "S", "PP")
         reading = self.parser.read(text, roots)
         self.readings.append(reading)
+        confidence *= reading.confidence  # a mended word ("smlat" -> smalt) is believed less than one typed right
         before = self._mass()
         scores = [p.score for p in reading.parses]
         top = max(scores, default=0.0)

@@ -4,7 +4,8 @@ The grammar (grammar.ccg, and floorplan.py's words for where places are) says ho
 together; `building_words` adds the names of the building's rooms, people, items and things;
 learning adds what conversations taught. Learned
 entries that name something the building does not have are left out (a lexicon learned in one
-building may be used in another).
+building may be used in another). Its speller (dialog/language/spelling.py) mends typed words into
+these words and no others.
 """
 
 from __future__ import annotations
@@ -20,8 +21,10 @@ from nltk.ccg.lexicon import Token
 from nltk.sem.logic import Expression
 
 from dialog.language.floorplan import floorplan_entries
-from dialog.language.words import Entry, Symbols, building_words
-from world.building import Building
+from dialog.language.names import family_after
+from dialog.language.spelling import Speller
+from dialog.language.words import PERSON, Entry, Symbols, building_words, phrase
+from world.building import ROOM_KINDS, Building
 
 GRAMMAR = Path(__file__).with_name("grammar.ccg")
 _LINE = re.compile(r"^(\S+)\s*=>\s*(.+?)\s*\{(.*)\}\s*$")
@@ -48,6 +51,7 @@ class Lexicon:
     """Every entry the parser may use in one building."""
 
     def __init__(self, building: Building, learned: list[Entry] | None = None):
+        self.building = building
         self.primitives, grammar = grammar_entries()
         grammar += floorplan_entries()
         words, self.symbols = building_words(building)
@@ -70,6 +74,28 @@ class Lexicon:
     @cached_property
     def multiword(self) -> set[str]:
         return {w for w in self.words if "_" in w}
+
+    @cached_property
+    def people(self) -> set[str]:
+        """The words (multi-word ones too) that name a person."""
+        return {e.word for e in self.entries if e.category == "NP" and self.symbols.kind.get(e.meaning) == PERSON}
+
+    @cached_property
+    def rooms(self) -> set[str]:
+        """The words for a kind of room ("office", "conference_room"), that a person may own."""
+        return {phrase(kind) for kind in ROOM_KINDS} | {"room"}
+
+    @cached_property
+    def speller(self) -> Speller:
+        """Mends typed words into this lexicon's words: each word of its phrases ("conference" of
+        conference_room) is a word people may misspell; people's names take a possessive "s"."""
+        families: dict[str, set[str]] = {}
+        for person in self.building.people.values():
+            before, family = family_after(person)
+            for word in before:
+                families.setdefault(word, set()).add(family)
+        return Speller({part for w in self.words for part in w.split("_")}, {w for w in self.people if "_" not in w},
+                       families)
 
     def knows(self, word: str) -> bool:
         return word in self.words

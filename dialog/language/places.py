@@ -10,6 +10,7 @@ import math
 
 from dialog.language import layout
 from dialog.language.layout import Box, Corridor, Frame
+from dialog.language.names import titles_of
 from dialog.language.relations import RULES
 from dialog.language.words import Symbols, building_words, phrase, thing_kind
 from world.building import ROOM_KINDS, Building
@@ -57,7 +58,7 @@ def _facts(building: Building) -> tuple[str, Symbols]:
         facts.append(f"person({p}).")
         if person.office in c:
             facts.append(f"owns({p},{c[person.office]}).")
-        if person.title:
+        if titles_of(person):  # "Walter Ward, Supervisor" has one, as "Dr. Smalt" has
             facts.append(f"titled({p},{p}).")
     for item in building.items.values():
         facts.append(f"item({c[item.name]}).")
