@@ -6,7 +6,7 @@ by a kind only one room has ("the kitchen"); items by an alias only one item has
 relations, no spelling mistakes forgiven.
 
     KeywordMatcher(building).match("bring Walter the pineapple", "bring")
-        -> Guess(person="walter", item="object_4", ...)
+        -> Guess(person="walter", item="oidx_4", ...)
 """
 
 from __future__ import annotations

@@ -22,8 +22,10 @@ from dialog.language.agent import Said
 from dialog.language.corpus import Dialog, Task, read_corpus
 from dialog.language.goal import Goal
 from dialog.language.learning import Learner, Pair, pairs_of
+from dialog.language.looks import Looks, study_looks
 from dialog.language.understanding import understand as understood_as
 from world.building import Building
+from world.datasets import locate
 
 FIGURES = {  # figure -> (the task's action, the task's slot)
     "walk_room": ("walk", "location"), "bring_recipient": ("bring", "person"), "bring_item": ("bring", "item"),
@@ -35,19 +37,24 @@ BELIEF = {("walk", "location"): ("location",), ("bring", "person"): ("person",),
 ANSWERS = ("command", "location", "item", "recipient", "source")  # the turns a learner can pair with a goal
 
 
-def understand(learner: Learner, text: str) -> tuple[dict[str, str | None], float]:
+def understand(learner: Learner, text: str, looks: Looks | None) -> tuple[dict[str, str | None], float]:
     """What the system takes `text` (a first command) to say: the best value of each belief slot, as
     `bwi understand --json -` gives it (dialog.language.understanding), and the milliseconds it took."""
     start = time.perf_counter()
-    understood = understood_as(learner, text)
+    understood = understood_as(learner, text, looks)
     ms = (time.perf_counter() - start) * 1000
     return {slot: entry["value"] for slot, entry in understood.belief.items()}, ms
 
 
-def answer(best: dict[str, str | None], action: str, slot: str) -> str | None:
+def answer(best: dict[str, str | None], action: str, slot: str, building: Building) -> str | None:
+    """The system's value for a task's slot. A delivery to someone's office is to that person, as the
+    study's own grammar reads it (`'s office` -> possesses) and as the keyword matcher reads it."""
     for name in BELIEF[(action, slot)]:
         if best.get(name) is not None:
             return best[name]
+    if (action, slot) == ("bring", "person") and best.get("location") is not None:
+        owners = [p.name for p in building.people.values() if p.office == best["location"]]
+        return owners[0] if len(owners) == 1 else None
     return None
 
 
@@ -110,7 +117,7 @@ def _kind(learner: Learner, meaning: str) -> str:
 
 
 def score(learner: Learner, matcher: KeywordMatcher, dialogs: list[Dialog], times: list[float] | None,
-          wrong: dict[str, list] | None = None) -> dict:
+          wrong: dict[str, list] | None = None, looks: Looks | None = None) -> dict:
     """Per figure: the system's and the keyword matcher's share right, and how many commands (and into
     `wrong`, per figure, the commands the system got wrong: text, truth, its answer, the keyword's)."""
     right: Counter = Counter()
@@ -120,7 +127,7 @@ def score(learner: Learner, matcher: KeywordMatcher, dialogs: list[Dialog], time
         text = dialog.first_command
         if text is None:
             continue
-        best, ms = understand(learner, text)
+        best, ms = understand(learner, text, looks)
         if times is not None:
             times.append(ms)
         guess = matcher.match(text, dialog.task.action)
@@ -129,7 +136,7 @@ def score(learner: Learner, matcher: KeywordMatcher, dialogs: list[Dialog], time
                 continue
             truth = getattr(dialog.task, slot)
             n[figure] += 1
-            said = answer(best, action, slot)
+            said = answer(best, action, slot, learner.grounder.building)
             right[figure] += said == truth
             keyword[figure] += getattr(guess, slot) == truth
             if wrong is not None and said != truth:
@@ -159,12 +166,18 @@ def run(corpus: Path, test_fold: int, train_folds: tuple[int, ...], pair_with: s
     matcher = KeywordMatcher(building)
     learner = Learner(building)
     times: list[float] = []
-    before, before_reached = score(learner, matcher, tests, times), score(learner, matcher, reached, None)
+    started = time.perf_counter()
+    looks = study_looks(corpus, locate("ispy"))  # the objects' word classifiers (not learned from the dialogs)
+    print(f"the objects' looks: {len(looks.objects)} objects paired with I Spy's and classifiers trained in "
+          f"{time.perf_counter() - started:.1f} s")
+    before = score(learner, matcher, tests, times, looks=looks)
+    before_reached = score(learner, matcher, reached, None, looks=looks)
     started = time.perf_counter()
     learned = train(learner, training.dialogs, pair_with, train_limit)
     learned["seconds"] = round(time.perf_counter() - started, 1)
     wrong: dict[str, list] = {}
-    after, after_reached = score(learner, matcher, tests, times, wrong), score(learner, matcher, reached, None)
+    after = score(learner, matcher, tests, times, wrong, looks)
+    after_reached = score(learner, matcher, reached, None, looks=looks)
     out: dict = {"test_fold": test_fold, "train_folds": list(train_folds), "pair_with": pair_with,
                  "phases": sorted({d.phase for d in tests})}
     for figure in FIGURES:

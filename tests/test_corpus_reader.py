@@ -84,7 +84,7 @@ def study(root: Path) -> Path:
 
 def test_the_study_names_are_ours():
     assert room_id("3414b") == "l3_414b" and room_id("3520") == "l3_520"
-    assert item_id("oidx_12") == "object_12"
+    assert item_id("oidx_12") == "oidx_12"
     with pytest.raises(ValueError):
         room_id("kitchen")
     assert parse_roles("action:walk;goal:3422;source:None") == {"action": "walk", "goal": "3422", "source": None}
@@ -111,13 +111,13 @@ def test_each_task_its_dialog_and_what_was_done(tmp_path):
     asked = [(t.text, t.asked) for t in walk.turns if t.speaker == "person"]
     assert asked == [("yes", "command"), ("Go to Walter's office.", "command"), ("", "perception"),
                      ("the office by the lab", "location"), ("yes", "confirm")]
-    assert walk.turns[6].pointed == "object_12"  # the object the worker pointed at
-    assert bring.task == Task("bring", item="object_12", person="sybil")
+    assert walk.turns[6].pointed == "oidx_12"  # the object the worker pointed at
+    assert bring.task == Task("bring", item="oidx_12", person="sybil")
     assert bring.first_command == "bring the can to smalt"
     assert bring.chosen is None and bring.performed is None and not bring.reached_goal
     assert [t.text for t in bring.answers()] == ["bring the can to smalt"]  # the cut-off answer is not kept
     assert (move.experiment, move.fold, move.phase, move.number) == ("mturk_v2_experiments", 1, "train", 2)
-    assert move.task == Task("move", location="l3_414b", item="object_3", source="l3_520")
+    assert move.task == Task("move", location="l3_414b", item="oidx_3", source="l3_520")
     assert [t.asked for t in move.turns if t.speaker == "person"] == ["command", "source", "item", "confirm"]
     assert [t.chose for t in move.turns if t.chose is not None] == [2]
     assert move.performed == move.task and move.chosen != move.task

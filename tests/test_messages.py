@@ -102,7 +102,7 @@ def test_a_misspelt_composite_hides_nothing_beneath_it(write):
         (2, 3, "unknown node type 'sequnce' (did you mean 'sequence', 'succeed'?)"),
         (4, 9, "skill 'drive' needs port 'distance' (metres to travel)"),
         (4, 17, "skill 'drive' has no port 'distanse' (did you mean 'distance', 'stalled'?)"),
-        (5, 9, "unknown node type 'my_own'"),
+        (5, 9, "unknown node type 'my_own' (did you mean 'put_down'?)"),
         (6, 29, "port 'degrees' of 'turn' expects float, got str 'abc'"),
         (7, 9, "unknown node type 'driv' (did you mean 'drive'?)"),
         (7, 26, "port 'distance' of 'drive' expects float, got str 'x'"),

@@ -81,7 +81,7 @@ def test_the_study_building_has_the_studys_words_on_gdc3(script, tmp_path):
     assert (bob.office, bob.nicknames, sybil.title) == ("l3_510", ["Bob", "B"], "Dr.")
     # A noun true of half the objects or more ("thing") names none of them; one true of fewer does.
     assert {n: i.aliases for n, i in building.items.items()} == {
-        "object_0": ["can"], "object_1": ["mug"], "object_2": [], "object_3": []}
+        "oidx_0": ["can"], "oidx_1": ["mug"], "oidx_2": [], "oidx_3": []}
     assert fraction == pytest.approx(2 / 3)  # north 270: the third fact says the opposite of the first
     assert script.agreement(script.read_facts(tmp_path / "gda/ispy_setting/static_facts.txt"), building, 90) == \
         pytest.approx(1 / 3)

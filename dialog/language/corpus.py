@@ -10,7 +10,7 @@ their answers, in order), what was finally done and whether it was the task.
 
 The study's names become the study building's (scripts/study_building.py writes it): room "3414b"
 is GDC 3's location `l3_414b`, person letter "w" the person of www/index.php's directory whose
-picture is W.png (`walter`), object `oidx_12` the item `object_12`. The logs' quirks (their last line
+picture is W.png (`walter`), object `oidx_12` the item `oidx_12`. The logs' quirks (their last line
 cut off mid-word, dialogs a log never finished, a worker's tasks the log never reached) are what
 `Skipped` counts; the rest of a dialog is kept.
 """
@@ -100,11 +100,12 @@ def room_id(study_room: str) -> str:
 
 
 def item_id(oidx: str) -> str:
-    """The study's object `oidx_12` as our item `object_12`; ValueError for anything else."""
+    """The study's object `oidx_12` as our item of that name (dialog.language.looks knows its looks by
+    it); ValueError for anything else."""
     match = re.fullmatch(r"oidx_(\d+)", oidx.strip())
     if not match:
         raise ValueError(f"not a study object: {oidx!r}")
-    return f"object_{int(match.group(1))}"
+    return f"oidx_{int(match.group(1))}"
 
 
 @dataclass(frozen=True)

@@ -26,6 +26,7 @@ from typing import Any, Protocol
 from dialog.language.agent import DialogAgent
 from dialog.language.goal import Goal
 from dialog.language.grounding import Grounder
+from dialog.language.looks import Looks
 from dialog.language.parser import Parser
 from dialog.language.words import PERSON, PLACE
 
@@ -60,9 +61,10 @@ class Understanding:
         return out
 
 
-def understand(learner: HasParser, text: str) -> Understanding:
-    """The first turn of a fresh dialog about `text` (its first MAX_TEXT characters)."""
-    agent = DialogAgent(learner.parser, learner.grounder)
+def understand(learner: HasParser, text: str, looks: Looks | None = None) -> Understanding:
+    """The first turn of a fresh dialog about `text` (its first MAX_TEXT characters); with `looks`, the
+    items' looks ground descriptions of them ("the yellow can": dialog.language.looks)."""
+    agent = DialogAgent(learner.parser, learner.grounder, looks=looks)
     reply = agent.hear(text[:MAX_TEXT])
     reading = agent.readings[-1] if agent.readings else None
     goal = agent.proposal()
