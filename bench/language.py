@@ -8,7 +8,8 @@ conversations were used to retrain"), and it learns from those; 10 new users con
 goals (TRAINED). Nothing learned is written to disk.
 
     python bench/language.py [--repeats N] [--training N] [--json FILE] [--show K]
-    python bench/language.py --corpus DIR [--test-fold 3] [--train-folds 0,1,2] [--json FILE]
+    python bench/language.py --corpus DIR [--test-fold 3] [--train-folds 0,1,2] [--pair-with confirmed|reached|task]
+                             [--train-limit N] [--phases test,test_np] [--json FILE]
 
 `--training N` learns from N successful conversations instead of the paper's 35: the learning curve
 (what more conversations teach of the users' own words).
@@ -122,7 +123,7 @@ def corpus_mode(args) -> int:
 
 
 def main() -> int:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0].replace("\n", " "))
     parser.add_argument("--repeats", type=int, default=10, help="independent repetitions (seeds 1..N)")
     parser.add_argument("--show", type=int, default=5, help="delivery conversations to print before and after "
                         "(the first repetition's first ones)")

@@ -19,7 +19,7 @@ from pathlib import Path
 
 from bench.keywords import KeywordMatcher
 from dialog.language.agent import Said
-from dialog.language.corpus import Dialog, Task, read_corpus
+from dialog.language.corpus import Dialog, Task, read_corpus, study_folder
 from dialog.language.goal import Goal
 from dialog.language.learning import Learner, Pair, pairs_of
 from dialog.language.looks import Looks, study_looks
@@ -157,6 +157,7 @@ def study_building(corpus: Path, folder: Path) -> Building:
 
 def run(corpus: Path, test_fold: int, train_folds: tuple[int, ...], pair_with: str = "confirmed",
         train_limit: int | None = None, show: int = 5, phases: tuple[str, ...] | None = None) -> dict:
+    corpus = study_folder(corpus)
     with tempfile.TemporaryDirectory() as folder:
         building = study_building(corpus, Path(folder))
     training = read_corpus(corpus, folds=train_folds)

@@ -26,7 +26,7 @@ from shapely.ops import nearest_points
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
-from dialog.language.corpus import CorpusError, item_id, room_id, study_people  # noqa: E402
+from dialog.language.corpus import CorpusError, item_id, room_id, study_folder, study_people  # noqa: E402
 from world.building import Building  # noqa: E402
 from world.diagnostics import LoadError  # noqa: E402
 from world.loader import load_building  # noqa: E402
@@ -222,7 +222,7 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--map", default=GDC3, help="GDC floor 3's map YAML (default: %(default)s)")
     args = parser.parse_args(argv)
     try:
-        building, fraction, dropped = write(args.corpus, args.out, args.map)
+        building, fraction, dropped = write(study_folder(args.corpus, ("www", "ispy_setting")), args.out, args.map)
     except (CorpusError, LoadError, OSError, ValueError) as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 2

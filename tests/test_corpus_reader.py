@@ -140,7 +140,7 @@ def test_folds_and_phases_select(tmp_path):
 
 
 def test_a_folder_that_is_not_the_study_is_an_error(tmp_path):
-    with pytest.raises(CorpusError, match="index.php"):
+    with pytest.raises(CorpusError, match="not the dialog study.s folder.*no www/"):
         read_corpus(tmp_path)
     (tmp_path / "www").mkdir()
     (tmp_path / "www" / "index.php").write_text(DIRECTORY)

@@ -110,7 +110,7 @@ def test_the_script_says_what_it_wrote_and_a_missing_corpus_is_exit_2(script, tm
     said = capsys.readouterr().out
     assert "9 people" not in said and "3 people, 4 items; north 270: 0.67" in said
     assert script.main(["--corpus", str(tmp_path / "none"), "--out", str(out)]) == 2
-    assert "static_facts.txt" in capsys.readouterr().err
+    assert "not the dialog study's folder" in capsys.readouterr().err
 
 
 def test_a_compact_building_may_say_where_north_is(tmp_path):

@@ -34,6 +34,9 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
         command.add_argument("--building", default="default", help="building (default: the built-in one)")
         command.add_argument("--people", metavar="FILE", help="a people and items file for it")
         command.add_argument("--lexicon", metavar="DIR", help="learned lexicon folder (default: <data>/learned)")
+        command.add_argument("--corpus", metavar="DIR", help="the dialog study's folder (grounded_dialog_agent): its "
+                             "objects' looks ground descriptions of them ('the yellow can') in the study's building "
+                             "(scripts/study_building.py); trained once, about 15 s")
         if name == "understand":
             command.add_argument("text", help="what the person said or typed ('-': one command per line "
                                               "on stdin, one JSON object per line out)")
@@ -71,21 +74,37 @@ def _building(args: argparse.Namespace):
     return building
 
 
+def _looks(args: argparse.Namespace):
+    """The study's objects' looks (dialog.language.looks) with --corpus, else None."""
+    if not args.corpus:
+        return None
+    from dialog.language.corpus import CorpusError, study_folder
+    from dialog.language.looks import study_looks
+    from world.datasets import locate
+
+    try:
+        return study_looks(study_folder(args.corpus, ("www", "ispy_setting")), locate("ispy"))
+    except CorpusError as exc:
+        print(f"bwi: --corpus {exc}", file=sys.stderr)
+        raise SystemExit(EXIT_INVALID) from None
+
+
 def understand(args: argparse.Namespace) -> int:
     from dialog.language.learning import Learner
     from dialog.language.understanding import understand as understood
 
     building = _building(args)
+    looks = _looks(args)
     learned, _ = _learned(args.lexicon)
     learner = Learner(building, learned)
     if args.text != "-":
-        print(json.dumps(understood(learner, args.text).as_json()))
+        print(json.dumps(understood(learner, args.text, looks).as_json()))
         return EXIT_OK
     if hasattr(sys.stdin, "reconfigure"):  # bytes that are not UTF-8 are words nobody knows, not a crash
         sys.stdin.reconfigure(errors="replace")
     for number, line in enumerate(sys.stdin, start=1):
         text = line.rstrip("\r\n")
-        out = {"line": number, "error": EMPTY_LINE} if not text.strip() else understood(learner, text).as_json()
+        out = {"line": number, "error": EMPTY_LINE} if not text.strip() else understood(learner, text, looks).as_json()
         print(json.dumps(out), flush=True)
     return EXIT_OK
 
@@ -95,11 +114,12 @@ def chat(args: argparse.Namespace) -> int:
     from dialog.language.learning import Learner, save
 
     building = _building(args)
+    looks = _looks(args)
     learned, path = _learned(args.lexicon)
     learner = Learner(building, learned)
     print(f"Talking with the robot in {building.name} (Ctrl-D ends).")
     while True:
-        agent = DialogAgent(learner.parser, learner.grounder)
+        agent = DialogAgent(learner.parser, learner.grounder, looks=looks)
         print(f"robot: {agent.start()}")
         reply = None
         while reply is None or not reply.done:

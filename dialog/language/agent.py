@@ -139,14 +139,16 @@ class DialogAgent:
         return self._mass() > before + 1e-9
 
     def _add_looks(self, text: str, confidence: float) -> None:
-        """The item a description of its looks fits ("the yellow can"), when no item is named and the
-        building's items have looks: the best, or the few close ones (then the agent asks which)."""
-        items = list(self.grounder.building.items)
-        if self.looks is None or self.belief.slots["item"] or not self.looks.applies(items):
+        """The item a description of its looks fits ("the yellow can"), when the building's items have
+        looks and no item, or a word several items answer to ("can"), is named: the best among those
+        (then its looks outweigh the word's even share), or the few close ones (then the agent asks which)."""
+        named = self.belief.slots["item"]
+        items = list(named) if len(named) > 1 else [] if named else list(self.grounder.building.items)
+        if self.looks is None or not items or not self.looks.applies(items):
             return
         answer = ground_item(self.looks, text, items)
         if answer.item:
-            self.belief.slots["item"][answer.item] += confidence * answer.confidence
+            self.belief.slots["item"][answer.item] += confidence * answer.confidence + sum(named.values())
         elif answer.words and len(answer.ask) <= WHICH_AT_MOST:
             for name in answer.ask:
                 self.belief.slots["item"][name] += confidence / len(answer.ask)

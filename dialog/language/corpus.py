@@ -56,6 +56,22 @@ class CorpusError(Exception):
     """A folder that is not the study's corpus; the message names what is missing."""
 
 
+STUDY_PARTS = ("www", "ispy_setting", "mturk_experiment")
+
+
+def study_folder(root: str | Path, parts: tuple[str, ...] = STUDY_PARTS) -> Path:
+    """`root`, if it is the dialog study's folder (a checkout of thomason-jesse/grounded_dialog_agent)
+    with the `parts` a caller reads; CorpusError saying what it should hold otherwise, before anything
+    reads a file of it."""
+    root = Path(root)
+    missing = [part for part in parts if not (root / part).is_dir()]
+    if missing:
+        raise CorpusError(f"{root}: not the dialog study's folder (a checkout of thomason-jesse/"
+                          f"grounded_dialog_agent, with {', '.join(p + '/' for p in STUDY_PARTS)}): "
+                          f"no {', '.join(p + '/' for p in missing)}")
+    return root
+
+
 @dataclass(frozen=True)
 class StudyPerson:
     """One row of the study's person directory: `Robert "Bob" Brown`, `Walter Ward, Supervisor`."""
@@ -354,7 +370,7 @@ def read_corpus(root: str | Path, folds: tuple[int, ...] = (0, 1, 2),
                 experiments: tuple[str, ...] = EXPERIMENTS, phases: tuple[str, ...] | None = None) -> Corpus:
     """Every dialog of the given folds (and phases: the folds' folders, all when None) of the study at
     `root`. CorpusError when `root` is not the study's corpus."""
-    root = Path(root)
+    root = study_folder(root, ("www",))
     names = _Names(study_people(root))
     corpus = Corpus()
     found = False
