@@ -33,6 +33,16 @@ def test_the_belief_is_there_while_the_agent_asks(learner):
     assert out["goal"] is None and out["belief"]["person"]["value"] == "alice"
 
 
+def test_a_recipient_named_before_an_unknown_item_is_kept(learner):
+    # "bring bob ..." with the rest unknown parses only as bring(bob, ?): bob is a person, so he is
+    # whom to bring it to, not the thing to bring
+    for text in ("could you bring bob a hoagie", "get bob a hoagie"):
+        understood = understand(learner, text)
+        assert understood.question == "What should I bring to bob?", text
+        assert understood.belief["person"] == {"value": "bob", "confidence": 0.6}
+        assert understood.belief["item"]["value"] is None
+
+
 def test_the_belief_of_a_move_and_of_a_place_that_fits_two(learner):
     understood = understand(learner, "take the coffee from the kitchen to alice's office")
     assert understood.question == "Which do you mean: the kitchen on floor 1 or the kitchen on floor 2?"

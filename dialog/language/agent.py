@@ -160,7 +160,9 @@ class DialogAgent:
             if action in SLOTS:
                 self.belief.action[action] += weight
                 for slot, argument in zip(ARGUMENTS[action], meaning.uncurry()[1]):
-                    self._add_argument(slot, argument, weight)  # the words it has: "fetch tea" says tea
+                    # the words it has: "fetch tea" says tea; in "bring walter ..." read as bring(walter, ?)
+                    # (the rest unknown), walter is a person, so he is whom to bring it to
+                    self._add_argument(slot, argument, weight, ARGUMENTS[action])
             return
         action = head_of(meaning)
         if action in SLOTS:
@@ -179,17 +181,26 @@ class DialogAgent:
             for slot in _slots_for(kind, self.asked):
                 self.belief.slots[slot][name] += weight / len(referent.names)
 
-    def _add_argument(self, slot: str, argument: Expression, weight: float) -> None:
+    def _add_argument(self, slot: str, argument: Expression, weight: float, others: tuple[str, ...] = ()) -> None:
         """What one argument of a verb still seeking others says, in the slot its place gives it
-        ("take the mug from the kitchen": the kitchen is where from), when it is of a kind that fits."""
+        ("take the mug from the kitchen": the kitchen is where from), when it is of a kind that fits; else
+        in the first of the verb's `others` slots its kind fits (a fragment parsed with the arguments the
+        wrong way round, as a sentence with an unknown word can be)."""
         if argument.free():  # a word still missing
             return
         try:
             referent = self.grounder.refer(argument)
         except NotGrounded:
             return
-        fitting = [(n, k) for n, k in zip(referent.names, referent.kinds) if slot in _slots_for(k, slot)]
-        for name, _ in fitting:
+        pairs = list(zip(referent.names, referent.kinds))
+        fitting = [n for n, k in pairs if slot in _slots_for(k, slot)]
+        if not fitting:
+            for other in others:
+                fitting = [n for n, k in pairs if other in _slots_for(k, other)]
+                if fitting:
+                    slot = other
+                    break
+        for name in fitting:
             self.belief.slots[slot][name] += weight / len(fitting)
 
     def _which(self, text: str, slot: str) -> bool:
