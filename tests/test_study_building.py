@@ -3,6 +3,7 @@ study's layout and GDC floor 3's real map: its kinds, people, items and north, a
 understands a command."""
 
 import importlib.util
+import os
 import pickle
 import sys
 from pathlib import Path
@@ -94,13 +95,13 @@ def test_the_study_building_has_the_studys_words_on_gdc3(script, tmp_path):
 
 @needs_data
 def test_a_pickle_with_anything_but_plain_numbers_is_refused(script, tmp_path, capsys):
-    class Loud:
+    class Loud:  # os.system, not print: Ray, once imported in this process, puts its own print in builtins
         def __reduce__(self):
-            return (print, ("ran",))
+            return (os.system, ("echo ran",))
 
     root = corpus(tmp_path / "gda", annotations={0: [Loud()]})
     assert all(entry is None for entry in script.items(root).values())
-    assert "refusing __builtin__.print" in capsys.readouterr().err  # protocol 2 names Python 2's module
+    assert f"refusing {os.system.__module__}.system" in capsys.readouterr().err
 
 
 @needs_data
