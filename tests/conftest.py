@@ -24,13 +24,6 @@ def data_set(name: str) -> Path:
     return _FOUND[name] or places(name)[0]
 
 
-def pytest_xdist_auto_num_workers(config) -> int:
-    """`-n auto`: a worker more than the machine's cores (pyproject's --maxprocesses caps it at 4). A
-    fifth of a two-worker run's CPU time was idle (measured: 78% busy on 2 cores), the workers
-    waiting on what the tests start: a ROS master, Mosquitto, Chromium, Ray, a robot's process."""
-    return (os.cpu_count() or 1) + 1
-
-
 def pytest_configure(config):
     config.addinivalue_line("markers", "data(*names): needs these reference data sets (bwi data get NAME); "
                                        "skipped where absent, failed under CI=true")
