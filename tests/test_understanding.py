@@ -92,3 +92,13 @@ def test_a_wrong_argument_prints_usage_and_exits_2(capsys):
     with pytest.raises(SystemExit) as exited:
         main(["understand", "--json", "-", "--no-such-option"])
     assert exited.value.code == 2 and "usage:" in capsys.readouterr().err
+
+
+def test_a_lexicon_folder_that_is_not_there_is_said(tmp_path, capsys):
+    from app.cli import main
+
+    assert main(["understand", "--lexicon", str(tmp_path / "nowhere"), "go to the kitchen"]) == 0
+    err = capsys.readouterr().err
+    assert f"--lexicon {tmp_path / 'nowhere'}: no such folder; nothing learned is used" in err
+    assert main(["understand", "--lexicon", str(tmp_path), "go to the kitchen"]) == 0
+    assert "no such folder" not in capsys.readouterr().err

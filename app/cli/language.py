@@ -95,6 +95,8 @@ def understand(args: argparse.Namespace) -> int:
 
     building = _building(args)
     looks = _looks(args)
+    if args.lexicon and not Path(args.lexicon).is_dir():  # a mistyped folder would silently leave out what was learned
+        print(f"bwi: --lexicon {args.lexicon}: no such folder; nothing learned is used", file=sys.stderr)
     learned, _ = _learned(args.lexicon)
     learner = Learner(building, learned)
     if args.text != "-":
