@@ -53,7 +53,7 @@ def answer(best: dict[str, str | None], action: str, slot: str, building: Buildi
         if best.get(name) is not None:
             return best[name]
     if (action, slot) == ("bring", "person") and best.get("location") is not None:
-        owners = [p.name for p in building.people.values() if p.office == best["location"]]
+        owners = building.owners_of(best["location"])
         return owners[0] if len(owners) == 1 else None
     return None
 

@@ -144,6 +144,10 @@ class Building:
     _between: dict[frozenset[str], Door] | None = field(default=None, init=False, repr=False, compare=False)
     _doors_of: dict[str, list[Door]] | None = field(default=None, init=False, repr=False, compare=False)
 
+    def owners_of(self, room: str) -> list[str]:
+        """The people whose office `room` is, in the building's order."""
+        return [p.name for p in self.people.values() if p.office == room]
+
     # -- metric -> symbolic ------------------------------------------------------------
 
     def location_at(self, x: float, y: float, floor: str) -> str | None:

@@ -124,7 +124,7 @@ class Grounder:
             if kinds[1] == PERSON:
                 return Goal("bring", item=names[0], person=names[1])
             if kinds[1] == PLACE:
-                owners = [p.name for p in self.building.people.values() if p.office == names[1]]
+                owners = self.building.owners_of(names[1])
                 return Goal("bring", item=names[0], person=owners[0] if len(owners) == 1 else None,
                             location=names[1])
             return None

@@ -89,7 +89,7 @@ class SimulatedUser:
 
     def _place(self, name: str) -> str:
         location = self.building.locations[name]
-        owners = [p.name for p in self.building.people.values() if p.office == name]
+        owners = self.building.owners_of(name)
         ways = [f"{self._person(o)}'s office" for o in owners]
         for own in location.names:
             ways.append(f"{location.kind} {own}" if own.isdigit() else f"the {own}")
