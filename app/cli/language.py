@@ -23,7 +23,6 @@ import sys
 from pathlib import Path
 
 EXIT_OK, EXIT_INVALID = 0, 2
-MAX_TEXT = 500  # characters of one utterance read (dialog.language.understanding.MAX_TEXT)
 EMPTY_LINE = "an empty line: no command"
 
 
@@ -114,6 +113,7 @@ def understand(args: argparse.Namespace) -> int:
 def chat(args: argparse.Namespace) -> int:
     from dialog.language.agent import DialogAgent
     from dialog.language.learning import Learner, save
+    from dialog.language.understanding import MAX_TEXT
 
     building = _building(args)
     looks = _looks(args)
