@@ -48,13 +48,25 @@ def understand(learner: Learner, text: str, looks: Looks | None) -> tuple[dict[s
 
 def answer(best: dict[str, str | None], action: str, slot: str, building: Building) -> str | None:
     """The system's value for a task's slot. A delivery to someone's office is to that person, as the
-    study's own grammar reads it (`'s office` -> possesses) and as the keyword matcher reads it."""
+    study's own grammar reads it (`'s office` -> possesses) and as the keyword matcher reads it; and
+    where a move takes the item, when the system heard a delivery ("take the can to walter": a move
+    task worded as bringing it), is where the delivery takes it: its room, else the person's office.
+    Where a walk goes, when the system heard no place but a person (to bring something to, or to
+    look for), is where the robot would go: their office. (The keyword matcher is told the task's
+    action; the system is not, so its belief is read for what the task asks.)"""
     for name in BELIEF[(action, slot)]:
         if best.get(name) is not None:
             return best[name]
+    if (action, slot) == ("walk", "location") and best.get("person") in building.people:
+        return building.people[best["person"]].office
     if (action, slot) == ("bring", "person") and best.get("location") is not None:
         owners = building.owners_of(best["location"])
         return owners[0] if len(owners) == 1 else None
+    if (action, slot) == ("move", "location") and best.get("action") in ("bring", "move"):
+        if best.get("location") is not None:
+            return best["location"]
+        if best.get("person") in building.people:
+            return building.people[best["person"]].office
     return None
 
 

@@ -41,9 +41,9 @@ def test_meanings_are_typed_lambda_terms_with_possessives_and_nesting(understand
     nested = [str(p) for p in parser.read("go to the person whose office is next to bob's").parses]
     assert r"walk(the(\x.(person(x) & exists y.(office(y) & owns(x,y) & next_to(y,the(\z.(office(z) & " \
            r"owns(p_bob,z))))))))" in nested
-    reading = parser.read("bring calander to alice")
-    assert reading.unknown == ["calander"] and not reading.parses  # skipped, and what is left is no command
-    assert [str(f.meaning) for f in reading.fragments] == [r"\i p.bring(i,p)", "p_alice"]
+    reading = parser.read("bring calander to alice")  # an unknown noun where the item is: an item not yet said
+    assert reading.unknown == ["calander"] and [str(p) for p in reading.parses] == ["bring(something,p_alice)"]
+    assert str(parser.read("bring the hot coffee to alice").parses[0]) == "bring(i_coffee,p_alice)"  # before a noun
 
 
 @pytest.mark.parametrize("text, location", [

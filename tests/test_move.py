@@ -50,6 +50,27 @@ def test_move_commands_ground_to_a_move_goal(default, text, goal):
     assert [g for p in parser.read(text).parses for g in grounder.goals(p.meaning)] == [goal]
 
 
+@pytest.mark.parametrize("text, goal", [
+    # an item in a room is taken from there
+    ("take the coffee in the robotics lab to alice's office", Goal("move", item="coffee", source="l1_lab",
+                                                                   location="l1_101")),
+    ("get the tea out of 101 and take it to 102", Goal("move", item="tea", source="l1_101", location="l1_102")),
+    # an unknown noun where the item is: a move whose item is still to be asked ("the" + a word it lacks)
+    ("move the gizmo from the robotics lab to alice's office", Goal("move", source="l1_lab", location="l1_101")),
+    ("take it from 101 to the robotics lab", Goal("move", source="l1_101", location="l1_lab")),
+])
+def test_where_an_item_is_and_an_item_not_known_yet(default, text, goal):
+    parser, grounder = Parser(Lexicon(default)), Grounder(default)
+    assert [g for p in parser.read(text).parses for g in grounder.goals(p.meaning)] == [goal]
+
+
+def test_a_move_with_an_unknown_item_asks_for_it(learner):
+    agent, replies = talk(learner, "move the gizmo from the robotics lab to alice's office", "the coffee")
+    assert [r.text for r in replies] == ["What should I take?",
+                                         "You want me to take coffee from the robotics lab on floor 1 to office 101 "
+                                         "on floor 1?"]
+
+
 def test_a_move_from_a_room_to_itself_or_of_a_person_is_no_goal(default):
     parser, grounder = Parser(Lexicon(default)), Grounder(default)
     for text in ("take the coffee from 101 to alice's office", "move bob from 101 to 102"):

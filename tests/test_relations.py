@@ -154,6 +154,26 @@ def test_the_agent_asks_only_when_the_whole_description_fits_several(gdc):
     assert first_reply("go to the corner pod").startswith("Which do you mean:")
 
 
+@pytest.mark.data("utexas_gdc")
+def test_a_room_kind_is_called_by_its_first_word_and_an_office_by_its_owner(gdc):
+    where, parser, grounder = gdc
+    assert where("go to the printer") == {"l3_506"}  # the printer room: GDC 3 has no printer of its own
+    assert where("go to the conference") == {"l3_416", "l3_516"}
+    assert where("go to the pod next to the printer") == {"l3_410"}
+    assert where("go to office nagel") == {"l3_404"}  # a plan that marks offices by their owners
+    agent = DialogAgent(parser, grounder)
+    agent.start()
+    # a relation the fragments cannot place still leaves the person: going to someone is to their office
+    assert agent.hear("go to smalt next to pod").text == "You want me to go to office 430 on floor 3?"
+
+
+def test_a_thing_keeps_its_word_from_a_room_kind(default):
+    where, parser, _ = default
+    assert "printer" not in parser.lexicon.words or all(
+        e.meaning.startswith(r"\x.is_thing") for e in parser.lexicon.entries_of("printer"))
+    assert "printer_room" in parser.lexicon.words and where("go to the conference") == {"l1_112"}
+
+
 def test_the_default_building_asks_which_middle_office_of_a_row_of_four(default):
     _, parser, grounder = default
     agent = DialogAgent(parser, grounder)

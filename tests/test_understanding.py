@@ -26,8 +26,9 @@ def test_the_belief_is_there_while_the_agent_asks(learner):
     assert understood.goal is None and understood.question == "What should I bring to alice?"
     belief = understood.belief
     assert set(belief) == set(BELIEF_SLOTS) and understood.unknown == ["it"]
-    assert belief["person"] == {"value": "alice", "confidence": 0.6}  # from a fragment: "to alice"
-    assert belief["action"] == {"value": "bring", "confidence": 0.6}
+    # "it", where the item is, is an item not yet said: bring(something, alice), a whole parse
+    assert belief["person"] == {"value": "alice", "confidence": 1.0}
+    assert belief["action"] == {"value": "bring", "confidence": 1.0}
     assert belief["item"] == {"value": None, "confidence": 0.0}
     out = understood.as_json()
     assert out["goal"] is None and out["belief"]["person"]["value"] == "alice"
@@ -35,11 +36,11 @@ def test_the_belief_is_there_while_the_agent_asks(learner):
 
 def test_a_recipient_named_before_an_unknown_item_is_kept(learner):
     # "bring bob ..." with the rest unknown parses only as bring(bob, ?): bob is a person, so he is
-    # whom to bring it to, not the thing to bring
-    for text in ("could you bring bob a hoagie", "get bob a hoagie"):
+    # whom to bring it to, not the thing to bring; "a hoagie" is an item not yet said
+    for text in ("could you bring bob a hoagie", "get bob a hoagie", "bring bob the"):
         understood = understand(learner, text)
         assert understood.question == "What should I bring to bob?", text
-        assert understood.belief["person"] == {"value": "bob", "confidence": 0.6}
+        assert understood.belief["person"]["value"] == "bob"
         assert understood.belief["item"]["value"] is None
 
 
@@ -52,6 +53,14 @@ def test_the_belief_of_a_move_and_of_a_place_that_fits_two(learner):
     assert belief["goal"] == {"value": "l1_101", "confidence": 1.0}
     assert belief["source"]["value"] in ("l1_kitchen", "l2_kitchen") and belief["source"]["confidence"] == 0.5
     assert belief["location"]["value"] is None and belief["person"]["value"] is None
+
+
+def test_a_move_to_someone_names_them_and_a_walk_to_someone_is_to_their_office(learner):
+    belief = understand(learner, "move the gizmo to bob").belief
+    assert belief["action"]["value"] == "move" and belief["item"]["value"] is None
+    assert belief["person"]["value"] == "bob" and belief["goal"]["value"] == "l1_110"
+    walk = understand(learner, "walk to bob")
+    assert walk.goal is not None and walk.goal.location == "l1_110" and walk.belief["location"]["value"] == "l1_110"
 
 
 def test_the_belief_agrees_with_a_goal_it_would_confirm(learner):

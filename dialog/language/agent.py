@@ -291,6 +291,14 @@ class DialogAgent:
         ranked = self.belief.best(slot)
         if not ranked and action == "move" and slot == "destination":
             return [(n, m) for n, m in self.belief.best("location") if n not in self.belief.slots["source"]]
+        if not ranked and action == "walk" and slot == "location":  # "go to sybil next to the pod": her office
+            people = self.belief.slots["person"] + Counter(
+                {n: m for n, m in self.belief.slots["recipient"].items() if self.grounder.kind_of(n) == PERSON})
+            offices: Counter = Counter()
+            for name, mass in people.items():
+                if self.grounder.building.people[name].office in self.grounder.building.locations:
+                    offices[self.grounder.building.people[name].office] += mass
+            return offices.most_common()
         return ranked
 
     def _value(self, slot: str) -> str | None:
@@ -302,7 +310,8 @@ class DialogAgent:
         if action is None:
             return None
         if action == "walk":
-            return Goal("walk", location=self._value("location"))
+            ranked = self.ranked("walk", "location")
+            return Goal("walk", location=ranked[0][0] if ranked else None)
         if action == "search":
             return Goal("search", person=self._value("person"), location=self._value("location"))
         if action == "move":

@@ -103,15 +103,25 @@ class Grounder:
         if action not in ACTIONS or len(args) != len(ACTIONS[action]):
             return []
         try:
-            referents = [self.refer(a) if not _is(a, "anywhere") else Referent([""], kinds=[PLACE]) for a in args]
+            referents = [self._argument(a) for a in args]
         except NotGrounded:
             return []
-        goals = [self._goal(action, list(names)) for names in itertools.product(*(r.names for r in referents))]
+        goals = [self._goal(action, [n for n, _ in pairs], [k for _, k in pairs])
+                 for pairs in itertools.product(*(list(zip(r.names, r.kinds)) for r in referents))]
         return [goal for goal in goals if goal is not None]
 
-    def _goal(self, action: str, names: list[str]) -> Goal | None:
-        """A goal when the arguments are of the kinds the action takes (None if not)."""
-        kinds = [self.kind_of(n) if n else PLACE for n in names]
+    def _argument(self, argument: Expression) -> Referent:
+        """What a verb's argument may be: `anywhere` (search's place not said), `something` (an item
+        not yet said: "move the container to 101", a word the lexicon lacks after "the"), or what it names."""
+        if _is(argument, "anywhere"):
+            return Referent([""], kinds=[PLACE])
+        if _is(argument, "something"):
+            return Referent([""], "something", kinds=[ITEM])
+        return self.refer(argument)
+
+    def _goal(self, action: str, names: list[str], kinds: list[str]) -> Goal | None:
+        """A goal when the arguments are of the kinds the action takes (None if not); a name "" is a
+        part not yet said."""
         if action == "walk":
             if kinds[0] == PLACE:
                 return Goal("walk", location=names[0])
@@ -122,10 +132,10 @@ class Grounder:
             if kinds[0] != ITEM:
                 return None
             if kinds[1] == PERSON:
-                return Goal("bring", item=names[0], person=names[1])
+                return Goal("bring", item=names[0] or None, person=names[1])
             if kinds[1] == PLACE:
                 owners = self.building.owners_of(names[1])
-                return Goal("bring", item=names[0], person=owners[0] if len(owners) == 1 else None,
+                return Goal("bring", item=names[0] or None, person=owners[0] if len(owners) == 1 else None,
                             location=names[1])
             return None
         if action == "move":
@@ -140,7 +150,7 @@ class Grounder:
                  for n, k in zip(names[1:], kinds[1:])]
         if kinds[0] != ITEM or not all(rooms) or rooms[0] == rooms[1]:
             return None
-        return Goal("move", item=names[0], source=rooms[0], location=rooms[1],
+        return Goal("move", item=names[0] or None, source=rooms[0], location=rooms[1],
                     person=names[2] if kinds[2] == PERSON else None)
 
     # -- ASP ---------------------------------------------------------------------------------

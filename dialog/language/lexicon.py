@@ -100,6 +100,14 @@ class Lexicon:
     def knows(self, word: str) -> bool:
         return word in self.words
 
+    @cached_property
+    def categories(self) -> dict[str, set[str]]:
+        """Each word's categories, as the entries write them."""
+        out: dict[str, set[str]] = defaultdict(set)
+        for e in self.entries:
+            out[e.word].add(e.category)
+        return out
+
     def entries_of(self, word: str) -> list[Entry]:
         return [e for e in self.entries if e.word == word]
 

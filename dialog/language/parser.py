@@ -24,6 +24,7 @@ from dialog.language.lexicon import Lexicon
 from dialog.language.spelling import POSSESSIVE, POSSESSIVE_CONFIDENCE, Correction
 from dialog.language.words import join, normalize
 
+SOMETHING = "something"  # the grammar's word for an item not yet said
 MAX_TOKENS = 24  # known words parsed at most (longer text: the first ones)
 N_BEST = 10
 SPELLINGS = 4  # ways to mend a text's mistyped words, parsed at most
@@ -112,7 +113,9 @@ class Parser:
             for i in range(len(first.known)):
                 fewer = first.known[:i] + first.known[i + 1:]
                 parses += self._parse(fewer, roots, first.base + Counter({DROP: 1}), first.mended)[0]
-        doubtful = [] if parses else [self._try(w, m, roots) for w, m in spellings if any(c.english for c in m)]
+        # an unknown word read as SOMETHING may be a word of English mistyped ("go to the kitchin")
+        firm = [p for t in sure if SOMETHING not in t.known or SOMETHING in t.words for p in t.parses]
+        doubtful = [] if firm else [self._try(w, m, roots) for w, m in spellings if any(c.english for c in m)]
         parses = _best(parses + [p for t in doubtful for p in t.parses])
         used = next((t for t in sure + doubtful if parses and t.mended == parses[0].mended), first)
         # for when no parse means anything here: the fragments of a reading with no English word mended
@@ -163,7 +166,7 @@ class Parser:
         return words, mended
 
     def _try(self, words: list[str], mended: tuple[Correction, ...], roots: tuple[str, ...]) -> _Try:
-        known = [w for w in words if self.lexicon.knows(w)][:MAX_TOKENS]
+        known = self._known(words)[:MAX_TOKENS]
         known, owned = self._owners(known)
         mended += owned
         unknown = [w for w in words if not self.lexicon.knows(w)]
@@ -172,6 +175,30 @@ class Parser:
             base[MENDED] = -math.log(_confidence(mended))
         parses, chart = self._parse(known, roots, base, mended)
         return _Try(words, known, unknown, mended, base, parses, chart)
+
+    def _known(self, words: list[str]) -> list[str]:
+        """The words the lexicon knows, and SOMETHING for unknown words where a noun phrase is and no
+        noun follows them: after a determiner, or after the command's first verb if it takes one
+        ("move the container to 101", "take it from the kitchen to the lab"). Skipped, they would leave
+        "move to 101"; as an adjective before a noun ("the shiny can") they are still skipped, and so is
+        the "it" of a second verb ("get the can and take it to bob": the grammar's PUT)."""
+        categories = self.lexicon.categories
+        known: list[str] = []
+        verbs = 0
+        for i, word in enumerate(words):
+            if self.lexicon.knows(word):
+                known.append(word)
+                verbs += any(_is_verb(c) for c in categories[word])
+                continue
+            if i == 0 or not self.lexicon.knows(words[i - 1]):
+                continue  # not the start of a run of unknown words, or no word before it
+            before = categories[words[i - 1]]
+            heads_a_phrase = "NP/NP" in before or verbs == 1 and any(_is_verb(c) and c.endswith("/NP") for c in before)
+            end = next((j for j in range(i, len(words)) if self.lexicon.knows(words[j])), len(words))
+            nouns = {"N", "NP", "N/N", "NP/NP", "NP/N"} & categories[words[end]] if end < len(words) else set()
+            if heads_a_phrase and not nouns:
+                known.append(SOMETHING)
+        return known
 
     def score(self, features: Counter) -> float:
         return sum(self.weights.get(name, 0.0) * count for name, count in features.items())
@@ -246,6 +273,11 @@ def _once(words: list[str], more: tuple[str, ...]) -> list[str]:
     return words + [w for i, w in enumerate(more) if not (w == "'s" and i == 0 and words[-1:] == ["'s"])]
 
 
+def _is_verb(category: str) -> bool:
+    """A category of a verb still seeking its words: ((S/PP)/FROM)/NP."""
+    return category.lstrip("(").startswith("S/")
+
+
 def _confidence(mended: tuple[Correction, ...]) -> float:
     return math.prod(c.confidence for c in mended)
 
@@ -258,7 +290,7 @@ def _fragments(chart: CCGChart | None, words: list[str]) -> list[Fragment]:
     found = []
     for edge in chart.edges():
         category = str(edge.categ())
-        if category in ("NP", "PP", "FROM") or category.lstrip("(").startswith("S/"):  # a verb still seeking its words
+        if category in ("NP", "PP", "FROM") or _is_verb(category):
             start, end = edge.span()
             found.append((start, end, category, edge))
     found.sort(key=lambda f: (-(f[1] - f[0]), f[0]))

@@ -11,10 +11,11 @@ many commands are understood in one process with the lexicon built once (`bwi un
 bench/language.py).
 
 The belief's slots are the study's: action; location (where to go, or a delivery's room); person
-(whom to bring it to, or to look for); item; source (where a move takes it from); goal (where a move
-takes it). A slot's confidence is the belief mass of its best value over the turn's evidence (its
-total mass, at least 1): a whole parse all of whose readings agree gives 1, a fragment of one 0.6
-(dialog.language.agent.FRAGMENT), two places a description fits equally 0.5 each.
+(whom to bring it to, to look for, or whose room a move takes it to); item; source (where a move
+takes it from); goal (where a move takes it). A slot's confidence is the belief mass of its best
+value over the turn's evidence (its total mass, at least 1): a whole parse all of whose readings
+agree gives 1, a fragment of one 0.6 (dialog.language.agent.FRAGMENT), two places a description fits
+equally 0.5 each.
 """
 
 from __future__ import annotations
@@ -79,8 +80,11 @@ def belief_of(agent: DialogAgent) -> dict[str, dict[str, Any]]:
     belief, kind_of = agent.belief, agent.grounder.kind_of
     recipients = belief.slots["recipient"]
     places = belief.slots["location"] + Counter({n: m for n, m in recipients.items() if kind_of(n) == PLACE})
-    people = belief.slots["person"] + Counter({n: m for n, m in recipients.items() if kind_of(n) == PERSON})
+    if not places and agent.action() == "walk":  # going to someone: to their office
+        places = Counter(dict(agent.ranked("walk", "location")))
     destinations = Counter(dict(agent.ranked(agent.action() or "", "destination")))
+    people = belief.slots["person"] + Counter({n: m for n, m in (recipients + destinations).items()
+                                               if kind_of(n) == PERSON})  # a move's to someone: its goal's person
     counters = {"location": places, "person": people, "item": belief.slots["item"],
                 "source": belief.slots["source"], "goal": _rooms(agent, destinations)}
     out = {"action": _best(belief.action)}

@@ -1,9 +1,10 @@
 """The words of a building: what its rooms, people, items and things are called, as lexicon entries,
 and the table from the parser's constants back to the building's names.
 
-A room is named by its own names ("robotics lab", "3414") and by its kind ("the lab"); a person by
-every way people write their name and by their title (dialog/language/names.py); an item by its
-name and aliases; a thing (the printer) by its name without the floor's `oN_` prefix. Possessives
+A room is named by its own names ("robotics lab", "3414") and by its kind ("the lab", "the printer
+[room]"); a person by every way people write their name and by their title (dialog/language/names.py);
+an item by its name and aliases; a thing (the printer) by its name without the floor's `oN_` prefix
+(then "the printer" is the thing, not a printer room). Possessives
 ("alice's office") come from the grammar, over the `owns` facts of world.building's offices.
 Multi-word names are one token, joined by `_` (`tokens` joins them in what people type).
 """
@@ -15,7 +16,7 @@ import unicodedata
 from dataclasses import dataclass
 
 from dialog.language.names import name_phrases, titles_of
-from world.building import KINDS, Building
+from world.building import KINDS, ROOM_KINDS, Building
 from world.spoken import thing_words
 
 PERSON, PLACE, ITEM, THING, FLOOR = "person", "place", "item", "thing", "floor"
@@ -112,11 +113,17 @@ def building_words(building: Building) -> tuple[list[Entry], Symbols]:
         for word in location.names:
             name(word, c)
         kinds.add(location.kind)
+    things = {thing_word(t) for t in building.objects}
+    present = {location.kind for location in building.locations.values()}
     for kind in sorted(kinds):
         predicate = phrase(kind)
-        entries.append(Entry(predicate, "N", rf"\x.{predicate}(x)", "building"))
-        entries.append(Entry(predicate + "s", "N", rf"\x.{predicate}(x)", "building"))  # "one of the labs"
+        short = predicate.removesuffix("_room")  # "the printer", "conference": the room, if no thing is called so
+        for word in [predicate] + ([short] if short != predicate and kind in present and short not in things else []):
+            entries.append(Entry(word, "N", rf"\x.{predicate}(x)", "building"))
+            entries.append(Entry(word + "s", "N", rf"\x.{predicate}(x)", "building"))  # "one of the labs"
         entries.append(Entry(predicate, "NP/NP", r"\x.x", "building"))  # "office 103"
+        if kind in ROOM_KINDS:  # "office B" on a plan that marks each office with its owner's initial
+            entries.append(Entry(predicate, "NP/NP", rf"\x.the(\y.({predicate}(y) & owns(x,y)))", "building"))
     for thing in building.objects.values():
         symbols.add(thing.name, THING, "t")
         entries.append(Entry(thing_word(thing.name), "N", rf"\x.is_thing(x,{thing_kind(thing.name)})", "building"))
