@@ -135,6 +135,8 @@ def score(learner: Learner, matcher: KeywordMatcher, dialogs: list[Dialog], time
     right: Counter = Counter()
     keyword: Counter = Counter()
     n: Counter = Counter()
+    named: Counter = Counter()  # commands in which either reader found any value for the slot
+    named_right: Counter = Counter()
     for dialog in dialogs:
         text = dialog.first_command
         if text is None:
@@ -151,10 +153,14 @@ def score(learner: Learner, matcher: KeywordMatcher, dialogs: list[Dialog], time
             said = answer(best, action, slot, learner.grounder.building)
             right[figure] += said == truth
             keyword[figure] += getattr(guess, slot) == truth
+            if said is not None or getattr(guess, slot) is not None:
+                named[figure] += 1
+                named_right[figure] += said == truth
             if wrong is not None and said != truth:
                 wrong.setdefault(figure, []).append([text, truth, said, getattr(guess, slot)])
     return {f: {"system": right[f] / n[f] if n[f] else None, "keyword": keyword[f] / n[f] if n[f] else None,
-                "n": n[f]} for f in FIGURES}
+                "n": n[f], "named": named[f] / n[f] if n[f] else None,
+                "system_when_named": named_right[f] / named[f] if named[f] else None} for f in FIGURES}
 
 
 def study_building(corpus: Path, folder: Path) -> Building:
@@ -216,21 +222,29 @@ def _cell(v: float | None) -> str:
 
 
 def _figure(before: dict, after: dict) -> dict:
+    """A figure before and after learning, beside the keyword matcher; `named`: the share of commands
+    in which either reader (after learning) found any value for the slot at all (for a person or an
+    item, about as many as name one: an upper bound for reading the first command alone), and the
+    system's share right among those."""
     rounded = _rounded
     return {"before": rounded(before["system"]), "after": rounded(after["system"]),
-            "keyword": rounded(before["keyword"]), "n": before["n"]}
+            "keyword": rounded(before["keyword"]), "n": before["n"], "named": rounded(after["named"]),
+            "after_when_named": rounded(after["system_when_named"])}
 
 
 def show(out: dict) -> None:
     print(f"\nthe study's first commands, fold {out['test_fold']} (trained on folds "
           f"{','.join(map(str, out['train_folds']))}, paired with the {out['pair_with']} goal)")
-    print(f"{'':17} {'before':>7} {'after':>7} {'keyword':>8} {'n':>5}   | reached goal: "
-          f"{'before':>7} {'after':>7} {'keyword':>8} {'n':>5}")
+    print(f"{'':17} {'before':>7} {'after':>7} {'keyword':>8} {'n':>5} {'named':>6} {'|named':>7}  | reached "
+          f"goal: {'before':>7} {'after':>7} {'keyword':>8} {'n':>5}")
     cell = _cell
     for figure in FIGURES:
         a, r = out[figure], out["reached_goal"][figure]
-        print(f"{figure:17} {cell(a['before'])} {cell(a['after'])} {cell(a['keyword']):>8} {a['n']:5}   | "
+        print(f"{figure:17} {cell(a['before'])} {cell(a['after'])} {cell(a['keyword']):>8} {a['n']:5} "
+              f"{cell(a['named']):>6} {cell(a['after_when_named'])}  | "
               f"{'':14}{cell(r['before'])} {cell(r['after'])} {cell(r['keyword']):>8} {r['n']:5}")
+    print("named: the share of commands in which the system or the keyword matcher found any value for the "
+          "slot; |named: the system's share right among those")
     learned = out["learned"]
     kinds = ", ".join(f"{k} {v}" for k, v in learned["entries"].items())
     print(f"learned from {learned['dialogs']} dialogs in {learned['seconds']} s: "

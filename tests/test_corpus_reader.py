@@ -146,3 +146,20 @@ def test_a_folder_that_is_not_the_study_is_an_error(tmp_path):
     (tmp_path / "www" / "index.php").write_text(DIRECTORY)
     with pytest.raises(CorpusError, match="no fold folders"):
         read_corpus(tmp_path)
+
+
+def test_the_bench_reads_the_belief_for_what_the_task_asks():
+    """bench/language_corpus.answer: the belief's slot for the task, and where the robot would go when
+    the belief has a person or a delivery instead (the keyword matcher is told the task's action)."""
+    from bench.language_corpus import answer
+    from world.loader import load_building
+
+    building = load_building("default")
+    nothing = dict.fromkeys(("action", "location", "person", "item", "source", "goal"))
+    assert answer({**nothing, "action": "walk", "location": "l1_lab"}, "walk", "location", building) == "l1_lab"
+    assert answer({**nothing, "action": "bring", "person": "bob"}, "walk", "location", building) == "l1_110"
+    assert answer({**nothing, "action": "walk", "location": "l1_110"}, "bring", "person", building) == "bob"
+    assert answer({**nothing, "action": "bring", "person": "bob"}, "move", "location", building) == "l1_110"
+    assert answer({**nothing, "action": "walk", "location": "l1_lab"}, "move", "location", building) is None
+    assert answer({**nothing, "action": "move", "goal": "l1_lab", "location": "l1_101"}, "move", "location",
+                  building) == "l1_lab"

@@ -37,6 +37,15 @@ CLOSED = {"i", "you", "he", "she", "we", "they", "it", "me", "us", "him", "her",
           "will", "shall", "should", "may", "might", "must", "do", "does", "did", "like", "want", "need", "um",
           "uh", "hey", "hi", "hello", "robot", "ok", "okay", "so", "just", "now", "then", "and", "or", "of", "cup",
           "be", "is", "are", "am", "thanks", "thank", "kindly"}
+# ... nor its prepositions and adverbs of place, answers, question words and numerals: workers of the
+# dialog study answered "where?" with "the one above the kitchen", "yes", "the X": learned as names,
+# "above" and "x" would each be one room in every later command
+CLOSED |= {"yes", "no", "not", "yeah", "yep", "nope", "above", "below", "under", "over", "behind", "beside",
+           "besides", "between", "across", "near", "next", "front", "inside", "outside", "past", "up", "down", "at",
+           "in", "on", "by", "into", "onto", "from", "with", "without", "toward", "towards", "here", "there",
+           "where", "which", "what", "who", "whose", "this", "that", "these", "those", "another", "other", "one",
+           "two", "three", "four", "five", "six", "seven", "eight", "nine", "ten", "first", "second", "third",
+           "last", "left", "right", "location", "place", "somewhere", "anywhere", "good", "oh", "know"}
 
 
 class CorruptLexicon(Exception):
@@ -180,7 +189,7 @@ class Learner:
         known words do not say; the fewest words, the most like the value's names, first)."""
         words = tokens(pair.text, self.parser.lexicon.multiword)
         spans = [span for start, run in _unknown_runs(words, self.parser.lexicon) for span in _spans(start, run)
-                 if not set(span.words) & CLOSED]
+                 if not set(span.words) & CLOSED and not any(len(w) < 2 or w.isdigit() for w in span.words)]
         if not spans:
             return []
         if pair.goal is None:  # an answer: unknown words that name the value
