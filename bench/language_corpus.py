@@ -5,7 +5,8 @@ dialogs (each command and answer paired with the goal the worker confirmed), and
 that reached their goal. bench/language.py runs it when given --corpus.
 
 The system's answer for a command is what the dialog agent believes after hearing it
-(`understand`): its best value for each slot, whether or not it asks a question.
+(`understand`): its best value for each slot, whether or not it asks a question. A best value that
+ties with others (the lab, of four) counts as a pick among them: 1/4 if the truth is one of them.
 """
 
 from __future__ import annotations
@@ -37,13 +38,23 @@ BELIEF = {("walk", "location"): ("location",), ("bring", "person"): ("person",),
 ANSWERS = ("command", "location", "item", "recipient", "source")  # the turns a learner can pair with a goal
 
 
-def understand(learner: Learner, text: str, looks: Looks | None) -> tuple[dict[str, str | None], float]:
-    """What the system takes `text` (a first command) to say: the best value of each belief slot, as
-    `bwi understand --json -` gives it (dialog.language.understanding), and the milliseconds it took."""
+def understand(learner: Learner, text: str, looks: Looks | None) -> tuple[dict[str, dict], float]:
+    """What the system takes `text` (a first command) to say: its belief, as `bwi understand --json -`
+    gives it (dialog.language.understanding), and the milliseconds it took."""
     start = time.perf_counter()
     understood = understood_as(learner, text, looks)
-    ms = (time.perf_counter() - start) * 1000
-    return {slot: entry["value"] for slot, entry in understood.belief.items()}, ms
+    return understood.belief, (time.perf_counter() - start) * 1000
+
+
+def credit(belief: dict[str, dict], action: str, slot: str, building: Building, truth: str | None) -> float:
+    """How right the system is on a task's slot: 1 or 0, and 1/k when its best value ties with others
+    for k in all (then its answer is as good as a pick among them, whichever it names first)."""
+    best = {name: entry["value"] for name, entry in belief.items()}
+    said = answer(best, action, slot, building)
+    tied = next((belief[name].get("tied") for name in BELIEF[(action, slot)] if best.get(name) is not None), None)
+    if tied and said in tied:
+        return (truth in tied) / len(tied)
+    return float(said == truth)
 
 
 def answer(best: dict[str, str | None], action: str, slot: str, building: Building) -> str | None:
@@ -130,8 +141,9 @@ def _kind(learner: Learner, meaning: str) -> str:
 
 def score(learner: Learner, matcher: KeywordMatcher, dialogs: list[Dialog], times: list[float] | None,
           wrong: dict[str, list] | None = None, looks: Looks | None = None) -> dict:
-    """Per figure: the system's and the keyword matcher's share right, and how many commands (and into
-    `wrong`, per figure, the commands the system got wrong: text, truth, its answer, the keyword's)."""
+    """Per figure: the system's (a tie shared: `credit`) and the keyword matcher's share right, and how
+    many commands (and into `wrong`, per figure, the commands the system got wrong: text, truth, its
+    answer, the keyword's)."""
     right: Counter = Counter()
     keyword: Counter = Counter()
     n: Counter = Counter()
@@ -141,21 +153,23 @@ def score(learner: Learner, matcher: KeywordMatcher, dialogs: list[Dialog], time
         text = dialog.first_command
         if text is None:
             continue
-        best, ms = understand(learner, text, looks)
+        belief, ms = understand(learner, text, looks)
         if times is not None:
             times.append(ms)
+        best = {name: entry["value"] for name, entry in belief.items()}
         guess = matcher.match(text, dialog.task.action)
         for figure, (action, slot) in FIGURES.items():
             if dialog.task.action != action:
                 continue
             truth = getattr(dialog.task, slot)
             n[figure] += 1
-            said = answer(best, action, slot, learner.grounder.building)
-            right[figure] += said == truth
+            building = learner.grounder.building
+            said, got = answer(best, action, slot, building), credit(belief, action, slot, building, truth)
+            right[figure] += got
             keyword[figure] += getattr(guess, slot) == truth
             if said is not None or getattr(guess, slot) is not None:
                 named[figure] += 1
-                named_right[figure] += said == truth
+                named_right[figure] += got
             if wrong is not None and said != truth:
                 wrong.setdefault(figure, []).append([text, truth, said, getattr(guess, slot)])
     return {f: {"system": right[f] / n[f] if n[f] else None, "keyword": keyword[f] / n[f] if n[f] else None,

@@ -52,6 +52,7 @@ def test_the_belief_of_a_move_and_of_a_place_that_fits_two(learner):
     assert belief["item"] == {"value": "coffee", "confidence": 1.0}
     assert belief["goal"] == {"value": "l1_101", "confidence": 1.0}
     assert belief["source"]["value"] in ("l1_kitchen", "l2_kitchen") and belief["source"]["confidence"] == 0.5
+    assert sorted(belief["source"]["tied"]) == ["l1_kitchen", "l2_kitchen"] and "tied" not in belief["item"]
     assert belief["location"]["value"] is None and belief["person"]["value"] is None
 
 

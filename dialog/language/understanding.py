@@ -15,7 +15,7 @@ The belief's slots are the study's: action; location (where to go, or a delivery
 takes it from); goal (where a move takes it). A slot's confidence is the belief mass of its best
 value over the turn's evidence (its total mass, at least 1): a whole parse all of whose readings
 agree gives 1, a fragment of one 0.6 (dialog.language.agent.FRAGMENT), two places a description fits
-equally 0.5 each.
+equally 0.5 each (and "tied" lists both).
 """
 
 from __future__ import annotations
@@ -105,8 +105,14 @@ def _rooms(agent: DialogAgent, destinations: Counter) -> Counter:
 
 
 def _best(counter: Counter) -> dict[str, Any]:
-    ranked = counter.most_common(1)
+    """The best value and its confidence; with "tied", every value as likely as it (then which one is
+    "value" says nothing: the first in the building's order)."""
+    ranked = counter.most_common()
     if not ranked or ranked[0][1] <= 0:
         return {"value": None, "confidence": 0.0}
     name, mass = ranked[0]
-    return {"value": name, "confidence": round(min(1.0, mass / max(1.0, sum(counter.values()))), 3)}
+    out: dict[str, Any] = {"value": name, "confidence": round(min(1.0, mass / max(1.0, sum(counter.values()))), 3)}
+    tied = [n for n, m in ranked if m >= mass - 1e-9]
+    if len(tied) > 1:
+        out["tied"] = tied
+    return out
