@@ -80,7 +80,7 @@ def test_a_bwi_map_folder_takes_its_people_and_items_from_a_people_file(tmp_path
     gdc_map = str(data_set("utexas_gdc") / "maps" / "real" / "3" / "3.yaml")
     assert main(["world", "info", gdc_map, "--people", str(people)]) == 0
     assert "peter (l3_508)" in capsys.readouterr().out
-    shipped = with_people(gdc, Path(__file__).parents[1] / "world" / "buildings" / "gdc_people.yaml")  # the README's
+    shipped = with_people(gdc, Path(__file__).parents[1] / "world" / "buildings" / "people" / "gdc.yaml")
     assert len(shipped.people) == 5 and shipped.charger is not None and "coffee" in shipped.items
     assert main(["world", "info", gdc_map, "--people", str(wrong)]) == 2
     assert "wrong.yaml:2:10" in capsys.readouterr().err

@@ -1,7 +1,7 @@
 # People and items for the real map of GDC floor 3 (data://utexas_gdc/maps/real/3/3.yaml), which
 # names rooms but no one in them: a people file as world/people_file.py reads it. The people are
 # made up (their offices are real rooms of the map); the charger is in the robots' lab, 3.414b.
-#   bwi world info data://utexas_gdc/maps/real/3/3.yaml --people world/buildings/gdc_people.yaml
+#   bwi world info data://utexas_gdc/maps/real/3/3.yaml --people world/buildings/people/gdc.yaml
 people:
   alice: {office: l3_508, full_name: Alice Adams, title: the lab manager}
   bob: {office: l3_510, full_name: 'Robert "Bob" Brown'}
