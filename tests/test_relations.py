@@ -84,8 +84,11 @@ def gdc(gdc_map, tmp_path_factory):
     ("go to the corner office on the second floor", {"l2_201", "l2_204", "l2_210"}),
     ("go to the corner room next to the kitchen", {"l1_113", "l2_213"}),
     ("go to the middle office on the first floor", {"l1_102"}),  # between 101 and 103, next to both
-    ("go to the office north of the conference room", {"l1_102", "l1_103"}),
-    ("go to the office to the left of the robotics lab", {"l1_101", "l1_102", "l1_103", "l1_110", "l1_111"}),
+    # a direction from a place, as a relation: the closest of those that way (the next one, not all)
+    ("go to the office north of the conference room", {"l1_103"}),
+    ("go to the office to the left of the robotics lab", {"l1_103"}),
+    ("go to the office above the conference room", {"l1_103"}),  # a plan's up is north
+    ("go to the kitchen near the learning lab", {"l2_kitchen"}),  # the nearest, on its floor
     ("go to the room that is behind lounge on the first floor", {"l1_kitchen"}),  # no determiner, after "is"
     ("go across the hall from alice's office", {"l1_110"}),
     ("go to the office beside bob", {"l1_111"}),  # someone stands for their office

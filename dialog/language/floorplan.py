@@ -25,8 +25,8 @@ RELATIONS = {
                "backing_up_to", "shares_a_wall_with", "sharing_a_wall_with", "back_to_back_with"),
     "end_of": ("at_the_end_of", "at_the_far_end_of"),
     "near": ("near", "near_to", "close_to", "nearby"),
-    "north_of": ("north_of", "to_the_north_of"),
-    "south_of": ("south_of", "to_the_south_of"),
+    "north_of": ("north_of", "to_the_north_of", "above", "just_above", "right_above"),  # a plan's up is north
+    "south_of": ("south_of", "to_the_south_of", "below", "just_below", "right_below", "beneath", "under"),
     "east_of": ("east_of", "to_the_east_of", "right_of", "to_the_right_of", "on_the_right_of"),
     "west_of": ("west_of", "to_the_west_of", "left_of", "to_the_left_of", "on_the_left_of"),
 }
@@ -85,12 +85,28 @@ OTHERS = [
     ("at_the_end", r"N\N", r"\P x.(P(x) & at_end(x))"),
     ("at_the_far_end", r"N\N", r"\P x.(P(x) & at_end(x))"),
     ("and", r"(PRED\PRED)/PRED", r"\R Q x.(Q(x) & R(x))"),  # "that is between a pod and a lounge and across from a lab"
+    ("and", r"((N\N)\(N\N))/(N\N)", r"\R Q P.R(Q(P))"),  # "the pod next to the conference room and across from the lab"
 ]
+
+
+# relations people use to single one place out, read as the closest of those it fits: "the room to
+# the west of Dave's office" is the next one west, not every room that way; "the lab near Dr. Smalt's
+# office" is the lab nearest it (and, when none is within NEAR, still the nearest: the loose reading)
+NEAREST_OF = ("near", "north_of", "south_of", "east_of", "west_of")
+
+
+def _relation(relation: str, meaning: str) -> str:
+    """A relation frame's meaning, with "the closest of them" for the relations of NEAREST_OF."""
+    if relation not in NEAREST_OF:
+        return meaning.format(r=relation)
+    pair = "{r}(x,y)" if "{r}(x,y)" in meaning else "{r}(x,the(Q))"
+    return meaning.replace(pair, f"({pair} & closest{pair[3:]})").format(r=relation)
 
 
 def floorplan_entries() -> list[Entry]:
     """Every entry of the floor plan's words."""
-    entries = [Entry(w, c, m.format(r=r)) for r, words in RELATIONS.items() for w in words for c, m in RELATION_FRAMES]
+    entries = [Entry(w, c, _relation(r, m)) for r, words in RELATIONS.items() for w in words
+               for c, m in RELATION_FRAMES]
     for word in BETWEEN:
         for first in ("NP", "N"):
             for second in ("NP", "N"):

@@ -7,8 +7,8 @@
 
 A description and the descriptions nested in it are one program, so a relation picks among its
 noun's candidates and the nested nouns' at once ("the pod next to the lounge": of two lounges, the
-one with a pod beside it). A relation with a loose reading (next to, beside, between, across from: see
-dialog.language.relations) is read loosely only when nothing fits it strictly.
+one with a pod beside it). A relation with a loose reading (next to, beside, between, across from,
+near: see dialog.language.relations) is read loosely only when nothing fits it strictly.
 
 The words that choose among what the rest of the description fits, with clingo's aggregates, in
 this order: the corner one (in a corner of the floor, else at an extreme both east-west and
@@ -49,7 +49,7 @@ ACTIONS = {"walk": ("location",), "bring": ("item", "recipient"), "search": ("pe
            "move": ("item", "source", "destination")}
 DIRECTIONS = {"most_east": (1, 0), "most_west": (-1, 0), "most_north": (0, 1), "most_south": (0, -1)}
 CHOOSERS = ("corner", "middle", *DIRECTIONS, "smallest", "largest", "closest")
-LOOSE = ("next_to", "beside", "between", "across_from")  # relations with a loose reading (dialog.language.relations)
+LOOSE = ("next_to", "beside", "between", "across_from", "near")  # with a loose reading (dialog.language.relations)
 TIE = 8  # decimetres within the farthest one that way that are as far
 TIE_SPREAD = 25  # thousandths of the candidates' spread, the same for two ways at once
 

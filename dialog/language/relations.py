@@ -46,8 +46,9 @@ north(P,N) :- person(P), owns(P,L), north(L,N).
 between(X,A,B) :- ref(A), ref(B), A != B, beside(X,A), beside(X,B), X != A, X != B, place(X).
 
 % The loose readings, used only when nothing fits the strict one (the grounding's second tier):
-% next to = also across the corridor or near; across from = also a few metres askew; between = on
-% the way from A to B, at most a quarter of the way from the line between them.
+% next to = also across the corridor or near; across from = also a few metres askew; near = anywhere on
+% the floor (the closest is chosen); between = on the way from A to B, at most a quarter of the way
+% from the line between them.
 next_to_loose(A,B) :- next_to(A,B).
 next_to_loose(A,B) :- across_from(A,B).
 next_to_loose(A,B) :- near(A,B).
@@ -56,6 +57,8 @@ beside_loose(A,B) :- next_to_loose(A,B).
 across_from_loose(A,B) :- across_from(A,B).
 across_from_loose(A,B) :- across_near(A,B).
 across_from_loose(X,P) :- person(P), owns(P,L), across_near(X,L).
+near_loose(A,B) :- near(A,B).
+near_loose(X,Y) :- ref(Y), place(X), X != Y, on(X,F), on(Y,F), floor(F).  % then the closest (floorplan.NEAREST_OF)
 between_loose(X,A,B) :- between(X,A,B).
 between_loose(X,A,B) :- ref(A), ref(B), A != B, room(X), X != A, X != B, on(X,F), on(A,F), on(B,F), floor(F),
     east(X,XE), north(X,XN), east(A,AE), north(A,AN), east(B,BE), north(B,BN),
