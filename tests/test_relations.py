@@ -89,6 +89,8 @@ def gdc(gdc_map, tmp_path_factory):
     ("go to the office to the left of the robotics lab", {"l1_103"}),
     ("go to the office above the conference room", {"l1_103"}),  # a plan's up is north
     ("go to the kitchen near the learning lab", {"l2_kitchen"}),  # the nearest, on its floor
+    ("go to the office next to 101 and next to 103", {"l1_102"}),  # two relations of one noun
+    ("go to the office next to the robotics lab and across from 111", {"l1_103"}),
     ("go to the room that is behind lounge on the first floor", {"l1_kitchen"}),  # no determiner, after "is"
     ("go across the hall from alice's office", {"l1_110"}),
     ("go to the office beside bob", {"l1_111"}),  # someone stands for their office
