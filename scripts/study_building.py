@@ -216,14 +216,17 @@ def write(corpus: Path, out: Path, source: str = GDC3) -> tuple[Building, float,
 
 
 def main(argv: list[str] | None = None) -> int:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser = argparse.ArgumentParser(description=" ".join(__doc__.split("\n\n")[0].split()))
     parser.add_argument("--corpus", required=True, type=Path, help="the study's folder (grounded_dialog_agent)")
     parser.add_argument("--out", required=True, type=Path, help="the compact building file to write")
     parser.add_argument("--map", default=GDC3, help="GDC floor 3's map YAML (default: %(default)s)")
     args = parser.parse_args(argv)
     try:
         building, fraction, dropped = write(study_folder(args.corpus, ("www", "ispy_setting")), args.out, args.map)
-    except (CorpusError, LoadError, OSError, ValueError) as exc:
+    except OSError as exc:  # an --out that cannot be written, a corpus file that cannot be read
+        print(f"error: {exc.filename or args.out}: {exc.strerror or exc}", file=sys.stderr)
+        return 2
+    except (CorpusError, LoadError, ValueError) as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 2
     study = [n for n, loc in building.locations.items() if loc.names]

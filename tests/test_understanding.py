@@ -112,3 +112,20 @@ def test_a_lexicon_folder_that_is_not_there_is_said(tmp_path, capsys):
     assert f"--lexicon {tmp_path / 'nowhere'}: no such folder; nothing learned is used" in err
     assert main(["understand", "--lexicon", str(tmp_path), "go to the kitchen"]) == 0
     assert "no such folder" not in capsys.readouterr().err
+
+
+def test_what_people_also_type_negations_apostrophes_and_other_verbs(learner):
+    for text in ("don't go to the kitchen on floor 1", "please do not bring coffee to alice"):
+        understood = understand(learner, text)
+        assert understood.goal is None and understood.question == "Okay, I won't. What should I do instead?"
+    assert understand(learner, "go to alice\u2019s office").goal.location == "l1_101"  # a typographic apostrophe
+    moved = understand(learner, "move tea to carol")  # not a walk to carol with the tea left out
+    assert moved.question == "Where should I take the tea from?" and moved.belief["person"]["value"] == "carol"
+    assert understand(learner, "look for bob").goal.as_dict() == {
+        "action": "search", "location": None, "item": None, "person": "bob", "source": None}
+
+
+def test_a_reading_that_grounds_to_nothing_does_not_halve_the_confidence(learner):
+    # "[the office across from alice]'s office" is a second parse that names nothing
+    understood = understand(learner, "go to the office across from alice's office")
+    assert understood.belief["location"] == {"value": "l1_110", "confidence": 1.0}

@@ -28,6 +28,7 @@ from world.spoken import place_name
 MAX_TURNS = 8  # the person's turns before the agent gives up
 YES = {"yes", "yeah", "yep", "sure", "correct", "right", "ok", "okay", "y", "affirmative", "please do"}
 NO = {"no", "nope", "wrong", "n", "incorrect", "not really"}
+NEGATIONS = {"don't", "dont", "do not", "never", "not", "doesn't", "stop", "cancel", "never mind"}
 FRAGMENT = 0.6  # belief a fragment adds, against a whole parse's 1
 SLOTS = {"walk": ("location",), "bring": ("item", "recipient"), "search": ("person",),
          "move": ("item", "source", "destination")}
@@ -78,6 +79,7 @@ class DialogAgent:
         self.questions = 0
         self.not_understood = 0
         self.readings: list[Reading] = []
+        self._grounded: dict[str, list[Goal]] = {}  # a meaning's goals, grounded once per dialog
 
     def start(self) -> str:
         return "How can I help?"
@@ -99,6 +101,8 @@ class DialogAgent:
                 self.belief = Belief()
                 self.asked = "command"
                 return self._ask("Sorry. What should I do?")
+        if self.asked == "command" and _negated(words):  # "don't go to the kitchen" asks for nothing to do
+            return self._ask("Okay, I won't. What should I do instead?")
         learned = False
         for hypothesis, score in (heard or [(text, 1.0)]):
             learned = self._update(hypothesis, score) or learned
@@ -122,11 +126,14 @@ class DialogAgent:
         self.readings.append(reading)
         confidence *= reading.confidence  # a mended word ("smlat" -> smalt) is believed less than one typed right
         before = self._mass()
-        scores = [p.score for p in reading.parses]
+        # the readings that mean something here share the belief: one that grounds to nothing ("the office
+        # of the office across from alice") is no evidence against the others
+        parses = [p for p in reading.parses if self._means(p.meaning)] or reading.parses
+        scores = [p.score for p in parses]
         top = max(scores, default=0.0)
         weights = [math.exp(s - top) for s in scores]
         total = sum(weights) or 1.0
-        for parse, weight in zip(reading.parses, weights):
+        for parse, weight in zip(parses, weights):
             self._add_meaning(parse.meaning, confidence * weight / total)
         if self._mass() <= before + 1e-9:  # no parse means anything here: what its parts say
             for fragment in reading.fragments:
@@ -153,6 +160,24 @@ class DialogAgent:
             for name in answer.ask:
                 self.belief.slots["item"][name] += confidence / len(answer.ask)
 
+    def _means(self, meaning: Expression) -> bool:
+        """Whether a parse means anything in the building: a verb still seeking words, a goal, or a
+        noun phrase that names something."""
+        if isinstance(meaning, LambdaExpression):
+            return True
+        if head_of(meaning) in SLOTS:
+            return bool(self._goals(meaning))
+        try:
+            return bool(self.grounder.refer(meaning).names)
+        except NotGrounded:
+            return False
+
+    def _goals(self, meaning: Expression) -> list[Goal]:
+        key = str(meaning)
+        if key not in self._grounded:
+            self._grounded[key] = self.grounder.goals(meaning)
+        return self._grounded[key]
+
     def _add_meaning(self, meaning: Expression, weight: float) -> None:
         if isinstance(meaning, LambdaExpression):  # a verb still seeking some of its words
             meaning = body_of(meaning)
@@ -166,7 +191,7 @@ class DialogAgent:
             return
         action = head_of(meaning)
         if action in SLOTS:
-            goals = self.grounder.goals(meaning)
+            goals = self._goals(meaning)
             if goals:
                 self.belief.action[action] += weight
             for goal in goals:
@@ -355,6 +380,12 @@ class DialogAgent:
     def _list(self, names: list[str]) -> str:
         said = [self._name(n) for n in names]
         return ", ".join(said[:-1]) + " or " + said[-1]
+
+
+def _negated(words: str) -> bool:
+    """Whether a command says what not to do ("don't go to the kitchen", "please do not bring tea")."""
+    said = words.removeprefix("please ").split()
+    return bool(said) and (said[0] in NEGATIONS or " ".join(said[:2]) in NEGATIONS)
 
 
 def _slots_for(kind: str, asked: str) -> tuple[str, ...]:

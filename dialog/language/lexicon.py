@@ -109,7 +109,14 @@ class Lexicon:
         return out
 
     def entries_of(self, word: str) -> list[Entry]:
-        return [e for e in self.entries if e.word == word]
+        return self._by_word.get(word, [])
+
+    @cached_property
+    def _by_word(self) -> dict[str, list[Entry]]:
+        out: dict[str, list[Entry]] = defaultdict(list)
+        for e in self.entries:
+            out[e.word].append(e)
+        return dict(out)
 
 
 @functools.lru_cache(maxsize=8192)

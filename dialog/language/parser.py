@@ -111,6 +111,8 @@ class Parser:
         first = sure[0]
         if drop and not parses and 1 < len(first.known) <= 12:
             for i in range(len(first.known)):
+                if self._names(first.known[i]):
+                    continue  # a stray word, not a name: "move tea to carol" is not a walk to carol
                 fewer = first.known[:i] + first.known[i + 1:]
                 parses += self._parse(fewer, roots, first.base + Counter({DROP: 1}), first.mended)[0]
         # an unknown word read as SOMETHING may be a word of English mistyped ("go to the kitchin")
@@ -123,6 +125,10 @@ class Parser:
         found = used if any(used is t for t in sure) else first
         return Reading(used.words, used.unknown, parses, _fragments(found.chart, found.known),
                        (time.perf_counter() - start) * 1e3, list(used.mended))
+
+    def _names(self, word: str) -> bool:
+        """Whether a word names something of the building (a person, place, item or thing)."""
+        return any(e.category == "NP" and e.source != "grammar" for e in self.lexicon.entries_of(word))
 
     def spellings(self, text: str) -> list[tuple[list[str], tuple[Correction, ...]]]:
         """The text's tokens, each mistyped word mended: the SPELLINGS likeliest ways, likeliest first,

@@ -55,6 +55,7 @@ class Symbols:
 
 def normalize(text: str) -> str:
     """Lower case, accents dropped, possessives split off ("alice's" -> "alice 's"), punctuation gone."""
+    text = text.replace("\u2019", "'").replace("\u2018", "'")  # typographic apostrophes: "alice’s"
     text = unicodedata.normalize("NFKD", text).encode("ascii", "ignore").decode("ascii").lower()
     text = re.sub(r"(\w)'s\b", r"\1 's", text)
     text = re.sub(r"(\w)s'(?=\s|$)", r"\1s 's", text)
