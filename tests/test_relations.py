@@ -18,6 +18,7 @@ from world.building import Building
 from world.diagnostics import LoadError
 from world.loader import load_building
 from world.people_file import with_people
+from world.spoken import place_name
 
 # What the study's floor plan of GDC 3 calls its rooms (the real map says no kinds), and its corridors.
 GDC_KINDS = {
@@ -166,6 +167,9 @@ def test_a_room_kind_is_called_by_its_first_word_and_an_office_by_its_owner(gdc)
     assert where("go to the conference") == {"l3_416", "l3_516"}
     assert where("go to the pod next to the printer") == {"l3_410"}
     assert where("go to office nagel") == {"l3_404"}  # a plan that marks offices by their owners
+    # a BWI map's rooms have no names: their ids' numbers, as GDC writes them too
+    assert where("go to 414b") == where("go to room 3.414B") == where("go to 3414b") == {"l3_414b"}
+    assert place_name(grounder.building.locations["l3_elev_east"]) == "the east elevator"  # not one of three alike
     agent = DialogAgent(parser, grounder)
     agent.start()
     # a relation the fragments cannot place still leaves the person: going to someone is to their office

@@ -45,7 +45,9 @@ def place_name(location: Location) -> str:
         return f"{location.kind} {own}"
     if location.names:
         return own if "'" in own else f"the {own}"  # "ann's office" takes no article
-    return f"the {location.kind}"
+    # what the id says besides the kind ("elev_east": the east elevator), so three cabs are three names
+    rest = [w for w in own.split("_") if w and not location.kind.startswith(w)]
+    return f"the {' '.join(rest)} {location.kind}" if rest else f"the {location.kind}"
 
 
 def door_name(building: Building, door: Door) -> str:

@@ -57,6 +57,7 @@ def normalize(text: str) -> str:
     """Lower case, accents dropped, possessives split off ("alice's" -> "alice 's"), punctuation gone."""
     text = text.replace("\u2019", "'").replace("\u2018", "'")  # typographic apostrophes: "alice’s"
     text = unicodedata.normalize("NFKD", text).encode("ascii", "ignore").decode("ascii").lower()
+    text = re.sub(r"\b(\d)\.(\d{3}[a-z]?)\b", r"\1\2", text)  # GDC's room 3.414b is 3414b
     text = re.sub(r"(\w)'s\b", r"\1 's", text)
     text = re.sub(r"(\w)s'(?=\s|$)", r"\1s 's", text)
     return " ".join(re.sub(r"[^a-z0-9' ]+", " ", text).split())
@@ -111,7 +112,7 @@ def building_words(building: Building) -> tuple[list[Entry], Symbols]:
     kinds: set[str] = set(KINDS)  # the format's words for rooms, whether or not this building has each
     for location in building.locations.values():
         c = symbols.add(location.name, PLACE, "l")
-        for word in location.names:
+        for word in location.names or _numbers(location.name):
             name(word, c)
         kinds.add(location.kind)
     things = {thing_word(t) for t in building.objects}
@@ -133,6 +134,13 @@ def building_words(building: Building) -> tuple[list[Entry], Symbols]:
         for word in (f"floor {floor}", f"{floor} floor", f"level {floor}"):
             name(word, c)
     return entries, symbols
+
+
+def _numbers(location_name: str) -> list[str]:
+    """A BWI map's room, which has no names, by the number its id says: l3_414b is 414b and 3414b
+    (and "3.414b", as GDC writes it: normalize joins a floor's dot)."""
+    numbered = re.fullmatch(r"l(\d+)_(\d+[a-z]?)", location_name)
+    return [numbered[2], numbered[1] + numbered[2]] if numbered else []
 
 
 def thing_word(thing_name: str) -> str:
