@@ -129,3 +129,14 @@ def test_a_reading_that_grounds_to_nothing_does_not_halve_the_confidence(learner
     # "[the office across from alice]'s office" is a second parse that names nothing
     understood = understand(learner, "go to the office across from alice's office")
     assert understood.belief["location"] == {"value": "l1_110", "confidence": 1.0}
+
+
+def test_an_item_known_by_an_id_is_asked_about_with_its_word(tmp_path):
+    building = tmp_path / "b.yaml"
+    building.write_text(
+        "building: ids\nfloors:\n  '1':\n    rooms:\n      l1_a: {rect: [0, 0, 4, 4], kind: kitchen}\n"
+        "      l1_b: {rect: [4, 0, 8, 4], kind: office}\n"
+        "    doors:\n      d1: {between: [l1_a, l1_b], at: [4, 2]}\n"
+        "people:\n  ann: {office: l1_b}\nitems:\n  oidx_5: {aliases: [can]}\n")
+    understood = understand(Learner(load_building(str(building))), "bring the can")
+    assert understood.question == "Who should I bring oidx_5 (a can) to?"

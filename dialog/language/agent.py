@@ -268,14 +268,12 @@ class DialogAgent:
             ranked = self.ranked(action, slot)
             if action == "move" and not ranked:
                 self.asked = slot
-                item = self._value("item")
-                it = "the " + item if item else "it"
+                it = self._it()
                 return self._ask({"item": "What should I take?", "source": f"Where should I take {it} from?",
                                   "destination": f"Where should I take {it} to?"}[slot])
             if slot == "recipient" and not ranked:
                 self.asked = slot
-                item = self._value("item")
-                return self._ask(f"Who should I bring {'the ' + item if item else 'it'} to?")
+                return self._ask(f"Who should I bring {self._it()} to?")
             if not ranked:
                 self.asked = slot
                 recipient = self._value("recipient")
@@ -362,12 +360,28 @@ class DialogAgent:
             return f"go to {self._place(goal.location)}"
         if goal.action == "search":
             return f"look for {goal.person}"
+        item = self._item(goal.item)
         if goal.action == "move":
-            return f"take {goal.item} from {self._place(goal.source)} to {goal.person or self._place(goal.location)}"
-        return f"bring {goal.item} to {goal.person or self._place(goal.location)}"
+            return f"take {item} from {self._place(goal.source)} to {goal.person or self._place(goal.location)}"
+        return f"bring {item} to {goal.person or self._place(goal.location)}"
 
     def _name(self, name: str) -> str:
+        if name in self.grounder.building.items:
+            return self._item(name)
         return self._place(name) if name in self.grounder.building.locations else name
+
+    def _it(self) -> str:
+        """The item believed in, for a question: "the coffee", "oidx_5 (a can)", or "it"."""
+        name = self._value("item")
+        said = self._item(name)
+        return "it" if name is None else said if said != name else f"the {name}"
+
+    def _item(self, name: str | None) -> str | None:
+        """An item as people can tell it: an id ("oidx_5", a sensed object's) with the word it goes by."""
+        item = self.grounder.building.items.get(name or "")
+        if item is None or not item.aliases or not any(ch.isdigit() or ch == "_" for ch in item.name):
+            return name
+        return f"{item.name} (a {item.aliases[0]})"
 
     def _place(self, name: str | None) -> str:
         if name is None:
