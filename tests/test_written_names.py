@@ -223,3 +223,7 @@ def test_a_word_is_mended_only_into_a_word_of_the_building_within_the_edits_its_
             (into,) = way.words
             assert 0 < OSA.distance(word, into) <= max_edits(len(word)) and len(word) >= 5
             assert 0 < way.confidence < 1
+
+
+def test_a_word_of_english_is_never_split_into_names(goals):
+    assert goals("go forward") == []  # not "go for ward": Walter Ward's office

@@ -25,8 +25,8 @@ text without that mending parses ("bring coffee to nagle", but not "go to the sm
 into the fragments of a command that does not parse ("take the small bottle" says no Dr. Smalt), and
 its confidence is ENGLISH_DOUBT times less. After a given name (below) it is mended all the same.
 
-Words run together are split into the fewest known words of 2 letters or more (confidence 0.9); a
-name with an "s" is its possessive (0.95).
+Words run together are split into the fewest known words of 2 letters or more (confidence 0.9),
+never a word of English ("forward" is not "for ward"); a name with an "s" is its possessive (0.95).
 
 Right after a person's given name, nickname or honorific, a word is matched against the family
 names that follow it with two edits at any length from 3 letters ("Dr. Nancy Negal", "Nancy Nag"):
@@ -116,8 +116,9 @@ class Speller:
         if family:  # the given name says whose family name it is, a word of English or not ("Dr. Nagle")
             return family
         ways = self._ways(word)
-        if ways and word in self.english:
-            ways = tuple(replace(way, english=True, confidence=way.confidence * ENGLISH_DOUBT) for way in ways)
+        if ways and word in self.english:  # never split, as "forward" is not "for ward" (walter)
+            ways = tuple(replace(way, english=True, confidence=way.confidence * ENGLISH_DOUBT) for way in ways
+                         if way.how != RUN_TOGETHER)
         return ways
 
     def _possessive(self, word: str) -> tuple[Correction, ...]:
