@@ -138,6 +138,7 @@ def test_the_study_s_north_turns_the_plan_around(gdc_map):
     """The study drew GDC 3 turned by 180 degrees: its north is the map's -y (north: 270)."""
     turned = places(with_kinds(gdc_map, GDC_KINDS, north=270))[0]
     assert turned("go to the east lab") == {"l3_436"}
+    assert turned("go to the lab on the right side of the map") == {"l3_436"}  # the plan's right: its east
     assert turned("go to the upper left office") == {"l3_402"}
     assert turned("go to the west lounge") == {"l3_406"}
     assert turned("go to the lab that backs up to the kitchen") == {"l3_414"}  # no direction in it: the same

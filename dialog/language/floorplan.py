@@ -82,6 +82,8 @@ OTHERS = [
     ("corner", "N", r"\x.corner(x)"),  # "in the bottom right corner"
     ("in", r"((N\N)/N)/(NP/N)", r"\D Q P x.(Q(x) & P(x))"),  # "the pod in the bottom right corner": the pod's own words
     ("of_the_building", r"N\N", r"\P.P"),  # "the pod in the center of the building"
+    *((w, r"N\N", r"\P.P") for w in ("of_the_map", "on_the_map", "of_the_floor", "of_the_plan", "on_the_plan",
+                                      "of_the_floor_plan", "on_the_floor_plan")),  # "the lab on the right of the map"
     ("at_the_end", r"N\N", r"\P x.(P(x) & at_end(x))"),
     ("at_the_far_end", r"N\N", r"\P x.(P(x) & at_end(x))"),
     ("and", r"(PRED\PRED)/PRED", r"\R Q x.(Q(x) & R(x))"),  # "that is between a pod and a lounge and across from a lab"
