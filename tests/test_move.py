@@ -64,6 +64,15 @@ def test_where_an_item_is_and_an_item_not_known_yet(default, text, goal):
     assert [g for p in parser.read(text).parses for g in grounder.goals(p.meaning)] == [goal]
 
 
+def test_from_someone_is_from_their_office_and_from_a_kind_without_the(learner):
+    from dialog.language.understanding import understand
+
+    belief = understand(learner, "fetch the coffee from bob").belief  # "fetch": a verb it lacks
+    assert belief["action"]["value"] == "move" and belief["source"]["value"] == "l1_110"
+    belief = understand(learner, "fetch coffee from kitchen to lounge").belief
+    assert sorted(belief["source"]["tied"]) == ["l1_kitchen", "l2_kitchen"]
+
+
 def test_a_move_with_an_unknown_item_asks_for_it(learner):
     agent, replies = talk(learner, "move the gizmo from the robotics lab to alice's office", "the coffee")
     assert [r.text for r in replies] == ["What should I take?",

@@ -138,7 +138,7 @@ class DialogAgent:
         if self._mass() <= before + 1e-9:  # no parse means anything here: what its parts say
             for fragment in reading.fragments:
                 if fragment.category == "FROM":  # "from the kitchen": where a move takes it from
-                    self._add_argument("source", fragment.meaning, confidence * FRAGMENT)
+                    self._add_argument("source", fragment.meaning, confidence * FRAGMENT, said_from=True)
                 else:
                     self._add_meaning(fragment.meaning, confidence * FRAGMENT)
         if self.asked in ("command", "item"):
@@ -206,11 +206,13 @@ class DialogAgent:
             for slot in _slots_for(kind, self.asked):
                 self.belief.slots[slot][name] += weight / len(referent.names)
 
-    def _add_argument(self, slot: str, argument: Expression, weight: float, others: tuple[str, ...] = ()) -> None:
+    def _add_argument(self, slot: str, argument: Expression, weight: float, others: tuple[str, ...] = (),
+                      said_from: bool = False) -> None:
         """What one argument of a verb still seeking others says, in the slot its place gives it
         ("take the mug from the kitchen": the kitchen is where from), when it is of a kind that fits; else
         in the first of the verb's `others` slots its kind fits (a fragment parsed with the arguments the
-        wrong way round, as a sentence with an unknown word can be)."""
+        wrong way round, as a sentence with an unknown word can be). A person said after "from"
+        (`said_from`) is where a move takes the thing from: their office."""
         if argument.free():  # a word still missing
             return
         try:
@@ -218,6 +220,9 @@ class DialogAgent:
         except NotGrounded:
             return
         pairs = list(zip(referent.names, referent.kinds))
+        if slot == "source" and said_from:  # "get the can from mallory": from her office
+            people = self.grounder.building.people
+            pairs = [(people[n].office, PLACE) if k == PERSON and people[n].office else (n, k) for n, k in pairs]
         fitting = [n for n, k in pairs if slot in _slots_for(k, slot)]
         if not fitting:
             for other in others:
