@@ -19,11 +19,11 @@ from dataclasses import dataclass, field
 
 from nltk.sem.logic import Expression, LambdaExpression
 
+from dialog.language import saying
 from dialog.language.grounding import Goal, Grounder, NotGrounded, body_of, head_of
 from dialog.language.looks import Looks, ground_item
 from dialog.language.parser import Parser, Reading
 from dialog.language.words import ITEM, PERSON, PLACE, normalize
-from world.spoken import place_name
 
 MAX_TURNS = 8  # the person's turns before the agent gives up
 YES = {"yes", "yeah", "yep", "sure", "correct", "right", "ok", "okay", "y", "affirmative", "please do"}
@@ -273,25 +273,25 @@ class DialogAgent:
             ranked = self.ranked(action, slot)
             if action == "move" and not ranked:
                 self.asked = slot
-                it = self._it()
+                it = saying.it(self.grounder.building, self._value("item"))
                 return self._ask({"item": "What should I take?", "source": f"Where should I take {it} from?",
                                   "destination": f"Where should I take {it} to?"}[slot])
             if slot == "recipient" and not ranked:
                 self.asked = slot
-                return self._ask(f"Who should I bring {self._it()} to?")
+                return self._ask(f"Who should I bring {saying.it(self.grounder.building, self._value('item'))} to?")
             if not ranked:
                 self.asked = slot
                 recipient = self._value("recipient")
                 if slot == "item" and recipient:
-                    return self._ask(f"What should I bring to {self._name(recipient)}?")
+                    return self._ask(f"What should I bring to {saying.name(self.grounder.building, recipient)}?")
                 return self._ask(QUESTIONS[slot])
             top = ranked[0][1]
             close = [name for name, mass in ranked if mass >= 0.6 * top]
             if len(close) > 1:
                 self.asked, self.options = f"which:{slot}", close
-                return self._ask(f"Which do you mean: {self._list(close)}?")
+                return self._ask(f"Which do you mean: {saying.choices(self.grounder.building, close)}?")
         self.asked = "confirm"
-        return self._ask(f"You want me to {self._say(self._goal())}?")
+        return self._ask(f"You want me to {saying.goal_said(self.grounder.building, self._goal())}?")
 
     def _ask(self, text: str) -> Reply:
         self.questions += 1
@@ -357,48 +357,6 @@ class DialogAgent:
             destination, person = self.grounder.building.people[destination].office, destination
         return Goal("move", item=self._value("item"), source=self._value("source"), location=destination,
                     person=person)
-
-    def _say(self, goal: Goal | None) -> str:
-        if goal is None:
-            return "do nothing"
-        if goal.action == "walk":
-            return f"go to {self._place(goal.location)}"
-        if goal.action == "search":
-            return f"look for {goal.person}"
-        item = self._item(goal.item)
-        if goal.action == "move":
-            return f"take {item} from {self._place(goal.source)} to {goal.person or self._place(goal.location)}"
-        return f"bring {item} to {goal.person or self._place(goal.location)}"
-
-    def _name(self, name: str) -> str:
-        if name in self.grounder.building.items:
-            return self._item(name)
-        return self._place(name) if name in self.grounder.building.locations else name
-
-    def _it(self) -> str:
-        """The item believed in, for a question: "the coffee", "oidx_5 (a can)", or "it"."""
-        name = self._value("item")
-        said = self._item(name)
-        return "it" if name is None else said if said != name else f"the {name}"
-
-    def _item(self, name: str | None) -> str | None:
-        """An item as people can tell it: an id ("oidx_5", a sensed object's) with the word it goes by."""
-        item = self.grounder.building.items.get(name or "")
-        if item is None or not item.aliases or not any(ch.isdigit() or ch == "_" for ch in item.name):
-            return name
-        return f"{item.name} (a {item.aliases[0]})"
-
-    def _place(self, name: str | None) -> str:
-        if name is None:
-            return "somewhere"
-        location = self.grounder.building.locations.get(name)
-        if location is None:
-            return name
-        return f"{place_name(location)} on floor {location.floor}"
-
-    def _list(self, names: list[str]) -> str:
-        said = [self._name(n) for n in names]
-        return ", ".join(said[:-1]) + " or " + said[-1]
 
 
 def _negated(words: str) -> bool:
