@@ -101,7 +101,12 @@ def test_a_wrong_argument_prints_usage_and_exits_2(capsys):
 
     with pytest.raises(SystemExit) as exited:
         main(["understand", "--json", "-", "--no-such-option"])
-    assert exited.value.code == 2 and "usage:" in capsys.readouterr().err
+    err = capsys.readouterr().err
+    assert exited.value.code == 2 and err.startswith("usage: bwi understand")  # the command's usage, not bwi's
+    assert err.rstrip().endswith("bwi understand: error: unrecognized arguments: --no-such-option")
+    with pytest.raises(SystemExit) as exited:
+        main(["world", "info", "default", "--no-such-option"])
+    assert exited.value.code == 2 and capsys.readouterr().err.startswith("usage: bwi world info")
 
 
 def test_a_lexicon_folder_that_is_not_there_is_said(tmp_path, capsys):

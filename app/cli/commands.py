@@ -65,7 +65,10 @@ def _main(argv: list[str] | None) -> int:
     argv = list(sys.argv[1:] if argv is None else argv)
     if argv[:2] == ["sweep", "report"]:  # a command of its own, under the name people look for
         argv[:2] = ["sweep-report"]
-    args = parser().parse_args(argv)
+    top = parser()
+    args, unknown = top.parse_known_args(argv)
+    if unknown:  # said with the usage of the command that was given them, not bwi's
+        _innermost(top, args).error(f"unrecognized arguments: {' '.join(unknown)}")
     try:
         return _handler(args.command)(args)
     except LoadError as exc:
@@ -83,6 +86,17 @@ def _main(argv: list[str] | None) -> int:
     except OSError as exc:  # an output path that cannot be written, say
         print(f"bwi {args.command}: {exc.strerror or exc}: {exc.filename or ''}", file=sys.stderr)
         return EXIT_INVALID
+
+
+def _innermost(top: argparse.ArgumentParser, args: argparse.Namespace) -> argparse.ArgumentParser:
+    """The (sub)command's own parser: `bwi fleet robot` -> the parser of `fleet robot`."""
+    here = top
+    while True:
+        chosen = [a for a in here._actions if isinstance(a, argparse._SubParsersAction)]  # noqa: SLF001
+        name = getattr(args, chosen[0].dest, None) if chosen else None
+        if name not in (chosen[0].choices if chosen else {}):
+            return here
+        here = chosen[0].choices[name]
 
 
 def _skills_failed(exc: ImportError) -> bool:
