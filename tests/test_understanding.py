@@ -107,6 +107,7 @@ def test_a_wrong_argument_prints_usage_and_exits_2(capsys):
     with pytest.raises(SystemExit) as exited:
         main(["world", "info", "default", "--no-such-option"])
     assert exited.value.code == 2 and capsys.readouterr().err.startswith("usage: bwi world info")
+    assert main(["understand", "  "]) == 2 and "no command" in capsys.readouterr().err  # as an empty line of -
 
 
 def test_a_lexicon_folder_that_is_not_there_is_said(tmp_path, capsys):

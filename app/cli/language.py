@@ -92,6 +92,9 @@ def understand(args: argparse.Namespace) -> int:
     from dialog.language.learning import Learner
     from dialog.language.understanding import understand as understood
 
+    if not args.text.strip():  # an input mistake, as an empty line of `-` is
+        print(f"bwi understand: {EMPTY_LINE}", file=sys.stderr)
+        return EXIT_INVALID
     building = _building(args)
     looks = _looks(args)
     if args.lexicon and not Path(args.lexicon).is_dir():  # a mistyped folder would silently leave out what was learned
