@@ -52,7 +52,7 @@ def test_meanings_are_typed_lambda_terms_with_possessives_and_nesting(understand
     ("go to the office between 101 and 103", "l1_102"),
     ("go to the easternmost office on the first floor", "l1_104"),
     ("go to the office across from alice's", "l1_110"),
-    ("go to the office closest to the kitchen", "l2_212"),
+    ("go to the office closest to the kitchen on the second floor", "l2_212"),
     ("walk to the meeting room", "l1_112"),
     ("go to the learning lab", "l2_lab"),
 ])
@@ -182,7 +182,10 @@ def test_bwi_understand_prints_the_goal_or_the_question(tmp_path, capsys):
     assert out["goal"] == {"action": "bring", "location": None, "item": "coffee", "person": "bob",
                            "source": None}
     assert out["question"] is None and out["parses"][0][0] == "bring(i_coffee,p_bob)"
-    for text in ("", "qwzx vbnm", "éàü ∂ƒ 北京", "go " * 300, "go to the lounge"):
+    assert main(["understand", "", *lexicon]) == 2  # no command: an input mistake
+    capsys.readouterr()
+    for text in ("qwzx vbnm", "éàü ∂ƒ 北京", "go " * 300, "go to the lounge",
+                 "go to the office closest to the kitchen"):
         assert main(["understand", text, *lexicon]) == 0
         out = json.loads(capsys.readouterr().out)
         assert out["goal"] is None and out["question"].endswith("?")

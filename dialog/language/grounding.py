@@ -251,9 +251,11 @@ class _Translator:
         return f"size_{tag}"
 
     def _closest(self, among: str, reference: Expression, tag: str) -> str:
+        """The closest on each floor where what `reference` may mean is: "the office closest to the kitchen"
+        of two floors' kitchens is one office on each (the agent asks which), not the one nearer its own."""
         distance = self._distances(reference)
-        self.rules.append(f"close_{tag}(X) :- {among}(X), {distance}(X,D), "
-                          f"D = #min{{E,Y : {among}(Y), {distance}(Y,E)}}.")
+        self.rules.append(f"close_{tag}(X) :- {among}(X), {distance}(X,D), on(X,F), "
+                          f"D = #min{{E,Y : {among}(Y), {distance}(Y,E), on(Y,F)}}.")
         return f"close_{tag}"
 
     def _corner(self, among: str, tag: str) -> str:
