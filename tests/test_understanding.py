@@ -129,6 +129,7 @@ def test_what_people_also_type_negations_apostrophes_and_other_verbs(learner):
     assert moved.question == "Where should I take the tea from?" and moved.belief["person"]["value"] == "carol"
     assert understand(learner, "look for bob").goal.as_dict() == {
         "action": "search", "location": None, "item": None, "person": "bob", "source": None}
+    assert understand(learner, "look for bob in the kitchen").question.startswith("Which do you mean: the kitchen")
 
 
 def test_a_reading_that_grounds_to_nothing_does_not_halve_the_confidence(learner):

@@ -30,7 +30,7 @@ YES = {"yes", "yeah", "yep", "sure", "correct", "right", "ok", "okay", "y", "aff
 NO = {"no", "nope", "wrong", "n", "incorrect", "not really"}
 NEGATIONS = {"don't", "dont", "do not", "never", "not", "doesn't", "stop", "cancel", "never mind"}
 FRAGMENT = 0.6  # belief a fragment adds, against a whole parse's 1
-SLOTS = {"walk": ("location",), "bring": ("item", "recipient"), "search": ("person",),
+SLOTS = {"walk": ("location",), "bring": ("item", "recipient"), "search": ("person", "location"),
          "move": ("item", "source", "destination")}
 # what each argument of an action's meaning says: move(i,s,d) -> item, source, destination
 ARGUMENTS = {"walk": ("location",), "bring": ("item", "recipient"), "search": ("person", "location"),
@@ -271,6 +271,8 @@ class DialogAgent:
                              "another. How can I help?")
         for slot in SLOTS[action]:
             ranked = self.ranked(action, slot)
+            if action == "search" and slot == "location" and not ranked:
+                continue  # where to look need not be said: anywhere; if said, which one
             if action == "move" and not ranked:
                 self.asked = slot
                 it = saying.it(self.grounder.building, self._value("item"))
