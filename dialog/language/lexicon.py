@@ -102,11 +102,8 @@ class Lexicon:
 
     @cached_property
     def categories(self) -> dict[str, set[str]]:
-        """Each word's categories, as the entries write them."""
-        out: dict[str, set[str]] = defaultdict(set)
-        for e in self.entries:
-            out[e.word].add(e.category)
-        return out
+        """Each known word's categories, as the entries write them."""
+        return {word: {e.category for e in entries} for word, entries in self._by_word.items()}
 
     def entries_of(self, word: str) -> list[Entry]:
         return self._by_word.get(word, [])
