@@ -46,12 +46,11 @@ def understand(learner: Learner, text: str, looks: Looks | None) -> tuple[dict[s
     return understood.belief, (time.perf_counter() - start) * 1000
 
 
-def credit(belief: dict[str, dict], action: str, slot: str, building: Building, truth: str | None) -> float:
-    """How right the system is on a task's slot: 1 or 0, and 1/k when its best value ties with others
-    for k in all (then its answer is as good as a pick among them, whichever it names first)."""
-    best = {name: entry["value"] for name, entry in belief.items()}
-    said = answer(best, action, slot, building)
-    tied = next((belief[name].get("tied") for name in BELIEF[(action, slot)] if best.get(name) is not None), None)
+def credit(belief: dict[str, dict], action: str, slot: str, said: str | None, truth: str | None) -> float:
+    """How right the system's answer `said` (`answer`) is on a task's slot: 1 or 0, and 1/k when its best
+    value ties with others for k in all (then it is as good as a pick among them, whichever it names first)."""
+    tied = next((belief[name].get("tied") for name in BELIEF[(action, slot)] if belief[name]["value"] is not None),
+                None)
     if tied and said in tied:
         return (truth in tied) / len(tied)
     return float(said == truth)
@@ -164,7 +163,8 @@ def score(learner: Learner, matcher: KeywordMatcher, dialogs: list[Dialog], time
             truth = getattr(dialog.task, slot)
             n[figure] += 1
             building = learner.grounder.building
-            said, got = answer(best, action, slot, building), credit(belief, action, slot, building, truth)
+            said = answer(best, action, slot, building)
+            got = credit(belief, action, slot, said, truth)
             right[figure] += got
             keyword[figure] += getattr(guess, slot) == truth
             if said is not None or getattr(guess, slot) is not None:

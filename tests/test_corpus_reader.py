@@ -166,13 +166,18 @@ def test_the_bench_reads_the_belief_for_what_the_task_asks():
 
 
 def test_a_tie_is_credited_as_a_pick_among_the_tied():
-    from bench.language_corpus import credit
+    from bench.language_corpus import answer, credit
     from world.loader import load_building
 
     building = load_building("default")
     belief = {name: {"value": None, "confidence": 0.0} for name in ("action", "person", "item", "source", "goal")}
     belief["location"] = {"value": "l1_kitchen", "confidence": 0.5, "tied": ["l1_kitchen", "l2_kitchen"]}
-    assert credit(belief, "walk", "location", building, "l2_kitchen") == 0.5
-    assert credit(belief, "walk", "location", building, "l1_lab") == 0.0
+
+    def credited(truth):
+        best = {name: entry["value"] for name, entry in belief.items()}
+        return credit(belief, "walk", "location", answer(best, "walk", "location", building), truth)
+
+    assert credited("l2_kitchen") == 0.5
+    assert credited("l1_lab") == 0.0
     belief["location"] = {"value": "l1_kitchen", "confidence": 1.0}
-    assert credit(belief, "walk", "location", building, "l1_kitchen") == 1.0
+    assert credited("l1_kitchen") == 1.0
