@@ -124,6 +124,7 @@ def test_what_people_also_type_negations_apostrophes_and_other_verbs(learner):
     for text in ("don't go to the kitchen on floor 1", "please do not bring coffee to alice"):
         understood = understand(learner, text)
         assert understood.goal is None and understood.question == "Okay, I won't. What should I do instead?"
+    assert understand(learner, "stop by bob's office").question != "Okay, I won't. What should I do instead?"
     assert understand(learner, "go to alice\u2019s office").goal.location == "l1_101"  # a typographic apostrophe
     moved = understand(learner, "move tea to carol")  # not a walk to carol with the tea left out
     assert moved.question == "Where should I take the tea from?" and moved.belief["person"]["value"] == "carol"

@@ -28,7 +28,7 @@ from dialog.language.words import ITEM, PERSON, PLACE, normalize
 MAX_TURNS = 8  # the person's turns before the agent gives up
 YES = {"yes", "yeah", "yep", "sure", "correct", "right", "ok", "okay", "y", "affirmative", "please do"}
 NO = {"no", "nope", "wrong", "n", "incorrect", "not really"}
-NEGATIONS = {"don't", "dont", "do not", "never", "not", "doesn't", "stop", "cancel", "never mind"}
+NEGATIONS = {"don't", "dont", "do not", "never", "not", "doesn't", "cancel", "never mind"}  # not "stop" ("stop by ...")
 FRAGMENT = 0.6  # belief a fragment adds, against a whole parse's 1
 SLOTS = {"walk": ("location",), "bring": ("item", "recipient"), "search": ("person", "location"),
          "move": ("item", "source", "destination")}
