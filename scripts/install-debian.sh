@@ -2,8 +2,10 @@
 # The Debian packages bwibots uses: Festival (text2wave) with a 16 kHz voice and espeak-ng for
 # speech, sox to convert audio, and ROS 1 (rospy, the master, actionlib and the message packages
 # the ROS backend speaks: hal/ros), Chromium, the browser the view's tests drive through Playwright
-# (app/view), and Mosquitto, the MQTT broker of the fleet (app/fleet). Installs what is missing; does
-# nothing when all is there. Needs root (or sudo) and Debian's package archive.
+# (app/view), Mosquitto, the MQTT broker of the fleet (app/fleet), and g++, cmake and make, with which
+# it then builds the real BehaviorTree.CPP the tests check our XML against (scripts/build-btcpp.sh;
+# BWI_NO_BTCPP=1 leaves that out). Installs what is missing; does nothing when all is there. Needs
+# root (or sudo) and Debian's package archive.
 #
 # Exits 1, naming each package it could not install, when any is still missing at the end: the
 # tests of speech, ROS, the browser and the fleet would not run without them (and fail under CI=true).
@@ -13,7 +15,7 @@ packages=(festival festvox-kallpc16k espeak-ng sox
           python3-rospy python3-rosmaster python3-actionlib python3-std-msgs python3-geometry-msgs
           python3-nav-msgs python3-sensor-msgs python3-actionlib-msgs python3-move-base-msgs python3-tf2-msgs
           python3-tf2-ros python3-rosbag python3-rosgraph-msgs
-          chromium mosquitto)
+          chromium mosquitto g++ cmake make)
 missing_now() {
   local left=()
   for p in "$@"; do
@@ -22,7 +24,12 @@ missing_now() {
   echo "${left[*]}"
 }
 read -r -a missing <<< "$(missing_now "${packages[@]}")"
-[ ${#missing[@]} -eq 0 ] && exit 0
+build_btcpp() {
+  [ "${BWI_NO_BTCPP:-}" = 1 ] && exit 0
+  bash "$(cd "$(dirname "$0")" && pwd)/build-btcpp.sh"
+  exit $?
+}
+[ ${#missing[@]} -eq 0 ] && build_btcpp
 if ! command -v apt-get >/dev/null 2>&1; then
   echo "install-debian.sh: no apt-get here; install these (speech, ROS, the browser and the broker): ${missing[*]}" >&2
   exit 1
@@ -47,4 +54,4 @@ if [ ${#left[@]} -ne 0 ]; then
   grep -E "^E:" "$log" | sort -u | head -10 >&2
   exit 1
 fi
-exit 0
+build_btcpp

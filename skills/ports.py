@@ -6,10 +6,14 @@ declared type live here, so the loader, the registry listing and the JSON Schema
 
 from __future__ import annotations
 
+import json
 from typing import Any, get_args, get_origin
 
 import yaml
 from py_trees.ports import PortInformation
+
+JSON_PREFIX = "json:"
+"""How BehaviorTree.CPP 4 marks a JSON value in an attribute (`{...}` alone is a blackboard key)."""
 
 __all__ = ["PortInformation", "TextLiteral", "type_name", "coerce_literal", "json_schema_of"]
 
@@ -92,6 +96,11 @@ def text_value(text: str) -> Any:
         except ValueError:
             continue
         return value if value == value else text  # not NaN
+    if stripped.startswith(JSON_PREFIX):  # BT.CPP 4's mark of a JSON value
+        try:
+            return json.loads(stripped[len(JSON_PREFIX):])
+        except ValueError:
+            return text
     if stripped[:1] in "[{\"'" and stripped:
         try:
             value = yaml.safe_load(stripped)

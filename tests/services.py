@@ -1,4 +1,4 @@
-"""The outside programs some tests need (Mosquitto, ROS 1, Chromium, speech), and whether this machine
+"""The outside programs some tests need (Mosquitto, ROS 1, Chromium, speech, the real BT.CPP), and whether this machine
 has each. A test that needs one is marked `@pytest.mark.needs("mosquitto")`: where it is missing the
 test is skipped with the reason and how to get it, except under CI=true (where scripts/install-debian.sh
 has installed them all), where it fails: CI never goes green with a subsystem untested."""
@@ -45,8 +45,14 @@ def _speech() -> str:
     return f"speech is not available here: {why}" if why else ""
 
 
+def _btcpp() -> str:
+    from tests.real_btcpp import BINARY
+
+    return "" if BINARY.exists() else f"the real BT.CPP is not built here ({BINARY}: scripts/build-btcpp.sh builds it)"
+
+
 SERVICES: dict[str, Callable[[], str]] = {"mosquitto": _mosquitto, "ros": _ros, "chromium": _chromium,
-                                          "speech": _speech}
+                                          "speech": _speech, "btcpp": _btcpp}
 _missing: dict[str, str] = {}
 
 

@@ -1,5 +1,6 @@
-"""BehaviorTree.CPP v4 XML: our trees written as it and read back, missions run from it with the
-traces of their YAML twins, and trees written the way BT.CPP users write them, ticked one by one."""
+"""BehaviorTree.CPP v4 XML: our trees written as it, loaded and ticked by the real BT.CPP and read
+back, missions run from it with the traces of their YAML twins, and trees written the way BT.CPP
+users write them, ticked one by one."""
 
 import io
 import re
@@ -8,6 +9,7 @@ import sys
 from pathlib import Path
 
 import pytest
+import yaml
 
 from app.run.mission import load_mission
 from app.run.runner import Runner
@@ -16,9 +18,21 @@ from app.trees.btcpp.to_yaml import xml_to_yaml
 from app.trees.btcpp.writer import skills_model, tree_to_xml
 from app.trees.loader import load_tree
 from skills.base import skill_types
-from tests.btcpp_check import problems
+from tests.real_btcpp import run_btcpp
+from world.diagnostics import LoadError
 
-TREES = sorted((Path(__file__).parents[1] / "trees").glob("*.yaml"))
+REPO = Path(__file__).parents[1]
+TREES = sorted((REPO / "trees").glob("*.yaml"))
+
+
+def mission_values() -> dict[str, dict]:
+    """Each tree's parameter values where BT.CPP runs it alone: those of the mission that runs it, and
+    for the two trees only other trees call, a value for their one required parameter."""
+    values = {"go_to_location": {"location": "l3_414b"}, "plan_and_execute": {"goal": "loc(l3_414b)"}}
+    for mission in (REPO / "missions").glob("*.yaml"):
+        data = yaml.safe_load(mission.read_text())
+        values[Path(data["tree"]).stem] = data.get("params") or {}
+    return values
 
 
 def shape(tree):
@@ -31,7 +45,6 @@ def shape(tree):
 def test_every_tree_goes_to_xml_and_back_to_yaml_unchanged(source, tmp_path):
     xml = tmp_path / f"{source.stem}.xml"
     xml.write_text(tree_to_xml(source))
-    assert problems(xml.read_text()) == []  # what BT.CPP's parser and Groot2 expect
     original = shape(load_tree(source, placeholders=True))
     assert shape(load_tree(xml, placeholders=True)) == original
     files = xml_to_yaml(xml)
@@ -54,12 +67,44 @@ def test_the_xml_declares_every_skill_with_its_ports(repo):
     assert '<Condition ID="Check">' in palette and '<Decorator ID="Guard">' in palette
 
 
-def test_the_checker_finds_what_bt_cpp_would_refuse():
-    bad = ('<root BTCPP_format="4" main_tree_to_execute="m"><BehaviorTree ID="m"><Sequence>'
-           '<Timeout seconds="3"><AlwaysSuccess/></Timeout><Mystery/><Inverter/></Sequence></BehaviorTree></root>')
-    assert problems(bad) == ["Timeout has no port seconds",
-                             "node Mystery is neither built into BT.CPP nor declared in <TreeNodesModel>",
-                             "Inverter has 0 children"]
+@pytest.mark.needs("btcpp")
+@pytest.mark.parametrize("source", TREES, ids=[t.stem for t in TREES])
+def test_the_real_btcpp_loads_and_ticks_every_tree_from_its_main_tree(source, tmp_path):
+    """Each skill registered from the model we write (ports, types, defaults), every leaf RUNNING then
+    SUCCESS: the tree loads, each node finds every input it reads, and the tree ends in SUCCESS."""
+    xml = tmp_path / f"{source.stem}.xml"
+    xml.write_text(tree_to_xml(source, mission_values().get(source.stem)))
+    run = run_btcpp(xml, ticks=400)
+    assert run.refused == "" and run.error == ""
+    assert run.read_errors == []
+    assert run.statuses[-1] == "SUCCESS" and set(run.statuses[:-1]) <= {"RUNNING"}
+
+
+@pytest.mark.needs("btcpp")
+def test_in_the_real_btcpp_a_mission_s_parameters_reach_the_nodes_and_the_defaults_the_rest(repo, tmp_path):
+    xml = tmp_path / "square.xml"
+    xml.write_text(tree_to_xml(repo / "trees/square.yaml", {"side": 1.5, "laps": 2}))
+    run = run_btcpp(xml, ticks=400)
+    reads = [(r["node"].split("/")[-1].split("::")[0], r["port"], r.get("value")) for t in run.ticks for r in t.reads]
+    drives = [value for node, port, value in reads if node == "Drive" and port == "distance"]
+    assert drives == ["1.500000"] * 16  # 2 laps of 4 sides, read as it starts and as it ends: the mission's side
+    assert {value for node, port, value in reads if node == "Turn" and port == "degrees"} == {"90.000000"}
+    assert ("MissionTimeout", "seconds", "120.000000") in reads  # the tree's default
+    assert run.statuses[-1] == "SUCCESS"
+
+
+@pytest.mark.needs("btcpp")
+def test_what_the_real_btcpp_refuses_our_reader_refuses_too(tmp_path):
+    bad = {"a decorator without its port": '<Timeout seconds="3"><AlwaysSuccess/></Timeout>',
+           "an unknown node": "<Mystery/>",
+           "a decorator without a child": "<Inverter/>"}
+    for what, body in bad.items():
+        xml = tmp_path / "bad.xml"
+        xml.write_text(f'<root BTCPP_format="4" main_tree_to_execute="m"><BehaviorTree ID="m"><Sequence>{body}'
+                       "<AlwaysSuccess/></Sequence></BehaviorTree></root>")
+        assert run_btcpp(xml).refused, what
+        with pytest.raises(LoadError):
+            load_tree(xml)
 
 
 def _trace_text(mission_path):

@@ -29,7 +29,7 @@ def shims(folder: Path, installed: set[str], archive_lacks: set[str] = frozenset
     for tool in ("bash", "grep", "sort", "head", "tail", "mktemp", "rm", "id", "cat"):
         if (found := subprocess.run(["sh", "-c", f"command -v {tool}"], capture_output=True, text=True).stdout.strip()):
             (bin_ / tool).symlink_to(found)
-    return {**os.environ, "PATH": str(bin_)}
+    return {**os.environ, "PATH": str(bin_), "BWI_NO_BTCPP": "1"}  # the build of BT.CPP: tests/test_btcpp.py
 
 
 def packages() -> list[str]:

@@ -79,6 +79,7 @@ GUARD_ID = "Guard"
 GUARD_PORTS = ("input", "op", "value")
 PARALLEL_ID = "Parallel"
 SUBTREE_ID = "SubTree"
+MAIN_SUFFIX = "_main"  # the main tree that runs a tree with parameters on its defaults (see writer)
 
 _SCRIPTS = "it is written in BT.CPP's scripting language, which bwibots does not run"
 REFUSED: dict[str, str] = {

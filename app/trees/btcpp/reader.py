@@ -44,7 +44,7 @@ class XmlTrees:
         self.skills = skill_types()
         self.by_id = catalog.skill_by_id(self.skills)
         root = self._read(self.path, referenced_from, set())
-        self.main = self._main(root) if root is not None else None
+        self.main = self._unwrapped(self._main(root)) if root is not None else None
         self._params: dict[str, dict[str, Any]] | None = None
 
     def problem(self, file: str, pos: Pos, message: str) -> None:
@@ -118,6 +118,22 @@ class XmlTrees:
         else:
             self.problem(file, root.pos, "the file has no <BehaviorTree>")
         return None
+
+    def _unwrapped(self, main: str | None) -> str | None:
+        """The tree a main tree runs when all it does is call it on its defaults (our writer's
+        `ID_main`, needed because BT.CPP applies a model's defaults only through `<SubTree>`)."""
+        if main is None:
+            return None
+        body = self.trees[main][0].children
+        if len(body) != 1 or self._subtree_id(body[0]) not in self.trees:
+            return main
+        called = str(body[0].attrs["ID"])
+        if main != called + catalog.MAIN_SUFFIX:
+            return main
+        passed = {k: v for k, v in body[0].attrs.items() if k != "ID"}
+        defaults = {p.attrs["name"]: p.attrs.get("default") for p in getattr(self.models.get(called), "children", [])
+                    if p.tag.endswith("_port") and p.attrs.get("name")}
+        return called if all(v == "" and defaults.get(k) == "" for k, v in passed.items()) else main
 
     # -- parameters ----------------------------------------------------------------------
 

@@ -192,6 +192,8 @@ def _subtree(doc: "XmlTrees", el: Element, attrs: dict[str, str], head: list, fi
     inner = doc.params(called)
     given = []
     for port, text in attrs.items():
+        if text == "" and getattr(inner.get(port), "attrs", {}).get("default") == "":
+            continue  # '' passed for a default of '', which BT.CPP cannot give (see writer)
         given.append((port, doc.value("{" + port + "}" if text.strip() == "{=}" else text, params), el.where(port)))
     if ok and autoremap_on:
         named = {port for port, _, _ in given}

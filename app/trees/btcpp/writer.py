@@ -1,11 +1,16 @@
 """Write a YAML tree file, with the subtrees it includes, as one BehaviorTree.CPP v4 XML document.
 
-Each tree file becomes a `<BehaviorTree>` (the first is `main_tree_to_execute`); its parameters
-become the ports of its `<SubTree>` model (`${p}` written `{p}`), so a caller remaps them as BT.CPP
-does. The `<TreeNodesModel>` declares every skill used (Action, or Condition for a test that never
-runs), with input and output ports, their types and descriptions, and our own decorators (Guard,
+Each tree file becomes a `<BehaviorTree>`; its parameters become the ports of its `<SubTree>` model
+(`${p}` written `{p}`), so a caller remaps them as BT.CPP does. BT.CPP applies a model's defaults
+only to a tree called through `<SubTree>`, so the first tree, when it has parameters, is run by a
+main tree of its own, `ID_main`, that calls it with a mission's values or its defaults (the reader
+reads the main tree that passes nothing as the tree it calls). BT.CPP takes `default=""` in a SubTree
+model for no default at all, so a parameter whose default is '' is passed as '' by every call that
+leaves it out. The `<TreeNodesModel>` declares every skill used (Action, or Condition for a test that
+never runs), with input and output ports, their types and descriptions, and our own decorators (Guard,
 MissionTimeout, MissionDelay) when used, so Groot2 shows and checks every node.
 
+A mapping is written `json:{...}`, the way BT.CPP reads JSON (`{...}` would be a blackboard key).
 A parameter inside a text ("I am taking the ${item}") is kept as written: BT.CPP has no way to
 say it, and our reader substitutes it.
 """
@@ -22,7 +27,7 @@ from app.trees.nodes import CONTROL_NODES, NAME_KEY, SUBTREE_TAG
 from app.trees.spec import Param
 from app.trees.values import KEY_REF, PARAM_REF, declare_params
 from skills.base import Skill, skill_types
-from skills.ports import text_value, type_name
+from skills.ports import JSON_PREFIX, text_value, type_name
 from world.diagnostics import Diagnostics
 from world.yaml_source import Pos, YList, YMap, load_yaml
 
@@ -56,7 +61,7 @@ def text(value: Any, data_type: Any = object) -> str:
         return json.dumps(value)
     if value is None:
         return ""
-    return json.dumps(value)
+    return JSON_PREFIX + json.dumps(value)
 
 
 class TreeWriter:
@@ -191,7 +196,7 @@ class TreeWriter:
         inner = self.params[target]
         for name, value in (body.get("params") or {}).items():
             attrs[name] = text(value, inner[name].type if name in inner else object)
-        return ET.Element(catalog.SUBTREE_ID, {"ID": tree_id, **attrs})
+        return _call(tree_id, inner, attrs)
 
     def _model(self, category: str, bt_id: str, ports: list[Model], doc: str = "") -> None:
         if f"{category}:{bt_id}" in self.models:
@@ -209,10 +214,20 @@ class TreeWriter:
             ET.SubElement(model, "description").text = doc
         self.models[f"{category}:{bt_id}"] = model
 
-    def document(self) -> str:
+    def document(self, values: dict[str, Any] | None = None) -> str:
+        """The XML; `values` are given to the first tree's parameters by the main tree that runs it."""
         self.diagnostics.raise_if_any()
-        root = ET.Element("root", {"BTCPP_format": "4", "main_tree_to_execute": self.trees[0].get("ID", "")})
-        root.extend(self.trees)
+        main = self.trees[0].get("ID", "")
+        trees = list(self.trees)
+        params = next(iter(self.params.values()))
+        if params:
+            wrapper = ET.Element("BehaviorTree", {"ID": main + catalog.MAIN_SUFFIX})
+            given = {k: text(v, params[k].type if k in params else object) for k, v in (values or {}).items()}
+            wrapper.append(_call(main, params, given))
+            main = wrapper.get("ID", "")
+            trees.insert(0, wrapper)
+        root = ET.Element("root", {"BTCPP_format": "4", "main_tree_to_execute": main})
+        root.extend(trees)
         return self._serialise(root)
 
     def _serialise(self, root: ET.Element) -> str:
@@ -220,6 +235,13 @@ class TreeWriter:
         models.extend(self.models[k] for k in sorted(self.models))
         ET.indent(root, space="  ")
         return '<?xml version="1.0" encoding="UTF-8"?>\n' + ET.tostring(root, encoding="unicode") + "\n"
+
+
+def _call(tree_id: str, params: dict[str, Param], attrs: dict[str, str]) -> ET.Element:
+    """A `<SubTree>` calling `tree_id`: '' passed for each parameter whose default is '' and not given."""
+    empty = {name: "" for name, p in params.items()
+             if not p.required and text(p.default, p.type) == "" and name not in attrs}
+    return ET.Element(catalog.SUBTREE_ID, {"ID": tree_id, **attrs, **empty})
 
 
 Model = tuple[str, str, "str | None", str, "str | None"]  # direction, name, C++ type, description, default
@@ -237,14 +259,15 @@ def skill_ports(cls: type[Skill]) -> list[Model]:
     return out
 
 
-def tree_to_xml(path: str | Path) -> str:
-    """The tree file `path` (checked first: raise LoadError) as a BT.CPP v4 XML document."""
+def tree_to_xml(path: str | Path, values: dict[str, Any] | None = None) -> str:
+    """The tree file `path` (checked first: raise LoadError) as a BT.CPP v4 XML document, its
+    parameters given `values` (a mission's `params`) where BT.CPP runs it."""
     from app.trees.loader import load_tree
 
-    load_tree(path, placeholders=True)
+    load_tree(path, values, placeholders=True)
     writer = TreeWriter()
     writer.add_file(Path(path))
-    return writer.document()
+    return writer.document(values)
 
 
 def skills_model() -> str:

@@ -1,0 +1,72 @@
+"""The real BehaviorTree.CPP 4.8.2 from Python: load an XML file in it and tick it with scripted leaves.
+
+The program is `build/btcpp/bwi-btcpp` (scripts/btcpp/bwi_btcpp.cpp; scripts/build-btcpp.sh builds it
+from BT.CPP's unchanged source). Every node of a `<TreeNodesModel>` given to it is registered with
+its ports, types and defaults, and answers from a script: node name (or ID) -> statuses, one per
+tick. What it reports is BT.CPP's own: whether the file loads, each tick's status, every status
+change (with SKIPPED) and what each scripted node read from its input ports.
+"""
+
+from __future__ import annotations
+
+import json
+import subprocess
+from dataclasses import dataclass, field
+from pathlib import Path
+
+BINARY = Path(__file__).resolve().parents[1] / "build" / "btcpp" / "bwi-btcpp"
+
+
+@dataclass
+class Tick:
+    n: int
+    status: str  # RUNNING, SUCCESS, FAILURE, SKIPPED
+    changes: list[tuple[str, str, str]]  # (node's full path, status before, status after) in order
+    reads: list[dict[str, str]]  # {node, port, value} or {node, port, error}
+
+
+@dataclass
+class BtcppRun:
+    """What BT.CPP did with one file: refused it (why), or loaded it and ticked it."""
+
+    refused: str = ""
+    error: str = ""  # BT.CPP threw while ticking
+    nodes: list[dict[str, str]] = field(default_factory=list)  # path, id, name of every node
+    ticks: list[Tick] = field(default_factory=list)
+
+    @property
+    def statuses(self) -> list[str]:
+        return [t.status for t in self.ticks]
+
+    @property
+    def read_errors(self) -> list[str]:
+        return [f"{r['node']}.{r['port']}: {r['error']}" for t in self.ticks for r in t.reads if "error" in r]
+
+
+def run_btcpp(xml: Path, *, models: tuple[Path, ...] = (), script: dict[str, list[str]] | None = None,
+              ticks: int = 100, tree: str | None = None, placeholders: bool = False) -> BtcppRun:
+    """Load `xml` in BT.CPP (nodes of `models` and of its own `<TreeNodesModel>` registered) and tick it
+    up to `ticks` times, stopping when the root is no longer RUNNING."""
+    command = [str(BINARY), "--ticks", str(ticks), "--script", json.dumps(script or {})]
+    for model in models:
+        command += ["--models", str(model)]
+    if tree:
+        command += ["--tree", tree]
+    if placeholders:
+        command.append("--placeholders")
+    done = subprocess.run([*command, str(xml)], capture_output=True, text=True, timeout=120)
+    if done.returncode == 2:
+        raise ValueError(done.stderr.strip())
+    run = BtcppRun()
+    for line in done.stdout.splitlines():
+        event = json.loads(line)
+        if event["event"] == "refused":
+            run.refused = event["message"]
+        elif event["event"] == "error":
+            run.error = event["message"]
+        elif event["event"] == "loaded":
+            run.nodes = event["nodes"]
+        else:
+            run.ticks.append(Tick(event["tick"], event["status"], [tuple(c) for c in event["changes"]],
+                                  event["reads"]))
+    return run
