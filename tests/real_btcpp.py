@@ -23,6 +23,7 @@ class Tick:
     status: str  # RUNNING, SUCCESS, FAILURE, SKIPPED
     changes: list[tuple[str, str, str]]  # (node's full path, status before, status after) in order
     reads: list[dict[str, str]]  # {node, port, value} or {node, port, error}
+    ticked: list[tuple[str, str]]  # each scripted leaf ticked, in order: (full path, what it returned)
 
 
 @dataclass
@@ -58,7 +59,11 @@ def run_btcpp(xml: Path, *, models: tuple[Path, ...] = (), script: dict[str, lis
     if done.returncode == 2:
         raise ValueError(done.stderr.strip())
     run = BtcppRun()
+    if done.returncode < 0:
+        run.refused = f"BT.CPP crashed (signal {-done.returncode})"
     for line in done.stdout.splitlines():
+        if not line.startswith("{"):
+            continue  # BT.CPP's own warnings
         event = json.loads(line)
         if event["event"] == "refused":
             run.refused = event["message"]
@@ -68,5 +73,5 @@ def run_btcpp(xml: Path, *, models: tuple[Path, ...] = (), script: dict[str, lis
             run.nodes = event["nodes"]
         else:
             run.ticks.append(Tick(event["tick"], event["status"], [tuple(c) for c in event["changes"]],
-                                  event["reads"]))
+                                  event["reads"], [tuple(t) for t in event["ticked"]]))
     return run

@@ -7,7 +7,7 @@
 // Everything it sees is printed as JSON lines on stdout; it exits 0 when the file loaded and every
 // tick ran, 1 when BT.CPP refused the file or threw while ticking, 2 on a usage error.
 //
-//   bwi-btcpp [--models FILE]... [--tree ID] [--ticks N] [--script JSON] [--placeholders] TREE.xml
+//   bwi-btcpp [--models FILE]... [--tree ID] [--ticks N] [--script JSON] [--placeholders] [--quiet] TREE.xml
 //
 // --script is a JSON object: node name (or ID) -> list of statuses ("success", "failure", "running")
 // returned one per tick, the last one repeated. A leaf without a script is RUNNING and SUCCESS in
@@ -15,6 +15,8 @@
 // each of its output ports (0, false or ""), as a node body would, for the nodes that read them.
 // --placeholders registers every other unknown ID as a scripted node (ports: its attributes), so the
 // verdict is on the file's structure alone, as for files written for nodes we do not have.
+// --quiet prints no tick, only at the end how many ran, the last status and the seconds they took.
+#include <chrono>
 #include <fstream>
 #include <iostream>
 #include <map>
@@ -55,7 +57,9 @@ struct Script
 };
 
 Script script;
-json reads = json::array();  // what the scripted nodes read from their input ports this tick
+json reads = json::array();   // what the scripted nodes read from their input ports this tick
+json ticked = json::array();  // each scripted leaf ticked this tick, in order, and what it returned
+bool recording = true;        // --quiet: nothing is recorded, to time the ticks alone
 
 // Read every input port the way a node body would, so a missing value or a bad conversion shows;
 // write every output port the tree wires (a real node's write to an unwired one fails unseen).
@@ -99,7 +103,8 @@ void readInputs(TreeNode& node)
       read["value"] = value;
     else
       read["error"] = error;
-    reads.push_back(read);
+    if(recording)
+      reads.push_back(read);
   }
 }
 
@@ -111,7 +116,10 @@ public:
   NodeStatus tick() override
   {
     readInputs(*this);
-    return script.answer(*this, step_);
+    const NodeStatus s = script.answer(*this, step_);
+    if(recording)
+      ticked.push_back({ fullPath(), toStr(s) });
+    return s;
   }
   void halt() override
   {
@@ -131,7 +139,10 @@ public:
   {
     readInputs(*this);
     NodeStatus s = script.answer(*this, step_);
-    return s == NodeStatus::RUNNING ? NodeStatus::FAILURE : s;
+    s = s == NodeStatus::RUNNING ? NodeStatus::FAILURE : s;
+    if(recording)
+      ticked.push_back({ fullPath(), toStr(s) });
+    return s;
   }
 
 private:
@@ -329,7 +340,7 @@ struct Changes : public StatusChangeLogger
 int usage(const std::string& why)
 {
   std::cerr << "usage: bwi-btcpp [--models FILE]... [--tree ID] [--ticks N] [--script JSON] "
-               "[--placeholders] TREE.xml\nbwi-btcpp: error: "
+               "[--placeholders] [--quiet] TREE.xml\nbwi-btcpp: error: "
             << why << "\n";
   return 2;
 }
@@ -345,7 +356,7 @@ int main(int argc, char** argv)
   std::vector<std::string> models;
   std::string tree_id, file;
   int ticks = 100;
-  bool placeholders = false;
+  bool placeholders = false, quiet = false;
   for(int i = 1; i < argc; i++)
   {
     const std::string arg = argv[i];
@@ -369,6 +380,8 @@ int main(int argc, char** argv)
     }
     else if(arg == "--placeholders")
       placeholders = true;
+    else if(arg == "--quiet")
+      quiet = true;
     else if(arg == "--help" || arg == "-h")
     {
       usage("no tree given");
@@ -424,28 +437,51 @@ int main(int argc, char** argv)
                       { "name", node->name() } });
   });
   say({ { "event", "loaded" }, { "nodes", nodes } });
-  Changes changes(tree.rootNode());
-  for(int n = 1; n <= ticks; n++)
+  std::unique_ptr<Changes> logger = quiet ? nullptr : std::make_unique<Changes>(tree.rootNode());
+  json none = json::array();
+  json& changes_list = logger ? logger->list : none;
+  recording = !quiet;
+  const auto start = std::chrono::steady_clock::now();
+  int n = 1;
+  NodeStatus last = NodeStatus::IDLE;
+  for(; n <= ticks; n++)
   {
-    changes.list = json::array();
+    changes_list = json::array();
     reads = json::array();
+    ticked = json::array();
     NodeStatus status;
     try
     {
-      status = tree.tickExactlyOnce();
+      status = tree.tickOnce();  // as a robot's loop ticks it (Nav2 too): again at once while a node asks to be woken
     }
     catch(const std::exception& e)
     {
       say({ { "event", "error" }, { "tick", n }, { "message", e.what() } });
       return 1;
     }
+    last = status;
+    if(quiet)
+    {
+      if(status != NodeStatus::RUNNING)
+        break;
+      continue;
+    }
     say({ { "event", "tick" },
           { "tick", n },
           { "status", toStr(status) },
-          { "changes", changes.list },
-          { "reads", reads } });
+          { "changes", changes_list },
+          { "reads", reads },
+          { "ticked", ticked } });
     if(status != NodeStatus::RUNNING)
       break;
+  }
+  if(quiet)
+  {
+    const std::chrono::duration<double> took = std::chrono::steady_clock::now() - start;
+    say({ { "event", "done" },
+          { "ticks", std::min(n, ticks) },
+          { "status", toStr(last) },
+          { "seconds", took.count() } });
   }
   return 0;
 }
