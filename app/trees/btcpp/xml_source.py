@@ -3,7 +3,10 @@
 The standard library's ElementTree forgets positions, so the file is parsed with expat directly;
 an attribute's position is found by scanning the element's start tag. Document type declarations
 are refused: a tree file has no use for entities, and refusing them shuts out entity expansion
-attacks. Malformed XML is a `LoadError` at the parser's line and column.
+attacks. Malformed XML is a `LoadError` at the parser's line and column. What tinyxml2 (BT.CPP's
+parser) reads and expat would refuse is read as tinyxml2 reads it (`tolerance`). Comments are kept
+with the element they come before (or, at the end of an element, with it as `end_comments`), for
+the conversion to YAML to write them.
 """
 
 from __future__ import annotations
@@ -14,10 +17,11 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from xml.parsers import expat
 
+from app.trees.btcpp.tolerance import tolerate
 from world.diagnostics import Diagnostic, LoadError
 
 Pos = tuple[int, int]
-_ATTRIBUTE = re.compile(r"([^\s=/>]+)\s*=\s*(\"[^\"]*\"|'[^']*')")
+_ATTRIBUTE = re.compile(rb"\s+([^\s=/>]+)\s*=\s*(\"[^\"]*\"|'[^']*')")
 
 
 @dataclass
@@ -30,6 +34,8 @@ class Element:
     attr_pos: dict[str, Pos] = field(default_factory=dict)
     children: list["Element"] = field(default_factory=list)
     text: str = ""
+    comments: list[str] = field(default_factory=list)  # written just before it
+    end_comments: list[str] = field(default_factory=list)  # written after its last child
 
     def where(self, attr: str) -> Pos:
         return self.attr_pos.get(attr, self.pos)
@@ -41,13 +47,16 @@ def _refuse_doctype(*_args: object) -> None:
 
 def parse_xml(text: str, path: str) -> Element:
     """Parse XML text; raise LoadError naming `path`, line and column on any problem."""
-    data = text.encode("utf-8")
+    tolerated = tolerate(text)
+    restore = tolerated.restore
+    data = tolerated.text.encode("utf-8")
     line_starts = [0] + [m.end() for m in re.finditer(rb"\n", data)]
     parser = expat.ParserCreate()
     parser.StartDoctypeDeclHandler = _refuse_doctype
     parser.EntityDeclHandler = _refuse_doctype
     root: list[Element] = []
     stack: list[Element] = []
+    pending: list[str] = []  # comments not yet given to the element they precede
 
     def position(offset: int) -> Pos:
         line = bisect.bisect_right(line_starts, offset) - 1
@@ -55,21 +64,31 @@ def parse_xml(text: str, path: str) -> Element:
 
     def start(tag: str, attrs: dict[str, str]) -> None:
         offset = parser.CurrentByteIndex
-        element = Element(tag, dict(attrs), (parser.CurrentLineNumber, parser.CurrentColumnNumber + 1))
-        end = data.find(b">", offset)
-        tag_text = data[offset:end if end >= 0 else len(data)].decode("utf-8", "replace")
-        for match in _ATTRIBUTE.finditer(tag_text):
-            byte_offset = offset + len(tag_text[:match.start()].encode("utf-8"))
-            element.attr_pos.setdefault(match.group(1), position(byte_offset))
+        element = Element(tag, {k: restore(v) for k, v in attrs.items()},
+                          (parser.CurrentLineNumber, parser.CurrentColumnNumber + 1), comments=pending[:])
+        pending.clear()
+        at = offset + 1 + len(tag.encode("utf-8"))
+        while match := _ATTRIBUTE.match(data, at):  # a value may hold '>': read name="value" after name="value"
+            element.attr_pos.setdefault(match.group(1).decode("utf-8", "replace"), position(match.start(1)))
+            at = match.end()
         (stack[-1].children if stack else root).append(element)
         stack.append(element)
 
     parser.StartElementHandler = start
-    parser.EndElementHandler = lambda _tag: stack.pop()
+
+    def end(_tag: str) -> None:
+        element = stack.pop()
+        element.end_comments.extend(pending)
+        element.text = restore(element.text)
+        pending.clear()
+
+    parser.EndElementHandler = end
 
     def characters(text: str) -> None:
         if stack:
             stack[-1].text += text
+
+    parser.CommentHandler = lambda comment: pending.append(comment)
 
     parser.CharacterDataHandler = characters
     try:
@@ -84,6 +103,7 @@ def parse_xml(text: str, path: str) -> Element:
                                     str(error))]) from None
     except RecursionError:
         raise LoadError([Diagnostic(path, 1, 1, "XML nested too deeply")]) from None
+    root[0].end_comments.extend(pending)  # after the root element: the file's last words
     return root[0]
 
 
