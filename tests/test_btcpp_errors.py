@@ -37,12 +37,11 @@ def test_malformed_xml_is_reported_where_the_parser_stopped(tmp_path):
     assert "document type declaration" in found
 
 
-def test_the_root_must_be_bt_cpp_4_and_say_which_tree_runs(tmp_path):
-    assert errors(tmp_path, tree("<AlwaysSuccess/>", head='BTCPP_format="3"')) == [
-        "t.xml:1:7: only BT.CPP v4 files are read: the root needs BTCPP_format=\"4\" (found '3')"]
+def test_the_root_must_say_which_tree_runs_when_it_has_several(tmp_path):
+    assert errors(tmp_path, '<Root BTCPP_format="4"/>') == ["t.xml:1:1: The XML must have a root node called <root>"]
     two = tree("<AlwaysSuccess/>", more='  <BehaviorTree ID="u">\n    <AlwaysFailure/>\n  </BehaviorTree>\n')
-    assert errors(tmp_path, two) == ["t.xml:1:1: the file has 2 trees (t, u): say which one runs with "
-                                     "main_tree_to_execute=\"ID\""]
+    assert errors(tmp_path, two) == ["t.xml:1:1: t.xml has 2 trees and no main_tree_to_execute: pick one with "
+                                     "t.xml#ID or --tree ID (t, u)"]
     assert errors(tmp_path, tree("<AlwaysSuccess/>", head='BTCPP_format="4" main_tree_to_execute="T"')) == [
         "t.xml:1:24: main_tree_to_execute names no tree: 'T'"]
 

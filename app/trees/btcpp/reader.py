@@ -15,17 +15,21 @@ and error messages are the same for both. What only XML has is settled here:
 from __future__ import annotations
 
 import re
+import sys
+import unicodedata
 from pathlib import Path
 from typing import Any
 
 from app.trees.btcpp import catalog
 from app.trees.btcpp.reader_nodes import convert_node
+from app.trees.btcpp.verify import CONTROL, DECORATOR, LEAF, verify
 from app.trees.btcpp.xml_source import Element, Pos, load_xml
+from app.trees.nodes import NAME_KEY
 from app.trees.source import display_path, ymap
 from app.trees.values import KINDS, PARAM_TYPES
 from skills.base import skill_types
 from skills.ports import TextLiteral, coerce_literal
-from world.diagnostics import Diagnostics, LoadError, nearest
+from world.diagnostics import Diagnostic, Diagnostics, LoadError, nearest
 from world.yaml_source import YMap
 
 WHOLE_KEY = re.compile(r"\{(@?)([A-Za-z_][A-Za-z0-9_]*)\}")
@@ -41,6 +45,10 @@ class XmlTrees:
         self.diagnostics = Diagnostics()
         self.trees: dict[str, tuple[Element, str]] = {}  # ID -> (element, file it is in)
         self.models: dict[str, Element] = {}  # SubTree ID -> its <SubTree> in <TreeNodesModel>
+        self.node_models: dict[str, Element] = {}  # Action, Condition, ... ID -> its model
+        self.order: list[str] = []  # the tree IDs as read
+        self.warnings: list[Diagnostic] = []
+        self._unnamed = 0  # trees without an ID so far: BehaviorTree_0, _1, ...
         self.skills = skill_types()
         self.by_id = catalog.skill_by_id(self.skills)
         root = self._read(self.path, referenced_from, set())
@@ -60,32 +68,58 @@ class XmlTrees:
         except LoadError as error:
             self.diagnostics.items.extend(error.diagnostics)
             return None
+        known, declared = self._registered(root)
+        verify(root, file, known, declared, self.problem)
         if root.tag != "root":
-            self.problem(file, root.pos, f"a BT.CPP file has <root BTCPP_format=\"4\"> at the top, not <{root.tag}>")
             return None
-        if root.attrs.get("BTCPP_format") != "4":
-            self.problem(file, root.where("BTCPP_format"), "only BT.CPP v4 files are read: the root needs "
-                         f"BTCPP_format=\"4\" (found {root.attrs.get('BTCPP_format', 'none')!r})")
+        written = root.attrs.get("BTCPP_format")
+        if written is None:  # BT.CPP reads it, with this warning
+            self.warn(file, root.pos, "the first tag of the XML (<root>) should have BTCPP_format=\"4\": read as "
+                      "BT.CPP 4 reads it")
+        elif written != "4":  # BT.CPP 4 reads any format as its own; convert_v3_to_v4.py converts version 3
+            self.warn(file, root.where("BTCPP_format"), f"BTCPP_format=\"{written}\": read as version 4, as BT.CPP 4 "
+                      "reads it (BT.CPP's convert_v3_to_v4.py converts a version 3 file)")
         for child in root.children:
             if child.tag == "BehaviorTree":
                 tree_id = child.attrs.get("ID", "")
-                if not tree_id:
-                    self.problem(file, child.pos, "<BehaviorTree> needs an ID")
-                elif tree_id in self.trees:
-                    self.problem(file, child.where("ID"), f"two trees have the ID '{tree_id}' "
-                                 f"(the other in {self.trees[tree_id][1]})")
-                else:
-                    self.trees[tree_id] = (child, file)
+                if not tree_id:  # allowed alone in its file (verify); BT.CPP names it so
+                    tree_id = f"BehaviorTree_{self._unnamed}"
+                    self._unnamed += 1
+                if tree_id in self.trees:  # BT.CPP keeps the last one read under that ID
+                    self.warn(file, child.where("ID"), f"a second tree with the ID '{tree_id}' (the other in "
+                              f"{self.trees[tree_id][1]}): this one is used, as in BT.CPP")
+                _path_names(child)
+                self.trees[tree_id] = (child, file)
+                self.order.append(tree_id)
             elif child.tag == "TreeNodesModel":
                 for model in child.children:
                     if model.tag == "SubTree" and model.attrs.get("ID"):
                         self.models[model.attrs["ID"]] = model
+                    elif model.attrs.get("ID"):
+                        self.node_models[model.attrs["ID"]] = model
             elif child.tag == "include":
                 self._include(child, path, file, seen)
-            else:
-                self.problem(file, child.pos, f"unknown element <{child.tag}> in <root>"
-                             f"{nearest(child.tag, ('BehaviorTree', 'TreeNodesModel', 'include'))}")
         return root
+
+    def _registered(self, root: Element) -> tuple[dict[str, str], set[str]]:
+        """The nodes known besides BT.CPP's own, for its check: our skills and decorators, and what the file's
+        models declare (the nodes an application would register); and the IDs of the latter."""
+        known = {**{bt_id: LEAF for bt_id in self.by_id}, **dict.fromkeys(catalog.ACTIONS, LEAF),
+                 **dict.fromkeys([*catalog.DECORATORS, catalog.GUARD_ID], DECORATOR)}
+        declared: set[str] = set()
+        kinds = {"Action": LEAF, "Condition": LEAF, "Control": CONTROL, "Decorator": DECORATOR}
+        for model_root in (c for c in root.children if c.tag == "TreeNodesModel"):
+            for model in model_root.children:
+                if model.tag in kinds and model.attrs.get("ID"):
+                    known.setdefault(model.attrs["ID"], kinds[model.tag])
+                    declared.add(model.attrs["ID"])
+        return known, declared
+
+    def warn(self, file: str, pos: Pos, message: str) -> None:
+        """What BT.CPP reads but says something about: on standard error, as BT.CPP prints it."""
+        warning = Diagnostic(file, pos[0], pos[1], f"warning: {message}")
+        self.warnings.append(warning)
+        print(warning, file=sys.stderr)
 
     def _include(self, element: Element, path: Path, file: str, seen: set[Path]) -> None:
         if "ros_pkg" in element.attrs:
@@ -101,23 +135,17 @@ class XmlTrees:
             self._read(resolved, (file, element.where("path")), seen)
 
     def _main(self, root: Element) -> str | None:
-        file = display_path(self.path)
+        """The tree that runs when none is picked, as BT.CPP chooses it: main_tree_to_execute, else the only
+        tree read (with the files included); None when the caller must pick (`tree_data` says from what)."""
         main = root.attrs.get("main_tree_to_execute")
         if main is not None:
             if main not in self.trees:
-                self.problem(file, root.where("main_tree_to_execute"), f"main_tree_to_execute names no tree: "
-                             f"'{main}'{nearest(main, self.trees)}")
-                return None
+                self.problem(display_path(self.path), root.where("main_tree_to_execute"), "main_tree_to_execute "
+                             f"names no tree: '{main}'{nearest(main, self.trees)}")
             return main
-        own = [c.attrs["ID"] for c in root.children if c.tag == "BehaviorTree" and c.attrs.get("ID")]
-        if len(own) == 1:
-            return own[0]
-        if own:
-            self.problem(file, root.pos, f"the file has {len(own)} trees ({', '.join(own)}): say which one runs "
-                         "with main_tree_to_execute=\"ID\"")
-        else:
-            self.problem(file, root.pos, "the file has no <BehaviorTree>")
-        return None
+        if not self.trees:
+            self.problem(display_path(self.path), root.pos, "the file has no <BehaviorTree>")
+        return self.order[0] if len(self.trees) == 1 else None
 
     # -- parameters ----------------------------------------------------------------------
 
@@ -168,12 +196,18 @@ class XmlTrees:
         self.diagnostics.raise_if_any()  # the file's own: nothing in it can be read
         self.diagnostics = Diagnostics()  # this tree's, apart from those of the trees asked for before
         tree_id = tree_id or self.main
+        if tree_id is None:
+            at_file, at = where or (display_path(self.path), (1, 1))
+            self.problem(at_file, at, f"{self.path.name} has {len(self.trees)} trees and no main_tree_to_execute: "
+                         f"pick one with {self.path.name}#ID or --tree ID ({', '.join(self.order)})")
+            self.diagnostics.raise_if_any()
         if tree_id not in self.trees:
             at_file, at = where or (str(self.path), (1, 1))
             self.problem(at_file, at, f"{self.path.name} has no tree '{tree_id}'{nearest(str(tree_id), self.trees)}")
             self.diagnostics.raise_if_any()
         assert tree_id is not None
         element, file = self.trees[tree_id]
+        self._unique_subtree_names(element, file)
         params = self.params(tree_id)
         nodes = [c for c in element.children]
         root = None
@@ -188,6 +222,18 @@ class XmlTrees:
         if described:
             entries.append(("doc", described[0].text.strip(), described[0].pos))
         return ymap(element.pos, entries), file
+
+    def _unique_subtree_names(self, element: Element, file: str) -> None:
+        """BT.CPP refuses a tree in which two <SubTree>s have one name: their paths would be one."""
+        named: dict[str, Element] = {}
+        for node in _walk(element):
+            if node.tag == catalog.SUBTREE_ID and node.written_name is not None:
+                name = node.written_name
+                if name in named:
+                    self.problem(file, node.where(NAME_KEY), f"Duplicate SubTree path detected: '{name}' (also at "
+                                 f"line {named[name].pos[0]}). Multiple SubTree nodes with the same 'name' attribute "
+                                 "are not allowed: give each its own name or none")
+                named.setdefault(name, node)
 
     def value(self, text: str, params: dict[str, Any]) -> Any:
         """An attribute's text: `{port}` of this tree -> its parameter, `{@key}` -> the top blackboard's
@@ -221,3 +267,34 @@ def _keys_used(element: Element) -> set[str]:
 def _flag(text: str) -> bool:
     ok, value = coerce_literal(TextLiteral(text), bool)
     return bool(ok and value)
+
+
+def path_name(written: str) -> str:
+    """A name BT.CPP takes (any text) as the name of a path step: letters, digits, _ and -. Accents are
+    dropped, anything else becomes _; empty when nothing of it is left (the node is then named by its type)."""
+    plain = unicodedata.normalize("NFKD", written)
+    plain = "".join(c for c in plain if not unicodedata.combining(c))
+    plain = re.sub(r"[^A-Za-z0-9_\-]+", "_", plain.strip()).lstrip("-")
+    return plain if re.search(r"[A-Za-z0-9]", plain) else ""
+
+
+def _path_names(tree: Element) -> None:
+    """Give every node of the tree a name our paths take, unique among its siblings (BT.CPP allows two
+    siblings of one name; a path must name one node): the second `go` becomes `go_2`. Names that are
+    already such names, and unique, stay as written, so the traces of trees written for us stay the same."""
+    for parent in [tree, *_walk(tree)]:
+        taken: set[str] = set()
+        for child in parent.children:
+            if NAME_KEY not in child.attrs:
+                continue
+            written = child.attrs[NAME_KEY]
+            child.written_name = written
+            name = path_name(written)
+            if not name:
+                del child.attrs[NAME_KEY]
+                continue
+            unique, n = name, 2
+            while unique in taken:
+                unique, n = f"{name}_{n}", n + 1
+            taken.add(unique)
+            child.attrs[NAME_KEY] = unique

@@ -38,9 +38,9 @@ def convert_node(doc: "XmlTrees", el: Element, file: str, params: dict[str, Any]
         elif attr in catalog.PRECONDITIONS_REFUSED:
             doc.problem(file, el.where(attr), f"{attr} is not read here: {catalog.PRECONDITIONS_REFUSED[attr]} "
                         "(_while=\"key OP value\" becomes a guard)")
-        elif attr not in catalog.IGNORED:
-            doc.problem(file, el.where(attr), f"unknown attribute '{attr}'"
-                        f"{nearest(attr, ['_while', *catalog.PRECONDITIONS_REFUSED, '_autoremap'])}")
+        elif attr not in catalog.IGNORED:  # BT.CPP keeps it as an attribute that is no port, for the node to read
+            doc.warn(file, el.where(attr), f"attribute '{attr}' is no port and means nothing here: ignored"
+                     f"{nearest(attr, ['_while', *catalog.PRECONDITIONS_REFUSED, '_autoremap'])}")
     node = _convert(doc, el, node_id, attrs, file, params)
     if node is None or guard is None:
         return node

@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import bisect
 import re
+from collections.abc import Iterator
 from dataclasses import dataclass, field
 from pathlib import Path
 from xml.parsers import expat
@@ -36,9 +37,16 @@ class Element:
     text: str = ""
     comments: list[str] = field(default_factory=list)  # written just before it
     end_comments: list[str] = field(default_factory=list)  # written after its last child
+    written_name: str | None = None  # its name as written, where the reader gave it one our paths take
 
     def where(self, attr: str) -> Pos:
         return self.attr_pos.get(attr, self.pos)
+
+    def iter(self) -> Iterator["Element"]:
+        """This element and every one beneath it, in document order."""
+        yield self
+        for child in self.children:
+            yield from child.iter()
 
 
 def _refuse_doctype(*_args: object) -> None:
