@@ -15,7 +15,9 @@ EXIT_OK, EXIT_INVALID = 0, 2
 def add_parsers(sub: argparse._SubParsersAction) -> None:
     """validate, skills, convert, schema, replay, render."""
     val = sub.add_parser("validate", help="check tree and mission files (folders recursively)")
-    val.add_argument("paths", nargs="+", metavar="PATH")
+    val.add_argument("paths", nargs="+", metavar="PATH", help="files or folders; FILE.xml#ID checks one tree of a "
+                     "BT.CPP file (without it, every tree of a file that names no main tree)")
+    val.add_argument("--tree", metavar="ID", help="check this tree of each BT.CPP XML file named")
 
     sk = sub.add_parser("skills", help="list the skills with their ports")
     sk.add_argument("--json", action="store_true", help="machine-readable output")
@@ -23,7 +25,8 @@ def add_parsers(sub: argparse._SubParsersAction) -> None:
                     "palette")
 
     cv = sub.add_parser("convert", help="convert a tree between YAML and BehaviorTree.CPP v4 XML (Groot2)")
-    cv.add_argument("tree", help="tree file (.yaml or .xml)")
+    cv.add_argument("tree", help="tree file (.yaml or .xml, or FILE.xml#ID: that tree as the main one)")
+    cv.add_argument("--tree", dest="tree_id", metavar="ID", help="of a BT.CPP XML file, the tree that is the main one")
     cv.add_argument("--to", choices=["yaml", "xml"], required=True, help="the format to write")
     cv.add_argument("-o", "--output", metavar="FILE", help="write here (to YAML: the main tree; each subtree it uses "
                     "goes beside it as ID.yaml) instead of standard output")
@@ -37,23 +40,66 @@ def add_parsers(sub: argparse._SubParsersAction) -> None:
     rp.add_argument("--tick", type=int, help="tick to show (default: the last)")
 
     rd = sub.add_parser("render", help="draw a tree file")
-    rd.add_argument("tree", help="tree file (trees/*.yaml, or BT.CPP .xml)")
+    rd.add_argument("tree", help="tree file (trees/*.yaml, or BT.CPP .xml, FILE.xml#ID for one of its trees)")
+    rd.add_argument("--tree", dest="tree_id", metavar="ID", help="of a BT.CPP XML file, the tree to draw")
     rd.add_argument("--format", choices=["unicode", "dot", "svg"], default="unicode")
     rd.add_argument("-o", "--output", metavar="FILE", help="write here instead of standard output")
     rd.add_argument("--set", dest="overrides", action="append", default=[], metavar="KEY=VALUE")
 
 
-def yaml_files(paths: list[str]) -> tuple[list[Path], list[Diagnostic]]:
+def pick_tree(raw: str, tree_id: str | None) -> str:
+    """The tree a command is given: FILE, FILE.xml#ID, or FILE.xml with --tree ID (as FILE.xml#ID).
+    Raise LoadError for a file that is not there, --tree on a YAML file, or two different picks."""
+    from app.trees.source import is_xml, tree_ref
+
+    file, picked = tree_ref(raw)
+    if not Path(file).is_file():
+        raise LoadError([Diagnostic(file, 1, 1, "no such file")])
+    if tree_id is None:
+        return raw
+    if not is_xml(file):
+        raise LoadError([Diagnostic(file, 1, 1, f"--tree {tree_id}: a YAML file holds one tree; --tree picks one "
+                                                "of a BT.CPP XML file")])
+    if picked is not None and picked != tree_id:
+        raise LoadError([Diagnostic(raw, 1, 1, f"two trees picked: #{picked} and --tree {tree_id}")])
+    return f"{file}#{tree_id}"
+
+
+def yaml_files(paths: list[str], tree_id: str | None = None) -> tuple[list[Path], list[Diagnostic]]:
+    """The tree and mission files of `paths` (folders recursively); --tree goes with each XML file named."""
+    from app.trees.source import is_xml, tree_ref
+
     files, missing = [], []
     for raw in paths:
         p = Path(raw)
         if p.is_dir():
             files.extend(sorted(q for q in p.rglob("*") if q.suffix in (".yaml", ".yml", ".xml") and q.is_file()))
-        elif p.is_file():
-            files.append(p)
+        elif Path(tree_ref(raw)[0]).is_file():
+            try:
+                files.append(Path(pick_tree(raw, tree_id if is_xml(raw) else None)))
+            except LoadError as exc:
+                missing.extend(exc.diagnostics)
         else:
             missing.append(Diagnostic(raw, 1, 1, "no such file or folder"))
+    if tree_id is not None and not any(is_xml(raw) and not Path(raw).is_dir() for raw in paths):
+        missing.append(Diagnostic("<command line>", 1, 1, f"--tree {tree_id}: no BT.CPP XML file is named"))
     return files, missing
+
+
+def xml_trees_to_check(path: Path) -> list[str]:
+    """A BT.CPP file as `validate` checks it: every tree written in it, each as the main tree (BT.CPP
+    checks them all, called or not), or the one tree its name picks (FILE.xml#ID)."""
+    from app.trees.btcpp.reader import XmlTrees
+    from app.trees.source import display_path, tree_ref
+
+    file, picked = tree_ref(path)
+    if picked is not None:
+        return [str(path)]
+    doc = XmlTrees(Path(file))
+    if doc.diagnostics:
+        return [str(path)]  # the loader reports what is wrong with the file
+    own = [t for t in doc.order if doc.trees[t][1] == display_path(Path(file))]
+    return [f"{file}#{tree_id}" for tree_id in own] or [str(path)]
 
 
 def validate_file(path: Path) -> None:
@@ -64,7 +110,14 @@ def validate_file(path: Path) -> None:
     from world.yaml_source import YMap, load_yaml
 
     if is_xml(path):
-        load_tree(path, placeholders=True)
+        problems: list[Diagnostic] = []
+        for tree in xml_trees_to_check(path):
+            try:
+                load_tree(tree, placeholders=True)
+            except LoadError as exc:
+                problems.extend(d for d in exc.diagnostics if d not in problems)
+        if problems:
+            raise LoadError(problems)
         return
     data = load_yaml(path)
     if isinstance(data, YMap) and "root" in data:
@@ -74,7 +127,7 @@ def validate_file(path: Path) -> None:
 
 
 def validate(args: argparse.Namespace) -> int:
-    files, problems = yaml_files(args.paths)
+    files, problems = yaml_files(args.paths, args.tree)
     for f in files:
         try:
             validate_file(f)
@@ -155,7 +208,7 @@ def render(args: argparse.Namespace) -> int:
     from app.trees.loader import load_tree
     from app.trees.render import FORMATS, from_spec
 
-    tree = load_tree(args.tree, parse_overrides(args.overrides), placeholders=True)
+    tree = load_tree(pick_tree(args.tree, args.tree_id), parse_overrides(args.overrides), placeholders=True)
     text = FORMATS[args.format](from_spec(tree.root))
     if args.output:
         Path(args.output).parent.mkdir(parents=True, exist_ok=True)
@@ -163,6 +216,24 @@ def render(args: argparse.Namespace) -> int:
     else:
         print(text)
     return EXIT_OK
+
+
+def refuse_mission(path: Path) -> None:
+    """A mission is not a tree: say which tree file it runs, to convert that. (Its building, robots and
+    parameters have no place in BT.CPP XML: converting its tree in its stead would lose them unsaid.)"""
+    from app.trees.source import display_path
+    from world.yaml_source import YMap, load_yaml
+
+    data = load_yaml(path)
+    if not isinstance(data, YMap) or "root" in data or "mission" not in data:
+        return
+    tree = data.get("tree")
+    if isinstance(tree, str):
+        target = display_path(path.parent / tree)
+        raise LoadError([Diagnostic(str(path), *data.key_pos["mission"], f"this is a mission, not a tree; its tree "
+                                    f"is {target} (line {data.where('tree')[0]}): bwi convert {target} --to xml")])
+    raise LoadError([Diagnostic(str(path), *data.key_pos["mission"], "this is a mission, not a tree, and it names "
+                                "no tree: nothing to convert")])
 
 
 def _write(path: Path, text: str) -> None:
@@ -174,12 +245,12 @@ def convert(args: argparse.Namespace) -> int:
     """`bwi convert FILE --to yaml|xml [-o OUT]`: the same tree in the other format."""
     from app.trees.source import is_xml
 
-    source = Path(args.tree)
-    if not source.is_file():
-        raise LoadError([Diagnostic(args.tree, 1, 1, "no such file")])
+    picked = pick_tree(args.tree, args.tree_id)
+    source = Path(picked)
     if args.to == "xml":
         if is_xml(source):
             raise LoadError([Diagnostic(args.tree, 1, 1, "this tree is XML already (--to yaml converts it)")])
+        refuse_mission(source)
         from app.trees.btcpp.writer import tree_to_xml
 
         text = tree_to_xml(source)
@@ -192,16 +263,16 @@ def convert(args: argparse.Namespace) -> int:
         raise LoadError([Diagnostic(args.tree, 1, 1, "this tree is YAML already (--to xml converts it)")])
     from app.trees.btcpp.to_yaml import xml_to_yaml
 
-    files = xml_to_yaml(source)
+    files = xml_to_yaml(picked, Path(args.output).name if args.output else None)
     if not args.output:
         if len(files) > 1:
-            raise LoadError([Diagnostic(args.tree, 1, 1, f"the tree uses {len(files) - 1} subtree(s), each its own "
-                                        "YAML file: give -o FILE.yaml (they go beside it)")])
+            raise LoadError([Diagnostic(args.tree, 1, 1, f"the file has {len(files)} trees ({', '.join(files)}), "
+                                        "each its own YAML file: give -o FILE.yaml (the others go beside it)")])
         sys.stdout.write(next(iter(files.values())))
         return EXIT_OK
     out = Path(args.output)
     names = list(files)
     for name, text in files.items():
-        _write(out if name == names[0] else out.parent / name, text)
+        _write(out.parent / name, text)
     print(f"wrote {out}" + (f" and {', '.join(names[1:])} beside it" if names[1:] else ""))
     return EXIT_OK

@@ -18,9 +18,15 @@ def display_path(path: Path) -> str:
         return str(path)
 
 
+def tree_ref(path: str | Path) -> tuple[str, str | None]:
+    """`file.xml#ID` (one tree of a BT.CPP file) -> ('file.xml', 'ID'); a plain path -> (path, None)."""
+    file, mark, tree_id = str(path).partition("#")
+    return file, tree_id if mark else None
+
+
 def is_xml(path: str | Path) -> bool:
     """A BT.CPP XML tree file (or one tree of it, `file.xml#ID`), rather than a YAML one."""
-    return Path(str(path).partition("#")[0]).suffix.lower() == ".xml"
+    return Path(tree_ref(path)[0]).suffix.lower() == ".xml"
 
 
 def ymap(pos: Pos, entries: list[tuple[str, Any, Pos]]) -> YMap:

@@ -35,6 +35,7 @@ from world.yaml_source import YMap
 WHOLE_KEY = re.compile(r"\{(@?)([A-Za-z_][A-Za-z0-9_]*)\}")
 ANY_KEY = re.compile(r"\{@?([A-Za-z_][A-Za-z0-9_]*)\}")
 SUBTREE_RESERVED = ("ID", "name", "_autoremap")
+_SAID: set[Diagnostic] = set()  # the warnings printed so far
 
 
 class XmlTrees:
@@ -52,6 +53,7 @@ class XmlTrees:
         self.skills = skill_types()
         self.by_id = catalog.skill_by_id(self.skills)
         root = self._read(self.path, referenced_from, set())
+        self.root = root  # the file's <root>, None when it could not be read
         self.main = self._main(root) if root is not None else None
         self._params: dict[str, dict[str, Any]] | None = None
 
@@ -116,10 +118,13 @@ class XmlTrees:
         return known, declared
 
     def warn(self, file: str, pos: Pos, message: str) -> None:
-        """What BT.CPP reads but says something about: on standard error, as BT.CPP prints it."""
+        """What BT.CPP reads but says something about: on standard error, as BT.CPP prints it, once however
+        often the file is read (a command may read it for each of its trees)."""
         warning = Diagnostic(file, pos[0], pos[1], f"warning: {message}")
         self.warnings.append(warning)
-        print(warning, file=sys.stderr)
+        if warning not in _SAID:
+            _SAID.add(warning)
+            print(warning, file=sys.stderr)
 
     def _include(self, element: Element, path: Path, file: str, seen: set[Path]) -> None:
         if "ros_pkg" in element.attrs:
@@ -198,12 +203,14 @@ class XmlTrees:
         tree_id = tree_id or self.main
         if tree_id is None:
             at_file, at = where or (display_path(self.path), (1, 1))
+            how = f"{self.path.name}#ID" + ("" if where else " or --tree ID")  # named in a file, or on the command line
             self.problem(at_file, at, f"{self.path.name} has {len(self.trees)} trees and no main_tree_to_execute: "
-                         f"pick one with {self.path.name}#ID or --tree ID ({', '.join(self.order)})")
+                         f"pick one with {how} ({', '.join(self.order)})")
             self.diagnostics.raise_if_any()
         if tree_id not in self.trees:
             at_file, at = where or (str(self.path), (1, 1))
-            self.problem(at_file, at, f"{self.path.name} has no tree '{tree_id}'{nearest(str(tree_id), self.trees)}")
+            others = nearest(str(tree_id), self.trees) or f" (its trees: {', '.join(self.order)})"
+            self.problem(at_file, at, f"{self.path.name} has no tree '{tree_id}'{others}")
             self.diagnostics.raise_if_any()
         assert tree_id is not None
         element, file = self.trees[tree_id]
