@@ -8,8 +8,10 @@ tests/data/btcpp/ holds a few of them for when there is none.
 
 from __future__ import annotations
 
+import io
 import re
 import subprocess
+import tarfile
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -39,17 +41,19 @@ class Sample:
         return self.source if self.line == 0 else f"{self.source}.{self.line}.xml"
 
 
-def _git(repo: Path, *args: str) -> str:
-    return subprocess.run(["git", "-C", str(repo), *args], capture_output=True, text=True, check=True).stdout
+def _sources(repo: Path) -> list[tuple[str, str]]:
+    """(path, text) of the repository's examples/ and tests/ files that may hold XML: one `git archive`."""
+    archive = subprocess.run(["git", "-C", str(repo), "archive", "HEAD", "examples", "tests"],
+                             capture_output=True, check=True).stdout
+    with tarfile.open(fileobj=io.BytesIO(archive)) as tar:
+        return [(m.name, tar.extractfile(m).read().decode("utf-8", "replace")) for m in tar.getmembers()
+                if m.isfile() and m.name.endswith((".cpp", ".hpp", ".h", ".xml"))]
 
 
 def samples(repo: Path = MIRROR) -> list[Sample]:
     """Every XML string (with a <root>) of the repository's examples/ and tests/, and every .xml file there."""
     found = []
-    for source in _git(repo, "ls-tree", "-r", "--name-only", "HEAD", "examples", "tests").split():
-        if not source.endswith((".cpp", ".hpp", ".h", ".xml")):
-            continue
-        text = _git(repo, "show", f"HEAD:{source}")
+    for source, text in _sources(repo):
         if source.endswith(".xml"):
             found.append(Sample(source, 0, text, None))
             continue

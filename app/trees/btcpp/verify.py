@@ -9,6 +9,10 @@ an action or a condition has children; a decorator does not have exactly one; a 
 has none (`TryCatch`: fewer than two); the nesting is deeper than 256. Nodes it does not know are
 left to the reader, which says so with the nearest known ID (BT.CPP needs them registered).
 
+In `<TreeNodesModel>`, a SubTree model needs an ID, and each of its ports a name BT.CPP takes for a port
+(not empty, not starting with a digit, none of the characters above, not a reserved attribute such
+as `ID` or `_while`).
+
 Each problem is reported where BT.CPP reports it (the element's line), with its reason.
 """
 
@@ -36,6 +40,9 @@ BUILTIN: dict[str, str] = {
 EXPLICIT = ("Action", "Condition", "Control", "Decorator", "SubTree")
 FORBIDDEN = set(" \t\n\r<>&\"'/\\:*?|.")
 MAX_DEPTH = 256
+RESERVED = ("ID", "name", "_autoremap", "_failureIf", "_successIf", "_skipIf", "_while", "_onHalted", "_onFailure",
+            "_onSuccess", "_post")
+PORT_TAGS = ("input_port", "output_port", "inout_port")
 
 
 def bad_model_name(name: str) -> str | None:
@@ -48,6 +55,20 @@ def bad_model_name(name: str) -> str | None:
         if c in FORBIDDEN or ord(c) < 32 or ord(c) == 127:
             shown = f"control character (ASCII {ord(c)})" if ord(c) < 32 or ord(c) == 127 else f"'{c}'"
             return f"Model name '{name}' contains forbidden character {shown}"
+    return None
+
+
+def bad_port_name(name: str) -> str | None:
+    """Why BT.CPP refuses `name` as the name of a SubTree model's port, or None (its validatePortName)."""
+    if not name:
+        return "Port name cannot be empty"
+    if name[0].isdigit():
+        return f"Port name '{name}' cannot start with a digit"
+    why = bad_model_name(name)
+    if why and "forbidden" in why:
+        return why.replace("Model name", "Port name", 1)
+    if name in RESERVED:
+        return f"Port name '{name}' is a reserved attribute name"
     return None
 
 
@@ -65,9 +86,24 @@ def verify(root: Element, file: str, registered: dict[str, str], declared: set[s
     models = [c for c in root.children if c.tag == "TreeNodesModel"]
     for extra in models[1:]:
         problem(file, extra.pos, "Only a single node <TreeNodesModel> is supported")
+    for child in root.children if models else []:  # BT.CPP looks at <root>'s own children here
+        if child.tag in EXPLICIT and not child.attrs.get("ID"):
+            problem(file, child.pos, "The attribute [ID] is mandatory")
+    for model in (m for models_root in models for m in models_root.children if m.tag == "SubTree"):
+        _subtree_model(model, file, problem)
     for child in root.children:
         if child.tag == "BehaviorTree":
             _tree(child, file, len(root.children), known, taken, problem)
+
+
+def _subtree_model(model: Element, file: str, problem: Callable[[str, Pos, str], None]) -> None:
+    if "ID" not in model.attrs:
+        problem(file, model.pos, "Missing attribute 'ID' in SubTree element within TreeNodesModel")
+    for port in (c for c in model.children if c.tag in PORT_TAGS):
+        if "name" not in port.attrs:
+            problem(file, port.pos, "Missing attribute [name] in port (SubTree model)")
+        elif why := bad_port_name(port.attrs["name"]):
+            problem(file, port.where("name"), why)
 
 
 def _tree(tree: Element, file: str, siblings: int, known: dict[str, str], taken: set[str],
