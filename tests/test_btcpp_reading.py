@@ -10,9 +10,12 @@ from contextlib import redirect_stderr, redirect_stdout
 from pathlib import Path
 
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from app.cli.commands import main
 from app.trees.btcpp.to_yaml import xml_to_yaml
+from app.trees.btcpp.tolerance import tolerate
 from app.trees.btcpp.xml_source import parse_xml
 from app.trees.loader import load_tree
 from tests import btcpp_corpus as corpus
@@ -281,3 +284,21 @@ def test_the_data_copies_carry_bt_cpp_licence():
     for path in DATA.glob("*.xml"):
         text = path.read_text(encoding="utf-8")
         assert "The MIT License (MIT)" in text and "Michele Colledanchise" in text, path.name
+
+
+@settings(max_examples=200, deadline=None)
+@given(st.text(alphabet=st.sampled_from(list('<>&;"\'=/ \nabx?!-[]#')), max_size=60))
+def test_the_tolerance_keeps_every_line_and_column(text):
+    tolerated = tolerate(text)
+    assert len(tolerated.text) == len(text)
+    assert [i for i, c in enumerate(tolerated.text) if c == "\n"] == [i for i, c in enumerate(text) if c == "\n"]
+    for written, read in zip(text, tolerated.text):  # a character kept, blanked, or standing for a '&' or '<'
+        assert read in (written, " ") or (read, written) in ((tolerated.amp, "&"), (tolerated.lt, "<")), (written, read)
+
+
+def test_a_tree_read_twice_under_one_id_is_the_last_one_read_as_in_bt_cpp(tmp_path, capsys):
+    write(tmp_path, f'<root {FMT}><BehaviorTree ID="Main"><AlwaysFailure/></BehaviorTree></root>', "lib.xml")
+    path = write(tmp_path, f'<root {FMT}>\n  <include path="lib.xml"/>\n  <BehaviorTree ID="Main"><AlwaysSuccess/>'
+                           "</BehaviorTree>\n</root>")
+    assert load_tree(path).root.kind == "succeed"  # BT.CPP reads the included file first
+    assert "t.xml:3:17: warning: a second tree with the ID 'Main' (the other in" in capsys.readouterr().err

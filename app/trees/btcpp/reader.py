@@ -81,26 +81,26 @@ class XmlTrees:
         elif written != "4":  # BT.CPP 4 reads any format as its own; convert_v3_to_v4.py converts version 3
             self.warn(file, root.where("BTCPP_format"), f"BTCPP_format=\"{written}\": read as version 4, as BT.CPP 4 "
                       "reads it (BT.CPP's convert_v3_to_v4.py converts a version 3 file)")
-        for child in root.children:
-            if child.tag == "BehaviorTree":
-                tree_id = child.attrs.get("ID", "")
-                if not tree_id:  # allowed alone in its file (verify); BT.CPP names it so
-                    tree_id = f"BehaviorTree_{self._unnamed}"
-                    self._unnamed += 1
-                if tree_id in self.trees:  # BT.CPP keeps the last one read under that ID
-                    self.warn(file, child.where("ID"), f"a second tree with the ID '{tree_id}' (the other in "
-                              f"{self.trees[tree_id][1]}): this one is used, as in BT.CPP")
-                _path_names(child)
-                self.trees[tree_id] = (child, file)
-                self.order.append(tree_id)
-            elif child.tag == "TreeNodesModel":
-                for model in child.children:
-                    if model.tag == "SubTree" and model.attrs.get("ID"):
-                        self.models[model.attrs["ID"]] = model
-                    elif model.attrs.get("ID"):
-                        self.node_models[model.attrs["ID"]] = model
-            elif child.tag == "include":
+        for child in root.children:  # as BT.CPP: the files included first, then the models, then the trees
+            if child.tag == "include":
                 self._include(child, path, file, seen)
+        for model in (m for c in root.children if c.tag == "TreeNodesModel" for m in c.children):
+            if model.tag == "SubTree" and model.attrs.get("ID"):
+                self.models[model.attrs["ID"]] = model
+            elif model.attrs.get("ID"):
+                self.node_models[model.attrs["ID"]] = model
+        for child in (c for c in root.children if c.tag == "BehaviorTree"):
+            tree_id = child.attrs.get("ID", "")
+            if not tree_id:  # allowed alone in its file (verify); BT.CPP names it so
+                tree_id = f"BehaviorTree_{self._unnamed}"
+                self._unnamed += 1
+            if tree_id in self.trees:  # BT.CPP keeps the last one read under that ID
+                self.warn(file, child.where("ID"), f"a second tree with the ID '{tree_id}' (the other in "
+                          f"{self.trees[tree_id][1]}): this one is used, as in BT.CPP")
+                self.order.remove(tree_id)
+            _path_names(child)
+            self.trees[tree_id] = (child, file)
+            self.order.append(tree_id)
         return root
 
     def _registered(self, root: Element) -> tuple[dict[str, str], set[str]]:
@@ -228,6 +228,8 @@ class XmlTrees:
         described = [d for d in getattr(self.models.get(tree_id), "children", []) if d.tag == "description"]
         if described:
             entries.append(("doc", described[0].text.strip(), described[0].pos))
+        elif element.attrs.get("_description", "").strip():  # what Groot2 writes on the tree itself
+            entries.append(("doc", " ".join(element.attrs["_description"].split()), element.where("_description")))
         return ymap(element.pos, entries), file
 
     def _unique_subtree_names(self, element: Element, file: str) -> None:

@@ -77,9 +77,8 @@ class _Exporter:
         self.elements = {el.pos: el for el in element.iter()}
         self.said = set()
         out: dict[str, Any] = {"tree": tree_id}
-        doc = data.get("doc") or element.attrs.get("_description", "").strip()
-        if doc:
-            out["doc"] = doc
+        if data.get("doc"):
+            out["doc"] = data["doc"]
         params = {}
         for name, spec in data["params"].items():
             entry = {"type": spec["type"]}
