@@ -104,6 +104,8 @@ def test_the_caller_picks_one_of_several_trees_by_file_and_id_or_option(tmp_path
     assert code == 2 and "t.xml:4:33: skill 'say' has no port 'txt'" in err
     code, _, err = bwi("convert", f"{path}#Main", "--tree", "Step", "--to", "yaml")
     assert code == 2 and "two trees picked: #Main and --tree Step" in err
+    code, _, err = bwi("validate", str(tmp_path), "--tree", "Main")
+    assert code == 2 and "--tree Main: no BT.CPP XML file is named" in err
     code, _, err = bwi("convert", str(tmp_path / "gone.xml#Main"), "--to", "yaml")
     assert code == 2 and "gone.xml:1:1: no such file" in err
 
