@@ -304,3 +304,16 @@ def test_a_tree_read_twice_under_one_id_is_the_last_one_read_as_in_bt_cpp(tmp_pa
                            "</BehaviorTree>\n</root>")
     assert load_tree(path).root.kind == "succeed"  # BT.CPP reads the included file first
     assert "t.xml:3:17: warning: a second tree with the ID 'Main' (the other in" in capsys.readouterr().err
+
+
+def test_a_mission_picks_a_tree_of_a_bt_cpp_file_by_its_id(tmp_path):
+    from app.run.mission import load_mission
+
+    write(tmp_path, SEVERAL, "lib.xml")
+    write(tmp_path, "mission: m\nbuilding: default\ntree: lib.xml#Main\n", "m.yaml")
+    assert load_mission(tmp_path / "m.yaml").tree.name == "Main"
+    write(tmp_path, "mission: m\nbuilding: default\ntree: lib.xml\n", "n.yaml")
+    with pytest.raises(LoadError) as caught:
+        load_mission(tmp_path / "n.yaml")
+    assert [f"{Path(d.path).name}:{d.line}:{d.col}: {d.message}" for d in caught.value.diagnostics] == [
+        "n.yaml:3:7: lib.xml has 3 trees and no main_tree_to_execute: pick one with lib.xml#ID (Main, Step, Spare)"]
