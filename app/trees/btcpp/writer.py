@@ -2,9 +2,10 @@
 
 Each tree file becomes a `<BehaviorTree>`; its parameters become the ports of its `<SubTree>` model
 (`${p}` written `{p}`), so a caller remaps them as BT.CPP does. BT.CPP applies a model's defaults
-only to a tree called through `<SubTree>`, so the first tree, when it has parameters, is run by a
-main tree of its own, `ID_main`, that calls it with a mission's values or its defaults (the reader
-reads the main tree that passes nothing as the tree it calls). BT.CPP takes `default=""` in a SubTree
+only to a tree called through `<SubTree>`, so the first tree, when it has parameters and each has a
+value, is run by a main tree of its own, `ID_main`, that calls it with a mission's values or its
+defaults (the reader reads the main tree that passes nothing as the tree it calls); a tree that needs
+values it was not given is the main tree itself, to be called by others. BT.CPP takes `default=""` in a SubTree
 model for no default at all, so a parameter whose default is '' is passed as '' by every call that
 leaves it out. The `<TreeNodesModel>` declares every skill used (Action, or Condition for a test that
 never runs), with input and output ports, their types and descriptions, and our own decorators (Guard,
@@ -220,7 +221,7 @@ class TreeWriter:
         main = self.trees[0].get("ID", "")
         trees = list(self.trees)
         params = next(iter(self.params.values()))
-        if params:
+        if params and all(not p.required or p.name in (values or {}) for p in params.values()):
             wrapper = ET.Element("BehaviorTree", {"ID": main + catalog.MAIN_SUFFIX})
             given = {k: text(v, params[k].type if k in params else object) for k, v in (values or {}).items()}
             wrapper.append(_call(main, params, given))
