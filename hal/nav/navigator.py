@@ -23,6 +23,7 @@ from hal.nav.astar import refusal as astar_refusal
 from hal.nav.controller import DWAController
 from hal.nav.costmap import INSCRIBED, static_costs
 from hal.nav.floor_maps import FloorMaps, NavigationConfig
+from hal.nav.path_server import PathServer
 from hal.nav.planner import ESCAPE, Plan, in_driveable_part, nearest, plan_dijkstra, thinned
 from hal.nav.planner import refusal as dijkstra_refusal
 from hal.nav.recovery import STUCK, Recovering, Recovery
@@ -37,7 +38,7 @@ DETOUR = 2.0  # re-routing ahead, a replan to the goal costing more than this ti
 REGION_STD = 0.5  # metres: localize_at with a wider spread than this was given a region (a room), not a pose
 
 
-class Navigator(Recovering):
+class Navigator(PathServer, Recovering):
     """Navigation for one robot from its base and lidar only (no ground truth)."""
 
     def __init__(self, robot: str, base: Base, lidar: Lidar, building: Building, start: Pose2D, emit: Emit,
