@@ -11,6 +11,7 @@ from skills import (  # noqa: F401
     learning,
     manipulation,
     motion,
+    nav2,
     navigation,
     patrol,
     people,
