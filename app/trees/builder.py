@@ -14,7 +14,9 @@ import py_trees
 from py_trees.common import ParallelPolicy
 from py_trees.ports_utils import sanitize_name_for_blackboard_use
 
+from app.trees import nav2_controls
 from app.trees.decorators import CountingParallel, Delay, SequenceKeepingPlace, Timeout
+from app.trees.nav2_nodes import NAV2_CONTROLS
 from app.trees.nodes import SUBTREE_TAG
 from app.trees.spec import KeyRef, NodeSpec
 from skills.base import skill_types
@@ -99,6 +101,8 @@ def build(spec: NodeSpec, context: Context) -> Built:
             node = py_trees.decorators.SuccessIsFailure(s.name, kids[0])
         elif s.kind == "guard":
             node = py_trees.decorators.EternalGuard(s.name, kids[0], condition=_guard_condition(a["condition"]))
+        elif s.kind in NAV2_CONTROLS:
+            node = nav2_controls.build(s.kind, s.name, kids, a, context)
         elif s.kind == SUBTREE_TAG:
             node = py_trees.decorators.PassThrough(s.name, kids[0])
         else:

@@ -10,6 +10,8 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Any
 
+from app.trees.nav2_nodes import nav2_control_nodes
+
 REQUIRED = object()
 """Marks an argument without a default."""
 
@@ -95,3 +97,5 @@ CONTROL_NODES: dict[str, ControlNode] = {
 SUBTREE_TAG = "subtree"
 SUBTREE_DOC = "Include another tree file with parameters, in its own blackboard namespace."
 NAME_KEY = "name"
+
+CONTROL_NODES.update(nav2_control_nodes(ControlNode, Arg))
