@@ -19,6 +19,8 @@ _while="key OP value" on any node        guard (condition) around it
 Guard, MissionTimeout, MissionDelay      guard, timeout, delay: ours, declared in the TreeNodesModel
                                          (a timeout or delay given by a tree parameter, in seconds)
 GoToLocation, Say, ... (or go_to_location) the skill of that tag
+RecoveryNode, PipelineSequence, RoundRobin, Nav2's controls: recovery, pipeline_sequence, round_robin,
+RateController, ... (Nav2's, nav2_catalog)   rate_controller, ...; FollowPath, Spin, ...: skills/nav2
 
 Nodes that need BT.CPP's scripting language or have no counterpart here are refused with why.
 """
@@ -27,6 +29,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 
+from app.trees.btcpp import nav2_catalog
 from skills.base import Skill
 
 # BT.CPP control IDs -> (our type, the arguments they fix)
@@ -36,6 +39,7 @@ COMPOSITES: dict[str, tuple[str, dict[str, object]]] = {
     "SequenceWithMemory": ("sequence", {"memory": True, "restart_on_failure": False}),
     "Fallback": ("selector", {"memory": True}),
     "ReactiveFallback": ("selector", {"memory": False}),
+    **nav2_catalog.NAV2_COMPOSITES,
 }
 
 
@@ -45,6 +49,7 @@ class Port:
 
     ours: str
     per: int = 1
+    optional: bool = False  # may be left out: our argument's default is then Nav2's
 
 
 @dataclass(frozen=True)
@@ -65,6 +70,7 @@ DECORATORS: dict[str, Decorator] = {
     "Delay": Decorator("delay", {"delay_msec": Port("seconds", 1000)}),
     "MissionTimeout": Decorator("timeout", {"seconds": Port("seconds")}),
     "MissionDelay": Decorator("delay", {"seconds": Port("seconds")}),
+    **nav2_catalog.nav2_decorators(Decorator, Port),
 }
 
 # BT.CPP actions that are skills of ours under another name: ID -> (tag, {their port: our port}, {port: per})

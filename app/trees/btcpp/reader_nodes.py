@@ -5,7 +5,7 @@ from __future__ import annotations
 import re
 from typing import TYPE_CHECKING, Any
 
-from app.trees.btcpp import catalog
+from app.trees.btcpp import catalog, nav2_catalog, suggest
 from app.trees.btcpp.xml_source import Element, Pos
 from app.trees.nodes import NAME_KEY
 from app.trees.source import ylist, ymap
@@ -30,6 +30,7 @@ def convert_node(doc: "XmlTrees", el: Element, file: str, params: dict[str, Any]
         return None
     if el.tag == catalog.SUBTREE_ID:
         node_id = catalog.SUBTREE_ID
+    node_id = nav2_catalog.nav2_id(node_id, attrs)
     guard = None
     for attr in [a for a in attrs if a.startswith("_") and a != "_autoremap"]:
         text = attrs.pop(attr)
@@ -65,7 +66,7 @@ def _convert(doc: "XmlTrees", el: Element, node_id: str, attrs: dict[str, str], 
                 return None
         else:
             kind, fixed = catalog.COMPOSITES[node_id]
-            _no_ports(doc, el, node_id, attrs, (), file)
+            fixed = {**fixed, **_composite_ports(doc, el, node_id, attrs, len(kids), file, params)}
         body = head + [(k, v, el.pos) for k, v in fixed.items()] + [("children", ylist(el.pos, kids), el.pos)]
         return ymap(el.pos, [(kind, ymap(el.pos, body), el.pos)])
     if node_id in catalog.DECORATORS or node_id == catalog.GUARD_ID:
@@ -82,6 +83,8 @@ def _convert(doc: "XmlTrees", el: Element, node_id: str, attrs: dict[str, str], 
             _no_ports(doc, el, node_id, attrs, tuple(dec.ports), file)
             body = head + [(k, v, el.pos) for k, v in dec.fixed.items()]
             for port, spec in dec.ports.items():
+                if port not in attrs and spec.optional:
+                    continue
                 if port not in attrs:
                     doc.problem(file, el.pos, f"{node_id} needs {port}=\"...\"")
                     return None
@@ -95,7 +98,7 @@ def _convert(doc: "XmlTrees", el: Element, node_id: str, attrs: dict[str, str], 
     if kids:
         leaf = node_id in doc.by_id or node_id in catalog.ACTIONS or node_id == catalog.SUBTREE_ID
         doc.problem(file, el.pos, f"{node_id} is a leaf and has no children" if leaf else
-                    f"unknown node ID '{node_id}'{nearest(node_id, catalog.known_ids(doc.skills))}")
+                    f"unknown node ID '{node_id}'{_suggest(doc, node_id, attrs)}")
         return None
     if node_id == catalog.SUBTREE_ID:
         return _subtree(doc, el, attrs, head, file, params)
@@ -111,8 +114,23 @@ def _convert(doc: "XmlTrees", el: Element, node_id: str, attrs: dict[str, str], 
         tag = doc.by_id[node_id].TAG
         body = head + [(port, doc.value(text, params), el.where(port)) for port, text in attrs.items()]
         return ymap(el.pos, [(tag, ymap(el.pos, body), el.pos)])
-    doc.problem(file, el.pos, f"unknown node ID '{node_id}'{nearest(node_id, catalog.known_ids(doc.skills))}")
+    doc.problem(file, el.pos, f"unknown node ID '{node_id}'{_suggest(doc, node_id, attrs)}")
     return None
+
+
+def _suggest(doc: "XmlTrees", node_id: str, attrs: dict[str, str]) -> str:
+    """Known nodes like the unknown `node_id` by meaning and ports (suggest.py), as 'did you mean'."""
+    return suggest.did_you_mean(node_id, attrs, suggest.known_nodes(doc.skills))
+
+
+def _composite_ports(doc: "XmlTrees", el: Element, node_id: str, attrs: dict[str, str], children: int, file: str,
+                     params: dict[str, Any]) -> dict[str, Any]:
+    """The arguments a composite's ports give (Nav2's RecoveryNode and RoundRobin have some)."""
+    ports = nav2_catalog.COMPOSITE_PORTS.get(node_id, {})
+    _no_ports(doc, el, node_id, attrs, tuple(ports), file)
+    if node_id in nav2_catalog.CHILDREN and children != nav2_catalog.CHILDREN[node_id]:
+        doc.problem(file, el.pos, f"{node_id} must have {nav2_catalog.CHILDREN[node_id]} children, found {children}")
+    return {ours: doc.value(attrs[port], params) for port, ours in ports.items() if port in attrs}
 
 
 def _no_ports(doc: "XmlTrees", el: Element, node_id: str, attrs: dict[str, str], allowed: tuple[str, ...],
