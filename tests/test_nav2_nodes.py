@@ -1,0 +1,148 @@
+"""Nav2's control nodes tick by tick, as their C++ (nav2_behavior_tree/plugins) ticks them; Nav2's IDs
+and ports read from XML; unknown IDs matched by meaning; a costmap cleared around the robot only."""
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from app.testing import run_tree
+from app.trees.loader import load_tree
+from hal.nav.costmap import Costmap
+from hal.nav.path_server import clear_marks
+from world.diagnostics import LoadError
+from world.loader import load_building
+
+S, F, R, I = "SUCCESS", "FAILURE", "RUNNING", "INVALID"
+
+
+def counts(trace, node: str, ticks: int) -> list[int]:
+    return [trace.blackboard(f"/_nodes/{node}/ticks", t, 0) for t in range(1, ticks + 1)]
+
+
+@pytest.mark.parametrize(("retries", "history", "first", "recovery"), [
+    (2, [R, R, S], [1, 2, 3], [1, 3, 4]),  # fail, recover, fail, recover, succeed
+    (1, [R, F], [1, 2], [1, 2]),  # the one recovery spent: the second failure fails it
+])
+def test_recovery_node_retries_the_first_child_after_each_successful_recovery(retries, history, first, recovery):
+    trace = run_tree(f"""
+root:
+  recovery:
+    number_of_retries: {retries}
+    children:
+      - scripted: {{name: first, statuses: [failure, failure, success]}}
+      - scripted: {{name: recovery, statuses: [running, success], loop: true}}
+""", robot=False)
+    assert trace.history("recovery") == history
+    assert counts(trace, "recovery/first", len(history)) == first
+    assert counts(trace, "recovery/recovery", len(history)) == recovery
+
+
+def test_pipeline_sequence_reticks_the_earlier_children_while_a_later_one_runs():
+    trace = run_tree("""
+root:
+  pipeline_sequence:
+    - scripted: {name: first, statuses: [success], loop: true}
+    - scripted: {name: second, statuses: [running, running, success]}
+""", robot=False)
+    assert trace.history("pipeline_sequence") == [R, R, S]
+    assert counts(trace, "pipeline_sequence/first", 3) == [1, 2, 3]  # a memory sequence would tick it once
+    trace = run_tree("""
+root:
+  pipeline_sequence:
+    - scripted: {name: first, statuses: [success, failure]}
+    - running: {name: second}
+""", robot=False)
+    assert trace.history("pipeline_sequence") == [R, F]
+    assert trace.history("pipeline_sequence/second") == [R, I]  # halted when an earlier child failed
+
+
+def test_round_robin_starts_each_run_after_the_child_that_last_succeeded():
+    trace = run_tree("""
+root:
+  repeat:
+    times: 3
+    child:
+      round_robin:
+        - scripted: {name: a, statuses: [failure], loop: true}
+        - scripted: {name: b, statuses: [success], loop: true}
+        - scripted: {name: c, statuses: [success], loop: true}
+""", robot=False)
+    assert trace.history("repeat") == [R, R, S]
+    base = "repeat/round_robin"
+    assert counts(trace, f"{base}/a", 3) == [1, 1, 2]  # run 1: a fails, b; run 2: c; run 3: a fails, b
+    assert counts(trace, f"{base}/b", 3) == [1, 1, 2]
+    assert counts(trace, f"{base}/c", 3) == [0, 1, 1]
+
+
+def test_rate_controller_ticks_its_child_at_its_rate_of_mission_time():
+    trace = run_tree("""
+root:
+  pipeline_sequence:
+    - rate_controller:
+        hz: 2.5
+        child: {scripted: {name: plan, statuses: [success], loop: true}}
+    - running: {name: follow}
+""", ticks=10, robot=False)
+    assert counts(trace, "pipeline_sequence/rate_controller/plan", 10) == [1, 1, 1, 1, 2, 2, 2, 2, 3, 3]
+    assert trace.history("pipeline_sequence/rate_controller")[:5] == [S, R, R, R, S]
+
+
+NAV2_XML = """<root BTCPP_format="4" main_tree_to_execute="T">
+  <BehaviorTree ID="T">
+    <RecoveryNode number_of_retries="3">
+      <PipelineSequence>
+        <RateController hz="2.0"><Wait wait_duration="0.5"/></RateController>
+        <Wait seconds="0.2"/>
+      </PipelineSequence>
+      <RoundRobin wrap_around="true"><Spin/><BackUp backup_dist="0.3"/></RoundRobin>
+    </RecoveryNode>
+  </BehaviorTree>
+</root>
+"""
+
+
+def test_nav2_ids_and_ports_are_read_from_xml(tmp_path: Path):
+    path = tmp_path / "t.xml"
+    path.write_text(NAV2_XML)
+    nodes = {n.path: (n.kind, n.args) for n in load_tree(path).root.walk()}
+    assert nodes["T"] == ("recovery", {"number_of_retries": 3})
+    assert nodes["T/pipeline_sequence/rate_controller"] == ("rate_controller", {"hz": 2.0})
+    assert nodes["T/pipeline_sequence/rate_controller/nav2_wait"] == ("nav2_wait", {"wait_duration": 0.5})
+    assert nodes["T/pipeline_sequence/wait"][0] == "wait"  # ours, by its port
+    assert nodes["T/round_robin"] == ("round_robin", {"wrap_around": True})
+    assert nodes["T/round_robin/back_up"] == ("back_up", {"backup_dist": 0.3})
+    path.write_text(NAV2_XML.replace('<RoundRobin wrap_around="true"><Spin/><BackUp backup_dist="0.3"/></RoundRobin>',
+                                     ""))
+    with pytest.raises(LoadError, match="RecoveryNode must have 2 children, found 1"):
+        load_tree(path)
+
+
+def test_an_unknown_id_is_matched_by_its_meaning_and_ports(tmp_path: Path):
+    path = tmp_path / "t.xml"
+    path.write_text('<root BTCPP_format="4"><BehaviorTree ID="T"><Sequence>'
+                    '<ControllerPicker default_controller="FollowPath" selected_controller="{c}"/>'
+                    '<TurnAround spin_dist="3.14"/><ForgetObstacles reset_distance="2"/>'
+                    '</Sequence></BehaviorTree></root>')
+    with pytest.raises(LoadError) as error:
+        load_tree(path)
+    text = str(error.value)
+    assert "unknown node ID 'ControllerPicker' (did you mean 'ControllerSelector'" in text  # not CallElevator
+    assert "unknown node ID 'TurnAround' (did you mean 'Spin'" in text
+    assert "unknown node ID 'ForgetObstacles' (did you mean 'ClearCostmapAroundRobot'" in text
+
+
+def test_clearing_around_the_robot_forgets_only_the_marks_near_it():
+    grid = load_building("default").floors["1"].grid
+    costmap = Costmap(grid)
+    angles = np.linspace(-np.pi, np.pi, 360, endpoint=False)
+    ranges = np.full(360, np.inf)
+    ranges[180], ranges[0] = 1.0, 4.0  # something 1 m ahead and 4 m behind the robot at (10, 7.5), facing +x
+    costmap.update(10.0, 7.5, 0.0, angles, ranges)
+    near_cost = float(costmap.cost_at(np.array([11.0]), np.array([7.5]))[0])
+    assert int(costmap.marks.sum()) == 2 and near_cost > 1.0
+    assert clear_marks(costmap, (10.0, 7.5, 1.5)) == 1  # the square of side 3 m round the robot
+    assert int(costmap.marks.sum()) == 1 and costmap.obstacles.sum() == 1
+    assert float(costmap.cost_at(np.array([11.0]), np.array([7.5]))[0]) < near_cost
+    assert float(costmap.cost_at(np.array([6.0]), np.array([7.5]))[0]) > 1.0  # the far mark stays
+    assert clear_marks(costmap, None) == 1 and int(costmap.marks.sum()) == 0
