@@ -6,7 +6,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from app.testing import run_tree
+from app.testing import run_mission, run_tree
 from app.trees.loader import load_tree
 from hal.nav.costmap import Costmap
 from hal.nav.path_server import clear_marks
@@ -146,3 +146,12 @@ def test_clearing_around_the_robot_forgets_only_the_marks_near_it():
     assert float(costmap.cost_at(np.array([11.0]), np.array([7.5]))[0]) < near_cost
     assert float(costmap.cost_at(np.array([6.0]), np.array([7.5]))[0]) > 1.0  # the far mark stays
     assert clear_marks(costmap, None) == 1 and int(costmap.marks.sum()) == 0
+
+
+def test_the_nav2_mission_runs_nav2s_tree_from_a_location_name():
+    result = run_mission(Path(__file__).parents[1] / "missions" / "nav2.yaml")
+    assert result.outcome == "succeeded", result.reason
+    goal = result.trace.blackboard("/goal", 1)
+    assert result.trace.blackboard("/NavigateToPoseWReplanningAndRecovery/path", 1)["goal"] == goal
+    arrived = [t for t, e in result.trace.events("nav") if e["event"] == "arrived"]
+    assert len(arrived) == 1 and arrived[0] == result.trace.last_tick

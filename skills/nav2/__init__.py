@@ -2,4 +2,4 @@
 shipped trees run on our robot in simulation and over ROS. Its control nodes are in app/trees/nav2_controls.py.
 How `{goal}` and `{path}` are held here: skills/nav2/paths.py."""
 
-from skills.nav2 import behaviours, conditions, following, planning, selectors  # noqa: F401
+from skills.nav2 import behaviours, conditions, following, goals, planning, selectors  # noqa: F401
