@@ -27,34 +27,34 @@ def counts(trace, node: str, ticks: int) -> list[int]:
 def test_recovery_node_retries_the_first_child_after_each_successful_recovery(retries, history, first, recovery):
     trace = run_tree(f"""
 root:
-  recovery:
+  recovery_node:
     number_of_retries: {retries}
     children:
       - scripted: {{name: first, statuses: [failure, failure, success]}}
       - scripted: {{name: recovery, statuses: [running, success], loop: true}}
 """, robot=False)
-    assert trace.history("recovery") == history
-    assert counts(trace, "recovery/first", len(history)) == first
-    assert counts(trace, "recovery/recovery", len(history)) == recovery
+    assert trace.history("recovery_node") == history
+    assert counts(trace, "recovery_node/first", len(history)) == first
+    assert counts(trace, "recovery_node/recovery", len(history)) == recovery
 
 
-def test_pipeline_sequence_reticks_the_earlier_children_while_a_later_one_runs():
+def test_pipeline_reticks_the_earlier_children_while_a_later_one_runs():
     trace = run_tree("""
 root:
-  pipeline_sequence:
+  pipeline:
     - scripted: {name: first, statuses: [success], loop: true}
     - scripted: {name: second, statuses: [running, running, success]}
 """, robot=False)
-    assert trace.history("pipeline_sequence") == [R, R, S]
-    assert counts(trace, "pipeline_sequence/first", 3) == [1, 2, 3]  # a memory sequence would tick it once
+    assert trace.history("pipeline") == [R, R, S]
+    assert counts(trace, "pipeline/first", 3) == [1, 2, 3]  # a memory sequence would tick it once
     trace = run_tree("""
 root:
-  pipeline_sequence:
+  pipeline:
     - scripted: {name: first, statuses: [success, failure]}
     - running: {name: second}
 """, robot=False)
-    assert trace.history("pipeline_sequence") == [R, F]
-    assert trace.history("pipeline_sequence/second") == [R, I]  # halted when an earlier child failed
+    assert trace.history("pipeline") == [R, F]
+    assert trace.history("pipeline/second") == [R, I]  # halted when an earlier child failed
 
 
 def test_round_robin_starts_each_run_after_the_child_that_last_succeeded():
@@ -78,14 +78,14 @@ root:
 def test_rate_controller_ticks_its_child_at_its_rate_of_mission_time():
     trace = run_tree("""
 root:
-  pipeline_sequence:
+  pipeline:
     - rate_controller:
         hz: 2.5
         child: {scripted: {name: plan, statuses: [success], loop: true}}
     - running: {name: follow}
 """, ticks=10, robot=False)
-    assert counts(trace, "pipeline_sequence/rate_controller/plan", 10) == [1, 1, 1, 1, 2, 2, 2, 2, 3, 3]
-    assert trace.history("pipeline_sequence/rate_controller")[:5] == [S, R, R, R, S]
+    assert counts(trace, "pipeline/rate_controller/plan", 10) == [1, 1, 1, 1, 2, 2, 2, 2, 3, 3]
+    assert trace.history("pipeline/rate_controller")[:5] == [S, R, R, R, S]
 
 
 NAV2_XML = """<root BTCPP_format="4" main_tree_to_execute="T">
@@ -106,10 +106,10 @@ def test_nav2_ids_and_ports_are_read_from_xml(tmp_path: Path):
     path = tmp_path / "t.xml"
     path.write_text(NAV2_XML)
     nodes = {n.path: (n.kind, n.args) for n in load_tree(path).root.walk()}
-    assert nodes["T"] == ("recovery", {"number_of_retries": 3})
-    assert nodes["T/pipeline_sequence/rate_controller"] == ("rate_controller", {"hz": 2.0})
-    assert nodes["T/pipeline_sequence/rate_controller/nav2_wait"] == ("nav2_wait", {"wait_duration": 0.5})
-    assert nodes["T/pipeline_sequence/wait"][0] == "wait"  # ours, by its port
+    assert nodes["T"] == ("recovery_node", {"number_of_retries": 3})
+    assert nodes["T/pipeline/rate_controller"] == ("rate_controller", {"hz": 2.0})
+    assert nodes["T/pipeline/rate_controller/nav2_wait"] == ("nav2_wait", {"wait_duration": 0.5})
+    assert nodes["T/pipeline/wait"][0] == "wait"  # ours, by its port
     assert nodes["T/round_robin"] == ("round_robin", {"wrap_around": True})
     assert nodes["T/round_robin/back_up"] == ("back_up", {"backup_dist": 0.3})
     path.write_text(NAV2_XML.replace('<RoundRobin wrap_around="true"><Spin/><BackUp backup_dist="0.3"/></RoundRobin>',
@@ -155,3 +155,15 @@ def test_the_nav2_mission_runs_nav2s_tree_from_a_location_name():
     assert result.trace.blackboard("/NavigateToPoseWReplanningAndRecovery/path", 1)["goal"] == goal
     arrived = [t for t, e in result.trace.events("nav") if e["event"] == "arrived"]
     assert len(arrived) == 1 and arrived[0] == result.trace.last_tick
+
+
+def test_goal_updater_gives_its_child_the_goal_under_another_key(tmp_path: Path):
+    path = tmp_path / "t.xml"
+    path.write_text('<root BTCPP_format="4"><BehaviorTree ID="T">'
+                    '<GoalUpdater input_goal="{goal}" output_goal="{updated_goal}"><AlwaysSuccess/></GoalUpdater>'
+                    '</BehaviorTree></root>')
+    trace = run_tree(path, blackboard={"goal": {"x": 1.0, "y": 2.0}}, robot=False)
+    assert trace.history("T") == [S] and trace.blackboard("/updated_goal", 1) == {"x": 1.0, "y": 2.0}
+    path.write_text(path.read_text().replace('"{updated_goal}"', '"updated_goal"'))
+    with pytest.raises(LoadError, match="'output_goal' of 'goal_updater' is a blackboard entry"):
+        load_tree(path)

@@ -25,6 +25,12 @@ def control_args(ctrl: ControlNode, body: YMap, bpos: Pos, r: Resolver) -> dict[
             continue
         pos = body.where(arg.name)
         value = r.resolve(body[arg.name], pos)
+        if arg.key:
+            if isinstance(value, KeyRef):
+                args[arg.name] = value
+            else:
+                r.problem(pos, f"'{arg.name}' of '{ctrl.tag}' is a blackboard entry: write it as '{{key}}'")
+            continue
         if isinstance(value, KeyRef):
             r.problem(pos, f"'{arg.name}' of '{ctrl.tag}' is fixed when the tree loads: use a literal "
                       "or a parameter, not a blackboard key")

@@ -272,6 +272,66 @@ class GoalUpdatedController(Throttle):
         return True
 
 
+class GoalUpdater(py_trees.decorators.Decorator):
+    """Write the goal to tick the child with, then tick it (Nav2's GoalUpdater). Nav2 takes a newer goal
+    from a ROS topic; here no one sends one, so `output_goal` is `input_goal` (and goals alike)."""
+
+    def __init__(self, name: str, child: Behaviour, copies: list[tuple[str, str]]):
+        super().__init__(name=name, child=child)
+        self.copies = copies  # (from key, to key)
+
+    def tick(self) -> Iterator[Behaviour]:
+        storage = py_trees.blackboard.Blackboard.storage
+        for source, target in self.copies:
+            if source in storage:
+                storage[target] = storage[source]
+        yield from super().tick()
+
+    def update(self) -> Status:
+        return self.decorated.status
+
+
+class PathLongerOnApproach(py_trees.decorators.Decorator):
+    """Tick the child only when, near the goal (the old path shorter than `prox_len`), a new path to the
+    same goal is more than `length_factor` times longer than the old; SUCCESS otherwise (Nav2's)."""
+
+    def __init__(self, name: str, child: Behaviour, key: str, prox_len: float, length_factor: float):
+        super().__init__(name=name, child=child)
+        self.key, self.prox_len, self.length_factor = key, prox_len, length_factor
+        self.old: object = None
+        self.first = True
+
+    def tick(self) -> Iterator[Behaviour]:
+        new = py_trees.blackboard.Blackboard.storage.get(self.key)
+        old = self.old
+        if not self.first and not (_points(old) and _points(new) and _points(old)[-1] == _points(new)[-1]):
+            self.first = True
+        if (new != old and not self.first and _length(old) < self.prox_len
+                and _length(new) > self.length_factor * _length(old)):
+            yield from self.decorated.tick()
+            self.status = self.decorated.status
+            if self.status != Status.RUNNING:
+                self.old = new
+                halt(self.decorated)
+            yield self
+            return
+        self.old, self.first = new, False
+        halt(self.decorated)
+        self.status = Status.SUCCESS
+        yield self
+
+    def update(self) -> Status:
+        return self.status
+
+
+def _points(path: object) -> tuple:
+    return getattr(path, "points", ())
+
+
+def _length(path: object) -> float:
+    return path.length() if hasattr(path, "length") else 0.0  # type: ignore[union-attr]
+
+
 def speed_of(context: object) -> Callable[[], float]:
     return lambda: context.require_robot("speed_controller").base.odometry().velocity.linear  # type: ignore[attr-defined]
 
@@ -287,9 +347,9 @@ def pose_of(context: object) -> Callable[[], Pose2D]:
 def build(kind: str, name: str, kids: list[Behaviour], args: dict, context: object) -> Behaviour:
     """The py_trees node of one of Nav2's controls (app/trees/nav2_nodes.py names them and their args)."""
     clock: Clock = context.clock  # type: ignore[attr-defined]
-    if kind == "recovery":
+    if kind == "recovery_node":
         return RecoveryNode(name, kids, args["number_of_retries"])
-    if kind == "pipeline_sequence":
+    if kind == "pipeline":
         return PipelineSequence(name, kids)
     if kind == "round_robin":
         return RoundRobin(name, kids, args["wrap_around"])
@@ -300,5 +360,11 @@ def build(kind: str, name: str, kids: list[Behaviour], args: dict, context: obje
     if kind == "speed_controller":
         return SpeedController(name, kids[0], (args["min_rate"], args["max_rate"]),
                                (args["min_speed"], args["max_speed"]), clock, speed_of(context))
+    if kind == "goal_updater":
+        copies = [(args[f"input_{w}"].key, args[f"output_{w}"].key) for w in ("goal", "goals")
+                  if args[f"input_{w}"] is not None and args[f"output_{w}"] is not None]
+        return GoalUpdater(name, kids[0], copies)
+    if kind == "path_longer_on_approach":
+        return PathLongerOnApproach(name, kids[0], args["path"].key, args["prox_len"], args["length_factor"])
     assert kind == "goal_updated_controller", kind
     return GoalUpdatedController(name, kids[0])

@@ -6,19 +6,19 @@ from __future__ import annotations
 
 from typing import Any
 
-NAV2_CONTROLS = ("recovery", "pipeline_sequence", "round_robin", "rate_controller", "distance_controller",
-                 "speed_controller", "goal_updated_controller")
+NAV2_CONTROLS = ("recovery_node", "pipeline", "round_robin", "rate_controller", "distance_controller",
+                 "speed_controller", "goal_updated_controller", "goal_updater", "path_longer_on_approach")
 
 
-def nav2_control_nodes(ControlNode: Any, Arg: Any) -> dict[str, Any]:  # noqa: N803 (the classes themselves)
+def nav2_control_nodes(ControlNode: Any, Arg: Any, REQUIRED: Any) -> dict[str, Any]:  # noqa: N803 (theirs)
     frames = (Arg("global_frame", str, "", "(Nav2's tf frame: the floor's map here)"),
               Arg("robot_base_frame", str, "", "(Nav2's tf frame)"))
     nodes = (
-        ControlNode("recovery", "composite",
+        ControlNode("recovery_node", "composite",
                     "Nav2's RecoveryNode: tick the first child; when it fails, the second (a recovery), then the "
                     "first again, up to number_of_retries times. Two children.",
                     (Arg("number_of_retries", int, 1, "recoveries allowed", minimum=0),)),
-        ControlNode("pipeline_sequence", "composite",
+        ControlNode("pipeline", "composite",
                     "Nav2's PipelineSequence: each tick, tick the children from the first up to the furthest "
                     "RUNNING so far; SUCCESS when the last succeeds, FAILURE when any fails."),
         ControlNode("round_robin", "composite",
@@ -37,5 +37,15 @@ def nav2_control_nodes(ControlNode: Any, Arg: Any) -> dict[str, Any]:  # noqa: N
                      Arg("min_speed", float, 0.0, "m/s"), Arg("max_speed", float, 0.5, "m/s"))),
         ControlNode("goal_updated_controller", "decorator",
                     "Nav2's GoalUpdatedController: tick the child when the blackboard's goal changed (or it runs)."),
+        ControlNode("goal_updater", "decorator",
+                    "Nav2's GoalUpdater: write output_goal (from input_goal: no goal topic here), tick the child.",
+                    tuple(Arg(f"{way}_{what}", object, None, f"the {what}, a blackboard entry", key=True)
+                          for way in ("input", "output") for what in ("goal", "goals"))),
+        ControlNode("path_longer_on_approach", "decorator",
+                    "Nav2's PathLongerOnApproach: tick the child when, near the goal, a new path is much longer.",
+                    (Arg("path", object, REQUIRED, "the path, a blackboard entry", key=True),
+                     Arg("prox_len", float, 3.0, "metres of path left that count as near the goal", minimum=0.0),
+                     Arg("length_factor", float, 2.0, "how many times longer counts as much longer",
+                         minimum=0.0))),
     )
     return {node.tag: node for node in nodes}

@@ -27,6 +27,7 @@ class Arg:
     choices: tuple[Any, ...] = ()
     minimum: float | None = None
     infinite: bool = False  # a float that may be infinite (inf: no limit)
+    key: bool = False  # a blackboard key ('{goal}'), read and written as the tree runs (Nav2's GoalUpdater)
 
 
 @dataclass(frozen=True)
@@ -98,4 +99,4 @@ SUBTREE_TAG = "subtree"
 SUBTREE_DOC = "Include another tree file with parameters, in its own blackboard namespace."
 NAME_KEY = "name"
 
-CONTROL_NODES.update(nav2_control_nodes(ControlNode, Arg))
+CONTROL_NODES.update(nav2_control_nodes(ControlNode, Arg, REQUIRED))

@@ -217,3 +217,16 @@ class ClearCostmapAroundRobot(Clearing, tag="clear_costmap_around_robot"):
 
     def around(self) -> float | None:
         return self.get_input("reset_distance") / 2
+
+
+class CancelControl(Nav2Node, tag="cancel_control"):
+    """Cancel what the robot's controller is doing: its navigation's goal, and stop (Nav2's CancelControl)."""
+
+    INPUT_PORTS = server_ports()
+    OUTPUT_PORTS: dict[str, PortInformation] = {}
+
+    def update(self) -> Status:
+        self.navigator().cancel()
+        self.context.require_robot(self.TAG).base.stop()
+        self.emit("cancelled", what="control")
+        return Status.SUCCESS

@@ -165,3 +165,52 @@ class WouldAPlannerRecoveryHelp(AreErrorCodesPresent, tag="would_a_planner_recov
     """SUCCESS when the planner's error code is one a recovery may help (unknown, no valid path, timeout)."""
 
     CHECKED = codes.PLANNER_RECOVERY_HELPS
+
+
+class PathExpiringTimer(Nav2Node, tag="path_expiring_timer"):
+    """SUCCESS once `path` has stayed the same for `seconds` of mission time (then the timer starts
+    again); FAILURE on its first tick ever and before (Nav2's PathExpiringTimer)."""
+
+    CONDITION = True
+    INPUT_PORTS = {"seconds": PortInformation(float, default_value=1.0, description="seconds"),
+                   "path": PortInformation(Path, required=False, description="the path watched")}
+    OUTPUT_PORTS: dict[str, PortInformation] = {}
+
+    def __init__(self, name: str, context) -> None:
+        super().__init__(name, context)
+        self._start: float | None = None
+        self._path: object = MISSING
+
+    def update(self) -> Status:
+        now, path = self.context.clock.now(), self.optional("path")
+        if self._start is None:
+            self._start, self._path = now, path
+            return Status.FAILURE
+        if path != self._path:
+            self._start, self._path = now, path
+        if now - self._start < self.get_input("seconds") - 1e-9:
+            return Status.FAILURE
+        self._start = now
+        return Status.SUCCESS
+
+
+class IsWithinPathTrackingBounds(Nav2Node, tag="is_within_path_tracking_bounds"):
+    """SUCCESS while FollowPath's tracking feedback has the robot within `max_error_left` / `max_error_right`
+    metres of its path and `max_error_heading` radians of its heading (and with no feedback yet)."""
+
+    CONDITION = True
+    INPUT_PORTS = {
+        "max_error_left": PortInformation(float, default_value=0.5, description="metres left of the path"),
+        "max_error_right": PortInformation(float, default_value=0.5, description="metres right of the path"),
+        "max_error_heading": PortInformation(float, default_value=3.14, description="radians"),
+        "tracking_feedback": PortInformation(dict, required=False, description="FollowPath's tracking feedback"),
+    }
+    OUTPUT_PORTS: dict[str, PortInformation] = {}
+
+    def update(self) -> Status:
+        feedback = self.optional("tracking_feedback")
+        if not isinstance(feedback, dict) or "position_tracking_error" not in feedback:
+            return Status.SUCCESS
+        off, heading = feedback["position_tracking_error"], feedback["heading_tracking_error"]
+        within = off <= self.get_input("max_error_left") if off >= 0 else -off <= self.get_input("max_error_right")
+        return Status.SUCCESS if within and abs(heading) <= self.get_input("max_error_heading") else Status.FAILURE

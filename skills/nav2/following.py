@@ -44,7 +44,7 @@ class FollowPath(Nav2Node, tag="follow_path"):
         **server_ports(),
     }
     OUTPUT_PORTS = {"tracking_feedback": PortInformation(dict, required=False,
-                                                         description="distance left to the goal, metres"),
+                                                         description="metres to the goal, and off the path"),
                     **error_ports()}
 
     def initialise(self) -> None:
@@ -69,7 +69,11 @@ class FollowPath(Nav2Node, tag="follow_path"):
         if request.pending:
             left = request.feedback.get("distance_left")
             if left is not None:
-                self._set_output("tracking_feedback", {"distance_to_goal": round(float(left))})
+                off, heading = path.tracking_error(self.here())
+                # Rounded: the trace records a blackboard entry each time it changes.
+                self._set_output("tracking_feedback", {"distance_to_goal": round(float(left)),
+                                                       "position_tracking_error": round(off, 1),
+                                                       "heading_tracking_error": round(heading, 1)})
             return Status.RUNNING
         self._request = None
         if request.status == DONE:

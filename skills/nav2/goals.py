@@ -40,3 +40,33 @@ class GoalPose(Nav2Node, tag="goal_pose"):
             goal = Pose2D(x, y, theta, self.here().floor)
         self._set_output("goal", goal)
         return Status.SUCCESS
+
+
+class RemovePassedGoals(Nav2Node, tag="remove_passed_goals"):
+    """Drop the goals at the front of `input_goals` the robot is within `radius` of (the last is kept),
+    marking them completed in the waypoint statuses (Nav2's RemovePassedGoals)."""
+
+    INPUT_PORTS = {
+        "radius": PortInformation(float, default_value=0.5, description="metres: a goal this near is passed"),
+        "robot_base_frame": PortInformation(str, default_value="", description="(Nav2's tf frame)"),
+        "input_goals": PortInformation(list, required=False, description="the goals"),
+        "input_waypoint_statuses": PortInformation(list, required=False, description="each goal's status"),
+    }
+    OUTPUT_PORTS = {"output_goals": PortInformation(list, required=False, description="the goals left"),
+                    "output_waypoint_statuses": PortInformation(list, required=False, description="statuses")}
+
+    def update(self) -> Status:
+        goals = self.optional("input_goals")
+        goals = list(goals) if isinstance(goals, list) else []
+        statuses = self.optional("input_waypoint_statuses")
+        statuses = [dict(s) for s in statuses] if isinstance(statuses, list) else []
+        here, radius = self.here(), self.get_input("radius")
+        while len(goals) > 1 and isinstance(goals[0], Pose2D) and here.distance_to(goals[0]) <= radius:
+            passed = goals.pop(0)
+            for status in statuses:
+                if status.get("goal") == passed and status.get("status") != "completed":
+                    status["status"] = "completed"
+                    break
+        self._set_output("output_goals", goals)
+        self._set_output("output_waypoint_statuses", statuses)
+        return Status.SUCCESS

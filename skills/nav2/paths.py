@@ -46,6 +46,24 @@ class Path:
                 best, gap = i, d
         return best
 
+    def tracking_error(self, pose: Pose2D) -> tuple[float, float]:
+        """How far `pose` is off the path (metres, positive: to the path's left) and off its heading
+        (radians), from the nearest of its segments (Nav2's TrackingFeedback errors)."""
+        p = self.points
+        if len(p) < 2:
+            return 0.0, 0.0
+        best = (math.inf, 0.0, 0.0)
+        for (ax, ay), (bx, by) in zip(p, p[1:]):
+            dx, dy = bx - ax, by - ay
+            length2 = dx * dx + dy * dy or 1e-12
+            t = min(max(((pose.x - ax) * dx + (pose.y - ay) * dy) / length2, 0.0), 1.0)
+            gap = math.hypot(pose.x - ax - t * dx, pose.y - ay - t * dy)
+            if gap < abs(best[0]):
+                side = math.copysign(gap, dx * (pose.y - ay) - dy * (pose.x - ax))
+                best = (side, math.atan2(dy, dx), gap)
+        heading = (pose.theta - best[1] + math.pi) % (2 * math.pi) - math.pi
+        return best[0], heading
+
     def cut(self, first: int, last: int) -> Path:
         return Path(self.points[first:last + 1], self.floor, self.goal)
 

@@ -19,7 +19,7 @@ _while="key OP value" on any node        guard (condition) around it
 Guard, MissionTimeout, MissionDelay      guard, timeout, delay: ours, declared in the TreeNodesModel
                                          (a timeout or delay given by a tree parameter, in seconds)
 GoToLocation, Say, ... (or go_to_location) the skill of that tag
-RecoveryNode, PipelineSequence, RoundRobin, Nav2's controls: recovery, pipeline_sequence, round_robin,
+RecoveryNode, PipelineSequence, RoundRobin, Nav2's controls: recovery_node, pipeline, round_robin,
 RateController, ... (Nav2's, nav2_catalog)   rate_controller, ...; FollowPath, Spin, ...: skills/nav2
 
 Nodes that need BT.CPP's scripting language or have no counterpart here are refused with why.

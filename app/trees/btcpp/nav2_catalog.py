@@ -10,8 +10,8 @@ from typing import Any
 
 # ID -> (our kind, the arguments they fix)
 NAV2_COMPOSITES: dict[str, tuple[str, dict[str, object]]] = {
-    "RecoveryNode": ("recovery", {}),
-    "PipelineSequence": ("pipeline_sequence", {}),
+    "RecoveryNode": ("recovery_node", {}),
+    "PipelineSequence": ("pipeline", {}),
     "RoundRobin": ("round_robin", {}),
 }
 COMPOSITE_PORTS: dict[str, dict[str, str]] = {  # ID -> {port: our argument}, each optional (Nav2's default)
@@ -31,6 +31,9 @@ def nav2_decorators(Decorator: Any, Port: Any) -> dict[str, Any]:  # noqa: N803 
                                                                         "robot_base_frame")),
         "SpeedController": Decorator("speed_controller", optional("min_rate", "max_rate", "min_speed", "max_speed")),
         "GoalUpdatedController": Decorator("goal_updated_controller"),
+        "GoalUpdater": Decorator("goal_updater", optional("input_goal", "input_goals", "output_goal", "output_goals")),
+        "PathLongerOnApproach": Decorator("path_longer_on_approach", {"path": Port("path"),
+                                                                      **optional("prox_len", "length_factor")}),
     }
 
 
