@@ -6,8 +6,10 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from app.run.trace import to_json
 from app.testing import run_mission, run_tree
 from app.trees.loader import load_tree
+from hal.interfaces import Pose2D
 from hal.nav.costmap import Costmap
 from hal.nav.path_server import clear_marks
 from world.diagnostics import LoadError
@@ -167,3 +169,18 @@ def test_goal_updater_gives_its_child_the_goal_under_another_key(tmp_path: Path)
     path.write_text(path.read_text().replace('"{updated_goal}"', '"updated_goal"'))
     with pytest.raises(LoadError, match="'output_goal' of 'goal_updater' is a blackboard entry"):
         load_tree(path)
+
+
+def test_follow_path_passes_the_poses_a_path_was_planned_through_in_order(tmp_path: Path):
+    path = tmp_path / "t.xml"
+    path.write_text('<root BTCPP_format="4"><BehaviorTree ID="T"><PipelineSequence>'
+                    '<RateController hz="1"><ComputePathThroughPoses goals="{goals}" path="{path}"/></RateController>'
+                    '<FollowPath path="{path}"/></PipelineSequence></BehaviorTree></root>')
+    building = load_building("default")
+    kitchen, lounge = (Pose2D(*building.locations[n].centre, 0.0, "1") for n in ("l1_kitchen", "l1_113"))
+    trace = run_tree(path, blackboard={"goals": [kitchen, lounge]}, start=Pose2D(23.0, 10.5, 0.0, "1"))
+    assert trace.outcome == "succeeded"
+    assert trace.blackboard("/path", 1)["via"] == [to_json(kitchen)]
+    sent = [(e["x"], e["y"]) for _, e in trace.events("navigate")]
+    assert sent == [(round(kitchen.x, 3), round(kitchen.y, 3)), (round(lounge.x, 3), round(lounge.y, 3))]
+    assert [e["event"] for _, e in trace.events("nav")].count("arrived") == 2

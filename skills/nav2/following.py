@@ -1,9 +1,10 @@
 """Nav2's FollowPath on the robot's navigation: drive to the end of `{path}` by the robot's own
 controller (hal/nav's DWA, move_base on a ROS robot), through `Navigator.go_to`.
 
-Our navigators plan and follow in one, so the path's end is what is sent; the navigator re-plans
-locally along the way as Nav2's controller server follows a re-planned path. A new `{path}` to
-another goal while it drives is sent at once (Nav2's FollowPath preempts with the new path).
+Our navigators plan and follow in one, so the path's end is what is sent (after each pose it was
+planned through, in turn); the navigator re-plans locally along the way as Nav2's controller server
+follows a re-planned path. A new `{path}` to other poses while it drives is sent at once (Nav2's
+FollowPath preempts with the new path).
 How the navigation fails becomes Nav2's controller error code: stuck (no progress) is
 FAILED_TO_MAKE_PROGRESS, blocked (no way through what the lidar sees) NO_VALID_CONTROL.
 """
@@ -49,11 +50,10 @@ class FollowPath(Nav2Node, tag="follow_path"):
 
     def initialise(self) -> None:
         self._request: Request | None = None
-        self._goal: Pose2D | None = None
+        self._goal: Pose2D | None = None  # where the navigator was sent
+        self._targets: tuple[Pose2D, ...] = ()  # the path's poses to pass, the goal last
 
-    def _send(self, path: Path) -> None:
-        end = path.points[-1]
-        goal = Pose2D(end[0], end[1], path.goal.theta, path.floor)
+    def _send(self, goal: Pose2D) -> None:
         self._goal, self._request = goal, self.navigator().go_to(goal)
         self.emit("navigate", x=round(goal.x, 3), y=round(goal.y, 3), floor=goal.floor)
 
@@ -61,11 +61,18 @@ class FollowPath(Nav2Node, tag="follow_path"):
         path = self.optional("path")
         if not isinstance(path, Path) or not path.points:
             return self.failed(codes.FOLLOW_INVALID_PATH, "no path to follow")
-        end = path.points[-1]
-        if self._goal is None or (self._goal.x, self._goal.y, self._goal.theta) != (end[0], end[1], path.goal.theta):
-            self._send(path)
+        end = path.goal  # the pose the path ends at (its last point, to the centimetre)
+        targets = tuple(Pose2D(p.x, p.y, p.theta, path.floor) for p in (*path.via, end))
+        if targets != self._targets:  # a new path: on to the first of its poses not passed yet
+            self._targets = targets
+            if self._goal not in targets:
+                self._send(targets[0])
         request = self._request
         assert request is not None
+        if request.status == DONE and self._goal != targets[-1]:
+            self._send(targets[targets.index(self._goal) + 1])  # passed one of the poses: on to the next
+            request = self._request
+            assert request is not None
         if request.pending:
             left = request.feedback.get("distance_left")
             if left is not None:
@@ -85,4 +92,4 @@ class FollowPath(Nav2Node, tag="follow_path"):
         request = getattr(self, "_request", None)
         if new_status == Status.INVALID and request is not None and request.pending:
             self.navigator().cancel()
-        self._request, self._goal = None, None
+        self._request, self._goal, self._targets = None, None, ()

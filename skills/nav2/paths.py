@@ -5,7 +5,9 @@ Nav2 puts a `geometry_msgs/PoseStamped` under `{goal}` and a `nav_msgs/Path` und
 - a goal is our `Pose2D` (x, y, theta in the floor's map frame; its `floor` is the PoseStamped's
   frame), and `{goals}` a list of them;
 - a path is a `Path`: its points (x, y) about half a metre apart from where it was planned to the
-  goal, the floor it is on, and the goal pose it ends at (the heading to arrive with).
+  goal, the floor it is on, the goal pose it ends at (the heading to arrive with), and the poses it
+  was planned through on the way (ComputePathThroughPoses' goals but the last), which FollowPath
+  passes in order: our navigators take a goal, not a path.
 """
 
 from __future__ import annotations
@@ -23,6 +25,7 @@ class Path:
     points: tuple[tuple[float, float], ...]
     floor: str
     goal: Pose2D
+    via: tuple[Pose2D, ...] = ()
 
     def __len__(self) -> int:
         return len(self.points)
@@ -65,7 +68,7 @@ class Path:
         return best[0], heading
 
     def cut(self, first: int, last: int) -> Path:
-        return Path(self.points[first:last + 1], self.floor, self.goal)
+        return Path(self.points[first:last + 1], self.floor, self.goal, self.via)
 
 
 def along(points: tuple[tuple[float, float], ...], index: int, metres: float, step: int) -> int:

@@ -97,7 +97,7 @@ class ComputePathThroughPoses(Planning, tag="compute_path_through_poses"):
                 return self.failed(plan_code(found) + codes.THROUGH, found)
             points.extend(found[1:] if points else found)
             leg_from = goal
-        path = Path(tuple(points), goals[-1].floor or self.here().floor, goals[-1])
+        path = Path(tuple(points), goals[-1].floor or self.here().floor, goals[-1], tuple(goals[:-1]))
         self._set_output("path", path)
         self.written()
         self.emit("path", points=len(path), length=round(path.length(), 2), goals=len(goals))
@@ -129,7 +129,7 @@ class SmoothPath(Nav2Node, tag="smooth_path"):
             for i in range(1, len(points) - 1):
                 for k in (0, 1):
                     points[i][k] += 0.3 * ((points[i - 1][k] + points[i + 1][k]) / 2 - points[i][k])
-        smoothed = Path(tuple((round(x, 3), round(y, 3)) for x, y in points), path.floor, path.goal)
+        smoothed = Path(tuple((round(x, 3), round(y, 3)) for x, y in points), path.floor, path.goal, path.via)
         planner = self.planning()
         checked = self.get_input("check_for_collisions") and planner is not None
         if checked and planner.first_blocked(smoothed.points) >= 0:
@@ -160,7 +160,8 @@ class TruncatePath(Nav2Node, tag="truncate_path"):
             points.pop()
         end = points[-1]
         heading = math.atan2(final[1] - end[1], final[0] - end[0])
-        self._set_output("output_path", Path(tuple(points), path.floor, Pose2D(end[0], end[1], heading, path.floor)))
+        self._set_output("output_path", Path(tuple(points), path.floor, Pose2D(end[0], end[1], heading, path.floor),
+                                             path.via))
         return Status.SUCCESS
 
 
