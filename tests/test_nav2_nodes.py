@@ -6,6 +6,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from app.cli import main
 from app.run.trace import to_json
 from app.testing import run_mission, run_tree
 from app.trees.loader import load_tree
@@ -184,3 +185,14 @@ def test_follow_path_passes_the_poses_a_path_was_planned_through_in_order(tmp_pa
     sent = [(e["x"], e["y"]) for _, e in trace.events("navigate")]
     assert sent == [(round(kitchen.x, 3), round(kitchen.y, 3)), (round(lounge.x, 3), round(lounge.y, 3))]
     assert [e["event"] for _, e in trace.events("nav")].count("arrived") == 2
+
+
+def test_nav2s_tree_goes_to_yaml_and_back_to_xml_with_its_nodes_and_ports(tmp_path: Path):
+    nav2 = Path(__file__).parent / "data" / "nav2" / "navigate_to_pose_w_replanning_and_recovery.xml"
+    yaml_file, xml_file = tmp_path / "nav2.yaml", tmp_path / "back.xml"
+    assert main(["convert", "--to", "yaml", str(nav2), "-o", str(yaml_file)]) == 0
+    assert main(["convert", "--to", "xml", str(yaml_file), "-o", str(xml_file)]) == 0
+    def nodes(path: Path) -> list:
+        return [(n.path, n.kind, n.args) for n in load_tree(path).root.walk()]
+    assert nodes(xml_file) == nodes(nav2) == nodes(yaml_file)
+    assert '<RecoveryNode name="NavigateRecovery" number_of_retries="6">' in xml_file.read_text()

@@ -14,6 +14,7 @@ NAV2_COMPOSITES: dict[str, tuple[str, dict[str, object]]] = {
     "PipelineSequence": ("pipeline", {}),
     "RoundRobin": ("round_robin", {}),
 }
+BY_KIND = {kind: node_id for node_id, (kind, _) in NAV2_COMPOSITES.items()}  # for the writer
 COMPOSITE_PORTS: dict[str, dict[str, str]] = {  # ID -> {port: our argument}, each optional (Nav2's default)
     "RecoveryNode": {"number_of_retries": "number_of_retries"},
     "RoundRobin": {"wrap_around": "wrap_around"},

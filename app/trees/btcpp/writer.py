@@ -17,7 +17,7 @@ import xml.etree.ElementTree as ET
 from pathlib import Path
 from typing import Any
 
-from app.trees.btcpp import catalog
+from app.trees.btcpp import catalog, nav2_catalog
 from app.trees.nodes import CONTROL_NODES, NAME_KEY, SUBTREE_TAG
 from app.trees.spec import Param
 from app.trees.values import KEY_REF, PARAM_REF, declare_params
@@ -168,10 +168,14 @@ class TreeWriter:
                 bt_id = "MissionTimeout" if kind == "timeout" else "MissionDelay"
                 attrs["seconds"] = text(seconds)
                 self._model("Decorator", bt_id, [("input_port", "seconds", "double", SECONDS_MODEL[bt_id], None)])
+        elif kind in nav2_catalog.BY_KIND:  # Nav2's composites, with their ports
+            bt_id = nav2_catalog.BY_KIND[kind]
+            attrs |= {port: text(args[ours]) for port, ours in nav2_catalog.COMPOSITE_PORTS.get(bt_id, {}).items()}
         else:
             bt_id = next(i for i, d in catalog.DECORATORS.items() if d.kind == kind and not d.fixed)
             for port, spec in catalog.DECORATORS[bt_id].ports.items():
-                attrs[port] = text(args[spec.ours])
+                if args[spec.ours] is not None:  # a blackboard entry Nav2's GoalUpdater is not given
+                    attrs[port] = text(args[spec.ours])
         return ET.Element(bt_id, attrs)
 
     def _skill(self, cls: type[Skill], body: YMap, attrs: dict[str, str]) -> ET.Element:
