@@ -196,3 +196,20 @@ def test_nav2s_tree_goes_to_yaml_and_back_to_xml_with_its_nodes_and_ports(tmp_pa
         return [(n.path, n.kind, n.args) for n in load_tree(path).root.walk()]
     assert nodes(xml_file) == nodes(nav2) == nodes(yaml_file)
     assert '<RecoveryNode name="NavigateRecovery" number_of_retries="6">' in xml_file.read_text()
+
+
+def test_goal_updated_succeeds_when_the_goal_changes_while_its_parent_runs():
+    trace = run_tree("""
+root:
+  selector:
+    memory: false
+    children:
+      - goal_updated:
+      - sequence:
+          children:
+            - scripted: {statuses: [running, success]}
+            - set: {value: 2, output: "{goal}"}
+            - running:
+""", blackboard={"goal": 1}, robot=False)
+    assert trace.history("selector") == [R, R, S]
+    assert trace.history("selector/goal_updated") == [F, F, S]  # noted on tick 1, the same on 2, changed on 3

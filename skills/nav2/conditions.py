@@ -37,7 +37,10 @@ class GoalUpdated(Nav2Node, tag="goal_updated"):
         self._first = True
 
     def initialise(self) -> None:
-        self._first = self._first or self.FIRST == Status.FAILURE
+        # BT.CPP's "not active": never ticked, or reset by its parent since (py_trees: INVALID). A condition
+        # that failed stays FAILURE while its parent runs, and is compared with the goals it noted.
+        if self.FIRST == Status.FAILURE:
+            self._first = self.status == Status.INVALID
 
     def update(self) -> Status:
         now = (self.goal_or_blackboard("goal"), self.goal_or_blackboard("goals"))

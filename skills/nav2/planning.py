@@ -182,8 +182,9 @@ class TruncatePathLocal(Nav2Node, tag="truncate_path_local"):
     }
     OUTPUT_PORTS = {"output_path": PortInformation(Path, required=False, description="the part kept")}
 
-    def initialise(self) -> None:
-        self._last: Path | None = None
+    def __init__(self, name: str, context) -> None:
+        super().__init__(name, context)
+        self._last: Path | None = None  # the path it last pruned, and where on it the robot was (kept, as Nav2's)
         self._begin = 0
 
     def update(self) -> Status:
