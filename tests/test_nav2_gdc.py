@@ -2,7 +2,11 @@
 navigation2 (tests/data/nav2, Apache-2.0), drives our robot across GDC floor 3 in simulation; a
 box across the one corridor between the building's south and north wings makes its recovery
 branch run, checked tick by tick: the plan, FollowPath failing, the recoveries in Nav2's round-robin
-order (clear both costmaps, spin, wait, back up), a new plan once the corridor is cleared, arrival."""
+order (clear both costmaps, spin, wait), a new plan once the corridor is cleared, arrival.
+
+The fourth recovery, BackUp, is not reached here: Nav2's RoundRobin (without wrap_around, as this tree
+has it) fails once its last child has finished, so a backing-up that succeeds ends the navigation
+with FAILURE (tests/test_nav2_nodes.py shows that); the box is taken away after the wait."""
 
 import dataclasses
 import math
@@ -51,11 +55,11 @@ def test_nav2_tree_recovers_from_a_blocked_corridor_and_arrives_on_gdc_floor_3()
     shape = pybullet.createCollisionShape(pybullet.GEOM_BOX, halfExtents=[3.0, 0.1, 0.5], physicsClientId=world.client)
     box = pybullet.createMultiBody(0, shape, physicsClientId=world.client)
     bodies.place(world.client, box, *world.to_sim("3", *BOX, 0.5))
-    back_up = dict(runner.built.nodes)[RECOVERIES[-1]]
+    wait = dict(runner.built.nodes)[RECOVERIES[2]]
     cleared_at = None
     while runner.ticks < 1200 and not runner.lifecycle.finished:
         runner.tick()
-        if cleared_at is None and back_up.status.name == "SUCCESS":  # after the last recovery, someone moves it
+        if cleared_at is None and wait.status.name == "SUCCESS":  # after the third recovery, someone moves it
             cleared_at = runner.ticks
             bodies.place(world.client, box, *world.to_sim("3", *BOX, bodies.PARKED))
     trace = runner.result().trace
@@ -81,7 +85,9 @@ def test_nav2_tree_recovers_from_a_blocked_corridor_and_arrives_on_gdc_floor_3()
 
     # The recovery branch: each time the pipeline fails, the round robin's next action, in Nav2's order.
     done = [finished(trace, path) for path in RECOVERIES]
-    assert [len(d) for d in done] == [1, 1, 1, 1] and all(s == "SUCCESS" for d in done for _, s in d)
+    assert [len(d) for d in done] == [1, 1, 1, 0] and all(s == "SUCCESS" for d in done for _, s in d)
+    assert trace.first_tick(path=RECOVERIES[3], status="RUNNING") is None  # BackUp never ran
+    done = done[:3]
     ticks = [d[0][0] for d in done]
     assert ticks == sorted(ticks) and ticks[-1] == cleared_at
     for before, after in zip([0, *ticks], ticks):  # two FollowPath failures (try, recover, try) before each
@@ -93,8 +99,10 @@ def test_nav2_tree_recovers_from_a_blocked_corridor_and_arrives_on_gdc_floor_3()
     assert any(e["cells"] > 0 for e in cleared)  # the clearing forgot the box's marks, it did not do nothing
 
     # With the corridor free: a plan through it, FollowPath to the goal, the tree succeeds, the robot is there.
-    assert trace.status(PLAN, cleared_at + 1) == "SUCCESS" or any(
-        s == "SUCCESS" for t, s in finished(trace, PLAN) if t > cleared_at)
+    replans = [r["blackboard"]["/path"] for r in trace.records
+               if r["tick"] > cleared_at and "/path" in r.get("blackboard", {})]
+    assert replans and all(p["points"] for p in replans)  # planned again, and found a way each time
+    assert any(abs(x - BOX[0]) < 3 and abs(y - BOX[1]) < 0.3 for x, y in replans[0]["points"])  # where the box was
     assert finished(trace, FOLLOW)[-1][1] == "SUCCESS" and trace.status(ROOT, trace.last_tick) == "SUCCESS"
     truth = world.robot_poses["bwibot"]
     assert math.hypot(truth.x - goal.x, truth.y - goal.y) < 0.35

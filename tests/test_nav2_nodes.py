@@ -60,22 +60,56 @@ root:
     assert trace.history("pipeline/second") == [R, I]  # halted when an earlier child failed
 
 
-def test_round_robin_starts_each_run_after_the_child_that_last_succeeded():
-    trace = run_tree("""
+@pytest.mark.parametrize(("wrap", "history", "a", "b", "c"), [
+    # run 1: a fails, b; run 2: c, the last: without wrap_around that is FAILURE, whatever c returned
+    ("false", [R, F], [1, 1], [1, 1], [0, 1]),
+    ("true", [R, R, S], [1, 1, 2], [1, 1, 2], [0, 1, 1]),  # run 2: c; run 3: a fails, b
+])
+def test_round_robin_starts_each_run_after_the_child_that_last_succeeded(wrap, history, a, b, c):
+    trace = run_tree(f"""
 root:
   repeat:
     times: 3
     child:
       round_robin:
-        - scripted: {name: a, statuses: [failure], loop: true}
-        - scripted: {name: b, statuses: [success], loop: true}
-        - scripted: {name: c, statuses: [success], loop: true}
+        wrap_around: {wrap}
+        children:
+          - scripted: {{name: a, statuses: [failure], loop: true}}
+          - scripted: {{name: b, statuses: [success], loop: true}}
+          - scripted: {{name: c, statuses: [success], loop: true}}
 """, robot=False)
-    assert trace.history("repeat") == [R, R, S]
+    assert trace.history("repeat") == history
     base = "repeat/round_robin"
-    assert counts(trace, f"{base}/a", 3) == [1, 1, 2]  # run 1: a fails, b; run 2: c; run 3: a fails, b
-    assert counts(trace, f"{base}/b", 3) == [1, 1, 2]
-    assert counts(trace, f"{base}/c", 3) == [0, 1, 1]
+    ticks = len(history)
+    assert (counts(trace, f"{base}/a", ticks), counts(trace, f"{base}/b", ticks), counts(trace, f"{base}/c", ticks)) \
+        == (a, b, c)
+
+
+def test_nav2s_recovery_branch_tries_each_recovery_once_then_gives_up():
+    """The shape of Nav2's navigate_to_pose tree: a way that always fails, four recoveries that all work.
+    RoundRobin without wrap_around ends with the last: the navigation fails after the fourth recovery,
+    though two of its six retries are left."""
+    trace = run_tree("""
+root:
+  recovery_node:
+    number_of_retries: 6
+    children:
+      - scripted: {name: navigate, statuses: [failure], loop: true}
+      - selector:
+          memory: false
+          children:
+            - goal_updated:
+            - round_robin:
+                - scripted: {name: clear, statuses: [success], loop: true}
+                - scripted: {name: spin, statuses: [running, success], loop: true}
+                - scripted: {name: wait, statuses: [running, success], loop: true}
+                - scripted: {name: back_up, statuses: [running, success], loop: true}
+""", blackboard={"goal": 1}, robot=False)
+    assert trace.history("recovery_node") == [R, R, R, F]
+    recoveries = "recovery_node/selector/round_robin"
+    assert [counts(trace, f"{recoveries}/{n}", 4) for n in ("clear", "spin", "wait", "back_up")] == [
+        [1, 1, 1, 1], [1, 2, 2, 2], [0, 1, 2, 2], [0, 0, 1, 2]]  # each started, then done, one after another
+    assert counts(trace, "recovery_node/navigate", 4) == [2, 3, 4, 4]
 
 
 def test_rate_controller_ticks_its_child_at_its_rate_of_mission_time():

@@ -114,8 +114,9 @@ class PipelineSequence(py_trees.composites.Composite):
 
 class RoundRobin(py_trees.composites.Composite):
     """Tick the children in turn, one per run, starting where the last run left off: SUCCESS with the first
-    that succeeds (the next run starts with the one after it); FAILURE when all fail (Nav2's RoundRobin).
-    With `wrap_around`, it goes on from the first after the last, until each has failed once."""
+    that succeeds (the next run starts with the one after it). Without `wrap_around` (Nav2's default), once
+    the last child has finished, succeeded or not, FAILURE, and the next run starts again at the first:
+    each recovery is tried once. With it, on from the first after the last, until each has failed once."""
 
     def __init__(self, name: str, children: list[Behaviour], wrap_around: bool):
         super().__init__(name, children=children)
@@ -134,17 +135,17 @@ class RoundRobin(py_trees.composites.Composite):
                 yield self
                 return
             self.index += 1
-            last = self.index == n
-            if last:
-                self.index = 0
+            if self.index == n and not self.wrap_around:
+                break  # Nav2: "exit early if wrap around is disabled and we've reached the end"
+            self.index %= n
             if status == Status.SUCCESS:
                 self.failed = 0
+                for other in self.children:
+                    halt(other)
                 self.stop(Status.SUCCESS)
                 yield self
                 return
             self.failed += 1
-            if last and not self.wrap_around:
-                break
         self.index, self.failed = 0, 0
         self.stop(Status.FAILURE)
         yield self
