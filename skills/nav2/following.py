@@ -52,6 +52,7 @@ class FollowPath(Nav2Node, tag="follow_path"):
         self._request: Request | None = None
         self._goal: Pose2D | None = None  # where the navigator was sent
         self._targets: tuple[Pose2D, ...] = ()  # the path's poses to pass, the goal last
+        self._followed: Path | None = None
 
     def _send(self, goal: Pose2D) -> None:
         self._goal, self._request = goal, self.navigator().go_to(goal)
@@ -59,8 +60,11 @@ class FollowPath(Nav2Node, tag="follow_path"):
 
     def update(self) -> Status:
         path = self.optional("path")
+        if (not isinstance(path, Path) or not path.points) and self._followed is not None:
+            path = self._followed  # under way, an empty new path is not taken (Nav2's on_wait_for_result)
         if not isinstance(path, Path) or not path.points:
             return self.failed(codes.FOLLOW_INVALID_PATH, "no path to follow")
+        self._followed = path
         end = path.goal  # the pose the path ends at (its last point, to the centimetre)
         targets = tuple(Pose2D(p.x, p.y, p.theta, path.floor) for p in (*path.via, end))
         if targets != self._targets:  # a new path: on to the first of its poses not passed yet
