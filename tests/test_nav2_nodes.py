@@ -247,3 +247,11 @@ root:
 """, blackboard={"goal": 1}, robot=False)
     assert trace.history("selector") == [R, R, S]
     assert trace.history("selector/goal_updated") == [F, F, S]  # noted on tick 1, the same on 2, changed on 3
+
+
+def test_is_battery_low_compares_the_charge_as_nav2s_battery_state_gives_it():
+    low = run_tree("root:\n  is_battery_low: {min_battery: 1.0}\n", ticks=1)  # full or not: at most all of it
+    empty = run_tree("root:\n  is_battery_low: {min_battery: 0.0}\n", ticks=1)
+    assert low.history("is_battery_low") == [S] and empty.history("is_battery_low") == [F]
+    with pytest.raises(LoadError, match="not a voltage"):
+        run_tree("root:\n  is_battery_low: {min_battery: 12.0, is_voltage: true}\n", ticks=1)

@@ -128,17 +128,21 @@ class IsStuck(Nav2Node, tag="is_stuck"):
 
 
 class IsBatteryLow(Nav2Node, tag="is_battery_low"):
-    """SUCCESS when the battery is at or below `min_battery` (percent here; Nav2's min_battery is the
-    BatteryState percentage; `is_voltage` is not read: our batteries report percent)."""
+    """SUCCESS when the battery's charge, as a fraction (sensor_msgs/BatteryState's percentage, 0 to 1,
+    which Nav2 compares), is at or below `min_battery`. `is_voltage` is refused: our batteries give charge."""
 
     CONDITION = True
-    INPUT_PORTS = {"min_battery": PortInformation(float, description="percent"),
+    INPUT_PORTS = {"min_battery": PortInformation(float, description="charge as a fraction, 0 to 1"),
                    "battery_topic": PortInformation(str, default_value="/battery_status", description="(ROS topic)"),
-                   "is_voltage": PortInformation(bool, default_value=False, description="(percent only here)")}
+                   "is_voltage": PortInformation(bool, default_value=False, description="(charge only here)")}
     OUTPUT_PORTS: dict[str, PortInformation] = {}
 
+    @classmethod
+    def check_literals(cls, literals: dict) -> dict[str, str]:
+        return {"is_voltage": "our batteries report their charge, not a voltage"} if literals.get("is_voltage") else {}
+
     def update(self) -> Status:
-        level = self.context.require_robot(self.TAG).battery.level()
+        level = self.context.require_robot(self.TAG).battery.level() / 100.0
         return Status.SUCCESS if level <= self.get_input("min_battery") else Status.FAILURE
 
 
