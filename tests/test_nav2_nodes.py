@@ -192,6 +192,8 @@ def test_the_nav2_mission_runs_nav2s_tree_from_a_location_name():
     assert result.trace.blackboard("/NavigateToPoseWReplanningAndRecovery/path", 1)["goal"] == goal
     arrived = [t for t, e in result.trace.events("nav") if e["event"] == "arrived"]
     assert len(arrived) == 1 and arrived[0] == result.trace.last_tick
+    again = run_mission(Path(__file__).parents[1] / "missions" / "nav2.yaml")
+    assert again.trace.records == result.trace.records  # same seed, same trace
 
 
 def test_goal_updater_gives_its_child_the_goal_under_another_key(tmp_path: Path):
