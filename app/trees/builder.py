@@ -1,8 +1,9 @@
 """Turn a checked `NodeSpec` into a live py_trees tree for one run.
 
 The built tree uses py_trees' own composites and decorators wherever their semantics fit,
-so a tree from YAML ticks as fast as the same tree written by hand. Every node keeps its
-`path`; `Built.nodes` lists (path, behaviour) in tick order for the trace.
+so a tree from YAML ticks as fast as the same tree written by hand; BehaviorTree.CPP's nodes (and
+py_trees' counterparts where a child may be SKIPPED, or everywhere with `btcpp=True`) come from
+`build_btcpp`. Every node keeps its `path`; `Built.nodes` lists (path, behaviour) in tick order for the trace.
 """
 
 from __future__ import annotations
@@ -14,6 +15,7 @@ import py_trees
 from py_trees.common import ParallelPolicy
 from py_trees.ports_utils import sanitize_name_for_blackboard_use
 
+from app.trees.build_btcpp import make_btcpp, wants_btcpp
 from app.trees.decorators import CountingParallel, Delay, SequenceKeepingPlace, Timeout
 from app.trees.nodes import SUBTREE_TAG
 from app.trees.spec import KeyRef, NodeSpec
@@ -56,8 +58,9 @@ def _guard_condition(condition: dict[str, Any]):
     return holds
 
 
-def build(spec: NodeSpec, context: Context) -> Built:
-    """Instantiate the tree. Building cannot fail on input: the loader has checked it."""
+def build(spec: NodeSpec, context: Context, btcpp: bool = False) -> Built:
+    """Instantiate the tree. Building cannot fail on input: the loader has checked it. With `btcpp`, every
+    control node ticks as BT.CPP 4.8's (see `build_btcpp`)."""
     skills = skill_types()
     nodes: list[tuple[str, Behaviour]] = []
     specs: dict[str, NodeSpec] = {}
@@ -65,8 +68,10 @@ def build(spec: NodeSpec, context: Context) -> Built:
     def make(s: NodeSpec) -> Behaviour:
         kids = [make(c) for c in s.children]
         a = s.args
-        if s.kind == "sequence" and not a["restart_on_failure"]:
-            node: Behaviour = SequenceKeepingPlace(s.name, children=kids)
+        if wants_btcpp(s, btcpp):
+            node: Behaviour = make_btcpp(s, kids, context)
+        elif s.kind == "sequence" and not a["restart_on_failure"]:
+            node = SequenceKeepingPlace(s.name, children=kids)
         elif s.kind == "sequence":
             node = py_trees.composites.Sequence(s.name, memory=a["memory"], children=kids)
         elif s.kind == "selector":

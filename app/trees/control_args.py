@@ -20,11 +20,23 @@ def control_args(ctrl: ControlNode, body: YMap, bpos: Pos, r: Resolver) -> dict[
         if arg.name not in body:
             if arg.default is REQUIRED:
                 r.problem(bpos, f"'{ctrl.tag}' needs '{arg.name}' ({arg.doc})")
-            else:
+            elif arg.default is not None:  # None: an optional argument that is absent unless written
                 args[arg.name] = arg.default
             continue
         pos = body.where(arg.name)
         value = r.resolve(body[arg.name], pos)
+        if arg.script:
+            from app.trees.scripts import bind_script
+
+            if (bound := bind_script(value, f"'{arg.name}' of '{ctrl.tag}'", pos, r)) is not None:
+                args[arg.name] = bound
+            continue
+        if arg.output or (arg.wired and isinstance(value, KeyRef)):
+            if isinstance(value, KeyRef):
+                args[arg.name] = value
+            else:
+                r.problem(pos, f"'{arg.name}' of '{ctrl.tag}' must be a blackboard key, like '{{{arg.name}}}'")
+            continue
         if isinstance(value, KeyRef):
             r.problem(pos, f"'{arg.name}' of '{ctrl.tag}' is fixed when the tree loads: use a literal "
                       "or a parameter, not a blackboard key")
@@ -42,6 +54,28 @@ def control_args(ctrl: ControlNode, body: YMap, bpos: Pos, r: Resolver) -> dict[
         else:
             args[arg.name] = value
     return args
+
+
+def check_children(ctrl: ControlNode, spec: NodeSpec, body: YMap, bpos: Pos, r: Resolver) -> None:
+    """A composite has as many children as it takes (a switch one per case and a default), a parallel's
+    `selected` names its children and its counts fit how many it has."""
+    low, high = ctrl.children
+    written = body.get("children")
+    n = len(written) if isinstance(written, list) else len(spec.children)  # a child that failed to load counts
+    if not low <= n <= high:
+        r.problem(bpos, f"'{ctrl.tag}' takes {low} to {high} children, found {n}")
+        return
+    if ctrl.tag == "switch" and isinstance(spec.args.get("cases"), list) and len(spec.args["cases"]) + 1 != n:
+        r.problem(body.where("cases") if "cases" in body else bpos, f"a switch of {len(spec.args['cases'])} cases "
+                  f"takes {len(spec.args['cases']) + 1} children (the last is the default), found {n}")
+    if ctrl.tag == "switch" and isinstance(spec.args.get("cases"), list) and not 2 <= len(spec.args["cases"]) <= 6:
+        r.problem(body.where("cases") if "cases" in body else bpos, "a switch takes 2 to 6 cases (BT.CPP's "
+                  "Switch2 to Switch6)")
+    if ctrl.tag == "parallel":
+        check_parallel(spec, body, bpos, r)
+    if ctrl.tag in ("sequence", "selector") and spec.args.get("asynchronous") and not spec.args.get("memory"):
+        r.problem(body.where("asynchronous"), "asynchronous: true needs memory: true (BT.CPP's AsyncSequence and "
+                  "AsyncFallback resume at the running child)")
 
 
 def check_parallel(spec: NodeSpec, body: YMap, bpos: Pos, r: Resolver) -> None:

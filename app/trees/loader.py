@@ -21,7 +21,7 @@ import re
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
-from app.trees.control_args import check_parallel, control_args, guard_condition
+from app.trees.control_args import check_children, control_args, guard_condition
 from app.trees.nodes import CONTROL_NODES, NAME_KEY, SUBTREE_TAG, ControlNode
 from app.trees.source import display_path, is_xml
 from app.trees.spec import KeyRef, NodeSpec, Source, TreeSpec
@@ -195,7 +195,7 @@ class TreeLoader:
             wrapped.pos, wrapped.value_pos = body.pos, {"children": body.pos}
             body = wrapped
         body = self._body_map(body, ctrl.tag, bpos, r)
-        child_key = "children" if ctrl.category == "composite" else "child"
+        child_key = {"composite": "children", "decorator": "child"}.get(ctrl.category, NAME_KEY)
         allowed = [a.name for a in ctrl.args] + [NAME_KEY, child_key]
         for key in body:
             if key not in allowed:
@@ -214,12 +214,11 @@ class TreeLoader:
                 built = self.node(child, children.where(i), r, path, taken=names)
                 if built is not None:
                     spec.children.append(built)
-            if ctrl.tag == "parallel":
-                check_parallel(spec, body, bpos, r)
+            check_children(ctrl, spec, body, bpos, r)
             if ctrl.tag == "sequence" and spec.args.get("restart_on_failure") is False and not spec.args.get("memory"):
                 r.problem(body.where("restart_on_failure"), "restart_on_failure: false needs memory: true (a sequence "
                           "without memory starts at the first child every tick)")
-        else:
+        elif ctrl.category == "decorator":
             if "child" not in body:
                 r.problem(kpos, f"'{ctrl.tag}' needs a 'child:' node")
                 return None

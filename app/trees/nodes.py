@@ -25,6 +25,9 @@ class Arg:
     choices: tuple[Any, ...] = ()
     minimum: float | None = None
     infinite: bool = False  # a float that may be infinite (inf: no limit)
+    script: bool = False  # BT.CPP script text, parsed and bound to the tree's keys as the tree loads
+    wired: bool = False  # a literal or a blackboard key, read when the node ticks
+    output: bool = False  # a blackboard key the node writes
 
 
 @dataclass(frozen=True)
@@ -32,10 +35,13 @@ class ControlNode:
     """A composite (has `children`) or a decorator (has one `child`)."""
 
     tag: str
-    category: str  # "composite" or "decorator"
+    category: str  # "composite", "decorator" or "leaf" (a BT.CPP built-in action or condition)
     doc: str
     args: tuple[Arg, ...] = ()
+    children: tuple[int, int] = (1, 1_000_000)  # how many children a composite takes
 
+
+from app.trees.nodes_btcpp import BTCPP_NODES  # noqa: E402  (they use Arg and ControlNode above)
 
 CONTROL_NODES: dict[str, ControlNode] = {
     node.tag: node
@@ -46,13 +52,17 @@ CONTROL_NODES: dict[str, ControlNode] = {
             "tick; without memory (reactive), earlier children are re-ticked every tick.",
             (Arg("memory", bool, True, "resume from the running child instead of starting over"),
              Arg("restart_on_failure", bool, True, "after a FAILURE start again at the first child (false: at the "
-                 "child that failed, like BT.CPP's SequenceWithMemory; needs memory)")),
+                 "child that failed, like BT.CPP's SequenceWithMemory; needs memory)"),
+             Arg("asynchronous", bool, None, "after a child succeeds, RUNNING for one tick before the next child "
+                 "(BT.CPP's AsyncSequence; needs memory)")),
         ),
         ControlNode(
             "selector", "composite",
             "Tick children in priority order until one succeeds. Without memory (reactive, the default) a "
             "higher-priority child that succeeds interrupts a running lower one.",
-            (Arg("memory", bool, False, "resume from the running child instead of starting over"),),
+            (Arg("memory", bool, False, "resume from the running child instead of starting over"),
+             Arg("asynchronous", bool, None, "after a child fails, RUNNING for one tick before the next child "
+                 "(BT.CPP's AsyncFallback; needs memory)")),
         ),
         ControlNode(
             "parallel", "composite",
@@ -89,6 +99,7 @@ CONTROL_NODES: dict[str, ControlNode] = {
                     "Check a blackboard condition every tick before the child; when it does not hold, stop "
                     "the child and FAIL. condition: {input: '{key}', op: '==', value: V}.",
                     (Arg("condition", dict, REQUIRED, "{input: '{key}', op: == != < <= > >=, value: V}"),)),
+        *BTCPP_NODES,
     )
 }
 
