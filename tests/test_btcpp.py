@@ -196,12 +196,12 @@ def test_delay_waits_on_the_mission_clock_before_its_child(tmp_path):
     assert trace.history("t/succeed")[:4] == ["INVALID", "INVALID", "INVALID", "SUCCESS"]
 
 
-def test_while_becomes_a_guard_checked_every_tick(tmp_path):
+def test_while_becomes_a_condition_checked_every_tick(tmp_path):
     tree = '<Wait seconds="5" _while="!lost"/>'
     (tmp_path / "t.xml").write_text(f'<root BTCPP_format="4"><BehaviorTree ID="t">{tree}</BehaviorTree></root>')
     spec = load_tree(tmp_path / "t.xml")
-    assert spec.root.kind == "guard" and spec.root.args["condition"]["op"] == "=="
-    assert spec.root.args["condition"]["value"] is False and spec.root.children[0].kind == "wait"
+    assert spec.root.kind == "conditions" and repr(spec.root.args["while"]) == "!lost"
+    assert spec.root.children[0].kind == "wait"
     trace = run_tree(tmp_path / "t.xml", 3, blackboard={"/lost": False})
     assert trace.history("t")[:3] == ["RUNNING"] * 3
 

@@ -60,21 +60,19 @@ def test_unknown_ids_and_ports_name_the_nearest_known_ones(tmp_path):
 
 
 def test_what_has_no_meaning_here_is_refused_with_the_reason(tmp_path):
-    (script,) = errors(tmp_path, tree('<Script code="x := 1"/>'))
-    assert script == "t.xml:3:5: BT.CPP's Script is not read here: it is written in BT.CPP's scripting language, " \
-                     "which bwibots does not run"
-    (skip,) = errors(tmp_path, tree('<AlwaysSuccess _skipIf="x == 1"/>'))
-    assert skip.startswith("t.xml:3:20: _skipIf is not read here: it is checked only before the first tick")
+    (script,) = errors(tmp_path, tree('<Script code="x := "/>'))
+    assert script == "t.xml:3:13: 'code' of 'script' is not a script: expected an operand at the end (column 6) " \
+                     "in 'x := '"
+    (newer,) = errors(tmp_path, tree('<TryCatch><AlwaysSuccess/><AlwaysSuccess/></TryCatch>'))
+    assert newer == "t.xml:3:5: BT.CPP's TryCatch is not read here: it is a BT.CPP 4.10 node; bwibots reads " \
+                    "BT.CPP 4.8's node set"
     (parallel,) = errors(tmp_path, tree('<Parallel success_count="3"><AlwaysSuccess/><AlwaysSuccess/></Parallel>'))
     assert parallel == "t.xml:3:5: success_count 3 does not fit a parallel of 2 children (1 to 2, or -1 for all, " \
                        "-2 for all but one, ...)"
-    (forever,) = errors(tmp_path, tree('<RetryUntilSuccessful num_attempts="-1"><AlwaysSuccess/>'
-                                       '</RetryUntilSuccessful>'))
-    assert "retry forever" in forever
     (keyed,) = errors(tmp_path, tree('<Timeout msec="{t}"><AlwaysSuccess/></Timeout>'))
     assert "msec of Timeout must be a number of milliseconds here" in keyed
-    (cond,) = errors(tmp_path, tree('<AlwaysSuccess _while="a &amp;&amp; b"/>'))
-    assert cond.startswith("t.xml:3:20: _while=\"a && b\" is not read here")
+    (cond,) = errors(tmp_path, tree('<AlwaysSuccess _while="a &amp;&amp;"/>'))
+    assert cond.startswith("t.xml:3:20: 'while' of 'conditions' is not a script: expected an operand")
 
 
 def test_a_subtree_cycle_and_a_missing_subtree_are_located(tmp_path):

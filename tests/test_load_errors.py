@@ -25,7 +25,8 @@ def test_all_problems_are_reported_at_once_with_positions():
   sequnce:
     - succeed:
 """, "a.yaml")
-    assert messages(err.value) == ["a.yaml:2:3: unknown node type 'sequnce' (did you mean 'sequence', 'succeed', 'run_once'?)"]
+    assert messages(err.value) == [
+        "a.yaml:2:3: unknown node type 'sequnce' (did you mean 'sequence', 'succeed', 'run_once'?)"]
 
     with pytest.raises(LoadError) as err:
         load_tree_text("""root:

@@ -18,7 +18,7 @@ from typing import Any
 import py_trees
 from py_trees.common import Status
 
-from app.trees.skipped import SKIPPED, completed, idle, reset
+from app.trees.skipped import SKIPPED, completed, idle, reset, settle
 
 Behaviour = py_trees.behaviour.Behaviour
 
@@ -38,6 +38,9 @@ class BtControl(py_trees.composites.Composite):
         yield
 
     def tick(self) -> Iterator[Behaviour]:
+        if self.status is not Status.RUNNING:
+            for child in self.children:
+                settle(child)
         self.status = yield from self.run()
         yield self
 
@@ -56,6 +59,7 @@ class BtControl(py_trees.composites.Composite):
 
 def tick_child(child: Behaviour) -> Iterator[Behaviour]:
     """Tick one child; its status (a generator's return value)."""
+    settle(child)
     yield from child.tick()
     return child.status
 
@@ -82,6 +86,7 @@ class Sequence(BtControl):
         self.status = Status.RUNNING
         while self.index < n:
             child = self.children[self.index]
+            settle(child)
             before = child.status
             status = yield from tick_child(child)
             if status is Status.RUNNING:
@@ -250,7 +255,7 @@ class WhileDoElse(BtControl):
         condition = yield from tick_child(self.children[0])
         if condition is Status.RUNNING:
             return condition
-        status: Any = Status.INVALID
+        status: Any = None
         if condition is Status.SUCCESS:
             if len(self.children) == 3:
                 reset(self.children[2])
@@ -264,7 +269,7 @@ class WhileDoElse(BtControl):
         if status is Status.RUNNING:
             return status
         self.reset_children()
-        if status is Status.INVALID:
+        if status is None:
             raise RuntimeError(f"WhileDoElse '{self.name}': its condition was SKIPPED")
         return status
 

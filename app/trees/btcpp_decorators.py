@@ -20,7 +20,7 @@ from py_trees.common import Status
 
 from app.trees.btcpp_controls import tick_child
 from app.trees.scripts import BoundScript
-from app.trees.skipped import SKIPPED, completed, idle, reset
+from app.trees.skipped import SKIPPED, completed, idle, reset, settle
 from hal.clock import Clock
 
 Behaviour = py_trees.behaviour.Behaviour
@@ -41,6 +41,8 @@ class BtDecorator(py_trees.decorators.Decorator):
         yield
 
     def tick(self) -> Iterator[Behaviour]:
+        if self.status is not Status.RUNNING:
+            settle(self.decorated)
         self.status = yield from self.run()
         yield self
 
@@ -101,6 +103,7 @@ class Loop(BtDecorator):
         looping = self.count < self.times or self.times == -1
         self.status = Status.RUNNING
         while looping:
+            settle(self.decorated)
             before = self.decorated.status
             status = yield from tick_child(self.decorated)
             if status is again:

@@ -42,7 +42,7 @@ def may_skip(spec: NodeSpec) -> bool:
 
 
 def wants_btcpp(spec: NodeSpec, btcpp: bool) -> bool:
-    if spec.kind in BTCPP_ONLY:
+    if spec.kind in BTCPP_ONLY or (spec.kind == "retry" and spec.args.get("times") == -1):  # py_trees': no forever
         return True
     return spec.kind in SHARED and (btcpp or any(may_skip(c) for c in spec.children))
 

@@ -49,7 +49,7 @@ def control_args(ctrl: ControlNode, body: YMap, bpos: Pos, r: Resolver) -> dict[
             continue
         if arg.choices and value not in arg.choices:
             r.problem(pos, f"'{arg.name}' must be one of {', '.join(map(str, arg.choices))}")
-        elif arg.minimum is not None and value < arg.minimum:
+        elif arg.minimum is not None and value < arg.minimum and not (arg.forever and value == -1):
             r.problem(pos, f"'{arg.name}' must be at least {arg.minimum}")
         else:
             args[arg.name] = value

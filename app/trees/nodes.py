@@ -28,6 +28,7 @@ class Arg:
     script: bool = False  # BT.CPP script text, parsed and bound to the tree's keys as the tree loads
     wired: bool = False  # a literal or a blackboard key, read when the node ticks
     output: bool = False  # a blackboard key the node writes
+    forever: bool = False  # -1 is allowed below `minimum`: no limit
 
 
 @dataclass(frozen=True)
@@ -78,8 +79,10 @@ CONTROL_NODES: dict[str, ControlNode] = {
                 Arg("failure_count", int, 1, "failures that fail it (policy: count; -1: all, ...)"),
             ),
         ),
-        ControlNode("retry", "decorator", "Re-run the child after a FAILURE, up to `times` failures in all.",
-                    (Arg("times", int, REQUIRED, "failures allowed before giving up", minimum=1),)),
+        ControlNode("retry", "decorator", "Re-run the child after a FAILURE, up to `times` failures in all "
+                    "(-1: until it succeeds).",
+                    (Arg("times", int, REQUIRED, "failures allowed before giving up (-1: no limit)", minimum=1,
+                         forever=True),)),
         ControlNode("repeat", "decorator",
                     "Re-run the child after each SUCCESS until it has succeeded `times` times (-1: forever); "
                     "a FAILURE fails at once.",

@@ -17,6 +17,11 @@ nodes. The design:
 - BT.CPP leaves a skipped node IDLE and only tells its parent; here the node holds SKIPPED until its
   parent resets it (to INVALID), so that the trace shows which nodes were skipped in a tick. Everything
   that asks "has this node started?" counts SKIPPED as IDLE (`idle`), as BT.CPP's pre-conditions do.
+- BT.CPP resets a finished child to IDLE as soon as its parent is done with it, so its trace would
+  lose every SUCCESS and FAILURE of the tick. Here `reset` halts a RUNNING child at once (as BT.CPP
+  does, running its on_halted) but only marks a finished or skipped one, which `settle` resets just
+  before the child is ticked again or its parent starts again: the same ticks, and the trace still
+  shows how each node ended.
 """
 
 from __future__ import annotations
@@ -54,9 +59,20 @@ def completed(status: Any) -> bool:
 
 
 def reset(node: py_trees.behaviour.Behaviour) -> None:
-    """BT.CPP's resetChild / haltChild: halt it if RUNNING, then back to IDLE (INVALID here)."""
-    if node.status is not Status.INVALID:
+    """BT.CPP's resetChild / haltChild: halt it now if RUNNING; a finished one goes back to IDLE (INVALID
+    here) when it is next settled."""
+    if node.status is Status.RUNNING:
         node.stop(Status.INVALID)
+    elif node.status is not Status.INVALID:
+        node.bt_reset = True  # type: ignore[attr-defined]
+
+
+def settle(node: py_trees.behaviour.Behaviour) -> None:
+    """Carry out a reset that `reset` put off."""
+    if getattr(node, "bt_reset", False):
+        node.bt_reset = False  # type: ignore[attr-defined]
+        if node.status is not Status.INVALID:
+            node.stop(Status.INVALID)
 
 
 STATUS_WORDS = {"success": Status.SUCCESS, "failure": Status.FAILURE, "running": Status.RUNNING,

@@ -1,26 +1,36 @@
 """Which BehaviorTree.CPP node is which of ours: the one table the reader and the writer share.
 
 BT.CPP node (ports)                      ours
-Sequence                                 sequence (memory: true)
+Sequence / AsyncSequence                 sequence (memory: true / and asynchronous: true)
 ReactiveSequence                         sequence (memory: false)
-SequenceWithMemory                       sequence (memory: true, restart_on_failure: false)
-Fallback / ReactiveFallback              selector (memory: true / false)
+SequenceWithMemory (SequenceStar)        sequence (memory: true, restart_on_failure: false)
+Fallback / AsyncFallback                 selector (memory: true / and asynchronous: true)
+ReactiveFallback                         selector (memory: false)
 Parallel (success_count, failure_count)  parallel: policy all (-1, 1), one (1, 1), else count
+ParallelAll (max_failures)               parallel_all (max_failures)
+IfThenElse, WhileDoElse                  if_then_else, while_do_else
+Switch2..Switch6 (variable, case_1..)    switch (variable, cases: [...])
 Inverter, ForceSuccess, ForceFailure     inverter, force_success, force_failure
 RetryUntilSuccessful (num_attempts)      retry (times)
 Repeat (num_cycles)                      repeat (times)
-KeepRunningUntilFailure                  repeat (times: -1)
+KeepRunningUntilFailure                  keep_running_until_failure
+RunOnce (then_skip)                      run_once (then_skip)
+Precondition (if, else)                  precondition (if: script, else: success / failure / running / skipped)
+LoopInt/Double/String/Bool               loop (queue: a list "1;2;3" of that type or a key, value, if_empty)
+  (queue, value, if_empty)
 Timeout (msec), Delay (delay_msec)       timeout, delay (seconds = msec / 1000, on the mission clock)
 AlwaysSuccess, AlwaysFailure             succeed, fail
+Script, ScriptCondition (code)           script, script_condition (code)
 Sleep (msec)                             wait (seconds)
 SetBlackboard (value, output_key)        set (value, output)
 SubTree (ports, _autoremap)              subtree (params)
-_while="key OP value" on any node        guard (condition) around it
+_failureIf _successIf _skipIf _while     conditions (failure_if, success_if, skip_if, while, on_success,
+_onSuccess _onFailure _post _onHalted      on_failure, post, on_halted) around the node: scripts
 Guard, MissionTimeout, MissionDelay      guard, timeout, delay: ours, declared in the TreeNodesModel
                                          (a timeout or delay given by a tree parameter, in seconds)
 GoToLocation, Say, ... (or go_to_location) the skill of that tag
 
-Nodes that need BT.CPP's scripting language or have no counterpart here are refused with why.
+Nodes that have no counterpart here (or are not in BT.CPP 4.8) are refused with why.
 """
 
 from __future__ import annotations
@@ -34,9 +44,18 @@ COMPOSITES: dict[str, tuple[str, dict[str, object]]] = {
     "Sequence": ("sequence", {"memory": True}),
     "ReactiveSequence": ("sequence", {"memory": False}),
     "SequenceWithMemory": ("sequence", {"memory": True, "restart_on_failure": False}),
+    "SequenceStar": ("sequence", {"memory": True, "restart_on_failure": False}),  # BT.CPP's old name
+    "AsyncSequence": ("sequence", {"memory": True, "asynchronous": True}),
     "Fallback": ("selector", {"memory": True}),
+    "AsyncFallback": ("selector", {"memory": True, "asynchronous": True}),
     "ReactiveFallback": ("selector", {"memory": False}),
+    "IfThenElse": ("if_then_else", {}),
+    "WhileDoElse": ("while_do_else", {}),
 }
+SWITCHES = {f"Switch{n}": n for n in range(2, 7)}  # (variable, case_1 .. case_n) -> switch (variable, cases)
+PARALLEL_ALL_ID = "ParallelAll"
+LEAVES = {"Script": "script", "ScriptCondition": "script_condition"}  # (code) -> (code)
+LOOPS = {"LoopInt": int, "LoopDouble": float, "LoopString": str, "LoopBool": bool}  # -> loop, items of that type
 
 
 @dataclass(frozen=True)
@@ -45,6 +64,8 @@ class Port:
 
     ours: str
     per: int = 1
+    optional: bool = False  # left out: our argument's default, which is BT.CPP's
+    raw: str = ""  # "script": the text as it is; "status": a status word (SUCCESS -> success)
 
 
 @dataclass(frozen=True)
@@ -60,7 +81,10 @@ DECORATORS: dict[str, Decorator] = {
     "ForceFailure": Decorator("force_failure"),
     "RetryUntilSuccessful": Decorator("retry", {"num_attempts": Port("times")}),
     "Repeat": Decorator("repeat", {"num_cycles": Port("times")}),
-    "KeepRunningUntilFailure": Decorator("repeat", fixed={"times": -1}),
+    "KeepRunningUntilFailure": Decorator("keep_running_until_failure"),
+    "RunOnce": Decorator("run_once", {"then_skip": Port("then_skip", optional=True)}),
+    "Precondition": Decorator("precondition", {"if": Port("if", raw="script"),
+                                               "else": Port("else", optional=True, raw="status")}),
     "Timeout": Decorator("timeout", {"msec": Port("seconds", 1000)}),
     "Delay": Decorator("delay", {"delay_msec": Port("seconds", 1000)}),
     "MissionTimeout": Decorator("timeout", {"seconds": Port("seconds")}),
@@ -80,24 +104,15 @@ GUARD_PORTS = ("input", "op", "value")
 PARALLEL_ID = "Parallel"
 SUBTREE_ID = "SubTree"
 
-_SCRIPTS = "it is written in BT.CPP's scripting language, which bwibots does not run"
 REFUSED: dict[str, str] = {
-    **{name: _SCRIPTS for name in ("Script", "ScriptCondition", "Precondition")},
-    **{f"Switch{n}": _SCRIPTS for n in range(2, 7)},
+    "TryCatch": "it is a BT.CPP 4.10 node; bwibots reads BT.CPP 4.8's node set",
     **{name: "it has no counterpart among our control nodes" for name in (
-        "IfThenElse", "WhileDoElse", "TryCatch", "ManualSelector", "ParallelAll", "RunOnce", "LoopInt", "LoopDouble",
-        "LoopString", "LoopBool", "UnsetBlackboard", "WasEntryUpdated", "SkipUnlessUpdated", "WaitValueUpdate",
+        "ManualSelector", "UnsetBlackboard", "WasEntryUpdated", "SkipUnlessUpdated", "WaitValueUpdate",
         "ConsumeQueue", "PopFromQueue", "EntryUpdated")},
 }
-PRECONDITIONS_REFUSED = {
-    "_skipIf": "it is checked only before the first tick, which none of our nodes does",
-    "_failureIf": "it is checked only before the first tick, which none of our nodes does",
-    "_successIf": "it is checked only before the first tick, which none of our nodes does",
-    "_onSuccess": "post-conditions are scripts that write the blackboard",
-    "_onFailure": "post-conditions are scripts that write the blackboard",
-    "_onHalted": "post-conditions are scripts that write the blackboard",
-    "_post": "post-conditions are scripts that write the blackboard",
-}
+CONDITIONS = {"_failureIf": "failure_if", "_successIf": "success_if", "_skipIf": "skip_if", "_while": "while",
+              "_onSuccess": "on_success", "_onFailure": "on_failure", "_post": "post", "_onHalted": "on_halted"}
+"""BT.CPP's pre- and post-condition attributes -> the arguments of our `conditions` decorator around the node."""
 IGNORED = ("_description", "_uid", "_fullpath")  # what editors write for themselves
 
 
@@ -119,7 +134,8 @@ def skill_by_id(skills: dict[str, type[Skill]]) -> dict[str, type[Skill]]:
 
 
 def known_ids(skills: dict[str, type[Skill]]) -> list[str]:
-    return sorted({*COMPOSITES, *DECORATORS, *ACTIONS, GUARD_ID, PARALLEL_ID, SUBTREE_ID, *map(camel, skills)})
+    return sorted({*COMPOSITES, *DECORATORS, *ACTIONS, *SWITCHES, *LEAVES, *LOOPS, GUARD_ID, PARALLEL_ID,
+                   PARALLEL_ALL_ID, SUBTREE_ID, *map(camel, skills)})
 
 
 CPP_TYPES = {"str": "std::string", "float": "double", "int": "int", "bool": "bool",

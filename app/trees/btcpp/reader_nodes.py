@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import re
 from typing import TYPE_CHECKING, Any
 
 from app.trees.btcpp import catalog
@@ -16,13 +15,12 @@ from world.yaml_source import YMap
 if TYPE_CHECKING:
     from app.trees.btcpp.reader import XmlTrees
 
-CONDITION = re.compile(r"\s*(!?)\s*\{?(@?[A-Za-z_][A-Za-z0-9_]*)\}?\s*(?:(==|!=|<=|>=|<|>)\s*(.+?))?\s*")
 EXPLICIT = ("Action", "Condition", "Control", "Decorator", "SubTree")  # <Action ID="Say"/>, the v3 spelling
 
 
 def convert_node(doc: "XmlTrees", el: Element, file: str, params: dict[str, Any]) -> YMap | None:
-    """The node `el` as tree data, wrapped in a guard when it has `_while`; None (reported) when it
-    cannot be read."""
+    """The node `el` as tree data, inside a `conditions` decorator when it has BT.CPP's pre- or post-conditions
+    (`_skipIf`, `_while`, `_onSuccess`, ...); None (reported) when it cannot be read."""
     attrs = dict(el.attrs)
     node_id = attrs.pop("ID", "") if el.tag in EXPLICIT else el.tag
     if el.tag in EXPLICIT and not node_id:
@@ -30,22 +28,18 @@ def convert_node(doc: "XmlTrees", el: Element, file: str, params: dict[str, Any]
         return None
     if el.tag == catalog.SUBTREE_ID:
         node_id = catalog.SUBTREE_ID
-    guard = None
+    conditions = []
     for attr in [a for a in attrs if a.startswith("_") and a != "_autoremap"]:
         text = attrs.pop(attr)
-        if attr == "_while":
-            guard = _condition(doc, text, el.where(attr), file, params)
-        elif attr in catalog.PRECONDITIONS_REFUSED:
-            doc.problem(file, el.where(attr), f"{attr} is not read here: {catalog.PRECONDITIONS_REFUSED[attr]} "
-                        "(_while=\"key OP value\" becomes a guard)")
+        if attr in catalog.CONDITIONS:
+            conditions.append((catalog.CONDITIONS[attr], text, el.where(attr)))
         elif attr not in catalog.IGNORED:
             doc.problem(file, el.where(attr), f"unknown attribute '{attr}'"
-                        f"{nearest(attr, ['_while', *catalog.PRECONDITIONS_REFUSED, '_autoremap'])}")
+                        f"{nearest(attr, [*catalog.CONDITIONS, '_autoremap'])}")
     node = _convert(doc, el, node_id, attrs, file, params)
-    if node is None or guard is None:
+    if node is None or not conditions:
         return node
-    return ymap(el.pos, [("guard", ymap(el.pos, [("condition", guard, el.where("_while")), ("child", node, el.pos)]),
-                          el.pos)])
+    return ymap(el.pos, [("conditions", ymap(el.pos, [*conditions, ("child", node, el.pos)]), el.pos)])
 
 
 def _convert(doc: "XmlTrees", el: Element, node_id: str, attrs: dict[str, str], file: str,
@@ -58,11 +52,13 @@ def _convert(doc: "XmlTrees", el: Element, node_id: str, attrs: dict[str, str], 
     kids = [(doc.node(c, file, params), c.pos) for c in el.children]
     if any(k is None for k, _ in kids):
         return None
-    if node_id in catalog.COMPOSITES or node_id == catalog.PARALLEL_ID:
+    if node_id in catalog.COMPOSITES or node_id in (catalog.PARALLEL_ID, catalog.PARALLEL_ALL_ID, *catalog.SWITCHES):
         if node_id == catalog.PARALLEL_ID:
             kind, fixed = "parallel", _parallel(doc, el, attrs, len(kids), file)
             if fixed is None:
                 return None
+        elif node_id in catalog.SWITCHES or node_id == catalog.PARALLEL_ALL_ID:
+            kind, fixed = _switch(doc, el, node_id, attrs, file, params)
         else:
             kind, fixed = catalog.COMPOSITES[node_id]
             _no_ports(doc, el, node_id, attrs, (), file)
@@ -82,18 +78,35 @@ def _convert(doc: "XmlTrees", el: Element, node_id: str, attrs: dict[str, str], 
             _no_ports(doc, el, node_id, attrs, tuple(dec.ports), file)
             body = head + [(k, v, el.pos) for k, v in dec.fixed.items()]
             for port, spec in dec.ports.items():
+                if port not in attrs and spec.optional:
+                    continue
                 if port not in attrs:
                     doc.problem(file, el.pos, f"{node_id} needs {port}=\"...\"")
                     return None
+                if spec.raw:
+                    body.append((spec.ours, _raw(doc, spec.raw, attrs[port], el.where(port), file), el.where(port)))
+                    continue
                 value = _scaled(doc, node_id, port, attrs[port], spec.per, el.where(port), file, params)
-                if node_id == "RetryUntilSuccessful" and _literal(attrs[port], int) == (True, -1):
-                    doc.problem(file, el.where(port), "num_attempts=\"-1\" (retry forever) is not read here: give "
-                                "the number of attempts")
                 body.append((spec.ours, value, el.where(port)))
             kind = dec.kind
         return ymap(el.pos, [(kind, ymap(el.pos, body + [("child", kids[0][0], kids[0][1])]), el.pos)])
+    if node_id in catalog.LOOPS:
+        if len(kids) != 1:
+            doc.problem(file, el.pos, f"{node_id} decorates one node, found {len(kids)}")
+            return None
+        body = _loop(doc, el, node_id, attrs, file, params)
+        return None if body is None else ymap(el.pos, [("loop", ymap(el.pos, head + body + [
+            ("child", kids[0][0], kids[0][1])]), el.pos)])
+    if node_id in catalog.LEAVES and not kids:
+        _no_ports(doc, el, node_id, attrs, ("code",), file)
+        if "code" not in attrs:
+            doc.problem(file, el.pos, f"{node_id} needs code=\"...\"")
+            return None
+        body = head + [("code", attrs["code"], el.where("code"))]
+        return ymap(el.pos, [(catalog.LEAVES[node_id], ymap(el.pos, body), el.pos)])
     if kids:
-        leaf = node_id in doc.by_id or node_id in catalog.ACTIONS or node_id == catalog.SUBTREE_ID
+        leaf = node_id in doc.by_id or node_id in catalog.ACTIONS or node_id in catalog.LEAVES or \
+            node_id == catalog.SUBTREE_ID
         doc.problem(file, el.pos, f"{node_id} is a leaf and has no children" if leaf else
                     f"unknown node ID '{node_id}'{nearest(node_id, catalog.known_ids(doc.skills))}")
         return None
@@ -165,18 +178,61 @@ def _guard_value(doc: "XmlTrees", port: str, text: str, params: dict[str, Any]) 
     return doc.value(text, params) if port == "input" else text
 
 
-def _condition(doc: "XmlTrees", text: str, pos: Pos, file: str, params: dict[str, Any]) -> YMap | None:
-    match = CONDITION.fullmatch(text)
-    if match is None or (match.group(1) and match.group(3)):
-        doc.problem(file, pos, f"_while=\"{text}\" is not read here: only one blackboard entry, alone, negated "
-                    "with ! or compared with a value (battery >= 25, door_open == true, !lost) stands for a guard")
-        return None
-    negated, key, op, value = match.groups()
-    key = "/" + key[1:] if key.startswith("@") else key
-    if op is None:
-        op, value = "==", "false" if negated else "true"
-    return ymap(pos, [("input", doc.value("{" + key + "}", params), pos), ("op", op, pos),
-                      ("value", _literal(value, object)[1], pos)])
+def _raw(doc: "XmlTrees", raw: str, text: str, pos: Pos, file: str) -> Any:
+    """A script as written, or a status word as ours (SUCCESS -> success)."""
+    if raw == "script":
+        return text
+    word = text.strip().lower()
+    if word not in ("success", "failure", "running", "skipped"):
+        doc.problem(file, pos, f"'{text}' is not a status (SUCCESS, FAILURE, RUNNING or SKIPPED)")
+    return word
+
+
+def _switch(doc: "XmlTrees", el: Element, node_id: str, attrs: dict[str, str], file: str,
+            params: dict[str, Any]) -> tuple[str, dict[str, Any]]:
+    """SwitchN's variable and case_1 .. case_N as switch (variable, cases); ParallelAll's max_failures."""
+    if node_id == catalog.PARALLEL_ALL_ID:
+        _no_ports(doc, el, node_id, attrs, ("max_failures",), file)
+        ok, count = _literal(attrs.get("max_failures", "1"), int)
+        if not ok:
+            doc.problem(file, el.where("max_failures"), "max_failures of ParallelAll must be a whole number")
+        return "parallel_all", {"max_failures": count if ok else 1}
+    n = catalog.SWITCHES[node_id]
+    cases = tuple(f"case_{i}" for i in range(1, n + 1))
+    _no_ports(doc, el, node_id, attrs, ("variable", *cases), file)
+    for port in ("variable", *cases):
+        if port not in attrs:
+            doc.problem(file, el.pos, f"{node_id} needs {port}=\"...\"")
+    values = [(doc.value(attrs.get(c, ""), params), el.where(c)) for c in cases]
+    return "switch", {"variable": doc.value(attrs.get("variable", ""), params), "cases": ylist(el.pos, values)}
+
+
+def _loop(doc: "XmlTrees", el: Element, node_id: str, attrs: dict[str, str], file: str,
+          params: dict[str, Any]) -> list | None:
+    """LoopInt / LoopDouble / LoopString / LoopBool: a queue written "1;2;3" becomes the list of that type."""
+    _no_ports(doc, el, node_id, attrs, ("queue", "value", "if_empty"), file)
+    for port in ("queue", "value"):
+        if port not in attrs:
+            doc.problem(file, el.pos, f"{node_id} needs {port}=\"...\"")
+            return None
+    item_type = catalog.LOOPS[node_id]
+    text = attrs["queue"]
+    queue: Any = doc.value(text, params)
+    if isinstance(queue, TextLiteral) or not isinstance(queue, str):
+        items = []
+        for part in [p for p in text.split(";") if p.strip() or item_type is str]:
+            ok, item = _literal(part.strip() if item_type is not str else part, item_type)
+            if not ok:
+                doc.problem(file, el.where("queue"), f"'{part}' in the queue of {node_id} is not a "
+                            f"{item_type.__name__}")
+                return None
+            items.append((item, el.where("queue")))
+        queue = ylist(el.where("queue"), items)
+    body = [("queue", queue, el.where("queue")), ("value", doc.value(attrs["value"], params), el.where("value"))]
+    if "if_empty" in attrs:
+        body.append(("if_empty", _raw(doc, "status", attrs["if_empty"], el.where("if_empty"), file),
+                     el.where("if_empty")))
+    return body
 
 
 def _subtree(doc: "XmlTrees", el: Element, attrs: dict[str, str], head: list, file: str,
