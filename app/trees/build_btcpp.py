@@ -3,7 +3,9 @@
 The control nodes that only BT.CPP has (conditions, if_then_else, switch, run_once, loop, script, ...) are
 always BT.CPP's. Those both have (sequence, selector, parallel, retry, repeat, timeout, delay, inverter,
 force_success, force_failure, subtree) are py_trees' (fast, and what YAML trees always ticked with) unless a
-child may come back SKIPPED, which py_trees' cannot take, or the tree is built with `btcpp=True`.
+child may come back SKIPPED, which py_trees' cannot take, or the tree is built with `btcpp=True`; a sequence
+or selector that is asynchronous, or a sequence that keeps its place after a failure, is always BT.CPP's
+(AsyncSequence, AsyncFallback, SequenceWithMemory: they are BT.CPP's nodes).
 """
 
 from __future__ import annotations
@@ -42,8 +44,11 @@ def may_skip(spec: NodeSpec) -> bool:
 
 
 def wants_btcpp(spec: NodeSpec, btcpp: bool) -> bool:
-    if spec.kind in BTCPP_ONLY or (spec.kind == "retry" and spec.args.get("times") == -1):  # py_trees': no forever
+    a = spec.args
+    if spec.kind in BTCPP_ONLY or (spec.kind == "retry" and a.get("times") == -1):  # py_trees' has no forever
         return True
+    if spec.kind in ("sequence", "selector") and (a.get("asynchronous") or a.get("restart_on_failure") is False):
+        return True  # AsyncSequence, AsyncFallback, SequenceWithMemory: BT.CPP's own
     return spec.kind in SHARED and (btcpp or any(may_skip(c) for c in spec.children))
 
 
