@@ -33,7 +33,7 @@ Ticks = list[tuple[str, list[str]]]  # per tick: the root's status, the leaves t
 
 
 def ours(path: Path, ticks: int, blackboard: dict | None = None) -> Ticks:
-    trace = run_tree(path, ticks, blackboard=blackboard)
+    trace = run_tree(path, ticks, blackboard=blackboard, robot=False)
     root = trace.paths[0]
     out = []
     for tick in range(1, trace.last_tick + 1):

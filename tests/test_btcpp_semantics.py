@@ -1,0 +1,165 @@
+"""BT.CPP 4.8's node set and semantics, tick by tick: SKIPPED and the pre/post conditions, the script nodes,
+the control nodes and decorators. Each tree is written as BT.CPP XML; per tick we check the root's status
+and which scripted leaves were ticked, and (when the real BT.CPP harness is built, see tests/btcpp_ticks.py)
+that BT.CPP ticks the same tree the same way."""
+
+from __future__ import annotations
+
+import pytest
+
+from app.testing import run_tree
+from tests.btcpp_ticks import both, document
+
+R, S, F, K = "RUNNING", "SUCCESS", "FAILURE", "SKIPPED"
+
+
+def leaf(name: str, statuses: str, extra: str = "") -> str:
+    return f'<Scripted name="{name}" statuses="{statuses}"{extra}/>'
+
+
+def on(**conditions: str) -> str:
+    """Pre/post-condition attributes: on(_skipIf="x == 1")."""
+    return "".join(f' {attr}="{script}"' for attr, script in conditions.items())
+
+
+SKIP = on(_skipIf="true")
+WHILE_GO = on(_while="go")
+SUCCESS_IF = on(_successIf="n == 0", _onSuccess="n += 1", _post="m := n")
+FAILURE_IF = on(_failureIf="m == 1")
+SKIP_LATER = on(_skipIf="k &gt; 0")
+NEVER = on(_skipIf="false")  # no effect, but makes the ancestors BT.CPP's nodes (a child might be SKIPPED)
+CASES = {
+    "a Sequence goes on past a skipped child":
+        (f"<Sequence>{leaf('a', 'success', SKIP)}{leaf('b', 'running;success')}</Sequence>",
+         [(R, ["b"]), (S, ["b"])]),
+    "a Sequence whose children were all skipped is SKIPPED, and its Fallback goes on":
+        (f"<Fallback><Sequence>{leaf('a', 'success', SKIP)}{leaf('b', 'success', SKIP)}</Sequence>"
+         f"{leaf('c', 'failure')}</Fallback>", [(F, ["c"])]),
+    "a false _while halts a running node, which is SKIPPED, and the Parallel does not count it":
+        ('<Sequence><Script code="go := true"/><Parallel success_count="1" failure_count="2">'
+         f'{leaf("a", "running", WHILE_GO)}'
+         f'<Sequence>{leaf("b", "success")}<Script code="go := false"/>{leaf("c", "running")}</Sequence>'
+         '</Parallel></Sequence>', [(R, ["a", "b", "c"])] + [(R, ["c"])] * 3),
+    "_successIf and _failureIf answer without ticking the node; _onSuccess and _post run":
+        ('<Sequence><Script code="n := 0"/>'
+         f'{leaf("a", "failure", SUCCESS_IF)}{leaf("b", "failure", FAILURE_IF)}</Sequence>', [(F, [])]),
+    "a ReactiveSequence tries a child's _skipIf again every tick":
+        ('<Sequence><Script code="k := 0"/><ReactiveSequence>'
+         f'{leaf("a", "success", SKIP_LATER)}<Script code="k += 1"/>'
+         f'{leaf("b", "running;running;success")}</ReactiveSequence></Sequence>',
+         [(R, ["a", "b"]), (R, ["b"]), (S, ["b"])]),
+    "a ReactiveFallback ticks its first child every tick":
+        (f"<ReactiveFallback>{leaf('a', 'failure;failure;success')}{leaf('b', 'running')}</ReactiveFallback>",
+         [(R, ["a", "b"]), (R, ["a", "b"]), (S, ["a"])]),
+    "a Parallel of -1 counts a skipped child as done":
+        (f'<Parallel success_count="-1">{leaf("a", "success", SKIP)}{leaf("b", "running;success")}'
+         f'{leaf("c", "success")}</Parallel>', [(R, ["b", "c"]), (S, ["b"])]),
+    "ParallelAll runs every child to its end, then counts the failures":
+        (f'<ParallelAll max_failures="1">{leaf("a", "running;failure")}{leaf("b", "success")}'
+         f'{leaf("c", "running;running;success")}</ParallelAll>', [(R, ["a", "b", "c"]), (R, ["a", "c"]), (F, ["c"])]),
+    "AsyncSequence returns RUNNING after each child that started and succeeded":
+        (f"<AsyncSequence>{leaf('a', 'success')}{leaf('b', 'success')}{leaf('c', 'running;success')}</AsyncSequence>",
+         [(R, ["a"]), (R, ["b"]), (R, ["c"]), (S, ["c"])]),
+    "AsyncFallback returns RUNNING after each child that started and failed":
+        (f"<AsyncFallback>{leaf('a', 'failure')}{leaf('b', 'failure')}{leaf('c', 'success')}</AsyncFallback>",
+         [(R, ["a"]), (R, ["b"]), (S, ["c"])]),
+    "IfThenElse decides once, then runs the branch to its end":
+        (f"<IfThenElse>{leaf('c', 'running;failure')}{leaf('a', 'success')}{leaf('b', 'running;success')}"
+         "</IfThenElse>", [(R, ["c"]), (R, ["b", "c"]), (S, ["b"])]),
+    "WhileDoElse asks its condition every tick and switches branch":
+        (f"<WhileDoElse>{leaf('c', 'success;success;failure')}{leaf('a', 'running')}{leaf('b', 'running;success')}"
+         "</WhileDoElse>", [(R, ["a", "c"]), (R, ["a", "c"]), (R, ["b", "c"]), (S, ["b", "c"])]),
+    "Switch3 ticks the child of the case equal to the variable":
+        ('<Sequence><Script code="mode := &apos;b&apos;"/><Switch3 variable="{mode}" case_1="a" case_2="b" '
+         f'case_3="c">{leaf("x", "success")}{leaf("y", "running;success")}{leaf("z", "success")}'
+         f'{leaf("d", "success")}</Switch3></Sequence>', [(R, ["y"]), (S, ["y"])]),
+    "LoopInt runs its child once per item, RUNNING in between":
+        (f'<Sequence><LoopInt queue="1;2;3" value="{{n}}">{leaf("a", "running;success")}</LoopInt>'
+         f'{leaf("b", "success")}</Sequence>', [(R, ["a"])] * 4 + [(S, ["b"])]),
+    "RunOnce is SKIPPED once its child has finished":
+        (f'<Repeat num_cycles="3"><Sequence><RunOnce>{leaf("a", "running;success")}</RunOnce>'
+         f'{leaf("b", "success")}</Sequence></Repeat>', [(R, ["a"]), (R, ["a", "b"]), (S, ["b"])]),
+    "Precondition returns its else while the script does not hold":
+        ('<Sequence><Script code="ok := false"/><Precondition if="ok" else="SUCCESS">'
+         f'{leaf("a", "success")}</Precondition><Script code="ok := true"/><Precondition if="ok" else="FAILURE">'
+         f'{leaf("b", "running;success")}</Precondition></Sequence>', [(R, ["b"]), (S, ["b"])]),
+    "KeepRunningUntilFailure is RUNNING until its child fails":
+        (f'<KeepRunningUntilFailure>{leaf("a", "success;running;success;failure")}</KeepRunningUntilFailure>',
+         [(R, ["a"])] * 3 + [(F, ["a"])]),
+    "SequenceWithMemory resumes at the child that failed":
+        (f'<KeepRunningUntilFailure><ForceSuccess><SequenceWithMemory>{leaf("a", "success")}'
+         f'{leaf("b", "failure;success")}</SequenceWithMemory></ForceSuccess></KeepRunningUntilFailure>',
+         [(R, ["a"]), (R, ["b"]), (R, ["b"]), (R, ["a"])]),
+    "RetryUntilSuccessful tries again at once after a child that was running fails":
+        (f'<RetryUntilSuccessful num_attempts="3">{leaf("a", "running;failure;failure;success", NEVER)}'
+         '</RetryUntilSuccessful>',
+         [(R, ["a"]), (R, ["a"]), (S, ["a"])]),
+    "an Inverter passes SKIPPED on":
+        (f"<Fallback><Inverter>{leaf('a', 'success', SKIP)}</Inverter>{leaf('b', 'success')}</Fallback>",
+         [(S, ["b"])]),
+}
+
+
+@pytest.mark.parametrize("case", list(CASES))
+def test_ticks_as_bt_cpp_does(case, tmp_path):
+    body, expected = CASES[case]
+    ticks = both(tmp_path, body, len(expected))
+    assert ticks == expected
+
+
+def _trace(tmp_path, body: str, ticks: int, blackboard: dict | None = None):
+    (tmp_path / "t.xml").write_text(document(body))
+    return run_tree(tmp_path / "t.xml", ticks, blackboard=blackboard)
+
+
+def test_the_trace_says_skipped_and_the_halted_node_ran_its_on_halted_script(tmp_path):
+    trace = _trace(tmp_path, '<Sequence><Script code="go := true; halted := 0"/>'
+                   '<Parallel success_count="1" failure_count="2">'
+                   '<Scripted name="a" statuses="running" _while="go" _onHalted="halted += 1"/>'
+                   '<Sequence><Script code="go := false"/><Scripted name="c" statuses="running"/></Sequence>'
+                   '</Parallel></Sequence>', 2)
+    wrapper = "t/parallel/conditions"
+    assert trace.history(wrapper) == [R, K]
+    assert trace.history(f"{wrapper}/a") == [R, "INVALID"]  # halted by the false _while
+    assert trace.blackboard("/halted", 1) == 0 and trace.blackboard("/halted", 2) == 1
+    first = trace.records[0]["tree"]
+    assert {"path": wrapper, "kind": "conditions", "args": {"while": "go", "on_halted": "halted += 1"}} in first
+
+
+def test_a_subtree_port_in_a_script_is_the_callers_key(tmp_path):
+    body = '<SubTree ID="count" hits="{visits}"/>'
+    more = ('<BehaviorTree ID="count"><Sequence><Script code="hits += 1"/>'
+            '<ScriptCondition code="hits &gt;= 2 &amp;&amp; @total == 5"/></Sequence></BehaviorTree>')
+    (tmp_path / "t.xml").write_text(document(body).replace("</root>", more + "</root>"))
+    trace = run_tree(tmp_path / "t.xml", 1, blackboard={"/visits": 1, "/total": 5})
+    assert trace.blackboard("/visits", 1) == 2 and trace.status("count", 1) == S
+
+
+def test_conditions_in_yaml(tmp_path):
+    trace = run_tree("""
+root:
+  sequence:
+    - script: {code: "tries := 0"}
+    - conditions:
+        skip_if: "tries > 0"
+        child: {scripted: {statuses: [success]}}
+    - retry:
+        times: 3
+        child:
+          conditions:
+            on_failure: "tries += 1"
+            child: {scripted: {statuses: [failure, failure, success]}}
+""", 5)
+    assert trace.history("sequence/conditions") == [S, S, S]
+    assert trace.history("sequence") == [R, R, S] and trace.blackboard("/tries", 3) == 2
+
+
+def test_scripts_with_mistakes_are_refused_where_they_are_written(tmp_path):
+    from app.trees.loader import load_tree_text
+    from world.diagnostics import LoadError
+
+    with pytest.raises(LoadError) as err:
+        load_tree_text("root:\n  conditions:\n    skip_if: 'a &&'\n    child: {succeed: }\n", "c.yaml")
+    (problem,) = [str(d) for d in err.value.diagnostics]
+    assert problem == "c.yaml:3:14: 'skip_if' of 'conditions' is not a script: expected an operand at the end " \
+                      "(column 5) in 'a &&'"
