@@ -13,8 +13,9 @@ number), equality of reals within float epsilon, a string compared with a number
 (true / false / an enum name / digits), mixing other types is an error, reading an entry that does
 not exist is an error. Differences, for our blackboard: comparisons, `!`, `&&` and `||` give Python
 bools and `true` / `false` are bools (BT.CPP stores 1.0 / 0.0; both compare equal to 1 and 0 here);
-enum names are those given to `evaluate` (BT.CPP's registered scripting enums); the grammar's rule
-that sums, bit operations and concatenation do not mix without parentheses is not enforced.
+enum names are those given to `evaluate` (BT.CPP's registered scripting enums). As in BT.CPP's grammar,
+the operators of one comparison's sides are all arithmetic (`+ - * /`, unary `-`), all bit operations
+(`& | ^ ~ !`) or all concatenations (`..`): mixing them needs parentheses.
 Names are turned into blackboard keys by the caller (`Script.names()` lists them), so a subtree's
 parameter can stand for its caller's key.
 """
@@ -146,10 +147,11 @@ def _as_number(v: Any, enums: Mapping[str, int]) -> float:
 
 
 def _text(v: Any) -> str:
+    """A number as BT.CPP turns it into text: an integer as it is, a real with std::to_string's six decimals."""
     if isinstance(v, bool):
         return "1" if v else "0"
-    if isinstance(v, float) and v.is_integer() and abs(v) < 1e15:
-        return str(int(v))
+    if isinstance(v, float):
+        return f"{v:.6f}"
     return str(v)
 
 
@@ -274,10 +276,13 @@ class _Parser:
         return left
 
     def comparison(self) -> Expr:
-        operands, ops = [self.bit_or()], []
+        first, group = self.operand()
+        operands, ops = [first], []
         while op := self.take(*COMPARE):
             ops.append(op.text)
-            operands.append(self.bit_or())
+            operand, kind = self.operand()
+            group = self.same(group, kind, op)
+            operands.append(operand)
         if not ops:
             return operands[0]
 
@@ -291,46 +296,66 @@ class _Parser:
             return True
         return chain
 
-    def bit_or(self) -> Expr:
-        left = self.bit_and()
+    def same(self, group: str, kind: str, op: Token) -> str:
+        """BT.CPP's grammar keeps sums, bit operations and concatenations apart (one group per comparison)."""
+        if group and kind and group != kind:
+            raise ScriptSyntaxError(f"operator {op.text} cannot be mixed with previous operators: "
+                                    "use parentheses", op.column)
+        return group or kind
+
+    def operand(self) -> tuple[Expr, str]:
+        """One side of a comparison: a sum, bit operations or a concatenation ('' for a lone atom)."""
+        left, group = self.bit_or()
+        while op := self.take(".."):
+            right, kind = self.bit_or()
+            group = self.same(self.same(group, "concat", op), kind, op)
+            left = _binary("..", left, right)
+        return left, group
+
+    def bit_or(self) -> tuple[Expr, str]:
+        left, group = self.bit_and()
         while op := self.take("|", "^"):
-            left = _binary(op.text, left, self.bit_and())
-        return left
+            right, kind = self.bit_and()
+            group = self.same(self.same(group, "bit", op), kind, op)
+            left = _binary(op.text, left, right)
+        return left, group
 
-    def bit_and(self) -> Expr:
-        left = self.concat()
-        while self.take("&"):
-            left = _binary("&", left, self.concat())
-        return left
+    def bit_and(self) -> tuple[Expr, str]:
+        left, group = self.sum()
+        while op := self.take("&"):
+            right, kind = self.sum()
+            group = self.same(self.same(group, "bit", op), kind, op)
+            left = _binary("&", left, right)
+        return left, group
 
-    def concat(self) -> Expr:
-        left = self.sum()
-        while self.take(".."):
-            left = _binary("..", left, self.sum())
-        return left
-
-    def sum(self) -> Expr:
-        left = self.product()
+    def sum(self) -> tuple[Expr, str]:
+        left, group = self.product()
         while op := self.take("+", "-"):
-            left = _binary(op.text, left, self.product())
-        return left
+            right, kind = self.product()
+            group = self.same(self.same(group, "math", op), kind, op)
+            left = _binary(op.text, left, right)
+        return left, group
 
-    def product(self) -> Expr:
-        left = self.prefix()
+    def product(self) -> tuple[Expr, str]:
+        left, group = self.prefix()
         while op := self.take("*", "/"):
-            left = _binary(op.text, left, self.prefix())
-        return left
+            right, kind = self.prefix()
+            group = self.same(self.same(group, "math", op), kind, op)
+            left = _binary(op.text, left, right)
+        return left, group
 
-    def prefix(self) -> Expr:
+    def prefix(self) -> tuple[Expr, str]:
         op = self.take("-", "!", "~")
         if op is None:
-            return self.atom()
+            return self.atom(), ""
+        group = "math" if op.text == "-" else "bit"
         if op.text == "-" and self.tok.kind == "number":  # a signed literal, as BT.CPP reads `-1`: an integer
             value = _number(self.tok.text)
             self.i += 1
-            return lambda env: -value
-        inner = self.prefix()
-        return _unary(op.text, inner)
+            return (lambda env: -value), group
+        inner, kind = self.prefix()
+        self.same(group, kind, op)
+        return _unary(op.text, inner), group
 
     def atom(self) -> Expr:
         t = self.tok
