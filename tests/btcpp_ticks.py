@@ -58,10 +58,11 @@ def theirs(binary: Path, path: Path, ticks: int) -> Ticks:
     return out
 
 
-def both(tmp_path: Path, body: str, ticks: int) -> Ticks:
-    """Our ticks of the tree; checked equal to BT.CPP's when the harness is there."""
+def both(tmp_path: Path, body: str, ticks: int, more: str = "") -> Ticks:
+    """Our ticks of the tree (`more`: other trees and models of the file); checked equal to BT.CPP's when the
+    harness is there."""
     path = tmp_path / "t.xml"
-    path.write_text(document(body))
+    path.write_text(document(body).replace("</root>", more + "</root>"))
     mine = ours(path, ticks)
     binary = harness()
     if binary is not None:

@@ -135,6 +135,17 @@ def test_a_subtree_port_in_a_script_is_the_callers_key(tmp_path):
     assert trace.blackboard("/visits", 1) == 2 and trace.status("count", 1) == S
 
 
+@pytest.mark.parametrize("autoremap", [False, True])
+def test_a_subtree_model_default_written_as_a_key_remaps_to_the_callers_key(tmp_path, autoremap):
+    call = f'<SubTree ID="count" _autoremap="{str(autoremap).lower()}"/>'
+    body = (f'<Sequence><Script code="visits := 1; hits := 10"/>{call}'
+            '<ScriptCondition code="visits == 2 &amp;&amp; hits == 10"/></Sequence>')
+    more = ('<BehaviorTree ID="count"><Script code="hits += 1"/></BehaviorTree><TreeNodesModel><SubTree ID="count">'
+            '<inout_port name="hits" type="int" default="{visits}"/></SubTree></TreeNodesModel>')
+    # the model's default applies to a call without _autoremap; with it, hits is the caller's own hits
+    assert both(tmp_path, body, 1, more) == [(F if autoremap else S, [])]
+
+
 def test_conditions_in_yaml(tmp_path):
     trace = run_tree("""
 root:

@@ -167,13 +167,15 @@ def declare_params(raw: Any, file: str, diagnostics: Diagnostics) -> dict[str, P
                             f"{nearest(str(type_word), [*PARAM_TYPES, *KINDS])}")
             continue
         kind = type_word if type_word in KINDS else ""
-        if default is not REQUIRED and default is not None:
+        own_key = isinstance(default, str) and KEY_REF.fullmatch(default) is not None  # '{seen}': a key, any type
+        if default is not REQUIRED and default is not None and not own_key:
             ok, default = coerce_literal(default, data_type)
             if not ok:
                 diagnostics.add(file, *spec.where("default"),
                                 f"default of parameter '{name}' is not a {type_name(data_type)}")
                 continue
-        if kind and default is not REQUIRED and default is not None and (why := name_problem(default, kind)):
+        named = kind and default is not REQUIRED and default is not None and not own_key
+        if named and (why := name_problem(default, kind)):
             diagnostics.add(file, *spec.where("default"), f"default of parameter '{name}': {why}")
             continue
         doc = spec.get("doc", "")

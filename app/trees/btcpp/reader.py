@@ -155,8 +155,11 @@ class XmlTrees:
             type_word = written if written in (*PARAM_TYPES, *KINDS) else catalog.FROM_CPP.get(written, "any")
             doc = model.text.strip() or model.attrs.get("description", "")
             spec = [("type", type_word, where), ("doc", doc, where)]
-            if "default" in model.attrs:
-                spec.append(("default", TextLiteral(model.attrs["default"]), model.where("default")))
+            default = model.attrs.get("default")
+            if default is not None and WHOLE_KEY.fullmatch(default.strip()):  # a caller's key (reader_nodes)
+                spec.append(("default", "{" + name + "}", model.where("default")))  # called from no SubTree: its own
+            elif default is not None:
+                spec.append(("default", TextLiteral(default), model.where("default")))
             entries.append((name, ymap(where, spec), where))
         return ymap(pos, entries)
 

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import re
 from typing import TYPE_CHECKING, Any
 
 from app.trees.btcpp import catalog
@@ -15,6 +16,7 @@ from world.yaml_source import YMap
 if TYPE_CHECKING:
     from app.trees.btcpp.reader import XmlTrees
 
+WHOLE_KEY_TEXT = re.compile(r"\{@?[^{}\s]+\}")  # a blackboard key, as BT.CPP's isBlackboardPointer
 EXPLICIT = ("Action", "Condition", "Control", "Decorator", "SubTree")  # <Action ID="Say"/>, the v3 spelling
 
 
@@ -235,6 +237,19 @@ def _loop(doc: "XmlTrees", el: Element, node_id: str, attrs: dict[str, str], fil
     return body
 
 
+def _model_defaults(doc: "XmlTrees", el: Element, inner: dict[str, Any], named: set[str],
+                    params: dict[str, Any]) -> list:
+    """What BT.CPP takes from the SubTree's model for a port the call leaves out: a default `{key}` remaps it
+    to the caller's key (typed or not); a literal default is the parameter's default, and a port without
+    one is a parameter the loader asks for."""
+    out = []
+    for port, model in inner.items():
+        default = model.attrs.get("default", "") if model is not None else ""
+        if port not in named and WHOLE_KEY_TEXT.fullmatch(default.strip()):
+            out.append((port, doc.value(default.strip(), params), el.pos))
+    return out
+
+
 def _subtree(doc: "XmlTrees", el: Element, attrs: dict[str, str], head: list, file: str,
              params: dict[str, Any]) -> YMap | None:
     called = attrs.pop("ID", "") or el.attrs.get("ID", "")
@@ -249,8 +264,10 @@ def _subtree(doc: "XmlTrees", el: Element, attrs: dict[str, str], head: list, fi
     given = []
     for port, text in attrs.items():
         given.append((port, doc.value("{" + port + "}" if text.strip() == "{=}" else text, params), el.where(port)))
-    if ok and autoremap_on:
-        named = {port for port, _, _ in given}
+    named = {port for port, _, _ in given}
+    if ok and autoremap_on:  # BT.CPP: every entry the caller has; the model's defaults do not apply
         given += [(port, doc.value("{" + port + "}", params), el.pos) for port in inner if port not in named]
+    else:
+        given += _model_defaults(doc, el, inner, named, params)
     body = head + [("file", f"{doc.path}#{called}", el.where("ID")), ("params", ymap(el.pos, given), el.pos)]
     return ymap(el.pos, [("subtree", ymap(el.pos, body), el.pos)])
