@@ -29,17 +29,20 @@ def document(body: str) -> str:
     return f"{head}{body}\n</BehaviorTree>\n</root>\n"
 
 
-Ticks = list[tuple[str, list[str]]]  # per tick: the root's status, the leaves ticked (sorted names)
+Ticks = list[tuple[str, list[str]]]  # per tick: the root's status, the leaves ticked (sorted names, once a tick)
 
 
 def ours(path: Path, ticks: int, blackboard: dict | None = None) -> Ticks:
     trace = run_tree(path, ticks, blackboard=blackboard, robot=False)
     root = trace.paths[0]
-    out = []
+    out, seen = [], {}
     for tick in range(1, trace.last_tick + 1):
-        record = trace.records[tick]
-        leaves = sorted({key.split("/")[-2] for key in record.get("blackboard", {}) if key.endswith("/ticks")})
-        out.append((trace.status(root, tick), leaves))
+        leaves = []
+        for key, count in trace.records[tick].get("blackboard", {}).items():
+            if key.endswith("/ticks"):
+                leaves += [key.split("/")[-2]] * (count - seen.get(key, 0))
+                seen[key] = count
+        out.append((trace.status(root, tick), sorted(leaves)))
     return out
 
 
@@ -53,8 +56,7 @@ def theirs(binary: Path, path: Path, ticks: int) -> Ticks:
         if event["event"] == "refused" or event["event"] == "error":
             raise AssertionError(f"BT.CPP: {event['message']}")
         if event["event"] == "tick":
-            leaves = sorted({r["node"].split("/")[-1] for r in event["reads"] if r.get("port") == "statuses"})
-            out.append((event["status"], leaves))
+            out.append((event["status"], sorted(node.split("/")[-1] for node, _ in event["ticked"])))
     return out
 
 

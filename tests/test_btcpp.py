@@ -181,12 +181,10 @@ def test_sequence_with_memory_resumes_at_the_child_that_failed(tmp_path):
     body = ('<KeepRunningUntilFailure><ForceSuccess><SequenceWithMemory>'
             '<Scripted name="a" statuses="success"/><Scripted name="b" statuses="failure;success"/>'
             '</SequenceWithMemory></ForceSuccess></KeepRunningUntilFailure>')
-    trace = _ticks(body, tmp_path, 4)
+    trace = _ticks(body, tmp_path, 3)
     seq = "t/force_success/sequence"
-    # BT.CPP's SequenceWithMemory returns RUNNING after a child that started and succeeded (its wake-up):
-    # a at tick 1, b fails at 2 and succeeds at 3 without a again, a starts the next round at 4
-    assert [trace.blackboard("/_nodes/t/force_success/sequence/a/ticks", t) for t in (1, 3, 4)] == [1, 1, 2]
-    assert [trace.status(f"{seq}/b", t) for t in (2, 3)] == ["FAILURE", "SUCCESS"]
+    assert trace.blackboard("/_nodes/t/force_success/sequence/a/ticks", 3) == 2  # not again after b failed
+    assert [trace.status(f"{seq}/b", t) for t in (1, 2)] == ["FAILURE", "SUCCESS"]
     plain = _ticks(body.replace("SequenceWithMemory", "Sequence"), tmp_path, 3)
     assert plain.blackboard("/_nodes/t/force_success/sequence/a/ticks", 3) == 3  # a plain Sequence starts over
 

@@ -1,7 +1,8 @@
 """BT.CPP 4.8's node set and semantics, tick by tick: SKIPPED and the pre/post conditions, the script nodes,
 the control nodes and decorators. Each tree is written as BT.CPP XML; per tick we check the root's status
-and which scripted leaves were ticked, and (when the real BT.CPP harness is built, see tests/btcpp_ticks.py)
-that BT.CPP ticks the same tree the same way."""
+and which scripted leaves were ticked (as many times as they were), and (when the real BT.CPP harness is
+built, see tests/btcpp_ticks.py) that BT.CPP ticks the same tree the same way. One tick of ours is BT.CPP's
+tickOnce: the root again at once while a node asked to be woken (app/trees/wake_up.py)."""
 
 from __future__ import annotations
 
@@ -57,12 +58,12 @@ CASES = {
     "ParallelAll runs every child to its end, then counts the failures":
         (f'<ParallelAll max_failures="1">{leaf("a", "running;failure")}{leaf("b", "success")}'
          f'{leaf("c", "running;running;success")}</ParallelAll>', [(R, ["a", "b", "c"]), (R, ["a", "c"]), (F, ["c"])]),
-    "AsyncSequence returns RUNNING after each child that started and succeeded":
+    "AsyncSequence yields after each child that started and succeeded, and tickOnce ticks again at once":
         (f"<AsyncSequence>{leaf('a', 'success')}{leaf('b', 'success')}{leaf('c', 'running;success')}</AsyncSequence>",
-         [(R, ["a"]), (R, ["b"]), (R, ["c"]), (S, ["c"])]),
-    "AsyncFallback returns RUNNING after each child that started and failed":
+         [(R, ["a", "b", "c"]), (S, ["c"])]),
+    "AsyncFallback yields after each child that started and failed, and tickOnce ticks again at once":
         (f"<AsyncFallback>{leaf('a', 'failure')}{leaf('b', 'failure')}{leaf('c', 'success')}</AsyncFallback>",
-         [(R, ["a"]), (R, ["b"]), (S, ["c"])]),
+         [(S, ["a", "b", "c"])]),
     "IfThenElse decides once, then runs the branch to its end":
         (f"<IfThenElse>{leaf('c', 'running;failure')}{leaf('a', 'success')}{leaf('b', 'running;success')}"
          "</IfThenElse>", [(R, ["c"]), (R, ["b", "c"]), (S, ["b"])]),
@@ -76,9 +77,9 @@ CASES = {
     "LoopInt runs its child once per item, RUNNING in between":
         (f'<Sequence><LoopInt queue="1;2;3" value="{{n}}">{leaf("a", "running;success")}</LoopInt>'
          f'{leaf("b", "success")}</Sequence>', [(R, ["a"])] * 4 + [(S, ["b"])]),
-    "RunOnce is SKIPPED once its child has finished":
+    "RunOnce is SKIPPED once its child has finished (the Repeat goes round in the same tick)":
         (f'<Repeat num_cycles="3"><Sequence><RunOnce>{leaf("a", "running;success")}</RunOnce>'
-         f'{leaf("b", "success")}</Sequence></Repeat>', [(R, ["a"]), (R, ["a", "b"]), (S, ["b"])]),
+         f'{leaf("b", "success")}</Sequence></Repeat>', [(R, ["a"]), (S, ["a", "b", "b", "b"])]),
     "Precondition returns its else while the script does not hold":
         ('<Sequence><Script code="ok := false"/><Precondition if="ok" else="SUCCESS">'
          f'{leaf("a", "success")}</Precondition><Script code="ok := true"/><Precondition if="ok" else="FAILURE">'
@@ -89,11 +90,11 @@ CASES = {
     "SequenceWithMemory resumes at the child that failed":
         (f'<KeepRunningUntilFailure><ForceSuccess><SequenceWithMemory>{leaf("a", "success")}'
          f'{leaf("b", "failure;success")}</SequenceWithMemory></ForceSuccess></KeepRunningUntilFailure>',
-         [(R, ["a"]), (R, ["b"]), (R, ["b"]), (R, ["a"])]),
-    "RetryUntilSuccessful tries again at once after a child that was running fails":
+         [(R, ["a", "b"]), (R, ["b"]), (R, ["a", "b"]), (R, ["a", "b"])]),
+    "RetryUntilSuccessful tries again in the same tick after a child fails":
         (f'<RetryUntilSuccessful num_attempts="3">{leaf("a", "running;failure;failure;success", NEVER)}'
          '</RetryUntilSuccessful>',
-         [(R, ["a"]), (R, ["a"]), (S, ["a"])]),
+         [(R, ["a"]), (S, ["a", "a", "a"])]),
     "an Inverter passes SKIPPED on":
         (f"<Fallback><Inverter>{leaf('a', 'success', SKIP)}</Inverter>{leaf('b', 'success')}</Fallback>",
          [(S, ["b"])]),

@@ -19,6 +19,7 @@ import py_trees
 from py_trees.common import Status
 
 from app.trees.skipped import SKIPPED, completed, idle, reset, settle
+from app.trees.wake_up import WakeUp
 
 Behaviour = py_trees.behaviour.Behaviour
 
@@ -26,9 +27,17 @@ Behaviour = py_trees.behaviour.Behaviour
 class BtControl(py_trees.composites.Composite):
     """A BT.CPP control node: `run` is its tick (a generator that returns the status), halting resets it."""
 
+    wake_up: WakeUp | None = None  # set by the builder: the tree's wake-up signal
+
     def __init__(self, name: str, children: list[Behaviour]):
         super().__init__(name, children=children)
         self.restart()
+
+    def woken(self) -> Status:
+        """RUNNING, asking the tree to tick again at once (BT.CPP's emitWakeUpSignal)."""
+        if self.wake_up is not None:
+            self.wake_up.requested = True
+        return Status.RUNNING
 
     def restart(self) -> None:
         """BT.CPP's halt() of this node: back to its first state."""
@@ -102,7 +111,7 @@ class Sequence(BtControl):
             if status is SKIPPED:
                 self.skipped += 1
             elif self.asynchronous and idle(before) and self.index < n:
-                return Status.RUNNING
+                return self.woken()
         all_skipped = self.skipped == n
         self.reset_children()
         self.index, self.skipped = 0, 0

@@ -21,6 +21,7 @@ from py_trees.common import Status
 from app.trees.btcpp_controls import tick_child
 from app.trees.scripts import BoundScript
 from app.trees.skipped import SKIPPED, completed, idle, reset, settle
+from app.trees.wake_up import WakeUp
 from hal.clock import Clock
 
 Behaviour = py_trees.behaviour.Behaviour
@@ -29,9 +30,17 @@ Behaviour = py_trees.behaviour.Behaviour
 class BtDecorator(py_trees.decorators.Decorator):
     """A BT.CPP decorator: `run` is its tick (a generator returning the status); halting calls `restart`."""
 
+    wake_up: WakeUp | None = None  # set by the builder: the tree's wake-up signal
+
     def __init__(self, name: str, child: Behaviour):
         super().__init__(name=name, child=child)
         self.restart()
+
+    def woken(self) -> Status:
+        """RUNNING, asking the tree to tick again at once (BT.CPP's emitWakeUpSignal)."""
+        if self.wake_up is not None:
+            self.wake_up.requested = True
+        return Status.RUNNING
 
     def restart(self) -> None:
         """BT.CPP's halt() of this node."""
@@ -111,7 +120,7 @@ class Loop(BtDecorator):
                 looping = self.count < self.times or self.times == -1
                 reset(self.decorated)
                 if idle(before) and looping:
-                    return Status.RUNNING
+                    return self.woken()
             elif status is final:
                 self.count = 0
                 reset(self.decorated)

@@ -15,10 +15,13 @@ import py_trees
 from py_trees.common import ParallelPolicy
 from py_trees.ports_utils import sanitize_name_for_blackboard_use
 
+from app.trees.btcpp_controls import BtControl
+from app.trees.btcpp_decorators import BtDecorator
 from app.trees.build_btcpp import make_btcpp, wants_btcpp
 from app.trees.decorators import CountingParallel, Delay, SequenceKeepingPlace, Timeout
 from app.trees.nodes import SUBTREE_TAG
 from app.trees.spec import KeyRef, NodeSpec
+from app.trees.wake_up import WakeUp, tick_while_woken
 from skills.base import skill_types
 from skills.basic import COMPARISONS
 from skills.context import Context
@@ -112,7 +115,14 @@ def build(spec: NodeSpec, context: Context, btcpp: bool = False) -> Built:
         return node
 
     made: dict[str, Behaviour] = {}
+    wake = WakeUp()
     root = make(spec)
+    for behaviour in made.values():
+        if isinstance(behaviour, (BtControl, BtDecorator)):
+            behaviour.wake_up = wake
+            wake.used = True
+    if wake.used:
+        tick_while_woken(root, wake)
     for s_node in spec.walk():
         nodes.append((s_node.path, made[s_node.path]))
         specs[s_node.path] = s_node
