@@ -31,6 +31,7 @@ from app.run.mission import Mission, building_of
 from app.run.summary import Summary
 from app.run.trace import Trace, TraceRecorder
 from app.trees.builder import Built, build
+from app.trees.skipped import SKIPPED
 from hal.backends import BACKENDS
 from hal.clock import Clock, SimClock
 from hal.interfaces import Backend, Navigator, Pose2D, Robot
@@ -311,6 +312,9 @@ class Runner:
         elif status == Status.FAILURE:
             self.stop_robots()
             self.lifecycle.fail(reason=self._why_failed())
+        elif status is SKIPPED:  # BT.CPP's tick ends too: the root's pre-conditions said not to run it
+            self.stop_robots()
+            self.lifecycle.fail(reason="the tree's root was SKIPPED: nothing was done")
         elif self.ticks >= limits.ticks or self.clock.now() >= limits.seconds - 1e-9:
             self._halt()
             which = "ticks" if self.ticks >= limits.ticks else "seconds"
