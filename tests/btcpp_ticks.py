@@ -32,8 +32,8 @@ def document(body: str) -> str:
 Ticks = list[tuple[str, list[str]]]  # per tick: the root's status, the leaves ticked (sorted names, once a tick)
 
 
-def ours(path: Path, ticks: int, blackboard: dict | None = None) -> Ticks:
-    trace = run_tree(path, ticks, blackboard=blackboard, robot=False)
+def ours(path: Path, ticks: int, blackboard: dict | None = None, btcpp: bool = False) -> Ticks:
+    trace = run_tree(path, ticks, blackboard=blackboard, robot=False, btcpp=btcpp)
     root = trace.paths[0]
     out, seen = [], {}
     for tick in range(1, trace.last_tick + 1):
