@@ -19,14 +19,9 @@ from collections.abc import Iterator
 import py_trees
 from py_trees.common import Status
 
+from app.trees.nodes import PRE
 from app.trees.scripts import BoundScript
 from app.trees.skipped import SKIPPED, completed, idle, reset
-
-PRE = ("failure_if", "success_if", "skip_if", "while")
-POST = ("on_success", "on_failure", "post", "on_halted")
-BTCPP_NAMES = {"failure_if": "_failureIf", "success_if": "_successIf", "skip_if": "_skipIf", "while": "_while",
-               "on_success": "_onSuccess", "on_failure": "_onFailure", "post": "_post", "on_halted": "_onHalted"}
-"""Our argument -> BT.CPP's attribute, for the reader and the writer."""
 
 
 class Conditions(py_trees.decorators.Decorator):
