@@ -8,6 +8,8 @@ the first tick. Every later record:
      "poses": {"bwibot": [0.31, 0.0, 0.0, "1"]}, "paths": {"bwibot": [[0.31, 0.0], [0.81, 0.0]]},
      "doors": {"d1": "open"}, "people": {"alice": [3.5, 2.0, "1"]}}
 
+A status is SUCCESS, FAILURE, RUNNING, INVALID (not started, or reset) or SKIPPED (BT.CPP's: its
+pre-conditions said not to run it this tick; see app/trees/skipped.py).
 `status`, `blackboard`, `blackboard_deleted`, `events`, `poses` (where each robot believes it
 is: x, y, theta to the millimetre and milliradian, and its floor), `paths` (the way each robot
 means to go, a point every half metre), `doors` (open or closed as the robot believes) and

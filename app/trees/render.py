@@ -12,8 +12,9 @@ from html import escape
 from app.trees.nodes import CONTROL_NODES, SUBTREE_TAG
 from app.trees.spec import NodeSpec
 
-STATUS_MARK = {"SUCCESS": "✓", "FAILURE": "✕", "RUNNING": "*", "INVALID": "-"}
-STATUS_COLOUR = {"SUCCESS": "#7fc97f", "FAILURE": "#f0027f", "RUNNING": "#fdc086", "INVALID": "#dddddd"}
+STATUS_MARK = {"SUCCESS": "✓", "FAILURE": "✕", "RUNNING": "*", "INVALID": "-", "SKIPPED": "↷"}
+STATUS_COLOUR = {"SUCCESS": "#7fc97f", "FAILURE": "#f0027f", "RUNNING": "#fdc086", "INVALID": "#dddddd",
+                 "SKIPPED": "#beaed4"}
 KIND_MARK = {"sequence": "[-]", "selector": "[o]", "parallel": "[=]", SUBTREE_TAG: "[+]"}
 
 
