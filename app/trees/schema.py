@@ -33,13 +33,13 @@ def _control_schema(tag: str) -> dict[str, Any]:
     props: dict[str, Any] = {"name": NAME}
     required = []
     for arg in ctrl.args:
-        prop = _value(arg.type, arg.doc, keys=False)
+        prop = _value(arg.type, arg.doc, keys=arg.wired or arg.output)
         if arg.choices:
             prop["anyOf"][0] = {"enum": list(arg.choices)}
-        if arg.default is not REQUIRED:
-            prop["default"] = arg.default
-        else:
+        if arg.default is REQUIRED:
             required.append(arg.name)
+        elif arg.default is not None:  # None: an optional argument with no default (a condition left out)
+            prop["default"] = arg.default
         props[arg.name] = prop
     if ctrl.category == "composite":
         props["children"] = {"type": "array", "items": NODE, "minItems": 1}
@@ -49,8 +49,9 @@ def _control_schema(tag: str) -> dict[str, Any]:
             {"type": "array", "items": NODE, "minItems": 1},
         ]}
     else:
-        props["child"] = NODE
-        required.append("child")
+        if ctrl.category == "decorator":
+            props["child"] = NODE
+            required.append("child")
         body = {"type": "object", "properties": props, "required": required, "additionalProperties": False}
     body["description"] = ctrl.doc
     return body
