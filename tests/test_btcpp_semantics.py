@@ -175,3 +175,61 @@ def test_scripts_with_mistakes_are_refused_where_they_are_written(tmp_path):
     (problem,) = [str(d) for d in err.value.diagnostics]
     assert problem == "c.yaml:3:14: 'skip_if' of 'conditions' is not a script: expected an operand at the end " \
                       "(column 5) in 'a &&'"
+
+
+MORE = {
+    "LoopString takes its queue from the blackboard and uses it up there":
+        ('<Sequence><Script code="done := 0"/><LoopString queue="{rooms}" value="{room}" if_empty="FAILURE">'
+         f'{leaf("a", "success")}</LoopString></Sequence>', [(R, ["a"]), (R, ["a"]), (F, [])]),
+    "a Precondition whose else is SKIPPED lets its Sequence go on":
+        (f'<Sequence><Precondition if="false" else="SKIPPED">{leaf("a", "success")}</Precondition>'
+         f'{leaf("b", "success")}</Sequence>', [(S, ["b"])]),
+    "a WhileDoElse without a third child fails when its condition does":
+        (f"<WhileDoElse>{leaf('c', 'success;failure')}{leaf('a', 'running')}</WhileDoElse>",
+         [(R, ["a", "c"]), (F, ["c"])]),
+    "a Switch2 takes its default child when no case matches":
+        (f'<Switch2 variable="{{nothing}}" case_1="a" case_2="b">{leaf("x", "success")}{leaf("y", "success")}'
+         f'{leaf("d", "running;failure")}</Switch2>', [(R, ["d"]), (F, ["d"])]),
+}
+
+
+@pytest.mark.parametrize("case", list(MORE))
+def test_more_nodes_tick_as_bt_cpp_does(case, tmp_path):
+    body, expected = MORE[case]
+    (tmp_path / "t.xml").write_text(document(body))
+    trace = run_tree(tmp_path / "t.xml", len(expected), blackboard={"/rooms": ["kitchen", "lab"]}, robot=False)
+    got = []
+    seen: dict = {}
+    for tick in range(1, trace.last_tick + 1):
+        leaves = []
+        for key, count in trace.records[tick].get("blackboard", {}).items():
+            if key.endswith("/ticks"):
+                leaves += [key.split("/")[-2]] * (count - seen.get(key, 0))
+                seen[key] = count
+        got.append((trace.status(trace.paths[0], tick), sorted(leaves)))
+    assert got == expected  # the queue is a list on our blackboard: BT.CPP's would need a typed port
+    if "LoopString" in body:
+        assert trace.blackboard("/rooms", 2) == [] and trace.blackboard("/room", 2) == "lab"
+
+
+def test_switch_cases_may_name_enums(tmp_path):
+    from app.trees.scripts import ENUMS, register_enums
+
+    register_enums(PATROL=1, DELIVER=2)
+    try:
+        trace = _trace(tmp_path, '<Sequence><Script code="mode := DELIVER"/><Switch2 variable="{mode}" case_1="PATROL"'
+                       f' case_2="DELIVER">{leaf("p", "success")}{leaf("d", "success")}{leaf("x", "success")}'
+                       '</Switch2></Sequence>', 1)
+    finally:
+        ENUMS.pop("PATROL"), ENUMS.pop("DELIVER")
+    assert trace.blackboard("/mode", 1) == 2 and trace.status("t/switch/d", 1) == S
+    assert trace.status("t/switch/p", 1) == "INVALID"
+
+
+def test_delay_and_timeout_count_the_mission_clock_between_ticks(tmp_path):
+    # 0.1 s a tick; as BT.CPP's timers, a delay is not over on its first tick and a timeout acts before a tick
+    trace = _trace(tmp_path, f'<Sequence><Delay delay_msec="250">{leaf("a", "success", NEVER)}</Delay>'
+                   f'<Timeout msec="200">{leaf("b", "running", NEVER)}</Timeout></Sequence>', 8)
+    assert trace.history("t/delay") == [R, R, R, S, S, S]
+    assert trace.history("t/timeout") == ["INVALID"] * 3 + [R, R, F]
+    assert trace.blackboard("/_nodes/t/timeout/conditions/b/ticks", 6) == 2  # not ticked once timed out

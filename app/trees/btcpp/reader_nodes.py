@@ -220,7 +220,7 @@ def _loop(doc: "XmlTrees", el: Element, node_id: str, attrs: dict[str, str], fil
     item_type = catalog.LOOPS[node_id]
     text = attrs["queue"]
     queue: Any = doc.value(text, params)
-    if isinstance(queue, TextLiteral) or not isinstance(queue, str):
+    if not WHOLE_KEY_TEXT.fullmatch(text.strip()):  # a literal queue: its items
         items = []
         for part in [p for p in text.split(";") if p.strip() or item_type is str]:
             ok, item = _literal(part.strip() if item_type is not str else part, item_type)
