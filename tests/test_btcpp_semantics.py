@@ -233,3 +233,18 @@ def test_delay_and_timeout_count_the_mission_clock_between_ticks(tmp_path):
     assert trace.history("t/delay") == [R, R, R, S, S, S]
     assert trace.history("t/timeout") == ["INVALID"] * 3 + [R, R, F]
     assert trace.blackboard("/_nodes/t/timeout/conditions/b/ticks", 6) == 2  # not ticked once timed out
+
+
+def test_a_guard_passes_a_skipped_child_on(tmp_path):
+    tree = """
+root:
+  sequence:
+    - guard:
+        condition: {input: "{x}", op: "==", value: 1}
+        child: {conditions: {skip_if: "y", child: {succeed: }}}
+    - succeed:
+"""
+    skipped = run_tree(tree, 1, blackboard={"/x": 1, "/y": True}, robot=False)
+    assert skipped.status("sequence/guard", 1) == K and skipped.status("sequence", 1) == S
+    refused = run_tree(tree, 1, blackboard={"/x": 2, "/y": True}, robot=False)
+    assert refused.status("sequence/guard", 1) == F and refused.status("sequence/succeed", 1) == "INVALID"

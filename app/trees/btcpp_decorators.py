@@ -70,6 +70,23 @@ class PassThrough(BtDecorator):
         return (yield from tick_child(self.decorated))
 
 
+class Guard(BtDecorator):
+    """Our guard where its child may be SKIPPED: the condition every tick; false halts the child and FAILs."""
+
+    def __init__(self, name: str, child: Behaviour, holds: Callable[[], bool]):
+        self.holds = holds
+        super().__init__(name, child)
+
+    def run(self) -> Iterator[Behaviour]:
+        if not self.holds():
+            reset(self.decorated)
+            return Status.FAILURE
+        status = yield from tick_child(self.decorated)
+        if completed(status):
+            reset(self.decorated)
+        return status
+
+
 class Inverter(BtDecorator):
     def run(self) -> Iterator[Behaviour]:
         self.status = Status.RUNNING

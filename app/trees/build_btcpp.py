@@ -10,6 +10,7 @@ or selector that is asynchronous, or a sequence that keeps its place after a fai
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from typing import Any
 
 import py_trees
@@ -21,13 +22,14 @@ from app.trees.conditions import Conditions
 from app.trees.scripts import BoundScript
 from app.trees.skipped import STATUS_WORDS
 from app.trees.spec import KeyRef, NodeSpec
+from skills.basic import COMPARISONS
 from skills.context import Context
 
 Behaviour = py_trees.behaviour.Behaviour
 BTCPP_ONLY = ("conditions", "if_then_else", "while_do_else", "switch", "parallel_all", "run_once", "precondition",
               "keep_running_until_failure", "loop", "script", "script_condition")
 SHARED = ("sequence", "selector", "parallel", "retry", "repeat", "timeout", "delay", "inverter", "force_success",
-          "force_failure", "subtree")
+          "force_failure", "subtree", "guard")
 
 
 def may_skip(spec: NodeSpec) -> bool:
@@ -73,6 +75,24 @@ class Script(py_trees.behaviour.Behaviour):
         return Status.SUCCESS
 
 
+def guard_condition(condition: dict[str, Any]) -> Callable[[], bool]:
+    """Our guard's condition as a test of the blackboard now."""
+    key = condition["input"].key
+    compare = COMPARISONS[condition["op"]]
+    value = condition["value"]
+    storage = py_trees.blackboard.Blackboard.storage
+
+    def holds() -> bool:
+        if key not in storage:
+            return False
+        try:
+            return bool(compare(storage[key], value))
+        except TypeError:
+            return False
+
+    return holds
+
+
 def make_btcpp(s: NodeSpec, kids: list[Behaviour], context: Context) -> Behaviour:
     """The node `s` ticking as BT.CPP's, over its built children."""
     a, k, name = s.args, s.kind, s.name
@@ -103,6 +123,8 @@ def make_btcpp(s: NodeSpec, kids: list[Behaviour], context: Context) -> Behaviou
         return Conditions(name, child, {c: v for c, v in a.items() if isinstance(v, BoundScript)})
     if k == "subtree":
         return bd.PassThrough(name, child)
+    if k == "guard":
+        return bd.Guard(name, child, guard_condition(a["condition"]))
     if k == "inverter":
         return bd.Inverter(name, child)
     if k in ("force_success", "force_failure"):

@@ -17,13 +17,12 @@ from py_trees.ports_utils import sanitize_name_for_blackboard_use
 
 from app.trees.btcpp_controls import BtControl
 from app.trees.btcpp_decorators import BtDecorator
-from app.trees.build_btcpp import make_btcpp, wants_btcpp
+from app.trees.build_btcpp import guard_condition, make_btcpp, wants_btcpp
 from app.trees.decorators import CountingParallel, Delay, SequenceKeepingPlace, Timeout
 from app.trees.nodes import SUBTREE_TAG
 from app.trees.spec import KeyRef, NodeSpec
 from app.trees.wake_up import WakeUp, tick_while_woken
 from skills.base import skill_types
-from skills.basic import COMPARISONS
 from skills.context import Context
 
 Behaviour = py_trees.behaviour.Behaviour
@@ -42,23 +41,6 @@ def node_storage_key(spec: NodeSpec, port: str) -> str:
     """Where an unwired output port writes: a key under `/_nodes/` named by the node's path."""
     parts = [sanitize_name_for_blackboard_use(p) for p in spec.path.split("/")]
     return "/_nodes/" + "/".join(parts) + "/" + port
-
-
-def _guard_condition(condition: dict[str, Any]):
-    key = condition["input"].key
-    compare = COMPARISONS[condition["op"]]
-    value = condition["value"]
-    storage = py_trees.blackboard.Blackboard.storage
-
-    def holds() -> bool:
-        if key not in storage:
-            return False
-        try:
-            return bool(compare(storage[key], value))
-        except TypeError:
-            return False
-
-    return holds
 
 
 def build(spec: NodeSpec, context: Context, btcpp: bool = False) -> Built:
@@ -106,7 +88,7 @@ def build(spec: NodeSpec, context: Context, btcpp: bool = False) -> Built:
         elif s.kind == "force_failure":
             node = py_trees.decorators.SuccessIsFailure(s.name, kids[0])
         elif s.kind == "guard":
-            node = py_trees.decorators.EternalGuard(s.name, kids[0], condition=_guard_condition(a["condition"]))
+            node = py_trees.decorators.EternalGuard(s.name, kids[0], condition=guard_condition(a["condition"]))
         elif s.kind == SUBTREE_TAG:
             node = py_trees.decorators.PassThrough(s.name, kids[0])
         else:
