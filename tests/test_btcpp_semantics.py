@@ -248,3 +248,13 @@ root:
     assert skipped.status("sequence/guard", 1) == K and skipped.status("sequence", 1) == S
     refused = run_tree(tree, 1, blackboard={"/x": 2, "/y": True}, robot=False)
     assert refused.status("sequence/guard", 1) == F and refused.status("sequence/succeed", 1) == "INVALID"
+
+
+def test_unset_blackboard_removes_the_entry(tmp_path):
+    from skills.script_language import ScriptRuntimeError
+
+    trace = _trace(tmp_path, '<UnsetBlackboard key="seen"/>', 1, blackboard={"/seen": 1})
+    assert trace.records[1].get("blackboard_deleted") == ["/seen"] and trace.status("t", 1) == S
+    with pytest.raises(ScriptRuntimeError, match="variable not found: seen"):  # as BT.CPP's script fails too
+        _trace(tmp_path, '<Sequence><UnsetBlackboard key="{seen}"/><Script code="again := seen"/></Sequence>', 1,
+               blackboard={"/seen": 1})

@@ -27,7 +27,7 @@ from skills.context import Context
 
 Behaviour = py_trees.behaviour.Behaviour
 BTCPP_ONLY = ("conditions", "if_then_else", "while_do_else", "switch", "parallel_all", "run_once", "precondition",
-              "keep_running_until_failure", "loop", "script", "script_condition")
+              "keep_running_until_failure", "loop", "script", "script_condition", "unset")
 SHARED = ("sequence", "selector", "parallel", "retry", "repeat", "timeout", "delay", "inverter", "force_success",
           "force_failure", "subtree", "guard")
 
@@ -93,6 +93,18 @@ def guard_condition(condition: dict[str, Any]) -> Callable[[], bool]:
     return holds
 
 
+class Unset(py_trees.behaviour.Behaviour):
+    """UnsetBlackboard: the entry removed (if it is there), SUCCESS."""
+
+    def __init__(self, name: str, key: str):
+        super().__init__(name)
+        self.key = key
+
+    def update(self) -> Status:
+        py_trees.blackboard.Blackboard.storage.pop(self.key, None)
+        return Status.SUCCESS
+
+
 def make_btcpp(s: NodeSpec, kids: list[Behaviour], context: Context) -> Behaviour:
     """The node `s` ticking as BT.CPP's, over its built children."""
     a, k, name = s.args, s.kind, s.name
@@ -118,6 +130,8 @@ def make_btcpp(s: NodeSpec, kids: list[Behaviour], context: Context) -> Behaviou
         return bc.Switch(name, kids, a["variable"], list(a["cases"]), read=_read)
     if k in ("script", "script_condition"):
         return Script(name, a["code"], condition=k == "script_condition")
+    if k == "unset":
+        return Unset(name, a["key"].key)
     child = kids[0]
     if k == "conditions":
         return Conditions(name, child, {c: v for c, v in a.items() if isinstance(v, BoundScript)})

@@ -103,6 +103,8 @@ def _btcpp_nodes() -> tuple[ControlNode, ...]:
         ControlNode("script", "leaf", "Run a BT.CPP script on the blackboard, then SUCCESS (BT.CPP's Script).",
                     (Arg("code", str, REQUIRED, "the script: x := 1; count += 1; msg := 'at ' .. place",
                          script=True),)),
+        ControlNode("unset", "leaf", "Remove a blackboard entry, then SUCCESS (BT.CPP's UnsetBlackboard).",
+                    (Arg("key", object, REQUIRED, "the entry to remove", output=True),)),
         ControlNode("script_condition", "leaf",
                     "SUCCESS when the script's value is true, else FAILURE (BT.CPP's ScriptCondition).",
                     (Arg("code", str, REQUIRED, "the condition: battery > 20 && !lost", script=True),)),

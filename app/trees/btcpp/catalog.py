@@ -21,6 +21,7 @@ LoopInt/Double/String/Bool               loop (queue: a list "1;2;3" of that typ
 Timeout (msec), Delay (delay_msec)       timeout, delay (seconds = msec / 1000, on the mission clock)
 AlwaysSuccess, AlwaysFailure             succeed, fail
 Script, ScriptCondition (code)           script, script_condition (code)
+UnsetBlackboard (key)                    unset (key)
 Sleep (msec)                             wait (seconds)
 SetBlackboard (value, output_key)        set (value, output)
 SubTree (ports, _autoremap)              subtree (params)
@@ -54,7 +55,8 @@ COMPOSITES: dict[str, tuple[str, dict[str, object]]] = {
 }
 SWITCHES = {f"Switch{n}": n for n in range(2, 7)}  # (variable, case_1 .. case_n) -> switch (variable, cases)
 PARALLEL_ALL_ID = "ParallelAll"
-LEAVES = {"Script": "script", "ScriptCondition": "script_condition"}  # (code) -> (code)
+LEAVES = {"Script": ("script", "code"), "ScriptCondition": ("script_condition", "code"),
+          "UnsetBlackboard": ("unset", "key")}  # ID -> (our tag, its one port: a script / an entry's name)
 LOOPS = {"LoopInt": int, "LoopDouble": float, "LoopString": str, "LoopBool": bool}  # -> loop, items of that type
 
 
@@ -107,7 +109,7 @@ SUBTREE_ID = "SubTree"
 REFUSED: dict[str, str] = {
     "TryCatch": "it is a BT.CPP 4.10 node; bwibots reads BT.CPP 4.8's node set",
     **{name: "it has no counterpart among our control nodes" for name in (
-        "ManualSelector", "UnsetBlackboard", "WasEntryUpdated", "SkipUnlessUpdated", "WaitValueUpdate",
+        "ManualSelector", "WasEntryUpdated", "SkipUnlessUpdated", "WaitValueUpdate",
         "ConsumeQueue", "PopFromQueue", "EntryUpdated")},
 }
 CONDITIONS = {"_failureIf": "failure_if", "_successIf": "success_if", "_skipIf": "skip_if", "_while": "while",

@@ -100,12 +100,16 @@ def _convert(doc: "XmlTrees", el: Element, node_id: str, attrs: dict[str, str], 
         return None if body is None else ymap(el.pos, [("loop", ymap(el.pos, head + body + [
             ("child", kids[0][0], kids[0][1])]), el.pos)])
     if node_id in catalog.LEAVES and not kids:
-        _no_ports(doc, el, node_id, attrs, ("code",), file)
-        if "code" not in attrs:
-            doc.problem(file, el.pos, f"{node_id} needs code=\"...\"")
+        tag, port = catalog.LEAVES[node_id]
+        _no_ports(doc, el, node_id, attrs, (port,), file)
+        if port not in attrs:
+            doc.problem(file, el.pos, f"{node_id} needs {port}=\"...\"")
             return None
-        body = head + [("code", attrs["code"], el.where("code"))]
-        return ymap(el.pos, [(catalog.LEAVES[node_id], ymap(el.pos, body), el.pos)])
+        text = attrs[port]
+        if port == "key":  # the entry's name, bare (BT.CPP's) or as a key
+            text = doc.value(text if WHOLE_KEY_TEXT.fullmatch(text.strip()) else "{" + text.strip() + "}", params)
+        body = head + [(port, text, el.where(port))]
+        return ymap(el.pos, [(tag, ymap(el.pos, body), el.pos)])
     if kids:
         leaf = node_id in doc.by_id or node_id in catalog.ACTIONS or node_id in catalog.LEAVES or \
             node_id == catalog.SUBTREE_ID
