@@ -1,7 +1,7 @@
-"""The differential test: hypothesis builds random trees of BT.CPP's built-in control nodes and decorators
-over scripted leaves (some with _skipIf), and both engines tick each one: ours (every control node as
-BT.CPP's, `btcpp=True`) and the real BehaviorTree.CPP 4.8 through its harness. Per tick, the root's status
-and every tick of every leaf must be the same. Skipped when the harness is not built."""
+"""The differential test: hypothesis builds random trees of BT.CPP's built-in control nodes and decorators over
+scripted leaves, with pre- and post-conditions here and there, and both engines tick each one: ours (every
+control node as BT.CPP's, `btcpp=True`) and the real BehaviorTree.CPP 4.8 through its harness. Per tick, the
+root's status and every tick of every leaf must be the same. Skipped when the harness is not built."""
 
 from __future__ import annotations
 
@@ -20,19 +20,24 @@ DECORATORS = ("Inverter", "ForceSuccess", "ForceFailure", "RetryUntilSuccessful"
               "RunOnce")
 
 
+CONDITIONS = st.sampled_from(["", "", "", "", ' _skipIf="true"', ' _skipIf="false"', ' _successIf="true"',
+                             ' _failureIf="true"', ' _while="false"', ' _successIf="false" _onSuccess="n := 1"',
+                             ' _skipIf="k &gt; 1" _post="k := k + 1"',
+                             ' _while="k &lt; 2" _onHalted="k := 5" _post="k += 1"'])
+
+
 @st.composite
 def leaves(draw) -> str:
     statuses = ";".join(draw(st.lists(st.sampled_from(["success", "failure", "running"]), min_size=1, max_size=4)))
-    skip = draw(st.sampled_from(["", "", "", ' _skipIf="true"', ' _skipIf="false"']))
-    return f'<Scripted name="@" statuses="{statuses}"{skip}/>'
+    return f'<Scripted name="@" statuses="{statuses}"{draw(CONDITIONS)}/>'
 
 
 def decorated(child: st.SearchStrategy[str]) -> st.SearchStrategy[str]:
     ports = {"RetryUntilSuccessful": st.sampled_from([' num_attempts="1"', ' num_attempts="2"', ' num_attempts="3"']),
              "Repeat": st.sampled_from([' num_cycles="1"', ' num_cycles="2"', ' num_cycles="3"']),
              "RunOnce": st.sampled_from(["", ' then_skip="false"'])}
-    return st.sampled_from(DECORATORS).flatmap(lambda d: st.tuples(ports.get(d, st.just("")), child).map(
-        lambda pc: f"<{d}{pc[0]}>{pc[1]}</{d}>"))
+    return st.sampled_from(DECORATORS).flatmap(lambda d: st.tuples(ports.get(d, st.just("")), CONDITIONS, child).map(
+        lambda pc: f"<{d}{pc[0]}{pc[1]}>{pc[2]}</{d}>"))
 
 
 def composed(child: st.SearchStrategy[str]) -> st.SearchStrategy[str]:
@@ -46,7 +51,7 @@ def composed(child: st.SearchStrategy[str]) -> st.SearchStrategy[str]:
         if kind == "ParallelAll":
             return kids.flatmap(lambda ks: st.sampled_from([1, -1, len(ks)]).map(
                 lambda m: f'<ParallelAll max_failures="{m}">' + "".join(ks) + "</ParallelAll>"))
-        return kids.map(lambda ks: f"<{kind}>" + "".join(ks) + f"</{kind}>")
+        return st.tuples(CONDITIONS, kids).map(lambda ck: f"<{kind}{ck[0]}>" + "".join(ck[1]) + f"</{kind}>")
     return st.sampled_from(COMPOSITES).flatmap(of)
 
 
@@ -63,7 +68,7 @@ def named(body: str) -> str:
 @given(TREES)
 def test_bt_cpp_and_we_tick_random_trees_alike(tmp_path, body):
     path = tmp_path / "t.xml"
-    path.write_text(document(named(body)))
+    path.write_text(document('<Sequence><Script code="k := 0"/>' + named(body) + "</Sequence>"))
     try:
         real = theirs(BINARY, path, 6)
     except AssertionError:  # a tree BT.CPP will not tick (IfThenElse's condition SKIPPED): ours neither
