@@ -255,6 +255,8 @@ def test_unset_blackboard_removes_the_entry(tmp_path):
 
     trace = _trace(tmp_path, '<UnsetBlackboard key="seen"/>', 1, blackboard={"/seen": 1})
     assert trace.records[1].get("blackboard_deleted") == ["/seen"] and trace.status("t", 1) == S
-    with pytest.raises(ScriptRuntimeError, match="variable not found: seen"):  # as BT.CPP's script fails too
+    # as BT.CPP's script fails too; the error says where the script is written
+    with pytest.raises(ScriptRuntimeError, match=r"t\.xml:3:\d+: error in script \[again := seen\]: variable not "
+                                                 "found: seen"):
         _trace(tmp_path, '<Sequence><UnsetBlackboard key="{seen}"/><Script code="again := seen"/></Sequence>', 1,
                blackboard={"/seen": 1})

@@ -27,7 +27,8 @@ def register_enums(**values: int) -> None:
 class BoundScript:
     """A parsed script and what its names mean in one tree instance. Shown (trace, render) as its text."""
 
-    def __init__(self, script: Script, keys: dict[str, str], constants: dict[str, Any]):
+    def __init__(self, script: Script, keys: dict[str, str], constants: dict[str, Any], where: str = ""):
+        self.where = where  # file:line:col of the script, for the errors it meets when it runs
         self.script = script
         self.text = script.text
         self._keys = keys
@@ -45,11 +46,17 @@ class BoundScript:
 
     def run(self) -> Any:
         """Run the script on the current blackboard; its value."""
-        return self.script.evaluate(self._storage(), self._key, ENUMS)
+        try:
+            return self.script.evaluate(self._storage(), self._key, ENUMS)
+        except ScriptRuntimeError as exc:
+            raise ScriptRuntimeError(f"{self.where}: {exc}" if self.where else str(exc)) from None
 
     def holds(self) -> bool:
         """The script's value as a condition."""
-        return self.script.holds(self._storage(), self._key, ENUMS)
+        try:
+            return self.script.holds(self._storage(), self._key, ENUMS)
+        except ScriptRuntimeError as exc:
+            raise ScriptRuntimeError(f"{self.where}: {exc}" if self.where else str(exc)) from None
 
 
 def bind_script(text: Any, what: str, pos: Pos, r: Resolver) -> BoundScript | None:
@@ -81,7 +88,7 @@ def bind_script(text: Any, what: str, pos: Pos, r: Resolver) -> BoundScript | No
             r.problem(pos, f"{what} assigns '{name}', a parameter given as a literal ({constants[name]!r}): "
                       "pass it a blackboard key to write")
             return None
-    return BoundScript(script, keys, constants)
+    return BoundScript(script, keys, constants, f"{r.file}:{pos[0]}:{pos[1]}")
 
 
 def _assigns(text: str, name: str) -> bool:
