@@ -15,7 +15,8 @@ from app.trees.spec import NodeSpec
 STATUS_MARK = {"SUCCESS": "✓", "FAILURE": "✕", "RUNNING": "*", "INVALID": "-", "SKIPPED": "↷"}
 STATUS_COLOUR = {"SUCCESS": "#7fc97f", "FAILURE": "#f0027f", "RUNNING": "#fdc086", "INVALID": "#dddddd",
                  "SKIPPED": "#beaed4"}
-KIND_MARK = {"sequence": "[-]", "selector": "[o]", "parallel": "[=]", SUBTREE_TAG: "[+]"}
+KIND_MARK = {"sequence": "[-]", "selector": "[o]", "parallel": "[=]", "parallel_all": "[=]", "if_then_else": "[?]",
+             "while_do_else": "[?]", "switch": "[?]", SUBTREE_TAG: "[+]"}
 
 
 @dataclass(frozen=True)
@@ -48,7 +49,8 @@ def from_spec(root: NodeSpec) -> list[DrawnNode]:
 def unicode(nodes: list[DrawnNode]) -> str:
     lines = []
     for n in nodes:
-        mark = KIND_MARK.get(n.kind, "^" if n.kind in CONTROL_NODES else "-->")
+        leaf = n.kind not in CONTROL_NODES or CONTROL_NODES[n.kind].category == "leaf"
+        mark = KIND_MARK.get(n.kind, "-->" if leaf else "^")
         status = f" [{STATUS_MARK.get(n.status, n.status)} {n.status}]" if n.status else ""
         lines.append("    " * n.depth + f"{mark} {n.label}{status}")
     return "\n".join(lines)
