@@ -22,13 +22,12 @@ parameter can stand for its caller's key.
 
 from __future__ import annotations
 
-import math
 import re
 from collections.abc import Callable, Mapping, MutableMapping
 from dataclasses import dataclass
 from typing import Any
 
-FLOAT_EPSILON = 1.1920928955078125e-07  # std::numeric_limits<float>::epsilon(): BT.CPP's equality of reals
+from skills.script_values import ScriptRuntimeError, arith, compare, is_number, stored_like, truth
 
 
 class ScriptSyntaxError(ValueError):
@@ -37,10 +36,6 @@ class ScriptSyntaxError(ValueError):
     def __init__(self, message: str, column: int):
         super().__init__(f"{message} (column {column})")
         self.column = column
-
-
-class ScriptRuntimeError(RuntimeError):
-    """A script that parses but cannot run on this blackboard (an entry missing, types that do not mix)."""
 
 
 TOKEN = re.compile(r"""
@@ -113,102 +108,6 @@ def parse(text: str) -> Script:
     if not statements:
         raise ScriptSyntaxError("empty script", 1)
     return Script(text, statements, tuple(dict.fromkeys(parser.used)))
-
-
-def truth(value: Any) -> bool:
-    if isinstance(value, str):
-        if value in ("true", "false"):
-            return value == "true"
-        try:
-            return float(value) != 0
-        except ValueError:
-            raise ScriptRuntimeError(f"'{value}' is not a boolean") from None
-    if not _is_number(value):
-        raise ScriptRuntimeError(f"{type(value).__name__} {value!r} is not a boolean")
-    return value != 0
-
-
-def _is_number(v: Any) -> bool:
-    return isinstance(v, (int, float)) and not isinstance(v, str)
-
-
-def _as_number(v: Any, enums: Mapping[str, int]) -> float:
-    """BT.CPP's StringToDouble: true / false, an enum name, else the text as a number."""
-    if _is_number(v):
-        return v
-    if v == "true" or v == "false":
-        return 1.0 if v == "true" else 0.0
-    if v in enums:
-        return enums[v]
-    try:
-        return float(v)
-    except (TypeError, ValueError):
-        raise ScriptRuntimeError(f"'{v}' is not a number") from None
-
-
-def _text(v: Any) -> str:
-    """A number as BT.CPP turns it into text: an integer as it is, a real with std::to_string's six decimals."""
-    if isinstance(v, bool):
-        return "1" if v else "0"
-    if isinstance(v, float):
-        return f"{v:.6f}"
-    return str(v)
-
-
-def _compare(op: str, lv: Any, rv: Any, enums: Mapping[str, int]) -> bool:
-    if isinstance(lv, str) and isinstance(rv, str):
-        pass
-    elif _is_number(lv) or _is_number(rv):
-        if not (_is_number(lv) or isinstance(lv, str)) or not (_is_number(rv) or isinstance(rv, str)):
-            raise ScriptRuntimeError(f"can't mix different types in comparison: {type(lv).__name__} "
-                                     f"{op} {type(rv).__name__}")
-        lv, rv = _as_number(lv, enums), _as_number(rv, enums)
-        if op in ("==", "!="):
-            same = abs(lv - rv) <= FLOAT_EPSILON
-            return same if op == "==" else not same
-    elif op not in ("==", "!=") or type(lv) is not type(rv):
-        raise ScriptRuntimeError(f"can't mix different types in comparison: {type(lv).__name__} "
-                                 f"{op} {type(rv).__name__}")
-    return {"==": lv == rv, "!=": lv != rv, "<": lv < rv, ">": lv > rv, "<=": lv <= rv, ">=": lv >= rv}[op]
-
-
-def _arith(op: str, lv: Any, rv: Any) -> Any:
-    if _is_number(lv) and _is_number(rv):
-        lf, rf = float(lv), float(rv)
-        if op in ("+", "-", "*", "/"):
-            if op == "/" and rf == 0:
-                return math.copysign(math.inf, lf) if lf else math.nan
-            return {"+": lf + rf, "-": lf - rf, "*": lf * rf, "/": lf / rf if rf else 0.0}[op]
-        if op in ("&", "|", "^"):
-            if not (float(lv).is_integer() and float(rv).is_integer()):
-                raise ScriptRuntimeError("binary operators are not allowed if one of the operands is not an integer")
-            li, ri = int(lv), int(rv)
-            return float({"&": li & ri, "|": li | ri, "^": li ^ ri}[op])
-        if op in ("&&", "||"):
-            return (bool(lv) and bool(rv)) if op == "&&" else (bool(lv) or bool(rv))
-    if op == "+" and isinstance(lv, str) and isinstance(rv, str):
-        return lv + rv
-    if op == ".." and (isinstance(lv, str) or isinstance(rv, str)) and all(
-            isinstance(v, str) or _is_number(v) for v in (lv, rv)):
-        return _text(lv) + _text(rv)
-    raise ScriptRuntimeError(f"operation {op} not permitted on {type(lv).__name__} and {type(rv).__name__}")
-
-
-def _stored_like(old: Any, value: Any, name: str, enums: Mapping[str, int]) -> Any:
-    """What an entry holding `old` holds after `= value`: BT.CPP keeps an entry's type where it can."""
-    if isinstance(value, str) and _is_number(old):
-        return _as_number(value, enums)
-    if isinstance(old, bool) and _is_number(value) and not isinstance(value, bool):
-        if value not in (0, 1):
-            raise ScriptRuntimeError(f"entry [{name}] is a bool: can't assign {value}")
-        return bool(value)
-    if isinstance(old, int) and not isinstance(old, bool) and isinstance(value, float):
-        if not value.is_integer():
-            raise ScriptRuntimeError(f"entry [{name}] is an integer: assigning {value} would truncate it")
-        return int(value)
-    if isinstance(old, str) and _is_number(value):
-        raise ScriptRuntimeError(f"entry [{name}] is a string: can't assign the number {value}")
-    return value
 
 
 class _Parser:
@@ -290,7 +189,7 @@ class _Parser:
             left = operands[0](env)
             for op, right_expr in zip(ops, operands[1:]):
                 right = right_expr(env)
-                if not _compare(op, left, right, env[2]):
+                if not compare(op, left, right, env[2]):
                     return False
                 left = right
             return True
@@ -402,7 +301,7 @@ def _reader(name: str) -> Expr:
 def _unary(op: str, inner: Expr) -> Expr:
     def apply(env: Env) -> Any:
         v = inner(env)
-        if not _is_number(v):
+        if not is_number(v):
             raise ScriptRuntimeError(f"invalid operator {op} for {type(v).__name__}")
         if op == "-":
             return -float(v)
@@ -419,7 +318,7 @@ def _binary(op: str, left: Expr, right: Expr) -> Expr:
         lv, rv = left(env), right(env)
         if lv is None or rv is None:
             raise ScriptRuntimeError(f"an operand of [{op}] is not initialized")
-        return _arith(op, lv, rv)
+        return arith(op, lv, rv)
     return apply
 
 
@@ -434,13 +333,13 @@ def _assign(name: str, op: str, right: Expr) -> Expr:
         if value is None:
             raise ScriptRuntimeError(f"the right operand of [{op}] is not initialized")
         if op in (":=", "="):
-            stored = _stored_like(storage[k], value, name, enums) if exists and storage[k] is not None else value
+            stored = stored_like(storage[k], value, name, enums) if exists and storage[k] is not None else value
         else:
             old = storage[k]
-            if _is_number(value):
-                if not _is_number(old):
+            if is_number(value):
+                if not is_number(old):
                     raise ScriptRuntimeError(f"{op} can't be used with the non-numeric entry [{name}]")
-                stored = _stored_like(old, _arith(op[0], old, value), name, enums)
+                stored = stored_like(old, arith(op[0], old, value), name, enums)
             elif isinstance(value, str) and op == "+=" and isinstance(old, str):
                 stored = old + value
             else:

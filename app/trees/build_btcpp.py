@@ -51,6 +51,8 @@ def wants_btcpp(spec: NodeSpec, btcpp: bool) -> bool:
         return True
     if spec.kind in ("sequence", "selector") and (a.get("asynchronous") or a.get("restart_on_failure") is False):
         return True  # AsyncSequence, AsyncFallback, SequenceWithMemory: BT.CPP's own
+    if spec.kind == "parallel" and (a.get("policy") == "selected" or a.get("synchronise") is False):
+        return False  # py_trees' own policies, which BT.CPP's Parallel has not (nor can they take SKIPPED)
     return spec.kind in SHARED and (btcpp or any(may_skip(c) for c in spec.children))
 
 
