@@ -18,7 +18,7 @@ from py_trees.ports_utils import sanitize_name_for_blackboard_use
 from app.trees.btcpp_controls import BtControl
 from app.trees.btcpp_decorators import BtDecorator
 from app.trees.build_btcpp import guard_condition, make_btcpp, wants_btcpp
-from app.trees.decorators import CountingParallel, Delay, SequenceKeepingPlace, Timeout
+from app.trees.decorators import CountingParallel, Delay, Timeout
 from app.trees.nodes import SUBTREE_TAG
 from app.trees.spec import KeyRef, NodeSpec
 from app.trees.wake_up import WakeUp, tick_while_woken
@@ -55,8 +55,6 @@ def build(spec: NodeSpec, context: Context, btcpp: bool = False) -> Built:
         a = s.args
         if wants_btcpp(s, btcpp):
             node: Behaviour = make_btcpp(s, kids, context)
-        elif s.kind == "sequence" and not a["restart_on_failure"]:
-            node = SequenceKeepingPlace(s.name, children=kids)
         elif s.kind == "sequence":
             node = py_trees.composites.Sequence(s.name, memory=a["memory"], children=kids)
         elif s.kind == "selector":

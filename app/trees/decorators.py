@@ -1,9 +1,9 @@
 """Control nodes that py_trees lacks or implements on the wall clock: timeout and delay on the injected
-clock, a sequence that keeps its place after a failure, and a parallel that counts (BT.CPP's)."""
+clock, and a parallel that counts (BT.CPP's). A sequence that keeps its place after a failure is BT.CPP's
+SequenceWithMemory (btcpp_controls)."""
 
 from __future__ import annotations
 
-import itertools
 from collections.abc import Iterator
 
 import py_trees
@@ -74,37 +74,6 @@ def _start_afresh(composite: py_trees.composites.Composite) -> None:
         if child.status != Status.INVALID:
             child.stop(Status.INVALID)
     composite.initialise()
-
-
-class SequenceKeepingPlace(py_trees.composites.Sequence):
-    """A sequence with memory that, after a child FAILED, resumes at that child on the next tick instead of
-    the first (BT.CPP's SequenceWithMemory): the children before it, done once, are not done again. Being
-    stopped by its parent keeps the place too, as in BT.CPP; only finishing every child resets it."""
-
-    def __init__(self, name: str, children: list[py_trees.behaviour.Behaviour]):
-        super().__init__(name, memory=True, children=children)
-        self.resume_at = 0
-
-    def tick(self) -> Iterator[py_trees.behaviour.Behaviour]:
-        if self.status != Status.RUNNING:
-            _start_afresh(self)
-        index = self.resume_at
-        for child in itertools.islice(self.children, index, None):
-            self.current_child = child
-            for node in child.tick():
-                yield node
-                if node is child and node.status != Status.SUCCESS:
-                    self.resume_at = index
-                    if node.status == Status.RUNNING:
-                        self.status = Status.RUNNING
-                    else:
-                        self.stop(node.status)
-                    yield self
-                    return
-            index += 1
-        self.resume_at = 0
-        self.stop(Status.SUCCESS)
-        yield self
 
 
 def threshold(count: int, children: int) -> int:
