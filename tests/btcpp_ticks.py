@@ -14,6 +14,7 @@ from pathlib import Path
 from app.testing import run_tree
 
 ROOT = Path(__file__).resolve().parents[1]
+SMALL = str(ROOT / "tests/buildings/island.yaml")  # the trees drive no robot: the smallest building is quickest
 LEAF = re.compile(r'<Scripted name="([^"]+)" statuses="([^"]*)"')
 
 
@@ -33,7 +34,7 @@ Ticks = list[tuple[str, list[str]]]  # per tick: the root's status, the leaves t
 
 
 def ours(path: Path, ticks: int, blackboard: dict | None = None, btcpp: bool = False) -> Ticks:
-    trace = run_tree(path, ticks, blackboard=blackboard, robot=False, btcpp=btcpp)
+    trace = run_tree(path, ticks, blackboard=blackboard, robot=False, btcpp=btcpp, building=SMALL)
     root = trace.paths[0]
     out, seen = [], {}
     for tick in range(1, trace.last_tick + 1):

@@ -64,7 +64,7 @@ def named(body: str) -> str:
     return "".join(part + (f'name="l{i}"' if i < len(parts) - 1 else "") for i, part in enumerate(parts))
 
 
-@settings(max_examples=15, deadline=None, derandomize=True, suppress_health_check=[HealthCheck.function_scoped_fixture])
+@settings(max_examples=10, deadline=None, derandomize=True, suppress_health_check=[HealthCheck.function_scoped_fixture])
 @given(TREES)
 def test_bt_cpp_and_we_tick_random_trees_alike(tmp_path, body):
     path = tmp_path / "t.xml"

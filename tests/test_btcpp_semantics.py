@@ -9,7 +9,7 @@ from __future__ import annotations
 import pytest
 
 from app.testing import run_tree
-from tests.btcpp_ticks import both, document
+from tests.btcpp_ticks import SMALL, both, document
 
 R, S, F, K = "RUNNING", "SUCCESS", "FAILURE", "SKIPPED"
 
@@ -110,7 +110,7 @@ def test_ticks_as_bt_cpp_does(case, tmp_path):
 
 def _trace(tmp_path, body: str, ticks: int, blackboard: dict | None = None):
     (tmp_path / "t.xml").write_text(document(body))
-    return run_tree(tmp_path / "t.xml", ticks, blackboard=blackboard)
+    return run_tree(tmp_path / "t.xml", ticks, blackboard=blackboard, robot=False, building=SMALL)
 
 
 def test_the_trace_says_skipped_and_the_halted_node_ran_its_on_halted_script(tmp_path):
@@ -132,7 +132,7 @@ def test_a_subtree_port_in_a_script_is_the_callers_key(tmp_path):
     more = ('<BehaviorTree ID="count"><Sequence><Script code="hits += 1"/>'
             '<ScriptCondition code="hits &gt;= 2 &amp;&amp; @total == 5"/></Sequence></BehaviorTree>')
     (tmp_path / "t.xml").write_text(document(body).replace("</root>", more + "</root>"))
-    trace = run_tree(tmp_path / "t.xml", 1, blackboard={"/visits": 1, "/total": 5})
+    trace = run_tree(tmp_path / "t.xml", 1, blackboard={"/visits": 1, "/total": 5}, building=SMALL)
     assert trace.blackboard("/visits", 1) == 2 and trace.status("count", 1) == S
 
 
@@ -161,7 +161,7 @@ root:
           conditions:
             on_failure: "tries += 1"
             child: {scripted: {statuses: [failure, failure, success]}}
-""", 5)
+""", 5, robot=False, building=SMALL)
     assert trace.history("sequence/conditions") == [S, S, S]
     assert trace.history("sequence") == [R, R, S] and trace.blackboard("/tries", 3) == 2
 
@@ -197,7 +197,8 @@ MORE = {
 def test_more_nodes_tick_as_bt_cpp_does(case, tmp_path):
     body, expected = MORE[case]
     (tmp_path / "t.xml").write_text(document(body))
-    trace = run_tree(tmp_path / "t.xml", len(expected), blackboard={"/rooms": ["kitchen", "lab"]}, robot=False)
+    trace = run_tree(tmp_path / "t.xml", len(expected), blackboard={"/rooms": ["kitchen", "lab"]}, robot=False,
+                     building=SMALL)
     got = []
     seen: dict = {}
     for tick in range(1, trace.last_tick + 1):
@@ -244,9 +245,9 @@ root:
         child: {conditions: {skip_if: "y", child: {succeed: }}}
     - succeed:
 """
-    skipped = run_tree(tree, 1, blackboard={"/x": 1, "/y": True}, robot=False)
+    skipped = run_tree(tree, 1, blackboard={"/x": 1, "/y": True}, robot=False, building=SMALL)
     assert skipped.status("sequence/guard", 1) == K and skipped.status("sequence", 1) == S
-    refused = run_tree(tree, 1, blackboard={"/x": 2, "/y": True}, robot=False)
+    refused = run_tree(tree, 1, blackboard={"/x": 2, "/y": True}, robot=False, building=SMALL)
     assert refused.status("sequence/guard", 1) == F and refused.status("sequence/succeed", 1) == "INVALID"
 
 
