@@ -162,8 +162,9 @@ root:
             on_failure: "tries += 1"
             child: {scripted: {statuses: [failure, failure, success]}}
 """, 5, robot=False, building=SMALL)
-    assert trace.history("sequence/conditions") == [S, S, S]
-    assert trace.history("sequence") == [R, R, S] and trace.blackboard("/tries", 3) == 2
+    # the retry's child has conditions, so it is BT.CPP's: it tries again in the same tick (tickOnce)
+    assert trace.history("sequence") == [S] and trace.history("sequence/conditions") == [S]
+    assert trace.blackboard("/tries", 1) == 2
 
 
 def test_scripts_with_mistakes_are_refused_where_they_are_written(tmp_path):

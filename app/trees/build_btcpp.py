@@ -2,8 +2,9 @@
 
 The control nodes that only BT.CPP has (conditions, if_then_else, switch, run_once, loop, script, ...) are
 always BT.CPP's. Those both have (sequence, selector, parallel, retry, repeat, timeout, delay, inverter,
-force_success, force_failure, subtree) are py_trees' (fast, and what YAML trees always ticked with) unless a
-child may come back SKIPPED, which py_trees' cannot take, or the tree is built with `btcpp=True`; a sequence
+force_success, force_failure, subtree, guard) are py_trees' (fast, and what YAML trees always ticked with) unless a
+child may come back SKIPPED, which py_trees' cannot take, or has pre-conditions (tried only after BT.CPP's
+resets), or the tree is built with `btcpp=True`; a sequence
 or selector that is asynchronous, or a sequence that keeps its place after a failure, is always BT.CPP's
 (AsyncSequence, AsyncFallback, SequenceWithMemory: they are BT.CPP's nodes).
 """
@@ -53,7 +54,8 @@ def wants_btcpp(spec: NodeSpec, btcpp: bool) -> bool:
         return True  # AsyncSequence, AsyncFallback, SequenceWithMemory: BT.CPP's own
     if spec.kind == "parallel" and (a.get("policy") == "selected" or a.get("synchronise") is False):
         return False  # py_trees' own policies, which BT.CPP's Parallel has not (nor can they take SKIPPED)
-    return spec.kind in SHARED and (btcpp or any(may_skip(c) for c in spec.children))
+    # a conditions child too: its pre-conditions are tried only when its parent has reset it, as BT.CPP's do
+    return spec.kind in SHARED and (btcpp or any(c.kind == "conditions" or may_skip(c) for c in spec.children))
 
 
 def _read(value: Any) -> Any:
