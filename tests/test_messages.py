@@ -99,7 +99,7 @@ def test_a_misspelt_composite_hides_nothing_beneath_it(write):
         load_tree_text(path.read_text(), str(path))
     got = [(d.line, d.col, d.message) for d in caught.value.diagnostics]
     assert got == [
-        (2, 3, "unknown node type 'sequnce' (did you mean 'sequence', 'succeed'?)"),
+        (2, 3, "unknown node type 'sequnce' (did you mean 'sequence', 'succeed', 'run_once'?)"),
         (4, 9, "skill 'drive' needs port 'distance' (metres to travel)"),
         (4, 17, "skill 'drive' has no port 'distanse' (did you mean 'distance', 'stalled'?)"),
         (5, 9, "unknown node type 'my_own' (did you mean 'put_down'?)"),

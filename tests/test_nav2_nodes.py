@@ -204,7 +204,7 @@ def test_goal_updater_gives_its_child_the_goal_under_another_key(tmp_path: Path)
     trace = run_tree(path, blackboard={"goal": {"x": 1.0, "y": 2.0}}, robot=False)
     assert trace.history("T") == [S] and trace.blackboard("/updated_goal", 1) == {"x": 1.0, "y": 2.0}
     path.write_text(path.read_text().replace('"{updated_goal}"', '"updated_goal"'))
-    with pytest.raises(LoadError, match="'output_goal' of 'goal_updater' is a blackboard entry"):
+    with pytest.raises(LoadError, match="'output_goal' of 'goal_updater' must be a blackboard key"):
         load_tree(path)
 
 

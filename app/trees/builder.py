@@ -1,8 +1,9 @@
 """Turn a checked `NodeSpec` into a live py_trees tree for one run.
 
 The built tree uses py_trees' own composites and decorators wherever their semantics fit,
-so a tree from YAML ticks as fast as the same tree written by hand. Every node keeps its
-`path`; `Built.nodes` lists (path, behaviour) in tick order for the trace.
+so a tree from YAML ticks as fast as the same tree written by hand; BehaviorTree.CPP's nodes (and
+py_trees' counterparts where a child may be SKIPPED, or everywhere with `btcpp=True`) come from
+`build_btcpp`. Every node keeps its `path`; `Built.nodes` lists (path, behaviour) in tick order for the trace.
 """
 
 from __future__ import annotations
@@ -15,12 +16,15 @@ from py_trees.common import ParallelPolicy
 from py_trees.ports_utils import sanitize_name_for_blackboard_use
 
 from app.trees import nav2_controls
-from app.trees.decorators import CountingParallel, Delay, SequenceKeepingPlace, Timeout
+from app.trees.btcpp_controls import BtControl
+from app.trees.btcpp_decorators import BtDecorator
+from app.trees.build_btcpp import guard_condition, make_btcpp, wants_btcpp
+from app.trees.decorators import CountingParallel, Delay, Timeout
 from app.trees.nav2_nodes import NAV2_CONTROLS
 from app.trees.nodes import SUBTREE_TAG
 from app.trees.spec import KeyRef, NodeSpec
+from app.trees.wake_up import WakeUp, tick_while_woken
 from skills.base import skill_types
-from skills.basic import COMPARISONS
 from skills.context import Context
 
 Behaviour = py_trees.behaviour.Behaviour
@@ -41,25 +45,9 @@ def node_storage_key(spec: NodeSpec, port: str) -> str:
     return "/_nodes/" + "/".join(parts) + "/" + port
 
 
-def _guard_condition(condition: dict[str, Any]):
-    key = condition["input"].key
-    compare = COMPARISONS[condition["op"]]
-    value = condition["value"]
-    storage = py_trees.blackboard.Blackboard.storage
-
-    def holds() -> bool:
-        if key not in storage:
-            return False
-        try:
-            return bool(compare(storage[key], value))
-        except TypeError:
-            return False
-
-    return holds
-
-
-def build(spec: NodeSpec, context: Context) -> Built:
-    """Instantiate the tree. Building cannot fail on input: the loader has checked it."""
+def build(spec: NodeSpec, context: Context, btcpp: bool = False) -> Built:
+    """Instantiate the tree. Building cannot fail on input: the loader has checked it. With `btcpp`, every
+    control node ticks as BT.CPP 4.8's (see `build_btcpp`)."""
     skills = skill_types()
     nodes: list[tuple[str, Behaviour]] = []
     specs: dict[str, NodeSpec] = {}
@@ -67,8 +55,8 @@ def build(spec: NodeSpec, context: Context) -> Built:
     def make(s: NodeSpec) -> Behaviour:
         kids = [make(c) for c in s.children]
         a = s.args
-        if s.kind == "sequence" and not a["restart_on_failure"]:
-            node: Behaviour = SequenceKeepingPlace(s.name, children=kids)
+        if wants_btcpp(s, btcpp):
+            node: Behaviour = make_btcpp(s, kids, context)
         elif s.kind == "sequence":
             node = py_trees.composites.Sequence(s.name, memory=a["memory"], children=kids)
         elif s.kind == "selector":
@@ -100,7 +88,7 @@ def build(spec: NodeSpec, context: Context) -> Built:
         elif s.kind == "force_failure":
             node = py_trees.decorators.SuccessIsFailure(s.name, kids[0])
         elif s.kind == "guard":
-            node = py_trees.decorators.EternalGuard(s.name, kids[0], condition=_guard_condition(a["condition"]))
+            node = py_trees.decorators.EternalGuard(s.name, kids[0], condition=guard_condition(a["condition"]))
         elif s.kind in NAV2_CONTROLS:
             node = nav2_controls.build(s.kind, s.name, kids, a, context)
         elif s.kind == SUBTREE_TAG:
@@ -111,7 +99,14 @@ def build(spec: NodeSpec, context: Context) -> Built:
         return node
 
     made: dict[str, Behaviour] = {}
+    wake = WakeUp()
     root = make(spec)
+    for behaviour in made.values():
+        if isinstance(behaviour, (BtControl, BtDecorator)):
+            behaviour.wake_up = wake
+            wake.used = True
+    if wake.used:
+        tick_while_woken(root, wake)
     for s_node in spec.walk():
         nodes.append((s_node.path, made[s_node.path]))
         specs[s_node.path] = s_node

@@ -363,7 +363,7 @@ def build(kind: str, name: str, kids: list[Behaviour], args: dict, context: obje
                                (args["min_speed"], args["max_speed"]), clock, speed_of(context))
     if kind == "goal_updater":
         copies = [(args[f"input_{w}"].key, args[f"output_{w}"].key) for w in ("goal", "goals")
-                  if args[f"input_{w}"] is not None and args[f"output_{w}"] is not None]
+                  if args.get(f"input_{w}") is not None and args.get(f"output_{w}") is not None]
         return GoalUpdater(name, kids[0], copies)
     if kind == "path_longer_on_approach":
         return PathLongerOnApproach(name, kids[0], args["path"].key, args["prox_len"], args["length_factor"])

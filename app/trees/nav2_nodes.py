@@ -39,11 +39,11 @@ def nav2_control_nodes(ControlNode: Any, Arg: Any, REQUIRED: Any) -> dict[str, A
                     "Nav2's GoalUpdatedController: tick the child when the blackboard's goal changed (or it runs)."),
         ControlNode("goal_updater", "decorator",
                     "Nav2's GoalUpdater: write output_goal (from input_goal: no goal topic here), tick the child.",
-                    tuple(Arg(f"{way}_{what}", object, None, f"the {what}, a blackboard entry", key=True)
+                    tuple(Arg(f"{way}_{what}", object, None, f"the {what}, a blackboard entry", output=True)
                           for way in ("input", "output") for what in ("goal", "goals"))),
         ControlNode("path_longer_on_approach", "decorator",
                     "Nav2's PathLongerOnApproach: tick the child when, near the goal, a new path is much longer.",
-                    (Arg("path", object, REQUIRED, "the path, a blackboard entry", key=True),
+                    (Arg("path", object, REQUIRED, "the path, a blackboard entry", output=True),
                      Arg("prox_len", float, 3.0, "metres of path left that count as near the goal", minimum=0.0),
                      Arg("length_factor", float, 2.0, "how many times longer counts as much longer",
                          minimum=0.0))),
