@@ -50,9 +50,9 @@ def _drive(runner: Runner, ticks: int | None) -> RunResult:
 
 
 def run_tree(source: str | Path, ticks: int | None = None, *, params: dict[str, Any] | None = None,
-             blackboard: dict[str, Any] | None = None, btcpp: bool = False, **mission: Any) -> Trace:
+             blackboard: dict[str, Any] | None = None, btcpp: bool | None = None, **mission: Any) -> Trace:
     """Tick a tree `ticks` times (or to the end) and return its trace; with `btcpp`, every control node
-    ticks as BehaviorTree.CPP 4.8's."""
+    ticks as BehaviorTree.CPP 4.8's (by default: when the tree is read from XML)."""
     runner = Runner(tree_mission(source, params, **mission), blackboard=blackboard, btcpp=btcpp)
     result = _drive(runner, ticks)
     assert result.trace is not None

@@ -3,6 +3,7 @@ back, missions run from it with the traces of their YAML twins, and trees writte
 users write them, ticked one by one."""
 
 import io
+import json
 import re
 import subprocess
 import sys
@@ -107,9 +108,9 @@ def test_what_the_real_btcpp_refuses_our_reader_refuses_too(tmp_path):
             load_tree(xml)
 
 
-def _trace_text(mission_path):
+def _trace_text(mission_path, btcpp=None):
     stream = io.StringIO()
-    result = Runner(load_mission(mission_path), trace_stream=stream).run()
+    result = Runner(load_mission(mission_path), trace_stream=stream, btcpp=btcpp).run()
     return stream.getvalue(), result.outcome
 
 
@@ -123,10 +124,19 @@ def test_a_mission_runs_from_its_xml_tree_with_the_trace_of_its_yaml_twin(repo, 
     twin = tmp_path / "missions" / mission.name
     twin.parent.mkdir()
     twin.write_text(text.replace(f"tree: {tree}", f"tree: {xml}"))
-    ours, outcome = _trace_text(mission)
+    ours, outcome = _trace_text(mission, btcpp=True)  # a tree read from XML ticks as BT.CPP's
     theirs, twin_outcome = _trace_text(twin)
     assert outcome == twin_outcome == "succeeded"
     assert theirs == ours  # byte for byte
+
+
+def test_the_square_ticks_as_long_under_btcpp_s_rules_as_under_py_trees(repo):
+    """The one difference: BT.CPP's Repeat starts the next lap in the tick the last one ended in."""
+    py_trees_trace, _ = _trace_text(repo / "missions/square.yaml", btcpp=False)
+    btcpp_trace, _ = _trace_text(repo / "missions/square.yaml", btcpp=True)
+    assert len(py_trees_trace.splitlines()) == len(btcpp_trace.splitlines())
+    ends = [json.loads(t.splitlines()[-2])["poses"]["bwibot"] for t in (py_trees_trace, btcpp_trace)]
+    assert abs(ends[0][0] - ends[1][0]) < 0.02 and abs(ends[0][1] - ends[1][1]) < 0.02
 
 
 def test_bwi_validate_and_convert_take_xml(repo, tmp_path):
@@ -201,14 +211,15 @@ def test_a_bt_cpp_tree_with_included_subtrees_remapping_retries_and_a_timeout_ti
     assert paths[f"{errand}/retry/sequence/Step"].namespace == "/errand/Step"
 
     trace = run_tree(tmp_path / "main.xml", rate=10.0, blackboard={"/stop_now": False})
-    # tick 1: the reactive fallback's check fails (no stop_now), the word is set, the first try fails and is retried
+    # tick 1: the reactive fallback's check fails (no stop_now), the word is set, the first try fails; BT.CPP's
+    # retry asks to be woken, so the tree is ticked again at once (check, then the second try) in the same tick
     assert trace.status(f"{root}/check", 1) == "FAILURE"
     assert trace.blackboard("/word", 1) == "ready"
-    assert trace.history(f"{errand}/retry/sequence/flaky")[:2] == ["FAILURE", "SUCCESS"]
-    # tick 2: the second try reaches the step, which sleeps 0.3 s under its 1 s timeout
-    assert trace.status(f"{step}/timeout/sequence/wait", 2) == "RUNNING"
+    assert trace.history(f"{errand}/retry/sequence/flaky")[:2] == ["SUCCESS", "SUCCESS"]
+    # the second try reaches the step in tick 1, which sleeps 0.3 s under its 1 s timeout
+    assert trace.status(f"{step}/timeout/sequence/wait", 1) == "RUNNING"
     done = trace.first_tick(path=f"{step}/timeout", status="SUCCESS")
-    assert done == 5 and trace.status(f"{root}/check", done) == "FAILURE"  # re-checked every tick
+    assert done == 4 and trace.status(f"{root}/check", done) == "FAILURE"  # re-checked every tick
     # the step wrote `result` through Errand's remapped port into the main tree's own `result` ...
     assert trace.blackboard("/result", done) == "done"
     # ... and `note`, autoremapped one level only, into Errand's own blackboard: Main does not remap it

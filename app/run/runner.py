@@ -119,9 +119,10 @@ class Runner:
                  gui: bool = False, timings: bool = False, data: Path | None = None,
                  progress: Progress | None = None, backend: Backend | None = None,
                  journal: Path | None = None, resume: Journal | None = None, stop: StopRequest | None = None,
-                 btcpp: bool = False):
+                 btcpp: bool | None = None):
         """`stop`: a request that ends the run at the end of the tick it comes in (the CLI's Ctrl-C); `btcpp`:
-        every control node ticks as BehaviorTree.CPP 4.8's (app/trees/build_btcpp.py), not py_trees'."""
+        every control node ticks as BehaviorTree.CPP 4.8's (app/trees/build_btcpp.py), not py_trees'; by
+        default a tree read from BT.CPP XML does (it was written for BT.CPP), a YAML tree does not."""
         self.stop = stop or StopRequest()
         self.blackboard_space = BlackboardSpace()  # this run's keys only, whatever else runs in the process
         self.blackboard_space.install()
@@ -168,6 +169,8 @@ class Runner:
                 resume.resumed += 1
                 resume.restore(self.context.knowledge, self.summary)
             self.context.checkpoint = self.checkpoint
+        if btcpp is None:
+            btcpp = mission.tree.file.partition("#")[0].endswith(".xml")
         self.built: Built = build(mission.tree.root, self.context, btcpp=btcpp)
         for key, value in (blackboard or {}).items():
             py_trees.blackboard.Blackboard.set(key if key.startswith("/") else "/" + key, value)
