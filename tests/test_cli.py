@@ -97,7 +97,9 @@ def test_render_formats(repo, tmp_path, capsys, monkeypatch):
 
 def test_skills_listing(capsys):
     assert main(["skills", "--json"]) == 0
-    listing = {s["name"]: s for s in json.loads(capsys.readouterr().out)}
+    out = capsys.readouterr().out
+    # strict JSON, as the view sends it to a browser: no Infinity (an infinite default is written 'inf')
+    listing = {s["name"]: s for s in json.loads(out, parse_constant=lambda word: pytest.fail(f"not JSON: {word}"))}
     assert {"wait", "drive", "turn", "log", "set", "check", "scripted"} <= set(listing)
     wait = listing["wait"]
     assert wait["doc"].startswith("RUNNING until")
