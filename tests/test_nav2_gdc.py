@@ -1,5 +1,5 @@
 """Must show (issue 42): Nav2's own navigate_to_pose_w_replanning_and_recovery.xml, read unchanged from
-navigation2 (tests/data/nav2, Apache-2.0), drives our robot across GDC floor 3 in simulation; a
+navigation2 (trees/nav2, Apache-2.0), drives our robot across GDC floor 3 in simulation; a
 box across the one corridor between the building's south and north wings makes its recovery
 branch run, checked tick by tick: the plan, FollowPath failing, the recoveries in Nav2's round-robin
 order (clear both costmaps, spin, wait), a new plan once the corridor is cleared, arrival.
@@ -24,7 +24,7 @@ from world.loader import load_building
 
 from .conftest import data_set
 
-TREE = Path(__file__).parent / "data" / "nav2" / "navigate_to_pose_w_replanning_and_recovery.xml"
+TREE = Path(__file__).parents[1] / "trees" / "nav2" / "navigate_to_pose_w_replanning_and_recovery.xml"
 START = Pose2D(-3.0, -4.5, 0.0, "3")  # in the south wing's corridor (l3_200)
 BOX = (2.92, -1.0)  # across the corridor north to the middle of the floor: the only way there
 ROOT = "NavigateRecovery"

@@ -224,7 +224,7 @@ def test_follow_path_passes_the_poses_a_path_was_planned_through_in_order(tmp_pa
 
 
 def test_nav2s_tree_goes_to_yaml_and_back_to_xml_with_its_nodes_and_ports(tmp_path: Path):
-    nav2 = Path(__file__).parent / "data" / "nav2" / "navigate_to_pose_w_replanning_and_recovery.xml"
+    nav2 = Path(__file__).parents[1] / "trees" / "nav2" / "navigate_to_pose_w_replanning_and_recovery.xml"
     yaml_file, xml_file = tmp_path / "nav2.yaml", tmp_path / "back.xml"
     assert main(["convert", "--to", "yaml", str(nav2), "-o", str(yaml_file)]) == 0
     assert main(["convert", "--to", "xml", str(yaml_file), "-o", str(xml_file)]) == 0

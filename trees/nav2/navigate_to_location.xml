@@ -1,8 +1,8 @@
 <?xml version="1.0"?>
-<!-- Nav2's navigate_to_pose_w_replanning_and_recovery.xml, read unchanged from tests/data/nav2, to a
+<!-- Nav2's navigate_to_pose_w_replanning_and_recovery.xml, read unchanged from the file beside this one, to a
      location of the building: GoalPose does what Nav2's bt_navigator does before it ticks the tree. -->
 <root BTCPP_format="4" main_tree_to_execute="NavigateToLocation">
-  <include path="../../tests/data/nav2/navigate_to_pose_w_replanning_and_recovery.xml"/>
+  <include path="navigate_to_pose_w_replanning_and_recovery.xml"/>
   <BehaviorTree ID="NavigateToLocation">
     <Sequence>
       <GoalPose location="{location}" goal="{goal}"/>
