@@ -24,7 +24,7 @@ from pathlib import Path
 from typing import Any
 
 from app.trees.btcpp import catalog, nav2_catalog
-from app.trees.nodes import CONTROL_NODES, NAME_KEY, SUBTREE_TAG
+from app.trees.nodes import BTCPP_NAMES, CONTROL_NODES, NAME_KEY, SUBTREE_TAG
 from app.trees.spec import Param
 from app.trees.values import KEY_REF, PARAM_REF, declare_params
 from skills.base import Skill, skill_types
@@ -36,6 +36,10 @@ GUARD_MODEL = (("input", "the value to test, a blackboard key"), ("op", "compari
                ("value", "what to compare with"))
 SECONDS_MODEL = {"MissionTimeout": "FAILURE when the child still runs after `seconds` of mission time",
                  "MissionDelay": "wait `seconds` of mission time, then tick the child"}
+
+
+CONDITIONS_TAG = "conditions"
+LEAF_IDS = {ours: bt_id for bt_id, (ours, _) in catalog.LEAVES.items()}  # script -> Script, ...
 
 
 def text(value: Any, data_type: Any = object) -> str:
@@ -124,10 +128,15 @@ class TreeWriter:
         attrs = {NAME_KEY: text(body[NAME_KEY])} if NAME_KEY in body else {}
         if kind == SUBTREE_TAG:
             return self._subtree(body, attrs, path)
+        if kind == CONDITIONS_TAG:  # BT.CPP's pre- and post-conditions are attributes of the node they guard
+            element = self.node(body.get("child"), kpos, path)
+            if element is not None:
+                element.attrib.update({BTCPP_NAMES[c]: str(body[c]) for c in BTCPP_NAMES if body.get(c) is not None})
+            return element
         if kind in CONTROL_NODES:
             element = self._control(kind, body, attrs, kpos, file)
-            if element is None:
-                return None
+            if element is None or CONTROL_NODES[kind].category == "leaf":
+                return element
             children = body.get("children") if CONTROL_NODES[kind].category == "composite" else [body.get("child")]
             where = body.get("children") if isinstance(body.get("children"), YList) else None
             for i, child in enumerate(children or []):
@@ -145,11 +154,33 @@ class TreeWriter:
                 self.problem(file, body.where(name), f"'{name}' of '{kind}' given by a parameter cannot be written "
                              "for BT.CPP, whose node is chosen by it: write it as a value")
                 return None
-        if kind == "sequence":
+        if kind == "sequence" and args.get("asynchronous"):
+            bt_id = "AsyncSequence"
+        elif kind == "sequence":
             bt_id = "ReactiveSequence" if not args["memory"] else (
                 "Sequence" if args["restart_on_failure"] else "SequenceWithMemory")
+        elif kind == "selector" and args.get("asynchronous"):
+            bt_id = "AsyncFallback"
         elif kind == "selector":
             bt_id = "Fallback" if args["memory"] else "ReactiveFallback"
+        elif kind in ("if_then_else", "while_do_else"):
+            bt_id = next(i for i, (ours, _) in catalog.COMPOSITES.items() if ours == kind)
+        elif kind in LEAF_IDS:  # Script, ScriptCondition, UnsetBlackboard: their one port
+            bt_id = LEAF_IDS[kind]
+            attrs[catalog.LEAVES[bt_id][1]] = text(args[catalog.LEAVES[bt_id][1]])
+        elif kind == "switch":
+            cases = list(args["cases"] or [])
+            bt_id = f"Switch{len(cases)}"
+            attrs |= {"variable": text(args["variable"]), **{f"case_{i}": text(c) for i, c in enumerate(cases, 1)}}
+        elif kind == "parallel_all":
+            bt_id = catalog.PARALLEL_ALL_ID
+            attrs["max_failures"] = text(args["max_failures"])
+        elif kind == "loop":
+            queue = args["queue"]
+            item = type(queue[0]) if isinstance(queue, list) and queue else str
+            bt_id = next((i for i, t in catalog.LOOPS.items() if t is item), "LoopString")
+            attrs |= {"queue": text(queue, list), "value": text(args["value"]),
+                      "if_empty": str(args["if_empty"]).upper()}
         elif kind == "parallel":
             if args["policy"] == "selected" or (not args["synchronise"] and args["policy"] == "all"):
                 self.problem(file, pos, "a parallel with policy 'selected' or synchronise: false has no BT.CPP "
@@ -180,8 +211,11 @@ class TreeWriter:
         else:
             bt_id = next(i for i, d in catalog.DECORATORS.items() if d.kind == kind and not d.fixed)
             for port, spec in catalog.DECORATORS[bt_id].ports.items():
-                if args[spec.ours] is not None:  # a blackboard entry Nav2's GoalUpdater is not given
-                    attrs[port] = text(args[spec.ours])
+                value = args[spec.ours]
+                if value is None:  # a blackboard entry Nav2's GoalUpdater is not given
+                    continue
+                attrs[port] = str(value).upper() if spec.raw == "status" else (
+                    str(value) if spec.raw == "script" else text(value))
         return ET.Element(bt_id, attrs)
 
     def _skill(self, cls: type[Skill], body: YMap, attrs: dict[str, str]) -> ET.Element:
