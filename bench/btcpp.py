@@ -12,8 +12,9 @@ Four figures, all measured in this run:
 - ours_in_btcpp: our trees (trees/*.yaml, with the values of the missions that run them) written as
   XML, loaded with every skill registered from the model we write, ticked by BT.CPP to the end with
   every leaf RUNNING then SUCCESS, no input unreadable (goal: all 13).
-- differential: `--trees` random trees of BT.CPP's built-ins (tests/btcpp_differential.py), ticked by
-  both engines; `mismatches` (goal 0), with the first few seeds.
+- differential: `--trees` random trees of BT.CPP's built-ins with pre/post conditions, drawn by the
+  differential test's hypothesis strategy (tests/btcpp_trees.py, derandomized: the same trees each run)
+  and ticked 6 times by both engines (tests/btcpp_ticks.py); `mismatches` (goal 0), with the first few.
 - ticks_per_second: one tree (a reactive sequence over fallbacks, 16 nodes, every scripted leaf
   RUNNING or FAILURE for ever) ticked `--ticks` times by each engine, `--repeats` times: median and
   spread (min, max). BT.CPP's time is measured inside the program around its tick loop (the process
@@ -24,7 +25,7 @@ Four figures, all measured in this run:
 
 JSON: outside {files, read, refused_as_btcpp, refused_where_btcpp_accepts, read_where_btcpp_refuses,
 unknown_nodes, missing_ids, disagreements}, ours_in_btcpp {trees, ticked, failed}, differential {trees,
-mismatches, seeds}, ticks_per_second {btcpp_median, btcpp_spread, ours_median, ours_spread, ratio}.
+mismatches, first}, ticks_per_second {btcpp_median, btcpp_spread, ours_median, ours_spread, ratio}.
 """
 
 from __future__ import annotations
@@ -40,13 +41,17 @@ import tempfile
 import time
 from pathlib import Path
 
+from hypothesis import HealthCheck, Phase, given, settings
+
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 from app.run.runner import Runner  # noqa: E402
 from app.testing import tree_mission  # noqa: E402
 from app.trees.btcpp.writer import skills_model, tree_to_xml  # noqa: E402
 from app.trees.loader import load_tree  # noqa: E402
-from tests.btcpp_differential import compare  # noqa: E402
+from tests.btcpp_ticks import disagreement, document  # noqa: E402
+from tests.btcpp_trees import TREES as RANDOM_TREES  # noqa: E402
+from tests.btcpp_trees import named  # noqa: E402
 from tests.real_btcpp import BINARY, run_btcpp  # noqa: E402
 from tests.test_btcpp import TREES, mission_values  # noqa: E402
 from world.diagnostics import LoadError  # noqa: E402
@@ -123,9 +128,21 @@ def ours_in_btcpp(scratch: Path) -> dict:
 
 
 def differential(trees: int, scratch: Path) -> dict:
-    bad = [m for seed in range(trees) if (m := compare(seed, scratch)) is not None]
-    return {"trees": trees, "mismatches": len(bad),
-            "seeds": [{"seed": m.seed, "tick": m.tick, "xml": m.xml} for m in bad[:10]]}
+    bad: list[dict[str, str]] = []
+    drawn = [0]
+
+    @settings(max_examples=trees, deadline=None, derandomize=True, database=None,
+              suppress_health_check=list(HealthCheck), phases=[Phase.generate])
+    @given(RANDOM_TREES)
+    def tick_both(body: str) -> None:
+        drawn[0] += 1
+        path = scratch / "t.xml"
+        path.write_text(document('<Sequence><Script code="k := 0"/>' + named(body) + "</Sequence>"))
+        if why := disagreement(path, 6):
+            bad.append({"tree": path.read_text(), "why": why})
+
+    tick_both()
+    return {"trees": drawn[0], "mismatches": len(bad), "first": bad[:5]}
 
 
 def speed(ticks: int, repeats: int, scratch: Path) -> dict:

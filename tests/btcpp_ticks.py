@@ -1,17 +1,16 @@
-"""Tick a BT.CPP XML tree in our engine and, when it is built, in the real BehaviorTree.CPP (`bwi-btcpp`, the
-lead's harness; `BWI_BTCPP` names it, else build/btcpp/bwi-btcpp), and say per tick what both did: the root's
-status and which scripted leaves were ticked. Leaves are our `Scripted` (`statuses="running;success"`);
-BT.CPP gets the same lists through the harness's --script, so both trees answer alike."""
+"""Tick a BT.CPP XML tree in our engine and, when it is built, in the real BehaviorTree.CPP (tests/real_btcpp.py),
+and say per tick what both did: the root's status and which scripted leaves were ticked. Leaves are our
+`Scripted` (`statuses="running;success"`); BT.CPP gets the same lists through the harness's --script, so both
+trees answer alike. Under CI=true the harness must be there (scripts/install-debian.sh builds it)."""
 
 from __future__ import annotations
 
-import json
 import os
 import re
-import subprocess
 from pathlib import Path
 
 from app.testing import run_tree
+from tests.real_btcpp import BINARY, run_btcpp
 
 ROOT = Path(__file__).resolve().parents[1]
 SMALL = str(ROOT / "tests/buildings/island.yaml")  # the trees drive no robot: the smallest building is quickest
@@ -19,9 +18,10 @@ LEAF = re.compile(r'<Scripted name="([^"]+)" statuses="([^"]*)"')
 
 
 def harness() -> Path | None:
-    for candidate in (os.environ.get("BWI_BTCPP", ""), str(ROOT / "build/btcpp/bwi-btcpp")):
-        if candidate and Path(candidate).is_file() and os.access(candidate, os.X_OK):
-            return Path(candidate)
+    """The harness, None where it is not built (never under CI=true: that fails)."""
+    if BINARY.exists():
+        return BINARY
+    assert os.environ.get("CI") != "true", f"{BINARY} is not built (scripts/build-btcpp.sh): under CI=true it must be"
     return None
 
 
@@ -47,18 +47,12 @@ def ours(path: Path, ticks: int, blackboard: dict | None = None, btcpp: bool = F
     return out
 
 
-def theirs(binary: Path, path: Path, ticks: int) -> Ticks:
+def theirs(path: Path, ticks: int) -> Ticks:
     script = {name: [w.lower() for w in statuses.split(";") if w] for name, statuses in LEAF.findall(path.read_text())}
-    run = subprocess.run([str(binary), "--placeholders", "--ticks", str(ticks), "--script", json.dumps(script),
-                          str(path.resolve())], capture_output=True, text=True, timeout=60)
-    out = []
-    for line in run.stdout.splitlines():
-        event = json.loads(line)
-        if event["event"] == "refused" or event["event"] == "error":
-            raise AssertionError(f"BT.CPP: {event['message']}")
-        if event["event"] == "tick":
-            out.append((event["status"], sorted(node.split("/")[-1] for node, _ in event["ticked"])))
-    return out
+    run = run_btcpp(path.resolve(), script=script, ticks=ticks, placeholders=True)
+    if run.refused or run.error:
+        raise AssertionError(f"BT.CPP: {run.refused or run.error}")
+    return [(tick.status, sorted(node.split("/")[-1] for node, _ in tick.ticked)) for tick in run.ticks]
 
 
 def both(tmp_path: Path, body: str, ticks: int, more: str = "") -> Ticks:
@@ -67,7 +61,24 @@ def both(tmp_path: Path, body: str, ticks: int, more: str = "") -> Ticks:
     path = tmp_path / "t.xml"
     path.write_text(document(body).replace("</root>", more + "</root>"))
     mine = ours(path, ticks)
-    binary = harness()
-    if binary is not None:
-        assert mine == theirs(binary, path, ticks), "our ticks differ from BT.CPP's"
+    if harness() is not None:
+        assert mine == theirs(path, ticks), "our ticks differ from BT.CPP's"
     return mine
+
+
+def disagreement(path: Path, ticks: int) -> str:
+    """'' when both engines tick the tree alike, tick by tick (or both refuse it: BT.CPP when it throws, ours by
+    raising), else the first tick that differs and what each did there."""
+    try:
+        real = theirs(path, ticks)
+    except AssertionError as refused:  # e.g. an IfThenElse whose condition is SKIPPED: ours must refuse it too
+        try:
+            ours(path, ticks, btcpp=True)
+        except Exception:  # noqa: BLE001 - any refusal of ours matches BT.CPP's
+            return ""
+        return f"BT.CPP refused it ({refused}), we ticked it"
+    mine = ours(path, ticks, btcpp=True)
+    for n, (a, b) in enumerate(zip(mine, real), start=1):
+        if a != b:
+            return f"tick {n}: ours {a}, BT.CPP's {b}"
+    return "" if len(mine) == len(real) else f"ours ran {len(mine)} ticks, BT.CPP {len(real)}"

@@ -55,7 +55,10 @@ def run_btcpp(xml: Path, *, models: tuple[Path, ...] = (), script: dict[str, lis
         command += ["--tree", tree]
     if placeholders:
         command.append("--placeholders")
-    done = subprocess.run([*command, str(xml)], capture_output=True, text=True, timeout=120)
+    try:  # BT.CPP can loop in one tick for ever (a retry of -1 over a child that fails at once)
+        done = subprocess.run([*command, str(Path(xml).resolve())], capture_output=True, text=True, timeout=60)
+    except subprocess.TimeoutExpired:
+        return BtcppRun(error="BT.CPP did not come back from its ticks within 60 s")
     if done.returncode == 2:
         raise ValueError(done.stderr.strip())
     run = BtcppRun()

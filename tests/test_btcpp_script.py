@@ -3,14 +3,13 @@ errors; each condition of the table is also checked against the real BT.CPP when
 
 from __future__ import annotations
 
-import json
-import subprocess
 from xml.sax.saxutils import quoteattr
 
 import pytest
 
 from skills.script_language import ScriptRuntimeError, ScriptSyntaxError, parse
-from tests.btcpp_ticks import document, harness
+from tests.btcpp_ticks import document
+from tests.real_btcpp import run_btcpp
 
 SETUP = "a := 3; b := 2.5; s := 'hi'; t := true; z := 0"
 HOLDS = {
@@ -38,17 +37,13 @@ def test_conditions_hold_as_in_bt_cpp(condition):
     assert parse(condition).holds(storage, lambda name: "/" + name) is HOLDS[condition]
 
 
+@pytest.mark.needs("btcpp")
 def test_bt_cpp_agrees_on_every_condition(tmp_path):
-    binary = harness()
-    if binary is None:
-        pytest.skip("the BT.CPP harness (bwi-btcpp) is not built")
     for condition, expected in HOLDS.items():
         body = f"<Sequence><Script code={quoteattr(SETUP)}/><ScriptCondition code={quoteattr(condition)}/></Sequence>"
         (tmp_path / "e.xml").write_text(document(body))
-        run_ = subprocess.run([str(binary), "--ticks", "1", str(tmp_path / "e.xml")], capture_output=True, text=True,
-                              timeout=30)
-        last = json.loads(run_.stdout.splitlines()[-1])
-        assert last.get("status") == ("SUCCESS" if expected else "FAILURE"), (condition, last)
+        run = run_btcpp(tmp_path / "e.xml", ticks=1)
+        assert run.statuses == ["SUCCESS" if expected else "FAILURE"], (condition, run.refused or run.error)
 
 
 def test_assignments_keep_an_entrys_type_and_create_only_with_colon_equals():

@@ -1,0 +1,56 @@
+"""Random trees for the differential test of our engine against the real BT.CPP: hypothesis strategies for
+BT.CPP's built-in control nodes and decorators over scripted leaves (tests/btcpp_ticks.py), with pre- and
+post-conditions here and there. tests/test_btcpp_differential.py and bench/btcpp.py draw from `TREES`."""
+
+from __future__ import annotations
+
+from hypothesis import strategies as st
+
+COMPOSITES = ("Sequence", "ReactiveSequence", "SequenceWithMemory", "Fallback", "ReactiveFallback", "AsyncSequence",
+              "AsyncFallback", "Parallel", "ParallelAll", "IfThenElse", "WhileDoElse")
+DECORATORS = ("Inverter", "ForceSuccess", "ForceFailure", "RetryUntilSuccessful", "Repeat", "KeepRunningUntilFailure",
+              "RunOnce")
+
+
+CONDITIONS = st.sampled_from(["", "", "", "", ' _skipIf="true"', ' _skipIf="false"', ' _successIf="true"',
+                             ' _failureIf="true"', ' _while="false"', ' _successIf="false" _onSuccess="n := 1"',
+                             ' _skipIf="k &gt; 1" _post="k := k + 1"',
+                             ' _while="k &lt; 2" _onHalted="k := 5" _post="k += 1"'])
+
+
+@st.composite
+def leaves(draw) -> str:
+    statuses = ";".join(draw(st.lists(st.sampled_from(["success", "failure", "running"]), min_size=1, max_size=4)))
+    return f'<Scripted name="@" statuses="{statuses}"{draw(CONDITIONS)}/>'
+
+
+def decorated(child: st.SearchStrategy[str]) -> st.SearchStrategy[str]:
+    ports = {"RetryUntilSuccessful": st.sampled_from([' num_attempts="1"', ' num_attempts="2"', ' num_attempts="3"']),
+             "Repeat": st.sampled_from([' num_cycles="1"', ' num_cycles="2"', ' num_cycles="3"']),
+             "RunOnce": st.sampled_from(["", ' then_skip="false"'])}
+    return st.sampled_from(DECORATORS).flatmap(lambda d: st.tuples(ports.get(d, st.just("")), CONDITIONS, child).map(
+        lambda pc: f"<{d}{pc[0]}{pc[1]}>{pc[2]}</{d}>"))
+
+
+def composed(child: st.SearchStrategy[str]) -> st.SearchStrategy[str]:
+    def of(kind: str) -> st.SearchStrategy[str]:
+        low, high = (2, 3) if kind in ("IfThenElse", "WhileDoElse") else (1, 3)
+        kids = st.lists(child, min_size=low, max_size=high)
+        if kind == "Parallel":
+            return kids.flatmap(lambda ks: st.tuples(st.sampled_from([-1, 1, len(ks)]), st.sampled_from(
+                [1, -1, len(ks)])).map(lambda c: f'<Parallel success_count="{c[0]}" failure_count="{c[1]}">'
+                                       + "".join(ks) + "</Parallel>"))
+        if kind == "ParallelAll":
+            return kids.flatmap(lambda ks: st.sampled_from([1, -1, len(ks)]).map(
+                lambda m: f'<ParallelAll max_failures="{m}">' + "".join(ks) + "</ParallelAll>"))
+        return st.tuples(CONDITIONS, kids).map(lambda ck: f"<{kind}{ck[0]}>" + "".join(ck[1]) + f"</{kind}>")
+    return st.sampled_from(COMPOSITES).flatmap(of)
+
+
+TREES = st.recursive(leaves(), lambda child: st.one_of(decorated(child), composed(child)), max_leaves=6)
+
+
+def named(body: str) -> str:
+    """Every leaf its own name, l0, l1, ... in document order."""
+    parts = body.split('name="@"')
+    return "".join(part + (f'name="l{i}"' if i < len(parts) - 1 else "") for i, part in enumerate(parts))
