@@ -33,7 +33,7 @@ def document(body: str) -> str:
 Ticks = list[tuple[str, list[str]]]  # per tick: the root's status, the leaves ticked (sorted names, once a tick)
 
 
-def ours(path: Path, ticks: int, blackboard: dict | None = None, btcpp: bool = False) -> Ticks:
+def ours(path: Path, ticks: int, blackboard: dict | None = None, btcpp: bool | None = None) -> Ticks:
     trace = run_tree(path, ticks, blackboard=blackboard, robot=False, btcpp=btcpp, building=SMALL)
     root = trace.paths[0]
     out, seen = [], {}

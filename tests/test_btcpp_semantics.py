@@ -9,7 +9,7 @@ from __future__ import annotations
 import pytest
 
 from app.testing import run_tree
-from tests.btcpp_ticks import SMALL, both, document
+from tests.btcpp_ticks import SMALL, both, document, ours
 
 R, S, F, K = "RUNNING", "SUCCESS", "FAILURE", "SKIPPED"
 
@@ -194,22 +194,35 @@ MORE = {
 }
 
 
-@pytest.mark.parametrize("case", list(MORE))
+TRY_CATCH = {  # BT.CPP 4.10's node, which the 4.8.2 harness has not: as 4.10's gtest_try_catch.cpp ticks it
+    "a TryCatch whose try block succeeds never ticks its catch":
+        (f"<TryCatch>{leaf('a', 'success')}{leaf('b', 'running;success')}{leaf('c', 'success')}</TryCatch>",
+         [(R, ["a", "b"]), (S, ["b"])]),
+    "a failure in the try block runs the catch at once, and the TryCatch fails though the catch succeeds":
+        (f"<TryCatch>{leaf('a', 'success')}{leaf('b', 'failure')}{leaf('c', 'success')}</TryCatch>",
+         [(F, ["a", "b", "c"])]),
+    "a running catch is ticked to its end, then the TryCatch fails":
+        (f"<TryCatch>{leaf('a', 'failure')}{leaf('c', 'running;running;success')}</TryCatch>",
+         [(R, ["a", "c"]), (R, ["c"]), (F, ["c"])]),
+    "halted in its try block with catch_on_halt, it runs its catch once":
+        (f"<ReactiveSequence>{leaf('go', 'success;failure')}<TryCatch catch_on_halt=\"true\">"
+         f"{leaf('a', 'running')}{leaf('c', 'success')}</TryCatch></ReactiveSequence>",
+         [(R, ["a", "go"]), (F, ["c", "go"])]),
+    "halted without catch_on_halt, it does not":
+        (f"<ReactiveSequence>{leaf('go', 'success;failure')}<TryCatch>"
+         f"{leaf('a', 'running')}{leaf('c', 'success')}</TryCatch></ReactiveSequence>",
+         [(R, ["a", "go"]), (F, ["go"])]),
+}
+
+
+@pytest.mark.parametrize("case", [*MORE, *TRY_CATCH])
 def test_more_nodes_tick_as_bt_cpp_does(case, tmp_path):
-    body, expected = MORE[case]
+    body, expected = {**MORE, **TRY_CATCH}[case]
     (tmp_path / "t.xml").write_text(document(body))
+    got = ours(tmp_path / "t.xml", len(expected), blackboard={"/rooms": ["kitchen", "lab"]})
+    assert got == expected  # the queue is a list on our blackboard: BT.CPP's would need a typed port
     trace = run_tree(tmp_path / "t.xml", len(expected), blackboard={"/rooms": ["kitchen", "lab"]}, robot=False,
                      building=SMALL)
-    got = []
-    seen: dict = {}
-    for tick in range(1, trace.last_tick + 1):
-        leaves = []
-        for key, count in trace.records[tick].get("blackboard", {}).items():
-            if key.endswith("/ticks"):
-                leaves += [key.split("/")[-2]] * (count - seen.get(key, 0))
-                seen[key] = count
-        got.append((trace.status(trace.paths[0], tick), sorted(leaves)))
-    assert got == expected  # the queue is a list on our blackboard: BT.CPP's would need a typed port
     if "LoopString" in body:
         assert trace.blackboard("/rooms", 2) == [] and trace.blackboard("/room", 2) == "lab"
 

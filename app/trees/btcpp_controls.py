@@ -255,6 +255,57 @@ class IfThenElse(BtControl):
         return status
 
 
+class TryCatch(BtControl):
+    """TryCatch (BT.CPP 4.10's try_catch_node.cpp): all children but the last as a sequence (the try block);
+    when one fails, the last (the catch) runs to its end and the node FAILs whatever it returned. With
+    `catch_on_halt`, halting it in the try block runs the catch once too."""
+
+    def __init__(self, name: str, children: list[Behaviour], catch_on_halt: bool = False):
+        self.catch_on_halt = catch_on_halt
+        super().__init__(name, children)
+
+    def restart(self) -> None:
+        self.index, self.skipped, self.in_catch = 0, 0, False
+
+    def run(self) -> Iterator[Behaviour]:
+        if idle(self.status):
+            self.skipped, self.in_catch = 0, False
+        self.status = Status.RUNNING
+        tries = len(self.children) - 1
+        while not self.in_catch and self.index < tries:
+            status = yield from tick_child(self.children[self.index])
+            if status is Status.RUNNING:
+                return status
+            if status is Status.FAILURE:
+                self.reset_children()
+                self.index, self.in_catch = 0, True
+                break
+            self.index += 1
+            self.skipped += status is SKIPPED
+        if not self.in_catch:
+            all_skipped = self.skipped == tries
+            self.reset_children()
+            self.index, self.skipped = 0, 0
+            return SKIPPED if all_skipped else Status.SUCCESS
+        caught = yield from tick_child(self.children[-1])
+        if caught is Status.RUNNING:
+            return caught
+        self.reset_children()
+        self.index, self.in_catch = 0, False
+        return Status.FAILURE
+
+    def terminate(self, new_status: Status) -> None:
+        if new_status is Status.INVALID and self.catch_on_halt and not self.in_catch and self.status is Status.RUNNING:
+            for child in self.children[:-1]:
+                reset(child)
+            catch = self.children[-1]
+            for _ in catch.tick():  # the cleanup runs once, at the halt, as BT.CPP's does
+                pass
+            if catch.status is Status.RUNNING:
+                reset(catch)
+        super().terminate(new_status)
+
+
 class WhileDoElse(BtControl):
     """WhileDoElse (while_do_else_node.cpp): the first child is ticked every tick and picks the second
     (halting the third) or the third (halting the second)."""

@@ -27,8 +27,8 @@ from skills.basic import COMPARISONS
 from skills.context import Context
 
 Behaviour = py_trees.behaviour.Behaviour
-BTCPP_ONLY = ("conditions", "if_then_else", "while_do_else", "switch", "parallel_all", "run_once", "precondition",
-              "keep_running_until_failure", "loop", "script", "script_condition", "unset")
+BTCPP_ONLY = ("conditions", "if_then_else", "try_catch", "while_do_else", "switch", "parallel_all", "run_once",
+              "precondition", "keep_running_until_failure", "loop", "script", "script_condition", "unset")
 SHARED = ("sequence", "selector", "parallel", "retry", "repeat", "timeout", "delay", "inverter", "force_success",
           "force_failure", "subtree", "guard")
 
@@ -130,6 +130,8 @@ def make_btcpp(s: NodeSpec, kids: list[Behaviour], context: Context) -> Behaviou
         return bc.IfThenElse(name, kids)
     if k == "while_do_else":
         return bc.WhileDoElse(name, kids)
+    if k == "try_catch":
+        return bc.TryCatch(name, kids, a["catch_on_halt"])
     if k == "switch":
         return bc.Switch(name, kids, a["variable"], list(a["cases"]), read=_read)
     if k in ("script", "script_condition"):

@@ -69,6 +69,11 @@ def _btcpp_nodes() -> tuple[ControlNode, ...]:
         ControlNode("if_then_else", "composite",
                     "Tick the first child until it finishes; on SUCCESS the second, on FAILURE the third "
                     "(FAILURE without one) to its end (BT.CPP's IfThenElse).", children=(2, 3)),
+        ControlNode("try_catch", "composite",
+                    "All children but the last as a sequence; when one fails, the last runs to its end and "
+                    "this FAILs whatever it returned (BT.CPP 4.10's TryCatch).",
+                    (Arg("catch_on_halt", bool, False, "run the last child once too when halted in the others"),),
+                    children=(2, 1_000_000)),
         ControlNode("while_do_else", "composite",
                     "Tick the first child every tick: while it succeeds tick the second, when it fails the "
                     "third (FAILURE without one), halting the other (BT.CPP's WhileDoElse).", children=(2, 3)),

@@ -285,13 +285,15 @@ void registerModels(BehaviorTreeFactory& factory, const tinyxml2::XMLElement* ro
   }
 }
 
-// Every element under a <BehaviorTree> whose tag BT.CPP does not know becomes a scripted node.
+// Every element under a <BehaviorTree> whose tag BT.CPP does not know becomes a scripted node, with
+// the ports of all its uses together.
 void registerPlaceholders(BehaviorTreeFactory& factory, const tinyxml2::XMLElement* root)
 {
   std::set<std::string> trees;
   for(auto t = root->FirstChildElement("BehaviorTree"); t; t = t->NextSiblingElement("BehaviorTree"))
     if(t->Attribute("ID"))
       trees.insert(t->Attribute("ID"));
+  std::map<std::string, std::pair<NodeType, PortsList>> found;
   std::function<void(const tinyxml2::XMLElement*)> visit = [&](const tinyxml2::XMLElement* el) {
     for(auto child = el->FirstChildElement(); child; child = child->NextSiblingElement())
     {
@@ -304,24 +306,24 @@ void registerPlaceholders(BehaviorTreeFactory& factory, const tinyxml2::XMLEleme
         children++;
       if(id != "SubTree" && !trees.count(id))
       {
-        PortsList ports;
+        auto& [type, ports] = found.try_emplace(id, children == 0 ? NodeType::ACTION :
+                                                    children == 1 ? NodeType::DECORATOR :
+                                                                    NodeType::CONTROL,
+                                                PortsList{}).first->second;
         for(auto a = child->FirstAttribute(); a; a = a->Next())
         {
           const std::string name = a->Name();
           if(name != "ID" && name != "name" && name[0] != '_')
             ports[name] = PortInfo(PortDirection::INOUT);
         }
-        registerNode(factory,
-                     children == 0 ? NodeType::ACTION :
-                     children == 1 ? NodeType::DECORATOR :
-                                     NodeType::CONTROL,
-                     id, ports);
       }
       visit(child);
     }
   };
   for(auto t = root->FirstChildElement("BehaviorTree"); t; t = t->NextSiblingElement("BehaviorTree"))
     visit(t);
+  for(const auto& [id, node] : found)
+    registerNode(factory, node.first, id, node.second);
 }
 
 struct Changes : public StatusChangeLogger

@@ -55,7 +55,12 @@ COMPOSITES: dict[str, tuple[str, dict[str, object]]] = {
     "ReactiveFallback": ("selector", {"memory": False}),
     "IfThenElse": ("if_then_else", {}),
     "WhileDoElse": ("while_do_else", {}),
+    "TryCatch": ("try_catch", {}),
     **nav2_catalog.NAV2_COMPOSITES,
+}
+COMPOSITE_PORTS: dict[str, dict[str, str]] = {  # ID -> {port: our argument}, each optional (BT.CPP's default)
+    "TryCatch": {"catch_on_halt": "catch_on_halt"},
+    **nav2_catalog.COMPOSITE_PORTS,
 }
 SWITCHES = {f"Switch{n}": n for n in range(2, 7)}  # (variable, case_1 .. case_n) -> switch (variable, cases)
 PARALLEL_ALL_ID = "ParallelAll"
@@ -113,7 +118,6 @@ SUBTREE_ID = "SubTree"
 MAIN_SUFFIX = "_main"  # the main tree that runs a tree with parameters on its defaults (see writer)
 
 REFUSED: dict[str, str] = {
-    "TryCatch": "it is a BT.CPP 4.10 node; bwibots reads BT.CPP 4.8's node set",
     **{name: "it has no counterpart among our control nodes" for name in (
         "ManualSelector", "WasEntryUpdated", "SkipUnlessUpdated", "WaitValueUpdate",
         "ConsumeQueue", "PopFromQueue", "EntryUpdated")},

@@ -143,7 +143,7 @@ def _suggest(doc: "XmlTrees", node_id: str, attrs: dict[str, str]) -> str:
 def _composite_ports(doc: "XmlTrees", el: Element, node_id: str, attrs: dict[str, str], children: int, file: str,
                      params: dict[str, Any]) -> dict[str, Any]:
     """The arguments a composite's ports give (Nav2's RecoveryNode and RoundRobin have some)."""
-    ports = nav2_catalog.COMPOSITE_PORTS.get(node_id, {})
+    ports = catalog.COMPOSITE_PORTS.get(node_id, {})
     _no_ports(doc, el, node_id, attrs, tuple(ports), file)
     if node_id in nav2_catalog.CHILDREN and children != nav2_catalog.CHILDREN[node_id]:
         doc.problem(file, el.pos, f"{node_id} must have {nav2_catalog.CHILDREN[node_id]} children, found {children}")

@@ -163,8 +163,11 @@ class TreeWriter:
             bt_id = "AsyncFallback"
         elif kind == "selector":
             bt_id = "Fallback" if args["memory"] else "ReactiveFallback"
-        elif kind in ("if_then_else", "while_do_else"):
+        elif kind in ("if_then_else", "while_do_else", "try_catch"):
             bt_id = next(i for i, (ours, _) in catalog.COMPOSITES.items() if ours == kind)
+            defaults = {a.name: a.default for a in CONTROL_NODES[kind].args}
+            attrs |= {port: text(args[ours]) for port, ours in catalog.COMPOSITE_PORTS.get(bt_id, {}).items()
+                      if args[ours] != defaults[ours]}
         elif kind in LEAF_IDS:  # Script, ScriptCondition, UnsetBlackboard: their one port
             bt_id = LEAF_IDS[kind]
             attrs[catalog.LEAVES[bt_id][1]] = text(args[catalog.LEAVES[bt_id][1]])
@@ -207,7 +210,7 @@ class TreeWriter:
                 self._model("Decorator", bt_id, [("input_port", "seconds", "double", SECONDS_MODEL[bt_id], None)])
         elif kind in nav2_catalog.BY_KIND:  # Nav2's composites, with their ports
             bt_id = nav2_catalog.BY_KIND[kind]
-            attrs |= {port: text(args[ours]) for port, ours in nav2_catalog.COMPOSITE_PORTS.get(bt_id, {}).items()}
+            attrs |= {port: text(args[ours]) for port, ours in catalog.COMPOSITE_PORTS.get(bt_id, {}).items()}
         else:
             bt_id = next(i for i, d in catalog.DECORATORS.items() if d.kind == kind and not d.fixed)
             for port, spec in catalog.DECORATORS[bt_id].ports.items():
