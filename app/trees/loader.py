@@ -23,7 +23,7 @@ from typing import TYPE_CHECKING, Any
 
 from app.trees.control_args import check_children, control_args, guard_condition
 from app.trees.nodes import CONTROL_NODES, NAME_KEY, SUBTREE_TAG, ControlNode
-from app.trees.source import display_path, is_xml
+from app.trees.source import display_path, is_xml, tree_ref
 from app.trees.spec import KeyRef, NodeSpec, Source, TreeSpec
 from app.trees.values import KEY_REF, Names, Resolver, Unbound, absolute_key, bind_params, check_value, declare_params
 from skills.base import Skill, skill_types
@@ -57,7 +57,7 @@ class TreeLoader:
     def load_file(self, path: Path, params: dict[str, Any], params_pos: dict[str, Pos],
                   where: tuple[str, Pos] | None, namespace: str, path_prefix: str,
                   name: str | None = None, caller: Resolver | None = None) -> TreeSpec | None:
-        file, _, tree_id = str(path).partition("#")  # file.xml#ID: one tree of a BT.CPP file
+        file, tree_id = tree_ref(path)  # file.xml#ID: one tree of a BT.CPP file
         try:
             if is_xml(file):
                 data, shown = self._xml(Path(file), where).tree_data(tree_id or None, where)
