@@ -90,7 +90,8 @@ def test_the_real_bt_cpp_ticks_what_we_write_as_we_do(tmp_path):
 def test_try_catch_is_written_for_bt_cpp_4_10_and_read_back(tmp_path):
     source = tmp_path / "tc.yaml"
     source.write_text("tree: tc\nroot:\n  try_catch:\n    catch_on_halt: true\n    children:\n"
-                      "      - scripted: {name: a, statuses: [failure]}\n      - scripted: {name: c, statuses: [success]}\n")
+                      "      - scripted: {name: a, statuses: [failure]}\n"
+                      "      - scripted: {name: c, statuses: [success]}\n")
     xml = tmp_path / "tc.xml"
     xml.write_text(tree_to_xml(source))
     assert '<TryCatch catch_on_halt="true">' in xml.read_text()
