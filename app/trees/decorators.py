@@ -68,7 +68,7 @@ class Delay(py_trees.decorators.Decorator):
         return self.decorated.status
 
 
-def _start_afresh(composite: py_trees.composites.Composite) -> None:
+def start_afresh(composite: py_trees.composites.Composite) -> None:
     """What py_trees' composites do on a tick that starts them: every child back to INVALID, then initialise."""
     for child in composite.children:
         if child.status != Status.INVALID:
@@ -94,7 +94,7 @@ class CountingParallel(py_trees.composites.Parallel):
 
     def tick(self) -> Iterator[py_trees.behaviour.Behaviour]:
         if self.status != Status.RUNNING:
-            _start_afresh(self)
+            start_afresh(self)
         n = len(self.children)
         need, fatal = threshold(self.success_count, n), threshold(self.failure_count, n)
         for child in self.children:

@@ -15,6 +15,7 @@ from collections.abc import Callable, Iterator
 import py_trees
 from py_trees.common import Status
 
+from app.trees.decorators import start_afresh
 from hal.clock import Clock
 from hal.interfaces import Pose2D
 
@@ -25,12 +26,6 @@ def halt(child: Behaviour) -> None:
     """BT.CPP's haltChild: stop it if it is running."""
     if child.status == Status.RUNNING:
         child.stop(Status.INVALID)
-
-
-def _fresh(composite: py_trees.composites.Composite) -> None:
-    for child in composite.children:
-        if child.status != Status.INVALID:
-            child.stop(Status.INVALID)
 
 
 class RecoveryNode(py_trees.composites.Composite):
@@ -45,7 +40,7 @@ class RecoveryNode(py_trees.composites.Composite):
 
     def tick(self) -> Iterator[Behaviour]:
         if self.status != Status.RUNNING:
-            _fresh(self)
+            start_afresh(self)
             self.index, self.retries = 0, 0
         while self.index < 2 and self.retries <= self.number_of_retries:
             child = self.children[self.index]
@@ -88,7 +83,7 @@ class PipelineSequence(py_trees.composites.Composite):
 
     def tick(self) -> Iterator[Behaviour]:
         if self.status != Status.RUNNING:
-            _fresh(self)
+            start_afresh(self)
             self.last = 0
         for i, child in enumerate(self.children):
             self.current_child = child
