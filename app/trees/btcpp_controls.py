@@ -19,32 +19,17 @@ import py_trees
 from py_trees.common import Status
 
 from app.trees.skipped import SKIPPED, completed, idle, reset, settle
-from app.trees.wake_up import WakeUp
+from app.trees.wake_up import WakingNode
 
 Behaviour = py_trees.behaviour.Behaviour
 
 
-class BtControl(py_trees.composites.Composite):
+class BtControl(WakingNode, py_trees.composites.Composite):
     """A BT.CPP control node: `run` is its tick (a generator that returns the status), halting resets it."""
-
-    wake_up: WakeUp | None = None  # set by the builder: the tree's wake-up signal
 
     def __init__(self, name: str, children: list[Behaviour]):
         super().__init__(name, children=children)
         self.restart()
-
-    def woken(self) -> Status:
-        """RUNNING, asking the tree to tick again at once (BT.CPP's emitWakeUpSignal)."""
-        if self.wake_up is not None:
-            self.wake_up.requested = True
-        return Status.RUNNING
-
-    def restart(self) -> None:
-        """BT.CPP's halt() of this node: back to its first state."""
-
-    def run(self) -> Iterator[Behaviour]:
-        raise NotImplementedError
-        yield
 
     def tick(self) -> Iterator[Behaviour]:
         if self.status is not Status.RUNNING:

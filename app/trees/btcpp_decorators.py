@@ -21,33 +21,18 @@ from py_trees.common import Status
 from app.trees.btcpp_controls import tick_child
 from app.trees.scripts import BoundScript
 from app.trees.skipped import SKIPPED, completed, idle, reset, settle
-from app.trees.wake_up import WakeUp
+from app.trees.wake_up import WakingNode
 from hal.clock import Clock
 
 Behaviour = py_trees.behaviour.Behaviour
 
 
-class BtDecorator(py_trees.decorators.Decorator):
+class BtDecorator(WakingNode, py_trees.decorators.Decorator):
     """A BT.CPP decorator: `run` is its tick (a generator returning the status); halting calls `restart`."""
-
-    wake_up: WakeUp | None = None  # set by the builder: the tree's wake-up signal
 
     def __init__(self, name: str, child: Behaviour):
         super().__init__(name=name, child=child)
         self.restart()
-
-    def woken(self) -> Status:
-        """RUNNING, asking the tree to tick again at once (BT.CPP's emitWakeUpSignal)."""
-        if self.wake_up is not None:
-            self.wake_up.requested = True
-        return Status.RUNNING
-
-    def restart(self) -> None:
-        """BT.CPP's halt() of this node."""
-
-    def run(self) -> Iterator[Behaviour]:
-        raise NotImplementedError
-        yield
 
     def tick(self) -> Iterator[Behaviour]:
         if self.status is not Status.RUNNING:

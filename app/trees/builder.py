@@ -16,14 +16,12 @@ from py_trees.common import ParallelPolicy
 from py_trees.ports_utils import sanitize_name_for_blackboard_use
 
 from app.trees import nav2_controls
-from app.trees.btcpp_controls import BtControl
-from app.trees.btcpp_decorators import BtDecorator
 from app.trees.build_btcpp import guard_condition, make_btcpp, wants_btcpp
 from app.trees.decorators import CountingParallel, Delay, Timeout
 from app.trees.nav2_nodes import NAV2_CONTROLS
 from app.trees.nodes import SUBTREE_TAG
 from app.trees.spec import KeyRef, NodeSpec
-from app.trees.wake_up import WakeUp, tick_while_woken
+from app.trees.wake_up import WakeUp, WakingNode, tick_while_woken
 from skills.base import skill_types
 from skills.context import Context
 
@@ -102,7 +100,7 @@ def build(spec: NodeSpec, context: Context, btcpp: bool = False) -> Built:
     wake = WakeUp()
     root = make(spec)
     for behaviour in made.values():
-        if isinstance(behaviour, (BtControl, BtDecorator)):
+        if isinstance(behaviour, WakingNode):
             behaviour.wake_up = wake
             wake.used = True
     if wake.used:

@@ -36,3 +36,24 @@ def tick_while_woken(root: py_trees.behaviour.Behaviour, wake: WakeUp) -> None:
                            "(BT.CPP would tick it for ever)")
 
     root.tick = tick  # type: ignore[method-assign]
+
+
+class WakingNode:
+    """What BT.CPP's control nodes and decorators share here (btcpp_controls.BtControl, btcpp_decorators.
+    BtDecorator): `run` is the node's tick (a generator returning its status), `restart` its halt(), and
+    `woken` its emitWakeUpSignal."""
+
+    wake_up: WakeUp | None = None  # set by the builder: the tree's wake-up signal
+
+    def woken(self) -> Status:
+        """RUNNING, asking the tree to tick again at once (BT.CPP's emitWakeUpSignal)."""
+        if self.wake_up is not None:
+            self.wake_up.requested = True
+        return Status.RUNNING
+
+    def restart(self) -> None:
+        """BT.CPP's halt() of this node: back to its first state."""
+
+    def run(self) -> Iterator[py_trees.behaviour.Behaviour]:
+        raise NotImplementedError
+        yield
