@@ -8,9 +8,11 @@ Needs the bench extra (pip install -e '.[bench]'); --no-pddl leaves Fast Downwar
 
     python bench/planning.py [--goals N] [--no-pddl] [--json FILE]
 
-JSON: goals, first_max_s, optimal_max_s, fast_downward_max_s, same_costs (goals where both planners'
-optimal costs agree), and per goal: goal, first_s, optimal_s, first_steps, optimal_steps,
-optimal_cost_s, fast_downward_s, fast_downward_parse_s, fast_downward_cost_s, fast_downward_steps.
+JSON: goals, first_max_s, optimal_max_s, proven (goals whose cheapest plan the ASP planner proved
+cheapest; the others are the cheapest within `within_steps`), fast_downward_max_s, same_costs (goals
+where both planners' costs agree: Fast Downward's A* proves its own), and per goal: goal, first_s,
+optimal_s, first_steps, optimal_steps, optimal_cost_s, proven, within_steps, fast_downward_s,
+fast_downward_parse_s, fast_downward_cost_s, fast_downward_steps.
 """
 
 from __future__ import annotations
@@ -72,17 +74,18 @@ def main() -> int:
         t = time.perf_counter()
         best = planner.plan(goal, optimal=True)
         optimal_s = time.perf_counter() - t
-        assert first.found and best.found and best.optimal, (goal, first.reason, best.reason)
+        assert first.found and best.found, (goal, first.reason, best.reason)
         rows.append({"goal": goal, "floor": building.locations[room].floor, "first_s": round(first_s, 3),
                      "optimal_s": round(optimal_s, 3), "first_steps": len(first), "optimal_steps": len(best),
-                     "optimal_cost_s": best.cost})
+                     "optimal_cost_s": best.cost, "proven": best.optimal, "within_steps": best.within})
         if twin is not None:
             solved = twin.solve(START, room, Path(folder.name))
             rows[-1].update({"fast_downward_s": round(solved.seconds, 3), "fast_downward_parse_s":
                              round(solved.parse_seconds, 3), "fast_downward_cost_s": solved.cost,
                              "fast_downward_steps": len(solved.plan)})
     figures = {"goals": len(rows), "first_max_s": max(r["first_s"] for r in rows),
-               "optimal_max_s": max(r["optimal_s"] for r in rows), "per_goal": rows}
+               "optimal_max_s": max(r["optimal_s"] for r in rows), "proven": sum(r["proven"] for r in rows),
+               "per_goal": rows}
     if twin is not None:
         figures["fast_downward_max_s"] = max(r["fast_downward_s"] for r in rows)
         figures["same_costs"] = sum(abs(r["fast_downward_cost_s"] - r["optimal_cost_s"]) < 0.05 for r in rows)
@@ -94,7 +97,8 @@ def main() -> int:
               + (f" {r['fast_downward_s']:7.3f} {r['fast_downward_cost_s']:9.1f} {r['fast_downward_steps']:8d}"
                  if twin else ""))
     print(f"\n{figures['goals']} goals from {START}: first plan at most {figures['first_max_s']:.3f} s, "
-          f"cost-optimal at most {figures['optimal_max_s']:.3f} s (goal <= 2 s)")
+          f"cost-optimal at most {figures['optimal_max_s']:.3f} s (goal <= 2 s); proven cheapest: "
+          f"{figures['proven']} (the others are the cheapest within {min(r['within_steps'] for r in rows)}+ steps)")
     if twin is not None:
         print(f"Fast Downward (optimal): at most {figures['fast_downward_max_s']:.3f} s "
               f"({max(r['fast_downward_s'] / r['optimal_s'] for r in rows):.1f}x the ASP planner's time at worst); "

@@ -38,12 +38,31 @@ def test_shortest_and_cheapest_plans(figure4):
     assert through == ["gothrough(d4)", "gothrough(d4)", "gothrough(d1)"]
     assert best.actions.index("gothrough(d4)") < best.actions.index("pickup(coffee)") < 4
     assert best.actions[-1] == "deliver(alice,coffee)" and len(best) == 8
-    assert best.optimal and best.cost > 0
+    assert best.cost > 0
     shortest = planner.plan("served(alice,coffee)")
     assert len(shortest) == len(best) and planner.monitor(shortest.actions, "served(alice,coffee)")
     calls = [e for e in events if e["kind"] == "planner" and e.get("optimal")]
     assert calls[-1]["call"] == "plan" and calls[-1]["plan"] == best.actions and calls[-1]["horizon"] == 8
     assert all("ms" in e for e in calls)
+
+
+def test_a_plan_is_called_optimal_only_when_that_is_proven(figure4):
+    """Two horizons past the shortest bring nothing cheaper, yet a plan of 11 to 30 steps could still be:
+    the cheapest step costs 2 s, and 10 steps of it (20 s) are under the plan's 69.8 s. So the plan is
+    the best within 10 steps, and the trace says so; searched to the planner's whole horizon, it is proven."""
+    planner, events = figure4
+    best = planner.plan("served(alice,coffee)", optimal=True)
+    assert (best.optimal, best.within, best.cost) == (False, 10, pytest.approx(69.8))
+    assert events[-1]["cheapest"] == "within 10 steps"
+    planner.plan("served(alice,coffee)")  # the shortest plan claims nothing about cost
+    assert events[-1]["optimal"] is False and "cheapest" not in events[-1]
+    whole = Planner(planner.building, planner.knowledge, max_horizon=10, emit=events.append)
+    proven = whole.plan("served(alice,coffee)", optimal=True)
+    assert (proven.optimal, proven.within, proven.actions) == (True, 10, best.actions)
+    assert events[-1]["cheapest"] == "proven"
+    # Nothing to do costs nothing: no plan can be cheaper, whatever the horizon.
+    here = planner.plan("loc(cor)", optimal=True)
+    assert here.optimal and here.cost == 0 and here.actions == []
 
 
 def test_no_plan_within_the_horizon_is_clear(figure4):

@@ -37,9 +37,20 @@ def test_the_summary_lists_everything_wrapped():
     assert data["failed"] == [{"what": "opendoor(d3)", "why": "nobody could open d3"}]
 
 
+def test_the_summary_says_how_sure_the_cheapest_plans_are():
+    s = Summary()
+    for cheapest in ("within 10 steps", "proven", "within 12 steps", "within 10 steps"):
+        s.event({"kind": "planner", "call": "plan", "optimal": True, "cheapest": cheapest})
+    s.event({"kind": "planner", "call": "plan", "optimal": False})  # a shortest plan claims nothing
+    line = "3 the cheapest within 10 or 12 steps (a longer plan may be cheaper)"
+    assert f"  plans: 1 proven cheapest; {line}" in s.lines(10.0, 1.0, width=200)
+    assert s.as_dict(10.0, 1.0)["plans"] == f"1 proven cheapest; {line}"
+
+
 def test_summary_json_is_one_document(repo, capsys):
     assert main(["run", str(repo / "missions" / "delivery.yaml"), "--summary", "json"]) == 0
     data = json.loads(capsys.readouterr().out)
+    assert data["plans"].startswith("1 the cheapest within")  # the delivery's plan, not proven
     assert data["outcome"] == "succeeded" and data["actions"][-1] == "deliver(alice,coffee)"
     assert data["questions"][0]["answer"] == "yes" and data["said"] == [
         "I am taking the coffee to alice.", "I gave the coffee to alice."]

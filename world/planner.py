@@ -58,7 +58,8 @@ class Plan:
     actions: list[str]
     cost: float = 0.0  # seconds, by the action costs the planner used
     horizon: int = 0
-    optimal: bool = False
+    optimal: bool = False  # proven the cheapest plan there is (see `within`)
+    within: int = 0  # the cheapest of every plan of up to this many steps (searched exhaustively)
     seconds: float = 0.0  # wall time the planner took
     reason: str = ""
     found: bool = True
@@ -135,6 +136,17 @@ def _split(text: str) -> list[str]:
 def _actions(symbols: Iterable[clingo.Symbol]) -> list[str]:
     steps = sorted((s.arguments[1].number, str(s.arguments[0])) for s in symbols if s.name == "occurs")
     return [a for _, a in steps if a != "noop"]
+
+
+def cheapest_step(facts: Iterable[str]) -> float:
+    """Seconds the cheapest action but noop can cost, by the facts' costs (0 when there are none)."""
+    costs = []
+    for fact in facts:
+        if fact.startswith(("move_cost(", "fixed(", "learned_fixed(")):
+            symbol = clingo.parse_term(fact)
+            if not (symbol.name == "fixed" and str(symbol.arguments[0]) == "noop"):
+                costs.append(symbol.arguments[-1].number / 10)
+    return min(costs, default=0.0)
 
 
 def _fluents(symbols: Iterable[clingo.Symbol], at: int) -> set[str]:
@@ -288,8 +300,11 @@ class Planner:
         key = answers.question("plan", facts, optimal, self.max_horizon, self.slack, self.conflicts)
         kept = self._remembered(key, lambda: self._search(goal, facts, optimal))
         plan = replace(kept, actions=list(kept.actions), states=list(kept.states), step_costs=list(kept.step_costs))
+        cheapest = {"cheapest": "proven" if plan.optimal else f"within {plan.within} steps"} \
+            if optimal and plan.found else {}
         plan.seconds = self._record("plan", goal, started, optimal=optimal, horizon=plan.horizon,
-                                    plan=plan.actions, cost=plan.cost, found=plan.found, reason=plan.reason)
+                                    plan=plan.actions, cost=plan.cost, found=plan.found, reason=plan.reason,
+                                    **cheapest)
         return plan
 
     def _search(self, goal: str | Sequence[str], facts: list[str], optimal: bool) -> Plan:
@@ -308,7 +323,7 @@ class Planner:
         elif not optimal:
             plan = _plan_of(shortest[0], horizon)
         else:
-            plan = self._cheapest(search, horizon, _plan_of(shortest[0], horizon))
+            plan = self._cheapest(search, horizon, _plan_of(shortest[0], horizon), facts)
         return plan
 
     def _beyond_reach(self, goal: str | Sequence[str]) -> str:
@@ -318,25 +333,35 @@ class Planner:
         out = [place for place in places if place in self.unreachable]
         return f" ({', '.join(out)}: the robot's navigation can reach no part of it)" if out else ""
 
-    def _cheapest(self, search: Search, shortest: int, fallback: Plan) -> Plan:
+    def _cheapest(self, search: Search, shortest: int, fallback: Plan, facts: Sequence[str]) -> Plan:
         """The cheapest plan, from the shortest horizon on, until `slack` horizons bring nothing cheaper
         (a longer plan is cheaper when it avoids a slow action, such as asking for a door to be opened).
-        Out of budget, the cheapest found so far, marked not optimal."""
+
+        A solve at horizon h that clasp finished is the cheapest of every plan of up to h steps (noops
+        pad shorter ones), so the plan is the cheapest `within` the last horizon searched. It is proven
+        `optimal` only when no longer plan can be cheaper: every step costs at least the cheapest action,
+        so a plan of more than `within` steps costs more than `within` times that; or when `within` is
+        the planner's whole horizon. Out of budget: the cheapest found so far, within the horizons done."""
         best: Plan | None = None
-        since = 0
+        since, searched = 0, shortest - 1
         for horizon in range(shortest, self.max_horizon + 1):
             model = search.solve_at(horizon, "opt")
+            finished = search.budget.left()  # else the search was cut short: the model may not be its cheapest
             cost = model[1][0] / 10 if model is not None and model[1] else 0.0  # nothing to minimise at horizon 0
             if model is not None and (best is None or cost < best.cost):
-                best = _plan_of(model[0], horizon, cost=cost, optimal=True)
+                best = _plan_of(model[0], horizon, cost=cost)
                 since = 0
             else:
                 since += 1
-            if since >= self.slack or not search.budget.left():
+            if not finished:
+                break
+            searched = horizon
+            if since >= self.slack:
                 break
         if best is None:
             return fallback
-        best.optimal = search.budget.left()
+        best.within = searched
+        best.optimal = searched >= self.max_horizon or best.cost <= searched * cheapest_step(facts) + 1e-9
         return best
 
     def all_plans(self, goal: str | Sequence[str], bound: float = 1.5, limit: int = 2000) -> list[Plan]:

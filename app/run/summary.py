@@ -39,6 +39,7 @@ class Summary:
     asked_what: list[Exchange] = field(default_factory=list)
     said: list[str] = field(default_factory=list)
     replans: int = 0
+    cheapest: list[str] = field(default_factory=list)  # each cheapest-plan search: "proven" or "within N steps"
     patrolled: str = ""  # "visited N of M stops; left out ...; round planned ... driven ..."
     started: str = ""  # where the robot started, when nobody said
     distance: float = 0.0
@@ -83,6 +84,8 @@ class Summary:
             self.failed.append((f"skipped {event.get('target', '')}", event.get("reason", "")))
         elif kind == "replan":
             self.replans += 1
+        elif kind == "planner" and "cheapest" in event:
+            self.cheapest.append(event["cheapest"])
         elif kind == "start":
             self.started = event.get("why", "")
         elif kind == "patrol_done":
@@ -120,6 +123,8 @@ class Summary:
             out += item("patrol", self.patrolled)
         for note in self.notes:
             out += item("note", note)
+        if self.cheapest:
+            out += item("plans", plans_line(self.cheapest))
         for what, why in self.failed:
             out += item("failed", f"{what}: {why}" if why else what)
         for n, ex in enumerate(self.asked_what, 1):
@@ -139,12 +144,24 @@ class Summary:
     def as_dict(self, mission_seconds: float, wall_seconds: float) -> dict[str, Any]:
         return {"actions": list(self.actions), "failed": [{"what": w, "why": y} for w, y in self.failed],
                 "questions": [asdict(ex) for ex in self.asked_what], "said": list(self.said),
-                "replans": self.replans, **({"patrol": self.patrolled} if self.patrolled else {}),
+                "replans": self.replans, **({"plans": plans_line(self.cheapest)} if self.cheapest else {}),
+                **({"patrol": self.patrolled} if self.patrolled else {}),
                 **({"notes": list(self.notes)} if self.notes else {}),
                 "distance_m": round(self.distance, 2), "people_seen": self.people_seen,
                 "mission_seconds": round(self.earlier_seconds + mission_seconds, 3),
                 **({"part_seconds": round(mission_seconds, 3)} if self.earlier_seconds else {}),
                 "wall_seconds": round(wall_seconds, 3)}
+
+
+def plans_line(cheapest: list[str]) -> str:
+    """How sure the cheapest plans are: proven, or the cheapest of the plans up to some length."""
+    proven = cheapest.count("proven")
+    steps = sorted({int(c.split()[1]) for c in cheapest if c != "proven"})
+    parts = [f"{proven} proven cheapest"] if proven else []
+    if steps:
+        parts.append(f"{len(cheapest) - proven} the cheapest within {' or '.join(map(str, steps))} steps "
+                     "(a longer plan may be cheaper)")
+    return "; ".join(parts)
 
 
 def patrol_line(done: dict[str, Any]) -> str:
