@@ -74,12 +74,15 @@ class Odometry:
 
 @dataclass(frozen=True)
 class LidarScan:
-    """A planar scan: one range per angle (radians, robot frame, 0 = ahead); inf = no return."""
+    """A planar scan: one range per angle (radians, the lidar's frame, 0 = ahead); inf = no return.
+    `mount` is where the lidar sits on the base (x, y metres, yaw; hal.robot_description.in_base turns
+    beams into points on the base)."""
 
     angles: np.ndarray
     ranges: np.ndarray
     range_max: float
     stamp: float
+    mount: tuple[float, float, float] = (0.0, 0.0, 0.0)
 
 
 @dataclass(frozen=True)

@@ -9,7 +9,6 @@ from hal.interfaces import Pose2D, Question, Velocity
 from hal.sim import SimBackend, SimConfig, bodies
 from hal.sim.people import PeopleConfig
 from hal.sim.raycast import BODY_MASK, capsule_fractions
-from hal.sim.sensors import SimLidar
 from perception.doors import see_doors
 from tests.conftest import data_set
 from world.loader import load_building
@@ -150,9 +149,9 @@ def test_lidar_scans_match_pybullet_ray_tests_of_the_whole_scene():
         floor, origins, directions, length = robot.lidar.beams()
         starts, _ = backend.world.level_rays(floor, origins, directions, length, backend.world.config.lidar_height)
         ends = starts.copy()
-        ends[:, :2] += directions * length
+        ends[:, :2] += directions * length[:, None]
         whole = backend.world.cast_rays(starts, ends)  # pybullet alone, every body
-        expected = np.where(whole >= 1.0, np.inf, SimLidar.OFFSET + whole * length)
+        expected = np.where(whole >= 1.0, np.inf, robot.lidar.starts + whole * length)
         ranges = robot.lidar.scan().ranges
         # pybullet counts a ray that grazes a wall's corner (within 0.1 mm of it) as a hit; the grid does
         # not. Robots and people are met exactly (capsules cut by the plane); pybullet's convex ray cast

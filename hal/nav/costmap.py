@@ -21,6 +21,7 @@ import numpy as np
 
 from hal.nav import overlay
 from hal.nav.shared import made_once, per_map
+from hal.robot_description import in_base, sensor_pose
 from world.occupancy import OccupancyGrid
 
 HALF_DIAGONAL = 0.7071
@@ -133,19 +134,26 @@ class Costmap:
     def distance(self) -> np.ndarray:
         return self.near.full(self.static_distance, self.near.distance)
 
-    def update(self, x: float, y: float, theta: float, angles: np.ndarray, ranges: np.ndarray) -> None:
-        """Mark and clear from one scan taken at (x, y, theta) in the map frame."""
+    def update(self, x: float, y: float, theta: float, angles: np.ndarray, ranges: np.ndarray,
+               mount: tuple[float, float, float] = (0.0, 0.0, 0.0)) -> None:
+        """Mark and clear from one scan taken by a lidar at `mount` on a base at (x, y, theta) in the
+        map frame: beams are traced from the lidar, as costmap_2d traces them from the sensor's origin."""
         c, g = self.config, self.grid
         if len(angles) > 1 and not angles[0] < angles[-1]:
             angles, ranges = angles[::-1], ranges[::-1]  # a lidar that turns the other way
         # Beams clear what was marked up to just before their hit; hits on (or a cell off) the walls of
         # the map are the map: marking them again would only narrow doorways by the lidar's noise.
         reach = np.minimum(np.where(np.isfinite(ranges), ranges, c.raytrace_range), c.raytrace_range)
-        keep = np.isfinite(ranges) & (ranges > c.robot_radius + 0.05)  # not the robot's own body
+        if mount == (0.0, 0.0, 0.0):
+            out = ranges
+        else:  # how far from the base's centre each hit is
+            out = np.hypot(*in_base(angles, np.where(np.isfinite(ranges), ranges, 0.0), mount))
+        keep = np.isfinite(ranges) & (out > c.robot_radius + 0.05)  # not the robot's own body
         hit = keep & (ranges < c.obstacle_range)
         spacing = (angles[-1] - angles[0]) / (len(angles) - 1) if len(angles) > 1 else 2 * math.pi
-        changed = overlay.clear_and_mark(self.obstacles, self.marks, self.static_distance, x, y, g.origin[0],
-                                         g.origin[1], g.resolution, theta, np.ascontiguousarray(angles, np.float64),
+        sx, sy, heading = sensor_pose(x, y, theta, mount)
+        changed = overlay.clear_and_mark(self.obstacles, self.marks, self.static_distance, sx, sy, g.origin[0],
+                                         g.origin[1], g.resolution, heading, np.ascontiguousarray(angles, np.float64),
                                          spacing, reach, hit, np.where(hit, ranges, 0.0))
         if changed:  # else the distance field around the marks is the one already stored
             self._inflate_around(x, y)

@@ -21,6 +21,7 @@ import numpy as np
 from hal.interfaces import LidarScan, Pose2D, wrap_angle
 from hal.nav.relocalization import GlobalSearch
 from hal.nav.shared import per_map
+from hal.robot_description import in_base, sensor_pose
 from world.occupancy import OccupancyGrid
 
 LOST_RATIO = 0.6  # short-term over long-term scan fit below which the filter counts as lost
@@ -203,7 +204,7 @@ class ParticleFilter:
         if len(usable) == 0:
             return
         pick = usable[np.linspace(0, len(usable) - 1, min(self.config.beams, len(usable))).astype(int)]
-        per_beam = self.beam_log_likelihood(scan.angles[pick], scan.ranges[pick])
+        per_beam = self.beam_log_likelihood(scan.angles[pick], scan.ranges[pick], mount=scan.mount)
         log_w = per_beam.sum(axis=1, dtype=np.float64)
         peak = log_w.max()
         w = np.exp(log_w - peak) * self.weights
@@ -242,23 +243,25 @@ class ParticleFilter:
         pick = usable[np.linspace(0, len(usable) - 1, min(self.config.beams, len(usable))).astype(int)]
         pose, _ = self.estimate()
         angles, ranges = scan.angles[pick], scan.ranges[pick]
-        per_beam = self.beam_log_likelihood(angles, ranges, np.array([[pose.x, pose.y, pose.theta]]))[0]
-        judged = per_beam[~self._ends_short(pose, angles, ranges, per_beam)]
+        per_beam = self.beam_log_likelihood(angles, ranges, np.array([[pose.x, pose.y, pose.theta]]), scan.mount)[0]
+        judged = per_beam[~self._ends_short(pose, angles, ranges, per_beam, scan.mount)]
         if len(judged) < MIN_JUDGED * len(per_beam):
             judged = per_beam  # short nearly all round: more like a room smaller than it believes than a crowd
         kept = max(1, int(len(judged) * (1.0 - OUTLIERS)))
         return float(np.exp(np.sort(judged)[-kept:].mean(dtype=np.float64))) / self.good_fit
 
-    def _ends_short(self, pose: Pose2D, angles: np.ndarray, ranges: np.ndarray, per_beam: np.ndarray) -> np.ndarray:
+    def _ends_short(self, pose: Pose2D, angles: np.ndarray, ranges: np.ndarray, per_beam: np.ndarray,
+                    mount: tuple[float, float, float]) -> np.ndarray:
         """Which beams end off any wall with no wall of the map before their end (walking each beam
-        cell by cell from `pose`; unknown cells and the map's outside count as wall)."""
+        cell by cell from the lidar on a base at `pose`; unknown cells and the map's outside count as wall)."""
         g, c = self.grid, self.config
         off = c.z_hit * math.exp(-SHORT_MARGIN ** 2 / (2 * c.sigma_hit ** 2)) + c.z_rand / self.max_range
         near_wall = math.log(off)
         steps = np.arange(0.0, float(ranges.max()), g.resolution)
-        heading = angles + pose.theta
-        cols = np.floor((pose.x + np.cos(heading)[:, None] * steps - g.origin[0]) / g.resolution).astype(np.int64)
-        rows = np.floor((pose.y + np.sin(heading)[:, None] * steps - g.origin[1]) / g.resolution).astype(np.int64)
+        x, y, theta = sensor_pose(pose.x, pose.y, pose.theta, mount)
+        heading = angles + theta
+        cols = np.floor((x + np.cos(heading)[:, None] * steps - g.origin[0]) / g.resolution).astype(np.int64)
+        rows = np.floor((y + np.sin(heading)[:, None] * steps - g.origin[1]) / g.resolution).astype(np.int64)
         inside = (rows >= 0) & (cols >= 0) & (rows < g.rows) & (cols < g.cols)
         wall = np.ones(rows.shape, dtype=bool)
         wall[inside] = g.cells[rows[inside], cols[inside]] != 0
@@ -270,12 +273,17 @@ class ParticleFilter:
         """Whether scans have lately fitted clearly worse than a matching scan does (recovery on)."""
         return self.w_fast < LOST_RATIO * self.w_slow
 
-    def beam_log_likelihood(self, angles: np.ndarray, ranges: np.ndarray,
-                            poses: np.ndarray | None = None) -> np.ndarray:
-        """log p(endpoint | map) of each beam (columns) from each particle, or each of `poses` (rows)."""
+    def beam_log_likelihood(self, angles: np.ndarray, ranges: np.ndarray, poses: np.ndarray | None = None,
+                            mount: tuple[float, float, float] = (0.0, 0.0, 0.0)) -> np.ndarray:
+        """log p(endpoint | map) of each beam (columns) from each particle, or each of `poses` (rows),
+        the beams taken by a lidar at `mount` on the base (as AMCL takes the laser's pose from tf)."""
         p, g = self.particles if poses is None else poses, self.grid
-        ca, sa = np.cos(angles).astype(np.float32), np.sin(angles).astype(np.float32)
-        rx, ry = (ranges * ca).astype(np.float32), (ranges * sa).astype(np.float32)
+        if mount == (0.0, 0.0, 0.0):  # at the centre: as it always was, in float32
+            ca, sa = np.cos(angles).astype(np.float32), np.sin(angles).astype(np.float32)
+            rx, ry = (ranges * ca).astype(np.float32), (ranges * sa).astype(np.float32)
+        else:
+            bx, by = in_base(angles, ranges, mount)
+            rx, ry = bx.astype(np.float32), by.astype(np.float32)
         return _endpoint_fit(np.ascontiguousarray(p), rx, ry, g.origin[0], g.origin[1], np.float32(1.0 / g.resolution),
                              g.cols, g.rows, self.log_field)
 
@@ -310,6 +318,15 @@ class ParticleFilter:
         if self._estimate is None:
             self._estimate = self._cluster_estimate()
         return self._estimate
+
+    def covariance(self) -> np.ndarray:
+        """The particles' weighted covariance about the estimate, 3 x 3 over (x, y, yaw) as AMCL
+        publishes it with its pose (yaw differences wrapped; a floor of 1e-9 keeps it positive-definite
+        when every particle stands on one spot)."""
+        pose, _ = self.estimate()
+        w, p = self.weights, self.particles
+        d = np.column_stack([p[:, 0] - pose.x, p[:, 1] - pose.y, wrap_angle(p[:, 2] - pose.theta)])
+        return (d * w[:, None]).T @ d / max(float(w.sum()), 1e-300) + np.eye(3) * 1e-9
 
     def _cluster_estimate(self) -> tuple[Pose2D, float]:
         """As AMCL's published pose: the weighted mean of the cluster with the most weight, so that

@@ -377,7 +377,7 @@ class Navigator(PathServer, Recovering):
     def _update_costmap(self) -> None:
         scan, here = self.lidar.scan(), self.pose()
         self._costmap_at = scan.stamp
-        self.costmap.update(here.x, here.y, here.theta, scan.angles, scan.ranges)
+        self.costmap.update(here.x, here.y, here.theta, scan.angles, scan.ranges, scan.mount)
         self._costmap_version += 1
 
     def _blocked_ahead(self, near: int) -> bool:

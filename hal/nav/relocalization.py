@@ -17,6 +17,7 @@ import cv2
 import numpy as np
 
 from hal.interfaces import LidarScan, Pose2D, wrap_angle
+from hal.robot_description import in_base
 from world.occupancy import OccupancyGrid
 
 Z_RAND = 0.1  # weight of the "random return" part of the likelihood field
@@ -58,7 +59,12 @@ class GlobalSearch:
         if len(usable) == 0:
             return None
         pick = usable[np.linspace(0, len(usable) - 1, min(self.config.beams, len(usable))).astype(int)]
-        return scan.angles[pick], scan.ranges[pick], max(1, int(round(len(pick) * (1 - self.config.trim))))
+        kept = max(1, int(round(len(pick) * (1 - self.config.trim))))
+        angles, ranges = scan.angles[pick], scan.ranges[pick]
+        if scan.mount != (0.0, 0.0, 0.0):  # candidates are poses of the base: beams as seen from its centre
+            x, y = in_base(angles, ranges, scan.mount)
+            angles, ranges = np.arctan2(y, x), np.hypot(x, y)
+        return angles, ranges, kept
 
     def score(self, scan: LidarScan, pose: Pose2D) -> float:
         """The score `best` gives a candidate at `pose` (mean log-likelihood of the kept beams)."""

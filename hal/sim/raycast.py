@@ -146,17 +146,18 @@ def _enters(fx, fy, dx, dy, r):  # pragma: no cover (compiled)
 
 @numba.njit(cache=True, nogil=True)
 def cast_lidars(clear: np.ndarray, ox: float, oy: float, res: float, shift: np.ndarray, z: float,
-                poses: np.ndarray, rows: np.ndarray, angles: np.ndarray, r0: float, length: float,
+                poses: np.ndarray, rows: np.ndarray, angles: np.ndarray, r0: np.ndarray, length: np.ndarray,
                 centres: np.ndarray, capsules: np.ndarray, own: np.ndarray, circles: np.ndarray,
                 fractions: np.ndarray, near: np.ndarray) -> None:  # pragma: no cover (compiled)
     """The lidars at `poses[rows]` (x, y, heading in the map frame of one floor, whose origin is at
-    `shift` in the simulation's) fill their rows of `fractions`: each ray, from `r0` off the centre
-    along heading + angle (`angles` ascending, within a turn) for `length`, to its first wall (on
+    `shift` in the simulation's) fill their rows of `fractions`: each ray n, from `r0[n]` off the
+    lidar along heading + angle (`angles` ascending, within a turn) for `length[n]`, to its first wall (on
     `clear`, as `_wall`) or upright capsule but its own (`own[row]`, as `capsule_fractions`);
     and of `near`: whether it then passes within 5 cm of a body bounded by `circles` (`_passes`),
     for pybullet to test. Every ray lies on a line through the lidar's centre, so a body is tested
     only against the rays within the angle it subtends from there."""
     count = len(angles)
+    far = np.max(length + r0)  # the longest reach from the lidar
     for row in rows:
         x, y, heading = poses[row, 0], poses[row, 1], poses[row, 2]
         sx, sy = x + shift[0], y + shift[1]
@@ -164,19 +165,20 @@ def cast_lidars(clear: np.ndarray, ox: float, oy: float, res: float, shift: np.n
         for n in range(count):
             a = heading + angles[n]
             dx[n], dy[n] = math.cos(a), math.sin(a)
-            fractions[row, n] = _wall(clear, ox, oy, res, x + dx[n] * r0, y + dy[n] * r0, dx[n], dy[n], length)
+            fractions[row, n] = _wall(clear, ox, oy, res, x + dx[n] * r0[n], y + dy[n] * r0[n], dx[n], dy[n],
+                                      length[n])
         best = np.ones(count)
         for k in range(len(capsules)):
             r = _cut(capsules[k, 0], capsules[k, 1], capsules[k, 2], z)
             if k == own[row] or r < 0.0:
                 continue
-            lo, hi, span = _subtended(angles, centres[k, 0] - sx, centres[k, 1] - sy, heading, r, length + r0)
+            lo, hi, span = _subtended(angles, centres[k, 0] - sx, centres[k, 1] - sy, heading, r, far)
             for i in range(lo, hi):
                 n = i % span
                 if n >= count:
                     continue  # no ray there (a lidar that sees less than a turn)
-                reach = length * fractions[row, n]
-                t = _enters(sx + dx[n] * r0 - centres[k, 0], sy + dy[n] * r0 - centres[k, 1], dx[n], dy[n], r)
+                reach = length[n] * fractions[row, n]
+                t = _enters(sx + dx[n] * r0[n] - centres[k, 0], sy + dy[n] * r0[n] - centres[k, 1], dx[n], dy[n], r)
                 if t <= reach and reach > 0.0 and t / reach < best[n]:
                     best[n] = t / reach
         for n in range(count):
@@ -184,13 +186,13 @@ def cast_lidars(clear: np.ndarray, ox: float, oy: float, res: float, shift: np.n
             near[row, n] = False
         for k in range(len(circles)):
             r = circles[k, 2] + 0.05
-            lo, hi, span = _subtended(angles, circles[k, 0] - sx, circles[k, 1] - sy, heading, r, length + r0)
+            lo, hi, span = _subtended(angles, circles[k, 0] - sx, circles[k, 1] - sy, heading, r, far)
             for i in range(lo, hi):
                 n = i % span
                 if n >= count:
                     continue
-                if not near[row, n] and _passes(circles[k, 0] - sx - dx[n] * r0, circles[k, 1] - sy - dy[n] * r0,
-                                                dx[n], dy[n], length * fractions[row, n], r):
+                if not near[row, n] and _passes(circles[k, 0] - sx - dx[n] * r0[n], circles[k, 1] - sy - dy[n] * r0[n],
+                                                dx[n], dy[n], length[n] * fractions[row, n], r):
                     near[row, n] = True
 
 

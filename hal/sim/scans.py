@@ -29,17 +29,17 @@ def scan_all(world: SimWorld, lidars: Sequence[SimLidar], pool: ThreadPoolExecut
     round_ = ~np.isnan(capsules[:, 0])
     others = np.ascontiguousarray(circles[~round_])  # bodies pybullet tests (door leaves)
     at = {int(body): k for k, body in enumerate(ids)}
-    angles, r0 = due[0].angles, SimLidar.OFFSET
-    length = due[0].range_max - r0
+    # One robot description for the world: every lidar has the same rays, starts and lengths.
+    angles, r0, length = due[0].angles, due[0].starts, due[0].lengths
     fractions = np.ones((len(due), len(angles)))
     near = np.zeros((len(due), len(angles)), dtype=np.bool_)
-    poses = [world.robot_poses[lidar.robot] for lidar in due]
-    pose_rows = np.array([[p.x, p.y, p.theta] for p in poses], dtype=np.float64)
+    poses = [lidar.pose() for lidar in due]  # where each lidar is: floor, x, y, heading
+    pose_rows = np.array([p[1:] for p in poses], dtype=np.float64)
     own = np.array([at.get(world.robot_bodies[lidar.robot], -1) for lidar in due], dtype=np.int64)
-    for floor in sorted({p.floor for p in poses}):
+    for floor in sorted({p[0] for p in poses}):
         grid = world.building.floors[floor].grid
         dx, dy, dz = world.origins[floor]
-        rows = np.array([i for i, p in enumerate(poses) if p.floor == floor], dtype=np.int64)
+        rows = np.array([i for i, p in enumerate(poses) if p[0] == floor], dtype=np.int64)
         parts = [rows[i::groups] for i in range(groups)] if pool is not None and len(rows) > 1 else [rows]
 
         def cast(part: np.ndarray) -> None:
@@ -57,11 +57,11 @@ def scan_all(world: SimWorld, lidars: Sequence[SimLidar], pool: ThreadPoolExecut
         picks = [np.flatnonzero(near[i]) for i in tested]
         starts, ends = [], []
         for i, pick in zip(tested, picks):
-            pose = poses[i]
-            a = pose.theta + angles[pick]
+            floor, x, y, heading = poses[i]
+            a = heading + angles[pick]
             unit = np.column_stack([np.cos(a), np.sin(a)])
-            begin, end = world.level_rays(pose.floor, np.array([pose.x, pose.y]) + unit * r0, unit,
-                                          length * fractions[i, pick], height)
+            begin, end = world.level_rays(floor, np.array([x, y]) + unit * r0[pick, None], unit,
+                                          length[pick] * fractions[i, pick], height)
             starts.append(begin)
             ends.append(end)
         met = world.cast_rays(np.concatenate(starts), np.concatenate(ends), BODY_MASK)

@@ -15,9 +15,9 @@ import math
 import numpy as np
 
 from hal.interfaces import BodyFrame, TrackedBody
+from hal.robot_description import sensor_pose
 from hal.sim.humans.kinect import FAR, FOV_V, NEAR, Kinect, depth_noise
 from hal.sim.raycast import WALL_GROUP
-from hal.sim.sensors import SimCamera
 from hal.sim.world import SimWorld
 
 PERIOD = 0.1  # seconds between frames
@@ -39,10 +39,9 @@ class SimSkeletons:
 
     def camera(self) -> tuple[str, float, float, float, float]:
         """floor, x, y, height and heading of the camera, in the floor's frame."""
-        pose = self.world.robot_poses[self.robot]
-        c, s = math.cos(pose.theta), math.sin(pose.theta)
-        return (pose.floor, pose.x + SimCamera.FORWARD * c, pose.y + SimCamera.FORWARD * s, SimCamera.HEIGHT,
-                pose.theta)
+        pose, link = self.world.robot_poses[self.robot], self.world.config.robot.camera
+        x, y, heading = sensor_pose(pose.x, pose.y, pose.theta, link.planar)
+        return pose.floor, x, y, link.z, heading
 
     def _sense(self) -> list[TrackedBody]:
         director = self.world.director

@@ -25,6 +25,7 @@ from hal.clock import Pacer
 from hal.interfaces import Pose2D
 from hal.keyboard import Keyboard
 from hal.nav.floor_maps import NavigationConfig
+from hal.robot_description import RobotDescription
 from hal.sim import bodies
 from hal.sim.humans.director import ActivityConfig, Director
 from hal.sim.people import PeopleConfig, Responder, SimPerson, misplace
@@ -51,7 +52,6 @@ class SimConfig:
     lidar_rays: int = 360
     lidar_range: float = 20.0
     lidar_rate: float = 10.0
-    lidar_height: float = 0.3
     lidar_noise: float = 0.01  # metres, standard deviation
     camera_size: tuple[int, int] = (160, 120)
     camera_fov: float = 60.0  # degrees, vertical
@@ -65,6 +65,12 @@ class SimConfig:
     navigation: NavigationConfig = field(default_factory=NavigationConfig)  # each robot's navigation stack
     navigation_threads: int = 0  # threads the robots' navigation steps in (0: one per core this process may use)
     activities: ActivityConfig = field(default_factory=ActivityConfig)  # people doing things near the robot
+    robot: RobotDescription = field(default_factory=RobotDescription)  # where its lidar and camera are mounted
+
+    @property
+    def lidar_height(self) -> float:
+        """Metres above the floor of the lidar's plane (the robot description's)."""
+        return self.robot.laser.z
 
 
 def _spans(levels: list[float], z0: float, z1: float) -> bool:
