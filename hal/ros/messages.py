@@ -20,6 +20,9 @@ from hal.interfaces import CameraIntrinsics, LidarScan, Odometry, Pose2D, Veloci
 from hal.ros import checks
 from world.occupancy import OccupancyGrid
 
+KNOWN = 1e-9  # variance of what a planar robot knows exactly (and the floor under every variance)
+PLANAR = (0, 1, 5)  # x, y, yaw in ROS's 6 x 6 covariance layout
+
 # Encodings we read (sensor_msgs/image_encodings): bytes per pixel, channels, numpy type.
 ENCODINGS = {"rgb8": (3, "u1"), "bgr8": (3, "u1"), "mono8": (1, "u1"), "16UC1": (1, "u2"), "32FC1": (1, "f4")}
 
@@ -65,12 +68,18 @@ def odometry_of(msg: OdometryMsg, floor: str, epoch: float) -> Odometry:
                     velocity_of(msg.twist.twist), seconds(msg.header.stamp, epoch))
 
 
-def odometry_msg(odometry: Odometry, frame: str, child: str, epoch: float) -> OdometryMsg:
+def odometry_msg(odometry: Odometry, frame: str, child: str, epoch: float, pose_covariance: np.ndarray | None = None,
+                 twist_covariance: np.ndarray | None = None) -> OdometryMsg:
+    """Odometry, with the 3 x 3 covariances over (x, y, yaw) and (v, 0, w) when given (zeros: unknown)."""
     msg = OdometryMsg()
     msg.header.stamp, msg.header.frame_id, msg.child_frame_id = ros_time(odometry.stamp, epoch), frame, child
     msg.pose.pose.position.x, msg.pose.pose.position.y = odometry.pose.x, odometry.pose.y
     msg.pose.pose.orientation = quaternion_of(odometry.pose.theta)
     msg.twist.twist = twist_of(odometry.velocity)
+    if pose_covariance is not None:
+        msg.pose.covariance = covariance_6x6(pose_covariance)
+    if twist_covariance is not None:
+        msg.twist.covariance = covariance_6x6(twist_covariance)
     return msg
 
 
@@ -82,16 +91,31 @@ def pose_of(msg: PoseWithCovarianceStamped, floor: str) -> Pose2D:
 
 
 def pose_msg(pose: Pose2D, frame: str, t: float, epoch: float,
-             spread: tuple[float, float, float] = (0.25, 0.25, 0.07)) -> PoseWithCovarianceStamped:
-    """A pose with a diagonal covariance of `spread` (standard deviations: x, y metres, yaw radians)."""
+             spread: tuple[float, float, float] = (0.25, 0.25, 0.07),
+             covariance: np.ndarray | None = None) -> PoseWithCovarianceStamped:
+    """A pose with a 3 x 3 `covariance` over (x, y, yaw), or else a diagonal one of `spread`
+    (standard deviations: x, y metres, yaw radians)."""
     msg = PoseWithCovarianceStamped()
     msg.header.stamp, msg.header.frame_id = ros_time(t, epoch), frame
     msg.pose.pose.position.x, msg.pose.pose.position.y = pose.x, pose.y
     msg.pose.pose.orientation = quaternion_of(pose.theta)
-    covariance = [0.0] * 36
-    covariance[0], covariance[7], covariance[35] = spread[0] ** 2, spread[1] ** 2, spread[2] ** 2
-    msg.pose.covariance = covariance
+    planar = np.diag(np.square(spread)) if covariance is None else covariance
+    msg.pose.covariance = covariance_6x6(planar)
     return msg
+
+
+def covariance_6x6(planar: np.ndarray) -> list[float]:
+    """A 3 x 3 covariance over (x, y, yaw) in ROS's row-major 6 x 6 over (x, y, z, roll, pitch, yaw).
+    A robot on the floor knows its z, roll and pitch: they get KNOWN, as does every variance at least,
+    so that the matrix is positive-definite (a zero there says "unknown" to robot_localization)."""
+    full = np.eye(6) * KNOWN
+    full[np.ix_(PLANAR, PLANAR)] = np.asarray(planar, dtype=np.float64) + np.eye(3) * KNOWN
+    return [float(v) for v in full.ravel()]
+
+
+def planar_covariance(covariance: list[float] | tuple[float, ...]) -> np.ndarray:
+    """The (x, y, yaw) block of a ROS 6 x 6 covariance."""
+    return np.asarray(covariance, dtype=np.float64).reshape(6, 6)[np.ix_(PLANAR, PLANAR)]
 
 
 # -- lidar ------------------------------------------------------------------------------------

@@ -5,7 +5,8 @@ publishes what a BWIBot's drivers and
 navigation stack publish: `odom` (nav_msgs/Odometry, each step), `scan` (sensor_msgs/LaserScan,
 10 Hz), `amcl_pose` (our AMCL's estimate), `battery` (sensor_msgs/BatteryState, 1 Hz), the camera
 (`camera/rgb/image_raw`, `camera/depth/image_raw`, `camera/rgb/camera_info`, 5 Hz and only while
-someone listens), and `tf` (map -> odom -> base_link); it takes `cmd_vel` (with a base's watchdog:
+someone listens), `tf` (map -> odom -> base_link) and `tf_static` with `robot_description`
+(hal.serve.frames: the lidar's and camera's mounts); it takes `cmd_vel` (with a base's watchdog:
 no command for half a second stops it) and serves a `move_base` action backed by `hal/nav`, and
 the robot side of dialog (hal.serve.dialog: the simulated people answer) and the arm
 (hal.serve.arm: the simulated Panda at its table).
@@ -35,14 +36,16 @@ from sensor_msgs.msg import BatteryState, CameraInfo, Image, LaserScan
 from tf2_msgs.msg import TFMessage
 
 from hal.clock import Pacer
-from hal.interfaces import Pose2D, Velocity, wrap_angle
+from hal.interfaces import Pose2D, Velocity
 from hal.request import Request
 from hal.ros import checks
 from hal.ros import messages as m
 from hal.ros.checks import guarded
 from hal.ros.config import namespace_of
 from hal.serve.arm import ArmServer
+from hal.serve.covariance import OdometryCovariance
 from hal.serve.dialog import DialogServer
+from hal.serve.frames import RobotFrames, StaticFrames
 from hal.sim import SimBackend, SimConfig
 from hal.sim.robot import SimRobot
 from hal.sim.warm import warm_up
@@ -87,6 +90,8 @@ class ServedRobot:
         self.server.start()
         self.dialog = DialogServer(robot, ns)
         self.arm = ArmServer(robot, ns)
+        self.frames = RobotFrames(robot.world.config.robot, ns, self.frame)
+        self.odometry_covariance = OdometryCovariance(robot.base.noise)
         self._scan_stamp = -1.0
         self._next_battery = self._next_camera = 0.0
         self._now = 0.0
@@ -154,28 +159,29 @@ class ServedRobot:
 
     def after_step(self, now: float) -> list[TransformStamped]:
         robot, navigator = self.robot, self.robot.navigator
-        odometry = robot.base.odometry()
-        self.odom.publish(m.odometry_msg(odometry, self.frame("odom"), self.frame("base_link"), EPOCH))
+        odometry, covariance = robot.base.odometry(), self.odometry_covariance
+        covariance.update(odometry.pose, odometry.stamp)
+        self.odom.publish(m.odometry_msg(odometry, self.frame("odom"), self.frame("base_link"), EPOCH,
+                                         covariance.pose, covariance.twist))
         scan = robot.lidar.scan()
         if scan.stamp > self._scan_stamp:
             self._scan_stamp = scan.stamp
-            self.scan.publish(m.scan_msg(scan, self.frame("base_laser"), EPOCH))
-            _, spread = navigator.filter.estimate()
-            self.amcl.publish(m.pose_msg(navigator.pose(), "map", now, EPOCH, (spread, spread, 0.1)))
+            self.scan.publish(m.scan_msg(scan, self.frames.laser, EPOCH))
+            self.amcl.publish(m.pose_msg(navigator.pose(), "map", now, EPOCH, covariance=navigator.filter.covariance()))
         if now >= self._next_battery:
             self._next_battery = now + BATTERY_PERIOD
             self.battery.publish(m.battery_msg(robot.battery.level(), robot.battery.charging(), now, EPOCH))
         if now >= self._next_camera and (self.rgb.get_num_connections() or self.depth.get_num_connections()):
             self._next_camera = now + CAMERA_PERIOD
             image = robot.camera.capture()
-            frame = self.frame("camera")
+            frame = self.frames.camera
             self.info.publish(m.camera_info_msg(image.intrinsics, frame, now, EPOCH))
             self.rgb.publish(m.image_msg(image.rgb, "rgb8", frame, now, EPOCH))
             self.depth.publish(m.image_msg(image.depth.astype("float32"), "32FC1", frame, now, EPOCH))
         self._goal_feedback()
         self.dialog.after_step()
         self.arm.after_step()
-        return self._transforms(odometry.pose, navigator.pose(), now)
+        return self.frames.moving(odometry.pose, navigator.pose(), now, EPOCH)
 
     def _goal_feedback(self) -> None:
         goal = self._goal
@@ -195,25 +201,9 @@ class ServedRobot:
             goal.handle.set_aborted(MoveBaseResult(), request.reason or request.status)
             self._goal = None
 
-    def _transforms(self, odom: Pose2D, believed: Pose2D, now: float) -> list[TransformStamped]:
-        # map -> odom is what makes odom's pose land where AMCL believes the robot is
-        yaw = wrap_angle(believed.theta - odom.theta)
-        c, s = math.cos(yaw), math.sin(yaw)
-        offset = (believed.x - (c * odom.x - s * odom.y), believed.y - (s * odom.x + c * odom.y), yaw)
-        return [_transform("map", self.frame("odom"), offset, now),
-                _transform(self.frame("odom"), self.frame("base_link"), (odom.x, odom.y, odom.theta), now)]
-
     def close(self) -> None:
         if self._goal is not None:
             self._goal.handle.set_aborted(MoveBaseResult(), "the simulation stopped")
-
-
-def _transform(parent: str, child: str, xyt: tuple[float, float, float], now: float) -> TransformStamped:
-    t = TransformStamped()
-    t.header.stamp, t.header.frame_id, t.child_frame_id = m.ros_time(now, EPOCH), parent, child
-    t.transform.translation.x, t.transform.translation.y = xyt[0], xyt[1]
-    t.transform.rotation = m.quaternion_of(xyt[2])
-    return t
 
 
 class SimServer:
@@ -230,6 +220,7 @@ class SimServer:
         self.tf = rospy.Publisher("/tf", TFMessage, queue_size=10)
         self.served = [ServedRobot(robot, namespace_of(name, len(robots)))
                        for robot, (name, _) in zip(self.backend.robots, robots)]
+        self.static = StaticFrames([served.frames for served in self.served], EPOCH)
         self.stopped = threading.Event()
         self.steps = 0
 
@@ -257,4 +248,5 @@ class SimServer:
     def close(self) -> None:
         for served in self.served:
             served.close()
+        self.static.close()
         self.backend.close()

@@ -72,6 +72,11 @@ class SimBase:
     def stop(self) -> None:
         self.set_velocity(Velocity())
 
+    @property
+    def noise(self) -> OdometryNoise:
+        """The odometry motion model's noise its odometry drifts by."""
+        return self._noise
+
     def odometry(self) -> Odometry:
         return Odometry(self._odom, self._velocity, self._stamp)
 
