@@ -81,6 +81,8 @@ class RosRobot:
         for topic in (self.base.odom, self.lidar.topic, self.camera.rgb, self.camera.depth, self.camera.info,
                       self.battery.topic, self.navigator.amcl):
             topic.close()
+        self.lidar.frames.close()
+        self.camera.frames.close()
         self.base.publisher.unregister()
         self.navigator.initial.unregister()
         self.navigator.map.unregister()

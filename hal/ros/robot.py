@@ -1,8 +1,9 @@
 """A robot over ROS 1: the HAL devices as topics and a move_base action client.
 
 Base: `cmd_vel` out (our DriveLimits enforced here: speeds and accelerations are clamped before
-they are sent), `odom` in. Lidar: `scan`. Camera: `camera/rgb/image_raw`, `camera/depth/image_raw`
-and `camera/rgb/camera_info`. Battery: `battery`. Navigator: `move_base` goals in the map frame,
+they are sent), `odom` in. Lidar: `scan` (mounted where `/tf_static` says). Camera:
+`camera/rgb/image_raw`, `camera/depth/image_raw` and `camera/rgb/camera_info`. Battery: `battery`.
+Navigator: `move_base` goals in the map frame,
 `amcl_pose` for where the robot believes it is, `initialpose` at start and after a floor change.
 All names come from `RosConfig` (hal.ros.config); times from the run's RosClock (`now()`: seconds
 since the run started; `epoch`: the ROS time it started at).
@@ -10,6 +11,7 @@ since the run started; `epoch`: the ROS time it started at).
 
 from __future__ import annotations
 
+import dataclasses
 import math
 
 import actionlib
@@ -37,6 +39,7 @@ from hal.ros import messages as m
 from hal.ros.clock import RosClock
 from hal.ros.config import RosConfig
 from hal.ros.node import Latest, TopicSilent
+from hal.ros.static_frames import StaticFrames
 from world.building import Building
 
 FAILED_STATES = {GoalStatus.ABORTED: "aborted", GoalStatus.REJECTED: "rejected", GoalStatus.LOST: "lost",
@@ -82,29 +85,48 @@ class RosBase:
 
 
 class RosLidar:
+    """The latest scan, with where the lidar is mounted on the base: from `/tf_static` for the frame
+    the scan is stamped in (a lidar no static transform names is taken at the base's centre, said once)."""
+
     def __init__(self, config: RosConfig, clock: RosClock):
         self.epoch = clock.epoch
         self.topic: Latest[LaserScan] = Latest(config.topic("scan"), LaserScan, checks.scan, required=True,
                                                   now=clock.now)
+        self.frames = StaticFrames()
         self._converted: tuple[int, LidarScan] | None = None
+        self._unplaced: str | None = None  # the frame said to have no mount
 
     def scan(self) -> LidarScan:
         message = self.topic.message
         if message is None:
             raise TopicSilent(f"no scan on {self.topic.topic} yet")
-        if self._converted is None or self._converted[0] != self.topic.count:  # convert each scan once
-            self._converted = (self.topic.count, m.scan_of(message, self.epoch))
+        mount = self.mount(message.header.frame_id)
+        if self._converted is None or self._converted[0] != self.topic.count or self._converted[1].mount != mount:
+            scan = m.scan_of(message, self.epoch)  # converted once per scan (and again when its mount is heard)
+            self._converted = (self.topic.count, dataclasses.replace(scan, mount=mount))
         return self._converted[1]
+
+    def mount(self, frame: str) -> tuple[float, float, float]:
+        placed = self.frames.planar(frame) if frame else None
+        if placed is None:
+            if self._unplaced != frame:
+                self._unplaced = frame
+                rospy.logwarn(f"no static transform places the lidar's frame '{frame}' on the base (/tf_static): "
+                              "taking it at the base's centre")
+            return (0.0, 0.0, 0.0)
+        return placed
 
 
 class RosCamera:
-    """The latest colour and depth images (published by the robot's camera driver)."""
+    """The latest colour and depth images (published by the robot's camera driver); where the camera is
+    from `/tf_static` for the images' frame once heard, else the mission's `camera_mount`."""
 
     def __init__(self, config: RosConfig, clock: RosClock):
         self.clock, self.epoch, self._mount = clock, clock.epoch, config.camera_mount
         self.rgb: Latest[Image] = Latest(config.topic("rgb"), Image, checks.image)
         self.depth: Latest[Image] = Latest(config.topic("depth"), Image, checks.image)
         self.info: Latest[CameraInfo] = Latest(config.topic("camera_info"), CameraInfo, checks.camera_info)
+        self.frames = StaticFrames()
         self.timeout = config.start_timeout
 
     @property
@@ -113,7 +135,10 @@ class RosCamera:
 
     @property
     def mount(self) -> tuple[float, float]:
-        return self._mount
+        """Metres forward of the base's centre and up from the floor."""
+        message = self.info.message or self.rgb.message
+        pose = self.frames.in_base(message.header.frame_id) if message is not None else None
+        return self._mount if pose is None else (float(pose[0, 3]), float(pose[2, 3]))
 
     def capture(self) -> CameraImage:
         """The first pair of images taken from now on (a camera streams; a picture is asked for now)."""
