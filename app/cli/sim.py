@@ -5,6 +5,7 @@ from __future__ import annotations
 import argparse
 import signal
 import sys
+from pathlib import Path
 
 from hal.interfaces import Pose2D
 from world.building import Building
@@ -26,6 +27,8 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     serve.add_argument("--seed", type=int, help="random seed (default: the mission's)")
     serve.add_argument("--rate", type=float, default=1.0, help="times real time (0: as fast as it can; default 1)")
     serve.add_argument("--seconds", type=float, help="stop after this much simulated time (default: until Ctrl-C)")
+    serve.add_argument("--description", metavar="URDF", help="mount the lidar (base_laser), camera (camera_link) and "
+                       "arm (arm_base) as this URDF's fixed joints do (default: a BWIBot's, hal/robot_description.py)")
 
 
 def sim(args: argparse.Namespace) -> int:
@@ -57,6 +60,15 @@ def sim(args: argparse.Namespace) -> int:
         except ValueError as exc:
             print(f"bwi sim serve: --robot: {exc}", file=sys.stderr)
             return EXIT_INVALID
+    config = sim_config({k: v for k, v in world.items() if k != "interactive"})
+    if args.description is not None:
+        from hal.robot_description import DescriptionError, from_urdf
+
+        try:
+            config.robot = from_urdf(Path(args.description).read_text(), args.description)
+        except (OSError, DescriptionError) as exc:
+            print(f"bwi sim serve: --description: {exc}", file=sys.stderr)
+            return EXIT_INVALID
     try:
         uri = check_master(RosConfig().master_timeout)
     except MasterUnreachable as exc:
@@ -65,8 +77,7 @@ def sim(args: argparse.Namespace) -> int:
     import rospy
 
     rospy.init_node("bwi_sim", disable_signals=True)
-    server = SimServer(building, robots, seed, args.rate,
-                       sim_config({k: v for k, v in world.items() if k != "interactive"}))
+    server = SimServer(building, robots, seed, args.rate, config)
     names = ", ".join(f"{name} at {namespace_of(name, len(robots)) or '/'}" for name, _ in robots)
     print(f"serving {names} of {building.name} at {uri} ({args.rate:g}x real time); Ctrl-C stops", flush=True)
     signal.signal(signal.SIGTERM, lambda *_: server.stopped.set())  # a clean stop: goals aborted, nodes gone
