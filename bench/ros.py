@@ -7,6 +7,12 @@ world: the default building), and drives the robot from this process through the
 
 - odom_hz, scan_hz: messages received per wall second, the simulation served at real time
   (median over one-second windows, with the spread).
+- tf_hz: /tf messages received per wall second, served at real time (median over one-second
+  windows, with the spread); /tf_static is latched once.
+- tf_lag_ms: how far the newest map -> base_laser a tf2_ros Buffer (with its TransformListener)
+  can look up lags the newest /clock, in milliseconds of simulated time (served at real time, so
+  about wall time), sampled every 50 ms: one served step (50 ms) at most, plus delivery.
+- tf_delivery_ms: wall milliseconds from a step's /clock arriving to its /tf arriving (median).
 - cmd_latency_ms: from publishing a cmd_vel to the first odometry that shows the robot moving
   (median of `--commands` trials, with the spread). It includes the served simulation's step
   (50 ms of simulated time, a step at real time) and the base's acceleration limit.
@@ -70,6 +76,50 @@ def rates(backend, seconds: float = 10.0) -> tuple[list[float], list[float]]:
         odom_hz.append((odom.count - o) / elapsed)
         scan_hz.append((scan.count - s) / elapsed)
     return odom_hz, scan_hz
+
+
+def tf_figures(seconds: float = 10.0) -> tuple[list[float], list[float], list[float]]:
+    """/tf per wall second; the lag of the newest map -> base_laser behind /clock (simulated ms); and
+    wall ms from each /clock to the /tf of the same stamp."""
+    import rospy
+    import tf2_ros
+    from rosgraph_msgs.msg import Clock
+    from tf2_msgs.msg import TFMessage
+
+    heard: dict[str, float] = {"tf": 0}
+    clocks: dict[float, float] = {}  # stamp -> wall time it arrived
+    delivery: list[float] = []
+    newest: list = [None]
+
+    def on_clock(msg: Clock) -> None:
+        newest[0] = msg.clock
+        clocks[msg.clock.to_sec()] = time.monotonic()
+
+    def on_tf(msg: TFMessage) -> None:
+        heard["tf"] += 1
+        if msg.transforms:
+            arrived = clocks.pop(msg.transforms[0].header.stamp.to_sec(), None)
+            if arrived is not None:
+                delivery.append(1000 * (time.monotonic() - arrived))
+
+    subscribers = [rospy.Subscriber("/clock", Clock, on_clock), rospy.Subscriber("/tf", TFMessage, on_tf)]
+    buffer = tf2_ros.Buffer()
+    listener = tf2_ros.TransformListener(buffer)
+    hz, lag = [], []
+    try:
+        for _ in range(int(seconds)):
+            count, start = heard["tf"], time.monotonic()
+            while time.monotonic() - start < 1.0:
+                time.sleep(0.05)  # a benchmark of rates: sampling the lag through one wall second
+                if newest[0] is not None and buffer.can_transform("map", "base_laser", rospy.Time(0)):
+                    stamp = buffer.lookup_transform("map", "base_laser", rospy.Time(0)).header.stamp
+                    lag.append(1000 * (newest[0] - stamp).to_sec())
+            hz.append((heard["tf"] - count) / (time.monotonic() - start))
+    finally:
+        listener.unregister()
+        for subscriber in subscribers:
+            subscriber.unregister()
+    return hz, lag, delivery
 
 
 def latencies(backend, trials: int) -> list[float]:
@@ -137,6 +187,7 @@ def main() -> int:
             backend = connect(master, building)
             try:
                 odom_hz, scan_hz = rates(backend)
+                tf_hz, tf_lag, tf_delivery = tf_figures()
                 lat = latencies(backend, args.commands)
             finally:
                 backend.close()
@@ -151,10 +202,17 @@ def main() -> int:
         finally:
             master.stop()
     figures = {"odom_hz": round(statistics.median(odom_hz), 1), "scan_hz": round(statistics.median(scan_hz), 1),
+               "tf_hz": round(statistics.median(tf_hz), 1), "tf_lag_ms": round(statistics.median(tf_lag), 1),
+               "tf_delivery_ms": round(statistics.median(tf_delivery), 2),
                "cmd_latency_ms": round(statistics.median(lat), 1), "rtf_ros": round(statistics.median(windows), 2)}
     print("measure                        median    spread         goal   notes")
     print(f"{'odom, received':28} {figures['odom_hz']:>8} Hz {spread(odom_hz):>12}          served at 1x; sent 20 Hz")
     print(f"{'scan, received':28} {figures['scan_hz']:>8} Hz {spread(scan_hz):>12}          served at 1x; sent 10 Hz")
+    print(f"{'tf, received':28} {figures['tf_hz']:>8} Hz {spread(tf_hz):>12}          served at 1x; sent 20 Hz")
+    print(f"{'tf lag behind /clock':28} {figures['tf_lag_ms']:>8} ms {spread(tf_lag):>12}          "
+          f"map -> base_laser via tf2_ros, {len(tf_lag)} lookups")
+    print(f"{'/clock -> its /tf arrives':28} {figures['tf_delivery_ms']:>8} ms {spread(tf_delivery):>12}          "
+          f"{len(tf_delivery)} steps")
     print(f"{'cmd_vel -> odometry moves':28} {figures['cmd_latency_ms']:>8} ms {spread(lat):>12}          "
           f"{len(lat)} trials; includes one 50 ms step")
     print(f"{'rtf, one robot over ROS':28} {figures['rtf_ros']:>9}x {spread(windows):>12}   >= 5   "

@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # The Debian packages bwibots uses: Festival (text2wave) with a 16 kHz voice and espeak-ng for
 # speech, sox to convert audio, and ROS 1 (rospy, the master, actionlib and the message packages
-# the ROS backend speaks: hal/ros), Chromium, the browser the view's tests drive through Playwright
+# the ROS backend speaks: hal/ros; check_urdf to check the robot_description served), Chromium, the browser the view's tests drive through Playwright
 # (app/view), Mosquitto, the MQTT broker of the fleet (app/fleet), and g++, cmake and make, with which
 # it then builds the real BehaviorTree.CPP the tests check our XML against (scripts/build-btcpp.sh;
 # BWI_NO_BTCPP=1 leaves that out). Installs what is missing; does nothing when all is there. Needs
@@ -14,7 +14,7 @@ set -u
 packages=(festival festvox-kallpc16k espeak-ng sox
           python3-rospy python3-rosmaster python3-actionlib python3-std-msgs python3-geometry-msgs
           python3-nav-msgs python3-sensor-msgs python3-actionlib-msgs python3-move-base-msgs python3-tf2-msgs
-          python3-tf2-ros python3-rosbag python3-rosgraph-msgs
+          python3-tf2-ros python3-rosbag python3-rosgraph-msgs liburdfdom-tools
           chromium mosquitto g++ cmake make)
 missing_now() {
   local left=()

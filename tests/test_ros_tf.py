@@ -5,6 +5,7 @@ the base's centre by a URDF given with --description). The mission side's RosLid
 read their mounts from /tf_static."""
 
 import math
+import os
 import shutil
 import subprocess
 
@@ -126,7 +127,8 @@ def test_robot_description_is_urdf_and_agrees_with_tf_static(served, tmp_path):
     assert from_urdf(text) == DESCRIPTION
     assert "a/base_laser" in text and "b/" not in text
     if shutil.which("check_urdf") is None:
-        pytest.skip("check_urdf is missing: apt-get install liburdfdom-tools (scripts/install-debian.sh)")
+        why = "check_urdf is missing: scripts/install-debian.sh installs it (liburdfdom-tools)"
+        pytest.fail(why) if os.environ.get("CI") == "true" else pytest.skip(why)
     path = tmp_path / "a.urdf"
     path.write_text(text)
     checked = subprocess.run(["check_urdf", str(path)], capture_output=True, text=True, timeout=30)
