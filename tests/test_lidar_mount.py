@@ -1,7 +1,7 @@
 """A lidar mounted off the base's centre (hal.robot_description): the simulation casts from the mount,
-and the navigation stack (AMCL-like filter, costmap) turns its beams into points through the mount, so
-the robot knows where it is and where obstacles are. Each check also runs with the mount ignored, to
-show that it would fail without it."""
+and the navigation stack (AMCL-like filter, its global search, costmap) turns its beams into points
+through the mount, so the robot knows where it is and where obstacles are. Each check also runs with
+the mount ignored, to show that it would fail without it."""
 
 import dataclasses
 import math
@@ -12,6 +12,7 @@ import pytest
 from hal.interfaces import LidarScan, Pose2D
 from hal.nav.costmap import Costmap
 from hal.nav.localization import ParticleFilter
+from hal.nav.relocalization import GlobalSearch
 from hal.robot_description import Mount, RobotDescription, in_base, sensor_pose
 from hal.sim import SimBackend, SimConfig, bodies
 from hal.sim.raycast import BODY_MASK
@@ -72,6 +73,16 @@ def test_the_filter_finds_the_base_through_the_mount(world):
     assert wrong_metres > 0.15 or wrong_turn > 0.2, errors  # ignoring the mount puts the base where the lidar is
     covariance = ParticleFilter(grid).covariance()
     assert np.all(np.linalg.eigvalsh(covariance) > 0)
+
+
+def test_the_global_search_finds_the_base_through_the_mount(world):
+    scan, grid = world.robots[0].lidar.scan(), world.world.building.floors["1"].grid
+    search = GlobalSearch(grid, scan.range_max)
+    best = search.best(scan)
+    assert any(math.hypot(p.x - START.x, p.y - START.y) < 0.3 and abs(p.theta - START.theta) < 0.1
+               for p, _ in best[:3]), best[:3]
+    assert search.score(scan, START) > best[0][1] - 0.01  # the truth fits as well as any lattice pose
+    assert search.score(unmounted(scan), START) < best[0][1] - 0.2  # ignoring the mount, it does not
 
 
 def test_the_costmap_marks_the_twin_where_it_stands(world):
