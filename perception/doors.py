@@ -16,6 +16,7 @@ from collections.abc import Callable
 import numpy as np
 
 from hal.interfaces import Lidar, Pose2D, Robot, wrap_angle
+from hal.robot_description import sensor_pose
 from world.building import Building, Door
 
 SIGHT = 3.0  # metres from the doorway's middle
@@ -50,6 +51,8 @@ class DoorPerception:
         scan = self.lidar.scan()
         if len(scan.angles) < 2:
             return 0, 0
+        x, y, theta = sensor_pose(here.x, here.y, here.theta, scan.mount)  # the beams start at the lidar
+        here = Pose2D(x, y, theta, here.floor)
         step = float(np.median(np.diff(scan.angles)))
         (x1, y1), (x2, y2) = door.corners
         normal = math.atan2(y2 - y1, x2 - x1) + math.pi / 2

@@ -17,6 +17,7 @@ import cv2
 import numpy as np
 
 from hal.interfaces import LidarScan, Pose2D
+from hal.robot_description import sensor_pose
 from world.occupancy import OccupancyGrid
 
 MAP_MARGIN = 0.25  # metres: returns this close to the map's walls are the walls
@@ -54,9 +55,10 @@ def detect_people(scan: LidarScan, pose: Pose2D, grid: OccupancyGrid, max_range:
     """People in `scan`, taken from `pose` (the robot's estimate) on the floor mapped by `grid`."""
     ranges = np.asarray(scan.ranges, dtype=float)
     ok = np.isfinite(ranges) & (ranges < max_range)
-    angles = np.asarray(scan.angles) + pose.theta
+    x, y, theta = sensor_pose(pose.x, pose.y, pose.theta, scan.mount)  # beams start at the lidar, not the base
+    angles = np.asarray(scan.angles) + theta
     near = np.where(ok, ranges, 0.0)  # no return: no point (and no inf * 0)
-    xs, ys = pose.x + near * np.cos(angles), pose.y + near * np.sin(angles)
+    xs, ys = x + near * np.cos(angles), y + near * np.sin(angles)
     distance = _wall_distance(grid)
     unexplained = np.zeros(len(ranges), bool)
     for i in np.flatnonzero(ok):

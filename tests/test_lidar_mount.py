@@ -16,6 +16,7 @@ from hal.nav.relocalization import GlobalSearch
 from hal.robot_description import Mount, RobotDescription, in_base, sensor_pose
 from hal.sim import SimBackend, SimConfig, bodies
 from hal.sim.raycast import BODY_MASK
+from perception.people import detect_people
 from world.loader import load_building
 
 LASER = Mount(0.25, 0.12, 0.3, yaw=0.35)  # forward, to the left, turned left
@@ -116,3 +117,14 @@ def test_a_robot_with_a_mounted_lidar_drives_and_stays_localized(world):
             break
     assert request.status == "done", request.reason
     assert worst < 0.2
+
+
+def test_people_are_found_where_they_are_through_the_mount(world):
+    """The people detector turns beams into points from the lidar, not the base: the twin is one body
+    where it stands, seen from wherever the robot is; with the mount ignored, walls look like people."""
+    scan, grid = world.robots[0].lidar.scan(), world.world.building.floors["1"].grid
+    here = world.world.robot_poses["a"]  # wherever the test before drove it
+    found = detect_people(scan, here, grid)
+    assert len(found) == 1 and math.hypot(found[0].x - TWIN.x, found[0].y - TWIN.y) < 0.1, found
+    wrong = detect_people(unmounted(scan), here, grid)
+    assert len(wrong) > 1 or math.hypot(wrong[0].x - TWIN.x, wrong[0].y - TWIN.y) > 0.3, wrong
