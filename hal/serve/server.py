@@ -43,6 +43,7 @@ from hal.ros.checks import guarded
 from hal.ros.config import namespace_of
 from hal.serve.arm import ArmServer
 from hal.serve.dialog import DialogServer
+from hal.serve.maps import SimMaps
 from hal.sim import SimBackend, SimConfig
 from hal.sim.robot import SimRobot
 from hal.sim.warm import warm_up
@@ -87,6 +88,7 @@ class ServedRobot:
         self.server.start()
         self.dialog = DialogServer(robot, ns)
         self.arm = ArmServer(robot, ns)
+        self.maps = SimMaps(robot, ns, m.ros_time(0.0, EPOCH))  # map, floor, change_floor ... (hal.serve.maps)
         self._scan_stamp = -1.0
         self._next_battery = self._next_camera = 0.0
         self._now = 0.0
@@ -119,6 +121,7 @@ class ServedRobot:
         self._now = now
         self.dialog.before_step()
         self.arm.before_step()
+        self.maps.before_step()
         navigator = self.robot.navigator
         while not self._initial.empty():
             pose = self._initial.get()
@@ -154,6 +157,7 @@ class ServedRobot:
 
     def after_step(self, now: float) -> list[TransformStamped]:
         robot, navigator = self.robot, self.robot.navigator
+        self.maps.after_step(m.ros_time(now, EPOCH))  # a ride's new floor before anything said after it
         odometry = robot.base.odometry()
         self.odom.publish(m.odometry_msg(odometry, self.frame("odom"), self.frame("base_link"), EPOCH))
         scan = robot.lidar.scan()
@@ -206,6 +210,7 @@ class ServedRobot:
     def close(self) -> None:
         if self._goal is not None:
             self._goal.handle.set_aborted(MoveBaseResult(), "the simulation stopped")
+        self.maps.close()
 
 
 def _transform(parent: str, child: str, xyt: tuple[float, float, float], now: float) -> TransformStamped:
