@@ -2,10 +2,11 @@
 
 Each robot's topics sit under its namespace (`ros: {namespace: /robot1}`; with several robots
 and no namespace, each under `/<name>`). At start the backend checks the master (a clear error
-naming ROS_MASTER_URI within `master_timeout`), waits for the first odometry and scan, and sends
-`initialpose`. Each tick it checks that `odom` and `scan` still arrive: a required topic silent
-for `silence` seconds of ROS time stops the robot and fails the mission with the topic's name (a
-simulation that stops altogether is caught by the clock, which then stands still).
+naming ROS_MASTER_URI within `master_timeout`), waits for the first odometry and scan and for the
+robot side's map (hal.ros.maps), and sends `initialpose`. Each tick it checks that `odom` and `scan`
+still arrive: a required topic silent for `silence` seconds of ROS time stops the robot and fails
+the mission with the topic's name (a simulation that stops altogether is caught by the clock, which
+then stands still).
 """
 
 from __future__ import annotations
@@ -21,6 +22,7 @@ from hal.ros.clock import RosClock
 from hal.ros.config import RosConfig, namespace_of
 from hal.ros.dialog import RosDialog, dialog_offered
 from hal.ros.elevator import RosElevator
+from hal.ros.maps import RobotMap
 from hal.ros.node import Latest, MasterWatch, TopicSilent, node, wait_connected
 from hal.ros.robot import RosBase, RosBattery, RosCamera, RosLidar, RosNavigator
 from hal.terminal import Terminal
@@ -44,6 +46,7 @@ class RosRobot:
         self.required: list[Latest] = [self.base.odom, self.lidar.topic]
         for topic in self.required:
             topic.wait(config.start_timeout)
+        self.map = RobotMap(config, building, start.floor)  # the robot side's, on the start floor, before initialpose
         self.navigator = RosNavigator(config, clock, start, self.base, building)
         # People through the robot side's dialog where it offers one, else at this computer's terminal.
         self.dialog: RosDialog | Terminal
@@ -54,7 +57,7 @@ class RosRobot:
         else:
             self.dialog = Terminal(clock.now, name, emit)
         self.voice, self.screen = ChannelVoice(self.dialog), ChannelScreen(self.dialog)
-        self.elevator = RosElevator(self.voice, self.navigator, building)
+        self.elevator = RosElevator(self.voice, self.navigator, self.map, building)
         # what is sent before the robot side has connected is lost: wait for it (it is there: odom came)
         wait_connected(self.base.publisher, config.start_timeout)
         if isinstance(self.dialog, RosDialog):
@@ -83,7 +86,7 @@ class RosRobot:
             topic.close()
         self.base.publisher.unregister()
         self.navigator.initial.unregister()
-        self.navigator.map.unregister()
+        self.map.close()
         self.dialog.close()
         if self.arm is not None:
             self.arm.close()

@@ -8,7 +8,8 @@ from dataclasses import dataclass, field, fields
 from typing import Any
 
 TOPICS = {"cmd_vel": "cmd_vel", "odom": "odom", "scan": "scan", "amcl_pose": "amcl_pose",
-          "initialpose": "initialpose", "move_base": "move_base", "map": "map", "battery": "battery",
+          "initialpose": "initialpose", "move_base": "move_base", "map": "map", "floor": "floor",
+          "change_floor": "change_floor", "battery": "battery",
           "rgb": "camera/rgb/image_raw", "depth": "camera/depth/image_raw", "camera_info": "camera/rgb/camera_info",
           "dialog_say": "dialog/say", "dialog_ask": "dialog/ask", "dialog_answer": "dialog/answer",
           "arm_command": "arm/command", "arm_result": "arm/result"}

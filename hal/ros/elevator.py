@@ -2,13 +2,14 @@
 
 The question goes out on the robot's voice with kind `elevator` ("call ELEVATOR FLOOR": call it
 here; "ride ELEVATOR FLOOR": take us there), and the person says yes when the door is open. After a
-ride the navigator switches floors: the new floor's map and an initial pose at the same spot of the
-cab on that floor (as the simulation's map multiplexer does)."""
+ride the robot side's map server is asked for the new floor's map (hal.ros.maps), then the navigator
+is told the same spot of the cab on that floor (as the simulation's map multiplexer does)."""
 
 from __future__ import annotations
 
 from hal.interfaces import Hypothesis, Pose2D, Question, Voice
 from hal.request import DONE, Request
+from hal.ros.maps import RobotMap
 from hal.ros.robot import RosNavigator
 from world.building import Building
 
@@ -16,8 +17,8 @@ WAIT = 180.0  # seconds a person may take to bring the elevator and say so
 
 
 class RosElevator:
-    def __init__(self, voice: Voice, navigator: RosNavigator, building: Building):
-        self.voice, self.navigator, self.building = voice, navigator, building
+    def __init__(self, voice: Voice, navigator: RosNavigator, robot_map: RobotMap, building: Building):
+        self.voice, self.navigator, self.map, self.building = voice, navigator, robot_map, building
         self._pending: list[tuple[Request[list[Hypothesis]], Request[str], str, str]] = []
 
     def call(self, elevator: str, floor: str) -> Request[str]:
@@ -60,4 +61,5 @@ class RosElevator:
             return
         a = self.building.locations[stops[here.floor].location].centre
         z = self.building.locations[stops[floor].location].centre
+        self.map.change_floor(floor)
         self.navigator.change_floor(floor, Pose2D(z[0] + here.x - a[0], z[1] + here.y - a[1], here.theta, floor))

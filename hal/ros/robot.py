@@ -17,7 +17,6 @@ import rospy
 from actionlib_msgs.msg import GoalStatus
 from geometry_msgs.msg import PoseStamped, PoseWithCovarianceStamped, Twist
 from move_base_msgs.msg import MoveBaseAction, MoveBaseGoal
-from nav_msgs.msg import OccupancyGrid as GridMsg
 from nav_msgs.msg import Odometry as OdometryMsg
 from sensor_msgs.msg import BatteryState, CameraInfo, Image, LaserScan
 
@@ -138,14 +137,12 @@ class RosBattery:
 
 
 class RosNavigator:
-    """move_base as the Navigator: one goal at a time, feedback as the distance left. Like BWI's
-    MapMux, it publishes the current floor's map (latched) and re-publishes it, with a new initial
-    pose, when the robot changes floor."""
+    """move_base as the Navigator: one goal at a time, feedback as the distance left. The map is the
+    robot side's (hal.ros.maps); after a floor change it sends a new initial pose."""
 
     def __init__(self, config: RosConfig, clock: RosClock, start: Pose2D, base: RosBase, building: Building):
         self.config, self.clock, self.epoch, self.floor, self.base = config, clock, clock.epoch, start.floor, base
         self.building = building
-        self.map = rospy.Publisher(config.topic("map"), GridMsg, queue_size=1, latch=True)
         self.client = actionlib.SimpleActionClient(config.topic("move_base"), MoveBaseAction)
         self.amcl: Latest[PoseWithCovarianceStamped] = Latest(config.topic("amcl_pose"), PoseWithCovarianceStamped,
                                                                   checks.pose_with_covariance)
@@ -157,11 +154,8 @@ class RosNavigator:
         self.set_pose(start)
 
     def set_pose(self, pose: Pose2D) -> None:
-        """Tell localization where the robot is (`initialpose`, after the floor's map), as an operator
-        does in rviz."""
-        if pose.floor in self.building.floors:
-            self.map.publish(m.grid_msg(self.building.floors[pose.floor].grid, self.config.frames["map"],
-                                        self.clock.now(), self.epoch))
+        """Tell localization where the robot is (`initialpose`, on the robot side's map of the floor), as
+        an operator does in rviz."""
         self.floor, self._believed, self._told_at = pose.floor, pose, self.clock.now()
         self.initial.publish(m.pose_msg(pose, self.config.frames["map"], self.clock.now(), self.epoch))
 
