@@ -25,7 +25,7 @@ def _version() -> str:
 
 
 def parser() -> argparse.ArgumentParser:
-    from app.cli import data, fleet, lab, language, run, sim, sweep, trees, view, world
+    from app.cli import data, fleet, lab, language, maps, run, sim, sweep, trees, view, world
 
     p = argparse.ArgumentParser(prog="bwi", description="bwibots: building-wide service robots.")
     p.add_argument("--version", action="version", version=f"bwi {_version()}")
@@ -38,18 +38,19 @@ def parser() -> argparse.ArgumentParser:
     language.add_parser(sub)
     sweep.add_parsers(sub)
     sim.add_parser(sub)
+    maps.add_parser(sub)
     view.add_view_command(sub)
     fleet.add_parser(sub)
     return p
 
 
 def _handler(command: str) -> Callable[[argparse.Namespace], int]:
-    from app.cli import data, fleet, lab, language, run, sim, sweep, trees, view, world
+    from app.cli import data, fleet, lab, language, maps, run, sim, sweep, trees, view, world
 
     return {"run": run.run_command, "validate": trees.validate, "skills": trees.skills, "schema": trees.schema,
             "replay": trees.replay, "render": trees.render, "convert": trees.convert, "world": world.world,
             "data": data.data, "examples": lab.examples, "new": lab.new, "sim": sim.sim, "view": view.view,
-            "fleet": fleet.fleet, "understand": language.understand, "chat": language.chat,
+            "map": maps.map_command, "fleet": fleet.fleet, "understand": language.understand, "chat": language.chat,
             "lexicon": language.lexicon, "sweep": sweep.sweep, "sweep-report": sweep.report}[command]
 
 
