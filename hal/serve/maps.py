@@ -29,6 +29,7 @@ from __future__ import annotations
 import queue
 import threading
 from collections.abc import Callable
+from typing import TYPE_CHECKING
 
 import rospy
 from nav_msgs.msg import MapMetaData
@@ -40,8 +41,10 @@ from visualization_msgs.msg import MarkerArray
 from hal.interfaces import Pose2D
 from hal.ros import messages as m
 from hal.serve.layers import door_markers, location_markers
-from hal.sim.robot import SimRobot
 from world.building import Building
+
+if TYPE_CHECKING:  # `bwi map serve` runs no simulation: it need not load one
+    from hal.sim.robot import SimRobot
 
 SWITCH_LIMIT = 10.0  # seconds (wall clock) a change_floor call waits for the owner of the floor to switch
 

@@ -46,6 +46,7 @@ class Robot:
         from hal.ros.backend import RosBackend
         from hal.ros.config import RosConfig
         from hal.ros.node import node
+        from hal.serve.maps import MultimapServer
         from world.loader import load_building
 
         self.name = f"{prefix}{next(_names)}_{os.getpid()}"
@@ -69,7 +70,9 @@ class Robot:
                        rospy.Subscriber(f"{self.ns}/cmd_vel", rospy.AnyMsg, lambda m: None)]
         self.drive()
         self.events: list[dict[str, Any]] = []
-        self.backend = RosBackend(load_building(LAB), [(self.name, START)], config, self.events.append)
+        building = load_building(LAB)
+        self.maps = MultimapServer(building, self.ns)  # the robot's map server (the backend reads its map)
+        self.backend = RosBackend(building, [(self.name, START)], config, self.events.append)
         self.robot = self.backend.robots[0]
 
     def drive(self) -> None:
@@ -108,6 +111,7 @@ class Robot:
 
     def close(self) -> None:
         self.backend.close()
+        self.maps.close()
         for publisher in (self.clock, self.odom, self.scan, self.answers, self.results):
             publisher.unregister()
         for subscriber in self._heard:
