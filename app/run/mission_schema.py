@@ -13,9 +13,9 @@ from hal.sim.faults import KINDS as FAULT_KINDS
 def _ros_options() -> dict[str, Any]:
     """The `ros:` options of `hal: {backend: ros, ros: {...}}` (hal/ros/config.py says what each is;
     not imported here, since importing hal.ros reaches for Debian's packages; a test keeps the two alike)."""
-    topics, frames = ("cmd_vel", "odom", "scan", "amcl_pose", "initialpose", "move_base", "map", "battery", "rgb",
-                      "depth", "camera_info", "dialog_say", "dialog_ask", "dialog_answer", "arm_command",
-                      "arm_result"), ("map",)
+    topics, frames = ("cmd_vel", "odom", "scan", "amcl_pose", "initialpose", "move_base", "map", "floor",
+                      "change_floor", "battery", "rgb", "depth", "camera_info", "dialog_say", "dialog_ask",
+                      "dialog_answer", "arm_command", "arm_result"), ("map",)
     seconds = {"type": "number", "exclusiveMinimum": 0}
     return {"type": "object", "additionalProperties": False, "properties": {
         "namespace": {"type": "string"},
