@@ -210,17 +210,29 @@ def test_bwi_map_serve_serves_a_multimap_and_switches_its_floors(master):
     from nav_msgs.msg import OccupancyGrid
     from nav_msgs.srv import LoadMapResponse
 
+    from hal.ros.config import RosConfig
+    from hal.ros.maps import NoRobotMap, RobotMap
     from world.loader import load_building
 
     gdc = load_building(GDC)
     ns = f"/{TAG}gdc"
     server = map_serve(master, GDC, "--ns", ns, "--floor", "3rdFloor")
     maps = Heard(f"{ns}/map", OccupancyGrid)
+    robot_map = None
     try:
         assert shows(maps.wait(), gdc.floors["3rdFloor"].grid)  # 1698 x 532 cells, origin (-25.7, 94.7)
         assert change_floor(ns, "2ndFloor").result == LoadMapResponse.RESULT_SUCCESS
         maps.wait(lambda message: shows(message, gdc.floors["2ndFloor"].grid), "the 2nd floor's map")
+        # the client of a mission starting upstairs makes that the robot's floor, and rides down again
+        robot_map = RobotMap(RosConfig(ns), gdc, "3rdFloor")
+        maps.wait(lambda message: shows(message, gdc.floors["3rdFloor"].grid), "the 3rd floor's map again")
+        assert shows(robot_map.change_floor("2ndFloor"), gdc.floors["2ndFloor"].grid)
+        maps.wait(lambda message: shows(message, gdc.floors["2ndFloor"].grid), "the 2nd floor's map after the ride")
+        with pytest.raises(NoRobotMap, match="did not change to floor 4th: it has no map of that floor"):
+            robot_map.change_floor("4th")
     finally:
+        if robot_map is not None:
+            robot_map.close()
         maps.close()
         stop(server)
     assert server.returncode == 0
