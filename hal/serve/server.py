@@ -46,6 +46,7 @@ from hal.serve.arm import ArmServer
 from hal.serve.covariance import OdometryCovariance
 from hal.serve.dialog import DialogServer
 from hal.serve.frames import RobotFrames, StaticFrames
+from hal.serve.maps import SimMaps
 from hal.sim import SimBackend, SimConfig
 from hal.sim.robot import SimRobot
 from hal.sim.warm import warm_up
@@ -92,6 +93,7 @@ class ServedRobot:
         self.arm = ArmServer(robot, ns)
         self.frames = RobotFrames(robot.world.config.robot, ns, self.frame)
         self.odometry_covariance = OdometryCovariance(robot.base.noise)
+        self.maps = SimMaps(robot, ns, m.ros_time(0.0, EPOCH))  # map, floor, change_floor ... (hal.serve.maps)
         self._scan_stamp = -1.0
         self._next_battery = self._next_camera = 0.0
         self._now = 0.0
@@ -124,6 +126,7 @@ class ServedRobot:
         self._now = now
         self.dialog.before_step()
         self.arm.before_step()
+        self.maps.before_step()
         navigator = self.robot.navigator
         while not self._initial.empty():
             pose = self._initial.get()
@@ -159,6 +162,7 @@ class ServedRobot:
 
     def after_step(self, now: float) -> list[TransformStamped]:
         robot, navigator = self.robot, self.robot.navigator
+        self.maps.after_step(m.ros_time(now, EPOCH))  # a ride's new floor before anything said after it
         odometry, covariance = robot.base.odometry(), self.odometry_covariance
         covariance.update(odometry.pose, odometry.stamp)
         self.odom.publish(m.odometry_msg(odometry, self.frame("odom"), self.frame("base_link"), EPOCH,
@@ -204,6 +208,7 @@ class ServedRobot:
     def close(self) -> None:
         if self._goal is not None:
             self._goal.handle.set_aborted(MoveBaseResult(), "the simulation stopped")
+        self.maps.close()
 
 
 class SimServer:
