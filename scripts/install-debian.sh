@@ -14,7 +14,7 @@ set -u
 packages=(festival festvox-kallpc16k espeak-ng sox
           python3-rospy python3-rosmaster python3-actionlib python3-std-msgs python3-geometry-msgs
           python3-nav-msgs python3-sensor-msgs python3-actionlib-msgs python3-move-base-msgs python3-tf2-msgs
-          python3-tf2-ros python3-rosbag python3-rosgraph-msgs
+          python3-tf2-ros python3-rosbag python3-rosgraph-msgs python3-std-srvs
           chromium mosquitto g++ cmake make)
 missing_now() {
   local left=()

@@ -136,7 +136,7 @@ def test_a_robot_side_that_dies_mid_mission_stops_the_mission_with_the_reason(ma
 def test_a_goal_move_base_rejects_fails_with_move_bases_reason(master, tmp_path):
     robot = serve(master, "delivery", "--rate", RATE)
     mission = tmp_path / "odd_frame.yaml"
-    odd = "building: default\nhal: {backend: ros, ros: {frames: {map: odom}}}"  # goals in the odom frame
+    odd = "building: default\nhal: {backend: ros, ros: {frames: {map: nowhere}}}"  # goals in a frame tf lacks
     mission.write_text((REPO / "missions" / "delivery.yaml").read_text().replace("building: default", odd)
                        .replace("../trees/deliver.yaml", str(REPO / "trees" / "deliver.yaml")))
     try:
@@ -146,7 +146,7 @@ def test_a_goal_move_base_rejects_fails_with_move_bases_reason(master, tmp_path)
     assert run.returncode == 1, run.stderr
     summary = json.loads(run.stdout)
     assert summary["outcome"] == "failed"
-    assert "goals must be in the 'map' frame, not 'odom'" in json.dumps(summary)
+    assert "cannot transform the goal from 'nowhere' to 'map'" in json.dumps(summary)
 
 
 def test_the_master_gone_mid_mission_stops_the_robot_and_says_so(master, tmp_path):

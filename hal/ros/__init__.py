@@ -28,7 +28,8 @@ if importlib.util.find_spec("rospy") is None and DEBIAN_PYTHON not in sys.path:
 
 def reach_ros() -> None:
     """Say what to install when rospy or the message packages are missing."""
-    missing = [m for m in ("rospy", "actionlib", "move_base_msgs", "nav_msgs", "sensor_msgs", "tf2_msgs")
+    missing = [m for m in ("rospy", "actionlib", "move_base_msgs", "nav_msgs", "sensor_msgs", "tf2_msgs", "tf2_ros",
+                           "std_srvs")
                if importlib.util.find_spec(m) is None]
     if missing:
         raise RosUnavailable(f"ROS 1 is not installed (missing {', '.join(missing)}): run scripts/install-debian.sh")

@@ -6,9 +6,10 @@ navigation stack publish: `odom` (nav_msgs/Odometry, each step), `scan` (sensor_
 10 Hz), `amcl_pose` (our AMCL's estimate), `battery` (sensor_msgs/BatteryState, 1 Hz), the camera
 (`camera/rgb/image_raw`, `camera/depth/image_raw`, `camera/rgb/camera_info`, 5 Hz and only while
 someone listens), and `tf` (map -> odom -> base_link); it takes `cmd_vel` (with a base's watchdog:
-no command for half a second stops it) and serves a `move_base` action backed by `hal/nav`, and
-the robot side of dialog (hal.serve.dialog: the simulated people answer) and the arm
-(hal.serve.arm: the simulated Panda at its table).
+no command for half a second stops it) and serves move_base backed by `hal/nav` (hal.serve.move_base:
+the action, `move_base_simple/goal`, `make_plan`, `clear_costmaps`), and the robot side of dialog
+(hal.serve.dialog: the simulated people answer) and the arm (hal.serve.arm: the simulated Panda at
+its table).
 `/clock` carries the simulated time, and `/use_sim_time` is set, so nodes follow it. What it takes
 in (cmd_vel, initialpose, move_base goals, dialog, arm) is checked first (hal.ros.checks): a bad
 message is dropped and logged, a bad goal rejected with the reason, and the world steps on.
@@ -22,13 +23,9 @@ from __future__ import annotations
 import math
 import queue
 import threading
-from dataclasses import dataclass
-from typing import Any
 
-import actionlib
 import rospy
 from geometry_msgs.msg import PoseWithCovarianceStamped, TransformStamped, Twist
-from move_base_msgs.msg import MoveBaseAction, MoveBaseFeedback, MoveBaseResult
 from nav_msgs.msg import Odometry as OdometryMsg
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import BatteryState, CameraInfo, Image, LaserScan
@@ -36,13 +33,13 @@ from tf2_msgs.msg import TFMessage
 
 from hal.clock import Pacer
 from hal.interfaces import Pose2D, Velocity, wrap_angle
-from hal.request import Request
 from hal.ros import checks
 from hal.ros import messages as m
 from hal.ros.checks import guarded
 from hal.ros.config import namespace_of
 from hal.serve.arm import ArmServer
 from hal.serve.dialog import DialogServer
+from hal.serve.move_base import MoveBaseServer
 from hal.sim import SimBackend, SimConfig
 from hal.sim.robot import SimRobot
 from hal.sim.warm import warm_up
@@ -52,12 +49,6 @@ STEP = 0.05  # seconds of simulated time per step
 CMD_TIMEOUT = 0.5  # seconds without cmd_vel before the base stops (as a base driver's watchdog)
 BATTERY_PERIOD, CAMERA_PERIOD = 1.0, 0.2
 EPOCH = 0.0  # the served ROS time is the simulated time
-
-
-@dataclass
-class _Goal:
-    handle: Any
-    request: Request | None = None
 
 
 class ServedRobot:
@@ -80,11 +71,7 @@ class ServedRobot:
         rospy.Subscriber(f"{ns}/initialpose", PoseWithCovarianceStamped,
                          guarded(f"{ns}/initialpose", checks.pose_with_covariance, self._on_initial_pose), queue_size=1)
         self._initial: queue.Queue[Pose2D] = queue.Queue()
-        self._goals: queue.Queue[tuple[str, Any]] = queue.Queue()
-        self._goal: _Goal | None = None
-        self.server = actionlib.ActionServer(f"{ns}/move_base", MoveBaseAction, self._on_goal,
-                                             lambda h: self._goals.put(("cancel", h)), auto_start=False)
-        self.server.start()
+        self.move_base = MoveBaseServer(robot, ns)
         self.dialog = DialogServer(robot, ns)
         self.arm = ArmServer(robot, ns)
         self._scan_stamp = -1.0
@@ -103,16 +90,6 @@ class ServedRobot:
     def _on_initial_pose(self, msg: PoseWithCovarianceStamped) -> None:
         self._initial.put(m.pose_of(msg, ""))
 
-    def _on_goal(self, handle: Any) -> None:
-        """A goal whose target is not a pose (hal.ros.checks) is rejected at once, saying why."""
-        try:
-            checks.pose_stamped(handle.get_goal().target_pose, "target_pose.")
-        except checks.Bad as exc:
-            checks.DROPS.drop(f"{self.ns}/move_base/goal", str(exc))
-            handle.set_rejected(text=f"not a goal: {exc}")
-            return
-        self._goals.put(("goal", handle))
-
     # -- each step (the serving thread) -------------------------------------------------------
 
     def before_step(self, now: float) -> None:
@@ -123,34 +100,13 @@ class ServedRobot:
         while not self._initial.empty():
             pose = self._initial.get()
             navigator.localize_at(pose, (0.2, 0.2, 0.1))
-        while not self._goals.empty():
-            kind, handle = self._goals.get()
-            if kind == "goal":
-                self._start_goal(handle)
-            elif self._goal is not None and self._goal.handle == handle:
-                navigator.cancel()
-                handle.set_canceled(text="cancelled by the client")
-                self._goal = None
-        if self._goal is None:  # cmd_vel drives the base only while move_base is idle, as on a robot
+        self.move_base.before_step(now)
+        if not self.move_base.active:  # cmd_vel drives the base only while move_base is idle, as on a robot
             with self._lock:
                 command = self._command
             if command is not None:
                 velocity, since = command
                 self.robot.base.set_velocity(velocity if now - since <= CMD_TIMEOUT else Velocity())
-
-    def _start_goal(self, handle: Any) -> None:
-        if self._goal is not None:  # a new goal preempts the old one, as move_base does
-            self._goal.handle.set_canceled(text="preempted by a new goal")
-        target = handle.get_goal().target_pose
-        frame = target.header.frame_id.lstrip("/")
-        if frame not in ("map", ""):
-            handle.set_rejected(text=f"goals must be in the 'map' frame, not '{frame}'")
-            self._goal = None
-            return
-        handle.set_accepted()
-        p = target.pose
-        pose = Pose2D(p.position.x, p.position.y, m.yaw_of(p.orientation), self.robot.navigator.floor)
-        self._goal = _Goal(handle, self.robot.navigator.go_to(pose))
 
     def after_step(self, now: float) -> list[TransformStamped]:
         robot, navigator = self.robot, self.robot.navigator
@@ -172,28 +128,10 @@ class ServedRobot:
             self.info.publish(m.camera_info_msg(image.intrinsics, frame, now, EPOCH))
             self.rgb.publish(m.image_msg(image.rgb, "rgb8", frame, now, EPOCH))
             self.depth.publish(m.image_msg(image.depth.astype("float32"), "32FC1", frame, now, EPOCH))
-        self._goal_feedback()
+        self.move_base.after_step(now)
         self.dialog.after_step()
         self.arm.after_step()
         return self._transforms(odometry.pose, navigator.pose(), now)
-
-    def _goal_feedback(self) -> None:
-        goal = self._goal
-        if goal is None or goal.request is None:
-            return
-        request = goal.request
-        if request.pending:
-            believed = m.pose_msg(self.robot.navigator.pose(), "map", self._now, EPOCH)
-            feedback = MoveBaseFeedback()
-            feedback.base_position.header = believed.header
-            feedback.base_position.pose = believed.pose.pose
-            goal.handle.publish_feedback(feedback)
-        elif request.status == "done":
-            goal.handle.set_succeeded(MoveBaseResult(), "Goal reached.")
-            self._goal = None
-        else:
-            goal.handle.set_aborted(MoveBaseResult(), request.reason or request.status)
-            self._goal = None
 
     def _transforms(self, odom: Pose2D, believed: Pose2D, now: float) -> list[TransformStamped]:
         # map -> odom is what makes odom's pose land where AMCL believes the robot is
@@ -204,8 +142,7 @@ class ServedRobot:
                 _transform(self.frame("odom"), self.frame("base_link"), (odom.x, odom.y, odom.theta), now)]
 
     def close(self) -> None:
-        if self._goal is not None:
-            self._goal.handle.set_aborted(MoveBaseResult(), "the simulation stopped")
+        self.move_base.close()
 
 
 def _transform(parent: str, child: str, xyt: tuple[float, float, float], now: float) -> TransformStamped:

@@ -1,0 +1,199 @@
+"""move_base as a ROS user meets it (issue 43), on `bwi sim serve`, with ROS's own libraries in this
+process (actionlib's SimpleActionClient, rospy.ServiceProxy, tf2_ros) against the real rosmaster: a
+goal in `odom` reaches its place; a new goal preempts the old one (PREEMPTED seen by its client);
+`move_base_simple/goal` moves the robot; make_plan's path runs from the start to the goal in `map`;
+clear_costmaps answers, and the global costmap (costmap_2d's values) is shown again at once.
+
+One served world for the module (the robot in the ground floor's corridor of the default building);
+each test goes on from where the last left the robot. Waits are on conditions, with limits."""
+
+from __future__ import annotations
+
+import math
+import threading
+
+import pytest
+
+from tests.ros_support import process_master, ros_or_skip, serve, stop, wait_until
+
+ros_or_skip()
+
+import actionlib  # noqa: E402  (ROS is on the path once hal.ros is imported: tests.ros_support did)
+import rospy  # noqa: E402
+import tf2_ros  # noqa: E402
+from actionlib_msgs.msg import GoalStatus  # noqa: E402
+from geometry_msgs.msg import PoseStamped, PoseWithCovarianceStamped  # noqa: E402
+from move_base_msgs.msg import MoveBaseAction, MoveBaseGoal  # noqa: E402
+from nav_msgs.msg import OccupancyGrid  # noqa: E402
+from nav_msgs.msg import Odometry as OdometryMsg  # noqa: E402
+from nav_msgs.srv import GetPlan, GetPlanRequest  # noqa: E402
+from std_srvs.srv import Empty  # noqa: E402
+
+from hal.ros import messages as m  # noqa: E402
+from hal.ros.config import RosConfig  # noqa: E402
+from hal.ros.node import node  # noqa: E402
+
+RATE = "4"  # the served simulation's pace: times real time
+CORRIDOR_Y = 7.5  # the ground floor's corridor runs east-west along y = 7.5 m
+START = (18.0, CORRIDOR_Y)
+DRIVE_LIMIT = 120.0  # wall seconds a short drive may take on a loaded machine
+ARRIVED = 0.35  # metres: move_base's goal tolerance (0.25) and a little localization
+
+
+class Robot:
+    """What a ROS user has of the served robot: its estimate, odometry and tf."""
+
+    def __init__(self) -> None:
+        self.lock = threading.Lock()
+        self.amcl: PoseWithCovarianceStamped | None = None
+        self.odom: OdometryMsg | None = None
+        self.subscribers = [rospy.Subscriber("amcl_pose", PoseWithCovarianceStamped, self._on_amcl),
+                            rospy.Subscriber("odom", OdometryMsg, self._on_odom)]
+        self.tf = tf2_ros.Buffer()
+        self.listener = tf2_ros.TransformListener(self.tf)
+        self.move_base = actionlib.SimpleActionClient("move_base", MoveBaseAction)
+        assert self.move_base.wait_for_server(rospy.Duration(30)), "no move_base action server"
+
+    def _on_amcl(self, msg: PoseWithCovarianceStamped) -> None:
+        with self.lock:
+            self.amcl = msg
+
+    def _on_odom(self, msg: OdometryMsg) -> None:
+        with self.lock:
+            self.odom = msg
+
+    def where(self) -> tuple[float, float]:
+        """Where the robot believes it is, in map."""
+        wait_until(lambda: self.amcl is not None, 30, "amcl_pose")
+        with self.lock:
+            p = self.amcl.pose.pose.position
+        return p.x, p.y
+
+    def odometry(self) -> tuple[float, float]:
+        wait_until(lambda: self.odom is not None, 30, "odom")
+        with self.lock:
+            p = self.odom.pose.pose.position
+        return p.x, p.y
+
+    def map_to_odom(self):
+        wait_until(lambda: self.tf.can_transform("odom", "map", rospy.Time(0)), 30, "tf map -> odom")
+        return self.tf.lookup_transform("odom", "map", rospy.Time(0)).transform  # map points into odom
+
+    def near(self, xy: tuple[float, float]) -> bool:
+        return math.dist(self.where(), xy) <= ARRIVED
+
+
+def goal_in(frame: str, x: float, y: float, yaw: float = 0.0) -> PoseStamped:
+    target = PoseStamped()
+    target.header.frame_id = frame
+    target.pose.position.x, target.pose.position.y = x, y
+    target.pose.orientation = m.quaternion_of(yaw)
+    return target
+
+
+def in_odom(transform, x: float, y: float) -> tuple[float, float]:
+    """A map point in odom, by the map -> odom transform tf gives (a rotation about z and a shift)."""
+    yaw = m.yaw_of(transform.rotation)
+    c, s = math.cos(yaw), math.sin(yaw)
+    return c * x - s * y + transform.translation.x, s * x + c * y + transform.translation.y
+
+
+@pytest.fixture(scope="module")
+def robot():
+    master = process_master()
+    served = serve(master, "--robot", f"bwibot@{START[0]},{START[1]},0,1", "--rate", RATE)
+    try:
+        node(RosConfig())
+        yield Robot()
+    finally:
+        stop(served)
+
+
+def test_a_goal_in_odom_is_transformed_at_receipt_and_reached(robot):
+    target_map = (START[0] + 3.0, CORRIDOR_Y)
+    x, y = in_odom(robot.map_to_odom(), *target_map)
+    assert math.dist((x, y), target_map) > 1.0  # odom is not map here: a goal taken as in map would go astray
+    feedback: list[PoseStamped] = []
+    robot.move_base.send_goal(MoveBaseGoal(target_pose=goal_in("odom", x, y)),
+                              feedback_cb=lambda f: feedback.append(f.base_position))
+    wait_until(lambda: robot.move_base.get_state() not in (GoalStatus.PENDING, GoalStatus.ACTIVE), DRIVE_LIMIT,
+               "the goal in odom to end")
+    assert robot.move_base.get_state() == GoalStatus.SUCCEEDED, robot.move_base.get_goal_status_text()
+    assert robot.near(target_map)
+    assert math.dist(robot.odometry(), (x, y)) <= ARRIVED  # where the goal was, in odom too
+    # move_base's feedback: the robot's pose in the map frame, on its way east
+    assert feedback and {f.header.frame_id for f in feedback} == {"map"}
+    assert feedback[-1].pose.position.x > feedback[0].pose.position.x
+
+
+def test_a_goal_in_a_frame_tf_does_not_know_is_rejected_saying_so(robot):
+    robot.move_base.send_goal(MoveBaseGoal(target_pose=goal_in("nowhere", 1.0, 1.0)))
+    wait_until(lambda: robot.move_base.get_state() == GoalStatus.REJECTED, 30, "the goal to be rejected")
+    assert "cannot transform the goal from 'nowhere' to 'map'" in robot.move_base.get_goal_status_text()
+
+
+def test_a_new_goal_preempts_the_one_under_way(robot):
+    x0, _ = robot.where()
+    far, near = (x0 - 8.0, CORRIDOR_Y), (x0 - 1.5, CORRIDOR_Y)
+    first = robot.move_base
+    first.send_goal(MoveBaseGoal(target_pose=goal_in("map", *far, math.pi)))
+    wait_until(lambda: first.get_state() == GoalStatus.ACTIVE and robot.where()[0] < x0 - 0.3, DRIVE_LIMIT,
+               "the first goal under way")
+    second = actionlib.SimpleActionClient("move_base", MoveBaseAction)  # another user of the same move_base
+    assert second.wait_for_server(rospy.Duration(30))
+    second.send_goal(MoveBaseGoal(target_pose=goal_in("map", *near, math.pi)))
+    wait_until(lambda: first.get_state() == GoalStatus.PREEMPTED, 30, "the first goal preempted")
+    assert first.get_goal_status_text() == "preempted by a new goal"
+    wait_until(lambda: second.get_state() not in (GoalStatus.PENDING, GoalStatus.ACTIVE), DRIVE_LIMIT,
+               "the second goal to end")
+    assert second.get_state() == GoalStatus.SUCCEEDED
+    assert robot.near(near)
+
+
+def test_move_base_simple_goal_moves_the_robot(robot):
+    publisher = rospy.Publisher("move_base_simple/goal", PoseStamped, queue_size=1)
+    wait_until(lambda: publisher.get_num_connections() > 0, 30, "move_base to subscribe to its simple goal")
+    x0, _ = robot.where()
+    target = (x0 + 2.0, CORRIDOR_Y)
+    publisher.publish(goal_in("map", *target))
+    wait_until(lambda: robot.near(target), DRIVE_LIMIT, "the robot at the simple goal")
+    publisher.unregister()
+
+
+def test_make_plan_runs_from_the_start_to_the_goal_in_map(robot):
+    rospy.wait_for_service("move_base/make_plan", 30)
+    make_plan = rospy.ServiceProxy("move_base/make_plan", GetPlan)
+    start, goal = goal_in("map", 12.0, CORRIDOR_Y), goal_in("map", 25.0, 12.0)  # along the corridor, into the lab
+    plan = make_plan(GetPlanRequest(start=start, goal=goal, tolerance=0.0)).plan
+    assert plan.header.frame_id == "map" and len(plan.poses) > 10
+    points = [(p.pose.position.x, p.pose.position.y) for p in plan.poses]
+    assert points[0] == (12.0, CORRIDOR_Y) and points[-1] == (25.0, 12.0)
+    assert all(math.dist(a, b) < 0.75 for a, b in zip(points, points[1:]))  # a point every half metre or so
+    assert sum(math.dist(a, b) for a, b in zip(points, points[1:])) > math.dist(points[0], points[-1])
+    # an empty start frame: from where the robot is, as move_base plans
+    here = robot.where()
+    from_robot = make_plan(GetPlanRequest(start=PoseStamped(), goal=goal, tolerance=0.0)).plan
+    assert math.dist((from_robot.poses[0].pose.position.x, from_robot.poses[0].pose.position.y), here) < 0.2
+    # a goal inside a wall has no path; with a tolerance, the nearest goal within it that has one
+    wall = goal_in("map", 20.0, 9.0)
+    assert make_plan(GetPlanRequest(start=start, goal=wall, tolerance=0.0)).plan.poses == []
+    eased = make_plan(GetPlanRequest(start=start, goal=wall, tolerance=1.5)).plan.poses
+    assert eased and math.dist((eased[-1].pose.position.x, eased[-1].pose.position.y), (20.0, 9.0)) <= 1.5
+    # a start tf cannot transform is an error the caller sees
+    with pytest.raises(rospy.ServiceException, match=r"cannot transform the start from .+nowhere"):
+        make_plan(GetPlanRequest(start=goal_in("nowhere", 0.0, 0.0), goal=goal, tolerance=0.0))
+
+
+def test_clear_costmaps_answers_and_the_costmap_shown_after_it(robot):
+    costmaps: list[OccupancyGrid] = []
+    subscriber = rospy.Subscriber("move_base/global_costmap/costmap", OccupancyGrid, costmaps.append)
+    wait_until(lambda: costmaps, 30, "the global costmap")
+    first = costmaps[-1]
+    assert first.header.frame_id == "map" and len(first.data) == first.info.width * first.info.height
+    assert set(first.data) <= set(range(0, 101)) and 99 in first.data and 0 in first.data
+    rospy.wait_for_service("move_base/clear_costmaps", 30)
+    rospy.ServiceProxy("move_base/clear_costmaps", Empty)()
+    seen = len(costmaps)
+    wait_until(lambda: len(costmaps) > seen, 30, "the costmap after clearing")
+    assert costmaps[-1].header.stamp >= first.header.stamp
+    subscriber.unregister()
