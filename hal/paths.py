@@ -2,7 +2,8 @@
 costmap's obstacle marks forgotten (Nav2's planner server and its costmap clearing services).
 
 Nav2's trees (skills/nav2) plan with `plan_path` and clear with `clear_costmap` where the robot's
-navigation offers them (hal/nav does); a navigator without them plans only when it drives.
+navigation offers them (hal/nav does, and hal/ros over move_base's services); a navigator without
+them plans only when it drives.
 """
 
 from __future__ import annotations
@@ -35,7 +36,8 @@ class PathPlanning(Protocol):
 
     def clear_costmap(self, around: float | None = None) -> int:
         """Forget the obstacles the robot's sensors marked (None: all; else those within `around` metres
-        of the robot, a square as Nav2 clears): how many marked cells were forgotten."""
+        of the robot, a square as Nav2 clears): how many marked cells were forgotten (-1: the navigation
+        does not say, as move_base's clear_costmaps)."""
         ...
 
 

@@ -84,6 +84,7 @@ class RosRobot:
         self.base.publisher.unregister()
         self.navigator.initial.unregister()
         self.navigator.map.unregister()
+        self.navigator.planning.close()
         self.dialog.close()
         if self.arm is not None:
             self.arm.close()

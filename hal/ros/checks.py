@@ -2,8 +2,9 @@
 
 ROS 1 has no authentication: anyone on the graph can publish on any topic. So each subscription,
 on the mission side (hal.ros: odom, scan, amcl_pose, camera, battery, /clock, dialog/answer,
-arm/result) and on the served robot's side (hal.serve: cmd_vel, initialpose, move_base goals,
-dialog/ask, dialog/say, arm/command), runs its message through a check here. A message that fails
+arm/result, make_plan's paths, the global costmap) and on the served robot's side (hal.serve:
+cmd_vel, initialpose, move_base goals and simple goals, make_plan's requests, dialog/ask,
+dialog/say, arm/command), runs its message through a check here. A message that fails
 is dropped where it arrives, on rospy's thread, logged as a warning with its topic and the reason
 (to the node's ROS log, ROS_HOME/log) and counted per topic in `DROPS`; it never reaches a tick.
 
@@ -40,6 +41,7 @@ SPEED_LIMIT = 100.0  # m/s and rad/s: no base is that fast; anything faster is g
 MAX_BEAMS = 65536  # a lidar's beams in one scan
 MAX_PIXELS = 8192  # an image's width or height
 MAX_CELLS = 25_000_000  # a map's cells: 250 m x 250 m at 5 cm
+MAX_PATH = 200_000  # a planned path's poses: 10 km at 5 cm
 FRAME_ID = re.compile(r"^/?[A-Za-z0-9_][A-Za-z0-9_./-]{0,255}$")
 ENCODINGS = {"rgb8": 3, "bgr8": 3, "mono8": 1, "16UC1": 2, "32FC1": 4}  # bytes per pixel (hal.ros.messages)
 
@@ -223,6 +225,19 @@ def pose_stamped(msg: Any, what: str = "") -> Any:
     """geometry_msgs/PoseStamped (a move_base goal's target_pose)."""
     header(msg.header)
     pose(msg.pose, f"{what}pose")
+    return msg
+
+
+def path(msg: Any) -> Any:
+    """nav_msgs/Path (make_plan's answer): at most MAX_PATH poses, each a pose, all in the path's frame."""
+    header(msg.header)
+    if len(msg.poses) > MAX_PATH:
+        raise Bad(f"a path of {len(msg.poses)} poses (at most {MAX_PATH})")
+    for i, stamped in enumerate(msg.poses):
+        frame(stamped.header.frame_id, f"poses[{i}].header.frame_id")
+        if stamped.header.frame_id.lstrip("/") not in ("", msg.header.frame_id.lstrip("/")):
+            raise Bad(f"poses[{i}] is in '{stamped.header.frame_id}', the path in '{msg.header.frame_id}'")
+        pose(stamped.pose, f"poses[{i}].pose")
     return msg
 
 

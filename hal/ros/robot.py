@@ -3,7 +3,8 @@
 Base: `cmd_vel` out (our DriveLimits enforced here: speeds and accelerations are clamped before
 they are sent), `odom` in. Lidar: `scan`. Camera: `camera/rgb/image_raw`, `camera/depth/image_raw`
 and `camera/rgb/camera_info`. Battery: `battery`. Navigator: `move_base` goals in the map frame,
-`amcl_pose` for where the robot believes it is, `initialpose` at start and after a floor change.
+`amcl_pose` for where the robot believes it is, `initialpose` at start and after a floor change, and
+move_base's make_plan, global costmap and clear_costmaps for Nav2's trees (hal.ros.planning).
 All names come from `RosConfig` (hal.ros.config); times from the run's RosClock (`now()`: seconds
 since the run started; `epoch`: the ROS time it started at).
 """
@@ -31,12 +32,14 @@ from hal.interfaces import (
     Pose2D,
     Velocity,
 )
+from hal.paths import PlannedPath
 from hal.request import Request
 from hal.ros import checks
 from hal.ros import messages as m
 from hal.ros.clock import RosClock
 from hal.ros.config import RosConfig
 from hal.ros.node import Latest, TopicSilent
+from hal.ros.planning import MoveBasePlanning
 from world.building import Building
 
 FAILED_STATES = {GoalStatus.ABORTED: "aborted", GoalStatus.REJECTED: "rejected", GoalStatus.LOST: "lost",
@@ -140,7 +143,8 @@ class RosBattery:
 class RosNavigator:
     """move_base as the Navigator: one goal at a time, feedback as the distance left. Like BWI's
     MapMux, it publishes the current floor's map (latched) and re-publishes it, with a new initial
-    pose, when the robot changes floor."""
+    pose, when the robot changes floor. It plans without driving, checks paths against the global
+    costmap and clears it through move_base's services (hal/paths.PathPlanning: hal.ros.planning)."""
 
     def __init__(self, config: RosConfig, clock: RosClock, start: Pose2D, base: RosBase, building: Building):
         self.config, self.clock, self.epoch, self.floor, self.base = config, clock, clock.epoch, start.floor, base
@@ -154,6 +158,7 @@ class RosNavigator:
         self.goal: Pose2D | None = None
         self._believed, self._told_at = start, 0.0
         self._paused_until: float | None = None  # pause(): when the goal is sent again
+        self.planning = MoveBasePlanning(config, clock, lambda: self.floor)
         self.set_pose(start)
 
     def set_pose(self, pose: Pose2D) -> None:
@@ -175,6 +180,18 @@ class RosNavigator:
     def path(self) -> list[tuple[float, float]]:
         """Empty: move_base's global plan is not read yet (a real robot's view shows no planned path)."""
         return []
+
+    def plan_path(self, start: Pose2D, goal: Pose2D) -> PlannedPath:
+        """move_base's make_plan from `start` to `goal` (on this floor)."""
+        return self.planning.plan_path(start, goal)
+
+    def first_blocked(self, points: tuple[tuple[float, float], ...]) -> int:
+        """The first point where the body touches something on move_base's global costmap (-1: none)."""
+        return self.planning.first_blocked(points)
+
+    def clear_costmap(self, around: float | None = None) -> int:
+        """move_base's clear_costmaps (its whole costmaps, whatever `around`); -1: it does not say how many."""
+        return self.planning.clear_costmap(around)
 
     def localize_at(self, pose: Pose2D, std: tuple[float, float, float]) -> None:
         """Start localization again around `pose` (`initialpose`, with the covariance it always sends)."""
