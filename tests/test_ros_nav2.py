@@ -121,7 +121,9 @@ def test_with_no_path_nav2s_recoveries_run_over_ros_in_order_and_it_gives_up(ser
     assert finished(trace, RECOVERIES[3])[-1][1] == "SUCCESS" and finished(trace, ROOT)[-1][1] == "FAILURE"
     assert trace.outcome == "failed" and not list(trace.events("navigate"))  # never sent move_base a goal
     turned = abs(math.remainder(pose_at(trace, began[RECOVERIES[2]])[2] - pose_at(trace, 1)[2], 2 * math.pi))
-    assert turned > 1.0  # Nav2's spin (1.57 rad by odometry), through cmd_vel
+    # Nav2's spin, through cmd_vel: 1.57 rad by odometry; the heading believed turns a little less, as AMCL
+    # corrects the heading --start told it at first (the first test left the robot within 0.3 rad of it)
+    assert turned > 1.0
     backed = math.dist(pose_at(trace, trace.last_tick)[:2], pose_at(trace, began[RECOVERIES[3]])[:2])
     assert 0.2 < backed < 0.45  # its 0.30 m back-up
 

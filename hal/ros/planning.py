@@ -21,7 +21,7 @@ import rospy
 from geometry_msgs.msg import PoseStamped
 from nav_msgs.msg import OccupancyGrid as GridMsg
 from nav_msgs.srv import GetPlan, GetPlanRequest
-from std_srvs.srv import Empty
+from std_srvs.srv import Empty, EmptyRequest
 
 from hal.interfaces import BackendError, Pose2D
 from hal.paths import PlannedPath
@@ -60,8 +60,16 @@ class MoveBasePlanning:
             except rospy.ROSException:
                 raise ServiceMissing(f"move_base offers no {name} service (waited "
                                      f"{self.config.start_timeout:g} s)") from None
-            self._proxies[name] = rospy.ServiceProxy(name, kind, persistent=False)
+            # persistent: one connection for the run (a tick should not wait for the master and a handshake)
+            self._proxies[name] = rospy.ServiceProxy(name, kind, persistent=True)
         return self._proxies[name]
+
+    def _call(self, name: str, kind: type, request: object) -> object:
+        try:
+            return self._proxy(name, kind)(request)
+        except (rospy.ServiceException, OSError):
+            self._proxies.pop(name).close()  # the next call connects afresh (move_base restarted, say)
+            raise
 
     def _stamped(self, pose: Pose2D) -> PoseStamped:
         stamped = PoseStamped()
@@ -76,10 +84,10 @@ class MoveBasePlanning:
             return PlannedPath((), f"the goal is on floor {goal.floor} and the robot on floor {floor}")
         ends = f"({start.x:.2f}, {start.y:.2f}) to ({goal.x:.2f}, {goal.y:.2f})"
         try:
-            answer = self._proxy(self.make_plan_name, GetPlan)(
-                GetPlanRequest(start=self._stamped(start), goal=self._stamped(goal), tolerance=0.0))
-            plan = checks.path(answer.plan)
-        except rospy.ServiceException as exc:
+            answer = self._call(self.make_plan_name, GetPlan,
+                                GetPlanRequest(start=self._stamped(start), goal=self._stamped(goal), tolerance=0.0))
+            plan = checks.path(answer.plan)  # type: ignore[attr-defined]
+        except (rospy.ServiceException, OSError) as exc:
             return PlannedPath((), f"move_base's make_plan failed from {ends}: {checks.status_text(exc)}")
         except checks.Bad as exc:
             checks.DROPS.drop(self.make_plan_name, str(exc))
@@ -113,12 +121,14 @@ class MoveBasePlanning:
 
     def clear_costmap(self, around: float | None = None) -> int:
         try:
-            self._proxy(self.clear_name, Empty)()
-        except rospy.ServiceException as exc:
+            self._call(self.clear_name, Empty, EmptyRequest())
+        except (rospy.ServiceException, OSError) as exc:
             raise ServiceMissing(f"move_base's clear_costmaps failed: {checks.status_text(exc)}") from None
         return -1
 
     def close(self) -> None:
+        for proxy in self._proxies.values():
+            proxy.close()
         if self._costmap is not None:
             self._costmap.close()
 
