@@ -2,9 +2,10 @@
 process (actionlib's SimpleActionClient, rospy.ServiceProxy, tf2_ros) against the real rosmaster: a
 goal in `odom` reaches its place; a new goal preempts the old one (PREEMPTED seen by its client);
 `move_base_simple/goal` moves the robot; make_plan's path runs from the start to the goal in `map`;
-clear_costmaps answers, and the global costmap (costmap_2d's values) is shown again at once.
+clear_costmaps forgets what the lidar marked, as the global costmap (costmap_2d's values) shows.
 
-One served world for the module (the robot in the ground floor's corridor of the default building);
+One served world for the module (the robot in the ground floor's corridor of the default building,
+at alice's door);
 each test goes on from where the last left the robot. Waits are on conditions, with limits."""
 
 from __future__ import annotations
@@ -35,7 +36,8 @@ from hal.ros.node import node  # noqa: E402
 
 RATE = "4"  # the served simulation's pace: times real time
 CORRIDOR_Y = 7.5  # the ground floor's corridor runs east-west along y = 7.5 m
-START = (18.0, CORRIDOR_Y)
+START = (3.5, 8.0)  # in the corridor, at the door of alice's office (room 101), facing it
+ALICE = (3.525, 12.025)  # she stands in her office
 DRIVE_LIMIT = 120.0  # wall seconds a short drive may take on a loaded machine
 ARRIVED = 0.35  # metres: move_base's goal tolerance (0.25) and a little localization
 
@@ -101,12 +103,46 @@ def in_odom(transform, x: float, y: float) -> tuple[float, float]:
 @pytest.fixture(scope="module")
 def robot():
     master = process_master()
-    served = serve(master, "--robot", f"bwibot@{START[0]},{START[1]},0,1", "--rate", RATE)
+    served = serve(master, "--robot", f"bwibot@{START[0]},{START[1]},{math.pi / 2},1", "--rate", RATE)
     try:
         node(RosConfig())
         yield Robot()
     finally:
         stop(served)
+
+
+def marked_near(costmap: OccupancyGrid, xy: tuple[float, float], within: float) -> int:
+    """Cells of the costmap within `within` metres of `xy` where the robot's body would touch (99 and up)."""
+    info, count = costmap.info, 0
+    k = int(within / info.resolution)
+    col0 = int((xy[0] - info.origin.position.x) / info.resolution)
+    row0 = int((xy[1] - info.origin.position.y) / info.resolution)
+    for row in range(row0 - k, row0 + k + 1):
+        for col in range(col0 - k, col0 + k + 1):
+            count += costmap.data[row * info.width + col] >= 99
+    return count
+
+
+def test_clear_costmaps_forgets_what_the_lidar_marked(robot):
+    """Alice stands in her office, seen through its door: a plan takes the scan into the costmap, which
+    shows her; clear_costmaps forgets her, and the costmap shown at once says so."""
+    costmaps: list[OccupancyGrid] = []
+    subscriber = rospy.Subscriber("move_base/global_costmap/costmap", OccupancyGrid, costmaps.append)
+    wait_until(lambda: costmaps, 30, "the global costmap")
+    first = costmaps[-1]
+    assert first.header.frame_id == "map" and len(first.data) == first.info.width * first.info.height
+    assert set(first.data) <= set(range(0, 101)) and 99 in first.data and 0 in first.data
+    assert marked_near(first, ALICE, 0.4) == 0  # the map has her office empty
+    rospy.wait_for_service("move_base/make_plan", 30)
+    rospy.ServiceProxy("move_base/make_plan", GetPlan)(
+        GetPlanRequest(start=PoseStamped(), goal=goal_in("map", START[0] + 2.0, CORRIDOR_Y), tolerance=0.0))
+    wait_until(lambda: marked_near(costmaps[-1], ALICE, 0.4) > 0, 30, "alice on the costmap")
+    rospy.wait_for_service("move_base/clear_costmaps", 30)
+    rospy.ServiceProxy("move_base/clear_costmaps", Empty)()
+    seen = len(costmaps)
+    wait_until(lambda: len(costmaps) > seen, 30, "the costmap after clearing")
+    assert marked_near(costmaps[-1], ALICE, 0.4) == 0
+    subscriber.unregister()
 
 
 def test_a_goal_in_odom_is_transformed_at_receipt_and_reached(robot):
@@ -134,20 +170,37 @@ def test_a_goal_in_a_frame_tf_does_not_know_is_rejected_saying_so(robot):
 
 def test_a_new_goal_preempts_the_one_under_way(robot):
     x0, _ = robot.where()
-    far, near = (x0 - 8.0, CORRIDOR_Y), (x0 - 1.5, CORRIDOR_Y)
+    far, near = (x0 + 8.0, CORRIDOR_Y), (x0 + 1.5, CORRIDOR_Y)
     first = robot.move_base
-    first.send_goal(MoveBaseGoal(target_pose=goal_in("map", *far, math.pi)))
-    wait_until(lambda: first.get_state() == GoalStatus.ACTIVE and robot.where()[0] < x0 - 0.3, DRIVE_LIMIT,
+    first.send_goal(MoveBaseGoal(target_pose=goal_in("map", *far)))
+    wait_until(lambda: first.get_state() == GoalStatus.ACTIVE and robot.where()[0] > x0 + 0.3, DRIVE_LIMIT,
                "the first goal under way")
     second = actionlib.SimpleActionClient("move_base", MoveBaseAction)  # another user of the same move_base
     assert second.wait_for_server(rospy.Duration(30))
-    second.send_goal(MoveBaseGoal(target_pose=goal_in("map", *near, math.pi)))
+    second.send_goal(MoveBaseGoal(target_pose=goal_in("map", *near)))
     wait_until(lambda: first.get_state() == GoalStatus.PREEMPTED, 30, "the first goal preempted")
     assert first.get_goal_status_text() == "preempted by a new goal"
     wait_until(lambda: second.get_state() not in (GoalStatus.PENDING, GoalStatus.ACTIVE), DRIVE_LIMIT,
                "the second goal to end")
     assert second.get_state() == GoalStatus.SUCCEEDED
     assert robot.near(near)
+
+
+def test_a_goal_cancelled_under_way_ends_preempted_and_the_robot_stops(robot):
+    x0, _ = robot.where()
+    robot.move_base.send_goal(MoveBaseGoal(target_pose=goal_in("map", x0 + 6.0, CORRIDOR_Y)))
+    wait_until(lambda: robot.where()[0] > x0 + 0.3, DRIVE_LIMIT, "the goal under way")
+    robot.move_base.cancel_goal()
+    wait_until(lambda: robot.move_base.get_state() == GoalStatus.PREEMPTED, 30, "the goal preempted")
+    assert robot.move_base.get_goal_status_text() == "cancelled by the client"
+
+    def standing() -> bool:
+        with robot.lock:
+            twist = robot.odom.twist.twist
+        return abs(twist.linear.x) < 0.01 and abs(twist.angular.z) < 0.01
+
+    wait_until(standing, 30, "the robot to stop")
+    assert robot.where()[0] < x0 + 6.0 - 1.0  # it stopped well short of the goal
 
 
 def test_move_base_simple_goal_moves_the_robot(robot):
@@ -182,18 +235,3 @@ def test_make_plan_runs_from_the_start_to_the_goal_in_map(robot):
     # a start tf cannot transform is an error the caller sees
     with pytest.raises(rospy.ServiceException, match=r"cannot transform the start from .+nowhere"):
         make_plan(GetPlanRequest(start=goal_in("nowhere", 0.0, 0.0), goal=goal, tolerance=0.0))
-
-
-def test_clear_costmaps_answers_and_the_costmap_shown_after_it(robot):
-    costmaps: list[OccupancyGrid] = []
-    subscriber = rospy.Subscriber("move_base/global_costmap/costmap", OccupancyGrid, costmaps.append)
-    wait_until(lambda: costmaps, 30, "the global costmap")
-    first = costmaps[-1]
-    assert first.header.frame_id == "map" and len(first.data) == first.info.width * first.info.height
-    assert set(first.data) <= set(range(0, 101)) and 99 in first.data and 0 in first.data
-    rospy.wait_for_service("move_base/clear_costmaps", 30)
-    rospy.ServiceProxy("move_base/clear_costmaps", Empty)()
-    seen = len(costmaps)
-    wait_until(lambda: len(costmaps) > seen, 30, "the costmap after clearing")
-    assert costmaps[-1].header.stamp >= first.header.stamp
-    subscriber.unregister()
