@@ -162,6 +162,22 @@ def test_a_goal_in_odom_is_transformed_at_receipt_and_reached(robot):
     assert feedback[-1].pose.position.x > feedback[0].pose.position.x
 
 
+def test_a_goal_is_placed_in_map_by_the_transform_tf_holds(robot):
+    from geometry_msgs.msg import TransformStamped
+
+    from hal.serve.move_base import in_map
+
+    held = tf2_ros.Buffer()
+    turned = TransformStamped()  # a frame a quarter turn round from map, 1 m east and 2 m north of it
+    turned.header.frame_id, turned.child_frame_id, turned.header.stamp = "map", "turned", rospy.Time(5)
+    turned.transform.translation.x, turned.transform.translation.y = 1.0, 2.0
+    turned.transform.rotation = m.quaternion_of(math.pi / 2)
+    held.set_transform(turned, "test")
+    x, y, yaw = in_map(goal_in("turned", 1.0, 0.0, 0.3), held)
+    assert (x, y, yaw) == pytest.approx((1.0, 3.0, math.pi / 2 + 0.3))
+    assert in_map(goal_in("map", 4.0, 5.0, -1.0), held) == pytest.approx((4.0, 5.0, -1.0))
+
+
 def test_a_goal_in_a_frame_tf_does_not_know_is_rejected_saying_so(robot):
     robot.move_base.send_goal(MoveBaseGoal(target_pose=goal_in("nowhere", 1.0, 1.0)))
     wait_until(lambda: robot.move_base.get_state() == GoalStatus.REJECTED, 30, "the goal to be rejected")
