@@ -25,6 +25,7 @@ services wait for its answer, given in `before_step`.
 from __future__ import annotations
 
 import collections
+import logging
 import math
 import queue
 import threading
@@ -50,6 +51,7 @@ from hal.ros import messages as m
 from hal.ros.checks import guarded
 from hal.sim.robot import SimRobot
 
+log = logging.getLogger(__name__)
 GLOBAL_FRAME = "map"
 TF_PATIENCE = 0.5  # seconds of simulated time a goal waits for tf to know its frame before it is rejected
 ANSWER_LIMIT = 30.0  # wall seconds a service waits for the serving thread (it stopped, if longer)
@@ -222,8 +224,7 @@ class MoveBaseServer:
             self._start(handle, Pose2D(x, y, yaw, self.robot.navigator.floor))
 
     def _cancel(self, handle: Any) -> None:
-        waiting = [h for h, _ in self._waiting if h == handle]
-        if waiting:
+        if any(h == handle for h, _ in self._waiting):
             self._waiting = collections.deque((h, t) for h, t in self._waiting if h != handle)
             handle.set_canceled(text="cancelled by the client")  # before it started: RECALLED
         elif self._goal is not None and self._goal.handle == handle:
@@ -246,6 +247,9 @@ class MoveBaseServer:
                 self._next_costmap = self._now  # show the cleared costmap at once
         except Untransformable as exc:
             asked.error = str(exc)
+        except Exception as exc:  # a request that breaks the planner is answered, not the world stopped
+            log.exception("move_base could not answer a %s request", asked.kind)
+            asked.error = f"move_base could not answer: {type(exc).__name__}: {exc}"
         finally:
             asked.done.set()
 
