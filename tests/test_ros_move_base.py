@@ -23,16 +23,20 @@ import actionlib  # noqa: E402  (ROS is on the path once hal.ros is imported: te
 import rospy  # noqa: E402
 import tf2_ros  # noqa: E402
 from actionlib_msgs.msg import GoalStatus  # noqa: E402
-from geometry_msgs.msg import PoseStamped, PoseWithCovarianceStamped  # noqa: E402
+from geometry_msgs.msg import PoseStamped, PoseWithCovarianceStamped, TransformStamped  # noqa: E402
 from move_base_msgs.msg import MoveBaseAction, MoveBaseGoal  # noqa: E402
 from nav_msgs.msg import OccupancyGrid  # noqa: E402
 from nav_msgs.msg import Odometry as OdometryMsg  # noqa: E402
 from nav_msgs.srv import GetPlan, GetPlanRequest  # noqa: E402
 from std_srvs.srv import Empty  # noqa: E402
 
+from hal.interfaces import Pose2D  # noqa: E402
 from hal.ros import messages as m  # noqa: E402
+from hal.ros.clock import RosClock  # noqa: E402
 from hal.ros.config import RosConfig  # noqa: E402
 from hal.ros.node import node  # noqa: E402
+from hal.ros.planning import MoveBasePlanning  # noqa: E402
+from hal.serve.move_base import in_map  # noqa: E402
 
 RATE = "4"  # the served simulation's pace: times real time
 CORRIDOR_Y = 7.5  # the ground floor's corridor runs east-west along y = 7.5 m
@@ -163,10 +167,6 @@ def test_a_goal_in_odom_is_transformed_at_receipt_and_reached(robot):
 
 
 def test_a_goal_is_placed_in_map_by_the_transform_tf_holds(robot):
-    from geometry_msgs.msg import TransformStamped
-
-    from hal.serve.move_base import in_map
-
     held = tf2_ros.Buffer()
     turned = TransformStamped()  # a frame a quarter turn round from map, 1 m east and 2 m north of it
     turned.header.frame_id, turned.child_frame_id, turned.header.stamp = "map", "turned", rospy.Time(5)
@@ -251,3 +251,24 @@ def test_make_plan_runs_from_the_start_to_the_goal_in_map(robot):
     # a start tf cannot transform is an error the caller sees
     with pytest.raises(rospy.ServiceException, match=r"cannot transform the start from .+nowhere"):
         make_plan(GetPlanRequest(start=goal_in("nowhere", 0.0, 0.0), goal=goal, tolerance=0.0))
+
+
+def test_the_ros_navigator_plans_checks_and_clears_through_these_services(robot):
+    """hal.ros.planning, what Nav2's trees use over ROS, against the same move_base."""
+    clock = RosClock()
+    planning = MoveBasePlanning(RosConfig(), clock, lambda: "1")
+    try:
+        here = Pose2D(*robot.where(), 0.0, "1")
+        planned = planning.plan_path(here, Pose2D(25.0, 12.0, 0.0, "1"))
+        assert math.dist(planned.points[0], (here.x, here.y)) < 0.01 and planned.points[-1] == (25.0, 12.0)
+        assert planning.first_blocked(planned.points) == -1  # the body fits all along it
+        assert planning.first_blocked(((12.0, CORRIDOR_Y), (20.0, 9.0), (20.0, CORRIDOR_Y))) == 1  # a wall
+        assert planning.first_blocked(((12.0, CORRIDOR_Y), (500.0, CORRIDOR_Y))) == 1  # off the map
+        into_wall = planning.plan_path(here, Pose2D(20.0, 9.0, 0.0, "1"))
+        assert into_wall.points == () and into_wall.reason.startswith("no path from")
+        upstairs = planning.plan_path(here, Pose2D(5.0, 5.0, 0.0, "2"))
+        assert upstairs.reason == "the goal is on floor 2 and the robot on floor 1"
+        assert planning.clear_costmap() == -1  # move_base does not say how many cells went
+    finally:
+        planning.close()
+        clock.close()
