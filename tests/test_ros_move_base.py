@@ -2,7 +2,8 @@
 process (actionlib's SimpleActionClient, rospy.ServiceProxy, tf2_ros) against the real rosmaster: a
 goal in `odom` reaches its place; a new goal preempts the old one (PREEMPTED seen by its client);
 `move_base_simple/goal` moves the robot; make_plan's path runs from the start to the goal in `map`;
-clear_costmaps forgets what the lidar marked, as the global costmap (costmap_2d's values) shows.
+clear_costmaps forgets what the lidar marked, as the global costmap (costmap_2d's values) shows; and
+the ROS navigator's planning (hal.ros.planning, what Nav2's trees use) over those services.
 
 One served world for the module (the robot in the ground floor's corridor of the default building,
 at alice's door);
