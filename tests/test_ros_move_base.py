@@ -6,8 +6,8 @@ clear_costmaps forgets what the lidar marked, as the global costmap (costmap_2d'
 the ROS navigator's planning (hal.ros.planning, what Nav2's trees use) over those services.
 
 One served world for the module (the robot in the ground floor's corridor of the default building,
-at alice's door);
-each test goes on from where the last left the robot. Waits are on conditions, with limits."""
+at alice's door); each test goes on from where the last left the robot. Waits are on conditions,
+with limits."""
 
 from __future__ import annotations
 
@@ -61,6 +61,13 @@ class Robot:
         self.move_base = actionlib.SimpleActionClient("move_base", MoveBaseAction)
         assert self.move_base.wait_for_server(rospy.Duration(30)), "no move_base action server"
 
+    def close(self) -> None:
+        """Leave the process's node as it was found (later modules serve worlds of their own on it)."""
+        for subscriber in self.subscribers:
+            subscriber.unregister()
+        self.listener.unregister()
+        self.move_base.action_client.stop()
+
     def _on_amcl(self, msg: PoseWithCovarianceStamped) -> None:
         with self.lock:
             self.amcl = msg
@@ -111,7 +118,9 @@ def robot():
     served = serve(master, "--robot", f"bwibot@{START[0]},{START[1]},{math.pi / 2},1", "--rate", RATE)
     try:
         node(RosConfig())
-        yield Robot()
+        user = Robot()
+        yield user
+        user.close()
     finally:
         stop(served)
 
@@ -201,6 +210,7 @@ def test_a_new_goal_preempts_the_one_under_way(robot):
                "the second goal to end")
     assert second.get_state() == GoalStatus.SUCCEEDED
     assert robot.near(near)
+    second.action_client.stop()
 
 
 def test_a_goal_cancelled_under_way_ends_preempted_and_the_robot_stops(robot):
