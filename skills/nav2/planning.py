@@ -2,8 +2,9 @@
 SmoothPath, TruncatePath, TruncatePathLocal, ValidatePath (ports and defaults of nav2_tree_nodes.xml).
 
 Planning is the navigator's search (`hal.paths.PathPlanning`), done within the tick: these nodes
-answer on their first tick where Nav2's wait a tick or more for the planner server. A navigator that
-plans only as it drives (move_base) is given the goal itself as the path: two points, here and there.
+answer on their first tick where Nav2's wait a tick or more for the planner server (over ROS, the tick
+waits for move_base's make_plan: hal.ros.planning). A navigator that plans only as it drives is given
+the goal itself as the path: two points, here and there.
 """
 
 from __future__ import annotations
