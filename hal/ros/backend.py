@@ -89,6 +89,7 @@ class RosRobot:
         self.base.publisher.unregister()
         self.navigator.initial.unregister()
         self.map.close()
+        self.navigator.planning.close()
         self.dialog.close()
         if self.arm is not None:
             self.arm.close()
