@@ -19,14 +19,12 @@ from dataclasses import dataclass, field, fields
 from pathlib import Path
 from typing import IO, TYPE_CHECKING, Any
 
+from app.cli.run_outputs import Outputs
 from world.diagnostics import LoadError
 
 if TYPE_CHECKING:
-    from app.cli.view import LiveView
     from app.run.journal import Journal
-    from app.run.mcap_log import McapLog
     from app.run.mission import Mission
-    from app.run.people_log import PeopleLog
     from app.run.progress import StatusLine
     from app.run.runner import Runner, RunResult
     from world.stop import StopRequest
@@ -56,6 +54,8 @@ class RunOptions:
     resume: str | None = None
     trace: str | None = None
     mcap: str | None = None
+    start_time: str | None = None
+    foxglove: int | None = None
     data: str | None = None
     quiet: bool = False
     summary: str = "text"
@@ -104,7 +104,9 @@ def fault(text: str) -> object:
 
 
 def add_parser(sub: argparse._SubParsersAction) -> None:
-    from app.cli.view import add_server_arguments
+    from app.cli.view import add_server_arguments, port_number
+
+    FOXGLOVE_PORT = 8766  # app/run/foxglove_live.py's DEFAULT_PORT, kept here so the parser stays light
 
     run = sub.add_parser("run", help="run a mission (in simulation by default)")
     run.add_argument("mission", help="mission file, or the name of an example (bwi examples lists them)")
@@ -129,8 +131,13 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     run.add_argument("--resume", metavar="JOURNAL", help="continue the mission a crashed run journalled in JOURNAL "
                      "(same mission, seed and --set), and go on journalling there")
     run.add_argument("--trace", metavar="FILE", help="write the trace as JSON Lines")
-    run.add_argument("--mcap", metavar="FILE", help="record the run as MCAP for Foxglove (maps, poses, scans, "
-                     "events, node statuses)")
+    run.add_argument("--mcap", metavar="FILE", help="record the run as MCAP for Foxglove (maps, tf, scans, the "
+                     "scene: doors, people, paths; events, node statuses)")
+    run.add_argument("--start-time", metavar="ISO", help="with --mcap or --foxglove: the wall-clock time the run's "
+                     "log times start from, e.g. 2026-12-24T10:00:00Z (default: now; the same one, the same file)")
+    run.add_argument("--foxglove", nargs="?", const=FOXGLOVE_PORT, type=port_number, metavar="PORT",
+                     help=f"serve the run live to Foxglove (foxglove-sdk's WebSocket server, default port "
+                          f"{FOXGLOVE_PORT}), the channels --mcap records; --host, --bind and --tls as for --view")
     run.add_argument("--data", metavar="DIR", help="keep learned data and caches here (default: $BWI_DATA, else "
                      "the user's data folder; bwi data says where)")
     run.add_argument("--quiet", action="store_true", help="no status line or progress bar while it runs (the "
@@ -195,8 +202,8 @@ def run_mission(options: RunOptions, stop: StopRequest, restore: Callable[[], No
             result, wall = run_ticks(runner, outputs, options)
         except (MissionAborted, KeyboardInterrupt) as exc:
             status.close()
-            if outputs is not None and outputs.view is not None:
-                outputs.view.stop()
+            if outputs is not None:
+                outputs.stop_servers()
             if isinstance(exc, KeyboardInterrupt):
                 print("bwi: interrupted; the robot was stopped", file=sys.stderr)
                 return EXIT_INTERRUPTED
@@ -211,10 +218,9 @@ def run_mission(options: RunOptions, stop: StopRequest, restore: Callable[[], No
         print("bwi: interrupted; the robot was stopped", file=sys.stderr)
         return EXIT_INTERRUPTED
     report(options, mission, runner, result, wall)
-    if outputs.view is not None:
-        if sys.stdin.isatty():  # a person at a terminal may still want to look; a script goes on
-            outputs.view.linger()
-        outputs.view.stop()
+    if (outputs.view is not None or outputs.foxglove is not None) and sys.stdin.isatty():
+        outputs.linger()  # a person at a terminal may still want to look; a script goes on
+    outputs.stop_servers()
     return result.exit_code
 
 
@@ -226,8 +232,20 @@ def check_inputs(options: RunOptions) -> None:
         raise RunInputError(f"--plot: {problem}")
     if options.pace < 0:
         raise RunInputError("--pace: a rate of 0 or more (0: as fast as it can)")
-    if not options.view and (given := view_options_given(options)):
+    given = view_options_given(options)
+    if not options.view and options.foxglove is None and given:
         raise RunInputError(f"{', '.join(given)}: the view's options, and there is no view (add --view)")
+    if not options.view and "--port" in given:
+        raise RunInputError("--port is the view's, and there is no view: Foxglove's port is --foxglove PORT")
+    if options.start_time is not None:
+        from app.run.mcap_log import start_time_ns
+
+        if not options.mcap and options.foxglove is None:
+            raise RunInputError("--start-time is for --mcap or --foxglove")
+        try:
+            start_time_ns(options.start_time)
+        except ValueError as error:
+            raise RunInputError(str(error)) from None
 
 
 def view_options_given(options: RunOptions) -> list[str]:
@@ -285,7 +303,8 @@ def start_runner(options: RunOptions, mission: Mission, resume: Journal | None, 
     journal = Path(options.journal) if options.journal else Path(options.resume) if options.resume else None
     try:
         runner = Runner(mission, trace_stream=stream, keep_trace=False,
-                        trace=stream is not None or bool(options.mcap) or options.view, gui=options.gui,
+                        trace=stream is not None or bool(options.mcap) or options.view or options.foxglove is not None,
+                        gui=options.gui,
                         timings=options.timings, data=options.data, progress=status.progress, journal=journal,
                         resume=resume, stop=stop)
     except (SimulationError, BackendError) as exc:
@@ -297,40 +316,32 @@ def start_runner(options: RunOptions, mission: Mission, resume: Journal | None, 
     return runner
 
 
-@dataclass
-class Outputs:
-    """What a run writes and shows besides its trace, each told after every tick."""
-
-    steps: list[Callable[[], None]] = field(default_factory=list)
-    recording: McapLog | None = None
-    people_log: PeopleLog | None = None
-    view: LiveView | None = None
-
-    def after_tick(self) -> None:
-        for step in self.steps:
-            step()
-
-    def close(self, options: RunOptions) -> None:
-        """The files written to the end, the page told the run is over (it stays up until `view.stop`)."""
-        if self.recording is not None:
-            self.recording.close()
-        if self.people_log is not None:
-            saved = self.people_log.close()
-            if options.summary != "json":
-                print(f"bwi run: {saved} detections of people saved in {options.record_people}", file=sys.stderr)
-        if self.view is not None:
-            self.view.end()
-
-
 def attach_outputs(options: RunOptions, runner: Runner, status: StatusLine) -> Outputs:
     """The status line, the MCAP recording, the people log, the live view and the pace, as asked."""
     outputs = Outputs([status.tick])
+    start_ns = None
+    if options.mcap or options.foxglove is not None:
+        from app.run.mcap_log import start_time_ns
+
+        start_ns = start_time_ns(options.start_time)  # the MCAP and the live server on one clock
     if options.mcap:
         from app.run.mcap_log import McapLog
 
         Path(options.mcap).parent.mkdir(parents=True, exist_ok=True)
-        outputs.recording = McapLog(options.mcap, runner)
+        outputs.recording = McapLog(options.mcap, runner, start_ns)
         outputs.steps.append(outputs.recording.tick)
+    if options.foxglove is not None:
+        from app.run.foxglove_live import FoxgloveLive
+        from app.view.server import ViewError
+
+        outputs.foxglove = FoxgloveLive(runner, options.host, options.foxglove, options.bind, options.tls, start_ns)
+        try:
+            url = outputs.foxglove.start()
+        except ViewError as exc:
+            runner.backend.close()
+            raise RunInputError(f"--foxglove: {exc}") from exc
+        print(f"foxglove: {url} (Foxglove: Open connection, Foxglove WebSocket)", file=sys.stderr, flush=True)
+        outputs.steps.append(outputs.foxglove.tick)
     if options.record_people:
         from app.run.people_log import PeopleLog
 

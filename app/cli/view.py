@@ -40,8 +40,12 @@ def add_server_arguments(parser: argparse.ArgumentParser) -> None:
 
 def add_view_command(commands: argparse._SubParsersAction) -> None:
     view = commands.add_parser("view", help="watch a recorded run in the browser (a live one: bwi run ... --view)")
-    view.add_argument("--replay", required=True, metavar="FILE",
+    view.add_argument("--replay", metavar="FILE",
                       help="a trace (bwi run --trace FILE.jsonl) or an MCAP file (bwi run --mcap FILE.mcap)")
+    view.add_argument("--foxglove-layout", metavar="FILE",
+                      help="write the Foxglove layout for bwi's MCAP files and live server (map, scans, scene, "
+                           "tree log) to FILE (for --replay's floors and robots, else the default building's), "
+                           "and exit")
     add_server_arguments(view)
 
 
@@ -100,6 +104,11 @@ def view(args: argparse.Namespace) -> int:
     from app.view.replay import read_recording
     from app.view.server import ViewError
 
+    if args.replay is None and args.foxglove_layout is None:
+        print("bwi view: --replay FILE is needed (or --foxglove-layout FILE)", file=sys.stderr)
+        return EXIT_INVALID
+    if args.foxglove_layout is not None:
+        return write_foxglove_layout(args.foxglove_layout, args.replay)
     recording = read_recording(args.replay)  # LoadError: nothing to show (cli prints it, exit 2)
     for problem in recording.problems:
         print(f"{problem} (the page shows what could be read)", file=sys.stderr)
@@ -117,6 +126,24 @@ def view(args: argparse.Namespace) -> int:
         forever()
     finally:
         server.stop()
+    return EXIT_OK
+
+
+def write_foxglove_layout(path: str, replay: str | None) -> int:
+    from app.view.foxglove_layout import default_layout, layout, write_layout
+    from app.view.replay import read_recording
+
+    if replay is not None:
+        recording = read_recording(replay)
+        made = layout(sorted(recording.scene.floors), list(recording.records[0].get("robots") or ["bwibot"]))
+    else:
+        made = default_layout()
+    try:
+        write_layout(path, made)
+    except OSError as exc:
+        print(f"bwi view: --foxglove-layout {path}: {exc.strerror or exc}", file=sys.stderr)
+        return EXIT_INVALID
+    print(f"Foxglove layout written to {path} (Foxglove: Layouts, Import from file)", flush=True)
     return EXIT_OK
 
 

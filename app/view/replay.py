@@ -87,6 +87,15 @@ def _messages(f: Any) -> Iterator[tuple[Any, Any, Any]]:
         yield from messages
 
 
+def occupancy(grid: Any) -> np.ndarray:
+    """A foxglove.Grid's `occupancy` field (app/run/foxglove_encode.py) as an occupancy grid (-1 unknown)."""
+    offset = next((f.offset for f in grid.fields if f.name == "occupancy"), 0)
+    rows = len(grid.data) // grid.row_stride
+    cells = np.frombuffer(grid.data, dtype=np.uint8).reshape(rows, grid.row_stride)
+    cells = cells[:, offset:offset + grid.column_count * grid.cell_stride:grid.cell_stride]
+    return np.where(cells == 255, -1, cells).astype(np.int8)
+
+
 def read_mcap(path: Path) -> Recording:
     from mcap.exceptions import McapError
     from mcap_protobuf.decoder import DecoderFactory
@@ -98,6 +107,7 @@ def read_mcap(path: Path) -> Recording:
     poses: dict[str, tuple[float, float, float, str]] = {}
     scans: dict[int, dict[str, dict[str, Any]]] = {}
     tick_at: dict[int, int] = {}  # log time -> tick
+    floors: dict[str, str] = {}  # robot -> its floor, as the trace last said
     count = 0
     with open(path, "rb") as f:
         try:
@@ -115,14 +125,15 @@ def read_mcap(path: Path) -> Recording:
                         raise LoadError([Diagnostic(source, count, 1, f"/trace: {why}")])
                     records.append(record)
                     tick_at[message.log_time] = record["tick"]
+                    for robot, where in record.get("poses", {}).items():
+                        floors[robot] = str(where[3])
                 elif topic.startswith("/map/"):
-                    cells = np.frombuffer(decoded.data, dtype=np.uint8).reshape(-1, decoded.column_count)
-                    grids[topic[5:]] = (np.where(cells == 255, -1, cells).astype(np.int8),
-                                        (decoded.pose.position.x, decoded.pose.position.y), decoded.cell_size.x)
+                    grids[topic[5:]] = (occupancy(decoded), (decoded.pose.position.x, decoded.pose.position.y),
+                                        decoded.cell_size.x)
                 elif topic.endswith("/pose"):
-                    q = decoded.pose.orientation
-                    poses[topic[1:-5]] = (decoded.pose.position.x, decoded.pose.position.y,
-                                          2 * math.atan2(q.z, q.w), decoded.frame_id.removeprefix("floor_"))
+                    q, robot = decoded.pose.orientation, topic[1:-5]
+                    poses[robot] = (decoded.pose.position.x, decoded.pose.position.y, 2 * math.atan2(q.z, q.w),
+                                    floors.get(robot, ""))
                 elif topic.endswith("/scan") and (robot := topic[1:-5]) in poses:
                     x, y, theta, floor = poses[robot]
                     angles = np.linspace(decoded.start_angle, decoded.end_angle, len(decoded.ranges))

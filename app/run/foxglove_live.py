@@ -1,0 +1,69 @@
+"""A running mission served live to Foxglove (`bwi run ... --foxglove [PORT]`): foxglove-sdk's
+WebSocket server sends app/run/foxglove_channels.py's channels, the same an MCAP of the run holds,
+behind app/view/foxglove_gate.py (the web view's Host, Origin and token rules).
+
+Logging into the server never makes a tick wait: the SDK queues each viewer's messages and drops
+the oldest for one that does not keep up. A viewer that connects late is sent, on subscribing,
+what lasts (the maps, the mounts, the scene as it is now); log times are the wall clock's (the
+run's start plus the mission's time), as in the MCAP.
+"""
+
+from __future__ import annotations
+
+import time
+from typing import Any
+
+import foxglove
+from foxglove.websocket import ChannelView, Client, ServerListener
+
+from app.run.foxglove_channels import RunChannels
+from app.view.foxglove_gate import FoxgloveGate
+from app.view.guard import new_token
+
+DEFAULT_PORT = 8766  # beside the web view's 8765 (Foxglove's own default), so that both can run
+
+
+class _Resender(ServerListener):
+    """foxglove-sdk's ServerListener: a viewer subscribing to a channel is sent what lasts on it."""
+
+    def __init__(self, channels: RunChannels):
+        self.channels = channels
+        self.subscribed: list[str] = []  # topics, in the order viewers subscribed (a test reads it)
+
+    def on_subscribe(self, client: Client, channel: ChannelView) -> None:
+        self.subscribed.append(channel.topic)
+        self.channels.resend(channel.topic)
+
+
+class FoxgloveLive:
+    """The live server of one run: started before its first tick, `tick` after each, `stop` at the end."""
+
+    def __init__(self, runner: Any, host: str = "127.0.0.1", port: int = DEFAULT_PORT, bind: str | None = None,
+                 tls: list[str] | tuple[str, str] | None = None, start_ns: int | None = None):
+        self.context = foxglove.Context()
+        self.channels = RunChannels(self.context, runner, time.time_ns() if start_ns is None else start_ns)
+        self.listener = _Resender(self.channels)
+        self.place = (host, port, bind, tuple(tls) if tls else None)
+        self.server: foxglove.WebSocketServer | None = None
+        self.gate: FoxgloveGate | None = None
+
+    def start(self) -> str:
+        """The URL a viewer opens (ViewError when the front cannot listen there)."""
+        host, port, bind, tls = self.place
+        self.server = foxglove.start_server(name=f"bwi {self.channels.runner.mission.name}", host="127.0.0.1",
+                                            port=0, context=self.context, server_listener=self.listener)
+        try:
+            self.gate = FoxgloveGate(self.server.port, host, port, bind, tls, new_token(host, bind))
+            return self.gate.start()
+        except BaseException:
+            self.server.stop()
+            raise
+
+    def tick(self) -> None:
+        self.channels.tick()
+
+    def stop(self) -> None:
+        if self.gate is not None:
+            self.gate.stop()
+        if self.server is not None:
+            self.server.stop()
