@@ -84,7 +84,7 @@ class RunChannels:
             for name, floor in self.building.floors.items():
                 self.grids[name].log(enc.floor_grid(floor), log_time=start)
         self.tf_static.log(self._static, log_time=start)
-        self.scene_channel.log(self.scene.footprints(), log_time=start)
+        self.scene_channel.log(self.scene.at_start(), log_time=start)
         if self._first_trace is not None:
             self.trace.log(self._first_trace.encode(), log_time=start)
 

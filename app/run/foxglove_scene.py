@@ -5,7 +5,7 @@ footprint (an entity in `base_link`, frame-locked, so it moves with the robot's 
 Everything comes from the run's trace records and events, as the web view draws them: a door is open
 or closed as the robot believes (the trace's `doors`), jammed while a door_jam fault holds it or once
 the robot has found it so; people are where the simulation has them (the trace's `people`); an
-elevator's cab is where the world last said it stopped, and red while it is out of service.
+elevator's cab is where it was last called to or arrived at, and red while it is out of service.
 Entities are sent when they change, each with no lifetime (kept until replaced).
 """
 
@@ -77,7 +77,8 @@ class WorldScene:
         elif kind == "fault" and event.get("fault") == "elevator_out" and event.get("elevator"):
             (self.out.add if event.get("event") == "start" else self.out.discard)(event["elevator"])
             self._changed_elevators.add(event["elevator"])
-        elif kind == "world" and event.get("elevator") and event.get("floor") and "robot" not in event:
+        elif event.get("elevator") and event.get("floor") and (
+                kind == "world" or kind == "hal" and event.get("command") == "call_elevator"):  # called, or arrived
             self.cabs[event["elevator"]] = str(event["floor"])
             self._changed_elevators.add(event["elevator"])
         elif kind == "nav" and event.get("robot") in self.robots:
@@ -136,9 +137,12 @@ class WorldScene:
         entities += [self._goal(robot, now) for robot in sorted(self.goals)]
         return fm.SceneUpdate(entities=entities)
 
-    def footprints(self) -> fm.SceneUpdate:
-        """Each robot's body, a cylinder of its footprint's radius, locked to its base_link."""
-        return fm.SceneUpdate(entities=self._footprints())
+    def at_start(self) -> fm.SceneUpdate:
+        """What is drawn before the first tick: each robot's body (a cylinder of its footprint's radius,
+        locked to its base_link) and the elevators' shafts (doors come with the robot's first beliefs)."""
+        elevators = sorted(self.building.elevators) if self.building is not None else []
+        shafts = [entity for name in elevators for entity in self._elevator(name, 0.0)]
+        return fm.SceneUpdate(entities=self._footprints() + shafts)
 
     def _footprints(self) -> list[fm.SceneEntity]:
         radius = CostmapConfig().robot_radius
