@@ -6,6 +6,7 @@ same seed giving the same messages and, with --start-time, the same file; and re
 
 import json
 import time
+from pathlib import Path
 
 from mcap.reader import make_reader
 from mcap_protobuf.decoder import DecoderFactory
@@ -132,7 +133,8 @@ def test_the_same_seed_and_start_time_give_the_same_file_and_another_start_only_
     jam = ["--fault", "door_jam@2:d1_lab"]  # the lab's door jams while the robot drives its square in the lab
     first, second, third = (tmp_path / f"{n}.mcap" for n in ("first", "second", "third"))
     for path in (first, second):
-        assert main(["run", "square", "--mcap", str(path), "--start-time", "2026-12-24T10:00:00Z", "--quiet", *jam]) == 0
+        assert main(["run", "square", "--mcap", str(path), "--start-time", "2026-12-24T10:00:00Z", "--quiet",
+                     *jam]) == 0
     assert first.read_bytes() == second.read_bytes()
     assert main(["run", "square", "--mcap", str(third), "--quiet", *jam]) == 0
     base = start_time_ns("2026-12-24T10:00:00Z")
@@ -167,5 +169,5 @@ def test_the_foxglove_layout_opens_the_map_scan_scene_and_tree_log(tmp_path, cap
     assert set(topics) == {"/map/1", "/map/2", "/bwibot/scan", "/scene"}
     assert topics["/map/1"]["colorMode"] == "rgba-fields"
     assert [item["content"]["config"]["topicToRender"] for item in logs] == ["/tree", "/events"]
-    shipped = (__import__("pathlib").Path(__file__).parents[1] / "docs" / "foxglove-layout.json").read_text()
+    shipped = (Path(__file__).parents[1] / "docs" / "foxglove-layout.json").read_text()
     assert layout.read_text() == shipped  # the file in docs/ is the one bwi writes

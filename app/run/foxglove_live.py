@@ -39,11 +39,14 @@ class FoxgloveLive:
     """The live server of one run: started before its first tick, `tick` after each, `stop` at the end."""
 
     def __init__(self, runner: Any, host: str = "127.0.0.1", port: int = DEFAULT_PORT, bind: str | None = None,
-                 tls: list[str] | tuple[str, str] | None = None, start_ns: int | None = None):
+                 tls: list[str] | tuple[str, str] | None = None, start_ns: int | None = None,
+                 backlog: int | None = None):
+        """`backlog`: the messages queued for each viewer before the oldest are dropped (the SDK's 1024)."""
         self.context = foxglove.Context()
         self.channels = RunChannels(self.context, runner, time.time_ns() if start_ns is None else start_ns)
         self.listener = _Resender(self.channels)
         self.place = (host, port, bind, tuple(tls) if tls else None)
+        self.backlog = backlog
         self.server: foxglove.WebSocketServer | None = None
         self.gate: FoxgloveGate | None = None
 
@@ -51,7 +54,8 @@ class FoxgloveLive:
         """The URL a viewer opens (ViewError when the front cannot listen there)."""
         host, port, bind, tls = self.place
         self.server = foxglove.start_server(name=f"bwi {self.channels.runner.mission.name}", host="127.0.0.1",
-                                            port=0, context=self.context, server_listener=self.listener)
+                                            port=0, context=self.context, server_listener=self.listener,
+                                            message_backlog_size=self.backlog)
         try:
             self.gate = FoxgloveGate(self.server.port, host, port, bind, tls, new_token(host, bind))
             return self.gate.start()
