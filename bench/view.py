@@ -15,11 +15,15 @@ runs it four ways, interleaved (each way first in turn), in this process:
            never reads what it is sent, so that the server's sends to it back up. (Chromium's
            own CPU throttling, Emulation.setCPUThrottlingRate, was tried first: it busy-waits a
            whole core, which measures a loaded machine, not a slow page);
-- absent:  the server running, no page.
+- absent:  the server running, no page;
+- foxglove: `--foxglove` (foxglove-sdk's WebSocket server behind bwi's front) with a viewer
+           subscribed to every channel and reading all it is sent, as the Foxglove app does (a plain
+           websocket client in a thread of this process, speaking Foxglove's protocol).
 
 Figures (medians of R rounds; spread = (max - min) / median):
 - view_vs_plain: ticks/s with the browser over ticks/s plain, same round. Goal >= 0.90.
 - view_stalled_vs_plain, view_absent_vs_plain: the same for the stalled page and for no page.
+- foxglove_vs_plain: ticks/s live to Foxglove over ticks/s plain, same round. Goal >= 0.90.
 - tick_loop_in_view_pct: the share of the tick loop's wall time spent in the view's code (the
   feed timing itself): what the view costs the mission whatever the machine's noise.
 - update_ms: the median time from a tick being recorded to the page having drawn it, for the
@@ -29,7 +33,7 @@ Figures (medians of R rounds; spread = (max - min) / median):
 
 Chromium runs on the same two cores as the mission, as it does on a laptop.
 
-    python bench/view.py [--rounds R] [--json FILE]
+    python bench/view.py [--rounds R] [--ways plain,foxglove,...] [--json FILE]
 """
 
 from __future__ import annotations
@@ -52,6 +56,7 @@ from playwright.sync_api import sync_playwright  # noqa: E402
 
 from app.run.mission import load_mission  # noqa: E402
 from app.run.runner import Runner  # noqa: E402
+from app.view.foxglove_live import FoxgloveLive  # noqa: E402
 from app.view.live import LiveFeed, Watched  # noqa: E402
 from app.view.server import ViewServer  # noqa: E402
 
@@ -67,8 +72,11 @@ def run_mission(browser, how: str) -> tuple[float, int, list[tuple[int, float, f
     the share of the tick loop's time spent in the view."""
     runner = Runner(load_mission(MISSION, {"person": "carol"}), trace_stream=io.StringIO(), keep_trace=False)
     feed = server = page = None
-    stalled = None
-    if how != "plain":
+    stalled = live = viewer = None
+    if how == "foxglove":
+        live = FoxgloveLive(runner, port=0)
+        viewer = FoxgloveViewer(live.start())
+    elif how != "plain":
         feed = LiveFeed(Watched.of(runner))
         server = ViewServer(feed, "127.0.0.1", 0)
         url = server.start()
@@ -86,12 +94,14 @@ def run_mission(browser, how: str) -> tuple[float, int, list[tuple[int, float, f
 
     def go() -> None:  # the mission on a thread of its own, as the page runs in its own process
         started = time.perf_counter()
-        runner.run(after_tick=feed.tick if feed is not None else None)
+        runner.run(after_tick=feed.tick if feed is not None else live.tick if live is not None else None)
         result["wall"] = time.perf_counter() - started
         result["rate"] = runner.ticks / result["wall"]
         result["ticks"] = runner.ticks
         if feed is not None:
             feed.end()
+        if live is not None:
+            live.end()
 
     worker = threading.Thread(target=go)
     worker.start()
@@ -105,6 +115,9 @@ def run_mission(browser, how: str) -> tuple[float, int, list[tuple[int, float, f
         drawn = list(feed.drawn.values())
     if stalled is not None:
         stalled.close()
+    if live is not None:
+        live.stop()
+        viewer.close()
     return result["rate"], int(result["ticks"]), drawn, (feed.spent / result["wall"] if feed else 0.0)
 
 
@@ -122,6 +135,38 @@ def stalled_page(port: int) -> socket.socket:
     return page
 
 
+class FoxgloveViewer:
+    """A viewer of the live Foxglove server: subscribed to every channel, reading in a thread of its own."""
+
+    def __init__(self, url: str):
+        import websocket
+
+        self.ws = websocket.create_connection(url, subprotocols=["foxglove.sdk.v1"], timeout=60)
+        channels: list[dict] = []
+        while not channels:
+            message = json.loads(self.ws.recv())
+            channels = message.get("channels", []) if message.get("op") == "advertise" else []
+        self.ws.send(json.dumps({"op": "subscribe", "subscriptions": [{"id": c["id"], "channelId": c["id"]}
+                                                                       for c in channels]}))
+        self.messages = 0
+        self.reader = threading.Thread(target=self._read, daemon=True)
+        self.reader.start()
+
+    def _read(self) -> None:
+        import websocket
+
+        while True:
+            try:
+                self.ws.recv()
+            except (websocket.WebSocketException, OSError):
+                return
+            self.messages += 1
+
+    def close(self) -> None:
+        self.ws.close()
+        self.reader.join(timeout=10)
+
+
 def spread(values: list[float]) -> float:
     return (max(values) - min(values)) / statistics.median(values) * 100
 
@@ -130,16 +175,20 @@ def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--rounds", type=int, default=7)
     parser.add_argument("--json", metavar="FILE")
+    parser.add_argument("--ways", default="plain,browser,stalled,absent,foxglove",
+                        help="which ways to run, plain first (default: all)")
     args = parser.parse_args()
-    ways = ("plain", "browser", "stalled", "absent")
+    ways = tuple(args.ways.split(","))
+    assert ways[0] == "plain", "--ways: plain first (the others are measured over it)"
     rates: dict[str, list[float]] = {w: [] for w in ways}
     shares: dict[str, list[float]] = {w: [] for w in ways}
     newest: list[float] = []
     oldest: list[float] = []
     with sync_playwright() as playwright:
         browser = playwright.chromium.launch(executable_path=CHROMIUM, headless=True,
-                                             args=["--no-sandbox"] if os.geteuid() == 0 else [])
-        run_mission(browser, "browser")  # warm: imports, caches of the building, the browser's first page
+                                             args=["--no-sandbox"] if os.geteuid() == 0 else []) \
+            if "browser" in ways else None
+        run_mission(browser, "browser" if "browser" in ways else "plain")  # warm: imports, caches, the first page
         for round_ in range(args.rounds):
             for way in ways[round_ % len(ways):] + ways[:round_ % len(ways)]:  # each way first in turn
                 rate, ticks, drawn, share = run_mission(browser, way)
@@ -148,30 +197,35 @@ def main() -> int:
                 if way == "browser":
                     newest += [n * 1000 for _, n, _ in drawn]
                     oldest += [o * 1000 for _, _, o in drawn]
-        browser.close()
+        if browser is not None:
+            browser.close()
     median = {w: statistics.median(v) for w, v in rates.items()}
     ratios = {w: statistics.median([b / p for b, p in zip(rates[w], rates["plain"])]) for w in ways[1:]}
-    deciles = statistics.quantiles(newest, n=10, method="inclusive")
-    figures = {"view_vs_plain": round(ratios["browser"], 3), "view_stalled_vs_plain": round(ratios["stalled"], 3),
-               "view_absent_vs_plain": round(ratios["absent"], 3),
-               "update_ms": round(statistics.median(newest), 1), "update_ms_p10": round(deciles[0], 1),
-               "update_ms_p90": round(deciles[-1], 1), "update_oldest_ms": round(statistics.median(oldest), 1),
-               "frames": len(newest), "rounds": args.rounds,
-               "tick_loop_in_view_pct": round(statistics.median(shares["browser"]), 2),
+    names = {"browser": "view_vs_plain", "stalled": "view_stalled_vs_plain", "absent": "view_absent_vs_plain",
+             "foxglove": "foxglove_vs_plain"}
+    figures = {**{names[w]: round(ratios[w], 3) for w in ways[1:]}, "rounds": args.rounds,
                **{f"ticks_per_s_{w}": round(median[w], 1) for w in ways},
                **{f"ticks_per_s_{w}_spread_pct": round(spread(rates[w]), 1) for w in ways}}
+    if "foxglove" in ways:
+        figures["foxglove_vs_plain_spread_pct"] = round(spread([f / p for f, p in zip(rates["foxglove"],
+                                                                                      rates["plain"])]), 1)
     print(f"delivery to carol ({ticks} ticks), median of {args.rounds} interleaved rounds")
     print(f"{'run':24} {'ticks/s':>9} {'spread':>8} {'vs plain':>9} {'goal':>7}")
-    goals = {"browser": ">= 0.90"}
+    goals = {"browser": ">= 0.90", "foxglove": ">= 0.90"}
     for way in ways:
         ratio = "" if way == "plain" else f"{ratios[way]:.3f}"
         print(f"{way:24} {median[way]:>9.1f} {spread(rates[way]):>7.1f}% {ratio:>9} {goals.get(way, ''):>7}")
-    print(f"tick -> drawn (newest tick of a frame): median {figures['update_ms']} ms "
-          f"(p10 {figures['update_ms_p10']}, p90 {figures['update_ms_p90']}; goal <= 100 ms) over "
-          f"{len(newest)} frames; oldest tick of a frame: median {figures['update_oldest_ms']} ms")
-    print(f"the tick loop's own time in the view (handing records and scans over): "
-          f"{figures['tick_loop_in_view_pct']} % with the browser (median); the rest of any difference is "
-          "the browser's and the server's use of the cores, and the machine's noise (see the spread)")
+    if "browser" in ways:
+        deciles = statistics.quantiles(newest, n=10, method="inclusive")
+        figures.update({"update_ms": round(statistics.median(newest), 1), "update_ms_p10": round(deciles[0], 1),
+                        "update_ms_p90": round(deciles[-1], 1), "update_oldest_ms": round(statistics.median(oldest), 1),
+                        "frames": len(newest), "tick_loop_in_view_pct": round(statistics.median(shares["browser"]), 2)})
+        print(f"tick -> drawn (newest tick of a frame): median {figures['update_ms']} ms "
+              f"(p10 {figures['update_ms_p10']}, p90 {figures['update_ms_p90']}; goal <= 100 ms) over "
+              f"{len(newest)} frames; oldest tick of a frame: median {figures['update_oldest_ms']} ms")
+        print(f"the tick loop's own time in the view (handing records and scans over): "
+              f"{figures['tick_loop_in_view_pct']} % with the browser (median); the rest of any difference is "
+              "the browser's and the server's use of the cores, and the machine's noise (see the spread)")
     if args.json:
         Path(args.json).write_text(json.dumps(figures, indent=2) + "\n")
     return 0

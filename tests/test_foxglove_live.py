@@ -18,10 +18,10 @@ from mcap.records import Schema
 from mcap_protobuf.decoder import DecoderFactory
 
 from app.cli import main
-from app.run.foxglove_live import FoxgloveLive
 from app.run.mission import load_mission
 from app.run.runner import Runner
 from app.view.foxglove_gate import FoxgloveGate
+from app.view.foxglove_live import FoxgloveLive
 from tests.test_mcap import EXPECTED, TF_TREE
 
 PROTOCOL = "foxglove.sdk.v1"
@@ -90,6 +90,7 @@ def test_a_running_mission_reaches_a_plain_websocket_client_in_foxglove_s_protoc
         assert viewer.topics() == {**EXPECTED, "/trace": "bwi.TraceRecord"}  # the MCAP's channels
         assert viewer.wait_for("/map/1")  # subscribed: the maps are sent again on subscribing
         runner.run(after_tick=live.tick)
+        live.end()
         ticks = runner.ticks
         late = Viewer(url)  # joins after the end: what lasts is sent to it on subscribing
         assert late.wait_for("/map/1", "/map/2", "/tf_static", "/scene")
@@ -131,11 +132,14 @@ def guarded():
     server.stop()
 
 
-def attempt(gate: FoxgloveGate, host: str, query: str = "", origin: str | None = None) -> int:
-    """The status a websocket upgrade to the front gets (101: let through, answered by the SDK)."""
+def attempt(gate: FoxgloveGate, host: str, query: str = "", origin: str | None = None, ca: str | None = None) -> int:
+    """The status a websocket upgrade to the front gets (101: let through, answered by the SDK); over TLS
+    when `ca` (the certificate to trust) is given."""
+    scheme, tls = ("wss", {"ca_certs": ca}) if ca else ("ws", None)
     try:
-        ws = websocket.create_connection(f"ws://127.0.0.1:{gate.port}/{query}", host=host, origin=origin,
-                                         subprotocols=[PROTOCOL], timeout=30, suppress_origin=origin is None)
+        ws = websocket.create_connection(f"{scheme}://127.0.0.1:{gate.port}/{query}", host=host, origin=origin,
+                                         subprotocols=[PROTOCOL], timeout=30, suppress_origin=origin is None,
+                                         sslopt=tls)
     except websocket.WebSocketBadStatusException as refused:
         return refused.status_code
     info = json.loads(ws.recv())
@@ -168,6 +172,25 @@ def test_on_loopback_no_token_is_needed_and_other_names_and_sites_are_still_refu
         assert attempt(gate, f"localhost:{gate.port}") == 101
         assert attempt(gate, f"attacker.test:{gate.port}") == 421
         assert attempt(gate, f"127.0.0.1:{gate.port}", origin="http://attacker.test") == 403
+    finally:
+        gate.stop()
+        server.stop()
+
+
+def test_over_tls_the_front_speaks_wss_and_keeps_its_rules(tmp_path):
+    from tests.security.view_support import self_signed
+
+    cert, key = self_signed(tmp_path)
+    context = foxglove.Context()
+    server = foxglove.start_server(host="127.0.0.1", port=0, context=context, name="guarded")
+    gate = FoxgloveGate(server.port, "robot.test", 0, "127.0.0.1", (cert, key), "s3cret-token")
+    try:
+        assert gate.start() == f"wss://robot.test:{gate.port}/?token=s3cret-token"
+        name = f"robot.test:{gate.port}"
+        assert attempt(gate, name, "?token=s3cret-token", ca=cert) == 101
+        assert attempt(gate, name, "?token=s3cret-token", origin="https://app.foxglove.dev", ca=cert) == 101
+        assert attempt(gate, name, "?token=s3cret-token", origin=f"http://{name}", ca=cert) == 403  # not https
+        assert attempt(gate, name, ca=cert) == 401
     finally:
         gate.stop()
         server.stop()

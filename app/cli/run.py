@@ -106,7 +106,7 @@ def fault(text: str) -> object:
 def add_parser(sub: argparse._SubParsersAction) -> None:
     from app.cli.view import add_server_arguments, port_number
 
-    FOXGLOVE_PORT = 8766  # app/run/foxglove_live.py's DEFAULT_PORT, kept here so the parser stays light
+    FOXGLOVE_PORT = 8766  # app/view/foxglove_live.py's DEFAULT_PORT, kept here so the parser stays light
 
     run = sub.add_parser("run", help="run a mission (in simulation by default)")
     run.add_argument("mission", help="mission file, or the name of an example (bwi examples lists them)")
@@ -331,7 +331,7 @@ def attach_outputs(options: RunOptions, runner: Runner, status: StatusLine) -> O
         outputs.recording = McapLog(options.mcap, runner, start_ns)
         outputs.steps.append(outputs.recording.tick)
     if options.foxglove is not None:
-        from app.run.foxglove_live import FoxgloveLive
+        from app.view.foxglove_live import FoxgloveLive
         from app.view.server import ViewError
 
         outputs.foxglove = FoxgloveLive(runner, options.host, options.foxglove, options.bind, options.tls, start_ns)

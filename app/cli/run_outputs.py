@@ -11,9 +11,9 @@ from typing import TYPE_CHECKING
 if TYPE_CHECKING:
     from app.cli.run import RunOptions
     from app.cli.view import LiveView
-    from app.run.foxglove_live import FoxgloveLive
     from app.run.mcap_log import McapLog
     from app.run.people_log import PeopleLog
+    from app.view.foxglove_live import FoxgloveLive
 
 
 @dataclass
@@ -56,3 +56,5 @@ class Outputs:
                 print(f"bwi run: {saved} detections of people saved in {options.record_people}", file=sys.stderr)
         if self.view is not None:
             self.view.end()
+        if self.foxglove is not None:
+            self.foxglove.end()

@@ -1,5 +1,5 @@
 """A run's Foxglove channels, logged into a `foxglove.Context`: whatever sinks the context has (an MCAP
-file, app/run/mcap_log.py; the live WebSocket server, app/run/foxglove_live.py) get the same messages.
+file, app/run/mcap_log.py; the live WebSocket server, app/view/foxglove_live.py) get the same messages.
 
 Channels (frames and times: app/run/foxglove_encode.py):
 - `/map/<floor>`    foxglove.Grid, each floor's map once, in `map` at the floor's elevation: a cell's
@@ -24,6 +24,7 @@ from __future__ import annotations
 
 import json
 import threading
+import time
 from typing import Any
 
 import foxglove
@@ -40,8 +41,15 @@ TRACE_SCHEMA = "bwi.TraceRecord"
 class RunChannels:
     """One run's channels in `context`; log times are `base_ns` + the mission's time."""
 
-    def __init__(self, context: foxglove.Context, runner: Any, base_ns: int):
+    def __init__(self, context: foxglove.Context, runner: Any, base_ns: int, every: float | None = None):
+        """`every`: hold the messages and log them together after the first tick that ends `every`
+        seconds of wall time after the last burst (the live server: each message logged alone wakes
+        the server's sending thread, which on a machine of few cores takes the tick loop's core from
+        it; in a burst, only the first does). None: each message logged at once (a file)."""
         self.runner = runner
+        self.every = every
+        self._pending: list[tuple[Any, Any, int]] = []
+        self._burst_at = time.perf_counter()
         self.base_ns = base_ns
         self.lock = threading.Lock()
         names = [r.name for r in runner.robots]
@@ -90,25 +98,37 @@ class RunChannels:
 
     # -- the tick loop's side --------------------------------------------------------------
 
+    def _log(self, channel: Any, message: Any, at: int) -> None:
+        if self.every is not None:
+            self._pending.append((channel, message, at))
+        else:
+            channel.log(message, log_time=at)
+
+    def _flush(self) -> None:
+        for channel, message, at in self._pending:
+            channel.log(message, log_time=at)
+        self._pending.clear()
+        self._burst_at = time.perf_counter()
+
     def record(self, record: dict[str, Any], line: str) -> None:
         """A trace record (tick >= 1): the record itself, the tree's changes, the scene's."""
         now = record["time"]
         at = self.log_time(now)
         with self.lock:
-            self.trace.log(line.encode(), log_time=at)
+            self._log(self.trace, line.encode(), at)
             for path, status in record.get("status", {}).items():
-                self.tree.log(enc.log_line(now, "tree", f"{path}: {status}"), log_time=at)
+                self._log(self.tree, enc.log_line(now, "tree", f"{path}: {status}"), at)
             self.scene.record(record)
             for update in (self.scene.update_world(now, record), self.scene.update_paths(now, record)):
                 if update is not None:
-                    self.scene_channel.log(update, log_time=at)
+                    self._log(self.scene_channel, update, at)
 
     def event(self, event: dict[str, Any]) -> None:
         now = self.runner.clock.now()
         with self.lock:
             self.scene.event(event)
-            self.events.log(enc.log_line(now, str(event.get("kind", "")),
-                                         json.dumps(event, sort_keys=True, default=str)), log_time=self.log_time(now))
+            self._log(self.events, enc.log_line(now, str(event.get("kind", "")),
+                                                json.dumps(event, sort_keys=True, default=str)), self.log_time(now))
 
     def tick(self) -> None:
         """After each tick: the robots' transforms and poses, and each new scan."""
@@ -122,15 +142,22 @@ class RunChannels:
                 here: Pose2D = robot.navigator.pose()
                 z = self.scene.elevation(here.floor)
                 transforms += enc.moving_transforms(robot.name, self.several, robot.base.odometry().pose, here, z, now)
-                self.poses[robot.name].log(fm.PoseInFrame(timestamp=enc.timestamp(now), frame_id=enc.MAP,
-                                                          pose=enc.pose(here.x, here.y, here.theta, z)), log_time=at)
+                self._log(self.poses[robot.name], fm.PoseInFrame(timestamp=enc.timestamp(now), frame_id=enc.MAP,
+                                                                 pose=enc.pose(here.x, here.y, here.theta, z)), at)
                 scan = robot.lidar.scan()
                 if scan.stamp > self._scan_stamps.get(robot.name, -1.0):
                     self._scan_stamps[robot.name] = scan.stamp
-                    self.scans[robot.name].log(enc.laser_scan(robot.name, self.several, now, scan.angles,
-                                                              scan.ranges), log_time=at)
+                    self._log(self.scans[robot.name], enc.laser_scan(robot.name, self.several, now, scan.angles,
+                                                                     scan.ranges), at)
             if transforms:
-                self.tf.log(fm.FrameTransforms(transforms=transforms), log_time=at)
+                self._log(self.tf, fm.FrameTransforms(transforms=transforms), at)
+            if self.every is not None and time.perf_counter() - self._burst_at >= self.every:
+                self._flush()
+
+    def flush(self) -> None:
+        """What is held for the next burst, logged now (the run is over)."""
+        with self.lock:
+            self._flush()
 
     # -- a live viewer's side ----------------------------------------------------------------
 

@@ -19,7 +19,7 @@ import math
 import numpy as np
 from foxglove import messages as fm
 
-from app.view.scene import FREE, OCCUPIED, UNKNOWN
+from app.run.map_greys import FREE, OCCUPIED, UNKNOWN
 from hal.interfaces import Pose2D
 from world.building import Floor
 

@@ -12,24 +12,38 @@ ways. A request refused gets its status and reason and is closed, the reason log
   token goes in the URL the user opens, `ws://robot:8766/?token=...`).
 The SDK's own port is on loopback and not guarded: anyone already on this machine could read it;
 a browser page cannot find it through this front.
+
+The front runs in a process of its own (`FoxgloveGate` starts it: `python -m app.view.foxglove_gate`),
+so that handing a viewer's bytes on never takes the tick loop's interpreter from it; the token
+reaches it on its standard input (not its command line, which anyone here can read), and it ends
+when that input closes, so it never outlives the run.
 """
 
 from __future__ import annotations
 
 import asyncio
 import errno
+import json
+import os
 import ssl
+import subprocess
+import sys
 import threading
+from pathlib import Path
 from urllib.parse import parse_qs, urlsplit
 
 from app.view.guard import Gate, bind_address, log, needs_token, served_names
-from app.view.server import ViewError, tls_context
 
 FOXGLOVE_ORIGINS = ("https://app.foxglove.dev",)  # the Foxglove web app; the desktop app sends none of its own
 HEAD_BYTES = 16 * 1024  # a websocket upgrade is a few hundred bytes
 HEAD_SECONDS = 10.0  # to send it
+START_SECONDS = 60.0  # for the front's process to be listening
 CHUNK = 64 * 1024
 REASONS = {401: "Unauthorized", 403: "Forbidden", 421: "Misdirected Request", 400: "Bad Request"}
+
+
+class GateError(Exception):
+    """The front cannot listen where it was told (the port is taken, no such address, a bad certificate)."""
 
 
 def request_head(head: bytes) -> tuple[str, dict[str, str]]:
@@ -47,70 +61,111 @@ def request_head(head: bytes) -> tuple[str, dict[str, str]]:
 
 
 class FoxgloveGate:
-    """Listens for viewers and hands the ones that pass to the SDK's server at 127.0.0.1:`inner_port`."""
+    """The front for the SDK's server at 127.0.0.1:`inner_port`, started in its own process."""
 
     def __init__(self, inner_port: int, host: str = "127.0.0.1", port: int = 8766, bind: str | None = None,
                  tls: tuple[str, str] | None = None, token: str | None = None):
-        self.inner_port = inner_port
+        from app.view.server import ViewError
+
         self.bind = bind or bind_address(host)
         if needs_token(host, self.bind) and not token:
             raise ViewError(f"a Foxglove server for {host} on {self.bind} (not this machine's loopback) needs a token")
-        self.host, self.port, self.token = host, port, token
-        self.ssl: ssl.SSLContext | None = tls_context(tls) if tls else None
-        self.gate = Gate(served_names(host), port, self.ssl is not None, token)
-        self.loop = asyncio.new_event_loop()
-        self._thread = threading.Thread(target=self._serve, name="bwi-foxglove", daemon=True)
-        self._ready = threading.Event()
-        self._failed: BaseException | None = None
-        self._server: asyncio.base_events.Server | None = None
-        self.refused: list[tuple[int, str]] = []  # (status, reason) of every request turned away
+        self.settings = {"inner": inner_port, "host": host, "port": port, "bind": self.bind,
+                         "tls": list(tls) if tls else None}
+        self.host, self.port, self.token, self.tls = host, port, token, tls is not None
+        self.names = served_names(host)
+        self.refused: list[tuple[int, str]] = []  # (status, reason) of every request turned away, as it said
+        self._process: subprocess.Popen | None = None
+        self._said = threading.Condition()
+        self._reader: threading.Thread | None = None
 
     @property
     def scheme(self) -> str:
-        return "wss" if self.ssl is not None else "ws"
+        return "wss" if self.tls else "ws"
 
     def url(self) -> str:
-        return f"{self.scheme}://{self.gate.names[0]}:{self.port}/" + (f"?token={self.token}" if self.token else "")
+        return f"{self.scheme}://{self.names[0]}:{self.port}/" + (f"?token={self.token}" if self.token else "")
 
     def start(self) -> str:
-        self._thread.start()
-        self._ready.wait()
-        if self._failed is not None:
-            raise self._failed
+        """The URL to open, once the front listens (ViewError when it cannot)."""
+        from app.view.server import ViewError
+
+        root = str(Path(__file__).resolve().parents[2])  # where `app` is, for the front's interpreter
+        env = {**os.environ, "PYTHONPATH": os.pathsep.join(p for p in (root, os.environ.get("PYTHONPATH")) if p)}
+        self._process = subprocess.Popen([sys.executable, "-m", "app.view.foxglove_gate", json.dumps(self.settings)],
+                                         stdin=subprocess.PIPE, stdout=subprocess.PIPE, env=env, text=True)
+        self._process.stdin.write((self.token or "") + "\n")
+        self._process.stdin.flush()
+        started: dict = {}
+        self._reader = threading.Thread(target=self._listen, args=(started,), name="bwi-foxglove-front", daemon=True)
+        self._reader.start()
+        with self._said:
+            self._said.wait_for(lambda: started, timeout=START_SECONDS)
+        if "port" not in started:
+            self.stop()
+            raise ViewError(started.get("error", "the Foxglove front did not start"))
+        self.port = started["port"]
         return self.url()
 
+    def _listen(self, started: dict) -> None:
+        """What the front says, a JSON line each: where it listens (or why not), then each refusal."""
+        for line in self._process.stdout:
+            said = json.loads(line)
+            with self._said:
+                if "refused" in said:
+                    self.refused.append((said["refused"][0], said["refused"][1]))
+                else:
+                    started.update(said)
+                self._said.notify_all()
+        with self._said:
+            started.setdefault("error", "the Foxglove front ended")
+            self._said.notify_all()
+
     def stop(self) -> None:
-        if self._thread.is_alive():
-            self.loop.call_soon_threadsafe(self.loop.stop)
-            self._thread.join(timeout=10)
-
-    def _serve(self) -> None:
-        asyncio.set_event_loop(self.loop)
-        try:
-            self.loop.run_until_complete(self._open())
-        except BaseException as exc:  # noqa: BLE001 - handed to the starting thread
-            self._failed = exc
-            self._ready.set()
+        """Its input closed: the front ends (and is ended if it does not)."""
+        if self._process is None:
             return
-        self._ready.set()
-        self.loop.run_forever()
-        if self._server is not None:
-            self._server.close()
-        for task in asyncio.all_tasks(self.loop):
-            task.cancel()
-        self.loop.run_until_complete(asyncio.sleep(0))
-        self.loop.close()
-
-    async def _open(self) -> None:
         try:
-            self._server = await asyncio.start_server(self._viewer, self.bind, self.port, ssl=self.ssl,
-                                                      limit=HEAD_BYTES)
+            self._process.stdin.close()
+        except OSError:
+            pass
+        try:
+            self._process.wait(timeout=10)
+        except subprocess.TimeoutExpired:
+            self._process.kill()
+            self._process.wait()
+        if self._reader is not None:
+            self._reader.join(timeout=10)
+
+
+class Front:
+    """The front itself (in its own process): listens, checks each request, pipes the ones that pass."""
+
+    def __init__(self, settings: dict, token: str | None):
+        self.inner = settings["inner"]
+        self.bind, self.port = settings["bind"], settings["port"]
+        self.ssl: ssl.SSLContext | None = None
+        if settings["tls"]:
+            cert, key = settings["tls"]
+            self.ssl = ssl.create_default_context(ssl.Purpose.CLIENT_AUTH)
+            try:
+                self.ssl.load_cert_chain(cert, key)
+            except (OSError, ssl.SSLError) as exc:
+                raise GateError(f"--tls: cannot use the certificate {cert} with the key {key}: "
+                                f"{getattr(exc, 'strerror', None) or exc}") from None
+        self.token = token
+        self.gate = Gate(served_names(settings["host"]), self.port, self.ssl is not None, token)
+
+    async def open(self) -> asyncio.base_events.Server:
+        try:
+            server = await asyncio.start_server(self._viewer, self.bind, self.port, ssl=self.ssl, limit=HEAD_BYTES)
         except OSError as exc:
             if exc.errno == errno.EADDRINUSE:
-                raise ViewError(f"port {self.port} is in use on {self.bind}: choose another with --foxglove PORT") \
+                raise GateError(f"port {self.port} is in use on {self.bind}: choose another with --foxglove PORT") \
                     from None
-            raise ViewError(f"cannot serve on {self.bind}:{self.port}: {exc.strerror or exc}") from None
-        self.port = self.gate.port = self._server.sockets[0].getsockname()[1]
+            raise GateError(f"cannot serve on {self.bind}:{self.port}: {exc.strerror or exc}") from None
+        self.port = self.gate.port = server.sockets[0].getsockname()[1]
+        return server
 
     def refusal(self, target: str, headers: dict[str, str]) -> tuple[int, str]:
         """(status, reason) for a request that may not pass; (0, '') for one that may."""
@@ -136,15 +191,19 @@ class FoxgloveGate:
             await self._refuse(writer, status, why)
             return
         try:
-            inner_reader, inner_writer = await asyncio.open_connection("127.0.0.1", self.inner_port)
+            inner_reader, inner_writer = await asyncio.open_connection("127.0.0.1", self.inner)
         except OSError:
             writer.close()
             return
         inner_writer.write(head)
-        await asyncio.gather(self._pipe(reader, inner_writer), self._pipe(inner_reader, writer))
+        try:
+            await asyncio.gather(self._pipe(reader, inner_writer), self._pipe(inner_reader, writer))
+        except asyncio.CancelledError:  # the front is ending
+            writer.close()
+            inner_writer.close()
 
     async def _refuse(self, writer: asyncio.StreamWriter, status: int, why: str) -> None:
-        self.refused.append((status, why))
+        say({"refused": [status, why]})
         log.warning("foxglove: refused (%d): %s", status, why)
         body = why.encode()
         writer.write(f"HTTP/1.1 {status} {REASONS[status]}\r\nContent-Type: text/plain; charset=utf-8\r\n"
@@ -165,3 +224,32 @@ class FoxgloveGate:
             pass
         finally:
             sink.close()
+
+
+def say(message: dict) -> None:
+    """A line to the process that started the front."""
+    sys.stdout.write(json.dumps(message) + "\n")
+    sys.stdout.flush()
+
+
+async def serve(settings: dict, token: str | None) -> None:
+    """Listen until standard input closes (the run is over, or the process that started it is gone)."""
+    loop = asyncio.get_running_loop()
+    try:
+        server = await Front(settings, token).open()
+    except GateError as exc:
+        say({"error": str(exc)})
+        return
+    say({"port": server.sockets[0].getsockname()[1]})
+    await loop.run_in_executor(None, sys.stdin.read)
+    server.close()
+
+
+def main() -> None:
+    settings = json.loads(sys.argv[1])
+    token = sys.stdin.readline().strip() or None
+    asyncio.run(serve(settings, token))
+
+
+if __name__ == "__main__":
+    main()

@@ -13,9 +13,8 @@ from typing import Any
 import cv2
 import numpy as np
 
+from app.run.map_greys import FREE, OCCUPIED, UNKNOWN
 from world.building import Building
-
-FREE, OCCUPIED, UNKNOWN = 255, 60, 205  # grey levels of the map picture
 
 
 @dataclass

@@ -2,8 +2,10 @@
 WebSocket server sends app/run/foxglove_channels.py's channels, the same an MCAP of the run holds,
 behind app/view/foxglove_gate.py (the web view's Host, Origin and token rules).
 
-Logging into the server never makes a tick wait: the SDK queues each viewer's messages and drops
-the oldest for one that does not keep up. A viewer that connects late is sent, on subscribing,
+Logging into the server never makes a tick wait: the messages go out in bursts, at most ten a second
+of wall time (a burst wakes the server's sending thread once, where each message alone would, and
+take the tick loop's core from it each time), and the SDK queues each viewer's messages and drops the
+oldest for one that does not keep up. A viewer that connects late is sent, on subscribing,
 what lasts (the maps, the mounts, the scene as it is now); log times are the wall clock's (the
 run's start plus the mission's time), as in the MCAP.
 """
@@ -21,6 +23,7 @@ from app.view.foxglove_gate import FoxgloveGate
 from app.view.guard import new_token
 
 DEFAULT_PORT = 8766  # beside the web view's 8765 (Foxglove's own default), so that both can run
+BURST = 0.1  # seconds of wall time between the bursts of messages sent (as the web view's frames, 10 Hz at most)
 
 
 class _Resender(ServerListener):
@@ -43,7 +46,8 @@ class FoxgloveLive:
                  backlog: int | None = None):
         """`backlog`: the messages queued for each viewer before the oldest are dropped (the SDK's 1024)."""
         self.context = foxglove.Context()
-        self.channels = RunChannels(self.context, runner, time.time_ns() if start_ns is None else start_ns)
+        self.channels = RunChannels(self.context, runner, time.time_ns() if start_ns is None else start_ns,
+                                    every=BURST)
         self.listener = _Resender(self.channels)
         self.place = (host, port, bind, tuple(tls) if tls else None)
         self.backlog = backlog
@@ -66,7 +70,12 @@ class FoxgloveLive:
     def tick(self) -> None:
         self.channels.tick()
 
+    def end(self) -> None:
+        """The run is over: its last burst sent (the server stays up until `stop`)."""
+        self.channels.flush()
+
     def stop(self) -> None:
+        self.channels.flush()
         if self.gate is not None:
             self.gate.stop()
         if self.server is not None:
