@@ -17,8 +17,8 @@ runs it four ways, interleaved (each way first in turn), in this process:
            whole core, which measures a loaded machine, not a slow page);
 - absent:  the server running, no page;
 - foxglove: `--foxglove` (foxglove-sdk's WebSocket server behind bwi's front) with a viewer
-           subscribed to every channel and reading all it is sent, as the Foxglove app does (a plain
-           websocket client in a thread of this process, speaking Foxglove's protocol).
+           subscribed to every channel and reading all it is sent, in a process of its own as the
+           Foxglove app is (a plain websocket client speaking Foxglove's protocol).
 
 Figures (medians of R rounds; spread = (max - min) / median):
 - view_vs_plain: ticks/s with the browser over ticks/s plain, same round. Goal >= 0.90.
@@ -45,6 +45,7 @@ import json
 import os
 import socket
 import statistics
+import subprocess
 import sys
 import threading
 import time
@@ -135,36 +136,38 @@ def stalled_page(port: int) -> socket.socket:
     return page
 
 
+VIEWER = """
+import json, sys, websocket
+ws = websocket.create_connection(sys.argv[1], subprotocols=["foxglove.sdk.v1"], timeout=120)
+channels = []
+while not channels:
+    message = json.loads(ws.recv())
+    channels = message.get("channels", []) if message.get("op") == "advertise" else []
+ws.send(json.dumps({"op": "subscribe", "subscriptions": [{"id": c["id"], "channelId": c["id"]} for c in channels]}))
+print("subscribed", flush=True)
+received = 0
+try:
+    while True:
+        ws.recv()
+        received += 1
+except (websocket.WebSocketException, OSError):
+    print(received, flush=True)
+"""
+
+
 class FoxgloveViewer:
-    """A viewer of the live Foxglove server: subscribed to every channel, reading in a thread of its own."""
+    """A viewer of the live Foxglove server in a process of its own, as the Foxglove app is: subscribed
+    to every channel and reading all it is sent (a plain websocket client speaking Foxglove's protocol)."""
 
     def __init__(self, url: str):
-        import websocket
+        self.process = subprocess.Popen([sys.executable, "-c", VIEWER, url], stdout=subprocess.PIPE, text=True)
+        assert self.process.stdout.readline().strip() == "subscribed"
 
-        self.ws = websocket.create_connection(url, subprotocols=["foxglove.sdk.v1"], timeout=60)
-        channels: list[dict] = []
-        while not channels:
-            message = json.loads(self.ws.recv())
-            channels = message.get("channels", []) if message.get("op") == "advertise" else []
-        self.ws.send(json.dumps({"op": "subscribe", "subscriptions": [{"id": c["id"], "channelId": c["id"]}
-                                                                       for c in channels]}))
-        self.messages = 0
-        self.reader = threading.Thread(target=self._read, daemon=True)
-        self.reader.start()
-
-    def _read(self) -> None:
-        import websocket
-
-        while True:
-            try:
-                self.ws.recv()
-            except (websocket.WebSocketException, OSError):
-                return
-            self.messages += 1
-
-    def close(self) -> None:
-        self.ws.close()
-        self.reader.join(timeout=10)
+    def close(self) -> int:
+        """The messages it received (it ends when the server closes its connection)."""
+        received = int(self.process.stdout.readline() or 0)
+        self.process.wait(timeout=60)
+        return received
 
 
 def spread(values: list[float]) -> float:
