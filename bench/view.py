@@ -24,6 +24,8 @@ Figures (medians of R rounds; spread = (max - min) / median):
 - view_vs_plain: ticks/s with the browser over ticks/s plain, same round. Goal >= 0.90.
 - view_stalled_vs_plain, view_absent_vs_plain: the same for the stalled page and for no page.
 - foxglove_vs_plain: ticks/s live to Foxglove over ticks/s plain, same round. Goal >= 0.90.
+  tick_loop_in_foxglove_pct beside it: the share of the tick loop's wall time spent in the Foxglove
+  channels (building the messages, logging them).
 - tick_loop_in_view_pct: the share of the tick loop's wall time spent in the view's code (the
   feed timing itself): what the view costs the mission whatever the machine's noise.
 - update_ms: the median time from a tick being recorded to the page having drawn it, for the
@@ -119,7 +121,8 @@ def run_mission(browser, how: str) -> tuple[float, int, list[tuple[int, float, f
     if live is not None:
         live.stop()
         viewer.close()
-    return result["rate"], int(result["ticks"]), drawn, (feed.spent / result["wall"] if feed else 0.0)
+    spent = feed.spent if feed is not None else live.channels.spent if live is not None else 0.0
+    return result["rate"], int(result["ticks"]), drawn, spent / result["wall"]
 
 
 def stalled_page(port: int) -> socket.socket:
@@ -210,8 +213,12 @@ def main() -> int:
                **{f"ticks_per_s_{w}": round(median[w], 1) for w in ways},
                **{f"ticks_per_s_{w}_spread_pct": round(spread(rates[w]), 1) for w in ways}}
     if "foxglove" in ways:
-        figures["foxglove_vs_plain_spread_pct"] = round(spread([f / p for f, p in zip(rates["foxglove"],
-                                                                                      rates["plain"])]), 1)
+        each = [f / p for f, p in zip(rates["foxglove"], rates["plain"])]
+        figures.update({"foxglove_vs_plain_spread_pct": round(spread(each), 1),
+                        "foxglove_vs_plain_rounds": [round(r, 3) for r in each],
+                        "tick_loop_in_foxglove_pct": round(statistics.median(shares["foxglove"]), 2)})
+        print(f"live to Foxglove over plain, round by round: {', '.join(f'{r:.3f}' for r in each)}; the tick "
+              f"loop's own time in the Foxglove channels (encoding, logging): {figures['tick_loop_in_foxglove_pct']} %")
     print(f"delivery to carol ({ticks} ticks), median of {args.rounds} interleaved rounds")
     print(f"{'run':24} {'ticks/s':>9} {'spread':>8} {'vs plain':>9} {'goal':>7}")
     goals = {"browser": ">= 0.90", "foxglove": ">= 0.90"}

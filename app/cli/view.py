@@ -47,6 +47,7 @@ def add_view_command(commands: argparse._SubParsersAction) -> None:
                            "tree log) to FILE (for --replay's floors and robots, else the default building's), "
                            "and exit")
     add_server_arguments(view)
+    view.set_defaults(view_parser=view)
 
 
 def shown_url(server: ViewServer, page: str = "/") -> str:
@@ -104,9 +105,8 @@ def view(args: argparse.Namespace) -> int:
     from app.view.replay import read_recording
     from app.view.server import ViewError
 
-    if args.replay is None and args.foxglove_layout is None:
-        print("bwi view: --replay FILE is needed (or --foxglove-layout FILE)", file=sys.stderr)
-        return EXIT_INVALID
+    if args.replay is None and args.foxglove_layout is None:  # as argparse says a required option is missing
+        args.view_parser.error("the following arguments are required: --replay (or --foxglove-layout)")
     if args.foxglove_layout is not None:
         return write_foxglove_layout(args.foxglove_layout, args.replay)
     recording = read_recording(args.replay)  # LoadError: nothing to show (cli prints it, exit 2)

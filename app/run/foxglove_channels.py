@@ -25,6 +25,8 @@ from __future__ import annotations
 import json
 import threading
 import time
+from collections.abc import Iterator
+from contextlib import contextmanager
 from typing import Any
 
 import foxglove
@@ -50,6 +52,7 @@ class RunChannels:
         self.every = every
         self._pending: list[tuple[Any, Any, int]] = []
         self._burst_at = time.perf_counter()
+        self.spent = 0.0  # seconds of the tick loop's time spent here (bench/view.py reports it)
         self.base_ns = base_ns
         self.lock = threading.Lock()
         names = [r.name for r in runner.robots]
@@ -98,6 +101,14 @@ class RunChannels:
 
     # -- the tick loop's side --------------------------------------------------------------
 
+    @contextmanager
+    def _working(self) -> Iterator[None]:
+        """Under the lock, the time taken counted in `spent` (bench/view.py reports it)."""
+        started = time.perf_counter()
+        with self.lock:
+            yield
+        self.spent += time.perf_counter() - started
+
     def _log(self, channel: Any, message: Any, at: int) -> None:
         if self.every is not None:
             self._pending.append((channel, message, at))
@@ -114,7 +125,7 @@ class RunChannels:
         """A trace record (tick >= 1): the record itself, the tree's changes, the scene's."""
         now = record["time"]
         at = self.log_time(now)
-        with self.lock:
+        with self._working():
             self._log(self.trace, line.encode(), at)
             for path, status in record.get("status", {}).items():
                 self._log(self.tree, enc.log_line(now, "tree", f"{path}: {status}"), at)
@@ -125,7 +136,7 @@ class RunChannels:
 
     def event(self, event: dict[str, Any]) -> None:
         now = self.runner.clock.now()
-        with self.lock:
+        with self._working():
             self.scene.event(event)
             self._log(self.events, enc.log_line(now, str(event.get("kind", "")),
                                                 json.dumps(event, sort_keys=True, default=str)), self.log_time(now))
@@ -135,7 +146,7 @@ class RunChannels:
         now = self.runner.clock.now()
         at = self.log_time(now)
         transforms = []
-        with self.lock:
+        with self._working():
             for robot in self.runner.robots:
                 if robot.navigator is None:
                     continue
