@@ -101,13 +101,17 @@ def test_a_running_mission_reaches_a_plain_websocket_client_in_foxglove_s_protoc
     counts = {}
     for topic, _, _ in viewer.received:
         counts[topic] = counts.get(topic, 0) + 1
-    assert counts["/tf"] == counts["/bwibot/pose"] == ticks and counts["/trace"] == ticks  # record 0 came before
-    assert counts["/map/1"] >= 1 and counts["/tf_static"] >= 1 and counts["/scene"] > 1 and counts["/tree"] > 1
-    assert 0 < counts["/bwibot/scan"] <= ticks
     records = [json.loads(payload) for topic, _, payload in viewer.received if topic == "/trace"]
-    assert [r["tick"] for r in records] == list(range(1, ticks + 1))
+    assert [r["tick"] for r in records] == list(range(1, ticks + 1))  # every record (record 0 came before)
+    assert counts["/tree"] == sum(len(r.get("status", {})) for r in records)  # every node's every change
+    assert counts["/events"] == sum(len(r.get("events", [])) for r in records)
+    # where the robot is: the latest of each burst (at most ten a second), and where it ended
+    assert 0 < counts["/tf"] == counts["/bwibot/pose"] <= ticks and 0 < counts["/bwibot/scan"] <= counts["/tf"]
+    assert counts["/map/1"] >= 1 and counts["/tf_static"] >= 1 and counts["/scene"] > 1
     poses = viewer.decoded("/bwibot/pose")
-    assert poses[-1].frame_id == "map" and poses[-1].timestamp.seconds == int(records[-1]["time"])
+    last = records[-1]["time"]
+    assert poses[-1].frame_id == "map" and poses[-1].timestamp.seconds + poses[-1].timestamp.nanos / 1e9 == \
+        pytest.approx(last, abs=1e-6)
     edges = {(t.parent_frame_id, t.child_frame_id) for topic in ("/tf", "/tf_static")
              for m in viewer.decoded(topic) for t in m.transforms}
     assert edges == TF_TREE

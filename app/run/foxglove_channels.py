@@ -7,8 +7,9 @@ Channels (frames and times: app/run/foxglove_encode.py):
                     `blue`, `alpha`: Foxglove draws those as they are)
 - `/tf_static`      foxglove.FrameTransforms, once: base_link -> base_laser, -> camera_link -> camera_optical
 - `/tf`             foxglove.FrameTransforms each tick: map -> odom -> base_link
-- `/<robot>/pose`   foxglove.PoseInFrame, where the robot believes it is, in `map`
+- `/<robot>/pose`   foxglove.PoseInFrame each tick, where the robot believes it is, in `map`
 - `/<robot>/scan`   foxglove.LaserScan, each new scan, in `base_laser`
+                    (these three live: the latest of each burst, at most ten a second of wall time)
 - `/scene`          foxglove.SceneUpdate: doors, people, elevators, paths, goals, footprints (app/run/foxglove_scene.py)
 - `/events`         foxglove.Log, every event as JSON (planner calls, questions, answers)
 - `/tree`           foxglove.Log, a line per node whose status changed: `path: STATUS`
@@ -45,14 +46,16 @@ class RunChannels:
 
     def __init__(self, context: foxglove.Context, runner: Any, base_ns: int, every: float | None = None):
         """`every`: hold the messages and log them together after the first tick that ends `every`
-        seconds of wall time after the last burst (the live server: each message logged alone wakes
-        the server's sending thread, which on a machine of few cores takes the tick loop's core from
-        it; in a burst, only the first does). None: each message logged at once (a file)."""
+        seconds of wall time after the last burst, with the robots' transforms, poses and scans as
+        they are then (the live server: each message logged alone wakes the server's sending thread,
+        which on a machine of few cores takes the tick loop's core from it; in a burst, only the first
+        does). None: every message logged at once (a file)."""
         self.runner = runner
         self.every = every
         self._pending: list[tuple[Any, Any, int]] = []
         self._burst_at = time.perf_counter()
         self.spent = 0.0  # seconds of the tick loop's time spent here (bench/view.py reports it)
+        self._moved_at = -1.0  # the mission's time of the transforms, poses and scans last logged
         self.base_ns = base_ns
         self.lock = threading.Lock()
         names = [r.name for r in runner.robots]
@@ -142,32 +145,41 @@ class RunChannels:
                                                 json.dumps(event, sort_keys=True, default=str)), self.log_time(now))
 
     def tick(self) -> None:
-        """After each tick: the robots' transforms and poses, and each new scan."""
-        now = self.runner.clock.now()
-        at = self.log_time(now)
-        transforms = []
+        """After each tick: the robots' transforms and poses, and each new scan; live, only when a
+        burst is due, the latest of them (as the web view sends the latest scan of each frame)."""
         with self._working():
-            for robot in self.runner.robots:
-                if robot.navigator is None:
-                    continue
-                here: Pose2D = robot.navigator.pose()
-                z = self.scene.elevation(here.floor)
-                transforms += enc.moving_transforms(robot.name, self.several, robot.base.odometry().pose, here, z, now)
-                self._log(self.poses[robot.name], fm.PoseInFrame(timestamp=enc.timestamp(now), frame_id=enc.MAP,
-                                                                 pose=enc.pose(here.x, here.y, here.theta, z)), at)
-                scan = robot.lidar.scan()
-                if scan.stamp > self._scan_stamps.get(robot.name, -1.0):
-                    self._scan_stamps[robot.name] = scan.stamp
-                    self._log(self.scans[robot.name], enc.laser_scan(robot.name, self.several, now, scan.angles,
-                                                                     scan.ranges), at)
-            if transforms:
-                self._log(self.tf, fm.FrameTransforms(transforms=transforms), at)
-            if self.every is not None and time.perf_counter() - self._burst_at >= self.every:
+            if self.every is None:
+                self._moving()
+            elif time.perf_counter() - self._burst_at >= self.every:
+                self._moving()
                 self._flush()
 
+    def _moving(self) -> None:
+        now = self.runner.clock.now()
+        at = self.log_time(now)
+        self._moved_at = now
+        transforms = []
+        for robot in self.runner.robots:
+            if robot.navigator is None:
+                continue
+            here: Pose2D = robot.navigator.pose()
+            z = self.scene.elevation(here.floor)
+            transforms += enc.moving_transforms(robot.name, self.several, robot.base.odometry().pose, here, z, now)
+            self._log(self.poses[robot.name], fm.PoseInFrame(timestamp=enc.timestamp(now), frame_id=enc.MAP,
+                                                             pose=enc.pose(here.x, here.y, here.theta, z)), at)
+            scan = robot.lidar.scan()
+            if scan.stamp > self._scan_stamps.get(robot.name, -1.0):
+                self._scan_stamps[robot.name] = scan.stamp
+                self._log(self.scans[robot.name], enc.laser_scan(robot.name, self.several, now, scan.angles,
+                                                                 scan.ranges), at)
+        if transforms:
+            self._log(self.tf, fm.FrameTransforms(transforms=transforms), at)
+
     def flush(self) -> None:
-        """What is held for the next burst, logged now (the run is over)."""
-        with self.lock:
+        """The run is over: what is held logged now, with where the robots ended (live)."""
+        with self._working():
+            if self.every is not None and self._moved_at != self.runner.clock.now():
+                self._moving()
             self._flush()
 
     # -- a live viewer's side ----------------------------------------------------------------

@@ -4,8 +4,10 @@ behind app/view/foxglove_gate.py (the web view's Host, Origin and token rules).
 
 Logging into the server never makes a tick wait: the messages go out in bursts, at most ten a second
 of wall time (a burst wakes the server's sending thread once, where each message alone would, and
-take the tick loop's core from it each time), and the SDK queues each viewer's messages and drops the
-oldest for one that does not keep up. A viewer that connects late is sent, on subscribing,
+take the tick loop's core from it each time), each burst with every record, event, node status and
+scene change since the last, and the robots' transforms, poses and scans as they are then (the
+file has them at every tick; a viewer draws ten a second); the SDK queues each viewer's messages and
+drops the oldest for one that does not keep up. A viewer that connects late is sent, on subscribing,
 what lasts (the maps, the mounts, the scene as it is now); log times are the wall clock's (the
 run's start plus the mission's time), as in the MCAP.
 """
@@ -75,8 +77,9 @@ class FoxgloveLive:
         self.channels.flush()
 
     def stop(self) -> None:
+        """The SDK's server first: it closes its viewers' connections (through the front), then the front."""
         self.channels.flush()
-        if self.gate is not None:
-            self.gate.stop()
         if self.server is not None:
             self.server.stop()
+        if self.gate is not None:
+            self.gate.stop()
