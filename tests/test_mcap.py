@@ -8,6 +8,7 @@ import json
 import time
 from pathlib import Path
 
+import numpy as np
 from mcap.reader import make_reader
 from mcap_protobuf.decoder import DecoderFactory
 
@@ -171,3 +172,35 @@ def test_the_foxglove_layout_opens_the_map_scan_scene_and_tree_log(tmp_path, cap
     assert [item["content"]["config"]["topicToRender"] for item in logs] == ["/tree", "/events"]
     shipped = (Path(__file__).parents[1] / "docs" / "foxglove-layout.json").read_text()
     assert layout.read_text() == shipped  # the file in docs/ is the one bwi writes
+
+
+def test_a_lidar_off_the_base_centre_is_placed_by_tf_static_and_its_scan_replays_where_it_hit(tmp_path):
+    """The mount comes with the scans (hal.robot_description): /tf_static says where base_laser is,
+    and the replayed points, drawn from that mount, are where the live view draws them."""
+    from app.run.mcap_log import McapLog
+    from app.run.mission import load_mission
+    from app.run.runner import Runner
+    from app.view.scene import scan_points
+    from hal.robot_description import Mount, RobotDescription
+    from hal.sim import SimBackend, SimConfig
+
+    mission = load_mission(Path(__file__).parents[1] / "missions" / "delivery.yaml")
+    laser = Mount(0.25, 0.1, 0.3, yaw=0.3)
+    backend = SimBackend(load_building("default"), [(r.name, r.start) for r in mission.robots], mission.seed,
+                         lambda e: None, SimConfig(robot=RobotDescription(laser=laser)))
+    runner = Runner(mission, backend=backend, trace=True)
+    log = McapLog(tmp_path / "run.mcap", runner, start_ns=0)
+    for _ in range(30):
+        runner.tick()
+        log.tick()
+    robot = runner.robots[0]
+    pose, scan = robot.navigator.pose(), robot.lidar.scan()
+    live = scan_points(pose.x, pose.y, pose.theta, scan.angles, scan.ranges, scan.mount)
+    log.close()
+    backend.close()
+    _, decoded = read_all(tmp_path / "run.mcap")
+    placed = {t.child_frame_id: t for _, m in decoded["/tf_static"] for t in m.transforms}["base_laser"]
+    assert (placed.translation.x, placed.translation.y) == (0.25, 0.1)
+    recording = read_recording(tmp_path / "run.mcap")
+    last = recording.scans[max(recording.scans)]["bwibot"]["points"]
+    assert len(last) > 100 and np.allclose(last, live, atol=0.02)

@@ -75,6 +75,7 @@ class RunChannels:
                                       schema=foxglove.Schema(name=TRACE_SCHEMA, encoding="jsonschema",
                                                              data=b'{"type": "object"}'))
         self._scan_stamps: dict[str, float] = {}
+        self._laser_mounts: dict[str, tuple[float, float, float]] = {}  # as the robots' scans say
         self._first_trace = runner.recorder.first if runner.recorder is not None else None
         self._static = self._mounted()
         self._start()
@@ -88,7 +89,8 @@ class RunChannels:
     def _mounted(self) -> fm.FrameTransforms:
         transforms = []
         for robot in self.runner.robots:
-            transforms += enc.mounted_transforms(robot.name, self.several, robot.camera.mount)
+            laser = self._laser_mounts.get(robot.name, (0.0, 0.0, 0.0))
+            transforms += enc.mounted_transforms(robot.name, self.several, robot.camera.mount, laser)
         return fm.FrameTransforms(transforms=transforms)
 
     def _start(self) -> None:
@@ -170,6 +172,10 @@ class RunChannels:
             scan = robot.lidar.scan()
             if scan.stamp > self._scan_stamps.get(robot.name, -1.0):
                 self._scan_stamps[robot.name] = scan.stamp
+                if self._laser_mounts.get(robot.name, (0.0, 0.0, 0.0)) != scan.mount:
+                    self._laser_mounts[robot.name] = scan.mount  # a lidar off the base's centre: say where
+                    self._static = self._mounted()
+                    self.tf_static.log(self._static, log_time=at)
                 self._log(self.scans[robot.name], enc.laser_scan(robot.name, self.several, now, scan.angles,
                                                                  scan.ranges), at)
         if transforms:

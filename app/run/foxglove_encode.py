@@ -99,12 +99,14 @@ def moving_transforms(robot: str, several: bool, odom: Pose2D, believed: Pose2D,
             transform(frame(robot, ODOM, several), frame(robot, BASE, several), now, odom.x, odom.y, odom.theta)]
 
 
-def mounted_transforms(robot: str, several: bool, camera_mount: tuple[float, float]) -> list[fm.FrameTransform]:
-    """What is fixed on the robot: the lidar, and the camera (forward, up) and its optical frame."""
+def mounted_transforms(robot: str, several: bool, camera_mount: tuple[float, float],
+                       laser: tuple[float, float, float] = (0.0, 0.0, 0.0)) -> list[fm.FrameTransform]:
+    """What is fixed on the robot: the lidar (x, y, yaw on the base, as its scans say), and the camera
+    (forward, up) and its optical frame."""
     base, camera = frame(robot, BASE, several), frame(robot, CAMERA, several)
     forward, up = camera_mount
     x, y, z, w = OPTICAL_ROTATION
-    return [transform(base, frame(robot, LASER, several), 0.0, 0.0, 0.0, 0.0),
+    return [transform(base, frame(robot, LASER, several), 0.0, *laser),
             transform(base, camera, 0.0, forward, 0.0, 0.0, up),
             transform(camera, frame(robot, OPTICAL, several), 0.0, 0.0, 0.0, 0.0,
                       rotation=fm.Quaternion(x=x, y=y, z=z, w=w))]

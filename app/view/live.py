@@ -97,7 +97,7 @@ class LiveFeed:
             if robot.navigator is None:
                 continue
             pose, scan = robot.navigator.pose(), robot.lidar.scan()
-            points = scan_points(pose.x, pose.y, pose.theta, scan.angles, scan.ranges)
+            points = scan_points(pose.x, pose.y, pose.theta, scan.angles, scan.ranges, scan.mount)
             scans[robot.name] = json.dumps({"type": "scan", "robot": robot.name, "tick": self.run.ticks(),
                                             "floor": pose.floor, "points": points})
         with self._lock:

@@ -108,6 +108,7 @@ def read_mcap(path: Path) -> Recording:
     scans: dict[int, dict[str, dict[str, Any]]] = {}
     tick_at: dict[int, int] = {}  # log time -> tick
     floors: dict[str, str] = {}  # robot -> its floor, as the trace last said
+    lasers: dict[str, tuple[float, float, float]] = {}  # robot ("" for one alone) -> its lidar on the base
     count = 0
     with open(path, "rb") as f:
         try:
@@ -134,10 +135,17 @@ def read_mcap(path: Path) -> Recording:
                     q, robot = decoded.pose.orientation, topic[1:-5]
                     poses[robot] = (decoded.pose.position.x, decoded.pose.position.y, 2 * math.atan2(q.z, q.w),
                                     floors.get(robot, ""))
+                elif topic == "/tf_static":
+                    for t in decoded.transforms:
+                        if t.child_frame_id.endswith("base_laser"):  # `r1/base_laser`, or one robot's own
+                            owner = t.child_frame_id.rpartition("/")[0]
+                            q = t.rotation
+                            lasers[owner] = (t.translation.x, t.translation.y, 2 * math.atan2(q.z, q.w))
                 elif topic.endswith("/scan") and (robot := topic[1:-5]) in poses:
                     x, y, theta, floor = poses[robot]
                     angles = np.linspace(decoded.start_angle, decoded.end_angle, len(decoded.ranges))
-                    points = scan_points(x, y, theta, angles, decoded.ranges)  # 0: no return, as written
+                    mount = lasers.get(robot, lasers.get("", (0.0, 0.0, 0.0)))
+                    points = scan_points(x, y, theta, angles, decoded.ranges, mount)  # 0: no return, as written
                     tick = tick_at.get(message.log_time, records[-1]["tick"] if records else 0)
                     scans.setdefault(tick, {})[robot] = {"floor": floor, "points": points}
         except LoadError:

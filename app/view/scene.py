@@ -14,6 +14,7 @@ import cv2
 import numpy as np
 
 from app.run.map_greys import FREE, OCCUPIED, UNKNOWN
+from hal.robot_description import sensor_pose
 from world.building import Building
 
 
@@ -35,8 +36,11 @@ class Scene:
                 **({"ports": self.ports} if self.ports else {})}
 
 
-def scan_points(x: float, y: float, theta: float, angles: np.ndarray, ranges: np.ndarray) -> list[list[float]]:
-    """A scan's returns (finite, positive ranges) as map points to the centimetre, seen from pose (x, y, theta)."""
+def scan_points(x: float, y: float, theta: float, angles: np.ndarray, ranges: np.ndarray,
+                mount: tuple[float, float, float] = (0.0, 0.0, 0.0)) -> list[list[float]]:
+    """A scan's returns (finite, positive ranges) as map points to the centimetre, seen from pose (x, y, theta)
+    by a lidar at `mount` (x, y, yaw) on the base."""
+    x, y, theta = sensor_pose(x, y, theta, mount)
     ranges = np.asarray(ranges, dtype=float)
     hit = np.isfinite(ranges) & (ranges > 0)
     toward = np.asarray(angles, dtype=float)[hit] + theta

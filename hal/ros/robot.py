@@ -40,8 +40,8 @@ from hal.ros import messages as m
 from hal.ros.clock import RosClock
 from hal.ros.config import RosConfig
 from hal.ros.node import Latest, TopicSilent
-from hal.ros.static_frames import StaticFrames
 from hal.ros.planning import MoveBasePlanning
+from hal.ros.static_frames import StaticFrames
 from world.building import Building
 
 FAILED_STATES = {GoalStatus.ABORTED: "aborted", GoalStatus.REJECTED: "rejected", GoalStatus.LOST: "lost",
