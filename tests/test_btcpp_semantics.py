@@ -95,6 +95,9 @@ CASES = {
         (f'<RetryUntilSuccessful num_attempts="3">{leaf("a", "running;failure;failure;success", NEVER)}'
          '</RetryUntilSuccessful>',
          [(R, ["a"]), (S, ["a", "a", "a"])]),
+    "a Parallel of success_count 1 does not count a skipped child as a success (only a negative count does)":
+        (f'<Fallback><Parallel success_count="1" failure_count="1"><Inverter{SKIP}>{leaf("a", "success")}</Inverter>'
+         f'</Parallel>{leaf("b", "failure")}</Fallback>', [(F, ["b"])]),
     "an Inverter passes SKIPPED on":
         (f"<Fallback><Inverter>{leaf('a', 'success', SKIP)}</Inverter>{leaf('b', 'success')}</Fallback>",
          [(S, ["b"])]),

@@ -189,8 +189,11 @@ def _parallel(doc: "XmlTrees", el: Element, attrs: dict[str, str], children: int
             return None
         counts[port] = value
     success, failure = (threshold(counts[p], children) for p in ("success_count", "failure_count"))
-    if failure == 1 and success in (1, children):
-        return {"policy": "all" if success == children else "one"}
+    # a negative success_count counts skipped children as successes, a positive one does not: "all" is -1's
+    if failure == 1 and counts["success_count"] == 1:
+        return {"policy": "one"}
+    if failure == 1 and counts["success_count"] < 0 and success == children:
+        return {"policy": "all"}
     return {"policy": "count", **counts}
 
 
