@@ -9,7 +9,8 @@ from __future__ import annotations
 import pytest
 
 from app.testing import run_tree
-from tests.btcpp_ticks import SMALL, both, document, ours
+from app.trees.loader import load_tree
+from tests.btcpp_ticks import SMALL, both, disagreement, document, ours
 
 R, S, F, K = "RUNNING", "SUCCESS", "FAILURE", "SKIPPED"
 
@@ -109,6 +110,18 @@ def test_ticks_as_bt_cpp_does(case, tmp_path):
     body, expected = CASES[case]
     ticks = both(tmp_path, body, len(expected))
     assert ticks == expected
+
+
+@pytest.mark.parametrize("node", ["IfThenElse", "WhileDoElse"])
+def test_a_wrong_number_of_children_loads_and_fails_at_the_first_tick(node, tmp_path, capsys):
+    path = tmp_path / "t.xml"
+    path.write_text(document(f"<{node}>{leaf('a', 'success')}</{node}>"))
+    load_tree(path, placeholders=True)  # BT.CPP loads it too
+    said = capsys.readouterr().err
+    assert f"{node} takes 2 or 3 children, found 1: BT.CPP loads it, and its first tick fails" in said
+    with pytest.raises(RuntimeError, match=f"{node}Node must have either 2 or 3 children \\(it has 1\\)"):
+        ours(path, 2, btcpp=True)
+    assert disagreement(path, 2) == ""  # BT.CPP throws at its first tick: both refuse to tick it
 
 
 def _trace(tmp_path, body: str, ticks: int, blackboard: dict | None = None):

@@ -211,6 +211,14 @@ class ParallelAll(BtControl):
         return Status.RUNNING
 
 
+def two_or_three(node: BtControl, bt_class: str) -> None:
+    """BT.CPP loads an IfThenElse or WhileDoElse with any number of children; its tick throws unless it has
+    2 or 3, before it does anything."""
+    if len(node.children) not in (2, 3):
+        raise RuntimeError(f"'{node.name}': {bt_class} must have either 2 or 3 children (it has "
+                           f"{len(node.children)})")
+
+
 class IfThenElse(BtControl):
     """IfThenElse (if_then_else_node.cpp): the first child decides, once, between the second and the third
     (without a third, FAILURE)."""
@@ -219,6 +227,7 @@ class IfThenElse(BtControl):
         self.branch = 0
 
     def run(self) -> Iterator[Behaviour]:
+        two_or_three(self, "IfThenElseNode")
         self.status = Status.RUNNING
         if self.branch == 0:
             condition = yield from tick_child(self.children[0])
@@ -296,6 +305,7 @@ class WhileDoElse(BtControl):
     (halting the third) or the third (halting the second)."""
 
     def run(self) -> Iterator[Behaviour]:
+        two_or_three(self, "WhileDoElseNode")
         self.status = Status.RUNNING
         condition = yield from tick_child(self.children[0])
         if condition is Status.RUNNING:

@@ -68,7 +68,8 @@ def _btcpp_nodes() -> tuple[ControlNode, ...]:
                     tuple(Arg(c, str, None, when[c], script=True) for c in (*PRE, *POST))),
         ControlNode("if_then_else", "composite",
                     "Tick the first child until it finishes; on SUCCESS the second, on FAILURE the third "
-                    "(FAILURE without one) to its end (BT.CPP's IfThenElse).", children=(2, 3)),
+                    "(FAILURE without one) to its end (BT.CPP's IfThenElse). As BT.CPP's, it loads with any number of "
+                    "children and fails on its first tick unless it has 2 or 3.", children=(1, 1_000_000)),
         ControlNode("try_catch", "composite",
                     "All children but the last as a sequence; when one fails, the last runs to its end and "
                     "this FAILs whatever it returned (BT.CPP 4.10's TryCatch).",
@@ -76,7 +77,9 @@ def _btcpp_nodes() -> tuple[ControlNode, ...]:
                     children=(2, 1_000_000)),
         ControlNode("while_do_else", "composite",
                     "Tick the first child every tick: while it succeeds tick the second, when it fails the "
-                    "third (FAILURE without one), halting the other (BT.CPP's WhileDoElse).", children=(2, 3)),
+                    "third (FAILURE without one), halting the other (BT.CPP's WhileDoElse). It loads with any "
+                    "number of children and fails on its first tick unless it has 2 or 3, as BT.CPP's.",
+                    children=(1, 1_000_000)),
         ControlNode("switch", "composite",
                     "Tick the child of the first case equal to `variable` (as text, or as numbers), else the "
                     "last child: one child per case and a default (BT.CPP's Switch2 to Switch6).",

@@ -64,6 +64,9 @@ def _convert(doc: "XmlTrees", el: Element, node_id: str, attrs: dict[str, str], 
             kind, fixed = _switch(doc, el, node_id, attrs, file, params)
         else:
             kind, fixed = catalog.COMPOSITES[node_id]
+            if kind in ("if_then_else", "while_do_else") and len(kids) not in (2, 3):
+                doc.warn(file, el.pos, f"{node_id} takes 2 or 3 children, found {len(kids)}: BT.CPP loads it, "
+                         "and its first tick fails (so does ours)")
             fixed = {**fixed, **_composite_ports(doc, el, node_id, attrs, len(kids), file, params)}
         body = head + [(k, v, el.pos) for k, v in fixed.items()] + [("children", ylist(el.pos, kids), el.pos)]
         return ymap(el.pos, [(kind, ymap(el.pos, body), el.pos)])
