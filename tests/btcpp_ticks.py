@@ -47,9 +47,9 @@ def ours(path: Path, ticks: int, blackboard: dict | None = None, btcpp: bool | N
     return out
 
 
-def theirs(path: Path, ticks: int) -> Ticks:
+def theirs(path: Path, ticks: int, binary: Path = BINARY) -> Ticks:
     script = {name: [w.lower() for w in statuses.split(";") if w] for name, statuses in LEAF.findall(path.read_text())}
-    run = run_btcpp(path.resolve(), script=script, ticks=ticks, placeholders=True)
+    run = run_btcpp(path.resolve(), script=script, ticks=ticks, placeholders=True, binary=binary)
     if run.refused or run.error:
         raise AssertionError(f"BT.CPP: {run.refused or run.error}")
     return [(tick.status, sorted(node.split("/")[-1] for node, _ in tick.ticked)) for tick in run.ticks]
@@ -66,11 +66,11 @@ def both(tmp_path: Path, body: str, ticks: int, more: str = "") -> Ticks:
     return mine
 
 
-def disagreement(path: Path, ticks: int) -> str:
+def disagreement(path: Path, ticks: int, binary: Path = BINARY) -> str:
     """'' when both engines tick the tree alike, tick by tick (or both refuse it: BT.CPP when it throws, ours by
-    raising), else the first tick that differs and what each did there."""
+    raising), else the first tick that differs and what each did there. `binary`: the BT.CPP harness."""
     try:
-        real = theirs(path, ticks)
+        real = theirs(path, ticks, binary)
     except AssertionError as refused:  # e.g. an IfThenElse whose condition is SKIPPED: ours must refuse it too
         try:
             ours(path, ticks, btcpp=True)

@@ -1,20 +1,29 @@
 """The real BehaviorTree.CPP 4.8.2 from Python: load an XML file in it and tick it with scripted leaves.
 
 The program is `build/btcpp/bwi-btcpp` (scripts/btcpp/bwi_btcpp.cpp; scripts/build-btcpp.sh builds it
-from BT.CPP's unchanged source). Every node of a `<TreeNodesModel>` given to it is registered with
-its ports, types and defaults, and answers from a script: node name (or ID) -> statuses, one per
-tick. What it reports is BT.CPP's own: whether the file loads, each tick's status, every status
+from BT.CPP's unchanged source), or the one `BWI_BTCPP` names (the same harness built against another
+BT.CPP, e.g. `BWI_BTCPP=build/btcpp410/bwi-btcpp` for 4.10: `scripts/build-btcpp.sh SOURCE_DIR`).
+Every node of a `<TreeNodesModel>` given to it is registered with its ports, types and defaults, and
+answers from a script: node name (or ID) -> statuses, one per tick. What it reports is BT.CPP's own: whether the file loads, each tick's status, every status
 change (with SKIPPED) and what each scripted node read from its input ports.
 """
 
 from __future__ import annotations
 
 import json
+import os
 import subprocess
 from dataclasses import dataclass, field
 from pathlib import Path
 
-BINARY = Path(__file__).resolve().parents[1] / "build" / "btcpp" / "bwi-btcpp"
+ROOT = Path(__file__).resolve().parents[1]
+BINARY = ROOT / os.environ["BWI_BTCPP"] if os.environ.get("BWI_BTCPP") else ROOT / "build" / "btcpp" / "bwi-btcpp"
+
+
+def version(binary: Path = BINARY) -> str:
+    """The BT.CPP release the harness `binary` was built with ("4.8.2"; "" for a harness too old to say)."""
+    done = subprocess.run([str(binary), "--version"], capture_output=True, text=True, timeout=30)
+    return json.loads(done.stdout.splitlines()[-1])["btcpp"] if done.returncode == 0 and done.stdout else ""
 
 
 @dataclass
@@ -45,10 +54,11 @@ class BtcppRun:
 
 
 def run_btcpp(xml: Path, *, models: tuple[Path, ...] = (), script: dict[str, list[str]] | None = None,
-              ticks: int = 100, tree: str | None = None, placeholders: bool = False) -> BtcppRun:
+              ticks: int = 100, tree: str | None = None, placeholders: bool = False,
+              binary: Path = BINARY) -> BtcppRun:
     """Load `xml` in BT.CPP (nodes of `models` and of its own `<TreeNodesModel>` registered) and tick it
     up to `ticks` times, stopping when the root is no longer RUNNING."""
-    command = [str(BINARY), "--ticks", str(ticks), "--script", json.dumps(script or {})]
+    command = [str(binary), "--ticks", str(ticks), "--script", json.dumps(script or {})]
     for model in models:
         command += ["--models", str(model)]
     if tree:

@@ -8,6 +8,7 @@
 // tick ran, 1 when BT.CPP refused the file or threw while ticking, 2 on a usage error.
 //
 //   bwi-btcpp [--models FILE]... [--tree ID] [--ticks N] [--script JSON] [--placeholders] [--quiet] TREE.xml
+//   bwi-btcpp --version      (the BT.CPP it was built with, as {"event": "version", "btcpp": "4.8.2"})
 //
 // --script is a JSON object: node name (or ID) -> list of statuses ("success", "failure", "running")
 // returned one per tick, the last one repeated. A leaf without a script is RUNNING and SUCCESS in
@@ -342,7 +343,7 @@ struct Changes : public StatusChangeLogger
 int usage(const std::string& why)
 {
   std::cerr << "usage: bwi-btcpp [--models FILE]... [--tree ID] [--ticks N] [--script JSON] "
-               "[--placeholders] [--quiet] TREE.xml\nbwi-btcpp: error: "
+               "[--placeholders] [--quiet] TREE.xml | --version\nbwi-btcpp: error: "
             << why << "\n";
   return 2;
 }
@@ -384,6 +385,11 @@ int main(int argc, char** argv)
       placeholders = true;
     else if(arg == "--quiet")
       quiet = true;
+    else if(arg == "--version")
+    {
+      say({ { "event", "version" }, { "btcpp", BWI_BTCPP_VERSION } });
+      return 0;
+    }
     else if(arg == "--help" || arg == "-h")
     {
       usage("no tree given");
