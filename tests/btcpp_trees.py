@@ -1,6 +1,7 @@
 """Random trees for the differential test of our engine against the real BT.CPP: hypothesis strategies for
-BT.CPP's built-in control nodes and decorators over scripted leaves (tests/btcpp_ticks.py), with pre- and
-post-conditions here and there. tests/test_btcpp_differential.py and bench/btcpp.py draw from `TREES`."""
+BT.CPP's built-in control nodes and decorators over scripted leaves (tests/btcpp_ticks.py) and WasEntryUpdated,
+with pre- and post-conditions here and there (whose scripts write `k`, the entry the update nodes watch).
+tests/test_btcpp_differential.py and bench/btcpp.py draw from `TREES`."""
 
 from __future__ import annotations
 
@@ -10,6 +11,7 @@ COMPOSITES = ("Sequence", "ReactiveSequence", "SequenceWithMemory", "Fallback", 
               "AsyncFallback", "Parallel", "ParallelAll", "IfThenElse", "WhileDoElse")
 DECORATORS = ("Inverter", "ForceSuccess", "ForceFailure", "RetryUntilSuccessful", "Repeat", "KeepRunningUntilFailure",
               "RunOnce")
+UPDATED = ("SkipUnlessUpdated", "WaitValueUpdate")
 
 
 CONDITIONS = st.sampled_from(["", "", "", "", ' _skipIf="true"', ' _skipIf="false"', ' _successIf="true"',
@@ -19,9 +21,22 @@ CONDITIONS = st.sampled_from(["", "", "", "", ' _skipIf="true"', ' _skipIf="fals
 
 
 @st.composite
-def leaves(draw) -> str:
-    statuses = ";".join(draw(st.lists(st.sampled_from(["success", "failure", "running"]), min_size=1, max_size=4)))
-    return f'<Scripted name="@" statuses="{statuses}"{draw(CONDITIONS)}/>'
+def scripted(draw, words: tuple[str, ...] = ("success", "failure", "running"), conditions: bool = True) -> str:
+    statuses = ";".join(draw(st.lists(st.sampled_from(words), min_size=1, max_size=4)))
+    return f'<Scripted name="@" statuses="{statuses}"{draw(CONDITIONS) if conditions else ""}/>'
+
+
+@st.composite
+def updated(draw) -> str:
+    """SkipUnlessUpdated / WaitValueUpdate on `k` (written by the conditions' scripts) over a leaf that never
+    runs: a halted one halts its running child in 4.10, not in 4.8.2, and the test checks against 4.8.2."""
+    node = draw(st.sampled_from(UPDATED))
+    return f'<{node} entry="k"{draw(CONDITIONS)}>{draw(scripted(("success", "failure"), conditions=False))}</{node}>'
+
+
+def leaves() -> st.SearchStrategy[str]:
+    return st.one_of(scripted(), scripted(), scripted(), CONDITIONS.map(lambda c: f'<WasEntryUpdated entry="k"{c}/>'),
+                     updated())
 
 
 def decorated(child: st.SearchStrategy[str]) -> st.SearchStrategy[str]:

@@ -62,9 +62,8 @@ def test_what_has_no_meaning_here_is_refused_with_the_reason(tmp_path):
     (script,) = errors(tmp_path, tree('<Script code="x := "/>'))
     assert script == "t.xml:3:13: 'code' of 'script' is not a script: expected an operand at the end (column 6) " \
                      "in 'x := '"
-    (other,) = errors(tmp_path, tree('<WasEntryUpdated entry="{x}"/>'))
-    assert other == "t.xml:3:5: BT.CPP's WasEntryUpdated is not read here: it has no counterpart among our control " \
-                    "nodes"
+    (other,) = errors(tmp_path, tree('<ManualSelector><AlwaysSuccess/></ManualSelector>'))
+    assert other.startswith("t.xml:3:5: unknown node ID 'ManualSelector': it asks an operator at a terminal")
     (parallel,) = errors(tmp_path, tree('<Parallel success_count="3"><AlwaysSuccess/><AlwaysSuccess/></Parallel>'))
     assert parallel == "t.xml:3:5: success_count 3 does not fit a parallel of 2 children (1 to 2, or -1 for all, " \
                        "-2 for all but one, ...)"

@@ -1,5 +1,6 @@
 """BT.CPP's own nodes written from YAML: scripts, pre- and post-conditions, IfThenElse, WhileDoElse, Switch,
-ParallelAll, RunOnce, Precondition, the loops and the asynchronous sequence. The XML reads back as the same
+ParallelAll, RunOnce, Precondition, the loops, the asynchronous sequence, WasEntryUpdated, SkipUnlessUpdated
+and WaitValueUpdate. The XML reads back as the same
 tree, and the real BT.CPP ticks it as we do, tick by tick."""
 
 from pathlib import Path
@@ -57,6 +58,17 @@ root:
         - script_condition: {code: "k < 1"}
         - scripted: {name: doing, statuses: [running]}
         - scripted: {name: done, statuses: [success]}
+    - skip_unless_updated:
+        entry: "{k}"
+        child:
+          scripted: {name: on_k, statuses: [running, success]}
+    - selector:
+        - was_entry_updated: {entry: "{item}"}
+        - scripted: {name: no_item, statuses: [success]}
+    - wait_value_update:
+        entry: "{word}"
+        child:
+          scripted: {name: on_word, statuses: [success]}
 """
 
 
@@ -73,7 +85,8 @@ def test_bt_cpp_s_nodes_are_written_and_read_back_unchanged(tmp_path):
     for written in ('<Script code="k := 0; word := \'go\'"', '_skipIf="k &gt; 1"', '_post="k += 1"', "<IfThenElse",
                     '<Switch2 variable="{word}" case_1="stop" case_2="go"', '<ParallelAll max_failures="2"',
                     '<Precondition if="k &gt;= 1" else="SKIPPED"', '<LoopInt queue="1;2;3" value="{item}"',
-                    "<AsyncSequence", "<WhileDoElse", "<RunOnce"):
+                    "<AsyncSequence", "<WhileDoElse", "<RunOnce", '<SkipUnlessUpdated entry="{k}"',
+                    '<WasEntryUpdated entry="{item}"', '<WaitValueUpdate entry="{word}"'):
         assert written in text, written
     assert shape(load_tree(xml)) == shape(load_tree(source))
 

@@ -19,16 +19,18 @@ from py_trees.common import Status
 
 from app.trees import btcpp_controls as bc
 from app.trees import btcpp_decorators as bd
+from app.trees import btcpp_updated as bu
 from app.trees.conditions import Conditions
 from app.trees.scripts import BoundScript
-from app.trees.skipped import STATUS_WORDS
+from app.trees.skipped import SKIPPED, STATUS_WORDS
 from app.trees.spec import KeyRef, NodeSpec
 from skills.basic import COMPARISONS
 from skills.context import Context
 
 Behaviour = py_trees.behaviour.Behaviour
 BTCPP_ONLY = ("conditions", "if_then_else", "try_catch", "while_do_else", "switch", "parallel_all", "run_once",
-              "precondition", "keep_running_until_failure", "loop", "script", "script_condition", "unset")
+              "precondition", "keep_running_until_failure", "loop", "script", "script_condition", "unset",
+              "was_entry_updated", "skip_unless_updated", "wait_value_update")
 SHARED = ("sequence", "selector", "parallel", "retry", "repeat", "timeout", "delay", "inverter", "force_success",
           "force_failure", "subtree", "guard")
 
@@ -42,6 +44,8 @@ def may_skip(spec: NodeSpec) -> bool:
         if (s.kind == "run_once" and a.get("then_skip")) or (s.kind == "precondition" and a.get("else") == "skipped"):
             return True
         if s.kind == "loop" and a.get("if_empty") == "skipped":
+            return True
+        if s.kind == "skip_unless_updated":
             return True
     return False
 
@@ -138,6 +142,8 @@ def make_btcpp(s: NodeSpec, kids: list[Behaviour], context: Context) -> Behaviou
         return Script(name, a["code"], condition=k == "script_condition")
     if k == "unset":
         return Unset(name, a["key"].key)
+    if k == "was_entry_updated":
+        return bu.WasEntryUpdated(name, a["entry"].key)
     child = kids[0]
     if k == "conditions":
         return Conditions(name, child, {c: v for c, v in a.items() if isinstance(v, BoundScript)})
@@ -151,6 +157,8 @@ def make_btcpp(s: NodeSpec, kids: list[Behaviour], context: Context) -> Behaviou
         return bd.Force(name, child, Status.SUCCESS if k == "force_success" else Status.FAILURE)
     if k in ("retry", "repeat"):
         return bd.Loop(name, child, a["times"], repeat=k == "repeat")
+    if k in ("skip_unless_updated", "wait_value_update"):
+        return bu.EntryUpdated(name, child, a["entry"].key, SKIPPED if k == "skip_unless_updated" else Status.RUNNING)
     if k == "keep_running_until_failure":
         return bd.KeepRunningUntilFailure(name, child)
     if k == "run_once":

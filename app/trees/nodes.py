@@ -54,6 +54,7 @@ BTCPP_NAMES = {"failure_if": "_failureIf", "success_if": "_successIf", "skip_if"
 def _btcpp_nodes() -> tuple[ControlNode, ...]:
     """The control nodes that come from BehaviorTree.CPP 4.8 and tick as it does (see `build_btcpp`)."""
     status = ("success", "failure", "skipped")
+    entry = Arg("entry", object, REQUIRED, "the blackboard entry watched, like '{goal}'", output=True)
     when = {"failure_if": "FAILURE without ticking the node, when true before it starts",
             "success_if": "SUCCESS without ticking the node, when true before it starts",
             "skip_if": "SKIPPED without ticking the node, when true before it starts",
@@ -115,6 +116,15 @@ def _btcpp_nodes() -> tuple[ControlNode, ...]:
                          script=True),)),
         ControlNode("unset", "leaf", "Remove a blackboard entry, then SUCCESS (BT.CPP's UnsetBlackboard).",
                     (Arg("key", object, REQUIRED, "the entry to remove", output=True),)),
+        ControlNode("was_entry_updated", "leaf",
+                    "SUCCESS when the entry was written since this node last looked (at its first look: when "
+                    "it was ever written), else FAILURE (BT.CPP's WasEntryUpdated).", (entry,)),
+        ControlNode("skip_unless_updated", "decorator",
+                    "Tick the child when the entry was written since this node last looked, and on to its "
+                    "end while it runs; else SKIPPED (BT.CPP's SkipUnlessUpdated).", (entry,)),
+        ControlNode("wait_value_update", "decorator",
+                    "Tick the child when the entry was written since this node last looked, and on to its "
+                    "end while it runs; else RUNNING (BT.CPP's WaitValueUpdate).", (entry,)),
         ControlNode("script_condition", "leaf",
                     "SUCCESS when the script's value is true, else FAILURE (BT.CPP's ScriptCondition).",
                     (Arg("code", str, REQUIRED, "the condition: battery > 20 && !lost", script=True),)),

@@ -22,6 +22,9 @@ Timeout (msec), Delay (delay_msec)       timeout, delay (seconds = msec / 1000, 
 AlwaysSuccess, AlwaysFailure             succeed, fail
 Script, ScriptCondition (code)           script, script_condition (code)
 UnsetBlackboard (key)                    unset (key)
+WasEntryUpdated (entry)                  was_entry_updated (entry)
+SkipUnlessUpdated, WaitValueUpdate       skip_unless_updated, wait_value_update (entry)
+  (entry)
 Sleep (msec)                             wait (seconds)
 SetBlackboard (value, output_key)        set (value, output)
 SubTree (ports, _autoremap)              subtree (params)
@@ -65,7 +68,9 @@ COMPOSITE_PORTS: dict[str, dict[str, str]] = {  # ID -> {port: our argument}, ea
 SWITCHES = {f"Switch{n}": n for n in range(2, 7)}  # (variable, case_1 .. case_n) -> switch (variable, cases)
 PARALLEL_ALL_ID = "ParallelAll"
 LEAVES = {"Script": ("script", "code"), "ScriptCondition": ("script_condition", "code"),
-          "UnsetBlackboard": ("unset", "key")}  # ID -> (our tag, its one port: a script / an entry's name)
+          "UnsetBlackboard": ("unset", "key"), "WasEntryUpdated": ("was_entry_updated", "entry")}
+"""ID -> (our tag, its one port: a script / an entry's name, bare or as a key)"""
+ENTRY_PORTS = ("key", "entry")  # the ports above (and SkipUnlessUpdated's) that name an entry, "{k}" or "k"
 LOOPS = {"LoopInt": int, "LoopDouble": float, "LoopString": str, "LoopBool": bool}  # -> loop, items of that type
 
 
@@ -76,7 +81,7 @@ class Port:
     ours: str
     per: int = 1
     optional: bool = False  # may be left out: our argument's default is then BT.CPP's (or Nav2's)
-    raw: str = ""  # "script": the text as it is; "status": a status word (SUCCESS -> success)
+    raw: str = ""  # "script": the text as it is; "status": a status word (SUCCESS -> success); "entry": a key
 
 
 @dataclass(frozen=True)
@@ -98,6 +103,8 @@ DECORATORS: dict[str, Decorator] = {
                                                "else": Port("else", optional=True, raw="status")}),
     "Timeout": Decorator("timeout", {"msec": Port("seconds", 1000)}),
     "Delay": Decorator("delay", {"delay_msec": Port("seconds", 1000)}),
+    "SkipUnlessUpdated": Decorator("skip_unless_updated", {"entry": Port("entry", raw="entry")}),
+    "WaitValueUpdate": Decorator("wait_value_update", {"entry": Port("entry", raw="entry")}),
     "MissionTimeout": Decorator("timeout", {"seconds": Port("seconds")}),
     "MissionDelay": Decorator("delay", {"seconds": Port("seconds")}),
     **nav2_catalog.nav2_decorators(Decorator, Port),
@@ -119,8 +126,9 @@ MAIN_SUFFIX = "_main"  # the main tree that runs a tree with parameters on its d
 
 REFUSED: dict[str, str] = {
     **{name: "it has no counterpart among our control nodes" for name in (
-        "ManualSelector", "WasEntryUpdated", "SkipUnlessUpdated", "WaitValueUpdate",
         "ConsumeQueue", "PopFromQueue", "EntryUpdated")},
+    "ManualSelector": "it asks an operator at a terminal which child to run (BT.CPP's ncurses UI, not among "
+                      "its built-in nodes); a robot's tree has no terminal to ask at",
 }
 CONDITIONS = {"_failureIf": "failure_if", "_successIf": "success_if", "_skipIf": "skip_if", "_while": "while",
               "_onSuccess": "on_success", "_onFailure": "on_failure", "_post": "post", "_onHalted": "on_halted"}

@@ -50,7 +50,7 @@ def _convert(doc: "XmlTrees", el: Element, node_id: str, attrs: dict[str, str], 
     name = attrs.pop(NAME_KEY, "").strip()
     head = [(NAME_KEY, "_".join(name.split()), el.where(NAME_KEY))] if name else []
     if node_id in catalog.REFUSED:
-        doc.problem(file, el.pos, f"BT.CPP's {node_id} is not read here: {catalog.REFUSED[node_id]}")
+        doc.problem(file, el.pos, f"unknown node ID '{node_id}': {catalog.REFUSED[node_id]}")
         return None
     kids = [(doc.node(c, file, params), c.pos) for c in el.children]
     if any(k is None for k, _ in kids):
@@ -89,6 +89,9 @@ def _convert(doc: "XmlTrees", el: Element, node_id: str, attrs: dict[str, str], 
                 if port not in attrs:
                     doc.problem(file, el.pos, f"{node_id} needs {port}=\"...\"")
                     return None
+                if spec.raw == "entry":
+                    body.append((spec.ours, _entry(doc, attrs[port], params), el.where(port)))
+                    continue
                 if spec.raw:
                     body.append((spec.ours, _raw(doc, spec.raw, attrs[port], el.where(port), file), el.where(port)))
                     continue
@@ -110,8 +113,8 @@ def _convert(doc: "XmlTrees", el: Element, node_id: str, attrs: dict[str, str], 
             doc.problem(file, el.pos, f"{node_id} needs {port}=\"...\"")
             return None
         text = attrs[port]
-        if port == "key":  # the entry's name, bare (BT.CPP's) or as a key
-            text = doc.value(text if WHOLE_KEY_TEXT.fullmatch(text.strip()) else "{" + text.strip() + "}", params)
+        if port in catalog.ENTRY_PORTS:
+            text = _entry(doc, text, params)
         body = head + [(port, text, el.where(port))]
         return ymap(el.pos, [(tag, ymap(el.pos, body), el.pos)])
     if kids:
@@ -136,6 +139,11 @@ def _convert(doc: "XmlTrees", el: Element, node_id: str, attrs: dict[str, str], 
         return ymap(el.pos, [(tag, ymap(el.pos, body), el.pos)])
     doc.problem(file, el.pos, f"unknown node ID '{node_id}'{_suggest(doc, node_id, attrs)}")
     return None
+
+
+def _entry(doc: "XmlTrees", text: str, params: dict[str, Any]) -> Any:
+    """A port that names an entry, bare (BT.CPP takes that) or as a key, as the key."""
+    return doc.value(text if WHOLE_KEY_TEXT.fullmatch(text.strip()) else "{" + text.strip() + "}", params)
 
 
 def _suggest(doc: "XmlTrees", node_id: str, attrs: dict[str, str]) -> str:
