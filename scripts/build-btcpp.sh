@@ -17,7 +17,7 @@ if [ $# -ge 1 ]; then
   source_dir="$(cd "$1" && pwd)"
   release="$(sed -n 's:.*<version>\([0-9]*\)\.\([0-9]*\)\..*</version>.*:\1\2:p' "$source_dir/package.xml" | head -1)"
   [ -n "$release" ] || { echo "build-btcpp.sh: no <version> in $source_dir/package.xml" >&2; exit 1; }
-  out="$here/../build/btcpp$release"
+  out="$(cd "$here/.." && pwd)/build/btcpp$release"
 else
   out="$here/../build/btcpp"
   source_dir="$out/behaviortreepy-$version/BehaviorTree.CPP"

@@ -4,8 +4,9 @@ The program is `build/btcpp/bwi-btcpp` (scripts/btcpp/bwi_btcpp.cpp; scripts/bui
 from BT.CPP's unchanged source), or the one `BWI_BTCPP` names (the same harness built against another
 BT.CPP, e.g. `BWI_BTCPP=build/btcpp410/bwi-btcpp` for 4.10: `scripts/build-btcpp.sh SOURCE_DIR`).
 Every node of a `<TreeNodesModel>` given to it is registered with its ports, types and defaults, and
-answers from a script: node name (or ID) -> statuses, one per tick. What it reports is BT.CPP's own: whether the file loads, each tick's status, every status
-change (with SKIPPED) and what each scripted node read from its input ports.
+answers from a script: node name (or ID) -> statuses, one per tick. What it reports is BT.CPP's own:
+whether the file loads, each tick's status, every status change (with SKIPPED) and what each scripted
+node read from its input ports.
 """
 
 from __future__ import annotations
@@ -41,6 +42,7 @@ class BtcppRun:
 
     refused: str = ""
     error: str = ""  # BT.CPP threw while ticking
+    halt_error: str = ""  # BT.CPP threw halting the tree at the end (an _onHalted script, run on every node)
     nodes: list[dict[str, str]] = field(default_factory=list)  # path, id, name of every node
     ticks: list[Tick] = field(default_factory=list)
 
@@ -82,6 +84,8 @@ def run_btcpp(xml: Path, *, models: tuple[Path, ...] = (), script: dict[str, lis
             run.refused = event["message"]
         elif event["event"] == "error":
             run.error = event["message"]
+        elif event["event"] == "halt_error":
+            run.halt_error = event["message"]
         elif event["event"] == "loaded":
             run.nodes = event["nodes"]
         else:

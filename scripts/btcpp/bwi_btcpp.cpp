@@ -18,6 +18,7 @@
 // verdict is on the file's structure alone, as for files written for nodes we do not have.
 // --quiet prints no tick, only at the end how many ran, the last status and the seconds they took.
 #include <chrono>
+#include <cstdlib>
 #include <fstream>
 #include <iostream>
 #include <map>
@@ -352,6 +353,25 @@ void say(const json& line)
 {
   std::cout << line.dump() << "\n" << std::flush;
 }
+
+// Halt the tree and end with `code`. BT.CPP halts every node of a tree it destroys, running each one's
+// _onHalted, started or not; a script there that throws (`done = true` before `done` exists) would end the
+// program from a destructor. That is not the file's verdict: it is said, and the destructor not run.
+int leave(Tree& tree, int code)
+{
+  try
+  {
+    tree.haltTree();
+  }
+  catch(const std::exception& e)
+  {
+    say({ { "event", "halt_error" }, { "message", e.what() } });
+    std::cout.flush();
+    std::_Exit(code);
+  }
+  return code;
+}
+
 }  // namespace
 
 int main(int argc, char** argv)
@@ -465,7 +485,7 @@ int main(int argc, char** argv)
     catch(const std::exception& e)
     {
       say({ { "event", "error" }, { "tick", n }, { "message", e.what() } });
-      return 1;
+      return leave(tree, 1);
     }
     last = status;
     if(quiet)
@@ -491,5 +511,5 @@ int main(int argc, char** argv)
           { "status", toStr(last) },
           { "seconds", took.count() } });
   }
-  return 0;
+  return leave(tree, 0);
 }
