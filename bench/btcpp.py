@@ -17,7 +17,8 @@ Four figures, all measured in this run:
   XML, loaded with every skill registered from the model we write, ticked by BT.CPP to the end with
   every leaf RUNNING then SUCCESS, no input unreadable (goal: all 13).
 - differential: `--trees` random trees of BT.CPP's built-ins with pre/post conditions, drawn by the
-  differential test's hypothesis strategy (tests/btcpp_trees.py, derandomized: the same trees each run)
+  differential test's hypothesis strategy (tests/btcpp_trees.py, derandomized: the same trees each run;
+  judged by 4.10, with its TryCatch and the update decorators over any child)
   and ticked 6 times by both engines (tests/btcpp_ticks.py); `mismatches` (goal 0), with the first few.
 - ticks_per_second: one tree (a reactive sequence over fallbacks, 16 nodes, every scripted leaf
   RUNNING or FAILURE for ever) ticked `--ticks` times by each engine, `--repeats` times: median and
@@ -59,7 +60,7 @@ from app.trees.btcpp.writer import skills_model, tree_to_xml  # noqa: E402
 from app.trees.loader import load_tree  # noqa: E402
 from tests.btcpp_ticks import disagreement, document  # noqa: E402
 from tests.btcpp_trees import TREES as RANDOM_TREES  # noqa: E402
-from tests.btcpp_trees import named  # noqa: E402
+from tests.btcpp_trees import TREES_410, named  # noqa: E402
 from tests.real_btcpp import BINARY, run_btcpp, version  # noqa: E402
 from tests.test_btcpp import TREES, mission_values  # noqa: E402
 from world.diagnostics import LoadError  # noqa: E402
@@ -161,7 +162,7 @@ def differential(trees: int, scratch: Path, engine: Engine) -> dict:
 
     @settings(max_examples=trees, deadline=None, derandomize=True, database=None,
               suppress_health_check=list(HealthCheck), phases=[Phase.generate])
-    @given(RANDOM_TREES)
+    @given(TREES_410 if engine.version.startswith("4.10") else RANDOM_TREES)
     def tick_both(body: str) -> None:
         drawn[0] += 1
         path = scratch / "t.xml"
