@@ -16,6 +16,7 @@ from hypothesis import strategies as st
 from app.cli.commands import main
 from app.trees.btcpp.to_yaml import xml_to_yaml
 from app.trees.btcpp.tolerance import tolerate
+from app.trees.btcpp.verify import bad_port_name
 from app.trees.btcpp.xml_source import parse_xml
 from app.trees.loader import load_tree
 from tests import btcpp_corpus as corpus
@@ -168,6 +169,14 @@ def test_any_name_bt_cpp_takes_becomes_a_path_unique_among_siblings(tmp_path):
 ])
 def test_what_bt_cpp_refuses_is_refused_with_its_reason_where_it_is(tmp_path, body, expected):
     assert errors(write(tmp_path, f"<root {FMT}>\n{body}\n</root>")) == [f"t.xml:{expected}"]
+
+
+def test_a_port_name_is_checked_as_bt_cpp_4_10_checks_it():
+    # validatePortName (src/xml_parsing.cpp): std::isdigit on the first byte, forbidden ASCII, reserved attributes
+    assert [bad_port_name(n) for n in ("²x", "Tür", "my-port", "_x")] == [None] * 4
+    assert bad_port_name("1port") == "Port name '1port' cannot start with a digit"
+    assert bad_port_name("a.b") == "Port name 'a.b' contains forbidden character '.'"
+    assert bad_port_name("_while") == "Port name '_while' is a reserved attribute name"
 
 
 def test_a_root_that_is_not_root_is_refused(tmp_path):

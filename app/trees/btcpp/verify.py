@@ -62,7 +62,7 @@ def bad_port_name(name: str) -> str | None:
     """Why BT.CPP refuses `name` as the name of a SubTree model's port, or None (its validatePortName)."""
     if not name:
         return "Port name cannot be empty"
-    if name[0].isdigit():
+    if "0" <= name[0] <= "9":  # std::isdigit on the first byte: an ASCII digit, not '²' or '٣'
         return f"Port name '{name}' cannot start with a digit"
     why = bad_model_name(name)
     if why and "forbidden" in why:
