@@ -98,3 +98,12 @@ def test_the_entry_is_read_bare_or_as_a_key_and_must_be_a_key_in_yaml(tmp_path):
     yaml.write_text("root:\n  wait_value_update:\n    entry: 3\n    child: {succeed: }\n")
     with pytest.raises(LoadError, match="'entry' of 'wait_value_update' must be a blackboard key"):
         load_tree(yaml)
+
+
+def test_a_loop_using_up_its_queue_on_the_blackboard_does_not_count_as_a_write(tmp_path):
+    # BT.CPP's LoopNode pops the queue in place: the entry's sequence_id stays, so the second look fails
+    path = tmp_path / "t.xml"
+    path.write_text(document(f'<Repeat num_cycles="2"><Sequence><WasEntryUpdated entry="rooms"/><LoopString '
+                             f'queue="{{rooms}}" value="{{room}}">{leaf("a", "success")}</LoopString></Sequence>'
+                             '</Repeat>'))
+    assert ours(path, 2, blackboard={"/rooms": ["kitchen"]}) == [(R, ["a"]), (F, [])]

@@ -184,6 +184,7 @@ def _queue_loop(s: NodeSpec, child: Behaviour) -> Behaviour:
         return _read(queue)
 
     def store(rest: list[Any]) -> None:
-        py_trees.blackboard.Blackboard.storage[queue.key] = rest
+        # not a write: BT.CPP pops a blackboard queue in place, and its entry's sequence_id stays
+        dict.__setitem__(py_trees.blackboard.Blackboard.storage, queue.key, rest)
 
     return bd.QueueLoop(s.name, child, queue, write, read, store, STATUS_WORDS[s.args["if_empty"]])
