@@ -122,8 +122,8 @@ def outside(folders: list[Path], scratch: Path, engines: list[Engine]) -> dict:
         try:
             load_tree(xml, placeholders=True)
             problems: list[str] = []
-        except LoadError as error:
-            problems = [str(d) for d in error.diagnostics] or [str(error)]
+        except LoadError as error:  # said without the scratch folder: `doc12/x.xml:3:4: ...` -> `x.xml:3:4: ...`
+            problems = [str(d).replace(f"{folder}/", "") for d in error.diagnostics] or [str(error)]
         theirs = {e.version: run_btcpp(xml, placeholders=True, ticks=0, binary=e.binary).refused for e in engines}
         for engine in engines:
             tallies[engine.version][verdict(problems, theirs[engine.version])] += 1
