@@ -54,6 +54,7 @@ BTCPP_NAMES = {"failure_if": "_failureIf", "success_if": "_successIf", "skip_if"
 def _btcpp_nodes() -> tuple[ControlNode, ...]:
     """The control nodes that come from BehaviorTree.CPP 4.8 and tick as it does (see `build_btcpp`)."""
     status = ("success", "failure", "skipped")
+    entry = Arg("entry", object, REQUIRED, "the blackboard entry watched, like '{goal}'", output=True)
     when = {"failure_if": "FAILURE without ticking the node, when true before it starts",
             "success_if": "SUCCESS without ticking the node, when true before it starts",
             "skip_if": "SKIPPED without ticking the node, when true before it starts",
@@ -68,7 +69,8 @@ def _btcpp_nodes() -> tuple[ControlNode, ...]:
                     tuple(Arg(c, str, None, when[c], script=True) for c in (*PRE, *POST))),
         ControlNode("if_then_else", "composite",
                     "Tick the first child until it finishes; on SUCCESS the second, on FAILURE the third "
-                    "(FAILURE without one) to its end (BT.CPP's IfThenElse).", children=(2, 3)),
+                    "(FAILURE without one) to its end (BT.CPP's IfThenElse). As BT.CPP's, it loads with any number of "
+                    "children and fails on its first tick unless it has 2 or 3.", children=(1, 1_000_000)),
         ControlNode("try_catch", "composite",
                     "All children but the last as a sequence; when one fails, the last runs to its end and "
                     "this FAILs whatever it returned (BT.CPP 4.10's TryCatch).",
@@ -76,7 +78,9 @@ def _btcpp_nodes() -> tuple[ControlNode, ...]:
                     children=(2, 1_000_000)),
         ControlNode("while_do_else", "composite",
                     "Tick the first child every tick: while it succeeds tick the second, when it fails the "
-                    "third (FAILURE without one), halting the other (BT.CPP's WhileDoElse).", children=(2, 3)),
+                    "third (FAILURE without one), halting the other (BT.CPP's WhileDoElse). It loads with any "
+                    "number of children and fails on its first tick unless it has 2 or 3, as BT.CPP's.",
+                    children=(1, 1_000_000)),
         ControlNode("switch", "composite",
                     "Tick the child of the first case equal to `variable` (as text, or as numbers), else the "
                     "last child: one child per case and a default (BT.CPP's Switch2 to Switch6).",
@@ -112,6 +116,15 @@ def _btcpp_nodes() -> tuple[ControlNode, ...]:
                          script=True),)),
         ControlNode("unset", "leaf", "Remove a blackboard entry, then SUCCESS (BT.CPP's UnsetBlackboard).",
                     (Arg("key", object, REQUIRED, "the entry to remove", output=True),)),
+        ControlNode("was_entry_updated", "leaf",
+                    "SUCCESS when the entry was written since this node last looked (at its first look: when "
+                    "it was ever written), else FAILURE (BT.CPP's WasEntryUpdated).", (entry,)),
+        ControlNode("skip_unless_updated", "decorator",
+                    "Tick the child when the entry was written since this node last looked, and on to its "
+                    "end while it runs; else SKIPPED (BT.CPP's SkipUnlessUpdated).", (entry,)),
+        ControlNode("wait_value_update", "decorator",
+                    "Tick the child when the entry was written since this node last looked, and on to its "
+                    "end while it runs; else RUNNING (BT.CPP's WaitValueUpdate).", (entry,)),
         ControlNode("script_condition", "leaf",
                     "SUCCESS when the script's value is true, else FAILURE (BT.CPP's ScriptCondition).",
                     (Arg("code", str, REQUIRED, "the condition: battery > 20 && !lost", script=True),)),

@@ -8,6 +8,7 @@
 // tick ran, 1 when BT.CPP refused the file or threw while ticking, 2 on a usage error.
 //
 //   bwi-btcpp [--models FILE]... [--tree ID] [--ticks N] [--script JSON] [--placeholders] [--quiet] TREE.xml
+//   bwi-btcpp --version      (the BT.CPP it was built with, as {"event": "version", "btcpp": "4.8.2"})
 //
 // --script is a JSON object: node name (or ID) -> list of statuses ("success", "failure", "running")
 // returned one per tick, the last one repeated. A leaf without a script is RUNNING and SUCCESS in
@@ -17,6 +18,7 @@
 // verdict is on the file's structure alone, as for files written for nodes we do not have.
 // --quiet prints no tick, only at the end how many ran, the last status and the seconds they took.
 #include <chrono>
+#include <cstdlib>
 #include <fstream>
 #include <iostream>
 #include <map>
@@ -342,7 +344,7 @@ struct Changes : public StatusChangeLogger
 int usage(const std::string& why)
 {
   std::cerr << "usage: bwi-btcpp [--models FILE]... [--tree ID] [--ticks N] [--script JSON] "
-               "[--placeholders] [--quiet] TREE.xml\nbwi-btcpp: error: "
+               "[--placeholders] [--quiet] TREE.xml | --version\nbwi-btcpp: error: "
             << why << "\n";
   return 2;
 }
@@ -351,6 +353,25 @@ void say(const json& line)
 {
   std::cout << line.dump() << "\n" << std::flush;
 }
+
+// Halt the tree and end with `code`. BT.CPP halts every node of a tree it destroys, running each one's
+// _onHalted, started or not; a script there that throws (`done = true` before `done` exists) would end the
+// program from a destructor. That is not the file's verdict: it is said, and the destructor not run.
+int leave(Tree& tree, int code)
+{
+  try
+  {
+    tree.haltTree();
+  }
+  catch(const std::exception& e)
+  {
+    say({ { "event", "halt_error" }, { "message", e.what() } });
+    std::cout.flush();
+    std::_Exit(code);
+  }
+  return code;
+}
+
 }  // namespace
 
 int main(int argc, char** argv)
@@ -384,6 +405,11 @@ int main(int argc, char** argv)
       placeholders = true;
     else if(arg == "--quiet")
       quiet = true;
+    else if(arg == "--version")
+    {
+      say({ { "event", "version" }, { "btcpp", BWI_BTCPP_VERSION } });
+      return 0;
+    }
     else if(arg == "--help" || arg == "-h")
     {
       usage("no tree given");
@@ -459,7 +485,7 @@ int main(int argc, char** argv)
     catch(const std::exception& e)
     {
       say({ { "event", "error" }, { "tick", n }, { "message", e.what() } });
-      return 1;
+      return leave(tree, 1);
     }
     last = status;
     if(quiet)
@@ -485,5 +511,5 @@ int main(int argc, char** argv)
           { "status", toStr(last) },
           { "seconds", took.count() } });
   }
-  return 0;
+  return leave(tree, 0);
 }
