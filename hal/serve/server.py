@@ -24,6 +24,7 @@ from __future__ import annotations
 import math
 import queue
 import threading
+from collections.abc import Callable
 
 import rospy
 from geometry_msgs.msg import PoseWithCovarianceStamped, TransformStamped, Twist
@@ -152,7 +153,9 @@ class SimServer:
     """Steps a SimBackend and serves its robots over ROS until stopped."""
 
     def __init__(self, building: Building, robots: list[tuple[str, Pose2D]], seed: int = 0, rate: float = 1.0,
-                 config: SimConfig | None = None):
+                 config: SimConfig | None = None, on_step: Callable[[], None] | None = None):
+        """`on_step`: called after each step, once the step is published (`bwi sim serve --foxglove`
+        serves the world to Foxglove from it); it may be set later, before `serve`."""
         if robots:  # compile now, not with the clock running (hal.sim.warm)
             warm_up(building, robots[0][1])
         self.backend = SimBackend(building, robots, seed, lambda event: None, config)
@@ -165,6 +168,7 @@ class SimServer:
         self.static = StaticFrames([served.frames for served in self.served], EPOCH)
         self.stopped = threading.Event()
         self.steps = 0
+        self.on_step = on_step
 
     @property
     def now(self) -> float:
@@ -179,6 +183,8 @@ class SimServer:
         self.clock.publish(Clock(clock=m.ros_time(now, EPOCH)))
         transforms = [t for served in self.served for t in served.after_step(now)]
         self.tf.publish(TFMessage(transforms=transforms))
+        if self.on_step is not None:
+            self.on_step()
 
     def serve(self, seconds: float = math.inf) -> None:
         """Step paced to `rate` x real time (0: as fast as it can) for `seconds` of simulated time."""
