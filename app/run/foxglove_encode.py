@@ -21,6 +21,7 @@ from foxglove import messages as fm
 
 from app.run.map_greys import FREE, OCCUPIED, UNKNOWN
 from hal.interfaces import Pose2D
+from hal.robot_description import Joint
 from world.building import Floor
 
 MAP, ODOM, BASE, LASER, CAMERA, OPTICAL = "map", "odom", "base_link", "base_laser", "camera_link", "camera_optical"
@@ -110,6 +111,18 @@ def mounted_transforms(robot: str, several: bool, camera_mount: tuple[float, flo
             transform(base, camera, 0.0, forward, 0.0, 0.0, up),
             transform(camera, frame(robot, OPTICAL, several), 0.0, 0.0, 0.0, 0.0,
                       rotation=fm.Quaternion(x=x, y=y, z=z, w=w))]
+
+
+def described_transforms(robot: str, several: bool, joints: list[Joint]) -> list[fm.FrameTransform]:
+    """A robot description's fixed joints (hal/robot_description.py) with their whole mounts, as the
+    ROS side's /tf_static has them (hal/serve/frames.py): the lidar, the camera, an arm's base."""
+    out = []
+    for joint in joints:
+        j = joint.mount
+        x, y, z, w = j.quaternion
+        out.append(transform(frame(robot, joint.parent, several), frame(robot, joint.child, several), 0.0,
+                             j.x, j.y, 0.0, j.z, rotation=fm.Quaternion(x=x, y=y, z=z, w=w)))
+    return out
 
 
 def laser_scan(robot: str, several: bool, now: float, angles: np.ndarray, ranges: np.ndarray) -> fm.LaserScan:

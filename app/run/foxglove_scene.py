@@ -2,7 +2,8 @@
 open, closed or jammed, the people, the elevators' cabs, each robot's planned path and goal, and its
 footprint (an entity in `base_link`, frame-locked, so it moves with the robot's tf).
 
-Everything comes from the run's trace records and events, as the web view draws them: a door is open
+Everything comes from the run's trace records and events, as the web view draws them (a served
+simulation, which has neither, gives the same from the world's state: `record` and `observe`): a door is open
 or closed as the robot believes (the trace's `doors`), jammed while a door_jam fault holds it or once
 the robot has found it so; people are where the simulation has them (the trace's `people`); an
 elevator's cab is where it was last called to or arrived at, and red while it is out of service.
@@ -98,6 +99,18 @@ class WorldScene:
         for door, state in record.get("doors", {}).items():
             self.doors[door] = state
             self._changed_doors.add(door)
+
+    def observe(self, jammed: set[str], cabs: dict[str, str], out: set[str],
+                goals: dict[str, tuple[float, float]]) -> None:
+        """The world as a simulation has it, for a world without events (`bwi sim serve`): the
+        doors jammed, where each elevator's cab is, the elevators out of service, each robot's goal;
+        what differs from what was drawn is drawn at the next `update_world`."""
+        self._changed_doors |= self.jammed ^ jammed
+        self._changed_elevators |= {name for name in cabs.keys() | self.cabs.keys()
+                                    if cabs.get(name) != self.cabs.get(name)} | (self.out ^ out)
+        self._changed_goals |= {robot for robot in goals.keys() | self.goals.keys()
+                                if goals.get(robot) != self.goals.get(robot)}
+        self.jammed, self.cabs, self.out, self.goals = set(jammed), dict(cabs), set(out), dict(goals)
 
     # -- what is drawn -------------------------------------------------------------------
 
