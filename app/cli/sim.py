@@ -1,4 +1,5 @@
-"""`bwi sim serve`: serve a mission's simulated world over ROS, for `bwi run ... --hal ros`."""
+"""`bwi sim serve`: serve a mission's simulated world over ROS, for `bwi run ... --hal ros` (and, with
+--foxglove, live to Foxglove: app/view/foxglove_live.py)."""
 
 from __future__ import annotations
 
@@ -11,9 +12,12 @@ from hal.interfaces import Pose2D
 from world.building import Building
 
 EXIT_OK, EXIT_INVALID = 0, 2
+FOXGLOVE_PORT = 8766  # app/view/foxglove_live.py's DEFAULT_PORT, kept here so the parser stays light
 
 
 def add_parser(sub: argparse._SubParsersAction) -> None:
+    from app.cli.view import port_number
+
     sim = sub.add_parser("sim", help="the simulation as a ROS robot (needs ROS 1: scripts/install-debian.sh)")
     ssub = sim.add_subparsers(dest="sim_command", required=True, metavar="WHAT")
     serve = ssub.add_parser("serve", help="serve the world of a mission over ROS (one robot at the root "
@@ -29,6 +33,16 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     serve.add_argument("--seconds", type=float, help="stop after this much simulated time (default: until Ctrl-C)")
     serve.add_argument("--description", metavar="URDF", help="mount the lidar (base_laser), camera (camera_link) and "
                        "arm (arm_base) as this URDF's fixed joints do (default: a BWIBot's, hal/robot_description.py)")
+    serve.add_argument("--foxglove", nargs="?", const=FOXGLOVE_PORT, type=port_number, metavar="PORT",
+                       help=f"serve the world live to Foxglove too (foxglove-sdk's WebSocket server, default port "
+                            f"{FOXGLOVE_PORT}): maps, tf, poses, scans, the scene")
+    serve.add_argument("--host", default="127.0.0.1", metavar="NAME",
+                       help="with --foxglove: the name or address viewers connect by (default 127.0.0.1, this "
+                            "machine only); it answers to no other, and any but loopback needs the token bwi prints")
+    serve.add_argument("--bind", metavar="ADDRESS", help="with --foxglove: the address to listen on (default: --host "
+                       "when it is an address, 127.0.0.1 for localhost, every address for any other name)")
+    serve.add_argument("--tls", nargs=2, metavar=("CERT", "KEY"), help="with --foxglove: serve WSS with this "
+                       "certificate and its key (PEM files)")
 
 
 def sim(args: argparse.Namespace) -> int:
@@ -37,6 +51,10 @@ def sim(args: argparse.Namespace) -> int:
     from hal.ros import RosUnavailable, reach_ros
     from world.loader import load_building
 
+    if args.foxglove is None and (given := foxglove_options_given(args)):
+        print(f"bwi sim serve: {', '.join(given)}: the Foxglove server's options, and there is no --foxglove",
+              file=sys.stderr)
+        return EXIT_INVALID
     try:
         reach_ros()
     except RosUnavailable as exc:
@@ -78,18 +96,42 @@ def sim(args: argparse.Namespace) -> int:
 
     rospy.init_node("bwi_sim", disable_signals=True)
     server = SimServer(building, robots, seed, args.rate, config)
+    live = None
+    if args.foxglove is not None:
+        from app.view.foxglove_live import FoxgloveSim
+        from app.view.server import ViewError
+
+        live = FoxgloveSim(server.backend, args.host, args.foxglove, args.bind, args.tls)
+        try:
+            url = live.start()
+        except ViewError as exc:
+            server.close()
+            rospy.signal_shutdown("bwi sim serve stopped")
+            print(f"bwi sim serve: --foxglove: {exc}", file=sys.stderr)
+            return EXIT_INVALID
+        server.on_step = live.tick
     names = ", ".join(f"{name} at {namespace_of(name, len(robots)) or '/'}" for name, _ in robots)
     print(f"serving {names} of {building.name} at {uri} ({args.rate:g}x real time); Ctrl-C stops", flush=True)
+    if live is not None:
+        print(f"foxglove: {url} (Foxglove: Open connection, Foxglove WebSocket)", flush=True)
     signal.signal(signal.SIGTERM, lambda *_: server.stopped.set())  # a clean stop: goals aborted, nodes gone
     try:
         server.serve(args.seconds if args.seconds is not None else float("inf"))
     except KeyboardInterrupt:
         pass
     finally:
+        if live is not None:
+            live.stop()
         server.close()
         rospy.signal_shutdown("bwi sim serve stopped")
     print(f"stopped after {server.now:.1f} s of simulated time", file=sys.stderr)
     return EXIT_OK
+
+
+def foxglove_options_given(args: argparse.Namespace) -> list[str]:
+    """The Foxglove server's options given other than as their defaults."""
+    given = {"--host": args.host != "127.0.0.1", "--bind": args.bind is not None, "--tls": args.tls is not None}
+    return [option for option, differs in given.items() if differs]
 
 
 def robot_at(text: str, building: Building, robots: int) -> tuple[str, Pose2D]:
