@@ -1,5 +1,6 @@
-"""A recorded run read back for the page: a trace (`bwi run --trace run.jsonl`) or an MCAP file
-(`bwi run --mcap run.mcap`, whose `/trace` channel holds the same records, with the scans).
+"""A recorded run read back for the page: a trace (`bwi run --trace run.jsonl`), an MCAP file
+(`bwi run --mcap run.mcap`, whose `/trace` channel holds the same records, with the scans) or a
+ROS 1 bag of a mission's topics (app/view/bag_replay.py makes its records from the robot's messages).
 
 Whatever the page shows at tick N comes from these records (and the floor maps). A file that
 stops short or goes wrong part of the way is read as far as it is good, and each problem is
@@ -166,15 +167,19 @@ def read_mcap(path: Path) -> Recording:
 
 
 def read_recording(path: str | Path) -> Recording:
-    """A trace (.jsonl) or MCAP file (.mcap) for the page. Raises LoadError when nothing can be shown."""
+    """A trace (.jsonl), MCAP file (.mcap) or ROS bag (.bag) for the page. Raises LoadError when nothing
+    can be shown."""
     path = Path(path)
     if not path.is_file():
         raise LoadError([Diagnostic(str(path), 1, 1, "no such file")])
-    if path.suffix == ".mcap":
-        return read_mcap(path)
     with open(path, "rb") as f:
-        if f.read(8).startswith(b"\x89MCAP"):
-            return read_mcap(path)
+        head = f.read(13)
+    if path.suffix == ".mcap" or head.startswith(b"\x89MCAP"):
+        return read_mcap(path)
+    if path.suffix == ".bag" or head.startswith(b"#ROSBAG "):
+        from app.view.bag_replay import read_bag
+
+        return read_bag(path)
     records, problems = read_records(path)
     building = building_of(records[0], problems, str(path))
     return Recording(str(path), records, scene_of(records[0], building), {}, problems)
