@@ -26,14 +26,23 @@ from typing import Any
 
 import numpy as np
 
-from app.view.replay import Recording
-from app.view.scene import grid_scene, scan_points
+from app.view.scene import Scene, grid_scene, scan_points
 from hal.interfaces import wrap_angle
 from world.diagnostics import Diagnostic, LoadError
 
 ROOT_ROBOT = "bwibot"  # the name a mission gives a robot it does not name (app/run/mission.py)
 WANTED = ("amcl_pose", "scan", "map", "floor")  # under a robot's namespace; /tf and /tf_static besides
 CHAIN_LIMIT = 8  # frames walked from base_link up to map (a tree deeper than this is not a robot's)
+
+
+@dataclass
+class BagRun:
+    """What a bag gives the page (app/view/replay.py makes it a Recording): records, scene, scans, problems."""
+
+    records: list[dict[str, Any]]
+    scene: Scene
+    scans: dict[int, dict[str, dict[str, Any]]]
+    problems: list[Diagnostic]
 
 
 @dataclass
@@ -193,7 +202,7 @@ def floor_maps(robots: dict[str, Robot]) -> dict[str, tuple[np.ndarray, tuple[fl
 
 
 def build(path: Path, robots: dict[str, Robot], frames: Frames, by_amcl: bool,
-          problems: list[Diagnostic]) -> Recording:
+          problems: list[Diagnostic]) -> BagRun:
     moving = {n: r for n, r in robots.items() if r.poses}
     if not moving:
         if problems:  # a damaged bag may have lost all it held
@@ -231,10 +240,10 @@ def build(path: Path, robots: dict[str, Robot], frames: Frames, by_amcl: bool,
             angles = scan.angle_min + np.arange(len(ranges)) * scan.angle_increment
             scans.setdefault(ticks[namespace][i][1], {})[robot.name] = {
                 "floor": floor, "points": scan_points(x, y, theta, angles, ranges, mount)}
-    return Recording(str(path), records, grid_scene(header, floor_maps(robots)), scans, problems)
+    return BagRun(records, grid_scene(header, floor_maps(robots)), scans, problems)
 
 
-def read_bag(path: Path) -> Recording:
+def read_bag(path: Path) -> BagRun:
     """A ROS 1 bag for the page. Raises LoadError when nothing can be shown."""
     problems: list[Diagnostic] = []
     bag, copy = open_bag(path, problems)

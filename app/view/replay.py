@@ -179,7 +179,8 @@ def read_recording(path: str | Path) -> Recording:
     if path.suffix == ".bag" or head.startswith(b"#ROSBAG "):
         from app.view.bag_replay import read_bag
 
-        return read_bag(path)
+        run = read_bag(path)
+        return Recording(str(path), run.records, run.scene, run.scans, run.problems)
     records, problems = read_records(path)
     building = building_of(records[0], problems, str(path))
     return Recording(str(path), records, scene_of(records[0], building), {}, problems)
