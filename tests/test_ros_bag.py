@@ -3,6 +3,7 @@
 `rosbag record` (its own process, stopped by SIGINT to its pid so that it closes the bag) recording
 the robot's topics. The bag's replay is checked against the trace; broken bags are refused by name."""
 
+import math
 import signal
 import subprocess
 import sys
@@ -171,3 +172,54 @@ def test_bad_bags_are_refused_naming_the_file(recorded, tmp_path):
         run = bwi_view(path)
         assert run.returncode == 2, run.stderr
         assert f"{path}:1:1: " in run.stderr and why in run.stderr and "Traceback" not in run.stderr
+
+
+def test_two_robots_and_a_ride_upstairs_replay_under_their_namespaces(tmp_path):
+    """A bag written with rosbag's API as two served robots' topics are: r1 rides to floor 2 (its map
+    and floor switch together, the floor's message first), r2 stays; r1's lidar is mounted ahead."""
+    import rospy
+    from sensor_msgs.msg import LaserScan
+    from std_msgs.msg import String
+    from tf2_msgs.msg import TFMessage
+
+    from hal.interfaces import Pose2D
+    from hal.robot_description import Mount
+    from hal.ros import messages as m
+    from hal.serve.frames import mounted
+    from world.loader import load_building
+
+    building = load_building("default")
+    path = tmp_path / "two.bag"
+    with rosbag.Bag(str(path), "w") as b:
+        def at(t):
+            return rospy.Time.from_sec(100.0 + t)
+
+        b.write("/tf_static", TFMessage([mounted("r1/base_link", "r1/base_laser", Mount(0.2, 0.0), 0.0, 100.0)]), at(0))
+        for robot, floor in (("r1", "1"), ("r2", "1")):
+            b.write(f"/{robot}/floor", String(floor), at(0))
+            b.write(f"/{robot}/map", m.grid_msg(building.floors[floor].grid, "map", 0.0, 100.0), at(0))
+        for i in range(20):
+            t = 0.1 * i
+            if i == 10:  # r1 arrives upstairs: the multimap server switches its floor
+                b.write("/r1/floor", String("2"), at(t))
+                b.write("/r1/map", m.grid_msg(building.floors["2"].grid, "map", t, 100.0), at(t))
+            b.write("/r1/amcl_pose", m.pose_msg(Pose2D(20.0 + t, 10.0, 0.0), "map", t, 100.0), at(t))
+            b.write("/r2/amcl_pose", m.pose_msg(Pose2D(5.0, 5.0 + t, math.pi / 2), "map", t + 0.05, 100.0),
+                    at(t + 0.05))
+            scan = LaserScan(angle_min=0.0, angle_increment=0.1, range_min=0.05, range_max=10.0, ranges=[2.0, 11.0])
+            scan.header.stamp, scan.header.frame_id = at(t), "r1/base_laser"
+            b.write("/r1/scan", scan, at(t))
+    recording = read_recording(path)
+    assert recording.problems == [] and recording.records[0]["robots"] == ["r1", "r2"]
+    assert [r["tick"] for r in recording.records] == list(range(41))
+    assert [r["time"] for r in recording.records[1:5]] == [0.0, 0.05, 0.1, 0.15]  # by stamp, both robots
+    r1 = [r["poses"]["r1"] for r in recording.records[1:] if "r1" in r["poses"]]
+    assert [p[3] for p in r1] == ["1"] * 10 + ["2"] * 10 and r1[-1][:2] == [21.9, 10.0]
+    assert {r["poses"]["r2"][3] for r in recording.records[1:] if "r2" in r["poses"]} == {"1"}
+    floors = recording.scene.floors
+    assert set(floors) == {"1", "2"}
+    upstairs = building.floors["2"].grid
+    assert (floors["2"]["cols"], floors["2"]["rows"]) == (upstairs.cols, upstairs.rows)
+    (tick, scans), *_ = sorted(recording.scans.items())
+    assert tick == 1 and scans["r1"] == {"floor": "1", "points": [[22.2, 10.0]]}  # 0.2 ahead, 2 m on; 11 m: no return
+    assert recording.scans[max(recording.scans)]["r1"]["floor"] == "2"
