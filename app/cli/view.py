@@ -41,7 +41,8 @@ def add_server_arguments(parser: argparse.ArgumentParser) -> None:
 def add_view_command(commands: argparse._SubParsersAction) -> None:
     view = commands.add_parser("view", help="watch a recorded run in the browser (a live one: bwi run ... --view)")
     view.add_argument("--replay", metavar="FILE",
-                      help="a trace (bwi run --trace FILE.jsonl) or an MCAP file (bwi run --mcap FILE.mcap)")
+                      help="a trace (bwi run --trace FILE.jsonl), an MCAP file (bwi run --mcap FILE.mcap) or a ROS 1 "
+                           "bag of a robot's topics (rosbag record: amcl_pose or tf, scan, tf_static, map, floor)")
     view.add_argument("--foxglove-layout", metavar="FILE",
                       help="write the Foxglove layout for bwi's MCAP files and live server (map, scans, scene, "
                            "tree log) to FILE (for --replay's floors and robots, else the default building's), "
