@@ -26,9 +26,10 @@ RECORD = "/usr/lib/rosbag/record"  # what `rosbag record` runs (the wrapper exit
 RATE = "4"  # the served simulation's pace: times real time
 TOPICS = ["/amcl_pose", "/tf", "/tf_static", "/scan", "/map", "/floor", "/initialpose"]
 # The pose a tick records is the newest amcl_pose the mission has received: stamped before the tick,
-# by up to a scan period plus the time the message takes to reach the mission while the served
-# simulation holds the CPU (0.6-0.7 s of simulated time measured here at RATE 4, 0.15 s of wall time
-# on two shared cores). 2 s of simulated time (half a second of wall time) bounds it: older than
+# by up to a scan period plus the estimate's way to the mission and the mission's own clock (its
+# /clock, by which it stamps initialpose and times its ticks) lagging the served one. Measured here at
+# RATE 4 on two shared cores: 0.05 s for the first pose, 0.65 s median, 0.7 s at most, in simulated time
+# (about 0.16 s of wall time). 2 s of simulated time (half a second of wall time) bounds it: older than
 # that, a pose would be queued, not late.
 STALE = 2.0
 ROUNDING = 1.5e-3  # the trace keeps poses to the millimetre / milliradian, the replay to a tenth of that
