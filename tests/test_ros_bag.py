@@ -95,7 +95,7 @@ def test_a_rosbag_of_a_mission_replays_with_the_poses_of_its_trace(recorded):
         lags.append(t - poses[near[-1]][0])
         used.append(near[-1])
     assert used == sorted(used)  # the mission saw the estimates in the order the bag holds them
-    assert 0 <= min(lags) and max(lags) <= STALE
+    assert -1e-6 <= min(lags) and max(lags) <= STALE  # a stamp equal to the tick's time, to rounding
     # the robot went round the square and back: the replay saw it move as the trace did
     travelled = sum(np.hypot(b[1] - a[1], b[2] - a[2]) for a, b in zip(poses, poses[1:]))
     assert 5.0 < travelled < 8.0  # one lap of a 1.5 m square, and the turns' wobble
