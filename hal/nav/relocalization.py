@@ -14,6 +14,7 @@ import math
 from dataclasses import dataclass
 
 import cv2
+import numba
 import numpy as np
 
 from hal.interfaces import LidarScan, Pose2D, wrap_angle
@@ -82,18 +83,21 @@ class GlobalSearch:
         if beams is None or len(self.rows) == 0:
             return []
         angles, ranges, kept = beams
-        n = len(angles)
-        scores = np.empty((c.headings, len(self.rows)), np.float32)
-        for h in range(c.headings):
-            theta = self._heading(h)
-            d_col = np.rint(ranges * np.cos(angles + theta) / g.resolution).astype(np.int32)
-            d_row = np.rint(ranges * np.sin(angles + theta) / g.resolution).astype(np.int32)
-            rows = self.rows[:, None] + d_row[None, :]
-            cols = self.cols[:, None] + d_col[None, :]
-            inside = (rows >= 0) & (cols >= 0) & (rows < g.rows) & (cols < g.cols)
-            per_beam = np.where(inside, self.log_field[np.clip(rows, 0, g.rows - 1), np.clip(cols, 0, g.cols - 1)],
-                                self.outside)
-            scores[h] = np.partition(per_beam, n - kept, axis=1)[:, n - kept:].sum(axis=1)
+        thetas = np.array([self._heading(h) for h in range(c.headings)])[:, None]
+        d_cols = np.rint(ranges * np.cos(angles + thetas) / g.resolution).astype(np.int32)
+        d_rows = np.rint(ranges * np.sin(angles + thetas) / g.resolution).astype(np.int32)
+        rows, cols, drop = self.rows.astype(np.int32), self.cols.astype(np.int32), len(angles) - kept
+        # Only the best 50 x `hypotheses` scores are ever looked at (_distinct). A pose's score (its best
+        # `kept` beams) is at least kept / n of the sum over all its beams, and at most that sum less `drop`
+        # times its worst beam: poses whose upper bound is below the best 50 x `hypotheses` lower bounds are
+        # not scored in full (the trimming costs six times the sum; most of the floor is left out).
+        total, worst = _sums(rows, cols, d_rows, d_cols, self.log_field, self.outside)
+        top = min(total.size, 50 * c.hypotheses)
+        floor = np.partition((total * (kept / len(angles))).ravel(), total.size - top)[total.size - top]
+        heading, candidate = np.nonzero(total - drop * worst >= floor - 1e-6 * abs(floor))
+        scores = np.full(total.shape, -np.inf, np.float32)
+        scores[heading, candidate] = _trimmed_sums(rows[candidate], cols[candidate], d_rows[heading],
+                                                   d_cols[heading], self.log_field, self.outside, drop)
         return self._distinct(scores, kept)
 
     def _heading(self, h: int) -> float:
@@ -115,3 +119,54 @@ class GlobalSearch:
                 if len(found) == c.hypotheses:
                     break
         return found
+
+
+@numba.njit(cache=True, nogil=True)
+def _sums(rows: np.ndarray, cols: np.ndarray, d_rows: np.ndarray, d_cols: np.ndarray, field: np.ndarray,
+          outside: np.float32) -> tuple[np.ndarray, np.ndarray]:  # pragma: no cover (compiled)
+    """For each heading (rows of d_rows, d_cols: each beam's end in cells) and candidate cell (rows, cols):
+    the sum of the field at the beams' ends, and the lowest of them. Compiled and free of the GIL (a
+    fleet's robots relocalize in its navigation threads); one beam of every candidate at a time, for
+    the candidates lie in map order and so do their beams' ends."""
+    headings, beams = d_rows.shape
+    n_rows, n_cols = field.shape
+    n = len(rows)
+    total = np.zeros((headings, n), np.float64)
+    worst = np.full((headings, n), np.inf, np.float32)
+    for h in range(headings):
+        for j in range(beams):
+            dr, dc = d_rows[h, j], d_cols[h, j]
+            for i in range(n):
+                r, c = rows[i] + dr, cols[i] + dc
+                v = field[r, c] if 0 <= r < n_rows and 0 <= c < n_cols else outside
+                total[h, i] += v
+                worst[h, i] = min(worst[h, i], v)
+    return total, worst
+
+
+@numba.njit(cache=True, nogil=True)
+def _trimmed_sums(rows: np.ndarray, cols: np.ndarray, d_rows: np.ndarray, d_cols: np.ndarray, field: np.ndarray,
+                  outside: np.float32, drop: int) -> np.ndarray:  # pragma: no cover (compiled)
+    """For each pose k (cell rows[k], cols[k]; beams' ends d_rows[k], d_cols[k] in cells from it): the sum
+    of the field at its beams' ends, the `drop` lowest left out."""
+    n, beams = d_rows.shape
+    n_rows, n_cols = field.shape
+    out = np.empty(n, np.float32)
+    lowest = np.empty(max(drop, 1), np.float32)
+    for k in range(n):
+        total = 0.0
+        lowest[:] = np.inf
+        top = 0  # where in `lowest` its highest value is
+        for j in range(beams):
+            r, c = rows[k] + d_rows[k, j], cols[k] + d_cols[k, j]
+            v = field[r, c] if 0 <= r < n_rows and 0 <= c < n_cols else outside
+            total += v
+            if drop > 0 and v < lowest[top]:
+                lowest[top] = v
+                for m in range(drop):
+                    if lowest[m] > lowest[top]:
+                        top = m
+        for m in range(drop):
+            total -= lowest[m]
+        out[k] = total
+    return out
