@@ -78,6 +78,10 @@ class ParticleFilter:
         # Every robot on this floor weighs its particles by the same field: one copy per map.
         self.log_field = per_map(grid, ("likelihood", c, max_range), lambda: likelihood_field(grid, c, max_range))
         self._search: GlobalSearch | None = None  # built at the first relocalization
+        # The last scan searched for and what the search found: a goal given up on asks whether the scan
+        # fits better elsewhere, then relocalizes from the same scan (seconds of search on a large floor).
+        self._searched: tuple[LidarScan, list[tuple[Pose2D, float]]] | None = None
+        self.searches = 0  # global searches made (each scores every free pose of the floor)
         # Where the robot can be (set by the navigator: where its planner can start from). A place the scan
         # fits but the robot cannot be, a gap too narrow for it or a pocket the map leaves free, is no
         # hypothesis: a filter sent there would leave the robot unable to plan a single step.
@@ -129,7 +133,11 @@ class ParticleFilter:
         if self._search is None:
             self._search = per_map(self.grid, ("search", self.max_range),
                                    lambda: GlobalSearch(self.grid, self.max_range))
-        return [h for h in self._search.best(scan) if self.can_be is None or self.can_be(h[0].x, h[0].y)]
+        if self._searched is None or self._searched[0] is not scan:
+            self.searches += 1
+            found = [h for h in self._search.best(scan) if self.can_be is None or self.can_be(h[0].x, h[0].y)]
+            self._searched = (scan, found)
+        return self._searched[1]
 
     def _rivals(self, scan: LidarScan) -> tuple[float, list[tuple[Pose2D, float, float]]]:
         """How well `scan` fits the map from the estimate, and the global search's places where it fits
