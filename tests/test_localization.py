@@ -209,3 +209,59 @@ def test_people_crowding_round_a_blocked_robot_do_not_make_it_look_lost():
         pf.initialise(wrong, std=(0.05, 0.05, 0.02))
         assert pf.fit(scan) < LOST_FIT and pf.fit(crowded(0.3)) < LOST_FIT, wrong
     b.close()
+
+
+def test_the_global_search_scores_in_full_only_poses_that_could_be_among_the_best():
+    """The search's bound leaves out poses that cannot reach its best scores: what it finds is what
+    scoring every pose of the lattice in full (numpy, as it was first written) finds."""
+    building = load_building("default")
+    b = SimBackend(building, [("r", Pose2D(27.7, 7.3, 2.7, "1"))], 1, lambda e: None, NOISY)
+    b.step(DT)
+    search, scan = GlobalSearch(building.floors["1"].grid, 20.0), b.robots[0].lidar.scan()
+    angles, ranges, kept = search._beams(scan)
+    g, n = search.grid, len(angles)
+    full = np.empty((search.config.headings, len(search.rows)), np.float32)
+    for h in range(search.config.headings):
+        theta = search._heading(h)
+        rows = search.rows[:, None] + np.rint(ranges * np.sin(angles + theta) / g.resolution).astype(np.int32)
+        cols = search.cols[:, None] + np.rint(ranges * np.cos(angles + theta) / g.resolution).astype(np.int32)
+        inside = (rows >= 0) & (cols >= 0) & (rows < g.rows) & (cols < g.cols)
+        per_beam = np.where(inside, search.log_field[np.clip(rows, 0, g.rows - 1), np.clip(cols, 0, g.cols - 1)],
+                            search.outside)
+        full[h] = np.partition(per_beam, n - kept, axis=1)[:, n - kept:].sum(axis=1)
+    expected, found = search._distinct(full, kept), search.best(scan)
+    # the same scores, best first; where two places score alike to the last bits (offices alike), the
+    # sums' rounding may put either first
+    assert np.allclose([s for _, s in found], [s for _, s in expected], rtol=0, atol=1e-6)
+    alike = [s for _, s in expected]
+    for (p, s), (q, _) in zip(found, expected):
+        assert p == q or sum(abs(s - t) < 1e-6 for t in alike) > 1, (p, q, s)
+    b.close()
+
+
+def test_a_robot_that_looks_lost_in_a_crowd_searches_the_floor_at_most_once_a_minute():
+    """A lidar that sees things the map lacks nearly all round (a crowd: here 300 phantom returns of 360
+    for three minutes) makes a robot give up goal after goal with a scan that fits badly. Each give-up
+    asking the global search (a second of computing on GDC floor 3) made 100 robots there run 2.4 times
+    slower: a robot starts one at most every SEARCH_GAP (a minute), and the turn after it may search once
+    more."""
+    from hal.nav.floor_maps import FLEET_NAVIGATION
+    from hal.sim.faults import make_fault
+    crowd = 180.0
+    events = []
+    b = SimBackend(load_building("default"), [("r", Pose2D(10.0, 7.5, 0.0, "1"))], 0, events.append,
+                   SimConfig(navigation=FLEET_NAVIGATION,
+                             faults=[make_fault("lidar_spurious", 1.0, {"seconds": crowd, "returns": 300})]))
+    navigator, request, sent, searches = b.robots[0].navigator, None, 0, []
+    for _ in range(int((crowd + 60.0) / DT)):
+        if request is None or not request.pending:  # to and fro along the corridor
+            request, sent = navigator.go_to(Pose2D(30.0 if sent % 2 == 0 else 5.0, 7.5, 0.0, "1")), sent + 1
+        b.step(DT)
+        searches.append(navigator.filter.searches)
+    given_up = [e for e in events if e.get("event") in ("failed", "recovery") and e.get("robot") == "r"]
+    assert len(given_up) >= 10  # the check was set off again and again
+    minute = int(60.0 / DT)  # simulated; searching at each give-up, 4 in one minute
+    assert max(searches[i + minute] - searches[i] for i in range(len(searches) - minute)) <= 2
+    assert searches[-1] >= 2  # ... and it did search: a lost robot is still looked for
+    assert any(e.get("event") == "arrived" for e in events)  # and once the crowd is gone, it drives on
+    b.close()

@@ -74,6 +74,7 @@ class Navigator(PathServer, Recovering):
         self._recovered = False  # whether this goal has had its recovery
         self._relocalized = False  # whether this goal has had a relocalization (its one, lost or not)
         self._misfits = 0  # filter corrections in a row whose scan fitted the map badly (hal/nav/recovery.py)
+        self._searched_globally_at = -math.inf  # when it last started a global search (hal/nav/recovery.py)
 
     # -- what the robot believes ----------------------------------------------------------
 

@@ -33,6 +33,12 @@ MISFITS = 3  # corrections in a row with a scan fitting worse than LOST_FIT: car
 # the scan fits the map clearly better elsewhere. Above it, no: stuck in front of a wall with a fit of
 # 1.12, the search found a place 42 m off that scored 0.1 better and put the robot there (seed-0 soak).
 DOUBTFUL_FIT = 0.8
+# Simulated seconds a robot lets pass between two global searches it starts for itself (the lost and
+# doubt checks: every free pose of the floor scored, a second of computing on GDC floor 3). In a crowd,
+# scans misfit where the robot is right (bodies all round, doors the map has shut standing open) and goals
+# are given up on every few seconds: 100 robots on GDC floor 3 searching at each ran 2.4 times slower. A
+# robot that is lost goes on misfitting, and is searched for again a minute later at most.
+SEARCH_GAP = 60.0
 SPIN_SPEED = 0.6  # rad/s, turning in place to relocalize
 BACK_SPEED = 0.15  # m/s, backing off when stuck
 BACK_TIME = 2.0  # seconds
@@ -60,8 +66,9 @@ def escape(now: float, clear_behind: bool) -> Recovery:
 class Recovering:
     """The navigator's safe stop and recoveries (hal/nav/navigator.py's Navigator is one): what it
     does while its lidar is silent, and instead of failing a goal the first time. It works on the
-    navigator's own state: its clock (`_now`), lidar, base, filter, costmap, goal and request, and
-    the marks of progress (`_best`, `_blocked_since`, `_replan_at`) that it resets."""
+    navigator's own state: its clock (`_now`), lidar, base, filter, costmap, goal and request, the
+    marks of progress (`_best`, `_blocked_since`, `_replan_at`) that it resets, and when it last
+    searched the floor for where it is (`_searched_globally_at`)."""
 
     def _silent(self) -> bool:
         """Whether the robot is stopped because its lidar has fallen silent: it does not drive blind.
@@ -93,9 +100,9 @@ class Recovering:
         `lost_only`, or it has backed off already) backing off."""
         scan = self.lidar.scan()
         fit = self.filter.fit(scan)
-        if not self._relocalized:
+        if not self._relocalized and fit < DOUBTFUL_FIT and self._may_search():
             lost = reason if fit < LOST_FIT else ""
-            if not lost and fit < DOUBTFUL_FIT and (away := self.filter.elsewhere(scan)) is not None:
+            if not lost and (away := self.filter.elsewhere(scan)) is not None:
                 lost = f"{reason}; its scan fits the map clearly better {away:.0f} m from where it believes it is"
             if lost:
                 self.filter.relocalize(scan)
@@ -119,10 +126,18 @@ class Recovering:
             return
         fit = self.filter.fit(scan)
         self._misfits = self._misfits + 1 if fit < LOST_FIT else 0
-        if self._misfits >= MISFITS:
+        if self._misfits >= MISFITS and self._may_search():
             self._misfits = 0
             self.filter.relocalize(scan)
             self._begin_recovery(relocalize(self._now), f"its scans stopped fitting the map ({MISFITS} in a row)", fit)
+
+    def _may_search(self) -> bool:
+        """Whether the robot may start a global search for itself now (at most one per SEARCH_GAP); if
+        so, the time is taken as the search's."""
+        if self._now - self._searched_globally_at < SEARCH_GAP - 1e-9:
+            return False
+        self._searched_globally_at = self._now
+        return True
 
     def _begin_recovery(self, recovery: Recovery, reason: str, fit: float) -> None:
         self._recovered, self._recovery, self.plan = True, replace(recovery, reason=reason), None
