@@ -7,7 +7,13 @@ when it arrives or gives up. The wandering figures of before are kept beside the
 drive forward and turn away from what their lidar sees, without navigation (ray casting and
 bodies only). The real-time factor is simulated seconds over wall seconds for the whole loop.
 
-    python bench/sim_speed.py [--seconds S] [--json FILE]
+    python bench/sim_speed.py [--seconds S] [--robots N] [--compare REV [--repeats K]] [--json FILE]
+
+--robots N runs only GDC floor 3 with N robots, navigating. --compare REV runs that configuration (N
+100 unless given) here and at commit REV in the same session, K times each in turns, each in a fresh
+process: REV's tree is exported with `git archive` to a temporary folder with ../shared beside it, and
+its own bench/sim_speed.py's run is run there; the key rtf_N_compare has REV, the medians and their
+ratio (here over REV), every run, and the load averages before and after.
 
 Each run has a fresh process, so that its peak resident memory is its own. JSON keys: rtf_1, rtf_10,
 rtf_25, rtf_50, rtf_100 (navigating, GDC floor 3), rss_mb_* (peak resident MB of that run; rss_mb_100
@@ -21,6 +27,8 @@ import argparse
 import json
 import math
 import multiprocessing
+import os
+import statistics
 import sys
 import time
 from concurrent.futures import ProcessPoolExecutor
@@ -30,6 +38,7 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
+from at_commit import AtCommit  # noqa: E402
 from bench_data import data_file  # noqa: E402  (bench/, beside this script)
 
 from hal.interfaces import Pose2D, Velocity  # noqa: E402
@@ -133,23 +142,42 @@ def in_fresh_process(*args, **kwargs) -> dict:
 def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--seconds", type=float, default=60.0, help="simulated seconds per run")
+    parser.add_argument("--robots", type=int, metavar="N", help="only GDC floor 3 with N robots, navigating")
+    parser.add_argument("--compare", metavar="REV", help="run GDC floor 3 (N robots) here and at commit REV")
+    parser.add_argument("--repeats", type=int, default=1, metavar="K", help="with --compare: runs of each")
     parser.add_argument("--json", metavar="FILE")
     args = parser.parse_args()
+    if args.robots is not None and args.robots < 1 or args.repeats < 1:
+        parser.error("--robots and --repeats take a count of 1 or more")
+    if args.compare:
+        figures = compare(args.compare, args.robots or 100, args.seconds, args.repeats)
+    else:
+        figures = table(args.seconds, args.robots)
+    if args.json:
+        Path(args.json).write_text(json.dumps(figures, indent=2) + "\n")
+    return 0
+
+
+def table(seconds: float, robots: int | None) -> dict:
+    """Every configuration (or GDC floor 3 with `robots` only), printed as a table; the figures."""
     figures: dict[str, float] = {}
     rows = []
     plan = [("default building", "default_", "default", (1, 10, 25)),
             ("GDC floor 3", "", str(data_file(GDC3)), (1, 10, 25, 50, 100))]
+    if robots is not None:
+        plan = [("GDC floor 3", "", str(data_file(GDC3)), (robots,))]
     for label, prefix, source, counts in plan:
         for n in counts:
-            run = in_fresh_process(source, n, args.seconds)
-            wandering = in_fresh_process(source, n, args.seconds, navigate=False)["rtf"] if n <= 25 else math.nan
+            run = in_fresh_process(source, n, seconds)
+            wander = robots is None and n <= 25
+            wandering = in_fresh_process(source, n, seconds, navigate=False)["rtf"] if wander else math.nan
             figures[f"{prefix}rtf_{n}"] = round(run["rtf"], 2)
-            if n <= 25:
+            if wander:
                 figures[f"{prefix}wander_rtf_{n}"] = round(wandering, 2)
             figures[f"{prefix}goals_reached_{n}"] = run["arrived"]
             figures[f"{prefix}rss_mb_{n}"] = round(run["rss_mb"], 1)
             rows.append((label, n, run, wandering))
-    print(f"real-time factor over {args.seconds:g} simulated seconds, each run in a fresh process; navigating: "
+    print(f"real-time factor over {seconds:g} simulated seconds, each run in a fresh process; navigating: "
           "the full navigation stack as fleets configure it (FLEET_NAVIGATION) to random goals, lidar at 10 Hz; "
           "wandering: bodies and lidars only. Spread: the real-time factor of each 5 simulated s.")
     print(f"{'world':18} {'robots':>6} {'navigating':>11} {'median 5 s':>11} {'p10-p90':>13} {'wandering':>10} "
@@ -160,9 +188,38 @@ def main() -> int:
         print(f"{label:18} {n:>6} {run['rtf']:>10.2f}x {p50:>10.2f}x {p10:>6.2f}-{p90:<6.2f} {wander} "
               f"{run['arrived']:>6} {run['setup']:>8.2f} {run['rss_mb']:>12.0f}")
     print("goals: rtf_10 >= 10, rtf_25 >= 5, rtf_100 >= 1.5 (GDC floor 3), rss_mb_100 <= 2000")
-    if args.json:
-        Path(args.json).write_text(json.dumps(figures, indent=2) + "\n")
-    return 0
+    return figures
+
+
+def compare(rev: str, robots: int, seconds: float, repeats: int) -> dict:
+    """GDC floor 3 with `robots` navigating here and at commit `rev`, in turns, `repeats` times each:
+    the medians and their ratio (here over rev), printed and as rtf_N_compare."""
+    source = str(data_file(GDC3))
+    load_before = os.getloadavg()
+    runs: list[tuple[dict, dict]] = []
+    with AtCommit(rev) as there:
+        # A short run at each first, so that neither tree's timed runs compile what numba caches.
+        in_fresh_process(source, 2, 1.0)
+        there.rtf(source, 2, 1.0)
+        for k in range(repeats):
+            runs.append((in_fresh_process(source, robots, seconds), there.rtf(source, robots, seconds)))
+            print(f"run {k + 1}/{repeats}: here {runs[-1][0]['rtf']:.2f}x, at {rev} {runs[-1][1]['rtf']:.2f}x "
+                  f"(load {' '.join(f'{x:.1f}' for x in os.getloadavg())})", flush=True)
+    here, old = (statistics.median(run[i]["rtf"] for run in runs) for i in (0, 1))
+    print(f"GDC floor 3, {robots} robots navigating, {seconds:g} simulated s, {repeats} run(s) of each in turns, "
+          f"each in a fresh process")
+    print(f"{'tree':24} {'median':>8} {'runs':>30} {'goals':>12}")
+    for i, label in ((0, "here"), (1, f"{rev} ({there.commit[:9]})")):
+        rtfs, goals = " ".join(f"{run[i]['rtf']:.2f}" for run in runs), " ".join(str(run[i]["arrived"]) for run in runs)
+        print(f"{label:24} {(here, old)[i]:>7.2f}x {rtfs:>30} {goals:>12}")
+    print(f"ratio here / {rev}: {here / old:.2f}; load averages (1, 5, 15 min) before "
+          f"{' '.join(f'{x:.1f}' for x in load_before)}, after {' '.join(f'{x:.1f}' for x in os.getloadavg())}")
+    return {f"rtf_{robots}": round(here, 2), f"rtf_{robots}_compare": {
+        "rev": rev, "commit": there.commit, "robots": robots, "seconds": seconds,
+        "rtf": round(here, 2), "rtf_rev": round(old, 2), "ratio": round(here / old, 3),
+        "runs": [{"rtf": round(a["rtf"], 3), "rtf_rev": round(b["rtf"], 3), "goals": a["arrived"],
+                  "goals_rev": b["arrived"]} for a, b in runs],
+        "load_before": [round(x, 2) for x in load_before], "load_after": [round(x, 2) for x in os.getloadavg()]}}
 
 
 if __name__ == "__main__":
