@@ -21,6 +21,7 @@ import numpy as np
 from hal.interfaces import LidarScan, Pose2D, wrap_angle
 from hal.nav.relocalization import GlobalSearch
 from hal.nav.shared import per_map
+from hal.odometry import motion_step
 from hal.robot_description import in_base, sensor_pose
 from world.occupancy import OccupancyGrid
 
@@ -171,14 +172,7 @@ class ParticleFilter:
 
     def predict(self, before: Pose2D, after: Pose2D) -> None:
         """Move every particle by the odometry step before -> after, with the motion model's noise."""
-        dx, dy = after.x - before.x, after.y - before.y
-        trans = math.hypot(dx, dy)
-        rot1 = wrap_angle(math.atan2(dy, dx) - before.theta) if trans > 1e-4 else 0.0
-        rot2 = wrap_angle(after.theta - before.theta - rot1)
-        # Backing up: treat it as a negative translation so the rotations stay small.
-        if abs(rot1) > math.pi / 2:
-            rot1, trans = wrap_angle(rot1 + math.pi), -trans
-            rot2 = wrap_angle(after.theta - before.theta - rot1)
+        rot1, trans, rot2 = motion_step(before, after, still=1e-4)
         a1, a2, a3, a4 = self.config.alphas
         n = len(self.particles)
         r = self.rng

@@ -15,21 +15,9 @@ import math
 
 import numpy as np
 
-from hal.interfaces import Pose2D, wrap_angle
+from hal.interfaces import Pose2D
+from hal.odometry import motion_step
 from hal.sim.base import OdometryNoise
-
-
-def motion(before: Pose2D, after: Pose2D) -> tuple[float, float, float]:
-    """The step before -> after as (rotation, translation, rotation), backing up as a negative
-    translation, as the simulated base splits it."""
-    dx, dy = after.x - before.x, after.y - before.y
-    trans = math.hypot(dx, dy)
-    rot1 = wrap_angle(math.atan2(dy, dx) - before.theta) if trans > 1e-6 else 0.0
-    rot2 = wrap_angle(after.theta - before.theta - rot1)
-    if abs(rot1) > math.pi / 2:
-        rot1, trans = wrap_angle(rot1 + math.pi), -trans
-        rot2 = wrap_angle(after.theta - before.theta - rot1)
-    return rot1, trans, rot2
 
 
 class OdometryCovariance:
@@ -47,7 +35,7 @@ class OdometryCovariance:
         if last is None or stamp <= last[1]:
             return
         before, dt = last[0], stamp - last[1]
-        rot1, trans, rot2 = motion(before, odom)
+        rot1, trans, rot2 = motion_step(before, odom)
         if rot1 == trans == rot2 == 0.0:
             self.twist = np.zeros((3, 3))
             return

@@ -15,6 +15,7 @@ from typing import Any
 import numpy as np
 
 from hal.interfaces import DriveLimits, Odometry, Pose2D, Velocity, wrap_angle
+from hal.odometry import motion_step
 
 Emit = Callable[[dict[str, Any]], None]
 
@@ -100,13 +101,7 @@ class SimBase:
         self._velocity = Velocity(v, w)
 
     def _odometry_step(self, before: Pose2D, after: Pose2D) -> None:
-        dx, dy = after.x - before.x, after.y - before.y
-        trans = math.hypot(dx, dy)
-        rot1 = wrap_angle(math.atan2(dy, dx) - before.theta) if trans > 1e-6 else 0.0
-        rot2 = wrap_angle(after.theta - before.theta - rot1)
-        if abs(rot1) > math.pi / 2:  # driving backwards: a half turn is no rotation to be noisy about
-            rot1, trans = wrap_angle(rot1 + math.pi), -trans
-            rot2 = wrap_angle(after.theta - before.theta - rot1)
+        rot1, trans, rot2 = motion_step(before, after)
         n, r = self._noise, self._rng
         rot1 -= r.normal(0, math.sqrt(n.rot_rot * rot1 ** 2 + n.rot_trans * trans ** 2) + 1e-12)
         trans -= r.normal(0, math.sqrt(n.trans_trans * trans ** 2 + n.trans_rot * (rot1 ** 2 + rot2 ** 2)) + 1e-12)
