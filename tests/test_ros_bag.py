@@ -85,16 +85,16 @@ def test_a_rosbag_of_a_mission_replays_with_the_poses_of_its_trace(recorded):
     epoch = said.header.stamp.to_sec()
     given = [(r["time"] + epoch, r["poses"]["bwibot"]) for r in trace.records[1:] if "poses" in r]
     assert len(given) > 100 and stamps[0] < given[0][0]  # the bag began before the mission
-    lags, used = [], []
+    lags, last = [], 0
     for t, (x, y, theta, floor) in given:
-        # `epoch` is the mission's clock when it said so, at or after its time 0: no pose is stamped after t
-        near = [i for i, p in enumerate(poses) if t - STALE <= p[0] <= t + 1e-6 and abs(p[1] - x) <= ROUNDING
-                and abs(p[2] - y) <= ROUNDING and abs(p[3] - theta) <= ROUNDING]
-        assert near, f"no amcl_pose in the bag like the trace's {x, y, theta} at {t:.2f} s"
-        assert poses[near[-1]][4] == floor == "1"
-        lags.append(t - poses[near[-1]][0])
-        used.append(near[-1])
-    assert used == sorted(used)  # the mission saw the estimates in the order the bag holds them
+        # `epoch` is the mission's clock when it said so, at or after its time 0: no pose is stamped after t.
+        # The mission saw the estimates in the bag's order: a match is sought from the last one on.
+        near = [i for i, p in enumerate(poses) if i >= last and t - STALE <= p[0] <= t + 1e-6
+                and abs(p[1] - x) <= ROUNDING and abs(p[2] - y) <= ROUNDING and abs(p[3] - theta) <= ROUNDING]
+        assert near, f"no amcl_pose in the bag like the trace's {x, y, theta} at {t:.2f} s, in the bag's order"
+        last = near[0]  # estimates alike to the rounding (a robot standing) are one told twice: the first
+        assert poses[last][4] == floor == "1"
+        lags.append(t - poses[last][0])
     assert -1e-6 <= min(lags) and max(lags) <= STALE  # a stamp equal to the tick's time, to rounding
     # the robot went round the square and back: the replay saw it move as the trace did
     travelled = sum(np.hypot(b[1] - a[1], b[2] - a[2]) for a, b in zip(poses, poses[1:]))
