@@ -70,7 +70,7 @@ def test_nav2s_tree_drives_the_robot_to_the_lounge_over_ros(served, tmp_path):
     # tick 1: a plan from move_base's make_plan, from the robot to the goal, and FollowPath under way
     assert trace.status(PLAN, 1) == "SUCCESS" and trace.status(FOLLOW, 1) == "RUNNING"
     path = trace.blackboard("/NavigateToPoseWReplanningAndRecovery/path", 1)
-    start = trace.records[1]["poses"]["bwibot"]
+    start = pose_at(trace, 1)
     assert math.dist(path["points"][0], start[:2]) < 0.3 and math.dist(path["points"][-1], LOUNGE) < 0.01
     assert all(math.dist(a, b) < 0.75 for a, b in zip(path["points"], path["points"][1:]))
     # replanned through make_plan once a second (RateController at 1 Hz, ticks at 10 Hz) until the goal is
@@ -82,7 +82,7 @@ def test_nav2s_tree_drives_the_robot_to_the_lounge_over_ros(served, tmp_path):
     navigate = [e for _, e in trace.events("navigate")]
     assert [(e["x"], e["y"]) for e in navigate] == [LOUNGE]
     assert finished(trace, FOLLOW)[-1][1] == "SUCCESS"
-    assert math.dist(trace.records[-1]["poses"]["bwibot"][:2], LOUNGE) < 0.35
+    assert math.dist(pose_at(trace, trace.last_tick)[:2], LOUNGE) < 0.35  # a record has a pose only if it moved
 
 
 def test_with_no_path_nav2s_recoveries_run_over_ros_in_order_and_it_gives_up(served, tmp_path):
