@@ -36,7 +36,7 @@ import actionlib
 import numpy as np
 import rospy
 import tf2_ros
-from geometry_msgs.msg import PoseStamped
+from geometry_msgs.msg import PoseStamped, Quaternion
 from move_base_msgs.msg import MoveBaseAction, MoveBaseActionGoal, MoveBaseFeedback, MoveBaseResult
 from nav_msgs.msg import OccupancyGrid as GridMsg
 from nav_msgs.msg import Path as PathMsg
@@ -108,8 +108,7 @@ def in_map(target: PoseStamped, buffer: tf2_ros.Buffer, what: str = "goal") -> t
     q, v = t.rotation, (p.position.x, p.position.y, p.position.z)
     x, y, _ = _rotate((q.x, q.y, q.z, q.w), v)
     turned = _multiply((q.x, q.y, q.z, q.w), (p.orientation.x, p.orientation.y, p.orientation.z, p.orientation.w))
-    yaw = math.atan2(2 * (turned[3] * turned[2] + turned[0] * turned[1]), 1 - 2 * (turned[1] ** 2 + turned[2] ** 2))
-    return x + t.translation.x, y + t.translation.y, yaw
+    return x + t.translation.x, y + t.translation.y, m.yaw_of(Quaternion(*turned))
 
 
 def _multiply(a: tuple[float, ...], b: tuple[float, ...]) -> tuple[float, float, float, float]:
