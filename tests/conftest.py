@@ -8,14 +8,33 @@ that needs an outside program (Mosquitto, ROS, Chromium, speech: tests/services.
 """
 
 import os
+import sys
 from pathlib import Path
 
 import pytest
 
 from tests.services import missing
 from world.datasets import DATASETS, find, places
+from world.storage import cache_dir
 
 REPO = Path(__file__).resolve().parents[1]
+
+
+def _share_bytecode() -> None:
+    """Compiled bytecode kept in the user's cache folder (~/.cache/bwibots/pycache), for this process
+    and the ones it starts: xdist's workers, every `python -m app` a test runs, Ray's workers. With
+    PYTHONDONTWRITEBYTECODE set (as on the build machines, to keep checkouts clean) each of the
+    suite's hundreds of processes compiled every module of bwibots it imported again; a prefix keeps
+    checkouts clean just the same (nothing is written beside the sources) and Python checks each
+    cached file against its source's time and size as it always does."""
+    if not os.environ.pop("PYTHONDONTWRITEBYTECODE", None):
+        return
+    prefix = os.environ.setdefault("PYTHONPYCACHEPREFIX", str(cache_dir() / "pycache"))
+    sys.pycache_prefix = prefix
+    sys.dont_write_bytecode = False
+
+
+_share_bytecode()  # at import: before xdist starts its workers, which inherit the environment
 _FOUND = {name: find(name) for name in DATASETS}  # before the tests' own $BWI_DATA (data_folder) is set
 
 
