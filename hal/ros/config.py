@@ -7,6 +7,8 @@ from __future__ import annotations
 from dataclasses import dataclass, field, fields
 from typing import Any
 
+from hal.robot_description import RobotDescription
+
 TOPICS = {"cmd_vel": "cmd_vel", "odom": "odom", "scan": "scan", "amcl_pose": "amcl_pose",
           "initialpose": "initialpose", "move_base": "move_base", "map": "map", "floor": "floor",
           "change_floor": "change_floor", "battery": "battery",
@@ -26,7 +28,8 @@ class RosConfig:
     silence: float = 2.0  # seconds a required topic may be silent before the mission fails
     master_timeout: float = 5.0
     start_timeout: float = 10.0  # seconds to wait for the first odom and scan
-    camera_mount: tuple[float, float] = (0.31, 1.0)  # metres forward of the base's centre, up from the floor
+    # metres forward of the base's centre, up from the floor, until /tf_static places the camera: a BWIBot's
+    camera_mount: tuple[float, float] = (RobotDescription().camera.x, RobotDescription().camera.z)
 
     def topic(self, role: str) -> str:
         name = self.topics.get(role, TOPICS[role])

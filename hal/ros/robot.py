@@ -35,6 +35,7 @@ from hal.interfaces import (
 )
 from hal.paths import PlannedPath
 from hal.request import Request
+from hal.robot_description import turned_over
 from hal.ros import checks
 from hal.ros import messages as m
 from hal.ros.clock import RosClock
@@ -88,25 +89,31 @@ class RosBase:
 
 class RosLidar:
     """The latest scan, with where the lidar is mounted on the base: from `/tf_static` for the frame
-    the scan is stamped in (a lidar no static transform names is taken at the base's centre, said once)."""
+    the scan is stamped in (a lidar no static transform names is taken at the base's centre, said once;
+    one hung upside down, as a BWIBot v2's Hokuyo in nav_hokuyo_laser_link, is turned over)."""
 
     def __init__(self, config: RosConfig, clock: RosClock):
         self.epoch = clock.epoch
         self.topic: Latest[LaserScan] = Latest(config.topic("scan"), LaserScan, checks.scan, required=True,
                                                   now=clock.now)
         self.frames = StaticFrames()
-        self._converted: tuple[int, LidarScan] | None = None
+        self._converted: tuple[int, bool, LidarScan] | None = None
         self._unplaced: str | None = None  # the frame said to have no mount
 
     def scan(self) -> LidarScan:
         message = self.topic.message
         if message is None:
             raise TopicSilent(f"no scan on {self.topic.topic} yet")
-        mount = self.mount(message.header.frame_id)
-        if self._converted is None or self._converted[0] != self.topic.count or self._converted[1].mount != mount:
+        frame = message.header.frame_id
+        mount, over = self.mount(frame), bool(frame) and self.frames.upside_down(frame)
+        known = self._converted
+        if known is None or known[:2] != (self.topic.count, over) or known[2].mount != mount:
             scan = m.scan_of(message, self.epoch)  # converted once per scan (and again when its mount is heard)
-            self._converted = (self.topic.count, dataclasses.replace(scan, mount=mount))
-        return self._converted[1]
+            if over:  # hung upside down: its beams as a level lidar at the same place counts them
+                angles, ranges = turned_over(scan.angles, scan.ranges)
+                scan = dataclasses.replace(scan, angles=angles, ranges=ranges)
+            self._converted = (self.topic.count, over, dataclasses.replace(scan, mount=mount))
+        return self._converted[2]
 
     def mount(self, frame: str) -> tuple[float, float, float]:
         placed = self.frames.planar(frame) if frame else None

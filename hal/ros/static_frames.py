@@ -72,8 +72,13 @@ class StaticFrames:
                 pose = step @ pose
         return None
 
+    def upside_down(self, frame: str) -> bool:
+        """Whether `frame`'s z axis points down (a lidar hung under its plate, as a BWIBot v2's Hokuyo)."""
+        pose = self.in_base(frame)
+        return pose is not None and bool(pose[2, 2] < 0.0)
+
     def planar(self, frame: str) -> tuple[float, float, float] | None:
-        """(x, y, yaw) of `frame` on its base, for a level sensor."""
+        """(x, y, yaw) of `frame` on its base, for a level sensor (or one upside down: where its x axis points)."""
         pose = self.in_base(frame)
         if pose is None:
             return None

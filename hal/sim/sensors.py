@@ -89,7 +89,8 @@ def ray_starts(angles: np.ndarray, mount: tuple[float, float, float], body: floa
 
 
 class SimCamera:
-    """An RGB-D camera where the robot description mounts it (1.0 m up, looking ahead, by default);
+    """An RGB-D camera where the robot description mounts it (a BWIBot's Kinect by default, 0.72 m up
+    and 0.11 m behind the base's centre, looking ahead: its own body is not drawn from inside);
     pybullet's tiny renderer draws the picture."""
 
     NEAR, FAR = 0.1, 20.0
