@@ -3,10 +3,12 @@ by a plain websocket client (websocket-client) speaking Foxglove's protocol (the
 foxglove-sdk 0.30 speaks, `foxglove.sdk.v1`): the channels' advertisements, their messages decoded
 with the schemas advertised, the same channels an MCAP of the run holds; a viewer that joins late
 still gets the maps and the scene. And the front's rules, tried as attacks: another Host, another
-site's Origin, no token or a wrong one off loopback are refused; the Foxglove app's origin is not."""
+site's Origin, no token or a wrong one off loopback are refused; the Foxglove app's origin is not; the
+SDK's own server cannot be reached at 127.0.0.1 around the front."""
 
 import base64
 import io
+import ipaddress
 import json
 import struct
 import threading
@@ -79,12 +81,30 @@ class Viewer:
         self.reader.join(timeout=30)
 
 
+def around_the_front_is_nothing(live: FoxgloveLive) -> None:
+    """The SDK's server (no Origin checked) is on a loopback address of its own, not 127.0.0.1 where a
+    page in a browser here could find its port: a client there meets no Foxglove server."""
+    inner = live.gate.settings["inner_host"]
+    assert ipaddress.ip_address(inner).is_loopback and inner != "127.0.0.1"
+    try:
+        ws = websocket.create_connection(f"ws://127.0.0.1:{live.server.port}/", subprotocols=[PROTOCOL], timeout=5)
+    except (websocket.WebSocketException, OSError):
+        return
+    try:  # the port is someone else's on 127.0.0.1: whatever it is, it is not this run's server
+        assert "bwi" not in str(ws.recv())
+    except (websocket.WebSocketException, OSError):
+        pass
+    finally:
+        ws.close()
+
+
 def test_a_running_mission_reaches_a_plain_websocket_client_in_foxglove_s_protocol():
     runner = Runner(load_mission("missions/square.yaml"), trace_stream=io.StringIO(), keep_trace=False)
     live = FoxgloveLive(runner, port=0, backlog=1_000_000)  # a backlog that drops nothing: every message counted
     url = live.start()
     try:
         assert url.startswith("ws://127.0.0.1:") and "token" not in url  # loopback: no token
+        around_the_front_is_nothing(live)
         viewer = Viewer(url)
         assert viewer.info["op"] == "serverInfo" and viewer.info["name"] == "bwi square"
         assert viewer.topics() == {**EXPECTED, "/trace": "bwi.TraceRecord"}  # the MCAP's channels

@@ -10,8 +10,12 @@ ways. A request refused gets its status and reason and is closed, the reason log
   every websocket; a client that is not a browser sends none): 403;
 - off loopback, no `?token=` or a wrong one: 401 (Foxglove's app has no cookie of ours: the
   token goes in the URL the user opens, `ws://robot:8766/?token=...`).
-The SDK's own port is on loopback and not guarded: anyone already on this machine could read it;
-a browser page cannot find it through this front.
+The SDK's own port is on loopback and not guarded: anyone already on this machine could read it.
+A page in a browser on this machine could reach it around the front (the SDK checks no Origin), were
+it at a place a page can guess: so it listens on a loopback address of its own drawn at random
+(`inner_address`: one of 127.0.0.0/8's 16 million, on a port the system picks), not on 127.0.0.1
+where a page can try every port in minutes; where the system has no loopback but 127.0.0.1 (macOS,
+unless told), it is 127.0.0.1.
 
 The front runs in a process of its own (`FoxgloveGate` starts it: `python -m app.view.foxglove_gate`),
 so that handing a viewer's bytes on never takes the tick loop's interpreter from it; the token
@@ -25,6 +29,7 @@ import asyncio
 import errno
 import json
 import os
+import secrets
 import ssl
 import subprocess
 import sys
@@ -40,6 +45,15 @@ HEAD_SECONDS = 10.0  # to send it
 START_SECONDS = 60.0  # for the front's process to be listening
 CHUNK = 64 * 1024
 REASONS = {401: "Unauthorized", 403: "Forbidden", 421: "Misdirected Request", 400: "Bad Request"}
+
+
+def inner_address() -> str:
+    """A loopback address for the SDK's server that a page cannot guess: 127.a.b.c at random (Linux
+    routes all of 127.0.0.0/8 to the loopback; never 127.0.0.1 nor a .0 or .255)."""
+    while (address := f"127.{secrets.randbelow(256)}.{secrets.randbelow(256)}.{1 + secrets.randbelow(254)}") \
+            == "127.0.0.1":
+        pass
+    return address
 
 
 class GateError(Exception):
@@ -61,16 +75,16 @@ def request_head(head: bytes) -> tuple[str, dict[str, str]]:
 
 
 class FoxgloveGate:
-    """The front for the SDK's server at 127.0.0.1:`inner_port`, started in its own process."""
+    """The front for the SDK's server at `inner_host`:`inner_port` (on loopback), started in its own process."""
 
     def __init__(self, inner_port: int, host: str = "127.0.0.1", port: int = 8766, bind: str | None = None,
-                 tls: tuple[str, str] | None = None, token: str | None = None):
+                 tls: tuple[str, str] | None = None, token: str | None = None, inner_host: str = "127.0.0.1"):
         from app.view.server import ViewError
 
         self.bind = bind or bind_address(host)
         if needs_token(host, self.bind) and not token:
             raise ViewError(f"a Foxglove server for {host} on {self.bind} (not this machine's loopback) needs a token")
-        self.settings = {"inner": inner_port, "host": host, "port": port, "bind": self.bind,
+        self.settings = {"inner": inner_port, "inner_host": inner_host, "host": host, "port": port, "bind": self.bind,
                          "tls": list(tls) if tls else None}
         self.host, self.port, self.token, self.tls = host, port, token, tls is not None
         self.names = served_names(host)
@@ -142,7 +156,7 @@ class Front:
     """The front itself (in its own process): listens, checks each request, pipes the ones that pass."""
 
     def __init__(self, settings: dict, token: str | None):
-        self.inner = settings["inner"]
+        self.inner, self.inner_host = settings["inner"], settings["inner_host"]
         self.bind, self.port = settings["bind"], settings["port"]
         self.ssl: ssl.SSLContext | None = None
         if settings["tls"]:
@@ -191,7 +205,7 @@ class Front:
             await self._refuse(writer, status, why)
             return
         try:
-            inner_reader, inner_writer = await asyncio.open_connection("127.0.0.1", self.inner)
+            inner_reader, inner_writer = await asyncio.open_connection(self.inner_host, self.inner)
         except OSError:
             writer.close()
             return

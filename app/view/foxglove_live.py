@@ -24,7 +24,7 @@ from foxglove.websocket import ChannelView, Client, ServerListener
 from app.run.foxglove_channels import RunChannels
 from app.run.foxglove_sim import SimChannels
 from app.run.foxglove_world import WorldChannels
-from app.view.foxglove_gate import FoxgloveGate
+from app.view.foxglove_gate import FoxgloveGate, inner_address
 from app.view.guard import new_token
 
 if TYPE_CHECKING:
@@ -66,10 +66,16 @@ class LiveServer:
     def start(self) -> str:
         """The URL a viewer opens (ViewError when the front cannot listen there)."""
         host, port, bind, tls = self.place
-        self.server = foxglove.start_server(name=self.name, host="127.0.0.1", port=0, context=self.context,
-                                            server_listener=self.listener, message_backlog_size=self.backlog)
+        for inner in (inner_address(), "127.0.0.1"):  # a loopback address of its own where the system has one
+            try:
+                self.server = foxglove.start_server(name=self.name, host=inner, port=0, context=self.context,
+                                                    server_listener=self.listener, message_backlog_size=self.backlog)
+                break
+            except RuntimeError:
+                if inner == "127.0.0.1":
+                    raise
         try:
-            self.gate = FoxgloveGate(self.server.port, host, port, bind, tls, new_token(host, bind))
+            self.gate = FoxgloveGate(self.server.port, host, port, bind, tls, new_token(host, bind), inner)
             return self.gate.start()
         except BaseException:
             self.server.stop()
