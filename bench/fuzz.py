@@ -1,8 +1,8 @@
 """Fuzzing every network surface against its real server, for minutes: what an attacker could send to
 the fleet's broker (MQTT topics and payloads, with the submit role's and a robot's credentials), to
 the view's web server (websocket messages, HTTP paths, query strings and Host headers) and on the
-ROS graph (dialog JSON and sensor messages to a robot over a real rosmaster), while a robot behind
-each is doing its job.
+ROS graph (dialog JSON and sensor messages to a robot over a real rosmaster; move_base_simple/goal
+and move_base/make_plan to a served robot's move_base), while a robot behind each is doing its job.
 
 Each surface is tests/security/fuzz_<surface>.py (the Surface protocol of tests/security/fuzzing.py):
 its real server and robot are started once, then hypothesis generates messages for the surface's

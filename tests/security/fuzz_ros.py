@@ -5,12 +5,16 @@ and a robot ticking over ROS against its drivers (tests/security/ros_robot.py), 
 an arm command in flight. `messages()` is what an attacker on the graph sends: dialog answers and arm
 results as JSON, hostile and malformed (wrong types, NaN, 1e999, huge texts, other versions, not JSON,
 answers to the question in flight and to none), and genpy messages with NaN, inf and huge values and
-sizes that disagree on odom, scan, amcl_pose, battery and the camera's three topics. `send()`
-publishes one and then ticks the robot once, reading its sensors as a mission's tick does.
+sizes that disagree on odom, scan, amcl_pose, battery and the camera's three topics; and to the robot
+side's move_base (tests/security/served_move_base.py, `bwi sim serve`'s, under `<ns>/served`)
+`move_base_simple/goal` poses and `move_base/make_plan` requests. `send()` publishes one (or calls
+make_plan, ticking until it answers) and then ticks the robot once, reading its sensors as a
+mission's tick does, and steps the served robot.
 
 The tally counts:
 - tried: messages published;
-- crashes: ticks that raised (stepping the backend, or reading odometry, scan, pose, battery, camera);
+- crashes: ticks that raised (stepping the backend or the served robot, or reading odometry, scan,
+  pose, battery, camera); make_plan answers saying the planner broke, or none;
 - dropped: messages hal.ros.checks dropped on this robot's topics (its per-topic count), each also
   kept with its logged reason in `logged`;
 - ticks_lost: every `send()` owes the robot one tick, and `tally()` more while it waits; a tick is
@@ -18,7 +22,7 @@ The tally counts:
   sentinel, waited for) within START_LIMIT seconds.
 `tally()` first publishes a valid sentinel on every topic it sent to, after everything else on the
 same connection (so in order), and waits until the robot has it: a question answered, a command's
-result taken, a sensor's newest message the sentinel.
+result taken, a sensor's newest message the sentinel, the served move_base's goal the sentinel goal.
 """
 
 from __future__ import annotations
@@ -31,6 +35,7 @@ from typing import Any
 from hypothesis import strategies as st
 
 from hal.ros.launch import START_LIMIT
+from tests.security import served_move_base as served
 from tests.security.fuzzing import Tally
 from tests.security.ros_robot import BEAMS, Robot
 
@@ -94,6 +99,7 @@ class RosSurface:
         self._before = DROPS.by_topic()
         self.tried = self.crashes = self.owed = self.ticked = 0
         self.sent: set[str] = set()
+        self.served = served.ServedMoveBase(f"{robot.ns}/served")
         self.question, self.question_id = robot.ask()
         self.command, self.command_id = self._command()
         return self
@@ -103,6 +109,7 @@ class RosSurface:
         if self.robot is not None:
             for topic in SENSORS[2:]:
                 self.publishers[topic].unregister()
+            self.served.close()
             self.robot.close()
 
     def _command(self) -> tuple[Any, int]:
@@ -129,12 +136,19 @@ class RosSurface:
         text = (answers.map(lambda body: json.dumps(body, allow_nan=True))
                 | st.text(max_size=40) | st.sampled_from(['{"v": 1, "id": 1e999}', "{", "NaN", "[]", "x" * 70000]))
         strings = st.tuples(st.sampled_from(["dialog/answer", "arm/result"]), text.map(_string))
-        return strings | st.tuples(st.sampled_from(SENSORS), st.data()).map(_sensor)
+        # move_base's two as two topics among the sensors' seven (a share of the fuzz as the others have)
+        topics = st.tuples(st.sampled_from(SENSORS + served.TOPICS), st.data())
+        return strings | topics.map(lambda drawn: (served.message if drawn[0] in served.TOPICS else _sensor)(drawn))
 
     def send(self, message: tuple[str, Any]) -> None:
         topic, body = message
-        self.publishers[topic].publish(body)
         self.tried += 1
+        if topic == "move_base/make_plan":
+            if (problem := self.served.call(body, self._tick)) is not None:
+                self.crashes += 1
+                self.problems.append(problem)
+            return
+        (self.served.goals if topic == "move_base_simple/goal" else self.publishers[topic]).publish(body)
         self.sent.add(topic)
         self._tick()
 
@@ -144,6 +158,7 @@ class RosSurface:
         self.owed += 1
         try:
             self.robot.tick()
+            self.served.step()
             _read(self.robot.robot)
         except Exception as exc:  # noqa: BLE001 - whatever the tick raised is what we count
             self.crashes += 1
@@ -171,6 +186,11 @@ class RosSurface:
                 latest = _latest(robot.robot, topic)
                 wait_until(lambda: latest.message is not None and latest.message.header.frame_id == marker,
                            START_LIMIT, f"the sentinel on {topic}")
+            if "move_base_simple/goal" in self.sent:
+                at = (3.0 + 0.001 * (self.tried % 1000), 5.5)  # a corridor goal of its own
+                self.served.goals.publish(served.sentinel(at))
+                wait_until(lambda: self._tick() and self.served.goal_taken(*at), START_LIMIT,
+                           "the sentinel goal on move_base_simple/goal")
             question, command = self.question, self.command
             robot.answers.publish(_string(robot.answer(self.question_id, "sentinel")))
             robot.results.publish(_string(json.dumps({"v": 1, "id": self.command_id, "status": "done",

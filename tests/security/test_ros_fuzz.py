@@ -1,5 +1,6 @@
-"""Fuzzing the ROS topics of a robot ticking over a real rosmaster (tests/security/fuzz_ros.py): no
-tick raises, no tick is lost, and every message dropped is logged with its topic and a reason."""
+"""Fuzzing the ROS topics of a robot ticking over a real rosmaster, and a served robot's
+move_base_simple/goal and make_plan (tests/security/fuzz_ros.py): no tick raises, no tick is lost,
+make_plan always answers, and every message dropped is logged with its topic and a reason."""
 
 from tests.ros_support import ros_or_skip
 
