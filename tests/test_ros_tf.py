@@ -187,3 +187,41 @@ def test_the_mission_side_reads_its_mounts_from_tf_static(served):
         camera.frames.close()
         if clock.ticks is not None:
             clock.ticks.close()
+
+
+def test_a_lidar_hung_upside_down_has_its_scan_turned_over(served):
+    """A BWIBot v2's Hokuyo hangs under its plate: its driver stamps scans in nav_hokuyo_laser_link,
+    whose z axis points down (roll 180 degrees, 6.25 in ahead, hal/descriptions/segbot_v2.urdf). The
+    mission side puts every beam where that frame says it points, not mirrored."""
+    from geometry_msgs.msg import TransformStamped
+    from sensor_msgs.msg import LaserScan
+    from tf2_msgs.msg import TFMessage
+
+    from hal.interfaces import LidarScan
+    from hal.robot_description import in_base
+
+    frame, laser = "flip/nav_hokuyo_laser_link", RobotDescription().laser
+    hung = TransformStamped()
+    hung.header.frame_id, hung.child_frame_id = "flip/base_footprint", frame
+    hung.transform.translation.x, hung.transform.translation.z = laser.x, laser.z
+    hung.transform.rotation.x, hung.transform.rotation.w = 1.0, 0.0  # roll pi
+    statics = rospy.Publisher("/tf_static", TFMessage, queue_size=1, latch=True)
+    scans = rospy.Publisher("/flip/scan", LaserScan, queue_size=1, latch=True)
+    lidar = RosLidar(RosConfig().under("/flip"), RosClock())
+    try:
+        statics.publish(TFMessage(transforms=[hung]))
+        angles = np.linspace(-5 * math.pi / 12, 5 * math.pi / 12, 11)  # the Hokuyo's 150 degrees
+        ranges = 1.0 + 0.1 * np.arange(11)  # each beam its own length
+        scans.publish(m.scan_msg(LidarScan(angles, ranges, 20.0, 0.0), frame, 0.0))
+        wait_until(lambda: lidar.topic.message is not None and lidar.frames.upside_down(frame), LIMIT,
+                   "the scan and its upside-down frame")
+        scan = lidar.scan()
+        assert scan.mount == pytest.approx((laser.x, 0.0, 0.0), abs=1e-9)
+        x, y = in_base(scan.angles, scan.ranges, scan.mount)
+        truth = sorted(zip(laser.x + ranges * np.cos(angles), -ranges * np.sin(angles)))  # y mirrored by the roll
+        assert np.allclose(sorted(zip(x, y)), truth, atol=1e-5)
+    finally:
+        lidar.topic.close()
+        lidar.frames.close()
+        statics.unregister()
+        scans.unregister()
