@@ -15,6 +15,7 @@ from hal.sim import bodies
 from tests.conftest import REPO
 from tests.ros_support import ros_or_skip
 
+LASER_ENDS = "<parent link='base_link'/><child link='base_laser'/>"
 ARMED = RobotDescription(laser=Mount(0.2, -0.1, 0.35, yaw=-0.4), camera=Mount(0.3, 0.02, 1.2, pitch=0.3),
                          arm=Mount(0.15, 0.0, 0.75, yaw=math.pi / 2))
 
@@ -58,9 +59,9 @@ def test_check_urdf_accepts_the_description(tmp_path):
     ("<robot name='x'>\n  <link name='a'>\n</robot>", "r.urdf:3:3: not XML (mismatched tag)"),
     ("<robot/>", "r.urdf: no joint mounts base_laser"),
     ("<model/>", "r.urdf: the root element is <model>, not <robot>"),
-    ("<robot><joint name='j' type='fixed'><parent link='base_link'/><child link='base_laser'/><origin xyz='0 0'/></joint></robot>",
+    (f"<robot><joint name='j' type='fixed'>{LASER_ENDS}<origin xyz='0 0'/></joint></robot>",
      "r.urdf: joint 'j': origin xyz and rpy need three numbers each"),
-    ("<robot><joint name='j' type='fixed'><parent link='base_link'/><child link='base_laser'/><origin xyz='0 0 0.3' rpy='0.1 0 0'/></joint></robot>",
+    (f"<robot><joint name='j' type='fixed'>{LASER_ENDS}<origin xyz='0 0 0.3' rpy='0.1 0 0'/></joint></robot>",
      "r.urdf: the lidar must be level"),
 ])
 def test_a_urdf_we_cannot_use_is_refused_saying_where_and_why(text, message):
@@ -100,7 +101,8 @@ def test_the_default_robot_is_the_segbot_v2_of_its_shipped_urdf():
     from hal.robot_description import BWIBOT_URDF, turned_over
 
     text = BWIBOT_URDF.read_text()
-    assert "utexas-bwi/segbot" in text and "Redistribution and use" in (BWIBOT_URDF.parent / "LICENSE.segbot").read_text()
+    licence = (BWIBOT_URDF.parent / "LICENSE.segbot").read_text()
+    assert "utexas-bwi/segbot" in text and "Redistribution and use" in licence
     default, root = RobotDescription(), ET.fromstring(text)
     assert from_urdf(text).laser == default.laser and from_urdf(text).camera == default.camera
     hokuyo = _urdf_pose(root, "nav_hokuyo_laser_link")
