@@ -4,6 +4,7 @@ wall or a person (ground truth, tick by tick: hal/sim/safety.py); and the trace 
 the recovery."""
 
 import math
+import re
 from pathlib import Path
 
 import pytest
@@ -147,9 +148,11 @@ def test_a_robot_carried_off_plans_again_from_where_it_relocalized_not_from_wher
     assert carried < found and recovered["fit"] > 0.9 and jammed < found + 20  # shut just after it found itself
     (failed, action), = events(trace, "action", action="approach(d1_101)", event="failed")
     assert "no path" in action["reason"]
-    # where its localization put it, unsure between the lab and l1_112 until the person there said
-    (told, _), = events(trace, "told_where", place="l1_lab")
-    assert events(trace, "observe", fluents=["loc(l1_lab)"])[0][0] == told < failed
+    # where its localization put it: in the lab, at once or (unsure between the lab and l1_112, as with a
+    # lidar at the base's centre) when the person there said
+    told = [t for t, _ in events(trace, "told_where", place="l1_lab")]
+    lab = events(trace, "observe", fluents=["loc(l1_lab)"])[0][0]
+    assert lab <= failed and told in ([], [lab])
     replan = [e for t, e in trace.events("replan") if t >= failed][0]
     assert replan["plan"][0] == "approach(d1_lab)"  # from the lab, not from the corridor it was carried from
     assert events(trace, "door_jammed", door="d1_lab")
@@ -175,10 +178,11 @@ def test_a_robot_carried_into_a_room_that_looks_like_another_notices_at_once_and
     assert carried < lost <= carried + 10  # within a second: three corrections in a row that misfit
     assert recovery["recovery"] == "relocalize" and "stopped fitting" in recovery["reason"]
     assert recovery["fit"] < 0.5 < 0.9 < recovered["fit"]
-    # l3_414 and l3_802 look alike from inside; nobody is there to say which, so it goes on by its best
-    # guess, the right one
+    # l3_414 and another office (l3_802 or l3_728: which one scores as well depends on the scan) look alike
+    # from inside; nobody is there to say which, so it goes on by its best guess, the right one
     (unsure, failed), = events(trace, "nav", event="failed")
-    assert unsure == found and failed["reason"].startswith("unsure: its scans fit as well in l3_802")
+    alike = re.match(r"unsure: its scans fit as well in (l3_\d+), ", failed["reason"])
+    assert unsure == found and alike and alike.group(1) in ("l3_802", "l3_728"), failed["reason"]
     (went, on), = trace.events("went_on")
     assert went == unsure + 201 and on["guess"] == "l3_414"  # after the question's 20 s
     assert runner.summary.notes == ["nobody here could say which room this is: it went on believing it was in "

@@ -112,7 +112,7 @@ def test_an_obstacle_below_the_lidar_leaves_the_robot_stuck_after_one_escape():
     events: list[dict] = []
     backend = SimBackend(load_building("default"), [("bwibot", Pose2D(2.0, 7.5, 0.0, "1"))], 0, events.append)
     world, robot = backend.world, backend.robots[0]
-    # A low box across the corridor (a fallen sign): 0.15 m high, under the lidar at 0.3 m.
+    # A low box across the corridor (a fallen sign): 0.15 m high, under the lidar at 0.38 m.
     shape = pybullet.createCollisionShape(pybullet.GEOM_BOX, halfExtents=[0.1, 1.5, 0.075],
                                           physicsClientId=world.client)
     box = pybullet.createMultiBody(0, shape, physicsClientId=world.client)

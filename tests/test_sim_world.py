@@ -27,7 +27,8 @@ def test_robots_see_and_block_each_other():
     b = backend([("a", Pose2D(5.0, 7.5, 0.0, "1")), ("b", Pose2D(8.0, 7.5, math.pi, "1"))])
     a, other = b.robots
     ahead = int(np.argmin(np.abs(a.lidar.scan().angles)))
-    assert abs(a.lidar.scan().ranges[ahead] - 2.7) < 0.1  # b's near side: 3 m minus its radius
+    # b's near side: 3 m minus its radius, from a's lidar (mounted ahead of its centre)
+    assert abs(a.lidar.scan().ranges[ahead] - (2.7 - a.lidar.mount[0])) < 0.1
     a.base.set_velocity(Velocity(0.5, 0.0))
     step(b, 8.0)
     assert a.base.bumped
