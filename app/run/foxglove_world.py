@@ -87,6 +87,9 @@ class WorldChannels:
         if self.building is not None:
             for name, floor in self.building.floors.items():
                 self.grids[name].log(enc.floor_grid(floor), log_time=at)
+        for robot in self.robots:  # the mount the scans say already (a run starts once it has a scan)
+            if robot.navigator is not None and robot.name not in self._laser_mounts:
+                self._laser_mounts[robot.name] = robot.lidar.scan().mount
         self._static = fm.FrameTransforms(transforms=self.mounted())
         self.tf_static.log(self._static, log_time=at)
         self.scene_channel.log(self.scene.at_start(), log_time=at)
