@@ -22,6 +22,7 @@ class PeopleLog:
         self.robot = runner.robots[0]
         self.tracks = Tracks()
         self.truth: dict[str, Counter] = {}
+        self.sources: dict[str, Counter] = {}
         self.detections: list[Detection] = []
 
     def tick(self) -> None:
@@ -30,16 +31,22 @@ class PeopleLog:
             return
         frame = tracker.frame()
         truth = getattr(tracker, "truth", None)
+        source = getattr(tracker, "source", None)
         if truth is not None and frame.stamp > self.tracks.stamp:
             for body in frame.bodies:
                 self.truth.setdefault(body.id, Counter())[truth(body.id) or UNKNOWN] += 1
+                if source is not None:
+                    self.sources.setdefault(body.id, Counter())[source(body.id)] += 1
         for track in self.tracks.add(frame, self.robot.navigator.pose()):
             self._keep(track)
 
     def _keep(self, track: Track) -> None:
         votes = self.truth.pop(track.body, Counter())
         label = votes.most_common(1)[0][0] if votes else UNKNOWN
-        self.detections.append(track.detection(label))
+        sources = self.sources.pop(track.body, Counter())
+        detection = track.detection(label)
+        detection.source = sources.most_common(1)[0][0] if sources else "person"
+        self.detections.append(detection)
 
     def close(self) -> int:
         """Save what was recorded; how many detections."""

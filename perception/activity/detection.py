@@ -3,8 +3,10 @@ them is saved (`bwi run ... --record-people DIR`) and read back.
 
 As the BWIBots recorded them (Section 9.1): the person's joints in the depth camera's frame, a depth
 image of the person, and the robot's pose in the map, at each frame of the track; plus the true
-activity when the simulation knows it. A recording folder holds `index.json` (one entry per
-detection: file, label, frames) and one `.npz` per detection.
+activity when the simulation knows it, and what the tracker really followed (`source`: a person,
+or what a people detector mistakes for one: clutter, a partial body at the frame's edge or behind a
+door frame, two people overlapping). A recording folder holds `index.json` (one entry per
+detection: file, label, source, frames) and one `.npz` per detection.
 """
 
 from __future__ import annotations
@@ -26,6 +28,8 @@ J = {name: i for i, name in enumerate(JOINTS)}
 # The paper's ten classes (Section 9.2), and what a detection too short to describe is called.
 LABELS = ("approach", "block", "pass_by", "take_picture", "side_pass", "sit", "stand", "walk_away", "wave", "false")
 UNKNOWN = "unknown"
+# What a detection was of (the simulation knows; a real robot's are `person` until looked at).
+SOURCES = ("person", "clutter", "partial", "overlap")
 MIN_FRAMES = 5  # fewer frames than this cannot be described: the detection is `unknown`
 DEPTH_SHAPE = (48, 32)  # rows, columns: each frame's depth crop of the person, resized
 FORMAT = 1
@@ -47,6 +51,7 @@ class Detection:
     stamps: np.ndarray
     label: str = UNKNOWN
     name: str = ""
+    source: str = "person"
 
     @property
     def frames(self) -> int:
@@ -64,7 +69,7 @@ def save_recording(folder: str | Path, detections: list[Detection]) -> None:
         np.savez_compressed(buffer, joints=d.joints.astype(np.float32), depth=d.depth.astype(np.float16),
                             robot=d.robot.astype(np.float64), stamps=d.stamps.astype(np.float64))
         write_atomically(folder / file, buffer.getvalue())
-        index.append({"file": file, "label": d.label, "frames": d.frames})
+        index.append({"file": file, "label": d.label, "source": d.source, "frames": d.frames})
     write_atomically(folder / "index.json", json.dumps({"format": FORMAT, "detections": index}, indent=1))
 
 
@@ -85,7 +90,12 @@ def load_recording(folder: str | Path) -> list[Detection]:
     for entry in entries:
         if not isinstance(entry, dict) or not isinstance(entry.get("file"), str):
             raise RecordingError(f"{index_file}: an entry without a file: {entry!r}")
-        detections.append(_read(folder / entry["file"], str(entry.get("label", UNKNOWN))))
+        detection = _read(folder / entry["file"], str(entry.get("label", UNKNOWN)))
+        detection.source = str(entry.get("source", "person"))
+        if detection.source not in SOURCES:
+            raise RecordingError(f"{index_file}: unknown source '{detection.source}' for {entry['file']} "
+                                 f"(sources: {', '.join(SOURCES)})")
+        detections.append(detection)
     return detections
 
 

@@ -1,9 +1,10 @@
 """How well activities are recognised (Section 9.2): stratified 6-fold cross-validation repeated 10
 times with random fold splits, scored by Cohen's kappa, for a descriptor with and without the
-non-visual features.
+non-visual features, and with them but the robot's position (`location`) left out: the
+robot's map position can give away where an activity was staged rather than what it looked like.
 
 Everything learned is learned inside each fold from its training detections only: the codebooks
-(k-means) as well as the SVM. The two conditions share a fold's visual codebook. A repetition's
+(k-means) as well as the SVM. The conditions share a fold's codebooks. A repetition's
 kappa is over the predictions of its 6 folds together; the standard error is over the repetitions.
 """
 
@@ -37,13 +38,15 @@ class Scores:
 
 def cross_validate(described: list[dict[str, np.ndarray]], labels: list[str], descriptor: str,
                    repetitions: int = 10, folds: int = 6, words: int = 40) -> dict[str, Scores]:
-    """{"visual": Scores, "visual+nonvisual": Scores} for `descriptor` over these detections."""
+    """{"visual": Scores, "visual+nonvisual": Scores, "visual+nonvisual-position": Scores} for
+    `descriptor` over these detections."""
     y = np.array(labels)
     present = [label for label in LABELS if label in set(labels)]
-    runs: dict[str, list[float]] = {"visual": [], "visual+nonvisual": []}
+    runs: dict[str, list[float]] = {"visual": [], "visual+nonvisual": [], "visual+nonvisual-position": []}
     confusion = {name: np.zeros((len(present), len(present)), int) for name in runs}
     visual = FeatureSet(descriptor=descriptor, words=words, nonvisual=False)
     both = replace(visual, nonvisual=True)
+    positionless = replace(both, nonvisual_groups=tuple(g for g in GROUPS if g != "location"))
     for rep in range(repetitions):
         predicted = {name: np.empty(len(y), dtype=object) for name in runs}
         splits = StratifiedKFold(folds, shuffle=True, random_state=rep).split(np.zeros(len(y)), y)
@@ -54,7 +57,8 @@ def cross_validate(described: list[dict[str, np.ndarray]], labels: list[str], de
             for group, columns in GROUPS.items():
                 books[group] = Codebook.fit([d["nonvisual"][:, columns] for d in training], both.nonvisual_words,
                                             seed + 1)
-            for name, features in (("visual", visual), ("visual+nonvisual", both)):
+            for name, features in (("visual", visual), ("visual+nonvisual", both),
+                                   ("visual+nonvisual-position", positionless)):
                 model = ActivityModel.fit(training, list(y[train]), features, seed, books)
                 predicted[name][test] = model.predict([described[i] for i in test])
         for name in runs:

@@ -44,6 +44,8 @@ class FeatureSet:
     nonvisual: bool = True
     nonvisual_words: int = 8
     version: int = VERSION
+    # which non-visual groups (nonvisual.GROUPS) are used: Figure 15's ablation leaves `location` out
+    nonvisual_groups: tuple[str, ...] = tuple(GROUPS)
     joints: tuple[str, ...] = JOINTS
 
 
@@ -98,7 +100,8 @@ def bags_of(described: list[dict[str, np.ndarray]], codebooks: dict[str, Codeboo
     non-visual groups)."""
     parts = [codebooks["visual"].bags([d[features.descriptor] for d in described])]
     if features.nonvisual:
-        parts += [codebooks[g].bags([d["nonvisual"][:, cols] for d in described]) for g, cols in GROUPS.items()]
+        parts += [codebooks[g].bags([d["nonvisual"][:, cols] for d in described]) for g, cols in GROUPS.items()
+                  if g in features.nonvisual_groups]
     return np.hstack(parts)
 
 
@@ -123,10 +126,11 @@ class ActivityModel:
         if "visual" not in codebooks:
             codebooks["visual"] = Codebook.fit([d[features.descriptor] for d in described], features.words, seed)
         for group, columns in GROUPS.items() if features.nonvisual else ():
-            if group not in codebooks:
+            if group not in codebooks and group in features.nonvisual_groups:
                 codebooks[group] = Codebook.fit([d["nonvisual"][:, columns] for d in described],
                                                 features.nonvisual_words, seed + 1)
-        codebooks = {k: v for k, v in codebooks.items() if k == "visual" or features.nonvisual}
+        codebooks = {k: v for k, v in codebooks.items()
+                     if k == "visual" or features.nonvisual and k in features.nonvisual_groups}
         return cls(features, codebooks, bags_of(described, codebooks, features), labels)
 
     def predict(self, described: list[dict[str, np.ndarray]]) -> list[str]:
@@ -159,7 +163,9 @@ class ActivityModel:
         try:
             with np.load(path) as data:
                 meta = json.loads(str(data["meta"]))
-                features = FeatureSet(**{**meta["features"], "joints": tuple(meta["features"]["joints"])})
+                given = meta["features"]
+                features = FeatureSet(**{**given, "joints": tuple(given["joints"]),
+                                         "nonvisual_groups": tuple(given.get("nonvisual_groups", GROUPS))})
                 books = {n: Codebook(data[f"{n}.mean"], data[f"{n}.scale"], data[f"{n}.centres"])
                          for n in meta["codebooks"]}
                 bags, labels = np.asarray(data["bags"], float), [str(x) for x in data["labels"]]
@@ -176,5 +182,6 @@ class ActivityModel:
 
 
 def _name(f: FeatureSet) -> str:
-    extra = f" + non-visual ({f.nonvisual_words} words each)" if f.nonvisual else ""
+    groups = "" if set(f.nonvisual_groups) == set(GROUPS) else f": {', '.join(f.nonvisual_groups)}"
+    extra = f" + non-visual{groups} ({f.nonvisual_words} words each)" if f.nonvisual else ""
     return f"{f.descriptor} ({f.words} words){extra}"
