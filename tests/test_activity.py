@@ -140,6 +140,7 @@ def scene_detections(kinds: tuple[str, ...], per_kind: int) -> list[Detection]:
         for k in range(per_kind):
             rng = np.random.default_rng(1000 * kinds.index(kind) + k)
             actor, kinect, tracks = Actor(kind, (0.0, 0.0, 0.0), rng), Kinect(rng), Tracks()
+            ended = []  # a person at the frame's edge may leave it for a while: more than one track
             try:
                 now = 0.0
                 while not actor.done and now < 6.0:
@@ -147,11 +148,11 @@ def scene_detections(kinds: tuple[str, ...], per_kind: int) -> list[Detection]:
                     seen = kinect.sense({"p": actor.joints(now)}, (0.31, 0.0, 1.0, 0.0))
                     bodies = tuple(TrackedBody("p", {j: s.position for j, s in joints.items()}, frozenset(), None)
                                    for joints in seen.values())
-                    tracks.add(BodyFrame(bodies, now), Pose2D(0.0, 0.0, 0.0, "1"))
+                    ended += tracks.add(BodyFrame(bodies, now), Pose2D(0.0, 0.0, 0.0, "1"))
                     now += 0.1
             finally:
-                actor.body.close()
-            longest = max(tracks.close(), key=lambda t: len(t.stamps))
+                actor.close()
+            longest = max(ended + tracks.close(), key=lambda t: len(t.stamps))
             out.append(longest.detection(kind))
     return out
 

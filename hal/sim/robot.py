@@ -154,6 +154,7 @@ class SimBackend:
             self._pool.shutdown()
         for robot in self.robots:
             robot.arm.close()
+            robot.skeletons.close()
         self.world.close()
 
 

@@ -1,11 +1,14 @@
-"""The simulated robot's Kinect v2 body tracking (the BodyTracker interface): the skeletons of the
-actors in view (hal/sim/humans/director.py), as hal/sim/humans/kinect.py reports them, and each
-one's depth pixels from the camera, at the Kinect's mount on the robot, 10 frames a second.
+"""The simulated robot's Kinect v2 body tracking (the BodyTracker interface): the skeletons of
+everyone in view, the scene actors (hal/sim/humans/director.py) and the people walking their routes
+(hal/sim/humans/walkers.py) alike, as hal/sim/humans/kinect.py reports them, and each one's depth
+pixels from the camera, at the Kinect's mount on the robot, 10 frames a second.
 
 Walls hide people: a body is seen only when the line from the camera to its chest is clear. The
-depth image is rendered at a quarter of the Kinect's 512 x 424 and cut to the person's pixels, as
-the SDK's body index does. `truth` says what an actor was really doing: for recording a labelled
-dataset, never for the robot's own use.
+depth image is rendered at a quarter of the Kinect's 512 x 424, every body and piece of furniture in
+view laid over each other (the nearest surface wins), and cut to the box of the person's own pixels:
+what stands in front of them or behind them in that box is in their depth too. `truth` says what
+a person was really doing and `source` what the tracker followed (person, clutter, partial,
+overlap): for recording a labelled dataset, never for the robot's own use.
 """
 
 from __future__ import annotations
@@ -29,6 +32,9 @@ class SimSkeletons:
         self.world, self.robot = world, robot
         self.kinect = Kinect(world.named_rng(f"kinect/{robot}"))
         self._frame = BodyFrame((), -math.inf)
+        self._labels: dict[str, str | None] = {}
+        self._sources: dict[str, str] = {}
+        self._walkers = None  # WalkerBodies, made when a walker first comes near
 
     def frame(self) -> BodyFrame:
         now = self.world.now
@@ -44,33 +50,73 @@ class SimSkeletons:
         return pose.floor, x, y, link.z, heading
 
     def _sense(self) -> list[TrackedBody]:
-        director = self.world.director
-        if director is None or director.actor is None:
-            return []
         floor, x, y, z, heading = self.camera()
-        actor = director.actor
-        if director.floor != floor or math.hypot(actor.x - x, actor.y - y) > FAR + 1.0:
+        figures = self._figures(floor, x, y)
+        visible = {}
+        if figures:
+            chests = [self.world.to_sim(floor, *f[0]["SpineMid"]) for f in figures.values()]
+            starts = np.repeat([self.world.to_sim(floor, x, y, z)], len(chests), axis=0)
+            clear = self.world.cast_rays(starts, np.array(chests), WALL_GROUP) >= 1.0
+            visible = {name: f for (name, f), seen in zip(figures.items(), clear) if seen}  # not behind a wall
+        self._labels = {name: f[2] for name, f in visible.items()}
+        self._sources = {name: f[3] for name, f in visible.items()}
+        seen = self.kinect.sense({name: f[0] for name, f in visible.items()}, (x, y, z, heading))
+        if not seen:
             return []
-        joints = actor.joints(self.world.now)
-        chest = joints["SpineMid"]
-        starts, ends = np.array([self.world.to_sim(floor, x, y, z)]), np.array([self.world.to_sim(floor, *chest)])
-        if self.world.cast_rays(starts, ends, WALL_GROUP)[0] < 1.0:
-            return []  # behind a wall
-        seen = self.kinect.sense({actor.name: joints}, (x, y, z, heading))
+        eye, target = [x, y, z], [x + math.cos(heading), y + math.sin(heading), z]
+        own = {}
+        for name, f in visible.items():
+            images = [b.depth(eye, target, DEPTH_SIZE, math.degrees(FOV_V), NEAR, FAR + 1.0) for b in f[1]]
+            own[name] = _nearest(images)
+        scene = _nearest(list(own.values()))
         out = []
         for name, skeleton in seen.items():
-            eye = [x, y, z]
-            target = [x + math.cos(heading), y + math.sin(heading), z]
-            depth = actor.body.depth(eye, target, DEPTH_SIZE, math.degrees(FOV_V), NEAR, FAR + 1.0)
-            rows, cols = np.nonzero(depth)
-            crop = depth_noise(depth[rows.min():rows.max() + 1, cols.min():cols.max() + 1], self.kinect.rng) \
+            rows, cols = np.nonzero(own[name])
+            crop = depth_noise(scene[rows.min():rows.max() + 1, cols.min():cols.max() + 1], self.kinect.rng) \
                 if len(rows) else None
             out.append(TrackedBody(name, {j: p.position for j, p in skeleton.items()},
                                    frozenset(j for j, p in skeleton.items() if p.state == "inferred"), crop))
         return out
 
-    def truth(self, body: str) -> str | None:
-        """What the actor tracked as `body` is really doing (None: nobody by that id now)."""
+    def _figures(self, floor: str, x: float, y: float) -> dict[str, tuple]:
+        """Everyone near the camera: {tracking id: (joints, bodies to render, true activity, source)}."""
+        reach = FAR + 1.0
+        figures: dict[str, tuple] = {}
         director = self.world.director
-        actor = director.actor if director is not None else None
-        return actor.kind if actor is not None and actor.name == body else None
+        if director is not None and director.actor is not None and director.floor == floor:
+            actor = director.actor
+            if math.hypot(actor.x - x, actor.y - y) <= reach:
+                figures[actor.name] = (actor.joints(self.world.now), actor.bodies(), actor.kind, actor.source)
+        near = [p for p in self.world.people.values() if p.floor == floor and math.hypot(p.x - x, p.y - y) <= reach]
+        if near or self._walkers is not None:
+            if self._walkers is None:
+                from hal.sim.humans.walkers import WalkerBodies  # the humanoid's clips: only once a walker comes near
+
+                self._walkers = WalkerBodies(self.world.named_rng(f"walkers/{self.robot}"))
+            walkers = self._walkers.near(near, floor, (x, y), reach, self.world.now)
+            robot = self.world.robot_poses[self.robot]
+            for name, person in walkers.items():
+                figures[name] = (self._walkers.joints(name, person), [self._walkers.body(name)],
+                                 self._walkers.activity(name, (robot.x, robot.y)), "person")
+        return figures
+
+    def truth(self, body: str) -> str | None:
+        """What the person tracked as `body` is really doing (None: nobody by that id now)."""
+        return self._labels.get(body)
+
+    def source(self, body: str) -> str:
+        """What the tracker is following as `body`: a person, or clutter, a partial body or two people
+        overlapping (hal/sim/humans/scenes.py)."""
+        return self._sources.get(body, "person")
+
+    def close(self) -> None:
+        if self._walkers is not None:
+            self._walkers.close()
+
+
+def _nearest(images: list[np.ndarray]) -> np.ndarray:
+    """Depth images laid over each other: each pixel the nearest surface any of them sees (0: none)."""
+    stack = np.stack(images)
+    stack = np.where(stack > 0, stack, np.inf)
+    near = stack.min(axis=0)
+    return np.where(np.isfinite(near), near, 0.0).astype(np.float32)

@@ -29,12 +29,26 @@ KINECT = {"SpineBase": "root", "SpineMid": "chest", "Neck": "neck", "ShoulderRig
           "AnkleRight": "right_ankle", "HipLeft": "left_hip", "KneeLeft": "left_knee", "AnkleLeft": "left_ankle"}
 
 
-# the skeleton a Kinect fits to a coat stand (a false detection): metres, stand's frame (x forward, z up)
-STAND_SKELETON = {"Head": (0, 0, 1.75), "Neck": (0, 0, 1.55), "SpineMid": (0.05, 0, 1.3), "SpineBase": (0.05, 0, 0.95),
-                  "ShoulderRight": (0, -0.22, 1.5), "ElbowRight": (0.05, -0.22, 1.2), "WristRight": (0.05, -0.2, 0.95),
-                  "ShoulderLeft": (0, 0.22, 1.5), "ElbowLeft": (0.05, 0.22, 1.2), "WristLeft": (0.05, 0.2, 0.95),
-                  "HipRight": (0.05, -0.1, 0.9), "KneeRight": (0.02, -0.12, 0.5), "AnkleRight": (0, -0.2, 0.05),
-                  "HipLeft": (0.05, 0.1, 0.9), "KneeLeft": (0.02, 0.12, 0.5), "AnkleLeft": (0, 0.2, 0.05)}
+# A standing person's Kinect joints as fractions of their height (z) and half-width (y, left +),
+# x forward: what a detector fits to a person-sized cluster that is none (clutter: furniture).
+FITTED = {"Head": (0, 0, 0.97), "Neck": (0, 0, 0.86), "SpineMid": (0.02, 0, 0.72), "SpineBase": (0.02, 0, 0.53),
+          "ShoulderRight": (0, -1, 0.83), "ElbowRight": (0.02, -1, 0.67), "WristRight": (0.02, -0.9, 0.53),
+          "ShoulderLeft": (0, 1, 0.83), "ElbowLeft": (0.02, 1, 0.67), "WristLeft": (0.02, 0.9, 0.53),
+          "HipRight": (0.02, -0.45, 0.5), "KneeRight": (0.01, -0.5, 0.28), "AnkleRight": (0, -0.8, 0.03),
+          "HipLeft": (0.02, 0.45, 0.5), "KneeLeft": (0.01, 0.5, 0.28), "AnkleLeft": (0, 0.8, 0.03)}
+# Person-sized things in corridors and rooms that people detectors take for people: (height range,
+# half-width range) in metres, and the boxes (centre, half extents, as fractions of height and
+# half-width) that make each one.
+FURNITURE = {
+    "coat_stand": ((1.6, 1.85), (0.18, 0.28), [((0, 0, 0.5), (0.03, 0.15, 0.5)), ((0.05, 0, 0.7), (0.12, 0.9, 0.2))]),
+    "chair_with_coat": ((0.85, 1.05), (0.22, 0.3), [((0, 0, 0.25), (0.25, 1.0, 0.25)),
+                                                   ((-0.2, 0, 0.7), (0.05, 1.0, 0.3)),
+                                                   ((-0.15, 0, 0.6), (0.1, 0.9, 0.25))]),
+    "plant": ((1.1, 1.6), (0.25, 0.4), [((0, 0, 0.12), (0.2, 0.6, 0.12)), ((0, 0, 0.62), (0.3, 1.0, 0.38))]),
+    "sign_board": ((1.4, 1.8), (0.25, 0.4), [((0, 0, 0.35), (0.02, 0.1, 0.35)), ((0, 0, 0.8), (0.03, 1.0, 0.2))]),
+    "bin_and_boxes": ((0.9, 1.3), (0.25, 0.35), [((0, 0, 0.3), (0.3, 1.0, 0.3)), ((0, 0.2, 0.8), (0.25, 0.7, 0.2))]),
+}
+BENCH_DEPTH, BENCH_HALF_WIDTH = 0.45, 0.6  # a corridor bench or a room's chair row, metres
 
 
 class Body:
@@ -50,39 +64,64 @@ class Body:
             self.body = pybullet.loadURDF("humanoid/humanoid.urdf", [0, 0, 1], globalScaling=self.scale,
                                           useFixedBase=True, flags=pybullet.URDF_MAINTAIN_LINK_ORDER,
                                           physicsClientId=self.client)
+        self.bench: int | None = None  # sitting: what they sit on
+        self.furniture = (0.0, 0.0)  # clutter: height and half-width of the furniture it is instead
         self.links = {pybullet.getJointInfo(self.body, j, physicsClientId=self.client)[12].decode(): j
                       for j in range(pybullet.getNumJoints(self.body, physicsClientId=self.client))}
 
-    def dress_as_stand(self) -> None:
-        """Be a coat stand instead (a false detection): a pole with a crossbar, the humanoid put away."""
-        c = self.client
-        pole = pybullet.createCollisionShape(pybullet.GEOM_CYLINDER, radius=0.03, height=1.7, physicsClientId=c)
-        bar = pybullet.createCollisionShape(pybullet.GEOM_BOX, halfExtents=[0.03, 0.25, 0.03], physicsClientId=c)
-        coat = pybullet.createCollisionShape(pybullet.GEOM_BOX, halfExtents=[0.12, 0.2, 0.35], physicsClientId=c)
-        self.stand = pybullet.createMultiBody(
-            0, pole, -1, [0, 0, 0.85], linkMasses=[0, 0], linkCollisionShapeIndices=[bar, coat],
-            linkVisualShapeIndices=[-1, -1], linkPositions=[[0, 0, 0.65], [0.08, 0, 0.3]],
-            linkOrientations=[[0, 0, 0, 1]] * 2, linkInertialFramePositions=[[0, 0, 0]] * 2,
-            linkInertialFrameOrientations=[[0, 0, 0, 1]] * 2, linkParentIndices=[0, 0],
-            linkJointTypes=[pybullet.JOINT_FIXED] * 2, linkJointAxis=[[0, 0, 1]] * 2, physicsClientId=c)
-        pybullet.resetBasePositionAndOrientation(self.body, [0, 0, -50], [0, 0, 0, 1], physicsClientId=c)
+    def dress_as_furniture(self, kind: str, rng: np.random.Generator) -> None:
+        """Be a piece of furniture instead (clutter a detector takes for a person), of a size drawn
+        from its kind's; the humanoid put away."""
+        heights, halves, boxes = FURNITURE[kind]
+        self.furniture = (float(rng.uniform(*heights)), float(rng.uniform(*halves)))
+        h, w = self.furniture
+        self.stand = self._boxes([((cx * h, cy * w, cz * h), (ex * h, ey * w, ez * h))
+                                  for (cx, cy, cz), (ex, ey, ez) in boxes])
+        pybullet.resetBasePositionAndOrientation(self.body, [0, 0, -50], [0, 0, 0, 1], physicsClientId=self.client)
 
-    def stand_joints(self, x: float, y: float, heading: float, rng: np.random.Generator,
-                     jitter: float) -> dict[str, np.ndarray]:
-        """Place the coat stand; the skeleton a Kinect fits to it (joints along the pole and the coat
-        on it), jittering by `jitter` metres: no person's proportions, and never still."""
+    def add_bench(self, seat: float) -> None:
+        """A bench behind the person, its top at `seat` metres (they sit on it: corridor or room)."""
+        self.bench = self._boxes([((-0.05, 0, seat / 2), (BENCH_DEPTH / 2, BENCH_HALF_WIDTH, seat / 2))])
+
+    def _boxes(self, boxes: list[tuple[tuple[float, float, float], tuple[float, float, float]]]) -> int:
+        """One static body of boxes (centre, half extents in its frame), visual-free: only the depth
+        camera sees it, through collision shapes (the tiny renderer draws those)."""
         c = self.client
-        pybullet.resetBasePositionAndOrientation(self.stand, [x, y, 0.85],
-                                                 pybullet.getQuaternionFromEuler([0, 0, heading]), physicsClientId=c)
+        shapes = [pybullet.createCollisionShape(pybullet.GEOM_BOX, halfExtents=list(half), physicsClientId=c)
+                  for _, half in boxes]
+        return pybullet.createMultiBody(
+            0, -1, -1, [0, 0, -50], linkMasses=[0] * len(boxes), linkCollisionShapeIndices=shapes,
+            linkVisualShapeIndices=[-1] * len(boxes), linkPositions=[list(centre) for centre, _ in boxes],
+            linkOrientations=[[0, 0, 0, 1]] * len(boxes), linkInertialFramePositions=[[0, 0, 0]] * len(boxes),
+            linkInertialFrameOrientations=[[0, 0, 0, 1]] * len(boxes), linkParentIndices=[0] * len(boxes),
+            linkJointTypes=[pybullet.JOINT_FIXED] * len(boxes), linkJointAxis=[[0, 0, 1]] * len(boxes),
+            physicsClientId=c)
+
+    def place_static(self, thing: int, x: float, y: float, heading: float) -> None:
+        pybullet.resetBasePositionAndOrientation(thing, [x, y, 0.0], pybullet.getQuaternionFromEuler([0, 0, heading]),
+                                                 physicsClientId=self.client)
+
+    def furniture_joints(self, x: float, y: float, heading: float, rng: np.random.Generator,
+                         jitter: float) -> dict[str, np.ndarray]:
+        """Place the furniture; the skeleton a detector fits to it (a person's layout stretched over
+        its height and width), jittering by `jitter` metres and now and then snapping a limb to
+        another fit, as a fit to a cluster that is no body does."""
+        h, w = self.furniture
+        self.place_static(self.stand, x, y, heading)
         turn = Rotation.from_euler("z", heading)
-        joints = {name: turn.apply(offset) + [x, y, 0.0] + rng.normal(0.0, jitter, 3)
-                  for name, offset in STAND_SKELETON.items()}
+        joints = {}
+        for name, (fx, fy, fz) in FITTED.items():
+            offset = np.array([fx * h, fy * w, fz * h]) + rng.normal(0.0, jitter, 3)
+            if name.startswith(("Elbow", "Wrist", "Knee", "Ankle")) and rng.random() < 0.05:
+                offset += rng.normal(0.0, 0.12, 3)
+            joints[name] = turn.apply(offset) + [x, y, 0.0]
         return joints
 
     def depth(self, eye: list[float], target: list[float], size: tuple[int, int], fov: float,
               near: float, far: float) -> np.ndarray:
-        """What a depth camera at `eye` looking at `target` sees of this body alone: (rows, cols)
-        metres, 0 where it sees nothing (the Kinect's body index keeps only the person's pixels)."""
+        """What a depth camera at `eye` looking at `target` sees of this body (and the furniture in
+        its client) alone: (rows, cols) metres, 0 where it sees nothing. hal/sim/skeletons.py lays
+        the bodies in view over each other."""
         w, h = size
         view = pybullet.computeViewMatrix(eye, target, [0, 0, 1])
         projection = pybullet.computeProjectionMatrixFOV(fov, w / h, near, far)

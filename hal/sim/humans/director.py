@@ -8,9 +8,12 @@ A mission's `world: activities:` says it (app/run/beliefs.py reads it):
     activities: {scenes: [{at: 8, kind: take_picture}]}  # exactly these
 
 One scene at a time. A scene starts only where its actor has room (its start and first metres of
-way clear of walls on the map); sitting and standing up happen in rooms, not corridors; an actor who
-would walk into a wall ends their scene there. Each actor is a capsule in the world (the lidar sees
-it, the robot drives round it) with an articulated body for the depth camera (hal/sim/skeletons.py).
+way clear of walls on the map); every activity happens wherever the robot is, room or corridor
+(sitting and standing up on a bench, hal/sim/humans/scenes.py); an actor who would walk into a wall
+ends their scene there. The people who walk their routes (hal/sim/people.py) have bodies too
+(hal/sim/humans/walkers.py): the Kinect sees them as it sees actors. Each actor is a capsule in the
+world (the lidar sees it, the robot drives round it) with an articulated body for the depth camera
+(hal/sim/skeletons.py).
 Scenes start and end as `world` events in the trace.
 """
 
@@ -32,7 +35,6 @@ if TYPE_CHECKING:
 # "very imbalanced" without counts given; passers-by dominate, gestures at the robot are rare.
 MIX = {"pass_by": 0.22, "walk_away": 0.14, "side_pass": 0.12, "false": 0.12, "approach": 0.10, "block": 0.07,
        "take_picture": 0.06, "wave": 0.06, "sit": 0.06, "stand": 0.05}
-IN_ROOMS = ("sit", "stand")
 CLEARANCE = 0.3  # metres an actor keeps from walls
 
 
@@ -88,7 +90,7 @@ class Director:
             if any(self._start(self.scripted[0][1], floor, robot) for _ in range(8)):
                 self.scripted.pop(0)
         elif now >= self.next_at:
-            kinds = self._kinds_here(floor, robot)
+            kinds = [k for k in self.config.kinds if k in self.scenes.KINDS]
             for _ in range(8):
                 kind = kinds[int(self.rng.choice(len(kinds), p=self._weights(kinds)))]
                 if self._start(kind, floor, robot):
@@ -110,11 +112,6 @@ class Director:
             a.x, a.y, a.walked = before
             a.moving = False
 
-    def _kinds_here(self, floor: str, robot: tuple[float, float, float]) -> list[str]:
-        where = self.world.building.location_at(robot[0], robot[1], floor)
-        in_room = where is not None and self.world.building.locations[where].is_room
-        return [k for k in self.config.kinds if k in self.scenes.KINDS and (in_room or k not in IN_ROOMS)]
-
     def _weights(self, kinds: list[str]) -> np.ndarray:
         w = np.array([self.config.kinds[k] for k in kinds], dtype=float)
         return w / w.sum()
@@ -131,7 +128,7 @@ class Director:
                  for f in np.linspace(0.2, 1.0, 9)]
         if not all(self._free(floor, x, y, CLEARANCE) for x, y in way) or \
                 not all(self._free(floor, x, y, 0.05) for x, y in sight):
-            actor.body.close()
+            actor.close()
             return False
         self.actor, self.floor = actor, floor
         self._place()
@@ -143,7 +140,7 @@ class Director:
         actor = self.actor
         assert actor is not None
         self.world.emit({"kind": "world", "activity": actor.kind, "actor": actor.name, "event": "end", "why": why})
-        actor.body.close()
+        actor.close()
         self.actor = None
         bodies.place(self.world.client, self.capsule, 0, 0, bodies.PARKED)
         if self.config.every > 0:
@@ -165,5 +162,5 @@ class Director:
 
     def close(self) -> None:
         if self.actor is not None:
-            self.actor.body.close()
+            self.actor.close()
             self.actor = None
