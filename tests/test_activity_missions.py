@@ -10,7 +10,7 @@ import pytest
 
 from app.cli import main
 from app.testing import run_mission
-from perception.activity.detection import LABELS, load_recording
+from perception.activity.detection import LABELS, SOURCES, load_recording
 
 MISSIONS = Path(__file__).parent / "missions"
 ROOT = Path(__file__).parents[1]
@@ -51,7 +51,9 @@ def test_a_patrol_records_the_people_it_saw_with_what_they_did(tmp_path, capsys)
                  "--set", "activity_model=none", "--record-people", str(out), "--quiet"])
     assert code == 0
     detections = load_recording(out)
-    assert detections and all(d.label in LABELS for d in detections)
+    assert detections and all(d.label in LABELS and d.source in SOURCES for d in detections)
+    # the people walking their routes are seen too, not only the scripted actors
+    assert any(not d.name.split("_", 1)[1].startswith("actor") for d in detections)
     assert all(d.joints.shape == (d.frames, 16, 3) and d.depth.shape == (d.frames, 48, 32) for d in detections)
     assert any((d.depth > 0).any() for d in detections)  # the people's depth pixels came with them
 
