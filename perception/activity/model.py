@@ -22,6 +22,7 @@ import numpy as np
 from sklearn.cluster import MiniBatchKMeans
 from sklearn.metrics.pairwise import additive_chi2_kernel
 from sklearn.svm import SVC
+from threadpoolctl import threadpool_limits
 
 from perception.activity.descriptors import DESCRIPTORS, JOINT_DESCRIPTORS, fill
 from perception.activity.detection import JOINTS, MIN_FRAMES, UNKNOWN, Detection
@@ -74,7 +75,10 @@ class Codebook:
         scale = np.where(scale > 1e-9, scale, 1.0)
         z = (data - mean) / scale
         k = min(words, len(np.unique(z, axis=0)))
-        means = MiniBatchKMeans(n_clusters=k, n_init=3, batch_size=2048, random_state=seed).fit(z)
+        # one thread: at most SAMPLE frames gain nothing from more, and on a busy machine OpenMP's
+        # spinning threads made each fit ~15 times slower (a figure-15 fold's fits, 1 s to 17 s)
+        with threadpool_limits(1):
+            means = MiniBatchKMeans(n_clusters=k, n_init=3, batch_size=2048, random_state=seed).fit(z)
         return cls(mean, scale, means.cluster_centers_)
 
     def words(self, frames: np.ndarray) -> np.ndarray:
