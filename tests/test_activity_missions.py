@@ -26,9 +26,10 @@ def test_the_robot_holds_still_while_someone_takes_its_picture(picture):
     assert picture.outcome == "succeeded"
     [(start, scene)] = [(t, e) for t, e in trace.events("world") if e.get("event") == "start"]
     assert scene["activity"] == "take_picture" and start == 40  # 4 s in, as the mission says
-    labelled = [(t, e) for t, e in trace.events("activity")]
-    assert labelled and labelled[0][1]["activity"] == "take_picture"
-    seen = labelled[0][0]
+    # a first glimpse, half in view, may look like anything (a false detection); then the picture
+    labelled = [(t, e) for t, e in trace.events("activity") if e["person"].startswith("actor")]
+    assert labelled and labelled[0][0] > start
+    seen = next(t for t, e in labelled if e["activity"] == "take_picture")
     assert start < seen <= start + 20  # recognised within two seconds of coming into view
     [(paused, pause)] = [(t, e) for t, e in trace.events("nav") if e.get("event") == "paused"]
     [(resumed, _)] = [(t, e) for t, e in trace.events("nav") if e.get("event") == "resumed"]
@@ -69,9 +70,13 @@ def test_on_a_delivery_it_greets_a_wave_and_waits_for_someone_in_its_way():
     assert run.outcome == "succeeded"
     scenes = {e["activity"]: t for t, e in trace.events("world") if e.get("event") == "start"}
     assert set(scenes) == {"wave", "block"}
-    [(greeted, greet)] = list(trace.events("greet"))
+    # the waving person is greeted; one walking up into the robot's way may be greeted too, as
+    # someone coming up to it, before they stand in its way: nobody else is
+    greets = list(trace.events("greet"))
+    (greeted, greet), *others = greets
     [(waited, wait)] = list(trace.events("yield"))
     assert greet["activity"] == "wave" and scenes["wave"] < greeted < scenes["wave"] + 30
+    assert all(e["activity"] == "approach" and scenes["block"] < t < waited for t, e in others)
     assert scenes["block"] < waited < scenes["block"] + 30 and wait["seconds"] == 4.0
     # a first glimpse of the waving person looked like a picture; the robot acts only on two labels alike
     first = [e["activity"] for t, e in trace.events("activity") if scenes["wave"] <= t < greeted]
