@@ -26,7 +26,7 @@ BackendFactory = Callable[[Building, list[tuple[str, Pose2D]], int, Emit, bool, 
 
 
 # The keys of world: that are about how people behave.
-PEOPLE_KEYS = ("error_rate", "misheard", "misplaced", "interactive", "wants", "colleagues", "ispy")
+PEOPLE_KEYS = ("error_rate", "misheard", "misplaced", "non_yielding", "interactive", "wants", "colleagues", "ispy")
 
 
 def sim_config(world: dict[str, Any], gui: bool = False) -> SimConfig:

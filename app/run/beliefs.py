@@ -21,6 +21,7 @@ that is how a mission tests monitoring and replanning.
       error_rate: 0.1                # how often people answer wrong (default 0.03)
       misheard: 0.1                  # how often the robot mishears a spoken answer (default 0.05)
       misplaced: 0.2                 # the chance each person starts somewhere else than usual
+      non_yielding: 0.3              # the share of walkers who do not yield to robots (1.0-1.4 m/s; default 0)
       colleagues: {alice: [eve]}     # who knows where whom usually is, besides office neighbours
       wants: {bob: {item: coffee, room: l1_101, person: alice}}   # what people ask the robot for
       # ... and, to a dialog in words (understand_command), what they say, in turn:
@@ -49,8 +50,8 @@ if TYPE_CHECKING:
     from hal.sim.faults import Fault
 
 KEYS = ("unknown", "passto", "battery", "closed", "open", "locked", "items", "holding", "costs")
-WORLD_KEYS = ("closed", "opened", "people", "activities", "battery", "error_rate", "misheard", "misplaced", "wants",
-              "colleagues", "ispy", "faults")
+WORLD_KEYS = ("closed", "opened", "people", "activities", "battery", "error_rate", "misheard", "misplaced",
+              "non_yielding", "wants", "colleagues", "ispy", "faults")
 
 
 @dataclass(frozen=True)
@@ -206,7 +207,7 @@ def read_world(raw: object, where: tuple[int, int], file: str, building: Buildin
         elif key == "colleagues":
             known = r.groups(raw, key, building.people if building else {})
             out["colleagues"] = {a: list(bs) for a, bs in known}
-        elif key in ("error_rate", "misheard", "misplaced"):
+        elif key in ("error_rate", "misheard", "misplaced", "non_yielding"):
             chance = raw[key]
             if isinstance(chance, bool) or not isinstance(chance, (int, float)) or not 0 <= chance <= 1:
                 d.add(file, *raw.where(key), f"world.{key} is a probability, 0 to 1")

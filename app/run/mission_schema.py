@@ -57,6 +57,7 @@ def mission_schema() -> dict[str, Any]:
                                  "error_rate": {"type": "number", "minimum": 0, "maximum": 1},
                                  "misheard": {"type": "number", "minimum": 0, "maximum": 1},
                                  "misplaced": {"type": "number", "minimum": 0, "maximum": 1},
+                                 "non_yielding": {"type": "number", "minimum": 0, "maximum": 1},
                                  "colleagues": {"type": "object", "additionalProperties": names},
                                  "wants": {"type": "object"},
                                  "ispy": {"type": "string",

@@ -24,6 +24,7 @@ from world.building import Building, Person
 from world.diagnostics import Diagnostic, LoadError
 
 WALK_SPEED = 0.8  # m/s
+HURRIED_SPEED = (1.0, 1.4)  # m/s: the range a person who does not yield walks at (world: non_yielding)
 GIVE_WAY_AFTER = 5.0  # seconds a walker waits for a robot in their way before turning back
 
 
@@ -43,6 +44,9 @@ class PeopleConfig:
     # person -> {item, room, person} they ask for (with `from`: the item moved from there to the room),
     # and `says`: what they say to a dialog, in order
     wants: dict[str, dict[str, Any]] = field(default_factory=dict)
+    # the share of the people walking a route who do not yield to robots: they walk their line at
+    # HURRIED_SPEED, through a robot's way, and never stop for one (the soak: 0.3; else none)
+    non_yielding: float = 0.0
     interactive: bool = False  # the person at this computer plays whoever is asked (hal/sim/playing.py)
     # what the I Spy players said of each of its objects (world.ispy; dialog.grounding.games.what_players_said)
     ispy: dict[str, Any] = field(default_factory=dict)
@@ -80,6 +84,8 @@ class SimPerson:
         self.last_said = ""  # their last answer to a robot, for "did you say ...?"
         self.one_way = False  # walking off (walk_to): stop at the end instead of going round again
         self.waiting_since: float | None = None  # when a robot in their way stopped them
+        self.yields = True  # False: walks on into a robot's way (PeopleConfig.non_yielding)
+        self.speed = WALK_SPEED
 
     def walk_to(self, x: float, y: float) -> None:
         """Leave their route: walk straight to (x, y) and stay there."""
@@ -91,8 +97,12 @@ class SimPerson:
         person standing there and the nearest robot. A step that leaves none, and less than there was,
         is not taken: people wait for a robot to pass. One that has not passed after GIVE_WAY_AFTER
         seconds (it waits for them, or is stuck) they give up on: they walk their route the other way.
-        Otherwise a robot waiting in a corridor for the people waiting for it would wait for ever."""
+        Otherwise a robot waiting in a corridor for the people waiting for it would wait for ever.
+        Someone who does not yield walks on whatever is in their way."""
         if not self.waypoints or now < self.busy_until:
+            return
+        if not self.yields:
+            self._walk(dt)
             return
         before = (self.x, self.y, self.heading, self.next, self.waypoints)
         had = room(self.x, self.y, self.floor)
@@ -114,7 +124,7 @@ class SimPerson:
         self.waypoints, self.next = self.waypoints[::-1], (n - self.next) % n
 
     def _walk(self, dt: float) -> None:
-        left = WALK_SPEED * dt
+        left = self.speed * dt
         while left > 1e-9:
             tx, ty = self.waypoints[self.next]
             dx, dy = tx - self.x, ty - self.y
@@ -243,6 +253,20 @@ def acquaintances(building: Building, config: PeopleConfig) -> dict[str, set[str
                 known[name].add(other)
                 known[other].add(name)
     return known
+
+
+def hurry(people: dict[str, SimPerson], share: float, rng: np.random.Generator) -> dict[str, float]:
+    """Make `share` of the people who walk a route (rounded, drawn with `rng`) not yield to robots,
+    each at a speed drawn from HURRIED_SPEED; who, and how fast (m/s)."""
+    walkers = sorted(name for name, p in people.items() if p.waypoints)
+    chosen = sorted(rng.choice(walkers, size=min(len(walkers), round(share * len(walkers))), replace=False)) \
+        if walkers and share > 0 else []
+    fast = {}
+    for name in chosen:
+        person = people[str(name)]
+        person.yields, person.speed = False, float(rng.uniform(*HURRIED_SPEED))
+        fast[person.name] = round(person.speed, 3)
+    return fast
 
 
 def misplace(building: Building, chance: float, rng: np.random.Generator) -> dict[str, str]:

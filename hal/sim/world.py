@@ -28,7 +28,7 @@ from hal.nav.floor_maps import NavigationConfig
 from hal.robot_description import RobotDescription
 from hal.sim import bodies
 from hal.sim.humans.director import ActivityConfig, Director
-from hal.sim.people import PeopleConfig, Responder, SimPerson, misplace
+from hal.sim.people import PeopleConfig, Responder, SimPerson, hurry, misplace
 from hal.sim.raycast import WALL_GROUP, clearances
 from hal.sim.walls import boundary_segments, build_walls
 from world.building import Building
@@ -143,6 +143,9 @@ class SimWorld:
         if wherever:
             self.emit({"kind": "world", "people_at": dict(sorted(wherever.items()))})
         self.people = {name: SimPerson(p, building, bodies.person_body(self.client)) for name, p in placed.items()}
+        if self.config.people.non_yielding > 0:  # drawn apart: a run without them draws the same as before
+            fast = hurry(self.people, self.config.people.non_yielding, self.named_rng("non_yielding"))
+            self.emit({"kind": "world", "non_yielding": fast})
         self.responder = Responder(building, self.config.people, self.spawn_rng())
         self.keyboard: Keyboard | None = None  # --interactive: the person here answers for everyone asked
         if self.config.people.interactive:
