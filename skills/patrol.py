@@ -28,6 +28,10 @@ from world.facts import atom, term, things
 from world.planner import Plan
 from world.rounds import ORDERS, LeftOut, every_door, plan_round, split
 
+# Seconds between two looks at the battery gauge while patrolling (a battery monitor's rate): a reading
+# that glitches for a few seconds is refused when it comes, not only if an action happens to end then.
+BATTERY_EVERY = 1.0
+
 
 def patrol_doors(building: Building, start: str | None = None,
                  out_of_reach: Collection[tuple[str, str]] = ()) -> list[str]:
@@ -108,6 +112,7 @@ class Patrol(ExecutePlan, tag="patrol"):
         self.watch_until: float | None = None
         self.started_at = self.context.clock.now()
         self.driven, self.last_pose = 0.0, None
+        self.battery_due, self.refusing = self.started_at, False
         self._drive()
         plan = self.plan_of_round
         self.emit("patrol", targets=self.targets, rounds=self.get_input("rounds"), order=self.get_input("order"),
@@ -138,6 +143,7 @@ class Patrol(ExecutePlan, tag="patrol"):
 
     def update(self) -> Status:
         self._drive()
+        self._watch_battery()
         if self.return_to and self.end_goal is None:
             self.feedback_message = (f"return_to: '{self.return_to}' is no door, location or object of "
                                      f"{self.context.building.name}")  # type: ignore[union-attr]
@@ -198,6 +204,21 @@ class Patrol(ExecutePlan, tag="patrol"):
         self.returning = True
         self._again()
         return Status.RUNNING
+
+    def _watch_battery(self) -> None:
+        """Check the battery's reading every BATTERY_EVERY seconds: a glitch is refused (and said, once
+        for each run of refused readings) when it happens. What the planner believes is still the
+        reading taken when an action ends (ExecutePlan.battery_reading), so plans change as before."""
+        robot, now = self.context.robot, self.context.clock.now()
+        battery = getattr(robot, "battery", None) if robot is not None else None
+        if battery is None or now < self.battery_due - 1e-9 or self.context.gauge.last is None:
+            return
+        self.battery_due = now + BATTERY_EVERY
+        reading = self.context.gauge.read(battery.level(), now, battery.charging())
+        if not reading.accepted and not self.refusing:
+            self.emit("battery_reading_refused", reading=round(reading.level, 1),
+                      believed=None if reading.kept is None else round(reading.kept, 1))
+        self.refusing = not reading.accepted
 
     def _drive(self) -> None:
         """Count the metres driven, as the run's summary does (hal/odometry.py)."""
