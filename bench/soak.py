@@ -138,7 +138,8 @@ def truth_of(runner: Runner, jammed_at: dict[str, tuple[float, float, str]]) -> 
                                     robot.lidar.phantoms[0] > world.now + 1e-9)) if on}
     return Truth(world.now, pose.x, pose.y, pose.theta, pose.floor, estimate.x, estimate.y, estimate.floor,
                  navigating=robot.navigator.goal is not None, scan_ok=world.now >= robot.lidar.silent_until - 1e-9,
-                 faulty=frozenset(faulty), jammed={d: jammed_at[d] for d in world.jammed})
+                 faulty=frozenset(faulty), jammed={d: jammed_at[d] for d in world.jammed},
+                 battery=robot.battery.true_level)
 
 
 def soak(hours: float, every: float, seed: int, non_yielding: float = 0.3) -> dict:

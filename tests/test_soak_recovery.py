@@ -127,6 +127,9 @@ def test_a_battery_glitch_is_recovered_when_refused_or_a_recharge_starts_and_not
                   events=((15.0, {"kind": "battery_reading_refused", "reading": 0.0}),))
     assert late["by_kind"]["battery_glitch"]["recovered"] == 0
     assert "neither refused nor making it recharge" in late["not_recovered"][0]["why"]
+    # 99 % read off a battery holding 98.5 %: no wrong reading to refuse, left out of the share
+    right = judged("battery_glitch", {"reading": 99.0}, truths(0, 20, faulty=glitch, battery=lambda t: 98.5))
+    assert right["by_kind"]["battery_glitch"]["unmet"] == 1 and right["by_kind"]["battery_glitch"]["share"] is None
 
 
 def test_a_door_jam_is_recovered_when_reported_or_gone_round_once_met_and_unmet_when_never_near():

@@ -50,5 +50,10 @@ class SimBattery:
     def level(self) -> float:
         return self._level if self.glitch is None else self.glitch
 
+    @property
+    def true_level(self) -> float:
+        """What the battery holds, glitch or not (ground truth, for judging a run)."""
+        return self._level
+
     def charging(self) -> bool:
         return self._charging

@@ -17,7 +17,8 @@ still on), never on what the robot says about itself:
 - lidar_spurious: once the phantoms are gone, localization within 0.3 m of the truth;
 - odometry_slip: localization error back under 0.3 m once the wheels grip again;
 - battery_glitch: while the reading is wrong, the reading refused (`battery_reading_refused`) or a
-  recharge started (`low_battery`).
+  recharge started (`low_battery`). A glitch that reads within 2 % of what the battery truly holds
+  (99 % on a full battery) is no wrong reading: `unmet`, left out of the share like an unmet jam.
 
 A fault's window closes when the next fault comes (or the run ends): one not recovered by then is
 judged not recovered, with why ("the next fault came at ..."), even if it recovered later. Times to
@@ -39,6 +40,7 @@ SLIP_M = 0.3  # localization error under this: the odometry's lie corrected
 MEET_M = 2.0  # a jammed door this near the robot (centre to centre) is met
 MOVING = 0.05  # m/s (or rad/s): above this the robot is moving
 STOP_SLACK = 0.05  # metres beyond the stopping distance a dropout may take (a tick's discretisation)
+HARMLESS_PERCENT = 2.0  # a glitch reading this near the true level is no wrong reading (the gauge's SLACK)
 JUDGED = ("kidnap", "door_jam", "lidar_dropout", "lidar_spurious", "odometry_slip", "battery_glitch")
 
 
@@ -58,6 +60,7 @@ class Truth:
     scan_ok: bool  # scans truly arrive (no dropout)
     faulty: frozenset[str] = frozenset()  # the kinds whose fault is on right now (slip, glitch, phantoms)
     jammed: dict[str, tuple[float, float, str]] = field(default_factory=dict)  # jammed door -> its centre
+    battery: float = math.nan  # the battery's true level, percent
 
     @property
     def error(self) -> float:
@@ -209,6 +212,11 @@ class RecoveryJudge:
             self._recover(case, now.t, f"error {now.error:.2f} m (at worst {case.worst:.2f} m)")
 
     def _battery_glitch(self, case: Case, now: Truth, step: float, moving: bool) -> None:
+        reading = float(case.args.get("reading", math.nan))
+        if case.ended_at is None and abs(reading - now.battery) <= HARMLESS_PERCENT:
+            case.unmet, case.closed = True, True
+            case.why = f"read {reading:g} % with {now.battery:.1f} % in the battery: not wrong, nothing to refuse"
+            return
         if case.ended_at is None and now.t > case.at and "battery_glitch" not in now.faulty:
             case.ended_at = now.t
             self._cut(case, now.t, f"the glitch ({case.args.get('reading')} %) ended at {now.t:.1f} s, "
@@ -241,7 +249,7 @@ class RecoveryJudge:
                    "recover_s_median": round(statistics.median(times), 2) if times else None,
                    "recover_s_max": round(max(times), 2) if times else None,
                    "share": round(len(times) / len(judged), 3) if judged else None}
-            if kind == "door_jam":
+            if kind in ("door_jam", "battery_glitch"):
                 row["unmet"] = len(cases) - len(judged)
             by_kind[kind] = row
         not_recovered = [{"kind": c.kind, "at": round(c.at, 1), "args": c.args, "why": c.why}
