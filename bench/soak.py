@@ -129,6 +129,11 @@ def draw_faults(rng: np.random.Generator, seconds: float, every: float, doors: l
         faults.append(make_fault(kind, round(t, 1), args))
 
 
+def contacts(times: list[float], gap: float = 0.15) -> int:
+    """Distinct contacts among collision records (a tick's touch and each tick inside someone, in a row, are one)."""
+    return sum(1 for i, t in enumerate(times) if i == 0 or t - times[i - 1] > gap)
+
+
 def truth_of(runner: Runner, jammed_at: dict[str, tuple[float, float, str]]) -> Truth:
     """The first robot's ground truth this tick, for the recovery judge."""
     robot, world = runner.backend.robots[0], runner.backend.world
@@ -220,6 +225,7 @@ def soak(hours: float, every: float, seed: int, non_yielding: float = 0.3) -> di
         "non_yielding_share": round(len(hurried) / len(walking), 3) if walking else 0.0,
         "non_yielding": hurried,
         "collisions": safety.safety.collisions, "touches": safety.safety.touches,
+        "collision_events": contacts([t for t, _, what in safety.safety.where if not what.startswith("struck")]),
         "struck_while_stopped": safety.safety.struck_while_stopped,
         "collisions_at": [[t, what] for t, _, what in safety.safety.where],
         "closest_wall_m": round(safety.safety.wall_m, 3), "closest_person_m": round(safety.safety.person_m, 3),
@@ -260,6 +266,7 @@ def main() -> int:
             ("recovered (each kind by its own definition)", figures["recovered"], ">= 95 % of every kind"),
             ("walkers not yielding (share)", figures["non_yielding_share"], "0.3"),
             ("collisions (the robot moving into something)", figures["collisions"], "0"),
+            ("  of them distinct contacts", figures["collision_events"], "0"),
             ("struck by a person while stopped", figures["struck_while_stopped"], ""),
             ("mission failures", figures["mission_failures"], "0"),
             ("stops skipped", figures["stops_skipped"], ""),
