@@ -8,7 +8,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from app.fleet import contract
-from app.fleet.auction import Bid, random_pick, winner
+from app.fleet.auction import Bid, RoundRobin, greedy, random_pick, winner
 from app.fleet.board import MOVES, Board, BoardError
 
 
@@ -78,3 +78,16 @@ def test_the_lowest_bid_of_a_robot_online_wins_ties_by_name():
     rng = np.random.default_rng(0)
     picks = {random_pick(bids, {"r1", "r2", "r3", "r4"}, rng).robot for _ in range(50)}
     assert picks == {"r1", "r2", "r3"}  # any able robot online, whatever it bid
+
+
+def test_the_baselines_take_robots_in_turn_or_the_nearest_idle_one_else_the_one_free_soonest():
+    online = {"r1", "r2", "r3"}
+    turn = RoundRobin()
+    bids = [Bid("r1", 5.0), Bid("r2", None, "cannot"), Bid("r3", 90.0)]
+    assert [turn(bids, online).robot for _ in range(3)] == ["r1", "r3", "r1"]  # r2 cannot: skipped
+    idle = [Bid("r1", 80.0, ahead=50.0), Bid("r2", 40.0, ahead=0.0), Bid("r3", 35.0, ahead=0.0)]
+    assert greedy(idle, online).robot == "r3"  # the idle robot cheapest to the task
+    busy = [Bid("r1", 60.0, ahead=50.0), Bid("r2", 45.0, ahead=30.0), Bid("r3", 20.0, ahead=10.0)]
+    assert greedy(busy, online).robot == "r3"  # none idle: the one that frees soonest
+    assert greedy([Bid("r1", 90.0, ahead=5.0), Bid("r2", 40.0, ahead=20.0)], online).robot == "r1"  # not the auction's
+    assert winner([Bid("r1", 90.0, ahead=5.0), Bid("r2", 40.0, ahead=20.0)], online).robot == "r2"

@@ -46,8 +46,9 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     _connection(serve)
     serve.add_argument("--journal", metavar="FILE", help="the task board's SQLite journal (default: beside the "
                        "credentials, board.sqlite); started again on it, the coordinator goes on from it")
-    serve.add_argument("--allocation", choices=("auction", "random"), default="auction",
-                       help="who gets a task: the lowest bid (default), or any robot that can do it (a baseline)")
+    serve.add_argument("--allocation", choices=("auction", "random", "round_robin", "greedy"), default="auction",
+                       help="who gets a task: the lowest bid (default), or a baseline: any robot that can do it, "
+                       "the robots in turn, or the nearest idle robot (else the one that frees soonest)")
     serve.add_argument("--seed", type=int, default=0, help="with --allocation random: its seed")
     submit = fsub.add_parser("submit", help="give the fleet a task: a mission and its parameters")
     submit.add_argument("mission", type=_mission_name, help="a mission of the robots' catalogues, by name "

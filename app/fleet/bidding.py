@@ -27,12 +27,14 @@ from world.planner import Planner, PlanningError
 
 @dataclass(frozen=True)
 class Estimate:
-    """What a task would cost from somewhere: seconds (None: it cannot be done, and why), and where
-    the robot would be at the end (None: where it started)."""
+    """What a task would cost from somewhere: seconds (None: it cannot be done, and why), where
+    the robot would be at the end (None: where it started), and how many of the seconds are work
+    the robot has first (0: it is idle)."""
 
     cost: float | None
     reason: str = ""
     ends: str | None = None
+    ahead: float = 0.0
 
 
 def goals_of(mission: Mission) -> list[str]:

@@ -123,7 +123,7 @@ class Coordinator:
             log.info("bid of %s for task %s not taken: %s", message.robot, body["task"],
                      "no auction for it is open" if call is None else "it was not asked")
             return []
-        call.bids[message.robot] = Bid(message.robot, body["cost"], body.get("reason", ""))
+        call.bids[message.robot] = Bid(message.robot, body["cost"], body.get("reason", ""), body.get("ahead"))
         return self._close_auctions()
 
     def _report(self, message: Message) -> list[Out]:

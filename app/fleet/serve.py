@@ -9,10 +9,8 @@ import threading
 import time
 from pathlib import Path
 
-import numpy as np
-
 from app.fleet import contract
-from app.fleet.auction import random_pick, winner
+from app.fleet.auction import chooser
 from app.fleet.board import Board
 from app.fleet.broker import COORDINATOR
 from app.fleet.coordinator import Coordinator
@@ -26,12 +24,11 @@ LISTENS = [f"{contract.PREFIX}/+/{kind}" for kind in ("state", "connection", "bi
 
 def serve(broker: str, password: str, journal: Path, stop: threading.Event, allocation: str = "auction",
           seed: int = 0) -> None:
-    """Coordinate until `stop` is set, giving each task to the lowest bidder ("auction") or to any
-    robot that can do it ("random", seeded: the benchmark's baseline). Raises LinkError when the
-    broker cannot be reached."""
+    """Coordinate until `stop` is set, giving each task to the lowest bidder ("auction") or by one of
+    the benchmark's baselines (app.fleet.auction.chooser; "random" is seeded by `seed`). Raises
+    LinkError when the broker cannot be reached."""
+    choose = chooser(allocation, seed)
     board = Board(journal)
-    rng = np.random.default_rng(seed)
-    choose = winner if allocation == "auction" else lambda bids, online: random_pick(bids, online, rng)
     coordinator = Coordinator(board, time.time, choose)
     link = Link(broker, COORDINATOR, password, LISTENS).connect()
     try:
