@@ -41,12 +41,15 @@ class Job:
 class Agent:
     def __init__(self, name: str, link: Link, start: Pose2D, pace: float = 0.0,
                  robot: Callable[[], Backend] | None = None, dt: float | None = None,
-                 started: Callable[[Runner], None] = lambda runner: None, catalogue: Catalogue | None = None):
+                 started: Callable[[Runner], None] = lambda runner: None, catalogue: Catalogue | None = None,
+                 blocked: Callable[[], bool] = lambda: False):
         """`robot`: the robot's backend for each mission when it lives in a world shared with others
         (`bwi fleet sim`), whose tick is `dt`; without it each mission makes its own world. `started`
         sees each mission's runner before its first tick (the shared world's view). `catalogue`: the
-        missions it does (default: the shipped ones), read before it takes a task."""
-        self.name, self.link, self.pose, self.pace = name, link, start, pace
+        missions it does (default: the shipped ones), read before it takes a task. `blocked`: whether
+        its way is blocked now (said in its state, for the robots that share its world)."""
+        self.name, self.link, self.pose, self.pace, self.blocked = name, link, start, pace, blocked
+        self.states_sent = 0  # states published so far (a shared world waits until the others heard them)
         self.catalogue = catalogue if catalogue is not None else Catalogue.read(name)
         self.robot, self.dt, self.started = robot, dt, started
         self.jobs: deque[Job] = deque()  # assigned, not started
@@ -111,6 +114,7 @@ class Agent:
             estimate = self.estimate(body.get("mission", ""), body.get("params", {}))
             self.link.publish(contract.topic("bid", self.name),
                               contract.write("bid", robot=self.name, task=task, cost=estimate.cost,
+                                             ahead=estimate.ahead if estimate.cost is not None else None,
                                              reason=estimate.reason or None))
         elif order == "assign":
             if task not in [j.task for j in self.jobs] and (self.job is None or self.job.task != task):
@@ -137,7 +141,8 @@ class Agent:
         new = task_cost(self.catalogue, mission, params, pose)
         if new.cost is None:
             return new
-        return Estimate(round(before + new.cost, 2), f"{before:.1f} s of work first" if before else "", new.ends)
+        return Estimate(round(before + new.cost, 2), f"{before:.1f} s of work first" if before else "", new.ends,
+                        round(before, 2))
 
     def _cost_to_finish(self, job: Job) -> Estimate:
         runner = self.runner
@@ -217,7 +222,8 @@ class Agent:
             "state", robot=self.name, time=round(now, 2),
             pose={"x": round(pose.x, 3), "y": round(pose.y, 3), "theta": round(pose.theta, 3), "floor": pose.floor},
             battery=None if battery is None else max(0.0, min(1.0, float(battery) / 100)), busy=self.job is not None,
-            task=self.job.task if self.job else None, node=node), retain=True)
+            task=self.job.task if self.job else None, node=node, blocked=self.blocked()), retain=True)
+        self.states_sent += 1
 
 
 def serve_robot(name: str, broker: str, password: str, start: Pose2D, stop: threading.Event,

@@ -12,8 +12,9 @@ part of the contract (app.fleet.contract) and nothing else, least privilege (P =
                                                         P/fleet/submit
     submit        P/fleet/submit                        P/fleet/tasks (what became of its tasks)
     watch         -                                     P/fleet/tasks, P/<robot>/{state,connection,report}
-    <robot>       P/<robot>/{state,connection,bid,      P/<robot>/task (its own orders only)
-                  report} (its will is its connection)
+    <robot>       P/<robot>/{state,connection,bid,      P/<robot>/task (its own orders only),
+                  report} (its will is its connection)  P/<other>/state (where the others are, to
+                                                        give way: app.fleet.peers)
 
 <robot> is each robot named when the broker is set up, spelled out (no wildcards): a robot reads no
 other robot's orders and writes as no other robot; nobody reads or writes outside bwi/v1 ($SYS
@@ -68,7 +69,8 @@ def acl(robots: list[str]) -> str:
     writes = {COORDINATOR: [t for r in robots for t in on(r, "task")] + [f"{PREFIX}/fleet/tasks"],
               SUBMIT: [f"{PREFIX}/fleet/submit"], WATCH: []}
     for robot in robots:
-        reads[robot], writes[robot] = on(robot, "task"), on(robot, "state", "connection", "bid", "report")
+        reads[robot] = on(robot, "task") + [t for other in robots if other != robot for t in on(other, "state")]
+        writes[robot] = on(robot, "state", "connection", "bid", "report")
     lines: list[str] = []
     for user in [*ROLES, *robots]:
         lines += [f"user {user}", *(f"topic read {t}" for t in reads[user]),

@@ -2,10 +2,12 @@
 a JSON object with `"v": 1`, checked against its JSON Schema when it is received.
 
     bwi/v1/<robot>/state        robot -> all, retained: where it is, its battery, busy or idle, its
-                                task and the tree node running
+                                task and the tree node running, whether its way is blocked (the
+                                others give way from these poses: app.fleet.peers)
     bwi/v1/<robot>/connection   robot -> all, retained: online, or offline (its MQTT last will)
     bwi/v1/<robot>/task         coordinator -> robot: call for a bid, assign, abort
-    bwi/v1/<robot>/bid          robot -> coordinator: its cost for a task called for
+    bwi/v1/<robot>/bid          robot -> coordinator: its cost for a task called for (and how much
+                                of it is work it has first: 0 when idle)
     bwi/v1/<robot>/report       robot -> coordinator: a task running, done or failed, and why
     bwi/v1/fleet/submit         submitter -> coordinator: a task to do (a mission of the robots'
                                 catalogues, by name, never a path; and its params)
@@ -55,12 +57,13 @@ SCHEMAS: dict[str, dict[str, Any]] = {
     "state": _object(["robot", "time", "pose", "busy"], robot=_name, time={"type": "number", "minimum": 0},
                      pose=_pose, battery={"type": "number", "minimum": 0, "maximum": 1}, busy={"type": "boolean"},
                      task={"type": ["string", "null"], "pattern": TASK_ID},
-                     node={"type": ["string", "null"], "maxLength": 512}),
+                     node={"type": ["string", "null"], "maxLength": 512}, blocked={"type": "boolean"}),
     "connection": _object(["robot", "state"], robot=_name, state={"enum": ["online", "offline"]}),
     "task": _object(["order", "task"], order={"enum": ["call", "assign", "abort"]}, task=_task, mission=_mission,
                     params=_params, reason={"type": "string", "maxLength": 512}),
     "bid": _object(["robot", "task", "cost"], robot=_name, task=_task,
-                   cost={"type": ["number", "null"], "minimum": 0}, reason={"type": "string", "maxLength": 512}),
+                   cost={"type": ["number", "null"], "minimum": 0}, ahead={"type": "number", "minimum": 0},
+                   reason={"type": "string", "maxLength": 512}),
     "report": _object(["robot", "task", "status"], robot=_name, task=_task,
                       status={"enum": ["running", "done", "failed"]}, reason={"type": "string", "maxLength": 1024},
                       summary={"type": "object"}),

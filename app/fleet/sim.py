@@ -10,10 +10,20 @@ next. A robot left with nothing to do drives back to where it started (its parki
 it does not stand in a doorway or on the spot the next robot's task leads to; and it gives way:
 an idle robot near a busy one whose way is blocked moves a few metres away from it (inside a
 room, deeper in), waits, then parks again; of two busy robots that block each other, the one
-whose name sorts later steps aside for a while (`Navigator.give_way`), its task going on. The
-clock runs while any robot has work or is parking: when all are parked and idle the world waits
-for orders, and simulated time stands still. The robots navigate as fleets do
-(`hal.nav.floor_maps.FLEET_NAVIGATION`).
+whose name sorts later steps aside for a while (`Navigator.give_way`), its task going on. Each
+robot decides this from its own pose and the states the others published over MQTT (each robot
+hears the others' `state` topics: app.fleet.peers, app.fleet.giving_way), never from the
+simulator's truth; every robot publishes its state every STATE_EVERY seconds of the shared clock and
+as soon as its way becomes blocked or clear, and before each tick the world waits (up to HEAR_LIMIT
+wall seconds) until every robot has heard every state sent, so that what a robot knew at a tick
+does not depend on the machine's speed. The clock runs while any robot has work or is parking
+(or always, `clock_runs_idle`, for tasks that arrive over time): otherwise when all are parked and
+idle the world waits for orders, and simulated time stands still. The robots navigate as fleets
+do (`hal.nav.floor_maps.FLEET_NAVIGATION`).
+
+Hooks, for what is built on the shared world (a bench's measurements, a reservation table):
+`before_tick` and `after_tick` (callables of no argument, run around each tick of the world, the
+robots' trees included) and `listeners` (each world event, as the view gets it).
 """
 
 from __future__ import annotations
@@ -28,9 +38,11 @@ from dataclasses import replace
 import numpy as np
 
 from app.fleet import contract
-from app.fleet.agent import Agent
+from app.fleet.agent import STATE_EVERY, Agent
 from app.fleet.catalogue import Catalogue
+from app.fleet.giving_way import Me, to_make_room_for
 from app.fleet.link import Link
+from app.fleet.peers import Peers
 from app.run.mission import start_pose
 from app.run.runner import Runner
 from app.run.trace import TraceRecorder
@@ -49,7 +61,7 @@ DT = 0.1  # seconds per tick of the shared world: the missions' own rate (10 Hz)
 IDLE_WAIT = 0.05  # wall seconds between looks for orders while every robot is idle
 APART = 1.0  # metres between the robots' starting spots
 PARKED = 0.5  # metres from its starting spot where an idle robot counts as parked
-NEAR = 2.5  # metres: an idle robot this close to a busy one that is blocked gives way
+HEAR_LIMIT = 5.0  # wall seconds to wait for the states sent to be heard (a broker that slow is broken)
 GIVE_WAY = (1.5, 2.0, 2.5, 3.0)  # metres it tries to move away, in 16 directions
 WAIT_AWAY = 15.0  # seconds it then waits before it parks again
 
@@ -86,7 +98,7 @@ class FleetSim:
     """The robots `names` in one world of `building`, each connected to the broker as itself."""
 
     def __init__(self, building: Building, names: list[str], broker: str, passwords: dict[str, str],
-                 seed: int = 0, pace: float = 0.0):
+                 seed: int = 0, pace: float = 0.0, clock_runs_idle: bool = False):
         missing = [n for n in names if n not in passwords]
         if missing:
             raise ValueError(f"no credentials for {', '.join(missing)} (bwi fleet up --robots ... names them)")
@@ -104,12 +116,20 @@ class FleetSim:
         self.parking: dict[str, Request] = {}
         self.away_until: dict[str, float] = {}  # robot giving way -> when it may park again
         self._doing: dict[str, str | None] = {}  # robot -> the task it was doing at the last tick
+        self.clock_runs_idle = clock_runs_idle
+        self.peers = {name: Peers(name) for name in names}  # what each robot heard of the others
+        self._stated: dict[str, tuple[int, float, bool]] = {}  # robot -> (states sent, when, blocked) at the last
+        self.before_tick: list[Callable[[], None]] = []
+        self.after_tick: list[Callable[[], None]] = []
+        self.listeners: list[Callable[[dict], None]] = []
         catalogue = Catalogue.read(names[0])  # the shipped missions, read once for all the robots
         for name, start in zip(names, starts):
-            link = Link(broker, name, passwords[name], [contract.topic("task", name)], Agent.will(name)).connect()
+            hears = [contract.topic("task", name), f"{contract.PREFIX}/+/state"]  # the others' states (ACL)
+            link = Link(broker, name, passwords[name], hears, Agent.will(name)).connect()
             self.agents[name] = Agent(name, link, start, robot=lambda n=name: OneRobot(self.backend, n), dt=DT,
                                       started=lambda runner, n=name: self._started(n, runner),
-                                      catalogue=replace(catalogue, robot=name))
+                                      catalogue=replace(catalogue, robot=name),
+                                      blocked=lambda n=name: self.robots[n].navigator.blocked)
 
     def watched(self) -> Watched:
         """The whole world for the web view: a trace of it (every robot's pose, path and scan, the doors,
@@ -133,6 +153,8 @@ class FleetSim:
         """The world's events to the runs they concern: a robot's to its mission, the rest to all."""
         if self.recorder is not None:
             self.recorder.event(event)
+        for listener in self.listeners:
+            listener(event)
         robot = event.get("robot")
         self._passing = event
         try:
@@ -154,31 +176,71 @@ class FleetSim:
             self.recorder.event(event if event.get("robot") else {**event, "robot": robot})
 
     def step(self) -> bool:
-        """Take in orders; if any robot has work or is parking, one tick of the world and of every busy
-        robot's tree. Whether the world ticked."""
-        heard = True
-        while heard:
-            heard = False
-            for agent in self.agents.values():
-                message = agent.link.take()
-                if message is not None:
-                    agent.heard(message)
-                    heard = True
+        """Take in orders and states; if any robot has work or is parking (or the clock runs idle), one
+        tick of the world and of every busy robot's tree. Whether the world ticked."""
+        self.take_messages()
+        self.hear_states()
         self._give_way()
         self._park()
-        if not self.parking and not any(agent.busy for agent in self.agents.values()):
+        if not self.clock_runs_idle and not self.parking and not any(agent.busy for agent in self.agents.values()):
             return False
+        for hook in self.before_tick:
+            hook()
         self.backend.step(DT)
         self.now += DT
         self.ticks += 1
         for name, agent in self.agents.items():
             agent.advance()
             self._say_task(name, agent)
+        self._publish_states()
+        for hook in self.after_tick:
+            hook()
         if self.recorder is not None:
             self._record()
         if self.pacer is not None:
             self.pacer.wait(self.now)
         return True
+
+    def take_messages(self, wait: float | None = None) -> bool:
+        """Every message that came for the robots: the others' states to what each robot knows of them,
+        orders to its agent (waiting up to `wait` wall seconds for a first one). Whether any came."""
+        heard, any_heard = True, False
+        while heard:
+            heard = False
+            for name, agent in self.agents.items():
+                message = agent.link.take(wait)
+                wait = None
+                if message is None:
+                    continue
+                if message.kind == "state":
+                    self.peers[name].heard(message.body, self.now)
+                else:
+                    agent.heard(message)
+                heard = any_heard = True
+        return any_heard
+
+    def hear_states(self) -> None:
+        """Wait until every robot has heard every state the others sent (HEAR_LIMIT at most)."""
+        deadline = time.monotonic() + HEAR_LIMIT
+        while any(self.peers[name].heard_count[other] < sender.states_sent
+                  for name in self.agents for other, sender in self.agents.items() if other != name):
+            if time.monotonic() > deadline:
+                log.warning("states sent were not all heard within %.0f s: going on without them", HEAR_LIMIT)
+                return
+            self.take_messages(wait=0.01)
+
+    def _publish_states(self) -> None:
+        """Each robot's state every STATE_EVERY seconds of the shared clock, busy or not, and at once when
+        its way becomes blocked or clear (the others give way from these)."""
+        for name, agent in self.agents.items():
+            blocked = self.robots[name].navigator.blocked
+            sent, at, said = self._stated.get(name, (-1, -math.inf, False))
+            if agent.states_sent != sent:  # it published this tick (its mission's own state)
+                sent, at, said = agent.states_sent, self.now, blocked
+            if self.now - at >= STATE_EVERY - 1e-9 or blocked != said:
+                agent.publish_state()
+                sent, at, said = agent.states_sent, self.now, blocked
+            self._stated[name] = (sent, at, said)
 
     def _say_task(self, name: str, agent: Agent) -> None:
         """An event when a robot starts a task or ends one (for the page's log; the board has the rest)."""
@@ -213,32 +275,27 @@ class FleetSim:
                 self.parking[name] = navigator.go_to(home)
 
     def _give_way(self) -> None:
-        truth = self.backend.world.robot_poses
+        """Each robot that should make room for another, by what it heard of it, moves away from it."""
         for name, agent in self.agents.items():
-            if not agent.busy or not self.robots[name].navigator.blocked:
-                continue
-            waiting = truth[name]
-            for other, near in self.agents.items():
-                there, navigator = truth[other], self.robots[other].navigator
-                if (other == name or self.away_until.get(other, 0.0) > self.now or there.floor != waiting.floor
-                        or math.hypot(there.x - waiting.x, there.y - waiting.y) > NEAR):
-                    continue
-                if near.busy and not (navigator.blocked and other > name):
-                    continue  # busy and not in a standoff with `name`, or it has the way
-                spot = self._away_from(other, waiting)
+            navigator = self.robots[name].navigator
+            me = Me(name, navigator.pose(), agent.busy, navigator.blocked, self.away_until.get(name, 0.0) > self.now)
+            for seen in to_make_room_for(me, self.peers[name], self.now):
+                spot = self._away_from(name, seen.pose)
                 if spot is None:
                     continue
-                if near.busy:
+                if agent.busy:
                     moved = navigator.give_way(spot, WAIT_AWAY / 2)
                 else:
-                    self.parking[other] = navigator.go_to(spot)
+                    self.parking[name] = navigator.go_to(spot)
                     moved = True
                 if moved:
-                    self.away_until[other] = self.now + WAIT_AWAY
-                    self.backend.world.emit({"kind": "fleet", "robot": other, "event": "gives way", "to": name})
+                    self.away_until[name] = self.now + WAIT_AWAY
+                    self.backend.world.emit({"kind": "fleet", "robot": name, "event": "gives way", "to": seen.robot})
+                    break
 
     def _away_from(self, name: str, waiting: Pose2D) -> Pose2D | None:
-        """A free spot a few metres from robot `name`, in sight of it, as far as can be from `waiting`."""
+        """A free spot a few metres from robot `name`, in sight of it, as far as can be from `waiting` (where
+        the robot it makes room for said it was)."""
         here = self.robots[name].navigator.pose()
         grid = self.backend.world.building.floors[here.floor].grid
         static = static_costs(grid, FLEET_NAVIGATION.costmap)

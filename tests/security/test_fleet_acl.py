@@ -41,7 +41,7 @@ def policy(role: str, topic: str, action: str) -> bool:
     return {"coordinator": (robot_kind and kind != "task") or (owner, kind) == ("fleet", "submit"),
             "submit": (owner, kind) == ("fleet", "tasks"),
             "watch": (owner, kind) == ("fleet", "tasks") or (robot_kind and kind in ("state", "connection", "report")),
-            "r1": owner == "r1" and kind == "task"}[role]
+            "r1": (owner == "r1" and kind == "task") or (robot_kind and owner != "r1" and kind == "state")}[role]
 
 
 def observe(folder: Path) -> list[dict[str, str]]:
