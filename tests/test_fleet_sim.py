@@ -83,6 +83,8 @@ def test_three_robots_in_one_world_see_each_other_and_deliver_six_tasks(tmp_path
         assert not failed
         assert len({board[t]["robot"] for t in tasks}) >= 2  # the auction used more than one of them
         assert closest >= 2 * bodies.ROBOT_RADIUS - 1e-6  # bodies never overlapped
+        heard = {(me, other) for me, peers in world.peers.items() for other in peers.seen}
+        assert heard == {(a, b) for a in ROBOTS for b in ROBOTS if a != b}  # over MQTT, each of the others
         assert world.now > 0
         feed.end()
         server.stop()  # the page gets what it has not seen, then is closed

@@ -9,6 +9,9 @@
 - serve.py:    its loop over MQTT (`bwi fleet serve`; `bwi fleet submit`, `bwi fleet status` beside it)
 - bidding.py:  a robot's bid: the cost of the cost-optimal plans for a task's goals from where it is
 - agent.py:    one robot (`bwi fleet robot`): bids, runs the missions it is given, reports, publishes its state
+- sim.py:      several robots in one simulated world (`bwi fleet sim`); peers.py: what a robot heard of the
+               others' states; giving_way.py: whom it makes room for, from those; waits.py: what robots lose
+               to each other there (a measurement, from the simulator's truth)
 
 Imports of app: `app.view` (the fleet's page), `app.run` (the missions its robots run) and `app.trees`;
 only cli builds on it.
