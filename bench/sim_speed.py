@@ -7,13 +7,15 @@ when it arrives or gives up. The wandering figures of before are kept beside the
 drive forward and turn away from what their lidar sees, without navigation (ray casting and
 bodies only). The real-time factor is simulated seconds over wall seconds for the whole loop.
 
-    python bench/sim_speed.py [--seconds S] [--robots N] [--compare REV [--repeats K]] [--json FILE]
+    python bench/sim_speed.py [--seconds S] [--robots N [--diagnose]] [--compare REV [--repeats K]] [--json FILE]
 
 --robots N runs only GDC floor 3 with N robots, navigating. --compare REV runs that configuration (N
 100 unless given) here and at commit REV in the same session, K times each in turns, each in a fresh
 process: REV's tree is exported with `git archive` to a temporary folder with ../shared beside it, and
 its own bench/sim_speed.py's run is run there; the key rtf_N_compare has REV, the medians and their
-ratio (here over REV), every run, and the load averages before and after.
+ratio (here over REV), every run, and the load averages before and after. --diagnose (with --robots N)
+lists each relocalization with the estimate's true error (ground truth) before it and after its turn:
+how many were of robots that were not lost, and how many left a robot in a wrong place.
 
 Each run has a fresh process, so that its peak resident memory is its own. JSON keys: rtf_1, rtf_10,
 rtf_25, rtf_50, rtf_100 (navigating, GDC floor 3), rss_mb_* (peak resident MB of that run; rss_mb_100
@@ -97,15 +99,67 @@ class Errands:
         self.requests[robot.name] = robot.navigator.go_to(goal)
 
 
-def rtf(source: str, robots: int, seconds: float, seed: int = 0, navigate: bool = True) -> dict:
+class Relocalizations:
+    """Each relocalization a robot starts, with its estimate's true error (ground truth, which navigation
+    never sees) just before the step that decided it and when its turn in place ended: a robot that was
+    where it believed (error under FALSE_ERROR) relocalized for nothing, and one that ends far off was put
+    in a wrong place by the global search."""
+
+    def __init__(self) -> None:
+        self.events: list[dict] = []
+        self.verdicts: list[dict] = []
+        self._before: dict[str, float] = {}
+
+    def emit(self, event: dict) -> None:
+        if event.get("kind") == "nav" and event.get("event") in ("recovery", "recovered", "relocalized"):
+            self.events.append(event)
+
+    def before_step(self, backend: SimBackend) -> None:
+        self._before = {robot.name: error_of(backend, robot) for robot in backend.robots}
+
+    def after_step(self, backend: SimBackend, now: float) -> None:
+        by_name = {robot.name: robot for robot in backend.robots}
+        for event in self.events:
+            name = event["robot"]
+            if event["event"] == "recovered" and event["recovery"] == "relocalize":
+                open_ = [v for v in self.verdicts if v["robot"] == name and "error_after" not in v]
+                if open_:
+                    open_[-1]["error_after"] = round(error_of(backend, by_name[name]), 2)
+            elif event["event"] == "relocalized" or event.get("recovery") == "relocalize":
+                self.verdicts.append({"robot": name, "t": round(now, 1), "error_before": round(self._before[name], 2),
+                                      "fit": event.get("fit"), "reason": event.get("reason", "filter lost")})
+        self.events.clear()
+
+    def summary(self) -> dict:
+        return {"relocalizations": len(self.verdicts),
+                "false_relocalizations": sum(v["error_before"] < FALSE_ERROR for v in self.verdicts),
+                "ended_off": sum(v.get("error_after", 0.0) > ENDED_OFF for v in self.verdicts),
+                "verdicts": self.verdicts}
+
+
+FALSE_ERROR = 0.5  # metres: a robot whose estimate was this close to the truth was not lost
+ENDED_OFF = 1.0  # metres: a relocalization that left the estimate this far off put the robot in a wrong place
+
+
+def error_of(backend: SimBackend, robot) -> float:
+    """How far (metres) the robot's estimate is from where it really is."""
+    truth, believed = backend.world.robot_poses[robot.name], robot.navigator.pose()
+    return math.hypot(truth.x - believed.x, truth.y - believed.y)
+
+
+def rtf(source: str, robots: int, seconds: float, seed: int = 0, navigate: bool = True,
+        diagnose: bool = False) -> dict:
     """Run `robots` robots for `seconds` of sim time, navigating to random goals (or wandering), in
     this process: the real-time factor overall and per 5 simulated seconds, setup seconds, goals
-    reached, and the process's peak resident memory (MB)."""
+    reached, and the process's peak resident memory (MB); with `diagnose`, also each relocalization
+    with the estimate's true error before and after it (Relocalizations; the loop's time then includes
+    reading every robot's ground truth each step)."""
     building = load_building(source)
     rng = np.random.default_rng(seed)
     start = time.perf_counter()
+    watch = Relocalizations() if diagnose else None
     backend = SimBackend(building, [(f"r{i}", p) for i, p in enumerate(free_spots(building, robots, rng))],
-                         seed, lambda event: None, SimConfig(navigation=FLEET_NAVIGATION))
+                         seed, watch.emit if watch else lambda event: None, SimConfig(navigation=FLEET_NAVIGATION))
     setup = time.perf_counter() - start
     steps, chunk = int(round(seconds / DT)), int(round(5.0 / DT))
     drive = Errands(building, rng) if navigate else wander
@@ -114,15 +168,21 @@ def rtf(source: str, robots: int, seconds: float, seed: int = 0, navigate: bool 
     for step in range(1, steps + 1):
         for robot in backend.robots:
             drive(robot)
+        if watch:
+            watch.before_step(backend)
         backend.step(DT)
+        if watch:
+            watch.after_step(backend, step * DT)
         if step % chunk == 0:
             now = time.perf_counter()
             chunks.append(chunk * DT / (now - last))
             last = now
     wall = time.perf_counter() - start
     backend.close()
-    return {"rtf": steps * DT / wall, "chunks": chunks, "setup": setup,
-            "arrived": drive.arrived if navigate else 0, "rss_mb": peak_rss_mb()}
+    searches = sum(robot.navigator.filter.searches for robot in backend.robots)  # one floor
+    figures = {"rtf": steps * DT / wall, "chunks": chunks, "setup": setup,
+               "arrived": drive.arrived if navigate else 0, "rss_mb": peak_rss_mb(), "searches": searches}
+    return figures | (watch.summary() if watch else {})
 
 
 def peak_rss_mb() -> float:
@@ -146,11 +206,17 @@ def main() -> int:
     parser.add_argument("--compare", metavar="REV", help="run GDC floor 3 (N robots) here and at commit REV")
     parser.add_argument("--repeats", type=int, default=1, metavar="K", help="with --compare: runs of each")
     parser.add_argument("--json", metavar="FILE")
+    parser.add_argument("--diagnose", action="store_true",
+                        help="with --robots: list each relocalization with the estimate's true error")
     args = parser.parse_args()
     if args.robots is not None and args.robots < 1 or args.repeats < 1:
         parser.error("--robots and --repeats take a count of 1 or more")
+    if args.diagnose and (args.robots is None or args.compare):
+        parser.error("--diagnose goes with --robots N (and not with --compare)")
     if args.compare:
         figures = compare(args.compare, args.robots or 100, args.seconds, args.repeats)
+    elif args.diagnose:
+        figures = diagnose(args.seconds, args.robots)
     else:
         figures = table(args.seconds, args.robots)
     if args.json:
@@ -189,6 +255,21 @@ def table(seconds: float, robots: int | None) -> dict:
               f"{run['arrived']:>6} {run['setup']:>8.2f} {run['rss_mb']:>12.0f}")
     print("goals: rtf_10 >= 10, rtf_25 >= 5, rtf_100 >= 1.5 (GDC floor 3), rss_mb_100 <= 2000")
     return figures
+
+
+def diagnose(seconds: float, robots: int) -> dict:
+    """GDC floor 3 with `robots` navigating, each relocalization listed with its estimate's true error."""
+    run = in_fresh_process(str(data_file(GDC3)), robots, seconds, diagnose=True)
+    print(f"GDC floor 3, {robots} robots navigating, {seconds:g} simulated s: {run['rtf']:.2f}x (ground truth read "
+          f"each step), {run['arrived']} goals, {run['searches']} global searches, {run['relocalizations']} "
+          f"relocalizations: {run['false_relocalizations']} of robots under {FALSE_ERROR} m from the truth, "
+          f"{run['ended_off']} ending over {ENDED_OFF} m off")
+    print(f"{'robot':>6} {'t s':>6} {'error m':>8} {'after m':>8} {'fit':>5}  reason")
+    for v in run["verdicts"]:
+        print(f"{v['robot']:>6} {v['t']:>6.1f} {v['error_before']:>8.2f} {v.get('error_after', math.nan):>8.2f} "
+              f"{v['fit'] if v['fit'] is not None else math.nan:>5.2f}  {v['reason']}")
+    return {f"rtf_{robots}": round(run["rtf"], 2)} | {k: run[k] for k in (
+        "arrived", "searches", "relocalizations", "false_relocalizations", "ended_off", "verdicts")}
 
 
 def compare(rev: str, robots: int, seconds: float, repeats: int) -> dict:

@@ -19,8 +19,9 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
-from hal.interfaces import LidarScan, Pose2D, Velocity
+from hal.interfaces import LidarScan, Pose2D, Velocity, wrap_angle
 from hal.nav.costmap import INSCRIBED
+from hal.nav.localization import CLEARLY_BETTER, CLUSTER
 
 LOST = "lost"  # how the reason of a goal failed because the robot does not know where it is begins
 UNSURE = "unsure"  # ... because its scans fit as well in another place (rooms alike): it may be there
@@ -29,6 +30,8 @@ SILENT_AFTER = 1.0  # seconds without a scan before the robot stops rather than 
 SILENT_LIMIT = 30.0  # seconds of a silent lidar before the goal is given up (the robot stays stopped)
 LOST_FIT = 0.5  # a scan fitting the map less than this share of how a matching scan does: lost
 MISFITS = 3  # corrections in a row with a scan fitting worse than LOST_FIT: carried off, relocalize now
+DOUBT_TRAVEL = 0.4  # metres the robot must have driven over those corrections (not turning on the spot)
+UNDO_SPREAD = (0.1, 0.1, 0.05)  # metres, metres, radians: the filter's spread back on the pose it tracked
 # A fit that passes but is below this is doubted when a goal fails: the global search is asked whether
 # the scan fits the map clearly better elsewhere. Above it, no: stuck in front of a wall with a fit of
 # 1.12, the search found a place 42 m off that scored 0.1 better and put the robot there (seed-0 soak).
@@ -96,17 +99,13 @@ class Recovering:
 
     def _give_up(self, reason: str, lost_only: bool = False) -> None:
         """Fail the goal for `reason`, unless a recovery is still to be tried: relocalizing (once a goal)
-        when the scan says the robot is lost or fits the map clearly better elsewhere, else (unless
-        `lost_only`, or it has backed off already) backing off."""
+        when the scan fits the map doubtfully here and clearly better elsewhere, else (unless `lost_only`,
+        or it has backed off already) backing off."""
         scan = self.lidar.scan()
-        fit = self.filter.fit(scan)
+        fit = self.filter.fit(scan, self.pose())
         if not self._relocalized and fit < DOUBTFUL_FIT and self._may_search():
-            lost = reason if fit < LOST_FIT else ""
-            if not lost and (away := self.filter.elsewhere(scan)) is not None:
-                lost = f"{reason}; its scan fits the map clearly better {away:.0f} m from where it believes it is"
-            if lost:
-                self.filter.relocalize(scan)
-                self._begin_recovery(relocalize(self._now), lost, fit)
+            lost = reason if fit < LOST_FIT else f"{reason}; its scan fits the map doubtfully ({fit:.2f})"
+            if self._relocalize_to_better(scan, lost, fit):
                 return
         if self._recovered or lost_only:
             self._fail(reason)
@@ -119,17 +118,38 @@ class Recovering:
 
     def _watch_fit(self, scan: LidarScan) -> None:
         """After each correction of the filter under a goal: when MISFITS scans in a row fit the map badly
-        from where it believes it is, the robot was carried off (or its odometry lied) and relocalizes
-        now, instead of driving on by a wrong pose until the goal fails (a pose that is wrong by a room
-        also draws the lidar's walls into the costmap where there are none, so every plan fails)."""
+        from where it believes it is while it drove DOUBT_TRAVEL on, the robot was carried off (or its
+        odometry lied) and relocalizes now, instead of driving on by a wrong pose until the goal fails (a
+        pose that is wrong by a room also draws the lidar's walls into the costmap where there are none,
+        so every plan fails). A robot jostling in a crowd corrects as it turns, but goes nowhere: what it
+        sees then is the crowd, not a sign of being elsewhere."""
+        odom = self.base.odometry().pose
+        last, self._fit_watched_at = self._fit_watched_at, odom
         if self._recovery is not None or self._relocalized:
             return
         fit = self.filter.fit(scan)
-        self._misfits = self._misfits + 1 if fit < LOST_FIT else 0
-        if self._misfits >= MISFITS and self._may_search():
-            self._misfits = 0
-            self.filter.relocalize(scan)
-            self._begin_recovery(relocalize(self._now), f"its scans stopped fitting the map ({MISFITS} in a row)", fit)
+        if fit >= LOST_FIT:
+            self._misfits, self._misfit_travel = 0, 0.0
+            return
+        self._misfits += 1
+        if last is not None and self._misfits > 1:
+            self._misfit_travel += math.hypot(odom.x - last.x, odom.y - last.y)
+        if self._misfits >= MISFITS and self._misfit_travel >= DOUBT_TRAVEL and self._may_search():
+            self._misfits, self._misfit_travel = 0, 0.0
+            self._relocalize_to_better(scan, f"its scans stopped fitting the map ({MISFITS} in a row)", fit)
+
+    def _relocalize_to_better(self, scan: LidarScan, reason: str, fit: float) -> bool:
+        """Relocalize (and turn in place to tell the hypotheses apart) when the global search finds a
+        place where `scan` fits clearly better than here; else keep tracking. Whether it relocalized."""
+        better = self.filter.better_place(scan, self.pose())
+        if better is None:
+            self.emit({"kind": "nav", "robot": self.robot, "event": "kept tracking", "reason": reason,
+                       "fit": round(fit, 2)})
+            return False
+        self._tracked = (self.pose(), self.base.odometry().pose)
+        self.filter.relocalize(scan)
+        self._begin_recovery(relocalize(self._now), reason, fit)
+        return True
 
     def _may_search(self) -> bool:
         """Whether the robot may start a global search for itself now (at most one per SEARCH_GAP); if
@@ -157,7 +177,9 @@ class Recovering:
         self.costmap.clear_obstacles()
         self._update_costmap()
         self._blocked_since, self._cleared, self._best = None, False, (math.inf, self._now)
-        fit = self.filter.fit(self.lidar.scan())
+        if recovery.kind == "relocalize":
+            self._undo_unless_better()
+        fit = self.filter.fit(self.lidar.scan(), self.pose())
         self.emit({"kind": "nav", "robot": self.robot, "event": "recovered", "recovery": recovery.kind,
                    "fit": round(fit, 2)})
         if recovery.kind == "relocalize" and fit < LOST_FIT:
@@ -170,10 +192,34 @@ class Recovering:
         elif self.request is not None and self.goal is not None:
             self._replan(first=True)
 
+    def _undo_unless_better(self) -> None:
+        """At the end of a relocalization's turn: unless the scan fits the filter's new estimate clearly
+        better than the pose it tracked before (carried on by the odometry since), go back to that one.
+        The turn's scans may have drawn the particles to a wrong place that suits a crowd better."""
+        if self._tracked is None:
+            return
+        (before, odom_then), odom_now = self._tracked, self.base.odometry().pose
+        self._tracked = None
+        turn = before.theta - odom_then.theta
+        dx, dy = odom_now.x - odom_then.x, odom_now.y - odom_then.y
+        c, s = math.cos(turn), math.sin(turn)
+        tracked = Pose2D(before.x + c * dx - s * dy, before.y + s * dx + c * dy,
+                         wrap_angle(before.theta + odom_now.theta - odom_then.theta), self.floor)
+        now, scan = self.pose(), self.lidar.scan()
+        if math.hypot(now.x - tracked.x, now.y - tracked.y) < CLUSTER:
+            return  # it came back where it was: nothing to undo
+        judged, old = self.filter.judged(scan, now), self.filter.fit(scan, tracked)
+        new = math.nan if judged is None else self.filter.fit(scan, now)  # nothing of the map seen: no reason
+        if new >= old + CLEARLY_BETTER:
+            return
+        self.localize_at(tracked, UNDO_SPREAD)
+        self.emit({"kind": "nav", "robot": self.robot, "event": "relocalization undone",
+                   "fit": None if judged is None else round(new, 2), "fit_before": round(old, 2)})
+
     def _twin(self) -> Pose2D | None:
         """The best place in another room (or corridor) where the scan fits as well as here: only a place
         with another name is one a person can tell from this one."""
         here = self.pose()
         room = self.building.location_at(here.x, here.y, self.floor)
-        return next((p for p in self.filter.alike(self.lidar.scan())
+        return next((p for p in self.filter.alike(self.lidar.scan(), here)
                      if self.building.location_at(p.x, p.y, self.floor) not in (None, room)), None)
