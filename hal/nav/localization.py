@@ -237,7 +237,7 @@ class ParticleFilter:
         if 1.0 / np.sum(self.weights ** 2) < len(self.weights) / 2:
             self._resample()
 
-    def fit(self, scan: LidarScan, pose: Pose2D | None = None) -> float:
+    def fit(self, scan: LidarScan, pose: Pose2D | None = None, short_all_round: bool = True) -> float:
         """How well `scan` fits the map from `pose` (the robot's pose now: by default the estimate, which
         is where the particles were at the last correction), as a share of how a matching scan fits (about
         1 when the robot is where it believes; the same worst tenth of beams left out as for `lost`).
@@ -250,13 +250,17 @@ class ParticleFilter:
         Beams that end in open space short of the map's first wall along them met something the map
         lacks, people crowding round a blocked robot most often: they are left out, for they say
         nothing of where it is (from a wrong pose, beams cross walls instead), unless nearly every beam
-        is short: then it is more likely in a smaller place than it believes, and all of them count."""
+        is short: then, for a robot driving on (`short_all_round`), it is more likely in a smaller place
+        than it believes, and all of them count; for one boxed in, it is the crowd (the fit is then 1:
+        nothing contradicts the pose; robots 0.75 m all round a GDC corridor's made it 0.02)."""
         beams = self._beams_from(scan, pose)
         if beams is None:
             return 1.0  # nothing to go by: no reason to think it is lost
         per_beam, short = beams
         judged = per_beam[~short]
         if len(judged) < MIN_JUDGED * len(per_beam):
+            if not short_all_round:
+                return 1.0
             judged = per_beam  # short nearly all round: more like a room smaller than it believes than a crowd
         return self._fit_of(judged)
 

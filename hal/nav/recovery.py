@@ -30,7 +30,7 @@ SILENT_AFTER = 1.0  # seconds without a scan before the robot stops rather than 
 SILENT_LIMIT = 30.0  # seconds of a silent lidar before the goal is given up (the robot stays stopped)
 LOST_FIT = 0.5  # a scan fitting the map less than this share of how a matching scan does: lost
 MISFITS = 3  # corrections in a row with a scan fitting worse than LOST_FIT: carried off, relocalize now
-DOUBT_TRAVEL = 0.4  # metres the robot must have driven over those corrections (not turning on the spot)
+DOUBT_TRAVEL = 0.15  # metres the robot must have driven over those corrections (not turned on the spot)
 UNDO_SPREAD = (0.1, 0.1, 0.05)  # metres, metres, radians: the filter's spread back on the pose it tracked
 # A fit that passes but is below this is doubted when a goal fails: the global search is asked whether
 # the scan fits the map clearly better elsewhere. Above it, no: stuck in front of a wall with a fit of
@@ -102,7 +102,8 @@ class Recovering:
         when the scan fits the map doubtfully here and clearly better elsewhere, else (unless `lost_only`,
         or it has backed off already) backing off."""
         scan = self.lidar.scan()
-        fit = self.filter.fit(scan, self.pose())
+        # A robot that gives up has stopped, most often boxed in: beams short all round are the crowd.
+        fit = self.filter.fit(scan, self.pose(), short_all_round=False)
         if not self._relocalized and fit < DOUBTFUL_FIT and self._may_search():
             lost = reason if fit < LOST_FIT else f"{reason}; its scan fits the map doubtfully ({fit:.2f})"
             if self._relocalize_to_better(scan, lost, fit):
