@@ -1,10 +1,13 @@
 """What the navigator tries once per goal before it gives up on it (Nav2's recovery behaviours).
 
 A robot whose scan no longer fits the map where it believes it is has been carried off, or its
-odometry lied: noticed at once (three filter corrections in a row that misfit, under a goal) or when
-a goal would fail, it relocalizes globally (the particle filter restarts from where the scan fits,
-`hal.nav.relocalization`) and turns a full circle in place, so that the scans of the turn tell the
-hypotheses apart. A robot that is where it thinks but makes no progress backs off a little with its
+odometry lied: noticed at once (three filter corrections in a row that misfit while it drove on, under
+a goal) or when a goal would fail (the scan judged from the pose it was taken at), it relocalizes
+globally (the particle filter restarts from where the scan fits, `hal.nav.relocalization`), but only
+when the search found a place where the scan fits clearly better than here, and turns a full circle in
+place, so that the scans of the turn tell the hypotheses apart; at the end of the turn it goes back to
+the pose it tracked unless the new one fits clearly better (a crowd can suit a wrong place).
+A robot that is where it thinks but makes no progress backs off a little with its
 obstacle marks forgotten (stuck escape). Either way it then plans afresh; when that fails too, the
 goal fails and the skill above decides (replan, give up). A robot whose scans still fit nowhere after
 the turn fails the goal with a reason that starts with `LOST`, and one whose scans fit another
@@ -21,7 +24,8 @@ import numpy as np
 
 from hal.interfaces import LidarScan, Pose2D, Velocity, wrap_angle
 from hal.nav.costmap import INSCRIBED
-from hal.nav.localization import CLEARLY_BETTER, CLUSTER
+from hal.nav.localization import CLUSTER
+from hal.nav.scan_fit import CLEARLY_BETTER
 
 LOST = "lost"  # how the reason of a goal failed because the robot does not know where it is begins
 UNSURE = "unsure"  # ... because its scans fit as well in another place (rooms alike): it may be there
