@@ -74,8 +74,6 @@ class Navigator(PathServer, Recovering):
         self._recovered = False  # whether this goal has had its recovery
         self._relocalized = False  # whether this goal has had a relocalization (its one, lost or not)
         self._misfits = 0  # filter corrections in a row whose scan fitted the map badly (hal/nav/recovery.py)
-        self._misfit_travel = 0.0  # metres driven over them (by the odometry)
-        self._fit_watched_at: Pose2D | None = None  # the odometry at the last correction watched
         self._tracked: tuple[Pose2D, Pose2D] | None = None  # relocalizing: the pose tracked before, its odometry
         self._searched_globally_at = -math.inf  # when it last started a global search (hal/nav/recovery.py)
 
@@ -175,7 +173,7 @@ class Navigator(PathServer, Recovering):
             return request
         self._best = (math.inf, self._now)
         self._blocked_since, self._cleared = None, False
-        self._recovered, self._relocalized, self._misfits, self._misfit_travel = False, False, 0, 0.0
+        self._recovered, self._relocalized, self._misfits = False, False, 0
         self.controller.reset()
         # The search runs at the robot's next step, with its navigation (in a fleet, in a thread of
         # its own): what the map alone rules out is refused now.

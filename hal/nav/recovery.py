@@ -1,10 +1,10 @@
 """What the navigator tries once per goal before it gives up on it (Nav2's recovery behaviours).
 
 A robot whose scan no longer fits the map where it believes it is has been carried off, or its
-odometry lied: noticed at once (three filter corrections in a row that misfit while it drove on, under
-a goal) or when a goal would fail (the scan judged from the pose it was taken at), it relocalizes
-globally (the particle filter restarts from where the scan fits, `hal.nav.relocalization`), but only
-when the search found a place where the scan fits clearly better than here, and turns a full circle in
+odometry lied: noticed at once (three filter corrections in a row that misfit, under a goal) or when
+a goal would fail (the scan judged from the pose it was taken at), it relocalizes globally (the
+particle filter restarts from where the scan fits, `hal.nav.relocalization`), but only when the search
+found a place where the scan fits clearly better than here (or it was noticed at once), and turns a full circle in
 place, so that the scans of the turn tell the hypotheses apart; at the end of the turn it goes back to
 the pose it tracked unless the new one fits clearly better (a crowd can suit a wrong place).
 A robot that is where it thinks but makes no progress backs off a little with its
@@ -34,7 +34,6 @@ SILENT_AFTER = 1.0  # seconds without a scan before the robot stops rather than 
 SILENT_LIMIT = 30.0  # seconds of a silent lidar before the goal is given up (the robot stays stopped)
 LOST_FIT = 0.5  # a scan fitting the map less than this share of how a matching scan does: lost
 MISFITS = 3  # corrections in a row with a scan fitting worse than LOST_FIT: carried off, relocalize now
-DOUBT_TRAVEL = 0.15  # metres the robot must have driven over those corrections (not turned on the spot)
 UNDO_SPREAD = (0.1, 0.1, 0.05)  # metres, metres, radians: the filter's spread back on the pose it tracked
 # A fit that passes but is below this is doubted when a goal fails: the global search is asked whether
 # the scan fits the map clearly better elsewhere. Above it, no: stuck in front of a wall with a fit of
@@ -123,31 +122,25 @@ class Recovering:
 
     def _watch_fit(self, scan: LidarScan) -> None:
         """After each correction of the filter under a goal: when MISFITS scans in a row fit the map badly
-        from where it believes it is while it drove DOUBT_TRAVEL on, the robot was carried off (or its
-        odometry lied) and relocalizes now, instead of driving on by a wrong pose until the goal fails (a
-        pose that is wrong by a room also draws the lidar's walls into the costmap where there are none,
-        so every plan fails). A robot jostling in a crowd corrects as it turns, but goes nowhere: what it
-        sees then is the crowd, not a sign of being elsewhere."""
-        odom = self.base.odometry().pose
-        last, self._fit_watched_at = self._fit_watched_at, odom
+        from where it believes it is, the robot was carried off (or its odometry lied) and relocalizes
+        now, instead of driving on by a wrong pose until the goal fails (a pose that is wrong by a room
+        also draws the lidar's walls into the costmap where there are none, so every plan fails)."""
         if self._recovery is not None or self._relocalized:
             return
         fit = self.filter.fit(scan)
-        if fit >= LOST_FIT:
-            self._misfits, self._misfit_travel = 0, 0.0
-            return
-        self._misfits += 1
-        if last is not None and self._misfits > 1:
-            self._misfit_travel += math.hypot(odom.x - last.x, odom.y - last.y)
-        if self._misfits >= MISFITS and self._misfit_travel >= DOUBT_TRAVEL and self._may_search():
-            self._misfits, self._misfit_travel = 0, 0.0
-            self._relocalize_to_better(scan, f"its scans stopped fitting the map ({MISFITS} in a row)", fit)
+        self._misfits = self._misfits + 1 if fit < LOST_FIT else 0
+        if self._misfits >= MISFITS and self._may_search():
+            self._misfits = 0
+            # Misfitting while it drives on is no crowd's doing: the turn tells (undone unless the new pose
+            # fits clearly better; asking when nothing fits), even when the search finds nowhere better.
+            self._relocalize_to_better(scan, f"its scans stopped fitting the map ({MISFITS} in a row)", fit,
+                                       anyway=True)
 
-    def _relocalize_to_better(self, scan: LidarScan, reason: str, fit: float) -> bool:
+    def _relocalize_to_better(self, scan: LidarScan, reason: str, fit: float, anyway: bool = False) -> bool:
         """Relocalize (and turn in place to tell the hypotheses apart) when the global search finds a
-        place where `scan` fits clearly better than here; else keep tracking. Whether it relocalized."""
-        better = self.filter.better_place(scan, self.pose())
-        if better is None:
+        place where `scan` fits clearly better than here, or `anyway`; else keep tracking. Whether it
+        relocalized."""
+        if not anyway and self.filter.better_place(scan, self.pose()) is None:
             self.emit({"kind": "nav", "robot": self.robot, "event": "kept tracking", "reason": reason,
                        "fit": round(fit, 2)})
             return False
