@@ -1,0 +1,81 @@
+"""The reservation table and the head-on rule, without MQTT: windows granted only when free, a
+later free window offered otherwise, a late robot's overrun pushing the next ones back, windows
+released, and lost robots' windows expiring; and the building's shared resources, measured."""
+
+import pytest
+
+from app.fleet.reservations import GRACE, LOST_AFTER, Reservation, ReservationTable
+from app.fleet.traffic import Approach, head_on, local_give_way, resolve
+from tests.conftest import REPO
+from world.loader import load_building
+from world.resources import corridor_width, passing_width, shared_resources
+
+
+def test_a_window_is_granted_only_when_free_else_the_next_free_one_is_offered():
+    table = ReservationTable()
+    assert table.reserve(Reservation("lift", "r1", 10.0, 40.0)).granted
+    answer = table.reserve(Reservation("lift", "r2", 20.0, 30.0))
+    assert not answer.granted and answer.window == (40.0, 50.0)
+    assert [r.robot for r in answer.conflicts] == ["r1"]
+    assert table.reserve(Reservation("lift", "r2", 40.0, 50.0)).granted  # back to back is not overlapping
+    assert table.reserve(Reservation("lane", "r2", 20.0, 30.0)).granted  # another resource
+    assert table.reserve(Reservation("lift", "r1", 0.0, 35.0)).granted  # its own window, replaced
+    assert [(r.robot, r.start) for r in table.of(resource="lift")] == [("r1", 0.0), ("r2", 40.0)]
+    with pytest.raises(ValueError, match="empty window"):
+        table.reserve(Reservation("lift", "r3", 5.0, 5.0))
+
+
+def test_a_robot_running_late_inside_pushes_the_next_windows_back():
+    table = ReservationTable()
+    table.reserve(Reservation("lane", "r1", 0.0, 10.0))
+    table.reserve(Reservation("lane", "r2", 10.0, 20.0))
+    table.reserve(Reservation("lane", "r3", 20.0, 25.0))
+    assert not table.extend("r1", "lane", 14.0).granted  # not in it yet: it waits its turn again
+    assert table.enter("r1", "lane")
+    answer = table.extend("r1", "lane", 14.0)
+    assert answer.granted and [(r.robot, r.start, r.end) for r in answer.moved] == [("r2", 14.0, 24.0),
+                                                                                    ("r3", 24.0, 29.0)]
+    assert table.release("r1", "lane") and table.of(resource="lane")[0].robot == "r2"
+
+
+def test_windows_over_and_robots_lost_expire():
+    table = ReservationTable()
+    table.reserve(Reservation("lift", "r1", 0.0, 10.0))
+    table.reserve(Reservation("lane", "r2", 0.0, 100.0))
+    assert table.expire(10.0 + GRACE - 0.1) == []
+    assert [r.robot for r in table.expire(10.0 + GRACE)] == ["r1"]  # never said it passed
+    table.went_offline("r2", 20.0)
+    assert table.expire(20.0 + LOST_AFTER - 0.1) == []
+    table.came_online("r2")  # back in time
+    assert table.expire(20.0 + LOST_AFTER) == []
+    table.went_offline("r2", 40.0)
+    assert [r.robot for r in table.expire(40.0 + LOST_AFTER)] == ["r2"] and table.of() == []
+
+
+def test_a_head_on_meeting_is_settled_by_priority_then_the_shorter_way_back_then_the_name():
+    a = Approach("r1", "lane", "d_west", priority=0, way_back=5.0)
+    b = Approach("r2", "lane", "d_east", priority=0, way_back=1.0)
+    assert not head_on(a, Approach("r2", "lane", "d_west"))  # one behind the other: no meeting
+    assert (resolve(a, b).goes, resolve(a, b).backs_off) == ("r1", "r2")
+    assert resolve(b, a) == resolve(a, b)  # the same answer whoever asks
+    urgent = Approach("r2", "lane", "d_east", priority=2, way_back=1.0)
+    assert resolve(a, urgent).goes == "r2" and "priority" in resolve(a, urgent).reason
+    even = Approach("r0", "lane", "d_east", way_back=5.05)
+    assert resolve(a, even).backs_off == "r1"  # as far back: the later name
+    local = local_give_way(a, urgent)  # locally, priorities are not known
+    assert local.local and local.backs_off == "r2" and "cannot be reached" in local.reason
+    assert local_give_way(urgent, a).backs_off == local.backs_off  # both robots reach the same answer alone
+    with pytest.raises(ValueError, match="do not meet"):
+        resolve(a, a)
+
+
+def test_the_shared_resources_of_a_building_are_its_elevators_doors_to_ask_and_narrow_ways():
+    narrow = load_building(REPO / "tests/buildings/narrow.yaml")
+    found = shared_resources(narrow)
+    assert {name: r.kind for name, r in found.items()} == {"lane": "corridor", "d_lane_west": "doorway",
+                                                          "d_lane_east": "doorway"}
+    assert corridor_width(narrow, "lane") < passing_width() <= corridor_width(narrow, "hall")
+    default = shared_resources(load_building("default"))
+    assert default["elev_east"].kind == "elevator" and default["d1_103_lab"].kind == "door"
+    assert "d1_kitchen" not in default and "l1_cor" not in default  # 1.6 m and 3 m: two robots pass
+    assert "d1_elev_east" not in default  # the elevator's door: whoever rides holds it

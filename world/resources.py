@@ -1,0 +1,90 @@
+"""What in a building several robots must take turns at: its shared resources.
+
+- every elevator (one car: robots ride it in turn);
+- every door a robot must ask someone to open (closed by default, not an elevator's);
+- every doorway and every corridor too narrow for two robots to pass.
+
+Nothing in the building's files says a corridor is one robot wide, so it is measured on the
+occupancy grid: the corridor's free cells' clearance (distance to the nearest wall), in sections
+across its long side; its width is twice the clearance at its narrow sections (the 10th percentile
+of the sections', so that a doorway's jamb or a junction at one end does not count). A doorway's
+width is its door's. Two robots pass where the width is at least two robot widths and a margin.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import cv2
+import numpy as np
+
+from world.building import Building
+
+ROBOT_WIDTH = 0.6  # metres: a BWIBot's footprint (hal.nav's robot_radius 0.3, twice)
+MARGIN = 0.3  # metres between two robots passing, and to the walls
+NARROW_SECTIONS = 10  # percentile of a corridor's sections that makes its width (its narrow part)
+KINDS = ("elevator", "door", "doorway", "corridor")
+
+
+@dataclass(frozen=True)
+class Resource:
+    """One thing robots take turns at: its name (the elevator's, door's or corridor's own), its kind
+    (one of KINDS), its floor (None for an elevator) and, for doorways and corridors, its width."""
+
+    name: str
+    kind: str
+    floor: str | None = None
+    width: float | None = None
+
+
+def passing_width(robot_width: float = ROBOT_WIDTH) -> float:
+    """Metres two robots need to pass each other."""
+    return 2 * robot_width + MARGIN
+
+
+def corridor_width(building: Building, location: str) -> float:
+    """Metres across `location` at its narrow part, measured on its floor's occupancy grid (see above)."""
+    place = building.locations[location]
+    floor = building.floors[place.floor]
+    index = floor.location_names.index(location) if location in floor.location_names else -1
+    cells = floor.labels == index
+    if index < 0 or not cells.any():
+        raise ValueError(f"{location} has no cells on floor {place.floor}'s map")
+    free = (~floor.grid.blocked).astype(np.uint8)
+    clearance = cv2.distanceTransform(free, cv2.DIST_L2, 5) * floor.grid.resolution
+    rows, cols = np.nonzero(cells)
+    along_cols = np.ptp(cols) >= np.ptp(rows)  # sections across the long side
+    keys, values = (cols, rows) if along_cols else (rows, cols)
+    halves = []
+    for key in np.unique(keys):
+        section = keys == key
+        halves.append(float(clearance[rows[section], cols[section]].max()))
+    return 2 * float(np.percentile(halves, NARROW_SECTIONS))
+
+
+def shared_resources(building: Building, robot_width: float = ROBOT_WIDTH) -> dict[str, Resource]:
+    """Every resource of `building`, by name."""
+    found: dict[str, Resource] = {name: Resource(name, "elevator") for name in building.elevators}
+    elevator_doors = building.elevator_doors()
+    wide = passing_width(robot_width)
+    for door in building.doors.values():
+        if door.name in elevator_doors:
+            continue  # the elevator's: whoever rides holds it
+        if not door.open_by_default:
+            found[door.name] = Resource(door.name, "door", door.floor, round(door.width, 2))
+        elif door.width < wide:
+            found[door.name] = Resource(door.name, "doorway", door.floor, round(door.width, 2))
+    for name, place in building.locations.items():
+        if place.kind == "corridor":
+            width = corridor_width(building, name)
+            if width < wide:
+                found[name] = Resource(name, "corridor", place.floor, round(width, 2))
+    return found
+
+
+def resource_of_elevator_door(building: Building, door: str) -> str | None:
+    """The elevator whose door `door` is (None if it is no elevator's)."""
+    for elevator in building.elevators.values():
+        if any(stop.door == door for stop in elevator.stops.values()):
+            return elevator.name
+    return None
