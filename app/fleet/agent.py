@@ -23,6 +23,7 @@ from app.fleet.bidding import Estimate, goals_of, plan_cost, pose_of, task_cost
 from app.fleet.catalogue import Catalogue, TaskError, tell
 from app.fleet.contract import Message
 from app.fleet.link import Link, Will
+from app.fleet.passage import Passage
 from app.run.mission import RobotSpec, building_of
 from app.run.runner import Runner
 from hal.clock import Pacer
@@ -55,6 +56,16 @@ class Agent:
         self.elapsed = 0.0  # mission time of the tasks finished, so that the state's time keeps going
         self._stated = -STATE_EVERY
         self._pacer: Pacer | None = None
+        self.passage = Passage(name, self.link.publish, self.time)  # its turns at shared resources
+
+    def time(self) -> float:
+        """The robot's time: its missions' clocks, one after another."""
+        return self.elapsed + (self.runner.clock.now() if self.runner is not None else 0.0)
+
+    @staticmethod
+    def listens(name: str) -> list[str]:
+        """What a robot subscribes to: its orders and the answers to its reservations."""
+        return [contract.topic("task", name), contract.topic("reservation", name)]
 
     @staticmethod
     def will(name: str) -> Will:
@@ -103,7 +114,7 @@ class Agent:
         return self.runner is not None or bool(self.jobs)
 
     def heard(self, message: Message) -> None:
-        if message.kind != "task":
+        if self.passage.heard(message) or message.kind != "task":
             return
         body = message.body
         order, task = body["order"], body["task"]
@@ -225,7 +236,7 @@ def serve_robot(name: str, broker: str, password: str, start: Pose2D, stop: thre
     """Be robot `name` of the fleet until `stop` is set, doing the missions of `catalogue` (default:
     the shipped ones). Raises LinkError when the broker refuses."""
     catalogue = catalogue if catalogue is not None else Catalogue.read(name)  # before it hears of any task
-    link = Link(broker, name, password, [contract.topic("task", name)], Agent.will(name)).connect()
+    link = Link(broker, name, password, Agent.listens(name), Agent.will(name)).connect()
     agent = Agent(name, link, start, pace, catalogue=catalogue)
     try:
         agent.run(stop)

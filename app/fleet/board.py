@@ -4,6 +4,7 @@ where it stopped: every change is one committed transaction, so the journal is n
 A task goes queued -> assigned (to the robot whose bid won) -> running (the robot said so) -> done
 or failed. A task whose robot went offline or aborted it goes back to queued, to be auctioned
 again; it remembers the robots that had it. Done and failed are final: a task is never done twice.
+What became of the reservations of shared resources (app.fleet.schedule) is journalled beside.
 """
 
 from __future__ import annotations
@@ -57,6 +58,16 @@ CREATE TABLE IF NOT EXISTS tasks (
     submitted REAL NOT NULL,
     finished REAL,
     tried TEXT NOT NULL DEFAULT '[]'
+);
+CREATE TABLE IF NOT EXISTS reservation_moves (
+    number INTEGER PRIMARY KEY AUTOINCREMENT,
+    resource TEXT NOT NULL,
+    robot TEXT NOT NULL,
+    what TEXT NOT NULL,
+    start REAL,
+    end REAL,
+    reason TEXT NOT NULL,
+    at REAL NOT NULL
 );
 CREATE TABLE IF NOT EXISTS moves (
     number INTEGER PRIMARY KEY AUTOINCREMENT,
@@ -145,6 +156,21 @@ class Board:
         """The tasks `robot` had but did not finish, queued again (it went offline, say)."""
         return [self.move(t.task, "queued", at, reason=why) for t in self.tasks()
                 if t.robot == robot and t.status in ("assigned", "running")]
+
+    def note_reservation(self, resource: str, robot: str, what: str, window: tuple[float, float] | None,
+                         reason: str, at: float) -> None:
+        """Journal what became of a reservation (app.fleet.schedule): granted, wait, moved, expired ..."""
+        start, end = window if window is not None else (None, None)
+        with self._transaction():
+            self.db.execute("INSERT INTO reservation_moves (resource, robot, what, start, end, reason, at) "
+                            "VALUES (?, ?, ?, ?, ?, ?, ?)", (resource, robot, what, start, end, reason, at))
+
+    def reservation_history(self, resource: str | None = None) -> list[tuple[str, str, str]]:
+        """(resource, robot, what) of every journalled change of the reservations (of `resource`), in order."""
+        rows = self.db.execute("SELECT resource, robot, what FROM reservation_moves"
+                               + (" WHERE resource = ?" if resource else "") + " ORDER BY number",
+                               (resource,) if resource else ())
+        return [tuple(row) for row in rows.fetchall()]
 
     def _moved(self, task: str, status: str, robot: str | None, reason: str, at: float) -> None:
         self.db.execute("INSERT INTO moves (task, status, robot, reason, at) VALUES (?, ?, ?, ?, ?)",

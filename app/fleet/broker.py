@@ -8,12 +8,14 @@ password, nobody can take another member's session (and fire its last will). Eac
 part of the contract (app.fleet.contract) and nothing else, least privilege (P = bwi/v1):
 
     user          writes                                reads
-    coordinator   P/<robot>/task, P/fleet/tasks         P/<robot>/{state,connection,bid,report},
-                                                        P/fleet/submit
+    coordinator   P/<robot>/{task,reservation},         P/<robot>/{state,connection,bid,report,
+                  P/fleet/{tasks,reservations}          reserve}, P/fleet/submit
     submit        P/fleet/submit                        P/fleet/tasks (what became of its tasks)
-    watch         -                                     P/fleet/tasks, P/<robot>/{state,connection,report}
-    <robot>       P/<robot>/{state,connection,bid,      P/<robot>/task (its own orders only)
-                  report} (its will is its connection)
+    watch         -                                     P/fleet/{tasks,reservations},
+                                                        P/<robot>/{state,connection,report}
+    <robot>       P/<robot>/{state,connection,bid,      P/<robot>/{task,reservation} (its own orders
+                  report,reserve} (its will is its      and answers only)
+                  connection)
 
 <robot> is each robot named when the broker is set up, spelled out (no wildcards): a robot reads no
 other robot's orders and writes as no other robot; nobody reads or writes outside bwi/v1 ($SYS
@@ -61,14 +63,17 @@ def acl(robots: list[str]) -> str:
     def on(robot: str, *kinds: str) -> list[str]:
         return [f"{PREFIX}/{robot}/{kind}" for kind in kinds]
 
-    reads = {COORDINATOR: [t for r in robots for t in on(r, "state", "connection", "bid", "report")]
+    reads = {COORDINATOR: [t for r in robots for t in on(r, "state", "connection", "bid", "report", "reserve")]
              + [f"{PREFIX}/fleet/submit"],
              SUBMIT: [f"{PREFIX}/fleet/tasks"],
-             WATCH: [f"{PREFIX}/fleet/tasks"] + [t for r in robots for t in on(r, "state", "connection", "report")]}
-    writes = {COORDINATOR: [t for r in robots for t in on(r, "task")] + [f"{PREFIX}/fleet/tasks"],
+             WATCH: [f"{PREFIX}/fleet/tasks", f"{PREFIX}/fleet/reservations"]
+             + [t for r in robots for t in on(r, "state", "connection", "report")]}
+    writes = {COORDINATOR: [t for r in robots for t in on(r, "task", "reservation")]
+              + [f"{PREFIX}/fleet/tasks", f"{PREFIX}/fleet/reservations"],
               SUBMIT: [f"{PREFIX}/fleet/submit"], WATCH: []}
     for robot in robots:
-        reads[robot], writes[robot] = on(robot, "task"), on(robot, "state", "connection", "bid", "report")
+        reads[robot] = on(robot, "task", "reservation")
+        writes[robot] = on(robot, "state", "connection", "bid", "report", "reserve")
     lines: list[str] = []
     for user in [*ROLES, *robots]:
         lines += [f"user {user}", *(f"topic read {t}" for t in reads[user]),

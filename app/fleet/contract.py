@@ -7,6 +7,11 @@ a JSON object with `"v": 1`, checked against its JSON Schema when it is received
     bwi/v1/<robot>/task         coordinator -> robot: call for a bid, assign, abort
     bwi/v1/<robot>/bid          robot -> coordinator: its cost for a task called for
     bwi/v1/<robot>/report       robot -> coordinator: a task running, done or failed, and why
+    bwi/v1/<robot>/reserve      robot -> coordinator: ask for a shared resource (app.fleet.reservations)
+                                for a window, extend it (late), say it entered, is blocked or passed
+    bwi/v1/<robot>/reservation  coordinator -> robot: granted, wait (with the window offered), moved,
+                                back off (a head-on meeting lost), go, expired
+    bwi/v1/fleet/reservations   coordinator -> all, retained: the reservation table (for the view)
     bwi/v1/fleet/submit         submitter -> coordinator: a task to do (a mission of the robots'
                                 catalogues, by name, never a path; and its params)
     bwi/v1/fleet/tasks          coordinator -> all, retained: the task board
@@ -34,6 +39,9 @@ ROBOT_NAME = r"^[a-z][a-z0-9_]{0,31}$"  # a robot's name is one topic level, and
 TASK_ID = r"^[A-Za-z0-9_.:-]{1,64}$"
 MISSION_NAME = r"^[A-Za-z0-9_-]{1,64}$"  # a name in the robots' catalogues (app.fleet.catalogue): no path
 STATUSES = ("queued", "assigned", "running", "done", "failed")
+RESOURCE = r"^[A-Za-z0-9_.:-]{1,64}$"  # an elevator's, door's or corridor's name (world.resources)
+RESERVE_OPS = ("ask", "extend", "enter", "blocked", "release")
+ANSWERS = ("granted", "wait", "moved", "back_off", "go", "expired", "released")
 
 _name = {"type": "string", "pattern": ROBOT_NAME}
 _task = {"type": "string", "pattern": TASK_ID}
@@ -44,6 +52,11 @@ _pose = {"type": "object", "required": ["x", "y", "theta", "floor"], "additional
 _params = {"type": "object", "maxProperties": 32, "propertyNames": {"maxLength": 64},
            "additionalProperties": {"type": ["string", "number", "boolean"], "maxLength": 256}}
 _mission = {"type": "string", "pattern": MISSION_NAME}
+_resource = {"type": "string", "pattern": RESOURCE}
+_time = {"type": "number", "minimum": 0}
+_held = {"type": "object", "required": ["resource", "robot", "start", "end"], "additionalProperties": False,
+         "properties": {"resource": _resource, "robot": _name, "start": _time, "end": _time,
+                        "priority": {"type": "integer"}, "task": _task, "inside": {"type": "boolean"}}}
 
 
 def _object(required: list[str], **properties: Any) -> dict[str, Any]:
@@ -64,6 +77,13 @@ SCHEMAS: dict[str, dict[str, Any]] = {
     "report": _object(["robot", "task", "status"], robot=_name, task=_task,
                       status={"enum": ["running", "done", "failed"]}, reason={"type": "string", "maxLength": 1024},
                       summary={"type": "object"}),
+    "reserve": _object(["robot", "op", "resource"], robot=_name, op={"enum": list(RESERVE_OPS)},
+                       resource=_resource, start=_time, end=_time, priority={"type": "integer"}, task=_task,
+                       via={"type": "string", "maxLength": 64}, way_back={"type": "number", "minimum": 0}),
+    "reservation": _object(["resource", "answer"], resource=_resource, answer={"enum": list(ANSWERS)},
+                           start=_time, end=_time, holder=_name, reason={"type": "string", "maxLength": 512}),
+    "reservations": _object(["time", "reservations"], time=_time,
+                            reservations={"type": "array", "maxItems": 500, "items": _held}),
     "submit": _object(["mission"], mission=_mission, params=_params, task=_task),
     "tasks": _object(["tasks"], tasks={"type": "array", "maxItems": 1000, "items": {
         "type": "object", "required": ["task", "mission", "status"], "additionalProperties": False,
@@ -71,8 +91,8 @@ SCHEMAS: dict[str, dict[str, Any]] = {
                        "robot": {"type": ["string", "null"]}, "reason": {"type": "string"},
                        "submitted": {"type": "number"}, "finished": {"type": ["number", "null"]}}}}),
 }
-ROBOT_KINDS = ("state", "connection", "task", "bid", "report")  # bwi/v1/<robot>/<kind>
-FLEET_KINDS = ("submit", "tasks")  # bwi/v1/fleet/<kind>
+ROBOT_KINDS = ("state", "connection", "task", "bid", "report", "reserve", "reservation")  # bwi/v1/<robot>/<kind>
+FLEET_KINDS = ("submit", "tasks", "reservations")  # bwi/v1/fleet/<kind>
 _VALIDATORS = {kind: jsonschema.Draft202012Validator(schema) for kind, schema in SCHEMAS.items()}
 
 

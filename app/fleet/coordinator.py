@@ -14,6 +14,9 @@ that moves them over MQTT (`bwi fleet serve`) stays thin, and this can be tested
 - A robot reports its task running, done or failed; only the robot that has the task is heard.
 - A robot that goes offline (its last will) puts its unfinished tasks back on the queue, to be
   called for again: another robot does them. A task done is never done again.
+- Robots reserve shared resources (elevators, doors to ask, ways one robot wide) for time windows:
+  the schedule (app.fleet.schedule) answers them, settles head-on meetings, and lets a robot
+  offline keep its reservations only for a while (app.fleet.reservations.LOST_AFTER).
 The board is journalled (app.fleet.board), so a coordinator started again goes on from it; the
 retained board message shows what fits of it, the open tasks first.
 """
@@ -31,6 +34,7 @@ from app.fleet import contract
 from app.fleet.auction import Bid, winner
 from app.fleet.board import Board, BoardError
 from app.fleet.contract import Message
+from app.fleet.schedule import Schedule
 
 log = logging.getLogger("bwi.fleet")
 BID_WINDOW = 2.0  # seconds a call for bids stays open for robots that have not answered
@@ -70,6 +74,7 @@ class Coordinator:
         self.states: dict[str, dict] = {}  # robot -> its last state
         self.calls: dict[str, Call] = {}
         self._called_at: dict[str, float] = {}  # queued task -> when it was last called for
+        self.schedule = Schedule(board, now, Out, self._priority)
         for task in board.tasks():  # a journal from before tasks named catalogue missions: no file is sent on
             if not re.match(contract.MISSION_NAME, task.mission) and task.status not in FINAL:
                 board.move(task.task, "failed", now(), reason="it names a file, not a mission of the catalogue")
@@ -78,7 +83,7 @@ class Coordinator:
 
     def heard(self, message: Message) -> list[Out]:
         handler = {"submit": self._submitted, "connection": self._connection, "state": self._state,
-                   "bid": self._bid, "report": self._report}.get(message.kind)
+                   "bid": self._bid, "report": self._report, "reserve": self.schedule.heard}.get(message.kind)
         if handler is None:
             return []
         try:
@@ -98,6 +103,7 @@ class Coordinator:
         if message.body["state"] == "online":
             return self._came_online(robot)
         self.online.discard(robot)
+        self.schedule.offline(robot)
         back = self.board.orphaned(robot, self.now(), f"{robot} went offline")
         for call in self.calls.values():
             call.asked.discard(robot)
@@ -114,6 +120,7 @@ class Coordinator:
     def _came_online(self, robot: str) -> list[Out]:
         """Count `robot` in, and call for a queued task it might take."""
         self.online.add(robot)
+        self.schedule.online(robot)
         return self._call_next()
 
     def _bid(self, message: Message) -> list[Out]:
@@ -140,8 +147,15 @@ class Coordinator:
     # -- time ------------------------------------------------------------------------------------
 
     def tick(self) -> list[Out]:
-        """Close the auctions whose window has passed; call again for tasks nobody could take."""
-        return self._close_auctions() + self._call_next()
+        """Close the auctions whose window has passed; call again for tasks nobody could take; expire
+        reservations that are over or whose robot is lost."""
+        return self._close_auctions() + self._call_next() + self.schedule.tick()
+
+    def _priority(self, task: str | None) -> int:
+        """A task's priority: its `priority` parameter (0 when it has none, or is no task of the board)."""
+        found = [t for t in self.board.tasks() if t.task == task] if task else []
+        value = found[0].params.get("priority", 0) if found else 0
+        return int(value) if isinstance(value, (int, float)) and not isinstance(value, bool) else 0
 
     # -- auctions --------------------------------------------------------------------------------
 

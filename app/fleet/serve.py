@@ -20,7 +20,7 @@ from app.fleet.link import Link
 
 log = logging.getLogger("bwi.fleet")
 POLL = 0.1  # seconds between looks at the clock when no message comes
-LISTENS = [f"{contract.PREFIX}/+/{kind}" for kind in ("state", "connection", "bid", "report")] + \
+LISTENS = [f"{contract.PREFIX}/+/{kind}" for kind in ("state", "connection", "bid", "report", "reserve")] + \
           [contract.topic("submit")]
 
 

@@ -21,7 +21,7 @@ pytestmark = pytest.mark.needs("mosquitto")
 ROLES = ("coordinator", "submit", "watch", "r1")
 SYS = "$SYS/broker/version"  # retained by the broker itself: a subscriber allowed $SYS gets it at once
 TOPICS = [f"{PREFIX}/{robot}/{kind}" for robot in ("r1", "r2") for kind in ROBOT_KINDS] + \
-         [f"{PREFIX}/fleet/submit", f"{PREFIX}/fleet/tasks", "other/x", SYS]
+         [f"{PREFIX}/fleet/submit", f"{PREFIX}/fleet/tasks", f"{PREFIX}/fleet/reservations", "other/x", SYS]
 # a topic each role must be able to read: the last message of a subscribe probe, to know all has come
 LAST = {"coordinator": f"{PREFIX}/fleet/submit", "submit": f"{PREFIX}/fleet/tasks",
         "watch": f"{PREFIX}/fleet/tasks", "r1": f"{PREFIX}/r1/task"}
@@ -35,13 +35,15 @@ def policy(role: str, topic: str, action: str) -> bool:
     owner, kind = parts[2], parts[3]
     robot_kind = owner != "fleet"
     if action == "pub":
-        return {"coordinator": (robot_kind and kind == "task") or (owner, kind) == ("fleet", "tasks"),
+        return {"coordinator": (robot_kind and kind in ("task", "reservation"))
+                or (owner, kind) in (("fleet", "tasks"), ("fleet", "reservations")),
                 "submit": (owner, kind) == ("fleet", "submit"), "watch": False,
-                "r1": owner == "r1" and kind in ("state", "connection", "bid", "report")}[role]
-    return {"coordinator": (robot_kind and kind != "task") or (owner, kind) == ("fleet", "submit"),
+                "r1": owner == "r1" and kind in ("state", "connection", "bid", "report", "reserve")}[role]
+    return {"coordinator": (robot_kind and kind not in ("task", "reservation")) or (owner, kind) == ("fleet", "submit"),
             "submit": (owner, kind) == ("fleet", "tasks"),
-            "watch": (owner, kind) == ("fleet", "tasks") or (robot_kind and kind in ("state", "connection", "report")),
-            "r1": owner == "r1" and kind == "task"}[role]
+            "watch": (owner, kind) in (("fleet", "tasks"), ("fleet", "reservations"))
+            or (robot_kind and kind in ("state", "connection", "report")),
+            "r1": owner == "r1" and kind in ("task", "reservation")}[role]
 
 
 def observe(folder: Path) -> list[dict[str, str]]:
