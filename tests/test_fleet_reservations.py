@@ -1,13 +1,16 @@
 """The reservation table and the head-on rule, without MQTT: windows granted only when free, a
 later free window offered otherwise, a late robot's overrun pushing the next ones back, windows
-released, and lost robots' windows expiring; and the building's shared resources, measured."""
+released, and lost robots' windows expiring; the building's shared resources, measured; and the
+planner going around others' reservations, or waiting for them."""
 
 import pytest
 
 from app.fleet.reservations import GRACE, LOST_AFTER, Reservation, ReservationTable
 from app.fleet.traffic import Approach, head_on, local_give_way, resolve
 from tests.conftest import REPO
+from world.knowledge import KnowledgeBase
 from world.loader import load_building
+from world.planner import Planner
 from world.resources import corridor_width, passing_width, shared_resources
 
 
@@ -79,3 +82,23 @@ def test_the_shared_resources_of_a_building_are_its_elevators_doors_to_ask_and_n
     assert default["elev_east"].kind == "elevator" and default["d1_103_lab"].kind == "door"
     assert "d1_kitchen" not in default and "l1_cor" not in default  # 1.6 m and 3 m: two robots pass
     assert "d1_elev_east" not in default  # the elevator's door: whoever rides holds it
+
+
+def test_the_planner_goes_around_a_reserved_corridor_and_waits_when_every_way_is_reserved():
+    building = load_building(REPO / "tests/buildings/narrow.yaml")
+
+    def plan(*reserved):
+        planner = Planner(building, KnowledgeBase.from_building(building, "west"), reserved=reserved,
+                          conflicts=20000)
+        return planner.plan("loc(east)", optimal=True)
+
+    lane = ["approach(d_lane_west)", "gothrough(d_lane_west)", "approach(d_lane_east)", "gothrough(d_lane_east)"]
+    hall = [a.replace("lane", "hall") for a in lane]
+    alone = plan()
+    assert alone.actions == lane and alone.waits == {}  # the lane is the shorter way, a little
+    around = plan(("lane", 0.0, 5.0))
+    assert around.actions == hall and around.waits == {}  # 5 s of waiting costs more than the hall's 0.2 s
+    waited = plan(("lane", 0.0, 60.0), ("d_hall_west", 10.0, 80.0))
+    assert waited.actions == lane and waited.waits == {1: ("lane", 60.0)}  # the shorter wait
+    assert waited.cost == pytest.approx(alone.cost + 60.0)
+    assert plan(("lane", 0.0, 60.0), ("d_hall_west", 0.0, 30.0)).waits == {1: ("d_hall_west", 30.0)}

@@ -15,6 +15,10 @@ external moves the goal to the last step), so a horizon of n grounds n steps, no
 - `shortest_plans(goal)`: every plan of the shortest length (for picking one at random);
 - `monitor(rest, goal)`: whether the rest of a plan still reaches the goal from the current state.
 
+Other robots' reservations of shared resources (`reserved`: resource, start, end in seconds from now)
+become `reserved/3` facts: a plan that uses one pays the wait (world/asp/domain.lp), so the cheapest
+plan waits, or goes another way when that is cheaper; each wait is in the plan's `waits`.
+
 A stop request (Ctrl-C, world/stop.py) cancels the solve under way: the call then reports it was
 stopped (`stopped: true` in its event; a plan not found, an update not accepted, the reason saying so).
 
@@ -65,6 +69,7 @@ class Plan:
     found: bool = True
     states: list[frozenset[str]] = field(default_factory=list)  # the state before each action, and after the last
     step_costs: list[float] = field(default_factory=list)  # seconds, each action's estimated cost
+    waits: dict[int, tuple[str, float]] = field(default_factory=dict)  # step -> (resource, seconds) waited for
 
     def __len__(self) -> int:
         return len(self.actions)
@@ -163,20 +168,24 @@ def _plan_of(symbols: Sequence[clingo.Symbol], horizon: int, **fields: Any) -> P
     states = [frozenset(by_step.get(t, ())) for t in range(len(actions) + 1)]
     costs = {s.arguments[1].number: s.arguments[0].number / 10 for s in symbols if s.name == "step_cost"}
     steps = [costs.get(t, 0.0) for t in range(1, len(actions) + 1)]
-    return Plan(actions, horizon=horizon, states=states, step_costs=steps, **fields)
+    waits = {s.arguments[2].number - 1: (name_of(s.arguments[0]), s.arguments[1].number / 10)
+             for s in symbols if s.name == "wait_cost"}
+    return Plan(actions, horizon=horizon, states=states, step_costs=steps, waits=waits, **fields)
 
 
 class Planner:
     def __init__(self, building: Building, knowledge: KnowledgeBase, max_horizon: int = 30,
                  time_limit: float = 10.0, slack: int = 2, emit: Emit | None = None, timings: bool = True,
                  conflicts: int | None = None, out_of_reach: Iterable[tuple[str, str]] = (),
-                 arrivals: Arrivals | None = None, stop: StopRequest | None = None):
+                 arrivals: Arrivals | None = None, stop: StopRequest | None = None,
+                 reserved: Iterable[tuple[str, float, float]] = ()):
         """`time_limit`: wall seconds per call (a real robot); `conflicts`, when given, replaces it with a
         deterministic budget of solver conflicts per call (the simulation: same trace on any machine).
         `out_of_reach`: (door, side) whose approach point the robot's navigation cannot drive to.
         `arrivals`: where the robot arrives in the locations whose centre its navigation cannot drive to
         (world/arrival.py), None for those it can reach no cell of (never entered).
-        `stop`: the run's stop request; a call under way when it is set is cancelled."""
+        `stop`: the run's stop request; a call under way when it is set is cancelled.
+        `reserved`: other robots' reservations (resource, start, end: seconds from now), see above."""
         self.building, self.knowledge = building, knowledge
         self.out_of_reach = sorted(out_of_reach)
         self.arrivals = dict(arrivals or {})
@@ -186,6 +195,13 @@ class Planner:
         self.emit = emit or (lambda event: None)
         self.timings = timings
         self.stop = stop
+        self.reserved = list(reserved)
+
+    def reservation_facts(self) -> list[str]:
+        """`resource(R)` and `reserved(R, Start, End)` (deciseconds) for the reservations the planner is given."""
+        facts = sorted({atom("resource", term(r)) for r, _, _ in self.reserved})
+        return facts + [atom("reserved", term(r), str(max(0, round(s * 10))), str(max(0, round(e * 10))))
+                        for r, s, e in self.reserved]
 
     def budget(self) -> Budget:
         """What one call may spend (none at all once a stop is requested)."""
@@ -200,7 +216,8 @@ class Planner:
     def _facts(self, *extra: str) -> list[str]:
         return [*building_facts(self.building, self.knowledge.learned, self.arrivals), *self.knowledge.facts(),
                 *(atom("out_of_reach", term(door), term(side)) for door, side in self.out_of_reach),
-                *(atom("out_of_reach", term(location)) for location in self.unreachable), *extra]
+                *(atom("out_of_reach", term(location)) for location in self.unreachable),
+                *self.reservation_facts(), *extra]
 
     def _record(self, call: str, goal: Any, started: float, **details: Any) -> float:
         seconds = time.perf_counter() - started
@@ -299,7 +316,8 @@ class Planner:
         facts = self._facts(*goal_facts(goal))
         key = answers.question("plan", facts, optimal, self.max_horizon, self.slack, self.conflicts)
         kept = self._remembered(key, lambda: self._search(goal, facts, optimal))
-        plan = replace(kept, actions=list(kept.actions), states=list(kept.states), step_costs=list(kept.step_costs))
+        plan = replace(kept, actions=list(kept.actions), states=list(kept.states), step_costs=list(kept.step_costs),
+                       waits=dict(kept.waits))
         cheapest = {"cheapest": "proven" if plan.optimal else f"within {plan.within} steps"} \
             if optimal and plan.found else {}
         plan.seconds = self._record("plan", goal, started, optimal=optimal, horizon=plan.horizon,

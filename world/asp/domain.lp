@@ -16,7 +16,7 @@
 #defined item_at/2. #defined locked/1. #defined battery_max/1. #defined level/1. #defined init/1.
 #defined goal/1. #defined goal_not/1. #defined planned/2. #defined move_cost/4. #defined fixed/2.
 #defined learned_fixed/2. #defined obs/2. #defined obs_not/2. #defined read_battery/1. #defined approach_side/3. #defined person_place/1.
-#defined out_of_reach/2. #defined out_of_reach/1.
+#defined out_of_reach/2. #defined out_of_reach/1. #defined resource/1. #defined reserved/3.
 
 location(R) :- room(R).
 dooracc(R1, D, R2) :- hasdoor(R1, D), hasdoor(R2, D), R1 != R2.
@@ -119,7 +119,13 @@ learned(A) :- learned_fixed(A, _).
 fixed_cost(A, C) :- learned_fixed(A, C), action(A).
 fixed_cost(A, C) :- kind(A, K), fixed(K, C), not learned(A).
 
-#show occurs/2. #show holds/2. #show step_cost/2.
+% Other robots' reservations of shared resources (world/resources.py, app/fleet/reservations.py):
+% reserved(R, Start, End), deciseconds from now. A plan that uses R pays the wait until the last of
+% them ends, counted as if the robot got there now: an upper bound of its wait (the encoding counts
+% steps, not time), so the cheapest plan goes another way when that costs less than waiting.
+until(R, E) :- resource(R), reserved(R, _, _), E = #max { E2 : reserved(R, _, E2) }.
+
+#show occurs/2. #show holds/2. #show step_cost/2. #show wait_cost/3.
 
 #program state(t).
 
@@ -283,6 +289,16 @@ nholds(carried_from(I, S), t) :- occurs(putdown(I), t), holds(carried_from(I, S)
 step_cost(C, t) :- occurs(A, t), holds(loc(R), t - 1), point(X, t - 1), move_cost(A, R, X, C).
 step_cost(C, t) :- occurs(A, t), fixed_cost(A, C).
 #minimize { C, t : step_cost(C, t) }.
+
+% the shared resources a step uses: the door it goes through or asks to be opened, the elevator it
+% calls or rides, the narrow corridor it comes into; waiting for another robot's reservation of one
+uses(D, t) :- occurs(gothrough(D), t), resource(D).
+uses(D, t) :- occurs(opendoor(D), t), resource(D).
+uses(E, t) :- occurs(callelevator(E, Dir), t), resource(E).
+uses(E, t) :- occurs(changefloor(R), t), elevator_stop(E, _, R, _), resource(E).
+uses(R, t) :- holds(loc(R), t), not holds(loc(R), t - 1), resource(R).
+wait_cost(R, E, t) :- uses(R, t), not uses(R, t - 1), until(R, E).
+#minimize { E, t, R : wait_cost(R, E, t) }.
 
 #program observe(t).
 
