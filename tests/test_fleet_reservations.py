@@ -11,7 +11,7 @@ from tests.conftest import REPO
 from world.knowledge import KnowledgeBase
 from world.loader import load_building
 from world.planner import Planner
-from world.resources import corridor_width, passing_width, shared_resources
+from world.resources import corridor_width, passing_width, plan_windows, shared_resources
 
 
 def test_a_window_is_granted_only_when_free_else_the_next_free_one_is_offered():
@@ -96,6 +96,10 @@ def test_the_planner_goes_around_a_reserved_corridor_and_waits_when_every_way_is
     hall = [a.replace("lane", "hall") for a in lane]
     alone = plan()
     assert alone.actions == lane and alone.waits == {}  # the lane is the shorter way, a little
+    windows = plan_windows(building, alone.actions, alone.step_costs, alone.states, shared_resources(building))
+    first, through, out = (sum(alone.step_costs[:i]) for i in (1, 2, 3))
+    assert windows == [("d_lane_west", first, through), ("lane", first, alone.cost),  # from the learned costs
+                       ("d_lane_east", out, alone.cost)]
     around = plan(("lane", 0.0, 5.0))
     assert around.actions == hall and around.waits == {}  # 5 s of waiting costs more than the hall's 0.2 s
     waited = plan(("lane", 0.0, 60.0), ("d_hall_west", 10.0, 80.0))
