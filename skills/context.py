@@ -11,7 +11,7 @@ from __future__ import annotations
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import Any, Protocol
 
 import numpy as np
 
@@ -42,6 +42,18 @@ def _unkept() -> None:
 Progress = Callable[[str, int, int], None]  # (what it is doing, steps done, steps in all)
 
 
+class Traffic(Protocol):
+    """A fleet robot's turns at shared resources (app/fleet/gate.py), as the plan executor sees them:
+    told each plan, asked before each action whether it may start now (else the robot waits where
+    it is), told when each action ends."""
+
+    def planned(self, actions: list[str], step_costs: list[float], states: list[frozenset[str]]) -> None: ...
+
+    def may_start(self, step: int) -> bool: ...
+
+    def finished(self, step: int) -> None: ...
+
+
 @dataclass
 class Context:
     """Everything a tree's nodes share during one run."""
@@ -62,6 +74,7 @@ class Context:
     lexicon: Any = None  # what dialogs learned this run, when it is kept nowhere else (skills/language.py)
     gauge: BatteryGauge = field(default_factory=BatteryGauge)  # battery readings checked (perception/battery.py)
     checkpoint: Callable[[], None] = _unkept  # write what the run knows to its journal, if any (app/run/journal.py)
+    traffic: Traffic | None = None  # a fleet robot's turns at shared resources; None: it plans alone
     # Ctrl-C, as a request: long work inside a tick looks at it between its steps (world/stop.py).
     stop: StopRequest = field(default_factory=StopRequest)
 

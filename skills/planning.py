@@ -7,6 +7,10 @@ takes what the skill observed into the knowledge base (by the action's effects, 
 observations) and checks that the rest of the plan still reaches the goal; when it does not, or an
 action failed, it replans. After `max_failures` failures in a row it fails, with the reason in the
 trace.
+
+On a fleet robot with a traffic schedule (`context.traffic`), each plan is told to it (it reserves
+the shared resources on the way) and an action starts only when the robot's turn at the resources
+it needs has come: until then the node waits, RUNNING, the robot standing where it is.
 """
 
 from __future__ import annotations
@@ -150,11 +154,18 @@ class ExecutePlan(_GoalSkill, tag="execute_plan"):
         if battery is not None and self.context.gauge.last is None:  # what later readings are checked against
             self.context.gauge.read(battery.level(), self.context.clock.now(), battery.charging())
 
+    def _told(self, plan: Plan) -> None:
+        """A new plan, its steps counted from 0, told to the traffic schedule (if any)."""
+        self.step, self.waiting = 0, False
+        if self.context.traffic is not None:
+            self.context.traffic.planned(list(plan.actions), list(plan.step_costs), list(plan.states))
+
     def _begin_goal(self) -> None:
         """Start on a goal: its given plan (if any), no failures yet, and the doors nobody opened or the
         robot could not get through on the last errand worth trying again."""
         self.rest: list[str] = self.initial_plan()
         self.fresh = bool(self.rest)  # a given plan is checked before its first action
+        self.step, self.waiting = 0, False
         self.planned = self.fresh  # whether a plan for this goal was given or made (else the next is the first)
         self.failures = 0
         self.child: Skill | None = None
@@ -179,6 +190,12 @@ class ExecutePlan(_GoalSkill, tag="execute_plan"):
 
     def _start_next(self) -> Status | None:
         planner = self.context.require_planner(self.TAG)
+        if self.fresh and self.context.traffic is not None:
+            # A given plan has no costs or states to reserve by: the same plan, again, with them (remembered).
+            self.fresh = False
+            status = self._replan("a fleet robot reserves the resources on its way", first=True)
+            if status is not None:
+                return status
         if self.fresh or not self.rest:
             # A given plan, or the end of the plan: is the goal (still) reached by what is left?
             self.fresh = False
@@ -190,6 +207,13 @@ class ExecutePlan(_GoalSkill, tag="execute_plan"):
                 self._publish()
                 self.emit("reached", goal=self.goal(), actions=len(self.done), replans=self.replans)
                 return Status.SUCCESS
+        traffic = self.context.traffic
+        if traffic is not None and not traffic.may_start(self.step):
+            if not self.waiting:
+                self.waiting = True
+                self.emit("action", action=self.rest[0], event="waits its turn")
+            return Status.RUNNING
+        self.waiting = False
         self.action = self.rest.pop(0)
         child = self.dispatch(self.action)
         if isinstance(child, str):
@@ -208,6 +232,9 @@ class ExecutePlan(_GoalSkill, tag="execute_plan"):
         observed = self.context.take_observations() + self.battery_reading()
         reason = "" if succeeded else (self.child.feedback_message if self.child else "")
         self.child = None
+        if self.context.traffic is not None:
+            self.context.traffic.finished(self.step)
+        self.step += 1
         self.emit("action", action=self.action, event="done" if succeeded else "failed", seconds=seconds,
                   **({"reason": reason} if reason else {}))
         before = frozenset(planner.knowledge.state)
@@ -242,6 +269,7 @@ class ExecutePlan(_GoalSkill, tag="execute_plan"):
             if not plan.found:
                 return self._give_up(f"{why}; and no new plan: {plan.reason}")
         self.rest = list(plan.actions)
+        self._told(plan)
         if not self.rest:
             self._publish()
             self.emit("reached", goal=self.goal(), actions=len(self.done), replans=self.replans)

@@ -97,9 +97,9 @@ def test_the_planner_goes_around_a_reserved_corridor_and_waits_when_every_way_is
     alone = plan()
     assert alone.actions == lane and alone.waits == {}  # the lane is the shorter way, a little
     windows = plan_windows(building, alone.actions, alone.step_costs, alone.states, shared_resources(building))
-    first, through, out = (sum(alone.step_costs[:i]) for i in (1, 2, 3))
-    assert windows == [("d_lane_west", first, through), ("lane", first, alone.cost),  # from the learned costs
-                       ("d_lane_east", out, alone.cost)]
+    first, through = sum(alone.step_costs[:1]), sum(alone.step_costs[:2])
+    assert windows == [("d_lane_west", 0.0, through), ("lane", first, alone.cost),  # from the learned costs
+                       ("d_lane_east", through, alone.cost)]  # approaching a doorway is queueing at it
     around = plan(("lane", 0.0, 5.0))
     assert around.actions == hall and around.waits == {}  # 5 s of waiting costs more than the hall's 0.2 s
     waited = plan(("lane", 0.0, 60.0), ("d_hall_west", 10.0, 80.0))

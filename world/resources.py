@@ -98,14 +98,17 @@ def _loc(state: frozenset[str]) -> str | None:
 
 
 def used_by(building: Building, action: str, resources: dict[str, Resource]) -> str | None:
-    """The resource an ASP action itself uses (its door, or its elevator), if any."""
+    """The resource an ASP action itself uses (the door it approaches, goes through or has opened, or
+    that door's elevator; the elevator it calls or rides), if any."""
     name, _, rest = action.partition("(")
     args = [a.strip().strip('"') for a in rest.rstrip(")").split(",")] if rest else []
     if name in ("gothrough", "opendoor", "approach") and args:
+        # Approaching a door is queueing at it: a robot that waits for its turn waits before it comes
+        # up to the door, never on the spot where the robot inside comes out.
         lift = resource_of_elevator_door(building, args[0])
-        if name != "approach" and lift is not None:
+        if lift is not None:
             return lift if lift in resources else None
-        return args[0] if name != "approach" and args[0] in resources else None
+        return args[0] if args[0] in resources else None
     if name == "callelevator" and args:
         return args[0] if args[0] in resources else None
     if name == "changefloor" and args:
@@ -123,28 +126,34 @@ def _cab_of(building: Building, location: str | None) -> str | None:
     return None
 
 
-def plan_windows(building: Building, actions: list[str], step_costs: list[float], states: list[frozenset[str]],
-                 resources: dict[str, Resource]) -> list[tuple[str, float, float]]:
-    """The windows (resource, start, end: seconds from the plan's start) a plan holds each resource it
-    uses for, by its actions' estimated costs (learned durations first): a door or elevator for its
-    actions and while the robot is in its cab, a narrow corridor from the action that brings the robot
-    in to the one that takes it out.
-    Uses of one resource one after another make one window."""
-    windows: list[list] = []
-    at = 0.0
+def plan_uses(building: Building, actions: list[str], states: list[frozenset[str]],
+              resources: dict[str, Resource]) -> list[tuple[str, int, int]]:
+    """(resource, first step, last step) of each resource a plan uses: a door or elevator for its
+    actions (used_by) and while the robot is in its cab, a narrow corridor from the action that brings the robot
+    in to the one that takes it out. Uses of one resource one after another are one."""
+    uses: list[list] = []
     for i, action in enumerate(actions):
-        cost = step_costs[i] if i < len(step_costs) else 0.0
         here = [r for r in (used_by(building, action, resources),) if r]
-        before, after = (_loc(states[i]) if i < len(states) else None), (_loc(states[i + 1]) if i + 1 < len(states)
-                                                                          else None)
+        before = _loc(states[i]) if i < len(states) else None
+        after = _loc(states[i + 1]) if i + 1 < len(states) else None
         here += [r for r in (before, after) if r in resources and resources[r].kind == "corridor"]
         here += [lift for lift in map(lambda place: _cab_of(building, place), (before, after)) if lift in resources]
         for resource in dict.fromkeys(here):
-            if windows and windows[-1][0] == resource and windows[-1][2] >= at - 1e-9:
-                windows[-1][2] = at + cost
-            elif any(w[0] == resource and w[2] >= at - 1e-9 for w in windows):
-                next(w for w in windows if w[0] == resource and w[2] >= at - 1e-9)[2] = at + cost
+            ongoing = [u for u in uses if u[0] == resource and u[2] >= i - 1]
+            if ongoing:
+                ongoing[-1][2] = i
             else:
-                windows.append([resource, at, at + cost])
-        at += cost
-    return [(r, round(s, 2), round(e, 2)) for r, s, e in windows]
+                uses.append([resource, i, i])
+    return [(r, first, last) for r, first, last in uses]
+
+
+def plan_windows(building: Building, actions: list[str], step_costs: list[float], states: list[frozenset[str]],
+                 resources: dict[str, Resource]) -> list[tuple[str, float, float]]:
+    """The windows (resource, start, end: seconds from the plan's start) a plan holds each resource it
+    uses for (plan_uses), by its actions' estimated costs (learned durations first)."""
+    starts = [0.0]
+    for cost in step_costs:
+        starts.append(starts[-1] + cost)
+    starts += [starts[-1]] * (len(actions) + 1 - len(starts))
+    return [(r, round(starts[first], 2), round(starts[last + 1], 2))
+            for r, first, last in plan_uses(building, actions, states, resources)]

@@ -97,15 +97,20 @@ class Passage:
         return out
 
     def may_enter(self, resource: str) -> bool:
-        """Whether the robot may go into `resource` now: in its window, or on its own (local rule)."""
+        """Whether the robot may go into `resource` now: within its window (granted, or its turn after
+        others; `go` starts it now), or on its own when the coordinator is out of reach (local rule)."""
         turn = self.turns.get(resource)
         if turn is None:
             return False
-        if turn.status == "granted":
-            return True
-        if turn.status == "wait":
-            return self.now() >= turn.start
+        if turn.status in ("granted", "wait"):
+            return turn.start <= self.now() < turn.end
         return self.local(resource)
+
+    def missed(self, resource: str) -> bool:
+        """Whether the robot's window for `resource` is over (or gone) before it got there: it asks again."""
+        turn = self.turns.get(resource)
+        return turn is None or turn.status == "expired" or (turn.status in ("granted", "wait")
+                                                           and self.now() >= turn.end)
 
     def backing_off(self, resource: str) -> bool:
         turn = self.turns.get(resource)

@@ -13,6 +13,8 @@ in common with the coordinator. The retained table (`fleet/reservations`) has th
   Two robots in one resource one robot wide from opposite ends meet head-on: one is told `back_off`
   (to its end, its window moved after the other's), the other `go`. Nobody waits for the other.
 - release: it has passed.
+- A robot still in the resource near the end of its window is late: it is given OVERRUN seconds
+  more, and the windows after it are pushed back (`moved`), before they begin (`tick`).
 - A robot offline loses its reservations LOST_AFTER seconds later, if it has not come back (`tick`).
 """
 
@@ -30,6 +32,8 @@ from app.fleet.traffic import Approach, head_on, resolve
 
 log = logging.getLogger("bwi.fleet")
 SHOWN = 500  # reservations on the retained table at most (the contract's limit)
+LEAD = 2.0  # seconds before its window ends that a robot still in the resource is given more time
+OVERRUN = 5.0  # seconds more it is given at a time (the robots after it are told their windows moved)
 
 
 class Schedule:
@@ -134,9 +138,10 @@ class Schedule:
         self.table.came_online(robot)
 
     def tick(self) -> list:
-        """Expire what is over or lost; tell robots still online, and bring the next windows forward."""
+        """Give robots late in a resource more time; expire what is over or lost, telling robots still
+        online; and bring the next windows forward."""
+        outs = self._overruns()
         gone = self.table.expire(self.now())
-        outs = []
         for reservation in gone:
             self.inside.pop((reservation.robot, reservation.resource), None)
             lost = reservation.robot in self.table.lost
@@ -148,6 +153,18 @@ class Schedule:
         for resource in sorted({r.resource for r in gone}):
             outs += self._forward(resource)
         return outs + ([self.table_message()] if gone else [])
+
+    def _overruns(self) -> list:
+        now, outs = self.now(), []
+        for late in self.table.of():
+            if not late.inside or late.end - now >= LEAD or late.robot in self.table.lost:
+                continue
+            answer = self.table.extend(late.robot, late.resource, now + OVERRUN)
+            outs.append(self._told(late.robot, late.resource, "granted", answer, "still in it: more time"))
+            for moved in answer.moved:
+                outs.append(self._told(moved.robot, late.resource, "moved", Answer(True, (moved.start, moved.end)),
+                                       f"{late.robot} is late", holder=late.robot))
+        return outs + ([self.table_message()] if outs else [])
 
     # -- messages out --------------------------------------------------------------------------------
 

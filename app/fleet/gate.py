@@ -1,0 +1,91 @@
+"""A fleet robot's traffic hook for its plan executor (skills.context.Traffic), over its passage
+(app.fleet.passage): each plan's shared resources (world.resources) are asked for, for the windows
+the plan's estimated action costs give; an action that begins a use of resources starts only when
+the robot's turn at all of those that overlap has come (so that a robot waits before a narrow way,
+never inside it nor on the spot where another comes out); the resources are released once the robot
+has passed them. A turn missed (the robot got there after its window) is asked for again from now.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+
+from app.fleet.passage import Passage
+from world.building import Building
+from world.resources import Resource, plan_uses, plan_windows, shared_resources
+
+
+class Gate:
+    def __init__(self, building: Building, passage: Passage, resources: dict[str, Resource] | None = None,
+                 priority: int = 0, task: str | None = None, emit: Callable[[dict], None] = lambda event: None):
+        self.building, self.passage, self.priority, self.task, self.emit = building, passage, priority, task, emit
+        self.resources = resources if resources is not None else shared_resources(building)
+        self.groups: list[tuple[int, int, dict[str, float]]] = []  # (first step, last step, {resource: seconds})
+        self.held: set[str] = set()  # resources the robot is in
+        self.states: list[frozenset[str]] = []
+
+    def planned(self, actions: list[str], step_costs: list[float], states: list[frozenset[str]]) -> None:
+        """A new plan: give up the turns of the last one (but those the robot is in and the plan goes on
+        using from its first step) and ask for this one's."""
+        uses = plan_uses(self.building, actions, states, self.resources)
+        self.states = list(states)
+        still = {resource for resource, first, _ in uses if first == 0} & self.held
+        for resource in list(self.passage.turns):
+            if resource not in still:
+                self.passage.release(resource)
+        self.held = still
+        windows = plan_windows(self.building, actions, step_costs, states, self.resources)
+        groups: list[list] = []  # [first step, last step, start, end, resources]: overlapping uses, entered at once
+        for (resource, first, last), (_, start, end) in zip(uses, windows):
+            if groups and first <= groups[-1][1]:
+                groups[-1][1], groups[-1][3] = max(groups[-1][1], last), max(groups[-1][3], end)
+                groups[-1][4].append(resource)
+            else:
+                groups.append([first, last, start, end, [resource]])
+        self.groups = [(first, last, {r: max(end - start, 0.1) for r in names}) for first, last, start, end, names
+                       in groups]
+        self.arrived: set[int] = set()
+        for _, _, start, end, names in groups:
+            for resource in names:
+                if resource not in self.held:  # the whole group's window for each: they are entered together
+                    self.passage.ask(resource, start, max(end, start + 0.1), self.priority, self.task)
+
+    def _group_at(self, step: int, edge: int) -> tuple[int, int, dict[str, float]] | None:
+        return next((g for g in self.groups if g[edge] == step), None)
+
+    def may_start(self, step: int) -> bool:
+        """Whether plan step `step` may start: when it begins a group, every resource of it is the robot's now."""
+        group = self._group_at(step, 0)
+        if group is None:
+            return True
+        first, _, lengths = group
+        waiting = [r for r in lengths if r not in self.held and not self.passage.may_enter(r)]
+        early = first not in self.arrived
+        self.arrived.add(first)
+        for resource in waiting:
+            turn = self.passage.turns.get(resource)
+            if self.passage.missed(resource) or (early and turn is not None and turn.status in ("granted", "wait")):
+                # late for its turn, or early for it: a turn from now, if free (never later than the one it had)
+                self.passage.ask(resource, 0.0, lengths[resource], self.priority, self.task)
+        if waiting:
+            return False
+        for resource in lengths:
+            if resource not in self.held:
+                self.held.add(resource)
+                self.passage.enter(resource, via=self._via(step))
+        return True
+
+    def finished(self, step: int) -> None:
+        """Plan step `step` is over: the resources of the group it ends are passed."""
+        group = self._group_at(step, 1)
+        if group is None:
+            return
+        for resource in group[2]:
+            if resource in self.held:
+                self.held.discard(resource)
+                self.passage.release(resource)
+
+    def _via(self, step: int) -> str:
+        """Where the robot comes into a resource from: the location it is in before the step."""
+        state = self.states[step] if step < len(self.states) else frozenset()
+        return next((fluent[4:-1] for fluent in sorted(state) if fluent.startswith("loc(")), "")
