@@ -1,7 +1,10 @@
-"""Two robots in one simulated world (as `bwi fleet sim` has them) sent head-on through a corridor
-one robot wide (tests/buildings/narrow.yaml), each running its plan with the traffic schedule over
-the real Mosquitto, tick by tick on the simulated clock: the robot that asked second waits outside
-until the first has come out, then goes; both arrive, and never are both in the corridor."""
+"""Robots in one simulated world (as `bwi fleet sim` has them), each running its plan with the
+traffic schedule over the real Mosquitto, tick by tick on the simulated clock: two sent head-on
+through a corridor one robot wide (tests/buildings/narrow.yaml) both arrive, the second waiting
+outside until the first has come out, never both in it; two that need the same elevator ride it
+in turn, by reservation, never both in the cab."""
+
+from dataclasses import dataclass, field
 
 import pytest
 
@@ -26,7 +29,6 @@ pytestmark = pytest.mark.needs("mosquitto")
 NARROW = str(REPO / "tests/buildings/narrow.yaml")
 WAIT = 20.0  # seconds for a message to arrive (a slow machine); a queue wait, never a sleep
 DT = 0.1
-TICKS = 1200  # two minutes of simulated time
 TREE = """
 params:
   goal: {type: goal}
@@ -46,52 +48,54 @@ class Counted:
         return self.link.publish(topic, payload)
 
 
-def test_two_robots_head_on_through_a_one_robot_corridor_both_arrive(tmp_path):
-    building = load_building(NARROW)
-    starts = {"r1": Pose2D(3.0, 6.4, 0.0, "1"), "r2": Pose2D(12.0, 6.4, 3.1416, "1")}
-    goals = {"r1": "loc(east)", "r2": "loc(west)"}
-    parking = {"r1": Pose2D(13.5, 2.0, 0.0, "1"), "r2": Pose2D(1.5, 2.0, 0.0, "1")}  # as `bwi fleet sim` parks
-    broker = start_broker(tmp_path / "broker", list(starts))
+@dataclass
+class Run:
+    arrived: dict = field(default_factory=dict)  # robot -> (tick, outcome)
+    together: int = 0  # ticks with both robots in the watched location
+    journal: list = field(default_factory=list)  # the coordinator's journal of reservations
+    floors: dict = field(default_factory=dict)  # robot -> its floor at the end
+    places: dict = field(default_factory=dict)  # robot -> its location at the end
+
+
+def run_fleet(folder, building_source: str, starts: dict, goals: dict, parking: dict, watched, ticks: int) -> Run:
+    """The robots to their goals (then to their parking spots, out of the way, as `bwi fleet sim`
+    parks them); `watched(location)`: whether a location is the one no two robots may be in at once."""
+    building = load_building(building_source)
+    broker = start_broker(folder / "broker", list(starts))
     users = broker.credentials()["users"]
     backend = SimBackend(building, list(starts.items()), 0, lambda event: None,
                          SimConfig(navigation=FLEET_NAVIGATION, navigation_threads=1))
-    runners, links, counts, passages = {}, {}, {}, {}
-    hub = Link(broker.address, "coordinator", users["coordinator"], LISTENS).connect()
     now = [0.0]  # the coordinator's clock: the world's simulated time
-    coordinator = Coordinator(Board(tmp_path / "board.sqlite"), lambda: now[0])
+    coordinator = Coordinator(Board(folder / "board.sqlite"), lambda: now[0])
+    hub = Link(broker.address, "coordinator", users["coordinator"], LISTENS).connect()
+    runners, links, counts, passages, run = {}, {}, {}, {}, Run()
     try:
         for name in starts:
             links[name] = Link(broker.address, name, users[name], Agent.listens(name), Agent.will(name)).connect()
             counts[name] = Counted(links[name])
-            mission = tree_mission(TREE, {"goal": goals[name]}, building=NARROW, start=starts[name])
+            mission = tree_mission(TREE, {"goal": goals[name]}, building=building_source, start=starts[name])
             runners[name] = Runner(mission, trace=False, backend=OneRobot(backend, name))
             passages[name] = Passage(name, counts[name], runners[name].clock.now)
             runners[name].context.traffic = Gate(building, passages[name])
-        both_in, arrived = 0, {}
-        for tick in range(TICKS):
+        navigators = {robot.name: robot.navigator for robot in backend.robots}
+        for tick in range(ticks):
             backend.step(DT)
             now[0] = round(now[0] + DT, 6)
             for name, runner in runners.items():
-                if name not in arrived:
+                if name not in run.arrived:
                     runner.tick()
                     if runner.lifecycle.finished:
-                        arrived[name] = (tick, runner.result().outcome)
-                        backend.robots[list(starts).index(name)].navigator.go_to(parking[name])  # out of the way
+                        run.arrived[name] = (tick, runner.result().outcome)
+                        navigators[name].go_to(parking[name])
             relay(hub, coordinator, links, passages, counts)
-            in_lane = [n for n, pose in backend.world.robot_poses.items()
-                       if building.location_at(pose.x, pose.y, pose.floor) == "lane"]
-            both_in += len(in_lane) == 2
-            if len(arrived) == 2:
+            poses = backend.world.robot_poses.values()
+            run.together += sum(bool(watched(building.location_at(p.x, p.y, p.floor))) for p in poses) == 2
+            if len(run.arrived) == len(starts):
                 break
-        poses = backend.world.robot_poses
-        assert {n: outcome for n, (_, outcome) in arrived.items()} == {"r1": "succeeded", "r2": "succeeded"}
-        assert building.location_at(poses["r1"].x, poses["r1"].y, "1") == "east"
-        assert building.location_at(poses["r2"].x, poses["r2"].y, "1") == "west"
-        assert both_in == 0
-        journal = coordinator.board.reservation_history("lane")
-        assert journal[:2] == [("lane", "r1", "granted"), ("lane", "r2", "wait")]  # r2 asked second
-        assert ("lane", "r2", "go") in journal  # brought forward once r1 was out
-        assert arrived["r1"][0] < arrived["r2"][0]
+        run.journal = coordinator.board.reservation_history()
+        for name, pose in backend.world.robot_poses.items():
+            run.floors[name], run.places[name] = pose.floor, building.location_at(pose.x, pose.y, pose.floor)
+        return run
     finally:
         for link in [hub, *links.values()]:
             link.close(linger=1.0)
@@ -111,7 +115,7 @@ def relay(hub, coordinator, links, passages, counts) -> None:
             if robot in expected:
                 expected[robot] += 1
 
-    for name, count in counts.items():
+    for count in counts.values():
         for _ in range(count.sent):
             message = hub.take(WAIT)
             assert message is not None, "a robot's message never came"
@@ -123,3 +127,28 @@ def relay(hub, coordinator, links, passages, counts) -> None:
             message = links[name].take(WAIT)
             assert message is not None, f"an answer to {name} never came"
             passages[name].heard(message)
+
+
+def test_two_robots_head_on_through_a_one_robot_corridor_both_arrive(tmp_path):
+    run = run_fleet(tmp_path, NARROW, {"r1": Pose2D(3.0, 6.4, 0.0, "1"), "r2": Pose2D(12.0, 6.4, 3.1416, "1")},
+                    {"r1": "loc(east)", "r2": "loc(west)"},
+                    {"r1": Pose2D(13.5, 2.0, 0.0, "1"), "r2": Pose2D(1.5, 2.0, 0.0, "1")},
+                    lambda location: location == "lane", 1200)
+    assert {name: outcome for name, (_, outcome) in run.arrived.items()} == {"r1": "succeeded", "r2": "succeeded"}
+    assert run.places == {"r1": "east", "r2": "west"} and run.together == 0
+    lane = [(robot, what) for resource, robot, what in run.journal if resource == "lane"]
+    assert lane[:2] == [("r1", "granted"), ("r2", "wait")]  # r2 asked second: its turn is after r1's
+    assert ("r2", "go") in lane  # brought forward once r1 was out
+    assert run.arrived["r1"][0] < run.arrived["r2"][0]
+
+
+def test_two_robots_that_need_the_same_elevator_ride_it_in_turn(tmp_path):
+    run = run_fleet(tmp_path, "default", {"r1": Pose2D(19.5, 7.5, 0.0, "2"), "r2": Pose2D(26.0, 7.5, 3.1416, "2")},
+                    {"r1": "loc(l1_cor)", "r2": "loc(l1_cor)"},
+                    {"r1": Pose2D(12.0, 7.5, 0.0, "1"), "r2": Pose2D(32.0, 7.5, 0.0, "1")},
+                    lambda location: location in ("l1_elev_east", "l2_elev_east"), 2400)
+    assert {name: outcome for name, (_, outcome) in run.arrived.items()} == {"r1": "succeeded", "r2": "succeeded"}
+    assert run.floors == {"r1": "1", "r2": "1"} and run.together == 0
+    lift = [(robot, what) for resource, robot, what in run.journal if resource == "elev_east"]
+    assert lift[:2] == [("r1", "granted"), ("r2", "wait")]
+    assert lift.index(("r1", "released")) < lift.index(("r2", "go"))  # its turn came when r1 was out
