@@ -5,7 +5,11 @@ planner going around others' reservations, or waiting for them."""
 
 import pytest
 
+from app.fleet import contract
+from app.fleet.board import Board
+from app.fleet.coordinator import Coordinator
 from app.fleet.reservations import GRACE, LOST_AFTER, Reservation, ReservationTable
+from app.fleet.schedule import OVERRUN
 from app.fleet.traffic import Approach, head_on, local_give_way, resolve
 from tests.conftest import REPO
 from world.knowledge import KnowledgeBase
@@ -106,3 +110,53 @@ def test_the_planner_goes_around_a_reserved_corridor_and_waits_when_every_way_is
     assert waited.actions == lane and waited.waits == {1: ("lane", 60.0)}  # the shorter wait
     assert waited.cost == pytest.approx(alone.cost + 60.0)
     assert plan(("lane", 0.0, 60.0), ("d_hall_west", 0.0, 30.0)).waits == {1: ("d_hall_west", 30.0)}
+
+
+def heard(coordinator, kind, sender=None, **fields):
+    """Give the coordinator a message from `sender` as it would arrive; (robot, answer) of what it says."""
+    message = contract.read(contract.topic(kind, sender), contract.write(kind, **fields))
+    return told(coordinator.heard(message))
+
+
+def told(outs):
+    return [(out.topic.split("/")[2], contract.read(out.topic, out.payload).body) for out in outs
+            if out.topic.endswith("/reservation")]
+
+
+def test_the_coordinator_settles_a_head_on_meeting_one_backs_off_and_the_other_goes(tmp_path):
+    clock = [0.0]
+    coordinator = Coordinator(Board(tmp_path / "board.sqlite"), lambda: clock[0])
+    heard(coordinator, "submit", mission="delivery", task="urgent", params={"priority": 2})
+    for robot in ("r1", "r2"):  # came in without a turn (their coordinator was out of reach): they meet
+        heard(coordinator, "reserve", robot, robot=robot, op="ask", resource="lane", start=0.0, end=10.0)
+    assert heard(coordinator, "reserve", "r1", robot="r1", op="enter", resource="lane", via="west",
+                 way_back=2.5) == []
+    answers = heard(coordinator, "reserve", "r2", robot="r2", op="blocked", resource="lane", via="east", way_back=0.5)
+    assert [(robot, body["answer"]) for robot, body in answers] == [("r2", "back_off"), ("r1", "go")]
+    assert "r2 backs off less" in answers[0][1]["reason"] and answers[0][1]["holder"] == "r1"
+    assert answers[0][1]["start"] == 10.0  # its turn, once r1's is over
+    coordinator.board.close()
+    again = Coordinator(Board(tmp_path / "again.sqlite"), lambda: clock[0])
+    heard(again, "submit", mission="delivery", task="urgent", params={"priority": 2})
+    heard(again, "reserve", "r1", robot="r1", op="enter", resource="lane", via="west", way_back=2.5)
+    answers = heard(again, "reserve", "r2", robot="r2", op="enter", resource="lane", via="east", way_back=0.5,
+                    task="urgent")
+    assert [(robot, body["answer"]) for robot, body in answers] == [("r1", "back_off"), ("r2", "go")]  # priority
+    assert "priority 2 to 0" in answers[0][1]["reason"]
+    again.board.close()
+
+
+def test_a_robot_late_in_a_corridor_gets_more_time_and_the_next_is_told_its_turn_moved(tmp_path):
+    clock = [0.0]
+    coordinator = Coordinator(Board(tmp_path / "board.sqlite"), lambda: clock[0])
+    heard(coordinator, "reserve", "r1", robot="r1", op="ask", resource="lane", start=0.0, end=10.0)
+    assert heard(coordinator, "reserve", "r2", robot="r2", op="ask", resource="lane", start=0.0,
+                 end=5.0)[0][1]["start"] == 10.0
+    heard(coordinator, "reserve", "r1", robot="r1", op="enter", resource="lane", via="west")
+    clock[0] = 8.0 - 0.1
+    assert told(coordinator.tick()) == []  # more than LEAD seconds left
+    clock[0] = 8.0
+    answers = told(coordinator.tick())
+    assert [(robot, body["answer"], body.get("start"), body.get("end")) for robot, body in answers] == \
+        [("r1", "granted", 0.0, OVERRUN), ("r2", "moved", OVERRUN, OVERRUN + 5.0)]
+    coordinator.board.close()

@@ -22,12 +22,14 @@ from app.fleet import contract
 from app.fleet.bidding import Estimate, goals_of, plan_cost, pose_of, task_cost
 from app.fleet.catalogue import Catalogue, TaskError, tell
 from app.fleet.contract import Message
+from app.fleet.gate import Gate
 from app.fleet.link import Link, Will
 from app.fleet.passage import Passage
 from app.run.mission import RobotSpec, building_of
 from app.run.runner import Runner
 from hal.clock import Pacer
 from hal.interfaces import Backend, Pose2D
+from world.resources import Resource, shared_resources
 
 STATE_EVERY = 1.0  # seconds of mission time between the states a busy robot publishes
 
@@ -42,11 +44,13 @@ class Job:
 class Agent:
     def __init__(self, name: str, link: Link, start: Pose2D, pace: float = 0.0,
                  robot: Callable[[], Backend] | None = None, dt: float | None = None,
-                 started: Callable[[Runner], None] = lambda runner: None, catalogue: Catalogue | None = None):
+                 started: Callable[[Runner], None] = lambda runner: None, catalogue: Catalogue | None = None,
+                 traffic: bool = False):
         """`robot`: the robot's backend for each mission when it lives in a world shared with others
         (`bwi fleet sim`), whose tick is `dt`; without it each mission makes its own world. `started`
         sees each mission's runner before its first tick (the shared world's view). `catalogue`: the
-        missions it does (default: the shipped ones), read before it takes a task."""
+        missions it does (default: the shipped ones), read before it takes a task. `traffic`: its plans
+        reserve the shared resources on their way with the coordinator (app.fleet.gate), and wait their turn."""
         self.name, self.link, self.pose, self.pace = name, link, start, pace
         self.catalogue = catalogue if catalogue is not None else Catalogue.read(name)
         self.robot, self.dt, self.started = robot, dt, started
@@ -57,6 +61,8 @@ class Agent:
         self._stated = -STATE_EVERY
         self._pacer: Pacer | None = None
         self.passage = Passage(name, self.link.publish, self.time)  # its turns at shared resources
+        self.traffic = traffic
+        self._resources: dict[str, dict[str, Resource]] = {}
 
     def time(self) -> float:
         """The robot's time: its missions' clocks, one after another."""
@@ -171,6 +177,15 @@ class Agent:
         mission.robots = [replace(mission.robots[0], name=self.name, start=self.pose) if mission.robots
                           else RobotSpec(self.name, self.pose)]
         self.job, self.runner = job, Runner(mission, trace=False, backend=self.robot() if self.robot else None)
+        building = self.runner.context.building
+        if self.traffic and building is not None:
+            priority = job.params.get("priority", 0)
+            if building.name not in self._resources:  # measured once per building: corridors on the grid
+                self._resources[building.name] = shared_resources(building)
+            self.passage.emit = self.runner.emit
+            self.runner.context.traffic = Gate(building, self.passage, self._resources[building.name],
+                                               priority=int(priority) if isinstance(priority, (int, float)) else 0,
+                                               task=job.task, emit=self.runner.emit)
         self.started(self.runner)
         self._pacer = Pacer(self.pace) if self.pace > 0 else None
         self._report(job.task, "running")
@@ -204,6 +219,8 @@ class Agent:
         self.elapsed += runner.clock.now()
         summary = {"ticks": runner.ticks, "time": round(runner.clock.now(), 1), "outcome": runner.lifecycle.state}
         runner.backend.close()
+        for resource in list(self.passage.turns):  # the task is over: its turns are nobody's
+            self.passage.release(resource)
         self.runner, self.job, self._stated = None, None, -STATE_EVERY
         self._report(job.task, status, reason, summary)
         self.publish_state()

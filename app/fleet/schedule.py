@@ -157,7 +157,7 @@ class Schedule:
     def _overruns(self) -> list:
         now, outs = self.now(), []
         for late in self.table.of():
-            if not late.inside or late.end - now >= LEAD or late.robot in self.table.lost:
+            if not late.inside or late.end - now > LEAD or late.robot in self.table.lost:
                 continue
             answer = self.table.extend(late.robot, late.resource, now + OVERRUN)
             outs.append(self._told(late.robot, late.resource, "granted", answer, "still in it: more time"))
