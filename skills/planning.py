@@ -10,7 +10,9 @@ trace.
 
 On a fleet robot with a traffic schedule (`context.traffic`), each plan is told to it (it reserves
 the shared resources on the way) and an action starts only when the robot's turn at the resources
-it needs has come: until then the node waits, RUNNING, the robot standing where it is.
+it needs has come: until then the node waits, RUNNING, the robot standing where it is. Told to wait
+for others' turns, it plans again with them (world/planner.py: reserved), and waits or goes another
+way, whichever the planner finds cheaper.
 """
 
 from __future__ import annotations
@@ -166,6 +168,7 @@ class ExecutePlan(_GoalSkill, tag="execute_plan"):
         self.rest: list[str] = self.initial_plan()
         self.fresh = bool(self.rest)  # a given plan is checked before its first action
         self.step, self.waiting = 0, False
+        self.around: list[str] = []  # the resources others had reserved that the last plan went around
         self.planned = self.fresh  # whether a plan for this goal was given or made (else the next is the first)
         self.failures = 0
         self.child: Skill | None = None
@@ -209,6 +212,15 @@ class ExecutePlan(_GoalSkill, tag="execute_plan"):
                 return Status.SUCCESS
         traffic = self.context.traffic
         if traffic is not None and not traffic.may_start(self.step):
+            in_way = traffic.reserved()
+            names = sorted({resource for resource, _, _ in in_way})
+            if names and names != self.around:  # others' turns it did not know of: wait, or another way
+                self.around, planner.reserved = names, in_way
+                try:
+                    status = self._replan(f"{', '.join(names)} reserved by others: waiting, or another way")
+                finally:
+                    planner.reserved = []  # what the turns are now is the schedule's, asked again
+                return status or Status.RUNNING
             if not self.waiting:
                 self.waiting = True
                 self.emit("action", action=self.rest[0], event="waits its turn")

@@ -1,8 +1,9 @@
 """Robots in one simulated world (as `bwi fleet sim` has them), each running its plan with the
 traffic schedule over the real Mosquitto, tick by tick on the simulated clock: two sent head-on
-through a corridor one robot wide (tests/buildings/narrow.yaml) both arrive, the second waiting
-outside until the first has come out, never both in it; two that need the same elevator ride it
-in turn, by reservation, never both in the cab."""
+through a corridor one robot wide (tests/buildings/lane.yaml) both arrive, the second waiting
+outside until the first has come out, never both in it; with a wide hall beside (narrow.yaml), the
+second goes round by it instead; two that need the same elevator ride it in turn, by reservation,
+never both in the cab."""
 
 from dataclasses import dataclass, field
 
@@ -26,7 +27,8 @@ from tests.conftest import REPO
 from world.loader import load_building
 
 pytestmark = pytest.mark.needs("mosquitto")
-NARROW = str(REPO / "tests/buildings/narrow.yaml")
+LANE = str(REPO / "tests/buildings/lane.yaml")  # two rooms, a corridor one robot wide between
+NARROW = str(REPO / "tests/buildings/narrow.yaml")  # the same, and a wide hall too
 WAIT = 20.0  # seconds for a message to arrive (a slow machine); a queue wait, never a sleep
 DT = 0.1
 TREE = """
@@ -55,6 +57,7 @@ class Run:
     journal: list = field(default_factory=list)  # the coordinator's journal of reservations
     floors: dict = field(default_factory=dict)  # robot -> its floor at the end
     places: dict = field(default_factory=dict)  # robot -> its location at the end
+    replans: dict = field(default_factory=dict)  # robot -> the plans it made again, in order
 
 
 def run_fleet(folder, building_source: str, starts: dict, goals: dict, parking: dict, watched, ticks: int) -> Run:
@@ -77,6 +80,9 @@ def run_fleet(folder, building_source: str, starts: dict, goals: dict, parking: 
             runners[name] = Runner(mission, trace=False, backend=OneRobot(backend, name))
             passages[name] = Passage(name, counts[name], runners[name].clock.now)
             runners[name].context.traffic = Gate(building, passages[name])
+            run.replans[name] = []
+            runners[name].watch(lambda event, n=name: run.replans[n].append(event["plan"])
+                                if event.get("kind") == "replan" else None)
         navigators = {robot.name: robot.navigator for robot in backend.robots}
         for tick in range(ticks):
             backend.step(DT)
@@ -130,7 +136,7 @@ def relay(hub, coordinator, links, passages, counts) -> None:
 
 
 def test_two_robots_head_on_through_a_one_robot_corridor_both_arrive(tmp_path):
-    run = run_fleet(tmp_path, NARROW, {"r1": Pose2D(3.0, 6.4, 0.0, "1"), "r2": Pose2D(12.0, 6.4, 3.1416, "1")},
+    run = run_fleet(tmp_path, LANE, {"r1": Pose2D(3.0, 6.4, 0.0, "1"), "r2": Pose2D(12.0, 6.4, 3.1416, "1")},
                     {"r1": "loc(east)", "r2": "loc(west)"},
                     {"r1": Pose2D(13.5, 2.0, 0.0, "1"), "r2": Pose2D(1.5, 2.0, 0.0, "1")},
                     lambda location: location == "lane", 1200)
@@ -152,3 +158,17 @@ def test_two_robots_that_need_the_same_elevator_ride_it_in_turn(tmp_path):
     lift = [(robot, what) for resource, robot, what in run.journal if resource == "elev_east"]
     assert lift[:2] == [("r1", "granted"), ("r2", "wait")]
     assert lift.index(("r1", "released")) < lift.index(("r2", "go"))  # its turn came when r1 was out
+
+
+def test_a_robot_told_to_wait_for_the_corridor_goes_round_by_the_hall(tmp_path):
+    run = run_fleet(tmp_path, NARROW, {"r1": Pose2D(3.0, 6.4, 0.0, "1"), "r2": Pose2D(12.0, 6.4, 3.1416, "1")},
+                    {"r1": "loc(east)", "r2": "loc(west)"},
+                    {"r1": Pose2D(13.5, 6.0, 0.0, "1"), "r2": Pose2D(1.5, 6.0, 0.0, "1")},
+                    lambda location: location == "lane", 1200)
+    assert {name: outcome for name, (_, outcome) in run.arrived.items()} == {"r1": "succeeded", "r2": "succeeded"}
+    assert run.places == {"r1": "east", "r2": "west"} and run.together == 0
+    assert [(robot, what) for resource, robot, what in run.journal if resource == "lane"][:2] == \
+        [("r1", "granted"), ("r2", "wait")]
+    hall = [(robot, what) for resource, robot, what in run.journal if resource == "d_hall_east"]
+    assert hall == []  # 1.6 m wide: no turns needed; r2 went that way (its plan, below)
+    assert run.replans["r2"] and any("d_hall_east" in " ".join(plan) for plan in run.replans["r2"])

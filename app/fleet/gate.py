@@ -85,6 +85,15 @@ class Gate:
                 self.held.discard(resource)
                 self.passage.release(resource)
 
+    def reserved(self) -> list[tuple[str, float, float]]:
+        """Others' reservations in the way of the next group (seconds from now): each resource it was told
+        to wait for, until its own turn there begins."""
+        now, out = self.passage.now(), []
+        for resource, turn in sorted(self.passage.turns.items()):
+            if turn.status == "wait" and turn.start > now and resource not in self.held:
+                out.append((resource, 0.0, round(turn.start - now, 1)))
+        return out
+
     def _via(self, step: int) -> str:
         """Where the robot comes into a resource from: the location it is in before the step."""
         state = self.states[step] if step < len(self.states) else frozenset()

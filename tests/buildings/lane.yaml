@@ -1,0 +1,13 @@
+# Two rooms joined by a corridor one robot wide and nothing else: robots sent head-on through it
+# must take turns.
+building: lane
+floors:
+  "1":
+    rooms:
+      west: {rect: [0, 0, 6, 8], kind: office}
+      east: {rect: [9, 0, 15, 8], kind: office}
+      lane: {rect: [6, 5.8, 9, 7.0], kind: corridor}
+    doors:
+      d_lane_west: {between: [west, lane], at: [6, 6.4], width: 0.9, leaf: false}
+      d_lane_east: {between: [lane, east], at: [9, 6.4], width: 0.9, leaf: false}
+charger: {room: west, at: [1.5, 4.0, 0.0]}
