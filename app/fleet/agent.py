@@ -22,11 +22,14 @@ from app.fleet import contract
 from app.fleet.bidding import Estimate, goals_of, plan_cost, pose_of, task_cost
 from app.fleet.catalogue import Catalogue, TaskError, tell
 from app.fleet.contract import Message
+from app.fleet.gate import Gate
 from app.fleet.link import Link, Will
+from app.fleet.passage import Passage
 from app.run.mission import RobotSpec, building_of
 from app.run.runner import Runner
 from hal.clock import Pacer
 from hal.interfaces import Backend, Pose2D
+from world.resources import Resource, shared_resources
 
 STATE_EVERY = 1.0  # seconds of mission time between the states a busy robot publishes
 
@@ -42,12 +45,14 @@ class Agent:
     def __init__(self, name: str, link: Link, start: Pose2D, pace: float = 0.0,
                  robot: Callable[[], Backend] | None = None, dt: float | None = None,
                  started: Callable[[Runner], None] = lambda runner: None, catalogue: Catalogue | None = None,
-                 blocked: Callable[[], bool] = lambda: False):
+                 blocked: Callable[[], bool] = lambda: False, traffic: bool = False):
         """`robot`: the robot's backend for each mission when it lives in a world shared with others
         (`bwi fleet sim`), whose tick is `dt`; without it each mission makes its own world. `started`
         sees each mission's runner before its first tick (the shared world's view). `catalogue`: the
         missions it does (default: the shipped ones), read before it takes a task. `blocked`: whether
-        its way is blocked now (said in its state, for the robots that share its world)."""
+        its way is blocked now (said in its state, for the robots that share its world). `traffic`: its
+        plans reserve the shared resources on their way with the coordinator (app.fleet.gate), and
+        wait their turn."""
         self.name, self.link, self.pose, self.pace, self.blocked = name, link, start, pace, blocked
         self.states_sent = 0  # states published so far (a shared world waits until the others heard them)
         self.catalogue = catalogue if catalogue is not None else Catalogue.read(name)
@@ -58,6 +63,18 @@ class Agent:
         self.elapsed = 0.0  # mission time of the tasks finished, so that the state's time keeps going
         self._stated = -STATE_EVERY
         self._pacer: Pacer | None = None
+        self.passage = Passage(name, self.link.publish, self.time)  # its turns at shared resources
+        self.traffic = traffic
+        self._resources: dict[str, dict[str, Resource]] = {}
+
+    def time(self) -> float:
+        """The robot's time: its missions' clocks, one after another."""
+        return self.elapsed + (self.runner.clock.now() if self.runner is not None else 0.0)
+
+    @staticmethod
+    def listens(name: str) -> list[str]:
+        """What a robot subscribes to: its orders and the answers to its reservations."""
+        return [contract.topic("task", name), contract.topic("reservation", name)]
 
     @staticmethod
     def will(name: str) -> Will:
@@ -106,7 +123,7 @@ class Agent:
         return self.runner is not None or bool(self.jobs)
 
     def heard(self, message: Message) -> None:
-        if message.kind != "task":
+        if self.passage.heard(message) or message.kind != "task":
             return
         body = message.body
         order, task = body["order"], body["task"]
@@ -165,6 +182,15 @@ class Agent:
         mission.robots = [replace(mission.robots[0], name=self.name, start=self.pose) if mission.robots
                           else RobotSpec(self.name, self.pose)]
         self.job, self.runner = job, Runner(mission, trace=False, backend=self.robot() if self.robot else None)
+        building = self.runner.context.building
+        if self.traffic and building is not None:
+            priority = job.params.get("priority", 0)
+            if building.name not in self._resources:  # measured once per building: corridors on the grid
+                self._resources[building.name] = shared_resources(building)
+            self.passage.emit = self.runner.emit
+            self.runner.context.traffic = Gate(building, self.passage, self._resources[building.name],
+                                               priority=int(priority) if isinstance(priority, (int, float)) else 0,
+                                               task=job.task, emit=self.runner.emit)
         self.started(self.runner)
         self._pacer = Pacer(self.pace) if self.pace > 0 else None
         self._report(job.task, "running")
@@ -198,6 +224,8 @@ class Agent:
         self.elapsed += runner.clock.now()
         summary = {"ticks": runner.ticks, "time": round(runner.clock.now(), 1), "outcome": runner.lifecycle.state}
         runner.backend.close()
+        for resource in list(self.passage.turns):  # the task is over: its turns are nobody's
+            self.passage.release(resource)
         self.runner, self.job, self._stated = None, None, -STATE_EVERY
         self._report(job.task, status, reason, summary)
         self.publish_state()
@@ -231,7 +259,7 @@ def serve_robot(name: str, broker: str, password: str, start: Pose2D, stop: thre
     """Be robot `name` of the fleet until `stop` is set, doing the missions of `catalogue` (default:
     the shipped ones). Raises LinkError when the broker refuses."""
     catalogue = catalogue if catalogue is not None else Catalogue.read(name)  # before it hears of any task
-    link = Link(broker, name, password, [contract.topic("task", name)], Agent.will(name)).connect()
+    link = Link(broker, name, password, Agent.listens(name), Agent.will(name)).connect()
     agent = Agent(name, link, start, pace, catalogue=catalogue)
     try:
         agent.run(stop)

@@ -1,0 +1,162 @@
+"""The reservation table and the head-on rule, without MQTT: windows granted only when free, a
+later free window offered otherwise, a late robot's overrun pushing the next ones back, windows
+released, and lost robots' windows expiring; the building's shared resources, measured; and the
+planner going around others' reservations, or waiting for them."""
+
+import pytest
+
+from app.fleet import contract
+from app.fleet.board import Board
+from app.fleet.coordinator import Coordinator
+from app.fleet.reservations import GRACE, LOST_AFTER, Reservation, ReservationTable
+from app.fleet.schedule import OVERRUN
+from app.fleet.traffic import Approach, head_on, local_give_way, resolve
+from tests.conftest import REPO
+from world.knowledge import KnowledgeBase
+from world.loader import load_building
+from world.planner import Planner
+from world.resources import corridor_width, passing_width, plan_windows, shared_resources
+
+
+def test_a_window_is_granted_only_when_free_else_the_next_free_one_is_offered():
+    table = ReservationTable()
+    assert table.reserve(Reservation("lift", "r1", 10.0, 40.0)).granted
+    answer = table.reserve(Reservation("lift", "r2", 20.0, 30.0))
+    assert not answer.granted and answer.window == (40.0, 50.0)
+    assert [r.robot for r in answer.conflicts] == ["r1"]
+    assert table.reserve(Reservation("lift", "r2", 40.0, 50.0)).granted  # back to back is not overlapping
+    assert table.reserve(Reservation("lane", "r2", 20.0, 30.0)).granted  # another resource
+    assert table.reserve(Reservation("lift", "r1", 0.0, 35.0)).granted  # its own window, replaced
+    assert [(r.robot, r.start) for r in table.of(resource="lift")] == [("r1", 0.0), ("r2", 40.0)]
+    with pytest.raises(ValueError, match="empty window"):
+        table.reserve(Reservation("lift", "r3", 5.0, 5.0))
+
+
+def test_a_robot_running_late_inside_pushes_the_next_windows_back():
+    table = ReservationTable()
+    table.reserve(Reservation("lane", "r1", 0.0, 10.0))
+    table.reserve(Reservation("lane", "r2", 10.0, 20.0))
+    table.reserve(Reservation("lane", "r3", 20.0, 25.0))
+    assert not table.extend("r1", "lane", 14.0).granted  # not in it yet: it waits its turn again
+    assert table.enter("r1", "lane")
+    answer = table.extend("r1", "lane", 14.0)
+    assert answer.granted and [(r.robot, r.start, r.end) for r in answer.moved] == [("r2", 14.0, 24.0),
+                                                                                    ("r3", 24.0, 29.0)]
+    assert table.release("r1", "lane") and table.of(resource="lane")[0].robot == "r2"
+
+
+def test_windows_over_and_robots_lost_expire():
+    table = ReservationTable()
+    table.reserve(Reservation("lift", "r1", 0.0, 10.0))
+    table.reserve(Reservation("lane", "r2", 0.0, 100.0))
+    assert table.expire(10.0 + GRACE - 0.1) == []
+    assert [r.robot for r in table.expire(10.0 + GRACE)] == ["r1"]  # never said it passed
+    table.went_offline("r2", 20.0)
+    assert table.expire(20.0 + LOST_AFTER - 0.1) == []
+    table.came_online("r2")  # back in time
+    assert table.expire(20.0 + LOST_AFTER) == []
+    table.went_offline("r2", 40.0)
+    assert [r.robot for r in table.expire(40.0 + LOST_AFTER)] == ["r2"] and table.of() == []
+
+
+def test_a_head_on_meeting_is_settled_by_priority_then_the_shorter_way_back_then_the_name():
+    a = Approach("r1", "lane", "d_west", priority=0, way_back=5.0)
+    b = Approach("r2", "lane", "d_east", priority=0, way_back=1.0)
+    assert not head_on(a, Approach("r2", "lane", "d_west"))  # one behind the other: no meeting
+    assert (resolve(a, b).goes, resolve(a, b).backs_off) == ("r1", "r2")
+    assert resolve(b, a) == resolve(a, b)  # the same answer whoever asks
+    urgent = Approach("r2", "lane", "d_east", priority=2, way_back=1.0)
+    assert resolve(a, urgent).goes == "r2" and "priority" in resolve(a, urgent).reason
+    even = Approach("r0", "lane", "d_east", way_back=5.05)
+    assert resolve(a, even).backs_off == "r1"  # as far back: the later name
+    local = local_give_way(a, urgent)  # locally, priorities are not known
+    assert local.local and local.backs_off == "r2" and "cannot be reached" in local.reason
+    assert local_give_way(urgent, a).backs_off == local.backs_off  # both robots reach the same answer alone
+    with pytest.raises(ValueError, match="do not meet"):
+        resolve(a, a)
+
+
+def test_the_shared_resources_of_a_building_are_its_elevators_doors_to_ask_and_narrow_ways():
+    narrow = load_building(REPO / "tests/buildings/narrow.yaml")
+    found = shared_resources(narrow)
+    assert {name: r.kind for name, r in found.items()} == {"lane": "corridor", "d_lane_west": "doorway",
+                                                          "d_lane_east": "doorway"}
+    assert corridor_width(narrow, "lane") < passing_width() <= corridor_width(narrow, "hall")
+    default = shared_resources(load_building("default"))
+    assert default["elev_east"].kind == "elevator" and default["d1_103_lab"].kind == "door"
+    assert "d1_kitchen" not in default and "l1_cor" not in default  # 1.6 m and 3 m: two robots pass
+    assert "d1_elev_east" not in default  # the elevator's door: whoever rides holds it
+
+
+def test_the_planner_goes_around_a_reserved_corridor_and_waits_when_every_way_is_reserved():
+    building = load_building(REPO / "tests/buildings/narrow.yaml")
+
+    def plan(*reserved):
+        planner = Planner(building, KnowledgeBase.from_building(building, "west"), reserved=reserved,
+                          conflicts=20000)
+        return planner.plan("loc(east)", optimal=True)
+
+    lane = ["approach(d_lane_west)", "gothrough(d_lane_west)", "approach(d_lane_east)", "gothrough(d_lane_east)"]
+    hall = [a.replace("lane", "hall") for a in lane]
+    alone = plan()
+    assert alone.actions == lane and alone.waits == {}  # the lane is the shorter way, a little
+    windows = plan_windows(building, alone.actions, alone.step_costs, alone.states, shared_resources(building))
+    first, through = sum(alone.step_costs[:1]), sum(alone.step_costs[:2])
+    assert windows == [("d_lane_west", 0.0, through), ("lane", first, alone.cost),  # from the learned costs
+                       ("d_lane_east", through, alone.cost)]  # approaching a doorway is queueing at it
+    around = plan(("lane", 0.0, 5.0))
+    assert around.actions == hall and around.waits == {}  # 5 s of waiting costs more than the hall's 0.2 s
+    waited = plan(("lane", 0.0, 60.0), ("d_hall_west", 10.0, 80.0))
+    assert waited.actions == lane and waited.waits == {1: ("lane", 60.0)}  # the shorter wait
+    assert waited.cost == pytest.approx(alone.cost + 60.0)
+    assert plan(("lane", 0.0, 60.0), ("d_hall_west", 0.0, 30.0)).waits == {1: ("d_hall_west", 30.0)}
+
+
+def heard(coordinator, kind, sender=None, **fields):
+    """Give the coordinator a message from `sender` as it would arrive; (robot, answer) of what it says."""
+    message = contract.read(contract.topic(kind, sender), contract.write(kind, **fields))
+    return told(coordinator.heard(message))
+
+
+def told(outs):
+    return [(out.topic.split("/")[2], contract.read(out.topic, out.payload).body) for out in outs
+            if out.topic.endswith("/reservation")]
+
+
+def test_the_coordinator_settles_a_head_on_meeting_one_backs_off_and_the_other_goes(tmp_path):
+    clock = [0.0]
+    coordinator = Coordinator(Board(tmp_path / "board.sqlite"), lambda: clock[0])
+    heard(coordinator, "submit", mission="delivery", task="urgent", params={"priority": 2})
+    for robot in ("r1", "r2"):  # came in without a turn (their coordinator was out of reach): they meet
+        heard(coordinator, "reserve", robot, robot=robot, op="ask", resource="lane", start=0.0, end=10.0)
+    assert heard(coordinator, "reserve", "r1", robot="r1", op="enter", resource="lane", via="west",
+                 way_back=2.5) == []
+    answers = heard(coordinator, "reserve", "r2", robot="r2", op="blocked", resource="lane", via="east", way_back=0.5)
+    assert [(robot, body["answer"]) for robot, body in answers] == [("r2", "back_off"), ("r1", "go")]
+    assert "r2 backs off less" in answers[0][1]["reason"] and answers[0][1]["holder"] == "r1"
+    assert answers[0][1]["start"] == 10.0  # its turn, once r1's is over
+    coordinator.board.close()
+    again = Coordinator(Board(tmp_path / "again.sqlite"), lambda: clock[0])
+    heard(again, "submit", mission="delivery", task="urgent", params={"priority": 2})
+    heard(again, "reserve", "r1", robot="r1", op="enter", resource="lane", via="west", way_back=2.5)
+    answers = heard(again, "reserve", "r2", robot="r2", op="enter", resource="lane", via="east", way_back=0.5,
+                    task="urgent")
+    assert [(robot, body["answer"]) for robot, body in answers] == [("r1", "back_off"), ("r2", "go")]  # priority
+    assert "priority 2 to 0" in answers[0][1]["reason"]
+    again.board.close()
+
+
+def test_a_robot_late_in_a_corridor_gets_more_time_and_the_next_is_told_its_turn_moved(tmp_path):
+    clock = [0.0]
+    coordinator = Coordinator(Board(tmp_path / "board.sqlite"), lambda: clock[0])
+    heard(coordinator, "reserve", "r1", robot="r1", op="ask", resource="lane", start=0.0, end=10.0)
+    assert heard(coordinator, "reserve", "r2", robot="r2", op="ask", resource="lane", start=0.0,
+                 end=5.0)[0][1]["start"] == 10.0
+    heard(coordinator, "reserve", "r1", robot="r1", op="enter", resource="lane", via="west")
+    clock[0] = 8.0 - 0.1
+    assert told(coordinator.tick()) == []  # more than LEAD seconds left
+    clock[0] = 8.0
+    answers = told(coordinator.tick())
+    assert [(robot, body["answer"], body.get("start"), body.get("end")) for robot, body in answers] == \
+        [("r1", "granted", 0.0, OVERRUN), ("r2", "moved", OVERRUN, OVERRUN + 5.0)]
+    coordinator.board.close()
