@@ -159,7 +159,8 @@ def test_a_patrolling_robot_refuses_a_battery_glitch_of_a_few_seconds_while_it_l
     from hal.sim.faults import parse_fault
 
     patrol = Path(__file__).parents[1] / "missions" / "patrol.yaml"
-    mission = load_mission(patrol, {"targets": ["d1_101", "d1_110"]}, faults=[parse_fault("battery_glitch@12:3,reading=5")])
+    mission = load_mission(patrol, {"targets": ["d1_101", "d1_110"]},
+                           faults=[parse_fault("battery_glitch@12:3,reading=5")])
     mission.limits = type(mission.limits)(seconds=20.0, ticks=10**6)
     result = Runner(mission).run()
     assert result.trace is not None

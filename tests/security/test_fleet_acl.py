@@ -43,7 +43,8 @@ def policy(role: str, topic: str, action: str) -> bool:
             "submit": (owner, kind) == ("fleet", "tasks"),
             "watch": (owner, kind) in (("fleet", "tasks"), ("fleet", "reservations"))
             or (robot_kind and kind in ("state", "connection", "report")),
-            "r1": (owner == "r1" and kind in ("task", "reservation")) or (robot_kind and owner != "r1" and kind == "state")}[role]
+            "r1": (owner == "r1" and kind in ("task", "reservation"))
+            or (robot_kind and owner != "r1" and kind == "state")}[role]
 
 
 def observe(folder: Path) -> list[dict[str, str]]:
