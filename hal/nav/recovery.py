@@ -109,7 +109,11 @@ class Recovering:
         fit = self.filter.fit(scan, self.pose(), short_all_round=False)
         if not self._relocalized and fit < DOUBTFUL_FIT and self._may_search():
             lost = reason if fit < LOST_FIT else f"{reason}; its scan fits the map doubtfully ({fit:.2f})"
-            if self._relocalize_to_better(scan, lost, fit):
+            # A scan that misfits from the pose it was taken at (crowds all round read as fitting) says
+            # the robot is lost, whether or not the search finds a place that fits clearly better: with
+            # phantoms or a room the map lacks, none may, and only the turn (undone unless the new pose
+            # fits clearly better; asking a person when nothing fits) tells. A doubtful fit must find one.
+            if self._relocalize_to_better(scan, lost, fit, anyway=fit < LOST_FIT):
                 return
         if self._recovered or lost_only:
             self._fail(reason)
