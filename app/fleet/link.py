@@ -55,6 +55,9 @@ class Link:
         self.user = user
         self.subscriptions = list(subscriptions)
         self.inbox: queue.Queue[Message] = queue.Queue()
+        # Set (from paho's thread) whenever a message is queued: one who waits on several links at once
+        # (the shared world, for the states sent) shares one event among them, instead of polling each.
+        self.arrived = threading.Event()
         self.refused: list[tuple[str, str]] = []  # (topic, why) of what was dropped
         self.received: Counter[str] = Counter()  # messages that came, refused or not, by topic
         self.denied: list[tuple[int, str]] = []  # (message id, reason) of our publishes the broker refused
@@ -148,6 +151,7 @@ class Link:
         except Refused as exc:
             self.refused.append((message.topic, str(exc)))
             log.error("refused a message: %s", exc)
+        self.arrived.set()  # refused ones too: a waiter counting what came must look again
 
     def _on_publish(self, client, userdata, mid, reason_code, properties) -> None:
         if reason_code.is_failure:

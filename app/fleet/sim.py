@@ -122,10 +122,13 @@ class FleetSim:
         self.before_tick: list[Callable[[], None]] = []
         self.after_tick: list[Callable[[], None]] = []
         self.listeners: list[Callable[[dict], None]] = []
+        self._arrived = threading.Event()  # a message came on some robot's link (hear_states waits on it)
         catalogue = Catalogue.read(names[0])  # the shipped missions, read once for all the robots
         for name, start in zip(names, starts):
             hears = [contract.topic("task", name), f"{contract.PREFIX}/+/state"]  # the others' states (ACL)
-            link = Link(broker, name, passwords[name], hears, Agent.will(name)).connect()
+            link = Link(broker, name, passwords[name], hears, Agent.will(name))
+            link.arrived = self._arrived  # one event for all the links: set by whichever hears first
+            link.connect()
             self.agents[name] = Agent(name, link, start, robot=lambda n=name: OneRobot(self.backend, n), dt=DT,
                                       started=lambda runner, n=name: self._started(n, runner),
                                       catalogue=replace(catalogue, robot=name),
@@ -220,14 +223,23 @@ class FleetSim:
         return any_heard
 
     def hear_states(self) -> None:
-        """Wait until every robot has heard every state the others sent (HEAR_LIMIT at most)."""
+        """Wait until every robot has heard every state the others sent (HEAR_LIMIT at most). It sleeps
+        until a message comes (the links share one event, set by paho's threads), so the wait is one
+        broker round trip, not a poll."""
         deadline = time.monotonic() + HEAR_LIMIT
-        while any(self.peers[name].heard_count[other] < sender.states_sent
-                  for name in self.agents for other, sender in self.agents.items() if other != name):
-            if time.monotonic() > deadline:
+        while True:
+            self._arrived.clear()  # before taking: what comes after is seen by the wait below
+            self.take_messages()
+            if not self._unheard():
+                return
+            if not self._arrived.wait(max(0.0, deadline - time.monotonic())):
                 log.warning("states sent were not all heard within %.0f s: going on without them", HEAR_LIMIT)
                 return
-            self.take_messages(wait=0.01)
+
+    def _unheard(self) -> bool:
+        """Whether some robot has not yet heard a state another sent."""
+        return any(self.peers[name].heard_count[other] < sender.states_sent
+                   for name in self.agents for other, sender in self.agents.items() if other != name)
 
     def _publish_states(self) -> None:
         """Each robot's state every STATE_EVERY seconds of the shared clock, busy or not, and at once when
