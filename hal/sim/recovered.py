@@ -12,8 +12,10 @@ still on), never on what the robot says about itself:
   or the next fault, before it came near) is `unmet`: it is left out of the share recovered, and counted;
   its time to recover runs from the meeting, not the injection;
 - lidar_dropout: the robot stopped within its stopping distance (what it drives in the navigator's
-  SILENT_AFTER before it stops, plus what braking from its speed takes at the base's deceleration,
-  plus 5 cm) and resumed when the scan came back (it moved again; or had no goal to resume);
+  SILENT_AFTER and the one tick it takes to act on it, at its speed when the scan stopped, plus what
+  braking from that speed takes at the base's deceleration, plus 5 cm) and resumed when the scan came
+  back (it moved again; or had no goal to resume). The speed is the one at the dropout because the
+  robot must not speed up while its scan is late (hal.nav.recovery.Recovering._blind);
 - lidar_spurious: once the phantoms are gone, localization within 0.3 m of the truth;
 - odometry_slip: localization error back under 0.3 m once the wheels grip again;
 - battery_glitch: while the reading is wrong, the reading refused (`battery_reading_refused`) or a
@@ -86,6 +88,7 @@ class Case:
     driven: float = 0.0
     stopped_at: float | None = None
     v0: float | None = None
+    reaction: float = 0.0  # lidar_dropout: seconds the robot may drive on before it stops
     worst: float = 0.0
 
     @property
@@ -104,6 +107,7 @@ class RecoveryJudge:
         self.cases: list[Case] = []
         self._last: Truth | None = None
         self._speed = 0.0
+        self._tick = 0.0  # the last tick's length: how long the robot takes to act on what it sees
 
     # -- input ---------------------------------------------------------------------------
 
@@ -111,7 +115,7 @@ class RecoveryJudge:
         for case in self._open():
             self._cut(case, t, f"the next fault ({kind}) came at {t:.1f} s")
         if kind in JUDGED:
-            case = Case(kind, t, dict(args), v0=self._speed)
+            case = Case(kind, t, dict(args), v0=self._speed, reaction=SILENT_AFTER + self._tick)
             self.cases.append(case)
 
     def event(self, t: float, event: dict) -> None:
@@ -137,7 +141,7 @@ class RecoveryJudge:
         last, self._last = self._last, now
         step = 0.0
         if last is not None and last.floor == now.floor and now.t > last.t:
-            dt = now.t - last.t
+            dt = self._tick = now.t - last.t
             step = math.hypot(now.x - last.x, now.y - last.y)
             turn = abs(math.remainder(now.theta - last.theta, 2 * math.pi))
             self._speed = max(step / dt, turn / dt)
@@ -177,7 +181,7 @@ class RecoveryJudge:
 
     def _lidar_dropout(self, case: Case, now: Truth, step: float, moving: bool) -> None:
         v0 = case.v0 or 0.0
-        allowed = v0 * SILENT_AFTER + v0 * v0 / (2 * self.limits.linear_accel) + STOP_SLACK
+        allowed = v0 * case.reaction + v0 * v0 / (2 * self.limits.linear_accel) + STOP_SLACK
         if case.ended_at is None:
             if now.scan_ok and now.t > case.at:
                 case.ended_at = now.t
