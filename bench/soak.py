@@ -162,7 +162,7 @@ def soak(hours: float, every: float, seed: int, non_yielding: float = 0.3) -> di
                          "non_yielding": non_yielding}
         runner = Runner(mission, trace=False, data=Path(folder) / "data")
         safety = SafetyWatch(runner.backend)
-        judge = RecoveryJudge()
+        judge = RecoveryJudge(scan_period=runner.backend.robots[0].lidar.period)
         door_at = {d.name: ((d.corners[0][0] + d.corners[1][0]) / 2, (d.corners[0][1] + d.corners[1][1]) / 2, d.floor)
                    for d in building.doors.values()}
         walkers = runner.backend.world.people

@@ -12,7 +12,8 @@ still on), never on what the robot says about itself:
   or the next fault, before it came near) is `unmet`: it is left out of the share recovered, and counted;
   its time to recover runs from the meeting, not the injection;
 - lidar_dropout: the robot stopped within its stopping distance (what it drives in the navigator's
-  SILENT_AFTER and the one tick it takes to act on it, at its speed when the scan stopped, plus what
+  SILENT_AFTER counted from its last scan (up to a scan period before the dropout) and the one tick
+  it takes to act on it, at its speed when the scan stopped, plus what
   braking from that speed takes at the base's deceleration, plus 5 cm) and resumed when the scan came
   back (it moved again; or had no goal to resume). The speed is the one at the dropout because the
   robot must not speed up while its scan is late (hal.nav.recovery.Recovering._blind);
@@ -102,8 +103,11 @@ class RecoveryJudge:
     """Feed it `fault(t, kind, args)` when a fault starts, `event(t, event)` with the robot's trace
     events, and `tick(truth)` after every tick; `close(t, why)` at the end; then `cases` and `report()`."""
 
-    def __init__(self, limits: DriveLimits | None = None):
+    def __init__(self, limits: DriveLimits | None = None, scan_period: float = 0.1):
+        """`scan_period`: the lidar's (the sim's default 10 Hz): the robot counts its silence from
+        its last scan, which may have come that long before the dropout."""
         self.limits = limits or DriveLimits()
+        self.scan_period = scan_period
         self.cases: list[Case] = []
         self._last: Truth | None = None
         self._speed = 0.0
@@ -115,7 +119,7 @@ class RecoveryJudge:
         for case in self._open():
             self._cut(case, t, f"the next fault ({kind}) came at {t:.1f} s")
         if kind in JUDGED:
-            case = Case(kind, t, dict(args), v0=self._speed, reaction=SILENT_AFTER + self._tick)
+            case = Case(kind, t, dict(args), v0=self._speed, reaction=SILENT_AFTER + self.scan_period + self._tick)
             self.cases.append(case)
 
     def event(self, t: float, event: dict) -> None:
