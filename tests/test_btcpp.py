@@ -135,7 +135,9 @@ def test_the_square_ticks_as_long_under_btcpp_s_rules_as_under_py_trees(repo):
     py_trees_trace, _ = _trace_text(repo / "missions/square.yaml", btcpp=False)
     btcpp_trace, _ = _trace_text(repo / "missions/square.yaml", btcpp=True)
     assert len(py_trees_trace.splitlines()) == len(btcpp_trace.splitlines())
-    ends = [json.loads(t.splitlines()[-2])["poses"]["bwibot"] for t in (py_trees_trace, btcpp_trace)]
+    # the last pose each recorded (a record carries poses only when something moved)
+    ends = [next(r["poses"]["bwibot"] for r in map(json.loads, reversed(t.splitlines())) if "poses" in r)
+            for t in (py_trees_trace, btcpp_trace)]
     assert abs(ends[0][0] - ends[1][0]) < 0.02 and abs(ends[0][1] - ends[1][1]) < 0.02
 
 

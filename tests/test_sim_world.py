@@ -160,7 +160,11 @@ def test_lidar_scans_match_pybullet_ray_tests_of_the_whole_scene():
         on_body = backend.world.cast_rays(starts, ends, BODY_MASK) < 1.0
         same = np.isclose(ranges, expected, rtol=0.0, atol=1e-9) | (on_body & np.isclose(ranges, expected, atol=5e-3))
         rays, differ = rays + len(ranges), differ + int((~same).sum())
-        met += int(np.sum(np.abs(ranges - (1.5 - bodies.ROBOT_RADIUS)) < 0.02)) if robot.name == "r0" else 0
+        if robot.name == "r0":  # the twin's near side, from where the lidar sits (off the base centre)
+            twin = dict(robots)["twin"]
+            _, lx, ly, _ = robot.lidar.pose()
+            gap = math.hypot(twin.x - lx, twin.y - ly) - bodies.ROBOT_RADIUS
+            met += int(np.sum(np.abs(ranges - gap) < 0.02))
     assert differ <= rays // 500, (differ, rays)
     assert met > 0  # r0 sees its twin, a body pybullet found
     backend.close()

@@ -67,7 +67,8 @@ def test_camera_gives_rgb_and_metric_depth(rig):
     ahead = lidar.ranges[int(np.argmin(np.abs(lidar.angles)))]
     centre = float(image.depth[k.height // 2, k.width // 2])
     forward, _ = rig.robot.camera.mount
-    assert 1.0 < ahead < 2.0 and abs(centre + forward - ahead) < 0.15
+    lidar_forward = lidar.mount[0]  # both distances from the base's centre: the mounts differ
+    assert 1.0 < ahead < 2.0 and abs(centre + forward - (ahead + lidar_forward)) < 0.15
     assert image.rgb.std() > 5  # not a blank picture
 
 
