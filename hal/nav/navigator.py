@@ -350,7 +350,7 @@ class Navigator(PathServer, Recovering):
         command = self.controller.command(here, self.base.odometry().velocity, self.plan.points, self.costmap)
         if command == Velocity() and distance > self.config.xy_tolerance:
             self._replan_at = min(self._replan_at, self._now + 1.0)  # boxed in: look for another way soon
-        self.base.set_velocity(self._blind(command))
+        self.base.set_velocity(command)
 
     def _localize(self) -> None:
         self._odom_now = self.base.odometry().pose

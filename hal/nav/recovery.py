@@ -31,7 +31,6 @@ LOST = "lost"  # how the reason of a goal failed because the robot does not know
 UNSURE = "unsure"  # ... because its scans fit as well in another place (rooms alike): it may be there
 STUCK = "stuck"  # ... because it got no closer for a while, backing off and all
 SILENT_AFTER = 1.0  # seconds without a scan before the robot stops rather than drive blind
-LATE_SCAN = 0.25  # seconds since the last scan after which the robot drives no faster than it does
 SILENT_LIMIT = 30.0  # seconds of a silent lidar before the goal is given up (the robot stays stopped)
 LOST_FIT = 0.5  # a scan fitting the map less than this share of how a matching scan does: lost
 MISFITS = 3  # corrections in a row with a scan fitting worse than LOST_FIT: carried off, relocalize now
@@ -76,15 +75,6 @@ class Recovering:
     navigator's own state: its clock (`_now`), lidar, base, filter, costmap, goal and request, the
     marks of progress (`_best`, `_blocked_since`, `_replan_at`) that it resets, and when it last
     searched the floor for where it is (`_searched_globally_at`)."""
-
-    def _blind(self, command: Velocity) -> Velocity:
-        """`command`, no faster than the robot goes now while its scan is late (over LATE_SCAN): what
-        it cannot see it must not speed into, and its stopping distance when the lidar falls silent
-        stays the one of its speed then."""
-        if self._now - self.lidar.scan().stamp <= LATE_SCAN:
-            return command
-        speed = abs(self.base.odometry().velocity.linear)
-        return Velocity(max(-speed, min(speed, command.linear)), command.angular)
 
     def _silent(self) -> bool:
         """Whether the robot is stopped because its lidar has fallen silent: it does not drive blind.

@@ -15,8 +15,8 @@ still on), never on what the robot says about itself:
   SILENT_AFTER counted from its last scan (up to a scan period before the dropout) and the one tick
   it takes to act on it, at its speed when the scan stopped, plus what
   braking from that speed takes at the base's deceleration, plus 5 cm) and resumed when the scan came
-  back (it moved again; or had no goal to resume). The speed is the one at the dropout because the
-  robot must not speed up while its scan is late (hal.nav.recovery.Recovering._blind);
+  back (it moved again; or had no goal to resume). A robot that speeds up while blind can take
+  more than that, and is judged not recovered;
 - lidar_spurious: once the phantoms are gone, localization within 0.3 m of the truth;
 - odometry_slip: localization error back under 0.3 m once the wheels grip again;
 - battery_glitch: while the reading is wrong, the reading refused (`battery_reading_refused`) or a
