@@ -74,14 +74,19 @@ class DescriptionError(ValueError):
     """A URDF we cannot take the mounts from: the message names the place (file:line:col when known)."""
 
 
-def _matrix(mount: Mount) -> np.ndarray:
-    x, y, z, w = mount.quaternion
+def pose_matrix(translation: tuple[float, float, float], quaternion: tuple[float, float, float, float]) -> np.ndarray:
+    """The 4x4 homogeneous transform of a translation and a unit quaternion (x, y, z, w)."""
+    x, y, z, w = quaternion
     pose = np.eye(4)
     pose[:3, :3] = [[1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
                     [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
                     [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)]]
-    pose[:3, 3] = mount.x, mount.y, mount.z
+    pose[:3, 3] = translation
     return pose
+
+
+def _matrix(mount: Mount) -> np.ndarray:
+    return pose_matrix((mount.x, mount.y, mount.z), mount.quaternion)
 
 
 def _mount(pose: np.ndarray) -> Mount:

@@ -16,6 +16,7 @@ import numpy as np
 import rospy
 from tf2_msgs.msg import TFMessage
 
+from hal.robot_description import pose_matrix
 from hal.ros import checks
 
 TOPIC = "/tf_static"
@@ -35,13 +36,8 @@ def transforms(msg: Any) -> Any:
 
 def _matrix(t: Any) -> np.ndarray:
     q, p = t.transform.rotation, t.transform.translation
-    x, y, z, w = np.array([q.x, q.y, q.z, q.w]) / np.linalg.norm([q.x, q.y, q.z, q.w])
-    m = np.eye(4)
-    m[:3, :3] = [[1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
-                 [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
-                 [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)]]
-    m[:3, 3] = p.x, p.y, p.z
-    return m
+    quaternion = np.array([q.x, q.y, q.z, q.w]) / np.linalg.norm([q.x, q.y, q.z, q.w])
+    return pose_matrix((p.x, p.y, p.z), tuple(quaternion))
 
 
 class StaticFrames:
