@@ -296,6 +296,11 @@ class BodyTracker(Protocol):
         """The latest frame (the backend refreshes it at the sensor's rate)."""
         ...
 
+    def want_depth(self) -> None:
+        """Give each body's depth crop from now on (a tracker may leave `depth` None until asked:
+        a simulated one renders it, at a cost)."""
+        ...
+
 
 class DoorSensor(Protocol):
     def state(self, door: str) -> str:

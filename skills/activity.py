@@ -12,7 +12,6 @@ trees/mind_people.yaml runs the two side by side with a task (patrol, delivery).
 from __future__ import annotations
 
 from pathlib import Path
-from typing import TYPE_CHECKING
 
 import numpy as np
 from py_trees.common import Status
@@ -20,12 +19,10 @@ from py_trees.common import Status
 from perception import activity
 from perception.activity.descriptors import DESCRIPTORS
 from perception.activity.detection import MIN_FRAMES, UNKNOWN, J
+from perception.activity.model import ActivityModel, ModelError
 from perception.activity.tracker import Tracks
 from skills.base import Skill
 from skills.ports import PortInformation
-
-if TYPE_CHECKING:  # scikit-learn takes seconds to import: only when someone is to be labelled
-    from perception.activity.model import ActivityModel
 
 DEFAULT_MODEL = Path(activity.__file__).with_name("model.npz")  # shipped with the package
 WINDOW = 30  # frames (3 s) each label is given from
@@ -62,6 +59,7 @@ class WatchPeople(Skill, tag="watch_people"):
         self.model: ActivityModel | None = None
         self.warned = False
         self.watched = (NOBODY, "")
+        self.depth_asked = False
         self._set_output("activity", NOBODY)
         self._set_output("person", "")
 
@@ -73,6 +71,9 @@ class WatchPeople(Skill, tag="watch_people"):
                 self.warned = True
                 self.emit("no_body_tracker", reason=f"robot {robot.name} has no body tracker: nobody is watched")
             return Status.RUNNING
+        if not self.depth_asked:
+            self.depth_asked = True
+            self._ask_for_depth(tracker)
         frame = tracker.frame()
         if not frame.bodies and not self.tracks.open:
             return Status.RUNNING  # nobody in view: nothing to do (most ticks of most missions)
@@ -107,11 +108,26 @@ class WatchPeople(Skill, tag="watch_people"):
             self._set_output("person", watched[1])
         return Status.RUNNING
 
-    def _model(self) -> ActivityModel | None:
-        from perception.activity.model import ActivityModel, ModelError
+    def _ask_for_depth(self, tracker: object) -> None:
+        """Have the tracker give depth crops if the model is of a depth descriptor: rendering them
+        is most of the simulated Kinect's cost, and the shipped model (HOJ3D) reads skeletons only."""
+        if self.get_input("model") == "none" or not hasattr(tracker, "want_depth"):
+            return
+        descriptor = self.get_input("descriptor")
+        if not descriptor:
+            try:
+                descriptor = ActivityModel.features_of(self._model_path()).descriptor
+            except ModelError:
+                return  # _model() reports it when someone is to be labelled
+        if descriptor == "HON4D":
+            tracker.want_depth()
 
+    def _model_path(self) -> str:
+        return self.get_input("model") or str(DEFAULT_MODEL)
+
+    def _model(self) -> ActivityModel | None:
         if self.model is None:
-            path = self.get_input("model") or str(DEFAULT_MODEL)
+            path = self._model_path()
             descriptor = self.get_input("descriptor")
             try:
                 self.model = ActivityModel.load(path)

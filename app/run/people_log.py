@@ -24,6 +24,9 @@ class PeopleLog:
         self.truth: dict[str, Counter] = {}
         self.sources: dict[str, Counter] = {}
         self.detections: list[Detection] = []
+        tracker = getattr(self.robot, "skeletons", None)
+        if tracker is not None:
+            tracker.want_depth()  # recordings keep every descriptor's input, HON4D's depth too
 
     def tick(self) -> None:
         tracker = getattr(self.robot, "skeletons", None)

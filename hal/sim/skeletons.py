@@ -1,7 +1,8 @@
 """The simulated robot's Kinect v2 body tracking (the BodyTracker interface): the skeletons of
 everyone in view, the scene actors (hal/sim/humans/director.py) and the people walking their routes
 (hal/sim/humans/walkers.py) alike, as hal/sim/humans/kinect.py reports them, and each one's depth
-pixels from the camera, at the Kinect's mount on the robot, 10 frames a second.
+pixels from the camera, at the Kinect's mount on the robot, 10 frames a second (depth only once
+someone asks for it, `want_depth`: rendering it is most of the cost).
 
 Walls hide people: a body is seen only when the line from the camera to its chest is clear. The
 depth image is rendered at a quarter of the Kinect's 512 x 424, every body and piece of furniture in
@@ -19,18 +20,21 @@ import numpy as np
 
 from hal.interfaces import BodyFrame, TrackedBody
 from hal.robot_description import sensor_pose
-from hal.sim.humans.kinect import FAR, FOV_V, NEAR, Kinect, depth_noise
+from hal.sim.humans.kinect import FAR, FOV_H, FOV_V, NEAR, Kinect, depth_noise
 from hal.sim.raycast import WALL_GROUP
 from hal.sim.world import SimWorld
 
 PERIOD = 0.1  # seconds between frames
 DEPTH_SIZE = (128, 106)  # columns, rows
+BODY_REACH = 1.0  # metres: no part of a person's body is further from where they stand
 
 
 class SimSkeletons:
     def __init__(self, world: SimWorld, robot: str):
         self.world, self.robot = world, robot
         self.kinect = Kinect(world.named_rng(f"kinect/{robot}"))
+        self.depth_rng = world.named_rng(f"kinect-depth/{robot}")  # its own: skeletons alike with or without
+        self.depth = False
         self._frame = BodyFrame((), -math.inf)
         self._labels: dict[str, str | None] = {}
         self._sources: dict[str, str] = {}
@@ -43,6 +47,9 @@ class SimSkeletons:
         self._frame = BodyFrame(tuple(self._sense()), now)
         return self._frame
 
+    def want_depth(self) -> None:
+        self.depth = True
+
     def camera(self) -> tuple[str, float, float, float, float]:
         """floor, x, y, height and heading of the camera, in the floor's frame."""
         pose, link = self.world.robot_poses[self.robot], self.world.config.robot.camera
@@ -51,7 +58,7 @@ class SimSkeletons:
 
     def _sense(self) -> list[TrackedBody]:
         floor, x, y, z, heading = self.camera()
-        figures = self._figures(floor, x, y)
+        figures = self._figures(floor, x, y, heading)
         visible = {}
         if figures:
             chests = [self.world.to_sim(floor, *f[0]["SpineMid"]) for f in figures.values()]
@@ -63,6 +70,10 @@ class SimSkeletons:
         seen = self.kinect.sense({name: f[0] for name, f in visible.items()}, (x, y, z, heading))
         if not seen:
             return []
+        if not self.depth:
+            return [TrackedBody(name, {j: p.position for j, p in skeleton.items()},
+                                frozenset(j for j, p in skeleton.items() if p.state == "inferred"), None)
+                    for name, skeleton in seen.items()]
         eye, target = [x, y, z], [x + math.cos(heading), y + math.sin(heading), z]
         own = {}
         for name, f in visible.items():
@@ -72,13 +83,13 @@ class SimSkeletons:
         out = []
         for name, skeleton in seen.items():
             rows, cols = np.nonzero(own[name])
-            crop = depth_noise(scene[rows.min():rows.max() + 1, cols.min():cols.max() + 1], self.kinect.rng) \
+            crop = depth_noise(scene[rows.min():rows.max() + 1, cols.min():cols.max() + 1], self.depth_rng) \
                 if len(rows) else None
             out.append(TrackedBody(name, {j: p.position for j, p in skeleton.items()},
                                    frozenset(j for j, p in skeleton.items() if p.state == "inferred"), crop))
         return out
 
-    def _figures(self, floor: str, x: float, y: float) -> dict[str, tuple]:
+    def _figures(self, floor: str, x: float, y: float, heading: float) -> dict[str, tuple]:
         """Everyone near the camera: {tracking id: (joints, bodies to render, true activity, source)}."""
         reach = FAR + 1.0
         figures: dict[str, tuple] = {}
@@ -96,6 +107,8 @@ class SimSkeletons:
             walkers = self._walkers.near(near, floor, (x, y), reach, self.world.now)
             robot = self.world.robot_poses[self.robot]
             for name, person in walkers.items():
+                if not _may_be_in_view(person.x - x, person.y - y, heading):
+                    continue  # posing a body is the costly part, and the Kinect would not see this one
                 figures[name] = (self._walkers.joints(name, person), [self._walkers.body(name)],
                                  self._walkers.activity(name, (robot.x, robot.y)), "person")
         return figures
@@ -112,6 +125,16 @@ class SimSkeletons:
     def close(self) -> None:
         if self._walkers is not None:
             self._walkers.close()
+
+
+def _may_be_in_view(dx: float, dy: float, heading: float) -> bool:
+    """Whether any of a body standing (dx, dy) from the camera can be in the Kinect's view (or in a
+    depth image): the body is taken as anything within BODY_REACH of where the person stands."""
+    forward = dx * math.cos(heading) + dy * math.sin(heading)
+    side = abs(-dx * math.sin(heading) + dy * math.cos(heading))
+    if not NEAR - BODY_REACH <= forward <= FAR + BODY_REACH:
+        return False
+    return side <= max(forward, 0.0) * math.tan(FOV_H / 2) + BODY_REACH / math.cos(FOV_H / 2)
 
 
 def _nearest(images: list[np.ndarray]) -> np.ndarray:

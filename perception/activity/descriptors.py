@@ -86,27 +86,21 @@ def hoj3d_bin(direction: np.ndarray) -> int:
     return row * AZIMUTHS + int(((alpha + 15.0) % 360.0) // 30.0)
 
 
-def hips_frame(pose: np.ndarray) -> np.ndarray:
-    """(3, 3) rows: the hips' axis (left hip to right, level), up, and their cross product."""
-    across = pose[J["HipRight"]] - pose[J["HipLeft"]]
-    across[1] = 0.0
-    norm = np.linalg.norm(across)
-    x = across / norm if norm > 1e-6 else np.array([1.0, 0.0, 0.0])
-    y = np.array([0.0, 1.0, 0.0])
-    return np.stack([x, y, np.cross(x, y)])
-
-
 def hoj3d(joints: np.ndarray) -> np.ndarray:
     """(T, 84): each frame's histogram of 12 joints around the hip centre, votes summing to 1 per joint."""
     idx = [J[n] for n in HOJ_JOINTS]
-    out = np.zeros((len(joints), len(CENTRES)))
-    for t, pose in enumerate(joints):
-        rel = (pose[idx] - pose[J["SpineBase"]]) @ hips_frame(pose).T
-        unit = rel / np.maximum(np.linalg.norm(rel, axis=1, keepdims=True), 1e-9)
-        angle = np.arccos(np.clip(unit @ CENTRES.T, -1.0, 1.0))  # (12, 84)
-        votes = np.exp(-0.5 * (angle / HOJ_SPREAD) ** 2)
-        out[t] = (votes / votes.sum(axis=1, keepdims=True)).sum(axis=0) / len(idx)
-    return out
+    # each frame's hips' frame: x level from the left hip to the right, y up, z = x cross y = (-x_z, 0, x_x)
+    across = joints[:, J["HipRight"]] - joints[:, J["HipLeft"]]
+    across[:, 1] = 0.0
+    norm = np.linalg.norm(across, axis=1, keepdims=True)
+    x = np.where(norm > 1e-6, across / np.maximum(norm, 1e-12), [1.0, 0.0, 0.0])
+    rel = joints[:, idx] - joints[:, [J["SpineBase"]]]  # (T, 12, 3)
+    rel = np.stack([np.einsum("tjk,tk->tj", rel, x), rel[:, :, 1],
+                    rel[:, :, 2] * x[:, None, 0] - rel[:, :, 0] * x[:, None, 2]], axis=2)
+    unit = rel / np.maximum(np.linalg.norm(rel, axis=2, keepdims=True), 1e-9)
+    angle = np.arccos(np.clip(unit @ CENTRES.T, -1.0, 1.0))  # (T, 12, 84)
+    votes = np.exp(-0.5 * (angle / HOJ_SPREAD) ** 2)
+    return (votes / votes.sum(axis=2, keepdims=True)).sum(axis=1) / len(idx)
 
 
 def torso(joints: np.ndarray) -> np.ndarray:

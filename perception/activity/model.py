@@ -8,7 +8,8 @@ codebook. The kernel is exp(-D / mean D) over the summed chi-squared distances D
 bags; classes are weighted against their frequency, as the data is very imbalanced.
 
 A model is saved (atomically) with its feature set and training bags, and refused on load when it
-was made for another feature set than the one asked for.
+was made for another feature set than the one asked for. scikit-learn (seconds to import) is
+imported only when a model is fitted or loaded: `features_of` reads a file's feature set without it.
 """
 
 from __future__ import annotations
@@ -19,10 +20,6 @@ from dataclasses import asdict, dataclass
 from pathlib import Path
 
 import numpy as np
-from sklearn.cluster import MiniBatchKMeans
-from sklearn.metrics.pairwise import additive_chi2_kernel
-from sklearn.svm import SVC
-from threadpoolctl import threadpool_limits
 
 from perception.activity.descriptors import DESCRIPTORS, JOINT_DESCRIPTORS, fill
 from perception.activity.detection import JOINTS, MIN_FRAMES, UNKNOWN, Detection
@@ -75,6 +72,9 @@ class Codebook:
         scale = np.where(scale > 1e-9, scale, 1.0)
         z = (data - mean) / scale
         k = min(words, len(np.unique(z, axis=0)))
+        from sklearn.cluster import MiniBatchKMeans
+        from threadpoolctl import threadpool_limits
+
         # one thread: at most SAMPLE frames gain nothing from more, and on a busy machine OpenMP's
         # spinning threads made each fit ~15 times slower (a figure-15 fold's fits, 1 s to 17 s)
         with threadpool_limits(1):
@@ -116,6 +116,9 @@ class ActivityModel:
                  c: float = 10.0):
         self.features, self.codebooks, self.c = features, codebooks, c
         self.bags, self.labels = bags, list(labels)
+        from sklearn.metrics.pairwise import additive_chi2_kernel  # memory-light for the many training bags
+        from sklearn.svm import SVC
+
         distances = -additive_chi2_kernel(bags)
         self.gamma = 1.0 / max(float(distances.mean()), 1e-9)
         self.svm = SVC(kernel="precomputed", C=c, class_weight="balanced").fit(np.exp(-self.gamma * distances),
@@ -141,7 +144,7 @@ class ActivityModel:
         if not described:
             return []
         bags = bags_of(described, self.codebooks, self.features)
-        kernel = np.exp(self.gamma * additive_chi2_kernel(bags, self.bags))
+        kernel = np.exp(-self.gamma * chi2_distances(bags, self.bags))
         return [str(label) for label in self.svm.predict(kernel)]
 
     def label(self, detection: Detection) -> str:
@@ -161,15 +164,24 @@ class ActivityModel:
         np.savez_compressed(buffer, meta=np.array(json.dumps(meta)), **arrays)
         write_atomically(path, buffer.getvalue())
 
+    @staticmethod
+    def features_of(path: str | Path) -> FeatureSet:
+        """The feature set a saved model was made for (without loading scikit-learn)."""
+        try:
+            with np.load(path) as data:
+                return _features(json.loads(str(data["meta"])))
+        except FileNotFoundError:
+            raise ModelError(f"{path}: no such model file (bench/activity.py --save-model writes one)") from None
+        except (OSError, ValueError, KeyError, TypeError) as error:
+            raise ModelError(f"{path}: not an activity model ({error})") from None
+
     @classmethod
     def load(cls, path: str | Path, expect: FeatureSet | None = None) -> ActivityModel:
         """A saved model; with `expect`, refused unless it was made for those features."""
         try:
             with np.load(path) as data:
                 meta = json.loads(str(data["meta"]))
-                given = meta["features"]
-                features = FeatureSet(**{**given, "joints": tuple(given["joints"]),
-                                         "nonvisual_groups": tuple(given.get("nonvisual_groups", GROUPS))})
+                features = _features(meta)
                 books = {n: Codebook(data[f"{n}.mean"], data[f"{n}.scale"], data[f"{n}.centres"])
                          for n in meta["codebooks"]}
                 bags, labels = np.asarray(data["bags"], float), [str(x) for x in data["labels"]]
@@ -183,6 +195,21 @@ class ActivityModel:
         if expect is not None and features != expect:
             raise ModelError(f"{path}: made for {_name(features)}; expected {_name(expect)}")
         return cls(features, books, bags, labels, meta["c"])
+
+
+def chi2_distances(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """(len(a), len(b)): the additive chi-squared distance sum((x - y)^2 / (x + y)) between rows of
+    bags: scikit-learn's additive_chi2_kernel, negated, without its per-call checks (they cost a
+    label of one person a few milliseconds); for a few bags `a` at a time (it holds a x b x words)."""
+    total = a[:, None, :] + b[None, :, :]
+    difference = a[:, None, :] - b[None, :, :]
+    return np.where(total > 0, difference ** 2 / np.where(total > 0, total, 1.0), 0.0).sum(axis=2)
+
+
+def _features(meta: dict) -> FeatureSet:
+    given = meta["features"]
+    return FeatureSet(**{**given, "joints": tuple(given["joints"]),
+                         "nonvisual_groups": tuple(given.get("nonvisual_groups", GROUPS))})
 
 
 def _name(f: FeatureSet) -> str:

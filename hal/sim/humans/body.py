@@ -12,6 +12,8 @@ building's (z up), at the person's position and heading.
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 import pybullet
 import pybullet_data
@@ -21,7 +23,7 @@ from hal.sim.humans.clips import REVOLUTE, SPHERICAL, Pose
 from hal.sim.quiet import silenced
 
 SCALE = 0.25  # the DeepMimic humanoid's scale for a person about 1.7 m tall
-Y_UP = Rotation.from_euler("x", 90, degrees=True)  # the clips' frame (y up) in pybullet's (z up)
+Y_UP = (math.sqrt(0.5), 0.0, 0.0, math.sqrt(0.5))  # the clips' frame (y up) in pybullet's (z up): 90 deg about x
 # Kinect v2 joints from the humanoid's links (its wrists and ankles stand for hands and feet too)
 KINECT = {"SpineBase": "root", "SpineMid": "chest", "Neck": "neck", "ShoulderRight": "right_shoulder",
           "ElbowRight": "right_elbow", "WristRight": "right_wrist", "ShoulderLeft": "left_shoulder",
@@ -145,11 +147,13 @@ class Body:
         """Put the body in `pose` at (x, y) facing `heading` (radians, the building's frame); its
         joints' positions there, metres, by their Kinect names (plus Head, above the neck)."""
         c = self.client
-        turn = Rotation.from_euler("z", heading)
-        root = turn.apply(Y_UP.apply(pose.root * (self.scale / SCALE))) + [x, y, 0.0]
-        orientation = turn * Y_UP * Rotation.from_quat(pose.orientation)
-        pybullet.resetBasePositionAndOrientation(self.body, root.tolist(), orientation.as_quat().tolist(),
-                                                 physicsClientId=c)
+        # pybullet's own quaternion products (x, y, z, w), not scipy's: this runs for every body in view each frame
+        turn = (0.0, 0.0, math.sin(heading / 2), math.cos(heading / 2))
+        _, upright = pybullet.multiplyTransforms((0, 0, 0), turn, (0, 0, 0), Y_UP)
+        at = (pose.root * (self.scale / SCALE)).tolist()
+        offset, orientation = pybullet.multiplyTransforms((0, 0, 0), upright, at, pose.orientation.tolist())
+        root = np.array(offset) + [x, y, 0.0]
+        pybullet.resetBasePositionAndOrientation(self.body, root.tolist(), orientation, physicsClientId=c)
         for name in SPHERICAL:
             quat = pose.joints[name]
             assert isinstance(quat, np.ndarray)
@@ -158,9 +162,9 @@ class Body:
             angle = pose.joints[name]
             assert isinstance(angle, float)
             pybullet.resetJointStateMultiDof(self.body, self.links[name], [angle], physicsClientId=c)
-        joints = {kinect: np.array(root if link == "root" else
-                                   pybullet.getLinkState(self.body, self.links[link], physicsClientId=c)[4])
-                  for kinect, link in KINECT.items()}
+        links = [self.links[link] for link in KINECT.values() if link != "root"]
+        states = iter(pybullet.getLinkStates(self.body, links, physicsClientId=c))
+        joints = {kinect: root if link == "root" else np.array(next(states)[4]) for kinect, link in KINECT.items()}
         neck, chest = joints["Neck"], joints["SpineMid"]
         joints["Head"] = neck + (neck - chest) * 0.8
         return joints
