@@ -27,7 +27,8 @@ from skills.base import Skill, skill_types
 from skills.ports import PortInformation
 from world.diagnostics import nearest
 from world.facts import name_of, term
-from world.planner import Plan, PlanningError, goal_facts
+from world.goals import goal_facts
+from world.planner import Plan, PlanningError
 
 # The planner's actions and the skills that do them: "skill port-for-argument-1 port-for-argument-2 ..."
 DEFAULT_ACTIONS = {

@@ -191,7 +191,7 @@ def name_problem(value: Any, kind: str) -> str:
             else f"{value!r} is not a list of doors or locations"
     text = str(value)
     if kind == "goal":
-        from world.planner import PlanningError, goal_facts
+        from world.goals import PlanningError, goal_facts
 
         try:
             goal_facts(text)
