@@ -62,7 +62,7 @@ class GuidedVisit:
         self.walkways, self.visitor, self.escort, self.weight = walkways, visitor, escort, weight
         self.robots = {r.name: r for r in robots}
         self.dt, self.limit, self.now = dt, limit, 0.0
-        self.events: list[dict] = []
+        self.events: list[dict] = visitor.events  # one list, the visitor's and the robots' in the order they happen
         self.replans = 0
         self.plan: Plan | None = None
         self.reached_at: float | None = None
@@ -122,7 +122,8 @@ class GuidedVisit:
 
     # -- the loop --------------------------------------------------------------------------------
 
-    def run(self) -> VisitResult:
+    def start(self) -> None:
+        """The first plan, as the visitor asks at the entrance (or the escort sent for them)."""
         visitor = self.visitor
         if self.escort:
             chosen = plan_escort(self.walkways, visitor.location, None, visitor.goal,
@@ -134,12 +135,25 @@ class GuidedVisit:
         else:
             self._replan(visitor.location, None, HOLDS)  # at the entrance, they may wait for the robots
             self.start_at = self.plan.hold if self.plan else 0.0
-        while ((not visitor.arrived and self.now < self.limit)
-               or (any(r.job != "working" for r in self.robots.values()) and self.now < self.limit + BACK_LIMIT)):
-            self.tick()
+
+    @property
+    def over(self) -> bool:
+        """The visitor there (or out of time) and every robot back at its task (or out of time too)."""
+        working = all(r.job == "working" for r in self.robots.values())
+        return ((self.visitor.arrived or self.now >= self.limit)
+                and (working or self.now >= self.limit + BACK_LIMIT))
+
+    def result(self) -> VisitResult:
+        visitor = self.visitor
         return VisitResult(visitor.arrived, round(self.reached_at if self.reached_at is not None else self.limit, 2),
                            visitor.wrong_turns, round(sum(r.diverted for r in self.robots.values()) / 60, 3),
-                           self.replans, sorted(self.events + visitor.events, key=lambda e: e["time"]))
+                           self.replans, list(self.events))
+
+    def run(self) -> VisitResult:
+        self.start()
+        while not self.over:
+            self.tick()
+        return self.result()
 
     def tick(self) -> None:
         visitor, before = self.visitor, len(self.visitor.events)
@@ -149,7 +163,7 @@ class GuidedVisit:
         if not visitor.arrived and not self._waiting_for_escort() and self.start_at is None:
             visitor.step(self.dt, self.shown, self.now)
         self.now += self.dt
-        for event in visitor.events[before:]:
+        for event in [e for e in visitor.events[before:] if e["kind"] == "visitor"]:
             if event["event"] == "wrong turn" and not self.escort:
                 self._wrong_turn(event)
             if event["event"] == "arrived" and self.reached_at is None:
