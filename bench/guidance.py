@@ -41,9 +41,9 @@ from bench_data import data_file  # noqa: E402
 
 from app.fleet.guidance import WEIGHT  # noqa: E402
 from app.fleet.guided_visit import GuidedVisit, GuideRobot, VisitResult  # noqa: E402
-from hal.sim.humans.visitors import Traits, Visitor, destinations, draw_traits, entrance  # noqa: E402
+from hal.sim.humans.visitors import Traits, Visitor, destinations, draw_traits  # noqa: E402
 from world.loader import load_building  # noqa: E402
-from world.walkways import Walkways, walkways  # noqa: E402
+from world.walkways import Walkways, entrance, walkways  # noqa: E402
 
 GDC3 = "data://utexas_gdc/maps/real/3/3.yaml"
 ROBOTS = 4

@@ -101,6 +101,14 @@ class Walkways:
         return [loc for loc in way[:-1] if len(self.ways_on(loc)) >= 3 or self.is_lobby(loc)]
 
 
+def entrance(walkways: Walkways) -> str:
+    """Where visitors come onto the floor: the first elevator cab by name (they come up by elevator;
+    its lobby is then their first decision point)."""
+    if not walkways.cabs:
+        raise ValueError(f"floor {walkways.floor} has no elevator for visitors to come by")
+    return sorted(walkways.cabs)[0]
+
+
 def walkways(building: Building, floor: str) -> Walkways:
     """`floor`'s walkways: its locations, each link's point (a door's centre, else the middle of the
     border the two share on the map, else halfway between their centres)."""

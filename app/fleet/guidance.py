@@ -12,7 +12,8 @@ a robot shows the way, P_WRONG_ALONE where none does, after ASK_SECONDS asking o
   over them) and asking again; with a robot there, P_WRONG_SHOWN/(1 - P_WRONG_SHOWN) detours. A
   robot there saves the difference. (The nominal chances are the middle of the simulated visitors'.)
 - It costs its travel there, its wait for the visitor, LINGER seconds, and its way back to its task.
-- A robot that cannot be there before the visitor (at the nominal pace) is no use there. A visitor
+- A robot that cannot be there (within NEAR metres of the point) before the visitor (at the nominal
+  pace) is no use there. A visitor
   who has just asked (at the entrance) may be asked to wait a while (HOLDS) for robots to get to
   their points: the wait counts in the visitor's time, and the cheapest plan of all the waits wins.
 - Assignment is greedy (the paper's problem is an MDP; greedy is our simplification): of every pair
@@ -38,6 +39,7 @@ P_WRONG_ALONE = 0.5  # ... where nobody does
 ASK_SECONDS = 15.0  # seconds a visitor stops to ask or read the signs where nobody shows the way
 LINGER = 20.0  # seconds a robot stays after the visitor has passed (back from a wrong turn, it shows them again)
 HOLDS = (0.0, 15.0, 30.0, 45.0, 60.0, 90.0)  # seconds a visitor who has just asked may be asked to wait
+NEAR = 3.0  # metres: a robot this near the visitor at its point shows them the way (it need not stand on it)
 WEIGHT = 0.25  # visitor seconds a robot's second diverted is worth (the paper's trade-off)
 
 
@@ -152,7 +154,7 @@ def _plan(walkways: Walkways, at: str, came_from: str | None, goal: str, robots:
         point = walkways.link(d, entered) if entered else walkways.centres[d]
         saves = alone(walkways, d, entered, way[i + 1]) - shown(walkways, d, entered, way[i + 1])
         for robot in robots:
-            there = travel(walkways, robot.at, robot.point, d, point) / ROBOT_SPEED
+            there = max(0.0, travel(walkways, robot.at, robot.point, d, point) - NEAR) / ROBOT_SPEED
             if there > etas[i]:
                 continue  # it would come after the visitor has passed
             back = travel(walkways, d, point, robot.home, walkways.centres[robot.home]) / ROBOT_SPEED

@@ -1,7 +1,8 @@
 """One visitor guided to a room by the fleet, in-process and tick by tick: the planner
 (app.fleet.guidance) sends robots to stand at decision points, a simulated visitor
 (hal.sim.humans.visitors) walks, each robot shows an arrow and says the way when the visitor comes
-within NEAR metres, stays LINGER seconds after they pass, then drives back to its task. A wrong
+within NEAR metres (app.fleet.guidance; on its way to its point, too), stays LINGER seconds after
+they pass, then drives back to its task. A wrong
 turn is seen (by the robot standing there, or by the building's tracking of the visitor where none
 stands: the coordinator knows the location they walk into) and the plan is made again from where
 they are going: robots sent to points no longer on the way go back, others are sent; a robot that
@@ -17,11 +18,10 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, field
 
-from app.fleet.guidance import HOLDS, LINGER, ROBOT_SPEED, WEIGHT, Plan, Robot, Stand, plan, plan_escort, words
+from app.fleet.guidance import HOLDS, LINGER, NEAR, ROBOT_SPEED, WEIGHT, Plan, Robot, Stand, plan, plan_escort, words
 from hal.sim.humans.visitors import Visitor
 from world.walkways import Point, Walkways
 
-NEAR = 3.0  # metres: the robot shows and says the way when the visitor is this near
 DT = 0.5  # seconds a tick
 LIMIT = 900.0  # seconds the visitor has to reach the goal
 BACK_LIMIT = 600.0  # seconds more for the robots to get back to their tasks
@@ -110,7 +110,7 @@ class GuidedVisit:
             if robot.job == "escorting":
                 return self.walkways.way(location, self.visitor.goal, self.visitor.came_from)[1]
             stand = robot.stand
-            if (robot.job == "standing" and stand is not None and stand.at == location
+            if (robot.job in ("standing", "going") and stand is not None and stand.at == location
                     and math.dist(robot.point, self.visitor.point) <= NEAR):
                 if not robot.shown_to:
                     screen, said = words(self.walkways, stand, self.visitor.goal)

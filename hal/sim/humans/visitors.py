@@ -163,14 +163,6 @@ class Visitor:
         self.toward, self.target = pick, self.walkways.link(self.location, pick)
 
 
-def entrance(walkways: Walkways) -> str:
-    """Where visitors come onto the floor: the first elevator cab by name (they come up by elevator;
-    its lobby is then their first decision point)."""
-    if not walkways.cabs:
-        raise ValueError(f"floor {walkways.floor} has no elevator for visitors to come by")
-    return sorted(walkways.cabs)[0]
-
-
 def destinations(walkways: Walkways) -> list[str]:
     """The rooms visitors ask for: every location that is no decision point of any way (no junction,
     no lobby) and no cab, by name."""
