@@ -7,17 +7,25 @@ import random
 
 import pytest
 
+from app.fleet import contract as c
+from app.fleet.agent import Agent
+from app.fleet.board import Board
+from app.fleet.broker import start_broker
+from app.fleet.coordinator import Coordinator
 from app.fleet.guidance import WEIGHT, Robot, plan
 from app.fleet.guided_visit import GuidedVisit, GuideRobot
+from app.fleet.link import Link
+from app.fleet.serve import LISTENS, send
 from app.testing import run_mission
-from hal.sim.humans.visitors import Traits, Visitor, entrance
+from hal.sim.humans.visitors import Traits, Visitor
 from tests.conftest import REPO, data_set
 from world.loader import load_building
-from world.walkways import walkways
+from world.walkways import entrance, walkways
 
 needs_data = pytest.mark.data("utexas_gdc")
 GOAL = "l3_436"  # the far end of the 500s corridor: the lobby, then the l3_500 junction
 JUNCTION = "l3_500"
+WAIT = 20.0  # seconds for a message to arrive (a slow machine); a queue wait, never a sleep
 
 
 @pytest.fixture(scope="module")
@@ -133,3 +141,98 @@ def test_the_bench_gives_the_same_figures_for_the_same_seeds():
     rows = first["configurations"]
     assert rows["nobody"]["robot_min"]["median"] == 0.0
     assert rows["escort (1 robot)"]["wrong_turns"]["median"] == 0.0
+
+
+class Clock:
+    def __init__(self):
+        self.t = 0.0
+
+    def __call__(self) -> float:
+        return self.t
+
+
+@needs_data
+@pytest.mark.needs("mosquitto")
+def test_a_visitor_guided_over_the_fleet_contract_is_re_planned_after_a_wrong_turn(tmp_path):
+    """Over the real Mosquitto: a visitor's `guide` request is planned, not auctioned; r1 (by the
+    junction) is assigned to stand there; r1 says the visitor went wrong, and is assigned to show the
+    way again from the side they come back by; the visitor arrives; all of it journalled."""
+    building = load_building(data_set("utexas_gdc") / "maps/real/3/3.yaml")
+    broker = start_broker(tmp_path / "broker", ["r1", "r2"])
+    users = broker.credentials()["users"]
+    clock = Clock()
+    coordinator = Coordinator(Board(tmp_path / "board.sqlite"), clock, building=building)
+    hub = Link(broker.address, "coordinator", users["coordinator"], LISTENS).connect()
+    robots = {name: Link(broker.address, name, users[name], Agent.listens(name), Agent.will(name)).connect()
+              for name in ("r1", "r2")}
+    submitter = Link(broker.address, "submit", users["submit"], [c.topic("tasks")]).connect()
+    watcher = Link(broker.address, "watch", users["watch"], [c.topic("guidance")]).connect()
+    try:
+        for name, room in (("r1", "l3_502"), ("r2", "l3_828")):
+            x, y = building.locations[room].centre
+            robots[name].publish(c.topic("state", name), c.write("state", robot=name, time=0.0, busy=False,
+                                                                 pose={"x": x, "y": y, "theta": 0.0, "floor": "3"}))
+        relay(hub, coordinator, 2)
+        submitter.publish(c.topic("submit"), c.write("submit", mission="guide", task="ask1",
+                                                     params={"to": GOAL, "visitor": "ann"}))
+        relay(hub, coordinator)
+        order = orders(robots["r1"])
+        assert order["order"] == "assign" and order["mission"] == "guide"
+        assert order["params"]["point"] == JUNCTION and order["params"]["direction"] == f"{GOAL} is straight on"
+        assert order["params"]["arrow"].startswith("↑")
+        first = order["task"]
+        assert coordinator.board.get("ask1").status == "assigned"  # planned: no call for bids
+        guided = guidance(watcher)
+        assert guided["stands"] == [{"robot": "r1", "at": JUNCTION, "toward": GOAL, "task": first}]
+        clock.t = 30.0
+        x, y = coordinator.guiding.floors["3"].link(JUNCTION, "l3_200")  # where r1 stands, by the lobby's side
+        robots["r1"].publish(c.topic("state", "r1"), c.write("state", robot="r1", time=30.0, busy=True, task=first,
+                                                             pose={"x": x, "y": y, "theta": 0.0, "floor": "3"}))
+        relay(hub, coordinator)
+        robots["r1"].publish(c.topic("visitor", "r1"), c.write("visitor", robot="r1", visitor="ann", at=JUNCTION,
+                                                               event="wrong_turn", went="l3_502"))
+        relay(hub, coordinator)
+        abort, again = orders(robots["r1"]), orders(robots["r1"])
+        assert abort == {"v": 1, "order": "abort", "task": first, "reason": "ann's way changed"}
+        assert again["order"] == "assign" and again["params"]["point"] == JUNCTION
+        assert again["params"]["direction"] != order["params"]["direction"]  # from the side they come back by
+        guided = guidance(watcher)
+        assert guided["at"] == "l3_502" and guided["way"] == ["l3_502", JUNCTION, GOAL]
+        clock.t = 60.0
+        robots["r1"].publish(c.topic("visitor", "r1"), c.write("visitor", robot="r1", visitor="ann", at=GOAL,
+                                                               event="arrived"))
+        relay(hub, coordinator)
+        assert guidance(watcher)["status"] == "arrived"
+        board = coordinator.board
+        assert board.get("ask1").status == "done" and board.get(first).status == "failed"
+        assert [what for what, _ in board.guidance_history("ann")] == [
+            "planned", "stands", "wrong_turn", "re-planned", "stands", "arrived"]
+    finally:
+        for link in [hub, submitter, watcher, *robots.values()]:
+            link.close(linger=1.0)
+        coordinator.board.close()
+        broker.stop()
+
+
+def relay(hub, coordinator, count: int = 1) -> None:
+    """The coordinator takes the next `count` messages and sends its answers."""
+    for _ in range(count):
+        message = hub.take(WAIT)
+        assert message is not None, "a message never came"
+        send(hub, coordinator.heard(message))
+
+
+def orders(link) -> dict:
+    message = link.take(WAIT)
+    assert message is not None and message.kind == "task", "no order came"
+    return message.body
+
+
+def guidance(link) -> dict:
+    """The last retained guidance message's one visitor (the others that came before it skipped)."""
+    message = link.take(WAIT)
+    assert message is not None and message.kind == "guidance"
+    while (more := link.take(0.5)) is not None:
+        message = more
+    (visitor,) = message.body["visitors"]
+    return visitor

@@ -4,7 +4,8 @@ where it stopped: every change is one committed transaction, so the journal is n
 A task goes queued -> assigned (to the robot whose bid won) -> running (the robot said so) -> done
 or failed. A task whose robot went offline or aborted it goes back to queued, to be auctioned
 again; it remembers the robots that had it. Done and failed are final: a task is never done twice.
-What became of the reservations of shared resources (app.fleet.schedule) is journalled beside.
+What became of the reservations of shared resources (app.fleet.schedule) and of visitors' guidance
+(app.fleet.guiding) is journalled beside.
 """
 
 from __future__ import annotations
@@ -67,6 +68,13 @@ CREATE TABLE IF NOT EXISTS reservation_moves (
     start REAL,
     end REAL,
     reason TEXT NOT NULL,
+    at REAL NOT NULL
+);
+CREATE TABLE IF NOT EXISTS guidance_moves (
+    number INTEGER PRIMARY KEY AUTOINCREMENT,
+    visitor TEXT NOT NULL,
+    what TEXT NOT NULL,
+    detail TEXT NOT NULL,
     at REAL NOT NULL
 );
 CREATE TABLE IF NOT EXISTS moves (
@@ -170,6 +178,17 @@ class Board:
         rows = self.db.execute("SELECT resource, robot, what FROM reservation_moves"
                                + (" WHERE resource = ?" if resource else "") + " ORDER BY number",
                                (resource,) if resource else ())
+        return [tuple(row) for row in rows.fetchall()]
+
+    def note_guidance(self, visitor: str, what: str, detail: str, at: float) -> None:
+        """Journal what became of a visitor's guidance (app.fleet.guiding): planned, seen, re-planned ..."""
+        with self._transaction():
+            self.db.execute("INSERT INTO guidance_moves (visitor, what, detail, at) VALUES (?, ?, ?, ?)",
+                            (visitor, what, detail, at))
+
+    def guidance_history(self, visitor: str) -> list[tuple[str, str]]:
+        """(what, detail) of every journalled change of `visitor`'s guidance, in order."""
+        rows = self.db.execute("SELECT what, detail FROM guidance_moves WHERE visitor = ? ORDER BY number", (visitor,))
         return [tuple(row) for row in rows.fetchall()]
 
     def _moved(self, task: str, status: str, robot: str | None, reason: str, at: float) -> None:

@@ -9,13 +9,14 @@ part of the contract (app.fleet.contract) and nothing else, least privilege (P =
 
     user          writes                                reads
     coordinator   P/<robot>/{task,reservation},         P/<robot>/{state,connection,bid,report,
-                  P/fleet/{tasks,reservations}          reserve}, P/fleet/submit
+                  P/fleet/{tasks,reservations,          reserve,visitor}, P/fleet/submit
+                  guidance}
     submit        P/fleet/submit                        P/fleet/tasks (what became of its tasks)
-    watch         -                                     P/fleet/{tasks,reservations},
+    watch         -                                     P/fleet/{tasks,reservations,guidance},
                                                         P/<robot>/{state,connection,report}
     <robot>       P/<robot>/{state,connection,bid,      P/<robot>/{task,reservation} (its own orders
-                  report,reserve} (its will is its      and answers only), P/<other>/state (where
-                  connection)                           the others are, to give way: app.fleet.peers)
+                  report,reserve,visitor} (its will     and answers only), P/<other>/state (where
+                  is its connection)                    the others are, to give way: app.fleet.peers)
 
 <robot> is each robot named when the broker is set up, spelled out (no wildcards): a robot reads no
 other robot's orders and writes as no other robot; nobody reads or writes outside bwi/v1 ($SYS
@@ -63,18 +64,19 @@ def acl(robots: list[str]) -> str:
     def on(robot: str, *kinds: str) -> list[str]:
         return [f"{PREFIX}/{robot}/{kind}" for kind in kinds]
 
-    reads = {COORDINATOR: [t for r in robots for t in on(r, "state", "connection", "bid", "report", "reserve")]
+    reads = {COORDINATOR: [t for r in robots for t in on(r, "state", "connection", "bid", "report", "reserve",
+                                                         "visitor")]
              + [f"{PREFIX}/fleet/submit"],
              SUBMIT: [f"{PREFIX}/fleet/tasks"],
-             WATCH: [f"{PREFIX}/fleet/tasks", f"{PREFIX}/fleet/reservations"]
+             WATCH: [f"{PREFIX}/fleet/tasks", f"{PREFIX}/fleet/reservations", f"{PREFIX}/fleet/guidance"]
              + [t for r in robots for t in on(r, "state", "connection", "report")]}
     writes = {COORDINATOR: [t for r in robots for t in on(r, "task", "reservation")]
-              + [f"{PREFIX}/fleet/tasks", f"{PREFIX}/fleet/reservations"],
+              + [f"{PREFIX}/fleet/tasks", f"{PREFIX}/fleet/reservations", f"{PREFIX}/fleet/guidance"],
               SUBMIT: [f"{PREFIX}/fleet/submit"], WATCH: []}
     for robot in robots:
         reads[robot] = (on(robot, "task", "reservation")
                         + [t for other in robots if other != robot for t in on(other, "state")])
-        writes[robot] = on(robot, "state", "connection", "bid", "report", "reserve")
+        writes[robot] = on(robot, "state", "connection", "bid", "report", "reserve", "visitor")
     lines: list[str] = []
     for user in [*ROLES, *robots]:
         lines += [f"user {user}", *(f"topic read {t}" for t in reads[user]),

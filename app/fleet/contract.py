@@ -13,7 +13,11 @@ a JSON object with `"v": 1`, checked against its JSON Schema when it is received
                                 for a window, extend it (late), say it entered, is blocked or passed
     bwi/v1/<robot>/reservation  coordinator -> robot: granted, wait (with the window offered), moved,
                                 back off (a head-on meeting lost), go, expired
+    bwi/v1/<robot>/visitor      robot -> coordinator: a visitor it guides seen at its decision point:
+                                passed the right way, took a wrong turn (into `went`), or arrived
     bwi/v1/fleet/reservations   coordinator -> all, retained: the reservation table (for the view)
+    bwi/v1/fleet/guidance       coordinator -> all, retained: the visitors being guided, each with
+                                their way, where they are, and which robot stands where (the view)
     bwi/v1/fleet/submit         submitter -> coordinator: a task to do (a mission of the robots'
                                 catalogues, by name, never a path; and its params)
     bwi/v1/fleet/tasks          coordinator -> all, retained: the task board
@@ -44,6 +48,9 @@ STATUSES = ("queued", "assigned", "running", "done", "failed")
 RESOURCE = r"^[A-Za-z0-9_.:-]{1,64}$"  # an elevator's, door's or corridor's name (world.resources)
 RESERVE_OPS = ("ask", "extend", "enter", "blocked", "release")
 ANSWERS = ("granted", "wait", "moved", "back_off", "go", "expired", "released")
+SIGHTINGS = ("passed", "wrong_turn", "arrived")  # what a robot saw a visitor do (app.fleet.guiding)
+VISITOR_NAME = r"^[A-Za-z0-9_.:-]{1,64}$"
+LOCATION = r"^[A-Za-z0-9_.:-]{1,64}$"  # a location of the building's map
 
 _name = {"type": "string", "pattern": ROBOT_NAME}
 _task = {"type": "string", "pattern": TASK_ID}
@@ -59,6 +66,21 @@ _time = {"type": "number", "minimum": 0}
 _held = {"type": "object", "required": ["resource", "robot", "start", "end"], "additionalProperties": False,
          "properties": {"resource": _resource, "robot": _name, "start": _time, "end": _time,
                         "priority": {"type": "integer"}, "task": _task, "inside": {"type": "boolean"}}}
+
+
+_visitor = {"type": "string", "pattern": VISITOR_NAME}
+_location = {"type": "string", "pattern": LOCATION}
+_guided = {"type": "object", "required": ["visitor", "task", "goal", "at", "way", "stands", "status"],
+           "additionalProperties": False,
+           "properties": {"visitor": _visitor, "task": _task, "goal": _location, "at": _location,
+                          "way": {"type": "array", "maxItems": 200, "items": _location},
+                          "stands": {"type": "array", "maxItems": 50, "items": {
+                              "type": "object", "required": ["robot", "at", "toward", "task"],
+                              "additionalProperties": False,
+                              "properties": {"robot": _name, "at": _location, "toward": _location, "task": _task}}},
+                          "escort": {"type": ["string", "null"], "pattern": ROBOT_NAME},
+                          "hold": {"type": "number", "minimum": 0},
+                          "status": {"enum": ["guided", "arrived", "failed"]}}}
 
 
 def _object(required: list[str], **properties: Any) -> dict[str, Any]:
@@ -87,6 +109,10 @@ SCHEMAS: dict[str, dict[str, Any]] = {
                            start=_time, end=_time, holder=_name, reason={"type": "string", "maxLength": 512}),
     "reservations": _object(["time", "reservations"], time=_time,
                             reservations={"type": "array", "maxItems": 500, "items": _held}),
+    "visitor": _object(["robot", "visitor", "at", "event"], robot=_name, visitor=_visitor, at=_location,
+                       event={"enum": list(SIGHTINGS)}, went=_location),
+    "guidance": _object(["time", "visitors"], time=_time,
+                        visitors={"type": "array", "maxItems": 100, "items": _guided}),
     "submit": _object(["mission"], mission=_mission, params=_params, task=_task),
     "tasks": _object(["tasks"], tasks={"type": "array", "maxItems": 1000, "items": {
         "type": "object", "required": ["task", "mission", "status"], "additionalProperties": False,
@@ -94,8 +120,9 @@ SCHEMAS: dict[str, dict[str, Any]] = {
                        "robot": {"type": ["string", "null"]}, "reason": {"type": "string"},
                        "submitted": {"type": "number"}, "finished": {"type": ["number", "null"]}}}}),
 }
-ROBOT_KINDS = ("state", "connection", "task", "bid", "report", "reserve", "reservation")  # bwi/v1/<robot>/<kind>
-FLEET_KINDS = ("submit", "tasks", "reservations")  # bwi/v1/fleet/<kind>
+ROBOT_KINDS = ("state", "connection", "task", "bid", "report", "reserve", "reservation",
+               "visitor")  # bwi/v1/<robot>/<kind>
+FLEET_KINDS = ("submit", "tasks", "reservations", "guidance")  # bwi/v1/fleet/<kind>
 _VALIDATORS = {kind: jsonschema.Draft202012Validator(schema) for kind, schema in SCHEMAS.items()}
 
 

@@ -14,6 +14,9 @@ that moves them over MQTT (`bwi fleet serve`) stays thin, and this can be tested
 - A robot reports its task running, done or failed; only the robot that has the task is heard.
 - A robot that goes offline (its last will) puts its unfinished tasks back on the queue, to be
   called for again: another robot does them. A task done is never done again.
+- A `guide` task with a destination (`to`) is a visitor asking the way: with a building to guide in,
+  it is not auctioned but planned (app.fleet.guiding): robots are assigned to stand at the decision
+  points of the visitor's way, and re-planned from what they say they saw of the visitor.
 - Robots reserve shared resources (elevators, doors to ask, ways one robot wide) for time windows:
   the schedule (app.fleet.schedule) answers them, settles head-on meetings, and lets a robot
   offline keep its reservations only for a while (app.fleet.reservations.LOST_AFTER).
@@ -34,7 +37,9 @@ from app.fleet import contract
 from app.fleet.auction import Bid, winner
 from app.fleet.board import Board, BoardError
 from app.fleet.contract import Message
+from app.fleet.guiding import Guiding, asks_the_way
 from app.fleet.schedule import Schedule
+from world.building import Building
 
 log = logging.getLogger("bwi.fleet")
 BID_WINDOW = 2.0  # seconds a call for bids stays open for robots that have not answered
@@ -67,14 +72,17 @@ Choose = Callable[[list[Bid], set[str]], "Bid | None"]
 
 
 class Coordinator:
-    def __init__(self, board: Board, now: Callable[[], float], choose: Choose = winner):
-        """`choose` picks the robot from the bids: the auction's `winner`, or a baseline to compare it with."""
+    def __init__(self, board: Board, now: Callable[[], float], choose: Choose = winner,
+                 building: Building | None = None):
+        """`choose` picks the robot from the bids: the auction's `winner`, or a baseline to compare it with.
+        `building`: where visitors are guided (without it, a visitor's `guide` request is refused)."""
         self.board, self.now, self.choose = board, now, choose
         self.online: set[str] = set()
         self.states: dict[str, dict] = {}  # robot -> its last state
         self.calls: dict[str, Call] = {}
         self._called_at: dict[str, float] = {}  # queued task -> when it was last called for
         self.schedule = Schedule(board, now, Out, self._priority)
+        self.guiding = Guiding(building, board, now, Out, self.states, self.online) if building is not None else None
         for task in board.tasks():  # a journal from before tasks named catalogue missions: no file is sent on
             if not re.match(contract.MISSION_NAME, task.mission) and task.status not in FINAL:
                 board.move(task.task, "failed", now(), reason="it names a file, not a mission of the catalogue")
@@ -83,7 +91,8 @@ class Coordinator:
 
     def heard(self, message: Message) -> list[Out]:
         handler = {"submit": self._submitted, "connection": self._connection, "state": self._state,
-                   "bid": self._bid, "report": self._report, "reserve": self.schedule.heard}.get(message.kind)
+                   "bid": self._bid, "report": self._report, "reserve": self.schedule.heard,
+                   "visitor": self.guiding.heard if self.guiding is not None else None}.get(message.kind)
         if handler is None:
             return []
         try:
@@ -94,8 +103,15 @@ class Coordinator:
 
     def _submitted(self, message: Message) -> list[Out]:
         body = message.body
-        self.board.submit(body["mission"], body.get("params", {}), self.now(), body.get("task"))
-        return [self.board_message(), *self._call_next()]
+        task = self.board.submit(body["mission"], body.get("params", {}), self.now(), body.get("task"))
+        guided = []
+        if asks_the_way(task.mission, task.params):  # planned, not auctioned
+            if self.guiding is None:
+                self.board.move(task.task, "failed", self.now(), reason="this coordinator guides no visitors "
+                                "(it was started without a building)")
+            else:
+                guided = self.guiding.submitted(task)
+        return [self.board_message(), *guided, *self._call_next()]
 
     def _connection(self, message: Message) -> list[Out]:
         robot = message.robot

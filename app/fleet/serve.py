@@ -18,7 +18,7 @@ from app.fleet.link import Link
 
 log = logging.getLogger("bwi.fleet")
 POLL = 0.1  # seconds between looks at the clock when no message comes
-LISTENS = [f"{contract.PREFIX}/+/{kind}" for kind in ("state", "connection", "bid", "report", "reserve")] + \
+LISTENS = [f"{contract.PREFIX}/+/{kind}" for kind in ("state", "connection", "bid", "report", "reserve", "visitor")] + \
           [contract.topic("submit")]
 
 
