@@ -50,6 +50,9 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
                        help="who gets a task: the lowest bid (default), or a baseline: any robot that can do it, "
                        "the robots in turn, or the nearest idle robot (else the one that frees soonest)")
     serve.add_argument("--seed", type=int, default=0, help="with --allocation random: its seed")
+    serve.add_argument("--guide-in", metavar="BUILDING", help="guide visitors in this building (name, map folder or "
+                       "data://...): a task `guide --set to=ROOM --set visitor=NAME` is then planned, robots sent to "
+                       "stand along the visitor's way (app.fleet.guiding)")
     submit = fsub.add_parser("submit", help="give the fleet a task: a mission and its parameters")
     submit.add_argument("mission", type=_mission_name, help="a mission of the robots' catalogues, by name "
                         "(bwi examples, or one of a robot's --missions folder); never a file")
@@ -146,12 +149,17 @@ def _serve(args: argparse.Namespace) -> int:
     from app.fleet.serve import serve
 
     broker, password = _credentials(args, "coordinator")
+    building = None
+    if args.guide_in:
+        from world.loader import load_building
+
+        building = load_building(args.guide_in)
     journal = Path(args.journal) if args.journal else Path(args.credentials).parent / "board.sqlite"
     stop = threading.Event()
     signal.signal(signal.SIGTERM, lambda *_: stop.set())
     print(f"coordinating through {broker}; the board is journalled in {journal}; Ctrl-C stops", flush=True)
     try:
-        serve(broker, password, journal, stop, args.allocation, args.seed)
+        serve(broker, password, journal, stop, args.allocation, args.seed, building)
     except KeyboardInterrupt:
         pass
     return EXIT_OK

@@ -15,6 +15,7 @@ from app.fleet.board import Board
 from app.fleet.broker import COORDINATOR
 from app.fleet.coordinator import Coordinator
 from app.fleet.link import Link
+from world.building import Building
 
 log = logging.getLogger("bwi.fleet")
 POLL = 0.1  # seconds between looks at the clock when no message comes
@@ -23,13 +24,13 @@ LISTENS = [f"{contract.PREFIX}/+/{kind}" for kind in ("state", "connection", "bi
 
 
 def serve(broker: str, password: str, journal: Path, stop: threading.Event, allocation: str = "auction",
-          seed: int = 0) -> None:
+          seed: int = 0, building: Building | None = None) -> None:
     """Coordinate until `stop` is set, giving each task to the lowest bidder ("auction") or by one of
-    the benchmark's baselines (app.fleet.auction.chooser; "random" is seeded by `seed`). Raises
-    LinkError when the broker cannot be reached."""
+    the benchmark's baselines (app.fleet.auction.chooser; "random" is seeded by `seed`); visitors are
+    guided in `building`, if one is given. Raises LinkError when the broker cannot be reached."""
     choose = chooser(allocation, seed)
     board = Board(journal)
-    coordinator = Coordinator(board, time.time, choose)
+    coordinator = Coordinator(board, time.time, choose, building)
     link = Link(broker, COORDINATOR, password, LISTENS).connect()
     try:
         coordinate(link, coordinator, stop)
