@@ -203,7 +203,8 @@ class GuidedVisit:
                 self._arrived(robot)
             return
         if robot.job == "standing" and robot.stand is not None:
-            if robot.passed_at is None and visitor.location == robot.stand.at and visitor.toward is not None:
+            if (robot.passed_at is None and robot.shown_to and visitor.location == robot.stand.at
+                    and visitor.toward is not None):  # shown the way, they have walked on
                 robot.passed_at = self.now
             if visitor.arrived or (robot.passed_at is not None and self.now - robot.passed_at >= LINGER):
                 self._home(robot)

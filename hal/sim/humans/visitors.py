@@ -141,16 +141,19 @@ class Visitor:
     def _choose(self, shown: Callable[[str], str | None], asked: bool, now: float) -> None:
         on, right = self._ways_on(), self.right_way()
         told = shown(self.location)
+        # Two draws at every choice, whatever is chosen: two runs of one visitor that differ only in who
+        # shows them the way make the same draws at their first choices (common random numbers).
+        chance, which = self.rng.random(), self.rng.random()
         if len(on) == 1:
             pick = on[0]
         elif self.led_by is not None and told is not None:
             pick = told  # walking with the robot: where it goes
         elif told is not None and told in on:
             others = [n for n in on if n != told]
-            pick = self.rng.choice(others) if self.rng.random() < self.traits.wrong_shown else told
+            pick = others[int(which * len(others))] if chance < self.traits.wrong_shown else told
         else:
             others = [n for n in on if n != right]
-            pick = right if self.rng.random() < self.traits.right_alone or not others else self.rng.choice(others)
+            pick = right if chance < self.traits.right_alone or not others else others[int(which * len(others))]
         self.go(pick, now, asked)
 
     def go(self, pick: str, now: float, asked: bool = False) -> None:
