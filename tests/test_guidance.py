@@ -214,6 +214,30 @@ def test_a_visitor_guided_over_the_fleet_contract_is_re_planned_after_a_wrong_tu
         broker.stop()
 
 
+@needs_data
+def test_a_visitors_request_that_cannot_be_planned_fails_with_the_reason_and_a_restart_ends_the_open_ones(
+        tmp_path):
+    building = load_building(data_set("utexas_gdc") / "maps/real/3/3.yaml")
+    board = Board(tmp_path / "board.sqlite")
+    coordinator = Coordinator(board, Clock(), building=building)
+    x, y = building.locations["l3_502"].centre
+    for kind, fields in (("connection", {"state": "online"}),
+                         ("state", {"time": 0.0, "busy": False, "pose": {"x": x, "y": y, "theta": 0.0, "floor": "3"}})):
+        coordinator.heard(c.read(c.topic(kind, "r1"), c.write(kind, robot="r1", **fields)))
+    asks = [("ask1", {"to": "l3_999", "visitor": "ann"}), ("ask2", {"to": GOAL, "visitor": "bo b"}),
+            ("ask3", {"to": GOAL, "visitor": "cy"})]
+    for task, params in asks:
+        coordinator.heard(c.read(c.topic("submit"), c.write("submit", mission="guide", task=task, params=params)))
+    assert [(t.task, t.status, t.reason) for t in board.tasks()][:2] == [
+        ("ask1", "failed", "'l3_999' is no location of 3"),
+        ("ask2", "failed", "'bo b' is not a visitor's name (letters, digits, _.:-; up to 64)")]
+    assert board.get("ask3").status == "assigned" and not coordinator.calls  # planned, never auctioned
+    assert Coordinator(Board(tmp_path / "board.sqlite"), Clock(), building=building).board.get("ask3").status == \
+        "failed"  # started again, it cannot know where cy is now
+    without = Coordinator(Board(tmp_path / "other.sqlite"), Clock())  # no building to guide in
+    without.heard(c.read(c.topic("submit"), c.write("submit", mission="guide", task="ask4", params={"to": GOAL})))
+    assert without.board.get("ask4").status == "failed" and "guides no visitors" in without.board.get("ask4").reason
+
 def relay(hub, coordinator, count: int = 1) -> None:
     """The coordinator takes the next `count` messages and sends its answers."""
     for _ in range(count):

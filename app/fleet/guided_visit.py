@@ -1,13 +1,13 @@
 """One visitor guided to a room by the fleet, in-process and tick by tick: the planner
 (app.fleet.guidance) sends robots to stand at decision points, a simulated visitor
 (hal.sim.humans.visitors) walks, each robot shows an arrow and says the way when the visitor comes
-within NEAR metres (app.fleet.guidance; on its way to its point, too), stays LINGER seconds after
-they pass, then drives back to its task. A wrong
-turn is seen (by the robot standing there, or by the building's tracking of the visitor where none
-stands: the coordinator knows the location they walk into) and the plan is made again from where
-they are going: robots sent to points no longer on the way go back, others are sent; a robot that
-saw the turn may ask the visitor to wait where they are for them. With `escort`,
-one robot fetches the visitor and walks with them.
+within NEAR metres (app.fleet.guidance; on its way to its point, too), stays LINGER seconds after it
+has shown them the way and they walked on, then drives back to its task. A wrong turn is seen (by
+the robot standing there, or by the building's tracking of the visitor where none stands: the
+coordinator knows the location they walk into) and the plan is made again from where they are
+going: robots sent to points no longer on the way go back, others are sent; a robot that saw the
+turn may ask the visitor to wait where they are for them. With `escort`, one robot fetches the
+visitor and walks with them.
 
 Robots drive the walkways at the planner's speed (no physics: this is the coordination, not the
 driving; the fleet sim has that). Every robot second away from its task is diverted.

@@ -64,6 +64,9 @@ class Guiding:
         self.states, self.online = states, online
         self.floors: dict[str, Walkways] = {}
         self.visits: dict[str, Visit] = {}  # visitor -> their visit
+        for task in board.tasks():  # a journal from before a restart: where those visitors are is not known now
+            if asks_the_way(task.mission, task.params) and task.status not in ("done", "failed"):
+                board.move(task.task, "failed", now(), reason="the coordinator started again: the visitor asks again")
 
     def _ways(self, floor: str) -> Walkways:
         if floor not in self.floors:
