@@ -6,7 +6,8 @@ re-planned after each wrong turn). Compared: nobody guiding (the visitor asks or
 each junction), 1 to 4 robots guiding, and one robot escorting the visitor (the only robot, or the
 best placed of 4). All in-process on the walkways (app.fleet.guided_visit): kinematic robots at the
 planner's speed, simulated visitors (hal.sim.humans.visitors) with their own pace and chances of a
-wrong turn; no MQTT, no physics.
+wrong turn; no MQTT, no physics. The last row lets the planner choose for each visitor between 4
+robots standing and one escorting, by its objective (app.fleet.guidance.best).
 
 Each seed draws where the 4 robots work (rooms of the floor), then each visitor's room and traits
 (pace, chance of a wrong turn where shown the way, of finding it alone, seconds asking) and their
@@ -48,7 +49,8 @@ from world.walkways import Walkways, entrance, walkways  # noqa: E402
 GDC3 = "data://utexas_gdc/maps/real/3/3.yaml"
 ROBOTS = 4
 CONFIGS = (("nobody", 0, False), ("1 guiding", 1, False), ("2 guiding", 2, False), ("3 guiding", 3, False),
-           ("4 guiding", 4, False), ("escort (1 robot)", 1, True), ("escort (best of 4)", 4, True))
+           ("4 guiding", 4, False), ("escort (1 robot)", 1, True), ("escort (best of 4)", 4, True),
+           ("planner's choice (4)", 4, None))
 FIGURES = ("visitor_s", "wrong_turns", "robot_min", "reached")
 
 
@@ -61,7 +63,7 @@ def draw(ways: Walkways, seed: int, visitors: int) -> tuple[list[str], list[tupl
     return homes, [(rng.choice(goals), draw_traits(rng), rng.randrange(2**31)) for _ in range(visitors)]
 
 
-def visit(ways: Walkways, homes: list[str], goal: str, traits: Traits, choices: int, robots: int, escort: bool,
+def visit(ways: Walkways, homes: list[str], goal: str, traits: Traits, choices: int, robots: int, escort: bool | None,
           weight: float) -> VisitResult:
     team = [GuideRobot(f"r{i + 1}", home, home, ways.centres[home]) for i, home in enumerate(homes[:robots])]
     visitor = Visitor("visitor", ways, entrance(ways), goal, traits, random.Random(choices))

@@ -174,7 +174,7 @@ def test_a_visitor_guided_over_the_fleet_contract_is_re_planned_after_a_wrong_tu
                                                                  pose={"x": x, "y": y, "theta": 0.0, "floor": "3"}))
         relay(hub, coordinator, 2)
         submitter.publish(c.topic("submit"), c.write("submit", mission="guide", task="ask1",
-                                                     params={"to": GOAL, "visitor": "ann"}))
+                                                     params={"to": GOAL, "visitor": "ann", "escort": False}))
         relay(hub, coordinator)
         order = orders(robots["r1"])
         assert order["order"] == "assign" and order["mission"] == "guide"
@@ -232,6 +232,11 @@ def test_a_visitors_request_that_cannot_be_planned_fails_with_the_reason_and_a_r
         ("ask1", "failed", "'l3_999' is no location of 3"),
         ("ask2", "failed", "'bo b' is not a visitor's name (letters, digits, _.:-; up to 64)")]
     assert board.get("ask3").status == "assigned" and not coordinator.calls  # planned, never auctioned
+    assert board.get("ask3.1").robot == "r1" and board.get("ask3.1").mission in ("guide", "escort")
+    coordinator.heard(c.read(c.topic("submit"), c.write("submit", mission="guide", task="ask5",
+                                                        params={"to": GOAL, "visitor": "di", "escort": True})))
+    assert (board.get("ask5").status, board.get("ask5").reason) == (
+        "failed", "no robot online and idle on its floor to escort")  # r1 has cy's task
     assert Coordinator(Board(tmp_path / "board.sqlite"), Clock(), building=building).board.get("ask3").status == \
         "failed"  # started again, it cannot know where cy is now
     without = Coordinator(Board(tmp_path / "other.sqlite"), Clock())  # no building to guide in

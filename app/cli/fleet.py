@@ -172,15 +172,18 @@ def _submit(args: argparse.Namespace) -> int:
     import secrets
 
     from app.fleet import contract
+    from app.fleet.guiding import asks_the_way
     from app.fleet.link import Link
     from app.run.examples import example_missions
     from app.run.mission import load_mission, parse_overrides
 
-    if args.mission in example_missions():  # a mistake is found here, not by a robot (others are the robots' own)
-        load_mission(example_missions()[args.mission], parse_overrides(args.overrides))
+    overrides = parse_overrides(args.overrides)
+    # A mistake is found here, not by a robot (others are the robots' own); a visitor's request is the coordinator's
+    if args.mission in example_missions() and not asks_the_way(args.mission, overrides):
+        load_mission(example_missions()[args.mission], overrides)
     broker, password = _credentials(args, "submit")
     params = {k: v if isinstance(v, (str, int, float, bool)) else str(v)
-              for k, v in parse_overrides(args.overrides).items()}
+              for k, v in overrides.items()}
     task = args.task or f"s{secrets.token_hex(4)}"
     payload = contract.write("submit", mission=args.mission, params=params, task=task)
     # A name given: the board (retained) says whether it is taken, as the coordinator would refuse it

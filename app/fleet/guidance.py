@@ -22,6 +22,7 @@ a robot shows the way, P_WRONG_ALONE where none does, after ASK_SECONDS asking o
   seconds first, then names. Re-planning after a wrong turn is the same from where the visitor is.
 - `escort`: one robot walks with the visitor, at the slower of their paces (no wrong turns): the
   robot with the least visitor seconds + weight x diverted seconds, fetching the visitor first.
+  `best` takes the cheaper of standing robots and an escort, by the same objective.
 """
 
 from __future__ import annotations
@@ -204,6 +205,16 @@ def plan_escort(walkways: Walkways, at: str, came_from: str | None, goal: str, r
             best = option
     assert best is not None
     return best
+
+
+def best(walkways: Walkways, at: str, goal: str, robots: list[Robot], weight: float = WEIGHT) -> Plan:
+    """For a visitor asking at `at`: robots standing along the way (the visitor may wait, HOLDS) or one
+    escorting them, whichever costs less by the objective (as the planner estimates both)."""
+    standing = plan(walkways, at, None, goal, robots, weight, HOLDS)
+    if not robots:
+        return standing
+    escorted = plan_escort(walkways, at, None, goal, robots, weight)
+    return escorted if escorted.cost(weight) < standing.cost(weight) else standing
 
 
 ARROWS = {"straight on": "↑", "left": "←", "right": "→", "back": "↓"}

@@ -18,7 +18,20 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, field
 
-from app.fleet.guidance import HOLDS, LINGER, NEAR, ROBOT_SPEED, WEIGHT, Plan, Robot, Stand, plan, plan_escort, words
+from app.fleet.guidance import (
+    HOLDS,
+    LINGER,
+    NEAR,
+    ROBOT_SPEED,
+    WEIGHT,
+    Plan,
+    Robot,
+    Stand,
+    best,
+    plan,
+    plan_escort,
+    words,
+)
 from hal.sim.humans.visitors import Visitor
 from world.walkways import Point, Walkways
 
@@ -57,8 +70,10 @@ class VisitResult:
 
 
 class GuidedVisit:
-    def __init__(self, walkways: Walkways, robots: list[GuideRobot], visitor: Visitor, escort: bool = False,
+    def __init__(self, walkways: Walkways, robots: list[GuideRobot], visitor: Visitor, escort: bool | None = False,
                  weight: float = WEIGHT, dt: float = DT, limit: float = LIMIT):
+        """`escort`: True, one robot escorts the visitor; False, robots stand along the way; None, the
+        cheaper of the two by the planner's objective (app.fleet.guidance.best)."""
         self.walkways, self.visitor, self.escort, self.weight = walkways, visitor, escort, weight
         self.robots = {r.name: r for r in robots}
         self.dt, self.limit, self.now = dt, limit, 0.0
@@ -125,11 +140,13 @@ class GuidedVisit:
     def start(self) -> None:
         """The first plan, as the visitor asks at the entrance (or the escort sent for them)."""
         visitor = self.visitor
+        robots = [r.as_robot() for r in self.robots.values()]
+        if self.escort is None:
+            chosen = best(self.walkways, visitor.location, visitor.goal, robots, self.weight)
+            self.escort = chosen.escort is not None
         if self.escort:
-            chosen = plan_escort(self.walkways, visitor.location, None, visitor.goal,
-                                 [r.as_robot() for r in self.robots.values()], self.weight)
-            self.plan = chosen
-            escort = self.robots[str(chosen.escort)]
+            self.plan = plan_escort(self.walkways, visitor.location, None, visitor.goal, robots, self.weight)
+            escort = self.robots[str(self.plan.escort)]
             self._send(escort, visitor.location, visitor.point, "fetching")
             self.emit({"kind": "guide", "robot": escort.name, "event": "sent to escort", "to": visitor.location})
         else:

@@ -3,8 +3,9 @@
 auctioned: the planner (app.fleet.guidance) picks the robots to stand at the decision points of the
 visitor's way, from the robots online and idle on that floor (where their last state says they are),
 and each is assigned a `guide` task of its own (missions/guide.yaml: go there, show the arrow, say
-the way when the visitor comes near). With `escort`, one robot is assigned an `escort` task instead
-(missions/escort.yaml). The visitor's request stays assigned until they arrive.
+the way when the visitor comes near). With `escort` true, one robot is assigned an `escort` task
+instead (missions/escort.yaml); without `escort`, whichever of the two costs less by the planner's
+objective (app.fleet.guidance.best). The visitor's request stays assigned until they arrive.
 
 Robots say what they saw of the visitor (the contract's `visitor`): passed the right way, took a
 wrong turn (into `went`), arrived. A wrong turn is re-planned from where the visitor went (the robot
@@ -26,7 +27,7 @@ from dataclasses import dataclass, field
 from app.fleet import contract
 from app.fleet.board import Board, Task
 from app.fleet.contract import Message
-from app.fleet.guidance import HOLDS, Plan, Robot, plan, plan_escort, words
+from app.fleet.guidance import HOLDS, Plan, Robot, best, plan, plan_escort, words
 from hal.interfaces import Pose2D
 from world.building import Building
 from world.walkways import Walkways, entrance, walkways
@@ -85,13 +86,16 @@ class Guiding:
         ways = self._ways(self.building.locations[goal].floor)
         start = str(params.get("from") or entrance(ways))
         robots = self._robots(ways, visitor)
-        if params.get("escort") is True:
-            if not robots:
-                self.board.move(task.task, "failed", now, reason="no robot online and idle on its floor to escort")
-                return []
+        escort = params.get("escort")  # true: one robot escorts; false: robots stand; none: the cheaper
+        if escort is True and not robots:
+            self.board.move(task.task, "failed", now, reason="no robot online and idle on its floor to escort")
+            return []
+        if escort is True:
             chosen = plan_escort(ways, start, None, goal, robots)
-        else:
+        elif escort is False:
             chosen = plan(ways, start, None, goal, robots, holds=HOLDS)
+        else:
+            chosen = best(ways, start, goal, robots)
         visit = Visit(task.task, visitor, goal, start, None, chosen)
         self.visits[visitor] = visit
         self.board.move(task.task, "assigned", now, reason=_summary(chosen))
@@ -117,10 +121,12 @@ class Guiding:
     def _robots(self, ways: Walkways, visitor: str) -> list[Robot]:
         """The robots the planner may send: online, on the floor, idle or standing for this visitor."""
         mine = set(self.visits[visitor].stands) if visitor in self.visits else set()
+        tasked = {t.robot for t in self.board.tasks() if t.status in ("assigned", "running")}  # said busy or not
         out = []
         for name in sorted(self.online):
             state = self.states.get(name)
-            if state is None or state["pose"]["floor"] != ways.floor or (state.get("busy") and name not in mine):
+            if state is None or state["pose"]["floor"] != ways.floor or (
+                    (state.get("busy") or name in tasked) and name not in mine):
                 continue
             pose = state["pose"]
             here = self.building.nearest_location(Pose2D(pose["x"], pose["y"], 0.0, pose["floor"]))
