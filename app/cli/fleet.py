@@ -50,6 +50,9 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
                        help="who gets a task: the lowest bid (default), or a baseline: any robot that can do it, "
                        "the robots in turn, or the nearest idle robot (else the one that frees soonest)")
     serve.add_argument("--seed", type=int, default=0, help="with --allocation random: its seed")
+    serve.add_argument("--guide-in", metavar="BUILDING", help="guide visitors in this building (name, map folder or "
+                       "data://...): a task `guide --set to=ROOM --set visitor=NAME` is then planned, robots sent to "
+                       "stand along the visitor's way (app.fleet.guiding)")
     submit = fsub.add_parser("submit", help="give the fleet a task: a mission and its parameters")
     submit.add_argument("mission", type=_mission_name, help="a mission of the robots' catalogues, by name "
                         "(bwi examples, or one of a robot's --missions folder); never a file")
@@ -146,12 +149,17 @@ def _serve(args: argparse.Namespace) -> int:
     from app.fleet.serve import serve
 
     broker, password = _credentials(args, "coordinator")
+    building = None
+    if args.guide_in:
+        from world.loader import load_building
+
+        building = load_building(args.guide_in)
     journal = Path(args.journal) if args.journal else Path(args.credentials).parent / "board.sqlite"
     stop = threading.Event()
     signal.signal(signal.SIGTERM, lambda *_: stop.set())
     print(f"coordinating through {broker}; the board is journalled in {journal}; Ctrl-C stops", flush=True)
     try:
-        serve(broker, password, journal, stop, args.allocation, args.seed)
+        serve(broker, password, journal, stop, args.allocation, args.seed, building)
     except KeyboardInterrupt:
         pass
     return EXIT_OK
@@ -164,15 +172,18 @@ def _submit(args: argparse.Namespace) -> int:
     import secrets
 
     from app.fleet import contract
+    from app.fleet.guiding import asks_the_way
     from app.fleet.link import Link
     from app.run.examples import example_missions
     from app.run.mission import load_mission, parse_overrides
 
-    if args.mission in example_missions():  # a mistake is found here, not by a robot (others are the robots' own)
-        load_mission(example_missions()[args.mission], parse_overrides(args.overrides))
+    overrides = parse_overrides(args.overrides)
+    # A mistake is found here, not by a robot (others are the robots' own); a visitor's request is the coordinator's
+    if args.mission in example_missions() and not asks_the_way(args.mission, overrides):
+        load_mission(example_missions()[args.mission], overrides)
     broker, password = _credentials(args, "submit")
     params = {k: v if isinstance(v, (str, int, float, bool)) else str(v)
-              for k, v in parse_overrides(args.overrides).items()}
+              for k, v in overrides.items()}
     task = args.task or f"s{secrets.token_hex(4)}"
     payload = contract.write("submit", mission=args.mission, params=params, task=task)
     # A name given: the board (retained) says whether it is taken, as the coordinator would refuse it
