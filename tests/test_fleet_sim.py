@@ -2,7 +2,8 @@
 loopback port and `bwi fleet serve` in its own process. The world is stepped here, tick by tick
 (as `bwi fleet sim` does), so the test can look at it: the robots see each other in their lidars,
 never overlap, and deliver six tasks given with `bwi fleet submit`, each once; the web view's page
-(a websocket client) is shown all three."""
+(a websocket client) is shown all three. The coordinator keeps the world's time (--sim-time), so the
+course is the same at any machine speed."""
 
 import math
 import subprocess
@@ -44,24 +45,19 @@ def seen_at(scan, pose, other) -> float:
     return float(scan.ranges[beam])
 
 
-@pytest.mark.xfail(strict=False, reason=(
-    "open defect (issue 44): this run's course depends on the machine's speed (the coordinator's bid "
-    "window and recall are on the wall clock while the world waits for the six submissions: 1100 to 2600 "
-    "ticks from run to run), and since the robots give way from the states they publish, some courses "
-    "end with 2 of 6 deliveries failed (blocked 10 s; d1_110 not opened). Not strict: some runs pass."))
 def test_three_robots_in_one_world_see_each_other_and_deliver_six_tasks(tmp_path):
     building = load_building("default")
     broker = start_broker(tmp_path / "broker", ROBOTS)
     credentials = str(broker.folder / "credentials.json")
     users = broker.credentials()["users"]
-    coordinator = start("serve", "--credentials", credentials)
+    coordinator = start("serve", "--credentials", credentials, "--sim-time")
     world = FleetSim(building, ROBOTS, broker.address, users)
     feed = LiveFeed(world.watched())
     server = ViewServer(feed, "127.0.0.1", 0, None)
     server.start()
     page = Page(server.url().replace("http://", "ws://").rstrip("/") + "/ws")
     page.start()
-    watcher = Link(broker.address, "watch", users["watch"], [c.topic("tasks")]).connect()
+    watcher = Link(broker.address, "watch", users["watch"], [c.topic("tasks"), c.topic("round")]).connect()
     try:
         truth = world.backend.world.robot_poses
         r1, r2 = truth["r1"], truth["r2"]
@@ -82,8 +78,14 @@ def test_three_robots_in_one_world_see_each_other_and_deliver_six_tasks(tmp_path
             poses = list(truth.values())
             closest = min([closest] + [math.hypot(a.x - b.x, a.y - b.y) for i, a in enumerate(poses)
                                        for b in poses[i + 1:] if a.floor == b.floor])
-            while (message := watcher.take()) is not None:
-                board = {t["task"]: t for t in message.body["tasks"]}
+            handled = -1  # the board as the coordinator left it at this round (it comes before the round's end)
+            while handled < world.round - 1 and (message := watcher.take(WAIT)) is not None:
+                if message.kind == "round":
+                    handled = message.body["round"]
+                else:
+                    board = {t["task"]: t for t in message.body["tasks"]}
+        course = [(t, board[t]["robot"], board[t]["finished"]) for t in tasks]
+        print(f"the fleet's course: {world.ticks} ticks, {world.round} rounds; {course}")
         failed = [(t, board[t].get("robot"), board[t].get("reason")) for t in tasks if board[t]["status"] != "done"]
         assert not failed
         assert len({board[t]["robot"] for t in tasks}) >= 2  # the auction used more than one of them

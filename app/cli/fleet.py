@@ -50,6 +50,8 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
                        help="who gets a task: the lowest bid (default), or a baseline: any robot that can do it, "
                        "the robots in turn, or the nearest idle robot (else the one that frees soonest)")
     serve.add_argument("--seed", type=int, default=0, help="with --allocation random: its seed")
+    serve.add_argument("--sim-time", action="store_true", help="keep a simulated world's time (bwi fleet sim), "
+                       "answering it step by step, instead of the wall clock: the same course at any machine speed")
     submit = fsub.add_parser("submit", help="give the fleet a task: a mission and its parameters")
     submit.add_argument("mission", type=_mission_name, help="a mission of the robots' catalogues, by name "
                         "(bwi examples, or one of a robot's --missions folder); never a file")
@@ -149,9 +151,10 @@ def _serve(args: argparse.Namespace) -> int:
     journal = Path(args.journal) if args.journal else Path(args.credentials).parent / "board.sqlite"
     stop = threading.Event()
     signal.signal(signal.SIGTERM, lambda *_: stop.set())
-    print(f"coordinating through {broker}; the board is journalled in {journal}; Ctrl-C stops", flush=True)
+    clock = "a simulated world's clock" if args.sim_time else "the wall clock"
+    print(f"coordinating through {broker} on {clock}; the board is journalled in {journal}; Ctrl-C stops", flush=True)
     try:
-        serve(broker, password, journal, stop, args.allocation, args.seed)
+        serve(broker, password, journal, stop, args.allocation, args.seed, args.sim_time)
     except KeyboardInterrupt:
         pass
     return EXIT_OK

@@ -9,13 +9,14 @@ part of the contract (app.fleet.contract) and nothing else, least privilege (P =
 
     user          writes                                reads
     coordinator   P/<robot>/{task,reservation},         P/<robot>/{state,connection,bid,report,
-                  P/fleet/{tasks,reservations}          reserve}, P/fleet/submit
+                  P/fleet/{tasks,reservations,round}    reserve,clock}, P/fleet/submit
     submit        P/fleet/submit                        P/fleet/tasks (what became of its tasks)
-    watch         -                                     P/fleet/{tasks,reservations},
+    watch         -                                     P/fleet/{tasks,reservations,round},
                                                         P/<robot>/{state,connection,report}
     <robot>       P/<robot>/{state,connection,bid,      P/<robot>/{task,reservation} (its own orders
-                  report,reserve} (its will is its      and answers only), P/<other>/state (where
-                  connection)                           the others are, to give way: app.fleet.peers)
+                  report,reserve,clock} (its will is    and answers only), P/<other>/state (where
+                  its connection)                       the others are, to give way: app.fleet.peers),
+                                                        P/fleet/round (a simulated world's rounds)
 
 <robot> is each robot named when the broker is set up, spelled out (no wildcards): a robot reads no
 other robot's orders and writes as no other robot; nobody reads or writes outside bwi/v1 ($SYS
@@ -63,18 +64,19 @@ def acl(robots: list[str]) -> str:
     def on(robot: str, *kinds: str) -> list[str]:
         return [f"{PREFIX}/{robot}/{kind}" for kind in kinds]
 
-    reads = {COORDINATOR: [t for r in robots for t in on(r, "state", "connection", "bid", "report", "reserve")]
+    reads = {COORDINATOR: [t for r in robots for t in on(r, "state", "connection", "bid", "report", "reserve",
+                                                          "clock")]
              + [f"{PREFIX}/fleet/submit"],
              SUBMIT: [f"{PREFIX}/fleet/tasks"],
-             WATCH: [f"{PREFIX}/fleet/tasks", f"{PREFIX}/fleet/reservations"]
+             WATCH: [f"{PREFIX}/fleet/tasks", f"{PREFIX}/fleet/reservations", f"{PREFIX}/fleet/round"]
              + [t for r in robots for t in on(r, "state", "connection", "report")]}
     writes = {COORDINATOR: [t for r in robots for t in on(r, "task", "reservation")]
-              + [f"{PREFIX}/fleet/tasks", f"{PREFIX}/fleet/reservations"],
+              + [f"{PREFIX}/fleet/tasks", f"{PREFIX}/fleet/reservations", f"{PREFIX}/fleet/round"],
               SUBMIT: [f"{PREFIX}/fleet/submit"], WATCH: []}
     for robot in robots:
-        reads[robot] = (on(robot, "task", "reservation")
+        reads[robot] = (on(robot, "task", "reservation") + [f"{PREFIX}/fleet/round"]
                         + [t for other in robots if other != robot for t in on(other, "state")])
-        writes[robot] = on(robot, "state", "connection", "bid", "report", "reserve")
+        writes[robot] = on(robot, "state", "connection", "bid", "report", "reserve", "clock")
     lines: list[str] = []
     for user in [*ROLES, *robots]:
         lines += [f"user {user}", *(f"topic read {t}" for t in reads[user]),
@@ -141,7 +143,10 @@ def write_config(folder: Path, robots: list[str], port: int, host: str = "127.0.
         "log_type error", "log_type warning", "log_type notice", f"listener {port} {host}",
         # a client's id is its user name: nobody takes another member's session (and fires its will).
         # A listener's setting: after its `listener` line, or it is silently not applied.
-        "use_username_as_clientid true", "max_packet_size 1048576", ""]))
+        "use_username_as_clientid true", "max_packet_size 1048576",
+        # small messages at once, not held back for an acknowledgement (Nagle's algorithm): a simulated
+        # world's round is a few of them to the coordinator and back, and would wait 40 ms each way
+        "set_tcp_nodelay true", ""]))
     credentials = {"broker": f"{host}:{port}", "users": users}
     write_atomically(folder / "credentials.json", json.dumps(credentials, indent=1) + "\n")
     return users

@@ -17,6 +17,11 @@ a JSON object with `"v": 1`, checked against its JSON Schema when it is received
     bwi/v1/fleet/submit         submitter -> coordinator: a task to do (a mission of the robots'
                                 catalogues, by name, never a path; and its params)
     bwi/v1/fleet/tasks          coordinator -> all, retained: the task board
+    bwi/v1/<robot>/clock        robot -> coordinator, in a simulated world only (`bwi fleet sim`): the
+                                world's time at the end of a round (a step of the world), once the
+                                robot's messages of that round are sent, and the robots of that world
+    bwi/v1/fleet/round          coordinator -> all (`bwi fleet serve --sim-time`): that round handled,
+                                all it answered sent (app.fleet.rounds)
 
 A payload that is not JSON (NaN and Infinity are not JSON either), too large, nested too deeply, of
 another version, against its schema, or from a robot name that is not the topic's, is refused with
@@ -56,6 +61,7 @@ _params = {"type": "object", "maxProperties": 32, "propertyNames": {"maxLength":
 _mission = {"type": "string", "pattern": MISSION_NAME}
 _resource = {"type": "string", "pattern": RESOURCE}
 _time = {"type": "number", "minimum": 0}
+_round = {"type": "integer", "minimum": 0}
 _held = {"type": "object", "required": ["resource", "robot", "start", "end"], "additionalProperties": False,
          "properties": {"resource": _resource, "robot": _name, "start": _time, "end": _time,
                         "priority": {"type": "integer"}, "task": _task, "inside": {"type": "boolean"}}}
@@ -87,6 +93,9 @@ SCHEMAS: dict[str, dict[str, Any]] = {
                            start=_time, end=_time, holder=_name, reason={"type": "string", "maxLength": 512}),
     "reservations": _object(["time", "reservations"], time=_time,
                             reservations={"type": "array", "maxItems": 500, "items": _held}),
+    "clock": _object(["robot", "round", "time", "world"], robot=_name, round=_round, time=_time,
+                     world={"type": "array", "minItems": 1, "maxItems": 500, "uniqueItems": True, "items": _name}),
+    "round": _object(["round", "time"], round=_round, time=_time),
     "submit": _object(["mission"], mission=_mission, params=_params, task=_task),
     "tasks": _object(["tasks"], tasks={"type": "array", "maxItems": 1000, "items": {
         "type": "object", "required": ["task", "mission", "status"], "additionalProperties": False,
@@ -94,8 +103,9 @@ SCHEMAS: dict[str, dict[str, Any]] = {
                        "robot": {"type": ["string", "null"]}, "reason": {"type": "string"},
                        "submitted": {"type": "number"}, "finished": {"type": ["number", "null"]}}}}),
 }
-ROBOT_KINDS = ("state", "connection", "task", "bid", "report", "reserve", "reservation")  # bwi/v1/<robot>/<kind>
-FLEET_KINDS = ("submit", "tasks", "reservations")  # bwi/v1/fleet/<kind>
+# bwi/v1/<robot>/<kind>
+ROBOT_KINDS = ("state", "connection", "task", "bid", "report", "reserve", "reservation", "clock")
+FLEET_KINDS = ("submit", "tasks", "reservations", "round")  # bwi/v1/fleet/<kind>
 _VALIDATORS = {kind: jsonschema.Draft202012Validator(schema) for kind, schema in SCHEMAS.items()}
 
 

@@ -21,6 +21,13 @@ does not depend on the machine's speed. The clock runs while any robot has work 
 idle the world waits for orders, and simulated time stands still. The robots navigate as fleets
 do (`hal.nav.floor_maps.FLEET_NAVIGATION`).
 
+Each step, ticked or not, is a round with the coordinator (`bwi fleet serve --sim-time`,
+app.fleet.rounds): after its messages every robot sends the world's `clock`, and the world waits
+(ROUND_LIMIT wall seconds at most) until the coordinator says it has handled the round, so the
+coordinator's windows are simulated seconds and its answers come at the same step at any machine
+speed. A coordinator that does not answer in time (one on the wall clock) is not waited for again
+until it answers.
+
 Hooks, for what is built on the shared world (a bench's measurements, a reservation table):
 `before_tick` and `after_tick` (callables of no argument, run around each tick of the world, the
 robots' trees included) and `listeners` (each world event, as the view gets it).
@@ -62,6 +69,7 @@ IDLE_WAIT = 0.05  # wall seconds between looks for orders while every robot is i
 APART = 1.0  # metres between the robots' starting spots
 PARKED = 0.5  # metres from its starting spot where an idle robot counts as parked
 HEAR_LIMIT = 5.0  # wall seconds to wait for the states sent to be heard (a broker that slow is broken)
+ROUND_LIMIT = 10.0  # wall seconds to wait for the coordinator to handle a round
 GIVE_WAY = (1.5, 2.0, 2.5, 3.0)  # metres it tries to move away, in 16 directions
 WAIT_AWAY = 15.0  # seconds it then waits before it parks again
 
@@ -123,9 +131,13 @@ class FleetSim:
         self.after_tick: list[Callable[[], None]] = []
         self.listeners: list[Callable[[dict], None]] = []
         self._arrived = threading.Event()  # a message came on some robot's link (hear_states waits on it)
+        self.round = 0  # the steps so far: rounds with the coordinator
+        self._answered: dict[str, int] = {}  # robot -> the last round the coordinator said it handled (on its link)
+        self._coordinated: bool | None = None  # whether the coordinator keeps the world's time (None: not known yet)
         catalogue = Catalogue.read(names[0])  # the shipped missions, read once for all the robots
         for name, start in zip(names, starts):
-            hears = [contract.topic("task", name), f"{contract.PREFIX}/+/state"]  # the others' states (ACL)
+            hears = [contract.topic("task", name), f"{contract.PREFIX}/+/state",  # the others' states (ACL)
+                     contract.topic("round")]
             link = Link(broker, name, passwords[name], hears, Agent.will(name))
             link.arrived = self._arrived  # one event for all the links: set by whichever hears first
             link.connect()
@@ -186,6 +198,7 @@ class FleetSim:
         self._give_way()
         self._park()
         if not self.clock_runs_idle and not self.parking and not any(agent.busy for agent in self.agents.values()):
+            self.end_round()
             return False
         for hook in self.before_tick:
             hook()
@@ -200,9 +213,30 @@ class FleetSim:
             hook()
         if self.recorder is not None:
             self._record()
+        self.end_round()
         if self.pacer is not None:
             self.pacer.wait(self.now)
         return True
+
+    def end_round(self) -> None:
+        """Each robot's clock (after all it sent this step), then, while the coordinator keeps the world's
+        time, wait until it says it handled the round; what it answered comes before that, on each link."""
+        number, world = self.round, list(self.agents)
+        for name, agent in self.agents.items():
+            agent.link.publish(contract.topic("clock", name), contract.write(
+                "clock", robot=name, round=number, time=round(self.now, 6), world=world))
+        self.round += 1
+        deadline = time.monotonic() + ROUND_LIMIT
+        while self._coordinated is not False:
+            self._arrived.clear()  # before taking: what comes after is seen by the wait below
+            self.take_messages()
+            if all(self._answered.get(name, -1) >= number for name in self.agents):
+                self._coordinated = True
+                return
+            if not self._arrived.wait(max(0.0, deadline - time.monotonic())):
+                log.warning("the coordinator did not answer the world's round %d within %.0f s (is it bwi fleet "
+                            "serve --sim-time?): the world goes on without waiting for it", number, ROUND_LIMIT)
+                self._coordinated = False
 
     def take_messages(self, wait: float | None = None) -> bool:
         """Every message that came for the robots: the others' states to what each robot knows of them,
@@ -217,6 +251,10 @@ class FleetSim:
                     continue
                 if message.kind == "state":
                     self.peers[name].heard(message.body, self.now)
+                elif message.kind == "round":
+                    self._answered[name] = message.body["round"]
+                    if self._coordinated is False:  # it answers again: it is waited for again
+                        self._coordinated = None
                 else:
                     agent.heard(message)
                 heard = any_heard = True
