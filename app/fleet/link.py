@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import logging
 import queue
+import socket
 import threading
 from collections import Counter
 from collections.abc import Iterable
@@ -101,6 +102,9 @@ class Link:
         return self
 
     def _on_connect(self, client, userdata, flags, reason_code, properties) -> None:
+        sock = client.socket()
+        if sock is not None:  # small messages at once (no Nagle): a simulated world's round waits on them
+            sock.setsockopt(socket.IPPROTO_TCP, socket.TCP_NODELAY, 1)
         if reason_code.is_failure:
             self._failure = f"the broker at {self.host}:{self.port} refused '{self.user}': {reason_code}"
             self._connected.set()
