@@ -64,7 +64,7 @@ class SharedRun:
         self.broker = start_broker(folder / "fleet", self.names)
         users = self.broker.credentials()["users"]
         self.world = FleetSim(load_building("default"), self.names, self.broker.address, users, seed=seed,
-                              clock_runs_idle=True)
+                              clock_runs_idle=True, rounds=False)  # its coordinator is in process, on the world's time
         self.waits = Waits(self.world)
         self.board = Board(folder / "board.sqlite")
         self.coordinator = Coordinator(self.board, lambda: self.world.now, chooser(allocation, seed))

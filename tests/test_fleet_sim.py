@@ -71,6 +71,7 @@ def test_three_robots_in_one_world_see_each_other_and_deliver_six_tasks(tmp_path
         for i, task in enumerate(tasks):
             submit(credentials, task, PEOPLE[i % len(PEOPLE)])
         board, closest, deadline = {}, math.inf, time.monotonic() + WAIT
+        handled = -1  # the last round the coordinator said it handled: the board before it is as it left it
         while not all(board.get(t, {}).get("status") in ("done", "failed") for t in tasks):
             assert time.monotonic() < deadline, board
             if world.step():
@@ -78,7 +79,6 @@ def test_three_robots_in_one_world_see_each_other_and_deliver_six_tasks(tmp_path
             poses = list(truth.values())
             closest = min([closest] + [math.hypot(a.x - b.x, a.y - b.y) for i, a in enumerate(poses)
                                        for b in poses[i + 1:] if a.floor == b.floor])
-            handled = -1  # the board as the coordinator left it at this round (it comes before the round's end)
             while handled < world.round - 1 and (message := watcher.take(WAIT)) is not None:
                 if message.kind == "round":
                     handled = message.body["round"]

@@ -247,7 +247,7 @@ def test_the_fleet_page_shows_every_robot_of_a_shared_world(browser, repo, tmp_p
     robots = ["r1", "r2", "r3"]
     broker = start_broker(tmp_path / "fleet", robots)
     credentials = str(broker.folder / "credentials.json")
-    coordinator = start_fleet("serve", "--credentials", credentials)
+    coordinator = start_fleet("serve", "--credentials", credentials, "--sim-time")
     bwi = Bwi(repo, "fleet", "sim", "--robots", "3", "--view", "--port", "0", "--pace", "10",
               "--credentials", credentials)
     try:

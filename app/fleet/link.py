@@ -61,6 +61,7 @@ class Link:
         self.arrived = threading.Event()
         self.refused: list[tuple[str, str]] = []  # (topic, why) of what was dropped
         self.received: Counter[str] = Counter()  # messages that came, refused or not, by topic
+        self.sent: Counter[str] = Counter()  # messages published, by topic
         self.denied: list[tuple[int, str]] = []  # (message id, reason) of our publishes the broker refused
         self._connected = threading.Event()
         self._failure = ""
@@ -170,6 +171,7 @@ class Link:
     def publish(self, topic: str, payload: bytes, retain: bool = False) -> int:
         """Send (QoS 1); the message id, whose refusal by the broker (the ACL) lands in `denied`."""
         info = self.client.publish(topic, payload, qos=1, retain=retain)  # queued by paho while disconnected
+        self.sent[topic] += 1
         with self._acks:
             if info.mid in self._acked_early:
                 self._acked_early.discard(info.mid)

@@ -21,8 +21,10 @@ does not depend on the machine's speed. The clock runs while any robot has work 
 idle the world waits for orders, and simulated time stands still. The robots navigate as fleets
 do (`hal.nav.floor_maps.FLEET_NAVIGATION`).
 
-Each step, ticked or not, is a round with the coordinator (`bwi fleet serve --sim-time`,
-app.fleet.rounds): after its messages every robot sends the world's `clock`, and the world waits
+The world goes in rounds with the coordinator (`bwi fleet serve --sim-time`, app.fleet.rounds): a
+step ends one when the world waits for orders (it did not tick), when a robot told the coordinator
+something besides its state, and every ROUND_EVERY seconds (the coordinator's clock, so its windows,
+move on these). Then every robot sends the world's `clock` after its messages, and the world waits
 (ROUND_LIMIT wall seconds at most) until the coordinator says it has handled the round, so the
 coordinator's windows are simulated seconds and its answers come at the same step at any machine
 speed. A coordinator that does not answer in time (one on the wall clock) is not waited for again
@@ -70,6 +72,7 @@ APART = 1.0  # metres between the robots' starting spots
 PARKED = 0.5  # metres from its starting spot where an idle robot counts as parked
 HEAR_LIMIT = 5.0  # wall seconds to wait for the states sent to be heard (a broker that slow is broken)
 ROUND_LIMIT = 10.0  # wall seconds to wait for the coordinator to handle a round
+ROUND_EVERY = 0.5  # seconds of the world between its rounds with the coordinator, when nothing is said
 GIVE_WAY = (1.5, 2.0, 2.5, 3.0)  # metres it tries to move away, in 16 directions
 WAIT_AWAY = 15.0  # seconds it then waits before it parks again
 
@@ -103,10 +106,11 @@ def spread_out(building: Building, count: int, near: Pose2D | None = None) -> li
 
 
 class FleetSim:
-    """The robots `names` in one world of `building`, each connected to the broker as itself."""
+    """The robots `names` in one world of `building`, each connected to the broker as itself; in rounds with
+    the coordinator (`rounds`), unless the caller's own coordinator keeps the world's time (a bench's)."""
 
     def __init__(self, building: Building, names: list[str], broker: str, passwords: dict[str, str],
-                 seed: int = 0, pace: float = 0.0, clock_runs_idle: bool = False):
+                 seed: int = 0, pace: float = 0.0, clock_runs_idle: bool = False, rounds: bool = True):
         missing = [n for n in names if n not in passwords]
         if missing:
             raise ValueError(f"no credentials for {', '.join(missing)} (bwi fleet up --robots ... names them)")
@@ -131,9 +135,10 @@ class FleetSim:
         self.after_tick: list[Callable[[], None]] = []
         self.listeners: list[Callable[[dict], None]] = []
         self._arrived = threading.Event()  # a message came on some robot's link (hear_states waits on it)
-        self.round = 0  # the steps so far: rounds with the coordinator
+        self.rounds, self.round = rounds, 0  # whether it goes in rounds with the coordinator; how many so far
+        self._told, self._round_at = 0, -math.inf  # at the last round: messages for the coordinator, the time
         self._answered: dict[str, int] = {}  # robot -> the last round the coordinator said it handled (on its link)
-        self._coordinated: bool | None = None  # whether the coordinator keeps the world's time (None: not known yet)
+        self._coordinated: bool | None = None  # whether the coordinator keeps the world's time (None: not known)
         catalogue = Catalogue.read(names[0])  # the shipped missions, read once for all the robots
         for name, start in zip(names, starts):
             hears = [contract.topic("task", name), f"{contract.PREFIX}/+/state",  # the others' states (ACL)
@@ -198,7 +203,7 @@ class FleetSim:
         self._give_way()
         self._park()
         if not self.clock_runs_idle and not self.parking and not any(agent.busy for agent in self.agents.values()):
-            self.end_round()
+            self.end_round(ticked=False)
             return False
         for hook in self.before_tick:
             hook()
@@ -213,14 +218,20 @@ class FleetSim:
             hook()
         if self.recorder is not None:
             self._record()
-        self.end_round()
+        self.end_round(ticked=True)
         if self.pacer is not None:
             self.pacer.wait(self.now)
         return True
 
-    def end_round(self) -> None:
-        """Each robot's clock (after all it sent this step), then, while the coordinator keeps the world's
-        time, wait until it says it handled the round; what it answered comes before that, on each link."""
+    def end_round(self, ticked: bool) -> None:
+        """If this step ends a round: each robot's clock (after all it sent), then, while the coordinator
+        keeps the world's time, wait until it says it handled the round; what it answered comes before
+        that, on each link."""
+        told = sum(count for agent in self.agents.values() for topic, count in agent.link.sent.items()
+                   if topic.rsplit("/", 1)[-1] not in ("state", "clock"))
+        if not self.rounds or ticked and told == self._told and self.now - self._round_at < ROUND_EVERY - 1e-9:
+            return
+        self._told, self._round_at = told, self.now
         number, world = self.round, list(self.agents)
         for name, agent in self.agents.items():
             agent.link.publish(contract.topic("clock", name), contract.write(
