@@ -7,6 +7,7 @@
 - auction.py:  who gets a task: the lowest bid of a robot online
 - coordinator.py: what the coordinator decides, message by message
 - serve.py:    its loop over MQTT (`bwi fleet serve`; `bwi fleet submit`, `bwi fleet status` beside it)
+- rounds.py:   its clock in a simulated world (`serve --sim-time`): the world's time, round by round
 - bidding.py:  a robot's bid: the cost of the cost-optimal plans for a task's goals from where it is
 - agent.py:    one robot (`bwi fleet robot`): bids, runs the missions it is given, reports, publishes its state
 - sim.py:      several robots in one simulated world (`bwi fleet sim`); peers.py: what a robot heard of the
