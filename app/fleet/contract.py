@@ -18,7 +18,7 @@ a JSON object with `"v": 1`, checked against its JSON Schema when it is received
                                 catalogues, by name, never a path; and its params)
     bwi/v1/fleet/tasks          coordinator -> all, retained: the task board
     bwi/v1/<robot>/clock        robot -> coordinator, in a simulated world only (`bwi fleet sim`): the
-                                world's time at the end of a round (a step of the world), once the
+                                world's time at the end of a round (steps of the world), once the
                                 robot's messages of that round are sent, and the robots of that world
     bwi/v1/fleet/round          coordinator -> all (`bwi fleet serve --sim-time`): that round handled,
                                 all it answered sent (app.fleet.rounds)

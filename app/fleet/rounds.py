@@ -2,7 +2,7 @@
 time is the world's, and it answers the world round by round, so that what it decides, and when the
 robots hear it, does not depend on the machine's speed.
 
-A round is one step of the world (app.fleet.sim): each robot of the world sends its messages, then its
+A round is a step of the world or a few (app.fleet.sim): each robot of the world sends its messages, then its
 `clock` (the round's number, the world's time, the robots of the world). The broker keeps one client's
 messages in order, so when a robot's clock has come, all its messages of the round have. The
 coordinator holds every message until the round is complete (every robot of the world has sent its
@@ -12,7 +12,8 @@ at the round's time; then it says the round is handled (`round`, after all it se
 waits for that before its next step). So its windows (BID_WINDOW, RECALL, the reservations' times) are
 simulated seconds, and between two rounds no time passes for it.
 
-On a real fleet the coordinator keeps the wall clock (app.fleet.serve) and none of this applies.
+On a real fleet the coordinator keeps the wall clock (app.fleet.serve) and none of this applies: it is
+for simulations only, since with it any robot of the fleet (who may send a clock) holds up its time.
 """
 
 from __future__ import annotations
