@@ -39,8 +39,8 @@ def coordinator(broker) -> Started:
     return started
 
 
-def robot(broker, name: str) -> Link:
-    link = Link(broker.address, name, broker.credentials()["users"][name], [c.topic("task", name)]).connect()
+def robot(broker, name: str, hears: tuple[str, ...] | list[str] = ()) -> Link:
+    link = Link(broker.address, name, broker.credentials()["users"][name], [c.topic("task", name), *hears]).connect()
     link.publish(c.topic("connection", name), c.write("connection", robot=name, state="online"), retain=True)
     return link
 
@@ -99,3 +99,48 @@ def test_a_task_that_would_not_load_is_refused_before_it_is_sent(broker, capsys)
     assert refused.returncode == 2 and "persn" in refused.stderr
     nothing = bwi("status", "--credentials", str(broker.folder / "nowhere.json"))
     assert nothing.returncode == 2 and "nowhere.json: no such file" in nothing.stderr
+
+
+def test_on_a_simulated_worlds_clock_the_coordinator_answers_round_by_round(broker):
+    """`serve --sim-time`: a task is called for once the world's round is complete (every robot's clock),
+    the call before the round's answer; the bid window is simulated seconds, however fast they go."""
+    credentials = str(broker.folder / "credentials.json")
+    serving = start("serve", "--credentials", credentials, "--sim-time")
+    assert "on a simulated world's clock" in serving.output[0]
+    r1, r2 = robot(broker, "r1", [c.topic("round")]), robot(broker, "r2", [c.topic("round")])
+    watcher = Link(broker.address, "watch", broker.credentials()["users"]["watch"], [c.topic("tasks")]).connect()
+
+    def end_round(number: int, at: float, *links: Link) -> None:
+        for link in links:
+            link.publish(c.topic("clock", link.user), c.write("clock", robot=link.user, round=number, time=at,
+                                                              world=["r1", "r2"]))
+
+    def heard(link: Link) -> tuple:
+        message = link.take(WAIT)
+        assert message is not None
+        return (message.kind, message.body.get("order"), message.body.get("round"))
+
+    try:
+        submitted = bwi("submit", "delivery", "--set", "person=carol", "--task", "w1", "--credentials", credentials)
+        assert submitted.returncode == 0, submitted.stderr
+        end_round(0, 5.0, r1)
+        assert r1.take(1.0) is None  # held: r2's clock of the round has not come
+        end_round(0, 5.0, r2)
+        assert [heard(r1), heard(r1)] == [("task", "call", None), ("round", None, 0)]
+        assert [heard(r2), heard(r2)] == [("task", "call", None), ("round", None, 0)]
+        r1.publish(c.topic("bid", "r1"), c.write("bid", robot="r1", task="w1", cost=80.0))
+        end_round(1, 6.9, r1, r2)  # r2 has not bid: 1.9 s of the window gone
+        assert heard(r1) == ("round", None, 1) and heard(r2) == ("round", None, 1)
+        end_round(2, 7.0, r1, r2)  # BID_WINDOW (2 s) after the call: it closes, whoever has bid wins
+        assert [heard(r1), heard(r1)] == [("task", "assign", None), ("round", None, 2)]
+        task: dict = {}
+        while task.get("status") != "assigned":
+            message = watcher.take(WAIT)
+            assert message is not None, "the board never showed w1 assigned"
+            task = next((t for t in message.body["tasks"] if t["task"] == "w1"), {})
+        assert task["robot"] == "r1" and task["submitted"] == 5.0  # on the world's clock
+    finally:
+        watcher.close()
+        r1.close()
+        r2.close()
+        assert serving.stop() == 0
