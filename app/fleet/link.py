@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import logging
 import queue
+import socket
 import threading
 from collections import Counter
 from collections.abc import Iterable
@@ -60,6 +61,7 @@ class Link:
         self.arrived = threading.Event()
         self.refused: list[tuple[str, str]] = []  # (topic, why) of what was dropped
         self.received: Counter[str] = Counter()  # messages that came, refused or not, by topic
+        self.sent: Counter[str] = Counter()  # messages published, by topic
         self.denied: list[tuple[int, str]] = []  # (message id, reason) of our publishes the broker refused
         self._connected = threading.Event()
         self._failure = ""
@@ -101,6 +103,9 @@ class Link:
         return self
 
     def _on_connect(self, client, userdata, flags, reason_code, properties) -> None:
+        sock = client.socket()
+        if sock is not None:  # small messages at once (no Nagle): a simulated world's round waits on them
+            sock.setsockopt(socket.IPPROTO_TCP, socket.TCP_NODELAY, 1)
         if reason_code.is_failure:
             self._failure = f"the broker at {self.host}:{self.port} refused '{self.user}': {reason_code}"
             self._connected.set()
@@ -166,6 +171,7 @@ class Link:
     def publish(self, topic: str, payload: bytes, retain: bool = False) -> int:
         """Send (QoS 1); the message id, whose refusal by the broker (the ACL) lands in `denied`."""
         info = self.client.publish(topic, payload, qos=1, retain=retain)  # queued by paho while disconnected
+        self.sent[topic] += 1
         with self._acks:
             if info.mid in self._acked_early:
                 self._acked_early.discard(info.mid)
