@@ -22,7 +22,10 @@ ROLES = ("coordinator", "submit", "watch", "r1")
 SYS = "$SYS/broker/version"  # retained by the broker itself: a subscriber allowed $SYS gets it at once
 TOPICS = [f"{PREFIX}/{robot}/{kind}" for robot in ("r1", "r2") for kind in ROBOT_KINDS] + \
          [f"{PREFIX}/fleet/submit", f"{PREFIX}/fleet/tasks", f"{PREFIX}/fleet/reservations", f"{PREFIX}/fleet/round",
-          "other/x", SYS]
+          f"{PREFIX}/fleet/guidance", "other/x", SYS]
+# the fleet topics the coordinator writes and watch reads
+PUBLISHED = (("fleet", "tasks"), ("fleet", "reservations"), ("fleet", "round"), ("fleet", "guidance"))
+ROBOT_WRITES = ("state", "connection", "bid", "report", "reserve", "visitor", "clock")
 # a topic each role must be able to read: the last message of a subscribe probe, to know all has come
 LAST = {"coordinator": f"{PREFIX}/fleet/submit", "submit": f"{PREFIX}/fleet/tasks",
         "watch": f"{PREFIX}/fleet/tasks", "r1": f"{PREFIX}/r1/task"}
@@ -37,12 +40,12 @@ def policy(role: str, topic: str, action: str) -> bool:
     robot_kind = owner != "fleet"
     if action == "pub":
         return {"coordinator": (robot_kind and kind in ("task", "reservation"))
-                or (owner, kind) in (("fleet", "tasks"), ("fleet", "reservations"), ("fleet", "round")),
+                or (owner, kind) in PUBLISHED,
                 "submit": (owner, kind) == ("fleet", "submit"), "watch": False,
-                "r1": owner == "r1" and kind in ("state", "connection", "bid", "report", "reserve", "clock")}[role]
+                "r1": owner == "r1" and kind in ROBOT_WRITES}[role]
     return {"coordinator": (robot_kind and kind not in ("task", "reservation")) or (owner, kind) == ("fleet", "submit"),
             "submit": (owner, kind) == ("fleet", "tasks"),
-            "watch": (owner, kind) in (("fleet", "tasks"), ("fleet", "reservations"), ("fleet", "round"))
+            "watch": (owner, kind) in PUBLISHED
             or (robot_kind and kind in ("state", "connection", "report")),
             "r1": (owner == "r1" and kind in ("task", "reservation")) or (owner, kind) == ("fleet", "round")
             or (robot_kind and owner != "r1" and kind == "state")}[role]
