@@ -64,11 +64,6 @@ def test_people_doing_things_give_the_same_trace_for_the_same_seed(picture):
     assert again.trace.records == picture.trace.records[:len(again.trace.records)]
 
 
-@pytest.mark.xfail(strict=True, reason=(
-    "open defect (issue 44): the shipped model was retrained on recordings made before the camera moved "
-    "to the real Kinect mount (behind and right of the centre, 0.72 m up); from there it reads the person "
-    "walking into the robot's way as block, then approach, then block again, so the robot waits for them "
-    "30 s after they came (at tick 216), not within 30 s. Retrain on recordings from the new mount."))
 def test_on_a_delivery_it_greets_a_wave_and_waits_for_someone_in_its_way():
     run = run_mission(MISSIONS / "delivery_wave.yaml")
     trace = run.trace
