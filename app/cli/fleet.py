@@ -300,7 +300,7 @@ def _sim(args: argparse.Namespace) -> int:
     stop = threading.Event()
     signal.signal(signal.SIGTERM, lambda *_: stop.set())
     world = FleetSim(building, args.robots, broker, passwords, args.seed, args.pace)
-    view = None
+    view = watcher = None
     if args.view:
         from app.cli.view import LiveView
         from app.view.server import ViewError
@@ -311,6 +311,7 @@ def _sim(args: argparse.Namespace) -> int:
         except ViewError as exc:  # the port is taken, the address is not this machine's
             world.close()
             raise ValueError(str(exc)) from None
+        watcher = _watch(args, view.feed.fleet_heard)
     print(f"{len(args.robots)} robots ({', '.join(args.robots)}) in one world of {building.name}, taking tasks "
           f"through {broker}; Ctrl-C stops", flush=True)
     try:
@@ -320,4 +321,20 @@ def _sim(args: argparse.Namespace) -> int:
     finally:
         if view is not None:
             view.stop()
+        if watcher is not None:
+            watcher.stop()
     return EXIT_OK
+
+
+def _watch(args: argparse.Namespace, heard):
+    """The coordinator's reservations and visitors for the page, as the `watch` user (None, said, when
+    the credentials have no such user: the page shows the robots only)."""
+    from app.fleet.broker import WATCH
+    from app.fleet.watching import Watcher
+
+    try:
+        broker, password = _credentials(args, WATCH)
+    except ValueError as exc:
+        print(f"view: no reservations or visitors on the page: {exc}", file=sys.stderr, flush=True)
+        return None
+    return Watcher(broker, password, heard).start()

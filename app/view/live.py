@@ -1,5 +1,6 @@
 """A running mission as the page sees it: every trace record as it is written, each robot's latest
-scan as points on the map, and the question the person here is asked (hal.keyboard).
+scan as points on the map, the question the person here is asked (hal.keyboard), and on a fleet's
+page the coordinator's reservation table and visitors (app.view.fleet_layer, fed by app.fleet.watching).
 
 Everything here is called on the tick loop's thread and only appends under a lock, so the view
 never makes a tick wait: the server's thread takes what is new when it can (`since`), and a slow
@@ -18,6 +19,7 @@ from typing import Any
 
 from app.run.runner import Runner
 from app.run.trace import TraceRecorder
+from app.view.fleet_layer import FleetLayer
 from app.view.scene import Scene, scan_points, scene_of, shown_pictures
 from hal.interfaces import Robot
 from hal.keyboard import Asking, Keyboard
@@ -66,6 +68,7 @@ class LiveFeed:
         self.ended = False
         self.spent = 0.0  # seconds of the tick loop's time spent here (bench/view.py reports it)
         self.wake: Callable[[], None] = lambda: None  # the server's: something new to send
+        self.fleet: FleetLayer | None = None  # a fleet's page: what the coordinator retains (fleet_heard)
         run.recorder.listeners.append(self._record)
         self.keyboard = run.keyboard
         if self.keyboard is not None:
@@ -109,6 +112,16 @@ class LiveFeed:
             self.asking = asking
         self.wake()
 
+    def fleet_heard(self, kind: str, body: dict[str, Any]) -> None:
+        """The coordinator's retained `kind` (reservations, guidance) changed (called on the watcher's thread)."""
+        if self.run.building is None:
+            return  # nowhere to draw it
+        with self._lock:
+            if self.fleet is None:
+                self.fleet = FleetLayer(self.run.building)
+            self.fleet.heard(kind, body)
+        self.wake()
+
     def end(self) -> None:
         with self._lock:
             self.ended = True
@@ -127,6 +140,10 @@ class LiveFeed:
             lines = self._lines[seen.get("records", 0):]
             scans = dict(self._scans)
             asking, ended = self.asking, self.ended
+            fleet = self.fleet.message() if self.fleet is not None and seen.get("fleet") != self.fleet.version \
+                else None
+            if fleet is not None:
+                seen["fleet"] = self.fleet.version
         messages = []
         if lines:
             seen["records"] = seen.get("records", 0) + len(lines)
@@ -135,6 +152,8 @@ class LiveFeed:
             if seen.setdefault("scans", {}).get(robot) is not scan:
                 seen["scans"][robot] = scan
                 messages.append(scan)
+        if fleet is not None:
+            messages.append(json.dumps(fleet, separators=(",", ":")))
         shown = asking.number if asking else 0
         if seen.get("asking", 0) != shown:
             seen["asking"] = shown

@@ -1,6 +1,8 @@
 // One floor's map with what is on it: the doors (open / closed as the robot believes, or as they are
 // on a fleet's page), the rooms'
-// names, the people, each robot's planned path, its lidar points and the robot itself.
+// names, the people, each robot's planned path, its lidar points and the robot itself; on a fleet's
+// page also the coordinator's reservations (at the resource) and the visitors being guided (where each
+// is, their way, and the robots standing for them: `fleet`, app/view/fleet_layer.py).
 "use strict";
 
 class MapView {
@@ -16,6 +18,7 @@ class MapView {
       this.images[floor] = image;
     }
     this.last = null;
+    this.fleet = null;  // the coordinator's reservations and visitors, when the page has them
   }
 
   fit() {
@@ -73,7 +76,7 @@ class MapView {
     const map = floor && this.scene.floors[floor];
     ctx.fillStyle = "#ccd";
     ctx.fillRect(0, 0, this.canvas.width, this.canvas.height);
-    this.drawn = {floor, robots: {}, people: {}, scan: 0, path: 0};
+    this.drawn = {floor, robots: {}, people: {}, scan: 0, path: 0, reservations: {}, visitors: {}};
     if (!map) return;
     const scale = Math.min(this.canvas.width / map.cols, this.canvas.height / map.rows);
     const [ox, oy] = map.origin, res = map.resolution;
@@ -117,6 +120,7 @@ class MapView {
       ctx.fillText(name, px(x) + 5, py(y) - 5);
       this.drawn.people[name] = [px(x), py(y)];
     }
+    if (this.fleet) this.drawFleet(ctx, floor, px, py, metre);
     for (const [robot, [x, y, theta, f]] of Object.entries(state.poses)) {
       if (String(f) !== floor) continue;
       const r = Math.max(4, metre * 0.3);
@@ -133,6 +137,66 @@ class MapView {
       ctx.fillStyle = "#1c7ed6";
       ctx.fillText(robot, px(x) + r + 2, py(y) + r + 8);
       this.drawn.robots[robot] = [Math.round(px(x)), Math.round(py(y))];
+    }
+  }
+
+  drawFleet(ctx, floor, px, py, metre) {
+    // a reserved resource: an orange square where it is, its holders beside it in order
+    const held = {};
+    for (const r of this.fleet.reservations) {
+      for (const place of r.places) {
+        if (place.floor !== floor) continue;
+        const key = `${r.resource}@${place.at}`;
+        (held[key] = held[key] || {place, resource: r.resource, robots: []}).robots.push(r);
+      }
+    }
+    const side = Math.max(8, metre * 0.9);
+    for (const {place, resource, robots} of Object.values(held)) {
+      const [x, y] = [px(place.at[0]), py(place.at[1])];
+      ctx.strokeStyle = "#f08c00";
+      ctx.lineWidth = 3;
+      ctx.strokeRect(x - side / 2, y - side / 2, side, side);
+      ctx.fillStyle = "#d9480f";
+      robots.forEach((r, i) => ctx.fillText(`${resource}: ${r.robot}${r.inside ? " (in)" : ""}`, x + side / 2 + 3,
+                                            y - side / 2 + 10 + i * 12));
+      this.drawn.reservations[resource] = {at: [Math.round(x), Math.round(y)], robots: robots.map(r => r.robot)};
+    }
+    for (const v of this.fleet.visitors) {
+      if (v.status !== "guided") continue;
+      const way = v.way_places.filter(p => p.floor === floor);
+      ctx.strokeStyle = "#37b24d";
+      ctx.lineWidth = 2;
+      ctx.setLineDash([6, 4]);
+      ctx.beginPath();
+      way.forEach((p, i) => i ? ctx.lineTo(px(p.at[0]), py(p.at[1])) : ctx.moveTo(px(p.at[0]), py(p.at[1])));
+      ctx.stroke();
+      ctx.setLineDash([]);
+      for (const stand of v.stands) {  // the robot's point, and the way it shows
+        if (!stand.place || stand.place.floor !== floor) continue;
+        const [sx, sy] = [px(stand.place.at[0]), py(stand.place.at[1])];
+        ctx.beginPath();
+        ctx.arc(sx, sy, Math.max(5, metre * 0.5), 0, 2 * Math.PI);
+        ctx.stroke();
+        if (stand.toward_place) {
+          ctx.beginPath();
+          ctx.moveTo(sx, sy);
+          ctx.lineTo(px(stand.toward_place.at[0]), py(stand.toward_place.at[1]));
+          ctx.stroke();
+        }
+        ctx.fillStyle = "#2b8a3e";
+        ctx.fillText(`${stand.robot} shows ${v.visitor} to ${stand.toward}`, sx + 6, sy + 14);
+      }
+      if (v.place && v.place.floor === floor) {
+        const [x, y] = [px(v.place.at[0]), py(v.place.at[1])], r = Math.max(5, metre * 0.4);
+        ctx.fillStyle = "#37b24d";
+        ctx.beginPath();
+        ctx.moveTo(x, y - r); ctx.lineTo(x + r, y); ctx.lineTo(x, y + r); ctx.lineTo(x - r, y);
+        ctx.closePath();
+        ctx.fill();
+        ctx.fillStyle = "#2b8a3e";
+        ctx.fillText(`${v.visitor} → ${v.goal}`, x + r + 2, y - r);
+        this.drawn.visitors[v.visitor] = [Math.round(x), Math.round(y)];
+      }
     }
   }
 }

@@ -4,7 +4,7 @@
 
 const page = {scene: null, mode: null, state: null, records: [], scans: {}, liveScans: {}, tick: 0,
               keyframes: [], tree: null, map: null, pending: null, playing: false, jumps: null,
-              frames: []};  // live: what each drawing showed (tick, statuses, robots' pixels)
+              frames: [], fleet: null};  // live: what each drawing showed (tick, statuses, robots' pixels)
 window.bwiView = page;  // for tools and the browser tests: what the page holds and drew
 
 const $ = id => document.getElementById(id);
@@ -18,6 +18,7 @@ function onMessage(message) {
   if (message.type === "records") return page.mode === "live" ? liveRecords(message.records) : loaded(message.records);
   if (message.type === "scan") { page.liveScans[message.robot] = message; return schedule(null); }
   if (message.type === "scans") { page.scans = message.scans; return show(page.tick); }
+  if (message.type === "fleet") return fleet(message);
   if (message.type === "end") {
     page.state && (page.state.outcome = message.outcome);
     $("outcome").textContent = message.outcome + (message.reason ? `: ${message.reason}` : "");
@@ -45,6 +46,7 @@ function hello(message) {
   $("floor").onchange = () => draw();
   page.tree = new TreeView($("tree"), $("details"), page.scene);
   page.map = new MapView($("map"), page.scene);
+  if (page.fleet) fleet(page.fleet);
   if (page.mode === "replay") $("scrubber").hidden = false;
   draw();
 }
@@ -66,13 +68,57 @@ function schedule(oldest) {
     page.drawing = false;
     draw();
     page.frames.push({tick: page.state.tick, status: Object.assign({}, page.state.status),
-                      robots: Object.assign({}, page.map.drawn.robots)});
+                      robots: Object.assign({}, page.map.drawn.robots),
+                      reservations: page.map.drawn.reservations, visitors: page.map.drawn.visitors});
     if (page.frames.length > 1000) page.frames.shift();
     if (page.pending !== null && ws.readyState === WebSocket.OPEN) {
       ws.send(JSON.stringify({type: "drawn", tick: page.state.tick, oldest: page.pending}));
     }
     page.pending = null;
   });
+}
+
+// -- a fleet's coordinator: reservations and visitors ----------------------------------------
+
+function fleet(message) {
+  page.fleet = message;
+  if (!page.map) return;
+  page.map.fleet = message;
+  $("fleet").hidden = false;
+  for (const key of document.querySelectorAll(".reserved-key, .visitor-key")) key.hidden = false;
+  const rows = message.reservations.map(r => {
+    const row = document.createElement("tr");
+    row.className = r.inside ? "inside" : "";
+    row.dataset.resource = r.resource;
+    const when = r.starts_in <= 0 ? `now, ${Math.max(0, r.ends_in).toFixed(1)} s left`
+                                  : `in ${r.starts_in.toFixed(1)} s, for ${(r.end - r.start).toFixed(1)} s`;
+    for (const text of [`${r.resource} (${r.kind})`, r.robot + (r.inside ? " (in it)" : ""), when, r.task || "-"]) {
+      const cell = document.createElement("td");
+      cell.textContent = text;
+      row.appendChild(cell);
+    }
+    return row;
+  });
+  if (!rows.length) {
+    const row = document.createElement("tr"), cell = document.createElement("td");
+    cell.colSpan = 4;
+    cell.textContent = "nothing reserved";
+    row.appendChild(cell);
+    rows.push(row);
+  }
+  document.querySelector("#reservations tbody").replaceChildren(...rows);
+  const items = message.visitors.map(v => {
+    const item = document.createElement("li");
+    item.dataset.visitor = v.visitor;
+    const standing = v.stands.map(s => `${s.robot} at ${s.at} (shows ${s.toward})`).join(", ");
+    const help = v.escort ? `${v.escort} escorts` : standing || "nobody stands";
+    item.textContent = `${v.visitor} (${v.status}) at ${v.at}, to ${v.goal}: ${help}` +
+                       (v.hold ? `; waits ${v.hold} s` : "");
+    return item;
+  });
+  $("visitors").replaceChildren(...(items.length ? items : [Object.assign(document.createElement("li"),
+                                                                           {textContent: "no visitor"})]));
+  schedule(null);
 }
 
 // -- replay -----------------------------------------------------------------------------------
