@@ -194,7 +194,7 @@ class MapView {
         ctx.closePath();
         ctx.fill();
         ctx.fillStyle = "#2b8a3e";
-        ctx.fillText(`${v.visitor} → ${v.goal}`, x + r + 2, y - r);
+        ctx.fillText(`${v.visitor} → ${v.goal}`, x - r, y + r + 11);  // below: a resource labels its right
         this.drawn.visitors[v.visitor] = [Math.round(x), Math.round(y)];
       }
     }
