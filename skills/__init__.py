@@ -6,6 +6,7 @@ from skills import (  # noqa: F401
     basic,
     elevators,
     errands,
+    guiding,
     ispy,
     language,
     learning,

@@ -1,7 +1,8 @@
 """One robot of the fleet (`bwi fleet robot --name r1`): it bids for the tasks it is called for (each
 a mission of its catalogue, by name: app.fleet.catalogue), runs the missions it is given through the
 normal runner, one after another, from where the last one left it, reports each task running, done
-or failed (the reasons without paths), and publishes its state.
+or failed (the reasons without paths), and publishes its state, and what its missions saw of a
+visitor they guide (skills/guiding.py: the contract's `visitor`).
 
 A task's mission runs in the agent's own simulated world (each mission a fresh world of its
 building with the robot where it stopped), ticked as fast as it can or at `pace` times real time.
@@ -191,6 +192,7 @@ class Agent:
             self.runner.context.traffic = Gate(building, self.passage, self._resources[building.name],
                                                priority=int(priority) if isinstance(priority, (int, float)) else 0,
                                                task=job.task, emit=self.runner.emit)
+        self.runner.watch(self._saw)
         self.started(self.runner)
         self._pacer = Pacer(self.pace) if self.pace > 0 else None
         self._report(job.task, "running")
@@ -229,6 +231,13 @@ class Agent:
         self.runner, self.job, self._stated = None, None, -STATE_EVERY
         self._report(job.task, status, reason, summary)
         self.publish_state()
+
+    def _saw(self, event: dict) -> None:
+        """What the mission saw of a visitor it guides (skills/guiding.py), told to the coordinator."""
+        if event.get("kind") == "visitor" and event.get("visitor"):
+            fields = {k: event[k] for k in ("visitor", "at", "event", "went") if k in event}
+            self.link.publish(contract.topic("visitor", self.name), contract.write("visitor", robot=self.name,
+                                                                                   **fields))
 
     def _report(self, task: str, status: str, reason: str = "", summary: dict | None = None) -> None:
         self.link.publish(contract.topic("report", self.name),

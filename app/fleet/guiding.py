@@ -157,10 +157,12 @@ class Guiding:
             arrow, said = words(ways, stand, visit.goal)
             wait = math.ceil(stand.visitor_eta + WAIT_MARGIN)
             keep[stand.robot] = self._assign(visit, stand.robot, {"point": stand.at, "arrow": arrow[:256],
-                                                                  "direction": said[:256], "wait_for": wait})
+                                                                  "direction": said[:256], "wait_for": wait,
+                                                                  "visitor": visit.visitor, "toward": stand.toward,
+                                                                  "destination": visit.goal})  # what it says it saw
         if chosen.escort is not None and not before:
-            keep[chosen.escort] = self._assign(visit, chosen.escort, {"meet": visit.at, "to": visit.goal},
-                                               mission="escort")
+            keep[chosen.escort] = self._assign(visit, chosen.escort, {"meet": visit.at, "to": visit.goal,
+                                                                      "visitor": visit.visitor}, mission="escort")
         new = {robot: task for robot, task in keep.items() if before.get(robot) != task}
         for robot, task in sorted(new.items()):
             entry = self.board.get(task)
