@@ -5,7 +5,8 @@ for the fleet to pass on to the coordinator (app.fleet.agent publishes it on the
 `watch_visitor`, at a decision point: it waits for someone to come within `near` metres (in its
 lidar, perception/people.py), then follows them from scan to scan (the nearest person to where they
 were) until they are in a location other than the one they were first seen in and the point
-itself: that is the way they went. Into the way shown (`toward`): passed; into their destination: arrived;
+itself: that is the way they went (everyone who comes near is followed: a cluster of returns that
+is no one, never moving, never goes anywhere). Into the way shown (`toward`): passed; into their destination: arrived;
 anywhere else: a wrong turn into there. A person lost from sight (behind a door jamb, out of
 range) is taken to have gone on the way they were walking: where their last steps lead.
 
@@ -15,6 +16,7 @@ range) is taken to have gone on the way they were walking: where their last step
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass
 
 from py_trees.common import Status
 
@@ -26,6 +28,30 @@ FOLLOW_RANGE = 10.0  # metres from the robot it follows someone in its scans
 STEP = 1.5  # metres a person may move between two scans and still be the one followed
 LOST_AFTER = 2.0  # seconds out of sight after which they have gone where their last steps lead
 AHEAD = 1.5  # metres ahead of where they were last seen, along their steps, taken as where they went
+
+
+@dataclass
+class Track:
+    """Someone followed from scan to scan: where they are, where they were a step before (their
+    heading), when last seen, and the location they were in when they came near."""
+
+    at: tuple[float, float]
+    seen_at: float
+    first: str | None
+    before: tuple[float, float] | None = None
+
+    def moved_to(self, at: tuple[float, float], now: float) -> None:
+        if math.dist(at, self.at) > 0.05:
+            self.before = self.at
+        self.at, self.seen_at = at, now
+
+    def ahead(self) -> tuple[float, float]:
+        """Where their last steps lead, AHEAD metres on (where they are when they have no heading)."""
+        if self.before is None:
+            return self.at
+        (x, y), (bx, by) = self.at, self.before
+        length = math.hypot(x - bx, y - by) or 1.0
+        return x + AHEAD * (x - bx) / length, y + AHEAD * (y - by) / length
 
 
 def sighting(visitor: str, at: str, event: str, went: str | None = None) -> dict:
@@ -51,52 +77,36 @@ class WatchVisitor(Skill, tag="watch_visitor"):
     }
 
     def initialise(self) -> None:
-        self._track: tuple[float, float] | None = None
-        self._before: tuple[float, float] | None = None  # where they were a scan earlier (their heading)
-        self._first: str | None = None  # the location they were in when they came near
-        self._seen_at = 0.0
+        self._tracks: list[Track] = []
 
     def update(self) -> Status:
         robot = self.context.require_robot(self.TAG)
         building = self.context.building
         pose, now = robot.navigator.pose(), self.context.clock.now()
         people = detect_people(robot.lidar.scan(), pose, building.floors[pose.floor].grid, max_range=FOLLOW_RANGE)
-        if self._track is None:
-            near = [p for p in people if math.hypot(p.x - pose.x, p.y - pose.y) <= self.get_input("near")]
-            if not near:
-                self.feedback_message = "waiting for the visitor to come near"
-                return Status.RUNNING
-            first = min(near, key=lambda p: math.hypot(p.x - pose.x, p.y - pose.y))
-            self._track, self._seen_at = (first.x, first.y), now
-            self._first = building.location_at(first.x, first.y, pose.floor)
-            self.emit("came_near", visitor=self.get_input("visitor"), at=[round(first.x, 2), round(first.y, 2)])
-            return Status.RUNNING
-        x, y = self._track
-        steps = [p for p in people if math.hypot(p.x - x, p.y - y) <= STEP]
-        if steps:
-            step = min(steps, key=lambda p: math.hypot(p.x - x, p.y - y))
-            if math.hypot(step.x - x, step.y - y) > 0.05:
-                self._before = self._track
-            self._track, self._seen_at = (step.x, step.y), now
-            where = (step.x, step.y)
-        elif now - self._seen_at >= LOST_AFTER:
-            where = self._ahead()
-        else:
-            return Status.RUNNING
-        went = building.location_at(where[0], where[1], pose.floor)
-        if went is None or went in (self._first, self.get_input("point")):
-            if not steps:  # lost, and nowhere new: watch for them again
-                self._track = None
-            return Status.RUNNING
-        return self._went(went)
-
-    def _ahead(self) -> tuple[float, float]:
-        (x, y), before = self._track, self._before
-        if before is None:
-            return x, y
-        dx, dy = x - before[0], y - before[1]
-        length = math.hypot(dx, dy) or 1.0
-        return x + AHEAD * dx / length, y + AHEAD * dy / length
+        unmatched = [(p.x, p.y) for p in people]
+        for track in self._tracks:  # each one followed to the nearest person where they could have walked
+            steps = [p for p in unmatched if math.dist(p, track.at) <= STEP]
+            if steps:
+                step = min(steps, key=lambda p: math.dist(p, track.at))
+                unmatched.remove(step)
+                track.moved_to(step, now)
+        for x, y in unmatched:  # someone new come near (a cluster that never moves never goes anywhere)
+            if math.hypot(x - pose.x, y - pose.y) <= self.get_input("near"):
+                self._tracks.append(Track((x, y), now, building.location_at(x, y, pose.floor)))
+                self.emit("came_near", visitor=self.get_input("visitor"), at=[round(x, 2), round(y, 2)])
+        for track in list(self._tracks):
+            lost = now - track.seen_at > 1e-9
+            if lost and now - track.seen_at < LOST_AFTER:
+                continue
+            where = track.ahead() if lost else track.at
+            went = building.location_at(where[0], where[1], pose.floor)
+            if went is not None and went not in (track.first, self.get_input("point")):
+                return self._went(went)
+            if lost:
+                self._tracks.remove(track)  # gone back the way they came, or out of sight: watch again
+        self.feedback_message = "watching the visitor" if self._tracks else "waiting for the visitor to come near"
+        return Status.RUNNING
 
     def _went(self, went: str) -> Status:
         toward, goal = self.get_input("toward"), self.get_input("destination")
