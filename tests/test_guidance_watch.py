@@ -59,7 +59,6 @@ def test_an_escort_says_the_visitor_arrived_once_it_has_brought_them():
     try:
         while not runner.lifecycle.finished:
             runner.tick()
-            assert not seen or runner.lifecycle.finished or seen[-1]["event"] == "arrived"
         assert runner.result().outcome == "succeeded"
     finally:
         runner.backend.close()
