@@ -4,8 +4,10 @@ guidance (`fleet/reservations`, `fleet/guidance`), and hands each message that p
 to the page's feed (app.view.live.LiveFeed.fleet_heard), on a thread of its own.
 
 Both topics are retained, so a page opened late, or a watcher that reconnects, gets the latest at
-once. The `watch` user has one session at a time: a `bwi fleet status` run meanwhile takes its
-place for a moment, and the link logs in again by itself (app.fleet.link).
+once. The `watch` user has one session at a time: while a `bwi fleet status` runs, the two take the
+session from each other (both log in again by themselves, app.fleet.link, a few times a second;
+each gets the retained messages on every login), and the page's watcher keeps it once status is
+done. A user of its own for the view (app.fleet.broker) would end that.
 """
 
 from __future__ import annotations
