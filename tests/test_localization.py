@@ -131,11 +131,6 @@ def test_a_filter_that_starts_right_stays_put_and_one_that_starts_wrong_relocali
     b.close()
 
 
-@pytest.mark.xfail(strict=True, reason=(
-    "open defect (issue 44): with the real BWIBot lidar mount the filter notices it is lost 1 m later "
-    "along the corridor, by which time its mirror image (facing pi) has won: the shut elevator door "
-    "d1_elev_east, which the map draws open, fits the mirror better; then the corridor's repeating "
-    "pattern keeps the wrong pose fitting (lost ratio 0.75-0.96). Centred lidar 7/10 seeds, mount 3/10."))
 def test_a_wrong_start_along_the_corridor_is_noticed_and_recovered_while_driving():
     events = []
     b = lost_robot(load_building("default"), Pose2D(4.0, 7.5, 0.0, "1"), Pose2D(8.5, 7.5, 0.0, "1"), events)

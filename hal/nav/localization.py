@@ -118,7 +118,11 @@ class ParticleFilter(ScanFit):
         noise = self.rng.normal(0.0, 1.0, (len(fresh), 3)) * np.array(SPREAD)
         self.particles[fresh] = centres + noise
         self.particles[fresh, 2] = wrap_angle(self.particles[fresh, 2])
-        self._estimate = None  # moved in place
+        # Weighed at once by the scan that placed them: with equal weights the estimate (the heaviest
+        # cluster) would be the lattice cell holding most hypotheses until the next correction, however
+        # badly the scan fits there (a robot tracking past furniture, relocalized from a dip in its fit,
+        # was shown 3.5 m off for four ticks, the true place its search's best).
+        self._weigh(scan)
 
     def _hypotheses(self, scan: LidarScan) -> list[tuple[Pose2D, float]]:
         """Where on the map `scan` fits best (the global search), where the robot can be."""
@@ -165,18 +169,9 @@ class ParticleFilter(ScanFit):
     def correct(self, scan: LidarScan) -> None:
         """Weigh the particles by how well `scan` fits the map from each, then maybe resample."""
         self._since = (0.0, 0.0)
-        usable = np.flatnonzero(np.isfinite(scan.ranges) & (scan.ranges < self.max_range))
-        if len(usable) == 0:
+        per_beam = self._weigh(scan)
+        if per_beam is None:
             return
-        pick = usable[np.linspace(0, len(usable) - 1, min(self.config.beams, len(usable))).astype(int)]
-        per_beam = self.beam_log_likelihood(scan.angles[pick], scan.ranges[pick], mount=scan.mount)
-        log_w = per_beam.sum(axis=1, dtype=np.float64)
-        peak = log_w.max()
-        w = np.exp(log_w - peak) * self.weights
-        total = w.sum()
-        if not np.isfinite(total) or total <= 0:
-            w, total = np.ones(len(w)), float(len(w))
-        self.weights = w / total
         # Augmented MCL: track how well scans fit on average, to notice being lost. The fit is the
         # geometric mean likelihood of each particle's best-fitting beams, leaving out the worst
         # tenth: beams that hit people or furniture the map lacks must not make a robot that knows
@@ -193,6 +188,22 @@ class ParticleFilter(ScanFit):
                 return
         if 1.0 / np.sum(self.weights ** 2) < len(self.weights) / 2:
             self._resample()
+
+    def _weigh(self, scan: LidarScan) -> np.ndarray | None:
+        """Multiply the weights by how well `scan` fits from each particle; the per-beam log-likelihoods
+        (None: no usable beam, the weights as they were)."""
+        usable = np.flatnonzero(np.isfinite(scan.ranges) & (scan.ranges < self.max_range))
+        if len(usable) == 0:
+            return None
+        pick = usable[np.linspace(0, len(usable) - 1, min(self.config.beams, len(usable))).astype(int)]
+        per_beam = self.beam_log_likelihood(scan.angles[pick], scan.ranges[pick], mount=scan.mount)
+        log_w = per_beam.sum(axis=1, dtype=np.float64)
+        w = np.exp(log_w - log_w.max()) * self.weights
+        total = w.sum()
+        if not np.isfinite(total) or total <= 0:
+            w, total = np.ones(len(w)), float(len(w))
+        self.weights = w / total
+        return per_beam
 
     @property
     def lost(self) -> bool:
