@@ -167,6 +167,26 @@ def test_the_global_search_finds_the_true_pose_among_its_hypotheses():
         b.close()
 
 
+def test_a_search_within_a_room_finds_its_places_there_even_when_the_floor_has_better_ones():
+    """A room a person named is searched on its own: of a scan full of phantoms, the floor's best places
+    may all lie elsewhere (the fault run's robot in l1_110 kept none of them)."""
+    building = load_building("default")
+    b = SimBackend(building, [("r", Pose2D(4.3, 3.7, 2.0, "1"))], 1, lambda e: None, NOISY)
+    b.step(DT)
+    search, scan = GlobalSearch(building.floors["1"].grid, 20.0), b.robots[0].lidar.scan()
+    rng = np.random.default_rng(3)
+    phantoms = np.flatnonzero(rng.random(len(scan.ranges)) < 0.7)  # most beams end short, anywhere
+    ranges = scan.ranges.copy()
+    ranges[phantoms] = rng.uniform(0.3, 2.0, len(phantoms))
+    scan = replace(scan, ranges=ranges)
+    in_room = lambda x, y: 0.0 <= x <= 7.0 and 0.0 <= y <= 6.0  # noqa: E731 (l1_110)
+    assert not any(in_room(p.x, p.y) for p, _ in search.best(scan)[:3])
+    found = search.best(scan, in_room)
+    assert len(found) == search.config.hypotheses and all(in_room(p.x, p.y) for p, _ in found)
+    assert search.best(scan, in_room) == found  # the room's candidates, kept for the next search
+    b.close()
+
+
 def test_a_relocalization_keeps_only_places_where_the_robot_can_be():
     """A place the scan fits but the robot cannot stand in (a gap too narrow, a pocket the map leaves free)
     is no hypothesis: sent there, the robot could not plan a step (the soak run met it on GDC floor 3)."""

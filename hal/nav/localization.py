@@ -19,7 +19,7 @@ import numba
 import numpy as np
 
 from hal.interfaces import LidarScan, Pose2D, wrap_angle
-from hal.nav.relocalization import GlobalSearch
+from hal.nav.relocalization import GlobalSearch, Within
 from hal.nav.scan_fit import OUTLIERS, ScanFit
 from hal.nav.shared import per_map
 from hal.odometry import motion_step
@@ -100,13 +100,13 @@ class ParticleFilter(ScanFit):
         self.weights = np.full(n, 1.0 / n)
         self.w_slow = self.w_fast = self.good_fit
 
-    def relocalize(self, scan: LidarScan, within: Callable[[float, float], bool] | None = None) -> None:
+    def relocalize(self, scan: LidarScan, within: Within | None = None) -> None:
         """Restart most particles from the poses where `scan` fits the map best (sensor resetting),
         or best `within` a part of the map (a room a person named).
 
         Each hypothesis gets an equal share: from inside one of several identical rooms the scan
         cannot tell them apart, and the weights of the scans to come will."""
-        hypotheses = [h for h in self._hypotheses(scan) if within is None or within(h[0].x, h[0].y)]
+        hypotheses = self._hypotheses(scan, within)
         self.w_slow = self.w_fast = self.good_fit
         self.relocalizations += 1
         if not hypotheses:
@@ -124,11 +124,14 @@ class ParticleFilter(ScanFit):
         # was shown 3.5 m off for four ticks, the true place its search's best).
         self._weigh(scan)
 
-    def _hypotheses(self, scan: LidarScan) -> list[tuple[Pose2D, float]]:
-        """Where on the map `scan` fits best (the global search), where the robot can be."""
+    def _hypotheses(self, scan: LidarScan, within: Within | None = None) -> list[tuple[Pose2D, float]]:
+        """Where on the map (or `within` a part of it) `scan` fits best (the global search), where the robot
+        can be."""
         if self._search is None:
             self._search = per_map(self.grid, ("search", self.max_range),
                                    lambda: GlobalSearch(self.grid, self.max_range))
+        if within is not None:  # a room's candidates alone: quick, and not the floor's to keep
+            return [h for h in self._search.best(scan, within) if self.can_be is None or self.can_be(h[0].x, h[0].y)]
         if self._searched is None or self._searched[0] is not scan:
             self.searches += 1
             found = [h for h in self._search.best(scan) if self.can_be is None or self.can_be(h[0].x, h[0].y)]

@@ -11,6 +11,7 @@ them apart where the building repeats itself (identical offices score alike from
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import cv2
@@ -21,6 +22,7 @@ from hal.interfaces import LidarScan, Pose2D, wrap_angle
 from hal.robot_description import in_base
 from world.occupancy import OccupancyGrid
 
+Within = Callable[[float, float], bool]  # whether a point (x, y) is in a part of the map
 Z_RAND = 0.1  # weight of the "random return" part of the likelihood field
 
 
@@ -53,6 +55,7 @@ class GlobalSearch:
         lattice = np.zeros_like(open_space)
         lattice[::every, ::every] = True
         self.rows, self.cols = np.nonzero(open_space & lattice)
+        self._within: tuple[Within, np.ndarray] | None = None  # the last part of the map searched, its candidates
 
     def _beams(self, scan: LidarScan) -> tuple[np.ndarray, np.ndarray, int] | None:
         """The beams scored (angles, ranges) and how many of the best-fitting of them count."""
@@ -82,17 +85,21 @@ class GlobalSearch:
                             self.outside)
         return float(np.sort(per_beam)[len(per_beam) - kept:].sum() / kept)
 
-    def best(self, scan: LidarScan) -> list[tuple[Pose2D, float]]:
-        """The best-scoring distinct poses for `scan`, best first, with their scores (mean log-likelihood per beam)."""
+    def best(self, scan: LidarScan, within: Within | None = None) -> list[tuple[Pose2D, float]]:
+        """The best-scoring distinct poses for `scan`, best first, with their scores (mean log-likelihood per
+        beam); only candidates `within` a part of the map, if given (a room a person named: the floor's best
+        places may all lie elsewhere when the scan is full of what the map lacks)."""
         c, g = self.config, self.grid
         beams = self._beams(scan)
-        if beams is None or len(self.rows) == 0:
+        candidates = self._candidates(within)
+        if beams is None or len(candidates) == 0:
             return []
         angles, ranges, kept = beams
         thetas = np.array([self._heading(h) for h in range(c.headings)])[:, None]
         d_cols = np.rint(ranges * np.cos(angles + thetas) / g.resolution).astype(np.int32)
         d_rows = np.rint(ranges * np.sin(angles + thetas) / g.resolution).astype(np.int32)
-        rows, cols, drop = self.rows.astype(np.int32), self.cols.astype(np.int32), len(angles) - kept
+        rows, cols = self.rows[candidates].astype(np.int32), self.cols[candidates].astype(np.int32)
+        drop = len(angles) - kept
         # Only the best 50 x `hypotheses` scores are ever looked at (_distinct). A pose's score (its best
         # `kept` beams) is at least kept / n of the sum over all its beams, and at most that sum less `drop`
         # times its worst beam: poses whose upper bound is below the best 50 x `hypotheses` lower bounds are
@@ -104,19 +111,35 @@ class GlobalSearch:
         scores = np.full(total.shape, -np.inf, np.float32)
         scores[heading, candidate] = _trimmed_sums(rows[candidate], cols[candidate], d_rows[heading],
                                                    d_cols[heading], self.log_field, self.outside, drop)
-        return self._distinct(scores, kept)
+        return self._distinct(scores, kept, candidates)
+
+    def _candidates(self, within: Within | None) -> np.ndarray:
+        """The indices of the lattice's candidates `within` the part of the map (all of them without one)."""
+        if within is None:
+            return np.arange(len(self.rows))
+        cached = self._within  # one search serves every robot on the floor (a fleet's, in threads)
+        if cached is None or cached[0] is not within:
+            g = self.grid
+            xs, ys = g.origin[0] + (self.cols + 0.5) * g.resolution, g.origin[1] + (self.rows + 0.5) * g.resolution
+            cached = (within, np.flatnonzero([within(float(x), float(y)) for x, y in zip(xs, ys)]))
+            self._within = cached
+        return cached[1]
 
     def _heading(self, h: int) -> float:
         return -math.pi + 2 * math.pi * h / self.config.headings
 
-    def _distinct(self, scores: np.ndarray, kept: int) -> list[tuple[Pose2D, float]]:
-        """Best first, each at least `separation` from those before it or turned 45 degrees from them."""
+    def _distinct(self, scores: np.ndarray, kept: int,
+                  candidates: np.ndarray | None = None) -> list[tuple[Pose2D, float]]:
+        """Best first, each at least `separation` from those before it or turned 45 degrees from them
+        (`scores` per heading and candidate: of the lattice's `candidates`, by default all of them)."""
         c, g = self.config, self.grid
+        candidates = np.arange(len(self.rows)) if candidates is None else candidates
         flat = scores.ravel()
         top = np.argpartition(flat, -min(len(flat), 50 * c.hypotheses))[-50 * c.hypotheses:]
         found: list[tuple[Pose2D, float]] = []
         for k in top[np.argsort(flat[top], kind="stable")[::-1]]:
-            h, i = divmod(int(k), len(self.rows))
+            h, i = divmod(int(k), len(candidates))
+            i = int(candidates[i])
             pose = Pose2D(float(g.origin[0] + (self.cols[i] + 0.5) * g.resolution),
                           float(g.origin[1] + (self.rows[i] + 0.5) * g.resolution), self._heading(h))
             if all(math.hypot(pose.x - p.x, pose.y - p.y) >= c.separation
