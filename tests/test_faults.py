@@ -322,11 +322,6 @@ def test_a_run_with_faults_drawn_at_random_is_the_same_every_time():
     assert first == trace_of()
 
 
-@pytest.mark.xfail(strict=True, reason=(
-    "open defect (issue 44): the robot now asks and is told l1_110, but the in-room search runs on a "
-    "scan still full of phantoms, so the filter settles on the room's half-turned twin once they end "
-    "(fit 1.07-1.11: the beams through the door fall in the worst tenth the fit leaves out). Seeds 1-5: "
-    "4 of 5 succeed (3 of 5 before today's changes); seeds 0 and 5 fail this way."))
 def test_a_robot_whose_scans_fit_nowhere_after_relocalizing_asks_which_room_it_is_in():
     # Carried into bob's office while its lidar sees mostly phantoms: the global search finds no place
     # the scans fit, so it asks; bob says where they are, and it starts its filter over that room.

@@ -26,7 +26,8 @@ from hal.nav.floor_maps import FloorMaps, NavigationConfig
 from hal.nav.path_server import PathServer
 from hal.nav.planner import ESCAPE, Plan, in_driveable_part, nearest, plan_dijkstra, thinned
 from hal.nav.planner import refusal as dijkstra_refusal
-from hal.nav.recovery import STUCK, Recovering, Recovery
+from hal.nav.recovery import ROOM_LOOK, STUCK, Recovering, Recovery
+from hal.nav.relocalization import Within
 from hal.request import Request
 from world.building import Building
 
@@ -76,6 +77,7 @@ class Navigator(PathServer, Recovering):
         self._misfits = 0  # filter corrections in a row whose scan fitted the map badly (hal/nav/recovery.py)
         self._tracked: tuple[Pose2D, Pose2D] | None = None  # relocalizing: the pose tracked before, its odometry
         self._searched_globally_at = -math.inf  # when it last started a global search (hal/nav/recovery.py)
+        self._room: tuple[Within, float] | None = None  # a room it was told it is in, when to search it next
 
     # -- what the robot believes ----------------------------------------------------------
 
@@ -98,9 +100,13 @@ class Navigator(PathServer, Recovering):
         as a relocalization is: particles strewn over a room by its size alone leave the estimate a metre
         or more off, and the lidar's walls drawn from there close the way out on the costmap."""
         self.filter.initialise(Pose2D(pose.x, pose.y, pose.theta, self.floor), std=std)
+        self._room = None
         if min(std[0], std[1]) > REGION_STD:
-            self.filter.relocalize(self.lidar.scan(), within=lambda x, y: abs(x - pose.x) <= 2 * std[0]
-                                   and abs(y - pose.y) <= 2 * std[1])
+            def room(x: float, y: float) -> bool:
+                return abs(x - pose.x) <= 2 * std[0] and abs(y - pose.y) <= 2 * std[1]
+
+            self.filter.relocalize(self.lidar.scan(), within=room)
+            self._room = (room, self._now + ROOM_LOOK)  # searched again until its scans fit (recovery.py)
         self._odom = self._odom_now = self.base.odometry().pose
 
     def can_reach(self, floor: str, x: float, y: float) -> bool:
@@ -372,6 +378,7 @@ class Navigator(PathServer, Recovering):
                 self._replan_at = self._now
             elif self.request is not None:
                 self._watch_fit(scan)
+        self._look_in_room(scan)
         # Nobody reads the obstacle layer between goals; a fleet updates it at move_base's usual rate.
         if self.request is not None and scan.stamp - self._costmap_at >= self.config.costmap.update_period - 1e-9:
             self._update_costmap()

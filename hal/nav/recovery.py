@@ -45,6 +45,9 @@ DOUBTFUL_FIT = 0.8
 # are given up on every few seconds: 100 robots on GDC floor 3 searching at each ran 2.4 times slower. A
 # robot that is lost goes on misfitting, and is searched for again a minute later at most.
 SEARCH_GAP = 60.0
+# Simulated seconds between two searches of a room a person said the robot is in, while its scans fit
+# badly from where it believes it is there (a lidar seeing phantoms for a while, most often).
+ROOM_LOOK = 1.0
 SPIN_SPEED = 0.6  # rad/s, turning in place to relocalize
 BACK_SPEED = 0.15  # m/s, backing off when stuck
 BACK_TIME = 2.0  # seconds
@@ -217,6 +220,33 @@ class Recovering:
         self.localize_at(tracked, UNDO_SPREAD)
         self.emit({"kind": "nav", "robot": self.robot, "event": "relocalization undone",
                    "fit": None if judged is None else round(new, 2), "fit_before": round(old, 2)})
+
+    def _look_in_room(self, scan: LidarScan) -> None:
+        """Told which room it is in (`_room`, set by `localize_at`), the robot searched it with a scan that
+        fitted nowhere, most often one full of phantoms: its place in the room is a guess until the scans
+        are clean. So the room is searched again, a ROOM_LOOK apart, while a scan fits badly from the
+        estimate (its places taken only where the scan fits clearly better, and the planner can start:
+        a phantom-filled scan is no reason to move), and once more on the first scan that fits: that
+        search's places, weighed by the clean scan with every beam counted, tell the right one from the
+        room's half-turned twin (whose fit, leaving out the worst tenth of the beams, those through the
+        door, is as good)."""
+        if self._room is None or self._now < self._room[1] - 1e-9:
+            return
+        room, before, odom = self._room[0], self.pose(), self._odom
+        fit = self.filter.fit(scan, before)
+        kept = (self.filter.particles.copy(), self.filter.weights.copy())
+        self.filter.relocalize(scan, within=room)
+        self._odom = self._odom_now  # the particles are where the scan was taken: now
+        here = self.pose()
+        new, can_be = self.filter.fit(scan, here), self.filter.can_be
+        if fit < DOUBTFUL_FIT and (new < fit + CLEARLY_BETTER or (can_be is not None and not can_be(here.x, here.y))):
+            self.filter.particles, self.filter.weights, self._odom = kept[0], kept[1], odom
+            here = before
+        self._room = None if fit >= DOUBTFUL_FIT else (room, self._now + ROOM_LOOK)
+        turned = abs(wrap_angle(here.theta - before.theta))
+        if math.hypot(here.x - before.x, here.y - before.y) >= CLUSTER or turned > math.pi / 4:
+            self.emit({"kind": "nav", "robot": self.robot, "event": "relocalized in the room", "fit": round(new, 2)})
+            self._replan_at = self._now
 
     def _twin(self) -> Pose2D | None:
         """The best place in another room (or corridor) where the scan fits as well as here: only a place
