@@ -12,7 +12,8 @@ obstacle marks forgotten (stuck escape). Either way it then plans afresh; when t
 goal fails and the skill above decides (replan, give up). A robot whose scans still fit nowhere after
 the turn fails the goal with a reason that starts with `LOST`, and one whose scans fit another
 place as well (rooms alike) with one that starts with `UNSURE`: the navigation skills then ask a
-person nearby which room this is (skills/navigation.py).
+person nearby which room this is (skills/navigation.py); told, it searches that room again until its
+scans fit there (`_look_in_room`).
 """
 
 from __future__ import annotations
@@ -233,6 +234,9 @@ class Recovering:
         if self._room is None or self._now < self._room[1] - 1e-9:
             return
         room, before, odom = self._room[0], self.pose(), self._odom
+        if not room(before.x, before.y):  # it has left the room (or never believed it was there)
+            self._room = None
+            return
         fit = self.filter.fit(scan, before)
         kept = (self.filter.particles.copy(), self.filter.weights.copy())
         self.filter.relocalize(scan, within=room)
