@@ -118,6 +118,9 @@ class ParticleFilter(ScanFit):
         noise = self.rng.normal(0.0, 1.0, (len(fresh), 3)) * np.array(SPREAD)
         self.particles[fresh] = centres + noise
         self.particles[fresh, 2] = wrap_angle(self.particles[fresh, 2])
+        if self.can_be is not None:  # strewn about a hypothesis by the spread, some fall where it cannot be
+            off = fresh[[not self.can_be(float(x), float(y)) for x, y in self.particles[fresh, :2]]]
+            self.weights[off] = 0.0
         # Weighed at once by the scan that placed them: with equal weights the estimate (the heaviest
         # cluster) would be the lattice cell holding most hypotheses until the next correction, however
         # badly the scan fits there (a robot tracking past furniture, relocalized from a dip in its fit,

@@ -26,7 +26,7 @@ from hal.nav.floor_maps import FloorMaps, NavigationConfig
 from hal.nav.path_server import PathServer
 from hal.nav.planner import ESCAPE, Plan, in_driveable_part, nearest, plan_dijkstra, thinned
 from hal.nav.planner import refusal as dijkstra_refusal
-from hal.nav.recovery import ROOM_LOOK, STUCK, Recovering, Recovery
+from hal.nav.recovery import STUCK, Recovering, Recovery
 from hal.nav.relocalization import Within
 from hal.request import Request
 from world.building import Building
@@ -106,8 +106,9 @@ class Navigator(PathServer, Recovering):
                 return abs(x - pose.x) <= 2 * std[0] and abs(y - pose.y) <= 2 * std[1]
 
             self.filter.relocalize(self.lidar.scan(), within=room)
-            self._room = (room, self._now + ROOM_LOOK)  # searched again until its scans fit (recovery.py)
+            self._room = (room, self._now)  # searched again until its scans fit (recovery.py), first now
         self._odom = self._odom_now = self.base.odometry().pose
+        self._look_in_room(self.lidar.scan())
 
     def can_reach(self, floor: str, x: float, y: float) -> bool:
         """Whether its map lets it drive to (x, y) on `floor` from the floor's driveable part."""

@@ -226,8 +226,8 @@ class Recovering:
         """Told which room it is in (`_room`, set by `localize_at`), the robot searched it with a scan that
         fitted nowhere, most often one full of phantoms: its place in the room is a guess until the scans
         are clean. So the room is searched again, a ROOM_LOOK apart, while a scan fits badly from the
-        estimate (its places taken only where the scan fits clearly better, and the planner can start:
-        a phantom-filled scan is no reason to move), and once more on the first scan that fits: that
+        estimate (its places taken only where the scan fits clearly better, in the room, and the planner
+        can start: a phantom-filled scan is no reason to move), and once more on the first scan that fits: that
         search's places, weighed by the clean scan with every beam counted, tell the right one from the
         room's half-turned twin (whose fit, leaving out the worst tenth of the beams, those through the
         door, is as good)."""
@@ -243,7 +243,12 @@ class Recovering:
         self._odom = self._odom_now  # the particles are where the scan was taken: now
         here = self.pose()
         new, can_be = self.filter.fit(scan, here), self.filter.can_be
-        if fit < DOUBTFUL_FIT and (new < fit + CLEARLY_BETTER or (can_be is not None and not can_be(here.x, here.y))):
+        def able(pose: Pose2D) -> bool:
+            return can_be is None or can_be(pose.x, pose.y)
+
+        # A pose the planner cannot start from fails every goal at once: any place in the room is better.
+        better = new >= fit + CLEARLY_BETTER or not able(before)
+        if fit < DOUBTFUL_FIT and not (room(here.x, here.y) and able(here) and better):
             self.filter.particles, self.filter.weights, self._odom = kept[0], kept[1], odom
             here = before
         self._room = None if fit >= DOUBTFUL_FIT else (room, self._now + ROOM_LOOK)
