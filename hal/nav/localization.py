@@ -19,7 +19,7 @@ import numba
 import numpy as np
 
 from hal.interfaces import LidarScan, Pose2D, wrap_angle
-from hal.nav.relocalization import GlobalSearch
+from hal.nav.relocalization import GlobalSearch, Within
 from hal.nav.scan_fit import OUTLIERS, ScanFit
 from hal.nav.shared import per_map
 from hal.odometry import motion_step
@@ -100,13 +100,13 @@ class ParticleFilter(ScanFit):
         self.weights = np.full(n, 1.0 / n)
         self.w_slow = self.w_fast = self.good_fit
 
-    def relocalize(self, scan: LidarScan, within: Callable[[float, float], bool] | None = None) -> None:
+    def relocalize(self, scan: LidarScan, within: Within | None = None) -> None:
         """Restart most particles from the poses where `scan` fits the map best (sensor resetting),
         or best `within` a part of the map (a room a person named).
 
         Each hypothesis gets an equal share: from inside one of several identical rooms the scan
         cannot tell them apart, and the weights of the scans to come will."""
-        hypotheses = [h for h in self._hypotheses(scan) if within is None or within(h[0].x, h[0].y)]
+        hypotheses = self._hypotheses(scan, within)
         self.w_slow = self.w_fast = self.good_fit
         self.relocalizations += 1
         if not hypotheses:
@@ -118,13 +118,23 @@ class ParticleFilter(ScanFit):
         noise = self.rng.normal(0.0, 1.0, (len(fresh), 3)) * np.array(SPREAD)
         self.particles[fresh] = centres + noise
         self.particles[fresh, 2] = wrap_angle(self.particles[fresh, 2])
-        self._estimate = None  # moved in place
+        if self.can_be is not None:  # strewn about a hypothesis by the spread, some fall where it cannot be
+            off = fresh[[not self.can_be(float(x), float(y)) for x, y in self.particles[fresh, :2]]]
+            self.weights[off] = 0.0
+        # Weighed at once by the scan that placed them: with equal weights the estimate (the heaviest
+        # cluster) would be the lattice cell holding most hypotheses until the next correction, however
+        # badly the scan fits there (a robot tracking past furniture, relocalized from a dip in its fit,
+        # was shown 3.5 m off for four ticks, the true place its search's best).
+        self._weigh(scan)
 
-    def _hypotheses(self, scan: LidarScan) -> list[tuple[Pose2D, float]]:
-        """Where on the map `scan` fits best (the global search), where the robot can be."""
+    def _hypotheses(self, scan: LidarScan, within: Within | None = None) -> list[tuple[Pose2D, float]]:
+        """Where on the map (or `within` a part of it) `scan` fits best (the global search), where the robot
+        can be."""
         if self._search is None:
             self._search = per_map(self.grid, ("search", self.max_range),
                                    lambda: GlobalSearch(self.grid, self.max_range))
+        if within is not None:  # a room's candidates alone: quick, and not the floor's to keep
+            return [h for h in self._search.best(scan, within) if self.can_be is None or self.can_be(h[0].x, h[0].y)]
         if self._searched is None or self._searched[0] is not scan:
             self.searches += 1
             found = [h for h in self._search.best(scan) if self.can_be is None or self.can_be(h[0].x, h[0].y)]
@@ -165,18 +175,9 @@ class ParticleFilter(ScanFit):
     def correct(self, scan: LidarScan) -> None:
         """Weigh the particles by how well `scan` fits the map from each, then maybe resample."""
         self._since = (0.0, 0.0)
-        usable = np.flatnonzero(np.isfinite(scan.ranges) & (scan.ranges < self.max_range))
-        if len(usable) == 0:
+        per_beam = self._weigh(scan)
+        if per_beam is None:
             return
-        pick = usable[np.linspace(0, len(usable) - 1, min(self.config.beams, len(usable))).astype(int)]
-        per_beam = self.beam_log_likelihood(scan.angles[pick], scan.ranges[pick], mount=scan.mount)
-        log_w = per_beam.sum(axis=1, dtype=np.float64)
-        peak = log_w.max()
-        w = np.exp(log_w - peak) * self.weights
-        total = w.sum()
-        if not np.isfinite(total) or total <= 0:
-            w, total = np.ones(len(w)), float(len(w))
-        self.weights = w / total
         # Augmented MCL: track how well scans fit on average, to notice being lost. The fit is the
         # geometric mean likelihood of each particle's best-fitting beams, leaving out the worst
         # tenth: beams that hit people or furniture the map lacks must not make a robot that knows
@@ -193,6 +194,22 @@ class ParticleFilter(ScanFit):
                 return
         if 1.0 / np.sum(self.weights ** 2) < len(self.weights) / 2:
             self._resample()
+
+    def _weigh(self, scan: LidarScan) -> np.ndarray | None:
+        """Multiply the weights by how well `scan` fits from each particle; the per-beam log-likelihoods
+        (None: no usable beam, the weights as they were)."""
+        usable = np.flatnonzero(np.isfinite(scan.ranges) & (scan.ranges < self.max_range))
+        if len(usable) == 0:
+            return None
+        pick = usable[np.linspace(0, len(usable) - 1, min(self.config.beams, len(usable))).astype(int)]
+        per_beam = self.beam_log_likelihood(scan.angles[pick], scan.ranges[pick], mount=scan.mount)
+        log_w = per_beam.sum(axis=1, dtype=np.float64)
+        w = np.exp(log_w - log_w.max()) * self.weights
+        total = w.sum()
+        if not np.isfinite(total) or total <= 0:
+            w, total = np.ones(len(w)), float(len(w))
+        self.weights = w / total
+        return per_beam
 
     @property
     def lost(self) -> bool:
