@@ -180,7 +180,7 @@ def test_bwi_fleet_up_serves_a_broker_until_stopped_by_its_pid(tmp_path):
         credentials = folder / "credentials.json"
         assert credentials.stat().st_mode & 0o077 == 0  # its owner's only
         users = json.loads(credentials.read_text())["users"]
-        assert set(users) == {"coordinator", "submit", "watch", "r1", "r2", "r3"}
+        assert set(users) == {"coordinator", "submit", "watch", "view", "r1", "r2", "r3"}
         Link(f"127.0.0.1:{port}", "r3", users["r3"]).connect().close()
         up.send_signal(signal.SIGTERM)
         assert up.wait(WAIT) == 0

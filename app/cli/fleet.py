@@ -330,13 +330,14 @@ def _sim(args: argparse.Namespace) -> int:
 
 
 def _watch(args: argparse.Namespace, heard):
-    """The coordinator's reservations and visitors for the page, as the `watch` user (None, said, when
-    the credentials have no such user: the page shows the robots only)."""
-    from app.fleet.broker import WATCH
+    """The coordinator's reservations and visitors for the page, as the `view` user (None, said, when
+    the credentials have no such user, as those of a broker set up before there was one: the page
+    shows the robots only)."""
+    from app.fleet.broker import VIEW
     from app.fleet.watching import Watcher
 
     try:
-        broker, password = _credentials(args, WATCH)
+        broker, password = _credentials(args, VIEW)
     except ValueError as exc:
         print(f"view: no reservations or visitors on the page: {exc}", file=sys.stderr, flush=True)
         return None

@@ -12,7 +12,7 @@ part of the contract (app.fleet.contract) and nothing else, least privilege (P =
                   P/fleet/{tasks,reservations,          reserve,visitor,clock}, P/fleet/submit
                   guidance,round}
     submit        P/fleet/submit                        P/fleet/tasks (what became of its tasks)
-    watch         -                                     P/fleet/{tasks,reservations,guidance,
+    watch, view   -                                     P/fleet/{tasks,reservations,guidance,
                                                         round}, P/<robot>/{state,connection,report}
     <robot>       P/<robot>/{state,connection,bid,      P/<robot>/{task,reservation} (its own orders
                   report,reserve,visitor,clock} (its    and answers only), P/<other>/state (where
@@ -21,7 +21,8 @@ part of the contract (app.fleet.contract) and nothing else, least privilege (P =
 
 <robot> is each robot named when the broker is set up, spelled out (no wildcards): a robot reads no
 other robot's orders and writes as no other robot; nobody reads or writes outside bwi/v1 ($SYS
-included). `watch` is for `bwi fleet status` and dashboards: it can see, not act. One connection
+included). `watch` is for `bwi fleet status` and dashboards, `view` for the web view of `bwi fleet sim --view`:
+they can see, not act (two users, so that neither takes the other's login). One connection
 per user at a time: a second login with the same user takes the first one's place.
 
 The users' passwords go to `credentials.json` in the folder, which `bwi fleet ...` commands are
@@ -51,8 +52,8 @@ from world.storage import write_atomically
 
 MOSQUITTO = shutil.which("mosquitto") or "/usr/sbin/mosquitto"
 START_LIMIT = 15.0  # seconds for the broker to answer
-COORDINATOR, SUBMIT, WATCH = "coordinator", "submit", "watch"
-ROLES = (COORDINATOR, SUBMIT, WATCH)  # the users that are not robots
+COORDINATOR, SUBMIT, WATCH, VIEW = "coordinator", "submit", "watch", "view"
+ROLES = (COORDINATOR, SUBMIT, WATCH, VIEW)  # the users that are not robots
 HASH_ITERATIONS = 101  # as mosquitto_passwd: the passwords are random tokens, not words to guess
 
 
@@ -75,7 +76,8 @@ def acl(robots: list[str]) -> str:
     writes = {COORDINATOR: [t for r in robots for t in on(r, "task", "reservation")]
               + [f"{PREFIX}/fleet/tasks", f"{PREFIX}/fleet/reservations", f"{PREFIX}/fleet/guidance",
                  f"{PREFIX}/fleet/round"],
-              SUBMIT: [f"{PREFIX}/fleet/submit"], WATCH: []}
+              SUBMIT: [f"{PREFIX}/fleet/submit"], WATCH: [], VIEW: []}
+    reads[VIEW] = reads[WATCH]
     for robot in robots:
         reads[robot] = (on(robot, "task", "reservation") + [f"{PREFIX}/fleet/round"]
                         + [t for other in robots if other != robot for t in on(other, "state")])

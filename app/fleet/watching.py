@@ -1,14 +1,12 @@
-"""The fleet's page watches the coordinator (`bwi fleet sim --view`): it logs in as the broker's `watch`
+"""The fleet's page watches the coordinator (`bwi fleet sim --view`): it logs in as the broker's `view`
 user (it can see, not act: app.fleet.broker), subscribes to the retained reservation table and
 guidance (`fleet/reservations`, `fleet/guidance`), and hands each message that passes the contract
 to the page's feed (app.view.live.LiveFeed.fleet_heard), on a thread of its own.
 
 Both topics are retained, so a page opened late, or a watcher that reconnects, gets the latest at
-once. The `watch` user has one session at a time: while a `bwi fleet status` runs, the two take the
-session from each other (both log in again by themselves, app.fleet.link, a few times a second;
-each gets the retained messages on every login), and the page's watcher keeps it once status is
-done. A user of its own for the view (app.fleet.broker) would end that.
-"""
+once. The view has a user of its own, not `watch`: a user has one session at a time, and with one
+user between them the page and a `bwi fleet status` took the session from each other (measured:
+both logging in again a few times a second)."""
 
 from __future__ import annotations
 
@@ -18,7 +16,7 @@ from collections.abc import Callable
 from typing import Any
 
 from app.fleet import contract
-from app.fleet.broker import WATCH
+from app.fleet.broker import VIEW
 from app.fleet.link import Link
 
 log = logging.getLogger("bwi.fleet")
@@ -31,7 +29,7 @@ class Watcher:
 
     def __init__(self, broker: str, password: str, heard: Callable[[str, dict[str, Any]], None]):
         self.heard = heard
-        self.link = Link(broker, WATCH, password, [contract.topic(kind) for kind in SHOWN])
+        self.link = Link(broker, VIEW, password, [contract.topic(kind) for kind in SHOWN])
         self._stop = threading.Event()
         self._thread = threading.Thread(target=self._run, name="bwi-fleet-watch", daemon=True)
 

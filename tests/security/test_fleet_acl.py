@@ -18,7 +18,7 @@ from app.fleet.contract import PREFIX, ROBOT_KINDS
 from tests.security.fleet_net import WAIT, raw, spied_broker, spy
 
 pytestmark = pytest.mark.needs("mosquitto")
-ROLES = ("coordinator", "submit", "watch", "r1")
+ROLES = ("coordinator", "submit", "watch", "view", "r1")
 SYS = "$SYS/broker/version"  # retained by the broker itself: a subscriber allowed $SYS gets it at once
 TOPICS = [f"{PREFIX}/{robot}/{kind}" for robot in ("r1", "r2") for kind in ROBOT_KINDS] + \
          [f"{PREFIX}/fleet/submit", f"{PREFIX}/fleet/tasks", f"{PREFIX}/fleet/reservations", f"{PREFIX}/fleet/round",
@@ -28,7 +28,7 @@ PUBLISHED = (("fleet", "tasks"), ("fleet", "reservations"), ("fleet", "round"), 
 ROBOT_WRITES = ("state", "connection", "bid", "report", "reserve", "visitor", "clock")
 # a topic each role must be able to read: the last message of a subscribe probe, to know all has come
 LAST = {"coordinator": f"{PREFIX}/fleet/submit", "submit": f"{PREFIX}/fleet/tasks",
-        "watch": f"{PREFIX}/fleet/tasks", "r1": f"{PREFIX}/r1/task"}
+        "watch": f"{PREFIX}/fleet/tasks", "view": f"{PREFIX}/fleet/tasks", "r1": f"{PREFIX}/r1/task"}
 
 
 def policy(role: str, topic: str, action: str) -> bool:
@@ -41,12 +41,11 @@ def policy(role: str, topic: str, action: str) -> bool:
     if action == "pub":
         return {"coordinator": (robot_kind and kind in ("task", "reservation"))
                 or (owner, kind) in PUBLISHED,
-                "submit": (owner, kind) == ("fleet", "submit"), "watch": False,
+                "submit": (owner, kind) == ("fleet", "submit"), "watch": False, "view": False,
                 "r1": owner == "r1" and kind in ROBOT_WRITES}[role]
+    sees = (owner, kind) in PUBLISHED or (robot_kind and kind in ("state", "connection", "report"))
     return {"coordinator": (robot_kind and kind not in ("task", "reservation")) or (owner, kind) == ("fleet", "submit"),
-            "submit": (owner, kind) == ("fleet", "tasks"),
-            "watch": (owner, kind) in PUBLISHED
-            or (robot_kind and kind in ("state", "connection", "report")),
+            "submit": (owner, kind) == ("fleet", "tasks"), "watch": sees, "view": sees,
             "r1": (owner == "r1" and kind in ("task", "reservation")) or (owner, kind) == ("fleet", "round")
             or (robot_kind and owner != "r1" and kind == "state")}[role]
 
