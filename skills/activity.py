@@ -16,6 +16,7 @@ from pathlib import Path
 import numpy as np
 from py_trees.common import Status
 
+from hal.interfaces import BodyTracker
 from perception import activity
 from perception.activity.descriptors import DESCRIPTORS
 from perception.activity.detection import MIN_FRAMES, UNKNOWN, J
@@ -108,10 +109,10 @@ class WatchPeople(Skill, tag="watch_people"):
             self._set_output("person", watched[1])
         return Status.RUNNING
 
-    def _ask_for_depth(self, tracker: object) -> None:
+    def _ask_for_depth(self, tracker: BodyTracker) -> None:
         """Have the tracker give depth crops if the model is of a depth descriptor: rendering them
         is most of the simulated Kinect's cost, and the shipped model (HOJ3D) reads skeletons only."""
-        if self.get_input("model") == "none" or not hasattr(tracker, "want_depth"):
+        if self.get_input("model") == "none":
             return
         descriptor = self.get_input("descriptor")
         if not descriptor:

@@ -70,24 +70,25 @@ class SimSkeletons:
         seen = self.kinect.sense({name: f[0] for name, f in visible.items()}, (x, y, z, heading))
         if not seen:
             return []
-        if not self.depth:
-            return [TrackedBody(name, {j: p.position for j, p in skeleton.items()},
-                                frozenset(j for j, p in skeleton.items() if p.state == "inferred"), None)
-                    for name, skeleton in seen.items()]
+        crops = self._depth_crops(visible, list(seen), (x, y, z, heading)) if self.depth else {}
+        return [TrackedBody(name, {j: p.position for j, p in skeleton.items()},
+                            frozenset(j for j, p in skeleton.items() if p.state == "inferred"), crops.get(name))
+                for name, skeleton in seen.items()]
+
+    def _depth_crops(self, visible: dict[str, tuple], seen: list[str], camera: tuple[float, float, float, float]
+                     ) -> dict[str, np.ndarray | None]:
+        """Each seen person's depth crop: the scene of everyone visible, cut to the person's own pixels."""
+        x, y, z, heading = camera
         eye, target = [x, y, z], [x + math.cos(heading), y + math.sin(heading), z]
-        own = {}
-        for name, f in visible.items():
-            images = [b.depth(eye, target, DEPTH_SIZE, math.degrees(FOV_V), NEAR, FAR + 1.0) for b in f[1]]
-            own[name] = _nearest(images)
+        own = {name: _nearest([b.depth(eye, target, DEPTH_SIZE, math.degrees(FOV_V), NEAR, FAR + 1.0) for b in f[1]])
+               for name, f in visible.items()}
         scene = _nearest(list(own.values()))
-        out = []
-        for name, skeleton in seen.items():
+        crops: dict[str, np.ndarray | None] = {}
+        for name in seen:
             rows, cols = np.nonzero(own[name])
-            crop = depth_noise(scene[rows.min():rows.max() + 1, cols.min():cols.max() + 1], self.depth_rng) \
+            crops[name] = depth_noise(scene[rows.min():rows.max() + 1, cols.min():cols.max() + 1], self.depth_rng) \
                 if len(rows) else None
-            out.append(TrackedBody(name, {j: p.position for j, p in skeleton.items()},
-                                   frozenset(j for j, p in skeleton.items() if p.state == "inferred"), crop))
-        return out
+        return crops
 
     def _figures(self, floor: str, x: float, y: float, heading: float) -> dict[str, tuple]:
         """Everyone near the camera: {tracking id: (joints, bodies to render, true activity, source)}."""
