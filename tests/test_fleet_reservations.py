@@ -104,12 +104,17 @@ def test_the_planner_goes_around_a_reserved_corridor_and_waits_when_every_way_is
     first, through = sum(alone.step_costs[:1]), sum(alone.step_costs[:2])
     assert windows == [("d_lane_west", 0.0, through), ("lane", first, alone.cost),  # from the learned costs
                        ("d_lane_east", through, alone.cost)]  # approaching a doorway is queueing at it
-    around = plan(("lane", 0.0, 5.0))
+    # Time-indexed: a window counts only if it is open while the plan comes into the resource.
+    assert plan(("lane", 0.0, first - 0.5)).actions == lane  # over before the robot gets there
+    assert plan(("lane", 60.0, 90.0)).actions == lane  # it has passed before that window opens
+    around = plan(("lane", 0.0, first + 5.0))
     assert around.actions == hall and around.waits == {}  # 5 s of waiting costs more than the hall's 0.2 s
     waited = plan(("lane", 0.0, 60.0), ("d_hall_west", 10.0, 80.0))
-    assert waited.actions == lane and waited.waits == {1: ("lane", 60.0)}  # the shorter wait
-    assert waited.cost == pytest.approx(alone.cost + 60.0)
-    assert plan(("lane", 0.0, 60.0), ("d_hall_west", 0.0, 30.0)).waits == {1: ("d_hall_west", 30.0)}
+    assert waited.actions == lane and waited.waits == {1: ("lane", pytest.approx(60.0 - first))}  # the shorter
+    assert waited.cost == pytest.approx(60.0 - first + alone.cost)  # it waits from when it gets there
+    hall_first = plan(("lane", 0.0, 60.0), ("d_hall_west", 0.0, 30.0))
+    assert hall_first.actions == hall and hall_first.waits[1][0] == "d_hall_west"
+    assert hall_first.waits[1][1] == pytest.approx(30.0 - hall_first.step_costs[0])
 
 
 def heard(coordinator, kind, sender=None, **fields):

@@ -16,8 +16,10 @@ external moves the goal to the last step), so a horizon of n grounds n steps, no
 - `monitor(rest, goal)`: whether the rest of a plan still reaches the goal from the current state.
 
 Other robots' reservations of shared resources (`reserved`: resource, start, end in seconds from now)
-become `reserved/3` facts: a plan that uses one pays the wait (world/asp/domain.lp), so the cheapest
-plan waits, or goes another way when that is cheaper; each wait is in the plan's `waits`.
+become `reserved/3` facts: a plan that comes into one while one of its windows is open (by the time
+the plan's steps before take) waits there until the window ends and pays that wait
+(world/asp/domain.lp), so the cheapest plan waits its turn, or goes another way when that is
+cheaper; each wait is in the plan's `waits` (step: resource, seconds waited before it).
 
 A stop request (Ctrl-C, world/stop.py) cancels the solve under way: the call then reports it was
 stopped (`stopped: true` in its event; a plan not found, an update not accepted, the reason saying so).
@@ -106,8 +108,11 @@ def _plan_of(symbols: Sequence[clingo.Symbol], horizon: int, **fields: Any) -> P
     states = [frozenset(by_step.get(t, ())) for t in range(len(actions) + 1)]
     costs = {s.arguments[1].number: s.arguments[0].number / 10 for s in symbols if s.name == "step_cost"}
     steps = [costs.get(t, 0.0) for t in range(1, len(actions) + 1)]
-    waits = {s.arguments[2].number - 1: (name_of(s.arguments[0]), s.arguments[1].number / 10)
-             for s in symbols if s.name == "wait_cost"}
+    # waits_for(R, End, t): before step t it waits for R until End (from now), having got there when
+    # the steps before it are done
+    waits = {s.arguments[2].number - 1: (name_of(s.arguments[0]),
+                                         round(s.arguments[1].number / 10 - sum(steps[:s.arguments[2].number - 1]), 2))
+             for s in symbols if s.name == "waits_for"}
     return Plan(actions, horizon=horizon, states=states, step_costs=steps, waits=waits, **fields)
 
 

@@ -120,12 +120,13 @@ fixed_cost(A, C) :- learned_fixed(A, C), action(A).
 fixed_cost(A, C) :- kind(A, K), fixed(K, C), not learned(A).
 
 % Other robots' reservations of shared resources (world/resources.py, app/fleet/reservations.py):
-% reserved(R, Start, End), deciseconds from now. A plan that uses R pays the wait until the last of
-% them ends, counted as if the robot got there now: an upper bound of its wait (the encoding counts
-% steps, not time), so the cheapest plan goes another way when that costs less than waiting.
-until(R, E) :- resource(R), reserved(R, _, _), E = #max { E2 : reserved(R, _, E2) }.
-
-#show occurs/2. #show holds/2. #show step_cost/2. #show wait_cost/3.
+% reserved(R, Start, End), deciseconds from now. A step that comes into R (uses, below) at time T
+% (the costs of the steps before it summed) while one of R's windows is open, or one opens before
+% the step is done (T < End, T + its cost > Start), waits there for it to end: End - T, paid in the
+% plan's cost (waits_for), so the cheapest plan waits its turn, or goes another way when that costs
+% less than the wait. Linear conditions on the plan's sums, never a clock of every value it may
+% take (grounding stays the size of the plan's steps); the waits before a step are not in its T.
+#show occurs/2. #show holds/2. #show step_cost/2. #show waits_for/3.
 
 #program state(t).
 
@@ -297,8 +298,11 @@ uses(D, t) :- occurs(opendoor(D), t), resource(D).
 uses(E, t) :- occurs(callelevator(E, Dir), t), resource(E).
 uses(E, t) :- occurs(changefloor(R), t), elevator_stop(E, _, R, _), resource(E).
 uses(R, t) :- holds(loc(R), t), not holds(loc(R), t - 1), resource(R).
-wait_cost(R, E, t) :- uses(R, t), not uses(R, t - 1), until(R, E).
-#minimize { E, t, R : wait_cost(R, E, t) }.
+in_window(R, S, E, t) :- uses(R, t), not uses(R, t - 1), reserved(R, S, E),
+                        #sum { C, T2 : step_cost(C, T2), T2 < t } < E,
+                        #sum { C, T2 : step_cost(C, T2), T2 <= t } > S.
+waits_for(R, E, t) :- in_window(R, _, E, t), not in_window(R, _, E2, t) : reserved(R, _, E2), E2 > E.
+#minimize { E, t, R : waits_for(R, E, t) ; -C, T2, t, R : waits_for(R, _, t), step_cost(C, T2), T2 < t }.
 
 #program observe(t).
 
