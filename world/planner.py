@@ -109,10 +109,15 @@ def _plan_of(symbols: Sequence[clingo.Symbol], horizon: int, **fields: Any) -> P
     costs = {s.arguments[1].number: s.arguments[0].number / 10 for s in symbols if s.name == "step_cost"}
     steps = [costs.get(t, 0.0) for t in range(1, len(actions) + 1)]
     # waits_for(R, End, t): before step t it waits for R until End (from now), having got there when
-    # the steps before it are done
-    waits = {s.arguments[2].number - 1: (name_of(s.arguments[0]),
-                                         round(s.arguments[1].number / 10 - sum(steps[:s.arguments[2].number - 1]), 2))
-             for s in symbols if s.name == "waits_for"}
+    # the steps and the waits before it are done
+    waits, clock = {}, 0.0
+    ends = {s.arguments[2].number - 1: (name_of(s.arguments[0]), s.arguments[1].number / 10)
+            for s in symbols if s.name == "waits_for"}
+    for step, cost in enumerate(steps):
+        if step in ends and ends[step][1] > clock + 1e-9:
+            waits[step] = (ends[step][0], round(ends[step][1] - clock, 2))
+            clock = ends[step][1]
+        clock += cost
     return Plan(actions, horizon=horizon, states=states, step_costs=steps, waits=waits, **fields)
 
 

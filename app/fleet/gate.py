@@ -22,6 +22,8 @@ class Gate:
         self.resources = resources if resources is not None else shared_resources(building)
         self.groups: list[tuple[int, int, dict[str, float]]] = []  # (first step, last step, {resource: seconds})
         self.held: set[str] = set()  # resources the robot is in
+        self.waiting = False  # whether the last step asked for waits for the robot's turn (it stands still)
+        self.step = 0  # the plan step last asked about
         self.states: list[frozenset[str]] = []
 
     def planned(self, actions: list[str], step_costs: list[float], states: list[frozenset[str]]) -> None:
@@ -33,7 +35,7 @@ class Gate:
         for resource in list(self.passage.turns):
             if resource not in still:
                 self.passage.release(resource)
-        self.held = still
+        self.held, self.waiting = still, False
         windows = plan_windows(self.building, actions, step_costs, states, self.resources)
         groups: list[list] = []  # [first step, last step, start, end, resources]: overlapping uses, entered at once
         for (resource, first, last), (_, start, end) in zip(uses, windows):
@@ -55,6 +57,7 @@ class Gate:
 
     def may_start(self, step: int) -> bool:
         """Whether plan step `step` may start: when it begins a group, every resource of it is the robot's now."""
+        self.step = step
         group = self._group_at(step, 0)
         if group is None:
             return True
@@ -67,6 +70,7 @@ class Gate:
             if self.passage.missed(resource) or (early and turn is not None and turn.status in ("granted", "wait")):
                 # late for its turn, or early for it: a turn from now, if free (never later than the one it had)
                 self.passage.ask(resource, 0.0, lengths[resource], self.priority, self.task)
+        self.waiting = bool(waiting)
         if waiting:
             return False
         for resource in lengths:
@@ -93,6 +97,10 @@ class Gate:
             if turn.status == "wait" and turn.start > now and resource not in self.held:
                 out.append((resource, 0.0, round(turn.start - now, 1)))
         return out
+
+    def via_now(self) -> str:
+        """Where the robot came from into what it is doing now: the location it was in before this step."""
+        return self._via(self.step)
 
     def _via(self, step: int) -> str:
         """Where the robot comes into a resource from: the location it is in before the step."""

@@ -60,6 +60,11 @@ class Passage:
         self._send("extend", resource, end=round(end, 2))
 
     def enter(self, resource: str, via: str, way_back: float = 0.0, blocked: bool = False) -> None:
+        """In `resource` (come in from `via`, `way_back` metres from that end), or `blocked` there: then the
+        coordinator's answer (back off, or go) is kept even without a turn of its own."""
+        if blocked and resource not in self.turns:
+            now = self.now()
+            self.turns[resource] = Turn("blocked", now, now, now)
         self._send("blocked" if blocked else "enter", resource, via=via, way_back=round(way_back, 2))
 
     def release(self, resource: str) -> None:

@@ -66,7 +66,8 @@ class Schedule:
                                        f"{robot} runs late", holder=robot))
             return outs + [self.table_message()]
         if op in ("enter", "blocked"):
-            self.table.enter(robot, resource)
+            if op == "enter" or any(r.start <= now for r in self.table.of(robot, resource)):
+                self.table.enter(robot, resource)  # blocked before its turn began: it is not in it by right
             held = self.table.of(robot, resource)
             priority = held[0].priority if held else self.priority_of(body.get("task"))
             self.inside[(robot, resource)] = Approach(robot, resource, body.get("via", ""), priority,

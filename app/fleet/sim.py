@@ -49,6 +49,7 @@ import numpy as np
 from app.fleet import contract
 from app.fleet.agent import STATE_EVERY, Agent
 from app.fleet.catalogue import Catalogue
+from app.fleet.give_way_spot import away_from
 from app.fleet.giving_way import Me, to_make_room_for
 from app.fleet.link import Link
 from app.fleet.peers import Peers
@@ -73,7 +74,6 @@ PARKED = 0.5  # metres from its starting spot where an idle robot counts as park
 HEAR_LIMIT = 5.0  # wall seconds to wait for the states sent to be heard (a broker that slow is broken)
 ROUND_LIMIT = 10.0  # wall seconds to wait for the coordinator to handle a round
 ROUND_EVERY = 0.5  # seconds of the world between its rounds with the coordinator, when nothing is said
-GIVE_WAY = (1.5, 2.0, 2.5, 3.0)  # metres it tries to move away, in 16 directions
 WAIT_AWAY = 15.0  # seconds it then waits before it parks again
 
 
@@ -355,27 +355,8 @@ class FleetSim:
                     break
 
     def _away_from(self, name: str, waiting: Pose2D) -> Pose2D | None:
-        """A free spot a few metres from robot `name`, in sight of it, as far as can be from `waiting` (where
-        the robot it makes room for said it was)."""
-        here = self.robots[name].navigator.pose()
-        grid = self.backend.world.building.floors[here.floor].grid
-        static = static_costs(grid, FLEET_NAVIGATION.costmap)
-        room = FLEET_NAVIGATION.costmap.robot_radius + 0.15
-        best, far = None, -1.0
-        for reach in GIVE_WAY:
-            for a in np.linspace(-math.pi, math.pi, 16, endpoint=False):
-                x, y = here.x + reach * math.cos(a), here.y + reach * math.sin(a)
-                row, col = grid.cell_of(x, y)
-                if not (0 <= row < grid.rows and 0 <= col < grid.cols) or static.distance[row, col] < room:
-                    continue
-                steps = np.linspace(0.0, 1.0, int(reach / grid.resolution) + 1)
-                rows, cols = zip(*(grid.cell_of(here.x + t * (x - here.x), here.y + t * (y - here.y)) for t in steps))
-                if (static.distance[list(rows), list(cols)] < room * 0.5).any():
-                    continue  # not in sight: a wall between
-                gap = math.hypot(x - waiting.x, y - waiting.y)
-                if gap > far:
-                    best, far = Pose2D(x, y, here.theta, here.floor), gap
-        return best
+        """Where robot `name` steps aside to from `waiting` (where the robot it makes room for said it was)."""
+        return away_from(self.backend.world.building, self.robots[name].navigator.pose(), waiting)
 
     def run(self, stop: threading.Event, after_tick: Callable[[], None] = lambda: None) -> None:
         """Until `stop` is set; `after_tick` after each tick of the world (the view's)."""

@@ -126,6 +126,8 @@ fixed_cost(A, C) :- kind(A, K), fixed(K, C), not learned(A).
 % plan's cost (waits_for), so the cheapest plan waits its turn, or goes another way when that costs
 % less than the wait. Linear conditions on the plan's sums, never a clock of every value it may
 % take (grounding stays the size of the plan's steps); the waits before a step are not in its T.
+reservations :- reserved(_, _, _).
+
 #show occurs/2. #show holds/2. #show step_cost/2. #show waits_for/3.
 
 #program state(t).
@@ -297,12 +299,22 @@ uses(D, t) :- occurs(gothrough(D), t), resource(D).
 uses(D, t) :- occurs(opendoor(D), t), resource(D).
 uses(E, t) :- occurs(callelevator(E, Dir), t), resource(E).
 uses(E, t) :- occurs(changefloor(R), t), elevator_stop(E, _, R, _), resource(E).
+uses(E, t) :- occurs(gothrough(D), t), elevator_stop(E, _, _, D), resource(E).  % its door: one use, in to out
+uses(E, t) :- holds(loc(R), t - 1), elevator_stop(E, _, R, _), resource(E).
 uses(R, t) :- holds(loc(R), t), not holds(loc(R), t - 1), resource(R).
 in_window(R, S, E, t) :- uses(R, t), not uses(R, t - 1), reserved(R, S, E),
                         #sum { C, T2 : step_cost(C, T2), T2 < t } < E,
                         #sum { C, T2 : step_cost(C, T2), T2 <= t } > S.
 waits_for(R, E, t) :- in_window(R, _, E, t), not in_window(R, _, E2, t) : reserved(R, _, E2), E2 > E.
 #minimize { E, t, R : waits_for(R, E, t) ; -C, T2, t, R : waits_for(R, _, t), step_cost(C, T2), T2 < t }.
+% a wait after another takes up the first: both end at the second's window's end, E2 - T2 in all
+waited(t) :- waits_for(_, _, t).
+after_wait(T1, t) :- waited(t), waited(T1), T1 < t, #count { T3 : waited(T3), T1 < T3, T3 < t } = 0.
+#minimize { -E, T1, t, R, absorbed : after_wait(T1, t), waits_for(R, E, T1) ;
+            C, T2, T1, t, absorbed : after_wait(T1, t), step_cost(C, T2), T2 < T1 }.
+% what is done before a wait is done while waiting (E - T): of plans as cheap, the one with the fewest
+% actions, not one that fills the wait with errands of no use
+#minimize { 1@-1, t : occurs(A, t), A != noop, reservations }.
 
 #program observe(t).
 

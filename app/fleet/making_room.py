@@ -1,0 +1,77 @@
+"""Robots of one world making room for each other by the local give-way rules (app.fleet.giving_way),
+from what each heard of the others (app.fleet.peers), for a loop that steps a shared world (the
+traffic bench; app.fleet.sim keeps its own, with parking).
+
+Each tick, every robot that should make room for another steps aside to a free spot off the
+other's way (app.fleet.give_way_spot): a busy one through its navigator's `give_way` (its goal kept,
+resumed after WAIT_AWAY / 2 seconds), an idle one by driving there. It then gives way to nobody else
+for WAIT_AWAY seconds. `steps_aside(name, other)` lets the caller (the coordinator's traffic rule)
+send a robot away for another in the same way.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+from app.fleet.give_way_spot import away_from
+from app.fleet.giving_way import Me, to_make_room_for
+from app.fleet.peers import Peers
+from hal.interfaces import Pose2D
+from hal.nav.navigator import Navigator
+from world.building import Building
+
+WAIT_AWAY = 15.0  # seconds a robot that stepped aside gives way to nobody else
+
+
+@dataclass
+class StepAside:
+    """One robot stepping aside: who, for whom, where to, when, and by which rule."""
+
+    robot: str
+    to: str
+    spot: Pose2D
+    at: float
+    by: str  # "local" (app.fleet.giving_way) or the coordinator's reason
+
+
+@dataclass
+class MakingRoom:
+    building: Building
+    away_until: dict[str, float] = field(default_factory=dict)
+    log: list[StepAside] = field(default_factory=list)
+
+    def away(self, robot: str, now: float) -> bool:
+        return self.away_until.get(robot, 0.0) > now
+
+    def tick(self, navigators: dict[str, Navigator], busy: dict[str, bool], peers: dict[str, Peers],
+             now: float, local: dict[str, bool] | None = None) -> list[StepAside]:
+        """Every robot that should, by the local rules, steps aside (see above); those that did.
+        `local[name]` False: that robot's head-on meetings are the coordinator's to settle, not its own
+        (it still makes room when idle)."""
+        moved = []
+        for name, navigator in navigators.items():
+            me = Me(name, navigator.pose(), busy[name], navigator.blocked, self.away(name, now))
+            for seen in to_make_room_for(me, peers[name], now):
+                if busy[name] and local is not None and not local.get(name, True):
+                    continue  # a standoff of two busy robots: the coordinator says who backs off
+                step = self.steps_aside(name, navigator, busy[name], seen.robot, seen.pose, now, "local")
+                if step is not None:
+                    moved.append(step)
+                    break
+        return moved
+
+    def steps_aside(self, name: str, navigator: Navigator, busy: bool, other: str, there: Pose2D, now: float,
+                    by: str, off: list[tuple[float, float]] | None = None) -> StepAside | None:
+        """Robot `name` steps aside for `other` (at `there`, going along `off`); None when it cannot."""
+        spot = away_from(self.building, navigator.pose(), there, off or ())
+        if spot is None:
+            return None
+        if busy:
+            if not navigator.give_way(spot, WAIT_AWAY / 2):
+                return None
+        else:
+            navigator.go_to(spot)
+        self.away_until[name] = now + WAIT_AWAY
+        step = StepAside(name, other, spot, now, by)
+        self.log.append(step)
+        return step
