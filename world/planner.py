@@ -48,6 +48,10 @@ from world.search import Budget, Search
 from world.stop import Stopped, StopRequest
 
 Emit = Callable[[dict[str, Any]], None]
+# Solver conflicts per call at most when planning around others' reservations: the waits make the
+# cheapest plan hard to prove, and a robot told to wait replans often; past it, the cheapest found
+# (flagged best within N steps, not optimal).
+RESERVED_CONFLICTS = 20_000
 
 
 @dataclass
@@ -153,7 +157,9 @@ class Planner:
 
     def budget(self) -> Budget:
         """What one call may spend (none at all once a stop is requested)."""
-        budget = Budget.deterministic(self.conflicts) if self.conflicts is not None else Budget(self.time_limit)
+        conflicts = self.conflicts if not self.reserved or self.conflicts is None else min(self.conflicts,
+                                                                                            RESERVED_CONFLICTS)
+        budget = Budget.deterministic(conflicts) if conflicts is not None else Budget(self.time_limit)
         budget.stop = self.stop
         return budget
 

@@ -3,7 +3,8 @@ from what each heard of the others (app.fleet.peers), for a loop that steps a sh
 traffic bench; app.fleet.sim keeps its own, with parking).
 
 Each tick, every robot that should make room for another steps aside to a free spot off the
-other's way (app.fleet.give_way_spot): a busy one through its navigator's `give_way` (its goal kept,
+other's probable way (the line through the two robots, on past the one stepping aside:
+`probable_way`; app.fleet.give_way_spot): a busy one through its navigator's `give_way` (its goal kept,
 resumed after WAIT_AWAY / 2 seconds), an idle one by driving there. It then gives way to nobody else
 for WAIT_AWAY seconds. `steps_aside(name, other)` lets the caller (the coordinator's traffic rule)
 send a robot away for another in the same way.
@@ -11,7 +12,10 @@ send a robot away for another in the same way.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
+
+import numpy as np
 
 from app.fleet.give_way_spot import away_from
 from app.fleet.giving_way import Me, to_make_room_for
@@ -21,6 +25,16 @@ from hal.nav.navigator import Navigator
 from world.building import Building
 
 WAIT_AWAY = 15.0  # seconds a robot that stepped aside gives way to nobody else
+
+
+def probable_way(there: Pose2D, here: Pose2D, beyond: float = 6.0) -> list[tuple[float, float]]:
+    """Where a robot at `there` blocked by one at `here` may be going, as far as the other can tell from
+    two published poses: along the line through both, on past `here` by `beyond` metres."""
+    gap = math.hypot(here.x - there.x, here.y - there.y)
+    if gap < 1e-6:
+        return []
+    ux, uy = (here.x - there.x) / gap, (here.y - there.y) / gap
+    return [(there.x + ux * d, there.y + uy * d) for d in np.arange(0.0, gap + beyond, 0.25)]
 
 
 @dataclass
@@ -54,7 +68,8 @@ class MakingRoom:
             for seen in to_make_room_for(me, peers[name], now):
                 if busy[name] and local is not None and not local.get(name, True):
                     continue  # a standoff of two busy robots: the coordinator says who backs off
-                step = self.steps_aside(name, navigator, busy[name], seen.robot, seen.pose, now, "local")
+                step = self.steps_aside(name, navigator, busy[name], seen.robot, seen.pose, now, "local",
+                                        off=probable_way(seen.pose, me.pose))
                 if step is not None:
                     moved.append(step)
                     break

@@ -302,7 +302,10 @@ uses(E, t) :- occurs(changefloor(R), t), elevator_stop(E, _, R, _), resource(E).
 uses(E, t) :- occurs(gothrough(D), t), elevator_stop(E, _, _, D), resource(E).  % its door: one use, in to out
 uses(E, t) :- holds(loc(R), t - 1), elevator_stop(E, _, R, _), resource(E).
 uses(R, t) :- holds(loc(R), t), not holds(loc(R), t - 1), resource(R).
-in_window(R, S, E, t) :- uses(R, t), not uses(R, t - 1), reserved(R, S, E),
+% only its first use of R waits: coming back to R later (after killing time elsewhere) must not
+% dodge the windows its first use runs into
+used_before(R, t) :- uses(R, T2), T2 < t, resource(R).
+in_window(R, S, E, t) :- uses(R, t), not used_before(R, t), reserved(R, S, E),
                         #sum { C, T2 : step_cost(C, T2), T2 < t } < E,
                         #sum { C, T2 : step_cost(C, T2), T2 <= t } > S.
 waits_for(R, E, t) :- in_window(R, _, E, t), not in_window(R, _, E2, t) : reserved(R, _, E2), E2 > E.
