@@ -27,13 +27,18 @@ class Gate:
         self.states: list[frozenset[str]] = []
 
     def planned(self, actions: list[str], step_costs: list[float], states: list[frozenset[str]]) -> None:
-        """A new plan: give up the turns of the last one (but those the robot is in and the plan goes on
-        using from its first step) and ask for this one's."""
+        """A new plan: give up the turns of the last one it no longer needs (it keeps those it is in and the
+        plan goes on using from its first step, and its place in the queue of those it still needs: given
+        up and asked for again, the robot behind would take its place, and they would swap at every
+        plan) and ask for this one's."""
         uses = plan_uses(self.building, actions, states, self.resources)
         self.states = list(states)
         still = {resource for resource, first, _ in uses if first == 0} & self.held
+        needed = {resource for resource, _, _ in uses}
+        queued = {resource for resource, turn in self.passage.turns.items()
+                  if resource in needed and turn.status in ("asked", "granted", "wait")}
         for resource in list(self.passage.turns):
-            if resource not in still:
+            if resource not in still and resource not in queued:
                 self.passage.release(resource)
         self.held, self.waiting = still, False
         windows = plan_windows(self.building, actions, step_costs, states, self.resources)
@@ -49,7 +54,7 @@ class Gate:
         self.arrived: set[int] = set()
         for _, _, start, end, names in groups:
             for resource in names:
-                if resource not in self.held:  # the whole group's window for each: they are entered together
+                if resource not in self.held and resource not in queued:  # the group's window: entered together
                     self.passage.ask(resource, start, max(end, start + 0.1), self.priority, self.task)
 
     def _group_at(self, step: int, edge: int) -> tuple[int, int, dict[str, float]] | None:
