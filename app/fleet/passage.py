@@ -52,7 +52,11 @@ class Passage:
     def ask(self, resource: str, start: float, end: float, priority: int = 0, task: str | None = None) -> None:
         """Ask for `resource` from `start` to `end` seconds from now."""
         now = self.now()
-        self.turns[resource] = Turn("asked", now + start, now + end, now)
+        turn = self.turns.get(resource)
+        if turn is not None and turn.status == "wait" and turn.start > now:
+            turn.asked_at = now  # asked again (earlier, if free): its turn stands until the answer comes
+        else:
+            self.turns[resource] = Turn("asked", now + start, now + end, now)
         self._send("ask", resource, start=round(start, 2), end=round(end, 2), priority=priority, task=task)
 
     def extend(self, resource: str, end: float) -> None:
