@@ -115,8 +115,9 @@ def _plan_of(symbols: Sequence[clingo.Symbol], horizon: int, **fields: Any) -> P
     # waits_for(R, End, t): before step t it waits for R until End (from now), having got there when
     # the steps and the waits before it are done
     waits, clock = {}, 0.0
-    ends = {s.arguments[2].number - 1: (name_of(s.arguments[0]), s.arguments[1].number / 10)
-            for s in symbols if s.name == "waits_for"}
+    ends: dict[int, tuple[str, float]] = {}
+    for s in sorted((s for s in symbols if s.name == "waits_for"), key=lambda s: (s.arguments[1].number, str(s))):
+        ends[s.arguments[2].number - 1] = (name_of(s.arguments[0]), s.arguments[1].number / 10)  # the latest
     for step, cost in enumerate(steps):
         if step in ends and ends[step][1] > clock + 1e-9:
             waits[step] = (ends[step][0], round(ends[step][1] - clock, 2))

@@ -309,11 +309,13 @@ in_window(R, S, E, t) :- uses(R, t), not used_before(R, t), reserved(R, S, E),
                         #sum { C, T2 : step_cost(C, T2), T2 < t } < E,
                         #sum { C, T2 : step_cost(C, T2), T2 <= t } > S.
 waits_for(R, E, t) :- in_window(R, _, E, t), not in_window(R, _, E2, t) : reserved(R, _, E2), E2 > E.
-#minimize { E, t, R : waits_for(R, E, t) ; -C, T2, t, R : waits_for(R, _, t), step_cost(C, T2), T2 < t }.
-% a wait after another takes up the first: both end at the second's window's end, E2 - T2 in all
 waited(t) :- waits_for(_, _, t).
+% one wait per step, until the latest of the windows it waits for there
+step_wait(t, E) :- waited(t), E = #max { E2 : waits_for(_, E2, t) }.
+#minimize { E, t, wait : step_wait(t, E) ; -C, T2, t, wait : step_wait(t, _), step_cost(C, T2), T2 < t }.
+% a wait after another takes up the first: both end at the second's window's end, E2 - T2 in all
 after_wait(T1, t) :- waited(t), waited(T1), T1 < t, #count { T3 : waited(T3), T1 < T3, T3 < t } = 0.
-#minimize { -E, T1, t, R, absorbed : after_wait(T1, t), waits_for(R, E, T1) ;
+#minimize { -E, T1, t, absorbed : after_wait(T1, t), step_wait(T1, E) ;
             C, T2, T1, t, absorbed : after_wait(T1, t), step_cost(C, T2), T2 < T1 }.
 % what is done before a wait is done while waiting (E - T): of plans as cheap, the one with the fewest
 % actions, not one that fills the wait with errands of no use
