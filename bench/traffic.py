@@ -19,8 +19,9 @@ the next as soon as the last ends. Figures per run:
 - `turn_waits`: robot-seconds standing before a shared resource for its turn (reserved only);
 - `collisions`: pairs of robots closer than their two radii (0.6 m) at some tick;
 - `deadlocks`: robots that stood (moved less than STALL_MOVE metres) for STALL seconds with an errand
-  under way, detected and reported in `stalls` (the errand is then ended: nobody waits forever), and
-  robots whose errands were not done at the limit; `failed`: errands that failed;
+  under way (TURN_STALL while waiting in a queue for their turn), detected and reported in `stalls`
+  (the errand is then ended: nobody waits forever), and robots whose errands were not done at the
+  limit; `failed`: errands that failed;
 - `reserved_vs_alone`: makespan with the table over without it.
 
 Both runs have the robots' local give-way rules (app.fleet.giving_way, app.fleet.making_room: each
@@ -78,6 +79,7 @@ LANDING = 2.5  # metres from an elevator's landing door that count as queueing f
 TOUCH = 0.6  # metres between two robots' centres: their bodies touch
 SETTLE = 3.0  # seconds the coordinator has to settle a standoff it was told of before the local rule does
 STALL, STALL_MOVE = 90.0, 0.5  # a busy robot that moved less than STALL_MOVE metres in STALL seconds is stuck
+TURN_STALL = 300.0  # seconds standing in a queue for its turn before a robot counts as stuck (a queue moves)
 
 
 def errands(building, floor_of_start: str, count: int, rng: np.random.Generator) -> list[str]:
@@ -228,7 +230,8 @@ def one_run(building_name: str, robots: int, count: int, seed: int, reserved: bo
             moved = here.floor != there.floor or math.dist((here.x, here.y), (there.x, there.y)) > STALL_MOVE
             if runner is None or moved:
                 still_since[name] = (now[0], here)
-            elif now[0] - since >= STALL and not runner.stop.requested:
+            elif now[0] - since >= (TURN_STALL if name in gates and gates[name].waiting else STALL) \
+                    and not runner.stop.requested:
                 near = sorted(n for n in names if n != name and backend.world.robot_poses[n].floor == here.floor
                               and math.dist((here.x, here.y), (backend.world.robot_poses[n].x,
                                                                backend.world.robot_poses[n].y)) <= NEAR)
@@ -254,6 +257,7 @@ def one_run(building_name: str, robots: int, count: int, seed: int, reserved: bo
             for key in [k for k in entered if k[0] == name]:
                 del entered[key]
         runners[name] = runner
+        still_since[name] = (now[0], backend.world.robot_poses[name])  # a new errand: its own clock
 
     for name in names:
         start(name)
