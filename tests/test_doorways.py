@@ -3,6 +3,7 @@
 import numpy as np
 import pytest
 
+from app.run.runner import PLANNER_CONFLICTS
 from world.building import Door
 from world.doorways import drawn_closed, open_drawn_doors
 from world.geometry import Pose
@@ -50,6 +51,6 @@ def test_on_gdc_floor_3_the_doors_mapped_shut_are_closed_doors_the_robot_can_hav
 
     door = building.doors["d3_404"]
     inside, outside = door.locations
-    planner = Planner(building, KnowledgeBase.from_building(building, outside))
+    planner = Planner(building, KnowledgeBase.from_building(building, outside), conflicts=PLANNER_CONFLICTS)
     plan = planner.plan(f"loc({inside})")
     assert plan.found and "opendoor(d3_404)" in plan.actions

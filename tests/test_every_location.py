@@ -8,7 +8,7 @@ import pytest
 
 from app.run.mission import load_mission
 from app.run.robots import with_people
-from app.run.runner import Runner
+from app.run.runner import PLANNER_CONFLICTS, Runner
 from tests.conftest import data_set
 from world.facts import term
 from world.knowledge import KnowledgeBase
@@ -24,7 +24,7 @@ TEN = ["l3_520", "l3_514", "l3_518", "l3_436", "l3_434", "l3_424", "l3_408", "l3
 
 
 def plans_to_every_location(building, start: str) -> dict[str, list[str]]:
-    planner = Planner(building, KnowledgeBase.from_building(building, start))
+    planner = Planner(building, KnowledgeBase.from_building(building, start), conflicts=PLANNER_CONFLICTS)
     plans = {}
     for name in building.locations:
         plan = planner.plan(f"loc({term(name)})")
@@ -57,7 +57,7 @@ def test_a_delivery_to_the_kitchen_fetches_from_a_pod_and_walks_in():
     building = with_people(load_building(GDC3), {"alice": "l3_520"})
     knowledge = KnowledgeBase.from_building(building, START)
     knowledge.item_at.add(("coffee", "l3_506"))
-    plan = Planner(building, knowledge).plan("served(alice,coffee)", optimal=True)
+    plan = Planner(building, knowledge, conflicts=PLANNER_CONFLICTS).plan("served(alice,coffee)", optimal=True)
     assert plan.actions == ["enter(l3_506)", "pickup(coffee)", "enter(l3_520)", "deliver(alice,coffee)"]
 
 

@@ -7,6 +7,7 @@ from pathlib import Path
 
 import pytest
 
+from app.run.runner import PLANNER_CONFLICTS
 from app.testing import run_mission
 from dialog.language.agent import DialogAgent
 from dialog.language.grounding import Goal, Grounder
@@ -113,12 +114,13 @@ def test_the_agent_asks_for_the_missing_parts_of_a_move_then_confirms(learner):
 def test_the_plan_for_a_move_fetches_the_item_where_it_is_and_puts_it_down_there(default):
     kb = KnowledgeBase.from_building(default, "l1_110")
     kb.item_at.add(("tea", "l1_kitchen"))
-    plan = Planner(default, kb).plan("carried_to(tea,l1_kitchen,l1_101)")
+    plan = Planner(default, kb, conflicts=PLANNER_CONFLICTS).plan("carried_to(tea,l1_kitchen,l1_101)")
     assert plan.found
     assert plan.actions.index("gothrough(d1_kitchen)") < plan.actions.index("pickup(tea)") \
         < plan.actions.index("gothrough(d1_101)") < plan.actions.index("putdown(tea)") == len(plan.actions) - 1
     kb.item_at.add(("tea", "l1_101"))  # tea to be had where it goes is not moved there from the kitchen
-    assert "pickup(tea)" in Planner(default, kb).plan("carried_to(tea,l1_kitchen,l1_101)").actions[:5]
+    again = Planner(default, kb, conflicts=PLANNER_CONFLICTS).plan("carried_to(tea,l1_kitchen,l1_101)")
+    assert "pickup(tea)" in again.actions[:5]
 
 
 def _pose_at(trace, tick):

@@ -16,7 +16,7 @@ import pytest
 import yaml
 
 from app.run.mission import load_mission
-from app.run.runner import Runner
+from app.run.runner import PLANNER_CONFLICTS, Runner
 from tests.conftest import data_set
 from world.facts import atom, term
 from world.knowledge import KnowledgeBase
@@ -130,13 +130,13 @@ def test_the_graph_costs_what_the_planner_plans():
     knowledge = KnowledgeBase.from_building(building, "b")
     graph = travel_graph(building, (), knowledge)
     away = graph.distances(robot_node(building, knowledge))
-    planner = Planner(building, knowledge, timings=False)
+    planner = Planner(building, knowledge, timings=False, conflicts=PLANNER_CONFLICTS)
     for door in ("da", "db"):
         plan = planner.plan(atom("facing", term(door)), optimal=True)
         assert plan.found and min(away[n][0] for n in place_nodes(building, graph, door)) == round(plan.cost * 10)
     knowledge.state.discard(atom("open", term("db")))  # believed closed: opendoor on the way in
     inside = atom("loc", term("cor"))
-    plan = Planner(building, knowledge, timings=False).plan(inside, optimal=True)
+    plan = Planner(building, knowledge, timings=False, conflicts=PLANNER_CONFLICTS).plan(inside, optimal=True)
     away = travel_graph(building, (), knowledge).distances(robot_node(building, knowledge))
     assert "opendoor(db)" in plan.actions
     assert min(away[n][0] for n in place_nodes(building, graph, "cor") if n in away) == round(plan.cost * 10)

@@ -5,6 +5,7 @@ from pathlib import Path
 
 import pytest
 
+from app.run.runner import PLANNER_CONFLICTS
 from world.facts import building_facts
 from world.knowledge import KnowledgeBase
 from world.loader import load_building
@@ -19,7 +20,7 @@ def figure4():
     knowledge = KnowledgeBase.from_building(building, "cor", unknown=("dan",))
     knowledge.item_at.add(("coffee", "lab1"))
     events = []
-    return Planner(building, knowledge, emit=events.append), events
+    return Planner(building, knowledge, emit=events.append, conflicts=PLANNER_CONFLICTS), events
 
 
 def test_facts_come_from_the_building():
@@ -56,7 +57,8 @@ def test_a_plan_is_called_optimal_only_when_that_is_proven(figure4):
     assert events[-1]["cheapest"] == "within 10 steps"
     planner.plan("served(alice,coffee)")  # the shortest plan claims nothing about cost
     assert events[-1]["optimal"] is False and "cheapest" not in events[-1]
-    whole = Planner(planner.building, planner.knowledge, max_horizon=10, emit=events.append)
+    whole = Planner(planner.building, planner.knowledge, max_horizon=10, emit=events.append,
+                    conflicts=PLANNER_CONFLICTS)
     proven = whole.plan("served(alice,coffee)", optimal=True)
     assert (proven.optimal, proven.within, proven.actions) == (True, 10, best.actions)
     assert events[-1]["cheapest"] == "proven"
@@ -153,7 +155,7 @@ def test_an_elevator_door_found_open_is_still_called_before_the_ride():
     building = load_building("default")
     knowledge = KnowledgeBase.from_building(building, "l2_cor")
     knowledge.state |= {"facing(d2_elev_east)", "open(d2_elev_east)"}
-    plan = Planner(building, knowledge).plan("loc(l1_cor)")
+    plan = Planner(building, knowledge, conflicts=PLANNER_CONFLICTS).plan("loc(l1_cor)")
     assert plan.actions[:3] == ["callelevator(elev_east,down)", "gothrough(d2_elev_east)", "changefloor(l1_elev_east)"]
 
 
@@ -163,7 +165,7 @@ def test_an_elevator_out_of_service_means_the_other_elevator_or_no_plan():
 
     building = load_building(str(data_set("utexas_gdc") / "maps" / "simulation" / "multimap" / "combined.yaml"))
     knowledge = KnowledgeBase.from_building(building, "l3_414b")
-    planner = Planner(building, knowledge)
+    planner = Planner(building, knowledge, conflicts=PLANNER_CONFLICTS)
     first = planner.plan("loc(l2_302)").actions  # a shortest plan: by either elevator (10 steps both ways)
     used, other = ("elev_east", "elev_west") if "callelevator(elev_east,down)" in first else ("elev_west", "elev_east")
     assert f"callelevator({used},down)" in first

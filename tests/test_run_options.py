@@ -10,7 +10,7 @@ import pytest
 from app.cli import main
 from app.run.mission import load_mission
 from app.run.progress import StatusLine
-from app.run.runner import Runner
+from app.run.runner import PLANNER_CONFLICTS, Runner
 from hal.interfaces import Pose2D
 from hal.sim.battery import BatteryModel, SimBattery
 from tests.conftest import data_set
@@ -86,7 +86,8 @@ def test_doors_of_openly_joined_locations_are_approached_across_them():
     building = load_building(GDC3)
     start = "l3_100"
     assert building.approach_side("d3_436", start) is None  # across doors, not openly joined
-    plan = Planner(building, KnowledgeBase.from_building(building, start)).plan("facing(d3_436)")
+    planner = Planner(building, KnowledgeBase.from_building(building, start), conflicts=PLANNER_CONFLICTS)
+    plan = planner.plan("facing(d3_436)")
     assert plan.found and plan.actions[-1] == "approach(d3_436)"
     # Through d3_500 into l3_500, whose open connections lead to the corridor l3_400 with d3_436 in it.
     assert plan.actions[-3:-1] == ["approach(d3_500)", "gothrough(d3_500)"]
