@@ -19,12 +19,15 @@ from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, Any
 
 from hal.interfaces import Pose2D
+from hal.nav.costmap import static_costs
+from hal.nav.planner import in_driveable_part
 from hal.sim import bodies
 
 if TYPE_CHECKING:
     from hal.sim.robot import SimBackend, SimRobot
 
 FOREVER = math.inf
+SPOTS = 100  # of a room's free spots nearest its centre, those kept to set a kidnapped robot down on
 
 
 @dataclass(frozen=True)
@@ -144,6 +147,7 @@ class FaultInjector:
         self.backend, self.world = backend, backend.world
         self.rng = self.world.named_rng("faults")  # outside the fixed order: a run without faults draws the same
         self.injected: list[Fault] = []
+        self._spots_of: dict[tuple, list[tuple[float, float]]] = {}  # (location, room, costs) -> its spots
         for fault in faults:
             self.world.at(fault.at, lambda f=fault: self._start(f))
 
@@ -184,6 +188,9 @@ class FaultInjector:
         elif fault.kind == "kidnap":
             pose = self._somewhere(robot, fault.arg("location"))
             more = {"to": [round(pose.x, 2), round(pose.y, 2), pose.floor]}
+            if pose == world.robot_poses[robot.name]:
+                more["stayed"] = "nowhere there to set it down that is free and its map lets it drive on from"
+
             world.teleport_robot(robot.name, pose)
         elif fault.kind == "door_jam":
             door = fault.arg("door")
@@ -212,33 +219,64 @@ class FaultInjector:
 
     def _somewhere(self, robot: SimRobot, location: str) -> Pose2D:
         """A free spot in `location` (or in a random room on the robot's floor other than its own),
-        nearest its centre, clear of walls and people by the room to stop, turned a random way."""
+        nearest its centre, clear of walls and people by the room to stop, turned a random way; only
+        where the robot's map lets it drive on from (as `Navigator.can_reach` says). People carry a robot off
+        to where robots go: 9 of GDC floor 3's 60 rooms have doorways the real map leaves too narrow to
+        plan through (l3_516's, 0.6 m), and a robot set down in one can neither be believed there by its
+        filter (it cannot be where it could not have driven) nor plan a way out (the seed-0 soak's end
+        at 6.0 h: "none of the 31 stops could be reached")."""
         b = self.world.building
         here = self.world.robot_poses[robot.name]
-        if not location:
+        if location:
+            spot = self._spot_in(robot, location)
+        else:
             now_in = b.location_at(here.x, here.y, here.floor)
             rooms = sorted(n for n, loc in b.locations.items() if loc.floor == here.floor and n != now_in)
-            location = rooms[int(self.rng.integers(len(rooms)))]
-        floor = b.locations[location].floor
-        cx, cy = b.locations[location].centre
-        grid, clear = b.floors[floor].grid, self.world.clear[floor]
+            spots = [spot for spot in (self._spot_in(robot, name) for name in rooms) if spot is not None]
+            spot = spots[int(self.rng.integers(len(spots)))] if spots else None
+        if spot is None:
+            return here  # nowhere free: it stays (the trace says where it was to be carried)
+        return Pose2D(spot[0], spot[1], float(self.rng.uniform(-math.pi, math.pi)), b.locations[location].floor
+                      if location else here.floor)
+
+    def _spot_in(self, robot: SimRobot, location: str) -> tuple[float, float] | None:
+        """The free spot nearest the centre of `location` where the robot can be set down (None: none)."""
+        floor = self.world.building.locations[location].floor
         # Set down with room to stop: it drives on as it was when carried off, and from 0.75 m/s at
         # 1 m/s^2 a base needs 0.28 m to stop (nearer a wall, the fault's own bump would count).
         room = bodies.ROBOT_RADIUS + 0.45
+        for x, y in self._spots(robot, location, room):
+            if all(math.hypot(p.x - x, p.y - y) > room + bodies.PERSON_RADIUS for p in self.world.people.values()
+                   if p.floor == floor) and all(math.hypot(o.x - x, o.y - y) > 2 * room for name, o in
+                                                self.world.robot_poses.items() if name != robot.name
+                                                and o.floor == floor):
+                return x, y
+        return None
+
+    def _spots(self, robot: SimRobot, location: str, room: float) -> list[tuple[float, float]]:
+        """The spots of `location` nearest its centre (rings 0.2 m apart) clear of walls by `room` and in
+        its floor's driveable part, the first SPOTS of them: found once (the map does not change)."""
+        key = (location, room, robot.navigator.config.costmap.shape_of_costs)
+        if key in self._spots_of:
+            return self._spots_of[key]
+        b = self.world.building
+        floor = b.locations[location].floor
+        cx, cy = b.locations[location].centre
+        grid, clear = b.floors[floor].grid, self.world.clear[floor]
+        costs = static_costs(grid, robot.navigator.config.costmap)  # what Navigator.can_reach asks
+        found: list[tuple[float, float]] = []
         for ring in range(0, 40):
             for k in range(max(1, 6 * ring)):
                 a = 2 * math.pi * k / max(1, 6 * ring)
                 x, y = cx + 0.2 * ring * math.cos(a), cy + 0.2 * ring * math.sin(a)
                 row, col = grid.cell_of(x, y)
-                if not (0 <= row < grid.rows and 0 <= col < grid.cols) or clear[row, col] * grid.resolution < room \
-                        or b.location_at(x, y, floor) != location:
-                    continue
-                if all(math.hypot(p.x - x, p.y - y) > room + bodies.PERSON_RADIUS for p in self.world.people.values()
-                       if p.floor == floor) and all(math.hypot(o.x - x, o.y - y) > 2 * room for name, o in
-                                                    self.world.robot_poses.items() if name != robot.name
-                                                    and o.floor == floor):
-                    return Pose2D(x, y, float(self.rng.uniform(-math.pi, math.pi)), floor)
-        return here  # nowhere free: it stays (the trace says where it was to be carried)
+                if 0 <= row < grid.rows and 0 <= col < grid.cols and clear[row, col] * grid.resolution >= room \
+                        and in_driveable_part(grid, costs, x, y) and b.location_at(x, y, floor) == location:
+                    found.append((x, y))
+            if len(found) >= SPOTS:
+                break
+        self._spots_of[key] = found[:SPOTS]
+        return self._spots_of[key]
 
 
 def check_names(fault: Fault, doors: set[str], elevators: set[str], people: set[str], locations: set[str],
