@@ -1,12 +1,12 @@
-"""The navigator: go to a pose on the current floor using the costmap, the planners, the DWA
-controller and AMCL, swapping all of them per floor (the map multiplexer) when the robot rides
-an elevator.
+"""The navigator: go to a pose on the current floor using the costmap, the planners, the DWA controller
+(its commands kept clear of the people the lidar sees walking: hal/nav/people_ahead.py) and AMCL,
+swapping all of them per floor (the map multiplexer) when the robot rides an elevator.
 
-`go_to` returns a Request that stays pending while the robot drives, with feedback of the
-distance left; it finishes within tolerance, and fails when there is no path or when the robot
-has not got closer for `stuck_time` seconds. When the map has a way but what the lidar sees
-blocks it (someone in a doorway), the robot stops and tries again every `retry` seconds for `patience`
-seconds before it fails (move_base's planner patience). The backend calls `step(dt)` once per tick.
+`go_to` returns a Request that stays pending while the robot drives, with feedback of the distance left;
+it finishes within tolerance, and fails when there is no path or when the robot has not got closer for
+`stuck_time` seconds. When the map has a way but what the lidar sees blocks it (someone in a doorway), the
+robot stops and tries again every `retry` seconds for `patience` seconds before it fails (move_base's
+planner patience). The backend calls `step(dt)` once per tick.
 """
 
 from __future__ import annotations
@@ -24,6 +24,7 @@ from hal.nav.controller import DWAController
 from hal.nav.costmap import INSCRIBED, static_costs
 from hal.nav.floor_maps import FloorMaps, NavigationConfig
 from hal.nav.path_server import PathServer
+from hal.nav.people_ahead import PeopleAhead
 from hal.nav.planner import ESCAPE, Plan, in_driveable_part, nearest, plan_dijkstra, thinned
 from hal.nav.planner import refusal as dijkstra_refusal
 from hal.nav.recovery import STUCK, Recovering, Recovery
@@ -48,6 +49,7 @@ class Navigator(PathServer, Recovering):
         self.config = config or NavigationConfig()
         self.maps = FloorMaps(building, self.config, rng, lidar.scan().range_max)
         self.controller = DWAController(self.config.controller)
+        self.people = PeopleAhead(self.config.controller.limits, self.config.costmap.robot_radius)  # who walks where
         self.floor = start.floor
         self.costmap, self.graph, self.filter = self.maps.get(self.floor)
         self.filter.initialise(start)
@@ -82,8 +84,7 @@ class Navigator(PathServer, Recovering):
     # -- what the robot believes ----------------------------------------------------------
 
     def pose(self) -> Pose2D:
-        """The filter's estimate, carried on by the odometry since the particles last moved (AMCL's
-        map -> odom transform held between updates)."""
+        """The filter's estimate, carried on by the odometry since the particles last moved (AMCL's map -> odom)."""
         estimate, _ = self.filter.estimate()
         before, now = self._odom, self._odom_now
         if now == before:
@@ -95,10 +96,10 @@ class Navigator(PathServer, Recovering):
                       wrap_angle(estimate.theta + now.theta - before.theta), self.floor)
 
     def localize_at(self, pose: Pose2D, std: tuple[float, float, float]) -> None:
-        """Start the filter again around `pose`, where the robot is now (an operator's initial pose).
-        A wide spread (a room someone named, not a pose) is searched for where the scan fits best in it,
-        as a relocalization is: particles strewn over a room by its size alone leave the estimate a metre
-        or more off, and the lidar's walls drawn from there close the way out on the costmap."""
+        """Start the filter again around `pose`, where the robot is now (an operator's initial pose). A wide
+        spread (a room someone named, not a pose) is searched for where the scan fits best in it, as a
+        relocalization is: particles strewn over a room by its size alone leave the estimate a metre or more
+        off, and the lidar's walls drawn from there close the way out on the costmap."""
         self.filter.initialise(Pose2D(pose.x, pose.y, pose.theta, self.floor), std=std)
         self._room = None
         if min(std[0], std[1]) > REGION_STD:
@@ -121,9 +122,9 @@ class Navigator(PathServer, Recovering):
         return self.request is not None and self._blocked_since is not None and self._way is None
 
     def give_way(self, spot: Pose2D, wait: float) -> bool:
-        """Step aside to `spot`, stay there `wait` seconds, then go on to the goal: the request stays
-        pending (who asked sees only that it takes longer). For a fleet, when another robot and this one
-        block each other. Whether it went (not without a goal, nor when `spot` cannot be reached)."""
+        """Step aside to `spot`, stay there `wait` seconds, then go on to the goal: the request stays pending
+        (who asked sees only that it takes longer). For a fleet, when another robot and this one block each
+        other. Whether it went (not without a goal, nor when `spot` cannot be reached)."""
         if self.request is None or self.goal is None or self._way is not None:
             return False
         here = self.pose()
@@ -182,8 +183,8 @@ class Navigator(PathServer, Recovering):
         self._blocked_since, self._cleared = None, False
         self._recovered, self._relocalized, self._misfits = False, False, 0
         self.controller.reset()
-        # The search runs at the robot's next step, with its navigation (in a fleet, in a thread of
-        # its own): what the map alone rules out is refused now.
+        # The search runs at the robot's next step, with its navigation (in a fleet, in a thread of its own): what
+        # the map alone rules out is refused now.
         reason = self._ruled_out(pose)
         if reason:
             self._fail(reason)
@@ -250,9 +251,8 @@ class Navigator(PathServer, Recovering):
         here = self.pose()
         start, goal = (here.x, here.y), (self.goal.x, self.goal.y)
         plan = None if first else self._reroute_ahead(start)
-        # Waiting for a blocked way, a robot re-routing ahead looks all the way to the goal again only
-        # every half patience (else it re-routes ahead, if it has a route): a failed search of a whole
-        # floor is the dearest there is.
+        # Waiting for a blocked way, a robot re-routing ahead looks all the way to the goal again only every half
+        # patience (else it re-routes ahead, if it has a route): a failed search of a whole floor is the dearest.
         if plan is None and (self._blocked_since is None or self.config.replan_ahead <= 0
                              or self._now - self._searched_at >= self.config.patience / 2):
             # With a route already, a way round costing more than DETOUR times it counts as none: a search
@@ -289,8 +289,7 @@ class Navigator(PathServer, Recovering):
             self._replan_at = self._now + self.config.retry
             return
         if self._blocked_since is not None:  # the way is clear again: waiting was not being stuck
-            self._blocked_since, self._cleared = None, False
-            self._best = (self._best[0], self._now)
+            self._blocked_since, self._cleared, self._best = None, False, (self._best[0], self._now)
         self.plan = self._route = plan
         if first:
             self.emit({"kind": "nav", "robot": self.robot, "event": "plan", "length": round(plan.length, 2),
@@ -354,10 +353,10 @@ class Navigator(PathServer, Recovering):
             self._replan()
             if self.plan is None:
                 return
-        command = self.controller.command(here, self.base.odometry().velocity, self.plan.points, self.costmap)
+        command = self.controller.command(here, v := self.base.odometry().velocity, self.plan.points, self.costmap)
         if command == Velocity() and distance > self.config.xy_tolerance:
             self._replan_at = min(self._replan_at, self._now + 1.0)  # boxed in: look for another way soon
-        self.base.set_velocity(command)
+        self.base.set_velocity(self.people.guard(here, v, command, self._now, self.costmap))
 
     def _localize(self) -> None:
         self._odom_now = self.base.odometry().pose
@@ -365,10 +364,9 @@ class Navigator(PathServer, Recovering):
         if scan.stamp <= self._scan_stamp:
             return
         self._scan_stamp = scan.stamp
-        # As AMCL: the particles move by the odometry since they last moved only when the filter
-        # updates (after update_min_d or update_min_a); in between, the pose is the last estimate carried on by the
-        # odometry (`pose`). Between goals it corrects ten times less often: a fleet standing by
-        # should not pay for full localization.
+        # As AMCL: the particles move by the odometry since they last moved only when the filter updates (after
+        # update_min_d or update_min_a); in between, the pose is the last estimate carried on by the odometry
+        # (`pose`). Between goals it corrects ten times less often: a fleet standing by should not pay for it.
         if self.filter.due(1.0 if self.request is not None else IDLE_CORRECTION, self._odom, self._odom_now):
             self.filter.predict(self._odom, self._odom_now)
             self._odom = self._odom_now
@@ -380,8 +378,10 @@ class Navigator(PathServer, Recovering):
             elif self.request is not None:
                 self._watch_fit(scan)
         self._look_in_room(scan)
-        # Nobody reads the obstacle layer between goals; a fleet updates it at move_base's usual rate.
-        if self.request is not None and scan.stamp - self._costmap_at >= self.config.costmap.update_period - 1e-9:
+        if self.request is None:
+            return  # nobody reads the obstacle layer or who walks where between goals
+        self.people.see(scan, self.pose(), self.costmap)
+        if scan.stamp - self._costmap_at >= self.config.costmap.update_period - 1e-9:  # a fleet: move_base's rate
             self._update_costmap()
 
     def _update_costmap(self) -> None:

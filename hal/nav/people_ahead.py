@@ -1,0 +1,139 @@
+"""People ahead: who the lidar sees moving, where they will be in a second or two, and what the robot
+does about it (the local controller takes the world as standing still).
+
+Each new scan's returns that the floor's map does not explain (farther than MAP_MARGIN from its walls)
+are grouped into clusters of neighbouring beams as wide as a person; each cluster is matched to the
+nearest track within reach of a walking person, and a track's velocity is its centre's displacement
+over the last HISTORY seconds. From the robot's own pose estimate and scans only, never the
+simulator's truth. Before a command goes to the base, `guard` rolls it out for HORIZON seconds beside
+each moving track carried on at its velocity: a command that would bring the robot's body within
+MARGIN of someone's is swapped for the first of stopping, backing off or turning away that keeps
+clear (the one that keeps clearest when none does). A person who walks at 1.4 m/s across a corridor
+covers the DWA's 1.6 s rollout in 2.2 m: reacting to where they are leaves the robot in their way.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from hal.interfaces import DriveLimits, LidarScan, Pose2D, Velocity
+from hal.nav.costmap import INSCRIBED, Costmap
+from hal.robot_description import sensor_pose
+
+MAP_MARGIN = 0.25  # metres: returns this close to the map's walls are the walls
+GAP = 0.15  # metres between neighbouring returns of one cluster
+WIDTH = (0.1, 0.8)  # metres: how wide a person (or their legs) looks at the lidar's height
+REACH = 0.5  # metres a track's centre may move between scans (and the cluster's centre wander) to be matched
+HISTORY = 0.6  # seconds of a track's positions its velocity is taken over
+FORGET = 0.5  # seconds unseen before a track is dropped
+MOVING = 0.4  # m/s: slower than this, the costmap's marks do (someone standing is an obstacle)
+HORIZON = 1.8  # seconds rolled out
+STEP = 0.1  # seconds between the rollout's points
+BODY = 0.3 + 0.25  # metres between centres at which the robot's body (0.3) touches a person's (up to 0.25)
+MARGIN = 0.2  # metres kept between bodies
+
+
+@dataclass
+class Track:
+    """One person the lidar follows: their positions (time, x, y), newest last, and velocity."""
+
+    seen: list[tuple[float, float, float]] = field(default_factory=list)
+    vx: float = 0.0
+    vy: float = 0.0
+
+    def at(self, t: float) -> tuple[float, float]:
+        """Where they will be `t` seconds after they were last seen, walking on as they were."""
+        _, x, y = self.seen[-1]
+        return x + self.vx * t, y + self.vy * t
+
+
+def clusters(scan: LidarScan, pose: Pose2D, costmap: Costmap) -> list[tuple[float, float]]:
+    """Centres (map frame) of the clusters of returns in `scan` the map does not explain, as wide as a person."""
+    ranges = np.asarray(scan.ranges, dtype=float)
+    ok = np.isfinite(ranges) & (ranges < costmap.config.obstacle_range)
+    if not ok.any():
+        return []
+    x, y, theta = sensor_pose(pose.x, pose.y, pose.theta, scan.mount)
+    angles = np.asarray(scan.angles)[ok] + theta
+    xs, ys = x + ranges[ok] * np.cos(angles), y + ranges[ok] * np.sin(angles)
+    g = costmap.grid
+    rows = np.floor((ys - g.origin[1]) / g.resolution).astype(int)
+    cols = np.floor((xs - g.origin[0]) / g.resolution).astype(int)
+    inside = (rows >= 0) & (rows < g.rows) & (cols >= 0) & (cols < g.cols)
+    far = np.zeros(len(xs), bool)
+    far[inside] = costmap.static_distance[rows[inside], cols[inside]] > MAP_MARGIN
+    xs, ys = xs[far], ys[far]
+    if len(xs) == 0:
+        return []
+    # a new cluster where neighbouring returns are apart (beams between them missed or hit a wall)
+    breaks = np.flatnonzero(np.hypot(np.diff(xs), np.diff(ys)) > GAP) + 1
+    found = []
+    for part in np.split(np.arange(len(xs)), breaks):
+        width = math.hypot(xs[part[-1]] - xs[part[0]], ys[part[-1]] - ys[part[0]])
+        if len(part) >= 2 and WIDTH[0] <= width <= WIDTH[1]:
+            found.append((float(xs[part].mean()), float(ys[part].mean())))
+    return found
+
+
+class PeopleAhead:
+    """The people a robot's lidar tracks, and the guard on its commands."""
+
+    def __init__(self, limits: DriveLimits, robot_radius: float = 0.3):
+        self.limits, self.body = limits, BODY - 0.3 + robot_radius
+        self.tracks: list[Track] = []
+
+    def see(self, scan: LidarScan, pose: Pose2D, costmap: Costmap) -> None:
+        """Take in a new scan, taken from `pose` (the robot's estimate)."""
+        now = scan.stamp
+        self.tracks = [t for t in self.tracks if now - t.seen[-1][0] <= FORGET + 1e-9]
+        free = list(self.tracks)
+        for cx, cy in clusters(scan, pose, costmap):
+            best = min(free, key=lambda t: math.dist(t.at(now - t.seen[-1][0]), (cx, cy)), default=None)
+            if best is None or math.dist(best.at(now - best.seen[-1][0]), (cx, cy)) > REACH:
+                self.tracks.append(Track([(now, cx, cy)]))
+                continue
+            free.remove(best)
+            best.seen = [s for s in best.seen if now - s[0] <= HISTORY + 1e-9] + [(now, cx, cy)]
+            t, x, y = np.array(best.seen).T
+            if t[-1] - t[0] >= 0.15:  # the least-squares line through its centres: one off centre moves it less
+                best.vx, best.vy = float(np.polyfit(t - t[-1], x, 1)[0]), float(np.polyfit(t - t[-1], y, 1)[0])
+
+    def guard(self, pose: Pose2D, velocity: Velocity, command: Velocity, now: float, costmap: Costmap) -> Velocity:
+        """`command`, or what keeps the robot clear of the moving people it tracks when that does not."""
+        moving = [t for t in self.tracks if math.hypot(t.vx, t.vy) >= MOVING]
+        if not moving:
+            return command
+        ages = [now - t.seen[-1][0] for t in moving]
+        back, turn = -0.3 * self.limits.max_linear, self.limits.max_angular
+        # the command itself first; then standing, backing off, turning away; else whichever keeps clearest
+        options = [command, Velocity(), Velocity(back, 0.0), Velocity(0.0, turn), Velocity(0.0, -turn),
+                   Velocity(back, turn), Velocity(back, -turn)]
+        kept = []
+        for option in options:
+            kept.append(self._clearance(pose, velocity, option, moving, ages, costmap))
+            if kept[-1] >= self.body + MARGIN:
+                return option
+        return options[int(np.argmax(kept))]
+
+    def _clearance(self, pose: Pose2D, velocity: Velocity, command: Velocity, people: list[Track],
+                   ages: list[float], costmap: Costmap) -> float:
+        """The least distance between centres, the robot driving `command` (from `velocity`, within its
+        accelerations) and each person walking on, over the horizon; -inf when the robot's own rollout
+        runs into the map or what the lidar marked (not beside a person: the costmap has them)."""
+        x, y, th, v, w = pose.x, pose.y, pose.theta, velocity.linear, velocity.angular
+        dv, dw = self.limits.linear_accel * STEP, self.limits.angular_accel * STEP
+        least = math.inf
+        for k in range(1, int(round(HORIZON / STEP)) + 1):
+            v += max(-dv, min(dv, command.linear - v))
+            w += max(-dw, min(dw, command.angular - w))
+            th += w * STEP
+            x, y = x + v * math.cos(th) * STEP, y + v * math.sin(th) * STEP
+            for person, age in zip(people, ages):
+                px, py = person.at(age + k * STEP)
+                least = min(least, math.hypot(px - x, py - y))
+            if v < 0 and not float(costmap.cost_at(np.array([x]), np.array([y]))[0]) < INSCRIBED:
+                return -math.inf  # backing into something
+        return least
