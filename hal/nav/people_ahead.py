@@ -103,37 +103,42 @@ class PeopleAhead:
 
     def guard(self, pose: Pose2D, velocity: Velocity, command: Velocity, now: float, costmap: Costmap) -> Velocity:
         """`command`, or what keeps the robot clear of the moving people it tracks when that does not."""
-        moving = [t for t in self.tracks if math.hypot(t.vx, t.vy) >= MOVING]
-        if not moving:
+        reach = self.body + MARGIN + self.limits.max_linear * HORIZON
+        steps = np.arange(1, int(round(HORIZON / STEP)) + 1) * STEP
+        ahead = []  # each moving person's centre at each step of the horizon, of those who may come near
+        for t in self.tracks:
+            speed, (x, y) = math.hypot(t.vx, t.vy), t.at(now - t.seen[-1][0])
+            if speed >= MOVING and math.hypot(x - pose.x, y - pose.y) - speed * HORIZON < reach:
+                ahead.append(np.stack([x + t.vx * steps, y + t.vy * steps], axis=1))
+        if not ahead:
             return command
-        ages = [now - t.seen[-1][0] for t in moving]
+        people = np.stack(ahead)  # (people, steps, 2)
         back, turn = -0.3 * self.limits.max_linear, self.limits.max_angular
         # the command itself first; then standing, backing off, turning away; else whichever keeps clearest
         options = [command, Velocity(), Velocity(back, 0.0), Velocity(0.0, turn), Velocity(0.0, -turn),
                    Velocity(back, turn), Velocity(back, -turn)]
         kept = []
         for option in options:
-            kept.append(self._clearance(pose, velocity, option, moving, ages, costmap))
+            kept.append(self._clearance(pose, velocity, option, people, costmap))
             if kept[-1] >= self.body + MARGIN:
                 return option
         return options[int(np.argmax(kept))]
 
-    def _clearance(self, pose: Pose2D, velocity: Velocity, command: Velocity, people: list[Track],
-                   ages: list[float], costmap: Costmap) -> float:
-        """The least distance between centres, the robot driving `command` (from `velocity`, within its
-        accelerations) and each person walking on, over the horizon; -inf when the robot's own rollout
-        runs into the map or what the lidar marked (not beside a person: the costmap has them)."""
+    def _clearance(self, pose: Pose2D, velocity: Velocity, command: Velocity, people: np.ndarray,
+                   costmap: Costmap) -> float:
+        """The least distance between centres over the horizon, the robot driving `command` (from `velocity`,
+        within its accelerations) and the people walking on (`people`: their centres at each step); -inf
+        when it would back into the map or what the lidar marked (ahead, the DWA kept it clear)."""
         x, y, th, v, w = pose.x, pose.y, pose.theta, velocity.linear, velocity.angular
         dv, dw = self.limits.linear_accel * STEP, self.limits.angular_accel * STEP
-        least = math.inf
-        for k in range(1, int(round(HORIZON / STEP)) + 1):
+        rollout, backing = np.empty((people.shape[1], 2)), False
+        for k in range(people.shape[1]):
             v += max(-dv, min(dv, command.linear - v))
             w += max(-dw, min(dw, command.angular - w))
             th += w * STEP
             x, y = x + v * math.cos(th) * STEP, y + v * math.sin(th) * STEP
-            for person, age in zip(people, ages):
-                px, py = person.at(age + k * STEP)
-                least = min(least, math.hypot(px - x, py - y))
-            if v < 0 and not float(costmap.cost_at(np.array([x]), np.array([y]))[0]) < INSCRIBED:
-                return -math.inf  # backing into something
-        return least
+            rollout[k] = x, y
+            backing = backing or v < 0
+        if backing and not bool(np.all(costmap.cost_at(rollout[:, 0], rollout[:, 1]) < INSCRIBED)):
+            return -math.inf
+        return float(np.hypot(*(people - rollout).transpose(2, 0, 1)).min())
