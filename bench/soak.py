@@ -44,6 +44,7 @@ What it records:
 from __future__ import annotations
 
 import argparse
+import array
 import hashlib
 import json
 import statistics
@@ -186,7 +187,9 @@ def soak(hours: float, every: float, seed: int, non_yielding: float = 0.3) -> di
                 seen.append((now, "skipped", str(event.get("reason", ""))))
 
         runner.watch(watch)
-        ticks_ms: list[float] = []
+        # 8 bytes a tick, not a float object's 32: 8 simulated hours are 288,000 ticks (9 MB as a list, counted in
+        # the growth this run measures as if the robot's)
+        ticks_ms = array.array("d")
         memory: list[tuple[float, float]] = [(0.0, rss_mb())]
         last = time.perf_counter()
         started = last
