@@ -44,7 +44,6 @@ def _warm() -> None:
     import hal.sim.robot  # noqa: F401
     import missions  # noqa: F401
     import skills.shopping  # noqa: F401
-    import world.render  # noqa: F401
     from app.run.robots import start_pose
     from hal.nav.floor_maps import FloorMaps
     from hal.sim.warm import warm_up
@@ -65,6 +64,23 @@ def _warm() -> None:
 
 
 _kept: list = []
+
+
+def _plan_ahead() -> None:
+    """Delivery's first plan, answered once here (world/answers.py keeps it for the children): the run of
+    a throwaway runner to the end of its first tick, its world closed before the next fork."""
+    from app.run.mission import load_mission
+    from app.run.runner import Runner
+
+    runner = Runner(load_mission(ROOT / "missions" / "delivery.yaml"), keep_trace=False, trace=False)
+    try:
+        runner.tick()
+    finally:
+        runner.backend.close()
+
+
+def _after_the_first_plan(trial: dict) -> bool:
+    return trial["mission"] == "delivery" and trial["tick"] >= 1
 
 
 def _threads() -> int:
@@ -117,23 +133,32 @@ def _child(trial: dict) -> None:
     os._exit(code)
 
 
+def _fork(trial: dict) -> dict:
+    """One trial in a child of this process: what it exited with, where the signal landed, its CPU and wall time."""
+    if _threads() != 1:
+        raise SystemExit(f"the zygote has {_threads()} threads: forking it would not be safe")
+    pid = os.fork()
+    if pid == 0:
+        _child(trial)
+    started = time.perf_counter()
+    _, status, usage = os.wait4(pid, 0)
+    wall = time.perf_counter() - started
+    landed_file = Path(trial["log"] + ".landed")
+    landed = json.loads(landed_file.read_text()) if landed_file.exists() else []
+    return {"index": trial["index"], "exit": os.waitstatus_to_exitcode(status), "landed": landed,
+            "cpu": round(usage.ru_utime + usage.ru_stime, 3), "wall": round(wall, 3)}
+
+
 def main() -> None:
     trials = json.loads(Path(sys.argv[1]).read_text())
     _warm()
     gc.freeze()  # what the zygote holds is never collected in a child: its collections leave those pages unshared
-    for trial in trials:
-        if _threads() != 1:
-            raise SystemExit(f"the zygote has {_threads()} threads: forking it would not be safe")
-        pid = os.fork()
-        if pid == 0:
-            _child(trial)
-        started = time.perf_counter()
-        _, status, usage = os.wait4(pid, 0)
-        wall = time.perf_counter() - started
-        landed_file = Path(trial["log"] + ".landed")
-        landed = json.loads(landed_file.read_text()) if landed_file.exists() else []
-        print(json.dumps({"index": trial["index"], "exit": os.waitstatus_to_exitcode(status), "landed": landed,
-                          "cpu": round(usage.ru_utime + usage.ru_stime, 3), "wall": round(wall, 3)}), flush=True)
+    results = [_fork(trial) for trial in trials if not _after_the_first_plan(trial)]
+    _plan_ahead()
+    gc.freeze()
+    results += [_fork(trial) for trial in trials if _after_the_first_plan(trial)]
+    for result in sorted(results, key=lambda r: r["index"]):
+        print(json.dumps(result), flush=True)
 
 
 if __name__ == "__main__":
