@@ -226,10 +226,11 @@ def run_mission(options: RunOptions, stop: StopRequest, restore: Callable[[], No
 
 def check_inputs(options: RunOptions) -> None:
     """The options that can be judged before the mission is read."""
-    from world.render import output_problem
+    if options.plot:
+        from world.render import output_problem  # matplotlib: half a second of every run's start, for --plot only
 
-    if options.plot and (problem := output_problem(options.plot)):
-        raise RunInputError(f"--plot: {problem}")
+        if problem := output_problem(options.plot):
+            raise RunInputError(f"--plot: {problem}")
     if options.pace < 0:
         raise RunInputError("--pace: a rate of 0 or more (0: as fast as it can)")
     given = view_options_given(options)
