@@ -7,6 +7,7 @@ top (it runs too, later); one under `if TYPE_CHECKING:` does not (it never runs)
 from __future__ import annotations
 
 import ast
+from functools import cache
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -61,18 +62,26 @@ def _modules() -> dict[str, Path]:
 MODULES = _modules()
 
 
-def _imported(module: str, path: Path) -> set[str]:
+def _statements(body: list[ast.stmt]):
+    """Every statement in `body` and in the blocks under it, but for those under `if TYPE_CHECKING:` (an
+    import is a statement: the expressions, most of a module's nodes, need not be walked)."""
+    for stmt in body:
+        yield stmt
+        if isinstance(stmt, ast.If) and "TYPE_CHECKING" in ast.unparse(stmt.test):
+            yield from _statements(stmt.orelse)
+            continue
+        for block in ("body", "orelse", "finalbody", "handlers", "cases"):
+            for inner in getattr(stmt, block, None) or ():
+                yield from _statements([inner] if isinstance(inner, ast.stmt) else inner.body)
+
+
+@cache
+def _imported(module: str, path: Path) -> frozenset[str]:
     """The dotted names `module` imports (outside `if TYPE_CHECKING:`)."""
     tree = ast.parse(path.read_text(encoding="utf-8"), str(path))
-    skipped: set[int] = set()
-    for node in ast.walk(tree):
-        if isinstance(node, ast.If) and "TYPE_CHECKING" in ast.unparse(node.test):
-            skipped.update(id(inner) for stmt in node.body for inner in ast.walk(stmt))
     names: set[str] = set()
     package = module if path.name == "__init__.py" else module.rpartition(".")[0]
-    for node in ast.walk(tree):
-        if id(node) in skipped:
-            continue
+    for node in _statements(tree.body):
         if isinstance(node, ast.Import):
             names.update(alias.name for alias in node.names)
         elif isinstance(node, ast.ImportFrom):
@@ -81,7 +90,7 @@ def _imported(module: str, path: Path) -> set[str]:
                 base = ".".join(filter(None, [*package.split(".")[: len(package.split(".")) - node.level + 1], base]))
             names.update(f"{base}.{alias.name}" for alias in node.names)
             names.add(base)
-    return names
+    return frozenset(names)
 
 
 def _ours(name: str) -> str | None:
@@ -91,6 +100,7 @@ def _ours(name: str) -> str | None:
     return name or None
 
 
+@cache  # on first use, not at import: every xdist worker collects this file, one runs its tests
 def _edges() -> dict[str, set[str]]:
     edges: dict[str, set[str]] = {}
     for module, path in MODULES.items():
@@ -98,9 +108,6 @@ def _edges() -> dict[str, set[str]]:
         # A package naming its own modules (skills/__init__ registers every skill) is how it is made, not a circle.
         edges[module] = {t for t in targets if not t.startswith(module + ".")}
     return edges
-
-
-EDGES = _edges()
 
 
 def _top(module: str) -> str:
@@ -118,13 +125,13 @@ def _room(module: str) -> str:
 
 
 def test_imports_between_the_top_level_packages_point_down():
-    wrong = sorted(f"{m} imports {t}" for m, ts in EDGES.items() for t in ts
+    wrong = sorted(f"{m} imports {t}" for m, ts in _edges().items() for t in ts
                    if _top(t) != _top(m) and _top(t) not in MAY_IMPORT[_top(m)])
     assert not wrong, "\n".join(wrong)
 
 
 def test_hal_backends_do_not_import_each_other():
-    wrong = sorted(f"{m} imports {t}" for m, ts in EDGES.items() if _top(m) == "hal" and m != HAL_CHOOSER
+    wrong = sorted(f"{m} imports {t}" for m, ts in _edges().items() if _top(m) == "hal" and m != HAL_CHOOSER
                    for t in ts if _top(t) == "hal" and _hal_part(t) != _hal_part(m)
                    and _hal_part(t) not in HAL_MAY_IMPORT[_hal_part(m)])
     assert not wrong, "\n".join(wrong)
@@ -138,7 +145,7 @@ def test_skills_never_import_a_backend_library():
 
 def test_app_rooms_import_downwards():
     wrong = []
-    for m, ts in EDGES.items():
+    for m, ts in _edges().items():
         if _top(m) != "app" or _room(m) == "__init__":
             continue
         for t in ts:
@@ -156,7 +163,7 @@ def test_no_module_imports_itself_round_a_circle():
     def visit(v: str) -> None:  # Tarjan's strongly connected components
         index[v] = low[v] = len(index)
         stack.append(v)
-        for w in EDGES[v]:
+        for w in _edges()[v]:
             if w not in index:
                 visit(w)
                 low[v] = min(low[v], low[w])
@@ -172,7 +179,7 @@ def test_no_module_imports_itself_round_a_circle():
             if len(component) > 1:
                 circles.append(sorted(component))
 
-    for v in sorted(EDGES):
+    for v in sorted(_edges()):
         if v not in index:
             visit(v)
     assert not circles, "\n".join(" <-> ".join(c) for c in circles)
