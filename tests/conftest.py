@@ -71,15 +71,17 @@ def _unmet(item) -> str:
     return ""
 
 
-# The files that take longest (pytest --durations), run first: xdist hands whole files to its workers in
-# the order they are collected (--dist loadfile; --no-loadscope-reorder, or xdist would order them by their
-# number of tests, and the longest files, which have one or two, would start last), and one of these started
-# last kept a worker busy for two minutes after the other had finished.
-LONGEST_FIRST = ("test_sweep.py", "test_ctrl_c.py", "test_ros_missions.py", "test_ros_nav2.py", "test_faults.py",
-                 "test_fleet_missions.py", "test_contract.py", "test_view_browser.py", "test_patrol.py",
-                 "test_fleet_sim.py", "test_install.py", "test_shopping.py", "test_pictures.py", "test_resume.py",
-                 "test_localization.py", "test_btcpp_errors.py", "test_determinism.py", "test_reader_fuzz.py",
-                 "test_speech.py", "test_delivery.py", "test_outcomes.py")
+# The files that take longest (pytest --durations, on 2 cores), run first: xdist hands whole files to its
+# workers in the order they are collected (--dist loadfile; --no-loadscope-reorder, or xdist would order them
+# by their number of tests, and the longest files, which have one or two, would start last), and one of these
+# started last kept a worker busy for two minutes after the other had finished. Each worker is given two files
+# at the start (the one it runs and the next), so the first four here are spread over two workers' first hands.
+LONGEST_FIRST = ("test_patrol.py", "test_ctrl_c.py", "test_ros_missions.py", "test_fleet_missions.py",
+                 "test_fleet_sim.py", "test_sweep.py", "test_determinism.py", "test_view_browser.py",
+                 "test_shopping.py", "test_install.py", "test_ispy_missions.py", "test_resume.py", "test_faults.py",
+                 "test_ros_nav2.py", "test_contract.py", "test_localization.py", "test_reader_fuzz.py",
+                 "test_btcpp_errors.py", "test_nav2_gdc.py", "test_pictures.py", "test_speech.py", "test_delivery.py",
+                 "test_outcomes.py")
 
 
 def pytest_collection_modifyitems(items):
