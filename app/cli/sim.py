@@ -7,9 +7,11 @@ import argparse
 import signal
 import sys
 from pathlib import Path
+from typing import TYPE_CHECKING
 
-from hal.interfaces import Pose2D
-from world.building import Building
+if TYPE_CHECKING:  # imported where used: the parser of every `bwi` command reads this module (numpy, cv2)
+    from hal.interfaces import Pose2D
+    from world.building import Building
 
 EXIT_OK, EXIT_INVALID = 0, 2
 FOXGLOVE_PORT = 8766  # app/view/foxglove_live.py's DEFAULT_PORT, kept here so the parser stays light
@@ -138,6 +140,7 @@ def robot_at(text: str, building: Building, robots: int) -> tuple[str, Pose2D]:
     """NAME@LOCATION -> (name, pose at the location's centre); NAME@X,Y,THETA[,FLOOR] -> that pose;
     NAME alone: at the charger (one robot only)."""
     from app.run.mission import start_pose
+    from hal.interfaces import Pose2D
     from world.diagnostics import choices
 
     name, _, location = text.partition("@")

@@ -10,9 +10,6 @@ import sys
 import textwrap
 from typing import Any
 
-from world.building import KINDS, ROOM_KINDS
-from world.map_check import joined_groups
-
 EXIT_OK, EXIT_INVALID = 0, 2
 
 
@@ -35,6 +32,8 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
 
 def building_info(building) -> dict[str, Any]:
     """Everything a mission can name in a building, for `bwi world info` (and --json)."""
+    from world.map_check import joined_groups  # here, not at the top: every `bwi` command's parser reads this module
+
     floors = [{"name": f.name, "cells": [f.grid.cols, f.grid.rows], "metres": [round(v, 2) for v in f.grid.size_m],
                "resolution": f.grid.resolution} for f in building.floors.values()]
     charger = building.charger
@@ -57,6 +56,8 @@ def building_info(building) -> dict[str, Any]:
 
 
 def _info_lines(info: dict[str, Any], width: int) -> list[str]:
+    from world.building import KINDS, ROOM_KINDS
+
     def listing(head: str, names: list[str]) -> list[str]:
         return textwrap.wrap(", ".join(sorted(names)), width, initial_indent=f"    {head}: ",
                              subsequent_indent=" " * (len(head) + 6)) if names else []
