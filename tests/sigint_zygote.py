@@ -5,8 +5,17 @@ trial's moment, so that 200 interrupted runs cost 200 forks rather than 200 inte
 The moment is the child's own: at the start of tick `tick` (-1: before the CLI starts), it arms a
 timer of `cpu` seconds of its CPU time (ITIMER_PROF), whose handler sends the process SIGINT, as a
 terminal's Ctrl-C would; the Python frame the signal found is noted, to show where the trials
-landed. Nothing in the zygote starts a thread or keeps a pybullet world or creates a clingo Control
-before it forks (it checks that it has one thread each time).
+landed. Nothing in the zygote starts a thread or keeps a pybullet world or a clingo Control when it
+forks (it checks that it has one thread each time).
+
+The trials run in two rounds. First every trial whose moment may come before or during delivery's
+first plan (a tick of -1 or 0) and every trial of the other missions, forked from a zygote that has
+planned nothing. Then the zygote makes delivery's first plan once (a throwaway runner's first tick, its
+world closed before the next fork), and the delivery trials armed at tick 1 or later are forked from
+it: their moment comes after that plan, so each finds it answered (world/answers.py), as a robot
+running the mission a second time in one process does, instead of spending most of its CPU on a plan
+no signal of theirs can land in. What they ask the planner later (the rest of the plan checked after
+each action) they ask and clingo solves as ever. Results are printed in the trials' order.
 
 Usage: python tests/sigint_zygote.py TRIALS.json -> one JSON line per trial on standard output:
 {"index", "exit", "landed": [file:function of the frames, innermost first], "cpu", "wall": the
