@@ -5,8 +5,17 @@ trial's moment, so that 200 interrupted runs cost 200 forks rather than 200 inte
 The moment is the child's own: at the start of tick `tick` (-1: before the CLI starts), it arms a
 timer of `cpu` seconds of its CPU time (ITIMER_PROF), whose handler sends the process SIGINT, as a
 terminal's Ctrl-C would; the Python frame the signal found is noted, to show where the trials
-landed. Nothing in the zygote starts a thread or keeps a pybullet world or creates a clingo Control
-before it forks (it checks that it has one thread each time).
+landed. Nothing in the zygote starts a thread or keeps a pybullet world or a clingo Control when it
+forks (it checks that it has one thread each time).
+
+The trials run in two rounds. First every trial whose moment may come before or during delivery's
+first plan (a tick of -1 or 0) and every trial of the other missions, forked from a zygote that has
+planned nothing. Then the zygote makes delivery's first plan once (a throwaway runner's first tick, its
+world closed before the next fork), and the delivery trials armed at tick 1 or later are forked from
+it: their moment comes after that plan, so each finds it answered (world/answers.py), as a robot
+running the mission a second time in one process does, instead of spending most of its CPU on a plan
+no signal of theirs can land in. What they ask the planner later (the rest of the plan checked after
+each action) they ask and clingo solves as ever. Results are printed in the trials' order.
 
 Usage: python tests/sigint_zygote.py TRIALS.json -> one JSON line per trial on standard output:
 {"index", "exit", "landed": [file:function of the frames, innermost first], "cpu", "wall": the
@@ -44,7 +53,6 @@ def _warm() -> None:
     import hal.sim.robot  # noqa: F401
     import missions  # noqa: F401
     import skills.shopping  # noqa: F401
-    import world.render  # noqa: F401
     from app.run.robots import start_pose
     from hal.nav.floor_maps import FloorMaps
     from hal.sim.warm import warm_up
@@ -65,6 +73,23 @@ def _warm() -> None:
 
 
 _kept: list = []
+
+
+def _plan_ahead() -> None:
+    """Delivery's first plan, answered once here (world/answers.py keeps it for the children): the run of
+    a throwaway runner to the end of its first tick, its world closed before the next fork."""
+    from app.run.mission import load_mission
+    from app.run.runner import Runner
+
+    runner = Runner(load_mission(ROOT / "missions" / "delivery.yaml"), keep_trace=False, trace=False)
+    try:
+        runner.tick()
+    finally:
+        runner.backend.close()
+
+
+def _after_the_first_plan(trial: dict) -> bool:
+    return trial["mission"] == "delivery" and trial["tick"] >= 1
 
 
 def _threads() -> int:
@@ -117,23 +142,32 @@ def _child(trial: dict) -> None:
     os._exit(code)
 
 
+def _fork(trial: dict) -> dict:
+    """One trial in a child of this process: what it exited with, where the signal landed, its CPU and wall time."""
+    if _threads() != 1:
+        raise SystemExit(f"the zygote has {_threads()} threads: forking it would not be safe")
+    pid = os.fork()
+    if pid == 0:
+        _child(trial)
+    started = time.perf_counter()
+    _, status, usage = os.wait4(pid, 0)
+    wall = time.perf_counter() - started
+    landed_file = Path(trial["log"] + ".landed")
+    landed = json.loads(landed_file.read_text()) if landed_file.exists() else []
+    return {"index": trial["index"], "exit": os.waitstatus_to_exitcode(status), "landed": landed,
+            "cpu": round(usage.ru_utime + usage.ru_stime, 3), "wall": round(wall, 3)}
+
+
 def main() -> None:
     trials = json.loads(Path(sys.argv[1]).read_text())
     _warm()
     gc.freeze()  # what the zygote holds is never collected in a child: its collections leave those pages unshared
-    for trial in trials:
-        if _threads() != 1:
-            raise SystemExit(f"the zygote has {_threads()} threads: forking it would not be safe")
-        pid = os.fork()
-        if pid == 0:
-            _child(trial)
-        started = time.perf_counter()
-        _, status, usage = os.wait4(pid, 0)
-        wall = time.perf_counter() - started
-        landed_file = Path(trial["log"] + ".landed")
-        landed = json.loads(landed_file.read_text()) if landed_file.exists() else []
-        print(json.dumps({"index": trial["index"], "exit": os.waitstatus_to_exitcode(status), "landed": landed,
-                          "cpu": round(usage.ru_utime + usage.ru_stime, 3), "wall": round(wall, 3)}), flush=True)
+    results = [_fork(trial) for trial in trials if not _after_the_first_plan(trial)]
+    _plan_ahead()
+    gc.freeze()
+    results += [_fork(trial) for trial in trials if _after_the_first_plan(trial)]
+    for result in sorted(results, key=lambda r: r["index"]):
+        print(json.dumps(result), flush=True)
 
 
 if __name__ == "__main__":
