@@ -145,7 +145,12 @@ class ActivityModel:
             return []
         bags = bags_of(described, self.codebooks, self.features)
         kernel = np.exp(-self.gamma * chi2_distances(bags, self.bags))
-        return [str(label) for label in self.svm.predict(kernel)]
+        import sklearn
+
+        # a robot labels a detection every few ticks: sklearn's checks of the kernel it is handed
+        # (finite by construction) were ~40 % of each prediction
+        with sklearn.config_context(assume_finite=True, skip_parameter_validation=True):
+            return [str(label) for label in self.svm.predict(kernel)]
 
     def label(self, detection: Detection) -> str:
         """The activity of one detection (`unknown` when it has too few frames to describe)."""
