@@ -7,6 +7,7 @@ from __future__ import annotations
 
 import math
 
+import numba
 import numpy as np
 
 from hal.interfaces import LidarScan, Pose2D, wrap_angle
@@ -165,10 +166,26 @@ class ScanFit:
         steps = np.arange(0.0, float(ranges.max()), g.resolution)
         x, y, theta = sensor_pose(pose.x, pose.y, pose.theta, mount)
         heading = angles + theta
-        cols = np.floor((x + np.cos(heading)[:, None] * steps - g.origin[0]) / g.resolution).astype(np.int64)
-        rows = np.floor((y + np.sin(heading)[:, None] * steps - g.origin[1]) / g.resolution).astype(np.int64)
-        inside = (rows >= 0) & (cols >= 0) & (rows < g.rows) & (cols < g.cols)
-        wall = np.ones(rows.shape, dtype=bool)
-        wall[inside] = g.cells[rows[inside], cols[inside]] != 0
-        crosses = (wall & (steps[None, :] < (ranges - SHORT_MARGIN)[:, None])).any(axis=1)
+        crosses = _crosses(g.cells, np.cos(heading), np.sin(heading), steps, ranges - SHORT_MARGIN, x, y,
+                           float(g.origin[0]), float(g.origin[1]), float(g.resolution))
         return (per_beam < near_wall) & ~crosses
+
+
+@numba.njit(cache=True, nogil=True)
+def _crosses(cells: np.ndarray, cos: np.ndarray, sin: np.ndarray, steps: np.ndarray, before: np.ndarray, x: float,
+             y: float, ox: float, oy: float, res: float) -> np.ndarray:  # pragma: no cover (compiled)
+    """Whether each beam from (x, y) along (cos, sin) meets a cell that is not free (or the map's
+    outside) at one of the points `steps` metres along it short of `before` metres: the points a numpy
+    grid of beams by steps would test, walked one beam at a time up to its first wall."""
+    rows, cols = cells.shape
+    out = np.zeros(len(cos), dtype=np.bool_)
+    for i in range(len(cos)):
+        for j in range(len(steps)):
+            if not steps[j] < before[i]:
+                break
+            c = math.floor((x + cos[i] * steps[j] - ox) / res)
+            r = math.floor((y + sin[i] * steps[j] - oy) / res)
+            if not (0 <= r < rows and 0 <= c < cols) or cells[r, c] != 0:
+                out[i] = True
+                break
+    return out
