@@ -5,6 +5,10 @@ through pybullet.
 The lidars of a floor are cast in one compiled call per group of robots, which lets go of the GIL:
 the groups run in the threads the robots' navigation steps in. pybullet and each lidar's noise
 stay in the calling thread, in the robots' order, so scans are the same however many threads cast.
+
+A lidar that has not moved, with nothing within its reach moved, opened or closed since its last cast,
+meets what it met then: its rays are not cast again (a robot standing watch among people far off),
+only their noise is drawn afresh, from its own generator as always, so its scans are the same.
 """
 
 from __future__ import annotations
@@ -36,10 +40,15 @@ def scan_all(world: SimWorld, lidars: Sequence[SimLidar], pool: ThreadPoolExecut
     poses = [lidar.pose() for lidar in due]  # where each lidar is: floor, x, y, heading
     pose_rows = np.array([p[1:] for p in poses], dtype=np.float64)
     own = np.array([at.get(world.robot_bodies[lidar.robot], -1) for lidar in due], dtype=np.int64)
-    for floor in sorted({p[0] for p in poses}):
+    reach = float(np.max(length + r0))
+    meets = [_what_it_meets(world, lidar, pose, circles, ids, capsules, reach) for lidar, pose in zip(due, poses)]
+    cast_again = [i for i, lidar in enumerate(due) if lidar.last_cast is None or lidar.last_cast[0] != meets[i]]
+    for i in sorted(set(range(len(due))) - set(cast_again)):
+        fractions[i] = due[i].last_cast[1]
+    for floor in sorted({poses[i][0] for i in cast_again}):
         grid = world.building.floors[floor].grid
         dx, dy, dz = world.origins[floor]
-        rows = np.array([i for i, p in enumerate(poses) if p[0] == floor], dtype=np.int64)
+        rows = np.array([i for i in cast_again if poses[i][0] == floor], dtype=np.int64)
         parts = [rows[i::groups] for i in range(groups)] if pool is not None and len(rows) > 1 else [rows]
 
         def cast(part: np.ndarray) -> None:
@@ -69,5 +78,20 @@ def scan_all(world: SimWorld, lidars: Sequence[SimLidar], pool: ThreadPoolExecut
         for i, pick in zip(tested, picks):
             fractions[i, pick] *= met[offset:offset + len(pick)]
             offset += len(pick)
+    for i in cast_again:
+        due[i].last_cast = (meets[i], fractions[i].copy())
     for lidar, f in zip(due, fractions):
         lidar.update(f, world.now)
+
+
+def _what_it_meets(world: SimWorld, lidar: SimLidar, pose: tuple[str, float, float, float], circles: np.ndarray,
+                   ids: np.ndarray, capsules: np.ndarray, reach: float) -> tuple:
+    """What a lidar's rays depend on, beside the walls: where it is, and each body that can be within their
+    reach (`cast_lidars` and pybullet leave out whatever lies further than that, with a metre to spare),
+    where and as what shape it is. Two casts with the same meet the same."""
+    if lidar.last_cast is not None and lidar.last_cast[0][0] != pose:
+        return (pose,)  # it moved: cast again, and nothing of the bodies is worth comparing
+    floor, x, y, _ = pose
+    dx, dy, _ = world.origins[floor]
+    within = np.hypot(circles[:, 0] - (x + dx), circles[:, 1] - (y + dy)) <= reach + circles[:, 2] + 2.0
+    return pose, ids[within].tobytes(), circles[within].tobytes(), capsules[within].tobytes()

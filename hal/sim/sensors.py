@@ -33,6 +33,8 @@ class SimLidar:
         # Faults (hal/sim/faults.py): no scans until then; phantom returns (until, how many, drawn from)
         self.silent_until = -math.inf
         self.phantoms: tuple[float, int, np.random.Generator] | None = None
+        # What its rays last met (hal/sim/scans.py): what they depended on, and the fraction of each ray's length
+        self.last_cast: tuple[tuple, np.ndarray] | None = None
 
     def due(self, now: float) -> bool:
         return now >= self.next_due - 1e-9
