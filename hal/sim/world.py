@@ -109,6 +109,10 @@ class SimWorld:
         self._leaf_met: dict[tuple[int, bool, float], Any] = {}
         self._levels: dict[float, list[float]] = {}  # a height above each floor -> the planes it is at
         self._people_at: dict[int, tuple[str, float, float, float]] = {}  # each person's body: where it was put
+        # A person's or robot's bounding circle and capsule at a lidar height, and where it stood when they
+        # were found: a body the world put in the same place again spans the same (bodies_at, every tick)
+        self._placed_met: dict[tuple[int, float], tuple[Any, Any]] = {}
+        self._robot_of: dict[int, str] = {}  # each robot's body: the robot
         # Floors stand side by side in the simulation (and at their elevations), so a window
         # looking down on one floor is not blocked by the floors above it.
         self.origins: dict[str, tuple[float, float, float]] = {}
@@ -256,6 +260,7 @@ class SimWorld:
         if pose.floor not in self.building.floors:
             pose = Pose2D(pose.x, pose.y, pose.theta, next(iter(self.building.floors)))
         self.robot_bodies[name] = bodies.robot_body(self.client)
+        self._robot_of[self.robot_bodies[name]] = name
         self.robot_poses[name] = pose
         self._place_robot(name, pose)
         return pose
@@ -334,7 +339,15 @@ class SimWorld:
         for body in self._not_walls():
             door = self._leaves.get(body)
             if door is None:
-                found = self._met(body, pybullet.getAABB(body, physicsClientId=self.client), levels)
+                placed = self._placed(body)
+                key = (body, height)
+                last = self._placed_met.get(key)
+                if placed is not None and last is not None and last[0] == placed:
+                    found = last[1]
+                else:
+                    found = self._met(body, pybullet.getAABB(body, physicsClientId=self.client), levels)
+                    if placed is not None:
+                        self._placed_met[key] = (placed, found)
             else:  # a door leaf is where `_place_door` put it: parked when open, in its doorway when closed
                 key = (body, self.door_open[door], height)
                 if key not in self._leaf_met:
@@ -346,6 +359,14 @@ class SimWorld:
                 capsules.append(found[1])
         return (np.array(circles, dtype=np.float64).reshape(-1, 3), np.array(ids, dtype=np.int64),
                 np.array(capsules, dtype=np.float64).reshape(-1, 3))
+
+    def _placed(self, body: int) -> Any:
+        """Where the world last put `body` if it is a person's or a robot's (only the world places them, and
+        upright), else None: a body placed anew at the same spot spans the same space."""
+        if body in self._people_at:
+            return self._people_at[body]
+        robot = self._robot_of.get(body)
+        return None if robot is None else self.robot_poses[robot]
 
     def _met(self, body: int, box: Any, levels: list[float]) -> tuple[tuple[float, float, float],
                                                                       tuple[float, float, float]] | None:
