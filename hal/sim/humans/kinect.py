@@ -53,7 +53,7 @@ class Kinect:
             np.array([-math.sin(heading), math.cos(heading), 0.0])
         seen = []
         for name, joints in sorted(bodies.items()):
-            local = {j: _in_camera(p - [x, y, z], forward, left) for j, p in joints.items()}
+            local = dict(zip(joints, _all_in_camera(np.array(list(joints.values())) - [x, y, z], forward, left)))
             centre = local.get("SpineMid", next(iter(local.values())))
             if not (NEAR <= centre[2] <= FAR and _in_view(centre)) or self.rng.random() < LOST:
                 continue
@@ -86,6 +86,17 @@ def depth_noise(depth: np.ndarray, rng: np.random.Generator) -> np.ndarray:
 
 def _in_camera(offset: np.ndarray, forward: np.ndarray, left: np.ndarray) -> np.ndarray:
     return np.array([-offset @ left, offset[2], offset @ forward])
+
+
+def _all_in_camera(offsets: np.ndarray, forward: np.ndarray, left: np.ndarray) -> np.ndarray:
+    """`_in_camera` of many points (rows of `offsets`) at once, each coordinate summed in the order the
+    dot product of one point sums it: the same numbers."""
+    o = offsets
+    out = np.empty_like(o, dtype=np.float64)
+    out[:, 0] = -(o[:, 0] * left[0] + o[:, 1] * left[1] + o[:, 2] * left[2])
+    out[:, 1] = o[:, 2]
+    out[:, 2] = o[:, 0] * forward[0] + o[:, 1] * forward[1] + o[:, 2] * forward[2]
+    return out
 
 
 def _in_view(point: np.ndarray) -> bool:
