@@ -46,7 +46,14 @@ def test_delivery_to_another_floor_takes_the_elevator_and_asks_for_the_closed_do
     opened = [t for t, e in trace.events("world") if e.get("door") == "d2_201" and e["open"]]
     assert opened and ticks["approach(d2_201)"] < opened[0] <= ticks["opendoor(d2_201)"]
     assert (ticks["deliver(carol,coffee)"], "served(carol,coffee)") in observed(trace)
-    assert said(trace) == ["I am taking the coffee to carol.", "I gave the coffee to carol."]
+    # Besides the errand, the robot only greets someone it saw walk up to it or wave (dan walks the
+    # second floor's corridor), at once, and with the greeting the mission gives it.
+    greets = list(trace.events("greet"))
+    assert all(g["activity"] in ("approach", "wave") for _, g in greets)
+    spoken = [(t, e["text"]) for t, e in trace.events("hal") if e.get("command") == "say"]
+    assert sorted(t for t, text in spoken if text == "Hello!") == [t for t, _ in greets]
+    assert [text for _, text in spoken if text != "Hello!"] == ["I am taking the coffee to carol.",
+                                                              "I gave the coffee to carol."]
     # The robot is told to stand still at the end.
     commands = [e for _, e in trace.events("hal") if e.get("command") == "velocity"]
     assert commands[-1]["linear"] == commands[-1]["angular"] == 0.0
