@@ -69,13 +69,20 @@ def clusters(scan: LidarScan, pose: Pose2D, costmap: Costmap) -> list[tuple[floa
     if len(xs) == 0:
         return []
     # a new cluster where neighbouring returns are apart (beams between them missed or hit a wall)
-    breaks = np.flatnonzero(np.hypot(np.diff(xs), np.diff(ys)) > GAP) + 1
-    found = []
-    for part in np.split(np.arange(len(xs)), breaks):
-        width = math.hypot(xs[part[-1]] - xs[part[0]], ys[part[-1]] - ys[part[0]])
-        if len(part) >= 2 and WIDTH[0] <= width <= WIDTH[1]:
-            found.append((float(xs[part].mean()), float(ys[part].mean())))
-    return found
+    starts = np.concatenate(([0], np.flatnonzero(np.hypot(np.diff(xs), np.diff(ys)) > GAP) + 1))
+    ends = np.append(starts[1:], len(xs))  # each cluster's returns: starts[i] up to ends[i]
+    width = np.hypot(xs[ends - 1] - xs[starts], ys[ends - 1] - ys[starts])
+    count = ends - starts
+    person = (count >= 2) & (width >= WIDTH[0]) & (width <= WIDTH[1])
+    cx, cy = np.add.reduceat(xs, starts) / count, np.add.reduceat(ys, starts) / count
+    return [(float(a), float(b)) for a, b in zip(cx[person], cy[person])]
+
+
+def slope(t: tuple[float, ...], v: tuple[float, ...]) -> float:
+    """The least-squares slope of `v` over `t` (a handful of points: np.polyfit's set-up took
+    two thirds of a fleet robot's tracking)."""
+    mt, mv = sum(t) / len(t), sum(v) / len(v)
+    return sum((a - mt) * (b - mv) for a, b in zip(t, v)) / sum((a - mt) ** 2 for a in t)
 
 
 class PeopleAhead:
@@ -97,9 +104,9 @@ class PeopleAhead:
                 continue
             free.remove(best)
             best.seen = [s for s in best.seen if now - s[0] <= HISTORY + 1e-9] + [(now, cx, cy)]
-            t, x, y = np.array(best.seen).T
+            t, x, y = zip(*best.seen)
             if t[-1] - t[0] >= 0.15:  # the least-squares line through its centres: one off centre moves it less
-                best.vx, best.vy = float(np.polyfit(t - t[-1], x, 1)[0]), float(np.polyfit(t - t[-1], y, 1)[0])
+                best.vx, best.vy = slope(t, x), slope(t, y)
 
     def guard(self, pose: Pose2D, velocity: Velocity, command: Velocity, now: float, costmap: Costmap) -> Velocity:
         """`command`, or what keeps the robot clear of the moving people it tracks when that does not."""
