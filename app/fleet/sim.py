@@ -52,6 +52,7 @@ from app.fleet.catalogue import Catalogue
 from app.fleet.give_way_spot import away_from
 from app.fleet.giving_way import Me, to_make_room_for
 from app.fleet.link import Link
+from app.fleet.making_room import WAIT_AWAY  # seconds a robot that gave way waits before it parks again
 from app.fleet.peers import Peers
 from app.run.mission import start_pose
 from app.run.runner import Runner
@@ -74,7 +75,6 @@ PARKED = 0.5  # metres from its starting spot where an idle robot counts as park
 HEAR_LIMIT = 5.0  # wall seconds to wait for the states sent to be heard (a broker that slow is broken)
 ROUND_LIMIT = 10.0  # wall seconds to wait for the coordinator to handle a round
 ROUND_EVERY = 0.5  # seconds of the world between its rounds with the coordinator, when nothing is said
-WAIT_AWAY = 15.0  # seconds it then waits before it parks again
 
 
 def spread_out(building: Building, count: int, near: Pose2D | None = None) -> list[Pose2D]:

@@ -190,7 +190,6 @@ class FaultInjector:
             more = {"to": [round(pose.x, 2), round(pose.y, 2), pose.floor]}
             if pose == world.robot_poses[robot.name]:
                 more["stayed"] = "nowhere there to set it down that is free and its map lets it drive on from"
-
             world.teleport_robot(robot.name, pose)
         elif fault.kind == "door_jam":
             door = fault.arg("door")
