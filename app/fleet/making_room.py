@@ -20,7 +20,7 @@ import numpy as np
 from app.fleet.give_way_spot import away_from
 from app.fleet.giving_way import Me, to_make_room_for
 from app.fleet.peers import Peers
-from hal.interfaces import Pose2D
+from hal.interfaces import NavigationFeedback, Pose2D, Request
 from hal.nav.navigator import Navigator
 from world.building import Building
 
@@ -46,13 +46,14 @@ class StepAside:
     spot: Pose2D
     at: float
     by: str  # "local" (app.fleet.giving_way) or the coordinator's reason
+    drive: Request[NavigationFeedback] | None = None  # an idle robot's drive to the spot (a busy one's goal waits)
 
 
 @dataclass
 class MakingRoom:
     building: Building
     away_until: dict[str, float] = field(default_factory=dict)
-    log: list[StepAside] = field(default_factory=list)
+    log: list[StepAside] | None = field(default_factory=list)  # every step aside (None: kept by nobody, a live world)
 
     def away(self, robot: str, now: float) -> bool:
         return self.away_until.get(robot, 0.0) > now
@@ -81,12 +82,14 @@ class MakingRoom:
         spot = away_from(self.building, navigator.pose(), there, off or ())
         if spot is None:
             return None
+        drive = None
         if busy:
             if not navigator.give_way(spot, WAIT_AWAY / 2):
                 return None
         else:
-            navigator.go_to(spot)
+            drive = navigator.go_to(spot)
         self.away_until[name] = now + WAIT_AWAY
-        step = StepAside(name, other, spot, now, by)
-        self.log.append(step)
+        step = StepAside(name, other, spot, now, by, drive)
+        if self.log is not None:
+            self.log.append(step)
         return step

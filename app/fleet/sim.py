@@ -49,10 +49,9 @@ import numpy as np
 from app.fleet import contract
 from app.fleet.agent import STATE_EVERY, Agent
 from app.fleet.catalogue import Catalogue
-from app.fleet.give_way_spot import away_from
 from app.fleet.giving_way import Me, to_make_room_for
 from app.fleet.link import Link
-from app.fleet.making_room import WAIT_AWAY  # seconds a robot that gave way waits before it parks again
+from app.fleet.making_room import MakingRoom
 from app.fleet.peers import Peers
 from app.run.mission import start_pose
 from app.run.runner import Runner
@@ -126,7 +125,7 @@ class FleetSim:
         self.robots = {robot.name: robot for robot in self.backend.robots}
         self.homes = dict(zip(names, starts))
         self.parking: dict[str, Request] = {}
-        self.away_until: dict[str, float] = {}  # robot giving way -> when it may park again
+        self.making_room = MakingRoom(self.backend.world.building, log=None)  # who gave way, till when: not parking
         self._doing: dict[str, str | None] = {}  # robot -> the task it was doing at the last tick
         self.clock_runs_idle = clock_runs_idle
         self.peers = {name: Peers(name) for name in names}  # what each robot heard of the others
@@ -328,7 +327,7 @@ class FleetSim:
                     del self.parking[name]
                     agent.publish_state()
                 continue
-            if self.away_until.get(name, 0.0) > self.now:
+            if self.making_room.away(name, self.now):
                 continue  # it gave way: it waits where it went
             home, here = self.homes[name], navigator.pose()
             if agent.runner is None and here.floor == home.floor and math.hypot(here.x - home.x,
@@ -339,24 +338,15 @@ class FleetSim:
         """Each robot that should make room for another, by what it heard of it, moves away from it."""
         for name, agent in self.agents.items():
             navigator = self.robots[name].navigator
-            me = Me(name, navigator.pose(), agent.busy, navigator.blocked, self.away_until.get(name, 0.0) > self.now)
+            me = Me(name, navigator.pose(), agent.busy, navigator.blocked, self.making_room.away(name, self.now))
             for seen in to_make_room_for(me, self.peers[name], self.now):
-                spot = self._away_from(name, seen.pose)
-                if spot is None:
-                    continue
-                if agent.busy:
-                    moved = navigator.give_way(spot, WAIT_AWAY / 2)
-                else:
-                    self.parking[name] = navigator.go_to(spot)
-                    moved = True
-                if moved:
-                    self.away_until[name] = self.now + WAIT_AWAY
+                step = self.making_room.steps_aside(name, navigator, agent.busy, seen.robot, seen.pose, self.now,
+                                                    "local")
+                if step is not None:
+                    if step.drive is not None:
+                        self.parking[name] = step.drive
                     self.backend.world.emit({"kind": "fleet", "robot": name, "event": "gives way", "to": seen.robot})
                     break
-
-    def _away_from(self, name: str, waiting: Pose2D) -> Pose2D | None:
-        """Where robot `name` steps aside to from `waiting` (where the robot it makes room for said it was)."""
-        return away_from(self.backend.world.building, self.robots[name].navigator.pose(), waiting)
 
     def run(self, stop: threading.Event, after_tick: Callable[[], None] = lambda: None) -> None:
         """Until `stop` is set; `after_tick` after each tick of the world (the view's)."""
