@@ -127,3 +127,30 @@ def test_an_obstacle_below_the_lidar_leaves_the_robot_stuck_after_one_escape():
                                                                ("failed", None)]
     assert nav[0]["fit"] > 0.5 and 40.0 < ticks * DT < 65.0
     backend.close()
+
+
+def test_a_goal_reached_by_its_position_is_turned_to_without_swinging_back():
+    """A fleet robot's next mission began where the last left it: inside office 201, 0.23 m from the
+    door's approach pose (in its xy tolerance) and facing away from its yaw, the door closed behind it.
+    Turning moves the estimate over the tolerance's edge; latched, the robot goes on turning, then out
+    through the door (it swung between turning and driving back for 20 s, its estimate 0.17 m off at the
+    end, too far for the doorway: four tries blocked, a fleet's delivery failed)."""
+    backend = SimBackend(load_building("default"), [("bwibot", Pose2D(3.508, 9.466, 1.513, "2"))], 0, lambda e: None)
+    robot, world = backend.robots[0], backend.world
+    world.set_door("d2_201", False)
+    request = robot.navigator.go_to(Pose2D(3.5, 9.7, -math.pi / 2, "2"))
+    turns, ticks = [], 0
+    while request.pending and ticks < 100:
+        backend.step(DT)
+        ticks += 1
+        turns.append(robot.base.odometry().velocity.angular)
+    assert request.status == "done", request.reason
+    assert ticks < 60  # half a turn at 1 rad/s, and the ramps
+    assert all(w <= 1e-9 for w in turns)  # one way round, never back
+    world.set_door("d2_201", True)  # and out through the door, as the mission went on
+    request = robot.navigator.go_to(Pose2D(3.5, 8.3, -math.pi / 2, "2"))
+    while request.pending and ticks < 400:
+        backend.step(DT)
+        ticks += 1
+    assert request.status == "done", request.reason
+    backend.close()

@@ -70,6 +70,7 @@ class Navigator(PathServer, Recovering):
         self._searched_at = -math.inf  # when it last searched all the way to the goal
         self._way: tuple[Pose2D, float] | None = None  # giving way: the real goal, and how long to stay aside
         self._hold_until: float | None = None  # giving way: aside, until then
+        self._latched = False  # within the goal's xy tolerance since it was last reached: it only turns
         self._plan_due = False  # a new goal's first search, at the next step
         self._paused_until = -math.inf  # pause(): standing still until then, the goal kept
         self._silent_since: float | None = None  # when the lidar fell silent under a goal (a safe stop)
@@ -131,7 +132,7 @@ class Navigator(PathServer, Recovering):
         plan = self._search((here.x, here.y), (spot.x, spot.y))
         if not plan.found:
             return False
-        self._way, self.goal, self.plan, self._route = (self.goal, wait), spot, plan, plan
+        self._way, self.goal, self.plan, self._route, self._latched = (self.goal, wait), spot, plan, plan, False
         self._blocked_since, self._cleared, self._best = None, False, (math.inf, self._now)
         self._replan_at = self._now + self.config.replan_period
         self.controller.reset()
@@ -149,7 +150,7 @@ class Navigator(PathServer, Recovering):
     def _go_on(self) -> None:
         """Back from giving way: on to the real goal."""
         assert self._way is not None
-        self.goal, self._way, self._hold_until, self._route = self._way[0], None, None, None
+        self.goal, self._way, self._hold_until, self._route, self._latched = self._way[0], None, None, None, False
         self._blocked_since, self._cleared, self._best = None, False, (math.inf, self._now)
         self.controller.reset()
         self._replan(first=True)
@@ -206,7 +207,7 @@ class Navigator(PathServer, Recovering):
             self.request.cancel()
             self.emit({"kind": "nav", "robot": self.robot, "event": "cancelled", "why": why})
         self.request, self.goal, self.plan, self._route = None, None, None, None
-        self._way, self._hold_until, self._plan_due = None, None, False
+        self._way, self._hold_until, self._plan_due, self._latched = None, None, False, False
         self._recovery = None
         self.base.stop()
 
@@ -334,7 +335,10 @@ class Navigator(PathServer, Recovering):
                 if self._now >= self._hold_until:
                     self._go_on()
                 return
-        if distance <= self.config.xy_tolerance:
+        # As move_base's latch_xy_goal_tolerance: once there, it only turns, though turning moves the estimate
+        # (else a robot on the tolerance's edge swings between turning to the goal's yaw and driving back to it).
+        self._latched = distance <= self.config.xy_tolerance * (2.0 if self._latched else 1.0)
+        if self._latched:
             if abs(wrap_angle(self.goal.theta - here.theta)) <= self.config.yaw_tolerance:
                 self.base.stop()
                 self.emit({"kind": "nav", "robot": self.robot, "event": "arrived"})
