@@ -17,6 +17,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, field
 
+import numba
 import numpy as np
 
 from hal.interfaces import DriveLimits, LidarScan, Pose2D, Velocity
@@ -52,37 +53,53 @@ class Track:
 
 def clusters(scan: LidarScan, pose: Pose2D, costmap: Costmap) -> list[tuple[float, float]]:
     """Centres (map frame) of the clusters of returns in `scan` the map does not explain, as wide as a person."""
-    ranges = np.asarray(scan.ranges, dtype=float)
-    ok = np.isfinite(ranges) & (ranges < costmap.config.obstacle_range)
-    if not ok.any():
-        return []
     x, y, theta = sensor_pose(pose.x, pose.y, pose.theta, scan.mount)
-    angles = np.asarray(scan.angles)[ok] + theta
-    xs, ys = x + ranges[ok] * np.cos(angles), y + ranges[ok] * np.sin(angles)
     g = costmap.grid
-    rows = np.floor((ys - g.origin[1]) / g.resolution).astype(int)
-    cols = np.floor((xs - g.origin[0]) / g.resolution).astype(int)
-    inside = (rows >= 0) & (rows < g.rows) & (cols >= 0) & (cols < g.cols)
-    far = np.zeros(len(xs), bool)
-    far[inside] = costmap.static_distance[rows[inside], cols[inside]] > MAP_MARGIN
-    xs, ys = xs[far], ys[far]
-    if len(xs) == 0:
-        return []
-    # a new cluster where neighbouring returns are apart (beams between them missed or hit a wall)
-    starts = np.concatenate(([0], np.flatnonzero(np.hypot(np.diff(xs), np.diff(ys)) > GAP) + 1))
-    ends = np.append(starts[1:], len(xs))  # each cluster's returns: starts[i] up to ends[i]
-    width = np.hypot(xs[ends - 1] - xs[starts], ys[ends - 1] - ys[starts])
-    count = ends - starts
-    person = (count >= 2) & (width >= WIDTH[0]) & (width <= WIDTH[1])
-    cx, cy = np.add.reduceat(xs, starts) / count, np.add.reduceat(ys, starts) / count
-    return [(float(a), float(b)) for a, b in zip(cx[person], cy[person])]
+    centres = _clusters(np.asarray(scan.ranges, dtype=np.float64), np.asarray(scan.angles, dtype=np.float64),
+                        x, y, theta, float(g.origin[0]), float(g.origin[1]), float(g.resolution),
+                        costmap.static_distance, float(costmap.config.obstacle_range))
+    return [(float(a), float(b)) for a, b in centres]
 
 
-def slope(t: tuple[float, ...], v: tuple[float, ...]) -> float:
-    """The least-squares slope of `v` over `t` (a handful of points: np.polyfit's set-up took
-    two thirds of a fleet robot's tracking)."""
-    mt, mv = sum(t) / len(t), sum(v) / len(v)
-    return sum((a - mt) * (b - mv) for a, b in zip(t, v)) / sum((a - mt) ** 2 for a in t)
+@numba.njit(cache=True, nogil=True)
+def _clusters(ranges, angles, x, y, theta, ox, oy, res, static_distance, reach):  # pragma: no cover (compiled)
+    """`clusters` in one pass over the beams (a fleet robot's every scan: numpy's calls cost more than the sums).
+    A cluster is a run of returns farther than MAP_MARGIN from the map's walls, each within GAP of the last
+    (beams between them missed or hit a wall); a person's when it has two returns or more and its ends are
+    WIDTH apart."""
+    rows, cols = static_distance.shape
+    out = np.empty((len(ranges), 2))
+    found = 0
+    n, sx, sy, fx, fy, lx, ly = 0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0  # the open cluster: count, sums, first, last
+    for k in range(len(ranges) + 1):
+        far = False
+        if k < len(ranges) and math.isfinite(ranges[k]) and ranges[k] < reach:
+            px, py = x + ranges[k] * math.cos(angles[k] + theta), y + ranges[k] * math.sin(angles[k] + theta)
+            row, col = math.floor((py - oy) / res), math.floor((px - ox) / res)
+            far = 0 <= row < rows and 0 <= col < cols and static_distance[row, col] > MAP_MARGIN
+        if not far and k < len(ranges):
+            continue
+        if n > 0 and (k == len(ranges) or math.hypot(px - lx, py - ly) > GAP):  # the open cluster ends
+            width = math.hypot(lx - fx, ly - fy)
+            if n >= 2 and WIDTH[0] <= width <= WIDTH[1]:
+                out[found, 0], out[found, 1] = sx / n, sy / n
+                found += 1
+            n, sx, sy = 0, 0.0, 0.0
+        if k == len(ranges):
+            break
+        if n == 0:
+            fx, fy = px, py
+        n, sx, sy, lx, ly = n + 1, sx + px, sy + py, px, py
+    return out[:found]
+
+
+def velocity(seen: list[tuple[float, float, float]]) -> tuple[float, float]:
+    """The least-squares slopes of x and y over time through `seen` (time, x, y): a handful of points, where
+    np.polyfit's set-up took two thirds of a fleet robot's tracking."""
+    n = len(seen)
+    mt, mx, my = sum(s[0] for s in seen) / n, sum(s[1] for s in seen) / n, sum(s[2] for s in seen) / n
+    tt = sum((s[0] - mt) ** 2 for s in seen)
+    return sum((s[0] - mt) * (s[1] - mx) for s in seen) / tt, sum((s[0] - mt) * (s[2] - my) for s in seen) / tt
 
 
 class PeopleAhead:
@@ -104,9 +121,8 @@ class PeopleAhead:
                 continue
             free.remove(best)
             best.seen = [s for s in best.seen if now - s[0] <= HISTORY + 1e-9] + [(now, cx, cy)]
-            t, x, y = zip(*best.seen)
-            if t[-1] - t[0] >= 0.15:  # the least-squares line through its centres: one off centre moves it less
-                best.vx, best.vy = slope(t, x), slope(t, y)
+            if now - best.seen[0][0] >= 0.15:  # a least-squares line through its centres: one off centre moves it less
+                best.vx, best.vy = velocity(best.seen)
 
     def guard(self, pose: Pose2D, velocity: Velocity, command: Velocity, now: float, costmap: Costmap) -> Velocity:
         """`command`, or what keeps the robot clear of the moving people it tracks when that does not."""
