@@ -126,42 +126,56 @@ class PeopleAhead:
 
     def guard(self, pose: Pose2D, velocity: Velocity, command: Velocity, now: float, costmap: Costmap) -> Velocity:
         """`command`, or what keeps the robot clear of the moving people it tracks when that does not."""
+        if not self.tracks:
+            return command
         reach = self.body + MARGIN + self.limits.max_linear * HORIZON
-        steps = np.arange(1, int(round(HORIZON / STEP)) + 1) * STEP
-        ahead = []  # each moving person's centre at each step of the horizon, of those who may come near
+        ahead = []  # each moving person who may come near: where they are now, and their velocity
         for t in self.tracks:
             speed, (x, y) = math.hypot(t.vx, t.vy), t.at(now - t.seen[-1][0])
             if speed >= MOVING and math.hypot(x - pose.x, y - pose.y) - speed * HORIZON < reach:
-                ahead.append(np.stack([x + t.vx * steps, y + t.vy * steps], axis=1))
+                ahead.append((x, y, t.vx, t.vy))
         if not ahead:
             return command
-        people = np.stack(ahead)  # (people, steps, 2)
+        walking = np.array(ahead)
+        people = walking[:, None, :2] + walking[:, None, 2:] * STEPS[None, :, None]  # (people, steps, 2)
         back, turn = -0.3 * self.limits.max_linear, self.limits.max_angular
         # the command itself first; then standing, backing off, turning away; else whichever keeps clearest
         options = [command, Velocity(), Velocity(back, 0.0), Velocity(0.0, turn), Velocity(0.0, -turn),
                    Velocity(back, turn), Velocity(back, -turn)]
-        kept = []
-        for option in options:
-            kept.append(self._clearance(pose, velocity, option, people, costmap))
+        rollouts, least, backing = _clearances(
+            pose.x, pose.y, pose.theta, velocity.linear, velocity.angular,
+            np.array([(o.linear, o.angular) for o in options]), people, self.limits.linear_accel * STEP,
+            self.limits.angular_accel * STEP, STEP)
+        kept = []  # the least distance between centres over the horizon; -inf when it would back into the
+        for i, option in enumerate(options):  # map or what the lidar marked (ahead, the DWA kept it clear)
+            into = backing[i] and not bool(np.all(costmap.cost_at(rollouts[i, :, 0], rollouts[i, :, 1]) < INSCRIBED))
+            kept.append(-math.inf if into else float(least[i]))
             if kept[-1] >= self.body + MARGIN:
                 return option
         return options[int(np.argmax(kept))]
 
-    def _clearance(self, pose: Pose2D, velocity: Velocity, command: Velocity, people: np.ndarray,
-                   costmap: Costmap) -> float:
-        """The least distance between centres over the horizon, the robot driving `command` (from `velocity`,
-        within its accelerations) and the people walking on (`people`: their centres at each step); -inf
-        when it would back into the map or what the lidar marked (ahead, the DWA kept it clear)."""
-        x, y, th, v, w = pose.x, pose.y, pose.theta, velocity.linear, velocity.angular
-        dv, dw = self.limits.linear_accel * STEP, self.limits.angular_accel * STEP
-        rollout, backing = np.empty((people.shape[1], 2)), False
-        for k in range(people.shape[1]):
-            v += max(-dv, min(dv, command.linear - v))
-            w += max(-dw, min(dw, command.angular - w))
-            th += w * STEP
-            x, y = x + v * math.cos(th) * STEP, y + v * math.sin(th) * STEP
-            rollout[k] = x, y
-            backing = backing or v < 0
-        if backing and not bool(np.all(costmap.cost_at(rollout[:, 0], rollout[:, 1]) < INSCRIBED)):
-            return -math.inf
-        return float(np.hypot(*(people - rollout).transpose(2, 0, 1)).min())
+
+STEPS = np.arange(1, int(round(HORIZON / STEP)) + 1) * STEP  # seconds ahead of each of the rollout's points
+
+
+@numba.njit(cache=True, nogil=True)
+def _clearances(x, y, theta, v, w, commands, people, dv, dw, step):  # pragma: no cover (compiled)
+    """The robot driving each of `commands` (linear, angular) from (x, y, theta) at (v, w), within its
+    accelerations (dv, dw a step): its rollouts (commands, steps, 2), the least distance of each to the
+    people walking on (`people`: their centres at each step), and whether it backs at some step."""
+    n, steps = commands.shape[0], people.shape[1]
+    rollouts = np.empty((n, steps, 2))
+    least = np.full(n, np.inf)
+    backing = np.zeros(n, np.bool_)
+    for i in range(n):
+        xi, yi, ti, vi, wi = x, y, theta, v, w
+        for k in range(steps):
+            vi += max(-dv, min(dv, commands[i, 0] - vi))
+            wi += max(-dw, min(dw, commands[i, 1] - wi))
+            ti += wi * step
+            xi, yi = xi + vi * math.cos(ti) * step, yi + vi * math.sin(ti) * step
+            rollouts[i, k, 0], rollouts[i, k, 1] = xi, yi
+            backing[i] = backing[i] or vi < 0
+            for p in range(people.shape[0]):
+                least[i] = min(least[i], math.hypot(people[p, k, 0] - xi, people[p, k, 1] - yi))
+    return rollouts, least, backing
