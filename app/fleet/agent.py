@@ -5,10 +5,10 @@ or failed (the reasons without paths), and publishes its state, and what its mis
 visitor they guide (skills/guiding.py: the contract's `visitor`).
 
 A task's mission runs in the agent's own simulated world (each mission a fresh world of its
-building with the robot where it stopped), ticked as fast as it can or at `pace` times real time.
-Orders are read between ticks, so an abort takes effect at once (the robot is stopped, the task
-reported failed). An agent killed mid-task says nothing more: its last will marks it offline and
-the coordinator gives its task to another robot.
+building with the robot where it stopped, and its doors as the last mission left them), ticked as
+fast as it can or at `pace` times real time. Orders are read between ticks, so an abort takes
+effect at once (the robot is stopped, the task reported failed). An agent killed mid-task says
+nothing more: its last will marks it offline and the coordinator gives its task to another robot.
 """
 
 from __future__ import annotations
@@ -67,6 +67,10 @@ class Agent:
         self.passage = Passage(name, self.link.publish, self.time)  # its turns at shared resources
         self.traffic = traffic
         self._resources: dict[str, dict[str, Resource]] = {}
+        # A world of its own: the doors as the last mission left them, elevators' aside (their cabs start
+        # afresh). A door opened to let the robot in is still open when it leaves: closed again behind a
+        # robot standing half a metre from it, it made the next mission's start unlike any building's.
+        self._doors: dict[str, bool] = {}
 
     def time(self) -> float:
         """The robot's time: its missions' clocks, one after another."""
@@ -182,6 +186,8 @@ class Agent:
             return
         mission.robots = [replace(mission.robots[0], name=self.name, start=self.pose) if mission.robots
                           else RobotSpec(self.name, self.pose)]
+        if self.robot is None and self._doors:  # what the mission file says of a door comes first
+            mission.world = {**mission.world, "doors": {**self._doors, **mission.world.get("doors", {})}}
         self.job, self.runner = job, Runner(mission, trace=False, backend=self.robot() if self.robot else None)
         building = self.runner.context.building
         if self.traffic and building is not None:
@@ -223,6 +229,10 @@ class Agent:
             runner.lifecycle.abort(reason=reason)
         if runner.robots and runner.robots[0].navigator is not None:
             self.pose = runner.robots[0].navigator.pose()
+        world, building = getattr(runner.backend, "world", None), runner.context.building
+        if self.robot is None and world is not None and building is not None:
+            lifts = building.elevator_doors()
+            self._doors = {door: is_open for door, is_open in world.door_open.items() if door not in lifts}
         self.elapsed += runner.clock.now()
         summary = {"ticks": runner.ticks, "time": round(runner.clock.now(), 1), "outcome": runner.lifecycle.state}
         runner.backend.close()
