@@ -2,10 +2,13 @@
 
 A door near the robot (on its floor, its doorway within `SIGHT`) is judged from the latest scan
 against where the map puts the doorway, from where the robot believes it is: beams aimed at the
-middle of the doorway that go on past it say open; beams that stop in the doorway say closed
-(a leaf, or someone standing in it: a robot cannot tell them apart either); beams that stop short
-of it (someone in front) or that graze it edge-on say nothing. Too few beams that say something,
-and the door is 'unknown'. Nothing here reads a simulator's truth, so a real robot gets the same.
+middle of the doorway that go on past it say open; beams that stop in the doorway say closed;
+beams that stop short of it (someone in front) or that graze it edge-on say nothing. Too few beams
+that say something, and the door is 'unknown'. A leaf spans the doorway and is flat: where some
+beams went through, or those that stopped in the doorway stopped at depths more than FLAT apart,
+what stopped them is someone or another robot standing in the doorway, and the door is 'unknown'
+too (read as closed, a robot waiting in a fleet's doorway had the one behind it ask people to open
+a door that was open). Nothing here reads a simulator's truth, so a real robot gets the same.
 """
 
 from __future__ import annotations
@@ -25,6 +28,7 @@ SAMPLES = 7  # points aimed at, across the middle of the doorway
 MIDDLE = 0.6  # share of the doorway's width they span (away from the frame)
 MIN_SEEN = 3  # beams that must say something
 GRAZING = math.radians(65)  # beams further than this from the doorway's normal say nothing
+FLAT = 0.06  # metres: the most a leaf's returns differ in depth (the lidar's noise, a pose's tilt of 0.05 rad)
 
 
 class DoorPerception:
@@ -41,22 +45,25 @@ class DoorPerception:
         cx, cy = d.centre
         if d.floor != here.floor or math.hypot(cx - here.x, cy - here.y) > SIGHT:
             return "unknown"
-        passed, stopped = self._beams(d, here)
-        if passed + stopped < MIN_SEEN:
+        passed, depths = self._beams(d, here)
+        if passed + len(depths) < MIN_SEEN:
             return "unknown"
-        return "open" if passed > stopped else "closed"
+        if passed > len(depths):
+            return "open"
+        return "closed" if len(depths) > 2 * passed and max(depths) - min(depths) <= FLAT else "unknown"
 
-    def _beams(self, door: Door, here: Pose2D) -> tuple[int, int]:
-        """How many beams aimed across the doorway went through it, and how many stopped in it."""
+    def _beams(self, door: Door, here: Pose2D) -> tuple[int, list[float]]:
+        """How many beams aimed across the doorway went through it, and how far past the doorway's line
+        (metres, negative before it) each that stopped in it stopped."""
         scan = self.lidar.scan()
         if len(scan.angles) < 2:
-            return 0, 0
+            return 0, []
         x, y, theta = sensor_pose(here.x, here.y, here.theta, scan.mount)  # the beams start at the lidar
         here = Pose2D(x, y, theta, here.floor)
         step = float(np.median(np.diff(scan.angles)))
         (x1, y1), (x2, y2) = door.corners
         normal = math.atan2(y2 - y1, x2 - x1) + math.pi / 2
-        passed = stopped = 0
+        passed, depths = 0, []
         for t in np.linspace(0.5 - MIDDLE / 2, 0.5 + MIDDLE / 2, SAMPLES):
             px, py = x1 + t * (x2 - x1), y1 + t * (y2 - y1)
             distance = math.hypot(px - here.x, py - here.y)
@@ -72,8 +79,8 @@ class DoorPerception:
             if not math.isfinite(reach) or reach > distance + MARGIN:
                 passed += 1
             elif reach >= distance - MARGIN:
-                stopped += 1
-        return passed, stopped
+                depths.append(reach - distance)
+        return passed, depths
 
 
 def see_doors(robot: Robot, building: Building) -> None:

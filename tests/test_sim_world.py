@@ -9,7 +9,7 @@ from hal.interfaces import Pose2D, Question, Velocity
 from hal.sim import SimBackend, SimConfig, bodies
 from hal.sim.people import PeopleConfig
 from hal.sim.raycast import BODY_MASK, capsule_fractions
-from perception.doors import see_doors
+from perception.doors import DoorPerception, see_doors
 from tests.conftest import data_set
 from world.loader import load_building
 
@@ -192,3 +192,30 @@ def test_an_actor_walking_at_a_standing_robot_stops_short_and_the_watch_sees_how
         b.step(0.1)
     assert b.world.director.actor is None
     b.close()
+
+
+def test_a_door_is_closed_by_its_flat_leaf_not_by_someone_standing_in_its_doorway():
+    """From d2_201's corridor side: the closed leaf's returns all lie on the doorway's line (closed);
+    a robot or a person standing in the open doorway stops the beams too, but at depths a round body
+    gives, or lets some by: 'unknown', never 'closed' (a fleet robot behind one waiting in a doorway
+    asked for an open door to be opened, waited for nobody, and gave up its errand)."""
+    building = load_building("default")
+    door, side = building.doors["d2_201"], building.doors["d2_201"].approach["l2_cor"]
+
+    def seen(door_open: bool, robot_at: float | None = None, carol_at: float | None = None) -> str:
+        robots = [("a", Pose2D(side.x, side.y, side.theta, "2"))]
+        robots += [("b", Pose2D(3.5, robot_at, -math.pi / 2, "2"))] if robot_at is not None else []
+        backend = SimBackend(building, robots, 0, lambda e: None)
+        backend.world.set_door(door.name, door_open)
+        if carol_at is not None:
+            carol = backend.world.people["carol"]
+            carol.x, carol.y, carol.floor = 3.5, carol_at, "2"
+        backend.step(0.2)
+        robot = backend.robots[0]
+        state = DoorPerception(building, robot.lidar, robot.navigator.pose).state(door.name)
+        backend.close()
+        return state
+
+    assert seen(False) == "closed" and seen(True) == "open"
+    assert [seen(True, robot_at=y) for y in (9.0, 9.3)] == ["unknown", "unknown"]
+    assert [seen(True, carol_at=y) for y in (9.0, 9.25)] == ["unknown", "unknown"]
