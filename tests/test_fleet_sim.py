@@ -18,6 +18,7 @@ from app.fleet.broker import start_broker
 from app.fleet.launch import start
 from app.fleet.link import Link
 from app.fleet.sim import FleetSim, spread_out
+from app.fleet.waits import Waits
 from app.view.live import LiveFeed
 from app.view.server import ViewServer
 from hal.sim import bodies
@@ -52,6 +53,7 @@ def test_three_robots_in_one_world_see_each_other_and_deliver_six_tasks(tmp_path
     users = broker.credentials()["users"]
     coordinator = start("serve", "--credentials", credentials, "--sim-time")
     world = FleetSim(building, ROBOTS, broker.address, users)
+    waits = Waits(world)  # what the robots lose to each other, on the world's hooks (bench/fleet's figures)
     feed = LiveFeed(world.watched())
     server = ViewServer(feed, "127.0.0.1", 0, None)
     server.start()
@@ -93,6 +95,7 @@ def test_three_robots_in_one_world_see_each_other_and_deliver_six_tasks(tmp_path
         heard = {(me, other) for me, peers in world.peers.items() for other in peers.seen}
         assert heard == {(a, b) for a in ROBOTS for b in ROBOTS if a != b}  # over MQTT, each of the others
         assert world.now > 0
+        assert waits.elevator_calls >= 2 and set(waits.waiting) <= set(ROBOTS)  # carol and eve are upstairs
         feed.end()
         server.stop()  # the page gets what it has not seen, then is closed
         page.join(60)

@@ -40,7 +40,7 @@ class Waits:
             here = truth[name]
             crowded = any(other != name and there.floor == here.floor
                           and math.hypot(there.x - here.x, there.y - here.y) <= NEAR for other, there in truth.items())
-            if (world.robots[name].navigator.blocked and crowded) or world.away_until.get(name, 0.0) > world.now:
+            if (world.robots[name].navigator.blocked and crowded) or world.making_room.away(name, world.now):
                 self.waiting[name] += DT
 
     def _event(self, event: dict) -> None:
