@@ -250,12 +250,20 @@ def test_the_global_search_scores_in_full_only_poses_that_could_be_among_the_bes
                             search.outside)
         full[h] = np.partition(per_beam, n - kept, axis=1)[:, n - kept:].sum(axis=1)
     expected, found = search._distinct(full, kept), search.best(scan)
-    # the same scores, best first; where two places score alike to the last bits (offices alike), the
-    # sums' rounding may put either first
+    # the same scores, best first; where two places score alike to the last bits (offices alike, or a
+    # tie at the list's end with a place left out), the sums' rounding may put either first: then both
+    # score that in full
     assert np.allclose([s for _, s in found], [s for _, s in expected], rtol=0, atol=1e-6)
-    alike = [s for _, s in expected]
+
+    def in_full(pose: Pose2D) -> float:
+        xs = g.origin[0] + (search.cols + 0.5) * g.resolution
+        ys = g.origin[1] + (search.rows + 0.5) * g.resolution
+        i = int(np.argmin(np.hypot(xs - pose.x, ys - pose.y)))
+        h = round((pose.theta + math.pi) / (2 * math.pi) * search.config.headings) % search.config.headings
+        return float(full[h, i]) / kept
+
     for (p, s), (q, _) in zip(found, expected):
-        assert p == q or sum(abs(s - t) < 1e-6 for t in alike) > 1, (p, q, s)
+        assert p == q or (abs(in_full(p) - s) < 1e-6 and abs(in_full(q) - s) < 1e-6), (p, q, s)
     b.close()
 
 
