@@ -104,6 +104,13 @@ def test_the_planner_goes_around_a_reserved_corridor_and_waits_when_every_way_is
     first, through = sum(alone.step_costs[:1]), sum(alone.step_costs[:2])
     assert windows == [("d_lane_west", 0.0, through), ("lane", first, alone.cost),  # from the learned costs
                        ("d_lane_east", through, alone.cost)]  # approaching a doorway is queueing at it
+    # With a lead, a door is held only from `lead` seconds before the drive up to it ends (a drive no
+    # longer than the lead holds it from the start)
+    lead = first / 2
+    led = plan_windows(building, alone.actions, alone.step_costs, alone.states, shared_resources(building), lead)
+    third = sum(alone.step_costs[:3])
+    assert led[0] == ("d_lane_west", round(first - lead, 2), through) and led[1] == windows[1]
+    assert led[2] == ("d_lane_east", round(max(through, third - lead), 2), alone.cost)
     # Time-indexed: a window counts only if it is open while the plan comes into the resource.
     assert plan(("lane", 0.0, first - 0.5)).actions == lane  # over before the robot gets there
     assert plan(("lane", 60.0, 90.0)).actions == lane  # it has passed before that window opens

@@ -148,12 +148,21 @@ def plan_uses(building: Building, actions: list[str], states: list[frozenset[str
 
 
 def plan_windows(building: Building, actions: list[str], step_costs: list[float], states: list[frozenset[str]],
-                 resources: dict[str, Resource]) -> list[tuple[str, float, float]]:
+                 resources: dict[str, Resource], lead: float | None = None) -> list[tuple[str, float, float]]:
     """The windows (resource, start, end: seconds from the plan's start) a plan holds each resource it
-    uses for (plan_uses), by its actions' estimated costs (learned durations first)."""
+    uses for (plan_uses), by its actions' estimated costs (learned durations first). With `lead`, a use
+    that begins with an approach drive longer than `lead` seconds holds the resource from `lead` seconds
+    before the drive ends: the robot drives up to the door or lobby while another is still in it, and
+    arrives as its turn begins (held from the drive's start, a door was another's for the whole of a
+    long drive across a floor)."""
     starts = [0.0]
     for cost in step_costs:
         starts.append(starts[-1] + cost)
     starts += [starts[-1]] * (len(actions) + 1 - len(starts))
-    return [(r, round(starts[first], 2), round(starts[last + 1], 2))
-            for r, first, last in plan_uses(building, actions, states, resources)]
+    windows = []
+    for r, first, last in plan_uses(building, actions, states, resources):
+        start = starts[first]
+        if lead is not None and actions[first].startswith("approach(") and starts[first + 1] - start > lead:
+            start = starts[first + 1] - lead
+        windows.append((r, round(start, 2), round(starts[last + 1], 2)))
+    return windows

@@ -4,6 +4,10 @@ the plan's estimated action costs give; an action that begins a use of resources
 the robot's turn at all of those that overlap has come (so that a robot waits before a narrow way,
 never inside it nor on the spot where another comes out); the resources are released once the robot
 has passed them. A turn missed (the robot got there after its window) is asked for again from now.
+
+A door's or elevator's turn begins APPROACH_LEAD seconds before the robot's drive up to it ends
+(world.resources.plan_windows' lead): the robot sets off that much before its turn, so that it drives
+while the one before it is still there, and holds the door only for the last of a long drive.
 """
 
 from __future__ import annotations
@@ -14,13 +18,16 @@ from app.fleet.passage import Passage
 from world.building import Building
 from world.resources import Resource, plan_uses, plan_windows, shared_resources
 
+APPROACH_LEAD = 10.0  # seconds of the drive up to a door or lobby its turn covers (about 4 m)
+
 
 class Gate:
     def __init__(self, building: Building, passage: Passage, resources: dict[str, Resource] | None = None,
                  priority: int = 0, task: str | None = None, emit: Callable[[dict], None] = lambda event: None):
         self.building, self.passage, self.priority, self.task, self.emit = building, passage, priority, task, emit
         self.resources = resources if resources is not None else shared_resources(building)
-        self.groups: list[tuple[int, int, dict[str, float]]] = []  # (first step, last step, {resource: seconds})
+        # (first step, last step, {resource: seconds}, seconds from the first step's start to the turn's)
+        self.groups: list[tuple[int, int, dict[str, float], float]] = []
         self.held: set[str] = set()  # resources the robot is in
         self.waiting = False  # whether the last step asked for waits for the robot's turn (it stands still)
         self.step = 0  # the plan step last asked about
@@ -41,40 +48,48 @@ class Gate:
             if resource not in still and resource not in queued:
                 self.passage.release(resource)
         self.held, self.waiting = still, False
-        windows = plan_windows(self.building, actions, step_costs, states, self.resources)
+        windows = plan_windows(self.building, actions, step_costs, states, self.resources, APPROACH_LEAD)
         groups: list[list] = []  # [first step, last step, start, end, resources]: overlapping uses, entered at once
         for (resource, first, last), (_, start, end) in zip(uses, windows):
             if groups and first <= groups[-1][1]:
                 groups[-1][1], groups[-1][3] = max(groups[-1][1], last), max(groups[-1][3], end)
+                groups[-1][2] = min(groups[-1][2], start)
                 groups[-1][4].append(resource)
             else:
                 groups.append([first, last, start, end, [resource]])
-        self.groups = [(first, last, {r: max(end - start, 0.1) for r in names}) for first, last, start, end, names
-                       in groups]
+        begins = [0.0]
+        for cost in step_costs:
+            begins.append(begins[-1] + cost)
+        self.groups = [(first, last, {r: max(end - start, 0.1) for r in names},
+                        max(0.0, start - begins[min(first, len(begins) - 1)]))
+                       for first, last, start, end, names in groups]
         self.arrived: set[int] = set()
         for _, _, start, end, names in groups:
             for resource in names:
                 if resource not in self.held and resource not in queued:  # the group's window: entered together
                     self.passage.ask(resource, start, max(end, start + 0.1), self.priority, self.task)
 
-    def _group_at(self, step: int, edge: int) -> tuple[int, int, dict[str, float]] | None:
+    def _group_at(self, step: int, edge: int) -> tuple[int, int, dict[str, float], float] | None:
         return next((g for g in self.groups if g[edge] == step), None)
 
     def may_start(self, step: int) -> bool:
-        """Whether plan step `step` may start: when it begins a group, every resource of it is the robot's now."""
+        """Whether plan step `step` may start: when it begins a group, every resource of it is the robot's
+        by the time the step has driven it up to the resource (`ahead` seconds from now)."""
         self.step = step
         group = self._group_at(step, 0)
         if group is None:
             return True
-        first, _, lengths = group
-        waiting = [r for r in lengths if r not in self.held and not self.passage.may_enter(r)]
+        first, _, lengths, ahead = group
+        waiting = [r for r in lengths if r not in self.held and not self.passage.may_enter(r, ahead)]
         early = first not in self.arrived
         self.arrived.add(first)
         for resource in waiting:
             turn = self.passage.turns.get(resource)
-            if self.passage.missed(resource) or (early and turn is not None and turn.status in ("granted", "wait")):
-                # late for its turn, or early for it: a turn from now, if free (never later than the one it had)
-                self.passage.ask(resource, 0.0, lengths[resource], self.priority, self.task)
+            if self.passage.missed(resource, ahead) or (early and turn is not None
+                                                        and turn.status in ("granted", "wait")):
+                # late for its turn, or early for it: a turn from when it gets there, if free (never later
+                # than the one it had)
+                self.passage.ask(resource, ahead, ahead + lengths[resource], self.priority, self.task)
         self.waiting = bool(waiting)
         if waiting:
             return False

@@ -105,21 +105,23 @@ class Passage:
                        "resource": resource, "rule": "local give-way"})
         return out
 
-    def may_enter(self, resource: str) -> bool:
-        """Whether the robot may go into `resource` now: within its window (granted, or its turn after
-        others; `go` starts it now), or on its own when the coordinator is out of reach (local rule)."""
+    def may_enter(self, resource: str, ahead: float = 0.0) -> bool:
+        """Whether the robot may set off into `resource` now, to get there in `ahead` seconds: then within
+        its window (granted, or its turn after others; `go` starts it now), or on its own when the
+        coordinator is out of reach (local rule)."""
         turn = self.turns.get(resource)
         if turn is None:
             return False
         if turn.status in ("granted", "wait"):
-            return turn.start <= self.now() < turn.end
+            return turn.start <= self.now() + ahead < turn.end
         return self.local(resource)
 
-    def missed(self, resource: str) -> bool:
-        """Whether the robot's window for `resource` is over (or gone) before it got there: it asks again."""
+    def missed(self, resource: str, ahead: float = 0.0) -> bool:
+        """Whether the robot's window for `resource` is over (or gone) before it can get there, `ahead`
+        seconds from now: it asks again."""
         turn = self.turns.get(resource)
         return turn is None or turn.status == "expired" or (turn.status in ("granted", "wait")
-                                                           and self.now() >= turn.end)
+                                                           and self.now() + ahead >= turn.end)
 
     def backing_off(self, resource: str) -> bool:
         turn = self.turns.get(resource)
