@@ -3,12 +3,16 @@ tick by tick: a robot makes room for another by the pose that one's last state s
 contract checks it on receipt, not by where it really is; a silent robot's last pose spreads at the
 fleet's top speed until it is near enough to be given way to, and is forgotten after FORGET s."""
 
+import math
+
 import pytest
 
 from app.fleet import contract as c
-from app.fleet.giving_way import NEAR, Me, to_make_room_for
+from app.fleet.give_way_spot import away_from
+from app.fleet.giving_way import NEAR, Me, cabs, to_make_room_for
 from app.fleet.peers import FORGET, FRESH, SPEED, Peers
 from hal.interfaces import Pose2D
+from world.loader import load_building
 
 DT = 0.1
 
@@ -48,6 +52,13 @@ def test_who_gives_way_is_decided_by_published_poses_and_flags():
     assert to_make_room_for(r1_at(10.0, busy=True), peers, 1.5) == []  # busy, its own way clear: it goes on
     assert to_make_room_for(r1_at(10.0, busy=True, blocked=True), peers, 1.5) == []  # r1 < r2: r2 steps aside
     assert to_make_room_for(Me("r1", Pose2D(10.0, 7.5, 0.0, "1"), False, False, away=True), peers, 1.5) == []
+    # busy, but standing with nowhere to drive (waiting on a landing for the elevator): it makes room
+    waiting = Me("r1", Pose2D(10.0, 7.5, 0.0, "1"), True, False, away=False, standing=True)
+    assert [s.robot for s in to_make_room_for(waiting, peers, 1.5)] == ["r2"]
+    peers.heard(state("r2", 11.0, busy=False), now=1.6)  # idle r2, its way out of a cab blocked
+    assert [s.robot for s in to_make_room_for(r1_at(10.0), peers, 1.7)] == ["r2"]  # idle r1, way clear: it moves
+    assert to_make_room_for(r1_at(10.0, blocked=True), peers, 1.7) == []  # both idle and blocked: r2 steps aside
+    assert to_make_room_for(waiting, peers, 1.7) == []  # a busy robot does not make room for an idle one
     peers.heard(state("r2", 11.0, floor="2"), now=2.0)
     assert to_make_room_for(r1_at(10.0), peers, 2.5) == []  # on the other floor
     r3 = Peers("r3")
@@ -56,3 +67,38 @@ def test_who_gives_way_is_decided_by_published_poses_and_flags():
     assert [s.robot for s in to_make_room_for(standoff, r3, 0.5)] == ["r2"]  # r3 > r2: r3 steps aside
     r3.heard(state("r3", 0.0), now=0.0)
     assert "r3" not in r3.seen  # its own state is not another robot's
+
+
+def test_those_in_an_elevator_cab_come_out_first_whatever_their_names():
+    in_cab = cabs(load_building("default"))
+    cab, landing = (22.5, 5.4), (22.55, 6.2)  # floor 2: the east cab, and just outside its door
+    assert in_cab(Pose2D(*cab, 0.0, "2")) and not in_cab(Pose2D(*landing, 0.0, "2"))
+
+    def heard(robot: str, where: tuple[float, float], busy: bool = True) -> Peers:
+        peers = Peers("x")
+        payload = c.write("state", robot=robot, time=0.0, pose={"x": where[0], "y": where[1], "theta": 0.0,
+                                                                "floor": "2"},
+                          busy=busy, task="t" if busy else None, node=None, blocked=True)
+        peers.heard(c.read(c.topic("state", robot), payload).body, now=0.0)
+        return peers
+
+    boarding = Me("r2", Pose2D(*landing, 0.0, "2"), True, True, away=False)
+    leaving = Me("r3", Pose2D(*cab, 0.0, "2"), True, True, away=False)
+    # r2 boards, r3 comes out, both blocked: by name r3 would step aside, but it is in the cab: r2 does
+    assert [s.robot for s in to_make_room_for(boarding, heard("r3", cab), 0.5, in_cab)] == ["r3"]
+    assert to_make_room_for(leaving, heard("r2", landing), 0.5, in_cab) == []
+    assert [s.robot for s in to_make_room_for(leaving, heard("r2", landing), 0.5)] == ["r2"]  # without cabs: names
+    # in the cab, standing (riding) or idle, a robot does not step aside for one outside
+    riding = Me("r1", Pose2D(*cab, 0.0, "2"), True, False, away=False, standing=True)
+    idle = Me("r1", Pose2D(*cab, 0.0, "2"), False, False, away=False)
+    assert to_make_room_for(riding, heard("r2", landing), 0.5, in_cab) == []
+    assert to_make_room_for(idle, heard("r2", landing), 0.5, in_cab) == []
+
+
+def test_a_robot_face_to_face_with_another_in_a_doorway_may_still_back_away_from_it():
+    building = load_building("default")
+    here, other = Pose2D(22.61, 6.13, -1.5, "2"), Pose2D(22.49, 5.53, 1.8, "2")  # in the lift's door, and its cab
+    spot = away_from(building, here, other)
+    assert spot is not None and spot.floor == "2"
+    assert math.hypot(spot.x - other.x, spot.y - other.y) > math.hypot(here.x - other.x, here.y - other.y) + 1.0
+    assert building.location_at(spot.x, spot.y, "2") == "l2_cor"  # out into the corridor, not into the cab

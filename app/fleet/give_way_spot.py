@@ -3,9 +3,10 @@ its sight (no wall between), as far as can be from where the other robot is. The
 world (app.fleet.sim) and the traffic bench use it, from the poses the robots themselves know.
 
 It tries GIVE_WAY metres in 16 directions; a spot counts as free when the static map leaves the
-robot's radius and a margin around it. With `off` (the way the other robot is going: the line it
-drives along), spots on that line are worth less: backing off along the other's way only moves the
-standoff; beside it (a room's doorway, a wider part) it ends. In a narrow way nothing in sight is
+robot's radius and a margin around it, no other robot stands there and it is in no elevator's cab.
+With `off` (the way the other robot is going: the line it drives along), spots on that line are
+worth less: backing off along the other's way only moves the standoff; beside it (a room's doorway,
+a wider part) it ends. In a narrow way nothing in sight is
 off it: then a spot FARTHER off, round a corner (reachable: in the same free region of the map;
 the navigator finds the way there or refuses).
 """
@@ -26,25 +27,29 @@ GIVE_WAY = (1.5, 2.0, 2.5, 3.0)  # metres it tries to move away, in 16 direction
 ROOM = FLEET_NAVIGATION.costmap.robot_radius + 0.15  # metres of free space a spot needs around the robot
 OFF_THE_WAY = 0.9  # metres from the other's way beyond which a spot is clear of it
 FARTHER = (3.5, 4.5, 5.5)  # metres it tries, out of sight, when nothing in sight is off the other's way
+TAKEN = 1.0  # metres from another robot within which a spot is not free
 
 
 def away_from(building: Building, here: Pose2D, waiting: Pose2D, off: Sequence[tuple[float, float]] = (),
-              reaches: Sequence[float] = GIVE_WAY) -> Pose2D | None:
+              reaches: Sequence[float] = GIVE_WAY, taken: Sequence[tuple[float, float]] = ()) -> Pose2D | None:
     """The spot (see above) for a robot at `here` making room for one at `waiting` (None: none free).
-    `off`: points along the other robot's way (its path ahead), to be kept clear of."""
-    best, clear = _best(building, here, waiting, off, reaches, True)
+    `off`: points along the other robot's way (its path ahead), to be kept clear of; `taken`: where other
+    robots stand (a spot within TAKEN metres of one is not free)."""
+    best, clear = _best(building, here, waiting, off, reaches, True, taken)
     if off and clear < OFF_THE_WAY:  # in a narrow way: out of it, to a spot beyond a corner
-        farther, clear_there = _best(building, here, waiting, off, FARTHER, False)
+        farther, clear_there = _best(building, here, waiting, off, FARTHER, False, taken)
         if farther is not None and clear_there >= OFF_THE_WAY:
             return farther
     return best
 
 
 def _best(building: Building, here: Pose2D, waiting: Pose2D, off: Sequence[tuple[float, float]],
-          reaches: Sequence[float], in_sight: bool) -> tuple[Pose2D | None, float]:
+          reaches: Sequence[float], in_sight: bool,
+          taken: Sequence[tuple[float, float]] = ()) -> tuple[Pose2D | None, float]:
     """The best spot (see above) at `reaches` metres, and how far it is from the other's way."""
     grid = building.floors[here.floor].grid
     static = static_costs(grid, FLEET_NAVIGATION.costmap)
+    cabs = {stop.location for elevator in building.elevators.values() for stop in elevator.stops.values()}
     best, far, best_clear = None, -math.inf, 0.0
     for reach in reaches:
         for a in np.linspace(-math.pi, math.pi, 16, endpoint=False):
@@ -62,6 +67,10 @@ def _best(building: Building, here: Pose2D, waiting: Pose2D, off: Sequence[tuple
                 continue  # not reachable from here
             if _passes(here, (x, y), waiting):
                 continue  # through the other robot
+            if any(math.hypot(x - tx, y - ty) < TAKEN for tx, ty in taken):
+                continue  # where another robot stands
+            if building.location_at(x, y, here.floor) in cabs:
+                continue  # in an elevator's cab: the car may leave with it
             gap = math.hypot(x - waiting.x, y - waiting.y)
             clear = min((math.hypot(x - px, y - py) for px, py in off), default=0.0)
             if off:
@@ -72,8 +81,10 @@ def _best(building: Building, here: Pose2D, waiting: Pose2D, off: Sequence[tuple
 
 
 def _passes(here: Pose2D, spot: tuple[float, float], other: Pose2D, width: float = 2 * ROOM) -> bool:
-    """Whether the straight way from `here` to `spot` goes within `width` metres of `other`."""
+    """Whether the straight way from `here` to `spot` goes within `width` metres of `other`, closer than
+    it starts: a robot already that near (face to face in a doorway) may still back away from it."""
     dx, dy = spot[0] - here.x, spot[1] - here.y
     length = dx * dx + dy * dy
     t = 0.0 if length == 0 else max(0.0, min(1.0, ((other.x - here.x) * dx + (other.y - here.y) * dy) / length))
-    return math.hypot(here.x + t * dx - other.x, here.y + t * dy - other.y) < width
+    nearest = math.hypot(here.x + t * dx - other.x, here.y + t * dy - other.y)
+    return nearest < width and t > 0.0

@@ -4,17 +4,27 @@ they really are.
 
 A robot makes room for one whose last state says it is busy and its way is blocked, and which may
 be within NEAR metres of it (a silent robot's disc of uncertainty counted: Seen.gap): an idle robot
-always; a busy one only when its own way is blocked too and its name sorts after the other's (of
-two that block each other, one steps aside, the same one whichever looks first). A robot already
-giving way does not start again.
+always, and so does a busy one standing still with nowhere to drive (waiting for an elevator or for
+someone to open a door: standing on the landing, it is in the way of whoever comes out); another busy
+one only when its own way is blocked too and its name sorts after the other's (of two that block each
+other, one steps aside, the same one whichever looks first). A robot already giving way does not
+start again. An idle robot whose way is blocked (going home, or out of an elevator's cab, where the car
+would wait for it) is made room for by idle robots whose own way is clear (of two idle ones blocking
+each other, by name as above).
+
+An elevator's cab is the exception: a robot in one never steps aside for one outside it (it has nowhere
+to go, and the car waits for it: those inside come out first), and of two busy robots blocking each
+other in its doorway, the one outside steps aside, whatever their names.
 """
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
 
 from app.fleet.peers import Peers, Seen
 from hal.interfaces import Pose2D
+from world.building import Building
 
 NEAR = 2.5  # metres: a robot this close to a busy one that is blocked gives way
 
@@ -28,17 +38,33 @@ class Me:
     busy: bool
     blocked: bool
     away: bool  # it is giving way already
+    standing: bool = False  # busy, with no goal to drive to (it waits where it is)
 
 
-def to_make_room_for(me: Me, peers: Peers, now: float) -> list[Seen]:
-    """The robots `me` should give way to, by what they said, the likeliest nearest first."""
+def cabs(building: Building) -> Callable[[Pose2D], bool]:
+    """Whether a pose is in one of `building`'s elevator cabs."""
+    names = {stop.location for elevator in building.elevators.values() for stop in elevator.stops.values()}
+    return lambda pose: pose.floor in building.floors and building.location_at(pose.x, pose.y, pose.floor) in names
+
+
+def to_make_room_for(me: Me, peers: Peers, now: float,
+                     in_cab: Callable[[Pose2D], bool] = lambda pose: False) -> list[Seen]:
+    """The robots `me` should give way to, by what they said, the likeliest nearest first (`in_cab`: whether
+    a pose is in an elevator's cab, see above)."""
     if me.away:
         return []
-    found = []
+    found, mine = [], in_cab(me.pose)
     for seen in peers.near(me.pose, NEAR, now):
-        if not (seen.busy and seen.blocked):
+        if not seen.blocked:
             continue
-        if me.busy and not (me.blocked and me.robot > seen.robot):
+        theirs = in_cab(seen.pose)
+        if mine and not theirs:
+            continue  # those in the cab come out first
+        if not seen.busy:  # an idle one on its way home (or out of a cab): idle robots make room for it
+            if not me.busy and (not me.blocked or me.robot > seen.robot):
+                found.append(seen)
+            continue
+        if me.busy and not me.standing and not (me.blocked and (theirs and not mine or me.robot > seen.robot)):
             continue  # busy and not in a standoff with it, or it has the way
         found.append(seen)
     return found

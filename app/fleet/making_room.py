@@ -4,8 +4,9 @@ traffic bench; app.fleet.sim keeps its own, with parking).
 
 Each tick, every robot that should make room for another steps aside to a free spot off the
 other's probable way (the line through the two robots, on past the one stepping aside:
-`probable_way`; app.fleet.give_way_spot): a busy one through its navigator's `give_way` (its goal kept,
-resumed after WAIT_AWAY / 2 seconds), an idle one by driving there. It then gives way to nobody else
+`probable_way`; app.fleet.give_way_spot): a busy one that is driving through its navigator's `give_way`
+(its goal kept, resumed after WAIT_AWAY / 2 seconds), an idle one or one standing still by driving
+there (what it waits for, an elevator say, finds it there). It then gives way to nobody else
 for WAIT_AWAY seconds. `steps_aside(name, other)` lets the caller (the coordinator's traffic rule)
 send a robot away for another in the same way.
 """
@@ -18,7 +19,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from app.fleet.give_way_spot import away_from
-from app.fleet.giving_way import Me, to_make_room_for
+from app.fleet.giving_way import Me, cabs, to_make_room_for
 from app.fleet.peers import Peers
 from hal.interfaces import NavigationFeedback, Pose2D, Request
 from hal.nav.navigator import Navigator
@@ -37,6 +38,12 @@ def probable_way(there: Pose2D, here: Pose2D, beyond: float = 6.0) -> list[tuple
     return [(there.x + ux * d, there.y + uy * d) for d in np.arange(0.0, gap + beyond, 0.25)]
 
 
+def standing_by(peers: Peers, other: str, floor: str) -> list[tuple[float, float]]:
+    """Where the robots a robot has heard of stand on `floor`, but `other` (the one it makes room for)."""
+    return [(seen.pose.x, seen.pose.y) for seen in peers.seen.values()
+            if seen.robot != other and seen.pose.floor == floor]
+
+
 @dataclass
 class StepAside:
     """One robot stepping aside: who, for whom, where to, when, and by which rule."""
@@ -46,7 +53,7 @@ class StepAside:
     spot: Pose2D
     at: float
     by: str  # "local" (app.fleet.giving_way) or the coordinator's reason
-    drive: Request[NavigationFeedback] | None = None  # an idle robot's drive to the spot (a busy one's goal waits)
+    drive: Request[NavigationFeedback] | None = None  # the drive to the spot of one without a goal (else it waits)
 
 
 @dataclass
@@ -54,6 +61,9 @@ class MakingRoom:
     building: Building
     away_until: dict[str, float] = field(default_factory=dict)
     log: list[StepAside] | None = field(default_factory=list)  # every step aside (None: kept by nobody, a live world)
+
+    def __post_init__(self) -> None:
+        self.in_cab = cabs(self.building)
 
     def away(self, robot: str, now: float) -> bool:
         return self.away_until.get(robot, 0.0) > now
@@ -65,25 +75,29 @@ class MakingRoom:
         (it still makes room when idle)."""
         moved = []
         for name, navigator in navigators.items():
-            me = Me(name, navigator.pose(), busy[name], navigator.blocked, self.away(name, now))
-            for seen in to_make_room_for(me, peers[name], now):
-                if busy[name] and local is not None and not local.get(name, True):
+            me = Me(name, navigator.pose(), busy[name], navigator.blocked, self.away(name, now),
+                    standing=busy[name] and navigator.goal is None)
+            for seen in to_make_room_for(me, peers[name], now, self.in_cab):
+                if me.busy and not me.standing and local is not None and not local.get(name, True):
                     continue  # a standoff of two busy robots: the coordinator says who backs off
                 step = self.steps_aside(name, navigator, busy[name], seen.robot, seen.pose, now, "local",
-                                        off=probable_way(seen.pose, me.pose))
+                                        off=probable_way(seen.pose, me.pose),
+                                        taken=standing_by(peers[name], seen.robot, me.pose.floor))
                 if step is not None:
                     moved.append(step)
                     break
         return moved
 
     def steps_aside(self, name: str, navigator: Navigator, busy: bool, other: str, there: Pose2D, now: float,
-                    by: str, off: list[tuple[float, float]] | None = None) -> StepAside | None:
-        """Robot `name` steps aside for `other` (at `there`, going along `off`); None when it cannot."""
-        spot = away_from(self.building, navigator.pose(), there, off or ())
+                    by: str, off: list[tuple[float, float]] | None = None,
+                    taken: list[tuple[float, float]] | None = None) -> StepAside | None:
+        """Robot `name` steps aside for `other` (at `there`, going along `off`, other robots standing at
+        `taken`); None when it cannot."""
+        spot = away_from(self.building, navigator.pose(), there, off or (), taken=taken or ())
         if spot is None:
             return None
         drive = None
-        if busy:
+        if busy and navigator.goal is not None:
             if not navigator.give_way(spot, WAIT_AWAY / 2):
                 return None
         else:

@@ -7,8 +7,9 @@ their lidars and pass each other in corridors. Every tick the world is stepped o
 robots (physics, lidars, navigation), then each busy robot's tree is ticked. Orders are taken in
 turn, one message per robot, so that every robot answers a call for bids before any answers the
 next. A robot left with nothing to do drives back to where it started (its parking spot), so that
-it does not stand in a doorway or on the spot the next robot's task leads to; and it gives way:
-an idle robot near a busy one whose way is blocked moves a few metres away from it (inside a
+it does not stand in a doorway or on the spot the next robot's task leads to (one left in an
+elevator's cab on another floor drives out to the landing: the car would wait for it); and it
+gives way: an idle robot near a busy one whose way is blocked moves a few metres away from it (inside a
 room, deeper in), waits, then parks again; of two busy robots that block each other, the one
 whose name sorts later steps aside for a while (`Navigator.give_way`), its task going on. Each
 robot decides this from its own pose and the states the others published over MQTT (each robot
@@ -51,7 +52,7 @@ from app.fleet.agent import STATE_EVERY, Agent
 from app.fleet.catalogue import Catalogue
 from app.fleet.giving_way import Me, to_make_room_for
 from app.fleet.link import Link
-from app.fleet.making_room import MakingRoom
+from app.fleet.making_room import MakingRoom, standing_by
 from app.fleet.peers import Peers
 from app.run.mission import start_pose
 from app.run.runner import Runner
@@ -330,18 +331,40 @@ class FleetSim:
             if self.making_room.away(name, self.now):
                 continue  # it gave way: it waits where it went
             home, here = self.homes[name], navigator.pose()
+            lobby = self._lobby_out_of(here) if agent.runner is None else None
+            if lobby is not None:  # a mission ended in a cab: the car would wait for it forever
+                self.parking[name] = navigator.go_to(lobby)
+                continue
             if agent.runner is None and here.floor == home.floor and math.hypot(here.x - home.x,
                                                                                   here.y - home.y) > PARKED:
                 self.parking[name] = navigator.go_to(home)
+
+    def _lobby_out_of(self, here: Pose2D) -> Pose2D | None:
+        """Where an idle robot in an elevator's cab (at `here`) goes: the landing outside its door on this
+        floor (None when it is in no cab). Left in the cab or its doorway, it holds the car (hal.sim.elevators)."""
+        b = self.backend.world.building
+        at = b.location_at(here.x, here.y, here.floor)
+        for elevator in b.elevators.values():
+            stop = elevator.stops.get(here.floor)
+            if stop is None or at != stop.location:
+                continue
+            door = b.doors[stop.door]
+            landing = next((side for side in door.approach if side != stop.location), None)
+            if landing is not None:
+                p = door.approach[landing]
+                return Pose2D(p.x, p.y, p.theta, here.floor)
+        return None
 
     def _give_way(self) -> None:
         """Each robot that should make room for another, by what it heard of it, moves away from it."""
         for name, agent in self.agents.items():
             navigator = self.robots[name].navigator
-            me = Me(name, navigator.pose(), agent.busy, navigator.blocked, self.making_room.away(name, self.now))
-            for seen in to_make_room_for(me, self.peers[name], self.now):
+            me = Me(name, navigator.pose(), agent.busy, navigator.blocked, self.making_room.away(name, self.now),
+                    standing=agent.busy and navigator.goal is None)
+            for seen in to_make_room_for(me, self.peers[name], self.now, self.making_room.in_cab):
                 step = self.making_room.steps_aside(name, navigator, agent.busy, seen.robot, seen.pose, self.now,
-                                                    "local")
+                                                    "local", taken=standing_by(self.peers[name], seen.robot,
+                                                                               me.pose.floor))
                 if step is not None:
                     if step.drive is not None:
                         self.parking[name] = step.drive
