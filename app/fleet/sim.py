@@ -185,7 +185,9 @@ class FleetSim:
             self._passing = None
 
     def _started(self, robot: str, runner: Runner) -> None:
-        """A robot's mission begins: the view records its tree and its events (the robot's name on each)."""
+        """A robot's mission begins: said at once (it may end in the tick it began), and the view records
+        its tree and its events (the robot's name on each)."""
+        self._say_task(robot, self.agents[robot])
         if self.recorder is None:
             return
         self.recorder.track(robot, runner.tree_description(), runner.built.nodes)
