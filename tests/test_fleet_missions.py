@@ -78,15 +78,22 @@ def test_three_robots_deliver_nine_tasks_each_once(fleet):
 
 def test_a_robot_killed_mid_task_loses_it_to_another_which_delivers_it_once(fleet):
     broker, credentials, robots, watcher = fleet
-    submit(credentials, "k1", "carol")  # upstairs: the longest delivery
-    running = board_until(fleet, lambda tasks: tasks.get("k1", {}).get("status") == "running")
-    victim = running["k1"]["robot"]
-    robots[victim].process.send_signal(signal.SIGKILL)
-    robots[victim].process.wait()
-    board = board_until(fleet, lambda tasks: tasks["k1"]["status"] in ("done", "failed"))
-    assert board["k1"]["status"] == "done" and board["k1"]["robot"] not in (victim, None)
-    journal = Board(broker.folder / "board.sqlite")
-    history = journal.history("k1")
-    journal.close()
+    # The kill must land while the task runs. The robots run unpaced, and on a loaded machine the board's
+    # "running" may be read after the victim has delivered: then (its history says so: nothing was orphaned)
+    # the next task is tried on a robot still alive, one of the two left doing it after the kill.
+    for attempt, task in enumerate(("k1", "k2")):
+        submit(credentials, task, "carol")  # upstairs: the longest delivery
+        running = board_until(fleet, lambda tasks: tasks.get(task, {}).get("status") == "running")
+        victim = running[task]["robot"]
+        robots[victim].process.send_signal(signal.SIGKILL)
+        robots[victim].process.wait()
+        board = board_until(fleet, lambda tasks: tasks[task]["status"] in ("done", "failed"))
+        journal = Board(broker.folder / "board.sqlite")
+        history = journal.history(task)
+        journal.close()
+        if ("queued", None, f"{victim} went offline") in history or attempt == 1:
+            break
+        assert history[-1][:2] == ("done", victim), history  # it had delivered before the kill came
+    assert board[task]["status"] == "done" and board[task]["robot"] not in (victim, None)
     assert ("queued", None, f"{victim} went offline") in history
     assert [s for s, _, _ in history].count("done") == 1 and [s for s, _, _ in history].count("running") == 2
