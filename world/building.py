@@ -261,6 +261,10 @@ class Building:
         """The doors of every elevator's stops."""
         return {s.door for e in self.elevators.values() for s in e.stops.values()}
 
+    def elevator_cabs(self) -> set[str]:
+        """The cab locations of every elevator's stops."""
+        return {s.location for e in self.elevators.values() for s in e.stops.values()}
+
     def reachable_from(self, start: str) -> set[str]:
         """Locations joined to `start` by doors, open connections or elevators (some map labels have no door)."""
         graph, seen, todo = self.location_graph(), {start}, [start]

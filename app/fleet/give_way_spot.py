@@ -49,7 +49,7 @@ def _best(building: Building, here: Pose2D, waiting: Pose2D, off: Sequence[tuple
     """The best spot (see above) at `reaches` metres, and how far it is from the other's way."""
     grid = building.floors[here.floor].grid
     static = static_costs(grid, FLEET_NAVIGATION.costmap)
-    cabs = {stop.location for elevator in building.elevators.values() for stop in elevator.stops.values()}
+    cabs = building.elevator_cabs()
     best, far, best_clear = None, -math.inf, 0.0
     for reach in reaches:
         for a in np.linspace(-math.pi, math.pi, 16, endpoint=False):

@@ -43,7 +43,7 @@ class Me:
 
 def cabs(building: Building) -> Callable[[Pose2D], bool]:
     """Whether a pose is in one of `building`'s elevator cabs."""
-    names = {stop.location for elevator in building.elevators.values() for stop in elevator.stops.values()}
+    names = building.elevator_cabs()
     return lambda pose: pose.floor in building.floors and building.location_at(pose.x, pose.y, pose.floor) in names
 
 
