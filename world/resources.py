@@ -147,6 +147,15 @@ def plan_uses(building: Building, actions: list[str], states: list[frozenset[str
     return [(r, first, last) for r, first, last in uses]
 
 
+def step_starts(step_costs: list[float], steps: int) -> list[float]:
+    """Seconds from a plan's start to the start of each of its `steps` steps and to its end, by the
+    steps' estimated costs (a step without one takes none)."""
+    starts = [0.0]
+    for cost in step_costs:
+        starts.append(starts[-1] + cost)
+    return starts + [starts[-1]] * (steps + 1 - len(starts))
+
+
 def plan_windows(building: Building, actions: list[str], step_costs: list[float], states: list[frozenset[str]],
                  resources: dict[str, Resource], lead: float | None = None) -> list[tuple[str, float, float]]:
     """The windows (resource, start, end: seconds from the plan's start) a plan holds each resource it
@@ -155,10 +164,7 @@ def plan_windows(building: Building, actions: list[str], step_costs: list[float]
     before the drive ends: the robot drives up to the door or lobby while another is still in it, and
     arrives as its turn begins (held from the drive's start, a door was another's for the whole of a
     long drive across a floor)."""
-    starts = [0.0]
-    for cost in step_costs:
-        starts.append(starts[-1] + cost)
-    starts += [starts[-1]] * (len(actions) + 1 - len(starts))
+    starts = step_starts(step_costs, len(actions))
     windows = []
     for r, first, last in plan_uses(building, actions, states, resources):
         start = starts[first]

@@ -16,7 +16,7 @@ from collections.abc import Callable
 
 from app.fleet.passage import Passage
 from world.building import Building
-from world.resources import Resource, plan_uses, plan_windows, shared_resources
+from world.resources import Resource, plan_uses, plan_windows, shared_resources, step_starts
 
 APPROACH_LEAD = 10.0  # seconds of the drive up to a door or lobby its turn covers (about 4 m)
 
@@ -57,11 +57,8 @@ class Gate:
                 groups[-1][4].append(resource)
             else:
                 groups.append([first, last, start, end, [resource]])
-        begins = [0.0]
-        for cost in step_costs:
-            begins.append(begins[-1] + cost)
-        self.groups = [(first, last, {r: max(end - start, 0.1) for r in names},
-                        max(0.0, start - begins[min(first, len(begins) - 1)]))
+        begins = step_starts(step_costs, len(actions))
+        self.groups = [(first, last, {r: max(end - start, 0.1) for r in names}, max(0.0, start - begins[first]))
                        for first, last, start, end, names in groups]
         self.arrived: set[int] = set()
         for _, _, start, end, names in groups:
