@@ -53,18 +53,20 @@ def to_make_room_for(me: Me, peers: Peers, now: float,
     a pose is in an elevator's cab, see above)."""
     if me.away:
         return []
-    found, mine = [], in_cab(me.pose)
+    found, mine = [], None
     for seen in peers.near(me.pose, NEAR, now):
         if not seen.blocked:
             continue
+        mine = in_cab(me.pose) if mine is None else mine  # only once someone near is blocked
         theirs = in_cab(seen.pose)
         if mine and not theirs:
             continue  # those in the cab come out first
         if not seen.busy:  # an idle one on its way home (or out of a cab): idle robots make room for it
-            if not me.busy and (not me.blocked or me.robot > seen.robot):
-                found.append(seen)
-            continue
-        if me.busy and not me.standing and not (me.blocked and (theirs and not mine or me.robot > seen.robot)):
-            continue  # busy and not in a standoff with it, or it has the way
-        found.append(seen)
+            steps_aside = not me.busy and (not me.blocked or me.robot > seen.robot)
+        elif me.busy and not me.standing:  # a standoff: the one outside the cab steps aside, else by name
+            steps_aside = me.blocked and (theirs if theirs != mine else me.robot > seen.robot)
+        else:
+            steps_aside = True
+        if steps_aside:
+            found.append(seen)
     return found
