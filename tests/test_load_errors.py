@@ -152,7 +152,7 @@ def test_odd_inputs_get_one_clear_message(text, words):
 def test_a_ros_backend_mistake_names_the_mission_file_and_the_option(write, repo):
     tree = repo / "trees" / "deliver.yaml"
     path = write("m.yaml", f"""mission: m
-hal: {{backend: ros, ros: {{topics: {{sacn: base_scan}}, silence: -1, nmespace: /r1}}}}
+hal: {{backend: ros, ros: {{topics: {{sacn: base_scan}}, silence: -1, clock_timeout: 0, nmespace: /r1}}}}
 tree: {tree}
 params: {{person: alice, item: coffee}}
 """)
@@ -162,8 +162,17 @@ params: {{person: alice, item: coffee}}
     assert all(m.startswith(f"{path}:2:") for m in found), found
     assert any("unknown topic 'sacn'" in m for m in found) and any("silence must be" in m for m in found)
     assert any("unknown ros: key 'nmespace'" in m for m in found)
+    assert any("clock_timeout must be" in m for m in found)
     path = write("n.yaml", f"mission: n\nhal: {{backend: rso}}\ntree: {tree}\n"
                            "params: {person: alice, item: coffee}\n")
     with pytest.raises(LoadError) as err:
         load_mission(path)
     assert any("unknown HAL backend 'rso' (did you mean 'ros'?)" in m for m in messages(err.value))
+
+
+def test_the_ros_timeouts_a_mission_sets_reach_every_robots_config():
+    from hal.ros.config import RosConfig
+
+    config = RosConfig.read({"silence": 3, "clock_timeout": 30}).under("/r1")
+    assert (config.namespace, config.silence, config.clock_timeout) == ("/r1", 3.0, 30.0)
+    assert RosConfig().clock_timeout > RosConfig().silence  # a loaded simulator's stall is not a dead one

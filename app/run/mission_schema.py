@@ -23,7 +23,7 @@ def _ros_options() -> dict[str, Any]:
                    "properties": {t: {"type": "string", "minLength": 1} for t in topics}},
         "frames": {"type": "object", "additionalProperties": False,
                    "properties": {f: {"type": "string", "minLength": 1} for f in frames}},
-        "silence": seconds, "master_timeout": seconds, "start_timeout": seconds,
+        "silence": seconds, "master_timeout": seconds, "start_timeout": seconds, "clock_timeout": seconds,
         "camera_mount": {"type": "array", "items": {"type": "number"}, "minItems": 2, "maxItems": 2}}}
 
 

@@ -102,7 +102,7 @@ class RosBackend:
         self.building, self.emit = building, emit
         node(config)
         self.master = MasterWatch(config.master_timeout)
-        self.clock = RosClock(config.silence)
+        self.clock = RosClock(config.clock_timeout)
         self.robots: list[RosRobot] = []
         for name, start in robots:
             namespace = config.namespace or namespace_of(name, len(robots))

@@ -18,14 +18,14 @@ class RosClock:
     It follows /clock with a subscription of its own rather than rospy's process-wide sim time,
     which a node keeps from its first run (a second run in the same process, against a restarted
     simulation, must see the new clock). `advance(dt)` waits until dt has passed; if time stands
-    still for `silence` wall seconds (the simulation or the master gone), it raises TopicSilent."""
+    still for `stall` wall seconds (the simulation or the master gone), it raises TopicSilent."""
 
-    def __init__(self, silence: float = 2.0):
-        self.silence = silence
+    def __init__(self, stall: float = 10.0):
+        self.stall = stall
         self.simulated = bool(rospy.get_param("/use_sim_time", False))
         self.ticks: Latest[Clock] | None = Latest("/clock", Clock, self._forward) if self.simulated else None
         self.epoch = 0.0
-        self.epoch = self._ros_now() if self.ticks is None else self.ticks.wait(silence).clock.to_sec()
+        self.epoch = self._ros_now() if self.ticks is None else self.ticks.wait(stall).clock.to_sec()
 
     def _forward(self, message: Clock) -> Clock:
         """A /clock that is not time or goes back in time is dropped (hal.ros.checks)."""
@@ -57,8 +57,8 @@ class RosClock:
             now = self.now()
             if now > last:
                 last, since = now, time.monotonic()
-            elif time.monotonic() - since > self.silence:
-                raise TopicSilent(f"ROS time stood still for {self.silence:g} s (nothing on /clock?)")
+            elif time.monotonic() - since > self.stall:
+                raise TopicSilent(f"ROS time stood still for {self.stall:g} s (nothing on /clock?)")
 
     def close(self) -> None:
         if self.ticks is not None:

@@ -16,6 +16,7 @@ TOPICS = {"cmd_vel": "cmd_vel", "odom": "odom", "scan": "scan", "amcl_pose": "am
           "dialog_say": "dialog/say", "dialog_ask": "dialog/ask", "dialog_answer": "dialog/answer",
           "arm_command": "arm/command", "arm_result": "arm/result"}
 FRAMES = {"map": "map"}
+SECONDS = ("silence", "master_timeout", "start_timeout", "clock_timeout")  # the timeouts a mission may set
 
 
 @dataclass(frozen=True)
@@ -28,6 +29,9 @@ class RosConfig:
     silence: float = 2.0  # seconds a required topic may be silent before the mission fails
     master_timeout: float = 5.0
     start_timeout: float = 10.0  # seconds to wait for the first odom and scan
+    # wall seconds a simulator's /clock may stand still (paused, or gone) before the mission fails. Longer
+    # than `silence`, which counts ROS time: a simulator on a loaded machine stalls for seconds (CI saw 2 s)
+    clock_timeout: float = 10.0
     # metres forward of the base's centre, up from the floor, until /tf_static places the camera: a BWIBot's
     camera_mount: tuple[float, float] = (RobotDescription().camera.x, RobotDescription().camera.z)
 
@@ -39,14 +43,14 @@ class RosConfig:
 
     def under(self, namespace: str) -> "RosConfig":
         return RosConfig(namespace, self.topics, self.frames, self.silence, self.master_timeout, self.start_timeout,
-                         self.camera_mount)
+                         self.clock_timeout, self.camera_mount)
 
     @classmethod
     def read(cls, options: dict[str, Any]) -> "RosConfig":
         """From a mission's `ros:` mapping (already checked by `problems`)."""
         return cls(namespace=str(options.get("namespace", "")),
                    topics={**TOPICS, **options.get("topics", {})}, frames={**FRAMES, **options.get("frames", {})},
-                   **{k: float(options[k]) for k in ("silence", "master_timeout", "start_timeout") if k in options},
+                   **{k: float(options[k]) for k in SECONDS if k in options},
                    **({"camera_mount": tuple(float(v) for v in options["camera_mount"])}
                       if "camera_mount" in options else {}))
 
@@ -60,7 +64,8 @@ def namespace_of(name: str, robots: int) -> str:
 def problems(options: Any) -> list[tuple[str, str]]:
     """What is wrong with a mission's `ros:` mapping: (key, message) pairs."""
     if not isinstance(options, dict):
-        return [("", "ros: must be a mapping of namespace, topics, frames, silence, master_timeout, start_timeout")]
+        return [("", "ros: must be a mapping of namespace, topics, frames, silence, master_timeout, start_timeout, "
+                 "clock_timeout, camera_mount")]
     known = {f.name for f in fields(RosConfig)}
     out = [(k, f"unknown ros: key '{k}' (known: {', '.join(sorted(known))})") for k in options if k not in known]
     for key, names in (("topics", TOPICS), ("frames", FRAMES)):
@@ -70,7 +75,7 @@ def problems(options: Any) -> list[tuple[str, str]]:
             continue
         out += [(key, f"unknown {key[:-1]} '{k}' (known: {', '.join(names)})") for k in given if k not in names]
         out += [(key, f"ros: {key}: {k} must be a name") for k, v in given.items() if not isinstance(v, str) or not v]
-    for key in ("silence", "master_timeout", "start_timeout"):
+    for key in SECONDS:
         value = options.get(key, 1.0)
         if isinstance(value, bool) or not isinstance(value, (int, float)) or value <= 0:
             out.append((key, f"ros: {key} must be a number of seconds above 0"))
