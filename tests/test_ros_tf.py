@@ -34,7 +34,7 @@ from hal.serve.server import STEP  # noqa: E402
 DESCRIPTION = RobotDescription(laser=Mount(0.22, -0.06, 0.32, yaw=0.25), camera=Mount(0.27, 0.0, 1.1),
                                arm=Mount(0.1, 0.0, 0.8))
 A, B = (5.0, 7.5, 0.0), (9.0, 3.0, math.pi / 2)  # standing and driven robots, on floor 1 of the default building
-LIMIT = 30.0  # wall seconds to wait for what the served robot publishes
+LIMIT = 60.0  # wall seconds to wait for what the served robot publishes (its start too: 30 ran out under load)
 
 
 class Served:
