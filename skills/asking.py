@@ -35,14 +35,15 @@ def answer_text(result: Any) -> str:
 
 def not_here(skill: Skill, person: str) -> None:
     """Note that `person` is not where the robot is (they did not answer there); whoever said they
-    were here was wrong, and is not asked about them again."""
+    were here was wrong, and is not asked about them again. Unless `person` walks about: then the
+    teller may have been right a minute ago, and the room is only ruled out for a while."""
     kb = skill.context.knowledge
     here = kb.location() if kb is not None else None
     if kb is not None and here is not None:
-        kb.notinside.add((person, here))
+        kb.rule_out(person, here, skill.context.clock.now())
         skill.context.observe("-" + atom("inside", term(person), term(here)))
         teller = kb.told.pop((person, here), None)
-        if teller is not None:
+        if teller is not None and person not in kb.moving:
             skill.emit("told_wrong", person=teller, about=person, place=here)
             skill.context.observe("-" + atom("knows", term(teller), atom("ploc", term(person))))
 

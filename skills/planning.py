@@ -270,6 +270,9 @@ class ExecutePlan(_GoalSkill, tag="execute_plan"):
 
     def _replan(self, why: str, first: bool = False) -> Status | None:
         """A new plan from the current state (`first`: the first plan, when none was given)."""
+        faded = self.context.require_planner(self.TAG).knowledge.fade(self.context.clock.now())
+        if faded:
+            self.emit("faded", notinside=[list(k) for k in faded])
         plan = self.next_plan()
         self.planned = True
         if first:

@@ -1,6 +1,6 @@
 """The delivery mission, headless in the simulation on the default building, checked tick by tick:
-to another floor through a door closed by default, through a door found closed, and to a person
-who is not in their office."""
+to another floor through a door closed by default, through a door found closed, to a person
+who is not in their office, and to one who walks about."""
 
 from pathlib import Path
 
@@ -101,6 +101,29 @@ def test_a_person_not_in_their_office_is_asked_about_then_searched_for():
     assert (found, "searchroom(alice,l1_102)") in done(trace)
     assert [a for _, a in done(trace)][-1] == "deliver(alice,coffee)"
     assert "inside(alice,l1_104)" not in [f for _, f in observed(trace)]  # the misreading never reached the plan
+
+
+def test_a_person_who_walks_about_is_looked_for_again_where_he_was_not():
+    """dan walks between the corridor, the lab and his office; the robot misses him in the corridor,
+    and carol's answer (the corridor) is stale by the time it gets there. Where he was not fades after
+    world.knowledge.FADE seconds, the corridor is searched again, and there he is."""
+    from world.knowledge import FADE
+
+    result = run_mission(ROOT / "missions" / "delivery.yaml", overrides={"person": "dan", "item": "coffee"})
+    trace = result.trace
+    assert result.outcome == "succeeded"
+    failed = [(t, e["action"], e.get("reason")) for t, e in trace.events("action") if e["event"] == "failed"]
+    assert failed[0][1:] == ("deliver(dan,coffee)", "nobody answered")
+    missed = failed[0][0]
+    ruled_out = [t for t, f in observed(trace) if f == "-inside(dan,l2_cor)"]
+    assert ruled_out[0] == missed
+    (faded_at, faded), = [(t, e) for t, e in trace.events("faded") if ["dan", "l2_cor"] in e["notinside"]][:1]
+    assert faded_at - ruled_out[-1] >= FADE - 1e-6  # not before it had time to fade
+    # carol said the corridor: stale, not wrong, since dan moves; so she is not the reason he was found
+    assert not any(e["person"] == "carol" for _, e in trace.events("told_wrong"))
+    found = next(t for t, f in observed(trace) if f == "inside(dan,l2_cor)")
+    assert found > faded_at and (found, "searchroom(dan,l2_cor)") in done(trace)
+    assert [a for _, a in done(trace)][-1] == "deliver(dan,coffee)"
 
 
 def test_ctrl_c_during_a_delivery_stops_the_robot_writes_the_trace_and_exits_130(tmp_path, monkeypatch, capsys):

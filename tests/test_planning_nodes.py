@@ -159,3 +159,21 @@ def test_planner_wall_times_go_into_the_trace_only_when_asked():
     calls = [e for _, e in runner.result().trace.events("planner")]
     assert calls and all(e["ms"] >= 0 for e in calls)
     runner.backend.close()
+
+
+def test_where_someone_who_walks_about_was_not_fades_and_where_others_were_not_holds():
+    from world.knowledge import FADE, KnowledgeBase
+    from world.loader import load_building
+
+    kb = KnowledgeBase.from_building(load_building(str(Path(__file__).parents[1] / "world" / "buildings"
+                                                       / "default.yaml")), "l1_lab")
+    assert kb.moving == {"dan"}  # the one with a route
+    kb.rule_out("dan", "l2_210", now=10.0)
+    kb.rule_out("alice", "l1_110", now=10.0)
+    assert kb.fade(10.0 + FADE - 1.0) == []
+    assert "notinside(dan,l2_210)" in kb.facts()
+    assert kb.fade(10.0 + FADE) == [("dan", "l2_210")]
+    assert kb.notinside == {("alice", "l1_110")} and kb.ruled_out_at == {}
+    assert kb.fade(1e6) == []  # alice sits in her office: the robot does not look there again
+    kb.notinside.add(("dan", "l2_lab"))  # from a journal: no time, so it fades from now on
+    assert kb.fade(500.0) == [] and kb.fade(500.0 + FADE) == [("dan", "l2_lab")]

@@ -16,6 +16,9 @@ from world.facts import atom, term
 from world.storage import load_learned, save_json
 
 BATTERY_LEVELS = 100  # battery(L): percent; each move drains one
+# seconds "not there" holds for someone who walks about (a route in the building): long enough not to
+# look in the same room again at once, short enough to look again once they may have come back
+FADE = 120.0
 
 
 @dataclass
@@ -29,6 +32,8 @@ class KnowledgeBase:
     locked: set[str] = field(default_factory=set)  # doors nobody can open
     battery_max: int = BATTERY_LEVELS
     learned: dict[str, float] = field(default_factory=dict)  # measured seconds by action (world.facts keys)
+    moving: set[str] = field(default_factory=set)  # people who walk about: where they were not fades (FADE)
+    ruled_out_at: dict[tuple[str, str], float] = field(default_factory=dict)  # (person, place) -> when, for `moving`
 
     @classmethod
     def from_building(cls, building: Building, robot_location: str, battery: int | None = None,
@@ -48,7 +53,7 @@ class KnowledgeBase:
         for person in building.people.values():
             if person.name not in unknown:
                 state.add(atom("inside", term(person.name), term(person.location or person.office)))
-        return cls(state)
+        return cls(state, moving={p.name for p in building.people.values() if p.route})
 
     # -- questions -----------------------------------------------------------------------------
 
@@ -79,6 +84,25 @@ class KnowledgeBase:
             if fluent.startswith(name + "("):
                 return fluent[len(name) + 1:-1].strip('"')
         return None
+
+    # -- where people are not ---------------------------------------------------------------------
+
+    def rule_out(self, person: str, place: str, now: float) -> None:
+        """`person` was looked for in `place` at `now` and is not there."""
+        self.notinside.add((person, place))
+        if person in self.moving:
+            self.ruled_out_at[(person, place)] = now
+
+    def fade(self, now: float) -> list[tuple[str, str]]:
+        """Forget where someone who walks about was not, FADE seconds after looking: they may have
+        come back. A "not there" with no time (from a journal: its clock was another run's) starts
+        fading now. Returns the (person, place) pairs forgotten."""
+        stale = sorted(k for k in self.notinside
+                       if k[0] in self.moving and now - self.ruled_out_at.setdefault(k, now) >= FADE - 1e-9)
+        for key in stale:
+            self.notinside.discard(key)
+            del self.ruled_out_at[key]
+        return stale
 
     # -- as facts ------------------------------------------------------------------------------
 
