@@ -161,13 +161,13 @@ def test_planner_wall_times_go_into_the_trace_only_when_asked():
     runner.backend.close()
 
 
-def test_where_someone_who_walks_about_was_not_fades_and_where_others_were_not_holds():
+def test_where_someone_who_walks_about_was_not_fades_on_their_route_and_elsewhere_holds():
     from world.knowledge import FADE, KnowledgeBase
     from world.loader import load_building
 
     kb = KnowledgeBase.from_building(load_building(str(Path(__file__).parents[1] / "world" / "buildings"
                                                        / "default.yaml")), "l1_lab")
-    assert kb.moving == {"dan"}  # the one with a route
+    assert kb.moving == {"dan": {"l2_cor", "l2_lab", "l2_210"}}  # the one with a route
     kb.rule_out("dan", "l2_210", now=10.0)
     kb.rule_out("alice", "l1_110", now=10.0)
     assert kb.fade(10.0 + FADE - 1.0) == []
@@ -177,3 +177,5 @@ def test_where_someone_who_walks_about_was_not_fades_and_where_others_were_not_h
     assert kb.fade(1e6) == []  # alice sits in her office: the robot does not look there again
     kb.notinside.add(("dan", "l2_lab"))  # from a journal: no time, so it fades from now on
     assert kb.fade(500.0) == [] and kb.fade(500.0 + FADE) == [("dan", "l2_lab")]
+    kb.rule_out("dan", "l2_201", now=1000.0)  # off his route: it holds
+    assert kb.fade(1e6) == [] and ("dan", "l2_201") in kb.notinside

@@ -17,7 +17,8 @@ from world.storage import load_learned, save_json
 
 BATTERY_LEVELS = 100  # battery(L): percent; each move drains one
 # seconds "not there" holds for someone who walks about (a route in the building): long enough not to
-# look in the same room again at once, short enough to look again once they may have come back
+# look in the same room again at once, short enough to look again once they may have come back. Only the
+# places on their route fade: off it, "not there" holds.
 FADE = 120.0
 
 
@@ -32,7 +33,7 @@ class KnowledgeBase:
     locked: set[str] = field(default_factory=set)  # doors nobody can open
     battery_max: int = BATTERY_LEVELS
     learned: dict[str, float] = field(default_factory=dict)  # measured seconds by action (world.facts keys)
-    moving: set[str] = field(default_factory=set)  # people who walk about: where they were not fades (FADE)
+    moving: dict[str, set[str]] = field(default_factory=dict)  # who walks about -> the places of their route
     ruled_out_at: dict[tuple[str, str], float] = field(default_factory=dict)  # (person, place) -> when, for `moving`
 
     @classmethod
@@ -53,7 +54,7 @@ class KnowledgeBase:
         for person in building.people.values():
             if person.name not in unknown:
                 state.add(atom("inside", term(person.name), term(person.location or person.office)))
-        return cls(state, moving={p.name for p in building.people.values() if p.route})
+        return cls(state, moving={p.name: set(p.route) for p in building.people.values() if p.route})
 
     # -- questions -----------------------------------------------------------------------------
 
@@ -90,15 +91,18 @@ class KnowledgeBase:
     def rule_out(self, person: str, place: str, now: float) -> None:
         """`person` was looked for in `place` at `now` and is not there."""
         self.notinside.add((person, place))
-        if person in self.moving:
+        if self._fades(person, place):
             self.ruled_out_at[(person, place)] = now
 
+    def _fades(self, person: str, place: str) -> bool:
+        return place in self.moving.get(person, ())
+
     def fade(self, now: float) -> list[tuple[str, str]]:
-        """Forget where someone who walks about was not, FADE seconds after looking: they may have
-        come back. A "not there" with no time (from a journal: its clock was another run's) starts
-        fading now. Returns the (person, place) pairs forgotten."""
+        """Forget where someone who walks about was not, on their route, FADE seconds after looking:
+        they may have come back. A "not there" with no time (from a journal: its clock was another
+        run's) starts fading now. Returns the (person, place) pairs forgotten."""
         stale = sorted(k for k in self.notinside
-                       if k[0] in self.moving and now - self.ruled_out_at.setdefault(k, now) >= FADE - 1e-9)
+                       if self._fades(*k) and now - self.ruled_out_at.setdefault(k, now) >= FADE - 1e-9)
         for key in stale:
             self.notinside.discard(key)
             del self.ruled_out_at[key]
