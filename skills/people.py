@@ -18,12 +18,48 @@ from perception.people import Detection, detect_people
 from skills.asking import ANSWER_TIMEOUT, Asking, not_here
 from skills.base import Skill
 from skills.ports import PortInformation
+from world.building import Building
 from world.diagnostics import nearest
 from world.facts import atom, term
 from world.spoken import spoken_name
 
 TIMEOUT = PortInformation(float, default_value=ANSWER_TIMEOUT, description="seconds to wait for an answer")
 GREETING_DISTANCE = 1.0  # metres from a person the robot stops to talk
+LOOK = 8.0  # metres the people detector sees (perception.people.detect_people's max_range)
+SAME_PERSON = 1.0  # metres from someone already asked within which a detection is taken to be them
+# Driving up to someone who walks: every RETARGET seconds the robot looks again, takes the person nearest
+# where they were (within FOLLOW metres: a walker's second and a half) as them, and drives on to them.
+RETARGET, FOLLOW = 1.0, 2.0
+
+
+def greeting_pose(target: tuple[float, float], here: Pose2D) -> Pose2D:
+    """Where to stop to talk to someone at `target`: GREETING_DISTANCE short of them, facing them."""
+    away = math.atan2(target[1] - here.y, target[0] - here.x)
+    stand = max(0.0, math.hypot(target[0] - here.x, target[1] - here.y) - GREETING_DISTANCE)
+    return Pose2D(here.x + stand * math.cos(away), here.y + stand * math.sin(away), away, here.floor)
+
+
+def viewpoints(building: Building, room: str, here: Pose2D, reach: float = LOOK) -> list[Pose2D]:
+    """Where else to look from in `room` (a corridor longer than the detector sees): points along
+    the middle of its longer side, 1.5 `reach` apart, free on the map, those farther than 0.75 `reach`
+    from `here` (seen from where it stands), nearest first. None for a room seen whole from anywhere."""
+    location = building.locations.get(room)
+    if location is None or not location.polygon:
+        return []
+    xs, ys = [p[0] for p in location.polygon], [p[1] for p in location.polygon]
+    (x0, x1), (y0, y1) = (min(xs), max(xs)), (min(ys), max(ys))
+    length = max(x1 - x0, y1 - y0)
+    if length <= 1.5 * reach:
+        return []
+    n = math.ceil(length / (1.5 * reach))
+    along = [(i + 0.5) / n for i in range(n)]
+    cx, cy = location.centre
+    points = [(x0 + t * (x1 - x0), cy) if x1 - x0 >= y1 - y0 else (cx, y0 + t * (y1 - y0)) for t in along]
+    grid = building.floors[location.floor].grid
+    points = [p for p in points if grid.is_free(*p) and building.location_at(*p, location.floor) == room
+              and math.hypot(p[0] - here.x, p[1] - here.y) > 0.75 * reach]
+    points.sort(key=lambda p: math.hypot(p[0] - here.x, p[1] - here.y))
+    return [Pose2D(x, y, math.atan2(y - here.y, x - here.x), location.floor) for x, y in points]
 
 
 class AskPersonLocation(Asking, tag="ask_person_location"):
@@ -138,7 +174,8 @@ class PutDown(Asking, tag="put_down"):
 
 class SearchRoom(Skill, tag="search_room"):
     """Look for `person` in the room the robot is in: find people in the lidar scan, drive up to each
-    and ask whether they are the one. Nobody, or nobody who is: the person is not in this room."""
+    and ask whether they are the one; in a corridor longer than the detector sees, drive on along it and
+    look again (`viewpoints`). Nobody, or nobody who is: the person is not in this room."""
 
     INPUT_PORTS = {
         "person": PortInformation(str, description="whom to look for"),
@@ -150,33 +187,57 @@ class SearchRoom(Skill, tag="search_room"):
     def initialise(self) -> None:
         robot = self.context.require_robot(self.TAG)
         pose, building = robot.navigator.pose(), self.context.building
-        room = self.get_input("location") or building.location_at(pose.x, pose.y, pose.floor)
-        grid = building.floors[pose.floor].grid
-        self.candidates: list[Detection] = [d for d in detect_people(robot.lidar.scan(), pose, grid)
-                                            if building.location_at(d.x, d.y, pose.floor) == room]
-        self._set_output("seen", len(self.candidates))
-        self.emit("detected", people=[[round(d.x, 2), round(d.y, 2)] for d in self.candidates], room=room)
+        self.room = self.get_input("location") or building.location_at(pose.x, pose.y, pose.floor)
+        self.asked: list[tuple[float, float]] = []  # where those asked stood
+        self.seen = 0
+        self.candidates: list[Detection] = []
+        self._look()
+        self.views = viewpoints(building, self.room, pose) if self.room else []
         self.step: Request | None = None
         self.asking = False
+        self.to_view = False
+
+    def _in_room(self) -> list[Detection]:
+        robot, building = self.context.require_robot(self.TAG), self.context.building
+        pose = robot.navigator.pose()
+        return [d for d in detect_people(robot.lidar.scan(), pose, building.floors[pose.floor].grid, max_range=LOOK)
+                if building.location_at(d.x, d.y, pose.floor) == self.room]
+
+    def _look(self) -> None:
+        """The people the lidar sees in the room now, but those already asked."""
+        found = [d for d in self._in_room() if all(math.hypot(d.x - x, d.y - y) > SAME_PERSON for x, y in self.asked)]
+        self.candidates = found
+        self.seen += len(found)
+        self._set_output("seen", self.seen)
+        self.emit("detected", people=[[round(d.x, 2), round(d.y, 2)] for d in found], room=self.room)
 
     def update(self) -> Status:
         robot = self.context.require_robot(self.TAG)
         person = self.get_input("person")
+        if self.step is not None and self.to_view:
+            if self.step.pending:
+                return Status.RUNNING
+            self.step, self.to_view = None, False  # there (or as near as it got): look again
+            self._look()
         if self.step is None:
+            if not self.candidates and self.views:
+                self.step, self.to_view = robot.navigator.go_to(self.views.pop(0)), True
+                return Status.RUNNING
             if not self.candidates:
                 not_here(self, person)
                 self.feedback_message = f"{person} is not here"
                 return Status.FAILURE
-            target, here = self.candidates.pop(0), robot.navigator.pose()
-            away = math.atan2(target.y - here.y, target.x - here.x)
-            stand = max(0.0, math.hypot(target.x - here.x, target.y - here.y) - GREETING_DISTANCE)
-            self.step = robot.navigator.go_to(Pose2D(here.x + stand * math.cos(away), here.y + stand * math.sin(away),
-                                                     away, here.floor))
-            self.asking = False
-        if self.step.pending:
+            target = self.candidates.pop(0)
+            self.target = (target.x, target.y)
+            self.step = robot.navigator.go_to(greeting_pose(self.target, robot.navigator.pose()))
+            self.asking, self.aimed_at = False, self.context.clock.now()
+        if self.step.pending and not self.asking and not self._caught_up():
+            return Status.RUNNING
+        if self.step.pending and self.asking:
             return Status.RUNNING
         if not self.asking:
             self.asking = True
+            self.asked.append(self.target)
             self.step = robot.voice.ask(Question(f"Excuse me, are you {person}?", kind="identity", about=person),
                                         self.get_input("timeout"))
             return Status.RUNNING
@@ -188,8 +249,31 @@ class SearchRoom(Skill, tag="search_room"):
             return Status.SUCCESS
         return Status.RUNNING  # not them: the next one, if any
 
+    def _caught_up(self) -> bool:
+        """Driving up to someone: whether it is near enough to ask now (the drive cancelled). Every
+        RETARGET seconds it looks where they went and drives on after them."""
+        now = self.context.clock.now()
+        if now - self.aimed_at < RETARGET - 1e-9:
+            return False
+        self.aimed_at = now
+        navigator = self.context.require_robot(self.TAG).navigator
+        here = navigator.pose()
+        near = min(self._in_room(), key=lambda d: math.hypot(d.x - self.target[0], d.y - self.target[1]), default=None)
+        if near is None or math.hypot(near.x - self.target[0], near.y - self.target[1]) > FOLLOW:
+            return False  # out of sight: on to where they were
+        moved = math.hypot(near.x - self.target[0], near.y - self.target[1])
+        self.target = (near.x, near.y)
+        if math.hypot(near.x - here.x, near.y - here.y) <= GREETING_DISTANCE + 0.3:
+            navigator.cancel()
+            return True
+        if moved > 0.5:
+            assert self.step is not None
+            self.step = navigator.go_to(greeting_pose(self.target, here))
+        return False
+
     def terminate(self, new_status: Status) -> None:
-        if new_status == Status.INVALID and getattr(self, "step", None) is not None and not self.asking:
+        if new_status == Status.INVALID and getattr(self, "step", None) is not None and (self.to_view
+                                                                                          or not self.asking):
             self.context.require_robot(self.TAG).navigator.cancel()
 
 

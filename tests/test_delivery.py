@@ -118,7 +118,7 @@ def test_a_person_who_walks_about_is_looked_for_again_where_he_was_not():
     ruled_out = [t for t, f in observed(trace) if f == "-inside(dan,l2_cor)"]
     assert ruled_out[0] == missed
     (faded_at, faded), = [(t, e) for t, e in trace.events("faded") if ["dan", "l2_cor"] in e["notinside"]][:1]
-    assert faded_at - ruled_out[-1] >= FADE - 1e-6  # not before it had time to fade
+    assert faded_at - max(t for t in ruled_out if t <= faded_at) >= FADE - 1e-6  # not before it had time to fade
     # carol said the corridor: stale, not wrong, since dan moves; so she is not the reason he was found
     assert not any(e["person"] == "carol" for _, e in trace.events("told_wrong"))
     found = next(t for t, f in observed(trace) if f == "inside(dan,l2_cor)")

@@ -90,3 +90,15 @@ root:
     runner.backend.world.config.people.answers["alice"] = {"Coffee or tea?": "Tea"}
     result = runner.run()
     assert result.outcome == "succeeded" and result.trace.blackboard("/answer", result.ticks) == "tea"
+
+
+def test_a_corridor_longer_than_the_detector_sees_is_searched_from_along_it_and_an_office_from_the_door():
+    from skills.people import viewpoints
+
+    building = load_building("default")
+    views = viewpoints(building, "l2_cor", Pose2D(3.5, 7.5, 0.0, "2"))  # 36 m long, seen 8 m from each point
+    assert [round(v.x) for v in views] == [18, 30] and all(round(v.y, 1) == 7.5 for v in views)
+    assert all(building.location_at(v.x, v.y, "2") == "l2_cor" for v in views)
+    assert [round(v.x) for v in viewpoints(building, "l2_cor", Pose2D(33.0, 7.5, 0.0, "2"))] == [18, 6]
+    assert viewpoints(building, "l2_210", Pose2D(3.5, 5.5, 0.0, "2")) == []  # 7 m x 6 m: seen whole
+    assert viewpoints(building, "l2_cor", Pose2D(3.5, 7.5, 0.0, "2"), reach=30.0) == []  # a detector seeing far
