@@ -90,3 +90,40 @@ def test_a_robot_blocked_before_its_turn_is_not_in_the_resource_and_hears_the_co
     assert [r.inside for r in schedule.table.of("r2", "lane")] == [False]  # not in it by right
     assert passages["r2"].backing_off("lane")  # head-on with r1, which is in it: r2 backs off
     assert passages["r1"].turns["lane"].status == "granted"
+
+
+def test_a_robot_blocked_by_a_person_at_a_doorway_steps_aside_for_them_and_then_gets_through():
+    """dan walks out of the lab as a robot drives in (default building, floor 2). He yields to robots:
+    he waits for it, turns back, and comes again, so a robot that only waits for the way to clear gives
+    up. One that steps aside, off the line through him and itself (MakingRoom.for_people, from its lidar's
+    tracks), lets him out and then drives in."""
+    building = load_building("default")
+
+    def drive(making_room: bool):
+        events = []
+        backend = SimBackend(building, [("r1", Pose2D(25.0, 6.5, math.pi / 2, "2"))], 0, events.append,
+                             SimConfig(navigation=FLEET_NAVIGATION, navigation_threads=1))
+        try:
+            navigator, room, request = backend.robots[0].navigator, MakingRoom(building), None
+            for tick in range(1200):
+                dan = backend.people()["dan"]
+                if request is None and dan[2] == "2" and dan[1] > 11.0:  # he is in the lab: in the robot goes
+                    request = navigator.go_to(Pose2D(25.0, 10.8, math.pi / 2, "2"))
+                backend.step(DT)
+                if making_room:
+                    room.tick({"r1": navigator}, {"r1": True}, {"r1": Peers("r1")}, (tick + 1) * DT)
+                if request is not None and not request.pending:
+                    break
+            assert request is not None and not request.pending
+            return request, room.log, [e for e in events if e.get("kind") == "nav"]
+        finally:
+            backend.close()
+
+    request, _, nav = drive(making_room=False)
+    assert request.result is None and "something in the way" in nav[-1]["reason"]  # it waited, then gave up
+    request, log, nav = drive(making_room=True)
+    assert request.result is not None  # it got into the lab
+    (step,) = log
+    assert (step.robot, step.to, step.by) == ("r1", "a person", "person")
+    assert math.hypot(step.spot.x - 25.0, step.spot.y - 10.8) > 3.0  # out of the doorway, not nearer his way
+    assert [e["event"] for e in nav].index("giving way") < len(nav) - 1

@@ -18,7 +18,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from app.fleet.give_way_spot import away_from
+from app.fleet.give_way_spot import TAKEN, away_from
 from app.fleet.giving_way import Me, cabs, to_make_room_for
 from app.fleet.peers import Peers
 from hal.interfaces import NavigationFeedback, Pose2D, Request
@@ -26,6 +26,10 @@ from hal.nav.navigator import Navigator
 from world.building import Building
 
 WAIT_AWAY = 15.0  # seconds a robot that stepped aside gives way to nobody else
+# A busy robot blocked this long with a person its lidar tracks this near (none of the robots it heard of)
+# steps aside for them: a walker who yields to robots waits for it, turns back, and comes again (a room
+# with one door on their route), so a robot waiting in front of a doorway for them waits for ever.
+PERSON_BLOCKS = (2.0, 2.0)  # (seconds blocked, metres)
 
 
 def probable_way(there: Pose2D, here: Pose2D, beyond: float = 6.0) -> list[tuple[float, float]]:
@@ -70,7 +74,8 @@ class MakingRoom:
 
     def tick(self, navigators: dict[str, Navigator], busy: dict[str, bool], peers: dict[str, Peers],
              now: float, local: dict[str, bool] | None = None) -> list[StepAside]:
-        """Every robot that should, by the local rules, steps aside (see above); those that did.
+        """Every robot that should, by the local rules, steps aside (see above), or else for a person in
+        its way (`for_people`); those that did.
         `local[name]` False: that robot's head-on meetings are the coordinator's to settle, not its own
         (it still makes room when idle)."""
         moved = []
@@ -86,7 +91,28 @@ class MakingRoom:
                 if step is not None:
                     moved.append(step)
                     break
+            else:
+                step = self.for_people(name, navigator, busy[name], peers[name], now)
+                if step is not None:
+                    moved.append(step)
         return moved
+
+    def for_people(self, name: str, navigator: Navigator, busy: bool, peers: Peers, now: float) -> StepAside | None:
+        """Robot `name`, busy and blocked for PERSON_BLOCKS[0] seconds with a person within PERSON_BLOCKS[1]
+        metres (by its lidar; a cluster where a robot it heard of stands is that robot), steps aside off the
+        line through the person and itself; None when it does not."""
+        seconds, near = PERSON_BLOCKS
+        if not busy or self.away(name, now) or navigator.blocked_for() < seconds - 1e-9:
+            return None
+        here = navigator.pose()
+        robots = standing_by(peers, "", here.floor)
+        people = [p for p in navigator.people_near(near) if all(math.dist(p, r) > TAKEN for r in robots)]
+        if not people:
+            return None
+        x, y = min(people, key=lambda p: math.hypot(p[0] - here.x, p[1] - here.y))
+        person = Pose2D(x, y, 0.0, here.floor)
+        return self.steps_aside(name, navigator, busy, "a person", person, now, "person",
+                                off=probable_way(person, here), taken=robots)
 
     def steps_aside(self, name: str, navigator: Navigator, busy: bool, other: str, there: Pose2D, now: float,
                     by: str, off: list[tuple[float, float]] | None = None,

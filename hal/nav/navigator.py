@@ -122,6 +122,17 @@ class Navigator(PathServer, Recovering):
         """Whether it is waiting for a way that what the lidar sees blocks (the map has one)."""
         return self.request is not None and self._blocked_since is not None and self._way is None
 
+    def blocked_for(self) -> float:
+        """Seconds it has been `blocked` (0 when it is not)."""
+        return self._now - self._blocked_since if self.blocked and self._blocked_since is not None else 0.0
+
+    def people_near(self, within: float) -> list[tuple[float, float]]:
+        """Where the people its lidar tracks were last seen, those within `within` metres of it (its
+        own estimate, never the simulator's truth)."""
+        here = self.pose()
+        return [(x, y) for _, x, y in (t.seen[-1] for t in self.people.tracks)
+                if math.hypot(x - here.x, y - here.y) <= within]
+
     def give_way(self, spot: Pose2D, wait: float) -> bool:
         """Step aside to `spot`, stay there `wait` seconds, then go on to the goal: the request stays pending
         (who asked sees only that it takes longer). For a fleet, when another robot and this one block each
