@@ -102,3 +102,16 @@ def test_a_robot_face_to_face_with_another_in_a_doorway_may_still_back_away_from
     assert spot is not None and spot.floor == "2"
     assert math.hypot(spot.x - other.x, spot.y - other.y) > math.hypot(here.x - other.x, here.y - other.y) + 1.0
     assert building.location_at(spot.x, spot.y, "2") == "l2_cor"  # out into the corridor, not into the cab
+
+
+def test_an_idle_robot_waiting_in_a_doors_way_goes_off_it_and_one_elsewhere_stays():
+    from app.fleet.give_way_spot import DOORWAY, off_doorway
+
+    building = load_building("default")
+    door = building.doors["d2_201"]
+    at = door.approach["l2_cor"]
+    spot = off_doorway(building, Pose2D(at.x, at.y + 0.2, 0.0, "2"))
+    assert spot is not None and spot.floor == "2"
+    assert all(math.hypot(spot.x - p.x, spot.y - p.y) > DOORWAY for p in door.approach.values())
+    assert building.location_at(spot.x, spot.y, "2") is not None  # on the floor's map
+    assert off_doorway(building, Pose2D(14.0, 7.5, 0.0, "2")) is None  # mid-corridor: in no door's way

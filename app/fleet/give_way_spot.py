@@ -88,3 +88,24 @@ def _passes(here: Pose2D, spot: tuple[float, float], other: Pose2D, width: float
     t = 0.0 if length == 0 else max(0.0, min(1.0, ((other.x - here.x) * dx + (other.y - here.y) * dy) / length))
     nearest = math.hypot(here.x + t * dx - other.x, here.y + t * dy - other.y)
     return nearest < width and t > 0.0
+
+
+DOORWAY = 1.0  # metres from a door's approach point within which a robot stands in the door's way
+
+
+def off_doorway(building: Building, here: Pose2D, taken: Sequence[tuple[float, float]] = ()) -> Pose2D | None:
+    """Where a robot standing in a door's way (within DOORWAY metres of one of its approach points, on
+    `here`'s floor) goes to wait: a spot away from that approach point, off the line through the door;
+    None when it stands in no door's way (or no spot is free). Idle, it would block whoever comes
+    through (the approach points are where robots stop before a door, and where people walk through)."""
+    for door in building.doors.values():
+        if door.floor != here.floor:
+            continue
+        sides = list(door.approach.values())
+        near = next((p for p in sides if math.hypot(p.x - here.x, p.y - here.y) <= DOORWAY), None)
+        if near is None or len(sides) != 2:
+            continue
+        (ax, ay), (bx, by) = (sides[0].x, sides[0].y), (sides[1].x, sides[1].y)
+        way = [(ax + (bx - ax) * t, ay + (by - ay) * t) for t in np.linspace(-1.0, 2.0, 13)]  # through the door
+        return away_from(building, here, Pose2D(near.x, near.y, 0.0, here.floor), way, taken=taken)
+    return None

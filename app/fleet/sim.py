@@ -50,6 +50,7 @@ import numpy as np
 from app.fleet import contract
 from app.fleet.agent import STATE_EVERY, Agent
 from app.fleet.catalogue import Catalogue
+from app.fleet.give_way_spot import off_doorway
 from app.fleet.giving_way import Me, to_make_room_for
 from app.fleet.link import Link
 from app.fleet.making_room import MakingRoom, standing_by
@@ -317,7 +318,8 @@ class FleetSim:
             self._doing[name] = doing
 
     def _park(self) -> None:
-        """Send robots that have just become idle home; note where parking ones are, for their bids."""
+        """Send robots that have just become idle home (on another floor: out of any door's way); note
+        where parking ones are, for their bids."""
         for name, agent in self.agents.items():
             navigator = self.robots[name].navigator
             request = self.parking.get(name)
@@ -340,6 +342,10 @@ class FleetSim:
             if agent.runner is None and here.floor == home.floor and math.hypot(here.x - home.x,
                                                                                   here.y - home.y) > PARKED:
                 self.parking[name] = navigator.go_to(home)
+            elif agent.runner is None and here.floor != home.floor:  # it waits here for work: not in a door's way
+                spot = off_doorway(self.backend.world.building, here, standing_by(self.peers[name], "", here.floor))
+                if spot is not None:
+                    self.parking[name] = navigator.go_to(spot)
 
     def _lobby_out_of(self, here: Pose2D) -> Pose2D | None:
         """Where an idle robot in an elevator's cab (at `here`) goes: the landing outside its door on this
@@ -358,7 +364,8 @@ class FleetSim:
         return None
 
     def _give_way(self) -> None:
-        """Each robot that should make room for another, by what it heard of it, moves away from it."""
+        """Each robot that should make room for another, by what it heard of it, moves away from it; a busy
+        one blocked by a person steps aside for them (MakingRoom.for_people)."""
         for name, agent in self.agents.items():
             navigator = self.robots[name].navigator
             me = Me(name, navigator.pose(), agent.busy, navigator.blocked, self.making_room.away(name, self.now),
@@ -372,6 +379,9 @@ class FleetSim:
                         self.parking[name] = step.drive
                     self.backend.world.emit({"kind": "fleet", "robot": name, "event": "gives way", "to": seen.robot})
                     break
+            else:
+                if self.making_room.for_people(name, navigator, agent.busy, self.peers[name], self.now) is not None:
+                    self.backend.world.emit({"kind": "fleet", "robot": name, "event": "gives way", "to": "a person"})
 
     def run(self, stop: threading.Event, after_tick: Callable[[], None] = lambda: None) -> None:
         """Until `stop` is set; `after_tick` after each tick of the world (the view's)."""
