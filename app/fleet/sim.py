@@ -335,17 +335,13 @@ class FleetSim:
             if self.making_room.away(name, self.now):
                 continue  # it gave way: it waits where it went
             home, here = self.homes[name], navigator.pose()
-            lobby = self._lobby_out_of(here) if agent.runner is None else None
-            if lobby is not None:  # a mission ended in a cab: the car would wait for it forever
-                self.parking[name] = navigator.go_to(lobby)
+            if agent.runner is not None:
                 continue
-            if agent.runner is None and here.floor == home.floor and math.hypot(here.x - home.x,
-                                                                                  here.y - home.y) > PARKED:
-                self.parking[name] = navigator.go_to(home)
-            elif agent.runner is None and here.floor != home.floor:  # it waits here for work: not in a door's way
-                spot = off_doorway(self.backend.world.building, here, standing_by(self.peers[name], "", here.floor))
-                if spot is not None:
-                    self.parking[name] = navigator.go_to(spot)
+            # a mission ended in a cab (the car would wait for it forever), or on another floor (it waits there)
+            spot = self._lobby_out_of(here) or (home if here.floor == home.floor else off_doorway(
+                self.backend.world.building, here, standing_by(self.peers[name], "", here.floor)))
+            if spot is not None and math.hypot(here.x - spot.x, here.y - spot.y) > PARKED:
+                self.parking[name] = navigator.go_to(spot)
 
     def _lobby_out_of(self, here: Pose2D) -> Pose2D | None:
         """Where an idle robot in an elevator's cab (at `here`) goes: the landing outside its door on this
