@@ -29,7 +29,9 @@ WAIT_AWAY = 15.0  # seconds a robot that stepped aside gives way to nobody else
 # A busy robot blocked this long with a person its lidar tracks this near (none of the robots it heard of)
 # steps aside for them: a walker who yields to robots waits for it, turns back, and comes again (a room
 # with one door on their route), so a robot waiting in front of a doorway for them waits for ever.
-PERSON_BLOCKS = (2.0, 2.0)  # (seconds blocked, metres)
+# 3 s: a walker who yields turns back after 5 (hal.sim.people.GIVE_WAY_AFTER); at 2 s robots stepped aside for
+# people passing by, and bench/traffic's 5 robots took 234.1 s instead of 216.9 (seed 0)
+PERSON_BLOCKS = (3.0, 2.0)  # (seconds blocked, metres)
 
 
 def probable_way(there: Pose2D, here: Pose2D, beyond: float = 6.0) -> list[tuple[float, float]]:
