@@ -231,9 +231,7 @@ class SearchRoom(Skill, tag="search_room"):
             self.target = (target.x, target.y)
             self.step = robot.navigator.go_to(greeting_pose(self.target, robot.navigator.pose()))
             self.asking, self.aimed_at = False, self.context.clock.now()
-        if self.step.pending and not self.asking and not self._caught_up():
-            return Status.RUNNING
-        if self.step.pending and self.asking:
+        if self.step.pending and (self.asking or not self._caught_up()):
             return Status.RUNNING
         if not self.asking:
             self.asking = True
@@ -259,9 +257,9 @@ class SearchRoom(Skill, tag="search_room"):
         navigator = self.context.require_robot(self.TAG).navigator
         here = navigator.pose()
         near = min(self._in_room(), key=lambda d: math.hypot(d.x - self.target[0], d.y - self.target[1]), default=None)
-        if near is None or math.hypot(near.x - self.target[0], near.y - self.target[1]) > FOLLOW:
+        moved = math.inf if near is None else math.hypot(near.x - self.target[0], near.y - self.target[1])
+        if near is None or moved > FOLLOW:
             return False  # out of sight: on to where they were
-        moved = math.hypot(near.x - self.target[0], near.y - self.target[1])
         self.target = (near.x, near.y)
         if math.hypot(near.x - here.x, near.y - here.y) <= GREETING_DISTANCE + 0.3:
             navigator.cancel()
