@@ -182,7 +182,7 @@ def test_the_front_lets_in_only_its_name_its_token_and_the_foxglove_app(guarded)
     assert attempt(guarded, name) == 401  # no token
     assert attempt(guarded, name, "?token=s3cret-tokeN") == 401
     assert attempt(guarded, name, "?token=s3cret-token%00") == 401
-    assert [status for status, _ in guarded.refused] == [421, 403, 401, 401, 401]
+    assert [status for status, _ in guarded.refusals(5)] == [421, 403, 401, 401, 401]
 
 
 def test_on_loopback_no_token_is_needed_and_other_names_and_sites_are_still_refused():

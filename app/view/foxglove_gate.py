@@ -135,6 +135,13 @@ class FoxgloveGate:
             started.setdefault("error", "the Foxglove front ended")
             self._said.notify_all()
 
+    def refusals(self, at_least: int, timeout: float = START_SECONDS) -> list[tuple[int, str]]:
+        """The refusals heard so far, once there are `at_least` of them (or `timeout` wall seconds passed): the front
+        says each on its own pipe before it answers, so the answer can reach a viewer before the line reaches us."""
+        with self._said:
+            self._said.wait_for(lambda: len(self.refused) >= at_least, timeout=timeout)
+            return list(self.refused)
+
     def stop(self) -> None:
         """Its input closed: the front ends (and is ended if it does not)."""
         if self._process is None:
