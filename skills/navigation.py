@@ -211,7 +211,19 @@ class GoThroughDoor(Navigate, tag="go_through_door"):
             # It drove at the doorway and got no closer, backing off and all: too tight for it as things
             # are. For this errand the planner goes another way (the next errand may try it again).
             self.context.observe(atom("impassable", term(self.get_input("door"))))
+        elif status == Status.FAILURE and self._at_a_landing() and self.look_at(self.door(), False) == "unknown":
+            # An elevator's door closes by itself and its car goes where others call it. Still believed
+            # open, the replan drove at the closed door again and again until it gave up (a fleet
+            # robot that gave way to another rider); forgotten, the plan calls the car again. (Seen
+            # closed, look_at said so already.)
+            self.context.observe("-" + atom("open", term(self.get_input("door"))))
         return status
+
+    def _at_a_landing(self) -> bool:
+        """Whether the door is an elevator's, and the robot on its landing's side."""
+        door, building = self.door(), self.building()
+        return (not isinstance(door, str) and door.name in building.elevator_doors()
+                and self.here() not in building.elevator_cabs())
 
     def arrived(self) -> Status:
         pose = self.navigator().pose()

@@ -2,13 +2,17 @@
 their hold timer, two robots riding one cab, and a recharge that cannot happen."""
 
 import math
+from pathlib import Path
 
+from app.run.mission import load_mission
+from app.run.runner import Runner
 from app.testing import run_mission
 from hal.interfaces import Pose2D
 from hal.sim import SimBackend
 from hal.sim.elevators import DOOR_TIME, HOLD_OPEN
 from world.loader import load_building
 
+ROOT = Path(__file__).parents[1]
 DT = 0.1
 CAB = Pose2D(22.5, 4.5, 0.0, "1")  # inside l1_elev_east
 
@@ -73,3 +77,35 @@ def test_a_recharge_away_from_the_charger_fails_and_says_why(write):
     (started, charging), = result.trace.events("charging")
     assert charging["level"] == 40.0
     assert not list(result.trace.events("charged"))
+
+
+def test_a_robot_held_up_until_the_car_door_closed_calls_the_car_again():
+    """The robot stands still (for someone, say) just as it sets off into the cab it called, longer than
+    the car holds its door open: the door closes in front of it. It drives at the closed door until it
+    gives up this try, forgets the door was open, calls the car again and rides it up (before, the
+    replan believed the door open and drove at it until the errand failed)."""
+    runner = Runner(load_mission(ROOT / "missions" / "delivery.yaml", {"person": "carol", "item": "coffee"}))
+    held: list[int] = []  # the tick
+
+    def on_event(event: dict) -> None:
+        if (event.get("kind") == "action" and event.get("event") == "start"
+                and event.get("action") == "gothrough(d1_elev_east)" and not held):
+            runner.robots[0].navigator.pause(HOLD_OPEN + 5.0)
+            held.append(runner.ticks)
+
+    runner.watch(on_event)
+    result = runner.run()
+    trace = result.trace
+    assert result.outcome == "succeeded", result.reason
+    (held_at,) = held
+    closed = [t for t, e in trace.events("world") if e.get("door") == "d1_elev_east" and not e["open"]]
+    assert any(held_at < t < held_at + (HOLD_OPEN + 5.0) / DT for t in closed)  # it closed while the robot stood
+    actions = [(t, e["action"], e["event"]) for t, e in trace.events("action") if e["event"] in ("done", "failed")]
+    failed = [(t, a) for t, a, how in actions if how == "failed"]
+    assert [a for _, a in failed] == ["gothrough(d1_elev_east)"]  # one try at the closed door, no more
+    forgot = [t for t, e in trace.events("observe") if "-open(d1_elev_east)" in e["fluents"] and t > held_at]
+    assert forgot == [failed[0][0]]
+    after = [a for t, a, how in actions if how == "done" and t > failed[0][0]]
+    assert after[:3] == ["callelevator(elev_east,up)", "gothrough(d1_elev_east)", "changefloor(l2_elev_east)"]
+    rides = [t for t, e in trace.events("world") if e.get("elevator") and e.get("robot")]
+    assert rides and rides[0] > failed[0][0]
