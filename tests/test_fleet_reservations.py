@@ -9,7 +9,7 @@ from app.fleet import contract
 from app.fleet.board import Board
 from app.fleet.coordinator import Coordinator
 from app.fleet.reservations import GRACE, LOST_AFTER, Reservation, ReservationTable
-from app.fleet.schedule import OVERRUN
+from app.fleet.schedule import NO_SHOW, OVERRUN
 from app.fleet.traffic import Approach, head_on, local_give_way, resolve
 from tests.conftest import REPO
 from world.knowledge import KnowledgeBase
@@ -171,4 +171,29 @@ def test_a_robot_late_in_a_corridor_gets_more_time_and_the_next_is_told_its_turn
     answers = told(coordinator.tick())
     assert [(robot, body["answer"], body.get("start"), body.get("end")) for robot, body in answers] == \
         [("r1", "granted", 0.0, OVERRUN), ("r2", "moved", OVERRUN, OVERRUN + 5.0)]
+    coordinator.board.close()
+
+
+def test_a_robot_waiting_at_an_empty_lift_takes_the_turn_of_one_not_there_for_it(tmp_path):
+    clock = [0.0]
+    coordinator = Coordinator(Board(tmp_path / "board.sqlite"), lambda: clock[0])
+    heard(coordinator, "reserve", "r1", robot="r1", op="ask", resource="lift", start=20.0, end=40.0)
+    heard(coordinator, "reserve", "r3", robot="r3", op="ask", resource="lift", start=40.0, end=60.0)  # after r1's
+    assert heard(coordinator, "reserve", "r2", robot="r2", op="ask", resource="lift", start=1.0,
+                 end=21.0)[0][1]["start"] == 60.0  # at the lift, its turn after r1's and r3's
+    clock[0] = 20.0 + NO_SHOW - 0.1
+    assert told(coordinator.tick()) == []  # r1 may still come
+    clock[0] = 20.0 + NO_SHOW
+    answers = told(coordinator.tick())
+    assert [(robot, body["answer"], body.get("start"), body.get("end")) for robot, body in answers] == \
+        [("r2", "go", 1.0, 21.0), ("r1", "moved", 21.0, 41.0), ("r3", "moved", 41.0, 61.0)]
+    assert "r1 is not there for its turn" in answers[0][1]["reason"] and answers[1][1]["holder"] == "r2"
+    heard(coordinator, "reserve", "r2", robot="r2", op="enter", resource="lift", via="l1_cor")
+    assert told(coordinator.tick()) == []  # taken: nobody else goes
+    # A robot in the lift is never passed by, nor one that is not waiting at it yet.
+    clock[0] = 100.0
+    heard(coordinator, "reserve", "r2", robot="r2", op="release", resource="lift")
+    heard(coordinator, "reserve", "r4", robot="r4", op="ask", resource="lift", start=12.0, end=30.0)  # far off
+    clock[0] = 200.0
+    assert [body["answer"] for _, body in told(coordinator.tick()) if body["answer"] in ("go", "moved")] == []
     coordinator.board.close()

@@ -8,6 +8,7 @@ coordinator keeps one and answers robots' requests from it.
 - `extend`: a robot running late asks for more time. Granted if free; else, when it is already in
   the resource (it cannot give it back mid-way), the later reservations are pushed back by what
   it overran, in order (renegotiated: their robots are told their new windows).
+- `take_turn`: a robot there for a resource takes the turn of one that is not (pushed back behind it).
 - `release`: a robot has passed (or gives up its windows).
 - `expire(now)`: windows that ended more than GRACE seconds ago without a release, and every window
   of a robot lost more than LOST_AFTER seconds (offline, or silent) go.
@@ -89,11 +90,23 @@ class ReservationTable:
         in_way = self.conflicts(resource, mine.end, end, robot)
         if in_way and not mine.inside:
             return Answer(False, (mine.start, mine.end), in_way)
-        moved: list[Reservation] = []
         self.reservations.remove(mine)
         self.reservations.append(replace(mine, end=end))
-        until = end
-        for other in self.conflicts(resource, mine.start, 10**9, robot):  # in order of start: push each back
+        return Answer(True, (mine.start, end), moved=self._push_back(resource, robot, mine.start, end))
+
+    def take_turn(self, robot: str, resource: str, start: float, end: float) -> list[Reservation]:
+        """`robot`'s window of `resource` moved to [start, end), ahead of the others not in it yet (pushed
+        back, in order): a turn taken from robots who are not there for theirs; those moved."""
+        held = self.of(robot, resource)
+        mine = replace(held[0], start=start, end=end) if held else Reservation(resource, robot, start, end)
+        self.reservations = [r for r in self.reservations if r not in held] + [mine]
+        return self._push_back(resource, robot, start, end)
+
+    def _push_back(self, resource: str, robot: str, start: float, until: float) -> list[Reservation]:
+        """The others' windows of `resource` from `start` on that `robot`'s now overlaps, each pushed back
+        to after the one before it, in order of start; those moved."""
+        moved: list[Reservation] = []
+        for other in self.conflicts(resource, start, 10**9, robot):
             if other.start >= until:
                 break
             if other.inside:
@@ -103,7 +116,7 @@ class ReservationTable:
             self.reservations.append(shifted)
             moved.append(shifted)
             until = shifted.end
-        return Answer(True, (mine.start, end), moved=moved)
+        return moved
 
     def enter(self, robot: str, resource: str) -> bool:
         """Note that `robot` is in `resource` (its reservation holds); whether it had one."""

@@ -15,6 +15,11 @@ in common with the coordinator. The retained table (`fleet/reservations`) has th
 - release: it has passed.
 - A robot still in the resource near the end of its window is late: it is given OVERRUN seconds
   more, and the windows after it are pushed back (`moved`), before they begin (`tick`).
+- A robot not in the resource NO_SHOW seconds after its window began, while the resource stands empty
+  and a robot asked for it from where it stands waiting (ready within READY seconds): the waiting
+  one is told `go`, the one not there `moved` behind it (`tick`). Windows come from plans' estimated
+  costs, and a robot held up on its way (at a door, by people) had ten robots wait behind it for an
+  elevator nobody used.
 - A robot offline loses its reservations LOST_AFTER seconds later, if it has not come back (`tick`).
 """
 
@@ -34,6 +39,8 @@ log = logging.getLogger("bwi.fleet")
 SHOWN = 500  # reservations on the retained table at most (the contract's limit)
 LEAD = 2.0  # seconds before its window ends that a robot still in the resource is given more time
 OVERRUN = 5.0  # seconds more it is given at a time (the robots after it are told their windows moved)
+NO_SHOW = 5.0  # seconds into its window a robot not in the resource may lose its turn to one waiting
+READY = 3.0  # seconds from setting off to the resource within which a waiting robot takes a turn
 
 
 class Schedule:
@@ -43,6 +50,7 @@ class Schedule:
         self.board, self.now, self.out, self.priority_of = board, now, out, priority_of
         self.table = ReservationTable()
         self.inside: dict[tuple[str, str], Approach] = {}  # (robot, resource) -> how it came in
+        self.waiting: dict[tuple[str, str], float] = {}  # (robot, resource) -> seconds to it, as it asked to wait
 
     # -- messages in -------------------------------------------------------------------------------
 
@@ -56,7 +64,11 @@ class Schedule:
                                   priority, body.get("task"))
             if request.end <= request.start:
                 return [self._answer(robot, resource, "wait", None, reason="an empty window")]
-            return self._asked(request)
+            outs = self._asked(request)
+            self.waiting.pop((robot, resource), None)
+            if not self.table.of(robot, resource)[0].start <= now:  # its turn has not come: it waits
+                self.waiting[(robot, resource)] = body.get("start", 0.0)
+            return outs
         if op == "extend":
             answer = self.table.extend(robot, resource, now + body.get("end", 0.0))
             outs = [self._told(robot, resource, "granted" if answer.granted else "wait", answer,
@@ -65,6 +77,7 @@ class Schedule:
                 outs.append(self._told(moved.robot, resource, "moved", Answer(True, (moved.start, moved.end)),
                                        f"{robot} runs late", holder=robot))
             return outs + [self.table_message()]
+        self.waiting.pop((robot, resource), None)
         if op in ("enter", "blocked"):
             if op == "enter" or any(r.start <= now for r in self.table.of(robot, resource)):
                 self.table.enter(robot, resource)  # blocked before its turn began: it is not in it by right
@@ -141,10 +154,11 @@ class Schedule:
     def tick(self) -> list:
         """Give robots late in a resource more time; expire what is over or lost, telling robots still
         online; and bring the next windows forward."""
-        outs = self._overruns()
+        outs = self._overruns() + self._no_shows()
         gone = self.table.expire(self.now())
         for reservation in gone:
             self.inside.pop((reservation.robot, reservation.resource), None)
+            self.waiting.pop((reservation.robot, reservation.resource), None)
             lost = reservation.robot in self.table.lost
             why = "its robot was lost" if lost else "over, never released"
             self.board.note_reservation(reservation.resource, reservation.robot, "expired",
@@ -165,6 +179,31 @@ class Schedule:
             for moved in answer.moved:
                 outs.append(self._told(moved.robot, late.resource, "moved", Answer(True, (moved.start, moved.end)),
                                        f"{late.robot} is late", holder=late.robot))
+        return outs + ([self.table_message()] if outs else [])
+
+    def _no_shows(self) -> list:
+        """A turn not taken (see above) given to the robot waiting for the resource that can be there first."""
+        now, outs = self.now(), []
+        for resource in sorted({resource for _, resource in self.waiting}):
+            held = self.table.of(resource=resource)
+            if not held or any(r.inside for r in held):
+                continue
+            due = held[0]
+            ready = sorted((self.waiting[(r.robot, resource)], r.start, r.robot) for r in held
+                           if self.waiting.get((r.robot, resource), READY + 1) <= READY)
+            if not ready or due.start + NO_SHOW > now or due.robot in self.table.lost \
+                    or any(robot == due.robot for _, _, robot in ready):
+                continue  # nobody waiting, not late yet, lost (it expires), or there (held up by another resource)
+            ahead, _, robot = ready[0]
+            mine = self.table.of(robot, resource)[0]
+            window = (now + ahead, now + ahead + mine.end - mine.start)
+            moved = self.table.take_turn(robot, resource, *window)
+            del self.waiting[(robot, resource)]
+            outs.append(self._told(robot, resource, "go", Answer(True, window),
+                                   f"{due.robot} is not there for its turn"))
+            for later in moved:
+                outs.append(self._told(later.robot, resource, "moved", Answer(True, (later.start, later.end)),
+                                       f"{robot} was there first", holder=robot))
         return outs + ([self.table_message()] if outs else [])
 
     # -- messages out --------------------------------------------------------------------------------
