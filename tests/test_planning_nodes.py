@@ -179,3 +179,31 @@ def test_where_someone_who_walks_about_was_not_fades_on_their_route_and_elsewher
     assert kb.fade(500.0) == [] and kb.fade(500.0 + FADE) == [("dan", "l2_lab")]
     kb.rule_out("dan", "l2_201", now=1000.0)  # off his route: it holds
     assert kb.fade(1e6) == [] and ("dan", "l2_201") in kb.notinside
+
+
+def test_someone_who_walks_a_route_is_looked_for_on_it_and_off_it_only_once_it_is_all_ruled_out():
+    from app.run.runner import PLANNER_CONFLICTS
+    from world.knowledge import KnowledgeBase
+    from world.loader import load_building
+    from world.planner import Planner
+
+    building = load_building("default")
+    kb = KnowledgeBase.from_building(building, "l2_kitchen", unknown=("dan",))
+    kb.state.add("holding(coffee)")
+    kb.items |= set(building.items)
+
+    def places():
+        plan = Planner(building, kb, conflicts=PLANNER_CONFLICTS).plan("served(dan,coffee)", optimal=True)
+        assert plan.found, plan.reason
+        # where the plan looks for dan, or where it takes an answer to be (where it hands over)
+        looked = [a[len("searchroom(dan,"):-1] for a in plan.actions if a.startswith("searchroom(dan,")]
+        return looked, plan.states[-1]
+
+    route = {"l2_cor", "l2_lab", "l2_210"}
+    for place in sorted(route):  # the kitchen, where the robot is, is off dan's route: not looked in while any is open
+        looked, end = places()
+        assert looked == [] or set(looked) <= route
+        assert any(f"inside(dan,{p})" in end for p in route)
+        kb.rule_out("dan", place, now=0.0)
+    looked, end = places()  # all of it ruled out: he may have left it, the nearest room first
+    assert looked == ["l2_kitchen"] and "inside(dan,l2_kitchen)" in end

@@ -114,6 +114,7 @@ class KnowledgeBase:
         facts = [atom("init", f) for f in sorted(self.state)]
         facts += [atom("passto", term(a), term(b)) for a, b in sorted(self.passto)]
         facts += [atom("notinside", term(p), term(r)) for p, r in sorted(self.notinside)]
+        facts += [atom("on_route", term(p), term(r)) for p in sorted(self.moving) for r in sorted(self.moving[p])]
         facts += [atom("item", term(i)) for i in sorted(self.items | {i for i, _ in self.item_at})]
         facts += [atom("item_at", term(i), term(r)) for i, r in sorted(self.item_at)]
         facts += [atom("locked", term(d)) for d in sorted(self.locked)]

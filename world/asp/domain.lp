@@ -16,7 +16,7 @@
 #defined item_at/2. #defined locked/1. #defined battery_max/1. #defined level/1. #defined init/1.
 #defined goal/1. #defined goal_not/1. #defined planned/2. #defined move_cost/4. #defined fixed/2.
 #defined learned_fixed/2. #defined obs/2. #defined obs_not/2. #defined read_battery/1. #defined approach_side/3. #defined person_place/1.
-#defined out_of_reach/2. #defined out_of_reach/1. #defined resource/1. #defined reserved/3.
+#defined out_of_reach/2. #defined out_of_reach/1. #defined resource/1. #defined reserved/3. #defined on_route/2.
 
 location(R) :- room(R).
 dooracc(R1, D, R2) :- hasdoor(R1, D), hasdoor(R2, D), R1 != R2.
@@ -84,12 +84,18 @@ people_errand :- about_people(_).
 anywhere :- goal(F), not about_doors(F), not about_people(F).
 anywhere :- goal_not(_).
 placed_at_start(P) :- init(inside(P, _)).
+% where P may be: not where P was found not to be, and for someone who walks a route, on it while any
+% place of it may still be (their "not there" on it fades: world/knowledge.py); off it only once it is
+% all ruled out
+ruled_out(P, R) :- notinside(P, R).
+route_open(P) :- on_route(P, R), not notinside(P, R).
+ruled_out(P, R) :- route_open(P), person_place(R), not on_route(P, R).
 destination(R) :- planned(enter(R), _).  % a plan being carried out or checked
 destination(R) :- goal(loc(R)).
 destination(R) :- goal(inside(_, R)).
 destination(R) :- goal(carried_to(_, _, R)).
 destination(R) :- people_errand, init(inside(_, R)).
-destination(R) :- people_errand, person(P), not placed_at_start(P), person_place(R), not notinside(P, R).
+destination(R) :- people_errand, person(P), not placed_at_start(P), person_place(R), not ruled_out(P, R).
 destination(R) :- item_at(_, R).
 destination(R) :- object_in(charger, R).
 destination(R) :- object_in(O, R), goal(near(O)).
@@ -253,7 +259,7 @@ holds(battery(M), t) :- occurs(recharge, t), battery_max(M), not read_battery(t)
 
 % askploc(P, O): ask P, here, where O is. A sensing action: the plan assumes an answer,
 % execution learns the real one.
-1 { holds(inside(O, R), t) : person_place(R), not notinside(O, R) } 1 :- occurs(askploc(P, O), t).
+1 { holds(inside(O, R), t) : person_place(R), not ruled_out(O, R) } 1 :- occurs(askploc(P, O), t).
 :- occurs(askploc(P, O), t), holds(loc(R), t - 1), not holds(inside(P, R), t - 1).
 :- occurs(askploc(P, O), t), not holds(knows(P, ploc(O)), t - 1).
 :- occurs(askploc(P, O), t), known_place(O, t - 1).
@@ -262,7 +268,7 @@ holds(battery(M), t) :- occurs(recharge, t), battery_max(M), not read_battery(t)
 holds(inside(P, R), t) :- occurs(searchroom(P, R), t).
 :- occurs(searchroom(P, R), t), not holds(loc(R), t - 1).
 :- occurs(searchroom(P, R), t), known_place(P, t - 1).
-:- occurs(searchroom(P, R), t), notinside(P, R).
+:- occurs(searchroom(P, R), t), ruled_out(P, R).
 
 % collectmail(P): from P, in the same place
 holds(mailcollected(P), t) :- occurs(collectmail(P), t).
