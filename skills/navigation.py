@@ -220,10 +220,12 @@ class GoThroughDoor(Navigate, tag="go_through_door"):
         return status
 
     def _at_a_landing(self) -> bool:
-        """Whether the door is an elevator's, and the robot on its landing's side."""
-        door, building = self.door(), self.building()
-        return (not isinstance(door, str) and door.name in building.elevator_doors()
-                and self.here() not in building.elevator_cabs())
+        """Whether the door is an elevator's, and the robot on its landing's side (where it stands now: the
+        belief is the location it set off from)."""
+        door, building, pose = self.door(), self.building(), self.navigator().pose()
+        where = building.location_at(pose.x, pose.y, pose.floor) or self.here()
+        return not isinstance(door, str) and door.name in building.elevator_doors() \
+            and where not in building.elevator_cabs()
 
     def arrived(self) -> Status:
         pose = self.navigator().pose()

@@ -188,12 +188,33 @@ def test_a_robot_waiting_at_an_empty_lift_takes_the_turn_of_one_not_there_for_it
     assert [(robot, body["answer"], body.get("start"), body.get("end")) for robot, body in answers] == \
         [("r2", "go", 1.0, 21.0), ("r1", "moved", 21.0, 41.0), ("r3", "moved", 41.0, 61.0)]
     assert "r1 is not there for its turn" in answers[0][1]["reason"] and answers[1][1]["holder"] == "r2"
+    # r3 comes up to the lift too: it waits behind r2, which is not passed by while it is not in yet ...
+    clock[0] = 26.0
+    assert [body["answer"] for _, body in heard(coordinator, "reserve", "r3", robot="r3", op="ask", resource="lift",
+                                                 start=0.5, end=20.5)] == ["wait"]
+    clock[0] = 26.0 + NO_SHOW + 1.0
+    assert told(coordinator.tick()) == []
+    # ... nor once it is in (nor while anyone is: one come in without a turn, blocked there)
     heard(coordinator, "reserve", "r2", robot="r2", op="enter", resource="lift", via="l1_cor")
-    assert told(coordinator.tick()) == []  # taken: nobody else goes
-    # A robot in the lift is never passed by, nor one that is not waiting at it yet.
-    clock[0] = 100.0
-    heard(coordinator, "reserve", "r2", robot="r2", op="release", resource="lift")
-    heard(coordinator, "reserve", "r4", robot="r4", op="ask", resource="lift", start=12.0, end=30.0)  # far off
-    clock[0] = 200.0
+    clock[0] = 40.0
+    assert told(coordinator.tick()) == []
+    heard(coordinator, "reserve", "r2", robot="r2", op="release", resource="lift")  # out: r1's turn comes forward
+    heard(coordinator, "reserve", "r9", robot="r9", op="blocked", resource="lift", via="l2_cor")
+    clock[0] = 60.0
+    assert [body["answer"] for _, body in told(coordinator.tick()) if body["answer"] == "go"] == []
+    heard(coordinator, "reserve", "r9", robot="r9", op="release", resource="lift")
+    clock[0] = 61.0  # empty, and r1 still not there (its window over: it expires): r3, waiting at it, goes
+    assert [(robot, body["answer"]) for robot, body in told(coordinator.tick())] == [("r3", "go")]
+    coordinator.board.close()
+
+
+def test_a_turn_not_taken_goes_to_no_robot_offline_nor_to_one_granted_its_own(tmp_path):
+    clock = [0.0]
+    coordinator = Coordinator(Board(tmp_path / "board.sqlite"), lambda: clock[0])
+    heard(coordinator, "reserve", "r1", robot="r1", op="ask", resource="lift", start=20.0, end=40.0)
+    heard(coordinator, "reserve", "r2", robot="r2", op="ask", resource="lift", start=1.0, end=11.0)  # granted: free
+    heard(coordinator, "reserve", "r5", robot="r5", op="ask", resource="lift", start=1.0, end=21.0)  # waits, at it
+    heard(coordinator, "connection", "r5", robot="r5", state="offline")
+    clock[0] = 20.0 + NO_SHOW
     assert [body["answer"] for _, body in told(coordinator.tick()) if body["answer"] in ("go", "moved")] == []
     coordinator.board.close()

@@ -16,8 +16,9 @@ in common with the coordinator. The retained table (`fleet/reservations`) has th
 - A robot still in the resource near the end of its window is late: it is given OVERRUN seconds
   more, and the windows after it are pushed back (`moved`), before they begin (`tick`).
 - A robot not in the resource NO_SHOW seconds after its window began, while the resource stands empty
-  and a robot asked for it from where it stands waiting (ready within READY seconds): the waiting
-  one is told `go`, the one not there `moved` behind it (`tick`). Windows come from plans' estimated
+  and a robot told to wait asked for it from within READY seconds of it: the waiting one is told
+  `go`, the windows it now overlaps (the one not there, if its window is not over) `moved` behind it
+  (`tick`). Windows come from plans' estimated
   costs, and a robot held up on its way (at a door, by people) had ten robots wait behind it for an
   elevator nobody used.
 - A robot offline loses its reservations LOST_AFTER seconds later, if it has not come back (`tick`).
@@ -66,7 +67,7 @@ class Schedule:
                 return [self._answer(robot, resource, "wait", None, reason="an empty window")]
             outs = self._asked(request)
             self.waiting.pop((robot, resource), None)
-            if not self.table.of(robot, resource)[0].start <= now:  # its turn has not come: it waits
+            if self.table.of(robot, resource)[0].start > request.start + 1e-9:  # told to wait, `start` s from it
                 self.waiting[(robot, resource)] = body.get("start", 0.0)
             return outs
         if op == "extend":
@@ -186,19 +187,19 @@ class Schedule:
         now, outs = self.now(), []
         for resource in sorted({resource for _, resource in self.waiting}):
             held = self.table.of(resource=resource)
-            if not held or any(r.inside for r in held):
-                continue
+            if not held or any(r.inside for r in held) or any(there == resource for _, there in self.inside):
+                continue  # someone is in it (by a turn, or come in without one)
             due = held[0]
             ready = sorted((self.waiting[(r.robot, resource)], r.start, r.robot) for r in held
-                           if self.waiting.get((r.robot, resource), READY + 1) <= READY)
+                           if self.waiting.get((r.robot, resource), READY + 1) <= READY
+                           and r.robot not in self.table.lost)
             if not ready or due.start + NO_SHOW > now or due.robot in self.table.lost \
                     or any(robot == due.robot for _, _, robot in ready):
                 continue  # nobody waiting, not late yet, lost (it expires), or there (held up by another resource)
             ahead, _, robot = ready[0]
             mine = self.table.of(robot, resource)[0]
             window = (now + ahead, now + ahead + mine.end - mine.start)
-            moved = self.table.take_turn(robot, resource, *window)
-            del self.waiting[(robot, resource)]
+            moved = self.table.take_turn(robot, resource, *window)  # it stays waiting until it enters: not passed by
             outs.append(self._told(robot, resource, "go", Answer(True, window),
                                    f"{due.robot} is not there for its turn"))
             for later in moved:

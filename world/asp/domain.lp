@@ -88,7 +88,7 @@ placed_at_start(P) :- init(inside(P, _)).
 % place of it may still be (their "not there" on it fades: world/knowledge.py); off it only once it is
 % all ruled out
 ruled_out(P, R) :- notinside(P, R).
-route_open(P) :- on_route(P, R), not notinside(P, R).
+route_open(P) :- on_route(P, R), person_place(R), not notinside(P, R).
 ruled_out(P, R) :- route_open(P), person_place(R), not on_route(P, R).
 destination(R) :- planned(enter(R), _).  % a plan being carried out or checked
 destination(R) :- goal(loc(R)).
