@@ -208,13 +208,21 @@ def test_a_robot_waiting_at_an_empty_lift_takes_the_turn_of_one_not_there_for_it
     coordinator.board.close()
 
 
-def test_a_turn_not_taken_goes_to_no_robot_offline_nor_to_one_granted_its_own(tmp_path):
+def test_a_turn_granted_and_not_taken_is_passed_too_but_never_to_a_robot_offline(tmp_path):
     clock = [0.0]
     coordinator = Coordinator(Board(tmp_path / "board.sqlite"), lambda: clock[0])
-    heard(coordinator, "reserve", "r1", robot="r1", op="ask", resource="lift", start=20.0, end=40.0)
-    heard(coordinator, "reserve", "r2", robot="r2", op="ask", resource="lift", start=1.0, end=11.0)  # granted: free
-    heard(coordinator, "reserve", "r5", robot="r5", op="ask", resource="lift", start=1.0, end=21.0)  # waits, at it
-    heard(coordinator, "connection", "r5", robot="r5", state="offline")
-    clock[0] = 20.0 + NO_SHOW
-    assert [body["answer"] for _, body in told(coordinator.tick()) if body["answer"] in ("go", "moved")] == []
+    heard(coordinator, "reserve", "r2", robot="r2", op="ask", resource="lift", start=1.0, end=21.0)  # free: granted
+    heard(coordinator, "reserve", "r5", robot="r5", op="ask", resource="lift", start=1.0, end=11.0)  # waits, at it
+    clock[0] = 1.0 + NO_SHOW
+    answers = told(coordinator.tick())
+    assert [(robot, body["answer"], body.get("start")) for robot, body in answers] == \
+        [("r5", "go", 1.0), ("r2", "moved", 11.0)]  # granted a turn is no sign of being there
     coordinator.board.close()
+    offline = Coordinator(Board(tmp_path / "offline.sqlite"), lambda: clock[0])
+    clock[0] = 0.0
+    heard(offline, "reserve", "r1", robot="r1", op="ask", resource="lift", start=20.0, end=40.0)
+    heard(offline, "reserve", "r5", robot="r5", op="ask", resource="lift", start=1.0, end=21.0)  # waits, at it
+    heard(offline, "connection", "r5", robot="r5", state="offline")
+    clock[0] = 20.0 + NO_SHOW
+    assert [body["answer"] for _, body in told(offline.tick()) if body["answer"] in ("go", "moved")] == []
+    offline.board.close()
