@@ -5,12 +5,14 @@ import math
 from pathlib import Path
 
 from app.run.mission import load_mission
-from app.run.runner import Runner
+from app.run.runner import PLANNER_CONFLICTS, Runner
 from app.testing import run_mission
 from hal.interfaces import Pose2D
 from hal.sim import SimBackend
 from hal.sim.elevators import DOOR_TIME, HOLD_OPEN
+from world.knowledge import KnowledgeBase
 from world.loader import load_building
+from world.planner import Planner
 
 ROOT = Path(__file__).parents[1]
 DT = 0.1
@@ -109,3 +111,24 @@ def test_a_robot_held_up_until_the_car_door_closed_calls_the_car_again():
     assert after[:3] == ["callelevator(elev_east,up)", "gothrough(d1_elev_east)", "changefloor(l2_elev_east)"]
     rides = [t for t, e in trace.events("world") if e.get("elevator") and e.get("robot")]
     assert rides and rides[0] > failed[0][0]
+
+
+def test_a_robot_shut_in_the_cab_presses_its_floors_button_and_goes_out():
+    """The door closed while the robot waited in the cab for its way out to clear: the planner's way
+    out is this floor's button (the door opens again), and the simulated car opens without moving."""
+    building = load_building("default")
+    kb = KnowledgeBase.from_building(building, "l2_elev_east")
+    plan = Planner(building, kb, conflicts=PLANNER_CONFLICTS).plan("loc(l2_cor)", optimal=True)
+    assert plan.actions == ["changefloor(l2_elev_east)", "approach(d2_elev_east)", "gothrough(d2_elev_east)"]
+    kb.state.add("open(d2_elev_east)")  # open: straight out
+    assert Planner(building, kb, conflicts=PLANNER_CONFLICTS).plan("loc(l2_cor)").actions == \
+        ["approach(d2_elev_east)", "gothrough(d2_elev_east)"]
+    events = []
+    b = SimBackend(building, [("r", Pose2D(22.5, 4.5, math.pi / 2, "2"))], 0, events.append)
+    b.elevators.car["elev_east"] = "2"
+    ride = b.robots[0].elevator.ride("elev_east", "2")
+    step(b, 2 * DOOR_TIME + DT)
+    assert ride.status == "done" and b.world.door_open["d2_elev_east"]
+    assert b.world.robot_poses["r"] == Pose2D(22.5, 4.5, math.pi / 2, "2")
+    assert not [e for e in events if e["kind"] == "world" and e.get("elevator") and e.get("robot")]  # carried nowhere
+    b.close()

@@ -174,7 +174,8 @@ class SimElevators:
             return request
 
         def arrive() -> None:
-            self._carry(elevator, here, floor)
+            if floor != here:  # to the floor it is at: the button only opens the door again
+                self._carry(elevator, here, floor)
             self.car[elevator] = floor
             self._open_at(elevator, floor)
             request.finish(floor)

@@ -233,11 +233,14 @@ holds(called(E, Dir), t) :- occurs(callelevator(E, Dir), t).
 :- occurs(callelevator(E, Dir), t), holds(facing(D), t - 1), elevator_stop(E, F, _, D), not goes(E, F, Dir).
 :- occurs(callelevator(E, Dir), t), holds(out_of_service(E), t - 1).  % a call failed: it will not come
 
-% changefloor(R2): ride in the cab to its stop R2 on another floor, which opens there
+% changefloor(R2): ride in the cab to its stop R2 on another floor, which opens there; or, in R2 with
+% its door closed (it closed while the robot waited inside for its way out to clear), press this
+% floor's button: the door opens again (without it a robot shut in a cab had no plan)
 holds(loc(R2), t) :- occurs(changefloor(R2), t).
 holds(open(D2), t) :- occurs(changefloor(R2), t), elevator_stop(_, _, R2, D2).
 nholds(called(E, Dir), t) :- occurs(changefloor(R2), t), holds(called(E, Dir), t - 1).
-:- occurs(changefloor(R2), t), holds(loc(R1), t - 1), not same_shaft(R1, R2, _).
+:- occurs(changefloor(R2), t), holds(loc(R1), t - 1), not same_shaft(R1, R2, _), R1 != R2.
+:- occurs(changefloor(R), t), holds(loc(R), t - 1), elevator_stop(_, _, R, D), holds(open(D), t - 1).
 :- occurs(changefloor(R2), t), holds(loc(R1), t - 1), same_shaft(R1, R2, E),
    elevator_stop(E, F1, R1, _), elevator_stop(E, F2, R2, _), not calling(E, F1, F2, t - 1).
 
