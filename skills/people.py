@@ -30,6 +30,10 @@ SAME_PERSON = 1.0  # metres from someone already asked within which a detection 
 # Driving up to someone who walks: every RETARGET seconds the robot looks again, takes the person nearest
 # where they were (within FOLLOW metres: a walker's second and a half) as them, and drives on to them.
 RETARGET, FOLLOW = 1.0, 2.0
+# In a room on the route of someone who walks about (world.knowledge: `moving`), with nobody left to ask,
+# the robot stands and looks every RETARGET seconds this long for them to come by before it says they
+# are not there: searched room by room, dan was missed again and again (a fleet robot took 713 s)
+WALKER_WAIT = 30.0
 
 
 def greeting_pose(target: tuple[float, float], here: Pose2D) -> Pose2D:
@@ -196,6 +200,7 @@ class SearchRoom(Skill, tag="search_room"):
         self.step: Request | None = None
         self.asking = False
         self.to_view = False
+        self.watch_until: float | None = None  # waiting for a walker to come by: until then
 
     def _in_room(self) -> list[Detection]:
         robot, building = self.context.require_robot(self.TAG), self.context.building
@@ -203,13 +208,29 @@ class SearchRoom(Skill, tag="search_room"):
         return [d for d in detect_people(robot.lidar.scan(), pose, building.floors[pose.floor].grid, max_range=LOOK)
                 if building.location_at(d.x, d.y, pose.floor) == self.room]
 
-    def _look(self) -> None:
-        """The people the lidar sees in the room now, but those already asked."""
+    def _look(self, quiet: bool = False) -> None:
+        """The people the lidar sees in the room now, but those already asked (`quiet`: said only if any)."""
         found = [d for d in self._in_room() if all(math.hypot(d.x - x, d.y - y) > SAME_PERSON for x, y in self.asked)]
         self.candidates = found
         self.seen += len(found)
         self._set_output("seen", self.seen)
-        self.emit("detected", people=[[round(d.x, 2), round(d.y, 2)] for d in found], room=self.room)
+        if found or not quiet:
+            self.emit("detected", people=[[round(d.x, 2), round(d.y, 2)] for d in found], room=self.room)
+
+    def _watching(self, person: str) -> bool:
+        """Nobody left to ask: whether it still waits for `person`, who walks a route through this room,
+        to come by (see WALKER_WAIT), looking again every RETARGET seconds."""
+        knowledge, now = self.context.knowledge, self.context.clock.now()
+        if knowledge is None or self.room not in knowledge.moving.get(person, ()):
+            return False
+        if self.watch_until is None:
+            self.watch_until, self.aimed_at = now + WALKER_WAIT, now
+        if now >= self.watch_until - 1e-9:
+            return False
+        if now - self.aimed_at >= RETARGET - 1e-9:
+            self.aimed_at = now
+            self._look(quiet=True)
+        return True
 
     def update(self) -> Status:
         robot = self.context.require_robot(self.TAG)
@@ -222,6 +243,8 @@ class SearchRoom(Skill, tag="search_room"):
         if self.step is None:
             if not self.candidates and self.views:
                 self.step, self.to_view = robot.navigator.go_to(self.views.pop(0)), True
+                return Status.RUNNING
+            if not self.candidates and self._watching(person):
                 return Status.RUNNING
             if not self.candidates:
                 not_here(self, person)

@@ -1,6 +1,6 @@
 """The delivery mission, headless in the simulation on the default building, checked tick by tick:
 to another floor through a door closed by default, through a door found closed, to a person
-who is not in their office, and to one who walks about."""
+who is not in their office, and to one who walks about (waited for on his route)."""
 
 from pathlib import Path
 
@@ -103,26 +103,30 @@ def test_a_person_not_in_their_office_is_asked_about_then_searched_for():
     assert "inside(alice,l1_104)" not in [f for _, f in observed(trace)]  # the misreading never reached the plan
 
 
-def test_a_person_who_walks_about_is_looked_for_again_where_he_was_not():
+def test_a_person_who_walks_about_is_waited_for_on_his_route():
     """dan walks between the corridor, the lab and his office; the robot misses him in the corridor,
-    and carol's answer (the corridor) is stale by the time it gets there. Where he was not fades after
-    world.knowledge.FADE seconds, the corridor is searched again, and there he is."""
-    from world.knowledge import FADE
+    asks eve in the lab (she does not know), asks her whether she is dan, and with nobody else there
+    waits in the lab, on his route, for him to come by (skills.people.WALKER_WAIT); he does."""
+    from skills.people import WALKER_WAIT
 
     result = run_mission(ROOT / "missions" / "delivery.yaml", overrides={"person": "dan", "item": "coffee"})
     trace = result.trace
     assert result.outcome == "succeeded"
     failed = [(t, e["action"], e.get("reason")) for t, e in trace.events("action") if e["event"] == "failed"]
-    assert failed[0][1:] == ("deliver(dan,coffee)", "nobody answered")
-    missed = failed[0][0]
-    ruled_out = [t for t, f in observed(trace) if f == "-inside(dan,l2_cor)"]
-    assert ruled_out[0] == missed
-    (faded_at, faded), = [(t, e) for t, e in trace.events("faded") if ["dan", "l2_cor"] in e["notinside"]][:1]
-    assert faded_at - max(t for t in ruled_out if t <= faded_at) >= FADE - 1e-6  # not before it had time to fade
-    # carol said the corridor: stale, not wrong, since dan moves; so she is not the reason he was found
-    assert not any(e["person"] == "carol" for _, e in trace.events("told_wrong"))
-    found = next(t for t, f in observed(trace) if f == "inside(dan,l2_cor)")
-    assert found > faded_at and (found, "searchroom(dan,l2_cor)") in done(trace)
+    assert [f[1:] for f in failed] == [("deliver(dan,coffee)", "nobody answered"),
+                                       ("askploc(eve,dan)", "eve does not know where dan is")]
+    assert [t for t, f in observed(trace) if f == "-inside(dan,l2_cor)"] == [failed[0][0]]
+    (begun,) = [t for t, e in trace.events("action") if e["action"] == "searchroom(dan,l2_lab)"
+                and e["event"] == "start"]
+    lab = [(t, e["people"]) for t, e in trace.events("detected") if e["room"] == "l2_lab"]
+    assert lab[0][0] == begun and len(lab[0][1]) == 1  # eve, at her desk: asked first, not dan
+    asked = [(t, e["text"]) for t, e in trace.events("hal") if e.get("question") == "identity"]
+    assert asked[0][1] == "Excuse me, are you dan?" and len(asked) == 2
+    came, found = lab[1][0], next(t for t, f in observed(trace) if f == "inside(dan,l2_lab)")
+    assert begun < asked[0][0] < came < asked[1][0] < found  # someone came by while it waited: dan
+    assert came - begun <= WALKER_WAIT / 0.1 + 50  # within the wait (ticks of 0.1 s), the drive and eve's answer
+    assert (found, "searchroom(dan,l2_lab)") in done(trace)
+    assert not list(trace.events("told_wrong"))  # nobody is blamed: eve did not know, and said so
     assert [a for _, a in done(trace)][-1] == "deliver(dan,coffee)"
 
 
