@@ -66,6 +66,11 @@ class Viewer:
         with self.arrived:
             return self.arrived.wait_for(lambda: set(topics) <= {t for t, _, _ in self.received}, timeout=60)
 
+    def wait_until(self, done) -> bool:
+        """Until `done()` holds of what has come (what was sent before a stop may still be on its way)."""
+        with self.arrived:
+            return self.arrived.wait_for(done, timeout=60)
+
     def topics(self) -> dict[str, str]:
         return {c["topic"]: c["schemaName"] for c in self.channels.values()}
 
@@ -112,6 +117,15 @@ def test_a_running_mission_reaches_a_plain_websocket_client_in_foxglove_s_protoc
         runner.run(after_tick=live.tick)
         live.end()
         ticks = runner.ticks
+        # everything sent has reached it before the server stops: every record, and the last burst's pose
+        assert viewer.wait_until(lambda: sum(t == "/trace" for t, _, _ in viewer.received) >= ticks)
+        end = json.loads([p for t, _, p in viewer.received if t == "/trace"][-1])["time"]
+
+        def ended() -> bool:
+            poses = viewer.decoded("/bwibot/pose")
+            return bool(poses) and abs(poses[-1].timestamp.seconds + poses[-1].timestamp.nanos / 1e9 - end) < 1e-6
+
+        assert viewer.wait_until(ended)
         late = Viewer(url)  # joins after the end: what lasts is sent to it on subscribing
         assert late.wait_for("/map/1", "/map/2", "/tf_static", "/scene")
     finally:
