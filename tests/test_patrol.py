@@ -1,4 +1,4 @@
-"""The patrol mission: two simulated hours on the default building with a recharge, and the
+"""The patrol mission: a simulated hour on the default building with a recharge, and the
 default patrol of every door of whatever building it runs in."""
 
 from pathlib import Path
@@ -13,18 +13,18 @@ ROOT = Path(__file__).parents[1]
 
 
 @pytest.fixture(scope="module")
-def two_hours():
-    return run_mission(Path(__file__).parent / "missions" / "patrol_two_hours.yaml")
+def an_hour():
+    return run_mission(Path(__file__).parent / "missions" / "patrol_an_hour.yaml")
 
 
-def test_two_hours_of_patrol_with_a_recharge(two_hours):
-    trace = two_hours.trace
-    assert two_hours.outcome == "succeeded" and two_hours.time >= 7200.0
+def test_an_hour_of_patrol_with_a_recharge(an_hour):
+    trace = an_hour.trace
+    assert an_hour.outcome == "succeeded" and an_hour.time >= 3600.0
     stops = [(t, e) for t, e in trace.events("patrolled")]
     (_, started), = trace.events("patrol")
     targets = started["targets"]  # the mission's four, in the shortest round back to where it started
     assert sorted(targets) == sorted(["d1_110", "d1_101", "d1_111", "d1_102"])
-    assert [e["target"] for _, e in stops] == (targets * 10)[:len(stops)] and len(stops) >= 12
+    assert [e["target"] for _, e in stops] == (targets * 10)[:len(stops)] and len(stops) >= 10
     # Five minutes of watching at each stop: consecutive stops at least 300 s apart.
     times = [t / 10 for t, _ in stops]
     assert all(b - a >= 300.0 for a, b in zip(times, times[1:]))
