@@ -1,6 +1,6 @@
 """A zygote for the Ctrl-C test (tests/test_ctrl_c.py): one process that imports bwibots once, then
 for each trial forks a child that runs the real CLI (`app.cli.main`) and is sent SIGINT at the
-trial's moment, so that 120 interrupted runs cost 120 forks rather than 120 interpreter starts.
+trial's moment, so that 60 interrupted runs cost 60 forks rather than 60 interpreter starts.
 
 The moment is the child's own: at the start of tick `tick` (-1: before the CLI starts), it arms a
 timer of `cpu` seconds of its CPU time (ITIMER_PROF), whose handler sends the process SIGINT, as a
