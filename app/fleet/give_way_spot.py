@@ -28,6 +28,7 @@ ROOM = FLEET_NAVIGATION.costmap.robot_radius + 0.15  # metres of free space a sp
 OFF_THE_WAY = 0.9  # metres from the other's way beyond which a spot is clear of it
 FARTHER = (3.5, 4.5, 5.5)  # metres it tries, out of sight, when nothing in sight is off the other's way
 TAKEN = 1.0  # metres from another robot within which a spot is not free
+DOORWAY = 1.0  # metres from a door's approach point within which a robot stands in the door's way
 
 
 def away_from(building: Building, here: Pose2D, waiting: Pose2D, off: Sequence[tuple[float, float]] = (),
@@ -88,9 +89,6 @@ def _passes(here: Pose2D, spot: tuple[float, float], other: Pose2D, width: float
     t = 0.0 if length == 0 else max(0.0, min(1.0, ((other.x - here.x) * dx + (other.y - here.y) * dy) / length))
     nearest = math.hypot(here.x + t * dx - other.x, here.y + t * dy - other.y)
     return nearest < width and t > 0.0
-
-
-DOORWAY = 1.0  # metres from a door's approach point within which a robot stands in the door's way
 
 
 def off_doorway(building: Building, here: Pose2D, taken: Sequence[tuple[float, float]] = ()) -> Pose2D | None:

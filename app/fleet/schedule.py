@@ -18,9 +18,8 @@ in common with the coordinator. The retained table (`fleet/reservations`) has th
 - A robot not in the resource NO_SHOW seconds after its window began, while the resource stands empty
   and a robot told to wait asked for it from within READY seconds of it: the waiting one is told
   `go`, the windows it now overlaps (the one not there, if its window is not over) `moved` behind it
-  (`tick`). Windows come from plans' estimated
-  costs, and a robot held up on its way (at a door, by people) had ten robots wait behind it for an
-  elevator nobody used.
+  (`tick`). Windows come from plans' estimated costs, and a robot held up on its way (at a door, by
+  people) had ten robots wait behind it for an elevator nobody used.
 - A robot offline loses its reservations LOST_AFTER seconds later, if it has not come back (`tick`).
 """
 
@@ -190,14 +189,13 @@ class Schedule:
             if not held or any(r.inside for r in held) or any(there == resource for _, there in self.inside):
                 continue  # someone is in it (by a turn, or come in without one)
             due = held[0]
-            ready = sorted((self.waiting[(r.robot, resource)], r.start, r.robot) for r in held
+            ready = sorted(((self.waiting[(r.robot, resource)], r.start, r.robot), r) for r in held
                            if self.waiting.get((r.robot, resource), READY + 1) <= READY
                            and r.robot not in self.table.lost)
             if not ready or due.start + NO_SHOW > now or due.robot in self.table.lost \
-                    or any(robot == due.robot for _, _, robot in ready):
+                    or any(r.robot == due.robot for _, r in ready):
                 continue  # nobody waiting, not late yet, lost (it expires), or there (held up by another resource)
-            ahead, _, robot = ready[0]
-            mine = self.table.of(robot, resource)[0]
+            (ahead, _, robot), mine = ready[0]
             window = (now + ahead, now + ahead + mine.end - mine.start)
             moved = self.table.take_turn(robot, resource, *window)  # it stays waiting until it enters: not passed by
             outs.append(self._told(robot, resource, "go", Answer(True, window),
