@@ -11,16 +11,17 @@ from world.search import Budget
 
 
 def test_a_planning_mission_with_dialog_gives_identical_traces_in_two_processes(repo, tmp_path):
-    mission = repo / "missions" / "mail_collection.yaml"  # plans, asks three people for their mail
-    runs = [subprocess.Popen([sys.executable, "-m", "app", "run", str(mission), "--quiet", "--trace",
-                              str(tmp_path / f"{n}.jsonl")], cwd=repo, stderr=subprocess.PIPE, text=True)
+    # plans, rides the elevator, asks for a door to be opened and hands the coffee over (recognized speech)
+    mission = repo / "missions" / "delivery.yaml"
+    runs = [subprocess.Popen([sys.executable, "-m", "app", "run", str(mission), "--set", "person=carol", "--quiet",
+                              "--trace", str(tmp_path / f"{n}.jsonl")], cwd=repo, stderr=subprocess.PIPE, text=True)
             for n in range(2)]  # side by side, so each has the machine's other core at most
     for run in runs:
         assert run.wait(timeout=600) == 0, run.stderr.read()
     first, second = (tmp_path / "0.jsonl").read_bytes(), (tmp_path / "1.jsonl").read_bytes()
     assert first == second
     text = first.decode()
-    assert text.count('"command":"ask_voice"') >= 3 and '"kind":"person"' in text  # it did talk to people
+    assert text.count('"command":"ask_voice"') >= 2 and '"kind":"person"' in text  # it did talk to people
     assert '"call":"plan"' in text and '"ms":' not in text  # planner calls, without wall times
 
 

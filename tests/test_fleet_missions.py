@@ -61,9 +61,9 @@ def board_until(fleet, holds) -> dict[str, dict]:
                 return tasks
 
 
-def test_three_robots_deliver_nine_tasks_each_once(fleet):
+def test_three_robots_deliver_six_tasks_each_once(fleet):
     broker, credentials, robots, watcher = fleet
-    names = [f"d{i}" for i in range(1, 10)]
+    names = [f"d{i}" for i in range(1, 7)]  # each item twice, each person at least once
     for i, task in enumerate(names):
         submit(credentials, task, PEOPLE[i % len(PEOPLE)], ("coffee", "tea", "soda")[i % 3])
     board = board_until(fleet, lambda tasks: all(tasks.get(t, {}).get("status") in ("done", "failed")

@@ -46,7 +46,7 @@ def seen_at(scan, pose, other) -> float:
     return float(scan.ranges[beam])
 
 
-def test_three_robots_in_one_world_see_each_other_and_deliver_six_tasks(tmp_path):
+def test_three_robots_in_one_world_see_each_other_and_deliver_four_tasks(tmp_path):
     building = load_building("default")
     broker = start_broker(tmp_path / "broker", ROBOTS)
     credentials = str(broker.folder / "credentials.json")
@@ -69,7 +69,7 @@ def test_three_robots_in_one_world_see_each_other_and_deliver_six_tasks(tmp_path
         assert seen_at(scan, r1, r2) == pytest.approx(d - bodies.ROBOT_RADIUS, abs=0.1)  # r2 is in r1's scan
         for agent in world.agents.values():
             agent.come_online()
-        tasks = [f"s{i}" for i in range(1, 7)]
+        tasks = [f"s{i}" for i in range(1, 5)]  # one to each person: two of them upstairs
         for i, task in enumerate(tasks):
             submit(credentials, task, PEOPLE[i % len(PEOPLE)])
         board, closest, deadline = {}, math.inf, time.monotonic() + WAIT

@@ -74,25 +74,21 @@ def test_a_sweep_on_ray_gives_the_summaries_of_serial_runs_and_a_report(ray_head
     assert "laps" in report and "simulated s" in report and (tmp_path / "two" / "report.png").stat().st_size > 0
 
 
-def test_by_default_a_sweep_starts_a_local_ray_of_its_own(ray_head, serial, tmp_path):
-    assert main(["sweep", "square", "--seeds", "1-2", "--workers", "2", "--out", str(tmp_path / "out")]) == 0
-    assert summaries(tmp_path / "out") == {s: serial[s] for s in (1, 2)}  # the example, by its name
-
-
-def test_a_local_ray_keeps_its_token_in_its_own_folder_not_in_the_users_home(tmp_path):
-    """Ray 2.61 makes a token for a cluster it starts and keeps it in ~/.ray/auth_token unless told
-    where it is: a sweep's own Ray keeps it in its own folder, gone with it."""
+def test_by_default_a_sweep_starts_a_local_ray_of_its_own_with_its_token_in_its_own_folder(serial, tmp_path):
+    """The example, by its name, with no --address: a Ray of the sweep's own (one Ray started per test is
+    13 s of the suite). Ray 2.61 makes a token for a cluster it starts and keeps it in ~/.ray/auth_token
+    unless told where it is: a sweep's own Ray keeps it in its own folder, gone with it."""
     from world.storage import cache_dir
 
     home = tmp_path / "home"
     home.mkdir()
     env = {k: v for k, v in os.environ.items() if not k.startswith("RAY_AUTH")}
     env.update(HOME=str(home), NUMBA_CACHE_DIR=str(cache_dir() / "numba"))  # the kernels compiled already
-    done = subprocess.run([sys.executable, "-m", "app", "sweep", "square", "--seeds", "1", "--set", "laps=1",
-                           "--workers", "1", "--out", str(tmp_path / "out"), "--quiet"], cwd=REPO, env=env,
+    done = subprocess.run([sys.executable, "-m", "app", "sweep", "square", "--seeds", "1-2", "--workers", "2",
+                           "--out", str(tmp_path / "out"), "--quiet"], cwd=REPO, env=env,
                           capture_output=True, text=True, timeout=WAIT)
     assert done.returncode == 0, done.stderr
-    assert summaries(tmp_path / "out")[1]["outcome"] == "succeeded"
+    assert summaries(tmp_path / "out") == {s: serial[s] for s in (1, 2)}
     assert not (home / ".ray").exists(), sorted(p.name for p in (home / ".ray").iterdir())
     assert sorted(p.name for p in (tmp_path / "out").iterdir()) == ["results.csv", "results.jsonl", "runs",
                                                                      "sweep.json"]
