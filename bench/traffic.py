@@ -41,6 +41,7 @@ import json
 import math
 import os
 import sys
+import tempfile
 import time
 from collections.abc import Callable
 from pathlib import Path
@@ -110,9 +111,8 @@ def one_run(building_name: str, robots: int, count: int, seed: int, reserved: bo
     narrow_doors = [building.doors[r] for r, res in resources.items() if res.kind in ("doorway", "door")]
     landings = [building.doors[s.door] for e in building.elevators.values() for s in e.stops.values()]
     now = [0.0]
-    folder = Path(f"/tmp/bench_traffic_{seed}_{robots}_{int(reserved)}_{time.monotonic_ns()}")
-    folder.mkdir(parents=True)
-    coordinator = Coordinator(Board(folder / "board.sqlite"), lambda: now[0])
+    folder = tempfile.TemporaryDirectory(prefix="bwi-traffic-")  # the coordinator's journal, gone with the run
+    coordinator = Coordinator(Board(Path(folder.name) / "board.sqlite"), lambda: now[0])
     passages: dict[str, Passage] = {}
     outbox: list[tuple[str, bytes]] = []
 
@@ -316,6 +316,7 @@ def one_run(building_name: str, robots: int, count: int, seed: int, reserved: bo
                 if pa.floor == pb.floor and math.dist((pa.x, pa.y), (pb.x, pb.y)) < TOUCH:
                     collisions.add((a, b))
     coordinator.board.close()
+    folder.cleanup()
     backend.close()
     return {"robots": robots, "reserved": reserved, "seed": seed,
             "makespan": round(max(finished_at.values(), default=now[0]) if len(finished_at) == robots else now[0], 1),
