@@ -3,7 +3,7 @@ traffic schedule over the real Mosquitto, tick by tick on the simulated clock: t
 through a corridor one robot wide (tests/buildings/lane.yaml) both arrive, the second waiting
 outside until the first has come out, never both in it; with a wide hall beside (narrow.yaml), the
 second goes round by it instead; two that need the same elevator ride it in turn, by reservation,
-never both in the cab."""
+never both in the cab, the second coming up to the landing while the first rides."""
 
 from dataclasses import dataclass, field
 
@@ -158,6 +158,14 @@ def test_two_robots_that_need_the_same_elevator_ride_it_in_turn(tmp_path):
     lift = [(robot, what) for resource, robot, what in run.journal if resource == "elev_east"]
     assert lift[:2] == [("r1", "granted"), ("r2", "wait")]
     assert lift.index(("r1", "released")) < lift.index(("r2", "go"))  # its turn came when r1 was out
+    # the landing is a turn of its own: r2 comes up to it and calls once r1 has gone into the cab, while
+    # the car still carries r1 (before, r2 set off for the landing only when r1 was out downstairs)
+    moves = [move for move in run.journal if move[0] in ("elev_east", "d2_elev_east")]
+    landing = [(robot, what) for resource, robot, what in moves if resource == "d2_elev_east"]
+    assert landing[0] == ("r1", "granted") and ("r2", "wait") in landing
+    assert landing.index(("r1", "released")) < landing.index(("r2", "enter"))  # one robot on it at a time
+    assert moves.index(("elev_east", "r1", "enter")) < moves.index(("d2_elev_east", "r1", "released"))
+    assert moves.index(("d2_elev_east", "r2", "enter")) < moves.index(("elev_east", "r1", "released"))
 
 
 def test_a_robot_told_to_wait_for_the_corridor_goes_round_by_the_hall(tmp_path):

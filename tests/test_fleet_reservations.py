@@ -15,7 +15,7 @@ from tests.conftest import REPO
 from world.knowledge import KnowledgeBase
 from world.loader import load_building
 from world.planner import Planner
-from world.resources import corridor_width, passing_width, plan_windows, shared_resources
+from world.resources import Resource, corridor_width, passing_width, plan_uses, plan_windows, shared_resources
 
 
 def test_a_window_is_granted_only_when_free_else_the_next_free_one_is_offered():
@@ -85,7 +85,9 @@ def test_the_shared_resources_of_a_building_are_its_elevators_doors_to_ask_and_n
     default = shared_resources(load_building("default"))
     assert default["elev_east"].kind == "elevator" and default["d1_103_lab"].kind == "door"
     assert "d1_kitchen" not in default and "l1_cor" not in default  # 1.6 m and 3 m: two robots pass
-    assert "d1_elev_east" not in default  # the elevator's door: whoever rides holds it
+    # the elevator's door is its landing there: whoever rides holds the car
+    assert default["d1_elev_east"] == Resource("d1_elev_east", "landing", "1")
+    assert default["d2_elev_east"].kind == "landing"
 
 
 def test_the_planner_goes_around_a_reserved_corridor_and_waits_when_every_way_is_reserved():
@@ -122,6 +124,31 @@ def test_the_planner_goes_around_a_reserved_corridor_and_waits_when_every_way_is
     hall_first = plan(("lane", 0.0, 60.0), ("d_hall_west", 0.0, 30.0))
     assert hall_first.actions == hall and hall_first.waits[1][0] == "d_hall_west"
     assert hall_first.waits[1][1] == pytest.approx(30.0 - hall_first.step_costs[0])
+
+
+def test_the_planner_waits_for_the_landing_before_coming_up_and_for_the_car_on_the_landing():
+    building = load_building("default")
+
+    def plan(*reserved):
+        planner = Planner(building, KnowledgeBase.from_building(building, "l1_cor"), reserved=reserved,
+                          conflicts=20000)
+        return planner.plan("loc(l2_cor)", optimal=True)
+
+    ride = ["approach(d1_elev_east)", "callelevator(elev_east,up)", "gothrough(d1_elev_east)",
+            "changefloor(l2_elev_east)", "approach(d2_elev_east)", "gothrough(d2_elev_east)"]
+    alone = plan()
+    assert alone.actions == ride and alone.waits == {}
+    # the car taken: the robot comes up and calls, and waits on the landing to go in
+    car = plan(("elev_east", 0.0, 60.0))
+    assert car.actions == ride and car.waits == {2: ("elev_east", pytest.approx(60.0 - sum(alone.step_costs[:2])))}
+    # the landing taken: it waits before coming up to it (here after a drive that costs no more)
+    landing = plan(("d1_elev_east", 0.0, 60.0))
+    assert landing.actions[-6:] == ride and [r for r, _ in landing.waits.values()] == ["d1_elev_east"]
+    assert landing.cost >= 60.0
+    # the landing upstairs is not waited for to come out of the cab onto it
+    assert plan(("d2_elev_east", 0.0, 60.0)).waits == {}
+    uses = plan_uses(building, alone.actions, alone.states, shared_resources(building))
+    assert uses == [("d1_elev_east", 0, 2), ("elev_east", 2, 5)]
 
 
 def heard(coordinator, kind, sender=None, **fields):

@@ -1,6 +1,9 @@
 """What in a building several robots must take turns at: its shared resources.
 
 - every elevator (one car: robots ride it in turn);
+- every elevator's landing on each floor, named after the car's door there: the spot in front of the
+  door a robot calls the car from and waits on (one robot at a time; the robot on it gives it up as
+  it goes into the cab, so the next can come up and call while the car is carrying the one before);
 - every door a robot must ask someone to open (closed by default, not an elevator's);
 - every doorway and every corridor too narrow for two robots to pass.
 
@@ -23,7 +26,7 @@ from world.building import Building
 ROBOT_WIDTH = 0.6  # metres: a BWIBot's footprint (hal.nav's robot_radius 0.3, twice)
 MARGIN = 0.3  # metres between two robots passing, and to the walls
 NARROW_SECTIONS = 10  # percentile of a corridor's sections that makes its width (its narrow part)
-KINDS = ("elevator", "door", "doorway", "corridor")
+KINDS = ("elevator", "landing", "door", "doorway", "corridor")
 
 
 @dataclass(frozen=True)
@@ -65,11 +68,14 @@ def corridor_width(building: Building, location: str) -> float:
 def shared_resources(building: Building, robot_width: float = ROBOT_WIDTH) -> dict[str, Resource]:
     """Every resource of `building`, by name."""
     found: dict[str, Resource] = {name: Resource(name, "elevator") for name in building.elevators}
+    for elevator in building.elevators.values():
+        for floor, stop in elevator.stops.items():
+            found[stop.door] = Resource(stop.door, "landing", floor)
     elevator_doors = building.elevator_doors()
     wide = passing_width(robot_width)
     for door in building.doors.values():
         if door.name in elevator_doors:
-            continue  # the elevator's: whoever rides holds it
+            continue  # the elevator's: its landing (above), and whoever rides holds the car
         if not door.open_by_default:
             found[door.name] = Resource(door.name, "door", door.floor, round(door.width, 2))
         elif door.width < wide:
@@ -97,25 +103,39 @@ def _loc(state: frozenset[str]) -> str | None:
     return None
 
 
-def used_by(building: Building, action: str, resources: dict[str, Resource]) -> str | None:
-    """The resource an ASP action itself uses (the door it approaches, goes through or has opened, or
-    that door's elevator; the elevator it calls or rides), if any."""
+def _facing(state: frozenset[str]) -> str | None:
+    for fluent in state:
+        if fluent.startswith("facing("):
+            return fluent[7:-1].strip('"')
+    return None
+
+
+def used_by(building: Building, action: str, resources: dict[str, Resource],
+            state: frozenset[str] = frozenset()) -> list[str]:
+    """The resources an ASP action itself uses, from `state` (before it): the door it approaches, goes
+    through or has opened; for an elevator's door, its landing (coming up to it, and going into the cab
+    from it) and the car (going through it either way); the landing a call is made from; the elevator
+    it rides. A call is not a use of the car: the next robot calls while the car carries the one before
+    (the car comes for it once that one is out), and waits for its turn at the car on the landing."""
     name, _, rest = action.partition("(")
     args = [a.strip().strip('"') for a in rest.rstrip(")").split(",")] if rest else []
+    found: list[str] = []
     if name in ("gothrough", "opendoor", "approach") and args:
         # Approaching a door is queueing at it: a robot that waits for its turn waits before it comes
         # up to the door, never on the spot where the robot inside comes out.
         lift = resource_of_elevator_door(building, args[0])
-        if lift is not None:
-            return lift if lift in resources else None
-        return args[0] if args[0] in resources else None
-    if name == "callelevator" and args:
-        return args[0] if args[0] in resources else None
-    if name == "changefloor" and args:
-        for elevator in building.elevators.values():
-            if any(stop.location == args[0] for stop in elevator.stops.values()):
-                return elevator.name if elevator.name in resources else None
-    return None
+        if lift is None:
+            found.append(args[0])
+        else:
+            if _cab_of(building, _loc(state)) != lift:  # from the landing, not out of the cab
+                found.append(args[0])
+            if name == "gothrough":
+                found.append(lift)
+    elif name == "callelevator" and args:
+        found.append(_facing(state) or "")
+    elif name == "changefloor" and args:
+        found += [lift for lift in (_cab_of(building, args[0]),) if lift]
+    return [r for r in found if r in resources]
 
 
 def _cab_of(building: Building, location: str | None) -> str | None:
@@ -128,12 +148,12 @@ def _cab_of(building: Building, location: str | None) -> str | None:
 
 def plan_uses(building: Building, actions: list[str], states: list[frozenset[str]],
               resources: dict[str, Resource]) -> list[tuple[str, int, int]]:
-    """(resource, first step, last step) of each resource a plan uses: a door or elevator for its
-    actions (used_by) and while the robot is in its cab, a narrow corridor from the action that brings the robot
-    in to the one that takes it out. Uses of one resource one after another are one."""
+    """(resource, first step, last step) of each resource a plan uses: a door, landing or elevator for
+    its actions (used_by) and an elevator while the robot is in its cab, a narrow corridor from the action
+    that brings the robot in to the one that takes it out. Uses of one resource one after another are one."""
     uses: list[list] = []
     for i, action in enumerate(actions):
-        here = [r for r in (used_by(building, action, resources),) if r]
+        here = used_by(building, action, resources, states[i] if i < len(states) else frozenset())
         before = _loc(states[i]) if i < len(states) else None
         after = _loc(states[i + 1]) if i + 1 < len(states) else None
         here += [r for r in (before, after) if r in resources and resources[r].kind == "corridor"]

@@ -3,7 +3,9 @@
 the plan's estimated action costs give; an action that begins a use of resources starts only when
 the robot's turn at all of those that overlap has come (so that a robot waits before a narrow way,
 never inside it nor on the spot where another comes out); the resources are released once the robot
-has passed them. A turn missed (the robot got there after its window) is asked for again from now.
+has passed them. An elevator's landing and its car are two turns: the robot comes up to the landing
+and calls in the landing's, and goes into the cab in the car's, giving the landing up as it does. A
+turn missed (the robot got there after its window) is asked for again from now.
 
 A door's or elevator's turn begins APPROACH_LEAD seconds before the robot's drive up to it ends
 (world.resources.plan_windows' lead): the robot sets off that much before its turn, so that it drives
@@ -51,7 +53,7 @@ class Gate:
         windows = plan_windows(self.building, actions, step_costs, states, self.resources, APPROACH_LEAD)
         groups: list[list] = []  # [first step, last step, start, end, resources]: overlapping uses, entered at once
         for (resource, first, last), (_, start, end) in zip(uses, windows):
-            if groups and first <= groups[-1][1]:
+            if groups and first <= groups[-1][1] and not self._boards(resource, groups[-1][4]):
                 groups[-1][1], groups[-1][3] = max(groups[-1][1], last), max(groups[-1][3], end)
                 groups[-1][2] = min(groups[-1][2], start)
                 groups[-1][4].append(resource)
@@ -65,6 +67,13 @@ class Gate:
             for resource in names:
                 if resource not in self.held and resource not in queued:  # the group's window: entered together
                     self.passage.ask(resource, start, max(end, start + 0.1), self.priority, self.task)
+
+    def _boards(self, resource: str, group: list[str]) -> bool:
+        """Whether a use of `resource` is the car that the landings of `group` are waited on for: its turn
+        is waited for on the landing, which is given up as the robot goes into the cab (two groups that
+        share that step), not held with the car until the robot is out upstairs."""
+        kinds = {self.resources[r].kind for r in group}
+        return self.resources[resource].kind == "elevator" and kinds == {"landing"}
 
     def _group_at(self, step: int, edge: int) -> tuple[int, int, dict[str, float], float] | None:
         return next((g for g in self.groups if g[edge] == step), None)

@@ -303,10 +303,14 @@ step_cost(C, t) :- occurs(A, t), fixed_cost(A, C).
 #minimize { C, t : step_cost(C, t) }.
 
 % the shared resources a step uses: the door it goes through or asks to be opened, the elevator it
-% calls or rides, the narrow corridor it comes into; waiting for another robot's reservation of one
-uses(D, t) :- occurs(gothrough(D), t), resource(D).
+% rides, the narrow corridor it comes into; waiting for another robot's reservation of one
+uses(D, t) :- occurs(gothrough(D), t), not in_cab_of(D, t - 1), resource(D).
 uses(D, t) :- occurs(opendoor(D), t), resource(D).
-uses(E, t) :- occurs(callelevator(E, Dir), t), resource(E).
+% an elevator's landing (named by the car's door there): coming up to it, calling from it, going into
+% the cab from it; the call is not the car's (the car comes for the caller once the one before is out)
+in_cab_of(D, t) :- holds(loc(R), t), elevator_stop(_, _, R, D).
+uses(D, t) :- occurs(approach(D), t), elevator_door(D), not in_cab_of(D, t - 1), resource(D).
+uses(D, t) :- occurs(callelevator(E, Dir), t), holds(facing(D), t - 1), elevator_stop(E, _, _, D), resource(D).
 uses(E, t) :- occurs(changefloor(R), t), elevator_stop(E, _, R, _), resource(E).
 uses(E, t) :- occurs(gothrough(D), t), elevator_stop(E, _, _, D), resource(E).  % its door: one use, in to out
 uses(E, t) :- holds(loc(R), t - 1), elevator_stop(E, _, R, _), resource(E).
