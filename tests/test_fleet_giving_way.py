@@ -9,7 +9,7 @@ import pytest
 
 from app.fleet import contract as c
 from app.fleet.give_way_spot import away_from
-from app.fleet.giving_way import NEAR, Me, cabs, to_make_room_for
+from app.fleet.giving_way import HOLDER_NEAR, NEAR, Me, cabs, holders_to_make_room_for, to_make_room_for
 from app.fleet.peers import FORGET, FRESH, SPEED, Peers
 from hal.interfaces import Pose2D
 from world.loader import load_building
@@ -67,6 +67,25 @@ def test_who_gives_way_is_decided_by_published_poses_and_flags():
     assert [s.robot for s in to_make_room_for(standoff, r3, 0.5)] == ["r2"]  # r3 > r2: r3 steps aside
     r3.heard(state("r3", 0.0), now=0.0)
     assert "r3" not in r3.seen  # its own state is not another robot's
+
+
+def test_a_robot_waiting_for_its_turn_makes_room_for_the_blocked_one_whose_turn_it_is_farther_off():
+    # bench/traffic seed 2: r4 stood inside office 210's door for its turn at it, 2.7 m from r3, whose turn
+    # it was and whose way out ended on the spot r4 stood on; r3 failed 3 times and gave up its errand
+    peers = Peers("r4")
+    peers.heard(state("r3", 12.7), now=0.0)
+    peers.heard(state("r5", 12.0), now=0.0)
+    waiting = Me("r4", Pose2D(10.0, 7.5, 0.0, "1"), True, False, away=False, standing=True)
+    assert NEAR < 2.7 < HOLDER_NEAR  # r3 is out of the local rules' reach: r4 makes room only for r5 by them
+    assert [s.robot for s in to_make_room_for(waiting, peers, 0.5)] == ["r5"]
+    assert [s.robot for s in holders_to_make_room_for(waiting, peers, 0.5, {"r3"})] == ["r3"]
+    assert holders_to_make_room_for(waiting, peers, 0.5, set()) == []  # waiting for nobody's turn
+    away = Me("r4", Pose2D(10.0, 7.5, 0.0, "1"), True, False, away=True, standing=True)
+    assert holders_to_make_room_for(away, peers, 0.5, {"r3"}) == []  # it is stepping aside already
+    peers.heard(state("r3", 12.7, blocked=False), now=1.0)
+    assert holders_to_make_room_for(waiting, peers, 1.5, {"r3"}) == []  # r3's way is clear
+    peers.heard(state("r3", 10.0 + HOLDER_NEAR + 1.0), now=2.0)
+    assert holders_to_make_room_for(waiting, peers, 2.0, {"r3"}) == []  # blocked, but far off
 
 
 def test_those_in_an_elevator_cab_come_out_first_whatever_their_names():

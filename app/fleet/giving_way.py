@@ -15,6 +15,12 @@ each other, by name as above).
 An elevator's cab is the exception: a robot in one never steps aside for one outside it (it has nowhere
 to go, and the car waits for it: those inside come out first), and of two busy robots blocking each
 other in its doorway, the one outside steps aside, whatever their names.
+
+With the coordinator's turns, a robot standing still for its turn at a resource makes room for the
+robot whose turn it is when that one's way is blocked within HOLDER_NEAR metres (`holders_to_make_room_for`):
+the one with the turn is on its way to the resource, and its way there may end on the very spot the
+waiting one stands on (the spot inside a room's door that the waiting one came in by), farther than
+NEAR from where it is held up.
 """
 
 from __future__ import annotations
@@ -27,6 +33,7 @@ from hal.interfaces import Pose2D
 from world.building import Building
 
 NEAR = 2.5  # metres: a robot this close to a busy one that is blocked gives way
+HOLDER_NEAR = 5.0  # metres: a robot waiting for its turn this close to the blocked robot whose turn it is
 
 
 @dataclass(frozen=True)
@@ -70,3 +77,11 @@ def to_make_room_for(me: Me, peers: Peers, now: float,
         if steps_aside:
             found.append(seen)
     return found
+
+
+def holders_to_make_room_for(me: Me, peers: Peers, now: float, holders: set[str]) -> list[Seen]:
+    """The robots whose turn `me` stands waiting for (`holders`, by the coordinator's answers) that are
+    blocked within HOLDER_NEAR metres, the nearest first (see above)."""
+    if me.away or not holders:
+        return []
+    return [seen for seen in peers.near(me.pose, HOLDER_NEAR, now) if seen.robot in holders and seen.blocked]

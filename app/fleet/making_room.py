@@ -19,7 +19,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from app.fleet.give_way_spot import TAKEN, away_from
-from app.fleet.giving_way import Me, cabs, to_make_room_for
+from app.fleet.giving_way import Me, cabs, holders_to_make_room_for, to_make_room_for
 from app.fleet.peers import Peers
 from hal.interfaces import NavigationFeedback, Pose2D, Request
 from hal.nav.navigator import Navigator
@@ -75,16 +75,19 @@ class MakingRoom:
         return self.away_until.get(robot, 0.0) > now
 
     def tick(self, navigators: dict[str, Navigator], busy: dict[str, bool], peers: dict[str, Peers],
-             now: float, local: dict[str, bool] | None = None) -> list[StepAside]:
+             now: float, local: dict[str, bool] | None = None,
+             waiting_for: dict[str, set[str]] | None = None) -> list[StepAside]:
         """Every robot that should, by the local rules, steps aside (see above), or else for a person in
         its way (`for_people`); those that did.
         `local[name]` False: that robot's head-on meetings are the coordinator's to settle, not its own
-        (it still makes room when idle)."""
+        (it still makes room when idle). `waiting_for[name]`: the robots whose turns it stands waiting
+        for (app.fleet.giving_way.holders_to_make_room_for)."""
         moved = []
         for name, navigator in navigators.items():
             me = Me(name, navigator.pose(), busy[name], navigator.blocked, self.away(name, now),
                     standing=busy[name] and navigator.goal is None)
-            for seen in to_make_room_for(me, peers[name], now, self.in_cab):
+            holders = holders_to_make_room_for(me, peers[name], now, (waiting_for or {}).get(name, set()))
+            for seen in holders + to_make_room_for(me, peers[name], now, self.in_cab):
                 if me.busy and not me.standing and local is not None and not local.get(name, True):
                     continue  # a standoff of two busy robots: the coordinator says who backs off
                 step = self.steps_aside(name, navigator, busy[name], seen.robot, seen.pose, now, "local",
