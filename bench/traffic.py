@@ -252,7 +252,8 @@ def one_run(building_name: str, robots: int, count: int, seed: int, reserved: bo
             runner.watch(lambda event, n=name, e=done[name]: events(
                 {"t": now[0], "robot": n, "errand": e, **event}) if event.get("kind") in LOGGED else None)
         if reserved:
-            gates[name] = runner.context.traffic = Gate(building, passages[name], resources)
+            gates[name] = runner.context.traffic = Gate(building, passages[name], resources,
+                                                        where=navigators[name].pose)
             backing.pop(name, None)
             for key in [k for k in entered if k[0] == name]:
                 del entered[key]

@@ -45,12 +45,14 @@ Progress = Callable[[str, int, int], None]  # (what it is doing, steps done, ste
 class Traffic(Protocol):
     """A fleet robot's turns at shared resources (app/fleet/gate.py), as the plan executor sees them:
     told each plan, asked before each action whether it may start now (else the robot waits where
-    it is), told when each action ends; and the other robots' reservations in its way (resource,
-    start, end: seconds from now), for the planner to plan around."""
+    it is), told every tick while an action runs and when it ends; and the other robots'
+    reservations in its way (resource, start, end: seconds from now), for the planner to plan around."""
 
     def planned(self, actions: list[str], step_costs: list[float], states: list[frozenset[str]]) -> None: ...
 
     def may_start(self, step: int) -> bool: ...
+
+    def during(self, step: int) -> None: ...
 
     def finished(self, step: int) -> None: ...
 

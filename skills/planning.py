@@ -186,6 +186,8 @@ class ExecutePlan(_GoalSkill, tag="execute_plan"):
             assert self.child is not None
             self.child.tick_once()
             if self.child.status == Status.RUNNING:
+                if self.context.traffic is not None:
+                    self.context.traffic.during(self.step)
                 return Status.RUNNING
             status = self._finish(self.child.status == Status.SUCCESS)
             if status is not None:

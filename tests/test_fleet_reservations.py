@@ -8,9 +8,12 @@ import pytest
 from app.fleet import contract
 from app.fleet.board import Board
 from app.fleet.coordinator import Coordinator
+from app.fleet.gate import APPROACH_LEAD, ENTER_NEAR, Gate
+from app.fleet.passage import Passage
 from app.fleet.reservations import GRACE, LOST_AFTER, Reservation, ReservationTable
 from app.fleet.schedule import NO_SHOW, OVERRUN
 from app.fleet.traffic import Approach, head_on, local_give_way, resolve
+from hal.interfaces import Pose2D
 from tests.conftest import REPO
 from world.knowledge import KnowledgeBase
 from world.loader import load_building
@@ -253,3 +256,44 @@ def test_a_turn_granted_and_not_taken_is_passed_too_but_never_to_a_robot_offline
     clock[0] = 20.0 + NO_SHOW
     assert [body["answer"] for _, body in told(offline.tick()) if body["answer"] in ("go", "moved")] == []
     offline.board.close()
+
+
+def test_a_robot_set_off_early_for_a_door_says_it_is_in_it_only_when_near_it():
+    """A turn that begins in the last APPROACH_LEAD s of a long drive up to a door: the robot sets off
+    early, and says `enter` only within ENTER_NEAR metres of the door (or when the drive is over), so a
+    robot held up on its way does not hold the door for the whole drive."""
+    building = load_building(REPO / "tests/buildings/narrow.yaml")
+    planner = Planner(building, KnowledgeBase.from_building(building, "west"), conflicts=20000)
+    plan = planner.plan("loc(east)", optimal=True)
+    assert plan.actions[:2] == ["approach(d_lane_west)", "gothrough(d_lane_west)"]
+    door = building.doors["d_lane_west"]
+    sent: list[tuple[str, str]] = []
+    now = [0.0]
+    passage = Passage("r1", lambda topic, payload: sent.append(
+        (contract.read(topic, payload).body["op"], contract.read(topic, payload).body["resource"])), lambda: now[0])
+    here = [Pose2D(door.centre[0] - 20.0, door.centre[1], 0.0, door.floor)]
+    gate = Gate(building, passage, where=lambda: here[0])
+    costs = [APPROACH_LEAD + 30.0] + list(plan.step_costs[1:])  # a long drive up to the door
+    gate.planned(list(plan.actions), costs, list(plan.states))
+    assert ("ask", "d_lane_west") in sent
+    for turn in passage.turns.values():  # the coordinator's answers: the door's window begins in 30 s
+        turn.status = "granted"
+    assert gate.may_start(0) and "d_lane_west" in gate.held
+    entered = [(op, r) for op, r in sent if op == "enter"]
+    assert entered == []  # set off, 20 m away: not in the door, nor in the lane and door beyond it
+    gate.during(0)
+    assert [(op, r) for op, r in sent if op == "enter"] == []
+    here[0] = Pose2D(door.centre[0] - ENTER_NEAR + 0.5, door.centre[1], 0.0, door.floor)
+    gate.during(0)
+    assert sorted(r for op, r in sent if op == "enter") == ["d_lane_east", "d_lane_west", "lane"]  # near the door
+    gate.during(0)
+    gate.finished(0)
+    assert sorted(r for op, r in sent if op == "enter") == ["d_lane_east", "d_lane_west", "lane"]  # said once
+    # without a pose to go by, it says so as it sets off (as before)
+    sent.clear()
+    blind = Gate(building, Passage("r2", lambda topic, payload: sent.append(
+        (contract.read(topic, payload).body["op"], contract.read(topic, payload).body["resource"])), lambda: 0.0))
+    blind.planned(list(plan.actions), costs, list(plan.states))
+    for turn in blind.passage.turns.values():
+        turn.status = "granted"
+    assert blind.may_start(0) and ("enter", "d_lane_west") in sent

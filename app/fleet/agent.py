@@ -197,7 +197,8 @@ class Agent:
             self.passage.emit = self.runner.emit
             self.runner.context.traffic = Gate(building, self.passage, self._resources[building.name],
                                                priority=int(priority) if isinstance(priority, (int, float)) else 0,
-                                               task=job.task, emit=self.runner.emit)
+                                               task=job.task, emit=self.runner.emit,
+                                               where=self.runner.robots[0].navigator.pose)
         self.runner.watch(self._saw)
         self.started(self.runner)
         self._pacer = Pacer(self.pace) if self.pace > 0 else None

@@ -9,24 +9,38 @@ turn missed (the robot got there after its window) is asked for again from now.
 
 A door's or elevator's turn begins APPROACH_LEAD seconds before the robot's drive up to it ends
 (world.resources.plan_windows' lead): the robot sets off that much before its turn, so that it drives
-while the one before it is still there, and holds the door only for the last of a long drive.
+while the one before it is still there, and holds the door only for the last of a long drive. Given
+where the robot is (`where`), it says it is in a door (or landing) it set off for so early, and in
+what it goes on into from there, only once it is within ENTER_NEAR metres of the door, or its drive
+up is over: said at setting off, a robot held up on
+its way across the floor (giving way to people) was in the door for the coordinator all along, its
+turn given more time again and again while a robot waiting at the door stood by (bench/traffic seed 2:
+office 210's door held from 107 s to 210 s); not said yet, a turn it is late for goes to the robot
+waiting there (app.fleet.schedule's no-show rule).
 """
 
 from __future__ import annotations
 
+import math
 from collections.abc import Callable
 
 from app.fleet.passage import Passage
+from hal.interfaces import Pose2D
 from world.building import Building
 from world.resources import Resource, plan_uses, plan_windows, shared_resources, step_starts
 
 APPROACH_LEAD = 10.0  # seconds of the drive up to a door or lobby its turn covers (about 4 m)
+ENTER_NEAR = 3.0  # metres from a door within which a robot that set off for it early says it is in it
 
 
 class Gate:
     def __init__(self, building: Building, passage: Passage, resources: dict[str, Resource] | None = None,
-                 priority: int = 0, task: str | None = None, emit: Callable[[dict], None] = lambda event: None):
+                 priority: int = 0, task: str | None = None, emit: Callable[[dict], None] = lambda event: None,
+                 where: Callable[[], Pose2D] | None = None):
         self.building, self.passage, self.priority, self.task, self.emit = building, passage, priority, task, emit
+        self.where = where  # the robot's own pose (None: it says it is in a resource as it sets off for it)
+        # resources set off for early, not yet said to be in -> (where it came from, the door it drives up to)
+        self.coming: dict[str, tuple[str, str]] = {}
         self.resources = resources if resources is not None else shared_resources(building)
         # (first step, last step, {resource: seconds}, seconds from the first step's start to the turn's)
         self.groups: list[tuple[int, int, dict[str, float], float]] = []
@@ -50,6 +64,7 @@ class Gate:
             if resource not in still and resource not in queued:
                 self.passage.release(resource)
         self.held, self.waiting = still, False
+        self.coming = {resource: via for resource, via in self.coming.items() if resource in still}
         windows = plan_windows(self.building, actions, step_costs, states, self.resources, APPROACH_LEAD)
         groups: list[list] = []  # [first step, last step, start, end, resources]: overlapping uses, entered at once
         for (resource, first, last), (_, start, end) in zip(uses, windows):
@@ -99,14 +114,37 @@ class Gate:
         self.waiting = bool(waiting)
         if waiting:
             return False
+        # the door the drive leads up to (the group's first): what it is near before it is in any of them
+        door = next((r for r in lengths if r in self.building.doors), None) if ahead > 0 else None
         for resource in lengths:
             if resource not in self.held:
                 self.held.add(resource)
-                self.passage.enter(resource, via=self._via(step))
+                if door is not None and self.where is not None:
+                    self.coming[resource] = (self._via(step), door)
+                else:
+                    self.passage.enter(resource, via=self._via(step))
+        self.during(step)
         return True
 
+    def during(self, step: int) -> None:
+        """Plan step `step` is under way: the resources set off for early whose door the robot is near now
+        are said to be entered."""
+        if not self.coming or self.where is None:
+            return
+        here = self.where()
+        for resource, (_, name) in list(self.coming.items()):
+            door = self.building.doors[name]
+            if here.floor == door.floor and math.dist((here.x, here.y), door.centre) <= ENTER_NEAR:
+                self._come_in(resource)
+
+    def _come_in(self, resource: str) -> None:
+        self.passage.enter(resource, via=self.coming.pop(resource)[0])
+
     def finished(self, step: int) -> None:
-        """Plan step `step` is over: the resources of the group it ends are passed."""
+        """Plan step `step` is over: the resources of the group it ends are passed (the doors it set off for
+        early, if not said to be entered yet, are now: the drive up to them is over)."""
+        for resource in list(self.coming):
+            self._come_in(resource)
         group = self._group_at(step, 1)
         if group is None:
             return
