@@ -31,8 +31,9 @@ KINDS = ("elevator", "landing", "door", "doorway", "corridor")
 
 @dataclass(frozen=True)
 class Resource:
-    """One thing robots take turns at: its name (the elevator's, door's or corridor's own), its kind
-    (one of KINDS), its floor (None for an elevator) and, for doorways and corridors, its width."""
+    """One thing robots take turns at: its name (the elevator's, door's or corridor's own; a landing's is
+    the car's door there), its kind (one of KINDS), its floor (None for an elevator) and, for doorways
+    and corridors, its width."""
 
     name: str
     kind: str
@@ -132,10 +133,18 @@ def used_by(building: Building, action: str, resources: dict[str, Resource],
             if name == "gothrough":
                 found.append(lift)
     elif name == "callelevator" and args:
-        found.append(_facing(state) or "")
+        found.append(_facing(state) or _landing(building, args[0], _loc(state)) or "")
     elif name == "changefloor" and args:
         found += [lift for lift in (_cab_of(building, args[0]),) if lift]
     return [r for r in found if r in resources]
+
+
+def _landing(building: Building, elevator: str, location: str | None) -> str | None:
+    """The landing (door) of `elevator` on the floor of `location` (None if it has none there)."""
+    place = building.locations.get(location or "")
+    lift = building.elevators.get(elevator)
+    stop = lift.stops.get(place.floor) if place is not None and lift is not None else None
+    return stop.door if stop is not None else None
 
 
 def _cab_of(building: Building, location: str | None) -> str | None:
