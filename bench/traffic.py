@@ -291,8 +291,7 @@ def one_run(building_name: str, robots: int, count: int, seed: int, reserved: bo
         settle_standoffs()
         room.tick(navigators, {n: not standing(n) for n in names}, peers, now[0],
                   local={n: now[0] - told_blocked.get(n, ("", -math.inf))[1] >= SETTLE for n in names},
-                  waiting_for={n: {t.holder for t in passages[n].turns.values() if t.status == "wait" and t.holder}
-                               for n in names if runners[n] is not None and standing(n)})
+                  waiting_for={n: gates[n].holders for n in gates if runners[n] is not None and standing(n)})
         watch_stalls()
         if events is not None:
             for step in room.log[logged:]:

@@ -248,7 +248,7 @@ class ExecutePlan(_GoalSkill, tag="execute_plan"):
         reason = "" if succeeded else (self.child.feedback_message if self.child else "")
         self.child = None
         if self.context.traffic is not None:
-            self.context.traffic.finished(self.step)
+            self.context.traffic.finished(self.step, succeeded)
         self.step += 1
         self.emit("action", action=self.action, event="done" if succeeded else "failed", seconds=seconds,
                   **({"reason": reason} if reason else {}))

@@ -289,6 +289,24 @@ def test_a_robot_set_off_early_for_a_door_says_it_is_in_it_only_when_near_it():
     gate.during(0)
     gate.finished(0)
     assert sorted(r for op, r in sent if op == "enter") == ["d_lane_east", "d_lane_west", "lane"]  # said once
+    # held up on the way, its turn given to a robot waiting at the door: arriving, it waits for it again
+    sent.clear()
+    late = Gate(building, _sent_by("r3", sent, lambda: now[0]), where=lambda: here[0])
+    late.planned(list(plan.actions), costs, list(plan.states))
+    for turn in late.passage.turns.values():
+        turn.status = "granted"
+    here[0] = Pose2D(door.centre[0] - 20.0, door.centre[1], 0.0, door.floor)
+    assert late.may_start(0)
+    late.finished(0, succeeded=False)  # a failed drive up is no arrival
+    assert [op for op, _ in sent if op == "enter"] == []
+    for turn in late.passage.turns.values():  # the coordinator: "moved", behind the robot that took it
+        turn.status, turn.start, turn.end = "wait", 40.0, 60.0
+    late.finished(0)  # the drive up is done: at the door, not in its turn
+    assert [op for op, _ in sent if op == "enter"] == [] and not late.may_start(1) and late.waiting
+    assert not late.held & {"d_lane_west", "lane", "d_lane_east"}
+    now[0] = 45.0  # its turn now
+    assert late.may_start(1)
+    assert sorted(r for op, r in sent if op == "enter") == ["d_lane_east", "d_lane_west", "lane"]
     # without a pose to go by, it says so as it sets off (as before)
     sent.clear()
     blind = Gate(building, Passage("r2", lambda topic, payload: sent.append(
@@ -297,3 +315,29 @@ def test_a_robot_set_off_early_for_a_door_says_it_is_in_it_only_when_near_it():
     for turn in blind.passage.turns.values():
         turn.status = "granted"
     assert blind.may_start(0) and ("enter", "d_lane_west") in sent
+
+
+def _sent_by(name: str, sent: list[tuple[str, str]], now=lambda: 0.0) -> Passage:
+    """A robot's passage whose messages are read back through the contract as (op, resource)."""
+    def publish(topic, payload):
+        body = contract.read(topic, payload).body
+        sent.append((body["op"], body["resource"]))
+    return Passage(name, publish, now)
+
+
+def test_a_plan_that_begins_on_the_landing_going_into_the_cab_waits_for_the_car_too():
+    """Replanned on the landing (the car called, its turn not come), the plan begins with going into the
+    cab: the landing the robot is on and the car are needed at once, never the landing alone."""
+    building = load_building("default")
+    knowledge = KnowledgeBase.from_building(building, "l1_cor")
+    knowledge.state |= {"facing(d1_elev_east)", "beside(d1_elev_east)", "open(d1_elev_east)", "called(elev_east,up)"}
+    plan = Planner(building, knowledge, conflicts=20000).plan("loc(l2_cor)", optimal=True)
+    assert plan.actions[0] == "gothrough(d1_elev_east)"
+    sent: list[tuple[str, str]] = []
+    gate = Gate(building, _sent_by("r1", sent))
+    gate.planned(list(plan.actions), list(plan.step_costs), list(plan.states))
+    assert [(first, sorted(lengths)) for first, _, lengths, _ in gate.groups] == [(0, ["d1_elev_east", "elev_east"])]
+    gate.passage.turns["d1_elev_east"].status = "granted"
+    gate.passage.turns["elev_east"].status = "wait"
+    gate.passage.turns["elev_east"].start = 30.0  # another robot's ride first
+    assert not gate.may_start(0) and ("enter", "elev_east") not in sent

@@ -3,20 +3,21 @@
 the plan's estimated action costs give; an action that begins a use of resources starts only when
 the robot's turn at all of those that overlap has come (so that a robot waits before a narrow way,
 never inside it nor on the spot where another comes out); the resources are released once the robot
-has passed them. An elevator's landing and its car are two turns: the robot comes up to the landing
-and calls in the landing's, and goes into the cab in the car's, giving the landing up as it does. A
-turn missed (the robot got there after its window) is asked for again from now.
+has passed them. An elevator's landing and its car are two turns, though their uses overlap: the
+robot comes up to the landing and calls in the landing's, and goes into the cab in the car's, giving
+the landing up as it does. A turn missed (the robot got there after its window) is asked for again
+from now.
 
-A door's or elevator's turn begins APPROACH_LEAD seconds before the robot's drive up to it ends
+A door's or landing's turn begins APPROACH_LEAD seconds before the robot's drive up to it ends
 (world.resources.plan_windows' lead): the robot sets off that much before its turn, so that it drives
 while the one before it is still there, and holds the door only for the last of a long drive. Given
 where the robot is (`where`), it says it is in a door (or landing) it set off for so early, and in
 what it goes on into from there, only once it is within ENTER_NEAR metres of the door, or its drive
-up is over: said at setting off, a robot held up on
-its way across the floor (giving way to people) was in the door for the coordinator all along, its
-turn given more time again and again while a robot waiting at the door stood by (bench/traffic seed 2:
-office 210's door held from 107 s to 210 s); not said yet, a turn it is late for goes to the robot
-waiting there (app.fleet.schedule's no-show rule).
+up is done. Said at setting off, a robot held up on its way across the floor (giving way to people)
+was in the door for the coordinator all along, its turn given more time again and again while a robot
+waiting at the door stood by (bench/traffic seed 2: office 210's door held from 107 s to 210 s). Not
+said yet, a turn it is late for goes to the robot waiting there (app.fleet.schedule's no-show rule):
+the robot, arriving, asks again and waits at the door for its turn before it goes on.
 """
 
 from __future__ import annotations
@@ -41,6 +42,10 @@ class Gate:
         self.where = where  # the robot's own pose (None: it says it is in a resource as it sets off for it)
         # resources set off for early, not yet said to be in -> (where it came from, the door it drives up to)
         self.coming: dict[str, tuple[str, str]] = {}
+        # resources whose turn moved or ended while the robot was on its way to them -> where it came from:
+        # the next step starts only in a turn at each (it waits at the door)
+        self.regaining: dict[str, str] = {}
+        self.holders: set[str] = set()  # the robots whose turns the robot last stood waiting for
         self.resources = resources if resources is not None else shared_resources(building)
         # (first step, last step, {resource: seconds}, seconds from the first step's start to the turn's)
         self.groups: list[tuple[int, int, dict[str, float], float]] = []
@@ -63,12 +68,15 @@ class Gate:
         for resource in list(self.passage.turns):
             if resource not in still and resource not in queued:
                 self.passage.release(resource)
-        self.held, self.waiting = still, False
+        self.held, self.waiting, self.holders = still, False, set()
         self.coming = {resource: via for resource, via in self.coming.items() if resource in still}
+        self.regaining = {}  # the new plan's first group asks for its turns again
         windows = plan_windows(self.building, actions, step_costs, states, self.resources, APPROACH_LEAD)
-        groups: list[list] = []  # [first step, last step, start, end, resources]: overlapping uses, entered at once
+        # [first step, last step, start, end, resources]: overlapping uses, entered at once (but a car and
+        # the landing it is waited for on)
+        groups: list[list] = []
         for (resource, first, last), (_, start, end) in zip(uses, windows):
-            if groups and first <= groups[-1][1] and not self._boards(resource, groups[-1][4]):
+            if groups and first <= groups[-1][1] and not self._boards(resource, first, groups[-1]):
                 groups[-1][1], groups[-1][3] = max(groups[-1][1], last), max(groups[-1][3], end)
                 groups[-1][2] = min(groups[-1][2], start)
                 groups[-1][4].append(resource)
@@ -83,12 +91,13 @@ class Gate:
                 if resource not in self.held and resource not in queued:  # the group's window: entered together
                     self.passage.ask(resource, start, max(end, start + 0.1), self.priority, self.task)
 
-    def _boards(self, resource: str, group: list[str]) -> bool:
-        """Whether a use of `resource` is the car that the landings of `group` are waited on for: its turn
-        is waited for on the landing, which is given up as the robot goes into the cab (two groups that
-        share that step), not held with the car until the robot is out upstairs."""
-        kinds = {self.resources[r].kind for r in group}
-        return self.resources[resource].kind == "elevator" and kinds == {"landing"}
+    def _boards(self, resource: str, first: int, group: list) -> bool:
+        """Whether a use of `resource` from step `first` is the car that a landing of `group` (begun at an
+        earlier step) is waited on for: its turn is waited for on the landing, which is given up as the
+        robot goes into the cab (two groups that share that step), not held with the car until the robot
+        is out upstairs. A plan that begins on the landing, going into the cab, needs both at once."""
+        return (self.resources[resource].kind == "elevator" and group[0] < first
+                and any(self.resources[r].kind == "landing" for r in group[4]))
 
     def _group_at(self, step: int, edge: int) -> tuple[int, int, dict[str, float], float] | None:
         return next((g for g in self.groups if g[edge] == step), None)
@@ -97,6 +106,8 @@ class Gate:
         """Whether plan step `step` may start: when it begins a group, every resource of it is the robot's
         by the time the step has driven it up to the resource (`ahead` seconds from now)."""
         self.step = step
+        if self.regaining and not self._regained():
+            return False
         group = self._group_at(step, 0)
         if group is None:
             return True
@@ -112,6 +123,7 @@ class Gate:
                 # than the one it had)
                 self.passage.ask(resource, ahead, ahead + lengths[resource], self.priority, self.task)
         self.waiting = bool(waiting)
+        self.holders = {turn.holder for r in waiting if (turn := self.passage.turns.get(r)) and turn.holder}
         if waiting:
             return False
         # the door the drive leads up to (the group's first): what it is near before it is in any of them
@@ -138,13 +150,49 @@ class Gate:
                 self._come_in(resource)
 
     def _come_in(self, resource: str) -> None:
-        self.passage.enter(resource, via=self.coming.pop(resource)[0])
+        """A resource set off for early is reached: entered in its turn; its turn gone meanwhile (given to a
+        robot waiting there while this one was held up, or over), it is asked for again and waited for."""
+        via, _ = self.coming.pop(resource)
+        if self._ours(resource):
+            self.passage.enter(resource, via=via)
+            return
+        self.held.discard(resource)
+        self.regaining[resource] = via
+        if self.passage.missed(resource):
+            self.passage.ask(resource, 0.0, self._length(resource), self.priority, self.task)
 
-    def finished(self, step: int) -> None:
-        """Plan step `step` is over: the resources of the group it ends are passed (the doors it set off for
-        early, if not said to be entered yet, are now: the drive up to them is over)."""
-        for resource in list(self.coming):
-            self._come_in(resource)
+    def _regained(self) -> bool:
+        """Whether every turn lost on the way is the robot's again (entered now); else it waits for them."""
+        lost = [r for r in self.regaining if not self._ours(r)]
+        for resource in lost:
+            if self.passage.missed(resource):
+                self.passage.ask(resource, 0.0, self._length(resource), self.priority, self.task)
+        self.waiting = bool(lost)
+        self.holders = {turn.holder for r in lost if (turn := self.passage.turns.get(r)) and turn.holder}
+        if lost:
+            return False
+        for resource, via in self.regaining.items():
+            self.held.add(resource)
+            self.passage.enter(resource, via=via)
+        self.regaining = {}
+        return True
+
+    def _ours(self, resource: str) -> bool:
+        """Whether the robot's turn at `resource` is on: granted (as it was when the robot set off), or
+        the turn it was told to wait for has begun."""
+        turn = self.passage.turns.get(resource)
+        return turn is not None and (turn.status == "granted" or self.passage.may_enter(resource))
+
+    def _length(self, resource: str) -> float:
+        return next((g[2][resource] for g in self.groups if resource in g[2]), 10.0)
+
+    def finished(self, step: int, succeeded: bool = True) -> None:
+        """Plan step `step` is over: the resources of the group it ends are passed. Done, the drive up to
+        the doors it set off for early is over: they are reached; failed, they are kept for the next plan
+        (which keeps those it goes on using) as they are."""
+        if succeeded:
+            for resource in list(self.coming):
+                self._come_in(resource)
         group = self._group_at(step, 1)
         if group is None:
             return
