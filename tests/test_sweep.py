@@ -74,10 +74,11 @@ def test_a_sweep_on_ray_gives_the_summaries_of_serial_runs_and_a_report(ray_head
     assert "laps" in report and "simulated s" in report and (tmp_path / "two" / "report.png").stat().st_size > 0
 
 
-def test_by_default_a_sweep_starts_a_local_ray_of_its_own_with_its_token_in_its_own_folder(serial, tmp_path):
-    """The example, by its name, with no --address: a Ray of the sweep's own (one Ray started per test is
-    13 s of the suite). Ray 2.61 makes a token for a cluster it starts and keeps it in ~/.ray/auth_token
-    unless told where it is: a sweep's own Ray keeps it in its own folder, gone with it."""
+def test_by_default_a_sweep_starts_a_local_ray_of_its_own_with_its_token_in_its_own_folder(ray_head, serial, tmp_path):
+    """The example, by its name, with no --address: a Ray of the sweep's own, not the cluster already up
+    (`ray_head`; one Ray started per test is 13 s of the suite). Ray 2.61 makes a token for a cluster it
+    starts and keeps it in ~/.ray/auth_token unless told where it is: a sweep's own Ray keeps it in its
+    own folder, gone with it."""
     from world.storage import cache_dir
 
     home = tmp_path / "home"
