@@ -88,9 +88,23 @@ def test_map_to_base_laser_is_the_mounted_lidar_where_the_robot_stands(served):
     assert math.hypot(p.x - x, p.y - y) < 0.1  # the truth, through localization's error
     assert p.z == pytest.approx(laser.z, abs=1e-9)
     assert m.yaw_of(t.transform.rotation) == pytest.approx(heading, abs=0.05)
-    # map -> odom -> base_link composes to AMCL's pose, at the same stamp
-    believed = m.pose_of(served.amcl.wait(LIMIT), "1")
-    base = served.lookup("map", "a/base_link", served.amcl.message.header.stamp)
+    # map -> odom -> base_link composes to AMCL's pose, at the same stamp: of an AMCL pose the buffer has
+    # the transforms at (one stamped before the listener last cleared its buffer never will: rospy clears
+    # it when this process's ROS time goes back, as it does when the served clock starts after another
+    # test's; waited for at such a stamp, the lookup ran out twice in loaded suites)
+    served.amcl.wait(LIMIT)
+    poses = []
+
+    def composable() -> bool:
+        message = served.amcl.message
+        if message is not None and served.buffer.can_transform("map", "a/base_link", message.header.stamp):
+            poses.append(message)
+            return True
+        return False
+
+    wait_until(composable, LIMIT, "tf map -> a/base_link at an AMCL pose's stamp")
+    believed = m.pose_of(poses[0], "1")
+    base = served.buffer.lookup_transform("map", "a/base_link", poses[0].header.stamp)
     assert base.transform.translation.x == pytest.approx(believed.x, abs=1e-6)
     assert base.transform.translation.y == pytest.approx(believed.y, abs=1e-6)
 
