@@ -19,9 +19,9 @@ the next as soon as the last ends. Figures per run:
 - `turn_waits`: robot-seconds standing before a shared resource for its turn (reserved only);
 - `collisions`: pairs of robots closer than their two radii (0.6 m) at some tick;
 - `deadlocks`: robots that stood (moved less than STALL_MOVE metres) for STALL seconds with an errand
-  under way (TURN_STALL while waiting in a queue for their turn), detected and reported in `stalls`
-  (the errand is then ended: nobody waits forever), and robots whose errands were not done at the
-  limit; `failed`: errands that failed;
+  under way (TURN_STALL while waiting in a queue for their turn; STALL from when their turn came),
+  detected and reported in `stalls` (the errand is then ended: nobody waits forever), and robots
+  whose errands were not done at the limit; `failed`: errands that failed;
 - `reserved_vs_alone`: makespan with the table over without it.
 
 Both runs have the robots' local give-way rules (app.fleet.giving_way, app.fleet.making_room: each
@@ -81,6 +81,7 @@ TOUCH = 0.6  # metres between two robots' centres: their bodies touch
 SETTLE = 3.0  # seconds the coordinator has to settle a standoff it was told of before the local rule does
 STALL, STALL_MOVE = 90.0, 0.5  # a busy robot that moved less than STALL_MOVE metres in STALL seconds is stuck
 TURN_STALL = 300.0  # seconds standing in a queue for its turn before a robot counts as stuck (a queue moves)
+QUEUE_GAP = 1.0  # seconds since its gate last said it waits for a turn that a robot still counts as queueing
 
 
 def errands(building, floor_of_start: str, count: int, rng: np.random.Generator) -> list[str]:
@@ -146,6 +147,7 @@ def one_run(building_name: str, robots: int, count: int, seed: int, reserved: bo
     entered: dict[tuple[str, str], tuple[float, float]] = {}  # (robot, resource) -> where it went in
     still_since = {name: (0.0, backend.world.robot_poses[name]) for name in names}
     stalls: list[dict] = []
+    waited_at: dict[str, float] = {}  # robot -> when its gate last said it waits for its turn
     turn_waits, logged = 0.0, 0
 
     def standing(name: str) -> bool:
@@ -228,10 +230,16 @@ def one_run(building_name: str, robots: int, count: int, seed: int, reserved: bo
             here = backend.world.robot_poses[name]
             since, there = still_since[name]
             moved = here.floor != there.floor or math.dist((here.x, here.y), (there.x, there.y)) > STALL_MOVE
+            if name in gates and gates[name].waiting:
+                waited_at[name] = now[0]
+            # Queueing for a turn, a robot stands still for up to TURN_STALL; its turn come, it has STALL
+            # from then to move. A replan while queueing (a moved window) is not its turn: for the tick
+            # between, the gate says it waits for nothing (before, both ended a queue's long wait at once as a stall).
+            queueing = now[0] - waited_at.get(name, -math.inf) <= QUEUE_GAP
+            limit, since = (TURN_STALL, since) if queueing else (STALL, max(since, waited_at.get(name, since)))
             if runner is None or moved:
                 still_since[name] = (now[0], here)
-            elif now[0] - since >= (TURN_STALL if name in gates and gates[name].waiting else STALL) \
-                    and not runner.stop.requested:
+            elif now[0] - since >= limit and not runner.stop.requested:
                 near = sorted(n for n in names if n != name and backend.world.robot_poses[n].floor == here.floor
                               and math.dist((here.x, here.y), (backend.world.robot_poses[n].x,
                                                                backend.world.robot_poses[n].y)) <= NEAR)
@@ -239,7 +247,7 @@ def one_run(building_name: str, robots: int, count: int, seed: int, reserved: bo
                 stalls.append({"robot": name, "at": now[0], "goal": todo[name][done[name]],
                                "where": [round(here.x, 1), round(here.y, 1), here.floor], "near": near,
                                "turns": waits})
-                runner.stop.request(f"stuck for {STALL:.0f} s: a deadlock, reported")
+                runner.stop.request(f"stuck for {limit:.0f} s: a deadlock, reported")
                 if events is not None:
                     events({"t": now[0], "kind": "stall", **stalls[-1]})
 
