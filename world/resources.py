@@ -97,18 +97,16 @@ def resource_of_elevator_door(building: Building, door: str) -> str | None:
     return None
 
 
+def _argument(state: frozenset[str], name: str) -> str | None:
+    """The argument of `state`'s fluent `name(X)` (loc, facing), if it holds one."""
+    for fluent in state:
+        if fluent.startswith(name + "("):
+            return fluent[len(name) + 1:-1].strip('"')
+    return None
+
+
 def _loc(state: frozenset[str]) -> str | None:
-    for fluent in state:
-        if fluent.startswith("loc("):
-            return fluent[4:-1].strip('"')
-    return None
-
-
-def _facing(state: frozenset[str]) -> str | None:
-    for fluent in state:
-        if fluent.startswith("facing("):
-            return fluent[7:-1].strip('"')
-    return None
+    return _argument(state, "loc")
 
 
 def used_by(building: Building, action: str, resources: dict[str, Resource],
@@ -133,7 +131,7 @@ def used_by(building: Building, action: str, resources: dict[str, Resource],
             if name == "gothrough":
                 found.append(lift)
     elif name == "callelevator" and args:
-        found.append(_facing(state) or _landing(building, args[0], _loc(state)) or "")
+        found.append(_argument(state, "facing") or _landing(building, args[0], _loc(state)) or "")
     elif name == "changefloor" and args:
         found += [lift for lift in (_cab_of(building, args[0]),) if lift]
     return [r for r in found if r in resources]

@@ -122,8 +122,7 @@ class Gate:
                 # late for its turn, or early for it: a turn from when it gets there, if free (never later
                 # than the one it had)
                 self.passage.ask(resource, ahead, ahead + lengths[resource], self.priority, self.task)
-        self.waiting = bool(waiting)
-        self.holders = {turn.holder for r in waiting if (turn := self.passage.turns.get(r)) and turn.holder}
+        self.waiting, self.holders = bool(waiting), self._holders(waiting)
         if waiting:
             return False
         # the door the drive leads up to (the group's first): what it is near before it is in any of them
@@ -158,17 +157,14 @@ class Gate:
             return
         self.held.discard(resource)
         self.regaining[resource] = via
-        if self.passage.missed(resource):
-            self.passage.ask(resource, 0.0, self._length(resource), self.priority, self.task)
+        self._ask_again(resource)
 
     def _regained(self) -> bool:
         """Whether every turn lost on the way is the robot's again (entered now); else it waits for them."""
         lost = [r for r in self.regaining if not self._ours(r)]
         for resource in lost:
-            if self.passage.missed(resource):
-                self.passage.ask(resource, 0.0, self._length(resource), self.priority, self.task)
-        self.waiting = bool(lost)
-        self.holders = {turn.holder for r in lost if (turn := self.passage.turns.get(r)) and turn.holder}
+            self._ask_again(resource)
+        self.waiting, self.holders = bool(lost), self._holders(lost)
         if lost:
             return False
         for resource, via in self.regaining.items():
@@ -183,8 +179,15 @@ class Gate:
         turn = self.passage.turns.get(resource)
         return turn is not None and (turn.status == "granted" or self.passage.may_enter(resource))
 
-    def _length(self, resource: str) -> float:
-        return next((g[2][resource] for g in self.groups if resource in g[2]), 10.0)
+    def _ask_again(self, resource: str) -> None:
+        """A turn lost (over, or gone) is asked for again, from now, for as long as the plan holds it."""
+        if self.passage.missed(resource):
+            length = next((lengths[resource] for _, _, lengths, _ in self.groups if resource in lengths), 10.0)
+            self.passage.ask(resource, 0.0, length, self.priority, self.task)
+
+    def _holders(self, resources: list[str]) -> set[str]:
+        """The robots holding the turns before the robot's at `resources`."""
+        return {turn.holder for r in resources if (turn := self.passage.turns.get(r)) and turn.holder}
 
     def finished(self, step: int, succeeded: bool = True) -> None:
         """Plan step `step` is over: the resources of the group it ends are passed. Done, the drive up to
